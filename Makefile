@@ -1,0 +1,35 @@
+# judderlab — needs only python3 (with venv) and make.
+#   make test    create .venv if needed, install judderlab[test], run the tests
+#   make demo    simulate the wear-dynamometer example, write demo-output/
+#   make bench   time the kernels (benchmarks/bench_kernel.py)
+
+PYTHON ?= python3
+VENV   := .venv
+STAMP  := $(VENV)/.installed
+DEMO   := demo-output/wear_dyno_engagement.csv
+
+.PHONY: venv test demo bench clean
+
+venv: $(STAMP)
+
+# Re-install only when pyproject.toml changes (the package itself is editable).
+$(STAMP): pyproject.toml
+	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(VENV)/bin/python -m pip install --quiet -e ".[test]"
+	touch $@
+
+test: venv
+	$(VENV)/bin/python -m pytest -q
+
+demo: venv
+	$(VENV)/bin/judderlab simulate examples/wear_dyno_engagement.toml --out $(DEMO)
+	@echo "demo output written to $(CURDIR)/$(DEMO)"
+
+bench: venv
+	$(VENV)/bin/python benchmarks/bench_kernel.py
+
+clean:  # keeps .venv; `rm -rf .venv` to start from scratch
+	rm -rf build dist demo-output .pytest_cache .hypothesis src/*.egg-info
+	find . -path ./$(VENV) -prune -o -name __pycache__ -type d -exec rm -rf {} +
+	find . -path ./$(VENV) -prune -o \( -name "*.nbi" -o -name "*.nbc" \) -type f -exec rm -f {} +

@@ -1,0 +1,499 @@
+"""Network validation and compilation to arrays.
+
+A :class:`Network` is a validated collection of components. Compilation merges nodes
+joined by ideal gears into *clusters* (one degree of freedom each, node angle =
+factor * cluster angle), marks clusters driven by a speed source as *kinematic* and the
+cluster holding ground as *fixed*, and lays every element out as arrays the integrators
+read. Because gear clusters are rigid, the reduced inertia matrix is diagonal:
+M_k = sum over nodes of J_n * factor_n^2.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, is_dataclass, replace
+from typing import Sequence
+
+import numpy as np
+
+from judderlab.drivetrain import signals as sg
+from judderlab.drivetrain.components import (
+    GROUND,
+    Brake,
+    Clutch,
+    Damper,
+    Fixed,
+    Gear,
+    Inertia,
+    SpeedSource,
+    SpringDamper,
+    TorqueSource,
+)
+from judderlab.errors import ModelError
+
+__all__ = ["Network", "Compiled", "compile_network", "with_parameters"]
+
+_COMPONENT_TYPES = (Inertia, Fixed, SpringDamper, Damper, Gear, Clutch, Brake, TorqueSource, SpeedSource)
+
+
+def _finite(name, field_name, value, *, positive=False, nonnegative=False, nonzero=False):
+    where = f"{name}.{field_name}"
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ModelError(f"expected a number, got {value!r}", field=where) from None
+    if not math.isfinite(x):
+        raise ModelError(f"expected a finite number, got {value!r}", field=where)
+    if positive and not x > 0:
+        raise ModelError(f"expected a value > 0, got {x!r}", field=where)
+    if nonnegative and not x >= 0:
+        raise ModelError(f"expected a value >= 0, got {x!r}", field=where)
+    if nonzero and x == 0:
+        raise ModelError("expected a non-zero value", field=where)
+    return x
+
+
+def _signal_finite(name, field_name, sig):
+    params = sg.compile_signals([sig])[2]
+    if not np.all(np.isfinite(params)):
+        raise ModelError("signal parameters must be finite", field=f"{name}.{field_name}")
+
+
+@dataclass(frozen=True)
+class Network:
+    """A validated drivetrain network (a tuple of components).
+
+    Raises :class:`~judderlab.errors.ModelError` naming the component and field for
+    unknown nodes, disconnected or over-constrained networks, and invalid values.
+    """
+
+    components: tuple
+
+    def __post_init__(self):
+        object.__setattr__(self, "components", tuple(self.components))
+        _validate(self)
+
+    def component(self, name):
+        for c in self.components:
+            if c.name == name:
+                return c
+        raise KeyError(name)
+
+    @property
+    def clutches(self) -> list:
+        """Clutches and brakes (brakes as clutches to ground), in component order."""
+        out = []
+        for c in self.components:
+            if isinstance(c, Clutch):
+                out.append(c)
+            elif isinstance(c, Brake):
+                out.append(c.as_clutch())
+        return out
+
+    @property
+    def inertias(self) -> list:
+        return [c for c in self.components if isinstance(c, Inertia)]
+
+
+def _validate(net: Network):
+    names = set()
+    for c in net.components:
+        if not isinstance(c, _COMPONENT_TYPES):
+            raise ModelError(f"unknown component type {type(c).__name__}")
+        if not isinstance(c.name, str) or not c.name:
+            raise ModelError("component names must be non-empty strings")
+        if c.name in names:
+            raise ModelError("duplicate component name", field=c.name)
+        if c.name == GROUND:
+            raise ModelError(f"'{GROUND}' is reserved for the fixed node", field=c.name)
+        names.add(c.name)
+
+    nodes = {GROUND}
+    kinematic = {}
+    for c in net.components:
+        if isinstance(c, Inertia):
+            _finite(c.name, "J", c.J, positive=True)
+            _finite(c.name, "phi0", c.phi0)
+            _finite(c.name, "w0", c.w0)
+            nodes.add(c.name)
+        elif isinstance(c, Fixed):
+            nodes.add(c.name)
+    for c in net.components:
+        if isinstance(c, SpeedSource):
+            if c.node in kinematic:
+                raise ModelError(
+                    f"node '{c.node}' is driven by two speed sources ('{kinematic[c.node]}' and "
+                    f"'{c.name}'): over-constrained", field=f"{c.name}.node")
+            if c.node == GROUND or any(isinstance(f, Fixed) and f.name == c.node for f in net.components):
+                raise ModelError(f"a speed source cannot drive the fixed node '{c.node}'", field=f"{c.name}.node")
+            kinematic[c.node] = c.name
+            nodes.add(c.node)
+            _finite(c.name, "phi0", c.phi0)
+            _signal_finite(c.name, "speed", c.speed)
+
+    def check_node(c, field_name):
+        node = getattr(c, field_name)
+        if node not in nodes:
+            known = ", ".join(sorted(nodes))
+            raise ModelError(f"unknown node '{node}' (known nodes: {known})", field=f"{c.name}.{field_name}")
+        return node
+
+    edges = []
+    for c in net.components:
+        if isinstance(c, SpringDamper):
+            a, b = check_node(c, "a"), check_node(c, "b")
+            _finite(c.name, "stiffness", c.stiffness, nonnegative=True)
+            _finite(c.name, "damping", c.damping, nonnegative=True)
+            _finite(c.name, "phi_rel0", c.phi_rel0)
+            if a == b:
+                raise ModelError("a and b are the same node", field=c.name)
+            edges.append((a, b))
+        elif isinstance(c, Damper):
+            edges.append((check_node(c, "node"), GROUND))
+            _finite(c.name, "damping", c.damping, nonnegative=True)
+        elif isinstance(c, Gear):
+            a, b = check_node(c, "a"), check_node(c, "b")
+            _finite(c.name, "ratio", c.ratio, nonzero=True)
+            if a == b:
+                raise ModelError("a and b are the same node", field=c.name)
+            edges.append((a, b))
+        elif isinstance(c, (Clutch, Brake)):
+            if isinstance(c, Clutch):
+                a, b = check_node(c, "a"), check_node(c, "b")
+                if a == b:
+                    raise ModelError("a and b are the same node", field=c.name)
+            else:
+                a, b = GROUND, check_node(c, "node")
+            edges.append((a, b))
+            _finite(c.name, "mean_radius", c.mean_radius, positive=True)
+            _finite(c.name, "peak", c.peak)
+            if c.peak < 1:
+                raise ModelError(f"expected a static peak factor >= 1, got {c.peak!r}", field=f"{c.name}.peak")
+            if int(c.surfaces) != c.surfaces or c.surfaces < 1:
+                raise ModelError(f"expected a whole number of friction surfaces >= 1, got {c.surfaces!r}",
+                                 field=f"{c.name}.surfaces")
+            _signal_finite(c.name, "normal_force", c.normal_force)
+            if not hasattr(c.friction, "_compiled"):
+                raise ModelError(f"not a friction law: {c.friction!r}", field=f"{c.name}.friction")
+        elif isinstance(c, TorqueSource):
+            edges.append((check_node(c, "node"), GROUND))
+            _signal_finite(c.name, "torque", c.torque)
+        elif isinstance(c, SpeedSource):
+            edges.append((c.node, GROUND))
+        elif isinstance(c, Fixed):
+            edges.append((c.name, GROUND))
+
+    # connectivity over every node that exists (ground only if something refers to it)
+    parent = {n: n for n in nodes}
+
+    def find(n):
+        while parent[n] != n:
+            parent[n] = parent[parent[n]]
+            n = parent[n]
+        return n
+
+    used = set()
+    for a, b in edges:
+        used.update((a, b))
+        parent[find(a)] = find(b)
+    present = {n for n in nodes if n != GROUND} | (used & {GROUND})
+    groups: dict = {}
+    for n in present:
+        groups.setdefault(find(n), []).append(n)
+    if len(groups) > 1:
+        parts = sorted(sorted(g) for g in groups.values())
+        desc = " | ".join("{" + ", ".join(p) + "}" for p in parts)
+        raise ModelError(f"network is disconnected: {desc} are not joined by any element")
+    if not present:
+        raise ModelError("network has no inertia and no speed source")
+
+
+# ----------------------------------------------------------------------------------------
+@dataclass
+class Compiled:
+    """A network laid out as arrays (one parameter set).
+
+    Integer arrays describe the topology; float arrays the parameters. Endpoint
+    encodings: ``*_dof`` the cluster (degree-of-freedom) index or -1, ``*_kin`` the
+    kinematic cluster index or -1 (both -1: fixed), ``*_r`` the node's factor.
+    """
+
+    dof_names: list
+    kin_names: list
+    node_map: dict  # node -> (kind, index, factor); kind in {"dof", "kin", "fixed"}
+    clutch_names: list
+    spring_names: list
+    source_names: list
+    ints: dict
+    floats: dict
+
+    def topology_key(self):
+        return (
+            tuple(self.dof_names), tuple(self.kin_names), tuple(self.clutch_names),
+            tuple(self.spring_names), tuple(self.source_names),
+            tuple((k, v.shape, v.tobytes()) for k, v in sorted(self.ints.items())),
+            tuple((k, v.shape) for k, v in sorted(self.floats.items())),
+        )
+
+
+def _clusters(net: Network):
+    """Merge gear-joined nodes. Returns node -> (root, factor) with phi_node = factor*phi_root."""
+    nodes = {GROUND}
+    for c in net.components:
+        if isinstance(c, (Inertia, Fixed)):
+            nodes.add(c.name)
+        elif isinstance(c, SpeedSource):
+            nodes.add(c.node)
+    adj = {n: [] for n in nodes}
+    for g in net.components:
+        if isinstance(g, Gear):
+            # phi_a = ratio * phi_b
+            adj[g.a].append((g.b, 1.0 / g.ratio, g.name))
+            adj[g.b].append((g.a, g.ratio, g.name))
+    out = {}
+    # roots: prefer ground, then speed-source nodes, then inertias in component order
+    order = [GROUND] + [c.node for c in net.components if isinstance(c, SpeedSource)]
+    order += [c.name for c in net.components if isinstance(c, (Fixed, Inertia))]
+    used_gears = set()
+    for root in order:
+        if root in out:
+            continue
+        out[root] = (root, 1.0)
+        stack = [root]
+        while stack:
+            n = stack.pop()
+            fn = out[n][1]
+            for m, r, gname in adj[n]:
+                if gname in used_gears:
+                    continue
+                used_gears.add(gname)
+                if m in out:
+                    raise ModelError("gears form a closed loop: over-constrained", field=gname)
+                out[m] = (root, fn * r)
+                stack.append(m)
+    return out
+
+
+def compile_network(net: Network) -> Compiled:
+    """Compile one network to arrays; see :class:`Compiled`."""
+    cl = _clusters(net)
+    speed_src = {c.node: c for c in net.components if isinstance(c, SpeedSource)}
+    fixed_nodes = {GROUND} | {c.name for c in net.components if isinstance(c, Fixed)}
+    roots = []
+    for node, (root, _) in cl.items():
+        if root not in roots:
+            roots.append(root)
+    root_kind = {}
+    root_src = {}
+    for root in roots:
+        members = [n for n, (r, _) in cl.items() if r == root]
+        fixed = [n for n in members if n in fixed_nodes]
+        driven = [n for n in members if n in speed_src]
+        if len(driven) > 1 or (driven and fixed):
+            what = ", ".join(sorted(driven + fixed))
+            raise ModelError(f"nodes {what} are geared together and each prescribed: over-constrained",
+                             field=speed_src[driven[-1]].name)
+        if fixed:
+            root_kind[root] = "fixed"
+        elif driven:
+            root_kind[root] = "kin"
+            root_src[root] = driven[0]
+        else:
+            root_kind[root] = "dof"
+    dof_roots = [r for r in roots if root_kind[r] == "dof"]
+    kin_roots = [r for r in roots if root_kind[r] == "kin"]
+    node_map = {}
+    for node, (root, factor) in cl.items():
+        kind = root_kind[root]
+        idx = dof_roots.index(root) if kind == "dof" else kin_roots.index(root) if kind == "kin" else -1
+        node_map[node] = (kind, idx, factor)
+
+    ndof, nkin = len(dof_roots), len(kin_roots)
+    inertia = {c.name: c for c in net.components if isinstance(c, Inertia)}
+    M = np.zeros(ndof)
+    Mk = np.zeros(nkin)
+    q0 = np.zeros(ndof)
+    w0 = np.zeros(ndof)
+    for j in range(ndof):
+        root = dof_roots[j]
+        q0[j] = inertia[root].phi0
+        w0[j] = inertia[root].w0
+    for name, c in inertia.items():
+        kind, idx, r = node_map[name]
+        if kind == "dof":
+            M[idx] += c.J * r * r
+            for attr, ref in (("phi0", q0[idx]), ("w0", w0[idx])):
+                val = getattr(c, attr)
+                if val != 0.0 and not math.isclose(val, r * ref, rel_tol=1e-9, abs_tol=1e-12):
+                    raise ModelError(
+                        f"initial {attr} {val!r} contradicts the gear-coupled '{dof_roots[idx]}' "
+                        f"({r * ref!r} expected)", field=f"{name}.{attr}")
+        elif kind == "kin":
+            Mk[idx] += c.J * r * r
+
+    def endpoint(node):
+        kind, idx, r = node_map[node]
+        return (idx if kind == "dof" else -1, idx if kind == "kin" else -1, r)
+
+    signals_list = []
+
+    def sig_index(sig):
+        signals_list.append(sig)
+        return len(signals_list) - 1
+
+    kin_sig = np.zeros(nkin, dtype=np.int64)
+    kin_scale = np.zeros(nkin)
+    kin_phi0 = np.zeros(nkin)
+    for k, root in enumerate(kin_roots):
+        src = speed_src[root_src[root]]
+        r = node_map[src.node][2]
+        kin_sig[k] = sig_index(src.speed)
+        kin_scale[k] = 1.0 / r
+        kin_phi0[k] = src.phi0 / r
+
+    springs = [c for c in net.components if isinstance(c, (SpringDamper, Damper))]
+    sp = {k: [] for k in ("a_dof", "a_kin", "b_dof", "b_kin")}
+    spf = {k: [] for k in ("ra", "rb", "k", "c", "phi0")}
+    for s in springs:
+        if isinstance(s, Damper):
+            a, b, kk, cc, p0 = GROUND, s.node, 0.0, s.damping, 0.0
+        else:
+            a, b, kk, cc, p0 = s.a, s.b, s.stiffness, s.damping, s.phi_rel0
+        ad, ak, ra = endpoint(a)
+        bd, bk, rb = endpoint(b)
+        for key, val in zip(("a_dof", "a_kin", "b_dof", "b_kin"), (ad, ak, bd, bk)):
+            sp[key].append(val)
+        for key, val in zip(("ra", "rb", "k", "c", "phi0"), (ra, rb, kk, cc, p0)):
+            spf[key].append(val)
+
+    sources = [c for c in net.components if isinstance(c, TorqueSource)]
+    trq_dof, trq_kin, trq_r, trq_sig = [], [], [], []
+    for s in sources:
+        d, k, r = endpoint(s.node)
+        trq_dof.append(d)
+        trq_kin.append(k)
+        trq_r.append(r)
+        trq_sig.append(sig_index(s.torque))
+
+    clutches = net.clutches
+    cli = {k: [] for k in ("a_dof", "a_kin", "b_dof", "b_kin", "sig", "law")}
+    clf = {k: [] for k in ("ra", "rb", "irm", "rm", "peak")}
+    lawpars = []
+    for c in clutches:
+        ad, ak, ra = endpoint(c.a)
+        bd, bk, rb = endpoint(c.b)
+        if ad < 0 and bd < 0:
+            raise ModelError("both sides of this clutch have prescribed (fixed or driven) speeds; "
+                             "it can never move", field=c.name)
+        if node_map[c.a][0] == node_map[c.b][0] and node_map[c.a][1] == node_map[c.b][1]:
+            raise ModelError("both sides of this clutch are geared together", field=c.name)
+        law, pars = c.friction._compiled()
+        for key, val in zip(("a_dof", "a_kin", "b_dof", "b_kin", "sig", "law"),
+                            (ad, ak, bd, bk, sig_index(c.normal_force), law)):
+            cli[key].append(val)
+        for key, val in zip(("ra", "rb", "irm", "rm", "peak"),
+                            (ra, rb, c.surfaces * c.mean_radius, c.mean_radius, c.peak)):
+            clf[key].append(val)
+        lawpars.append(pars)
+    nlp = max([len(p) for p in lawpars], default=1)
+    law_par = np.zeros((len(clutches), nlp))
+    law_len = np.zeros(len(clutches), dtype=np.int64)
+    for i, p in enumerate(lawpars):
+        law_par[i, : len(p)] = p
+        law_len[i] = len(p)
+
+    ops, bounds, sig_par, depth = sg.compile_signals(signals_list)
+
+    ints = {
+        "kin_sig": kin_sig,
+        "sp_a_dof": np.asarray(sp["a_dof"], dtype=np.int64),
+        "sp_a_kin": np.asarray(sp["a_kin"], dtype=np.int64),
+        "sp_b_dof": np.asarray(sp["b_dof"], dtype=np.int64),
+        "sp_b_kin": np.asarray(sp["b_kin"], dtype=np.int64),
+        "tq_dof": np.asarray(trq_dof, dtype=np.int64),
+        "tq_kin": np.asarray(trq_kin, dtype=np.int64),
+        "tq_sig": np.asarray(trq_sig, dtype=np.int64),
+        "cl_a_dof": np.asarray(cli["a_dof"], dtype=np.int64),
+        "cl_a_kin": np.asarray(cli["a_kin"], dtype=np.int64),
+        "cl_b_dof": np.asarray(cli["b_dof"], dtype=np.int64),
+        "cl_b_kin": np.asarray(cli["b_kin"], dtype=np.int64),
+        "cl_sig": np.asarray(cli["sig"], dtype=np.int64),
+        "cl_law": np.asarray(cli["law"], dtype=np.int64),
+        "cl_law_len": law_len,
+        "sig_ops": ops,
+        "sig_bounds": bounds,
+        "sig_depth": np.asarray([depth], dtype=np.int64),
+    }
+    floats = {
+        "M": M,
+        "Mk": Mk,
+        "q0": q0,
+        "w0": w0,
+        "kin_scale": kin_scale,
+        "kin_phi0": kin_phi0,
+        "sp_ra": np.asarray(spf["ra"], dtype=float),
+        "sp_rb": np.asarray(spf["rb"], dtype=float),
+        "sp_k": np.asarray(spf["k"], dtype=float),
+        "sp_c": np.asarray(spf["c"], dtype=float),
+        "sp_phi0": np.asarray(spf["phi0"], dtype=float),
+        "tq_r": np.asarray(trq_r, dtype=float),
+        "cl_ra": np.asarray(clf["ra"], dtype=float),
+        "cl_rb": np.asarray(clf["rb"], dtype=float),
+        "cl_irm": np.asarray(clf["irm"], dtype=float),
+        "cl_rm": np.asarray(clf["rm"], dtype=float),
+        "cl_peak": np.asarray(clf["peak"], dtype=float),
+        "cl_law_par": law_par,
+        "sig_par": sig_par,
+    }
+    return Compiled(
+        dof_names=dof_roots,
+        kin_names=kin_roots,
+        node_map=node_map,
+        clutch_names=[c.name for c in clutches],
+        spring_names=[s.name for s in springs],
+        source_names=[s.name for s in sources],
+        ints=ints,
+        floats=floats,
+    )
+
+
+def signal_list(net: Network) -> list:
+    """Every signal of the network, in the compiled order (for breakpoints)."""
+    out = [c.speed for c in net.components if isinstance(c, SpeedSource)]
+    out += [c.torque for c in net.components if isinstance(c, TorqueSource)]
+    out += [c.normal_force for c in net.clutches]
+    return out
+
+
+# ----------------------------------------------------------------------------------------
+def _replace_path(obj, path: Sequence[str], value):
+    head, rest = path[0], path[1:]
+    if isinstance(obj, tuple):
+        idx = int(head)
+        items = list(obj)
+        items[idx] = _replace_path(items[idx], rest, value) if rest else value
+        return tuple(items)
+    if not is_dataclass(obj) or head not in {f.name for f in fields(obj)}:
+        raise KeyError(head)
+    new = _replace_path(getattr(obj, head), rest, value) if rest else value
+    return replace(obj, **{head: new})
+
+
+def with_parameters(net: Network, parameters: dict) -> Network:
+    """A copy of ``net`` with parameters replaced by dotted paths.
+
+    Examples: ``{"bar.stiffness": 120.0, "clutch.friction.gradient": -0.003,
+    "clutch.normal_force.height": 1500.0, "motor.speed.terms.0.value": 60.0}``.
+    """
+    comps = list(net.components)
+    names = [c.name for c in comps]
+    for key, value in parameters.items():
+        parts = key.split(".")
+        if parts[0] not in names or len(parts) < 2:
+            raise ModelError(f"no component '{parts[0]}' for parameter '{key}'", field=key)
+        i = names.index(parts[0])
+        try:
+            comps[i] = _replace_path(comps[i], parts[1:], value)
+        except (KeyError, IndexError, ValueError) as exc:
+            raise ModelError(f"cannot set '{key}': {exc}", field=key) from None
+    return Network(tuple(comps))

@@ -1,0 +1,356 @@
+"""Reference integrator: readable, adaptive, one scenario, every mode switch located.
+
+The equations of motion of the compiled network (clusters of gear-coupled inertias
+with diagonal reduced inertia M) are
+
+    M dw/dt = f(t, q, w) + G_S^T lambda,        G_S dw/dt = gamma(t),
+
+where f holds spring-damper, source and sliding-clutch torques, G_S the rows of the
+*stuck* clutches' kinematic constraints (w_rel = 0) and lambda their transmitted
+torques. Each combination of clutch modes is one such constrained system; it is
+integrated with scipy's DOP853 at tight tolerance until an event (a sliding clutch's
+w_rel crossing zero, a stuck clutch's torque reaching its static capacity, a normal
+force crossing zero) is located in time, then the modes are resolved as in
+Modelica's Rotational Clutch and integration restarts. Signal breakpoints (ramp
+corners, steps, table points) are integration boundaries.
+
+This module favours clarity over speed and reads the component dataclasses (signals
+and friction laws evaluated by their own functions), so that it is an independent
+check of the batched kernel, which reads compiled arrays.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from judderlab.drivetrain import signals as sg
+from judderlab.drivetrain.components import (
+    GROUND,
+    MODE_FREE,
+    MODE_STUCK,
+    Damper,
+    SpeedSource,
+    SpringDamper,
+    TorqueSource,
+)
+from judderlab.drivetrain.layout import EVENT_CODES, RawLayout
+from judderlab.errors import SimulationError
+
+__all__ = ["ReferenceModel", "integrate_reference"]
+
+
+class ReferenceModel:
+    """The dynamics of one network, as plain Python over its components."""
+
+    def __init__(self, network, compiled):
+        self.net = network
+        self.c = compiled
+        self.node_map = compiled.node_map
+        self.M = compiled.floats["M"]
+        self.Mk = compiled.floats["Mk"]
+        self.ndof = len(compiled.dof_names)
+        self.nkin = len(compiled.kin_names)
+        src = {s.node: s for s in network.components if isinstance(s, SpeedSource)}
+        self.kin = []  # (speed signal, scale) per kinematic cluster: w_cluster = scale * s(t)
+        for root in compiled.kin_names:
+            s = next(s for node, s in src.items() if self.node_map[node][1] == compiled.kin_names.index(root)
+                     and self.node_map[node][0] == "kin")
+            self.kin.append((s.speed, 1.0 / self.node_map[s.node][2]))
+        self.springs = []
+        for e in network.components:
+            if isinstance(e, SpringDamper):
+                self.springs.append((e.a, e.b, e.stiffness, e.damping, e.phi_rel0))
+            elif isinstance(e, Damper):
+                self.springs.append((GROUND, e.node, 0.0, e.damping, 0.0))
+        self.sources = [(e.node, e.torque) for e in network.components if isinstance(e, TorqueSource)]
+        self.clutches = network.clutches
+        self.ncl = len(self.clutches)
+        self.layout = RawLayout.of(compiled)
+
+    # --- kinematics ------------------------------------------------------------------
+    def node(self, name, t, q, w, qk):
+        """Angle [rad], speed [rad/s] and prescribed acceleration [rad/s^2] of a node."""
+        kind, i, r = self.node_map[name]
+        if kind == "dof":
+            return r * q[i], r * w[i], 0.0
+        if kind == "kin":
+            sig, scale = self.kin[i]
+            return r * qk[i], r * scale * sg.evaluate(sig, t), r * scale * sg.derivative(sig, t)
+        return 0.0, 0.0, 0.0
+
+    def constraint_rows(self, t, q, w, qk, stuck):
+        """G (m, ndof), prescribed part of w_rel (m,) and of dw_rel/dt (m,) of stuck clutches."""
+        G = np.zeros((len(stuck), self.ndof))
+        w_known = np.zeros(len(stuck))
+        a_known = np.zeros(len(stuck))
+        for row, ci in enumerate(stuck):
+            cl = self.clutches[ci]
+            for node, sign in ((cl.b, 1.0), (cl.a, -1.0)):
+                kind, i, r = self.node_map[node]
+                if kind == "dof":
+                    G[row, i] += sign * r
+                else:
+                    _, wn, an = self.node(node, t, q, w, qk)
+                    w_known[row] += sign * wn
+                    a_known[row] += sign * an
+        return G, w_known, a_known
+
+    def capacity(self, ci, t):
+        cl = self.clutches[ci]
+        F = max(sg.evaluate(cl.normal_force, t), 0.0)
+        return cl.peak * cl.surfaces * F * cl.mean_radius * float(cl.friction.mu(0.0))
+
+    # --- dynamics --------------------------------------------------------------------
+    def evaluate(self, t, y, modes):
+        """Derivative of the state and the element torques for fixed clutch modes."""
+        nd, nk = self.ndof, self.nkin
+        q, w, qk = y[:nd], y[nd:2 * nd], y[2 * nd:2 * nd + nk]
+        f = np.zeros(nd)
+        power = [0.0]  # work rate of the sources [W]
+
+        def apply(name, tau):
+            kind, i, r = self.node_map[name]
+            if kind == "dof":
+                f[i] += r * tau
+            elif kind == "kin":  # the speed source supplies the reaction
+                power[0] -= tau * self.node(name, t, q, w, qk)[1]
+
+        sp_tau = np.zeros(len(self.springs))
+        damp_rate = 0.0
+        for e, (a, b, k, c, phi0) in enumerate(self.springs):
+            pa, wa, _ = self.node(a, t, q, w, qk)
+            pb, wb, _ = self.node(b, t, q, w, qk)
+            tau = -k * (pb - pa - phi0) - c * (wb - wa)
+            sp_tau[e] = tau
+            damp_rate += c * (wb - wa) ** 2
+            apply(b, tau)
+            apply(a, -tau)
+        for node, sig in self.sources:
+            T = sg.evaluate(sig, t)
+            apply(node, T)
+            power[0] += T * self.node(node, t, q, w, qk)[1]
+        cl_dw = np.zeros(self.ncl)
+        cl_tau = np.zeros(self.ncl)
+        cl_F = np.zeros(self.ncl)
+        for ci, cl in enumerate(self.clutches):
+            cl_dw[ci] = self.node(cl.b, t, q, w, qk)[1] - self.node(cl.a, t, q, w, qk)[1]
+            cl_F[ci] = sg.evaluate(cl.normal_force, t)
+            if modes[ci] in (1, -1):
+                v = cl.mean_radius * abs(cl_dw[ci])
+                tau = -modes[ci] * cl.surfaces * max(cl_F[ci], 0.0) * cl.mean_radius * float(cl.friction.mu(v))
+                cl_tau[ci] = tau
+                apply(cl.b, tau)
+                apply(cl.a, -tau)
+        stuck = [ci for ci in range(self.ncl) if modes[ci] == MODE_STUCK]
+        if stuck:
+            G, _, a_known = self.constraint_rows(t, q, w, qk, stuck)
+            A = (G / self.M) @ G.T
+            rhs = -a_known - G @ (f / self.M)
+            try:
+                lam = np.linalg.solve(A, rhs)
+            except np.linalg.LinAlgError:
+                names = ", ".join(self.clutches[ci].name for ci in stuck)
+                raise SimulationError(f"stuck clutches {names} over-constrain the network (tie-up)") from None
+            for row, ci in enumerate(stuck):
+                cl = self.clutches[ci]
+                cl_tau[ci] = lam[row]
+                apply(cl.b, lam[row])
+                apply(cl.a, -lam[row])
+        alpha = f / self.M
+        wk = np.array([scale * sg.evaluate(sig, t) for sig, scale in self.kin])
+        for k, (sig, scale) in enumerate(self.kin):
+            power[0] += self.Mk[k] * scale * sg.derivative(sig, t) * wk[k]
+        dy = np.concatenate([w, alpha, wk, -cl_tau * cl_dw, [damp_rate, power[0]]])
+        return dy, dict(cl_dw=cl_dw, cl_tau=cl_tau, cl_F=cl_F, sp_tau=sp_tau, wk=wk)
+
+    def project(self, t, y, modes):
+        """Remove any w_rel of stuck clutches by the momentum-conserving (M-orthogonal) projection."""
+        stuck = [ci for ci in range(self.ncl) if modes[ci] == MODE_STUCK]
+        if not stuck:
+            return y
+        nd = self.ndof
+        q, w, qk = y[:nd], y[nd:2 * nd], y[2 * nd:2 * nd + self.nkin]
+        G, w_known, _ = self.constraint_rows(t, q, w, qk, stuck)
+        A = (G / self.M) @ G.T
+        mu = np.linalg.solve(A, G @ w + w_known)
+        y = y.copy()
+        y[nd:2 * nd] = w - (G.T @ mu) / self.M
+        return y
+
+    def is_closed(self, ci, t):
+        """Normal force on (right-sided: a ramp starting at t counts as closing at t)."""
+        sig = self.clutches[ci].normal_force
+        F = sg.evaluate(sig, t)
+        return F > 0.0 or (F == 0.0 and sg.derivative(sig, t) > 0.0)
+
+    def resolve(self, t, y, modes, events, at_crossing=()):
+        """Modelica-style mode resolution at time t; returns new modes and (projected) y."""
+        modes = list(modes)
+        nd = self.ndof
+        wscale = 1.0 + float(np.max(np.abs(y[nd:2 * nd]), initial=0.0))
+        candidates = {}
+        _, aux = self.evaluate(t, y, [MODE_FREE] * self.ncl)
+        for ci in range(self.ncl):
+            dw = aux["cl_dw"][ci]
+            closed = self.is_closed(ci, t)
+            if not closed:
+                if modes[ci] != MODE_FREE:
+                    events.append((t, self.clutches[ci].name, "open", MODE_FREE))
+                modes[ci] = MODE_FREE
+            elif modes[ci] == MODE_FREE:
+                if abs(dw) > 1e-9 * wscale:
+                    modes[ci] = 1 if dw > 0 else -1
+                    events.append((t, self.clutches[ci].name, "close", modes[ci]))
+                else:
+                    modes[ci] = MODE_STUCK
+                    candidates[ci] = "close"
+            elif modes[ci] in (1, -1) and (ci in at_crossing or modes[ci] * dw <= 1e-9 * wscale):
+                candidates[ci] = "crossing"
+                modes[ci] = MODE_STUCK
+        for _ in range(self.ncl + 1):
+            y = self.project(t, y, modes)
+            _, aux = self.evaluate(t, y, modes)
+            worst, worst_ratio = None, 1.0 + 1e-12
+            for ci in range(self.ncl):
+                if modes[ci] == MODE_STUCK:
+                    cap = self.capacity(ci, t)
+                    ratio = abs(aux["cl_tau"][ci]) / cap if cap > 0 else np.inf
+                    if ratio > worst_ratio:
+                        worst, worst_ratio = ci, ratio
+            if worst is None:
+                break
+            modes[worst] = -1 if aux["cl_tau"][worst] > 0 else 1
+            why = candidates.pop(worst, None)
+            kind = "reverse" if why == "crossing" else "close" if why == "close" else "breakaway"
+            events.append((t, self.clutches[worst].name, kind, modes[worst]))
+        for ci, why in candidates.items():
+            if why == "close":
+                events.append((t, self.clutches[ci].name, "close", MODE_STUCK))
+            events.append((t, self.clutches[ci].name, "stick", MODE_STUCK))
+        return modes, y
+
+    def event_functions(self, modes, speed_limit):
+        """scipy event functions for the current modes (all terminal); tags say which."""
+        nd = self.ndof
+        funcs, tags = [], []
+
+        def add(fn, direction, tag):
+            fn.terminal = True
+            fn.direction = direction
+            funcs.append(fn)
+            tags.append(tag)
+
+        for ci, cl in enumerate(self.clutches):
+            m = modes[ci]
+            if m in (1, -1):
+                add(lambda t, y, ci=ci: self._dw(ci, t, y), -m, ("crossing", ci))
+            elif m == MODE_STUCK:
+                add(lambda t, y, ci=ci: abs(self.evaluate(t, y, modes)[1]["cl_tau"][ci]) - self.capacity(ci, t),
+                    1, ("breakaway", ci))
+            sig = cl.normal_force
+            if m == MODE_FREE:
+                # small positive threshold: a force resting at exactly 0 must not fire every step
+                add(lambda t, y, sig=sig: sg.evaluate(sig, t) - 1e-9, 1, ("force", ci))
+            else:
+                add(lambda t, y, sig=sig: sg.evaluate(sig, t), -1, ("force", ci))
+        add(lambda t, y: float(np.max(np.abs(y[nd:2 * nd]), initial=0.0)) - speed_limit, 1, ("diverged", -1))
+        return funcs, tags
+
+    def _dw(self, ci, t, y):
+        nd = self.ndof
+        q, w, qk = y[:nd], y[nd:2 * nd], y[2 * nd:2 * nd + self.nkin]
+        cl = self.clutches[ci]
+        return self.node(cl.b, t, q, w, qk)[1] - self.node(cl.a, t, q, w, qk)[1]
+
+    def initial_state(self):
+        f = self.c.floats
+        ncl = self.ncl
+        return np.concatenate([f["q0"], f["w0"], f["kin_phi0"], np.zeros(ncl + 2)])
+
+    def raw_row(self, t, y, modes):
+        _, aux = self.evaluate(t, y, modes)
+        nd, nk = self.ndof, self.nkin
+        ncl = self.ncl
+        return np.concatenate([
+            y[:2 * nd + nk], aux["wk"], aux["cl_dw"], aux["cl_tau"], np.asarray(modes, dtype=float),
+            aux["cl_F"], aux["sp_tau"], y[2 * nd + nk:2 * nd + nk + ncl + 2],
+        ])
+
+
+def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10, atol=1e-10,
+                        max_events=100_000, speed_limit=1e5):
+    """Integrate one network with located mode switches.
+
+    Returns
+    -------
+    t : ndarray (n_out,) [s]
+    raw : ndarray (n_out, n_var) in :class:`~judderlab.drivetrain.layout.RawLayout` order
+    events : list of (time [s], clutch name, kind, mode after)
+    status : str ("ok", "diverged", "too-many-events", "failed")
+    message : str
+    """
+    from scipy.integrate import solve_ivp
+
+    from judderlab.drivetrain.network import signal_list
+
+    model = ReferenceModel(network, compiled)
+    n_out = int(np.floor(t_end / output_interval + 1e-9)) + 1
+    t_out = np.arange(n_out) * output_interval
+    bps = sorted({b for s in signal_list(network) for b in sg.breakpoints(s) if 0.0 < b < t_end})
+    edges = [0.0, *bps, t_end]
+    events: list = []
+    y = model.initial_state()
+    modes, y = model.resolve(0.0, y, [MODE_FREE] * model.ncl, events)
+    pieces = []  # (t0, t1, dense solution, modes)
+    status, message = "ok", ""
+    t = 0.0
+    max_step = max(output_interval, 1e-6) * 10
+    for seg in range(len(edges) - 1):
+        t_stop = edges[seg + 1]
+        if seg > 0:
+            modes, y = model.resolve(t, y, modes, events)
+        while t < t_stop and status == "ok":
+            funcs, tags = model.event_functions(modes, speed_limit)
+            try:
+                sol = solve_ivp(lambda tt, yy: model.evaluate(tt, yy, modes)[0], (t, t_stop), y,
+                                method="DOP853", rtol=rtol, atol=atol, events=funcs,
+                                dense_output=True, max_step=max_step)
+            except SimulationError as exc:
+                status, message = "failed", str(exc)
+                break
+            if sol.status == -1:
+                status, message = "failed", f"integration failed at t = {sol.t[-1]:.6g} s: {sol.message}"
+                break
+            t_new = float(sol.t[-1])
+            pieces.append((t, t_new, sol.sol, list(modes)))
+            y = sol.y[:, -1].copy()
+            t = t_new
+            if sol.status == 1:
+                fired = [i for i, te in enumerate(sol.t_events) if len(te)]
+                if any(tags[i][0] == "diverged" for i in fired):
+                    status, message = "diverged", f"speeds exceed {speed_limit:g} rad/s at t = {t:.6g} s"
+                    break
+                crossing = {tags[i][1] for i in fired if tags[i][0] == "crossing"}
+                modes, y = model.resolve(t, y, modes, events, at_crossing=crossing)
+                if len(events) > max_events:
+                    status, message = "too-many-events", f"more than {max_events} mode switches by t = {t:.6g} s"
+            if not np.all(np.isfinite(y)):
+                status, message = "diverged", f"state is not finite at t = {t:.6g} s"
+        if status != "ok":
+            break
+    # sample the pieces at the output times (a time on a piece boundary takes the later piece)
+    rows, times = [], []
+    k = 0
+    for i, (t0, t1, dense, pm) in enumerate(pieces):
+        last = i == len(pieces) - 1
+        while k < n_out and (t_out[k] < t1 or (last and t_out[k] <= t1 + 1e-12)):
+            if t_out[k] >= t0 - 1e-12:
+                yk = dense(t_out[k])
+                rows.append(model.raw_row(t_out[k], yk, pm))
+                times.append(t_out[k])
+            k += 1
+    raw = np.asarray(rows).reshape(len(rows), model.layout.size)
+    return np.asarray(times), raw, events, status, message
+
+
+_ = EVENT_CODES  # kinds used above are those of layout.EVENT_KINDS

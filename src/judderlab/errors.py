@@ -1,0 +1,102 @@
+"""Named exceptions.  Every error judderlab raises on purpose derives from JudderlabError.
+
+The CLI turns a JudderlabError into ``error: <message>`` and exit status 2; anything else
+escaping is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+from os import PathLike, fspath
+
+__all__ = [
+    "JudderlabError",
+    "ModelError",
+    "UnitError",
+    "InputFileError",
+    "IdentificationError",
+    "SimulationError",
+]
+
+
+class JudderlabError(Exception):
+    """Base class of all judderlab errors."""
+
+
+def _located(*parts: str | None) -> str:
+    """Join ``file: where: message``, leaving out the parts that are missing."""
+    return ": ".join(part for part in parts if part)
+
+
+def _rebuild(cls: type, message: str, location: dict) -> Exception:
+    return cls(message, **location)
+
+
+class ModelError(JudderlabError):
+    """An invalid model or network description.
+
+    ``str(err)`` reads ``model.toml: components.clutch1.normal_force: expected a force,
+    got '500 rpm'``; missing parts are left out.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong.
+    file : str or path, optional
+        The model file the description came from.
+    field : str, optional
+        Dotted path of the offending entry, e.g. ``components.clutch1.normal_force``.
+    """
+
+    def __init__(self, message: str, *, file: str | PathLike[str] | None = None,
+                 field: str | None = None) -> None:
+        super().__init__(message)
+        self.message = message
+        self.file = None if file is None else fspath(file)
+        self.field = field
+
+    def __str__(self) -> str:
+        return _located(self.file, self.field, self.message)
+
+    def __reduce__(self):  # keep file/field when pickled (process pools, dask)
+        return _rebuild, (type(self), self.message, {"file": self.file, "field": self.field})
+
+
+class UnitError(ModelError):
+    """A value with a missing, unparsable or wrong-dimension unit, or a non-finite value."""
+
+
+class InputFileError(JudderlabError):
+    """A measurement or data file that cannot be read or lacks a required channel.
+
+    ``str(err)`` reads ``run3.tdms: clutch_torque: channel not found``.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong.
+    file : str or path, optional
+        The file being read.
+    channel : str, optional
+        The channel concerned.
+    """
+
+    def __init__(self, message: str, *, file: str | PathLike[str] | None = None,
+                 channel: str | None = None) -> None:
+        super().__init__(message)
+        self.message = message
+        self.file = None if file is None else fspath(file)
+        self.channel = channel
+
+    def __str__(self) -> str:
+        return _located(self.file, self.channel, self.message)
+
+    def __reduce__(self):
+        return _rebuild, (type(self), self.message, {"file": self.file, "channel": self.channel})
+
+
+class IdentificationError(JudderlabError):
+    """A friction-law fit that failed or that the data cannot support."""
+
+
+class SimulationError(JudderlabError):
+    """A simulation that could not be carried out (step-size collapse, non-finite state, ...)."""

@@ -1,0 +1,258 @@
+"""Friction-coefficient laws mu(v) of the sliding speed.
+
+``v`` is the sliding speed at the mean friction radius, v = r_m * |w_rel| [m/s] (digest
+§2 and architecture conventions); every law is defined for v >= 0 and gives the friction
+coefficient [-] and its gradient dmu/dv [s/m].
+
+Plain functions work on scalars and arrays alike; the frozen dataclasses hold a law's
+parameters (keys equal the functions' keyword arguments) and compile to the arrays the
+kernels read.
+
+References
+----------
+[1] I. R. S. Gregori, "Estudo da influência do material de atrito dos discos de
+    embreagem sobre o fenômeno de trepidação (judder) em veículos", MSc thesis,
+    FEI, 2010.
+[2] B. Armstrong-Hélouvry, P. Dupont, C. Canudas de Wit, "A survey of models, analysis
+    tools and compensation methods for the control of machines with friction",
+    Automatica 30 (1994).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Union
+
+import numpy as np
+
+__all__ = [
+    "friction_linear",
+    "friction_polynomial",
+    "friction_stribeck",
+    "friction_table",
+    "LinearFriction",
+    "PolynomialFriction",
+    "StribeckFriction",
+    "TableFriction",
+    "FrictionLaw",
+    "LAW_LINEAR",
+    "LAW_POLYNOMIAL",
+    "LAW_STRIBECK",
+    "LAW_TABLE",
+]
+
+LAW_LINEAR, LAW_POLYNOMIAL, LAW_STRIBECK, LAW_TABLE = range(4)
+
+
+def friction_linear(v, mu0, gradient):
+    """Coulomb + viscous law mu = mu0 + gradient * v.
+
+    Parameters
+    ----------
+    v : array_like
+        sliding speed at the mean radius. [m/s]
+    mu0 : float
+        friction coefficient at zero sliding speed. [-]
+    gradient : float
+        friction gradient mu' = dmu/dv. [s/m]
+
+    Returns
+    -------
+    mu, dmu_dv : ndarray
+        friction coefficient [-] and its gradient [s/m].
+
+    Notes
+    -----
+    The law the thesis found best for organic facings, e.g. mu = 0.418 + 0.013 v,
+    and the gradient definition mu' = (mu2 - mu1)/(v2 - v1), Eq. (4.1) in [1].
+    """
+    v = np.asarray(v, dtype=float)
+    return mu0 + gradient * v, np.full_like(v, gradient)
+
+
+def friction_polynomial(v, coefficients):
+    """Polynomial law mu = sum_k coefficients[k] * v**k.
+
+    Parameters
+    ----------
+    v : array_like
+        sliding speed. [m/s]
+    coefficients : sequence of float
+        c_0 [-], c_1 [s/m], c_2 [s²/m²], ... in increasing power.
+
+    Notes
+    -----
+    The thesis needed a 2nd-degree polynomial for material F6 at 250 °C (§7 of the digest).
+    """
+    v = np.asarray(v, dtype=float)
+    c = np.asarray(coefficients, dtype=float)
+    mu = np.polynomial.polynomial.polyval(v, c)
+    dmu = np.polynomial.polynomial.polyval(v, np.polynomial.polynomial.polyder(c)) if c.size > 1 else np.zeros_like(v)
+    return mu, dmu
+
+
+def friction_stribeck(v, mu_coulomb, mu_static, stribeck_velocity, exponent=2.0, viscous=0.0):
+    """Stribeck law mu = mu_C + (mu_S - mu_C) exp(-|v/v_s|^delta) + mu_v v.
+
+    Parameters
+    ----------
+    v : array_like
+        sliding speed. [m/s]
+    mu_coulomb, mu_static : float
+        Coulomb (kinetic) and static friction coefficients. [-]
+    stribeck_velocity : float
+        Stribeck velocity v_s > 0. [m/s]
+    exponent : float
+        shape exponent delta_s > 0. [-]
+    viscous : float
+        viscous gradient. [s/m]
+
+    Notes
+    -----
+    Eq. (3.6) in [1], divided by the normal force; see also [2].
+    """
+    v = np.abs(np.asarray(v, dtype=float))
+    x = v / stribeck_velocity
+    e = np.exp(-(x**exponent))
+    mu = mu_coulomb + (mu_static - mu_coulomb) * e + viscous * v
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dx = np.where(x > 0, exponent * x ** (exponent - 1.0), 0.0 if exponent >= 1 else np.inf)
+    dmu = -(mu_static - mu_coulomb) * e * dx / stribeck_velocity + viscous
+    return mu, dmu
+
+
+def friction_table(v, speeds, mu):
+    """Piecewise-linear law through (speeds [m/s], mu [-]), held constant outside."""
+    v = np.asarray(v, dtype=float)
+    x = np.asarray(speeds, dtype=float)
+    y = np.asarray(mu, dtype=float)
+    val = np.interp(v, x, y)
+    if x.size < 2:
+        return val, np.zeros_like(v)
+    slopes = np.diff(y) / np.diff(x)
+    k = np.clip(np.searchsorted(x, v, side="right") - 1, 0, x.size - 2)
+    inside = (v >= x[0]) & (v < x[-1])
+    return val, np.where(inside, slopes[k], 0.0)
+
+
+def _check_finite(name, **values):
+    for key, val in values.items():
+        arr = np.asarray(val, dtype=float)
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name}.{key} must be finite, got {val!r}")
+
+
+@dataclass(frozen=True)
+class LinearFriction:
+    """mu = mu0 + gradient * v. mu0 [-], gradient [s/m]."""
+
+    mu0: float
+    gradient: float = 0.0
+    kind = "linear"
+
+    def __post_init__(self):
+        _check_finite("linear", mu0=self.mu0, gradient=self.gradient)
+
+    def mu(self, v):
+        return friction_linear(v, self.mu0, self.gradient)[0]
+
+    def dmu_dv(self, v):
+        return friction_linear(v, self.mu0, self.gradient)[1]
+
+    def _compiled(self):
+        return LAW_LINEAR, [self.mu0, self.gradient]
+
+
+@dataclass(frozen=True)
+class PolynomialFriction:
+    """mu = sum_k coefficients[k] v^k, coefficients in increasing power."""
+
+    coefficients: tuple
+    kind = "polynomial"
+
+    def __post_init__(self):
+        c = tuple(float(x) for x in np.atleast_1d(np.asarray(self.coefficients, dtype=float)))
+        if not c:
+            raise ValueError("polynomial.coefficients must not be empty")
+        _check_finite("polynomial", coefficients=c)
+        object.__setattr__(self, "coefficients", c)
+
+    def mu(self, v):
+        return friction_polynomial(v, self.coefficients)[0]
+
+    def dmu_dv(self, v):
+        return friction_polynomial(v, self.coefficients)[1]
+
+    def _compiled(self):
+        return LAW_POLYNOMIAL, [float(len(self.coefficients)), *self.coefficients]
+
+
+@dataclass(frozen=True)
+class StribeckFriction:
+    """Stribeck law; see :func:`friction_stribeck` for the parameters and units."""
+
+    mu_coulomb: float
+    mu_static: float
+    stribeck_velocity: float
+    exponent: float = 2.0
+    viscous: float = 0.0
+    kind = "stribeck"
+
+    def __post_init__(self):
+        _check_finite(
+            "stribeck", mu_coulomb=self.mu_coulomb, mu_static=self.mu_static,
+            stribeck_velocity=self.stribeck_velocity, exponent=self.exponent, viscous=self.viscous,
+        )
+        if not self.stribeck_velocity > 0:
+            raise ValueError(f"stribeck.stribeck_velocity must be > 0 m/s, got {self.stribeck_velocity!r}")
+        if not self.exponent >= 1:
+            raise ValueError(f"stribeck.exponent must be >= 1, got {self.exponent!r}")
+
+    def _params(self):
+        return dict(mu_coulomb=self.mu_coulomb, mu_static=self.mu_static,
+                    stribeck_velocity=self.stribeck_velocity, exponent=self.exponent,
+                    viscous=self.viscous)
+
+    def mu(self, v):
+        return friction_stribeck(v, **self._params())[0]
+
+    def dmu_dv(self, v):
+        return friction_stribeck(v, **self._params())[1]
+
+    def _compiled(self):
+        return LAW_STRIBECK, [self.mu_coulomb, self.mu_static, self.stribeck_velocity,
+                              self.exponent, self.viscous]
+
+
+@dataclass(frozen=True)
+class TableFriction:
+    """Piecewise-linear mu(v) through ``speeds`` [m/s] (strictly increasing) and ``mu`` [-]."""
+
+    speeds: tuple
+    mu_values: tuple
+    kind = "table"
+
+    def __post_init__(self):
+        x = np.asarray(self.speeds, dtype=float)
+        y = np.asarray(self.mu_values, dtype=float)
+        if x.ndim != 1 or x.size < 1 or x.shape != y.shape:
+            raise ValueError("table friction needs 1-D speeds and mu_values of equal, non-zero length")
+        _check_finite("table", speeds=x, mu_values=y)
+        if np.any(np.diff(x) <= 0):
+            raise ValueError("table.speeds must be strictly increasing")
+        if x[0] < 0:
+            raise ValueError("table.speeds must be >= 0 m/s")
+        object.__setattr__(self, "speeds", tuple(float(v) for v in x))
+        object.__setattr__(self, "mu_values", tuple(float(v) for v in y))
+
+    def mu(self, v):
+        return friction_table(v, self.speeds, self.mu_values)[0]
+
+    def dmu_dv(self, v):
+        return friction_table(v, self.speeds, self.mu_values)[1]
+
+    def _compiled(self):
+        return LAW_TABLE, [float(len(self.speeds)), *self.speeds, *self.mu_values]
+
+
+FrictionLaw = Union[LinearFriction, PolynomialFriction, StribeckFriction, TableFriction]
