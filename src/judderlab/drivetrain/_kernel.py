@@ -38,7 +38,7 @@ _EV_STICK, _EV_BREAKAWAY, _EV_REVERSE, _EV_OPEN, _EV_CLOSE = 1, 2, 3, 4, 5
 _STATUS_OK, _STATUS_DIVERGED, _STATUS_TIEUP = 0, 1, 2
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _jl_signals(t, ops, bounds, par, val, der, stack, dstack):
     """Evaluate every signal at time t: val, der (n_sig, B) <- value and time derivative."""
     nb = par.shape[1]
@@ -116,7 +116,7 @@ def _jl_signals(t, ops, bounds, par, val, der, stack, dstack):
             der[s, b] = dstack[0, b]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _jl_mu(law, lp, c, b, v):
     """Friction coefficient of clutch c, member b, at sliding speed v [m/s]."""
     if law == _LAW_LINEAR:
@@ -145,7 +145,7 @@ def _jl_mu(law, lp, c, b, v):
     return y0 + (lp[c, k + n + 1, b] - y0) * (v - x0) / (lp[c, k + 1, b] - x0)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _jl_end_speed(dof, kin, r, w, wk, b):
     if dof >= 0:
         return r * w[dof, b]
@@ -154,7 +154,7 @@ def _jl_end_speed(dof, kin, r, w, wk, b):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _jl_end_angle(dof, kin, r, q, qk, b):
     if dof >= 0:
         return r * q[dof, b]
@@ -163,7 +163,7 @@ def _jl_end_angle(dof, kin, r, q, qk, b):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _jl_solve(A, x, m):
     """Solve A x = x in place (m x m, Gaussian elimination, partial pivoting); False if singular."""
     for k in range(m):
@@ -196,7 +196,7 @@ def _jl_solve(A, x, m):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _jl_constraint_matrix(cl_a_dof, cl_b_dof, cl_ra, cl_rb, M, idx, m, b, A):
     """A = G M^-1 G^T over the m stuck clutches idx[:m] of member b."""
     for i in range(m):
@@ -217,7 +217,7 @@ def _jl_constraint_matrix(cl_a_dof, cl_b_dof, cl_ra, cl_rb, M, idx, m, b, A):
             A[i, j] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _jl_eval(
     q, w, qk, wk, ak, modes, sig, M, Mk,
     sp_a_dof, sp_a_kin, sp_b_dof, sp_b_kin, sp_ra, sp_rb, sp_k, sp_c, sp_phi0,
@@ -341,7 +341,7 @@ def _jl_eval(
             alpha[d, b] /= M[d, b]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _jl_project(b, w, wk, modes, M, cl_a_dof, cl_a_kin, cl_b_dof, cl_b_kin, cl_ra, cl_rb,
                 scr_A, scr_x, scr_idx):
     """Project member b's speeds onto w_rel = 0 of its stuck clutches; return the energy removed [J]."""
@@ -375,7 +375,7 @@ def _jl_project(b, w, wk, modes, M, cl_a_dof, cl_a_kin, cl_b_dof, cl_b_kin, cl_r
     return ke0 - ke1
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, kind, mode):
     n = ev_count[b]
     if n < ev_time.shape[1]:
@@ -386,7 +386,7 @@ def _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, kind, mode):
     ev_count[b] = n + 1
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _jl_run(
     n_steps, dt, n_sub,
     q, w, qk, E, modes, M, Mk, kin_sig, kin_scale,
@@ -572,7 +572,8 @@ def _jl_run(
                     else:
                         wk[k, b] = kin_scale[k, b] * sig1[kin_sig[k], b]
                         ak[k, b] = kin_scale[k, b] * dsig1[kin_sig[k], b]
-            _jl_eval(qs, ws, qks, wk, ak, modes, sigh if st < 3 else sig1, M, Mk,
+            sig_st = sigh if st < 3 else sig1
+            _jl_eval(qs, ws, qks, wk, ak, modes, sig_st, M, Mk,
                      sp_a_dof, sp_a_kin, sp_b_dof, sp_b_kin, sp_ra, sp_rb, sp_k, sp_c, sp_phi0,
                      tq_dof, tq_kin, tq_r, tq_sig,
                      cl_a_dof, cl_a_kin, cl_b_dof, cl_b_kin, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,

@@ -1,0 +1,220 @@
+"""Simulation results: time series with named columns, events, energies, status."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from judderlab.drivetrain.layout import RawLayout
+
+__all__ = ["Event", "SimulationResult", "BatchResult", "write_text_atomic"]
+
+
+@dataclass(frozen=True)
+class Event:
+    """A clutch mode switch.
+
+    time [s]; component: clutch or brake name; kind: "stick", "breakaway", "reverse",
+    "open" or "close"; mode: the mode after the switch (+1 forward slip, 0 stuck,
+    -1 backward slip, 2 free).
+    """
+
+    time: float
+    component: str
+    kind: str
+    mode: int
+
+
+def write_text_atomic(path, text: str) -> None:
+    """Write ``text`` to ``path`` via a temporary file in the same folder and a rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _column_spec(compiled):
+    """(name, unit, function raw -> column) for every output column."""
+    L = RawLayout.of(compiled).slices()
+    specs = []
+    nodes = list(compiled.node_map.items())
+    for node, (kind, idx, r) in nodes:
+        if kind == "fixed":
+            continue
+        if kind == "dof":
+            qs, ws = L["q"].start + idx, L["w"].start + idx
+        else:
+            qs, ws = L["qk"].start + idx, L["wk"].start + idx
+        specs.append((f"{node}.phi", "rad", lambda raw, qs=qs, r=r: r * raw[:, qs]))
+        specs.append((f"{node}.w", "rad/s", lambda raw, ws=ws, r=r: r * raw[:, ws]))
+    rm = compiled.floats["cl_rm"]
+    for c, name in enumerate(compiled.clutch_names):
+        specs += [
+            (f"{name}.w_rel", "rad/s", lambda raw, i=L["cl_dw"].start + c: raw[:, i]),
+            (f"{name}.v", "m/s", lambda raw, i=L["cl_dw"].start + c, rm=rm[c]: rm * np.abs(raw[:, i])),
+            (f"{name}.tau", "N*m", lambda raw, i=L["cl_tau"].start + c: raw[:, i]),
+            (f"{name}.mode", "-", lambda raw, i=L["cl_mode"].start + c: raw[:, i]),
+            (f"{name}.F_n", "N", lambda raw, i=L["cl_F"].start + c: raw[:, i]),
+            (f"{name}.E", "J", lambda raw, i=L["E_cl"].start + c: raw[:, i]),
+        ]
+    for e, name in enumerate(compiled.spring_names):
+        specs.append((f"{name}.tau", "N*m", lambda raw, i=L["sp_tau"].start + e: raw[:, i]))
+    specs.append(("E_damper", "J", lambda raw, i=L["E_damp"].start: raw[:, i]))
+    specs.append(("W_sources", "J", lambda raw, i=L["W_src"].start: raw[:, i]))
+    return specs
+
+
+@dataclass
+class SimulationResult:
+    """Result of one simulation.
+
+    Attributes
+    ----------
+    t : ndarray (n,)
+        output times. [s]
+    columns : dict of ndarray (n,)
+        ``<component>.<quantity>``: ``J.phi`` [rad], ``J.w`` [rad/s] per inertia and
+        driven node; ``clutch.w_rel`` (w_b - w_a) [rad/s], ``clutch.v`` sliding speed at
+        r_m [m/s], ``clutch.tau`` torque on node b [N*m], ``clutch.mode`` (+1, 0, -1, 2),
+        ``clutch.F_n`` [N], ``clutch.E`` dissipated energy so far [J];
+        ``spring.tau`` torque on node b [N*m]; ``E_damper`` damper losses [J];
+        ``W_sources`` work done by all torque and speed sources [J].
+    events : list of Event
+    status : str
+        "ok", "diverged", "tie-up", "too-many-events" or "failed"; anything but "ok"
+        means the series stop where the integration stopped (``message`` says why).
+    metadata : dict
+        judderlab version, solver and its settings, end time, output interval.
+    """
+
+    t: np.ndarray
+    columns: dict
+    units: dict
+    events: list
+    status: str
+    message: str
+    metadata: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
+
+    def __getitem__(self, name):
+        return self.columns[name]
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def dissipated(self) -> dict:
+        """Energy dissipated per clutch over the run [J]."""
+        return {k[:-2]: float(v[-1]) if len(v) else 0.0 for k, v in self.columns.items() if k.endswith(".E")}
+
+    def events_of(self, component=None, kind=None) -> list:
+        return [e for e in self.events
+                if (component is None or e.component == component) and (kind is None or e.kind == kind)]
+
+    def to_frame(self):
+        """The time series as a pandas DataFrame indexed by time [s] (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError as exc:  # pragma: no cover - depends on the environment
+            raise ImportError("to_frame() needs pandas: pip install pandas") from exc
+        return pd.DataFrame(self.columns, index=pd.Index(self.t, name="t"))
+
+    def to_csv_text(self) -> str:
+        names = list(self.columns)
+        header = ["# " + json.dumps({k: self.metadata[k] for k in sorted(self.metadata)}, default=str),
+                  ",".join(["t"] + names),
+                  ",".join(["s"] + [self.units.get(n, "") for n in names])]
+        header[2] = "# units: " + header[2]
+        data = np.column_stack([self.t] + [self.columns[n] for n in names]) if len(self.t) else np.zeros((0, 1 + len(names)))
+        lines = [",".join(repr(float(x)) for x in row) for row in data]
+        return "\n".join([header[0], header[2], header[1], *lines]) + "\n"
+
+    def write_csv(self, path) -> Path:
+        """Write the series as CSV (comment lines: metadata, units), atomically."""
+        write_text_atomic(path, self.to_csv_text())
+        return Path(path)
+
+    def summary(self) -> dict:
+        """JSON-serialisable summary: status, events, energies, final speeds."""
+        final = {k: float(v[-1]) for k, v in self.columns.items() if k.endswith(".w") and len(v)}
+        return {
+            "status": self.status,
+            "message": self.message,
+            "t_end": float(self.t[-1]) if len(self.t) else None,
+            "events": [dict(time=e.time, component=e.component, kind=e.kind, mode=e.mode) for e in self.events],
+            "dissipated_energy_J": self.dissipated,
+            "damper_loss_J": float(self.columns["E_damper"][-1]) if len(self.t) else 0.0,
+            "source_work_J": float(self.columns["W_sources"][-1]) if len(self.t) else 0.0,
+            "final_speeds_rad_s": final,
+            "warnings": list(self.warnings),
+            "metadata": self.metadata,
+        }
+
+    def plot(self, columns=None, ax=None):
+        """Plot columns against time (matplotlib imported here only)."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        for name in columns or [k for k in self.columns if k.endswith(".w")]:
+            ax.plot(self.t, self.columns[name], label=f"{name} [{self.units.get(name, '')}]")
+        ax.set_xlabel("t [s]")
+        ax.legend()
+        return ax
+
+
+def build_result(compiled, t, raw, events, status, message, metadata, warnings=()):
+    specs = _column_spec(compiled)
+    columns = {name: fn(raw) for name, _, fn in specs}
+    units = {name: unit for name, unit, _ in specs}
+    return SimulationResult(t=np.asarray(t, dtype=float), columns=columns, units=units, events=list(events),
+                            status=status, message=message, metadata=dict(metadata), warnings=list(warnings))
+
+
+@dataclass
+class BatchResult:
+    """Results of a batch of one topology: ``len(batch)`` members, each a SimulationResult.
+
+    ``column(name)`` gives an array (batch, n) with NaN-free values up to each member's
+    stop; ``status`` lists each member's status.
+    """
+
+    t: np.ndarray
+    raw: np.ndarray  # (B, n, n_var)
+    compiled: list  # one Compiled per member (factors and radii may differ)
+    events: list
+    status: list
+    messages: list
+    n_valid: np.ndarray
+    metadata: dict
+    warnings: list
+
+    def __len__(self):
+        return self.raw.shape[0]
+
+    def __getitem__(self, i) -> SimulationResult:
+        n = int(self.n_valid[i])
+        return build_result(self.compiled[i], self.t[:n], self.raw[i, :n], self.events[i], self.status[i],
+                            self.messages[i], {**self.metadata, "member": int(i)}, self.warnings[i])
+
+    def column(self, name) -> np.ndarray:
+        out = []
+        for i in range(len(self)):
+            fn = next((f for cname, _, f in _column_spec(self.compiled[i]) if cname == name), None)
+            if fn is None:
+                raise KeyError(name)
+            out.append(fn(self.raw[i]))
+        return np.stack(out)
