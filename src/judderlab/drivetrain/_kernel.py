@@ -4,7 +4,9 @@ Array-only and private; :func:`judderlab.drivetrain.simulate.simulate_batch` wra
 
 Axis convention: every float parameter and state array has the batch as its LAST
 axis, shape (..., B), so that the inner loops run over contiguous batch members and
-vectorise; integer arrays (topology) have no batch axis.
+vectorise; integer arrays (topology) have no batch axis. Node endpoints index
+*extended rows*: the ndof free clusters, then the nkin speed-prescribed clusters, then
+one ground row (always zero), so element loops need no branch on the endpoint kind.
 
 Scheme: classical 4th-order Runge-Kutta with the clutch modes frozen over a step
 (slipping torque sign from the mode, stuck clutches as constraints solved for their
@@ -146,24 +148,6 @@ def _jl_mu(law, lp, c, b, v):
 
 
 @njit(cache=True, nogil=True)
-def _jl_end_speed(dof, kin, r, w, wk, b):
-    if dof >= 0:
-        return r * w[dof, b]
-    if kin >= 0:
-        return r * wk[kin, b]
-    return 0.0
-
-
-@njit(cache=True, nogil=True)
-def _jl_end_angle(dof, kin, r, q, qk, b):
-    if dof >= 0:
-        return r * q[dof, b]
-    if kin >= 0:
-        return r * qk[kin, b]
-    return 0.0
-
-
-@njit(cache=True, nogil=True)
 def _jl_solve(A, x, m):
     """Solve A x = x in place (m x m, Gaussian elimination, partial pivoting); False if singular."""
     for k in range(m):
@@ -197,124 +181,114 @@ def _jl_solve(A, x, m):
 
 
 @njit(cache=True, nogil=True)
-def _jl_constraint_matrix(cl_a_dof, cl_b_dof, cl_ra, cl_rb, M, idx, m, b, A):
-    """A = G M^-1 G^T over the m stuck clutches idx[:m] of member b."""
+def _jl_constraint_matrix(cl_a, cl_b, cl_ra, cl_rb, Minv, idx, m, b, A):
+    """A = G M^-1 G^T over the m stuck clutches idx[:m] of member b (rows of Minv: 0 if prescribed)."""
     for i in range(m):
         ci = idx[i]
         for j in range(m):
             cj = idx[j]
             acc = 0.0
-            if cl_b_dof[ci] >= 0:
-                if cl_b_dof[ci] == cl_b_dof[cj]:
-                    acc += cl_rb[ci, b] * cl_rb[cj, b] / M[cl_b_dof[ci], b]
-                if cl_b_dof[ci] == cl_a_dof[cj]:
-                    acc -= cl_rb[ci, b] * cl_ra[cj, b] / M[cl_b_dof[ci], b]
-            if cl_a_dof[ci] >= 0:
-                if cl_a_dof[ci] == cl_b_dof[cj]:
-                    acc -= cl_ra[ci, b] * cl_rb[cj, b] / M[cl_a_dof[ci], b]
-                if cl_a_dof[ci] == cl_a_dof[cj]:
-                    acc += cl_ra[ci, b] * cl_ra[cj, b] / M[cl_a_dof[ci], b]
+            if cl_b[ci] == cl_b[cj]:
+                acc += cl_rb[ci, b] * cl_rb[cj, b] * Minv[cl_b[ci], b]
+            if cl_b[ci] == cl_a[cj]:
+                acc -= cl_rb[ci, b] * cl_ra[cj, b] * Minv[cl_b[ci], b]
+            if cl_a[ci] == cl_b[cj]:
+                acc -= cl_ra[ci, b] * cl_rb[cj, b] * Minv[cl_a[ci], b]
+            if cl_a[ci] == cl_a[cj]:
+                acc += cl_ra[ci, b] * cl_ra[cj, b] * Minv[cl_a[ci], b]
             A[i, j] = acc
 
 
 @njit(cache=True, nogil=True)
 def _jl_eval(
-    q, w, qk, wk, ak, modes, sig, M, Mk,
-    sp_a_dof, sp_a_kin, sp_b_dof, sp_b_kin, sp_ra, sp_rb, sp_k, sp_c, sp_phi0,
-    tq_dof, tq_kin, tq_r, tq_sig,
-    cl_a_dof, cl_a_kin, cl_b_dof, cl_b_kin, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
-    alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status,
+    Q, W, AK, modes, sig, Minv, Mk, ndof, nkin,
+    sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0,
+    tq_n, tq_r, tq_sig,
+    cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
+    F, alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck,
 ):
     """Accelerations, element torques and energy rates for frozen modes (all members).
 
-    dE rows: per clutch dissipation rate, damper loss rate, source power [W].
-    Members with status != 0 are skipped.
+    Q, W, AK, F, Minv: extended rows (ndof clusters, nkin prescribed clusters, ground),
+    shape (ndof + nkin + 1, B). dE rows: per clutch dissipation rate, damper loss rate,
+    source power [W]. Members with status != 0 are skipped in the constraint solve;
+n_stuck: number of stuck clutches over the whole batch (0 skips the solve).
     """
-    ndof, nb = M.shape
-    ncl = cl_a_dof.shape[0]
-    nkin = Mk.shape[0]
-    for d in range(ndof):
+    nrow, nb = F.shape
+    ncl = cl_a.shape[0]
+    for r in range(nrow):
         for b in range(nb):
-            alpha[d, b] = 0.0  # used as the force accumulator until the final division
+            F[r, b] = 0.0
     for r in range(dE.shape[0]):
         for b in range(nb):
             dE[r, b] = 0.0
-    for e in range(sp_a_dof.shape[0]):
-        ad, ak_, bd, bk = sp_a_dof[e], sp_a_kin[e], sp_b_dof[e], sp_b_kin[e]
+    for e in range(sp_a.shape[0]):
+        ia = sp_a[e]
+        ib = sp_b[e]
         for b in range(nb):
-            pa = _jl_end_angle(ad, ak_, sp_ra[e, b], q, qk, b)
-            pb = _jl_end_angle(bd, bk, sp_rb[e, b], q, qk, b)
-            va = _jl_end_speed(ad, ak_, sp_ra[e, b], w, wk, b)
-            vb = _jl_end_speed(bd, bk, sp_rb[e, b], w, wk, b)
-            dv = vb - va
-            tau = -sp_k[e, b] * (pb - pa - sp_phi0[e, b]) - sp_c[e, b] * dv
+            ra = sp_ra[e, b]
+            rb = sp_rb[e, b]
+            dv = rb * W[ib, b] - ra * W[ia, b]
+            tau = -sp_k[e, b] * (rb * Q[ib, b] - ra * Q[ia, b] - sp_phi0[e, b]) - sp_c[e, b] * dv
             sp_tau[e, b] = tau
             dE[ncl, b] += sp_c[e, b] * dv * dv
-            if bd >= 0:
-                alpha[bd, b] += sp_rb[e, b] * tau
-            elif bk >= 0:
-                dE[ncl + 1, b] -= tau * vb
-            if ad >= 0:
-                alpha[ad, b] -= sp_ra[e, b] * tau
-            elif ak_ >= 0:
-                dE[ncl + 1, b] += tau * va
-    for e in range(tq_dof.shape[0]):
-        d, k, s = tq_dof[e], tq_kin[e], tq_sig[e]
+            F[ib, b] += rb * tau
+            F[ia, b] -= ra * tau
+    for e in range(tq_n.shape[0]):
+        i = tq_n[e]
+        s = tq_sig[e]
         for b in range(nb):
-            T = sig[s, b]
-            v = _jl_end_speed(d, k, tq_r[e, b], w, wk, b)
-            if d >= 0:
-                alpha[d, b] += tq_r[e, b] * T
-            dE[ncl + 1, b] += T * v
-            if d < 0 and k >= 0:
-                dE[ncl + 1, b] -= T * v
+            T = tq_r[e, b] * sig[s, b]
+            F[i, b] += T
+            dE[ncl + 1, b] += T * W[i, b]
     for c in range(ncl):
-        ad, ak_, bd, bk, law, s = cl_a_dof[c], cl_a_kin[c], cl_b_dof[c], cl_b_kin[c], cl_law[c], cl_sig[c]
+        ia = cl_a[c]
+        ib = cl_b[c]
+        s = cl_sig[c]
+        law = cl_law[c]
+        if law == _LAW_LINEAR:
+            for b in range(nb):
+                ra = cl_ra[c, b]
+                rb = cl_rb[c, b]
+                dv = rb * W[ib, b] - ra * W[ia, b]
+                cl_dw[c, b] = dv
+                m = modes[c, b]
+                sgn = (1.0 if m == 1 else 0.0) - (1.0 if m == -1 else 0.0)
+                mu = cl_lp[c, 0, b] + cl_lp[c, 1, b] * cl_rm[c, b] * abs(dv)
+                tau = -sgn * cl_irm[c, b] * max(sig[s, b], 0.0) * mu
+                cl_tau[c, b] = tau
+                F[ib, b] += rb * tau
+                F[ia, b] -= ra * tau
+        else:
+            for b in range(nb):
+                ra = cl_ra[c, b]
+                rb = cl_rb[c, b]
+                dv = rb * W[ib, b] - ra * W[ia, b]
+                cl_dw[c, b] = dv
+                m = modes[c, b]
+                tau = 0.0
+                if m == 1 or m == -1:
+                    tau = -m * cl_irm[c, b] * max(sig[s, b], 0.0) * _jl_mu(law, cl_lp, c, b, cl_rm[c, b] * abs(dv))
+                cl_tau[c, b] = tau
+                F[ib, b] += rb * tau
+                F[ia, b] -= ra * tau
+    if n_stuck > 0:
         for b in range(nb):
-            va = _jl_end_speed(ad, ak_, cl_ra[c, b], w, wk, b)
-            vb = _jl_end_speed(bd, bk, cl_rb[c, b], w, wk, b)
-            dv = vb - va
-            cl_dw[c, b] = dv
-            m = modes[c, b]
-            tau = 0.0
-            if m == 1 or m == -1:
-                F = sig[s, b]
-                if F > 0.0:
-                    tau = -m * cl_irm[c, b] * F * _jl_mu(law, cl_lp, c, b, cl_rm[c, b] * abs(dv))
-            cl_tau[c, b] = tau
-            if tau != 0.0:
-                if bd >= 0:
-                    alpha[bd, b] += cl_rb[c, b] * tau
-                elif bk >= 0:
-                    dE[ncl + 1, b] -= tau * vb
-                if ad >= 0:
-                    alpha[ad, b] -= cl_ra[c, b] * tau
-                elif ak_ >= 0:
-                    dE[ncl + 1, b] += tau * va
-    if ncl > 0:
-        for b in range(nb):
-            if status[b] != 0:
-                continue
             m = 0
             for c in range(ncl):
                 if modes[c, b] == 0:
                     scr_idx[m] = c
                     m += 1
-            if m == 0:
+            if m == 0 or status[b] != 0:
                 continue
-            _jl_constraint_matrix(cl_a_dof, cl_b_dof, cl_ra, cl_rb, M, scr_idx, m, b, scr_A)
+            _jl_constraint_matrix(cl_a, cl_b, cl_ra, cl_rb, Minv, scr_idx, m, b, scr_A)
             for i in range(m):
                 c = scr_idx[i]
-                acc = 0.0
-                if cl_b_dof[c] >= 0:
-                    acc -= cl_rb[c, b] * alpha[cl_b_dof[c], b] / M[cl_b_dof[c], b]
-                elif cl_b_kin[c] >= 0:
-                    acc -= cl_rb[c, b] * ak[cl_b_kin[c], b]
-                if cl_a_dof[c] >= 0:
-                    acc += cl_ra[c, b] * alpha[cl_a_dof[c], b] / M[cl_a_dof[c], b]
-                elif cl_a_kin[c] >= 0:
-                    acc += cl_ra[c, b] * ak[cl_a_kin[c], b]
-                scr_x[i] = acc
+                ia = cl_a[c]
+                ib = cl_b[c]
+                acc_b = F[ib, b] * Minv[ib, b] + AK[ib, b]
+                acc_a = F[ia, b] * Minv[ia, b] + AK[ia, b]
+                scr_x[i] = -(cl_rb[c, b] * acc_b - cl_ra[c, b] * acc_a)
             if not _jl_solve(scr_A, scr_x, m):
                 status[b] = _STATUS_TIEUP
                 continue
@@ -322,30 +296,25 @@ def _jl_eval(
                 c = scr_idx[i]
                 lam = scr_x[i]
                 cl_tau[c, b] = lam
-                if cl_b_dof[c] >= 0:
-                    alpha[cl_b_dof[c], b] += cl_rb[c, b] * lam
-                elif cl_b_kin[c] >= 0:
-                    dE[ncl + 1, b] -= lam * cl_rb[c, b] * wk[cl_b_kin[c], b]
-                if cl_a_dof[c] >= 0:
-                    alpha[cl_a_dof[c], b] -= cl_ra[c, b] * lam
-                elif cl_a_kin[c] >= 0:
-                    dE[ncl + 1, b] += lam * cl_ra[c, b] * wk[cl_a_kin[c], b]
+                F[cl_b[c], b] += cl_rb[c, b] * lam
+                F[cl_a[c], b] -= cl_ra[c, b] * lam
     for c in range(ncl):
         for b in range(nb):
             dE[c, b] = -cl_tau[c, b] * cl_dw[c, b]
-    for k in range(nkin):
+    for k in range(ndof, ndof + nkin):
         for b in range(nb):
-            dE[ncl + 1, b] += Mk[k, b] * ak[k, b] * wk[k, b]
+            # the speed source supplies the reaction of every element on its node and the
+            # inertial torque of a driven inertia
+            dE[ncl + 1, b] += (Mk[k - ndof, b] * AK[k, b] - F[k, b]) * W[k, b]
     for d in range(ndof):
         for b in range(nb):
-            alpha[d, b] /= M[d, b]
+            alpha[d, b] = F[d, b] * Minv[d, b]
 
 
 @njit(cache=True, nogil=True)
-def _jl_project(b, w, wk, modes, M, cl_a_dof, cl_a_kin, cl_b_dof, cl_b_kin, cl_ra, cl_rb,
-                scr_A, scr_x, scr_idx):
+def _jl_project(b, W, modes, Minv, ndof, cl_a, cl_b, cl_ra, cl_rb, scr_A, scr_x, scr_idx):
     """Project member b's speeds onto w_rel = 0 of its stuck clutches; return the energy removed [J]."""
-    ncl = cl_a_dof.shape[0]
+    ncl = cl_a.shape[0]
     m = 0
     for c in range(ncl):
         if modes[c, b] == 0:
@@ -353,25 +322,22 @@ def _jl_project(b, w, wk, modes, M, cl_a_dof, cl_a_kin, cl_b_dof, cl_b_kin, cl_r
             m += 1
     if m == 0:
         return 0.0
-    _jl_constraint_matrix(cl_a_dof, cl_b_dof, cl_ra, cl_rb, M, scr_idx, m, b, scr_A)
+    _jl_constraint_matrix(cl_a, cl_b, cl_ra, cl_rb, Minv, scr_idx, m, b, scr_A)
     for i in range(m):
         c = scr_idx[i]
-        scr_x[i] = (_jl_end_speed(cl_b_dof[c], cl_b_kin[c], cl_rb[c, b], w, wk, b)
-                    - _jl_end_speed(cl_a_dof[c], cl_a_kin[c], cl_ra[c, b], w, wk, b))
+        scr_x[i] = cl_rb[c, b] * W[cl_b[c], b] - cl_ra[c, b] * W[cl_a[c], b]
     if not _jl_solve(scr_A, scr_x, m):
         return -1.0
     ke0 = 0.0
-    for d in range(M.shape[0]):
-        ke0 += 0.5 * M[d, b] * w[d, b] * w[d, b]
+    for d in range(ndof):
+        ke0 += 0.5 * W[d, b] * W[d, b] / Minv[d, b]
     for i in range(m):
         c = scr_idx[i]
-        if cl_b_dof[c] >= 0:
-            w[cl_b_dof[c], b] -= cl_rb[c, b] * scr_x[i] / M[cl_b_dof[c], b]
-        if cl_a_dof[c] >= 0:
-            w[cl_a_dof[c], b] += cl_ra[c, b] * scr_x[i] / M[cl_a_dof[c], b]
+        W[cl_b[c], b] -= cl_rb[c, b] * scr_x[i] * Minv[cl_b[c], b]
+        W[cl_a[c], b] += cl_ra[c, b] * scr_x[i] * Minv[cl_a[c], b]
     ke1 = 0.0
-    for d in range(M.shape[0]):
-        ke1 += 0.5 * M[d, b] * w[d, b] * w[d, b]
+    for d in range(ndof):
+        ke1 += 0.5 * W[d, b] * W[d, b] / Minv[d, b]
     return ke0 - ke1
 
 
@@ -387,26 +353,37 @@ def _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, kind, mode):
 
 
 @njit(cache=True, nogil=True)
+def _jl_kin_rows(W, AK, sig, dsig, kin_sig, kin_scale, ndof):
+    for k in range(kin_sig.shape[0]):
+        s = kin_sig[k]
+        for b in range(W.shape[1]):
+            W[ndof + k, b] = kin_scale[k, b] * sig[s, b]
+            AK[ndof + k, b] = kin_scale[k, b] * dsig[s, b]
+
+
+@njit(cache=True, nogil=True)
 def _jl_run(
-    n_steps, dt, n_sub,
-    q, w, qk, E, modes, M, Mk, kin_sig, kin_scale,
-    sp_a_dof, sp_a_kin, sp_b_dof, sp_b_kin, sp_ra, sp_rb, sp_k, sp_c, sp_phi0,
-    tq_dof, tq_kin, tq_r, tq_sig,
-    cl_a_dof, cl_a_kin, cl_b_dof, cl_b_kin, cl_ra, cl_rb, cl_irm, cl_rm, cl_peak, cl_sig, cl_law, cl_lp,
+    n_steps, dt, n_sub, ndof, nkin,
+    Q, W, E, modes, Minv, Mk, kin_sig, kin_scale,
+    sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0,
+    tq_n, tq_r, tq_sig,
+    cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_peak, cl_sig, cl_law, cl_lp,
     sig_ops, sig_bounds, sig_par, sig_depth,
-    out, ev_time, ev_comp, ev_kind, ev_mode, ev_count, status, t_fail, speed_limit,
+    out, rec, n_var, ev_time, ev_comp, ev_kind, ev_mode, ev_count, status, t_fail, speed_limit,
 ):
     """Integrate n_steps of dt for all members; write every n_sub-th state to out.
 
-    State (modified in place): q, w (ndof, B), qk (nkin, B), E (ncl + 2, B), modes (ncl, B).
-    out: (n_out, n_var, B) in RawLayout order.
+    State (modified in place): Q, W extended rows (ndof + nkin + 1, B) -- cluster,
+    prescribed-cluster and ground angles and speeds; E (ncl + 2, B); modes (ncl, B).
+    Minv: 1/M on cluster rows, 0 on prescribed and ground rows.
+    out: (n_out, n_rec, B), the raw rows rec (RawLayout order, n_var rows in all).
     """
-    ndof, nb = M.shape
-    nkin = Mk.shape[0]
-    ncl = cl_a_dof.shape[0]
-    nsp = sp_a_dof.shape[0]
+    nrow, nb = Q.shape
+    ncl = cl_a.shape[0]
+    nsp = sp_a.shape[0]
     nsig = sig_bounds.shape[0]
     nE = ncl + 2
+    nq = ndof + nkin  # integrated angle rows
     depth = max(sig_depth, 1)
     stack = np.zeros((depth + 1, nb))
     dstack = np.zeros((depth + 1, nb))
@@ -416,57 +393,68 @@ def _jl_run(
     dsigh = np.zeros((nsig, nb))
     sig1 = np.zeros((nsig, nb))
     dsig1 = np.zeros((nsig, nb))
-    wk = np.zeros((nkin, nb))
-    ak = np.zeros((nkin, nb))
-    alpha = np.zeros((ndof, nb))
+    AK = np.zeros((nrow, nb))
+    F = np.zeros((nrow, nb))
+    alpha = np.zeros((max(ndof, 1), nb))
     cl_dw = np.zeros((ncl, nb))
     cl_tau = np.zeros((ncl, nb))
     sp_tau = np.zeros((nsp, nb))
     dE = np.zeros((nE, nb))
-    kq = np.zeros((4, ndof, nb))
-    kw = np.zeros((4, ndof, nb))
-    kqk = np.zeros((4, nkin, nb))
+    kq = np.zeros((4, nq, nb))
+    kw = np.zeros((4, max(ndof, 1), nb))
     kE = np.zeros((4, nE, nb))
-    qs = np.zeros((ndof, nb))
-    ws = np.zeros((ndof, nb))
-    qks = np.zeros((nkin, nb))
+    Qs = np.zeros((nrow, nb))
+    Ws = np.zeros((nrow, nb))
     dw_start = np.zeros((ncl, nb))
     excess_prev = np.full((ncl, nb), -1.0)
+    excess_now = np.full((ncl, nb), -1.0)
+    flag = np.zeros(nb, dtype=np.int64)
+    row_buf = np.zeros((n_var, nb))
     just_stuck = np.zeros((ncl, nb), dtype=np.int64)
     scr_A = np.zeros((max(ncl, 1), max(ncl, 1)))
     scr_x = np.zeros(max(ncl, 1))
     scr_idx = np.zeros(max(ncl, 1), dtype=np.int64)
     n_out = out.shape[0]
-    sl = 2 * ndof + 2 * nkin  # start of the clutch rows in out
+    sl = 2 * ndof + 2 * nkin  # first clutch row of out
 
     _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack)
     for n in range(n_steps + 1):
         t = n * dt
-        # signals at t were computed at the end of the previous step
         for s in range(nsig):
             for b in range(nb):
                 sig0[s, b] = sig1[s, b]
                 dsig0[s, b] = dsig1[s, b]
-        for k in range(nkin):
-            for b in range(nb):
-                wk[k, b] = kin_scale[k, b] * sig0[kin_sig[k], b]
-                ak[k, b] = kin_scale[k, b] * dsig0[kin_sig[k], b]
-        # --- start of step: open / close / breakaway -----------------------------------
+        _jl_kin_rows(W, AK, sig0, dsig0, kin_sig, kin_scale, ndof)
+        # --- start of step: open / close / breakaway, then k1 -------------------------
         for sweep in range(ncl + 1):
-            _jl_eval(q, w, qk, wk, ak, modes, sig0, M, Mk,
-                     sp_a_dof, sp_a_kin, sp_b_dof, sp_b_kin, sp_ra, sp_rb, sp_k, sp_c, sp_phi0,
-                     tq_dof, tq_kin, tq_r, tq_sig,
-                     cl_a_dof, cl_a_kin, cl_b_dof, cl_b_kin, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
-                     alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status)
+            n_stuck = 0
+            for c in range(ncl):
+                for b in range(nb):
+                    n_stuck += 1 if modes[c, b] == 0 else 0
+            _jl_eval(Q, W, AK, modes, sig0, Minv, Mk, ndof, nkin,
+                     sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0, tq_n, tq_r, tq_sig,
+                     cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
+                     F, alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck)
+            # cheap branch-free pass: which members have a clutch to look at?
+            for b in range(nb):
+                flag[b] = 0
+            for c in range(ncl):
+                s = cl_sig[c]
+                for b in range(nb):
+                    Fn = sig0[s, b]
+                    closed = (Fn > 0.0) | ((Fn == 0.0) & (dsig0[s, b] > 0.0))
+                    m = modes[c, b]
+                    need = (m == 0) | ((m == 2) & closed) | ((m != 2) & (not closed))
+                    flag[b] |= 1 if need else 0
             changed = False
             for b in range(nb):
-                if status[b] != 0:
+                if flag[b] == 0 or status[b] != 0:
                     continue
                 worst = -1
                 worst_ex = 0.0
                 for c in range(ncl):
-                    F = sig0[cl_sig[c], b]
-                    closed = F > 0.0 or (F == 0.0 and dsig0[cl_sig[c], b] > 0.0)
+                    Fn = sig0[cl_sig[c], b]
+                    closed = Fn > 0.0 or (Fn == 0.0 and dsig0[cl_sig[c], b] > 0.0)
                     m = modes[c, b]
                     if not closed:
                         if m != 2:
@@ -475,17 +463,18 @@ def _jl_run(
                             changed = True
                     elif m == 2:
                         dv = cl_dw[c, b]
-                        if abs(dv) > 1e-9 * (1.0 + abs(w[0, b]) if ndof > 0 else 1.0):
+                        scale = 1.0 + abs(cl_rb[c, b] * W[cl_b[c], b]) + abs(cl_ra[c, b] * W[cl_a[c], b])
+                        if abs(dv) > 1e-9 * scale:
                             modes[c, b] = 1 if dv > 0 else -1
-                            _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, _EV_CLOSE, modes[c, b])
                         else:
                             modes[c, b] = 0
-                            _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, _EV_CLOSE, 0)
                             just_stuck[c, b] = 2
+                        _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, _EV_CLOSE, modes[c, b])
                         changed = True
                     elif m == 0:
-                        cap = cl_peak[c, b] * cl_irm[c, b] * F * _jl_mu(cl_law[c], cl_lp, c, b, 0.0)
+                        cap = cl_peak[c, b] * cl_irm[c, b] * Fn * _jl_mu(cl_law[c], cl_lp, c, b, 0.0)
                         ex = abs(cl_tau[c, b]) - cap
+                        excess_now[c, b] = ex
                         if ex > 1e-12 * cap and (worst < 0 or ex > worst_ex):
                             worst = c
                             worst_ex = ex
@@ -507,51 +496,48 @@ def _jl_run(
             if not changed:
                 break
             for b in range(nb):
-                if status[b] == 0:
-                    _jl_project(b, w, wk, modes, M, cl_a_dof, cl_a_kin, cl_b_dof, cl_b_kin, cl_ra, cl_rb,
-                                scr_A, scr_x, scr_idx)
+                if flag[b] != 0 and status[b] == 0:
+                    _jl_project(b, W, modes, Minv, ndof, cl_a, cl_b, cl_ra, cl_rb, scr_A, scr_x, scr_idx)
         for c in range(ncl):
             for b in range(nb):
                 just_stuck[c, b] = 0
-                if modes[c, b] == 0:
-                    F = sig0[cl_sig[c], b]
-                    cap = cl_peak[c, b] * cl_irm[c, b] * F * _jl_mu(cl_law[c], cl_lp, c, b, 0.0)
-                    excess_prev[c, b] = abs(cl_tau[c, b]) - cap
-                else:
-                    excess_prev[c, b] = -1.0
+                excess_prev[c, b] = excess_now[c, b] if modes[c, b] == 0 else -1.0
                 dw_start[c, b] = cl_dw[c, b]
-        # --- output --------------------------------------------------------------------
-        if n % n_sub == 0:
+        # --- output: the full raw row into row_buf, the recorded rows into out ----------
+        if n % n_sub == 0 and n // n_sub < n_out:
             i = n // n_sub
-            if i < n_out:
+            for d in range(ndof):
                 for b in range(nb):
-                    if status[b] != 0:
-                        continue
-                    for d in range(ndof):
-                        out[i, d, b] = q[d, b]
-                        out[i, ndof + d, b] = w[d, b]
-                    for k in range(nkin):
-                        out[i, 2 * ndof + k, b] = qk[k, b]
-                        out[i, 2 * ndof + nkin + k, b] = wk[k, b]
-                    for c in range(ncl):
-                        out[i, sl + c, b] = cl_dw[c, b]
-                        out[i, sl + ncl + c, b] = cl_tau[c, b]
-                        out[i, sl + 2 * ncl + c, b] = modes[c, b]
-                        out[i, sl + 3 * ncl + c, b] = sig0[cl_sig[c], b]
-                    for e in range(nsp):
-                        out[i, sl + 4 * ncl + e, b] = sp_tau[e, b]
-                    for r in range(nE):
-                        out[i, sl + 4 * ncl + nsp + r, b] = E[r, b]
+                    row_buf[d, b] = Q[d, b]
+                    row_buf[ndof + d, b] = W[d, b]
+            for k in range(nkin):
+                for b in range(nb):
+                    row_buf[2 * ndof + k, b] = Q[ndof + k, b]
+                    row_buf[2 * ndof + nkin + k, b] = W[ndof + k, b]
+            for c in range(ncl):
+                for b in range(nb):
+                    row_buf[sl + c, b] = cl_dw[c, b]
+                    row_buf[sl + ncl + c, b] = cl_tau[c, b]
+                    row_buf[sl + 2 * ncl + c, b] = modes[c, b]
+                    row_buf[sl + 3 * ncl + c, b] = sig0[cl_sig[c], b]
+            for e in range(nsp):
+                for b in range(nb):
+                    row_buf[sl + 4 * ncl + e, b] = sp_tau[e, b]
+            for r in range(nE):
+                for b in range(nb):
+                    row_buf[sl + 4 * ncl + nsp + r, b] = E[r, b]
+            for j in range(rec.shape[0]):
+                for b in range(nb):
+                    out[i, j, b] = row_buf[rec[j], b]
         if n == n_steps:
             break
-        # --- RK4 stages ------------------------------------------------------------------
+        # --- RK4 stages (modes frozen) ------------------------------------------------------
+        for r in range(nq):
+            for b in range(nb):
+                kq[0, r, b] = W[r, b]
         for d in range(ndof):
             for b in range(nb):
-                kq[0, d, b] = w[d, b]
                 kw[0, d, b] = alpha[d, b]
-        for k in range(nkin):
-            for b in range(nb):
-                kqk[0, k, b] = wk[k, b]
         for r in range(nE):
             for b in range(nb):
                 kE[0, r, b] = dE[r, b]
@@ -559,69 +545,74 @@ def _jl_run(
         _jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack)
         for st in range(1, 4):
             h = 0.5 * dt if st < 3 else dt
+            for r in range(nq):
+                for b in range(nb):
+                    Qs[r, b] = Q[r, b] + h * kq[st - 1, r, b]
             for d in range(ndof):
                 for b in range(nb):
-                    qs[d, b] = q[d, b] + h * kq[st - 1, d, b]
-                    ws[d, b] = w[d, b] + h * kw[st - 1, d, b]
-            for k in range(nkin):
+                    Ws[d, b] = W[d, b] + h * kw[st - 1, d, b]
+            if st < 3:
+                _jl_kin_rows(Ws, AK, sigh, dsigh, kin_sig, kin_scale, ndof)
+                sig_st = sigh
+            else:
+                _jl_kin_rows(Ws, AK, sig1, dsig1, kin_sig, kin_scale, ndof)
+                sig_st = sig1
+            _jl_eval(Qs, Ws, AK, modes, sig_st, Minv, Mk, ndof, nkin,
+                     sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0, tq_n, tq_r, tq_sig,
+                     cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
+                     F, alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck)
+            for r in range(nq):
                 for b in range(nb):
-                    qks[k, b] = qk[k, b] + h * kqk[st - 1, k, b]
-                    if st < 3:
-                        wk[k, b] = kin_scale[k, b] * sigh[kin_sig[k], b]
-                        ak[k, b] = kin_scale[k, b] * dsigh[kin_sig[k], b]
-                    else:
-                        wk[k, b] = kin_scale[k, b] * sig1[kin_sig[k], b]
-                        ak[k, b] = kin_scale[k, b] * dsig1[kin_sig[k], b]
-            sig_st = sigh if st < 3 else sig1
-            _jl_eval(qs, ws, qks, wk, ak, modes, sig_st, M, Mk,
-                     sp_a_dof, sp_a_kin, sp_b_dof, sp_b_kin, sp_ra, sp_rb, sp_k, sp_c, sp_phi0,
-                     tq_dof, tq_kin, tq_r, tq_sig,
-                     cl_a_dof, cl_a_kin, cl_b_dof, cl_b_kin, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
-                     alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status)
+                    kq[st, r, b] = Ws[r, b]
             for d in range(ndof):
                 for b in range(nb):
-                    kq[st, d, b] = ws[d, b]
                     kw[st, d, b] = alpha[d, b]
-            for k in range(nkin):
-                for b in range(nb):
-                    kqk[st, k, b] = wk[k, b]
             for r in range(nE):
                 for b in range(nb):
                     kE[st, r, b] = dE[r, b]
         h6 = dt / 6.0
+        for r in range(nq):
+            for b in range(nb):
+                Q[r, b] += h6 * (kq[0, r, b] + 2.0 * kq[1, r, b] + 2.0 * kq[2, r, b] + kq[3, r, b])
         for d in range(ndof):
             for b in range(nb):
-                q[d, b] += h6 * (kq[0, d, b] + 2.0 * kq[1, d, b] + 2.0 * kq[2, d, b] + kq[3, d, b])
-                w[d, b] += h6 * (kw[0, d, b] + 2.0 * kw[1, d, b] + 2.0 * kw[2, d, b] + kw[3, d, b])
-        for k in range(nkin):
-            for b in range(nb):
-                qk[k, b] += h6 * (kqk[0, k, b] + 2.0 * kqk[1, k, b] + 2.0 * kqk[2, k, b] + kqk[3, k, b])
-                wk[k, b] = kin_scale[k, b] * sig1[kin_sig[k], b]
+                W[d, b] += h6 * (kw[0, d, b] + 2.0 * kw[1, d, b] + 2.0 * kw[2, d, b] + kw[3, d, b])
         for r in range(nE):
             for b in range(nb):
                 E[r, b] += h6 * (kE[0, r, b] + 2.0 * kE[1, r, b] + 2.0 * kE[2, r, b] + kE[3, r, b])
+        _jl_kin_rows(W, AK, sig1, dsig1, kin_sig, kin_scale, ndof)
         # --- end of step: divergence, sliding clutches reaching w_rel = 0 -----------------
         t1 = t + dt
         for b in range(nb):
-            if status[b] != 0:
+            flag[b] = 0
+        for d in range(ndof):
+            for b in range(nb):
+                ok = (abs(W[d, b]) <= speed_limit) & (abs(Q[d, b]) < math.inf)
+                flag[b] |= 0 if ok else 1
+        for c in range(ncl):
+            ia = cl_a[c]
+            ib = cl_b[c]
+            for b in range(nb):
+                m = modes[c, b]
+                dv = cl_rb[c, b] * W[ib, b] - cl_ra[c, b] * W[ia, b]
+                cross = ((m == 1) | (m == -1)) & (m * dv <= 0.0)
+                flag[b] |= 2 if cross else 0
+        for b in range(nb):
+            if flag[b] == 0 or status[b] != 0:
                 continue
-            bad = False
-            for d in range(ndof):
-                if not (abs(w[d, b]) <= speed_limit) or not math.isfinite(q[d, b]):
-                    bad = True
-            if bad:
+            if flag[b] & 1:
                 status[b] = _STATUS_DIVERGED
                 t_fail[b] = t1
+                for d in range(nq):
+                    Q[d, b] = 0.0
                 for d in range(ndof):
-                    q[d, b] = 0.0
-                    w[d, b] = 0.0
+                    W[d, b] = 0.0
                 continue
             stuck_now = -1
             for c in range(ncl):
                 m = modes[c, b]
                 if m == 1 or m == -1:
-                    dv = (_jl_end_speed(cl_b_dof[c], cl_b_kin[c], cl_rb[c, b], w, wk, b)
-                          - _jl_end_speed(cl_a_dof[c], cl_a_kin[c], cl_ra[c, b], w, wk, b))
+                    dv = cl_rb[c, b] * W[cl_b[c], b] - cl_ra[c, b] * W[cl_a[c], b]
                     if m * dv <= 0.0:
                         d0 = dw_start[c, b]
                         te = t + dt * d0 / (d0 - dv) if d0 != dv else t1
@@ -630,8 +621,7 @@ def _jl_run(
                         stuck_now = c
                         _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, te, c, _EV_STICK, 0)
             if stuck_now >= 0:
-                lost = _jl_project(b, w, wk, modes, M, cl_a_dof, cl_a_kin, cl_b_dof, cl_b_kin, cl_ra, cl_rb,
-                                   scr_A, scr_x, scr_idx)
+                lost = _jl_project(b, W, modes, Minv, ndof, cl_a, cl_b, cl_ra, cl_rb, scr_A, scr_x, scr_idx)
                 if lost < 0.0:
                     status[b] = _STATUS_TIEUP
                     t_fail[b] = t1

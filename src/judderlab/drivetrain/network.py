@@ -31,7 +31,7 @@ from judderlab.drivetrain.components import (
 )
 from judderlab.errors import ModelError
 
-__all__ = ["Network", "Compiled", "compile_network", "with_parameters"]
+__all__ = ["Network", "Compiled", "compile_network", "with_parameters", "get_parameter"]
 
 _COMPONENT_TYPES = (Inertia, Fixed, SpringDamper, Damper, Gear, Clutch, Brake, TorqueSource, SpeedSource)
 
@@ -444,6 +444,7 @@ def compile_network(net: Network) -> Compiled:
         "cl_peak": np.asarray(clf["peak"], dtype=float),
         "cl_law_par": law_par,
         "sig_par": sig_par,
+        "node_r": np.asarray([r for (_, _, r) in node_map.values()], dtype=float),
     }
     return Compiled(
         dof_names=dof_roots,
@@ -477,6 +478,18 @@ def _replace_path(obj, path: Sequence[str], value):
         raise KeyError(head)
     new = _replace_path(getattr(obj, head), rest, value) if rest else value
     return replace(obj, **{head: new})
+
+
+def get_parameter(net: Network, key: str):
+    """The value at a dotted parameter path (see :func:`with_parameters`)."""
+    parts = key.split(".")
+    try:
+        obj = net.component(parts[0])
+        for p in parts[1:]:
+            obj = obj[int(p)] if isinstance(obj, tuple) else getattr(obj, p)
+    except (KeyError, AttributeError, IndexError, ValueError):
+        raise ModelError(f"no parameter '{key}' in the network", field=key) from None
+    return obj
 
 
 def with_parameters(net: Network, parameters: dict) -> Network:

@@ -46,34 +46,43 @@ def write_text_atomic(path, text: str) -> None:
 
 
 def _column_spec(compiled):
-    """(name, unit, function raw -> column) for every output column."""
+    """(name, unit, raw row, scale) per output column.
+
+    scale is None (the row as is), ("node_r", k): times the node factor (gear
+    clusters), or ("cl_rm", c): |row| times the clutch's mean radius.
+    """
     L = RawLayout.of(compiled).slices()
     specs = []
-    nodes = list(compiled.node_map.items())
-    for node, (kind, idx, r) in nodes:
+    for k, (node, (kind, idx, _)) in enumerate(compiled.node_map.items()):
         if kind == "fixed":
             continue
-        if kind == "dof":
-            qs, ws = L["q"].start + idx, L["w"].start + idx
-        else:
-            qs, ws = L["qk"].start + idx, L["wk"].start + idx
-        specs.append((f"{node}.phi", "rad", lambda raw, qs=qs, r=r: r * raw[:, qs]))
-        specs.append((f"{node}.w", "rad/s", lambda raw, ws=ws, r=r: r * raw[:, ws]))
-    rm = compiled.floats["cl_rm"]
+        qrow = (L["q"] if kind == "dof" else L["qk"]).start + idx
+        wrow = (L["w"] if kind == "dof" else L["wk"]).start + idx
+        specs.append((f"{node}.phi", "rad", qrow, ("node_r", k)))
+        specs.append((f"{node}.w", "rad/s", wrow, ("node_r", k)))
     for c, name in enumerate(compiled.clutch_names):
         specs += [
-            (f"{name}.w_rel", "rad/s", lambda raw, i=L["cl_dw"].start + c: raw[:, i]),
-            (f"{name}.v", "m/s", lambda raw, i=L["cl_dw"].start + c, rm=rm[c]: rm * np.abs(raw[:, i])),
-            (f"{name}.tau", "N*m", lambda raw, i=L["cl_tau"].start + c: raw[:, i]),
-            (f"{name}.mode", "-", lambda raw, i=L["cl_mode"].start + c: raw[:, i]),
-            (f"{name}.F_n", "N", lambda raw, i=L["cl_F"].start + c: raw[:, i]),
-            (f"{name}.E", "J", lambda raw, i=L["E_cl"].start + c: raw[:, i]),
+            (f"{name}.w_rel", "rad/s", L["cl_dw"].start + c, None),
+            (f"{name}.v", "m/s", L["cl_dw"].start + c, ("cl_rm", c)),
+            (f"{name}.tau", "N*m", L["cl_tau"].start + c, None),
+            (f"{name}.mode", "-", L["cl_mode"].start + c, None),
+            (f"{name}.F_n", "N", L["cl_F"].start + c, None),
+            (f"{name}.E", "J", L["E_cl"].start + c, None),
         ]
     for e, name in enumerate(compiled.spring_names):
-        specs.append((f"{name}.tau", "N*m", lambda raw, i=L["sp_tau"].start + e: raw[:, i]))
-    specs.append(("E_damper", "J", lambda raw, i=L["E_damp"].start: raw[:, i]))
-    specs.append(("W_sources", "J", lambda raw, i=L["W_src"].start: raw[:, i]))
+        specs.append((f"{name}.tau", "N*m", L["sp_tau"].start + e, None))
+    specs.append(("E_damper", "J", L["E_damp"].start, None))
+    specs.append(("W_sources", "J", L["W_src"].start, None))
     return specs
+
+
+def _apply_scale(values, scale, floats):
+    """values (n, ...) of one raw row; floats: the member's (or stacked) float arrays."""
+    if scale is None:
+        return values
+    key, k = scale
+    factor = floats[key][k]
+    return factor * (np.abs(values) if key == "cl_rm" else values)
 
 
 @dataclass
@@ -176,10 +185,17 @@ class SimulationResult:
         return ax
 
 
-def build_result(compiled, t, raw, events, status, message, metadata, warnings=()):
+def build_result(compiled, t, raw, events, status, message, metadata, warnings=(), floats=None, recorded=None):
+    """Named columns from a raw (n, n_rec) array of the raw rows ``recorded`` (default: all).
+
+    floats: the member's parameters (default: the compiled ones).
+    """
+    floats = compiled.floats if floats is None else floats
     specs = _column_spec(compiled)
-    columns = {name: fn(raw) for name, _, fn in specs}
-    units = {name: unit for name, unit, _ in specs}
+    pos = {int(r): j for j, r in enumerate(range(raw.shape[1]) if recorded is None else recorded)}
+    columns = {name: np.array(_apply_scale(raw[:, pos[row]], scale, floats), dtype=float)
+               for name, _, row, scale in specs if row in pos}
+    units = {name: unit for name, unit, row, _ in specs if row in pos}
     return SimulationResult(t=np.asarray(t, dtype=float), columns=columns, units=units, events=list(events),
                             status=status, message=message, metadata=dict(metadata), warnings=list(warnings))
 
@@ -188,13 +204,17 @@ def build_result(compiled, t, raw, events, status, message, metadata, warnings=(
 class BatchResult:
     """Results of a batch of one topology: ``len(batch)`` members, each a SimulationResult.
 
-    ``column(name)`` gives an array (batch, n) with NaN-free values up to each member's
-    stop; ``status`` lists each member's status.
+    ``column(name)`` gives an array (batch, n); rows past a member's stop (status not
+    "ok") are zero, ``n_valid`` gives each member's valid length; ``status`` and
+    ``messages`` per member.
     """
 
     t: np.ndarray
-    raw: np.ndarray  # (B, n, n_var)
-    compiled: list  # one Compiled per member (factors and radii may differ)
+    chunks: list  # (first member, raw (n_out, n_rec, members)) per kernel call
+    recorded: np.ndarray  # the raw rows held in the chunks
+    compiled: object  # the first member's compilation (topology and names)
+    floats: dict  # stacked float parameters, batch on the last axis
+    final: np.ndarray  # (ndof + nkin + ndof + ncl + 2, B): final angles, speeds, energies
     events: list
     status: list
     messages: list
@@ -203,18 +223,46 @@ class BatchResult:
     warnings: list
 
     def __len__(self):
-        return self.raw.shape[0]
+        return len(self.status)
+
+    def _raw(self, i):
+        for first, raw in self.chunks:
+            if first <= i < first + raw.shape[2]:
+                return raw[:, :, i - first]
+        raise IndexError(i)
 
     def __getitem__(self, i) -> SimulationResult:
+        if not -len(self) <= i < len(self):
+            raise IndexError(i)
+        i = i % len(self)
         n = int(self.n_valid[i])
-        return build_result(self.compiled[i], self.t[:n], self.raw[i, :n], self.events[i], self.status[i],
-                            self.messages[i], {**self.metadata, "member": int(i)}, self.warnings[i])
+        floats = {k: v[..., i] for k, v in self.floats.items()}
+        return build_result(self.compiled, self.t[:n], self._raw(i)[:n], self.events[i], self.status[i],
+                            self.messages[i], {**self.metadata, "member": int(i)}, self.warnings[i], floats,
+                            self.recorded)
 
     def column(self, name) -> np.ndarray:
-        out = []
-        for i in range(len(self)):
-            fn = next((f for cname, _, f in _column_spec(self.compiled[i]) if cname == name), None)
-            if fn is None:
-                raise KeyError(name)
-            out.append(fn(self.raw[i]))
-        return np.stack(out)
+        """One column for every member, shape (batch, n_out)."""
+        spec = next((s for s in _column_spec(self.compiled) if s[0] == name), None)
+        if spec is None:
+            raise KeyError(f"no column {name!r}")
+        _, _, row, scale = spec
+        where = np.flatnonzero(self.recorded == row)
+        if where.size == 0:
+            raise KeyError(f"column {name!r} was not recorded (pass it in outputs=)")
+        parts = []
+        for first, raw in self.chunks:
+            sub = {k: v[..., first:first + raw.shape[2]] for k, v in self.floats.items()}
+            parts.append(np.asarray(_apply_scale(raw[:, where[0], :], scale, sub)).T)
+        return np.concatenate(parts, axis=0)
+
+    @property
+    def dissipated(self) -> np.ndarray:
+        """Energy dissipated per clutch over the run, shape (batch, n_clutches). [J]"""
+        L = RawLayout.of(self.compiled)
+        start = 2 * L.ndof + L.nkin
+        return self.final[start:start + L.ncl].T.copy()
+
+    @property
+    def ok(self) -> np.ndarray:
+        return np.array([s == "ok" for s in self.status])

@@ -9,8 +9,8 @@ from typing import Callable, Literal, Sequence
 import numpy as np
 
 from judderlab.drivetrain.layout import EVENT_KINDS, RawLayout
-from judderlab.drivetrain.network import Compiled, Network, compile_network, with_parameters
-from judderlab.drivetrain.result import BatchResult, Event, SimulationResult, build_result
+from judderlab.drivetrain.network import Compiled, Network, compile_network, get_parameter, with_parameters
+from judderlab.drivetrain.result import BatchResult, Event, SimulationResult, _column_spec, build_result
 from judderlab.errors import ModelError
 
 __all__ = ["simulate", "simulate_batch", "stable_step"]
@@ -34,35 +34,44 @@ def _check_times(t_end, output_interval):
                          field="output_interval")
 
 
-def stable_step(compiled: Compiled) -> float:
+def stable_step(compiled: Compiled, floats: dict | None = None) -> float:
     """A step [s] well inside classical RK4's stability region for the network.
 
     Uses the fastest undamped mode of the springs with every clutch free
     (sqrt of the largest eigenvalue of M^-1 K) and the fastest damper rate (sum c / M
     per cluster); returns 1 / max(rate). RK4's limits are 2.83/omega on the imaginary
     axis and 2.79/rate on the real axis, so this keeps a margin of about 2.8.
+    ``floats`` may carry a batch axis (last); the smallest step over the batch is returned.
     """
-    f, i = compiled.floats, compiled.ints
-    M = f["M"]
-    n = M.size
+    ints = compiled.ints
+    f = compiled.floats if floats is None else floats
+    M = np.asarray(f["M"], dtype=float)
+    M = M[:, None] if M.ndim == 1 else M
+    n, B = M.shape
     if n == 0:
         return math.inf
-    K = np.zeros((n, n))
-    C = np.zeros(n)
-    for e in range(i["sp_a_dof"].size):
-        idx = [(i["sp_a_dof"][e], -f["sp_ra"][e]), (i["sp_b_dof"][e], f["sp_rb"][e])]
-        for da, ra in idx:
+    K = np.zeros((B, n, n))
+    C = np.zeros((B, n))
+
+    def per_member(name):
+        a = np.asarray(f[name], dtype=float)
+        return a[:, None] if a.ndim == 1 else a
+
+    k, c, ra, rb = (per_member(x) for x in ("sp_k", "sp_c", "sp_ra", "sp_rb"))
+    for e in range(ints["sp_a_dof"].size):
+        ends = [(ints["sp_a_dof"][e], -ra[e]), (ints["sp_b_dof"][e], rb[e])]
+        for da, fa in ends:
             if da < 0:
                 continue
-            C[da] += f["sp_c"][e] * ra * ra
-            for db, rb in idx:
+            C[:, da] += c[e] * fa * fa
+            for db, fb in ends:
                 if db >= 0:
-                    K[da, db] += f["sp_k"][e] * ra * rb
-    Minv = 1.0 / np.sqrt(M)
-    eig = np.linalg.eigvalsh(Minv[:, None] * K * Minv[None, :]) if n else np.zeros(0)
-    omega = math.sqrt(max(float(eig.max(initial=0.0)), 0.0))
-    rate = float((C / M).max(initial=0.0))
-    fastest = max(omega, rate)
+                    K[:, da, db] += k[e] * fa * fb
+    s = 1.0 / np.sqrt(M.T)  # (B, n)
+    eig = np.linalg.eigvalsh(s[:, :, None] * K * s[:, None, :])
+    omega = np.sqrt(np.clip(eig.max(axis=1), 0.0, None))
+    rate = (C / M.T).max(axis=1)
+    fastest = float(np.max(np.maximum(omega, rate)))
     return math.inf if fastest == 0 else 1.0 / fastest
 
 
@@ -120,18 +129,132 @@ def _stack(compiled: list[Compiled]):
         if c.topology_key() != key:
             raise ModelError(f"batch member {i} has a different topology (components, connections, "
                              "friction-law kinds or signal shapes) from member 0; a batch shares one topology")
-    floats = {k: np.ascontiguousarray(np.stack([c.floats[k] for c in compiled], axis=-1))
-              for k in first.floats}
-    return first.ints, floats
+    return {k: np.stack([c.floats[k] for c in compiled], axis=-1) for k in first.floats}
 
 
-def _choose_dt(compiled, output_interval, dt):
+def _close(a, b):
+    return np.allclose(a, b, rtol=1e-11, atol=1e-14 * (1.0 + np.max(np.abs(a), initial=0.0)))
+
+
+def _affine_floats(base: Network, values: dict, B: int):
+    """Stacked floats for ``base`` with ``values`` (key -> (B,) array), or None.
+
+    Probes each parameter with compilations at two of its own values and checks
+    (i) a third value lies on the same affine map, (ii) the parameters superpose at a
+    member where all differ, and (iii) the topology does not change; if any check fails
+    the caller compiles every member instead. This makes large batches cheap without
+    assuming which compiled entries a parameter touches.
+    """
+    c0 = compile_network(base)
+    f0 = c0.floats
+    key0 = c0.topology_key()
+    total = {k: np.repeat(v[..., None], B, axis=-1).astype(float) for k, v in f0.items()}
+    probes = {}
+    for name, arr in values.items():
+        distinct = np.unique(arr)
+        a = float(arr[0])
+        ca = compile_network(with_parameters(base, {name: a}))
+        if ca.topology_key() != key0:
+            return None
+        if distinct.size == 1:
+            slopes = {k: np.zeros_like(v) for k, v in f0.items()}
+        else:
+            bval = float(distinct[-1] if distinct[-1] != a else distinct[0])
+            cb = compile_network(with_parameters(base, {name: bval}))
+            if cb.topology_key() != key0:
+                return None
+            slopes = {k: (cb.floats[k] - ca.floats[k]) / (bval - a) for k in f0}
+            if distinct.size > 2:
+                third = float(distinct[distinct.size // 2])
+                if third in (a, bval):
+                    third = float(distinct[1])
+                cc = compile_network(with_parameters(base, {name: third}))
+                if cc.topology_key() != key0 or not all(
+                        _close(cc.floats[k], ca.floats[k] + slopes[k] * (third - a)) for k in f0):
+                    return None
+        probes[name] = (a, ca.floats, slopes)
+        for k in f0:
+            total[k] += (ca.floats[k] - f0[k])[..., None] + slopes[k][..., None] * (arr - a)
+    if len(values) > 1:
+        diff = sum((arr != probes[n][0]).astype(int) for n, arr in values.items())
+        j = int(np.argmax(diff))
+        cj = compile_network(with_parameters(base, {n: float(arr[j]) for n, arr in values.items()}))
+        if cj.topology_key() != key0 or not all(_close(cj.floats[k], total[k][..., j]) for k in f0):
+            return None
+    return c0, {k: np.ascontiguousarray(v) for k, v in total.items()}
+
+
+def _validate_values(base: Network, values: dict):
+    """Reject NaN and values the network would refuse (checked at each parameter's extremes)."""
+    for name, arr in values.items():
+        if not np.all(np.isfinite(arr)):
+            bad = int(np.flatnonzero(~np.isfinite(arr))[0])
+            raise ModelError(f"batch member {bad}: expected a finite value, got {arr[bad]!r}", field=name)
+        for idx in (int(np.argmin(arr)), int(np.argmax(arr))):
+            try:
+                with_parameters(base, {name: float(arr[idx])})
+            except ModelError as exc:
+                raise ModelError(f"batch member {idx}: {exc}", field=name) from None
+
+
+def _batch_members(networks, parameters):
+    """(first compiled, stacked floats, B) for the batch description."""
+    if isinstance(networks, Network):
+        if not parameters:
+            c = compile_network(networks)
+            return c, {k: v[..., None].copy() for k, v in c.floats.items()}, 1
+        values = {k: np.atleast_1d(np.asarray(v, dtype=float)).ravel() for k, v in parameters.items()}
+        sizes = {v.size for v in values.values()}
+        if len(sizes) != 1:
+            raise ModelError(f"parameter arrays must have one length, got {sorted(sizes)}", field="parameters")
+        B = sizes.pop()
+        for name in values:
+            get_parameter(networks, name)
+        _validate_values(networks, values)
+        fast = _affine_floats(networks, values, B)
+        if fast is not None:
+            return fast[0], fast[1], B
+        members = [with_parameters(networks, {k: float(v[i]) for k, v in values.items()}) for i in range(B)]
+    else:
+        members = list(networks)
+        if parameters:
+            raise ModelError("give either a list of networks or one network with parameters", field="parameters")
+    if not members:
+        raise ModelError("empty batch")
+    compiled = [compile_network(m) for m in members]
+    return compiled[0], _stack(compiled), len(members)
+
+
+def _choose_dt(compiled, floats, output_interval, dt):
     if dt is None:
-        dt = min(1e-3, output_interval, min(stable_step(c) for c in compiled))
+        dt = min(1e-3, output_interval, stable_step(compiled, floats))
     if not (math.isfinite(dt) and dt > 0):
         raise ModelError(f"expected a step > 0 s, got {dt!r}", field="dt")
     n_sub = max(1, math.ceil(output_interval / dt - 1e-9))
     return output_interval / n_sub, n_sub
+
+
+def _extended(ints, floats, ndof, nkin):
+    """Kernel arrays: endpoints as extended rows (clusters, prescribed clusters, ground)."""
+    ground = ndof + nkin
+
+    def ext(dof, kin):
+        return np.where(dof >= 0, dof, np.where(kin >= 0, ndof + kin, ground)).astype(np.int64)
+
+    B = floats["M"].shape[-1]
+    Q = np.zeros((ndof + nkin + 1, B))
+    Q[:ndof] = floats["q0"]
+    Q[ndof:ndof + nkin] = floats["kin_phi0"]
+    W = np.zeros_like(Q)
+    W[:ndof] = floats["w0"]
+    Minv = np.zeros_like(Q)
+    Minv[:ndof] = 1.0 / floats["M"]
+    return dict(
+        Q=Q, W=W, Minv=Minv,
+        sp_a=ext(ints["sp_a_dof"], ints["sp_a_kin"]), sp_b=ext(ints["sp_b_dof"], ints["sp_b_kin"]),
+        tq_n=ext(ints["tq_dof"], ints["tq_kin"]),
+        cl_a=ext(ints["cl_a_dof"], ints["cl_a_kin"]), cl_b=ext(ints["cl_b_dof"], ints["cl_b_kin"]),
+    )
 
 
 def simulate_batch(
@@ -146,6 +269,7 @@ def simulate_batch(
     chunk_size: int = 4096,
     threads: int | None = None,
     progress: Callable[[int, int], None] | None = None,
+    outputs: Sequence[str] | None = None,
 ) -> BatchResult:
     """Simulate a batch of parameter sets of one topology with the fixed-step kernel.
 
@@ -165,33 +289,29 @@ def simulate_batch(
         releases the GIL.
     progress : callable(done, total), optional
         called after each chunk.
+    outputs : sequence of column names, optional
+        record only these columns (default: all). Large batches at fine output
+        intervals need this: all columns of 4096 members over 4.5 s at 1 ms take ~2 GB.
+        The final state, energies and events are always kept.
     """
     _check_times(t_end, output_interval)
-    if isinstance(networks, Network):
-        if parameters:
-            values = {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in parameters.items()}
-            sizes = {v.size for v in values.values()}
-            if len(sizes) != 1:
-                raise ModelError(f"parameter arrays must have one length, got {sorted(sizes)}", field="parameters")
-            B = sizes.pop()
-            members = [with_parameters(networks, {k: float(v[i]) for k, v in values.items()}) for i in range(B)]
-        else:
-            members = [networks]
-    else:
-        members = list(networks)
-        if parameters:
-            raise ModelError("give either a list of networks or one network with parameters", field="parameters")
-    if not members:
-        raise ModelError("empty batch")
-    compiled = [compile_network(m) for m in members]
-    ints, floats = _stack(compiled)
-    dt, n_sub = _choose_dt(compiled, output_interval, dt)
+    compiled, floats, B = _batch_members(networks, parameters)
+    ints = compiled.ints
+    dt, n_sub = _choose_dt(compiled, floats, output_interval, dt)
     n_out = int(math.floor(t_end / output_interval + 1e-9)) + 1
     n_steps = (n_out - 1) * n_sub
-    layout = RawLayout.of(compiled[0])
-    B = len(members)
-    out = np.zeros((n_out, layout.size, B))
-    ncl = layout.ncl
+    layout = RawLayout.of(compiled)
+    ndof, nkin, ncl = layout.ndof, layout.nkin, layout.ncl
+    ext = _extended(ints, floats, ndof, nkin)
+    specs = _column_spec(compiled)
+    if outputs is None:
+        rec = np.arange(layout.size, dtype=np.int64)
+    else:
+        known = {name: row for name, _, row, _ in specs}
+        missing = [o for o in outputs if o not in known]
+        if missing:
+            raise ModelError(f"unknown output column(s) {missing}; known: {sorted(known)}", field="outputs")
+        rec = np.asarray(sorted({known[o] for o in outputs}), dtype=np.int64)
     ev_time = np.zeros((B, max_events))
     ev_comp = np.zeros((B, max_events), dtype=np.int64)
     ev_kind = np.zeros((B, max_events), dtype=np.int64)
@@ -202,68 +322,71 @@ def simulate_batch(
 
     from judderlab.drivetrain._kernel import _jl_run
 
-    chunks = [(s, min(s + chunk_size, B)) for s in range(0, B, chunk_size)]
+    bounds = [(s, min(s + chunk_size, B)) for s in range(0, B, chunk_size)]
+    chunks = []
     done = [0]
 
-    def run(bounds):
-        s, e = bounds
+    def run(se):
+        s, e = se
         f = {k: np.ascontiguousarray(v[..., s:e]) for k, v in floats.items()}
-        q, w, qk = f["q0"].copy(), f["w0"].copy(), f["kin_phi0"].copy()
+        x = {k: (np.ascontiguousarray(v[:, s:e]) if v.ndim == 2 else v) for k, v in ext.items()}
         E = np.zeros((ncl + 2, e - s))
         modes = np.full((ncl, e - s), 2, dtype=np.int64)
-        o = np.zeros((n_out, layout.size, e - s))
+        out = np.zeros((n_out, rec.size, e - s))
         et, ec, ek, em = (np.ascontiguousarray(a[s:e]) for a in (ev_time, ev_comp, ev_kind, ev_mode))
         cnt, st, tf = ev_count[s:e].copy(), status[s:e].copy(), t_fail[s:e].copy()
-        _jl_run(n_steps, dt, n_sub, q, w, qk, E, modes, f["M"], f["Mk"], ints["kin_sig"], f["kin_scale"],
-                ints["sp_a_dof"], ints["sp_a_kin"], ints["sp_b_dof"], ints["sp_b_kin"],
-                f["sp_ra"], f["sp_rb"], f["sp_k"], f["sp_c"], f["sp_phi0"],
-                ints["tq_dof"], ints["tq_kin"], f["tq_r"], ints["tq_sig"],
-                ints["cl_a_dof"], ints["cl_a_kin"], ints["cl_b_dof"], ints["cl_b_kin"],
-                f["cl_ra"], f["cl_rb"], f["cl_irm"], f["cl_rm"], f["cl_peak"], ints["cl_sig"], ints["cl_law"],
-                f["cl_law_par"], ints["sig_ops"], ints["sig_bounds"], f["sig_par"], int(ints["sig_depth"][0]),
-                o, et, ec, ek, em, cnt, st, tf, float(speed_limit))
-        out[..., s:e] = o
+        _jl_run(n_steps, dt, n_sub, ndof, nkin, x["Q"], x["W"], E, modes, x["Minv"], f["Mk"],
+                ints["kin_sig"], f["kin_scale"],
+                x["sp_a"], x["sp_b"], f["sp_ra"], f["sp_rb"], f["sp_k"], f["sp_c"], f["sp_phi0"],
+                x["tq_n"], f["tq_r"], ints["tq_sig"],
+                x["cl_a"], x["cl_b"], f["cl_ra"], f["cl_rb"], f["cl_irm"], f["cl_rm"], f["cl_peak"],
+                ints["cl_sig"], ints["cl_law"], f["cl_law_par"],
+                ints["sig_ops"], ints["sig_bounds"], f["sig_par"], int(ints["sig_depth"][0]),
+                out, rec, layout.size, et, ec, ek, em, cnt, st, tf, float(speed_limit))
+        final = np.concatenate([x["Q"][:ndof + nkin], x["W"][:ndof], E], axis=0)
         ev_time[s:e], ev_comp[s:e], ev_kind[s:e], ev_mode[s:e] = et, ec, ek, em
         ev_count[s:e], status[s:e], t_fail[s:e] = cnt, st, tf
         done[0] += e - s
-        return e - s
+        return s, out, final
 
-    n_threads = threads or min(len(chunks), _cores())
-    if n_threads > 1 and len(chunks) > 1:
+    n_threads = threads or min(len(bounds), _cores())
+    if n_threads > 1 and len(bounds) > 1:
         with ThreadPoolExecutor(n_threads) as pool:
-            for _ in pool.map(run, chunks):
+            for item in pool.map(run, bounds):
+                chunks.append(item)
                 if progress:
                     progress(done[0], B)
     else:
-        for ch in chunks:
-            run(ch)
+        for se in bounds:
+            chunks.append(run(se))
             if progress:
                 progress(done[0], B)
 
     t = np.arange(n_out) * output_interval
-    raw = np.ascontiguousarray(np.moveaxis(out, -1, 0))
-    names = compiled[0].clutch_names
+    names = compiled.clutch_names
     events, statuses, messages, warnings, n_valid = [], [], [], [], np.full(B, n_out)
     for b in range(B):
         n_ev = int(ev_count[b])
         kept = min(n_ev, max_events)
         events.append([Event(float(ev_time[b, k]), names[ev_comp[b, k]], EVENT_KINDS[int(ev_kind[b, k])],
                              int(ev_mode[b, k])) for k in range(kept)])
-        warn = [f"event log full: {n_ev - kept} of {n_ev} events not stored (raise max_events)"] if n_ev > kept else []
-        warnings.append(warn)
+        warnings.append([f"event log full: {n_ev - kept} of {n_ev} events not stored (raise max_events)"]
+                        if n_ev > kept else [])
         st = _KERNEL_STATUS[int(status[b])]
         statuses.append(st)
         if st == "ok":
             messages.append("")
-        else:
-            n_valid[b] = int(np.searchsorted(t, t_fail[b] - 1e-12 * max(1.0, t_fail[b]), side="left"))
-            messages.append(
-                f"speeds exceeded {speed_limit:g} rad/s or became non-finite at t = {t_fail[b]:.6g} s"
-                if st == "diverged" else f"stuck clutches over-constrain the network (tie-up) at t = {t_fail[b]:.6g} s")
+            continue
+        n_valid[b] = int(np.searchsorted(t, t_fail[b] - 1e-12 * max(1.0, t_fail[b]), side="left"))
+        messages.append(
+            f"speeds exceeded {speed_limit:g} rad/s or became non-finite at t = {t_fail[b]:.6g} s"
+            if st == "diverged" else f"stuck clutches over-constrain the network (tie-up) at t = {t_fail[b]:.6g} s")
     meta = dict(judderlab=_version(), solver="batch", method="RK4 fixed step", dt=dt, t_end=t_end,
                 output_interval=output_interval, batch=B)
-    return BatchResult(t=t, raw=raw, compiled=compiled, events=events, status=statuses, messages=messages,
-                       n_valid=n_valid, metadata=meta, warnings=warnings)
+    final = np.concatenate([c[2] for c in chunks], axis=1)
+    return BatchResult(t=t, chunks=[(c[0], c[1]) for c in chunks], recorded=rec, compiled=compiled, floats=floats,
+                       final=final, events=events, status=statuses, messages=messages, n_valid=n_valid,
+                       metadata=meta, warnings=warnings)
 
 
 def _cores():
