@@ -400,9 +400,9 @@ def _jl_run(
     cl_tau = np.zeros((ncl, nb))
     sp_tau = np.zeros((nsp, nb))
     dE = np.zeros((nE, nb))
-    kq = np.zeros((4, nq, nb))
-    kw = np.zeros((4, max(ndof, 1), nb))
-    kE = np.zeros((4, nE, nb))
+    accQ = np.zeros((nq, nb))
+    accW = np.zeros((max(ndof, 1), nb))
+    accE = np.zeros((nE, nb))
     Qs = np.zeros((nrow, nb))
     Ws = np.zeros((nrow, nb))
     dw_start = np.zeros((ncl, nb))
@@ -531,26 +531,29 @@ def _jl_run(
                     out[i, j, b] = row_buf[rec[j], b]
         if n == n_steps:
             break
-        # --- RK4 stages (modes frozen) ------------------------------------------------------
-        for r in range(nq):
-            for b in range(nb):
-                kq[0, r, b] = W[r, b]
-        for d in range(ndof):
-            for b in range(nb):
-                kw[0, d, b] = alpha[d, b]
-        for r in range(nE):
-            for b in range(nb):
-                kE[0, r, b] = dE[r, b]
+        # --- RK4 stages (modes frozen), accumulated in place: y_new = y + sum w_i k_i -------
+        # k1 is the start-of-step evaluation (alpha, dE, W); acc* hold the running sums.
         _jl_signals(t + 0.5 * dt, sig_ops, sig_bounds, sig_par, sigh, dsigh, stack, dstack)
         _jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack)
-        for st in range(1, 4):
-            h = 0.5 * dt if st < 3 else dt
+        for st in range(1, 5):
+            wgt = dt / 6.0 if (st == 1 or st == 4) else dt / 3.0
+            h = 0.5 * dt if st < 3 else dt  # offset of the next stage
+            src_W = W if st == 1 else Ws
             for r in range(nq):
                 for b in range(nb):
-                    Qs[r, b] = Q[r, b] + h * kq[st - 1, r, b]
+                    kval = src_W[r, b]
+                    accQ[r, b] = (Q[r, b] if st == 1 else accQ[r, b]) + wgt * kval
+                    Qs[r, b] = Q[r, b] + h * kval
             for d in range(ndof):
                 for b in range(nb):
-                    Ws[d, b] = W[d, b] + h * kw[st - 1, d, b]
+                    kval = alpha[d, b]
+                    accW[d, b] = (W[d, b] if st == 1 else accW[d, b]) + wgt * kval
+                    Ws[d, b] = W[d, b] + h * kval
+            for r in range(nE):
+                for b in range(nb):
+                    accE[r, b] = (E[r, b] if st == 1 else accE[r, b]) + wgt * dE[r, b]
+            if st == 4:
+                break
             if st < 3:
                 _jl_kin_rows(Ws, AK, sigh, dsigh, kin_sig, kin_scale, ndof)
                 sig_st = sigh
@@ -561,25 +564,15 @@ def _jl_run(
                      sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0, tq_n, tq_r, tq_sig,
                      cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
                      F, alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck)
-            for r in range(nq):
-                for b in range(nb):
-                    kq[st, r, b] = Ws[r, b]
-            for d in range(ndof):
-                for b in range(nb):
-                    kw[st, d, b] = alpha[d, b]
-            for r in range(nE):
-                for b in range(nb):
-                    kE[st, r, b] = dE[r, b]
-        h6 = dt / 6.0
         for r in range(nq):
             for b in range(nb):
-                Q[r, b] += h6 * (kq[0, r, b] + 2.0 * kq[1, r, b] + 2.0 * kq[2, r, b] + kq[3, r, b])
+                Q[r, b] = accQ[r, b]
         for d in range(ndof):
             for b in range(nb):
-                W[d, b] += h6 * (kw[0, d, b] + 2.0 * kw[1, d, b] + 2.0 * kw[2, d, b] + kw[3, d, b])
+                W[d, b] = accW[d, b]
         for r in range(nE):
             for b in range(nb):
-                E[r, b] += h6 * (kE[0, r, b] + 2.0 * kE[1, r, b] + 2.0 * kE[2, r, b] + kE[3, r, b])
+                E[r, b] = accE[r, b]
         _jl_kin_rows(W, AK, sig1, dsig1, kin_sig, kin_scale, ndof)
         # --- end of step: divergence, sliding clutches reaching w_rel = 0 -----------------
         t1 = t + dt
