@@ -409,13 +409,24 @@ def _jl_run(
     excess_prev = np.full((ncl, nb), -1.0)
     excess_now = np.full((ncl, nb), -1.0)
     flag = np.zeros(nb, dtype=np.int64)
+    sl = 2 * ndof + 2 * nkin  # first clutch row of out
     row_buf = np.zeros((n_var, nb))
+    rec_part = np.zeros(4, dtype=np.bool_)  # which parts of the raw row are recorded
+    for j in range(rec.shape[0]):
+        r = rec[j]
+        if r < sl:
+            rec_part[0] = True
+        elif r < sl + 4 * ncl:
+            rec_part[1] = True
+        elif r < sl + 4 * ncl + nsp:
+            rec_part[2] = True
+        else:
+            rec_part[3] = True
     just_stuck = np.zeros((ncl, nb), dtype=np.int64)
     scr_A = np.zeros((max(ncl, 1), max(ncl, 1)))
     scr_x = np.zeros(max(ncl, 1))
     scr_idx = np.zeros(max(ncl, 1), dtype=np.int64)
     n_out = out.shape[0]
-    sl = 2 * ndof + 2 * nkin  # first clutch row of out
 
     _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack)
     for n in range(n_steps + 1):
@@ -503,29 +514,33 @@ def _jl_run(
                 just_stuck[c, b] = 0
                 excess_prev[c, b] = excess_now[c, b] if modes[c, b] == 0 else -1.0
                 dw_start[c, b] = cl_dw[c, b]
-        # --- output: the full raw row into row_buf, the recorded rows into out ----------
+        # --- output: the needed parts of the raw row into row_buf, recorded rows to out ----
         if n % n_sub == 0 and n // n_sub < n_out:
             i = n // n_sub
-            for d in range(ndof):
-                for b in range(nb):
-                    row_buf[d, b] = Q[d, b]
-                    row_buf[ndof + d, b] = W[d, b]
-            for k in range(nkin):
-                for b in range(nb):
-                    row_buf[2 * ndof + k, b] = Q[ndof + k, b]
-                    row_buf[2 * ndof + nkin + k, b] = W[ndof + k, b]
-            for c in range(ncl):
-                for b in range(nb):
-                    row_buf[sl + c, b] = cl_dw[c, b]
-                    row_buf[sl + ncl + c, b] = cl_tau[c, b]
-                    row_buf[sl + 2 * ncl + c, b] = modes[c, b]
-                    row_buf[sl + 3 * ncl + c, b] = sig0[cl_sig[c], b]
-            for e in range(nsp):
-                for b in range(nb):
-                    row_buf[sl + 4 * ncl + e, b] = sp_tau[e, b]
-            for r in range(nE):
-                for b in range(nb):
-                    row_buf[sl + 4 * ncl + nsp + r, b] = E[r, b]
+            if rec_part[0]:
+                for d in range(ndof):
+                    for b in range(nb):
+                        row_buf[d, b] = Q[d, b]
+                        row_buf[ndof + d, b] = W[d, b]
+                for k in range(nkin):
+                    for b in range(nb):
+                        row_buf[2 * ndof + k, b] = Q[ndof + k, b]
+                        row_buf[2 * ndof + nkin + k, b] = W[ndof + k, b]
+            if rec_part[1]:
+                for c in range(ncl):
+                    for b in range(nb):
+                        row_buf[sl + c, b] = cl_dw[c, b]
+                        row_buf[sl + ncl + c, b] = cl_tau[c, b]
+                        row_buf[sl + 2 * ncl + c, b] = modes[c, b]
+                        row_buf[sl + 3 * ncl + c, b] = sig0[cl_sig[c], b]
+            if rec_part[2]:
+                for e in range(nsp):
+                    for b in range(nb):
+                        row_buf[sl + 4 * ncl + e, b] = sp_tau[e, b]
+            if rec_part[3]:
+                for r in range(nE):
+                    for b in range(nb):
+                        row_buf[sl + 4 * ncl + nsp + r, b] = E[r, b]
             for j in range(rec.shape[0]):
                 for b in range(nb):
                     out[i, j, b] = row_buf[rec[j], b]
