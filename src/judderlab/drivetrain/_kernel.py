@@ -41,8 +41,13 @@ _STATUS_OK, _STATUS_DIVERGED, _STATUS_TIEUP = 0, 1, 2
 
 
 @njit(cache=True, nogil=True)
-def _jl_signals(t, ops, bounds, par, val, der, stack, dstack):
-    """Evaluate every signal at time t: val, der (n_sig, B) <- value and time derivative."""
+def _jl_signals(t, ops, bounds, par, val, der, stack, dstack, left):
+    """Evaluate every signal at time t: val, der (n_sig, B) <- value and time derivative.
+
+    left = False gives the right-sided limits (value and slope just after t), as the
+    reference integrator sees a segment that starts at t; left = True the left-sided
+    ones (just before t), for the last RK4 stage of a step that ends at t.
+    """
     nb = par.shape[1]
     for s in range(bounds.shape[0]):
         first = bounds[s, 0]
@@ -67,16 +72,17 @@ def _jl_signals(t, ops, bounds, par, val, der, stack, dstack):
                 sp += 1
             elif code == _OP_STEP:
                 for b in range(nb):
-                    stack[sp, b] = par[p + 1, b] + (par[p, b] if t >= par[p + 2, b] else 0.0)
+                    on = (t > par[p + 2, b]) if left else (t >= par[p + 2, b])
+                    stack[sp, b] = par[p + 1, b] + (par[p, b] if on else 0.0)
                     dstack[sp, b] = 0.0
                 sp += 1
             elif code == _OP_RAMP:
                 for b in range(nb):
                     x = (t - par[p + 3, b]) / par[p + 1, b]
-                    if x < 0.0:
+                    if x < 0.0 or (left and x == 0.0):
                         stack[sp, b] = par[p + 2, b]
                         dstack[sp, b] = 0.0
-                    elif x < 1.0:
+                    elif x < 1.0 or (left and x == 1.0):
                         stack[sp, b] = par[p + 2, b] + par[p, b] * x
                         dstack[sp, b] = par[p, b] / par[p + 1, b]
                     else:
@@ -85,7 +91,7 @@ def _jl_signals(t, ops, bounds, par, val, der, stack, dstack):
                 sp += 1
             elif code == _OP_SINE:
                 for b in range(nb):
-                    if t >= par[p + 4, b]:
+                    if (t > par[p + 4, b]) if left else (t >= par[p + 4, b]):
                         om = 2.0 * math.pi * par[p + 1, b]
                         arg = om * (t - par[p + 4, b]) + par[p + 2, b]
                         stack[sp, b] = par[p + 3, b] + par[p, b] * math.sin(arg)
@@ -99,15 +105,15 @@ def _jl_signals(t, ops, bounds, par, val, der, stack, dstack):
                     n = int(par[p, b])
                     x0 = p + 1
                     y0 = p + 1 + n
-                    if t < par[x0, b] or n == 1:
+                    if t < par[x0, b] or n == 1 or (left and t == par[x0, b]):
                         stack[sp, b] = par[y0, b]
                         dstack[sp, b] = 0.0
-                    elif t >= par[x0 + n - 1, b]:
+                    elif t > par[x0 + n - 1, b] or (not left and t == par[x0 + n - 1, b]):
                         stack[sp, b] = par[y0 + n - 1, b]
                         dstack[sp, b] = 0.0
                     else:
                         k = 0
-                        while t >= par[x0 + k + 1, b]:
+                        while (t > par[x0 + k + 1, b]) if left else (t >= par[x0 + k + 1, b]):
                             k += 1
                         slope = (par[y0 + k + 1, b] - par[y0 + k, b]) / (par[x0 + k + 1, b] - par[x0 + k, b])
                         stack[sp, b] = par[y0 + k, b] + slope * (t - par[x0 + k, b])
@@ -312,8 +318,14 @@ n_stuck: number of stuck clutches over the whole batch (0 skips the solve).
 
 
 @njit(cache=True, nogil=True)
-def _jl_project(b, W, modes, Minv, ndof, cl_a, cl_b, cl_ra, cl_rb, scr_A, scr_x, scr_idx):
-    """Project member b's speeds onto w_rel = 0 of its stuck clutches; return the energy removed [J]."""
+def _jl_project(b, W, modes, Minv, ndof, cl_a, cl_b, cl_ra, cl_rb, scr_A, scr_x, scr_r, scr_idx, E):
+    """Project member b's speeds onto w_rel = 0 of its stuck clutches (an inelastic impulse).
+
+    The impulses mu = A^-1 r (A = G M^-1 G^T, r the residual w_rel) dissipate
+    r.mu / 2, booked per clutch (r_i mu_i / 2) in E; the rest of the kinetic energy the
+    free clusters lose went to the speed sources through the impulses and is taken off
+    their work (row ncl + 1). Returns False if the stuck set is over-constrained.
+    """
     ncl = cl_a.shape[0]
     m = 0
     for c in range(ncl):
@@ -321,13 +333,14 @@ def _jl_project(b, W, modes, Minv, ndof, cl_a, cl_b, cl_ra, cl_rb, scr_A, scr_x,
             scr_idx[m] = c
             m += 1
     if m == 0:
-        return 0.0
+        return True
     _jl_constraint_matrix(cl_a, cl_b, cl_ra, cl_rb, Minv, scr_idx, m, b, scr_A)
     for i in range(m):
         c = scr_idx[i]
         scr_x[i] = cl_rb[c, b] * W[cl_b[c], b] - cl_ra[c, b] * W[cl_a[c], b]
+        scr_r[i] = scr_x[i]
     if not _jl_solve(scr_A, scr_x, m):
-        return -1.0
+        return False
     ke0 = 0.0
     for d in range(ndof):
         ke0 += 0.5 * W[d, b] * W[d, b] / Minv[d, b]
@@ -338,7 +351,13 @@ def _jl_project(b, W, modes, Minv, ndof, cl_a, cl_b, cl_ra, cl_rb, scr_A, scr_x,
     ke1 = 0.0
     for d in range(ndof):
         ke1 += 0.5 * W[d, b] * W[d, b] / Minv[d, b]
-    return ke0 - ke1
+    lost = 0.0
+    for i in range(m):
+        part = 0.5 * scr_r[i] * scr_x[i]
+        E[scr_idx[i], b] += part
+        lost += part
+    E[ncl + 1, b] -= (ke0 - ke1) - lost
+    return True
 
 
 @njit(cache=True, nogil=True)
@@ -392,6 +411,8 @@ def _jl_run(
     sigh = np.zeros((nsig, nb))
     dsigh = np.zeros((nsig, nb))
     sig1 = np.zeros((nsig, nb))
+    sigl = np.zeros((nsig, nb))
+    dsigl = np.zeros((nsig, nb))
     dsig1 = np.zeros((nsig, nb))
     AK = np.zeros((nrow, nb))
     F = np.zeros((nrow, nb))
@@ -425,10 +446,11 @@ def _jl_run(
     just_stuck = np.zeros((ncl, nb), dtype=np.int64)
     scr_A = np.zeros((max(ncl, 1), max(ncl, 1)))
     scr_x = np.zeros(max(ncl, 1))
+    scr_r = np.zeros(max(ncl, 1))
     scr_idx = np.zeros(max(ncl, 1), dtype=np.int64)
     n_out = out.shape[0]
 
-    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack)
+    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False)
     for n in range(n_steps + 1):
         t = n * dt
         for s in range(nsig):
@@ -508,7 +530,10 @@ def _jl_run(
                 break
             for b in range(nb):
                 if flag[b] != 0 and status[b] == 0:
-                    _jl_project(b, W, modes, Minv, ndof, cl_a, cl_b, cl_ra, cl_rb, scr_A, scr_x, scr_idx)
+                    if not _jl_project(b, W, modes, Minv, ndof, cl_a, cl_b, cl_ra, cl_rb, scr_A, scr_x, scr_r,
+                                       scr_idx, E):
+                        status[b] = _STATUS_TIEUP
+                        t_fail[b] = t
         for c in range(ncl):
             for b in range(nb):
                 just_stuck[c, b] = 0
@@ -548,8 +573,8 @@ def _jl_run(
             break
         # --- RK4 stages (modes frozen), accumulated in place: y_new = y + sum w_i k_i -------
         # k1 is the start-of-step evaluation (alpha, dE, W); acc* hold the running sums.
-        _jl_signals(t + 0.5 * dt, sig_ops, sig_bounds, sig_par, sigh, dsigh, stack, dstack)
-        _jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack)
+        _jl_signals(t + 0.5 * dt, sig_ops, sig_bounds, sig_par, sigh, dsigh, stack, dstack, False)
+        _jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sigl, dsigl, stack, dstack, True)
         for st in range(1, 5):
             wgt = dt / 6.0 if (st == 1 or st == 4) else dt / 3.0
             h = 0.5 * dt if st < 3 else dt  # offset of the next stage
@@ -573,8 +598,8 @@ def _jl_run(
                 _jl_kin_rows(Ws, AK, sigh, dsigh, kin_sig, kin_scale, ndof)
                 sig_st = sigh
             else:
-                _jl_kin_rows(Ws, AK, sig1, dsig1, kin_sig, kin_scale, ndof)
-                sig_st = sig1
+                _jl_kin_rows(Ws, AK, sigl, dsigl, kin_sig, kin_scale, ndof)
+                sig_st = sigl
             _jl_eval(Qs, Ws, AK, modes, sig_st, Minv, Mk, ndof, nkin,
                      sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0, tq_n, tq_r, tq_sig,
                      cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
@@ -588,6 +613,7 @@ def _jl_run(
         for r in range(nE):
             for b in range(nb):
                 E[r, b] = accE[r, b]
+        _jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False)
         _jl_kin_rows(W, AK, sig1, dsig1, kin_sig, kin_scale, ndof)
         # --- end of step: divergence, sliding clutches reaching w_rel = 0 -----------------
         t1 = t + dt
@@ -629,9 +655,7 @@ def _jl_run(
                         stuck_now = c
                         _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, te, c, _EV_STICK, 0)
             if stuck_now >= 0:
-                lost = _jl_project(b, W, modes, Minv, ndof, cl_a, cl_b, cl_ra, cl_rb, scr_A, scr_x, scr_idx)
-                if lost < 0.0:
+                if not _jl_project(b, W, modes, Minv, ndof, cl_a, cl_b, cl_ra, cl_rb, scr_A, scr_x, scr_r,
+                                   scr_idx, E):
                     status[b] = _STATUS_TIEUP
                     t_fail[b] = t1
-                else:
-                    E[stuck_now, b] += lost

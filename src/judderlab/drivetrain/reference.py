@@ -183,8 +183,13 @@ class ReferenceModel:
         F = sg.evaluate(sig, t)
         return F > 0.0 or (F == 0.0 and sg.derivative(sig, t) > 0.0)
 
-    def resolve(self, t, y, modes, events, at_crossing=()):
-        """Modelica-style mode resolution at time t; returns new modes and (projected) y."""
+    def resolve(self, t, y, modes, events, at_crossing=(), at_breakaway=()):
+        """Modelica-style mode resolution at time t; returns new modes and (projected) y.
+
+        at_crossing: clutches whose w_rel zero crossing was just located; at_breakaway:
+        stuck clutches whose torque was just located at the static capacity (released
+        even if the located root lies a rounding error below it).
+        """
         modes = list(modes)
         nd = self.ndof
         wscale = 1.0 + float(np.max(np.abs(y[nd:2 * nd]), initial=0.0))
@@ -210,12 +215,13 @@ class ReferenceModel:
         for _ in range(self.ncl + 1):
             y = self.project(t, y, modes)
             _, aux = self.evaluate(t, y, modes)
-            worst, worst_ratio = None, 1.0 + 1e-12
+            worst, worst_ratio = None, 0.0
             for ci in range(self.ncl):
                 if modes[ci] == MODE_STUCK:
                     cap = self.capacity(ci, t)
                     ratio = abs(aux["cl_tau"][ci]) / cap if cap > 0 else np.inf
-                    if ratio > worst_ratio:
+                    limit = 1.0 - 1e-9 if ci in at_breakaway else 1.0 + 1e-12
+                    if ratio > limit and ratio > worst_ratio:
                         worst, worst_ratio = ci, ratio
             if worst is None:
                 break
@@ -224,9 +230,8 @@ class ReferenceModel:
             kind = "reverse" if why == "crossing" else "close" if why == "close" else "breakaway"
             events.append((t, self.clutches[worst].name, kind, modes[worst]))
         for ci, why in candidates.items():
-            if why == "close":
-                events.append((t, self.clutches[ci].name, "close", MODE_STUCK))
-            events.append((t, self.clutches[ci].name, "stick", MODE_STUCK))
+            # closing at zero slip is one switch (free -> stuck), as in the kernel
+            events.append((t, self.clutches[ci].name, "close" if why == "close" else "stick", MODE_STUCK))
         return modes, y
 
     def event_functions(self, modes, speed_limit):
@@ -304,6 +309,7 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
     pieces = []  # (t0, t1, dense solution, modes)
     status, message = "ok", ""
     t = 0.0
+    stalled, t_last_event = 0, -1.0
     max_step = max(output_interval, 1e-6) * 10
     for seg in range(len(edges) - 1):
         t_stop = edges[seg + 1]
@@ -331,9 +337,16 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
                     status, message = "diverged", f"speeds exceed {speed_limit:g} rad/s at t = {t:.6g} s"
                     break
                 crossing = {tags[i][1] for i in fired if tags[i][0] == "crossing"}
-                modes, y = model.resolve(t, y, modes, events, at_crossing=crossing)
+                breakaway = {tags[i][1] for i in fired if tags[i][0] == "breakaway"}
+                before = list(modes)
+                modes, y = model.resolve(t, y, modes, events, at_crossing=crossing, at_breakaway=breakaway)
+                stalled = stalled + 1 if (modes == before and t - t_last_event <= 1e-12 * max(1.0, t)) else 0
+                t_last_event = t
                 if len(events) > max_events:
                     status, message = "too-many-events", f"more than {max_events} mode switches by t = {t:.6g} s"
+                elif stalled > 50:
+                    status, message = "failed", (f"mode switching stalled at t = {t:.9g} s: events fire without "
+                                                 "changing any clutch mode")
             if not np.all(np.isfinite(y)):
                 status, message = "diverged", f"state is not finite at t = {t:.6g} s"
         if status != "ok":
