@@ -24,7 +24,6 @@ the dotted field, before anything is simulated.
 
 import functools
 import math
-import re
 import tomllib
 from dataclasses import dataclass
 from os import PathLike, fspath
@@ -141,7 +140,7 @@ def _quantity(dimension: str, *, gt: float | None = None, ge: float | None = Non
     """A float field read with :func:`to_si` in ``dimension``, with optional bounds."""
     spec = DIMENSIONS[dimension]
     unit = "" if dimension == "dimensionless" else f" {spec.unit}"
-    label = spec.label
+    label = ("an " if spec.label[0] in "aeiou" else "a ") + spec.label
 
     def convert(value: Any) -> float:
         try:
@@ -149,11 +148,11 @@ def _quantity(dimension: str, *, gt: float | None = None, ge: float | None = Non
         except UnitError as exc:
             raise _invalid(exc.message) from None
         if gt is not None and not number > gt:
-            raise _invalid(f"expected a {label} > {gt:g}{unit}, got {value!r}")
+            raise _invalid(f"expected {label} > {gt:g}{unit}, got {value!r}")
         if ge is not None and not number >= ge:
-            raise _invalid(f"expected a {label} >= {ge:g}{unit}, got {value!r}")
+            raise _invalid(f"expected {label} >= {ge:g}{unit}, got {value!r}")
         if nonzero and number == 0:
-            raise _invalid(f"expected a non-zero {label}, got {value!r}")
+            raise _invalid(f"expected a non-zero {spec.label}, got {value!r}")
         return number
 
     return Annotated[float, BeforeValidator(convert)]
@@ -390,7 +389,6 @@ def _coulomb(mu: float) -> laws.LinearFriction:
     return laws.LinearFriction(mu, 0.0)
 
 
-# Validated to a compiled law; pydantic has no "validates to" type, hence Any here.
 _Friction = _tagged("law", "friction law",
                     {"linear": _LinearLaw, "polynomial": _PolynomialLaw,
                      "stribeck": _StribeckLaw, "table": _TableLaw},
@@ -589,7 +587,8 @@ def _describe(error: dict) -> tuple[str, str]:
     elif kind == "extra_forbidden":
         owner = _TAGS.get(loc[-2]) if len(loc) > 1 and loc[-2] in _TAGS else \
             _SECTIONS.get(tuple(loc[:-1]), _ModelFile)
-        message = f"unknown key; expected one of: {', '.join(owner.model_fields)}"
+        keys = sorted(k for k in owner.model_fields if k not in ("type", "law"))
+        message = f"unknown key; expected one of: {', '.join(keys)}"
     elif kind in ("invalid", "value_error"):
         message = str(ctx["error"]) if kind == "value_error" else error["msg"]
     elif kind == "string_pattern_mismatch":

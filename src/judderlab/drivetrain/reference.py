@@ -331,7 +331,11 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
             pieces.append((t, t_new, sol.sol, list(modes)))
             y = sol.y[:, -1].copy()
             t = t_new
-            if sol.status == 1:
+            if sol.status == 1 and t_stop - t <= 1e-12 * max(1.0, t_stop):
+                # an event a rounding error before a segment end is a signal jumping there
+                # (a step on a breakpoint); the resolution at the next segment start handles it
+                t = t_stop
+            elif sol.status == 1:
                 fired = [i for i, te in enumerate(sol.t_events) if len(te)]
                 if any(tags[i][0] == "diverged" for i in fired):
                     status, message = "diverged", f"speeds exceed {speed_limit:g} rad/s at t = {t:.6g} s"

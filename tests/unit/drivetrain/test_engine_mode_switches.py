@@ -105,3 +105,23 @@ def test_stuck_clutch_follows_a_ramped_speed_source_exactly(solver):
     # both solvers integrate a piecewise-linear speed: exact to rounding (1e-9 of 100 rad/s)
     np.testing.assert_allclose(res["fly.w"], expected, rtol=0, atol=1e-7)
     np.testing.assert_allclose(res["clutch.w_rel"], 0.0, atol=1e-7)
+
+
+@pytest.mark.parametrize("solver", ["reference", "batch"])
+def test_step_normal_force_on_a_segment_end_closes_the_clutch(solver):
+    """A Step on a breakpoint: the force event is located a rounding error before the jump.
+
+    Closed form: the clutch closes at 0.5 s and accelerates J = 1 kg*m^2 at
+    i F r_m mu / J = 2 * 100 * 0.1 * 0.4 = 8 rad/s^2, so w(1 s) = 4 rad/s. The slip never
+    ends (motor at 100 rad/s), so the only error is the integrator's: 1e-9 relative for
+    the reference (rtol 1e-10), and RK4 is exact for constant acceleration (1e-12).
+    """
+    from judderlab.drivetrain import Step
+
+    net = Network((SpeedSource("motor", "motor", 100.0), Inertia("J", 1.0),
+                   Clutch("clutch", "motor", "J", Step(100.0, start=0.5), LinearFriction(0.4), 0.1)))
+    res = simulate(net, t_end=1.0, output_interval=1e-3, solver=solver)
+    assert res.status == "ok", res.message
+    assert [(e.kind, e.mode) for e in res.events] == [("close", -1)]
+    assert res.events[0].time == pytest.approx(0.5, abs=1e-12)
+    assert res["J.w"][-1] == pytest.approx(4.0, rel=1e-9)
