@@ -4,7 +4,8 @@ Model (single DOF, judder-bench-like, digest §5): a motor at a prescribed 500 r
 drives, through a slipping dry clutch (i = 2, r_m = 0.0845 m, normal force ramped to
 1800 N in 0.1 s, mu = 0.5 + mu' v), a disc inertia J = 0.035 kg m^2 on a torsion bar
 K = 100 N m/rad to ground with a machine damper C. The batch varies C over
-0.033-0.363 N m s/rad and mu' over -0.01..+0.01 s/m (seeded). 4.5 s of simulated
+0.033-0.363 N m s/rad and mu' over -0.01..+0.01 s/m (seeded), keeping the pairs that
+stay slipping (effective damping >= 0.02 N m s/rad), which the scipy port can handle. 4.5 s of simulated
 time, output every 1 ms for both codes.
 
 * kernel: :func:`judderlab.drivetrain.simulate_batch`, RK4 at dt = 1 ms, all cores.
@@ -38,8 +39,18 @@ W_MOTOR = 500.0 * 2.0 * math.pi / 60.0
 
 
 def draw(n, seed=2010):
+    """(damping, gradient) pairs whose effective damping C + i F r_m^2 mu' >= 0.02 N m s/rad.
+
+    The disc then keeps slipping (no stick-slip), which the plain scipy port, having no
+    stiction logic, could not integrate (its sign switch chatters at w_rel = 0).
+    """
     rng = np.random.default_rng(seed)
-    return rng.uniform(0.033, 0.363, n), rng.uniform(-0.01, 0.01, n)
+    c, g = np.empty(0), np.empty(0)
+    while c.size < n:
+        cc, gg = rng.uniform(0.033, 0.363, 2 * n), rng.uniform(-0.01, 0.01, 2 * n)
+        keep = cc + SURFACES * F_MAX * R_M**2 * gg >= 0.02
+        c, g = np.concatenate([c, cc[keep]]), np.concatenate([g, gg[keep]])
+    return c[:n], g[:n]
 
 
 def network():

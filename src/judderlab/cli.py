@@ -41,6 +41,8 @@ Examples:
   judderlab simulate examples/wear_dyno_engagement.toml --out result.csv
   judderlab simulate examples/wear_dyno_engagement.toml --out result.csv --json
   judderlab simulate MODEL.toml --out result.csv --solver batch
+  judderlab bench --json
+  judderlab bench my_facing.toml --speed 200rpm --speed 500rpm --speed 800rpm --out bench-out
   judderlab --version
 """
 
@@ -117,6 +119,61 @@ def simulate(
     else:
         _print_summary_table(summary, title=f"{model.name} ({solver.value} solver)")
         typer.echo(f"result written to {out}")
+
+
+class Estimator(str, enum.Enum):
+    """Damping estimators of the judder bench."""
+
+    fit = "fit"
+    log_decrement = "log-decrement"
+
+
+@app.command()
+def bench(
+    materials: Annotated[list[Path] | None, typer.Argument(
+        metavar="[MATERIAL.toml ...]", exists=True, dir_okay=False, readable=True, show_default=False,
+        help="Material files (name, provenance, conditions with friction laws). "
+             "Default, when neither these nor --law are given: the shipped thesis materials F6, F8, F9.")] = None,
+    law: Annotated[list[str] | None, typer.Option(
+        "--law", metavar="LAW", show_default=False,
+        help='A friction law to run as well, e.g. "linear(mu0=0.5, slope=-0.003)", '
+             '"polynomial(coefficients=[0.45, -0.02, 0.002])"; v in m/s, slope in s/m. Repeatable.')] = None,
+    condition: Annotated[list[str] | None, typer.Option(
+        "--condition", metavar="NAME", show_default=False,
+        help="Run only these conditions of the materials (e.g. 60C, after-cooling-250C). "
+             "Repeatable; default: all.")] = None,
+    speed: Annotated[list[str] | None, typer.Option(
+        "--speed", metavar="SPEED", show_default=False,
+        help="Motor speed with its unit, e.g. 500rpm. Repeatable; default: 500rpm "
+             "(the thesis's comparison speed; the bench programme runs 200, 500 and 800 rpm).")] = None,
+    damping: Annotated[str | None, typer.Option(
+        "--damping", metavar="C", show_default=False,
+        help="Fix the machine damping [N*m*s/rad] (no escalation) and report whether each "
+             "engagement diverged. Default: escalate 0.033 -> 0.363 in 0.033 steps.")] = None,
+    estimator: Annotated[Estimator, typer.Option(
+        help="Damping estimator R is computed from (both are reported).")] = Estimator.fit,
+    as_json: Annotated[bool, typer.Option(
+        "--json", help="Print one JSON record per case on stdout.")] = False,
+    out: Annotated[Path | None, typer.Option(
+        "--out", "-o", metavar="DIR", show_default=False,
+        help="Write per-case CSV/JSON, time traces and plots (thesis Figs. 51, 63/71) to DIR.")] = None,
+) -> None:
+    """Virtual judder bench: R factor per material, condition and speed, with damping escalation.
+
+    Simulates the ZF Sachs judder bench (thesis §5): clutch slip of 2 s on a torsion bar,
+    then a free ring-down; R = -(C_coupled - C_free) from the bar's damping in both
+    phases; R < 0.10 Nms means low judder sensitivity. All cases run as one batch.
+
+    \b
+    Examples:
+      judderlab bench
+      judderlab bench --condition 60C --speed 200rpm --speed 500rpm --speed 800rpm
+      judderlab bench --law "linear(mu0=0.5, slope=-0.003)" --damping 0.066 --json
+      judderlab bench my_facing.toml --out bench-out
+    """
+    from judderlab.bench.cli_impl import run_bench_command
+
+    run_bench_command(materials, law, condition, speed, damping, as_json, out, estimator=estimator.value)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -383,7 +383,7 @@ def _jl_kin_rows(W, AK, sig, dsig, kin_sig, kin_scale, ndof):
 @njit(cache=True, nogil=True)
 def _jl_run(
     n_steps, dt, n_sub, ndof, nkin,
-    Q, W, E, modes, Minv, Mk, kin_sig, kin_scale,
+    Q_io, W_io, E_io, modes, Minv, Mk, kin_sig, kin_scale,
     sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0,
     tq_n, tq_r, tq_sig,
     cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_peak, cl_sig, cl_law, cl_lp,
@@ -392,12 +392,12 @@ def _jl_run(
 ):
     """Integrate n_steps of dt for all members; write every n_sub-th state to out.
 
-    State (modified in place): Q, W extended rows (ndof + nkin + 1, B) -- cluster,
-    prescribed-cluster and ground angles and speeds; E (ncl + 2, B); modes (ncl, B).
+    State (modified in place): Q_io, W_io extended rows (ndof + nkin + 1, B) -- cluster,
+    prescribed-cluster and ground angles and speeds; E_io (ncl + 2, B); modes (ncl, B).
     Minv: 1/M on cluster rows, 0 on prescribed and ground rows.
     out: (n_out, n_rec, B), the raw rows rec (RawLayout order, n_var rows in all).
     """
-    nrow, nb = Q.shape
+    nrow, nb = Q_io.shape
     ncl = cl_a.shape[0]
     nsp = sp_a.shape[0]
     nsig = sig_bounds.shape[0]
@@ -406,29 +406,34 @@ def _jl_run(
     depth = max(sig_depth, 1)
     stack = np.zeros((depth + 1, nb))
     dstack = np.zeros((depth + 1, nb))
+    # double buffers, swapped rather than copied: signals at t / t + dt, state and RK4 sums
     sig0 = np.zeros((nsig, nb))
     dsig0 = np.zeros((nsig, nb))
+    sig1 = np.zeros((nsig, nb))
+    dsig1 = np.zeros((nsig, nb))
     sigh = np.zeros((nsig, nb))
     dsigh = np.zeros((nsig, nb))
-    sig1 = np.zeros((nsig, nb))
     sigl = np.zeros((nsig, nb))
     dsigl = np.zeros((nsig, nb))
-    dsig1 = np.zeros((nsig, nb))
+    Q = Q_io
+    W = W_io
+    E = E_io
+    accQ = Q_io.copy()
+    accW = W_io.copy()
+    accE = E_io.copy()
     AK = np.zeros((nrow, nb))
     F = np.zeros((nrow, nb))
     alpha = np.zeros((max(ndof, 1), nb))
+    dw0 = np.zeros((ncl, nb))  # w_rel at the step start (k1), kept for event times
+    tau0 = np.zeros((ncl, nb))
     cl_dw = np.zeros((ncl, nb))
     cl_tau = np.zeros((ncl, nb))
     sp_tau = np.zeros((nsp, nb))
     dE = np.zeros((nE, nb))
-    accQ = np.zeros((nq, nb))
-    accW = np.zeros((max(ndof, 1), nb))
-    accE = np.zeros((nE, nb))
     Qs = np.zeros((nrow, nb))
     Ws = np.zeros((nrow, nb))
-    dw_start = np.zeros((ncl, nb))
     excess_prev = np.full((ncl, nb), -1.0)
-    excess_now = np.full((ncl, nb), -1.0)
+    stuck_at = np.full((ncl, nb), -1, dtype=np.int64)  # step whose end stuck the clutch
     flag = np.zeros(nb, dtype=np.int64)
     sl = 2 * ndof + 2 * nkin  # first clutch row of out
     row_buf = np.zeros((n_var, nb))
@@ -443,34 +448,31 @@ def _jl_run(
             rec_part[2] = True
         else:
             rec_part[3] = True
-    just_stuck = np.zeros((ncl, nb), dtype=np.int64)
     scr_A = np.zeros((max(ncl, 1), max(ncl, 1)))
     scr_x = np.zeros(max(ncl, 1))
     scr_r = np.zeros(max(ncl, 1))
     scr_idx = np.zeros(max(ncl, 1), dtype=np.int64)
     n_out = out.shape[0]
+    n_stuck = 0
+    for c in range(ncl):
+        for b in range(nb):
+            n_stuck += 1 if modes[c, b] == 0 else 0
 
     _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False)
     for n in range(n_steps + 1):
         t = n * dt
-        for s in range(nsig):
-            for b in range(nb):
-                sig0[s, b] = sig1[s, b]
-                dsig0[s, b] = dsig1[s, b]
+        sig0, sig1 = sig1, sig0
+        dsig0, dsig1 = dsig1, dsig0
         _jl_kin_rows(W, AK, sig0, dsig0, kin_sig, kin_scale, ndof)
         # --- start of step: open / close / breakaway, then k1 -------------------------
         for sweep in range(ncl + 1):
-            n_stuck = 0
-            for c in range(ncl):
-                for b in range(nb):
-                    n_stuck += 1 if modes[c, b] == 0 else 0
             _jl_eval(Q, W, AK, modes, sig0, Minv, Mk, ndof, nkin,
                      sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0, tq_n, tq_r, tq_sig,
                      cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
-                     F, alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck)
+                     F, alpha, dw0, tau0, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck)
+            if ncl == 0:
+                break
             # cheap branch-free pass: which members have a clutch to look at?
-            for b in range(nb):
-                flag[b] = 0
             for c in range(ncl):
                 s = cl_sig[c]
                 for b in range(nb):
@@ -478,7 +480,10 @@ def _jl_run(
                     closed = (Fn > 0.0) | ((Fn == 0.0) & (dsig0[s, b] > 0.0))
                     m = modes[c, b]
                     need = (m == 0) | ((m == 2) & closed) | ((m != 2) & (not closed))
-                    flag[b] |= 1 if need else 0
+                    if c == 0:
+                        flag[b] = 1 if need else 0
+                    else:
+                        flag[b] |= 1 if need else 0
             changed = False
             for b in range(nb):
                 if flag[b] == 0 or status[b] != 0:
@@ -491,31 +496,36 @@ def _jl_run(
                     m = modes[c, b]
                     if not closed:
                         if m != 2:
+                            n_stuck -= 1 if m == 0 else 0
                             modes[c, b] = 2
                             _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, _EV_OPEN, 2)
                             changed = True
                     elif m == 2:
-                        dv = cl_dw[c, b]
+                        dv = dw0[c, b]
                         scale = 1.0 + abs(cl_rb[c, b] * W[cl_b[c], b]) + abs(cl_ra[c, b] * W[cl_a[c], b])
                         if abs(dv) > 1e-9 * scale:
                             modes[c, b] = 1 if dv > 0 else -1
                         else:
                             modes[c, b] = 0
-                            just_stuck[c, b] = 2
+                            n_stuck += 1
+                            stuck_at[c, b] = -1
+                            excess_prev[c, b] = -1.0
                         _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, _EV_CLOSE, modes[c, b])
                         changed = True
                     elif m == 0:
                         cap = cl_peak[c, b] * cl_irm[c, b] * Fn * _jl_mu(cl_law[c], cl_lp, c, b, 0.0)
-                        ex = abs(cl_tau[c, b]) - cap
-                        excess_now[c, b] = ex
+                        ex = abs(tau0[c, b]) - cap
                         if ex > 1e-12 * cap and (worst < 0 or ex > worst_ex):
                             worst = c
                             worst_ex = ex
+                        elif sweep == 0:
+                            excess_prev[c, b] = ex
                 if worst >= 0:
                     c = worst
-                    newm = -1 if cl_tau[c, b] > 0 else 1
+                    newm = -1 if tau0[c, b] > 0 else 1
                     modes[c, b] = newm
-                    if just_stuck[c, b] == 1:
+                    n_stuck -= 1
+                    if stuck_at[c, b] == n - 1:
                         kind = _EV_REVERSE
                         ev_count[b] -= 1  # replaces the stick logged at the end of the step
                         te = ev_time[b, ev_count[b]] if ev_count[b] < ev_time.shape[1] else t
@@ -524,7 +534,7 @@ def _jl_run(
                         ep = excess_prev[c, b]
                         te = t - dt * worst_ex / (worst_ex - ep) if ep < 0.0 and n > 0 else t
                     _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, te, c, kind, newm)
-                    just_stuck[c, b] = 0
+                    stuck_at[c, b] = -1
                     changed = True
             if not changed:
                 break
@@ -534,11 +544,6 @@ def _jl_run(
                                        scr_idx, E):
                         status[b] = _STATUS_TIEUP
                         t_fail[b] = t
-        for c in range(ncl):
-            for b in range(nb):
-                just_stuck[c, b] = 0
-                excess_prev[c, b] = excess_now[c, b] if modes[c, b] == 0 else -1.0
-                dw_start[c, b] = cl_dw[c, b]
         # --- output: the needed parts of the raw row into row_buf, recorded rows to out ----
         if n % n_sub == 0 and n // n_sub < n_out:
             i = n // n_sub
@@ -554,8 +559,8 @@ def _jl_run(
             if rec_part[1]:
                 for c in range(ncl):
                     for b in range(nb):
-                        row_buf[sl + c, b] = cl_dw[c, b]
-                        row_buf[sl + ncl + c, b] = cl_tau[c, b]
+                        row_buf[sl + c, b] = dw0[c, b]
+                        row_buf[sl + ncl + c, b] = tau0[c, b]
                         row_buf[sl + 2 * ncl + c, b] = modes[c, b]
                         row_buf[sl + 3 * ncl + c, b] = sig0[cl_sig[c], b]
             if rec_part[2]:
@@ -571,8 +576,8 @@ def _jl_run(
                     out[i, j, b] = row_buf[rec[j], b]
         if n == n_steps:
             break
-        # --- RK4 stages (modes frozen), accumulated in place: y_new = y + sum w_i k_i -------
-        # k1 is the start-of-step evaluation (alpha, dE, W); acc* hold the running sums.
+        # --- RK4 stages (modes frozen), sums accumulated in acc*: y_new = y + sum w_i k_i ----
+        # k1 is the start-of-step evaluation (alpha, dE, W).
         _jl_signals(t + 0.5 * dt, sig_ops, sig_bounds, sig_par, sigh, dsigh, stack, dstack, False)
         _jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sigl, dsigl, stack, dstack, True)
         for st in range(1, 5):
@@ -604,15 +609,9 @@ def _jl_run(
                      sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0, tq_n, tq_r, tq_sig,
                      cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
                      F, alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck)
-        for r in range(nq):
-            for b in range(nb):
-                Q[r, b] = accQ[r, b]
-        for d in range(ndof):
-            for b in range(nb):
-                W[d, b] = accW[d, b]
-        for r in range(nE):
-            for b in range(nb):
-                E[r, b] = accE[r, b]
+        Q, accQ = accQ, Q
+        W, accW = accW, W
+        E, accE = accE, E
         _jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False)
         _jl_kin_rows(W, AK, sig1, dsig1, kin_sig, kin_scale, ndof)
         # --- end of step: divergence, sliding clutches reaching w_rel = 0 -----------------
@@ -648,10 +647,12 @@ def _jl_run(
                 if m == 1 or m == -1:
                     dv = cl_rb[c, b] * W[cl_b[c], b] - cl_ra[c, b] * W[cl_a[c], b]
                     if m * dv <= 0.0:
-                        d0 = dw_start[c, b]
+                        d0 = dw0[c, b]
                         te = t + dt * d0 / (d0 - dv) if d0 != dv else t1
                         modes[c, b] = 0
-                        just_stuck[c, b] = 1
+                        n_stuck += 1
+                        stuck_at[c, b] = n
+                        excess_prev[c, b] = -1.0
                         stuck_now = c
                         _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, te, c, _EV_STICK, 0)
             if stuck_now >= 0:
@@ -659,3 +660,11 @@ def _jl_run(
                                    scr_idx, E):
                     status[b] = _STATUS_TIEUP
                     t_fail[b] = t1
+    # hand the final state back in the caller's arrays
+    for r in range(nrow):
+        for b in range(nb):
+            Q_io[r, b] = Q[r, b]
+            W_io[r, b] = W[r, b]
+    for r in range(nE):
+        for b in range(nb):
+            E_io[r, b] = E[r, b]

@@ -1,0 +1,55 @@
+"""The virtual judder bench (thesis §4.5, §5.1-5.4 and ch. 6; digest §5 and §7).
+
+The ZF Sachs judder bench takes more than 30 days per facing; the thesis replaces it by
+a simulation fed with the friction law mu(v) measured on a wear dynamometer. Here the
+bench is a preset network on the drivetrain engine (motor -> clutch -> disc on a torsion
+bar, eddy-current brake), one engagement is a protocol of typed steps (ramp, slip, open,
+ring-down), the damping is measured in the coupled and free windows (log decrement,
+Eq. 5.7, and a least-squares damped-sinusoid fit), the machine damping is escalated
+0.033 -> 0.363 N*m*s/rad while the bar diverges, and the R factor
+R = -(C_coupled - C_free) (Eq. 5.8) is compared with its linearised prediction
+R_lin = -i F_n r_m^2 dmu/dv(v_op) and with the 0.10 N*m*s/rad threshold.
+
+Example::
+
+    from judderlab.bench import run_bench, cases_from_materials
+    from judderlab.friction.materials import shipped_materials
+    result = run_bench(cases_from_materials(shipped_materials()))
+    for rec in result.to_records():
+        print(rec["material"], rec["condition"], rec["R_Nms"], rec["verdict"])
+"""
+
+from judderlab.bench.damping import (  # noqa: F401
+    DampingEstimate,
+    DampingEstimates,
+    damping_log_decrement,
+    damping_log_decrement_batch,
+    damping_sinusoid_fit,
+    damping_sinusoid_fit_batch,
+)
+from judderlab.bench.escalation import DampingEscalation, choose_levels, engagement_diverged  # noqa: F401
+from judderlab.bench.preset import (  # noqa: F401
+    RPM,
+    BenchParameters,
+    bench_network,
+    clutch_damping_factor,
+    equilibrium_angle,
+    natural_frequency,
+    operating_sliding_speed,
+)
+from judderlab.bench.programme import (  # noqa: F401
+    DEFAULT_SPEEDS_RPM,
+    PROGRAMME_SPEEDS_RPM,
+    BenchCase,
+    cases_from_materials,
+    run_bench,
+)
+from judderlab.bench.protocol import EngagementProtocol, Open, Ramp, RingDown, Slip, Windows  # noqa: F401
+from judderlab.bench.r_factor import (  # noqa: F401
+    R_THRESHOLD,
+    VEHICLE_DAMPING_RANGE,
+    r_factor,
+    r_factor_linearised,
+    verdict,
+)
+from judderlab.bench.result import BenchResult, CaseResult, EngagementTrace, LevelOutcome  # noqa: F401

@@ -1,0 +1,216 @@
+"""The ``judderlab bench`` command: argument handling, output table, files (imported lazily).
+
+Defaults (no MATERIAL.toml and no --law): the shipped thesis materials F6, F8 and F9
+(``judderlab/friction/data/gregori2010_*.toml``), all their conditions, at 500 rpm - the
+speed the thesis compares at; pass ``--speed 200rpm --speed 500rpm --speed 800rpm`` for
+the full bench programme. The machine damping is escalated 0.033 -> 0.363 N*m*s/rad
+unless ``--damping`` fixes it.
+
+``--out DIR`` writes, atomically and never over an input file:
+
+* ``bench_cases.csv`` and ``bench_cases.json`` - one record per case;
+* ``traces/NN_<material>_<condition>_<speed>rpm.csv`` - the time traces of the
+  engagement R was measured on (angle, speed, clutch torque, normal force, sliding
+  speed, mode);
+* ``plots/r_factor.png`` (thesis Figs. 63/71) and
+  ``plots/engagement_NN_<material>_<condition>_<speed>rpm.png`` (thesis Fig. 51).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import sys
+import tempfile
+from pathlib import Path
+
+from judderlab.errors import ModelError
+
+__all__ = ["run_bench_command", "case_file_stem"]
+
+
+def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out, estimator="fit") -> int:
+    """Run the bench for the command line; returns the exit status (errors raise)."""
+    from judderlab.bench.preset import RPM
+    from judderlab.bench.programme import BenchCase, cases_from_materials, run_bench
+    from judderlab.friction.materials import load_material, parse_law, shipped_materials
+    from judderlab.units import to_si
+
+    materials = list(materials or [])
+    laws = list(laws or [])
+    speed_values = [_speed(s, to_si) for s in speeds] if speeds else [500.0 * RPM]
+    fixed = None if damping is None else to_si(damping, "rotational_damping", field="--damping")
+    if fixed is not None and fixed < 0:
+        raise ModelError(f"expected a machine damping >= 0 N*m*s/rad, got {damping!r}", field="--damping")
+    inputs = [Path(p) for p in materials]
+    if out is not None:
+        _check_out_dir(Path(out), inputs)
+
+    if materials:
+        mats = [load_material(p) for p in materials]
+    elif not laws:
+        mats = shipped_materials()
+    else:
+        mats = []
+    cases = cases_from_materials(mats, conditions=conditions or None, speeds=speed_values) if mats else []
+    if conditions and not mats:
+        raise ModelError("--condition selects conditions of material files; none given", field="--condition")
+    for k, text in enumerate(laws):
+        law = parse_law(text)
+        for w in speed_values:
+            cases.append(BenchCase("law" if len(laws) == 1 else f"law{k + 1}", text.strip(), law, w))
+    if not cases:
+        raise ModelError("nothing to run: no case selected")
+
+    result = run_bench(cases, damping=fixed, estimator=estimator)
+    omitted = [(m.name, name, reason) for m in mats for name, reason in m.omitted
+               if not conditions or name in conditions]
+
+    if as_json:
+        print(json.dumps(result.to_records(), indent=2))
+        _report_omitted(omitted, sys.stderr)
+    else:
+        _print_table(result, fixed)
+        _report_omitted(omitted, sys.stdout)
+    if out is not None:
+        written = _write_outputs(result, Path(out), inputs)
+        print(f"results written to {out} ({len(written)} files)", file=sys.stderr if as_json else sys.stdout)
+    return 0
+
+
+def _speed(text, to_si):
+    value = str(text).strip()
+    try:
+        float(value)
+    except ValueError:
+        return to_si(value, "angular_velocity", field="--speed")
+    raise ModelError(f"give the motor speed with its unit, e.g. '500rpm', got {text!r}", field="--speed")
+
+
+def case_file_stem(index: int, case) -> str:
+    """File-name stem of case ``index``: NN_<material>_<condition>_<speed>rpm (safe characters)."""
+    raw = f"{index + 1:02d}_{case.material}_{case.condition}_{case.speed_rpm:g}rpm"
+    return re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9._-]+", "_", raw)).strip("_")[:120]
+
+
+def _check_out_dir(out: Path, inputs):
+    if out.exists() and not out.is_dir():
+        raise ModelError(f"{out} exists and is not a directory", field="--out")
+    for p in inputs:
+        try:
+            if p.resolve() == out.resolve():
+                raise ModelError(f"{out} is an input file; judderlab never overwrites an input", field="--out")
+        except OSError:
+            pass
+
+
+def _same(a: Path, b: Path) -> bool:
+    try:
+        if a.resolve() == b.resolve():
+            return True
+        return a.exists() and b.exists() and os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def _guard(path: Path, inputs):
+    for p in inputs:
+        if _same(path, p):
+            raise ModelError(f"{path} is an input file; judderlab never overwrites an input", field="--out")
+
+
+def _write_bytes_atomic(path: Path, write) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _write_outputs(result, out: Path, inputs) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from judderlab.drivetrain.result import write_text_atomic
+
+    plan = [(out / "bench_cases.csv", "csv"), (out / "bench_cases.json", "json"), (out / "plots" / "r_factor.png", "r")]
+    for i, case in enumerate(result.cases):
+        stem = case_file_stem(i, case)
+        if result.traces and result.traces[i] is not None:
+            plan.append((out / "traces" / f"{stem}.csv", ("trace", i)))
+            plan.append((out / "plots" / f"engagement_{stem}.png", ("fig51", i)))
+    for path, _ in plan:  # check everything before writing anything
+        _guard(path, inputs)
+    written = []
+    for path, what in plan:
+        if what == "csv":
+            write_text_atomic(path, result.to_csv_text())
+        elif what == "json":
+            write_text_atomic(path, result.to_json_text() + "\n")
+        elif what == "r":
+            axes = result.plot_r_factor()
+            fig = axes[0].figure
+            _write_bytes_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+            plt.close(fig)
+        elif what[0] == "trace":
+            write_text_atomic(path, result.traces[what[1]].to_csv_text())
+        else:
+            axes = result.plot_engagement(what[1])
+            fig = axes[0].figure
+            _write_bytes_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+            plt.close(fig)
+        written.append(path)
+    return written
+
+
+def _fmt(x, digits=4):
+    return "n/m" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{digits}f}"
+
+
+def _print_table(result, fixed):
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    title = ("virtual judder bench, machine damping fixed at "
+             f"{fixed:.3f} N*m*s/rad" if fixed is not None else
+             "virtual judder bench, machine damping escalated 0.033 -> 0.363 N*m*s/rad")
+    table = Table(title=escape(title))
+    for name, justify in (("material", "left"), ("condition", "left"), ("speed [rpm]", "right"),
+                          ("R [Nms]", "right"), ("R_lin [Nms]", "right"), ("damping [Nms]", "right"),
+                          ("escalations", "right"), ("verdict", "left")):
+        table.add_column(name, justify=justify, no_wrap=name in ("condition", "verdict"))
+    notes = []
+    for c in result.cases:
+        text = c.verdict + (" (marginal)" if c.marginal else "")
+        if fixed is not None:
+            text += ", diverged" if c.diverged else ", converged"
+        if c.flag or c.note:
+            notes.append(f"{c.material} {c.condition} {c.speed_rpm:g} rpm: " + "; ".join(x for x in (c.flag, c.note) if x))
+            text += " *"
+        table.add_row(escape(c.material), escape(c.condition), f"{c.speed_rpm:g}", _fmt(c.R), _fmt(c.R_lin),
+                      f"{c.damping:.3f}", str(c.escalations), escape(text))
+    console = Console()
+    if not console.is_terminal:  # piped or captured: do not squeeze the table into 80 columns
+        console = Console(width=160)
+    console.print(table)
+    how = "least-squares fit" if result.metadata.get("estimator") == "fit" else "log decrement"
+    console.print(escape(f"R = -(C_coupled - C_free) (thesis Eq. 5.8, {how}); R < 0.10 Nms: low judder "
+                         "sensitivity; (marginal): 0.05 <= R < 0.10 Nms, the damping range of vehicle drivelines."),
+                  soft_wrap=True)
+    for n in notes:
+        console.print(escape("* " + n), soft_wrap=True)
+
+
+def _report_omitted(omitted, stream):
+    for material, name, reason in omitted:
+        print(f"not simulated: {material} {name}: {reason}", file=stream)

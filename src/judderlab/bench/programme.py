@@ -1,0 +1,474 @@
+"""The virtual bench programme: cases x damping levels on the batched kernel, R per case.
+
+:func:`run_bench` glues the plant (:mod:`~judderlab.bench.preset`), the protocol
+(:mod:`~judderlab.bench.protocol`) and the solver (the engine's batched RK4 kernel),
+then measures the damping in the coupled and free windows
+(:mod:`~judderlab.bench.damping`), applies the damping escalation
+(:mod:`~judderlab.bench.escalation`) and computes R, R_lin and the verdict
+(:mod:`~judderlab.bench.r_factor`).
+
+Batching: every engagement of a call - each case at each damping level - is one member
+of one kernel batch (``strategy="all-levels"``); or, with ``strategy="sequential"``, as
+on the real bench, level by level, re-running only the cases that diverged (at most 11
+batches, less work when most cases converge at the first levels). Both give the same
+results. The kernel compiles one friction-law kind per batch, so a call mixing kinds runs
+one batch per family: linear laws join polynomial ones (as polynomials) when both occur,
+tables are padded to a common length, Stribeck laws run on their own. The time traces of
+the engagements R was measured on are recorded in the same batch when it is small (up
+to 3e7 recorded values, e.g. 600 engagements of 4.31 s at 1 ms); larger programmes record
+only the bar angle and re-run the chosen engagements once (one member per case).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Callable, Literal, Sequence
+
+import numpy as np
+
+from judderlab.bench.damping import damping_log_decrement_batch, damping_sinusoid_fit_batch
+from judderlab.bench.escalation import DampingEscalation, engagement_diverged
+from judderlab.bench.preset import RPM, BenchParameters, bench_network
+from judderlab.bench.protocol import EngagementProtocol
+from judderlab.bench.r_factor import (
+    R_THRESHOLD,
+    VERDICT_PRONE,
+    VERDICT_UNKNOWN,
+    r_factor,
+    verdict,
+)
+from judderlab.bench.result import BenchResult, CaseResult, EngagementTrace, LevelOutcome
+from judderlab.errors import ModelError
+from judderlab.friction.laws import LinearFriction, PolynomialFriction, TableFriction
+
+__all__ = ["BenchCase", "cases_from_materials", "run_bench", "DEFAULT_SPEEDS_RPM", "PROGRAMME_SPEEDS_RPM"]
+
+DEFAULT_SPEEDS_RPM = (500.0,)  # the thesis compares at 500 rpm (best agreement with vehicles)
+PROGRAMME_SPEEDS_RPM = (200.0, 500.0, 800.0)  # the real bench programme (digest §5)
+_TRACE_COLUMNS = ("disc.phi", "disc.w", "clutch.tau", "clutch.F_n", "clutch.v", "clutch.mode")
+
+
+@dataclass(frozen=True)
+class BenchCase:
+    """One bench case: a friction law at a motor speed.
+
+    material, condition : str
+        labels (e.g. "F8", "60C").
+    friction : FrictionLaw
+        mu(v), v in [m/s].
+    motor_speed : float
+        prescribed motor speed. [rad/s]
+    """
+
+    material: str
+    condition: str
+    friction: object
+    motor_speed: float = 500.0 * RPM
+
+    def __post_init__(self):
+        if not hasattr(self.friction, "_compiled"):
+            raise ModelError(f"not a friction law: {self.friction!r}", field=f"{self.material}.{self.condition}")
+        v = self.motor_speed
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ModelError(f"expected a motor speed > 0 rad/s, got {v!r}", field=f"{self.material}.{self.condition}")
+
+    @property
+    def speed_rpm(self) -> float:
+        return self.motor_speed / RPM
+
+
+def cases_from_materials(materials, conditions: Sequence[str] | None = None,
+                         speeds: Sequence[float] | None = None) -> list[BenchCase]:
+    """Cases for materials x conditions x motor speeds.
+
+    Parameters
+    ----------
+    materials : sequence of Material
+    conditions : sequence of str, optional
+        condition names to run (default: all of each material). A name present in none
+        of the materials is a ModelError; materials lacking a requested name skip it.
+    speeds : sequence of float, optional
+        motor speeds [rad/s]; default 500 rpm.
+    """
+    speeds = [s * RPM for s in DEFAULT_SPEEDS_RPM] if speeds is None else list(speeds)
+    if conditions is not None:
+        known = {name for m in materials for name in m.condition_names}
+        missing = [c for c in conditions if c not in known]
+        if missing:
+            omitted = sorted({f"{m.name}: {n}" for m in materials for n, _ in m.omitted if n in missing})
+            hint = f" (no numbers in the source for {', '.join(omitted)})" if omitted else ""
+            raise ModelError(f"no material has the condition(s) {', '.join(missing)}{hint}; known: "
+                             f"{', '.join(sorted(known))}", field="--condition")
+    out = []
+    for m in materials:
+        for cond in m.conditions:
+            if conditions is not None and cond.name not in conditions:
+                continue
+            for w in speeds:
+                out.append(BenchCase(m.name, cond.name, cond.law, float(w)))
+    return out
+
+
+# --- friction-law families --------------------------------------------------------------
+def _families(laws):
+    """Family key per law: linear laws join polynomials when both occur."""
+    kinds = {law.kind for law in laws}
+    merge = "polynomial" in kinds
+    return ["polynomial" if (law.kind == "linear" and merge) else law.kind for law in laws]
+
+
+def _as_family(law, family, size):
+    if family == "polynomial":
+        c = (law.mu0, law.gradient) if isinstance(law, LinearFriction) else tuple(law.coefficients)
+        return PolynomialFriction(tuple(c) + (0.0,) * (size - len(c)))
+    if family == "table":
+        speeds, mus = list(law.speeds), list(law.mu_values)
+        top = speeds[-1]
+        for k in range(size - len(speeds)):  # mu is held constant beyond the last point anyway
+            speeds.append(top + 1.0 + k)
+            mus.append(mus[-1])
+        return TableFriction(tuple(speeds), tuple(mus))
+    return law
+
+
+def _size(law):
+    if isinstance(law, PolynomialFriction):
+        return len(law.coefficients)
+    if isinstance(law, LinearFriction):
+        return 2
+    if isinstance(law, TableFriction):
+        return len(law.speeds)
+    return 0
+
+
+def _check_law(case, parameters):
+    v_op = parameters.mean_radius * case.motor_speed
+    law = case.friction
+    for v in (0.0, v_op, 2.0 * v_op):
+        mu = law.mu0 + law.gradient * v if isinstance(law, LinearFriction) else float(law.mu(v))
+        if not (math.isfinite(mu) and mu > 0):
+            raise ModelError(f"the friction coefficient must stay > 0 over the bench's sliding speeds "
+                             f"0 .. {2 * v_op:.3g} m/s; mu({v:.3g} m/s) = {mu:.4g}",
+                             field=f"{case.material}.{case.condition}")
+
+
+# --- one batch of engagements -----------------------------------------------------------
+@dataclass
+class _Evaluated:
+    C_fit: np.ndarray
+    C_ld: np.ndarray
+    f_fit: np.ndarray
+    Cf_fit: np.ndarray
+    Cf_ld: np.ndarray
+    ff_fit: np.ndarray
+    coupled_reason: list
+    free_reason: list
+    stuck: list
+    status: list
+    coupled_stop: np.ndarray
+
+
+def _simulate(members, cases, levels, parameters, protocol, force, *, dt, output_interval, outputs,
+              threads, progress):
+    """Simulate (case index, level index) members; one kernel batch per law family."""
+    from judderlab.drivetrain import simulate_batch
+
+    t_end = protocol.windows().end
+    laws = [cases[c].friction for c, _ in members]
+    families = _families(laws)
+    results = [None] * len(members)
+    for family in dict.fromkeys(families):
+        idx = [j for j, f in enumerate(families) if f == family]
+        size = max(_size(laws[j]) for j in idx)
+        fam_laws = [_as_family(laws[j], family, size) for j in idx]
+        speeds = np.array([cases[members[j][0]].motor_speed for j in idx])
+        damps = np.array([levels[members[j][1]] for j in idx])
+        base_params = parameters.with_(motor_speed=float(speeds[0]), machine_damping=float(damps[0]))
+        base = bench_network(fam_laws[0], base_params, normal_force=force)
+        kwargs = dict(t_end=t_end, output_interval=output_interval, dt=dt, outputs=list(outputs),
+                      threads=threads, progress=progress)
+        if family == "linear":
+            values = {"clutch.friction.mu0": np.array([law.mu0 for law in fam_laws]),
+                      "clutch.friction.gradient": np.array([law.gradient for law in fam_laws]),
+                      "motor.speed.value": speeds, "brake.damping": damps}
+            values = {k: v for k, v in values.items() if np.unique(v).size > 1} or {"brake.damping": damps}
+            batch = simulate_batch(base, values, **kwargs)
+        else:
+            nets = [bench_network(law, parameters.with_(motor_speed=float(w), machine_damping=float(c)),
+                                  normal_force=force) for law, w, c in zip(fam_laws, speeds, damps)]
+            batch = simulate_batch(nets, **kwargs)
+        for k, j in enumerate(idx):
+            results[j] = (batch, k)
+    return results
+
+
+def _evaluate(sims, parameters, protocol, *, estimator_threads=None):
+    """Damping in the coupled and free windows of every simulated member."""
+    windows = protocol.windows()
+    n = len(sims)
+    out = _Evaluated(*(np.full(n, np.nan) for _ in range(6)), [""] * n, [""] * n, [None] * n, [""] * n,
+                     np.full(n, np.nan))
+    by_batch: dict = {}
+    for j, (batch, k) in enumerate(sims):
+        by_batch.setdefault(id(batch), (batch, []))[1].append((j, k))
+    J = parameters.inertia
+    for batch, items in by_batch.values():
+        js = np.array([j for j, _ in items])
+        ks = np.array([k for _, k in items])
+        t = batch.t
+        phi = batch.column("disc.phi")[ks]
+        dt_out = t[1] - t[0]
+        stop = np.full(ks.size, windows.coupled[1])
+        free_stop = np.full(ks.size, windows.free[1])
+        for m, k in enumerate(ks):
+            st = batch.status[k]
+            stick = next((e.time for e in batch.events[k]
+                          if e.kind == "stick" and e.time <= windows.open_start), None)
+            out.stuck[js[m]] = stick
+            out.status[js[m]] = st
+            if stick is not None:
+                stop[m] = min(stop[m], stick - dt_out)
+            if st != "ok":
+                t_last = t[max(int(batch.n_valid[k]) - 1, 0)]
+                stop[m] = min(stop[m], t_last)
+                free_stop[m] = min(free_stop[m], t_last)
+        coupled = (np.full(ks.size, windows.coupled[0]), stop)
+        free = (np.full(ks.size, windows.free[0]), free_stop)
+        ld_c = damping_log_decrement_batch(t, phi, J, window=coupled)
+        ld_f = damping_log_decrement_batch(t, phi, J, window=free)
+        fit_c = damping_sinusoid_fit_batch(t, phi, J, window=coupled, threads=estimator_threads, log_decrement=ld_c)
+        fit_f = damping_sinusoid_fit_batch(t, phi, J, window=free, threads=estimator_threads, log_decrement=ld_f)
+        out.C_fit[js], out.C_ld[js], out.f_fit[js] = fit_c.damping, ld_c.damping, fit_c.frequency
+        out.Cf_fit[js], out.Cf_ld[js], out.ff_fit[js] = fit_f.damping, ld_f.damping, fit_f.frequency
+        out.coupled_stop[js] = stop
+        for m, j in enumerate(js):
+            out.coupled_reason[j] = fit_c.reason[m] or ld_c.reason[m]
+            if stop[m] <= windows.coupled[0] + 2.0 * dt_out:
+                out.coupled_reason[j] = (f"the coupled window ({windows.coupled[0]:g} s on) is empty: the disc "
+                                         f"caught the motor at t = {out.stuck[j]:.3f} s" if out.stuck[j] is not None
+                                         else "the coupled window is empty: the run stopped")
+            out.free_reason[j] = fit_f.reason[m] or ld_f.reason[m]
+    return out
+
+
+# --- the programme ---------------------------------------------------------------------
+def run_bench(
+    cases: Sequence[BenchCase],
+    *,
+    parameters: BenchParameters | None = None,
+    protocol: EngagementProtocol | None = None,
+    escalation: DampingEscalation | None = None,
+    damping: float | None = None,
+    estimator: Literal["fit", "log-decrement"] = "fit",
+    strategy: Literal["all-levels", "sequential"] = "all-levels",
+    dt: float | None = None,
+    output_interval: float = 1e-3,
+    traces: bool = True,
+    threshold: float = R_THRESHOLD,
+    threads: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> BenchResult:
+    """Run the virtual judder bench for every case and return R, R_lin and the verdict.
+
+    Parameters
+    ----------
+    cases : sequence of BenchCase
+        see :func:`cases_from_materials`.
+    parameters : BenchParameters, optional
+        the bench (thesis defaults); its ``motor_speed`` and ``machine_damping`` are
+        overridden per case and level.
+    protocol : EngagementProtocol, optional
+        ramp 0.3 s, slip 2 s, open 0.01 s, ring-down 2 s by default.
+    escalation : DampingEscalation, optional
+        0.033 ... 0.363 N*m*s/rad (11 levels) by default.
+    damping : float, optional
+        a fixed machine damping [N*m*s/rad]: no escalation; each result says whether
+        the engagement diverged.
+    estimator : "fit" or "log-decrement"
+        the damping estimator R is computed from (both are reported).
+    strategy : "all-levels" or "sequential"
+        one batch with every case at every level, or level by level (see module doc).
+    dt : float, optional
+        kernel step [s]; default min(1 ms, output_interval).
+    output_interval : float
+        sampling of the bar angle the damping is measured on. [s]
+    traces : bool
+        keep the time traces of the engagements R was measured on (one extra batch).
+    threshold : float
+        R threshold of the verdict. [N*m*s/rad]
+    threads : int, optional
+        worker threads of the kernel and the fits (default: all cores).
+    progress : callable(done, total), optional
+        passed to the kernel (called per chunk of each batch).
+
+    Returns
+    -------
+    BenchResult
+
+    Raises
+    ------
+    ModelError
+        for invalid cases or settings (e.g. a friction coefficient <= 0 at the bench's
+        sliding speeds).
+    """
+    t_start = time.perf_counter()
+    cases = list(cases)
+    if not cases:
+        raise ModelError("no bench cases to run")
+    parameters = BenchParameters() if parameters is None else parameters
+    protocol = EngagementProtocol() if protocol is None else protocol
+    escalation = DampingEscalation() if escalation is None else escalation
+    if estimator not in ("fit", "log-decrement"):
+        raise ModelError(f"unknown estimator {estimator!r}; expected 'fit' or 'log-decrement'", field="estimator")
+    if strategy not in ("all-levels", "sequential"):
+        raise ModelError(f"unknown strategy {strategy!r}; expected 'all-levels' or 'sequential'", field="strategy")
+    if damping is not None:
+        if not (isinstance(damping, (int, float)) and math.isfinite(damping) and damping >= 0):
+            raise ModelError(f"expected a machine damping >= 0 N*m*s/rad, got {damping!r}", field="--damping")
+        levels = (float(damping),)
+    else:
+        levels = escalation.levels
+    if not (isinstance(output_interval, (int, float)) and math.isfinite(output_interval) and 0 < output_interval):
+        raise ModelError(f"expected an output interval > 0 s, got {output_interval!r}", field="output_interval")
+    dt = min(1e-3, output_interval) if dt is None else dt
+    for case in cases:
+        _check_law(case, parameters)
+    force = protocol.normal_force(parameters.normal_force)
+    F_peak = float(protocol.ramp.force if protocol.ramp.force is not None else parameters.normal_force)
+    sim_kw = dict(dt=dt, output_interval=output_interval, threads=threads, progress=progress)
+
+    # outcome[c][l] = (C_fit, C_ld, f, Cf_fit, Cf_ld, ff, reasons, stuck, status, stop)
+    outcome: list[dict] = [dict() for _ in cases]
+    batches = []
+
+    timing = {"simulation": 0.0, "estimation": 0.0, "traces": 0.0}
+
+    n_out = int(math.floor(protocol.windows().end / output_interval + 1e-9)) + 1
+    # small programmes record the trace columns in the main batch (no re-run for the traces)
+    inline = traces and strategy == "all-levels" and len(cases) * len(levels) * n_out * len(_TRACE_COLUMNS) <= 3e7
+
+    def run(members):
+        t0 = time.perf_counter()
+        sims = _simulate(members, cases, levels, parameters, protocol, force,
+                         outputs=_TRACE_COLUMNS if inline else ("disc.phi",), **sim_kw)
+        t1 = time.perf_counter()
+        ev = _evaluate(sims, parameters, protocol, estimator_threads=threads)
+        timing["simulation"] += t1 - t0
+        timing["estimation"] += time.perf_counter() - t1
+        batches.append(len(members))
+        kernel_batches.append(len({id(b) for b, _ in sims}))  # one per friction-law family
+        for j, (c, l) in enumerate(members):
+            outcome[c][l] = j, ev
+            sim_of[(c, l)] = sims[j]
+
+    kernel_batches: list = []
+    sim_of: dict = {}
+
+    t_sim = time.perf_counter()
+    if strategy == "all-levels":
+        run([(c, l) for c in range(len(cases)) for l in range(len(levels))])
+    pending = list(range(len(cases)))
+    chosen = [None] * len(cases)
+    for l in range(len(levels)):
+        if strategy == "sequential" and pending:
+            run([(c, l) for c in pending])
+        still = []
+        for c in pending:
+            j, ev = outcome[c][l]
+            C = ev.C_fit[j] if estimator == "fit" else ev.C_ld[j]
+            diverged, _ = engagement_diverged(C, ev.stuck[j], ev.status[j])
+            if not diverged or l == len(levels) - 1:
+                chosen[c] = l
+            else:
+                still.append(c)
+        pending = still
+        if not pending:
+            break
+    t_eval = time.perf_counter()
+
+    trace_list = [None] * len(cases)
+    t_traces = time.perf_counter()
+    if traces:
+        members = [(c, chosen[c]) for c in range(len(cases))]
+        if inline:
+            sims = [sim_of[m] for m in members]
+        else:
+            sims = _simulate(members, cases, levels, parameters, protocol, force, outputs=_TRACE_COLUMNS, **sim_kw)
+        windows = protocol.windows()
+        for c, (batch, k) in enumerate(sims):
+            j, ev = outcome[c][chosen[c]]
+            res = batch[k]
+            trace_list[c] = EngagementTrace(
+                material=cases[c].material, condition=cases[c].condition, speed_rpm=cases[c].speed_rpm,
+                damping=levels[chosen[c]], t=res.t, angle=res["disc.phi"], speed=res["disc.w"],
+                clutch_torque=res["clutch.tau"], normal_force=res["clutch.F_n"], sliding_speed=res["clutch.v"],
+                mode=res["clutch.mode"], windows=windows, coupled_stop=float(ev.coupled_stop[j]))
+
+    timing["traces"] = time.perf_counter() - t_traces
+    results = [_case_result(c, cases[c], chosen[c], outcome[c], levels, estimator, damping is not None,
+                            parameters, F_peak, threshold) for c in range(len(cases))]
+    from judderlab import __version__
+
+    meta = dict(judderlab=__version__, dt=dt, output_interval=output_interval, strategy=strategy,
+                estimator=estimator, levels=list(levels), fixed_damping=damping, batches=batches,
+                kernel_batches=sum(kernel_batches), traces_rerun=bool(traces and not inline),
+                engagements=int(sum(batches)), seconds_total=time.perf_counter() - t_start,
+                seconds_programme=t_eval - t_sim, seconds_simulation=timing["simulation"],
+                seconds_estimation=timing["estimation"], seconds_traces=timing["traces"])
+    return BenchResult(cases=results, traces=trace_list, parameters=parameters, protocol=protocol,
+                       escalation=None if damping is not None else escalation, metadata=meta)
+
+
+def _case_result(c, case, level, outcome, levels, estimator, fixed, parameters, F_peak, threshold):
+    history = []
+    for l in range(level + 1):
+        j, ev = outcome[l]
+        C = ev.C_fit[j] if estimator == "fit" else ev.C_ld[j]
+        diverged, reason = engagement_diverged(C, ev.stuck[j], ev.status[j])
+        history.append(LevelOutcome(levels[l], float(ev.C_fit[j]), float(ev.C_ld[j]), diverged, reason, ev.stuck[j]))
+    j, ev = outcome[level]
+    last = history[-1]
+    C_c = ev.C_fit[j] if estimator == "fit" else ev.C_ld[j]
+    C_f = ev.Cf_fit[j] if estimator == "fit" else ev.Cf_ld[j]
+    R = float(r_factor(C_c, C_f))
+    R_ld = float(r_factor(ev.C_ld[j], ev.Cf_ld[j]))
+    v_op = parameters.mean_radius * case.motor_speed  # operating_sliding_speed at the case's speed
+    law = case.friction
+    slope = law.gradient if isinstance(law, LinearFriction) else float(law.dmu_dv(v_op))
+    R_lin = -parameters.surfaces * F_peak * parameters.mean_radius**2 * slope  # r_factor_linearised
+    verdict_text, margin, marginal = verdict(R, threshold)
+    notes = []
+    if not math.isfinite(C_c):
+        notes.append(f"coupled window: {ev.coupled_reason[j]}")
+    if not math.isfinite(C_f):
+        notes.append(f"free window: {ev.free_reason[j]}")
+    flag = ""
+    if last.diverged:
+        what = (f"diverged at the fixed damping {levels[level]:.3f} N*m*s/rad" if fixed else
+                f"did not converge at the design limit ({levels[level]:.3f} N*m*s/rad)")
+        if math.isfinite(R):
+            flag = f"{what}; R estimated from the growth rate"
+        else:
+            flag = f"{what}; R not measurable, R > {levels[level]:.3f} N*m*s/rad implied by the divergence"
+            if levels[level] >= threshold:
+                verdict_text = VERDICT_PRONE
+            if not any("caught the motor" in n for n in notes):
+                notes.append(last.reason)
+    if verdict_text == VERDICT_UNKNOWN and not notes:
+        notes.append("R not measurable")
+    return CaseResult(
+        material=case.material, condition=case.condition, speed_rpm=case.speed_rpm, law=_describe(case.friction),
+        R=R, R_lin=R_lin, R_logdec=R_ld, C_coupled=float(C_c), C_free=float(C_f),
+        C_coupled_logdec=float(ev.C_ld[j]), C_free_logdec=float(ev.Cf_ld[j]),
+        f_coupled=float(ev.f_fit[j]), f_free=float(ev.ff_fit[j]), damping=levels[level],
+        level=level + 1, escalations=0 if fixed else level, diverged=last.diverged, converged=not last.diverged,
+        stuck=last.stuck is not None, verdict=verdict_text, margin=margin, marginal=marginal, v_op=v_op,
+        dmu_dv=slope, estimator=estimator, flag=flag, note="; ".join(n for n in notes if n), history=tuple(history))
+
+
+def _describe(law):
+    from judderlab.friction.materials import describe_law
+
+    return describe_law(law)

@@ -1,0 +1,266 @@
+"""Results of a bench run: one record per case, optional time traces, plots, CSV/JSON."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["LevelOutcome", "CaseResult", "EngagementTrace", "BenchResult", "RECORD_KEYS"]
+
+# keys of to_records(), in column order (units in the names)
+RECORD_KEYS = (
+    "material", "condition", "speed_rpm", "R_Nms", "R_lin_Nms", "C_coupled_Nms", "C_free_Nms",
+    "damping_Nms", "level", "escalations", "diverged", "converged", "verdict", "margin_Nms", "marginal",
+    "stuck", "R_logdec_Nms", "C_coupled_logdec_Nms", "C_free_logdec_Nms", "f_coupled_Hz", "f_free_Hz",
+    "v_op_m_s", "dmu_dv_s_m", "law", "estimator", "flag", "note",
+)
+
+
+@dataclass(frozen=True)
+class LevelOutcome:
+    """One engagement of a case at one damping level.
+
+    damping [N*m*s/rad]; C_coupled, C_coupled_logdec: coupled damping by the fit and the
+    log decrement [N*m*s/rad] (NaN if not measurable); diverged, reason: see
+    :mod:`judderlab.bench.escalation`; stuck: time of the first stick [s] or None.
+    """
+
+    damping: float
+    C_coupled: float
+    C_coupled_logdec: float
+    diverged: bool
+    reason: str
+    stuck: float | None
+
+
+@dataclass(frozen=True)
+class EngagementTrace:
+    """Time traces of the engagement R was measured on (thesis Fig. 51).
+
+    t [s]; angle: bar (disc) angle [rad]; speed: disc speed [rad/s]; clutch_torque:
+    torque of the clutch on the disc [N*m]; normal_force [N]; sliding_speed at r_m
+    [m/s]; mode: clutch mode (-1 slipping, 0 stuck, 2 free); windows: the protocol's
+    :class:`~judderlab.bench.protocol.Windows`; coupled_stop: end of the coupled window
+    actually used (earlier than the opening if the disc stuck) [s].
+    """
+
+    material: str
+    condition: str
+    speed_rpm: float
+    damping: float
+    t: np.ndarray
+    angle: np.ndarray
+    speed: np.ndarray
+    clutch_torque: np.ndarray
+    normal_force: np.ndarray
+    sliding_speed: np.ndarray
+    mode: np.ndarray
+    windows: object
+    coupled_stop: float
+
+    @property
+    def label(self) -> str:
+        return f"{self.material} {self.condition} {self.speed_rpm:g} rpm, C_maq {self.damping:.3f} N*m*s/rad"
+
+    def to_csv_text(self) -> str:
+        header = ("# " + json.dumps({"material": self.material, "condition": self.condition,
+                                     "speed_rpm": self.speed_rpm, "damping_Nms": self.damping,
+                                     "coupled_window_s": [self.windows.coupled[0], self.coupled_stop],
+                                     "free_window_s": list(self.windows.free)}))
+        names = ["t", "angle", "speed", "clutch_torque", "normal_force", "sliding_speed", "mode"]
+        units = ["s", "rad", "rad/s", "N*m", "N", "m/s", "-"]
+        cols = [self.t, self.angle, self.speed, self.clutch_torque, self.normal_force, self.sliding_speed, self.mode]
+        lines = [header, "# units: " + ",".join(units), ",".join(names)]
+        data = np.column_stack(cols)
+        lines += [",".join(repr(float(v)) for v in row) for row in data]
+        return "\n".join(lines) + "\n"
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """The bench result of one case (material, condition, motor speed).
+
+    Attributes
+    ----------
+    material, condition : str
+    speed_rpm : float
+        motor speed. [rpm]
+    law : str
+        the friction law (text form).
+    R : float
+        R factor from the chosen estimator, Eq. (5.8); NaN if not measurable. [N*m*s/rad]
+    R_lin : float
+        linearised prediction -i F_n r_m^2 dmu/dv(v_op). [N*m*s/rad]
+    R_logdec : float
+        R from the log-decrement estimates. [N*m*s/rad]
+    C_coupled, C_free : float
+        damping while slipping and in the free ring-down (chosen estimator). [N*m*s/rad]
+    C_coupled_logdec, C_free_logdec : float
+        the same by the log decrement (Eq. 5.7). [N*m*s/rad]
+    f_coupled, f_free : float
+        damped frequencies. [Hz]
+    damping : float
+        machine damping C_maq of the engagement R was measured on. [N*m*s/rad]
+    level : int
+        its level, 1 = 0.033 N*m*s/rad ... 11 = 0.363 N*m*s/rad (1 with a fixed damping).
+    escalations : int
+        damping increases before it (0 with a fixed damping).
+    diverged : bool
+        that engagement diverged (only at the design limit, or with a fixed damping).
+    converged : bool
+        not diverged.
+    stuck : bool
+        the disc caught the motor in that engagement.
+    verdict : str
+        "low judder sensitivity", "judder-prone" or "not measurable".
+    margin : float
+        0.10 - R (positive: headroom below the threshold). [N*m*s/rad]
+    marginal : bool
+        0.05 <= R < 0.10 N*m*s/rad (inside the damping range of vehicle drivelines).
+    v_op : float
+        operating sliding speed r_m omega_motor. [m/s]
+    dmu_dv : float
+        friction gradient at v_op. [s/m]
+    estimator : str
+        "fit" or "log-decrement".
+    flag : str
+        "did not converge at the design limit ..." or "diverged at the fixed damping ...".
+    note : str
+        why R is not measurable, or other remarks.
+    history : tuple of LevelOutcome
+        every engagement of the escalation, in order.
+    """
+
+    material: str
+    condition: str
+    speed_rpm: float
+    law: str
+    R: float
+    R_lin: float
+    R_logdec: float
+    C_coupled: float
+    C_free: float
+    C_coupled_logdec: float
+    C_free_logdec: float
+    f_coupled: float
+    f_free: float
+    damping: float
+    level: int
+    escalations: int
+    diverged: bool
+    converged: bool
+    stuck: bool
+    verdict: str
+    margin: float
+    marginal: bool
+    v_op: float
+    dmu_dv: float
+    estimator: str
+    flag: str = ""
+    note: str = ""
+    history: tuple = ()
+
+    def to_record(self) -> dict:
+        """A flat dict with the keys of RECORD_KEYS (units in the names; NaN as None)."""
+        values = {
+            "material": self.material, "condition": self.condition, "speed_rpm": self.speed_rpm,
+            "R_Nms": self.R, "R_lin_Nms": self.R_lin, "C_coupled_Nms": self.C_coupled, "C_free_Nms": self.C_free,
+            "damping_Nms": self.damping, "level": self.level, "escalations": self.escalations,
+            "diverged": self.diverged, "converged": self.converged, "verdict": self.verdict,
+            "margin_Nms": self.margin, "marginal": self.marginal, "stuck": self.stuck,
+            "R_logdec_Nms": self.R_logdec, "C_coupled_logdec_Nms": self.C_coupled_logdec,
+            "C_free_logdec_Nms": self.C_free_logdec, "f_coupled_Hz": self.f_coupled, "f_free_Hz": self.f_free,
+            "v_op_m_s": self.v_op, "dmu_dv_s_m": self.dmu_dv, "law": self.law, "estimator": self.estimator,
+            "flag": self.flag, "note": self.note,
+        }
+        return {k: _plain(values[k]) for k in RECORD_KEYS}
+
+
+def _plain(v):
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v) if math.isfinite(v) else None
+    return v
+
+
+@dataclass
+class BenchResult:
+    """Result of :func:`judderlab.bench.run_bench`.
+
+    Attributes
+    ----------
+    cases : list of CaseResult
+        one per case, in the order given.
+    traces : list of EngagementTrace or None
+        per case, the engagement R was measured on (None where not kept).
+    parameters, protocol, escalation :
+        the bench set-up used.
+    metadata : dict
+        judderlab version, step, output interval, batch sizes, wall times [s].
+    """
+
+    cases: list
+    traces: list
+    parameters: object
+    protocol: object
+    escalation: object
+    metadata: dict = field(default_factory=dict)
+
+    def __len__(self):
+        return len(self.cases)
+
+    def __getitem__(self, i) -> CaseResult:
+        return self.cases[i]
+
+    def to_records(self) -> list[dict]:
+        """One flat dict per case (keys: RECORD_KEYS; NaN as None)."""
+        return [c.to_record() for c in self.cases]
+
+    def to_frame(self):
+        """The records as a pandas DataFrame (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError as exc:  # pragma: no cover - depends on the environment
+            raise ImportError("to_frame() needs pandas: pip install pandas") from exc
+        return pd.DataFrame(self.to_records(), columns=list(RECORD_KEYS))
+
+    def to_csv_text(self) -> str:
+        """The records as CSV (empty field for a missing value)."""
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, fieldnames=list(RECORD_KEYS), lineterminator="\n")
+        writer.writeheader()
+        for rec in self.to_records():
+            writer.writerow({k: ("" if v is None else v) for k, v in rec.items()})
+        return buf.getvalue()
+
+    def to_json_text(self) -> str:
+        return json.dumps(self.to_records(), indent=2)
+
+    def write_csv(self, path):
+        """Write :meth:`to_csv_text` to ``path`` atomically."""
+        from judderlab.drivetrain.result import write_text_atomic
+
+        write_text_atomic(path, self.to_csv_text())
+
+    def plot_r_factor(self, ax=None):
+        """R per material and condition with the 0.10 N*m*s/rad line (thesis Figs. 63/71)."""
+        from judderlab.bench.plots import plot_r_factor
+
+        return plot_r_factor(self, ax=ax)
+
+    def plot_engagement(self, i: int = 0, axes=None):
+        """Bar angle and speed of case i, coupled then free (thesis Fig. 51)."""
+        from judderlab.bench.plots import plot_engagement
+
+        trace = self.traces[i] if self.traces else None
+        if trace is None:
+            raise ValueError(f"no trace kept for case {i}; run with traces=True")
+        return plot_engagement(trace, axes=axes, case=self.cases[i])

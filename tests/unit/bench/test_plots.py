@@ -1,0 +1,42 @@
+"""Bench plots draw on the Agg backend and show what the thesis figures show."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import pytest  # noqa: E402
+
+from judderlab.bench import RPM, BenchCase, run_bench  # noqa: E402
+from judderlab.friction import LinearFriction  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def result():
+    cases = [BenchCase("A", "60C", LinearFriction(0.45, -0.013)), BenchCase("B", "60C", LinearFriction(0.45, 0.003)),
+             BenchCase("A", "after-cooling-250C", LinearFriction(0.43, -0.003)),
+             BenchCase("A", "60C", LinearFriction(0.45, -0.013), 800 * RPM)]
+    return run_bench(cases)
+
+
+def test_engagement_plot_fig51(result):
+    ax_angle, ax_speed = result.plot_engagement(0)
+    assert ax_angle.get_ylabel() == "bar angle [rad]" and ax_speed.get_ylabel() == "bar speed [rad/s]"
+    assert "R = 0.334" in ax_angle.get_title()
+    plt.close(ax_angle.figure)
+
+
+def test_r_factor_plot_figs63_71(result):
+    axes = result.plot_r_factor()
+    assert len(axes) == 2  # one panel per motor speed
+    labels = [t.get_text() for t in axes[0].get_xticklabels()]
+    assert labels == ["60C", "after-cooling-250C"]  # temperatures first, then after cooling
+    lines = [l for l in axes[0].get_lines() if list(l.get_ydata()) == [0.10, 0.10]]
+    assert lines, "the 0.10 N m s/rad line"
+    plt.close(axes[0].figure)
+
+
+def test_plot_without_traces_raises():
+    r = run_bench([BenchCase("A", "x", LinearFriction(0.45, 0.0))], traces=False)
+    with pytest.raises(ValueError, match="traces=True"):
+        r.plot_engagement(0)
