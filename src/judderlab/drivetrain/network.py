@@ -467,17 +467,27 @@ def signal_list(net: Network) -> list:
 
 
 # ----------------------------------------------------------------------------------------
-def _replace_path(obj, path: Sequence[str], value):
-    head, rest = path[0], path[1:]
+def _apply_updates(obj, updates: dict):
+    """Apply nested updates {field or index: value or nested dict} with one rebuild per object.
+
+    Rebuilding each object once, with all its new values, lets coupled constraints hold
+    (e.g. a table's speeds set together must increase only as a whole).
+    """
     if isinstance(obj, tuple):
-        idx = int(head)
         items = list(obj)
-        items[idx] = _replace_path(items[idx], rest, value) if rest else value
+        for key, val in updates.items():
+            idx = int(key)
+            items[idx] = _apply_updates(items[idx], val) if isinstance(val, dict) else val
         return tuple(items)
-    if not is_dataclass(obj) or head not in {f.name for f in fields(obj)}:
-        raise KeyError(head)
-    new = _replace_path(getattr(obj, head), rest, value) if rest else value
-    return replace(obj, **{head: new})
+    if not is_dataclass(obj):
+        raise KeyError(next(iter(updates)))
+    names = {f.name for f in fields(obj)}
+    changes = {}
+    for key, val in updates.items():
+        if key not in names:
+            raise KeyError(key)
+        changes[key] = _apply_updates(getattr(obj, key), val) if isinstance(val, dict) else val
+    return replace(obj, **changes)
 
 
 def get_parameter(net: Network, key: str):
@@ -500,13 +510,23 @@ def with_parameters(net: Network, parameters: dict) -> Network:
     """
     comps = list(net.components)
     names = [c.name for c in comps]
+    tree: dict = {}
     for key, value in parameters.items():
         parts = key.split(".")
         if parts[0] not in names or len(parts) < 2:
             raise ModelError(f"no component '{parts[0]}' for parameter '{key}'", field=key)
-        i = names.index(parts[0])
+        node = tree.setdefault(parts[0], {})
+        for p in parts[1:-1]:
+            node = node.setdefault(p, {})
+            if not isinstance(node, dict):
+                raise ModelError(f"parameter '{key}' conflicts with another parameter", field=key)
+        node[parts[-1]] = value
+    for comp_name, updates in tree.items():
+        i = names.index(comp_name)
         try:
-            comps[i] = _replace_path(comps[i], parts[1:], value)
-        except (KeyError, IndexError, ValueError) as exc:
-            raise ModelError(f"cannot set '{key}': {exc}", field=key) from None
+            comps[i] = _apply_updates(comps[i], updates)
+        except (KeyError, IndexError, TypeError) as exc:
+            raise ModelError(f"no such parameter: {exc}", field=comp_name) from None
+        except ValueError as exc:
+            raise ModelError(str(exc), field=comp_name) from None
     return Network(tuple(comps))

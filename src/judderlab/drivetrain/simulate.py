@@ -137,6 +137,13 @@ def _close(a, b):
 
 
 def _affine_floats(base: Network, values: dict, B: int):
+    try:
+        return _affine_probe(base, values, B)
+    except ModelError:  # a probe (one parameter moved alone) is invalid: compile members instead
+        return None
+
+
+def _affine_probe(base: Network, values: dict, B: int):
     """Stacked floats for ``base`` with ``values`` (key -> (B,) array), or None.
 
     Probes each parameter with compilations at two of its own values and checks
@@ -185,16 +192,29 @@ def _affine_floats(base: Network, values: dict, B: int):
 
 
 def _validate_values(base: Network, values: dict):
-    """Reject NaN and values the network would refuse (checked at each parameter's extremes)."""
+    """Reject NaN and parameter sets the network would refuse.
+
+    Each parameter is first checked alone at its extremes (enough for bounds such as
+    J > 0); if that fails, every member is checked with all its values together, since a
+    constraint may couple parameters (a table's speeds must increase).
+    """
     for name, arr in values.items():
         if not np.all(np.isfinite(arr)):
             bad = int(np.flatnonzero(~np.isfinite(arr))[0])
             raise ModelError(f"batch member {bad}: expected a finite value, got {arr[bad]!r}", field=name)
-        for idx in (int(np.argmin(arr)), int(np.argmax(arr))):
-            try:
+    try:
+        for name, arr in values.items():
+            for idx in (int(np.argmin(arr)), int(np.argmax(arr))):
                 with_parameters(base, {name: float(arr[idx])})
-            except ModelError as exc:
-                raise ModelError(f"batch member {idx}: {exc}", field=name) from None
+        return
+    except ModelError:
+        pass
+    B = next(iter(values.values())).size
+    for i in range(B):
+        try:
+            with_parameters(base, {k: float(v[i]) for k, v in values.items()})
+        except ModelError as exc:
+            raise ModelError(f"batch member {i}: {exc.message}", field=exc.field) from None
 
 
 def _batch_members(networks, parameters):
