@@ -102,10 +102,17 @@ def main(argv=None):
     warm = time.perf_counter() - t0  # numba compile or cache load
 
     t0 = time.perf_counter()
-    batch = simulate_batch(net, params, t_end=T_END, output_interval=DT, dt=DT, outputs=["disc.phi"])
+    batch_e = simulate_batch(net, params, t_end=T_END, output_interval=DT, dt=DT, outputs=["disc.phi"])
+    t_kernel_energy = time.perf_counter() - t0
+    # the scipy port integrates only the motion, so the like-for-like run skips the
+    # kernel's energy integrals (clutch dissipation, damper losses, source work)
+    t0 = time.perf_counter()
+    batch = simulate_batch(net, params, t_end=T_END, output_interval=DT, dt=DT, outputs=["disc.phi"],
+                           energy=False)
     t_kernel = time.perf_counter() - t0
-    assert all(s == "ok" for s in batch.status)
+    assert all(s == "ok" for s in batch.status) and all(s == "ok" for s in batch_e.status)
     theta_kernel = batch.column("disc.phi")
+    assert np.array_equal(theta_kernel, batch_e.column("disc.phi"))  # energy bookkeeping only observes
 
     n_ref = min(args.scipy, args.batch)
     settings = {
@@ -128,6 +135,7 @@ def main(argv=None):
     report = dict(
         machine=f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
         batch=args.batch, kernel_seconds=t_kernel, kernel_scenarios_per_s=kernel_rate,
+        kernel_with_energy_seconds=t_kernel_energy, kernel_with_energy_scenarios_per_s=args.batch / t_kernel_energy,
         kernel_max_rel_error=err_kernel, warmup_seconds=warm, scipy=rows,
     )
     if args.json:
@@ -136,6 +144,8 @@ def main(argv=None):
     print(f"machine: {report['machine']}")
     print(f"kernel: {args.batch} scenarios in {t_kernel:.2f} s = {kernel_rate:,.0f} scenarios/s "
           f"(max error {err_kernel:.1e} of the angle range; warm-up {warm:.1f} s)")
+    print(f"kernel with the energy integrals: {t_kernel_energy:.2f} s = "
+          f"{args.batch / t_kernel_energy:,.0f} scenarios/s")
     print("| scipy port setting | scenarios/s | max error (rel. to range) | kernel speed-up |")
     print("| --- | --- | --- | --- |")
     for r in rows:

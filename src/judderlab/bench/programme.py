@@ -187,8 +187,9 @@ def _simulate(members, cases, levels, parameters, protocol, force, *, dt, output
         damps = np.array([levels[members[j][1]] for j in idx])
         base_params = parameters.with_(motor_speed=float(speeds[0]), machine_damping=float(damps[0]))
         base = bench_network(fam_laws[0], base_params, normal_force=force)
+        # the R factor needs only the bar's motion: no energy integrals (about a quarter less work)
         kwargs = dict(t_end=t_end, output_interval=output_interval, dt=dt, outputs=list(outputs),
-                      threads=threads, progress=progress)
+                      threads=threads, progress=progress, energy=False)
         if family == "linear":
             values = {"clutch.friction.mu0": np.array([law.mu0 for law in fam_laws]),
                       "clutch.friction.gradient": np.array([law.gradient for law in fam_laws]),

@@ -41,18 +41,26 @@ _STATUS_OK, _STATUS_DIVERGED, _STATUS_TIEUP = 0, 1, 2
 
 
 @njit(cache=True, nogil=True)
-def _jl_signals(t, ops, bounds, par, val, der, stack, dstack, left):
+def _jl_signals(t, ops, bounds, par, val, der, stack, dstack, left, everything):
     """Evaluate every signal at time t: val, der (n_sig, B) <- value and time derivative.
 
     left = False gives the right-sided limits (value and slope just after t), as the
     reference integrator sees a segment that starts at t; left = True the left-sided
     ones (just before t), for the last RK4 stage of a step that ends at t.
+    everything = False skips constant signals (their rows already hold the value).
+    A signal of one primitive is written straight into its row; composites use the stack.
     """
     nb = par.shape[1]
     for s in range(bounds.shape[0]):
         first = bounds[s, 0]
-        sp = 0
-        for o in range(first, first + bounds[s, 1]):
+        n_ops = bounds[s, 1]
+        if n_ops == 1 and ops[first, 0] == _OP_CONST and not everything:
+            continue
+        direct = n_ops == 1
+        tgt = val if direct else stack
+        dtgt = der if direct else dstack
+        sp = s if direct else 0
+        for o in range(first, first + n_ops):
             code = ops[o, 0]
             p = ops[o, 1]
             if code == _OP_ADD:
@@ -67,38 +75,38 @@ def _jl_signals(t, ops, bounds, par, val, der, stack, dstack, left):
                 sp -= 1
             elif code == _OP_CONST:
                 for b in range(nb):
-                    stack[sp, b] = par[p, b]
-                    dstack[sp, b] = 0.0
+                    tgt[sp, b] = par[p, b]
+                    dtgt[sp, b] = 0.0
                 sp += 1
             elif code == _OP_STEP:
                 for b in range(nb):
                     on = (t > par[p + 2, b]) if left else (t >= par[p + 2, b])
-                    stack[sp, b] = par[p + 1, b] + (par[p, b] if on else 0.0)
-                    dstack[sp, b] = 0.0
+                    tgt[sp, b] = par[p + 1, b] + (par[p, b] if on else 0.0)
+                    dtgt[sp, b] = 0.0
                 sp += 1
             elif code == _OP_RAMP:
                 for b in range(nb):
                     x = (t - par[p + 3, b]) / par[p + 1, b]
                     if x < 0.0 or (left and x == 0.0):
-                        stack[sp, b] = par[p + 2, b]
-                        dstack[sp, b] = 0.0
+                        tgt[sp, b] = par[p + 2, b]
+                        dtgt[sp, b] = 0.0
                     elif x < 1.0 or (left and x == 1.0):
-                        stack[sp, b] = par[p + 2, b] + par[p, b] * x
-                        dstack[sp, b] = par[p, b] / par[p + 1, b]
+                        tgt[sp, b] = par[p + 2, b] + par[p, b] * x
+                        dtgt[sp, b] = par[p, b] / par[p + 1, b]
                     else:
-                        stack[sp, b] = par[p + 2, b] + par[p, b]
-                        dstack[sp, b] = 0.0
+                        tgt[sp, b] = par[p + 2, b] + par[p, b]
+                        dtgt[sp, b] = 0.0
                 sp += 1
             elif code == _OP_SINE:
                 for b in range(nb):
                     if (t > par[p + 4, b]) if left else (t >= par[p + 4, b]):
                         om = 2.0 * math.pi * par[p + 1, b]
                         arg = om * (t - par[p + 4, b]) + par[p + 2, b]
-                        stack[sp, b] = par[p + 3, b] + par[p, b] * math.sin(arg)
-                        dstack[sp, b] = par[p, b] * om * math.cos(arg)
+                        tgt[sp, b] = par[p + 3, b] + par[p, b] * math.sin(arg)
+                        dtgt[sp, b] = par[p, b] * om * math.cos(arg)
                     else:
-                        stack[sp, b] = par[p + 3, b]
-                        dstack[sp, b] = 0.0
+                        tgt[sp, b] = par[p + 3, b]
+                        dtgt[sp, b] = 0.0
                 sp += 1
             else:  # table: n, t_0..t_{n-1}, y_0..y_{n-1}
                 for b in range(nb):
@@ -106,22 +114,23 @@ def _jl_signals(t, ops, bounds, par, val, der, stack, dstack, left):
                     x0 = p + 1
                     y0 = p + 1 + n
                     if t < par[x0, b] or n == 1 or (left and t == par[x0, b]):
-                        stack[sp, b] = par[y0, b]
-                        dstack[sp, b] = 0.0
+                        tgt[sp, b] = par[y0, b]
+                        dtgt[sp, b] = 0.0
                     elif t > par[x0 + n - 1, b] or (not left and t == par[x0 + n - 1, b]):
-                        stack[sp, b] = par[y0 + n - 1, b]
-                        dstack[sp, b] = 0.0
+                        tgt[sp, b] = par[y0 + n - 1, b]
+                        dtgt[sp, b] = 0.0
                     else:
                         k = 0
                         while (t > par[x0 + k + 1, b]) if left else (t >= par[x0 + k + 1, b]):
                             k += 1
                         slope = (par[y0 + k + 1, b] - par[y0 + k, b]) / (par[x0 + k + 1, b] - par[x0 + k, b])
-                        stack[sp, b] = par[y0 + k, b] + slope * (t - par[x0 + k, b])
-                        dstack[sp, b] = slope
+                        tgt[sp, b] = par[y0 + k, b] + slope * (t - par[x0 + k, b])
+                        dtgt[sp, b] = slope
                 sp += 1
-        for b in range(nb):
-            val[s, b] = stack[0, b]
-            der[s, b] = dstack[0, b]
+        if not direct:
+            for b in range(nb):
+                val[s, b] = stack[0, b]
+                der[s, b] = dstack[0, b]
 
 
 @njit(cache=True, nogil=True)
@@ -211,23 +220,25 @@ def _jl_eval(
     sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0,
     tq_n, tq_r, tq_sig,
     cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
-    F, alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck,
+    F, alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck, energy,
 ):
     """Accelerations, element torques and energy rates for frozen modes (all members).
 
     Q, W, AK, F, Minv: extended rows (ndof clusters, nkin prescribed clusters, ground),
     shape (ndof + nkin + 1, B). dE rows: per clutch dissipation rate, damper loss rate,
     source power [W]. Members with status != 0 are skipped in the constraint solve;
-n_stuck: number of stuck clutches over the whole batch (0 skips the solve).
+n_stuck: number of stuck clutches over the whole batch (0 skips the solve);
+energy = False skips the energy rates (dE is left untouched).
     """
     nrow, nb = F.shape
     ncl = cl_a.shape[0]
     for r in range(nrow):
         for b in range(nb):
             F[r, b] = 0.0
-    for r in range(dE.shape[0]):
-        for b in range(nb):
-            dE[r, b] = 0.0
+    if energy:
+        for r in range(dE.shape[0]):
+            for b in range(nb):
+                dE[r, b] = 0.0
     for e in range(sp_a.shape[0]):
         ia = sp_a[e]
         ib = sp_b[e]
@@ -237,7 +248,8 @@ n_stuck: number of stuck clutches over the whole batch (0 skips the solve).
             dv = rb * W[ib, b] - ra * W[ia, b]
             tau = -sp_k[e, b] * (rb * Q[ib, b] - ra * Q[ia, b] - sp_phi0[e, b]) - sp_c[e, b] * dv
             sp_tau[e, b] = tau
-            dE[ncl, b] += sp_c[e, b] * dv * dv
+            if energy:
+                dE[ncl, b] += sp_c[e, b] * dv * dv
             F[ib, b] += rb * tau
             F[ia, b] -= ra * tau
     for e in range(tq_n.shape[0]):
@@ -246,7 +258,8 @@ n_stuck: number of stuck clutches over the whole batch (0 skips the solve).
         for b in range(nb):
             T = tq_r[e, b] * sig[s, b]
             F[i, b] += T
-            dE[ncl + 1, b] += T * W[i, b]
+            if energy:
+                dE[ncl + 1, b] += T * W[i, b]
     for c in range(ncl):
         ia = cl_a[c]
         ib = cl_b[c]
@@ -304,14 +317,15 @@ n_stuck: number of stuck clutches over the whole batch (0 skips the solve).
                 cl_tau[c, b] = lam
                 F[cl_b[c], b] += cl_rb[c, b] * lam
                 F[cl_a[c], b] -= cl_ra[c, b] * lam
-    for c in range(ncl):
-        for b in range(nb):
-            dE[c, b] = -cl_tau[c, b] * cl_dw[c, b]
-    for k in range(ndof, ndof + nkin):
-        for b in range(nb):
-            # the speed source supplies the reaction of every element on its node and the
-            # inertial torque of a driven inertia
-            dE[ncl + 1, b] += (Mk[k - ndof, b] * AK[k, b] - F[k, b]) * W[k, b]
+    if energy:
+        for c in range(ncl):
+            for b in range(nb):
+                dE[c, b] = -cl_tau[c, b] * cl_dw[c, b]
+        for k in range(ndof, ndof + nkin):
+            for b in range(nb):
+                # the speed source supplies the reaction of every element on its node and the
+                # inertial torque of a driven inertia
+                dE[ncl + 1, b] += (Mk[k - ndof, b] * AK[k, b] - F[k, b]) * W[k, b]
     for d in range(ndof):
         for b in range(nb):
             alpha[d, b] = F[d, b] * Minv[d, b]
@@ -388,7 +402,7 @@ def _jl_run(
     tq_n, tq_r, tq_sig,
     cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_peak, cl_sig, cl_law, cl_lp,
     sig_ops, sig_bounds, sig_par, sig_depth,
-    out, rec, n_var, ev_time, ev_comp, ev_kind, ev_mode, ev_count, status, t_fail, speed_limit,
+    out, rec, n_var, ev_time, ev_comp, ev_kind, ev_mode, ev_count, status, t_fail, speed_limit, energy,
 ):
     """Integrate n_steps of dt for all members; write every n_sub-th state to out.
 
@@ -396,6 +410,7 @@ def _jl_run(
     prescribed-cluster and ground angles and speeds; E_io (ncl + 2, B); modes (ncl, B).
     Minv: 1/M on cluster rows, 0 on prescribed and ground rows.
     out: (n_out, n_rec, B), the raw rows rec (RawLayout order, n_var rows in all).
+    energy = False skips the energy integrals (E stays as given).
     """
     nrow, nb = Q_io.shape
     ncl = cl_a.shape[0]
@@ -458,7 +473,11 @@ def _jl_run(
         for b in range(nb):
             n_stuck += 1 if modes[c, b] == 0 else 0
 
-    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False)
+    # every buffer gets the constant signals once; later calls skip them
+    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sig0, dsig0, stack, dstack, False, True)
+    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sigh, dsigh, stack, dstack, False, True)
+    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sigl, dsigl, stack, dstack, False, True)
+    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False, True)
     for n in range(n_steps + 1):
         t = n * dt
         sig0, sig1 = sig1, sig0
@@ -469,7 +488,7 @@ def _jl_run(
             _jl_eval(Q, W, AK, modes, sig0, Minv, Mk, ndof, nkin,
                      sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0, tq_n, tq_r, tq_sig,
                      cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
-                     F, alpha, dw0, tau0, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck)
+                     F, alpha, dw0, tau0, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck, energy)
             if ncl == 0:
                 break
             # cheap branch-free pass: which members have a clutch to look at?
@@ -578,8 +597,8 @@ def _jl_run(
             break
         # --- RK4 stages (modes frozen), sums accumulated in acc*: y_new = y + sum w_i k_i ----
         # k1 is the start-of-step evaluation (alpha, dE, W).
-        _jl_signals(t + 0.5 * dt, sig_ops, sig_bounds, sig_par, sigh, dsigh, stack, dstack, False)
-        _jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sigl, dsigl, stack, dstack, True)
+        _jl_signals(t + 0.5 * dt, sig_ops, sig_bounds, sig_par, sigh, dsigh, stack, dstack, False, False)
+        _jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sigl, dsigl, stack, dstack, True, False)
         for st in range(1, 5):
             wgt = dt / 6.0 if (st == 1 or st == 4) else dt / 3.0
             h = 0.5 * dt if st < 3 else dt  # offset of the next stage
@@ -594,9 +613,10 @@ def _jl_run(
                     kval = alpha[d, b]
                     accW[d, b] = (W[d, b] if st == 1 else accW[d, b]) + wgt * kval
                     Ws[d, b] = W[d, b] + h * kval
-            for r in range(nE):
-                for b in range(nb):
-                    accE[r, b] = (E[r, b] if st == 1 else accE[r, b]) + wgt * dE[r, b]
+            if energy:
+                for r in range(nE):
+                    for b in range(nb):
+                        accE[r, b] = (E[r, b] if st == 1 else accE[r, b]) + wgt * dE[r, b]
             if st == 4:
                 break
             if st < 3:
@@ -608,11 +628,12 @@ def _jl_run(
             _jl_eval(Qs, Ws, AK, modes, sig_st, Minv, Mk, ndof, nkin,
                      sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0, tq_n, tq_r, tq_sig,
                      cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
-                     F, alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck)
+                     F, alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck, energy)
         Q, accQ = accQ, Q
         W, accW = accW, W
-        E, accE = accE, E
-        _jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False)
+        if energy:
+            E, accE = accE, E
+        _jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False, False)
         _jl_kin_rows(W, AK, sig1, dsig1, kin_sig, kin_scale, ndof)
         # --- end of step: divergence, sliding clutches reaching w_rel = 0 -----------------
         t1 = t + dt

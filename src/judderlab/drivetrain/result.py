@@ -259,6 +259,8 @@ class BatchResult:
     @property
     def dissipated(self) -> np.ndarray:
         """Energy dissipated per clutch over the run, shape (batch, n_clutches). [J]"""
+        if not self.metadata.get("energy", True):
+            raise ValueError("energies were not integrated (simulate_batch(..., energy=False))")
         L = RawLayout.of(self.compiled)
         start = 2 * L.ndof + L.nkin
         return self.final[start:start + L.ncl].T.copy()

@@ -290,6 +290,7 @@ def simulate_batch(
     threads: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     outputs: Sequence[str] | None = None,
+    energy: bool = True,
 ) -> BatchResult:
     """Simulate a batch of parameter sets of one topology with the fixed-step kernel.
 
@@ -313,6 +314,10 @@ def simulate_batch(
         record only these columns (default: all). Large batches at fine output
         intervals need this: all columns of 4096 members over 4.5 s at 1 ms take ~2 GB.
         The final state, energies and events are always kept.
+    energy : bool
+        integrate the energy balance (clutch dissipation, damper losses, source work);
+        False saves about a quarter of the kernel's work when they are not needed, and
+        the energy columns are then not available.
     """
     _check_times(t_end, output_interval)
     compiled, floats, B = _batch_members(networks, parameters)
@@ -324,13 +329,15 @@ def simulate_batch(
     ndof, nkin, ncl = layout.ndof, layout.nkin, layout.ncl
     ext = _extended(ints, floats, ndof, nkin)
     specs = _column_spec(compiled)
+    e_rows = set(range(RawLayout.of(compiled).slices()["E_cl"].start, layout.size))
     if outputs is None:
-        rec = np.arange(layout.size, dtype=np.int64)
+        rec = np.asarray([r for r in range(layout.size) if energy or r not in e_rows], dtype=np.int64)
     else:
-        known = {name: row for name, _, row, _ in specs}
+        known = {name: row for name, _, row, _ in specs if energy or row not in e_rows}
         missing = [o for o in outputs if o not in known]
         if missing:
-            raise ModelError(f"unknown output column(s) {missing}; known: {sorted(known)}", field="outputs")
+            hint = "" if energy else " (energy columns need energy=True)"
+            raise ModelError(f"unknown output column(s) {missing}{hint}; known: {sorted(known)}", field="outputs")
         rec = np.asarray(sorted({known[o] for o in outputs}), dtype=np.int64)
     ev_time = np.zeros((B, max_events))
     ev_comp = np.zeros((B, max_events), dtype=np.int64)
@@ -362,7 +369,7 @@ def simulate_batch(
                 x["cl_a"], x["cl_b"], f["cl_ra"], f["cl_rb"], f["cl_irm"], f["cl_rm"], f["cl_peak"],
                 ints["cl_sig"], ints["cl_law"], f["cl_law_par"],
                 ints["sig_ops"], ints["sig_bounds"], f["sig_par"], int(ints["sig_depth"][0]),
-                out, rec, layout.size, et, ec, ek, em, cnt, st, tf, float(speed_limit))
+                out, rec, layout.size, et, ec, ek, em, cnt, st, tf, float(speed_limit), bool(energy))
         final = np.concatenate([x["Q"][:ndof + nkin], x["W"][:ndof], E], axis=0)
         ev_time[s:e], ev_comp[s:e], ev_kind[s:e], ev_mode[s:e] = et, ec, ek, em
         ev_count[s:e], status[s:e], t_fail[s:e] = cnt, st, tf
@@ -402,7 +409,7 @@ def simulate_batch(
             f"speeds exceeded {speed_limit:g} rad/s or became non-finite at t = {t_fail[b]:.6g} s"
             if st == "diverged" else f"stuck clutches over-constrain the network (tie-up) at t = {t_fail[b]:.6g} s")
     meta = dict(judderlab=_version(), solver="batch", method="RK4 fixed step", dt=dt, t_end=t_end,
-                output_interval=output_interval, batch=B)
+                output_interval=output_interval, batch=B, energy=bool(energy))
     final = np.concatenate([c[2] for c in chunks], axis=1)
     return BatchResult(t=t, chunks=[(c[0], c[1]) for c in chunks], recorded=rec, compiled=compiled, floats=floats,
                        final=final, events=events, status=statuses, messages=messages, n_valid=n_valid,

@@ -1,0 +1,44 @@
+"""Batch options that change what is computed or kept, not the motion."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from judderlab.drivetrain import (Clutch, Constant, Damper, Inertia, Network, Ramp, SpeedSource, SpringDamper,
+                                  simulate_batch)
+from judderlab.errors import ModelError
+from judderlab.friction import LinearFriction
+
+
+def _stick_slip_bench():
+    # Fig. 49's diverging case: the disc catches the motor, so sticks and breakaways occur
+    return Network([SpeedSource("motor", "motor", Constant(52.36)), Inertia("disc", 0.035),
+                    SpringDamper("bar", "disc", "ground", stiffness=100.0), Damper("brake", "disc", 0.033),
+                    Clutch("clutch", "motor", "disc", Ramp(1800.0, 0.05), LinearFriction(0.5, -0.01), 0.0845, 2)])
+
+
+def test_energy_off_leaves_the_motion_and_events_unchanged():
+    """The energy integrals only observe the motion: switching them off must give the
+    very same numbers (exact equality) and the same events."""
+    net = _stick_slip_bench()
+    params = {"brake.damping": np.array([0.033, 0.1, 0.3])}
+    on = simulate_batch(net, params, t_end=1.0, output_interval=1e-3)
+    off = simulate_batch(net, params, t_end=1.0, output_interval=1e-3, energy=False)
+    for name in ("disc.phi", "disc.w", "clutch.tau", "clutch.mode"):
+        assert np.array_equal(on.column(name), off.column(name)), name
+    assert on.events == off.events
+    assert any(e.kind == "stick" for e in on.events[0])  # the case does exercise the switches
+    assert "clutch.E" not in off[0].columns and "W_sources" not in off[0].columns
+    with pytest.raises(ValueError, match="energy=False"):
+        off.dissipated
+    with pytest.raises(ModelError, match="energy=True"):
+        simulate_batch(net, params, t_end=0.1, outputs=["clutch.E"], energy=False)
+
+
+def test_outputs_selects_columns_and_rejects_unknown_names():
+    net = _stick_slip_bench()
+    res = simulate_batch(net, t_end=0.2, output_interval=1e-3, outputs=["disc.phi"])
+    assert set(res[0].columns) == {"disc.phi"}
+    with pytest.raises(ModelError, match="unknown output column"):
+        simulate_batch(net, t_end=0.2, outputs=["disc.theta"])
