@@ -24,38 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
-
-@njit(cache=True, nogil=True)
-def _jl_solve_small(M, v, n):
-    """Solve M y = v in place (n x n, partial pivoting); False if singular."""
-    for k in range(n):
-        piv = k
-        big = abs(M[k, k])
-        for i in range(k + 1, n):
-            if abs(M[i, k]) > big:
-                big = abs(M[i, k])
-                piv = i
-        if big <= 1e-300:
-            return False
-        if piv != k:
-            for j in range(n):
-                tmp = M[k, j]
-                M[k, j] = M[piv, j]
-                M[piv, j] = tmp
-            tmp = v[k]
-            v[k] = v[piv]
-            v[piv] = tmp
-        for i in range(k + 1, n):
-            f = M[i, k] / M[k, k]
-            for j in range(k, n):
-                M[i, j] -= f * M[k, j]
-            v[i] -= f * v[k]
-    for k in range(n - 1, -1, -1):
-        acc = v[k]
-        for j in range(k + 1, n):
-            acc -= M[k, j] * v[j]
-        v[k] = acc / M[k, k]
-    return True
+from judderlab.drivetrain._kernel import _jl_solve as _jl_solve_small  # small dense solve, shared
 
 
 @njit(cache=True, nogil=True)
