@@ -33,8 +33,9 @@ judderlab models a driveline as rotating inertias joined by shafts, dampers, gea
 friction clutches, integrates it through the stick, slip and free modes of the clutches,
 and judges from the friction law mu(v) of a lining whether an engagement will judder,
 following Gregori (2010, MSc thesis, FEI / ZF Sachs). This release contains the
-drivetrain engine; friction identification, the virtual judder bench, the vehicle
-driveline, measured-launch analysis and reports are under way.
+drivetrain engine (`simulate`) and the virtual judder bench (`bench`); friction
+identification, the vehicle driveline, measured-launch analysis and reports are under
+way.
 
 \b
 Examples:

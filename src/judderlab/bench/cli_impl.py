@@ -23,8 +23,9 @@ import math
 import os
 import re
 import sys
-import tempfile
 from pathlib import Path
+
+from judderlab.atomic import write_atomic
 
 from judderlab.errors import ModelError
 
@@ -122,16 +123,7 @@ def _guard(path: Path, inputs):
 
 
 def _write_bytes_atomic(path: Path, write) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_atomic(path, write)
 
 
 def _write_outputs(result, out: Path, inputs) -> list[Path]:
@@ -140,7 +132,7 @@ def _write_outputs(result, out: Path, inputs) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from judderlab.drivetrain.result import write_text_atomic
+    from judderlab.atomic import write_text_atomic
 
     plan = [(out / "bench_cases.csv", "csv"), (out / "bench_cases.json", "json"), (out / "plots" / "r_factor.png", "r")]
     for i, case in enumerate(result.cases):

@@ -246,7 +246,7 @@ class BenchResult:
 
     def write_csv(self, path):
         """Write :meth:`to_csv_text` to ``path`` atomically."""
-        from judderlab.drivetrain.result import write_text_atomic
+        from judderlab.atomic import write_text_atomic
 
         write_text_atomic(path, self.to_csv_text())
 

@@ -3,16 +3,15 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from judderlab.atomic import write_text_atomic
 from judderlab.drivetrain.layout import RawLayout
 
-__all__ = ["Event", "SimulationResult", "BatchResult", "write_text_atomic"]
+__all__ = ["Event", "SimulationResult", "BatchResult"]
 
 
 @dataclass(frozen=True)
@@ -28,21 +27,6 @@ class Event:
     component: str
     kind: str
     mode: int
-
-
-def write_text_atomic(path, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file in the same folder and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def _column_spec(compiled):
