@@ -220,9 +220,10 @@ def _jl_eval(
     sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0,
     tq_n, tq_r, tq_sig,
     cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
-    F, alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck, energy,
+    F, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck, energy,
 ):
-    """Accelerations, element torques and energy rates for frozen modes (all members).
+    """Generalised forces F (accelerations are F * Minv), element torques and energy rates
+    for frozen modes (all members).
 
     Q, W, AK, F, Minv: extended rows (ndof clusters, nkin prescribed clusters, ground),
     shape (ndof + nkin + 1, B). dE rows: per clutch dissipation rate, damper loss rate,
@@ -326,9 +327,6 @@ energy = False skips the energy rates (dE is left untouched).
                 # the speed source supplies the reaction of every element on its node and the
                 # inertial torque of a driven inertia
                 dE[ncl + 1, b] += (Mk[k - ndof, b] * AK[k, b] - F[k, b]) * W[k, b]
-    for d in range(ndof):
-        for b in range(nb):
-            alpha[d, b] = F[d, b] * Minv[d, b]
 
 
 @njit(cache=True, nogil=True)
@@ -403,6 +401,7 @@ def _jl_run(
     cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_peak, cl_sig, cl_law, cl_lp,
     sig_ops, sig_bounds, sig_par, sig_depth,
     out, rec, n_var, ev_time, ev_comp, ev_kind, ev_mode, ev_count, status, t_fail, speed_limit, energy,
+    kin_angles,
 ):
     """Integrate n_steps of dt for all members; write every n_sub-th state to out.
 
@@ -410,14 +409,15 @@ def _jl_run(
     prescribed-cluster and ground angles and speeds; E_io (ncl + 2, B); modes (ncl, B).
     Minv: 1/M on cluster rows, 0 on prescribed and ground rows.
     out: (n_out, n_rec, B), the raw rows rec (RawLayout order, n_var rows in all).
-    energy = False skips the energy integrals (E stays as given).
+    energy = False skips the energy integrals (E stays as given); kin_angles = False skips
+    integrating the prescribed clusters' angles (when no element or output reads them).
     """
     nrow, nb = Q_io.shape
     ncl = cl_a.shape[0]
     nsp = sp_a.shape[0]
     nsig = sig_bounds.shape[0]
     nE = ncl + 2
-    nq = ndof + nkin  # integrated angle rows
+    nq = ndof + (nkin if kin_angles else 0)  # integrated angle rows
     depth = max(sig_depth, 1)
     stack = np.zeros((depth + 1, nb))
     dstack = np.zeros((depth + 1, nb))
@@ -438,7 +438,6 @@ def _jl_run(
     accE = E_io.copy()
     AK = np.zeros((nrow, nb))
     F = np.zeros((nrow, nb))
-    alpha = np.zeros((max(ndof, 1), nb))
     dw0 = np.zeros((ncl, nb))  # w_rel at the step start (k1), kept for event times
     tau0 = np.zeros((ncl, nb))
     cl_dw = np.zeros((ncl, nb))
@@ -451,18 +450,6 @@ def _jl_run(
     stuck_at = np.full((ncl, nb), -1, dtype=np.int64)  # step whose end stuck the clutch
     flag = np.zeros(nb, dtype=np.int64)
     sl = 2 * ndof + 2 * nkin  # first clutch row of out
-    row_buf = np.zeros((n_var, nb))
-    rec_part = np.zeros(4, dtype=np.bool_)  # which parts of the raw row are recorded
-    for j in range(rec.shape[0]):
-        r = rec[j]
-        if r < sl:
-            rec_part[0] = True
-        elif r < sl + 4 * ncl:
-            rec_part[1] = True
-        elif r < sl + 4 * ncl + nsp:
-            rec_part[2] = True
-        else:
-            rec_part[3] = True
     scr_A = np.zeros((max(ncl, 1), max(ncl, 1)))
     scr_x = np.zeros(max(ncl, 1))
     scr_r = np.zeros(max(ncl, 1))
@@ -482,16 +469,18 @@ def _jl_run(
         t = n * dt
         sig0, sig1 = sig1, sig0
         dsig0, dsig1 = dsig1, dsig0
-        _jl_kin_rows(W, AK, sig0, dsig0, kin_sig, kin_scale, ndof)
+        if n == 0:  # later steps set them at the end of the previous step
+            _jl_kin_rows(W, AK, sig0, dsig0, kin_sig, kin_scale, ndof)
         # --- start of step: open / close / breakaway, then k1 -------------------------
         for sweep in range(ncl + 1):
             _jl_eval(Q, W, AK, modes, sig0, Minv, Mk, ndof, nkin,
                      sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0, tq_n, tq_r, tq_sig,
                      cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
-                     F, alpha, dw0, tau0, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck, energy)
+                     F, dw0, tau0, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck, energy)
             if ncl == 0:
                 break
             # cheap branch-free pass: which members have a clutch to look at?
+            n_flag = 0
             for c in range(ncl):
                 s = cl_sig[c]
                 for b in range(nb):
@@ -503,7 +492,10 @@ def _jl_run(
                         flag[b] = 1 if need else 0
                     else:
                         flag[b] |= 1 if need else 0
+                    n_flag += 1 if need else 0
             changed = False
+            if n_flag == 0:
+                break
             for b in range(nb):
                 if flag[b] == 0 or status[b] != 0:
                     continue
@@ -563,40 +555,44 @@ def _jl_run(
                                        scr_idx, E):
                         status[b] = _STATUS_TIEUP
                         t_fail[b] = t
-        # --- output: the needed parts of the raw row into row_buf, recorded rows to out ----
+        # --- output: each recorded raw row copied from where it lives ------------------
         if n % n_sub == 0 and n // n_sub < n_out:
             i = n // n_sub
-            if rec_part[0]:
-                for d in range(ndof):
-                    for b in range(nb):
-                        row_buf[d, b] = Q[d, b]
-                        row_buf[ndof + d, b] = W[d, b]
-                for k in range(nkin):
-                    for b in range(nb):
-                        row_buf[2 * ndof + k, b] = Q[ndof + k, b]
-                        row_buf[2 * ndof + nkin + k, b] = W[ndof + k, b]
-            if rec_part[1]:
-                for c in range(ncl):
-                    for b in range(nb):
-                        row_buf[sl + c, b] = dw0[c, b]
-                        row_buf[sl + ncl + c, b] = tau0[c, b]
-                        row_buf[sl + 2 * ncl + c, b] = modes[c, b]
-                        row_buf[sl + 3 * ncl + c, b] = sig0[cl_sig[c], b]
-            if rec_part[2]:
-                for e in range(nsp):
-                    for b in range(nb):
-                        row_buf[sl + 4 * ncl + e, b] = sp_tau[e, b]
-            if rec_part[3]:
-                for r in range(nE):
-                    for b in range(nb):
-                        row_buf[sl + 4 * ncl + nsp + r, b] = E[r, b]
             for j in range(rec.shape[0]):
+                r = rec[j]
+                if r < ndof:
+                    src, k = Q, r
+                elif r < 2 * ndof:
+                    src, k = W, r - ndof
+                elif r < 2 * ndof + nkin:
+                    src, k = Q, r - ndof
+                elif r < sl:
+                    src, k = W, r - ndof - nkin
+                elif r < sl + ncl:
+                    src, k = dw0, r - sl
+                elif r < sl + 2 * ncl:
+                    src, k = tau0, r - sl - ncl
+                elif r < sl + 3 * ncl:
+                    c = r - sl - 2 * ncl
+                    for b in range(nb):
+                        out[i, j, b] = modes[c, b]
+                    continue
+                elif r < sl + 4 * ncl:
+                    c = r - sl - 3 * ncl
+                    s = cl_sig[c]
+                    for b in range(nb):
+                        out[i, j, b] = sig0[s, b]
+                    continue
+                elif r < sl + 4 * ncl + nsp:
+                    src, k = sp_tau, r - sl - 4 * ncl
+                else:
+                    src, k = E, r - sl - 4 * ncl - nsp
                 for b in range(nb):
-                    out[i, j, b] = row_buf[rec[j], b]
+                    out[i, j, b] = src[k, b]
         if n == n_steps:
             break
         # --- RK4 stages (modes frozen), sums accumulated in acc*: y_new = y + sum w_i k_i ----
-        # k1 is the start-of-step evaluation (alpha, dE, W).
+        # k1 is the start-of-step evaluation (F, dE, W).
         _jl_signals(t + 0.5 * dt, sig_ops, sig_bounds, sig_par, sigh, dsigh, stack, dstack, False, False)
         _jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sigl, dsigl, stack, dstack, True, False)
         for st in range(1, 5):
@@ -610,7 +606,7 @@ def _jl_run(
                     Qs[r, b] = Q[r, b] + h * kval
             for d in range(ndof):
                 for b in range(nb):
-                    kval = alpha[d, b]
+                    kval = F[d, b] * Minv[d, b]
                     accW[d, b] = (W[d, b] if st == 1 else accW[d, b]) + wgt * kval
                     Ws[d, b] = W[d, b] + h * kval
             if energy:
@@ -628,7 +624,7 @@ def _jl_run(
             _jl_eval(Qs, Ws, AK, modes, sig_st, Minv, Mk, ndof, nkin,
                      sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0, tq_n, tq_r, tq_sig,
                      cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_sig, cl_law, cl_lp,
-                     F, alpha, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck, energy)
+                     F, cl_dw, cl_tau, sp_tau, dE, scr_A, scr_x, scr_idx, status, n_stuck, energy)
         Q, accQ = accQ, Q
         W, accW = accW, W
         if energy:
@@ -637,12 +633,18 @@ def _jl_run(
         _jl_kin_rows(W, AK, sig1, dsig1, kin_sig, kin_scale, ndof)
         # --- end of step: divergence, sliding clutches reaching w_rel = 0 -----------------
         t1 = t + dt
-        for b in range(nb):
-            flag[b] = 0
+        if ndof == 0:
+            for b in range(nb):
+                flag[b] = 0
+        n_flag = 0
         for d in range(ndof):
             for b in range(nb):
                 ok = (abs(W[d, b]) <= speed_limit) & (abs(Q[d, b]) < math.inf)
-                flag[b] |= 0 if ok else 1
+                if d == 0:
+                    flag[b] = 0 if ok else 1
+                else:
+                    flag[b] |= 0 if ok else 1
+                n_flag += 0 if ok else 1
         for c in range(ncl):
             ia = cl_a[c]
             ib = cl_b[c]
@@ -651,7 +653,8 @@ def _jl_run(
                 dv = cl_rb[c, b] * W[ib, b] - cl_ra[c, b] * W[ia, b]
                 cross = ((m == 1) | (m == -1)) & (m * dv <= 0.0)
                 flag[b] |= 2 if cross else 0
-        for b in range(nb):
+                n_flag += 1 if cross else 0
+        for b in range(nb if n_flag > 0 else 0):
             if flag[b] == 0 or status[b] != 0:
                 continue
             if flag[b] & 1:

@@ -347,6 +347,12 @@ def simulate_batch(
     status = np.zeros(B, dtype=np.int64)
     t_fail = np.full(B, np.inf)
 
+    # prescribed clusters' angles are integrated only when a spring or an output reads them
+    kin_rows = set(range(ndof, ndof + nkin))
+    qk_rows = set(range(RawLayout.of(compiled).slices()["qk"].start, RawLayout.of(compiled).slices()["qk"].stop))
+    kin_angles = bool(kin_rows & (set(ext["sp_a"].tolist()) | set(ext["sp_b"].tolist()))) or bool(
+        qk_rows & set(rec.tolist()))
+
     from judderlab.drivetrain._kernel import _jl_run
 
     bounds = [(s, min(s + chunk_size, B)) for s in range(0, B, chunk_size)]
@@ -369,7 +375,8 @@ def simulate_batch(
                 x["cl_a"], x["cl_b"], f["cl_ra"], f["cl_rb"], f["cl_irm"], f["cl_rm"], f["cl_peak"],
                 ints["cl_sig"], ints["cl_law"], f["cl_law_par"],
                 ints["sig_ops"], ints["sig_bounds"], f["sig_par"], int(ints["sig_depth"][0]),
-                out, rec, layout.size, et, ec, ek, em, cnt, st, tf, float(speed_limit), bool(energy))
+                out, rec, layout.size, et, ec, ek, em, cnt, st, tf, float(speed_limit), bool(energy),
+                kin_angles)
         final = np.concatenate([x["Q"][:ndof + nkin], x["W"][:ndof], E], axis=0)
         ev_time[s:e], ev_comp[s:e], ev_kind[s:e], ev_mode[s:e] = et, ec, ek, em
         ev_count[s:e], status[s:e], t_fail[s:e] = cnt, st, tf
