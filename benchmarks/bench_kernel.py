@@ -18,7 +18,10 @@ rtol = 1e-12 of the same port, as the maximum error over the run relative to the
 angle's range; the kernel must be at least as accurate as the scipy setting it is
 compared with.
 
-Run:  .venv/bin/python benchmarks/bench_kernel.py [--batch 4096] [--scipy 12] [--json]
+Every time is the fastest of ``--repeat`` runs (the machine is a shared VM whose speed
+drifts by tens of per cent between runs).
+
+Run:  .venv/bin/python benchmarks/bench_kernel.py [--batch 4096] [--scipy 12] [--repeat 3] [--json]
 """
 
 from __future__ import annotations
@@ -88,6 +91,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--batch", type=int, default=4096, help="scenarios in the kernel run")
     ap.add_argument("--scipy", type=int, default=12, help="scenarios timed per scipy setting")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="timed repetitions of every measurement; the fastest counts (as timeit)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
 
@@ -101,15 +106,21 @@ def main(argv=None):
     simulate_batch(net, {k: v[:2] for k, v in params.items()}, t_end=0.01, output_interval=DT, dt=DT)
     warm = time.perf_counter() - t0  # numba compile or cache load
 
-    t0 = time.perf_counter()
-    batch_e = simulate_batch(net, params, t_end=T_END, output_interval=DT, dt=DT, outputs=["disc.phi"])
-    t_kernel_energy = time.perf_counter() - t0
+    def best(run):
+        """(fastest time, last result) of args.repeat runs: the machine is a shared VM."""
+        times, out = [], None
+        for _ in range(max(1, args.repeat)):
+            t0 = time.perf_counter()
+            out = run()
+            times.append(time.perf_counter() - t0)
+        return min(times), out
+
+    t_kernel_energy, batch_e = best(lambda: simulate_batch(
+        net, params, t_end=T_END, output_interval=DT, dt=DT, outputs=["disc.phi"]))
     # the scipy port integrates only the motion, so the like-for-like run skips the
     # kernel's energy integrals (clutch dissipation, damper losses, source work)
-    t0 = time.perf_counter()
-    batch = simulate_batch(net, params, t_end=T_END, output_interval=DT, dt=DT, outputs=["disc.phi"],
-                           energy=False)
-    t_kernel = time.perf_counter() - t0
+    t_kernel, batch = best(lambda: simulate_batch(
+        net, params, t_end=T_END, output_interval=DT, dt=DT, outputs=["disc.phi"], energy=False))
     assert all(s == "ok" for s in batch.status) and all(s == "ok" for s in batch_e.status)
     theta_kernel = batch.column("disc.phi")
     assert np.array_equal(theta_kernel, batch_e.column("disc.phi"))  # energy bookkeeping only observes
@@ -125,9 +136,7 @@ def main(argv=None):
     err_kernel = max(np.max(np.abs(theta_kernel[i] - ref[i])) / span[i] for i in range(n_ref))
     kernel_rate = args.batch / t_kernel
     for name, opts in settings.items():
-        t0 = time.perf_counter()
-        sols = [scipy_port(damping[i], gradient[i], **opts) for i in range(n_ref)]
-        t_scipy = time.perf_counter() - t0
+        t_scipy, sols = best(lambda: [scipy_port(damping[i], gradient[i], **opts) for i in range(n_ref)])
         err = max(np.max(np.abs(sols[i] - ref[i])) / span[i] for i in range(n_ref))
         rate = n_ref / t_scipy
         rows.append(dict(setting=name, scenarios_per_s=rate, max_rel_error=err, speedup=kernel_rate / rate))

@@ -286,7 +286,7 @@ def simulate_batch(
     dt: float | None = None,
     max_events: int = 1024,
     speed_limit: float = 1e5,
-    chunk_size: int = 256,
+    chunk_size: int = 512,
     threads: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     outputs: Sequence[str] | None = None,
