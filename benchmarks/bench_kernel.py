@@ -10,8 +10,10 @@ time, output every 1 ms for both codes.
 
 * kernel: :func:`judderlab.drivetrain.simulate_batch`, RK4 at dt = 1 ms, all cores.
 * scipy port: the same equations hand-written as an ``f(t, y)`` for
-  ``scipy.integrate.solve_ivp`` (RK45, t_eval every 1 ms), one scenario at a time, at
-  two settings: ``rtol=1e-6, atol=1e-9`` and ``max_step=1 ms`` (the kernel's step).
+  ``scipy.integrate.solve_ivp`` (t_eval every 1 ms), one scenario at a time, at three
+  settings: RK45 ``rtol=1e-6, atol=1e-9``; RK45 with ``max_step=1 ms`` (the kernel's
+  step: the direct port of the fixed-step run); DOP853 ``rtol=1e-9`` (about the
+  kernel's accuracy).
 
 Accuracy: every code's disc angle is compared with a DOP853 solution at
 rtol = 1e-12 of the same port, as the maximum error over the run relative to the
@@ -129,6 +131,7 @@ def main(argv=None):
     settings = {
         "RK45 rtol=1e-6 atol=1e-9": dict(method="RK45", rtol=1e-6, atol=1e-9),
         "RK45 max_step=1ms rtol=1e-6": dict(method="RK45", rtol=1e-6, atol=1e-9, max_step=DT),
+        "DOP853 rtol=1e-9 atol=1e-12 (about the kernel's accuracy)": dict(method="DOP853", rtol=1e-9, atol=1e-12),
     }
     rows = []
     ref = [scipy_port(damping[i], gradient[i], method="DOP853", rtol=1e-12, atol=1e-14) for i in range(n_ref)]
