@@ -229,7 +229,7 @@ class BenchResult:
         try:
             import pandas as pd
         except ImportError as exc:  # pragma: no cover - depends on the environment
-            raise ImportError("to_frame() needs pandas: pip install pandas") from exc
+            raise ImportError("to_frame() needs pandas: pip install 'judderlab[frame]' (or pandas)") from exc
         return pd.DataFrame(self.to_records(), columns=list(RECORD_KEYS))
 
     def to_csv_text(self) -> str:

@@ -122,7 +122,7 @@ class SimulationResult:
         try:
             import pandas as pd
         except ImportError as exc:  # pragma: no cover - depends on the environment
-            raise ImportError("to_frame() needs pandas: pip install pandas") from exc
+            raise ImportError("to_frame() needs pandas: pip install 'judderlab[frame]' (or pandas)") from exc
         return pd.DataFrame(self.columns, index=pd.Index(self.t, name="t"))
 
     def to_csv_text(self) -> str:
