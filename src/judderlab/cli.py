@@ -110,6 +110,11 @@ def simulate(
     loaded = load_model(model)
     result = run_simulation(loaded.network, t_end=loaded.t_end,
                             output_interval=loaded.output_interval, solver=solver.value)
+    # the inputs that made the result travel with it (CSV header line and summary)
+    import hashlib
+
+    result.metadata["model_file"] = str(model)
+    result.metadata["model_sha256"] = hashlib.sha256(model.read_bytes()).hexdigest()
     out.parent.mkdir(parents=True, exist_ok=True)
     result.write_csv(out)
     summary = result.summary()

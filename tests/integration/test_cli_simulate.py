@@ -175,3 +175,15 @@ def test_the_good_file_runs(tmp_path, capsys):
     summary, _ = run_json(model, tmp_path / "r.csv", "reference", capsys)
     assert summary["status"] == "ok"
     assert [e["kind"] for e in summary["events"]] == ["close"]
+
+
+def test_results_carry_the_model_file_and_its_hash(tmp_path, capsys):
+    import hashlib
+
+    model = Path(__file__).resolve().parents[2] / "examples" / "wear_dyno_engagement.toml"
+    out = tmp_path / "r.csv"
+    assert main(["simulate", str(model), "--out", str(out), "--json"]) == 0
+    meta = json.loads(capsys.readouterr().out)["metadata"]
+    assert meta["model_sha256"] == hashlib.sha256(model.read_bytes()).hexdigest()
+    assert meta["model_file"] == str(model) and meta["judderlab"]
+    assert json.loads(out.read_text().splitlines()[0][2:])["model_sha256"] == meta["model_sha256"]

@@ -73,6 +73,9 @@ SUMMARY = {"status": "ok", "events": [{"t": 0.1, "component": "clutch", "kind": 
 
 
 class _FakeResult:
+    def __init__(self):
+        self.metadata = {}
+
     def write_csv(self, path):
         path.write_text("time,flywheel.w\n0,0\n")
 
