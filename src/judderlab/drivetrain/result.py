@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 
 from judderlab.atomic import write_text_atomic
-from judderlab.drivetrain.layout import RawLayout
+from judderlab.drivetrain.layout import EVENT_KINDS, RawLayout
 
-__all__ = ["Event", "SimulationResult", "BatchResult"]
+__all__ = ["Event", "EventLog", "SimulationResult", "BatchResult"]
 
 
 @dataclass(frozen=True)
@@ -27,6 +27,41 @@ class Event:
     component: str
     kind: str
     mode: int
+
+
+class EventLog:
+    """The events of every batch member, made into :class:`Event` lists on access.
+
+    ``log[i]`` is member i's list; iterating gives every member's list in turn. Large
+    batches keep only the kernel's arrays until a member is looked at.
+    """
+
+    def __init__(self, time, component, kind, mode, count, names):
+        self._arrays = (time, component, kind, mode)
+        self._count = np.minimum(count, time.shape[1])
+        self._names = list(names)
+
+    def __len__(self):
+        return self._count.shape[0]
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(len(self)))]
+        if not -len(self) <= i < len(self):
+            raise IndexError(i)
+        i %= len(self)
+        time, comp, kind, mode = self._arrays
+        return [Event(float(time[i, k]), self._names[comp[i, k]], EVENT_KINDS[int(kind[i, k])], int(mode[i, k]))
+                for k in range(int(self._count[i]))]
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))
+
+    def __eq__(self, other):
+        try:
+            return len(self) == len(other) and all(a == b for a, b in zip(self, other))
+        except TypeError:
+            return NotImplemented
 
 
 def _column_spec(compiled):

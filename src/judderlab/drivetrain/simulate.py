@@ -10,7 +10,7 @@ import numpy as np
 
 from judderlab.drivetrain.layout import EVENT_KINDS, RawLayout
 from judderlab.drivetrain.network import Compiled, Network, compile_network, get_parameter, with_parameters
-from judderlab.drivetrain.result import BatchResult, Event, SimulationResult, _column_spec, build_result
+from judderlab.drivetrain.result import BatchResult, Event, EventLog, SimulationResult, _column_spec, build_result
 from judderlab.errors import ModelError
 
 __all__ = ["simulate", "simulate_batch", "stable_step"]
@@ -397,22 +397,18 @@ def simulate_batch(
                 progress(done[0], B)
 
     t = np.arange(n_out) * output_interval
-    names = compiled.clutch_names
-    events, statuses, messages, warnings, n_valid = [], [], [], [], np.full(B, n_out)
-    for b in range(B):
-        n_ev = int(ev_count[b])
-        kept = min(n_ev, max_events)
-        events.append([Event(float(ev_time[b, k]), names[ev_comp[b, k]], EVENT_KINDS[int(ev_kind[b, k])],
-                             int(ev_mode[b, k])) for k in range(kept)])
-        warnings.append([f"event log full: {n_ev - kept} of {n_ev} events not stored (raise max_events)"]
-                        if n_ev > kept else [])
-        st = _KERNEL_STATUS[int(status[b])]
-        statuses.append(st)
-        if st == "ok":
-            messages.append("")
-            continue
+    events = EventLog(ev_time, ev_comp, ev_kind, ev_mode, ev_count, compiled.clutch_names)
+    statuses = [_KERNEL_STATUS[int(x)] for x in status]
+    messages = [""] * B
+    warnings = [[] for _ in range(B)]
+    for b in np.flatnonzero(ev_count > max_events):
+        warnings[b] = [f"event log full: {ev_count[b] - max_events} of {ev_count[b]} events not stored "
+                       "(raise max_events)"]
+    n_valid = np.full(B, n_out)
+    for b in np.flatnonzero(status != 0):
+        st = statuses[b]
         n_valid[b] = int(np.searchsorted(t, t_fail[b] - 1e-12 * max(1.0, t_fail[b]), side="left"))
-        messages.append(
+        messages[b] = (
             f"speeds exceeded {speed_limit:g} rad/s or became non-finite at t = {t_fail[b]:.6g} s"
             if st == "diverged" else f"stuck clutches over-constrain the network (tie-up) at t = {t_fail[b]:.6g} s")
     meta = dict(judderlab=_version(), solver="batch", method="RK4 fixed step", dt=dt, t_end=t_end,

@@ -20,6 +20,7 @@ References
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Union
 
@@ -137,8 +138,11 @@ def friction_table(v, speeds, mu):
 
 def _check_finite(name, **values):
     for key, val in values.items():
-        arr = np.asarray(val, dtype=float)
-        if not np.all(np.isfinite(arr)):
+        if isinstance(val, (int, float)):  # the common case, without numpy's overhead
+            ok = math.isfinite(val)
+        else:
+            ok = bool(np.all(np.isfinite(np.asarray(val, dtype=float))))
+        if not ok:
             raise ValueError(f"{name}.{key} must be finite, got {val!r}")
 
 
