@@ -65,7 +65,10 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
     if not cases:
         raise ModelError("nothing to run: no case selected")
 
-    result = run_bench(cases, damping=fixed, estimator=estimator)
+    from judderlab.progress import progress_callback
+
+    with progress_callback("simulating engagements") as progress:
+        result = run_bench(cases, damping=fixed, estimator=estimator, progress=progress)
     omitted = [(m.name, name, reason) for m in mats for name, reason in m.omitted
                if not conditions or name in conditions]
 
