@@ -1,0 +1,5 @@
+"""The wear dynamometer (Sincotec KDK24, digest §6) on the drivetrain engine, and
+synthetic engagement records with known friction laws for testing the identification."""
+
+from judderlab.dyno.preset import RPM, DynoParameters, dyno_network  # noqa: F401
+from judderlab.dyno.synth import EngagementTruth, SyntheticRecord, synthesize_engagements  # noqa: F401
