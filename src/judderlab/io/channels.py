@@ -1,0 +1,224 @@
+"""Canonical channel names, their dimensions, default aliases, and unit conversion.
+
+Every reader maps the channels of a file onto these canonical names and converts them
+to SI (temperature in °C, as everywhere in judderlab) here, at the edge:
+
+===============  =======================  ========  ========  ===========================
+canonical name   dimension                unit      required  meaning
+===============  =======================  ========  ========  ===========================
+``time``         time                     s         yes       sample time
+``motor_speed``  angular_velocity         rad/s     yes       motor (driving) side speed
+``disc_speed``   angular_velocity         rad/s     yes       disc / inertia side speed
+``torque``       torque                   N*m       yes       shaft (clutch) torque
+``normal_force`` force                    N         no        clutch normal (clamp) force
+``temperature``  temperature              degC      no        pressure-plate temperature
+``condition``    (text label)             --        no        test condition, per sample
+===============  =======================  ========  ========  ===========================
+
+Channel maps
+------------
+A channel map is a ``{native name: canonical name}`` mapping.  Names given in the map
+are taken first; the remaining canonical channels are then looked up in
+:data:`DEFAULT_ALIASES`, comparing names case-insensitively with spaces, hyphens and
+underscores treated alike (``"Motor Speed"`` matches ``motor_speed``).  Two native
+channels matching the same canonical name is an error, never a silent choice.
+
+Units
+-----
+A unit string is converted with :func:`judderlab.units.to_si`, after the spellings in
+:data:`UNIT_ALIASES` are rewritten (``"Nm"`` would otherwise be read by pint as a
+nanometre, and ``"U/min"``, ``"1/min"`` mean revolutions per minute on German test rigs).
+A channel without any unit information is taken as already SI and listed under
+``metadata["units_assumed_si"]``.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Mapping
+from os import PathLike
+from typing import NamedTuple
+
+import numpy as np
+
+from judderlab.errors import InputFileError, UnitError
+from judderlab.units import to_si
+
+__all__ = [
+    "Channel",
+    "CHANNELS",
+    "REQUIRED",
+    "NUMERIC",
+    "DEFAULT_ALIASES",
+    "UNIT_ALIASES",
+    "resolve_channels",
+    "unit_conversion",
+    "apply_conversion",
+]
+
+
+class Channel(NamedTuple):
+    name: str
+    dimension: str | None  # None: a text label, not converted
+    si_unit: str
+    required: bool
+    description: str
+
+
+CHANNELS: dict[str, Channel] = {
+    c.name: c
+    for c in (
+        Channel("time", "time", "s", True, "sample time"),
+        Channel("motor_speed", "angular_velocity", "rad/s", True, "motor (driving) side speed"),
+        Channel("disc_speed", "angular_velocity", "rad/s", True, "disc / inertia side speed"),
+        Channel("torque", "torque", "N*m", True, "shaft (clutch) torque"),
+        Channel("normal_force", "force", "N", False, "clutch normal (clamp) force"),
+        Channel("temperature", "temperature", "degC", False, "pressure-plate temperature"),
+        Channel("condition", None, "", False, "test condition label, one per sample"),
+    )
+}
+"""The canonical channels, in the order records and writers use."""
+
+REQUIRED: tuple[str, ...] = tuple(n for n, c in CHANNELS.items() if c.required)
+NUMERIC: tuple[str, ...] = tuple(n for n, c in CHANNELS.items() if c.dimension is not None)
+
+DEFAULT_ALIASES: dict[str, tuple[str, ...]] = {
+    "time": ("time", "t", "timestamp", "zeit", "time_s"),
+    "motor_speed": ("motor_speed", "motor_speed_rpm", "n_motor", "drive_speed",
+                    "input_speed", "engine_speed", "drehzahl_motor", "motordrehzahl"),
+    "disc_speed": ("disc_speed", "disk_speed", "inertia_speed", "flywheel_speed",
+                   "output_speed", "n_disc", "n_inertia", "drehzahl_schwungmasse"),
+    "torque": ("torque", "shaft_torque", "clutch_torque", "friction_torque", "drehmoment"),
+    "normal_force": ("normal_force", "clamp_force", "clamp_load", "spring_force",
+                     "anpresskraft", "normalkraft"),
+    "temperature": ("temperature", "pressure_plate_temperature", "plate_temperature",
+                    "temperatur"),
+    "condition": ("condition", "label", "condition_label"),
+}
+"""Native spellings recognised without a channel map (compared after normalising)."""
+
+UNIT_ALIASES: dict[str, str] = {
+    "nm": "N*m", "n.m": "N*m", "n m": "N*m", "knm": "kN*m",
+    "u/min": "rpm", "1/min": "rpm", "min-1": "rpm", "min^-1": "rpm", "rev/min": "rpm",
+    "°c": "degC", "deg c": "degC", "c": "degC", "°f": "degF", "k": "K",
+}
+"""Unit spellings rewritten before pint sees them (keys compared lower-case)."""
+
+
+def _normalise(name: str) -> str:
+    return re.sub(r"[\s_\-]+", "_", name.strip().lower())
+
+
+def _a_list(names: Iterable[str]) -> str:
+    names = list(names)
+    return ", ".join(repr(n) for n in names) if names else "(none)"
+
+
+def resolve_channels(native_names: Iterable[str], channel_map: Mapping[str, str] | None,
+                     wanted: Iterable[str], required: Iterable[str], *,
+                     file: str | PathLike[str]) -> dict[str, str]:
+    """Find the native channel for each wanted canonical channel.
+
+    Parameters
+    ----------
+    native_names : iterable of str
+        The channel names present in the file.
+    channel_map : mapping of str to str, optional
+        ``{native name: canonical name}``, taken before the default aliases.
+    wanted : iterable of str
+        Canonical channels to look for.
+    required : iterable of str
+        Canonical channels that must be found.
+    file : str or path
+        For error messages.
+
+    Returns
+    -------
+    dict
+        ``{canonical name: native name}`` for the wanted channels found.
+
+    Raises
+    ------
+    InputFileError
+        A map entry naming an unknown canonical channel or a channel not in the file,
+        two native channels for one canonical name, or a missing required channel
+        (the message lists the channels found).
+    """
+    native = list(native_names)
+    wanted = [w for w in wanted]
+    found: dict[str, str] = {}
+    for native_name, canonical in (channel_map or {}).items():
+        if canonical not in CHANNELS:
+            raise InputFileError(f"channel map names unknown canonical channel {canonical!r}; "
+                                 f"known: {_a_list(CHANNELS)}", file=file, channel=native_name)
+        if native_name not in native:
+            raise InputFileError(f"channel in the channel map (for {canonical!r}) not found; "
+                                 f"channels found: {_a_list(native)}",
+                                 file=file, channel=native_name)
+        if canonical in found:
+            raise InputFileError(f"channel map gives two channels for {canonical!r}: "
+                                 f"{found[canonical]!r} and {native_name!r}",
+                                 file=file, channel=canonical)
+        if canonical in wanted:
+            found[canonical] = native_name
+    by_norm: dict[str, list[str]] = {}
+    for name in native:
+        by_norm.setdefault(_normalise(name), []).append(name)
+    taken = set(found.values()) | set((channel_map or {}).keys())
+    for canonical in wanted:
+        if canonical in found:
+            continue
+        matches = [n for alias in DEFAULT_ALIASES[canonical]
+                   for n in by_norm.get(alias, []) if n not in taken]
+        if len(matches) > 1:
+            raise InputFileError(f"several channels match {canonical!r}: {_a_list(matches)}; "
+                                 "choose one with a channel map", file=file, channel=canonical)
+        if matches:
+            found[canonical] = matches[0]
+            taken.add(matches[0])
+    missing = [c for c in required if c not in found]
+    if missing:
+        raise InputFileError(
+            f"required channel not found (known aliases: {_a_list(DEFAULT_ALIASES[missing[0]])}); "
+            f"channels found: {_a_list(native)}; map one with channel_map={{native: "
+            f"{missing[0]!r}}}", file=file, channel=missing[0])
+    return {c: found[c] for c in CHANNELS if c in found}
+
+
+def unit_conversion(unit: str | None, canonical: str, *, file: str | PathLike[str],
+                    native: str | None = None) -> tuple[float, float]:
+    """``(scale, offset)`` such that ``si = scale * value + offset`` for a channel.
+
+    ``unit`` None or blank means the values are already SI (``(1.0, 0.0)``).  The offset
+    is non-zero only for temperatures in K or °F.
+
+    Raises
+    ------
+    InputFileError
+        For an unknown unit or one of the wrong dimension; ``channel`` is the native name.
+    """
+    spec = CHANNELS[canonical]
+    if spec.dimension is None or unit is None or not unit.strip():
+        return 1.0, 0.0
+    text = UNIT_ALIASES.get(unit.strip().lower(), unit.strip())
+    try:
+        zero = to_si(f"0 {text}", spec.dimension)
+        one = to_si(f"1 {text}", spec.dimension)
+    except UnitError as exc:
+        label = native or canonical
+        also = f" ({canonical})" if native and native != canonical else ""
+        detail = exc.message.replace(repr(f"0 {text}"), repr(unit))
+        raise InputFileError(f"unit {unit!r}{also} not usable: {detail}",
+                             file=file, channel=label) from None
+    return one - zero, zero
+
+
+def apply_conversion(values: np.ndarray, scale: float, offset: float) -> np.ndarray:
+    """``scale * values + offset`` as a new float64 array (exact copy when (1, 0))."""
+    values = np.asarray(values, dtype=np.float64)
+    if scale == 1.0 and offset == 0.0:
+        return values.copy()
+    out = values * scale
+    if offset != 0.0:
+        out += offset
+    return out

@@ -1,0 +1,194 @@
+"""ASAM MDF4 records (asammdf, optional): ``read_mdf4``, ``iter_chunks``, ``write_mdf4``.
+
+Install the optional dependency with ``pip install 'judderlab[mdf]'``.
+
+Time is the master (time) channel of the signals, in seconds as MDF4 time masters are,
+unless a channel is mapped to ``time``.  All selected channels must share one time base
+(judderlab does not resample).  The unit of a channel is its MDF unit.  Only the selected
+channels are loaded, each whole: :func:`iter_chunks` bounds the memory by ``columns=``,
+not by time.  String channels (the condition label) are decoded as UTF-8.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Iterator, Mapping
+from os import PathLike, fspath
+from pathlib import Path
+
+import numpy as np
+
+from judderlab.atomic import write_atomic
+from judderlab.errors import InputFileError
+from judderlab.io.channels import CHANNELS, resolve_channels
+from judderlab.io.record import Record, Source, wanted_channels
+
+__all__ = ["read_mdf4", "iter_chunks", "write_mdf4"]
+
+_MASTER = "(master time)"
+
+
+def _asammdf():
+    try:
+        import asammdf
+    except ImportError:
+        raise ImportError("reading or writing MDF4 needs asammdf: "
+                          "pip install 'judderlab[mdf]' (or pip install asammdf)") from None
+    return asammdf
+
+
+def _open(file: str):
+    asammdf = _asammdf()
+    if not os.path.exists(file):
+        raise InputFileError("cannot open: no such file", file=file)
+    if os.path.getsize(file) == 0:
+        raise InputFileError("empty file: no data", file=file)
+    try:
+        return asammdf.MDF(file)
+    except Exception as exc:  # asammdf raises MdfException and others on corrupt files
+        message = f"not a readable MDF file ({exc})"
+    # raised outside the handler so the half-built MDF object is not kept alive
+    raise InputFileError(message, file=file)
+
+
+def _masters(mdf) -> set[str]:
+    names = set()
+    for index in range(len(mdf.groups)):
+        try:
+            names.add(mdf.groups[index].channels[mdf.masters_db[index]].name)
+        except (KeyError, IndexError, AttributeError):
+            pass
+    return names
+
+
+class _MdfSource(Source):
+    def __init__(self, path, channel_map, columns):
+        self.file = fspath(path)
+        self.fmt = "mdf4"
+        wanted, required = wanted_channels(columns)
+        with _open(self.file) as mdf:
+            masters = _masters(mdf)
+            explicit_time = "time" in (channel_map or {}).values()
+            native = [n for n in mdf.channels_db if explicit_time or n not in masters]
+            if not native:
+                raise InputFileError("empty file: no channels", file=self.file)
+            channels = resolve_channels(native, channel_map, wanted,
+                                        [r for r in required if r != "time"], file=self.file)
+            if "time" not in channels:
+                channels = {"time": _MASTER, **channels}
+            self.channels = channels
+            self.units = {}
+            self.data = {}
+            timestamps = None
+            reference = None
+            for canonical, name in channels.items():
+                if name == _MASTER:
+                    continue
+                try:
+                    signal = mdf.get(name)
+                except Exception as exc:
+                    raise InputFileError(f"cannot read channel ({exc})", file=self.file,
+                                         channel=name) from None
+                if timestamps is None:
+                    timestamps, reference = np.asarray(signal.timestamps, np.float64), name
+                elif (signal.timestamps.shape != timestamps.shape
+                      or not np.array_equal(signal.timestamps, timestamps)):
+                    raise InputFileError(f"channel is on a different time base from "
+                                         f"{reference!r} ({len(signal.timestamps)} vs "
+                                         f"{len(timestamps)} samples); resampling is not "
+                                         "supported", file=self.file, channel=name)
+                samples = signal.samples
+                if CHANNELS[canonical].dimension is None:
+                    samples = np.array([s.decode("utf-8", "replace") if isinstance(s, bytes)
+                                        else str(s) for s in samples.tolist()], dtype=str)
+                self.data[canonical] = samples
+                self.units[canonical] = signal.unit or None
+            if channels["time"] == _MASTER:
+                self.data["time"] = timestamps if timestamps is not None else np.empty(0)
+                self.units["time"] = "s"
+        self.extra = {}
+
+    def raw_blocks(self, block_rows):
+        yield {c: self.data[c] for c in self.channels}
+
+
+def read_mdf4(path: str | PathLike[str], channel_map: Mapping[str, str] | None = None, *,
+              columns: Iterable[str] | None = None) -> tuple[Record, dict]:
+    """Read an MDF4 record into canonical SI channels.
+
+    Parameters
+    ----------
+    path : str or path
+        The ``.mf4`` file.
+    channel_map : mapping, optional
+        ``{native channel name: canonical name}``, before the default aliases.
+    columns : iterable of str, optional
+        Canonical channels to load (``time`` always); see :func:`judderlab.io.read_csv`.
+
+    Returns
+    -------
+    (Record, dict)
+        Channels in SI and metadata (:mod:`judderlab.io.record`).
+
+    Raises
+    ------
+    ImportError
+        asammdf is not installed (the message says how to install it).
+    InputFileError
+        As :func:`judderlab.io.read_csv`; also channels on different time bases.
+    """
+    return _MdfSource(path, channel_map, columns).read()
+
+
+def iter_chunks(path: str | PathLike[str], channel_map: Mapping[str, str] | None = None, *,
+                chunk_seconds: float, columns: Iterable[str] | None = None
+                ) -> Iterator[tuple[Record, dict]]:
+    """Read an MDF4 record as ``(Record, metadata)`` chunks of ``chunk_seconds``.
+
+    The selected channels are loaded whole first (see the module notes).
+    """
+    return _MdfSource(path, channel_map, columns).chunks(chunk_seconds)
+
+
+def write_mdf4(path: str | PathLike[str], record: Record, *, overwrite: bool = False) -> Path:
+    """Write ``record`` as MDF 4.10, float64 signals on the record's time master.
+
+    The units are the SI units of :mod:`judderlab.io.channels`; :func:`read_mdf4` gives
+    back the same values exactly.  Written atomically; refuses an existing ``path``
+    unless ``overwrite``.
+
+    Raises
+    ------
+    FileExistsError
+        ``path`` exists and ``overwrite`` is false.
+    ImportError
+        asammdf is not installed.
+    """
+    asammdf = _asammdf()
+    path = Path(path)
+    if path.exists() and not overwrite:
+        raise FileExistsError(f"{path}: exists; not overwriting (pass overwrite=True)")
+
+    def write(tmp: str) -> None:
+        signals = []
+        for name in record.channels:
+            if name == "time":
+                continue
+            values = getattr(record, name)
+            if name == "condition":
+                signals.append(asammdf.Signal(np.array([s.encode("utf-8") for s in values]),
+                                              record.time, name=name, encoding="utf-8"))
+            else:
+                signals.append(asammdf.Signal(np.asarray(values), record.time, name=name,
+                                              unit=CHANNELS[name].si_unit))
+        mdf = asammdf.MDF(version="4.10")
+        try:
+            mdf.append(signals, comment="written by judderlab")
+            # asammdf replaces a suffix other than .mf4/.mdf; save beside, then move.
+            staged = Path(tmp).with_suffix(".mf4")
+            mdf.save(staged, overwrite=True)
+        finally:
+            mdf.close()
+        os.replace(staged, tmp)
+
+    return write_atomic(path, write)
