@@ -266,6 +266,8 @@ energy = False skips the energy rates (dE is left untouched).
         ib = cl_b[c]
         s = cl_sig[c]
         law = cl_law[c]
+        # the linear law (the thesis's) gets its own branch-free loop so that it vectorises
+        # over the batch; the other laws go through _jl_mu, only for sliding members
         if law == _LAW_LINEAR:
             for b in range(nb):
                 ra = cl_ra[c, b]
