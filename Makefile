@@ -1,6 +1,7 @@
 # judderlab — needs only python3 (with venv) and make.
 #   make test    create .venv if needed, install judderlab[test], run the tests
-#   make demo    simulate the wear-dynamometer example, write demo-output/
+#   make demo    simulate the wear-dynamometer example and run the virtual judder bench on
+#                the thesis materials, write demo-output/
 #   make bench   time the kernels (benchmarks/bench_kernel.py)
 
 PYTHON ?= python3
@@ -25,6 +26,8 @@ test: venv
 demo: venv
 	$(VENV)/bin/judderlab simulate examples/wear_dyno_engagement.toml --out $(DEMO)
 	@echo "demo output written to $(CURDIR)/$(DEMO)"
+	$(VENV)/bin/judderlab bench --speed 200rpm --speed 500rpm --speed 800rpm --out demo-output/bench
+	@echo "virtual bench results (R factor table, time traces, plots) written to $(CURDIR)/demo-output/bench"
 
 bench: venv
 	$(VENV)/bin/python benchmarks/bench_kernel.py
