@@ -220,12 +220,14 @@ def synthesize_engagements(
     sims = [None] * n
     for members in groups.values():
         res = simulate_batch([nets[k] for k in members], t_end=t_sim, output_interval=dt, outputs=cols)
+        # each column once for the whole group (a row per member view of it, not a copy per member)
+        w_all, tau_all, fn_all = (res.column(c) for c in cols)
+        dissipated = res.dissipated
         for j, k in enumerate(members):
             if res.status[j] != "ok":
                 raise ModelError(f"engagement {k}: simulation failed: {res.messages[j]}", field="friction")
             lock = [e.time for e in res.events[j] if e.kind == "stick"]
-            sims[k] = (res.column("flywheel.w")[j], res.column("clutch.tau")[j], res.column("clutch.F_n")[j],
-                       lock[0] if lock else None, float(res.dissipated[j, 0]))
+            sims[k] = (w_all[j], tau_all[j], fn_all[j], lock[0] if lock else None, float(dissipated[j, 0]))
     n_sim = sims[0][0].size
 
     n_brake = max(1, int(round(brake_time / dt)))
