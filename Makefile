@@ -1,7 +1,8 @@
 # judderlab — needs only python3 (with venv) and make.
 #   make test    create .venv if needed, install judderlab[test], run the tests
-#   make demo    simulate the wear-dynamometer example and run the virtual judder bench on
-#                the thesis materials, write demo-output/
+#   make demo    simulate the wear-dynamometer example, run the virtual judder bench on
+#                the thesis materials, synthesise a KDK24 record of F8, identify it and
+#                bench the identified material; write demo-output/
 #   make bench   time the kernels (benchmarks/bench_kernel.py)
 
 PYTHON ?= python3
@@ -28,6 +29,10 @@ demo: venv
 	@echo "demo output written to $(CURDIR)/$(DEMO)"
 	$(VENV)/bin/judderlab bench --speed 200rpm --speed 500rpm --speed 800rpm --out demo-output/bench
 	@echo "virtual bench results (R factor table, time traces, plots) written to $(CURDIR)/demo-output/bench"
+	$(VENV)/bin/judderlab dyno-synth --material src/judderlab/friction/data/gregori2010_F8.toml --engagements 10 --seed 1 --out demo-output/identify/F8_dyno.tdms --overwrite
+	$(VENV)/bin/judderlab identify demo-output/identify/F8_dyno.tdms --out demo-output/identify/F8_identified.toml --overwrite
+	$(VENV)/bin/judderlab bench demo-output/identify/F8_identified.toml
+	@echo "synthetic KDK24 record, identified material and its bench run in $(CURDIR)/demo-output/identify"
 
 bench: venv
 	$(VENV)/bin/python benchmarks/bench_kernel.py

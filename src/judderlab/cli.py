@@ -33,9 +33,9 @@ judderlab models a driveline as rotating inertias joined by shafts, dampers, gea
 friction clutches, integrates it through the stick, slip and free modes of the clutches,
 and judges from the friction law mu(v) of a lining whether an engagement will judder,
 following Gregori (2010, MSc thesis, FEI / ZF Sachs). This release contains the
-drivetrain engine (`simulate`) and the virtual judder bench (`bench`); friction
-identification, the vehicle driveline, measured-launch analysis and reports are under
-way.
+drivetrain engine (`simulate`), the virtual judder bench (`bench`), synthetic
+wear-dynamometer records (`dyno-synth`) and friction identification from records
+(`identify`); the vehicle driveline, measured-launch analysis and reports are under way.
 
 \b
 Examples:
@@ -44,6 +44,8 @@ Examples:
   judderlab simulate MODEL.toml --out result.csv --solver batch
   judderlab bench --json
   judderlab bench my_facing.toml --speed 200rpm --speed 500rpm --speed 800rpm --out bench-out
+  judderlab dyno-synth --material M.toml --engagements 10 --out run.tdms
+  judderlab identify run.tdms --out identified.toml --json
   judderlab --version
 """
 
@@ -180,6 +182,85 @@ def bench(
     from judderlab.bench.cli_impl import run_bench_command
 
     run_bench_command(materials, law, condition, speed, damping, as_json, out, estimator=estimator.value)
+
+
+class FitModel(str, enum.Enum):
+    """Friction-law model of ``identify``."""
+
+    auto = "auto"
+    linear = "linear"
+    polynomial = "polynomial"
+
+
+@app.command()
+def identify(
+    records: Annotated[list[Path], typer.Argument(
+        metavar="RECORD ...", exists=True, dir_okay=False, readable=True,
+        help="Wear-dynamometer records (.csv, .tdms, .mf4): time, motor and disc speed, torque; "
+             "normal force, temperature and a condition label if recorded.")],
+    out: Annotated[Path, typer.Option(
+        "--out", "-o", metavar="MATERIAL.toml",
+        help="Material file to write (the format `judderlab bench` reads), with provenance.")],
+    channel_map: Annotated[Path | None, typer.Option(
+        "--channel-map", metavar="MAP.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+        help="Native channel names and units, facing geometry, grouping targets (see docs/identify.md).")] = None,
+    model: Annotated[FitModel, typer.Option(
+        help="auto: linear unless the F-test (5 %) finds curvature; or impose linear / polynomial.")]
+        = FitModel.auto,
+    name: Annotated[str | None, typer.Option(
+        "--name", metavar="NAME", show_default=False, help="Material name (default: the file stem).")] = None,
+    seed: Annotated[int, typer.Option(help="Seed of the bootstrap over engagements.")] = 0,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing MATERIAL.toml.")] = False,
+    as_json: Annotated[bool, typer.Option(
+        "--json", help="Print one JSON record per condition on stdout.")] = False,
+) -> None:
+    """Identify mu(v) per condition from dynamometer records and write a material file.
+
+    Engagements are segmented (closing to lock-up), grouped by condition label or by
+    temperature band (60/150/250 °C ± 15 K, after-cooling phases), fitted by pooled least
+    squares with a 95 % bootstrap interval over engagements.
+
+    \b
+    Examples:
+      judderlab identify run3.tdms --out F8_identified.toml
+      judderlab identify day1.csv day2.csv --channel-map kdk24.toml --out F9.toml --json
+    """
+    from judderlab.identify.cli_impl import run_identify_command
+
+    run_identify_command(records, out, channel_map, as_json, name=name, model=model.value, seed=seed,
+                         overwrite=overwrite)
+
+
+@app.command("dyno-synth")
+def dyno_synth(
+    material: Annotated[Path, typer.Option(
+        "--material", metavar="M.toml", exists=True, dir_okay=False, readable=True,
+        help="Material file whose laws the engagements follow.")],
+    engagements: Annotated[int, typer.Option(
+        "--engagements", "-n", metavar="N", min=1, help="Engagements per condition.")],
+    out: Annotated[Path, typer.Option(
+        "--out", "-o", metavar="FILE.{csv,mf4,tdms}", help="Record to write (format from the suffix).")],
+    condition: Annotated[list[str] | None, typer.Option(
+        "--condition", metavar="NAME", show_default=False,
+        help="Only these conditions (repeatable); default: every condition of the material.")] = None,
+    seed: Annotated[int, typer.Option(help="Seed of all scatter and noise.")] = 0,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing record file.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+) -> None:
+    """Synthesise a KDK24 wear-dynamometer record from a material's friction laws.
+
+    N engagements per condition (2.0 kg*m^2, 1500 rpm, 1800 ± 200 N, 50 Hz) with 2 %
+    torque noise, 0.1 rpm speed quantisation, clamp-load scatter and temperature drift;
+    the condition label is written as a channel.
+
+    \b
+    Examples:
+      judderlab dyno-synth --material src/judderlab/friction/data/gregori2010_F8.toml --engagements 10 --out F8.tdms
+      judderlab dyno-synth --material M.toml --condition 60C --engagements 100 --out run.csv --seed 3
+    """
+    from judderlab.identify.cli_impl import run_dyno_synth_command
+
+    run_dyno_synth_command(material, condition, engagements, out, seed, overwrite=overwrite, as_json=as_json)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -42,6 +42,10 @@ File format (every key but ``name`` and ``conditions`` is optional)::
     [omitted.250C]                # a condition the source describes without numbers
     reason = "only a figure; no coefficients in the text"
 
+    [provenance]                  # optional, free-form: how the numbers were obtained
+    tool = "judderlab identify"   # (written by :func:`write_material`, kept by the loader
+    files = ["run3.tdms"]         #  as Material.provenance, never interpreted)
+
 Sliding speeds v are at the mean friction radius [m/s] and gradients in [s/m], as in
 the thesis (digest §2). Unknown keys, missing keys, bad units and invalid laws raise
 :class:`~judderlab.errors.ModelError` naming the file and the dotted field.
@@ -58,7 +62,7 @@ import ast
 import math
 import re
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from os import PathLike, fspath
 from pathlib import Path
@@ -93,6 +97,9 @@ __all__ = [
     "parse_law",
     "law_from_mapping",
     "describe_law",
+    "law_to_mapping",
+    "material_to_toml",
+    "write_material",
     "LAW_NAMES",
 ]
 
@@ -144,6 +151,9 @@ class Material:
     notes : tuple of str
     file : str or None
         the file the material was read from.
+    provenance : dict
+        the file's optional ``[provenance]`` table (source records, engagement counts,
+        fit method, intervals; see :func:`write_material`), as read.
     """
 
     name: str
@@ -153,6 +163,7 @@ class Material:
     source: str = ""
     notes: tuple = ()
     file: str | None = None
+    provenance: dict = field(default_factory=dict)
 
     @property
     def condition_names(self) -> list[str]:
@@ -290,6 +301,7 @@ class _MaterialFile(BaseModel):
     notes: list[str] = []
     conditions: dict[str, _ConditionSpec]
     omitted: dict[str, _Omitted] = {}
+    provenance: dict[str, Any] = {}
 
 
 # --- loading -----------------------------------------------------------------------------
@@ -351,7 +363,8 @@ def parse_material(data: dict, *, file: str | PathLike[str] | None = None) -> Ma
     return Material(name=spec.name, conditions=tuple(conditions),
                     omitted=tuple((k, v.reason) for k, v in spec.omitted.items()),
                     description=spec.description, source=spec.source,
-                    notes=tuple(spec.notes), file=None if file is None else fspath(file))
+                    notes=tuple(spec.notes), file=None if file is None else fspath(file),
+                    provenance=dict(spec.provenance))
 
 
 def _check_condition_name(name, file, table):
@@ -494,3 +507,145 @@ def describe_law(law: FrictionLaw) -> str:
 
 def _num(x: float) -> str:
     return f"{x:.6g}" if math.isfinite(x) else repr(x)
+
+
+# --- writing -----------------------------------------------------------------------------
+def law_to_mapping(law: FrictionLaw) -> dict:
+    """The file keys of a law (inverse of :func:`law_from_mapping`); numbers in SI."""
+    if isinstance(law, LinearFriction):
+        return {"law": "linear", "mu0": float(law.mu0), "gradient": float(law.gradient)}
+    if isinstance(law, PolynomialFriction):
+        return {"law": "polynomial", "coefficients": [float(c) for c in law.coefficients]}
+    if isinstance(law, StribeckFriction):
+        return {"law": "stribeck", "mu_coulomb": float(law.mu_coulomb), "mu_static": float(law.mu_static),
+                "stribeck_velocity": float(law.stribeck_velocity), "exponent": float(law.exponent),
+                "viscous": float(law.viscous)}
+    if isinstance(law, TableFriction):
+        return {"law": "table", "speeds": [float(v) for v in law.speeds],
+                "mu_values": [float(m) for m in law.mu_values]}
+    raise ModelError(f"cannot write a {type(law).__name__} to a material file; known laws: "
+                     f"{', '.join(LAW_NAMES)}")
+
+
+_BARE_KEY = re.compile(r"[A-Za-z0-9_\-]+")
+
+
+def _toml_key(key: str) -> str:
+    return key if _BARE_KEY.fullmatch(key) else _toml_str(key)
+
+
+def _toml_str(text: str) -> str:
+    out = []
+    for ch in str(text):
+        if ch in "\\\"":
+            out.append("\\" + ch)
+        elif ch == "\n":
+            out.append("\\n")
+        elif ch == "\t":
+            out.append("\\t")
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04x}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float) or (hasattr(value, "dtype") and hasattr(value, "item")):
+        value = float(value)
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)  # shortest exact decimal: an exact round trip
+    if isinstance(value, str):
+        return _toml_str(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value if v is not None) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{_toml_key(str(k))} = {_toml_value(v)}" for k, v in value.items()
+                               if v is not None) + "}"
+    raise ModelError(f"cannot write a {type(value).__name__} value to TOML: {value!r}")
+
+
+def _toml_table(lines: list, prefix: str, table: dict) -> None:
+    """Scalars and lists of ``table`` under ``[prefix]``, then its sub-tables."""
+    simple = {k: v for k, v in table.items() if v is not None and not isinstance(v, dict)}
+    nested = {k: v for k, v in table.items() if isinstance(v, dict)}
+    if simple or not nested:
+        lines.append(f"[{prefix}]")
+        lines.extend(f"{_toml_key(str(k))} = {_toml_value(v)}" for k, v in simple.items())
+        lines.append("")
+    for k, v in nested.items():
+        _toml_table(lines, f"{prefix}.{_toml_key(str(k))}", v)
+
+
+def material_to_toml(material: Material, provenance: dict | None = None, *, header: str = "") -> str:
+    """The text of a material file that :func:`load_material` reads back to the same laws.
+
+    Parameters
+    ----------
+    material : Material
+    provenance : dict, optional
+        written as the ``[provenance]`` table (nested dicts become sub-tables; None
+        values are left out, TOML having no null); default ``material.provenance``.
+    header : str
+        comment lines put at the top (each prefixed with ``# ``).
+    """
+    provenance = dict(material.provenance if provenance is None else provenance)
+    lines = [f"# {line}".rstrip() for line in header.splitlines()]
+    if lines:
+        lines.append("")
+    lines.append(f"name = {_toml_str(material.name)}")
+    for key in ("description", "source"):
+        if getattr(material, key):
+            lines.append(f"{key} = {_toml_str(getattr(material, key))}")
+    if material.notes:
+        lines.append("notes = [")
+        lines.extend(f"    {_toml_str(n)}," for n in material.notes)
+        lines.append("]")
+    lines.append("")
+    for cond in material.conditions:
+        _check_condition_name(cond.name, None, "conditions")
+        table = law_to_mapping(cond.law)
+        if cond.temperature is not None:
+            table["temperature"] = float(cond.temperature)
+        if cond.after_cooling:
+            table["after_cooling"] = True
+        if cond.source:
+            table["source"] = cond.source
+        if cond.note:
+            table["note"] = cond.note
+        _toml_table(lines, f"conditions.{_toml_key(cond.name)}", table)
+    for name, reason in material.omitted:
+        _toml_table(lines, f"omitted.{_toml_key(name)}", {"reason": reason})
+    if provenance:
+        _toml_table(lines, "provenance", provenance)
+    text = "\n".join(lines).rstrip() + "\n"
+    parse_material(tomllib.loads(text))  # never write a file the loader would refuse
+    return text
+
+
+def write_material(path: str | PathLike[str], material: Material, provenance: dict | None = None, *,
+                   overwrite: bool = False, header: str = "") -> Path:
+    """Write ``material`` as a TOML material file (atomic; see :func:`material_to_toml`).
+
+    Numbers are written in SI with the shortest exact decimal, so :func:`load_material`
+    gives back the same laws bit for bit.
+
+    Raises
+    ------
+    FileExistsError
+        ``path`` exists and ``overwrite`` is False.
+    """
+    from judderlab.atomic import write_text_atomic
+
+    path = Path(path)
+    text = material_to_toml(material, provenance, header=header)
+    if path.exists() and not overwrite:
+        raise FileExistsError(f"{path} exists; pass overwrite=True to replace it")
+    return write_text_atomic(path, text)

@@ -9,7 +9,11 @@ with a reason), :func:`mu_points` (v, mu of the slipping part), :func:`engagemen
 (temperatures, slip time, energy, specific friction power and its regime), the fits
 ``fit_<law>_lstsq`` returning ``(params, report)``, :func:`select_model` (linear vs
 polynomial, F-test) and :func:`fit_condition` (pooled fit and mean of per-engagement fits);
-:func:`analyse_record` runs segmentation, points and statistics in one call.
+:func:`analyse_record` runs segmentation, points and statistics in one call;
+:func:`group_engagements` groups engagements into conditions (label, temperature band,
+after cooling) and :func:`bootstrap_condition` gives the pooled law of a condition with
+95 % intervals over engagements and the judder flags. ``judderlab identify`` /
+``dyno-synth`` are in :mod:`judderlab.identify.cli_impl`.
 """
 
 from judderlab.identify.condition import ConditionFit, fit_condition  # noqa: F401
@@ -28,5 +32,12 @@ from judderlab.identify.points import (  # noqa: F401
     friction_power_regime,
     mu_points,
 )
+from judderlab.identify.grouping import Grouping, condition_metadata, engagement_labels, group_engagements  # noqa: F401
 from judderlab.identify.record import RecordAnalysis, analyse_record  # noqa: F401
 from judderlab.identify.segment import Engagement, IncompleteEngagement, Segmentation, segment_engagements  # noqa: F401
+from judderlab.identify.uncertainty import (  # noqa: F401
+    BENCH_OPERATING_SPEED,
+    CJME_GRADIENT_LIMIT,
+    ConditionUncertainty,
+    bootstrap_condition,
+)

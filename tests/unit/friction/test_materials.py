@@ -181,3 +181,41 @@ def test_parse_law_errors(text, message):
         parse_law(text)
     assert message in str(info.value)
     assert str(info.value).startswith("--law")
+
+
+# --- writing (issue 4: identified materials) ---------------------------------------------
+@pytest.mark.parametrize("path", shipped_material_paths(), ids=lambda p: p.stem)
+def test_write_then_load_gives_the_same_laws(tmp_path, path):
+    from judderlab.friction.materials import write_material
+
+    m = load_material(path)
+    out = write_material(tmp_path / "m.toml", m)
+    back = load_material(out)
+    assert back.name == m.name and back.notes == m.notes and back.omitted == m.omitted
+    assert back.condition_names == m.condition_names
+    for a, b in zip(m.conditions, back.conditions):
+        assert (b.law, b.temperature, b.after_cooling, b.source, b.note) == (
+            a.law, a.temperature, a.after_cooling, a.source, a.note)
+
+
+def test_write_every_law_and_provenance(tmp_path):
+    from judderlab.friction.materials import Condition, Material, write_material
+
+    laws = [LinearFriction(0.4123456789012345, -0.0131), PolynomialFriction((0.4, -0.012, 0.0008)),
+            StribeckFriction(0.38, 0.46, 3.0, 2.0, 0.002), TableFriction((0.0, 2.0, 4.0), (0.42, 0.41, 0.40))]
+    m = Material("X", tuple(Condition(f"c{k}", law) for k, law in enumerate(laws)) +
+                 (Condition("after-cooling-250C", laws[0], temperature=250.0, after_cooling=True,
+                            source='fit "quoted"\nsecond line'),))
+    prov = {"tool": "judderlab identify", "files": [{"path": "a b.csv", "sha256": "00"}],
+            "conditions": {"after-cooling-250C": {"n_engagements": 10, "slope_ci95": [-0.014, -0.012],
+                                                  "r2": float("nan"), "skipped": None}}}
+    path = write_material(tmp_path / "x.toml", m, prov)
+    back = load_material(path)
+    assert [c.law for c in back.conditions] == laws + [laws[0]]
+    assert back.conditions[-1].source == 'fit "quoted"\nsecond line' and back.conditions[-1].after_cooling
+    p = back.provenance
+    assert p["files"] == [{"path": "a b.csv", "sha256": "00"}]
+    cond = p["conditions"]["after-cooling-250C"]
+    assert cond["n_engagements"] == 10 and cond["slope_ci95"] == [-0.014, -0.012] and "skipped" not in cond
+    with pytest.raises(FileExistsError):
+        write_material(path, m)

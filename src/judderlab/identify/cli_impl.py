@@ -1,0 +1,533 @@
+"""``judderlab identify`` and ``judderlab dyno-synth``: the work behind the thin commands.
+
+identify (:func:`identify_records`, :func:`run_identify_command`)
+    read each record (CSV / TDMS / MDF4 by suffix, :func:`judderlab.io.read`), segment
+    it and compute the mu(v) points of every complete engagement
+    (:func:`~judderlab.identify.analyse_record`; incomplete engagements and those
+    touching NaN/inf runs are reported and skipped), group the engagements into
+    conditions (:mod:`judderlab.identify.grouping`: by the recorded label, else by
+    temperature band and after-cooling phase), merge equal conditions over the records,
+    choose linear vs 2nd-degree polynomial per condition
+    (:func:`~judderlab.identify.select_model`, F-test at alpha = 5 %), fit the pooled
+    law and bootstrap it over engagements
+    (:func:`~judderlab.identify.uncertainty.bootstrap_condition`), and write a material
+    file (:func:`~judderlab.friction.materials.write_material`) with a ``[provenance]``
+    table: source files (path, format, SHA-256, engagements used, skipped), the fit
+    method and, per condition, engagement count, coefficients, 95 % intervals, R^2,
+    residual spread, F-test p value and the judder flags.
+
+dyno-synth (:func:`run_dyno_synth_command`)
+    for each condition of a material, ``N`` engagements on the KDK24 preset
+    (:func:`~judderlab.dyno.synthesize_engagements`) with the condition's law and
+    realistic imperfections (defaults, **[assumption]** where the thesis gives no
+    figure): torque-sensor noise 2 % of the nominal clamp torque, speed pick-up
+    quantisation 0.1 rpm, clamp load 1800 N with a 100 N standard deviation per
+    engagement (the thesis's 1800 ± 200 N read as ± 2 sd), pressure-plate temperature
+    starting at the condition's temperature (60 °C for after-cooling conditions) and
+    drifting with the dissipated energy; 50 Hz. The conditions follow each other in one
+    record, each labelled in the ``condition`` channel.
+
+The channel map file (``--channel-map MAP.toml``), every table optional::
+
+    [channels]              # native name = canonical name (judderlab.io.channels)
+    "M_Welle" = "torque"
+    [units]                 # CSV only: native name = unit
+    "M_Welle" = "Nm"
+    [dynamometer]           # facing and load when not recorded; KDK24 defaults (digest §6)
+    outer_radius = "100 mm"
+    inner_radius = "67 mm"
+    surfaces = 2
+    normal_force = "1800 N" # used only when the record has no normal-force channel
+    [grouping]              # used only when the record has no condition channel
+    targets = [60, 150, 250]   # [degC]
+    band = 15                  # [K]
+    after_cooling = true
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import re
+import sys
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from judderlab.errors import IdentificationError, InputFileError, ModelError
+
+__all__ = ["IdentifyOptions", "IdentifiedCondition", "IdentifyResult", "identify_records", "load_channel_map",
+           "run_identify_command", "run_dyno_synth_command", "JSON_KEYS"]
+
+JSON_KEYS = ("condition", "n_engagements", "n_points", "model", "mu0", "slope", "mu0_ci95", "slope_ci95",
+             "coefficients", "r2", "residual_std", "f_test_p_value", "local_speed", "local_slope",
+             "local_slope_ci95", "cjme_critical", "cjme_certain", "local_slope_negative",
+             "local_slope_critical", "temperature", "after_cooling")
+
+_NAME_OK = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.\-]*")
+
+
+@dataclass(frozen=True)
+class IdentifyOptions:
+    """Options of an identification run (channel map file, command line).
+
+    Attributes
+    ----------
+    channel_map : dict  native -> canonical.
+    units : dict  native -> unit (CSV).
+    outer_radius, inner_radius : float  facing radii. [m] (0.100, 0.067)
+    surfaces : int  friction surfaces. [-] (2)
+    normal_force : float  clamp load used when none is recorded. [N] (1800)
+    targets : tuple  temperature targets. [degC] (60, 150, 250)
+    band : float  band half-width. [K] (15)
+    after_cooling : bool
+    model : str  ``"auto"`` (F-test), ``"linear"`` or ``"polynomial"``.
+    alpha : float  F-test level. [-] (0.05)
+    n_resamples : int  bootstrap resamples. (2000)
+    seed : int  bootstrap seed. (0)
+    """
+
+    channel_map: dict = field(default_factory=dict)
+    units: dict = field(default_factory=dict)
+    outer_radius: float = 0.100
+    inner_radius: float = 0.067
+    surfaces: int = 2
+    normal_force: float = 1800.0
+    targets: tuple = (60.0, 150.0, 250.0)
+    band: float = 15.0
+    after_cooling: bool = True
+    model: str = "auto"
+    alpha: float = 0.05
+    n_resamples: int = 2000
+    seed: int = 0
+
+
+def load_channel_map(path, **overrides) -> IdentifyOptions:
+    """Read a channel map file (module docstring) into :class:`IdentifyOptions`."""
+    from judderlab.units import to_si
+
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_bytes().decode("utf-8"))
+    except FileNotFoundError:
+        raise InputFileError("no such channel map file", file=path) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputFileError(f"cannot read the channel map: {exc}", file=path) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ModelError(f"not valid TOML: {exc}", file=path) from None
+    unknown = set(data) - {"channels", "units", "dynamometer", "grouping"}
+    if unknown:
+        raise ModelError(f"unknown table(s) {', '.join(sorted(unknown))}; expected channels, units, "
+                         "dynamometer, grouping", file=path)
+    kw: dict = {}
+    for table in ("channels", "units"):
+        value = data.get(table, {})
+        if not isinstance(value, dict) or not all(isinstance(v, str) for v in value.values()):
+            raise ModelError("expected a table of name = \"text\" entries", file=path, field=table)
+        kw["channel_map" if table == "channels" else "units"] = dict(value)
+    dims = {"outer_radius": "length", "inner_radius": "length", "normal_force": "force"}
+    for key, value in data.get("dynamometer", {}).items():
+        if key in dims:
+            kw[key] = to_si(value, dims[key], field=f"dynamometer.{key}")
+        elif key == "surfaces":
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise ModelError(f"expected a whole number >= 1, got {value!r}", file=path,
+                                 field="dynamometer.surfaces")
+            kw[key] = value
+        else:
+            raise ModelError("unknown key", file=path, field=f"dynamometer.{key}")
+    for key, value in data.get("grouping", {}).items():
+        if key == "targets":
+            kw[key] = tuple(float(to_si(v, "temperature", field="grouping.targets")) for v in value)
+        elif key == "band":
+            kw[key] = float(value)
+        elif key == "after_cooling":
+            kw[key] = bool(value)
+        else:
+            raise ModelError("unknown key", file=path, field=f"grouping.{key}")
+    kw.update({k: v for k, v in overrides.items() if v is not None})
+    return IdentifyOptions(**kw)
+
+
+@dataclass(frozen=True)
+class IdentifiedCondition:
+    """One identified condition.
+
+    Attributes
+    ----------
+    name : str
+    uncertainty : ConditionUncertainty  pooled fit, intervals, flags.
+    choice : ModelChoice or None  F-test (None when the model was imposed).
+    engagements_per_file : tuple of int  aligned with IdentifyResult.files.
+    temperature : float or None  nominal temperature. [degC]
+    after_cooling : bool
+    """
+
+    name: str
+    uncertainty: object
+    choice: object
+    engagements_per_file: tuple
+    temperature: float | None
+    after_cooling: bool
+
+    def to_record(self) -> dict:
+        """One JSON record (keys :data:`JSON_KEYS`); NaN as None."""
+        u = self.uncertainty
+        rec = {"condition": self.name, "n_engagements": u.n_engagements, "n_points": u.n_points,
+               "model": u.model, "mu0": u.mu0, "slope": u.slope, "mu0_ci95": list(u.mu0_ci95),
+               "slope_ci95": list(u.slope_ci95), "coefficients": list(u.coefficients), "r2": u.r2,
+               "residual_std": u.residual_std,
+               "f_test_p_value": None if self.choice is None else float(self.choice.p_value),
+               "local_speed": u.local_speed, "local_slope": u.local_slope,
+               "local_slope_ci95": list(u.local_slope_ci95), "cjme_critical": u.cjme_critical,
+               "cjme_certain": u.cjme_certain, "local_slope_negative": u.local_slope_negative,
+               "local_slope_critical": u.local_slope_critical, "temperature": self.temperature,
+               "after_cooling": self.after_cooling}
+        return _no_nan(rec)
+
+
+@dataclass(frozen=True)
+class IdentifyResult:
+    """Result of :func:`identify_records`.
+
+    Attributes
+    ----------
+    conditions : tuple of IdentifiedCondition
+    files : tuple of dict  path, format, sha256, n_engagements, n_incomplete per record.
+    skipped : tuple of str  messages: incomplete, unassigned or too-small conditions.
+    grouping_rules : tuple of str  the rule used per file (``"label"``/``"temperature"``).
+    options : IdentifyOptions
+    """
+
+    conditions: tuple
+    files: tuple
+    skipped: tuple
+    grouping_rules: tuple
+    options: IdentifyOptions
+
+    def to_records(self) -> list:
+        return [c.to_record() for c in self.conditions]
+
+    def material(self, name: str):
+        """The identified material (:class:`~judderlab.friction.materials.Material`)."""
+        from judderlab.friction import LinearFriction, PolynomialFriction
+        from judderlab.friction.materials import Condition, Material
+
+        conds = []
+        for c in self.conditions:
+            u = c.uncertainty
+            law = LinearFriction(u.mu0, u.slope) if u.model == "linear" else PolynomialFriction(u.coefficients)
+            flags = [k for k in ("cjme_critical", "local_slope_negative") if getattr(u, k)]
+            conds.append(Condition(
+                c.name, law, temperature=c.temperature, after_cooling=c.after_cooling,
+                source=f"judderlab identify: pooled {u.model}_lstsq over {u.n_engagements} engagements",
+                note=(f"slope {u.slope:.5g} s/m, 95 % CI [{u.slope_ci95[0]:.5g}, {u.slope_ci95[1]:.5g}]; "
+                      f"R2 {u.r2:.4g}" + (f"; flags: {', '.join(flags)}" if flags else ""))))
+        files = ", ".join(Path(f["path"]).name for f in self.files)
+        return Material(name=name, conditions=tuple(conds),
+                        description=f"Friction material identified from wear-dynamometer records ({files}).",
+                        source=f"judderlab identify on {len(self.files)} record(s): {files}")
+
+    def provenance(self) -> dict:
+        from judderlab import __version__
+
+        o = self.options
+        return _no_nan({
+            "tool": f"judderlab {__version__} identify",
+            "files": [dict(f) for f in self.files],
+            "grouping": ", ".join(sorted(set(self.grouping_rules))),
+            "grouping_rule": ("by the recorded condition label; else by start temperature within "
+                              f"± {o.band:g} K of {', '.join(f'{t:g}' for t in o.targets)} °C"
+                              + (", after-cooling phases from the temperature history" if o.after_cooling else "")
+                              + " (judderlab.identify.grouping)"),
+            "fit_method": ("pooled ordinary least squares of mu(v) over the slipping samples of all "
+                           "engagements of a condition; model " + (
+                               f"chosen by the nested F-test at alpha = {o.alpha:g} (linear vs "
+                               "2nd-degree polynomial)" if o.model == "auto" else f"imposed: {o.model}")),
+            "interval_method": (f"bootstrap over engagements, {o.n_resamples} resamples, seed {o.seed}: "
+                                "estimate ± t(0.975, n-1) sqrt(n/(n-1)) sd_boot"),
+            "mean_radius": _mean_radius(o),
+            "normal_force_nominal": o.normal_force,
+            "skipped": list(self.skipped),
+            "conditions": {c.name: {**{k: v for k, v in c.to_record().items() if k != "condition"},
+                                    "engagements_per_file": list(c.engagements_per_file)}
+                           for c in self.conditions},
+        })
+
+
+def _no_nan(obj):
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: _no_nan(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_no_nan(v) for v in obj]
+    return obj
+
+
+def _mean_radius(o) -> float:
+    from judderlab.drivetrain import mean_radius_uniform_wear
+
+    return float(mean_radius_uniform_wear(o.outer_radius, o.inner_radius))
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _condition_name(label: str, file) -> str:
+    name = re.sub(r"[^A-Za-z0-9_.\-]+", "-", label.strip()).strip("-")
+    if not name or not _NAME_OK.fullmatch(name):
+        raise IdentificationError(f"condition label {label!r} cannot be turned into a condition name")
+    return name
+
+
+def identify_records(paths, options: IdentifyOptions | None = None) -> IdentifyResult:
+    """Identify mu(v) per condition from one or more records (module docstring).
+
+    Parameters
+    ----------
+    paths : sequence of path  records (.csv, .tdms, .mf4).
+    options : IdentifyOptions, optional
+
+    Returns
+    -------
+    IdentifyResult
+
+    Raises
+    ------
+    InputFileError  an unreadable record (the file and channel named).
+    IdentificationError  no condition with at least 2 complete engagements.
+    """
+    import numpy as np
+
+    from judderlab.identify import analyse_record, select_model
+    from judderlab.identify.grouping import condition_metadata, engagement_labels, group_engagements
+    from judderlab.identify.uncertainty import bootstrap_condition
+    from judderlab.io import format_of, read
+
+    o = IdentifyOptions() if options is None else options
+    files, skipped, rules = [], [], []
+    pooled: dict = {}  # condition -> list of (file index, MuPoints)
+    for i, path in enumerate(paths):
+        path = Path(path)
+        try:
+            fmt = format_of(path)
+        except ValueError as exc:
+            raise InputFileError(str(exc).split(": ", 1)[-1], file=path) from None
+        extra = {"units": o.units} if (fmt == "csv" and o.units) else {}
+        rec, meta = read(path, o.channel_map or None, **extra)
+        force = rec.normal_force if rec.normal_force is not None else o.normal_force
+        try:
+            ana = analyse_record(rec.time, rec.motor_speed, rec.disc_speed, rec.torque, normal_force=force,
+                                 outer_radius=o.outer_radius, inner_radius=o.inner_radius, surfaces=o.surfaces,
+                                 temperature=rec.temperature)
+        except IdentificationError as exc:
+            raise IdentificationError(f"{path}: {exc}") from None
+        engs = ana.segmentation.engagements
+        for inc in ana.segmentation.incomplete:
+            skipped.append(f"{path}: engagement at t = {inc.start_time:.2f} s skipped: {inc.reason}")
+        if rec.condition is not None:
+            grouping = group_engagements(labels=engagement_labels(rec.condition, [e.start for e in engs]))
+        elif rec.temperature is not None:
+            grouping = group_engagements([s.start_temperature for s in ana.stats], targets=o.targets,
+                                         band=o.band, after_cooling=o.after_cooling)
+        else:
+            raise InputFileError("no condition label and no temperature channel: cannot group the "
+                                 "engagements into conditions; found channels "
+                                 f"{', '.join(rec.channels)}", file=path)
+        rules.append(grouping.rule)
+        for k, reason in grouping.unassigned:
+            skipped.append(f"{path}: engagement at t = {engs[k].start_time:.2f} s not assigned: {reason}")
+        for label, members in grouping.groups.items():
+            name = _condition_name(label, path)
+            for k in members:
+                if ana.points[k].v.size < 3:
+                    skipped.append(f"{path}: engagement at t = {engs[k].start_time:.2f} s skipped: "
+                                   f"{ana.points[k].v.size} slipping samples after the ramp")
+                    continue
+                pooled.setdefault(name, []).append((i, ana.points[k]))
+        files.append({"path": str(path), "format": fmt, "sha256": _sha256(path),
+                      "n_engagements": len(engs), "n_incomplete": len(ana.segmentation.incomplete),
+                      "grouping": grouping.rule})
+
+    conditions = []
+    for name, members in pooled.items():
+        pts = [p for _, p in members]
+        if len(pts) < 2:
+            skipped.append(f"condition {name}: only {len(pts)} complete engagement(s); needs 2 for the "
+                           "bootstrap, not identified")
+            continue
+        choice = None
+        model = o.model
+        if model == "auto":
+            choice = select_model(np.concatenate([p.v for p in pts]), np.concatenate([p.mu for p in pts]),
+                                  alpha=o.alpha)
+            model = choice.model
+        unc = bootstrap_condition(pts, model=model, n_resamples=o.n_resamples, seed=o.seed)
+        per_file = tuple(sum(1 for i, _ in members if i == j) for j in range(len(files)))
+        temperature, after = condition_metadata(name)
+        conditions.append(IdentifiedCondition(name, unc, choice, per_file, temperature, after))
+    if not conditions:
+        raise IdentificationError("no condition with at least 2 complete engagements in "
+                                  f"{', '.join(str(p) for p in paths)}"
+                                  + (f" ({skipped[0]}{' ...' if len(skipped) > 1 else ''})" if skipped else ""))
+    return IdentifyResult(tuple(conditions), tuple(files), tuple(skipped), tuple(rules), o)
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    import os
+
+    if a.resolve() == b.resolve():
+        return True
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def _check_output(out: Path, inputs, overwrite: bool) -> None:
+    for p in inputs:
+        if p is not None and Path(p).exists() and _same_file(Path(p), out):
+            raise ModelError(f"{out} is an input file; judderlab never overwrites an input", field="--out")
+    if out.exists() and not overwrite:
+        raise ModelError(f"{out} exists; pass --overwrite to replace it", field="--out")
+
+
+def run_identify_command(records, out, channel_map=None, as_json=False, *, name=None, model="auto",
+                         seed=0, overwrite=False) -> int:
+    """``judderlab identify``: identify, write the material file, print the summary."""
+    out = Path(out)
+    records = [Path(r) for r in records]
+    if not records:
+        raise ModelError("no record given", field="RECORD")
+    if out.suffix.lower() != ".toml":
+        raise ModelError(f"the material file must end in .toml, got {out.name!r}", field="--out")
+    _check_output(out, [*records, channel_map], overwrite)
+    if model not in ("auto", "linear", "polynomial"):
+        raise ModelError(f"expected auto, linear or polynomial, got {model!r}", field="--model")
+    overrides = {"model": model, "seed": seed}
+    options = load_channel_map(channel_map, **overrides) if channel_map else IdentifyOptions(**overrides)
+    result = identify_records(records, options)
+    from judderlab.friction.materials import write_material
+
+    write_material(out, result.material(name or out.stem), result.provenance(), overwrite=True,
+                   header="Written by `judderlab identify` from wear-dynamometer records; see [provenance].")
+    stream = sys.stderr if as_json else sys.stdout
+    if as_json:
+        print(json.dumps(result.to_records(), indent=2))
+    else:
+        _print_table(result)
+    for msg in result.skipped:
+        print(f"note: {msg}", file=sys.stderr)
+    print(f"material written to {out}", file=stream)
+    return 0
+
+
+def _print_table(result) -> None:
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    table = Table(title="identified friction laws (95 % intervals: bootstrap over engagements)")
+    for col in ("condition", "n", "model", "mu0", "slope [s/m]", "slope 95 % CI", "R2", "local slope [s/m]", "flags"):
+        table.add_column(escape(col))
+    for c in result.conditions:
+        u = c.uncertainty
+        flags = ", ".join(k for k in ("cjme_critical", "local_slope_negative") if getattr(u, k))
+        table.add_row(escape(c.name), str(u.n_engagements), u.model, f"{u.mu0:.4f}", f"{u.slope:+.5f}",
+                      f"[{u.slope_ci95[0]:+.5f}, {u.slope_ci95[1]:+.5f}]", f"{u.r2:.3f}",
+                      f"{u.local_slope:+.5f}", flags)
+    console = Console()
+    if not console.is_terminal:  # piped or captured: do not squeeze the table into 80 columns
+        console = Console(width=160)
+    console.print(table)
+
+
+# --- dyno-synth ----------------------------------------------------------------------------
+SYNTH_DEFAULTS = {"torque_noise": 0.02, "speed_resolution": 0.1 * 2.0 * math.pi / 60.0,
+                  "normal_force_scatter": 100.0}
+
+
+def synthesize_material_record(material, conditions=None, n_engagements: int = 10, *, seed: int = 0,
+                               sample_rate: float = 50.0, gap: float = 5.0):
+    """One record of ``n_engagements`` per condition of ``material``, conditions in file order.
+
+    Returns
+    -------
+    record : judderlab.io.Record  with the ``condition`` label channel.
+    truths : dict  condition -> SyntheticRecord (with its truth).
+    """
+    import numpy as np
+
+    from judderlab.dyno import synthesize_engagements
+    from judderlab.io import Record
+
+    names = list(conditions) if conditions else material.condition_names
+    seeds = np.random.SeedSequence(seed).spawn(len(names))
+    parts, truths, t0 = [], {}, 0.0
+    for name, ss in zip(names, seeds):
+        cond = material.condition(name)
+        start = 60.0 if (cond.after_cooling or cond.temperature is None) else float(cond.temperature)
+        try:
+            rec = synthesize_engagements(cond.law, int(n_engagements), seed=int(ss.generate_state(1)[0]),
+                                         sample_rate=sample_rate, start_temperature=start, **SYNTH_DEFAULTS)
+        except ModelError as exc:
+            raise ModelError(f"condition {name}: {exc.message}", file=material.file, field=exc.field) from None
+        truths[name] = rec
+        parts.append((t0 + rec.time, rec, name))
+        t0 = t0 + rec.time[-1] + gap
+    cat = lambda attr: np.concatenate([getattr(r, attr) for _, r, _ in parts])  # noqa: E731
+    record = Record(time=np.concatenate([t for t, _, _ in parts]), motor_speed=cat("motor_speed"),
+                    disc_speed=cat("disc_speed"), torque=cat("torque"), normal_force=cat("normal_force"),
+                    temperature=cat("temperature"),
+                    condition=np.concatenate([np.full(r.time.size, n) for _, r, n in parts]))
+    return record, truths
+
+
+def run_dyno_synth_command(material_path, conditions, n_engagements, out, seed=0, *, overwrite=False,
+                           as_json=False) -> int:
+    """``judderlab dyno-synth``: synthesise and write the record."""
+    from judderlab.friction.materials import load_material
+    from judderlab.io import format_of, write
+
+    out = Path(out)
+    try:
+        format_of(out)
+    except ValueError:
+        raise ModelError(f"unknown record format {out.suffix!r}; expected .csv, .mf4 or .tdms",
+                         field="--out") from None
+    if n_engagements is None or n_engagements < 1:
+        raise ModelError(f"expected at least 1 engagement per condition, got {n_engagements!r}",
+                         field="--engagements")
+    _check_output(out, [Path(material_path)], overwrite)
+    material = load_material(material_path)
+    for c in conditions or ():
+        material.condition(c)  # ModelError naming the known ones
+    record, truths = synthesize_material_record(material, conditions, n_engagements, seed=seed)
+    try:
+        write(out, record, overwrite=True)
+    except ImportError as exc:
+        raise ModelError(f"{exc}", field="--out") from None
+    summary = {"file": str(out), "material": material.name, "seed": seed, "n_samples": len(record),
+               "duration": float(record.time[-1]),
+               "conditions": {n: {"n_engagements": len(r.truth),
+                                  "law": _describe(material.condition(n).law)} for n, r in truths.items()}}
+    if as_json:
+        print(json.dumps(summary, indent=2))
+    else:
+        for n, s in summary["conditions"].items():
+            print(f"{n}: {s['n_engagements']} engagements, {s['law']}")
+        print(f"record written to {out} ({len(record)} samples, {summary['duration']:.0f} s)")
+    return 0
+
+
+def _describe(law) -> str:
+    from judderlab.friction.materials import describe_law
+
+    return describe_law(law)
