@@ -205,6 +205,8 @@ class IdentifyResult:
     skipped: tuple
     grouping_rules: tuple
     options: IdentifyOptions
+    analyses: tuple = ()  # (path, RecordAnalysis, condition name or None per complete engagement)
+    points: tuple = ()  # (condition name, tuple of MuPoints) per identified condition
 
     def to_records(self) -> list:
         return [c.to_record() for c in self.conditions]
@@ -312,7 +314,7 @@ def identify_records(paths, options: IdentifyOptions | None = None) -> IdentifyR
     from judderlab.io import format_of, read
 
     o = IdentifyOptions() if options is None else options
-    files, skipped, rules = [], [], []
+    files, skipped, rules, analyses = [], [], [], []
     pooled: dict = {}  # condition -> list of (file index, MuPoints)
     for i, path in enumerate(paths):
         path = Path(path)
@@ -342,6 +344,11 @@ def identify_records(paths, options: IdentifyOptions | None = None) -> IdentifyR
                                  "engagements into conditions; found channels "
                                  f"{', '.join(rec.channels)}", file=path)
         rules.append(grouping.rule)
+        names = [None] * len(engs)
+        for label, members in grouping.groups.items():
+            for k in members:
+                names[k] = _condition_name(label, path)
+        analyses.append((path, ana, tuple(names)))
         for k, reason in grouping.unassigned:
             skipped.append(f"{path}: engagement at t = {engs[k].start_time:.2f} s not assigned: {reason}")
         for label, members in grouping.groups.items():
@@ -377,7 +384,43 @@ def identify_records(paths, options: IdentifyOptions | None = None) -> IdentifyR
         raise IdentificationError("no condition with at least 2 complete engagements in "
                                   f"{', '.join(str(p) for p in paths)}"
                                   + (f" ({skipped[0]}{' ...' if len(skipped) > 1 else ''})" if skipped else ""))
-    return IdentifyResult(tuple(conditions), tuple(files), tuple(skipped), tuple(rules), o)
+    kept = {c.name for c in conditions}
+    points = tuple((name, tuple(p for _, p in members)) for name, members in pooled.items() if name in kept)
+    return IdentifyResult(tuple(conditions), tuple(files), tuple(skipped), tuple(rules), o, tuple(analyses), points)
+
+
+def report_paths(out: Path, records) -> dict:
+    """Where ``judderlab identify`` writes beside MATERIAL.toml: per-engagement CSVs, the mu(v) plot."""
+    out = Path(out)
+    records = [Path(r) for r in records]
+    single = len(records) == 1
+    csvs = [out.with_name(f"{out.stem}_engagements.csv" if single else f"{out.stem}_engagements_{r.stem}.csv")
+            for r in records]
+    return {"csv": csvs, "plot": out.with_name(f"{out.stem}_mu_v.png")}
+
+
+def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool) -> list:
+    """Per-engagement CSV per record and the mu(v) plot per condition (thesis Figs. 54-62)."""
+    from judderlab.identify.export import write_engagements_csv
+    from judderlab.identify.plots import ConditionCurve, plot_conditions, save_figure
+
+    paths = report_paths(out, records)
+    written = []
+    for (path, ana, names), csv_path in zip(result.analyses, paths["csv"]):
+        written.append(write_engagements_csv(csv_path, ana, conditions=names, inputs=records,
+                                             overwrite=overwrite))
+    by_name = dict(result.points)
+    curves = []
+    for c in result.conditions:
+        u = c.uncertainty
+        params = ({"mu0": u.mu0, "gradient": u.slope} if u.model == "linear"
+                  else {"coefficients": list(u.coefficients)})
+        curves.append(ConditionCurve(c.name, by_name.get(c.name, ()), params, mu0_ci=tuple(u.mu0_ci95),
+                                     slope_ci=tuple(u.slope_ci95), r2=u.r2))
+    if curves:
+        fig = plot_conditions(curves)
+        written.append(save_figure(fig, paths["plot"], overwrite=overwrite, inputs=records))
+    return written
 
 
 def _same_file(a: Path, b: Path) -> bool:
@@ -409,6 +452,9 @@ def run_identify_command(records, out, channel_map=None, as_json=False, *, name=
     if out.suffix.lower() != ".toml":
         raise ModelError(f"the material file must end in .toml, got {out.name!r}", field="--out")
     _check_output(out, [*records, channel_map], overwrite)
+    reports = report_paths(out, records)
+    for extra in [*reports["csv"], reports["plot"]]:
+        _check_output(extra, [*records, channel_map], overwrite)
     if model not in ("auto", "linear", "polynomial"):
         raise ModelError(f"expected auto, linear or polynomial, got {model!r}", field="--model")
     overrides = {"model": model, "seed": seed}
@@ -423,9 +469,11 @@ def run_identify_command(records, out, channel_map=None, as_json=False, *, name=
         print(json.dumps(result.to_records(), indent=2))
     else:
         _print_table(result)
+    written = write_reports(result, out, records, overwrite=overwrite)
     for msg in result.skipped:
         print(f"note: {msg}", file=sys.stderr)
     print(f"material written to {out}", file=stream)
+    print(f"per-engagement table and mu(v) plot written to {', '.join(str(w) for w in written)}", file=stream)
     return 0
 
 

@@ -204,3 +204,26 @@ def test_conditions_pooled_over_records(tmp_path, capsys):
     prov = load_material(out).provenance
     assert [f["path"] for f in prov["files"]] == [str(a), str(b)]
     assert prov["conditions"]["60C"]["engagements_per_file"] == [2, 3]
+
+
+def test_identify_writes_the_engagement_table_and_the_mu_v_plot(f8_record, tmp_path, capsys):
+    import csv
+
+    out = tmp_path / "F8_id.toml"
+    assert main(["identify", str(f8_record), "--out", str(out)]) == 0
+    table = tmp_path / "F8_id_engagements.csv"
+    plot = tmp_path / "F8_id_mu_v.png"
+    rows = list(csv.DictReader(table.open()))
+    assert len(rows) == 18  # 6 engagements x 3 conditions, all complete
+    assert {r["condition"] for r in rows} == {"60C", "150C", "250C"}
+    assert all(r["status"] == "complete" for r in rows)
+    # the 60C engagements were made with mu' = -0.013 s/m (2 % torque noise): each
+    # engagement's own slope lies within 0.001 s/m of it
+    assert all(abs(float(r["slope_s_m"]) + 0.013) < 1e-3 for r in rows if r["condition"] == "60C")
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # a second run without --overwrite refuses, and leaves the files as they were
+    before = table.read_bytes()
+    capsys.readouterr()
+    assert main(["identify", str(f8_record), "--out", str(out)]) == 2
+    assert "--overwrite" in capsys.readouterr().err
+    assert table.read_bytes() == before
