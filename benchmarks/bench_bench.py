@@ -13,10 +13,11 @@ Three measurements, one run:
    500 rpm and the design-limit damping 0.363 N m s/rad (so that every engagement
    converges), 4.31 s each (ramp 0.3 s, slip 2 s, open 0.01 s, ring-down 2 s). Timed
    at the kernel's default step dt = 1 ms with the bar angle sampled every 2 ms (59
-   samples per period) and at dt = 2 ms sampled every 4 ms (29 per period): RK4 at
+   samples per period), at dt = 2 ms sampled every 4 ms (29 per period): RK4 at
    omega h = 0.107 is still far inside its stability region and its numerical damping,
-   ~(omega h)^6/144 per step, is ~4e-7 N m s/rad. Accuracy: max |R - R_lin| over the
-   batch, R_lin = -i F_n r_m^2 mu'.
+   ~(omega h)^6/144 per step, is ~4e-7 N m s/rad -- and at dt = 5 ms sampled every
+   10 ms (12 per period, omega h = 0.27; measured error 5.5e-5 N m s/rad, against the
+   issue's 0.002). Accuracy: max |R - R_lin| over the batch, R_lin = -i F_n r_m^2 mu'.
 3. **Direct scipy port** of the same engagement: the bench's equation of motion written
    as an ``f(t, y)`` for ``scipy.integrate.solve_ivp`` (RK45, rtol = 1e-8,
    atol = 1e-10, integrated piecewise between the normal-force breakpoints, output every
@@ -152,7 +153,8 @@ def main(argv=None):
     warm = time.perf_counter() - t0
 
     matrix = default_matrix()
-    runs = [programme(args.engagements, 1e-3, 2e-3), programme(args.engagements, 2e-3, 4e-3)]
+    runs = [programme(args.engagements, 1e-3, 2e-3), programme(args.engagements, 2e-3, 4e-3),
+            programme(args.engagements, 5e-3, 1e-2)]
 
     g = draw(args.scipy)
     t0 = time.perf_counter()

@@ -269,11 +269,17 @@ class BatchResult:
         where = np.flatnonzero(self.recorded == row)
         if where.size == 0:
             raise KeyError(f"column {name!r} was not recorded (pass it in outputs=)")
-        parts = []
+        out = np.empty((len(self), self.t.size))
         for first, raw in self.chunks:
-            sub = {k: v[..., first:first + raw.shape[2]] for k, v in self.floats.items()}
-            parts.append(np.asarray(_apply_scale(raw[:, where[0], :], scale, sub)).T)
-        return np.concatenate(parts, axis=0)
+            out[first:first + raw.shape[2]] = raw[:, where[0], :].T  # one copy, no temporaries
+        if scale is not None:
+            key, k = scale
+            factor = self.floats[key][k]  # (B,)
+            if key == "cl_rm":
+                np.abs(out, out=out)
+            if not np.all(factor == 1.0):
+                out *= factor[:, None]
+        return out
 
     @property
     def dissipated(self) -> np.ndarray:
