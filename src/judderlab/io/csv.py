@@ -36,7 +36,7 @@ import numpy as np
 from judderlab.atomic import write_atomic
 from judderlab.errors import InputFileError
 from judderlab.io.channels import CHANNELS, resolve_channels
-from judderlab.io.record import Record, Source, wanted_channels
+from judderlab.io.record import Record, Source, refuse_existing, wanted_channels
 
 __all__ = ["read_csv", "iter_chunks", "write_csv"]
 
@@ -258,9 +258,7 @@ def write_csv(path: str | PathLike[str], record: Record, *, overwrite: bool = Fa
     FileExistsError
         ``path`` exists and ``overwrite`` is false.
     """
-    path = Path(path)
-    if path.exists() and not overwrite:
-        raise FileExistsError(f"{path}: exists; not overwriting (pass overwrite=True)")
+    path = refuse_existing(path, overwrite)
     names = record.channels
     numeric = [n for n in names if CHANNELS[n].dimension is not None]
 

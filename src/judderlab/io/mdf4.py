@@ -21,7 +21,7 @@ import numpy as np
 from judderlab.atomic import write_atomic
 from judderlab.errors import InputFileError
 from judderlab.io.channels import CHANNELS, resolve_channels
-from judderlab.io.record import Record, Source, wanted_channels
+from judderlab.io.record import Record, Source, refuse_existing, wanted_channels
 
 __all__ = ["read_mdf4", "iter_chunks", "write_mdf4"]
 
@@ -165,9 +165,7 @@ def write_mdf4(path: str | PathLike[str], record: Record, *, overwrite: bool = F
         asammdf is not installed.
     """
     asammdf = _asammdf()
-    path = Path(path)
-    if path.exists() and not overwrite:
-        raise FileExistsError(f"{path}: exists; not overwriting (pass overwrite=True)")
+    path = refuse_existing(path, overwrite)
 
     def write(tmp: str) -> None:
         signals = []

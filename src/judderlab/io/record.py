@@ -22,6 +22,7 @@ import dataclasses
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from os import fspath
+from pathlib import Path
 
 import numpy as np
 
@@ -306,3 +307,11 @@ def wanted_channels(columns: Iterable[str] | None) -> tuple[list[str], list[str]
                          f"known: {list(CHANNELS)}")
     chosen = ["time"] + [c for c in CHANNELS if c in columns and c != "time"]
     return chosen, list(chosen)
+
+
+def refuse_existing(path, overwrite: bool) -> Path:
+    """``path`` as a Path; FileExistsError if it exists and ``overwrite`` is false (writers)."""
+    path = Path(path)
+    if path.exists() and not overwrite:
+        raise FileExistsError(f"{path}: exists; not overwriting (pass overwrite=True)")
+    return path

@@ -19,7 +19,7 @@ import numpy as np
 from judderlab.atomic import write_atomic
 from judderlab.errors import InputFileError
 from judderlab.io.channels import CHANNELS, resolve_channels
-from judderlab.io.record import Record, Source, wanted_channels
+from judderlab.io.record import Record, Source, refuse_existing, wanted_channels
 
 __all__ = ["read_tdms", "iter_chunks", "write_tdms"]
 
@@ -173,9 +173,7 @@ def write_tdms(path: str | PathLike[str], record: Record, *, group: str = "judde
     """
     from nptdms import ChannelObject, GroupObject, TdmsWriter
 
-    path = Path(path)
-    if path.exists() and not overwrite:
-        raise FileExistsError(f"{path}: exists; not overwriting (pass overwrite=True)")
+    path = refuse_existing(path, overwrite)
 
     def write(tmp: str) -> None:
         objects = [GroupObject(group)]
