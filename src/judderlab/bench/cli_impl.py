@@ -26,7 +26,6 @@ import sys
 from pathlib import Path
 
 from judderlab.atomic import write_atomic
-
 from judderlab.errors import ModelError
 
 __all__ = ["run_bench_command", "case_file_stem"]
@@ -80,8 +79,36 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
         _report_omitted(omitted, sys.stdout)
     if out is not None:
         written = _write_outputs(result, Path(out), inputs)
+        written.append(_write_run_info(Path(out), mats, materials, laws, conditions, speed_values, fixed, estimator))
         print(f"results written to {out} ({len(written)} files)", file=sys.stderr if as_json else sys.stdout)
     return 0
+
+
+def _write_run_info(out: Path, mats, material_paths, laws, conditions, speeds, damping, estimator) -> Path:
+    """run.json: the version and the inputs that made the results (files with SHA-256)."""
+    import hashlib
+
+    from judderlab import __version__
+    from judderlab.atomic import write_text_atomic
+
+    files = [{"path": str(p), "sha256": hashlib.sha256(Path(p).read_bytes()).hexdigest()} for p in material_paths]
+    info = {
+        "judderlab": __version__,
+        "command": "judderlab bench",
+        "material_files": files,
+        "materials": [m.name for m in mats],
+        "laws": list(laws),
+        "conditions": list(conditions or []),
+        "speeds_rad_s": [float(w) for w in speeds],
+        "damping_Nms": damping,
+        "escalated": damping is None,
+        "estimator": estimator,
+    }
+    if not material_paths and mats:
+        info["note"] = "shipped thesis materials (judderlab.friction.data)"
+    path = out / "run.json"
+    write_text_atomic(path, json.dumps(info, indent=2) + "\n")
+    return path
 
 
 def _speed(text, to_si):

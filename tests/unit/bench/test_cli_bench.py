@@ -107,3 +107,18 @@ def test_bad_material_file_exits_2(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert err == (f"error: {bad}: conditions.c.gradient: expected a friction gradient [s/m], "
                    "e.g. '0.02 s/m', got '1 rpm'")
+
+
+def test_out_records_the_version_and_inputs(tmp_path, capsys):
+    import hashlib
+
+    from judderlab import __version__
+    from judderlab.friction.materials import shipped_material_paths
+
+    f9 = next(p for p in shipped_material_paths() if p.stem == "gregori2010_F9")
+    out = tmp_path / "o"
+    assert main(["bench", str(f9), "--condition", "60C", "--damping", "0.2", "--out", str(out), "--json"]) == 0
+    info = json.loads((out / "run.json").read_text())
+    assert info["judderlab"] == __version__
+    assert info["material_files"] == [{"path": str(f9), "sha256": hashlib.sha256(f9.read_bytes()).hexdigest()}]
+    assert info["conditions"] == ["60C"] and info["damping_Nms"] == pytest.approx(0.2) and not info["escalated"]
