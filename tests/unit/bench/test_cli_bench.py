@@ -64,7 +64,7 @@ def test_out_writes_records_traces_and_plots(tmp_path, capsys):
     files = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
     stem = "01_law_linear_mu0_0.5_slope_-0.003_500rpm"
     assert files == ["bench_cases.csv", "bench_cases.json", f"plots/engagement_{stem}.png", "plots/r_factor.png",
-                     f"traces/{stem}.csv"]
+                     "run.json", f"traces/{stem}.csv"]
     assert (out / "bench_cases.csv").read_text().splitlines()[0].startswith("material,condition,speed_rpm,R_Nms")
     assert (out / "plots" / "r_factor.png").read_bytes()[:4] == b"\x89PNG"
     trace = (out / "traces" / f"{stem}.csv").read_text().splitlines()
