@@ -402,7 +402,7 @@ def _jl_run(
     tq_n, tq_r, tq_sig,
     cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_peak, cl_sig, cl_law, cl_lp,
     sig_ops, sig_bounds, sig_par, sig_depth,
-    out, rec, n_var, ev_time, ev_comp, ev_kind, ev_mode, ev_count, status, t_fail, speed_limit, energy,
+    out, rec, ev_time, ev_comp, ev_kind, ev_mode, ev_count, status, t_fail, speed_limit, energy,
     kin_angles,
 ):
     """Integrate n_steps of dt for all members; write every n_sub-th state to out.
@@ -410,7 +410,7 @@ def _jl_run(
     State (modified in place): Q_io, W_io extended rows (ndof + nkin + 1, B) -- cluster,
     prescribed-cluster and ground angles and speeds; E_io (ncl + 2, B); modes (ncl, B).
     Minv: 1/M on cluster rows, 0 on prescribed and ground rows.
-    out: (n_out, n_rec, B), the raw rows rec (RawLayout order, n_var rows in all).
+    out: (n_out, n_rec, B), the raw rows rec (in RawLayout order).
     energy = False skips the energy integrals (E stays as given); kin_angles = False skips
     integrating the prescribed clusters' angles (when no element or output reads them).
     """

@@ -33,7 +33,7 @@ from judderlab.drivetrain.components import (
     SpringDamper,
     TorqueSource,
 )
-from judderlab.drivetrain.layout import EVENT_CODES, RawLayout
+from judderlab.drivetrain.layout import RawLayout
 from judderlab.errors import SimulationError
 
 __all__ = ["ReferenceModel", "integrate_reference"]
@@ -369,5 +369,3 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
     raw = np.asarray(rows).reshape(len(rows), model.layout.size)
     return np.asarray(times), raw, events, status, message
 
-
-_ = EVENT_CODES  # kinds used above are those of layout.EVENT_KINDS

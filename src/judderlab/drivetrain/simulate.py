@@ -8,7 +8,7 @@ from typing import Callable, Literal, Sequence
 
 import numpy as np
 
-from judderlab.drivetrain.layout import EVENT_KINDS, RawLayout
+from judderlab.drivetrain.layout import RawLayout
 from judderlab.drivetrain.network import Compiled, Network, compile_network, get_parameter, with_parameters
 from judderlab.drivetrain.result import BatchResult, Event, EventLog, SimulationResult, _column_spec, build_result
 from judderlab.errors import ModelError
@@ -375,7 +375,7 @@ def simulate_batch(
                 x["cl_a"], x["cl_b"], f["cl_ra"], f["cl_rb"], f["cl_irm"], f["cl_rm"], f["cl_peak"],
                 ints["cl_sig"], ints["cl_law"], f["cl_law_par"],
                 ints["sig_ops"], ints["sig_bounds"], f["sig_par"], int(ints["sig_depth"][0]),
-                out, rec, layout.size, et, ec, ek, em, cnt, st, tf, float(speed_limit), bool(energy),
+                out, rec, et, ec, ek, em, cnt, st, tf, float(speed_limit), bool(energy),
                 kin_angles)
         final = np.concatenate([x["Q"][:ndof + nkin], x["W"][:ndof], E], axis=0)
         ev_time[s:e], ev_comp[s:e], ev_kind[s:e], ev_mode[s:e] = et, ec, ek, em
