@@ -329,7 +329,8 @@ def simulate_batch(
     ndof, nkin, ncl = layout.ndof, layout.nkin, layout.ncl
     ext = _extended(ints, floats, ndof, nkin)
     specs = _column_spec(compiled)
-    e_rows = set(range(RawLayout.of(compiled).slices()["E_cl"].start, layout.size))
+    rows = layout.slices()
+    e_rows = set(range(rows["E_cl"].start, layout.size))
     if outputs is None:
         rec = np.asarray([r for r in range(layout.size) if energy or r not in e_rows], dtype=np.int64)
     else:
@@ -349,7 +350,7 @@ def simulate_batch(
 
     # prescribed clusters' angles are integrated only when a spring or an output reads them
     kin_rows = set(range(ndof, ndof + nkin))
-    qk_rows = set(range(RawLayout.of(compiled).slices()["qk"].start, RawLayout.of(compiled).slices()["qk"].stop))
+    qk_rows = set(range(rows["qk"].start, rows["qk"].stop))
     kin_angles = bool(kin_rows & (set(ext["sp_a"].tolist()) | set(ext["sp_b"].tolist()))) or bool(
         qk_rows & set(rec.tolist()))
 
