@@ -263,6 +263,24 @@ def dyno_synth(
     run_dyno_synth_command(material, condition, engagements, out, seed, overwrite=overwrite, as_json=as_json)
 
 
+# Subcommands defined beside their packages. Each module listed here imports only the
+# standard library, typer and judderlab.cli-level helpers at its top (so --help stays
+# fast) and has ``register(app)``, which adds its commands with ``app.command(...)``.
+# Keep one module per package and add new ones in one line here.
+_COMMAND_MODULES: tuple[str, ...] = (
+)
+
+
+def _register_command_modules() -> None:
+    import importlib
+
+    for name in _COMMAND_MODULES:
+        importlib.import_module(name).register(app)
+
+
+_register_command_modules()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI in-process and return the exit status (the console-script entry)."""
     command = typer.main.get_command(app)
