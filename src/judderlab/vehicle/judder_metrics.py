@@ -1,0 +1,342 @@
+"""Judder metrics of a longitudinal acceleration trace: peak-to-peak and frequency.
+
+One plain function, :func:`judder_metrics`, serves simulated launches (issue 5) and
+measured recordings (issue 6, :mod:`judderlab.launches`). It turns the accelerometer
+signal of one launch into the two numbers the thesis reads off its plots (digest §8-§10):
+the peak-to-peak longitudinal acceleration in the judder band during slip, which goes
+into the Table 2 rating (:func:`judderlab.vehicle.rating.judder_rating`), and the
+dominant (judder) frequency.
+
+Processing, in order (every choice is a keyword argument):
+
+1. **Segment.** The analysis window ``window = (t0, t1)`` [s] is the slip phase (default:
+   the whole trace). The filter runs over the window extended by ``pad_s`` on each side
+   where the trace has samples, so that the filter's start-up transient falls outside it.
+2. **Static part.** ``static_ms2`` is the mean acceleration over the window: the vehicle's
+   launch acceleration plus gravity on a grade (16 % grade: g·sin(atan 0.16) = 1.55
+   m/s^2) plus the sensor offset. The static part is removed by subtracting the
+   least-squares straight line over the filtered segment (which also removes a slow
+   launch ramp), then by the band-pass filter's high-pass half.
+3. **Band.** ``band = (lo, hi)`` [Hz] when given. Otherwise centred on a frequency ``fc``
+   one half-octave each side, ``(fc/sqrt 2, fc*sqrt 2)``: ``fc`` is the driveline's first
+   mode ``mode_hz`` when given, else the dominant spectral peak in ``search_hz``
+   (default 5-20 Hz, which holds the passenger-car judder band 8-14 Hz of Albers & Herbst
+   and Drexl, digest §1). A band centred on the oscillation keeps the filter's gain at
+   an oscillation within 5 % of the centre within 0.1 % of 1 (Butterworth, maximally
+   flat; gain 1 at the geometric centre; 0.5 % low at 10 % off centre), where the fixed 8-14 Hz band would halve an 8 Hz judder
+   (filtfilt squares the -3 dB edge gain).
+4. **Filter.** Butterworth band-pass of order ``order`` (default 2, so 4 poles), run
+   forward and backward (``scipy.signal.sosfiltfilt``: zero phase, squared magnitude,
+   so 8 poles' worth of roll-off), so peaks stay where they are in time and the
+   band-passed trace can be overlaid on the raw one. Order 2 rather than 4: a higher
+   order is flatter at the centre but rings longer after the judder starts or stops
+   at the window's edges (measured on a gated sine: order 4 still reads 0.4 % high two
+   periods from the edge, order 2 less than 0.05 %).
+5. **Peak-to-peak.** The band-passed signal inside the window, less ``edge_periods``
+   (default 2) periods of the band centre at each end (where a lock-up shock or the
+   start of slip leaks into the zero-phase filter), is cut into cycles at its upward
+   zero crossings; each full cycle's ``max - min`` is a cycle peak-to-peak.
+   ``p2p_ms2`` is the **largest** cycle peak-to-peak, ``p2p_median_ms2`` the median.
+   The largest cycle is what the thesis reads by eye from the trace ("about 2.5 m/s^2",
+   digest §10) and what the passenger feels at its worst; self-excited judder grows
+   during slip, so a median would under-rate it. Taking max - min per cycle (rather than
+   over the whole window) keeps a slowly drifting residue from adding to the amplitude.
+   With fewer than one full cycle, ``p2p_ms2`` is ``max - min`` over the trimmed window
+   and ``status`` says so.
+6. **Frequency.** ``frequency_hz`` from the upward zero crossings of the band-passed
+   signal (crossing times interpolated linearly between samples; mean period over all
+   full cycles); ``frequency_spectral_hz`` from the peak of the Hann-windowed, 8x
+   zero-padded spectrum of the detrended window with parabolic interpolation of the log
+   magnitude. Zero crossings are exact for a sinusoid of any length; the spectral peak
+   is what chooses the band.
+
+Units: t [s], accel [m/s^2], frequencies [Hz]. The trace must be sampled uniformly
+(within 1 % of the median step).
+
+References
+----------
+[1] I. R. S. Gregori, MSc thesis, FEI, 2010, ch. 7-8 and Table 2 (digest §8-§10).
+[2] A. Albers, D. Herbst, "Compensation of clutch judder vibrations", VDI (digest §1).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+__all__ = ["JudderMetrics", "judder_metrics", "band_pass", "dominant_frequency",
+           "DEFAULT_SEARCH_HZ", "JUDDER_BAND_HZ"]
+
+DEFAULT_SEARCH_HZ = (5.0, 20.0)
+"""Search range of the dominant frequency when no band and no mode is given. [Hz]"""
+JUDDER_BAND_HZ = (8.0, 14.0)
+"""Passenger-car judder band of the brief (Albers & Herbst 8-12 Hz, Drexl ~14 Hz). [Hz]"""
+_HALF_OCTAVE = math.sqrt(2.0)
+
+
+@dataclass(frozen=True)
+class JudderMetrics:
+    """Judder metrics of one acceleration trace.
+
+    Attributes
+    ----------
+    p2p_ms2 : float
+        largest cycle peak-to-peak of the band-passed acceleration in the window. [m/s^2]
+    p2p_median_ms2 : float
+        median cycle peak-to-peak (NaN with no full cycle). [m/s^2]
+    frequency_hz : float
+        dominant frequency from zero crossings of the band-passed signal (NaN with fewer
+        than two upward crossings). [Hz]
+    frequency_spectral_hz : float
+        spectral peak of the window in the search range (NaN if not searched). [Hz]
+    band_hz : tuple of float
+        band-pass corner frequencies (lo, hi). [Hz]
+    band_source : str
+        ``given``, ``mode`` or ``spectral peak``.
+    static_ms2 : float
+        mean acceleration over the window (launch + gravity on grade + offset). [m/s^2]
+    window_s : tuple of float
+        analysis window (t0, t1) actually used. [s]
+    measured_s : tuple of float
+        part of the window the peak-to-peak is measured on (edges trimmed). [s]
+    n_cycles : int
+        full cycles measured.
+    sample_rate_hz : float
+        median sample rate. [Hz]
+    status : str
+        ``ok``; or what limited the result (``no full cycle``, ...).
+    """
+
+    p2p_ms2: float
+    p2p_median_ms2: float
+    frequency_hz: float
+    frequency_spectral_hz: float
+    band_hz: tuple[float, float]
+    band_source: str
+    static_ms2: float
+    window_s: tuple[float, float]
+    measured_s: tuple[float, float]
+    n_cycles: int
+    sample_rate_hz: float
+    status: str
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _sample_rate(t: np.ndarray) -> float:
+    dt = np.diff(t)
+    step = float(np.median(dt))
+    if not step > 0:
+        raise ValueError("t must strictly increase")
+    if np.any(np.abs(dt - step) > 0.01 * step):
+        worst = int(np.argmax(np.abs(dt - step)))
+        raise ValueError(f"t is not uniformly sampled: step {dt[worst]!r} s at sample "
+                         f"{worst + 1}, median step {step!r} s (tolerance 1 %); split the "
+                         "trace at gaps first")
+    return 1.0 / step
+
+
+def band_pass(accel, sample_rate_hz: float, band_hz: tuple[float, float], *,
+              order: int = 2, detrend: bool = True) -> np.ndarray:
+    """Zero-phase Butterworth band-pass of an acceleration trace.
+
+    Parameters
+    ----------
+    accel : array_like
+        acceleration, uniformly sampled. [m/s^2]
+    sample_rate_hz : float
+        sample rate. [Hz]
+    band_hz : (float, float)
+        corner frequencies lo < hi < Nyquist. [Hz]
+    order : int
+        Butterworth order of each half (the band-pass has 2*order poles).
+    detrend : bool
+        subtract the least-squares straight line first (static part and slow ramp).
+
+    Returns
+    -------
+    ndarray
+        the band-passed acceleration, same length. [m/s^2]
+
+    Notes
+    -----
+    ``scipy.signal.sosfiltfilt`` (forward-backward, zero phase, magnitude squared) with
+    odd padding; second-order sections for numerical robustness at low lo/fs.
+    """
+    from scipy import signal
+
+    x = np.asarray(accel, dtype=float)
+    lo, hi = float(band_hz[0]), float(band_hz[1])
+    nyquist = sample_rate_hz / 2.0
+    if not 0 < lo < hi < nyquist:
+        raise ValueError(f"band_hz must satisfy 0 < lo < hi < Nyquist ({nyquist:g} Hz), "
+                         f"got ({lo:g}, {hi:g})")
+    if detrend and x.size >= 2:
+        n = np.arange(x.size, dtype=float)
+        slope, intercept = np.polyfit(n, x, 1)
+        x = x - (slope * n + intercept)
+    sos = signal.butter(order, [lo, hi], btype="bandpass", fs=sample_rate_hz, output="sos")
+    padlen = min(x.size - 1, 3 * int(math.ceil(sample_rate_hz / lo)))
+    return signal.sosfiltfilt(sos, x, padlen=max(padlen, 0))
+
+
+def dominant_frequency(accel, sample_rate_hz: float,
+                       search_hz: tuple[float, float] = DEFAULT_SEARCH_HZ) -> float:
+    """Frequency of the largest spectral peak in ``search_hz``. [Hz]
+
+    Linear detrend, Hann window, zero padding to 8x the next power of two, parabolic
+    interpolation of the log magnitude around the peak bin. NaN when the search range
+    holds no bin or the signal is flat.
+    """
+    x = np.asarray(accel, dtype=float)
+    if x.size < 4:
+        return math.nan
+    n = np.arange(x.size, dtype=float)
+    x = x - np.polyval(np.polyfit(n, x, 1), n)
+    nfft = 8 * (1 << int(math.ceil(math.log2(x.size))))
+    spectrum = np.abs(np.fft.rfft(x * np.hanning(x.size), nfft))
+    freqs = np.fft.rfftfreq(nfft, 1.0 / sample_rate_hz)
+    inside = np.flatnonzero((freqs >= search_hz[0]) & (freqs <= search_hz[1]))
+    if inside.size == 0 or not np.any(spectrum[inside] > 0):
+        return math.nan
+    k = int(inside[np.argmax(spectrum[inside])])
+    if 0 < k < spectrum.size - 1 and np.all(spectrum[k - 1:k + 2] > 0):
+        a, b, c = np.log(spectrum[k - 1:k + 2])
+        denominator = a - 2 * b + c
+        shift = 0.5 * (a - c) / denominator if denominator != 0 else 0.0
+        return float(freqs[k] + shift * (freqs[1] - freqs[0]))
+    return float(freqs[k])
+
+
+def _upward_crossings(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(indices i with y[i] < 0 <= y[i+1], interpolated crossing times)."""
+    i = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0))
+    frac = -y[i] / (y[i + 1] - y[i])
+    return i, t[i] + frac * (t[i + 1] - t[i])
+
+
+def judder_metrics(t, accel, *, window: tuple[float, float] | None = None,
+                   band: tuple[float, float] | None = None, mode_hz: float | None = None,
+                   search_hz: tuple[float, float] = DEFAULT_SEARCH_HZ, order: int = 2,
+                   pad_s: float = 1.0, edge_periods: float = 2.0) -> JudderMetrics:
+    """Peak-to-peak and dominant frequency of the judder in an acceleration trace.
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        sample times, uniform. [s]
+    accel : array_like, shape (n,)
+        longitudinal vehicle acceleration (raw: with gravity, offset and launch
+        acceleration). [m/s^2]
+    window : (float, float), optional
+        analysis window, the slip phase (t_start, t_lockup). Default: the whole trace. [s]
+    band : (float, float), optional
+        band-pass corners. Default: half an octave each side of ``mode_hz`` or of the
+        spectral peak in ``search_hz``. [Hz]
+    mode_hz : float, optional
+        the driveline's first natural frequency, to centre the band on. [Hz]
+    search_hz : (float, float)
+        where to look for the spectral peak (default 5-20 Hz). [Hz]
+    order : int
+        Butterworth order of each half of the band-pass (default 2).
+    pad_s : float
+        samples outside the window taken into the filter on each side, where present. [s]
+    edge_periods : float
+        band-centre periods left out at each end of the window when measuring (default 2). [-]
+
+    Returns
+    -------
+    JudderMetrics
+
+    Raises
+    ------
+    ValueError
+        for traces of different length, fewer than 8 samples in the window, non-uniform
+        sampling, a window outside the trace, or a band outside (0, Nyquist).
+
+    Notes
+    -----
+    See the module docstring for the processing and why the largest cycle peak-to-peak
+    is the amplitude. For a pure sinusoid ``A sin(2 pi f t)`` with f inside the band,
+    ``p2p_ms2`` is ``2 A`` (to the sampling of the peaks: relative error below
+    1 - cos(pi f / fs), 5e-4 at 10 Hz and 1 kHz) and ``frequency_hz`` is f.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(0, 2, 1e-3)
+    >>> m = judder_metrics(t, 1.55 + 0.75 * np.sin(2 * np.pi * 10 * t))
+    >>> round(m.p2p_ms2, 2), round(m.frequency_hz, 2), round(m.static_ms2, 2)
+    (1.5, 10.0, 1.55)
+    """
+    t = np.asarray(t, dtype=float)
+    a = np.asarray(accel, dtype=float)
+    if t.ndim != 1 or t.shape != a.shape:
+        raise ValueError(f"t and accel must be 1-D of equal length, got {t.shape} and {a.shape}")
+    if t.size < 8:
+        raise ValueError(f"need at least 8 samples, got {t.size}")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(a))):
+        raise ValueError("t and accel must be finite (cut NaN runs out first)")
+    if window is None:
+        window = (float(t[0]), float(t[-1]))
+    t0, t1 = float(window[0]), float(window[1])
+    if not t1 > t0 or t1 < t[0] or t0 > t[-1]:
+        raise ValueError(f"window ({t0!r}, {t1!r}) s is empty or outside the trace "
+                         f"({t[0]!r} ... {t[-1]!r} s)")
+    t0, t1 = max(t0, float(t[0])), min(t1, float(t[-1]))
+    inside = (t >= t0) & (t <= t1)
+    if np.count_nonzero(inside) < 8:
+        raise ValueError(f"window ({t0!r}, {t1!r}) s holds fewer than 8 samples")
+    seg = (t >= t0 - pad_s) & (t <= t1 + pad_s)
+    ts, xs = t[seg], a[seg]
+    fs = _sample_rate(ts)
+    tw, xw = t[inside], a[inside]
+    static = float(np.mean(xw))
+
+    spectral = math.nan
+    if band is not None:
+        lo, hi = float(band[0]), float(band[1])
+        source = "given"
+    else:
+        if mode_hz is not None:
+            centre = float(mode_hz)
+            source = "mode"
+        else:
+            spectral = dominant_frequency(xw, fs, search_hz)
+            centre = spectral if math.isfinite(spectral) else math.sqrt(search_hz[0] * search_hz[1])
+            source = "spectral peak" if math.isfinite(spectral) else "search centre"
+        lo, hi = centre / _HALF_OCTAVE, min(centre * _HALF_OCTAVE, 0.45 * fs)
+    if band is not None and math.isnan(spectral):
+        spectral = dominant_frequency(xw, fs, (lo, hi))
+    y = band_pass(xs, fs, (lo, hi), order=order)
+    yw = y[(ts >= t0) & (ts <= t1)]
+    tw = ts[(ts >= t0) & (ts <= t1)]
+
+    period = 1.0 / math.sqrt(lo * hi)
+    trim = edge_periods * period
+    keep = (tw >= t0 + trim) & (tw <= t1 - trim)
+    status = "ok"
+    if np.count_nonzero(keep) < 4:
+        keep = np.ones_like(tw, dtype=bool)
+        status = "window shorter than the edge trims; measured over the whole window"
+    tm, ym = tw[keep], yw[keep]
+    idx, crossings = _upward_crossings(tm, ym)
+    cycles = [ym[idx[k] + 1:idx[k + 1] + 1] for k in range(len(idx) - 1)]
+    if cycles:
+        p2p_cycles = np.array([c.max() - c.min() for c in cycles])
+        p2p = float(p2p_cycles.max())
+        p2p_median = float(np.median(p2p_cycles))
+        frequency = float((len(crossings) - 1) / (crossings[-1] - crossings[0]))
+    else:
+        p2p = float(ym.max() - ym.min())
+        p2p_median = math.nan
+        frequency = math.nan
+        status = "no full cycle in the window: p2p is max - min, no zero-crossing frequency"
+    return JudderMetrics(p2p_ms2=p2p, p2p_median_ms2=p2p_median, frequency_hz=frequency,
+                         frequency_spectral_hz=float(spectral), band_hz=(float(lo), float(hi)),
+                         band_source=source, static_ms2=static, window_s=(t0, t1),
+                         measured_s=(float(tm[0]), float(tm[-1])), n_cycles=len(cycles),
+                         sample_rate_hz=fs, status=status)
