@@ -1,0 +1,30 @@
+"""Stability analysis and design maps on the drivetrain engine (issue 7).
+
+* :func:`linearize`, :func:`linear_modes` - the network linearised about a slipping,
+  stuck or open clutch state: M, C, K, eigenvalues, modes (``analysis.linear``);
+* :func:`critical_slope` - the friction gradient at which the least-damped mode loses
+  stability and the stability margin in N m s (``analysis.stability``);
+* ``analysis.maps`` - parameter maps by batched simulation beside the linear analysis
+  (Maucher's Figs. 38-40); ``analysis.forced`` - normal-force pulsation (Fig. 41);
+* ``analysis.pca`` - principal components of R values per material and condition (Fig. 64).
+
+Submodules are imported lazily so that ``import judderlab.analysis`` stays light.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+__all__ = ["linearize", "linear_modes", "modes_of", "LinearModel", "Mode", "critical_slope",
+           "StabilityResult"]
+
+_WHERE = {
+    "linearize": "linear", "linear_modes": "linear", "modes_of": "linear", "LinearModel": "linear",
+    "Mode": "linear", "critical_slope": "stability", "StabilityResult": "stability",
+}
+
+
+def __getattr__(name):
+    if name in _WHERE:
+        return getattr(importlib.import_module(f"judderlab.analysis.{_WHERE[name]}"), name)
+    raise AttributeError(f"module 'judderlab.analysis' has no attribute {name!r}")

@@ -1,0 +1,210 @@
+"""Critical friction gradient and stability margin of a slipping clutch.
+
+With every other parameter fixed, the linear model of a network (see
+:mod:`judderlab.analysis.linear`) depends on the friction gradient s = mu'(v_op) of one
+slipping clutch only through its damper ``i F_n r_m^2 s`` between the clutch's nodes.
+The *critical gradient* mu'_crit is the root of
+
+    g(s) = max_k Re(lambda_k(s)) = 0                                          (1)
+
+(the least-damped mode loses stability), found by bracketing from the operating
+gradient and Brent's method. The *stability margin* is the damping the clutch may still
+remove before the network judders,
+
+    margin = i F_n r_m^2 (mu'(v_op) - mu'_crit)  [N m s/rad]                   (2)
+
+comparable with the bench R factor (R = -i F_n r_m^2 mu' for a linear law in pure slip)
+and with the 0.05-0.10 N m s of real drivelines (digest §1, §5). On the judder bench
+(disc J on a bar K, machine damping C_maq to ground) the only mode has the damping
+C_maq + i F_n r_m^2 s, so mu'_crit = -C_maq / (i F_n r_m^2) and the margin is
+C_maq + i F_n r_m^2 mu' (digest §5 [note]).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from judderlab.analysis.linear import LinearModel, Mode, eigenvalues, linearize, modes_of
+from judderlab.errors import ModelError
+
+__all__ = ["StabilityResult", "critical_slope", "max_growth_rate", "slip_time"]
+
+#: search range of the gradient [s/m]: |mu'| beyond 100 s/m has no physical meaning
+SLOPE_LIMIT = 100.0
+
+
+@dataclass(frozen=True)
+class StabilityResult:
+    """Stability of a network with respect to one clutch's friction gradient.
+
+    Attributes
+    ----------
+    clutch : str
+        the clutch whose gradient is varied.
+    sliding_speed : float
+        operating sliding speed v_op. [m/s]
+    operating_slope : float
+        mu'(v_op) of the clutch's friction law. [s/m]
+    damping_factor : float
+        i F_n r_m^2, the clutch's damping per unit gradient. [N m s/rad per s/m]
+    critical_slope : float or None
+        mu'_crit, Eq. (1); None when no sign change of the growth rate lies within
+        |mu'| <= 100 s/m (see ``message``). [s/m]
+    margin : float or None
+        Eq. (2); > 0 stable, < 0 judders. [N m s/rad]
+    growth_rate : float
+        largest Re(lambda) at the operating gradient. [1/s]
+    modes : list of Mode
+        the modes at the operating gradient.
+    critical_mode : Mode or None
+        the mode that crosses the imaginary axis at mu'_crit.
+    time : float
+        time at which the network was linearised. [s]
+    message : str
+        why there is no critical gradient, else "".
+    """
+
+    clutch: str
+    sliding_speed: float
+    operating_slope: float
+    damping_factor: float
+    critical_slope: float | None
+    margin: float | None
+    growth_rate: float
+    modes: list = field(compare=False)
+    critical_mode: Mode | None = field(compare=False, default=None)
+    time: float = 0.0
+    message: str = ""
+
+    @property
+    def stable(self) -> bool:
+        return self.growth_rate < 0
+
+    def to_dict(self) -> dict:
+        """The JSON record of ``judderlab stability``."""
+        return {
+            "clutch": self.clutch,
+            "sliding_speed_m_per_s": self.sliding_speed,
+            "operating_slope_s_per_m": self.operating_slope,
+            "damping_factor_Nms_per_s_per_m": self.damping_factor,
+            "critical_slope_s_per_m": self.critical_slope,
+            "margin_Nms": self.margin,
+            "growth_rate_per_s": self.growth_rate,
+            "stable": self.stable,
+            "time_s": self.time,
+            "message": self.message,
+            "critical_mode": None if self.critical_mode is None else self.critical_mode.to_dict(),
+            "modes": [m.to_dict() for m in self.modes],
+        }
+
+
+def max_growth_rate(model: LinearModel, slopes: dict | None = None) -> float:
+    """Largest Re(lambda) of the model [1/s], with clutch gradients replaced by ``slopes``.
+
+    -inf when the model has no (non-rigid) eigenvalue.
+    """
+    C = model.damping_with_slope(slopes) if slopes else None
+    lam = eigenvalues(model, C)
+    return float(np.max(lam.real)) if lam.size else -math.inf
+
+
+def slip_time(network) -> float:
+    """The earliest time at which every clutch's normal force is at its maximum. [s]
+
+    Looks at the signals' breakpoints (and t = 0); used as the default linearisation time
+    of :func:`critical_slope` so that a network whose clamp load ramps up from zero (the
+    bench protocol) is analysed while it slips, not at t = 0 when it is still open.
+    """
+    from judderlab.drivetrain.signals import breakpoints, evaluate
+
+    clutches = network.clutches
+    if not clutches:
+        return 0.0
+    times = sorted({0.0, *(t for c in clutches for t in breakpoints(c.normal_force) if t >= 0)})
+    force = np.array([[evaluate(c.normal_force, t) for t in times] for c in clutches])
+    full = np.all(force >= force.max(axis=1, keepdims=True) * (1 - 1e-12), axis=0)
+    return float(times[int(np.argmax(full))]) if full.any() else float(times[int(np.argmax(force.sum(axis=0)))])
+
+
+def critical_slope(
+    network,
+    *,
+    clutch: str | None = None,
+    clutch_states: dict | None = None,
+    sliding_speed: dict | None = None,
+    time: float | None = None,
+) -> StabilityResult:
+    """Critical friction gradient mu'_crit and stability margin of a slipping clutch.
+
+    Parameters
+    ----------
+    network : judderlab.drivetrain.Network
+    clutch : str, optional
+        the clutch whose gradient is varied; default the only slipping clutch.
+    clutch_states, sliding_speed :
+        as in :func:`~judderlab.analysis.linear.linearize`. [-], [m/s]
+    time : float, optional
+        linearisation time [s]; default :func:`slip_time` (every clamp load at its maximum).
+
+    Returns
+    -------
+    StabilityResult
+        Eqs. (1) and (2) of the module.
+
+    Raises
+    ------
+    ModelError
+        no slipping clutch, or ``clutch`` is not slipping.
+    """
+    from scipy.optimize import brentq
+
+    t = slip_time(network) if time is None else time
+    model = linearize(network, clutch_states=clutch_states, sliding_speed=sliding_speed, time=t)
+    slipping = list(model.clutch_vectors)
+    if clutch is None:
+        if len(slipping) != 1:
+            raise ModelError(f"expected exactly one slipping clutch to vary, found {slipping}; "
+                             "name one with clutch=", field="clutch")
+        clutch = slipping[0]
+    if clutch not in slipping:
+        raise ModelError(f"clutch '{clutch}' is not slipping at t = {t:g} s "
+                         f"(states: {model.clutch_states})", field="clutch")
+    fac = model.clutch_factor[clutch]
+    if not fac > 0:
+        raise ModelError(f"clutch '{clutch}' has no normal force at t = {t:g} s", field="clutch")
+    s0 = model.clutch_damping[clutch] / fac
+
+    def g(s):
+        return max_growth_rate(model, {clutch: s})
+
+    g0 = g(s0)
+    modes = modes_of(model)
+    bracket = None
+    h = max(abs(s0), 1e-3)
+    direction = 1.0 if g0 >= 0 else -1.0  # unstable: more gradient (damping) restabilises
+    a, ga = s0, g0
+    while h <= 2 * SLOPE_LIMIT:
+        b = s0 + direction * h
+        gb = g(b)
+        if (ga >= 0) != (gb >= 0):
+            bracket = (a, b) if a < b else (b, a)
+            break
+        a, ga = b, gb
+        h *= 2.0
+    message = ""
+    s_crit = margin = crit_mode = None
+    if bracket is None:
+        message = ("the network is unstable for every gradient with |mu'| <= 100 s/m: the instability "
+                   "does not come from this clutch" if g0 >= 0 else
+                   "no gradient with |mu'| <= 100 s/m destabilises the network")
+    else:
+        s_crit = float(brentq(g, *bracket, xtol=1e-14, rtol=1e-12, maxiter=200))
+        margin = fac * (s0 - s_crit)
+        crit_modes = modes_of(model, model.damping_with_slope({clutch: s_crit}))
+        crit_mode = min(crit_modes, key=lambda m: abs(m.growth_rate)) if crit_modes else None
+    return StabilityResult(clutch=clutch, sliding_speed=model.sliding_speeds[clutch], operating_slope=s0,
+                           damping_factor=fac, critical_slope=s_crit, margin=margin, growth_rate=g0,
+                           modes=modes, critical_mode=crit_mode, time=float(t), message=message)
