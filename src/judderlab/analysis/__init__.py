@@ -15,8 +15,15 @@ from __future__ import annotations
 
 import importlib
 
-__all__ = ["linearize", "linear_modes", "modes_of", "LinearModel", "Mode", "critical_slope",
-           "StabilityResult"]
+__all__ = [
+    "LinearModel",
+    "Mode",
+    "StabilityResult",
+    "critical_slope",
+    "linear_modes",
+    "linearize",
+    "modes_of",
+]
 
 _WHERE = {
     "linearize": "linear", "linear_modes": "linear", "modes_of": "linear", "LinearModel": "linear",

@@ -51,20 +51,21 @@ References
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Literal, Mapping
+from typing import Literal
 
 import numpy as np
 
 from judderlab.errors import ModelError
 
 __all__ = [
+    "CLUTCH_STATES",
     "LinearModel",
     "Mode",
-    "linearize",
     "linear_modes",
+    "linearize",
     "modes_of",
-    "CLUTCH_STATES",
 ]
 
 CLUTCH_STATES = ("slipping", "stuck", "open")
@@ -290,7 +291,13 @@ def linearize(
         that over-constrain the network (both sides prescribed, or a rigid loop).
     """
     from judderlab.drivetrain.components import (
-        GROUND, Damper, Fixed, Gear, Inertia, SpeedSource, SpringDamper,
+        GROUND,
+        Damper,
+        Fixed,
+        Gear,
+        Inertia,
+        SpeedSource,
+        SpringDamper,
     )
     from judderlab.drivetrain.signals import evaluate
 

@@ -27,7 +27,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from judderlab.analysis.linear import LinearModel, Mode, eigenvalues, linearize, modes_of
+from judderlab.analysis.linear import (
+    LinearModel,
+    Mode,
+    eigenvalues,
+    linearize,
+    modes_of,
+)
 from judderlab.errors import ModelError
 
 __all__ = ["StabilityResult", "critical_slope", "max_growth_rate", "slip_time"]

@@ -16,7 +16,15 @@ import pytest
 
 from judderlab.analysis import linear_modes, linearize
 from judderlab.drivetrain import (
-    Clutch, Constant, Damper, Gear, Inertia, Network, SpeedSource, SpringDamper, Table,
+    Clutch,
+    Constant,
+    Damper,
+    Gear,
+    Inertia,
+    Network,
+    SpeedSource,
+    SpringDamper,
+    Table,
 )
 from judderlab.errors import ModelError
 from judderlab.friction.laws import LinearFriction, StribeckFriction

@@ -14,7 +14,15 @@ import pytest
 
 from judderlab.analysis import critical_slope
 from judderlab.bench.preset import BenchParameters, bench_network, clutch_damping_factor
-from judderlab.drivetrain import Constant, Damper, Inertia, Network, SpeedSource, SpringDamper, Clutch
+from judderlab.drivetrain import (
+    Clutch,
+    Constant,
+    Damper,
+    Inertia,
+    Network,
+    SpeedSource,
+    SpringDamper,
+)
 from judderlab.errors import ModelError
 from judderlab.friction.laws import LinearFriction, StribeckFriction
 
