@@ -22,14 +22,15 @@ from collections.abc import Iterator
 from os import PathLike
 from pathlib import Path
 
-from judderlab.io.channels import CHANNELS, DEFAULT_ALIASES, REQUIRED
+from judderlab.io.channels import ALL_CHANNELS, CHANNELS, DEFAULT_ALIASES, REQUIRED, VEHICLE_CHANNELS
 from judderlab.io.csv import read_csv, write_csv
 from judderlab.io.mdf4 import read_mdf4, write_mdf4
 from judderlab.io.record import Record, nonfinite_runs
 from judderlab.io.tdms import read_tdms, write_tdms
 
 __all__ = [
-    "CHANNELS", "DEFAULT_ALIASES", "REQUIRED", "Record", "nonfinite_runs",
+    "CHANNELS", "VEHICLE_CHANNELS", "ALL_CHANNELS", "DEFAULT_ALIASES", "REQUIRED", "Record",
+    "nonfinite_runs",
     "read", "iter_chunks", "write",
     "read_csv", "write_csv", "read_tdms", "write_tdms", "read_mdf4", "write_mdf4",
     "format_of",

@@ -15,6 +15,20 @@ canonical name   dimension                unit      required  meaning
 ``condition``    (text label)             --        no        test condition, per sample
 ===============  =======================  ========  ========  ===========================
 
+Vehicle launch recordings (:data:`VEHICLE_CHANNELS`, none required by the readers; a
+reader loads them only when ``columns=`` names them, so the default selection of a
+dynamometer record is unchanged; :mod:`judderlab.launches` asks for them):
+
+=============================  ================  =======  ==============================
+canonical name                 dimension         unit     meaning
+=============================  ================  =======  ==============================
+``engine_speed``               angular_velocity  rad/s    engine (flywheel ring gear)
+``gearbox_speed``              angular_velocity  rad/s    gearbox input (clutch disc)
+``longitudinal_acceleration``  acceleration      m/s^2    raw seat accelerometer
+``housing_temperature``        temperature       degC     clutch-housing thermocouple
+``pedal``                      dimensionless     (0-1)    accelerator pedal / throttle
+=============================  ================  =======  ==============================
+
 Channel maps
 ------------
 A channel map is a ``{native name: canonical name}`` mapping.  Names given in the map
@@ -47,6 +61,8 @@ from judderlab.units import to_si
 __all__ = [
     "Channel",
     "CHANNELS",
+    "VEHICLE_CHANNELS",
+    "ALL_CHANNELS",
     "REQUIRED",
     "NUMERIC",
     "DEFAULT_ALIASES",
@@ -79,8 +95,29 @@ CHANNELS: dict[str, Channel] = {
 }
 """The canonical channels, in the order records and writers use."""
 
+VEHICLE_CHANNELS: dict[str, Channel] = {
+    c.name: c
+    for c in (
+        Channel("engine_speed", "angular_velocity", "rad/s", False,
+                "engine (flywheel) speed, vehicle launches"),
+        Channel("gearbox_speed", "angular_velocity", "rad/s", False,
+                "gearbox input (clutch disc) speed, vehicle launches"),
+        Channel("longitudinal_acceleration", "acceleration", "m/s^2", False,
+                "vehicle longitudinal acceleration (raw accelerometer), vehicle launches"),
+        Channel("housing_temperature", "temperature", "degC", False,
+                "clutch-housing temperature, vehicle launches"),
+        Channel("pedal", "dimensionless", "", False,
+                "accelerator pedal / throttle position as a fraction 0-1, vehicle launches"),
+    )
+}
+"""Canonical channels of vehicle launch recordings; loaded only when asked for by
+``columns=`` (a reader's default selection stays :data:`CHANNELS`)."""
+
+ALL_CHANNELS: dict[str, Channel] = {**CHANNELS, **VEHICLE_CHANNELS}
+"""Every canonical channel: the dynamometer ones, then the vehicle ones."""
+
 REQUIRED: tuple[str, ...] = tuple(n for n, c in CHANNELS.items() if c.required)
-NUMERIC: tuple[str, ...] = tuple(n for n, c in CHANNELS.items() if c.dimension is not None)
+NUMERIC: tuple[str, ...] = tuple(n for n, c in ALL_CHANNELS.items() if c.dimension is not None)
 
 DEFAULT_ALIASES: dict[str, tuple[str, ...]] = {
     "time": ("time", "t", "timestamp", "zeit", "time_s"),
@@ -94,6 +131,17 @@ DEFAULT_ALIASES: dict[str, tuple[str, ...]] = {
     "temperature": ("temperature", "pressure_plate_temperature", "plate_temperature",
                     "temperatur"),
     "condition": ("condition", "label", "condition_label"),
+    "engine_speed": ("engine_speed", "engine_rpm", "n_engine", "n_eng", "n_mot", "rpm_engine",
+                     "flywheel_ring_gear_speed"),
+    "gearbox_speed": ("gearbox_speed", "transmission_speed", "gearbox_input_speed",
+                      "input_shaft_speed", "n_gearbox", "n_gear", "getriebedrehzahl"),
+    "longitudinal_acceleration": ("longitudinal_acceleration", "longitudinal_accel", "accel",
+                                  "acceleration", "accel_x", "acc_x", "a_x", "ax", "a_long",
+                                  "beschleunigung"),
+    "housing_temperature": ("housing_temperature", "clutch_housing_temperature",
+                            "housing_temp", "t_housing", "bell_housing_temperature"),
+    "pedal": ("pedal", "accelerator_pedal", "pedal_position", "throttle",
+              "throttle_position"),
 }
 """Native spellings recognised without a channel map (compared after normalising)."""
 
@@ -101,6 +149,8 @@ UNIT_ALIASES: dict[str, str] = {
     "nm": "N*m", "n.m": "N*m", "n m": "N*m", "knm": "kN*m",
     "u/min": "rpm", "1/min": "rpm", "min-1": "rpm", "min^-1": "rpm", "rev/min": "rpm",
     "°c": "degC", "deg c": "degC", "c": "degC", "°f": "degF", "k": "K",
+    "g": "g_0",  # an accelerometer's g is standard gravity; only a unit of acceleration
+                 # is accepted for the channels that carry units, so grams cannot be meant
 }
 """Unit spellings rewritten before pint sees them (keys compared lower-case)."""
 
@@ -148,9 +198,9 @@ def resolve_channels(native_names: Iterable[str], channel_map: Mapping[str, str]
     wanted = [w for w in wanted]
     found: dict[str, str] = {}
     for native_name, canonical in (channel_map or {}).items():
-        if canonical not in CHANNELS:
+        if canonical not in ALL_CHANNELS:
             raise InputFileError(f"channel map names unknown canonical channel {canonical!r}; "
-                                 f"known: {_a_list(CHANNELS)}", file=file, channel=native_name)
+                                 f"known: {_a_list(ALL_CHANNELS)}", file=file, channel=native_name)
         if native_name not in native:
             raise InputFileError(f"channel in the channel map (for {canonical!r}) not found; "
                                  f"channels found: {_a_list(native)}",
@@ -182,7 +232,7 @@ def resolve_channels(native_names: Iterable[str], channel_map: Mapping[str, str]
             f"required channel not found (known aliases: {_a_list(DEFAULT_ALIASES[missing[0]])}); "
             f"channels found: {_a_list(native)}; map one with channel_map={{native: "
             f"{missing[0]!r}}}", file=file, channel=missing[0])
-    return {c: found[c] for c in CHANNELS if c in found}
+    return {c: found[c] for c in ALL_CHANNELS if c in found}
 
 
 def unit_conversion(unit: str | None, canonical: str, *, file: str | PathLike[str],
@@ -197,7 +247,7 @@ def unit_conversion(unit: str | None, canonical: str, *, file: str | PathLike[st
     InputFileError
         For an unknown unit or one of the wrong dimension; ``channel`` is the native name.
     """
-    spec = CHANNELS[canonical]
+    spec = ALL_CHANNELS[canonical]
     if spec.dimension is None or unit is None or not unit.strip():
         return 1.0, 0.0
     text = UNIT_ALIASES.get(unit.strip().lower(), unit.strip())

@@ -35,7 +35,7 @@ import numpy as np
 
 from judderlab.atomic import write_atomic
 from judderlab.errors import InputFileError
-from judderlab.io.channels import CHANNELS, resolve_channels
+from judderlab.io.channels import ALL_CHANNELS, resolve_channels
 from judderlab.io.record import Record, Source, refuse_existing, wanted_channels
 
 __all__ = ["read_csv", "iter_chunks", "write_csv"]
@@ -137,8 +137,8 @@ class _CsvSource(Source):
         return comment_units, header, header_line, data_start, units_row
 
     def raw_blocks(self, block_rows):
-        numeric = [c for c in self.channels if CHANNELS[c].dimension is not None]
-        text = [c for c in self.channels if CHANNELS[c].dimension is None]
+        numeric = [c for c in self.channels if ALL_CHANNELS[c].dimension is not None]
+        text = [c for c in self.channels if ALL_CHANNELS[c].dimension is None]
         with open(self.file, encoding="utf-8-sig", newline="") as fh:
             lines = iter(fh)
             for _ in range(self.data_start):
@@ -260,13 +260,13 @@ def write_csv(path: str | PathLike[str], record: Record, *, overwrite: bool = Fa
     """
     path = refuse_existing(path, overwrite)
     names = record.channels
-    numeric = [n for n in names if CHANNELS[n].dimension is not None]
+    numeric = [n for n in names if ALL_CHANNELS[n].dimension is not None]
 
     def write(tmp: str) -> None:
         with open(tmp, "w", encoding="utf-8", newline="") as fh:
             writer = _csv.writer(fh, lineterminator="\n")
             writer.writerow(names)
-            writer.writerow([CHANNELS[n].si_unit for n in names])
+            writer.writerow([ALL_CHANNELS[n].si_unit for n in names])
             # repr() is the shortest string that reads back as the same float64
             formatted = {n: list(map(float.__repr__, getattr(record, n).tolist()))
                          for n in numeric}

@@ -20,7 +20,7 @@ import numpy as np
 
 from judderlab.atomic import write_atomic
 from judderlab.errors import InputFileError
-from judderlab.io.channels import CHANNELS, resolve_channels
+from judderlab.io.channels import ALL_CHANNELS, resolve_channels
 from judderlab.io.record import Record, Source, refuse_existing, wanted_channels
 
 __all__ = ["read_mdf4", "iter_chunks", "write_mdf4"]
@@ -98,7 +98,7 @@ class _MdfSource(Source):
                                          f"{len(timestamps)} samples); resampling is not "
                                          "supported", file=self.file, channel=name)
                 samples = signal.samples
-                if CHANNELS[canonical].dimension is None:
+                if ALL_CHANNELS[canonical].dimension is None:
                     samples = np.array([s.decode("utf-8", "replace") if isinstance(s, bytes)
                                         else str(s) for s in samples.tolist()], dtype=str)
                 self.data[canonical] = samples
@@ -178,7 +178,7 @@ def write_mdf4(path: str | PathLike[str], record: Record, *, overwrite: bool = F
                                               record.time, name=name, encoding="utf-8"))
             else:
                 signals.append(asammdf.Signal(np.asarray(values), record.time, name=name,
-                                              unit=CHANNELS[name].si_unit))
+                                              unit=ALL_CHANNELS[name].si_unit))
         mdf = asammdf.MDF(version="4.10")
         try:
             mdf.append(signals, comment="written by judderlab")

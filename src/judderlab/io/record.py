@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from judderlab.errors import InputFileError
-from judderlab.io.channels import CHANNELS, NUMERIC, REQUIRED, apply_conversion, unit_conversion
+from judderlab.io.channels import (ALL_CHANNELS, CHANNELS, NUMERIC, REQUIRED, apply_conversion,
+                                   unit_conversion)
 
 __all__ = ["Record", "nonfinite_runs"]
 
@@ -52,6 +53,14 @@ class Record:
         Pressure-plate temperature, if recorded. [degC]
     condition : ndarray of str or None
         Condition label, one per sample, if recorded.
+    engine_speed, gearbox_speed : ndarray or None
+        Vehicle launches: engine and gearbox input speed. [rad/s]
+    longitudinal_acceleration : ndarray or None
+        Vehicle launches: raw longitudinal accelerometer signal. [m/s^2]
+    housing_temperature : ndarray or None
+        Vehicle launches: clutch-housing temperature. [degC]
+    pedal : ndarray or None
+        Vehicle launches: accelerator pedal / throttle position, fraction 0-1. [-]
 
     The readers always fill ``motor_speed``, ``disc_speed`` and ``torque`` unless a
     ``columns=`` selection leaves them out.
@@ -64,6 +73,11 @@ class Record:
     normal_force: np.ndarray | None = None
     temperature: np.ndarray | None = None
     condition: np.ndarray | None = None
+    engine_speed: np.ndarray | None = None
+    gearbox_speed: np.ndarray | None = None
+    longitudinal_acceleration: np.ndarray | None = None
+    housing_temperature: np.ndarray | None = None
+    pedal: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = None
@@ -93,7 +107,7 @@ class Record:
     @property
     def channels(self) -> tuple[str, ...]:
         """Canonical names of the channels present, in canonical order."""
-        return tuple(n for n in CHANNELS if getattr(self, n) is not None)
+        return tuple(n for n in ALL_CHANNELS if getattr(self, n) is not None)
 
     def slice(self, start: int, stop: int) -> Record:
         """Samples ``start:stop`` as a new record."""
@@ -169,7 +183,7 @@ def build(columns: Mapping[str, np.ndarray], *, file, fmt: str, channels: Mappin
         "channels": dict(channels),
         "units": {c: units.get(c) for c in channels},
         "units_assumed_si": [c for c in channels
-                             if CHANNELS[c].dimension is not None and not (units.get(c) or "").strip()],
+                             if ALL_CHANNELS[c].dimension is not None and not (units.get(c) or "").strip()],
         "sample_rate": sample_rate(record.time),
         "n_samples": len(record),
         "first_sample": offset,
@@ -264,7 +278,7 @@ class Source:
         for raw in self.raw_blocks(block_rows):
             columns = {}
             for canonical, values in raw.items():
-                if CHANNELS[canonical].dimension is None:
+                if ALL_CHANNELS[canonical].dimension is None:
                     columns[canonical] = np.asarray(values, dtype=str)
                 else:
                     columns[canonical] = apply_conversion(values, *conversions[canonical])
@@ -296,16 +310,20 @@ class Source:
 
 
 def wanted_channels(columns: Iterable[str] | None) -> tuple[list[str], list[str]]:
-    """``(wanted, required)`` canonical names for a ``columns=`` selection."""
+    """``(wanted, required)`` canonical names for a ``columns=`` selection.
+
+    ``None`` selects the dynamometer channels (:data:`CHANNELS`); a selection may name
+    any canonical channel, the vehicle ones included, and requires all it names.
+    """
     if columns is None:
         return list(CHANNELS), list(REQUIRED)
     if isinstance(columns, str):
         columns = [columns]
-    unknown = [c for c in columns if c not in CHANNELS]
+    unknown = [c for c in columns if c not in ALL_CHANNELS]
     if unknown:
         raise ValueError(f"unknown canonical channel(s) {unknown!r} in columns=; "
-                         f"known: {list(CHANNELS)}")
-    chosen = ["time"] + [c for c in CHANNELS if c in columns and c != "time"]
+                         f"known: {list(ALL_CHANNELS)}")
+    chosen = ["time"] + [c for c in ALL_CHANNELS if c in columns and c != "time"]
     return chosen, list(chosen)
 
 

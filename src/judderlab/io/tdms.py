@@ -18,7 +18,7 @@ import numpy as np
 
 from judderlab.atomic import write_atomic
 from judderlab.errors import InputFileError
-from judderlab.io.channels import CHANNELS, resolve_channels
+from judderlab.io.channels import ALL_CHANNELS, resolve_channels
 from judderlab.io.record import Record, Source, refuse_existing, wanted_channels
 
 __all__ = ["read_tdms", "iter_chunks", "write_tdms"]
@@ -179,7 +179,7 @@ def write_tdms(path: str | PathLike[str], record: Record, *, group: str = "judde
         objects = [GroupObject(group)]
         for name in record.channels:
             values = getattr(record, name)
-            properties = {"unit_string": CHANNELS[name].si_unit} if name != "condition" else {}
+            properties = {"unit_string": ALL_CHANNELS[name].si_unit} if name != "condition" else {}
             objects.append(ChannelObject(group, name, np.asarray(values),
                                          properties=properties))
         with TdmsWriter(tmp) as writer:
