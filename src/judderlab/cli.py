@@ -74,11 +74,19 @@ def _print_version(value: bool) -> None:
 
 @app.callback()
 def _root(
+    ctx: typer.Context,
     version: Annotated[bool, typer.Option(
         "--version", is_eager=True, callback=_print_version,
         help="Print the version and exit.")] = False,
+    quiet: Annotated[bool, typer.Option(
+        "--quiet", "-q", help="No progress bars or informational messages on stderr (errors still show).")]
+        = False,
 ) -> None:
     """Options common to all subcommands."""
+    from judderlab.progress import set_quiet
+
+    set_quiet(quiet)
+    ctx.call_on_close(lambda: set_quiet(False))  # in-process callers (tests) start afresh
 
 
 @app.command()
@@ -268,6 +276,7 @@ def dyno_synth(
 # fast) and has ``register(app)``, which adds its commands with ``app.command(...)``.
 # Keep one module per package and add new ones in one line here.
 _COMMAND_MODULES: tuple[str, ...] = (
+    "judderlab.report.commands",
 )
 
 

@@ -1,25 +1,60 @@
-"""Progress bars for long runs: a ``progress(done, total)`` callback on standard error.
+"""Progress bars and informational messages on standard error, silenced by ``--quiet``.
 
-Shown only when standard error is a terminal, so pipes, ``--json`` output captured by a
-script, and tests stay clean. rich is imported only when a bar is shown.
+Bars are shown only when standard error is a terminal, so pipes, ``--json`` output
+captured by a script, and tests stay clean. rich is imported only when a bar is shown.
+
+``judderlab --quiet <command>`` calls :func:`set_quiet` before the command runs: then
+no bar is drawn and :func:`info` prints nothing. Errors are not affected (the CLI prints
+them after the command). Library code never prints; only command implementations call
+:func:`info`.
 """
 
 from __future__ import annotations
 
 import contextlib
 import sys
-from typing import Callable, Iterator
+from collections.abc import Callable, Iterator
+
+__all__ = ["info", "is_quiet", "progress_callback", "set_quiet"]
+
+_quiet = False  # set by the CLI's --quiet for the duration of one command
+
+
+def set_quiet(quiet: bool) -> None:
+    """Silence (True) or restore (False) progress bars and :func:`info` messages."""
+    global _quiet
+    _quiet = bool(quiet)
+
+
+def is_quiet() -> bool:
+    """Whether ``--quiet`` is in force."""
+    return _quiet
+
+
+def info(message: str) -> None:
+    """An informational message on standard error, unless quiet."""
+    if not _quiet:
+        print(message, file=sys.stderr)
 
 
 @contextlib.contextmanager
 def progress_callback(description: str, *, enabled: bool | None = None) -> Iterator[Callable[[int, int], None] | None]:
-    """Yield a ``callback(done, total)`` drawing a bar, or None when not on a terminal."""
-    show = sys.stderr.isatty() if enabled is None else enabled
+    """Yield a ``callback(done, total)`` drawing a bar, or None (not a terminal, or quiet).
+
+    ``enabled`` forces the bar on or off; quiet wins over it.
+    """
+    show = (sys.stderr.isatty() if enabled is None else enabled) and not _quiet
     if not show:
         yield None
         return
     from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeRemainingColumn,
+    )
 
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
                   console=Console(stderr=True), transient=True) as bar:

@@ -1,0 +1,217 @@
+"""Gather the inputs, compute what they call for, render the sections, write the page.
+
+:func:`gather` reads every input into a :class:`~judderlab.report.model.ReportData`:
+
+1. saved run directories give their records as they are (nothing is recomputed);
+2. dynamometer records are identified, one material per record (``judderlab identify``'s
+   method: pooled least squares, F-test model choice, bootstrap over engagements);
+3. material files given, and materials identified from records, are run on the virtual
+   bench at the report's speeds (default 500 rpm) unless a saved bench run given
+   already holds that material.
+
+:func:`build_report` renders the sections (:mod:`judderlab.report.sections`) to HTML;
+:func:`write_report` writes ``DIR/report.html`` atomically.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+from pathlib import Path
+
+from judderlab.errors import InputFileError, ModelError
+
+__all__ = ["ReportOptions", "build_report", "gather", "write_report"]
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class ReportOptions:
+    """Parameters of a report run.
+
+    speeds : motor speeds of the bench runs the report makes. [rad/s] (500 rpm)
+    damping : fixed machine damping, or None to escalate 0.033 -> 0.363. [N*m*s/rad]
+    estimator : damping estimator of R ("fit" or "log-decrement").
+    seed : bootstrap seed of the identification of records.
+    bench : run the bench on materials not covered by a saved run.
+    title : page title.
+    """
+
+    speeds: tuple = (500.0 * 2.0 * 3.141592653589793 / 60.0,)
+    damping: float | None = None
+    estimator: str = "fit"
+    seed: int = 0
+    bench: bool = True
+    title: str = "Clutch judder report"
+
+
+def _trace_from_engagement(tr):
+    from judderlab.report.model import TraceData
+
+    return TraceData(tr.material, tr.condition, float(tr.speed_rpm), float(tr.damping), tr.t, tr.angle, tr.speed,
+                     (float(tr.windows.coupled[0]), float(tr.coupled_stop)),
+                     (float(tr.windows.free[0]), float(tr.windows.free[1])), source="computed by the report")
+
+
+def _identified_from_file(material, path: Path):
+    from judderlab.report.model import IdentifiedMaterial
+
+    prov = material.provenance or {}
+    conds = []
+    for name, rec in (prov.get("conditions") or {}).items():
+        if isinstance(rec, dict):
+            conds.append({"condition": name, **rec})
+    png = path.with_name(f"{path.stem}_mu_v.png")
+    return IdentifiedMaterial(material.name, str(path), conds, None,
+                              png.read_bytes() if png.is_file() else None)
+
+
+def _identify_record(path: Path, seed: int, data):
+    from judderlab.identify.cli_impl import IdentifyOptions, identify_records
+    from judderlab.identify.plots import ConditionCurve
+    from judderlab.report.model import IdentifiedMaterial
+
+    result = identify_records([path], IdentifyOptions(seed=seed))
+    name = path.stem
+    by_name = dict(result.points)
+    curves = []
+    for c in result.conditions:
+        u = c.uncertainty
+        params = ({"mu0": u.mu0, "gradient": u.slope} if u.model == "linear"
+                  else {"coefficients": list(u.coefficients)})
+        curves.append(ConditionCurve(c.name, by_name.get(c.name, ()), params, mu0_ci=tuple(u.mu0_ci95),
+                                     slope_ci=tuple(u.slope_ci95), r2=u.r2))
+    data.notes.extend(f"{path.name}: {msg}" for msg in result.skipped)
+    return result.material(name), IdentifiedMaterial(name, str(path), result.to_records(), curves, None)
+
+
+def gather(paths, options: ReportOptions | None = None, *, progress=None, command: str = ""):
+    """Read the inputs and compute what they call for (module docstring) -> ReportData."""
+    from judderlab import __version__
+    from judderlab.report import inputs as inp
+    from judderlab.report.model import InputFile, ReportData
+
+    o = ReportOptions() if options is None else options
+    data = ReportData(created=_dt.datetime.now(_dt.UTC).replace(microsecond=0).isoformat(),
+                      command=command)
+    data.parameters = {"judderlab": __version__, "bench speeds [rpm]": [round(w * 60 / (2 * 3.141592653589793), 6)
+                                                                        for w in o.speeds],
+                       "machine damping [N*m*s/rad]": "escalated 0.033 -> 0.363" if o.damping is None else o.damping,
+                       "damping estimator": o.estimator, "identification bootstrap seed": o.seed,
+                       "bench runs by the report": o.bench}
+    to_bench, covered, trace_files = [], set(), {}
+    seen = set()
+    for raw in paths:
+        path = Path(raw)
+        key = path.resolve()
+        if key in seen:
+            continue
+        seen.add(key)
+        kind = inp.classify(path)
+        if kind == "bench-dir":
+            records, traces, run, members = inp.load_bench_dir(path)
+            data.bench_cases.extend({**r, "source": str(path)} for r in records)
+            data.bench_sources.append(str(path))
+            trace_files.update(traces)
+            if run:
+                data.runs.append({"directory": str(path), **run})
+            covered.update(r["material"] for r in records)
+            data.inputs.append(InputFile(str(path), "bench run directory (judderlab bench --out)", None, None, members))
+        elif kind.startswith("run-dir:"):
+            command_name = kind.split(":", 1)[1]
+            loader = inp.RUN_LOADERS.get(command_name)
+            if loader is None:
+                raise InputFileError(f"a run directory of {command_name!r}, which this report cannot read yet",
+                                     file=path)
+            members = loader(path, data)
+            data.inputs.append(InputFile(str(path), f"run directory ({command_name} --out)", None, None,
+                                         tuple(members)))
+        elif kind in ("material", "identified-material"):
+            from judderlab.friction.materials import load_material
+
+            material = load_material(path)
+            data.materials.append(material)
+            data.omitted.extend((material.name, n, r) for n, r in material.omitted)
+            if kind == "identified-material":
+                data.identified.append(_identified_from_file(material, path))
+            to_bench.append(material)
+            data.inputs.append(InputFile(str(path), kind.replace("-", " ") + " file", inp.sha256_of(path),
+                                         path.stat().st_size))
+        elif kind == "record":
+            material, ident = _identify_record(path, o.seed, data)
+            data.identified.append(ident)
+            to_bench.append(material)
+            data.inputs.append(InputFile(str(path), "dynamometer record", inp.sha256_of(path), path.stat().st_size))
+        else:
+            _, load = inp.FILE_LOADERS[kind]
+            load(path, data)
+            data.inputs.append(InputFile(str(path), kind, inp.sha256_of(path), path.stat().st_size))
+
+    pending = [m for m in to_bench if m.name not in covered]
+    if o.bench and pending:
+        _run_bench(pending, o, data, progress)
+    _load_traces(data, trace_files)
+    return data
+
+
+def _run_bench(materials, o: ReportOptions, data, progress):
+    from judderlab.bench.programme import cases_from_materials, run_bench
+
+    cases = cases_from_materials(materials, speeds=list(o.speeds))
+    if not cases:
+        return
+    result = run_bench(cases, damping=o.damping, estimator=o.estimator, progress=progress)
+    data.bench_cases.extend({**r, "source": "computed by the report"} for r in result.to_records())
+    data.bench_sources.append(f"computed by the report: {', '.join(m.name for m in materials)}")
+    data.bench_traces.extend(_trace_from_engagement(t) for t in (result.traces or []) if t is not None)
+
+
+def _load_traces(data, trace_files):
+    """Keep the traces of the most and least judder-prone cases (Fig. 51), reading saved ones."""
+    from judderlab.report.inputs import read_trace_csv
+
+    finite = [c for c in data.bench_cases if c.get("R_Nms") is not None]
+    if not finite:
+        data.bench_traces = data.bench_traces[:1]
+        return
+    worst = max(finite, key=lambda c: c["R_Nms"])
+    best = min(finite, key=lambda c: c["R_Nms"])
+    chosen = []
+    for case in dict.fromkeys((id(worst), id(best))):
+        c = worst if case == id(worst) else best
+        key = (c["material"], c["condition"], float(c["speed_rpm"]))
+        found = [t for t in data.bench_traces if (t.material, t.condition, t.speed_rpm) == key]
+        if found:
+            chosen.append(found[0])
+        elif key in trace_files:
+            chosen.append(read_trace_csv(trace_files[key]))
+    data.bench_traces = chosen
+
+
+def build_report(data, options: ReportOptions | None = None, *, sections=None) -> str:
+    """The HTML page of ``data``: every section, present or absent with its note.
+
+    ``sections`` (from :func:`judderlab.report.sections.all_sections`) when already built.
+    """
+    from judderlab.report.html import page
+    from judderlab.report.sections import all_sections
+
+    o = ReportOptions() if options is None else options
+    given = ", ".join(Path(i.path).name for i in data.inputs) or "no inputs"
+    return page(o.title, f"judderlab {data.parameters.get('judderlab', '')} · {data.created} · {given}",
+                all_sections(data) if sections is None else sections)
+
+
+def write_report(out_dir, html_text: str, inputs=()) -> Path:
+    """Write ``out_dir/report.html`` atomically (refusing to overwrite an input)."""
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ModelError(f"{out_dir} exists and is not a directory", field="--out")
+    target = out_dir / "report.html"
+    for p in inputs:
+        p = Path(p)
+        if p.exists() and target.exists() and p.resolve() == target.resolve():
+            raise ModelError(f"{target} is an input; judderlab never overwrites an input", field="--out")
+    from judderlab.atomic import write_text_atomic
+
+    return write_text_atomic(target, html_text)

@@ -1,0 +1,68 @@
+"""The work behind ``judderlab report`` (imported when the command runs)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from judderlab.errors import ModelError
+
+__all__ = ["run_report_command"]
+
+
+def _speed(text):
+    from judderlab.units import to_si
+
+    value = str(text).strip()
+    try:
+        float(value)
+    except ValueError:
+        return to_si(value, "angular_velocity", field="--speed")
+    raise ModelError(f"give the motor speed with its unit, e.g. '500rpm', got {text!r}", field="--speed")
+
+
+def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json, fail_on_judder,
+                       command="") -> int:
+    """Gather, render, write; returns 0, or 1 with ``fail_on_judder`` and judder-prone results."""
+    from judderlab.progress import info, progress_callback
+    from judderlab.report.build import ReportOptions, build_report, gather, write_report
+    from judderlab.units import to_si
+
+    out = Path(out)
+    paths = [Path(p) for p in inputs]
+    for p in paths:
+        if p.resolve() == out.resolve():
+            raise ModelError(f"{out} is an input; judderlab never overwrites an input", field="--out")
+    if not paths:
+        from judderlab.friction.materials import shipped_material_paths
+
+        paths = shipped_material_paths()
+    fixed = None if damping is None else to_si(damping, "rotational_damping", field="--damping")
+    if fixed is not None and fixed < 0:
+        raise ModelError(f"expected a machine damping >= 0 N*m*s/rad, got {damping!r}", field="--damping")
+    options = ReportOptions(speeds=tuple(_speed(s) for s in speeds) if speeds else ReportOptions().speeds,
+                            damping=fixed, seed=seed, bench=bench, title=title)
+    info(f"reading {len(paths)} input(s)")
+    with progress_callback("report: simulating engagements") as progress:
+        data = gather(paths, options, progress=progress, command=command)
+    from judderlab.report.sections import all_sections
+
+    sections = all_sections(data)
+    html_text = build_report(data, options, sections=sections)
+    path = write_report(out, html_text, paths)
+    bad = data.judder_prone()
+    if as_json:
+        print(json.dumps({"report": str(path), "sections": {s.key: s.status for s in sections},
+                          "absent": {s.key: s.note for s in sections if s.status == "absent"},
+                          "judder_prone": bad}, indent=2))
+    else:
+        for s in sections:
+            if s.status == "absent":
+                print(f"{s.title}: {s.note}")
+        if bad:
+            print(f"{len(bad)} judder-prone or failed result(s):")
+            for b in bad:
+                print(f"  {b}")
+    print(f"report written to {path}", file=sys.stderr if as_json else sys.stdout)
+    return 1 if (fail_on_judder and bad) else 0

@@ -1,0 +1,163 @@
+"""Classify and load the report's inputs.
+
+What the report accepts (by what the path is, then by its content):
+
+* a **directory** saved by a judderlab command (its ``run.json`` names the command, or
+  it holds ``bench_cases.json``): ``judderlab bench --out DIR`` -> the bench records,
+  the time traces and the run's own inputs (``run.json``); other run directories are
+  read by the loader registered for their command in :data:`RUN_LOADERS`;
+* a **material file** (``.toml`` with ``[conditions]``): benched by the report; when it
+  was written by ``judderlab identify`` (a ``[provenance]`` table with the fit), also
+  the identification: laws with their 95 % intervals and the mu(v) plot saved beside it;
+* a **dynamometer record** (``.csv``, ``.tdms``, ``.mf4``): identified by the report
+  (one material per record), then benched.
+
+Anything else is a :class:`~judderlab.errors.InputFileError` naming the file and what
+was expected (the CLI exits with status 2).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import tomllib
+from pathlib import Path
+
+from judderlab.errors import InputFileError, ModelError
+
+__all__ = ["RECORD_SUFFIXES", "RUN_LOADERS", "classify", "load_bench_dir", "read_trace_csv", "sha256_of"]
+
+RECORD_SUFFIXES = (".csv", ".tdms", ".mf4", ".mdf")
+
+
+def sha256_of(path) -> str:
+    """SHA-256 of a file, hex."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _run_command(path: Path) -> str | None:
+    info = path / "run.json"
+    if not info.is_file():
+        return None
+    try:
+        data = json.loads(info.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputFileError(f"not a readable run.json: {exc}", file=info) from None
+    command = data.get("command") if isinstance(data, dict) else None
+    return command if isinstance(command, str) else None
+
+
+def classify(path) -> str:
+    """What an input is: ``"bench-dir"``, ``"run-dir:<command>"``, ``"material"``,
+    ``"identified-material"``, ``"record"``, or a kind from :data:`FILE_LOADERS`.
+
+    Raises InputFileError for a missing path or one of no known kind.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise InputFileError("no such file or directory", file=path)
+    if path.is_dir():
+        command = _run_command(path)
+        if (path / "bench_cases.json").is_file() and command in (None, "judderlab bench"):
+            return "bench-dir"
+        if command is not None:
+            return f"run-dir:{command}"
+        raise InputFileError("a directory given to the report must be saved by a judderlab command "
+                             "(run.json, or bench_cases.json from `judderlab bench --out`)", file=path)
+    suffix = path.suffix.lower()
+    if suffix == ".toml":
+        try:
+            data = tomllib.loads(path.read_bytes().decode("utf-8"))
+        except (OSError, UnicodeDecodeError) as exc:
+            raise InputFileError(f"cannot read: {exc}", file=path) from None
+        except tomllib.TOMLDecodeError as exc:
+            raise ModelError(f"not valid TOML: {exc}", file=path) from None
+        if "conditions" in data:
+            prov = data.get("provenance", {})
+            identified = isinstance(prov, dict) and "identify" in str(prov.get("tool", "")) \
+                and isinstance(prov.get("conditions"), dict)
+            return "identified-material" if identified else "material"
+        for kind, (accepts, _) in FILE_LOADERS.items():
+            if accepts(path, data):
+                return kind
+        raise InputFileError("a TOML input must be a material file ([conditions.NAME] tables)"
+                             + (", or one of: " + ", ".join(FILE_LOADERS) if FILE_LOADERS else ""), file=path)
+    if suffix in RECORD_SUFFIXES:
+        return "record"
+    raise InputFileError(f"unknown input kind {suffix or '(no suffix)'!r}; expected a material file (.toml), "
+                         "a dynamometer record (.csv, .tdms, .mf4) or a saved run directory", file=path)
+
+
+def read_trace_csv(path):
+    """A trace CSV of ``judderlab bench --out`` -> TraceData (header JSON gives the case)."""
+    import io
+
+    import numpy as np
+
+    from judderlab.report.model import TraceData
+
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    lines = text.splitlines()
+    if not lines or not lines[0].startswith("# {"):
+        raise InputFileError("not a bench trace (first line must be '# {json header}')", file=path)
+    try:
+        head = json.loads(lines[0][2:])
+    except json.JSONDecodeError as exc:
+        raise InputFileError(f"bad trace header: {exc}", file=path) from None
+    body = [ln for ln in lines[1:] if not ln.startswith("#")]
+    names = body[0].split(",") if body else []
+    for need in ("t", "angle", "speed"):
+        if need not in names:
+            raise InputFileError("column missing from the trace", file=path, channel=need)
+    data = np.loadtxt(io.StringIO("\n".join(body[1:])), delimiter=",", ndmin=2)
+    col = {n: data[:, i] for i, n in enumerate(names)}
+    return TraceData(str(head.get("material")), str(head.get("condition")), float(head.get("speed_rpm")),
+                     float(head.get("damping_Nms")), col["t"], col["angle"], col["speed"],
+                     tuple(head.get("coupled_window_s")), tuple(head.get("free_window_s")), source=str(path))
+
+
+def load_bench_dir(path):
+    """A ``judderlab bench --out`` directory -> (records, trace file per case key, run info, members).
+
+    records : list of dict (bench_cases.json); traces : {(material, condition, speed_rpm):
+    path}; run : dict (run.json, or {}); members : ((relative path, sha256), ...) of the
+    files read.
+    """
+    path = Path(path)
+    cases_file = path / "bench_cases.json"
+    try:
+        records = json.loads(cases_file.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputFileError(f"cannot read the bench records: {exc}", file=cases_file) from None
+    if not isinstance(records, list) or not all(isinstance(r, dict) for r in records):
+        raise InputFileError("expected a JSON array of case records", file=cases_file)
+    for i, r in enumerate(records):
+        for key in ("material", "condition", "speed_rpm", "R_Nms", "R_lin_Nms", "verdict", "margin_Nms"):
+            if key not in r:
+                raise InputFileError(f"record {i} has no {key!r}", file=cases_file)
+    members = [("bench_cases.json", sha256_of(cases_file))]
+    run = {}
+    if (path / "run.json").is_file():
+        run = json.loads((path / "run.json").read_text(encoding="utf-8"))
+        members.append(("run.json", sha256_of(path / "run.json")))
+    traces = {}
+    for f in sorted((path / "traces").glob("*.csv")) if (path / "traces").is_dir() else ():
+        try:
+            with open(f, encoding="utf-8") as fh:
+                head = json.loads(fh.readline()[2:])
+            traces[(str(head["material"]), str(head["condition"]), float(head["speed_rpm"]))] = f
+        except (OSError, ValueError, KeyError, TypeError):
+            continue  # not a trace of this run; the trace section says what it shows
+    return records, traces, run, tuple(members)
+
+
+# Loaders of other run directories and input files, registered as the packages land:
+#   RUN_LOADERS[command] = function(path, data: ReportData) -> members
+#   FILE_LOADERS[kind] = (accepts(path, toml_data) -> bool, function(path, data) -> None)
+RUN_LOADERS: dict = {}
+FILE_LOADERS: dict = {}

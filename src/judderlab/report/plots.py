@@ -1,0 +1,152 @@
+"""Figures of the report as PNG bytes (matplotlib on the Agg canvas, never pyplot).
+
+matplotlib and numpy are imported inside the functions; each function builds a
+``matplotlib.figure.Figure``, draws, and returns ``png_bytes(fig)``.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import re
+
+__all__ = ["laws_png", "mu_v_png", "png_bytes", "r_factor_png", "trace_png"]
+
+DPI = 90  # small files; the page shows the figures at about their pixel size
+
+
+def _figure(width, height):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def png_bytes(fig, dpi: float = DPI) -> bytes:
+    """The figure rendered as PNG."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return buf.getvalue()
+
+
+def condition_sort_key(names):
+    """Plain temperatures ascending, then after-cooling ones, then the rest (first-seen order)."""
+    first_seen = {name: k for k, name in enumerate(dict.fromkeys(names))}
+    pattern = re.compile(r"(after-cooling-)?(\d+(?:\.\d+)?)C")
+
+    def key(name):
+        m = pattern.fullmatch(name)
+        if m is None:
+            return (2, 0.0, first_seen.get(name, 0))
+        return (1 if m.group(1) else 0, float(m.group(2)), first_seen.get(name, 0))
+
+    return key
+
+
+def r_factor_png(cases, threshold: float = 0.10, vehicle_range=(0.05, 0.10)) -> bytes:
+    """R per material and condition (bars), R_lin (crosses), the 0.10 N*m*s/rad line.
+
+    Thesis Figs. 63/71; one panel per motor speed.
+
+    Parameters
+    ----------
+    cases : list of dict  bench records (``material``, ``condition``, ``speed_rpm``,
+        ``R_Nms``, ``R_lin_Nms``, ``flag``). [rpm], [N*m*s/rad]
+    threshold : float  verdict line. [N*m*s/rad]
+    vehicle_range : (float, float)  driveline damping of current vehicles (Albers). [N*m*s/rad]
+    """
+    speeds = list(dict.fromkeys(c["speed_rpm"] for c in cases))
+    materials = list(dict.fromkeys(c["material"] for c in cases))
+    names = [c["condition"] for c in cases]
+    conditions = sorted(dict.fromkeys(names), key=condition_sort_key(names))
+    fig = _figure(max(6.5, 1.25 * len(conditions) + 4.0), 3.4 * len(speeds))
+    axes = fig.subplots(len(speeds), 1, squeeze=False)[:, 0]
+    width = 0.8 / max(1, len(materials))
+    colors = ["#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22"]
+    for ax, speed in zip(axes, speeds):
+        ax.axhspan(*vehicle_range, color="0.88", lw=0, label="vehicle driveline damping 0.05-0.10")
+        ax.axhline(threshold, color="tab:red", ls="--", lw=1.2, label=f"R = {threshold:.2f} N*m*s/rad")
+        ax.axhline(0.0, color="0.3", lw=0.6)
+        for m_i, material in enumerate(materials):
+            for c_i, cond in enumerate(conditions):
+                match = [c for c in cases if c["material"] == material and c["condition"] == cond
+                         and c["speed_rpm"] == speed]
+                if not match:
+                    continue
+                c = match[0]
+                x = c_i - 0.4 + width * (m_i + 0.5)
+                r = c.get("R_Nms")
+                if r is not None and math.isfinite(r):
+                    ax.bar(x, r, width * 0.9, color=colors[m_i % len(colors)], label=material,
+                           hatch="//" if c.get("flag") else None, edgecolor="k" if c.get("flag") else None)
+                else:
+                    ax.text(x, 0.0, "n/m", ha="center", va="bottom", fontsize=7)
+                if c.get("R_lin_Nms") is not None:
+                    ax.plot([x], [c["R_lin_Nms"]], marker="x", color="k", ms=5, ls="none",
+                            label="R_lin (linearised)")
+        ax.set_xticks(range(len(conditions)))
+        ax.set_xticklabels(conditions, rotation=20, ha="right", fontsize=8)
+        ax.set_ylabel("R [N*m*s/rad]")
+        ax.set_title(f"R factor per material and condition, {speed:g} rpm", fontsize=9)
+        handles, labels = ax.get_legend_handles_labels()
+        unique = dict(zip(labels, handles))
+        ax.legend(unique.values(), unique.keys(), fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return png_bytes(fig)
+
+
+def trace_png(trace, title: str = "") -> bytes:
+    """Bar angle and disc speed against time, coupled then free, with the windows (Fig. 51)."""
+    fig = _figure(8.0, 5.0)
+    ax_angle, ax_speed = fig.subplots(2, 1, sharex=True)
+    for ax in (ax_angle, ax_speed):
+        ax.axvspan(*trace.coupled, color="tab:blue", alpha=0.10, lw=0, label="coupled window (slipping)")
+        ax.axvspan(*trace.free, color="tab:green", alpha=0.10, lw=0, label="free window (ring-down)")
+    ax_angle.plot(trace.t, trace.angle, color="tab:blue", lw=0.9)
+    ax_angle.set_ylabel("bar angle [rad]")
+    ax_speed.plot(trace.t, trace.speed, color="tab:red", lw=0.9)
+    ax_speed.set_ylabel("disc speed [rad/s]")
+    ax_speed.set_xlabel("t [s]")
+    ax_angle.legend(loc="upper right", fontsize=7)
+    ax_angle.set_title(title or f"{trace.material} {trace.condition} {trace.speed_rpm:g} rpm, "
+                       f"C_maq {trace.damping:.3f} N*m*s/rad", fontsize=9)
+    return png_bytes(fig)
+
+
+def mu_v_png(curves) -> bytes:
+    """mu(v) scatter and the pooled fitted law per condition (Figs. 54-62), identify's plot."""
+    from judderlab.identify.plots import plot_conditions
+
+    fig = plot_conditions(curves, ncols=3, max_points=4000)
+    return png_bytes(fig, dpi=70)
+
+
+def laws_png(conditions, title: str, v_max: float = 10.0) -> bytes:
+    """Friction laws mu(v) per condition over 0..v_max, with the 95 % band where known.
+
+    Parameters
+    ----------
+    conditions : list of (name, law, band) where law is a friction law (``law.mu(v)`` on
+        arrays of v [m/s]) and band is None or (mu0_ci, slope_ci) of a linear law.
+    title : str
+    v_max : float  upper end of the speed axis. [m/s]
+    """
+    import numpy as np
+
+    fig = _figure(6.5, 3.8)
+    ax = fig.add_subplot()
+    v = np.linspace(0.0, v_max, 200)
+    for k, (name, law, band) in enumerate(conditions):
+        mu = np.asarray(law.mu(v), dtype=float)
+        line, = ax.plot(v, mu, lw=1.6, label=str(name))
+        if band is not None:
+            (m_lo, m_hi), (s_lo, s_hi) = band
+            corners = np.array([m + s * v for m in (m_lo, m_hi) for s in (s_lo, s_hi)])
+            ax.fill_between(v, corners.min(axis=0), corners.max(axis=0), color=line.get_color(), alpha=0.18, lw=0)
+    ax.set_xlabel("sliding speed v at r_m [m/s]")
+    ax.set_ylabel("friction coefficient μ [-]")
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return png_bytes(fig)

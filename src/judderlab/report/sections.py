@@ -1,0 +1,290 @@
+"""The report's sections, each a plain function ``ReportData -> Section``.
+
+A section is *present* when its inputs were given (with its HTML, every text escaped)
+and otherwise *absent* with a note naming the missing input ("not computed: no vehicle
+file given"). :func:`all_sections` returns them in page order (:data:`SECTION_KEYS`).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import platform
+import sys
+from pathlib import Path
+
+from judderlab.report.html import VERDICT_CLASS, esc, fmt, image, table
+from judderlab.report.model import SECTION_KEYS, ReportData, Section
+
+__all__ = [
+    "SECTION_FUNCTIONS",
+    "all_sections",
+    "bench_trace",
+    "friction",
+    "measured",
+    "programme",
+    "provenance",
+    "r_factor",
+    "references",
+    "stability",
+    "summary",
+    "vehicle",
+]
+
+R_THRESHOLD = 0.10  # [N*m*s/rad], thesis §5.2 (judderlab.bench.r_factor.R_THRESHOLD)
+
+
+def _exists(module: str) -> bool:
+    try:
+        return importlib.util.find_spec(module) is not None
+    except ModuleNotFoundError:
+        return False
+
+
+def _verdict_class(case: dict) -> str:
+    if case.get("verdict") == "low judder sensitivity" and case.get("marginal"):
+        return "warn"
+    return VERDICT_CLASS.get(case.get("verdict"), "na")
+
+
+def summary(data: ReportData) -> Section:
+    """Material x condition x speed with R, R_lin, verdict and margin, coloured by verdict."""
+    title = "Summary: R factor per material, condition and speed"
+    if not data.bench_cases:
+        return Section.absent("summary", title, "not computed: no material file, dynamometer record or "
+                              "bench run directory given")
+    from judderlab.report.plots import condition_sort_key
+
+    names = [c["condition"] for c in data.bench_cases]
+    key = condition_sort_key(names)
+    cases = sorted(data.bench_cases, key=lambda c: (c["material"], key(c["condition"]), c["speed_rpm"]))
+    rows, classes = [], []
+    for c in cases:
+        verdict = c.get("verdict", "") + (" (marginal)" if c.get("marginal") else "")
+        if c.get("flag"):
+            verdict += f"; {c['flag']}"
+        rows.append([c["material"], c["condition"], f"{c['speed_rpm']:g}", fmt(c.get("R_Nms")),
+                     fmt(c.get("R_lin_Nms")), verdict, fmt(c.get("margin_Nms"), signed=True),
+                     fmt(c.get("damping_Nms"), 3), c.get("source", "")])
+        classes.append(_verdict_class(c))
+    body = table(["material", "condition", "speed [rpm]", "R [N*m*s/rad]", "R_lin [N*m*s/rad]", "verdict",
+                  "margin 0.10 - R [N*m*s/rad]", "machine damping [N*m*s/rad]", "from"], rows,
+                 row_classes=classes, numeric=(2, 3, 4, 6, 7), classes=[None] * 5 + ["verdict", "margin", None, None])
+    n_bad = sum(1 for c in cases if c.get("verdict") != "low judder sensitivity")
+    body += ('<p class="legend small"><span style="background:#d9f2dd">low judder sensitivity</span>'
+             '<span style="background:#fbeccb">marginal: 0.05 &le; R &lt; 0.10</span>'
+             '<span style="background:#f8d3d0">judder-prone</span>'
+             '<span style="background:#e5e7eb">not measurable</span></p>')
+    body += (f"<p>{esc(len(cases))} cases, {esc(n_bad)} judder-prone or not measurable. "
+             f"R = -(C_coupled - C_free), thesis Eq. (5.8); R &lt; {R_THRESHOLD:.2f} N*m*s/rad: low judder "
+             "sensitivity (§5.2); R_lin = -i F_n r_m² dμ/dv at the operating sliding speed (Maucher).</p>")
+    if data.omitted:
+        body += "<h3>Conditions not simulated</h3>" + table(
+            ["material", "condition", "reason"], [list(t) for t in data.omitted])
+    return Section.present("summary", title, body)
+
+
+def r_factor(data: ReportData) -> Section:
+    """R per material and condition with the 0.10 N*m*s/rad line (thesis Figs. 63/71)."""
+    title = "R factor per material and condition (thesis Figs. 63/71)"
+    if not data.bench_cases:
+        return Section.absent("r-factor", title, "not computed: no material file, dynamometer record or "
+                              "bench run directory given")
+    from judderlab.report.plots import r_factor_png
+
+    body = image(r_factor_png(data.bench_cases), "R factor per material and condition")
+    body += ('<p class="small">Bars: R measured on the virtual bench; crosses: R_lin; dashed line: '
+             '0.10 N*m*s/rad; grey band: 0.05-0.10 N*m*s/rad, the damping of vehicle drivelines '
+             '(Albers &amp; Herbst); hatched: diverged or did not converge at the design limit.</p>')
+    return Section.present("r-factor", title, body)
+
+
+def _ci(pair, digits=5):
+    if not pair or pair[0] is None:
+        return "n/m"
+    return f"[{pair[0]:+.{digits}f}, {pair[1]:+.{digits}f}]"
+
+
+def friction(data: ReportData) -> Section:
+    """mu(v) scatter and fitted laws per condition with intervals (thesis Figs. 54-62)."""
+    title = "Friction laws μ(v) per condition (thesis Figs. 54-62)"
+    plain = [m for m in data.materials if m.name not in {i.name for i in data.identified}]
+    if not data.identified and not plain:
+        return Section.absent("friction", title, "not computed: no dynamometer record, identified material "
+                              "file or material file given")
+    from judderlab.report.plots import laws_png, mu_v_png
+
+    parts = []
+    for ident in data.identified:
+        parts.append(f"<h3>{esc(ident.name)} <span class='small'>identified from {esc(ident.source)}</span></h3>")
+        rows = []
+        for c in ident.conditions:
+            flags = ", ".join(k for k in ("cjme_critical", "local_slope_negative") if c.get(k))
+            rows.append([c.get("condition"), c.get("n_engagements"), c.get("model"), fmt(c.get("mu0")),
+                         _ci(c.get("mu0_ci95"), 4), fmt(c.get("slope"), 5, signed=True), _ci(c.get("slope_ci95")),
+                         fmt(c.get("r2"), 3), fmt(c.get("local_slope"), 5, signed=True), flags])
+        parts.append(table(["condition", "engagements", "model", "μ0 [-]", "μ0 95 % CI", "slope [s/m]",
+                            "slope 95 % CI", "R²", "local slope at v_op [s/m]", "flags"], rows,
+                           numeric=(1, 3, 5, 7, 8)))
+        if ident.curves:
+            parts.append(image(mu_v_png(ident.curves), f"mu(v) of {ident.name}"))
+        elif ident.figure_png:
+            parts.append(image(ident.figure_png, f"mu(v) of {ident.name}"))
+            parts.append('<p class="small">μ(v) plot as written by <code>judderlab identify</code> beside '
+                         'the material file.</p>')
+        else:
+            parts.append(_laws_figure(laws_png, ident.name, data, intervals=ident.conditions))
+    for m in plain:
+        parts.append(f"<h3>{esc(m.name)} <span class='small'>laws as stated in the material file, no measured "
+                     "points or intervals</span></h3>")
+        parts.append(_laws_figure(laws_png, m.name, data))
+        if m.source:
+            parts.append(f'<p class="small">Source: {esc(m.source)}</p>')
+    note = ("Intervals: 95 %, bootstrap over engagements (judderlab identify). Flags: cjme_critical = slope "
+            "< -0.005 s/m; local_slope_negative = dμ/dv < 0 at the bench speed v_op = 4.42 m/s.")
+    return Section.present("friction", title, "".join(parts), note)
+
+
+def _laws_figure(laws_png, name, data, intervals=None):
+    material = next((m for m in data.materials if m.name == name), None)
+    if material is None:
+        return ""
+    bands = {}
+    for c in intervals or ():
+        if c.get("model") == "linear" and c.get("mu0_ci95") and c.get("slope_ci95"):
+            bands[c["condition"]] = (tuple(c["mu0_ci95"]), tuple(c["slope_ci95"]))
+    conds = [(c.name, c.law, bands.get(c.name)) for c in material.conditions]
+    if not conds:
+        return ""
+    return image(laws_png(conds, f"{name}: μ(v) per condition"), f"friction laws of {name}")
+
+
+def bench_trace(data: ReportData) -> Section:
+    """A bench time trace, coupled and free (thesis Fig. 51): most and least judder-prone case."""
+    title = "Bench engagement, coupled then free (thesis Fig. 51)"
+    if not data.bench_traces:
+        why = ("the bench run directories given hold no traces/" if data.bench_cases else
+               "no material file, dynamometer record or bench run directory given")
+        return Section.absent("bench-trace", title, f"not computed: {why}")
+    from judderlab.report.plots import trace_png
+
+    by_key = {(c["material"], c["condition"], float(c["speed_rpm"])): c for c in data.bench_cases}
+    parts = []
+    for tr in data.bench_traces:
+        c = by_key.get((tr.material, tr.condition, tr.speed_rpm), {})
+        head = (f"{tr.material} {tr.condition} {tr.speed_rpm:g} rpm: R = {fmt(c.get('R_Nms'))} N*m*s/rad "
+                f"({c.get('verdict', 'n/m')}), C_coupled {fmt(c.get('C_coupled_Nms'))}, "
+                f"C_free {fmt(c.get('C_free_Nms'))} N*m*s/rad")
+        parts.append(f"<h3>{esc(head)}</h3>")
+        parts.append(image(trace_png(tr), f"bench trace {tr.material} {tr.condition}"))
+    note = ("The most and the least judder-prone case. Blue: coupled window (clutch slipping, "
+            "damping C_coupled); green: free ring-down (C_free).")
+    return Section.present("bench-trace", title, "".join(parts), note)
+
+
+def vehicle(data: ReportData) -> Section:
+    """Vehicle launches: speeds and acceleration with the rating band (Figs. 74-76), modes."""
+    title = "Vehicle launches (thesis Figs. 74-76)"
+    if data.vehicle:
+        return _items_section("vehicle", title, data.vehicle)
+    if not _exists("judderlab.vehicle.launch"):
+        return Section.absent("vehicle", title, "not computed: the vehicle launch simulation is not part of this "
+                              "judderlab version (no vehicle file or launch run given)")
+    return Section.absent("vehicle", title, "not computed: no vehicle file or launch run directory "
+                          "(judderlab launch --out) given")
+
+
+def measured(data: ReportData) -> Section:
+    """Measured launches: amplitude against temperature, ratings."""
+    title = "Measured launches: judder amplitude and rating"
+    if data.measured:
+        return _items_section("measured", title, data.measured)
+    return Section.absent("measured", title, "not computed: no launch recording or rating run directory "
+                          "(judderlab rate --out) given")
+
+
+def stability(data: ReportData) -> Section:
+    """Stability margin and map, where computed."""
+    title = "Stability margin and map"
+    if data.stability:
+        return _items_section("stability", title, data.stability)
+    return Section.absent("stability", title, "not computed: no stability analysis run directory given")
+
+
+def programme(data: ReportData) -> Section:
+    """The bench programme (many engagements per case)."""
+    title = "Bench programme"
+    if data.programme:
+        return _items_section("programme", title, data.programme)
+    return Section.absent("programme", title, "not computed: no bench programme run directory given")
+
+
+def _items_section(key, title, items) -> Section:
+    """A section from pre-rendered items: dicts with ``html`` (escaped) and optional ``note``."""
+    body = "".join(item.get("html", "") for item in items)
+    notes = "; ".join(item["note"] for item in items if item.get("note"))
+    return Section.present(key, title, body, notes)
+
+
+def provenance(data: ReportData) -> Section:
+    """Version, date, command, parameters and the input files with their SHA-256."""
+    from judderlab import __version__
+
+    rows = [["judderlab", __version__], ["report written (UTC)", data.created],
+            ["command", data.command or "(library call)"],
+            ["Python", f"{platform.python_implementation()} {sys.version.split()[0]}"],
+            ["platform", platform.platform()]]
+    for name in ("numpy", "scipy", "numba", "matplotlib"):
+        mod = sys.modules.get(name)
+        if mod is not None:
+            rows.append([name, getattr(mod, "__version__", "?")])
+    body = table(["item", "value"], rows)
+    body += "<h3>Parameters</h3>" + table(["parameter", "value"],
+                                          [[k, v if not isinstance(v, list) else ", ".join(map(str, v))]
+                                           for k, v in data.parameters.items()])
+    in_rows = []
+    for i in data.inputs:
+        in_rows.append([i.path, i.kind, i.sha256 or "(directory)"])
+        for rel, sha in i.members:
+            in_rows.append([f"  {Path(i.path) / rel}", "read from the directory", sha])
+    body += "<h3>Inputs</h3>" + (table(["path", "read as", "SHA-256"], in_rows) if in_rows
+                                 else "<p>No inputs were given.</p>")
+    for run in data.runs:
+        files = run.get("material_files") or []
+        what = [[f.get("path"), f.get("sha256")] for f in files if isinstance(f, dict)]
+        extra = {k: v for k, v in run.items() if k not in ("material_files", "directory")}
+        body += f"<h3>Run {esc(run.get('directory'))}</h3>" + table(
+            ["item", "value"], [[k, v] for k, v in extra.items()])
+        if what:
+            body += table(["input file of that run", "SHA-256"], what)
+    for m in data.materials:
+        files = (m.provenance or {}).get("files") or []
+        if files:
+            body += f"<h3>Records behind {esc(m.name)}</h3>" + table(
+                ["record", "format", "SHA-256", "engagements"],
+                [[f.get("path"), f.get("format"), f.get("sha256"), f.get("n_engagements")]
+                 for f in files if isinstance(f, dict)])
+    if data.notes:
+        body += "<h3>Notes</h3><ul>" + "".join(f"<li>{esc(n)}</li>" for n in data.notes) + "</ul>"
+    return Section.present("provenance", "Provenance", body)
+
+
+def references(data: ReportData) -> Section:
+    """The references of the laws and criteria used."""
+    from judderlab.report.references import REFERENCES, USED_FOR
+
+    items = "".join(f"<li><p>{esc(text)}</p><p class='small'>Used for: {esc(USED_FOR[key])}</p></li>"
+                    for key, text in REFERENCES.items())
+    return Section.present("references", "References", f"<ol>{items}</ol>")
+
+
+SECTION_FUNCTIONS = {
+    "summary": summary, "r-factor": r_factor, "friction": friction, "bench-trace": bench_trace,
+    "vehicle": vehicle, "measured": measured, "stability": stability, "programme": programme,
+    "provenance": provenance, "references": references,
+}
+assert tuple(SECTION_FUNCTIONS) == SECTION_KEYS
+
+
+def all_sections(data: ReportData) -> list[Section]:
+    """Every section in page order."""
+    return [SECTION_FUNCTIONS[key](data) for key in SECTION_KEYS]
