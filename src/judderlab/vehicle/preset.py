@@ -1,0 +1,486 @@
+"""Vehicle driveline parameters, the Mercedes-Benz C180 preset and the launch network.
+
+The driveline of the thesis's vehicle model (digest §8, thesis §5.5) with what a real
+car adds: gear ratios, wheel radius, vehicle mass, road grade and rolling resistance,
+relative (across-the-shaft) damping and an optional tyre compliance::
+
+    engine J1 --clutch-- disc J2 --disc_damper K1,c1-- gearbox J3 =gear i_g= gearbox_out
+      --prop_shaft K2,c2-- differential J4 =final_drive i_f= axle
+      --half_shafts K3,c3-- vehicle J5 (= m r_w^2 + wheels)      [no tyre]
+      --half_shafts-- wheels --tyre K_t,c_t-- vehicle (m r_w^2 + non-driven wheels)  [tyre]
+
+``engine_torque`` (torque source), ``grade`` (torque source, -m g sin(alpha) r_w) and
+``road`` (a brake on the vehicle node: rolling resistance c_rr m g cos(alpha) r_w as
+Coulomb friction, plus the parking brake until it is released) act on the nodes; an
+idle-speed controller adds ``engine_governor`` (a damper to ground, see
+:mod:`judderlab.vehicle.scenario`). Component names are the result-column prefixes:
+``engine.w``, ``disc.w``, ``gearbox.w``, ``vehicle.w``, ``clutch.tau``, ...
+
+:class:`VehicleParameters` holds the plant in SI. :func:`c180` is the preset, with every
+value the thesis does not give stated with its source or reasoning (data file
+``judderlab/vehicle/data/c180.toml``, which :func:`load_vehicle` reads like any vehicle
+file). The thesis's own 5-DOF equations (5.9-5.15) are the special case built by
+:func:`judderlab.vehicle.thesis_model.gregori_network`.
+
+References
+----------
+[1] I. R. S. Gregori, MSc thesis, FEI, 2010, §5.5 and ch. 7 (digest §8).
+[2] A. Albers, D. Herbst, clutch judder (digest §1): first driveline mode of passenger
+    cars 8-12 Hz.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import MISSING, dataclass, fields, replace
+from importlib import resources
+from os import PathLike
+from pathlib import Path
+
+from judderlab.errors import ModelError
+
+__all__ = [
+    "VehicleParameters",
+    "c180",
+    "load_vehicle",
+    "parse_vehicle",
+    "vehicle_network",
+    "shaft_torsional_stiffness",
+    "solid_disc_inertia",
+    "GRAVITY",
+]
+
+GRAVITY = 9.80665
+"""Standard gravity. [m/s^2]"""
+
+
+def shaft_torsional_stiffness(diameter, length, shear_modulus, bore=0.0):
+    """Torsional stiffness of a round shaft, K = G I_p / L with I_p = pi (d^4 - d_i^4) / 32.
+
+    Parameters
+    ----------
+    diameter : float or array_like
+        outer diameter d. [m]
+    length : float or array_like
+        free length L. [m]
+    shear_modulus : float or array_like
+        G (steel 80 GPa). [Pa]
+    bore : float or array_like
+        inner diameter d_i of a tube (0: solid shaft). [m]
+
+    Returns
+    -------
+    float or ndarray
+        K. [N*m/rad]
+    """
+    polar = math.pi * (diameter**4 - bore**4) / 32.0
+    return shear_modulus * polar / length
+
+
+def solid_disc_inertia(mass, diameter):
+    """Moment of inertia of a uniform solid disc, J = m d^2 / 8 (= m r^2 / 2). [kg*m^2]"""
+    return mass * diameter**2 / 8.0
+
+
+# Field name -> (unit dimension for judderlab.units.to_si, minimum kind) for the file reader.
+_DIMENSIONS = {
+    "engine_inertia": "inertia",
+    "flywheel_mass": "mass",
+    "flywheel_diameter": "length",
+    "pressure_plate_inertia": "inertia",
+    "disc_inertia": "inertia",
+    "facing_outer_radius": "length",
+    "facing_inner_radius": "length",
+    "surfaces": "dimensionless",
+    "clamp_load": "force",
+    "disc_damper_stiffness": "rotational_stiffness",
+    "disc_damper_damping": "rotational_damping",
+    "gearbox_inertia": "inertia",
+    "gearbox_output_inertia": "inertia",
+    "gear_ratio": "dimensionless",
+    "final_drive_ratio": "dimensionless",
+    "prop_shaft_diameter": "length",
+    "prop_shaft_bore": "length",
+    "prop_shaft_length": "length",
+    "prop_shaft_damping": "rotational_damping",
+    "differential_inertia": "inertia",
+    "axle_inertia": "inertia",
+    "half_shaft_diameter": "length",
+    "half_shaft_length": "length",
+    "half_shaft_count": "dimensionless",
+    "half_shaft_damping": "rotational_damping",
+    "shear_modulus": "pressure",
+    "wheel_radius": "length",
+    "wheel_inertia": "inertia",
+    "vehicle_mass": "mass",
+    "rolling_resistance": "dimensionless",
+    "grade": "dimensionless",
+    "tyre_stiffness": "rotational_stiffness",
+    "tyre_damping": "rotational_damping",
+}
+_POSITIVE = {"engine_inertia", "flywheel_diameter", "disc_inertia", "facing_outer_radius", "surfaces",
+             "clamp_load", "disc_damper_stiffness", "gearbox_inertia", "gearbox_output_inertia",
+             "prop_shaft_diameter", "prop_shaft_length", "differential_inertia", "axle_inertia",
+             "half_shaft_diameter", "half_shaft_length", "half_shaft_count", "shear_modulus",
+             "wheel_radius", "wheel_inertia", "vehicle_mass"}
+_NONZERO = {"gear_ratio", "final_drive_ratio"}
+_INTEGER = {"surfaces", "half_shaft_count"}
+
+
+@dataclass(frozen=True)
+class VehicleParameters:
+    """A passenger car's driveline for launch simulation, SI units.
+
+    Attributes
+    ----------
+    name, description, source : str
+        identification and where the numbers come from.
+    engine_inertia : float
+        crank train without flywheel (crankshaft, rods, pistons, pulley). [kg*m^2]
+    flywheel_mass, flywheel_diameter : float
+        flywheel, taken as a uniform solid disc. [kg], [m]
+    pressure_plate_inertia : float
+        clutch cover with pressure plate (turns with the engine). [kg*m^2]
+    disc_inertia : float
+        clutch disc J2. [kg*m^2]
+    facing_outer_radius, facing_inner_radius : float
+        friction facing radii; r_m by uniform wear (Eq. 3.14). [m]
+    surfaces : int
+        friction surfaces i. [-]
+    clamp_load : float
+        diaphragm-spring clamp load of the fully engaged clutch. [N]
+    disc_damper_stiffness, disc_damper_damping : float
+        torsional damper of the disc K1 and its equivalent viscous damping c1. [N*m/rad],
+        [N*m*s/rad]
+    gearbox_inertia : float
+        gearbox input side (input shaft and the gears turning with it). [kg*m^2]
+    gearbox_output_inertia : float
+        gearbox output shaft and flange, at output speed. [kg*m^2]
+    gear_ratio, final_drive_ratio : float
+        i_g (input / output speed of the engaged gear) and the axle ratio i_f. [-]
+    prop_shaft_diameter, prop_shaft_bore, prop_shaft_length : float
+        propeller shaft as a tube (bore 0: solid). [m]
+    prop_shaft_damping : float
+        relative damping across the prop shaft c2. [N*m*s/rad]
+    differential_inertia : float
+        pinion, flange and the rear half of the prop shaft, at prop-shaft speed. [kg*m^2]
+    axle_inertia : float
+        crown wheel and differential cage, at wheel speed. [kg*m^2]
+    half_shaft_diameter, half_shaft_length : float
+        one (solid) half shaft. [m]
+    half_shaft_count : int
+        driven half shafts, in parallel. [-]
+    half_shaft_damping : float
+        relative damping across the half shafts (together) c3. [N*m*s/rad]
+    shear_modulus : float
+        G of the shaft steel. [Pa]
+    wheel_radius : float
+        dynamic rolling radius r_w. [m]
+    wheel_inertia : float
+        all four wheels (rim, tyre, brake disc) together, at wheel speed. [kg*m^2]
+    vehicle_mass : float
+        test mass (kerb + payload). [kg]
+    rolling_resistance : float
+        rolling-resistance coefficient c_rr. [-]
+    grade : float
+        road grade tan(alpha) (0.16 = 16 %), uphill positive. [-]
+    tyre_stiffness, tyre_damping : float or None
+        torsional compliance of the two driven tyres between the driven wheels and the
+        vehicle (None: rigid tyres, the thesis's model). [N*m/rad], [N*m*s/rad]
+    """
+
+    name: str
+    engine_inertia: float
+    flywheel_mass: float
+    flywheel_diameter: float
+    pressure_plate_inertia: float
+    disc_inertia: float
+    facing_outer_radius: float
+    facing_inner_radius: float
+    clamp_load: float
+    disc_damper_stiffness: float
+    gearbox_inertia: float
+    gearbox_output_inertia: float
+    gear_ratio: float
+    final_drive_ratio: float
+    prop_shaft_diameter: float
+    prop_shaft_length: float
+    differential_inertia: float
+    axle_inertia: float
+    half_shaft_diameter: float
+    half_shaft_length: float
+    wheel_radius: float
+    wheel_inertia: float
+    vehicle_mass: float
+    surfaces: int = 2
+    disc_damper_damping: float = 0.0
+    prop_shaft_bore: float = 0.0
+    prop_shaft_damping: float = 0.0
+    half_shaft_count: int = 2
+    half_shaft_damping: float = 0.0
+    shear_modulus: float = 80e9
+    rolling_resistance: float = 0.012
+    grade: float = 0.16
+    tyre_stiffness: float | None = None
+    tyre_damping: float | None = None
+    description: str = ""
+    source: str = ""
+
+    def __post_init__(self):
+        for f in fields(self):
+            if f.name not in _DIMENSIONS:
+                continue
+            value = getattr(self, f.name)
+            if value is None and f.name.startswith("tyre_"):
+                continue
+            where = f"vehicle.{f.name}"
+            try:
+                x = float(value)
+            except (TypeError, ValueError):
+                raise ModelError(f"expected a number, got {value!r}", field=where) from None
+            if not math.isfinite(x):
+                raise ModelError(f"expected a finite number, got {value!r}", field=where)
+            if f.name in _POSITIVE and not x > 0:
+                raise ModelError(f"expected a value > 0, got {x!r}", field=where)
+            if f.name not in _POSITIVE | _NONZERO and x < 0:
+                raise ModelError(f"expected a value >= 0, got {x!r}", field=where)
+            if f.name in _NONZERO and x == 0:
+                raise ModelError("expected a non-zero ratio", field=where)
+            if f.name in _INTEGER and x != int(x):
+                raise ModelError(f"expected a whole number, got {x!r}", field=where)
+        if not self.facing_outer_radius > self.facing_inner_radius:
+            raise ModelError(f"expected facing_outer_radius > facing_inner_radius, got "
+                             f"{self.facing_outer_radius!r} <= {self.facing_inner_radius!r}",
+                             field="vehicle.facing_inner_radius")
+        if not self.prop_shaft_bore < self.prop_shaft_diameter:
+            raise ModelError(f"expected prop_shaft_bore < prop_shaft_diameter, got {self.prop_shaft_bore!r}",
+                             field="vehicle.prop_shaft_bore")
+        if (self.tyre_stiffness is None) != (self.tyre_damping is None) and self.tyre_stiffness is None:
+            raise ModelError("tyre_damping needs tyre_stiffness", field="vehicle.tyre_damping")
+        if self.tyre_stiffness is not None and not self.tyre_stiffness > 0:
+            raise ModelError(f"expected a value > 0, got {self.tyre_stiffness!r}", field="vehicle.tyre_stiffness")
+
+    # --- derived quantities ---------------------------------------------------------------
+    @property
+    def flywheel_inertia(self) -> float:
+        """Flywheel as a uniform solid disc, m d^2 / 8. [kg*m^2]"""
+        return solid_disc_inertia(self.flywheel_mass, self.flywheel_diameter)
+
+    @property
+    def engine_side_inertia(self) -> float:
+        """J1 = crank train + flywheel + pressure plate (thesis J1). [kg*m^2]"""
+        return self.engine_inertia + self.flywheel_inertia + self.pressure_plate_inertia
+
+    @property
+    def mean_radius(self) -> float:
+        """Mean friction radius by uniform wear, Eq. (3.14). [m]"""
+        ra, ri = self.facing_outer_radius, self.facing_inner_radius
+        return (2.0 / 3.0) * (ra**3 - ri**3) / (ra**2 - ri**2)
+
+    @property
+    def friction_area(self) -> float:
+        """Area of one friction surface pi (r_a^2 - r_i^2). [m^2]"""
+        return math.pi * (self.facing_outer_radius**2 - self.facing_inner_radius**2)
+
+    @property
+    def prop_shaft_stiffness(self) -> float:
+        """K2 from the tube's dimensions. [N*m/rad]"""
+        return shaft_torsional_stiffness(self.prop_shaft_diameter, self.prop_shaft_length,
+                                         self.shear_modulus, self.prop_shaft_bore)
+
+    @property
+    def half_shaft_stiffness(self) -> float:
+        """K3: the driven half shafts in parallel, solid. [N*m/rad]"""
+        return self.half_shaft_count * shaft_torsional_stiffness(
+            self.half_shaft_diameter, self.half_shaft_length, self.shear_modulus)
+
+    @property
+    def overall_ratio(self) -> float:
+        """i_g * i_f, engine (disc) speed over wheel speed when locked. [-]"""
+        return self.gear_ratio * self.final_drive_ratio
+
+    @property
+    def grade_angle(self) -> float:
+        """alpha = atan(grade). [rad]"""
+        return math.atan(self.grade)
+
+    @property
+    def vehicle_inertia(self) -> float:
+        """Vehicle mass reflected to the wheel, m r_w^2 (wheels not included). [kg*m^2]"""
+        return self.vehicle_mass * self.wheel_radius**2
+
+    @property
+    def grade_torque(self) -> float:
+        """Torque of gravity on the grade at the wheels, m g sin(alpha) r_w (acts downhill). [N*m]"""
+        return self.vehicle_mass * GRAVITY * math.sin(self.grade_angle) * self.wheel_radius
+
+    @property
+    def rolling_resistance_force(self) -> float:
+        """c_rr m g cos(alpha). [N]"""
+        return self.rolling_resistance * self.vehicle_mass * GRAVITY * math.cos(self.grade_angle)
+
+    @property
+    def hill_holding_torque(self) -> float:
+        """Clutch torque that holds the car on the grade against gravity and rolling
+        resistance, (m g sin(alpha) + c_rr m g cos(alpha)) r_w / (i_g i_f). [N*m]"""
+        return (self.grade_torque + self.rolling_resistance_force * self.wheel_radius) / self.overall_ratio
+
+    def replace(self, **changes) -> "VehicleParameters":
+        """A copy with fields replaced (validated again)."""
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        """The fields in SI (the keys of a vehicle file)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+# --- files ---------------------------------------------------------------------------------
+_TEXT = {"name", "description", "source"}
+
+
+def parse_vehicle(data: dict, *, file: str | PathLike[str] | None = None) -> VehicleParameters:
+    """Vehicle parameters from a parsed vehicle file (a dict).
+
+    The file has one table ``[vehicle]`` whose keys are the fields of
+    :class:`VehicleParameters`; quantities are plain SI numbers or unit strings
+    (``"0.0054 kg*m^2"``, ``"60 mm"``, ``"16 %"``). A ``[notes]`` table (field -> text,
+    the source or reasoning of each value) is allowed and kept out of the parameters.
+    Unknown keys are errors.
+    """
+    from judderlab.units import to_si
+
+    unknown_top = sorted(set(data) - {"vehicle", "notes"})
+    if unknown_top:
+        raise ModelError(f"unknown table(s) {unknown_top}; expected [vehicle] and optionally [notes]",
+                         file=file, field=unknown_top[0])
+    table = data.get("vehicle")
+    if not isinstance(table, dict):
+        raise ModelError("missing table [vehicle]", file=file, field="vehicle")
+    known = {f.name for f in fields(VehicleParameters)}
+    unknown = sorted(set(table) - known)
+    if unknown:
+        raise ModelError(f"unknown key; expected one of: {', '.join(sorted(known))}", file=file,
+                         field=f"vehicle.{unknown[0]}")
+    values = {}
+    for key, raw in table.items():
+        if key in _TEXT:
+            if not isinstance(raw, str):
+                raise ModelError(f"expected text, got {raw!r}", file=file, field=f"vehicle.{key}")
+            values[key] = raw
+            continue
+        x = to_si(raw, _DIMENSIONS[key], field=f"vehicle.{key}", file=file)
+        values[key] = int(round(x)) if key in _INTEGER and x == int(x) else x
+    required = [f.name for f in fields(VehicleParameters) if f.default is MISSING and f.name not in values]
+    if required:
+        raise ModelError(f"missing key(s): {', '.join(required)}", file=file, field=f"vehicle.{required[0]}")
+    try:
+        return VehicleParameters(**values)
+    except ModelError as exc:
+        raise ModelError(exc.message, file=file, field=exc.field) from None
+
+
+def load_vehicle(path: str | PathLike[str]) -> VehicleParameters:
+    """Read a vehicle TOML file (see :func:`parse_vehicle` and docs/vehicle.md)."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ModelError(f"cannot read the vehicle file: {exc.strerror or exc}", file=p) from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ModelError(f"invalid TOML: {exc}", file=p) from None
+    return parse_vehicle(data, file=p)
+
+
+def c180() -> VehicleParameters:
+    """Mercedes-Benz C180 (W202) with 1/3 payload in first gear on a 16 % grade.
+
+    The thesis gives the prop shaft (Ø60 x 1760 mm), the half shafts (Ø25 x 470 mm), the
+    flywheel (8.16 kg, Ø307 mm), the pressure plate (0.036 kg m^2) and the disc
+    (0.0054 kg m^2) (digest §8); every other value is an assumption documented, with its
+    reasoning, in the data file ``judderlab/vehicle/data/c180.toml`` and docs/vehicle.md.
+    The first mode of the slipping driveline is 10.3 Hz, inside the 8-12 Hz band of
+    passenger cars (Albers & Herbst).
+    """
+    ref = resources.files("judderlab.vehicle") / "data" / "c180.toml"
+    with resources.as_file(ref) as path:
+        return load_vehicle(path)
+
+
+# --- network ---------------------------------------------------------------------------------
+def vehicle_network(vehicle: VehicleParameters, law, scenario=None):
+    """The launch network of ``vehicle`` with clutch friction ``law`` and a launch scenario.
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+    law : judderlab.friction.laws.FrictionLaw
+        mu(v), v the sliding speed at the mean radius. [m/s]
+    scenario : judderlab.vehicle.scenario.LaunchScenario, optional
+        engine torque, pedal release and parking brake (default:
+        ``LaunchScenario()``, the thesis's constant engine torque).
+
+    Returns
+    -------
+    judderlab.drivetrain.Network
+        components ``engine``, ``engine_torque`` (and ``engine_governor`` with an idle
+        controller), ``clutch``, ``disc``, ``disc_damper``, ``gearbox``, ``gear``,
+        ``gearbox_out``, ``prop_shaft``, ``differential``, ``final_drive``, ``axle``,
+        ``half_shafts``, ``vehicle`` (and ``wheels``, ``tyre`` with tyre compliance),
+        ``grade``, ``road``.
+
+    Notes
+    -----
+    Gears follow ``phi_a = ratio * phi_b``, so ``gear`` (a = gearbox, b = gearbox_out) has
+    ratio i_g and ``final_drive`` (a = differential, b = axle) i_f. The vehicle inertia is
+    m r_w^2 plus the wheels; the grade acts as the constant torque -m g sin(alpha) r_w
+    and the rolling resistance as Coulomb friction of the ``road`` brake (force
+    c_rr m g cos(alpha) at radius r_w, mu = 1, one surface), which also holds the car
+    until the parking brake is released (:class:`~judderlab.vehicle.scenario.LaunchScenario`).
+    """
+    from judderlab.drivetrain import (
+        Brake, Clutch, Constant, Damper, Gear, Inertia, Network, SpringDamper, TorqueSource,
+    )
+    from judderlab.friction.laws import LinearFriction
+    from judderlab.vehicle.scenario import LaunchScenario
+
+    v = vehicle
+    scenario = LaunchScenario() if scenario is None else scenario
+    engine_torque, governor = scenario.engine_signals()
+    comps = [
+        Inertia("engine", v.engine_side_inertia, w0=scenario.engine.initial_speed),
+        TorqueSource("engine_torque", "engine", engine_torque),
+    ]
+    if governor > 0:
+        comps.append(Damper("engine_governor", "engine", governor))
+    comps += [
+        Clutch("clutch", "engine", "disc", scenario.normal_force(v), law, v.mean_radius, surfaces=int(v.surfaces)),
+        Inertia("disc", v.disc_inertia),
+        SpringDamper("disc_damper", "disc", "gearbox", v.disc_damper_stiffness, v.disc_damper_damping),
+        Inertia("gearbox", v.gearbox_inertia),
+        Gear("gear", "gearbox", "gearbox_out", v.gear_ratio),
+        Inertia("gearbox_out", v.gearbox_output_inertia),
+        SpringDamper("prop_shaft", "gearbox_out", "differential", v.prop_shaft_stiffness, v.prop_shaft_damping),
+        Inertia("differential", v.differential_inertia),
+        Gear("final_drive", "differential", "axle", v.final_drive_ratio),
+        Inertia("axle", v.axle_inertia),
+    ]
+    if v.tyre_stiffness is None:
+        comps += [
+            SpringDamper("half_shafts", "axle", "vehicle", v.half_shaft_stiffness, v.half_shaft_damping),
+            Inertia("vehicle", v.vehicle_inertia + v.wheel_inertia),
+        ]
+    else:
+        comps += [
+            SpringDamper("half_shafts", "axle", "wheels", v.half_shaft_stiffness, v.half_shaft_damping),
+            Inertia("wheels", 0.5 * v.wheel_inertia),
+            SpringDamper("tyre", "wheels", "vehicle", v.tyre_stiffness, v.tyre_damping or 0.0),
+            Inertia("vehicle", v.vehicle_inertia + 0.5 * v.wheel_inertia),
+        ]
+    comps += [
+        TorqueSource("grade", "vehicle", Constant(-v.grade_torque)),
+        Brake("road", "vehicle", scenario.road_force(v, law), LinearFriction(1.0), v.wheel_radius, surfaces=1),
+    ]
+    return Network(tuple(comps))
