@@ -277,6 +277,7 @@ def dyno_synth(
 # Keep one module per package and add new ones in one line here.
 _COMMAND_MODULES: tuple[str, ...] = (
     "judderlab.report.commands",
+    "judderlab.analysis.commands",
 )
 
 

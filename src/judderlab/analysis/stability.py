@@ -7,7 +7,7 @@ The *critical gradient* mu'_crit is the root of
 
     g(s) = max_k Re(lambda_k(s)) = 0                                          (1)
 
-(the least-damped mode loses stability), found by bracketing from the operating
+(the least-damped oscillating mode loses stability), found by bracketing from the operating
 gradient and Brent's method. The *stability margin* is the damping the clutch may still
 remove before the network judders,
 
@@ -62,7 +62,8 @@ class StabilityResult:
     margin : float or None
         Eq. (2); > 0 stable, < 0 judders. [N m s/rad]
     growth_rate : float
-        largest Re(lambda) at the operating gradient. [1/s]
+        largest Re(lambda) at the operating gradient over the modes judged (oscillating
+        ones by default, see :func:`critical_slope`). [1/s]
     modes : list of Mode
         the modes at the operating gradient.
     critical_mode : Mode or None
@@ -107,13 +108,16 @@ class StabilityResult:
         }
 
 
-def max_growth_rate(model: LinearModel, slopes: dict | None = None) -> float:
+def max_growth_rate(model: LinearModel, slopes: dict | None = None, *, oscillatory: bool = False) -> float:
     """Largest Re(lambda) of the model [1/s], with clutch gradients replaced by ``slopes``.
 
-    -inf when the model has no (non-rigid) eigenvalue.
+    oscillatory : only eigenvalues with Im(lambda) != 0 (the judder criterion, see
+        :func:`critical_slope`). -inf when there is no such eigenvalue.
     """
     C = model.damping_with_slope(slopes) if slopes else None
     lam = eigenvalues(model, C)
+    if oscillatory:
+        lam = lam[np.abs(lam.imag) > 1e-9 * np.abs(lam)]
     return float(np.max(lam.real)) if lam.size else -math.inf
 
 
@@ -142,6 +146,7 @@ def critical_slope(
     clutch_states: dict | None = None,
     sliding_speed: dict | None = None,
     time: float | None = None,
+    oscillatory: bool = True,
 ) -> StabilityResult:
     """Critical friction gradient mu'_crit and stability margin of a slipping clutch.
 
@@ -154,6 +159,11 @@ def critical_slope(
         as in :func:`~judderlab.analysis.linear.linearize`. [-], [m/s]
     time : float, optional
         linearisation time [s]; default :func:`slip_time` (every clamp load at its maximum).
+    oscillatory : bool
+        judge only oscillating modes (complex eigenvalues), the judder criterion. A real
+        eigenvalue that turns positive is the slow drift of the slip speed of a
+        torque-driven engine side (a falling mu lets the engine run away), not judder;
+        it is still listed in ``modes``. False: every eigenvalue counts.
 
     Returns
     -------
@@ -184,7 +194,7 @@ def critical_slope(
     s0 = model.clutch_damping[clutch] / fac
 
     def g(s):
-        return max_growth_rate(model, {clutch: s})
+        return max_growth_rate(model, {clutch: s}, oscillatory=oscillatory)
 
     g0 = g(s0)
     modes = modes_of(model)

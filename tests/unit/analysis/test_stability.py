@@ -75,7 +75,7 @@ def test_instability_from_another_clutch_reports_no_critical_slope():
                    SpringDamper("bar", "disc", "ground", stiffness=120.0), Damper("brake", "disc", 0.05),
                    Clutch("clutch", "motor", "disc", 1000.0, LinearFriction(0.4, 0.01), 0.1),
                    Inertia("other", 0.1), SpringDamper("s", "other", "ground", stiffness=10.0),
-                   Clutch("other_clutch", "motor", "other", 1000.0, LinearFriction(0.4, -0.5), 0.1)))
+                   Clutch("other_clutch", "motor", "other", 1000.0, LinearFriction(0.4, -0.005), 0.1)))
     res = critical_slope(net, clutch="clutch")
     assert res.critical_slope is None and res.margin is None
     assert "does not come from this clutch" in res.message

@@ -1,0 +1,205 @@
+"""``judderlab stability`` and ``judderlab map`` (stdlib + typer only at module level)."""
+
+from __future__ import annotations
+
+import enum
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+
+class Preset(str, enum.Enum):
+    """Networks the analysis commands know."""
+
+    bench = "bench"
+    maucher = "maucher"
+    c180 = "c180"
+
+
+def _network(model, preset, law_text):
+    from judderlab.errors import ModelError
+
+    law = None
+    if law_text is not None:
+        from judderlab.friction.materials import parse_law
+
+        law = parse_law(law_text)
+    if model is not None:
+        if preset is not None:
+            raise ModelError("give either MODEL.toml or --preset, not both", field="--preset")
+        if law is not None:
+            raise ModelError("--law applies to a preset; a model file carries its own laws", field="--law")
+        from judderlab.drivetrain.modelfile import load_model
+
+        return load_model(model).network, str(model)
+    from judderlab.analysis.presets import preset_network
+
+    name = (preset or Preset.bench).value
+    return preset_network(name, law), f"preset {name}"
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``stability`` and ``map`` to the judderlab CLI."""
+
+    @app.command()
+    def stability(
+        model: Annotated[Path | None, typer.Argument(
+            metavar="[MODEL.toml]", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Model file of the network (default: --preset bench).")] = None,
+        preset: Annotated[Preset | None, typer.Option(
+            "--preset", show_default=False,
+            help="bench: the judder bench (thesis §5); maucher: two-mass driveline with disc damper; "
+                 "c180: the Mercedes-Benz C180 launch.")] = None,
+        law: Annotated[str | None, typer.Option(
+            "--law", metavar="LAW", show_default=False,
+            help='Friction law of the preset, e.g. "linear(mu0=0.5, slope=-0.003)" (v in m/s, slope in s/m). '
+                 "Default: 0.50 - 0.003 v (bench, maucher), 0.43 - 0.0015 v (c180).")] = None,
+        clutch: Annotated[str | None, typer.Option(
+            "--clutch", metavar="NAME", show_default=False,
+            help="The slipping clutch whose gradient is varied (default: the only one).")] = None,
+        at_time: Annotated[float | None, typer.Option(
+            "--time", metavar="SECONDS", show_default=False,
+            help="Linearise at this time (default: when every clamp load is at its maximum).")] = None,
+        as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
+    ) -> None:
+        """Critical friction gradient, stability margin and modes of a slipping clutch.
+
+        Linearises the network about its slipping state (the clutch acts as the damper
+        i F_n r_m^2 mu'(v_op) between its nodes; stuck clutches are merged, never
+        linearised), finds the gradient mu'_crit at which the least-damped mode loses
+        stability and the margin i F_n r_m^2 (mu' - mu'_crit) in N m s - comparable with
+        the bench R factor and the 0.05-0.10 N m s of real drivelines. See docs/stability.md.
+
+        \b
+        Examples:
+          judderlab stability
+          judderlab stability --preset bench --law "linear(mu0=0.5, slope=-0.003)" --json
+          judderlab stability --preset c180 --law "linear(mu0=0.43, slope=0.013)"
+          judderlab stability examples/wear_dyno_engagement.toml --json
+        """
+        from judderlab import __version__
+        from judderlab.analysis.stability import critical_slope
+        from judderlab.cli import _json_default
+
+        network, source = _network(model, preset, law)
+        res = critical_slope(network, clutch=clutch, time=at_time)
+        record = {"judderlab": __version__, "source": source, "law": law, **res.to_dict()}
+        if as_json:
+            typer.echo(json.dumps(record, indent=2, default=_json_default))
+            return
+        _print_stability(res, source)
+
+    @app.command("map")
+    def map_command(
+        x: Annotated[str, typer.Option(
+            "--x", metavar="NAME=START:STOP:COUNT",
+            help="Horizontal axis, e.g. damping=0.01:0.4:50. Names: damping, slope, force, stiffness, "
+                 "inertia, speed (bench); also damper_stiffness, disc_inertia, damper_damping (maucher); "
+                 "or a dotted parameter path such as bar.stiffness.")],
+        y: Annotated[str, typer.Option(
+            "--y", metavar="NAME=START:STOP:COUNT", help="Vertical axis, e.g. slope=-0.02:0.02:50.")],
+        preset: Annotated[Preset, typer.Option(
+            "--preset", help="Network to map (bench or maucher).")] = Preset.bench,
+        law: Annotated[str | None, typer.Option(
+            "--law", metavar="LAW", show_default=False,
+            help='Linear friction law mu0 + slope v, e.g. "linear(mu0=0.5, slope=-0.003)"; '
+                 "its slope is the default of a map without a slope axis.")] = None,
+        no_linear: Annotated[bool, typer.Option(
+            "--no-linear", help="Skip the linear analysis of every point.")] = False,
+        out: Annotated[Path | None, typer.Option(
+            "--out", "-o", metavar="DIR", show_default=False,
+            help="Write map.csv, map.json, map.png (growth rate) and map_amplitude.png to DIR.")] = None,
+        as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+    ) -> None:
+        """Judder map over two parameters: batched simulation beside the linear analysis.
+
+        Every grid point is simulated (one kernel batch) and its growth rate d ln A/dt and
+        amplitude measured in the slip window; each point is also linearised. The heat map
+        shows the simulated growth with both stability boundaries (Maucher's Figs. 38-40).
+
+        \b
+        Examples:
+          judderlab map --preset bench --x damping=0.01:0.4:50 --y slope=-0.02:0.02:50 --out map-out
+          judderlab map --preset bench --x force=500:3000:40 --y slope=-0.02:0.02:40 --json
+          judderlab map --preset maucher --x damper_stiffness=200:2000:30 --y disc_inertia=0.002:0.02:30 -o fig40
+        """
+        from judderlab.analysis.maps import parameter_map, parse_axis
+        from judderlab.analysis.presets import map_preset
+        from judderlab.cli import _json_default
+        from judderlab.errors import ModelError
+
+        law_obj = None
+        if law is not None:
+            from judderlab.friction.materials import parse_law
+
+            law_obj = parse_law(law)
+        if out is not None and out.exists() and not out.is_dir():
+            raise ModelError(f"{out} exists and is not a directory", field="--out")
+        p = map_preset(preset.value, law_obj)
+        xa, ya = parse_axis(x, p.axes, "--x"), parse_axis(y, p.axes, "--y")
+        result = parameter_map(p, xa, ya, linear=not no_linear)
+        result.metadata["law"] = law
+        summary = result.summary()
+        if out is not None:
+            written = result.write(out)
+            import matplotlib.pyplot as plt
+
+            from judderlab.atomic import write_atomic
+
+            ax = result.plot(quantity="amplitude")
+            fig = ax.figure
+            fig.tight_layout()
+            path = Path(out) / "map_amplitude.png"
+            write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+            plt.close(fig)
+            written.append(path)
+            summary["written"] = [str(w) for w in written]
+        if as_json:
+            typer.echo(json.dumps(summary, indent=2, default=_json_default))
+        else:
+            from judderlab.cli import _print_summary_table
+
+            _print_summary_table(summary, title=f"judder map, preset {preset.value}")
+        if out is not None and as_json:
+            typer.echo(f"map written to {out}", err=True)
+        elif out is not None:
+            typer.echo(f"map written to {out}")
+
+
+def _print_stability(res, source):
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    console = Console()
+    if not console.is_terminal:
+        console = Console(width=140)
+
+    def fmt(v, spec=".5g"):
+        return "n/a" if v is None else format(v, spec)
+
+    head = Table(title=escape(f"stability of {source}, clutch '{res.clutch}' at t = {res.time:g} s"))
+    head.add_column("quantity")
+    head.add_column("value", justify="right")
+    for name, val in (("sliding speed v_op [m/s]", fmt(res.sliding_speed)),
+                      ("operating gradient mu'(v_op) [s/m]", fmt(res.operating_slope)),
+                      ("i F_n r_m^2 [N m s/rad per s/m]", fmt(res.damping_factor)),
+                      ("critical gradient mu'_crit [s/m]", fmt(res.critical_slope)),
+                      ("stability margin [N m s/rad]", fmt(res.margin)),
+                      ("largest growth rate [1/s]", fmt(res.growth_rate)),
+                      ("verdict", "stable" if res.stable else "judders (self-excited)")):
+        head.add_row(escape(name), escape(val))
+    console.print(head)
+    modes = Table(title="modes at the operating point")
+    for col in ("#", "f_n [Hz]", "f_d [Hz]", "damping ratio", "growth [1/s]", "largest nodes of the shape"):
+        modes.add_column(col, justify="left" if col.startswith("largest") else "right")
+    for k, m in enumerate(res.modes, start=1):
+        big = sorted(m.shape.items(), key=lambda kv: -abs(kv[1]))[:3]
+        shape = ", ".join(f"{n} {abs(v):.2f}" for n, v in big if abs(v) > 1e-3)
+        modes.add_row(str(k), f"{m.frequency_hz:.4g}", f"{m.damped_frequency_hz:.4g}", f"{m.damping_ratio:.4g}",
+                      f"{m.growth_rate:.4g}", escape(shape))
+    console.print(modes)
+    if res.message:
+        console.print(escape(res.message), soft_wrap=True)

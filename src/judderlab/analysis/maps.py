@@ -1,0 +1,258 @@
+"""Parameter maps: judder growth over two parameters, batched simulation beside the linear analysis.
+
+Maucher's parameter studies (digest §4, Figs. 38-40): the oscillation over driveline
+damping x friction gradient (Fig. 38), normal force x gradient (Fig. 39) and disc
+damper stiffness x disc inertia (Fig. 40). Every grid point is one member of one batch
+on the engine's kernel; its growth rate sigma = d ln A / dt and final amplitude A come
+from :mod:`judderlab.analysis.timedomain`. Beside it, each point is linearised
+(:mod:`judderlab.analysis.linear`) and the largest Re(lambda) recorded, so the two
+stability boundaries (sigma = 0 and Re(lambda) = 0) can be drawn on one heat map.
+
+Axes are given as ``name=start:stop:count`` (``damping=0.01:0.4:50``); names are the
+preset's (see :mod:`judderlab.analysis.presets`) or any dotted parameter path
+(``bar.stiffness=80:120:5``). Values may carry units: ``force=500N:3000N:40``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from judderlab.errors import JudderlabError, ModelError
+
+__all__ = ["MapAxis", "MapResult", "linear_growth", "parameter_map", "parse_axis"]
+
+
+@dataclass(frozen=True)
+class MapAxis:
+    """One map axis: ``name`` (label), ``path`` (dotted parameter path), ``values``, ``unit``."""
+
+    name: str
+    path: str
+    values: np.ndarray = field(compare=False)
+    unit: str = ""
+
+
+_AXIS = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*=\s*([^:]+):([^:]+):\s*(\d+)\s*$")
+
+
+def _number(text, where):
+    text = text.strip()
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    from judderlab.units import to_si
+
+    m = re.match(r"^([-+0-9.eE]+)\s*(.*)$", text)
+    if not m:
+        raise ModelError(f"cannot read {text!r} as a number", field=where)
+    for dimension in ("force", "rotational_damping", "rotational_stiffness", "inertia", "angular_velocity",
+                      "friction_gradient"):
+        try:
+            return float(to_si(text, dimension, field=where))
+        except JudderlabError:
+            pass  # not this dimension: try the next
+    raise ModelError(f"cannot read {text!r}: unknown unit", field=where)
+
+
+def parse_axis(text: str, axes: dict, where: str = "--x") -> MapAxis:
+    """``"damping=0.01:0.4:50"`` -> MapAxis (50 values from 0.01 to 0.4, ends included).
+
+    ``axes`` maps the preset's names to (path, unit); other names are taken as dotted
+    parameter paths.
+    """
+    m = _AXIS.match(text)
+    if not m:
+        raise ModelError(f"expected NAME=START:STOP:COUNT (e.g. damping=0.01:0.4:50), got {text!r}", field=where)
+    name, a, b, n = m.group(1), m.group(2), m.group(3), int(m.group(4))
+    if n < 2:
+        raise ModelError(f"expected at least 2 values, got {n}", field=where)
+    start, stop = _number(a, where), _number(b, where)
+    path, unit = axes.get(name, (name, ""))
+    if "." not in path:
+        raise ModelError(f"unknown axis {name!r}; known: {', '.join(sorted(axes))} or a dotted parameter path",
+                         field=where)
+    return MapAxis(name, path, np.linspace(start, stop, n), unit)
+
+
+@dataclass
+class MapResult:
+    """A parameter map. Arrays are shaped (len(y), len(x)).
+
+    growth_sim : growth rate of the simulated oscillation, Eq. (1) of timedomain. [1/s]
+    amplitude : amplitude of the last period of the window. [unit of ``column``]
+    growth_linear : largest Re(lambda) of the linearised network. [1/s]
+    status : per point "ok", "stick-slip", "diverged" or "tie-up".
+    metadata : version, preset, inputs, timings.
+    """
+
+    x: MapAxis
+    y: MapAxis
+    growth_sim: np.ndarray
+    amplitude: np.ndarray
+    growth_linear: np.ndarray
+    status: np.ndarray
+    column: str
+    metadata: dict
+
+    def rows(self):
+        X, Y = np.meshgrid(self.x.values, self.y.values)
+        for idx in np.ndindex(X.shape):
+            yield (float(X[idx]), float(Y[idx]), float(self.growth_sim[idx]), float(self.growth_linear[idx]),
+                   float(self.amplitude[idx]), str(self.status[idx]))
+
+    def to_csv_text(self) -> str:
+        inputs = json.dumps({k: v for k, v in self.metadata.items() if k != "timing"}, default=str)
+        head = [f"# judderlab {self.metadata.get('judderlab', '')} parameter map; {inputs}",
+                f"{self.x.name},{self.y.name},growth_sim_per_s,growth_linear_per_s,amplitude,status"]
+        lines = [f"{x:.10g},{y:.10g},{g:.8g},{gl:.8g},{a:.8g},{s}" for x, y, g, gl, a, s in self.rows()]
+        return "\n".join(head + lines) + "\n"
+
+    def summary(self) -> dict:
+        st, counts = np.unique(self.status, return_counts=True)
+        agree = np.sign(self.growth_sim) == np.sign(self.growth_linear)
+        return {
+            "x": {"name": self.x.name, "path": self.x.path, "unit": self.x.unit,
+                  "min": float(self.x.values[0]), "max": float(self.x.values[-1]), "count": int(self.x.values.size)},
+            "y": {"name": self.y.name, "path": self.y.path, "unit": self.y.unit,
+                  "min": float(self.y.values[0]), "max": float(self.y.values[-1]), "count": int(self.y.values.size)},
+            "points": int(self.growth_sim.size),
+            "unstable_sim": int(np.sum(self.growth_sim > 0)),
+            "unstable_linear": int(np.sum(self.growth_linear > 0)),
+            "verdict_agreement": float(np.mean(agree)),
+            "status_counts": {str(k): int(v) for k, v in zip(st, counts)},
+            "metadata": self.metadata,
+        }
+
+    def plot(self, ax=None, quantity: str = "growth_sim"):
+        """Heat map of ``quantity`` ("growth_sim", "growth_linear" or "amplitude") with both
+        stability boundaries (sigma = 0 solid, Re(lambda) = 0 dashed)."""
+        import matplotlib.pyplot as plt
+        from matplotlib.colors import TwoSlopeNorm
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(7, 5.2))
+        z = {"growth_sim": self.growth_sim, "growth_linear": self.growth_linear,
+             "amplitude": self.amplitude}[quantity]
+        zf = np.where(np.isfinite(z), z, np.nan)
+        X, Y = self.x.values, self.y.values
+        if quantity == "amplitude":
+            mesh = ax.pcolormesh(X, Y, zf, shading="nearest", cmap="magma")
+            label = f"amplitude of {self.column}"
+        else:
+            lim = float(np.nanmax(np.abs(zf))) if np.any(np.isfinite(zf)) else 1.0
+            mesh = ax.pcolormesh(X, Y, zf, shading="nearest", cmap="RdBu_r",
+                                 norm=TwoSlopeNorm(0.0, -lim or -1.0, lim or 1.0))
+            label = "growth rate [1/s]"
+        ax.figure.colorbar(mesh, ax=ax, label=label)
+        handles = []
+        for data, style, text in ((self.growth_sim, "-", "boundary, simulation"),
+                                  (self.growth_linear, "--", "boundary, linear analysis")):
+            d = np.where(np.isfinite(data), data, np.nanmax(np.where(np.isfinite(data), data, 0)) + 1)
+            if np.nanmin(d) < 0 < np.nanmax(d):
+                cs = ax.contour(X, Y, d, levels=[0.0], colors="k", linestyles=style, linewidths=1.6)
+                handles.append((cs.legend_elements()[0][0], text))
+        if handles:
+            ax.legend([h for h, _ in handles], [t for _, t in handles], loc="best", fontsize=8)
+        ax.set_xlabel(f"{self.x.name} [{self.x.unit}]" if self.x.unit else self.x.name)
+        ax.set_ylabel(f"{self.y.name} [{self.y.unit}]" if self.y.unit else self.y.name)
+        ax.set_title(f"judder map ({self.metadata.get('preset', 'network')}): red grows, blue decays")
+        return ax
+
+    def write(self, out_dir, stem: str = "map") -> list:
+        """Write ``<stem>.csv``, ``<stem>.json`` and ``<stem>.png`` to ``out_dir`` atomically."""
+        from pathlib import Path
+
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from judderlab.atomic import write_atomic, write_text_atomic
+
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        paths = [out / f"{stem}.csv", out / f"{stem}.json", out / f"{stem}.png"]
+        write_text_atomic(paths[0], self.to_csv_text())
+        write_text_atomic(paths[1], json.dumps(self.summary(), indent=2, default=str) + "\n")
+        ax = self.plot()
+        fig = ax.figure
+        fig.tight_layout()
+        write_atomic(paths[2], lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+        plt.close(fig)
+        return paths
+
+
+def linear_growth(network, members: dict, *, time: float, clutch_states=None) -> np.ndarray:
+    """Largest Re(lambda) of the linearised network for each parameter set. [1/s]
+
+    members : dict path -> (B,) values, as for ``simulate_batch``.
+    """
+    from judderlab.analysis.linear import linearize
+    from judderlab.analysis.stability import max_growth_rate
+    from judderlab.drivetrain.network import with_parameters
+
+    B = next(iter(members.values())).size
+    out = np.empty(B)
+    for b in range(B):
+        net = with_parameters(network, {k: float(v[b]) for k, v in members.items()})
+        out[b] = max_growth_rate(linearize(net, clutch_states=clutch_states, time=time))
+    return out
+
+
+def parameter_map(preset, x: MapAxis, y: MapAxis, *, linear: bool = True, dt: float | None = None,
+                  output_interval: float = 2e-3, progress=None) -> MapResult:
+    """Growth-rate map over ``x`` and ``y`` by batched simulation and linear analysis.
+
+    Parameters
+    ----------
+    preset : MapPreset
+        the network, its oscillating column, mode frequency and window
+        (:func:`judderlab.analysis.presets.map_preset`).
+    x, y : MapAxis
+        the two parameters.
+    linear : bool
+        also linearise every point (about 1 ms per point).
+    dt : float, optional
+        kernel step [s] (default: the engine's, at most 1 ms).
+    output_interval : float
+        sampling of the analysed column [s]; 2 ms keeps > 40 samples per period of a
+        12 Hz mode.
+    """
+    import time as _time
+
+    from judderlab import __version__
+    from judderlab.analysis.timedomain import simulate_growth
+
+    if x.path == y.path:
+        raise ModelError(f"both axes vary {x.path}", field="--y")
+    X, Y = np.meshgrid(x.values, y.values)
+    members = {x.path: X.ravel(), y.path: Y.ravel()}
+    t0 = _time.perf_counter()
+    est = simulate_growth(preset.network, members, column=preset.column, period=1.0 / preset.frequency_hz,
+                          window=preset.window, output_interval=output_interval, dt=dt, clutch=preset.clutch,
+                          progress=progress)
+    t_sim = _time.perf_counter() - t0
+    if linear:
+        t0 = _time.perf_counter()
+        gl = linear_growth(preset.network, members, time=preset.window[0])
+        t_lin = _time.perf_counter() - t0
+    else:
+        gl, t_lin = np.full(X.size, np.nan), 0.0
+    shape = X.shape
+    meta = {"judderlab": __version__, "preset": preset.name, "column": preset.column,
+            "window_s": list(preset.window), "mode_frequency_hz": preset.frequency_hz,
+            "x": f"{x.name} ({x.path})", "y": f"{y.name} ({y.path})", "output_interval_s": output_interval,
+            "timing": {"simulation_s": t_sim, "linear_s": t_lin}}
+    return MapResult(x=x, y=y, growth_sim=est.growth.reshape(shape), amplitude=est.amplitude.reshape(shape),
+                     growth_linear=gl.reshape(shape), status=np.asarray(est.status, dtype=object).reshape(shape),
+                     column=preset.column, metadata=meta)
+
+
+def _finite_or_none(v):
+    return float(v) if v is not None and math.isfinite(v) else None
