@@ -48,6 +48,9 @@ __all__ = ["BenchCase", "cases_from_materials", "run_bench", "DEFAULT_SPEEDS_RPM
 DEFAULT_SPEEDS_RPM = (500.0,)  # the thesis compares at 500 rpm (best agreement with vehicles)
 PROGRAMME_SPEEDS_RPM = (200.0, 500.0, 800.0)  # the real bench programme (digest §5)
 _TRACE_COLUMNS = ("disc.phi", "disc.w", "clutch.tau", "clutch.F_n", "clutch.v", "clutch.mode")
+# run the law families the fused bench kernel covers on it (judderlab.bench.fast); False:
+# everything on the engine's generic batched kernel (the reference the tests compare with)
+_FUSED = True
 
 
 @dataclass(frozen=True)
@@ -171,8 +174,14 @@ class _Evaluated:
 
 
 def _simulate(members, cases, levels, parameters, protocol, force, *, dt, output_interval, outputs,
-              threads, progress):
-    """Simulate (case index, level index) members; one kernel batch per law family."""
+              threads, progress, fused=True):
+    """Simulate (case index, level index) members; one kernel batch per law family.
+
+    fused: families the fused bench kernel covers run on it (:mod:`judderlab.bench.fast`),
+    recording only the bar angle in the windows (``outputs`` is then ignored); the others,
+    and all with fused False, on the engine's generic batched kernel.
+    """
+    from judderlab.bench.fast import covers, simulate_engagements
     from judderlab.drivetrain import simulate_batch
 
     t_end = protocol.windows().end
@@ -185,6 +194,12 @@ def _simulate(members, cases, levels, parameters, protocol, force, *, dt, output
         fam_laws = [_as_family(laws[j], family, size) for j in idx]
         speeds = np.array([cases[members[j][0]].motor_speed for j in idx])
         damps = np.array([levels[members[j][1]] for j in idx])
+        if fused and covers(fam_laws):
+            ew = simulate_engagements(fam_laws, speeds, damps, parameters, protocol, dt=dt,
+                                      output_interval=output_interval, threads=threads, progress=progress)
+            for k, j in enumerate(idx):
+                results[j] = (ew, k)
+            continue
         base_params = parameters.with_(motor_speed=float(speeds[0]), machine_damping=float(damps[0]))
         base = bench_network(fam_laws[0], base_params, normal_force=force)
         # the R factor needs only the bar's motion: no energy integrals (about a quarter less work)
@@ -207,50 +222,66 @@ def _simulate(members, cases, levels, parameters, protocol, force, *, dt, output
 
 def _evaluate(sims, parameters, protocol, *, estimator_threads=None):
     """Damping in the coupled and free windows of every simulated member."""
+    from judderlab.bench.fast import EngagementWindows
+
     windows = protocol.windows()
     n = len(sims)
     out = _Evaluated(*(np.full(n, np.nan) for _ in range(6)), [""] * n, [""] * n, [None] * n, [""] * n,
                      np.full(n, np.nan))
     by_batch: dict = {}
     for j, (batch, k) in enumerate(sims):
-        by_batch.setdefault(id(batch), (batch, []))[1].append((j, k))
+        by_batch.setdefault(id(batch), (batch, [], []))
+        entry = by_batch[id(batch)]
+        entry[1].append(j)
+        entry[2].append(k)
     J = parameters.inertia
-    for batch, items in by_batch.values():
-        js = np.array([j for j, _ in items])
-        ks = np.array([k for _, k in items])
+    for batch, js, ks in by_batch.values():
+        js = np.array(js)
+        ks = np.array(ks)
         t = batch.t
-        phi = batch.column("disc.phi")[ks]
+        if isinstance(batch, EngagementWindows):  # the fused kernel: the windows' samples only
+            t_c, phi_c = batch.t_coupled, batch.angle_coupled[ks]
+            t_f, phi_f = batch.t_free, batch.angle_free[ks]
+            stick = batch.stick[ks]
+        else:
+            t_c = t_f = t
+            phi_c = phi_f = batch.column("disc.phi")[ks]
+            stick = np.array([next((e.time for e in batch.events[k]
+                                    if e.kind == "stick" and e.time <= windows.open_start), np.nan) for k in ks])
+        status = [batch.status[k] for k in ks]
         dt_out = t[1] - t[0]
         stop = np.full(ks.size, windows.coupled[1])
         free_stop = np.full(ks.size, windows.free[1])
-        for m, k in enumerate(ks):
-            st = batch.status[k]
-            stick = next((e.time for e in batch.events[k]
-                          if e.kind == "stick" and e.time <= windows.open_start), None)
-            out.stuck[js[m]] = stick
-            out.status[js[m]] = st
-            if stick is not None:
-                stop[m] = min(stop[m], stick - dt_out)
-            if st != "ok":
-                t_last = t[max(int(batch.n_valid[k]) - 1, 0)]
-                stop[m] = min(stop[m], t_last)
-                free_stop[m] = min(free_stop[m], t_last)
+        has_stick = np.isfinite(stick)
+        stop = np.where(has_stick, np.minimum(stop, stick - dt_out), stop)
+        failed = np.array([st != "ok" for st in status], dtype=bool)
+        if failed.any():
+            t_last = t[np.maximum(np.asarray(batch.n_valid)[ks] - 1, 0)]
+            stop = np.where(failed, np.minimum(stop, t_last), stop)
+            free_stop = np.where(failed, np.minimum(free_stop, t_last), free_stop)
+        stuck = [None if not h else float(x) for h, x in zip(has_stick.tolist(), stick.tolist())]
         coupled = (np.full(ks.size, windows.coupled[0]), stop)
         free = (np.full(ks.size, windows.free[0]), free_stop)
-        ld_c = damping_log_decrement_batch(t, phi, J, window=coupled)
-        ld_f = damping_log_decrement_batch(t, phi, J, window=free)
-        fit_c = damping_sinusoid_fit_batch(t, phi, J, window=coupled, threads=estimator_threads, log_decrement=ld_c)
-        fit_f = damping_sinusoid_fit_batch(t, phi, J, window=free, threads=estimator_threads, log_decrement=ld_f)
+        ld_c = damping_log_decrement_batch(t_c, phi_c, J, window=coupled)
+        ld_f = damping_log_decrement_batch(t_f, phi_f, J, window=free)
+        fit_c = damping_sinusoid_fit_batch(t_c, phi_c, J, window=coupled, threads=estimator_threads,
+                                           log_decrement=ld_c)
+        fit_f = damping_sinusoid_fit_batch(t_f, phi_f, J, window=free, threads=estimator_threads,
+                                           log_decrement=ld_f)
         out.C_fit[js], out.C_ld[js], out.f_fit[js] = fit_c.damping, ld_c.damping, fit_c.frequency
         out.Cf_fit[js], out.Cf_ld[js], out.ff_fit[js] = fit_f.damping, ld_f.damping, fit_f.frequency
         out.coupled_stop[js] = stop
-        for m, j in enumerate(js):
-            out.coupled_reason[j] = fit_c.reason[m] or ld_c.reason[m]
-            if stop[m] <= windows.coupled[0] + 2.0 * dt_out:
-                out.coupled_reason[j] = (f"the coupled window ({windows.coupled[0]:g} s on) is empty: the disc "
-                                         f"caught the motor at t = {out.stuck[j]:.3f} s" if out.stuck[j] is not None
-                                         else "the coupled window is empty: the run stopped")
-            out.free_reason[j] = fit_f.reason[m] or ld_f.reason[m]
+        c_reason = [a or b for a, b in zip(fit_c.reason, ld_c.reason)]
+        f_reason = [a or b for a, b in zip(fit_f.reason, ld_f.reason)]
+        for m in np.flatnonzero(stop <= windows.coupled[0] + 2.0 * dt_out):
+            c_reason[m] = (f"the coupled window ({windows.coupled[0]:g} s on) is empty: the disc "
+                           f"caught the motor at t = {stuck[m]:.3f} s" if stuck[m] is not None
+                           else "the coupled window is empty: the run stopped")
+        for m, j in enumerate(js.tolist()):
+            out.coupled_reason[j] = c_reason[m]
+            out.free_reason[j] = f_reason[m]
+            out.stuck[j] = stuck[m]
+            out.status[j] = status[m]
     return out
 
 
@@ -348,12 +379,15 @@ def run_bench(
 
     n_out = int(math.floor(protocol.windows().end / output_interval + 1e-9)) + 1
     # small programmes record the trace columns in the main batch (no re-run for the traces)
-    inline = traces and strategy == "all-levels" and len(cases) * len(levels) * n_out * len(_TRACE_COLUMNS) <= 3e7
+    # (not when the fused kernel runs: it records the windows' bar angle only)
+    fused = _FUSED
+    inline = (traces and strategy == "all-levels" and not fused
+              and len(cases) * len(levels) * n_out * len(_TRACE_COLUMNS) <= 3e7)
 
     def run(members):
         t0 = time.perf_counter()
         sims = _simulate(members, cases, levels, parameters, protocol, force,
-                         outputs=_TRACE_COLUMNS if inline else ("disc.phi",), **sim_kw)
+                         outputs=_TRACE_COLUMNS if inline else ("disc.phi",), fused=fused, **sim_kw)
         t1 = time.perf_counter()
         ev = _evaluate(sims, parameters, protocol, estimator_threads=threads)
         timing["simulation"] += t1 - t0
@@ -396,7 +430,9 @@ def run_bench(
         if inline:
             sims = [sim_of[m] for m in members]
         else:
-            sims = _simulate(members, cases, levels, parameters, protocol, force, outputs=_TRACE_COLUMNS, **sim_kw)
+            # full traces come from the generic kernel (same scheme and step as the fused one)
+            sims = _simulate(members, cases, levels, parameters, protocol, force, outputs=_TRACE_COLUMNS,
+                             fused=False, **sim_kw)
         windows = protocol.windows()
         for c, (batch, k) in enumerate(sims):
             j, ev = outcome[c][chosen[c]]

@@ -1,0 +1,309 @@
+"""Fused, allocation-free RK4 kernel of the judder bench engagement (numba; arrays only).
+
+Private; :func:`judderlab.bench.programme.run_bench` calls it through
+:mod:`judderlab.bench.fast`. It integrates the one topology of the bench
+(:func:`judderlab.bench.preset.bench_network`)::
+
+    motor (speed source, constant W_m) --clutch--> disc J --bar K--> ground
+                                                        \\--brake C--> ground
+
+with exactly the scheme and the stick/slip semantics of the engine's batched kernel
+(:mod:`judderlab.drivetrain._kernel`, itself checked against the event-located reference
+integrator): classical RK4 with the clutch mode frozen over a step; at the start of a
+step the clutch opens when F_n <= 0, closes (slipping in the direction of w_rel, or stuck
+if w_rel = 0) when it gets a force, and a stuck clutch breaks loose when the torque
+holding the disc, K theta + C w, exceeds peak i r_m F_n mu(0); at the end of a step a
+sliding clutch whose w_rel = w - W_m reached or crossed zero sticks (the disc is
+projected onto the motor speed; its event time is the linear interpolation inside the
+step); a stick undone at the very next step start is a reversal, not a stick. The
+equations of one member (clutch a = motor, b = disc, so w_rel = w - W_m):
+
+    theta' = w
+    J w'   = -K theta - C w - m i r_m max(F_n, 0) mu(r_m |w - W_m|)   (m = +-1 sliding, 0 free)
+    w'     = 0                                                      (stuck: w = W_m)
+
+What is fused: the four RK4 stages of a member are one pass over the batch (state in
+registers, the normal force - the same table for every member - evaluated once per
+stage time), the members run in lockstep in chunks (the inner loop over the chunk's
+members vectorises), and the chunks run in parallel (``prange``). Nothing is recorded but
+the bar angle on the output grid inside the two measurement windows, the first stick
+before the opening, the run status and the failure time: what the damping estimators
+and the escalation need.
+
+Friction-law codes and parameter layouts are the engine's (:mod:`judderlab.friction.laws`):
+0 linear (mu0, gradient), 1 polynomial (n, c_0..c_{n-1}), 2 Stribeck (mu_c, mu_s, v_s,
+exponent, viscous), 3 table (n, v_0..v_{n-1}, mu_0..mu_{n-1}); ``lp`` has shape (P, B).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+LAW_LINEAR, LAW_POLYNOMIAL, LAW_STRIBECK, LAW_TABLE = 0, 1, 2, 3
+KNOWN_LAWS = (LAW_LINEAR, LAW_POLYNOMIAL, LAW_STRIBECK, LAW_TABLE)
+STATUS_OK, STATUS_DIVERGED = 0, 1
+
+
+@njit(cache=True, nogil=True)
+def _jlb_table(t, xs, ys, left):
+    """Piecewise-linear table value and slope at t; left: the left-sided limits.
+
+    Same comparisons and arithmetic as the engine's table signal (``_OP_TABLE``).
+    """
+    n = xs.shape[0]
+    if t < xs[0] or n == 1 or (left and t == xs[0]):
+        return ys[0], 0.0
+    if t > xs[n - 1] or ((not left) and t == xs[n - 1]):
+        return ys[n - 1], 0.0
+    k = 0
+    while (t > xs[k + 1]) if left else (t >= xs[k + 1]):
+        k += 1
+    slope = (ys[k + 1] - ys[k]) / (xs[k + 1] - xs[k])
+    return ys[k] + slope * (t - xs[k]), slope
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _jlb_mu(law, lp, n_lp, b, v):
+    """Friction coefficient of member b at sliding speed v [m/s] (the engine's laws)."""
+    if law == LAW_LINEAR:
+        return lp[0, b] + lp[1, b] * v
+    if law == LAW_POLYNOMIAL:
+        acc = 0.0
+        for k in range(n_lp, 0, -1):
+            acc = acc * v + lp[k, b]
+        return acc
+    if law == LAW_STRIBECK:
+        mc = lp[0, b]
+        x = v / lp[2, b]
+        return mc + (lp[1, b] - mc) * math.exp(-(x ** lp[3, b])) + lp[4, b] * v
+    n = n_lp
+    if v <= lp[1, b] or n == 1:
+        return lp[1 + n, b]
+    if v >= lp[n, b]:
+        return lp[2 * n, b]
+    k = 1
+    while v >= lp[k + 1, b]:
+        k += 1
+    x0 = lp[k, b]
+    y0 = lp[k + n, b]
+    return y0 + (lp[k + n + 1, b] - y0) * (v - x0) / (lp[k + 1, b] - x0)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _jlb_acc(law, lp, n_lp, b, theta, w, Wm, sgn, moving, Fp, K, C, irm, rm, invJ):
+    """Disc acceleration for a frozen clutch mode (sgn: slip direction, moving: not stuck)."""
+    mu = _jlb_mu(law, lp, n_lp, b, rm * abs(w - Wm))
+    tau = -sgn * irm * Fp * mu
+    return (tau - K * theta - C[b] * w) * invJ * moving
+
+
+@njit(cache=True, nogil=True)
+def _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit, theta, w, mode, dw0, flag):
+    """One RK4 step of every member, linear law (branch-free: vectorises); returns the flags' sum.
+
+    flag[b]: 1 diverged (speed beyond speed_limit or non-finite), 2 w_rel reached zero.
+    """
+    c6 = dt / 6.0
+    c3 = dt / 3.0
+    hh = 0.5 * dt
+    n_flag = 0
+    for b in range(theta.shape[0]):
+        m = mode[b]
+        sgn = (1.0 if m == 1 else 0.0) - (1.0 if m == -1 else 0.0)
+        moving = 0.0 if m == 0 else 1.0
+        Wm = Wm_[b]
+        mu0 = lp[0, b]
+        gv = lp[1, b] * rm
+        Cb = C[b]
+        q = theta[b]
+        v = w[b]
+        dw0[b] = v - Wm
+        a1 = (-sgn * irm * Fp0 * (mu0 + gv * abs(v - Wm)) - K * q - Cb * v) * invJ * moving
+        q2 = q + hh * v
+        v2 = v + hh * a1
+        a2 = (-sgn * irm * Fph * (mu0 + gv * abs(v2 - Wm)) - K * q2 - Cb * v2) * invJ * moving
+        q3 = q + hh * v2
+        v3 = v + hh * a2
+        a3 = (-sgn * irm * Fph * (mu0 + gv * abs(v3 - Wm)) - K * q3 - Cb * v3) * invJ * moving
+        q4 = q + dt * v3
+        v4 = v + dt * a3
+        a4 = (-sgn * irm * Fpl * (mu0 + gv * abs(v4 - Wm)) - K * q4 - Cb * v4) * invJ * moving
+        qn = q + c6 * v + c3 * v2 + c3 * v3 + c6 * v4
+        vn = v + c6 * a1 + c3 * a2 + c3 * a3 + c6 * a4
+        theta[b] = qn
+        w[b] = vn
+        ok = (abs(vn) <= speed_limit) & (abs(qn) < math.inf)
+        cross = (sgn * (vn - Wm) <= 0.0) & (sgn != 0.0)
+        f = (0 if ok else 1) | (2 if cross else 0)
+        flag[b] = f
+        n_flag += f
+    return n_flag
+
+
+@njit(cache=True, nogil=True)
+def _jlb_rk4_law(dt, law, n_lp, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit, theta, w, mode, dw0,
+                 flag):
+    """As :func:`_jlb_rk4_linear` for any law code (polynomial, Stribeck, table)."""
+    c6 = dt / 6.0
+    c3 = dt / 3.0
+    hh = 0.5 * dt
+    n_flag = 0
+    for b in range(theta.shape[0]):
+        m = mode[b]
+        sgn = (1.0 if m == 1 else 0.0) - (1.0 if m == -1 else 0.0)
+        moving = 0.0 if m == 0 else 1.0
+        Wm = Wm_[b]
+        q = theta[b]
+        v = w[b]
+        dw0[b] = v - Wm
+        a1 = _jlb_acc(law, lp, n_lp, b, q, v, Wm, sgn, moving, Fp0, K, C, irm, rm, invJ)
+        q2 = q + hh * v
+        v2 = v + hh * a1
+        a2 = _jlb_acc(law, lp, n_lp, b, q2, v2, Wm, sgn, moving, Fph, K, C, irm, rm, invJ)
+        q3 = q + hh * v2
+        v3 = v + hh * a2
+        a3 = _jlb_acc(law, lp, n_lp, b, q3, v3, Wm, sgn, moving, Fph, K, C, irm, rm, invJ)
+        v4 = v + dt * a3
+        a4 = _jlb_acc(law, lp, n_lp, b, q + dt * v3, v4, Wm, sgn, moving, Fpl, K, C, irm, rm, invJ)
+        qn = q + c6 * v + c3 * v2 + c3 * v3 + c6 * v4
+        vn = v + c6 * a1 + c3 * a2 + c3 * a3 + c6 * a4
+        theta[b] = qn
+        w[b] = vn
+        ok = (abs(vn) <= speed_limit) & (abs(qn) < math.inf)
+        cross = (sgn * (vn - Wm) <= 0.0) & (sgn != 0.0)
+        f = (0 if ok else 1) | (2 if cross else 0)
+        flag[b] = f
+        n_flag += f
+    return n_flag
+
+
+@njit(cache=True, nogil=True)
+def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f_t, f_y,
+               c_lo, c_hi, f_lo, f_hi, speed_limit, out_c, out_f, stick_time, status, t_fail):
+    """Integrate the members of one chunk (all arrays are the chunk's views)."""
+    nb = Wm_.shape[0]
+    invJ = 1.0 / J
+    theta = np.zeros(nb)
+    w = np.zeros(nb)
+    mode = np.full(nb, 2, dtype=np.int64)  # 2 free, +-1 sliding, 0 stuck
+    stuck_at = np.full(nb, -1, dtype=np.int64)
+    stick_step = np.full(nb, -1, dtype=np.int64)
+    flag = np.zeros(nb, dtype=np.int64)
+    dw0 = np.zeros(nb)  # w_rel at the start of the current step (for the stick time)
+    for b in range(nb):
+        stick_time[b] = math.nan
+        status[b] = STATUS_OK
+        t_fail[b] = math.inf
+    # the normal force at the start of step 0 (right-sided), later at t_prev + dt as the engine
+    Fn0, dFn0 = _jlb_table(0.0, f_t, f_y, False)
+    for n in range(n_steps + 1):
+        t = n * dt
+        closed = Fn0 > 0.0 or (Fn0 == 0.0 and dFn0 > 0.0)
+        # --- start of step: open / close / breakaway (scalar code, rarely taken) --------
+        for b in range(nb):
+            m = mode[b]
+            if status[b] != 0 or not (m == 0 or (m == 2) == closed):
+                continue
+            Wm = Wm_[b]
+            for sweep in range(2):
+                changed = False
+                if not closed:
+                    if m != 2:
+                        m = 2
+                        changed = True
+                elif m == 2:
+                    dv = w[b] - Wm
+                    if abs(dv) > 1e-9 * (1.0 + abs(w[b]) + abs(Wm)):
+                        m = 1 if dv > 0 else -1
+                    else:
+                        m = 0
+                        stuck_at[b] = -1
+                    changed = True
+                elif m == 0:
+                    tau0 = K * theta[b] + C[b] * w[b]  # the torque holding the disc on the motor
+                    cap = peak * irm * Fn0 * _jlb_mu(law, lp, n_lp, b, 0.0)
+                    ex = abs(tau0) - cap
+                    if ex > 1e-12 * cap:
+                        m = -1 if tau0 > 0 else 1
+                        if stuck_at[b] == n - 1 and stick_step[b] == n - 1:
+                            stick_time[b] = math.nan  # a reversal replaces the stick just logged
+                            stick_step[b] = -1
+                        stuck_at[b] = -1
+                        changed = True
+                if not changed:
+                    break
+                mode[b] = m
+                if m == 0:
+                    w[b] = Wm  # inelastic projection onto w_rel = 0
+        # --- output: the bar angle inside the windows ---------------------------------
+        if n % n_sub == 0:
+            i = n // n_sub
+            if c_lo <= i <= c_hi:
+                for b in range(nb):
+                    out_c[b, i - c_lo] = theta[b]
+            if f_lo <= i <= f_hi:
+                for b in range(nb):
+                    out_f[b, i - f_lo] = theta[b]
+        if n == n_steps:
+            break
+        Fh, _ = _jlb_table(t + 0.5 * dt, f_t, f_y, False)
+        Fl, _ = _jlb_table(t + dt, f_t, f_y, True)
+        Fp0 = max(Fn0, 0.0)
+        Fph = max(Fh, 0.0)
+        Fpl = max(Fl, 0.0)
+        # --- the four RK4 stages and the end-of-step checks, one pass ----------------
+        if law == LAW_LINEAR:
+            n_flag = _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit,
+                                     theta, w, mode, dw0, flag)
+        else:
+            n_flag = _jlb_rk4_law(dt, law, n_lp, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit,
+                                  theta, w, mode, dw0, flag)
+        Fn0, dFn0 = _jlb_table(t + dt, f_t, f_y, False)
+        if n_flag == 0:
+            continue
+        t1 = t + dt
+        for b in range(nb):
+            if flag[b] == 0 or status[b] != 0:
+                continue
+            if flag[b] & 1:
+                status[b] = STATUS_DIVERGED
+                t_fail[b] = t1
+                theta[b] = 0.0
+                w[b] = 0.0
+                continue
+            # the clutch reached w_rel = 0 inside the step: it sticks
+            dv = w[b] - Wm_[b]
+            d0 = dw0[b]  # w_rel at the step start
+            mode[b] = 0
+            stuck_at[b] = n
+            w[b] = Wm_[b]
+            if math.isnan(stick_time[b]):
+                stick_time[b] = t1 if d0 == dv else t + dt * d0 / (d0 - dv)
+                stick_step[b] = n
+
+
+@njit(cache=True, parallel=True)
+def _jl_bench_fused(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, lp, f_t, f_y,
+                    c_lo, c_hi, f_lo, f_hi, speed_limit, out_c, out_f, stick_time, status, t_fail, chunk):
+    """Run every member of the batch: chunks of ``chunk`` members in parallel (see module doc).
+
+    Wm, C (B,): motor speed [rad/s], machine damping [N*m*s/rad]; lp (P, B) law
+    parameters; f_t, f_y: the normal-force table [s], [N]; c_lo..c_hi, f_lo..f_hi: output
+    sample indices of the coupled and free windows; out_c (B, c_hi - c_lo + 1) and
+    out_f (B, f_hi - f_lo + 1) receive the bar angle [rad] there; stick_time (B,) the
+    time of the first stick that was not undone at once (NaN if none) [s]; status (B,)
+    0 ok, 1 diverged (speeds beyond speed_limit or non-finite at t_fail [s]).
+    """
+    B = Wm.shape[0]
+    n_chunks = (B + chunk - 1) // chunk
+    for k in prange(n_chunks):
+        s = k * chunk
+        e = min(s + chunk, B)
+        # contiguous copies of the chunk's parameters: unit-stride loads that vectorise
+        _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm[s:e].copy(), C[s:e].copy(),
+                   np.ascontiguousarray(lp[:, s:e]), f_t, f_y,
+                   c_lo, c_hi, f_lo, f_hi, speed_limit, out_c[s:e], out_f[s:e], stick_time[s:e], status[s:e],
+                   t_fail[s:e])

@@ -1,0 +1,137 @@
+"""The bench's fast path: engagements on the fused kernel, recording only what R needs.
+
+:func:`run_bench` simulates each friction-law family of a call with
+:func:`simulate_engagements` when :func:`covers` says the fused kernel
+(:mod:`judderlab.bench._fused_kernel`) knows the law kind, else on the engine's generic
+batched kernel (:func:`judderlab.drivetrain.simulate_batch`), which stays the readable
+reference. Both integrate the same equations with the same scheme and step; the fused
+kernel keeps only the bar angle on the output grid inside the coupled and free windows,
+the first stick before the opening and the run status, instead of full time traces.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from judderlab.friction.laws import LinearFriction, PolynomialFriction, StribeckFriction, TableFriction
+
+__all__ = ["covers", "simulate_engagements", "EngagementWindows"]
+
+_KINDS = {LinearFriction: 0, PolynomialFriction: 1, StribeckFriction: 2, TableFriction: 3}
+_STATUS = {0: "ok", 1: "diverged"}
+SPEED_LIMIT = 1e5  # [rad/s], the engine's default divergence bound (simulate_batch)
+
+
+def covers(laws) -> bool:
+    """True if the fused kernel handles every law of one family (the engine's four kinds)."""
+    kinds = {type(law) for law in laws}
+    return len(kinds) == 1 and next(iter(kinds)) in _KINDS and all(
+        law._compiled()[0] == _KINDS[type(law)] for law in laws)
+
+
+@dataclass
+class EngagementWindows:
+    """What the fused kernel kept of a batch of engagements.
+
+    t : (n_out,) the output grid [s]; t_coupled, angle_coupled (B, n_c) and t_free,
+    angle_free (B, n_f): the bar angle [rad] on that grid inside the coupled and free
+    windows; stick : (B,) first stick of the clutch (not undone at once) [s], NaN if none;
+    status : list of str ("ok", "diverged"); n_valid : (B,) valid output samples.
+    """
+
+    t: np.ndarray
+    t_coupled: np.ndarray
+    angle_coupled: np.ndarray
+    t_free: np.ndarray
+    angle_free: np.ndarray
+    stick: np.ndarray
+    status: list
+    n_valid: np.ndarray
+    dt: float
+
+
+def _window_indices(t, window):
+    sel = np.flatnonzero((t >= window[0]) & (t <= window[1]))
+    return (int(sel[0]), int(sel[-1])) if sel.size else (1, 0)
+
+
+def simulate_engagements(laws, speeds, damps, parameters, protocol, *, dt, output_interval, threads=None,
+                         progress=None, chunk=256):
+    """Bench engagements of one law family on the fused kernel.
+
+    Parameters
+    ----------
+    laws : sequence of FrictionLaw
+        one kind (see :func:`covers`); polynomials and tables padded to a common size.
+    speeds, damps : array_like (B,)
+        motor speed [rad/s] and machine damping [N*m*s/rad] per engagement.
+    parameters : BenchParameters
+    protocol : EngagementProtocol
+    dt, output_interval : float
+        RK4 step and output grid [s] (dt is rounded down to output_interval / n_sub, as
+        the engine does).
+    threads : int, optional
+        numba threads (default: all).
+    progress : callable(done, total), optional
+    chunk : int
+        members integrated in lockstep per task.
+
+    Returns
+    -------
+    EngagementWindows
+    """
+    import numba
+
+    from judderlab.bench._fused_kernel import _jl_bench_fused
+
+    B = len(laws)
+    windows = protocol.windows()
+    t_end = windows.end
+    n_sub = max(1, math.ceil(output_interval / dt - 1e-9))
+    dt = output_interval / n_sub
+    n_out = int(math.floor(t_end / output_interval + 1e-9)) + 1
+    n_steps = (n_out - 1) * n_sub
+    t = np.arange(n_out) * output_interval
+    c_lo, c_hi = _window_indices(t, windows.coupled)
+    f_lo, f_hi = _window_indices(t, windows.free)
+    code = _KINDS[type(laws[0])]
+    rows = [law._compiled()[1] for law in laws]
+    lp = np.ascontiguousarray(np.array(rows, dtype=float).T)
+    n_lp = int(lp[0, 0]) if code in (1, 3) else 0
+    force = protocol.normal_force(parameters.normal_force)
+    f_t = np.array(force.times, dtype=float)
+    f_y = np.array(force.values, dtype=float)
+    Wm = np.ascontiguousarray(speeds, dtype=float)
+    C = np.ascontiguousarray(damps, dtype=float)
+    out_c = np.zeros((B, max(c_hi - c_lo + 1, 0)))
+    out_f = np.zeros((B, max(f_hi - f_lo + 1, 0)))
+    stick = np.zeros(B)
+    status = np.zeros(B, dtype=np.int64)
+    t_fail = np.zeros(B)
+    J, K = float(parameters.inertia), float(parameters.stiffness)
+    irm, rm = float(parameters.surfaces * parameters.mean_radius), float(parameters.mean_radius)
+
+    before = numba.get_num_threads()
+    if threads:
+        numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+    try:
+        step = B if progress is None else max(chunk, 8192)
+        for s in range(0, B, step):
+            e = min(s + step, B)
+            _jl_bench_fused(n_steps, dt, n_sub, code, n_lp, J, K, irm, rm, 1.0, Wm[s:e], C[s:e],
+                            np.ascontiguousarray(lp[:, s:e]), f_t, f_y, c_lo, c_hi, f_lo, f_hi, SPEED_LIMIT,
+                            out_c[s:e], out_f[s:e], stick[s:e], status[s:e], t_fail[s:e], int(chunk))
+            if progress:
+                progress(e, B)
+    finally:
+        numba.set_num_threads(before)
+    n_valid = np.full(B, n_out)
+    for b in np.flatnonzero(status != 0):
+        n_valid[b] = int(np.searchsorted(t, t_fail[b] - 1e-12 * max(1.0, t_fail[b]), side="left"))
+    stick = np.where(stick <= windows.open_start, stick, np.nan)  # only sticks before the opening count
+    return EngagementWindows(t=t, t_coupled=t[c_lo:c_hi + 1], angle_coupled=out_c, t_free=t[f_lo:f_hi + 1],
+                             angle_free=out_f, stick=stick, status=[_STATUS[int(s)] for s in status],
+                             n_valid=n_valid, dt=dt)
