@@ -1,0 +1,244 @@
+"""The report opens in headless Chromium: no console errors, no network requests, a non-blank page.
+
+Chromium (Debian package ``chromium``) is driven over the DevTools protocol on a pipe
+(``--remote-debugging-pipe``: NUL-separated JSON on file descriptors 3 and 4), so the
+test sees every request the page makes (``Network.requestWillBeSent``), every console
+message and uncaught exception (``Runtime.consoleAPICalled``, ``Runtime.exceptionThrown``,
+``Log.entryAdded``) and takes the screenshot (``Page.captureScreenshot``), with no
+Python dependency beyond the standard library. The session fixture installs chromium
+with apt-get when it is missing (as root, with a timeout) and otherwise skips with the
+reason. The detector itself is checked on a page that does make a request and log an
+error, so a silent browser cannot pass the test.
+
+The full input set is one synthesised dynamometer record of F8 (4 engagements per
+condition), its identification, and a saved bench run of F8 with traces; the partial
+set is the bench run alone.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import os
+import select
+import shutil
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from judderlab.cli import main
+
+CHROMIUM = "/usr/bin/chromium"
+INSTALL_TIMEOUT = 900  # [s] apt-get on a slow mirror; CI's budget is tight but a skip loses the test
+
+
+@pytest.fixture(scope="session")
+def chromium():
+    """Path of a headless-capable chromium; installed with apt-get when missing (root only)."""
+    found = shutil.which("chromium") or (CHROMIUM if os.path.exists(CHROMIUM) else None)
+    if found:
+        return found
+    script = Path(__file__).resolve().parents[2] / ".ci" / "setup-chromium"
+    if not script.exists():
+        pytest.skip(f"chromium is not installed and {script} is missing")
+    if os.geteuid() != 0 or shutil.which("apt-get") is None:
+        pytest.skip("chromium is not installed and cannot be: apt-get needs root (run .ci/setup-chromium as root)")
+    try:
+        done = subprocess.run(["bash", str(script)], capture_output=True, text=True, timeout=INSTALL_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        pytest.skip(f"installing chromium took longer than {INSTALL_TIMEOUT} s")
+    if done.returncode != 0 or not os.path.exists(CHROMIUM):
+        pytest.skip("chromium could not be installed: " + (done.stderr or done.stdout).strip()[-400:])
+    return CHROMIUM
+
+
+class _Pipe:
+    """A DevTools-protocol client over chromium's --remote-debugging-pipe."""
+
+    def __init__(self, chromium: str, user_dir: str):
+        r_in, self._w = os.pipe()  # we write, chromium reads on fd 3
+        self._r, w_out = os.pipe()  # chromium writes on fd 4, we read
+
+        def fds():
+            os.dup2(r_in, 3)
+            os.dup2(w_out, 4)
+
+        self.proc = subprocess.Popen(
+            [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+             "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-extensions",
+             "--disable-default-apps", "--remote-debugging-pipe", f"--user-data-dir={user_dir}", "about:blank"],
+            pass_fds=(3, 4), preexec_fn=fds, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        os.close(r_in)
+        os.close(w_out)
+        self._buf, self._id, self.events = b"", 0, []
+
+    def send(self, method, params=None, session=None) -> int:
+        self._id += 1
+        msg = {"id": self._id, "method": method, "params": params or {}}
+        if session:
+            msg["sessionId"] = session
+        os.write(self._w, json.dumps(msg).encode() + b"\0")
+        return self._id
+
+    def wait(self, pred, deadline):
+        while True:
+            while b"\0" in self._buf:
+                raw, self._buf = self._buf.split(b"\0", 1)
+                msg = json.loads(raw)
+                if "method" in msg:
+                    self.events.append(msg)
+                if pred(msg):
+                    return msg
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise TimeoutError("chromium did not answer in time")
+            ready, _, _ = select.select([self._r], [], [], left)
+            if ready:
+                chunk = os.read(self._r, 1 << 20)
+                if not chunk:
+                    raise RuntimeError("chromium closed the DevTools pipe: "
+                                       + self.proc.stderr.read().decode(errors="replace")[-400:])
+                self._buf += chunk
+
+    def call(self, method, params=None, session=None, deadline=None):
+        i = self.send(method, params, session)
+        reply = self.wait(lambda m: m.get("id") == i, deadline)
+        if "error" in reply:
+            raise RuntimeError(f"{method}: {reply['error']}")
+        return reply.get("result", {})
+
+    def close(self):
+        try:
+            self.send("Browser.close")
+            self.proc.wait(timeout=20)
+        except Exception:
+            self.proc.kill()
+            self.proc.wait(timeout=20)
+        finally:
+            os.close(self._w)
+            os.close(self._r)
+
+
+def load_page(chromium: str, path: Path, timeout: float = 90.0):
+    """Open file://path; return (requested URLs, console/log/exception messages, screenshot PNG)."""
+    with tempfile.TemporaryDirectory() as user_dir:
+        pipe = _Pipe(chromium, user_dir)
+        try:
+            deadline = time.monotonic() + timeout
+            target = pipe.call("Target.createTarget", {"url": "about:blank"}, deadline=deadline)["targetId"]
+            session = pipe.call("Target.attachToTarget", {"targetId": target, "flatten": True},
+                                deadline=deadline)["sessionId"]
+            for domain in ("Page", "Network", "Runtime", "Log"):
+                pipe.call(f"{domain}.enable", session=session, deadline=deadline)
+            pipe.call("Emulation.setDeviceMetricsOverride", {"width": 1200, "height": 3000, "deviceScaleFactor": 1,
+                                                             "mobile": False}, session=session, deadline=deadline)
+            pipe.call("Page.navigate", {"url": path.resolve().as_uri()}, session=session, deadline=deadline)
+            pipe.wait(lambda m: m.get("method") == "Page.loadEventFired", deadline)
+            time.sleep(0.5)  # late requests or console messages after load would arrive here
+            shot = pipe.call("Page.captureScreenshot", {"format": "png"}, session=session, deadline=deadline)
+            pipe.call("Runtime.evaluate", {"expression": "1"}, session=session, deadline=deadline)  # drain
+        finally:
+            pipe.close()
+    urls = [e["params"]["request"]["url"] for e in pipe.events if e["method"] == "Network.requestWillBeSent"]
+    messages = []
+    for e in pipe.events:
+        p = e["params"]
+        if e["method"] == "Runtime.consoleAPICalled":
+            messages.append(f"console.{p['type']}: " + " ".join(str(a.get("value", a.get("description")))
+                                                               for a in p.get("args", [])))
+        elif e["method"] == "Runtime.exceptionThrown":
+            messages.append("exception: " + p["exceptionDetails"].get("text", ""))
+        elif e["method"] == "Log.entryAdded":
+            messages.append(f"log.{p['entry']['level']}: {p['entry']['text']}")
+    return urls, messages, base64.b64decode(shot["data"])
+
+
+def _remote(urls, page):
+    # the page itself (file:) and inline images (data:) are not network requests
+    return [u for u in urls if not (u.startswith("data:") or u == page.resolve().as_uri())]
+
+
+def _ink_fraction(png: bytes) -> float:
+    """Share of pixels that are not (near) white; matplotlib reads PNG without PIL."""
+    import matplotlib.image
+
+    rgb = matplotlib.image.imread(io.BytesIO(png), format="png")[..., :3]
+    return float(np.mean(rgb.min(axis=-1) < 0.9))
+
+
+@pytest.fixture(scope="module")
+def report_inputs(tmp_path_factory):
+    """A full input set (record, identified material, bench run with traces) and a partial one."""
+    root = tmp_path_factory.mktemp("report_inputs")
+    material = Path(__file__).resolve().parents[2] / "src/judderlab/friction/data/gregori2010_F8.toml"
+    record = root / "F8_dyno.tdms"
+    assert main(["dyno-synth", "--material", str(material), "--engagements", "4", "--seed", "2",
+                 "--out", str(record)]) == 0
+    identified = root / "F8_identified.toml"
+    assert main(["identify", str(record), "--out", str(identified)]) == 0
+    bench = root / "bench"
+    assert main(["bench", str(material), "--condition", "60C", "--condition", "150C", "--out", str(bench)]) == 0
+    return {"full": [bench, identified, record], "partial": [bench], "root": root}
+
+
+def _report(inputs, out, *extra):
+    assert main(["--quiet", "report", *map(str, inputs), "--out", str(out), "--json", *extra]) == 0
+    return out / "report.html"
+
+
+# sections that are present for the full input set; vehicle, measured launches, stability
+# and the programme join this list when their packages feed the report
+FULL_PRESENT = ("summary", "r-factor", "friction", "bench-trace", "provenance", "references")
+
+
+def test_detector_sees_requests_and_console_errors(chromium, tmp_path):
+    page = tmp_path / "bad.html"
+    page.write_text('<!DOCTYPE html><html><head><link rel="icon" href="data:,"></head><body>'
+                    '<img src="http://127.0.0.1:9/x.png"><script>console.error("boom")</script></body></html>')
+    urls, messages, _ = load_page(chromium, page)
+    assert _remote(urls, page) == ["http://127.0.0.1:9/x.png"]
+    assert any("boom" in m for m in messages), messages
+
+
+def test_full_report_in_chromium(chromium, report_inputs, tmp_path, capsys):
+    path = _report(report_inputs["full"], tmp_path / "full")
+    status = json.loads(capsys.readouterr().out)["sections"]
+    for key in FULL_PRESENT:
+        assert status[key] == "present", key
+    html = path.read_text(encoding="utf-8")
+    for key in FULL_PRESENT:
+        assert f'<section id="{key}" class="present"' in html
+    assert "<script" not in html.lower()
+    # every input listed with its SHA-256 in the provenance
+    import hashlib
+
+    for p in report_inputs["full"][1:]:
+        assert hashlib.sha256(p.read_bytes()).hexdigest() in html
+    urls, messages, shot = load_page(chromium, path)
+    assert _remote(urls, path) == []
+    assert messages == []
+    # a blank page has no ink; the report's header bar, tables and plots cover well over 5 %
+    assert _ink_fraction(shot) > 0.05
+
+
+def test_partial_report_says_what_it_was_not_given(chromium, report_inputs, tmp_path, capsys):
+    path = _report(report_inputs["partial"], tmp_path / "partial", "--no-bench")
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["sections"]["summary"] == "present"
+    for key in ("friction", "vehicle", "measured", "stability", "programme"):
+        assert doc["sections"][key] == "absent", key
+        assert doc["absent"][key].startswith("not computed: "), doc["absent"][key]
+    html = path.read_text(encoding="utf-8")
+    from judderlab.report.html import esc
+
+    for key, note in doc["absent"].items():
+        assert f'<section id="{key}" class="absent"' in html
+        assert f'<p class="note">{esc(note)}</p>' in html
+    urls, messages, shot = load_page(chromium, path)
+    assert _remote(urls, path) == [] and messages == []
+    assert _ink_fraction(shot) > 0.05
