@@ -49,7 +49,7 @@ def chromium():
     if os.geteuid() != 0 or shutil.which("apt-get") is None:
         pytest.skip("chromium is not installed and cannot be: apt-get needs root (run .ci/setup-chromium as root)")
     try:
-        done = subprocess.run(["bash", str(script)], capture_output=True, text=True, timeout=INSTALL_TIMEOUT)
+        done = subprocess.run(["bash", str(script)], check=False, capture_output=True, text=True, timeout=INSTALL_TIMEOUT)
     except subprocess.TimeoutExpired:
         pytest.skip(f"installing chromium took longer than {INSTALL_TIMEOUT} s")
     if done.returncode != 0 or not os.path.exists(CHROMIUM):
@@ -64,15 +64,13 @@ class _Pipe:
         r_in, self._w = os.pipe()  # we write, chromium reads on fd 3
         self._r, w_out = os.pipe()  # chromium writes on fd 4, we read
 
-        def fds():
-            os.dup2(r_in, 3)
-            os.dup2(w_out, 4)
-
+        # chromium expects the pipe on fds 3 and 4; sh moves them there (no preexec_fn, which
+        # is unsafe in a process with threads)
         self.proc = subprocess.Popen(
-            [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+            ["/bin/sh", "-c", f'exec "$0" "$@" 3<&{r_in} 4>&{w_out}', chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
              "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-extensions",
              "--disable-default-apps", "--remote-debugging-pipe", f"--user-data-dir={user_dir}", "about:blank"],
-            pass_fds=(3, 4), preexec_fn=fds, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+            pass_fds=(r_in, w_out), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         os.close(r_in)
         os.close(w_out)
         self._buf, self._id, self.events = b"", 0, []
@@ -116,7 +114,7 @@ class _Pipe:
         try:
             self.send("Browser.close")
             self.proc.wait(timeout=20)
-        except Exception:
+        except (OSError, subprocess.TimeoutExpired):
             self.proc.kill()
             self.proc.wait(timeout=20)
         finally:
