@@ -33,11 +33,11 @@ def _network(model, preset, law_text):
             raise ModelError("--law applies to a preset; a model file carries its own laws", field="--law")
         from judderlab.drivetrain.modelfile import load_model
 
-        return load_model(model).network, str(model)
-    from judderlab.analysis.presets import preset_network
+        return load_model(model).network, str(model), {}
+    from judderlab.analysis.presets import analysis_options, preset_network
 
     name = (preset or Preset.bench).value
-    return preset_network(name, law), f"preset {name}"
+    return preset_network(name, law), f"preset {name}", analysis_options(name)
 
 
 def register(app: typer.Typer) -> None:
@@ -83,8 +83,12 @@ def register(app: typer.Typer) -> None:
         from judderlab.analysis.stability import critical_slope
         from judderlab.cli import _json_default
 
-        network, source = _network(model, preset, law)
-        res = critical_slope(network, clutch=clutch, time=at_time)
+        network, source, options = _network(model, preset, law)
+        if clutch is not None:
+            options["clutch"] = clutch
+        if at_time is not None:
+            options["time"] = at_time
+        res = critical_slope(network, **options)
         record = {"judderlab": __version__, "source": source, "law": law, **res.to_dict()}
         if as_json:
             typer.echo(json.dumps(record, indent=2, default=_json_default))

@@ -103,6 +103,24 @@ def maucher_network(friction, *, disc_inertia=0.0054, damper_stiffness=600.0, da
     ))
 
 
+def analysis_options(preset: str) -> dict:
+    """Keyword arguments of :func:`~judderlab.analysis.stability.critical_slope` for a preset.
+
+    bench, maucher: the clutch ``clutch`` at full clamp load (the default time).
+    c180: the clutch during the held part B of the pedal release (t = part B end +
+    0.35 s = 0.5 s, the car already rolling), with the ``road`` brake "slipping" - the
+    car moves and its Coulomb rolling resistance (mu' = 0) adds no damping; left at its
+    default the road brake would be "stuck" (the car at rest at t = 0) and pin the
+    vehicle inertia to ground.
+    """
+    if preset == "c180":
+        from judderlab.vehicle.scenario import LaunchScenario
+
+        return {"clutch": "clutch", "time": LaunchScenario().pedal.part_b_end + 0.35,
+                "clutch_states": {"road": "slipping"}}
+    return {"clutch": "clutch"}
+
+
 def preset_network(preset: str, law=None):
     """The network of a preset (module docstring) with ``law`` (default :func:`default_law`)."""
     law = default_law(preset) if law is None else law

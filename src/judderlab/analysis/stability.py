@@ -121,16 +121,17 @@ def max_growth_rate(model: LinearModel, slopes: dict | None = None, *, oscillato
     return float(np.max(lam.real)) if lam.size else -math.inf
 
 
-def slip_time(network) -> float:
-    """The earliest time at which every clutch's normal force is at its maximum. [s]
+def slip_time(network, clutch: str | None = None) -> float:
+    """The earliest time at which the clutch's normal force is at its maximum. [s]
 
-    Looks at the signals' breakpoints (and t = 0); used as the default linearisation time
-    of :func:`critical_slope` so that a network whose clamp load ramps up from zero (the
+    ``clutch`` None: every clutch's at once (else the time of the largest total). Looks
+    at the signals' breakpoints (and t = 0); used as the default linearisation time of
+    :func:`critical_slope` so that a network whose clamp load ramps up from zero (the
     bench protocol) is analysed while it slips, not at t = 0 when it is still open.
     """
     from judderlab.drivetrain.signals import breakpoints, evaluate
 
-    clutches = network.clutches
+    clutches = [c for c in network.clutches if clutch is None or c.name == clutch]
     if not clutches:
         return 0.0
     times = sorted({0.0, *(t for c in clutches for t in breakpoints(c.normal_force) if t >= 0)})
@@ -158,7 +159,8 @@ def critical_slope(
     clutch_states, sliding_speed :
         as in :func:`~judderlab.analysis.linear.linearize`. [-], [m/s]
     time : float, optional
-        linearisation time [s]; default :func:`slip_time` (every clamp load at its maximum).
+        linearisation time [s]; default :func:`slip_time` (the clamp load of ``clutch``,
+        or of every clutch, at its maximum).
     oscillatory : bool
         judge only oscillating modes (complex eigenvalues), the judder criterion. A real
         eigenvalue that turns positive is the slow drift of the slip speed of a
@@ -177,7 +179,7 @@ def critical_slope(
     """
     from scipy.optimize import brentq
 
-    t = slip_time(network) if time is None else time
+    t = slip_time(network, clutch) if time is None else time
     model = linearize(network, clutch_states=clutch_states, sliding_speed=sliding_speed, time=t)
     slipping = list(model.clutch_vectors)
     if clutch is None:
