@@ -64,10 +64,10 @@ class _Pipe:
         r_in, self._w = os.pipe()  # we write, chromium reads on fd 3
         self._r, w_out = os.pipe()  # chromium writes on fd 4, we read
 
-        # chromium expects the pipe on fds 3 and 4; sh moves them there (no preexec_fn, which
-        # is unsafe in a process with threads)
+        # chromium expects the pipe on fds 3 and 4; bash moves them there (dash takes only
+        # one-digit fds; no preexec_fn, which is unsafe in a process with threads)
         self.proc = subprocess.Popen(
-            ["/bin/sh", "-c", f'exec "$0" "$@" 3<&{r_in} 4>&{w_out}', chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+            [shutil.which("bash") or "/bin/bash", "-c", f'exec "$0" "$@" 3<&{r_in} 4>&{w_out}', chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
              "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-extensions",
              "--disable-default-apps", "--remote-debugging-pipe", f"--user-data-dir={user_dir}", "about:blank"],
             pass_fds=(r_in, w_out), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
