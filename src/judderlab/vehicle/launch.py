@@ -1,0 +1,446 @@
+"""Vehicle launch simulation: one launch, many launches as a batch, and their results.
+
+:func:`simulate_launch` glues plant (:class:`~judderlab.vehicle.preset.VehicleParameters`),
+protocol (:class:`~judderlab.vehicle.scenario.LaunchScenario`) and solver (the drivetrain
+engine's ``reference`` or ``batch`` integrator) and returns a :class:`LaunchResult`:
+the time series the thesis plots (Figs. 74-76), lock-up, dissipated energy, specific
+friction power, the judder metrics of the slip phase and the Table 2 rating.
+:func:`simulate_launches` runs many friction laws / parameter sets in one call on
+:func:`judderlab.drivetrain.simulate_batch`.
+
+Definitions (all SI):
+
+* **longitudinal acceleration** a = r_w * dw_vehicle/dt from the torque balance of the
+  vehicle node, (tau_half_shafts (or tau_tyre) + tau_road - m g sin(alpha) r_w) / J_vehicle:
+  the kinematic acceleration along the road (an accelerometer on the grade also reads
+  g sin(alpha) = 1.55 m/s^2 more, which the judder band-pass removes);
+* **slip phase** from the moment the car starts to move (the ``road`` brake's
+  breakaway, after the parking brake's release) to **lock-up**, the clutch's last
+  ``stick`` event (after it the clutch stays stuck to the end); while the driveline
+  judders the clutch may stick and break loose several times (stick-slip) before that;
+* **dissipated energy** the clutch's friction work (the engine's energy bookkeeping);
+* **specific friction power** q = |tau w_rel| / (i A), A = pi (r_a^2 - r_i^2) one
+  facing's area, in W/cm^2; regime from the peak (digest §3, Fig. 31; the same
+  convention as :func:`judderlab.identify.points.engagement_stats`);
+* **judder metrics** :func:`judderlab.vehicle.judder_metrics.judder_metrics` of the
+  acceleration over the slip phase, band half an octave each side of the first slipping
+  mode (:func:`judderlab.vehicle.modes.first_slipping_mode`); **rating** Table 2 of
+  the largest cycle's peak-to-peak (:func:`judderlab.vehicle.rating.judder_rating`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Literal, Sequence
+
+import numpy as np
+
+from judderlab.vehicle.scenario import (  # noqa: F401  (re-exported: the launch's typed steps)
+    ConstantTorque,
+    IdleController,
+    LaunchScenario,
+    ParkingBrake,
+    PedalRelease,
+)
+
+__all__ = ["LaunchScenario", "LaunchCase", "LaunchResult", "simulate_launch", "simulate_launches",
+           "launch_result", "ConstantTorque", "IdleController", "PedalRelease", "ParkingBrake"]
+
+# Result columns of the engine each launch needs.
+_OUTPUTS = ("engine.w", "disc.w", "gearbox.w", "vehicle.w", "vehicle.phi", "clutch.tau", "clutch.w_rel",
+            "clutch.mode", "clutch.F_n", "clutch.E", "road.tau", "road.E", "E_damper", "W_sources")
+
+
+@dataclass(frozen=True)
+class LaunchCase:
+    """One member of a batch of launches: a friction law, optionally another vehicle
+    (e.g. ``c180().replace(half_shaft_damping=2.0)``) or scenario, and a label."""
+
+    law: object
+    vehicle: object | None = None
+    scenario: LaunchScenario | None = None
+    label: str = ""
+
+
+@dataclass
+class LaunchResult:
+    """Result of one simulated launch.
+
+    Attributes
+    ----------
+    t : ndarray (n,)
+        time. [s]
+    series : dict of str -> ndarray (n,)
+        ``engine_speed``, ``disc_speed``, ``gearbox_speed``, ``wheel_speed`` [rad/s];
+        ``clutch_torque`` (on the disc) [N*m]; ``slip_speed`` engine - disc [rad/s];
+        ``sliding_speed`` at r_m [m/s]; ``clutch_mode`` (-1 slipping, 0 stuck, 2 open);
+        ``normal_force`` [N]; ``vehicle_speed`` [m/s]; ``acceleration`` [m/s^2];
+        ``acceleration_band`` the acceleration band-passed in the judder band [m/s^2]
+        (zero outside the slip phase's analysis window); ``friction_power`` [W].
+    units : dict of str -> str
+    status, message : str
+        the engine's status (``ok``, ``diverged``, ``tie-up``, ...) and why.
+    events : list of judderlab.drivetrain.result.Event
+    vehicle_name, law : str
+    motion_start_s : float or None
+        the car starts to move (``road`` breakaway). [s]
+    first_stick_s, lockup_time_s : float or None
+        first and last ``stick`` of the clutch (None: never locked). [s]
+    stick_count : int
+        clutch ``stick`` events (1 for a clean lock-up; more with stick-slip judder).
+    dissipated_energy_J : float
+        clutch friction work. [J]
+    road_energy_J, damper_loss_J, source_work_J : float
+        rolling-resistance and damper losses, work of engine and grade. [J]
+    energy_residual : float
+        (source work - kinetic - spring - losses) / source work, from the engine's own
+        bookkeeping (exact to round-off in the batch kernel). [-]
+    peak_specific_power_W_cm2, mean_specific_power_W_cm2 : float
+        peak and mean (energy / slip time) friction power per facing area. [W/cm^2]
+    power_regime : str
+        ``wear``, ``thermal destruction`` or ``fading`` of the peak (Fig. 31).
+    mode_hz : float
+        first slipping mode the judder band is centred on. [Hz]
+    judder : JudderMetrics or None
+        None when the car never moved or the slip phase is too short to measure.
+    rating : JudderRating or None
+    metadata : dict
+        judderlab version, solver and settings, vehicle and scenario, law.
+    """
+
+    t: np.ndarray
+    series: dict
+    units: dict
+    status: str
+    message: str
+    events: list
+    vehicle_name: str
+    law: str
+    motion_start_s: float | None
+    first_stick_s: float | None
+    lockup_time_s: float | None
+    stick_count: int
+    dissipated_energy_J: float
+    road_energy_J: float
+    damper_loss_J: float
+    source_work_J: float
+    energy_residual: float
+    peak_specific_power_W_cm2: float
+    mean_specific_power_W_cm2: float
+    power_regime: str
+    mode_hz: float
+    judder: object | None
+    rating: object | None
+    label: str = ""
+    metadata: dict = field(default_factory=dict)
+
+    def __getitem__(self, name):
+        return self.series[name]
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def accel_p2p_ms2(self) -> float | None:
+        """Largest cycle peak-to-peak acceleration in the judder band. [m/s^2]"""
+        return None if self.judder is None else float(self.judder.p2p_ms2)
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary (no time series): the keys of ``judderlab launch --json``."""
+        j, r = self.judder, self.rating
+        return {
+            "label": self.label,
+            "vehicle": self.vehicle_name,
+            "law": self.law,
+            "status": self.status,
+            "message": self.message,
+            "lockup_time_s": self.lockup_time_s,
+            "first_stick_s": self.first_stick_s,
+            "motion_start_s": self.motion_start_s,
+            "stick_count": self.stick_count,
+            "accel_p2p_ms2": self.accel_p2p_ms2,
+            "accel_p2p_median_ms2": None if j is None else _finite_or_none(j.p2p_median_ms2),
+            "judder_frequency_hz": None if j is None else _finite_or_none(j.frequency_hz),
+            "judder_band_hz": None if j is None else [float(x) for x in j.band_hz],
+            "judder_window_s": None if j is None else [float(x) for x in j.measured_s],
+            "judder_cycles": None if j is None else int(j.n_cycles),
+            "judder_status": "no slip phase" if j is None else j.status,
+            "mode_hz": self.mode_hz,
+            "rating_note": None if r is None else r.note,
+            "rating_index": None if r is None else r.index,
+            "verdict": None if r is None else r.verdict,
+            "noticed_by": None if r is None else r.noticed_by,
+            "rating_within_table": None if r is None else r.within_table,
+            "dissipated_energy_J": self.dissipated_energy_J,
+            "road_energy_J": self.road_energy_J,
+            "damper_loss_J": self.damper_loss_J,
+            "source_work_J": self.source_work_J,
+            "energy_residual": self.energy_residual,
+            "peak_specific_power_W_cm2": self.peak_specific_power_W_cm2,
+            "mean_specific_power_W_cm2": self.mean_specific_power_W_cm2,
+            "power_regime": self.power_regime,
+            "final_vehicle_speed_m_s": float(self.series["vehicle_speed"][-1]) if len(self.t) else None,
+            "events": [dict(time=e.time, component=e.component, kind=e.kind, mode=e.mode) for e in self.events],
+            "metadata": self.metadata,
+        }
+
+    def to_csv_text(self) -> str:
+        """The time series as CSV: a metadata comment line, a units comment line, header, rows."""
+        names = list(self.series)
+        head = "# " + json.dumps({"vehicle": self.vehicle_name, "law": self.law, **self.metadata},
+                                 default=str, sort_keys=True)
+        units = "# units: " + ",".join(["s"] + [self.units[n] for n in names])
+        data = np.column_stack([self.t] + [self.series[n] for n in names])
+        rows = [",".join(repr(float(x)) for x in row) for row in data]
+        return "\n".join([head, units, ",".join(["t"] + names), *rows]) + "\n"
+
+    def plot(self, axes=None):
+        """Speeds and acceleration over the launch (thesis Figs. 74-76); matplotlib is
+        imported here only. Returns the two axes."""
+        from judderlab.vehicle.plots import plot_launch
+
+        return plot_launch(self, axes=axes)
+
+
+def _finite_or_none(x):
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def _version():
+    from judderlab import __version__
+
+    return __version__
+
+
+def launch_result(sim, vehicle, law, network, *, mode_hz: float, label: str = "",
+                  metadata: dict | None = None) -> LaunchResult:
+    """A :class:`LaunchResult` from the engine's result of a launch network.
+
+    Parameters
+    ----------
+    sim : judderlab.drivetrain.result.SimulationResult
+        of ``vehicle_network(vehicle, law, scenario)`` with at least the columns the
+        launch needs (``engine.w``, ``disc.w``, ``gearbox.w``, ``vehicle.w``, ``clutch.*``,
+        ``road.tau``, ``road.E``, ``half_shafts.tau`` or ``tyre.tau``, ``E_damper``, ``W_sources``
+        and the angles and speeds of every inertia for the energy balance).
+    vehicle, law :
+        the plant and the clutch friction law it was built with.
+    network : judderlab.drivetrain.Network
+        the simulated network (its inertias and springs give the stored energy).
+    mode_hz : float
+        the first slipping mode, the judder band's centre. [Hz]
+    """
+    from judderlab.identify.points import friction_power_regime
+    from judderlab.friction.materials import describe_law
+    from judderlab.vehicle.judder_metrics import band_pass, judder_metrics
+    from judderlab.vehicle.rating import judder_rating
+
+    c = sim.columns
+    t = sim.t
+    tyre = vehicle.tyre_stiffness is not None
+    j_vehicle = vehicle.vehicle_inertia + (0.5 if tyre else 1.0) * vehicle.wheel_inertia
+    drive = c["tyre.tau"] if tyre else c["half_shafts.tau"]
+    accel = vehicle.wheel_radius * (drive + c["road.tau"] - vehicle.grade_torque) / j_vehicle
+    power = np.abs(c["clutch.tau"] * c["clutch.w_rel"])
+    series = {
+        "engine_speed": c["engine.w"],
+        "disc_speed": c["disc.w"],
+        "gearbox_speed": c["gearbox.w"],
+        "wheel_speed": c["wheels.w"] if tyre else c["vehicle.w"],
+        "clutch_torque": c["clutch.tau"],
+        "slip_speed": -c["clutch.w_rel"],
+        "sliding_speed": vehicle.mean_radius * np.abs(c["clutch.w_rel"]),
+        "clutch_mode": c["clutch.mode"],
+        "normal_force": c["clutch.F_n"],
+        "vehicle_speed": vehicle.wheel_radius * c["vehicle.w"],
+        "acceleration": accel,
+        "acceleration_band": np.zeros_like(accel),
+        "friction_power": power,
+    }
+    units = {"engine_speed": "rad/s", "disc_speed": "rad/s", "gearbox_speed": "rad/s", "wheel_speed": "rad/s",
+             "clutch_torque": "N*m", "slip_speed": "rad/s", "sliding_speed": "m/s", "clutch_mode": "-",
+             "normal_force": "N", "vehicle_speed": "m/s", "acceleration": "m/s^2",
+             "acceleration_band": "m/s^2", "friction_power": "W"}
+
+    sticks = [e.time for e in sim.events if e.component == "clutch" and e.kind == "stick"]
+    clutch_events = [e for e in sim.events if e.component == "clutch"]
+    locked = bool(clutch_events) and clutch_events[-1].kind == "stick"
+    lockup = clutch_events[-1].time if locked else None
+    moves = [e.time for e in sim.events if e.component == "road" and e.kind == "breakaway"]
+    closes = [e.time for e in sim.events if e.component == "clutch" and e.kind == "close"]
+    motion = moves[0] if moves else None
+
+    energy = float(c["clutch.E"][-1]) if len(t) else 0.0
+    road_energy = float(c["road.E"][-1]) if len(t) else 0.0
+    damper = float(c["E_damper"][-1]) if len(t) else 0.0
+    work = float(c["W_sources"][-1]) if len(t) else 0.0
+    stored = _stored_energy(sim, network)
+    residual = (work - stored - damper - energy - road_energy) / work if work else math.nan
+
+    area_cm2 = vehicle.surfaces * vehicle.friction_area * 1e4
+    peak_q = float(np.max(power)) / area_cm2 if len(t) else 0.0
+    slip_start = closes[0] if closes else 0.0
+    slip_end = lockup if lockup is not None else (float(t[-1]) if len(t) else 0.0)
+    slip_time = slip_end - slip_start
+    mean_q = energy / slip_time / area_cm2 if slip_time > 0 else math.nan
+
+    judder = rating = None
+    if motion is not None and len(t) >= 8:
+        end = lockup if lockup is not None else float(t[-1])
+        try:
+            judder = judder_metrics(t, accel, window=(motion, end), mode_hz=mode_hz)
+        except ValueError:
+            judder = None
+        if judder is not None:
+            if math.isfinite(judder.p2p_ms2):
+                rating = judder_rating(judder.p2p_ms2)
+            inside = (t >= judder.window_s[0]) & (t <= judder.window_s[1])
+            fs = judder.sample_rate_hz
+            series["acceleration_band"] = np.where(
+                inside, band_pass(accel, fs, judder.band_hz), 0.0)
+    law_text = describe_law(law)
+    meta = {**sim.metadata, **(metadata or {}), "vehicle": vehicle.name, "law": law_text,
+            "overall_ratio": vehicle.overall_ratio}
+    return LaunchResult(
+        t=t, series=series, units=units, status=sim.status, message=sim.message, events=list(sim.events),
+        vehicle_name=vehicle.name, law=law_text, motion_start_s=motion,
+        first_stick_s=sticks[0] if sticks else None, lockup_time_s=lockup, stick_count=len(sticks),
+        dissipated_energy_J=energy, road_energy_J=road_energy, damper_loss_J=damper, source_work_J=work,
+        energy_residual=float(residual), peak_specific_power_W_cm2=peak_q, mean_specific_power_W_cm2=mean_q,
+        power_regime=friction_power_regime(peak_q), mode_hz=float(mode_hz), judder=judder, rating=rating,
+        label=label, metadata=meta)
+
+
+def _stored_energy(sim, network) -> float:
+    """Change of kinetic and spring energy over the run, from the network's components. [J]"""
+    if not len(sim.t):
+        return math.nan
+    from judderlab.drivetrain.components import Inertia, SpringDamper
+
+    c = sim.columns
+    total = 0.0
+    for comp in network.components:
+        if isinstance(comp, Inertia) and f"{comp.name}.w" in c:
+            w = c[f"{comp.name}.w"]
+            total += 0.5 * comp.J * (w[-1] ** 2 - w[0] ** 2)
+        elif isinstance(comp, SpringDamper) and f"{comp.a}.phi" in c and f"{comp.b}.phi" in c:
+            twist = c[f"{comp.b}.phi"] - c[f"{comp.a}.phi"] - comp.phi_rel0
+            total += 0.5 * comp.stiffness * (twist[-1] ** 2 - twist[0] ** 2)
+    return total
+
+
+def _mode_hz(vehicle, law, scenario) -> float:
+    from judderlab.vehicle.modes import first_slipping_mode
+
+    return float(first_slipping_mode(vehicle, law, scenario).frequency_hz)
+
+
+def simulate_launch(vehicle, law, scenario: LaunchScenario | None = None, *,
+                    solver: Literal["batch", "reference"] = "batch", dt: float | None = None,
+                    label: str = "") -> LaunchResult:
+    """Simulate one launch of ``vehicle`` with clutch friction ``law``.
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+    law : FrictionLaw
+        mu(v), v the sliding speed at the mean radius [m/s].
+    scenario : LaunchScenario, optional
+        default ``LaunchScenario()``: constant engine torque 90 N*m from 2000 rpm, pedal
+        to 1/3 of the clamp load in 0.15 s, parking brake released when the clutch can
+        hold the car, 3.5 s at 1 ms.
+    solver : "batch" or "reference"
+        the fixed-step RK4 kernel (default) or the adaptive DOP853 reference with every
+        mode switch located.
+    dt : float, optional
+        kernel step [s] (batch solver; default min(1 ms, output interval, stable step)).
+
+    Returns
+    -------
+    LaunchResult
+        a run that diverges is reported by its ``status``, the series stop there.
+    """
+    from judderlab.drivetrain import simulate
+    from judderlab.vehicle.preset import vehicle_network
+
+    scenario = LaunchScenario() if scenario is None else scenario
+    net = vehicle_network(vehicle, law, scenario)
+    sim = simulate(net, t_end=scenario.t_end, output_interval=scenario.output_interval, solver=solver, dt=dt)
+    return launch_result(sim, vehicle, law, net, mode_hz=_mode_hz(vehicle, law, scenario), label=label,
+                         metadata={"scenario": _scenario_meta(scenario)})
+
+
+def simulate_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None = None, *,
+                      dt: float | None = None, progress=None) -> list[LaunchResult]:
+    """Simulate many launches as batches on :func:`judderlab.drivetrain.simulate_batch`.
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        the default vehicle of the cases.
+    cases : sequence of LaunchCase or friction laws
+        a bare law is ``LaunchCase(law)``. Cases whose networks share a topology (the
+        same law kind, tyre model and engine model) run as one batch.
+    scenario : LaunchScenario, optional
+        the default scenario of the cases; all cases must share t_end and output interval.
+    dt : float, optional
+        kernel step. [s]
+    progress : callable(done, total), optional
+
+    Returns
+    -------
+    list of LaunchResult, in the order of ``cases``.
+    """
+    from judderlab.drivetrain import compile_network, simulate_batch
+    from judderlab.errors import ModelError
+    from judderlab.vehicle.preset import vehicle_network
+
+    scenario = LaunchScenario() if scenario is None else scenario
+    items = [c if isinstance(c, LaunchCase) else LaunchCase(c) for c in cases]
+    if not items:
+        raise ModelError("no launch to simulate", field="cases")
+    resolved = []
+    for k, case in enumerate(items):
+        veh = case.vehicle or vehicle
+        sc = case.scenario or scenario
+        if (sc.t_end, sc.output_interval) != (scenario.t_end, scenario.output_interval):
+            raise ModelError("all launches of a batch share t_end and output_interval",
+                             field=f"cases.{k}.scenario")
+        resolved.append((veh, sc, vehicle_network(veh, case.law, sc)))
+    groups: dict = {}
+    for k, (_, _, net) in enumerate(resolved):
+        groups.setdefault(compile_network(net).topology_key(), []).append(k)
+    out: list = [None] * len(items)
+    for members in groups.values():
+        nets = [resolved[k][2] for k in members]
+        tyre = resolved[members[0]][0].tyre_stiffness is not None
+        outputs = list(_OUTPUTS) + (["tyre.tau", "wheels.w"] if tyre else ["half_shafts.tau"])
+        outputs += _phi_columns(nets[0])
+        batch = simulate_batch(nets, t_end=scenario.t_end, output_interval=scenario.output_interval, dt=dt,
+                               outputs=sorted(set(outputs)), progress=progress)
+        for j, k in enumerate(members):
+            veh, sc, net = resolved[k]
+            out[k] = launch_result(batch[j], veh, items[k].law, net, mode_hz=_mode_hz(veh, items[k].law, sc),
+                                   label=items[k].label or f"case{k + 1}",
+                                   metadata={"scenario": _scenario_meta(sc)})
+    return out
+
+
+def _scenario_meta(scenario) -> dict:
+    """The scenario as plain data for run records."""
+    from dataclasses import asdict
+
+    out = asdict(scenario)
+    out["engine"]["kind"] = type(scenario.engine).__name__
+    return out
+
+
+def _phi_columns(net) -> list:
+    from judderlab.drivetrain.components import Inertia
+
+    return [f"{c.name}.phi" for c in net.components if isinstance(c, Inertia)] + \
+        [f"{c.name}.w" for c in net.components if isinstance(c, Inertia)]

@@ -1,0 +1,75 @@
+"""Plots of vehicle launches (matplotlib imported inside the functions only).
+
+* :func:`plot_launch` - engine, gearbox and wheel speeds and the longitudinal
+  acceleration over a launch (thesis Figs. 74-76);
+* :func:`plot_judder_grid` - peak-to-peak acceleration over friction gradient and
+  driveline damping with the Table 2 verdict bands (the vehicle counterpart of
+  Maucher's Fig. 38).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["plot_launch", "plot_judder_grid"]
+
+_RPM = 60.0 / (2.0 * np.pi)
+
+
+def plot_launch(result, axes=None):
+    """Two stacked axes: speeds [rpm] and acceleration [m/s^2] over time [s].
+
+    The wheel speed is drawn multiplied by the overall ratio stored in the result's
+    metadata (as the gearbox input would turn with the clutch locked), so that lock-up
+    shows as the curves meeting. Returns the axes.
+    """
+    import matplotlib.pyplot as plt
+
+    if axes is None:
+        fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    ax_w, ax_a = axes
+    t = result.t
+    ax_w.plot(t, result["engine_speed"] * _RPM, label="engine")
+    ax_w.plot(t, result["gearbox_speed"] * _RPM, label="gearbox input")
+    ratio = result.metadata.get("overall_ratio")
+    if ratio:
+        ax_w.plot(t, result["wheel_speed"] * ratio * _RPM, "--", lw=0.8, label=f"wheels x {ratio:.2f}")
+    if result.lockup_time_s is not None:
+        for ax in axes:
+            ax.axvline(result.lockup_time_s, color="0.5", lw=0.8, ls=":")
+    ax_w.set_ylabel("speed [rpm]")
+    ax_w.legend(loc="best", fontsize="small")
+    ax_a.plot(t, result["acceleration"], lw=0.8, label="longitudinal acceleration")
+    if result.judder is not None:
+        lo, hi = result.judder.band_hz
+        ax_a.plot(t, result["acceleration_band"], lw=0.8, label=f"judder band {lo:.1f}-{hi:.1f} Hz")
+    ax_a.set_xlabel("t [s]")
+    ax_a.set_ylabel("acceleration [m/s^2]")
+    ax_a.legend(loc="best", fontsize="small")
+    title = f"{result.vehicle_name}: {result.law}"
+    if result.rating is not None:
+        title += (f"\n{result.accel_p2p_ms2:.2f} m/s^2 p-p at {result.judder.frequency_hz:.1f} Hz: "
+                  f"note {result.rating.note:g}, index {result.rating.index}, {result.rating.verdict}")
+    ax_w.set_title(title, fontsize="medium")
+    return axes
+
+
+def plot_judder_grid(grid, ax=None):
+    """Peak-to-peak acceleration [m/s^2] over friction gradient [s/m] (x) and half-shaft
+    damping [N*m*s/rad] (y), contoured at the Table 2 verdict limits. Returns the axes."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 5))
+    x, y = np.meshgrid(grid.gradients, grid.dampings, indexing="ij")
+    z = np.where(np.isfinite(grid.p2p_ms2), grid.p2p_ms2, np.nan)
+    mesh = ax.pcolormesh(x, y, z, shading="nearest", cmap="magma_r")
+    plt.colorbar(mesh, ax=ax, label="peak-to-peak acceleration [m/s^2]")
+    finite = z[np.isfinite(z)]
+    if finite.size and finite.max() > grid.acceptable_limit_ms2 > finite.min():
+        cs = ax.contour(x, y, z, levels=[grid.acceptable_limit_ms2], colors="w", linewidths=1.2)
+        ax.clabel(cs, fmt={grid.acceptable_limit_ms2: "acceptable limit"}, fontsize="small")
+    ax.set_xlabel("friction gradient mu' [s/m]")
+    ax.set_ylabel("half-shaft damping [N m s/rad]")
+    ax.set_title(f"{grid.vehicle_name}: judder onset (mu0 = {grid.mu0:g})", fontsize="medium")
+    return ax
