@@ -1,0 +1,69 @@
+"""``judderlab stability`` and ``judderlab map``, called in-process through judderlab.cli.main."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from judderlab.cli import main
+
+
+def test_stability_bench_json_gives_the_closed_form(capsys):
+    assert main(["stability", "--preset", "bench", "--law", "linear(mu0=0.5, slope=-0.003)", "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    factor = 2 * 1800.0 * 0.0845**2  # i F_n r_m^2 of the thesis bench
+    assert rec["critical_slope_s_per_m"] == pytest.approx(-0.033 / factor, rel=1e-6)
+    assert rec["margin_Nms"] == pytest.approx(0.033 - 0.003 * factor, rel=1e-6)
+    assert rec["stable"] is False
+    assert rec["modes"][0]["frequency_hz"] == pytest.approx(8.507, abs=1e-3)
+    assert rec["judderlab"] and rec["source"] == "preset bench"
+
+
+def test_stability_table_and_help(capsys):
+    assert main(["stability"]) == 0
+    out = capsys.readouterr().out
+    assert "critical gradient" in out and "stability margin" in out and "8.507" in out
+    assert main(["stability", "--help"]) == 0
+    assert "judderlab stability --preset bench" in capsys.readouterr().out
+
+
+def test_stability_bad_input_is_exit_2(capsys, tmp_path):
+    assert main(["stability", "--law", "linear(mu0=0.5, slope=oops)"]) == 2
+    assert "error:" in capsys.readouterr().err
+    assert main(["stability", "--clutch", "nope"]) == 2
+    assert "nope" in capsys.readouterr().err
+
+
+def test_map_writes_csv_json_png_and_matches_linear_verdicts(capsys, tmp_path):
+    out = tmp_path / "map"
+    argv = ["map", "--preset", "bench", "--x", "damping=0.02:0.3:4", "--y", "slope=-0.015:0.01:5",
+            "--out", str(out), "--json"]
+    assert main(argv) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["points"] == 20
+    # away from the boundary, the simulated and linear verdicts agree on every point of
+    # this coarse grid (no grid point lies within 5 % of the boundary)
+    assert summary["verdict_agreement"] == 1.0
+    for name in ("map.csv", "map.json", "map.png", "map_amplitude.png"):
+        assert (out / name).stat().st_size > 0
+    lines = (out / "map.csv").read_text().splitlines()
+    assert lines[0].startswith("# judderlab")
+    rows = list(csv.DictReader(lines[1:]))
+    assert len(rows) == 20 and {"damping", "slope", "growth_sim_per_s", "growth_linear_per_s"} <= set(rows[0])
+    # the linear growth is -(C + i F r^2 mu') / (2 J) on the bench
+    for r in rows:
+        c, s = float(r["damping"]), float(r["slope"])
+        expected = -(c + 2 * 1800.0 * 0.0845**2 * s) / (2 * 0.035)
+        assert float(r["growth_linear_per_s"]) == pytest.approx(expected, rel=1e-6, abs=1e-9)
+
+
+@pytest.mark.parametrize("axis, match", [
+    ("damping=0.1:0.2", "NAME=START:STOP:COUNT"),
+    ("warp=0:1:3", "unknown axis"),
+    ("damping=0.1:0.2:1", "at least 2"),
+])
+def test_map_bad_axis_is_exit_2(capsys, axis, match):
+    assert main(["map", "--x", axis, "--y", "slope=-0.01:0.01:3"]) == 2
+    assert match in capsys.readouterr().err
