@@ -85,8 +85,8 @@ def main(argv=None):
     rng = np.random.default_rng(2010)
     pick = rng.choice(ok, size=min(args.scipy, ok.size), replace=False)
     settings = {"RK45 max_step=1ms rtol=1e-6 (direct port of the fixed step)":
-                dict(method="RK45", rtol=1e-6, atol=1e-9, max_step=1e-3),
-                "RK45 rtol=1e-6 atol=1e-9 (adaptive)": dict(method="RK45", rtol=1e-6, atol=1e-9)}
+                {"method": "RK45", "rtol": 1e-6, "atol": 1e-9, "max_step": 1e-3},
+                "RK45 rtol=1e-6 atol=1e-9 (adaptive)": {"method": "RK45", "rtol": 1e-6, "atol": 1e-9}}
     rows = []
     n_points = X.size
     for name, opts in settings.items():
@@ -96,16 +96,16 @@ def main(argv=None):
         g_port = np.array([envelope_growth(t, th[None, :], 1.0 / p.frequency_hz, p.window)[0][0] for t, th in sols])
         err = float(np.max(np.abs(g_port - res.growth_sim.ravel()[pick])))
         per = dt / len(pick)
-        rows.append(dict(setting=name, seconds_per_engagement=per, map_seconds_extrapolated=per * n_points,
-                         speedup=per * n_points / t_map, max_growth_difference_per_s=err))
+        rows.append({"setting": name, "seconds_per_engagement": per, "map_seconds_extrapolated": per * n_points,
+                         "speedup": per * n_points / t_map, "max_growth_difference_per_s": err})
 
-    report = dict(
-        machine=f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+    report = {
+        "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
                 f"Python {platform.python_version()}",
-        points=n_points, map_seconds=t_map, target_seconds=60.0, met=t_map < 60.0,
-        linear_seconds=t_lin, verdict_agreement=agree,
-        status_counts={str(k): int(v) for k, v in zip(status, counts)}, scipy=rows,
-    )
+        "points": n_points, "map_seconds": t_map, "target_seconds": 60.0, "met": t_map < 60.0,
+        "linear_seconds": t_lin, "verdict_agreement": agree,
+        "status_counts": {str(k): int(v) for k, v in zip(status, counts)}, "scipy": rows,
+    }
     if args.json:
         print(json.dumps(report, indent=2))
         return 0
