@@ -1,14 +1,19 @@
 # judderlab — needs only python3 (with venv) and make.
 #   make test    create .venv if needed, install judderlab[test], run the tests
-#   make demo    simulate the wear-dynamometer example, run the virtual judder bench on
-#                the thesis materials, synthesise a KDK24 record of F8, identify it and
-#                bench the identified material; write demo-output/
+#   make demo    the whole pipeline on bundled data: simulate the wear-dynamometer example;
+#                synthesise KDK24 records of F6, F8, F9 from the shipped materials, identify
+#                them, run the virtual judder bench at 500 rpm on every condition of the
+#                shipped and identified materials, and write the HTML report
+#                (demo-output/report/report.html); the last line says where it is
 #   make bench   time the kernels (benchmarks/bench_kernel.py)
 
 PYTHON ?= python3
 VENV   := .venv
 STAMP  := $(VENV)/.installed
 DEMO   := demo-output/wear_dyno_engagement.csv
+MATERIALS  := src/judderlab/friction/data
+IDENTIFIED := demo-output/identify/F6_identified.toml demo-output/identify/F8_identified.toml \
+              demo-output/identify/F9_identified.toml
 
 .PHONY: venv test demo bench clean
 
@@ -26,13 +31,16 @@ test: venv
 
 demo: venv
 	$(VENV)/bin/judderlab simulate examples/wear_dyno_engagement.toml --out $(DEMO)
-	@echo "demo output written to $(CURDIR)/$(DEMO)"
-	$(VENV)/bin/judderlab bench --speed 200rpm --speed 500rpm --speed 800rpm --out demo-output/bench
-	@echo "virtual bench results (R factor table, time traces, plots) written to $(CURDIR)/demo-output/bench"
-	$(VENV)/bin/judderlab dyno-synth --material src/judderlab/friction/data/gregori2010_F8.toml --engagements 10 --seed 1 --out demo-output/identify/F8_dyno.tdms --overwrite
-	$(VENV)/bin/judderlab identify demo-output/identify/F8_dyno.tdms --out demo-output/identify/F8_identified.toml --overwrite
-	$(VENV)/bin/judderlab bench demo-output/identify/F8_identified.toml
-	@echo "synthetic KDK24 record, identified material and its bench run in $(CURDIR)/demo-output/identify"
+	@for m in F6 F8 F9; do \
+	  $(VENV)/bin/judderlab dyno-synth --material $(MATERIALS)/gregori2010_$$m.toml --engagements 10 --seed 1 \
+	    --out demo-output/identify/$${m}_dyno.tdms --overwrite && \
+	  $(VENV)/bin/judderlab identify demo-output/identify/$${m}_dyno.tdms \
+	    --out demo-output/identify/$${m}_identified.toml --overwrite --json > /dev/null || exit 1; \
+	done
+	$(VENV)/bin/judderlab bench $(MATERIALS)/gregori2010_F6.toml $(MATERIALS)/gregori2010_F8.toml \
+	  $(MATERIALS)/gregori2010_F9.toml $(IDENTIFIED) --speed 500rpm --out demo-output/bench
+	$(VENV)/bin/judderlab report demo-output/bench $(IDENTIFIED) --out demo-output/report
+	@echo "demo report: $(CURDIR)/demo-output/report/report.html"
 
 bench: venv
 	$(VENV)/bin/python benchmarks/bench_kernel.py
