@@ -278,6 +278,7 @@ def dyno_synth(
 _COMMAND_MODULES: tuple[str, ...] = (
     "judderlab.report.commands",
     "judderlab.analysis.commands",
+    "judderlab.programme.commands",
 )
 
 

@@ -1,0 +1,79 @@
+"""The ``judderlab programme`` command: arguments, table, files (imported lazily)."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+import warnings
+from pathlib import Path
+
+from judderlab.errors import ModelError
+
+__all__ = ["run_programme_command"]
+
+
+def run_programme_command(material_path, programme_path, engagements, seed, scheduler, workers, chunk_size, out,
+                          as_json) -> int:
+    from judderlab.friction.materials import load_material
+    from judderlab.friction.thermal_map import ExtrapolationWarning
+    from judderlab.programme.file import default_programme, load_programme
+    from judderlab.programme.runner import run_programme
+    from judderlab.progress import progress_callback
+
+    if scheduler is not None and workers is not None:
+        raise ModelError("give either --scheduler or --workers, not both", field="--scheduler")
+    inputs = [Path(material_path)] + ([Path(programme_path)] if programme_path else [])
+    if out is not None:
+        out = Path(out)
+        if out.exists() and not out.is_dir():
+            raise ModelError(f"{out} exists and is not a directory", field="--out")
+        for p in inputs:
+            if p.resolve() == out.resolve():
+                raise ModelError(f"{out} is an input file; judderlab never overwrites an input", field="--out")
+    material = load_material(material_path)
+    programme = load_programme(programme_path) if programme_path else default_programme()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ExtrapolationWarning)
+        with progress_callback("engagements") as progress:
+            result = run_programme(material, programme, engagements=engagements, seed=seed, scheduler=scheduler,
+                                   workers=workers, out=out, chunk_size=chunk_size, progress=progress)
+    notes = [str(w.message) for w in caught if issubclass(w.category, ExtrapolationWarning)]
+    result.metadata["inputs"] = [{"path": str(p), "sha256": hashlib.sha256(p.read_bytes()).hexdigest()}
+                                 for p in inputs]
+    result.metadata["command"] = "judderlab programme"
+    result.metadata["warnings"] = notes
+    stream = sys.stderr if as_json else sys.stdout
+    if as_json:
+        print(json.dumps(result.summary(), indent=2))
+    else:
+        _print_table(result)
+    for n in notes:
+        print(f"warning: {n}", file=stream)
+    if out is not None:
+        written = result.write(out, inputs=inputs)
+        m = result.metadata
+        print(f"results written to {out} ({len(written)} files; chunks: {m['chunks_computed']} computed, "
+              f"{m['chunks_reused']} reused)", file=stream)
+    return 0
+
+
+def _print_table(result):
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    m = result.metadata
+    title = (f"{result.material}: {m['programme']} - {m['engagements']:,} engagements, seed {m['seed']}, "
+             f"{m['programme_hours']:.0f} h of bench time, {m['seconds_total']:.1f} s ({m['backend']})")
+    t = Table(title=escape(title))
+    for col in ("stage", "rpm", "plate °C", "n", "R median", "R p05..p95", "P(judder)", "95 % CI"):
+        t.add_column(col, justify="left" if col == "stage" else "right")
+    for s in result.stages:
+        t.add_row(escape(s.stage), f"{s.speed_rpm:g}", f"{s.plate_median_degC:.0f}", f"{s.engagements:,}",
+                  f"{s.R_median_Nms:+.3f}", f"{s.R_p05_Nms:+.3f}..{s.R_p95_Nms:+.3f}",
+                  f"{100 * s.share_judder_prone:.1f} %",
+                  f"{100 * s.share_judder_prone_low95:.1f}-{100 * s.share_judder_prone_high95:.1f} %")
+    Console().print(t)
+    print("R in N*m*s/rad; P(judder): share of engagements with R >= 0.10 N*m*s/rad (judder-prone); per-stage "
+          "laws and temperatures in stages.csv (--out)")

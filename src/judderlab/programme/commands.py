@@ -1,0 +1,65 @@
+"""``judderlab programme`` (stdlib + typer only at module level; the work is in cli_impl)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``programme`` to the judderlab CLI."""
+
+    @app.command()
+    def programme(
+        material: Annotated[Path, typer.Argument(
+            metavar="MATERIAL.toml", exists=True, dir_okay=False, readable=True,
+            help="Material file whose temperature conditions (60C, 150C, 250C, after-cooling-...) "
+                 "give the friction map mu(v, T).")],
+        programme_file: Annotated[Path | None, typer.Option(
+            "--programme", metavar="P.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Programme file (stages of speed, target temperature, engagements, pause, cooling; "
+                 "see docs/programme.md). Default: the thesis-like 60,000-engagement programme.")] = None,
+        engagements: Annotated[int | None, typer.Option(
+            "--engagements", "-n", metavar="N", min=1, show_default=False,
+            help="Total engagements, shared out over the stages in proportion.")] = None,
+        seed: Annotated[int | None, typer.Option(
+            "--seed", metavar="S", min=0, show_default=False,
+            help="Seed of the friction-law scatter (default: the programme's).")] = None,
+        scheduler: Annotated[str | None, typer.Option(
+            "--scheduler", metavar="ADDR", show_default=False,
+            help="Run the chunks on this Dask scheduler, e.g. tcp://10.0.0.5:8786.")] = None,
+        workers: Annotated[int | None, typer.Option(
+            "--workers", metavar="N", min=1, show_default=False,
+            help="Run the chunks on a local Dask cluster of N worker processes (loopback).")] = None,
+        chunk_size: Annotated[int | None, typer.Option(
+            "--chunk-size", metavar="N", min=1, show_default=False,
+            help="Engagements per task (default: the programme's; never changes the numbers).")] = None,
+        out: Annotated[Path | None, typer.Option(
+            "--out", "-o", metavar="DIR", show_default=False,
+            help="Write stages.csv/json, engagements.csv, run.json and the finished chunks to DIR; "
+                 "a repeated or interrupted run resumes from the chunks there.")] = None,
+        as_json: Annotated[bool, typer.Option(
+            "--json", help="Print the metadata and one record per stage as JSON on stdout.")] = False,
+    ) -> None:
+        """Bench programme as a digital twin: thousands of engagements with clutch heating.
+
+        Runs a judder-bench programme (thesis §5: 60,000 engagements at 200/500/800 rpm and
+        about 60/150/250 °C) on the virtual bench: the pressure plate heats with each
+        engagement's friction energy and cools between them, the friction law follows its
+        temperature (and the after-cooling state), and each engagement's law scatters, so
+        each stage gives a distribution of R and a probability of judder (R >= 0.10 Nms).
+
+        \b
+        Examples:
+          judderlab programme src/judderlab/friction/data/gregori2010_F6.toml
+          judderlab programme F6.toml --engagements 6000 --seed 3 --json
+          judderlab programme F6.toml --programme my_programme.toml --out prog-out
+          judderlab programme F6.toml --workers 2 --out prog-out
+          judderlab programme F6.toml --scheduler tcp://127.0.0.1:8786
+        """
+        from judderlab.programme.cli_impl import run_programme_command
+
+        run_programme_command(material, programme_file, engagements, seed, scheduler, workers, chunk_size, out,
+                              as_json)

@@ -1,0 +1,267 @@
+"""Results of a bench programme: per-engagement arrays, per-stage statistics, files."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["ProgrammeResult", "StageSummary", "stage_statistics", "wilson_interval", "STAGE_KEYS"]
+
+R_THRESHOLD = 0.10  # [N*m*s/rad] thesis §5.2 (judderlab.bench.r_factor.R_THRESHOLD)
+R_MARGINAL = 0.05   # [N*m*s/rad] lower end of the vehicle-driveline damping range (judderlab.bench.r_factor)
+
+STAGE_KEYS = (
+    "stage", "speed_rpm", "target_degC", "engagements", "warmup_engagements", "judder_prone", "share_judder_prone",
+    "share_judder_prone_low95", "share_judder_prone_high95", "share_marginal", "not_measurable", "R_median_Nms",
+    "R_p25_Nms", "R_p75_Nms", "R_p05_Nms", "R_p95_Nms", "R_std_Nms", "R_lin_median_Nms", "plate_median_degC",
+    "plate_min_degC", "plate_max_degC", "flywheel_median_degC", "energy_median_J", "after_cooling_share",
+    "clamped", "conditions", "start_h", "end_h", "wait_h",
+)
+
+
+def wilson_interval(k: int, n: int, z: float = 1.959964):
+    """Wilson score interval of a binomial share k/n (95 % by default); (nan, nan) for n = 0."""
+    if n == 0:
+        return math.nan, math.nan
+    p = k / n
+    d = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / d
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+@dataclass(frozen=True)
+class StageSummary:
+    """Distribution of R over one stage's engagements.
+
+    Shares are over the stage's measured engagements: judder-prone = the bench's verdict
+    (R >= 0.10 N*m*s/rad, or not measurable beyond the design limit), with its 95 % Wilson
+    interval (the probability of judder at that stage); marginal = 0.05 <= R < 0.10.
+    R quantiles over the measurable engagements [N*m*s/rad]; temperatures [degC] at the
+    engagements' start; times on the programme clock [h].
+    """
+
+    stage: str
+    speed_rpm: float
+    target_degC: float
+    engagements: int
+    warmup_engagements: int
+    judder_prone: int
+    share_judder_prone: float
+    share_judder_prone_low95: float
+    share_judder_prone_high95: float
+    share_marginal: float
+    not_measurable: int
+    R_median_Nms: float
+    R_p25_Nms: float
+    R_p75_Nms: float
+    R_p05_Nms: float
+    R_p95_Nms: float
+    R_std_Nms: float
+    R_lin_median_Nms: float
+    plate_median_degC: float
+    plate_min_degC: float
+    plate_max_degC: float
+    flywheel_median_degC: float
+    energy_median_J: float
+    after_cooling_share: float
+    clamped: int
+    conditions: str
+    start_h: float
+    end_h: float
+    wait_h: float
+
+    def to_record(self) -> dict:
+        return {k: _plain(getattr(self, k)) for k in STAGE_KEYS}
+
+
+def _plain(v):
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v) if math.isfinite(v) else None
+    return v
+
+
+def stage_statistics(R, verdict, *, R_lin=None, plate=None, flywheel=None, energy=None, after_cooling=None,
+                     clamped=None, labels=None):
+    """Summary numbers of one stage (see :class:`StageSummary`); arrays over its engagements."""
+    R = np.asarray(R, dtype=float)
+    verdict = np.asarray(verdict)
+    n = R.size
+    ok = np.isfinite(R)
+    prone = int(np.sum(verdict == 1))
+    q = np.percentile(R[ok], [5, 25, 50, 75, 95]) if ok.any() else np.full(5, np.nan)
+    lo, hi = wilson_interval(prone, n)
+
+    def med(x):
+        return float(np.median(x)) if x is not None and np.size(x) else math.nan
+
+    counts = {}
+    if labels is not None:
+        names, c = np.unique(np.asarray(labels), return_counts=True)
+        counts = dict(zip(names.tolist(), c.tolist()))
+    return dict(
+        engagements=n, judder_prone=prone, share_judder_prone=prone / n if n else math.nan,
+        share_judder_prone_low95=lo, share_judder_prone_high95=hi,
+        share_marginal=float(np.mean((R >= R_MARGINAL) & (R < R_THRESHOLD))) if n else math.nan,
+        not_measurable=int(np.sum(~ok)), R_median_Nms=float(q[2]), R_p25_Nms=float(q[1]), R_p75_Nms=float(q[3]),
+        R_p05_Nms=float(q[0]), R_p95_Nms=float(q[4]), R_std_Nms=float(np.std(R[ok])) if ok.any() else math.nan,
+        R_lin_median_Nms=med(R_lin), plate_median_degC=med(plate),
+        plate_min_degC=float(np.min(plate)) if plate is not None and n else math.nan,
+        plate_max_degC=float(np.max(plate)) if plate is not None and n else math.nan,
+        flywheel_median_degC=med(flywheel), energy_median_J=med(energy),
+        after_cooling_share=float(np.mean(after_cooling)) if after_cooling is not None and n else math.nan,
+        clamped=int(np.sum(clamped)) if clamped is not None else 0,
+        conditions="; ".join(f"{k} x{v}" for k, v in sorted(counts.items(), key=lambda kv: -kv[1])),
+    )
+
+
+@dataclass
+class ProgrammeResult:
+    """Result of :func:`judderlab.programme.run_programme`.
+
+    Attributes
+    ----------
+    stages : list of StageSummary
+    engagements : dict of ndarray
+        one entry per engagement, time order: ``stage`` (index), ``speed_rpm``,
+        ``time_h`` (programme clock at its start), ``plate_degC``, ``flywheel_degC``
+        (temperatures at its start), ``peak_degC`` (highest plate temperature so far),
+        ``after_cooling`` (an after-cooling law applied), ``clamped`` (the map was asked
+        outside its range), ``condition`` (label: "60C", "60C..150C",
+        "after-cooling-250C"), ``mu_op`` (mu at v_op), ``dmu_dv_s_m`` (gradient at v_op),
+        ``energy_J``, ``R_Nms``, ``R_lin_Nms``, ``R_logdec_Nms``, ``verdict`` (1
+        judder-prone, 0 low sensitivity, -1 not measurable), ``converged``, ``level``,
+        ``damping_Nms``.
+    metadata : dict
+        version, inputs (material, programme, seed, thermal and facing parameters,
+        scatter), chunking and backend, wall times [s].
+    """
+
+    material: str
+    programme: object
+    stages: list
+    engagements: dict
+    metadata: dict = field(default_factory=dict)
+
+    def __len__(self):
+        return int(self.engagements["R_Nms"].size)
+
+    @classmethod
+    def build(cls, *, material, programme, schedule, labels, label_table, clamped, mu0, gradient, laws, v_op,
+              bench, metadata):
+        rpm = schedule.speed * 60.0 / (2.0 * math.pi)
+        if laws is None:
+            mu_op = mu0 + gradient * v_op
+            slope = gradient
+        else:
+            mu_op = np.array([float(law.mu(v)) for law, v in zip(laws, v_op.tolist())])
+            slope = np.array([float(law.dmu_dv(v)) for law, v in zip(laws, v_op.tolist())])
+        cond = np.asarray(label_table, dtype=object)[labels]
+        eng = {
+            "stage": schedule.stage.copy(), "speed_rpm": rpm, "time_h": schedule.time / 3600.0,
+            "plate_degC": schedule.plate, "flywheel_degC": schedule.flywheel, "peak_degC": schedule.peak,
+            "after_cooling": schedule.applies >= 0, "clamped": clamped, "condition": cond, "mu_op": mu_op,
+            "dmu_dv_s_m": slope, "energy_J": schedule.energy, "R_Nms": bench["R"], "R_lin_Nms": bench["R_lin"],
+            "R_logdec_Nms": bench["R_logdec"], "verdict": bench["verdict"], "converged": bench["converged"],
+            "level": bench["level"], "damping_Nms": bench["damping"],
+        }
+        stages = []
+        for s, stage in enumerate(programme.stages):
+            sel = schedule.stage == s
+            st = stage_statistics(eng["R_Nms"][sel], eng["verdict"][sel], R_lin=eng["R_lin_Nms"][sel],
+                                  plate=eng["plate_degC"][sel], flywheel=eng["flywheel_degC"][sel],
+                                  energy=eng["energy_J"][sel], after_cooling=eng["after_cooling"][sel],
+                                  clamped=clamped[sel], labels=cond[sel])
+            stages.append(StageSummary(stage=stage.name, speed_rpm=stage.speed_rpm, target_degC=stage.temperature,
+                                       warmup_engagements=schedule.warmups[s], start_h=schedule.start[s] / 3600.0,
+                                       end_h=schedule.end[s] / 3600.0, wait_h=schedule.wait[s] / 3600.0, **st))
+        metadata = dict(metadata)
+        metadata["programme_hours"] = schedule.end[-1] / 3600.0 if schedule.end else 0.0
+        return cls(material=material.name, programme=programme, stages=stages, engagements=eng, metadata=metadata)
+
+    # --- views ---------------------------------------------------------------------------
+    def stage_records(self) -> list[dict]:
+        """One flat dict per stage (keys: STAGE_KEYS; NaN as None)."""
+        return [s.to_record() for s in self.stages]
+
+    def share_judder_prone(self) -> np.ndarray:
+        """Share of judder-prone engagements per stage. [-]"""
+        return np.array([s.share_judder_prone for s in self.stages])
+
+    def summary(self) -> dict:
+        """JSON-ready: metadata and the stage records."""
+        return {"metadata": _json_ready(self.metadata), "stages": self.stage_records()}
+
+    def engagement_csv_text(self) -> str:
+        """All engagements as CSV (header line with units in the column names)."""
+        e = self.engagements
+        cols = list(e)
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(cols)
+        stage_names = [s.stage for s in self.stages]
+        arrays = [e[c] for c in cols]
+        for row in zip(*(a.tolist() for a in arrays)):
+            out = []
+            for c, v in zip(cols, row):
+                if c == "stage":
+                    out.append(stage_names[v])
+                elif isinstance(v, bool):
+                    out.append(int(v))
+                elif isinstance(v, float):
+                    out.append(repr(v) if math.isfinite(v) else "")
+                else:
+                    out.append(v)
+            w.writerow(out)
+        return buf.getvalue()
+
+    def stage_csv_text(self) -> str:
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=list(STAGE_KEYS), lineterminator="\n")
+        w.writeheader()
+        for r in self.stage_records():
+            w.writerow({k: ("" if v is None else v) for k, v in r.items()})
+        return buf.getvalue()
+
+    def write(self, out, *, inputs=()) -> list:
+        """Write ``stages.csv``, ``stages.json``, ``engagements.csv`` and ``run.json`` to
+        ``out`` (atomically; an output path that is an input is refused)."""
+        from pathlib import Path
+
+        from judderlab.atomic import write_text_atomic
+        from judderlab.errors import ModelError
+
+        out = Path(out)
+        files = {
+            "stages.csv": self.stage_csv_text(),
+            "stages.json": json.dumps(self.stage_records(), indent=2) + "\n",
+            "engagements.csv": self.engagement_csv_text(),
+            "run.json": json.dumps(_json_ready(self.metadata), indent=2) + "\n",
+        }
+        resolved = set()
+        for p in inputs:
+            try:
+                resolved.add(Path(p).resolve())
+            except OSError:
+                pass
+        for name in files:
+            if (out / name).resolve() in resolved:
+                raise ModelError(f"{out / name} is an input file; judderlab never overwrites an input", field="--out")
+        return [write_text_atomic(out / name, text) for name, text in files.items()]
+
+
+def _json_ready(value):
+    if isinstance(value, dict):
+        return {str(k): _json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v) for v in value]
+    return _plain(value)

@@ -1,0 +1,339 @@
+"""Run a bench programme: the temperature history first, then the engagements in chunks.
+
+:func:`run_programme` glues the friction map (:mod:`judderlab.friction.thermal_map`),
+the thermal time line (:mod:`judderlab.programme.schedule`), the virtual bench
+(:func:`judderlab.bench.run_bench`, the batched kernel) and the scale-out backends
+(:mod:`judderlab.scaleout`):
+
+1. the programme's temperature history and facing states are advanced engagement by
+   engagement (closed form, in-process, milliseconds per thousand engagements);
+2. every engagement gets its friction law: the map's law at its plate temperature (or
+   the after-cooling law in force), plus its scatter;
+3. the engagements are cut into chunks of ``chunk_size`` (in time order); each chunk is
+   one task, a pure function of its payload (laws, speeds, bench settings) computed by
+   ``run_bench`` in-process or on Dask workers; with ``out`` each finished chunk is
+   written to ``out/chunks/`` and reused on a later run with the same inputs;
+4. R, the verdict and the per-stage statistics are assembled
+   (:class:`~judderlab.programme.result.ProgrammeResult`).
+
+The numbers depend on the material, the programme (stages, scatter, seed, bench and
+thermal settings) and the engagement count only, never on the chunk size, the backend or
+the number of workers: the random draws are made per stage in step 1, and all laws of a
+programme are brought to one friction-law family before chunking, so that every chunk
+runs the same kernel arithmetic.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from judderlab.errors import ModelError
+from judderlab.friction.laws import LinearFriction, PolynomialFriction, TableFriction
+
+__all__ = ["run_programme", "compute_chunk", "ChunkPayload", "DEFAULT_CHUNK_SIZE"]
+
+DEFAULT_CHUNK_SIZE = 5000
+_VERDICT_CODE = {"judder-prone": 1, "low judder sensitivity": 0, "not measurable": -1}
+
+
+@dataclass(frozen=True)
+class ChunkPayload:
+    """One task: consecutive engagements of a programme.
+
+    start : index of the first engagement; speeds [rad/s]; either ``mu0`` and
+    ``gradient`` arrays (linear laws, compact) or ``laws`` (a tuple of friction laws);
+    the bench settings (``damping`` None = escalate, ``dt``, ``output_interval`` [s],
+    ``estimator``) and set-up (``parameters``, ``protocol``).
+    """
+
+    start: int
+    speeds: np.ndarray
+    mu0: np.ndarray | None
+    gradient: np.ndarray | None
+    laws: tuple | None
+    damping: float | None
+    dt: float
+    output_interval: float
+    estimator: str
+    threshold: float
+    parameters: object
+    protocol: object
+
+    def __len__(self):
+        return int(self.speeds.size)
+
+    def key(self) -> str:
+        from judderlab import __version__
+        from judderlab.scaleout import payload_key
+
+        laws = "linear" if self.laws is None else repr(self.laws)
+        return payload_key("programme-chunk-1", __version__, self.start, self.speeds, self.mu0, self.gradient, laws,
+                           self.damping, self.dt, self.output_interval, self.estimator, self.threshold,
+                           repr(self.parameters), repr(self.protocol))
+
+
+def compute_chunk(payload: ChunkPayload, threads: int | None = None) -> dict:
+    """Simulate one chunk on the virtual bench; per-engagement arrays.
+
+    Returns
+    -------
+    dict of ndarray
+        ``R``, ``R_lin``, ``R_logdec``, ``C_coupled``, ``C_free`` [N*m*s/rad];
+        ``verdict`` (1 judder-prone, 0 low sensitivity, -1 not measurable);
+        ``converged`` (bool); ``level`` (damping level, 1..11); ``damping`` [N*m*s/rad].
+    """
+    from judderlab.bench import BenchCase, run_bench
+
+    n = len(payload)
+    if payload.laws is None:
+        laws = [LinearFriction(float(a), float(b)) for a, b in zip(payload.mu0.tolist(), payload.gradient.tolist())]
+    else:
+        laws = list(payload.laws)
+    cases = [BenchCase("programme", str(payload.start + k), laws[k], float(w))
+             for k, w in enumerate(payload.speeds.tolist())]
+    res = run_bench(cases, parameters=payload.parameters, protocol=payload.protocol, damping=payload.damping,
+                    estimator=payload.estimator, strategy="sequential" if payload.damping is None else "all-levels",
+                    dt=payload.dt, output_interval=payload.output_interval, traces=False,
+                    threshold=payload.threshold, threads=threads)
+    c = res.cases
+    return {
+        "R": np.array([x.R for x in c], dtype=float),
+        "R_lin": np.array([x.R_lin for x in c], dtype=float),
+        "R_logdec": np.array([x.R_logdec for x in c], dtype=float),
+        "C_coupled": np.array([x.C_coupled for x in c], dtype=float),
+        "C_free": np.array([x.C_free for x in c], dtype=float),
+        "verdict": np.array([_VERDICT_CODE[x.verdict] for x in c], dtype=np.int8),
+        "converged": np.array([x.converged for x in c], dtype=bool),
+        "level": np.array([x.level for x in c], dtype=np.int16),
+        "damping": np.array([x.damping for x in c], dtype=float),
+        "n": np.array(n),
+    }
+
+
+# --- laws per engagement ---------------------------------------------------------------------
+def _all_linear(fmap) -> bool:
+    return all(isinstance(law, LinearFriction) for law in fmap.laws) and \
+        all(isinstance(law, LinearFriction) for _, _, law in fmap.after_cooling)
+
+
+def _linear_coefficients(fmap, plate, applies):
+    """mu0 and gradient per engagement by the map's rule, vectorised (linear laws only)."""
+    ts = np.asarray(fmap.temperatures, dtype=float)
+    m0 = np.array([law.mu0 for law in fmap.laws])
+    g = np.array([law.gradient for law in fmap.laws])
+    mu0 = np.interp(plate, ts, m0)  # linear between the conditions, held constant outside
+    grad = np.interp(plate, ts, g)
+    for k, (_, _, law) in enumerate(fmap.after_cooling):
+        sel = applies == k
+        mu0[sel] = law.mu0
+        grad[sel] = law.gradient
+    return mu0, grad
+
+
+def _labels(fmap, plate, applies):
+    """Label index per engagement into a label table (condition names, 'A..B', after-cooling names)."""
+    ts = np.asarray(fmap.temperatures, dtype=float)
+    names = list(fmap.names)
+    table = names + [f"{a}..{b}" for a, b in zip(names, names[1:])] + [n for _, n, _ in fmap.after_cooling]
+    k = np.searchsorted(ts, plate, side="right") - 1  # condition at or below
+    idx = np.where(k < 0, 0, k)
+    between = (k >= 0) & (k < ts.size - 1) & (plate > ts[np.clip(k, 0, ts.size - 1)])
+    idx = np.where(between, len(names) + k, np.clip(k, 0, ts.size - 1))
+    ac = applies >= 0
+    idx = np.where(ac, len(names) + max(len(names) - 1, 0) + applies, idx)
+    clamped = ~ac & ((plate < ts[0]) | (plate > ts[-1]))
+    return np.asarray(idx, dtype=np.int16), table, clamped
+
+
+def _harmonise(laws):
+    """Bring laws to one kernel family (so every chunk runs the same arithmetic)."""
+    kinds = {type(law) for law in laws}
+    if kinds <= {LinearFriction, PolynomialFriction} and PolynomialFriction in kinds:
+        size = max(2 if isinstance(law, LinearFriction) else len(law.coefficients) for law in laws)
+        out = []
+        for law in laws:
+            c = (law.mu0, law.gradient) if isinstance(law, LinearFriction) else tuple(law.coefficients)
+            out.append(PolynomialFriction(tuple(float(x) for x in c) + (0.0,) * (size - len(c))))
+        return out
+    if TableFriction in kinds:
+        laws = [law if isinstance(law, TableFriction) else _as_table(law) for law in laws]
+        size = max(len(law.speeds) for law in laws)
+        out = []
+        for law in laws:
+            s, m = list(law.speeds), list(law.mu_values)
+            top = s[-1]
+            for k in range(size - len(s)):  # the law holds mu beyond its last node anyway
+                s.append(top + 1.0 + k)
+                m.append(m[-1])
+            out.append(TableFriction(tuple(s), tuple(m)))
+        return out
+    if len(kinds) > 1:
+        return [_as_table(law) for law in laws]
+    return list(laws)
+
+
+def _as_table(law, speed=12.0, points=49):
+    v = np.linspace(0.0, speed, points)
+    return TableFriction(tuple(float(x) for x in v), tuple(float(m) for m in np.asarray(law.mu(v), dtype=float)))
+
+
+# --- the run -----------------------------------------------------------------------------
+def run_programme(material, programme=None, *, engagements: int | None = None, seed: int | None = None,
+                  scheduler: str | None = None, workers: int | None = None, client=None, out=None,
+                  chunk_size: int | None = None, threads: int | None = None, parameters=None, protocol=None,
+                  progress=None, on_chunk=None):
+    """Run a bench programme on a material.
+
+    Parameters
+    ----------
+    material : Material
+        its conditions give the friction map mu(v, T) (see thermal_map).
+    programme : Programme, optional
+        default: the thesis-like 60,000-engagement programme.
+    engagements : int, optional
+        total engagements, shared out over the stages in proportion.
+    seed : int, optional
+        overrides the programme's seed.
+    scheduler, workers, client :
+        scale-out backend (see :func:`judderlab.scaleout.run_tasks`); default in-process.
+    out : path, optional
+        directory for finished chunks (``out/chunks``; reused on resume). The result
+        files are written by :meth:`ProgrammeResult.write`.
+    chunk_size : int, optional
+        engagements per task (default: the programme's ``[bench] chunk_size``).
+    threads : int, optional
+        kernel threads per task (default: all cores in-process, 1 on Dask workers).
+    parameters : BenchParameters, optional
+    protocol : EngagementProtocol, optional
+    progress : callable(done, total), optional
+        called per finished chunk (engagements done, total).
+    on_chunk : callable(index, result), optional
+        called as each chunk finishes.
+
+    Returns
+    -------
+    ProgrammeResult
+    """
+    from dataclasses import replace
+
+    from judderlab.bench import BenchParameters, EngagementProtocol
+    from judderlab.friction.thermal_map import ExtrapolationWarning, friction_map
+    from judderlab.programme.file import default_programme, scale_engagements
+    from judderlab.programme.result import ProgrammeResult
+    from judderlab.programme.schedule import plan_programme, scatter_law
+    from judderlab.scaleout import ChunkStore, chunk_bounds, run_tasks
+    from judderlab.thermal import shipped_thermal
+
+    t0 = time.perf_counter()
+    programme = default_programme() if programme is None else programme
+    if engagements is not None:
+        programme = scale_engagements(programme, engagements)
+    if seed is not None:
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ModelError(f"expected a whole number >= 0, got {seed!r}", field="--seed")
+        programme = replace(programme, seed=seed)
+    parameters = BenchParameters() if parameters is None else parameters
+    protocol = EngagementProtocol() if protocol is None else protocol
+    thermal = shipped_thermal().with_(**programme.thermal)
+    fmap = friction_map(material, cooled_below=programme.facing.cooled_below,
+                        stress_margin=programme.facing.stress_margin)
+    sched = plan_programme(fmap, programme, thermal, parameters, protocol)
+    t_plan = time.perf_counter()
+
+    label_idx, label_table, clamped = _labels(fmap, sched.plate, sched.applies)
+    if clamped.any():
+        lo, hi = fmap.range
+        warnings.warn(f"{material.name}: {int(clamped.sum())} engagement(s) at plate temperatures outside the "
+                      f"conditions' range {lo:g} .. {hi:g} degC; the nearest condition's law was used "
+                      f"(no extrapolation)", ExtrapolationWarning, stacklevel=2)
+    linear = _all_linear(fmap)
+    if linear:
+        mu0, grad = _linear_coefficients(fmap, sched.plate, sched.applies)
+        mu0 = mu0 + sched.d_mu0
+        grad = grad + sched.d_gradient
+        laws = None
+    else:
+        base, _, _ = fmap.laws_at(sched.plate, sched.applies) if not clamped.any() else _quiet_laws(fmap, sched)
+        laws = _harmonise([scatter_law(law, a, b) for law, a, b in
+                           zip(base, sched.d_mu0.tolist(), sched.d_gradient.tolist())])
+        mu0 = grad = None
+    v_op = parameters.mean_radius * sched.speed
+    _check_positive(mu0, grad, laws, v_op, material)
+
+    size = programme.bench.chunk_size if chunk_size is None else int(chunk_size)
+    bounds = chunk_bounds(len(sched), size)
+    from judderlab.bench.r_factor import R_THRESHOLD
+
+    payloads = [ChunkPayload(start=a, speeds=sched.speed[a:b].copy(),
+                             mu0=None if laws is not None else mu0[a:b].copy(),
+                             gradient=None if laws is not None else grad[a:b].copy(),
+                             laws=None if laws is None else tuple(laws[a:b]), damping=programme.bench.damping,
+                             dt=programme.bench.dt, output_interval=programme.bench.output_interval,
+                             estimator=programme.bench.estimator, threshold=R_THRESHOLD, parameters=parameters,
+                             protocol=protocol)
+                for a, b in bounds]
+    keys = [p.key() for p in payloads]
+    store = ChunkStore(Path(out) / "chunks") if out is not None else None
+    distributed = client is not None or scheduler is not None or workers is not None
+    task_threads = threads if threads is not None else (1 if distributed else None)
+
+    def chunk_progress(done, total):
+        if progress is not None:
+            progress(sum(len(payloads[i]) for i in range(done)) if done < total else len(sched), len(sched))
+
+    t_run = time.perf_counter()
+    results, info = run_tasks(compute_chunk, payloads, keys=keys, store=store, scheduler=scheduler,
+                              workers=workers, client=client, kwargs={"threads": task_threads},
+                              progress=chunk_progress if progress is not None else None, on_result=on_chunk)
+    t_done = time.perf_counter()
+    merged = {k: np.concatenate([r[k] for r in results]) for k in results[0] if k != "n"}
+    from judderlab import __version__
+
+    meta = dict(judderlab=__version__, material=material.name, material_file=material.file,
+                programme=programme.name, programme_file=programme.file, seed=programme.seed,
+                engagements=len(sched), chunk_size=size, chunks=len(payloads), chunks_computed=info["computed"],
+                chunks_reused=info["reused"], backend=info["backend"], linear_laws=linear,
+                damping=programme.bench.damping, dt=programme.bench.dt,
+                output_interval=programme.bench.output_interval, estimator=programme.bench.estimator,
+                thermal={k: getattr(thermal, k) for k in ("plate_mass", "flywheel_mass", "specific_heat",
+                                                         "plate_share", "plate_time_constant",
+                                                         "flywheel_time_constant", "ambient")},
+                facing=dict(cooled_below=fmap.cooled_below, stress_margin=fmap.stress_margin,
+                            conditions=list(fmap.names), temperatures=list(fmap.temperatures),
+                            after_cooling=[[x, name] for x, name, _ in fmap.after_cooling]),
+                scatter=dict(distribution="normal", mu0_std=programme.scatter.mu0,
+                             gradient_std_s_m=programme.scatter.gradient),
+                clamped_engagements=int(clamped.sum()),
+                seconds_plan=t_plan - t0, seconds_bench=t_done - t_run, seconds_total=time.perf_counter() - t0)
+    return ProgrammeResult.build(material=material, programme=programme, schedule=sched, labels=label_idx,
+                                 label_table=label_table, clamped=clamped, mu0=mu0, gradient=grad, laws=laws,
+                                 v_op=v_op, bench=merged, metadata=meta)
+
+
+def _quiet_laws(fmap, sched):
+    from judderlab.friction.thermal_map import ExtrapolationWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ExtrapolationWarning)  # warned once above, per run
+        return fmap.laws_at(sched.plate, sched.applies)
+
+
+def _check_positive(mu0, grad, laws, v_op, material):
+    """mu > 0 over 0 .. 2 v_op (as run_bench requires), before anything is simulated."""
+    if laws is None:
+        worst = np.minimum(mu0, mu0 + grad * 2.0 * v_op)
+        bad = np.flatnonzero(~(worst > 0))
+    else:
+        bad = [k for k, law in enumerate(laws)
+               if not all(math.isfinite(m) and m > 0 for m in np.atleast_1d(law.mu(np.array([0.0, v_op[k],
+                                                                                          2 * v_op[k]]))))]
+    if len(bad):
+        k = int(bad[0])
+        raise ModelError(f"{len(bad)} engagement(s) get a friction coefficient <= 0 over the bench's sliding "
+                         f"speeds (first: engagement {k}); reduce the scatter", field=f"{material.name}.scatter")

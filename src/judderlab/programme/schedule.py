@@ -1,0 +1,273 @@
+"""The programme's time line: temperatures, facing states and friction laws per engagement.
+
+The thermal model is cheap and exact in closed form (:mod:`judderlab.thermal.lumped`),
+so the whole programme's temperature history is advanced first, engagement by
+engagement, in time order; the engagements are then simulated in batches on the bench
+kernel (:mod:`judderlab.programme.runner`). Each engagement uses the temperature state at
+its own index.
+
+The energy an engagement dissipates is taken in closed form from its own friction law
+(after the temperature map, the facing state and its scatter):
+
+    E = i mu(v_op) v_op int F_n dt,      v_op = r_m w_motor,                         (1)
+
+int F_n dt = F_n (t_ramp / 2 + t_slip + t_open / 2) over the protocol's force profile
+(2.155 s x 1800 N by default), i.e. the clutch's sliding work i F_n mu v with the disc at
+rest. The disc's oscillation about its equilibrium changes this only by the work stored
+in the bar, K theta_eq^2 / 2 (~130 J, ~1 % at 500 rpm), and, for a curved mu(v), by the
+second-order average of mu over the swing; ``tests/unit/programme`` checks (1) against
+the engine's integrated clutch energy. This is the one approximation of the coupling: the
+simulated engagement's own energy integral would change temperatures by ~1 % of a rise
+of a few kelvin, far inside the conditions' spacing of ~100 K.
+
+Thermostat of a stage (target T*, band +-tol, pause p between engagements, cycle
+c = protocol length + p):
+
+* before each measured engagement, while the plate is below T* - tol, an unmeasured
+  warm-up slip (same speed, the facing's mean law, no scatter) heats it, then a cycle of
+  cooling; a ModelError is raised when the target cannot be reached at that pause (the
+  periodic steady state, :func:`judderlab.thermal.steady_cycle_temperature`, stays below);
+* above T* + tol the bench waits until the plate has cooled to T* (closed form), so
+  engagements start between T* - tol and T* + tol;
+* the measured engagement heats both bodies (plate share / flywheel share of E), then a
+  cycle of cooling follows; after the stage, ``cool_to`` and ``cool_for`` idle the bench.
+
+Scatter: per stage, one ``numpy.random.Generator`` seeded by the stage's child of
+``SeedSequence(seed).spawn(n_stages)`` draws (n, 2) standard normals, scaled by the
+programme's standard deviations (mu0, gradient). The draws depend only on the seed and
+the stage sizes, never on how the engagements are later cut into tasks.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from judderlab.errors import ModelError
+from judderlab.friction.laws import LinearFriction, PolynomialFriction, StribeckFriction, TableFriction
+from judderlab.friction.thermal_map import STATE_MAP
+
+__all__ = ["Schedule", "plan_programme", "engagement_energy", "force_impulse", "scatter_law", "stage_rngs"]
+
+
+def force_impulse(protocol, normal_force: float) -> float:
+    """int F_n dt of one engagement: F_n (t_ramp / 2 + t_slip + t_open / 2). [N*s]"""
+    w = protocol.windows()
+    peak = float(protocol.ramp.force if protocol.ramp.force is not None else normal_force)
+    return peak * (0.5 * w.slip_start + (w.open_start - w.slip_start) + 0.5 * (w.open_end - w.open_start))
+
+
+def engagement_energy(mu, sliding_speed, impulse, surfaces):
+    """Friction energy of one engagement, E = i mu(v_op) v_op int F_n dt, Eq. (1). [J]
+
+    Parameters
+    ----------
+    mu : array_like
+        friction coefficient at the operating sliding speed. [-]
+    sliding_speed : array_like
+        v_op = r_m w_motor. [m/s]
+    impulse : float
+        int F_n dt. [N*s]
+    surfaces : int
+        friction surfaces i.
+    """
+    return surfaces * np.asarray(mu, dtype=float) * np.asarray(sliding_speed, dtype=float) * impulse
+
+
+def stage_rngs(seed: int, n_stages: int) -> list:
+    """One numpy Generator per stage from SeedSequence(seed).spawn(n_stages)."""
+    return [np.random.default_rng(s) for s in np.random.SeedSequence(int(seed)).spawn(n_stages)]
+
+
+def scatter_law(law, d_mu0: float, d_gradient: float):
+    """The law plus d_mu0 + d_gradient * v (the per-engagement scatter).
+
+    Linear: mu0 and gradient; polynomial: c0 and c1; Stribeck: both levels and the
+    viscous term; table: every node value (exact: the table is linear between nodes).
+    """
+    if d_mu0 == 0.0 and d_gradient == 0.0:
+        return law
+    if isinstance(law, LinearFriction):
+        return LinearFriction(law.mu0 + d_mu0, law.gradient + d_gradient)
+    if isinstance(law, PolynomialFriction):
+        c = list(law.coefficients) + [0.0] * max(0, 2 - len(law.coefficients))
+        c[0] += d_mu0
+        c[1] += d_gradient
+        return PolynomialFriction(tuple(c))
+    if isinstance(law, StribeckFriction):
+        return StribeckFriction(law.mu_coulomb + d_mu0, law.mu_static + d_mu0, law.stribeck_velocity,
+                                law.exponent, law.viscous + d_gradient)
+    if isinstance(law, TableFriction):
+        return TableFriction(tuple(law.speeds), tuple(m + d_mu0 + d_gradient * v
+                                                      for v, m in zip(law.speeds, law.mu_values)))
+    raise ModelError(f"cannot scatter a {type(law).__name__}")
+
+
+@dataclass
+class Schedule:
+    """Per-engagement inputs of a programme (arrays of length n, time order).
+
+    stage : int stage index; speed [rad/s]; time: programme clock at the engagement's
+    start [s]; plate, flywheel: temperatures at its start [degC]; peak: highest plate
+    temperature reached so far [degC]; applies: index of the after-cooling law in force,
+    or -1 (the temperature map); d_mu0 [-], d_gradient [s/m]: the scatter; mu_op: its
+    friction coefficient at v_op [-]; energy [J]. Per stage: warmups (unmeasured slips),
+    wait [s] (thermostat waits), start/end [s] of the stage on the programme clock.
+    """
+
+    stage: np.ndarray
+    speed: np.ndarray
+    time: np.ndarray
+    plate: np.ndarray
+    flywheel: np.ndarray
+    peak: np.ndarray
+    applies: np.ndarray
+    d_mu0: np.ndarray
+    d_gradient: np.ndarray
+    mu_op: np.ndarray
+    energy: np.ndarray
+    warmups: list = field(default_factory=list)
+    wait: list = field(default_factory=list)
+    start: list = field(default_factory=list)
+    end: list = field(default_factory=list)
+
+    def __len__(self):
+        return int(self.stage.size)
+
+
+def _interp(ts, values, T):
+    """Piecewise-linear in T, held constant outside (the map's rule at one speed)."""
+    if T <= ts[0]:
+        return values[0]
+    if T >= ts[-1]:
+        return values[-1]
+    k = bisect.bisect_right(ts, T) - 1
+    w = (T - ts[k]) / (ts[k + 1] - ts[k])
+    return (1.0 - w) * values[k] + w * values[k + 1]
+
+
+def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
+    """Advance the temperatures and facing states through the whole programme.
+
+    Parameters
+    ----------
+    fmap : FrictionMap
+    programme : Programme
+    thermal : ClutchThermal
+    parameters : BenchParameters
+    protocol : EngagementProtocol
+
+    Returns
+    -------
+    Schedule
+    """
+    n = programme.engagements
+    out = {k: np.empty(n) for k in ("speed", "time", "plate", "flywheel", "peak", "d_mu0", "d_gradient",
+                                     "mu_op", "energy")}
+    stage_of = np.empty(n, dtype=int)
+    applies = np.empty(n, dtype=int)
+    impulse = force_impulse(protocol, parameters.normal_force)
+    i_surf = parameters.surfaces
+    length = protocol.windows().end
+    Ta = thermal.ambient
+    Cp, Cf, share = thermal.plate_capacity, thermal.flywheel_capacity, thermal.plate_share
+    tau_p, tau_f = thermal.plate_time_constant, thermal.flywheel_time_constant
+    X = [x - fmap.stress_margin for x in fmap.stress_temperatures.tolist()]
+    cooled_below = fmap.cooled_below
+    ts = list(fmap.temperatures)
+
+    T0 = programme.facing.initial_temperature
+    plate = flywheel = Ta if T0 is None else float(T0)
+    clock = 0.0
+    peak = plate
+    rngs = stage_rngs(programme.seed, len(programme.stages))
+    sched = Schedule(stage_of, out["speed"], out["time"], out["plate"], out["flywheel"], out["peak"], applies,
+                     out["d_mu0"], out["d_gradient"], out["mu_op"], out["energy"])
+
+    def level_of(pk):
+        return bisect.bisect_right(X, pk) - 1  # highest X - margin <= peak, or -1
+
+    j = 0
+    for s, stage in enumerate(programme.stages):
+        v_op = parameters.mean_radius * stage.speed
+        mu_map = [float(law.mu(v_op)) for law in fmap.laws]
+        mu_ac = [float(law.mu(v_op)) for _, _, law in fmap.after_cooling]
+        z = rngs[s].standard_normal((stage.engagements, 2))
+        d0 = programme.scatter.mu0 * z[:, 0]
+        dg = programme.scatter.gradient * z[:, 1]
+        cycle = length + stage.pause
+        qp, qf = math.exp(-cycle / tau_p), math.exp(-cycle / tau_f)
+        lo, hi = stage.temperature - stage.tolerance, stage.temperature + stage.tolerance
+        warm, wait = 0, 0.0
+        start = clock
+
+        def mean_mu(T, pk):
+            lvl = level_of(pk)
+            if lvl >= 0 and T < cooled_below:
+                return mu_ac[lvl], lvl
+            return _interp(ts, mu_map, T), STATE_MAP
+
+        # is the band reachable at this pause? periodic steady state with the law at the target
+        mu_target, _ = mean_mu(lo, max(peak, lo))
+        rise = share * engagement_energy(mu_target, v_op, impulse, i_surf) / Cp
+        steady = Ta + rise / (1.0 - qp)
+        if plate < lo and steady < lo:
+            raise ModelError(f"stage {stage.name!r}: the target {stage.temperature:g} degC cannot be reached at "
+                             f"{stage.speed_rpm:g} rpm with a pause of {stage.pause:g} s (the plate settles at "
+                             f"{steady:.0f} degC); shorten the pause", file=programme.file, field=f"stages[{s}]")
+        for k in range(stage.engagements):
+            while plate < lo:  # warm-up slip with the mean law
+                mu, _ = mean_mu(plate, peak)
+                E = i_surf * mu * v_op * impulse
+                plate += share * E / Cp
+                flywheel += (1.0 - share) * E / Cf
+                peak = max(peak, plate)
+                plate = Ta + (plate - Ta) * qp
+                flywheel = Ta + (flywheel - Ta) * qf
+                clock += cycle
+                warm += 1
+            if plate > hi:
+                if stage.temperature <= Ta:
+                    raise ModelError(f"stage {stage.name!r}: the target {stage.temperature:g} degC is not above the "
+                                     f"ambient {Ta:g} degC (never reached by cooling)", file=programme.file,
+                                     field=f"stages[{s}].temperature")
+                w = tau_p * math.log((plate - Ta) / (stage.temperature - Ta))
+                plate = stage.temperature
+                flywheel = Ta + (flywheel - Ta) * math.exp(-w / tau_f)
+                clock += w
+                wait += w
+            mu, state = mean_mu(plate, max(peak, plate))
+            mu += d0[k] + dg[k] * v_op
+            E = i_surf * mu * v_op * impulse
+            out["speed"][j], out["time"][j], out["plate"][j], out["flywheel"][j] = stage.speed, clock, plate, flywheel
+            peak = max(peak, plate)
+            out["peak"][j], out["d_mu0"][j], out["d_gradient"][j] = peak, d0[k], dg[k]
+            out["mu_op"][j], out["energy"][j] = mu, E
+            stage_of[j], applies[j] = s, state
+            plate += share * E / Cp
+            flywheel += (1.0 - share) * E / Cf
+            peak = max(peak, plate)
+            plate = Ta + (plate - Ta) * qp
+            flywheel = Ta + (flywheel - Ta) * qf
+            clock += cycle
+            j += 1
+        if stage.cool_to is not None and plate > stage.cool_to:
+            if stage.cool_to <= Ta:
+                raise ModelError(f"cool_to {stage.cool_to:g} degC is not above the ambient {Ta:g} degC (never "
+                                 f"reached)", file=programme.file, field=f"stages[{s}].cool_to")
+            w = tau_p * math.log((plate - Ta) / (stage.cool_to - Ta))
+            plate = stage.cool_to
+            flywheel = Ta + (flywheel - Ta) * math.exp(-w / tau_f)
+            clock += w
+        if stage.cool_for > 0:
+            plate = Ta + (plate - Ta) * math.exp(-stage.cool_for / tau_p)
+            flywheel = Ta + (flywheel - Ta) * math.exp(-stage.cool_for / tau_f)
+            clock += stage.cool_for
+        sched.warmups.append(warm)
+        sched.wait.append(wait)
+        sched.start.append(start)
+        sched.end.append(clock)
+    return sched

@@ -1,0 +1,177 @@
+"""Backends: the same list of tasks in-process, on a local Dask cluster or on a scheduler.
+
+``run_tasks(function, payloads, keys=...)`` calls ``function(payload, **kwargs)`` for
+every payload and returns the results in payload order:
+
+* in-process (default), one task after another;
+* ``workers=N``: a ``distributed.LocalCluster`` of N worker processes (one thread each)
+  on the loopback interface, started and shut down by this call;
+* ``scheduler="tcp://HOST:PORT"``: an existing Dask scheduler (its workers must import
+  judderlab, same version).
+
+Lost workers: Dask reschedules the tasks a worker held when it dies (up to the
+scheduler's ``allowed-failures``, 3 by default); since every task is a pure function of
+its payload, a redone task gives the same bits. With a :class:`ChunkStore`, each result
+is written as soon as it arrives, and tasks whose file already exists are not run again
+(resume after an interruption).
+"""
+
+from __future__ import annotations
+
+import contextlib
+from typing import Any, Callable, Iterator, Sequence
+
+from judderlab.errors import ModelError
+
+__all__ = ["run_tasks", "dask_client", "chunk_bounds", "chunk_seeds"]
+
+
+def chunk_bounds(n: int, chunk_size: int) -> list[tuple[int, int]]:
+    """[(start, stop), ...] cutting range(n) into consecutive chunks of chunk_size."""
+    if chunk_size < 1:
+        raise ModelError(f"expected a chunk size >= 1, got {chunk_size!r}", field="chunk_size")
+    return [(a, min(a + chunk_size, n)) for a in range(0, n, chunk_size)]
+
+
+def chunk_seeds(seed: int, n: int) -> list:
+    """n independent child SeedSequences of SeedSequence(seed) (numpy's spawn)."""
+    import numpy as np
+
+    return np.random.SeedSequence(int(seed)).spawn(n)
+
+
+@contextlib.contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None) -> Iterator[Any]:
+    """A ``distributed.Client``: to ``scheduler``, or to a LocalCluster of ``workers`` processes.
+
+    The cluster (if started here) and the client are closed on exit.
+    """
+    if (scheduler is None) == (workers is None):
+        raise ModelError("give either a scheduler address or a number of workers", field="--scheduler/--workers")
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:  # pragma: no cover - depends on the installation
+        raise ModelError("a Dask cluster needs dask[distributed]: pip install 'judderlab[dask]'",
+                         field="--scheduler/--workers") from None
+    if scheduler is not None:
+        if not isinstance(scheduler, str) or "://" not in scheduler:
+            raise ModelError(f"expected a scheduler address such as tcp://127.0.0.1:8786, got {scheduler!r}",
+                             field="--scheduler")
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            raise ModelError(f"cannot connect to the Dask scheduler {scheduler}: {exc}", field="--scheduler") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ModelError(f"expected a number of workers >= 1, got {workers!r}", field="--workers")
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                           dashboard_address=None, silence_logs=40)
+    try:
+        client = Client(cluster)
+        try:
+            yield client
+        finally:
+            client.close()
+    finally:
+        cluster.close()
+
+
+def run_tasks(function: Callable, payloads: Sequence, *, keys: Sequence[str] | None = None, store=None,
+              scheduler: str | None = None, workers: int | None = None, client=None,
+              kwargs: dict | None = None, progress: Callable[[int, int], None] | None = None,
+              on_result: Callable[[int, dict], None] | None = None) -> tuple[list, dict]:
+    """Run ``function(payload, **kwargs)`` for every payload; results in payload order.
+
+    Parameters
+    ----------
+    function : callable
+        a module-level function (Dask pickles it by reference) returning a dict of arrays.
+    payloads : sequence
+        picklable task inputs.
+    keys : sequence of str, optional
+        a key per payload (e.g. :func:`~judderlab.scaleout.payload_key`); needed with a store.
+    store : ChunkStore, optional
+        reuse and write finished tasks.
+    scheduler, workers :
+        see :func:`dask_client`; neither = in-process.
+    client : distributed.Client, optional
+        an open client to use instead (not closed here).
+    kwargs : dict, optional
+        keyword arguments of every call (not part of the keys: e.g. a thread count).
+    progress : callable(done, total), optional
+    on_result : callable(index, result), optional
+        called as each task finishes (in completion order).
+
+    Returns
+    -------
+    results : list
+    info : dict
+        ``computed`` and ``reused`` task counts and the ``backend`` used.
+    """
+    n = len(payloads)
+    kwargs = dict(kwargs or {})
+    if store is not None and keys is None:
+        raise ModelError("a chunk store needs task keys")
+    if keys is not None and len(keys) != n:
+        raise ModelError("one key per task expected")
+    results: list = [None] * n
+    reused = 0
+    if store is not None:
+        for i, key in enumerate(keys):
+            got = store.load(key)
+            if got is not None:
+                results[i] = got
+                reused += 1
+    todo = [i for i in range(n) if results[i] is None]
+    done = n - len(todo)
+    if progress is not None:
+        progress(done, n)
+
+    def finished(i, result):
+        nonlocal done
+        results[i] = result
+        if store is not None:
+            store.save(keys[i], result)
+        done += 1
+        if on_result is not None:
+            on_result(i, result)
+        if progress is not None:
+            progress(done, n)
+
+    if client is None and scheduler is None and workers is None:
+        for i in todo:
+            finished(i, function(payloads[i], **kwargs))
+        backend = "in-process"
+    elif client is not None:
+        _run_dask(client, function, payloads, todo, keys, kwargs, finished)
+        backend = f"dask {client.scheduler.address}"
+    else:
+        with dask_client(scheduler, workers) as c:
+            backend = f"dask {scheduler}" if scheduler else f"dask LocalCluster ({workers} workers)"
+            _run_dask(c, function, payloads, todo, keys, kwargs, finished)
+    return results, {"computed": len(todo), "reused": reused, "backend": backend, "tasks": n}
+
+
+def _run_dask(client, function, payloads, todo, keys, kwargs, finished):
+    from distributed import as_completed
+
+    if not todo:
+        return
+    futures = {}
+    for i in todo:
+        name = f"judderlab-task-{keys[i]}" if keys is not None else None
+        fut = client.submit(function, payloads[i], key=name, pure=False, **kwargs) if name else \
+            client.submit(function, payloads[i], pure=False, **kwargs)
+        futures[fut] = i
+    try:
+        for fut in as_completed(list(futures)):
+            finished(futures[fut], fut.result())
+    finally:
+        for fut in futures:
+            fut.release()
+
+
