@@ -7,25 +7,27 @@ bench, in-process or on Dask (see ``docs/programme.md``).
 
     result = run_programme(load_material("F6.toml"))        # thesis-like, 60,000 engagements
     result.stage_records()                                  # per-stage distributions of R
+
+The names below are imported on first use, so that ``judderlab.programme.commands`` (the
+CLI registration) stays free of numpy.
 """
 
-from judderlab.programme.file import (
-    BenchSettings,
-    FacingRule,
-    Programme,
-    Scatter,
-    Stage,
-    default_programme,
-    default_programme_path,
-    load_programme,
-    parse_programme,
-    scale_engagements,
-)
-from judderlab.programme.result import ProgrammeResult, StageSummary
-from judderlab.programme.runner import run_programme
+from __future__ import annotations
 
-__all__ = [
-    "BenchSettings", "FacingRule", "Programme", "ProgrammeResult", "Scatter", "Stage", "StageSummary",
-    "default_programme", "default_programme_path", "load_programme", "parse_programme", "run_programme",
-    "scale_engagements",
-]
+import importlib
+
+_NAMES = {
+    "BenchSettings": "file", "FacingRule": "file", "Programme": "file", "Scatter": "file", "Stage": "file",
+    "default_programme": "file", "default_programme_path": "file", "load_programme": "file",
+    "parse_programme": "file", "scale_engagements": "file",
+    "ProgrammeResult": "result", "StageSummary": "result",
+    "run_programme": "runner",
+}
+
+__all__ = sorted(_NAMES)
+
+
+def __getattr__(name):
+    if name in _NAMES:
+        return getattr(importlib.import_module(f"judderlab.programme.{_NAMES[name]}"), name)
+    raise AttributeError(f"module 'judderlab.programme' has no attribute {name!r}")
