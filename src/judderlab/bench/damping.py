@@ -200,80 +200,40 @@ def damping_log_decrement_batch(time, angles, inertia, *, window=None, equilibri
 def _log_decrement(t, x, J, mask, equilibrium, min_cycles, noise_floor, amplitude_floor, smoothing=1):
     if smoothing > 1:
         x, mask = _moving_average(x, mask, int(smoothing) | 1)
+    from judderlab.bench._fitkernel import _jl_logdec
+
     B, n = x.shape
     out = _empty("log-decrement", B)
     if n < 3:
         out["reason"] = ["the window holds fewer than 3 samples"] * B
         return _finish(out)
-    d = np.diff(x, axis=1)
-    left, right = d[:, :-1], d[:, 1:]
-    ext = (left * right < 0) & mask[:, :-2] & mask[:, 1:-1] & mask[:, 2:]
-    b, i = np.nonzero(ext)
-    i = i + 1
-    y0, y1, y2 = x[b, i - 1], x[b, i], x[b, i + 1]
-    den = y0 - 2.0 * y1 + y2
-    p = 0.5 * (y0 - y2) / den
-    value = y1 - 0.25 * (y0 - y2) * p
-    h = 0.5 * (t[i + 1] - t[i - 1])
-    te = t[i] + p * h
-    kind = np.where(left[b, i - 1] > 0, 1.0, -1.0)  # +1 maximum, -1 minimum
-    same1 = b[1:] == b[:-1]
-    same2 = b[2:] == b[:-2]
-
-    if equilibrium is None:
-        v0, v1, v2 = value[:-2], value[1:-1], value[2:]
-        dd = v0 + v2 - 2.0 * v1
-        with np.errstate(divide="ignore", invalid="ignore"):
-            e_k = (v0 * v2 - v1 * v1) / dd
-        w_k = np.where(same2 & np.isfinite(e_k), dd * dd, 0.0)
-        sw = np.bincount(b[:-2], weights=w_k, minlength=B) if b.size > 2 else np.zeros(B)
-        swe = np.bincount(b[:-2], weights=w_k * np.nan_to_num(e_k), minlength=B) if b.size > 2 else np.zeros(B)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            eq = np.where(sw > 0, swe / sw, np.nan)
-    else:
-        eq = np.broadcast_to(np.asarray(equilibrium, dtype=float), (B,)).astype(float)
-    out["equilibrium"] = eq
-
-    amp = np.abs(value - eq[b])
-    amax = np.zeros(B)
-    np.maximum.at(amax, b, np.where(np.isfinite(amp), amp, 0.0))
-    keep = ((value - eq[b]) * kind > 0) & (amp >= noise_floor * amax[b]) & (amp > amplitude_floor)
-    n_keep = np.bincount(b[keep], minlength=B)
-    pair2 = same2 & keep[:-2] & keep[1:-1] & keep[2:]
-    pair1 = same1 & keep[:-1] & keep[1:]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        logs = np.log(amp[:-2] / amp[2:])
-    n2 = np.bincount(b[:-2][pair2], minlength=B)
-    s2 = np.bincount(b[:-2][pair2], weights=logs[pair2], minlength=B)
-    n1 = np.bincount(b[:-1][pair1], minlength=B)
-    s1 = np.bincount(b[:-1][pair1], weights=(te[1:] - te[:-1])[pair1], minlength=B)
-    first_amp = np.full(B, np.nan)
-    kb = b[keep]
-    ka = amp[keep]
-    if kb.size:
-        starts = np.r_[0, np.flatnonzero(kb[1:] != kb[:-1]) + 1]
-        first_amp[kb[starts]] = ka[starts]
-    cycles = np.maximum(n_keep - 1, 0) / 2.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        lam = s2 / n2  # mean ln(theta_i / theta_{i+1}) per period
-        f = 1.0 / (2.0 * s1 / n1)
+    # turning points refined by a parabola, the Aitken equilibrium, the floors and the
+    # period pairs, per member in compiled code (numba; the numpy version of the same
+    # operations is kept in the tests as the reference)
+    given = equilibrium is not None
+    eq_in = (np.broadcast_to(np.asarray(equilibrium, dtype=float), (B,)).astype(float) if given
+             else np.zeros(B))
+    res = np.zeros((B, 8))
+    _jl_logdec(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(x, dtype=float),
+               np.ascontiguousarray(mask, dtype=np.bool_), given, eq_in, float(noise_floor),
+               float(amplitude_floor), res)
+    eq, lam, f, first_amp, cycles = (res[:, k] for k in range(5))
+    n2, n_keep, n_raw = (res[:, k].astype(np.int64) for k in (5, 6, 7))
+    out["equilibrium"] = eq.copy()
     C = 2.0 * J * f * lam
     ok = (n2 > 0) & (cycles >= min_cycles) & np.isfinite(C) & np.isfinite(eq)
-    reasons = []
-    n_raw = np.bincount(b, minlength=B)
-    for k in range(B):
-        if ok[k]:
-            reasons.append("")
-        elif n_raw[k] == 0 or (n_keep[k] == 0 and np.isfinite(eq[k])):
-            reasons.append(_NOT_FOUND)  # no turning point, or none above the floors
+    reasons = [""] * B
+    for k in np.flatnonzero(~ok).tolist():
+        if n_raw[k] == 0 or (n_keep[k] == 0 and np.isfinite(eq[k])):
+            reasons[k] = _NOT_FOUND  # no turning point, or none above the floors
         elif not np.isfinite(eq[k]):
-            reasons.append(_TOO_SHORT if n_raw[k] < 3 else _NOT_FOUND)
+            reasons[k] = _TOO_SHORT if n_raw[k] < 3 else _NOT_FOUND
         else:
-            reasons.append(f"too few cycles: the window holds {cycles[k]:g} full cycles above the noise "
-                           f"floor, {min_cycles:g} needed")
+            reasons[k] = (f"too few cycles: the window holds {cycles[k]:g} full cycles above the noise "
+                          f"floor, {min_cycles:g} needed")
     out.update(damping=np.where(ok, C, np.nan), decay_rate=np.where(ok, lam * f, np.nan),
-               frequency=np.where(ok, f, np.nan), amplitude=first_amp, cycles=cycles, measurable=ok,
-               reason=reasons)
+               frequency=np.where(ok, f, np.nan), amplitude=first_amp.copy(), cycles=cycles.copy(),
+               measurable=ok, reason=reasons)
     return _finish(out)
 
 
@@ -451,17 +411,15 @@ def _fit_verdict(p, cost, duration, J, min_cycles, noise_floor, amplitude_floor)
     cyc = np.where(finite, _fit_cycles(delta, f, duration, noise_floor), 0.0)
     big = finite & (amp > amplitude_floor)
     ok = big & (f > 0) & (cyc >= min_cycles)
-    reasons = []
-    for k in range(p.shape[0]):
-        if ok[k]:
-            reasons.append("")
-        elif not finite[k]:
-            reasons.append("the fit did not converge")
+    reasons = [""] * p.shape[0]
+    for k in np.flatnonzero(~ok).tolist():
+        if not finite[k]:
+            reasons[k] = "the fit did not converge"
         elif not big[k]:
-            reasons.append(f"{_NOT_FOUND} (fitted amplitude {amp[k]:.3g} rad)")
+            reasons[k] = f"{_NOT_FOUND} (fitted amplitude {amp[k]:.3g} rad)"
         else:
-            reasons.append(f"too few cycles: the fitted oscillation holds {cyc[k]:g} full cycles above the "
-                           f"noise floor, {min_cycles:g} needed")
+            reasons[k] = (f"too few cycles: the fitted oscillation holds {cyc[k]:g} full cycles above the "
+                          f"noise floor, {min_cycles:g} needed")
     return dict(damping=np.where(ok, 2.0 * J * delta, np.nan), decay_rate=np.where(ok, delta, np.nan),
                 frequency=np.where(ok, f, np.nan), equilibrium=e, amplitude=amp, cycles=cyc, measurable=ok,
                 reason=reasons)
@@ -486,14 +444,20 @@ def damping_sinusoid_fit_batch(time, angles, inertia, *, window=None, min_cycles
     out = _empty("fit", B)
     delta0, omega0, short = _fit_start(t, x, mask, J, noise_floor, amplitude_floor, known=log_decrement)
     started = np.isfinite(delta0) & np.isfinite(omega0)
-    out["reason"] = [("" if started[k] else _TOO_SHORT if short[k] else _NOT_FOUND) for k in range(B)]
+    out["reason"] = [""] * B
+    for k in np.flatnonzero(~started).tolist():
+        out["reason"][k] = _TOO_SHORT if short[k] else _NOT_FOUND
     members = np.flatnonzero(started)
     if members.size == 0:
         return _finish(out)
-    sub = mask[members]
+    every = members.size == B
+    sub = mask if every else mask[members]
     first = np.argmax(sub, axis=1).astype(np.int64)
     last = (n - 1 - np.argmax(sub[:, ::-1], axis=1)).astype(np.int64)
-    xs = np.ascontiguousarray(np.where(sub, x[members], 0.0))
+    if every and np.array_equal(sub.sum(axis=1), last - first + 1):
+        xs = np.ascontiguousarray(x)  # every window without holes: the kernel reads first..last only
+    else:
+        xs = np.ascontiguousarray(np.where(sub, x[members], 0.0))
     p = np.zeros((members.size, 5))
     p[:, 3] = delta0[members]
     p[:, 4] = omega0[members]
@@ -522,8 +486,11 @@ def damping_sinusoid_fit_batch(time, angles, inertia, *, window=None, min_cycles
     res = _fit_verdict(p, cost, t[last] - t[first], J[members], min_cycles, noise_floor, amplitude_floor)
     for key, val in res.items():
         if key == "reason":
-            for j, k in enumerate(members):
-                out["reason"][k] = val[j]
+            if every:
+                out["reason"] = list(val)
+            else:
+                for j, k in enumerate(members.tolist()):
+                    out["reason"][k] = val[j]
         else:
             out[key][members] = val
     return _finish(out)

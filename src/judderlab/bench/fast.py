@@ -27,9 +27,8 @@ SPEED_LIMIT = 1e5  # [rad/s], the engine's default divergence bound (simulate_ba
 
 def covers(laws) -> bool:
     """True if the fused kernel handles every law of one family (the engine's four kinds)."""
-    kinds = {type(law) for law in laws}
-    return len(kinds) == 1 and next(iter(kinds)) in _KINDS and all(
-        law._compiled()[0] == _KINDS[type(law)] for law in laws)
+    kinds = {type(law) for law in laws}  # exact types: a subclass may change mu(v)
+    return len(kinds) == 1 and next(iter(kinds)) in _KINDS
 
 
 @dataclass
@@ -98,8 +97,10 @@ def simulate_engagements(laws, speeds, damps, parameters, protocol, *, dt, outpu
     c_lo, c_hi = _window_indices(t, windows.coupled)
     f_lo, f_hi = _window_indices(t, windows.free)
     code = _KINDS[type(laws[0])]
-    rows = [law._compiled()[1] for law in laws]
-    lp = np.ascontiguousarray(np.array(rows, dtype=float).T)
+    if code == 0:
+        lp = np.array([[law.mu0 for law in laws], [law.gradient for law in laws]], dtype=float)
+    else:
+        lp = np.ascontiguousarray(np.array([law._compiled()[1] for law in laws], dtype=float).T)
     n_lp = int(lp[0, 0]) if code in (1, 3) else 0
     force = protocol.normal_force(parameters.normal_force)
     f_t = np.array(force.times, dtype=float)

@@ -171,6 +171,11 @@ class _Evaluated:
     stuck: list
     status: list
     coupled_stop: np.ndarray
+    lists: dict = None  # the float arrays above as lists of Python floats (fast per-case access)
+
+    def finish(self):
+        self.lists = {k: getattr(self, k).tolist() for k in ("C_fit", "C_ld", "f_fit", "Cf_fit", "Cf_ld", "ff_fit")}
+        return self
 
 
 def _simulate(members, cases, levels, parameters, protocol, force, *, dt, output_interval, outputs,
@@ -282,7 +287,7 @@ def _evaluate(sims, parameters, protocol, *, estimator_threads=None):
             out.free_reason[j] = f_reason[m]
             out.stuck[j] = stuck[m]
             out.status[j] = status[m]
-    return out
+    return out.finish()
 
 
 # --- the programme ---------------------------------------------------------------------
@@ -412,7 +417,7 @@ def run_bench(
         still = []
         for c in pending:
             j, ev = outcome[c][l]
-            C = ev.C_fit[j] if estimator == "fit" else ev.C_ld[j]
+            C = ev.lists["C_fit"][j] if estimator == "fit" else ev.lists["C_ld"][j]
             diverged, _ = engagement_diverged(C, ev.stuck[j], ev.status[j])
             if not diverged or l == len(levels) - 1:
                 chosen[c] = l
@@ -462,15 +467,18 @@ def _case_result(c, case, level, outcome, levels, estimator, fixed, parameters, 
     history = []
     for l in range(level + 1):
         j, ev = outcome[l]
-        C = ev.C_fit[j] if estimator == "fit" else ev.C_ld[j]
-        diverged, reason = engagement_diverged(C, ev.stuck[j], ev.status[j])
-        history.append(LevelOutcome(levels[l], float(ev.C_fit[j]), float(ev.C_ld[j]), diverged, reason, ev.stuck[j]))
+        cf, cl = ev.lists["C_fit"][j], ev.lists["C_ld"][j]
+        stuck = ev.stuck[j]
+        diverged, reason = engagement_diverged(cf if estimator == "fit" else cl, stuck, ev.status[j])
+        history.append(LevelOutcome(levels[l], cf, cl, diverged, reason, stuck))
     j, ev = outcome[level]
+    L = ev.lists
     last = history[-1]
-    C_c = ev.C_fit[j] if estimator == "fit" else ev.C_ld[j]
-    C_f = ev.Cf_fit[j] if estimator == "fit" else ev.Cf_ld[j]
-    R = float(r_factor(C_c, C_f))
-    R_ld = float(r_factor(ev.C_ld[j], ev.Cf_ld[j]))
+    C_ld, Cf_ld = L["C_ld"][j], L["Cf_ld"][j]
+    C_c = L["C_fit"][j] if estimator == "fit" else C_ld
+    C_f = L["Cf_fit"][j] if estimator == "fit" else Cf_ld
+    R = -(C_c - C_f)  # r_factor, Eq. (5.8)
+    R_ld = -(C_ld - Cf_ld)
     v_op = parameters.mean_radius * case.motor_speed  # operating_sliding_speed at the case's speed
     law = case.friction
     slope = law.gradient if isinstance(law, LinearFriction) else float(law.dmu_dv(v_op))
@@ -497,12 +505,13 @@ def _case_result(c, case, level, outcome, levels, estimator, fixed, parameters, 
         notes.append("R not measurable")
     return CaseResult(
         material=case.material, condition=case.condition, speed_rpm=case.speed_rpm, law=_describe(case.friction),
-        R=R, R_lin=R_lin, R_logdec=R_ld, C_coupled=float(C_c), C_free=float(C_f),
-        C_coupled_logdec=float(ev.C_ld[j]), C_free_logdec=float(ev.Cf_ld[j]),
-        f_coupled=float(ev.f_fit[j]), f_free=float(ev.ff_fit[j]), damping=levels[level],
+        R=R, R_lin=R_lin, R_logdec=R_ld, C_coupled=C_c, C_free=C_f,
+        C_coupled_logdec=C_ld, C_free_logdec=Cf_ld,
+        f_coupled=L["f_fit"][j], f_free=L["ff_fit"][j], damping=levels[level],
         level=level + 1, escalations=0 if fixed else level, diverged=last.diverged, converged=not last.diverged,
         stuck=last.stuck is not None, verdict=verdict_text, margin=margin, marginal=marginal, v_op=v_op,
-        dmu_dv=slope, estimator=estimator, flag=flag, note="; ".join(n for n in notes if n), history=tuple(history))
+        dmu_dv=slope, estimator=estimator, flag=flag, note="; ".join([n for n in notes if n]) if notes else "",
+        history=tuple(history))
 
 
 def _describe(law):
