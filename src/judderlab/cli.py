@@ -279,6 +279,7 @@ _COMMAND_MODULES: tuple[str, ...] = (
     "judderlab.report.commands",
     "judderlab.analysis.commands",
     "judderlab.programme.commands",
+    "judderlab.launches.commands",
 )
 
 

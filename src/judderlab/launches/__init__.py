@@ -1,0 +1,45 @@
+"""Measured vehicle launches: recordings in; per-launch judder amplitude, frequency,
+temperature and Table 2 rating out (thesis ch. 8, digest §10; issue 6).
+
+=================================  =========================================================
+module                             holds
+=================================  =========================================================
+:mod:`~judderlab.launches.channels`  canonical launch channels, channel-map files, reading
+:mod:`~judderlab.launches.detect`    launches in a long recording: start, lock-up, problems
+:mod:`~judderlab.launches.analysis`  per launch: p2p, frequency, rating, temperatures, cooling
+:mod:`~judderlab.launches.campaign`  rated recording, rows, summary, ``rate --out`` files
+:mod:`~judderlab.launches.plots`     amplitude vs temperature, one launch's trace
+:mod:`~judderlab.launches.synth`     synthetic recordings with known truth (signal model)
+:mod:`~judderlab.launches.vehicle_synth`  ``vehicle-synth``: campaigns from the vehicle model
+:mod:`~judderlab.launches.commands`  CLI: ``judderlab rate``, ``judderlab vehicle-synth``
+=================================  =========================================================
+
+Quick use::
+
+    from judderlab.launches import rate_recording
+    rated = rate_recording("c180_hill_starts.tdms")
+    for row in rated.to_records():
+        print(row["t_start_s"], row["accel_p2p_ms2"], row["verdict"])
+
+Names are imported lazily (numpy and scipy load on first use).
+"""
+
+from __future__ import annotations
+
+import importlib
+
+__all__ = ["rate_recording", "rate_record", "RatedRecording", "detect_launches", "analyse_launches",
+           "AnalysisSettings", "LaunchResult", "read_launch_record", "load_channel_map", "write_outputs"]
+
+_WHERE = {
+    "rate_recording": "campaign", "rate_record": "campaign", "RatedRecording": "campaign",
+    "write_outputs": "campaign", "detect_launches": "detect", "analyse_launches": "analysis",
+    "AnalysisSettings": "analysis", "LaunchResult": "analysis", "read_launch_record": "channels",
+    "load_channel_map": "channels",
+}
+
+
+def __getattr__(name):
+    if name in _WHERE:
+        return getattr(importlib.import_module(f"judderlab.launches.{_WHERE[name]}"), name)
+    raise AttributeError(f"module 'judderlab.launches' has no attribute {name!r}")

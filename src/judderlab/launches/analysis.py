@@ -1,0 +1,246 @@
+"""Per-launch analysis: judder amplitude and frequency, Table 2 rating, temperatures.
+
+For every launch :func:`judderlab.launches.detect.detect_launches` finds, :func:`analyse_launches`
+gives (thesis ch. 8, digest §9-§10):
+
+* ``accel_p2p_ms2``, ``frequency_hz``: :func:`judderlab.vehicle.judder_metrics.judder_metrics`
+  over the slip window ``[t_start, t_lockup]``, static part (gravity on the grade, offset,
+  launch acceleration) removed, band-passed half an octave around the dominant frequency
+  in ``search_hz`` (default 5-20 Hz) or around ``mode_hz``; the amplitude is the largest
+  cycle peak-to-peak in the slip (see that module);
+* the Table 2 rating, :func:`judderlab.vehicle.rating.judder_rating` (note, index, verdict);
+* ``housing_temp_c``: median clutch-housing temperature over the slip window;
+  ``face_temp_c = calibration x housing_temp_c`` (thesis: pressure-plate temperature
+  about 2.25 x housing temperature, in degC; configurable);
+* ``slip_time_s = t_lockup - t_start``;
+* ``after_cooling``: the launch follows a pause of at least ``cooling_pause_s`` (default
+  600 s) after the previous launch's end (car back at rest) **and** its housing
+  temperature is at least ``cooling_drop_k`` (default 10 K) below the previous launch's.
+  The thesis's after-cooling launch came after 15 min at idle following the heating
+  sequence to 140 degC; the launches of a heating sequence follow each other within a
+  minute or two, so 10 min separates the two cleanly, and the temperature condition
+  keeps a long pause without cooling (the car parked hot, a logger restart) from
+  counting. Without a temperature channel the pause alone decides.
+
+A launch is **rated** when its slip window was observed whole with finite acceleration
+and speeds and no gap; it is **complete** when it is rated and its temperature is known
+too. Launches that are not complete carry a ``problem`` text; unrated ones have no
+amplitude or rating (None), never NaN.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from judderlab.io.record import Record
+from judderlab.launches.detect import Detection, LaunchWindow
+
+__all__ = ["LaunchResult", "AnalysisSettings", "analyse_launches", "DEFAULT_CALIBRATION"]
+
+DEFAULT_CALIBRATION = 2.25
+"""Facing (pressure-plate) / housing temperature ratio of the thesis's C180 (digest §10). [-]"""
+
+
+@dataclass(frozen=True)
+class AnalysisSettings:
+    """Settings of the per-launch analysis (SI; temperatures in degC / K).
+
+    Attributes
+    ----------
+    calibration : float
+        face temperature / housing temperature, both in degC. [-]
+    cooling_pause_s : float
+        shortest pause before an after-cooling launch. [s]
+    cooling_drop_k : float
+        smallest housing-temperature drop from the previous launch for after-cooling. [K]
+    search_hz : (float, float)
+        range searched for the dominant judder frequency. [Hz]
+    mode_hz : float or None
+        driveline first mode to centre the band on, instead of the spectral peak. [Hz]
+    band_hz : (float, float) or None
+        fixed band-pass instead. [Hz]
+    pad_s : float
+        samples outside the slip taken into the filter. [s]
+    min_slip_s : float
+        shortest slip that is measured. [s]
+    """
+
+    calibration: float = DEFAULT_CALIBRATION
+    cooling_pause_s: float = 600.0
+    cooling_drop_k: float = 10.0
+    search_hz: tuple[float, float] = (5.0, 20.0)
+    mode_hz: float | None = None
+    band_hz: tuple[float, float] | None = None
+    pad_s: float = 1.0
+    min_slip_s: float = 0.3
+
+    def __post_init__(self):
+        if not (math.isfinite(self.calibration) and self.calibration > 0):
+            raise ValueError(f"calibration must be a positive number, got {self.calibration!r}")
+
+
+@dataclass(frozen=True)
+class LaunchResult:
+    """One launch: where it is, what it measures, how it rates, and what is wrong.
+
+    Attributes (units in the names: _s seconds, _ms2 m/s^2, _hz Hz, _c degC)
+    ----------
+    number : int
+        1-based position in the recording.
+    t_start_s, t_lockup_s, slip_time_s : float, float or None, float or None
+    accel_p2p_ms2, accel_p2p_median_ms2 : float or None
+        largest and median cycle peak-to-peak in the judder band during slip.
+    frequency_hz : float or None
+        dominant judder frequency (zero crossings of the band-passed signal).
+    band_hz : (float, float) or None
+        band-pass used.
+    static_accel_ms2 : float or None
+        mean raw acceleration over the slip (gravity on grade + offset + launch).
+    rating_note : float or None; rating_index : int or None; verdict : str
+        Table 2; verdict ``not rated`` when there is no amplitude.
+    noticed_by : str or None
+    housing_temp_c, face_temp_c : float or None
+    after_cooling : bool
+    pause_s : float or None
+        time since the previous launch ended.
+    complete, rated : bool
+    kind : str
+        the detection's kind (``complete``, ``cut at end``, ...).
+    problem : str or None
+    """
+
+    number: int
+    t_start_s: float
+    t_lockup_s: float | None
+    slip_time_s: float | None
+    accel_p2p_ms2: float | None
+    accel_p2p_median_ms2: float | None
+    frequency_hz: float | None
+    band_hz: tuple[float, float] | None
+    static_accel_ms2: float | None
+    rating_note: float | None
+    rating_index: int | None
+    verdict: str
+    noticed_by: str | None
+    housing_temp_c: float | None
+    face_temp_c: float | None
+    after_cooling: bool
+    pause_s: float | None
+    complete: bool
+    rated: bool
+    kind: str
+    problem: str | None
+
+    def to_record(self) -> dict:
+        """A JSON-ready dict (None for what is not known)."""
+        out = asdict(self)
+        out["band_hz"] = None if self.band_hz is None else list(self.band_hz)
+        return out
+
+
+def _none_if_nan(x):
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+def _clean_span(finite: np.ndarray, gaps: np.ndarray, i0: int, i1: int, lo: int, hi: int) -> tuple[int, int]:
+    """Widest [a, b] with lo <= a <= i0, i1 <= b <= hi, all finite, no gap between samples."""
+    a = i0
+    while a > lo and finite[a - 1] and not gaps[a - 1]:
+        a -= 1
+    b = i1
+    while b < hi and finite[b + 1] and not gaps[b]:
+        b += 1
+    return a, b
+
+
+def analyse_launches(record: Record, detection: Detection,
+                     settings: AnalysisSettings | None = None) -> list[LaunchResult]:
+    """Measure and rate every detected launch (see the module docstring)."""
+    from judderlab.vehicle.judder_metrics import judder_metrics
+    from judderlab.vehicle.rating import judder_rating
+
+    s = settings or AnalysisSettings()
+    t = record.time
+    n = t.size
+    accel = record.longitudinal_acceleration
+    temp = record.housing_temperature
+    we, wg = record.engine_speed, record.gearbox_speed
+    finite_all = np.isfinite(we) & np.isfinite(wg)
+    if accel is not None:
+        finite_all &= np.isfinite(accel)
+    steps = np.diff(t)
+    gap_after = np.zeros(n, dtype=bool)
+    gap_after[:-1] = steps > 1.5 * np.median(steps)
+    pad_n = int(round(s.pad_s * detection.sample_rate_hz))
+    results: list[LaunchResult] = []
+    previous: tuple[float, float | None] | None = None  # (end time, housing temp)
+    for w in detection.launches:
+        problems = [w.problem] if w.problem else []
+        p2p = p2p_med = freq = static = None
+        band = None
+        rating = None
+        rated = False
+        if w.i_lockup is not None and w.kind in ("complete", "cut at start"):
+            i0, i1 = w.i_start, w.i_lockup
+            if accel is None:
+                problems.append("no longitudinal_acceleration channel: not rated")
+            elif not np.all(np.isfinite(accel[i0:i1 + 1])):
+                bad = np.flatnonzero(~np.isfinite(accel[i0:i1 + 1])) + i0
+                problems.append(f"longitudinal_acceleration without data (NaN/inf) during the slip, "
+                                f"{t[bad[0]]:.3f} s to {t[bad[-1]]:.3f} s: not rated")
+            elif t[i1] - t[i0] < s.min_slip_s:
+                problems.append(f"slip of {t[i1] - t[i0]:.3f} s is shorter than {s.min_slip_s} s: not rated")
+            else:
+                # samples before the start go into the filter; none after lock-up, whose shock
+                # (the step of the launch acceleration) would leak into the last cycles
+                a, b = _clean_span(finite_all, gap_after, i0, i1, max(0, i0 - pad_n), i1)
+                m = judder_metrics(t[a:b + 1], accel[a:b + 1], window=(float(t[i0]), float(t[i1])),
+                                   band=s.band_hz, mode_hz=s.mode_hz, search_hz=s.search_hz, pad_s=s.pad_s)
+                p2p, p2p_med = _none_if_nan(m.p2p_ms2), _none_if_nan(m.p2p_median_ms2)
+                freq, static, band = _none_if_nan(m.frequency_hz), _none_if_nan(m.static_ms2), m.band_hz
+                if m.status != "ok":
+                    problems.append(m.status)
+                if p2p is not None:
+                    rating = judder_rating(p2p)
+                    rated = True
+        housing = None
+        if temp is None:
+            problems.append("no housing_temperature channel")
+        else:
+            hi = w.i_lockup if w.i_lockup is not None else w.i_end
+            values = temp[w.i_start:hi + 1]
+            values = values[np.isfinite(values)]
+            if values.size:
+                housing = float(np.median(values))
+            else:
+                problems.append("housing_temperature without data during the slip")
+        pause = None
+        after = False
+        if previous is not None:
+            pause = w.t_start_s - previous[0]
+            long_pause = pause >= s.cooling_pause_s
+            if housing is not None and previous[1] is not None:
+                after = bool(long_pause and previous[1] - housing >= s.cooling_drop_k)
+            else:
+                after = bool(long_pause)
+        previous = (w.t_end_s, housing)
+        complete = w.complete and rated and housing is not None
+        results.append(LaunchResult(
+            number=w.number, t_start_s=w.t_start_s, t_lockup_s=w.t_lockup_s, slip_time_s=w.slip_time_s,
+            accel_p2p_ms2=p2p, accel_p2p_median_ms2=p2p_med, frequency_hz=freq, band_hz=band,
+            static_accel_ms2=static,
+            rating_note=None if rating is None else rating.note,
+            rating_index=None if rating is None else rating.index,
+            verdict="not rated" if rating is None else rating.verdict,
+            noticed_by=None if rating is None else rating.noticed_by,
+            housing_temp_c=housing, face_temp_c=None if housing is None else s.calibration * housing,
+            after_cooling=after, pause_s=pause, complete=complete, rated=rated, kind=w.kind,
+            problem="; ".join(problems) if problems and not complete else None))
+    return results
+
+
+def window_of(detection: Detection, number: int) -> LaunchWindow:
+    return detection.launches[number - 1]

@@ -1,0 +1,112 @@
+"""The ``rate`` and ``vehicle-synth`` commands: arguments, table, files (imported lazily)."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+from judderlab.errors import ModelError
+
+__all__ = ["run_rate_command", "run_vehicle_synth_command"]
+
+
+def _fmt(x, digits=2):
+    return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{digits}f}"
+
+
+def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, cooling_pause, cooling_drop,
+                     as_json, out) -> int:
+    from judderlab.launches.analysis import DEFAULT_CALIBRATION, AnalysisSettings
+    from judderlab.launches.campaign import rate_recording, write_outputs
+    from judderlab.launches.channels import load_channel_map
+    from judderlab.units import to_si
+
+    channels, units, launch = ({}, {}, {}) if channel_map is None else load_channel_map(channel_map)
+    calibration = calibration if calibration is not None else launch.get("calibration", DEFAULT_CALIBRATION)
+    if not (math.isfinite(calibration) and calibration > 0):
+        raise ModelError(f"expected a positive calibration factor, got {calibration!r}", field="--calibration")
+    gear_ratio = gear_ratio if gear_ratio is not None else launch.get("gear_ratio")
+    if gear_ratio is not None and not (math.isfinite(gear_ratio) and gear_ratio > 0):
+        raise ModelError(f"expected a positive gear ratio, got {gear_ratio!r}", field="--gear-ratio")
+    mode_hz = to_si(mode, "frequency", field="--mode") if mode is not None else launch.get("mode_hz")
+    pause = to_si(cooling_pause, "time", field="--cooling-pause") if isinstance(cooling_pause, str) \
+        else float(cooling_pause)
+    settings = AnalysisSettings(calibration=float(calibration), cooling_pause_s=float(launch.get("cooling_pause_s", pause)),
+                                cooling_drop_k=float(launch.get("cooling_drop_k", cooling_drop)),
+                                mode_hz=None if mode_hz is None else float(mode_hz))
+    if out is not None:
+        out = Path(out)
+        if out.exists() and not out.is_dir():
+            raise ModelError(f"{out} exists and is not a directory", field="--out")
+    rated = [rate_recording(p, channels or None, units or None, gear_ratio=gear_ratio, settings=settings)
+             for p in recordings]
+    rows = [row for r in rated for row in r.to_records()]
+    if as_json:
+        print(json.dumps(rows, indent=2))
+    else:
+        _print_table(rated)
+    if out is not None:
+        inputs = list(recordings) + ([channel_map] if channel_map is not None else [])
+        extra = None
+        if channel_map is not None:
+            from judderlab.launches.campaign import sha256_of
+
+            extra = {"channel_map": {"path": str(channel_map), "sha256": sha256_of(channel_map)}}
+        written = write_outputs(rated, out, inputs=inputs, command="judderlab " + " ".join(sys.argv[1:]),
+                                extra_inputs=extra)
+        print(f"results written to {out} ({len(written)} files)", file=sys.stderr if as_json else sys.stdout)
+    for r in rated:
+        for x in r.launches:
+            if x.problem:
+                print(f"{r.file}: launch {x.number}: {x.problem}", file=sys.stderr)
+    return 0
+
+
+def _print_table(rated):
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    console = Console()
+    if not console.is_terminal:
+        console = Console(width=170)
+    for r in rated:
+        s = r.summary()
+        table = Table(title=escape(f"{r.file}: {s['launches']} launches, {s['rated']} rated, gear ratio "
+                                   f"{r.detection.gear_ratio:.4g} ({r.detection.gear_ratio_source})"))
+        for name, justify in (("#", "right"), ("start [s]", "right"), ("slip [s]", "right"),
+                              ("p2p [m/s²]", "right"), ("f [Hz]", "right"), ("note", "right"), ("index", "right"),
+                              ("verdict", "left"), ("housing [°C]", "right"), ("face [°C]", "right"),
+                              ("after cooling", "left"), ("problem", "left")):
+            table.add_column(name, justify=justify)
+        for x in r.launches:
+            table.add_row(str(x.number), _fmt(x.t_start_s, 3), _fmt(x.slip_time_s, 3), _fmt(x.accel_p2p_ms2),
+                          _fmt(x.frequency_hz), "-" if x.rating_note is None else f"{x.rating_note:g}",
+                          "-" if x.rating_index is None else str(x.rating_index), escape(x.verdict),
+                          _fmt(x.housing_temp_c, 1), _fmt(x.face_temp_c, 1), "yes" if x.after_cooling else "",
+                          escape(x.problem or ""))
+        console.print(table)
+    console.print(escape("p2p: largest cycle peak-to-peak of the band-passed longitudinal acceleration during "
+                         "slip; Table 2 (ZF Sachs): notes 1-2.5 acceptable, 3 borderline, 3.5-4.5 not acceptable."),
+                  soft_wrap=True)
+
+
+def run_vehicle_synth_command(out, material, launches, after_cooling, first_temp, last_temp, calibration,
+                              model, seed, overwrite, as_json) -> int:
+    from judderlab.launches.vehicle_synth import synthesise_campaign_files
+
+    if model not in ("vehicle", "signal"):
+        raise ModelError(f"expected 'vehicle' or 'signal', got {model!r}", field="--model")
+    if after_cooling >= launches:
+        raise ModelError(f"--after-cooling ({after_cooling}) must be below --launches ({launches})",
+                         field="--after-cooling")
+    truth, written = synthesise_campaign_files(
+        Path(out), material=material, n_launches=launches, after_cooling=after_cooling, first_temp_c=first_temp,
+        last_temp_c=last_temp, calibration=calibration, model=model, seed=seed, overwrite=overwrite)
+    if as_json:
+        print(json.dumps(truth, indent=2))
+    else:
+        print(f"{len(truth)} launches written to {out}; truth in " + ", ".join(str(p) for p in written[1:]))
+    return 0

@@ -1,0 +1,118 @@
+"""Campaign plots: amplitude against temperature, and one launch's trace (matplotlib, Agg).
+
+matplotlib is imported inside the functions; each returns its axes and creates a figure
+only when no ``ax`` is given.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["plot_amplitude_temperature", "plot_launch_trace", "VERDICT_COLOURS"]
+
+VERDICT_COLOURS = {"acceptable": "tab:green", "borderline": "tab:orange", "not acceptable": "tab:red"}
+RPM = 60.0 / (2.0 * np.pi)
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_amplitude_temperature(rated, ax=None):
+    """Peak-to-peak acceleration against face temperature for every rated launch.
+
+    Colour: Table 2 verdict; hollow squares: after-cooling launches; shaded: the
+    borderline band (note 3, 1.45-2.05 m/s^2, gap midpoints of Table 2) between
+    acceptable below and not acceptable above. Launches without a temperature are
+    listed in the title count but not drawn.
+    """
+    plt = _pyplot()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7.5, 4.5), constrained_layout=True)
+    ax.axhspan(1.45, 2.05, color="tab:orange", alpha=0.12, lw=0)
+    ax.axhline(1.45, color="tab:orange", lw=0.8, ls="--")
+    ax.axhline(2.05, color="tab:red", lw=0.8, ls="--")
+    drawn = 0
+    missing = 0
+    for r in rated:
+        for x in r.launches:
+            if not x.rated:
+                continue
+            if x.face_temp_c is None:
+                missing += 1
+                continue
+            colour = VERDICT_COLOURS.get(x.verdict, "grey")
+            if x.after_cooling:
+                ax.scatter([x.face_temp_c], [x.accel_p2p_ms2], s=60, marker="s", facecolors="none",
+                           edgecolors=colour, linewidths=1.5, zorder=3)
+            else:
+                ax.scatter([x.face_temp_c], [x.accel_p2p_ms2], s=30, color=colour, zorder=3)
+            drawn += 1
+    for verdict, colour in VERDICT_COLOURS.items():
+        ax.scatter([], [], color=colour, s=30, label=verdict)
+    ax.scatter([], [], marker="s", facecolors="none", edgecolors="black", label="after cooling")
+    ax.set_xlabel("estimated facing temperature [°C] (calibration x housing temperature)")
+    ax.set_ylabel("peak-to-peak acceleration in the judder band [m/s²]")
+    title = f"judder amplitude against temperature ({drawn} launches"
+    title += f", {missing} without temperature)" if missing else ")"
+    ax.set_title(title)
+    ax.set_ylim(bottom=0)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left", fontsize=8)
+    return ax
+
+
+def plot_launch_trace(rated, number: int, ax=None):
+    """One launch: raw and band-passed acceleration with the slip window, and the speeds.
+
+    Returns the two axes ``(acceleration, speeds)``. The slip window (start to lock-up) is
+    shaded; the band-passed acceleration is drawn over the span it was measured on, offset
+    by the static part so both curves share the axis.
+    """
+    from judderlab.vehicle.judder_metrics import band_pass
+
+    plt = _pyplot()
+    x = rated.launches[number - 1]
+    record = rated.record
+    if ax is None:
+        _, (ax_a, ax_w) = plt.subplots(2, 1, figsize=(8, 6), sharex=True, constrained_layout=True)
+    else:
+        ax_a, ax_w = ax
+    t = record.time
+    t1 = x.t_lockup_s if x.t_lockup_s is not None else x.t_start_s + 2.0
+    view = (t >= x.t_start_s - 1.0) & (t <= t1 + 1.5)
+    tv = t[view]
+    accel = record.longitudinal_acceleration
+    ax_a.plot(tv, accel[view], color="0.6", lw=0.7, label="raw acceleration")
+    if x.rated and x.band_hz is not None:
+        slip = (t >= x.t_start_s - rated.settings.pad_s) & (t <= x.t_lockup_s)
+        good = slip & np.isfinite(accel)
+        y = band_pass(accel[good], rated.detection.sample_rate_hz, tuple(x.band_hz))
+        ts = t[good]
+        inside = ts >= x.t_start_s
+        ax_a.plot(ts[inside], y[inside] + (x.static_accel_ms2 or 0.0), color="tab:blue", lw=1.0,
+                  label=f"band-passed {x.band_hz[0]:.1f}-{x.band_hz[1]:.1f} Hz (+ static)")
+    ax_a.axvspan(x.t_start_s, t1, color="tab:orange", alpha=0.12, lw=0, label="slip")
+    ax_a.set_ylabel("longitudinal acceleration [m/s²]")
+    if x.rated:
+        ax_a.set_title(f"{rated.file}: launch {x.number}, p2p {x.accel_p2p_ms2:.2f} m/s², "
+                       f"{x.frequency_hz or float('nan'):.1f} Hz, note {x.rating_note:g} ({x.verdict})",
+                       fontsize=9)
+    else:
+        ax_a.set_title(f"{rated.file}: launch {x.number}, not rated: {x.problem}", fontsize=8)
+    ax_a.legend(loc="upper right", fontsize=7)
+    ax_a.grid(True, alpha=0.3)
+    r = rated.detection.gear_ratio
+    ax_w.plot(tv, record.engine_speed[view] * RPM, label="engine")
+    ax_w.plot(tv, r * record.gearbox_speed[view] * RPM, label=f"gearbox x {r:.3g} (engine side)")
+    ax_w.axvspan(x.t_start_s, t1, color="tab:orange", alpha=0.12, lw=0)
+    ax_w.set_xlabel("time [s]")
+    ax_w.set_ylabel("speed [rpm]")
+    ax_w.legend(loc="lower right", fontsize=7)
+    ax_w.grid(True, alpha=0.3)
+    return ax_a, ax_w
