@@ -245,15 +245,16 @@ def _evaluate(sims, parameters, protocol, *, estimator_threads=None):
         ks = np.array(ks)
         t = batch.t
         if isinstance(batch, EngagementWindows):  # the fused kernel: the windows' samples only
-            t_c, phi_c = batch.t_coupled, batch.angle_coupled[ks]
-            t_f, phi_f = batch.t_free, batch.angle_free[ks]
+            whole = ks.size == batch.stick.size and bool(np.all(ks == np.arange(ks.size)))
+            t_c, phi_c = batch.t_coupled, batch.angle_coupled if whole else batch.angle_coupled[ks]
+            t_f, phi_f = batch.t_free, batch.angle_free if whole else batch.angle_free[ks]
             stick = batch.stick[ks]
         else:
             t_c = t_f = t
             phi_c = phi_f = batch.column("disc.phi")[ks]
             stick = np.array([next((e.time for e in batch.events[k]
                                     if e.kind == "stick" and e.time <= windows.open_start), np.nan) for k in ks])
-        status = [batch.status[k] for k in ks]
+        status = [batch.status[k] for k in ks.tolist()]
         dt_out = t[1] - t[0]
         stop = np.full(ks.size, windows.coupled[1])
         free_stop = np.full(ks.size, windows.free[1])
@@ -515,6 +516,12 @@ def _case_result(c, case, level, outcome, levels, estimator, fixed, parameters, 
 
 
 def _describe(law):
+    return _describe_law(law)
+
+
+def _describe_law(law):  # replaced by judderlab.friction.materials.describe_law on first use
+    global _describe_law
     from judderlab.friction.materials import describe_law
 
+    _describe_law = describe_law
     return describe_law(law)

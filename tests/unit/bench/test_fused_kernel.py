@@ -1,0 +1,179 @@
+"""The bench's fused kernel (judderlab.bench._fused_kernel) against the engine it replaces.
+
+References, independent of the fused kernel:
+
+* the engine's generic batched kernel (``simulate_batch``, the readable reference with
+  its own tests against the event-located DOP853 solver): same scheme, step and
+  stick/slip rules, so the bar angle, the stick times and the run statuses must agree to
+  round-off on a seeded random set of laws of every kind, damping levels and speeds;
+* the event-located reference solver (``judderlab.drivetrain.simulate``, DOP853,
+  rtol = atol = 1e-10) for R and the divergence decision;
+* ``run_bench`` on the generic path (``programme._FUSED = False``): every reported field.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from judderlab.bench import (RPM, BenchCase, BenchParameters, EngagementProtocol, bench_network,
+                             clutch_damping_factor, damping_sinusoid_fit, run_bench)
+from judderlab.bench import programme
+from judderlab.bench.fast import covers, simulate_engagements
+from judderlab.drivetrain import simulate, simulate_batch
+from judderlab.friction import LinearFriction, PolynomialFriction, StribeckFriction, TableFriction
+
+PARAMS = BenchParameters()
+PROTOCOL = EngagementProtocol()
+WINDOWS = PROTOCOL.windows()
+FACTOR = clutch_damping_factor(PARAMS)  # i F_n r_m^2 = 25.7 N m^2
+
+
+def _random_laws(kind, n, rng):
+    """Seeded laws of one kind, mu > 0 over the bench's sliding speeds (0 .. 18 m/s)."""
+    if kind == "linear":  # includes steep falling laws that make the disc catch the motor
+        return [LinearFriction(0.45, float(g)) for g in rng.uniform(-0.02, 0.01, n)]
+    if kind == "polynomial":
+        return [PolynomialFriction((0.45, float(a), float(b), float(c)))
+                for a, b, c in zip(rng.uniform(-0.02, 0.01, n), rng.uniform(-1e-3, 1e-3, n),
+                                   rng.uniform(-2e-5, 2e-5, n))]
+    if kind == "stribeck":
+        return [StribeckFriction(float(mc), float(mc + d), float(vs), 2.0, float(vis))
+                for mc, d, vs, vis in zip(rng.uniform(0.35, 0.45, n), rng.uniform(0.0, 0.1, n),
+                                          rng.uniform(1.0, 5.0, n), rng.uniform(-0.002, 0.002, n))]
+    speeds = (0.0, 2.0, 4.0, 6.0, 9.0)
+    return [TableFriction(speeds, tuple(float(m) for m in 0.45 + np.cumsum(rng.uniform(-0.02, 0.01, 5))))
+            for _ in range(n)]
+
+
+def _generic(laws, speeds, damps, dt, output_interval):
+    force = PROTOCOL.normal_force(PARAMS.normal_force)
+    nets = [bench_network(law, PARAMS.with_(motor_speed=float(w), machine_damping=float(c)), normal_force=force)
+            for law, w, c in zip(laws, speeds, damps)]
+    return simulate_batch(nets, t_end=WINDOWS.end, output_interval=output_interval, dt=dt, outputs=["disc.phi"],
+                          energy=False)
+
+
+@pytest.mark.parametrize("kind", ["linear", "polynomial", "stribeck", "table"])
+def test_fused_kernel_equals_the_generic_kernel(kind):
+    rng = np.random.default_rng({"linear": 1, "polynomial": 2, "stribeck": 3, "table": 4}[kind])
+    n = 24
+    laws = _random_laws(kind, n, rng)
+    speeds = rng.choice([200.0, 500.0, 800.0], n) * RPM
+    damps = rng.uniform(0.0, 0.363, n)
+    dt, out = 1e-3, 2e-3
+    fused = simulate_engagements(laws, speeds, damps, PARAMS, PROTOCOL, dt=dt, output_interval=out)
+    ref = _generic(laws, speeds, damps, dt, out)
+    phi = ref.column("disc.phi")
+    c0 = int(np.searchsorted(ref.t, fused.t_coupled[0]))
+    f0 = int(np.searchsorted(ref.t, fused.t_free[0]))
+    assert np.array_equal(ref.t[c0:c0 + fused.t_coupled.size], fused.t_coupled)
+    n_stuck = 0
+    for b in range(n):
+        assert fused.status[b] == ref.status[b]
+        assert fused.n_valid[b] == ref.n_valid[b]
+        stick = next((e.time for e in ref.events[b] if e.kind == "stick" and e.time <= WINDOWS.open_start), None)
+        assert (stick is None) == math.isnan(fused.stick[b]), b
+        if stick is not None:
+            n_stuck += 1
+            # the same linear interpolation of the same step: round-off only
+            assert fused.stick[b] == pytest.approx(stick, abs=1e-12)
+        v = int(ref.n_valid[b])
+        # same operations up to their order: round-off (1e-13 rad on angles of ~2 rad),
+        # 1e-9 rad leaves room for its growth over 4,310 steps
+        np.testing.assert_allclose(fused.angle_coupled[b, :max(0, v - c0)], phi[b, c0:v][:fused.t_coupled.size],
+                                   rtol=0, atol=1e-9)
+        np.testing.assert_allclose(fused.angle_free[b, :max(0, v - f0)], phi[b, f0:v][:fused.t_free.size],
+                                   rtol=0, atol=1e-9)
+    if kind == "linear":
+        assert n_stuck > 0  # the set exercises stick / slip (mu' down to -0.02 s/m)
+
+
+def test_run_bench_fused_equals_generic(monkeypatch):
+    """Every reported field, linear + polynomial + table + Stribeck laws, with escalation."""
+    rng = np.random.default_rng(7)
+    laws = (_random_laws("linear", 4, rng) + _random_laws("polynomial", 2, rng)
+            + _random_laws("table", 2, rng) + _random_laws("stribeck", 2, rng))
+    cases = [BenchCase("r", f"{k}", law, float(w) * RPM)
+             for k, (law, w) in enumerate(zip(laws, rng.choice([200.0, 500.0, 800.0], len(laws))))]
+    fast = run_bench(cases, traces=False)
+    monkeypatch.setattr(programme, "_FUSED", False)
+    slow = run_bench(cases, traces=False)
+    for a, b in zip(fast.cases, slow.cases):
+        ra, rb = a.to_record(), b.to_record()
+        for key, va in ra.items():
+            vb = rb[key]
+            if isinstance(va, float) and math.isfinite(va):
+                # round-off of the angles (< 1e-9 rad, above) through the fits
+                assert va == pytest.approx(vb, rel=1e-7, abs=1e-9), (a.condition, key)
+            elif isinstance(va, float):
+                assert not math.isfinite(vb), (a.condition, key)
+            elif key not in ("note", "flag"):
+                assert va == vb, (a.condition, key)
+        assert [h.diverged for h in a.history] == [h.diverged for h in b.history]
+
+
+def test_fused_r_and_divergence_against_the_reference_solver():
+    """R and the divergence decision of the fused path against DOP853 + the same fit."""
+    rng = np.random.default_rng(11)
+    laws = [LinearFriction(0.45, float(g)) for g in rng.uniform(-0.012, 0.008, 3)]
+    laws.append(PolynomialFriction((0.45, -0.02, 0.0018)))
+    damps = [0.066, 0.231, 0.363, 0.099]
+    for law, c in zip(laws, damps):
+        (case,) = run_bench([BenchCase("ref", "x", law)], damping=c, traces=False).cases
+        p = PARAMS.with_(machine_damping=c)
+        res = simulate(bench_network(law, p), t_end=WINDOWS.end, output_interval=1e-3)
+        stuck = [e.time for e in res.events_of("clutch", "stick") if e.time <= WINDOWS.open_start]
+        assert bool(stuck) == case.stuck
+        if stuck:
+            assert case.diverged
+            continue
+        coupled = damping_sinusoid_fit(res.t, res["disc.phi"], p.inertia, window=WINDOWS.coupled)
+        free = damping_sinusoid_fit(res.t, res["disc.phi"], p.inertia, window=WINDOWS.free)
+        assert (coupled.damping < 0) == case.diverged
+        # RK4 at 1 ms against DOP853 at 1e-10: both resolve the slip dynamics far better than
+        # 1e-5 N m s/rad (the thesis-figure test's bound)
+        assert case.C_coupled == pytest.approx(coupled.damping, abs=1e-5)
+        assert case.R == pytest.approx(-(coupled.damping - free.damping), abs=1e-5)
+
+
+class _UserLaw(LinearFriction):
+    """A law kind the fused kernel does not know (a subclass may change mu(v))."""
+
+
+def test_unknown_law_kinds_fall_back_to_the_generic_kernel():
+    law = _UserLaw(0.45, -0.003)
+    assert not covers([law]) and covers([LinearFriction(0.45, -0.003)])
+    (a,) = run_bench([BenchCase("u", "user", law)], damping=0.231, traces=False).cases
+    (b,) = run_bench([BenchCase("u", "plain", LinearFriction(0.45, -0.003))], damping=0.231, traces=False).cases
+    assert a.R == pytest.approx(b.R, abs=1e-9)  # same law, the other kernel: round-off
+
+
+def test_traces_come_with_the_fused_path():
+    result = run_bench([BenchCase("t", "x", LinearFriction(0.5, -0.003))], damping=0.231)
+    assert result.metadata["traces_rerun"]
+    tr = result.traces[0]
+    assert tr.t.size == round(WINDOWS.end / 1e-3) + 1 and np.all(tr.mode[(tr.t > 0.4) & (tr.t < 2.3)] == -1)
+
+
+def test_coarser_step_error_is_measured():
+    """dt = 2 ms with the angle every 10 ms (the 60,000-engagement benchmark's setting).
+
+    Linear laws over the thesis's spread at the design limit: R against the closed form
+    -i F_n r_m^2 mu' and against dt = 1 ms. Measured: 1.4e-6 N m s/rad at 2 ms over
+    60,000 engagements (BENCHMARKS.md); RK4's numerical damping grows as dt^4, so 2e-5
+    bounds it with a margin and stays far inside the issue's 0.002 N m s/rad and the
+    1e-4 of the linear-law test.
+    """
+    g = np.linspace(-0.01, 0.01, 21)
+    cases = [BenchCase("s", f"{x:+.4f}", LinearFriction(0.43, float(x))) for x in g]
+    coarse = run_bench(cases, damping=0.363, traces=False, dt=2e-3, output_interval=1e-2)
+    fine = run_bench(cases, damping=0.363, traces=False, dt=1e-3, output_interval=2e-3)
+    Rc = np.array([c.R for c in coarse.cases])
+    Rf = np.array([c.R for c in fine.cases])
+    assert np.all(np.isfinite(Rc))
+    assert np.max(np.abs(Rc + FACTOR * g)) < 2e-5
+    assert np.max(np.abs(Rc - Rf)) < 2e-5
+    assert np.max(np.abs(Rf + FACTOR * g)) < 1e-6  # RK4 at 1 ms: ~1e-8 N m s/rad (test_bench_linear_laws)
