@@ -19,9 +19,11 @@ test condition, e.g. ``60C``, ``150C``, ``250C``, ``after-cooling-250C`` (digest
   interpolated); any other pair is sampled on a table of ``table_points`` speeds over
   0 .. ``table_speed`` (exact at the nodes; the table law is linear between them).
 * **Bounds**: outside [T_min, T_max] the map is *not* extrapolated: the nearest
-  condition's law is used (held constant in T) and an :class:`ExtrapolationWarning` is
-  issued (once per call of :meth:`FrictionMap.laws_at`, with the count of temperatures
-  outside the range); callers also get a per-temperature ``clamped`` flag.
+  condition's law is used (held constant in T). The conditions are nominal ("about 60,
+  150 and 250 °C", digest §5), so within ``range_margin`` (default 10 K) of the ends this
+  is silent; beyond it an :class:`ExtrapolationWarning` is issued (once per call of
+  :meth:`FrictionMap.laws_at`, with the count of such temperatures) and callers get a
+  per-temperature ``clamped`` flag.
 
 After cooling (digest §6, §7 and §10: "thermal stress followed by cooling can turn a
 material judder-prone"). Each ``after_cooling`` condition has a *stress temperature* X
@@ -72,10 +74,12 @@ __all__ = [
     "STATE_MAP",
     "DEFAULT_COOLED_BELOW",
     "DEFAULT_STRESS_MARGIN",
+    "DEFAULT_RANGE_MARGIN",
 ]
 
 DEFAULT_COOLED_BELOW = 100.0  # [degC] see module docstring, rule 2
 DEFAULT_STRESS_MARGIN = 10.0  # [K] see module docstring, rule 1
+DEFAULT_RANGE_MARGIN = 10.0  # [K] see module docstring, bounds
 STATE_MAP = -1  # facing_states(): index meaning "the temperature map applies"
 
 _NAME_TEMPERATURE = re.compile(r"(\d+(?:\.\d+)?)\s*(?:deg)?C(?![A-Za-z])", re.IGNORECASE)
@@ -158,6 +162,9 @@ class FrictionMap:
         a stressed facing below this temperature counts as cooled. [degC]
     stress_margin : float
         a facing counts as stressed at X once T >= X - stress_margin. [K]
+    range_margin : float
+        temperatures within this of the range's ends take the end condition silently;
+        beyond it they are flagged as clamped (and warned about). [K]
     """
 
     material: str
@@ -167,6 +174,7 @@ class FrictionMap:
     after_cooling: tuple = ()
     cooled_below: float = DEFAULT_COOLED_BELOW
     stress_margin: float = DEFAULT_STRESS_MARGIN
+    range_margin: float = DEFAULT_RANGE_MARGIN
 
     @property
     def range(self) -> tuple[float, float]:
@@ -182,16 +190,17 @@ class FrictionMap:
         label : str
             the condition name, or "A..B" between conditions A and B.
         clamped : bool
-            the temperature was outside the range (the nearest condition was used).
+            the temperature was outside the range by more than ``range_margin`` (the
+            nearest condition was used).
         """
         T = float(temperature)
         if not math.isfinite(T):
             raise ModelError(f"temperature must be finite, got {temperature!r}", field=f"{self.material}.temperature")
         ts = self.temperatures
         if T <= ts[0]:
-            return self.laws[0], self.names[0], T < ts[0]
+            return self.laws[0], self.names[0], T < ts[0] - self.range_margin
         if T >= ts[-1]:
-            return self.laws[-1], self.names[-1], T > ts[-1]
+            return self.laws[-1], self.names[-1], T > ts[-1] + self.range_margin
         k = int(np.searchsorted(ts, T, side="right")) - 1
         w = (T - ts[k]) / (ts[k + 1] - ts[k])
         if w == 0.0:
@@ -248,8 +257,9 @@ class FrictionMap:
 
     def _warn(self, count):
         lo, hi = self.range
-        warnings.warn(f"{self.material}: {count} temperature(s) outside the conditions' range "
-                      f"{lo:g} .. {hi:g} degC; the nearest condition's law was used (no extrapolation)",
+        warnings.warn(f"{self.material}: {count} temperature(s) more than {self.range_margin:g} K outside the "
+                      f"conditions' range {lo:g} .. {hi:g} degC; the nearest condition's law was used "
+                      f"(no extrapolation)",
                       ExtrapolationWarning, stacklevel=3)
 
     @property
@@ -258,7 +268,8 @@ class FrictionMap:
         return np.array([x for x, _, _ in self.after_cooling], dtype=float)
 
 
-def friction_map(material, *, cooled_below: float | None = None, stress_margin: float | None = None) -> FrictionMap:
+def friction_map(material, *, cooled_below: float | None = None, stress_margin: float | None = None,
+                 range_margin: float | None = None) -> FrictionMap:
     """Build the friction map mu(v, T) of a :class:`~judderlab.friction.materials.Material`.
 
     Parameters
@@ -268,6 +279,8 @@ def friction_map(material, *, cooled_below: float | None = None, stress_margin: 
         see the module docstring, rule 2. [degC] Default 100 degC.
     stress_margin : float, optional
         see rule 1. [K] Default 10 K.
+    range_margin : float, optional
+        see the bounds. [K] Default 10 K.
 
     Raises
     ------
@@ -277,9 +290,11 @@ def friction_map(material, *, cooled_below: float | None = None, stress_margin: 
     """
     cooled_below = DEFAULT_COOLED_BELOW if cooled_below is None else float(cooled_below)
     stress_margin = DEFAULT_STRESS_MARGIN if stress_margin is None else float(stress_margin)
-    if not (math.isfinite(cooled_below) and math.isfinite(stress_margin) and stress_margin >= 0):
-        raise ModelError(f"expected a finite cooled_below and a stress_margin >= 0, got {cooled_below!r}, "
-                         f"{stress_margin!r}", field="facing")
+    range_margin = DEFAULT_RANGE_MARGIN if range_margin is None else float(range_margin)
+    if not (math.isfinite(cooled_below) and math.isfinite(stress_margin) and stress_margin >= 0
+            and math.isfinite(range_margin) and range_margin >= 0):
+        raise ModelError(f"expected a finite cooled_below and margins >= 0, got {cooled_below!r}, "
+                         f"{stress_margin!r}, {range_margin!r}", field="facing")
     regular, cooled = [], []
     for cond in material.conditions:
         T = condition_temperature(cond)
@@ -298,11 +313,12 @@ def friction_map(material, *, cooled_below: float | None = None, stress_margin: 
                                  file=material.file, field=f"conditions.{nb}")
     return FrictionMap(material=material.name, temperatures=tuple(t for t, _, _ in regular),
                        names=tuple(n for _, n, _ in regular), laws=tuple(law for _, _, law in regular),
-                       after_cooling=tuple(cooled), cooled_below=cooled_below, stress_margin=stress_margin)
+                       after_cooling=tuple(cooled), cooled_below=cooled_below, stress_margin=stress_margin,
+                       range_margin=range_margin)
 
 
 def facing_states(temperatures, stress_temperatures, *, cooled_below: float = DEFAULT_COOLED_BELOW,
-                  stress_margin: float = DEFAULT_STRESS_MARGIN, initial: int = STATE_MAP):
+                  stress_margin: float = DEFAULT_STRESS_MARGIN, initial: int = STATE_MAP, peaks=None):
     """The after-cooling state of a facing along its temperature history.
 
     Parameters
@@ -318,6 +334,10 @@ def facing_states(temperatures, stress_temperatures, *, cooled_below: float = DE
     initial : int
         stress level before the first engagement (index into ``stress_temperatures``, or
         STATE_MAP for a fresh facing), to continue a history.
+    peaks : array_like, optional
+        the highest temperature reached up to each engagement, if it exceeds the
+        engagements' start temperatures (e.g. the rise of earlier engagements before they
+        cooled). [degC] Default: the running maximum of ``temperatures``.
 
     Returns
     -------
@@ -339,7 +359,8 @@ def facing_states(temperatures, stress_temperatures, *, cooled_below: float = DE
     if X.size == 0:
         return applies, level
     # highest level whose threshold the running maximum temperature has reached
-    running = np.maximum.accumulate(T) if T.size else T
+    running = np.maximum.accumulate(T if peaks is None else np.maximum(np.asarray(peaks, dtype=float).ravel(), T)) \
+        if T.size else T
     reached = np.searchsorted(X - stress_margin, running, side="right") - 1
     level[:] = np.maximum(reached, int(initial))
     cool = (T < cooled_below) & (level != STATE_MAP)

@@ -19,6 +19,7 @@ Format (every key except ``stages`` is optional; numbers are SI, or unit strings
     [facing]                          # the after-cooling rule (judderlab.friction.thermal_map)
     cooled_below = "100 degC"
     stress_margin = 10                # [K]
+    range_margin = 10                 # [K] silent hold of the end conditions' laws
     initial_temperature = "25 degC"   # of both bodies at the start (default: the ambient)
 
     [scatter]                         # per-engagement scatter of the friction law: normal,
@@ -130,11 +131,13 @@ class Scatter:
 class FacingRule:
     """The after-cooling rule and the start temperature (see judderlab.friction.thermal_map).
 
-    cooled_below [degC], stress_margin [K], initial_temperature [degC] or None (ambient).
+    cooled_below [degC], stress_margin [K], range_margin [K], initial_temperature [degC]
+    or None (ambient).
     """
 
     cooled_below: float = 100.0
     stress_margin: float = 10.0
+    range_margin: float = 10.0
     initial_temperature: float | None = None
 
 
@@ -271,11 +274,12 @@ def parse_programme(data: dict, *, file=None) -> Programme:
                       gradient=_number(s.get("gradient", 0.0), "friction_gradient", "scatter.gradient", file))
     if scatter.mu0 < 0 or scatter.gradient < 0:
         raise ModelError("standard deviations must be >= 0", file=file, field="scatter")
-    f = _table(data, "facing", file, ("cooled_below", "stress_margin", "initial_temperature"))
+    f = _table(data, "facing", file, ("cooled_below", "stress_margin", "range_margin", "initial_temperature"))
     init = f.get("initial_temperature")
     facing = FacingRule(
         cooled_below=_number(f.get("cooled_below", 100.0), "temperature", "facing.cooled_below", file),
         stress_margin=_difference(f.get("stress_margin", 10.0), "facing.stress_margin", file),
+        range_margin=_difference(f.get("range_margin", 10.0), "facing.range_margin", file),
         initial_temperature=None if init is None else _number(init, "temperature", "facing.initial_temperature",
                                                               file))
     thermal_table = data.get("thermal", {})

@@ -147,7 +147,7 @@ def _labels(fmap, plate, applies):
     idx = np.where(between, len(names) + k, np.clip(k, 0, ts.size - 1))
     ac = applies >= 0
     idx = np.where(ac, len(names) + max(len(names) - 1, 0) + applies, idx)
-    clamped = ~ac & ((plate < ts[0]) | (plate > ts[-1]))
+    clamped = ~ac & ((plate < ts[0] - fmap.range_margin) | (plate > ts[-1] + fmap.range_margin))
     return np.asarray(idx, dtype=np.int16), table, clamped
 
 
@@ -242,16 +242,16 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
     protocol = EngagementProtocol() if protocol is None else protocol
     thermal = shipped_thermal().with_(**programme.thermal)
     fmap = friction_map(material, cooled_below=programme.facing.cooled_below,
-                        stress_margin=programme.facing.stress_margin)
+                        stress_margin=programme.facing.stress_margin, range_margin=programme.facing.range_margin)
     sched = plan_programme(fmap, programme, thermal, parameters, protocol)
     t_plan = time.perf_counter()
 
     label_idx, label_table, clamped = _labels(fmap, sched.plate, sched.applies)
     if clamped.any():
         lo, hi = fmap.range
-        warnings.warn(f"{material.name}: {int(clamped.sum())} engagement(s) at plate temperatures outside the "
-                      f"conditions' range {lo:g} .. {hi:g} degC; the nearest condition's law was used "
-                      f"(no extrapolation)", ExtrapolationWarning, stacklevel=2)
+        warnings.warn(f"{material.name}: {int(clamped.sum())} engagement(s) at plate temperatures more than "
+                      f"{fmap.range_margin:g} K outside the conditions' range {lo:g} .. {hi:g} degC; the nearest "
+                      f"condition's law was used (no extrapolation)", ExtrapolationWarning, stacklevel=2)
     linear = _all_linear(fmap)
     if linear:
         mu0, grad = _linear_coefficients(fmap, sched.plate, sched.applies)
@@ -305,6 +305,7 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
                                                          "plate_share", "plate_time_constant",
                                                          "flywheel_time_constant", "ambient")},
                 facing=dict(cooled_below=fmap.cooled_below, stress_margin=fmap.stress_margin,
+                            range_margin=fmap.range_margin,
                             conditions=list(fmap.names), temperatures=list(fmap.temperatures),
                             after_cooling=[[x, name] for x, name, _ in fmap.after_cooling]),
                 scatter=dict(distribution="normal", mu0_std=programme.scatter.mu0,

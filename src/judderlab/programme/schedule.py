@@ -9,16 +9,18 @@ its own index.
 The energy an engagement dissipates is taken in closed form from its own friction law
 (after the temperature map, the facing state and its scatter):
 
-    E = i mu(v_op) v_op int F_n dt,      v_op = r_m w_motor,                         (1)
+    E = i mu(v_op) v_op int F_n dt  -  (i F_n r_m mu(v_op))^2 / (2 K),   v_op = r_m w_motor,   (1)
 
 int F_n dt = F_n (t_ramp / 2 + t_slip + t_open / 2) over the protocol's force profile
-(2.155 s x 1800 N by default), i.e. the clutch's sliding work i F_n mu v with the disc at
-rest. The disc's oscillation about its equilibrium changes this only by the work stored
-in the bar, K theta_eq^2 / 2 (~130 J, ~1 % at 500 rpm), and, for a curved mu(v), by the
-second-order average of mu over the swing; ``tests/unit/programme`` checks (1) against
-the engine's integrated clutch energy. This is the one approximation of the coupling: the
-simulated engagement's own energy integral would change temperatures by ~1 % of a rise
-of a few kelvin, far inside the conditions' spacing of ~100 K.
+(2.155 s x 1800 N by default): the clutch's sliding work i F_n mu v with the disc at
+rest, less the work the clutch torque does on the disc as it winds the bar up to its
+equilibrium angle theta_eq = i F_n r_m mu / K (that energy leaves through the brake in the
+ring-down, not as friction heat; ~80 J of 6-23 kJ). The disc's oscillation about
+theta_eq averages out for a linear law; for a curved mu(v) the second-order average of mu
+over the swing is neglected. ``tests/unit/programme/test_schedule.py`` checks (1) against
+the engine's integrated clutch energy (within 0.1 %). This is the one approximation of the
+coupling: the temperature history is computed from (1) before the batch runs, instead of
+from each simulated engagement's own energy integral.
 
 Thermostat of a stage (target T*, band +-tol, pause p between engagements, cycle
 c = protocol length + p):
@@ -60,8 +62,8 @@ def force_impulse(protocol, normal_force: float) -> float:
     return peak * (0.5 * w.slip_start + (w.open_start - w.slip_start) + 0.5 * (w.open_end - w.open_start))
 
 
-def engagement_energy(mu, sliding_speed, impulse, surfaces):
-    """Friction energy of one engagement, E = i mu(v_op) v_op int F_n dt, Eq. (1). [J]
+def engagement_energy(mu, sliding_speed, impulse, surfaces, *, normal_force=0.0, mean_radius=0.0, stiffness=math.inf):
+    """Friction energy of one engagement, Eq. (1) of the module docstring. [J]
 
     Parameters
     ----------
@@ -73,8 +75,13 @@ def engagement_energy(mu, sliding_speed, impulse, surfaces):
         int F_n dt. [N*s]
     surfaces : int
         friction surfaces i.
+    normal_force, mean_radius, stiffness : float, optional
+        F_n [N], r_m [m] and the bar's K [N*m/rad] for the wind-up term (left out by
+        default).
     """
-    return surfaces * np.asarray(mu, dtype=float) * np.asarray(sliding_speed, dtype=float) * impulse
+    mu = np.asarray(mu, dtype=float)
+    wind_up = (surfaces * normal_force * mean_radius * mu) ** 2 / (2.0 * stiffness)
+    return surfaces * mu * np.asarray(sliding_speed, dtype=float) * impulse - wind_up
 
 
 def stage_rngs(seed: int, n_stages: int) -> list:
@@ -170,6 +177,8 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
     stage_of = np.empty(n, dtype=int)
     applies = np.empty(n, dtype=int)
     impulse = force_impulse(protocol, parameters.normal_force)
+    torque_per_mu = parameters.surfaces * parameters.normal_force * parameters.mean_radius  # i F_n r_m [N*m]
+    two_k = 2.0 * parameters.stiffness
     i_surf = parameters.surfaces
     length = protocol.windows().end
     Ta = thermal.ambient
@@ -212,7 +221,7 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
 
         # is the band reachable at this pause? periodic steady state with the law at the target
         mu_target, _ = mean_mu(lo, max(peak, lo))
-        rise = share * engagement_energy(mu_target, v_op, impulse, i_surf) / Cp
+        rise = share * (i_surf * mu_target * v_op * impulse - (torque_per_mu * mu_target) ** 2 / two_k) / Cp
         steady = Ta + rise / (1.0 - qp)
         if plate < lo and steady < lo:
             raise ModelError(f"stage {stage.name!r}: the target {stage.temperature:g} degC cannot be reached at "
@@ -221,7 +230,7 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
         for k in range(stage.engagements):
             while plate < lo:  # warm-up slip with the mean law
                 mu, _ = mean_mu(plate, peak)
-                E = i_surf * mu * v_op * impulse
+                E = i_surf * mu * v_op * impulse - (torque_per_mu * mu) ** 2 / two_k  # Eq. (1)
                 plate += share * E / Cp
                 flywheel += (1.0 - share) * E / Cf
                 peak = max(peak, plate)
@@ -241,7 +250,7 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
                 wait += w
             mu, state = mean_mu(plate, max(peak, plate))
             mu += d0[k] + dg[k] * v_op
-            E = i_surf * mu * v_op * impulse
+            E = i_surf * mu * v_op * impulse - (torque_per_mu * mu) ** 2 / two_k  # Eq. (1)
             out["speed"][j], out["time"][j], out["plate"][j], out["flywheel"][j] = stage.speed, clock, plate, flywheel
             peak = max(peak, plate)
             out["peak"][j], out["d_mu0"][j], out["d_gradient"][j] = peak, d0[k], dg[k]

@@ -1,0 +1,141 @@
+"""Running a programme on the virtual bench (programme.runner): R, verdicts, chunking, resume."""
+
+from __future__ import annotations
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+import judderlab.programme.runner as runner
+from judderlab.cli import main
+from judderlab.friction.materials import parse_material, shipped_material_paths
+from judderlab.programme import parse_programme, run_programme
+
+# gradient positive when cold, negative when hot (the thesis's "hot judder", digest §1, §7)
+HOT_JUDDER = parse_material({"name": "hot-judder", "conditions": {
+    "60C": {"law": "linear", "mu0": 0.42, "gradient": 0.004},
+    "150C": {"law": "linear", "mu0": 0.43, "gradient": -0.002},
+    "250C": {"law": "linear", "mu0": 0.40, "gradient": -0.006},
+}})
+FACTOR = 2 * 1800.0 * 0.0845**2  # i F_n r_m^2 of the thesis bench [N m^2]
+
+
+def _programme(n=12, **extra):
+    stages = [{"speed": f"{rpm} rpm", "temperature": f"{t} degC", "engagements": n, "pause": "1 s"}
+              for t in (60, 150, 250) for rpm in (200, 800)]
+    return parse_programme({"stages": stages, "seed": 11, "scatter": {"mu0": 0.01, "gradient": "0.001 s/m"},
+                            "bench": {"chunk_size": 25}, **extra})
+
+
+def test_judder_share_rises_in_the_hot_stages():
+    result = run_programme(HOT_JUDDER, _programme(n=40))
+    share = result.share_judder_prone()
+    by_t = {t: np.mean([s.share_judder_prone for s in result.stages if s.target_degC == t]) for t in (60, 150, 250)}
+    # cold: mu' = +0.004 (R_lin = -0.10) never judders; 150 degC: R_lin = +0.05 +- 0.026
+    # (scatter 0.001 s/m) gives a share well below one half; 250 degC: R_lin = +0.15 is
+    # judder-prone for nearly every engagement
+    assert by_t[60] == 0.0
+    assert 0.0 < by_t[150] < 0.5 < by_t[250]
+    assert share.shape == (6,)
+    medians = [s.R_median_Nms for s in result.stages]
+    assert medians[0] < medians[2] < medians[4] and medians[1] < medians[3] < medians[5]
+
+
+def test_R_per_engagement_is_the_linearised_value_of_its_law():
+    result = run_programme(HOT_JUDDER, _programme(n=10))
+    e = result.engagements
+    # independent prediction from the engagement's own gradient: R = -i F_n r_m^2 mu';
+    # the bench measures it within 1e-4 N m s/rad at dt = 5 ms (docs/bench.md: 5.5e-5)
+    np.testing.assert_allclose(e["R_Nms"], -FACTOR * e["dmu_dv_s_m"], rtol=0, atol=2e-4)
+    assert np.array_equal(e["verdict"] == 1, e["R_Nms"] >= 0.10)
+    # the gradient follows the map at the plate temperature (linear in T between conditions)
+    T = e["plate_degC"]
+    mean = np.interp(T, [60, 150, 250], [0.004, -0.002, -0.006])
+    assert np.abs(e["dmu_dv_s_m"] - mean).max() < 5 * 0.001  # 5 sigma of the scatter
+    assert result.metadata["engagements"] == 60 and result.metadata["judderlab"]
+
+
+def test_chunking_never_changes_the_numbers():
+    a = run_programme(HOT_JUDDER, _programme(n=6), chunk_size=36)
+    b = run_programme(HOT_JUDDER, _programme(n=6), chunk_size=7)
+    assert a.metadata["chunks"] == 1 and b.metadata["chunks"] == 6
+    for key in ("R_Nms", "R_lin_Nms", "plate_degC", "energy_J", "verdict"):
+        np.testing.assert_array_equal(a.engagements[key], b.engagements[key])
+
+
+def test_seed_changes_the_scatter_only():
+    a = run_programme(HOT_JUDDER, _programme(n=5), seed=1)
+    b = run_programme(HOT_JUDDER, _programme(n=5), seed=2)
+    assert not np.array_equal(a.engagements["R_Nms"], b.engagements["R_Nms"])
+    assert np.abs(a.engagements["R_Nms"] - b.engagements["R_Nms"]).max() < 10 * FACTOR * 0.001
+
+
+def test_interrupted_run_resumes_without_redoing_finished_chunks(tmp_path, monkeypatch):
+    calls = []
+    real = runner.compute_chunk
+
+    def counting(payload, threads=None):
+        calls.append(payload.start)
+        return real(payload, threads=threads)
+
+    monkeypatch.setattr(runner, "compute_chunk", counting)
+    prog = _programme(n=10)  # 60 engagements in chunks of 25: 3 chunks
+
+    class Interrupt(Exception):
+        pass
+
+    def stop_after_two(i, result):
+        if len(calls) == 2:
+            raise Interrupt
+
+    with pytest.raises(Interrupt):
+        run_programme(HOT_JUDDER, prog, out=tmp_path, on_chunk=stop_after_two)
+    assert calls == [0, 25] and len(list((tmp_path / "chunks").glob("*.npz"))) == 2
+    calls.clear()
+    resumed = run_programme(HOT_JUDDER, prog, out=tmp_path)
+    assert calls == [50]  # only the unfinished chunk is computed
+    assert resumed.metadata["chunks_reused"] == 2 and resumed.metadata["chunks_computed"] == 1
+    calls.clear()
+    fresh = run_programme(HOT_JUDDER, prog)
+    np.testing.assert_array_equal(resumed.engagements["R_Nms"], fresh.engagements["R_Nms"])
+    # a different programme (another seed) never reuses those chunks
+    calls.clear()
+    run_programme(HOT_JUDDER, prog, out=tmp_path, seed=99)
+    assert calls == [0, 25, 50]
+
+
+def test_extrapolation_is_flagged():
+    cold = parse_material({"name": "cold", "conditions": {
+        "60C": {"law": "linear", "mu0": 0.42, "gradient": 0.004},
+        "150C": {"law": "linear", "mu0": 0.43, "gradient": 0.0}}})
+    with pytest.warns(UserWarning, match="outside the conditions' range 60 .. 150"):
+        result = run_programme(cold, _programme(n=3))
+    hot = [s for s in result.stages if s.target_degC == 250]
+    assert all(s.clamped == s.engagements for s in hot)
+
+
+def test_cli_programme_json_and_files(tmp_path, capsys):
+    f6 = next(p for p in shipped_material_paths() if p.name.endswith("F6.toml"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        status = main(["programme", str(f6), "--engagements", "30", "--seed", "3", "--json", "--out",
+                       str(tmp_path / "out")])
+    assert status == 0
+    data = json.loads(capsys.readouterr().out)
+    assert len(data["stages"]) == 15 and data["metadata"]["seed"] == 3
+    assert data["metadata"]["inputs"][0]["sha256"]
+    for name in ("stages.csv", "stages.json", "engagements.csv", "run.json"):
+        assert (tmp_path / "out" / name).is_file()
+    lines = (tmp_path / "out" / "engagements.csv").read_text().splitlines()
+    assert len(lines) == 31 and lines[0].startswith("stage,speed_rpm")
+
+
+def test_cli_bad_input_exits_2(tmp_path, capsys):
+    bad = tmp_path / "p.toml"
+    bad.write_text("[[stages]]\nspeed = 500\n", encoding="utf-8")
+    f6 = next(p for p in shipped_material_paths() if p.name.endswith("F6.toml"))
+    assert main(["programme", str(f6), "--programme", str(bad)]) == 2
+    assert "p.toml: stages[0]: required key 'temperature'" in capsys.readouterr().err
+    assert main(["programme", str(f6), "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"]) == 2
