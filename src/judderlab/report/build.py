@@ -34,6 +34,7 @@ class ReportOptions:
     estimator : damping estimator of R ("fit" or "log-decrement").
     seed : bootstrap seed of the identification of records.
     bench : run the bench on materials not covered by a saved run.
+    stability : compute the linear stability margins of the benched laws.
     title : page title.
     """
 
@@ -42,6 +43,7 @@ class ReportOptions:
     estimator: str = "fit"
     seed: int = 0
     bench: bool = True
+    stability: bool = True
     title: str = "Clutch judder report"
 
 
@@ -117,7 +119,15 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
                 data.runs.append({"directory": str(path), **run})
             covered.update(r["material"] for r in records)
             data.inputs.append(InputFile(str(path), "bench run directory (judderlab bench --out)", None, None, members))
+        elif kind == "map-dir":
+            from judderlab.report.loaders import load_map_dir
+
+            members = load_map_dir(path, data)
+            data.inputs.append(InputFile(str(path), "judder map directory (judderlab map --out)", None, None,
+                                         tuple(members)))
         elif kind.startswith("run-dir:"):
+            import judderlab.report.loaders  # noqa: F401  (registers the run loaders)
+
             command_name = kind.split(":", 1)[1]
             loader = inp.RUN_LOADERS.get(command_name)
             if loader is None:
@@ -151,7 +161,45 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
     if o.bench and pending:
         _run_bench(pending, o, data, progress)
     _load_traces(data, trace_files)
+    if o.stability:
+        _stability(data)
     return data
+
+
+def _stability(data):
+    """Linear stability margin per material and condition on the bench and C180 presets.
+
+    margin = i F_n r_m^2 (mu'(v_op) - mu'_crit) [N*m*s/rad], > 0 stable
+    (:func:`judderlab.analysis.critical_slope`; docs/stability.md). Laws are read back
+    from the bench records' law text; a law that cannot be analysed is noted, not fatal.
+    """
+    import importlib.util
+
+    if importlib.util.find_spec("judderlab.analysis.stability") is None:
+        return
+    from judderlab.analysis.presets import analysis_options, preset_network
+    from judderlab.analysis.stability import critical_slope
+    from judderlab.errors import JudderlabError
+    from judderlab.friction.materials import parse_law
+
+    seen = set()
+    for c in data.bench_cases:
+        key = (c["material"], c["condition"])
+        if key in seen or not c.get("law"):
+            continue
+        seen.add(key)
+        row = {"material": key[0], "condition": key[1], "law": c["law"]}
+        try:
+            law = parse_law(c["law"])
+            for preset in ("bench", "c180"):
+                res = critical_slope(preset_network(preset, law), **analysis_options(preset))
+                row[preset] = {"margin_Nms": res.margin, "critical_slope_s_per_m": res.critical_slope,
+                               "operating_slope_s_per_m": res.operating_slope, "stable": res.stable,
+                               "sliding_speed_m_per_s": res.sliding_speed, "message": res.message}
+        except (JudderlabError, ValueError, ArithmeticError) as exc:
+            data.notes.append(f"stability of {key[0]} {key[1]} not computed: {exc}")
+            continue
+        data.stability.append(row)
 
 
 def _run_bench(materials, o: ReportOptions, data, progress):

@@ -117,8 +117,11 @@ class ReportData:
     omitted : list of (material, condition, reason)  conditions without numbers.
     identified : list of IdentifiedMaterial
     runs : list of dict  run.json of the saved run directories given.
-    vehicle, measured, stability, programme : list  results of those packages (see
-        :mod:`judderlab.report.sections`), empty when not given.
+    vehicle, measured : list  launch results (see :mod:`judderlab.report.sections`).
+    stability : list of dict  per material and condition: the linear stability margins on
+        the bench and C180 presets (:func:`judderlab.analysis.critical_slope`).
+    programme : list of dict  saved bench programmes (directory, stages, run).
+    maps : list of dict  saved judder maps (directory, summary, png).
     parameters : dict  the report's own parameters (speeds, damping, estimator, seed).
     created : str  ISO date-time (UTC) of the report.
     command : str  the command line.
@@ -137,18 +140,30 @@ class ReportData:
     measured: list = field(default_factory=list)
     stability: list = field(default_factory=list)
     programme: list = field(default_factory=list)
+    maps: list = field(default_factory=list)
     parameters: dict = field(default_factory=dict)
     created: str = ""
     command: str = ""
     notes: list = field(default_factory=list)
 
     def judder_prone(self) -> list[str]:
-        """Descriptions of the judder-prone or failed results (for ``--fail-on-judder``)."""
+        """Descriptions of the judder-prone or failed results (for ``--fail-on-judder``).
+
+        Counted: bench cases not "low judder sensitivity" (judder-prone or not measurable),
+        programme stages with judder-prone engagements, launches whose rating is not
+        "acceptable". Not counted: the linear stability margins of the C180 preset (an
+        assumed vehicle; shown in the report).
+        """
         bad = []
         for c in self.bench_cases:
             if c.get("verdict") != "low judder sensitivity":
                 bad.append(f"bench {c.get('material')} {c.get('condition')} {c.get('speed_rpm'):g} rpm: "
                            f"{c.get('verdict')}")
+        for prog in self.programme:
+            for st in prog["stages"]:
+                if st.get("judder_prone"):
+                    bad.append(f"programme stage {st.get('stage')}: {st.get('judder_prone')} of "
+                               f"{st.get('engagements')} engagements judder-prone")
         for group in (self.vehicle, self.measured):
             for item in group:
                 verdict = item.get("verdict") if isinstance(item, dict) else None

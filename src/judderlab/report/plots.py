@@ -10,7 +10,14 @@ import io
 import math
 import re
 
-__all__ = ["laws_png", "mu_v_png", "png_bytes", "r_factor_png", "trace_png"]
+__all__ = [
+    "laws_png",
+    "mu_v_png",
+    "png_bytes",
+    "programme_png",
+    "r_factor_png",
+    "trace_png",
+]
 
 DPI = 90  # small files; the page shows the figures at about their pixel size
 
@@ -149,4 +156,31 @@ def laws_png(conditions, title: str, v_max: float = 10.0) -> bytes:
     ax.set_title(title, fontsize=9)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return png_bytes(fig)
+
+
+def programme_png(stages, threshold: float = 0.10) -> bytes:
+    """R median with the 25-75 % box and 5-95 % whiskers per programme stage, 0.10 line.
+
+    stages : list of dict  stage records of ``judderlab programme`` (``stage``,
+        ``R_median_Nms``, ``R_p25_Nms``, ``R_p75_Nms``, ``R_p05_Nms``, ``R_p95_Nms``). [N*m*s/rad]
+    """
+    fig = _figure(max(6.5, 0.55 * len(stages) + 3.0), 3.6)
+    ax = fig.add_subplot()
+    ax.axhline(threshold, color="tab:red", ls="--", lw=1.2, label=f"R = {threshold:.2f} N*m*s/rad")
+    for i, st in enumerate(stages):
+        med, p25, p75, p05, p95 = (st.get(k) for k in ("R_median_Nms", "R_p25_Nms", "R_p75_Nms", "R_p05_Nms",
+                                                       "R_p95_Nms"))
+        if med is None:
+            continue
+        if p05 is not None and p95 is not None:
+            ax.plot([i, i], [p05, p95], color="0.4", lw=1.0)
+        if p25 is not None and p75 is not None:
+            ax.bar(i, p75 - p25, 0.6, bottom=p25, color="tab:blue", alpha=0.5)
+        ax.plot([i - 0.3, i + 0.3], [med, med], color="k", lw=1.5)
+    ax.set_xticks(range(len(stages)))
+    ax.set_xticklabels([str(st.get("stage")) for st in stages], rotation=30, ha="right", fontsize=7)
+    ax.set_ylabel("R [N*m*s/rad]")
+    ax.set_title("R per programme stage: median, 25-75 % (box), 5-95 % (whiskers)", fontsize=9)
+    ax.legend(fontsize=7)
     return png_bytes(fig)

@@ -203,19 +203,79 @@ def measured(data: ReportData) -> Section:
 
 
 def stability(data: ReportData) -> Section:
-    """Stability margin and map, where computed."""
+    """Linear stability margin per material and condition (bench and C180), and judder maps."""
     title = "Stability margin and map"
+    if not data.stability and not data.maps:
+        why = ("the stability analysis (judderlab.analysis) is not part of this judderlab version"
+               if not _exists("judderlab.analysis.stability") else
+               "no material file, dynamometer record or bench run given (the margins are computed from "
+               "their friction laws) and no judder map directory (judderlab map --out) given")
+        return Section.absent("stability", title, f"not computed: {why}")
+    parts = []
     if data.stability:
-        return _items_section("stability", title, data.stability)
-    return Section.absent("stability", title, "not computed: no stability analysis run directory given")
+        from judderlab.report.plots import condition_sort_key
+
+        key = condition_sort_key([r["condition"] for r in data.stability])
+        rows, classes = [], []
+        for r in sorted(data.stability, key=lambda r: (r["material"], key(r["condition"]))):
+            b, v = r.get("bench") or {}, r.get("c180") or {}
+            rows.append([r["material"], r["condition"], fmt(v.get("operating_slope_s_per_m"), 5, signed=True),
+                         fmt(b.get("margin_Nms"), signed=True), fmt(v.get("critical_slope_s_per_m"), 6, signed=True),
+                         fmt(v.get("margin_Nms"), signed=True),
+                         "stable" if v.get("stable") else "judders" if v.get("stable") is False else "n/m",
+                         v.get("message") or b.get("message") or ""])
+            classes.append("ok" if v.get("stable") else "bad" if v.get("stable") is False else "na")
+        parts.append(table(["material", "condition", "μ' at v_op, C180 [s/m]", "margin, bench at C_maq 0.033 [N*m*s/rad]", "μ'_crit, C180 [s/m]", "margin, C180 [N*m*s/rad]", "C180 driveline",
+                            "note"], rows, row_classes=classes, numeric=(2, 3, 4, 5),
+                           classes=[None] * 6 + ["verdict", None]))
+        parts.append('<p class="small">Linear analysis about the slipping state (judderlab.analysis.'
+                     "critical_slope): the slipping clutch acts as the damper i F_n r_m² μ'(v_op); margin = "
+                     "i F_n r_m² (μ' − μ'_crit), &gt; 0 stable, &lt; 0 judders (Maucher's simplified model). "
+                     "C180: the Mercedes-Benz C180 launch preset (thesis ch. 7, assumed values as documented in "
+                     "judderlab.vehicle).</p>")
+    for m in data.maps:
+        summ = m["summary"]
+        x, y = summ.get("x", {}), summ.get("y", {})
+        parts.append(f"<h3>Judder map {esc(m['directory'])}</h3>")
+        parts.append(table(["axis", "name", "range", "points"], [
+            ["x", x.get("name"), f"{x.get('min')} … {x.get('max')} {x.get('unit') or ''}", x.get("count")],
+            ["y", y.get("name"), f"{y.get('min')} … {y.get('max')} {y.get('unit') or ''}", y.get("count")]]))
+        parts.append(f"<p>{esc(summ.get('points'))} points, {esc(summ.get('unstable_sim'))} growing in the "
+                     f"simulation, {esc(summ.get('unstable_linear'))} by the linear analysis; verdicts agree on "
+                     f"{esc(fmt(100 * (summ.get('verdict_agreement') or 0), 1))} %.</p>")
+        parts.append(image(m["png"], "judder map"))
+    return Section.present("stability", title, "".join(parts))
 
 
 def programme(data: ReportData) -> Section:
-    """The bench programme (many engagements per case)."""
+    """The bench programme: per stage the share of judder-prone engagements and the R spread."""
     title = "Bench programme"
-    if data.programme:
-        return _items_section("programme", title, data.programme)
-    return Section.absent("programme", title, "not computed: no bench programme run directory given")
+    if not data.programme:
+        return Section.absent("programme", title, "not computed: no bench programme run directory "
+                              "(judderlab programme --out) given")
+    from judderlab.report.plots import programme_png
+
+    parts = []
+    for prog in data.programme:
+        run = prog.get("run", {})
+        parts.append(f"<h3>{esc(prog['directory'])} <span class='small'>{esc(run.get('material', ''))}</span></h3>")
+        rows, classes = [], []
+        for st in prog["stages"]:
+            share = st.get("share_judder_prone")
+            rows.append([st.get("stage"), fmt(st.get("speed_rpm"), 0), fmt(st.get("target_degC"), 0),
+                         st.get("engagements"), st.get("judder_prone"),
+                         "n/m" if share is None else f"{100 * share:.1f} % [{100 * (st.get('share_judder_prone_low95') or 0):.1f}, "
+                                                     f"{100 * (st.get('share_judder_prone_high95') or 0):.1f}]",
+                         fmt(st.get("R_median_Nms")), f"[{fmt(st.get('R_p05_Nms'))}, {fmt(st.get('R_p95_Nms'))}]",
+                         fmt(st.get("plate_median_degC"), 0)])
+            classes.append("bad" if st.get("judder_prone") else "ok")
+        parts.append(table(["stage", "speed [rpm]", "target [°C]", "engagements", "judder-prone",
+                            "share judder-prone [95 % CI]", "R median [N*m*s/rad]", "R 5-95 %",
+                            "plate median [°C]"], rows, row_classes=classes, numeric=(1, 2, 3, 4, 6, 8),
+                           classes=[None] * 5 + ["verdict", None, None, None]))
+        parts.append(image(programme_png(prog["stages"]), "R per programme stage"))
+    return Section.present("programme", title, "".join(parts),
+                           "Judder-prone: R >= 0.10 N*m*s/rad; intervals: Wilson 95 % of the share.")
 
 
 def _items_section(key, title, items) -> Section:

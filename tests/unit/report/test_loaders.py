@@ -1,0 +1,76 @@
+"""Saved programme and map directories, and the stability margins the report computes."""
+
+import json
+
+import pytest
+
+from judderlab.errors import InputFileError
+from judderlab.report.build import ReportOptions, gather
+from judderlab.report.inputs import classify
+from judderlab.report.sections import programme, stability
+
+PNG = (b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x00\x00\x01\x00\x00\x00\x01\x08\x02\x00\x00\x00\x90wS\xde\x00"
+       b"\x00\x00\x0cIDATx\x9cc\xf8\xff\xff?\x00\x05\xfe\x02\xfe\xa7\x35\x81\x84\x00\x00\x00\x00IEND\xaeB`\x82")
+
+
+def _stage(name, prone, n=100):
+    return {"stage": name, "speed_rpm": 500.0, "target_degC": 60.0, "engagements": n, "judder_prone": prone,
+            "share_judder_prone": prone / n, "share_judder_prone_low95": 0.0, "share_judder_prone_high95": 0.05,
+            "R_median_Nms": 0.02, "R_p25_Nms": 0.01, "R_p75_Nms": 0.03, "R_p05_Nms": 0.0, "R_p95_Nms": 0.12,
+            "plate_median_degC": 61.0}
+
+
+def test_programme_dir_feeds_its_section_and_fail_on_judder(tmp_path):
+    d = tmp_path / "prog"
+    d.mkdir()
+    (d / "stages.json").write_text(json.dumps([_stage("60C-500rpm", 0), _stage("250C-500rpm", 3)]))
+    (d / "run.json").write_text(json.dumps({"judderlab": "x", "command": "judderlab programme", "material": "F6"}))
+    assert classify(d) == "run-dir:judderlab programme"
+    data = gather([d], ReportOptions(bench=False))
+    s = programme(data)
+    assert s.status == "present"
+    assert s.body.count('<tr class="bad">') == 1 and s.body.count('<tr class="ok">') == 1
+    assert data.judder_prone() == ["programme stage 250C-500rpm: 3 of 100 engagements judder-prone"]
+
+
+def test_map_dir_is_embedded(tmp_path):
+    d = tmp_path / "map"
+    d.mkdir()
+    summary = {"x": {"name": "damping", "min": 0.01, "max": 0.4, "count": 6, "unit": "N m s/rad"},
+               "y": {"name": "slope", "min": -0.02, "max": 0.02, "count": 6, "unit": "s/m"},
+               "points": 36, "unstable_sim": 12, "unstable_linear": 12, "verdict_agreement": 1.0}
+    (d / "map.json").write_text(json.dumps(summary))
+    (d / "map.png").write_bytes(PNG)
+    assert classify(d) == "map-dir"
+    s = stability(gather([d], ReportOptions(bench=False)))
+    assert s.status == "present" and "36 points, 12 growing" in s.body
+    assert "data:image/png;base64," in s.body
+
+
+def test_programme_dir_without_stages_is_named(tmp_path):
+    d = tmp_path / "prog"
+    d.mkdir()
+    (d / "run.json").write_text(json.dumps({"command": "judderlab programme"}))
+    with pytest.raises(InputFileError, match="stages.json"):
+        gather([d], ReportOptions(bench=False))
+
+
+def test_bench_margin_of_the_linear_analysis_matches_the_bench_R_lin(tmp_path):
+    """Two independent routes: bench.R_lin = -i F_n r_m^2 mu' and analysis.critical_slope on the
+    bench preset at C_maq = 0.033 N*m*s/rad; margin = C_maq - R_lin for a linear law."""
+    d = tmp_path / "bench"
+    d.mkdir()
+    recs = []
+    for cond, slope in (("60C", -0.013), ("150C", 0.01)):
+        r_lin = -2 * 1800.0 * 0.0845 ** 2 * slope  # i F_n r_m^2 mu', the bench of docs/bench.md
+        recs.append({"material": "F8", "condition": cond, "speed_rpm": 500.0, "R_Nms": r_lin, "R_lin_Nms": r_lin,
+                     "verdict": "judder-prone" if r_lin >= 0.1 else "low judder sensitivity",
+                     "margin_Nms": 0.1 - r_lin, "law": f"linear(mu0=0.43, gradient={slope})"})
+    (d / "bench_cases.json").write_text(json.dumps(recs))
+    data = gather([d], ReportOptions(bench=False))
+    by_cond = {r["condition"]: r for r in data.stability}
+    for rec in recs:
+        margin = by_cond[rec["condition"]]["bench"]["margin_Nms"]
+        # 1e-6 N*m*s/rad: both are exact linear expressions in mu'; only rounding differs
+        assert margin == pytest.approx(0.033 - rec["R_lin_Nms"], abs=1e-6)
+    assert stability(data).status == "present"
