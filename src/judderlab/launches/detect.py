@@ -275,7 +275,9 @@ def detect_launches(record: Record, *, gear_ratio: float | None = None, start_sp
                 stalled = np.isfinite(we[i_stop]) and we[i_stop] < start_speed
                 kind = "aborted"
                 problem = (f"aborted: {'the engine stalled' if stalled else 'the car came back to rest'} "
-                           f"at {_fmt_t(t[i_stop])} before lock-up (started {_fmt_t(t[i_start])})")
+                           f"at {_fmt_t(t[i_stop])} before lock-up (started {_fmt_t(t[i_start])}); "
+                           "engine and gearbox speed never synchronised (if every launch reads so, "
+                           "check the gear ratio)")
         span_end = i_lock if i_lock is not None else end_of_motion
         if kind == "complete" or kind == "aborted":
             k = first_after(bad_idx, i_start)

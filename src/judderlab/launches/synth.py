@@ -143,6 +143,7 @@ def synthetic_launch_record(launches: Sequence[LaunchSpec], settings: SyntheticS
     w_gear = np.zeros(n)            # engine side
     judder = np.zeros(n)
     pedal_values = np.zeros(n)
+    smooth_gear = np.zeros(n)     # engine side, without the judder's oscillation
     knots_t, knots_temp = [], []
     to_vehicle = s.wheel_radius / s.overall_ratio
     truth = []
@@ -150,28 +151,35 @@ def synthetic_launch_record(launches: Sequence[LaunchSpec], settings: SyntheticS
         t_lock = L.t_start_s + L.slip_s
         t_drive_end = t_lock + s.drive_s
         t_stop = t_drive_end + s.stop_s
-        slip = (t >= L.t_start_s) & (t < t_lock)
-        tau = (t[slip] - L.t_start_s) / L.slip_s
-        w_engine[slip] = s.idle_speed + (s.lock_speed - s.idle_speed) * tau
-        w_gear[slip] = _gearbox_engine_side(tau, s.lock_speed)
-        drive = (t >= t_lock) & (t < t_drive_end)
-        w_engine[drive] = s.lock_speed + s.drive_accel * (t[drive] - t_lock)
-        w_gear[drive] = w_engine[drive]
-        stop = (t >= t_drive_end) & (t < t_stop)
+        # work on the launch's own samples only (long recordings, many launches)
+        i0 = int(np.searchsorted(t, L.t_start_s - 0.2))
+        i1 = int(np.searchsorted(t, t_stop))
+        tl = t[i0:i1]
+        slip = (tl >= L.t_start_s) & (tl < t_lock)
+        tau = (tl[slip] - L.t_start_s) / L.slip_s
+        we, wg = w_engine[i0:i1], w_gear[i0:i1]
+        we[slip] = s.idle_speed + (s.lock_speed - s.idle_speed) * tau
+        wg[slip] = _gearbox_engine_side(tau, s.lock_speed)
+        drive = (tl >= t_lock) & (tl < t_drive_end)
+        we[drive] = s.lock_speed + s.drive_accel * (tl[drive] - t_lock)
+        wg[drive] = we[drive]
+        stop = (tl >= t_drive_end) & (tl < t_stop)
         w_top = s.lock_speed + s.drive_accel * s.drive_s
-        w_gear[stop] = w_top * (1.0 - (t[stop] - t_drive_end) / s.stop_s)
-        pedal_values[(t >= L.t_start_s - 0.2) & (t < t_drive_end)] = 0.3
+        wg[stop] = w_top * (1.0 - (tl[stop] - t_drive_end) / s.stop_s)
+        smooth_gear[i0:i1] = wg
+        pedal_values[i0:i1][tl < t_drive_end] = 0.3
         # judder: build-up, steady during slip, decay after lock-up
         a = L.p2p_ms2 / 2.0
-        rel = t - L.t_start_s
-        rise = np.clip(rel / s.rise_s, 0.0, 1.0)
-        envelope = np.where(rel < 0, 0.0, 0.5 - 0.5 * np.cos(np.pi * rise))
-        envelope = np.where(t >= t_lock, np.exp(-(t - t_lock) / s.decay_s), envelope)
-        active = (rel >= 0) & (t < t_lock + 10 * s.decay_s)
-        judder[active] += a * envelope[active] * np.sin(2 * np.pi * L.frequency_hz * rel[active] + L.phase)
+        rel = tl - L.t_start_s
+        envelope = 0.5 - 0.5 * np.cos(np.pi * np.clip(rel / s.rise_s, 0.0, 1.0))
+        after = tl >= t_lock
+        envelope[after] = np.exp(-np.minimum(tl[after] - t_lock, 50 * s.decay_s) / s.decay_s)
+        active = (rel >= 0) & (tl < t_lock + 10 * s.decay_s)
+        phase = 2 * np.pi * L.frequency_hz * rel + L.phase
+        judder[i0:i1][active] += a * envelope[active] * np.sin(phase[active])
         # the judder's speed oscillation (engine side) during slip: a / (2 pi f) / to_vehicle
-        w_gear[slip] += (a * envelope[slip] / (2 * np.pi * L.frequency_hz) / to_vehicle
-                         * -np.cos(2 * np.pi * L.frequency_hz * rel[slip] + L.phase)) * np.sin(np.pi * tau) ** 0.5
+        wg[slip] += (a * envelope[slip] / (2 * np.pi * L.frequency_hz) / to_vehicle
+                     * -np.cos(phase[slip])) * np.sin(np.pi * tau) ** 0.5
         knots_t += [L.t_start_s, t_lock]
         knots_temp += [L.housing_temp_c - s.heat_per_launch / 2, L.housing_temp_c + s.heat_per_launch / 2]
         truth.append({"t_start_s": float(L.t_start_s), "t_lockup_s": float(t_lock),
@@ -179,7 +187,7 @@ def synthetic_launch_record(launches: Sequence[LaunchSpec], settings: SyntheticS
                       "frequency_hz": float(L.frequency_hz), "housing_temp_c": float(L.housing_temp_c),
                       "after_cooling": bool(L.after_cooling)})
     rng = np.random.default_rng(seed)
-    vehicle_accel = np.gradient(_smooth_gear(t, w_gear, launches, s), t) * to_vehicle
+    vehicle_accel = np.gradient(smooth_gear, dt) * to_vehicle
     accel = (GRAVITY * math.sin(math.atan(s.grade)) + s.accel_offset + vehicle_accel + judder
              + rng.normal(0.0, s.accel_noise, n))
     temp = np.interp(t, knots_t, knots_temp) + rng.normal(0.0, s.temp_noise, n)
@@ -190,18 +198,6 @@ def synthetic_launch_record(launches: Sequence[LaunchSpec], settings: SyntheticS
     if pedal:
         columns["pedal"] = pedal_values
     return Record(**columns), truth
-
-
-def _smooth_gear(t, w_gear, launches, s):
-    """The gearbox speed without the judder's oscillation (for the vehicle's mean acceleration)."""
-    out = np.zeros_like(w_gear)
-    for L in launches:
-        t_lock = L.t_start_s + L.slip_s
-        slip = (t >= L.t_start_s) & (t < t_lock)
-        out[slip] = _gearbox_engine_side((t[slip] - L.t_start_s) / L.slip_s, s.lock_speed)
-        rest = (t >= t_lock) & (t < t_lock + s.drive_s + s.stop_s)
-        out[rest] = w_gear[rest]
-    return out
 
 
 def heating_campaign(n_launches: int = 30, *, seed: int = 0, interval_s: float = 40.0,
