@@ -1,0 +1,304 @@
+"""Dynamic friction laws with an internal state: Dahl (digest Eq. 3.9) and LuGre (Eq. 3.11).
+
+Unlike the static laws mu(v) of :mod:`judderlab.friction.laws`, these carry a state - the
+friction force itself (Dahl) or the mean bristle deflection z (LuGre) - that evolves
+with the sliding velocity, so they describe presliding displacement, hysteresis and a
+smooth stick-slip transition without a switch between modes.
+
+Dahl (Eq. 3.9 in [1], after [2])::
+
+    dF/dt = sigma (1 - F / F_C sgn v)^alpha v                                  (3.9)
+
+LuGre (Eq. 3.11 in [1], after [3])::
+
+    dz/dt = v - sigma0 |v| z / g(v)
+    F     = sigma0 z + sigma1 dz/dt + sigma2 v                                 (3.11)
+    g(v)  = F_C + (F_S - F_C) exp(-(v / v_s)^2)
+
+with the steady state (dz/dt = 0) ``F_ss(v) = g(v) sgn v + sigma2 v``: the Stribeck
+curve, Eq. (3.6). Forces are in N and velocities in m/s as in [3]; for a clutch, divide
+by the normal force to read them as friction coefficients.
+
+Solver. These laws are *not* wired into the drivetrain engine: its kernel and reference
+integrator hold no per-clutch friction state, and adding one to the shared integrators
+was judged unsafe within issue 7. They run on the standalone solver
+:func:`simulate_mass_spring` (a mass pulled through a spring over a surface with this
+friction, the Canudas de Wit et al. 1995 benchmark; stiff bristles, so scipy's implicit
+Radau method), and :class:`LuGreFriction` offers its steady-state curve ``mu(v)`` and
+slope ``dmu_dv(v)`` for the linear analysis of slow oscillations.
+
+References
+----------
+[1] I. R. S. Gregori, MSc thesis, FEI, 2010 (digest §2).
+[2] P. R. Dahl, "A solid friction model", Aerospace Corp. TOR-0158(3107-18)-1, 1968.
+[3] C. Canudas de Wit, H. Olsson, K. J. Åström, P. Lischinsky, "A new model for control
+    of systems with friction", IEEE Trans. Automatic Control 40(3), 1995, 419-425.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from judderlab.errors import ModelError
+
+__all__ = [
+    "CANUDAS_1995",
+    "DahlFriction",
+    "LuGreFriction",
+    "MassSpringResult",
+    "dahl_force_rate",
+    "lugre_bristle_rate",
+    "lugre_force",
+    "lugre_steady_state",
+    "lugre_stribeck_g",
+    "simulate_mass_spring",
+]
+
+
+def dahl_force_rate(force, velocity, stiffness, coulomb, exponent=1.0):
+    """Dahl's model, Eq. (3.9): dF/dt = sigma (1 - F/F_C sgn v)^alpha v.
+
+    Parameters
+    ----------
+    force : array_like
+        friction force F, |F| <= F_C. [N]
+    velocity : array_like
+        sliding velocity v. [m/s]
+    stiffness : float
+        rest stiffness sigma (slope dF/dx at F = 0). [N/m]
+    coulomb : float
+        Coulomb force F_C > 0. [N]
+    exponent : float
+        alpha >= 1 (1: the common form). [-]
+
+    Returns
+    -------
+    ndarray
+        dF/dt. [N/s]
+    """
+    v = np.asarray(velocity, dtype=float)
+    base = 1.0 - np.asarray(force, dtype=float) / coulomb * np.sign(v)
+    return stiffness * np.sign(base) * np.abs(base) ** exponent * v
+
+
+def lugre_stribeck_g(velocity, coulomb, static, stribeck_velocity):
+    """g(v) = F_C + (F_S - F_C) exp(-(v/v_s)^2) of the LuGre model, Eq. (3.11). [N]"""
+    v = np.asarray(velocity, dtype=float)
+    return coulomb + (static - coulomb) * np.exp(-((v / stribeck_velocity) ** 2))
+
+
+def lugre_bristle_rate(z, velocity, sigma0, coulomb, static, stribeck_velocity):
+    """dz/dt = v - sigma0 |v| z / g(v), Eq. (3.11). z [m], velocity [m/s] -> [m/s]."""
+    v = np.asarray(velocity, dtype=float)
+    return v - sigma0 * np.abs(v) * np.asarray(z, dtype=float) / lugre_stribeck_g(v, coulomb, static,
+                                                                                stribeck_velocity)
+
+
+def lugre_force(z, velocity, sigma0, sigma1, sigma2, coulomb, static, stribeck_velocity):
+    """F = sigma0 z + sigma1 dz/dt + sigma2 v, Eq. (3.11). [N]"""
+    dz = lugre_bristle_rate(z, velocity, sigma0, coulomb, static, stribeck_velocity)
+    return sigma0 * np.asarray(z, dtype=float) + sigma1 * dz + sigma2 * np.asarray(velocity, dtype=float)
+
+
+def lugre_steady_state(velocity, sigma2, coulomb, static, stribeck_velocity):
+    """Steady-state LuGre force g(v) sgn v + sigma2 v (dz/dt = 0): the Stribeck curve. [N]"""
+    v = np.asarray(velocity, dtype=float)
+    return lugre_stribeck_g(v, coulomb, static, stribeck_velocity) * np.sign(v) + sigma2 * v
+
+
+def _check(name, positive=(), nonnegative=(), **values):
+    for key, val in values.items():
+        if not (isinstance(val, (int, float)) and math.isfinite(val)):
+            raise ModelError(f"expected a finite number, got {val!r}", field=f"{name}.{key}")
+        if key in positive and not val > 0:
+            raise ModelError(f"expected a value > 0, got {val!r}", field=f"{name}.{key}")
+        if key in nonnegative and not val >= 0:
+            raise ModelError(f"expected a value >= 0, got {val!r}", field=f"{name}.{key}")
+
+
+@dataclass(frozen=True)
+class DahlFriction:
+    """Dahl's law, Eq. (3.9). stiffness sigma [N/m], coulomb F_C [N], exponent alpha [-].
+
+    State: the friction force F [N] (``n_states = 1``).
+    """
+
+    stiffness: float
+    coulomb: float
+    exponent: float = 1.0
+    kind = "dahl"
+    n_states = 1
+
+    def __post_init__(self):
+        _check("dahl", positive=("stiffness", "coulomb"), stiffness=self.stiffness, coulomb=self.coulomb,
+               exponent=self.exponent)
+        if self.exponent < 1:
+            raise ModelError(f"expected an exponent >= 1, got {self.exponent!r}", field="dahl.exponent")
+
+    def state_rate(self, state, velocity):
+        """d(state)/dt for state = (F,). [N/s]"""
+        return np.atleast_1d(dahl_force_rate(state[0], velocity, self.stiffness, self.coulomb, self.exponent))
+
+    def force(self, state, velocity):
+        """Friction force [N] (the state itself)."""
+        return float(state[0])
+
+    def steady_state(self, velocity):
+        """F_C sgn v: Dahl's steady state is Coulomb friction. [N]"""
+        return self.coulomb * np.sign(np.asarray(velocity, dtype=float))
+
+
+@dataclass(frozen=True)
+class LuGreFriction:
+    """The LuGre law, Eq. (3.11); parameters as in :func:`lugre_force` (N, m, s).
+
+    sigma0 bristle stiffness [N/m], sigma1 bristle damping [N s/m], sigma2 viscous
+    [N s/m], coulomb F_C and static F_S [N], stribeck_velocity v_s [m/s].
+    State: the mean bristle deflection z [m] (``n_states = 1``).
+    """
+
+    sigma0: float
+    sigma1: float
+    sigma2: float
+    coulomb: float
+    static: float
+    stribeck_velocity: float
+    kind = "lugre"
+    n_states = 1
+
+    def __post_init__(self):
+        _check("lugre", positive=("sigma0", "coulomb", "static", "stribeck_velocity"),
+               nonnegative=("sigma1", "sigma2"), sigma0=self.sigma0, sigma1=self.sigma1, sigma2=self.sigma2,
+               coulomb=self.coulomb, static=self.static, stribeck_velocity=self.stribeck_velocity)
+
+    def _g(self):
+        return dict(coulomb=self.coulomb, static=self.static, stribeck_velocity=self.stribeck_velocity)
+
+    def state_rate(self, state, velocity):
+        """d(state)/dt for state = (z,). [m/s]"""
+        return np.atleast_1d(lugre_bristle_rate(state[0], velocity, self.sigma0, **self._g()))
+
+    def force(self, state, velocity):
+        """Friction force F [N], Eq. (3.11)."""
+        return float(lugre_force(state[0], velocity, self.sigma0, self.sigma1, self.sigma2, **self._g()))
+
+    def steady_state(self, velocity):
+        """g(v) sgn v + sigma2 v. [N]"""
+        return lugre_steady_state(velocity, self.sigma2, **self._g())
+
+    def mu(self, v):
+        """Steady-state curve per unit force scale, for v >= 0 (the static law it reduces to). [N]"""
+        return self.steady_state(np.abs(np.asarray(v, dtype=float)))
+
+    def dmu_dv(self, v):
+        """Slope of the steady-state curve for v > 0. [N s/m]"""
+        v = np.abs(np.asarray(v, dtype=float))
+        x = v / self.stribeck_velocity
+        return -2.0 * (self.static - self.coulomb) * x * np.exp(-x * x) / self.stribeck_velocity + self.sigma2
+
+
+#: The Canudas de Wit et al. (1995) stick-slip benchmark: mass 1 kg on a spring k = 2 N/m
+#: pulled at 0.1 m/s (digest §2), with the paper's LuGre parameters.
+CANUDAS_1995 = {
+    "law": dict(sigma0=1e5, sigma1=math.sqrt(1e5), sigma2=0.4, coulomb=1.0, static=1.5, stribeck_velocity=0.001),
+    "mass": 1.0, "stiffness": 2.0, "pull_speed": 0.1,
+}
+
+
+@dataclass(frozen=True)
+class MassSpringResult:
+    """Time series of :func:`simulate_mass_spring`.
+
+    t [s]; x mass position [m]; v mass velocity [m/s]; force friction force [N];
+    spring spring force k (y - x) [N]; state the friction law's state; status "ok" or
+    "failed" with ``message``; metadata: version, law, inputs.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    force: np.ndarray
+    spring: np.ndarray
+    state: np.ndarray
+    status: str
+    message: str
+    metadata: dict
+
+    def to_frame(self):
+        import pandas as pd
+
+        return pd.DataFrame({"t": self.t, "x": self.x, "v": self.v, "friction": self.force,
+                             "spring": self.spring})
+
+    def stick_fraction(self, threshold=1e-3, after=0.0):
+        """Fraction of the time after ``after`` [s] with |v| < threshold [m/s]. [-]"""
+        m = self.t >= after
+        return float(np.mean(np.abs(self.v[m]) < threshold))
+
+    def slip_onsets(self, threshold=1e-2):
+        """Times [s] at which |v| rises through ``threshold`` [m/s] (start of each slip)."""
+        above = np.abs(self.v) >= threshold
+        k = np.flatnonzero(~above[:-1] & above[1:]) + 1
+        return self.t[k]
+
+
+def simulate_mass_spring(law, *, mass, stiffness, pull_speed, t_end, output_interval=1e-3,
+                         rtol=1e-8, atol=1e-10) -> MassSpringResult:
+    """A mass pulled through a spring over a surface with a dynamic friction law.
+
+    m x'' = k (y(t) - x) - F,  y(t) = pull_speed * t,  F and its state from ``law``;
+    the mass starts at rest with the spring relaxed and the friction state at zero.
+
+    Parameters
+    ----------
+    law : LuGreFriction or DahlFriction
+    mass : float
+        m. [kg]
+    stiffness : float
+        spring k. [N/m]
+    pull_speed : float
+        dy/dt of the spring's far end. [m/s]
+    t_end, output_interval : float
+        simulated time and output spacing. [s]
+
+    Notes
+    -----
+    LuGre's bristles are stiff (sigma0 |v| / g up to ~1e4 1/s in the benchmark), so the
+    solver is scipy's implicit Radau method with tolerances ``rtol``, ``atol``. A solver
+    failure is returned as status "failed", never raised.
+    """
+    from scipy.integrate import solve_ivp
+
+    from judderlab import __version__
+
+    for name, val in (("mass", mass), ("stiffness", stiffness), ("t_end", t_end),
+                      ("output_interval", output_interval)):
+        if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
+            raise ModelError(f"expected a finite value > 0, got {val!r}", field=name)
+    if not (isinstance(pull_speed, (int, float)) and math.isfinite(pull_speed)):
+        raise ModelError(f"expected a finite speed, got {pull_speed!r}", field="pull_speed")
+    if not hasattr(law, "state_rate"):
+        raise ModelError(f"not a dynamic friction law: {law!r}", field="law")
+
+    def rhs(t, y):
+        x, v, s = y[0], y[1], y[2:]
+        f = law.force(s, v)
+        return np.concatenate(([v, (stiffness * (pull_speed * t - x) - f) / mass], law.state_rate(s, v)))
+
+    n = int(math.floor(t_end / output_interval + 1e-9))
+    t_eval = np.linspace(0.0, n * output_interval, n + 1)
+    y0 = np.zeros(2 + law.n_states)
+    sol = solve_ivp(rhs, (0.0, t_eval[-1]), y0, method="Radau", t_eval=t_eval, rtol=rtol, atol=atol)
+    y = sol.y
+    t = sol.t
+    force = np.array([law.force(y[2:, i], y[1, i]) for i in range(t.size)])
+    meta = {"judderlab": __version__, "law": {"kind": law.kind, **{k: getattr(law, k) for k in
+                                                                  law.__dataclass_fields__}},
+            "mass": mass, "stiffness": stiffness, "pull_speed": pull_speed, "t_end": t_end,
+            "solver": "scipy Radau", "rtol": rtol, "atol": atol}
+    return MassSpringResult(t=t, x=y[0], v=y[1], force=force, spring=stiffness * (pull_speed * t - y[0]),
+                            state=y[2:], status="ok" if sol.success else "failed",
+                            message="" if sol.success else str(sol.message), metadata=meta)
