@@ -175,7 +175,7 @@ class LuGreFriction:
                coulomb=self.coulomb, static=self.static, stribeck_velocity=self.stribeck_velocity)
 
     def _g(self):
-        return dict(coulomb=self.coulomb, static=self.static, stribeck_velocity=self.stribeck_velocity)
+        return {"coulomb": self.coulomb, "static": self.static, "stribeck_velocity": self.stribeck_velocity}
 
     def state_rate(self, state, velocity):
         """d(state)/dt for state = (z,). [m/s]"""
@@ -203,7 +203,7 @@ class LuGreFriction:
 #: The Canudas de Wit et al. (1995) stick-slip benchmark: mass 1 kg on a spring k = 2 N/m
 #: pulled at 0.1 m/s (digest §2), with the paper's LuGre parameters.
 CANUDAS_1995 = {
-    "law": dict(sigma0=1e5, sigma1=math.sqrt(1e5), sigma2=0.4, coulomb=1.0, static=1.5, stribeck_velocity=0.001),
+    "law": {"sigma0": 1e5, "sigma1": math.sqrt(1e5), "sigma2": 0.4, "coulomb": 1.0, "static": 1.5, "stribeck_velocity": 0.001},
     "mass": 1.0, "stiffness": 2.0, "pull_speed": 0.1,
 }
 
@@ -288,7 +288,7 @@ def simulate_mass_spring(law, *, mass, stiffness, pull_speed, t_end, output_inte
         f = law.force(s, v)
         return np.concatenate(([v, (stiffness * (pull_speed * t - x) - f) / mass], law.state_rate(s, v)))
 
-    n = int(math.floor(t_end / output_interval + 1e-9))
+    n = math.floor(t_end / output_interval + 1e-9)
     t_eval = np.linspace(0.0, n * output_interval, n + 1)
     y0 = np.zeros(2 + law.n_states)
     sol = solve_ivp(rhs, (0.0, t_eval[-1]), y0, method="Radau", t_eval=t_eval, rtol=rtol, atol=atol)

@@ -53,7 +53,7 @@ def test_dahl_constant_velocity_matches_closed_form():
 def test_lugre_steady_state_at_constant_velocity_is_the_stribeck_curve():
     law = LuGreFriction(**P)
     for v in (-0.05, 0.0005, 0.002, 0.3):
-        sol = solve_ivp(lambda t, z: law.state_rate(z, v), (0, 2.0), [0.0], method="Radau", rtol=1e-10, atol=1e-14)
+        sol = solve_ivp(lambda t, z, v=v: law.state_rate(z, v), (0, 2.0), [0.0], method="Radau", rtol=1e-10, atol=1e-14)
         f = law.force(sol.y[:, -1], v)
         assert f == pytest.approx(float(lugre_steady_state(v, P["sigma2"], P["coulomb"], P["static"],
                                                            P["stribeck_velocity"])), rel=1e-7)
