@@ -189,9 +189,9 @@ def _report(inputs, out, *extra):
     return out / "report.html"
 
 
-# sections that are present for the full input set; vehicle, measured launches, stability
-# and the programme join this list when their packages feed the report
-FULL_PRESENT = ("summary", "r-factor", "friction", "bench-trace", "provenance", "references")
+# sections that are present for the full input set (stability: margins computed from the
+# benched laws); vehicle and measured launches join this list when their runs feed the report
+FULL_PRESENT = ("summary", "r-factor", "friction", "bench-trace", "stability", "provenance", "references")
 
 
 def test_detector_sees_requests_and_console_errors(chromium, tmp_path):
@@ -228,7 +228,7 @@ def test_partial_report_says_what_it_was_not_given(chromium, report_inputs, tmp_
     path = _report(report_inputs["partial"], tmp_path / "partial", "--no-bench")
     doc = json.loads(capsys.readouterr().out)
     assert doc["sections"]["summary"] == "present"
-    for key in ("friction", "vehicle", "measured", "stability", "programme"):
+    for key in ("friction", "vehicle", "measured", "programme"):
         assert doc["sections"][key] == "absent", key
         assert doc["absent"][key].startswith("not computed: "), doc["absent"][key]
     html = path.read_text(encoding="utf-8")
