@@ -1,0 +1,158 @@
+"""Vehicle launches of the c180 preset: the thesis's two cases, modes, lock-up, energy.
+
+Thesis ch. 7 (digest §8): mu = 0.43 + 0.013 v gives no judder (Fig. 74), mu = 0.43 -
+0.0015 v strong judder of about 5.0 m/s^2 (Figs. 75/76). The preset's half-shaft damping
+was chosen so that the second case judders at about that amplitude (docs/vehicle.md);
+the first case's verdict, the frequency, lock-up and the energy balance are predictions.
+"""
+
+import numpy as np
+import pytest
+
+from judderlab.friction.laws import LinearFriction
+from judderlab.vehicle import c180
+from judderlab.vehicle.launch import LaunchCase, LaunchScenario, simulate_launch, simulate_launches
+from judderlab.vehicle.modes import first_slipping_mode
+
+RISING = LinearFriction(0.43, 0.013)
+FALLING = LinearFriction(0.43, -0.0015)
+
+
+@pytest.fixture(scope="module")
+def launches():
+    rising, falling = simulate_launches(c180(), [RISING, FALLING])
+    return {"rising": rising, "falling": falling}
+
+
+def test_rising_mu_is_acceptable(launches):
+    r = launches["rising"]
+    assert r.ok and r.lockup_time_s is not None
+    assert r.rating.verdict == "acceptable"
+    assert r.accel_p2p_ms2 < 1.0  # Table 2 note <= 2: at most an expert user notices
+
+
+def test_falling_mu_judders_at_about_5_ms2(launches):
+    r = launches["falling"]
+    assert r.ok and r.lockup_time_s is not None
+    assert r.rating.verdict == "not acceptable"
+    # "about 5.0 m/s^2" is read off the thesis's Fig. 76; +-30 % covers reading a
+    # figure by eye and the one-parameter calibration of the damping
+    assert 3.5 <= r.accel_p2p_ms2 <= 6.5
+    assert r.accel_p2p_ms2 > 10 * launches["rising"].accel_p2p_ms2
+
+
+def test_modal_frequency_matches_the_time_response(launches):
+    for r, law in ((launches["falling"], FALLING), (launches["rising"], RISING)):
+        mode = first_slipping_mode(c180(), law)
+        # the issue's criterion: 5 %; the zero-crossing frequency of a growing judder
+        # oscillation differs from the linear mode only by the slow drift of the operating
+        # point (normal force, sliding speed) and by stick-slip near lock-up
+        assert r.judder.frequency_hz == pytest.approx(mode.frequency_hz, rel=0.05)
+        assert r.judder.n_cycles >= 3
+
+
+def test_lockup_is_clean_without_judder(launches):
+    r = launches["rising"]
+    assert r.stick_count == 1
+    after = r.t > r.lockup_time_s + 1e-9
+    assert np.all(r["clutch_mode"][after] == 0)
+    assert np.max(np.abs(r["slip_speed"][after])) < 1e-9  # stuck: no residual slip
+
+
+def test_stick_slip_is_physical_not_numerical(launches):
+    """With judder the clutch sticks and breaks loose once per judder cycle before
+    lock-up. The reference integrator, which locates every switch by root finding and
+    cannot chatter, sees exactly the same sequence of events at the same times; numerical
+    chatter in the kernel would add switches one step apart."""
+    r = launches["falling"]
+    ev = [e for e in r.events if e.component == "clutch" and e.kind in ("stick", "breakaway")]
+    # about two switches per judder period over the stick-slip phase (the reference also
+    # shows one extra short stick as the oscillation dies into lock-up: +4 allows it)
+    span = ev[-1].time - ev[0].time
+    assert len(ev) <= 2 * span * r.judder.frequency_hz + 4
+    ref = simulate_launch(c180(), FALLING, LaunchScenario(t_end=2.7), solver="reference")
+    ev_ref = [e for e in ref.events if e.component == "clutch" and e.kind in ("stick", "breakaway")]
+    assert [e.kind for e in ev_ref] == [e.kind for e in ev]
+    # the batch kernel switches at step ends: each event within one step (1 ms), plus
+    # the drift a step's timing error leaves in the later oscillation (2 ms in all)
+    np.testing.assert_allclose([e.time for e in ev], [e.time for e in ev_ref], atol=2e-3)
+    assert r.accel_p2p_ms2 == pytest.approx(ref.accel_p2p_ms2, rel=0.02)
+
+
+def _trapezoid(y, t):
+    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)))
+
+
+@pytest.mark.parametrize("law", [RISING, FALLING], ids=["rising", "falling"])
+def test_energy_balance_closes(launches, law):
+    """Engine work = change of kinetic and spring energy + clutch, road and damper
+    losses + work against the grade, every term computed here from the time series of
+    the launch network (trapezoidal rule), independently of the engine's bookkeeping."""
+    from judderlab.drivetrain import simulate
+    from judderlab.drivetrain.components import Damper, Inertia, SpringDamper
+    from judderlab.vehicle.preset import vehicle_network
+
+    v = c180()
+    net = vehicle_network(v, law)
+    sc = LaunchScenario()
+    res = simulate(net, t_end=sc.t_end, output_interval=sc.output_interval, solver="batch")
+    t, c = res.t, res.columns
+    engine_work = _trapezoid(sc.engine.torque * c["engine.w"], t)
+    grade_work = _trapezoid(v.grade_torque * c["vehicle.w"], t)
+    clutch_loss = _trapezoid(np.abs(c["clutch.tau"] * c["clutch.w_rel"]), t)
+    road_loss = _trapezoid(np.abs(c["road.tau"] * c["vehicle.w"]), t)
+    stored = damper_loss = 0.0
+    for comp in net.components:
+        if isinstance(comp, Inertia):
+            w = c[f"{comp.name}.w"]
+            stored += 0.5 * comp.J * (w[-1] ** 2 - w[0] ** 2)
+        elif isinstance(comp, SpringDamper):
+            twist = c[f"{comp.b}.phi"] - c[f"{comp.a}.phi"]
+            stored += 0.5 * comp.stiffness * (twist[-1] ** 2 - twist[0] ** 2)
+            damper_loss += _trapezoid(comp.damping * (c[f"{comp.b}.w"] - c[f"{comp.a}.w"]) ** 2, t)
+        elif isinstance(comp, Damper):
+            damper_loss += _trapezoid(comp.damping * c[f"{comp.node}.w"] ** 2, t)
+    balance = engine_work - grade_work - stored - clutch_loss - road_loss - damper_loss
+    # the issue's 0.5 % of the engine work; the trapezoidal rule at 1 ms on the 10.8 Hz
+    # judder errs by ~(2 pi f dt)^2 / 12 ~ 4e-4 of the oscillating terms, far inside it
+    assert abs(balance) < 0.005 * engine_work, (balance, engine_work)
+    r = launches["rising" if law is RISING else "falling"]
+    assert r.dissipated_energy_J == pytest.approx(clutch_loss, rel=0.005)
+    assert abs(r.energy_residual) < 1e-6  # the engine's own bookkeeping: round-off
+
+
+def test_acceleration_is_the_derivative_of_the_vehicle_speed(launches):
+    r = launches["falling"]
+    dv = np.gradient(r["vehicle_speed"], r.t)
+    inner = slice(5, -5)
+    # central differences at 1 ms on a 10.8 Hz oscillation of ~3 m/s^2 amplitude:
+    # error ~ (2 pi f dt)^2 / 6 * amplitude < 0.01 m/s^2, kinks at mode switches aside
+    err = np.abs(dv - r["acceleration"])[inner]
+    assert np.percentile(err, 99) < 0.02
+
+
+def test_batch_members_equal_single_launches(launches):
+    single = simulate_launch(c180(), FALLING)
+    # the same kernel, the same step: identical to round-off
+    assert single.accel_p2p_ms2 == pytest.approx(launches["falling"].accel_p2p_ms2, rel=1e-9)
+    assert single.lockup_time_s == pytest.approx(launches["falling"].lockup_time_s, rel=1e-12)
+
+
+def test_launch_cases_with_other_vehicles_run_in_one_call():
+    v = c180()
+    damped = v.replace(half_shaft_damping=6.0)
+    a, b = simulate_launches(v, [LaunchCase(FALLING, label="base"), LaunchCase(FALLING, vehicle=damped,
+                                                                                 label="damped")])
+    assert (a.label, b.label) == ("base", "damped")
+    assert b.accel_p2p_ms2 < a.accel_p2p_ms2  # more driveline damping, less judder
+
+
+def test_to_dict_has_the_cli_keys(launches):
+    d = launches["falling"].to_dict()
+    for key in ("lockup_time_s", "accel_p2p_ms2", "judder_frequency_hz", "rating_note", "rating_index",
+                "verdict", "judder_band_hz", "dissipated_energy_J", "peak_specific_power_W_cm2",
+                "power_regime"):
+        assert key in d
+    import json
+
+    json.dumps(d)  # JSON-ready
