@@ -1,0 +1,111 @@
+"""The programme on a local Dask cluster (loopback): same bits as in-process, lost workers.
+
+Small and quick on purpose: 2 worker processes with one thread each, a few chunks of a
+few dozen engagements; the cluster is shut down by the fixture (and by run_tasks for
+--workers).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import warnings
+
+import numpy as np
+import pytest
+
+from judderlab.friction.materials import parse_material
+from judderlab.programme import parse_programme, run_programme
+
+distributed = pytest.importorskip("distributed")
+
+MATERIAL = parse_material({"name": "hot-judder", "conditions": {
+    "60C": {"law": "linear", "mu0": 0.42, "gradient": 0.004},
+    "150C": {"law": "linear", "mu0": 0.43, "gradient": -0.002},
+    "250C": {"law": "linear", "mu0": 0.40, "gradient": -0.006},
+    "after-cooling-250C": {"law": "linear", "mu0": 0.43, "gradient": -0.003, "after_cooling": True},
+}})
+PROGRAMME = parse_programme({
+    "seed": 5, "scatter": {"mu0": 0.01, "gradient": "0.001 s/m"}, "bench": {"chunk_size": 30},
+    "stages": [{"speed": "500 rpm", "temperature": "60 degC", "engagements": 60},
+               {"speed": "800 rpm", "temperature": "250 degC", "engagements": 60, "cool_to": "50 degC"},
+               {"speed": "200 rpm", "temperature": "60 degC", "engagements": 60}]})
+KEYS = ("R_Nms", "R_lin_Nms", "R_logdec_Nms", "plate_degC", "flywheel_degC", "energy_J", "verdict", "level")
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                       dashboard_address=None, silence_logs=40)
+    c = distributed.Client(cluster)
+    try:
+        yield c
+    finally:
+        c.close()
+        cluster.close()
+
+
+@pytest.fixture(scope="module")
+def in_process():
+    return run_programme(MATERIAL, PROGRAMME)
+
+
+def _same(a, b):
+    for key in KEYS:
+        np.testing.assert_array_equal(a.engagements[key], b.engagements[key], err_msg=key)
+    assert a.stage_records() == b.stage_records()
+
+
+def test_dask_equals_in_process_to_the_last_bit(client, in_process):
+    remote = run_programme(MATERIAL, PROGRAMME, client=client)
+    assert remote.metadata["backend"].startswith("dask") and remote.metadata["chunks"] == 6
+    _same(remote, in_process)
+    # and with another chunking: still the same bits
+    _same(run_programme(MATERIAL, PROGRAMME, client=client, chunk_size=45), in_process)
+
+
+def test_killing_a_worker_mid_run_still_gives_the_same_result(client, in_process):
+    killed = []
+
+    def kill_one(i, result):
+        if killed:
+            return
+        busy = {w: keys for w, keys in client.processing().items() if keys}
+        if not busy:
+            return
+        worker = sorted(busy)[0]
+        pid = client.run(os.getpid, workers=[worker])[worker]
+        os.kill(pid, signal.SIGKILL)
+        killed.append((worker, pid, len(busy[worker])))
+
+    remote = run_programme(MATERIAL, PROGRAMME, client=client, chunk_size=15, on_chunk=kill_one)
+    assert killed and killed[0][2] >= 1, "no worker was busy when the first chunk finished"
+    _same(remote, in_process)
+    client.wait_for_workers(2, timeout=60)  # the nanny restarts the killed worker
+
+
+def test_cli_workers_option(tmp_path, capsys, in_process):
+    from judderlab.cli import main
+
+    mfile = tmp_path / "m.toml"
+    mfile.write_text(
+        'name = "hot-judder"\n'
+        '[conditions.60C]\nlaw = "linear"\nmu0 = 0.42\ngradient = 0.004\n'
+        '[conditions.150C]\nlaw = "linear"\nmu0 = 0.43\ngradient = -0.002\n'
+        '[conditions.250C]\nlaw = "linear"\nmu0 = 0.40\ngradient = -0.006\n'
+        '[conditions.after-cooling-250C]\nlaw = "linear"\nmu0 = 0.43\ngradient = -0.003\nafter_cooling = true\n',
+        encoding="utf-8")
+    pfile = tmp_path / "p.toml"
+    pfile.write_text(
+        'seed = 5\n[scatter]\nmu0 = 0.01\ngradient = "0.001 s/m"\n[bench]\nchunk_size = 30\n'
+        '[[stages]]\nspeed = "500 rpm"\ntemperature = "60 degC"\nengagements = 60\n'
+        '[[stages]]\nspeed = "800 rpm"\ntemperature = "250 degC"\nengagements = 60\ncool_to = "50 degC"\n'
+        '[[stages]]\nspeed = "200 rpm"\ntemperature = "60 degC"\nengagements = 60\n', encoding="utf-8")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        status = main(["programme", str(mfile), "--programme", str(pfile), "--workers", "2", "--json"])
+    assert status == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["metadata"]["backend"] == "dask LocalCluster (2 workers)"
+    assert data["stages"] == in_process.stage_records()
