@@ -40,7 +40,7 @@ import numpy as np
 from judderlab.io.record import Record
 
 __all__ = ["LaunchSpec", "SyntheticSettings", "synthetic_launch_record", "heating_campaign",
-           "drop_channel", "cut_record", "remove_span", "GRAVITY"]
+           "rating_edges", "drop_channel", "cut_record", "remove_span", "GRAVITY"]
 
 GRAVITY = 9.80665  # standard gravity [m/s^2]
 RPM = 2.0 * math.pi / 60.0
@@ -204,16 +204,27 @@ def heating_campaign(n_launches: int = 30, *, seed: int = 0, interval_s: float =
                      first_temp_c: float = 60.0, last_temp_c: float = 140.0,
                      cooling_pause_s: float = 900.0, after_cooling: int = 1,
                      amplitude_range: tuple[float, float] = (0.3, 3.2),
-                     frequency_range: tuple[float, float] = (8.5, 13.0)) -> list[LaunchSpec]:
+                     frequency_range: tuple[float, float] = (8.5, 13.0),
+                     edge_margin: float = 0.0) -> list[LaunchSpec]:
     """Successive launches heating the clutch, then launches after a cooling pause.
 
     ``n_launches - after_cooling`` launches every ``interval_s`` with the housing
     temperature rising linearly from ``first_temp_c`` to ``last_temp_c``, then
     ``after_cooling`` launches after a pause of ``cooling_pause_s`` (thesis: 15 min at
     idle) at a housing temperature 40 K below the last. Amplitudes and frequencies are
-    drawn (seeded) from the ranges; slip times from 1.2-2.0 s.
+    drawn (seeded) from the ranges; slip times from 1.2-2.0 s. ``edge_margin`` > 0
+    redraws an amplitude until it lies at least that fraction away from every Table 2
+    edge (:func:`rating_edges`), so that a measurement within the margin rates the same.
     """
     rng = np.random.default_rng(seed)
+    edges = np.asarray(rating_edges())
+
+    def amplitude():
+        while True:
+            a = float(rng.uniform(*amplitude_range))
+            if edge_margin <= 0 or np.all(np.abs(a - edges) >= edge_margin * edges):
+                return a
+
     heating = n_launches - after_cooling
     specs = []
     t = 5.0
@@ -225,12 +236,26 @@ def heating_campaign(n_launches: int = 30, *, seed: int = 0, interval_s: float =
             t += cooling_pause_s - interval_s
             temp = last_temp_c - 40.0
             cooled = True
-        specs.append(LaunchSpec(t_start_s=t, p2p_ms2=float(rng.uniform(*amplitude_range)),
+        specs.append(LaunchSpec(t_start_s=t, p2p_ms2=amplitude(),
                                 frequency_hz=float(rng.uniform(*frequency_range)),
                                 housing_temp_c=float(temp), slip_s=float(rng.uniform(1.2, 2.0)),
                                 after_cooling=cooled, phase=float(rng.uniform(0, 2 * np.pi))))
         t += interval_s
     return specs
+
+
+def rating_edges() -> tuple[float, ...]:
+    """Amplitudes where the Table 2 rating (note or index) changes. [m/s^2]
+
+    The note changes at the midpoints of the gaps between bands (0.45, 0.75, ... 3.55);
+    the index also at the midpoints of the bands of notes 2.5 (1.25) and 3.5 (2.4), see
+    :mod:`judderlab.vehicle.rating`.
+    """
+    from judderlab.vehicle.rating import TABLE2_MAX, TABLE2_MIN
+
+    notes = [(hi + lo) / 2 for hi, lo in zip(TABLE2_MAX[:-1], TABLE2_MIN[1:])]
+    splits = [(TABLE2_MIN[k] + TABLE2_MAX[k]) / 2 for k in (3, 5)]
+    return tuple(sorted(notes + splits))
 
 
 def drop_channel(record: Record, channel: str, t0: float, t1: float) -> Record:
