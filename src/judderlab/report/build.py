@@ -119,6 +119,12 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
                 data.runs.append({"directory": str(path), **run})
             covered.update(r["material"] for r in records)
             data.inputs.append(InputFile(str(path), "bench run directory (judderlab bench --out)", None, None, members))
+        elif kind == "rate-dir":
+            from judderlab.report.loaders import load_rate_dir
+
+            members = load_rate_dir(path, data)
+            data.inputs.append(InputFile(str(path), "launch rating directory (judderlab rate --out)", None, None,
+                                         tuple(members)))
         elif kind == "map-dir":
             from judderlab.report.loaders import load_map_dir
 

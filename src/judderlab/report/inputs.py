@@ -9,6 +9,7 @@ What the report accepts (by what the path is, then by its content):
 * a **material file** (``.toml`` with ``[conditions]``): benched by the report; when it
   was written by ``judderlab identify`` (a ``[provenance]`` table with the fit), also
   the identification: laws with their 95 % intervals and the mu(v) plot saved beside it;
+* a **rating directory** (``judderlab rate --out DIR``: launches.json and plots/);
 * a **map directory** (``judderlab map --out DIR``: map.json and map.png);
 * a **dynamometer record** (``.csv``, ``.tdms``, ``.mf4``): identified by the report
   (one material per record), then benched.
@@ -67,10 +68,12 @@ def classify(path) -> str:
             return "bench-dir"
         if command is not None:
             return f"run-dir:{command}"
-        from judderlab.report.loaders import is_map_dir
+        from judderlab.report.loaders import is_map_dir, is_rate_dir
 
         if is_map_dir(path):
             return "map-dir"
+        if is_rate_dir(path):
+            return "rate-dir"
         raise InputFileError("a directory given to the report must be saved by a judderlab command "
                              "(run.json, or bench_cases.json from `judderlab bench --out`)", file=path)
     suffix = path.suffix.lower()

@@ -4,6 +4,9 @@ Each loader takes (directory, ReportData), adds what it read to the data and ret
 (relative path, SHA-256) of the files it read (listed in the provenance).
 
 * ``judderlab programme --out DIR``: ``stages.json`` (one record per stage) and ``run.json``;
+* ``judderlab rate --out DIR``: ``launches.json`` (version, command, settings, inputs with
+  SHA-256, one record per launch) and the plots beside it (amplitude against temperature,
+  the worst launch); recognised by ``launches.json`` naming ``judderlab rate``;
 * ``judderlab map --out DIR``: ``map.json`` (summary) and ``map.png`` (growth-rate heat map
   with both stability boundaries); recognised by those two files (no run.json).
 """
@@ -55,6 +58,38 @@ def load_map_dir(path, data) -> list:
         raise InputFileError("not a map summary (expected the x and y axes)", file=path / "map.json")
     data.maps.append({"directory": str(path), "summary": summary, "png": (path / "map.png").read_bytes()})
     return [("map.json", sha256_of(path / "map.json")), ("map.png", sha256_of(path / "map.png"))]
+
+
+def is_rate_dir(path) -> bool:
+    f = Path(path) / "launches.json"
+    if not f.is_file():
+        return False
+    try:
+        info = json.loads(f.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return False
+    return isinstance(info, dict) and str(info.get("command", "")).startswith("judderlab rate")
+
+
+def load_rate_dir(path, data) -> list:
+    """``judderlab rate --out DIR`` -> data.measured (a dict: directory, launches, inputs, plots)."""
+    path = Path(path)
+    info = _json(path / "launches.json")
+    launches = info.get("launches")
+    if not isinstance(launches, list) or not all(isinstance(x, dict) for x in launches):
+        raise InputFileError("expected 'launches': a list of launch records", file=path / "launches.json")
+    plots = {}
+    for png in sorted((path / "plots").glob("*.png")) if (path / "plots").is_dir() else ():
+        plots[png.name] = png.read_bytes()
+    data.measured.append({"directory": str(path), "launches": launches, "inputs": info.get("inputs") or [],
+                          "settings": info.get("settings") or {}, "recordings": info.get("recordings") or [],
+                          "plots": plots})
+    data.runs.append({"directory": str(path), "judderlab": info.get("judderlab"), "command": info.get("command"),
+                      "settings": info.get("settings"),
+                      "material_files": [{"path": i.get("path"), "sha256": i.get("sha256")}
+                                         for i in info.get("inputs") or [] if isinstance(i, dict)]})
+    return [("launches.json", sha256_of(path / "launches.json"))] + [
+        (f"plots/{name}", sha256_of(path / "plots" / name)) for name in plots]
 
 
 RUN_LOADERS["judderlab programme"] = load_programme_dir

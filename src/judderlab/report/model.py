@@ -117,7 +117,9 @@ class ReportData:
     omitted : list of (material, condition, reason)  conditions without numbers.
     identified : list of IdentifiedMaterial
     runs : list of dict  run.json of the saved run directories given.
-    vehicle, measured : list  launch results (see :mod:`judderlab.report.sections`).
+    vehicle : list of dict  simulated launch runs (directory, launches with rating, plots).
+    measured : list of dict  rated measured launches (``judderlab rate --out``: directory,
+        launches, inputs, settings, plots).
     stability : list of dict  per material and condition: the linear stability margins on
         the bench and C180 presets (:func:`judderlab.analysis.critical_slope`).
     programme : list of dict  saved bench programmes (directory, stages, run).
@@ -165,8 +167,9 @@ class ReportData:
                     bad.append(f"programme stage {st.get('stage')}: {st.get('judder_prone')} of "
                                f"{st.get('engagements')} engagements judder-prone")
         for group in (self.vehicle, self.measured):
-            for item in group:
-                verdict = item.get("verdict") if isinstance(item, dict) else None
-                if verdict is not None and verdict not in ("acceptable",):
-                    bad.append(f"{item.get('label', 'launch')}: {verdict}")
+            for run in group:
+                for x in run.get("launches", []):
+                    if x.get("rated", True) and x.get("verdict") not in (None, "acceptable"):
+                        bad.append(f"launch {x.get('label') or x.get('number')} ({run.get('directory', '')}): "
+                                   f"{x.get('verdict')}, {x.get('accel_p2p_ms2')} m/s^2 peak to peak")
         return bad

@@ -194,12 +194,34 @@ def vehicle(data: ReportData) -> Section:
 
 
 def measured(data: ReportData) -> Section:
-    """Measured launches: amplitude against temperature, ratings."""
+    """Measured launches: amplitude against temperature and the Table 2 rating of each."""
     title = "Measured launches: judder amplitude and rating"
-    if data.measured:
-        return _items_section("measured", title, data.measured)
-    return Section.absent("measured", title, "not computed: no launch recording or rating run directory "
-                          "(judderlab rate --out) given")
+    if not data.measured:
+        return Section.absent("measured", title, "not computed: no launch rating directory "
+                              "(judderlab rate RECORDING --out DIR) given")
+    parts = []
+    for run in data.measured:
+        parts.append(f"<h3>{esc(run['directory'])}</h3>")
+        rows, classes = [], []
+        for x in run["launches"]:
+            rows.append([Path(str(x.get("file", ""))).name, x.get("number"), fmt(x.get("t_start_s"), 1),
+                         fmt(x.get("housing_temp_c"), 0), fmt(x.get("face_temp_c"), 0),
+                         fmt(x.get("after_cooling")), fmt(x.get("accel_p2p_ms2"), 2), fmt(x.get("frequency_hz"), 1),
+                         fmt(x.get("rating_note"), 1), x.get("rating_index") if x.get("rating_index") not in
+                         (None, -1) else "n/m", x.get("verdict") or "not rated", x.get("problem") or ""])
+            classes.append(VERDICT_CLASS.get(x.get("verdict"), "na") if x.get("rated", True) else "na")
+        parts.append(table(["recording", "launch", "start [s]", "housing [°C]", "face [°C]", "after cooling",
+                            "p2p accel. [m/s²]", "frequency [Hz]", "F&S note", "index", "verdict", "problem"],
+                           rows, row_classes=classes, numeric=(1, 2, 3, 4, 6, 7, 8, 9),
+                           classes=[None] * 10 + ["verdict", None]))
+        for name, png in run["plots"].items():
+            parts.append(image(png, f"{name} from judderlab rate"))
+        calib = (run.get("settings") or {}).get("calibration")
+        parts.append(f'<p class="small">Face temperature = {esc(fmt(calib, 2))} × housing temperature '
+                     "(thesis calibration, C180); rating: Table 2 (ZF Sachs after ABNT NBR 14375) of the largest "
+                     "peak-to-peak longitudinal acceleration in the judder band during slip: notes 1-2.5 "
+                     "acceptable, 3 borderline, 3.5-4.5 not acceptable.</p>")
+    return Section.present("measured", title, "".join(parts))
 
 
 def stability(data: ReportData) -> Section:

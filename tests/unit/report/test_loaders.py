@@ -74,3 +74,28 @@ def test_bench_margin_of_the_linear_analysis_matches_the_bench_R_lin(tmp_path):
         # 1e-6 N*m*s/rad: both are exact linear expressions in mu'; only rounding differs
         assert margin == pytest.approx(0.033 - rec["R_lin_Nms"], abs=1e-6)
     assert stability(data).status == "present"
+
+
+def test_rate_dir_lists_launches_coloured_by_verdict(tmp_path):
+    from judderlab.report.sections import measured
+
+    d = tmp_path / "rate"
+    (d / "plots").mkdir(parents=True)
+    (d / "plots" / "amplitude_vs_temperature.png").write_bytes(PNG)
+    launch = {"file": "c.tdms", "number": 1, "t_start_s": 10.0, "accel_p2p_ms2": 2.6, "frequency_hz": 10.5,
+              "rating_note": 3.5, "rating_index": 4, "verdict": "not acceptable", "housing_temp_c": 105.0,
+              "face_temp_c": 236.0, "after_cooling": False, "rated": True, "problem": None}
+    ok = {**launch, "number": 2, "accel_p2p_ms2": 0.3, "rating_note": 1.0, "rating_index": 10, "verdict": "acceptable"}
+    cut = {**launch, "number": 3, "rated": False, "verdict": None, "problem": "cut at the end of the file"}
+    (d / "launches.json").write_text(json.dumps({"judderlab": "x", "command": "judderlab rate c.tdms --out rate",
+                                                 "settings": {"calibration": 2.25}, "launches": [launch, ok, cut],
+                                                 "inputs": [{"path": "c.tdms", "sha256": "ab" * 32}]}))
+    assert classify(d) == "rate-dir"
+    data = gather([d], ReportOptions(bench=False))
+    s = measured(data)
+    assert s.status == "present"
+    assert s.body.count('<tr class="bad">') == 1 and s.body.count('<tr class="ok">') == 1
+    assert s.body.count('<tr class="na">') == 1 and "cut at the end of the file" in s.body
+    assert s.body.count("data:image/png;base64,") == 1
+    # only the rated, not acceptable launch counts for --fail-on-judder
+    assert len(data.judder_prone()) == 1 and "not acceptable" in data.judder_prone()[0]
