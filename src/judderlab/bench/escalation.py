@@ -91,7 +91,7 @@ def engagement_diverged(damping_coupled, stuck, status="ok"):
         return True, f"the simulation stopped ({status})"
     if stuck is not None:
         return True, f"the disc caught the motor and stuck at t = {stuck:.3f} s"
-    if np.isfinite(damping_coupled) and damping_coupled < 0:
+    if math.isfinite(damping_coupled) and damping_coupled < 0:
         return True, f"the coupled oscillation grows (C_coupled = {damping_coupled:.4g} N*m*s/rad < 0)"
     return False, ""
 

@@ -21,6 +21,7 @@ only the bar angle and re-run the chosen engagements once (one member per case).
 
 from __future__ import annotations
 
+import gc
 import math
 import time
 from dataclasses import dataclass
@@ -402,7 +403,8 @@ def run_bench(
         kernel_batches.append(len({id(b) for b, _ in sims}))  # one per friction-law family
         for j, (c, l) in enumerate(members):
             outcome[c][l] = j, ev
-            sim_of[(c, l)] = sims[j]
+        if inline:
+            sim_of.update(zip(members, sims))
 
     kernel_batches: list = []
     sim_of: dict = {}
@@ -450,8 +452,16 @@ def run_bench(
                 mode=res["clutch.mode"], windows=windows, coupled_stop=float(ev.coupled_stop[j]))
 
     timing["traces"] = time.perf_counter() - t_traces
-    results = [_case_result(c, cases[c], chosen[c], outcome[c], levels, estimator, damping is not None,
-                            parameters, F_peak, threshold) for c in range(len(cases))]
+    # many small objects and no cycles among them: the cyclic GC's passes over the growing
+    # heap would cost more than building them (about 0.3 s at 60,000 cases)
+    gc_was_on = gc.isenabled()
+    gc.disable()
+    try:
+        results = [_case_result(c, cases[c], chosen[c], outcome[c], levels, estimator, damping is not None,
+                                parameters, F_peak, threshold) for c in range(len(cases))]
+    finally:
+        if gc_was_on:
+            gc.enable()
     from judderlab import __version__
 
     meta = dict(judderlab=__version__, dt=dt, output_interval=output_interval, strategy=strategy,
@@ -504,7 +514,7 @@ def _case_result(c, case, level, outcome, levels, estimator, fixed, parameters, 
                 notes.append(last.reason)
     if verdict_text == VERDICT_UNKNOWN and not notes:
         notes.append("R not measurable")
-    return CaseResult(
+    return CaseResult._from_fields(
         material=case.material, condition=case.condition, speed_rpm=case.speed_rpm, law=_describe(case.friction),
         R=R, R_lin=R_lin, R_logdec=R_ld, C_coupled=C_c, C_free=C_f,
         C_coupled_logdec=C_ld, C_free_logdec=Cf_ld,

@@ -20,6 +20,8 @@ References
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = [
@@ -104,7 +106,7 @@ def verdict(R, threshold: float = R_THRESHOLD):
         in thesis §6.11).
     """
     R = float(R)
-    if not np.isfinite(R):
+    if not math.isfinite(R):
         return VERDICT_UNKNOWN, float("nan"), False
     margin = threshold - R
     return (VERDICT_LOW if R < threshold else VERDICT_PRONE), margin, bool(VEHICLE_DAMPING_RANGE[0] <= R < threshold)

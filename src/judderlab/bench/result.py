@@ -165,6 +165,19 @@ class CaseResult:
     note: str = ""
     history: tuple = ()
 
+    @classmethod
+    def _from_fields(cls, **fields) -> "CaseResult":
+        """The constructor for run_bench's many cases: every field given, no per-field frozen setattr.
+
+        Equivalent to ``CaseResult(**fields)`` (which costs ~8 us for the 31 fields of a
+        frozen dataclass, ~0.5 s over 60,000 cases).
+        """
+        if fields.keys() != _CASE_FIELDS:
+            raise TypeError(f"CaseResult fields expected, got {sorted(fields)}")
+        obj = object.__new__(cls)
+        obj.__dict__.update(fields)
+        return obj
+
     def to_record(self) -> dict:
         """A flat dict with the keys of RECORD_KEYS (units in the names; NaN as None)."""
         values = {
@@ -179,6 +192,9 @@ class CaseResult:
             "flag": self.flag, "note": self.note,
         }
         return {k: _plain(values[k]) for k in RECORD_KEYS}
+
+
+_CASE_FIELDS = frozenset(CaseResult.__dataclass_fields__)
 
 
 def _plain(v):
