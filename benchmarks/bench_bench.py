@@ -11,13 +11,15 @@ Three measurements, one run:
 2. **60,000 engagements** - the size of the real bench programme - as one batch: linear
    laws mu = 0.43 + mu' v with mu' drawn uniformly from -0.01 .. +0.01 s/m (seeded), at
    500 rpm and the design-limit damping 0.363 N m s/rad (so that every engagement
-   converges), 4.31 s each (ramp 0.3 s, slip 2 s, open 0.01 s, ring-down 2 s). Timed
-   at the kernel's default step dt = 1 ms with the bar angle sampled every 2 ms (59
-   samples per period), at dt = 2 ms sampled every 4 ms (29 per period): RK4 at
-   omega h = 0.107 is still far inside its stability region and its numerical damping,
-   ~(omega h)^6/144 per step, is ~4e-7 N m s/rad -- and at dt = 5 ms sampled every
-   10 ms (12 per period, omega h = 0.27; measured error 5.5e-5 N m s/rad, against the
-   issue's 0.002). Accuracy: max |R - R_lin| over the batch, R_lin = -i F_n r_m^2 mu'.
+   converges), 4.31 s each (ramp 0.3 s, slip 2 s, open 0.01 s, ring-down 2 s), through
+   ``run_bench`` (the fused bench kernel, judderlab.bench._fused_kernel). Timed, best of
+   ``--repeat`` runs after a warm-up, at the kernel's default step dt = 1 ms with the bar
+   angle the estimators fit sampled every 10 ms (11.7 samples per bar period; the fit's
+   model is exact for a linear law, so the sampling changes R by round-off only - the
+   run measures it against the 2 ms sampling), at dt = 2 ms sampled every 10 ms, and
+   (one run) at dt = 1 ms sampled every 2 ms, the setting of the earlier measurements.
+   Accuracy: max |R - R_lin| over the batch, R_lin = -i F_n r_m^2 mu', and the largest
+   change of R against the dt = 1 ms / 2 ms run (same draws).
 3. **Direct scipy port** of the same engagement: the bench's equation of motion written
    as an ``f(t, y)`` for ``scipy.integrate.solve_ivp`` (RK45, rtol = 1e-8,
    atol = 1e-10, integrated piecewise between the normal-force breakpoints, output every
@@ -25,7 +27,8 @@ Three measurements, one run:
    (:func:`judderlab.bench.damping_sinusoid_fit`), one engagement at a time; the ratio
    is engagements per second of the bench over those of the port.
 
-Run:  .venv/bin/python benchmarks/bench_bench.py [--engagements 60000] [--scipy 20] [--json]
+Run:  .venv/bin/python benchmarks/bench_bench.py [--engagements 60000] [--scipy 20] [--repeat 5]
+      [--generic] [--json]
 """
 
 from __future__ import annotations
@@ -73,24 +76,36 @@ def default_matrix():
                 seconds_traces=result.metadata["seconds_traces"], max_abs_R_error=err)
 
 
-def programme(n, dt, output_interval):
-    from judderlab.bench import BenchCase, run_bench
+def programme(n, dt, output_interval, repeat=1, fused=True):
+    """Best of ``repeat`` runs of the n-engagement batch; the report and R per engagement."""
+    from judderlab.bench import BenchCase, programme as prog, run_bench
     from judderlab.friction import LinearFriction
 
     g = draw(n)
     cases = [BenchCase("spread", f"{k}", LinearFriction(MU0, float(x)), W_MOTOR) for k, x in enumerate(g)]
-    t0 = time.perf_counter()
-    result = run_bench(cases, damping=C_LIMIT, traces=False, dt=dt, output_interval=output_interval)
-    total = time.perf_counter() - t0
+    times, best, result = [], None, None
+    saved, prog._FUSED = prog._FUSED, fused
+    try:
+        for _ in range(repeat):
+            result = None  # free the previous run's results first
+            t0 = time.perf_counter()
+            result = run_bench(cases, damping=C_LIMIT, traces=False, dt=dt, output_interval=output_interval)
+            times.append(time.perf_counter() - t0)
+            if times[-1] == min(times):
+                best = result.metadata
+    finally:
+        prog._FUSED = saved
+    total = min(times)
     R = np.array([c.R for c in result.cases])
     R_lin = -FACTOR * g
     err = np.abs(R - R_lin)
     tol = np.maximum(0.02 * np.abs(R_lin), 0.002)
     steps = round(4.31 / dt)
-    return dict(engagements=n, dt=dt, output_interval=output_interval, seconds_total=total,
-                kernel_ns_per_member_step=result.metadata["seconds_simulation"] / (n * steps) * 1e9,
-                seconds_simulation=result.metadata["seconds_simulation"],
-                seconds_estimation=result.metadata["seconds_estimation"],
+    return R, dict(engagements=n, dt=dt, output_interval=output_interval, fused=fused, seconds_total=total,
+                seconds_runs=times,
+                kernel_ns_per_member_step=best["seconds_simulation"] / (n * steps) * 1e9,
+                seconds_simulation=best["seconds_simulation"],
+                seconds_estimation=best["seconds_estimation"],
                 engagements_per_s=n / total, converged=int(sum(c.converged for c in result.cases)),
                 max_abs_R_error=float(np.nanmax(err)), within_issue_tolerance=int(np.sum(err <= tol)),
                 not_measurable=int(np.sum(~np.isfinite(R))))
@@ -142,19 +157,35 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--engagements", type=int, default=60_000, help="engagements in the programme batch")
     ap.add_argument("--scipy", type=int, default=20, help="engagements timed on the scipy port")
+    ap.add_argument("--repeat", type=int, default=5, help="timed runs per setting, the fastest counts")
+    ap.add_argument("--generic", action="store_true",
+                    help="also time the headline setting once on the generic engine kernel (slow)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
 
     from judderlab.bench import BenchCase, run_bench
     from judderlab.friction import LinearFriction
 
-    t0 = time.perf_counter()  # numba compile or cache load of the kernel and the fits
+    t0 = time.perf_counter()  # numba compile or cache load of the kernels and the estimators
     run_bench([BenchCase("w", "w", LinearFriction(MU0, -0.003))], damping=0.1, traces=False)
+    run_bench([BenchCase("w", "w", LinearFriction(MU0, -0.003))], damping=0.1, traces=False, output_interval=1e-2)
     warm = time.perf_counter() - t0
 
     matrix = default_matrix()
-    runs = [programme(args.engagements, 1e-3, 2e-3), programme(args.engagements, 2e-3, 4e-3),
-            programme(args.engagements, 5e-3, 1e-2)]
+    n = args.engagements
+    R_ref, ref = programme(n, 1e-3, 2e-3, repeat=1)  # the earlier setting: the reference for R
+    settings = [(1e-3, 1e-2), (2e-3, 1e-2)]
+    runs = []
+    for dt, oi in settings:
+        R, rep = programme(n, dt, oi, repeat=args.repeat)
+        rep["max_abs_R_change_vs_1ms_2ms"] = float(np.nanmax(np.abs(R - R_ref)))
+        runs.append(rep)
+    ref["max_abs_R_change_vs_1ms_2ms"] = 0.0
+    runs.append(ref)
+    if args.generic:
+        R, rep = programme(n, 1e-3, 1e-2, repeat=1, fused=False)
+        rep["max_abs_R_change_vs_1ms_2ms"] = float(np.nanmax(np.abs(R - R_ref)))
+        runs.append(rep)
 
     g = draw(args.scipy)
     t0 = time.perf_counter()
@@ -162,15 +193,17 @@ def main(argv=None):
     t_scipy = time.perf_counter() - t0
     scipy_rate = args.scipy / t_scipy
     scipy_err = float(np.max(np.abs(R_scipy + FACTOR * g)))
-
+    for r in runs:
+        r["ratio_vs_scipy"] = r["engagements_per_s"] / scipy_rate
+    head = runs[0]
     report = dict(
         machine=f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
                 f"Python {platform.python_version()}, load average {os.getloadavg()[0]:.2f}",
         warmup_seconds=warm, default_matrix=matrix, programme=runs,
         scipy=dict(engagements=args.scipy, seconds=t_scipy, engagements_per_s=scipy_rate,
-                   max_abs_R_error=scipy_err,
-                   ratio_dt1ms=runs[0]["engagements_per_s"] / scipy_rate,
-                   ratio_dt2ms=runs[1]["engagements_per_s"] / scipy_rate),
+                   max_abs_R_error=scipy_err),
+        target=dict(seconds=5.0, setting=f"dt {head['dt'] * 1e3:g} ms, angle every {head['output_interval'] * 1e3:g} ms",
+                    best_seconds=head["seconds_total"], met=bool(head["seconds_total"] < 5.0)),
     )
     if args.json:
         print(json.dumps(report, indent=2))
@@ -184,20 +217,27 @@ def main(argv=None):
           f"{m['seconds_traces']:.2f} s); `judderlab bench --json` {m['seconds_cli']:.2f} s; "
           f"max |R - R_lin| {m['max_abs_R_error']:.1e} N m s/rad")
     print()
-    print("| programme batch | dt / sampling | engagements | total [s] | kernel [s] (ns/member-step, wall) "
-          "| estimators [s] | engagements/s | max abs(R - R_lin) [N m s/rad] | within issue tolerance | vs scipy port |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    for r, ratio in zip(runs, (report["scipy"]["ratio_dt1ms"], report["scipy"]["ratio_dt2ms"])):
-        print(f"| mu' ~ U(-0.01, 0.01) s/m, 0.363 N m s/rad | {r['dt'] * 1e3:g} ms / {r['output_interval'] * 1e3:g} ms "
-              f"| {r['engagements']:,} | "
-              f"{r['seconds_total']:.2f} | {r['seconds_simulation']:.2f} ({r['kernel_ns_per_member_step']:.0f}) | "
-              f"{r['seconds_estimation']:.2f} | "
+    print("| programme batch | kernel | dt / sampling | engagements | total [s] (best; all runs) "
+          "| kernel [s] (ns/member-step, wall) | estimators [s] | engagements/s | max abs(R - R_lin) "
+          "[N m s/rad] | max abs(R - R(1 ms, 2 ms)) | within issue tolerance | vs scipy port |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for r in runs:
+        all_runs = " / ".join(f"{x:.2f}" for x in r["seconds_runs"])
+        print(f"| mu' ~ U(-0.01, 0.01) s/m, 0.363 N m s/rad | {'fused' if r['fused'] else 'generic'} "
+              f"| {r['dt'] * 1e3:g} ms / {r['output_interval'] * 1e3:g} ms | {r['engagements']:,} | "
+              f"**{r['seconds_total']:.2f}** ({all_runs}) | {r['seconds_simulation']:.2f} "
+              f"({r['kernel_ns_per_member_step']:.1f}) | {r['seconds_estimation']:.2f} | "
               f"{r['engagements_per_s']:,.0f} | {r['max_abs_R_error']:.1e} | "
-              f"{r['within_issue_tolerance']:,} / {r['engagements']:,} | {ratio:,.0f}x |")
+              f"{r['max_abs_R_change_vs_1ms_2ms']:.1e} | "
+              f"{r['within_issue_tolerance']:,} / {r['engagements']:,} | {r['ratio_vs_scipy']:,.0f}x |")
     s = report["scipy"]
-    print(f"| scipy port (solve_ivp RK45 rtol 1e-8 + least_squares fits), one at a time | adaptive | "
+    print(f"| scipy port (solve_ivp RK45 rtol 1e-8 + least_squares fits), one at a time | scipy | adaptive / 2 ms | "
           f"{s['engagements']} | {s['seconds']:.2f} | | | {s['engagements_per_s']:.2f} | "
-          f"{s['max_abs_R_error']:.1e} | | 1x |")
+          f"{s['max_abs_R_error']:.1e} | | | 1x |")
+    tg = report["target"]
+    print()
+    print(f"Target (issue 3): 60,000 engagements in under 5 s. Best at {tg['setting']}: "
+          f"{tg['best_seconds']:.2f} s -> {'MET' if tg['met'] else 'NOT met'}")
     return 0
 
 
