@@ -48,6 +48,11 @@ from judderlab.vehicle.scenario import (  # noqa: F401  (re-exported: the launch
 __all__ = ["LaunchScenario", "LaunchCase", "LaunchResult", "simulate_launch", "simulate_launches",
            "launch_result", "ConstantTorque", "IdleController", "PedalRelease", "ParkingBrake"]
 
+SPEED_LIMIT = 1000.0
+"""A launch whose speeds pass this stops as ``diverged`` (about 9500 rpm, above any car
+engine's rev limit: e.g. the engine flaring when the clutch torque falls below a constant
+engine torque). [rad/s]"""
+
 # Result columns of the engine each launch needs.
 _OUTPUTS = ("engine.w", "disc.w", "gearbox.w", "vehicle.w", "vehicle.phi", "clutch.tau", "clutch.w_rel",
             "clutch.mode", "clutch.F_n", "clutch.E", "road.tau", "road.E", "E_damper", "W_sources")
@@ -104,7 +109,8 @@ class LaunchResult:
     mode_hz : float
         first slipping mode the judder band is centred on. [Hz]
     judder : JudderMetrics or None
-        None when the car never moved or the slip phase is too short to measure.
+        None when the run did not finish (``status`` not ``ok``), the car never moved or
+        the slip phase is too short to measure.
     rating : JudderRating or None
     metadata : dict
         judderlab version, solver and settings, vehicle and scenario, law.
@@ -289,7 +295,8 @@ def launch_result(sim, vehicle, law, network, *, mode_hz: float, label: str = ""
     mean_q = energy / slip_time / area_cm2 if slip_time > 0 else math.nan
 
     judder = rating = None
-    if motion is not None and len(t) >= 8:
+    # a run that stopped (diverged, tie-up) is reported by its status, never rated
+    if sim.status == "ok" and motion is not None and len(t) >= 8:
         end = lockup if lockup is not None else float(t[-1])
         try:
             judder = judder_metrics(t, accel, window=(motion, end), mode_hz=mode_hz)
@@ -369,7 +376,8 @@ def simulate_launch(vehicle, law, scenario: LaunchScenario | None = None, *,
 
     scenario = LaunchScenario() if scenario is None else scenario
     net = vehicle_network(vehicle, law, scenario)
-    sim = simulate(net, t_end=scenario.t_end, output_interval=scenario.output_interval, solver=solver, dt=dt)
+    sim = simulate(net, t_end=scenario.t_end, output_interval=scenario.output_interval, solver=solver, dt=dt,
+                   speed_limit=SPEED_LIMIT)
     return launch_result(sim, vehicle, law, net, mode_hz=_mode_hz(vehicle, law, scenario), label=label,
                          metadata={"scenario": _scenario_meta(scenario)})
 
@@ -421,7 +429,7 @@ def simulate_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None 
         outputs = list(_OUTPUTS) + (["tyre.tau", "wheels.w"] if tyre else ["half_shafts.tau"])
         outputs += _phi_columns(nets[0])
         batch = simulate_batch(nets, t_end=scenario.t_end, output_interval=scenario.output_interval, dt=dt,
-                               outputs=sorted(set(outputs)), progress=progress)
+                               outputs=sorted(set(outputs)), progress=progress, speed_limit=SPEED_LIMIT)
         for j, k in enumerate(members):
             veh, sc, net = resolved[k]
             out[k] = launch_result(batch[j], veh, items[k].law, net, mode_hz=_mode_hz(veh, items[k].law, sc),

@@ -1,0 +1,220 @@
+"""The ``judderlab launch`` and ``judderlab modes`` commands (imported lazily).
+
+``launch --out DIR`` writes, atomically and never over an input file:
+
+* ``launches.json`` - one record per launch (the ``--json`` records);
+* ``run.json`` - judderlab version and the inputs (vehicle file or preset with SHA-256,
+  material file with SHA-256, laws, conditions, solver, scenario);
+* ``series/NN_<label>.csv`` - the launch's time series (speeds, clutch torque and slip,
+  mode, normal force, vehicle speed, acceleration and its judder band);
+* ``plots/NN_<label>.png`` - speeds and acceleration over the launch (thesis Figs. 74-76).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import re
+import sys
+from pathlib import Path
+
+from judderlab.errors import ModelError
+
+__all__ = ["run_launch_command", "run_modes_command", "resolve_vehicle"]
+
+PRESETS = ("c180",)
+
+
+def resolve_vehicle(path, preset):
+    """The vehicle of a file or a preset name (default c180)."""
+    from judderlab.vehicle.preset import c180, load_vehicle
+
+    if path is not None and preset is not None:
+        raise ModelError("give a vehicle file or --preset, not both", field="--preset")
+    if path is not None:
+        return load_vehicle(path)
+    name = (preset or "c180").strip().lower()
+    if name not in PRESETS:
+        raise ModelError(f"unknown vehicle preset {preset!r}; known: {', '.join(PRESETS)}", field="--preset")
+    return c180()
+
+
+def _cases(laws, material, conditions):
+    from judderlab.friction.materials import load_material, parse_law
+    from judderlab.vehicle.launch import LaunchCase
+
+    cases = []
+    if material is not None:
+        mat = load_material(material)
+        names = list(conditions) if conditions else mat.condition_names
+        for name in names:
+            cases.append(LaunchCase(mat.law(name), label=f"{mat.name}_{name}"))
+    elif conditions:
+        raise ModelError("--condition selects conditions of --material; none given", field="--condition")
+    laws = list(laws or [])
+    for k, text in enumerate(laws):
+        cases.append(LaunchCase(parse_law(text), label="law" if len(laws) == 1 else f"law{k + 1}"))
+    if not cases:
+        raise ModelError('give a friction law (--law "linear(mu0=0.43, slope=-0.0015)") or --material',
+                         field="--law")
+    return cases
+
+
+def run_launch_command(vehicle_path, preset, laws, material, conditions, solver, as_json, out) -> int:
+    """Run launches for the command line; returns the exit status (errors raise)."""
+    from judderlab.vehicle.launch import LaunchScenario, simulate_launch, simulate_launches
+
+    vehicle = resolve_vehicle(vehicle_path, preset)
+    cases = _cases(laws, material, conditions)
+    inputs = [Path(p) for p in (vehicle_path, material) if p is not None]
+    if out is not None:
+        _check_out_dir(Path(out), inputs)
+    scenario = LaunchScenario()
+    if solver == "reference":
+        results = [simulate_launch(vehicle, c.law, scenario, solver="reference", label=c.label) for c in cases]
+    else:
+        from judderlab.progress import progress_callback
+
+        with progress_callback("simulating launches") as progress:
+            results = simulate_launches(vehicle, cases, scenario, progress=progress)
+    records = [r.to_dict() for r in results]
+    if as_json:
+        print(json.dumps(records, indent=2, default=_json_default))
+    else:
+        _print_table(results, vehicle)
+    if out is not None:
+        written = _write_outputs(results, records, Path(out), inputs, vehicle_path, preset, material, laws,
+                                 conditions, solver, scenario)
+        print(f"results written to {out} ({len(written)} files)", file=sys.stderr if as_json else sys.stdout)
+    return 0
+
+
+def _json_default(value):
+    from judderlab.cli import _json_default as default
+
+    return default(value)
+
+
+def _fmt(x, spec=".3f"):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "-"
+    return format(x, spec)
+
+
+def _print_table(results, vehicle):
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    table = Table(title=escape(f"vehicle launch: {vehicle.name}, {vehicle.grade * 100:g} % grade"))
+    for name in ("case", "law", "lock-up [s]", "p2p [m/s^2]", "f [Hz]", "band [Hz]", "note", "index",
+                 "verdict", "E [kJ]", "peak q [W/cm^2]", "status"):
+        table.add_column(name, justify="left" if name in ("case", "law", "verdict", "status") else "right")
+    for r in results:
+        j, g = r.judder, r.rating
+        band = "-" if j is None else f"{j.band_hz[0]:.1f}-{j.band_hz[1]:.1f}"
+        table.add_row(escape(r.label), escape(r.law), _fmt(r.lockup_time_s), _fmt(r.accel_p2p_ms2, ".2f"),
+                      _fmt(None if j is None else j.frequency_hz, ".2f"), band,
+                      "-" if g is None else f"{g.note:g}", "-" if g is None else str(g.index),
+                      "-" if g is None else escape(g.verdict), _fmt(r.dissipated_energy_J / 1e3, ".1f"),
+                      _fmt(r.peak_specific_power_W_cm2, ".1f") + f" ({r.power_regime})", escape(r.status))
+    console = Console()
+    if not console.is_terminal:
+        console = Console(width=180)
+    console.print(table)
+    console.print(escape("p2p: largest cycle peak-to-peak of the longitudinal acceleration in the judder band "
+                         "(half an octave around the first slipping mode) during slip; rating: thesis Table 2 "
+                         "(ZF Sachs, ABNT NBR 14375)."), soft_wrap=True)
+
+
+def _stem(index, label):
+    raw = f"{index + 1:02d}_{label}"
+    return re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9._-]+", "_", raw)).strip("_")[:120]
+
+
+def _same(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve() or (a.exists() and b.exists() and a.samefile(b))
+    except OSError:
+        return False
+
+
+def _check_out_dir(out: Path, inputs):
+    if out.exists() and not out.is_dir():
+        raise ModelError(f"{out} exists and is not a directory", field="--out")
+    for p in inputs:
+        if _same(out, p):
+            raise ModelError(f"{out} is an input file; judderlab never overwrites an input", field="--out")
+
+
+def _sha256(path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _write_outputs(results, records, out: Path, inputs, vehicle_path, preset, material, laws, conditions,
+                   solver, scenario) -> list:
+    from judderlab import __version__
+    from judderlab.atomic import write_atomic, write_text_atomic
+    from judderlab.vehicle.launch import _scenario_meta
+
+    plan = [out / "launches.json", out / "run.json"]
+    for i, r in enumerate(results):
+        plan += [out / "series" / f"{_stem(i, r.label)}.csv", out / "plots" / f"{_stem(i, r.label)}.png"]
+    for path in plan:
+        for p in inputs:
+            if _same(path, p):
+                raise ModelError(f"{path} is an input file; judderlab never overwrites an input", field="--out")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written = [write_text_atomic(out / "launches.json", json.dumps(records, indent=2, default=_json_default) + "\n")]
+    info = {
+        "judderlab": __version__,
+        "command": "judderlab launch",
+        "vehicle_file": None if vehicle_path is None else {"path": str(vehicle_path), "sha256": _sha256(vehicle_path)},
+        "preset": None if vehicle_path is not None else (preset or "c180"),
+        "material_file": None if material is None else {"path": str(material), "sha256": _sha256(material)},
+        "laws": list(laws or []),
+        "conditions": list(conditions or []),
+        "solver": solver,
+        "scenario": _scenario_meta(scenario),
+        "cases": [{"label": r.label, "law": r.law} for r in results],
+    }
+    written.append(write_text_atomic(out / "run.json", json.dumps(info, indent=2, default=_json_default) + "\n"))
+    for i, r in enumerate(results):
+        stem = _stem(i, r.label)
+        written.append(write_text_atomic(out / "series" / f"{stem}.csv", r.to_csv_text()))
+        axes = r.plot()
+        fig = axes[0].figure
+        fig.tight_layout()
+        written.append(write_atomic(out / "plots" / f"{stem}.png", lambda tmp: fig.savefig(tmp, dpi=110, format="png")))
+        plt.close(fig)
+    return written
+
+
+def run_modes_command(vehicle_path, preset, law_text, as_json) -> int:
+    """Print the driveline modes, slipping and locked."""
+    from judderlab.friction.materials import parse_law
+    from judderlab.vehicle.modes import driveline_modes
+
+    vehicle = resolve_vehicle(vehicle_path, preset)
+    law = None if law_text is None else parse_law(law_text)
+    modes = driveline_modes(vehicle, law)
+    if as_json:
+        print(json.dumps([m.to_dict() for m in modes], indent=2))
+        return 0
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    table = Table(title=escape(f"driveline modes: {vehicle.name}"))
+    for name in ("phase", "f_n [Hz]", "f_d [Hz]", "damping ratio", "growth [1/s]"):
+        table.add_column(name, justify="left" if name == "phase" else "right")
+    for m in modes:
+        table.add_row(m.phase, f"{m.frequency_hz:.3f}", f"{m.damped_frequency_hz:.3f}", f"{m.damping_ratio:.5f}",
+                      f"{m.growth_rate_per_s:.4g}")
+    Console().print(table)
+    return 0

@@ -1,0 +1,107 @@
+"""``judderlab launch`` and ``judderlab modes``: registered by :func:`register`.
+
+Only the standard library and typer are imported here (``judderlab --help`` stays fast);
+the work is in :mod:`judderlab.vehicle.cli_impl`.
+"""
+
+from __future__ import annotations
+
+import enum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+__all__ = ["register"]
+
+
+class LaunchSolver(str, enum.Enum):
+    """Integrators of the drivetrain engine."""
+
+    batch = "batch"
+    reference = "reference"
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``launch`` and ``modes`` to the judderlab CLI."""
+
+    @app.command()
+    def launch(
+        vehicle: Annotated[Path | None, typer.Argument(
+            metavar="[VEHICLE.toml]", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Vehicle file ([vehicle] table, see docs/vehicle.md). Default: --preset c180.")] = None,
+        preset: Annotated[str | None, typer.Option(
+            "--preset", metavar="NAME", show_default=False,
+            help="Shipped vehicle preset instead of a file: c180 (Mercedes-Benz C180, 1/3 payload, "
+                 "1st gear, 16 % grade).")] = None,
+        law: Annotated[list[str] | None, typer.Option(
+            "--law", metavar="LAW", show_default=False,
+            help='Clutch friction law, e.g. "linear(mu0=0.43, slope=-0.0015)"; v in m/s, slope in s/m. '
+                 "Repeatable: all laws run as one batch.")] = None,
+        material: Annotated[Path | None, typer.Option(
+            "--material", metavar="M.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Material file whose conditions give the friction laws.")] = None,
+        condition: Annotated[list[str] | None, typer.Option(
+            "--condition", metavar="NAME", show_default=False,
+            help="Conditions of --material to launch with (repeatable; default: all).")] = None,
+        solver: Annotated[LaunchSolver, typer.Option(
+            help="batch: fixed-step RK4 kernel; reference: adaptive DOP853 with every stick located.")]
+            = LaunchSolver.batch,
+        as_json: Annotated[bool, typer.Option(
+            "--json", help="Print one JSON record per launch on stdout.")] = False,
+        out: Annotated[Path | None, typer.Option(
+            "--out", "-o", metavar="DIR", show_default=False,
+            help="Write the time series (CSV), launches.json, run.json (version, inputs) and the "
+                 "speed/acceleration plots (thesis Figs. 74-76) to DIR.")] = None,
+    ) -> None:
+        """Simulate a hill start and rate its judder (thesis §5.5, ch. 7; Table 2).
+
+        The five-inertia driveline (engine, disc, gearbox, differential, vehicle) with gear
+        ratios, road grade and rolling resistance; constant engine torque, the pedal
+        released through the cushion-spring curve, slip until lock-up. Reports lock-up
+        time, dissipated energy, peak specific friction power, the peak-to-peak
+        longitudinal acceleration in the judder band around the first slipping mode, its
+        frequency and the Table 2 rating.
+
+        \b
+        Examples:
+          judderlab launch --preset c180 --law "linear(mu0=0.43, slope=-0.0015)"
+          judderlab launch --preset c180 --law "linear(mu0=0.43, slope=0.013)" --law "linear(mu0=0.43, slope=-0.0015)" --json
+          judderlab launch examples/c180_launch.toml --material src/judderlab/friction/data/gregori2010_F8.toml --condition 250C
+          judderlab launch --preset c180 --law "linear(0.43, -0.0015)" --out launch-out
+        """
+        from judderlab.vehicle.cli_impl import run_launch_command
+
+        run_launch_command(vehicle, preset, law, material, condition, solver.value, as_json, out)
+
+    @app.command()
+    def modes(
+        vehicle: Annotated[Path | None, typer.Argument(
+            metavar="[VEHICLE.toml]", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Vehicle file. Default: --preset c180.")] = None,
+        preset: Annotated[str | None, typer.Option(
+            "--preset", metavar="NAME", show_default=False, help="Shipped vehicle preset: c180.")] = None,
+        law: Annotated[str | None, typer.Option(
+            "--law", metavar="LAW", show_default=False,
+            help="Clutch friction law whose gradient damps (or undamps) the slipping modes. "
+                 "Default: Coulomb, mu = 0.43.")] = None,
+        as_json: Annotated[bool, typer.Option(
+            "--json", help="Print the modes as a JSON list of {frequency_hz, damping_ratio, phase, ...}.")]
+            = False,
+    ) -> None:
+        """Natural frequencies and damping ratios of the driveline, clutch slipping and locked.
+
+        The launch network linearised about the launch (normal force at the end of pedal
+        part B, sliding speed at the start): while slipping the engine is decoupled and
+        the first mode is the judder mode (passenger cars: 8-12 Hz, Albers & Herbst);
+        locked, the engine joins the disc (the car's shuffle mode).
+
+        \b
+        Examples:
+          judderlab modes --preset c180
+          judderlab modes --preset c180 --law "linear(mu0=0.43, slope=-0.0015)" --json
+          judderlab modes examples/c180_launch.toml
+        """
+        from judderlab.vehicle.cli_impl import run_modes_command
+
+        run_modes_command(vehicle, preset, law, as_json)

@@ -1,0 +1,80 @@
+"""judderlab launch / judderlab modes, called in-process."""
+
+import json
+
+import pytest
+
+from judderlab.cli import main
+
+
+def _json(capsys, argv):
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_launch_json_keys_and_thesis_verdicts(capsys):
+    records = _json(capsys, ["launch", "--preset", "c180", "--law", "linear(mu0=0.43, slope=0.013)",
+                             "--law", "linear(mu0=0.43, slope=-0.0015)", "--json"])
+    assert len(records) == 2
+    for r in records:
+        for key in ("lockup_time_s", "accel_p2p_ms2", "judder_frequency_hz", "rating_note", "rating_index",
+                    "verdict"):
+            assert key in r
+    assert [r["verdict"] for r in records] == ["acceptable", "not acceptable"]
+
+
+def test_launch_from_material_conditions(capsys):
+    from judderlab.friction.materials import shipped_material_paths
+
+    f8 = next(p for p in shipped_material_paths() if "F8" in p.name)
+    records = _json(capsys, ["launch", "--material", str(f8), "--condition", "250C", "--json"])
+    assert [r["label"] for r in records] == ["F8_250C"]
+    assert records[0]["law"].startswith("linear(mu0=0.43, gradient=0.013")
+
+
+def test_a_flaring_engine_is_a_status_not_a_rating(capsys):
+    # mu' = -0.013 (F8 at 60 C): the clutch torque falls below the constant engine torque,
+    # the engine runs away; reported as diverged, not rated
+    (r,) = _json(capsys, ["launch", "--law", "linear(0.43, -0.013)", "--json"])
+    assert r["status"] == "diverged" and r["verdict"] is None and r["message"]
+
+
+def test_modes_json(capsys):
+    modes = _json(capsys, ["modes", "--preset", "c180", "--json"])
+    phases = {m["phase"] for m in modes}
+    assert phases == {"slipping", "locked"}
+    first = min((m for m in modes if m["phase"] == "slipping"), key=lambda m: m["frequency_hz"])
+    assert 8.0 <= first["frequency_hz"] <= 12.0
+    assert all({"frequency_hz", "damping_ratio", "phase"} <= set(m) for m in modes)
+
+
+def test_launch_out_writes_series_plots_and_run_info(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["launch", "--preset", "c180", "--law", "linear(0.43, -0.0015)", "--out", str(out)]) == 0
+    info = json.loads((out / "run.json").read_text())
+    assert info["judderlab"] and info["preset"] == "c180" and info["laws"] == ["linear(0.43, -0.0015)"]
+    assert (out / "launches.json").exists()
+    csv = (out / "series" / "01_law.csv").read_text().splitlines()
+    assert csv[2].split(",")[:3] == ["t", "engine_speed", "disc_speed"]
+    assert (out / "plots" / "01_law.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["launch", "--preset", "c181", "--law", "linear(0.43)"], "unknown vehicle preset"),
+    (["launch", "--preset", "c180"], "give a friction law"),
+    (["launch", "--law", "linear(mu0=0.43, slop=1)"], "--law"),
+    (["modes", "--preset", "truck"], "unknown vehicle preset"),
+])
+def test_bad_input_exits_2_with_a_message(capsys, argv, message):
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_vehicle_file_and_preset_are_exclusive(tmp_path, capsys):
+    from importlib import resources
+
+    path = tmp_path / "car.toml"
+    path.write_text((resources.files("judderlab.vehicle") / "data" / "c180.toml").read_text())
+    assert main(["modes", str(path), "--preset", "c180"]) == 2
+    assert "not both" in capsys.readouterr().err
+    assert main(["modes", str(path), "--json"]) == 0
