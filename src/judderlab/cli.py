@@ -280,6 +280,7 @@ _COMMAND_MODULES: tuple[str, ...] = (
     "judderlab.analysis.commands",
     "judderlab.programme.commands",
     "judderlab.launches.commands",
+    "judderlab.vehicle.commands",
 )
 
 
