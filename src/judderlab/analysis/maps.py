@@ -161,7 +161,9 @@ class MapResult:
             ax.legend([h for h, _ in handles], [t for _, t in handles], loc="best", fontsize=8)
         ax.set_xlabel(f"{self.x.name} [{self.x.unit}]" if self.x.unit else self.x.name)
         ax.set_ylabel(f"{self.y.name} [{self.y.unit}]" if self.y.unit else self.y.name)
-        ax.set_title(f"judder map ({self.metadata.get('preset', 'network')}): red grows, blue decays")
+        what = ("amplitude at the window's end" if quantity == "amplitude" else
+                "simulated growth, red grows" if quantity == "growth_sim" else "linear growth, red grows")
+        ax.set_title(f"judder map ({self.metadata.get('preset', 'network')}): {what}")
         return ax
 
     def write(self, out_dir, stem: str = "map") -> list:
