@@ -91,7 +91,7 @@ class StabilityResult:
         return self.growth_rate < 0
 
     def to_dict(self) -> dict:
-        """The JSON record of ``judderlab stability``."""
+        """The JSON record of ``judderlab stability`` (growth rate None when no mode oscillates)."""
         return {
             "clutch": self.clutch,
             "sliding_speed_m_per_s": self.sliding_speed,
@@ -99,7 +99,7 @@ class StabilityResult:
             "damping_factor_Nms_per_s_per_m": self.damping_factor,
             "critical_slope_s_per_m": self.critical_slope,
             "margin_Nms": self.margin,
-            "growth_rate_per_s": self.growth_rate,
+            "growth_rate_per_s": self.growth_rate if math.isfinite(self.growth_rate) else None,
             "stable": self.stable,
             "time_s": self.time,
             "message": self.message,

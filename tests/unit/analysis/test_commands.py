@@ -67,3 +67,17 @@ def test_map_writes_csv_json_png_and_matches_linear_verdicts(capsys, tmp_path):
 def test_map_bad_axis_is_exit_2(capsys, axis, match):
     assert main(["map", "--x", axis, "--y", "slope=-0.01:0.01:3"]) == 2
     assert match in capsys.readouterr().err
+
+
+def test_stability_of_a_model_file(capsys):
+    # examples/judder_bench.toml: the bench with C = 0.066 N m s/rad, 1800 N, mu = 0.5 - 0.003 v
+    assert main(["stability", "examples/judder_bench.toml", "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["source"] == "examples/judder_bench.toml"
+    assert rec["critical_slope_s_per_m"] == pytest.approx(-0.066 / (2 * 1800.0 * 0.0845**2), rel=1e-6)
+    assert main(["stability", "examples/judder_bench.toml", "--preset", "bench"]) == 2
+    assert "not both" in capsys.readouterr().err
+    # no oscillating mode: JSON stays valid (no -Infinity)
+    assert main(["stability", "examples/three_clutches.toml", "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["critical_slope_s_per_m"] is None and rec["growth_rate_per_s"] is None and rec["message"]
