@@ -63,12 +63,17 @@ def plot_judder_grid(grid, ax=None):
         _, ax = plt.subplots(figsize=(7, 5))
     x, y = np.meshgrid(grid.gradients, grid.dampings, indexing="ij")
     z = np.where(np.isfinite(grid.p2p_ms2), grid.p2p_ms2, np.nan)
-    mesh = ax.pcolormesh(x, y, z, shading="nearest", cmap="magma_r")
-    plt.colorbar(mesh, ax=ax, label="peak-to-peak acceleration [m/s^2]")
+    # colours clipped above Table 2's last band (4.5 m/s^2) so the onset region shows
+    mesh = ax.pcolormesh(x, y, z, shading="nearest", cmap="magma_r", vmin=0.0, vmax=6.0)
+    plt.colorbar(mesh, ax=ax, label="peak-to-peak acceleration [m/s^2] (clipped at 6)", extend="max")
     finite = z[np.isfinite(z)]
     if finite.size and finite.max() > grid.acceptable_limit_ms2 > finite.min():
-        cs = ax.contour(x, y, z, levels=[grid.acceptable_limit_ms2], colors="w", linewidths=1.2)
-        ax.clabel(cs, fmt={grid.acceptable_limit_ms2: "acceptable limit"}, fontsize="small")
+        cs = ax.contour(x, y, z, levels=[grid.acceptable_limit_ms2], colors="c", linewidths=1.5)
+        ax.clabel(cs, fmt={grid.acceptable_limit_ms2: "Table 2: acceptable limit"}, fontsize="small")
+    zeta = grid.damping_ratio
+    if np.nanmax(zeta) > 0 > np.nanmin(zeta):
+        cs = ax.contour(x, y, zeta, levels=[0.0], colors="k", linestyles="--", linewidths=1.0)
+        ax.clabel(cs, fmt={0.0: "linear: first mode neutral"}, fontsize="small")
     ax.set_xlabel("friction gradient mu' [s/m]")
     ax.set_ylabel("half-shaft damping [N m s/rad]")
     ax.set_title(f"{grid.vehicle_name}: judder onset (mu0 = {grid.mu0:g})", fontsize="medium")
