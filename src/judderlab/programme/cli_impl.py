@@ -10,7 +10,7 @@ from pathlib import Path
 
 from judderlab.errors import ModelError
 
-__all__ = ["run_programme_command"]
+__all__ = ["run_programme_command", "run_launch_mc_command"]
 
 
 def run_programme_command(material_path, programme_path, engagements, seed, scheduler, workers, chunk_size, out,
@@ -77,3 +77,84 @@ def _print_table(result):
     Console().print(t)
     print("R in N*m*s/rad; P(judder): share of engagements with R >= 0.10 N*m*s/rad (judder-prone); per-stage "
           "laws and temperatures in stages.csv (--out)")
+
+
+def run_launch_mc_command(material_path, condition, law_text, launches, seed, scheduler, workers, chunk_size, out,
+                          as_json) -> int:
+    from judderlab.friction.materials import load_material, parse_law
+    from judderlab.programme.montecarlo import vehicle_monte_carlo
+    from judderlab.progress import progress_callback
+
+    if scheduler is not None and workers is not None:
+        raise ModelError("give either --scheduler or --workers, not both", field="--scheduler")
+    if (material_path is None) == (law_text is None):
+        raise ModelError("give either MATERIAL.toml with --condition, or --law", field="--law")
+    inputs = []
+    if material_path is not None:
+        if condition is None:
+            raise ModelError("--condition selects the material's law", field="--condition")
+        law = load_material(material_path).law(condition)
+        inputs.append(Path(material_path))
+    else:
+        if condition is not None:
+            raise ModelError("--condition applies to a material file", field="--condition")
+        law = parse_law(law_text)
+    if out is not None:
+        out = Path(out)
+        if out.exists() and not out.is_dir():
+            raise ModelError(f"{out} exists and is not a directory", field="--out")
+    with progress_callback("launch chunks") as progress:
+        result = vehicle_monte_carlo(law, launches, seed=seed, chunk_size=chunk_size, scheduler=scheduler,
+                                     workers=workers, out=out, progress=progress)
+    result.metadata["command"] = "judderlab launch-mc"
+    result.metadata["inputs"] = [{"path": str(p), "sha256": hashlib.sha256(p.read_bytes()).hexdigest()}
+                                 for p in inputs]
+    result.metadata["condition"] = condition
+    summary = result.summary()
+    stream = sys.stderr if as_json else sys.stdout
+    if as_json:
+        print(json.dumps(summary, indent=2))
+    else:
+        _print_mc_table(result)
+    if out is not None:
+        from judderlab.atomic import write_text_atomic
+
+        written = [write_text_atomic(out / "bands.json", json.dumps(summary, indent=2) + "\n"),
+                   write_text_atomic(out / "run.json", json.dumps(summary["metadata"], indent=2) + "\n"),
+                   write_text_atomic(out / "launches.csv", _launch_csv(result))]
+        print(f"results written to {out} ({len(written)} files)", file=stream)
+    return 0
+
+
+def _launch_csv(result):
+    import csv
+    import io
+    import math
+
+    cols = list(result.launches)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(cols)
+    for row in zip(*(result.launches[c].tolist() for c in cols)):
+        w.writerow(["" if isinstance(v, float) and not math.isfinite(v) else (int(v) if isinstance(v, bool) else v)
+                    for v in row])
+    return buf.getvalue()
+
+
+def _print_mc_table(result):
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    m = result.metadata
+    t = Table(title=escape(f"{m['law']} on {m['vehicle']}: {m['launches']} launches ({m['rated']} rated), "
+                           f"seed {m['seed']}, median {m['amplitude_median_ms2']:.2f} m/s^2"))
+    for col in ("Table 2 note", "above [m/s^2]", "launches above", "share", "95 % CI"):
+        t.add_column(col, justify="right")
+    for b in result.bands:
+        t.add_row(f"{b['note']:g}", f"{b['max_ms2']:g}", str(b["above"]), f"{100 * b['share_above']:.1f} %",
+                  f"{100 * b['low95']:.1f}-{100 * b['high95']:.1f} %")
+    Console().print(t)
+    v = result.verdicts
+    print(f"acceptable {100 * v['acceptable']:.1f} %, borderline {100 * v['borderline']:.1f} %, not acceptable "
+          f"{100 * v['not acceptable']:.1f} % (of rated launches); not rated: {m['not_rated']}")

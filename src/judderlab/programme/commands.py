@@ -1,4 +1,5 @@
-"""``judderlab programme`` (stdlib + typer only at module level; the work is in cli_impl)."""
+"""``judderlab programme`` and ``judderlab launch-mc`` (stdlib + typer only at module level;
+the work is in cli_impl)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import typer
 
 
 def register(app: typer.Typer) -> None:
-    """Add ``programme`` to the judderlab CLI."""
+    """Add ``programme`` and ``launch-mc`` to the judderlab CLI."""
 
     @app.command()
     def programme(
@@ -63,3 +64,44 @@ def register(app: typer.Typer) -> None:
 
         run_programme_command(material, programme_file, engagements, seed, scheduler, workers, chunk_size, out,
                               as_json)
+
+    @app.command("launch-mc")
+    def launch_mc(
+        material: Annotated[Path | None, typer.Argument(
+            metavar="[MATERIAL.toml]", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Material file; its --condition gives the nominal law (or use --law).")] = None,
+        condition: Annotated[str | None, typer.Option(
+            "--condition", metavar="NAME", show_default=False,
+            help="Condition of MATERIAL.toml, e.g. after-cooling-250C.")] = None,
+        law: Annotated[str | None, typer.Option(
+            "--law", metavar="LAW", show_default=False,
+            help='Nominal friction law, e.g. "linear(mu0=0.43, slope=-0.0015)" (v in m/s, slope in s/m).')] = None,
+        launches: Annotated[int, typer.Option(
+            "--launches", "-n", metavar="N", min=1, help="Number of launches.")] = 200,
+        seed: Annotated[int, typer.Option("--seed", metavar="S", min=0, help="Seed of the scatter.")] = 0,
+        scheduler: Annotated[str | None, typer.Option(
+            "--scheduler", metavar="ADDR", show_default=False, help="Dask scheduler, e.g. tcp://10.0.0.5:8786.")] = None,
+        workers: Annotated[int | None, typer.Option(
+            "--workers", metavar="N", min=1, show_default=False, help="Local Dask cluster of N processes.")] = None,
+        chunk_size: Annotated[int, typer.Option(
+            "--chunk-size", metavar="N", min=1, help="Launches per task.")] = 100,
+        out: Annotated[Path | None, typer.Option(
+            "--out", "-o", metavar="DIR", show_default=False,
+            help="Write bands.json, launches.csv, run.json and the finished chunks (resumable) to DIR.")] = None,
+        as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
+    ) -> None:
+        """Monte Carlo of C180 launches: share of launches above each Table 2 band.
+
+        Scatters the friction law (mu0, gradient) and the vehicle (clamp load, driveline
+        damping, mass) around their nominal values (stated distributions, seeded), simulates
+        each hill start and rates its judder by Table 2 (thesis §8-9).
+
+        \b
+        Examples:
+          judderlab launch-mc --law "linear(mu0=0.43, slope=-0.0015)" --launches 500
+          judderlab launch-mc src/judderlab/friction/data/gregori2010_F9.toml --condition after-cooling-250C --json
+          judderlab launch-mc --law "linear(mu0=0.43, slope=0.013)" -n 2000 --workers 2 --out mc-out
+        """
+        from judderlab.programme.cli_impl import run_launch_mc_command
+
+        run_launch_mc_command(material, condition, law, launches, seed, scheduler, workers, chunk_size, out, as_json)

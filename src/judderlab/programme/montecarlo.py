@@ -1,0 +1,242 @@
+"""Monte Carlo on the vehicle: launches over scattered friction and vehicle parameters.
+
+Each launch of :func:`vehicle_monte_carlo` is a C180 launch (``judderlab.vehicle``: the
+thesis's hill start, digest §8 and §10) with its own friction law and vehicle parameters,
+drawn from stated distributions around a nominal law and vehicle; the result is the
+distribution of the peak-to-peak longitudinal acceleration in the judder band and the
+share of launches above each band of Table 2 (digest §9), each with a 95 % Wilson interval.
+
+Distributions (:class:`LaunchScatter`), independent:
+
+* friction: mu0 and the gradient each normal, zero mean, with the given standard
+  deviations (added as d_mu0 + d_gradient v to the law; see
+  :func:`judderlab.programme.schedule.scatter_law`);
+* vehicle: each named parameter of :class:`~judderlab.vehicle.preset.VehicleParameters`
+  multiplied by a log-normal factor exp(sigma z), z standard normal (median 1, always
+  positive; sigma ~ the relative standard deviation for small sigma).
+
+The defaults: mu0 0.01 and gradient 0.001 s/m (the bench programme's, see
+docs/programme.md); clamp load 5 % (a diaphragm spring specified like the dynamometer's,
+1800 +- 200 N, §5.3: +-11 % taken as a +-2 sigma band), the disc-damper,
+prop-shaft and half-shaft damping 30 % each (damping is the least known driveline
+parameter: 0.05-0.10 N m s spread in current vehicles, Albers, digest §1), the vehicle
+mass 5 % (payload). All are assumptions to be replaced by measured spreads.
+
+Random draws are made up front, one numpy Generator seeded by ``seed``, so the launches are
+the same whatever the chunking or backend; the launches then run in chunks (tasks) on
+:func:`judderlab.vehicle.launch.simulate_launches`, in-process or on Dask
+(:mod:`judderlab.scaleout`), with resume from ``out/chunks``. The same chunking gives the
+same bits on every backend; another chunking agrees to ~1e-14 relative (the launch batch
+kernel's arithmetic depends on the batch composition in the last bits).
+
+A launch whose simulation does not finish (status not ``ok``, e.g. a diverging stick-slip)
+or that cannot be measured is *not rated*: it is counted and reported, and the shares
+are given over the rated launches and, as an upper bound, with the unrated ones counted
+as above every band.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from judderlab.errors import ModelError
+
+__all__ = ["LaunchScatter", "MonteCarloResult", "vehicle_monte_carlo", "compute_launch_chunk"]
+
+_DEFAULT_RELATIVE = (("clamp_load", 0.05), ("disc_damper_damping", 0.3), ("prop_shaft_damping", 0.3),
+                     ("half_shaft_damping", 0.3), ("vehicle_mass", 0.05))
+
+
+@dataclass(frozen=True)
+class LaunchScatter:
+    """Scatter of a launch Monte Carlo (see the module docstring).
+
+    mu0 : float
+        standard deviation of the friction level. [-]
+    gradient : float
+        standard deviation of the friction gradient. [s/m]
+    relative : tuple of (str, float)
+        vehicle parameters and the sigma of their log-normal factor. [-]
+    """
+
+    mu0: float = 0.01
+    gradient: float = 0.001
+    relative: tuple = _DEFAULT_RELATIVE
+
+
+@dataclass
+class MonteCarloResult:
+    """Result of :func:`vehicle_monte_carlo`.
+
+    Attributes
+    ----------
+    launches : dict of ndarray
+        per launch: ``amplitude_ms2`` (peak-to-peak in the judder band, NaN if not rated),
+        ``note`` (Table 2), ``rated`` (bool), ``status`` (engine status), ``d_mu0``,
+        ``d_gradient`` and one ``factor_<parameter>`` per scattered vehicle parameter.
+    bands : list of dict
+        per Table 2 band: ``note``, ``max_ms2``, ``above`` (launches above the band's
+        maximum), ``share_above`` over the rated launches with ``low95``/``high95``,
+        ``share_above_upper`` (unrated launches counted as above).
+    notes : dict
+        share of rated launches at each note.
+    verdicts : dict
+        share of rated launches acceptable / borderline / not acceptable.
+    metadata : dict
+    """
+
+    launches: dict
+    bands: list
+    notes: dict
+    verdicts: dict
+    metadata: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        from judderlab.programme.result import _json_ready
+
+        return _json_ready({"metadata": self.metadata, "bands": self.bands, "notes": self.notes,
+                            "verdicts": self.verdicts})
+
+
+@dataclass(frozen=True)
+class _LaunchChunk:
+    law: object
+    vehicle: object
+    scenario: object
+    dt: float | None
+    d_mu0: np.ndarray
+    d_gradient: np.ndarray
+    names: tuple
+    factors: np.ndarray  # (n, len(names))
+
+    def key(self):
+        from judderlab import __version__
+        from judderlab.scaleout import payload_key
+
+        return payload_key("launch-chunk-1", __version__, repr(self.law), repr(self.vehicle), repr(self.scenario),
+                           self.dt, self.d_mu0, self.d_gradient, self.names, self.factors)
+
+
+def compute_launch_chunk(payload: _LaunchChunk) -> dict:
+    """Simulate one chunk of launches; per-launch arrays (see MonteCarloResult.launches)."""
+    from judderlab.programme.schedule import scatter_law
+    from judderlab.vehicle.launch import LaunchCase, simulate_launches
+
+    base = payload.vehicle
+    cases = []
+    for k in range(payload.d_mu0.size):
+        law = scatter_law(payload.law, float(payload.d_mu0[k]), float(payload.d_gradient[k]))
+        changes = {name: getattr(base, name) * float(payload.factors[k, j]) for j, name in enumerate(payload.names)}
+        veh = base.replace(**changes) if changes else base
+        cases.append(LaunchCase(law, vehicle=veh, label=f"mc{k}"))
+    results = simulate_launches(base, cases, payload.scenario, dt=payload.dt)
+    amp = np.array([np.nan if (r.status != "ok" or r.rating is None) else float(r.rating.amplitude_ms2)
+                    for r in results])
+    return {"amplitude_ms2": amp, "status": np.array([r.status for r in results], dtype="U32")}
+
+
+def _share_rows(amplitude, rated):
+    from judderlab.programme.result import wilson_interval
+    from judderlab.vehicle.rating import TABLE2_MAX, TABLE2_NOTES
+
+    n_rated = int(rated.sum())
+    n = amplitude.size
+    rows = []
+    for note, top in zip(TABLE2_NOTES, TABLE2_MAX):
+        above = int(np.sum(rated & (amplitude > top)))
+        lo, hi = wilson_interval(above, n_rated)
+        rows.append({"note": note, "max_ms2": top, "above": above,
+                     "share_above": above / n_rated if n_rated else math.nan, "low95": lo, "high95": hi,
+                     "share_above_upper": (above + n - n_rated) / n if n else math.nan})
+    return rows
+
+
+def vehicle_monte_carlo(law, launches: int, *, vehicle=None, scenario=None, scatter: LaunchScatter | None = None,
+                        seed: int = 0, chunk_size: int = 100, dt: float | None = None, scheduler=None,
+                        workers=None, client=None, out=None, progress=None) -> MonteCarloResult:
+    """Launches over scattered friction and vehicle parameters; shares above the Table 2 bands.
+
+    Parameters
+    ----------
+    law : FrictionLaw
+        the nominal friction law.
+    launches : int
+        number of launches.
+    vehicle : VehicleParameters, optional
+        the nominal vehicle (default: :func:`judderlab.vehicle.preset.c180`).
+    scenario : LaunchScenario, optional
+    scatter : LaunchScatter, optional
+    seed : int
+    chunk_size : int
+        launches per task (never changes the numbers).
+    dt : float, optional
+        kernel step [s] (the launch batch's default otherwise).
+    scheduler, workers, client, out, progress :
+        see :func:`judderlab.scaleout.run_tasks` (``out``: finished chunks in ``out/chunks``).
+
+    Returns
+    -------
+    MonteCarloResult
+    """
+    import time
+    from pathlib import Path
+
+    from judderlab.scaleout import ChunkStore, chunk_bounds, run_tasks
+    from judderlab.vehicle.launch import LaunchScenario
+    from judderlab.vehicle.preset import c180
+    from judderlab.vehicle.rating import TABLE2_NOTES, judder_note, verdict_of_note
+
+    t0 = time.perf_counter()
+    if isinstance(launches, bool) or not isinstance(launches, int) or launches < 1:
+        raise ModelError(f"expected a number of launches >= 1, got {launches!r}", field="launches")
+    vehicle = c180() if vehicle is None else vehicle
+    scenario = LaunchScenario() if scenario is None else scenario
+    scatter = LaunchScatter() if scatter is None else scatter
+    names = tuple(name for name, _ in scatter.relative)
+    for name, sigma in scatter.relative:
+        if not hasattr(vehicle, name):
+            raise ModelError(f"the vehicle has no parameter {name!r}", field=f"scatter.relative.{name}")
+        if not (math.isfinite(sigma) and sigma >= 0):
+            raise ModelError(f"expected a sigma >= 0, got {sigma!r}", field=f"scatter.relative.{name}")
+    rng = np.random.default_rng(np.random.SeedSequence(int(seed)))
+    z = rng.standard_normal((launches, 2 + len(names)))
+    d_mu0 = scatter.mu0 * z[:, 0]
+    d_gradient = scatter.gradient * z[:, 1]
+    sig = np.array([s for _, s in scatter.relative], dtype=float)
+    factors = np.exp(z[:, 2:] * sig) if names else np.zeros((launches, 0))
+    bounds = chunk_bounds(launches, int(chunk_size))
+    payloads = [_LaunchChunk(law, vehicle, scenario, dt, d_mu0[a:b].copy(), d_gradient[a:b].copy(), names,
+                             factors[a:b].copy()) for a, b in bounds]
+    keys = [p.key() for p in payloads]
+    store = ChunkStore(Path(out) / "chunks", prefix="launches") if out is not None else None
+    results, info = run_tasks(compute_launch_chunk, payloads, keys=keys, store=store, scheduler=scheduler,
+                              workers=workers, client=client, progress=progress)
+    amp = np.concatenate([r["amplitude_ms2"] for r in results])
+    status = np.concatenate([r["status"] for r in results])
+    rated = np.isfinite(amp)
+    note = judder_note(amp)
+    notes = {f"{n:g}": float(np.mean(note[rated] == n)) if rated.any() else math.nan for n in TABLE2_NOTES}
+    verdict = np.array([verdict_of_note(x) if np.isfinite(x) else "" for x in note])
+    verdicts = {v: float(np.mean(verdict[rated] == v)) if rated.any() else math.nan
+                for v in ("acceptable", "borderline", "not acceptable")}
+    data = {"amplitude_ms2": amp, "note": note, "rated": rated, "status": status, "d_mu0": d_mu0,
+            "d_gradient": d_gradient}
+    for j, name in enumerate(names):
+        data[f"factor_{name}"] = factors[:, j]
+    from judderlab import __version__
+    from judderlab.friction.materials import describe_law
+
+    meta = dict(judderlab=__version__, law=describe_law(law), vehicle=vehicle.name, launches=launches, seed=seed,
+                scatter=dict(mu0_std=scatter.mu0, gradient_std_s_m=scatter.gradient,
+                             lognormal_sigma=dict(scatter.relative)),
+                rated=int(rated.sum()), not_rated=int((~rated).sum()),
+                statuses={str(s): int(c) for s, c in zip(*np.unique(status, return_counts=True))},
+                amplitude_median_ms2=float(np.median(amp[rated])) if rated.any() else math.nan,
+                amplitude_p95_ms2=float(np.percentile(amp[rated], 95)) if rated.any() else math.nan,
+                chunks=len(payloads), chunks_computed=info["computed"], chunks_reused=info["reused"],
+                backend=info["backend"], seconds_total=time.perf_counter() - t0)
+    return MonteCarloResult(launches=data, bands=_share_rows(amp, rated), notes=notes, verdicts=verdicts,
+                            metadata=meta)
