@@ -7,7 +7,10 @@
    method: pooled least squares, F-test model choice, bootstrap over engagements);
 3. material files given, and materials identified from records, are run on the virtual
    bench at the report's speeds (default 500 rpm) unless a saved bench run given
-   already holds that material.
+   already holds that material;
+4. vehicle files given are launched with the most and the least judder-prone benched law
+   (:func:`judderlab.report.loaders.vehicle_launches`);
+5. the linear stability margins of every benched law (:func:`_stability`).
 
 :func:`build_report` renders the sections (:mod:`judderlab.report.sections`) to HTML;
 :func:`write_report` writes ``DIR/report.html`` atomically.
@@ -167,6 +170,10 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
     if o.bench and pending:
         _run_bench(pending, o, data, progress)
     _load_traces(data, trace_files)
+    if data.vehicle_files:
+        from judderlab.report.loaders import vehicle_launches
+
+        vehicle_launches(data, progress=progress)
     if o.stability:
         _stability(data)
     return data

@@ -84,6 +84,8 @@ def classify(path) -> str:
             raise InputFileError(f"cannot read: {exc}", file=path) from None
         except tomllib.TOMLDecodeError as exc:
             raise ModelError(f"not valid TOML: {exc}", file=path) from None
+        import judderlab.report.loaders  # noqa: F401  (registers FILE_LOADERS)
+
         if "conditions" in data:
             prov = data.get("provenance", {})
             identified = isinstance(prov, dict) and "identify" in str(prov.get("tool", "")) \

@@ -7,6 +7,9 @@ Each loader takes (directory, ReportData), adds what it read to the data and ret
 * ``judderlab rate --out DIR``: ``launches.json`` (version, command, settings, inputs with
   SHA-256, one record per launch) and the plots beside it (amplitude against temperature,
   the worst launch); recognised by ``launches.json`` naming ``judderlab rate``;
+* ``judderlab launch --out DIR``: ``launches.json``, ``run.json``, ``plots/`` (Figs. 74-76);
+* a **vehicle file** (``[vehicle]`` table): launched with the most and the least
+  judder-prone benched law (:func:`vehicle_launches`);
 * ``judderlab map --out DIR``: ``map.json`` (summary) and ``map.png`` (growth-rate heat map
   with both stability boundaries); recognised by those two files (no run.json).
 """
@@ -17,7 +20,7 @@ import json
 from pathlib import Path
 
 from judderlab.errors import InputFileError
-from judderlab.report.inputs import RUN_LOADERS, sha256_of
+from judderlab.report.inputs import FILE_LOADERS, RUN_LOADERS, sha256_of
 
 __all__ = ["is_map_dir", "load_map_dir", "load_programme_dir"]
 
@@ -68,7 +71,9 @@ def is_rate_dir(path) -> bool:
         info = json.loads(f.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError):
         return False
-    return isinstance(info, dict) and str(info.get("command", "")).startswith("judderlab rate")
+    words = str(info.get("command", "")).split() if isinstance(info, dict) else []
+    # "judderlab rate ...", also with root options before it ("judderlab --quiet rate ...")
+    return bool(words) and words[0] == "judderlab" and "rate" in words[1:3]
 
 
 def load_rate_dir(path, data) -> list:
@@ -92,4 +97,129 @@ def load_rate_dir(path, data) -> list:
         (f"plots/{name}", sha256_of(path / "plots" / name)) for name in plots]
 
 
+def is_vehicle_file(path, toml_data) -> bool:
+    """A vehicle TOML file (``[vehicle]`` table, judderlab.vehicle.preset.parse_vehicle)."""
+    return isinstance(toml_data.get("vehicle"), dict)
+
+
+def load_vehicle_file(path, data) -> None:
+    """Remember the vehicle; :func:`judderlab.report.build.gather` launches it afterwards."""
+    from judderlab.vehicle.preset import load_vehicle
+
+    data.vehicle_files.append((str(path), load_vehicle(path)))
+
+
+def vehicle_launches(data, progress=None) -> None:
+    """Launch each given vehicle with the most and the least judder-prone benched law.
+
+    The laws are read back from the bench records (largest and smallest finite R); each
+    launch is rated by Table 2 (:func:`judderlab.vehicle.launch.simulate_launches`) and the
+    driveline modes are computed with its law (:func:`judderlab.vehicle.modes.driveline_modes`).
+    """
+    from judderlab.errors import JudderlabError
+    from judderlab.friction.materials import parse_law
+    from judderlab.vehicle.launch import LaunchCase, simulate_launches
+    from judderlab.vehicle.modes import driveline_modes
+
+    finite = [c for c in data.bench_cases if c.get("R_Nms") is not None and c.get("law")]
+    if not data.vehicle_files:
+        return
+    if not finite:
+        data.notes.append("vehicle launches not computed: no benched friction law to launch with")
+        return
+    worst = max(finite, key=lambda c: c["R_Nms"])
+    best = min(finite, key=lambda c: c["R_Nms"])
+    picks = [("most judder-prone", worst)] + ([("least judder-prone", best)] if best is not worst else [])
+    for path, vehicle in data.vehicle_files:
+        cases, picked = [], []
+        for role, c in picks:
+            try:
+                law = parse_law(c["law"])
+            except JudderlabError as exc:
+                data.notes.append(f"launch with {c['material']} {c['condition']} not computed: {exc}")
+                continue
+            label = f"{c['material']} {c['condition']} ({role}, bench R = {c['R_Nms']:.3f} N*m*s/rad)"
+            cases.append(LaunchCase(law, label=label))
+            picked.append((law, label))
+        if not cases:
+            continue
+        results = simulate_launches(vehicle, cases, progress=progress)
+        launches, modes = [], []
+        for (law, label), r in zip(picked, results):
+            rec = r.to_dict()
+            rec.pop("metadata", None)
+            rec.pop("events", None)
+            rec["rated"] = r.rating is not None
+            launches.append(rec)
+            try:
+                modes.append((label, [m.to_dict() for m in driveline_modes(vehicle, law)]))
+            except (JudderlabError, ValueError, ArithmeticError) as exc:
+                data.notes.append(f"modes of {label} not computed: {exc}")
+        data.vehicle.append({"directory": path, "vehicle": getattr(vehicle, "name", path), "launches": launches,
+                             "results": results, "modes": modes})
+
+
+def load_launch_dir(path, data) -> list:
+    """``judderlab launch --out DIR`` -> data.vehicle (launch records, the saved plots, modes).
+
+    The driveline modes are recomputed from the run's vehicle (preset or vehicle file, as
+    run.json names it) and each launch's law text; where that is not possible the
+    section shows the launches without modes and a note says why.
+    """
+    from judderlab.errors import JudderlabError
+
+    path = Path(path)
+    run = _json(path / "run.json")
+    launches = _json(path / "launches.json")
+    if not isinstance(launches, list) or not all(isinstance(x, dict) and "status" in x for x in launches):
+        raise InputFileError("expected a JSON array of launch records", file=path / "launches.json")
+    plots = {}
+    for png in sorted((path / "plots").glob("*.png")) if (path / "plots").is_dir() else ():
+        plots[png.name] = png.read_bytes()
+    records = []
+    for x in launches:
+        rec = {k: v for k, v in x.items() if k not in ("metadata", "events")}
+        rec["rated"] = x.get("verdict") is not None
+        records.append(rec)
+    modes = []
+    try:
+        from judderlab.friction.materials import parse_law
+        from judderlab.vehicle.modes import driveline_modes
+
+        vehicle = _run_vehicle(run)
+        for x in records:
+            if x.get("law"):
+                modes.append((x.get("label") or x["law"], [m.to_dict() for m in
+                                                           driveline_modes(vehicle, parse_law(x["law"]))]))
+    except (JudderlabError, ValueError, ArithmeticError, OSError) as exc:
+        data.notes.append(f"driveline modes of {path} not computed: {exc}")
+    data.vehicle.append({"directory": str(path), "vehicle": run.get("preset") or run.get("vehicle_file"),
+                         "launches": records, "results": [], "modes": modes, "plots": plots})
+    files = [f for f in (run.get("vehicle_file"), run.get("material_file")) if isinstance(f, dict)]
+    data.runs.append({"directory": str(path), "judderlab": run.get("judderlab"), "command": run.get("command"),
+                      "preset": run.get("preset"), "laws": run.get("laws"), "conditions": run.get("conditions"),
+                      "solver": run.get("solver"), "material_files": files})
+    return [("run.json", sha256_of(path / "run.json")), ("launches.json", sha256_of(path / "launches.json"))] + [
+        (f"plots/{name}", sha256_of(path / "plots" / name)) for name in plots]
+
+
+def _run_vehicle(run):
+    vf = run.get("vehicle_file")
+    if isinstance(vf, dict) and vf.get("path"):
+        from judderlab.vehicle.preset import load_vehicle
+
+        return load_vehicle(vf["path"])
+    if isinstance(vf, str):
+        from judderlab.vehicle.preset import load_vehicle
+
+        return load_vehicle(vf)
+    if run.get("preset") == "c180":
+        from judderlab.vehicle.preset import c180
+
+        return c180()
+    raise ValueError(f"unknown vehicle of the run (preset {run.get('preset')!r})")
+
+
 RUN_LOADERS["judderlab programme"] = load_programme_dir
+RUN_LOADERS["judderlab launch"] = load_launch_dir
+FILE_LOADERS["vehicle file"] = (is_vehicle_file, load_vehicle_file)

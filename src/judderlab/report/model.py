@@ -124,6 +124,7 @@ class ReportData:
         the bench and C180 presets (:func:`judderlab.analysis.critical_slope`).
     programme : list of dict  saved bench programmes (directory, stages, run).
     maps : list of dict  saved judder maps (directory, summary, png).
+    vehicle_files : list of (path, VehicleParameters)  vehicle files given.
     parameters : dict  the report's own parameters (speeds, damping, estimator, seed).
     created : str  ISO date-time (UTC) of the report.
     command : str  the command line.
@@ -143,6 +144,7 @@ class ReportData:
     stability: list = field(default_factory=list)
     programme: list = field(default_factory=list)
     maps: list = field(default_factory=list)
+    vehicle_files: list = field(default_factory=list)
     parameters: dict = field(default_factory=dict)
     created: str = ""
     command: str = ""
@@ -152,8 +154,9 @@ class ReportData:
         """Descriptions of the judder-prone or failed results (for ``--fail-on-judder``).
 
         Counted: bench cases not "low judder sensitivity" (judder-prone or not measurable),
-        programme stages with judder-prone engagements, launches whose rating is not
-        "acceptable". Not counted: the linear stability margins of the C180 preset (an
+        programme stages with judder-prone engagements, simulated launches that failed
+        (status not ok, e.g. diverged) or whose rating is not "acceptable", rated measured
+        launches not "acceptable". Not counted: the linear stability margins of the C180 preset (an
         assumed vehicle; shown in the report).
         """
         bad = []
@@ -166,10 +169,16 @@ class ReportData:
                 if st.get("judder_prone"):
                     bad.append(f"programme stage {st.get('stage')}: {st.get('judder_prone')} of "
                                f"{st.get('engagements')} engagements judder-prone")
-        for group in (self.vehicle, self.measured):
-            for run in group:
-                for x in run.get("launches", []):
-                    if x.get("rated", True) and x.get("verdict") not in (None, "acceptable"):
-                        bad.append(f"launch {x.get('label') or x.get('number')} ({run.get('directory', '')}): "
-                                   f"{x.get('verdict')}, {x.get('accel_p2p_ms2')} m/s^2 peak to peak")
+        for run in self.vehicle:
+            for x in run.get("launches", []):
+                if x.get("status") not in (None, "ok"):
+                    bad.append(f"launch {x.get('label')}: {x.get('status')} ({x.get('message') or 'failed'})")
+                elif x.get("verdict") not in (None, "acceptable"):
+                    bad.append(f"launch {x.get('label')}: {x.get('verdict')}, "
+                               f"{x.get('accel_p2p_ms2'):.2f} m/s^2 peak to peak")
+        for run in self.measured:
+            for x in run.get("launches", []):
+                if x.get("rated", True) and x.get("verdict") not in (None, "acceptable"):
+                    bad.append(f"launch {x.get('number')} of {x.get('file')}: {x.get('verdict')}, "
+                               f"{x.get('accel_p2p_ms2')} m/s^2 peak to peak")
         return bad

@@ -11,6 +11,7 @@ import math
 import re
 
 __all__ = [
+    "launch_png",
     "laws_png",
     "mu_v_png",
     "png_bytes",
@@ -183,4 +184,18 @@ def programme_png(stages, threshold: float = 0.10) -> bytes:
     ax.set_ylabel("R [N*m*s/rad]")
     ax.set_title("R per programme stage: median, 25-75 % (box), 5-95 % (whiskers)", fontsize=9)
     ax.legend(fontsize=7)
+    return png_bytes(fig)
+
+
+def launch_png(result, acceptable_p2p: float = 1.4) -> bytes:
+    """Speeds and longitudinal acceleration of a launch (thesis Figs. 74-76) with the band
+    of acceptable judder: |a_band| <= acceptable_p2p / 2 (Table 2 note 2.5). [m/s^2]"""
+    from judderlab.vehicle.plots import plot_launch
+
+    fig = _figure(8.0, 5.6)
+    axes = fig.subplots(2, 1, sharex=True)
+    plot_launch(result, axes=axes)
+    axes[1].axhspan(-acceptable_p2p / 2, acceptable_p2p / 2, color="0.85", lw=0, zorder=0,
+                    label=f"acceptable: p-p <= {acceptable_p2p:g} m/s^2 (Table 2)")
+    axes[1].legend(loc="best", fontsize="small")
     return png_bytes(fig)

@@ -184,13 +184,49 @@ def bench_trace(data: ReportData) -> Section:
 def vehicle(data: ReportData) -> Section:
     """Vehicle launches: speeds and acceleration with the rating band (Figs. 74-76), modes."""
     title = "Vehicle launches (thesis Figs. 74-76)"
-    if data.vehicle:
-        return _items_section("vehicle", title, data.vehicle)
-    if not _exists("judderlab.vehicle.launch"):
-        return Section.absent("vehicle", title, "not computed: the vehicle launch simulation is not part of this "
-                              "judderlab version (no vehicle file or launch run given)")
-    return Section.absent("vehicle", title, "not computed: no vehicle file or launch run directory "
-                          "(judderlab launch --out) given")
+    if not data.vehicle:
+        if not _exists("judderlab.vehicle.launch"):
+            why = "the vehicle launch simulation is not part of this judderlab version"
+        elif data.vehicle_files:
+            why = "no benched friction law to launch the vehicle with (give material files or a bench run)"
+        else:
+            why = ("no vehicle file (e.g. src/judderlab/vehicle/data/c180.toml) or launch run directory "
+                   "(judderlab launch --out DIR) given")
+        return Section.absent("vehicle", title, f"not computed: {why}")
+    from judderlab.report.plots import launch_png
+
+    parts = []
+    for run in data.vehicle:
+        parts.append(f"<h3>{esc(run.get('vehicle'))} <span class='small'>{esc(run['directory'])}</span></h3>")
+        rows, classes = [], []
+        for x in run["launches"]:
+            rows.append([x.get("label"), x.get("law"), x.get("status"), fmt(x.get("lockup_time_s"), 2),
+                         x.get("stick_count"), fmt(x.get("accel_p2p_ms2"), 2), fmt(x.get("judder_frequency_hz"), 1),
+                         fmt(x.get("rating_note"), 1), x.get("rating_index") if x.get("rating_index") is not None
+                         else "n/m", x.get("verdict") or "not rated", fmt(x.get("dissipated_energy_J"), 0),
+                         fmt(x.get("peak_specific_power_W_cm2"), 1)])
+            classes.append(VERDICT_CLASS.get(x.get("verdict"), "na"))
+        parts.append(table(["launch", "friction law", "status", "lock-up [s]", "sticks", "p2p accel. [m/s²]",
+                            "frequency [Hz]", "F&S note", "index", "verdict", "clutch energy [J]",
+                            "peak power [W/cm²]"], rows, row_classes=classes, numeric=(3, 4, 5, 6, 7, 8, 10, 11),
+                           classes=[None] * 9 + ["verdict", None, None]))
+        for r in run.get("results") or ():
+            parts.append(image(launch_png(r), f"launch {r.label}"))
+        for name, png in (run.get("plots") or {}).items():
+            parts.append(image(png, f"{name} from judderlab launch"))
+        for label, modes in run.get("modes") or ():
+            parts.append(f"<h3>Driveline modes, {esc(label)}</h3>")
+            parts.append(table(["phase", "natural frequency [Hz]", "damped frequency [Hz]", "damping ratio [-]",
+                                "growth rate [1/s]"],
+                               [[m["phase"], fmt(m["frequency_hz"], 2), fmt(m["damped_frequency_hz"], 2),
+                                 fmt(m["damping_ratio"], 4, signed=True), fmt(m["growth_rate_per_s"], 3, signed=True)]
+                                for m in modes], numeric=(1, 2, 3, 4)))
+    note = ("Launches saved by judderlab launch, or of a given vehicle file with the most and the least "
+            "judder-prone benched law; rating: Table 2 "
+            "(ZF Sachs after ABNT NBR 14375) of the largest peak-to-peak acceleration in the judder band during "
+            "slip; grey band: p-p up to 1.4 m/s², note 2.5, the acceptable limit. A negative damping ratio is a "
+            "growing mode.")
+    return Section.present("vehicle", title, "".join(parts), note)
 
 
 def measured(data: ReportData) -> Section:
