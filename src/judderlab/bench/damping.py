@@ -201,6 +201,7 @@ def _log_decrement(t, x, J, mask, equilibrium, min_cycles, noise_floor, amplitud
     if smoothing > 1:
         x, mask = _moving_average(x, mask, int(smoothing) | 1)
     from judderlab.bench._fitkernel import _jl_logdec
+    from judderlab.bench.fast import PARALLEL_LOCK
 
     B, n = x.shape
     out = _empty("log-decrement", B)
@@ -214,9 +215,10 @@ def _log_decrement(t, x, J, mask, equilibrium, min_cycles, noise_floor, amplitud
     eq_in = (np.broadcast_to(np.asarray(equilibrium, dtype=float), (B,)).astype(float) if given
              else np.zeros(B))
     res = np.zeros((B, 8))
-    _jl_logdec(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(x, dtype=float),
-               np.ascontiguousarray(mask, dtype=np.bool_), given, eq_in, float(noise_floor),
-               float(amplitude_floor), res)
+    with PARALLEL_LOCK:
+        _jl_logdec(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(x, dtype=float),
+                   np.ascontiguousarray(mask, dtype=np.bool_), given, eq_in, float(noise_floor),
+                   float(amplitude_floor), res)
     eq, lam, f, first_amp, cycles = (res[:, k] for k in range(5))
     n2, n_keep, n_raw = (res[:, k].astype(np.int64) for k in (5, 6, 7))
     out["equilibrium"] = eq.copy()

@@ -12,6 +12,7 @@ the first stick before the opening and the run status, instead of full time trac
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +24,10 @@ __all__ = ["covers", "simulate_engagements", "EngagementWindows"]
 _KINDS = {LinearFriction: 0, PolynomialFriction: 1, StribeckFriction: 2, TableFriction: 3}
 _STATUS = {0: "ok", 1: "diverged"}
 SPEED_LIMIT = 1e5  # [rad/s], the engine's default divergence bound (simulate_batch)
+# one parallel (prange) kernel launch at a time: numba's fallback threading layer
+# (workqueue) aborts on concurrent launches from several Python threads (e.g. a threaded
+# Dask worker); every launch already uses all cores, so serialising costs nothing
+PARALLEL_LOCK = threading.Lock()
 
 
 def covers(laws) -> bool:
@@ -82,8 +87,6 @@ def simulate_engagements(laws, speeds, damps, parameters, protocol, *, dt, outpu
     -------
     EngagementWindows
     """
-    import numba
-
     from judderlab.bench._fused_kernel import _jl_bench_fused
 
     B = len(laws)
@@ -102,6 +105,8 @@ def simulate_engagements(laws, speeds, damps, parameters, protocol, *, dt, outpu
     else:
         lp = np.ascontiguousarray(np.array([law._compiled()[1] for law in laws], dtype=float).T)
     n_lp = int(lp[0, 0]) if code in (1, 3) else 0
+    if code in (1, 3) and np.any(lp[0] != lp[0, 0]):
+        raise ValueError("polynomials and tables of one batch must have a common size (pad them)")
     force = protocol.normal_force(parameters.normal_force)
     f_t = np.array(force.times, dtype=float)
     f_y = np.array(force.values, dtype=float)
@@ -115,20 +120,9 @@ def simulate_engagements(laws, speeds, damps, parameters, protocol, *, dt, outpu
     J, K = float(parameters.inertia), float(parameters.stiffness)
     irm, rm = float(parameters.surfaces * parameters.mean_radius), float(parameters.mean_radius)
 
-    before = numba.get_num_threads()
-    if threads:
-        numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-    try:
-        step = B if progress is None else max(chunk, 8192)
-        for s in range(0, B, step):
-            e = min(s + step, B)
-            _jl_bench_fused(n_steps, dt, n_sub, code, n_lp, J, K, irm, rm, 1.0, Wm[s:e], C[s:e],
-                            np.ascontiguousarray(lp[:, s:e]), f_t, f_y, c_lo, c_hi, f_lo, f_hi, SPEED_LIMIT,
-                            out_c[s:e], out_f[s:e], stick[s:e], status[s:e], t_fail[s:e], int(chunk))
-            if progress:
-                progress(e, B)
-    finally:
-        numba.set_num_threads(before)
+    with PARALLEL_LOCK:
+        _run(_jl_bench_fused, threads, progress, B, chunk, n_steps, dt, n_sub, code, n_lp, J, K, irm, rm, Wm, C, lp,
+             f_t, f_y, c_lo, c_hi, f_lo, f_hi, out_c, out_f, stick, status, t_fail)
     n_valid = np.full(B, n_out)
     for b in np.flatnonzero(status != 0):
         n_valid[b] = int(np.searchsorted(t, t_fail[b] - 1e-12 * max(1.0, t_fail[b]), side="left"))
@@ -136,3 +130,24 @@ def simulate_engagements(laws, speeds, damps, parameters, protocol, *, dt, outpu
     return EngagementWindows(t=t, t_coupled=t[c_lo:c_hi + 1], angle_coupled=out_c, t_free=t[f_lo:f_hi + 1],
                              angle_free=out_f, stick=stick, status=[_STATUS[int(s)] for s in status],
                              n_valid=n_valid, dt=dt)
+
+
+def _run(kernel, threads, progress, B, chunk, n_steps, dt, n_sub, code, n_lp, J, K, irm, rm, Wm, C, lp, f_t, f_y,
+         c_lo, c_hi, f_lo, f_hi, out_c, out_f, stick, status, t_fail):
+    """The kernel over all members (in slices of 8,192 when progress is reported)."""
+    import numba
+
+    before = numba.get_num_threads()
+    if threads:
+        numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+    try:
+        step = B if progress is None else max(chunk, 8192)
+        for s in range(0, B, step):
+            e = min(s + step, B)
+            kernel(n_steps, dt, n_sub, code, n_lp, J, K, irm, rm, 1.0, Wm[s:e], C[s:e],
+                   np.ascontiguousarray(lp[:, s:e]), f_t, f_y, c_lo, c_hi, f_lo, f_hi, SPEED_LIMIT,
+                   out_c[s:e], out_f[s:e], stick[s:e], status[s:e], t_fail[s:e], int(chunk))
+            if progress:
+                progress(e, B)
+    finally:
+        numba.set_num_threads(before)

@@ -177,3 +177,16 @@ def test_coarser_step_error_is_measured():
     assert np.max(np.abs(Rc + FACTOR * g)) < 2e-5
     assert np.max(np.abs(Rc - Rf)) < 2e-5
     assert np.max(np.abs(Rf + FACTOR * g)) < 1e-6  # RK4 at 1 ms: ~1e-8 N m s/rad (test_bench_linear_laws)
+
+
+def test_concurrent_calls_from_threads_give_the_serial_results():
+    """run_bench from several Python threads at once (e.g. a threaded Dask worker)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    groups = [[BenchCase("c", f"{k}", LinearFriction(0.45, float(g))) for g in np.linspace(-0.01, 0.01, 8)]
+              for k in range(3)]
+    serial = [[c.R for c in run_bench(cases, damping=0.231, traces=False).cases] for cases in groups]
+    with ThreadPoolExecutor(3) as pool:
+        threaded = list(pool.map(lambda cases: [c.R for c in run_bench(cases, damping=0.231, traces=False).cases],
+                                 groups))
+    assert threaded == serial  # bit for bit: the same kernels on the same inputs
