@@ -190,21 +190,29 @@ class MapResult:
         return paths
 
 
-def linear_growth(network, members: dict, *, time: float, clutch_states=None) -> np.ndarray:
+def linear_growth(network, members: dict, *, time: float, clutch_states=None, frequencies: bool = False):
     """Largest Re(lambda) of the linearised network for each parameter set. [1/s]
 
     members : dict path -> (B,) values, as for ``simulate_batch``.
+    frequencies : also return the undamped frequency [Hz] of each member's least-damped
+        oscillating mode (NaN where none oscillates).
     """
-    from judderlab.analysis.linear import linearize
+    from judderlab.analysis.linear import linearize, modes_of
     from judderlab.analysis.stability import max_growth_rate
     from judderlab.drivetrain.network import with_parameters
 
     B = next(iter(members.values())).size
     out = np.empty(B)
+    freq = np.full(B, np.nan)
     for b in range(B):
         net = with_parameters(network, {k: float(v[b]) for k, v in members.items()})
-        out[b] = max_growth_rate(linearize(net, clutch_states=clutch_states, time=time))
-    return out
+        model = linearize(net, clutch_states=clutch_states, time=time)
+        out[b] = max_growth_rate(model)
+        if frequencies:
+            osc = [m for m in modes_of(model) if m.damped_frequency_hz > 0]
+            if osc:
+                freq[b] = max(osc, key=lambda m: m.growth_rate).frequency_hz
+    return (out, freq) if frequencies else out
 
 
 def parameter_map(preset, x: MapAxis, y: MapAxis, *, linear: bool = True, dt: float | None = None,
@@ -219,7 +227,9 @@ def parameter_map(preset, x: MapAxis, y: MapAxis, *, linear: bool = True, dt: fl
     x, y : MapAxis
         the two parameters.
     linear : bool
-        also linearise every point (about 1 ms per point).
+        also linearise every point (about 0.5 ms per point); the growth of each
+        simulated point is then measured over periods of its own least-damped mode,
+        else over periods of the preset's mode.
     dt : float, optional
         kernel step [s] (default: the engine's, at most 1 ms).
     output_interval : float
@@ -235,17 +245,20 @@ def parameter_map(preset, x: MapAxis, y: MapAxis, *, linear: bool = True, dt: fl
         raise ModelError(f"both axes vary {x.path}", field="--y")
     X, Y = np.meshgrid(x.values, y.values)
     members = {x.path: X.ravel(), y.path: Y.ravel()}
+    period = 1.0 / preset.frequency_hz
+    if linear:
+        t0 = _time.perf_counter()
+        gl, freq = linear_growth(preset.network, members, time=preset.window[0], frequencies=True)
+        t_lin = _time.perf_counter() - t0
+        # segment each member's signal by the period of its own least-damped mode
+        period = np.where(np.isfinite(freq) & (freq > 0), 1.0 / np.where(freq > 0, freq, 1.0), period)
+    else:
+        gl, t_lin = np.full(X.size, np.nan), 0.0
     t0 = _time.perf_counter()
-    est = simulate_growth(preset.network, members, column=preset.column, period=1.0 / preset.frequency_hz,
+    est = simulate_growth(preset.network, members, column=preset.column, period=period,
                           window=preset.window, output_interval=output_interval, dt=dt, clutch=preset.clutch,
                           progress=progress)
     t_sim = _time.perf_counter() - t0
-    if linear:
-        t0 = _time.perf_counter()
-        gl = linear_growth(preset.network, members, time=preset.window[0])
-        t_lin = _time.perf_counter() - t0
-    else:
-        gl, t_lin = np.full(X.size, np.nan), 0.0
     shape = X.shape
     meta = {"judderlab": __version__, "preset": preset.name, "column": preset.column,
             "window_s": list(preset.window), "mode_frequency_hz": preset.frequency_hz,

@@ -50,8 +50,8 @@ def envelope_growth(t, x, period, window, n_valid=None):
         uniform sample times. [s]
     x : ndarray (B, n)
         the signals.
-    period : float
-        period of the oscillation (one segment). [s]
+    period : float or ndarray (B,)
+        period of the oscillation (one segment), one for all or one per member. [s]
     window : (float, float)
         start and end of the analysed part. [s]
     n_valid : ndarray (B,), optional
@@ -68,17 +68,25 @@ def envelope_growth(t, x, period, window, n_valid=None):
     x = np.atleast_2d(np.asarray(x, dtype=float))
     B, n = x.shape
     dt = float(t[1] - t[0])
-    P = round(period / dt)
-    if P < 4:
-        raise ModelError(f"the period {period:g} s spans fewer than 4 samples of {dt:g} s", field="period")
+    periods = np.broadcast_to(np.asarray(period, dtype=float), (B,))
+    if not np.all(np.isfinite(periods)):
+        raise ModelError("expected finite periods", field="period")
+    P_all = np.rint(periods / dt).astype(np.int64)
+    if np.any(P_all < 4):
+        bad = float(periods[np.argmin(P_all)])
+        raise ModelError(f"the period {bad:g} s spans fewer than 4 samples of {dt:g} s", field="period")
     i0 = int(np.searchsorted(t, window[0] - 1e-12))
     i1 = int(np.searchsorted(t, window[1] + 1e-12))
     valid = np.full(B, n) if n_valid is None else np.asarray(n_valid)
     growth = np.full(B, np.inf)
     amplitude = np.full(B, np.inf)
     full = valid >= i1
-    groups = [(np.flatnonzero(full), i1)] + [([b], int(valid[b])) for b in np.flatnonzero(~full)]
-    for members, stop in groups:
+    groups = []
+    for P in np.unique(P_all):
+        same = P_all == P
+        groups.append((np.flatnonzero(same & full), i1, int(P)))
+        groups += [([b], int(valid[b]), int(P)) for b in np.flatnonzero(same & ~full)]
+    for members, stop, P in groups:
         if len(members) == 0:
             continue
         nseg = (stop - i0) // P
@@ -88,8 +96,7 @@ def envelope_growth(t, x, period, window, n_valid=None):
         seg = seg - seg.mean(axis=2, keepdims=True)
         rms = np.sqrt(np.mean(seg * seg, axis=2))
         tc = t[i0] + (np.arange(nseg) + 0.5) * P * dt
-        with np.errstate(divide="ignore"):
-            y = np.log(np.maximum(rms, 1e-300))
+        y = np.log(np.maximum(rms, 1e-300))
         tm = tc - tc.mean()
         growth[members] = (y - y.mean(axis=1, keepdims=True)) @ tm / (tm @ tm)
         amplitude[members] = math.sqrt(2.0) * rms[:, -1]
@@ -108,8 +115,9 @@ def simulate_growth(network, parameters, *, column, period, window, t_end=None, 
         dotted parameter paths varied over the batch (``simulate_batch``).
     column : str
         the oscillating column, e.g. ``"disc.phi"``.
-    period : float
-        expected period of the oscillation (e.g. 1 / the linear mode's frequency). [s]
+    period : float or array_like (B,)
+        expected period of the oscillation (e.g. 1 / the linear mode's frequency), one
+        for all or one per member. [s]
     window : (float, float)
         analysed time window. [s]
     t_end : float, optional
