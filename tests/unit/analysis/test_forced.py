@@ -37,3 +37,5 @@ def test_pulsation_resonance_matches_linear_forced_response():
     assert rpm[np.argmax(res.amplitude_sim[0])] == 510.0
     k = int(np.flatnonzero(rpm == 510.0)[0])
     assert res.amplitude_sim[0, k] / res.amplitude_sim[1, k] == pytest.approx(2.0, rel=0.01)
+    ax = res.plot()  # Fig. 41: one curve per damping, simulation as dots
+    assert len(ax.lines) == 2 * C.size

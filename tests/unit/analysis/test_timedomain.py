@@ -40,3 +40,12 @@ def test_too_coarse_sampling_is_an_error():
     t = np.arange(0, 1, 0.05)
     with pytest.raises(ModelError, match="fewer than 4 samples"):
         envelope_growth(t, np.sin(t)[None, :], 0.1, (0, 1))
+
+
+def test_one_period_per_member():
+    t = np.arange(0, 3.0 + 1e-9, 1e-3)
+    f = np.array([6.0, 13.0])
+    sig = np.array([-0.4, 0.25])
+    x = 0.5 + np.exp(sig[:, None] * t) * np.sin(2 * math.pi * f[:, None] * t)
+    g, _ = envelope_growth(t, x, 1 / f, (0.3, 3.0))
+    np.testing.assert_allclose(g, sig, atol=2e-3)  # 1 ms rounding of the 77 ms period: < 0.7 %
