@@ -65,16 +65,16 @@ from judderlab.errors import ModelError
 from judderlab.friction.laws import LinearFriction, PolynomialFriction, TableFriction
 
 __all__ = [
+    "DEFAULT_COOLED_BELOW",
+    "DEFAULT_RANGE_MARGIN",
+    "DEFAULT_STRESS_MARGIN",
+    "STATE_MAP",
     "ExtrapolationWarning",
     "FrictionMap",
-    "friction_map",
-    "condition_temperature",
     "blend_laws",
+    "condition_temperature",
     "facing_states",
-    "STATE_MAP",
-    "DEFAULT_COOLED_BELOW",
-    "DEFAULT_STRESS_MARGIN",
-    "DEFAULT_RANGE_MARGIN",
+    "friction_map",
 ]
 
 DEFAULT_COOLED_BELOW = 100.0  # [degC] see module docstring, rule 2

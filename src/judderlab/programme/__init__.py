@@ -24,7 +24,11 @@ _NAMES = {
     "run_programme": "runner",
 }
 
-__all__ = sorted(_NAMES)
+__all__ = [  # noqa: F822 (resolved lazily by __getattr__)
+    "BenchSettings", "FacingRule", "Programme", "ProgrammeResult", "Scatter", "Stage", "StageSummary",
+    "default_programme", "default_programme_path", "load_programme", "parse_programme", "run_programme",
+    "scale_engagements",
+]
 
 
 def __getattr__(name):

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from judderlab.errors import ModelError
 
-__all__ = ["run_programme_command", "run_launch_mc_command"]
+__all__ = ["run_launch_mc_command", "run_programme_command"]
 
 
 def run_programme_command(material_path, programme_path, engagements, seed, scheduler, workers, chunk_size, out,

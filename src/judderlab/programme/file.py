@@ -51,8 +51,18 @@ from pathlib import Path
 
 from judderlab.errors import InputFileError, ModelError
 
-__all__ = ["Stage", "Programme", "BenchSettings", "Scatter", "FacingRule", "load_programme",
-           "parse_programme", "default_programme", "default_programme_path", "scale_engagements"]
+__all__ = [
+    "BenchSettings",
+    "FacingRule",
+    "Programme",
+    "Scatter",
+    "Stage",
+    "default_programme",
+    "default_programme_path",
+    "load_programme",
+    "parse_programme",
+    "scale_engagements",
+]
 
 
 @dataclass(frozen=True)

@@ -44,7 +44,7 @@ import numpy as np
 
 from judderlab.errors import ModelError
 
-__all__ = ["LaunchScatter", "MonteCarloResult", "vehicle_monte_carlo", "compute_launch_chunk"]
+__all__ = ["LaunchScatter", "MonteCarloResult", "compute_launch_chunk", "vehicle_monte_carlo"]
 
 _DEFAULT_RELATIVE = (("clamp_load", 0.05), ("disc_damper_damping", 0.3), ("prop_shaft_damping", 0.3),
                      ("half_shaft_damping", 0.3), ("vehicle_mass", 0.05))

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["ProgrammeResult", "StageSummary", "stage_statistics", "wilson_interval", "STAGE_KEYS"]
+__all__ = ["STAGE_KEYS", "ProgrammeResult", "StageSummary", "stage_statistics", "wilson_interval"]
 
 R_THRESHOLD = 0.10  # [N*m*s/rad] thesis §5.2 (judderlab.bench.r_factor.R_THRESHOLD)
 R_MARGINAL = 0.05   # [N*m*s/rad] lower end of the vehicle-driveline damping range (judderlab.bench.r_factor)

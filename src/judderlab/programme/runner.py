@@ -36,7 +36,7 @@ import numpy as np
 from judderlab.errors import ModelError
 from judderlab.friction.laws import LinearFriction, PolynomialFriction, TableFriction
 
-__all__ = ["run_programme", "compute_chunk", "ChunkPayload", "DEFAULT_CHUNK_SIZE"]
+__all__ = ["DEFAULT_CHUNK_SIZE", "ChunkPayload", "compute_chunk", "run_programme"]
 
 DEFAULT_CHUNK_SIZE = 5000
 _VERDICT_CODE = {"judder-prone": 1, "low judder sensitivity": 0, "not measurable": -1}

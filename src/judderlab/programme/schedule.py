@@ -49,10 +49,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from judderlab.errors import ModelError
-from judderlab.friction.laws import LinearFriction, PolynomialFriction, StribeckFriction, TableFriction
+from judderlab.friction.laws import (
+    LinearFriction,
+    PolynomialFriction,
+    StribeckFriction,
+    TableFriction,
+)
 from judderlab.friction.thermal_map import STATE_MAP
 
-__all__ = ["Schedule", "plan_programme", "engagement_energy", "force_impulse", "scatter_law", "stage_rngs"]
+__all__ = ["Schedule", "engagement_energy", "force_impulse", "plan_programme", "scatter_law", "stage_rngs"]
 
 
 def force_impulse(protocol, normal_force: float) -> float:

@@ -19,11 +19,12 @@ is written as soon as it arrives, and tasks whose file already exists are not ru
 from __future__ import annotations
 
 import contextlib
-from typing import Any, Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any
 
 from judderlab.errors import ModelError
 
-__all__ = ["run_tasks", "dask_client", "chunk_bounds", "chunk_seeds"]
+__all__ = ["chunk_bounds", "chunk_seeds", "dask_client", "run_tasks"]
 
 
 def chunk_bounds(n: int, chunk_size: int) -> list[tuple[int, int]]:

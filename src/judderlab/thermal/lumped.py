@@ -39,16 +39,16 @@ import numpy as np
 from judderlab.errors import InputFileError, ModelError
 
 __all__ = [
-    "heat_capacity",
-    "temperature_rise",
-    "newton_cooling",
-    "cooling_time",
-    "steady_cycle_temperature",
     "ClutchThermal",
     "ThermalState",
-    "thermal_from_mapping",
+    "cooling_time",
+    "heat_capacity",
     "load_thermal",
+    "newton_cooling",
     "shipped_thermal",
+    "steady_cycle_temperature",
+    "temperature_rise",
+    "thermal_from_mapping",
 ]
 
 
@@ -209,7 +209,7 @@ class ClutchThermal:
         """Pressure-plate rise of one engagement, plate_share E / C_p. [K]"""
         return temperature_rise(self.plate_share * np.asarray(energy, dtype=float), self.plate_capacity)
 
-    def with_(self, **changes) -> "ClutchThermal":
+    def with_(self, **changes) -> ClutchThermal:
         return replace(self, **changes)
 
 

@@ -7,7 +7,12 @@ import math
 import pytest
 
 from judderlab.errors import ModelError
-from judderlab.programme.file import default_programme, load_programme, parse_programme, scale_engagements
+from judderlab.programme.file import (
+    default_programme,
+    load_programme,
+    parse_programme,
+    scale_engagements,
+)
 
 
 def test_default_programme_is_the_thesis_programme():

@@ -8,10 +8,9 @@ import warnings
 import numpy as np
 import pytest
 
-import judderlab.programme.runner as runner
 from judderlab.cli import main
 from judderlab.friction.materials import parse_material, shipped_material_paths
-from judderlab.programme import parse_programme, run_programme
+from judderlab.programme import parse_programme, run_programme, runner
 
 # gradient positive when cold, negative when hot (the thesis's "hot judder", digest §1, §7)
 HOT_JUDDER = parse_material({"name": "hot-judder", "conditions": {

@@ -14,7 +14,12 @@ from judderlab.friction.laws import LinearFriction
 from judderlab.friction.materials import parse_material
 from judderlab.friction.thermal_map import facing_states, friction_map
 from judderlab.programme.file import parse_programme
-from judderlab.programme.schedule import engagement_energy, force_impulse, plan_programme, stage_rngs
+from judderlab.programme.schedule import (
+    engagement_energy,
+    force_impulse,
+    plan_programme,
+    stage_rngs,
+)
 from judderlab.thermal import ClutchThermal
 
 MATERIAL = parse_material({"name": "M", "conditions": {

@@ -8,7 +8,12 @@ import numpy as np
 import pytest
 
 from judderlab.errors import ModelError
-from judderlab.friction.laws import LinearFriction, PolynomialFriction, StribeckFriction, TableFriction
+from judderlab.friction.laws import (
+    LinearFriction,
+    PolynomialFriction,
+    StribeckFriction,
+    TableFriction,
+)
 from judderlab.friction.materials import parse_material, shipped_materials
 from judderlab.friction.thermal_map import (
     STATE_MAP,

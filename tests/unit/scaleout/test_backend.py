@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from judderlab.errors import ModelError
-from judderlab.scaleout import ChunkStore, chunk_bounds, chunk_seeds, payload_key, run_tasks
+from judderlab.scaleout import (
+    ChunkStore,
+    chunk_bounds,
+    chunk_seeds,
+    payload_key,
+    run_tasks,
+)
 
 
 def square(payload, offset=0.0):
