@@ -11,8 +11,9 @@ reason. The detector itself is checked on a page that does make a request and lo
 error, so a silent browser cannot pass the test.
 
 The full input set is one synthesised dynamometer record of F8 (4 engagements per
-condition), its identification, and a saved bench run of F8 with traces; the partial
-set is the bench run alone.
+condition), its identification, a saved bench run of F8 with traces, the C180 vehicle
+file (launched by the report), a rated synthetic launch campaign (3 launches), a bench
+programme of 30 engagements and a 4 x 4 judder map; the partial set is the bench run alone.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ import numpy as np
 import pytest
 
 from judderlab.cli import main
+from judderlab.report.model import SECTION_KEYS
 
 CHROMIUM = "/usr/bin/chromium"
 INSTALL_TIMEOUT = 900  # [s] apt-get on a slow mirror; CI's budget is tight but a skip loses the test
@@ -181,7 +183,18 @@ def report_inputs(tmp_path_factory):
     assert main(["identify", str(record), "--out", str(identified)]) == 0
     bench = root / "bench"
     assert main(["bench", str(material), "--condition", "60C", "--condition", "150C", "--out", str(bench)]) == 0
-    return {"full": [bench, identified, record], "partial": [bench], "root": root}
+    vehicle = Path(__file__).resolve().parents[2] / "src/judderlab/vehicle/data/c180.toml"
+    campaign = root / "campaign.tdms"
+    assert main(["--quiet", "vehicle-synth", "--launches", "3", "--after-cooling", "1", "--out", str(campaign)]) == 0
+    rate = root / "rate"
+    assert main(["--quiet", "rate", str(campaign), "--out", str(rate)]) == 0
+    programme = root / "programme"
+    assert main(["--quiet", "programme", str(material), "--engagements", "30", "--out", str(programme)]) == 0
+    judder_map = root / "map"
+    assert main(["map", "--preset", "bench", "--x", "damping=0.01:0.4:4", "--y", "slope=-0.02:0.02:4",
+                 "--out", str(judder_map)]) == 0
+    full = [bench, identified, record, vehicle, rate, programme, judder_map]
+    return {"full": full, "partial": [bench], "root": root}
 
 
 def _report(inputs, out, *extra):
@@ -189,9 +202,8 @@ def _report(inputs, out, *extra):
     return out / "report.html"
 
 
-# sections that are present for the full input set (stability: margins computed from the
-# benched laws); vehicle and measured launches join this list when their runs feed the report
-FULL_PRESENT = ("summary", "r-factor", "friction", "bench-trace", "stability", "provenance", "references")
+# every section is present for the full input set
+FULL_PRESENT = SECTION_KEYS
 
 
 def test_detector_sees_requests_and_console_errors(chromium, tmp_path):
@@ -215,8 +227,9 @@ def test_full_report_in_chromium(chromium, report_inputs, tmp_path, capsys):
     # every input listed with its SHA-256 in the provenance
     import hashlib
 
-    for p in report_inputs["full"][1:]:
+    for p in report_inputs["full"][1:4]:  # the files; directories list the files read from them
         assert hashlib.sha256(p.read_bytes()).hexdigest() in html
+    assert hashlib.sha256((report_inputs["root"] / "rate" / "launches.json").read_bytes()).hexdigest() in html
     urls, messages, shot = load_page(chromium, path)
     assert _remote(urls, path) == []
     assert messages == []

@@ -52,11 +52,16 @@ def register(app: typer.Typer) -> None:
           judderlab report bench-out F8_identified.toml F8_dyno.tdms --out report-out
           judderlab report my_facing.toml --speed 200rpm --speed 500rpm --fail-on-judder --out qa
         """
-        import sys
+        import shlex
 
         from judderlab.report.commands_impl import run_report_command
 
+        # the call as given (sys.argv is someone else's when run in-process)
+        words = ["judderlab", "report", *map(str, inputs or []), "--out", str(out)]
+        words += [w for s in speed or [] for w in ("--speed", s)] + (["--damping", damping] if damping else [])
+        words += (["--seed", str(seed)] if seed else []) + (["--no-bench"] if no_bench else [])
+        words += ["--fail-on-judder"] if fail_on_judder else []
         status = run_report_command(inputs or [], out, speed, damping, seed, not no_bench, title, as_json,
-                                    fail_on_judder, command="judderlab " + " ".join(sys.argv[1:]))
+                                    fail_on_judder, command=shlex.join(words))
         if status:
             raise typer.Exit(status)

@@ -71,9 +71,9 @@ def is_rate_dir(path) -> bool:
         info = json.loads(f.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError):
         return False
-    words = str(info.get("command", "")).split() if isinstance(info, dict) else []
-    # "judderlab rate ...", also with root options before it ("judderlab --quiet rate ...")
-    return bool(words) and words[0] == "judderlab" and "rate" in words[1:3]
+    # recognised by its shape (the command string can be anything when run in-process)
+    return isinstance(info, dict) and isinstance(info.get("launches"), list) and "recordings" in info \
+        and "settings" in info
 
 
 def load_rate_dir(path, data) -> list:

@@ -88,7 +88,8 @@ def test_rate_dir_lists_launches_coloured_by_verdict(tmp_path):
     ok = {**launch, "number": 2, "accel_p2p_ms2": 0.3, "rating_note": 1.0, "rating_index": 10, "verdict": "acceptable"}
     cut = {**launch, "number": 3, "rated": False, "verdict": None, "problem": "cut at the end of the file"}
     (d / "launches.json").write_text(json.dumps({"judderlab": "x", "command": "judderlab rate c.tdms --out rate",
-                                                 "settings": {"calibration": 2.25}, "launches": [launch, ok, cut],
+                                                 "settings": {"calibration": 2.25}, "recordings": [],
+                                                 "launches": [launch, ok, cut],
                                                  "inputs": [{"path": "c.tdms", "sha256": "ab" * 32}]}))
     assert classify(d) == "rate-dir"
     data = gather([d], ReportOptions(bench=False))
