@@ -14,16 +14,23 @@ Definitions (all thresholds are keyword arguments of :func:`detect_launches`):
   0.2 %-wide bins of ``log(w_e / w_g)`` and refined as the median within +-0.5 % of the
   mode; locked phases pile up at ``r``, slip spreads above it.
 * **Engine-side gearbox speed** ``w_ge = r w_g``; **slip speed** ``w_e - w_ge``.
-* **Moving**: ``w_ge > start_speed`` (default 3 rad/s, ~29 rpm at the engine).
+* **Moving**: ``w_ge > start_speed`` (default 3 rad/s, ~29 rpm at the engine), with
+  dips below it shorter than ``merge_s`` (0.5 s) bridged: as the clutch takes up, the
+  gearbox rings on the driveline's flexibility and its speed swings through zero for a
+  few tens of ms (and an unsigned pick-up reads a roll-back as a speed).
   **At rest**: ``w_ge <= rest_speed`` (default 0.5 rad/s).
 * **Start** of a launch: where the car leaves rest. A rising edge of *moving* that stays
   moving for ``min_moving_s`` (0.2 s); the start is the last *at rest* sample before it
   (searched back up to 3 s), i.e. the instant the gearbox begins to turn.
-* **Lock-up**: the first sample after the start from which ``|w_e - w_ge| <=
-  lock_tolerance`` (default 1 rad/s, ~10 rpm) holds, while moving, for ``lock_hold_s``
-  (0.1 s). Judder makes the slip oscillate; the hold keeps a dip through zero from
-  counting.
-* **End**: the car back at rest (``w_ge <= start_speed``) or the end of the file.
+* **Lock-up**: the first sample after the start from which the slip speed, averaged
+  over ``lock_smooth_s`` (0.2 s, centred), stays within ``lock_tolerance`` (default
+  2 rad/s, ~19 rpm) while moving, for ``lock_hold_s`` (0.25 s). The average removes the
+  torsional oscillation of the damper springs between flywheel and gearbox pick-up that
+  goes on after lock-up (for a 10 Hz swing of amplitude A, 0.07 A is left); the hold,
+  longer than a judder period at 5 Hz and up, keeps the sticks of stick-slip judder
+  from counting as the lock-up. On a slip falling at 70 rad/s^2 the lock-up so found is
+  7 ms early.
+* **End**: the car back at rest (not *moving*, after the bridging) or the end of the file.
 
 A launch is **complete** when start and lock-up are both observed, with every needed
 channel finite and no gap in time from start to lock-up. Otherwise it is reported with a
@@ -173,13 +180,26 @@ def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
 
 
+def _bridge(mask: np.ndarray, max_gap: int) -> np.ndarray:
+    """``mask`` with runs of False shorter than ``max_gap`` between two True runs set True."""
+    if max_gap <= 0 or not mask.any():
+        return mask
+    starts, stops = _runs(~mask)
+    out = mask.copy()
+    for a, b in zip(starts, stops):
+        if a > 0 and b < mask.size and b - a < max_gap:
+            out[a:b] = True
+    return out
+
+
 def _fmt_t(x: float) -> str:
     return f"{x:.3f} s"
 
 
 def detect_launches(record: Record, *, gear_ratio: float | None = None, start_speed: float = 3.0,
-                    rest_speed: float = 0.5, lock_tolerance: float = 1.0, lock_hold_s: float = 0.1,
-                    min_moving_s: float = 0.2, file=None) -> Detection:
+                    rest_speed: float = 0.5, lock_tolerance: float = 2.0, lock_hold_s: float = 0.25,
+                    lock_smooth_s: float = 0.2, min_moving_s: float = 0.2, merge_s: float = 0.5,
+                    file=None) -> Detection:
     """Find every launch in a recording of engine and gearbox speed.
 
     Parameters
@@ -192,9 +212,13 @@ def detect_launches(record: Record, *, gear_ratio: float | None = None, start_sp
         engine-side gearbox speed above which the car moves / at or below which it is
         at rest. [rad/s]
     lock_tolerance : float
-        largest slip speed counted as locked. [rad/s]
+        largest averaged slip speed counted as locked. [rad/s]
     lock_hold_s, min_moving_s : float
         how long lock / motion must last to count. [s]
+    lock_smooth_s : float
+        length of the centred moving average of the slip speed. [s]
+    merge_s : float
+        dips of the gearbox speed below ``start_speed`` shorter than this are bridged. [s]
     file : str, optional
         for messages.
 
@@ -226,8 +250,18 @@ def detect_launches(record: Record, *, gear_ratio: float | None = None, start_sp
     with np.errstate(invalid="ignore"):
         moving = finite & (wge > start_speed)
         at_rest = finite & (wge <= rest_speed)
-        stopped = finite & (wge <= start_speed)
-        locked = moving & (np.abs(we - wge) <= lock_tolerance)
+    moving = _bridge(moving, max(int(round(merge_s * fs)), 0))
+    stopped = finite & ~moving
+    half = max(int(round(lock_smooth_s * fs / 2)), 0)
+    slip = np.where(finite, we - wge, 0.0)
+    total = np.concatenate(([0.0], np.cumsum(slip)))
+    count = np.concatenate(([0], np.cumsum(finite)))
+    lo_i = np.clip(np.arange(n) - half, 0, n)
+    hi_i = np.clip(np.arange(n) + half + 1, 0, n)
+    valid = count[hi_i] - count[lo_i]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean_slip = (total[hi_i] - total[lo_i]) / valid
+    locked = moving & finite & (valid == hi_i - lo_i) & (np.abs(mean_slip) <= lock_tolerance)
     gaps = time_gaps(t)
     hold = max(int(round(lock_hold_s * fs)), 1)
     lock_starts, lock_stops = _runs(locked)
@@ -309,7 +343,8 @@ def detect_launches(record: Record, *, gear_ratio: float | None = None, start_sp
         if runs:
             nonfinite[name] = [(float(t[s0]), float(t[s1 - 1])) for s0, s1 in runs]
     settings = dict(start_speed=start_speed, rest_speed=rest_speed, lock_tolerance=lock_tolerance,
-                    lock_hold_s=lock_hold_s, min_moving_s=min_moving_s)
+                    lock_hold_s=lock_hold_s, lock_smooth_s=lock_smooth_s, min_moving_s=min_moving_s,
+                    merge_s=merge_s)
     return Detection(launches=tuple(windows), gear_ratio=r, gear_ratio_source=source, sample_rate_hz=fs,
                      gaps=tuple((float(t[i]), float(t[i + 1] - t[i])) for i in gaps),
                      nonfinite=nonfinite, settings=settings)
