@@ -65,6 +65,13 @@ def test_dask_equals_in_process_to_the_last_bit(client, in_process):
     _same(run_programme(MATERIAL, PROGRAMME, client=client, chunk_size=45), in_process)
 
 
+def test_scheduler_address(client, in_process):
+    # the --scheduler path: connect to a running scheduler by its tcp:// address
+    remote = run_programme(MATERIAL, PROGRAMME, scheduler=client.scheduler.address)
+    assert remote.metadata["backend"] == f"dask {client.scheduler.address}"
+    _same(remote, in_process)
+
+
 def test_killing_a_worker_mid_run_still_gives_the_same_result(client, in_process):
     killed = []
 

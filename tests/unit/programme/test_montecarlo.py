@@ -55,6 +55,20 @@ def test_chunking_never_changes_the_launches():
     assert a.metadata["chunks"] == 1 and b.metadata["chunks"] == 2
 
 
+def test_chunks_pickle_for_remote_workers():
+    import pickle
+
+    from judderlab.programme.montecarlo import _LaunchChunk, compute_launch_chunk
+    from judderlab.vehicle.launch import LaunchScenario
+
+    chunk = _LaunchChunk(JUDDERING, c180(), LaunchScenario(), None, np.zeros(1), np.zeros(1), ("clamp_load",),
+                         np.ones((1, 1)))
+    again = pickle.loads(pickle.dumps(chunk))  # what Dask sends to a worker
+    assert again.key() == chunk.key()
+    np.testing.assert_array_equal(compute_launch_chunk(again)["amplitude_ms2"],
+                                  compute_launch_chunk(chunk)["amplitude_ms2"])
+
+
 def test_bad_scatter():
     with pytest.raises(ModelError, match="no parameter 'colour'"):
         vehicle_monte_carlo(SMOOTH, 2, scatter=LaunchScatter(relative=(("colour", 0.1),)))
