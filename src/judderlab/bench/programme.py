@@ -352,6 +352,21 @@ def run_bench(
         for invalid cases or settings (e.g. a friction coefficient <= 0 at the bench's
         sliding speeds).
     """
+    # a programme builds many small objects (cases, records) and no reference cycles: with
+    # the cyclic GC on, its passes over the growing heap cost more than building them
+    # (about 1 s of 3 at 60,000 engagements); it is switched back on at the end
+    gc_was_on = gc.isenabled()
+    gc.disable()
+    try:
+        return _run_bench(cases, parameters, protocol, escalation, damping, estimator, strategy, dt,
+                          output_interval, traces, threshold, threads, progress)
+    finally:
+        if gc_was_on:
+            gc.enable()
+
+
+def _run_bench(cases, parameters, protocol, escalation, damping, estimator, strategy, dt, output_interval, traces,
+               threshold, threads, progress):
     t_start = time.perf_counter()
     cases = list(cases)
     if not cases:
@@ -452,16 +467,8 @@ def run_bench(
                 mode=res["clutch.mode"], windows=windows, coupled_stop=float(ev.coupled_stop[j]))
 
     timing["traces"] = time.perf_counter() - t_traces
-    # many small objects and no cycles among them: the cyclic GC's passes over the growing
-    # heap would cost more than building them (about 0.3 s at 60,000 cases)
-    gc_was_on = gc.isenabled()
-    gc.disable()
-    try:
-        results = [_case_result(c, cases[c], chosen[c], outcome[c], levels, estimator, damping is not None,
-                                parameters, F_peak, threshold) for c in range(len(cases))]
-    finally:
-        if gc_was_on:
-            gc.enable()
+    results = [_case_result(c, cases[c], chosen[c], outcome[c], levels, estimator, damping is not None,
+                            parameters, F_peak, threshold) for c in range(len(cases))]
     from judderlab import __version__
 
     meta = dict(judderlab=__version__, dt=dt, output_interval=output_interval, strategy=strategy,
