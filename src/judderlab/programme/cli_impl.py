@@ -74,7 +74,10 @@ def _print_table(result):
                   f"{s.R_median_Nms:+.3f}", f"{s.R_p05_Nms:+.3f}..{s.R_p95_Nms:+.3f}",
                   f"{100 * s.share_judder_prone:.1f} %",
                   f"{100 * s.share_judder_prone_low95:.1f}-{100 * s.share_judder_prone_high95:.1f} %")
-    Console().print(t)
+    console = Console()
+    if not console.is_terminal:  # a file or pipe: no need to wrap at 80 columns
+        console = Console(width=140)
+    console.print(t)
     print("R in N*m*s/rad; P(judder): share of engagements with R >= 0.10 N*m*s/rad (judder-prone); per-stage "
           "laws and temperatures in stages.csv (--out)")
 
