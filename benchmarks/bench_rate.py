@@ -54,7 +54,11 @@ def main(argv=None) -> int:
     from judderlab.launches.analysis import analyse_launches
     from judderlab.launches.channels import read_launch_record
     from judderlab.launches.detect import detect_launches
-    from judderlab.launches.synth import SyntheticSettings, heating_campaign, synthetic_launch_record
+    from judderlab.launches.synth import (
+        SyntheticSettings,
+        heating_campaign,
+        synthetic_launch_record,
+    )
 
     duration = args.hours * 3600.0
     interval = (duration - 20.0) / args.launches
@@ -73,11 +77,11 @@ def main(argv=None) -> int:
             t0 = time.perf_counter()
             write(path, record)
             write_s = time.perf_counter() - t0
-            read_s, (rec, _) = _best(lambda: read_launch_record(path), args.repeat)
-            detect_s, det = _best(lambda: detect_launches(rec), args.repeat)
-            rate_s, rated = _best(lambda: analyse_launches(rec, det), args.repeat)
+            read_s, (rec, _) = _best(lambda path=path: read_launch_record(path), args.repeat)
+            detect_s, det = _best(lambda rec=rec: detect_launches(rec), args.repeat)
+            rate_s, rated = _best(lambda rec=rec, det=det: analyse_launches(rec, det), args.repeat)
 
-            def cli():
+            def cli(path=path):
                 with contextlib.redirect_stdout(io.StringIO()) as out, contextlib.redirect_stderr(io.StringIO()):
                     assert cli_main(["rate", str(path), "--json"]) == 0
                 return json.loads(out.getvalue())

@@ -23,8 +23,13 @@ import pytest
 from judderlab.cli import main
 from judderlab.io import write
 from judderlab.launches.campaign import rate_record
-from judderlab.launches.synth import (LaunchSpec, SyntheticSettings, heating_campaign, rating_edges,
-                                      synthetic_launch_record)
+from judderlab.launches.synth import (
+    LaunchSpec,
+    SyntheticSettings,
+    heating_campaign,
+    rating_edges,
+    synthetic_launch_record,
+)
 from judderlab.vehicle.rating import judder_rating
 
 
@@ -60,7 +65,7 @@ def test_thirty_launches_found_and_rated_as_the_truth(campaign, capsys):
 
 
 def test_out_dir_has_rows_version_inputs_and_plots(campaign, tmp_path, capsys):
-    path, truth = campaign
+    path, _truth = campaign
     out = tmp_path / "rate-out"
     assert main(["rate", str(path), "--out", str(out), "--calibration", "2.1"]) == 0
     info = json.loads((out / "launches.json").read_text())

@@ -6,7 +6,13 @@ import pytest
 
 from judderlab.cli import main
 from judderlab.io import write
-from judderlab.launches.synth import LaunchSpec, cut_record, drop_channel, remove_span, synthetic_launch_record
+from judderlab.launches.synth import (
+    LaunchSpec,
+    cut_record,
+    drop_channel,
+    remove_span,
+    synthetic_launch_record,
+)
 
 # the thesis's reported vehicle launches (digest §10) on launches 1, 3, 5
 AMPLITUDES = [2.5, 1.2, 1.5, 0.9, 0.4, 2.0]
@@ -26,7 +32,7 @@ def damaged(tmp_path_factory):
 
 
 def test_damaged_recording_reports_and_rates_the_rest(damaged, capsys):
-    path, truth = damaged
+    path, _truth = damaged
     capsys.readouterr()
     assert main(["rate", str(path), "--json"]) == 0
     captured = capsys.readouterr()

@@ -28,8 +28,18 @@ from __future__ import annotations
 
 import importlib
 
-__all__ = ["rate_recording", "rate_record", "RatedRecording", "detect_launches", "analyse_launches",
-           "AnalysisSettings", "LaunchResult", "read_launch_record", "load_channel_map", "write_outputs"]
+__all__ = [
+    "AnalysisSettings",
+    "LaunchResult",
+    "RatedRecording",
+    "analyse_launches",
+    "detect_launches",
+    "load_channel_map",
+    "rate_record",
+    "rate_recording",
+    "read_launch_record",
+    "write_outputs",
+]
 
 _WHERE = {
     "rate_recording": "campaign", "rate_record": "campaign", "RatedRecording": "campaign",

@@ -38,7 +38,7 @@ import numpy as np
 from judderlab.io.record import Record
 from judderlab.launches.detect import Detection, LaunchWindow
 
-__all__ = ["LaunchResult", "AnalysisSettings", "analyse_launches", "DEFAULT_CALIBRATION"]
+__all__ = ["DEFAULT_CALIBRATION", "AnalysisSettings", "LaunchResult", "analyse_launches"]
 
 DEFAULT_CALIBRATION = 2.25
 """Facing (pressure-plate) / housing temperature ratio of the thesis's C180 (digest §10). [-]"""
@@ -174,7 +174,7 @@ def analyse_launches(record: Record, detection: Detection,
     steps = np.diff(t)
     gap_after = np.zeros(n, dtype=bool)
     gap_after[:-1] = steps > 1.5 * np.median(steps)
-    pad_n = int(round(s.pad_s * detection.sample_rate_hz))
+    pad_n = round(s.pad_s * detection.sample_rate_hz)
     results: list[LaunchResult] = []
     previous: tuple[float, float | None] | None = None  # (end time, housing temp)
     for w in detection.launches:

@@ -34,7 +34,7 @@ from judderlab.io.record import Record
 from judderlab.launches.analysis import AnalysisSettings, LaunchResult, analyse_launches
 from judderlab.launches.detect import Detection, detect_launches
 
-__all__ = ["RatedRecording", "rate_record", "rate_recording", "write_outputs", "JSON_KEYS"]
+__all__ = ["JSON_KEYS", "RatedRecording", "rate_record", "rate_recording", "write_outputs"]
 
 JSON_KEYS = ("file", "number", "t_start_s", "t_lockup_s", "slip_time_s", "accel_p2p_ms2",
              "accel_p2p_median_ms2", "frequency_hz", "band_hz", "static_accel_ms2", "rating_note",

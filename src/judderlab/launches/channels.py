@@ -34,7 +34,7 @@ from pathlib import Path
 
 from judderlab.errors import InputFileError
 
-__all__ = ["REQUIRED_CHANNELS", "OPTIONAL_CHANNELS", "load_channel_map", "read_launch_record"]
+__all__ = ["OPTIONAL_CHANNELS", "REQUIRED_CHANNELS", "load_channel_map", "read_launch_record"]
 
 REQUIRED_CHANNELS = ("engine_speed", "gearbox_speed", "longitudinal_acceleration", "housing_temperature")
 OPTIONAL_CHANNELS = ("pedal",)

@@ -61,7 +61,7 @@ import numpy as np
 from judderlab.errors import InputFileError
 from judderlab.io.record import Record, nonfinite_runs
 
-__all__ = ["LaunchWindow", "Detection", "detect_launches", "estimate_gear_ratio", "time_gaps"]
+__all__ = ["Detection", "LaunchWindow", "detect_launches", "estimate_gear_ratio", "time_gaps"]
 
 
 @dataclass(frozen=True)
@@ -160,7 +160,7 @@ def estimate_gear_ratio(engine_speed, gearbox_speed, *, file=None) -> float:
     q = np.log(we[turning] / wg[turning])
     width = math.log(1.002)
     lo, hi = float(q.min()), float(q.max())
-    bins = max(int(math.ceil((hi - lo) / width)), 1)
+    bins = max(math.ceil((hi - lo) / width), 1)
     counts, edges = np.histogram(q, bins=bins, range=(lo, lo + bins * width))
     k = int(np.argmax(counts))
     mode = 0.5 * (edges[k] + edges[k + 1])
@@ -250,9 +250,9 @@ def detect_launches(record: Record, *, gear_ratio: float | None = None, start_sp
     with np.errstate(invalid="ignore"):
         moving = finite & (wge > start_speed)
         at_rest = finite & (wge <= rest_speed)
-    moving = _bridge(moving, max(int(round(merge_s * fs)), 0))
+    moving = _bridge(moving, max(round(merge_s * fs), 0))
     stopped = finite & ~moving
-    half = max(int(round(lock_smooth_s * fs / 2)), 0)
+    half = max(round(lock_smooth_s * fs / 2), 0)
     slip = np.where(finite, we - wge, 0.0)
     total = np.concatenate(([0.0], np.cumsum(slip)))
     count = np.concatenate(([0], np.cumsum(finite)))
@@ -263,17 +263,17 @@ def detect_launches(record: Record, *, gear_ratio: float | None = None, start_sp
         mean_slip = (total[hi_i] - total[lo_i]) / valid
     locked = moving & finite & (valid == hi_i - lo_i) & (np.abs(mean_slip) <= lock_tolerance)
     gaps = time_gaps(t)
-    hold = max(int(round(lock_hold_s * fs)), 1)
+    hold = max(round(lock_hold_s * fs), 1)
     lock_starts, lock_stops = _runs(locked)
     long_enough = (lock_stops - lock_starts) >= hold
     # a lock run cut by the end of the file still counts when it reaches the end
     long_enough |= (lock_stops == n) & ((lock_stops - lock_starts) >= 1)
     lock_starts = lock_starts[long_enough]
     move_starts, move_stops = _runs(moving)
-    min_move = max(int(round(min_moving_s * fs)), 1)
+    min_move = max(round(min_moving_s * fs), 1)
     stopped_idx = np.flatnonzero(stopped)
     bad_idx = np.flatnonzero(~finite)
-    back = int(round(3.0 * fs))
+    back = round(3.0 * fs)
 
     def first_after(sorted_idx, i):
         k = int(np.searchsorted(sorted_idx, i, side="left"))
@@ -342,9 +342,9 @@ def detect_launches(record: Record, *, gear_ratio: float | None = None, start_sp
         runs = nonfinite_runs(v)
         if runs:
             nonfinite[name] = [(float(t[s0]), float(t[s1 - 1])) for s0, s1 in runs]
-    settings = dict(start_speed=start_speed, rest_speed=rest_speed, lock_tolerance=lock_tolerance,
-                    lock_hold_s=lock_hold_s, lock_smooth_s=lock_smooth_s, min_moving_s=min_moving_s,
-                    merge_s=merge_s)
+    settings = {"start_speed": start_speed, "rest_speed": rest_speed, "lock_tolerance": lock_tolerance,
+                    "lock_hold_s": lock_hold_s, "lock_smooth_s": lock_smooth_s, "min_moving_s": min_moving_s,
+                    "merge_s": merge_s}
     return Detection(launches=tuple(windows), gear_ratio=r, gear_ratio_source=source, sample_rate_hz=fs,
                      gaps=tuple((float(t[i]), float(t[i + 1] - t[i])) for i in gaps),
                      nonfinite=nonfinite, settings=settings)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_amplitude_temperature", "plot_launch_trace", "VERDICT_COLOURS"]
+__all__ = ["VERDICT_COLOURS", "plot_amplitude_temperature", "plot_launch_trace"]
 
 VERDICT_COLOURS = {"acceptable": "tab:green", "borderline": "tab:orange", "not acceptable": "tab:red"}
 RPM = 60.0 / (2.0 * np.pi)

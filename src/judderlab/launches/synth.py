@@ -39,8 +39,17 @@ import numpy as np
 
 from judderlab.io.record import Record
 
-__all__ = ["LaunchSpec", "SyntheticSettings", "synthetic_launch_record", "heating_campaign",
-           "rating_edges", "drop_channel", "cut_record", "remove_span", "GRAVITY"]
+__all__ = [
+    "GRAVITY",
+    "LaunchSpec",
+    "SyntheticSettings",
+    "cut_record",
+    "drop_channel",
+    "heating_campaign",
+    "rating_edges",
+    "remove_span",
+    "synthetic_launch_record",
+]
 
 GRAVITY = 9.80665  # standard gravity [m/s^2]
 RPM = 2.0 * math.pi / 60.0
@@ -137,7 +146,7 @@ def synthetic_launch_record(launches: Sequence[LaunchSpec], settings: SyntheticS
                              f"has stopped ({ends[k - 1]:.3f} s) plus 0.5 s")
     dt = 1.0 / s.sample_rate_hz
     t_first = launches[0].t_start_s - s.lead_s
-    n = int(round((ends[-1] + s.tail_s - t_first) / dt)) + 1
+    n = round((ends[-1] + s.tail_s - t_first) / dt) + 1
     t = t_first + dt * np.arange(n)
     w_engine = np.full(n, s.idle_speed)
     w_gear = np.zeros(n)            # engine side
@@ -193,8 +202,8 @@ def synthetic_launch_record(launches: Sequence[LaunchSpec], settings: SyntheticS
     temp = np.interp(t, knots_t, knots_temp) + rng.normal(0.0, s.temp_noise, n)
     engine = w_engine + rng.normal(0.0, s.speed_noise, n)
     gearbox = np.maximum(w_gear + rng.normal(0.0, s.speed_noise, n), 0.0) / s.gear_ratio
-    columns = dict(time=t, engine_speed=engine, gearbox_speed=gearbox,
-                   longitudinal_acceleration=accel, housing_temperature=temp)
+    columns = {"time": t, "engine_speed": engine, "gearbox_speed": gearbox,
+                   "longitudinal_acceleration": accel, "housing_temperature": temp}
     if pedal:
         columns["pedal"] = pedal_values
     return Record(**columns), truth

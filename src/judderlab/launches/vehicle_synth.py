@@ -53,7 +53,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SensorSettings", "vehicle_campaign", "synthesise_campaign_files"]
+__all__ = ["SensorSettings", "synthesise_campaign_files", "vehicle_campaign"]
 
 GRAVITY = 9.80665
 
@@ -144,7 +144,7 @@ def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int 
     if s.interval_s < s.rest_s + sim_s + s.stop_s + 1.0:
         raise ValueError(f"interval_s {s.interval_s} s is shorter than a launch ({s.rest_s + sim_s + s.stop_s} s + 1 s)")
     t_first = starts[0] - s.rest_s
-    n = int(round((starts[-1] + sim_s + s.stop_s + 5.0 - t_first) * fs)) + 1
+    n = round((starts[-1] + sim_s + s.stop_s + 5.0 - t_first) * fs) + 1
     time = t_first + dt * np.arange(n)
     w_idle = float(results[0].series["engine_speed"][0])
     engine = np.full(n, w_idle)
@@ -152,13 +152,13 @@ def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int 
     accel = np.zeros(n)
     truth = []
     for k, (t0, r) in enumerate(zip(starts, results)):
-        i0 = int(round((t0 - t_first) * fs))
+        i0 = round((t0 - t_first) * fs)
         m = len(r.t)
         engine[i0:i0 + m] = r.series["engine_speed"]
         gearbox[i0:i0 + m] = r.series["gearbox_speed"]
         accel[i0:i0 + m] = r.series["acceleration"]
         # the stop: clutch open, engine back to its start speed, the car braked to rest
-        stop_n = int(round(s.stop_s * fs))
+        stop_n = round(s.stop_s * fs)
         j = i0 + m
         ramp = 1.0 - np.arange(1, stop_n + 1) / stop_n
         w_end, e_end = float(r.series["gearbox_speed"][-1]), float(r.series["engine_speed"][-1])

@@ -66,8 +66,14 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-__all__ = ["JudderMetrics", "judder_metrics", "band_pass", "dominant_frequency",
-           "DEFAULT_SEARCH_HZ", "JUDDER_BAND_HZ"]
+__all__ = [
+    "DEFAULT_SEARCH_HZ",
+    "JUDDER_BAND_HZ",
+    "JudderMetrics",
+    "band_pass",
+    "dominant_frequency",
+    "judder_metrics",
+]
 
 DEFAULT_SEARCH_HZ = (5.0, 20.0)
 """Search range of the dominant frequency when no band and no mode is given. [Hz]"""
@@ -179,7 +185,7 @@ def band_pass(accel, sample_rate_hz: float, band_hz: tuple[float, float], *,
         slope, intercept = np.polyfit(n, x, 1)
         x = x - (slope * n + intercept)
     sos = signal.butter(order, [lo, hi], btype="bandpass", fs=sample_rate_hz, output="sos")
-    padlen = min(x.size - 1, 3 * int(math.ceil(sample_rate_hz / lo)))
+    padlen = min(x.size - 1, 3 * math.ceil(sample_rate_hz / lo))
     return signal.sosfiltfilt(sos, x, padlen=max(padlen, 0))
 
 
@@ -196,7 +202,7 @@ def dominant_frequency(accel, sample_rate_hz: float,
         return math.nan
     n = np.arange(x.size, dtype=float)
     x = x - np.polyval(np.polyfit(n, x, 1), n)
-    nfft = 8 * (1 << int(math.ceil(math.log2(x.size))))
+    nfft = 8 * (1 << math.ceil(math.log2(x.size)))
     spectrum = np.abs(np.fft.rfft(x * np.hanning(x.size), nfft))
     freqs = np.fft.rfftfreq(nfft, 1.0 / sample_rate_hz)
     inside = np.flatnonzero((freqs >= search_hz[0]) & (freqs <= search_hz[1]))

@@ -2,7 +2,11 @@
 
 import pytest
 
-from judderlab.launches.synth import LaunchSpec, SyntheticSettings, synthetic_launch_record
+from judderlab.launches.synth import (
+    LaunchSpec,
+    SyntheticSettings,
+    synthetic_launch_record,
+)
 
 
 def four_launches(**settings):

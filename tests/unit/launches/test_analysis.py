@@ -13,11 +13,16 @@ import math
 
 import pytest
 
+from judderlab.io import Record
 from judderlab.launches.analysis import AnalysisSettings, analyse_launches
 from judderlab.launches.campaign import rate_record
 from judderlab.launches.detect import detect_launches
-from judderlab.launches.synth import LaunchSpec, SyntheticSettings, drop_channel, synthetic_launch_record
-from judderlab.io import Record
+from judderlab.launches.synth import (
+    LaunchSpec,
+    SyntheticSettings,
+    drop_channel,
+    synthetic_launch_record,
+)
 from judderlab.vehicle.rating import judder_rating
 
 
@@ -120,7 +125,7 @@ def test_no_judder_is_acceptable():
 
 
 def test_rate_record_summary_and_rows(four):
-    record, truth = four
+    record, _truth = four
     rated = rate_record(record, file="four.tdms")
     rows = rated.to_records()
     assert [r["number"] for r in rows] == [1, 2, 3, 4]

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from judderlab.errors import InputFileError
+from judderlab.io import Record
 from judderlab.launches.detect import detect_launches, estimate_gear_ratio, time_gaps
 from judderlab.launches.synth import cut_record, drop_channel, remove_span
-from judderlab.io import Record
 
 TOL_S = 0.03
 
@@ -31,7 +31,7 @@ def test_every_launch_found_with_start_and_lockup(four):
 
 @pytest.mark.parametrize("ratio", [1.0, 3.91, 0.8])
 def test_gear_ratio_estimated_from_locked_phases(ratio, make_four):
-    record, truth = make_four(gear_ratio=ratio)
+    record, _truth = make_four(gear_ratio=ratio)
     d = detect_launches(record)
     # locked samples: w_e / w_g = ratio exactly up to pick-up noise (0.05 rad/s on
     # >= 136 rad/s, 4e-4 relative); the median of the cluster: 1e-3
@@ -89,7 +89,7 @@ def test_gap_during_slip(four):
 
 
 def test_gap_between_launches_is_harmless(four):
-    record, truth = four
+    record, _truth = four
     d = detect_launches(remove_span(record, 30.0, 35.0))
     assert all(w.complete for w in d.launches)
     assert len(d.gaps) == 1

@@ -15,12 +15,17 @@ Every trace is sampled at 1 kHz like the thesis's logger (digest §10). Toleranc
   of the crossing (error << 1e-3 Hz over 20 cycles); 0.01 Hz clean, 0.05 Hz with noise.
 """
 
+import itertools
 import math
 
 import numpy as np
 import pytest
 
-from judderlab.vehicle.judder_metrics import band_pass, dominant_frequency, judder_metrics
+from judderlab.vehicle.judder_metrics import (
+    band_pass,
+    dominant_frequency,
+    judder_metrics,
+)
 from judderlab.vehicle.rating import judder_rating
 
 FS = 1000.0
@@ -87,7 +92,7 @@ def test_growing_oscillation_takes_the_largest_cycle():
     span = (t >= m.measured_s[0]) & (t <= m.measured_s[1])
     raw = (accel - 1.55)[span]
     up = np.flatnonzero((raw[:-1] < 0) & (raw[1:] >= 0))
-    reference = max(raw[a + 1:b + 1].max() - raw[a + 1:b + 1].min() for a, b in zip(up[:-1], up[1:]))
+    reference = max(raw[a + 1:b + 1].max() - raw[a + 1:b + 1].min() for a, b in itertools.pairwise(up))
     assert m.p2p_ms2 == pytest.approx(reference, rel=0.02)
     assert m.p2p_ms2 > 1.5  # the envelope reaches 2.0 * 2 at the end of slip
     assert m.p2p_median_ms2 < 0.6 * m.p2p_ms2
@@ -144,10 +149,10 @@ def test_short_window_reports_status():
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    (dict(window=(3.0, 1.0)), "empty or outside"),
-    (dict(window=(10.0, 12.0)), "empty or outside"),
-    (dict(band=(0.0, 10.0)), "Nyquist"),
-    (dict(band=(5.0, 600.0)), "Nyquist"),
+    ({"window": (3.0, 1.0)}, "empty or outside"),
+    ({"window": (10.0, 12.0)}, "empty or outside"),
+    ({"band": (0.0, 10.0)}, "Nyquist"),
+    ({"band": (5.0, 600.0)}, "Nyquist"),
 ])
 def test_bad_arguments(kwargs, match):
     t, accel = _launch(10.0, 0.5)
