@@ -197,6 +197,26 @@ class ProgrammeResult:
         """Share of judder-prone engagements per stage. [-]"""
         return np.array([s.share_judder_prone for s in self.stages])
 
+    def to_frame(self):
+        """The per-engagement table as a pandas DataFrame (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError as exc:  # pragma: no cover - depends on the environment
+            raise ImportError("to_frame() needs pandas: pip install 'judderlab[frame]' (or pandas)") from exc
+        return pd.DataFrame(self.engagements)
+
+    def plot(self, axes=None):
+        """R and P(judder) per stage (:func:`judderlab.programme.plots.plot_stages`)."""
+        from judderlab.programme.plots import plot_stages
+
+        return plot_stages(self, axes)
+
+    def plot_history(self, axes=None):
+        """Temperatures and R along the programme (:func:`judderlab.programme.plots.plot_history`)."""
+        from judderlab.programme.plots import plot_history
+
+        return plot_history(self, axes)
+
     def summary(self) -> dict:
         """JSON-ready: metadata and the stage records."""
         return {"metadata": _json_ready(self.metadata), "stages": self.stage_records()}
@@ -232,9 +252,10 @@ class ProgrammeResult:
             w.writerow({k: ("" if v is None else v) for k, v in r.items()})
         return buf.getvalue()
 
-    def write(self, out, *, inputs=()) -> list:
-        """Write ``stages.csv``, ``stages.json``, ``engagements.csv`` and ``run.json`` to
-        ``out`` (atomically; an output path that is an input is refused)."""
+    def write(self, out, *, inputs=(), plots: bool = True) -> list:
+        """Write ``stages.csv``, ``stages.json``, ``engagements.csv``, ``run.json`` and
+        ``plots/stages.png``, ``plots/history.png`` to ``out`` (atomically; an output path
+        that is an input is refused)."""
         from pathlib import Path
 
         from judderlab.atomic import write_text_atomic
@@ -256,7 +277,26 @@ class ProgrammeResult:
         for name in files:
             if (out / name).resolve() in resolved:
                 raise ModelError(f"{out / name} is an input file; judderlab never overwrites an input", field="--out")
-        return [write_text_atomic(out / name, text) for name, text in files.items()]
+        written = [write_text_atomic(out / name, text) for name, text in files.items()]
+        if plots:
+            written += self._write_plots(out / "plots")
+        return written
+
+    def _write_plots(self, folder) -> list:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from judderlab.atomic import write_atomic
+
+        out = []
+        for name, draw in (("stages.png", self.plot), ("history.png", self.plot_history)):
+            axes = draw()
+            fig = axes[0].figure
+            out.append(write_atomic(folder / name, lambda tmp, fig=fig: fig.savefig(tmp, dpi=110, format="png")))
+            plt.close(fig)
+        return out
 
 
 def _json_ready(value):

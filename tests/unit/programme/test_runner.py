@@ -125,7 +125,7 @@ def test_cli_programme_json_and_files(tmp_path, capsys):
     data = json.loads(capsys.readouterr().out)
     assert len(data["stages"]) == 15 and data["metadata"]["seed"] == 3
     assert data["metadata"]["inputs"][0]["sha256"]
-    for name in ("stages.csv", "stages.json", "engagements.csv", "run.json"):
+    for name in ("stages.csv", "stages.json", "engagements.csv", "run.json", "plots/stages.png", "plots/history.png"):
         assert (tmp_path / "out" / name).is_file()
     lines = (tmp_path / "out" / "engagements.csv").read_text().splitlines()
     assert len(lines) == 31 and lines[0].startswith("stage,speed_rpm")
