@@ -4,7 +4,11 @@ For every launch :func:`judderlab.launches.detect.detect_launches` finds, :func:
 gives (thesis ch. 8, digest §9-§10):
 
 * ``accel_p2p_ms2``, ``frequency_hz``: :func:`judderlab.vehicle.judder_metrics.judder_metrics`
-  over the slip window ``[t_start, t_lockup]``, static part (gravity on the grade, offset,
+  over the slip window ``[t_start, t_lockup - lockup_margin_s]`` (0.1 s: the lock-up
+  shock is a step of the launch acceleration, which the zero-phase filter would ring
+  into the last cycles, and the detected lock-up can be tens of ms late while the damper
+  springs still swing; on the synthetic campaigns a window up to the lock-up read up to
+  17 % high on small amplitudes), static part (gravity on the grade, offset,
   launch acceleration) removed, band-passed half an octave around the dominant frequency
   in ``search_hz`` (default 5-20 Hz) or around ``mode_hz``; the amplitude is the largest
   cycle peak-to-peak in the slip (see that module);
@@ -66,6 +70,8 @@ class AnalysisSettings:
         samples outside the slip taken into the filter. [s]
     min_slip_s : float
         shortest slip that is measured. [s]
+    lockup_margin_s : float
+        the measurement window ends this long before the detected lock-up. [s]
     """
 
     calibration: float = DEFAULT_CALIBRATION
@@ -76,6 +82,7 @@ class AnalysisSettings:
     band_hz: tuple[float, float] | None = None
     pad_s: float = 1.0
     min_slip_s: float = 0.3
+    lockup_margin_s: float = 0.1
 
     def __post_init__(self):
         if not (math.isfinite(self.calibration) and self.calibration > 0):
@@ -194,10 +201,12 @@ def analyse_launches(record: Record, detection: Detection,
             elif t[i1] - t[i0] < s.min_slip_s:
                 problems.append(f"slip of {t[i1] - t[i0]:.3f} s is shorter than {s.min_slip_s} s: not rated")
             else:
-                # samples before the start go into the filter; none after lock-up, whose shock
-                # (the step of the launch acceleration) would leak into the last cycles
-                a, b = _clean_span(finite_all, gap_after, i0, i1, max(0, i0 - pad_n), i1)
-                m = judder_metrics(t[a:b + 1], accel[a:b + 1], window=(float(t[i0]), float(t[i1])),
+                # samples before the start go into the filter; none from lockup_margin_s
+                # before the detected lock-up on: the lock-up shock (a step of the launch
+                # acceleration) would ring into the last cycles through the zero-phase filter
+                i_end = max(i0 + 1, int(np.searchsorted(t, t[i1] - s.lockup_margin_s, side="right")) - 1)
+                a, b = _clean_span(finite_all, gap_after, i0, i_end, max(0, i0 - pad_n), i_end)
+                m = judder_metrics(t[a:b + 1], accel[a:b + 1], window=(float(t[i0]), float(t[i_end])),
                                    band=s.band_hz, mode_hz=s.mode_hz, search_hz=s.search_hz, pad_s=s.pad_s)
                 p2p, p2p_med = _none_if_nan(m.p2p_ms2), _none_if_nan(m.p2p_median_ms2)
                 freq, static, band = _none_if_nan(m.frequency_hz), _none_if_nan(m.static_ms2), m.band_hz
