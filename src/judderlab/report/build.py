@@ -4,7 +4,10 @@
 
 1. saved run directories give their records as they are (nothing is recomputed);
 2. dynamometer records are identified, one material per record (``judderlab identify``'s
-   method: pooled least squares, F-test model choice, bootstrap over engagements);
+   method: pooled least squares, F-test model choice, bootstrap over engagements); a
+   recording without the dynamometer channels that has the launch channels (engine and
+   gearbox speed, longitudinal acceleration) is rated as vehicle launches
+   (``judderlab rate``'s method, default settings);
 3. material files given, and materials identified from records, are run on the virtual
    bench at the report's speeds (default 500 rpm) unless a saved bench run given
    already holds that material;
@@ -90,6 +93,44 @@ def _identify_record(path: Path, seed: int, data):
     return result.material(name), IdentifiedMaterial(name, str(path), result.to_records(), curves, None)
 
 
+def _rate_recording(path: Path, data, dyno_error):
+    """A recording that is not a dynamometer record: rate it as vehicle launches, if it is one.
+
+    Returns the rated recording, or None when it is not a launch recording either (the
+    caller re-raises the dynamometer reader's error, which names the missing channel).
+    """
+    import importlib.util
+
+    if importlib.util.find_spec("judderlab.launches.campaign") is None:
+        return None
+    from judderlab.launches.campaign import rate_recording
+    from judderlab.launches.plots import plot_amplitude_temperature, plot_launch_trace
+    from judderlab.report.plots import png_bytes
+
+    try:
+        rated = rate_recording(path)
+    except InputFileError:
+        return None
+    import matplotlib.pyplot as plt
+
+    plots = {}
+    for name, draw in (("amplitude_vs_temperature.png", lambda: plot_amplitude_temperature([rated])),
+                       ("worst_launch.png", lambda: plot_launch_trace(rated, rated.worst().number))):
+        if name == "worst_launch.png" and rated.worst() is None:
+            continue
+        drawn = draw()
+        ax = drawn[0] if isinstance(drawn, (list, tuple)) else drawn
+        plots[name] = png_bytes(ax.figure)
+        plt.close(ax.figure)
+    s = rated.settings
+    data.measured.append({"directory": str(path), "launches": rated.to_records(), "inputs": [],
+                          "settings": {"calibration": s.calibration}, "recordings": [rated.summary()],
+                          "plots": plots})
+    data.notes.append(f"{path.name}: read as a vehicle launch recording (not a dynamometer record: "
+                      f"{dyno_error.message if hasattr(dyno_error, 'message') else dyno_error})")
+    return rated
+
+
 def gather(paths, options: ReportOptions | None = None, *, progress=None, command: str = ""):
     """Read the inputs and compute what they call for (module docstring) -> ReportData."""
     from judderlab import __version__
@@ -157,7 +198,14 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
             data.inputs.append(InputFile(str(path), kind.replace("-", " ") + " file", inp.sha256_of(path),
                                          path.stat().st_size))
         elif kind == "record":
-            material, ident = _identify_record(path, o.seed, data)
+            try:
+                material, ident = _identify_record(path, o.seed, data)
+            except InputFileError as dyno_error:
+                if _rate_recording(path, data, dyno_error) is None:
+                    raise
+                data.inputs.append(InputFile(str(path), "vehicle launch recording", inp.sha256_of(path),
+                                             path.stat().st_size))
+                continue
             data.identified.append(ident)
             to_bench.append(material)
             data.inputs.append(InputFile(str(path), "dynamometer record", inp.sha256_of(path), path.stat().st_size))

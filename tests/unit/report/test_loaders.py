@@ -100,3 +100,30 @@ def test_rate_dir_lists_launches_coloured_by_verdict(tmp_path):
     assert s.body.count("data:image/png;base64,") == 1
     # only the rated, not acceptable launch counts for --fail-on-judder
     assert len(data.judder_prone()) == 1 and "not acceptable" in data.judder_prone()[0]
+
+
+def test_a_launch_recording_is_rated_not_identified(tmp_path):
+    """A recording with launch channels and no dynamometer channels feeds the measured
+    section, rated as `judderlab rate` rates it (truth of the synthetic campaign: the
+    judder amplitude of every launch, compared at the rate tests' 10 %)."""
+    from judderlab.io import write
+    from judderlab.launches.synth import heating_campaign, synthetic_launch_record
+    from judderlab.report.sections import measured
+
+    record, truth = synthetic_launch_record(heating_campaign(3, seed=1, after_cooling=0), seed=1)
+    path = tmp_path / "campaign.csv"
+    write(path, record)
+    data = gather([path], ReportOptions(bench=False))
+    assert data.inputs[0].kind == "vehicle launch recording"
+    launches = data.measured[0]["launches"]
+    assert len(launches) == 3
+    for x, t in zip(launches, truth):
+        assert x["accel_p2p_ms2"] == pytest.approx(t["p2p_ms2"], rel=0.10)
+    assert measured(data).status == "present"
+
+
+def test_a_recording_of_neither_kind_names_the_dynamometer_channel(tmp_path):
+    path = tmp_path / "x.csv"
+    path.write_text("time,a\n0,1\n0.1,2\n")
+    with pytest.raises(InputFileError, match="motor_speed|disc_speed|torque"):
+        gather([path], ReportOptions(bench=False))
