@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 from judderlab.errors import ModelError
@@ -64,5 +63,8 @@ def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json
             print(f"{len(bad)} judder-prone or failed result(s):")
             for b in bad:
                 print(f"  {b}")
-    print(f"report written to {path}", file=sys.stderr if as_json else sys.stdout)
+    if as_json:
+        info(f"report written to {path}")  # stdout stays pure JSON
+    else:
+        print(f"report written to {path}")
     return 1 if (fail_on_judder and bad) else 0
