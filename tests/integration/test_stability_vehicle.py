@@ -37,3 +37,16 @@ def test_c180_linear_critical_gradient_matches_time_domain_onset():
     k = int(np.flatnonzero(np.diff(np.sign(g)) != 0)[0])
     onset = s[k] - g[k] * (s[k + 1] - s[k]) / (g[k + 1] - g[k])
     assert onset == pytest.approx(crit, rel=0.10)
+
+
+def test_c180_map_verdicts_agree_with_the_linear_analysis():
+    from judderlab.analysis.maps import parameter_map, parse_axis
+    from judderlab.analysis.presets import map_preset
+
+    p = map_preset("c180")
+    # slopes 2.5x and more away from mu'_crit ~ -0.00023 s/m on either side: the
+    # verdicts of the launch simulation and the linear analysis must agree everywhere
+    res = parameter_map(p, parse_axis("damper_stiffness=200:1400:3", p.axes),
+                        parse_axis("slope=-0.0015:0.0015:4", p.axes, "--y"))
+    assert (res.status == "ok").all()
+    np.testing.assert_array_equal(np.sign(res.growth_sim), np.sign(res.growth_linear))

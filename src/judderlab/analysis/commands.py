@@ -100,12 +100,12 @@ def register(app: typer.Typer) -> None:
         x: Annotated[str, typer.Option(
             "--x", metavar="NAME=START:STOP:COUNT",
             help="Horizontal axis, e.g. damping=0.01:0.4:50. Names: damping, slope, force, stiffness, "
-                 "inertia, speed (bench); also damper_stiffness, disc_inertia, damper_damping (maucher); "
-                 "or a dotted parameter path such as bar.stiffness.")],
+                 "inertia, speed (bench); also damper_stiffness, disc_inertia, damper_damping (maucher, "
+                 "c180); or a dotted parameter path such as bar.stiffness.")],
         y: Annotated[str, typer.Option(
             "--y", metavar="NAME=START:STOP:COUNT", help="Vertical axis, e.g. slope=-0.02:0.02:50.")],
         preset: Annotated[Preset, typer.Option(
-            "--preset", help="Network to map (bench or maucher).")] = Preset.bench,
+            "--preset", help="Network to map: bench, maucher, or c180 (the launch's slip window).")] = Preset.bench,
         law: Annotated[str | None, typer.Option(
             "--law", metavar="LAW", show_default=False,
             help='Linear friction law mu0 + slope v, e.g. "linear(mu0=0.5, slope=-0.003)"; '
@@ -128,6 +128,7 @@ def register(app: typer.Typer) -> None:
           judderlab map --preset bench --x damping=0.01:0.4:50 --y slope=-0.02:0.02:50 --out map-out
           judderlab map --preset bench --x force=500:3000:40 --y slope=-0.02:0.02:40 --json
           judderlab map --preset maucher --x damper_stiffness=200:2000:30 --y disc_inertia=0.002:0.02:30 -o fig40
+          judderlab map --preset c180 --x damper_stiffness=150:1500:20 --y slope=-0.002:0.002:20 -o c180-map
         """
         from judderlab.analysis.maps import parameter_map, parse_axis
         from judderlab.analysis.presets import map_preset

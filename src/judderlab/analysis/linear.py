@@ -420,8 +420,12 @@ def linearize(
 
 # ----------------------------------------------------------------------------------------
 def _rigid_tol(lam):
+    # a k-fold zero eigenvalue (a rigid body: defective, q = a + b t) splits numerically
+    # into eigenvalues of size ~ eps^(1/k) * scale; 1e-6 of the largest |lambda| covers
+    # k <= 2 with margin and k = 3 (seen on vehicle chains) - a mode that slow (a time
+    # constant 1e6 times the fastest one) is rigid for any practical purpose
     scale = float(np.max(np.abs(lam), initial=0.0))
-    return 1e-9 * max(scale, 1.0)
+    return 1e-6 * max(scale, 1.0)
 
 
 def eigenvalues(model: LinearModel, C=None) -> np.ndarray:
@@ -436,7 +440,7 @@ def modes_of(model: LinearModel, C=None) -> list[Mode]:
     """The modes of a linear model, sorted by undamped natural frequency.
 
     Conjugate pairs give one mode (the eigenvalue with Im > 0); every real eigenvalue is
-    a mode of its own (damped frequency 0). Rigid-body eigenvalues (|lambda| below 1e-9
+    a mode of its own (damped frequency 0). Rigid-body eigenvalues (|lambda| below 1e-6
     of the largest) are excluded.
     """
     n = model.n_dof

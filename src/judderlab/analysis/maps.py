@@ -86,7 +86,7 @@ class MapResult:
 
     growth_sim : growth rate of the simulated oscillation, Eq. (1) of timedomain. [1/s]
     amplitude : amplitude of the last period of the window. [unit of ``column``]
-    growth_linear : largest Re(lambda) of the linearised network. [1/s]
+    growth_linear : largest Re(lambda) over the oscillating modes of the linearised network. [1/s]
     status : per point "ok", "stick-slip", "diverged" or "tie-up".
     metadata : version, preset, inputs, timings.
     """
@@ -190,12 +190,17 @@ class MapResult:
         return paths
 
 
-def linear_growth(network, members: dict, *, time: float, clutch_states=None, frequencies: bool = False):
-    """Largest Re(lambda) of the linearised network for each parameter set. [1/s]
+def linear_growth(network, members: dict, *, time: float, clutch_states=None, reference_hz: float | None = None):
+    """Largest Re(lambda) over the oscillating modes of the linearised network, per parameter set. [1/s]
+
+    The judder criterion of :func:`~judderlab.analysis.stability.critical_slope`: real
+    eigenvalues (e.g. the slow slip-speed drift of a torque-driven engine) are left out;
+    -inf where nothing oscillates.
 
     members : dict path -> (B,) values, as for ``simulate_batch``.
-    frequencies : also return the undamped frequency [Hz] of each member's least-damped
-        oscillating mode (NaN where none oscillates).
+    reference_hz : also return, per member, the undamped frequency [Hz] of the
+        oscillating mode nearest (in log frequency) to this one - the judder mode followed
+        across the map (NaN where none oscillates).
     """
     from judderlab.analysis.linear import linearize, modes_of
     from judderlab.analysis.stability import max_growth_rate
@@ -207,12 +212,12 @@ def linear_growth(network, members: dict, *, time: float, clutch_states=None, fr
     for b in range(B):
         net = with_parameters(network, {k: float(v[b]) for k, v in members.items()})
         model = linearize(net, clutch_states=clutch_states, time=time)
-        out[b] = max_growth_rate(model)
-        if frequencies:
+        out[b] = max_growth_rate(model, oscillatory=True)
+        if reference_hz is not None:
             osc = [m for m in modes_of(model) if m.damped_frequency_hz > 0]
             if osc:
-                freq[b] = max(osc, key=lambda m: m.growth_rate).frequency_hz
-    return (out, freq) if frequencies else out
+                freq[b] = min(osc, key=lambda m: abs(math.log(m.frequency_hz / reference_hz))).frequency_hz
+    return (out, freq) if reference_hz is not None else out
 
 
 def parameter_map(preset, x: MapAxis, y: MapAxis, *, linear: bool = True, dt: float | None = None,
@@ -228,8 +233,9 @@ def parameter_map(preset, x: MapAxis, y: MapAxis, *, linear: bool = True, dt: fl
         the two parameters.
     linear : bool
         also linearise every point (about 0.5 ms per point); the growth of each
-        simulated point is then measured over periods of its own least-damped mode,
-        else over periods of the preset's mode.
+        simulated point is then measured over periods of its own judder mode (the
+        oscillating mode nearest in frequency to the preset's), else over periods of
+        the preset's mode.
     dt : float, optional
         kernel step [s] (default: the engine's, at most 1 ms).
     output_interval : float
@@ -248,9 +254,11 @@ def parameter_map(preset, x: MapAxis, y: MapAxis, *, linear: bool = True, dt: fl
     period = 1.0 / preset.frequency_hz
     if linear:
         t0 = _time.perf_counter()
-        gl, freq = linear_growth(preset.network, members, time=preset.window[0], frequencies=True)
+        t_lin_at = preset.window[0] if preset.time is None else preset.time
+        gl, freq = linear_growth(preset.network, members, time=t_lin_at, clutch_states=preset.clutch_states,
+                                 reference_hz=preset.frequency_hz)
         t_lin = _time.perf_counter() - t0
-        # segment each member's signal by the period of its own least-damped mode
+        # segment each member's signal by the period of its own judder mode
         period = np.where(np.isfinite(freq) & (freq > 0), 1.0 / np.where(freq > 0, freq, 1.0), period)
     else:
         gl, t_lin = np.full(X.size, np.nan), 0.0

@@ -14,6 +14,9 @@
              motor 1000 rpm.
 ``c180``     the Mercedes-Benz C180 launch (:mod:`judderlab.vehicle.preset`, issue 5);
              default law mu = 0.43 - 0.0015 v (strong judder, digest §8, Fig. 75).
+             Its maps measure the disc-damper torque over 0.5-1.3 s of the launch (the
+             clutch slipping in the held part B, the car rolling, before lock-up) and
+             linearise as :func:`analysis_options` says.
 
 For maps the clamp load is ``Product(Constant(F_n), Table((0, t_ramp), (0, 1)))`` -
 ramped in ``t_ramp`` then held - so that F_n is one scalar parameter of the batch.
@@ -57,6 +60,8 @@ class MapPreset:
     frequency_hz : expected frequency of the judder mode (segments of one period) [Hz]
     window : (start, end) analysed time window [s]
     clutch : name of the slipping clutch
+    time : linearisation time [s] (None: the window's start)
+    clutch_states : clutch states of the linearisation (None: the defaults)
     """
 
     name: str
@@ -66,6 +71,8 @@ class MapPreset:
     frequency_hz: float
     window: tuple
     clutch: str = "clutch"
+    time: float | None = None
+    clutch_states: dict | None = None
 
 
 def _held_force(force):
@@ -175,6 +182,18 @@ def map_preset(preset: str, law=None) -> MapPreset:
                 "speed": ("motor.speed.value", "rad/s")}
         return MapPreset("maucher", net, axes, "gearbox.phi", f1, (RAMP + 0.2, RAMP + 2.5))
     if preset == "c180":
-        raise ModelError("maps on the c180 preset are not available yet; use --preset bench or maucher",
-                         field="--preset")
+        from judderlab.analysis.stability import critical_slope
+
+        net = _c180_network(law)
+        opts = analysis_options("c180")
+        f1 = critical_slope(net, **opts).modes
+        osc = [m for m in f1 if m.damped_frequency_hz > 0]
+        axes = {"slope": ("clutch.friction.gradient", "s/m"),
+                "damper_stiffness": ("disc_damper.stiffness", "N m/rad"),
+                "damper_damping": ("disc_damper.damping", "N m s/rad"), "disc_inertia": ("disc.J", "kg m^2"),
+                "damping": ("prop_shaft.damping", "N m s/rad"), "stiffness": ("prop_shaft.stiffness", "N m/rad"),
+                "gearbox_inertia": ("gearbox.J", "kg m^2"), "half_shaft_damping": ("half_shafts.damping", "N m s/rad")}
+        # the launch: clutch slipping in the held part B, the car rolling, before lock-up
+        return MapPreset("c180", net, axes, "disc_damper.tau", osc[0].frequency_hz if osc else 10.0, (0.5, 1.3),
+                         time=opts["time"], clutch_states=opts["clutch_states"])
     raise ModelError(f"unknown preset {preset!r}; expected one of {', '.join(PRESETS)}", field="--preset")
