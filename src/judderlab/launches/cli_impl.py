@@ -74,13 +74,14 @@ def _print_table(rated):
         console = Console(width=170)
     for r in rated:
         s = r.summary()
+        ratio = "-" if r.detection.gear_ratio is None else f"{r.detection.gear_ratio:.4g}"
         table = Table(title=escape(f"{r.file}: {s['launches']} launches, {s['rated']} rated, gear ratio "
-                                   f"{r.detection.gear_ratio:.4g} ({r.detection.gear_ratio_source})"))
+                                   f"{ratio} ({r.detection.gear_ratio_source})"))
         for name, justify in (("#", "right"), ("start [s]", "right"), ("slip [s]", "right"),
                               ("p2p [m/s²]", "right"), ("f [Hz]", "right"), ("note", "right"), ("index", "right"),
                               ("verdict", "left"), ("housing [°C]", "right"), ("face [°C]", "right"),
                               ("after cooling", "left"), ("problem", "left")):
-            table.add_column(name, justify=justify)
+            table.add_column(escape(name), justify=justify)
         for x in r.launches:
             table.add_row(str(x.number), _fmt(x.t_start_s, 3), _fmt(x.slip_time_s, 3), _fmt(x.accel_p2p_ms2),
                           _fmt(x.frequency_hz), "-" if x.rating_note is None else f"{x.rating_note:g}",

@@ -110,10 +110,11 @@ class Detection:
     Attributes
     ----------
     launches : tuple of LaunchWindow
-    gear_ratio : float
-        engine speed / gearbox channel when locked. [-]
+    gear_ratio : float or None
+        engine speed / gearbox channel when locked (None: not estimated because the
+        gearbox never turns, so there is no launch). [-]
     gear_ratio_source : str
-        ``given`` or ``estimated from the locked phases``.
+        ``given``, ``estimated from the locked phases`` or why it was not estimated.
     sample_rate_hz : float
         median sample rate. [Hz]
     gaps : tuple of (float, float)
@@ -125,7 +126,7 @@ class Detection:
     """
 
     launches: tuple[LaunchWindow, ...]
-    gear_ratio: float
+    gear_ratio: float | None
     gear_ratio_source: str
     sample_rate_hz: float
     gaps: tuple[tuple[float, float], ...] = ()
@@ -236,6 +237,12 @@ def detect_launches(record: Record, *, gear_ratio: float | None = None, start_sp
     we = np.asarray(record.engine_speed, dtype=float)
     wg = np.asarray(record.gearbox_speed, dtype=float)
     if gear_ratio is None:
+        with np.errstate(invalid="ignore"):
+            turning = np.count_nonzero(np.isfinite(wg) & (wg > 0) & np.isfinite(we) & (we > 0))
+        if turning < 100:  # the gearbox never turns: no launch, and no ratio to estimate
+            return Detection(launches=(), gear_ratio=None, gear_ratio_source="not estimated: the gearbox never turns",
+                             sample_rate_hz=1.0 / float(np.median(np.diff(t))),
+                             gaps=tuple((float(t[i]), float(t[i + 1] - t[i])) for i in time_gaps(t)))
         r = estimate_gear_ratio(we, wg, file=file)
         source = "estimated from the locked phases"
     else:

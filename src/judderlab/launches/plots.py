@@ -33,7 +33,7 @@ def plot_amplitude_temperature(rated, ax=None):
     """
     plt = _pyplot()
     if ax is None:
-        _, ax = plt.subplots(figsize=(7.5, 4.5), constrained_layout=True)
+        _, ax = plt.subplots(figsize=(8.5, 4.5), constrained_layout=True)
     ax.axhspan(1.45, 2.05, color="tab:orange", alpha=0.12, lw=0)
     ax.axhline(1.45, color="tab:orange", lw=0.8, ls="--")
     ax.axhline(2.05, color="tab:red", lw=0.8, ls="--")
@@ -63,7 +63,7 @@ def plot_amplitude_temperature(rated, ax=None):
     ax.set_title(title)
     ax.set_ylim(bottom=0)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0.0)
     return ax
 
 

@@ -132,3 +132,11 @@ def test_missing_speed_channel():
     t = np.arange(0, 1, 1e-3)
     with pytest.raises(InputFileError, match="gearbox_speed"):
         detect_launches(Record(time=t, engine_speed=t), file="x.csv")
+
+
+def test_gearbox_never_turning_means_no_launch():
+    t = np.arange(0, 10, 1e-3)
+    rest = Record(time=t, engine_speed=80 + 0 * t, gearbox_speed=0 * t)
+    d = detect_launches(rest)
+    assert d.launches == () and d.gear_ratio is None
+    assert "never turns" in d.gear_ratio_source
