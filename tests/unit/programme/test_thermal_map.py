@@ -118,3 +118,26 @@ def test_shipped_materials_build_maps():
     assert [x for x, _, _ in maps["F6"].after_cooling] == [150.0, 250.0]
     assert maps["F8"].after_cooling == ()
     assert maps["F8"].temperatures == (60.0, 150.0, 250.0)
+
+
+def _reference_states(T, X, cooled_below, margin):
+    """The rule of the module docstring, engagement by engagement (a plain loop)."""
+    level, applies, levels = -1, [], []
+    for t in T:
+        for k, x in enumerate(X):
+            if t >= x - margin and k > level:
+                level = k
+        levels.append(level)
+        applies.append(level if (level >= 0 and t < cooled_below) else -1)
+    return applies, levels
+
+
+def test_facing_states_equal_a_plain_loop_of_the_rule():
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        # random walks over 20..300 degC, with one to three stress levels
+        T = np.clip(np.cumsum(rng.normal(0.0, 40.0, 60)) + 100.0, 20.0, 300.0)
+        X = np.sort(rng.choice([150.0, 200.0, 250.0], size=rng.integers(1, 4), replace=False))
+        applies, level = facing_states(T, X, cooled_below=100.0, stress_margin=10.0)
+        ref_a, ref_l = _reference_states(T, X, 100.0, 10.0)
+        assert applies.tolist() == ref_a and level.tolist() == ref_l
