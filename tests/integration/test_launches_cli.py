@@ -40,7 +40,7 @@ def test_damaged_recording_reports_and_rates_the_rest(damaged, capsys):
     assert [r["number"] for r in rows] == [1, 2, 3, 4, 5, 6]
     assert [r["complete"] for r in rows] == [True, False, True, False, True, False]
     assert [r["rated"] for r in rows] == [True, False, True, False, True, False]
-    assert [r["kind"] for r in rows] == ["complete", "complete", "complete", "gap", "complete", "cut at end"]
+    assert [r["kind"] for r in rows] == ["complete", "dropped channel", "complete", "gap", "complete", "cut at end"]
     assert "longitudinal_acceleration without data" in rows[1]["problem"]
     assert "gap in time of 0.2" in rows[3]["problem"]
     assert "ends during slip" in rows[5]["problem"]

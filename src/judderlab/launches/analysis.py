@@ -115,7 +115,9 @@ class LaunchResult:
         time since the previous launch ended.
     complete, rated : bool
     kind : str
-        the detection's kind (``complete``, ``cut at end``, ...).
+        the detection's kind (``complete``, ``cut at end``, ``cut at start``, ``aborted``,
+        ``dropped channel``, ``gap``), or what the analysis found: ``dropped channel``
+        (acceleration), ``slip too short``, ``no temperature``.
     problem : str or None
     """
 
@@ -190,16 +192,20 @@ def analyse_launches(record: Record, detection: Detection,
         band = None
         rating = None
         rated = False
+        kind = w.kind
         if w.i_lockup is not None and w.kind in ("complete", "cut at start"):
             i0, i1 = w.i_start, w.i_lockup
             if accel is None:
                 problems.append("no longitudinal_acceleration channel: not rated")
+                kind = "dropped channel"
             elif not np.all(np.isfinite(accel[i0:i1 + 1])):
                 bad = np.flatnonzero(~np.isfinite(accel[i0:i1 + 1])) + i0
                 problems.append(f"longitudinal_acceleration without data (NaN/inf) during the slip, "
                                 f"{t[bad[0]]:.3f} s to {t[bad[-1]]:.3f} s: not rated")
+                kind = "dropped channel"
             elif t[i1] - t[i0] < s.min_slip_s:
                 problems.append(f"slip of {t[i1] - t[i0]:.3f} s is shorter than {s.min_slip_s} s: not rated")
+                kind = "slip too short"
             else:
                 # samples before the start go into the filter; none from lockup_margin_s
                 # before the detected lock-up on: the lock-up shock (a step of the launch
@@ -226,6 +232,8 @@ def analyse_launches(record: Record, detection: Detection,
                 housing = float(np.median(values))
             else:
                 problems.append("housing_temperature without data during the slip")
+        if housing is None and kind == "complete":
+            kind = "no temperature"
         pause = None
         after = False
         if previous is not None:
@@ -246,7 +254,7 @@ def analyse_launches(record: Record, detection: Detection,
             verdict="not rated" if rating is None else rating.verdict,
             noticed_by=None if rating is None else rating.noticed_by,
             housing_temp_c=housing, face_temp_c=None if housing is None else s.calibration * housing,
-            after_cooling=after, pause_s=pause, complete=complete, rated=rated, kind=w.kind,
+            after_cooling=after, pause_s=pause, complete=complete, rated=rated, kind=kind,
             problem="; ".join(problems) if problems and not complete else None))
     return results
 

@@ -101,6 +101,7 @@ def test_dropped_accelerometer_leaves_other_launches_rated(four):
     assert [x.rated for x in results] == [True, False, True, True]
     assert results[1].accel_p2p_ms2 is None and results[1].verdict == "not rated"
     assert not results[1].complete and "longitudinal_acceleration" in results[1].problem
+    assert results[1].kind == "dropped channel"
     intact = analyse_launches(record, detect_launches(record))
     for k in (0, 2, 3):
         assert results[k].accel_p2p_ms2 == intact[k].accel_p2p_ms2
@@ -112,6 +113,7 @@ def test_temperature_dropout_rates_but_is_not_complete(four):
     x = analyse_launches(broken, detect_launches(broken))[0]
     assert x.rated and not x.complete
     assert x.housing_temp_c is None and x.face_temp_c is None
+    assert x.kind == "no temperature"
     assert "housing_temperature" in x.problem
 
 
