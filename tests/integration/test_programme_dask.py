@@ -72,6 +72,18 @@ def test_scheduler_address(client, in_process):
     _same(remote, in_process)
 
 
+def test_bench_tasks_on_dask(client):
+    from judderlab.bench import RPM, BenchCase
+    from judderlab.friction.laws import LinearFriction
+    from judderlab.scaleout import run_bench_tasks
+
+    cases = [BenchCase("m", f"c{k}", LinearFriction(0.43, float(g)), 500 * RPM)
+             for k, g in enumerate(np.linspace(-0.01, 0.01, 8))]
+    local, _ = run_bench_tasks(cases, chunk_size=3, damping=0.363, dt=5e-3, output_interval=1e-2)
+    remote, info = run_bench_tasks(cases, chunk_size=3, client=client, damping=0.363, dt=5e-3, output_interval=1e-2)
+    assert info["backend"].startswith("dask") and remote == local
+
+
 def test_killing_a_worker_mid_run_still_gives_the_same_result(client, in_process):
     killed = []
 

@@ -6,9 +6,14 @@ results come back in task order and are bit-for-bit the same on every backend (e
 is a pure function of its payload). Finished tasks can be written to a directory
 (:class:`ChunkStore`, atomic ``.npz`` files keyed by a hash of the payload) and are reused
 when a run is repeated or resumed. dask is imported only when a cluster is used.
+
+:func:`run_bench_tasks` is the virtual bench's batch API (``run_bench``) on these
+backends; :mod:`judderlab.programme` runs its engagement chunks on :func:`run_tasks`.
 """
 
 from judderlab.scaleout.backend import chunk_bounds, chunk_seeds, dask_client, run_tasks
+from judderlab.scaleout.bench import run_bench_tasks
 from judderlab.scaleout.store import ChunkStore, payload_key
 
-__all__ = ["ChunkStore", "chunk_bounds", "chunk_seeds", "dask_client", "payload_key", "run_tasks"]
+__all__ = ["ChunkStore", "chunk_bounds", "chunk_seeds", "dask_client", "payload_key", "run_bench_tasks",
+           "run_tasks"]
