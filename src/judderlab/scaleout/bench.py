@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["run_bench_tasks", "bench_task"]
+__all__ = ["bench_task", "run_bench_tasks"]
 
 
 @dataclass(frozen=True)
