@@ -99,3 +99,25 @@ def test_out_refuses_an_input(damaged, capsys):
     path, _ = damaged
     assert main(["rate", str(path), "--out", str(path)]) == 2
     assert "not a directory" in capsys.readouterr().err
+
+
+def test_cooling_options_and_map_precedence(tmp_path, capsys):
+    """--cooling-pause / --cooling-drop win over the map's [launch], which wins over the defaults."""
+    from judderlab.launches.synth import LaunchSpec, synthetic_launch_record
+
+    specs = [LaunchSpec(t_start_s=5.0, p2p_ms2=1.0, housing_temp_c=140.0),
+             LaunchSpec(t_start_s=5.0 + 7.5 + 300.0, p2p_ms2=1.0, housing_temp_c=120.0)]  # 5 min, 20 K
+    path = write(tmp_path / "two.tdms", synthetic_launch_record(specs, seed=1)[0])
+
+    def after(*args):
+        capsys.readouterr()
+        assert main(["rate", str(path), "--json", *args]) == 0
+        return [r["after_cooling"] for r in json.loads(capsys.readouterr().out)]
+
+    assert after() == [False, False]                       # default: 10 min
+    assert after("--cooling-pause", "4 min") == [False, True]
+    assert after("--cooling-pause", "4 min", "--cooling-drop", "25") == [False, False]
+    map_file = tmp_path / "map.toml"
+    map_file.write_text("[launch]\ncooling_pause_s = 240\n", encoding="utf-8")
+    assert after("--channel-map", str(map_file)) == [False, True]
+    assert after("--channel-map", str(map_file), "--cooling-pause", "6 min") == [False, False]

@@ -31,11 +31,17 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
     if gear_ratio is not None and not (math.isfinite(gear_ratio) and gear_ratio > 0):
         raise ModelError(f"expected a positive gear ratio, got {gear_ratio!r}", field="--gear-ratio")
     mode_hz = to_si(mode, "frequency", field="--mode") if mode is not None else launch.get("mode_hz")
-    pause = to_si(cooling_pause, "time", field="--cooling-pause") if isinstance(cooling_pause, str) \
-        else float(cooling_pause)
-    settings = AnalysisSettings(calibration=float(calibration), cooling_pause_s=float(launch.get("cooling_pause_s", pause)),
-                                cooling_drop_k=float(launch.get("cooling_drop_k", cooling_drop)),
-                                mode_hz=None if mode_hz is None else float(mode_hz))
+    defaults = AnalysisSettings()
+    if cooling_pause is not None:
+        pause = to_si(cooling_pause, "time", field="--cooling-pause")
+    else:
+        pause = launch.get("cooling_pause_s", defaults.cooling_pause_s)
+    drop = cooling_drop if cooling_drop is not None else launch.get("cooling_drop_k", defaults.cooling_drop_k)
+    if not (math.isfinite(pause) and pause >= 0 and math.isfinite(drop)):
+        raise ModelError(f"expected a pause >= 0 and a finite temperature drop, got {pause!r} s, {drop!r} K",
+                         field="--cooling-pause")
+    settings = AnalysisSettings(calibration=float(calibration), cooling_pause_s=float(pause),
+                                cooling_drop_k=float(drop), mode_hz=None if mode_hz is None else float(mode_hz))
     if out is not None:
         out = Path(out)
         if out.exists() and not out.is_dir():

@@ -37,12 +37,13 @@ def register(app: typer.Typer) -> None:
             "--mode", metavar="FREQ", show_default=False,
             help="Driveline first mode, e.g. 11Hz, to centre the judder band on. Default: the spectral "
                  "peak in 5-20 Hz of each launch.")] = None,
-        cooling_pause: Annotated[str, typer.Option(
-            "--cooling-pause", metavar="TIME",
+        cooling_pause: Annotated[str | None, typer.Option(
+            "--cooling-pause", metavar="TIME", show_default=False,
             help="Shortest pause before an after-cooling launch (with a housing-temperature drop "
-                 ">= --cooling-drop).")] = "10 min",
-        cooling_drop: Annotated[float, typer.Option(
-            "--cooling-drop", metavar="K", help="Smallest housing-temperature drop for after-cooling [K].")] = 10.0,
+                 ">= --cooling-drop). Default: 10 min.")] = None,
+        cooling_drop: Annotated[float | None, typer.Option(
+            "--cooling-drop", metavar="K", show_default=False,
+            help="Smallest housing-temperature drop for after-cooling [K]. Default: 10.")] = None,
         as_json: Annotated[bool, typer.Option(
             "--json", help="Print one JSON record per launch on stdout.")] = False,
         out: Annotated[Path | None, typer.Option(
