@@ -98,7 +98,8 @@ class Stage:
 
     @property
     def speed_rpm(self) -> float:
-        return self.speed * 60.0 / (2.0 * math.pi)
+        """Motor speed [rpm] (rounded to 1e-9 rpm: '500 rpm' reads back as 500)."""
+        return round(self.speed * 60.0 / (2.0 * math.pi), 9)
 
 
 @dataclass(frozen=True)

@@ -158,7 +158,7 @@ class ProgrammeResult:
     @classmethod
     def build(cls, *, material, programme, schedule, labels, label_table, clamped, mu0, gradient, laws, v_op,
               bench, metadata):
-        rpm = schedule.speed * 60.0 / (2.0 * math.pi)
+        rpm = np.round(schedule.speed * 60.0 / (2.0 * math.pi), 9)
         if laws is None:
             mu_op = mu0 + gradient * v_op
             slope = gradient
