@@ -74,6 +74,14 @@ class RatedRecording:
             rows.append({k: row[k] for k in JSON_KEYS})
         return rows
 
+    def to_frame(self):
+        """The launch rows as a pandas DataFrame (needs ``judderlab[frame]``)."""
+        try:
+            import pandas as pd
+        except ImportError:  # pragma: no cover - depends on the installation
+            raise ImportError("to_frame needs pandas: pip install 'judderlab[frame]'") from None
+        return pd.DataFrame(self.to_records(), columns=list(JSON_KEYS))
+
     def worst(self) -> LaunchResult | None:
         """The rated launch with the largest peak-to-peak (None if none is rated)."""
         rated = [x for x in self.launches if x.rated]
