@@ -17,8 +17,12 @@ at a time), measured in the same run: ``scipy_engagement`` of ``benchmarks/bench
 Accuracy: max |R - R_lin| over the programme, R_lin = -i F_n r_m^2 mu'(v_op) of each
 engagement's own law (exact for the linear laws of the thesis materials).
 
+With ``--workers N`` the same programme is also run once on a local Dask cluster of N
+worker processes (cluster start-up not counted) and checked bit for bit against the
+in-process run.
+
 Run:  .venv/bin/python benchmarks/bench_programme.py [--material F6] [--engagements 60000]
-      [--repeat 3] [--scipy 10] [--json]
+      [--repeat 3] [--scipy 10] [--workers N] [--json]
 """
 
 from __future__ import annotations
@@ -49,6 +53,7 @@ def main(argv=None):
     ap.add_argument("--engagements", type=int, default=None, help="total engagements (default: the programme's)")
     ap.add_argument("--repeat", type=int, default=3, help="timed runs; the fastest counts")
     ap.add_argument("--scipy", type=int, default=10, help="engagements timed on the scipy port")
+    ap.add_argument("--workers", type=int, default=None, help="also time a local Dask cluster of N workers")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
 
@@ -75,6 +80,18 @@ def main(argv=None):
     e = result.engagements
     err = float(np.nanmax(np.abs(e["R_Nms"] - e["R_lin_Nms"])))
 
+    dask = None
+    if args.workers:
+        from judderlab.scaleout import dask_client
+
+        with dask_client(workers=args.workers) as client:
+            run_programme(material, programme, engagements=30, client=client)  # workers load the kernels
+            t0 = time.perf_counter()
+            remote = run_programme(material, programme, engagements=args.engagements, client=client)
+            t_dask = time.perf_counter() - t0
+        same = all(np.array_equal(remote.engagements[k], e[k]) for k in ("R_Nms", "plate_degC", "verdict"))
+        dask = dict(workers=args.workers, seconds=t_dask, engagements_per_s=n / t_dask, identical=bool(same))
+
     port = _scipy_port()
     g = port.draw(args.scipy)
     t0 = time.perf_counter()
@@ -90,7 +107,7 @@ def main(argv=None):
         engagements_per_s=rate, max_abs_R_minus_R_lin=err, programme_hours=result.metadata["programme_hours"],
         scipy=dict(engagements=args.scipy, seconds=t_scipy, engagements_per_s=scipy_rate,
                    max_abs_R_error=float(np.max(np.abs(R_scipy + port.FACTOR * g)))),
-        ratio=rate / scipy_rate, target_seconds=5.0, target_met=best["seconds"] < 5.0,
+        ratio=rate / scipy_rate, target_seconds=5.0, target_met=best["seconds"] < 5.0, dask=dask,
         stages=[dict(stage=s.stage, share_judder_prone=s.share_judder_prone, R_median_Nms=s.R_median_Nms)
                 for s in result.stages],
     )
@@ -109,6 +126,9 @@ def main(argv=None):
     s = report["scipy"]
     print(f"| scipy port (solve_ivp RK45 rtol 1e-8 + least_squares fits), one at a time | {s['engagements']} | "
           f"{s['seconds']:.2f} | | | {s['engagements_per_s']:.2f} | {s['max_abs_R_error']:.1e} | 1x | |")
+    if dask:
+        print(f"| the same on a local Dask cluster, {dask['workers']} workers x 1 thread | {n:,} | {dask['seconds']:.2f} "
+              f"| | | {dask['engagements_per_s']:,.0f} | identical to in-process: {dask['identical']} | | |")
     print()
     print(f"simulated bench time: {report['programme_hours']:,.0f} h "
           f"({report['programme_hours'] / 24:.0f} days)")
