@@ -197,16 +197,22 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
         stick_time[b] = math.nan
         status[b] = STATUS_OK
         t_fail[b] = math.inf
+    n_ok = nb  # members still running (status ok), and how many of them are stuck / free
+    n_stuck = 0
+    n_free = nb
     # the normal force at the start of step 0 (right-sided), later at t_prev + dt as the engine
     Fn0, dFn0 = _jlb_table(0.0, f_t, f_y, False)
     for n in range(n_steps + 1):
         t = n * dt
         closed = Fn0 > 0.0 or (Fn0 == 0.0 and dFn0 > 0.0)
         # --- start of step: open / close / breakaway (scalar code, rarely taken) --------
-        for b in range(nb):
+        # a member needs it if stuck, or free while the force is on, or not free while off
+        need = n_stuck > 0 or (n_free > 0 if closed else n_free < n_ok)
+        for b in range(nb if need else 0):
             m = mode[b]
             if status[b] != 0 or not (m == 0 or (m == 2) == closed):
                 continue
+            m_old = m
             Wm = Wm_[b]
             for sweep in range(2):
                 changed = False
@@ -238,6 +244,9 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
                 mode[b] = m
                 if m == 0:
                     w[b] = Wm  # inelastic projection onto w_rel = 0
+            m = mode[b]
+            n_stuck += (1 if m == 0 else 0) - (1 if m_old == 0 else 0)
+            n_free += (1 if m == 2 else 0) - (1 if m_old == 2 else 0)
         # --- output: the bar angle inside the windows ---------------------------------
         if n % n_sub == 0:
             i = n // n_sub
@@ -270,6 +279,9 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
                 continue
             if flag[b] & 1:
                 status[b] = STATUS_DIVERGED
+                n_ok -= 1
+                n_stuck -= 1 if mode[b] == 0 else 0
+                n_free -= 1 if mode[b] == 2 else 0
                 t_fail[b] = t1
                 theta[b] = 0.0
                 w[b] = 0.0
@@ -278,6 +290,7 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
             dv = w[b] - Wm_[b]
             d0 = dw0[b]  # w_rel at the step start
             mode[b] = 0
+            n_stuck += 1
             stuck_at[b] = n
             w[b] = Wm_[b]
             if math.isnan(stick_time[b]):
