@@ -5,6 +5,7 @@
 #                them, run the virtual judder bench at 500 rpm on every condition of the
 #                shipped and identified materials, launch the C180 with the worst and the best
 #                condition (F8 60C, F8 250C), synthesise and rate a measured launch campaign,
+#                map the bench's stability over damping and friction gradient,
 #                and write the HTML report (demo-output/report/report.html); the last line
 #                says where it is
 #   make bench   time the kernels (benchmarks/bench_kernel.py)
@@ -44,10 +45,11 @@ demo: venv
 	@# worst and best case of the bench table above: F8 60C (R = +0.33) and F8 250C (R = -0.33 N*m*s/rad)
 	$(VENV)/bin/judderlab launch --preset c180 --material $(MATERIALS)/gregori2010_F8.toml \
 	  --condition 60C --condition 250C --out demo-output/launch
-	$(VENV)/bin/judderlab vehicle-synth --launches 12 --out demo-output/campaign/c180_campaign.tdms
+	$(VENV)/bin/judderlab vehicle-synth --launches 12 --out demo-output/campaign/c180_campaign.tdms --overwrite
 	$(VENV)/bin/judderlab rate demo-output/campaign/c180_campaign.tdms --out demo-output/rate
+	$(VENV)/bin/judderlab map --preset bench --x damping=0.01:0.4:12 --y slope=-0.02:0.02:12 --out demo-output/map
 	$(VENV)/bin/judderlab report demo-output/bench $(IDENTIFIED) demo-output/launch demo-output/rate \
-	  --out demo-output/report
+	  demo-output/map --out demo-output/report
 	@echo "demo report: $(CURDIR)/demo-output/report/report.html"
 
 bench: venv
