@@ -357,8 +357,7 @@ def provenance(data: ReportData) -> Section:
             rows.append([name, getattr(mod, "__version__", "?")])
     body = table(["item", "value"], rows)
     body += "<h3>Parameters</h3>" + table(["parameter", "value"],
-                                          [[k, v if not isinstance(v, list) else ", ".join(map(str, v))]
-                                           for k, v in data.parameters.items()])
+                                          [[k, _value_text(v)] for k, v in data.parameters.items()])
     in_rows = []
     for i in data.inputs:
         in_rows.append([i.path, i.kind, i.sha256 or "(directory)"])
@@ -371,7 +370,7 @@ def provenance(data: ReportData) -> Section:
         what = [[f.get("path"), f.get("sha256")] for f in files if isinstance(f, dict)]
         extra = {k: v for k, v in run.items() if k not in ("material_files", "directory")}
         body += f"<h3>Run {esc(run.get('directory'))}</h3>" + table(
-            ["item", "value"], [[k, v] for k, v in extra.items()])
+            ["item", "value"], [[k, _value_text(v)] for k, v in extra.items()])
         if what:
             body += table(["input file of that run", "SHA-256"], what)
     for m in data.materials:
@@ -384,6 +383,19 @@ def provenance(data: ReportData) -> Section:
     if data.notes:
         body += "<h3>Notes</h3><ul>" + "".join(f"<li>{esc(n)}</li>" for n in data.notes) + "</ul>"
     return Section.present("provenance", "Provenance", body)
+
+
+def _value_text(value) -> str:
+    """Provenance values as text: lists joined, tables as compact JSON, None as a dash."""
+    import json
+
+    if value is None:
+        return "—"
+    if isinstance(value, (list, tuple)) and not any(isinstance(v, (dict, list, tuple)) for v in value):
+        return ", ".join(map(str, value)) if value else "—"
+    if isinstance(value, (dict, list, tuple)):
+        return json.dumps(value, default=str)
+    return str(value)
 
 
 def references(data: ReportData) -> Section:
