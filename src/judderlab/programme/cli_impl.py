@@ -83,7 +83,7 @@ def _print_table(result):
 
 
 def run_launch_mc_command(material_path, condition, law_text, launches, seed, scheduler, workers, chunk_size, out,
-                          as_json) -> int:
+                          as_json, temperature=None) -> int:
     from judderlab.friction.materials import load_material, parse_law
     from judderlab.programme.montecarlo import vehicle_monte_carlo
     from judderlab.progress import progress_callback
@@ -93,14 +93,29 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
     if (material_path is None) == (law_text is None):
         raise ModelError("give either MATERIAL.toml with --condition, or --law", field="--law")
     inputs = []
+    notes = []
     if material_path is not None:
-        if condition is None:
-            raise ModelError("--condition selects the material's law", field="--condition")
-        law = load_material(material_path).law(condition)
+        material = load_material(material_path)
+        if (condition is None) == (temperature is None):
+            raise ModelError("give either --condition or --temperature to choose the material's law",
+                             field="--condition")
+        if condition is not None:
+            law = material.law(condition)
+        else:
+            from judderlab.friction.thermal_map import friction_map
+            from judderlab.units import to_si
+
+            fmap = friction_map(material)
+            law, label, clamped = fmap.law_at(to_si(temperature, "temperature", field="--temperature"))
+            condition = f"{label} at {temperature}"
+            if clamped:
+                lo, hi = fmap.range
+                notes.append(f"{temperature} is outside the conditions' range {lo:g} .. {hi:g} degC; the nearest "
+                             f"condition's law was used (no extrapolation)")
         inputs.append(Path(material_path))
     else:
-        if condition is not None:
-            raise ModelError("--condition applies to a material file", field="--condition")
+        if condition is not None or temperature is not None:
+            raise ModelError("--condition and --temperature apply to a material file", field="--condition")
         law = parse_law(law_text)
     if out is not None:
         out = Path(out)
@@ -113,12 +128,15 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
     result.metadata["inputs"] = [{"path": str(p), "sha256": hashlib.sha256(p.read_bytes()).hexdigest()}
                                  for p in inputs]
     result.metadata["condition"] = condition
+    result.metadata["warnings"] = notes
     summary = result.summary()
     stream = sys.stderr if as_json else sys.stdout
     if as_json:
         print(json.dumps(summary, indent=2))
     else:
         _print_mc_table(result)
+    for n in notes:
+        print(f"warning: {n}", file=stream)
     if out is not None:
         from judderlab.atomic import write_text_atomic
 

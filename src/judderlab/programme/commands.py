@@ -73,6 +73,10 @@ def register(app: typer.Typer) -> None:
         condition: Annotated[str | None, typer.Option(
             "--condition", metavar="NAME", show_default=False,
             help="Condition of MATERIAL.toml, e.g. after-cooling-250C.")] = None,
+        temperature: Annotated[str | None, typer.Option(
+            "--temperature", metavar="T", show_default=False,
+            help="Facing temperature, e.g. 200degC: the law of MATERIAL.toml's friction map mu(v, T) "
+                 "(interpolated between its temperature conditions; see docs/programme.md).")] = None,
         law: Annotated[str | None, typer.Option(
             "--law", metavar="LAW", show_default=False,
             help='Nominal friction law, e.g. "linear(mu0=0.43, slope=-0.0015)" (v in m/s, slope in s/m).')] = None,
@@ -100,8 +104,10 @@ def register(app: typer.Typer) -> None:
         Examples:
           judderlab launch-mc --law "linear(mu0=0.43, slope=-0.0015)" --launches 500
           judderlab launch-mc src/judderlab/friction/data/gregori2010_F9.toml --condition after-cooling-250C --json
+          judderlab launch-mc src/judderlab/friction/data/gregori2010_F8.toml --temperature 100degC
           judderlab launch-mc --law "linear(mu0=0.43, slope=0.013)" -n 2000 --workers 2 --out mc-out
         """
         from judderlab.programme.cli_impl import run_launch_mc_command
 
-        run_launch_mc_command(material, condition, law, launches, seed, scheduler, workers, chunk_size, out, as_json)
+        run_launch_mc_command(material, condition, law, launches, seed, scheduler, workers, chunk_size, out, as_json,
+                              temperature=temperature)

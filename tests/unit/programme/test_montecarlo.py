@@ -90,3 +90,18 @@ def test_cli_launch_mc(tmp_path, capsys):
     assert len(list((tmp_path / "mc" / "chunks").glob("*.npz"))) == 2
     assert main(["launch-mc", "-n", "4"]) == 2  # neither a material nor --law
     assert "either MATERIAL.toml" in capsys.readouterr().err
+
+
+def test_cli_launch_mc_at_a_temperature_of_the_friction_map(capsys):
+    import json
+
+    from judderlab.cli import main
+    from judderlab.friction.materials import shipped_material_paths
+
+    f8 = next(p for p in shipped_material_paths() if p.name.endswith("F8.toml"))
+    assert main(["launch-mc", str(f8), "--temperature", "105degC", "-n", "1", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    # halfway between 60C (-0.013 s/m) and 150C (+0.01 s/m): -0.0015 s/m, the thesis's Fig. 75 law
+    assert data["metadata"]["law"] == "linear(mu0=0.43, gradient=-0.0015)"
+    assert data["metadata"]["condition"] == "60C..150C at 105degC"
+    assert main(["launch-mc", str(f8), "-n", "1"]) == 2  # neither --condition nor --temperature
