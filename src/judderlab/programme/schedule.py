@@ -204,6 +204,13 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
     def level_of(pk):
         return bisect.bisect_right(X, pk) - 1  # highest X - margin <= peak, or -1
 
+    def mean_mu(T, pk, mu_map, mu_ac):
+        """mu(v_op) of the facing's mean law at plate temperature T after the peak pk, and its state."""
+        lvl = level_of(pk)
+        if lvl >= 0 and T < cooled_below:
+            return mu_ac[lvl], lvl
+        return _interp(ts, mu_map, T), STATE_MAP
+
     j = 0
     for s, stage in enumerate(programme.stages):
         v_op = parameters.mean_radius * stage.speed
@@ -218,14 +225,8 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
         warm, wait = 0, 0.0
         start = clock
 
-        def mean_mu(T, pk):
-            lvl = level_of(pk)
-            if lvl >= 0 and T < cooled_below:
-                return mu_ac[lvl], lvl
-            return _interp(ts, mu_map, T), STATE_MAP
-
         # is the band reachable at this pause? periodic steady state with the law at the target
-        mu_target, _ = mean_mu(lo, max(peak, lo))
+        mu_target, _ = mean_mu(lo, max(peak, lo), mu_map, mu_ac)
         rise = share * (i_surf * mu_target * v_op * impulse - (torque_per_mu * mu_target) ** 2 / two_k) / Cp
         steady = Ta + rise / (1.0 - qp)
         if plate < lo and steady < lo:
@@ -234,7 +235,7 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
                              f"{steady:.0f} degC); shorten the pause", file=programme.file, field=f"stages[{s}]")
         for k in range(stage.engagements):
             while plate < lo:  # warm-up slip with the mean law
-                mu, _ = mean_mu(plate, peak)
+                mu, _ = mean_mu(plate, peak, mu_map, mu_ac)
                 E = i_surf * mu * v_op * impulse - (torque_per_mu * mu) ** 2 / two_k  # Eq. (1)
                 plate += share * E / Cp
                 flywheel += (1.0 - share) * E / Cf
@@ -253,7 +254,7 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
                 flywheel = Ta + (flywheel - Ta) * math.exp(-w / tau_f)
                 clock += w
                 wait += w
-            mu, state = mean_mu(plate, max(peak, plate))
+            mu, state = mean_mu(plate, max(peak, plate), mu_map, mu_ac)
             mu += d0[k] + dg[k] * v_op
             E = i_surf * mu * v_op * impulse - (torque_per_mu * mu) ** 2 / two_k  # Eq. (1)
             out["speed"][j], out["time"][j], out["plate"][j], out["flywheel"][j] = stage.speed, clock, plate, flywheel
