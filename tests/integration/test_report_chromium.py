@@ -253,3 +253,9 @@ def test_partial_report_says_what_it_was_not_given(chromium, report_inputs, tmp_
     urls, messages, shot = load_page(chromium, path)
     assert _remote(urls, path) == [] and messages == []
     assert _ink_fraction(shot) > 0.05
+
+
+def test_setup_script_is_a_no_op_when_chromium_is_there(chromium):
+    script = Path(__file__).resolve().parents[2] / ".ci" / "setup-chromium"
+    done = subprocess.run(["bash", str(script)], check=False, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr

@@ -44,3 +44,38 @@ def test_page_has_no_script_and_no_remote_reference():
     assert "not computed: no vehicle file given &lt;x&gt;" in html
     assert "S &lt;1&gt;" in html and "T &amp; t" in html
     assert "(not computed)" in html  # the table of contents marks absent sections
+
+
+def test_a_whole_report_is_well_formed_html():
+    """Every non-void element closed in order (html.parser), ids unique, one section per key."""
+    from html.parser import HTMLParser
+
+    from judderlab.report.model import SECTION_KEYS, ReportData
+    from judderlab.report.sections import all_sections
+
+    void = {"meta", "link", "img", "br", "hr", "input"}
+
+    class Check(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.stack, self.ids, self.errors = [], [], []
+
+        def handle_starttag(self, tag, attrs):
+            d = dict(attrs)
+            if "id" in d:
+                self.ids.append(d["id"])
+            if tag not in void:
+                self.stack.append(tag)
+
+        def handle_endtag(self, tag):
+            if not self.stack or self.stack.pop() != tag:
+                self.errors.append(tag)
+
+    html = page("t", "s", all_sections(ReportData(bench_cases=[{
+        "material": "M", "condition": "60C", "speed_rpm": 500.0, "R_Nms": 0.2, "R_lin_Nms": 0.2,
+        "verdict": "judder-prone", "margin_Nms": -0.1, "law": "linear(mu0=0.43, gradient=-0.008)"}])))
+    p = Check()
+    p.feed(html)
+    assert p.errors == [] and p.stack == []
+    assert [i for i in p.ids if i in SECTION_KEYS] == list(SECTION_KEYS)
+    assert len(p.ids) == len(set(p.ids))
