@@ -5,7 +5,8 @@
 #                them, run the virtual judder bench at 500 rpm on every condition of the
 #                shipped and identified materials, launch the C180 with the worst and the best
 #                condition (F8 60C, F8 250C), synthesise and rate a measured launch campaign,
-#                map the bench's stability over damping and friction gradient,
+#                run a 600-engagement bench programme of F6 with clutch heating, map the
+#                bench's stability over damping and friction gradient,
 #                and write the HTML report (demo-output/report/report.html); the last line
 #                says where it is
 #   make bench   time the kernels (benchmarks/bench_kernel.py)
@@ -47,9 +48,10 @@ demo: venv
 	  --condition 60C --condition 250C --out demo-output/launch
 	$(VENV)/bin/judderlab vehicle-synth --launches 12 --out demo-output/campaign/c180_campaign.tdms --overwrite
 	$(VENV)/bin/judderlab rate demo-output/campaign/c180_campaign.tdms --out demo-output/rate
+	$(VENV)/bin/judderlab programme $(MATERIALS)/gregori2010_F6.toml --engagements 600 --out demo-output/programme
 	$(VENV)/bin/judderlab map --preset bench --x damping=0.01:0.4:12 --y slope=-0.02:0.02:12 --out demo-output/map
 	$(VENV)/bin/judderlab report demo-output/bench $(IDENTIFIED) demo-output/launch demo-output/rate \
-	  demo-output/map --out demo-output/report
+	  demo-output/programme demo-output/map --out demo-output/report
 	@echo "demo report: $(CURDIR)/demo-output/report/report.html"
 
 bench: venv
