@@ -22,13 +22,12 @@
 from __future__ import annotations
 
 import datetime as _dt
+from dataclasses import dataclass
 from pathlib import Path
 
 from judderlab.errors import InputFileError, ModelError
 
 __all__ = ["ReportOptions", "build_report", "gather", "write_report"]
-
-from dataclasses import dataclass
 
 
 @dataclass(frozen=True)
@@ -286,8 +285,7 @@ def _load_traces(data, trace_files):
     worst = max(finite, key=lambda c: c["R_Nms"])
     best = min(finite, key=lambda c: c["R_Nms"])
     chosen = []
-    for case in dict.fromkeys((id(worst), id(best))):
-        c = worst if case == id(worst) else best
+    for c in [worst] if best is worst else [worst, best]:
         key = (c["material"], c["condition"], float(c["speed_rpm"]))
         found = [t for t in data.bench_traces if (t.material, t.condition, t.speed_rpm) == key]
         if found:
