@@ -13,13 +13,14 @@ is missing (bench runs of given materials, identification of given records) and 
 Modules
 -------
 model      Section, ReportData and the input/trace records the sections read.
-inputs     classify and load the inputs (material files, dynamometer records, saved runs).
-compute    identification and bench runs the inputs call for.
+inputs     classify the inputs; read saved bench runs and their traces.
+loaders    saved programme, map, rate and launch directories; vehicle files and launches.
+build      gather (read + identify + bench + launch + stability margins), build_report, write_report.
 sections   one function per section, results -> Section.
 plots      the figures (matplotlib on the Agg canvas, never pyplot), as PNG bytes.
 html       page assembly, escaping, the stylesheet, data URIs.
 references the literature the laws and criteria come from.
-commands   ``judderlab report`` (registered on the CLI).
+commands   ``judderlab report`` (registered on the CLI); commands_impl does the work.
 """
 
 from __future__ import annotations
