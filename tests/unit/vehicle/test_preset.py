@@ -161,3 +161,10 @@ def test_c180_data_file_loads_like_any_vehicle_file(tmp_path):
     path = tmp_path / "copy.toml"
     path.write_text(text)
     assert load_vehicle(path) == c180()
+
+
+def test_example_vehicle_file_is_the_preset():
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[3] / "examples" / "c180_launch.toml"
+    assert load_vehicle(path).replace(name="c180") == c180()
