@@ -32,20 +32,29 @@ Predict clutch judder from friction laws.
 judderlab models a driveline as rotating inertias joined by shafts, dampers, gears and
 friction clutches, integrates it through the stick, slip and free modes of the clutches,
 and judges from the friction law mu(v) of a lining whether an engagement will judder,
-following Gregori (2010, MSc thesis, FEI / ZF Sachs). This release contains the
-drivetrain engine (`simulate`), the virtual judder bench (`bench`), synthetic
-wear-dynamometer records (`dyno-synth`) and friction identification from records
-(`identify`); the vehicle driveline, measured-launch analysis and reports are under way.
+following Gregori (2010, MSc thesis, FEI / ZF Sachs): friction identification from
+wear-dynamometer records (`dyno-synth`, `identify`), the virtual judder bench (`bench`,
+`programme`), the vehicle launch (`launch`, `modes`, `launch-mc`), measured launches
+(`vehicle-synth`, `rate`), stability analysis (`stability`, `map`) and the HTML report
+(`report`), all on one drivetrain engine (`simulate`).
+
+Exit status: 0 finished; 1 finished, but --fail-on-judder was given and a result is
+judder-prone or failed; 2 bad input (the message names the file, field or channel).
 
 \b
 Examples:
-  judderlab simulate examples/wear_dyno_engagement.toml --out result.csv
   judderlab simulate examples/wear_dyno_engagement.toml --out result.csv --json
-  judderlab simulate MODEL.toml --out result.csv --solver batch
-  judderlab bench --json
-  judderlab bench my_facing.toml --speed 200rpm --speed 500rpm --speed 800rpm --out bench-out
   judderlab dyno-synth --material M.toml --engagements 10 --out run.tdms
   judderlab identify run.tdms --out identified.toml --json
+  judderlab bench identified.toml --speed 200rpm --speed 500rpm --speed 800rpm --out bench-out
+  judderlab programme identified.toml --engagements 6000 --out programme-out
+  judderlab launch --preset c180 --law "linear(mu0=0.43, slope=-0.0015)" --out launch-out
+  judderlab modes --preset c180 --json
+  judderlab vehicle-synth --launches 30 --out campaign.tdms
+  judderlab rate campaign.tdms --out rate-out
+  judderlab stability --preset bench --law "linear(mu0=0.5, slope=-0.003)" --json
+  judderlab map --preset bench --x damping=0.01:0.4:50 --y slope=-0.02:0.02:50 --out map-out
+  judderlab report bench-out launch-out rate-out --out report-out
   judderlab --version
 """
 
