@@ -119,7 +119,7 @@ def scipy_port(v, sc, gradient, half_shaft_damping, *, method="RK45", rtol=1e-6,
     stop_event.terminal, stop_event.direction = True, -1
 
     t_end, dt = sc.t_end, sc.output_interval
-    grid = np.arange(int(round(t_end / dt)) + 1) * dt
+    grid = np.arange(round(t_end / dt) + 1) * dt
     y = np.zeros(10)
     y[5] = sc.engine.initial_speed
     t0, stuck, moving, lock = 0.0, False, False, None
@@ -143,7 +143,7 @@ def scipy_port(v, sc, gradient, half_shaft_damping, *, method="RK45", rtol=1e-6,
         y = sol.y[:, -1].copy()
         if sol.status != 1:
             break
-        kind = events[[k for k, te in enumerate(sol.t_events) if te.size][0]]
+        kind = events[next(k for k, te in enumerate(sol.t_events) if te.size)]
         if kind is start_event:
             moving = True
         elif kind is stop_event:
@@ -194,13 +194,14 @@ def main(argv=None):
     rng = np.random.default_rng(2010)
     picks = [(int(i), int(j)) for i, j in zip(rng.integers(0, gradients.size, args.scipy),
                                               rng.integers(0, dampings.size, args.scipy))]
-    settings = {"RK45 rtol=1e-6": dict(method="RK45", rtol=1e-6, atol=1e-9),
-                "DOP853 rtol=1e-9": dict(method="DOP853", rtol=1e-9, atol=1e-12)}
+    settings = {"RK45 rtol=1e-6": {"method": "RK45", "rtol": 1e-6, "atol": 1e-9},
+                "DOP853 rtol=1e-9": {"method": "DOP853", "rtol": 1e-9, "atol": 1e-12}}
     scipy_times, accuracy = {}, []
     for name, opts in settings.items():
         total = 0.0
         for i, j in picks:
-            dt_, res = _best(lambda: scipy_port(v, sc, gradients[i], dampings[j], **opts), args.repeat)
+            dt_, res = _best(lambda i=i, j=j, opts=opts: scipy_port(v, sc, gradients[i], dampings[j], **opts),
+                             args.repeat)
             total += dt_
             if name.startswith("DOP853"):
                 t, speed, acc, lock = res

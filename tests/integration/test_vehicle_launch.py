@@ -11,7 +11,12 @@ import pytest
 
 from judderlab.friction.laws import LinearFriction
 from judderlab.vehicle import c180
-from judderlab.vehicle.launch import LaunchCase, LaunchScenario, simulate_launch, simulate_launches
+from judderlab.vehicle.launch import (
+    LaunchCase,
+    LaunchScenario,
+    simulate_launch,
+    simulate_launches,
+)
 from judderlab.vehicle.modes import first_slipping_mode
 
 RISING = LinearFriction(0.43, 0.013)
@@ -156,3 +161,21 @@ def test_to_dict_has_the_cli_keys(launches):
     import json
 
     json.dumps(d)  # JSON-ready
+
+
+def test_tyre_compliance_and_idle_controller_launches():
+    """Other plant and engine models run through the same path: a compliant tyre (its own
+    topology, so its own batch) and an idle governor with a throttle ramp."""
+    from judderlab.vehicle.scenario import RPM, IdleController
+
+    v = c180()
+    soft = v.replace(tyre_stiffness=20000.0, tyre_damping=2.0)
+    rigid, tyre = simulate_launches(v, [LaunchCase(RISING), LaunchCase(RISING, vehicle=soft)])
+    assert rigid.ok and tyre.ok and tyre.lockup_time_s is not None
+    assert tyre.mode_hz < rigid.mode_hz  # the tyre adds compliance in series
+    assert tyre.judder.frequency_hz == pytest.approx(tyre.mode_hz, rel=0.05)
+    engine = IdleController(idle_speed=900 * RPM, gain=1.5, throttle_times=(0.0, 0.5), throttle_torques=(20.0, 95.0),
+                            initial_speed=1500 * RPM)
+    r = simulate_launch(v, RISING, LaunchScenario(engine=engine))
+    assert r.ok and r.lockup_time_s is not None and r.stick_count == 1
+    assert abs(r.energy_residual) < 1e-6

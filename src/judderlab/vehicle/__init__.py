@@ -20,9 +20,20 @@ from __future__ import annotations
 
 import importlib
 
-__all__ = ["JudderRating", "judder_index", "judder_note", "judder_rating", "VehicleParameters", "c180",
-           "load_vehicle", "vehicle_network", "simulate_launch", "simulate_launches", "LaunchScenario",
-           "LaunchResult"]
+__all__ = [
+    "JudderRating",
+    "LaunchResult",
+    "LaunchScenario",
+    "VehicleParameters",
+    "c180",
+    "judder_index",
+    "judder_note",
+    "judder_rating",
+    "load_vehicle",
+    "simulate_launch",
+    "simulate_launches",
+    "vehicle_network",
+]
 
 _WHERE = {
     "JudderRating": "rating", "judder_index": "rating", "judder_note": "rating", "judder_rating": "rating",

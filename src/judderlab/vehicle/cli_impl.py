@@ -21,7 +21,7 @@ from pathlib import Path
 
 from judderlab.errors import ModelError
 
-__all__ = ["run_launch_command", "run_modes_command", "resolve_vehicle"]
+__all__ = ["resolve_vehicle", "run_launch_command", "run_modes_command"]
 
 PRESETS = ("c180",)
 
@@ -63,7 +63,11 @@ def _cases(laws, material, conditions):
 
 def run_launch_command(vehicle_path, preset, laws, material, conditions, solver, as_json, out) -> int:
     """Run launches for the command line; returns the exit status (errors raise)."""
-    from judderlab.vehicle.launch import LaunchScenario, simulate_launch, simulate_launches
+    from judderlab.vehicle.launch import (
+        LaunchScenario,
+        simulate_launch,
+        simulate_launches,
+    )
 
     vehicle = resolve_vehicle(vehicle_path, preset)
     cases = _cases(laws, material, conditions)
@@ -190,7 +194,8 @@ def _write_outputs(results, records, out: Path, inputs, vehicle_path, preset, ma
         axes = r.plot()
         fig = axes[0].figure
         fig.tight_layout()
-        written.append(write_atomic(out / "plots" / f"{stem}.png", lambda tmp: fig.savefig(tmp, dpi=110, format="png")))
+        written.append(write_atomic(out / "plots" / f"{stem}.png",
+                                    lambda tmp, fig=fig: fig.savefig(tmp, dpi=110, format="png")))
         plt.close(fig)
     return written
 

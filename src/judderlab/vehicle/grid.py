@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["JudderGrid", "judder_onset_grid", "ACCEPTABLE_LIMIT_MS2"]
+__all__ = ["ACCEPTABLE_LIMIT_MS2", "JudderGrid", "judder_onset_grid"]
 
 
 def _acceptable_limit():
@@ -31,7 +31,7 @@ def _acceptable_limit():
     return (TABLE2_MAX[3] + TABLE2_MIN[4]) / 2.0
 
 
-ACCEPTABLE_LIMIT_MS2 = 1.45
+ACCEPTABLE_LIMIT_MS2 = _acceptable_limit()
 """Largest peak-to-peak acceleration rated acceptable (note 2.5) by Table 2. [m/s^2]"""
 
 
@@ -152,7 +152,12 @@ def judder_onset_grid(vehicle, gradients, dampings, *, mu0: float = 0.43, scenar
 
     from judderlab.drivetrain import simulate_batch, with_parameters
     from judderlab.friction.laws import LinearFriction
-    from judderlab.vehicle.launch import _OUTPUTS, SPEED_LIMIT, _phi_columns, launch_result
+    from judderlab.vehicle.launch import (
+        _OUTPUTS,
+        SPEED_LIMIT,
+        _phi_columns,
+        launch_result,
+    )
     from judderlab.vehicle.modes import first_slipping_mode
     from judderlab.vehicle.preset import vehicle_network
     from judderlab.vehicle.scenario import LaunchScenario

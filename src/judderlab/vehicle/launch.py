@@ -32,12 +32,13 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal, Sequence
+from typing import Literal
 
 import numpy as np
 
-from judderlab.vehicle.scenario import (  # noqa: F401  (re-exported: the launch's typed steps)
+from judderlab.vehicle.scenario import (
     ConstantTorque,
     IdleController,
     LaunchScenario,
@@ -45,8 +46,18 @@ from judderlab.vehicle.scenario import (  # noqa: F401  (re-exported: the launch
     PedalRelease,
 )
 
-__all__ = ["LaunchScenario", "LaunchCase", "LaunchResult", "simulate_launch", "simulate_launches",
-           "launch_result", "ConstantTorque", "IdleController", "PedalRelease", "ParkingBrake"]
+__all__ = [
+    "ConstantTorque",
+    "IdleController",
+    "LaunchCase",
+    "LaunchResult",
+    "LaunchScenario",
+    "ParkingBrake",
+    "PedalRelease",
+    "launch_result",
+    "simulate_launch",
+    "simulate_launches",
+]
 
 SPEED_LIMIT = 1000.0
 """A launch whose speeds pass this stops as ``diverged`` (about 9500 rpm, above any car
@@ -189,7 +200,7 @@ class LaunchResult:
             "mean_specific_power_W_cm2": self.mean_specific_power_W_cm2,
             "power_regime": self.power_regime,
             "final_vehicle_speed_m_s": float(self.series["vehicle_speed"][-1]) if len(self.t) else None,
-            "events": [dict(time=e.time, component=e.component, kind=e.kind, mode=e.mode) for e in self.events],
+            "events": [{"time": e.time, "component": e.component, "kind": e.kind, "mode": e.mode} for e in self.events],
             "metadata": self.metadata,
         }
 
@@ -240,8 +251,8 @@ def launch_result(sim, vehicle, law, network, *, mode_hz: float, label: str = ""
     mode_hz : float
         the first slipping mode, the judder band's centre. [Hz]
     """
-    from judderlab.identify.points import friction_power_regime
     from judderlab.friction.materials import describe_law
+    from judderlab.identify.points import friction_power_regime
     from judderlab.vehicle.judder_metrics import band_pass, judder_metrics
     from judderlab.vehicle.rating import judder_rating
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-__all__ = ["DrivelineMode", "driveline_modes", "first_slipping_mode", "MIN_OSCILLATION_HZ"]
+__all__ = ["MIN_OSCILLATION_HZ", "DrivelineMode", "driveline_modes", "first_slipping_mode"]
 
 MIN_OSCILLATION_HZ = 0.5
 """Modes whose damped frequency is below this are left out: the rigid-body rotation and,

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_launch", "plot_judder_grid"]
+__all__ = ["plot_judder_grid", "plot_launch"]
 
 _RPM = 60.0 / (2.0 * np.pi)
 
@@ -26,7 +26,7 @@ def plot_launch(result, axes=None):
     import matplotlib.pyplot as plt
 
     if axes is None:
-        fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+        _fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
     ax_w, ax_a = axes
     t = result.t
     ax_w.plot(t, result["engine_speed"] * _RPM, label="engine")

@@ -41,14 +41,14 @@ from pathlib import Path
 from judderlab.errors import ModelError
 
 __all__ = [
+    "GRAVITY",
     "VehicleParameters",
     "c180",
     "load_vehicle",
     "parse_vehicle",
-    "vehicle_network",
     "shaft_torsional_stiffness",
     "solid_disc_inertia",
-    "GRAVITY",
+    "vehicle_network",
 ]
 
 GRAVITY = 9.80665
@@ -326,7 +326,7 @@ class VehicleParameters:
         resistance, (m g sin(alpha) + c_rr m g cos(alpha)) r_w / (i_g i_f). [N*m]"""
         return (self.grade_torque + self.rolling_resistance_force * self.wheel_radius) / self.overall_ratio
 
-    def replace(self, **changes) -> "VehicleParameters":
+    def replace(self, **changes) -> VehicleParameters:
         """A copy with fields replaced (validated again)."""
         return replace(self, **changes)
 
@@ -370,7 +370,7 @@ def parse_vehicle(data: dict, *, file: str | PathLike[str] | None = None) -> Veh
             values[key] = raw
             continue
         x = to_si(raw, _DIMENSIONS[key], field=f"vehicle.{key}", file=file)
-        values[key] = int(round(x)) if key in _INTEGER and x == int(x) else x
+        values[key] = round(x) if key in _INTEGER and x == int(x) else x
     required = [f.name for f in fields(VehicleParameters) if f.default is MISSING and f.name not in values]
     if required:
         raise ModelError(f"missing key(s): {', '.join(required)}", file=file, field=f"vehicle.{required[0]}")
@@ -401,7 +401,7 @@ def c180() -> VehicleParameters:
     flywheel (8.16 kg, Ø307 mm), the pressure plate (0.036 kg m^2) and the disc
     (0.0054 kg m^2) (digest §8); every other value is an assumption documented, with its
     reasoning, in the data file ``judderlab/vehicle/data/c180.toml`` and docs/vehicle.md.
-    The first mode of the slipping driveline is 10.3 Hz, inside the 8-12 Hz band of
+    The first mode of the slipping driveline is 10.8 Hz, inside the 8-12 Hz band of
     passenger cars (Albers & Herbst).
     """
     ref = resources.files("judderlab.vehicle") / "data" / "c180.toml"
@@ -441,7 +441,15 @@ def vehicle_network(vehicle: VehicleParameters, law, scenario=None):
     until the parking brake is released (:class:`~judderlab.vehicle.scenario.LaunchScenario`).
     """
     from judderlab.drivetrain import (
-        Brake, Clutch, Constant, Damper, Gear, Inertia, Network, SpringDamper, TorqueSource,
+        Brake,
+        Clutch,
+        Constant,
+        Damper,
+        Gear,
+        Inertia,
+        Network,
+        SpringDamper,
+        TorqueSource,
     )
     from judderlab.friction.laws import LinearFriction
     from judderlab.vehicle.scenario import LaunchScenario

@@ -29,8 +29,15 @@ import numpy as np
 
 from judderlab.errors import ModelError
 
-__all__ = ["ConstantTorque", "IdleController", "PedalRelease", "ParkingBrake", "LaunchScenario",
-           "cushion_spring_force", "RPM"]
+__all__ = [
+    "RPM",
+    "ConstantTorque",
+    "IdleController",
+    "LaunchScenario",
+    "ParkingBrake",
+    "PedalRelease",
+    "cushion_spring_force",
+]
 
 RPM = 2.0 * math.pi / 60.0
 """1 rpm in rad/s."""
@@ -265,7 +272,7 @@ class LaunchScenario:
 
         v0 = vehicle.mean_radius * self.engine.initial_speed
         mu0 = float(np.asarray(law.mu(v0)))
-        times, forces = self.pedal.force_table(vehicle.clamp_load)
+        times, _forces = self.pedal.force_table(vehicle.clamp_load)
         grid = np.linspace(times[0], self.pedal.part_b_end, 400)
         capacity = vehicle.surfaces * vehicle.mean_radius * mu0 * evaluate(self.normal_force(vehicle), grid)
         enough = np.flatnonzero(capacity >= vehicle.hill_holding_torque)

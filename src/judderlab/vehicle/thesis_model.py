@@ -59,7 +59,15 @@ def gregori_network(p: GregoriParameters, law):
     Node names J1 ... J5; clutch ``clutch`` (a = J1, b = J2); springs ``K1``, ``K2``,
     ``K3``; dampers ``C1``, ``C3``, ``C4``; torque source ``T``.
     """
-    from judderlab.drivetrain import Clutch, Constant, Damper, Inertia, Network, SpringDamper, TorqueSource
+    from judderlab.drivetrain import (
+        Clutch,
+        Constant,
+        Damper,
+        Inertia,
+        Network,
+        SpringDamper,
+        TorqueSource,
+    )
 
     j1, j2, j3, j4, j5 = p.inertias
     k1, k2, k3 = p.stiffnesses

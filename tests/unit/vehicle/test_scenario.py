@@ -10,7 +10,12 @@ from judderlab.errors import ModelError
 from judderlab.friction.laws import LinearFriction
 from judderlab.vehicle import c180
 from judderlab.vehicle.scenario import (
-    RPM, IdleController, LaunchScenario, ParkingBrake, PedalRelease, cushion_spring_force,
+    RPM,
+    IdleController,
+    LaunchScenario,
+    ParkingBrake,
+    PedalRelease,
+    cushion_spring_force,
 )
 
 
@@ -75,8 +80,8 @@ def test_idle_controller_pulls_the_unloaded_engine_to_idle():
     np.testing.assert_allclose(res["engine.w"], expected, atol=1e-6)
 
 
-@pytest.mark.parametrize("kwargs", [dict(part_b_level=1.5), dict(part_a_level=0.5, part_b_level=0.3),
-                                    dict(part_c_start=0.1), dict(part_a_duration=0.0)])
+@pytest.mark.parametrize("kwargs", [{"part_b_level": 1.5}, {"part_a_level": 0.5, "part_b_level": 0.3},
+                                    {"part_c_start": 0.1}, {"part_a_duration": 0.0}])
 def test_pedal_release_rejects_bad_steps(kwargs):
     with pytest.raises(ModelError):
         PedalRelease(**kwargs)
