@@ -52,6 +52,8 @@ _TRACE_COLUMNS = ("disc.phi", "disc.w", "clutch.tau", "clutch.F_n", "clutch.v", 
 # run the law families the fused bench kernel covers on it (judderlab.bench.fast); False:
 # everything on the engine's generic batched kernel (the reference the tests compare with)
 _FUSED = True
+_BLOCK_BYTES = 2.5e8  # recorded bar angle per block of simulated members [bytes]
+_BLOCK_MIN = 4096  # members per block at least
 
 
 @dataclass(frozen=True)
@@ -406,20 +408,31 @@ def _run_bench(cases, parameters, protocol, escalation, damping, estimator, stra
     inline = (traces and strategy == "all-levels" and not fused
               and len(cases) * len(levels) * n_out * len(_TRACE_COLUMNS) <= 3e7)
 
+    # members simulated and evaluated together: the recorded bar angle of one block stays
+    # under ~250 MB (all of a call's members at the usual samplings; 1 ms sampling of
+    # 60,000 engagements would otherwise hold ~2 GB)
+    block = max(_BLOCK_MIN, int(_BLOCK_BYTES / (8.0 * n_out)))
+
     def run(members):
-        t0 = time.perf_counter()
-        sims = _simulate(members, cases, levels, parameters, protocol, force,
-                         outputs=_TRACE_COLUMNS if inline else ("disc.phi",), fused=fused, **sim_kw)
-        t1 = time.perf_counter()
-        ev = _evaluate(sims, parameters, protocol, estimator_threads=threads)
-        timing["simulation"] += t1 - t0
-        timing["estimation"] += time.perf_counter() - t1
+        for s in range(0, len(members), block):
+            part = members[s:s + block]
+            kw = dict(sim_kw)
+            if progress is not None and len(part) < len(members):
+                kw["progress"] = lambda done, total, s=s: progress(s + done, len(members))
+            t0 = time.perf_counter()
+            sims = _simulate(part, cases, levels, parameters, protocol, force,
+                             outputs=_TRACE_COLUMNS if inline else ("disc.phi",), fused=fused, **kw)
+            t1 = time.perf_counter()
+            ev = _evaluate(sims, parameters, protocol, estimator_threads=threads)
+            timing["simulation"] += t1 - t0
+            timing["estimation"] += time.perf_counter() - t1
+            kernel_batches.append(len({id(b) for b, _ in sims}))  # one per friction-law family
+            for j, (c, l) in enumerate(part):
+                outcome[c][l] = j, ev
+            if inline:
+                sim_of.update(zip(part, sims))
+            del sims
         batches.append(len(members))
-        kernel_batches.append(len({id(b) for b, _ in sims}))  # one per friction-law family
-        for j, (c, l) in enumerate(members):
-            outcome[c][l] = j, ev
-        if inline:
-            sim_of.update(zip(members, sims))
 
     kernel_batches: list = []
     sim_of: dict = {}

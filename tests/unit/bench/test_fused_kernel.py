@@ -190,3 +190,18 @@ def test_concurrent_calls_from_threads_give_the_serial_results():
         threaded = list(pool.map(lambda cases: [c.R for c in run_bench(cases, damping=0.231, traces=False).cases],
                                  groups))
     assert threaded == serial  # bit for bit: the same kernels on the same inputs
+
+
+def test_large_programmes_run_in_blocks_with_the_same_results(monkeypatch):
+    """Blocks bound the recorded angle's memory; members are independent, so R is unchanged."""
+    cases = [BenchCase("b", f"{g:+.4f}", LinearFriction(0.45, float(g))) for g in np.linspace(-0.01, 0.01, 9)]
+    whole = run_bench(cases, traces=False)
+    calls = []
+    monkeypatch.setattr(programme, "_BLOCK_MIN", 10)
+    monkeypatch.setattr(programme, "_BLOCK_BYTES", 1.0)
+    blocked = run_bench(cases, traces=False, progress=lambda done, total: calls.append((done, total)))
+    assert blocked.metadata["batches"] == whole.metadata["batches"] == [99]
+    assert blocked.metadata["kernel_batches"] == 10 and whole.metadata["kernel_batches"] == 1  # 99 = 9 x 10 + 9
+    assert [c.R for c in blocked.cases] == [c.R for c in whole.cases]  # bit for bit
+    assert [c.level for c in blocked.cases] == [c.level for c in whole.cases]
+    assert calls[-1] == (99, 99) and all(t == 99 for _, t in calls)
