@@ -22,6 +22,7 @@ applied to the DOP853 port's acceleration.
 Every time is the fastest of ``--repeat`` runs (shared VM).
 
 Run:  .venv/bin/python benchmarks/bench_vehicle.py [--gradients 16] [--dampings 16] [--scipy 6] [--repeat 2] [--json]
+      [--out DIR]  (writes the onset map grid.csv / grid.png)
 """
 
 from __future__ import annotations
@@ -179,6 +180,7 @@ def main(argv=None):
     ap.add_argument("--scipy", type=int, default=6, help="launches timed with the scipy port")
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--out", metavar="DIR", help="also write the grid as grid.csv and grid.png (the onset map)")
     args = ap.parse_args(argv)
 
     from judderlab.vehicle.grid import judder_onset_grid
@@ -224,6 +226,18 @@ def main(argv=None):
         "speedup": {k: s * n / t_kernel for k, s in scipy_times.items()},
         "accuracy": accuracy,
     }
+    if args.out:
+        from pathlib import Path
+
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from judderlab.atomic import write_atomic, write_text_atomic
+
+        out = Path(args.out)
+        write_text_atomic(out / "grid.csv", grid.to_csv_text())
+        fig = grid.plot().figure
+        write_atomic(out / "grid.png", lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
     if args.json:
         print(json.dumps(result, indent=2))
         return 0

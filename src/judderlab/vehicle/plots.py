@@ -74,6 +74,9 @@ def plot_judder_grid(grid, ax=None):
     if np.nanmax(zeta) > 0 > np.nanmin(zeta):
         cs = ax.contour(x, y, zeta, levels=[0.0], colors="k", linestyles="--", linewidths=1.0)
         ax.clabel(cs, fmt={0.0: "linear: first mode neutral"}, fontsize="small")
+    d = np.asarray(grid.dampings, dtype=float)
+    if d.size > 2 and d.min() > 0 and d.max() / d.min() > 10:
+        ax.set_yscale("log")
     ax.set_xlabel("friction gradient mu' [s/m]")
     ax.set_ylabel("half-shaft damping [N m s/rad]")
     ax.set_title(f"{grid.vehicle_name}: judder onset (mu0 = {grid.mu0:g})", fontsize="medium")

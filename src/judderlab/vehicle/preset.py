@@ -83,7 +83,7 @@ def solid_disc_inertia(mass, diameter):
     return mass * diameter**2 / 8.0
 
 
-# Field name -> (unit dimension for judderlab.units.to_si, minimum kind) for the file reader.
+# Field name -> unit dimension (judderlab.units.to_si) for the file reader.
 _DIMENSIONS = {
     "engine_inertia": "inertia",
     "flywheel_mass": "mass",
