@@ -67,7 +67,7 @@ def register(app: typer.Typer) -> None:
         Examples:
           judderlab launch --preset c180 --law "linear(mu0=0.43, slope=-0.0015)"
           judderlab launch --preset c180 --law "linear(mu0=0.43, slope=0.013)" --law "linear(mu0=0.43, slope=-0.0015)" --json
-          judderlab launch examples/c180_launch.toml --material src/judderlab/friction/data/gregori2010_F8.toml --condition 250C
+          judderlab launch examples/vehicles/c180_launch.toml --material src/judderlab/friction/data/gregori2010_F8.toml --condition 250C
           judderlab launch --preset c180 --law "linear(0.43, -0.0015)" --out launch-out
         """
         from judderlab.vehicle.cli_impl import run_launch_command
@@ -100,7 +100,7 @@ def register(app: typer.Typer) -> None:
         Examples:
           judderlab modes --preset c180
           judderlab modes --preset c180 --law "linear(mu0=0.43, slope=-0.0015)" --json
-          judderlab modes examples/c180_launch.toml
+          judderlab modes examples/vehicles/c180_launch.toml
         """
         from judderlab.vehicle.cli_impl import run_modes_command
 

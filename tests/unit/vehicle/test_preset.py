@@ -166,5 +166,5 @@ def test_c180_data_file_loads_like_any_vehicle_file(tmp_path):
 def test_example_vehicle_file_is_the_preset():
     from pathlib import Path
 
-    path = Path(__file__).resolve().parents[3] / "examples" / "c180_launch.toml"
+    path = Path(__file__).resolve().parents[3] / "examples" / "vehicles" / "c180_launch.toml"
     assert load_vehicle(path).replace(name="c180") == c180()
