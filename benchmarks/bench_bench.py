@@ -17,7 +17,8 @@ Three measurements, one run:
    angle the estimators fit sampled every 10 ms (11.7 samples per bar period; the fit's
    model is exact for a linear law, so the sampling changes R by round-off only - the
    run measures it against the 2 ms sampling), at dt = 2 ms sampled every 10 ms, and
-   (one run) at dt = 1 ms sampled every 2 ms, the setting of the earlier measurements.
+   at dt = 1 ms sampled every 2 ms, the setting of the earlier measurements, and (one run)
+   at run_bench's defaults, dt = 1 ms sampled every 1 ms.
    Accuracy: max |R - R_lin| over the batch, R_lin = -i F_n r_m^2 mu', and the largest
    change of R against the dt = 1 ms / 2 ms run (same draws).
 3. **Direct scipy port** of the same engagement: the bench's equation of motion written
@@ -173,7 +174,7 @@ def main(argv=None):
 
     matrix = default_matrix()
     n = args.engagements
-    R_ref, ref = programme(n, 1e-3, 2e-3, repeat=1)  # the earlier setting: the reference for R
+    R_ref, ref = programme(n, 1e-3, 2e-3, repeat=args.repeat)  # the earlier setting: the reference for R
     settings = [(1e-3, 1e-2), (2e-3, 1e-2)]
     runs = []
     for dt, oi in settings:
@@ -182,6 +183,9 @@ def main(argv=None):
         runs.append(rep)
     ref["max_abs_R_change_vs_1ms_2ms"] = 0.0
     runs.append(ref)
+    R, rep = programme(n, 1e-3, 1e-3, repeat=1)  # run_bench's default step and sampling
+    rep["max_abs_R_change_vs_1ms_2ms"] = float(np.nanmax(np.abs(R - R_ref)))
+    runs.append(rep)
     if args.generic:
         R, rep = programme(n, 1e-3, 1e-2, repeat=1, fused=False)
         rep["max_abs_R_change_vs_1ms_2ms"] = float(np.nanmax(np.abs(R - R_ref)))
