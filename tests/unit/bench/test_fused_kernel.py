@@ -205,3 +205,24 @@ def test_large_programmes_run_in_blocks_with_the_same_results(monkeypatch):
     assert [c.R for c in blocked.cases] == [c.R for c in whole.cases]  # bit for bit
     assert [c.level for c in blocked.cases] == [c.level for c in whole.cases]
     assert calls[-1] == (99, 99) and all(t == 99 for _, t in calls)
+
+
+def test_fused_path_takes_the_bench_parameters_and_protocol(monkeypatch):
+    """Non-default bench (inertia, stiffness, radius, surfaces, force) and protocol steps."""
+    from judderlab.bench import Open, Ramp, RingDown, Slip
+
+    params = BenchParameters(inertia=0.05, stiffness=140.0, mean_radius=0.09, surfaces=4, normal_force=1500.0)
+    protocol = EngagementProtocol((Ramp(0.25, force=1200.0), Slip(1.5, 0.12), Open(0.02), RingDown(1.6, 0.04)))
+    cases = [BenchCase("p", f"{g:+.3f}", LinearFriction(0.4, float(g)), 600 * RPM) for g in (-0.006, -0.001, 0.004)]
+    cases.append(BenchCase("p", "table", TableFriction((0.0, 3.0, 8.0), (0.45, 0.44, 0.43)), 600 * RPM))
+    kw = dict(parameters=params, protocol=protocol, traces=False, dt=1e-3, output_interval=2e-3)
+    fast = run_bench(cases, **kw)
+    monkeypatch.setattr(programme, "_FUSED", False)
+    slow = run_bench(cases, **kw)
+    for a, b in zip(fast.cases, slow.cases):
+        assert a.level == b.level and a.diverged == b.diverged and a.stuck == b.stuck
+        assert a.R == pytest.approx(b.R, abs=1e-9)  # round-off, as above
+        assert a.C_free == pytest.approx(b.C_free, abs=1e-9)
+    # and the physics: i F r_m^2 with this bench's numbers (the ramp's 1200 N)
+    lin = [c for c in fast.cases if c.condition != "table" and c.converged]
+    assert lin and all(abs(c.R - (-4 * 1200.0 * 0.09**2 * c.dmu_dv)) < 1e-4 for c in lin)
