@@ -14,7 +14,8 @@ linear least-squares (e, a, b) for them.
 Axis convention: x has shape (members, samples), the member first (one window per row);
 t (samples,) is shared. On uniformly sampled windows exp(-delta tau) cos/sin(omega tau)
 are advanced by a complex recurrence (one complex product per sample), else computed
-directly.
+directly. The pass over the samples accumulates the normal equations in scalars and lets
+the compiler fuse multiply-adds (``fastmath={"contract"}``, no reassociation).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from numba import njit, prange
 from judderlab.drivetrain._kernel import _jl_solve as _jl_solve_small  # small dense solve, shared
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", fastmath={"contract"})
 def _jl_basis_step(uniform, k, t, t0, zr, zi, qr, qi, delta, omega):
     """exp(-delta tau) (cos, sin)(omega tau) at sample k, and the recurrence's next (zr, zi)."""
     if uniform:
@@ -37,7 +38,7 @@ def _jl_basis_step(uniform, k, t, t0, zr, zi, qr, qi, delta, omega):
     return E * math.cos(omega * tau), E * math.sin(omega * tau), zr, zi
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath={"contract"})
 def _jl_pass(t, x, b, i0, i1, p, uniform, A, g, n_par):
     """Cost at p and, if n_par > 0, J^T J (n_par x n_par) and J^T r of member b.
 

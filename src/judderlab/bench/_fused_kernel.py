@@ -28,7 +28,9 @@ stage time), the members run in lockstep in chunks (the inner loop over the chun
 members vectorises), and the chunks run in parallel (``prange``). Nothing is recorded but
 the bar angle on the output grid inside the two measurement windows, the first stick
 before the opening, the run status and the failure time: what the damping estimators
-and the escalation need.
+and the escalation need. The RK4 passes let the compiler fuse multiply-adds
+(``fastmath={"contract"}``, no reassociation): the results equal the engine's to
+round-off (about 1e-13 rad on the angle), not bit for bit.
 
 Friction-law codes and parameter layouts are the engine's (:mod:`judderlab.friction.laws`):
 0 linear (mu0, gradient), 1 polynomial (n, c_0..c_{n-1}), 2 Stribeck (mu_c, mu_s, v_s,
@@ -92,7 +94,7 @@ def _jlb_mu(law, lp, n_lp, b, v):
     return y0 + (lp[k + n + 1, b] - y0) * (v - x0) / (lp[k + 1, b] - x0)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", fastmath={"contract"})
 def _jlb_acc(law, lp, n_lp, b, theta, w, Wm, sgn, moving, Fp, K, C, irm, rm, invJ):
     """Disc acceleration for a frozen clutch mode (sgn: slip direction, moving: not stuck)."""
     mu = _jlb_mu(law, lp, n_lp, b, rm * abs(w - Wm))
@@ -100,7 +102,7 @@ def _jlb_acc(law, lp, n_lp, b, theta, w, Wm, sgn, moving, Fp, K, C, irm, rm, inv
     return (tau - K * theta - C[b] * w) * invJ * moving
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath={"contract"})
 def _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit, theta, w, mode, dw0, flag):
     """One RK4 step of every member, linear law (branch-free: vectorises); returns the flags' sum.
 
@@ -143,7 +145,7 @@ def _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit
     return n_flag
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath={"contract"})
 def _jlb_rk4_law(dt, law, n_lp, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit, theta, w, mode, dw0,
                  flag):
     """As :func:`_jlb_rk4_linear` for any law code (polynomial, Stribeck, table)."""
