@@ -120,7 +120,9 @@ def test_energy_balance_closes(launches, law):
     balance = engine_work - grade_work - stored - clutch_loss - road_loss - damper_loss
     # the issue's 0.5 % of the engine work; the trapezoidal rule at 1 ms on the 10.8 Hz
     # judder errs by ~(2 pi f dt)^2 / 12 ~ 4e-4 of the oscillating terms, far inside it
-    assert abs(balance) < 0.005 * engine_work, (balance, engine_work)
+    # (the issue asks 0.5 %; here it closes to ~2e-6, so 1e-3 is the bound that still
+    # leaves the quadrature room at other steps while catching any missing term)
+    assert abs(balance) < 1e-3 * engine_work, (balance, engine_work)
     r = launches["rising" if law is RISING else "falling"]
     assert r.dissipated_energy_J == pytest.approx(clutch_loss, rel=0.005)
     assert abs(r.energy_residual) < 1e-6  # the engine's own bookkeeping: round-off

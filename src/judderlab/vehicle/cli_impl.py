@@ -28,16 +28,24 @@ PRESETS = ("c180",)
 
 def resolve_vehicle(path, preset):
     """The vehicle of a file or a preset name (default c180)."""
-    from judderlab.vehicle.preset import c180, load_vehicle
+    return resolve_launch(path, preset)[0]
+
+
+def resolve_launch(path, preset):
+    """(vehicle, scenario) of a file (scenario from its [launch] table, else the default)
+    or of a preset name (default c180, default scenario)."""
+    from judderlab.vehicle.preset import c180, load_launch
+    from judderlab.vehicle.scenario import LaunchScenario
 
     if path is not None and preset is not None:
         raise ModelError("give a vehicle file or --preset, not both", field="--preset")
     if path is not None:
-        return load_vehicle(path)
+        vehicle, scenario = load_launch(path)
+        return vehicle, scenario or LaunchScenario()
     name = (preset or "c180").strip().lower()
     if name not in PRESETS:
         raise ModelError(f"unknown vehicle preset {preset!r}; known: {', '.join(PRESETS)}", field="--preset")
-    return c180()
+    return c180(), LaunchScenario()
 
 
 def _cases(laws, material, conditions):
@@ -64,17 +72,15 @@ def _cases(laws, material, conditions):
 def run_launch_command(vehicle_path, preset, laws, material, conditions, solver, as_json, out) -> int:
     """Run launches for the command line; returns the exit status (errors raise)."""
     from judderlab.vehicle.launch import (
-        LaunchScenario,
         simulate_launch,
         simulate_launches,
     )
 
-    vehicle = resolve_vehicle(vehicle_path, preset)
+    vehicle, scenario = resolve_launch(vehicle_path, preset)
     cases = _cases(laws, material, conditions)
     inputs = [Path(p) for p in (vehicle_path, material) if p is not None]
     if out is not None:
         _check_out_dir(Path(out), inputs)
-    scenario = LaunchScenario()
     if solver == "reference":
         results = [simulate_launch(vehicle, c.law, scenario, solver="reference", label=c.label) for c in cases]
     else:
@@ -205,9 +211,9 @@ def run_modes_command(vehicle_path, preset, law_text, as_json) -> int:
     from judderlab.friction.materials import parse_law
     from judderlab.vehicle.modes import driveline_modes
 
-    vehicle = resolve_vehicle(vehicle_path, preset)
+    vehicle, scenario = resolve_launch(vehicle_path, preset)
     law = None if law_text is None else parse_law(law_text)
-    modes = driveline_modes(vehicle, law)
+    modes = driveline_modes(vehicle, law, scenario)
     if as_json:
         print(json.dumps([m.to_dict() for m in modes], indent=2))
         return 0

@@ -44,6 +44,7 @@ __all__ = [
     "GRAVITY",
     "VehicleParameters",
     "c180",
+    "load_launch",
     "load_vehicle",
     "parse_vehicle",
     "shaft_torsional_stiffness",
@@ -345,14 +346,15 @@ def parse_vehicle(data: dict, *, file: str | PathLike[str] | None = None) -> Veh
     The file has one table ``[vehicle]`` whose keys are the fields of
     :class:`VehicleParameters`; quantities are plain SI numbers or unit strings
     (``"0.0054 kg*m^2"``, ``"60 mm"``, ``"16 %"``). A ``[notes]`` table (field -> text,
-    the source or reasoning of each value) is allowed and kept out of the parameters.
-    Unknown keys are errors.
+    the source or reasoning of each value) is allowed and kept out of the parameters, and
+    so is a ``[launch]`` table (the scenario, read by :func:`load_launch`). Unknown keys
+    are errors.
     """
     from judderlab.units import to_si
 
-    unknown_top = sorted(set(data) - {"vehicle", "notes"})
+    unknown_top = sorted(set(data) - {"vehicle", "notes", "launch"})
     if unknown_top:
-        raise ModelError(f"unknown table(s) {unknown_top}; expected [vehicle] and optionally [notes]",
+        raise ModelError(f"unknown table(s) {unknown_top}; expected [vehicle] and optionally [notes], [launch]",
                          file=file, field=unknown_top[0])
     table = data.get("vehicle")
     if not isinstance(table, dict):
@@ -392,6 +394,22 @@ def load_vehicle(path: str | PathLike[str]) -> VehicleParameters:
     except tomllib.TOMLDecodeError as exc:
         raise ModelError(f"invalid TOML: {exc}", file=p) from None
     return parse_vehicle(data, file=p)
+
+
+def load_launch(path: str | PathLike[str]):
+    """(vehicle, scenario) of a vehicle file; scenario is None without a ``[launch]`` table
+    (see :func:`judderlab.vehicle.scenario.parse_scenario` for its keys)."""
+    from judderlab.vehicle.scenario import parse_scenario
+
+    p = Path(path)
+    vehicle = load_vehicle(p)
+    data = tomllib.loads(p.read_text(encoding="utf-8"))
+    table = data.get("launch")
+    if table is None:
+        return vehicle, None
+    if not isinstance(table, dict):
+        raise ModelError("expected a table [launch]", file=p, field="launch")
+    return vehicle, parse_scenario(table, file=p)
 
 
 def c180() -> VehicleParameters:

@@ -37,6 +37,7 @@ __all__ = [
     "ParkingBrake",
     "PedalRelease",
     "cushion_spring_force",
+    "parse_scenario",
 ]
 
 RPM = 2.0 * math.pi / 60.0
@@ -293,3 +294,70 @@ class LaunchScenario:
         if t_rel <= 0:
             return Table((0.0, self.parking_brake.duration), (rolling + hold, rolling))
         return Table((0.0, t_rel, t_rel + self.parking_brake.duration), (rolling + hold, rolling + hold, rolling))
+
+
+# --- the [launch] table of a vehicle file ---------------------------------------------------
+# key -> (dimension for judderlab.units.to_si, step, field of the step)
+_LAUNCH_KEYS = {
+    "engine_torque": ("torque", "engine", "torque"),
+    "engine_speed": ("angular_velocity", "engine", "initial_speed"),
+    "idle_speed": ("angular_velocity", "engine", "idle_speed"),
+    "governor_gain": ("rotational_damping", "engine", "gain"),
+    "throttle_times": ("time", "engine", "throttle_times"),
+    "throttle_torques": ("torque", "engine", "throttle_torques"),
+    "pedal_start": ("time", "pedal", "start"),
+    "part_a_duration": ("time", "pedal", "part_a_duration"),
+    "part_a_level": ("dimensionless", "pedal", "part_a_level"),
+    "part_b_duration": ("time", "pedal", "part_b_duration"),
+    "part_b_level": ("dimensionless", "pedal", "part_b_level"),
+    "part_c_start": ("time", "pedal", "part_c_start"),
+    "part_c_duration": ("time", "pedal", "part_c_duration"),
+    "cushion_exponent": ("dimensionless", "pedal", "cushion_exponent"),
+    "parking_brake_release": ("time", "parking_brake", "release"),
+    "t_end": ("time", "scenario", "t_end"),
+    "output_interval": ("time", "scenario", "output_interval"),
+}
+_IDLE_ONLY = {"idle_speed", "governor_gain", "throttle_times", "throttle_torques"}
+
+
+def parse_scenario(table: dict, *, file=None) -> LaunchScenario:
+    """A :class:`LaunchScenario` from the ``[launch]`` table of a vehicle file.
+
+    Keys (all optional; SI numbers or unit strings): ``engine_torque`` and
+    ``engine_speed`` (constant torque, the default engine), or ``idle_speed``,
+    ``governor_gain``, ``throttle_times``, ``throttle_torques`` (with ``engine_speed`` as
+    the initial speed) for an :class:`IdleController`; ``pedal_start``,
+    ``part_a_duration``, ``part_a_level``, ``part_b_duration``, ``part_b_level``,
+    ``part_c_start``, ``part_c_duration``, ``cushion_exponent``;
+    ``parking_brake_release``; ``t_end``, ``output_interval``. Unknown keys and values
+    the steps refuse are :class:`ModelError`s naming ``launch.<key>``.
+    """
+    from judderlab.units import to_si
+
+    unknown = sorted(set(table) - set(_LAUNCH_KEYS))
+    if unknown:
+        raise ModelError(f"unknown key; expected one of: {', '.join(sorted(_LAUNCH_KEYS))}", file=file,
+                         field=f"launch.{unknown[0]}")
+    idle = bool(_IDLE_ONLY & set(table))
+    if idle and "engine_torque" in table:
+        raise ModelError("engine_torque (constant torque) and the idle controller's keys exclude each other",
+                         file=file, field="launch.engine_torque")
+    parts: dict = {"engine": {}, "pedal": {}, "parking_brake": {}, "scenario": {}}
+    for key, raw in table.items():
+        dim, step, name = _LAUNCH_KEYS[key]
+        where = f"launch.{key}"
+        if name in ("throttle_times", "throttle_torques"):
+            if not isinstance(raw, list) or not raw:
+                raise ModelError("expected a non-empty list", file=file, field=where)
+            parts[step][name] = tuple(to_si(x, dim, field=where, file=file) for x in raw)
+        else:
+            parts[step][name] = to_si(raw, dim, field=where, file=file)
+    try:
+        engine = IdleController(**parts["engine"]) if idle else ConstantTorque(**parts["engine"])
+        pedal = PedalRelease(**parts["pedal"])
+        brake = ParkingBrake(**parts["parking_brake"])
+        return LaunchScenario(engine=engine, pedal=pedal, parking_brake=brake, **parts["scenario"])
+    except ModelError as exc:
+        owner = exc.field.split(".")[-1] if exc.field else ""
+        key = next((k for k, (_, _, n) in _LAUNCH_KEYS.items() if n == owner), None)
+        raise ModelError(exc.message, file=file, field=f"launch.{key}" if key else "launch") from None

@@ -11,6 +11,7 @@ from judderlab.friction.laws import LinearFriction
 from judderlab.vehicle import c180
 from judderlab.vehicle.scenario import (
     RPM,
+    ConstantTorque,
     IdleController,
     LaunchScenario,
     ParkingBrake,
@@ -85,3 +86,42 @@ def test_idle_controller_pulls_the_unloaded_engine_to_idle():
 def test_pedal_release_rejects_bad_steps(kwargs):
     with pytest.raises(ModelError):
         PedalRelease(**kwargs)
+
+
+def _vehicle_file(tmp_path, launch_table):
+    from importlib import resources
+
+    text = (resources.files("judderlab.vehicle") / "data" / "c180.toml").read_text()
+    path = tmp_path / "car.toml"
+    path.write_text(text + "\n[launch]\n" + launch_table)
+    return path
+
+
+def test_launch_table_of_a_vehicle_file(tmp_path):
+    from judderlab.vehicle.preset import load_launch
+
+    v, sc = load_launch(_vehicle_file(tmp_path, 'engine_torque = "100 N*m"\nengine_speed = "1800 rpm"\n'
+                                                'part_b_level = 0.4\nt_end = "2.5 s"\n'))
+    assert v == c180()
+    assert sc.engine == ConstantTorque(100.0, 1800 * RPM)
+    assert sc.pedal.part_b_level == 0.4 and sc.t_end == 2.5
+    _, idle = load_launch(_vehicle_file(tmp_path, 'idle_speed = "850 rpm"\ngovernor_gain = "2 N*m*s/rad"\n'
+                                                  'throttle_times = ["0 s", "0.5 s"]\n'
+                                                  'throttle_torques = ["10 N*m", "80 N*m"]\n'))
+    assert isinstance(idle.engine, IdleController) and idle.engine.throttle_torques == (10.0, 80.0)
+    assert idle.engine.initial_speed == pytest.approx(850 * RPM)
+
+
+@pytest.mark.parametrize("table, field", [
+    ('engine_torq = "90 N*m"\n', "launch.engine_torq"),
+    ('engine_speed = "90 N*m"\n', "launch.engine_speed"),
+    ('part_b_level = 1.5\n', "launch.part_b_level"),
+    ('engine_torque = "90 N*m"\nidle_speed = "800 rpm"\n', "launch.engine_torque"),
+])
+def test_launch_table_errors_name_the_key(tmp_path, table, field):
+    from judderlab.vehicle.preset import load_launch
+
+    path = _vehicle_file(tmp_path, table)
+    with pytest.raises(ModelError) as err:
+        load_launch(path)
+    assert err.value.field == field and str(path) in str(err.value)

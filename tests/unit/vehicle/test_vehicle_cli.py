@@ -78,3 +78,14 @@ def test_vehicle_file_and_preset_are_exclusive(tmp_path, capsys):
     assert main(["modes", str(path), "--preset", "c180"]) == 2
     assert "not both" in capsys.readouterr().err
     assert main(["modes", str(path), "--json"]) == 0
+
+
+def test_launch_reads_the_files_launch_table(tmp_path, capsys):
+    from importlib import resources
+
+    text = (resources.files("judderlab.vehicle") / "data" / "c180.toml").read_text()
+    path = tmp_path / "car.toml"
+    path.write_text(text + '\n[launch]\nengine_torque = "95 N*m"\nt_end = "3 s"\n')
+    (r,) = _json(capsys, ["launch", str(path), "--law", "linear(0.43, 0.013)", "--json"])
+    assert r["metadata"]["scenario"]["engine"]["torque"] == 95.0
+    assert r["metadata"]["t_end"] == 3.0
