@@ -51,6 +51,7 @@ __all__ = [
     "damping_sinusoid_fit",
     "damping_log_decrement_batch",
     "damping_sinusoid_fit_batch",
+    "damping_both_batch",
     "METHODS",
 ]
 
@@ -427,6 +428,20 @@ def _fit_verdict(p, cost, duration, J, min_cycles, noise_floor, amplitude_floor)
                 reason=reasons)
 
 
+def damping_both_batch(time, angles, inertia, *, window=None, min_cycles: float = 2.0,
+                       noise_floor: float = 1e-3, amplitude_floor: float = 1e-9, max_iterations: int = 100,
+                       threads: int | None = None) -> tuple[DampingEstimates, DampingEstimates]:
+    """Both estimators of the same windows: (log decrement, fit), the fit started from it.
+
+    Equal to :func:`damping_log_decrement_batch` and then :func:`damping_sinusoid_fit_batch`
+    with ``log_decrement=`` its result (same parameters), with the windows prepared once.
+    """
+    t, x, J, mask = _inputs(time, angles, inertia, window)
+    ld = _log_decrement(t, x, J, mask, None, min_cycles, noise_floor, amplitude_floor)
+    fit = _sinusoid_fit(t, x, J, mask, min_cycles, noise_floor, amplitude_floor, max_iterations, threads, ld)
+    return ld, fit
+
+
 def damping_sinusoid_fit_batch(time, angles, inertia, *, window=None, min_cycles: float = 2.0,
                                noise_floor: float = 1e-3, amplitude_floor: float = 1e-9,
                                max_iterations: int = 100, threads: int | None = None,
@@ -439,9 +454,15 @@ def damping_sinusoid_fit_batch(time, angles, inertia, *, window=None, min_cycles
     :func:`damping_log_decrement_batch`. ``log_decrement``: the log-decrement estimate of
     the same windows if already computed; its results are used as start values.
     """
+    t, x, J, mask = _inputs(time, angles, inertia, window)
+    return _sinusoid_fit(t, x, J, mask, min_cycles, noise_floor, amplitude_floor, max_iterations, threads,
+                         log_decrement)
+
+
+def _sinusoid_fit(t, x, J, mask, min_cycles, noise_floor, amplitude_floor, max_iterations, threads,
+                  log_decrement):
     from judderlab.bench._fitkernel import _jl_fit
 
-    t, x, J, mask = _inputs(time, angles, inertia, window)
     B, n = x.shape
     out = _empty("fit", B)
     delta0, omega0, short = _fit_start(t, x, mask, J, noise_floor, amplitude_floor, known=log_decrement)

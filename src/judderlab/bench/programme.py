@@ -29,7 +29,7 @@ from typing import Callable, Literal, Sequence
 
 import numpy as np
 
-from judderlab.bench.damping import damping_log_decrement_batch, damping_sinusoid_fit_batch
+from judderlab.bench.damping import damping_both_batch
 from judderlab.bench.escalation import DampingEscalation, engagement_diverged
 from judderlab.bench.preset import RPM, BenchParameters, bench_network
 from judderlab.bench.protocol import EngagementProtocol
@@ -271,12 +271,8 @@ def _evaluate(sims, parameters, protocol, *, estimator_threads=None):
         stuck = [None if not h else float(x) for h, x in zip(has_stick.tolist(), stick.tolist())]
         coupled = (np.full(ks.size, windows.coupled[0]), stop)
         free = (np.full(ks.size, windows.free[0]), free_stop)
-        ld_c = damping_log_decrement_batch(t_c, phi_c, J, window=coupled)
-        ld_f = damping_log_decrement_batch(t_f, phi_f, J, window=free)
-        fit_c = damping_sinusoid_fit_batch(t_c, phi_c, J, window=coupled, threads=estimator_threads,
-                                           log_decrement=ld_c)
-        fit_f = damping_sinusoid_fit_batch(t_f, phi_f, J, window=free, threads=estimator_threads,
-                                           log_decrement=ld_f)
+        ld_c, fit_c = damping_both_batch(t_c, phi_c, J, window=coupled, threads=estimator_threads)
+        ld_f, fit_f = damping_both_batch(t_f, phi_f, J, window=free, threads=estimator_threads)
         out.C_fit[js], out.C_ld[js], out.f_fit[js] = fit_c.damping, ld_c.damping, fit_c.frequency
         out.Cf_fit[js], out.Cf_ld[js], out.ff_fit[js] = fit_f.damping, ld_f.damping, fit_f.frequency
         out.coupled_stop[js] = stop

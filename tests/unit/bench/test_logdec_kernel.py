@@ -128,3 +128,18 @@ def test_compiled_log_decrement_equals_the_numpy_version(window_end, equilibrium
         assert got.reason[6] == _NOT_FOUND
     if window_end <= 0.12:  # about one bar period (8.5 Hz) or less: fewer than the 2 cycles needed
         assert not got.measurable.any()
+
+
+def test_both_estimators_at_once_equal_the_two_calls():
+    from judderlab.bench.damping import damping_both_batch, damping_sinusoid_fit_batch
+
+    t, x = _records(np.random.default_rng(6))
+    window = (np.full(len(x), 0.1), np.full(len(x), 1.9))
+    ld, fit = damping_both_batch(t, x, J, window=window)
+    ld1 = damping_log_decrement_batch(t, x, J, window=window)
+    fit1 = damping_sinusoid_fit_batch(t, x, J, window=window, log_decrement=ld1)
+    for a, b in ((ld, ld1), (fit, fit1)):
+        assert a.reason == b.reason
+        for key in ("damping", "frequency", "equilibrium", "amplitude", "cycles"):
+            np.testing.assert_array_equal(getattr(a, key), getattr(b, key))
+    assert fit.measurable[:6].all()
