@@ -56,6 +56,25 @@ def test_modal_frequency_matches_the_time_response(launches):
         assert r.judder.n_cycles >= 3
 
 
+def test_locked_mode_matches_the_ring_down_after_lockup(launches):
+    """After lock-up the lock-up shock rings in the locked driveline's first mode (the
+    car's shuffle, engine joined to the disc): its zero-crossing frequency against the
+    linear model's locked mode, within the same 5 %."""
+    from judderlab.vehicle.modes import driveline_modes
+
+    r = launches["rising"]
+    t, a = r.t, r["acceleration"]
+    after = t > r.lockup_time_s + 0.2  # past the shock itself
+    x = a[after] - np.polyval(np.polyfit(t[after], a[after], 1), t[after])
+    tt = t[after]
+    i = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))
+    crossings = tt[i] - x[i] * (tt[i + 1] - tt[i]) / (x[i + 1] - x[i])
+    assert crossings.size >= 5
+    f_time = (crossings.size - 1) / (crossings[-1] - crossings[0])
+    locked = next(m for m in driveline_modes(c180(), RISING) if m.phase == "locked")
+    assert f_time == pytest.approx(locked.frequency_hz, rel=0.05)
+
+
 def test_lockup_is_clean_without_judder(launches):
     r = launches["rising"]
     assert r.stick_count == 1
