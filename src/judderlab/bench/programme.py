@@ -37,7 +37,6 @@ from judderlab.bench.r_factor import (
     R_THRESHOLD,
     VERDICT_PRONE,
     VERDICT_UNKNOWN,
-    r_factor,
     verdict,
 )
 from judderlab.bench.result import BenchResult, CaseResult, EngagementTrace, LevelOutcome
