@@ -140,7 +140,9 @@ def simulate(
 
     if as_json:
         typer.echo(json.dumps(summary, indent=2, default=_json_default))
-        typer.echo(f"result written to {out}", err=True)  # keep stdout pure JSON
+        from judderlab.progress import info
+
+        info(f"result written to {out}")  # keep stdout pure JSON
     else:
         _print_summary_table(summary, title=f"{model.name} ({solver.value} solver)")
         typer.echo(f"result written to {out}")
@@ -182,6 +184,10 @@ def bench(
     out: Annotated[Path | None, typer.Option(
         "--out", "-o", metavar="DIR", show_default=False,
         help="Write per-case CSV/JSON, time traces and plots (thesis Figs. 51, 63/71) to DIR.")] = None,
+    fail_on_judder: Annotated[bool, typer.Option(
+        "--fail-on-judder",
+        help="Exit with status 1 when a case is not of low judder sensitivity (judder-prone, or not "
+             "measurable / diverged at the design limit); outputs are still written.")] = False,
 ) -> None:
     """Virtual judder bench: R factor per material, condition and speed, with damping escalation.
 
@@ -194,11 +200,14 @@ def bench(
       judderlab bench
       judderlab bench --condition 60C --speed 200rpm --speed 500rpm --speed 800rpm
       judderlab bench --law "linear(mu0=0.5, slope=-0.003)" --damping 0.066 --json
-      judderlab bench my_facing.toml --out bench-out
+      judderlab bench src/judderlab/friction/data/gregori2010_F8.toml --fail-on-judder --out bench-out
     """
     from judderlab.bench.cli_impl import run_bench_command
 
-    run_bench_command(materials, law, condition, speed, damping, as_json, out, estimator=estimator.value)
+    status = run_bench_command(materials, law, condition, speed, damping, as_json, out, estimator=estimator.value,
+                               fail_on_judder=fail_on_judder, command=_command_line())
+    if status:
+        raise typer.Exit(status)
 
 
 class FitModel(str, enum.Enum):
@@ -328,6 +337,60 @@ def _same_file(a: Path, b: Path) -> bool:
         return os.path.samefile(a, b)  # hard links
     except OSError:
         return False
+
+
+def _command_line() -> str:
+    """The running subcommand's call rebuilt from its parsed parameters, for run.json.
+
+    Not ``sys.argv``: that is the caller's when the CLI runs in-process (tests, the
+    report). Only parameters given on the command line (or from the environment) are
+    written, in declaration order: ``judderlab bench F8.toml --speed 500rpm --json``.
+    Empty outside a command.
+    """
+    import importlib
+    import shlex
+
+    click_globals = importlib.import_module(_click_exceptions.__name__.rsplit(".", 1)[0] + ".globals")
+    ctx = click_globals.get_current_context(silent=True)
+    if ctx is None:
+        return ""
+    arguments: list[str] = []
+    options: list[str] = []
+    for param in ctx.command.params:
+        source = ctx.get_parameter_source(param.name)
+        if source is None or source.name in ("DEFAULT", "DEFAULT_MAP"):
+            continue
+        value = ctx.params.get(param.name)
+        values = list(value) if isinstance(value, (list, tuple)) else [value]
+        words = [str(getattr(v, "value", v)) for v in values if v is not None]
+        if param.param_type_name == "argument":
+            arguments += words
+        elif getattr(param, "is_flag", False) and not getattr(param, "count", False):
+            names = param.opts if value else getattr(param, "secondary_opts", [])
+            options += names[:1]
+        else:
+            name = max(param.opts, key=len)  # the long name
+            for word in words:
+                options += [name, word]
+    return shlex.join(["judderlab", ctx.info_name or ctx.command.name or "", *arguments, *options])
+
+
+def _fail_status(fail_on_judder: bool, reason: str | None) -> int:
+    """Exit status of a finished command: 1 (with ``reason`` on stderr) under --fail-on-judder."""
+    if fail_on_judder and reason:
+        print(f"{reason} (--fail-on-judder)", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _done(message: str, as_json: bool) -> None:
+    """A "written to ..." line: on stdout with a table, else on stderr unless --quiet (stdout stays JSON)."""
+    if as_json:
+        from judderlab.progress import info
+
+        info(message)
+    else:
+        print(message)
 
 
 def _json_default(value: Any) -> Any:

@@ -31,8 +31,13 @@ from judderlab.errors import ModelError
 __all__ = ["run_bench_command", "case_file_stem"]
 
 
-def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out, estimator="fit") -> int:
-    """Run the bench for the command line; returns the exit status (errors raise)."""
+def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out, estimator="fit", *,
+                      fail_on_judder=False, command="") -> int:
+    """Run the bench for the command line; returns the exit status (errors raise).
+
+    0, or 1 with ``fail_on_judder`` when a case is not of low judder sensitivity
+    (judder-prone, or not measurable / diverged at the design limit).
+    """
     from judderlab.bench.preset import RPM
     from judderlab.bench.programme import BenchCase, cases_from_materials, run_bench
     from judderlab.friction.materials import load_material, parse_law, shipped_materials
@@ -79,12 +84,23 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
         _report_omitted(omitted, sys.stdout)
     if out is not None:
         written = _write_outputs(result, Path(out), inputs)
-        written.append(_write_run_info(Path(out), mats, materials, laws, conditions, speed_values, fixed, estimator))
-        print(f"results written to {out} ({len(written)} files)", file=sys.stderr if as_json else sys.stdout)
-    return 0
+        written.append(_write_run_info(Path(out), mats, materials, laws, conditions, speed_values, fixed, estimator,
+                                       command))
+        from judderlab.cli import _done
+
+        _done(f"results written to {out} ({len(written)} files)", as_json)
+    from judderlab.bench.r_factor import VERDICT_LOW, VERDICT_PRONE
+    from judderlab.cli import _fail_status
+
+    prone = sum(c.verdict == VERDICT_PRONE for c in result.cases)
+    other = sum(c.verdict != VERDICT_PRONE and (c.verdict != VERDICT_LOW or c.diverged) for c in result.cases)
+    parts = [f"{prone} judder-prone"] * bool(prone) + [f"{other} not measurable or diverged"] * bool(other)
+    reason = f"{' and '.join(parts)} of {len(result.cases)} cases" if parts else None
+    return _fail_status(fail_on_judder, reason)
 
 
-def _write_run_info(out: Path, mats, material_paths, laws, conditions, speeds, damping, estimator) -> Path:
+def _write_run_info(out: Path, mats, material_paths, laws, conditions, speeds, damping, estimator,
+                    command="") -> Path:
     """run.json: the version and the inputs that made the results (files with SHA-256)."""
     import hashlib
 
@@ -94,7 +110,8 @@ def _write_run_info(out: Path, mats, material_paths, laws, conditions, speeds, d
     files = [{"path": str(p), "sha256": hashlib.sha256(Path(p).read_bytes()).hexdigest()} for p in material_paths]
     info = {
         "judderlab": __version__,
-        "command": "judderlab bench",
+        "command": "judderlab bench",  # the report recognises the run directory by this
+        "command_line": command or "judderlab bench",
         "material_files": files,
         "materials": [m.name for m in mats],
         "laws": list(laws),
