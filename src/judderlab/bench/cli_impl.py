@@ -94,9 +94,10 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
 
     prone = sum(c.verdict == VERDICT_PRONE for c in result.cases)
     other = sum(c.verdict != VERDICT_PRONE and (c.verdict != VERDICT_LOW or c.diverged) for c in result.cases)
-    parts = [f"{prone} judder-prone"] * bool(prone) + [f"{other} not measurable or diverged"] * bool(other)
-    reason = f"{' and '.join(parts)} of {len(result.cases)} cases" if parts else None
-    return _fail_status(fail_on_judder, reason)
+    n = len(result.cases)
+    parts = ([f"{prone} of {n} cases judder-prone"] * bool(prone)
+             + [f"{other} of {n} cases not measurable or diverged"] * bool(other))
+    return _fail_status(fail_on_judder, "; ".join(parts) or None)
 
 
 def _write_run_info(out: Path, mats, material_paths, laws, conditions, speeds, damping, estimator,

@@ -16,7 +16,6 @@ import hashlib
 import json
 import math
 import re
-import sys
 from pathlib import Path
 
 from judderlab.errors import ModelError
@@ -69,8 +68,13 @@ def _cases(laws, material, conditions):
     return cases
 
 
-def run_launch_command(vehicle_path, preset, laws, material, conditions, solver, as_json, out) -> int:
-    """Run launches for the command line; returns the exit status (errors raise)."""
+def run_launch_command(vehicle_path, preset, laws, material, conditions, solver, as_json, out, *,
+                       fail_on_judder=False, command="") -> int:
+    """Run launches for the command line; returns the exit status (errors raise).
+
+    0, or 1 with ``fail_on_judder`` when a launch's status is not ``ok`` or its Table 2
+    verdict is not ``acceptable``.
+    """
     from judderlab.vehicle.launch import (
         simulate_launch,
         simulate_launches,
@@ -81,11 +85,16 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
     inputs = [Path(p) for p in (vehicle_path, material) if p is not None]
     if out is not None:
         _check_out_dir(Path(out), inputs)
-    if solver == "reference":
-        results = [simulate_launch(vehicle, c.law, scenario, solver="reference", label=c.label) for c in cases]
-    else:
-        from judderlab.progress import progress_callback
+    from judderlab.progress import progress_callback
 
+    if solver == "reference":
+        results = []
+        with progress_callback("simulating launches") as progress:
+            for k, c in enumerate(cases):
+                results.append(simulate_launch(vehicle, c.law, scenario, solver="reference", label=c.label))
+                if progress is not None:
+                    progress(k + 1, len(cases))
+    else:
         with progress_callback("simulating launches") as progress:
             results = simulate_launches(vehicle, cases, scenario, progress=progress)
     records = [r.to_dict() for r in results]
@@ -95,9 +104,18 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
         _print_table(results, vehicle)
     if out is not None:
         written = _write_outputs(results, records, Path(out), inputs, vehicle_path, preset, material, laws,
-                                 conditions, solver, scenario)
-        print(f"results written to {out} ({len(written)} files)", file=sys.stderr if as_json else sys.stdout)
-    return 0
+                                 conditions, solver, scenario, command)
+        from judderlab.cli import _done
+
+        _done(f"results written to {out} ({len(written)} files)", as_json)
+    from judderlab.cli import _fail_status
+
+    failed = sum(r.status != "ok" for r in results)
+    unacceptable = sum(r.status == "ok" and (r.rating is None or r.rating.verdict != "acceptable") for r in results)
+    n = len(results)
+    parts = ([f"{failed} of {n} launches did not finish"] * bool(failed)
+             + [f"{unacceptable} of {n} launches not rated acceptable"] * bool(unacceptable))
+    return _fail_status(fail_on_judder, "; ".join(parts) or None)
 
 
 def _json_default(value):
@@ -163,7 +181,7 @@ def _sha256(path) -> str:
 
 
 def _write_outputs(results, records, out: Path, inputs, vehicle_path, preset, material, laws, conditions,
-                   solver, scenario) -> list:
+                   solver, scenario, command="") -> list:
     from judderlab import __version__
     from judderlab.atomic import write_atomic, write_text_atomic
     from judderlab.vehicle.launch import _scenario_meta
@@ -183,7 +201,8 @@ def _write_outputs(results, records, out: Path, inputs, vehicle_path, preset, ma
     written = [write_text_atomic(out / "launches.json", json.dumps(records, indent=2, default=_json_default) + "\n")]
     info = {
         "judderlab": __version__,
-        "command": "judderlab launch",
+        "command": "judderlab launch",  # the report recognises the run directory by this
+        "command_line": command or "judderlab launch",
         "vehicle_file": None if vehicle_path is None else {"path": str(vehicle_path), "sha256": _sha256(vehicle_path)},
         "preset": None if vehicle_path is not None else (preset or "c180"),
         "material_file": None if material is None else {"path": str(material), "sha256": _sha256(material)},

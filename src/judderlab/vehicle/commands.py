@@ -53,6 +53,10 @@ def register(app: typer.Typer) -> None:
             "--out", "-o", metavar="DIR", show_default=False,
             help="Write the time series (CSV), launches.json, run.json (version, inputs) and the "
                  "speed/acceleration plots (thesis Figs. 74-76) to DIR.")] = None,
+        fail_on_judder: Annotated[bool, typer.Option(
+            "--fail-on-judder",
+            help="Exit with status 1 when a launch did not finish (status not ok) or is not rated "
+                 "acceptable (Table 2); outputs are still written.")] = False,
     ) -> None:
         """Simulate a hill start and rate its judder (thesis §5.5, ch. 7; Table 2).
 
@@ -68,11 +72,15 @@ def register(app: typer.Typer) -> None:
           judderlab launch --preset c180 --law "linear(mu0=0.43, slope=-0.0015)"
           judderlab launch --preset c180 --law "linear(mu0=0.43, slope=0.013)" --law "linear(mu0=0.43, slope=-0.0015)" --json
           judderlab launch examples/vehicles/c180_launch.toml --material src/judderlab/friction/data/gregori2010_F8.toml --condition 250C
-          judderlab launch --preset c180 --law "linear(0.43, -0.0015)" --out launch-out
+          judderlab launch --preset c180 --law "linear(0.43, -0.0015)" --fail-on-judder --out launch-out
         """
+        from judderlab.cli import _command_line
         from judderlab.vehicle.cli_impl import run_launch_command
 
-        run_launch_command(vehicle, preset, law, material, condition, solver.value, as_json, out)
+        status = run_launch_command(vehicle, preset, law, material, condition, solver.value, as_json, out,
+                                    fail_on_judder=fail_on_judder, command=_command_line())
+        if status:
+            raise typer.Exit(status)
 
     @app.command()
     def modes(
