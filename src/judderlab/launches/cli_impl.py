@@ -17,7 +17,12 @@ def _fmt(x, digits=2):
 
 
 def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, cooling_pause, cooling_drop,
-                     as_json, out) -> int:
+                     as_json, out, *, fail_on_judder=False, command="") -> int:
+    """Rate the recordings for the command line; returns the exit status (errors raise).
+
+    0, or 1 with ``fail_on_judder`` when a rated launch is not ``acceptable`` (Table 2).
+    ``command`` is the call recorded in launches.json.
+    """
     from judderlab.launches.analysis import DEFAULT_CALIBRATION, AnalysisSettings
     from judderlab.launches.campaign import rate_recording, write_outputs
     from judderlab.launches.channels import load_channel_map
@@ -46,8 +51,15 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
         out = Path(out)
         if out.exists() and not out.is_dir():
             raise ModelError(f"{out} exists and is not a directory", field="--out")
-    rated = [rate_recording(p, channels or None, units or None, gear_ratio=gear_ratio, settings=settings)
-             for p in recordings]
+    from judderlab.progress import progress_callback
+
+    rated = []
+    with progress_callback("rating recordings") as progress:
+        for k, p in enumerate(recordings):
+            rated.append(rate_recording(p, channels or None, units or None, gear_ratio=gear_ratio,
+                                        settings=settings))
+            if progress is not None:
+                progress(k + 1, len(recordings))
     rows = [row for r in rated for row in r.to_records()]
     if as_json:
         print(json.dumps(rows, indent=2))
@@ -60,14 +72,21 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
             from judderlab.launches.campaign import sha256_of
 
             extra = {"channel_map": {"path": str(channel_map), "sha256": sha256_of(channel_map)}}
-        written = write_outputs(rated, out, inputs=inputs, command="judderlab " + " ".join(sys.argv[1:]),
+        written = write_outputs(rated, out, inputs=inputs, command=command or "judderlab rate",
                                 extra_inputs=extra)
-        print(f"results written to {out} ({len(written)} files)", file=sys.stderr if as_json else sys.stdout)
+        from judderlab.cli import _done
+
+        _done(f"results written to {out} ({len(written)} files)", as_json)
     for r in rated:
         for x in r.launches:
             if x.problem:
                 print(f"{r.file}: launch {x.number}: {x.problem}", file=sys.stderr)
-    return 0
+    from judderlab.cli import _fail_status
+
+    rated_launches = [x for r in rated for x in r.launches if x.rated]
+    bad = sum(x.verdict != "acceptable" for x in rated_launches)
+    return _fail_status(fail_on_judder, f"{bad} of {len(rated_launches)} rated launches not acceptable (Table 2)"
+                        if bad else None)
 
 
 def _print_table(rated):
@@ -109,11 +128,19 @@ def run_vehicle_synth_command(out, material, launches, after_cooling, first_temp
     if after_cooling >= launches:
         raise ModelError(f"--after-cooling ({after_cooling}) must be below --launches ({launches})",
                          field="--after-cooling")
-    truth, written = synthesise_campaign_files(
-        Path(out), material=material, n_launches=launches, after_cooling=after_cooling, first_temp_c=first_temp,
-        last_temp_c=last_temp, calibration=calibration, model=model, seed=seed, overwrite=overwrite)
+    from judderlab.progress import progress_callback
+
+    with progress_callback("simulating launches") as progress:
+        truth, written = synthesise_campaign_files(
+            Path(out), material=material, n_launches=launches, after_cooling=after_cooling, first_temp_c=first_temp,
+            last_temp_c=last_temp, calibration=calibration, model=model, seed=seed, overwrite=overwrite,
+            progress=progress)
     if as_json:
         print(json.dumps(truth, indent=2))
     else:
         print(f"{len(truth)} launches written to {out}; truth in " + ", ".join(str(p) for p in written[1:]))
+    if as_json:
+        from judderlab.progress import info
+
+        info(f"{len(truth)} launches written to {out}; truth in " + ", ".join(str(p) for p in written[1:]))
     return 0

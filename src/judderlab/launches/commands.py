@@ -49,6 +49,10 @@ def register(app: typer.Typer) -> None:
         out: Annotated[Path | None, typer.Option(
             "--out", "-o", metavar="DIR", show_default=False,
             help="Write launches.csv, launches.json (version, inputs with SHA-256) and plots to DIR.")] = None,
+        fail_on_judder: Annotated[bool, typer.Option(
+            "--fail-on-judder",
+            help="Exit with status 1 when a rated launch is not acceptable (Table 2: borderline or "
+                 "not acceptable); outputs are still written.")] = False,
     ) -> None:
         """Rate the launches in vehicle recordings: judder amplitude, frequency, temperature, Table 2.
 
@@ -66,11 +70,16 @@ def register(app: typer.Typer) -> None:
           judderlab rate day1.mf4 day2.mf4 --channel-map c180.toml --json
           judderlab rate run.csv --calibration 2.1 --gear-ratio 1.0 --out rate-out
           judderlab vehicle-synth --launches 30 --out campaign.tdms && judderlab rate campaign.tdms
+          judderlab rate campaign.tdms --fail-on-judder --out rate-out
         """
+        from judderlab.cli import _command_line
         from judderlab.launches.cli_impl import run_rate_command
 
-        run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, cooling_pause, cooling_drop,
-                         as_json, out)
+        status = run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, cooling_pause,
+                                  cooling_drop, as_json, out, fail_on_judder=fail_on_judder,
+                                  command=_command_line())
+        if status:
+            raise typer.Exit(status)
 
     @app.command("vehicle-synth")
     def vehicle_synth(

@@ -81,7 +81,8 @@ def _default_material():
 
 def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int = 1, first_temp_c: float = 60.0,
                      last_temp_c: float = 140.0, cooled_temp_c: float = 40.0, calibration: float = 2.25,
-                     vehicle=None, scenario=None, sensors: SensorSettings | None = None, seed: int = 0):
+                     vehicle=None, scenario=None, sensors: SensorSettings | None = None, seed: int = 0,
+                     progress=None):
     """Simulate a heating campaign with the vehicle model; ``(Record, truth rows)``.
 
     Parameters
@@ -99,6 +100,8 @@ def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int 
     scenario : LaunchScenario, optional
     sensors : SensorSettings, optional
     seed : int
+    progress : callable, optional
+        ``progress(done, total)`` over the launches (a progress bar).
 
     Returns
     -------
@@ -129,7 +132,7 @@ def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int 
         warnings.simplefilter("ignore")  # clamped temperatures are reported per launch in the truth
         laws, labels, clamped = fmap.laws_at(face, applies)
     results = simulate_launches(vehicle, [LaunchCase(law, label=f"launch{k + 1}") for k, law in enumerate(laws)],
-                                scenario)
+                                scenario, progress=progress)
 
     dt = scenario.output_interval
     fs = 1.0 / dt
@@ -242,7 +245,7 @@ def _truth_csv(rows) -> str:
 
 def synthesise_campaign_files(out: Path, *, material=None, n_launches: int = 30, after_cooling: int = 1,
                               first_temp_c: float = 60.0, last_temp_c: float = 140.0, calibration: float = 2.25,
-                              model: str = "vehicle", seed: int = 0, overwrite: bool = False):
+                              model: str = "vehicle", seed: int = 0, overwrite: bool = False, progress=None):
     """Write a synthetic campaign recording and its truth; ``(truth rows, written paths)``.
 
     Raises
@@ -278,7 +281,7 @@ def synthesise_campaign_files(out: Path, *, material=None, n_launches: int = 30,
         inputs = {"material": {"name": mat.name, "path": fspath(path), "sha256": sha256_of(path)}}
         record, truth = vehicle_campaign(mat, n_launches=n_launches, after_cooling=after_cooling,
                                          first_temp_c=first_temp_c, last_temp_c=last_temp_c,
-                                         calibration=calibration, seed=seed)
+                                         calibration=calibration, seed=seed, progress=progress)
         description = "C180 launch model (judderlab.vehicle.launch.simulate_launches)"
     else:
         from judderlab.launches.synth import heating_campaign, synthetic_launch_record
