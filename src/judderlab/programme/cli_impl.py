@@ -14,7 +14,11 @@ __all__ = ["run_launch_mc_command", "run_programme_command"]
 
 
 def run_programme_command(material_path, programme_path, engagements, seed, scheduler, workers, chunk_size, out,
-                          as_json) -> int:
+                          as_json, *, fail_on_judder=False, command="") -> int:
+    """Run the programme for the command line; returns the exit status (errors raise).
+
+    0, or 1 with ``fail_on_judder`` when a stage has judder-prone engagements.
+    """
     from judderlab.friction.materials import load_material
     from judderlab.friction.thermal_map import ExtrapolationWarning
     from judderlab.programme.file import default_programme, load_programme
@@ -41,7 +45,8 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
     notes = [str(w.message) for w in caught if issubclass(w.category, ExtrapolationWarning)]
     result.metadata["inputs"] = [{"path": str(p), "sha256": hashlib.sha256(p.read_bytes()).hexdigest()}
                                  for p in inputs]
-    result.metadata["command"] = "judderlab programme"
+    result.metadata["command"] = "judderlab programme"  # the report recognises the run directory by this
+    result.metadata["command_line"] = command or "judderlab programme"
     result.metadata["warnings"] = notes
     stream = sys.stderr if as_json else sys.stdout
     if as_json:
@@ -53,9 +58,16 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
     if out is not None:
         written = result.write(out, inputs=inputs)
         m = result.metadata
-        print(f"results written to {out} ({len(written)} files; chunks: {m['chunks_computed']} computed, "
-              f"{m['chunks_reused']} reused)", file=stream)
-    return 0
+        from judderlab.cli import _done
+
+        _done(f"results written to {out} ({len(written)} files; chunks: {m['chunks_computed']} computed, "
+              f"{m['chunks_reused']} reused)", as_json)
+    from judderlab.cli import _fail_status
+
+    prone = [s for s in result.stages if s.judder_prone > 0]
+    return _fail_status(fail_on_judder, f"{len(prone)} of {len(result.stages)} stages with judder-prone engagements "
+                        f"({sum(s.judder_prone for s in prone):,} of {sum(s.engagements for s in result.stages):,} "
+                        "engagements)" if prone else None)
 
 
 def _print_table(result):
@@ -83,7 +95,12 @@ def _print_table(result):
 
 
 def run_launch_mc_command(material_path, condition, law_text, launches, seed, scheduler, workers, chunk_size, out,
-                          as_json, temperature=None) -> int:
+                          as_json, temperature=None, *, fail_on_judder=False, command="") -> int:
+    """Run the launch Monte Carlo for the command line; returns the exit status (errors raise).
+
+    0, or 1 with ``fail_on_judder`` when rated launches lie above the acceptable band
+    (Table 2 note 2.5).
+    """
     from judderlab.friction.materials import load_material, parse_law
     from judderlab.programme.montecarlo import vehicle_monte_carlo
     from judderlab.progress import progress_callback
@@ -125,6 +142,7 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
         result = vehicle_monte_carlo(law, launches, seed=seed, chunk_size=chunk_size, scheduler=scheduler,
                                      workers=workers, out=out, progress=progress)
     result.metadata["command"] = "judderlab launch-mc"
+    result.metadata["command_line"] = command or "judderlab launch-mc"
     result.metadata["inputs"] = [{"path": str(p), "sha256": hashlib.sha256(p.read_bytes()).hexdigest()}
                                  for p in inputs]
     result.metadata["condition"] = condition
@@ -143,8 +161,14 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
         written = [write_text_atomic(out / "bands.json", json.dumps(summary, indent=2) + "\n"),
                    write_text_atomic(out / "run.json", json.dumps(summary["metadata"], indent=2) + "\n"),
                    write_text_atomic(out / "launches.csv", _launch_csv(result))]
-        print(f"results written to {out} ({len(written)} files)", file=stream)
-    return 0
+        from judderlab.cli import _done
+
+        _done(f"results written to {out} ({len(written)} files)", as_json)
+    from judderlab.cli import _fail_status
+
+    band = next(b for b in result.bands if b["note"] == 2.5)  # the top of the acceptable notes 1-2.5
+    return _fail_status(fail_on_judder, f"{band['above']} of {result.metadata['rated']} rated launches above the "
+                        f"acceptable band (Table 2 note 2.5, {band['max_ms2']:g} m/s^2)" if band["above"] else None)
 
 
 def _launch_csv(result):

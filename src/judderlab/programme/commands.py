@@ -43,6 +43,10 @@ def register(app: typer.Typer) -> None:
                  "a repeated or interrupted run resumes from the chunks there.")] = None,
         as_json: Annotated[bool, typer.Option(
             "--json", help="Print the metadata and one record per stage as JSON on stdout.")] = False,
+        fail_on_judder: Annotated[bool, typer.Option(
+            "--fail-on-judder",
+            help="Exit with status 1 when a stage has judder-prone engagements (R >= 0.10 Nms); "
+                 "outputs are still written.")] = False,
     ) -> None:
         """Bench programme as a digital twin: thousands of engagements with clutch heating.
 
@@ -59,11 +63,15 @@ def register(app: typer.Typer) -> None:
           judderlab programme F6.toml --programme my_programme.toml --out prog-out
           judderlab programme F6.toml --workers 2 --out prog-out
           judderlab programme F6.toml --scheduler tcp://127.0.0.1:8786
+          judderlab programme src/judderlab/friction/data/gregori2010_F8.toml -n 60 --fail-on-judder
         """
+        from judderlab.cli import _command_line
         from judderlab.programme.cli_impl import run_programme_command
 
-        run_programme_command(material, programme_file, engagements, seed, scheduler, workers, chunk_size, out,
-                              as_json)
+        status = run_programme_command(material, programme_file, engagements, seed, scheduler, workers, chunk_size,
+                                       out, as_json, fail_on_judder=fail_on_judder, command=_command_line())
+        if status:
+            raise typer.Exit(status)
 
     @app.command("launch-mc")
     def launch_mc(
@@ -93,6 +101,10 @@ def register(app: typer.Typer) -> None:
             "--out", "-o", metavar="DIR", show_default=False,
             help="Write bands.json, launches.csv, run.json and the finished chunks (resumable) to DIR.")] = None,
         as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
+        fail_on_judder: Annotated[bool, typer.Option(
+            "--fail-on-judder",
+            help="Exit with status 1 when a share of the rated launches is above the acceptable band "
+                 "(Table 2 note 2.5); outputs are still written.")] = False,
     ) -> None:
         """Monte Carlo of C180 launches: share of launches above each Table 2 band.
 
@@ -106,8 +118,13 @@ def register(app: typer.Typer) -> None:
           judderlab launch-mc src/judderlab/friction/data/gregori2010_F9.toml --condition after-cooling-250C --json
           judderlab launch-mc src/judderlab/friction/data/gregori2010_F8.toml --temperature 100degC
           judderlab launch-mc --law "linear(mu0=0.43, slope=0.013)" -n 2000 --workers 2 --out mc-out
+          judderlab launch-mc --law "linear(mu0=0.43, slope=-0.0015)" -n 20 --fail-on-judder
         """
+        from judderlab.cli import _command_line
         from judderlab.programme.cli_impl import run_launch_mc_command
 
-        run_launch_mc_command(material, condition, law, launches, seed, scheduler, workers, chunk_size, out, as_json,
-                              temperature=temperature)
+        status = run_launch_mc_command(material, condition, law, launches, seed, scheduler, workers, chunk_size, out,
+                                       as_json, temperature=temperature, fail_on_judder=fail_on_judder,
+                                       command=_command_line())
+        if status:
+            raise typer.Exit(status)
