@@ -63,6 +63,8 @@ def register(app: typer.Typer) -> None:
             "--time", metavar="SECONDS", show_default=False,
             help="Linearise at this time (default: when every clamp load is at its maximum).")] = None,
         as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
+        fail_on_judder: Annotated[bool, typer.Option(
+            "--fail-on-judder", help="Exit with status 1 when the stability margin is negative.")] = False,
     ) -> None:
         """Critical friction gradient, stability margin and modes of a slipping clutch.
 
@@ -78,6 +80,7 @@ def register(app: typer.Typer) -> None:
           judderlab stability --preset bench --law "linear(mu0=0.5, slope=-0.003)" --json
           judderlab stability --preset c180 --law "linear(mu0=0.43, slope=0.013)"
           judderlab stability examples/wear_dyno_engagement.toml --json
+          judderlab stability --preset bench --law "linear(mu0=0.5, slope=-0.02)" --fail-on-judder
         """
         from judderlab import __version__
         from judderlab.analysis.stability import critical_slope
@@ -92,8 +95,14 @@ def register(app: typer.Typer) -> None:
         record = {"judderlab": __version__, "source": source, "law": law, **res.to_dict()}
         if as_json:
             typer.echo(json.dumps(record, indent=2, default=_json_default))
-            return
-        _print_stability(res, source)
+        else:
+            _print_stability(res, source)
+        from judderlab.cli import _fail_status
+
+        status = _fail_status(fail_on_judder, f"stability margin {res.margin:.4g} N m s/rad < 0 (self-excited)"
+                              if res.margin is not None and res.margin < 0 else None)
+        if status:
+            raise typer.Exit(status)
 
     @app.command("map")
     def map_command(
@@ -144,7 +153,10 @@ def register(app: typer.Typer) -> None:
             raise ModelError(f"{out} exists and is not a directory", field="--out")
         p = map_preset(preset.value, law_obj)
         xa, ya = parse_axis(x, p.axes, "--x"), parse_axis(y, p.axes, "--y")
-        result = parameter_map(p, xa, ya, linear=not no_linear)
+        from judderlab.progress import progress_callback
+
+        with progress_callback("map: simulating grid points") as progress:
+            result = parameter_map(p, xa, ya, linear=not no_linear, progress=progress)
         result.metadata["law"] = law
         summary = result.summary()
         if out is not None:
@@ -167,10 +179,10 @@ def register(app: typer.Typer) -> None:
             from judderlab.cli import _print_summary_table
 
             _print_summary_table(summary, title=f"judder map, preset {preset.value}")
-        if out is not None and as_json:
-            typer.echo(f"map written to {out}", err=True)
-        elif out is not None:
-            typer.echo(f"map written to {out}")
+        if out is not None:
+            from judderlab.cli import _done
+
+            _done(f"map written to {out}", as_json)
 
 
 def _print_stability(res, source):
