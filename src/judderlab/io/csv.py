@@ -25,6 +25,7 @@ converted; the file is read in blocks of rows, so :func:`iter_chunks` holds one 
 from __future__ import annotations
 
 import csv as _csv
+import io
 import itertools
 import re
 from collections.abc import Iterable, Iterator, Mapping
@@ -139,24 +140,61 @@ class _CsvSource(Source):
     def raw_blocks(self, block_rows):
         numeric = [c for c in self.channels if ALL_CHANNELS[c].dimension is not None]
         text = [c for c in self.channels if ALL_CHANNELS[c].dimension is None]
+        separators = len(self.names) - 1
+        chunk_chars = max(1 << 16, 48 * block_rows)  # about block_rows rows of numbers
         with open(self.file, encoding="utf-8-sig", newline="") as fh:
-            lines = iter(fh)
             for _ in range(self.data_start):
-                next(lines, None)
+                fh.readline()
             line_no = self.data_start
+            carry = ""
             while True:
-                block = [ln for ln in itertools.islice(lines, block_rows)]
-                if not block:
+                data = fh.read(chunk_chars)
+                if data:
+                    data = carry + data
+                    cut = data.rfind("\n")
+                    if cut < 0:
+                        carry = data
+                        continue
+                    joined, carry = data[:cut + 1], data[cut + 1:]
+                elif carry:
+                    joined, carry = carry, ""  # a last line without its newline
+                else:
                     return
-                numbers = range(line_no + 1, line_no + 1 + len(block))
-                line_no += len(block)
+                rows = joined.count("\n") + (not joined.endswith("\n"))
+                numbers = range(line_no + 1, line_no + 1 + rows)
+                line_no += rows
+                # Fast path: a block of plain rows (no comment, no quote, as many delimiters
+                # as rows times the header's; blank rows are caught by the row count) parses
+                # in one call on the text; anything else, or a value loadtxt refuses, goes
+                # through the line-aware path below.
+                if ("#" not in joined and '"' not in joined
+                        and joined.count(self.delimiter) == separators * rows):
+                    try:
+                        yield self._parse_text(joined, numeric, text, rows)
+                        continue
+                    except ValueError:
+                        pass
+                block = joined.splitlines(keepends=True)
                 kept = [(k, ln) for k, ln in zip(numbers, block)
                         if ln.strip() and not ln.lstrip().startswith("#")]
                 if not kept:
                     continue
-                if len(kept) < len(block):
-                    numbers, block = [k for k, _ in kept], [ln for _, ln in kept]
+                numbers, block = [k for k, _ in kept], [ln for _, ln in kept]
                 yield self._parse(block, numbers, numeric, text)
+
+    def _parse_text(self, joined, numeric, text, rows):
+        """One loadtxt call over a block of plain rows (raises ValueError on any doubt).
+
+        Every column is parsed (loadtxt then insists that all rows have the same number of
+        fields) and the block must hold ``rows`` rows of the header's width; blocks with a
+        text channel, or any non-numeric column, take the line-aware path.
+        """
+        if text:
+            raise ValueError("text channel")
+        values = np.loadtxt(io.StringIO(joined), delimiter=self.delimiter, dtype=np.float64, ndmin=2)
+        if values.shape != (rows, len(self.names)):
+            raise ValueError("blank lines or a row of another width in the block")
+        return {c: values[:, self.index[c]] for c in numeric}
 
     def _parse(self, lines, numbers, numeric, text):
         separators = len(self.names) - 1

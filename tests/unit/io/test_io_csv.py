@@ -241,3 +241,28 @@ def test_chunk_seconds_must_be_positive(tmp_path, record):
     path = write_csv(tmp_path / "run.csv", record)
     with pytest.raises(ValueError, match="chunk_seconds must be positive"):
         csvio.iter_chunks(path, chunk_seconds=0)
+
+
+def test_rows_of_other_widths_are_refused_even_when_their_delimiters_add_up(tmp_path):
+    # one short and one long row in the same block: the block's delimiter count equals
+    # rows x (header width - 1), so only a per-row check can see them (the fast path's
+    # whole-block parse must not accept it)
+    text = "time,motor_speed,disc_speed,torque\n0,1,1,1\n0.1,1,1\n0.2,1,1,1,7\n"
+    path = write_text(tmp_path / "run.csv", text)
+    with pytest.raises(InputFileError, match="line 3 has 3 fields, the header has 4"):
+        read_csv(path)
+
+
+def test_large_plain_file_reads_the_same_as_the_careful_path(tmp_path):
+    # the fast path (one loadtxt per block) against the line-aware path, forced by a
+    # comment line in the block: equal to the last bit
+    n = 20_000
+    t = np.arange(n) * 1e-3
+    rows = "".join(f"{a:.3f},{np.sin(a):.9g},{np.cos(a):.9g},{a * a:.9g}\n" for a in t)
+    plain = write_text(tmp_path / "plain.csv", "time,motor_speed,disc_speed,torque\n" + rows)
+    commented = write_text(tmp_path / "commented.csv", "time,motor_speed,disc_speed,torque\n"
+                           + rows.replace("\n", "\n# c\n", 1).replace("\n5.000,", "\n# x\n5.000,"))
+    a, _ = read_csv(plain)
+    b, _ = read_csv(commented)
+    for name in ("time", "motor_speed", "disc_speed", "torque"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
