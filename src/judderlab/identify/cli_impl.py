@@ -289,13 +289,15 @@ def _condition_name(label: str, file) -> str:
     return name
 
 
-def identify_records(paths, options: IdentifyOptions | None = None) -> IdentifyResult:
+def identify_records(paths, options: IdentifyOptions | None = None, *, progress=None) -> IdentifyResult:
     """Identify mu(v) per condition from one or more records (module docstring).
 
     Parameters
     ----------
     paths : sequence of path  records (.csv, .tdms, .mf4).
     options : IdentifyOptions, optional
+    progress : callable, optional  ``progress(done, total)`` over the records read, then the
+        conditions bootstrapped (a progress bar).
 
     Returns
     -------
@@ -362,9 +364,13 @@ def identify_records(paths, options: IdentifyOptions | None = None) -> IdentifyR
         files.append({"path": str(path), "format": fmt, "sha256": _sha256(path),
                       "n_engagements": len(engs), "n_incomplete": len(ana.segmentation.incomplete),
                       "grouping": grouping.rule})
+        if progress is not None:
+            progress(i + 1, len(paths) + len(pooled))
 
     conditions = []
-    for name, members in pooled.items():
+    for done, (name, members) in enumerate(pooled.items(), start=len(files) + 1):
+        if progress is not None:
+            progress(done, len(files) + len(pooled))
         pts = [p for _, p in members]
         if len(pts) < 2:
             skipped.append(f"condition {name}: only {len(pts)} complete engagement(s); needs 2 for the "
@@ -459,12 +465,14 @@ def run_identify_command(records, out, channel_map=None, as_json=False, *, name=
         raise ModelError(f"expected auto, linear or polynomial, got {model!r}", field="--model")
     overrides = {"model": model, "seed": seed}
     options = load_channel_map(channel_map, **overrides) if channel_map else IdentifyOptions(**overrides)
-    result = identify_records(records, options)
+    from judderlab.progress import progress_callback
+
+    with progress_callback("identify: records, then bootstrap per condition") as progress:
+        result = identify_records(records, options, progress=progress)
     from judderlab.friction.materials import write_material
 
     write_material(out, result.material(name or out.stem), result.provenance(), overwrite=True,
                    header="Written by `judderlab identify` from wear-dynamometer records; see [provenance].")
-    stream = sys.stderr if as_json else sys.stdout
     if as_json:
         print(json.dumps(result.to_records(), indent=2))
     else:
@@ -472,8 +480,10 @@ def run_identify_command(records, out, channel_map=None, as_json=False, *, name=
     written = write_reports(result, out, records, overwrite=overwrite)
     for msg in result.skipped:
         print(f"note: {msg}", file=sys.stderr)
-    print(f"material written to {out}", file=stream)
-    print(f"per-engagement table and mu(v) plot written to {', '.join(str(w) for w in written)}", file=stream)
+    from judderlab.cli import _done
+
+    _done(f"material written to {out}", as_json)
+    _done(f"per-engagement table and mu(v) plot written to {', '.join(str(w) for w in written)}", as_json)
     return 0
 
 
@@ -503,8 +513,10 @@ SYNTH_DEFAULTS = {"torque_noise": 0.02, "speed_resolution": 0.1 * 2.0 * math.pi 
 
 
 def synthesize_material_record(material, conditions=None, n_engagements: int = 10, *, seed: int = 0,
-                               sample_rate: float = 50.0, gap: float = 5.0):
+                               sample_rate: float = 50.0, gap: float = 5.0, progress=None):
     """One record of ``n_engagements`` per condition of ``material``, conditions in file order.
+
+    ``progress(done, total)``, if given, is called after each condition (a progress bar).
 
     Returns
     -------
@@ -530,6 +542,8 @@ def synthesize_material_record(material, conditions=None, n_engagements: int = 1
         truths[name] = rec
         parts.append((t0 + rec.time, rec, name))
         t0 = t0 + rec.time[-1] + gap
+        if progress is not None:
+            progress(len(parts), len(names))
     cat = lambda attr: np.concatenate([getattr(r, attr) for _, r, _ in parts])  # noqa: E731
     record = Record(time=np.concatenate([t for t, _, _ in parts]), motor_speed=cat("motor_speed"),
                     disc_speed=cat("disc_speed"), torque=cat("torque"), normal_force=cat("normal_force"),
@@ -557,7 +571,11 @@ def run_dyno_synth_command(material_path, conditions, n_engagements, out, seed=0
     material = load_material(material_path)
     for c in conditions or ():
         material.condition(c)  # ModelError naming the known ones
-    record, truths = synthesize_material_record(material, conditions, n_engagements, seed=seed)
+    from judderlab.progress import progress_callback
+
+    with progress_callback("dyno-synth: conditions") as progress:
+        record, truths = synthesize_material_record(material, conditions, n_engagements, seed=seed,
+                                                    progress=progress)
     try:
         write(out, record, overwrite=True)
     except ImportError as exc:
@@ -571,7 +589,9 @@ def run_dyno_synth_command(material_path, conditions, n_engagements, out, seed=0
     else:
         for n, s in summary["conditions"].items():
             print(f"{n}: {s['n_engagements']} engagements, {s['law']}")
-        print(f"record written to {out} ({len(record)} samples, {summary['duration']:.0f} s)")
+    from judderlab.cli import _done
+
+    _done(f"record written to {out} ({len(record)} samples, {summary['duration']:.0f} s)", as_json)
     return 0
 
 
