@@ -67,4 +67,6 @@ def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json
         info(f"report written to {path}")  # stdout stays pure JSON
     else:
         print(f"report written to {path}")
-    return 1 if (fail_on_judder and bad) else 0
+    from judderlab.cli import _fail_status
+
+    return _fail_status(fail_on_judder, f"{len(bad)} judder-prone or failed result(s) in the report" if bad else None)
