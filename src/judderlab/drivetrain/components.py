@@ -10,7 +10,9 @@ node ``b`` [N*m]; node ``a`` receives ``-tau``. A brake is a clutch with ``a = g
 so its ``w_rel`` is the braked node's speed.
 
 Clutch modes follow Modelica.Mechanics.Rotational.Components.Clutch: +1 forward slip
-(w_rel > 0), 0 stuck, -1 backward slip, 2 free (normal force <= 0).
+(w_rel > 0), 0 stuck, -1 backward slip, 2 free (normal force <= 0). A clutch with a
+dynamic friction law (LuGre, Dahl) has no stuck mode: it reports +1 while w_rel >= 0,
+-1 while w_rel < 0, and 2 when free.
 """
 
 from __future__ import annotations
@@ -125,8 +127,17 @@ class Clutch:
     ----------
     normal_force : Signal
         clamp load F_n(t). [N]
-    friction : FrictionLaw
-        mu(v) with v in [m/s].
+    friction : FrictionLaw, LuGreFriction or DahlFriction
+        a static law mu(v) with v in [m/s], or a dynamic law of
+        :mod:`judderlab.friction.dynamic` in its friction-coefficient form (forces per
+        unit normal force): LuGre mu = sigma0 z + sigma1 dz/dt + sigma2 v with the
+        bristle deflection z [m] at the mean radius and v = r_m w_rel [m/s] signed
+        (sigma0 [1/m], sigma1, sigma2 [s/m], coulomb, static [-]); Dahl's state is mu.
+        A dynamic clutch has no stick mode: its state (one extra ODE state) carries
+        stiction, its torque on b is -surfaces * F_n(t) * r_m * mu(z, v) at all times
+        while F_n > 0, ``peak`` is not used, and the state is reset to zero when the
+        clutch opens (F_n <= 0: unloaded bristles) and held there while it is open.
+        Networks with a dynamic clutch run on the reference integrator only (Radau).
     mean_radius : float
         r_m [m]; see :func:`mean_radius_uniform_wear` for facing radii.
     surfaces : int
@@ -150,7 +161,8 @@ class Clutch:
 
 @dataclass(frozen=True)
 class Brake:
-    """A clutch from ``node`` to ground (w_rel = w_node); same parameters as :class:`Clutch`."""
+    """A clutch from ``node`` to ground (w_rel = w_node); same parameters as :class:`Clutch`,
+    including dynamic friction laws (LuGre, Dahl)."""
 
     name: str
     node: str

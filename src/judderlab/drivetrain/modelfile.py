@@ -385,13 +385,56 @@ class _TableLaw(_Spec):
         return laws.TableFriction(tuple(self.speeds), tuple(self.mu_values))
 
 
+def _per_metre(value: Any) -> float:
+    """A plain number > 0 in SI units 1/m (bristle or Dahl stiffness per unit normal force)."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0:
+        return float(value)
+    raise _invalid(f"expected a plain number > 0 in SI units 1/m, got {value!r}")
+
+
+_PerMetre = Annotated[float, BeforeValidator(_per_metre)]
+
+
+class _LuGreLaw(_Spec):
+    """LuGre (Eq. 3.11) in friction-coefficient form: forces per unit normal force."""
+
+    law: Literal["lugre"]
+    sigma0: _PerMetre
+    sigma1: _quantity("friction_gradient", ge=0) = 0.0
+    sigma2: _quantity("friction_gradient", ge=0) = 0.0
+    coulomb: _quantity("dimensionless", gt=0)
+    static: _quantity("dimensionless", gt=0)
+    stribeck_velocity: _quantity("linear_velocity", gt=0)
+
+    def build(self):
+        from judderlab.friction.dynamic import LuGreFriction
+
+        return LuGreFriction(self.sigma0, self.sigma1, self.sigma2, self.coulomb, self.static,
+                             self.stribeck_velocity)
+
+
+class _DahlLaw(_Spec):
+    """Dahl (Eq. 3.9) in friction-coefficient form: its state is mu."""
+
+    law: Literal["dahl"]
+    stiffness: _PerMetre
+    coulomb: _quantity("dimensionless", gt=0)
+    exponent: _quantity("dimensionless", ge=1) = 1.0
+
+    def build(self):
+        from judderlab.friction.dynamic import DahlFriction
+
+        return DahlFriction(self.stiffness, self.coulomb, self.exponent)
+
+
 def _coulomb(mu: float) -> laws.LinearFriction:
     return laws.LinearFriction(mu, 0.0)
 
 
 _Friction = _tagged("law", "friction law",
                     {"linear": _LinearLaw, "polynomial": _PolynomialLaw,
-                     "stribeck": _StribeckLaw, "table": _TableLaw},
+                     "stribeck": _StribeckLaw, "table": _TableLaw,
+                     "lugre": _LuGreLaw, "dahl": _DahlLaw},
                     build=True, number=_coulomb, number_type=_Dimensionless)
 
 

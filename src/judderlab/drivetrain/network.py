@@ -29,6 +29,7 @@ from judderlab.drivetrain.components import (
     TorqueSource,
 )
 from judderlab.errors import ModelError
+from judderlab.friction.dynamic import is_dynamic
 
 __all__ = ["Network", "Compiled", "compile_network", "with_parameters", "get_parameter"]
 
@@ -172,7 +173,7 @@ def _validate(net: Network):
                 raise ModelError(f"expected a whole number of friction surfaces >= 1, got {c.surfaces!r}",
                                  field=f"{c.name}.surfaces")
             _signal_finite(c.name, "normal_force", c.normal_force)
-            if not hasattr(c.friction, "_compiled"):
+            if not (hasattr(c.friction, "_compiled") or is_dynamic(c.friction)):
                 raise ModelError(f"not a friction law: {c.friction!r}", field=f"{c.name}.friction")
         elif isinstance(c, TorqueSource):
             edges.append((check_node(c, "node"), GROUND))
@@ -386,7 +387,8 @@ def compile_network(net: Network) -> Compiled:
                              "it can never move", field=c.name)
         if node_map[c.a][0] == node_map[c.b][0] and node_map[c.a][1] == node_map[c.b][1]:
             raise ModelError("both sides of this clutch are geared together", field=c.name)
-        law, pars = c.friction._compiled()
+        # a dynamic law (LuGre, Dahl) has no kernel code: -1, which simulate_batch refuses
+        law, pars = (-1, ()) if is_dynamic(c.friction) else c.friction._compiled()
         for key, val in zip(("a_dof", "a_kin", "b_dof", "b_kin", "sig", "law"),
                             (ad, ak, bd, bk, sig_index(c.normal_force), law)):
             cli[key].append(val)

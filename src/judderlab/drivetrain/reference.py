@@ -35,6 +35,7 @@ from judderlab.drivetrain.components import (
 )
 from judderlab.drivetrain.layout import RawLayout
 from judderlab.errors import SimulationError
+from judderlab.friction.dynamic import is_dynamic
 
 __all__ = ["ReferenceModel", "integrate_reference"]
 
@@ -66,6 +67,14 @@ class ReferenceModel:
         self.clutches = network.clutches
         self.ncl = len(self.clutches)
         self.layout = RawLayout.of(compiled)
+        # dynamic friction laws: their states follow the energies in y, per clutch in order
+        self.n_base = 2 * self.ndof + self.nkin + self.ncl + 2
+        self.dyn = {}  # clutch index -> slice of its friction state in y
+        start = self.n_base
+        for ci, cl in enumerate(self.clutches):
+            if is_dynamic(cl.friction):
+                self.dyn[ci] = slice(start, start + cl.friction.n_states)
+                start += cl.friction.n_states
 
     # --- kinematics ------------------------------------------------------------------
     def node(self, name, t, q, w, qk):
@@ -132,10 +141,23 @@ class ReferenceModel:
         cl_dw = np.zeros(self.ncl)
         cl_tau = np.zeros(self.ncl)
         cl_F = np.zeros(self.ncl)
+        dz = np.zeros(y.size - self.n_base)
         for ci, cl in enumerate(self.clutches):
             cl_dw[ci] = self.node(cl.b, t, q, w, qk)[1] - self.node(cl.a, t, q, w, qk)[1]
             cl_F[ci] = sg.evaluate(cl.normal_force, t)
-            if modes[ci] in (1, -1):
+            if ci in self.dyn:
+                # dynamic law, friction-coefficient form: mu(z, v) with v = r_m w_rel signed;
+                # open (free): no torque and the state held (it was reset to zero on opening)
+                if modes[ci] != MODE_FREE:
+                    zs = self.dyn[ci]
+                    v = cl.mean_radius * cl_dw[ci]
+                    mu = cl.friction.force(y[zs], v)
+                    dz[zs.start - self.n_base:zs.stop - self.n_base] = cl.friction.state_rate(y[zs], v)
+                    tau = -cl.surfaces * max(cl_F[ci], 0.0) * cl.mean_radius * mu
+                    cl_tau[ci] = tau
+                    apply(cl.b, tau)
+                    apply(cl.a, -tau)
+            elif modes[ci] in (1, -1):
                 v = cl.mean_radius * abs(cl_dw[ci])
                 tau = -modes[ci] * cl.surfaces * max(cl_F[ci], 0.0) * cl.mean_radius * float(cl.friction.mu(v))
                 cl_tau[ci] = tau
@@ -160,8 +182,25 @@ class ReferenceModel:
         wk = np.array([scale * sg.evaluate(sig, t) for sig, scale in self.kin])
         for k, (sig, scale) in enumerate(self.kin):
             power[0] += self.Mk[k] * scale * sg.derivative(sig, t) * wk[k]
-        dy = np.concatenate([w, alpha, wk, -cl_tau * cl_dw, [damp_rate, power[0]]])
+        dy = np.concatenate([w, alpha, wk, -cl_tau * cl_dw, [damp_rate, power[0]], dz])
         return dy, dict(cl_dw=cl_dw, cl_tau=cl_tau, cl_F=cl_F, sp_tau=sp_tau, wk=wk)
+
+    def jacobian(self, t, y, modes):
+        """Forward-difference Jacobian of :meth:`evaluate` for the implicit (Radau) solver.
+
+        No derivative depends on the integrated energies, so their columns are zero and
+        are not perturbed (scipy's own estimate would grow their steps without bound).
+        Step per column sqrt(eps) * max(|y_j|, 1e-6).
+        """
+        f0 = self.evaluate(t, y, modes)[0]
+        J = np.zeros((y.size, y.size))
+        e0, e1 = self.n_base - self.ncl - 2, self.n_base
+        for j in [*range(e0), *range(e1, y.size)]:
+            h = 1.4901161193847656e-08 * max(abs(y[j]), 1e-6)
+            yp = y.copy()
+            yp[j] += h
+            J[:, j] = (self.evaluate(t, yp, modes)[0] - f0) / (yp[j] - y[j])
+        return J
 
     def project(self, t, y, modes):
         """Remove any w_rel of stuck clutches by the momentum-conserving (M-orthogonal) projection."""
@@ -198,6 +237,15 @@ class ReferenceModel:
         for ci in range(self.ncl):
             dw = aux["cl_dw"][ci]
             closed = self.is_closed(ci, t)
+            if ci in self.dyn:  # no stick mode: only open and close
+                if not closed and modes[ci] != MODE_FREE:
+                    events.append((t, self.clutches[ci].name, "open", MODE_FREE))
+                    y = y.copy()
+                    y[self.dyn[ci]] = 0.0  # unloaded bristles
+                elif closed and modes[ci] == MODE_FREE:
+                    events.append((t, self.clutches[ci].name, "close", 1 if dw >= 0 else -1))
+                modes[ci] = 1 if closed else MODE_FREE
+                continue
             if not closed:
                 if modes[ci] != MODE_FREE:
                     events.append((t, self.clutches[ci].name, "open", MODE_FREE))
@@ -247,7 +295,9 @@ class ReferenceModel:
 
         for ci, cl in enumerate(self.clutches):
             m = modes[ci]
-            if m in (1, -1):
+            if ci in self.dyn:
+                pass  # no slip/stick switching; only the normal-force events below
+            elif m in (1, -1):
                 add(lambda t, y, ci=ci: self._dw(ci, t, y), -m, ("crossing", ci))
             elif m == MODE_STUCK:
                 add(lambda t, y, ci=ci: abs(self.evaluate(t, y, modes)[1]["cl_tau"][ci]) - self.capacity(ci, t),
@@ -270,12 +320,17 @@ class ReferenceModel:
     def initial_state(self):
         f = self.c.floats
         ncl = self.ncl
-        return np.concatenate([f["q0"], f["w0"], f["kin_phi0"], np.zeros(ncl + 2)])
+        n_dyn = sum(s.stop - s.start for s in self.dyn.values())
+        return np.concatenate([f["q0"], f["w0"], f["kin_phi0"], np.zeros(ncl + 2 + n_dyn)])
 
     def raw_row(self, t, y, modes):
         _, aux = self.evaluate(t, y, modes)
         nd, nk = self.ndof, self.nkin
         ncl = self.ncl
+        modes = list(modes)
+        for ci in self.dyn:  # a dynamic clutch reports the sign of w_rel while closed
+            if modes[ci] != MODE_FREE:
+                modes[ci] = 1 if aux["cl_dw"][ci] >= 0 else -1
         return np.concatenate([
             y[:2 * nd + nk], aux["wk"], aux["cl_dw"], aux["cl_tau"], np.asarray(modes, dtype=float),
             aux["cl_F"], aux["sp_tau"], y[2 * nd + nk:2 * nd + nk + ncl + 2],
@@ -283,8 +338,18 @@ class ReferenceModel:
 
 
 def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10, atol=1e-10,
-                        max_events=100_000, speed_limit=1e5):
+                        max_events=100_000, speed_limit=1e5, states=None):
     """Integrate one network with located mode switches.
+
+    A network without dynamic friction laws is integrated by DOP853 (explicit, order 8).
+    One with a LuGre or Dahl clutch is integrated by scipy's implicit Radau method
+    (order 5, same ``rtol``, ``atol``): the bristle dynamics are stiff (eigenvalues up to
+    ~ i F_n r_m^2 sigma0 / J and sigma0 |v| / g(v)), where an explicit method would be
+    held to tiny steps by stability rather than accuracy.
+
+    ``states``, if a dict, receives ``"method"`` and, per dynamic clutch,
+    ``"<clutch>.z"`` (LuGre bristle deflection [m]) or ``"<clutch>.mu_state"`` (Dahl's
+    friction coefficient [-]) as ``(unit, values at the output times)``.
 
     Returns
     -------
@@ -311,16 +376,20 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
     t = 0.0
     stalled, t_last_event = 0, -1.0
     max_step = max(output_interval, 1e-6) * 10
+    method = "Radau" if model.dyn else "DOP853"
+    implicit = {}
     for seg in range(len(edges) - 1):
         t_stop = edges[seg + 1]
         if seg > 0:
             modes, y = model.resolve(t, y, modes, events)
         while t < t_stop and status == "ok":
             funcs, tags = model.event_functions(modes, speed_limit)
+            if model.dyn:
+                implicit = {"jac": lambda tt, yy, modes=modes: model.jacobian(tt, yy, modes)}
             try:
                 sol = solve_ivp(lambda tt, yy: model.evaluate(tt, yy, modes)[0], (t, t_stop), y,
-                                method="DOP853", rtol=rtol, atol=atol, events=funcs,
-                                dense_output=True, max_step=max_step)
+                                method=method, rtol=rtol, atol=atol, events=funcs,
+                                dense_output=True, max_step=max_step, **implicit)
             except SimulationError as exc:
                 status, message = "failed", str(exc)
                 break
@@ -356,7 +425,7 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
         if status != "ok":
             break
     # sample the pieces at the output times (a time on a piece boundary takes the later piece)
-    rows, times = [], []
+    rows, times, zrows = [], [], []
     k = 0
     for i, (t0, t1, dense, pm) in enumerate(pieces):
         last = i == len(pieces) - 1
@@ -364,8 +433,16 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
             if t_out[k] >= t0 - 1e-12:
                 yk = dense(t_out[k])
                 rows.append(model.raw_row(t_out[k], yk, pm))
+                if model.dyn:
+                    zrows.append(yk)
                 times.append(t_out[k])
             k += 1
     raw = np.asarray(rows).reshape(len(rows), model.layout.size)
+    if states is not None:
+        states["method"] = method
+        for ci, zs in model.dyn.items():
+            cl = model.clutches[ci]
+            name, unit = (f"{cl.name}.z", "m") if cl.friction.kind == "lugre" else (f"{cl.name}.mu_state", "-")
+            states[name] = (unit, np.asarray([z[zs.start] for z in zrows], dtype=float))
     return np.asarray(times), raw, events, status, message
 

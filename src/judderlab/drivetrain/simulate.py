@@ -114,12 +114,16 @@ def simulate(
     from judderlab.drivetrain.reference import integrate_reference
 
     compiled = compile_network(network)
+    states: dict = {}
     t, raw, events, status, message = integrate_reference(
         network, compiled, t_end, output_interval, rtol=rtol, atol=atol, max_events=max_events,
-        speed_limit=speed_limit)
-    meta = dict(judderlab=_version(), solver="reference", method="DOP853", rtol=rtol, atol=atol,
-                t_end=t_end, output_interval=output_interval)
-    return build_result(compiled, t, raw, [Event(*e) for e in events], status, message, meta)
+        speed_limit=speed_limit, states=states)
+    meta = dict(judderlab=_version(), solver="reference", method=states.pop("method", "DOP853"), rtol=rtol,
+                atol=atol, t_end=t_end, output_interval=output_interval)
+    result = build_result(compiled, t, raw, [Event(*e) for e in events], status, message, meta)
+    for name, (unit, values) in states.items():  # friction states of dynamic clutches
+        result.columns[name], result.units[name] = values, unit
+    return result
 
 
 def _stack(compiled: list[Compiled]):
@@ -245,6 +249,20 @@ def _batch_members(networks, parameters):
     return compiled[0], _stack(compiled), len(members)
 
 
+def _refuse_dynamic(networks):
+    """The kernel holds no friction state: refuse clutches with a dynamic law (LuGre, Dahl)."""
+    from judderlab.friction.dynamic import is_dynamic
+
+    for net in [networks] if isinstance(networks, Network) else list(networks):
+        for c in getattr(net, "clutches", ()):
+            if is_dynamic(c.friction):
+                raise ModelError(
+                    f"the batch solver has no state for the dynamic friction law "
+                    f"'{c.friction.kind}' of this clutch; use solver=\"reference\" (simulate(..., solver=\"reference\"), "
+                    f"judderlab simulate --solver reference) instead",
+                    field=c.name)
+
+
 def _choose_dt(compiled, floats, output_interval, dt):
     if dt is None:
         dt = min(1e-3, output_interval, stable_step(compiled, floats))
@@ -320,6 +338,7 @@ def simulate_batch(
         the energy columns are then not available.
     """
     _check_times(t_end, output_interval)
+    _refuse_dynamic(networks)
     compiled, floats, B = _batch_members(networks, parameters)
     ints = compiled.ints
     dt, n_sub = _choose_dt(compiled, floats, output_interval, dt)

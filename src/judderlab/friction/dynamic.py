@@ -19,13 +19,24 @@ with the steady state (dz/dt = 0) ``F_ss(v) = g(v) sgn v + sigma2 v``: the Strib
 curve, Eq. (3.6). Forces are in N and velocities in m/s as in [3]; for a clutch, divide
 by the normal force to read them as friction coefficients.
 
-Solver. These laws are *not* wired into the drivetrain engine: its kernel and reference
-integrator hold no per-clutch friction state, and adding one to the shared integrators
-was judged unsafe within issue 7. They run on the standalone solver
-:func:`simulate_mass_spring` (a mass pulled through a spring over a surface with this
-friction, the Canudas de Wit et al. 1995 benchmark; stiff bristles, so scipy's implicit
-Radau method), and :class:`LuGreFriction` offers its steady-state curve ``mu(v)`` and
-slope ``dmu_dv(v)`` for the linear analysis of slow oscillations.
+Friction-coefficient form. For a clutch or brake of the drivetrain engine the same
+equations are read per unit normal force, so that F / F_n = mu: ``coulomb`` and
+``static`` are the friction coefficients mu_C, mu_S [-], ``sigma0`` is in 1/m,
+``sigma1`` and ``sigma2`` in s/m, z stays in m (bristle deflection at the mean radius)
+and ``v = r_m w_rel`` [m/s]; Dahl's state is then mu itself. The clutch torque on
+node b is ``-i F_n(t) r_m mu(z, v)``.
+
+Solver. A :class:`~judderlab.drivetrain.components.Clutch` or ``Brake`` may carry one
+of these laws (:func:`is_dynamic`). Such a clutch has no stick mode: its state (one
+ODE state per dynamic clutch, appended to the reference integrator's state vector)
+carries stiction, and a network holding one is integrated by the reference integrator
+with scipy's implicit Radau method (bristles are stiff: i F_n r_m^2 sigma0 / J is
+large); the batched kernel refuses such networks (use ``solver="reference"``). See
+docs/engine.md. The standalone solver :func:`simulate_mass_spring` (a mass pulled
+through a spring over a surface with this friction, the Canudas de Wit et al. 1995
+benchmark, also Radau) stays as an independent check, and :class:`LuGreFriction`
+offers its steady-state curve ``mu(v)`` and slope ``dmu_dv(v)`` for the linear
+analysis of slow oscillations.
 
 References
 ----------
@@ -50,6 +61,7 @@ __all__ = [
     "LuGreFriction",
     "MassSpringResult",
     "dahl_force_rate",
+    "is_dynamic",
     "lugre_bristle_rate",
     "lugre_force",
     "lugre_steady_state",
@@ -109,6 +121,11 @@ def lugre_steady_state(velocity, sigma2, coulomb, static, stribeck_velocity):
     return lugre_stribeck_g(v, coulomb, static, stribeck_velocity) * np.sign(v) + sigma2 * v
 
 
+def is_dynamic(law) -> bool:
+    """True for a friction law with an internal state (:class:`LuGreFriction`, :class:`DahlFriction`)."""
+    return hasattr(law, "state_rate") and hasattr(law, "n_states")
+
+
 def _check(name, positive=(), nonnegative=(), **values):
     for key, val in values.items():
         if not (isinstance(val, (int, float)) and math.isfinite(val)):
@@ -149,6 +166,14 @@ class DahlFriction:
     def steady_state(self, velocity):
         """F_C sgn v: Dahl's steady state is Coulomb friction. [N]"""
         return self.coulomb * np.sign(np.asarray(velocity, dtype=float))
+
+    def mu(self, v):
+        """Steady-state curve for v > 0: F_C (Coulomb). [N, or - in friction-coefficient form]"""
+        return self.coulomb * np.ones_like(np.asarray(v, dtype=float))
+
+    def dmu_dv(self, v):
+        """Slope of the steady-state curve for v > 0: zero. [N s/m]"""
+        return np.zeros_like(np.asarray(v, dtype=float))
 
 
 @dataclass(frozen=True)
