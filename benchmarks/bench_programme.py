@@ -6,7 +6,7 @@ The thesis-like default programme (``judderlab/programme/data/thesis_programme.t
 in-process end to end by :func:`judderlab.programme.run_programme`: the thermal time line
 (clutch heating and cooling, thermostat, facing states), the friction law of every
 engagement (temperature map + scatter), the 60,000 engagements on the virtual bench in
-chunks (dt = 5 ms, angle sampled every 10 ms, damping fixed at 0.363 N m s/rad) and the
+chunks (dt = 1 ms, angle sampled every 10 ms, damping fixed at 0.363 N m s/rad) and the
 per-stage statistics. The fastest of ``--repeat`` runs counts (a shared VM's speed
 drifts); a warm-up run (numba compile or cache load) is not counted.
 

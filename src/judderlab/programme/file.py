@@ -8,7 +8,7 @@ Format (every key except ``stages`` is optional; numbers are SI, or unit strings
 
     [bench]
     damping = "0.363 N*m*s/rad"       # fixed machine damping, or "escalate" (0.033 -> 0.363)
-    dt = "5 ms"                       # kernel step
+    dt = "1 ms"                       # kernel step
     output_interval = "10 ms"         # sampling of the bar angle the damping is measured on
     estimator = "fit"                 # or "log-decrement"
     chunk_size = 5000                 # engagements per task (never changes the numbers)
@@ -116,7 +116,7 @@ class BenchSettings:
     """
 
     damping: float | None = 0.363
-    dt: float = 5e-3
+    dt: float = 1e-3
     output_interval: float = 1e-2
     estimator: str = "fit"
     chunk_size: int = 5000
@@ -270,7 +270,7 @@ def parse_programme(data: dict, *, file=None) -> Programme:
         damping = _number(damping, "rotational_damping", "bench.damping", file)
         if damping < 0:
             raise ModelError("expected a damping >= 0 or 'escalate'", file=file, field="bench.damping")
-    dt = _number(b.get("dt", 5e-3), "time", "bench.dt", file)
+    dt = _number(b.get("dt", 1e-3), "time", "bench.dt", file)
     oi = _number(b.get("output_interval", 1e-2), "time", "bench.output_interval", file)
     if not (0 < dt <= oi):
         raise ModelError(f"expected 0 < dt <= output_interval, got dt = {dt:g} s, output_interval = {oi:g} s",

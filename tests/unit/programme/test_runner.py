@@ -46,7 +46,8 @@ def test_R_per_engagement_is_the_linearised_value_of_its_law():
     result = run_programme(HOT_JUDDER, _programme(n=10))
     e = result.engagements
     # independent prediction from the engagement's own gradient: R = -i F_n r_m^2 mu';
-    # the bench measures it within 1e-4 N m s/rad at dt = 5 ms (docs/bench.md: 5.5e-5)
+    # the bench measures it within 1e-7 N m s/rad at dt = 1 ms / 10 ms sampling (BENCHMARKS.md);
+    # the tolerance is the scatter-free estimator bound at the coarsest step a file may set
     np.testing.assert_allclose(e["R_Nms"], -FACTOR * e["dmu_dv_s_m"], rtol=0, atol=2e-4)
     assert np.array_equal(e["verdict"] == 1, e["R_Nms"] >= 0.10)
     # the gradient follows the map at the plate temperature (linear in T between conditions)
