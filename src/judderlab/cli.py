@@ -44,10 +44,10 @@ judder-prone or failed; 2 bad input (the message names the file, field or channe
 \b
 Examples:
   judderlab simulate examples/wear_dyno_engagement.toml --out result.csv --json
-  judderlab dyno-synth --material M.toml --engagements 10 --out run.tdms
-  judderlab identify run.tdms --out identified.toml --json
-  judderlab bench identified.toml --speed 200rpm --speed 500rpm --speed 800rpm --out bench-out
-  judderlab programme identified.toml --engagements 6000 --out programme-out
+  judderlab dyno-synth --material src/judderlab/friction/data/gregori2010_F8.toml --engagements 10 --out F8.tdms
+  judderlab identify F8.tdms --out F8_identified.toml --json
+  judderlab bench F8_identified.toml --speed 200rpm --speed 500rpm --speed 800rpm --out bench-out
+  judderlab programme F8_identified.toml --engagements 6000 --out programme-out
   judderlab launch --preset c180 --law "linear(mu0=0.43, slope=-0.0015)" --out launch-out
   judderlab modes --preset c180 --json
   judderlab vehicle-synth --launches 30 --out campaign.tdms
@@ -248,7 +248,8 @@ def identify(
 
     \b
     Examples:
-      judderlab identify run3.tdms --out F8_identified.toml
+      judderlab identify F8.tdms --out F8_identified.toml
+      judderlab dyno-synth --material src/judderlab/friction/data/gregori2010_F8.toml -n 10 --out F8.tdms && judderlab identify F8.tdms --out F8_identified.toml
       judderlab identify day1.csv day2.csv --channel-map kdk24.toml --out F9.toml --json
     """
     from judderlab.identify.cli_impl import run_identify_command

@@ -116,7 +116,7 @@ def register(app: typer.Typer) -> None:
         \b
         Examples:
           judderlab vehicle-synth --out campaign.tdms
-          judderlab vehicle-synth --material F8.toml --launches 12 --out f8.mf4 --json
+          judderlab vehicle-synth --material src/judderlab/friction/data/gregori2010_F8.toml --launches 12 --out f8.mf4 --json
           judderlab vehicle-synth --model signal --launches 100 --out long.tdms
         """
         from judderlab.launches.cli_impl import run_vehicle_synth_command

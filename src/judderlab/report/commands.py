@@ -49,7 +49,7 @@ def register(app: typer.Typer) -> None:
         \b
         Examples:
           judderlab report --out report-out
-          judderlab report bench-out F8_identified.toml F8_dyno.tdms --out report-out
+          judderlab report bench-out F8_identified.toml F8.tdms --out report-out
           judderlab report my_facing.toml --speed 200rpm --speed 500rpm --fail-on-judder --out qa
         """
         import shlex

@@ -117,7 +117,7 @@ def test_errors_exit_2(f8_record, tmp_path, capsys):
 
 def test_help_shows_examples(capsys):
     assert main(["identify", "--help"]) == 0
-    assert "judderlab identify run3.tdms --out F8_identified.toml" in capsys.readouterr().out
+    assert "judderlab identify F8.tdms --out F8_identified.toml" in capsys.readouterr().out
     assert main(["dyno-synth", "--help"]) == 0
     assert "--engagements" in capsys.readouterr().out
 

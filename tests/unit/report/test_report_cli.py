@@ -76,5 +76,5 @@ def test_quiet_silences_informational_stderr(tmp_path, capsys, quiet):
 def test_help_shows_a_real_example(capsys):
     assert main(["report", "--help"]) == 0
     out = capsys.readouterr().out
-    assert "judderlab report bench-out F8_identified.toml F8_dyno.tdms --out report-out" in out
+    assert "judderlab report bench-out F8_identified.toml F8.tdms --out report-out" in out
     assert "--fail-on-judder" in out
