@@ -97,8 +97,12 @@ def simulate(
     output_interval : float
         spacing of the output time series. [s]
     solver : "reference" or "batch"
-        "reference": adaptive DOP853 with every mode switch located (rtol, atol);
-        "batch": the fixed-step kernel with a batch of one (dt).
+        "reference": adaptive DOP853 with every mode switch located (rtol, atol); a
+        network with a dynamic friction law (LuGre, Dahl) is integrated by the implicit
+        Radau method instead (same rtol, atol; its friction states are returned as
+        columns ``<clutch>.z`` [m] or ``<clutch>.mu_state`` [-]);
+        "batch": the fixed-step kernel with a batch of one (dt); it refuses dynamic
+        friction laws with a ModelError.
     dt : float, optional
         fixed step of the batch kernel [s]; default min(1 ms, output interval, stable step),
         rounded down to divide the output interval.
@@ -258,8 +262,8 @@ def _refuse_dynamic(networks):
             if is_dynamic(c.friction):
                 raise ModelError(
                     f"the batch solver has no state for the dynamic friction law "
-                    f"'{c.friction.kind}' of this clutch; use solver=\"reference\" (simulate(..., solver=\"reference\"), "
-                    f"judderlab simulate --solver reference) instead",
+                    f"'{c.friction.kind}' of this clutch; use solver=\"reference\" "
+                    "(simulate(..., solver=\"reference\"); judderlab simulate --solver reference)",
                     field=c.name)
 
 
