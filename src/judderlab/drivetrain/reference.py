@@ -14,6 +14,12 @@ force crossing zero) is located in time, then the modes are resolved as in
 Modelica's Rotational Clutch and integration restarts. Signal breakpoints (ramp
 corners, steps, table points) are integration boundaries.
 
+A clutch with a dynamic friction law (LuGre, Dahl; friction-coefficient form) has no
+stick mode: its friction state is appended to the state vector, its torque
+-i F_n r_m mu(z, r_m w_rel) acts whenever it is closed, and its state is reset to zero
+when it opens. A network with one is integrated by the implicit Radau method (stiff
+bristles) at the same tolerances; every other network by DOP853.
+
 This module favours clarity over speed and reads the component dataclasses (signals
 and friction laws evaluated by their own functions), so that it is an independent
 check of the batched kernel, which reads compiled arrays.
