@@ -32,6 +32,7 @@ from judderlab.drivetrain import (
     SpeedSource,
     SpringDamper,
     TorqueSource,
+    mean_radius_uniform_wear,
     simulate,
     simulate_batch,
 )
@@ -259,3 +260,59 @@ def test_model_file_errors_name_the_field(friction, field, text):
     assert info.value.field == field
     assert text in str(info.value)
     assert "rig.toml" in str(info.value)
+
+
+
+RPM = 2 * math.pi / 60
+
+
+def wear_dyno(extra=()):
+    """motor 1500 rpm -> LuGre clutch (Coulomb level) -> 2 kg m^2 flywheel, + extra parts."""
+    # static = coulomb = 0.35, sigma2 = 0: steady state is Coulomb friction; sigma0 = 1e5
+    # 1/m, sigma1 = 100 s/m: bristle mode sqrt(i F r_m^2 sigma0 / J) ~ 1100 rad/s with a
+    # damping ratio sigma1 sqrt(i F r_m^2) / (2 sqrt(sigma0 J)) ~ 0.6
+    law = LuGreFriction(1e5, 100.0, 0.0, 0.35, 0.35, 0.01)
+    rm = mean_radius_uniform_wear(0.100, 0.067)
+    return Network((SpeedSource("motor", "motor", 1500 * RPM), Inertia("fly", 2.0),
+                    Clutch("clutch", "motor", "fly", Ramp(1800.0, 0.05), law, rm, surfaces=2), *extra)), rm
+
+
+def test_wear_dyno_engagement_with_a_lugre_clutch_matches_the_coulomb_closed_form():
+    net, rm = wear_dyno()
+    w, J = 1500 * RPM, 2.0
+    r = simulate(net, t_end=3.5, output_interval=2e-3)
+    assert r.status == "ok", r.message
+    # slipping torque T = i F r_m mu after the 50 ms ramp (mean T/2 during it): the
+    # flywheel reaches w at t = J w / T + 25 ms = 2.973 s. The bristles take the clutch
+    # through lock-up within a few periods of their 5.5 ms mode: 10 ms
+    T = 2 * 1800.0 * rm * 0.35
+    locked = np.flatnonzero(np.abs(r["clutch.w_rel"]) < 1e-4 * w)
+    assert r.t[locked[0]] == pytest.approx(J * w / T + 0.025, abs=1e-2)
+    assert np.all(np.abs(r["clutch.w_rel"][r.t > J * w / T + 0.1]) < 1e-4 * w)  # stays locked
+    # the source passes the momentum J w at speed w: work J w^2, half dissipated, for any
+    # friction law. E still holds the bristle energy (<= i F mu^2 / (2 sigma0) = 2e-3 J,
+    # 1e-7 of E) and rtol 1e-10 errors: 1e-6 relative
+    assert r["W_sources"][-1] == pytest.approx(J * w * w, rel=1e-6)
+    assert r["clutch.E"][-1] == pytest.approx(J * w * w / 2, rel=1e-6)
+
+
+def test_static_clutch_beside_a_dynamic_one_still_sticks_at_located_events():
+    # a second flywheel behind a static Coulomb clutch closing at 1 s: its stick is found
+    # by the event finder under Radau, and all three clutches' energies close the balance
+    from judderlab.friction.laws import LinearFriction
+
+    extra = (Inertia("fly2", 0.5),
+             Clutch("c2", "fly", "fly2", Ramp(2000.0, 0.02, start=1.0), LinearFriction(0.3, 0.0), 0.08, surfaces=2))
+    net, _ = wear_dyno(extra)
+    w = 1500 * RPM
+    r = simulate(net, t_end=4.0, output_interval=2e-3)
+    assert r.status == "ok", r.message
+    assert r.metadata["method"] == "Radau"
+    c2 = [e.kind for e in r.events_of("c2")]
+    assert c2[0] == "close" and "stick" in c2
+    assert [e.kind for e in r.events_of("clutch")] == ["close"]  # a dynamic clutch never sticks
+    assert r["fly.w"][-1] == pytest.approx(w, rel=1e-6) and r["fly2.w"][-1] == pytest.approx(w, rel=1e-6)
+    # momentum (J1 + J2) w passed at speed w: W = (J1 + J2) w^2, the clutches dissipate half
+    # (bristle energy and tolerances as above: 1e-6 relative)
+    assert r["W_sources"][-1] == pytest.approx(2.5 * w * w, rel=1e-6)
+    assert r["clutch.E"][-1] + r["c2.E"][-1] == pytest.approx(2.5 * w * w / 2, rel=1e-6)
