@@ -140,7 +140,9 @@ def _check(name, positive=(), nonnegative=(), **values):
 class DahlFriction:
     """Dahl's law, Eq. (3.9). stiffness sigma [N/m], coulomb F_C [N], exponent alpha [-].
 
-    State: the friction force F [N] (``n_states = 1``).
+    State: the friction force F [N] (``n_states = 1``). On a drivetrain clutch or brake
+    (friction-coefficient form) the state is mu [-], coulomb mu_C [-] and stiffness
+    [1/m]: d mu/dt = sigma (1 - mu/mu_C sgn v)^alpha v with v = r_m w_rel.
     """
 
     stiffness: float
@@ -183,6 +185,10 @@ class LuGreFriction:
     sigma0 bristle stiffness [N/m], sigma1 bristle damping [N s/m], sigma2 viscous
     [N s/m], coulomb F_C and static F_S [N], stribeck_velocity v_s [m/s].
     State: the mean bristle deflection z [m] (``n_states = 1``).
+
+    On a drivetrain clutch or brake the same numbers are read per unit normal force
+    (friction-coefficient form): coulomb, static [-], sigma0 [1/m], sigma1, sigma2
+    [s/m], z [m] at the mean radius, v = r_m w_rel; mu = sigma0 z + sigma1 dz/dt + sigma2 v.
     """
 
     sigma0: float
