@@ -257,7 +257,7 @@ def _refuse_dynamic(networks):
     """The kernel holds no friction state: refuse clutches with a dynamic law (LuGre, Dahl)."""
     from judderlab.friction.dynamic import is_dynamic
 
-    for net in [networks] if isinstance(networks, Network) else list(networks):
+    for net in [networks] if isinstance(networks, Network) else networks:
         for c in getattr(net, "clutches", ()):
             if is_dynamic(c.friction):
                 raise ModelError(
@@ -342,6 +342,8 @@ def simulate_batch(
         the energy columns are then not available.
     """
     _check_times(t_end, output_interval)
+    if not isinstance(networks, Network):
+        networks = list(networks)  # an iterator is read once, here
     _refuse_dynamic(networks)
     compiled, floats, B = _batch_members(networks, parameters)
     ints = compiled.ints
