@@ -32,7 +32,9 @@ def wilson_interval(k: int, n: int, z: float = 1.959964):
     d = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / d
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return max(0.0, centre - half), min(1.0, centre + half)
+    # the interval contains p exactly (at k = 0 or k = n round-off could put an end a hair
+    # on the wrong side of it)
+    return max(0.0, min(p, centre - half)), min(1.0, max(p, centre + half))
 
 
 @dataclass(frozen=True)
