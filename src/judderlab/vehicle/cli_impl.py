@@ -145,8 +145,11 @@ def _print_table(results, vehicle):
         table.add_row(escape(r.label), escape(r.law), _fmt(r.lockup_time_s), _fmt(r.accel_p2p_ms2, ".2f"),
                       _fmt(None if j is None else j.frequency_hz, ".2f"), band,
                       "-" if g is None else f"{g.note:g}", "-" if g is None else str(g.index),
-                      "-" if g is None else escape(g.verdict), _fmt(r.dissipated_energy_J / 1e3, ".1f"),
-                      _fmt(r.peak_specific_power_W_cm2, ".1f") + f" ({r.power_regime})", escape(r.status))
+                      "-" if g is None else escape(g.verdict),
+                      # energies of a run that stopped are those of its last step, not of a launch
+                      _fmt(r.dissipated_energy_J / 1e3 if r.status == "ok" else None, ".1f"),
+                      _fmt(r.peak_specific_power_W_cm2, ".1f") + f" ({r.power_regime})"
+                      if r.status == "ok" else "-", escape(r.status))
     console = Console()
     if not console.is_terminal:
         console = Console(width=180)
