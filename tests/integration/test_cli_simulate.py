@@ -33,6 +33,13 @@ def read_csv(path):
 @pytest.mark.parametrize("model", EXAMPLES, ids=lambda p: p.stem)
 def test_every_example_simulates(model, solver, tmp_path, capsys):
     out = tmp_path / "out" / f"{model.stem}.csv"
+    if solver == "batch" and model.stem == "lugre_stick_slip":
+        # dynamic friction (bristle state) runs on the reference solver only; the batch
+        # solver must refuse it as bad input, naming the way out, and write nothing
+        assert main(["simulate", str(model), "--out", str(out), "--solver", "batch"]) == 2
+        assert "reference" in capsys.readouterr().err
+        assert not out.exists()
+        return
     summary, err = run_json(model, out, solver, capsys)
     assert summary["status"] == "ok", summary["message"]
     assert summary["metadata"]["solver"] == solver
