@@ -130,10 +130,10 @@ def simulate(
     result = run_simulation(loaded.network, t_end=loaded.t_end,
                             output_interval=loaded.output_interval, solver=solver.value)
     # the inputs that made the result travel with it (CSV header line and summary)
-    import hashlib
+    from judderlab.provenance import sha256_of
 
     result.metadata["model_file"] = str(model)
-    result.metadata["model_sha256"] = hashlib.sha256(model.read_bytes()).hexdigest()
+    result.metadata["model_sha256"] = sha256_of(model)
     out.parent.mkdir(parents=True, exist_ok=True)
     result.write_csv(out)
     summary = result.summary()

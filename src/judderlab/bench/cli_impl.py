@@ -103,12 +103,11 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
 def _write_run_info(out: Path, mats, material_paths, laws, conditions, speeds, damping, estimator,
                     command="") -> Path:
     """run.json: the version and the inputs that made the results (files with SHA-256)."""
-    import hashlib
-
     from judderlab import __version__
     from judderlab.atomic import write_text_atomic
+    from judderlab.provenance import sha256_of
 
-    files = [{"path": str(p), "sha256": hashlib.sha256(Path(p).read_bytes()).hexdigest()} for p in material_paths]
+    files = [{"path": str(p), "sha256": sha256_of(p)} for p in material_paths]
     info = {
         "judderlab": __version__,
         "command": "judderlab bench",  # the report recognises the run directory by this

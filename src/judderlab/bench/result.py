@@ -5,10 +5,11 @@ from __future__ import annotations
 import csv
 import io
 import json
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from judderlab.provenance import plain as _plain
 
 __all__ = ["LevelOutcome", "CaseResult", "EngagementTrace", "BenchResult", "RECORD_KEYS"]
 
@@ -197,14 +198,6 @@ class CaseResult:
 _CASE_FIELDS = frozenset(CaseResult.__dataclass_fields__)
 
 
-def _plain(v):
-    if isinstance(v, (bool, np.bool_)):
-        return bool(v)
-    if isinstance(v, (int, np.integer)):
-        return int(v)
-    if isinstance(v, (float, np.floating)):
-        return float(v) if math.isfinite(v) else None
-    return v
 
 
 @dataclass

@@ -46,7 +46,6 @@ The channel map file (``--channel-map MAP.toml``), every table optional::
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import re
@@ -56,6 +55,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from judderlab.errors import IdentificationError, InputFileError, ModelError
+from judderlab.provenance import sha256_of
 
 __all__ = ["IdentifyOptions", "IdentifiedCondition", "IdentifyResult", "identify_records", "load_channel_map",
            "run_identify_command", "run_dyno_synth_command", "JSON_KEYS"]
@@ -274,14 +274,6 @@ def _mean_radius(o) -> float:
     return float(mean_radius_uniform_wear(o.outer_radius, o.inner_radius))
 
 
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
 def _condition_name(label: str, file) -> str:
     name = re.sub(r"[^A-Za-z0-9_.\-]+", "-", label.strip()).strip("-")
     if not name or not _NAME_OK.fullmatch(name):
@@ -311,7 +303,11 @@ def identify_records(paths, options: IdentifyOptions | None = None, *, progress=
     import numpy as np
 
     from judderlab.identify import analyse_record, select_model
-    from judderlab.identify.grouping import condition_metadata, engagement_labels, group_engagements
+    from judderlab.identify.grouping import (
+        condition_metadata,
+        engagement_labels,
+        group_engagements,
+    )
     from judderlab.identify.uncertainty import bootstrap_condition
     from judderlab.io import format_of, read
 
@@ -361,7 +357,7 @@ def identify_records(paths, options: IdentifyOptions | None = None, *, progress=
                                    f"{ana.points[k].v.size} slipping samples after the ramp")
                     continue
                 pooled.setdefault(name, []).append((i, ana.points[k]))
-        files.append({"path": str(path), "format": fmt, "sha256": _sha256(path),
+        files.append({"path": str(path), "format": fmt, "sha256": sha256_of(path),
                       "n_engagements": len(engs), "n_incomplete": len(ana.segmentation.incomplete),
                       "grouping": grouping.rule})
         if progress is not None:
@@ -405,16 +401,10 @@ def report_paths(out: Path, records) -> dict:
     return {"csv": csvs, "plot": out.with_name(f"{out.stem}_mu_v.png")}
 
 
-def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool) -> list:
-    """Per-engagement CSV per record and the mu(v) plot per condition (thesis Figs. 54-62)."""
-    from judderlab.identify.export import write_engagements_csv
-    from judderlab.identify.plots import ConditionCurve, plot_conditions, save_figure
+def condition_curves(result: IdentifyResult) -> list:
+    """The mu(v) points, fitted law and 95 % intervals of every condition, for the plots."""
+    from judderlab.identify.plots import ConditionCurve
 
-    paths = report_paths(out, records)
-    written = []
-    for (path, ana, names), csv_path in zip(result.analyses, paths["csv"]):
-        written.append(write_engagements_csv(csv_path, ana, conditions=names, inputs=records,
-                                             overwrite=overwrite))
     by_name = dict(result.points)
     curves = []
     for c in result.conditions:
@@ -423,6 +413,20 @@ def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool
                   else {"coefficients": list(u.coefficients)})
         curves.append(ConditionCurve(c.name, by_name.get(c.name, ()), params, mu0_ci=tuple(u.mu0_ci95),
                                      slope_ci=tuple(u.slope_ci95), r2=u.r2))
+    return curves
+
+
+def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool) -> list:
+    """Per-engagement CSV per record and the mu(v) plot per condition (thesis Figs. 54-62)."""
+    from judderlab.identify.export import write_engagements_csv
+    from judderlab.identify.plots import plot_conditions, save_figure
+
+    paths = report_paths(out, records)
+    written = []
+    for (path, ana, names), csv_path in zip(result.analyses, paths["csv"]):
+        written.append(write_engagements_csv(csv_path, ana, conditions=names, inputs=records,
+                                             overwrite=overwrite))
+    curves = condition_curves(result)
     if curves:
         fig = plot_conditions(curves)
         written.append(save_figure(fig, paths["plot"], overwrite=overwrite, inputs=records))

@@ -21,7 +21,6 @@ input:
 from __future__ import annotations
 
 import csv
-import hashlib
 import io
 import json
 import math
@@ -33,6 +32,7 @@ from judderlab.errors import InputFileError
 from judderlab.io.record import Record
 from judderlab.launches.analysis import AnalysisSettings, LaunchResult, analyse_launches
 from judderlab.launches.detect import Detection, detect_launches
+from judderlab.provenance import sha256_of
 
 __all__ = ["JSON_KEYS", "RatedRecording", "rate_record", "rate_recording", "write_outputs"]
 
@@ -171,12 +171,6 @@ def rows_to_csv(rows: list[dict]) -> str:
     return buffer.getvalue()
 
 
-def sha256_of(path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def _same(a: Path, b: Path) -> bool:

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import hashlib
 import json
 import sys
 import warnings
 from pathlib import Path
 
 from judderlab.errors import ModelError
+from judderlab.provenance import sha256_of
 
 __all__ = ["run_launch_mc_command", "run_programme_command"]
 
@@ -43,7 +43,7 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
             result = run_programme(material, programme, engagements=engagements, seed=seed, scheduler=scheduler,
                                    workers=workers, out=out, chunk_size=chunk_size, progress=progress)
     notes = [str(w.message) for w in caught if issubclass(w.category, ExtrapolationWarning)]
-    result.metadata["inputs"] = [{"path": str(p), "sha256": hashlib.sha256(p.read_bytes()).hexdigest()}
+    result.metadata["inputs"] = [{"path": str(p), "sha256": sha256_of(p)}
                                  for p in inputs]
     result.metadata["command"] = "judderlab programme"  # the report recognises the run directory by this
     result.metadata["command_line"] = command or "judderlab programme"
@@ -143,7 +143,7 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
                                      workers=workers, out=out, progress=progress)
     result.metadata["command"] = "judderlab launch-mc"
     result.metadata["command_line"] = command or "judderlab launch-mc"
-    result.metadata["inputs"] = [{"path": str(p), "sha256": hashlib.sha256(p.read_bytes()).hexdigest()}
+    result.metadata["inputs"] = [{"path": str(p), "sha256": sha256_of(p)}
                                  for p in inputs]
     result.metadata["condition"] = condition
     result.metadata["warnings"] = notes

@@ -10,6 +10,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from judderlab.provenance import plain as _plain
+
 __all__ = ["STAGE_KEYS", "ProgrammeResult", "StageSummary", "stage_statistics", "wilson_interval"]
 
 R_THRESHOLD = 0.10  # [N*m*s/rad] thesis §5.2 (judderlab.bench.r_factor.R_THRESHOLD)
@@ -82,14 +84,6 @@ class StageSummary:
         return {k: _plain(getattr(self, k)) for k in STAGE_KEYS}
 
 
-def _plain(v):
-    if isinstance(v, (bool, np.bool_)):
-        return bool(v)
-    if isinstance(v, (int, np.integer)):
-        return int(v)
-    if isinstance(v, (float, np.floating)):
-        return float(v) if math.isfinite(v) else None
-    return v
 
 
 def stage_statistics(R, verdict, *, R_lin=None, plate=None, flywheel=None, energy=None, after_cooling=None,

@@ -74,20 +74,16 @@ def _identified_from_file(material, path: Path):
 
 
 def _identify_record(path: Path, seed: int, data):
-    from judderlab.identify.cli_impl import IdentifyOptions, identify_records
-    from judderlab.identify.plots import ConditionCurve
+    from judderlab.identify.cli_impl import (
+        IdentifyOptions,
+        condition_curves,
+        identify_records,
+    )
     from judderlab.report.model import IdentifiedMaterial
 
     result = identify_records([path], IdentifyOptions(seed=seed))
     name = path.stem
-    by_name = dict(result.points)
-    curves = []
-    for c in result.conditions:
-        u = c.uncertainty
-        params = ({"mu0": u.mu0, "gradient": u.slope} if u.model == "linear"
-                  else {"coefficients": list(u.coefficients)})
-        curves.append(ConditionCurve(c.name, by_name.get(c.name, ()), params, mu0_ci=tuple(u.mu0_ci95),
-                                     slope_ci=tuple(u.slope_ci95), r2=u.r2))
+    curves = condition_curves(result)
     data.notes.extend(f"{path.name}: {msg}" for msg in result.skipped)
     return result.material(name), IdentifiedMaterial(name, str(path), result.to_records(), curves, None)
 

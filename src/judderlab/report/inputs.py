@@ -20,25 +20,17 @@ was expected (the CLI exits with status 2).
 
 from __future__ import annotations
 
-import hashlib
 import json
 import tomllib
 from pathlib import Path
 
 from judderlab.errors import InputFileError, ModelError
+from judderlab.provenance import sha256_of
 
 __all__ = ["RECORD_SUFFIXES", "RUN_LOADERS", "classify", "load_bench_dir", "read_trace_csv", "sha256_of"]
 
 RECORD_SUFFIXES = (".csv", ".tdms", ".mf4", ".mdf")
 
-
-def sha256_of(path) -> str:
-    """SHA-256 of a file, hex."""
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 def _run_command(path: Path) -> str | None:

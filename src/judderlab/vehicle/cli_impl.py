@@ -12,7 +12,6 @@
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import re
@@ -180,7 +179,9 @@ def _check_out_dir(out: Path, inputs):
 
 
 def _sha256(path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    from judderlab.provenance import sha256_of
+
+    return sha256_of(path)
 
 
 def _write_outputs(results, records, out: Path, inputs, vehicle_path, preset, material, laws, conditions,
