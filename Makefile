@@ -3,8 +3,8 @@
 #   make demo    the whole pipeline on bundled data: simulate the wear-dynamometer example;
 #                synthesise KDK24 records of F6, F8, F9 from the shipped materials, identify
 #                them, run the virtual judder bench at 500 rpm on every condition of the
-#                shipped and identified materials, launch the C180 with the worst and the best
-#                condition (F8 60C, F8 250C), synthesise and rate a measured launch campaign,
+#                shipped and identified materials, launch the C180 (idle governor) with the worst
+#                and the best condition (F8 60C, F8 250C), synthesise and rate a measured launch campaign,
 #                run a 600-engagement bench programme of F6 with clutch heating, map the
 #                bench's stability over damping and friction gradient,
 #                and write the HTML report (demo-output/report/report.html); the last line
@@ -43,8 +43,9 @@ demo: venv
 	done
 	$(VENV)/bin/judderlab bench $(MATERIALS)/gregori2010_F6.toml $(MATERIALS)/gregori2010_F8.toml \
 	  $(MATERIALS)/gregori2010_F9.toml $(IDENTIFIED) --speed 500rpm --out demo-output/bench
-	@# worst and best case of the bench table above: F8 60C (R = +0.33) and F8 250C (R = -0.33 N*m*s/rad)
-	$(VENV)/bin/judderlab launch --preset c180 --material $(MATERIALS)/gregori2010_F8.toml \
+	@# worst and best case of the bench table above: F8 60C (R = +0.33) and F8 250C (R = -0.33 N*m*s/rad),
+	@# on the C180 with an idle governor (with the thesis's constant engine torque F8 60C runs away)
+	$(VENV)/bin/judderlab launch examples/vehicles/c180_idle_launch.toml --material $(MATERIALS)/gregori2010_F8.toml \
 	  --condition 60C --condition 250C --out demo-output/launch
 	$(VENV)/bin/judderlab vehicle-synth --launches 12 --out demo-output/campaign/c180_campaign.tdms --overwrite
 	$(VENV)/bin/judderlab rate demo-output/campaign/c180_campaign.tdms --out demo-output/rate

@@ -320,11 +320,20 @@ def launch_result(sim, vehicle, law, network, *, mode_hz: float, label: str = ""
             fs = judder.sample_rate_hz
             series["acceleration_band"] = np.where(
                 inside, band_pass(accel, fs, judder.band_hz), 0.0)
+    message = sim.message
+    engine_kind = ((metadata or {}).get("scenario") or {}).get("engine", {}).get("kind")
+    if (sim.status == "diverged" and engine_kind == "ConstantTorque" and len(t)
+            and abs(float(series["engine_speed"][-1])) > 0.5 * SPEED_LIMIT):
+        message += ("; the engine ran away: with a constant engine torque (the thesis's model) it "
+                    "accelerates without bound once the clutch torque falls below it as the slip "
+                    "grows (mu' < 0); an idle-speed controller with a throttle map (idle_speed, "
+                    "throttle_times, throttle_torques in the [launch] table, docs/vehicle.md) "
+                    "limits the engine speed")
     law_text = describe_law(law)
     meta = {**sim.metadata, **(metadata or {}), "vehicle": vehicle.name, "law": law_text,
             "overall_ratio": vehicle.overall_ratio}
     return LaunchResult(
-        t=t, series=series, units=units, status=sim.status, message=sim.message, events=list(sim.events),
+        t=t, series=series, units=units, status=sim.status, message=message, events=list(sim.events),
         vehicle_name=vehicle.name, law=law_text, motion_start_s=motion,
         first_stick_s=sticks[0] if sticks else None, lockup_time_s=lockup, stick_count=len(sticks),
         dissipated_energy_J=energy, road_energy_J=road_energy, damper_loss_J=damper, source_work_J=work,
