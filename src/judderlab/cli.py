@@ -35,7 +35,7 @@ and judges from the friction law mu(v) of a lining whether an engagement will ju
 following Gregori (2010, MSc thesis, FEI / ZF Sachs): friction identification from
 wear-dynamometer records (`dyno-synth`, `identify`), the virtual judder bench (`bench`,
 `programme`), the vehicle launch (`launch`, `modes`, `launch-mc`), measured launches
-(`vehicle-synth`, `rate`), stability analysis (`stability`, `map`) and the HTML report
+(`vehicle-synth`, `rate`), stability analysis (`stability`, `map`, `pca`) and the HTML report
 (`report`), all on one drivetrain engine (`simulate`).
 
 Exit status: 0 finished; 1 finished, but --fail-on-judder was given and a result is

@@ -1,4 +1,4 @@
-"""``judderlab stability`` and ``judderlab map`` (stdlib + typer only at module level)."""
+"""``judderlab stability``, ``judderlab map`` and ``judderlab pca`` (stdlib + typer only at module level)."""
 
 from __future__ import annotations
 
@@ -183,6 +183,99 @@ def register(app: typer.Typer) -> None:
             from judderlab.cli import _done
 
             _done(f"map written to {out}", as_json)
+
+
+    @app.command("pca")
+    def pca_command(
+        measurements: Annotated[list[Path] | None, typer.Argument(
+            metavar="[R_VALUES.csv ...]", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="CSV files of R values (columns material, condition, R_Nms, optionally source; "
+                 "source defaults to the file name), e.g. the judder bench's measurements.")] = None,
+        material: Annotated[list[Path] | None, typer.Option(
+            "--material", metavar="M.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Material files to run on the virtual bench (500 rpm) as the source 'simulation'. "
+                 "Repeatable; default: the shipped thesis materials F6, F8, F9.")] = None,
+        no_simulation: Annotated[bool, typer.Option(
+            "--no-simulation", help="Only the CSV sources (no virtual-bench run).")] = False,
+        out: Annotated[Path | None, typer.Option(
+            "--out", "-o", metavar="DIR", show_default=False,
+            help="Write pca.json (summary, scores, loadings), scores.csv and the biplot pca.png to DIR.")] = None,
+        as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
+    ) -> None:
+        """PCA of R factors per material, condition and source: bench against simulation (thesis Fig. 64).
+
+        Each (material, source) pair is an observation, each condition a variable (its R
+        factor); variables are standardised, conditions missing for any observation are
+        left out and named. Prints the explained variance and the scores on PC1/PC2; the
+        biplot shows whether bench and simulation group per material.
+
+        \b
+        Examples:
+          judderlab pca --json
+          judderlab pca bench_measurements.csv --out pca-out
+          judderlab pca bench_measurements.csv --material my_facing.toml --json
+        """
+        from judderlab.analysis.pca import pca_r_values, read_r_values_csv, virtual_bench_r_values
+        from judderlab.cli import _json_default
+        from judderlab.errors import ModelError
+
+        if out is not None and out.exists() and not out.is_dir():
+            raise ModelError(f"{out} exists and is not a directory", field="--out")
+        values = [v for path in measurements or [] for v in read_r_values_csv(path)]
+        if not no_simulation:
+            mats = None
+            if material:
+                from judderlab.friction.materials import load_material
+
+                mats = [load_material(m) for m in material]
+            values += virtual_bench_r_values(mats)
+        if not values:
+            raise ModelError("no R values: give CSV files, or leave out --no-simulation", field="R_VALUES.csv")
+        result = pca_r_values(values)
+        record = {"judderlab": __import__("judderlab").__version__, **result.summary(),
+                  "scores": {f"{m} ({src})": [float(x) for x in row[:2]]
+                             for (m, src), row in zip(result.observations, result.scores)},
+                  "loadings": {v: [float(x) for x in row[:2]]
+                               for v, row in zip(result.variables, result.loadings)},
+                  "inputs": [str(p) for p in measurements or []] + [str(m) for m in material or []]}
+        if out is not None:
+            _write_pca(out, result, record)
+        if as_json:
+            typer.echo(json.dumps(record, indent=2, default=_json_default))
+        else:
+            ratio = result.explained_variance_ratio
+            typer.echo("explained variance: " + ", ".join(f"PC{k + 1} {100 * r:.2f} %"
+                                                           for k, r in enumerate(ratio[:3])))
+            for name, (a, b) in record["scores"].items():
+                typer.echo(f"  {name:<32} PC1 {a:+.3f}  PC2 {b:+.3f}")
+            if result.dropped:
+                typer.echo("conditions left out (missing for some observation): " + ", ".join(result.dropped))
+        if out is not None:
+            from judderlab.progress import info
+
+            info(f"results written to {out}")
+
+
+def _write_pca(out: Path, result, record) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from judderlab.atomic import write_atomic, write_text_atomic
+
+    out.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out / "pca.json", json.dumps(record, indent=2) + "\n")
+    k = min(2, result.scores.shape[1])
+    rows = ["material,source," + ",".join(f"PC{i + 1}" for i in range(k))]
+    rows += [f"{m},{src}," + ",".join(repr(float(x)) for x in row[:k])
+             for (m, src), row in zip(result.observations, result.scores)]
+    write_text_atomic(out / "scores.csv", "\n".join(rows) + "\n")
+    ax = result.plot()
+    fig = ax.figure
+    fig.tight_layout()
+    write_atomic(out / "pca.png", lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+    plt.close(fig)
 
 
 def _print_stability(res, source):

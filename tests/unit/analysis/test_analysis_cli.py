@@ -81,3 +81,36 @@ def test_stability_of_a_model_file(capsys):
     assert main(["stability", "examples/three_clutches.toml", "--json"]) == 0
     rec = json.loads(capsys.readouterr().out)
     assert rec["critical_slope_s_per_m"] is None and rec["growth_rate_per_s"] is None and rec["message"]
+
+
+def test_pca_groups_bench_and_simulation_per_material(capsys, tmp_path):
+    # bench "measurements": the virtual bench's own R at 500 rpm plus a small offset per
+    # row (0.01 N m s/rad, a tenth of the threshold); the PCA must then put each
+    # material's bench point nearer its simulation point than any other material's
+    # (the thesis's Fig. 64 reading), and write the three files
+    import numpy as np
+
+    from judderlab.analysis.pca import virtual_bench_r_values
+
+    sim = virtual_bench_r_values()
+    rng = np.random.default_rng(3)
+    lines = ["material,condition,R_Nms,source"]
+    lines += [f"{v.material},{v.condition},{v.R + rng.uniform(-0.01, 0.01):.6f},bench" for v in sim]
+    csv_path = tmp_path / "bench.csv"
+    csv_path.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "pca-out"
+    assert main(["pca", str(csv_path), "--out", str(out), "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert abs(sum(rec["explained_variance_ratio"]) - 1) < 1e-12
+    scores = {k: np.array(v) for k, v in rec["scores"].items()}
+    for m in ("F6", "F8", "F9"):
+        own = np.linalg.norm(scores[f"{m} (bench)"] - scores[f"{m} (simulation)"])
+        others = min(np.linalg.norm(scores[f"{m} (bench)"] - scores[f"{o} (simulation)"])
+                     for o in ("F6", "F8", "F9") if o != m)
+        assert own < others, m
+    assert {p.name for p in out.iterdir()} == {"pca.json", "scores.csv", "pca.png"}
+
+
+def test_pca_without_values_is_exit_2(capsys):
+    assert main(["pca", "--no-simulation"]) == 2
+    assert "no R values" in capsys.readouterr().err
