@@ -67,8 +67,30 @@ def _cases(laws, material, conditions):
     return cases
 
 
+def with_engine(scenario, engine: str | None):
+    """The scenario with its engine model replaced: ``constant`` (the thesis's constant
+    torque, Eq. 5.10: ConstantTorque() defaults) or ``idle`` (an idle governor with the
+    IdleController() throttle map); the engine speed at the start is kept. None: unchanged."""
+    from dataclasses import replace
+
+    from judderlab.vehicle.scenario import ConstantTorque, IdleController
+
+    if engine is None:
+        return scenario
+    start = scenario.engine.initial_speed
+    if engine == "constant":
+        if isinstance(scenario.engine, ConstantTorque):
+            return scenario
+        return replace(scenario, engine=ConstantTorque(initial_speed=start))
+    if engine == "idle":
+        if isinstance(scenario.engine, IdleController):
+            return scenario
+        return replace(scenario, engine=IdleController(initial_speed=start))
+    raise ModelError(f"unknown engine model {engine!r}; known: constant, idle", field="--engine")
+
+
 def run_launch_command(vehicle_path, preset, laws, material, conditions, solver, as_json, out, *,
-                       fail_on_judder=False, command="") -> int:
+                       fail_on_judder=False, command="", engine=None) -> int:
     """Run launches for the command line; returns the exit status (errors raise).
 
     0, or 1 with ``fail_on_judder`` when a launch's status is not ``ok`` or its Table 2
@@ -80,6 +102,7 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
     )
 
     vehicle, scenario = resolve_launch(vehicle_path, preset)
+    scenario = with_engine(scenario, engine)
     cases = _cases(laws, material, conditions)
     inputs = [Path(p) for p in (vehicle_path, material) if p is not None]
     if out is not None:

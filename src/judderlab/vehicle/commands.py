@@ -22,6 +22,13 @@ class LaunchSolver(str, enum.Enum):
     reference = "reference"
 
 
+class LaunchEngine(str, enum.Enum):
+    """Engine models of the launch scenario (judderlab.vehicle.scenario)."""
+
+    constant = "constant"
+    idle = "idle"
+
+
 def register(app: typer.Typer) -> None:
     """Add ``launch`` and ``modes`` to the judderlab CLI."""
 
@@ -57,6 +64,12 @@ def register(app: typer.Typer) -> None:
             "--fail-on-judder",
             help="Exit with status 1 when a launch did not finish (status not ok) or is not rated "
                  "acceptable (Table 2); outputs are still written.")] = False,
+        engine: Annotated[LaunchEngine | None, typer.Option(
+            "--engine", show_default=False,
+            help="Engine model, replacing the file's or preset's: constant (the thesis's constant "
+                 "torque, 90 N m) or idle (idle governor at 800 rpm plus a throttle map to 80 N m; "
+                 "use it when a strongly negative gradient lets a constant-torque engine run away). "
+                 "The starting engine speed is kept.")] = None,
     ) -> None:
         """Simulate a hill start and rate its judder (thesis §5.5, ch. 7; Table 2).
 
@@ -73,12 +86,14 @@ def register(app: typer.Typer) -> None:
           judderlab launch --preset c180 --law "linear(mu0=0.43, slope=0.013)" --law "linear(mu0=0.43, slope=-0.0015)" --json
           judderlab launch examples/vehicles/c180_launch.toml --material src/judderlab/friction/data/gregori2010_F8.toml --condition 250C
           judderlab launch --preset c180 --law "linear(0.43, -0.0015)" --fail-on-judder --out launch-out
+          judderlab launch --preset c180 --engine idle --material src/judderlab/friction/data/gregori2010_F8.toml --condition 60C
         """
         from judderlab.cli import _command_line
         from judderlab.vehicle.cli_impl import run_launch_command
 
         status = run_launch_command(vehicle, preset, law, material, condition, solver.value, as_json, out,
-                                    fail_on_judder=fail_on_judder, command=_command_line())
+                                    fail_on_judder=fail_on_judder, command=_command_line(),
+                                    engine=None if engine is None else engine.value)
         if status:
             raise typer.Exit(status)
 

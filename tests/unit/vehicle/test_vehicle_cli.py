@@ -89,3 +89,20 @@ def test_launch_reads_the_files_launch_table(tmp_path, capsys):
     (r,) = _json(capsys, ["launch", str(path), "--law", "linear(0.43, 0.013)", "--json"])
     assert r["metadata"]["scenario"]["engine"]["torque"] == 95.0
     assert r["metadata"]["t_end"] == 3.0
+
+
+def test_engine_option_replaces_the_engine_model(capsys):
+    # F8 at 60 degC (mu' = -0.013 s/m): the thesis's constant torque runs away (a status,
+    # with its reason, not a rating); the idle governor completes and the negative gradient
+    # judders (the first slipping mode is linearly unstable there, docs/stability.md)
+    law = "linear(mu0=0.43, slope=-0.013)"
+    assert main(["launch", "--preset", "c180", "--law", law, "--engine", "constant", "--json"]) == 0
+    constant = json.loads(capsys.readouterr().out)[0]
+    assert constant["status"] == "diverged" and "ran away" in constant["message"]
+    assert constant["verdict"] is None
+    assert main(["launch", "--preset", "c180", "--law", law, "--engine", "idle", "--json"]) == 0
+    idle = json.loads(capsys.readouterr().out)[0]
+    assert idle["status"] == "ok" and idle["verdict"] == "not acceptable"
+    assert idle["metadata"]["scenario"]["engine"]["kind"] == "IdleController"
+    # the starting engine speed is kept (2000 rpm, the preset's)
+    assert idle["metadata"]["scenario"]["engine"]["initial_speed"] == constant["metadata"]["scenario"]["engine"]["initial_speed"]
