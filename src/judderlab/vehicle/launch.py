@@ -326,9 +326,9 @@ def launch_result(sim, vehicle, law, network, *, mode_hz: float, label: str = ""
             and abs(float(series["engine_speed"][-1])) > 0.5 * SPEED_LIMIT):
         message += ("; the engine ran away: with a constant engine torque (the thesis's model) it "
                     "accelerates without bound once the clutch torque falls below it as the slip "
-                    "grows (mu' < 0); an idle-speed controller with a throttle map (idle_speed, "
-                    "throttle_times, throttle_torques in the [launch] table, docs/vehicle.md) "
-                    "limits the engine speed")
+                    "grows (mu' < 0); an idle-speed controller with a throttle map limits the "
+                    "engine speed (judderlab launch --engine idle, or idle_speed, throttle_times, "
+                    "throttle_torques in the [launch] table, docs/vehicle.md)")
     law_text = describe_law(law)
     meta = {**sim.metadata, **(metadata or {}), "vehicle": vehicle.name, "law": law_text,
             "overall_ratio": vehicle.overall_ratio}
