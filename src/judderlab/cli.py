@@ -235,7 +235,7 @@ def identify(
         = FitModel.auto,
     name: Annotated[str | None, typer.Option(
         "--name", metavar="NAME", show_default=False, help="Material name (default: the file stem).")] = None,
-    seed: Annotated[int, typer.Option(help="Seed of the bootstrap over engagements.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Seed of the bootstrap over engagements.")] = 0,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing MATERIAL.toml.")] = False,
     as_json: Annotated[bool, typer.Option(
         "--json", help="Print one JSON record per condition on stdout.")] = False,
@@ -270,7 +270,7 @@ def dyno_synth(
     condition: Annotated[list[str] | None, typer.Option(
         "--condition", metavar="NAME", show_default=False,
         help="Only these conditions (repeatable); default: every condition of the material.")] = None,
-    seed: Annotated[int, typer.Option(help="Seed of all scatter and noise.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Seed of all scatter and noise.")] = 0,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing record file.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
 ) -> None:

@@ -73,9 +73,15 @@ def parse_axis(text: str, axes: dict, where: str = "--x") -> MapAxis:
     if n < 2:
         raise ModelError(f"expected at least 2 values, got {n}", field=where)
     start, stop = _number(a, where), _number(b, where)
+    if not (math.isfinite(start) and math.isfinite(stop) and start < stop):
+        raise ModelError(f"expected finite START < STOP, got {a.strip()}:{b.strip()} in {text!r}", field=where)
     path, unit = axes.get(name, (name, ""))
     if "." not in path:
         raise ModelError(f"unknown axis {name!r}; known: {', '.join(sorted(axes))} or a dotted parameter path",
+                         field=where)
+    if (path.endswith((".J", ".stiffness")) or path.startswith("clutch.normal_force")) and not min(start, stop) > 0:
+        # an inertia, a spring or the clamp load of the slipping clutch is positive
+        raise ModelError(f"{name} ({path}) must stay > 0{' ' + unit if unit else ''}, got {a.strip()} .. {b.strip()}",
                          field=where)
     return MapAxis(name, path, np.linspace(start, stop, n), unit)
 

@@ -48,6 +48,9 @@ def read_r_values_csv(path, *, source: str | None = None) -> list[RValue]:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputFileError(f"cannot read: {exc.strerror}", file=path) from None
+    except UnicodeDecodeError as exc:
+        raise InputFileError(f"not a UTF-8 text file ({exc.reason} at byte {exc.start}); "
+                             "expected a CSV of R values", file=path) from None
     lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
     reader = csv.DictReader(lines)
     header = [h.strip() for h in (reader.fieldnames or [])]

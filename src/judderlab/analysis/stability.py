@@ -187,6 +187,9 @@ def critical_slope(
             raise ModelError(f"expected exactly one slipping clutch to vary, found {slipping}; "
                              "name one with clutch=", field="clutch")
         clutch = slipping[0]
+    if clutch not in model.clutch_states:
+        raise ModelError(f"no clutch named '{clutch}'; the network's clutches: "
+                         f"{', '.join(model.clutch_states) or 'none'}", field="clutch")
     if clutch not in slipping:
         raise ModelError(f"clutch '{clutch}' is not slipping at t = {t:g} s "
                          f"(states: {model.clutch_states})", field="clutch")

@@ -71,8 +71,17 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
 
     from judderlab.progress import progress_callback
 
+    files = {f"{m.name}.{c.name}": (m.file, f"conditions.{c.name}", "") for m in mats if m.file for c in m.conditions}
+    files.update({f"{c.material}.{c.condition}": (None, "--law", f"{c.condition}: ") for c in cases
+                  if c.material.startswith("law") and c.condition in [t.strip() for t in laws]})
     with progress_callback("simulating engagements") as progress:
-        result = run_bench(cases, damping=fixed, estimator=estimator, progress=progress)
+        try:
+            result = run_bench(cases, damping=fixed, estimator=estimator, progress=progress)
+        except ModelError as exc:
+            if exc.file is None and exc.field in files:  # a material's law: name its file and condition
+                file, field, prefix = files[exc.field]
+                raise ModelError(prefix + exc.message, file=file, field=field) from None
+            raise
     omitted = [(m.name, name, reason) for m in mats for name, reason in m.omitted
                if not conditions or name in conditions]
 
@@ -133,7 +142,10 @@ def _speed(text, to_si):
     try:
         float(value)
     except ValueError:
-        return to_si(value, "angular_velocity", field="--speed")
+        w = to_si(value, "angular_velocity", field="--speed")
+        if not w > 0:
+            raise ModelError(f"expected a motor speed > 0, e.g. '500rpm', got {text!r}", field="--speed") from None
+        return w
     raise ModelError(f"give the motor speed with its unit, e.g. '500rpm', got {text!r}", field="--speed")
 
 

@@ -486,7 +486,12 @@ def parse_law(text: str) -> FrictionLaw:
         if kw.arg in mapping:
             raise ModelError(f"argument {kw.arg!r} given twice in {text!r}", field=where)
         mapping[kw.arg] = literal(kw.value)
-    return law_from_mapping(mapping, field=where)
+    law = law_from_mapping(mapping, field=where)
+    at_rest = float(law.mu(0.0))
+    if not at_rest > 0:  # nan fails too
+        raise ModelError(f"{text!r} gives mu(0 m/s) = {at_rest:g}; a friction coefficient must stay > 0",
+                         field=where)
+    return law
 
 
 def describe_law(law: FrictionLaw) -> str:

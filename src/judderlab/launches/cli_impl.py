@@ -36,15 +36,20 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
     if gear_ratio is not None and not (math.isfinite(gear_ratio) and gear_ratio > 0):
         raise ModelError(f"expected a positive gear ratio, got {gear_ratio!r}", field="--gear-ratio")
     mode_hz = to_si(mode, "frequency", field="--mode") if mode is not None else launch.get("mode_hz")
+    if mode_hz is not None and not (math.isfinite(mode_hz) and mode_hz > 0):
+        raise ModelError(f"expected a driveline mode frequency > 0 Hz, e.g. '11Hz', got {mode!r}"
+                         if mode is not None else f"expected a mode frequency > 0 Hz, got {mode_hz!r}",
+                         field="--mode")
     defaults = AnalysisSettings()
     if cooling_pause is not None:
         pause = to_si(cooling_pause, "time", field="--cooling-pause")
     else:
         pause = launch.get("cooling_pause_s", defaults.cooling_pause_s)
     drop = cooling_drop if cooling_drop is not None else launch.get("cooling_drop_k", defaults.cooling_drop_k)
-    if not (math.isfinite(pause) and pause >= 0 and math.isfinite(drop)):
-        raise ModelError(f"expected a pause >= 0 and a finite temperature drop, got {pause!r} s, {drop!r} K",
-                         field="--cooling-pause")
+    if not (math.isfinite(pause) and pause >= 0):
+        raise ModelError(f"expected a pause >= 0 s, e.g. '10 min', got {pause!r} s", field="--cooling-pause")
+    if not (math.isfinite(drop) and drop >= 0):
+        raise ModelError(f"expected a housing-temperature drop >= 0 K, got {drop!r} K", field="--cooling-drop")
     settings = AnalysisSettings(calibration=float(calibration), cooling_pause_s=float(pause),
                                 cooling_drop_k=float(drop), mode_hz=None if mode_hz is None else float(mode_hz))
     if out is not None:
@@ -125,6 +130,12 @@ def run_vehicle_synth_command(out, material, launches, after_cooling, first_temp
 
     if model not in ("vehicle", "signal"):
         raise ModelError(f"expected 'vehicle' or 'signal', got {model!r}", field="--model")
+    if not (math.isfinite(calibration) and calibration > 0):
+        raise ModelError(f"expected a positive calibration factor (face / housing temperature), "
+                         f"got {calibration!r}", field="--calibration")
+    for field, value in (("--first-temp", first_temp), ("--last-temp", last_temp)):
+        if value is not None and not math.isfinite(value):
+            raise ModelError(f"expected a finite housing temperature [degC], got {value!r}", field=field)
     if after_cooling >= launches:
         raise ModelError(f"--after-cooling ({after_cooling}) must be below --launches ({launches})",
                          field="--after-cooling")

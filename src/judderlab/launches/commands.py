@@ -101,7 +101,7 @@ def register(app: typer.Typer) -> None:
         model: Annotated[str, typer.Option(
             "--model", help="vehicle: the C180 driveline model (judderlab.vehicle); signal: the kinematic "
             "signal model with prescribed judder (judderlab.launches.synth).")] = "vehicle",
-        seed: Annotated[int, typer.Option(help="Seed of the noise and scatter.")] = 0,
+        seed: Annotated[int, typer.Option(min=0, help="Seed of the noise and scatter.")] = 0,
         overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace existing output files.")] = False,
         as_json: Annotated[bool, typer.Option("--json", help="Print the truth as JSON (one record per launch).")] = False,
     ) -> None:

@@ -29,7 +29,7 @@ def register(app: typer.Typer) -> None:
         damping: Annotated[str | None, typer.Option(
             "--damping", metavar="C", show_default=False,
             help="Fix the bench machine damping [N*m*s/rad] (default: escalate 0.033 -> 0.363).")] = None,
-        seed: Annotated[int, typer.Option(help="Bootstrap seed of the identification of records.")] = 0,
+        seed: Annotated[int, typer.Option(min=0, help="Bootstrap seed of the identification of records.")] = 0,
         no_bench: Annotated[bool, typer.Option(
             "--no-bench", help="Do not run the bench; show only the saved runs given.")] = False,
         title: Annotated[str, typer.Option(help="Title of the report.")] = "Clutch judder report",

@@ -17,7 +17,10 @@ def _speed(text):
     try:
         float(value)
     except ValueError:
-        return to_si(value, "angular_velocity", field="--speed")
+        w = to_si(value, "angular_velocity", field="--speed")
+        if not w > 0:
+            raise ModelError(f"expected a motor speed > 0, e.g. '500rpm', got {text!r}", field="--speed") from None
+        return w
     raise ModelError(f"give the motor speed with its unit, e.g. '500rpm', got {text!r}", field="--speed")
 
 

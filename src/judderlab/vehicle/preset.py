@@ -389,6 +389,9 @@ def load_vehicle(path: str | PathLike[str]) -> VehicleParameters:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise ModelError(f"cannot read the vehicle file: {exc.strerror or exc}", file=p) from None
+    except UnicodeDecodeError as exc:
+        raise ModelError(f"not a UTF-8 text file ({exc.reason} at byte {exc.start}); "
+                         "expected a vehicle TOML file", file=p) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
