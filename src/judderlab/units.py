@@ -156,6 +156,8 @@ def to_si(value: Any, dimension: Dimension, *, field: str | None = None,
 
     if not math.isfinite(number):
         raise UnitError(f"expected a finite {spec.label}, got {value!r}", **where)
+    if dimension == "temperature" and number < -273.15:
+        raise UnitError(f"expected a temperature above absolute zero (-273.15 degC), got {value!r}", **where)
     return number
 
 

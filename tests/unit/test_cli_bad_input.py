@@ -238,6 +238,8 @@ CASES = [
     (["launch-mc", "F8.toml", "--launches", "5", "--temperature", "500N"], 2,
      "--temperature: expected a temperature [degC]"),
     (["launch-mc", "--launches", "5", "--law", LAW, "--out", "rec.csv"], 2, "--out: rec.csv exists and is not a directory"),
+    (["launch-mc", "F8.toml", "--launches", "5", "--temperature", "-300 degC"], 2,
+     "--temperature: expected a temperature above absolute zero (-273.15 degC), got '-300 degC'"),
     (["launch", "garbage.toml"], 2, "garbage.toml: not a UTF-8 text file"),
     (["launch", "empty.toml"], 2, "empty.toml: vehicle: missing table [vehicle]"),
     (["launch", "F8.toml"], 2, "F8.toml: conditions: unknown table(s)"),
@@ -277,6 +279,8 @@ CASES = [
      "--calibration: expected a positive calibration factor"),
     (["vehicle-synth", "-n", "2", "--out", "out.csv", "--first-temp", "nan"], 2,
      "--first-temp: expected a finite housing temperature"),
+    (["vehicle-synth", "-n", "2", "--out", "out.csv", "--first-temp", "-400"], 2,
+     "--first-temp: expected a finite housing temperature above absolute zero"),
     (["vehicle-synth", "-n", "2", "--out", "out.csv", "--seed", "-1"], 2, "Invalid value for '--seed'"),
     (["vehicle-synth", "-n", "2", "--out", "out.csv", "--model", "nosuch"], 2, "--model: expected 'vehicle' or 'signal'"),
     # report
@@ -327,3 +331,13 @@ def test_unreachable_scheduler_fails_fast_with_a_message(inputs, monkeypatch, ca
     assert "--scheduler: cannot connect to the Dask scheduler tcp://127.0.0.1:1" in err
     assert elapsed < 30.0  # 10 s timeout plus the import of distributed on a loaded machine
     assert not (inputs / "out").exists()
+
+
+def test_launch_mc_with_no_rated_launch_prints_no_nan_table(inputs, monkeypatch, capsys):
+    # F8 at 60 degC (gradient -0.013 s/m) runs the constant-torque engine away in every launch
+    # (docs/vehicle.md): every share is undefined, and the table must say so, not print "nan %"
+    monkeypatch.chdir(inputs)
+    assert main(["-q", "launch-mc", "F8.toml", "--condition", "60C", "--launches", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "none of the 3 launches was rated (3 diverged)" in out
+    assert "nan" not in out.lower()

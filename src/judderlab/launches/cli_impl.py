@@ -134,8 +134,9 @@ def run_vehicle_synth_command(out, material, launches, after_cooling, first_temp
         raise ModelError(f"expected a positive calibration factor (face / housing temperature), "
                          f"got {calibration!r}", field="--calibration")
     for field, value in (("--first-temp", first_temp), ("--last-temp", last_temp)):
-        if value is not None and not math.isfinite(value):
-            raise ModelError(f"expected a finite housing temperature [degC], got {value!r}", field=field)
+        if value is not None and not (math.isfinite(value) and value >= -273.15):
+            raise ModelError(f"expected a finite housing temperature above absolute zero [degC], got {value!r}",
+                             field=field)
     if after_cooling >= launches:
         raise ModelError(f"--after-cooling ({after_cooling}) must be below --launches ({launches})",
                          field="--after-cooling")

@@ -192,6 +192,12 @@ def _print_mc_table(result):
     from rich.table import Table
 
     m = result.metadata
+    if not m["rated"]:  # every share is undefined: say why instead of a table of nan
+        statuses = ", ".join(f"{n} {status}" for status, n in sorted(m.get("statuses", {}).items()))
+        print(f"{m['law']} on {m['vehicle']}: none of the {m['launches']} launches was rated "
+              f"({statuses or 'no status'}); no share above the Table 2 bands "
+              "(each launch's status: --json, or launches.csv with --out)")
+        return
     t = Table(title=escape(f"{m['law']} on {m['vehicle']}: {m['launches']} launches ({m['rated']} rated), "
                            f"seed {m['seed']}, median {m['amplitude_median_ms2']:.2f} m/s^2"))
     for col in ("Table 2 note", "above [m/s^2]", "launches above", "share", "95 % CI"):
