@@ -53,6 +53,9 @@ def inputs(tmp_path_factory):
     shutil.copy(F8, d / "F8.toml")
     (d / "wrongunit.toml").write_text(_replace(f8, 'gradient = "-0.013 s/m"', 'gradient = "500 N"'))
     (d / "negmu.toml").write_text(_replace(f8, "mu0 = 0.43", "mu0 = -0.43"))
+    # mu(v) = 0.43 - 0.2 v falls below zero at the bench's 500 rpm (4.4 m/s): the programme's
+    # warm-up would never heat the plate (it looped forever before the check)
+    (d / "steep.toml").write_text(_replace(f8, 'gradient = "-0.013 s/m"', 'gradient = "-0.2 s/m"'))
     (d / "unknownkey.toml").write_text(_replace(f8, 'name = "F8"', 'name = "F8"\nbogus_key = 3'))
 
     model = MODEL.read_text(encoding="utf-8")
@@ -220,6 +223,8 @@ CASES = [
     (["programme", "F8.toml", "--programme", "prog_unit.toml", "-n", "30"], 2,
      "prog_unit.toml: stages[0].speed: expected an angular velocity [rad/s]"),
     (["programme", "F8.toml", "--programme", "prog_unknown.toml", "-n", "30"], 2, "prog_unknown.toml: bogus: unknown key"),
+    (["programme", "steep.toml", "-n", "30"], 2,
+     "steep.toml: conditions.60C: the law of condition 60C gives mu(4.42 m/s) = -0.455 at the 500 rpm"),
     (["programme", "F8.toml", "-n", "0"], 2, "Invalid value for '--engagements'"),
     (["programme", "F8.toml", "-n", "30", "--seed", "-1"], 2, "Invalid value for '--seed'"),
     (["programme", "F8.toml", "-n", "30", "--workers", "0"], 2, "Invalid value for '--workers'"),

@@ -243,7 +243,12 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
     thermal = shipped_thermal().with_(**programme.thermal)
     fmap = friction_map(material, cooled_below=programme.facing.cooled_below,
                         stress_margin=programme.facing.stress_margin, range_margin=programme.facing.range_margin)
-    sched = plan_programme(fmap, programme, thermal, parameters, protocol)
+    try:
+        sched = plan_programme(fmap, programme, thermal, parameters, protocol)
+    except ModelError as exc:
+        if exc.file is None and (exc.field or "").startswith("conditions.") and getattr(material, "file", None):
+            raise ModelError(exc.message, file=material.file, field=exc.field) from None  # name the material file
+        raise
     t_plan = time.perf_counter()
 
     label_idx, label_table, clamped = _labels(fmap, sched.plate, sched.applies)

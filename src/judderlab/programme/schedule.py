@@ -161,6 +161,9 @@ def _interp(ts, values, T):
     return (1.0 - w) * values[k] + w * values[k + 1]
 
 
+_MAX_WARMUPS = 1_000_000  # warm-up slips of one stage before it is called unreachable (about 1 s of loop)
+
+
 def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
     """Advance the temperatures and facing states through the whole programme.
 
@@ -216,6 +219,11 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
         v_op = parameters.mean_radius * stage.speed
         mu_map = [float(law.mu(v_op)) for law in fmap.laws]
         mu_ac = [float(law.mu(v_op)) for _, _, law in fmap.after_cooling]
+        for name, mu in [*zip(fmap.names, mu_map), *zip([c[1] for c in fmap.after_cooling], mu_ac)]:
+            if not mu > 0:  # the warm-up would never heat the plate
+                raise ModelError(f"the law of condition {name} gives mu({v_op:.3g} m/s) = {mu:.3g} at the "
+                                 f"{stage.speed_rpm:g} rpm of stage {stage.name!r}; a friction coefficient must "
+                                 "stay > 0", field=f"conditions.{name}")
         z = rngs[s].standard_normal((stage.engagements, 2))
         d0 = programme.scatter.mu0 * z[:, 0]
         dg = programme.scatter.gradient * z[:, 1]
@@ -237,6 +245,10 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
             while plate < lo:  # warm-up slip with the mean law
                 mu, _ = mean_mu(plate, peak, mu_map, mu_ac)
                 E = i_surf * mu * v_op * impulse - (torque_per_mu * mu) ** 2 / two_k  # Eq. (1)
+                if not E > 0 or warm > _MAX_WARMUPS:
+                    raise ModelError(f"stage {stage.name!r}: the plate does not warm up to {lo:g} degC (stuck at "
+                                     f"{plate:.0f} degC after {warm} warm-up slips at {stage.speed_rpm:g} rpm)",
+                                     file=programme.file, field=f"stages[{s}]")
                 plate += share * E / Cp
                 flywheel += (1.0 - share) * E / Cf
                 peak = max(peak, plate)
