@@ -121,3 +121,19 @@ def test_cooling_options_and_map_precedence(tmp_path, capsys):
     map_file.write_text("[launch]\ncooling_pause_s = 240\n", encoding="utf-8")
     assert after("--channel-map", str(map_file)) == [False, True]
     assert after("--channel-map", str(map_file), "--cooling-pause", "6 min") == [False, False]
+
+
+def test_an_unreadable_recording_does_not_cost_the_others_their_results(damaged, tmp_path, capsys):
+    # a batch of two: the damaged-but-readable recording is rated and written, the garbage
+    # one is named on stderr, and the exit status is 2 (bad input) after the work is kept
+    path, _ = damaged
+    garbage = tmp_path / "garbage.tdms"
+    garbage.write_bytes(b"\x00not a tdms file" * 64)
+    out = tmp_path / "out"
+    assert main(["rate", str(path), str(garbage), "--out", str(out), "--json"]) == 2
+    captured = capsys.readouterr()
+    rows = json.loads(captured.out)
+    assert rows and all(r["file"] == str(path) for r in rows)
+    assert "garbage.tdms" in captured.err and "1 of 2 recordings could not be read" in captured.err
+    info = json.loads((out / "launches.json").read_text())
+    assert [i["path"] for i in info["inputs"]] == [str(path)]

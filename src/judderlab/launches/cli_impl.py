@@ -18,7 +18,9 @@ def _fmt(x, digits=2):
 
 def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, cooling_pause, cooling_drop,
                      as_json, out, *, fail_on_judder=False, command="") -> int:
-    """Rate the recordings for the command line; returns the exit status (errors raise).
+    """Rate the recordings for the command line; returns the exit status (errors raise;
+    with several recordings, an unreadable one is reported after the others are rated and
+    written, and the status is 2).
 
     0, or 1 with ``fail_on_judder`` when a rated launch is not ``acceptable`` (Table 2).
     ``command`` is the call recorded in launches.json.
@@ -58,13 +60,25 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
             raise ModelError(f"{out} exists and is not a directory", field="--out")
     from judderlab.progress import progress_callback
 
-    rated = []
+    from judderlab.errors import JudderlabError
+
+    rated, unreadable = [], []
     with progress_callback("rating recordings") as progress:
         for k, p in enumerate(recordings):
-            rated.append(rate_recording(p, channels or None, units or None, gear_ratio=gear_ratio,
-                                        settings=settings))
+            # one unreadable recording does not cost the others their results: it is
+            # reported (and makes the exit status 2) after the rest are rated and written
+            try:
+                rated.append(rate_recording(p, channels or None, units or None, gear_ratio=gear_ratio,
+                                            settings=settings))
+            except JudderlabError as exc:
+                if len(recordings) == 1:
+                    raise
+                unreadable.append(exc)
             if progress is not None:
                 progress(k + 1, len(recordings))
+    if not rated:
+        raise unreadable[0]
+    recordings = [r.file for r in rated]
     rows = [row for r in rated for row in r.to_records()]
     if as_json:
         print(json.dumps(rows, indent=2))
@@ -88,6 +102,12 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
                 print(f"{r.file}: launch {x.number}: {x.problem}", file=sys.stderr)
     from judderlab.cli import _fail_status
 
+    if unreadable:
+        for exc in unreadable:
+            print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {len(unreadable)} of {len(unreadable) + len(rated)} recordings could not be read; "
+              "the others are rated" + (f" and written to {out}" if out is not None else ""), file=sys.stderr)
+        return 2
     rated_launches = [x for r in rated for x in r.launches if x.rated]
     bad = sum(x.verdict != "acceptable" for x in rated_launches)
     return _fail_status(fail_on_judder, f"{bad} of {len(rated_launches)} rated launches not acceptable (Table 2)"
