@@ -382,9 +382,8 @@ def parse_vehicle(data: dict, *, file: str | PathLike[str] | None = None) -> Veh
         raise ModelError(exc.message, file=file, field=exc.field) from None
 
 
-def load_vehicle(path: str | PathLike[str]) -> VehicleParameters:
-    """Read a vehicle TOML file (see :func:`parse_vehicle` and docs/vehicle.md)."""
-    p = Path(path)
+def _read_vehicle_file(p: Path) -> dict:
+    """The parsed TOML of a vehicle file; read errors as ModelError naming the file."""
     try:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
@@ -396,7 +395,13 @@ def load_vehicle(path: str | PathLike[str]) -> VehicleParameters:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ModelError(f"invalid TOML: {exc}", file=p) from None
-    return parse_vehicle(data, file=p)
+    return data
+
+
+def load_vehicle(path: str | PathLike[str]) -> VehicleParameters:
+    """Read a vehicle TOML file (see :func:`parse_vehicle` and docs/vehicle.md)."""
+    p = Path(path)
+    return parse_vehicle(_read_vehicle_file(p), file=p)
 
 
 def load_launch(path: str | PathLike[str]):
@@ -405,8 +410,8 @@ def load_launch(path: str | PathLike[str]):
     from judderlab.vehicle.scenario import parse_scenario
 
     p = Path(path)
-    vehicle = load_vehicle(p)
-    data = tomllib.loads(p.read_text(encoding="utf-8"))
+    data = _read_vehicle_file(p)
+    vehicle = parse_vehicle(data, file=p)
     table = data.get("launch")
     if table is None:
         return vehicle, None
