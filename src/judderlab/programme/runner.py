@@ -142,7 +142,6 @@ def _labels(fmap, plate, applies):
     names = list(fmap.names)
     table = names + [f"{a}..{b}" for a, b in zip(names, names[1:])] + [n for _, n, _ in fmap.after_cooling]
     k = np.searchsorted(ts, plate, side="right") - 1  # condition at or below
-    idx = np.where(k < 0, 0, k)
     between = (k >= 0) & (k < ts.size - 1) & (plate > ts[np.clip(k, 0, ts.size - 1)])
     idx = np.where(between, len(names) + k, np.clip(k, 0, ts.size - 1))
     ac = applies >= 0
