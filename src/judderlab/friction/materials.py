@@ -85,6 +85,7 @@ from judderlab.friction.laws import (
     StribeckFriction,
     TableFriction,
 )
+from judderlab.tomlfile import read_toml
 from judderlab.units import to_si
 
 __all__ = [
@@ -383,20 +384,8 @@ def load_material(path: str | PathLike[str]) -> Material:
     ModelError
         for invalid TOML or an invalid material description.
     """
-    from judderlab.errors import InputFileError
-
     path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise InputFileError("no such material file", file=path) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(f"cannot read the material file: {exc}", file=path) from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ModelError(f"not valid TOML: {exc}", file=path) from None
-    return parse_material(data, file=path)
+    return parse_material(read_toml(path, "material"), file=path)
 
 
 def shipped_material_paths() -> list[Path]:
