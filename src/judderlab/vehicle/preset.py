@@ -229,6 +229,8 @@ class VehicleParameters:
     source: str = ""
 
     def __post_init__(self):
+        from judderlab.drivetrain.network import _finite
+
         for f in fields(self):
             if f.name not in _DIMENSIONS:
                 continue
@@ -236,16 +238,8 @@ class VehicleParameters:
             if value is None and f.name.startswith("tyre_"):
                 continue
             where = f"vehicle.{f.name}"
-            try:
-                x = float(value)
-            except (TypeError, ValueError):
-                raise ModelError(f"expected a number, got {value!r}", field=where) from None
-            if not math.isfinite(x):
-                raise ModelError(f"expected a finite number, got {value!r}", field=where)
-            if f.name in _POSITIVE and not x > 0:
-                raise ModelError(f"expected a value > 0, got {x!r}", field=where)
-            if f.name not in _POSITIVE | _NONZERO and x < 0:
-                raise ModelError(f"expected a value >= 0, got {x!r}", field=where)
+            x = _finite("vehicle", f.name, value, positive=f.name in _POSITIVE,
+                        nonnegative=f.name not in _POSITIVE | _NONZERO)
             if f.name in _NONZERO and x == 0:
                 raise ModelError("expected a non-zero ratio", field=where)
             if f.name in _INTEGER and x != int(x):
