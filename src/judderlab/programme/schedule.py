@@ -56,6 +56,7 @@ from judderlab.friction.laws import (
     TableFriction,
 )
 from judderlab.friction.thermal_map import STATE_MAP
+from judderlab.thermal.lumped import cooling_time, steady_cycle_temperature
 
 __all__ = ["Schedule", "engagement_energy", "force_impulse", "plan_programme", "scatter_law", "stage_rngs"]
 
@@ -236,7 +237,7 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
         # is the band reachable at this pause? periodic steady state with the law at the target
         mu_target, _ = mean_mu(lo, max(peak, lo), mu_map, mu_ac)
         rise = share * (i_surf * mu_target * v_op * impulse - (torque_per_mu * mu_target) ** 2 / two_k) / Cp
-        steady = Ta + rise / (1.0 - qp)
+        steady = steady_cycle_temperature(rise, Ta, cycle, tau_p)
         if plate < lo and steady < lo:
             raise ModelError(f"stage {stage.name!r}: the target {stage.temperature:g} degC cannot be reached at "
                              f"{stage.speed_rpm:g} rpm with a pause of {stage.pause:g} s (the plate settles at "
@@ -261,7 +262,7 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
                     raise ModelError(f"stage {stage.name!r}: the target {stage.temperature:g} degC is not above the "
                                      f"ambient {Ta:g} degC (never reached by cooling)", file=programme.file,
                                      field=f"stages[{s}].temperature")
-                w = tau_p * math.log((plate - Ta) / (stage.temperature - Ta))
+                w = cooling_time(plate, stage.temperature, Ta, tau_p)
                 plate = stage.temperature
                 flywheel = Ta + (flywheel - Ta) * math.exp(-w / tau_f)
                 clock += w
@@ -285,7 +286,7 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
             if stage.cool_to <= Ta:
                 raise ModelError(f"cool_to {stage.cool_to:g} degC is not above the ambient {Ta:g} degC (never "
                                  f"reached)", file=programme.file, field=f"stages[{s}].cool_to")
-            w = tau_p * math.log((plate - Ta) / (stage.cool_to - Ta))
+            w = cooling_time(plate, stage.cool_to, Ta, tau_p)
             plate = stage.cool_to
             flywheel = Ta + (flywheel - Ta) * math.exp(-w / tau_f)
             clock += w
