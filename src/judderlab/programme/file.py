@@ -44,12 +44,12 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 
-from judderlab.errors import InputFileError, ModelError
+from judderlab.errors import ModelError
+from judderlab.tomlfile import read_toml
 
 __all__ = [
     "BenchSettings",
@@ -313,17 +313,7 @@ def parse_programme(data: dict, *, file=None) -> Programme:
 def load_programme(path) -> Programme:
     """Read and validate a programme file (InputFileError / ModelError naming the file)."""
     path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise InputFileError("no such programme file", file=path) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(f"cannot read the programme file: {exc}", file=path) from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ModelError(f"not valid TOML: {exc}", file=path) from None
-    return parse_programme(data, file=path)
+    return parse_programme(read_toml(path, "programme"), file=path)
 
 
 def default_programme_path() -> Path:
