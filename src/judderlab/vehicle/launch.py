@@ -227,12 +227,6 @@ def _finite_or_none(x):
     return x if math.isfinite(x) else None
 
 
-def _version():
-    from judderlab import __version__
-
-    return __version__
-
-
 def launch_result(sim, vehicle, law, network, *, mode_hz: float, label: str = "",
                   metadata: dict | None = None) -> LaunchResult:
     """A :class:`LaunchResult` from the engine's result of a launch network.
