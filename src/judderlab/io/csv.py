@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import csv as _csv
 import io
-import itertools
 import re
 from collections.abc import Iterable, Iterator, Mapping
 from os import PathLike, fspath
