@@ -34,6 +34,14 @@ def _json(path: Path):
         raise InputFileError(f"cannot read: {exc}", file=path) from None
 
 
+def _plots(path: Path) -> dict:
+    """name -> bytes of the PNG files in ``path/plots`` (sorted by name; empty without that directory)."""
+    plots = {}
+    for png in sorted((path / "plots").glob("*.png")) if (path / "plots").is_dir() else ():
+        plots[png.name] = png.read_bytes()
+    return plots
+
+
 def load_programme_dir(path, data) -> list:
     """``judderlab programme --out DIR`` -> data.programme (a dict: directory, stages, run)."""
     path = Path(path)
@@ -83,9 +91,7 @@ def load_rate_dir(path, data) -> list:
     launches = info.get("launches")
     if not isinstance(launches, list) or not all(isinstance(x, dict) for x in launches):
         raise InputFileError("expected 'launches': a list of launch records", file=path / "launches.json")
-    plots = {}
-    for png in sorted((path / "plots").glob("*.png")) if (path / "plots").is_dir() else ():
-        plots[png.name] = png.read_bytes()
+    plots = _plots(path)
     data.measured.append({"directory": str(path), "launches": launches, "inputs": info.get("inputs") or [],
                           "settings": info.get("settings") or {}, "recordings": info.get("recordings") or [],
                           "plots": plots})
@@ -173,9 +179,7 @@ def load_launch_dir(path, data) -> list:
     launches = _json(path / "launches.json")
     if not isinstance(launches, list) or not all(isinstance(x, dict) and "status" in x for x in launches):
         raise InputFileError("expected a JSON array of launch records", file=path / "launches.json")
-    plots = {}
-    for png in sorted((path / "plots").glob("*.png")) if (path / "plots").is_dir() else ():
-        plots[png.name] = png.read_bytes()
+    plots = _plots(path)
     records = []
     for x in launches:
         rec = {k: v for k, v in x.items() if k not in ("metadata", "events")}
