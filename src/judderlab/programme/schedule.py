@@ -215,6 +215,10 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
             return mu_ac[lvl], lvl
         return _interp(ts, mu_map, T), STATE_MAP
 
+    def energy(mu):
+        """Eq. (1) at the current stage's v_op: engagement_energy with the wind-up term, on scalars. [J]"""
+        return i_surf * mu * v_op * impulse - (torque_per_mu * mu) ** 2 / two_k
+
     j = 0
     for s, stage in enumerate(programme.stages):
         v_op = parameters.mean_radius * stage.speed
@@ -236,7 +240,7 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
 
         # is the band reachable at this pause? periodic steady state with the law at the target
         mu_target, _ = mean_mu(lo, max(peak, lo), mu_map, mu_ac)
-        rise = share * (i_surf * mu_target * v_op * impulse - (torque_per_mu * mu_target) ** 2 / two_k) / Cp
+        rise = share * energy(mu_target) / Cp
         steady = steady_cycle_temperature(rise, Ta, cycle, tau_p)
         if plate < lo and steady < lo:
             raise ModelError(f"stage {stage.name!r}: the target {stage.temperature:g} degC cannot be reached at "
@@ -245,7 +249,7 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
         for k in range(stage.engagements):
             while plate < lo:  # warm-up slip with the mean law
                 mu, _ = mean_mu(plate, peak, mu_map, mu_ac)
-                E = i_surf * mu * v_op * impulse - (torque_per_mu * mu) ** 2 / two_k  # Eq. (1)
+                E = energy(mu)
                 if not E > 0 or warm > _MAX_WARMUPS:
                     raise ModelError(f"stage {stage.name!r}: the plate does not warm up to {lo:g} degC (stuck at "
                                      f"{plate:.0f} degC after {warm} warm-up slips at {stage.speed_rpm:g} rpm)",
@@ -269,7 +273,7 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
                 wait += w
             mu, state = mean_mu(plate, max(peak, plate), mu_map, mu_ac)
             mu += d0[k] + dg[k] * v_op
-            E = i_surf * mu * v_op * impulse - (torque_per_mu * mu) ** 2 / two_k  # Eq. (1)
+            E = energy(mu)
             out["speed"][j], out["time"][j], out["plate"][j], out["flywheel"][j] = stage.speed, clock, plate, flywheel
             peak = max(peak, plate)
             out["peak"][j], out["d_mu0"][j], out["d_gradient"][j] = peak, d0[k], dg[k]
