@@ -122,10 +122,14 @@ def nonfinite_runs(values: np.ndarray, offset: int = 0) -> list[tuple[int, int]]
     bad = ~np.isfinite(np.asarray(values, dtype=np.float64))
     if not bad.any():
         return []
-    edges = np.diff(np.concatenate(([0], bad.view(np.int8), [0])))
-    starts = np.flatnonzero(edges == 1)
-    stops = np.flatnonzero(edges == -1)
+    starts, stops = true_runs(bad)
     return [(int(a) + offset, int(b) + offset) for a, b in zip(starts, stops)]
+
+
+def true_runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(starts, stops)`` index arrays of the runs of True in a boolean array, half-open."""
+    edges = np.diff(np.concatenate(([0], mask.view(np.int8), [0])))
+    return np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
 
 
 def check_time(time: np.ndarray, *, file, native: str, offset: int = 0,

@@ -59,7 +59,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from judderlab.errors import InputFileError
-from judderlab.io.record import Record, nonfinite_runs
+from judderlab.io.record import Record, nonfinite_runs, true_runs
 
 __all__ = ["Detection", "LaunchWindow", "detect_launches", "estimate_gear_ratio", "time_gaps"]
 
@@ -175,17 +175,11 @@ def estimate_gear_ratio(engine_speed, gearbox_speed, *, file=None) -> float:
     return float(math.exp(np.median(q[near])))
 
 
-def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(starts, stops) of runs of True, half-open."""
-    edges = np.diff(np.concatenate(([0], mask.view(np.int8), [0])))
-    return np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-
-
 def _bridge(mask: np.ndarray, max_gap: int) -> np.ndarray:
     """``mask`` with runs of False shorter than ``max_gap`` between two True runs set True."""
     if max_gap <= 0 or not mask.any():
         return mask
-    starts, stops = _runs(~mask)
+    starts, stops = true_runs(~mask)
     out = mask.copy()
     for a, b in zip(starts, stops):
         if a > 0 and b < mask.size and b - a < max_gap:
@@ -271,12 +265,12 @@ def detect_launches(record: Record, *, gear_ratio: float | None = None, start_sp
     locked = moving & finite & (valid == hi_i - lo_i) & (np.abs(mean_slip) <= lock_tolerance)
     gaps = time_gaps(t)
     hold = max(round(lock_hold_s * fs), 1)
-    lock_starts, lock_stops = _runs(locked)
+    lock_starts, lock_stops = true_runs(locked)
     long_enough = (lock_stops - lock_starts) >= hold
     # a lock run cut by the end of the file still counts when it reaches the end
     long_enough |= (lock_stops == n) & ((lock_stops - lock_starts) >= 1)
     lock_starts = lock_starts[long_enough]
-    move_starts, move_stops = _runs(moving)
+    move_starts, move_stops = true_runs(moving)
     min_move = max(round(min_moving_s * fs), 1)
     stopped_idx = np.flatnonzero(stopped)
     bad_idx = np.flatnonzero(~finite)
@@ -325,8 +319,9 @@ def detect_launches(record: Record, *, gear_ratio: float | None = None, start_sp
             if k is not None and k <= span_end:
                 names = [nm for nm, v in (("engine_speed", we), ("gearbox_speed", wg))
                          if not np.all(np.isfinite(v[i_start:span_end + 1]))]
-                runs = nonfinite_runs(np.where(finite, 0.0, np.nan)[i_start:span_end + 1], i_start)
-                where = ", ".join(f"{_fmt_t(t[s0])} to {_fmt_t(t[s1 - 1])}" for s0, s1 in runs[:3])
+                starts, stops = true_runs(~finite[i_start:span_end + 1])
+                where = ", ".join(f"{_fmt_t(t[i_start + s0])} to {_fmt_t(t[i_start + s1 - 1])}"
+                                  for s0, s1 in zip(starts[:3], stops[:3]))
                 kind = "dropped channel"
                 problem = (f"{' and '.join(names)} without data (NaN/inf) during the slip, {where}; "
                            "start or lock-up not reliable")
