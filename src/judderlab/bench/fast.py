@@ -11,12 +11,12 @@ the first stick before the opening and the run status, instead of full time trac
 
 from __future__ import annotations
 
-import math
 import threading
 from dataclasses import dataclass
 
 import numpy as np
 
+from judderlab.drivetrain.layout import fixed_step, output_count
 from judderlab.friction.laws import LinearFriction, PolynomialFriction, StribeckFriction, TableFriction
 
 __all__ = ["covers", "simulate_engagements", "EngagementWindows"]
@@ -92,9 +92,8 @@ def simulate_engagements(laws, speeds, damps, parameters, protocol, *, dt, outpu
     B = len(laws)
     windows = protocol.windows()
     t_end = windows.end
-    n_sub = max(1, math.ceil(output_interval / dt - 1e-9))
-    dt = output_interval / n_sub
-    n_out = int(math.floor(t_end / output_interval + 1e-9)) + 1
+    dt, n_sub = fixed_step(output_interval, dt)
+    n_out = output_count(t_end, output_interval)
     n_steps = (n_out - 1) * n_sub
     t = np.arange(n_out) * output_interval
     c_lo, c_hi = _window_indices(t, windows.coupled)

@@ -40,6 +40,7 @@ from judderlab.bench.r_factor import (
     verdict,
 )
 from judderlab.bench.result import BenchResult, CaseResult, EngagementTrace, LevelOutcome
+from judderlab.drivetrain.layout import output_count
 from judderlab.errors import ModelError
 from judderlab.friction.laws import LinearFriction, PolynomialFriction, TableFriction
 
@@ -396,7 +397,7 @@ def _run_bench(cases, parameters, protocol, escalation, damping, estimator, stra
 
     timing = {"simulation": 0.0, "estimation": 0.0, "traces": 0.0}
 
-    n_out = int(math.floor(protocol.windows().end / output_interval + 1e-9)) + 1
+    n_out = output_count(protocol.windows().end, output_interval)
     # small programmes record the trace columns in the main batch (no re-run for the traces)
     # (not when the fused kernel runs: it records the windows' bar angle only)
     fused = _FUSED

@@ -9,7 +9,19 @@ dissipated energy [J], the damper losses [J] and the work of all sources [J].
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+
+
+def output_count(t_end: float, output_interval: float) -> int:
+    """Output times 0, h, 2h, ... up to ``t_end`` (h = ``output_interval``; 1e-9 round-off slack)."""
+    return math.floor(t_end / output_interval + 1e-9) + 1
+
+
+def fixed_step(output_interval: float, dt: float) -> tuple[float, int]:
+    """The fixed step rounded down to ``output_interval / n_sub`` and ``n_sub`` (steps per output)."""
+    n_sub = max(1, math.ceil(output_interval / dt - 1e-9))
+    return output_interval / n_sub, n_sub
 
 
 @dataclass(frozen=True)

@@ -39,7 +39,7 @@ from judderlab.drivetrain.components import (
     SpringDamper,
     TorqueSource,
 )
-from judderlab.drivetrain.layout import RawLayout
+from judderlab.drivetrain.layout import RawLayout, output_count
 from judderlab.errors import SimulationError
 from judderlab.friction.dynamic import is_dynamic
 
@@ -370,7 +370,7 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
     from judderlab.drivetrain.network import signal_list
 
     model = ReferenceModel(network, compiled)
-    n_out = int(np.floor(t_end / output_interval + 1e-9)) + 1
+    n_out = output_count(t_end, output_interval)
     t_out = np.arange(n_out) * output_interval
     bps = sorted({b for s in signal_list(network) for b in sg.breakpoints(s) if 0.0 < b < t_end})
     edges = [0.0, *bps, t_end]

@@ -8,7 +8,7 @@ from typing import Callable, Literal, Sequence
 
 import numpy as np
 
-from judderlab.drivetrain.layout import RawLayout
+from judderlab.drivetrain.layout import RawLayout, fixed_step, output_count
 from judderlab.drivetrain.network import Compiled, Network, compile_network, get_parameter, with_parameters
 from judderlab.drivetrain.result import BatchResult, Event, EventLog, SimulationResult, _column_spec, build_result
 from judderlab.errors import ModelError
@@ -272,8 +272,7 @@ def _choose_dt(compiled, floats, output_interval, dt):
         dt = min(1e-3, output_interval, stable_step(compiled, floats))
     if not (math.isfinite(dt) and dt > 0):
         raise ModelError(f"expected a step > 0 s, got {dt!r}", field="dt")
-    n_sub = max(1, math.ceil(output_interval / dt - 1e-9))
-    return output_interval / n_sub, n_sub
+    return fixed_step(output_interval, dt)
 
 
 def _extended(ints, floats, ndof, nkin):
@@ -348,7 +347,7 @@ def simulate_batch(
     compiled, floats, B = _batch_members(networks, parameters)
     ints = compiled.ints
     dt, n_sub = _choose_dt(compiled, floats, output_interval, dt)
-    n_out = int(math.floor(t_end / output_interval + 1e-9)) + 1
+    n_out = output_count(t_end, output_interval)
     n_steps = (n_out - 1) * n_sub
     layout = RawLayout.of(compiled)
     ndof, nkin, ncl = layout.ndof, layout.nkin, layout.ncl
