@@ -21,7 +21,7 @@ from typing import Annotated, Any
 import typer
 
 from judderlab import __version__
-from judderlab.errors import JudderlabError
+from judderlab.errors import JudderlabError, ModelError
 
 # click's exception module, whether typer runs on click or on its vendored copy of it.
 _click_exceptions = sys.modules[typer.BadParameter.__module__]
@@ -332,12 +332,26 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _same_file(a: Path, b: Path) -> bool:
-    if a.resolve() == b.resolve():
-        return True
     try:
+        if a.resolve() == b.resolve():
+            return True
         return os.path.samefile(a, b)  # hard links
     except OSError:
         return False
+
+
+def _refuse_input(path: Path, inputs) -> None:
+    """ModelError (--out) if ``path`` is one of the ``inputs``: judderlab never overwrites an input."""
+    for p in inputs:
+        if _same_file(Path(path), Path(p)):
+            raise ModelError(f"{path} is an input file; judderlab never overwrites an input", field="--out")
+
+
+def _check_out_dir(out: Path, inputs=()) -> None:
+    """ModelError (--out) if the output directory ``out`` exists as a file or is one of the ``inputs``."""
+    if out.exists() and not out.is_dir():
+        raise ModelError(f"{out} exists and is not a directory", field="--out")
+    _refuse_input(out, inputs)
 
 
 def _command_line() -> str:

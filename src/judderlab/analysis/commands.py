@@ -141,16 +141,15 @@ def register(app: typer.Typer) -> None:
         """
         from judderlab.analysis.maps import parameter_map, parse_axis
         from judderlab.analysis.presets import map_preset
-        from judderlab.cli import _json_default
-        from judderlab.errors import ModelError
+        from judderlab.cli import _check_out_dir, _json_default
 
         law_obj = None
         if law is not None:
             from judderlab.friction.materials import parse_law
 
             law_obj = parse_law(law)
-        if out is not None and out.exists() and not out.is_dir():
-            raise ModelError(f"{out} exists and is not a directory", field="--out")
+        if out is not None:
+            _check_out_dir(out)
         p = map_preset(preset.value, law_obj)
         xa, ya = parse_axis(x, p.axes, "--x"), parse_axis(y, p.axes, "--y")
         from judderlab.progress import progress_callback
@@ -216,11 +215,11 @@ def register(app: typer.Typer) -> None:
           judderlab pca bench_measurements.csv --material my_facing.toml --json
         """
         from judderlab.analysis.pca import pca_r_values, read_r_values_csv, virtual_bench_r_values
-        from judderlab.cli import _json_default
+        from judderlab.cli import _check_out_dir, _json_default
         from judderlab.errors import ModelError
 
-        if out is not None and out.exists() and not out.is_dir():
-            raise ModelError(f"{out} exists and is not a directory", field="--out")
+        if out is not None:
+            _check_out_dir(out)
         values = [v for path in measurements or [] for v in read_r_values_csv(path)]
         if not no_simulation:
             mats = None

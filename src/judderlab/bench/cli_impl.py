@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import re
 import sys
 from pathlib import Path
@@ -51,6 +50,8 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
         raise ModelError(f"expected a machine damping >= 0 N*m*s/rad, got {damping!r}", field="--damping")
     inputs = [Path(p) for p in materials]
     if out is not None:
+        from judderlab.cli import _check_out_dir
+
         _check_out_dir(Path(out), inputs)
 
     if materials:
@@ -155,32 +156,6 @@ def case_file_stem(index: int, case) -> str:
     return re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9._-]+", "_", raw)).strip("_")[:120]
 
 
-def _check_out_dir(out: Path, inputs):
-    if out.exists() and not out.is_dir():
-        raise ModelError(f"{out} exists and is not a directory", field="--out")
-    for p in inputs:
-        try:
-            if p.resolve() == out.resolve():
-                raise ModelError(f"{out} is an input file; judderlab never overwrites an input", field="--out")
-        except OSError:
-            pass
-
-
-def _same(a: Path, b: Path) -> bool:
-    try:
-        if a.resolve() == b.resolve():
-            return True
-        return a.exists() and b.exists() and os.path.samefile(a, b)
-    except OSError:
-        return False
-
-
-def _guard(path: Path, inputs):
-    for p in inputs:
-        if _same(path, p):
-            raise ModelError(f"{path} is an input file; judderlab never overwrites an input", field="--out")
-
-
 def _write_bytes_atomic(path: Path, write) -> None:
     write_atomic(path, write)
 
@@ -192,6 +167,7 @@ def _write_outputs(result, out: Path, inputs) -> list[Path]:
     import matplotlib.pyplot as plt
 
     from judderlab.atomic import write_text_atomic
+    from judderlab.cli import _refuse_input
 
     plan = [(out / "bench_cases.csv", "csv"), (out / "bench_cases.json", "json"), (out / "plots" / "r_factor.png", "r")]
     for i, case in enumerate(result.cases):
@@ -200,7 +176,7 @@ def _write_outputs(result, out: Path, inputs) -> list[Path]:
             plan.append((out / "traces" / f"{stem}.csv", ("trace", i)))
             plan.append((out / "plots" / f"engagement_{stem}.png", ("fig51", i)))
     for path, _ in plan:  # check everything before writing anything
-        _guard(path, inputs)
+        _refuse_input(path, inputs)
     written = []
     for path, what in plan:
         if what == "csv":

@@ -433,18 +433,9 @@ def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool
     return written
 
 
-def _same_file(a: Path, b: Path) -> bool:
-    import os
-
-    if a.resolve() == b.resolve():
-        return True
-    try:
-        return os.path.samefile(a, b)
-    except OSError:
-        return False
-
-
 def _check_output(out: Path, inputs, overwrite: bool) -> None:
+    from judderlab.cli import _same_file
+
     for p in inputs:
         if p is not None and Path(p).exists() and _same_file(Path(p), out):
             raise ModelError(f"{out} is an input file; judderlab never overwrites an input", field="--out")

@@ -55,9 +55,10 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
     settings = AnalysisSettings(calibration=float(calibration), cooling_pause_s=float(pause),
                                 cooling_drop_k=float(drop), mode_hz=None if mode_hz is None else float(mode_hz))
     if out is not None:
+        from judderlab.cli import _check_out_dir
+
         out = Path(out)
-        if out.exists() and not out.is_dir():
-            raise ModelError(f"{out} exists and is not a directory", field="--out")
+        _check_out_dir(out)
     from judderlab.progress import progress_callback
 
     from judderlab.errors import JudderlabError
@@ -88,7 +89,7 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
         inputs = list(recordings) + ([channel_map] if channel_map is not None else [])
         extra = None
         if channel_map is not None:
-            from judderlab.launches.campaign import sha256_of
+            from judderlab.provenance import sha256_of
 
             extra = {"channel_map": {"path": str(channel_map), "sha256": sha256_of(channel_map)}}
         written = write_outputs(rated, out, inputs=inputs, command=command or "judderlab rate",

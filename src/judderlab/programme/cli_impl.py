@@ -29,12 +29,10 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
         raise ModelError("give either --scheduler or --workers, not both", field="--scheduler")
     inputs = [Path(material_path)] + ([Path(programme_path)] if programme_path else [])
     if out is not None:
+        from judderlab.cli import _check_out_dir
+
         out = Path(out)
-        if out.exists() and not out.is_dir():
-            raise ModelError(f"{out} exists and is not a directory", field="--out")
-        for p in inputs:
-            if p.resolve() == out.resolve():
-                raise ModelError(f"{out} is an input file; judderlab never overwrites an input", field="--out")
+        _check_out_dir(out, inputs)
     material = load_material(material_path)
     programme = load_programme(programme_path) if programme_path else default_programme()
     with warnings.catch_warnings(record=True) as caught:
@@ -135,9 +133,10 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
             raise ModelError("--condition and --temperature apply to a material file", field="--condition")
         law = parse_law(law_text)
     if out is not None:
+        from judderlab.cli import _check_out_dir
+
         out = Path(out)
-        if out.exists() and not out.is_dir():
-            raise ModelError(f"{out} exists and is not a directory", field="--out")
+        _check_out_dir(out)
     with progress_callback("launch chunks") as progress:
         result = vehicle_monte_carlo(law, launches, seed=seed, chunk_size=chunk_size, scheduler=scheduler,
                                      workers=workers, out=out, progress=progress)

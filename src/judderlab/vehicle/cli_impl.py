@@ -106,6 +106,8 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
     cases = _cases(laws, material, conditions)
     inputs = [Path(p) for p in (vehicle_path, material) if p is not None]
     if out is not None:
+        from judderlab.cli import _check_out_dir
+
         _check_out_dir(Path(out), inputs)
     from judderlab.progress import progress_callback
 
@@ -186,40 +188,19 @@ def _stem(index, label):
     return re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9._-]+", "_", raw)).strip("_")[:120]
 
 
-def _same(a: Path, b: Path) -> bool:
-    try:
-        return a.resolve() == b.resolve() or (a.exists() and b.exists() and a.samefile(b))
-    except OSError:
-        return False
-
-
-def _check_out_dir(out: Path, inputs):
-    if out.exists() and not out.is_dir():
-        raise ModelError(f"{out} exists and is not a directory", field="--out")
-    for p in inputs:
-        if _same(out, p):
-            raise ModelError(f"{out} is an input file; judderlab never overwrites an input", field="--out")
-
-
-def _sha256(path) -> str:
-    from judderlab.provenance import sha256_of
-
-    return sha256_of(path)
-
-
 def _write_outputs(results, records, out: Path, inputs, vehicle_path, preset, material, laws, conditions,
                    solver, scenario, command="") -> list:
     from judderlab import __version__
     from judderlab.atomic import write_atomic, write_text_atomic
+    from judderlab.cli import _refuse_input
+    from judderlab.provenance import sha256_of
     from judderlab.vehicle.launch import _scenario_meta
 
     plan = [out / "launches.json", out / "run.json"]
     for i, r in enumerate(results):
         plan += [out / "series" / f"{_stem(i, r.label)}.csv", out / "plots" / f"{_stem(i, r.label)}.png"]
     for path in plan:
-        for p in inputs:
-            if _same(path, p):
-                raise ModelError(f"{path} is an input file; judderlab never overwrites an input", field="--out")
+        _refuse_input(path, inputs)
     import matplotlib
 
     matplotlib.use("Agg")
@@ -230,9 +211,9 @@ def _write_outputs(results, records, out: Path, inputs, vehicle_path, preset, ma
         "judderlab": __version__,
         "command": "judderlab launch",  # the report recognises the run directory by this
         "command_line": command or "judderlab launch",
-        "vehicle_file": None if vehicle_path is None else {"path": str(vehicle_path), "sha256": _sha256(vehicle_path)},
+        "vehicle_file": None if vehicle_path is None else {"path": str(vehicle_path), "sha256": sha256_of(vehicle_path)},
         "preset": None if vehicle_path is not None else (preset or "c180"),
-        "material_file": None if material is None else {"path": str(material), "sha256": _sha256(material)},
+        "material_file": None if material is None else {"path": str(material), "sha256": sha256_of(material)},
         "laws": list(laws or []),
         "conditions": list(conditions or []),
         "solver": solver,
