@@ -92,7 +92,9 @@ def engagement_energy(mu, sliding_speed, impulse, surfaces, *, normal_force=0.0,
 
 def stage_rngs(seed: int, n_stages: int) -> list:
     """One numpy Generator per stage from SeedSequence(seed).spawn(n_stages)."""
-    return [np.random.default_rng(s) for s in np.random.SeedSequence(int(seed)).spawn(n_stages)]
+    from judderlab.scaleout.backend import chunk_seeds
+
+    return [np.random.default_rng(s) for s in chunk_seeds(seed, n_stages)]
 
 
 def scatter_law(law, d_mu0: float, d_gradient: float):
