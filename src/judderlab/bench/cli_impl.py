@@ -156,10 +156,6 @@ def case_file_stem(index: int, case) -> str:
     return re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9._-]+", "_", raw)).strip("_")[:120]
 
 
-def _write_bytes_atomic(path: Path, write) -> None:
-    write_atomic(path, write)
-
-
 def _write_outputs(result, out: Path, inputs) -> list[Path]:
     import matplotlib
 
@@ -183,17 +179,12 @@ def _write_outputs(result, out: Path, inputs) -> list[Path]:
             write_text_atomic(path, result.to_csv_text())
         elif what == "json":
             write_text_atomic(path, result.to_json_text() + "\n")
-        elif what == "r":
-            axes = result.plot_r_factor()
-            fig = axes[0].figure
-            _write_bytes_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-            plt.close(fig)
         elif what[0] == "trace":
             write_text_atomic(path, result.traces[what[1]].to_csv_text())
-        else:
-            axes = result.plot_engagement(what[1])
+        else:  # "r" (Figs. 63/71) or ("fig51", i)
+            axes = result.plot_r_factor() if what == "r" else result.plot_engagement(what[1])
             fig = axes[0].figure
-            _write_bytes_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+            write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
             plt.close(fig)
         written.append(path)
     return written
