@@ -41,6 +41,7 @@ import numpy as np
 
 from judderlab.io.record import Record
 from judderlab.launches.detect import Detection, LaunchWindow
+from judderlab.provenance import plain
 
 __all__ = ["DEFAULT_CALIBRATION", "AnalysisSettings", "LaunchResult", "analyse_launches"]
 
@@ -150,10 +151,6 @@ class LaunchResult:
         return out
 
 
-def _none_if_nan(x):
-    return None if x is None or not math.isfinite(x) else float(x)
-
-
 def _clean_span(finite: np.ndarray, gaps: np.ndarray, i0: int, i1: int, lo: int, hi: int) -> tuple[int, int]:
     """Widest [a, b] with lo <= a <= i0, i1 <= b <= hi, all finite, no gap between samples."""
     a = i0
@@ -214,8 +211,8 @@ def analyse_launches(record: Record, detection: Detection,
                 a, b = _clean_span(finite_all, gap_after, i0, i_end, max(0, i0 - pad_n), i_end)
                 m = judder_metrics(t[a:b + 1], accel[a:b + 1], window=(float(t[i0]), float(t[i_end])),
                                    band=s.band_hz, mode_hz=s.mode_hz, search_hz=s.search_hz, pad_s=s.pad_s)
-                p2p, p2p_med = _none_if_nan(m.p2p_ms2), _none_if_nan(m.p2p_median_ms2)
-                freq, static, band = _none_if_nan(m.frequency_hz), _none_if_nan(m.static_ms2), m.band_hz
+                p2p, p2p_med = plain(m.p2p_ms2), plain(m.p2p_median_ms2)
+                freq, static, band = plain(m.frequency_hz), plain(m.static_ms2), m.band_hz
                 if m.status != "ok":
                     problems.append(m.status)
                 if p2p is not None:

@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from judderlab.provenance import plain
+
 __all__ = ["ACCEPTABLE_LIMIT_MS2", "JudderGrid", "judder_onset_grid"]
 
 
@@ -81,9 +83,9 @@ class JudderGrid:
         for i, g in enumerate(self.gradients):
             for j, c in enumerate(self.dampings):
                 out.append({"gradient_s_m": float(g), "half_shaft_damping_Nms": float(c),
-                            "accel_p2p_ms2": _num(self.p2p_ms2[i, j]), "judder_frequency_hz": _num(self.frequency_hz[i, j]),
-                            "lockup_time_s": _num(self.lockup_time_s[i, j]),
-                            "mode_damping_ratio": _num(self.damping_ratio[i, j]),
+                            "accel_p2p_ms2": plain(self.p2p_ms2[i, j]), "judder_frequency_hz": plain(self.frequency_hz[i, j]),
+                            "lockup_time_s": plain(self.lockup_time_s[i, j]),
+                            "mode_damping_ratio": plain(self.damping_ratio[i, j]),
                             "verdict": str(self.verdict[i, j]), "status": str(self.status[i, j])})
         return out
 
@@ -101,11 +103,6 @@ class JudderGrid:
         from judderlab.vehicle.plots import plot_judder_grid
 
         return plot_judder_grid(self, ax=ax)
-
-
-def _num(x):
-    x = float(x)
-    return x if math.isfinite(x) else None
 
 
 def _onset(gradients, p2p, limit):

@@ -38,6 +38,7 @@ from typing import Literal
 
 import numpy as np
 
+from judderlab.provenance import plain
 from judderlab.vehicle.scenario import (
     ConstantTorque,
     IdleController,
@@ -179,8 +180,8 @@ class LaunchResult:
             "motion_start_s": self.motion_start_s,
             "stick_count": self.stick_count,
             "accel_p2p_ms2": self.accel_p2p_ms2,
-            "accel_p2p_median_ms2": None if j is None else _finite_or_none(j.p2p_median_ms2),
-            "judder_frequency_hz": None if j is None else _finite_or_none(j.frequency_hz),
+            "accel_p2p_median_ms2": None if j is None else plain(j.p2p_median_ms2),
+            "judder_frequency_hz": None if j is None else plain(j.frequency_hz),
             "judder_band_hz": None if j is None else [float(x) for x in j.band_hz],
             "judder_window_s": None if j is None else [float(x) for x in j.measured_s],
             "judder_cycles": None if j is None else int(j.n_cycles),
@@ -220,11 +221,6 @@ class LaunchResult:
         from judderlab.vehicle.plots import plot_launch
 
         return plot_launch(self, axes=axes)
-
-
-def _finite_or_none(x):
-    x = float(x)
-    return x if math.isfinite(x) else None
 
 
 def launch_result(sim, vehicle, law, network, *, mode_hz: float, label: str = "",
