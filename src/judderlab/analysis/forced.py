@@ -155,6 +155,7 @@ def bench_pulsation_sweep(slip_speeds, damping, *, normal_force=1500.0, pulsatio
         Sum,
         simulate_batch,
     )
+    from judderlab.drivetrain.network import with_parameters
     from judderlab.friction.laws import LinearFriction
 
     p = BenchParameters() if parameters is None else parameters
@@ -197,9 +198,8 @@ def bench_pulsation_sweep(slip_speeds, damping, *, normal_force=1500.0, pulsatio
     T_a = p.surfaces * pulsation * normal_force * p.mean_radius * mu0
     amp_lin = np.empty_like(Cm)
     for i, ci in enumerate(c):
-        model = linearize(net.__class__(tuple(
-            Damper("brake", "disc", float(ci)) if comp.name == "brake" else comp for comp in net.components)),
-            clutch_states={"clutch": "slipping"}, time=0.0)
+        model = linearize(with_parameters(net, {"brake.damping": float(ci)}), clutch_states={"clutch": "slipping"},
+                          time=0.0)
         amp_lin[i] = np.abs(forced_response(model, "clutch", w / (2 * math.pi), T_a)["disc"])
     meta = {"judderlab": __version__, "normal_force_N": normal_force, "pulsation": pulsation, "mu0": mu0,
             "bench": {k: getattr(p, k) for k in p.__dataclass_fields__}, "t_end_s": t_end, "settle_s": settle,
