@@ -123,6 +123,8 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
             results = simulate_launches(vehicle, cases, scenario, progress=progress)
     records = [r.to_dict() for r in results]
     if as_json:
+        from judderlab.cli import _json_default
+
         print(json.dumps(records, indent=2, default=_json_default))
     else:
         _print_table(results, vehicle)
@@ -140,12 +142,6 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
     parts = ([f"{failed} of {n} launches did not finish"] * bool(failed)
              + [f"{unacceptable} of {n} launches not rated acceptable"] * bool(unacceptable))
     return _fail_status(fail_on_judder, "; ".join(parts) or None)
-
-
-def _json_default(value):
-    from judderlab.cli import _json_default as default
-
-    return default(value)
 
 
 def _fmt(x, spec=".3f"):
@@ -192,7 +188,7 @@ def _write_outputs(results, records, out: Path, inputs, vehicle_path, preset, ma
                    solver, scenario, command="") -> list:
     from judderlab import __version__
     from judderlab.atomic import write_atomic, write_text_atomic
-    from judderlab.cli import _refuse_input
+    from judderlab.cli import _json_default, _refuse_input
     from judderlab.provenance import sha256_of
     from judderlab.vehicle.launch import _scenario_meta
 
