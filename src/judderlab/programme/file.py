@@ -209,13 +209,19 @@ def _positive_int(value, where, file, minimum=1):
     return int(value)
 
 
+def _known_keys(mapping, allowed, file, prefix=""):
+    """ModelError naming the first key of ``mapping`` not in ``allowed`` (field ``prefix.key``)."""
+    for k in mapping:
+        if k not in allowed:
+            raise ModelError(f"unknown key; expected one of {', '.join(allowed)}", file=file,
+                             field=f"{prefix}.{k}" if prefix else k)
+
+
 def _table(data, key, file, allowed):
     table = data.get(key, {})
     if not isinstance(table, dict):
         raise ModelError("expected a table", file=file, field=key)
-    for k in table:
-        if k not in allowed:
-            raise ModelError(f"unknown key; expected one of {', '.join(allowed)}", file=file, field=f"{key}.{k}")
+    _known_keys(table, allowed, file, key)
     return table
 
 
@@ -223,10 +229,8 @@ def _stage(spec, k, file):
     where = f"stages[{k}]"
     if not isinstance(spec, dict):
         raise ModelError("expected a table ([[stages]])", file=file, field=where)
-    allowed = ("name", "speed", "temperature", "engagements", "pause", "tolerance", "cool_to", "cool_for")
-    for key in spec:
-        if key not in allowed:
-            raise ModelError(f"unknown key; expected one of {', '.join(allowed)}", file=file, field=f"{where}.{key}")
+    _known_keys(spec, ("name", "speed", "temperature", "engagements", "pause", "tolerance", "cool_to", "cool_for"),
+                file, where)
     for key in ("speed", "temperature", "engagements"):
         if key not in spec:
             raise ModelError(f"required key {key!r} is missing", file=file, field=where)
@@ -255,10 +259,8 @@ def parse_programme(data: dict, *, file=None) -> Programme:
     """A :class:`Programme` from a parsed TOML mapping (errors name ``file`` and the field)."""
     from judderlab.thermal.lumped import thermal_from_mapping
 
-    top = ("name", "source", "description", "seed", "bench", "thermal", "facing", "scatter", "stages")
-    for key in data:
-        if key not in top:
-            raise ModelError(f"unknown key; expected one of {', '.join(top)}", file=file, field=key)
+    _known_keys(data, ("name", "source", "description", "seed", "bench", "thermal", "facing", "scatter", "stages"),
+                file)
     stages = data.get("stages")
     if not isinstance(stages, list) or not stages:
         raise ModelError("a programme needs at least one [[stages]] entry", file=file, field="stages")
