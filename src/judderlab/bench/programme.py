@@ -153,7 +153,7 @@ def _check_law(case, parameters):
     v_op = parameters.mean_radius * case.motor_speed
     law = case.friction
     for v in (0.0, v_op, 2.0 * v_op):
-        mu = law.mu0 + law.gradient * v if isinstance(law, LinearFriction) else float(law.mu(v))
+        mu = float(law.mu(v))
         if not (math.isfinite(mu) and mu > 0):
             raise ModelError(f"the friction coefficient must stay > 0 over the bench's sliding speeds "
                              f"0 .. {2 * v_op:.3g} m/s; mu({v:.3g} m/s) = {mu:.4g}",
