@@ -149,12 +149,7 @@ def judder_onset_grid(vehicle, gradients, dampings, *, mu0: float = 0.43, scenar
 
     from judderlab.drivetrain import simulate_batch, with_parameters
     from judderlab.friction.laws import LinearFriction
-    from judderlab.vehicle.launch import (
-        _OUTPUTS,
-        SPEED_LIMIT,
-        _phi_columns,
-        launch_result,
-    )
+    from judderlab.vehicle.launch import SPEED_LIMIT, _batch_outputs, launch_result
     from judderlab.vehicle.modes import first_slipping_mode
     from judderlab.vehicle.preset import vehicle_network
     from judderlab.vehicle.scenario import LaunchScenario
@@ -168,9 +163,8 @@ def judder_onset_grid(vehicle, gradients, dampings, *, mu0: float = 0.43, scenar
     base = vehicle_network(vehicle, LinearFriction(mu0, float(g[0])), scenario)
     params = {"clutch.friction.gradient": G.ravel(), "half_shafts.damping": C.ravel()}
     tyre = vehicle.tyre_stiffness is not None
-    outputs = list(_OUTPUTS) + (["tyre.tau", "wheels.w"] if tyre else ["half_shafts.tau"]) + _phi_columns(base)
     batch = simulate_batch(base, params, t_end=scenario.t_end, output_interval=scenario.output_interval, dt=dt,
-                           outputs=sorted(set(outputs)), progress=progress, speed_limit=SPEED_LIMIT)
+                           outputs=_batch_outputs(base, tyre), progress=progress, speed_limit=SPEED_LIMIT)
     shape = G.shape
     p2p, freq, lock, zeta = (np.full(shape, np.nan) for _ in range(4))
     verdict = np.full(shape, "not rated", dtype=object)

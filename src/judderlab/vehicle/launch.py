@@ -436,10 +436,8 @@ def simulate_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None 
     for members in groups.values():
         nets = [resolved[k][2] for k in members]
         tyre = resolved[members[0]][0].tyre_stiffness is not None
-        outputs = list(_OUTPUTS) + (["tyre.tau", "wheels.w"] if tyre else ["half_shafts.tau"])
-        outputs += _phi_columns(nets[0])
         batch = simulate_batch(nets, t_end=scenario.t_end, output_interval=scenario.output_interval, dt=dt,
-                               outputs=sorted(set(outputs)), progress=progress, speed_limit=SPEED_LIMIT)
+                               outputs=_batch_outputs(nets[0], tyre), progress=progress, speed_limit=SPEED_LIMIT)
         for j, k in enumerate(members):
             veh, sc, net = resolved[k]
             out[k] = launch_result(batch[j], veh, items[k].law, net, mode_hz=_mode_hz(veh, items[k].law, sc),
@@ -457,8 +455,13 @@ def _scenario_meta(scenario) -> dict:
     return out
 
 
-def _phi_columns(net) -> list:
+def _batch_outputs(net, tyre: bool) -> list:
+    """The columns :func:`launch_result` needs from a batch of launch networks like ``net``
+    (``tyre``: with tyre compliance), sorted: the fixed ones and every inertia's angle and
+    speed (for the energy balance)."""
     from judderlab.drivetrain.components import Inertia
 
-    return [f"{c.name}.phi" for c in net.components if isinstance(c, Inertia)] + \
-        [f"{c.name}.w" for c in net.components if isinstance(c, Inertia)]
+    inertias = [c.name for c in net.components if isinstance(c, Inertia)]
+    outputs = list(_OUTPUTS) + (["tyre.tau", "wheels.w"] if tyre else ["half_shafts.tau"])
+    outputs += [f"{n}.phi" for n in inertias] + [f"{n}.w" for n in inertias]
+    return sorted(set(outputs))
