@@ -170,10 +170,7 @@ def run_vehicle_synth_command(out, material, launches, after_cooling, first_temp
             progress=progress)
     if as_json:
         print(json.dumps(truth, indent=2))
-    else:
-        print(f"{len(truth)} launches written to {out}; truth in " + ", ".join(str(p) for p in written[1:]))
-    if as_json:
-        from judderlab.progress import info
+    from judderlab.cli import _done
 
-        info(f"{len(truth)} launches written to {out}; truth in " + ", ".join(str(p) for p in written[1:]))
+    _done(f"{len(truth)} launches written to {out}; truth in " + ", ".join(str(p) for p in written[1:]), as_json)
     return 0
