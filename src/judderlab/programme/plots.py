@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_stages", "plot_history"]
+from judderlab.programme.result import R_THRESHOLD as _THRESHOLD
 
-_THRESHOLD = 0.10  # [N*m*s/rad] thesis §5.2
+__all__ = ["plot_stages", "plot_history"]
 
 
 def plot_stages(result, axes=None):
