@@ -121,6 +121,9 @@ def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int 
     # up only after ~3.3 s, and the recording should show it locked for a while
     scenario = scenario or LaunchScenario(t_end=5.0)
     s = sensors or SensorSettings()
+    sim_s = scenario.t_end
+    if s.interval_s < s.rest_s + sim_s + s.stop_s + 1.0:
+        raise ValueError(f"interval_s {s.interval_s} s is shorter than a launch ({s.rest_s + sim_s + s.stop_s} s + 1 s)")
     heating = n_launches - after_cooling
     housing = [first_temp_c + (last_temp_c - first_temp_c) * k / max(heating - 1, 1) for k in range(heating)]
     housing += [cooled_temp_c] * after_cooling
@@ -136,7 +139,6 @@ def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int 
 
     dt = scenario.output_interval
     fs = 1.0 / dt
-    sim_s = scenario.t_end
     starts = []
     t = 5.0
     for k in range(n_launches):
@@ -144,8 +146,6 @@ def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int 
             t += s.cooling_pause_s - s.interval_s
         starts.append(t)
         t += s.interval_s
-    if s.interval_s < s.rest_s + sim_s + s.stop_s + 1.0:
-        raise ValueError(f"interval_s {s.interval_s} s is shorter than a launch ({s.rest_s + sim_s + s.stop_s} s + 1 s)")
     t_first = starts[0] - s.rest_s
     n = round((starts[-1] + sim_s + s.stop_s + 5.0 - t_first) * fs) + 1
     time = t_first + dt * np.arange(n)
