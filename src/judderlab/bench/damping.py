@@ -462,6 +462,7 @@ def damping_sinusoid_fit_batch(time, angles, inertia, *, window=None, min_cycles
 def _sinusoid_fit(t, x, J, mask, min_cycles, noise_floor, amplitude_floor, max_iterations, threads,
                   log_decrement):
     from judderlab.bench._fitkernel import _jl_fit
+    from judderlab.drivetrain.simulate import _cores
 
     B, n = x.shape
     out = _empty("fit", B)
@@ -517,15 +518,6 @@ def _sinusoid_fit(t, x, J, mask, min_cycles, noise_floor, amplitude_floor, max_i
         else:
             out[key][members] = val
     return _finish(out)
-
-
-def _cores():
-    import os
-
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover
-        return max(1, os.cpu_count() or 1)
 
 
 def damping_sinusoid_fit(time, angle, inertia, *, window=None, min_cycles: float = 2.0,
