@@ -276,7 +276,7 @@ def synthesise_campaign_files(out: Path, *, material=None, n_launches: int = 30,
             mat, path = _default_material()
         else:
             mat, path = load_material(material), Path(material)
-        from judderlab.launches.campaign import sha256_of
+        from judderlab.provenance import sha256_of
 
         inputs = {"material": {"name": mat.name, "path": fspath(path), "sha256": sha256_of(path)}}
         record, truth = vehicle_campaign(mat, n_launches=n_launches, after_cooling=after_cooling,
