@@ -10,23 +10,10 @@ from judderlab.errors import ModelError
 __all__ = ["run_report_command"]
 
 
-def _speed(text):
-    from judderlab.units import to_si
-
-    value = str(text).strip()
-    try:
-        float(value)
-    except ValueError:
-        w = to_si(value, "angular_velocity", field="--speed")
-        if not w > 0:
-            raise ModelError(f"expected a motor speed > 0, e.g. '500rpm', got {text!r}", field="--speed") from None
-        return w
-    raise ModelError(f"give the motor speed with its unit, e.g. '500rpm', got {text!r}", field="--speed")
-
-
 def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json, fail_on_judder,
                        command="") -> int:
     """Gather, render, write; returns 0, or 1 with ``fail_on_judder`` and judder-prone results."""
+    from judderlab.bench.cli_impl import _speed
     from judderlab.progress import info, progress_callback
     from judderlab.report.build import ReportOptions, build_report, gather, write_report
     from judderlab.units import to_si
@@ -43,7 +30,7 @@ def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json
     fixed = None if damping is None else to_si(damping, "rotational_damping", field="--damping")
     if fixed is not None and fixed < 0:
         raise ModelError(f"expected a machine damping >= 0 N*m*s/rad, got {damping!r}", field="--damping")
-    options = ReportOptions(speeds=tuple(_speed(s) for s in speeds) if speeds else ReportOptions().speeds,
+    options = ReportOptions(speeds=tuple(_speed(s, to_si) for s in speeds) if speeds else ReportOptions().speeds,
                             damping=fixed, seed=seed, bench=bench, title=title)
     info(f"reading {len(paths)} input(s)")
     with progress_callback("report: simulating engagements") as progress:
