@@ -300,9 +300,7 @@ def parse_programme(data: dict, *, file=None) -> Programme:
         raise ModelError("expected a table", file=file, field="thermal")
     base = thermal_from_mapping(thermal_table, file=file)  # validates the overrides
     thermal = {k: getattr(base, k) for k in thermal_table if k not in ("name", "source", "note")}
-    seed = data.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ModelError(f"expected a whole number >= 0, got {seed!r}", file=file, field="seed")
+    seed = _positive_int(data.get("seed", 0), "seed", file, minimum=0)
     for key in ("name", "source", "description"):
         if not isinstance(data.get(key, ""), str):
             raise ModelError("expected a string", file=file, field=key)

@@ -223,7 +223,11 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
 
     from judderlab.bench import BenchParameters, EngagementProtocol
     from judderlab.friction.thermal_map import ExtrapolationWarning, friction_map
-    from judderlab.programme.file import default_programme, scale_engagements
+    from judderlab.programme.file import (
+        _positive_int,
+        default_programme,
+        scale_engagements,
+    )
     from judderlab.programme.result import ProgrammeResult
     from judderlab.programme.schedule import plan_programme, scatter_law
     from judderlab.scaleout import ChunkStore, chunk_bounds, run_tasks
@@ -234,9 +238,7 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
     if engagements is not None:
         programme = scale_engagements(programme, engagements)
     if seed is not None:
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise ModelError(f"expected a whole number >= 0, got {seed!r}", field="--seed")
-        programme = replace(programme, seed=seed)
+        programme = replace(programme, seed=_positive_int(seed, "--seed", None, minimum=0))
     parameters = BenchParameters() if parameters is None else parameters
     protocol = EngagementProtocol() if protocol is None else protocol
     thermal = shipped_thermal().with_(**programme.thermal)
