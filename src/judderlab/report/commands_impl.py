@@ -53,10 +53,8 @@ def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json
             print(f"{len(bad)} judder-prone or failed result(s):")
             for b in bad:
                 print(f"  {b}")
-    if as_json:
-        info(f"report written to {path}")  # stdout stays pure JSON
-    else:
-        print(f"report written to {path}")
-    from judderlab.cli import _fail_status
+    from judderlab.cli import _done, _fail_status
+
+    _done(f"report written to {path}", as_json)  # with --json on stderr: stdout stays pure JSON
 
     return _fail_status(fail_on_judder, f"{len(bad)} judder-prone or failed result(s) in the report" if bad else None)
