@@ -38,6 +38,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from judderlab.io.record import Record
+from judderlab.vehicle.preset import GRAVITY
 
 __all__ = [
     "GRAVITY",
@@ -51,7 +52,6 @@ __all__ = [
     "synthetic_launch_record",
 ]
 
-GRAVITY = 9.80665  # standard gravity [m/s^2]
 RPM = 2.0 * math.pi / 60.0
 
 

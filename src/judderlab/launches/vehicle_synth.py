@@ -53,9 +53,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SensorSettings", "synthesise_campaign_files", "vehicle_campaign"]
+from judderlab.vehicle.preset import GRAVITY
 
-GRAVITY = 9.80665
+__all__ = ["SensorSettings", "synthesise_campaign_files", "vehicle_campaign"]
 
 
 @dataclass(frozen=True)
