@@ -53,6 +53,7 @@ from pathlib import Path
 
 import numpy as np
 
+from judderlab.provenance import plain
 from judderlab.vehicle.preset import GRAVITY
 
 __all__ = ["SensorSettings", "synthesise_campaign_files", "vehicle_campaign"]
@@ -176,8 +177,7 @@ def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int 
             "t_start_s": None if r.motion_start_s is None else float(time[i0] + r.motion_start_s),
             "t_lockup_s": None if r.lockup_time_s is None else float(time[i0] + r.lockup_time_s),
             "p2p_ms2": r.accel_p2p_ms2,
-            "frequency_hz": None if r.judder is None or not math.isfinite(r.judder.frequency_hz)
-            else float(r.judder.frequency_hz),
+            "frequency_hz": None if r.judder is None else plain(r.judder.frequency_hz),
             "rating_note": None if j_rating is None else j_rating.note,
             "rating_index": None if j_rating is None else j_rating.index,
             "verdict": None if j_rating is None else j_rating.verdict,
@@ -226,7 +226,7 @@ def _slip_phase_metrics(result, rest_speed: float = 0.5):
     m = judder_metrics(t, result.series["acceleration"], window=(t0, float(result.lockup_time_s)),
                        mode_hz=float(result.mode_hz))
     return {"t_takeup_s": t0, "p2p_ms2": float(m.p2p_ms2),
-            "frequency_hz": float(m.frequency_hz) if math.isfinite(m.frequency_hz) else None}
+            "frequency_hz": plain(m.frequency_hz)}
 
 
 def _truth_csv(rows) -> str:
