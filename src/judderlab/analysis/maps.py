@@ -281,7 +281,3 @@ def parameter_map(preset, x: MapAxis, y: MapAxis, *, linear: bool = True, dt: fl
     return MapResult(x=x, y=y, growth_sim=est.growth.reshape(shape), amplitude=est.amplitude.reshape(shape),
                      growth_linear=gl.reshape(shape), status=np.asarray(est.status, dtype=object).reshape(shape),
                      column=preset.column, metadata=meta)
-
-
-def _finite_or_none(v):
-    return float(v) if v is not None and math.isfinite(v) else None
