@@ -336,13 +336,6 @@ def programme(data: ReportData) -> Section:
                            "Judder-prone: R >= 0.10 N*m*s/rad; intervals: Wilson 95 % of the share.")
 
 
-def _items_section(key, title, items) -> Section:
-    """A section from pre-rendered items: dicts with ``html`` (escaped) and optional ``note``."""
-    body = "".join(item.get("html", "") for item in items)
-    notes = "; ".join(item["note"] for item in items if item.get("note"))
-    return Section.present(key, title, body, notes)
-
-
 def provenance(data: ReportData) -> Section:
     """Version, date, command, parameters and the input files with their SHA-256."""
     from judderlab import __version__
