@@ -550,7 +550,7 @@ def synthesize_material_record(material, conditions=None, n_engagements: int = 1
 def run_dyno_synth_command(material_path, conditions, n_engagements, out, seed=0, *, overwrite=False,
                            as_json=False) -> int:
     """``judderlab dyno-synth``: synthesise and write the record."""
-    from judderlab.friction.materials import load_material
+    from judderlab.friction.materials import describe_law, load_material
     from judderlab.io import format_of, write
 
     out = Path(out)
@@ -578,7 +578,7 @@ def run_dyno_synth_command(material_path, conditions, n_engagements, out, seed=0
     summary = {"file": str(out), "material": material.name, "seed": seed, "n_samples": len(record),
                "duration": float(record.time[-1]),
                "conditions": {n: {"n_engagements": len(r.truth),
-                                  "law": _describe(material.condition(n).law)} for n, r in truths.items()}}
+                                  "law": describe_law(material.condition(n).law)} for n, r in truths.items()}}
     if as_json:
         print(json.dumps(summary, indent=2))
     else:
@@ -588,9 +588,3 @@ def run_dyno_synth_command(material_path, conditions, n_engagements, out, seed=0
 
     _done(f"record written to {out} ({len(record)} samples, {summary['duration']:.0f} s)", as_json)
     return 0
-
-
-def _describe(law) -> str:
-    from judderlab.friction.materials import describe_law
-
-    return describe_law(law)
