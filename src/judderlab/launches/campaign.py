@@ -197,14 +197,15 @@ def write_outputs(rated: list[RatedRecording], out: str | PathLike[str], *, inpu
     InputFileError
         when ``out`` is a file or an output path is one of the inputs.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     from judderlab import __version__
     from judderlab.atomic import write_atomic, write_text_atomic
-    from judderlab.launches.plots import plot_amplitude_temperature, plot_launch_trace
+    from judderlab.launches.plots import (
+        _pyplot,
+        plot_amplitude_temperature,
+        plot_launch_trace,
+    )
+
+    plt = _pyplot()
 
     out = Path(out)
     if out.exists() and not out.is_dir():
