@@ -318,8 +318,8 @@ def judder_metrics(t, accel, *, window: tuple[float, float] | None = None,
     if band is not None and math.isnan(spectral):
         spectral = dominant_frequency(xw, fs, (lo, hi))
     y = band_pass(xs, fs, (lo, hi), order=order)
-    yw = y[(ts >= t0) & (ts <= t1)]
-    tw = ts[(ts >= t0) & (ts <= t1)]
+    in_window = (ts >= t0) & (ts <= t1)
+    yw, tw = y[in_window], ts[in_window]
 
     period = 1.0 / math.sqrt(lo * hi)
     trim = edge_periods * period
