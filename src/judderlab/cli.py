@@ -140,12 +140,9 @@ def simulate(
 
     if as_json:
         typer.echo(json.dumps(summary, indent=2, default=_json_default))
-        from judderlab.progress import info
-
-        info(f"result written to {out}")  # keep stdout pure JSON
     else:
         _print_summary_table(summary, title=f"{model.name} ({solver.value} solver)")
-        typer.echo(f"result written to {out}")
+    _done(f"result written to {out}", as_json)  # with --json on stderr: stdout stays pure JSON
 
 
 class Estimator(str, enum.Enum):
