@@ -140,6 +140,9 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
                        "machine damping [N*m*s/rad]": "escalated 0.033 -> 0.363" if o.damping is None else o.damping,
                        "damping estimator": o.estimator, "identification bootstrap seed": o.seed,
                        "bench runs by the report": o.bench}
+    def input_file(path, kind):  # a single input file, listed with its SHA-256 and size
+        return InputFile(str(path), kind, inp.sha256_of(path), path.stat().st_size)
+
     to_bench, covered, trace_files = [], set(), {}
     seen = set()
     for raw in paths:
@@ -190,24 +193,22 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
             if kind == "identified-material":
                 data.identified.append(_identified_from_file(material, path))
             to_bench.append(material)
-            data.inputs.append(InputFile(str(path), kind.replace("-", " ") + " file", inp.sha256_of(path),
-                                         path.stat().st_size))
+            data.inputs.append(input_file(path, kind.replace("-", " ") + " file"))
         elif kind == "record":
             try:
                 material, ident = _identify_record(path, o.seed, data)
             except InputFileError as dyno_error:
                 if _rate_recording(path, data, dyno_error) is None:
                     raise
-                data.inputs.append(InputFile(str(path), "vehicle launch recording", inp.sha256_of(path),
-                                             path.stat().st_size))
+                data.inputs.append(input_file(path, "vehicle launch recording"))
                 continue
             data.identified.append(ident)
             to_bench.append(material)
-            data.inputs.append(InputFile(str(path), "dynamometer record", inp.sha256_of(path), path.stat().st_size))
+            data.inputs.append(input_file(path, "dynamometer record"))
         else:
             _, load = inp.FILE_LOADERS[kind]
             load(path, data)
-            data.inputs.append(InputFile(str(path), kind, inp.sha256_of(path), path.stat().st_size))
+            data.inputs.append(input_file(path, kind))
 
     pending = [m for m in to_bench if m.name not in covered]
     if o.bench and pending:
