@@ -40,7 +40,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from judderlab.io.record import Record
-from judderlab.launches.detect import Detection, LaunchWindow
+from judderlab.launches.detect import Detection, LaunchWindow, time_gaps
 from judderlab.provenance import plain
 
 __all__ = ["DEFAULT_CALIBRATION", "AnalysisSettings", "LaunchResult", "analyse_launches"]
@@ -177,9 +177,8 @@ def analyse_launches(record: Record, detection: Detection,
     finite_all = np.isfinite(we) & np.isfinite(wg)
     if accel is not None:
         finite_all &= np.isfinite(accel)
-    steps = np.diff(t)
     gap_after = np.zeros(n, dtype=bool)
-    gap_after[:-1] = steps > 1.5 * np.median(steps)
+    gap_after[time_gaps(t)] = True
     pad_n = round(s.pad_s * detection.sample_rate_hz)
     results: list[LaunchResult] = []
     previous: tuple[float, float | None] | None = None  # (end time, housing temp)
