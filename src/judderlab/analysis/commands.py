@@ -41,7 +41,7 @@ def _network(model, preset, law_text):
 
 
 def register(app: typer.Typer) -> None:
-    """Add ``stability`` and ``map`` to the judderlab CLI."""
+    """Add ``stability``, ``map`` and ``pca`` to the judderlab CLI."""
 
     @app.command()
     def stability(
@@ -214,6 +214,7 @@ def register(app: typer.Typer) -> None:
           judderlab pca bench_measurements.csv --out pca-out
           judderlab pca bench_measurements.csv --material my_facing.toml --json
         """
+        from judderlab import __version__
         from judderlab.analysis.pca import pca_r_values, read_r_values_csv, virtual_bench_r_values
         from judderlab.cli import _check_out_dir, _json_default
         from judderlab.errors import ModelError
@@ -231,7 +232,7 @@ def register(app: typer.Typer) -> None:
         if not values:
             raise ModelError("no R values: give CSV files, or leave out --no-simulation", field="R_VALUES.csv")
         result = pca_r_values(values)
-        record = {"judderlab": __import__("judderlab").__version__, **result.summary(),
+        record = {"judderlab": __version__, **result.summary(),
                   "scores": {f"{m} ({src})": [float(x) for x in row[:2]]
                              for (m, src), row in zip(result.observations, result.scores)},
                   "loadings": {v: [float(x) for x in row[:2]]
