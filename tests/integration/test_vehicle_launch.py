@@ -1,16 +1,21 @@
-"""Vehicle launches of the c180 preset: the thesis's two cases, modes, lock-up, energy.
+"""Vehicle launches of the c180-thesis-sim preset: the thesis's two simulated cases,
+modes, lock-up, energy; and the energy balance of the calibrated c180 with its tyre-road
+contact.
 
-Thesis ch. 7 (digest §8): mu = 0.43 + 0.013 v gives no judder (Fig. 74), mu = 0.43 -
-0.0015 v strong judder of about 5.0 m/s^2 (Figs. 75/76). The preset's half-shaft damping
+Thesis ch. 7: mu = 0.43 + 0.013 v gives no judder (Fig. 74), mu = 0.43 - 0.0015 v strong
+judder of about 5.0 m/s^2 (Figs. 75/76). The c180-thesis-sim preset's half-shaft damping
 was chosen so that the second case judders at about that amplitude (docs/vehicle.md);
 the first case's verdict, the frequency, lock-up and the energy balance are predictions.
+These checks are on c180-thesis-sim because they reproduce the thesis's *simulation*;
+the calibrated c180 (tyres, adhesion limit, damping fitted to the car of ch. 8) is
+checked against the car in test_vehicle_car_tests.py.
 """
 
 import numpy as np
 import pytest
 
 from judderlab.friction.laws import LinearFriction
-from judderlab.vehicle import c180
+from judderlab.vehicle import c180_thesis_sim
 from judderlab.vehicle.launch import (
     LaunchCase,
     LaunchScenario,
@@ -25,7 +30,7 @@ FALLING = LinearFriction(0.43, -0.0015)
 
 @pytest.fixture(scope="module")
 def launches():
-    rising, falling = simulate_launches(c180(), [RISING, FALLING])
+    rising, falling = simulate_launches(c180_thesis_sim(), [RISING, FALLING])
     return {"rising": rising, "falling": falling}
 
 
@@ -48,7 +53,7 @@ def test_falling_mu_judders_at_about_5_ms2(launches):
 
 def test_modal_frequency_matches_the_time_response(launches):
     for r, law in ((launches["falling"], FALLING), (launches["rising"], RISING)):
-        mode = first_slipping_mode(c180(), law)
+        mode = first_slipping_mode(c180_thesis_sim(), law)
         # the issue's criterion: 5 %; the zero-crossing frequency of a growing judder
         # oscillation differs from the linear mode only by the slow drift of the operating
         # point (normal force, sliding speed) and by stick-slip near lock-up
@@ -71,7 +76,7 @@ def test_locked_mode_matches_the_ring_down_after_lockup(launches):
     crossings = tt[i] - x[i] * (tt[i + 1] - tt[i]) / (x[i + 1] - x[i])
     assert crossings.size >= 5
     f_time = (crossings.size - 1) / (crossings[-1] - crossings[0])
-    locked = next(m for m in driveline_modes(c180(), RISING) if m.phase == "locked")
+    locked = next(m for m in driveline_modes(c180_thesis_sim(), RISING) if m.phase == "locked")
     assert f_time == pytest.approx(locked.frequency_hz, rel=0.05)
 
 
@@ -94,7 +99,7 @@ def test_stick_slip_is_physical_not_numerical(launches):
     # shows one extra short stick as the oscillation dies into lock-up: +4 allows it)
     span = ev[-1].time - ev[0].time
     assert len(ev) <= 2 * span * r.judder.frequency_hz + 4
-    ref = simulate_launch(c180(), FALLING, LaunchScenario(t_end=2.7), solver="reference")
+    ref = simulate_launch(c180_thesis_sim(), FALLING, LaunchScenario(t_end=2.7), solver="reference")
     ev_ref = [e for e in ref.events if e.component == "clutch" and e.kind in ("stick", "breakaway")]
     assert [e.kind for e in ev_ref] == [e.kind for e in ev]
     # the batch kernel switches at step ends: each event within one step (1 ms), plus
@@ -107,16 +112,19 @@ def _trapezoid(y, t):
     return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)))
 
 
+@pytest.mark.parametrize("preset", ["c180-thesis-sim", "c180"])
 @pytest.mark.parametrize("law", [RISING, FALLING], ids=["rising", "falling"])
-def test_energy_balance_closes(launches, law):
-    """Engine work = change of kinetic and spring energy + clutch, road and damper
-    losses + work against the grade, every term computed here from the time series of
-    the launch network (trapezoidal rule), independently of the engine's bookkeeping."""
+def test_energy_balance_closes(launches, law, preset):
+    """Engine work = change of kinetic and spring energy + clutch, road, tyre-road and
+    damper losses + work against the grade, every term computed here from the time series
+    of the launch network (trapezoidal rule), independently of the engine's bookkeeping.
+    On the c180 the rising law spins the wheels at take-up (the clutch torque at 2000 rpm
+    of slip, mu = 0.66, passes the adhesion limit), so the tyre-road loss is exercised."""
     from judderlab.drivetrain import simulate
     from judderlab.drivetrain.components import Damper, Inertia, SpringDamper
-    from judderlab.vehicle.preset import vehicle_network
+    from judderlab.vehicle.preset import vehicle_network, vehicle_preset
 
-    v = c180()
+    v = vehicle_preset(preset)
     net = vehicle_network(v, law)
     sc = LaunchScenario()
     res = simulate(net, t_end=sc.t_end, output_interval=sc.output_interval, solver="batch")
@@ -125,6 +133,8 @@ def test_energy_balance_closes(launches, law):
     grade_work = _trapezoid(v.grade_torque * c["vehicle.w"], t)
     clutch_loss = _trapezoid(np.abs(c["clutch.tau"] * c["clutch.w_rel"]), t)
     road_loss = _trapezoid(np.abs(c["road.tau"] * c["vehicle.w"]), t)
+    if "tyre_road.tau" in c:
+        road_loss += _trapezoid(np.abs(c["tyre_road.tau"] * c["tyre_road.w_rel"]), t)
     stored = damper_loss = 0.0
     for comp in net.components:
         if isinstance(comp, Inertia):
@@ -142,6 +152,9 @@ def test_energy_balance_closes(launches, law):
     # (the issue asks 0.5 %; here it closes to ~2e-6, so 1e-3 is the bound that still
     # leaves the quadrature room at other steps while catching any missing term)
     assert abs(balance) < 1e-3 * engine_work, (balance, engine_work)
+    if preset == "c180":
+        assert abs(res.columns["tyre_road.E"][-1]) > (1e-3 * engine_work if law is RISING else -1.0)
+        return
     r = launches["rising" if law is RISING else "falling"]
     assert r.dissipated_energy_J == pytest.approx(clutch_loss, rel=0.005)
     assert abs(r.energy_residual) < 1e-6  # the engine's own bookkeeping: round-off
@@ -158,14 +171,14 @@ def test_acceleration_is_the_derivative_of_the_vehicle_speed(launches):
 
 
 def test_batch_members_equal_single_launches(launches):
-    single = simulate_launch(c180(), FALLING)
+    single = simulate_launch(c180_thesis_sim(), FALLING)
     # the same kernel, the same step: identical to round-off
     assert single.accel_p2p_ms2 == pytest.approx(launches["falling"].accel_p2p_ms2, rel=1e-9)
     assert single.lockup_time_s == pytest.approx(launches["falling"].lockup_time_s, rel=1e-12)
 
 
 def test_launch_cases_with_other_vehicles_run_in_one_call():
-    v = c180()
+    v = c180_thesis_sim()
     damped = v.replace(half_shaft_damping=6.0)
     a, b = simulate_launches(v, [LaunchCase(FALLING, label="base"), LaunchCase(FALLING, vehicle=damped,
                                                                                  label="damped")])
@@ -189,7 +202,7 @@ def test_tyre_compliance_and_idle_controller_launches():
     topology, so its own batch) and an idle governor with a throttle ramp."""
     from judderlab.vehicle.scenario import RPM, IdleController
 
-    v = c180()
+    v = c180_thesis_sim()
     soft = v.replace(tyre_stiffness=20000.0, tyre_damping=2.0)
     rigid, tyre = simulate_launches(v, [LaunchCase(RISING), LaunchCase(RISING, vehicle=soft)])
     assert rigid.ok and tyre.ok and tyre.lockup_time_s is not None

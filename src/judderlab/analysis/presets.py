@@ -124,7 +124,7 @@ def analysis_options(preset: str) -> dict:
         from judderlab.vehicle.scenario import LaunchScenario
 
         return {"clutch": "clutch", "time": LaunchScenario().pedal.part_b_end + 0.35,
-                "clutch_states": {"road": "slipping"}}
+                "clutch_states": {"road": "slipping", "tyre_road": "stuck"}}
     return {"clutch": "clutch"}
 
 

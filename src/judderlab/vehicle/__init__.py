@@ -26,6 +26,7 @@ __all__ = [
     "LaunchScenario",
     "VehicleParameters",
     "c180",
+    "c180_thesis_sim",
     "judder_index",
     "judder_note",
     "judder_rating",
@@ -33,11 +34,13 @@ __all__ = [
     "simulate_launch",
     "simulate_launches",
     "vehicle_network",
+    "vehicle_preset",
 ]
 
 _WHERE = {
     "JudderRating": "rating", "judder_index": "rating", "judder_note": "rating", "judder_rating": "rating",
-    "VehicleParameters": "preset", "c180": "preset", "load_vehicle": "preset", "vehicle_network": "preset",
+    "VehicleParameters": "preset", "c180": "preset", "c180_thesis_sim": "preset",
+    "vehicle_preset": "preset", "load_vehicle": "preset", "vehicle_network": "preset",
     "simulate_launch": "launch", "simulate_launches": "launch", "LaunchScenario": "launch",
     "LaunchResult": "launch",
 }

@@ -21,7 +21,7 @@ from judderlab.errors import ModelError
 
 __all__ = ["resolve_vehicle", "run_launch_command", "run_modes_command"]
 
-PRESETS = ("c180",)
+PRESETS = ("c180", "c180-thesis-sim")  # judderlab.vehicle.preset.VEHICLE_PRESETS (not imported: light start-up)
 
 
 def resolve_vehicle(path, preset):
@@ -32,7 +32,7 @@ def resolve_vehicle(path, preset):
 def resolve_launch(path, preset):
     """(vehicle, scenario) of a file (scenario from its [launch] table, else the default)
     or of a preset name (default c180, default scenario)."""
-    from judderlab.vehicle.preset import c180, load_launch
+    from judderlab.vehicle.preset import load_launch, vehicle_preset
     from judderlab.vehicle.scenario import LaunchScenario
 
     if path is not None and preset is not None:
@@ -43,7 +43,7 @@ def resolve_launch(path, preset):
     name = (preset or "c180").strip().lower()
     if name not in PRESETS:
         raise ModelError(f"unknown vehicle preset {preset!r}; known: {', '.join(PRESETS)}", field="--preset")
-    return c180(), LaunchScenario()
+    return vehicle_preset(name), LaunchScenario()
 
 
 def _cases(laws, material, conditions):

@@ -162,9 +162,8 @@ def judder_onset_grid(vehicle, gradients, dampings, *, mu0: float = 0.43, scenar
     G, C = np.meshgrid(g, c, indexing="ij")
     base = vehicle_network(vehicle, LinearFriction(mu0, float(g[0])), scenario)
     params = {"clutch.friction.gradient": G.ravel(), "half_shafts.damping": C.ravel()}
-    tyre = vehicle.tyre_stiffness is not None
     batch = simulate_batch(base, params, t_end=scenario.t_end, output_interval=scenario.output_interval, dt=dt,
-                           outputs=_batch_outputs(base, tyre), progress=progress, speed_limit=SPEED_LIMIT)
+                           outputs=_batch_outputs(base, vehicle), progress=progress, speed_limit=SPEED_LIMIT)
     shape = G.shape
     p2p, freq, lock, zeta = (np.full(shape, np.nan) for _ in range(4))
     verdict = np.full(shape, "not rated", dtype=object)

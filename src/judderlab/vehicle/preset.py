@@ -43,13 +43,16 @@ from judderlab.errors import ModelError
 __all__ = [
     "GRAVITY",
     "VehicleParameters",
+    "VEHICLE_PRESETS",
     "c180",
+    "c180_thesis_sim",
     "load_launch",
     "load_vehicle",
     "parse_vehicle",
     "shaft_torsional_stiffness",
     "solid_disc_inertia",
     "vehicle_network",
+    "vehicle_preset",
 ]
 
 GRAVITY = 9.80665
@@ -119,12 +122,18 @@ _DIMENSIONS = {
     "grade": "dimensionless",
     "tyre_stiffness": "rotational_stiffness",
     "tyre_damping": "rotational_damping",
+    "road_friction": "dimensionless",
+    "driven_axle_load_share": "dimensionless",
+    "centre_of_gravity_height": "length",
+    "wheelbase": "length",
+    "tread_inertia_share": "dimensionless",
 }
 _POSITIVE = {"engine_inertia", "flywheel_diameter", "disc_inertia", "facing_outer_radius", "surfaces",
              "clamp_load", "disc_damper_stiffness", "gearbox_inertia", "gearbox_output_inertia",
              "prop_shaft_diameter", "prop_shaft_length", "differential_inertia", "axle_inertia",
              "half_shaft_diameter", "half_shaft_length", "half_shaft_count", "shear_modulus",
-             "wheel_radius", "wheel_inertia", "vehicle_mass"}
+             "wheel_radius", "wheel_inertia", "vehicle_mass", "road_friction", "driven_axle_load_share",
+             "wheelbase"}
 _NONZERO = {"gear_ratio", "final_drive_ratio"}
 _INTEGER = {"surfaces", "half_shaft_count"}
 
@@ -187,8 +196,23 @@ class VehicleParameters:
     grade : float
         road grade tan(alpha) (0.16 = 16 %), uphill positive. [-]
     tyre_stiffness, tyre_damping : float or None
-        torsional compliance of the two driven tyres between the driven wheels and the
-        vehicle (None: rigid tyres, the thesis's model). [N*m/rad], [N*m*s/rad]
+        torsional compliance of the two driven tyres (sidewalls and belt, rim to tread)
+        and its damping (None: rigid tyres, the thesis's model). [N*m/rad], [N*m*s/rad]
+    tyre_road_contact : bool
+        the driven tyres grip the road through a friction contact with an adhesion limit
+        (``tyre_road``: wheel spin possible, see :func:`vehicle_network`); False: the
+        driven wheels are rigidly tied to the vehicle (the thesis's model). [-]
+    road_friction : float
+        tyre-road adhesion coefficient mu_road (dry asphalt 0.8-1.0). [-]
+    driven_axle : str
+        ``rear`` or ``front``: the axle the half shafts drive (load transfer on the grade).
+    driven_axle_load_share : float
+        share of the weight on the driven axle, on the flat and at rest. [-]
+    centre_of_gravity_height, wheelbase : float
+        for the static load transfer on the grade, m g sin(alpha) h / L. [m]
+    tread_inertia_share : float
+        with tyre compliance: the tread and belt's share of the driven wheels' inertia
+        (the rest is rim, hub and brake disc). [-]
     """
 
     name: str
@@ -225,6 +249,13 @@ class VehicleParameters:
     grade: float = 0.16
     tyre_stiffness: float | None = None
     tyre_damping: float | None = None
+    tyre_road_contact: bool = True
+    road_friction: float = 0.9
+    driven_axle: str = "rear"
+    driven_axle_load_share: float = 0.5
+    centre_of_gravity_height: float = 0.55
+    wheelbase: float = 2.69
+    tread_inertia_share: float = 0.4
     description: str = ""
     source: str = ""
 
@@ -255,6 +286,19 @@ class VehicleParameters:
             raise ModelError("tyre_damping needs tyre_stiffness", field="vehicle.tyre_damping")
         if self.tyre_stiffness is not None and not self.tyre_stiffness > 0:
             raise ModelError(f"expected a value > 0, got {self.tyre_stiffness!r}", field="vehicle.tyre_stiffness")
+        if not isinstance(self.tyre_road_contact, bool):
+            raise ModelError(f"expected true or false, got {self.tyre_road_contact!r}",
+                             field="vehicle.tyre_road_contact")
+        if self.driven_axle not in ("rear", "front"):
+            raise ModelError(f"expected 'rear' or 'front', got {self.driven_axle!r}", field="vehicle.driven_axle")
+        for name in ("driven_axle_load_share", "tread_inertia_share"):
+            if not 0 < getattr(self, name) < 1:
+                raise ModelError(f"expected a share between 0 and 1, got {getattr(self, name)!r}",
+                                 field=f"vehicle.{name}")
+        if self.tyre_road_contact and not self.driven_axle_load > 0:
+            raise ModelError(f"the driven axle carries no load on this grade ({self.driven_axle_load:.4g} N); "
+                             "check driven_axle_load_share, centre_of_gravity_height, wheelbase and grade",
+                             field="vehicle.driven_axle_load_share")
 
     # --- derived quantities ---------------------------------------------------------------
     @property
@@ -321,6 +365,35 @@ class VehicleParameters:
         resistance, (m g sin(alpha) + c_rr m g cos(alpha)) r_w / (i_g i_f). [N*m]"""
         return (self.grade_torque + self.rolling_resistance_force * self.wheel_radius) / self.overall_ratio
 
+    @property
+    def driven_axle_load(self) -> float:
+        """Normal load of the driven axle on the grade, at rest:
+        m g (share cos(alpha) +- sin(alpha) h / L), + for a rear axle driving uphill. [N]"""
+        sign = 1.0 if self.driven_axle == "rear" else -1.0
+        a = self.grade_angle
+        return self.vehicle_mass * GRAVITY * (self.driven_axle_load_share * math.cos(a)
+                                              + sign * math.sin(a) * self.centre_of_gravity_height / self.wheelbase)
+
+    @property
+    def adhesion_torque(self) -> float:
+        """Largest torque the driven tyres pass to the road, mu_road N_driven r_w. [N*m]"""
+        return self.road_friction * self.driven_axle_load * self.wheel_radius
+
+    @property
+    def vehicle_node_inertia(self) -> float:
+        """Inertia of the ``vehicle`` node of :func:`vehicle_network`: m r_w^2 plus the wheels
+        not on the driveline side of the tyre (all four without contact and compliance,
+        else the non-driven two). [kg*m^2]"""
+        split = self.tyre_road_contact or self.tyre_stiffness is not None
+        return self.vehicle_inertia + (0.5 if split else 1.0) * self.wheel_inertia
+
+    @property
+    def drive_column(self) -> str:
+        """The result column of the torque that drives the ``vehicle`` node. [N*m]"""
+        if self.tyre_road_contact:
+            return "tyre_road.tau"
+        return "tyre.tau" if self.tyre_stiffness is not None else "half_shafts.tau"
+
     def replace(self, **changes) -> VehicleParameters:
         """A copy with fields replaced (validated again)."""
         return replace(self, **changes)
@@ -331,7 +404,8 @@ class VehicleParameters:
 
 
 # --- files ---------------------------------------------------------------------------------
-_TEXT = {"name", "description", "source"}
+_TEXT = {"name", "description", "source", "driven_axle"}
+_BOOL = {"tyre_road_contact"}
 
 
 def parse_vehicle(data: dict, *, file: str | PathLike[str] | None = None) -> VehicleParameters:
@@ -363,6 +437,11 @@ def parse_vehicle(data: dict, *, file: str | PathLike[str] | None = None) -> Veh
         if key in _TEXT:
             if not isinstance(raw, str):
                 raise ModelError(f"expected text, got {raw!r}", file=file, field=f"vehicle.{key}")
+            values[key] = raw
+            continue
+        if key in _BOOL:
+            if not isinstance(raw, bool):
+                raise ModelError(f"expected true or false, got {raw!r}", file=file, field=f"vehicle.{key}")
             values[key] = raw
             continue
         x = to_si(raw, _DIMENSIONS[key], field=f"vehicle.{key}", file=file)
@@ -415,18 +494,47 @@ def load_launch(path: str | PathLike[str]):
 
 
 def c180() -> VehicleParameters:
-    """Mercedes-Benz C180 (W202) with 1/3 payload in first gear on a 16 % grade.
+    """Mercedes-Benz C180 (W202) with 1/3 payload in first gear on a 16 % grade,
+    calibrated on the thesis's vehicle tests (ch. 8).
 
     The thesis gives the prop shaft (Ø60 x 1760 mm), the half shafts (Ø25 x 470 mm), the
     flywheel (8.16 kg, Ø307 mm), the pressure plate (0.036 kg m^2) and the disc
-    (0.0054 kg m^2) (digest §8); every other value is an assumption documented, with its
-    reasoning, in the data file ``judderlab/vehicle/data/c180.toml`` and docs/vehicle.md.
-    The first mode of the slipping driveline is 10.8 Hz, inside the 8-12 Hz band of
-    passenger cars (Albers & Herbst).
+    (0.0054 kg m^2) (ch. 7); the driven tyres grip the road through a contact with an
+    adhesion limit, and the tyres' damping is calibrated on the measured launches of
+    ch. 8 (``judderlab calibrate``, data file
+    ``judderlab/vehicle/data/gregori2010_vehicle_tests.toml``). Every other value is an
+    assumption documented, with its reasoning, in the data file
+    ``judderlab/vehicle/data/c180.toml`` and docs/vehicle.md. :func:`c180_thesis_sim` is
+    the tuning that reproduces the thesis's simulated Figs. 74-76 instead.
     """
-    ref = resources.files("judderlab.vehicle") / "data" / "c180.toml"
+    return vehicle_preset("c180")
+
+
+def c180_thesis_sim() -> VehicleParameters:
+    """The C180 as the thesis simulated it (§5.5, ch. 7, Figs. 74-76): tyres rigidly tied
+    to the road, half-shaft damping tuned so that mu = 0.43 - 0.0015 v judders at about
+    5 m/s^2 (Fig. 76). Its judder mode has only 0.005 N*m*s/rad at the disc, ten times
+    below real drivelines; use :func:`c180` for predictions of the car."""
+    return vehicle_preset("c180-thesis-sim")
+
+
+VEHICLE_PRESETS = {"c180": "c180.toml", "c180-thesis-sim": "c180_thesis_sim.toml"}
+"""Vehicle preset name -> data file in ``judderlab/vehicle/data``."""
+
+
+def vehicle_preset(name: str) -> VehicleParameters:
+    """The vehicle preset ``name`` (one of :data:`VEHICLE_PRESETS`), from its data file."""
+    key = str(name).strip().lower()
+    if key not in VEHICLE_PRESETS:
+        raise ModelError(f"unknown vehicle preset {name!r}; known: {', '.join(VEHICLE_PRESETS)}", field="preset")
+    ref = resources.files("judderlab.vehicle") / "data" / VEHICLE_PRESETS[key]
     with resources.as_file(ref) as path:
         return load_vehicle(path)
+
+
+def preset_file(name: str) -> str:
+    """The package-relative name of a vehicle preset's data file (for run records)."""
+    return f"judderlab/vehicle/data/{VEHICLE_PRESETS[str(name).strip().lower()]}"
 
 
 # --- network ---------------------------------------------------------------------------------
@@ -453,6 +561,19 @@ def vehicle_network(vehicle: VehicleParameters, law, scenario=None):
 
     Notes
     -----
+    **Tyre-road contact** (``tyre_road_contact``, the default): the driven wheels
+    (``wheels``, half the wheel inertia; with tyre compliance split into the rim
+    ``wheels`` and the tread ``tread`` on the ``tyre`` spring-damper) grip the road
+    through the clutch ``tyre_road`` (a = driven wheels or tread, b = vehicle) with the
+    normal force of the driven axle N (:attr:`VehicleParameters.driven_axle_load`), the
+    Coulomb coefficient mu_road at radius r_w and one surface: it sticks (rolling without
+    slip) while the drive torque stays below mu_road N r_w, and slips (wheel spin, or
+    the wheels skidding back) when it passes it, so the force the tyres pass, and with it
+    the car's acceleration, is bounded. The tyres' longitudinal slip stiffness acts over
+    a slip ratio (w r_w - v) / v that at launch speeds (v < 2 m/s) makes its damping,
+    C_kappa r_w^2 / v, so large that the contact is effectively stuck below the adhesion
+    limit: the slip of a gripping tyre is not modelled, its compliance is ``tyre``'s.
+
     Gears follow ``phi_a = ratio * phi_b``, so ``gear`` (a = gearbox, b = gearbox_out) has
     ratio i_g and ``final_drive`` (a = differential, b = axle) i_f. The vehicle inertia is
     m r_w^2 plus the wheels; the grade acts as the constant torque -m g sin(alpha) r_w
@@ -495,20 +616,40 @@ def vehicle_network(vehicle: VehicleParameters, law, scenario=None):
         Gear("final_drive", "differential", "axle", v.final_drive_ratio),
         Inertia("axle", v.axle_inertia),
     ]
-    if v.tyre_stiffness is None:
-        comps += [
-            SpringDamper("half_shafts", "axle", "vehicle", v.half_shaft_stiffness, v.half_shaft_damping),
-            Inertia("vehicle", v.vehicle_inertia + v.wheel_inertia),
-        ]
-    else:
-        comps += [
-            SpringDamper("half_shafts", "axle", "wheels", v.half_shaft_stiffness, v.half_shaft_damping),
-            Inertia("wheels", 0.5 * v.wheel_inertia),
-            SpringDamper("tyre", "wheels", "vehicle", v.tyre_stiffness, v.tyre_damping or 0.0),
-            Inertia("vehicle", v.vehicle_inertia + 0.5 * v.wheel_inertia),
-        ]
+    comps += _wheel_end(v)
     comps += [
         TorqueSource("grade", "vehicle", Constant(-v.grade_torque)),
         Brake("road", "vehicle", scenario.road_force(v, law), LinearFriction(1.0), v.wheel_radius, surfaces=1),
     ]
     return Network(tuple(comps))
+
+
+def _wheel_end(v: VehicleParameters) -> list:
+    """Half shafts to the vehicle node: rigid, compliant (``tyre``), with or without the
+    tyre-road contact (:func:`vehicle_network` Notes)."""
+    from judderlab.drivetrain import Clutch, Constant, Inertia, SpringDamper
+    from judderlab.friction.laws import LinearFriction
+
+    driven = 0.5 * v.wheel_inertia
+    comps = []
+    if v.tyre_stiffness is None and not v.tyre_road_contact:
+        return [SpringDamper("half_shafts", "axle", "vehicle", v.half_shaft_stiffness, v.half_shaft_damping),
+                Inertia("vehicle", v.vehicle_node_inertia)]
+    comps.append(SpringDamper("half_shafts", "axle", "wheels", v.half_shaft_stiffness, v.half_shaft_damping))
+    contact_node = "wheels"
+    if v.tyre_stiffness is not None:
+        tread = v.tread_inertia_share * driven if v.tyre_road_contact else 0.0
+        comps.append(Inertia("wheels", driven - tread))
+        if v.tyre_road_contact:
+            comps += [SpringDamper("tyre", "wheels", "tread", v.tyre_stiffness, v.tyre_damping or 0.0),
+                      Inertia("tread", tread)]
+            contact_node = "tread"
+        else:
+            comps.append(SpringDamper("tyre", "wheels", "vehicle", v.tyre_stiffness, v.tyre_damping or 0.0))
+    else:
+        comps.append(Inertia("wheels", driven))
+    if v.tyre_road_contact:
+        comps.append(Clutch("tyre_road", contact_node, "vehicle", Constant(v.driven_axle_load),
+                            LinearFriction(v.road_friction), v.wheel_radius, surfaces=1))
+    comps.append(Inertia("vehicle", v.vehicle_node_inertia))
+    return comps

@@ -7,7 +7,7 @@ import pytest
 
 from judderlab.errors import ModelError
 from judderlab.friction.laws import LinearFriction
-from judderlab.vehicle import c180, load_vehicle, vehicle_network
+from judderlab.vehicle import c180, c180_thesis_sim, load_vehicle, vehicle_network
 from judderlab.vehicle.modes import driveline_modes, first_slipping_mode
 from judderlab.vehicle.preset import shaft_torsional_stiffness, solid_disc_inertia
 
@@ -54,7 +54,8 @@ def _hand_built_slipping_frequencies(v):
 
 
 def test_first_slipping_mode_in_the_passenger_car_band():
-    v = c180()
+    # the hand-built model has rigid tyres tied to the road: the thesis's model, c180-thesis-sim
+    v = c180_thesis_sim()
     f_hand = _hand_built_slipping_frequencies(v)
     assert f_hand[0] == pytest.approx(0.0, abs=1e-6)  # the driveline's rigid rotation
     # Albers & Herbst: 8-12 Hz for passenger cars (digest §1)
@@ -69,14 +70,14 @@ def test_first_slipping_mode_in_the_passenger_car_band():
 
 def test_locked_mode_is_lower_than_the_slipping_mode():
     # engine inertia joins the disc: the first mode drops (the shuffle mode of the car)
-    modes = driveline_modes(c180())
+    modes = driveline_modes(c180_thesis_sim())
     locked = [m for m in modes if m.phase == "locked"]
     slipping = [m for m in modes if m.phase == "slipping"]
     assert locked[0].frequency_hz < slipping[0].frequency_hz / 2
 
 
 def test_falling_mu_removes_damping_from_the_judder_mode():
-    v = c180()
+    v = c180_thesis_sim()
     rising = first_slipping_mode(v, LinearFriction(0.43, 0.013))
     falling = first_slipping_mode(v, LinearFriction(0.43, -0.0015))
     coulomb = first_slipping_mode(v, LinearFriction(0.43, 0.0))
@@ -84,7 +85,7 @@ def test_falling_mu_removes_damping_from_the_judder_mode():
 
 
 def test_tyre_compliance_lowers_the_judder_mode():
-    v = c180()
+    v = c180_thesis_sim()
     soft = v.replace(tyre_stiffness=8000.0, tyre_damping=5.0)
     assert first_slipping_mode(soft).frequency_hz < first_slipping_mode(v).frequency_hz
     names = [c.name for c in vehicle_network(soft, LinearFriction(0.43)).components]
@@ -168,3 +169,69 @@ def test_example_vehicle_file_is_the_preset():
 
     path = Path(__file__).resolve().parents[3] / "examples" / "vehicles" / "c180_launch.toml"
     assert load_vehicle(path).replace(name="c180") == c180()
+
+
+def test_presets_by_name():
+    from judderlab.vehicle.preset import VEHICLE_PRESETS, vehicle_preset
+
+    assert set(VEHICLE_PRESETS) == {"c180", "c180-thesis-sim"}
+    assert vehicle_preset("C180 ") == c180()
+    sim = vehicle_preset("c180-thesis-sim")
+    assert sim == c180_thesis_sim() and sim.name == "c180-thesis-sim"
+    # the thesis-simulation tuning has no tyre and no adhesion limit; the car has both
+    assert not sim.tyre_road_contact and sim.tyre_stiffness is None
+    assert c180().tyre_road_contact and c180().tyre_stiffness is not None
+    with pytest.raises(ModelError, match="unknown vehicle preset"):
+        vehicle_preset("c200")
+
+
+def test_driven_axle_load_and_adhesion_limit_by_hand():
+    v = c180()
+    a = math.atan(0.16)
+    # rear axle driving uphill: m g (share cos a + sin a h / L)
+    load = 1435 * 9.80665 * (0.5 * math.cos(a) + math.sin(a) * 0.55 / 2.69)
+    assert v.driven_axle_load == pytest.approx(load, rel=1e-12)
+    assert v.adhesion_torque == pytest.approx(0.9 * load * 0.307, rel=1e-12)
+    # a front-driven car loses load on the driven axle uphill
+    assert v.replace(driven_axle="front").driven_axle_load < load
+    with pytest.raises(ModelError, match="rear' or 'front"):
+        v.replace(driven_axle="left")
+    with pytest.raises(ModelError, match="no load"):
+        v.replace(driven_axle="front", driven_axle_load_share=0.02)
+
+
+def test_tyre_road_contact_in_the_network():
+    from judderlab.drivetrain.components import Clutch
+
+    net = vehicle_network(c180(), LinearFriction(0.43))
+    contact = next(c for c in net.components if c.name == "tyre_road")
+    assert isinstance(contact, Clutch) and (contact.a, contact.b) == ("tread", "vehicle")
+    assert contact.surfaces == 1 and contact.mean_radius == pytest.approx(c180().wheel_radius)
+    names = [c.name for c in net.components]
+    assert {"wheels", "tyre", "tread", "tyre_road"} <= set(names)
+    rigid = vehicle_network(c180().replace(tyre_stiffness=None, tyre_damping=None), LinearFriction(0.43))
+    contact = next(c for c in rigid.components if c.name == "tyre_road")
+    assert (contact.a, contact.b) == ("wheels", "vehicle")
+    off = [c.name for c in vehicle_network(c180_thesis_sim(), LinearFriction(0.43)).components]
+    assert "tyre_road" not in off and "wheels" not in off
+
+
+def test_equivalent_disc_damping_of_the_judder_mode():
+    """c_eq = -i F r_m^2 mu'_crit: a falling law slightly steeper than -c_eq / (i F r_m^2)
+    destabilises the judder mode, slightly flatter does not (linear model)."""
+    from judderlab.vehicle.modes import equivalent_disc_damping
+    from judderlab.vehicle.scenario import LaunchScenario
+
+    v = c180()
+    c_eq = equivalent_disc_damping(v)
+    mode = first_slipping_mode(v)
+    assert mode.equivalent_disc_damping_Nms == pytest.approx(c_eq, rel=1e-12)
+    # the range of vehicle drivelines (thesis §4.5, Albers: 0.05-0.10 N m s/rad), widened
+    # to 0.03-0.15 for a calibrated value
+    assert 0.03 <= c_eq <= 0.15
+    force = LaunchScenario().pedal.part_b_level * v.clamp_load
+    crit = -c_eq / (v.surfaces * force * v.mean_radius**2)
+    assert first_slipping_mode(v, LinearFriction(0.43, 0.9 * crit)).damping_ratio > 0
+    assert first_slipping_mode(v, LinearFriction(0.43, 1.1 * crit)).damping_ratio < 0
+    # the thesis-simulation tuning is ten times below real drivelines (docs/vehicle.md)
+    assert equivalent_disc_damping(c180_thesis_sim()) == pytest.approx(0.0048, rel=0.02)
