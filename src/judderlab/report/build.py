@@ -160,6 +160,7 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
             if run:
                 data.runs.append({"directory": str(path), **run})
             covered.update(r["material"] for r in records)
+            _omitted_of_bench_run(run, records, data)
             data.inputs.append(InputFile(str(path), "bench run directory (judderlab bench --out)", None, None, members))
         elif kind == "rate-dir":
             from judderlab.report.loaders import load_rate_dir
@@ -189,7 +190,8 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
 
             material = load_material(path)
             data.materials.append(material)
-            data.omitted.extend((material.name, n, r) for n, r in material.omitted)
+            data.omitted.extend((material.name, n, r) for n, r in material.omitted
+                                if (material.name, n, r) not in data.omitted)
             if kind == "identified-material":
                 data.identified.append(_identified_from_file(material, path))
             to_bench.append(material)
@@ -223,14 +225,55 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
     return data
 
 
+def _omitted_of_bench_run(run: dict, records: list, data) -> None:
+    """Add the ``[omitted]`` conditions of the material files a saved bench run read.
+
+    ``bench_cases.json`` holds only the conditions that were run; the conditions the
+    source describes without numbers live in the material files, which ``run.json``
+    names with their SHA-256. A file that is still there with the same SHA-256 is read
+    for its omitted conditions; otherwise a note says they are unknown.
+    """
+    from judderlab.errors import JudderlabError
+    from judderlab.friction.materials import load_material
+    from judderlab.report.inputs import sha256_of
+
+    benched = {str(r.get("material")) for r in records}
+    for f in run.get("material_files") or ():
+        if not isinstance(f, dict) or not f.get("path"):
+            continue
+        path = Path(f["path"])
+        if not path.is_file() or (f.get("sha256") and sha256_of(path) != f["sha256"]):
+            data.notes.append(f"conditions without numbers of {path} unknown: the file the bench run read is "
+                              f"{'missing' if not path.is_file() else 'changed since'}")
+            continue
+        try:
+            material = load_material(path)
+        except JudderlabError as exc:
+            data.notes.append(f"conditions without numbers of {path} unknown: {exc}")
+            continue
+        if material.name not in benched:
+            continue
+        for name, reason in material.omitted:
+            if (material.name, name, reason) not in data.omitted:
+                data.omitted.append((material.name, name, reason))
+
+
 def _stability(data):
     """Linear stability margin per material and condition on the bench and C180 presets.
 
-    margin = i F_n r_m^2 (mu'(v_op) - mu'_crit) [N*m*s/rad], > 0 stable
+    stability margin = i F_n r_m^2 (mu'(v_op) - mu'_crit) [N*m*s/rad], > 0 stable
     (:func:`judderlab.analysis.critical_slope`; docs/stability.md). Laws are read back
     from the bench records' law text; a law that cannot be analysed is noted, not fatal.
+
+    Each row: material, condition, law, and per preset (``bench``, ``c180``) the keys
+    margin_Nms [N*m*s/rad], critical_slope_s_per_m and operating_slope_s_per_m [s/m],
+    stable, sliding_speed_m_per_s [m/s], message, damping_factor_Nms_per_s_per_m
+    (i F_n r_m^2 [N*m*s/rad per s/m], so that the equivalent disc damping is
+    -damping_factor * critical_slope, :mod:`judderlab.report.verdict`),
+    growth_rate_per_s [1/s] (None when no mode oscillates) and vehicle (the network's name).
     """
     import importlib.util
+    import math
 
     if importlib.util.find_spec("judderlab.analysis.stability") is None:
         return
@@ -239,6 +282,13 @@ def _stability(data):
     from judderlab.errors import JudderlabError
     from judderlab.friction.materials import parse_law
 
+    names = {"bench": "judder bench", "c180": "c180"}
+    try:
+        from judderlab.vehicle.preset import c180
+
+        names["c180"] = str(c180().name)
+    except (ImportError, JudderlabError):
+        pass
     seen = set()
     for c in data.bench_cases:
         key = (c["material"], c["condition"])
@@ -252,7 +302,10 @@ def _stability(data):
                 res = critical_slope(preset_network(preset, law), **analysis_options(preset))
                 row[preset] = {"margin_Nms": res.margin, "critical_slope_s_per_m": res.critical_slope,
                                "operating_slope_s_per_m": res.operating_slope, "stable": res.stable,
-                               "sliding_speed_m_per_s": res.sliding_speed, "message": res.message}
+                               "sliding_speed_m_per_s": res.sliding_speed, "message": res.message,
+                               "damping_factor_Nms_per_s_per_m": res.damping_factor,
+                               "growth_rate_per_s": res.growth_rate if math.isfinite(res.growth_rate) else None,
+                               "vehicle": names[preset]}
         except (JudderlabError, ValueError, ArithmeticError) as exc:
             data.notes.append(f"stability of {key[0]} {key[1]} not computed: {exc}")
             continue

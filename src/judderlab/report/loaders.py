@@ -146,16 +146,17 @@ def vehicle_launches(data, progress=None) -> None:
                 continue
             label = f"{c['material']} {c['condition']} ({role}, bench R = {c['R_Nms']:.3f} N*m*s/rad)"
             cases.append(LaunchCase(law, label=label))
-            picked.append((law, label))
+            picked.append((law, label, c))
         if not cases:
             continue
         results = simulate_launches(vehicle, cases, progress=progress)
         launches, modes = [], []
-        for (law, label), r in zip(picked, results):
+        for (law, label, c), r in zip(picked, results):
             rec = r.to_dict()
             rec.pop("metadata", None)
             rec.pop("events", None)
             rec["rated"] = r.rating is not None
+            rec["material"], rec["condition"] = c["material"], c["condition"]
             launches.append(rec)
             try:
                 modes.append((label, [m.to_dict() for m in driveline_modes(vehicle, law)]))
@@ -181,9 +182,11 @@ def load_launch_dir(path, data) -> list:
         raise InputFileError("expected a JSON array of launch records", file=path / "launches.json")
     plots = _plots(path)
     records = []
+    material = _run_material_name(run)
     for x in launches:
         rec = {k: v for k, v in x.items() if k not in ("metadata", "events")}
         rec["rated"] = x.get("verdict") is not None
+        rec.update(_launch_condition(str(x.get("label") or ""), run.get("conditions") or (), material))
         records.append(rec)
     modes = []
     try:
@@ -197,7 +200,7 @@ def load_launch_dir(path, data) -> list:
                                                            driveline_modes(vehicle, parse_law(x["law"]))]))
     except (JudderlabError, ValueError, ArithmeticError, OSError) as exc:
         data.notes.append(f"driveline modes of {path} not computed: {exc}")
-    data.vehicle.append({"directory": str(path), "vehicle": run.get("preset") or run.get("vehicle_file"),
+    data.vehicle.append({"directory": str(path), "vehicle": _run_vehicle_name(run, launches),
                          "launches": records, "results": [], "modes": modes, "plots": plots})
     files = [f for f in (run.get("vehicle_file"), run.get("material_file")) if isinstance(f, dict)]
     data.runs.append({"directory": str(path), "judderlab": run.get("judderlab"), "command": run.get("command"),
@@ -205,6 +208,47 @@ def load_launch_dir(path, data) -> list:
                       "solver": run.get("solver"), "material_files": files})
     return [("run.json", sha256_of(path / "run.json")), ("launches.json", sha256_of(path / "launches.json"))] + [
         (f"plots/{name}", sha256_of(path / "plots" / name)) for name in plots]
+
+
+def _run_vehicle_name(run, launches) -> str:
+    """The launched vehicle's name: from the launch records, else the preset or the file name."""
+    for x in launches:
+        if isinstance(x, dict) and x.get("vehicle"):
+            return str(x["vehicle"])
+    vf = run.get("vehicle_file")
+    if isinstance(vf, dict) and vf.get("path"):
+        return Path(str(vf["path"])).name
+    return str(run.get("preset") or vf or "vehicle")
+
+
+def _run_material_name(run) -> str | None:
+    """The name of the material a ``judderlab launch`` run read (its file, if still there), else None."""
+    mf = run.get("material_file")
+    if not isinstance(mf, dict) or not mf.get("path") or not Path(str(mf["path"])).is_file():
+        return None
+    from judderlab.errors import JudderlabError
+    from judderlab.friction.materials import load_material
+
+    try:
+        return load_material(mf["path"]).name
+    except JudderlabError:
+        return None
+
+
+def _launch_condition(label: str, conditions, material: str | None = None) -> dict:
+    """{material, condition} of a launch label ``<material>_<condition>`` (``judderlab launch``).
+
+    ``conditions`` are the run's condition names; a label that is none of them after an
+    underscore (a ``--law`` launch, ``law``/``law2``) names no condition: {}.
+    ``material`` (the run's material file's name), when known, must match.
+    """
+    for cond in sorted(conditions, key=len, reverse=True):
+        suffix = f"_{cond}"
+        if label.endswith(suffix) and len(label) > len(suffix):
+            name = label[: -len(suffix)]
+            if material is None or name == material:
+                return {"material": name, "condition": str(cond)}
+    return {}
 
 
 def _run_vehicle(run):

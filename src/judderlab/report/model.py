@@ -13,7 +13,7 @@ __all__ = ["SECTION_KEYS", "IdentifiedMaterial", "InputFile", "ReportData", "Sec
 
 # Section keys in page order (also the HTML ids: <section id="...">).
 SECTION_KEYS = (
-    "summary", "r-factor", "friction", "bench-trace", "vehicle", "measured", "stability",
+    "verdict", "summary", "r-factor", "friction", "bench-trace", "vehicle", "measured", "stability",
     "programme", "provenance", "references",
 )
 

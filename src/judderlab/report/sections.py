@@ -28,6 +28,7 @@ __all__ = [
     "stability",
     "summary",
     "vehicle",
+    "verdict",
 ]
 
 R_THRESHOLD = 0.10  # [N*m*s/rad], thesis §5.2 (judderlab.bench.r_factor.R_THRESHOLD)
@@ -44,6 +45,89 @@ def _verdict_class(case: dict) -> str:
     if case.get("verdict") == "low judder sensitivity" and case.get("marginal"):
         return "warn"
     return VERDICT_CLASS.get(case.get("verdict"), "na")
+
+
+_BENCH_TEXT = {"pass": "low judder sensitivity", "marginal": "marginal", "fail": "judder-prone"}
+
+
+def _bench_cells(b) -> list:
+    from judderlab.report.verdict import bench_level
+
+    if b is None:
+        return ["not benched", "—"]
+    level = bench_level(b)
+    text = _BENCH_TEXT[level] if level else f"not measurable{f' ({b.flag})' if b.flag else ''}"
+    return [fmt(b.R_Nms, 3, signed=True) if b.R_Nms is not None else "n/m", f"{text} at {b.speed_rpm:g} rpm"]
+
+
+def _launch_cells(x) -> list:
+    if x is None:
+        return ["—", "no launch"]
+    if x.status not in ("ok", ""):
+        return ["n/m", f"{x.status} ({x.vehicle})"]
+    rating = (f"note {fmt(x.rating_note, 1)}, {x.verdict}" if x.verdict else "not rated")
+    c_eq = x.equivalent_disc_damping_Nms
+    return [fmt(x.accel_p2p_ms2, 2), f"{rating} ({x.vehicle}" + (f", c_eq {fmt(c_eq, 4)}" if c_eq is not None
+                                                                else "") + ")"]
+
+
+def _stability_cells(s) -> list:
+    if s is None:
+        return ["—", "not analysed"]
+    state = "stable" if s.stable else "judders" if s.stable is False else "n/m"
+    c_eq = s.equivalent_disc_damping_Nms
+    return [fmt(s.margin_Nms, 4, signed=True) if s.margin_Nms is not None else "n/m",
+            f"{state} ({s.vehicle}" + (f", c_eq {fmt(c_eq, 4)}" if c_eq is not None else "") + ")"]
+
+
+def verdict(data: ReportData) -> Section:
+    """One verdict per material and per condition: bench R, launch, stability margin side by side.
+
+    The rules and the wording of the disagreements are :mod:`judderlab.report.verdict`'s.
+    """
+    title = "Verdict per material and condition"
+    from judderlab.report.verdict import verdicts_from_data
+
+    materials = verdicts_from_data(data)
+    if not materials:
+        return Section.absent("verdict", title, "not computed: no bench result, simulated launch, stability "
+                              "analysis or material file given")
+    body = table(["material", "verdict", "why"], [[m.material, m.verdict, m.reason] for m in materials],
+                 row_classes=[VERDICT_CLASS.get(m.verdict, "na") for m in materials],
+                 classes=[None, "verdict", "why"])
+    rows, classes = [], []
+    for m in materials:
+        for c in m.conditions:
+            rows.append([c.material, c.condition, *_bench_cells(c.bench), *_launch_cells(c.launch),
+                         *_stability_cells(c.stability), c.verdict, " ".join(c.reasons)])
+            classes.append(VERDICT_CLASS.get(c.verdict, "na"))
+    body += "<h3>Per condition</h3>" + table(
+        ["material", "condition", "bench R [N*m*s/rad]", "bench verdict", "launch p2p accel. [m/s²]",
+         "launch rating (Table 2)", "stability margin [N*m*s/rad]", "vehicle, linear analysis", "verdict", "why"],
+        rows, row_classes=classes, numeric=(2, 4, 6), classes=[None] * 8 + ["verdict", "why"])
+    body += ('<p class="small">Verdict of a condition: "passes" when every source that judged it passes; '
+             '"judder-prone" when a source fails it and none passes; "marginal" when the sources disagree or '
+             'the bench puts R in 0.05-0.10 N*m*s/rad; "not measurable" when no source could judge it; '
+             '"not predictable" when the source (the thesis) describes the condition without numbers. A material '
+             "takes the worst verdict of its conditions. Sources: the bench R factor R = -(C_coupled - C_free) "
+             f"(thesis Eq. 5.8; R &lt; {R_THRESHOLD:.2f} N*m*s/rad low judder sensitivity, §5.2) at the worst "
+             "bench speed; the simulated launch's largest peak-to-peak acceleration in the judder band rated by "
+             "thesis Table 2 (the worst launch when several); the linear stability of the vehicle driveline.</p>")
+    body += ('<p class="small">Terms: <b>bench headroom</b> = 0.10 - R (summary table); <b>stability margin</b> '
+             "= c_eq - d_clutch = i F_n r_m² (μ'(v_op) - μ'_crit), &gt; 0 stable, &lt; 0 the judder mode grows "
+             "(stability table); <b>c_eq</b>, the equivalent disc damping = -i F_n r_m² μ'_crit, the damping of "
+             "the vehicle's judder mode expressed at the clutch disc; <b>d_clutch</b> = -i F_n r_m² μ'(v_op), "
+             "the damping the slipping clutch removes. The bench threshold 0.10 N*m*s/rad stands for a "
+             "driveline damping of 0.05-0.10 N*m*s/rad (thesis §5.2, §4.5): a vehicle with c_eq below that "
+             "judders at a smaller negative gradient than the bench tolerates.</p>")
+    launched = any(c.launch is not None for m in materials for c in m.conditions)
+    note = "" if launched or not data.vehicle else (
+        "The simulated launches given name no material condition (launched with --law), so no launch is "
+        "matched to a condition.")
+    if data.measured:
+        note = (note + " " if note else "") + ("Measured launches (rate) are not in this table: their "
+                                               "recordings name no material or condition.")
+    return Section.present("verdict", title, body, note)
 
 
 def summary(data: ReportData) -> Section:
@@ -67,7 +151,7 @@ def summary(data: ReportData) -> Section:
                      fmt(c.get("damping_Nms"), 3), c.get("source", "")])
         classes.append(_verdict_class(c))
     body = table(["material", "condition", "speed [rpm]", "R [N*m*s/rad]", "R_lin [N*m*s/rad]", "verdict",
-                  "margin 0.10 - R [N*m*s/rad]", "machine damping [N*m*s/rad]", "from"], rows,
+                  "bench headroom 0.10 - R [N*m*s/rad]", "machine damping [N*m*s/rad]", "from"], rows,
                  row_classes=classes, numeric=(2, 3, 4, 6, 7), classes=[None] * 5 + ["verdict", "margin", None, None])
     n_bad = sum(1 for c in cases if c.get("verdict") != "low judder sensitivity")
     body += ('<p class="legend small"><span style="background:#d9f2dd">low judder sensitivity</span>'
@@ -76,7 +160,9 @@ def summary(data: ReportData) -> Section:
              '<span style="background:#e5e7eb">not measurable</span></p>')
     body += (f"<p>{esc(len(cases))} cases, {esc(n_bad)} judder-prone or not measurable. "
              f"R = -(C_coupled - C_free), thesis Eq. (5.8); R &lt; {R_THRESHOLD:.2f} N*m*s/rad: low judder "
-             "sensitivity (§5.2); R_lin = -i F_n r_m² dμ/dv at the operating sliding speed (Maucher).</p>")
+             "sensitivity (§5.2); bench headroom = 0.10 - R, how far R lies below that threshold (not the "
+             "stability margin of the stability section); R_lin = -i F_n r_m² dμ/dv at the operating sliding "
+             "speed (Maucher).</p>")
     if data.omitted:
         body += "<h3>Conditions not simulated</h3>" + table(
             ["material", "condition", "reason"], [list(t) for t in data.omitted])
@@ -262,7 +348,7 @@ def measured(data: ReportData) -> Section:
 
 def stability(data: ReportData) -> Section:
     """Linear stability margin per material and condition (bench and C180), and judder maps."""
-    title = "Stability margin and map"
+    title = "Stability margin and judder map"
     if not data.stability and not data.maps:
         why = ("the stability analysis (judderlab.analysis) is not part of this judderlab version"
                if not _exists("judderlab.analysis.stability") else
@@ -283,11 +369,12 @@ def stability(data: ReportData) -> Section:
                          "stable" if v.get("stable") else "judders" if v.get("stable") is False else "n/m",
                          v.get("message") or b.get("message") or ""])
             classes.append("ok" if v.get("stable") else "bad" if v.get("stable") is False else "na")
-        parts.append(table(["material", "condition", "μ' at v_op, C180 [s/m]", "margin, bench at C_maq 0.033 [N*m*s/rad]", "μ'_crit, C180 [s/m]", "margin, C180 [N*m*s/rad]", "C180 driveline",
-                            "note"], rows, row_classes=classes, numeric=(2, 3, 4, 5),
+        parts.append(table(["material", "condition", "μ' at v_op, C180 [s/m]",
+                            "stability margin, bench at C_maq 0.033 [N*m*s/rad]", "μ'_crit, C180 [s/m]",
+                            "stability margin, C180 [N*m*s/rad]", "C180 driveline", "note"], rows, row_classes=classes, numeric=(2, 3, 4, 5),
                            classes=[None] * 6 + ["verdict", None]))
         parts.append('<p class="small">Linear analysis about the slipping state (judderlab.analysis.'
-                     "critical_slope): the slipping clutch acts as the damper i F_n r_m² μ'(v_op); margin = "
+                     "critical_slope): the slipping clutch acts as the damper i F_n r_m² μ'(v_op); stability margin = "
                      "i F_n r_m² (μ' − μ'_crit), &gt; 0 stable, &lt; 0 judders (Maucher's simplified model). "
                      "C180: the Mercedes-Benz C180 launch preset (thesis ch. 7, assumed values as documented in "
                      "judderlab.vehicle).</p>")
@@ -401,7 +488,7 @@ def references(data: ReportData) -> Section:
 
 
 SECTION_FUNCTIONS = {
-    "summary": summary, "r-factor": r_factor, "friction": friction, "bench-trace": bench_trace,
+    "verdict": verdict, "summary": summary, "r-factor": r_factor, "friction": friction, "bench-trace": bench_trace,
     "vehicle": vehicle, "measured": measured, "stability": stability, "programme": programme,
     "provenance": provenance, "references": references,
 }
