@@ -414,7 +414,7 @@ def disagreement_reasons(bench: BenchEvidence | None, launch: LaunchEvidence | N
                 + (f", growth rate {_num(stability.growth_rate_per_s)} 1/s" if stability.growth_rate_per_s else "")
                 + f"), but the launch of {launch.vehicle} stays acceptable ({_num(launch.accel_p2p_ms2)} m/s²)")
         if stability.vehicle != launch.vehicle:
-            text += f": they are different vehicles, and "
+            text += ": they are different vehicles, and "
         else:
             text += ": "
         text += ("a linear growth about one operating point need not build up a felt amplitude before lock-up"

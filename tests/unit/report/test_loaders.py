@@ -127,3 +127,95 @@ def test_a_recording_of_neither_kind_names_the_dynamometer_channel(tmp_path):
     path.write_text("time,a\n0,1\n0.1,2\n")
     with pytest.raises(InputFileError, match="motor_speed|disc_speed|torque"):
         gather([path], ReportOptions(bench=False))
+
+
+def _f8_bench_dir(tmp_path, material_path):
+    from judderlab.report.inputs import sha256_of
+
+    d = tmp_path / "bench"
+    d.mkdir()
+    rec = {"material": "F8", "condition": "60C", "speed_rpm": 500.0, "R_Nms": 0.334, "R_lin_Nms": 0.334,
+           "verdict": "judder-prone", "margin_Nms": -0.234, "law": "linear(mu0=0.43, gradient=-0.013)"}
+    (d / "bench_cases.json").write_text(json.dumps([rec]))
+    (d / "run.json").write_text(json.dumps({"command": "judderlab bench", "material_files": [
+        {"path": str(material_path), "sha256": sha256_of(material_path)}]}))
+    return d
+
+
+def test_bench_run_brings_the_conditions_without_numbers_of_its_material_files(tmp_path):
+    from pathlib import Path
+
+    from judderlab.report.sections import verdict
+
+    shipped = Path(__file__).resolve().parents[3] / "src/judderlab/friction/data/gregori2010_F8.toml"
+    material = tmp_path / "F8.toml"
+    material.write_bytes(shipped.read_bytes())
+    d = _f8_bench_dir(tmp_path, material)
+    data = gather([d], ReportOptions(bench=False, stability=False))
+    assert sorted(c for m, c, _ in data.omitted if m == "F8") == ["after-cooling-150C", "after-cooling-250C"]
+    body = verdict(data).body
+    assert body.count("not predictable") >= 3  # two conditions and the material's reason
+    # the same material given as a file as well is not listed twice
+    data = gather([d, material], ReportOptions(bench=False, stability=False))
+    assert len(data.omitted) == 2
+    # a material file changed or removed since the bench run: said, not guessed
+    material.write_text(material.read_text() + "\n# edited\n")
+    data = gather([d], ReportOptions(bench=False, stability=False))
+    assert data.omitted == [] and any("changed since" in n for n in data.notes)
+    material.unlink()
+    data = gather([d], ReportOptions(bench=False, stability=False))
+    assert data.omitted == [] and any("is missing" in n for n in data.notes)
+
+
+def test_stability_rows_give_the_equivalent_disc_damping():
+    """margin = c_eq - d_clutch with c_eq = -i F r^2 mu'_crit and d_clutch = -i F r^2 mu'; on the
+    bench preset c_eq is the machine damping C_maq = 0.033 N*m*s/rad (digest §5: mu'_crit =
+    -C_maq / (i F_n r_m^2)), an independent check of the damping factor stored."""
+    from judderlab.report.model import ReportData
+    from judderlab.report.build import _stability
+    from judderlab.report.verdict import StabilityEvidence
+
+    data = ReportData(bench_cases=[{"material": "F9", "condition": "60C",
+                                    "law": "linear(mu0=0.43, gradient=-0.0008)"}])
+    _stability(data)
+    (row,) = data.stability
+    bench = StabilityEvidence.from_record(row["bench"], row["bench"]["vehicle"])
+    # 1e-6 N*m*s/rad: Brent's method on the growth rate, xtol far below that
+    assert bench.equivalent_disc_damping_Nms == pytest.approx(0.033, abs=1e-6)
+    assert bench.clutch_damping_loss_Nms == pytest.approx(2 * 1800.0 * 0.0845 ** 2 * 0.0008, rel=1e-9)
+    for preset in ("bench", "c180"):
+        s = StabilityEvidence.from_record(row[preset], row[preset]["vehicle"])
+        assert s.margin_Nms == pytest.approx(s.equivalent_disc_damping_Nms - s.clutch_damping_loss_Nms, abs=1e-12)
+    assert row["c180"]["vehicle"] and row["c180"]["damping_factor_Nms_per_s_per_m"] > 0
+
+
+def test_launch_dir_records_name_their_material_and_condition(tmp_path):
+    from judderlab.report.loaders import _launch_condition
+
+    assert _launch_condition("F8_60C", ["60C", "250C"]) == {"material": "F8", "condition": "60C"}
+    assert _launch_condition("F6_x_after-cooling-250C", ["250C", "after-cooling-250C"]) == {
+        "material": "F6_x", "condition": "after-cooling-250C"}  # the longest condition name wins
+    assert _launch_condition("law2", ["60C"]) == {}
+    assert _launch_condition("_60C", ["60C"]) == {}
+    assert _launch_condition("F9_60C", ["60C"], material="F8") == {}
+
+    d = tmp_path / "launch"
+    d.mkdir()
+    (d / "run.json").write_text(json.dumps({"command": "judderlab launch", "preset": "c180",
+                                            "conditions": ["60C"], "vehicle_file": None}))
+    (d / "launches.json").write_text(json.dumps([
+        {"label": "F8_60C", "vehicle": "c180", "law": "linear(mu0=0.43, gradient=-0.013)", "status": "ok",
+         "accel_p2p_ms2": 2.0, "rating_note": 3.0, "verdict": "borderline"},
+        {"label": "law", "vehicle": "c180", "law": "linear(mu0=0.43, gradient=0.0)", "status": "ok",
+         "accel_p2p_ms2": 0.1, "rating_note": 1.0, "verdict": "acceptable"}]))
+    data = gather([d], ReportOptions(bench=False))
+    run = data.vehicle[0]
+    assert run["vehicle"] == "c180"
+    assert (run["launches"][0]["material"], run["launches"][0]["condition"]) == ("F8", "60C")
+    assert "material" not in run["launches"][1]
+    from judderlab.report.verdict import verdicts_from_data
+
+    (m,) = verdicts_from_data(data)
+    c = m.conditions[0]
+    assert (m.material, c.condition, c.verdict) == ("F8", "60C", "marginal")
+    assert c.launch.vehicle == "c180"

@@ -77,3 +77,58 @@ def test_friction_of_a_plain_material_shows_its_laws():
 def test_judder_prone_lists_prone_and_failed_cases(verdicts, expected):
     data = ReportData(bench_cases=[_case("M", f"c{i}", 0.0, v) for i, v in enumerate(verdicts)])
     assert len(data.judder_prone()) == expected
+
+
+def test_verdict_section_puts_the_sources_side_by_side_and_escapes():
+    from judderlab.report.sections import verdict
+
+    data = _data()
+    data.stability = [{"material": "F6", "condition": "after-cooling-250C",
+                       "c180": {"margin_Nms": -0.0567, "stable": False, "critical_slope_s_per_m": -0.000233,
+                                "operating_slope_s_per_m": -0.003, "damping_factor_Nms_per_s_per_m": 21.0,
+                                "vehicle": "c180 <preset>"}}]
+    data.vehicle = [{"directory": "launch", "vehicle": "c180-idle", "launches": [
+        {"label": "F8_60C", "material": "F8", "condition": "60C", "status": "ok", "accel_p2p_ms2": 5.3,
+         "rating_note": 4.5, "verdict": "not acceptable"}], "modes": []}]
+    data.omitted = [("F8", "after-cooling-250C", "§6.8, Fig. 68: no number <given>")]
+    s = verdict(data)
+    assert s.status == "present"
+    # the material table: F8 judder-prone (60C), F6 judder-prone (marginal bench + growing judder mode),
+    # F9 passes, X<script> not measurable
+    head = s.body.split("<h3>Per condition</h3>")[0]
+    assert head.count('<tr class="bad">') == 2 and head.count('<tr class="ok">') == 1
+    assert head.count('<tr class="na">') == 1
+    rows = s.body.split("<h3>Per condition</h3>")[1]
+    assert "5.30" in rows and "note 4.5, not acceptable (c180-idle)" in rows
+    assert "-0.0567" in rows and "judders (c180 &lt;preset&gt;, c_eq 0.0049)" in rows
+    # the disagreement in words: c_eq = 21 * 0.000233 = 0.0049 is below the 0.05-0.10 of drivelines
+    assert "below the 0.05-0.10 N·m·s/rad of real drivelines" in rows
+    assert "not predictable" in rows and "no number &lt;given&gt;" in rows
+    assert "<script>" not in s.body and "<preset>" not in s.body and "X&lt;script&gt;" in s.body
+    assert "Measured launches" not in s.note
+
+
+def test_verdict_section_says_what_it_lacks():
+    from judderlab.report.sections import verdict
+
+    s = verdict(ReportData())
+    assert s.status == "absent" and s.note.startswith("not computed: ")
+    data = ReportData(bench_cases=[_case("M", "60C", 0.02, "low judder sensitivity")],
+                      vehicle=[{"directory": "d", "vehicle": "car", "modes": [],
+                                "launches": [{"label": "law", "status": "ok", "verdict": "acceptable"}]}],
+                      measured=[{"directory": "rate", "launches": [], "plots": {}}])
+    s = verdict(data)
+    assert "no launch" in s.body and "not analysed" in s.body
+    assert "launched with --law" in s.note and "Measured launches (rate) are not in this table" in s.note
+
+
+def test_summary_and_stability_name_two_different_quantities():
+    from judderlab.report.sections import stability
+
+    s = summary(_data())
+    assert "bench headroom 0.10 - R [N*m*s/rad]" in s.body and ">margin 0.10 - R" not in s.body
+    data = ReportData(stability=[{"material": "F8", "condition": "60C", "bench": {"margin_Nms": -0.3},
+                                  "c180": {"margin_Nms": -0.26, "stable": False}}])
+    body = stability(data).body
+    assert "stability margin, bench at C_maq 0.033 [N*m*s/rad]" in body
+    assert "stability margin, C180 [N*m*s/rad]" in body and "headroom" not in body
