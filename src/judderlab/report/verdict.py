@@ -320,14 +320,27 @@ def combine_levels(levels, *, predictable: bool = True) -> Verdict:
     return "marginal"
 
 
-def _vehicle_damping(launch, stability):
-    """(c_eq [N*m*s/rad], where it came from) of the vehicle that judders or not; (None, "")."""
-    if stability is not None and stability.equivalent_disc_damping_Nms is not None:
-        return stability.equivalent_disc_damping_Nms, (
-            f"{stability.vehicle} (μ'_crit = {_signed(stability.critical_slope_s_per_m)} s/m)")
-    if launch is not None and launch.equivalent_disc_damping_Nms is not None:
-        return launch.equivalent_disc_damping_Nms, f"{launch.vehicle} (driveline modes)"
-    return None, ""
+def _vehicle_damping(launch, stability, level):
+    """The judder-mode damping of the vehicle whose source has ``level``.
+
+    Returns (c_eq [N*m*s/rad], where it came from, d_clutch [N*m*s/rad], mu'(v_op) [s/m]);
+    None for what is unknown. The linear analysis gives all four; a launched vehicle's
+    own mode analysis gives c_eq only, or the linear analysis's when it is the same vehicle.
+    """
+    def of_stability():
+        return (stability.equivalent_disc_damping_Nms,
+                f"{stability.vehicle} (μ'_crit = {_signed(stability.critical_slope_s_per_m)} s/m)",
+                stability.clutch_damping_loss_Nms, stability.operating_slope_s_per_m)
+
+    if stability_level(stability) == level and stability.equivalent_disc_damping_Nms is not None:
+        return of_stability()
+    if launch_level(launch) == level:
+        if launch.equivalent_disc_damping_Nms is not None:
+            return launch.equivalent_disc_damping_Nms, f"{launch.vehicle} (driveline modes)", None, None
+        if (stability is not None and stability.vehicle == launch.vehicle
+                and stability.equivalent_disc_damping_Nms is not None):
+            return of_stability()
+    return None, "", None, None
 
 
 def _vehicle_says(launch, stability, level) -> str:
@@ -364,10 +377,8 @@ def disagreement_reasons(bench: BenchEvidence | None, launch: LaunchEvidence | N
     if b in ("pass", "marginal") and vehicle_fail:
         head = (f"The bench passes it (R = {_signed(bench.R_Nms)} N·m·s/rad < {BENCH_THRESHOLD_NMS:.2f}"
                 f"{', marginal' if b == 'marginal' else ''}), but {_vehicle_says(launch, stability, 'fail')}.")
-        c_eq, where = _vehicle_damping(launch, stability)
-        loss = stability.clutch_damping_loss_Nms if stability is not None else None
-        at = (f" (μ' = {_signed(stability.operating_slope_s_per_m)} s/m)"
-              if loss is not None and stability.operating_slope_s_per_m is not None else "")
+        c_eq, where, loss, slope = _vehicle_damping(launch, stability, "fail")
+        at = f" (μ' = {_signed(slope)} s/m)" if slope is not None else ""
         if c_eq is None:
             name = launch.vehicle if launch_level(launch) == "fail" else stability.vehicle
             why = (f"The report does not know the judder-mode damping of {name} at the disc (no critical "
@@ -398,8 +409,7 @@ def disagreement_reasons(bench: BenchEvidence | None, launch: LaunchEvidence | N
     elif b == "fail" and vehicle_pass and not vehicle_fail:
         head = (f"The bench finds it judder-prone (R = {_signed(bench.R_Nms)} N·m·s/rad ≥ "
                 f"{BENCH_THRESHOLD_NMS:.2f}), but {_vehicle_says(launch, stability, 'pass')}.")
-        c_eq, where = _vehicle_damping(launch, stability)
-        loss = stability.clutch_damping_loss_Nms if stability is not None else None
+        c_eq, where, loss, _ = _vehicle_damping(launch, stability, "pass")
         if c_eq is not None and loss is not None:
             why = (f"The judder mode of {where} has {_num(c_eq)} N·m·s/rad of equivalent damping at the disc, "
                    f"more than the {_num(loss)} N·m·s/rad the clutch removes there: this vehicle damps more than "

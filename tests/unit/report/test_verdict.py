@@ -175,6 +175,13 @@ def test_vehicle_damping_unknown_is_said():
     # with the launched vehicle's own modes the damping is known
     reasons = disagreement_reasons(_bench(0.02), _launch("not acceptable", vehicle="van", c_eq=0.004), None)
     assert "the judder mode of van (driveline modes) has c_eq = 0.0040 N·m·s/rad" in reasons[1]
+    # the damping of another vehicle does not explain this one's judder
+    reasons = disagreement_reasons(_bench(0.02), _launch("not acceptable", vehicle="van"), _stab(0.06, -0.001))
+    assert "does not know the judder-mode damping of van at the disc" in reasons[1]
+    # the launched vehicle's own c_eq, not the (stable) analysed car's
+    reasons = disagreement_reasons(_bench(0.02), _launch("not acceptable", vehicle="van", c_eq=0.004),
+                                   _stab(0.06, -0.001))
+    assert "the judder mode of van (driveline modes) has c_eq = 0.0040" in reasons[1]
     # a stability analysis without a critical gradient names its vehicle
     no_crit = StabilityEvidence("truck", -0.01, False, None, -0.001, FACTOR)
     reasons = disagreement_reasons(_bench(0.02), None, no_crit)
