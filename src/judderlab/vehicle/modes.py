@@ -151,3 +151,9 @@ def equivalent_disc_damping(vehicle, scenario=None) -> float | None:
         if hi < -100.0:
             return None
     return float(-factor * brentq(growth, hi, lo, xtol=1e-12, rtol=1e-10))
+
+
+def first_slipping_mode(vehicle, law=None, scenario=None) -> DrivelineMode:
+    """The lowest oscillating mode of the slipping driveline (the judder mode), with its
+    ``equivalent_disc_damping_Nms``."""
+    return driveline_modes(vehicle, law, scenario, phases=("slipping",))[0]

@@ -420,9 +420,10 @@ def parse_vehicle(data: dict, *, file: str | PathLike[str] | None = None) -> Veh
     """
     from judderlab.units import to_si
 
-    unknown_top = sorted(set(data) - {"vehicle", "notes", "launch"})
+    unknown_top = sorted(set(data) - {"vehicle", "notes", "launch", "calibration"})
     if unknown_top:
-        raise ModelError(f"unknown table(s) {unknown_top}; expected [vehicle] and optionally [notes], [launch]",
+        raise ModelError(f"unknown table(s) {unknown_top}; expected [vehicle] and optionally [notes], [launch], "
+                         "[calibration]",
                          file=file, field=unknown_top[0])
     table = data.get("vehicle")
     if not isinstance(table, dict):

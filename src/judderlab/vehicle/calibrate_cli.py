@@ -1,0 +1,188 @@
+"""``judderlab calibrate``: the command's work (the library does the fit,
+:func:`judderlab.vehicle.calibrate.calibrate_vehicle`).
+
+Outputs: the calibrated vehicle file (``--out``, atomic, never over an input), with the
+input file's ``[launch]`` and ``[notes]`` tables kept, a note on each calibrated field and
+a ``[calibration]`` table of provenance (judderlab version, command line, every input
+with its SHA-256, the parameters with their 95 % intervals and identifiability, the
+per-launch residuals); a table (or ``--json``) on stdout.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from judderlab.errors import ModelError
+
+__all__ = ["run_calibrate_command"]
+
+
+def _vehicle_source(vehicle_path, preset):
+    """(vehicle, scenario, raw file data, input record) of a file or a preset."""
+    from judderlab.provenance import sha256_of
+    from judderlab.vehicle.cli_impl import resolve_launch
+    from judderlab.vehicle.preset import VEHICLE_PRESETS, _read_vehicle_file, preset_file
+
+    vehicle, scenario = resolve_launch(vehicle_path, preset)
+    if vehicle_path is not None:
+        p = Path(vehicle_path)
+        return vehicle, scenario, _read_vehicle_file(p), {"vehicle_file": str(p), "sha256": sha256_of(p)}
+    from importlib import resources
+
+    name = (preset or "c180").strip().lower()
+    ref = resources.files("judderlab.vehicle") / "data" / VEHICLE_PRESETS[name]
+    with resources.as_file(ref) as path:
+        data = _read_vehicle_file(Path(path))
+        digest = sha256_of(path)
+    return vehicle, scenario, data, {"preset": name, "preset_file": preset_file(name), "sha256": digest}
+
+
+def _measured(recordings, summary_path, materials):
+    """Measured launches from recordings (rated as ``judderlab rate`` does) and a summary file."""
+    from judderlab.launches.summary import load_summary, measured_from_rated
+
+    measured, inputs = [], []
+    if recordings:
+        if not materials:
+            raise ModelError("recordings need the material they were driven with: give --material M.toml",
+                             field="--material")
+        from judderlab.friction.materials import load_material
+        from judderlab.launches.campaign import rate_recording
+        from judderlab.provenance import sha256_of
+
+        name = load_material(materials[0]).name
+        rated = [rate_recording(p) for p in recordings]
+        measured += measured_from_rated(rated, name)
+        inputs += [{"recording": str(p), "sha256": sha256_of(p)} for p in recordings]
+    if summary_path is not None:
+        from judderlab.provenance import sha256_of
+
+        measured += list(load_summary(summary_path).launches)
+        inputs.append({"summary": str(summary_path), "sha256": sha256_of(summary_path)})
+    if not measured:
+        raise ModelError("no measured launch: give recordings (REC...) and/or --summary FILE", field="REC")
+    return measured, inputs
+
+
+def run_calibrate_command(recordings, summary, vehicle_path, preset, materials, parameters, out, as_json, *,
+                          overwrite=False, command="") -> int:
+    """Calibrate for the command line; returns the exit status (errors raise)."""
+    from judderlab import __version__
+    from judderlab.progress import progress_callback
+    from judderlab.provenance import sha256_of
+    from judderlab.vehicle.calibrate import calibrate_vehicle, parse_parameter
+    from judderlab.vehicle.predict import materials_by_name
+
+    bounds = [parse_parameter(p) for p in (parameters or [])]
+    if not bounds:
+        raise ModelError("give at least one --parameter NAME=LO:HI", field="--parameter")
+    materials = [Path(p) for p in (materials or [])]
+    inputs_paths = [Path(p) for p in (*(recordings or []), *materials)] + \
+        [Path(p) for p in (summary, vehicle_path) if p is not None]
+    out_path = Path(out)
+    _check_out_file(out_path, inputs_paths, overwrite)
+    vehicle, scenario, raw, vehicle_input = _vehicle_source(vehicle_path, preset)
+    measured, inputs = _measured(recordings, summary, materials)
+    mats = materials_by_name(materials)
+    inputs += [{"material": str(p), "sha256": sha256_of(p)} for p in materials]
+    with progress_callback("calibrating (batches of launches)") as progress:
+        result = calibrate_vehicle(vehicle, measured, mats, bounds, scenario=scenario, progress=progress)
+    result.metadata = {"judderlab_version": __version__, "command_line": command or "judderlab calibrate",
+                       "vehicle": vehicle_input, "inputs": inputs}
+    text = _calibrated_file(result, raw, vehicle_input)
+    from judderlab.atomic import write_text_atomic
+
+    write_text_atomic(out_path, text)
+    if as_json:
+        from judderlab.cli import _json_default
+
+        print(json.dumps(result.to_dict(), indent=2, default=_json_default))
+    else:
+        _print_result(result)
+    from judderlab.cli import _done
+
+    _done(f"calibrated vehicle written to {out_path}", as_json)
+    return 0
+
+
+def _check_out_file(out: Path, inputs, overwrite: bool) -> None:
+    from judderlab.cli import _refuse_input
+
+    _refuse_input(out, inputs)
+    if out.exists() or out.is_symlink():
+        if not out.is_file() or out.is_symlink():
+            raise ModelError(f"{out} exists and is not a regular file; judderlab writes only regular files",
+                             field="--out")
+        if not overwrite:
+            raise ModelError(f"{out} exists; give --overwrite to replace it", field="--out")
+    if out.suffix.lower() != ".toml":
+        raise ModelError(f"expected a .toml vehicle file name, got {out.name!r}", field="--out")
+
+
+def _calibrated_file(result, raw: dict, vehicle_input: dict) -> str:
+    from judderlab.vehicle.writer import vehicle_toml
+
+    notes = dict(raw.get("notes") or {})
+    for name, p in result.parameters.items():
+        if p.identifiable:
+            notes[name] = (f"[calibrated] {p.value:.6g} (95 % interval {p.low95:.6g}..{p.high95:.6g}) by "
+                           f"judderlab calibrate on the measured launches of [calibration]; was {p.initial:.6g}")
+        else:
+            notes[name] = f"[not identifiable] kept at {p.initial:.6g}: {p.reason}"
+    calibration = {
+        "judderlab_version": result.metadata.get("judderlab_version"),
+        "command_line": result.metadata.get("command_line"),
+        "status": result.status, "message": result.message, "evaluations": result.evaluations,
+        "rms_log_error": result.rms_log_error, "chi2": result.chi2,
+        "vehicle": vehicle_input,
+        "inputs": result.metadata.get("inputs", []),
+        "parameters": {n: {k: v for k, v in p.to_dict().items() if v is not None}
+                       for n, p in result.parameters.items()},
+        "launches": [{k: v for k, v in row.items() if v is not None and v != ""} for row in result.launches],
+    }
+    tables = {}
+    if isinstance(raw.get("launch"), dict):
+        tables["launch"] = raw["launch"]
+    tables["calibration"] = calibration
+    name = result.vehicle.name
+    header = (f"Vehicle {name} calibrated by judderlab calibrate (judderlab "
+              f"{result.metadata.get('judderlab_version')}); [calibration] records the inputs and the fit.")
+    return vehicle_toml(result.vehicle, notes=notes, tables=tables, header=header)
+
+
+def _fmt(x, spec=".3g"):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "-"
+    return format(x, spec)
+
+
+def _print_result(result) -> None:
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    console = Console()
+    if not console.is_terminal:
+        console = Console(width=160)
+    table = Table(title="calibrated parameters (SI)")
+    for col in ("parameter", "value", "95 % interval", "start", "identifiable", "why"):
+        table.add_column(col, justify="right" if col in ("value", "start") else "left")
+    for name, p in result.parameters.items():
+        interval = "-" if p.low95 is None else f"{p.low95:.4g} .. {p.high95:.4g}"
+        table.add_row(escape(name), _fmt(p.value, ".4g"), interval, _fmt(p.initial, ".4g"),
+                      "yes" if p.identifiable else "NO", escape(p.reason))
+    console.print(table)
+    launches = Table(title=f"measured against predicted launches (rms log error {_fmt(result.rms_log_error)})")
+    for col in ("launch", "law", "measured [m/s^2]", "predicted [m/s^2]", "f meas/pred [Hz]", "verdict",
+                "residual [sigma]"):
+        launches.add_column(col)
+    for row in result.launches:
+        f = f"{_fmt(row['measured_frequency_hz'])} / {_fmt(row['predicted_frequency_hz'])}"
+        pred = _fmt(row["predicted_p2p_ms2"]) if row["predictable"] else f"not predictable: {row['reason']}"
+        launches.add_row(escape(row["label"]), escape(row["law"] or row["condition"] or "-"), escape(row["measured"]),
+                         escape(pred), f, escape(row["predicted_verdict"] or "-"), _fmt(row["residual"], ".2f"))
+    console.print(launches)
+    if result.message:
+        console.print(escape(result.message))
