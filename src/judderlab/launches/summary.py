@@ -279,26 +279,45 @@ def thesis_vehicle_tests() -> CampaignSummary:
     return replace(summary, file="judderlab/vehicle/data/gregori2010_vehicle_tests.toml")
 
 
-def measured_from_rated(rated, material: str, *, uncertainty: float = RECORDING_UNCERTAINTY) -> list[MeasuredLaunch]:
+def measured_from_rated(rated, material, *, uncertainty: float = RECORDING_UNCERTAINTY) -> list[MeasuredLaunch]:
     """Measured launches of rated recordings (:class:`~judderlab.launches.campaign.RatedRecording`,
     one or a sequence, in the order driven), rated launches only.
 
-    The facing temperature is the rating's; an after-cooling launch's stress temperature
-    is the highest facing temperature of the launches before it (the thermal history the
-    facing went through, as :func:`judderlab.friction.thermal_map.facing_states` reads it).
+    Parameters
+    ----------
+    rated : RatedRecording or sequence of them
+    material : Material
+        the facings the launches were driven on.
+    uncertainty : float
+        relative 1-sigma of each rated amplitude. [-]
+
+    The facing temperature is the rating's. Which launches follow the material's
+    after-cooling law is decided along the whole temperature history of the campaign by
+    :func:`judderlab.friction.thermal_map.facing_states`, the rule ``judderlab vehicle-synth``
+    drives its facings by (a facing stressed at X and then cooled below 100 degC follows
+    the after-cooling law of X until it is heated again); such launches name that
+    condition. Launches without a facing temperature are left out.
     """
+    import numpy as np
+
+    from judderlab.friction.thermal_map import facing_states, friction_map
+
     recordings = list(rated) if isinstance(rated, (list, tuple)) else [rated]
-    out, hottest = [], -math.inf
-    for rec in recordings:
-        for launch in rec.launches:
-            face = launch.face_temp_c
-            if launch.rated and launch.accel_p2p_ms2 is not None and face is not None:
-                out.append(MeasuredLaunch(
-                    label=f"{Path(rec.file).name}#{launch.number}", material=material, p2p_ms2=launch.accel_p2p_ms2,
-                    frequency_hz=launch.frequency_hz, facing_temperature_c=face,
-                    housing_temperature_c=launch.housing_temp_c, after_cooling=bool(launch.after_cooling),
-                    stress_temperature_c=hottest if launch.after_cooling and math.isfinite(hottest) else None,
-                    uncertainty=uncertainty, source=f"rated from {rec.file}"))
-            if face is not None and not launch.after_cooling:
-                hottest = max(hottest, face)
+    launches = [(rec, launch) for rec in recordings for launch in rec.launches if launch.face_temp_c is not None]
+    if not launches:
+        return []
+    fmap = friction_map(material)
+    faces = np.array([launch.face_temp_c for _, launch in launches], dtype=float)
+    applies, _ = facing_states(faces, fmap.stress_temperatures, cooled_below=fmap.cooled_below,
+                               stress_margin=fmap.stress_margin)
+    out = []
+    for (rec, launch), state in zip(launches, applies.tolist()):
+        if not (launch.rated and launch.accel_p2p_ms2 is not None):
+            continue
+        condition = fmap.after_cooling[state][1] if state >= 0 else None
+        out.append(MeasuredLaunch(
+            label=f"{Path(rec.file).name}#{launch.number}", material=material.name, p2p_ms2=launch.accel_p2p_ms2,
+            frequency_hz=launch.frequency_hz, condition=condition, facing_temperature_c=launch.face_temp_c,
+            housing_temperature_c=launch.housing_temp_c, after_cooling=condition is not None,
+            uncertainty=uncertainty, source=f"rated from {rec.file}"))
     return out

@@ -10,7 +10,8 @@ measured launch (:class:`~judderlab.launches.summary.MeasuredLaunch`) contribute
   max(0, ln(a_pred / X)) / sigma above an upper bound, max(0, ln(X / a_pred)) / sigma
   below a lower one, zero inside - a bound constrains, it does not pull;
 * a **frequency residual** ln(f_pred / f_meas) / :data:`FREQUENCY_UNCERTAINTY` when the
-  launch's judder frequency was measured and both are rated.
+  launch's judder frequency was measured on a launch that judders
+  (:data:`FREQUENCY_MIN_P2P_MS2`) and both are rated.
 
 Launches the model cannot predict (:func:`judderlab.vehicle.predict.choose_laws`: no
 numbers for the condition, temperature outside the material's map) are listed and left
@@ -48,6 +49,10 @@ __all__ = ["CalibrationResult", "ParameterBounds", "calibrate_vehicle", "parse_p
 FREQUENCY_UNCERTAINTY = 0.03
 """Relative 1-sigma uncertainty of a measured judder frequency (zero-crossing count over a
 few cycles of a growing oscillation). [-]"""
+FREQUENCY_MIN_P2P_MS2 = 0.5
+"""A measured frequency counts only for launches that judder at least this much: below it
+the band-passed trace is the take-up's ringing and sensor noise, whose zero crossings
+scatter by +-10 % (Table 2: 0.5 m/s^2 is noticed by an expert user). [m/s^2]"""
 JACOBIAN_STEP = 0.03
 """Forward-difference step of the Jacobian, in log parameter (3 %) or in bounds' widths. [-]"""
 MIN_EFFECT = 0.1
@@ -197,7 +202,7 @@ def residuals(measured, predictions) -> np.ndarray:
             if m.above_ms2 is not None and a < m.above_ms2:
                 r = math.log(a / m.above_ms2) / s
             out.append(r)
-        if m.frequency_hz is not None:
+        if m.frequency_hz is not None and (m.p2p_ms2 or 0.0) >= FREQUENCY_MIN_P2P_MS2:
             f = p.frequency_hz if p.status == "ok" and p.frequency_hz else None
             out.append(0.0 if f is None else math.log(f / m.frequency_hz) / FREQUENCY_UNCERTAINTY)
     return np.asarray(out, dtype=float)

@@ -52,9 +52,8 @@ def _measured(recordings, summary_path, materials):
         from judderlab.launches.campaign import rate_recording
         from judderlab.provenance import sha256_of
 
-        name = load_material(materials[0]).name
         rated = [rate_recording(p) for p in recordings]
-        measured += measured_from_rated(rated, name)
+        measured += measured_from_rated(rated, load_material(materials[0]))
         inputs += [{"recording": str(p), "sha256": sha256_of(p)} for p in recordings]
     if summary_path is not None:
         from judderlab.provenance import sha256_of
