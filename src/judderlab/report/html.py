@@ -44,7 +44,7 @@ th{background:#eef1f6}td.num{text-align:right;font-variant-numeric:tabular-nums}
 tr.ok td.verdict{background:#d9f2dd}tr.bad td.verdict{background:#f8d3d0}
 tr.warn td.verdict{background:#fbeccb}tr.na td.verdict{background:#e5e7eb}
 tr.ok td.margin{color:#1c6b2c}tr.bad td.margin{color:#a3261b}
-td.verdict{white-space:nowrap}td.why{min-width:26em}
+td.verdict,td.key{white-space:nowrap}td.why{min-width:16em}
 img{max-width:100%;height:auto;border:1px solid #e2e6ee;margin:6px 0}
 code{font-family:ui-monospace,Menlo,Consolas,monospace;font-size:.9em;word-break:break-all}
 .legend span{display:inline-block;padding:1px 8px;margin-right:6px;border-radius:3px}

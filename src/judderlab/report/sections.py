@@ -54,10 +54,10 @@ def _bench_cells(b) -> list:
     from judderlab.report.verdict import bench_level
 
     if b is None:
-        return ["not benched", "—"]
+        return ["n/m", "not benched"]
     level = bench_level(b)
     text = _BENCH_TEXT[level] if level else f"not measurable{f' ({b.flag})' if b.flag else ''}"
-    return [fmt(b.R_Nms, 3, signed=True) if b.R_Nms is not None else "n/m", f"{text} at {b.speed_rpm:g} rpm"]
+    return [fmt(b.R_Nms, 3, signed=True) if b.R_Nms is not None else "n/m", text]
 
 
 def _launch_cells(x) -> list:
@@ -66,18 +66,33 @@ def _launch_cells(x) -> list:
     if x.status not in ("ok", ""):
         return ["n/m", f"{x.status} ({x.vehicle})"]
     rating = (f"note {fmt(x.rating_note, 1)}, {x.verdict}" if x.verdict else "not rated")
-    c_eq = x.equivalent_disc_damping_Nms
-    return [fmt(x.accel_p2p_ms2, 2), f"{rating} ({x.vehicle}" + (f", c_eq {fmt(c_eq, 4)}" if c_eq is not None
-                                                                else "") + ")"]
+    return [fmt(x.accel_p2p_ms2, 2), f"{rating} ({x.vehicle})"]
 
 
 def _stability_cells(s) -> list:
     if s is None:
         return ["—", "not analysed"]
     state = "stable" if s.stable else "judders" if s.stable is False else "n/m"
-    c_eq = s.equivalent_disc_damping_Nms
-    return [fmt(s.margin_Nms, 4, signed=True) if s.margin_Nms is not None else "n/m",
-            f"{state} ({s.vehicle}" + (f", c_eq {fmt(c_eq, 4)}" if c_eq is not None else "") + ")"]
+    return [fmt(s.margin_Nms, 4, signed=True) if s.margin_Nms is not None else "n/m", f"{state} ({s.vehicle})"]
+
+
+def _vehicle_dampings(materials) -> str:
+    """One line per vehicle: the equivalent disc damping of its judder mode (range over the laws)."""
+    found = {}
+    for m in materials:
+        for c in m.conditions:
+            for vehicle, value, how in (
+                    (c.stability.vehicle if c.stability else None,
+                     c.stability.equivalent_disc_damping_Nms if c.stability else None, "linear analysis"),
+                    (c.launch.vehicle if c.launch else None,
+                     c.launch.equivalent_disc_damping_Nms if c.launch else None, "launches")):
+                if vehicle is not None and value is not None:
+                    found.setdefault((vehicle, how), []).append(value)
+    parts = []
+    for (vehicle, how), values in found.items():
+        lo, hi = fmt(min(values), 4), fmt(max(values), 4)
+        parts.append(f"{vehicle} ({how}): c_eq = {lo if lo == hi else f'{lo}-{hi}'} N*m*s/rad")
+    return "; ".join(parts)
 
 
 def verdict(data: ReportData) -> Section:
@@ -94,24 +109,30 @@ def verdict(data: ReportData) -> Section:
                               "analysis or material file given")
     body = table(["material", "verdict", "why"], [[m.material, m.verdict, m.reason] for m in materials],
                  row_classes=[VERDICT_CLASS.get(m.verdict, "na") for m in materials],
-                 classes=[None, "verdict", "why"])
+                 classes=["key", "verdict", "why"])
     rows, classes = [], []
     for m in materials:
         for c in m.conditions:
             rows.append([c.material, c.condition, *_bench_cells(c.bench), *_launch_cells(c.launch),
                          *_stability_cells(c.stability), c.verdict, " ".join(c.reasons)])
             classes.append(VERDICT_CLASS.get(c.verdict, "na"))
-    body += "<h3>Per condition</h3>" + table(
-        ["material", "condition", "bench R [N*m*s/rad]", "bench verdict", "launch p2p accel. [m/s²]",
-         "launch rating (Table 2)", "stability margin [N*m*s/rad]", "vehicle, linear analysis", "verdict", "why"],
-        rows, row_classes=classes, numeric=(2, 4, 6), classes=[None] * 8 + ["verdict", "why"])
+    body += "<h3>Per condition</h3>"
+    dampings = _vehicle_dampings(materials)
+    if dampings:
+        body += (f'<p class="small">Equivalent disc damping of the judder mode: {esc(dampings)} '
+                 "(bench threshold 0.10 N*m*s/rad, vehicle drivelines 0.05-0.10 N*m*s/rad).</p>")
+    body += table(
+        ["material", "condition", "bench R [N*m*s/rad]", "bench", "launch p2p accel. [m/s²]",
+         "launch rating (Table 2)", "stability margin [N*m*s/rad]", "linear analysis", "verdict", "why"],
+        rows, row_classes=classes, numeric=(2, 4, 6),
+        classes=["key", "key", None, None, None, None, None, None, "verdict", "why"])
     body += ('<p class="small">Verdict of a condition: "passes" when every source that judged it passes; '
              '"judder-prone" when a source fails it and none passes; "marginal" when the sources disagree or '
              'the bench puts R in 0.05-0.10 N*m*s/rad; "not measurable" when no source could judge it; '
              '"not predictable" when the source (the thesis) describes the condition without numbers. A material '
              "takes the worst verdict of its conditions. Sources: the bench R factor R = -(C_coupled - C_free) "
              f"(thesis Eq. 5.8; R &lt; {R_THRESHOLD:.2f} N*m*s/rad low judder sensitivity, §5.2) at the worst "
-             "bench speed; the simulated launch's largest peak-to-peak acceleration in the judder band rated by "
+             "bench speed (every speed in the summary below); the simulated launch's largest peak-to-peak acceleration in the judder band rated by "
              "thesis Table 2 (the worst launch when several); the linear stability of the vehicle driveline.</p>")
     body += ('<p class="small">Terms: <b>bench headroom</b> = 0.10 - R (summary table); <b>stability margin</b> '
              "= c_eq - d_clutch = i F_n r_m² (μ'(v_op) - μ'_crit), &gt; 0 stable, &lt; 0 the judder mode grows "
