@@ -111,4 +111,4 @@ def test_the_verdict_opens_the_page(shipped):
     assert ids[:2] == ["verdict", "summary"]
     section = page[page.index('<section id="verdict"'):page.index('<section id="summary"')]
     for m in verdicts:
-        assert f"<td>{m.material}</td><td class=\"verdict\">{m.verdict}</td>" in section
+        assert f'<td class="key">{m.material}</td><td class="verdict">{m.verdict}</td>' in section

@@ -100,7 +100,8 @@ def test_verdict_section_puts_the_sources_side_by_side_and_escapes():
     assert head.count('<tr class="na">') == 1
     rows = s.body.split("<h3>Per condition</h3>")[1]
     assert "5.30" in rows and "note 4.5, not acceptable (c180-idle)" in rows
-    assert "-0.0567" in rows and "judders (c180 &lt;preset&gt;, c_eq 0.0049)" in rows
+    assert "-0.0567" in rows and "judders (c180 &lt;preset&gt;)" in rows
+    assert "c180 &lt;preset&gt; (linear analysis): c_eq = 0.0049 N*m*s/rad" in rows
     # the disagreement in words: c_eq = 21 * 0.000233 = 0.0049 is below the 0.05-0.10 of drivelines
     assert "below the 0.05-0.10 N·m·s/rad of real drivelines" in rows
     assert "not predictable" in rows and "no number &lt;given&gt;" in rows
