@@ -41,11 +41,20 @@ def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json
     html_text = build_report(data, options, sections=sections)
     path = write_report(out, html_text, paths)
     bad = data.judder_prone()
+    from judderlab.report.verdict import verdicts_from_data
+
+    verdicts = verdicts_from_data(data)
     if as_json:
         print(json.dumps({"report": str(path), "sections": {s.key: s.status for s in sections},
                           "absent": {s.key: s.note for s in sections if s.status == "absent"},
-                          "judder_prone": bad}, indent=2))
+                          "judder_prone": bad,
+                          "verdicts": [{"material": m.material, "verdict": m.verdict, "reason": m.reason,
+                                        "conditions": [{"condition": c.condition, "verdict": c.verdict,
+                                                        "reasons": list(c.reasons)} for c in m.conditions]}
+                                       for m in verdicts]}, indent=2))
     else:
+        for m in verdicts:
+            print(f"{m.material}: {m.verdict}. {m.reason}")
         for s in sections:
             if s.status == "absent":
                 print(f"{s.title}: {s.note}")

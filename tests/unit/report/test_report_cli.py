@@ -41,6 +41,17 @@ def test_json_lists_sections_and_judder_prone_cases(tmp_path, capsys):
     assert doc["sections"]["vehicle"] == "absent"
     assert doc["absent"]["friction"].startswith("not computed: ")
     assert doc["judder_prone"] == ["bench M1 60C 500 rpm: judder-prone"]
+    # the verdict per material (judderlab.report.verdict), with its conditions
+    (v,) = doc["verdicts"]
+    assert (v["material"], v["verdict"]) == ("M1", "judder-prone")
+    assert v["conditions"][0]["condition"] == "60C" and v["conditions"][0]["verdict"] == "judder-prone"
+
+
+def test_text_output_starts_with_the_verdict_per_material(tmp_path, capsys):
+    run = _bench_dir(tmp_path / "bench", "judder-prone", 0.33)
+    assert main(["report", str(run), "--no-bench", "--out", str(tmp_path / "out")]) == 0
+    out = capsys.readouterr().out
+    assert out.splitlines()[0] == "M1: judder-prone. Judder-prone at 60C."
 
 
 @pytest.mark.parametrize("make_input, message", [
