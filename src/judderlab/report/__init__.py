@@ -17,6 +17,7 @@ inputs     classify the inputs; read saved bench runs and their traces.
 loaders    saved programme, map, rate and launch directories; vehicle files and launches.
 build      gather (read + identify + bench + launch + stability margins), build_report, write_report.
 sections   one function per section, results -> Section.
+verdict    the verdict per material and condition (bench R, launch, stability margin) and why they disagree.
 plots      the figures (matplotlib on the Agg canvas, never pyplot), as PNG bytes.
 html       page assembly, escaping, the stylesheet, data URIs.
 references the literature the laws and criteria come from.
