@@ -127,6 +127,9 @@ class BenchEvidence:
         -i F_n r_m^2 dmu/dv at the bench's sliding speed. [N*m*s/rad]
     flag : str
         why it was not measurable (e.g. diverged at the design limit), else "".
+    damping_factor_Nms_per_s_per_m : float or None
+        i F_n r_m^2 of the bench (R_lin = -i F_n r_m^2 dmu/dv), when the record gives
+        both R_lin and a non-zero dmu/dv. [N*m*s/rad per s/m]
     """
 
     R_Nms: float | None
@@ -135,13 +138,24 @@ class BenchEvidence:
     speed_rpm: float = 500.0
     R_lin_Nms: float | None = None
     flag: str = ""
+    damping_factor_Nms_per_s_per_m: float | None = None
 
     @classmethod
     def from_record(cls, record: dict) -> BenchEvidence:
         """From a bench record (``judderlab bench`` keys)."""
+        r_lin, slope = record.get("R_lin_Nms"), record.get("dmu_dv_s_m")
+        factor = None
+        if r_lin is not None and slope and math.isfinite(r_lin) and math.isfinite(slope) and -r_lin / slope > 0:
+            factor = -r_lin / slope
         return cls(record.get("R_Nms"), str(record.get("verdict") or "not measurable"),
                    bool(record.get("marginal")), float(record.get("speed_rpm") or 0.0),
-                   record.get("R_lin_Nms"), str(record.get("flag") or ""))
+                   r_lin, str(record.get("flag") or ""), factor)
+
+    @property
+    def tolerated_slope_s_per_m(self) -> float | None:
+        """The most negative gradient the bench passes, -0.10 / (i F_n r_m^2). [s/m]"""
+        f = self.damping_factor_Nms_per_s_per_m
+        return None if f is None else -BENCH_THRESHOLD_NMS / f
 
 
 @dataclass(frozen=True)
@@ -323,24 +337,25 @@ def combine_levels(levels, *, predictable: bool = True) -> Verdict:
 def _vehicle_damping(launch, stability, level):
     """The judder-mode damping of the vehicle whose source has ``level``.
 
-    Returns (c_eq [N*m*s/rad], where it came from, d_clutch [N*m*s/rad], mu'(v_op) [s/m]);
-    None for what is unknown. The linear analysis gives all four; a launched vehicle's
+    Returns (c_eq [N*m*s/rad], where it came from, d_clutch [N*m*s/rad], mu'(v_op) [s/m],
+    mu'_crit [s/m]); None for what is unknown. The linear analysis gives all four; a launched vehicle's
     own mode analysis gives c_eq only, or the linear analysis's when it is the same vehicle.
     """
     def of_stability():
         return (stability.equivalent_disc_damping_Nms,
                 f"{stability.vehicle} (μ'_crit = {_signed(stability.critical_slope_s_per_m)} s/m)",
-                stability.clutch_damping_loss_Nms, stability.operating_slope_s_per_m)
+                stability.clutch_damping_loss_Nms, stability.operating_slope_s_per_m,
+                stability.critical_slope_s_per_m)
 
     if stability_level(stability) == level and stability.equivalent_disc_damping_Nms is not None:
         return of_stability()
     if launch_level(launch) == level:
         if launch.equivalent_disc_damping_Nms is not None:
-            return launch.equivalent_disc_damping_Nms, f"{launch.vehicle} (driveline modes)", None, None
+            return launch.equivalent_disc_damping_Nms, f"{launch.vehicle} (driveline modes)", None, None, None
         if (stability is not None and stability.vehicle == launch.vehicle
                 and stability.equivalent_disc_damping_Nms is not None):
             return of_stability()
-    return None, "", None, None
+    return None, "", None, None, None
 
 
 def _vehicle_says(launch, stability, level) -> str:
@@ -377,7 +392,7 @@ def disagreement_reasons(bench: BenchEvidence | None, launch: LaunchEvidence | N
     if b in ("pass", "marginal") and vehicle_fail:
         head = (f"The bench passes it (R = {_signed(bench.R_Nms)} N·m·s/rad < {BENCH_THRESHOLD_NMS:.2f}"
                 f"{', marginal' if b == 'marginal' else ''}), but {_vehicle_says(launch, stability, 'fail')}.")
-        c_eq, where, loss, slope = _vehicle_damping(launch, stability, "fail")
+        c_eq, where, loss, slope, crit = _vehicle_damping(launch, stability, "fail")
         at = f" (μ' = {_signed(slope)} s/m)" if slope is not None else ""
         if c_eq is None:
             name = launch.vehicle if launch_level(launch) == "fail" else stability.vehicle
@@ -391,10 +406,17 @@ def disagreement_reasons(bench: BenchEvidence | None, launch: LaunchEvidence | N
                            "bench threshold")
             why = (f"The bench threshold {BENCH_THRESHOLD_NMS:.2f} N·m·s/rad stands for a driveline damping of "
                    f"{low:.2f}-{high:.2f} N·m·s/rad (thesis §5.2, §4.5); the judder mode of {where} has "
-                   f"c_eq = {_num(c_eq)} N·m·s/rad of equivalent damping at the disc, {where_range}, so it "
-                   "judders at a smaller negative gradient than the bench tolerates")
-            why += (f": the clutch removes d_clutch = {_num(loss)} N·m·s/rad there{at}, more than c_eq."
-                    if loss is not None and loss > c_eq else ".")
+                   f"c_eq = {_num(c_eq)} N·m·s/rad of equivalent damping at the disc, {where_range}")
+            tol = bench.tolerated_slope_s_per_m
+            if crit is not None and tol is not None and crit <= tol:
+                why += (f", but its critical gradient is not smaller than the {_signed(tol)} s/m the bench passes: "
+                        f"the law falls more steeply at the vehicle's sliding speed{at} than at the bench's.")
+            else:
+                why += ", so it judders at a smaller negative gradient than the bench tolerates"
+                if crit is not None and tol is not None:
+                    why += f" (the bench passes gradients down to {_signed(tol)} s/m)"
+                why += (f": the clutch removes d_clutch = {_num(loss)} N·m·s/rad there{at}, more than c_eq."
+                        if loss is not None and loss > c_eq else ".")
         elif loss is not None and bench.R_lin_Nms is not None and loss > bench.R_lin_Nms:
             why = (f"The judder mode of {where} has c_eq = {_num(c_eq)} N·m·s/rad of equivalent damping at the "
                    f"disc, not below the bench threshold; the clutch removes more damping in the vehicle "
@@ -409,7 +431,7 @@ def disagreement_reasons(bench: BenchEvidence | None, launch: LaunchEvidence | N
     elif b == "fail" and vehicle_pass and not vehicle_fail:
         head = (f"The bench finds it judder-prone (R = {_signed(bench.R_Nms)} N·m·s/rad ≥ "
                 f"{BENCH_THRESHOLD_NMS:.2f}), but {_vehicle_says(launch, stability, 'pass')}.")
-        c_eq, where, loss, _ = _vehicle_damping(launch, stability, "pass")
+        c_eq, where, loss, _, _ = _vehicle_damping(launch, stability, "pass")
         if c_eq is not None and loss is not None:
             why = (f"The judder mode of {where} has {_num(c_eq)} N·m·s/rad of equivalent damping at the disc, "
                    f"more than the {_num(loss)} N·m·s/rad the clutch removes there: this vehicle damps more than "

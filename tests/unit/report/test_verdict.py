@@ -141,6 +141,26 @@ def test_bench_passes_vehicle_below_the_driveline_range_judders():
     assert "d_clutch = 0.016 N·m·s/rad there (μ' = -0.00080 s/m), more than c_eq." in text
 
 
+def test_bench_factor_from_the_record_gives_the_tolerated_gradient():
+    # the bench of docs/bench.md: i F_n r_m^2 = 2 x 1800 N x (0.0845 m)^2 = 25.7 N*m*s/rad per s/m
+    factor = 2 * 1800.0 * 0.0845 ** 2
+    rec = {"R_Nms": 0.021, "R_lin_Nms": factor * 0.0008, "dmu_dv_s_m": -0.0008, "verdict": "low judder sensitivity",
+           "speed_rpm": 500.0}
+    b = BenchEvidence.from_record(rec)
+    assert b.damping_factor_Nms_per_s_per_m == pytest.approx(factor, rel=1e-12)
+    assert b.tolerated_slope_s_per_m == pytest.approx(-0.10 / factor, rel=1e-12)  # -0.0039 s/m
+    assert BenchEvidence.from_record({**rec, "dmu_dv_s_m": 0.0}).tolerated_slope_s_per_m is None
+    # the car's mu'_crit = -0.005 / 20 = -0.00025 s/m is smaller than the bench's -0.0039 s/m
+    text = " ".join(disagreement_reasons(b, None, _stab(0.005, -0.0008)))
+    assert "smaller negative gradient than the bench tolerates (the bench passes gradients down to -0.0039 s/m)" \
+        in text
+    # a car whose mu'_crit is below the bench's tolerance judders only where its local gradient is steeper
+    steep = StabilityEvidence("car", -0.02, False, -0.004, -0.005, 12.0)  # c_eq = 0.048, d_clutch = 0.06
+    text = " ".join(disagreement_reasons(b, None, steep))
+    assert "not smaller than the -0.0039 s/m the bench passes" in text
+    assert "falls more steeply at the vehicle's sliding speed (μ' = -0.0050 s/m)" in text
+
+
 def test_bench_marginal_vehicle_inside_the_range_but_below_the_threshold_judders():
     reasons = disagreement_reasons(_bench(0.077), None, _stab(0.059, -0.0031))
     text = " ".join(reasons)
