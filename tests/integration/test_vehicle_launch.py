@@ -58,7 +58,10 @@ def test_modal_frequency_matches_the_time_response(launches):
         # oscillation differs from the linear mode only by the slow drift of the operating
         # point (normal force, sliding speed) and by stick-slip near lock-up
         assert r.judder.frequency_hz == pytest.approx(mode.frequency_hz, rel=0.05)
-        assert r.judder.n_cycles >= 3
+        # the rising law locks up after 0.77 s of slip: its rating window (motion start to
+        # lock-up - 0.1 s, judder_metrics.rating_window) less 2 periods at each end leaves
+        # 0.29 s, 3 periods: 2 full cycles between upward zero crossings
+        assert r.judder.n_cycles >= 2
 
 
 def test_locked_mode_matches_the_ring_down_after_lockup(launches):
@@ -207,7 +210,14 @@ def test_tyre_compliance_and_idle_controller_launches():
     rigid, tyre = simulate_launches(v, [LaunchCase(RISING), LaunchCase(RISING, vehicle=soft)])
     assert rigid.ok and tyre.ok and tyre.lockup_time_s is not None
     assert tyre.mode_hz < rigid.mode_hz  # the tyre adds compliance in series
-    assert tyre.judder.frequency_hz == pytest.approx(tyre.mode_hz, rel=0.05)
+    # the time response's frequency over the whole slip (the judder-free launch's rating
+    # window, shorter by the lock-up margin and the 8 Hz band's longer edge trims, holds less
+    # than one full cycle)
+    from judderlab.vehicle.judder_metrics import judder_metrics
+
+    slip = judder_metrics(tyre.t, tyre["acceleration"], window=(tyre.motion_start_s, tyre.lockup_time_s),
+                          mode_hz=tyre.mode_hz)
+    assert slip.frequency_hz == pytest.approx(tyre.mode_hz, rel=0.05)
     engine = IdleController(idle_speed=900 * RPM, gain=1.5, throttle_times=(0.0, 0.5), throttle_torques=(20.0, 95.0),
                             initial_speed=1500 * RPM)
     r = simulate_launch(v, RISING, LaunchScenario(engine=engine))

@@ -3,15 +3,16 @@
 For every launch :func:`judderlab.launches.detect.detect_launches` finds, :func:`analyse_launches`
 gives (thesis ch. 8, digest §9-§10):
 
-* ``accel_p2p_ms2``, ``frequency_hz``: :func:`judderlab.vehicle.judder_metrics.judder_metrics`
-  over the slip window ``[t_start, t_lockup - lockup_margin_s]`` (0.1 s: the lock-up
-  shock is a step of the launch acceleration, which the zero-phase filter would ring
-  into the last cycles, and the detected lock-up can be tens of ms late while the damper
-  springs still swing; on the synthetic campaigns a window up to the lock-up read up to
-  17 % high on small amplitudes), static part (gravity on the grade, offset,
-  launch acceleration) removed, band-passed half an octave around the dominant frequency
-  in ``search_hz`` (default 5-20 Hz) or around ``mode_hz``; the amplitude is the largest
-  cycle peak-to-peak in the slip (see that module);
+* ``accel_p2p_ms2``, ``frequency_hz``: :func:`judderlab.vehicle.judder_metrics.rated_judder_metrics`
+  over the **rating window** every launch rating uses, simulated or measured
+  (:func:`judderlab.vehicle.judder_metrics.rating_window`: from the car's motion start,
+  the acceleration 0.3 m/s^2 away from its level at the detected start (clutch take-up),
+  to the detected lock-up less 0.1 s; the reasons are in that module), static part
+  (gravity on the grade, offset, launch acceleration) removed, band-passed half an
+  octave around the dominant frequency in ``search_hz`` (default 5-20 Hz) or around
+  ``mode_hz``; the amplitude is the largest cycle peak-to-peak in the window (see that
+  module); ``rating_window_s`` is the window, ``judder_window_s`` the part measured,
+  ``window_rule`` the rule applied;
 * the Table 2 rating, :func:`judderlab.vehicle.rating.judder_rating` (note, index, verdict);
 * ``housing_temp_c``: median clutch-housing temperature over the slip window;
   ``face_temp_c = calibration x housing_temp_c`` (thesis: pressure-plate temperature
@@ -71,8 +72,9 @@ class AnalysisSettings:
         samples outside the slip taken into the filter. [s]
     min_slip_s : float
         shortest slip that is measured. [s]
-    lockup_margin_s : float
-        the measurement window ends this long before the detected lock-up. [s]
+
+    The rating window is not a setting: it is the one of every launch rating
+    (:func:`judderlab.vehicle.judder_metrics.rating_window`).
     """
 
     calibration: float = DEFAULT_CALIBRATION
@@ -83,7 +85,6 @@ class AnalysisSettings:
     band_hz: tuple[float, float] | None = None
     pad_s: float = 1.0
     min_slip_s: float = 0.3
-    lockup_margin_s: float = 0.1
 
     def __post_init__(self):
         if not (math.isfinite(self.calibration) and self.calibration > 0):
@@ -107,6 +108,13 @@ class LaunchResult:
         band-pass used.
     static_accel_ms2 : float or None
         mean raw acceleration over the slip (gravity on grade + offset + launch).
+    rating_window_s : (float, float) or None
+        the rating window (motion start to lock-up - 0.1 s). [s]
+    judder_window_s : (float, float) or None
+        the part of the rating window the amplitude is measured on (less the edge
+        trims, which depend on the band). [s]
+    window_rule : str or None
+        the rating window's rule as applied to this launch.
     rating_note : float or None; rating_index : int or None; verdict : str
         Table 2; verdict ``not rated`` when there is no amplitude.
     noticed_by : str or None
@@ -131,6 +139,9 @@ class LaunchResult:
     frequency_hz: float | None
     band_hz: tuple[float, float] | None
     static_accel_ms2: float | None
+    rating_window_s: tuple[float, float] | None
+    judder_window_s: tuple[float, float] | None
+    window_rule: str | None
     rating_note: float | None
     rating_index: int | None
     verdict: str
@@ -148,6 +159,8 @@ class LaunchResult:
         """A JSON-ready dict (None for what is not known)."""
         out = asdict(self)
         out["band_hz"] = None if self.band_hz is None else list(self.band_hz)
+        for key in ("rating_window_s", "judder_window_s"):
+            out[key] = None if out[key] is None else list(out[key])
         return out
 
 
@@ -165,7 +178,7 @@ def _clean_span(finite: np.ndarray, gaps: np.ndarray, i0: int, i1: int, lo: int,
 def analyse_launches(record: Record, detection: Detection,
                      settings: AnalysisSettings | None = None) -> list[LaunchResult]:
     """Measure and rate every detected launch (see the module docstring)."""
-    from judderlab.vehicle.judder_metrics import judder_metrics
+    from judderlab.vehicle.judder_metrics import rated_judder_metrics
     from judderlab.vehicle.rating import judder_rating
 
     s = settings or AnalysisSettings()
@@ -185,7 +198,7 @@ def analyse_launches(record: Record, detection: Detection,
     for w in detection.launches:
         problems = [w.problem] if w.problem else []
         p2p = p2p_med = freq = static = None
-        band = None
+        band = window = measured = rule = None
         rating = None
         rated = False
         kind = w.kind
@@ -203,20 +216,28 @@ def analyse_launches(record: Record, detection: Detection,
                 problems.append(f"slip of {t[i1] - t[i0]:.3f} s is shorter than {s.min_slip_s} s: not rated")
                 kind = "slip too short"
             else:
-                # samples before the start go into the filter; none from lockup_margin_s
-                # before the detected lock-up on: the lock-up shock (a step of the launch
-                # acceleration) would ring into the last cycles through the zero-phase filter
-                i_end = max(i0 + 1, int(np.searchsorted(t, t[i1] - s.lockup_margin_s, side="right")) - 1)
-                a, b = _clean_span(finite_all, gap_after, i0, i_end, max(0, i0 - pad_n), i_end)
-                m = judder_metrics(t[a:b + 1], accel[a:b + 1], window=(float(t[i0]), float(t[i_end])),
-                                   band=s.band_hz, mode_hz=s.mode_hz, search_hz=s.search_hz, pad_s=s.pad_s)
-                p2p, p2p_med = plain(m.p2p_ms2), plain(m.p2p_median_ms2)
-                freq, static, band = plain(m.frequency_hz), plain(m.static_ms2), m.band_hz
-                if m.status != "ok":
-                    problems.append(m.status)
-                if p2p is not None:
-                    rating = judder_rating(p2p)
-                    rated = True
+                # samples before the start go into the filter (they also give the
+                # acceleration's take-up level); the rating window ends before lock-up and
+                # the filter sees nothing after its end (rated_judder_metrics)
+                a, b = _clean_span(finite_all, gap_after, i0, i1, max(0, i0 - pad_n), i1)
+                try:
+                    m = rated_judder_metrics(t[a:b + 1], accel[a:b + 1], takeup_s=float(t[i0]),
+                                             lockup_s=float(t[i1]), moving_at_start=w.kind == "cut at start",
+                                             band=s.band_hz, mode_hz=s.mode_hz, search_hz=s.search_hz,
+                                             pad_s=s.pad_s)
+                except ValueError as exc:  # e.g. the car moved only just before lock-up
+                    m = None
+                    problems.append(f"rating window not measurable ({exc}): not rated")
+                    kind = "slip too short"
+                if m is not None:
+                    p2p, p2p_med = plain(m.p2p_ms2), plain(m.p2p_median_ms2)
+                    freq, static, band = plain(m.frequency_hz), plain(m.static_ms2), m.band_hz
+                    window, measured, rule = m.window_s, m.measured_s, m.window_rule
+                    if m.status != "ok":
+                        problems.append(m.status)
+                    if p2p is not None:
+                        rating = judder_rating(p2p)
+                        rated = True
         housing = None
         if temp is None:
             problems.append("no housing_temperature channel")
@@ -244,7 +265,7 @@ def analyse_launches(record: Record, detection: Detection,
         results.append(LaunchResult(
             number=w.number, t_start_s=w.t_start_s, t_lockup_s=w.t_lockup_s, slip_time_s=w.slip_time_s,
             accel_p2p_ms2=p2p, accel_p2p_median_ms2=p2p_med, frequency_hz=freq, band_hz=band,
-            static_accel_ms2=static,
+            static_accel_ms2=static, rating_window_s=window, judder_window_s=measured, window_rule=rule,
             rating_note=None if rating is None else rating.note,
             rating_index=None if rating is None else rating.index,
             verdict="not rated" if rating is None else rating.verdict,

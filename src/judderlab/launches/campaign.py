@@ -37,9 +37,10 @@ from judderlab.provenance import sha256_of
 __all__ = ["JSON_KEYS", "RatedRecording", "rate_record", "rate_recording", "write_outputs"]
 
 JSON_KEYS = ("file", "number", "t_start_s", "t_lockup_s", "slip_time_s", "accel_p2p_ms2",
-             "accel_p2p_median_ms2", "frequency_hz", "band_hz", "static_accel_ms2", "rating_note",
-             "rating_index", "verdict", "noticed_by", "housing_temp_c", "face_temp_c", "after_cooling",
-             "pause_s", "complete", "rated", "kind", "problem")
+             "accel_p2p_median_ms2", "frequency_hz", "band_hz", "static_accel_ms2", "rating_window_s",
+             "judder_window_s",
+             "window_rule", "rating_note", "rating_index", "verdict", "noticed_by", "housing_temp_c",
+             "face_temp_c", "after_cooling", "pause_s", "complete", "rated", "kind", "problem")
 """Keys of one launch record (``--json``, ``launches.json``) in order; ``launches.csv`` columns."""
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from judderlab.errors import ModelError
 
-__all__ = ["run_rate_command", "run_vehicle_synth_command"]
+__all__ = ["run_rate_command", "run_vehicle_synth_command", "vehicle_input"]
 
 
 def _fmt(x, digits=2):
@@ -145,12 +145,32 @@ def _print_table(rated):
                   soft_wrap=True)
 
 
+def vehicle_input(vehicle_path, preset):
+    """(vehicle, scenario, provenance) of ``--vehicle FILE`` or ``--preset NAME`` (default
+    c180), resolved as ``judderlab launch`` does; the provenance names the file with its
+    SHA-256, or the preset."""
+    from judderlab.vehicle.cli_impl import resolve_launch
+
+    vehicle, scenario = resolve_launch(vehicle_path, preset)
+    if vehicle_path is not None:
+        from judderlab.provenance import sha256_of
+
+        return vehicle, scenario, {"path": str(vehicle_path), "sha256": sha256_of(vehicle_path)}
+    return vehicle, scenario, {"preset": (preset or "c180").strip().lower()}
+
+
 def run_vehicle_synth_command(out, material, launches, after_cooling, first_temp, last_temp, calibration,
-                              model, seed, overwrite, as_json) -> int:
+                              model, seed, overwrite, as_json, *, vehicle_path=None, preset=None) -> int:
     from judderlab.launches.vehicle_synth import synthesise_campaign_files
 
     if model not in ("vehicle", "signal"):
         raise ModelError(f"expected 'vehicle' or 'signal', got {model!r}", field="--model")
+    if model == "signal" and (vehicle_path is not None or preset is not None):
+        raise ModelError("--vehicle and --preset apply to --model vehicle (the signal model has no vehicle)",
+                         field="--vehicle" if vehicle_path is not None else "--preset")
+    vehicle = scenario = provenance = None
+    if model == "vehicle":
+        vehicle, scenario, provenance = vehicle_input(vehicle_path, preset)
     if not (math.isfinite(calibration) and calibration > 0):
         raise ModelError(f"expected a positive calibration factor (face / housing temperature), "
                          f"got {calibration!r}", field="--calibration")
@@ -167,7 +187,7 @@ def run_vehicle_synth_command(out, material, launches, after_cooling, first_temp
         truth, written = synthesise_campaign_files(
             Path(out), material=material, n_launches=launches, after_cooling=after_cooling, first_temp_c=first_temp,
             last_temp_c=last_temp, calibration=calibration, model=model, seed=seed, overwrite=overwrite,
-            progress=progress)
+            progress=progress, vehicle=vehicle, scenario=scenario, vehicle_input=provenance)
     if as_json:
         print(json.dumps(truth, indent=2))
     from judderlab.cli import _done

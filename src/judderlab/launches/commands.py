@@ -101,13 +101,21 @@ def register(app: typer.Typer) -> None:
         model: Annotated[str, typer.Option(
             "--model", help="vehicle: the C180 driveline model (judderlab.vehicle); signal: the kinematic "
             "signal model with prescribed judder (judderlab.launches.synth).")] = "vehicle",
+        vehicle: Annotated[Path | None, typer.Option(
+            "--vehicle", metavar="VEHICLE.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Vehicle file ([vehicle] table; its [launch] table, if any, gives the launch scenario; "
+                 "see docs/vehicle.md), recorded with its SHA-256 in the truth. Default: --preset c180.")] = None,
+        preset: Annotated[str | None, typer.Option(
+            "--preset", metavar="NAME", show_default=False,
+            help="Shipped vehicle preset instead of a file (as judderlab launch --preset). Default: c180.")] = None,
         seed: Annotated[int, typer.Option(min=0, help="Seed of the noise and scatter.")] = 0,
         overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace existing output files.")] = False,
         as_json: Annotated[bool, typer.Option("--json", help="Print the truth as JSON (one record per launch).")] = False,
     ) -> None:
         """Synthesise a vehicle launch campaign (heating sequence + after cooling) with known truth.
 
-        Runs the C180 launch model on a 16 % grade with 1/3 payload for every launch, with
+        Runs the C180 launch model (or the vehicle of --vehicle FILE / --preset NAME) on a
+        16 % grade with 1/3 payload for every launch, with
         the friction law of the material condition nearest the launch's facing temperature,
         adds accelerometer noise and offset and gravity on the grade, pick-up noise on the
         speeds and a housing temperature, samples at 1 kHz and writes one recording plus the
@@ -118,8 +126,9 @@ def register(app: typer.Typer) -> None:
           judderlab vehicle-synth --out campaign.tdms
           judderlab vehicle-synth --material src/judderlab/friction/data/gregori2010_F8.toml --launches 12 --out f8.mf4 --json
           judderlab vehicle-synth --model signal --launches 100 --out long.tdms
+          judderlab vehicle-synth --vehicle examples/vehicles/c180_launch.toml --launches 5 --out mine.mf4
         """
         from judderlab.launches.cli_impl import run_vehicle_synth_command
 
         run_vehicle_synth_command(out, material, launches, after_cooling, first_temp, last_temp, calibration,
-                                  model, seed, overwrite, as_json)
+                                  model, seed, overwrite, as_json, vehicle_path=vehicle, preset=preset)

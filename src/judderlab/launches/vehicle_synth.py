@@ -13,9 +13,10 @@ launch after 15 min of cooling at idle. :func:`vehicle_campaign` reproduces it:
    nearest condition outside their range, flagged ``clamped``) and
    :func:`~judderlab.friction.thermal_map.facing_states` (a facing stressed at X and then
    cooled below 100 degC follows the after-cooling law of X).
-3. **Launches** on :func:`judderlab.vehicle.launch.simulate_launches` (C180 preset,
-   the default :class:`~judderlab.vehicle.scenario.LaunchScenario` run for 5 s, 1 ms
-   output), all in one batch.
+3. **Launches** on :func:`judderlab.vehicle.launch.simulate_launches` (the C180 preset
+   or any vehicle, e.g. of a vehicle file; the default
+   :class:`~judderlab.vehicle.scenario.LaunchScenario` or the vehicle file's ``[launch]``
+   table, run for at least 5 s, 1 ms output), all in one batch.
 4. **Recording** at 1 kHz: per launch ``rest_s`` at rest (engine at the scenario's start
    speed, car held), the simulated launch, then a stop in ``stop_s`` (clutch open, the
    car braked linearly to rest); the pause to the next launch at rest. Sensors: the
@@ -24,21 +25,21 @@ launch after 15 min of cooling at idle. :func:`vehicle_campaign` reproduces it:
    and gearbox speed plus white noise; the housing thermocouple the housing temperature
    (constant over each launch, linear between launches) plus noise.
 5. **Truth** per launch, from the model's own result (:class:`~judderlab.vehicle.launch.LaunchResult`,
-   clean signals): start (the car starts to move) and lock-up (the clutch's last stick)
-   on the recording's clock, p2p and frequency of
-   :func:`~judderlab.vehicle.judder_metrics.judder_metrics` with the band centred on the
-   first slipping mode, the Table 2 rating, temperatures, law, after-cooling, status;
-   and ``t_takeup_s``, ``p2p_slip_ms2``, ``frequency_slip_hz``: the same metrics over the
-   slip phase as a recording shows it, from clutch take-up (the gearbox starts to turn,
-   ~0.1 s before the car moves) to lock-up (:func:`_slip_phase_metrics`). Without
-   self-excited judder the take-up shock rings the driveline in that first 0.1 s, so
-   ``p2p_slip_ms2`` can exceed the model's ``p2p_ms2`` (C180 with F6 at 150 degC: 1.07
-   against 0.66 m/s^2); with judder they agree.
+   clean signals), on the recording's clock: ``t_takeup_s`` (clutch take-up, the gearbox
+   starts to turn: what the launch detector finds as the start), ``t_start_s`` (the car
+   starts to move: the road's breakaway) and ``t_lockup_s`` (the clutch's last stick);
+   p2p and frequency in the **rating window** every launch rating uses
+   (:func:`judderlab.vehicle.judder_metrics.rating_window`, the same that ``judderlab
+   launch`` and ``judderlab rate`` use) with the band centred on the first slipping
+   mode, ``rating_window_s``, ``judder_window_s`` (the part measured) and ``window_rule``;
+   the Table 2 rating,
+   temperatures, law, after-cooling, status.
 
 :func:`synthesise_campaign_files` writes the recording (CSV/MDF4/TDMS by suffix, via the
 io writers, atomic, never overwriting unless told) and the truth beside it as
 ``<stem>.truth.json`` (with the judderlab version and the material file's SHA-256) and
-``<stem>.truth.csv``. ``model="signal"`` uses the kinematic signal model of
+``<stem>.truth.csv``; the vehicle (file with SHA-256, or preset) is recorded in the truth's
+``inputs``. ``model="signal"`` uses the kinematic signal model of
 :mod:`judderlab.launches.synth` instead (prescribed judder, no friction law).
 """
 
@@ -80,6 +81,18 @@ def _default_material():
     return load_material(path), path
 
 
+def _campaign_scenario(scenario):
+    """The scenario run for at least 5 s (default: ``LaunchScenario()``): a slipping
+    after-cooling launch locks up only after ~3.3 s, and the recording should show it
+    locked for a while (the default scenario's 3.5 s would not)."""
+    from dataclasses import replace
+
+    from judderlab.vehicle.scenario import LaunchScenario
+
+    scenario = LaunchScenario() if scenario is None else scenario
+    return replace(scenario, t_end=max(float(scenario.t_end), 5.0)) if scenario.t_end < 5.0 else scenario
+
+
 def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int = 1, first_temp_c: float = 60.0,
                      last_temp_c: float = 140.0, cooled_temp_c: float = 40.0, calibration: float = 2.25,
                      vehicle=None, scenario=None, sensors: SensorSettings | None = None, seed: int = 0,
@@ -99,6 +112,9 @@ def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int 
     vehicle : VehicleParameters, optional
         default ``judderlab.vehicle.preset.c180()``.
     scenario : LaunchScenario, optional
+        default ``LaunchScenario()``; run for at least 5 s (``t_end`` raised to 5 s if
+        shorter: a slipping after-cooling launch locks up only after ~3.3 s, and the
+        recording should show it locked for a while).
     sensors : SensorSettings, optional
     seed : int
     progress : callable, optional
@@ -110,17 +126,15 @@ def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int 
     """
     from judderlab.friction.thermal_map import facing_states, friction_map
     from judderlab.io.record import Record
+    from judderlab.vehicle.judder_metrics import takeup_time
     from judderlab.vehicle.launch import LaunchCase, simulate_launches
     from judderlab.vehicle.preset import c180
-    from judderlab.vehicle.scenario import LaunchScenario
 
     if not 0 <= after_cooling < n_launches:
         raise ValueError(f"after_cooling must be in 0 .. n_launches - 1, got {after_cooling} of {n_launches}")
     material = material if material is not None else _default_material()[0]
     vehicle = vehicle or c180()
-    # 5 s rather than the scenario's default 3.5 s: a slipping after-cooling launch locks
-    # up only after ~3.3 s, and the recording should show it locked for a while
-    scenario = scenario or LaunchScenario(t_end=5.0)
+    scenario = _campaign_scenario(scenario)
     s = sensors or SensorSettings()
     sim_s = scenario.t_end
     if s.interval_s < s.rest_s + sim_s + s.stop_s + 1.0:
@@ -171,13 +185,17 @@ def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int 
         v_end = float(r.series["vehicle_speed"][-1])
         accel[j:j + stop_n] = -v_end / s.stop_s
         j_rating = r.rating
-        slip = _slip_phase_metrics(r)
+        takeup = takeup_time(r.t, r.series["gearbox_speed"])
         truth.append({
             "number": k + 1,
             "t_start_s": None if r.motion_start_s is None else float(time[i0] + r.motion_start_s),
             "t_lockup_s": None if r.lockup_time_s is None else float(time[i0] + r.lockup_time_s),
+            "t_takeup_s": None if takeup is None else float(time[i0] + takeup),
             "p2p_ms2": r.accel_p2p_ms2,
             "frequency_hz": None if r.judder is None else plain(r.judder.frequency_hz),
+            "rating_window_s": None if r.judder is None else [float(time[i0] + x) for x in r.judder.window_s],
+            "judder_window_s": None if r.judder is None else [float(time[i0] + x) for x in r.judder.measured_s],
+            "window_rule": None if r.judder is None else r.judder.window_rule,
             "rating_note": None if j_rating is None else j_rating.note,
             "rating_index": None if j_rating is None else j_rating.index,
             "verdict": None if j_rating is None else j_rating.verdict,
@@ -185,9 +203,6 @@ def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int 
             "law": str(getattr(r, "law", "")), "condition": labels[k], "clamped": bool(clamped[k]),
             "after_cooling": bool(k >= heating), "status": r.status, "stick_count": int(r.stick_count),
             "mode_hz": float(r.mode_hz),
-            "t_takeup_s": None if slip is None else float(time[i0] + slip["t_takeup_s"]),
-            "p2p_slip_ms2": None if slip is None else slip["p2p_ms2"],
-            "frequency_slip_hz": None if slip is None else slip["frequency_hz"],
         })
     rng = np.random.default_rng(seed)
     # the housing temperature holds over each launch and changes linearly between launches
@@ -201,32 +216,15 @@ def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int 
     return record, truth
 
 
-def _slip_phase_metrics(result, rest_speed: float = 0.5):
-    """Judder metrics of the clean acceleration over the whole slip phase.
-
-    The model's own metrics (``LaunchResult.judder``) start at the road breakaway (the
-    car starts to move), which a recording of speeds cannot see; a recording shows the
-    gearbox start to turn as the clutch takes up, the shafts winding up ~0.1 s before the
-    car moves. This window, from the first sample with the clean gearbox speed above
-    ``rest_speed`` [rad/s] (the detector's start on noise-free data) to the model's
-    lock-up, is what :mod:`judderlab.launches` measures; same band (half an octave
-    around the first slipping mode) and amplitude definition. None without a lock-up.
-    """
-    from judderlab.vehicle.judder_metrics import judder_metrics
-
-    if result.lockup_time_s is None or result.status != "ok":
-        return None
-    t = result.t
-    turning = np.flatnonzero(result.series["gearbox_speed"] > rest_speed)
-    if turning.size == 0:
-        return None
-    t0 = float(t[max(int(turning[0]) - 1, 0)])
-    if result.lockup_time_s - t0 < 0.3:
-        return None
-    m = judder_metrics(t, result.series["acceleration"], window=(t0, float(result.lockup_time_s)),
-                       mode_hz=float(result.mode_hz))
-    return {"t_takeup_s": t0, "p2p_ms2": float(m.p2p_ms2),
-            "frequency_hz": plain(m.frequency_hz)}
+def _csv_cell(value) -> str:
+    """A truth value as CSV text: floats exact (repr), lists space-separated, None empty."""
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return " ".join(_csv_cell(v) for v in value)
+    return str(value)
 
 
 def _truth_csv(rows) -> str:
@@ -238,15 +236,33 @@ def _truth_csv(rows) -> str:
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(keys)
     for row in rows:
-        writer.writerow(["" if row[k] is None else (repr(row[k]) if isinstance(row[k], float) else row[k])
-                         for k in keys])
+        writer.writerow([_csv_cell(row[k]) for k in keys])
     return buffer.getvalue()
 
 
 def synthesise_campaign_files(out: Path, *, material=None, n_launches: int = 30, after_cooling: int = 1,
                               first_temp_c: float = 60.0, last_temp_c: float = 140.0, calibration: float = 2.25,
-                              model: str = "vehicle", seed: int = 0, overwrite: bool = False, progress=None):
+                              model: str = "vehicle", seed: int = 0, overwrite: bool = False, progress=None,
+                              vehicle=None, scenario=None, vehicle_input: dict | None = None):
     """Write a synthetic campaign recording and its truth; ``(truth rows, written paths)``.
+
+    Parameters
+    ----------
+    out : Path
+        the recording (format from the suffix).
+    material : path, optional
+        material file (default: the thesis's F6, shipped).
+    vehicle, scenario : VehicleParameters, LaunchScenario, optional
+        the vehicle and launch (default: the C180 preset, the default scenario), e.g.
+        :func:`judderlab.vehicle.preset.load_launch` of a vehicle file.
+    vehicle_input : dict, optional
+        how the vehicle was given, recorded as ``inputs.vehicle`` in the truth's
+        provenance (e.g. ``{"path": ..., "sha256": ...}`` or ``{"preset": "c180"}``);
+        the vehicle's name is added.
+    n_launches, after_cooling, first_temp_c, last_temp_c, calibration, seed, progress :
+        see :func:`vehicle_campaign`.
+    model : "vehicle" or "signal"
+    overwrite : bool
 
     Raises
     ------
@@ -268,7 +284,7 @@ def synthesise_campaign_files(out: Path, *, material=None, n_launches: int = 30,
     for path in (out, truth_json, truth_csv):
         if path.exists() and not overwrite:
             raise ModelError(f"{path} exists; not overwriting (pass --overwrite)", field="--out")
-    inputs = {}
+    inputs, extra = {}, {}
     if model == "vehicle":
         from judderlab.friction.materials import load_material
 
@@ -278,11 +294,21 @@ def synthesise_campaign_files(out: Path, *, material=None, n_launches: int = 30,
             mat, path = load_material(material), Path(material)
         from judderlab.provenance import sha256_of
 
-        inputs = {"material": {"name": mat.name, "path": fspath(path), "sha256": sha256_of(path)}}
+        from judderlab.vehicle.preset import c180
+
+        from judderlab.vehicle.launch import _scenario_meta
+
+        if vehicle is None:
+            vehicle, vehicle_input = c180(), vehicle_input or {"preset": "c180"}
+        scenario = _campaign_scenario(scenario)
+        inputs = {"material": {"name": mat.name, "path": fspath(path), "sha256": sha256_of(path)},
+                  "vehicle": {"name": vehicle.name, **(vehicle_input or {})}}
+        extra = {"scenario": _scenario_meta(scenario)}
         record, truth = vehicle_campaign(mat, n_launches=n_launches, after_cooling=after_cooling,
                                          first_temp_c=first_temp_c, last_temp_c=last_temp_c,
-                                         calibration=calibration, seed=seed, progress=progress)
-        description = "C180 launch model (judderlab.vehicle.launch.simulate_launches)"
+                                         calibration=calibration, vehicle=vehicle, scenario=scenario, seed=seed,
+                                         progress=progress)
+        description = f"{vehicle.name} launch model (judderlab.vehicle.launch.simulate_launches)"
     else:
         from judderlab.launches.synth import heating_campaign, synthetic_launch_record
         from judderlab.vehicle.rating import judder_rating
@@ -297,7 +323,7 @@ def synthesise_campaign_files(out: Path, *, material=None, n_launches: int = 30,
         description = "kinematic signal model with prescribed judder (judderlab.launches.synth)"
     write(out, record, overwrite=overwrite)
     info = {"judderlab": __version__, "command": "judderlab vehicle-synth", "model": description,
-            "recording": fspath(out), "seed": seed, "calibration": calibration, "inputs": inputs,
+            "recording": fspath(out), "seed": seed, "calibration": calibration, "inputs": inputs, **extra,
             "launches": truth}
     write_text_atomic(truth_json, json.dumps(info, indent=2) + "\n")
     write_text_atomic(truth_csv, _truth_csv(truth))

@@ -121,7 +121,9 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
     else:
         with progress_callback("simulating launches") as progress:
             results = simulate_launches(vehicle, cases, scenario, progress=progress)
-    records = [r.to_dict() for r in results]
+    # every launch record states its rating window and rule (judder_window_s: the part measured)
+    records = [{**r.to_dict(), "rating_window_s": None if r.judder is None else list(r.judder.window_s),
+                "window_rule": None if r.judder is None else r.judder.window_rule} for r in results]
     if as_json:
         from judderlab.cli import _json_default
 

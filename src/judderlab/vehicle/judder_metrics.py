@@ -53,6 +53,41 @@ Processing, in order (every choice is a keyword argument):
 Units: t [s], accel [m/s^2], frequencies [Hz]. The trace must be sampled uniformly
 (within 1 % of the median step).
 
+**The rating window** (:func:`rating_window`, :func:`rated_judder_metrics`) is the one
+window every Table 2 rating of a launch uses: ``judderlab launch`` and ``launch-mc`` (the
+model's clean acceleration), the truth of ``vehicle-synth`` and ``judderlab rate`` (a
+recording). It is built only from what a recording shows as well as the model, the
+thesis's instrumentation (ch. 8: a seat accelerometer, pick-ups on the flywheel ring gear
+and the gearbox): it starts at the **car's motion start**, the first sample after clutch
+take-up (the gearbox starts to turn) at which the longitudinal acceleration departs by
+more than :data:`RATING_MOTION_ACCEL` (0.3 m/s^2) from its level at take-up (median
+over the :data:`RATING_REST_S` before it), and it ends :data:`RATING_LOCKUP_MARGIN_S`
+(0.1 s) before **lock-up** (the model's last clutch stick, the recording's detected
+lock-up). Why these ends:
+
+* not from take-up: between take-up and the car's motion the shafts wind up with the
+  car held, and the car's acceleration then steps from 0 to the launch acceleration
+  (1.5-3 m/s^2 in the C180 on 16 %) within a few ms; a band-pass rings on that step
+  (a non-oscillating jerk) and 2 band-centre periods of edge trim do not let it decay
+  when the step lies inside the window. Measured on the C180 with mu = 0.43 + 0.013 v:
+  0.14 m/s^2 from motion start, 0.23 from take-up; F6 at 150 degC: 0.66 against 1.07;
+* not from the model's road-breakaway event: a recording has no such event, and its
+  gearbox speed cannot show it (the gearbox turns while the shafts wind up, before the
+  car moves); the acceleration shows it in both, and 0.3 m/s^2 is 10 standard deviations
+  of the synthetic accelerometer noise (0.03 m/s^2) and below the smallest launch
+  acceleration of a hill start;
+* 0.1 s before lock-up: the lock-up shock (a step of the launch acceleration) would ring
+  into the last cycles through the zero-phase filter, and a detected lock-up is 25-85 ms
+  later than the last stick while the damper springs still swing; on the synthetic
+  campaigns a window to the lock-up read up to 17 % high on small amplitudes. The filter
+  sees samples up to the window's end only, none after it.
+
+When the trace starts with the car already moving (a recording cut at the start) or the
+acceleration never departs from its take-up level, the window starts at take-up, and the
+window's ``rule`` says so. Every launch record carries ``judder_window_s`` (the part the
+amplitude is measured on: the window less ``edge_periods`` at each end) and
+``window_rule``.
+
 References
 ----------
 [1] I. R. S. Gregori, MSc thesis, FEI, 2010, ch. 7-8 and Table 2 (digest §8-§10).
@@ -69,10 +104,19 @@ import numpy as np
 __all__ = [
     "DEFAULT_SEARCH_HZ",
     "JUDDER_BAND_HZ",
+    "RATING_LOCKUP_MARGIN_S",
+    "RATING_MOTION_ACCEL",
+    "RATING_REST_S",
+    "RATING_REST_SPEED",
+    "RATING_WINDOW_RULE",
     "JudderMetrics",
+    "RatingWindow",
     "band_pass",
     "dominant_frequency",
     "judder_metrics",
+    "rated_judder_metrics",
+    "rating_window",
+    "takeup_time",
 ]
 
 DEFAULT_SEARCH_HZ = (5.0, 20.0)
@@ -80,6 +124,24 @@ DEFAULT_SEARCH_HZ = (5.0, 20.0)
 JUDDER_BAND_HZ = (8.0, 14.0)
 """Passenger-car judder band of the brief (Albers & Herbst 8-12 Hz, Drexl ~14 Hz). [Hz]"""
 _HALF_OCTAVE = math.sqrt(2.0)
+
+RATING_REST_SPEED = 0.5
+"""Gearbox speed at or below which the gearbox stands: clutch take-up is the last sample
+at or below it before the gearbox turns (the launch detector's ``rest_speed``,
+:func:`judderlab.launches.detect.detect_launches`). [rad/s]"""
+RATING_MOTION_ACCEL = 0.3
+"""Departure of the longitudinal acceleration from its take-up level that marks the car's
+motion start (10 x the synthetic accelerometer noise, 0.03 m/s^2; below the launch
+acceleration of any hill start). [m/s^2]"""
+RATING_REST_S = 0.2
+"""The acceleration's take-up level is its median over this long before take-up. [s]"""
+RATING_LOCKUP_MARGIN_S = 0.1
+"""The rating window ends this long before lock-up (lock-up shock, detection delay). [s]"""
+RATING_WINDOW_RULE = (
+    f"from the car's motion start (the longitudinal acceleration {RATING_MOTION_ACCEL:g} m/s^2 away from its "
+    f"level at clutch take-up) to lock-up - {RATING_LOCKUP_MARGIN_S:g} s; amplitude over the window less "
+    "2 band-centre periods at each end")
+"""The rating window's rule in words, as launch records state it (``window_rule``)."""
 
 
 @dataclass(frozen=True)
@@ -113,6 +175,9 @@ class JudderMetrics:
         median sample rate. [Hz]
     status : str
         ``ok``; or what limited the result (``no full cycle``, ...).
+    window_rule : str
+        how the window was chosen (:func:`rated_judder_metrics`: the rating window's
+        rule; empty when the caller gave the window).
     """
 
     p2p_ms2: float
@@ -127,9 +192,142 @@ class JudderMetrics:
     n_cycles: int
     sample_rate_hz: float
     status: str
+    window_rule: str = ""
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+
+@dataclass(frozen=True)
+class RatingWindow:
+    """The rating window of one launch (see the module docstring).
+
+    Attributes
+    ----------
+    start_s, end_s : float
+        the window: motion start (or take-up) to lock-up less the margin. [s]
+    takeup_s : float
+        clutch take-up, where the search for the motion start begins. [s]
+    motion_s : float or None
+        the car's motion start from the acceleration (None: not found). [s]
+    rest_ms2 : float
+        the acceleration's take-up level (NaN when the trace starts moving). [m/s^2]
+    rule : str
+        the rule applied, in words (:data:`RATING_WINDOW_RULE` or why not).
+    """
+
+    start_s: float
+    end_s: float
+    takeup_s: float
+    motion_s: float | None
+    rest_ms2: float
+    rule: str
+
+    @property
+    def span_s(self) -> tuple[float, float]:
+        return (self.start_s, self.end_s)
+
+
+def takeup_time(t, gearbox_speed, rest_speed: float = RATING_REST_SPEED) -> float | None:
+    """Clutch take-up: the last sample with the gearbox at rest before it first turns. [s]
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        time. [s]
+    gearbox_speed : array_like, shape (n,)
+        gearbox (input-shaft) speed. [rad/s]
+    rest_speed : float
+        speed at or below which the gearbox stands. [rad/s]
+
+    Returns
+    -------
+    float or None
+        None when the gearbox never turns.
+    """
+    t = np.asarray(t, dtype=float)
+    turning = np.flatnonzero(np.asarray(gearbox_speed, dtype=float) > rest_speed)
+    if turning.size == 0:
+        return None
+    return float(t[max(int(turning[0]) - 1, 0)])
+
+
+def rating_window(t, accel, *, takeup_s: float | None = None, lockup_s: float | None = None,
+                  moving_at_start: bool = False) -> RatingWindow:
+    """The rating window of a launch's acceleration trace (see the module docstring).
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        time. [s]
+    accel : array_like, shape (n,)
+        longitudinal acceleration, kinematic (model) or raw (recording: with gravity on
+        the grade and offset; the take-up level removes both). [m/s^2]
+    takeup_s : float, optional
+        clutch take-up (:func:`takeup_time` of the gearbox speed, or the launch detector's
+        start). Default: the first sample. [s]
+    lockup_s : float, optional
+        lock-up (the clutch's last stick, or the detected lock-up). None: the launch did
+        not lock up, the window ends at the last sample. [s]
+    moving_at_start : bool
+        the trace starts with the car already moving (no take-up level): the window
+        starts at ``takeup_s``.
+
+    Returns
+    -------
+    RatingWindow
+        ``end_s`` may not exceed ``start_s`` for a slip shorter than the margin; the
+        caller's measurement refuses such a window.
+    """
+    t = np.asarray(t, dtype=float)
+    a = np.asarray(accel, dtype=float)
+    take = float(t[0]) if takeup_s is None else float(takeup_s)
+    if lockup_s is None:
+        end, end_rule = float(t[-1]), "to the end of the trace (no lock-up)"
+    else:
+        end, end_rule = float(lockup_s) - RATING_LOCKUP_MARGIN_S, f"to lock-up - {RATING_LOCKUP_MARGIN_S:g} s"
+    tail = "; amplitude over the window less 2 band-centre periods at each end"
+    if moving_at_start:
+        return RatingWindow(take, end, take, None, math.nan,
+                            f"from clutch take-up (the trace starts with the car moving) {end_rule}{tail}")
+    before = (t >= take - RATING_REST_S) & (t <= take) & np.isfinite(a)
+    rest = float(np.median(a[before])) if before.any() else float(a[np.argmin(np.abs(t - take))])
+    search = np.flatnonzero((t >= take) & (t <= end))
+    away = search[np.abs(a[search] - rest) > RATING_MOTION_ACCEL] if search.size else search
+    if away.size == 0:
+        return RatingWindow(take, end, take, None, rest,
+                            f"from clutch take-up (the acceleration never left its take-up level by "
+                            f"{RATING_MOTION_ACCEL:g} m/s^2) {end_rule}{tail}")
+    motion = float(t[away[0]])
+    rule = RATING_WINDOW_RULE if lockup_s is not None else (
+        f"from the car's motion start (the longitudinal acceleration {RATING_MOTION_ACCEL:g} m/s^2 away from its "
+        f"level at clutch take-up) {end_rule}{tail}")
+    return RatingWindow(motion, end, take, motion, rest, rule)
+
+
+def rated_judder_metrics(t, accel, *, takeup_s: float | None = None, lockup_s: float | None = None,
+                         moving_at_start: bool = False, **options) -> JudderMetrics:
+    """:func:`judder_metrics` over the launch's rating window (:func:`rating_window`).
+
+    The filter sees the samples from ``pad_s`` before the window to its end, none after
+    (the lock-up shock stays out). ``options`` go to :func:`judder_metrics` (``band``,
+    ``mode_hz``, ``search_hz``, ``order``, ``pad_s``, ``edge_periods``). The result's
+    ``window_s`` is the rating window, ``measured_s`` the part measured and
+    ``window_rule`` the rule.
+
+    Raises
+    ------
+    ValueError
+        as :func:`judder_metrics` (e.g. a window shorter than 8 samples).
+    """
+    from dataclasses import replace
+
+    t = np.asarray(t, dtype=float)
+    a = np.asarray(accel, dtype=float)
+    window = rating_window(t, a, takeup_s=takeup_s, lockup_s=lockup_s, moving_at_start=moving_at_start)
+    keep = t <= window.end_s
+    metrics = judder_metrics(t[keep], a[keep], window=window.span_s, **options)
+    return replace(metrics, window_rule=window.rule)
 
 
 def _sample_rate(t: np.ndarray) -> float:
@@ -195,7 +393,9 @@ def dominant_frequency(accel, sample_rate_hz: float,
 
     Linear detrend, Hann window, zero padding to 8x the next power of two, parabolic
     interpolation of the log magnitude around the peak bin. NaN when the search range
-    holds no bin or the signal is flat.
+    holds no bin, the signal is flat, or the range holds no peak (its largest value lies
+    at an edge of the range with the spectrum rising beyond it; :func:`judder_metrics`
+    then centres the band on the range's geometric centre).
     """
     x = np.asarray(accel, dtype=float)
     if x.size < 4:
@@ -209,6 +409,12 @@ def dominant_frequency(accel, sample_rate_hz: float,
     if inside.size == 0 or not np.any(spectrum[inside] > 0):
         return math.nan
     k = int(inside[np.argmax(spectrum[inside])])
+    # the largest value at an edge of the range with the spectrum still rising beyond it is
+    # no peak in the range (e.g. a launch without judder: the spectrum falls from the launch's
+    # slow components through 5 Hz); the parabola's vertex would lie outside the range
+    if (k == inside[0] and k > 0 and spectrum[k - 1] > spectrum[k]) or (
+            k == inside[-1] and k < spectrum.size - 1 and spectrum[k + 1] > spectrum[k]):
+        return math.nan
     if 0 < k < spectrum.size - 1 and np.all(spectrum[k - 1:k + 2] > 0):
         a, b, c = np.log(spectrum[k - 1:k + 2])
         denominator = a - 2 * b + c

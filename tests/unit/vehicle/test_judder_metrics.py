@@ -171,3 +171,18 @@ def test_non_uniform_and_nonfinite_refused():
         judder_metrics(t, bad)
     with pytest.raises(ValueError, match="equal length"):
         judder_metrics(t, accel[:-1])
+
+
+def test_no_peak_in_the_search_range_centres_the_band_on_the_range():
+    # a smooth 0.1 s bump of the launch acceleration (e.g. the tyres spinning up and
+    # gripping again), no judder: its (Gaussian) spectrum falls through 5 Hz, so the 5-20 Hz
+    # search range's largest value is its edge, not a peak; parabolic interpolation there
+    # used to put the "peak" outside the range (1.7 Hz on a judder-free C180 launch)
+    t = np.arange(0.0, 3.0, 1.0 / FS)
+    accel = GRAVITY_16PC + 2.0 * np.exp(-(((t - 1.5) / 0.1) ** 2))
+    assert math.isnan(dominant_frequency(accel, FS, (5.0, 20.0)))
+    m = judder_metrics(t, accel)
+    assert m.band_source == "search centre"
+    assert m.band_hz == pytest.approx((10.0 / math.sqrt(2), 10.0 * math.sqrt(2)), rel=1e-12)
+    # a true peak at the range's edge stays a peak
+    assert dominant_frequency(np.sin(2 * np.pi * 5.0 * t), FS, (5.0, 20.0)) == pytest.approx(5.0, abs=0.01)
