@@ -93,12 +93,16 @@ def _print_table(result):
 
 
 def run_launch_mc_command(material_path, condition, law_text, launches, seed, scheduler, workers, chunk_size, out,
-                          as_json, temperature=None, *, fail_on_judder=False, command="") -> int:
+                          as_json, temperature=None, *, fail_on_judder=False, command="", vehicle_path=None,
+                          preset=None) -> int:
     """Run the launch Monte Carlo for the command line; returns the exit status (errors raise).
 
     0, or 1 with ``fail_on_judder`` when rated launches lie above the acceptable band
-    (Table 2 note 2.5).
+    (Table 2 note 2.5) or launches diverged or could not be rated (never counted as
+    acceptable). ``vehicle_path`` / ``preset``: the nominal vehicle and its launch
+    scenario, as ``judderlab launch`` resolves them (default: the c180 preset).
     """
+    from judderlab.launches.cli_impl import vehicle_input
     from judderlab.friction.materials import load_material, parse_law
     from judderlab.programme.montecarlo import vehicle_monte_carlo
     from judderlab.progress import progress_callback
@@ -132,18 +136,23 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
         if condition is not None or temperature is not None:
             raise ModelError("--condition and --temperature apply to a material file", field="--condition")
         law = parse_law(law_text)
+    vehicle, scenario, vehicle_provenance = vehicle_input(vehicle_path, preset)
+    if vehicle_path is not None:
+        inputs.append(Path(vehicle_path))
     if out is not None:
         from judderlab.cli import _check_out_dir
 
         out = Path(out)
-        _check_out_dir(out)
+        _check_out_dir(out, inputs)
     with progress_callback("launch chunks") as progress:
-        result = vehicle_monte_carlo(law, launches, seed=seed, chunk_size=chunk_size, scheduler=scheduler,
-                                     workers=workers, out=out, progress=progress)
+        result = vehicle_monte_carlo(law, launches, vehicle=vehicle, scenario=scenario, seed=seed,
+                                     chunk_size=chunk_size, scheduler=scheduler, workers=workers, out=out,
+                                     progress=progress)
     result.metadata["command"] = "judderlab launch-mc"
     result.metadata["command_line"] = command or "judderlab launch-mc"
-    result.metadata["inputs"] = [{"path": str(p), "sha256": sha256_of(p)}
-                                 for p in inputs]
+    result.metadata["inputs"] = [{"kind": "vehicle" if vehicle_path is not None and p == Path(vehicle_path)
+                                  else "material", "path": str(p), "sha256": sha256_of(p)} for p in inputs]
+    result.metadata["vehicle_input"] = {"name": vehicle.name, **vehicle_provenance}
     result.metadata["condition"] = condition
     result.metadata["warnings"] = notes
     summary = result.summary()
@@ -166,8 +175,12 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
     from judderlab.cli import _fail_status
 
     band = next(b for b in result.bands if b["note"] == 2.5)  # the top of the acceptable notes 1-2.5
-    return _fail_status(fail_on_judder, f"{band['above']} of {result.metadata['rated']} rated launches above the "
-                        f"acceptable band (Table 2 note 2.5, {band['max_ms2']:g} m/s^2)" if band["above"] else None)
+    m = result.metadata
+    parts = ([f"{band['above']} of {m['rated']} rated launches above the acceptable band (Table 2 note 2.5, "
+              f"{band['max_ms2']:g} m/s^2)"] * bool(band["above"])
+             + [f"{m['diverged']} of {m['launches']} launches diverged"] * bool(m["diverged"])
+             + [f"{m['unrated']} of {m['launches']} launches unrated"] * bool(m["unrated"]))
+    return _fail_status(fail_on_judder, "; ".join(parts) or None)
 
 
 def _launch_csv(result):
@@ -191,20 +204,36 @@ def _print_mc_table(result):
     from rich.table import Table
 
     m = result.metadata
-    if not m["rated"]:  # every share is undefined: say why instead of a table of nan
-        statuses = ", ".join(f"{n} {status}" for status, n in sorted(m.get("statuses", {}).items()))
-        print(f"{m['law']} on {m['vehicle']}: none of the {m['launches']} launches was rated "
+    n = m["launches"]
+    rows = {r["class"]: r for r in result.shares}
+    if not m["rated"]:  # every share above a band is undefined: say why instead of a table of nan
+        statuses = ", ".join(f"{k} {status}" for status, k in sorted(m.get("statuses", {}).items()))
+        print(f"{m['law']} on {m['vehicle']}: none of the {n} launches was rated "
               f"({statuses or 'no status'}); no share above the Table 2 bands "
               "(each launch's status: --json, or launches.csv with --out)")
+        print(f"launches: {n} = 0 rated + {m['diverged']} diverged ({100 * rows['diverged']['share']:.1f} %) + "
+              f"{m['unrated']} unrated ({100 * rows['unrated']['share']:.1f} %)")
         return
-    t = Table(title=escape(f"{m['law']} on {m['vehicle']}: {m['launches']} launches ({m['rated']} rated), "
-                           f"seed {m['seed']}, median {m['amplitude_median_ms2']:.2f} m/s^2"))
-    for col in ("Table 2 note", "above [m/s^2]", "launches above", "share", "95 % CI"):
+    t = Table(title=escape(f"{m['law']} on {m['vehicle']}: {n} launches ({m['rated']} rated, {m['diverged']} "
+                           f"diverged, {m['unrated']} unrated), seed {m['seed']}, median of the rated "
+                           f"{m['amplitude_median_ms2']:.2f} m/s^2"))
+    for col in ("Table 2 note", "band [m/s^2]", "launches", "share of all", "above max", "share above (rated)",
+                "95 % CI"):
         t.add_column(col, justify="right")
     for b in result.bands:
-        t.add_row(f"{b['note']:g}", f"{b['max_ms2']:g}", str(b["above"]), f"{100 * b['share_above']:.1f} %",
+        r = rows[f"note {b['note']:g}"]
+        t.add_row(f"{b['note']:g}", f"{r['min_ms2']:g}-{r['max_ms2']:g}", str(r["launches"]),
+                  f"{100 * r['share']:.1f} %", str(b["above"]), f"{100 * b['share_above']:.1f} %",
                   f"{100 * b['low95']:.1f}-{100 * b['high95']:.1f} %")
-    Console().print(t)
+    for name, why in (("diverged", "did not finish"), ("unrated", "finished, not measurable")):
+        t.add_row(escape(name), escape(why), str(rows[name]["launches"]), f"{100 * rows[name]['share']:.1f} %",
+                  "", "", "")
+    t.add_row("all", "", str(sum(r["launches"] for r in result.shares)), "100.0 %", "", "", "")
+    console = Console()
+    if not console.is_terminal:  # a file or pipe: no need to wrap at 80 columns
+        console = Console(width=140)
+    console.print(t)
     v = result.verdicts
     print(f"acceptable {100 * v['acceptable']:.1f} %, borderline {100 * v['borderline']:.1f} %, not acceptable "
-          f"{100 * v['not acceptable']:.1f} % (of rated launches); not rated: {m['not_rated']}")
+          f"{100 * v['not acceptable']:.1f} % of the {m['rated']} rated launches; diverged {m['diverged']}, "
+          f"unrated {m['unrated']} of {n} (share above a band counting them as above: share_above_upper, --json)")

@@ -88,6 +88,13 @@ def register(app: typer.Typer) -> None:
         law: Annotated[str | None, typer.Option(
             "--law", metavar="LAW", show_default=False,
             help='Nominal friction law, e.g. "linear(mu0=0.43, slope=-0.0015)" (v in m/s, slope in s/m).')] = None,
+        vehicle: Annotated[Path | None, typer.Option(
+            "--vehicle", metavar="VEHICLE.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Nominal vehicle file ([vehicle] table; its [launch] table, if any, gives the launch scenario; "
+                 "see docs/vehicle.md), recorded with its SHA-256 in run.json. Default: --preset c180.")] = None,
+        preset: Annotated[str | None, typer.Option(
+            "--preset", metavar="NAME", show_default=False,
+            help="Shipped vehicle preset instead of a file (as judderlab launch --preset). Default: c180.")] = None,
         launches: Annotated[int, typer.Option(
             "--launches", "-n", metavar="N", min=1, help="Number of launches.")] = 200,
         seed: Annotated[int, typer.Option("--seed", metavar="S", min=0, help="Seed of the scatter.")] = 0,
@@ -104,13 +111,15 @@ def register(app: typer.Typer) -> None:
         fail_on_judder: Annotated[bool, typer.Option(
             "--fail-on-judder",
             help="Exit with status 1 when a share of the rated launches is above the acceptable band "
-                 "(Table 2 note 2.5); outputs are still written.")] = False,
+                 "(Table 2 note 2.5) or launches diverged or were unrated; outputs are still written.")] = False,
     ) -> None:
-        """Monte Carlo of C180 launches: share of launches above each Table 2 band.
+        """Monte Carlo of vehicle launches (C180 by default): shares of the Table 2 bands.
 
         Scatters the friction law (mu0, gradient) and the vehicle (clamp load, driveline
         damping, mass) around their nominal values (stated distributions, seeded), simulates
-        each hill start and rates its judder by Table 2 (thesis §8-9).
+        each hill start and rates its judder by Table 2 (thesis §8-9). Every launch is
+        counted: the shares at each note plus the diverged (did not finish) and unrated
+        (not measurable) launches add up to all launches.
 
         \b
         Examples:
@@ -119,12 +128,13 @@ def register(app: typer.Typer) -> None:
           judderlab launch-mc src/judderlab/friction/data/gregori2010_F8.toml --temperature 100degC
           judderlab launch-mc --law "linear(mu0=0.43, slope=0.013)" -n 2000 --workers 2 --out mc-out
           judderlab launch-mc --law "linear(mu0=0.43, slope=-0.0015)" -n 20 --fail-on-judder
+          judderlab launch-mc --law "linear(mu0=0.43, slope=0.013)" --vehicle examples/vehicles/c180_launch.toml
         """
         from judderlab.cli import _command_line
         from judderlab.programme.cli_impl import run_launch_mc_command
 
         status = run_launch_mc_command(material, condition, law, launches, seed, scheduler, workers, chunk_size, out,
                                        as_json, temperature=temperature, fail_on_judder=fail_on_judder,
-                                       command=_command_line())
+                                       command=_command_line(), vehicle_path=vehicle, preset=preset)
         if status:
             raise typer.Exit(status)

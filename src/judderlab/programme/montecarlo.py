@@ -29,10 +29,18 @@ the same whatever the chunking or backend; the launches then run in chunks (task
 same bits on every backend; another chunking agrees to ~1e-14 relative (the launch batch
 kernel's arithmetic depends on the batch composition in the last bits).
 
-A launch whose simulation does not finish (status not ``ok``, e.g. a diverging stick-slip)
-or that cannot be measured is *not rated*: it is counted and reported, and the shares
-are given over the rated launches and, as an upper bound, with the unrated ones counted
-as above every band.
+Every launch is counted, none is dropped. A launch whose simulation does not finish
+(status not ``ok``: ``diverged``, e.g. an engine run away or a diverging stick-slip, or
+another stop of the engine) is **diverged**; one that finished but could not be measured
+(the car never moved, or its rating window is too short) is **unrated**. The result's
+``shares`` partition the ``n`` launches: one row per Table 2 note (the launches rated at
+that note) plus ``diverged`` and ``unrated``; their counts add up to ``n`` exactly and
+their shares (count / n) to 1. The shares above each band (``bands``) are given over the
+rated launches (with a 95 % Wilson interval) and, as an upper bound, with the diverged
+and unrated ones counted as above every band (``share_above_upper``). Each launch is
+rated in the rating window of every launch rating
+(:func:`judderlab.vehicle.judder_metrics.rating_window`), stated per launch as
+``rating_window_start_s`` / ``rating_window_end_s`` with its ``window_rule``.
 """
 
 from __future__ import annotations
@@ -74,18 +82,28 @@ class MonteCarloResult:
     Attributes
     ----------
     launches : dict of ndarray
-        per launch: ``amplitude_ms2`` (peak-to-peak in the judder band, NaN if not rated),
-        ``note`` (Table 2), ``rated`` (bool), ``status`` (engine status), ``d_mu0``,
-        ``d_gradient`` and one ``factor_<parameter>`` per scattered vehicle parameter.
+        per launch: ``amplitude_ms2`` (peak-to-peak in the judder band, NaN if not rated)
+        [m/s^2], ``note`` (Table 2), ``rated``, ``diverged``, ``unrated`` (bool),
+        ``status`` (engine status), ``rating_window_start_s``, ``rating_window_end_s``
+        (the rating window, NaN if none) [s], ``window_rule``,
+        ``d_mu0``, ``d_gradient`` [-, s/m] and one ``factor_<parameter>`` per scattered
+        vehicle parameter [-].
+    shares : list of dict
+        the partition of all launches: one row per Table 2 note (``class`` ``note 1`` ...
+        ``note 4.5``, with ``note``, ``min_ms2``, ``max_ms2``) and the rows ``diverged``
+        and ``unrated``; each with ``launches`` (count) and ``share`` (count / n). The
+        counts add up to n exactly.
     bands : list of dict
         per Table 2 band: ``note``, ``max_ms2``, ``above`` (launches above the band's
         maximum), ``share_above`` over the rated launches with ``low95``/``high95``,
-        ``share_above_upper`` (unrated launches counted as above).
+        ``share_above_upper`` (diverged and unrated launches counted as above).
     notes : dict
         share of rated launches at each note.
     verdicts : dict
         share of rated launches acceptable / borderline / not acceptable.
     metadata : dict
+        with ``launches`` (n), ``rated``, ``diverged``, ``unrated`` (counts adding up to
+        n), ``not_rated`` (diverged + unrated), ``statuses``, ``window_rule``.
     """
 
     launches: dict
@@ -93,12 +111,13 @@ class MonteCarloResult:
     notes: dict
     verdicts: dict
     metadata: dict = field(default_factory=dict)
+    shares: list = field(default_factory=list)
 
     def summary(self) -> dict:
         from judderlab.programme.result import _json_ready
 
-        return _json_ready({"metadata": self.metadata, "bands": self.bands, "notes": self.notes,
-                            "verdicts": self.verdicts})
+        return _json_ready({"metadata": self.metadata, "shares": self.shares, "bands": self.bands,
+                            "notes": self.notes, "verdicts": self.verdicts})
 
 
 @dataclass(frozen=True)
@@ -116,7 +135,7 @@ class _LaunchChunk:
         from judderlab import __version__
         from judderlab.scaleout import payload_key
 
-        return payload_key("launch-chunk-1", __version__, repr(self.law), repr(self.vehicle), repr(self.scenario),
+        return payload_key("launch-chunk-2", __version__, repr(self.law), repr(self.vehicle), repr(self.scenario),
                            self.dt, self.d_mu0, self.d_gradient, self.names, self.factors)
 
 
@@ -135,7 +154,27 @@ def compute_launch_chunk(payload: _LaunchChunk) -> dict:
     results = simulate_launches(base, cases, payload.scenario, dt=payload.dt)
     amp = np.array([np.nan if (r.status != "ok" or r.rating is None) else float(r.rating.amplitude_ms2)
                     for r in results])
-    return {"amplitude_ms2": amp, "status": np.array([r.status for r in results], dtype="U32")}
+    window = np.array([(np.nan, np.nan) if r.judder is None else r.judder.window_s for r in results],
+                      dtype=float).reshape(len(results), 2)
+    return {"amplitude_ms2": amp, "status": np.array([r.status for r in results], dtype="U32"),
+            "rating_window_start_s": window[:, 0], "rating_window_end_s": window[:, 1],
+            "window_rule": np.array(["" if r.judder is None else r.judder.window_rule for r in results])}
+
+
+def _partition_rows(note, diverged, unrated) -> list:
+    """The launches partitioned: one row per Table 2 note, then diverged and unrated."""
+    from judderlab.vehicle.rating import TABLE2_MAX, TABLE2_MIN, TABLE2_NOTES
+
+    n = note.size
+    rows = [{"class": f"note {x:g}", "note": x, "min_ms2": lo, "max_ms2": hi, "launches": int(np.sum(note == x))}
+            for x, lo, hi in zip(TABLE2_NOTES, TABLE2_MIN, TABLE2_MAX)]
+    rows += [{"class": "diverged", "launches": int(diverged.sum())}, {"class": "unrated", "launches": int(unrated.sum())}]
+    total = sum(r["launches"] for r in rows)
+    if total != n:  # a rated launch without a Table 2 note would be lost here: never
+        raise AssertionError(f"the launch classes hold {total} launches, not {n}")
+    for r in rows:
+        r["share"] = r["launches"] / n if n else math.nan
+    return rows
 
 
 def _share_rows(amplitude, rated):
@@ -187,6 +226,7 @@ def vehicle_monte_carlo(law, launches: int, *, vehicle=None, scenario=None, scat
     from judderlab.scaleout import ChunkStore, chunk_bounds, run_tasks
     from judderlab.vehicle.launch import LaunchScenario
     from judderlab.vehicle.preset import c180
+    from judderlab.vehicle.judder_metrics import RATING_WINDOW_RULE
     from judderlab.vehicle.rating import TABLE2_NOTES, judder_note, verdict_of_note
 
     t0 = time.perf_counter()
@@ -217,13 +257,19 @@ def vehicle_monte_carlo(law, launches: int, *, vehicle=None, scenario=None, scat
     amp = np.concatenate([r["amplitude_ms2"] for r in results])
     status = np.concatenate([r["status"] for r in results])
     rated = np.isfinite(amp)
+    diverged = status != "ok"
+    unrated = ~rated & ~diverged
     note = judder_note(amp)
     notes = {f"{n:g}": float(np.mean(note[rated] == n)) if rated.any() else math.nan for n in TABLE2_NOTES}
     verdict = np.array([verdict_of_note(x) if np.isfinite(x) else "" for x in note])
     verdicts = {v: float(np.mean(verdict[rated] == v)) if rated.any() else math.nan
                 for v in ("acceptable", "borderline", "not acceptable")}
-    data = {"amplitude_ms2": amp, "note": note, "rated": rated, "status": status, "d_mu0": d_mu0,
-            "d_gradient": d_gradient}
+    data = {"amplitude_ms2": amp, "note": note, "rated": rated, "diverged": diverged, "unrated": unrated,
+            "status": status,
+            "rating_window_start_s": np.concatenate([r["rating_window_start_s"] for r in results]),
+            "rating_window_end_s": np.concatenate([r["rating_window_end_s"] for r in results]),
+            "window_rule": np.concatenate([r["window_rule"] for r in results]),
+            "d_mu0": d_mu0, "d_gradient": d_gradient}
     for j, name in enumerate(names):
         data[f"factor_{name}"] = factors[:, j]
     from judderlab import __version__
@@ -232,11 +278,12 @@ def vehicle_monte_carlo(law, launches: int, *, vehicle=None, scenario=None, scat
     meta = dict(judderlab=__version__, law=describe_law(law), vehicle=vehicle.name, launches=launches, seed=seed,
                 scatter=dict(mu0_std=scatter.mu0, gradient_std_s_m=scatter.gradient,
                              lognormal_sigma=dict(scatter.relative)),
-                rated=int(rated.sum()), not_rated=int((~rated).sum()),
+                rated=int(rated.sum()), diverged=int(diverged.sum()), unrated=int(unrated.sum()),
+                not_rated=int((~rated).sum()), window_rule=RATING_WINDOW_RULE,
                 statuses={str(s): int(c) for s, c in zip(*np.unique(status, return_counts=True))},
                 amplitude_median_ms2=float(np.median(amp[rated])) if rated.any() else math.nan,
                 amplitude_p95_ms2=float(np.percentile(amp[rated], 95)) if rated.any() else math.nan,
                 chunks=len(payloads), chunks_computed=info["computed"], chunks_reused=info["reused"],
                 backend=info["backend"], seconds_total=time.perf_counter() - t0)
     return MonteCarloResult(launches=data, bands=_share_rows(amp, rated), notes=notes, verdicts=verdicts,
-                            metadata=meta)
+                            metadata=meta, shares=_partition_rows(np.where(rated, note, np.nan), diverged, unrated))

@@ -105,3 +105,81 @@ def test_cli_launch_mc_at_a_temperature_of_the_friction_map(capsys):
     assert data["metadata"]["law"] == "linear(mu0=0.43, gradient=-0.0015)"
     assert data["metadata"]["condition"] == "60C..150C at 105degC"
     assert main(["launch-mc", str(f8), "-n", "1"]) == 2  # neither --condition nor --temperature
+
+
+def test_shares_account_for_every_launch():
+    # a nominal law between a judder-free one and one that runs the constant-torque engine
+    # away, with a wide gradient scatter (sigma 0.01 s/m): some launches are rated, some
+    # diverge; none may be left out of the shares
+    law = LinearFriction(0.43, -0.004)
+    r = vehicle_monte_carlo(law, 12, scatter=LaunchScatter(gradient=0.01), seed=3, chunk_size=6)
+    m, n = r.metadata, 12
+    diverged = int(np.sum(r.launches["status"] != "ok"))
+    rated = int(np.sum(r.launches["rated"]))
+    assert diverged > 0 and rated > 0, m["statuses"]  # the case the shares must hold together
+    rows = {row["class"]: row for row in r.shares}
+    assert rows["diverged"]["launches"] == m["diverged"] == diverged
+    assert rows["unrated"]["launches"] == m["unrated"] == n - rated - diverged
+    assert m["rated"] + m["diverged"] + m["unrated"] == m["launches"] == n
+    assert sum(row["launches"] for row in r.shares) == n  # counts: exactly n
+    assert sum(row["share"] for row in r.shares) == pytest.approx(1.0, abs=1e-12)  # n floats of k/n
+    for row in r.shares[:-2]:  # each note's launches are the rated launches at that note
+        assert row["launches"] == int(np.sum(r.launches["rated"] & (r.launches["note"] == row["note"])))
+    for band in r.bands:  # the upper bound counts every launch not rated as above
+        assert band["share_above_upper"] == pytest.approx((band["above"] + n - rated) / n, abs=1e-15)
+    assert all(np.isnan(r.launches["rating_window_start_s"][r.launches["status"] != "ok"]))
+    assert m["window_rule"].startswith("from the car's motion start")
+
+
+def test_partition_counts_unrated_launches_apart():
+    from judderlab.programme.montecarlo import _partition_rows
+
+    note = np.array([1.0, 4.5, np.nan, np.nan, 2.5])
+    diverged = np.array([False, False, True, False, False])
+    unrated = np.array([False, False, False, True, False])
+    rows = {row["class"]: row["launches"] for row in _partition_rows(note, diverged, unrated)}
+    assert rows == {"note 1": 1, "note 1.5": 0, "note 2": 0, "note 2.5": 1, "note 3": 0, "note 3.5": 0,
+                    "note 4": 0, "note 4.5": 1, "diverged": 1, "unrated": 1}
+
+
+def test_cli_launch_mc_prints_and_writes_every_share(tmp_path, capsys):
+    import json
+
+    from judderlab.cli import main
+
+    # mu' = -0.013 s/m (F8 at 60 degC) runs the constant-torque engine away in every launch
+    argv = ["launch-mc", "--law", "linear(mu0=0.43, slope=-0.013)", "-n", "3", "--chunk-size", "3"]
+    assert main(argv + ["--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    shares = {row["class"]: row for row in data["shares"]}
+    assert shares["diverged"]["launches"] == data["metadata"]["diverged"] == 3
+    assert shares["diverged"]["share"] == 1.0
+    assert sum(row["launches"] for row in data["shares"]) == data["metadata"]["launches"] == 3
+    assert main(argv) == 0
+    assert "launches: 3 = 0 rated + 3 diverged (100.0 %) + 0 unrated (0.0 %)" in capsys.readouterr().out
+    # --fail-on-judder: a diverged launch is never counted as acceptable
+    assert main(argv + ["--fail-on-judder"]) == 1
+    assert "3 of 3 launches diverged" in capsys.readouterr().err
+
+
+def test_cli_launch_mc_with_a_vehicle_file(tmp_path, capsys):
+    import json
+    from pathlib import Path
+
+    import judderlab
+    from judderlab.cli import main
+    from judderlab.provenance import sha256_of
+
+    example = Path(judderlab.__file__).parents[2] / "examples" / "vehicles" / "c180_launch.toml"
+    argv = ["launch-mc", "--law", "linear(mu0=0.43, slope=0.013)", "-n", "2", "--json"]
+    assert main(argv + ["--vehicle", str(example), "--out", str(tmp_path / "mc")]) == 0
+    data = json.loads(capsys.readouterr().out)
+    from judderlab.vehicle.preset import load_vehicle
+
+    assert data["metadata"]["vehicle"] == load_vehicle(example).name
+    assert data["metadata"]["vehicle_input"]["path"] == str(example)
+    assert {"kind": "vehicle", "path": str(example), "sha256": sha256_of(example)} in data["metadata"]["inputs"]
+    run = json.loads((tmp_path / "mc" / "run.json").read_text())
+    assert run["vehicle_input"]["sha256"] == sha256_of(example)
+    assert main(argv + ["--preset", "c180"]) == 0
+    assert json.loads(capsys.readouterr().out)["metadata"]["vehicle_input"]["preset"] == "c180"
