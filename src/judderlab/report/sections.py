@@ -433,15 +433,31 @@ def programme(data: ReportData) -> Section:
                          "n/m" if share is None else f"{100 * share:.1f} % [{100 * (st.get('share_judder_prone_low95') or 0):.1f}, "
                                                      f"{100 * (st.get('share_judder_prone_high95') or 0):.1f}]",
                          fmt(st.get("R_median_Nms")), f"[{fmt(st.get('R_p05_Nms'))}, {fmt(st.get('R_p95_Nms'))}]",
-                         fmt(st.get("plate_median_degC"), 0)])
-            classes.append("bad" if st.get("judder_prone") else "ok")
+                         fmt(st.get("plate_median_degC"), 0), st.get("conditions") or "", _substituted(st)])
+            classes.append("bad" if st.get("judder_prone") else "warn" if st.get("clamped") else "ok")
         parts.append(table(["stage", "speed [rpm]", "target [°C]", "engagements", "judder-prone",
                             "share judder-prone [95 % CI]", "R median [N*m*s/rad]", "R 5-95 %",
-                            "plate median [°C]"], rows, row_classes=classes, numeric=(1, 2, 3, 4, 6, 8),
-                           classes=[None] * 5 + ["verdict", None, None, None]))
+                            "plate median [°C]", "laws used (engagements)", "substituted law"], rows,
+                           row_classes=classes, numeric=(1, 2, 3, 4, 6, 8),
+                           classes=[None] * 5 + ["verdict", None, None, None, None, None]))
+        warnings = [w for w in run.get("warnings") or () if w]
+        if warnings:
+            parts.append('<p class="small">Warnings of the run: ' + esc("; ".join(map(str, warnings))) + "</p>")
         parts.append(image(programme_png(prog["stages"]), "R per programme stage"))
     return Section.present("programme", title, "".join(parts),
-                           "Judder-prone: R >= 0.10 N*m*s/rad; intervals: Wilson 95 % of the share.")
+                           "Judder-prone: R >= 0.10 N*m*s/rad; intervals: Wilson 95 % of the share. Amber: a "
+                           "stage that ran (partly) on a substituted law - the nearest condition's, because the "
+                           "material file gives no law at that temperature; its result says nothing about the "
+                           "stage's own condition.")
+
+
+def _substituted(stage: dict) -> str:
+    """'N of M engagements: nearest condition's law' for a stage run outside its material's conditions."""
+    n = stage.get("clamped") or 0
+    if not n:
+        return ""
+    return (f"{n} of {stage.get('engagements')} engagements outside the material's conditions: the nearest "
+            "condition's law was used")
 
 
 def provenance(data: ReportData) -> Section:

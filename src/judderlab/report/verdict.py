@@ -59,6 +59,7 @@ References
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from typing import Literal
 
@@ -471,7 +472,7 @@ def disagreement_reasons(bench: BenchEvidence | None, launch: LaunchEvidence | N
 
 def condition_verdict(material: str, condition: str, *, bench: BenchEvidence | None = None,
                       launch: LaunchEvidence | None = None, stability: StabilityEvidence | None = None,
-                      omitted: str | None = None) -> ConditionVerdict:
+                      omitted: str | None = None, notes=()) -> ConditionVerdict:
     """The verdict of one condition (module docstring) with the reasons in words.
 
     Parameters
@@ -481,10 +482,13 @@ def condition_verdict(material: str, condition: str, *, bench: BenchEvidence | N
     omitted : str, optional
         why the source gives no numbers for this condition (the material file's
         ``[omitted]`` table): the condition is "not predictable".
+    notes : sequence of str
+        further sentences appended to the reasons (e.g. programme stages that ran on a
+        substituted law); they do not change the verdict.
     """
     if omitted is not None and bench is None and launch is None and stability is None:
         return ConditionVerdict(material, condition, "not predictable",
-                                reasons=(f"No numbers in the source: {omitted}.",))
+                                reasons=(f"No numbers in the source: {omitted}.", *notes))
     levels = (bench_level(bench), launch_level(launch), stability_level(stability))
     verdict = combine_levels(levels)
     reasons = disagreement_reasons(bench, launch, stability)
@@ -503,6 +507,7 @@ def condition_verdict(material: str, condition: str, *, bench: BenchEvidence | N
                        "(thesis §6.11).")
     if verdict == "marginal" and launch_level(launch) == "marginal":
         reasons.append("The launch is borderline (Table 2 note 3).")
+    reasons.extend(notes)
     return ConditionVerdict(material, condition, verdict, bench, launch, stability, tuple(reasons))
 
 
@@ -561,7 +566,9 @@ def verdicts_from_data(data) -> list[MaterialVerdict]:
 
     Reads ``data.bench_cases`` (worst speed per condition), the simulated launches in
     ``data.vehicle`` whose records name their material and condition (the worst launch
-    when several), the ``c180`` part of ``data.stability`` and ``data.omitted``.
+    when several), the ``c180`` part of ``data.stability``, ``data.omitted``, and the
+    programme stages that ran on a substituted law (``clamped`` engagements; stage
+    ``<condition>-<speed>rpm``), which are named in the reasons of their condition.
     Materials in page order: as first seen in the bench records, then the others.
     """
     from judderlab.report.plots import condition_sort_key
@@ -595,6 +602,15 @@ def verdicts_from_data(data) -> list[MaterialVerdict]:
         key = (str(material), str(condition))
         seen(key)
         omitted.setdefault(key, str(reason))
+    substituted = {}
+    for prog in data.programme:
+        material = (prog.get("run") or {}).get("material")
+        for st in prog.get("stages") or ():
+            if not material or not st.get("clamped"):
+                continue
+            key = (str(material), re.sub(r"-\d+(?:\.\d+)?rpm$", "", str(st.get("stage"))))
+            seen(key)
+            substituted.setdefault(key, []).append(f"{st.get('stage')} ({st.get('conditions') or 'another law'})")
     order = condition_sort_key([k[1] for k in keys])
     materials = list(dict.fromkeys(k[0] for k in keys))
     out = []
@@ -608,6 +624,12 @@ def verdicts_from_data(data) -> list[MaterialVerdict]:
                 lv = LaunchEvidence.from_record(rec, vehicle_name, modes)
             s = (StabilityEvidence.from_record(stab[key], str(stab[key].get("vehicle") or "C180 preset"))
                  if key in stab else None)
-            rows.append(condition_verdict(m, key[1], bench=b, launch=lv, stability=s, omitted=omitted.get(key)))
+            notes = ()
+            if key in substituted:
+                notes = (f"The programme's stages {', '.join(substituted[key])} ran on the nearest condition's law "
+                         f"(no law at this temperature in the material file): their result says nothing about "
+                         f"{key[1]}.",)
+            rows.append(condition_verdict(m, key[1], bench=b, launch=lv, stability=s, omitted=omitted.get(key),
+                                          notes=notes))
         out.append(material_verdict(m, rows))
     return out

@@ -219,3 +219,17 @@ def test_launch_dir_records_name_their_material_and_condition(tmp_path):
     c = m.conditions[0]
     assert (m.material, c.condition, c.verdict) == ("F8", "60C", "marginal")
     assert c.launch.vehicle == "c180"
+
+
+def test_programme_stage_on_a_substituted_law_is_flagged_in_the_table(tmp_path):
+    d = tmp_path / "prog"
+    d.mkdir()
+    sub = {**_stage("250C-500rpm", 0, n=40), "clamped": 40, "conditions": "150C x40"}
+    (d / "stages.json").write_text(json.dumps([{**_stage("60C-500rpm", 0), "conditions": "60C x100"}, sub]))
+    (d / "run.json").write_text(json.dumps({"judderlab": "x", "command": "judderlab programme", "material": "F6",
+                                            "warnings": ["F6: 40 engagement(s) <outside> the range"]}))
+    s = programme(gather([d], ReportOptions(bench=False)))
+    assert s.body.count('<tr class="warn">') == 1 and s.body.count('<tr class="ok">') == 1
+    assert "40 of 40 engagements outside the material&#x27;s conditions: the nearest condition&#x27;s law" in s.body
+    assert "150C x40" in s.body
+    assert "Warnings of the run: F6: 40 engagement(s) &lt;outside&gt; the range" in s.body

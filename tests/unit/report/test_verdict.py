@@ -359,3 +359,21 @@ def test_a_failed_launch_is_the_worst_launch():
         {"material": "M", "condition": "c", "status": "diverged", "accel_p2p_ms2": None, "verdict": None}]}])
     (m,) = verdicts_from_data(data)
     assert m.conditions[0].launch.status == "diverged" and m.verdict == "judder-prone"
+
+
+def test_programme_stages_on_a_substituted_law_are_named_for_their_condition():
+    stage = {"stage": "250C-500rpm", "engagements": 40, "judder_prone": 0, "clamped": 40, "conditions": "150C x40"}
+    data = ReportData(omitted=[("F6", "250C", "§6.1: no coefficients")],
+                      programme=[{"directory": "p", "run": {"material": "F6"},
+                                  "stages": [stage, {**stage, "stage": "250C-800rpm"},
+                                             {**stage, "stage": "60C-500rpm", "clamped": 0}]}])
+    (m,) = verdicts_from_data(data)
+    (c,) = m.conditions
+    assert (c.condition, c.verdict) == ("250C", "not predictable")
+    assert c.reasons[0] == "No numbers in the source: §6.1: no coefficients."
+    assert c.reasons[1].startswith("The programme's stages 250C-500rpm (150C x40), 250C-800rpm (150C x40) ran on "
+                                   "the nearest condition's law")
+    assert c.reasons[1].endswith("their result says nothing about 250C.")
+    # notes never change a verdict
+    v = condition_verdict("M", "c", bench=_bench(0.02), notes=("a note.",))
+    assert (v.verdict, v.reasons) == ("passes", ("Only the bench judged it.", "a note."))
