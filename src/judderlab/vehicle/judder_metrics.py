@@ -69,8 +69,11 @@ lock-up). Why these ends:
   car held, and the car's acceleration then steps from 0 to the launch acceleration
   (1.5-3 m/s^2 in the C180 on 16 %) within a few ms; a band-pass rings on that step
   (a non-oscillating jerk) and 2 band-centre periods of edge trim do not let it decay
-  when the step lies inside the window. Measured on the C180 with mu = 0.43 + 0.013 v:
-  0.14 m/s^2 from motion start, 0.23 from take-up; F6 at 150 degC: 0.66 against 1.07;
+  when the step lies inside the window. Measured on the c180 preset before its tyre-road
+  contact, one launch simulated and recorded (``vehicle-synth``, seed 0, rated with the
+  mode's band): mu = 0.43 + 0.005 v (F6 at 150 degC) read 0.665 m/s^2 (note 1.5) in the
+  model and 1.073 (note 2.5) from take-up in the recording, 0.664 in this window;
+  mu = 0.43 + 0.013 v: 0.222 against 0.711, 0.217 in this window;
 * not from the model's road-breakaway event: a recording has no such event, and its
   gearbox speed cannot show it (the gearbox turns while the shafts wind up, before the
   car moves); the acceleration shows it in both, and 0.3 m/s^2 is 10 standard deviations
