@@ -381,22 +381,30 @@ def stability(data: ReportData) -> Section:
         from judderlab.report.plots import condition_sort_key
 
         key = condition_sort_key([r["condition"] for r in data.stability])
+        from judderlab.report.verdict import StabilityEvidence
+
         rows, classes = [], []
         for r in sorted(data.stability, key=lambda r: (r["material"], key(r["condition"]))):
             b, v = r.get("bench") or {}, r.get("c180") or {}
+            c_eq = StabilityEvidence.from_record(v, "c180").equivalent_disc_damping_Nms
             rows.append([r["material"], r["condition"], fmt(v.get("operating_slope_s_per_m"), 5, signed=True),
                          fmt(b.get("margin_Nms"), signed=True), fmt(v.get("critical_slope_s_per_m"), 6, signed=True),
-                         fmt(v.get("margin_Nms"), signed=True),
+                         fmt(c_eq), fmt(v.get("margin_Nms"), signed=True),
                          "stable" if v.get("stable") else "judders" if v.get("stable") is False else "n/m",
                          v.get("message") or b.get("message") or ""])
             classes.append("ok" if v.get("stable") else "bad" if v.get("stable") is False else "na")
-        parts.append(table(["material", "condition", "μ' at v_op, C180 [s/m]",
-                            "stability margin, bench at C_maq 0.033 [N*m*s/rad]", "μ'_crit, C180 [s/m]",
-                            "stability margin, C180 [N*m*s/rad]", "C180 driveline", "note"], rows, row_classes=classes, numeric=(2, 3, 4, 5),
-                           classes=[None] * 6 + ["verdict", None]))
+        header = ["material", "condition", "μ' at v_op, C180 [s/m]",
+                  "stability margin, bench at C_maq 0.033 [N*m*s/rad]", "μ'_crit, C180 [s/m]",
+                  "c_eq, C180 [N*m*s/rad]", "stability margin, C180 [N*m*s/rad]", "C180 driveline", "note"]
+        cell_classes = [None] * 7 + ["verdict", None]
+        if not any(row[-1] for row in rows):  # a column empty in every row says nothing
+            header, cell_classes, rows = header[:-1], cell_classes[:-1], [row[:-1] for row in rows]
+        parts.append(table(header, rows, row_classes=classes, numeric=(2, 3, 4, 5, 6), classes=cell_classes))
         parts.append('<p class="small">Linear analysis about the slipping state (judderlab.analysis.'
                      "critical_slope): the slipping clutch acts as the damper i F_n r_m² μ'(v_op); stability margin = "
-                     "i F_n r_m² (μ' − μ'_crit), &gt; 0 stable, &lt; 0 judders (Maucher's simplified model). "
+                     "i F_n r_m² (μ' − μ'_crit) = c_eq − d_clutch, &gt; 0 stable, &lt; 0 judders (Maucher's "
+                     "simplified model); c_eq = −i F_n r_m² μ'_crit, the equivalent disc damping of the judder mode "
+                     "(on the bench it is C_maq). "
                      "C180: the Mercedes-Benz C180 launch preset (thesis ch. 7, assumed values as documented in "
                      "judderlab.vehicle).</p>")
     for m in data.maps:

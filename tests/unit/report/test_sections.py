@@ -133,3 +133,9 @@ def test_summary_and_stability_name_two_different_quantities():
     body = stability(data).body
     assert "stability margin, bench at C_maq 0.033 [N*m*s/rad]" in body
     assert "stability margin, C180 [N*m*s/rad]" in body and "headroom" not in body
+    assert "<th>note</th>" not in body  # empty in every row: left out
+    data.stability[0]["c180"].update(critical_slope_s_per_m=-0.0027, damping_factor_Nms_per_s_per_m=20.0,
+                                     message="linearised <at> 0.5 s")
+    body = stability(data).body
+    assert "<th>c_eq, C180 [N*m*s/rad]</th>" in body and ">0.0540<" in body  # 20 * 0.0027
+    assert "<th>note</th>" in body and "linearised &lt;at&gt; 0.5 s" in body
