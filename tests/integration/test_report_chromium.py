@@ -10,6 +10,9 @@ with apt-get when it is missing (as root, with a timeout) and otherwise skips wi
 reason. The detector itself is checked on a page that does make a request and log an
 error, so a silent browser cannot pass the test.
 
+The verdict section is measured at 1400 px (DevTools ``Runtime.evaluate``): its tables stay
+inside the page and no verdict cell wraps.
+
 The full input set is one synthesised dynamometer record of F8 (4 engagements per
 condition), its identification, a saved bench run of F8 with traces, the C180 vehicle
 file (launched by the report), a rated synthetic launch campaign (3 launches), a bench
@@ -158,6 +161,45 @@ def load_page(chromium: str, path: Path, timeout: float = 90.0):
     return urls, messages, base64.b64decode(shot["data"])
 
 
+def measure_page(chromium: str, path: Path, expression: str, width: int = 1400, timeout: float = 90.0):
+    """Open file://path at ``width`` CSS px and return the value of a DevTools ``Runtime.evaluate``.
+
+    The expression runs in the DevTools session, not in the page (which has no script).
+    """
+    with tempfile.TemporaryDirectory() as user_dir:
+        pipe = _Pipe(chromium, user_dir)
+        try:
+            deadline = time.monotonic() + timeout
+            target = pipe.call("Target.createTarget", {"url": "about:blank"}, deadline=deadline)["targetId"]
+            session = pipe.call("Target.attachToTarget", {"targetId": target, "flatten": True},
+                                deadline=deadline)["sessionId"]
+            pipe.call("Page.enable", session=session, deadline=deadline)
+            pipe.call("Emulation.setDeviceMetricsOverride", {"width": width, "height": 1200, "deviceScaleFactor": 1,
+                                                             "mobile": False}, session=session, deadline=deadline)
+            pipe.call("Page.navigate", {"url": path.resolve().as_uri()}, session=session, deadline=deadline)
+            pipe.wait(lambda m: m.get("method") == "Page.loadEventFired", deadline)
+            result = pipe.call("Runtime.evaluate", {"expression": expression, "returnByValue": True},
+                               session=session, deadline=deadline)
+        finally:
+            pipe.close()
+    if "exceptionDetails" in result:
+        raise RuntimeError(f"expression failed: {result['exceptionDetails']}")
+    return result["result"].get("value")
+
+
+# the verdict section at 1400 px: how far its tables reach beyond <main>, how much the page
+# scrolls sideways, and how many verdict cells break over more than one line
+VERDICT_LAYOUT = """JSON.stringify((() => {
+  const main = document.querySelector('main').getBoundingClientRect().right;
+  const tables = Array.from(document.querySelectorAll('#verdict table'));
+  const wrapped = Array.from(document.querySelectorAll('#verdict td.verdict')).filter(td => {
+    const r = document.createRange(); r.selectNodeContents(td); return r.getClientRects().length > 1; });
+  return {tables: tables.length, beyond: Math.max(...tables.map(t => t.getBoundingClientRect().right)) - main,
+          sideways: document.documentElement.scrollWidth - document.documentElement.clientWidth,
+          verdict_cells: document.querySelectorAll('#verdict td.verdict').length, wrapped: wrapped.length};
+})())"""
+
+
 def _remote(urls, page):
     # the page itself (file:) and inline images (data:) are not network requests
     return [u for u in urls if not (u.startswith("data:") or u == page.resolve().as_uri())]
@@ -235,6 +277,16 @@ def test_full_report_in_chromium(chromium, report_inputs, tmp_path, capsys):
     assert messages == []
     # a blank page has no ink; the report's header bar, tables and plots cover well over 5 %
     assert _ink_fraction(shot) > 0.05
+
+
+def test_verdict_fits_the_page_at_1400_px(chromium, report_inputs, tmp_path, capsys):
+    path = _report(report_inputs["full"], tmp_path / "full")
+    capsys.readouterr()
+    layout = json.loads(measure_page(chromium, path, VERDICT_LAYOUT, width=1400))
+    assert layout["tables"] == 2 and layout["verdict_cells"] > 2, layout
+    # 1 CSS px: sub-pixel rounding of the table borders
+    assert layout["beyond"] <= 1 and layout["sideways"] <= 0, layout
+    assert layout["wrapped"] == 0, layout
 
 
 def test_partial_report_says_what_it_was_not_given(chromium, report_inputs, tmp_path, capsys):
