@@ -27,7 +27,9 @@ Vocabulary (one name per quantity):
 
 The bench threshold 0.10 N*m*s/rad stands for a driveline whose judder mode has
 0.05-0.10 N*m*s/rad of damping (thesis §5.2 after Albers & Herbst, §4.5). A vehicle whose
-c_eq is below that judders at a smaller negative gradient than the bench tolerates: a
+c_eq is below the bench threshold judders at a smaller negative gradient than the bench
+tolerates (unless its clamp load makes i F_n r_m^2 much smaller than the bench's; the
+reasons compare mu'_crit with the bench's -0.10 / (i F_n r_m^2) when both are known): a
 law can pass the bench and judder in that vehicle. :func:`disagreement_reasons` says so
 in words, with the numbers, wherever the sources disagree.
 
@@ -63,6 +65,8 @@ import re
 from dataclasses import dataclass
 from typing import Literal
 
+from judderlab.bench.r_factor import R_THRESHOLD, VEHICLE_DAMPING_RANGE
+
 __all__ = [
     "BENCH_THRESHOLD_NMS",
     "DRIVELINE_DAMPING_NMS",
@@ -81,12 +85,13 @@ __all__ = [
     "verdicts_from_data",
 ]
 
-BENCH_THRESHOLD_NMS = 0.10
-"""R threshold of the judder bench, thesis §5.2. [N*m*s/rad]"""
+BENCH_THRESHOLD_NMS = R_THRESHOLD
+"""R threshold of the judder bench, thesis §5.2 (:data:`judderlab.bench.r_factor.R_THRESHOLD`). [N*m*s/rad]"""
 
-DRIVELINE_DAMPING_NMS = (0.05, 0.10)
+DRIVELINE_DAMPING_NMS = VEHICLE_DAMPING_RANGE
 """Damping range of current vehicle drivelines the bench threshold stands for (thesis
-§5.2 after Albers & Herbst, §4.5); its lower end is the bench's "marginal" limit. [N*m*s/rad]"""
+§5.2 after Albers & Herbst, §4.5); its lower end is the bench's "marginal" limit
+(:data:`judderlab.bench.r_factor.VEHICLE_DAMPING_RANGE`). [N*m*s/rad]"""
 
 Level = Literal["pass", "marginal", "fail"]
 Verdict = Literal["passes", "marginal", "judder-prone", "not measurable", "not predictable"]
