@@ -1,9 +1,11 @@
-"""The judder-onset grid over mu' x driveline damping (the vehicle's Maucher Fig. 38)."""
+"""The judder-onset grid over mu' x driveline damping (the vehicle's Maucher Fig. 38), on the
+rigid-tyre c180-thesis-sim, where the half-shaft damping varied here is the judder mode's only
+damper (on the calibrated c180 the tyres carry most of it)."""
 
 import numpy as np
 import pytest
 
-from judderlab.vehicle import c180
+from judderlab.vehicle import c180_thesis_sim
 from judderlab.vehicle.grid import judder_onset_grid
 
 GRADIENTS = [-0.003, -0.0015, 0.0, 0.005]   # s/m
@@ -12,7 +14,7 @@ DAMPINGS = [1.0, 4.0, 16.0]                 # half-shaft damping, N m s/rad
 
 @pytest.fixture(scope="module")
 def grid():
-    return judder_onset_grid(c180(), GRADIENTS, DAMPINGS)
+    return judder_onset_grid(c180_thesis_sim(), GRADIENTS, DAMPINGS)
 
 
 def test_grid_runs_as_one_batch(grid):

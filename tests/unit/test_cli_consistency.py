@@ -53,9 +53,10 @@ def test_bench_fail_on_judder(tmp_path, capsys):
 
 def test_launch_fail_on_judder(tmp_path, capsys):
     # C180 on the 16 % grade: a rising law damps the judder mode (acceptable), the falling
-    # law of Fig. 75 excites it (not acceptable), the launch's own Table 2 rating says which
+    # after-cooling law of F6/F9 excites it (not acceptable, 2.2 m/s^2), the launch's own
+    # Table 2 rating says which
     status, stdout, err = _run(["launch", "--preset", "c180", "--law", "linear(mu0=0.43, slope=0.013)",
-                                "--law", "linear(mu0=0.43, slope=-0.0015)", "--json", "--out", str(tmp_path / "l"),
+                                "--law", "linear(mu0=0.43, slope=-0.003)", "--json", "--out", str(tmp_path / "l"),
                                 "--fail-on-judder"], capsys)
     records = json.loads(stdout)
     bad = [r for r in records if r["status"] != "ok" or r["verdict"] != "acceptable"]
@@ -102,7 +103,7 @@ def test_programme_fail_on_judder(tmp_path, capsys):
 
 def test_launch_mc_fail_on_judder(capsys):
     base = ["launch-mc", "-n", "4", "--chunk-size", "4", "--json", "--fail-on-judder"]
-    status, stdout, err = _run(base + ["--law", "linear(mu0=0.43, slope=-0.0015)"], capsys)
+    status, stdout, err = _run(base + ["--law", "linear(mu0=0.43, slope=-0.003)"], capsys)
     above = next(b for b in json.loads(stdout)["bands"] if b["note"] == 2.5)["above"]
     assert status == int(above > 0) == 1
     assert "rated launches above the acceptable band (Table 2 note 2.5" in err

@@ -12,7 +12,7 @@ from judderlab.vehicle.launch import simulate_launch
 from judderlab.vehicle.preset import c180
 from judderlab.vehicle.rating import TABLE2_MAX
 
-JUDDERING = LinearFriction(0.43, -0.0015)  # thesis Fig. 75: strong judder in the C180
+JUDDERING = LinearFriction(0.43, -0.004)   # strong judder in the calibrated C180 (4.8 m/s^2, docs/vehicle.md)
 SMOOTH = LinearFriction(0.43, 0.013)       # thesis Fig. 74: no judder
 
 
@@ -30,7 +30,7 @@ def test_without_scatter_every_launch_is_the_nominal_one():
 def test_negative_gradient_exceeds_more_bands_than_positive():
     bad = vehicle_monte_carlo(JUDDERING, 12, seed=4, chunk_size=6)
     good = vehicle_monte_carlo(SMOOTH, 12, seed=4, chunk_size=6)
-    # Figs. 74/75: ~5 m/s^2 against well below 0.5 m/s^2; with 30 % damping scatter most
+    # ~4.8 m/s^2 against well below 0.5 m/s^2 (Fig. 74's law); with 30 % damping scatter most
     # launches of the negative-gradient law stay above the 2.0 m/s^2 of note 3 (borderline)
     share = {b["max_ms2"]: b["share_above"] for b in bad.bands}
     assert share[2.0] > 0.5

@@ -13,7 +13,8 @@ def _json(capsys, argv):
 
 
 def test_launch_json_keys_and_thesis_verdicts(capsys):
-    records = _json(capsys, ["launch", "--preset", "c180", "--law", "linear(mu0=0.43, slope=0.013)",
+    # the thesis's simulated cases (Figs. 74/75) on the preset that reproduces them
+    records = _json(capsys, ["launch", "--preset", "c180-thesis-sim", "--law", "linear(mu0=0.43, slope=0.013)",
                              "--law", "linear(mu0=0.43, slope=-0.0015)", "--json"])
     assert len(records) == 2
     for r in records:
