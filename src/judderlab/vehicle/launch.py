@@ -232,7 +232,8 @@ def launch_result(sim, vehicle, law, network, *, mode_hz: float, label: str = ""
     sim : judderlab.drivetrain.result.SimulationResult
         of ``vehicle_network(vehicle, law, scenario)`` with at least the columns the
         launch needs (``engine.w``, ``disc.w``, ``gearbox.w``, ``vehicle.w``, ``clutch.*``,
-        ``road.tau``, ``road.E``, ``half_shafts.tau`` or ``tyre.tau``, ``E_damper``, ``W_sources``
+        ``road.tau``, ``road.E``, the drive torque of the vehicle node
+        (:attr:`~judderlab.vehicle.preset.VehicleParameters.drive_column`), ``E_damper``, ``W_sources``
         and the angles and speeds of every inertia for the energy balance).
     vehicle, law :
         the plant and the clutch friction law it was built with.
@@ -243,21 +244,20 @@ def launch_result(sim, vehicle, law, network, *, mode_hz: float, label: str = ""
     """
     from judderlab.friction.materials import describe_law
     from judderlab.identify.points import friction_power_regime
-    from judderlab.vehicle.judder_metrics import band_pass, judder_metrics
+    from judderlab.vehicle.judder_metrics import band_pass, rated_judder_metrics, takeup_time
     from judderlab.vehicle.rating import judder_rating
 
     c = sim.columns
     t = sim.t
-    tyre = vehicle.tyre_stiffness is not None
-    j_vehicle = vehicle.vehicle_inertia + (0.5 if tyre else 1.0) * vehicle.wheel_inertia
-    drive = c["tyre.tau"] if tyre else c["half_shafts.tau"]
-    accel = vehicle.wheel_radius * (drive + c["road.tau"] - vehicle.grade_torque) / j_vehicle
+    wheels = "wheels.w" in c
+    drive = c[vehicle.drive_column]
+    accel = vehicle.wheel_radius * (drive + c["road.tau"] - vehicle.grade_torque) / vehicle.vehicle_node_inertia
     power = np.abs(c["clutch.tau"] * c["clutch.w_rel"])
     series = {
         "engine_speed": c["engine.w"],
         "disc_speed": c["disc.w"],
         "gearbox_speed": c["gearbox.w"],
-        "wheel_speed": c["wheels.w"] if tyre else c["vehicle.w"],
+        "wheel_speed": c["wheels.w"] if wheels else c["vehicle.w"],
         "clutch_torque": c["clutch.tau"],
         "slip_speed": -c["clutch.w_rel"],
         "sliding_speed": vehicle.mean_radius * np.abs(c["clutch.w_rel"]),
@@ -268,10 +268,12 @@ def launch_result(sim, vehicle, law, network, *, mode_hz: float, label: str = ""
         "acceleration_band": np.zeros_like(accel),
         "friction_power": power,
     }
+    if "tyre_road.w_rel" in c:
+        series["tyre_slip_speed"] = vehicle.wheel_radius * c["tyre_road.w_rel"]
     units = {"engine_speed": "rad/s", "disc_speed": "rad/s", "gearbox_speed": "rad/s", "wheel_speed": "rad/s",
              "clutch_torque": "N*m", "slip_speed": "rad/s", "sliding_speed": "m/s", "clutch_mode": "-",
              "normal_force": "N", "vehicle_speed": "m/s", "acceleration": "m/s^2",
-             "acceleration_band": "m/s^2", "friction_power": "W"}
+             "acceleration_band": "m/s^2", "friction_power": "W", "tyre_slip_speed": "m/s"}
 
     sticks = [e.time for e in sim.events if e.component == "clutch" and e.kind == "stick"]
     clutch_events = [e for e in sim.events if e.component == "clutch"]
@@ -283,6 +285,8 @@ def launch_result(sim, vehicle, law, network, *, mode_hz: float, label: str = ""
 
     energy = float(c["clutch.E"][-1]) if len(t) else 0.0
     road_energy = float(c["road.E"][-1]) if len(t) else 0.0
+    if "tyre_road.E" in c and len(t):  # wheel spin dissipates at the tyre-road contact
+        road_energy += float(c["tyre_road.E"][-1])
     damper = float(c["E_damper"][-1]) if len(t) else 0.0
     work = float(c["W_sources"][-1]) if len(t) else 0.0
     stored = _stored_energy(sim, network)
@@ -298,9 +302,9 @@ def launch_result(sim, vehicle, law, network, *, mode_hz: float, label: str = ""
     judder = rating = None
     # a run that stopped (diverged, tie-up) is reported by its status, never rated
     if sim.status == "ok" and motion is not None and len(t) >= 8:
-        end = lockup if lockup is not None else float(t[-1])
-        try:
-            judder = judder_metrics(t, accel, window=(motion, end), mode_hz=mode_hz)
+        try:  # the rating window: judderlab.vehicle.judder_metrics.rating_window
+            judder = rated_judder_metrics(t, accel, takeup_s=takeup_time(t, c["gearbox.w"]), lockup_s=lockup,
+                                          mode_hz=mode_hz)
         except ValueError:
             judder = None
         if judder is not None:
@@ -435,9 +439,8 @@ def simulate_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None 
     out: list = [None] * len(items)
     for members in groups.values():
         nets = [resolved[k][2] for k in members]
-        tyre = resolved[members[0]][0].tyre_stiffness is not None
         batch = simulate_batch(nets, t_end=scenario.t_end, output_interval=scenario.output_interval, dt=dt,
-                               outputs=_batch_outputs(nets[0], tyre), progress=progress, speed_limit=SPEED_LIMIT)
+                               outputs=_batch_outputs(nets[0], resolved[members[0]][0]), progress=progress, speed_limit=SPEED_LIMIT)
         for j, k in enumerate(members):
             veh, sc, net = resolved[k]
             out[k] = launch_result(batch[j], veh, items[k].law, net, mode_hz=_mode_hz(veh, items[k].law, sc),
@@ -455,13 +458,15 @@ def _scenario_meta(scenario) -> dict:
     return out
 
 
-def _batch_outputs(net, tyre: bool) -> list:
+def _batch_outputs(net, vehicle) -> list:
     """The columns :func:`launch_result` needs from a batch of launch networks like ``net``
-    (``tyre``: with tyre compliance), sorted: the fixed ones and every inertia's angle and
-    speed (for the energy balance)."""
+    (of ``vehicle``'s wheel end), sorted: the fixed ones, the vehicle node's drive torque
+    and every inertia's angle and speed (for the energy balance)."""
     from judderlab.drivetrain.components import Inertia
 
     inertias = [c.name for c in net.components if isinstance(c, Inertia)]
-    outputs = list(_OUTPUTS) + (["tyre.tau", "wheels.w"] if tyre else ["half_shafts.tau"])
+    outputs = list(_OUTPUTS) + [vehicle.drive_column]
+    if vehicle.tyre_road_contact:
+        outputs += ["tyre_road.mode", "tyre_road.w_rel", "tyre_road.E"]
     outputs += [f"{n}.phi" for n in inertias] + [f"{n}.w" for n in inertias]
     return sorted(set(outputs))
