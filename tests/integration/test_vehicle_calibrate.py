@@ -99,3 +99,49 @@ def test_bad_parameters(text, match):
 
     with pytest.raises(JudderlabError, match=match):
         parse_parameter(text)
+
+
+def test_calibrate_command_writes_a_calibrated_vehicle_file(tmp_path, capsys):
+    import hashlib
+    import json
+
+    from judderlab.cli import main
+    from judderlab.vehicle.preset import load_launch, load_vehicle
+
+    summary = tmp_path / "tests.toml"
+    summary.write_text('[[launch]]\nlabel = "F9 ac"\nmaterial = "F9"\ncondition = "after-cooling-250C"\n'
+                       'accel_p2p = "2 m/s^2"\n\n[[launch]]\nlabel = "F8 hot"\nmaterial = "F8"\n'
+                       'condition = "after-cooling-250C"\naccel_p2p = "> 2 m/s^2"\n')
+    vehicle = tmp_path / "car.toml"
+    from judderlab.vehicle.writer import vehicle_toml
+
+    vehicle.write_text(vehicle_toml(c180().replace(tyre_damping=100.0, name="car"),
+                                    tables={"launch": {"engine_speed": "2000 rpm"}}))
+    out = tmp_path / "car_calibrated.toml"
+    argv = ["calibrate", "--summary", str(summary), "--vehicle", str(vehicle), "--parameter", "tyre_damping=20:2000",
+            "--out", str(out), "--json"]
+    assert main(argv) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert set(report) >= {"parameters", "launches", "rms_log_error"}
+    p = report["parameters"]["tyre_damping"]
+    assert set(p) >= {"value", "low95", "high95", "identifiable"} and p["identifiable"]
+    assert p["low95"] < p["value"] < p["high95"]
+    rows = {r["label"]: r for r in report["launches"]}
+    assert set(rows["F9 ac"]) >= {"measured_p2p_ms2", "predicted_p2p_ms2", "measured_frequency_hz",
+                                  "predicted_frequency_hz"}
+    assert rows["F9 ac"]["predicted_p2p_ms2"] == pytest.approx(2.0, rel=0.05)  # one launch: an exact fit
+    assert not rows["F8 hot"]["predictable"] and "no numbers" in rows["F8 hot"]["reason"]
+    # the calibrated file reads like any vehicle file, keeps the [launch] table, and says where it came from
+    calibrated, scenario = load_launch(out)
+    assert calibrated.tyre_damping == pytest.approx(p["value"], rel=1e-12)
+    assert load_vehicle(out).replace(tyre_damping=100.0) == load_vehicle(vehicle)
+    import tomllib
+
+    data = tomllib.loads(out.read_text())
+    inputs = data["calibration"]["inputs"]
+    assert inputs[0]["sha256"] == hashlib.sha256(summary.read_bytes()).hexdigest()
+    assert data["calibration"]["vehicle"]["sha256"] == hashlib.sha256(vehicle.read_bytes()).hexdigest()
+    assert "[calibrated]" in data["notes"]["tyre_damping"]
+    # never over an existing file without --overwrite
+    assert main(argv) == 2
+    assert main(argv + ["--overwrite"]) == 0

@@ -108,6 +108,16 @@ def inputs(tmp_path_factory):
     vback[50], vback[51] = vback[51], vback[50]
     (d / "veh_time.csv").write_text(_csv(vback, vheader, vunits))
     (d / "vmap_missing.toml").write_text('[channels]\n"n_mot" = "engine_speed"\n')
+
+    # campaign-summary files for calibrate
+    row = '[[launch]]\nmaterial = "F9"\ncondition = "after-cooling-250C"\naccel_p2p = "2 m/s^2"\n'
+    (d / "summary.toml").write_text(row)
+    (d / "summary_amp.toml").write_text(row.replace('"2 m/s^2"', '"lots"'))
+    (d / "summary_unit.toml").write_text(row.replace('"2 m/s^2"', '"2 N"'))
+    (d / "summary_mat.toml").write_text(row.replace('"F9"', '"F99"'))
+    (d / "summary_cond.toml").write_text(row.replace('"after-cooling-250C"', '"nosuch"'))
+    (d / "summary_key.toml").write_text(row + 'colour = "red"\n')
+    (d / "summary_unpred.toml").write_text(row.replace('"F9"', '"F8"'))
     return d
 
 
@@ -311,6 +321,47 @@ CASES = [
      "veh_neg.toml: vehicle.clamp_load: expected a value > 0"),
     (["launch-mc", "--law", LAW, "-n", "2", "--vehicle", "F8.toml"], 2, "F8.toml: conditions: unknown table(s)"),
     (["launch-mc", "--law", LAW, "-n", "2", "--preset", "nosuch"], 2, "--preset: unknown vehicle preset 'nosuch'"),
+    # calibrate
+    (["calibrate", "--summary", "summary.toml", "--out", "out.toml"], 2, "--parameter: give at least one --parameter"),
+    (["calibrate", "--summary", "summary.toml", "--parameter", "tyre_damping", "--out", "out.toml"], 2,
+     "--parameter: expected NAME=LO:HI, got 'tyre_damping'"),
+    (["calibrate", "--summary", "summary.toml", "--parameter", "colour=1:2", "--out", "out.toml"], 2,
+     "--parameter: unknown vehicle field 'colour'"),
+    (["calibrate", "--summary", "summary.toml", "--parameter", "tyre_damping=500:50", "--out", "out.toml"], 2,
+     "--parameter tyre_damping: expected LO < HI"),
+    (["calibrate", "--summary", "summary.toml", "--parameter", "clamp_load=3 m:5 m", "--out", "out.toml"], 2,
+     "--parameter clamp_load: expected a force [N], e.g. '1800 N', got '3 m'"),
+    (["calibrate", "--parameter", "tyre_damping=50:500", "--out", "out.toml"], 2,
+     "REC: no measured launch: give recordings"),
+    (["calibrate", "veh.csv", "--parameter", "tyre_damping=50:500", "--out", "out.toml"], 2,
+     "--material: recordings need the material they were driven with"),
+    (["calibrate", "--summary", "summary_amp.toml", "--parameter", "tyre_damping=50:500", "--out", "out.toml"], 2,
+     "summary_amp.toml: launch[0].accel_p2p: cannot read 'lots'"),
+    (["calibrate", "--summary", "summary_unit.toml", "--parameter", "tyre_damping=50:500", "--out", "out.toml"], 2,
+     "summary_unit.toml: launch[0].accel_p2p: expected an acceleration [m/s^2], e.g. '9.81 m/s^2', got '2 N'"),
+    (["calibrate", "--summary", "summary_mat.toml", "--parameter", "tyre_damping=50:500", "--out", "out.toml"], 2,
+     "launch[0].material: unknown material 'F99'"),
+    (["calibrate", "--summary", "summary_cond.toml", "--parameter", "tyre_damping=50:500", "--out", "out.toml"], 2,
+     "launch[0].condition: material 'F9' has no condition 'nosuch'"),
+    (["calibrate", "--summary", "summary_key.toml", "--parameter", "tyre_damping=50:500", "--out", "out.toml"], 2,
+     "summary_key.toml: launch[0].colour: unknown key"),
+    (["calibrate", "--summary", "summary_unpred.toml", "--parameter", "tyre_damping=50:500", "--out", "out.toml"], 2,
+     "launches: none of the measured launches can be predicted"),
+    (["calibrate", "--summary", "garbage.toml", "--parameter", "tyre_damping=50:500", "--out", "out.toml"], 2,
+     "garbage.toml: cannot read the campaign-summary file"),
+    (["calibrate", "--summary", "summary.toml", "--parameter", "tyre_damping=50:500", "--out", "summary.toml"], 2,
+     "--out: summary.toml is an input file; judderlab never overwrites an input"),
+    (["calibrate", "--summary", "summary.toml", "--parameter", "tyre_damping=50:500", "--out", "F8.toml"], 2,
+     "--out: F8.toml exists; give --overwrite to replace it"),
+    (["calibrate", "--summary", "summary.toml", "--parameter", "tyre_damping=50:500", "--out", "out.csv"], 2,
+     "--out: expected a .toml vehicle file name"),
+    (["calibrate", "--summary", "summary.toml", "--parameter", "tyre_damping=50:500", "--vehicle", "veh_neg.toml",
+      "--out", "out.toml"], 2, "veh_neg.toml: vehicle.clamp_load: expected a value > 0"),
+    (["calibrate", "--summary", "summary.toml", "--parameter", "tyre_damping=50:500", "--preset", "nosuch",
+      "--out", "out.toml"], 2, "--preset: unknown vehicle preset 'nosuch'"),
+    (["calibrate", "--summary", "summary.toml", "--parameter", "tyre_damping=50:500",
+      "--preset", "c180-thesis-sim", "--out", "out.toml"], 2,
+     "--parameter: the vehicle has no value for 'tyre_damping' to start from"),
     # report
     (["report", "nosuch.toml", "--out", "out"], 2, "'nosuch.toml' does not exist"),
     (["report", "empty.toml", "--out", "out"], 2, "empty.toml: a TOML input must be a material file"),
