@@ -40,7 +40,8 @@ def register(app: typer.Typer) -> None:
         preset: Annotated[str | None, typer.Option(
             "--preset", metavar="NAME", show_default=False,
             help="Shipped vehicle preset instead of a file: c180 (Mercedes-Benz C180, 1/3 payload, "
-                 "1st gear, 16 % grade).")] = None,
+                 "1st gear, 16 % grade, calibrated on the thesis's vehicle tests) or c180-thesis-sim (the "
+                 "tuning that reproduces the thesis's simulated Figs. 74-76).")] = None,
         law: Annotated[list[str] | None, typer.Option(
             "--law", metavar="LAW", show_default=False,
             help='Clutch friction law, e.g. "linear(mu0=0.43, slope=-0.0015)"; v in m/s, slope in s/m. '
@@ -83,7 +84,7 @@ def register(app: typer.Typer) -> None:
         \b
         Examples:
           judderlab launch --preset c180 --law "linear(mu0=0.43, slope=-0.0015)"
-          judderlab launch --preset c180 --law "linear(mu0=0.43, slope=0.013)" --law "linear(mu0=0.43, slope=-0.0015)" --json
+          judderlab launch --preset c180-thesis-sim --law "linear(mu0=0.43, slope=0.013)" --law "linear(mu0=0.43, slope=-0.0015)" --json
           judderlab launch examples/vehicles/c180_launch.toml --material src/judderlab/friction/data/gregori2010_F8.toml --condition 250C
           judderlab launch --preset c180 --law "linear(0.43, -0.0015)" --fail-on-judder --out launch-out
           judderlab launch --preset c180 --engine idle --material src/judderlab/friction/data/gregori2010_F8.toml --condition 60C
@@ -103,7 +104,8 @@ def register(app: typer.Typer) -> None:
             metavar="[VEHICLE.toml]", exists=True, dir_okay=False, readable=True, show_default=False,
             help="Vehicle file. Default: --preset c180.")] = None,
         preset: Annotated[str | None, typer.Option(
-            "--preset", metavar="NAME", show_default=False, help="Shipped vehicle preset: c180.")] = None,
+            "--preset", metavar="NAME", show_default=False,
+            help="Shipped vehicle preset: c180, c180-thesis-sim.")] = None,
         law: Annotated[str | None, typer.Option(
             "--law", metavar="LAW", show_default=False,
             help="Clutch friction law whose gradient damps (or undamps) the slipping modes. "
