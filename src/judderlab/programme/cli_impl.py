@@ -219,7 +219,7 @@ def _print_mc_table(result):
                            f"{m['amplitude_median_ms2']:.2f} m/s^2"))
     for col in ("Table 2 note", "band [m/s^2]", "launches", "share of all", "above max", "share above (rated)",
                 "95 % CI"):
-        t.add_column(col, justify="right")
+        t.add_column(escape(col), justify="right")
     for b in result.bands:
         r = rows[f"note {b['note']:g}"]
         t.add_row(f"{b['note']:g}", f"{r['min_ms2']:g}-{r['max_ms2']:g}", str(r["launches"]),
