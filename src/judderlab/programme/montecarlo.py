@@ -18,9 +18,10 @@ Distributions (:class:`LaunchScatter`), independent:
 The defaults: mu0 0.01 and gradient 0.001 s/m (the bench programme's, see
 docs/programme.md); clamp load 5 % (a diaphragm spring specified like the dynamometer's,
 1800 +- 200 N, §5.3: +-11 % taken as a +-2 sigma band), the disc-damper,
-prop-shaft and half-shaft damping 30 % each (damping is the least known driveline
-parameter: 0.05-0.10 N m s spread in current vehicles, Albers, digest §1), the vehicle
-mass 5 % (payload). All are assumptions to be replaced by measured spreads.
+prop-shaft, half-shaft and tyre damping 30 % each (damping is the least known driveline
+parameter: 0.05-0.10 N m s spread in current vehicles, thesis §4.5 after Albers; a
+parameter the vehicle has no value for, such as the tyre damping of rigid tyres, is not
+scattered), the vehicle mass 5 % (payload). All are assumptions to be replaced by measured spreads.
 
 Random draws are made up front, one numpy Generator seeded by ``seed``, so the launches are
 the same whatever the chunking or backend; the launches then run in chunks (tasks) on
@@ -46,7 +47,7 @@ rated in the rating window of every launch rating
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -55,7 +56,7 @@ from judderlab.errors import ModelError
 __all__ = ["LaunchScatter", "MonteCarloResult", "compute_launch_chunk", "vehicle_monte_carlo"]
 
 _DEFAULT_RELATIVE = (("clamp_load", 0.05), ("disc_damper_damping", 0.3), ("prop_shaft_damping", 0.3),
-                     ("half_shaft_damping", 0.3), ("vehicle_mass", 0.05))
+                     ("half_shaft_damping", 0.3), ("tyre_damping", 0.3), ("vehicle_mass", 0.05))
 
 
 @dataclass(frozen=True)
@@ -235,10 +236,13 @@ def vehicle_monte_carlo(law, launches: int, *, vehicle=None, scenario=None, scat
     vehicle = c180() if vehicle is None else vehicle
     scenario = LaunchScenario() if scenario is None else scenario
     scatter = LaunchScatter() if scatter is None else scatter
-    names = tuple(name for name, _ in scatter.relative)
     for name, sigma in scatter.relative:
         if not hasattr(vehicle, name):
             raise ModelError(f"the vehicle has no parameter {name!r}", field=f"scatter.relative.{name}")
+    # a parameter the vehicle has no value for (tyre_damping of a car on rigid tyres) is not scattered
+    scatter = replace(scatter, relative=tuple((n, s) for n, s in scatter.relative if getattr(vehicle, n) is not None))
+    names = tuple(name for name, _ in scatter.relative)
+    for name, sigma in scatter.relative:
         if not (math.isfinite(sigma) and sigma >= 0):
             raise ModelError(f"expected a sigma >= 0, got {sigma!r}", field=f"scatter.relative.{name}")
     rng = np.random.default_rng(np.random.SeedSequence(int(seed)))

@@ -122,8 +122,7 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
         with progress_callback("simulating launches") as progress:
             results = simulate_launches(vehicle, cases, scenario, progress=progress)
     # every launch record states its rating window and rule (judder_window_s: the part measured)
-    records = [{**r.to_dict(), "rating_window_s": None if r.judder is None else list(r.judder.window_s),
-                "window_rule": None if r.judder is None else r.judder.window_rule} for r in results]
+    records = [r.to_dict() for r in results]
     if as_json:
         from judderlab.cli import _json_default
 

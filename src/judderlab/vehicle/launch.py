@@ -18,12 +18,16 @@ Definitions (all SI):
   breakaway, after the parking brake's release) to **lock-up**, the clutch's last
   ``stick`` event (after it the clutch stays stuck to the end); while the driveline
   judders the clutch may stick and break loose several times (stick-slip) before that;
+* **rating window** the part of the slip phase the judder is measured on, defined once
+  for simulated and measured launches (:func:`judderlab.vehicle.judder_metrics.rating_window`:
+  from the car's motion start seen in the acceleration to lock-up - 0.1 s), stated in every
+  record (``rating_window_s``, ``judder_window_s``, ``window_rule``);
 * **dissipated energy** the clutch's friction work (the engine's energy bookkeeping);
 * **specific friction power** q = |tau w_rel| / (i A), A = pi (r_a^2 - r_i^2) one
   facing's area, in W/cm^2; regime from the peak (digest §3, Fig. 31; the same
   convention as :func:`judderlab.identify.points.engagement_stats`);
 * **judder metrics** :func:`judderlab.vehicle.judder_metrics.judder_metrics` of the
-  acceleration over the slip phase, band half an octave each side of the first slipping
+  acceleration over the rating window, band half an octave each side of the first slipping
   mode (:func:`judderlab.vehicle.modes.first_slipping_mode`); **rating** Table 2 of
   the largest cycle's peak-to-peak (:func:`judderlab.vehicle.rating.judder_rating`).
 """
@@ -183,7 +187,9 @@ class LaunchResult:
             "accel_p2p_median_ms2": None if j is None else plain(j.p2p_median_ms2),
             "judder_frequency_hz": None if j is None else plain(j.frequency_hz),
             "judder_band_hz": None if j is None else [float(x) for x in j.band_hz],
+            "rating_window_s": None if j is None else [float(x) for x in j.window_s],
             "judder_window_s": None if j is None else [float(x) for x in j.measured_s],
+            "window_rule": None if j is None else j.window_rule,
             "judder_cycles": None if j is None else int(j.n_cycles),
             "judder_status": "no slip phase" if j is None else j.status,
             "mode_hz": self.mode_hz,
