@@ -43,7 +43,20 @@ from judderlab.drivetrain.layout import RawLayout, output_count
 from judderlab.errors import SimulationError
 from judderlab.friction.dynamic import is_dynamic
 
-__all__ = ["ReferenceModel", "integrate_reference"]
+__all__ = ["ReferenceModel", "integrate_reference", "CAPACITY_RTOL", "TORQUE_ATOL", "CROSSING_WTOL"]
+
+#: Relative slack of the static capacity a stuck clutch holds [-]: the constraint
+#: torque is solved, not integrated, so it is exact to rounding (~1e-16 relative);
+#: 1e-12 keeps a clutch stuck whose torque sits exactly at its capacity.
+CAPACITY_RTOL = 1e-12
+#: Absolute torque a clutch with zero capacity (F_n = 0, closing on a rising ramp) still
+#: holds [N*m]: rounding of a torque that is zero (1e-12 N*m is far below any torque
+#: of a rig, ~1e-1 .. 1e4 N*m, and far above the rounding of a zero torque).
+TORQUE_ATOL = 1e-12
+#: Offset of the zero-crossing event of a sliding clutch, relative to the speed scale
+#: 1 + max |w| [-]: 1e4 times the rounding of w_rel after a projection (~1e-16 of the
+#: speeds), 1e3 below the 1e-9 within which mode resolution treats w_rel as zero.
+CROSSING_WTOL = 1e-12
 
 
 class ReferenceModel:
@@ -111,9 +124,21 @@ class ReferenceModel:
         return G, w_known, a_known
 
     def capacity(self, ci, t):
+        """Static capacity peak * i * F_n * r_m * mu(0) of a clutch at time t. [N*m]"""
         cl = self.clutches[ci]
         F = max(sg.evaluate(cl.normal_force, t), 0.0)
         return cl.peak * cl.surfaces * F * cl.mean_radius * float(cl.friction.mu(0.0))
+
+    def hold_excess(self, ci, t, tau):
+        """How far a stuck clutch's torque ``tau`` [N*m] is beyond what it holds. [N*m]
+
+        A stuck clutch holds ``|tau| <= capacity * (1 + CAPACITY_RTOL) + TORQUE_ATOL``
+        (positive result: it cannot hold). The same threshold is the breakaway event
+        function, so a clutch accepted as stuck always starts below its event's zero and
+        the breakaway cannot be missed; TORQUE_ATOL lets a closing clutch with zero
+        capacity (F_n = 0 on a rising ramp) hold a torque that is zero to rounding.
+        """
+        return abs(tau) - self.capacity(ci, t) * (1.0 + CAPACITY_RTOL) - TORQUE_ATOL
 
     # --- dynamics --------------------------------------------------------------------
     def evaluate(self, t, y, modes):
@@ -228,13 +253,42 @@ class ReferenceModel:
         F = sg.evaluate(sig, t)
         return F > 0.0 or (F == 0.0 and sg.derivative(sig, t) > 0.0)
 
-    def resolve(self, t, y, modes, events, at_crossing=(), at_breakaway=()):
+    def resolve(self, t, y, modes, events, at_crossing=(), at_breakaway=(), at_force=()):
         """Modelica-style mode resolution at time t; returns new modes and (projected) y.
 
-        at_crossing: clutches whose w_rel zero crossing was just located; at_breakaway:
-        stuck clutches whose torque was just located at the static capacity (released
-        even if the located root lies a rounding error below it).
+        Parameters
+        ----------
+        t : float
+            time of the resolution. [s]
+        y : ndarray
+            state at t (angles [rad], speeds [rad/s], energies [J], friction states).
+        modes : sequence of int
+            clutch modes before the switch (+1, 0, -1, 2).
+        events : list
+            receives ``(t, clutch name, kind, mode after)`` per switch.
+        at_crossing : set of int
+            sliding clutches whose w_rel zero crossing was just located.
+        at_breakaway : set of int
+            stuck clutches whose torque was just located at the static capacity: released
+            even if the located root lies a rounding error below it.
+        at_force : set of int
+            clutches whose normal-force event was just located: a closed one opens, a free
+            one closes, even if the located root lies a rounding error on the near side
+            of zero (otherwise the event would fire again at once without a switch: the
+            stall of a clutch opened by a cosine clamp load, issue 14).
+
+        Notes
+        -----
+        As in Modelica's ``Rotational.Interfaces.PartialFriction``: a free clutch that
+        closes slips in the direction of w_rel, or is stuck if w_rel is zero (to 1e-9 of
+        the speed scale); a sliding clutch whose w_rel reaches zero is stuck; then, one at
+        a time and with the network re-solved after each, the stuck clutch whose torque
+        most exceeds its static capacity (largest excess in N*m, the batch kernel's rule)
+        starts sliding against that torque: after a crossing this is a reversal, after
+        closing a slipping close, otherwise a breakaway. A clutch whose force is <= 0 is
+        free whatever its mode.
         """
+        entry = list(modes)
         modes = list(modes)
         nd = self.ndof
         wscale = 1.0 + float(np.max(np.abs(y[nd:2 * nd]), initial=0.0))
@@ -242,7 +296,7 @@ class ReferenceModel:
         _, aux = self.evaluate(t, y, [MODE_FREE] * self.ncl)
         for ci in range(self.ncl):
             dw = aux["cl_dw"][ci]
-            closed = self.is_closed(ci, t)
+            closed = (modes[ci] == MODE_FREE) if ci in at_force else self.is_closed(ci, t)
             if ci in self.dyn:  # no stick mode: only open and close
                 if not closed and modes[ci] != MODE_FREE:
                     events.append((t, self.clutches[ci].name, "open", MODE_FREE))
@@ -269,18 +323,22 @@ class ReferenceModel:
         for _ in range(self.ncl + 1):
             y = self.project(t, y, modes)
             _, aux = self.evaluate(t, y, modes)
-            worst, worst_ratio = None, 0.0
+            worst, worst_excess = None, 0.0
             for ci in range(self.ncl):
-                if modes[ci] == MODE_STUCK:
-                    cap = self.capacity(ci, t)
-                    ratio = abs(aux["cl_tau"][ci]) / cap if cap > 0 else np.inf
-                    limit = 1.0 - 1e-9 if ci in at_breakaway else 1.0 + 1e-12
-                    if ratio > limit and ratio > worst_ratio:
-                        worst, worst_ratio = ci, ratio
+                if modes[ci] == MODE_STUCK and ci not in self.dyn:
+                    excess = self.hold_excess(ci, t, aux["cl_tau"][ci])
+                    # a located breakaway releases down to 1e-9 of the capacity below the
+                    # threshold (the root finder's rounding in the torque), anything else
+                    # only beyond it
+                    limit = -1e-9 * self.capacity(ci, t) - TORQUE_ATOL if ci in at_breakaway else 0.0
+                    if excess > limit and (worst is None or excess > worst_excess):
+                        worst, worst_excess = ci, excess
             if worst is None:
                 break
             modes[worst] = -1 if aux["cl_tau"][worst] > 0 else 1
             why = candidates.pop(worst, None)
+            if why == "crossing" and modes[worst] == entry[worst]:
+                continue  # w_rel within rounding of zero and slipping on the same way: no switch
             kind = "reverse" if why == "crossing" else "close" if why == "close" else "breakaway"
             events.append((t, self.clutches[worst].name, kind, modes[worst]))
         for ci, why in candidates.items():
@@ -288,9 +346,20 @@ class ReferenceModel:
             events.append((t, self.clutches[ci].name, "close" if why == "close" else "stick", MODE_STUCK))
         return modes, y
 
-    def event_functions(self, modes, speed_limit):
-        """scipy event functions for the current modes (all terminal); tags say which."""
+    def event_functions(self, modes, speed_limit, y=None):
+        """scipy event functions for the current modes (all terminal); tags say which.
+
+        Per static-law clutch: sliding (+-1) - w_rel crossing zero, offset by
+        ``CROSSING_WTOL`` times the speed scale (1 + max |w| of ``y``) to the far side,
+        so that a clutch that has just started sliding from w_rel = 0 (breakaway,
+        reversal) does not fire on the rounding of w_rel at its start; stuck - the
+        torque reaching the static capacity (:meth:`hold_excess` = 0); every clutch -
+        the normal force falling to zero (closed) or rising past 1e-9 N (free). Plus
+        one event for any speed beyond ``speed_limit`` [rad/s].
+        """
         nd = self.ndof
+        wscale = 1.0 if y is None else 1.0 + float(np.max(np.abs(y[nd:2 * nd]), initial=0.0))
+        eps = CROSSING_WTOL * wscale
         funcs, tags = [], []
 
         def add(fn, direction, tag):
@@ -304,9 +373,9 @@ class ReferenceModel:
             if ci in self.dyn:
                 pass  # no slip/stick switching; only the normal-force events below
             elif m in (1, -1):
-                add(lambda t, y, ci=ci: self._dw(ci, t, y), -m, ("crossing", ci))
+                add(lambda t, y, ci=ci, m=m: self._dw(ci, t, y) + m * eps, -m, ("crossing", ci))
             elif m == MODE_STUCK:
-                add(lambda t, y, ci=ci: abs(self.evaluate(t, y, modes)[1]["cl_tau"][ci]) - self.capacity(ci, t),
+                add(lambda t, y, ci=ci: self.hold_excess(ci, t, self.evaluate(t, y, modes)[1]["cl_tau"][ci]),
                     1, ("breakaway", ci))
             sig = cl.normal_force
             if m == MODE_FREE:
@@ -389,7 +458,7 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
         if seg > 0:
             modes, y = model.resolve(t, y, modes, events)
         while t < t_stop and status == "ok":
-            funcs, tags = model.event_functions(modes, speed_limit)
+            funcs, tags = model.event_functions(modes, speed_limit, y)
             if model.dyn:
                 implicit = {"jac": lambda tt, yy, modes=modes: model.jacobian(tt, yy, modes)}
             try:
@@ -417,15 +486,22 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
                     break
                 crossing = {tags[i][1] for i in fired if tags[i][0] == "crossing"}
                 breakaway = {tags[i][1] for i in fired if tags[i][0] == "breakaway"}
+                force = {tags[i][1] for i in fired if tags[i][0] == "force"}
                 before = list(modes)
-                modes, y = model.resolve(t, y, modes, events, at_crossing=crossing, at_breakaway=breakaway)
+                modes, y = model.resolve(t, y, modes, events, at_crossing=crossing, at_breakaway=breakaway,
+                                         at_force=force)
+                # a backstop: every located event switches a mode (see resolve), so a run of
+                # events at one instant without a switch means the event functions and the
+                # resolution disagree; stop and name them rather than loop
                 stalled = stalled + 1 if (modes == before and t - t_last_event <= 1e-12 * max(1.0, t)) else 0
                 t_last_event = t
                 if len(events) > max_events:
                     status, message = "too-many-events", f"more than {max_events} mode switches by t = {t:.6g} s"
                 elif stalled > 50:
-                    status, message = "failed", (f"mode switching stalled at t = {t:.9g} s: events fire without "
-                                                 "changing any clutch mode")
+                    what = ", ".join(f"{tags[i][0]} of {model.clutches[tags[i][1]].name}" if tags[i][1] >= 0
+                                     else tags[i][0] for i in fired)
+                    status, message = "failed", (f"mode switching stalled at t = {t:.9g} s: events ({what}) fire "
+                                                 f"without changing any clutch mode (modes {modes})")
             if not np.all(np.isfinite(y)):
                 status, message = "diverged", f"state is not finite at t = {t:.6g} s"
         if status != "ok":
