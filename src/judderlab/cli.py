@@ -4,8 +4,11 @@ Thin on purpose: each subcommand parses its arguments, calls the library and pri
 Nothing heavy (numpy, scipy, numba, matplotlib, pint) is imported at module level, so
 ``judderlab --help`` is instant; subcommands import what they need when they run.
 
-Exit status: 0 success, 2 for a usage error or any :class:`JudderlabError` (bad model
-file, unit, input file, failed simulation).  Anything else is a bug and shows a traceback.
+Exit status (docs/cli.md): 0 success; 1 judder found under --fail-on-judder; 2 a usage
+error, any :class:`JudderlabError` (bad model file, unit, input file, failed simulation,
+refused output) or an operating-system failure (read-only folder, full disk); 3 an
+internal error (a bug: a one-line message and where to report it; the traceback with
+``--debug`` or ``JUDDERLAB_DEBUG=1``); 130 interrupted (Ctrl-C).
 """
 
 from __future__ import annotations
@@ -39,7 +42,9 @@ wear-dynamometer records (`dyno-synth`, `identify`), the virtual judder bench (`
 (`report`), all on one drivetrain engine (`simulate`).
 
 Exit status: 0 finished; 1 finished, but --fail-on-judder was given and a result is
-judder-prone or failed; 2 bad input (the message names the file, field or channel).
+judder-prone or failed; 2 bad input or environment (the message names the file, field or
+channel; a read-only folder, a full disk); 3 internal error (a bug: please report it;
+--debug or JUDDERLAB_DEBUG=1 shows the traceback); 130 interrupted.
 
 \b
 Examples:
@@ -90,9 +95,14 @@ def _root(
     quiet: Annotated[bool, typer.Option(
         "--quiet", "-q", help="No progress bars or informational messages on stderr (errors still show).")]
         = False,
+    debug: Annotated[bool, typer.Option(
+        "--debug", help="On an internal error (exit status 3) print the whole traceback.")] = False,
 ) -> None:
     """Options common to all subcommands."""
     from judderlab.progress import set_quiet
+
+    _DEBUG[0] = debug
+    ctx.call_on_close(lambda: _DEBUG.__setitem__(0, False))
 
     set_quiet(quiet)
     ctx.call_on_close(lambda: set_quiet(False))  # in-process callers (tests) start afresh
@@ -111,6 +121,10 @@ def simulate(
              "batch: fixed-step compiled kernel.")] = Solver.reference,
     as_json: Annotated[bool, typer.Option(
         "--json", help="Print the summary as JSON on stdout.")] = False,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing RESULT.csv.")] = False,
+    max_work: Annotated[float | None, typer.Option(
+        "--max-work", metavar="N", show_default=False,
+        help="Raise the limit on the estimated work (state-steps) and output samples of the run.")] = None,
 ) -> None:
     """Simulate a model file and write its time history to CSV.
 
@@ -123,10 +137,16 @@ def simulate(
             f"{out} is the model file; judderlab never overwrites an input",
             param_hint="'--out'")
 
+    from judderlab.atomic import check_output_target
+
+    check_output_target(out, overwrite=overwrite)  # before the work: a device, folder or existing file
     from judderlab.drivetrain.modelfile import load_model
     from judderlab.drivetrain.simulate import simulate as run_simulation
+    from judderlab.limits import check_simulation
 
     loaded = load_model(model)
+    check_simulation(loaded.network, t_end=loaded.t_end, output_interval=loaded.output_interval,
+                     solver=solver.value, limit=max_work, file=model)
     result = run_simulation(loaded.network, t_end=loaded.t_end,
                             output_interval=loaded.output_interval, solver=solver.value)
     # the inputs that made the result travel with it (CSV header line and summary)
@@ -134,7 +154,6 @@ def simulate(
 
     result.metadata["model_file"] = str(model)
     result.metadata["model_sha256"] = sha256_of(model)
-    out.parent.mkdir(parents=True, exist_ok=True)
     result.write_csv(out)
     summary = result.summary()
 
@@ -185,6 +204,7 @@ def bench(
         "--fail-on-judder",
         help="Exit with status 1 when a case is not of low judder sensitivity (judder-prone, or not "
              "measurable / diverged at the design limit); outputs are still written.")] = False,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output folder DIR.")] = False,
 ) -> None:
     """Virtual judder bench: R factor per material, condition and speed, with damping escalation.
 
@@ -202,7 +222,7 @@ def bench(
     from judderlab.bench.cli_impl import run_bench_command
 
     status = run_bench_command(materials, law, condition, speed, damping, as_json, out, estimator=estimator.value,
-                               fail_on_judder=fail_on_judder, command=_command_line())
+                               fail_on_judder=fail_on_judder, command=_command_line(), overwrite=overwrite)
     if status:
         raise typer.Exit(status)
 
@@ -310,22 +330,74 @@ def _register_command_modules() -> None:
 _register_command_modules()
 
 
+#: Exit statuses (docs/cli.md): one meaning each, so that CI can tell a verdict from a failure.
+EXIT_OK, EXIT_JUDDER, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+ISSUES_URL = "https://github.com/judderlab/judderlab/issues"
+_DEBUG = [False]  # --debug of the running command (reset when it closes)
+
+
+def _debug_wanted(argv) -> bool:
+    if os.environ.get("JUDDERLAB_DEBUG", "").strip() not in ("", "0"):
+        return True
+    return _DEBUG[0] or "--debug" in (sys.argv[1:] if argv is None else list(argv))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI in-process and return the exit status (the console-script entry)."""
+    """Run the CLI in-process and return the exit status (the console-script entry).
+
+    0 ok; 1 judder found (``--fail-on-judder``); 2 bad input or environment (every
+    :class:`JudderlabError`, usage errors, operating-system errors such as a read-only
+    folder or a full disk); 3 internal error (message and where to report it; the
+    traceback only with ``--debug`` or ``JUDDERLAB_DEBUG=1``); 130 interrupted.
+    """
+    from judderlab.safetext import terminal_safe
+
     command = typer.main.get_command(app)
     try:
         status = command.main(args=None if argv is None else list(argv),
                               prog_name="judderlab", standalone_mode=False)
     except JudderlabError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        print(f"error: {terminal_safe(str(exc))}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except _click_exceptions.ClickException as exc:  # usage errors have exit_code 2
+        exc.message = terminal_safe(exc.format_message())
         exc.show()
         return exc.exit_code
-    except typer.Abort:
+    except (typer.Abort, KeyboardInterrupt):
         print("aborted", file=sys.stderr)
-        return 1
+        return EXIT_INTERRUPTED
+    except (MemoryError, RecursionError) as exc:
+        return _internal_error(exc, argv, hint="the input is too large or too deeply nested for this machine; "
+                                               "if it is a legitimate input, ")
+    except OSError as exc:  # the environment: read-only folder, full disk, vanished file
+        from judderlab.atomic import os_error_text
+
+        where = getattr(exc, "filename", None)
+        print(f"error: {terminal_safe(str(where)) + ': ' if where else ''}{os_error_text(exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except Exception as exc:  # noqa: BLE001 - the last line of defence: a bug
+        return _internal_error(exc, argv)
+    finally:
+        _DEBUG[0] = False
     return status if isinstance(status, int) else 0
+
+
+def _internal_error(exc: BaseException, argv, hint: str = "") -> int:
+    """Exit status 3: one line naming the error and where to report it (traceback with --debug)."""
+    import traceback
+
+    from judderlab.safetext import terminal_safe
+
+    debug = _debug_wanted(argv)
+    if debug:
+        traceback.print_exception(exc, file=sys.stderr)
+    frame = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
+    where = f" (in {Path(frame.filename).name}:{frame.lineno})" if frame else ""
+    print(f"internal error: {type(exc).__name__}: {terminal_safe(str(exc))[:500]}{where}", file=sys.stderr)
+    print(f"{hint}this is a bug in judderlab {__version__}; please report it at {ISSUES_URL} with the command "
+          f"line{'' if debug else ' and the traceback that --debug (or JUDDERLAB_DEBUG=1) prints'}",
+          file=sys.stderr)
+    return EXIT_INTERNAL
 
 
 def _same_file(a: Path, b: Path) -> bool:
@@ -345,9 +417,16 @@ def _refuse_input(path: Path, inputs) -> None:
 
 
 def _check_out_dir(out: Path, inputs=()) -> None:
-    """ModelError (--out) if the output directory ``out`` exists as a file or is one of the ``inputs``."""
-    if out.exists() and not out.is_dir():
-        raise ModelError(f"{out} exists and is not a directory", field="--out")
+    """OutputError / ModelError (--out) if the output directory ``out`` exists as a file (or a
+    device, FIFO, link to one) or is one of the ``inputs``.
+
+    The check of the commands that do not yet commit their folder whole; the others use
+    :func:`judderlab.atomic.check_output_directory`.
+    """
+    from judderlab.errors import OutputError
+
+    if os.path.lexists(out) and not out.is_dir():
+        raise OutputError("exists and is not a directory", file=out, field="--out")
     _refuse_input(out, inputs)
 
 
@@ -427,12 +506,14 @@ def _summary_rows(value: Any, key: str = "") -> Iterator[tuple[str, str]]:
 
 
 def _format_scalar(value: Any) -> str:
-    return f"{value:.6g}" if isinstance(value, float) else str(value)
+    from judderlab.numfmt import scalar  # people read the table: 4 significant digits, no -0
+
+    return scalar(value)
 
 
 def _print_summary_table(summary: dict, title: str) -> None:
     from rich.console import Console
-    from rich.markup import escape
+    from judderlab.safetext import markup_safe as escape
     from rich.table import Table
 
     table = Table(title=escape(title))

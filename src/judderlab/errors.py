@@ -1,7 +1,7 @@
 """Named exceptions.  Every error judderlab raises on purpose derives from JudderlabError.
 
 The CLI turns a JudderlabError into ``error: <message>`` and exit status 2; anything else
-escaping is a bug and keeps its traceback.
+escaping is a bug: exit status 3 with a short message (the traceback with ``--debug``).
 """
 
 from __future__ import annotations
@@ -15,6 +15,8 @@ __all__ = [
     "InputFileError",
     "IdentificationError",
     "SimulationError",
+    "OutputError",
+    "WorkLimitError",
 ]
 
 
@@ -100,3 +102,61 @@ class IdentificationError(JudderlabError):
 
 class SimulationError(JudderlabError):
     """A simulation that could not be carried out (step-size collapse, non-finite state, ...)."""
+
+
+class OutputError(JudderlabError):
+    """An output that cannot or must not be written (see :mod:`judderlab.atomic`).
+
+    ``str(err)`` reads ``--out: /tmp/fakenull is a character device; judderlab writes only
+    regular files``: the option, the path and what is wrong with it.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, as a predicate of the path ("exists; pass --overwrite ...").
+    file : str or path, optional
+        The output file or folder.
+    field : str, optional
+        The option that named it, e.g. ``--out``.
+    """
+
+    def __init__(self, message: str, *, file: str | PathLike[str] | None = None,
+                 field: str | None = None) -> None:
+        super().__init__(message)
+        self.message = message
+        self.file = None if file is None else fspath(file)
+        self.field = field
+
+    def __str__(self) -> str:
+        subject = f"{self.file} {self.message}" if self.file else self.message
+        return _located(self.field, subject)
+
+    def __reduce__(self):
+        return _rebuild, (type(self), self.message, {"file": self.file, "field": self.field})
+
+
+class WorkLimitError(JudderlabError):
+    """A job whose estimated work or memory is above the stated limit (see :mod:`judderlab.limits`).
+
+    Parameters
+    ----------
+    message : str
+        The estimate, the limit and the option that raises it.
+    file : str or path, optional
+        The input file that asked for the job.
+    field : str, optional
+        The option or model-file entry that made the job large.
+    """
+
+    def __init__(self, message: str, *, file: str | PathLike[str] | None = None,
+                 field: str | None = None) -> None:
+        super().__init__(message)
+        self.message = message
+        self.file = None if file is None else fspath(file)
+        self.field = field
+
+    def __str__(self) -> str:
+        return _located(self.file, self.field, self.message)
+
+    def __reduce__(self):
+        return _rebuild, (type(self), self.message, {"file": self.file, "field": self.field})

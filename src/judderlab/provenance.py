@@ -15,8 +15,17 @@ __all__ = ["sha256_of", "plain"]
 
 def sha256_of(path: str | PathLike[str]) -> str:
     """SHA-256 of a file's bytes, hex (read in 1 MiB blocks, so large records are fine)."""
+    import os
+    import stat
+
     h = hashlib.sha256()
-    with open(path, "rb") as fh:
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    if not stat.S_ISREG(os.fstat(fd).st_mode):  # a FIFO or a device never ends: not hashed
+        os.close(fd)
+        from judderlab.errors import InputFileError
+
+        raise InputFileError("not a regular file; judderlab reads only regular files", file=path)
+    with os.fdopen(fd, "rb") as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):
             h.update(block)
     return h.hexdigest()

@@ -19,14 +19,26 @@ def read_toml(path: str | PathLike[str], what: str) -> dict:
     ModelError
         "not valid TOML: ...".
     """
+    from judderlab.inputfile import read_input_bytes
+
     path = Path(path)
+    data = read_input_bytes(path, what, kind="toml")  # regular files only, size-bounded
     try:
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise InputFileError(f"no such {what} file", file=path) from None
-    except (OSError, UnicodeDecodeError) as exc:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
         raise InputFileError(f"cannot read the {what} file: {exc}", file=path) from None
+    return loads_toml(text, path)
+
+
+def loads_toml(text: str, path=None) -> dict:
+    """``tomllib.loads`` with the package's errors: a leading byte-order mark is dropped,
+    a syntax error or nesting too deep for the parser is a :class:`ModelError` naming ``path``."""
+    if text.startswith("\ufeff"):
+        text = text[1:]
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ModelError(f"not valid TOML: {exc}", file=path) from None
+    except RecursionError:
+        raise ModelError("not valid TOML: nested too deeply (inline tables or arrays within each other)",
+                         file=path) from None

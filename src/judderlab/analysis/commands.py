@@ -92,11 +92,19 @@ def register(app: typer.Typer) -> None:
         if at_time is not None:
             options["time"] = at_time
         res = critical_slope(network, **options)
-        record = {"judderlab": __version__, "source": source, "law": law, **res.to_dict()}
+        from judderlab.analysis.stability import clutch_state_at, linearisation_warning
+
+        check = clutch_state_at(network, res.clutch, res.time)
+        record = {"judderlab": __version__, "source": source, "law": law, **res.to_dict(),
+                  "linearisation": {"time_s": res.time, "assumed_state": "slipping",
+                                    "simulated_state": check.state, "sliding_speed_m_per_s": res.sliding_speed,
+                                    "warning": linearisation_warning(res, check)}}
         if as_json:
             typer.echo(json.dumps(record, indent=2, default=_json_default))
         else:
-            _print_stability(res, source)
+            _print_stability(res, source, check)
+        if linearisation_warning(res, check):
+            typer.echo(f"warning: {linearisation_warning(res, check)}", err=True)
         from judderlab.cli import _fail_status
 
         status = _fail_status(fail_on_judder, f"stability margin {res.margin:.4g} N m s/rad < 0 (self-excited)"
@@ -125,6 +133,11 @@ def register(app: typer.Typer) -> None:
             "--out", "-o", metavar="DIR", show_default=False,
             help="Write map.csv, map.json, map.png (growth rate) and map_amplitude.png to DIR.")] = None,
         as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output folder DIR.")]
+            = False,
+        max_points: Annotated[int | None, typer.Option(
+            "--max-points", metavar="N", min=1, show_default=False,
+            help="Raise the limit on the grid points of one map (default 40,000, about 200 x 200).")] = None,
     ) -> None:
         """Judder map over two parameters: batched simulation beside the linear analysis.
 
@@ -141,7 +154,7 @@ def register(app: typer.Typer) -> None:
         """
         from judderlab.analysis.maps import parameter_map, parse_axis
         from judderlab.analysis.presets import map_preset
-        from judderlab.cli import _check_out_dir, _json_default
+        from judderlab.cli import _json_default
 
         law_obj = None
         if law is not None:
@@ -149,7 +162,12 @@ def register(app: typer.Typer) -> None:
 
             law_obj = parse_law(law)
         if out is not None:
-            _check_out_dir(out)
+            from judderlab.atomic import check_output_directory
+
+            check_output_directory(out, overwrite=overwrite)
+        from judderlab.limits import check_map_grid
+
+        check_map_grid(x, y, limit=max_points)  # before the axes allocate anything
         p = map_preset(preset.value, law_obj)
         xa, ya = parse_axis(x, p.axes, "--x"), parse_axis(y, p.axes, "--y")
         from judderlab.progress import progress_callback
@@ -158,20 +176,21 @@ def register(app: typer.Typer) -> None:
             result = parameter_map(p, xa, ya, linear=not no_linear, progress=progress)
         result.metadata["law"] = law
         summary = result.summary()
-        if out is not None:
-            written = result.write(out)
+        if out is not None:  # built beside DIR, committed whole
             import matplotlib.pyplot as plt
 
-            from judderlab.atomic import write_atomic
+            from judderlab.atomic import output_directory, write_atomic
 
-            ax = result.plot(quantity="amplitude")
-            fig = ax.figure
-            fig.tight_layout()
-            path = Path(out) / "map_amplitude.png"
-            write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-            plt.close(fig)
-            written.append(path)
-            summary["written"] = [str(w) for w in written]
+            with output_directory(out, overwrite=overwrite) as stage:
+                written = result.write(stage)
+                ax = result.plot(quantity="amplitude")
+                fig = ax.figure
+                fig.tight_layout()
+                path = stage / "map_amplitude.png"
+                write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+                plt.close(fig)
+                written.append(path)
+            summary["written"] = [str(Path(out) / Path(w).relative_to(stage)) for w in written]
         if as_json:
             typer.echo(json.dumps(summary, indent=2, default=_json_default))
         else:
@@ -200,6 +219,8 @@ def register(app: typer.Typer) -> None:
             "--out", "-o", metavar="DIR", show_default=False,
             help="Write pca.json (summary, scores, loadings), scores.csv and the biplot pca.png to DIR.")] = None,
         as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
+        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output folder DIR.")]
+            = False,
     ) -> None:
         """PCA of R factors per material, condition and source: bench against simulation (thesis Fig. 64).
 
@@ -216,11 +237,14 @@ def register(app: typer.Typer) -> None:
         """
         from judderlab import __version__
         from judderlab.analysis.pca import pca_r_values, read_r_values_csv, virtual_bench_r_values
-        from judderlab.cli import _check_out_dir, _json_default
+        from judderlab.cli import _json_default
         from judderlab.errors import ModelError
 
+        inputs = [*(measurements or []), *(material or [])]
         if out is not None:
-            _check_out_dir(out)
+            from judderlab.atomic import check_output_directory
+
+            check_output_directory(out, overwrite=overwrite, inputs=inputs)
         values = [v for path in measurements or [] for v in read_r_values_csv(path)]
         if not no_simulation:
             mats = None
@@ -239,7 +263,10 @@ def register(app: typer.Typer) -> None:
                                for v, row in zip(result.variables, result.loadings)},
                   "inputs": [str(p) for p in measurements or []] + [str(m) for m in material or []]}
         if out is not None:
-            _write_pca(out, result, record)
+            from judderlab.atomic import output_directory
+
+            with output_directory(out, overwrite=overwrite, inputs=inputs) as stage:
+                _write_pca(stage, result, record)
         if as_json:
             typer.echo(json.dumps(record, indent=2, default=_json_default))
         else:
@@ -278,16 +305,16 @@ def _write_pca(out: Path, result, record) -> None:
     plt.close(fig)
 
 
-def _print_stability(res, source):
+def _print_stability(res, source, check=None):
     from rich.console import Console
-    from rich.markup import escape
+    from judderlab.safetext import markup_safe as escape
     from rich.table import Table
 
     console = Console()
     if not console.is_terminal:
         console = Console(width=140)
 
-    def fmt(v, spec=".5g"):
+    def fmt(v, spec=".4g"):
         return "n/a" if v is None else format(v, spec)
 
     head = Table(title=escape(f"stability of {source}, clutch '{res.clutch}' at t = {res.time:g} s"))
@@ -299,6 +326,8 @@ def _print_stability(res, source):
                       ("critical gradient mu'_crit [s/m]", fmt(res.critical_slope)),
                       ("stability margin [N m s/rad]", fmt(res.margin)),
                       ("largest growth rate [1/s]", fmt(res.growth_rate)),
+                      ("linearised at", f"t = {res.time:.4g} s, clutch assumed slipping (simulated: "
+                                        f"{check.state if check else 'not checked'})"),
                       ("verdict", "stable" if res.stable else "judders (self-excited)")):
         head.add_row(escape(name), escape(val))
     console.print(head)

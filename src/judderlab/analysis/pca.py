@@ -45,7 +45,9 @@ def read_r_values_csv(path, *, source: str | None = None) -> list[RValue]:
     """R values from a CSV of bench measurements (module docstring for the columns)."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        from judderlab.inputfile import read_input_bytes
+
+        text = read_input_bytes(path, "R-value CSV", kind="json").decode("utf-8-sig")
     except OSError as exc:
         raise InputFileError(f"cannot read: {exc.strerror}", file=path) from None
     except UnicodeDecodeError as exc:

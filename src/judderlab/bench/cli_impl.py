@@ -31,7 +31,7 @@ __all__ = ["run_bench_command", "case_file_stem"]
 
 
 def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out, estimator="fit", *,
-                      fail_on_judder=False, command="") -> int:
+                      fail_on_judder=False, command="", overwrite=False) -> int:
     """Run the bench for the command line; returns the exit status (errors raise).
 
     0, or 1 with ``fail_on_judder`` when a case is not of low judder sensitivity
@@ -49,10 +49,10 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
     if fixed is not None and fixed < 0:
         raise ModelError(f"expected a machine damping >= 0 N*m*s/rad, got {damping!r}", field="--damping")
     inputs = [Path(p) for p in materials]
-    if out is not None:
-        from judderlab.cli import _check_out_dir
+    if out is not None:  # refused before any work: a file, an input inside, an existing run without --overwrite
+        from judderlab.atomic import check_output_directory
 
-        _check_out_dir(Path(out), inputs)
+        check_output_directory(out, overwrite=overwrite, inputs=inputs)
 
     if materials:
         mats = [load_material(p) for p in materials]
@@ -92,10 +92,13 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
     else:
         _print_table(result, fixed)
         _report_omitted(omitted, sys.stdout)
-    if out is not None:
-        written = _write_outputs(result, Path(out), inputs)
-        written.append(_write_run_info(Path(out), mats, materials, laws, conditions, speed_values, fixed, estimator,
-                                       command))
+    if out is not None:  # the folder is built beside DIR and replaces it whole
+        from judderlab.atomic import output_directory
+
+        with output_directory(out, overwrite=overwrite, inputs=inputs) as stage:
+            written = _write_outputs(result, stage, inputs)
+            written.append(_write_run_info(stage, mats, materials, laws, conditions, speed_values, fixed, estimator,
+                                           command))
         from judderlab.cli import _done
 
         _done(f"results written to {out} ({len(written)} files)", as_json)
@@ -196,7 +199,7 @@ def _fmt(x, digits=4):
 
 def _print_table(result, fixed):
     from rich.console import Console
-    from rich.markup import escape
+    from judderlab.safetext import markup_safe as escape
     from rich.table import Table
 
     title = ("virtual judder bench, machine damping fixed at "

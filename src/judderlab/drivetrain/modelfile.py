@@ -93,18 +93,28 @@ def load_model(path: str | PathLike[str]) -> Model:
         naming the file (and the dotted field, where there is one) for a missing or
         unreadable file, a TOML syntax error (with its line), and every invalid entry.
     """
+    from judderlab.errors import InputFileError
+    from judderlab.inputfile import read_input_bytes
+
     try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise ModelError("model file not found", file=path) from None
-    except OSError as exc:
-        raise ModelError(f"cannot read the model file: {exc.strerror or exc}", file=path) from None
+        raw = read_input_bytes(path, "model", kind="toml")  # regular files only, size-bounded
+    except InputFileError as exc:
+        raise ModelError("model file not found" if exc.message.startswith("no such") else exc.message,
+                         file=path) from None
+    try:
+        text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
         raise ModelError("not a UTF-8 text file", file=path) from None
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ModelError(f"invalid TOML: {exc}", file=path) from None
-    return parse_model(data, file=path)
+    except RecursionError:
+        raise ModelError("invalid TOML: nested too deeply", file=path) from None
+    try:
+        return parse_model(data, file=path)
+    except RecursionError:
+        raise ModelError("nested too deeply (signals within signals)", file=path) from None
 
 
 def parse_model(data: dict, file: str | PathLike[str] | None = None) -> Model:

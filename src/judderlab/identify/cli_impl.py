@@ -108,14 +108,9 @@ def load_channel_map(path, **overrides) -> IdentifyOptions:
     from judderlab.units import to_si
 
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_bytes().decode("utf-8"))
-    except FileNotFoundError:
-        raise InputFileError("no such channel map file", file=path) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(f"cannot read the channel map: {exc}", file=path) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ModelError(f"not valid TOML: {exc}", file=path) from None
+    from judderlab.tomlfile import read_toml
+
+    data = read_toml(path, "channel map")
     unknown = set(data) - {"channels", "units", "dynamometer", "grouping"}
     if unknown:
         raise ModelError(f"unknown table(s) {', '.join(sorted(unknown))}; expected channels, units, "
@@ -484,7 +479,7 @@ def run_identify_command(records, out, channel_map=None, as_json=False, *, name=
 
 def _print_table(result) -> None:
     from rich.console import Console
-    from rich.markup import escape
+    from judderlab.safetext import markup_safe as escape
     from rich.table import Table
 
     table = Table(title="identified friction laws (95 % intervals: bootstrap over engagements)")

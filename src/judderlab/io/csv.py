@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from judderlab.atomic import write_atomic
+from judderlab.inputfile import MAX_LINE_CHARS
 from judderlab.errors import InputFileError
 from judderlab.io.channels import ALL_CHANNELS, resolve_channels
 from judderlab.io.record import Record, Source, refuse_existing, wanted_channels
@@ -41,6 +42,17 @@ from judderlab.io.record import Record, Source, refuse_existing, wanted_channels
 __all__ = ["read_csv", "iter_chunks", "write_csv"]
 
 _BRACKET = re.compile(r"^(?P<name>.*?)\s*\[(?P<unit>[^\]]*)\]\s*$")
+
+
+def _bounded_lines(fh, file):
+    """The lines of ``fh``, each read with a bound of :data:`MAX_LINE_CHARS` characters."""
+    while True:
+        line = fh.readline(MAX_LINE_CHARS + 1)
+        if not line:
+            return
+        if len(line) > MAX_LINE_CHARS and not line.endswith("\n"):
+            raise InputFileError(f"a line longer than {MAX_LINE_CHARS:,} characters; not a record", file=file)
+        yield line
 
 
 def _is_number(text: str) -> bool:
@@ -56,6 +68,9 @@ class _CsvSource(Source):
         self.file = fspath(path)
         self.fmt = "csv"
         self.delimiter = delimiter
+        from judderlab.inputfile import check_input_file
+
+        check_input_file(self.file, "record", kind="record")  # regular files only (a FIFO would block)
         try:
             fh = open(self.file, encoding="utf-8-sig", newline="")
         except OSError as exc:
@@ -73,7 +88,9 @@ class _CsvSource(Source):
             if match:
                 bracket_units[name] = match["unit"].strip()
             names.append(name)
-        duplicates = sorted({n for n in names if names.count(n) > 1})
+        from collections import Counter
+
+        duplicates = sorted(n for n, k in Counter(names).items() if k > 1)  # O(n), not names.count per name
         if duplicates:
             raise InputFileError(f"column name appears twice in the header (line "
                                  f"{header_line})", file=self.file, channel=duplicates[0])
@@ -105,7 +122,8 @@ class _CsvSource(Source):
         comment_units: dict[str, str] = {}
         line_no = 0
         header = None
-        for line in fh:
+        lines = _bounded_lines(fh, self.file)
+        for line in lines:
             line_no += 1
             stripped = line.strip()
             if not stripped:
@@ -125,7 +143,7 @@ class _CsvSource(Source):
         header_line = line_no
         units_row = None
         data_start = line_no
-        for line in fh:
+        for line in lines:
             line_no += 1
             if not line.strip():
                 continue
@@ -152,6 +170,9 @@ class _CsvSource(Source):
                     data = carry + data
                     cut = data.rfind("\n")
                     if cut < 0:
+                        if len(data) > MAX_LINE_CHARS:
+                            raise InputFileError(f"line {line_no + 1} is longer than {MAX_LINE_CHARS:,} characters; "
+                                                 "not a record", file=self.file)
                         carry = data
                         continue
                     joined, carry = data[:cut + 1], data[cut + 1:]

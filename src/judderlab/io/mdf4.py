@@ -39,8 +39,11 @@ def _asammdf():
 
 def _open(file: str):
     asammdf = _asammdf()
-    if not os.path.exists(file):
+    if not os.path.lexists(file):
         raise InputFileError("cannot open: no such file", file=file)
+    from judderlab.inputfile import check_input_file
+
+    check_input_file(file, "record", kind="record")  # regular files only (a FIFO would block)
     if os.path.getsize(file) == 0:
         raise InputFileError("empty file: no data", file=file)
     try:

@@ -29,6 +29,9 @@ _WAVEFORM = "(waveform time)"
 def _open(file: str):
     from nptdms import TdmsFile
 
+    from judderlab.inputfile import check_input_file
+
+    check_input_file(file, "record", kind="record")  # regular files only (a FIFO would block)
     try:
         return TdmsFile.open(file)
     except OSError as exc:

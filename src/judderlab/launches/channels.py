@@ -51,7 +51,9 @@ def load_channel_map(path: str | PathLike[str]) -> tuple[dict[str, str], dict[st
     """
     file = fspath(path)
     try:
-        data = tomllib.loads(Path(file).read_text(encoding="utf-8"))
+        from judderlab.inputfile import read_input_bytes
+
+        data = tomllib.loads(read_input_bytes(file, "channel map", kind="toml").decode("utf-8-sig"))
     except OSError as exc:
         raise InputFileError(f"cannot open: {exc.strerror or exc}", file=file) from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:

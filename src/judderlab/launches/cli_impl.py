@@ -117,7 +117,7 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
 
 def _print_table(rated):
     from rich.console import Console
-    from rich.markup import escape
+    from judderlab.safetext import markup_safe as escape
     from rich.table import Table
 
     console = Console()

@@ -14,7 +14,7 @@ __all__ = ["run_launch_mc_command", "run_programme_command"]
 
 
 def run_programme_command(material_path, programme_path, engagements, seed, scheduler, workers, chunk_size, out,
-                          as_json, *, fail_on_judder=False, command="") -> int:
+                          as_json, *, fail_on_judder=False, command="", overwrite=False, max_engagements=None) -> int:
     """Run the programme for the command line; returns the exit status (errors raise).
 
     0, or 1 with ``fail_on_judder`` when a stage has judder-prone engagements.
@@ -28,13 +28,17 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
     if scheduler is not None and workers is not None:
         raise ModelError("give either --scheduler or --workers, not both", field="--scheduler")
     inputs = [Path(material_path)] + ([Path(programme_path)] if programme_path else [])
-    if out is not None:
-        from judderlab.cli import _check_out_dir
+    if out is not None:  # refused before any chunk is written (an input inside DIR, a file, a finished run)
+        from judderlab.atomic import check_output_directory
 
         out = Path(out)
-        _check_out_dir(out, inputs)
+        check_output_directory(out, overwrite=overwrite, inputs=inputs, resumable=True)
     material = load_material(material_path)
     programme = load_programme(programme_path) if programme_path else default_programme()
+    from judderlab.limits import check_engagements
+
+    check_engagements(engagements if engagements is not None else programme.engagements,
+                      dt=programme.bench.dt, limit=max_engagements)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ExtrapolationWarning)
         with progress_callback("engagements") as progress:
@@ -53,8 +57,11 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
         _print_table(result)
     for n in notes:
         print(f"warning: {n}", file=stream)
-    if out is not None:
-        written = result.write(out, inputs=inputs)
+    if out is not None:  # built beside DIR with the finished chunks carried over, committed whole
+        from judderlab.atomic import output_directory
+
+        with output_directory(out, overwrite=True, inputs=inputs, keep=("chunks",), resumable=True) as stage:
+            written = result.write(stage, inputs=inputs)
         m = result.metadata
         from judderlab.cli import _done
 
@@ -70,7 +77,7 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
 
 def _print_table(result):
     from rich.console import Console
-    from rich.markup import escape
+    from judderlab.safetext import markup_safe as escape
     from rich.table import Table
 
     m = result.metadata
@@ -94,7 +101,7 @@ def _print_table(result):
 
 def run_launch_mc_command(material_path, condition, law_text, launches, seed, scheduler, workers, chunk_size, out,
                           as_json, temperature=None, *, fail_on_judder=False, command="", vehicle_path=None,
-                          preset=None) -> int:
+                          preset=None, overwrite=False, max_launches=None) -> int:
     """Run the launch Monte Carlo for the command line; returns the exit status (errors raise).
 
     0, or 1 with ``fail_on_judder`` when rated launches lie above the acceptable band
@@ -139,11 +146,14 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
     vehicle, scenario, vehicle_provenance = vehicle_input(vehicle_path, preset)
     if vehicle_path is not None:
         inputs.append(Path(vehicle_path))
+    from judderlab.limits import check_launches
+
+    check_launches(launches, limit=max_launches)
     if out is not None:
-        from judderlab.cli import _check_out_dir
+        from judderlab.atomic import check_output_directory
 
         out = Path(out)
-        _check_out_dir(out, inputs)
+        check_output_directory(out, overwrite=overwrite, inputs=inputs, resumable=True)
     with progress_callback("launch chunks") as progress:
         result = vehicle_monte_carlo(law, launches, vehicle=vehicle, scenario=scenario, seed=seed,
                                      chunk_size=chunk_size, scheduler=scheduler, workers=workers, out=out,
@@ -163,12 +173,13 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
         _print_mc_table(result)
     for n in notes:
         print(f"warning: {n}", file=stream)
-    if out is not None:
-        from judderlab.atomic import write_text_atomic
+    if out is not None:  # built beside DIR with the finished chunks carried over, committed whole
+        from judderlab.atomic import output_directory, write_text_atomic
 
-        written = [write_text_atomic(out / "bands.json", json.dumps(summary, indent=2) + "\n"),
-                   write_text_atomic(out / "run.json", json.dumps(summary["metadata"], indent=2) + "\n"),
-                   write_text_atomic(out / "launches.csv", _launch_csv(result))]
+        with output_directory(out, overwrite=True, inputs=inputs, keep=("chunks",), resumable=True) as stage:
+            written = [write_text_atomic(stage / "bands.json", json.dumps(summary, indent=2) + "\n"),
+                       write_text_atomic(stage / "run.json", json.dumps(summary["metadata"], indent=2) + "\n"),
+                       write_text_atomic(stage / "launches.csv", _launch_csv(result))]
         from judderlab.cli import _done
 
         _done(f"results written to {out} ({len(written)} files)", as_json)
@@ -200,7 +211,7 @@ def _launch_csv(result):
 
 def _print_mc_table(result):
     from rich.console import Console
-    from rich.markup import escape
+    from judderlab.safetext import markup_safe as escape
     from rich.table import Table
 
     m = result.metadata

@@ -47,6 +47,11 @@ def register(app: typer.Typer) -> None:
             "--fail-on-judder",
             help="Exit with status 1 when a stage has judder-prone engagements (R >= 0.10 Nms); "
                  "outputs are still written.")] = False,
+        overwrite: Annotated[bool, typer.Option(
+            "--overwrite", help="Replace a finished run in DIR (its chunks are still reused).")] = False,
+        max_engagements: Annotated[int | None, typer.Option(
+            "--max-engagements", metavar="N", min=1, show_default=False,
+            help="Raise the limit on the engagements of one run (default 10,000,000).")] = None,
     ) -> None:
         """Bench programme as a digital twin: thousands of engagements with clutch heating.
 
@@ -69,7 +74,8 @@ def register(app: typer.Typer) -> None:
         from judderlab.programme.cli_impl import run_programme_command
 
         status = run_programme_command(material, programme_file, engagements, seed, scheduler, workers, chunk_size,
-                                       out, as_json, fail_on_judder=fail_on_judder, command=_command_line())
+                                       out, as_json, fail_on_judder=fail_on_judder, command=_command_line(),
+                                       overwrite=overwrite, max_engagements=max_engagements)
         if status:
             raise typer.Exit(status)
 
@@ -112,6 +118,11 @@ def register(app: typer.Typer) -> None:
             "--fail-on-judder",
             help="Exit with status 1 when a share of the rated launches is above the acceptable band "
                  "(Table 2 note 2.5) or launches diverged or were unrated; outputs are still written.")] = False,
+        overwrite: Annotated[bool, typer.Option(
+            "--overwrite", help="Replace a finished run in DIR (its chunks are still reused).")] = False,
+        max_launches: Annotated[int | None, typer.Option(
+            "--max-launches", metavar="N", min=1, show_default=False,
+            help="Raise the limit on the launches of one run (default 1,000,000).")] = None,
     ) -> None:
         """Monte Carlo of vehicle launches (C180 by default): shares of the Table 2 bands.
 
@@ -135,6 +146,7 @@ def register(app: typer.Typer) -> None:
 
         status = run_launch_mc_command(material, condition, law, launches, seed, scheduler, workers, chunk_size, out,
                                        as_json, temperature=temperature, fail_on_judder=fail_on_judder,
-                                       command=_command_line(), vehicle_path=vehicle, preset=preset)
+                                       command=_command_line(), vehicle_path=vehicle, preset=preset,
+                                       overwrite=overwrite, max_launches=max_launches)
         if status:
             raise typer.Exit(status)

@@ -22,6 +22,7 @@
 from __future__ import annotations
 
 import datetime as _dt
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -121,8 +122,9 @@ def _rate_recording(path: Path, data, dyno_error):
     data.measured.append({"directory": str(path), "launches": rated.to_records(), "inputs": [],
                           "settings": {"calibration": s.calibration}, "recordings": [rated.summary()],
                           "plots": plots})
-    data.notes.append(f"{path.name}: read as a vehicle launch recording (not a dynamometer record: "
-                      f"{dyno_error.message if hasattr(dyno_error, 'message') else dyno_error})")
+    data.notes.append(f"{path.name}: read as a vehicle launch recording (it has the launch channels, engine and "
+                      "gearbox speed and longitudinal acceleration, and not the dynamometer channels) and rated as "
+                      "judderlab rate does")
     return rated
 
 
@@ -135,8 +137,7 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
     o = ReportOptions() if options is None else options
     data = ReportData(created=_dt.datetime.now(_dt.UTC).replace(microsecond=0).isoformat(),
                       command=command)
-    data.parameters = {"judderlab": __version__, "bench speeds [rpm]": [round(w * 60 / (2 * 3.141592653589793), 6)
-                                                                        for w in o.speeds],
+    data.parameters = {"judderlab": __version__, "bench speeds [rpm]": "",
                        "machine damping [N*m*s/rad]": "escalated 0.033 -> 0.363" if o.damping is None else o.damping,
                        "damping estimator": o.estimator, "identification bootstrap seed": o.seed,
                        "bench runs by the report": o.bench}
@@ -160,7 +161,7 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
             if run:
                 data.runs.append({"directory": str(path), **run})
             covered.update(r["material"] for r in records)
-            _omitted_of_bench_run(run, records, data)
+            _omitted_of_bench_run(run, records, data, path)
             data.inputs.append(InputFile(str(path), "bench run directory (judderlab bench --out)", None, None, members))
         elif kind == "rate-dir":
             from judderlab.report.loaders import load_rate_dir
@@ -222,10 +223,69 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
         vehicle_launches(data, progress=progress)
     if o.stability:
         _stability(data)
+    _mark_synthetic(data)
+    _bench_speeds_parameter(data, o)
     return data
 
 
-def _omitted_of_bench_run(run: dict, records: list, data) -> None:
+def _bench_speeds_parameter(data, o: ReportOptions) -> None:
+    """The parameters name the bench speeds of the records shown, not only the report's own."""
+    from judderlab.numfmt import short
+
+    own = [short(w * 60 / (2 * 3.141592653589793)) for w in o.speeds]
+    shown = sorted({float(c["speed_rpm"]) for c in data.bench_cases if c.get("speed_rpm") is not None})
+    data.parameters["bench speeds [rpm]"] = (
+        ", ".join(short(v) for v in shown) + " (of the bench records shown)" if shown else ", ".join(own))
+    if o.bench:
+        data.parameters["bench speeds [rpm]"] += f"; the report benches new materials at {', '.join(own)}"
+
+
+def _truth_of(recording: Path):
+    """The truth file a judderlab generator wrote beside a synthetic recording, or None."""
+    import json
+
+    for candidate in (recording.with_suffix(".truth.json"), recording.with_name(recording.stem + "_truth.json")):
+        if candidate.is_file():
+            try:
+                doc = json.loads(candidate.read_text(encoding="utf-8"))
+            except (OSError, ValueError):
+                continue
+            if isinstance(doc, dict) and str(doc.get("command", "")).startswith("judderlab "):
+                return candidate, doc
+    return None
+
+
+def _mark_synthetic(data) -> None:
+    """Mark measured-launch campaigns whose recordings a judderlab generator wrote (vehicle-synth).
+
+    A recording with a truth file beside it (``<stem>.truth.json`` naming ``judderlab
+    vehicle-synth``) is synthetic: its entry in ``data.measured`` gets ``synthetic``, a
+    list of dicts (recording, generator, model, material, vehicle, seed, truth) shown
+    by the measured-launches section.
+    """
+    for run in data.measured:
+        paths = [i.get("path") for i in run.get("inputs") or () if isinstance(i, dict) and i.get("path")]
+        if not paths:
+            paths = [r.get("file") for r in run.get("recordings") or () if isinstance(r, dict) and r.get("file")]
+        if not paths and Path(str(run.get("directory", ""))).is_file():
+            paths = [run["directory"]]
+        found = []
+        for p in dict.fromkeys(map(str, paths)):
+            truth = _truth_of(Path(p))
+            if truth is None:
+                continue
+            where, doc = truth
+            inputs = doc.get("inputs") if isinstance(doc.get("inputs"), dict) else {}
+            material = inputs.get("material") if isinstance(inputs.get("material"), dict) else {}
+            vehicle = inputs.get("vehicle") if isinstance(inputs.get("vehicle"), dict) else {}
+            found.append({"recording": p, "generator": str(doc.get("command")), "model": doc.get("model"),
+                          "material": material.get("name"), "vehicle": vehicle.get("name"),
+                          "seed": doc.get("seed"), "truth": str(where)})
+        if found:
+            run["synthetic"] = found
+
+
+def _omitted_of_bench_run(run: dict, records: list, data, run_dir=".") -> None:
     """Add the ``[omitted]`` conditions of the material files a saved bench run read.
 
     ``bench_cases.json`` holds only the conditions that were run; the conditions the
@@ -235,16 +295,20 @@ def _omitted_of_bench_run(run: dict, records: list, data) -> None:
     """
     from judderlab.errors import JudderlabError
     from judderlab.friction.materials import load_material
-    from judderlab.report.inputs import sha256_of
+    from judderlab.report.inputs import named_file
 
     benched = {str(r.get("material")) for r in records}
     for f in run.get("material_files") or ():
         if not isinstance(f, dict) or not f.get("path"):
             continue
         path = Path(f["path"])
-        if not path.is_file() or (f.get("sha256") and sha256_of(path) != f["sha256"]):
-            data.notes.append(f"conditions without numbers of {path} unknown: the file the bench run read is "
-                              f"{'missing' if not path.is_file() else 'changed since'}")
+        if not os.path.lexists(path):
+            data.notes.append(f"conditions without numbers of {path} unknown: the file the bench run read is missing")
+            continue
+        try:  # a file outside the run folder only when regular and of the recorded SHA-256
+            path = named_file(run_dir, f, "material file", data.notes)
+        except JudderlabError as exc:
+            data.notes.append(f"conditions without numbers of {path} unknown: {exc}")
             continue
         try:
             material = load_material(path)
@@ -303,6 +367,7 @@ def _stability(data):
                 row[preset] = {"margin_Nms": res.margin, "critical_slope_s_per_m": res.critical_slope,
                                "operating_slope_s_per_m": res.operating_slope, "stable": res.stable,
                                "sliding_speed_m_per_s": res.sliding_speed, "message": res.message,
+                               "time_s": res.time,
                                "damping_factor_Nms_per_s_per_m": res.damping_factor,
                                "growth_rate_per_s": res.growth_rate if math.isfinite(res.growth_rate) else None,
                                "vehicle": names[preset]}

@@ -38,6 +38,8 @@ def register(app: typer.Typer) -> None:
             help="Exit with status 1 when a case is judder-prone, not measurable or not acceptable.")] = False,
         as_json: Annotated[bool, typer.Option(
             "--json", help="Print the report's path, section statuses and judder-prone cases as JSON.")] = False,
+        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing report folder DIR.")]
+            = False,
     ) -> None:
         """Write a self-contained HTML report (DIR/report.html) of bench, identification and vehicle results.
 
@@ -62,6 +64,6 @@ def register(app: typer.Typer) -> None:
         words += (["--seed", str(seed)] if seed else []) + (["--no-bench"] if no_bench else [])
         words += ["--fail-on-judder"] if fail_on_judder else []
         status = run_report_command(inputs or [], out, speed, damping, seed, not no_bench, title, as_json,
-                                    fail_on_judder, command=shlex.join(words))
+                                    fail_on_judder, command=shlex.join(words), overwrite=overwrite)
         if status:
             raise typer.Exit(status)

@@ -11,7 +11,7 @@ __all__ = ["run_report_command"]
 
 
 def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json, fail_on_judder,
-                       command="") -> int:
+                       command="", overwrite=False) -> int:
     """Gather, render, write; returns 0, or 1 with ``fail_on_judder`` and judder-prone results."""
     from judderlab.bench.cli_impl import _speed
     from judderlab.progress import info, progress_callback
@@ -23,6 +23,9 @@ def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json
     for p in paths:
         if p.resolve() == out.resolve():
             raise ModelError(f"{out} is an input; judderlab never overwrites an input", field="--out")
+    from judderlab.atomic import check_output_directory, output_directory
+
+    check_output_directory(out, overwrite=overwrite, inputs=paths)  # before any work
     if not paths:
         from judderlab.friction.materials import shipped_material_paths
 
@@ -39,7 +42,9 @@ def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json
 
     sections = all_sections(data)
     html_text = build_report(data, options, sections=sections)
-    path = write_report(out, html_text, paths)
+    with output_directory(out, overwrite=overwrite, inputs=paths) as stage:  # no folder until it is complete
+        write_report(stage, html_text, paths)
+    path = out / "report.html"
     bad = data.judder_prone()
     from judderlab.report.verdict import verdicts_from_data
 

@@ -24,7 +24,8 @@ import json
 import tomllib
 from pathlib import Path
 
-from judderlab.errors import InputFileError, ModelError
+from judderlab.errors import InputFileError, JudderlabError, ModelError
+from judderlab.inputfile import check_input_file, read_input_text
 from judderlab.provenance import sha256_of
 
 __all__ = ["RECORD_SUFFIXES", "RUN_LOADERS", "classify", "load_bench_dir", "read_trace_csv", "sha256_of"]
@@ -38,8 +39,8 @@ def _run_command(path: Path) -> str | None:
     if not info.is_file():
         return None
     try:
-        data = json.loads(info.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        data = json.loads(read_input_text(info, "run", kind="json"))
+    except (ValueError, RecursionError) as exc:
         raise InputFileError(f"not a readable run.json: {exc}", file=info) from None
     command = data.get("command") if isinstance(data, dict) else None
     return command if isinstance(command, str) else None
@@ -70,12 +71,15 @@ def classify(path) -> str:
                              "(run.json, or bench_cases.json from `judderlab bench --out`)", file=path)
     suffix = path.suffix.lower()
     if suffix == ".toml":
+        from judderlab.inputfile import read_input_bytes
+        from judderlab.tomlfile import loads_toml
+
+        raw = read_input_bytes(path, "TOML", kind="toml")
         try:
-            data = tomllib.loads(path.read_bytes().decode("utf-8"))
-        except (OSError, UnicodeDecodeError) as exc:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
             raise InputFileError(f"cannot read: {exc}", file=path) from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ModelError(f"not valid TOML: {exc}", file=path) from None
+        data = loads_toml(text, path)
         import judderlab.report.loaders  # noqa: F401  (registers FILE_LOADERS)
 
         if "conditions" in data:
@@ -103,14 +107,16 @@ def read_trace_csv(path):
     from judderlab.report.model import TraceData
 
     path = Path(path)
-    text = path.read_text(encoding="utf-8")
+    text = read_input_text(path, "bench trace", kind="record")
     lines = text.splitlines()
     if not lines or not lines[0].startswith("# {"):
         raise InputFileError("not a bench trace (first line must be '# {json header}')", file=path)
     try:
         head = json.loads(lines[0][2:])
-    except json.JSONDecodeError as exc:
+    except (ValueError, RecursionError) as exc:
         raise InputFileError(f"bad trace header: {exc}", file=path) from None
+    if not isinstance(head, dict):
+        raise InputFileError("bad trace header: not a JSON object", file=path)
     body = [ln for ln in lines[1:] if not ln.startswith("#")]
     names = body[0].split(",") if body else []
     for need in ("t", "angle", "speed"):
@@ -133,8 +139,8 @@ def load_bench_dir(path):
     path = Path(path)
     cases_file = path / "bench_cases.json"
     try:
-        records = json.loads(cases_file.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        records = json.loads(read_input_text(cases_file, "bench records", kind="json"))
+    except (ValueError, RecursionError) as exc:
         raise InputFileError(f"cannot read the bench records: {exc}", file=cases_file) from None
     if not isinstance(records, list) or not all(isinstance(r, dict) for r in records):
         raise InputFileError("expected a JSON array of case records", file=cases_file)
@@ -145,15 +151,21 @@ def load_bench_dir(path):
     members = [("bench_cases.json", sha256_of(cases_file))]
     run = {}
     if (path / "run.json").is_file():
-        run = json.loads((path / "run.json").read_text(encoding="utf-8"))
+        try:
+            run = json.loads(read_input_text(path / "run.json", "run", kind="json"))
+        except (ValueError, RecursionError) as exc:
+            raise InputFileError(f"not a readable run.json: {exc}", file=path / "run.json") from None
+        if not isinstance(run, dict):
+            raise InputFileError("not a run record (expected a JSON object)", file=path / "run.json")
         members.append(("run.json", sha256_of(path / "run.json")))
     traces = {}
     for f in sorted((path / "traces").glob("*.csv")) if (path / "traces").is_dir() else ():
         try:
+            check_input_file(f, "bench trace", kind="record")
             with open(f, encoding="utf-8") as fh:
-                head = json.loads(fh.readline()[2:])
+                head = json.loads(fh.readline(1 << 16)[2:])
             traces[(str(head["material"]), str(head["condition"]), float(head["speed_rpm"]))] = f
-        except (OSError, ValueError, KeyError, TypeError):
+        except (JudderlabError, OSError, ValueError, KeyError, TypeError, RecursionError):
             continue  # not a trace of this run; the trace section says what it shows
     return records, traces, run, tuple(members)
 
@@ -163,3 +175,54 @@ def load_bench_dir(path):
 #   FILE_LOADERS[kind] = (accepts(path, toml_data) -> bool, function(path, data) -> None)
 RUN_LOADERS: dict = {}
 FILE_LOADERS: dict = {}
+
+
+def named_file(run_dir, entry, what: str, notes: list | None = None) -> Path:
+    """The file a saved run's ``run.json`` names (``{"path": ..., "sha256": ...}`` or a path),
+    checked before the report opens it.
+
+    A file inside the run's own folder is read like the run's other files. A file outside
+    it is read only when it is a regular file within the size bound of a TOML input and
+    its SHA-256 is the one ``run.json`` recorded; the report says so in ``notes``. So a
+    tampered ``run.json`` naming ``/dev/zero`` or ``/etc/shadow`` gets a message, never a read.
+
+    Parameters
+    ----------
+    run_dir : path
+        The run's folder.
+    entry : dict or str
+        The entry of ``run.json``.
+    what : str
+        "vehicle file", "material file", for the messages.
+    notes : list, optional
+        Where the note of an outside file read is appended.
+
+    Raises
+    ------
+    InputFileError
+        The file is outside the folder and not a regular file, too large, of another
+        SHA-256 than recorded, or recorded without one.
+    """
+    from judderlab.inputfile import check_input_file, inside_folder
+
+    path_text = entry.get("path") if isinstance(entry, dict) else entry
+    if not isinstance(path_text, str) or not path_text:
+        raise InputFileError(f"run.json names no {what}", file=Path(run_dir) / "run.json")
+    recorded = entry.get("sha256") if isinstance(entry, dict) else None
+    path = Path(path_text)
+    if not path.is_absolute() and not path.exists():
+        path = Path(run_dir) / path
+    check_input_file(path, what, kind="toml")
+    if inside_folder(path, run_dir):
+        return path
+    if not isinstance(recorded, str) or not recorded:
+        raise InputFileError(f"run.json names the {what} {path_text} outside the run folder without its SHA-256; "
+                             "not read", file=Path(run_dir) / "run.json")
+    if sha256_of(path) != recorded:
+        raise InputFileError(f"run.json names the {what} {path_text} outside the run folder, and its SHA-256 is "
+                             "not the one recorded (changed since the run, or not the run's file); not read",
+                             file=Path(run_dir) / "run.json")
+    if notes is not None:
+        notes.append(f"{Path(run_dir)}: read the {what} {path_text} that run.json names outside the run folder "
+                     "(its SHA-256 is the one recorded)")
+    return path

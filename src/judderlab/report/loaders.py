@@ -17,20 +17,32 @@ Each loader takes (directory, ReportData), adds what it read to the data and ret
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
-from judderlab.errors import InputFileError
+from judderlab.errors import InputFileError, JudderlabError
+from judderlab.inputfile import read_input_bytes, read_input_text
 from judderlab.report.inputs import FILE_LOADERS, RUN_LOADERS, sha256_of
 
 __all__ = ["is_map_dir", "load_map_dir", "load_programme_dir"]
 
 
-def _json(path: Path):
+def _json(path: Path, expect: type | None = None):
+    value = _json_any(path)
+    if expect is not None and not isinstance(value, expect):
+        raise InputFileError(f"expected a JSON {'object' if expect is dict else 'array'}, got "
+                             f"{type(value).__name__}", file=path)
+    return value
+
+
+def _json_any(path: Path):
+    from judderlab.inputfile import read_input_text
+
+    if not os.path.lexists(path):
+        raise InputFileError("missing from the run directory", file=path)
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputFileError("missing from the run directory", file=path) from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        return json.loads(read_input_text(path, "run", kind="json"))
+    except (ValueError, RecursionError) as exc:
         raise InputFileError(f"cannot read: {exc}", file=path) from None
 
 
@@ -38,7 +50,7 @@ def _plots(path: Path) -> dict:
     """name -> bytes of the PNG files in ``path/plots`` (sorted by name; empty without that directory)."""
     plots = {}
     for png in sorted((path / "plots").glob("*.png")) if (path / "plots").is_dir() else ():
-        plots[png.name] = png.read_bytes()
+        plots[png.name] = read_input_bytes(png, "plot", kind="png")
     return plots
 
 
@@ -46,7 +58,7 @@ def load_programme_dir(path, data) -> list:
     """``judderlab programme --out DIR`` -> data.programme (a dict: directory, stages, run)."""
     path = Path(path)
     stages = _json(path / "stages.json")
-    run = _json(path / "run.json")
+    run = _json(path / "run.json", dict)
     if not isinstance(stages, list) or not all(isinstance(s, dict) and "stage" in s for s in stages):
         raise InputFileError("expected a JSON array of stage records", file=path / "stages.json")
     data.programme.append({"directory": str(path), "stages": stages, "run": run})
@@ -67,7 +79,7 @@ def load_map_dir(path, data) -> list:
     summary = _json(path / "map.json")
     if not isinstance(summary, dict) or "x" not in summary or "y" not in summary:
         raise InputFileError("not a map summary (expected the x and y axes)", file=path / "map.json")
-    data.maps.append({"directory": str(path), "summary": summary, "png": (path / "map.png").read_bytes()})
+    data.maps.append({"directory": str(path), "summary": summary, "png": read_input_bytes(path / "map.png", "plot", kind="png")})
     return [("map.json", sha256_of(path / "map.json")), ("map.png", sha256_of(path / "map.png"))]
 
 
@@ -76,8 +88,8 @@ def is_rate_dir(path) -> bool:
     if not f.is_file():
         return False
     try:
-        info = json.loads(f.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        info = json.loads(read_input_text(f, "run", kind="json"))
+    except (JudderlabError, ValueError, RecursionError):
         return False
     # recognised by its shape (the command string can be anything when run in-process)
     return isinstance(info, dict) and isinstance(info.get("launches"), list) and "recordings" in info \
@@ -176,13 +188,13 @@ def load_launch_dir(path, data) -> list:
     from judderlab.errors import JudderlabError
 
     path = Path(path)
-    run = _json(path / "run.json")
+    run = _json(path / "run.json", dict)
     launches = _json(path / "launches.json")
     if not isinstance(launches, list) or not all(isinstance(x, dict) and "status" in x for x in launches):
         raise InputFileError("expected a JSON array of launch records", file=path / "launches.json")
     plots = _plots(path)
     records = []
-    material = _run_material_name(run)
+    material = _run_material_name(run, path, data.notes)
     for x in launches:
         rec = {k: v for k, v in x.items() if k not in ("metadata", "events")}
         rec["rated"] = x.get("verdict") is not None
@@ -193,7 +205,7 @@ def load_launch_dir(path, data) -> list:
         from judderlab.friction.materials import parse_law
         from judderlab.vehicle.modes import driveline_modes
 
-        vehicle = _run_vehicle(run)
+        vehicle = _run_vehicle(run, path, data.notes)
         for x in records:
             if x.get("law"):
                 modes.append((x.get("label") or x["law"], [m.to_dict() for m in
@@ -221,17 +233,20 @@ def _run_vehicle_name(run, launches) -> str:
     return str(run.get("preset") or vf or "vehicle")
 
 
-def _run_material_name(run) -> str | None:
-    """The name of the material a ``judderlab launch`` run read (its file, if still there), else None."""
+def _run_material_name(run, run_dir=".", notes=None) -> str | None:
+    """The name of the material a ``judderlab launch`` run read (its file, if still there and
+    safe to open, :func:`judderlab.report.inputs.named_file`), else None."""
     mf = run.get("material_file")
-    if not isinstance(mf, dict) or not mf.get("path") or not Path(str(mf["path"])).is_file():
+    if not isinstance(mf, dict) or not mf.get("path"):
         return None
-    from judderlab.errors import JudderlabError
     from judderlab.friction.materials import load_material
+    from judderlab.report.inputs import named_file
 
     try:
-        return load_material(mf["path"]).name
-    except JudderlabError:
+        return load_material(named_file(run_dir, mf, "material file", notes)).name
+    except JudderlabError as exc:
+        if notes is not None and os.path.lexists(str(mf["path"])):
+            notes.append(f"{run_dir}: {exc}")
         return None
 
 
@@ -251,16 +266,13 @@ def _launch_condition(label: str, conditions, material: str | None = None) -> di
     return {}
 
 
-def _run_vehicle(run):
+def _run_vehicle(run, run_dir=".", notes=None):
     vf = run.get("vehicle_file")
-    if isinstance(vf, dict) and vf.get("path"):
+    if (isinstance(vf, dict) and vf.get("path")) or isinstance(vf, str):
+        from judderlab.report.inputs import named_file
         from judderlab.vehicle.preset import load_vehicle
 
-        return load_vehicle(vf["path"])
-    if isinstance(vf, str):
-        from judderlab.vehicle.preset import load_vehicle
-
-        return load_vehicle(vf)
+        return load_vehicle(named_file(run_dir, vf, "vehicle file", notes))
     if run.get("preset") == "c180":
         from judderlab.vehicle.preset import c180
 

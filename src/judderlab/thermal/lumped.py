@@ -252,7 +252,9 @@ def load_thermal(path) -> ClutchThermal:
     """Read thermal parameters from a TOML file (keys: the fields of ClutchThermal)."""
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_bytes().decode("utf-8"))
+        from judderlab.inputfile import read_input_bytes
+
+        data = tomllib.loads(read_input_bytes(path, "thermal parameter", kind="toml").decode("utf-8"))
     except FileNotFoundError:
         raise InputFileError("no such thermal parameter file", file=path) from None
     except (OSError, UnicodeDecodeError) as exc:

@@ -159,7 +159,7 @@ def _fmt(x, spec=".3g"):
 
 def _print_result(result) -> None:
     from rich.console import Console
-    from rich.markup import escape
+    from judderlab.safetext import markup_safe as escape
     from rich.table import Table
 
     console = Console()

@@ -458,10 +458,13 @@ def parse_vehicle(data: dict, *, file: str | PathLike[str] | None = None) -> Veh
 
 def _read_vehicle_file(p: Path) -> dict:
     """The parsed TOML of a vehicle file; read errors as ModelError naming the file."""
+    from judderlab.errors import InputFileError
+    from judderlab.inputfile import read_input_bytes
+
     try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ModelError(f"cannot read the vehicle file: {exc.strerror or exc}", file=p) from None
+        text = read_input_bytes(p, "vehicle", kind="toml").decode("utf-8-sig")
+    except InputFileError as exc:
+        raise ModelError(exc.message, file=p) from None
     except UnicodeDecodeError as exc:
         raise ModelError(f"not a UTF-8 text file ({exc.reason} at byte {exc.start}); "
                          "expected a vehicle TOML file", file=p) from None
@@ -469,6 +472,8 @@ def _read_vehicle_file(p: Path) -> dict:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ModelError(f"invalid TOML: {exc}", file=p) from None
+    except RecursionError:
+        raise ModelError("invalid TOML: nested too deeply", file=p) from None
     return data
 
 
