@@ -36,7 +36,8 @@ from judderlab.analysis.linear import (
 )
 from judderlab.errors import ModelError
 
-__all__ = ["StabilityResult", "critical_slope", "max_growth_rate", "slip_time"]
+__all__ = ["ClutchStateCheck", "StabilityResult", "clutch_state_at", "critical_slope", "linearisation_warning",
+           "max_growth_rate", "slip_time"]
 
 #: search range of the gradient [s/m]: |mu'| beyond 100 s/m has no physical meaning
 SLOPE_LIMIT = 100.0
@@ -229,3 +230,80 @@ def critical_slope(
     return StabilityResult(clutch=clutch, sliding_speed=model.sliding_speeds[clutch], operating_slope=s0,
                            damping_factor=fac, critical_slope=s_crit, margin=margin, growth_rate=g0,
                            modes=modes, critical_mode=crit_mode, time=float(t), message=message)
+
+
+@dataclass(frozen=True)
+class ClutchStateCheck:
+    """What a simulation of the network says about a clutch at the linearisation time.
+
+    Attributes
+    ----------
+    clutch : str
+    time : float  the linearisation time. [s]
+    state : "slipping", "stuck", "open" or "unknown" (the simulation did not reach it).
+    events : int  mode switches of the clutch up to ``time``.
+    message : str  why the state is unknown, else empty.
+    """
+
+    clutch: str
+    time: float
+    state: str
+    events: int = 0
+    message: str = ""
+
+    @property
+    def slipping(self) -> bool:
+        return self.state == "slipping"
+
+
+def clutch_state_at(network, clutch: str, time: float) -> ClutchStateCheck:
+    """Simulate ``network`` from its initial state to ``time`` [s] and report the clutch's mode.
+
+    :func:`critical_slope` linearises about a *slipping* clutch at its sliding speed
+    from the initial node speeds; a clutch that has already locked at that time
+    (e.g. a launch whose engagement ends before the clamp-load ramp does) has no
+    friction gradient to judge. This check says which state the nonlinear model is in.
+
+    Parameters
+    ----------
+    network : judderlab.drivetrain.Network
+    clutch : str  the clutch's name.
+    time : float  linearisation time. [s]
+
+    Returns
+    -------
+    ClutchStateCheck
+        state from the last mode switch (event) of the clutch before ``time``:
+        mode 0 stuck, +-1 slipping, 2 open; no switch: "slipping" when the clutch's
+        initial sliding speed is not zero, "stuck" otherwise.
+    """
+    from judderlab.drivetrain.simulate import simulate
+    from judderlab.errors import JudderlabError
+
+    t_end = max(float(time), 1e-3)
+    try:
+        res = simulate(network, t_end=t_end, output_interval=min(1e-2, t_end / 10))
+    except (JudderlabError, ValueError, ArithmeticError) as exc:
+        return ClutchStateCheck(clutch, float(time), "unknown", message=str(exc))
+    if res.status != "ok":
+        return ClutchStateCheck(clutch, float(time), "unknown", message=f"the simulation ended '{res.status}'")
+    events = [e for e in res.events if e.component == clutch and e.time <= time]
+    if events:
+        mode = events[-1].mode
+        state = {0: "stuck", 1: "slipping", -1: "slipping", 2: "open"}.get(mode, "unknown")
+    else:
+        model = linearize(network, time=float(time))
+        state = model.clutch_states.get(clutch, "unknown")
+    return ClutchStateCheck(clutch, float(time), state, len(events))
+
+
+def linearisation_warning(result: StabilityResult, check: ClutchStateCheck) -> str:
+    """A warning when the simulated clutch is not slipping at the linearisation time, else ``""``."""
+    if check.slipping:
+        return ""
+    if check.state == "unknown":
+        return (f"could not check that clutch '{check.clutch}' slips at t = {check.time:.4g} s "
+                f"({check.message}); the analysis assumes it does")
+    return (f"clutch '{check.clutch}' is {check.state} at t = {check.time:.4g} s in the simulation, but the "
+            f"analysis linearised it as slipping at v_op = {result.sliding_speed:.4g} m/s (from the initial "
+            "speeds): the margin describes a state the model is not in; give --time SECONDS during the slip")
