@@ -195,7 +195,7 @@ def check_map_grid(x: str, y: str, *, limit: int | None = None) -> int:
     bound = MAP_POINT_LIMIT if limit is None else int(limit)
     if not points <= bound:
         raise WorkLimitError(
-            f"a {_fmt(counts[0])} x {_fmt(counts[1])} map has {_fmt(points)} grid points (each a simulation and "
+            f"a {_fmt(counts[0])} x {_fmt(counts[1])} map has {points:,.0f} grid points (each a simulation and "
             f"a linearisation, about {points * 2e4 * 8 / 2**30:.3g} GiB of traces at once), above the limit of "
             f"{bound:,}; use fewer points, or raise the limit with --max-points N", field="--x/--y")
     return int(points)

@@ -1,0 +1,435 @@
+"""Hostile input and broken machines (issue 15): each numbered case of the issue as a test.
+
+Behaviour stated per test. Every command must end with exit status 0 (ok), 1 (judder
+found under --fail-on-judder), 2 (bad input or environment, message naming the file) or
+3 (internal error, one line and where to report it); never a traceback without
+--debug, never an output left behind by a refusal, never an input changed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import stat
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+import judderlab
+from judderlab.cli import main
+
+PACKAGE = Path(judderlab.__file__).parent
+REPO = PACKAGE.parents[1]
+F8 = PACKAGE / "friction" / "data" / "gregori2010_F8.toml"
+MODEL = REPO / "examples" / "wear_dyno_engagement.toml"
+LAW = "linear(mu0=0.43, slope=-0.0015)"
+
+
+def _run(argv, capsys):
+    status = main(argv)
+    out, err = capsys.readouterr()
+    assert "Traceback" not in err, err
+    return status, out, err
+
+
+def _mknod_chr(path: Path) -> None:
+    try:
+        os.mknod(path, 0o666 | stat.S_IFCHR, os.makedev(1, 3))
+    except (PermissionError, OSError) as exc:
+        pytest.skip(f"mknod not permitted here ({exc})")
+
+
+# --- case 1, 11: simulate --out refuses non-regular targets and existing files ---------------
+def test_simulate_out_on_a_device_node_exits_2_and_keeps_the_device(tmp_path, capsys):
+    node = tmp_path / "fakenull"
+    _mknod_chr(node)
+    status, _, err = _run(["simulate", str(MODEL), "--out", str(node)], capsys)
+    assert status == 2
+    assert "is a character device; judderlab writes only regular files" in err
+    assert stat.S_ISCHR(os.lstat(node).st_mode)  # still the device, not a file
+
+
+@pytest.mark.parametrize("kind", ["fifo", "dir", "link-to-dir", "link-loop", "dangling"])
+def test_simulate_out_on_other_non_regular_targets_exits_2(tmp_path, capsys, kind):
+    target = tmp_path / "target.csv"
+    if kind == "fifo":
+        os.mkfifo(target)
+    elif kind == "dir":
+        target.mkdir()
+    elif kind == "link-to-dir":
+        (tmp_path / "d").mkdir()
+        target.symlink_to(tmp_path / "d")
+    elif kind == "link-loop":
+        target.symlink_to(target)
+    else:
+        target.symlink_to(tmp_path / "nowhere" / "x.csv")
+    t0 = time.perf_counter()
+    status, _, err = _run(["simulate", str(MODEL), "--out", str(target)], capsys)
+    assert status == 2
+    assert str(target) in err
+    assert time.perf_counter() - t0 < 30.0  # refused before the simulation (5 s of engagement)
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []  # no temp file
+
+
+def test_simulate_refuses_an_existing_result_without_overwrite(tmp_path, capsys):
+    out = tmp_path / "r.csv"
+    out.write_text("keep me\n")
+    status, _, err = _run(["simulate", str(MODEL), "--out", str(out)], capsys)
+    assert status == 2
+    assert "exists; pass --overwrite to replace it" in err
+    assert out.read_text() == "keep me\n"
+
+
+# --- the output helper itself ----------------------------------------------------------------
+def test_write_atomic_cleans_its_temp_file_on_failure_and_stale_ones_of_killed_runs(tmp_path):
+    from judderlab.atomic import write_atomic, write_text_atomic
+    from judderlab.errors import OutputError
+
+    target = tmp_path / "a.csv"
+
+    def broken(tmp):
+        Path(tmp).write_text("half")
+        raise RuntimeError("disk gone")
+
+    with pytest.raises(RuntimeError):
+        write_atomic(target, broken)
+    assert list(tmp_path.iterdir()) == []
+    # a killed run's temporary: its process (pid 2**22 + 7 is above Linux's pid_max) is gone
+    stale = tmp_path / f".a.csv.{2**22 + 7}-abcdefgh.tmp"
+    stale.write_text("left behind by kill -9")
+    write_text_atomic(target, "x")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.csv"]
+    with pytest.raises(OutputError, match="exists; pass --overwrite"):
+        write_text_atomic(target, "y", overwrite=False)
+    assert target.read_text() == "x"
+
+
+def test_write_atomic_turns_an_os_failure_into_an_output_error(tmp_path):
+    from judderlab.atomic import write_atomic
+    from judderlab.errors import OutputError
+
+    def full_disk(tmp):
+        raise OSError(28, "No space left on device")
+
+    with pytest.raises(OutputError, match="could not be written: no space left on device"):
+        write_atomic(tmp_path / "a.csv", full_disk)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_output_directory_is_committed_whole_or_not_at_all(tmp_path):
+    from judderlab.atomic import output_directory, write_text_atomic
+    from judderlab.errors import OutputError
+
+    out = tmp_path / "run"
+    with output_directory(out) as stage:
+        write_text_atomic(stage / "run.json", '{"seed": 1}')
+        write_text_atomic(stage / "stages.json", "[1]")
+        assert not out.exists()  # nothing visible until the commit
+    assert sorted(p.name for p in out.iterdir()) == ["run.json", "stages.json"]
+    # a second run killed half-way (an exception) leaves the first run intact, no temp folder
+    with pytest.raises(KeyboardInterrupt):
+        with output_directory(out, overwrite=True) as stage:
+            write_text_atomic(stage / "stages.json", "[2]")
+            raise KeyboardInterrupt
+    assert (out / "stages.json").read_text() == "[1]"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+    with pytest.raises(OutputError, match="exists; pass --overwrite"):
+        with output_directory(out):
+            pass
+    # a folder of other files is never replaced, even with overwrite
+    home = tmp_path / "home"
+    home.mkdir()
+    (home / "thesis.tex").write_text("precious")
+    with pytest.raises(OutputError, match="is not a judderlab output folder"):
+        with output_directory(home, overwrite=True):
+            pass
+    assert (home / "thesis.tex").read_text() == "precious"
+
+
+def test_output_directory_carries_the_finished_chunks_over(tmp_path):
+    from judderlab.atomic import output_directory, write_text_atomic
+
+    out = tmp_path / "prog"
+    (out / "chunks").mkdir(parents=True)
+    (out / "chunks" / "c_1.npz").write_bytes(b"chunk")
+    with output_directory(out, keep=("chunks",), resumable=True) as stage:
+        write_text_atomic(stage / "run.json", "{}")
+    assert (out / "chunks" / "c_1.npz").read_bytes() == b"chunk"
+    assert (out / "run.json").is_file()
+
+
+# --- case 19, 5: a refusal leaves no files; the programme folder is one run ---------------
+def test_programme_with_its_input_inside_the_output_folder_writes_nothing(tmp_path, capsys):
+    d = tmp_path / "DIR"
+    d.mkdir()
+    (d / "stages.json").write_bytes(F8.read_bytes())
+    before = sorted(p.name for p in d.rglob("*"))
+    status, _, err = _run(["-q", "programme", str(d / "stages.json"), "-n", "30", "--out", str(d)], capsys)
+    assert status == 2
+    assert "holds the input" in err and "never overwrites an input" in err
+    assert sorted(p.name for p in d.rglob("*")) == before  # no chunks/ written
+    assert (d / "stages.json").read_bytes() == F8.read_bytes()
+
+
+# --- case 2: special files as inputs ---------------------------------------------------------
+def _with_timeout(fn, seconds=20.0):
+    result = {}
+
+    def target():
+        try:
+            result["status"] = fn()
+        except BaseException as exc:  # noqa: BLE001
+            result["exc"] = exc
+
+    t = threading.Thread(target=target, daemon=True)
+    t.start()
+    t.join(seconds)
+    assert not t.is_alive(), f"hung for more than {seconds} s"
+    if "exc" in result:
+        raise result["exc"]
+    return result["status"]
+
+
+@pytest.mark.parametrize("command", [["bench"], ["report", "--out", "OUT"], ["programme"], ["launch"],
+                                     ["simulate", "--out", "OUT"], ["identify", "--out", "OUT.toml"]])
+def test_a_fifo_input_is_refused_and_never_blocks(tmp_path, capsys, command):
+    fifo = tmp_path / ("x.csv" if command[0] == "identify" else "x.toml")
+    os.mkfifo(fifo)
+    argv = [command[0], str(fifo)] + [str(tmp_path / w.lower()) if w.startswith("OUT") else w for w in command[1:]]
+    status = _with_timeout(lambda: main(argv))
+    err = capsys.readouterr().err
+    assert status == 2, err
+    assert "Traceback" not in err
+    assert "FIFO" in err and str(fifo) in err
+    assert [p.name for p in tmp_path.iterdir()] == [fifo.name]  # no output, not even a partial one
+
+
+def test_a_link_to_dev_zero_is_refused_without_reading_it(tmp_path, capsys):
+    link = tmp_path / "m.toml"
+    link.symlink_to("/dev/zero")
+    status = _with_timeout(lambda: main(["bench", str(link)]))
+    err = capsys.readouterr().err
+    assert status == 2
+    assert "is a character device (a link to /dev/zero), not a material file" in err
+
+
+def test_a_symlink_loop_is_named_as_such(tmp_path):
+    from judderlab.errors import InputFileError
+    from judderlab.tomlfile import read_toml
+
+    loop = tmp_path / "loop.toml"
+    loop.symlink_to(loop)
+    with pytest.raises(InputFileError, match="is a symbolic link loop"):
+        read_toml(loop, "material")
+
+
+def test_an_input_above_its_size_bound_is_refused_before_reading(tmp_path):
+    from judderlab.errors import InputFileError
+    from judderlab.inputfile import SIZE_LIMITS, read_input_bytes
+
+    big = tmp_path / "big.toml"
+    with open(big, "wb") as fh:  # sparse: no disk used
+        fh.truncate(SIZE_LIMITS["toml"] + 1)
+    with pytest.raises(InputFileError, match=r"is 16\.0 MiB, above the bound of 16\.0 MiB for a material file"):
+        read_input_bytes(big, "material", kind="toml")
+
+
+def _launch_dir(tmp_path: Path, vehicle_entry) -> Path:
+    d = tmp_path / "launch-run"
+    d.mkdir()
+    (d / "launches.json").write_text("[]")
+    (d / "run.json").write_text(json.dumps({"command": "judderlab launch", "vehicle_file": vehicle_entry,
+                                            "conditions": []}))
+    return d
+
+
+@pytest.mark.parametrize("entry", ["/dev/zero", {"path": "/dev/zero", "sha256": "0" * 64},
+                                   {"path": "/etc/hostname"}, {"path": "/etc/hostname", "sha256": "0" * 64}])
+def test_report_does_not_open_a_file_a_tampered_run_names_outside_its_folder(tmp_path, entry):
+    from judderlab.errors import InputFileError
+    from judderlab.report.inputs import named_file
+
+    d = _launch_dir(tmp_path, entry)
+    t0 = time.perf_counter()
+    with pytest.raises(InputFileError, match="not a vehicle file|outside the run folder"):
+        named_file(d, entry, "vehicle file")
+    assert time.perf_counter() - t0 < 5.0
+
+
+def test_report_reads_an_outside_file_only_with_its_recorded_sha256_and_says_so(tmp_path):
+    from judderlab.provenance import sha256_of
+    from judderlab.report.inputs import named_file
+
+    d = _launch_dir(tmp_path, None)
+    notes: list = []
+    entry = {"path": str(F8), "sha256": sha256_of(F8)}
+    assert named_file(d, entry, "material file", notes) == F8
+    assert len(notes) == 1 and "outside the run folder" in notes[0]
+
+
+def test_report_of_a_tampered_launch_run_naming_dev_zero_finishes(tmp_path, capsys):
+    d = _launch_dir(tmp_path, "/dev/zero")
+    status = _with_timeout(lambda: main(["-q", "report", str(d), "--no-bench", "--out", str(tmp_path / "R")]), 60)
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert status == 0, err
+    html = (tmp_path / "R" / "report.html").read_text(encoding="utf-8")
+    assert "/dev/zero" in html and "not a vehicle file" in html
+
+
+# --- case 3, 4: terminal-safe and HTML-safe text -------------------------------------------
+def test_terminal_safe_escapes_controls_and_bidi_overrides():
+    from judderlab.safetext import html_safe, markup_safe, terminal_safe
+
+    hostile = "F8\x1b]0;pwned\x07\x1b[2J\u202etxt.exe\x9b"
+    safe = terminal_safe(hostile)
+    assert safe == "F8\\x1b]0;pwned\\x07\\x1b[2J\\u202etxt.exe\\x9b"
+    assert not any(ord(c) < 0x20 or 0x7F <= ord(c) <= 0x9F or c == "\u202e" for c in safe)
+    assert terminal_safe("two\nlines") == "two\nlines"
+    assert markup_safe("a\nb[bold]") == "a\\nb\\[bold]"
+    assert html_safe("<b>\u202e</b>") == "&lt;b&gt;\\u202e&lt;/b&gt;"
+
+
+def test_an_escape_sequence_in_a_material_name_reaches_the_terminal_escaped(tmp_path, capsys):
+    text = F8.read_text(encoding="utf-8").replace('name = "F8"', 'name = "F8\\u001b]0;x\\u0007\\u001b[2J"', 1)
+    m = tmp_path / "evil.toml"
+    m.write_text(text, encoding="utf-8")
+    status = main(["-q", "bench", str(m), "--condition", "60C", "--damping", "0.363"])
+    out, err = capsys.readouterr()
+    assert status == 0, err
+    assert "\x1b" not in out and "\x07" not in out
+    assert "\\x1b]0;x\\x07" in out
+
+
+def test_an_escape_sequence_in_an_error_message_is_escaped(tmp_path, capsys):
+    text = F8.read_text(encoding="utf-8").replace('name = "F8"', 'name = "F8"\n"bad\\u001b[2Jkey" = 1', 1)
+    m = tmp_path / "evil.toml"
+    m.write_text(text, encoding="utf-8")
+    status, _, err = _run(["bench", str(m)], capsys)
+    assert status == 2
+    assert "\x1b" not in err and "bad\\x1b[2Jkey" in err
+
+
+# --- case 12, 13: unbounded work --------------------------------------------------------------
+@pytest.mark.parametrize("old, new, fragment", [
+    ('t_end = "5 s"', 't_end = "1e6 s"', "simulation.t_end: the run needs about"),
+    ('t_end = "5 s"', "t_end = 1e308", "an unbounded number of state-steps"),
+    ('output_interval = "1 ms"', 'output_interval = "1 ns"', "simulation.output_interval"),
+])
+def test_simulate_refuses_a_run_above_the_work_limit_with_the_estimate(tmp_path, capsys, old, new, fragment):
+    text = MODEL.read_text(encoding="utf-8")
+    assert old in text
+    model = tmp_path / "m.toml"
+    model.write_text(text.replace(old, new, 1), encoding="utf-8")
+    t0 = time.perf_counter()
+    status, _, err = _run(["simulate", str(model), "--out", str(tmp_path / "r.csv")], capsys)
+    assert status == 2
+    assert fragment in err and "--max-work" in err and "m.toml" in err
+    assert time.perf_counter() - t0 < 30.0
+    assert not (tmp_path / "r.csv").exists()
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["map", "--preset", "bench", "--x", "damping=0.01:0.4:10000", "--y", "slope=-0.02:0.02:10000"],
+     "a 10,000 x 10,000 map has 100,000,000 grid points"),
+    (["programme", str(F8), "--engagements", "1000000000000"],
+     "1,000,000,000,000 engagements is above the limit of 10,000,000"),
+    (["launch-mc", "--law", LAW, "--launches", "100000000"], "100,000,000 launches is above the limit"),
+])
+def test_unbounded_jobs_are_refused_before_they_start(tmp_path, capsys, argv, fragment):
+    t0 = time.perf_counter()
+    status, _, err = _run(argv, capsys)
+    assert status == 2
+    assert fragment in err
+    assert time.perf_counter() - t0 < 30.0
+
+
+def test_csv_duplicate_header_check_is_linear(tmp_path):
+    from judderlab.errors import InputFileError
+    from judderlab.io import read_csv as read_record
+
+    names = [f"c{k}" for k in range(100_000)] + ["c7"]
+    f = tmp_path / "wide.csv"
+    f.write_text(",".join(names) + "\n" + ",".join("1" for _ in names) + "\n")
+    t0 = time.perf_counter()
+    with pytest.raises(InputFileError, match="column name appears twice"):
+        read_record(f)
+    assert time.perf_counter() - t0 < 10.0  # was 96 s with names.count per name
+
+
+def test_csv_reader_bounds_a_single_huge_line(tmp_path, monkeypatch):
+    import judderlab.io.csv as jcsv
+    from judderlab.errors import InputFileError
+    from judderlab.io import read_csv as read_record
+
+    monkeypatch.setattr(jcsv, "MAX_LINE_CHARS", 1000)
+    f = tmp_path / "long.csv"
+    f.write_text("time" + ",x" * 5000 + "\n")
+    with pytest.raises(InputFileError, match="longer than 1,000 characters"):
+        read_record(f)
+
+
+# --- case 17 (part), 18: internal errors get status 3 ----------------------------------------
+def test_an_internal_error_exits_3_with_a_message_and_no_traceback(monkeypatch, capsys):
+    import judderlab.drivetrain.modelfile as mf
+
+    def crash(path):
+        raise ZeroDivisionError("simulated bug")
+
+    monkeypatch.setattr(mf, "load_model", crash)
+    status = main(["simulate", str(MODEL), "--out", "/nonexistent-dir/r.csv"])
+    err = capsys.readouterr().err
+    assert status == 3
+    assert "internal error: ZeroDivisionError: simulated bug" in err
+    assert "please report it at" in err
+    assert "Traceback" not in err
+
+
+def test_debug_shows_the_traceback_of_an_internal_error(monkeypatch, capsys):
+    import judderlab.drivetrain.modelfile as mf
+
+    monkeypatch.setattr(mf, "load_model", lambda path: 1 / 0)
+    assert main(["--debug", "simulate", str(MODEL), "--out", "/nonexistent-dir/r.csv"]) == 3
+    assert "Traceback" in capsys.readouterr().err
+
+
+def test_a_read_only_folder_exits_2_without_traceback(tmp_path, capsys):
+    if os.geteuid() == 0:
+        # root writes into read-only folders: use a failing writer instead of chmod
+        from judderlab.atomic import write_text_atomic
+
+        ro = tmp_path / "ro"
+        ro.write_text("a file where a folder must be")
+        status, _, err = _run(["simulate", str(MODEL), "--out", str(ro / "r.csv")], capsys)
+        assert status == 2 and str(ro) in err
+        return
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        status, _, err = _run(["simulate", str(MODEL), "--out", str(ro / "r.csv")], capsys)
+        assert status == 2
+        assert "permission denied" in err
+    finally:
+        ro.chmod(0o755)
+
+
+# --- case 17 (part): deep TOML recursion ---------------------------------------------------------
+def test_deeply_nested_toml_is_a_clear_error(tmp_path, capsys):
+    depth = 3000
+    m = tmp_path / "deep.toml"
+    m.write_text("x = " + "{a = " * depth + "1" + "}" * depth + "\n")
+    status, _, err = _run(["bench", str(m)], capsys)
+    assert status == 2
+    assert "deep.toml" in err
+
+
+def test_toml_with_a_byte_order_mark_is_read(tmp_path):
+    from judderlab.tomlfile import read_toml
+
+    m = tmp_path / "bom.toml"
+    m.write_bytes(b"\xef\xbb\xbf" + F8.read_bytes())
+    assert read_toml(m, "material")["name"] == "F8"
