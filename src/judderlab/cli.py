@@ -140,6 +140,7 @@ def simulate(
     from judderlab.atomic import check_output_target
 
     check_output_target(out, overwrite=overwrite)  # before the work: a device, folder or existing file
+    out.parent.mkdir(parents=True, exist_ok=True)
     from judderlab.drivetrain.modelfile import load_model
     from judderlab.drivetrain.simulate import simulate as run_simulation
     from judderlab.limits import check_simulation

@@ -143,7 +143,11 @@ def to_si(value: Any, dimension: Dimension, *, field: str | None = None,
     where = {"field": field, "file": file}
 
     if isinstance(value, numbers.Real) and not isinstance(value, bool):
-        number = float(value)
+        try:
+            number = float(value)
+        except OverflowError:  # an integer beyond the float range
+            raise UnitError(f"expected a finite {spec.label}, got an integer of {len(str(abs(int(value))))} digits",
+                            **where) from None
     elif isinstance(value, str):
         text = value.strip()
         try:

@@ -42,7 +42,7 @@ def test_bench_fail_on_judder(tmp_path, capsys):
     argv = ["bench", "--law", STABLE, "--law", PRONE, "--json", "--out", str(out)]
     status, stdout, err = _run(argv, capsys)
     assert status == 0  # judder-prone, but the flag was not given
-    status, stdout, err = _run(argv + ["--fail-on-judder"], capsys)
+    status, stdout, err = _run(argv + ["--fail-on-judder", "--overwrite"], capsys)  # the same folder again
     assert status == 1
     assert "1 of 2 cases judder-prone (--fail-on-judder)" in err
     assert [r["verdict"] for r in json.loads(stdout)] == ["low judder sensitivity", "judder-prone"]
@@ -135,7 +135,7 @@ def test_quiet_silences_written_lines_not_problems(tmp_path, capsys):
     argv = ["bench", "--law", STABLE, "--json", "--out", str(tmp_path / "b")]
     status, stdout, err = _run(argv, capsys)
     assert status == 0 and "results written to" in err
-    status, stdout, err = _run(["--quiet", *argv], capsys)
+    status, stdout, err = _run(["--quiet", *argv, "--overwrite"], capsys)
     assert status == 0 and err == "" and json.loads(stdout)
     # data problems stay visible: F6 250C is not simulated (no numbers in the thesis)
     status, _, err = _run(["--quiet", "bench", "--json", "--condition", "250C"], capsys)
@@ -148,7 +148,7 @@ def test_quiet_silences_written_lines_not_problems(tmp_path, capsys):
 def test_quiet_on_launch_mc_and_dyno_synth(tmp_path, capsys):
     argv = ["launch-mc", "--law", "linear(mu0=0.43, slope=0.013)", "-n", "2", "--json", "--out", str(tmp_path / "m")]
     assert _run(argv, capsys)[2].count("results written to") == 1
-    assert _run(["--quiet", *argv], capsys)[2] == ""
+    assert _run(["--quiet", *argv, "--overwrite"], capsys)[2] == ""
     argv = ["dyno-synth", "--material", str(F8), "--condition", "60C", "-n", "2", "--json",
             "--out", str(tmp_path / "r.csv")]
     assert "record written to" in _run(argv, capsys)[2]

@@ -433,3 +433,15 @@ def test_toml_with_a_byte_order_mark_is_read(tmp_path):
     m = tmp_path / "bom.toml"
     m.write_bytes(b"\xef\xbb\xbf" + F8.read_bytes())
     assert read_toml(m, "material")["name"] == "F8"
+
+
+def test_bidi_override_in_a_material_name_reaches_the_report_escaped(tmp_path, capsys):
+    text = F8.read_text(encoding="utf-8").replace('name = "F8"', 'name = "F8\\u202eevil\\u001b[2J"', 1)
+    m = tmp_path / "evil.toml"
+    m.write_text(text, encoding="utf-8")
+    status = main(["-q", "report", str(m), "--no-bench", "--out", str(tmp_path / "R")])
+    err = capsys.readouterr().err
+    assert status == 0, err
+    page = (tmp_path / "R" / "report.html").read_text(encoding="utf-8")
+    assert "\u202e" not in page and "\x1b" not in page
+    assert "F8\\u202eevil\\x1b[2J" in page

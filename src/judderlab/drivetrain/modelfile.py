@@ -111,6 +111,9 @@ def load_model(path: str | PathLike[str]) -> Model:
         raise ModelError(f"invalid TOML: {exc}", file=path) from None
     except RecursionError:
         raise ModelError("invalid TOML: nested too deeply", file=path) from None
+    from judderlab.tomlfile import check_toml_integers
+
+    check_toml_integers(data, path)
     try:
         return parse_model(data, file=path)
     except RecursionError:

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import csv as _csv
 import io
+import os
 import re
 from collections.abc import Iterable, Iterator, Mapping
 from os import PathLike, fspath
@@ -70,7 +71,8 @@ class _CsvSource(Source):
         self.delimiter = delimiter
         from judderlab.inputfile import check_input_file
 
-        check_input_file(self.file, "record", kind="record")  # regular files only (a FIFO would block)
+        if os.path.lexists(self.file):  # regular files only (a FIFO would block); a missing one: "cannot open"
+            check_input_file(self.file, "record", kind="record")
         try:
             fh = open(self.file, encoding="utf-8-sig", newline="")
         except OSError as exc:

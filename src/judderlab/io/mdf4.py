@@ -50,8 +50,31 @@ def _open(file: str):
         return asammdf.MDF(file)
     except Exception as exc:  # asammdf raises MdfException and others on corrupt files
         message = f"not a readable MDF file ({exc})"
-    # raised outside the handler so the half-built MDF object is not kept alive
+    # raised outside the handler so the half-built MDF object is not kept alive; its
+    # __del__ fails on the missing attributes ("Exception ignored in MDF4.__del__" and a
+    # traceback on stderr after the right message): collected here, that report is dropped
+    _collect_quietly()
     raise InputFileError(message, file=file)
+
+
+def _collect_quietly() -> None:
+    """gc.collect() with the unraisable exceptions of asammdf's destructors silenced."""
+    import gc
+    import sys
+
+    previous = sys.unraisablehook
+
+    def hook(unraisable):
+        owner = getattr(unraisable.object, "__qualname__", "") or type(unraisable.object).__qualname__
+        if "MDF" in owner or "asammdf" in (getattr(unraisable.object, "__module__", "") or ""):
+            return
+        previous(unraisable)
+
+    sys.unraisablehook = hook
+    try:
+        gc.collect()
+    finally:
+        sys.unraisablehook = previous
 
 
 def _masters(mdf) -> set[str]:

@@ -11,6 +11,7 @@ only the selected channels are read, block by block.
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator, Mapping
+import os
 from os import PathLike, fspath
 from pathlib import Path
 
@@ -31,7 +32,8 @@ def _open(file: str):
 
     from judderlab.inputfile import check_input_file
 
-    check_input_file(file, "record", kind="record")  # regular files only (a FIFO would block)
+    if os.path.lexists(file):  # regular files only (a FIFO would block); a missing one: "cannot open"
+        check_input_file(file, "record", kind="record")
     try:
         return TdmsFile.open(file)
     except OSError as exc:

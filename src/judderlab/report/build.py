@@ -420,8 +420,21 @@ def build_report(data, options: ReportOptions | None = None, *, sections=None) -
 
     o = ReportOptions() if options is None else options
     given = ", ".join(Path(i.path).name for i in data.inputs) or "no inputs"
-    return page(o.title, f"judderlab {data.parameters.get('judderlab', '')} · {data.created} · {given}",
-                all_sections(data) if sections is None else sections)
+    return visible_text(page(o.title, f"judderlab {data.parameters.get('judderlab', '')} · {data.created} · {given}",
+                             all_sections(data) if sections is None else sections))
+
+
+def visible_text(html_text: str) -> str:
+    """The page with every control and bidirectional-override character shown as an escape.
+
+    The page's own markup holds none of them, so any that remain came from an input (a
+    material name with U+202E, a label with ESC) through the sections' HTML escaping,
+    which leaves them raw; one pass over the whole page (:data:`judderlab.safetext.UNSAFE`,
+    newline and tab kept) catches every section.
+    """
+    from judderlab.safetext import terminal_safe
+
+    return terminal_safe(html_text)
 
 
 def write_report(out_dir, html_text: str, inputs=()) -> Path:
@@ -436,4 +449,4 @@ def write_report(out_dir, html_text: str, inputs=()) -> Path:
             raise ModelError(f"{target} is an input; judderlab never overwrites an input", field="--out")
     from judderlab.atomic import write_text_atomic
 
-    return write_text_atomic(target, html_text)
+    return write_text_atomic(target, visible_text(html_text))

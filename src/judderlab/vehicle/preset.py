@@ -474,6 +474,9 @@ def _read_vehicle_file(p: Path) -> dict:
         raise ModelError(f"invalid TOML: {exc}", file=p) from None
     except RecursionError:
         raise ModelError("invalid TOML: nested too deeply", file=p) from None
+    from judderlab.tomlfile import check_toml_integers
+
+    check_toml_integers(data, p)
     return data
 
 
