@@ -194,7 +194,10 @@ def _write_outputs(result, out: Path, inputs) -> list[Path]:
 
 
 def _fmt(x, digits=4):
-    return "n/m" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{digits}f}"
+    """A table cell: ``digits`` decimals, at most 4 significant digits, no -0 (judderlab.numfmt)."""
+    from judderlab.numfmt import fixed
+
+    return fixed(x, digits)
 
 
 def _print_table(result, fixed):

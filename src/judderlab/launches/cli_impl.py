@@ -13,7 +13,10 @@ __all__ = ["run_rate_command", "run_vehicle_synth_command", "vehicle_input"]
 
 
 def _fmt(x, digits=2):
-    return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{digits}f}"
+    """A table cell: ``digits`` decimals, at most 4 significant digits, no -0 (judderlab.numfmt)."""
+    from judderlab.numfmt import fixed
+
+    return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else fixed(x, digits)
 
 
 def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, cooling_pause, cooling_drop,
@@ -126,10 +129,13 @@ def _print_table(rated):
     for r in rated:
         s = r.summary()
         ratio = "-" if r.detection.gear_ratio is None else f"{r.detection.gear_ratio:.4g}"
-        table = Table(title=escape(f"{r.file}: {s['launches']} launches, {s['rated']} rated, gear ratio "
+        from judderlab.numfmt import plural
+
+        table = Table(title=escape(f"{r.file}: {plural(s['launches'], 'launch')}, {s['rated']} rated, gear ratio "
                                    f"{ratio} ({r.detection.gear_ratio_source})"))
         for name, justify in (("#", "right"), ("start [s]", "right"), ("slip [s]", "right"),
-                              ("p2p [m/s²]", "right"), ("f [Hz]", "right"), ("note", "right"), ("index", "right"),
+                              ("p2p accel. [m/s²]", "right"), ("frequency [Hz]", "right"), ("Table 2 note", "right"),
+                              ("Table 2 index", "right"),
                               ("verdict", "left"), ("housing [°C]", "right"), ("face [°C]", "right"),
                               ("after cooling", "left"), ("problem", "left")):
             table.add_column(escape(name), justify=justify)

@@ -191,6 +191,31 @@ def _fmt_t(x: float) -> str:
     return f"{x:.3f} s"
 
 
+GEAR_RATIO_HINT_TOLERANCE = 0.02  # [-] a given ratio this far from the estimate is named as the likely cause
+
+
+def _hint_gear_ratio(windows, engine_speed, gearbox_speed, given: float, file) -> list:
+    """Launches without lock-up under a given gear ratio: name the ratio the recording suggests.
+
+    A wrong ``gear_ratio`` keeps the engine-side gearbox speed away from the engine speed
+    and lock-up is never found; when the locked phases of the recording show a ratio more
+    than :data:`GEAR_RATIO_HINT_TOLERANCE` away from the given one, each such launch's
+    problem says so and names the estimate.
+    """
+    import dataclasses
+
+    try:
+        estimate = estimate_gear_ratio(engine_speed, gearbox_speed, file=file)
+    except InputFileError:
+        return windows
+    if abs(estimate / given - 1.0) <= GEAR_RATIO_HINT_TOLERANCE:
+        return windows
+    hint = (f"; the gear ratio {given:.4g} given is the likely cause: the recording's locked phases show "
+            f"{estimate:.4g} (give --gear-ratio {estimate:.4g}, or leave it out to estimate it)")
+    return [dataclasses.replace(w, problem=(w.problem or "") + hint)
+            if w.t_lockup_s is None and w.kind in ("cut at end", "aborted") else w for w in windows]
+
+
 def detect_launches(record: Record, *, gear_ratio: float | None = None, start_speed: float = 3.0,
                     rest_speed: float = 0.5, lock_tolerance: float = 2.0, lock_hold_s: float = 0.25,
                     lock_smooth_s: float = 0.2, min_moving_s: float = 0.2, merge_s: float = 0.5,
@@ -344,6 +369,8 @@ def detect_launches(record: Record, *, gear_ratio: float | None = None, start_sp
         runs = nonfinite_runs(v)
         if runs:
             nonfinite[name] = [(float(t[s0]), float(t[s1 - 1])) for s0, s1 in runs]
+    if source == "given" and any(w.t_lockup_s is None and w.kind in ("cut at end", "aborted") for w in windows):
+        windows = _hint_gear_ratio(windows, we, wg, r, file)
     settings = {"start_speed": start_speed, "rest_speed": rest_speed, "lock_tolerance": lock_tolerance,
                     "lock_hold_s": lock_hold_s, "lock_smooth_s": lock_smooth_s, "min_moving_s": min_moving_s,
                     "merge_s": merge_s}

@@ -58,12 +58,15 @@ def plot_amplitude_temperature(rated, ax=None):
     ax.scatter([], [], marker="s", facecolors="none", edgecolors="black", label="after cooling")
     ax.set_xlabel("estimated facing temperature [°C] (calibration x housing temperature)")
     ax.set_ylabel("peak-to-peak acceleration in the judder band [m/s²]")
-    title = f"judder amplitude against temperature ({drawn} launches"
+    from judderlab.numfmt import plural
+
+    title = f"judder amplitude against temperature ({plural(drawn, 'launch')}"
     title += f", {missing} without temperature)" if missing else ")"
     ax.set_title(title)
     ax.set_ylim(bottom=0)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0.0)
+    ax.scatter([], [], marker="s", color="tab:orange", alpha=0.25, label="borderline band (note 3)")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9, borderaxespad=0.0)
     return ax
 
 
@@ -74,6 +77,7 @@ def plot_launch_trace(rated, number: int, ax=None):
     shaded; the band-passed acceleration is drawn over the span it was measured on, offset
     by the static part so both curves share the axis.
     """
+    from judderlab.numfmt import fixed, short
     from judderlab.vehicle.judder_metrics import band_pass
 
     plt = _pyplot()
@@ -96,23 +100,26 @@ def plot_launch_trace(rated, number: int, ax=None):
         ts = t[good]
         inside = ts >= x.t_start_s
         ax_a.plot(ts[inside], y[inside] + (x.static_accel_ms2 or 0.0), color="tab:blue", lw=1.0,
-                  label=f"band-passed {x.band_hz[0]:.1f}-{x.band_hz[1]:.1f} Hz (+ static)")
+                  label=f"band-passed {fixed(x.band_hz[0], 1)}-{fixed(x.band_hz[1], 1)} Hz (+ static)")
+        static = x.static_accel_ms2 or 0.0
+        ax_a.axhspan(static - 0.7, static + 0.7, color="0.85", lw=0, zorder=0,
+                     label="acceptable judder: p-p ≤ 1.4 m/s² (Table 2 note 2.5)")
     ax_a.axvspan(x.t_start_s, t1, color="tab:orange", alpha=0.12, lw=0, label="slip")
     ax_a.set_ylabel("longitudinal acceleration [m/s²]")
     if x.rated:
-        ax_a.set_title(f"{rated.file}: launch {x.number}, p2p {x.accel_p2p_ms2:.2f} m/s², "
-                       f"{x.frequency_hz or float('nan'):.1f} Hz, note {x.rating_note:g} ({x.verdict})",
+        ax_a.set_title(f"{rated.file}: launch {x.number}, p2p {fixed(x.accel_p2p_ms2, 2)} m/s², "
+                       f"{fixed(x.frequency_hz, 1)} Hz, Table 2 note {short(x.rating_note)} ({x.verdict})",
                        fontsize=9)
     else:
         ax_a.set_title(f"{rated.file}: launch {x.number}, not rated: {x.problem}", fontsize=8)
-    ax_a.legend(loc="upper right", fontsize=7)
+    ax_a.legend(loc="upper right", fontsize=8)
     ax_a.grid(True, alpha=0.3)
     r = rated.detection.gear_ratio
     ax_w.plot(tv, record.engine_speed[view] * RPM, label="engine")
-    ax_w.plot(tv, r * record.gearbox_speed[view] * RPM, label=f"gearbox x {r:.3g} (engine side)")
+    ax_w.plot(tv, r * record.gearbox_speed[view] * RPM, label=f"gearbox x {short(r, 3)} (engine side)")
     ax_w.axvspan(x.t_start_s, t1, color="tab:orange", alpha=0.12, lw=0)
     ax_w.set_xlabel("time [s]")
     ax_w.set_ylabel("speed [rpm]")
-    ax_w.legend(loc="lower right", fontsize=7)
+    ax_w.legend(loc="lower right", fontsize=8)
     ax_w.grid(True, alpha=0.3)
     return ax_a, ax_w

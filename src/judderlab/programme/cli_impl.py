@@ -80,6 +80,8 @@ def _print_table(result):
     from judderlab.safetext import markup_safe as escape
     from rich.table import Table
 
+    from judderlab.numfmt import fixed
+
     m = result.metadata
     title = (f"{result.material}: {m['programme']} - {m['engagements']:,} engagements, seed {m['seed']}, "
              f"{m['programme_hours']:.0f} h of bench time, {m['seconds_total']:.1f} s ({m['backend']})")
@@ -87,10 +89,11 @@ def _print_table(result):
     for col in ("stage", "rpm", "plate °C", "n", "R median", "R p05..p95", "P(judder)", "95 % CI"):
         t.add_column(col, justify="left" if col == "stage" else "right")
     for s in result.stages:
-        t.add_row(escape(s.stage), f"{s.speed_rpm:g}", f"{s.plate_median_degC:.0f}", f"{s.engagements:,}",
-                  f"{s.R_median_Nms:+.3f}", f"{s.R_p05_Nms:+.3f}..{s.R_p95_Nms:+.3f}",
-                  f"{100 * s.share_judder_prone:.1f} %",
-                  f"{100 * s.share_judder_prone_low95:.1f}-{100 * s.share_judder_prone_high95:.1f} %")
+        t.add_row(escape(s.stage), f"{s.speed_rpm:g}", fixed(s.plate_median_degC, 0), f"{s.engagements:,}",
+                  fixed(s.R_median_Nms, 3, signed=True),
+                  f"{fixed(s.R_p05_Nms, 3, signed=True)}..{fixed(s.R_p95_Nms, 3, signed=True)}",
+                  f"{fixed(100 * s.share_judder_prone, 1)} %",
+                  f"{fixed(100 * s.share_judder_prone_low95, 1)}-{fixed(100 * s.share_judder_prone_high95, 1)} %")
     console = Console()
     if not console.is_terminal:  # a file or pipe: no need to wrap at 80 columns
         console = Console(width=140)

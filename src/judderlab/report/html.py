@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import base64
 import html
-import math
 
 __all__ = ["CSS", "VERDICT_CLASS", "esc", "fmt", "image", "page", "table"]
 
@@ -46,6 +45,11 @@ tr.warn td.verdict{background:#fbeccb}tr.na td.verdict{background:#e5e7eb}
 tr.ok td.margin{color:#1c6b2c}tr.bad td.margin{color:#a3261b}
 td.verdict,td.key{white-space:nowrap}td.why{min-width:16em}
 img{max-width:100%;height:auto;border:1px solid #e2e6ee;margin:6px 0}
+img.figure{width:100%;display:block}
+th.term{text-decoration:underline dotted #6b7280;cursor:help}
+dl.glossary dt{font-weight:600;margin-top:8px}dl.glossary dd{margin:2px 0 0 1.5em}
+p.info{background:#eef6fb;border-left:4px solid #5b8db8;padding:6px 10px;margin:6px 0}
+.synthetic{background:#f1ecfb;border-left:4px solid #7c5cc4;padding:6px 10px;margin:6px 0}
 code{font-family:ui-monospace,Menlo,Consolas,monospace;font-size:.9em;word-break:break-all}
 .legend span{display:inline-block;padding:1px 8px;margin-right:6px;border-radius:3px}
 .small{font-size:.85em;color:#4b5563}
@@ -58,25 +62,28 @@ def esc(value) -> str:
 
 
 def fmt(value, digits: int = 4, *, signed: bool = False) -> str:
-    """A number as text (``n/m`` for None or non-finite values)."""
-    if value is None:
-        return "n/m"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, (int, float)):
-        if isinstance(value, float) and not math.isfinite(value):
-            return "n/m"
-        return f"{value:+.{digits}f}" if signed else f"{value:.{digits}f}"
-    return str(value)
+    """A number as text for people: ``digits`` decimals, at most 4 significant digits, never
+    ``-0.000`` (:func:`judderlab.numfmt.fixed`); ``n/m`` for None or non-finite values."""
+    from judderlab.numfmt import fixed
+
+    return fixed(value, digits, signed=signed)
 
 
 def table(header, rows, *, row_classes=None, numeric=(), classes=None) -> str:
     """An HTML table; ``rows`` of plain values (escaped here).
 
     numeric : column indices right-aligned; classes : per column a CSS class name (or
-    None) for the cells; row_classes : per row a CSS class name (or None).
+    None) for the cells; row_classes : per row a CSS class name (or None). A column head
+    that names a glossary term (:mod:`judderlab.report.glossary`) carries its definition
+    as a tooltip (``title``) and a dotted underline.
     """
-    out = ["<table><thead><tr>", *(f"<th>{esc(h)}</th>" for h in header), "</tr></thead><tbody>"]
+    from judderlab.report.glossary import definition_for_head
+
+    def head(h):
+        tip = definition_for_head(str(h))
+        return f'<th title="{esc(tip)}" class="term">{esc(h)}</th>' if tip else f"<th>{esc(h)}</th>"
+
+    out = ["<table><thead><tr>", *(head(h) for h in header), "</tr></thead><tbody>"]
     for r, row in enumerate(rows):
         rc = row_classes[r] if row_classes else None
         out.append(f'<tr class="{esc(rc)}">' if rc else "<tr>")
@@ -89,10 +96,15 @@ def table(header, rows, *, row_classes=None, numeric=(), classes=None) -> str:
     return "".join(out)
 
 
-def image(png: bytes, alt: str) -> str:
-    """An ``<img>`` with the PNG inline as a base64 data URI."""
+def image(png: bytes, alt: str, *, full_width: bool = True) -> str:
+    """An ``<img>`` with the PNG inline as a base64 data URI.
+
+    ``full_width``: shown at the content width (class ``figure``); the report's own
+    figures are drawn at 2x their display size so their text stays sharp.
+    """
     data = base64.b64encode(png).decode("ascii")
-    return f'<img alt="{esc(alt)}" src="data:image/png;base64,{data}">'
+    cls = ' class="figure"' if full_width else ""
+    return f'<img{cls} alt="{esc(alt)}" src="data:image/png;base64,{data}">'
 
 
 def page(title: str, subtitle: str, sections) -> str:

@@ -14,7 +14,7 @@ __all__ = ["SECTION_KEYS", "IdentifiedMaterial", "InputFile", "ReportData", "Sec
 # Section keys in page order (also the HTML ids: <section id="...">).
 SECTION_KEYS = (
     "verdict", "summary", "r-factor", "friction", "bench-trace", "vehicle", "measured", "stability",
-    "programme", "provenance", "references",
+    "programme", "glossary", "provenance", "references",
 )
 
 
@@ -159,26 +159,28 @@ class ReportData:
         launches not "acceptable". Not counted: the linear stability margins of the C180 preset (an
         assumed vehicle; shown in the report).
         """
+        from judderlab.numfmt import fixed, plural, short
+
         bad = []
         for c in self.bench_cases:
             if c.get("verdict") != "low judder sensitivity":
-                bad.append(f"bench {c.get('material')} {c.get('condition')} {c.get('speed_rpm'):g} rpm: "
+                bad.append(f"bench {c.get('material')} {c.get('condition')} {short(c.get('speed_rpm'))} rpm: "
                            f"{c.get('verdict')}")
         for prog in self.programme:
             for st in prog["stages"]:
                 if st.get("judder_prone"):
                     bad.append(f"programme stage {st.get('stage')}: {st.get('judder_prone')} of "
-                               f"{st.get('engagements')} engagements judder-prone")
+                               f"{plural(st.get('engagements') or 0, 'engagement')} judder-prone")
         for run in self.vehicle:
             for x in run.get("launches", []):
                 if x.get("status") not in (None, "ok"):
                     bad.append(f"launch {x.get('label')}: {x.get('status')} ({x.get('message') or 'failed'})")
                 elif x.get("verdict") not in (None, "acceptable"):
                     bad.append(f"launch {x.get('label')}: {x.get('verdict')}, "
-                               f"{x.get('accel_p2p_ms2'):.2f} m/s^2 peak to peak")
+                               f"{fixed(x.get('accel_p2p_ms2'), 2)} m/s² peak to peak")
         for run in self.measured:
             for x in run.get("launches", []):
                 if x.get("rated", True) and x.get("verdict") not in (None, "acceptable"):
                     bad.append(f"launch {x.get('number')} of {x.get('file')}: {x.get('verdict')}, "
-                               f"{x.get('accel_p2p_ms2')} m/s^2 peak to peak")
+                               f"{fixed(x.get('accel_p2p_ms2'), 2)} m/s² peak to peak")
         return bad

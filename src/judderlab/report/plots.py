@@ -20,7 +20,8 @@ __all__ = [
     "trace_png",
 ]
 
-DPI = 90  # small files; the page shows the figures at about their pixel size
+DPI = 90  # the smallest resolution a figure is rendered at
+TARGET_WIDTH_PX = 1800  # rendered width: 1.5x the page's content width (about 1190 px at 1400 px)
 
 
 def _figure(width, height):
@@ -32,8 +33,14 @@ def _figure(width, height):
     return fig
 
 
-def png_bytes(fig, dpi: float = DPI) -> bytes:
-    """The figure rendered as PNG."""
+def png_bytes(fig, dpi: float | None = None) -> bytes:
+    """The figure rendered as PNG.
+
+    ``dpi`` None: the resolution that makes the image :data:`TARGET_WIDTH_PX` wide (the
+    page shows figures at the content width, so text stays sharp at 1.5x).
+    """
+    if dpi is None:
+        dpi = max(DPI, TARGET_WIDTH_PX / float(fig.get_figwidth()))
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     return buf.getvalue()
@@ -127,7 +134,7 @@ def mu_v_png(curves) -> bytes:
     from judderlab.identify.plots import plot_conditions
 
     fig = plot_conditions(curves, ncols=3, max_points=4000)
-    return png_bytes(fig, dpi=70)
+    return png_bytes(fig)
 
 
 def laws_png(conditions, title: str, v_max: float = 10.0) -> bytes:
@@ -194,8 +201,5 @@ def launch_png(result, acceptable_p2p: float = 1.4) -> bytes:
 
     fig = _figure(8.0, 5.6)
     axes = fig.subplots(2, 1, sharex=True)
-    plot_launch(result, axes=axes)
-    axes[1].axhspan(-acceptable_p2p / 2, acceptable_p2p / 2, color="0.85", lw=0, zorder=0,
-                    label=f"acceptable: p-p <= {acceptable_p2p:g} m/s^2 (Table 2)")
-    axes[1].legend(loc="best", fontsize="small")
+    plot_launch(result, axes=axes, acceptable_p2p=acceptable_p2p)  # draws the grey band
     return png_bytes(fig)

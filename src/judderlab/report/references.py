@@ -20,6 +20,9 @@ REFERENCES = {
     "canudas1995": ("C. Canudas de Wit, H. Olsson, K. J. \u00c5str\u00f6m, P. Lischinsky, \u201cA new model for "
                     "control of systems with friction\u201d, IEEE Transactions on Automatic Control 40(3), "
                     "1995, pp. 419-425 (thesis ref. [15])."),
+    "cjme2023": ("Chinese Journal of Mechanical Engineering (CJME), 2023: the friction-gradient judder criterion "
+                 "d\u03bc/dv < \u22120.005 s/m used by judderlab identify (the article's authors and pages are not "
+                 "recorded in this project; not a thesis reference)."),
 }
 
 # what each reference is used for in the report
@@ -32,5 +35,7 @@ USED_FOR = {
     "maucher1990": "simplified driveline model: damping versus friction gradient mu', R_lin = -i F_n r_m^2 dmu/dv",
     "albers1998": "judder mechanisms and the 0.05-0.10 N*m*s/rad damping range of vehicle drivelines "
                   "(the 'marginal' band)",
+    "cjme2023": "the identification flag cjme_critical (fitted gradient below -0.005 s/m) and cjme_certain "
+                "(its whole 95 % interval below it)",
     "canudas1995": "stick-slip and friction models (LuGre), the friction dynamics behind self-excited judder",
 }

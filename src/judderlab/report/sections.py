@@ -20,6 +20,7 @@ __all__ = [
     "all_sections",
     "bench_trace",
     "friction",
+    "glossary",
     "measured",
     "programme",
     "provenance",
@@ -50,11 +51,14 @@ def _verdict_class(case: dict) -> str:
 _BENCH_TEXT = {"pass": "low judder sensitivity", "marginal": "marginal", "fail": "judder-prone"}
 
 
-def _bench_cells(b) -> list:
+NOT_SIMULATED = "not simulated (no numbers in the thesis)"
+
+
+def _bench_cells(b, verdict: str = "") -> list:
     from judderlab.report.verdict import bench_level
 
     if b is None:
-        return ["n/m", "not benched"]
+        return ["n/m", NOT_SIMULATED if verdict == "not predictable" else "not benched"]
     level = bench_level(b)
     text = _BENCH_TEXT[level] if level else f"not measurable{f' ({b.flag})' if b.flag else ''}"
     return [fmt(b.R_Nms, 3, signed=True) if b.R_Nms is not None else "n/m", text]
@@ -65,13 +69,13 @@ def _launch_cells(x) -> list:
         return ["—", "no launch"]
     if x.status not in ("ok", ""):
         return ["n/m", f"{x.status} ({x.vehicle})"]
-    rating = (f"note {fmt(x.rating_note, 1)}, {x.verdict}" if x.verdict else "not rated")
+    rating = (f"Table 2 note {fmt(x.rating_note, 1)}, {x.verdict}" if x.verdict else "not rated")
     return [fmt(x.accel_p2p_ms2, 2), f"{rating} ({x.vehicle})"]
 
 
-def _stability_cells(s) -> list:
+def _stability_cells(s, verdict: str = "") -> list:
     if s is None:
-        return ["—", "not analysed"]
+        return ["—", NOT_SIMULATED if verdict == "not predictable" else "not analysed"]
     state = "stable" if s.stable else "judders" if s.stable is False else "n/m"
     return [fmt(s.margin_Nms, 4, signed=True) if s.margin_Nms is not None else "n/m", f"{state} ({s.vehicle})"]
 
@@ -91,7 +95,7 @@ def _vehicle_dampings(materials) -> str:
     parts = []
     for (vehicle, how), values in found.items():
         lo, hi = fmt(min(values), 4), fmt(max(values), 4)
-        parts.append(f"{vehicle} ({how}): c_eq = {lo if lo == hi else f'{lo}-{hi}'} N*m*s/rad")
+        parts.append(f"{vehicle} ({how}): c_eq = {lo if lo == hi else f'{lo}-{hi}'} N·m·s/rad")
     return "; ".join(parts)
 
 
@@ -107,20 +111,22 @@ def verdict(data: ReportData) -> Section:
     if not materials:
         return Section.absent("verdict", title, "not computed: no bench result, simulated launch, stability "
                               "analysis or material file given")
-    body = table(["material", "verdict", "why"], [[m.material, m.verdict, m.reason] for m in materials],
-                 row_classes=[VERDICT_CLASS.get(m.verdict, "na") for m in materials],
-                 classes=["key", "verdict", "why"])
+    body = table(["material", "verdict", "worst bench R [N*m*s/rad]", "worst launch p2p accel. [m/s²]",
+                  "smallest stability margin [N*m*s/rad]", "why"],
+                 [[m.material, m.verdict, *_material_numbers(m), m.reason] for m in materials],
+                 row_classes=[VERDICT_CLASS.get(m.verdict, "na") for m in materials], numeric=(2, 3, 4),
+                 classes=["key", "verdict", "key", "key", "key", "why"])
     rows, classes = [], []
     for m in materials:
         for c in m.conditions:
-            rows.append([c.material, c.condition, *_bench_cells(c.bench), *_launch_cells(c.launch),
-                         *_stability_cells(c.stability), c.verdict, " ".join(c.reasons)])
+            rows.append([c.material, c.condition, *_bench_cells(c.bench, c.verdict), *_launch_cells(c.launch),
+                         *_stability_cells(c.stability, c.verdict), c.verdict, " ".join(c.reasons)])
             classes.append(VERDICT_CLASS.get(c.verdict, "na"))
     body += "<h3>Per condition</h3>"
     dampings = _vehicle_dampings(materials)
     if dampings:
-        body += (f'<p class="small">Equivalent disc damping of the judder mode: {esc(dampings)} '
-                 "(bench threshold 0.10 N*m*s/rad, vehicle drivelines 0.05-0.10 N*m*s/rad).</p>")
+        body += (f'<p class="small">Equivalent disc damping c_eq of the judder mode: {esc(dampings)} '
+                 "(bench threshold 0.10 N·m·s/rad, vehicle drivelines 0.05-0.10 N·m·s/rad).</p>")
     body += table(
         ["material", "condition", "bench R [N*m*s/rad]", "bench", "launch p2p accel. [m/s²]",
          "launch rating (Table 2)", "stability margin [N*m*s/rad]", "linear analysis", "verdict", "why"],
@@ -129,11 +135,14 @@ def verdict(data: ReportData) -> Section:
     body += ('<p class="small">Verdict of a condition: "passes" when every source that judged it passes; '
              '"judder-prone" when a source fails it and none passes; "marginal" when the sources disagree or '
              'the bench puts R in 0.05-0.10 N*m*s/rad; "not measurable" when no source could judge it; '
-             '"not predictable" when the source (the thesis) describes the condition without numbers. A material '
+             f'"not predictable" when the thesis describes the condition without numbers ({NOT_SIMULATED}). A material '
              "takes the worst verdict of its conditions. Sources: the bench R factor R = -(C_coupled - C_free) "
-             f"(thesis Eq. 5.8; R &lt; {R_THRESHOLD:.2f} N*m*s/rad low judder sensitivity, §5.2) at the worst "
-             "bench speed (every speed in the summary below); the simulated launch's largest peak-to-peak acceleration in the judder band rated by "
-             "thesis Table 2 (the worst launch when several); the linear stability of the vehicle driveline.</p>")
+             f"(thesis Eq. 5.8; R &lt; {R_THRESHOLD:.2f} N·m·s/rad low judder sensitivity, §5.2) at the worst "
+             "bench speed (every speed in the summary below); the simulated launch's largest peak-to-peak "
+             "acceleration in the judder band rated by thesis Table 2 (the ZF Sachs subjective rating: note 1-2.5 "
+             "acceptable, 3 borderline, 3.5-4.5 not acceptable; the worst launch when several); the linear "
+             "stability of the vehicle driveline. Every term is defined in the Glossary section; hover a column "
+             "head for its definition.</p>")
     body += ('<p class="small">Terms: <b>bench headroom</b> = 0.10 - R (summary table); <b>stability margin</b> '
              "= c_eq - d_clutch = i F_n r_m² (μ'(v_op) - μ'_crit), &gt; 0 stable, &lt; 0 the judder mode grows "
              "(stability table); <b>c_eq</b>, the equivalent disc damping = -i F_n r_m² μ'_crit, the damping of "
@@ -149,6 +158,20 @@ def verdict(data: ReportData) -> Section:
         note = (note + " " if note else "") + ("Measured launches (rate) are not in this table: their "
                                                "recordings name no material or condition.")
     return Section.present("verdict", title, body, note)
+
+
+def _material_numbers(m) -> list:
+    """Worst bench R, worst launch p2p acceleration (with its rating), smallest C180 stability margin."""
+    rs = [c.bench.R_Nms for c in m.conditions if c.bench is not None and c.bench.R_Nms is not None]
+    launches = [c.launch for c in m.conditions if c.launch is not None and c.launch.accel_p2p_ms2 is not None]
+    margins = [c.stability.margin_Nms for c in m.conditions
+               if c.stability is not None and c.stability.margin_Nms is not None]
+    worst = max(launches, key=lambda x: x.accel_p2p_ms2) if launches else None
+    launch = "—" if worst is None else (
+        f"{fmt(worst.accel_p2p_ms2, 2)}" + (f" (note {fmt(worst.rating_note, 1)}, {worst.verdict})"
+                                            if worst.verdict else ""))
+    return [fmt(max(rs), 3, signed=True) if rs else "n/m", launch,
+            fmt(min(margins), 3, signed=True) if margins else "—"]
 
 
 def summary(data: ReportData) -> Section:
@@ -179,20 +202,22 @@ def summary(data: ReportData) -> Section:
              '<span style="background:#fbeccb">marginal: 0.05 &le; R &lt; 0.10</span>'
              '<span style="background:#f8d3d0">judder-prone</span>'
              '<span style="background:#e5e7eb">not measurable</span></p>')
-    body += (f"<p>{esc(len(cases))} cases, {esc(n_bad)} judder-prone or not measurable. "
+    from judderlab.numfmt import plural
+
+    body += (f"<p>{esc(plural(len(cases), 'case'))}, {esc(n_bad)} judder-prone or not measurable. "
              f"R = -(C_coupled - C_free), thesis Eq. (5.8); R &lt; {R_THRESHOLD:.2f} N*m*s/rad: low judder "
              "sensitivity (§5.2); bench headroom = 0.10 - R, how far R lies below that threshold (not the "
              "stability margin of the stability section); R_lin = -i F_n r_m² dμ/dv at the operating sliding "
              "speed (Maucher).</p>")
     if data.omitted:
-        body += "<h3>Conditions not simulated</h3>" + table(
+        body += f"<h3>Conditions {NOT_SIMULATED}</h3>" + table(
             ["material", "condition", "reason"], [list(t) for t in data.omitted])
     return Section.present("summary", title, body)
 
 
 def r_factor(data: ReportData) -> Section:
     """R per material and condition with the 0.10 N*m*s/rad line (thesis Figs. 63/71)."""
-    title = "R factor per material and condition (thesis Figs. 63/71)"
+    title = "R factor per material and condition (thesis Figs. 63/71: R per material and temperature)"
     if not data.bench_cases:
         return Section.absent("r-factor", title, "not computed: no material file, dynamometer record or "
                               "bench run directory given")
@@ -208,12 +233,12 @@ def r_factor(data: ReportData) -> Section:
 def _ci(pair, digits=5):
     if not pair or pair[0] is None:
         return "n/m"
-    return f"[{pair[0]:+.{digits}f}, {pair[1]:+.{digits}f}]"
+    return f"[{fmt(pair[0], digits, signed=True)}, {fmt(pair[1], digits, signed=True)}]"
 
 
 def friction(data: ReportData) -> Section:
     """mu(v) scatter and fitted laws per condition with intervals (thesis Figs. 54-62)."""
-    title = "Friction laws μ(v) per condition (thesis Figs. 54-62)"
+    title = "Friction laws μ(v) per condition (thesis Figs. 54-62: measured μ(v) per temperature)"
     plain = [m for m in data.materials if m.name not in {i.name for i in data.identified}]
     if not data.identified and not plain:
         return Section.absent("friction", title, "not computed: no dynamometer record, identified material "
@@ -246,8 +271,10 @@ def friction(data: ReportData) -> Section:
         parts.append(_laws_figure(laws_png, m.name, data))
         if m.source:
             parts.append(f'<p class="small">Source: {esc(m.source)}</p>')
-    note = ("Intervals: 95 %, bootstrap over engagements (judderlab identify). Flags: cjme_critical = slope "
-            "< -0.005 s/m; local_slope_negative = dμ/dv < 0 at the bench speed v_op = 4.42 m/s.")
+    note = ("Intervals: 95 %, bootstrap over engagements (judderlab identify). Flags: cjme_critical = fitted "
+            "slope < -0.005 s/m, the friction-gradient judder criterion of CJME 2023 (References); "
+            "local_slope_negative = dμ/dv < 0 at the bench speed v_op = 4.42 m/s. Thesis Figs. 54-62 show the "
+            "measured μ(v) of F6, F8 and F9 per temperature and after cooling.")
     return Section.present("friction", title, "".join(parts), note)
 
 
@@ -267,7 +294,7 @@ def _laws_figure(laws_png, name, data, intervals=None):
 
 def bench_trace(data: ReportData) -> Section:
     """A bench time trace, coupled and free (thesis Fig. 51): most and least judder-prone case."""
-    title = "Bench engagement, coupled then free (thesis Fig. 51)"
+    title = "Bench engagement, coupled then free (thesis Fig. 51: bar angle of one bench test)"
     if not data.bench_traces:
         why = ("the bench run directories given hold no traces/" if data.bench_cases else
                "no material file, dynamometer record or bench run directory given")
@@ -278,9 +305,9 @@ def bench_trace(data: ReportData) -> Section:
     parts = []
     for tr in data.bench_traces:
         c = by_key.get((tr.material, tr.condition, tr.speed_rpm), {})
-        head = (f"{tr.material} {tr.condition} {tr.speed_rpm:g} rpm: R = {fmt(c.get('R_Nms'))} N*m*s/rad "
-                f"({c.get('verdict', 'n/m')}), C_coupled {fmt(c.get('C_coupled_Nms'))}, "
-                f"C_free {fmt(c.get('C_free_Nms'))} N*m*s/rad")
+        head = (f"{tr.material} {tr.condition} {fmt(tr.speed_rpm, 0)} rpm: R = {fmt(c.get('R_Nms'), 3)} N·m·s/rad "
+                f"({c.get('verdict', 'n/m')}), C_coupled {fmt(c.get('C_coupled_Nms'), 3)} N·m·s/rad, "
+                f"C_free {fmt(c.get('C_free_Nms'), 3)} N·m·s/rad")
         parts.append(f"<h3>{esc(head)}</h3>")
         parts.append(image(trace_png(tr), f"bench trace {tr.material} {tr.condition}"))
     note = ("The most and the least judder-prone case. Blue: coupled window (clutch slipping, "
@@ -290,7 +317,7 @@ def bench_trace(data: ReportData) -> Section:
 
 def vehicle(data: ReportData) -> Section:
     """Vehicle launches: speeds and acceleration with the rating band (Figs. 74-76), modes."""
-    title = "Vehicle launches (thesis Figs. 74-76)"
+    title = "Vehicle launches (thesis Figs. 74-76: C180 launch speeds and acceleration)"
     if not data.vehicle:
         if not _exists("judderlab.vehicle.launch"):
             why = "the vehicle launch simulation is not part of this judderlab version"
@@ -304,18 +331,19 @@ def vehicle(data: ReportData) -> Section:
 
     parts = []
     for run in data.vehicle:
-        parts.append(f"<h3>{esc(run.get('vehicle'))} <span class='small'>{esc(run['directory'])}</span></h3>")
+        parts.append(f"<h3>{esc(_name_of(run.get('vehicle')))} <span class='small'>{esc(_name_of(run['directory']))}"
+                     "</span></h3>")
         rows, classes = [], []
         for x in run["launches"]:
             rows.append([x.get("label"), x.get("law"), x.get("status"), fmt(x.get("lockup_time_s"), 2),
                          x.get("stick_count"), fmt(x.get("accel_p2p_ms2"), 2), fmt(x.get("judder_frequency_hz"), 1),
                          fmt(x.get("rating_note"), 1), x.get("rating_index") if x.get("rating_index") is not None
                          else "n/m", x.get("verdict") or "not rated", fmt(x.get("dissipated_energy_J"), 0),
-                         fmt(x.get("peak_specific_power_W_cm2"), 1)])
+                         fmt(x.get("peak_specific_power_W_cm2"), 1)])  # no Fig. 31 regime: glossary
             classes.append(VERDICT_CLASS.get(x.get("verdict"), "na"))
         parts.append(table(["launch", "friction law", "status", "lock-up [s]", "sticks", "p2p accel. [m/s²]",
-                            "frequency [Hz]", "F&S note", "index", "verdict", "clutch energy [J]",
-                            "peak power [W/cm²]"], rows, row_classes=classes, numeric=(3, 4, 5, 6, 7, 8, 10, 11),
+                            "frequency [Hz]", "Table 2 note", "Table 2 index", "verdict", "clutch energy [J]",
+                            "peak specific friction power [W/cm²]"], rows, row_classes=classes, numeric=(3, 4, 5, 6, 7, 8, 10, 11),
                            classes=[None] * 9 + ["verdict", None, None]))
         for r in run.get("results") or ():
             parts.append(image(launch_png(r), f"launch {r.label}"))
@@ -331,8 +359,10 @@ def vehicle(data: ReportData) -> Section:
     note = ("Launches saved by judderlab launch, or of a given vehicle file with the most and the least "
             "judder-prone benched law; rating: Table 2 "
             "(ZF Sachs after ABNT NBR 14375) of the largest peak-to-peak acceleration in the judder band during "
-            "slip; grey band: p-p up to 1.4 m/s², note 2.5, the acceptable limit. A negative damping ratio is a "
-            "growing mode.")
+            "slip; grey band in the acceleration plots: p-p up to 1.4 m/s² (±0.7 m/s² about the mean), note 2.5, "
+            "the acceptable limit. A negative damping ratio is a growing mode. Peak specific friction power: the "
+            "largest friction power per facing area; the fading / thermal-destruction / wear limits of thesis "
+            "Fig. 31 are of the mean power over working and cooling time and are not applied to one launch.")
     return Section.present("vehicle", title, "".join(parts), note)
 
 
@@ -344,7 +374,9 @@ def measured(data: ReportData) -> Section:
                               "(judderlab rate RECORDING --out DIR) given")
     parts = []
     for run in data.measured:
-        parts.append(f"<h3>{esc(run['directory'])}</h3>")
+        parts.append(f"<h3>{esc(_name_of(run['directory']))}</h3>")
+        for syn in run.get("synthetic") or ():
+            parts.append(f'<p class="synthetic"><b>Synthetic campaign, not a car.</b> {esc(_synthetic_text(syn))}</p>')
         rows, classes = [], []
         for x in run["launches"]:
             rows.append([Path(str(x.get("file", ""))).name, x.get("number"), fmt(x.get("t_start_s"), 1),
@@ -354,7 +386,8 @@ def measured(data: ReportData) -> Section:
                          (None, -1) else "n/m", x.get("verdict") or "not rated", x.get("problem") or ""])
             classes.append(VERDICT_CLASS.get(x.get("verdict"), "na") if x.get("rated", True) else "na")
         parts.append(table(["recording", "launch", "start [s]", "housing [°C]", "face [°C]", "after cooling",
-                            "p2p accel. [m/s²]", "frequency [Hz]", "F&S note", "index", "verdict", "problem"],
+                            "p2p accel. [m/s²]", "frequency [Hz]", "Table 2 note", "Table 2 index", "verdict",
+                            "problem"],
                            rows, row_classes=classes, numeric=(1, 2, 3, 4, 6, 7, 8, 9),
                            classes=[None] * 10 + ["verdict", None]))
         for name, png in run["plots"].items():
@@ -364,7 +397,38 @@ def measured(data: ReportData) -> Section:
                      "(thesis calibration, C180); rating: Table 2 (ZF Sachs after ABNT NBR 14375) of the largest "
                      "peak-to-peak longitudinal acceleration in the judder band during slip: notes 1-2.5 "
                      "acceptable, 3 borderline, 3.5-4.5 not acceptable.</p>")
-    return Section.present("measured", title, "".join(parts))
+    note = ""
+    if any(run.get("synthetic") for run in data.measured):
+        note = ("The launches below were generated by judderlab vehicle-synth (synthetic recordings of a simulated "
+                "car), not measured: they show how judderlab rate reads a campaign, not how a material behaves "
+                "in a vehicle.")
+    return Section.present("measured", title, "".join(parts), note)
+
+
+def _synthetic_text(syn: dict) -> str:
+    """'recording X: generated by judderlab vehicle-synth (model), material F6 (file), vehicle c180, seed 0'."""
+    parts = [f"{_name_of(syn.get('recording'))}: generated by {syn.get('generator') or 'a judderlab generator'}"]
+    if syn.get("model"):
+        parts[0] += f" ({syn['model']})"
+    if syn.get("material"):
+        parts.append(f"material {syn['material']}")
+    if syn.get("vehicle"):
+        parts.append(f"vehicle {syn['vehicle']}")
+    if syn.get("seed") is not None:
+        parts.append(f"seed {syn['seed']}")
+    if syn.get("truth"):
+        parts.append(f"truth file {_name_of(syn['truth'])}")
+    return ", ".join(parts) + "."
+
+
+def _name_of(value) -> str:
+    """A heading from a name: a dict's ``name`` or its ``path``'s file name, a path's text; never a dict."""
+    if isinstance(value, dict):
+        for key in ("name", "label", "path", "file", "preset"):
+            if value.get(key):
+                return str(value[key])
+        return "unnamed"
+    return "" if value is None else str(value)
 
 
 def stability(data: ReportData) -> Section:
@@ -400,6 +464,7 @@ def stability(data: ReportData) -> Section:
         if not any(row[-1] for row in rows):  # a column empty in every row says nothing
             header, cell_classes, rows = header[:-1], cell_classes[:-1], [row[:-1] for row in rows]
         parts.append(table(header, rows, row_classes=classes, numeric=(2, 3, 4, 5, 6), classes=cell_classes))
+        parts.append(f'<p class="small">{esc(_linearisation_text(data.stability))}</p>')
         parts.append('<p class="small">Linear analysis about the slipping state (judderlab.analysis.'
                      "critical_slope): the slipping clutch acts as the damper i F_n r_m² μ'(v_op); stability margin = "
                      "i F_n r_m² (μ' − μ'_crit) = c_eq − d_clutch, &gt; 0 stable, &lt; 0 judders (Maucher's "
@@ -410,15 +475,46 @@ def stability(data: ReportData) -> Section:
     for m in data.maps:
         summ = m["summary"]
         x, y = summ.get("x", {}), summ.get("y", {})
-        parts.append(f"<h3>Judder map {esc(m['directory'])}</h3>")
+        from judderlab.numfmt import short
+
+        parts.append(f"<h3>Judder map {esc(_name_of(m['directory']))}</h3>")
         parts.append(table(["axis", "name", "range", "points"], [
-            ["x", x.get("name"), f"{x.get('min')} … {x.get('max')} {x.get('unit') or ''}", x.get("count")],
-            ["y", y.get("name"), f"{y.get('min')} … {y.get('max')} {y.get('unit') or ''}", y.get("count")]]))
+            [a, d.get("name"), f"{short(d.get('min'))} … {short(d.get('max'))} {d.get('unit') or ''}".strip(),
+             d.get("count")] for a, d in (("x", x), ("y", y))]))
         parts.append(f"<p>{esc(summ.get('points'))} points, {esc(summ.get('unstable_sim'))} growing in the "
                      f"simulation, {esc(summ.get('unstable_linear'))} by the linear analysis; verdicts agree on "
                      f"{esc(fmt(100 * (summ.get('verdict_agreement') or 0), 1))} %.</p>")
         parts.append(image(m["png"], "judder map"))
+        if m.get("amplitude_png"):
+            parts.append(image(m["amplitude_png"], "judder map: oscillation amplitude"))
+        parts.append('<p class="small">Colour: the simulated growth of the judder oscillation on a saturating, '
+                     "diverging scale centred on zero (the neutral line, dashed: the linear stability boundary); "
+                     "red grows (judder), blue decays; the most unstable corner (least damping, most negative "
+                     "gradient) is the most saturated red. The amplitude map shows the oscillation amplitude "
+                     "at the end of the simulation, with its unit on the colour bar.</p>")
     return Section.present("stability", title, "".join(parts))
+
+
+def _linearisation_text(rows) -> str:
+    """Where the linear analysis was made: time, sliding speed and the clutch state, per preset."""
+    from judderlab.numfmt import short
+
+    parts = []
+    for preset, name in (("bench", "bench"), ("c180", "C180")):
+        recs = [r.get(preset) for r in rows if isinstance(r.get(preset), dict)]
+        times = sorted({x.get("time_s") for x in recs if x.get("time_s") is not None})
+        speeds = sorted({x.get("sliding_speed_m_per_s") for x in recs if x.get("sliding_speed_m_per_s") is not None})
+        if not recs:
+            continue
+        when = f"t = {short(times[0])} s" if len(times) == 1 else (
+            f"t = {short(times[0])}-{short(times[-1])} s" if times else "the end of the clamp-load ramp")
+        speed = (f", sliding speed v_op = {short(speeds[0])} m/s" if len(speeds) == 1 else
+                 f", sliding speed v_op = {short(speeds[0])}-{short(speeds[-1])} m/s" if speeds else "")
+        parts.append(f"{name}: linearised at {when} (clamp load at its maximum), clutch slipping{speed}")
+    if not parts:
+        return ""
+    return ("Linearisation state: " + "; ".join(parts) + ". The analysis assumes the clutch slips there; a "
+            "clutch that has locked at that time has no friction gradient to judge.")
 
 
 def programme(data: ReportData) -> Section:
@@ -432,14 +528,15 @@ def programme(data: ReportData) -> Section:
     parts = []
     for prog in data.programme:
         run = prog.get("run", {})
-        parts.append(f"<h3>{esc(prog['directory'])} <span class='small'>{esc(run.get('material', ''))}</span></h3>")
+        parts.append(f"<h3>{esc(_name_of(run.get('material')) or 'programme')} <span class='small'>"
+                     f"{esc(_name_of(prog['directory']))}</span></h3>")
         rows, classes = [], []
         for st in prog["stages"]:
             share = st.get("share_judder_prone")
             rows.append([st.get("stage"), fmt(st.get("speed_rpm"), 0), fmt(st.get("target_degC"), 0),
                          st.get("engagements"), st.get("judder_prone"),
-                         "n/m" if share is None else f"{100 * share:.1f} % [{100 * (st.get('share_judder_prone_low95') or 0):.1f}, "
-                                                     f"{100 * (st.get('share_judder_prone_high95') or 0):.1f}]",
+                         "n/m" if share is None else f"{fmt(100 * share, 1)} % [{fmt(100 * (st.get('share_judder_prone_low95') or 0), 1)}, "
+                                                     f"{fmt(100 * (st.get('share_judder_prone_high95') or 0), 1)}]",
                          fmt(st.get("R_median_Nms")), f"[{fmt(st.get('R_p05_Nms'))}, {fmt(st.get('R_p95_Nms'))}]",
                          fmt(st.get("plate_median_degC"), 0), st.get("conditions") or "", _substituted(st)])
             classes.append("bad" if st.get("judder_prone") else "warn" if st.get("clamped") else "ok")
@@ -453,7 +550,7 @@ def programme(data: ReportData) -> Section:
             parts.append('<p class="small">Warnings of the run: ' + esc("; ".join(map(str, warnings))) + "</p>")
         parts.append(image(programme_png(prog["stages"]), "R per programme stage"))
     return Section.present("programme", title, "".join(parts),
-                           "Judder-prone: R >= 0.10 N*m*s/rad; intervals: Wilson 95 % of the share. Amber: a "
+                           "Judder-prone: R ≥ 0.10 N·m·s/rad; intervals: Wilson 95 % of the share. Amber: a "
                            "stage that ran (partly) on a substituted law - the nearest condition's, because the "
                            "material file gives no law at that temperature; its result says nothing about the "
                            "stage's own condition.")
@@ -482,7 +579,7 @@ def provenance(data: ReportData) -> Section:
             rows.append([name, getattr(mod, "__version__", "?")])
     body = table(["item", "value"], rows)
     body += "<h3>Parameters</h3>" + table(["parameter", "value"],
-                                          [[k, _value_text(v)] for k, v in data.parameters.items()])
+                                          [[k, _value_text(v, k)] for k, v in data.parameters.items()])
     in_rows = []
     for i in data.inputs:
         in_rows.append([i.path, i.kind, i.sha256 or "(directory)"])
@@ -495,7 +592,7 @@ def provenance(data: ReportData) -> Section:
         what = [[f.get("path"), f.get("sha256")] for f in files if isinstance(f, dict)]
         extra = {k: v for k, v in run.items() if k not in ("material_files", "directory")}
         body += f"<h3>Run {esc(run.get('directory'))}</h3>" + table(
-            ["item", "value"], [[k, _value_text(v)] for k, v in extra.items()])
+            ["item", "value"], [[k, _value_text(v, k)] for k, v in extra.items()])
         if what:
             body += table(["input file of that run", "SHA-256"], what)
     for m in data.materials:
@@ -506,21 +603,30 @@ def provenance(data: ReportData) -> Section:
                 [[f.get("path"), f.get("format"), f.get("sha256"), f.get("n_engagements")]
                  for f in files if isinstance(f, dict)])
     if data.notes:
-        body += "<h3>Notes</h3><ul>" + "".join(f"<li>{esc(n)}</li>" for n in data.notes) + "</ul>"
+        body += ('<h3>Notes</h3><p class="small">Information gathered while reading the inputs (skipped '
+                 "engagements, how a file was read); errors stop the report instead.</p><ul>"
+                 + "".join(f"<li>{esc(n)}</li>" for n in data.notes) + "</ul>")
     return Section.present("provenance", "Provenance", body)
 
 
-def _value_text(value) -> str:
-    """Provenance values as text: lists joined, tables as compact JSON, None as a dash."""
-    import json
+def _value_text(value, key: str = "") -> str:
+    """Provenance values as text for people: lists joined, tables as ``name value; ...``
+    (never JSON), numbers with their key's unit and 4 significant digits, None as a dash
+    (:func:`judderlab.numfmt.value_text`)."""
+    from judderlab.numfmt import value_text
 
-    if value is None:
-        return "—"
-    if isinstance(value, (list, tuple)) and not any(isinstance(v, (dict, list, tuple)) for v in value):
-        return ", ".join(map(str, value)) if value else "—"
-    if isinstance(value, (dict, list, tuple)):
-        return json.dumps(value, default=str)
-    return str(value)
+    return value_text(value, key)
+
+
+def glossary(data: ReportData) -> Section:
+    """Every term and quantity the report uses, defined once, with its unit and source."""
+    from judderlab.report.glossary import GLOSSARY
+
+    items = "".join(f"<dt>{esc(t.term)}</dt><dd>{esc(t.definition)} <span class='small'>Source: "
+                    f"{esc(t.source)}.</span></dd>" for t in GLOSSARY)
+    return Section.present("glossary", "Glossary", f'<dl class="glossary">{items}</dl>',
+                           "One name per quantity: the tables use these names; a column head with a dotted "
+                           "underline shows its definition on hover (docs/glossary.md holds the same vocabulary).")
 
 
 def references(data: ReportData) -> Section:
@@ -535,7 +641,7 @@ def references(data: ReportData) -> Section:
 SECTION_FUNCTIONS = {
     "verdict": verdict, "summary": summary, "r-factor": r_factor, "friction": friction, "bench-trace": bench_trace,
     "vehicle": vehicle, "measured": measured, "stability": stability, "programme": programme,
-    "provenance": provenance, "references": references,
+    "glossary": glossary, "provenance": provenance, "references": references,
 }
 assert tuple(SECTION_FUNCTIONS) == SECTION_KEYS
 

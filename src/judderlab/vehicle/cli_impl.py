@@ -146,9 +146,12 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
 
 
 def _fmt(x, spec=".3f"):
+    """A table cell: ``spec``'s decimals, at most 4 significant digits, no -0 (judderlab.numfmt)."""
+    from judderlab.numfmt import fixed
+
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "-"
-    return format(x, spec)
+    return fixed(x, int(spec.strip(".f") or 0))
 
 
 def _print_table(results, vehicle):
@@ -157,8 +160,9 @@ def _print_table(results, vehicle):
     from rich.table import Table
 
     table = Table(title=escape(f"vehicle launch: {vehicle.name}, {vehicle.grade * 100:g} % grade"))
-    for name in ("case", "law", "lock-up [s]", "p2p [m/s^2]", "f [Hz]", "band [Hz]", "note", "index",
-                 "verdict", "E [kJ]", "peak q [W/cm^2]", "status"):
+    for name in ("case", "law", "lock-up [s]", "p2p accel. [m/s^2]", "frequency [Hz]", "band [Hz]",
+                 "Table 2 note", "Table 2 index", "verdict", "clutch energy [kJ]",
+                 "peak specific friction power [W/cm^2]", "status"):
         table.add_column(name, justify="left" if name in ("case", "law", "verdict", "status") else "right")
     for r in results:
         j, g = r.judder, r.rating
@@ -169,15 +173,18 @@ def _print_table(results, vehicle):
                       "-" if g is None else escape(g.verdict),
                       # energies of a run that stopped are those of its last step, not of a launch
                       _fmt(r.dissipated_energy_J / 1e3 if r.status == "ok" else None, ".1f"),
-                      _fmt(r.peak_specific_power_W_cm2, ".1f") + f" ({r.power_regime})"
-                      if r.status == "ok" else "-", escape(r.status))
+                      # no Fig. 31 regime: its limits are of the mean power over working and cooling
+                      # time (thesis §3.18), not of one launch's peak
+                      _fmt(r.peak_specific_power_W_cm2, ".1f") if r.status == "ok" else "-", escape(r.status))
     console = Console()
     if not console.is_terminal:
         console = Console(width=180)
     console.print(table)
     console.print(escape("p2p: largest cycle peak-to-peak of the longitudinal acceleration in the judder band "
                          "(half an octave around the first slipping mode) during slip; rating: thesis Table 2 "
-                         "(ZF Sachs, ABNT NBR 14375)."), soft_wrap=True)
+                         "(ZF Sachs, ABNT NBR 14375). Peak specific friction power: the launch's largest "
+                         "friction power per facing area (the Fig. 31 limits are of a mean power and are "
+                         "not applied)."), soft_wrap=True)
 
 
 def _stem(index, label):

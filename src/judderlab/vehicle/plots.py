@@ -16,14 +16,27 @@ __all__ = ["plot_judder_grid", "plot_launch"]
 _RPM = 60.0 / (2.0 * np.pi)
 
 
-def plot_launch(result, axes=None):
+ACCEPTABLE_P2P_MS2 = 1.4  # [m/s^2] thesis Table 2: note 2.5, the last acceptable band
+
+
+def plot_launch(result, axes=None, acceptable_p2p: float = ACCEPTABLE_P2P_MS2):
     """Two stacked axes: speeds [rpm] and acceleration [m/s^2] over time [s].
 
     The wheel speed is drawn multiplied by the overall ratio stored in the result's
     metadata (as the gearbox input would turn with the clutch locked), so that lock-up
-    shows as the curves meeting. Returns the axes.
+    shows as the curves meeting. The acceleration axes carry the grey band of acceptable
+    judder, ``|a_band| <= acceptable_p2p / 2`` about zero for the band-passed
+    acceleration (thesis Table 2, note 2.5). Returns the axes.
+
+    Parameters
+    ----------
+    result : LaunchResult
+    axes : pair of matplotlib Axes, optional
+    acceptable_p2p : float  the acceptable peak-to-peak acceleration. [m/s^2]
     """
     import matplotlib.pyplot as plt
+
+    from judderlab.numfmt import fixed, short
 
     if axes is None:
         _fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
@@ -39,17 +52,19 @@ def plot_launch(result, axes=None):
             ax.axvline(result.lockup_time_s, color="0.5", lw=0.8, ls=":")
     ax_w.set_ylabel("speed [rpm]")
     ax_w.legend(loc="best", fontsize="small")
+    ax_a.axhspan(-acceptable_p2p / 2, acceptable_p2p / 2, color="0.85", lw=0, zorder=0,
+                 label=f"acceptable judder: p-p ≤ {short(acceptable_p2p)} m/s² (Table 2 note 2.5)")
     ax_a.plot(t, result["acceleration"], lw=0.8, label="longitudinal acceleration")
     if result.judder is not None:
         lo, hi = result.judder.band_hz
-        ax_a.plot(t, result["acceleration_band"], lw=0.8, label=f"judder band {lo:.1f}-{hi:.1f} Hz")
+        ax_a.plot(t, result["acceleration_band"], lw=0.8, label=f"band-passed {fixed(lo, 1)}-{fixed(hi, 1)} Hz")
     ax_a.set_xlabel("t [s]")
-    ax_a.set_ylabel("acceleration [m/s^2]")
+    ax_a.set_ylabel("acceleration [m/s²]")
     ax_a.legend(loc="best", fontsize="small")
     title = f"{result.vehicle_name}: {result.law}"
     if result.rating is not None:
-        title += (f"\n{result.accel_p2p_ms2:.2f} m/s^2 p-p at {result.judder.frequency_hz:.1f} Hz: "
-                  f"note {result.rating.note:g}, index {result.rating.index}, {result.rating.verdict}")
+        title += (f"\n{fixed(result.accel_p2p_ms2, 2)} m/s² p-p at {fixed(result.judder.frequency_hz, 1)} Hz: "
+                  f"Table 2 note {short(result.rating.note)}, index {result.rating.index}, {result.rating.verdict}")
     ax_w.set_title(title, fontsize="medium")
     return axes
 
@@ -59,13 +74,15 @@ def plot_judder_grid(grid, ax=None):
     damping [N*m*s/rad] (y), contoured at the Table 2 verdict limits. Returns the axes."""
     import matplotlib.pyplot as plt
 
+    from judderlab.numfmt import short
+
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 5))
     x, y = np.meshgrid(grid.gradients, grid.dampings, indexing="ij")
     z = np.where(np.isfinite(grid.p2p_ms2), grid.p2p_ms2, np.nan)
     # colours clipped above Table 2's last band (4.5 m/s^2) so the onset region shows
     mesh = ax.pcolormesh(x, y, z, shading="nearest", cmap="magma_r", vmin=0.0, vmax=6.0)
-    plt.colorbar(mesh, ax=ax, label="peak-to-peak acceleration [m/s^2] (clipped at 6)", extend="max")
+    plt.colorbar(mesh, ax=ax, label="peak-to-peak acceleration [m/s²] (clipped at 6)", extend="max")
     finite = z[np.isfinite(z)]
     if finite.size and finite.max() > grid.acceptable_limit_ms2 > finite.min():
         cs = ax.contour(x, y, z, levels=[grid.acceptable_limit_ms2], colors="c", linewidths=1.5)
@@ -77,7 +94,7 @@ def plot_judder_grid(grid, ax=None):
     d = np.asarray(grid.dampings, dtype=float)
     if d.size > 2 and d.min() > 0 and d.max() / d.min() > 10:
         ax.set_yscale("log")
-    ax.set_xlabel("friction gradient mu' [s/m]")
-    ax.set_ylabel("half-shaft damping [N m s/rad]")
-    ax.set_title(f"{grid.vehicle_name}: judder onset (mu0 = {grid.mu0:g})", fontsize="medium")
+    ax.set_xlabel("friction gradient μ' [s/m]")
+    ax.set_ylabel("half-shaft damping [N·m·s/rad]")
+    ax.set_title(f"{grid.vehicle_name}: judder onset (μ0 = {short(grid.mu0)})", fontsize="medium")
     return ax

@@ -52,6 +52,22 @@ def test_wrong_gear_ratio_finds_no_lockup(four):
     assert all(w.kind == "aborted" for w in d.launches)
 
 
+@pytest.mark.parametrize("given", [1.1, 3.9])
+def test_wrong_gear_ratio_names_the_likely_ratio(four, given):
+    """Issue 18: no lock-up under a given ratio -> the problem names the ratio the locked phases show."""
+    record, _ = four
+    d = detect_launches(record, gear_ratio=given)
+    assert d.launches and all(w.t_lockup_s is None for w in d.launches)
+    for w in d.launches:
+        assert f"the gear ratio {given:.4g} given is the likely cause" in w.problem, w.problem
+        assert "--gear-ratio 1 " in w.problem or "--gear-ratio 1," in w.problem or "--gear-ratio 1.0" in w.problem
+
+
+def test_right_gear_ratio_gives_no_hint(four):
+    record, _ = four
+    assert all(w.problem is None for w in detect_launches(record, gear_ratio=1.0).launches)
+
+
 def test_no_locked_phase_cannot_estimate_ratio():
     t = np.arange(0, 10, 1e-3)
     with pytest.raises(InputFileError, match="cannot estimate the gear ratio"):

@@ -40,7 +40,7 @@ def test_every_section_absent_with_a_note_when_nothing_was_given():
     sections = all_sections(ReportData())
     assert [s.key for s in sections] == list(SECTION_KEYS)
     for s in sections:
-        if s.key in ("provenance", "references"):
+        if s.key in ("glossary", "provenance", "references"):
             assert s.status == "present"
         else:
             assert s.status == "absent", s.key
@@ -56,7 +56,7 @@ def test_bench_trace_needs_traces_and_says_so():
                                    (0.4, 2.3), (2.36, 4.31))]
     s = bench_trace(data)
     assert s.status == "present" and "data:image/png;base64," in s.body
-    assert "R = 0.3340" in s.body
+    assert "R = 0.334 N·m·s/rad" in s.body
 
 
 def test_friction_of_a_plain_material_shows_its_laws():
@@ -101,7 +101,7 @@ def test_verdict_section_puts_the_sources_side_by_side_and_escapes():
     rows = s.body.split("<h3>Per condition</h3>")[1]
     assert "5.30" in rows and "note 4.5, not acceptable (c180-idle)" in rows
     assert "-0.0567" in rows and "judders (c180 &lt;preset&gt;)" in rows
-    assert "c180 &lt;preset&gt; (linear analysis): c_eq = 0.0049 N*m*s/rad" in rows
+    assert "c180 &lt;preset&gt; (linear analysis): c_eq = 0.0049 N·m·s/rad" in rows
     # the disagreement in words: c_eq = 21 * 0.000233 = 0.0049 is below the 0.05-0.10 of drivelines
     assert "below the 0.05-0.10 N·m·s/rad of real drivelines" in rows
     assert "not predictable" in rows and "no number &lt;given&gt;" in rows
@@ -137,5 +137,5 @@ def test_summary_and_stability_name_two_different_quantities():
     data.stability[0]["c180"].update(critical_slope_s_per_m=-0.0027, damping_factor_Nms_per_s_per_m=20.0,
                                      message="linearised <at> 0.5 s")
     body = stability(data).body
-    assert "<th>c_eq, C180 [N*m*s/rad]</th>" in body and ">0.0540<" in body  # 20 * 0.0027
+    assert ">c_eq, C180 [N*m*s/rad]</th>" in body and ">0.0540<" in body  # 20 * 0.0027
     assert "<th>note</th>" in body and "linearised &lt;at&gt; 0.5 s" in body
