@@ -8,7 +8,8 @@ Sizes (hypothesis profiles, registered below; seeded by ``derandomize``):
 
 * ``ci`` (default, in ``make test``): 60 inputs per target, 2 s per input;
 * ``nightly``: 10,000 inputs per target:
-  ``JUDDERLAB_FUZZ=nightly .venv/bin/python -m pytest tests/fuzz -q``.
+  ``JUDDERLAB_FUZZ=nightly .venv/bin/python -m pytest tests/fuzz -q``;
+* ``JUDDERLAB_FUZZ=N``: N inputs per target.
 
 Inputs are a valid seed file (a shipped material, the example model, the thesis
 programme, the C180 vehicle file, a synthesised dynamometer record in CSV, TDMS and MDF4,
@@ -43,7 +44,10 @@ settings.register_profile("ci", max_examples=60, deadline=None, derandomize=True
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 settings.register_profile("nightly", max_examples=10_000, deadline=None, derandomize=True, print_blob=True,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
-settings.load_profile(os.environ.get("JUDDERLAB_FUZZ", "ci"))
+_PROFILE = os.environ.get("JUDDERLAB_FUZZ", "ci")
+if _PROFILE.isdigit():  # JUDDERLAB_FUZZ=2000: that many inputs per target
+    settings.register_profile(_PROFILE, parent=settings.get_profile("ci"), max_examples=int(_PROFILE))
+settings.load_profile(_PROFILE)
 
 PACKAGE = Path(judderlab.__file__).parent
 REPO = PACKAGE.parents[1]

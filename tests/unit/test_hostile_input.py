@@ -445,3 +445,73 @@ def test_bidi_override_in_a_material_name_reaches_the_report_escaped(tmp_path, c
     page = (tmp_path / "R" / "report.html").read_text(encoding="utf-8")
     assert "\u202e" not in page and "\x1b" not in page
     assert "F8\\u202eevil\\x1b[2J" in page
+
+
+# --- case 16: damaged programme chunks are recomputed ------------------------------------------
+def test_damaged_programme_chunks_are_recomputed_to_the_same_numbers(tmp_path, capsys):
+    import numpy as np
+
+    out = tmp_path / "prog"
+    argv = ["-q", "programme", str(F8), "-n", "30", "--chunk-size", "10", "--json", "--out", str(out)]
+    status, first, err = _run(argv, capsys)
+    assert status == 0, err
+    chunks = sorted((out / "chunks").glob("*.npz"))
+    assert len(chunks) >= 3
+    stages = (out / "stages.json").read_text()
+    chunks[0].write_bytes(chunks[0].read_bytes()[:100])  # truncated: BadZipFile
+    with open(chunks[1], "wb") as fh:  # a valid archive with the wrong keys
+        np.savez(fh, wrong=np.zeros(3))
+    chunks[2].unlink()
+    chunks[2].mkdir()  # a folder in its place
+    status, again, err = _run(argv + ["--overwrite"], capsys)
+    assert status == 0, err
+    meta = json.loads(again)["metadata"]
+    assert meta["chunks_computed"] == 3 and meta["chunks_reused"] == len(chunks) - 3
+    assert (out / "stages.json").read_text() == stages  # the same numbers (seeded)
+
+
+def test_a_finished_programme_run_is_not_replaced_without_overwrite(tmp_path, capsys):
+    out = tmp_path / "prog"
+    argv = ["-q", "programme", str(F8), "-n", "30", "--out", str(out)]
+    assert _run(argv, capsys)[0] == 0
+    status, _, err = _run(argv, capsys)
+    assert status == 2 and "exists; pass --overwrite" in err
+
+
+# --- case 14: Dask peers that never answer, schedulers without workers ------------------------
+def test_a_listener_that_never_answers_is_given_up_with_a_message(tmp_path, capsys):
+    import socket
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(8)
+    port = server.getsockname()[1]
+    held = []
+
+    def accept():
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                return
+            held.append(conn)  # accepted, never answered
+
+    threading.Thread(target=accept, daemon=True).start()
+    try:
+        t0 = time.perf_counter()
+        status, _, err = _run(["-q", "programme", str(F8), "-n", "30", "--scheduler", f"tcp://127.0.0.1:{port}"],
+                              capsys)
+        elapsed = time.perf_counter() - t0
+    finally:
+        server.close()
+        for c in held:
+            c.close()
+    assert status == 2
+    assert f"--scheduler: cannot connect to the Dask scheduler tcp://127.0.0.1:{port}" in err
+    assert elapsed < 90.0  # the 25 s handshake deadline (HANDSHAKE_DEADLINE_S) on a loaded machine
+
+
+def test_a_scheduler_address_of_an_unknown_protocol_is_refused(capsys):
+    status, _, err = _run(["-q", "programme", str(F8), "-n", "30", "--scheduler", "http://127.0.0.1:8787"], capsys)
+    assert status == 2
+    assert "known protocols: tcp" in err

@@ -58,10 +58,16 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
         if not isinstance(scheduler, str) or "://" not in scheduler:
             raise ModelError(f"expected a scheduler address such as tcp://127.0.0.1:8786, got {scheduler!r}",
                              field="--scheduler")
+        scheme = scheduler.split("://", 1)[0].lower()
+        if scheme not in SCHEDULER_SCHEMES:
+            raise ModelError(f"expected a scheduler address such as tcp://127.0.0.1:8786, got {scheduler!r} "
+                             f"(known protocols: {', '.join(SCHEDULER_SCHEMES)})", field="--scheduler")
+        client = _connect(Client, scheduler)
         try:
-            client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError) as exc:
-            raise ModelError(f"cannot connect to the Dask scheduler {scheduler}: {exc}", field="--scheduler") from None
+            _wait_for_workers(client, scheduler)
+        except BaseException:
+            client.close()
+            raise
         try:
             yield client
         finally:
@@ -79,6 +85,58 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             client.close()
     finally:
         cluster.close()
+
+
+#: Protocols of a Dask scheduler address (distributed's comm backends).
+SCHEDULER_SCHEMES = ("tcp", "tls", "inproc", "ucx", "ws", "wss")
+CONNECT_TIMEOUT_S = 10.0
+"""Connection timeout given to the Dask client. [s]"""
+HANDSHAKE_DEADLINE_S = 25.0
+"""Hard bound of connecting, whatever the peer does (accepts and never answers ...). [s]"""
+WORKER_WAIT_S = 30.0
+"""How long a scheduler without workers is waited for before the run is refused. [s]"""
+
+
+def _connect(Client, scheduler: str):
+    """``Client(scheduler)`` within :data:`HANDSHAKE_DEADLINE_S`, whatever the peer does.
+
+    distributed's own ``timeout`` covers the TCP connection, not a peer that accepts and
+    never speaks the protocol (the handshake then waits forever): the client is built in
+    a daemon thread and given up after the deadline.
+    """
+    import threading
+
+    box: dict = {}
+
+    def connect():
+        try:
+            box["client"] = Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S:g}s")
+        except BaseException as exc:  # noqa: BLE001 - reported below
+            box["error"] = exc
+
+    t = threading.Thread(target=connect, name="judderlab-dask-connect", daemon=True)
+    t.start()
+    t.join(HANDSHAKE_DEADLINE_S)
+    if t.is_alive():
+        raise ModelError(f"cannot connect to the Dask scheduler {scheduler}: no answer within "
+                         f"{HANDSHAKE_DEADLINE_S:g} s (is it a Dask scheduler?)", field="--scheduler")
+    if "error" in box:
+        exc = box["error"]
+        if isinstance(exc, (OSError, TimeoutError, ValueError, TypeError)) or "Timeout" in type(exc).__name__:
+            raise ModelError(f"cannot connect to the Dask scheduler {scheduler}: {exc}", field="--scheduler") from None
+        raise exc
+    return box["client"]
+
+
+def _wait_for_workers(client, scheduler: str) -> None:
+    """ModelError when the scheduler has no worker within :data:`WORKER_WAIT_S` (the run would hang)."""
+    try:
+        client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+    except Exception as exc:  # noqa: BLE001 - TimeoutError, or distributed's own
+        if "imeout" not in type(exc).__name__ and not isinstance(exc, TimeoutError):
+            raise
+        raise ModelError(f"the Dask scheduler {scheduler} has no workers (none joined within {WORKER_WAIT_S:g} s); "
+                         "start dask-worker processes against it, or use --workers N", field="--scheduler") from None
 
 
 def run_tasks(function: Callable, payloads: Sequence, *, keys: Sequence[str] | None = None, store=None,
