@@ -515,3 +515,27 @@ def test_a_scheduler_address_of_an_unknown_protocol_is_refused(capsys):
     status, _, err = _run(["-q", "programme", str(F8), "-n", "30", "--scheduler", "http://127.0.0.1:8787"], capsys)
     assert status == 2
     assert "known protocols: tcp" in err
+
+
+def test_a_crash_of_the_mdf_reader_becomes_an_input_error():
+    # a fuzzed MDF4 file made asammdf's compiled code segfault; the reading runs in a child
+    import signal as _signal
+
+    from judderlab.errors import InputFileError
+    from judderlab.io.mdf4 import _isolated
+
+    if not hasattr(os, "fork"):
+        pytest.skip("no fork: the MDF reader runs in-process here")
+    with pytest.raises(InputFileError, match=r"the MDF reader crashed on it: signal 11"):
+        _isolated(lambda f: os.kill(os.getpid(), _signal.SIGSEGV), "x.mf4")
+    assert _isolated(lambda f, k: (f, k), "x.mf4", 3) == ("x.mf4", 3)
+
+
+def test_invalid_utf8_after_the_header_of_a_csv_is_an_input_error(tmp_path):
+    from judderlab.errors import InputFileError
+    from judderlab.io import read_csv
+
+    f = tmp_path / "bad.csv"
+    f.write_bytes(b"time,torque\ns,N*m\n0.0,1.0\n0.1,\x802.0\n")
+    with pytest.raises(InputFileError, match="not a UTF-8 text file"):
+        read_csv(f)

@@ -167,7 +167,11 @@ class _CsvSource(Source):
             line_no = self.data_start
             carry = ""
             while True:
-                data = fh.read(chunk_chars)
+                try:
+                    data = fh.read(chunk_chars)
+                except UnicodeDecodeError as exc:
+                    raise InputFileError(f"not a UTF-8 text file ({exc.reason} after line {line_no})",
+                                         file=self.file) from None
                 if data:
                     data = carry + data
                     cut = data.rfind("\n")

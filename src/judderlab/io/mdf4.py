@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from judderlab.atomic import write_atomic
-from judderlab.errors import InputFileError
+from judderlab.errors import InputFileError, JudderlabError
 from judderlab.io.channels import ALL_CHANNELS, resolve_channels
 from judderlab.io.record import Record, Source, refuse_existing, wanted_channels
 
@@ -87,51 +87,107 @@ def _masters(mdf) -> set[str]:
     return names
 
 
+def _parse_mdf(file, channel_map, columns):
+    """(channels, units, data) of an MDF4 file: the work of asammdf, isolated by :func:`_isolated`."""
+    wanted, required = wanted_channels(columns)
+    with _open(file) as mdf:
+        masters = _masters(mdf)
+        explicit_time = "time" in (channel_map or {}).values()
+        native = [n for n in mdf.channels_db if explicit_time or n not in masters]
+        if not native:
+            raise InputFileError("empty file: no channels", file=file)
+        channels = resolve_channels(native, channel_map, wanted,
+                                    [r for r in required if r != "time"], file=file)
+        if "time" not in channels:
+            channels = {"time": _MASTER, **channels}
+        units = {}
+        data = {}
+        timestamps = None
+        reference = None
+        for canonical, name in channels.items():
+            if name == _MASTER:
+                continue
+            try:
+                signal = mdf.get(name)
+            except Exception as exc:
+                raise InputFileError(f"cannot read channel ({exc})", file=file,
+                                     channel=name) from None
+            if timestamps is None:
+                timestamps, reference = np.asarray(signal.timestamps, np.float64), name
+            elif (signal.timestamps.shape != timestamps.shape
+                  or not np.array_equal(signal.timestamps, timestamps)):
+                raise InputFileError(f"channel is on a different time base from "
+                                     f"{reference!r} ({len(signal.timestamps)} vs "
+                                     f"{len(timestamps)} samples); resampling is not "
+                                     "supported", file=file, channel=name)
+            samples = signal.samples
+            if ALL_CHANNELS[canonical].dimension is None:
+                samples = np.array([s.decode("utf-8", "replace") if isinstance(s, bytes)
+                                    else str(s) for s in samples.tolist()], dtype=str)
+            data[canonical] = samples
+            units[canonical] = signal.unit or None
+        if channels["time"] == _MASTER:
+            data["time"] = timestamps if timestamps is not None else np.empty(0)
+            units["time"] = "s"
+    return channels, units, data
+
+
+def _isolated(function, file, *args):
+    """``function(file, *args)`` in a forked child process where the system has fork.
+
+    asammdf's compiled parts can crash the interpreter on a damaged file (a fuzzed MDF4
+    gave a segmentation fault in ``_get_scalar``): the child dies instead, and the crash
+    becomes an :class:`InputFileError` naming the file. The child's exceptions (an
+    InputFileError with its message) and its result travel back pickled.
+    """
+    import multiprocessing
+    import pickle
+
+    if not hasattr(os, "fork"):
+        return function(file, *args)
+    ctx = multiprocessing.get_context("fork")
+    receive, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_child, args=(send, function, file, args), daemon=True)
+    child.start()
+    send.close()
+    try:
+        payload = receive.recv_bytes()
+    except EOFError:
+        payload = None
+    finally:
+        receive.close()
+        child.join()
+    if payload is None:
+        code = child.exitcode
+        how = f"signal {-code}" if code is not None and code < 0 else f"exit status {code}"
+        raise InputFileError(f"not a readable MDF file (the MDF reader crashed on it: {how})", file=file)
+    ok, value = pickle.loads(payload)
+    if ok:
+        return value
+    raise value
+
+
+def _child(send, function, file, args):  # pragma: no cover - runs in the child process
+    import pickle
+
+    try:
+        message = (True, function(file, *args))
+    except BaseException as exc:  # noqa: BLE001 - sent to the parent
+        if not isinstance(exc, (JudderlabError, ImportError)):  # the install hint stays an ImportError
+            exc = InputFileError(f"not a readable MDF file ({type(exc).__name__}: {exc})", file=file)
+        message = (False, exc)
+    try:
+        send.send_bytes(pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL))
+    finally:
+        send.close()
+        os._exit(0)
+
+
 class _MdfSource(Source):
     def __init__(self, path, channel_map, columns):
         self.file = fspath(path)
         self.fmt = "mdf4"
-        wanted, required = wanted_channels(columns)
-        with _open(self.file) as mdf:
-            masters = _masters(mdf)
-            explicit_time = "time" in (channel_map or {}).values()
-            native = [n for n in mdf.channels_db if explicit_time or n not in masters]
-            if not native:
-                raise InputFileError("empty file: no channels", file=self.file)
-            channels = resolve_channels(native, channel_map, wanted,
-                                        [r for r in required if r != "time"], file=self.file)
-            if "time" not in channels:
-                channels = {"time": _MASTER, **channels}
-            self.channels = channels
-            self.units = {}
-            self.data = {}
-            timestamps = None
-            reference = None
-            for canonical, name in channels.items():
-                if name == _MASTER:
-                    continue
-                try:
-                    signal = mdf.get(name)
-                except Exception as exc:
-                    raise InputFileError(f"cannot read channel ({exc})", file=self.file,
-                                         channel=name) from None
-                if timestamps is None:
-                    timestamps, reference = np.asarray(signal.timestamps, np.float64), name
-                elif (signal.timestamps.shape != timestamps.shape
-                      or not np.array_equal(signal.timestamps, timestamps)):
-                    raise InputFileError(f"channel is on a different time base from "
-                                         f"{reference!r} ({len(signal.timestamps)} vs "
-                                         f"{len(timestamps)} samples); resampling is not "
-                                         "supported", file=self.file, channel=name)
-                samples = signal.samples
-                if ALL_CHANNELS[canonical].dimension is None:
-                    samples = np.array([s.decode("utf-8", "replace") if isinstance(s, bytes)
-                                        else str(s) for s in samples.tolist()], dtype=str)
-                self.data[canonical] = samples
-                self.units[canonical] = signal.unit or None
-            if channels["time"] == _MASTER:
-                self.data["time"] = timestamps if timestamps is not None else np.empty(0)
-                self.units["time"] = "s"
+        self.channels, self.units, self.data = _isolated(_parse_mdf, self.file, channel_map, columns)
         self.extra = {}
 
     def raw_blocks(self, block_rows):
