@@ -135,28 +135,79 @@ class MapResult:
             "metadata": self.metadata,
         }
 
-    def plot(self, ax=None, quantity: str = "growth_sim"):
-        """Heat map of ``quantity`` ("growth_sim", "growth_linear" or "amplitude") with both
-        stability boundaries (sigma = 0 solid, Re(lambda) = 0 dashed)."""
-        import matplotlib.pyplot as plt
-        from matplotlib.colors import TwoSlopeNorm
+    def plot_measure(self, quantity: str = "growth_sim") -> np.ndarray:
+        """The values the map colours: ``quantity`` with stick-slip points saturated.
 
-        if ax is None:
-            _, ax = plt.subplots(figsize=(7, 5.2))
+        Once stick-slip sets in the simulated oscillation stops growing (its growth rate
+        saturates near zero although the point judders most), so for ``growth_sim`` a
+        stick-slip or diverged point takes the larger of its simulated and its linear
+        growth rate (the growth before saturation), which rises monotonically into the
+        unstable corner. [1/s]; ``amplitude``: unchanged. [unit of ``column``]
+        """
         z = {"growth_sim": self.growth_sim, "growth_linear": self.growth_linear,
              "amplitude": self.amplitude}[quantity]
-        zf = np.where(np.isfinite(z), z, np.nan)
+        z = np.where(np.isfinite(z), z, np.nan).astype(float)
+        if quantity == "growth_sim":
+            saturated = np.isin(self.status, ("stick-slip", "diverged"))
+            lin = np.where(np.isfinite(self.growth_linear), self.growth_linear, np.nan)
+            finite_max = np.nanmax(np.abs(z)) if np.any(np.isfinite(z)) else 1.0
+            boost = np.where(np.isfinite(lin), np.fmax(z, lin), finite_max)
+            z = np.where(saturated, np.fmax(boost, np.where(np.isfinite(z), z, 0.0)), z)
+        return z
+
+    def column_unit(self) -> str:
+        """Unit of the oscillating column (``disc.phi`` rad, ``.w``/``.w_rel`` rad/s, ``.v`` m/s)."""
+        suffix = self.column.rsplit(".", 1)[-1]
+        return {"phi": "rad", "w": "rad/s", "w_rel": "rad/s", "v": "m/s", "torque": "N·m"}.get(suffix, "")
+
+    def plot(self, ax=None, quantity: str = "growth_sim"):
+        """Heat map of ``quantity`` ("growth_sim", "growth_linear" or "amplitude") with both
+        stability boundaries (sigma = 0 solid, Re(lambda) = 0 dashed).
+
+        Growth maps: a diverging palette (blue decays, red grows) centred on zero, the
+        neutral line, on a saturating scale (``tanh(sigma / s)``, ``s`` a quarter of the
+        largest rate) so that weak growth is visible and the most unstable corner is the
+        most saturated red; stick-slip points are coloured by :meth:`plot_measure` and
+        marked. Every colour bar carries its unit.
+        """
+        import matplotlib.pyplot as plt
+        from matplotlib.colors import FuncNorm
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(7.5, 5.4))
+        zf = self.plot_measure(quantity)
         X, Y = self.x.values, self.y.values
         if quantity == "amplitude":
             mesh = ax.pcolormesh(X, Y, zf, shading="nearest", cmap="magma")
-            label = f"amplitude of {self.column}"
+            unit = self.column_unit()
+            label = f"oscillation amplitude of {self.column} [{unit or 'unit of the column'}]"
         else:
             lim = float(np.nanmax(np.abs(zf))) if np.any(np.isfinite(zf)) else 1.0
-            mesh = ax.pcolormesh(X, Y, zf, shading="nearest", cmap="RdBu_r",
-                                 norm=TwoSlopeNorm(0.0, -lim or -1.0, lim or 1.0))
-            label = "growth rate [1/s]"
-        ax.figure.colorbar(mesh, ax=ax, label=label)
+            lim = lim if lim > 0 else 1.0
+            scale = lim / 4.0
+
+            def forward(v):
+                return np.tanh(np.asarray(v, dtype=float) / scale)
+
+            def inverse(u):
+                return scale * np.arctanh(np.clip(np.asarray(u, dtype=float), -0.999999, 0.999999))
+
+            norm = FuncNorm((forward, inverse), vmin=-lim, vmax=lim)
+            mesh = ax.pcolormesh(X, Y, zf, shading="nearest", cmap="RdBu_r", norm=norm)
+            label = ("growth rate σ [1/s] (saturating scale; stick-slip: linear growth)" if quantity == "growth_sim"
+                     else "linear growth rate Re(λ) [1/s] (saturating scale)")
+        bar = ax.figure.colorbar(mesh, ax=ax, label=label)
+        if quantity != "amplitude":
+            from judderlab.numfmt import short
+
+            ticks = [v for v in (-lim, -scale, 0.0, scale, lim)]
+            bar.set_ticks(ticks, labels=[short(v, 2) for v in ticks])
         handles = []
+        saturated = np.isin(self.status, ("stick-slip", "diverged"))
+        if quantity != "amplitude" and saturated.any():
+            XX, YY = np.meshgrid(X, Y)
+            pts = ax.scatter(XX[saturated], YY[saturated], marker="x", s=14, color="k", lw=0.7)
+            handles.append((pts, "stick-slip (judders)"))
         for data, style, text in ((self.growth_sim, "-", "boundary, simulation"),
                                   (self.growth_linear, "--", "boundary, linear analysis")):
             d = np.where(np.isfinite(data), data, np.nanmax(np.where(np.isfinite(data), data, 0)) + 1)
@@ -164,11 +215,12 @@ class MapResult:
                 cs = ax.contour(X, Y, d, levels=[0.0], colors="k", linestyles=style, linewidths=1.6)
                 handles.append((cs.legend_elements()[0][0], text))
         if handles:
-            ax.legend([h for h, _ in handles], [t for _, t in handles], loc="best", fontsize=8)
+            ax.legend([h for h, _ in handles], [t for _, t in handles], loc="best", fontsize=9, framealpha=0.85)
         ax.set_xlabel(f"{self.x.name} [{self.x.unit}]" if self.x.unit else self.x.name)
         ax.set_ylabel(f"{self.y.name} [{self.y.unit}]" if self.y.unit else self.y.name)
-        what = ("amplitude at the window's end" if quantity == "amplitude" else
-                "simulated growth, red grows" if quantity == "growth_sim" else "linear growth, red grows")
+        what = ("oscillation amplitude at the window's end" if quantity == "amplitude" else
+                "simulated growth (red grows, blue decays)" if quantity == "growth_sim" else
+                "linear growth (red grows, blue decays)")
         ax.set_title(f"judder map ({self.metadata.get('preset', 'network')}): {what}")
         return ax
 

@@ -225,7 +225,36 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
         _stability(data)
     _mark_synthetic(data)
     _bench_speeds_parameter(data, o)
+    _redraw_maps(data)
     return data
+
+def _redraw_maps(data) -> None:
+    """Draw saved judder maps again from their ``map.csv`` with the report's colour scale.
+
+    The growth map on a saturating diverging scale with stick-slip points saturated
+    and the amplitude map with its unit (:func:`judderlab.report.plots.map_pngs`);
+    ``map.csv`` is listed with its SHA-256 among the directory's files. A map whose
+    table cannot be read keeps its saved ``map.png`` and a note says why.
+    """
+    import dataclasses
+
+    from judderlab.errors import JudderlabError
+    from judderlab.report.inputs import sha256_of
+    from judderlab.report.plots import map_from_saved, map_pngs
+
+    for m in data.maps:
+        try:
+            growth, amplitude = map_pngs(map_from_saved(m["directory"], m.get("summary") or {}))
+        except (JudderlabError, ValueError, KeyError) as exc:
+            data.notes.append(f"judder map {m['directory']} shown as saved (map.png): {exc}")
+            continue
+        m["png"], m["amplitude_png"] = growth, amplitude
+        for k, inp in enumerate(data.inputs):
+            if inp.path == str(m["directory"]):
+                members = tuple(inp.members) + (("map.csv", sha256_of(Path(m["directory"]) / "map.csv")),)
+                data.inputs[k] = dataclasses.replace(inp, members=members)
+
+
 
 
 def _bench_speeds_parameter(data, o: ReportOptions) -> None:

@@ -12,6 +12,7 @@ import re
 
 __all__ = [
     "launch_png",
+    "map_pngs",
     "laws_png",
     "mu_v_png",
     "png_bytes",
@@ -203,3 +204,74 @@ def launch_png(result, acceptable_p2p: float = 1.4) -> bytes:
     axes = fig.subplots(2, 1, sharex=True)
     plot_launch(result, axes=axes, acceptable_p2p=acceptable_p2p)  # draws the grey band
     return png_bytes(fig)
+
+
+def map_from_saved(directory, summary: dict):
+    """A :class:`judderlab.analysis.maps.MapResult` rebuilt from a saved ``map.csv`` and ``map.json``.
+
+    Parameters
+    ----------
+    directory : path of a ``judderlab map --out`` directory.
+    summary : dict  its ``map.json`` (axes, metadata).
+
+    Raises
+    ------
+    judderlab.errors.InputFileError
+        when ``map.csv`` is missing, unreadable or not the grid ``map.json`` describes.
+    """
+    from pathlib import Path
+
+    import numpy as np
+
+    from judderlab.analysis.maps import MapAxis, MapResult
+    from judderlab.errors import InputFileError
+    from judderlab.inputfile import read_input_text
+
+    path = Path(directory) / "map.csv"
+    lines = [ln for ln in read_input_text(path, "map table", kind="csv").splitlines() if ln and not ln.startswith("#")]
+    if len(lines) < 2:
+        raise InputFileError("no grid points", file=path)
+    head = lines[0].split(",")
+    rows = [ln.split(",") for ln in lines[1:]]
+    try:
+        xs = np.array([float(r[0]) for r in rows])
+        ys = np.array([float(r[1]) for r in rows])
+        cols = {name: np.array([float(r[k]) for r in rows]) for k, name in enumerate(head[2:5], start=2)}
+        status = np.array([r[5] for r in rows])
+    except (ValueError, IndexError):
+        raise InputFileError("not a judderlab map table (x, y, growth_sim, growth_linear, amplitude, status)",
+                             file=path) from None
+    xv, yv = np.unique(xs), np.unique(ys)
+    if xv.size * yv.size != len(rows):
+        raise InputFileError(f"{len(rows)} points are not a {xv.size} x {yv.size} grid", file=path)
+    ix, iy = np.searchsorted(xv, xs), np.searchsorted(yv, ys)
+
+    def grid(values, fill=np.nan):
+        out = np.full((yv.size, xv.size), fill, dtype=values.dtype if values.dtype.kind == "U" else float)
+        out[iy, ix] = values
+        return out
+
+    sx, sy = summary.get("x") or {}, summary.get("y") or {}
+    meta = dict(summary.get("metadata") or {})
+    column = str(meta.get("column") or "")
+    return MapResult(MapAxis(str(sx.get("name", head[0])), str(sx.get("path", "")), xv, str(sx.get("unit") or "")),
+                     MapAxis(str(sy.get("name", head[1])), str(sy.get("path", "")), yv, str(sy.get("unit") or "")),
+                     grid(cols.get("growth_sim_per_s", np.full(len(rows), np.nan))),
+                     grid(cols.get("amplitude", np.full(len(rows), np.nan))),
+                     grid(cols.get("growth_linear_per_s", np.full(len(rows), np.nan))),
+                     grid(status, ""), column, meta)
+
+
+def map_pngs(result) -> tuple:
+    """The judder map drawn for the report: (growth map PNG, amplitude map PNG).
+
+    Growth: diverging palette centred on the neutral line on a saturating scale, the
+    unstable corner most saturated (:meth:`judderlab.analysis.maps.MapResult.plot`);
+    amplitude with its unit on the colour bar.
+    """
+    out = []
+    for quantity in ("growth_sim", "amplitude"):
+        fig = _figure(7.5, 5.4)
+        result.plot(ax=fig.add_subplot(), quantity=quantity)
+        out.append(png_bytes(fig))
+    return tuple(out)
