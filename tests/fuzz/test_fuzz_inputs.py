@@ -239,8 +239,11 @@ def test_fuzz_report_loaders(run_dirs, tmp_path_factory, member):
     shutil.copytree(seed_dir, run_dir)
     path = run_dir / member
 
-    def load(p):
-        return gather([run_dir], ReportOptions(bench=False))
+    def load(p):  # read and render: a tampered value must not crash the sections either
+        from judderlab.report.build import build_report
+
+        options = ReportOptions(bench=False, stability=False)
+        return build_report(gather([run_dir], options), options)
 
     @given(_mutated(seed, text=True))
     def run(data):

@@ -26,7 +26,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from judderlab.errors import InputFileError, ModelError
+from judderlab.errors import InputFileError, JudderlabError, ModelError
 
 __all__ = ["ReportOptions", "build_report", "gather", "write_report"]
 
@@ -128,6 +128,10 @@ def _rate_recording(path: Path, data, dyno_error):
     return rated
 
 
+#: What reading a tampered saved run raises (strings where numbers belong, lists for objects ...).
+_TAMPERED = (TypeError, ValueError, KeyError, AttributeError, IndexError, ArithmeticError, RecursionError)
+
+
 def gather(paths, options: ReportOptions | None = None, *, progress=None, command: str = ""):
     """Read the inputs and compute what they call for (module docstring) -> ReportData."""
     from judderlab import __version__
@@ -147,71 +151,78 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
     to_bench, covered, trace_files = [], set(), {}
     seen = set()
     for raw in paths:
-        path = Path(raw)
-        key = path.resolve()
-        if key in seen:
-            continue
-        seen.add(key)
-        kind = inp.classify(path)
-        if kind == "bench-dir":
-            records, traces, run, members = inp.load_bench_dir(path)
-            data.bench_cases.extend({**r, "source": str(path)} for r in records)
-            data.bench_sources.append(str(path))
-            trace_files.update(traces)
-            if run:
-                data.runs.append({"directory": str(path), **run})
-            covered.update(r["material"] for r in records)
-            _omitted_of_bench_run(run, records, data, path)
-            data.inputs.append(InputFile(str(path), "bench run directory (judderlab bench --out)", None, None, members))
-        elif kind == "rate-dir":
-            from judderlab.report.loaders import load_rate_dir
-
-            members = load_rate_dir(path, data)
-            data.inputs.append(InputFile(str(path), "launch rating directory (judderlab rate --out)", None, None,
-                                         tuple(members)))
-        elif kind == "map-dir":
-            from judderlab.report.loaders import load_map_dir
-
-            members = load_map_dir(path, data)
-            data.inputs.append(InputFile(str(path), "judder map directory (judderlab map --out)", None, None,
-                                         tuple(members)))
-        elif kind.startswith("run-dir:"):
-            import judderlab.report.loaders  # noqa: F401  (registers the run loaders)
-
-            command_name = kind.split(":", 1)[1]
-            loader = inp.RUN_LOADERS.get(command_name)
-            if loader is None:
-                raise InputFileError(f"a run directory of {command_name!r}, which this report cannot read yet",
-                                     file=path)
-            members = loader(path, data)
-            data.inputs.append(InputFile(str(path), f"run directory ({command_name} --out)", None, None,
-                                         tuple(members)))
-        elif kind in ("material", "identified-material"):
-            from judderlab.friction.materials import load_material
-
-            material = load_material(path)
-            data.materials.append(material)
-            data.omitted.extend((material.name, n, r) for n, r in material.omitted
-                                if (material.name, n, r) not in data.omitted)
-            if kind == "identified-material":
-                data.identified.append(_identified_from_file(material, path))
-            to_bench.append(material)
-            data.inputs.append(input_file(path, kind.replace("-", " ") + " file"))
-        elif kind == "record":
-            try:
-                material, ident = _identify_record(path, o.seed, data)
-            except InputFileError as dyno_error:
-                if _rate_recording(path, data, dyno_error) is None:
-                    raise
-                data.inputs.append(input_file(path, "vehicle launch recording"))
+        try:  # a saved run edited by hand (strings for numbers, lists for objects) is bad input, not a crash
+            path = Path(raw)
+            key = path.resolve()
+            if key in seen:
                 continue
-            data.identified.append(ident)
-            to_bench.append(material)
-            data.inputs.append(input_file(path, "dynamometer record"))
-        else:
-            _, load = inp.FILE_LOADERS[kind]
-            load(path, data)
-            data.inputs.append(input_file(path, kind))
+            seen.add(key)
+            kind = inp.classify(path)
+            if kind == "bench-dir":
+                records, traces, run, members = inp.load_bench_dir(path)
+                data.bench_cases.extend({**r, "source": str(path)} for r in records)
+                data.bench_sources.append(str(path))
+                trace_files.update(traces)
+                if run:
+                    data.runs.append({"directory": str(path), **run})
+                covered.update(r["material"] for r in records)
+                _omitted_of_bench_run(run, records, data, path)
+                data.inputs.append(InputFile(str(path), "bench run directory (judderlab bench --out)", None, None, members))
+            elif kind == "rate-dir":
+                from judderlab.report.loaders import load_rate_dir
+
+                members = load_rate_dir(path, data)
+                data.inputs.append(InputFile(str(path), "launch rating directory (judderlab rate --out)", None, None,
+                                             tuple(members)))
+            elif kind == "map-dir":
+                from judderlab.report.loaders import load_map_dir
+
+                members = load_map_dir(path, data)
+                data.inputs.append(InputFile(str(path), "judder map directory (judderlab map --out)", None, None,
+                                             tuple(members)))
+            elif kind.startswith("run-dir:"):
+                import judderlab.report.loaders  # noqa: F401  (registers the run loaders)
+
+                command_name = kind.split(":", 1)[1]
+                loader = inp.RUN_LOADERS.get(command_name)
+                if loader is None:
+                    raise InputFileError(f"a run directory of {command_name!r}, which this report cannot read yet",
+                                         file=path)
+                members = loader(path, data)
+                data.inputs.append(InputFile(str(path), f"run directory ({command_name} --out)", None, None,
+                                             tuple(members)))
+            elif kind in ("material", "identified-material"):
+                from judderlab.friction.materials import load_material
+
+                material = load_material(path)
+                data.materials.append(material)
+                data.omitted.extend((material.name, n, r) for n, r in material.omitted
+                                    if (material.name, n, r) not in data.omitted)
+                if kind == "identified-material":
+                    data.identified.append(_identified_from_file(material, path))
+                to_bench.append(material)
+                data.inputs.append(input_file(path, kind.replace("-", " ") + " file"))
+            elif kind == "record":
+                try:
+                    material, ident = _identify_record(path, o.seed, data)
+                except InputFileError as dyno_error:
+                    if _rate_recording(path, data, dyno_error) is None:
+                        raise
+                    data.inputs.append(input_file(path, "vehicle launch recording"))
+                    continue
+                data.identified.append(ident)
+                to_bench.append(material)
+                data.inputs.append(input_file(path, "dynamometer record"))
+            else:
+                _, load = inp.FILE_LOADERS[kind]
+                load(path, data)
+                data.inputs.append(input_file(path, kind))
+
+        except JudderlabError:
+            raise
+        except _TAMPERED as exc:
+            raise InputFileError(f"not a valid judderlab input: {type(exc).__name__}: {exc} (a saved run edited "
+                                 "or damaged?)", file=raw) from None
 
     pending = [m for m in to_bench if m.name not in covered]
     if o.bench and pending:
@@ -227,6 +238,7 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
     _bench_speeds_parameter(data, o)
     _redraw_maps(data)
     return data
+
 
 def _redraw_maps(data) -> None:
     """Draw saved judder maps again from their ``map.csv`` with the report's colour scale.
@@ -253,8 +265,6 @@ def _redraw_maps(data) -> None:
             if inp.path == str(m["directory"]):
                 members = tuple(inp.members) + (("map.csv", sha256_of(Path(m["directory"]) / "map.csv")),)
                 data.inputs[k] = dataclasses.replace(inp, members=members)
-
-
 
 
 def _bench_speeds_parameter(data, o: ReportOptions) -> None:

@@ -148,6 +148,13 @@ def load_bench_dir(path):
         for key in ("material", "condition", "speed_rpm", "R_Nms", "R_lin_Nms", "verdict", "margin_Nms"):
             if key not in r:
                 raise InputFileError(f"record {i} has no {key!r}", file=cases_file)
+        for key in ("material", "condition", "verdict"):
+            if not isinstance(r[key], str):
+                raise InputFileError(f"record {i}: {key} is not a text ({type(r[key]).__name__})", file=cases_file)
+        for key, value in r.items():  # every number a number (or null): a hand-edited "0.1" is refused here
+            if key.endswith(("_Nms", "_rpm", "_s", "_Hz", "_rad", "_degC")) and value is not None and (
+                    isinstance(value, bool) or not isinstance(value, (int, float))):
+                raise InputFileError(f"record {i}: {key} is not a number ({value!r:.40})", file=cases_file)
     members = [("bench_cases.json", sha256_of(cases_file))]
     run = {}
     if (path / "run.json").is_file():
