@@ -92,6 +92,14 @@ def _column_spec(compiled):
         specs.append((f"{name}.tau", "N*m", L["sp_tau"].start + e, None))
     specs.append(("E_damper", "J", L["E_damp"].start, None))
     specs.append(("W_sources", "J", L["W_src"].start, None))
+    # friction states of dynamic-law clutches (batch kernel rows after the layout; the
+    # reference integrator adds these columns itself)
+    size = RawLayout.of(compiled).size
+    for c, (name, law) in enumerate(zip(compiled.clutch_names, compiled.ints["cl_law"])):
+        if law == 10:
+            specs.append((f"{name}.z", "m", size + c, None))
+        elif law == 11:
+            specs.append((f"{name}.mu_state", "-", size + c, None))
     return specs
 
 

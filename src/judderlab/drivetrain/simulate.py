@@ -34,7 +34,7 @@ def _check_times(t_end, output_interval):
                          field="output_interval")
 
 
-def stable_step(compiled: Compiled, floats: dict | None = None) -> float:
+def stable_step(compiled: Compiled, floats: dict | None = None, extra=()) -> float:
     """A step [s] well inside classical RK4's stability region for the network.
 
     Uses the fastest undamped mode of the springs with every clutch free
@@ -42,6 +42,8 @@ def stable_step(compiled: Compiled, floats: dict | None = None) -> float:
     per cluster); returns 1 / max(rate). RK4's limits are 2.83/omega on the imaginary
     axis and 2.79/rate on the real axis, so this keeps a margin of about 2.8.
     ``floats`` may carry a batch axis (last); the smallest step over the batch is returned.
+    ``extra``: more springs as (a_dof, b_dof, ra, rb, k, c) (dof -1: not a free cluster),
+    e.g. the bristles of dynamic-law clutches.
     """
     ints = compiled.ints
     f = compiled.floats if floats is None else floats
@@ -58,15 +60,17 @@ def stable_step(compiled: Compiled, floats: dict | None = None) -> float:
         return a[:, None] if a.ndim == 1 else a
 
     k, c, ra, rb = (per_member(x) for x in ("sp_k", "sp_c", "sp_ra", "sp_rb"))
-    for e in range(ints["sp_a_dof"].size):
-        ends = [(ints["sp_a_dof"][e], -ra[e]), (ints["sp_b_dof"][e], rb[e])]
+    springs = [(ints["sp_a_dof"][e], ints["sp_b_dof"][e], ra[e], rb[e], k[e], c[e])
+               for e in range(ints["sp_a_dof"].size)]
+    for a_dof, b_dof, r_a, r_b, k_e, c_e in [*springs, *extra]:
+        ends = [(a_dof, -np.asarray(r_a)), (b_dof, np.asarray(r_b))]
         for da, fa in ends:
             if da < 0:
                 continue
-            C[:, da] += c[e] * fa * fa
+            C[:, da] += c_e * fa * fa
             for db, fb in ends:
                 if db >= 0:
-                    K[:, da, db] += k[e] * fa * fb
+                    K[:, da, db] += k_e * fa * fb
     s = 1.0 / np.sqrt(M.T)  # (B, n)
     eig = np.linalg.eigvalsh(s[:, :, None] * K * s[:, None, :])
     omega = np.sqrt(np.clip(eig.max(axis=1), 0.0, None))
@@ -101,8 +105,8 @@ def simulate(
         network with a dynamic friction law (LuGre, Dahl) is integrated by the implicit
         Radau method instead (same rtol, atol; its friction states are returned as
         columns ``<clutch>.z`` [m] or ``<clutch>.mu_state`` [-]);
-        "batch": the fixed-step kernel with a batch of one (dt); it refuses dynamic
-        friction laws with a ModelError.
+        "batch": the fixed-step kernel with a batch of one (dt); dynamic friction laws
+        there take an exponential update of their state per RK4 stage (see docs/engine.md).
     dt : float, optional
         fixed step of the batch kernel [s]; default min(1 ms, output interval, stable step),
         rounded down to divide the output interval.
@@ -253,23 +257,68 @@ def _batch_members(networks, parameters):
     return compiled[0], _stack(compiled), len(members)
 
 
-def _refuse_dynamic(networks):
-    """The kernel holds no friction state: refuse clutches with a dynamic law (LuGre, Dahl)."""
-    from judderlab.friction.dynamic import is_dynamic
+def _check_laws(networks):
+    """Every clutch's friction law must be one the batch kernel implements.
+
+    A law class whose kind the kernel does not know (or whose compiled code disagrees
+    with the kernel's code for its kind) is refused with a ModelError naming the kind,
+    instead of being evaluated as another law.
+    """
+    from judderlab.drivetrain._kernel import KNOWN_LAWS
 
     for net in [networks] if isinstance(networks, Network) else networks:
         for c in getattr(net, "clutches", ()):
-            if is_dynamic(c.friction):
+            kind = getattr(c.friction, "kind", type(c.friction).__name__)
+            code = c.friction._compiled()[0] if hasattr(c.friction, "_compiled") else None
+            if KNOWN_LAWS.get(kind) != code:
                 raise ModelError(
-                    f"the batch solver has no state for the dynamic friction law "
-                    f"'{c.friction.kind}' of this clutch; use solver=\"reference\" "
-                    "(simulate(..., solver=\"reference\"); judderlab simulate --solver reference)",
-                    field=c.name)
+                    f"the batch kernel has no implementation of the friction law kind {kind!r} "
+                    f"(known: {', '.join(sorted(KNOWN_LAWS))}); use solver=\"reference\"", field=c.name)
 
 
-def _choose_dt(compiled, floats, output_interval, dt):
+def _bristle_springs(compiled, floats, t_end):
+    """The stiffest springs of dynamic-law clutches, for :func:`stable_step`.
+
+    A LuGre clutch held by its bristles is a torsion spring i F_n r_m^2 sigma0 with a
+    damper i F_n r_m^2 (sigma1 + sigma2) between its two nodes (Dahl: i F_n r_m^2 sigma),
+    at the largest normal force over the run (the force signal sampled at 4,001 points
+    and its ends). Returns (a_dof, b_dof, ra, rb, k, c) per dynamic clutch, k [N*m/rad]
+    and c [N*m*s/rad] of shape (B,).
+    """
+    from judderlab.drivetrain._kernel import _LAW_DAHL, _LAW_LUGRE, _jl_signals
+
+    ints = compiled.ints
+    laws = ints["cl_law"]
+    dyn = [c for c in range(laws.size) if laws[c] in (_LAW_LUGRE, _LAW_DAHL)]
+    if not dyn:
+        return []
+    par = np.ascontiguousarray(floats["sig_par"])
+    B = par.shape[-1]
+    nsig = ints["sig_bounds"].shape[0]
+    depth = max(int(ints["sig_depth"][0]), 1)
+    val, der = np.zeros((nsig, B)), np.zeros((nsig, B))
+    stack, dstack = np.zeros((depth + 1, B)), np.zeros((depth + 1, B))
+    fmax = np.zeros((nsig, B))
+    for t in np.linspace(0.0, t_end, 4001):
+        _jl_signals(float(t), ints["sig_ops"], ints["sig_bounds"], par, val, der, stack, dstack, False, True, 0, B)
+        np.maximum(fmax, val, out=fmax)
+    out = []
+    lp = floats["cl_law_par"]
+    for c in dyn:
+        F = np.maximum(fmax[ints["cl_sig"][c]], 0.0)
+        base = floats["cl_irm"][c] * floats["cl_rm"][c] * F
+        if laws[c] == _LAW_LUGRE:
+            k, damp = base * lp[c, 0], base * (lp[c, 1] + lp[c, 2])
+        else:
+            k, damp = base * lp[c, 0], np.zeros_like(base)
+        out.append((int(ints["cl_a_dof"][c]), int(ints["cl_b_dof"][c]), floats["cl_ra"][c], floats["cl_rb"][c],
+                    k, damp))
+    return out
+
+
+def _choose_dt(compiled, floats, output_interval, dt, t_end):
     if dt is None:
-        dt = min(1e-3, output_interval, stable_step(compiled, floats))
+        dt = min(1e-3, output_interval, stable_step(compiled, floats, _bristle_springs(compiled, floats, t_end)))
     if not (math.isfinite(dt) and dt > 0):
         raise ModelError(f"expected a step > 0 s, got {dt!r}", field="dt")
     return fixed_step(output_interval, dt)
@@ -343,10 +392,10 @@ def simulate_batch(
     _check_times(t_end, output_interval)
     if not isinstance(networks, Network):
         networks = list(networks)  # an iterator is read once, here
-    _refuse_dynamic(networks)
+    _check_laws(networks)
     compiled, floats, B = _batch_members(networks, parameters)
     ints = compiled.ints
-    dt, n_sub = _choose_dt(compiled, floats, output_interval, dt)
+    dt, n_sub = _choose_dt(compiled, floats, output_interval, dt, t_end)
     n_out = output_count(t_end, output_interval)
     n_steps = (n_out - 1) * n_sub
     layout = RawLayout.of(compiled)
@@ -356,7 +405,8 @@ def simulate_batch(
     rows = layout.slices()
     e_rows = set(range(rows["E_cl"].start, layout.size))
     if outputs is None:
-        rec = np.asarray([r for r in range(layout.size) if energy or r not in e_rows], dtype=np.int64)
+        z_rows = [row for _, _, row, _ in specs if row >= layout.size]
+        rec = np.asarray([r for r in range(layout.size) if energy or r not in e_rows] + z_rows, dtype=np.int64)
     else:
         known = {name: row for name, _, row, _ in specs if energy or row not in e_rows}
         missing = [o for o in outputs if o not in known]
@@ -371,6 +421,7 @@ def simulate_batch(
     ev_count = np.zeros(B, dtype=np.int64)
     status = np.zeros(B, dtype=np.int64)
     t_fail = np.full(B, np.inf)
+    negf = np.zeros((ncl, B))  # lowest friction coefficient a static law gave (< 0: clamped)
 
     # prescribed clusters' angles are integrated only when a spring or an output reads them
     kin_rows = set(range(ndof, ndof + nkin))
@@ -389,11 +440,13 @@ def simulate_batch(
         f = {k: np.ascontiguousarray(v[..., s:e]) for k, v in floats.items()}
         x = {k: (np.ascontiguousarray(v[:, s:e]) if v.ndim == 2 else v) for k, v in ext.items()}
         E = np.zeros((ncl + 2, e - s))
+        Z = np.zeros((ncl, e - s))
+        ng = np.zeros((ncl, e - s))
         modes = np.full((ncl, e - s), 2, dtype=np.int64)
         out = np.zeros((n_out, rec.size, e - s))
         et, ec, ek, em = (np.ascontiguousarray(a[s:e]) for a in (ev_time, ev_comp, ev_kind, ev_mode))
         cnt, st, tf = ev_count[s:e].copy(), status[s:e].copy(), t_fail[s:e].copy()
-        _jl_run(n_steps, dt, n_sub, ndof, nkin, x["Q"], x["W"], E, modes, x["Minv"], f["Mk"],
+        _jl_run(n_steps, dt, n_sub, ndof, nkin, x["Q"], x["W"], E, Z, modes, x["Minv"], f["Mk"],
                 ints["kin_sig"], f["kin_scale"],
                 x["sp_a"], x["sp_b"], f["sp_ra"], f["sp_rb"], f["sp_k"], f["sp_c"], f["sp_phi0"],
                 x["tq_n"], f["tq_r"], ints["tq_sig"],
@@ -401,7 +454,8 @@ def simulate_batch(
                 ints["cl_sig"], ints["cl_law"], f["cl_law_par"],
                 ints["sig_ops"], ints["sig_bounds"], f["sig_par"], int(ints["sig_depth"][0]),
                 out, rec, et, ec, ek, em, cnt, st, tf, float(speed_limit), bool(energy),
-                kin_angles)
+                kin_angles, ng)
+        negf[:, s:e] = ng
         final = np.concatenate([x["Q"][:ndof + nkin], x["W"][:ndof], E], axis=0)
         ev_time[s:e], ev_comp[s:e], ev_kind[s:e], ev_mode[s:e] = et, ec, ek, em
         ev_count[s:e], status[s:e], t_fail[s:e] = cnt, st, tf
@@ -429,6 +483,9 @@ def simulate_batch(
     for b in np.flatnonzero(ev_count > max_events):
         warnings[b] = [f"event log full: {ev_count[b] - max_events} of {ev_count[b]} events not stored "
                        "(raise max_events)"]
+    for c, b in zip(*np.nonzero(negf < 0.0)):
+        warnings[b].append(f"clutch {compiled.clutch_names[c]}: its friction law gave mu down to {negf[c, b]:.3g} "
+                           "at the sliding speeds reached; mu was clamped at 0 there")
     n_valid = np.full(B, n_out)
     for b in np.flatnonzero(status != 0):
         st = statuses[b]

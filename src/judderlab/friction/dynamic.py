@@ -157,6 +157,10 @@ class DahlFriction:
         if self.exponent < 1:
             raise ModelError(f"expected an exponent >= 1, got {self.exponent!r}", field="dahl.exponent")
 
+    def _compiled(self):
+        """Kernel code 11 (Dahl) and parameters (stiffness, coulomb, exponent)."""
+        return 11, [self.stiffness, self.coulomb, self.exponent]
+
     def state_rate(self, state, velocity):
         """d(state)/dt for state = (F,). [N/s]"""
         return np.atleast_1d(dahl_force_rate(state[0], velocity, self.stiffness, self.coulomb, self.exponent))
@@ -204,6 +208,10 @@ class LuGreFriction:
         _check("lugre", positive=("sigma0", "coulomb", "static", "stribeck_velocity"),
                nonnegative=("sigma1", "sigma2"), sigma0=self.sigma0, sigma1=self.sigma1, sigma2=self.sigma2,
                coulomb=self.coulomb, static=self.static, stribeck_velocity=self.stribeck_velocity)
+
+    def _compiled(self):
+        """Kernel code 10 (LuGre) and parameters (sigma0, sigma1, sigma2, coulomb, static, stribeck_velocity)."""
+        return 10, [self.sigma0, self.sigma1, self.sigma2, self.coulomb, self.static, self.stribeck_velocity]
 
     def _g(self):
         return {"coulomb": self.coulomb, "static": self.static, "stribeck_velocity": self.stribeck_velocity}

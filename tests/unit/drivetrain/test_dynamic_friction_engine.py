@@ -12,7 +12,8 @@ Independent references:
 * the energy balance W_sources = dKE + dPE + E_damper + E_clutch (E_clutch books the
   work of the whole friction torque, so it contains the sigma1 dz/dt v and sigma2 v^2
   terms and the bristle energy i F_n sigma0 z^2 / 2 still stored);
-* the batch solver's refusal and the model-file syntax and its errors.
+* the model-file syntax and its errors (the batch kernel's LuGre and Dahl:
+  test_dynamic_friction_batch.py).
 """
 
 from __future__ import annotations
@@ -195,20 +196,6 @@ def test_dahl_clutch_at_constant_slip_follows_the_closed_form():
     # 1e-7 of mu_C absolute
     np.testing.assert_allclose(r["b.mu_state"], mu, rtol=0, atol=1e-7 * mu_c)
     np.testing.assert_allclose(r["b.tau"], -i * fn * rm * mu, rtol=0, atol=1e-7 * i * fn * rm * mu_c)
-
-
-def test_batch_solver_refuses_dynamic_laws_naming_the_component():
-    net = canudas_network()
-    for call in (lambda: simulate_batch([net], t_end=1.0),
-                 lambda: simulate_batch(net, {"spring.stiffness": [1.0, 2.0]}, t_end=1.0),
-                 lambda: simulate(net, t_end=1.0, solver="batch")):
-        with pytest.raises(ModelError, match='reference') as info:
-            call()
-        assert info.value.field == "floor"
-        assert "lugre" in str(info.value)
-    # a Dahl brake too
-    with pytest.raises(ModelError, match="dahl"):
-        simulate_batch([canudas_network(DahlFriction(1e3, 1.0))], t_end=1.0)
 
 
 def _model(friction):

@@ -203,13 +203,7 @@ def test_closing_at_equal_speeds_is_one_switch_to_stuck(force, solver, deadline)
     np.testing.assert_allclose(res["B.w"], w, rtol=0, atol=1e-9)
 
 
-@pytest.mark.parametrize("solver", [
-    "reference",
-    pytest.param("batch", marks=pytest.mark.xfail(
-        reason="batch kernel (_kernel.py, issue 14 item 2): a clutch closing stuck with zero capacity under "
-               "load is logged as close(0) at t_c plus a breakaway(+1) interpolated to t_c - dt/2, before "
-               "the closing; the reference logs one close(+1)", strict=True)),
-])
+@pytest.mark.parametrize("solver", SOLVERS)
 def test_closing_at_equal_speeds_with_zero_capacity_slips_then_sticks(solver, deadline):
     """Equal speeds at closing but different accelerations (a0 = T_B/J_B - T_A/J_A = 2 rad/s^2)
     and F_n = k (t - t_c) from zero: the clutch cannot hold (zero capacity), slips forward
