@@ -215,10 +215,19 @@ def _parse_with_unit(text: str, original: str, dimension: str, spec: _Dimension,
                         **where) from exc
 
     _refuse_cycle_radian_mixups(quantity, original, dimension, spec, where)
+    if dimension in _PER_ANGLE and not any(
+            name in ("radian", "degree", "revolution", "turn", "arcminute", "arcsecond", "gradian")
+            for name, _ in quantity.unit_items()):
+        # pint reads radians as dimensionless: "600 N*m" would pass as 600 N*m/rad
+        raise UnitError(f"{original!r} has no angle in its unit; {_a(spec.label)} is per angle, e.g. "
+                        f"{spec.example!r}", **where)
     try:
         return float(quantity.to(spec.unit).magnitude)
     except Exception as exc:  # DimensionalityError, OffsetUnitCalculusError
         raise UnitError(f"expected {expected}, got {original!r}", **where) from exc
+
+
+_PER_ANGLE = ("rotational_stiffness", "rotational_damping")
 
 
 def _refuse_cycle_radian_mixups(quantity: pint.Quantity, original: str, dimension: str,

@@ -539,3 +539,71 @@ def test_invalid_utf8_after_the_header_of_a_csv_is_an_input_error(tmp_path):
     f.write_bytes(b"time,torque\ns,N*m\n0.0,1.0\n0.1,\x802.0\n")
     with pytest.raises(InputFileError, match="not a UTF-8 text file"):
         read_csv(f)
+
+
+# --- case 9, 12, 17: impossible values refused at the boundary -----------------------------------
+def _model_with(tmp_path, old, new, name="m.toml"):
+    text = MODEL.read_text(encoding="utf-8")
+    assert old in text
+    path = tmp_path / name
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("old, new, fragment", [
+    ("friction = 0.35", "friction = -5.0", "components.clutch.friction: expected a dimensionless number > 0"),
+    ('outer_radius = "100 mm"        # standard facing 200 mm / 134 mm diameter\ninner_radius = "67 mm"',
+     "outer_radius = 95\ninner_radius = 60", "outer_radius = 95 m is not a clutch's or a brake's"),
+])
+def test_simulate_refuses_physically_impossible_clutches(tmp_path, capsys, old, new, fragment):
+    model = _model_with(tmp_path, old, new)
+    status, _, err = _run(["simulate", str(model), "--out", str(tmp_path / "r.csv")], capsys)
+    assert status == 2
+    assert fragment in err
+
+
+def test_a_stiffness_without_an_angle_in_its_unit_is_refused():
+    from judderlab.errors import UnitError
+    from judderlab.units import to_si
+
+    with pytest.raises(UnitError, match="has no angle in its unit"):
+        to_si("600 N*m", "rotational_stiffness")
+    assert to_si("600 N*m/rad", "rotational_stiffness") == pytest.approx(600.0, rel=1e-12)
+    assert to_si("0.033 N*m*s/rad", "rotational_damping") == pytest.approx(0.033, rel=1e-12)
+
+
+@pytest.mark.parametrize("law, fragment", [
+    ("linear(mu0=1e308, slope=-1e308)", "linear.mu0 must stay within +-1e+06"),
+    ("polynomial(coefficients=[0.4" + ", 0.0" * 100 + "])", "101 coefficients, above the bound of 64"),
+])
+def test_absurd_friction_laws_are_refused(capsys, law, fragment):
+    status, _, err = _run(["stability", "--preset", "bench", "--law", law], capsys)
+    assert status == 2
+    assert fragment in err
+
+
+@pytest.mark.parametrize("old, new, fragment", [
+    ('clamp_load = "4300 N"', "clamp_load = 1e308", "vehicle.clamp_load: expected a value within +-1e+12"),
+])
+def test_absurd_vehicle_values_are_refused(tmp_path, capsys, old, new, fragment):
+    vehicle = REPO / "examples" / "vehicles" / "c180_launch.toml"
+    text = vehicle.read_text(encoding="utf-8")
+    assert old in text
+    v = tmp_path / "v.toml"
+    v.write_text(text.replace(old, new, 1), encoding="utf-8")
+    status, _, err = _run(["modes", str(v), "--law", LAW], capsys)
+    assert status == 2
+    assert fragment in err
+
+
+def test_a_whole_number_count_above_its_bound_is_refused(tmp_path, capsys):
+    vehicle = REPO / "examples" / "vehicles" / "c180_launch.toml"
+    text = vehicle.read_text(encoding="utf-8")
+    assert "\nhalf_shaft_count = " in text
+    import re as _re
+
+    v = tmp_path / "v.toml"
+    v.write_text(_re.sub(r"\nhalf_shaft_count = [^\n]*", "\nhalf_shaft_count = 1e12", text, count=1), encoding="utf-8")
+    status, _, err = _run(["modes", str(v), "--law", LAW], capsys)
+    assert status == 2
+    assert "vehicle.half_shaft_count: expected a whole number <= 1,000" in err

@@ -440,6 +440,10 @@ class _DahlLaw(_Spec):
         return DahlFriction(self.stiffness, self.coulomb, self.exponent)
 
 
+MAX_FRICTION_RADIUS = 10.0
+"""Largest friction radius of a clutch or brake in a model file. [m]"""
+
+
 def _coulomb(mu: float) -> laws.LinearFriction:
     return laws.LinearFriction(mu, 0.0)
 
@@ -448,7 +452,8 @@ _Friction = _tagged("law", "friction law",
                     {"linear": _LinearLaw, "polynomial": _PolynomialLaw,
                      "stribeck": _StribeckLaw, "table": _TableLaw,
                      "lugre": _LuGreLaw, "dahl": _DahlLaw},
-                    build=True, number=_coulomb, number_type=_Dimensionless)
+                    build=True, number=_coulomb, number_type=_quantity("dimensionless", gt=0))
+# a plain-number friction is a Coulomb coefficient: > 0 (friction = -5.0 gave a clutch energy of -15.5 MJ)
 
 
 # --- components -------------------------------------------------------------------------------
@@ -509,6 +514,8 @@ class _FrictionElementSpec(_Spec):
     # Absent radii stay None (defaults are not validated; TOML has no null to write).
     mean_radius: _quantity("length", gt=0) = None
     outer_radius: _quantity("length", gt=0) = None
+    # a friction radius above MAX_FRICTION_RADIUS is not a clutch or a brake (95, read as metres,
+    # ran and "diverged" with exit 0): refused in _one_radius
     inner_radius: _quantity("length", ge=0) = None
     surfaces: Annotated[StrictInt, Field(ge=1)] = 2
     peak: _quantity("dimensionless", ge=1) = 1.0
@@ -529,6 +536,11 @@ class _FrictionElementSpec(_Spec):
             raise _invalid("give mean_radius, or outer_radius and inner_radius of the facing")
         if self.mean_radius is not None and facing != (None, None):
             raise _invalid("give either mean_radius or outer_radius and inner_radius, not both")
+        for key in ("mean_radius", "outer_radius"):
+            r = getattr(self, key)
+            if r is not None and r > MAX_FRICTION_RADIUS:
+                raise _invalid(f"{key} = {r:g} m is not a clutch's or a brake's (at most {MAX_FRICTION_RADIUS:g} m); "
+                               "give the unit, e.g. '95 mm'")
         return self
 
     @property

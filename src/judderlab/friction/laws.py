@@ -136,14 +136,28 @@ def friction_table(v, speeds, mu):
     return val, np.where(inside, slopes[k], 0.0)
 
 
+#: Largest magnitude of any friction-law parameter (a coefficient, gradient, speed) [SI];
+#: far beyond any clutch facing (|mu| < 1, |dmu/dv| < 1 s/m), it keeps 1e308 from
+#: overflowing to inf inside the solvers and the linear analysis.
+PARAMETER_LIMIT = 1e6
+#: Most coefficients of a polynomial law and most points of a table law.
+MAX_COEFFICIENTS = 64
+MAX_TABLE_POINTS = 100_000
+
+
 def _check_finite(name, **values):
     for key, val in values.items():
         if isinstance(val, (int, float)):  # the common case, without numpy's overhead
             ok = math.isfinite(val)
+            big = ok and abs(val) > PARAMETER_LIMIT
         else:
-            ok = bool(np.all(np.isfinite(np.asarray(val, dtype=float))))
+            a = np.asarray(val, dtype=float)
+            ok = bool(np.all(np.isfinite(a)))
+            big = ok and a.size > 0 and float(np.max(np.abs(a))) > PARAMETER_LIMIT
         if not ok:
-            raise ValueError(f"{name}.{key} must be finite, got {val!r}")
+            raise ValueError(f"{name}.{key} must be finite, got {val!r:.80}")
+        if big:
+            raise ValueError(f"{name}.{key} must stay within +-{PARAMETER_LIMIT:g}, got {val!r:.80}")
 
 
 @dataclass(frozen=True)
@@ -178,6 +192,9 @@ class PolynomialFriction:
         c = tuple(float(x) for x in np.atleast_1d(np.asarray(self.coefficients, dtype=float)))
         if not c:
             raise ValueError("polynomial.coefficients must not be empty")
+        if len(c) > MAX_COEFFICIENTS:
+            raise ValueError(f"polynomial.coefficients: {len(c):,} coefficients, above the bound of "
+                             f"{MAX_COEFFICIENTS}")
         _check_finite("polynomial", coefficients=c)
         object.__setattr__(self, "coefficients", c)
 
@@ -241,6 +258,8 @@ class TableFriction:
         y = np.asarray(self.mu_values, dtype=float)
         if x.ndim != 1 or x.size < 1 or x.shape != y.shape:
             raise ValueError("table friction needs 1-D speeds and mu_values of equal, non-zero length")
+        if x.size > MAX_TABLE_POINTS:
+            raise ValueError(f"table friction: {x.size:,} points, above the bound of {MAX_TABLE_POINTS:,}")
         _check_finite("table", speeds=x, mu_values=y)
         if np.any(np.diff(x) <= 0):
             raise ValueError("table.speeds must be strictly increasing")

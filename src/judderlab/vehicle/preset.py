@@ -136,6 +136,8 @@ _POSITIVE = {"engine_inertia", "flywheel_diameter", "disc_inertia", "facing_oute
              "wheelbase"}
 _NONZERO = {"gear_ratio", "final_drive_ratio"}
 _INTEGER = {"surfaces", "half_shaft_count"}
+_MAX_COUNT = 1_000  # bound of a whole-number count (judderlab.limits.MAX_COUNT["count"])
+_MAGNITUDE_LIMIT = 1e12  # bound of any vehicle parameter in SI (a stiffness of 1e12 N*m/rad is already rigid)
 
 
 @dataclass(frozen=True)
@@ -273,8 +275,13 @@ class VehicleParameters:
                         nonnegative=f.name not in _POSITIVE | _NONZERO)
             if f.name in _NONZERO and x == 0:
                 raise ModelError("expected a non-zero ratio", field=where)
+            if abs(x) > _MAGNITUDE_LIMIT:  # 1e308 N would overflow the modal analysis
+                raise ModelError(f"expected a value within +-{_MAGNITUDE_LIMIT:g} (SI), got {x:g}: not a car's",
+                                 field=where)
             if f.name in _INTEGER and x != int(x):
                 raise ModelError(f"expected a whole number, got {x!r}", field=where)
+            if f.name in _INTEGER and x > _MAX_COUNT:
+                raise ModelError(f"expected a whole number <= {_MAX_COUNT:,}, got {x:g}", field=where)
         if not self.facing_outer_radius > self.facing_inner_radius:
             raise ModelError(f"expected facing_outer_radius > facing_inner_radius, got "
                              f"{self.facing_outer_radius!r} <= {self.facing_inner_radius!r}",
