@@ -524,11 +524,14 @@ def test_a_crash_of_the_mdf_reader_becomes_an_input_error():
     from judderlab.errors import InputFileError
     from judderlab.io.mdf4 import _isolated
 
-    if not hasattr(os, "fork"):
-        pytest.skip("no fork: the MDF reader runs in-process here")
+    import multiprocessing
+
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        pytest.skip("no forkserver: the MDF reader runs in-process here")
+    # the child runs function(file, *args): raise_signal(SIGSEGV) is a crash like asammdf's
     with pytest.raises(InputFileError, match=r"the MDF reader crashed on it: signal 11"):
-        _isolated(lambda f: os.kill(os.getpid(), _signal.SIGSEGV), "x.mf4")
-    assert _isolated(lambda f, k: (f, k), "x.mf4", 3) == ("x.mf4", 3)
+        _isolated(_signal.raise_signal, _signal.SIGSEGV)
+    assert _isolated(max, 3, 4) == 4
 
 
 def test_invalid_utf8_after_the_header_of_a_csv_is_an_input_error(tmp_path):
@@ -607,3 +610,17 @@ def test_a_whole_number_count_above_its_bound_is_refused(tmp_path, capsys):
     status, _, err = _run(["modes", str(v), "--law", LAW], capsys)
     assert status == 2
     assert "vehicle.half_shaft_count: expected a whole number <= 1,000" in err
+
+
+# --- case 7: a truncated TDMS file is refused, not silently short ---------------------------
+def test_a_truncated_tdms_record_is_refused(tmp_path, capsys):
+    rec = tmp_path / "r.tdms"
+    assert main(["-q", "dyno-synth", "--material", str(F8), "-n", "2", "--out", str(rec)]) == 0
+    capsys.readouterr()
+    cut = tmp_path / "cut.tdms"
+    cut.write_bytes(rec.read_bytes()[:-200])  # 200 bytes short of the last segment's data
+    status, _, err = _run(["identify", str(cut), "--out", str(tmp_path / "o.toml")], capsys)
+    assert status == 2
+    assert "cut.tdms: truncated or damaged TDMS file" in err
+    assert "nptdms" not in err.split("error:")[0]  # no stray log line before the message
+    assert not (tmp_path / "o.toml").exists()

@@ -132,33 +132,55 @@ def _parse_mdf(file, channel_map, columns):
     return channels, units, data
 
 
+MDF_READ_SECONDS = 60.0
+"""Time bound of reading one MDF4 file [s], plus :data:`MDF_READ_SECONDS_PER_MB` per MB."""
+MDF_READ_SECONDS_PER_MB = 10.0
+
+
 def _isolated(function, file, *args):
-    """``function(file, *args)`` in a forked child process where the system has fork.
+    """``function(file, *args)`` in a child process (multiprocessing's forkserver) where there is one.
 
     asammdf's compiled parts can crash the interpreter on a damaged file (a fuzzed MDF4
-    gave a segmentation fault in ``_get_scalar``): the child dies instead, and the crash
-    becomes an :class:`InputFileError` naming the file. The child's exceptions (an
-    InputFileError with its message) and its result travel back pickled.
+    gave a segmentation fault in ``_get_scalar``) or run without end: the child dies or is
+    stopped after :data:`MDF_READ_SECONDS` (+ :data:`MDF_READ_SECONDS_PER_MB` per MB)
+    instead, and either becomes an :class:`InputFileError` naming the file. The child's
+    exceptions (an InputFileError with its message) and its result travel back pickled.
+    A forkserver, not a bare fork: forking a process with threads can deadlock the child.
     """
     import multiprocessing
     import pickle
 
-    if not hasattr(os, "fork"):
+    try:
+        ctx = multiprocessing.get_context("forkserver")
+    except ValueError:  # no forkserver on this system (Windows): in-process
         return function(file, *args)
-    ctx = multiprocessing.get_context("fork")
+    ctx.set_forkserver_preload(["judderlab.io.mdf4"])
+    try:
+        size_mb = os.path.getsize(file) / 1e6 if isinstance(file, (str, os.PathLike)) else 0.0
+    except OSError:
+        size_mb = 0.0
+    bound = MDF_READ_SECONDS + MDF_READ_SECONDS_PER_MB * size_mb
     receive, send = ctx.Pipe(duplex=False)
     child = ctx.Process(target=_child, args=(send, function, file, args), daemon=True)
     child.start()
     send.close()
+    payload = None
     try:
-        payload = receive.recv_bytes()
+        if receive.poll(bound):
+            payload = receive.recv_bytes()
     except EOFError:
         payload = None
     finally:
         receive.close()
+        if payload is None and child.is_alive():
+            child.kill()
         child.join()
     if payload is None:
         code = child.exitcode
+        file = os.fspath(file) if isinstance(file, (str, os.PathLike)) else str(file)
+        if code == -9:
+            raise InputFileError(f"not a readable MDF file (the MDF reader did not finish within {bound:.0f} s)",
+                                 file=file)
         how = f"signal {-code}" if code is not None and code < 0 else f"exit status {code}"
         raise InputFileError(f"not a readable MDF file (the MDF reader crashed on it: {how})", file=file)
     ok, value = pickle.loads(payload)
@@ -187,6 +209,7 @@ class _MdfSource(Source):
     def __init__(self, path, channel_map, columns):
         self.file = fspath(path)
         self.fmt = "mdf4"
+        _asammdf()  # the install hint, raised here (the child's import is its own)
         self.channels, self.units, self.data = _isolated(_parse_mdf, self.file, channel_map, columns)
         self.extra = {}
 

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from judderlab.atomic import write_atomic
-from judderlab.errors import InputFileError
+from judderlab.errors import InputFileError, JudderlabError
 from judderlab.io.channels import ALL_CHANNELS, resolve_channels
 from judderlab.io.record import Record, Source, refuse_existing, wanted_channels
 
@@ -34,12 +34,45 @@ def _open(file: str):
 
     if os.path.lexists(file):  # regular files only (a FIFO would block); a missing one: "cannot open"
         check_input_file(file, "record", kind="record")
+    import logging
+
+    class _Collect(logging.Handler):  # nptdms only logs a truncated segment: make it an error
+        def __init__(self):
+            super().__init__(logging.WARNING)
+            self.messages = []
+
+        def emit(self, record):
+            self.messages.append(record.getMessage())
+
+    collect = _Collect()
+    logger = logging.getLogger("nptdms")
+    # nptdms's own handlers (on nptdms.reader, ...) print the warning as a stray line: set aside
+    muted = {name: list(lg.handlers) for name, lg in logging.root.manager.loggerDict.items()
+             if isinstance(lg, logging.Logger) and (name == "nptdms" or name.startswith("nptdms."))}
+    for name, handlers in muted.items():
+        for h in handlers:
+            logging.getLogger(name).removeHandler(h)
+    logger.addHandler(collect)
+    propagate, logger.propagate = logger.propagate, False
     try:
-        return TdmsFile.open(file)
+        tdms = TdmsFile.open(file)
     except OSError as exc:
         raise InputFileError(f"cannot open: {exc.strerror or exc}", file=file) from None
     except Exception as exc:  # nptdms raises ValueError and others on corrupt files
         raise InputFileError(f"not a readable TDMS file ({exc})", file=file) from None
+    finally:
+        logger.removeHandler(collect)
+        logger.propagate = propagate
+        for name, handlers in muted.items():
+            for h in handlers:
+                logging.getLogger(name).addHandler(h)
+    damaged = [m for m in collect.messages if "less data than expected" in m or "not a multiple" in m
+               or "truncat" in m.lower()]
+    if damaged:
+        tdms.close()
+        raise InputFileError(f"truncated or damaged TDMS file: {damaged[0]} (a segment ends before its data; "
+                             "the channels would be silently short)", file=file)
+    return tdms
 
 
 def _unit(channel) -> str | None:
@@ -53,6 +86,15 @@ class _TdmsSource(Source):
         self.file = fspath(path)
         self.fmt = "tdms"
         wanted, required = wanted_channels(columns)
+        try:
+            self._read_header(channel_map, group, wanted, required)
+        except JudderlabError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - nptdms on damaged metadata (lengths, properties)
+            raise InputFileError(f"not a readable TDMS file ({type(exc).__name__}: {exc})", file=self.file) from None
+        self.extra = {"group": self.group}
+
+    def _read_header(self, channel_map, group, wanted, required):
         with _open(self.file) as tdms:
             groups = tdms.groups()
             if not groups or not any(len(g.channels()) for g in groups):
@@ -90,7 +132,6 @@ class _TdmsSource(Source):
                     raise InputFileError(f"channel has {n} samples, others have "
                                          f"{self.length}", file=self.file,
                                          channel=channels[c])
-        self.extra = {"group": self.group}
 
     def _resolve_time(self, group, channels):
         """Fill in waveform time when no time channel exists (a real one always wins)."""
@@ -119,7 +160,11 @@ class _TdmsSource(Source):
                         t0, dt = self.waveform
                         out[canonical] = t0 + dt * np.arange(start, stop, dtype=np.float64)
                     else:
-                        out[canonical] = group[native][start:stop]
+                        try:
+                            out[canonical] = group[native][start:stop]
+                        except Exception as exc:  # noqa: BLE001 - nptdms on a damaged data segment
+                            raise InputFileError(f"not a readable TDMS file (damaged data: {type(exc).__name__}: "
+                                                 f"{exc})", file=self.file, channel=native) from None
                 yield out
 
 
