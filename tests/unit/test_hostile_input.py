@@ -624,3 +624,64 @@ def test_a_truncated_tdms_record_is_refused(tmp_path, capsys):
     assert "cut.tdms: truncated or damaged TDMS file" in err
     assert "nptdms" not in err.split("error:")[0]  # no stray log line before the message
     assert not (tmp_path / "o.toml").exists()
+
+
+# --- case 6, 8, 20: identify refuses merged labels and repeated records ----------------------
+@pytest.fixture(scope="module")
+def dyno_csv(tmp_path_factory):
+    d = tmp_path_factory.mktemp("dyno")
+    assert main(["-q", "dyno-synth", "--material", str(F8), "--condition", "60C", "-n", "3",
+                 "--out", str(d / "F8.csv")]) == 0
+    return d / "F8.csv"
+
+
+def _relabelled(src: Path, dst: Path, first: str, second: str) -> Path:
+    import csv as _csv
+
+    rows = list(_csv.reader(src.open(newline="")))
+    col = rows[0].index("condition")
+    body = rows[2:]
+    for k, r in enumerate(body):
+        r[col] = first if k < len(body) // 2 else second
+    with dst.open("w", newline="") as fh:
+        _csv.writer(fh).writerows(rows[:2] + body)
+    return dst
+
+
+def test_labels_that_become_one_condition_name_are_refused(tmp_path, capsys, dyno_csv):
+    rec = _relabelled(dyno_csv, tmp_path / "labels.csv", "hot a", "hot-a")
+    status, _, err = _run(["-q", "identify", str(rec), "--out", str(tmp_path / "o.toml")], capsys)
+    assert status == 2
+    assert "labels.csv: condition: the condition labels 'hot a' and 'hot-a' both become" in err
+    assert not (tmp_path / "o.toml").exists()
+
+
+def test_a_label_without_a_condition_name_names_the_file(tmp_path, capsys, dyno_csv):
+    rec = _relabelled(dyno_csv, tmp_path / "cjk.csv", "高温", "高温")
+    status, _, err = _run(["-q", "identify", str(rec), "--out", str(tmp_path / "o.toml")], capsys)
+    assert status == 2
+    assert "cjk.csv: condition: condition label '高温' cannot be turned into a condition name" in err
+
+
+def test_the_same_record_given_twice_is_refused(tmp_path, capsys, dyno_csv):
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    for d in ("a", "b"):
+        (tmp_path / d / "F8.csv").write_bytes(dyno_csv.read_bytes())
+    for argv in ([str(dyno_csv), str(dyno_csv)], [str(tmp_path / "a" / "F8.csv"), str(tmp_path / "b" / "F8.csv")]):
+        status, _, err = _run(["-q", "identify", *argv, "--out", str(tmp_path / "o.toml")], capsys)
+        assert status == 2
+        assert "its engagements would be counted twice" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a", "b"]
+
+
+def test_records_of_one_name_in_two_folders_get_their_own_tables(tmp_path, capsys, dyno_csv):
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    (tmp_path / "a" / "F8.csv").write_bytes(dyno_csv.read_bytes())
+    assert main(["-q", "dyno-synth", "--material", str(F8), "--condition", "250C", "-n", "3",
+                 "--out", str(tmp_path / "b" / "F8.csv")]) == 0
+    status, _, err = _run(["-q", "identify", str(tmp_path / "a" / "F8.csv"), str(tmp_path / "b" / "F8.csv"),
+                           "--json", "--out", str(tmp_path / "o.toml")], capsys)
+    assert status == 0, err
+    assert (tmp_path / "o_engagements_F8_1.csv").is_file() and (tmp_path / "o_engagements_F8_2.csv").is_file()

@@ -269,10 +269,22 @@ def _mean_radius(o) -> float:
     return float(mean_radius_uniform_wear(o.outer_radius, o.inner_radius))
 
 
-def _condition_name(label: str, file) -> str:
+def _condition_name(label: str, file, seen: dict | None = None) -> str:
+    """The condition name of a recorded label (letters, digits, ``_.-``; others become ``-``).
+
+    ``seen`` maps the names given so far to their labels: two different labels that become
+    one name (``hot a`` and ``hot-a``) would merge two conditions silently and are refused.
+    """
     name = re.sub(r"[^A-Za-z0-9_.\-]+", "-", label.strip()).strip("-")
     if not name or not _NAME_OK.fullmatch(name):
-        raise IdentificationError(f"condition label {label!r} cannot be turned into a condition name")
+        raise InputFileError(f"condition label {label!r} cannot be turned into a condition name (letters A-Z, "
+                             "digits, '_', '.', '-'); relabel the engagements", file=file, channel="condition")
+    if seen is not None:
+        first = seen.setdefault(name, label)
+        if first != label:
+            raise InputFileError(f"the condition labels {first!r} and {label!r} both become the condition name "
+                                 f"{name!r}; two conditions would be merged silently: relabel one", file=file,
+                                 channel="condition")
     return name
 
 
@@ -309,6 +321,7 @@ def identify_records(paths, options: IdentifyOptions | None = None, *, progress=
     o = IdentifyOptions() if options is None else options
     files, skipped, rules, analyses = [], [], [], []
     pooled: dict = {}  # condition -> list of (file index, MuPoints)
+    label_of: dict = {}  # condition name -> the recorded label it came from (over all records)
     for i, path in enumerate(paths):
         path = Path(path)
         try:
@@ -340,7 +353,7 @@ def identify_records(paths, options: IdentifyOptions | None = None, *, progress=
         names = [None] * len(engs)
         for label, members in grouping.groups.items():
             for k in members:
-                names[k] = _condition_name(label, path)
+                names[k] = _condition_name(label, path, label_of)
         analyses.append((path, ana, tuple(names)))
         for k, reason in grouping.unassigned:
             skipped.append(f"{path}: engagement at t = {engs[k].start_time:.2f} s not assigned: {reason}")
@@ -391,8 +404,11 @@ def report_paths(out: Path, records) -> dict:
     out = Path(out)
     records = [Path(r) for r in records]
     single = len(records) == 1
-    csvs = [out.with_name(f"{out.stem}_engagements.csv" if single else f"{out.stem}_engagements_{r.stem}.csv")
-            for r in records]
+    stems = [r.stem for r in records]
+    # records of the same name from different folders get their position too (day1/run.csv, day2/run.csv)
+    tags = [stem if stems.count(stem) == 1 else f"{stem}_{k + 1}" for k, stem in enumerate(stems)]
+    csvs = [out.with_name(f"{out.stem}_engagements.csv" if single else f"{out.stem}_engagements_{tag}.csv")
+            for tag in tags]
     return {"csv": csvs, "plot": out.with_name(f"{out.stem}_mu_v.png")}
 
 
@@ -428,6 +444,31 @@ def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool
     return written
 
 
+def _refuse_repeated_records(records) -> None:
+    """ModelError when a record is given twice (the same file, or another file of the same bytes):
+    its engagements would be counted twice and the intervals come out too narrow."""
+    from judderlab.inputfile import check_input_file
+    from judderlab.provenance import sha256_of
+
+    seen: dict = {}
+    for r in records:
+        check_input_file(r, "record", kind="record")
+        digest = sha256_of(r)
+        if digest in seen:
+            first = seen[digest]
+            how = "the same file" if _resolved(first) == _resolved(r) else "a file of the same content"
+            raise ModelError(f"the record {r} is {how} as {first}: its engagements would be counted twice; "
+                             "give each record once", field="RECORD")
+        seen[digest] = r
+
+
+def _resolved(p):
+    try:
+        return Path(p).resolve()
+    except (OSError, RuntimeError):
+        return Path(p)
+
+
 def _check_output(out: Path, inputs, overwrite: bool) -> None:
     from judderlab.cli import _same_file
 
@@ -447,6 +488,7 @@ def run_identify_command(records, out, channel_map=None, as_json=False, *, name=
         raise ModelError("no record given", field="RECORD")
     if out.suffix.lower() != ".toml":
         raise ModelError(f"the material file must end in .toml, got {out.name!r}", field="--out")
+    _refuse_repeated_records(records)
     _check_output(out, [*records, channel_map], overwrite)
     reports = report_paths(out, records)
     for extra in [*reports["csv"], reports["plot"]]:
