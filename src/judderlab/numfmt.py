@@ -42,6 +42,7 @@ __all__ = [
     "by_key",
     "count_significant",
     "fixed",
+    "numbers_in_text",
     "plural",
     "quantity",
     "scalar",
@@ -284,3 +285,23 @@ def value_text(value, key: str = "") -> str:
     if isinstance(value, (int, float)):
         return by_key(key, value)
     return str(value)
+
+
+_LONG_FLOAT = re.compile(r"(?<![\w.])([-+]?\d+\.\d+(?:[eE][-+]?\d+)?)(?![\w]|\.\d)")
+
+
+def numbers_in_text(text: str, digits: int = MAX_SIGNIFICANT) -> str:
+    """``text`` with every decimal number cut to ``digits`` significant digits.
+
+    For texts that embed numbers, e.g. a friction law's text:
+    ``numbers_in_text("linear(mu0=0.430904, gradient=-0.0131196)")`` ->
+    ``"linear(mu0=0.4309, gradient=-0.01312)"``. Numbers already short enough are kept
+    as written.
+    """
+    def cut(m):
+        raw = m.group(1)
+        if count_significant(raw) <= digits:
+            return raw
+        return short(float(raw), digits)
+
+    return _LONG_FLOAT.sub(cut, str(text))

@@ -1,6 +1,7 @@
 """Issue 18: no raw dict, JSON or float with more than 4 significant digits where a person reads.
 
-Scanned: the human-facing text of a report built from a bench run, a rated synthetic
+Scanned: the human-facing text of a report built from a bench run (the shipped F8 and
+one identified from a synthetic record, whose laws carry long numbers), a rated synthetic
 launch campaign, a bench programme, a judder map and the C180 vehicle file
 (:func:`judderlab.report.textcheck.human_text`: headings, cells, notes, tooltips), the
 demo report when ``make demo`` has written it, and the tables the commands print
@@ -62,7 +63,12 @@ def runs(tmp_path_factory):
         assert status in (0, 1), (name, status)
         printed[name] = buf.getvalue()
 
-    run("bench", ["bench", str(F8), "--condition", "60C", "--condition", "250C", "--out", str(root / "bench")])
+    record = root / "F8_dyno.tdms"
+    run("dyno-synth", ["dyno-synth", "--material", str(F8), "--engagements", "4", "--seed", "2", "--out", str(record)])
+    identified = root / "F8_identified.toml"
+    run("identify", ["identify", str(record), "--out", str(identified)])
+    run("bench", ["bench", str(F8), str(identified), "--condition", "60C", "--condition", "250C",
+                  "--out", str(root / "bench")])
     campaign = root / "campaign.tdms"
     run("vehicle-synth", ["vehicle-synth", "--launches", "3", "--after-cooling", "1", "--out", str(campaign)])
     run("rate", ["rate", str(campaign), "--out", str(root / "rate")])
@@ -72,7 +78,7 @@ def runs(tmp_path_factory):
     run("stability", ["stability", "--preset", "c180", "--law", "linear(mu0=0.43, slope=-0.013)"])
     run("launch", ["launch", "--preset", "c180", "--law", "linear(mu0=0.43, slope=-0.004)"])
     run("simulate", ["simulate", str(ROOT / "examples/judder_bench.toml"), "--out", str(root / "bench.csv")])
-    run("report", ["report", str(root / "bench"), str(root / "rate"), str(root / "programme"), str(root / "map"),
+    run("report", ["report", str(root / "bench"), str(identified), str(root / "rate"), str(root / "programme"), str(root / "map"),
                    str(C180), "--out", str(root / "report")])
     return {"root": root, "printed": printed, "campaign": campaign}
 
@@ -86,11 +92,12 @@ def test_report_text_has_no_raw_values(runs):
     assert "seed 0" in text
     assert "speeds_rad_s | 52.36 rad/s (500 rpm)" in text
     # the glossary defines the report's vocabulary; cjme_critical's reference is in References
-    assert 'id="glossary"' in page and "cjme_critical" in text and "CJME" in text.split("References")[-1]
+    assert 'id="glossary"' in page and "cjme_critical" in text
+    assert "Chinese Journal of Mechanical Engineering" in page.split('<section id="references"')[1]
 
 
-@pytest.mark.parametrize("command", ["bench", "rate", "programme", "map", "stability", "launch", "simulate",
-                                     "report"])
+@pytest.mark.parametrize("command", ["identify", "bench", "rate", "programme", "map", "stability", "launch",
+                                     "simulate", "report"])
 def test_command_tables_have_no_raw_values(runs, command):
     out = runs["printed"][command]
     assert out.strip(), f"{command} printed nothing"

@@ -11,7 +11,13 @@ reason. The detector itself is checked on a page that does make a request and lo
 error, so a silent browser cannot pass the test.
 
 The verdict section is measured at 1400 px (DevTools ``Runtime.evaluate``): its tables stay
-inside the page and no verdict cell wraps.
+inside the page and no verdict cell wraps. The whole page is then cut into its parts (the
+top: header and contents; the verdict block; every section) and each is screenshot at
+1400 px into a ``report_screenshots*/screenshots`` folder under pytest's temporary
+directory (the path is printed; CI keeps it as an artifact, e.g. with ``--basetemp``);
+the test fails on a part reaching beyond the page, a wrapped verdict cell, a heading
+showing a raw dict or JSON, or a colour bar of the report's figures without a label
+with a unit. Each of these detectors is first shown to fire on a page with the fault.
 
 The full input set is one synthesised dynamometer record of F8 (4 engagements per
 condition), its identification, a saved bench run of F8 with traces, the C180 vehicle
@@ -287,6 +293,133 @@ def test_verdict_fits_the_page_at_1400_px(chromium, report_inputs, tmp_path, cap
     # 1 CSS px: sub-pixel rounding of the table borders
     assert layout["beyond"] <= 1 and layout["sideways"] <= 0, layout
     assert layout["wrapped"] == 0, layout
+
+
+# the whole page at 1400 px, per part (top, verdict, each section): its box, how far it
+# reaches beyond <main>, wrapped verdict cells, headings that show a raw dict or JSON, and
+# colour bars without a label with a unit (the report's figures carry their colour bars'
+# labels in data-colorbar-labels)
+PAGE_LAYOUT = r"""JSON.stringify((() => {
+  const main = document.querySelector('main').getBoundingClientRect();
+  const box = el => { const r = el.getBoundingClientRect();
+    return {x: r.left + window.scrollX, y: r.top + window.scrollY, width: r.width, height: r.height}; };
+  const reach = el => Math.max(0, ...Array.from(el.querySelectorAll('table, img, pre, p, h2, h3, dl'))
+      .map(t => t.getBoundingClientRect().right)) - main.right;
+  const wrapped = el => Array.from(el.querySelectorAll('td.verdict')).filter(td => {
+    const r = document.createRange(); r.selectNodeContents(td); return r.getClientRects().length > 1; }).length;
+  const rawHeading = /[{][\s]*['"]|['"][\s]*:[\s]*['"{\[]|[\[][\s]*[{]/;
+  const parts = [];
+  const head = document.querySelector('header'), nav = document.querySelector('nav');
+  const top = box(head); const navBox = box(nav);
+  parts.push({key: 'top', box: {x: 0, y: 0, width: document.documentElement.clientWidth,
+              height: Math.min(navBox.y + navBox.height, 1400)}, beyond: 0, wrapped: 0, raw_headings: [],
+              colorbars: []});
+  for (const sec of document.querySelectorAll('main > section')) {
+    const headings = Array.from(sec.querySelectorAll('h2, h3')).map(h => h.textContent)
+      .filter(t => rawHeading.test(t));
+    const bars = Array.from(sec.querySelectorAll('img[data-colorbars]')).map(img => ({
+      alt: img.alt, count: Number(img.dataset.colorbars),
+      labels: (img.dataset.colorbarLabels || '').split(' | ')}));
+    parts.push({key: sec.id, box: box(sec), beyond: reach(sec), wrapped: wrapped(sec), raw_headings: headings,
+                colorbars: bars});
+  }
+  return {parts, sideways: document.documentElement.scrollWidth - document.documentElement.clientWidth,
+          height: document.documentElement.scrollHeight};
+})())"""
+
+
+def screenshot_parts(chromium: str, path: Path, out_dir: Path, width: int = 1400, timeout: float = 180.0):
+    """Open file://path at ``width`` CSS px, measure :data:`PAGE_LAYOUT` and write one PNG per part.
+
+    Returns the layout (dict) with each part's ``file``: ``out_dir/<nn>_<key>.png``
+    (``Page.captureScreenshot`` clipped to the part's box, beyond the viewport).
+    """
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as user_dir:
+        pipe = _Pipe(chromium, user_dir)
+        try:
+            deadline = time.monotonic() + timeout
+            target = pipe.call("Target.createTarget", {"url": "about:blank"}, deadline=deadline)["targetId"]
+            session = pipe.call("Target.attachToTarget", {"targetId": target, "flatten": True},
+                                deadline=deadline)["sessionId"]
+            pipe.call("Page.enable", session=session, deadline=deadline)
+            pipe.call("Emulation.setDeviceMetricsOverride", {"width": width, "height": 1000, "deviceScaleFactor": 1,
+                                                             "mobile": False}, session=session, deadline=deadline)
+            pipe.call("Page.navigate", {"url": path.resolve().as_uri()}, session=session, deadline=deadline)
+            pipe.wait(lambda m: m.get("method") == "Page.loadEventFired", deadline)
+            result = pipe.call("Runtime.evaluate", {"expression": PAGE_LAYOUT, "returnByValue": True},
+                               session=session, deadline=deadline)
+            if "exceptionDetails" in result:
+                raise RuntimeError(f"layout expression failed: {result['exceptionDetails']}")
+            layout = json.loads(result["result"]["value"])
+            for k, part in enumerate(layout["parts"]):
+                b = part["box"]
+                # a very long section is cut at 6000 px: the screenshot shows its start
+                clip = {"x": 0, "y": b["y"], "width": width, "height": max(1, min(b["height"], 6000)), "scale": 1}
+                shot = pipe.call("Page.captureScreenshot", {"format": "png", "clip": clip,
+                                                            "captureBeyondViewport": True},
+                                 session=session, deadline=deadline)
+                file = out_dir / f"{k:02d}_{part['key']}.png"
+                file.write_bytes(base64.b64decode(shot["data"]))
+                part["file"] = str(file)
+        finally:
+            pipe.close()
+    return layout
+
+
+def test_every_part_of_the_page_at_1400_px(chromium, report_inputs, tmp_path_factory, capsys):
+    """Screenshots of the top, the verdict block and each section at 1400 px (kept as CI artifacts),
+    failing on overflow, wrapped verdict cells, raw dict/JSON in headings and unlabelled colour bars."""
+    out = tmp_path_factory.mktemp("report_screenshots")
+    path = _report(report_inputs["full"], out / "report")
+    capsys.readouterr()
+    shots = out / "screenshots"
+    layout = screenshot_parts(chromium, path, shots)
+    with capsys.disabled():
+        print(f"\nreport screenshots (1400 px): {shots}")
+    keys = [p["key"] for p in layout["parts"]]
+    assert keys == ["top", *SECTION_KEYS], keys
+    assert layout["sideways"] <= 0, layout["sideways"]
+    problems = []
+    for part in layout["parts"]:
+        png = Path(part["file"]).read_bytes()
+        assert png.startswith(b"\x89PNG") and _ink_fraction(png) > 0.01, part["key"]
+        if part["beyond"] > 1:  # 1 CSS px: sub-pixel rounding of borders
+            problems.append(f"{part['key']}: reaches {part['beyond']:.0f} px beyond the page")
+        if part["wrapped"]:
+            problems.append(f"{part['key']}: {part['wrapped']} verdict cells wrap")
+        problems += [f"{part['key']}: raw dict/JSON in heading {h!r}" for h in part["raw_headings"]]
+        for bar in part["colorbars"]:
+            labelled = [lab for lab in bar["labels"] if lab.strip() and "[" in lab and "]" in lab]
+            if len(labelled) != bar["count"]:
+                problems.append(f"{part['key']}: figure {bar['alt']!r} has {bar['count']} colour bars, "
+                                f"labelled with a unit: {bar['labels']}")
+    assert problems == [], problems
+    # the stability section's judder maps are drawn by the report, so their colour bars are checked
+    stability = next(p for p in layout["parts"] if p["key"] == "stability")
+    assert len(stability["colorbars"]) >= 2, stability["colorbars"]
+
+
+def test_layout_checks_catch_each_fault(chromium, tmp_path):
+    """The detectors of the screenshot test, each shown on a page that has the fault."""
+    from judderlab.report.html import esc, page
+    from judderlab.report.model import Section
+
+    wide = '<table><tr><td class="verdict">' + "x" * 600 + "</td></tr></table>"
+    narrow = ('<table style="width:60px"><tr><td class="verdict" style="white-space:normal">low judder '
+              "sensitivity</td></tr></table>")
+    raw = "<h3>" + esc("{'path': 'c180.toml', 'sha256': '10a6'}") + "</h3>"
+    bar = '<img alt="map" data-colorbars="1" data-colorbar-labels="" src="data:,">'
+    sections = [Section.present(k, k, body) for k, body in
+                (("verdict", narrow), ("summary", wide), ("vehicle", raw), ("stability", bar))]
+    bad = tmp_path / "bad.html"
+    bad.write_text(page("t", "s", sections), encoding="utf-8")
+    layout = screenshot_parts(chromium, bad, tmp_path / "shots")
+    parts = {p["key"]: p for p in layout["parts"]}
+    assert parts["verdict"]["wrapped"] == 1
+    assert parts["summary"]["beyond"] > 1
+    assert parts["vehicle"]["raw_headings"] == ["{'path': 'c180.toml', 'sha256': '10a6'}"]
+    assert parts["stability"]["colorbars"][0]["labels"] == [""]
 
 
 def test_partial_report_says_what_it_was_not_given(chromium, report_inputs, tmp_path, capsys):

@@ -100,10 +100,15 @@ def image(png: bytes, alt: str, *, full_width: bool = True) -> str:
     """An ``<img>`` with the PNG inline as a base64 data URI.
 
     ``full_width``: shown at the content width (class ``figure``); the report's own
-    figures are drawn at 2x their display size so their text stays sharp.
+    figures are drawn at 1.5x their display size so their text stays sharp. A figure
+    with colour bars (:class:`judderlab.report.plots.FigurePNG`) carries their count
+    and labels as ``data-colorbars`` / ``data-colorbar-labels``.
     """
     data = base64.b64encode(png).decode("ascii")
     cls = ' class="figure"' if full_width else ""
+    bars = getattr(png, "colorbars", None)
+    if bars:  # a figure the report drew: its colour bars' labels, for the reader's tools and the tests
+        cls += f' data-colorbars="{len(bars)}" data-colorbar-labels="{esc(" | ".join(bars))}"'
     return f'<img{cls} alt="{esc(alt)}" src="data:image/png;base64,{data}">'
 
 

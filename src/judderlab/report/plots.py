@@ -11,6 +11,8 @@ import math
 import re
 
 __all__ = [
+    "FigurePNG",
+    "colorbar_labels",
     "launch_png",
     "map_pngs",
     "laws_png",
@@ -34,8 +36,28 @@ def _figure(width, height):
     return fig
 
 
-def png_bytes(fig, dpi: float | None = None) -> bytes:
-    """The figure rendered as PNG.
+class FigurePNG(bytes):
+    """PNG bytes of a figure the report drew, with the labels of its colour bars.
+
+    ``colorbars`` : tuple of str, one per colour bar of the figure (its axis label, ""
+    when it has none); :func:`judderlab.report.html.image` writes them into the page
+    (``data-colorbars``) so that a test can refuse an unlabelled colour bar.
+    """
+
+    colorbars: tuple = ()
+
+
+def colorbar_labels(fig) -> tuple:
+    """The axis label of every colour bar of ``fig`` ("" for an unlabelled one)."""
+    labels = []
+    for ax in fig.axes:
+        if getattr(ax, "_colorbar", None) is not None:
+            labels.append(ax.get_ylabel() or ax.get_xlabel() or "")
+    return tuple(labels)
+
+
+def png_bytes(fig, dpi: float | None = None) -> FigurePNG:
+    """The figure rendered as PNG (:class:`FigurePNG`: bytes with the colour bars' labels).
 
     ``dpi`` None: the resolution that makes the image :data:`TARGET_WIDTH_PX` wide (the
     page shows figures at the content width, so text stays sharp at 1.5x).
@@ -44,7 +66,9 @@ def png_bytes(fig, dpi: float | None = None) -> bytes:
         dpi = max(DPI, TARGET_WIDTH_PX / float(fig.get_figwidth()))
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
-    return buf.getvalue()
+    png = FigurePNG(buf.getvalue())
+    png.colorbars = colorbar_labels(fig)
+    return png
 
 
 def condition_sort_key(names):

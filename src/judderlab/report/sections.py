@@ -58,7 +58,7 @@ def _bench_cells(b, verdict: str = "") -> list:
     from judderlab.report.verdict import bench_level
 
     if b is None:
-        return ["n/m", NOT_SIMULATED if verdict == "not predictable" else "not benched"]
+        return ["n/m", "not simulated" if verdict == "not predictable" else "not benched"]
     level = bench_level(b)
     text = _BENCH_TEXT[level] if level else f"not measurable{f' ({b.flag})' if b.flag else ''}"
     return [fmt(b.R_Nms, 3, signed=True) if b.R_Nms is not None else "n/m", text]
@@ -75,7 +75,7 @@ def _launch_cells(x) -> list:
 
 def _stability_cells(s, verdict: str = "") -> list:
     if s is None:
-        return ["—", NOT_SIMULATED if verdict == "not predictable" else "not analysed"]
+        return ["—", "not simulated" if verdict == "not predictable" else "not analysed"]
     state = "stable" if s.stable else "judders" if s.stable is False else "n/m"
     return [fmt(s.margin_Nms, 4, signed=True) if s.margin_Nms is not None else "n/m", f"{state} ({s.vehicle})"]
 
@@ -327,6 +327,7 @@ def vehicle(data: ReportData) -> Section:
             why = ("no vehicle file (e.g. src/judderlab/vehicle/data/c180.toml) or launch run directory "
                    "(judderlab launch --out DIR) given")
         return Section.absent("vehicle", title, f"not computed: {why}")
+    from judderlab.numfmt import numbers_in_text
     from judderlab.report.plots import launch_png
 
     parts = []
@@ -335,7 +336,8 @@ def vehicle(data: ReportData) -> Section:
                      "</span></h3>")
         rows, classes = [], []
         for x in run["launches"]:
-            rows.append([x.get("label"), x.get("law"), x.get("status"), fmt(x.get("lockup_time_s"), 2),
+            rows.append([numbers_in_text(x.get("label") or ""), numbers_in_text(x.get("law") or ""), x.get("status"),
+                         fmt(x.get("lockup_time_s"), 2),
                          x.get("stick_count"), fmt(x.get("accel_p2p_ms2"), 2), fmt(x.get("judder_frequency_hz"), 1),
                          fmt(x.get("rating_note"), 1), x.get("rating_index") if x.get("rating_index") is not None
                          else "n/m", x.get("verdict") or "not rated", fmt(x.get("dissipated_energy_J"), 0),
@@ -350,7 +352,7 @@ def vehicle(data: ReportData) -> Section:
         for name, png in (run.get("plots") or {}).items():
             parts.append(image(png, f"{name} from judderlab launch"))
         for label, modes in run.get("modes") or ():
-            parts.append(f"<h3>Driveline modes, {esc(label)}</h3>")
+            parts.append(f"<h3>Driveline modes, {esc(numbers_in_text(label))}</h3>")
             parts.append(table(["phase", "natural frequency [Hz]", "damped frequency [Hz]", "damping ratio [-]",
                                 "growth rate [1/s]"],
                                [[m["phase"], fmt(m["frequency_hz"], 2), fmt(m["damped_frequency_hz"], 2),

@@ -493,7 +493,7 @@ def condition_verdict(material: str, condition: str, *, bench: BenchEvidence | N
     """
     if omitted is not None and bench is None and launch is None and stability is None:
         return ConditionVerdict(material, condition, "not predictable",
-                                reasons=(f"No numbers in the source: {omitted}.", *notes))
+                                reasons=(f"Not simulated (no numbers in the thesis): {omitted}.", *notes))
     levels = (bench_level(bench), launch_level(launch), stability_level(stability))
     verdict = combine_levels(levels)
     reasons = disagreement_reasons(bench, launch, stability)
@@ -546,7 +546,7 @@ def material_verdict(material: str, conditions) -> MaterialVerdict:
     if by.get("not measurable"):
         parts.append(f"not measurable at {', '.join(by['not measurable'])}")
     if by.get("not predictable"):
-        parts.append(f"not predictable (no numbers in the source) at {', '.join(by['not predictable'])}")
+        parts.append(f"not simulated (no numbers in the thesis) at {', '.join(by['not predictable'])}")
     reason = "; ".join(parts) + "." if parts else "no conditions."
     return MaterialVerdict(material, verdict, conditions, reason[0].upper() + reason[1:])
 

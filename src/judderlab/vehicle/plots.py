@@ -36,7 +36,7 @@ def plot_launch(result, axes=None, acceptable_p2p: float = ACCEPTABLE_P2P_MS2):
     """
     import matplotlib.pyplot as plt
 
-    from judderlab.numfmt import fixed, short
+    from judderlab.numfmt import fixed, numbers_in_text, short
 
     if axes is None:
         _fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
@@ -61,7 +61,7 @@ def plot_launch(result, axes=None, acceptable_p2p: float = ACCEPTABLE_P2P_MS2):
     ax_a.set_xlabel("t [s]")
     ax_a.set_ylabel("acceleration [m/s²]")
     ax_a.legend(loc="best", fontsize="small")
-    title = f"{result.vehicle_name}: {result.law}"
+    title = f"{result.vehicle_name}: {numbers_in_text(result.law)}"
     if result.rating is not None:
         title += (f"\n{fixed(result.accel_p2p_ms2, 2)} m/s² p-p at {fixed(result.judder.frequency_hz, 1)} Hz: "
                   f"Table 2 note {short(result.rating.note)}, index {result.rating.index}, {result.rating.verdict}")

@@ -253,7 +253,7 @@ def test_unmeasurable_bench_is_said():
 def test_condition_without_numbers_is_not_predictable():
     v = condition_verdict("F8", "after-cooling-250C", omitted="§6.8, Fig. 68: no number is given")
     assert v.verdict == "not predictable"
-    assert v.reasons == ("No numbers in the source: §6.8, Fig. 68: no number is given.",)
+    assert v.reasons == ("Not simulated (no numbers in the thesis): §6.8, Fig. 68: no number is given.",)
     # a condition the report does have evidence for is judged on it
     assert condition_verdict("F8", "x", bench=_bench(0.02), omitted="r").verdict == "passes"
 
@@ -293,7 +293,7 @@ def test_material_takes_the_worst_condition_and_names_the_rest():
     m = material_verdict("F8", rows)
     assert m.verdict == "judder-prone"
     assert m.reason == ("Judder-prone at 60C; marginal at after-cooling-150C; passes at 150C; not measurable at "
-                        "odd; not predictable (no numbers in the source) at after-cooling-250C.")
+                        "odd; not simulated (no numbers in the thesis) at after-cooling-250C.")
     assert [c.condition for c in m.conditions] == ["60C", "150C", "after-cooling-150C", "after-cooling-250C", "odd"]
 
 
@@ -301,7 +301,7 @@ def test_material_passes_only_on_the_conditions_predicted():
     rows = [condition_verdict("F6", "60C", bench=_bench(-0.08)), condition_verdict("F6", "250C", omitted="x")]
     m = material_verdict("F6", rows)
     assert m.verdict == "passes"
-    assert m.reason == ("Passes at 60C (1 of 2 conditions); not predictable (no numbers in the source) at 250C.")
+    assert m.reason == ("Passes at 60C (1 of 2 conditions); not simulated (no numbers in the thesis) at 250C.")
     assert material_verdict("F6", rows[:1]).reason == "Passes at 60C."
 
 
@@ -370,7 +370,7 @@ def test_programme_stages_on_a_substituted_law_are_named_for_their_condition():
     (m,) = verdicts_from_data(data)
     (c,) = m.conditions
     assert (c.condition, c.verdict) == ("250C", "not predictable")
-    assert c.reasons[0] == "No numbers in the source: §6.1: no coefficients."
+    assert c.reasons[0] == "Not simulated (no numbers in the thesis): §6.1: no coefficients."
     assert c.reasons[1].startswith("The programme's stages 250C-500rpm (150C x40), 250C-800rpm (150C x40) ran on "
                                    "the nearest condition's law")
     assert c.reasons[1].endswith("their result says nothing about 250C.")
