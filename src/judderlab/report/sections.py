@@ -512,11 +512,12 @@ def _linearisation_text(rows) -> str:
             f"t = {short(times[0])}-{short(times[-1])} s" if times else "the end of the clamp-load ramp")
         speed = (f", sliding speed v_op = {short(speeds[0])} m/s" if len(speeds) == 1 else
                  f", sliding speed v_op = {short(speeds[0])}-{short(speeds[-1])} m/s" if speeds else "")
-        parts.append(f"{name}: linearised at {when} (clamp load at its maximum), clutch slipping{speed}")
+        parts.append(f"{name}: linearised at {when} (clamp load at its maximum), clutch assumed slipping{speed}")
     if not parts:
         return ""
-    return ("Linearisation state: " + "; ".join(parts) + ". The analysis assumes the clutch slips there; a "
-            "clutch that has locked at that time has no friction gradient to judge.")
+    return ("Linearisation state: " + "; ".join(parts) + ". The report does not simulate the presets to check "
+            "the assumption; a clutch that has locked at that time has no friction gradient to judge "
+            "(judderlab stability checks it and warns).")
 
 
 def programme(data: ReportData) -> Section:
