@@ -3,12 +3,16 @@
 The batch kernel locates every event inside its RK4 step (docs/engine.md, "Batched
 kernel"), so integrals that run across stick, breakaway and closing events - the slip
 energy of each clutch, the time each clutch spends stuck - should converge at RK4's
-order 4 in dt. This script runs examples/breakaway_chain.toml (four inertias, three
-clutches, 20 events, most of them between step points) on the batch kernel at several
-steps and on the reference integrator (DOP853, rtol = atol = 1e-12) and prints the
-errors and the observed order log2(err(2 dt) / err(dt)) as a Markdown table.
+order 4 in dt. This script runs the shipped models with events inside steps -
+examples/breakaway_chain.toml (four inertias, three clutches, 20 events, most of them
+between step points), examples/judder_bench.toml (the disc catching the motor and
+sticking, breaking loose, the opening) and examples/three_clutches.toml - on the batch
+kernel at several steps and on the reference integrator (DOP853, rtol = atol = 1e-12)
+and prints the errors and the observed order log2(err(2 dt) / err(dt)) as Markdown
+tables. The output interval is 8 ms so that every step divides it (a step longer than
+the output interval would be cut to it).
 
-Run:  .venv/bin/python benchmarks/event_order.py [--t-end 1.2] [--json]
+Run:  .venv/bin/python benchmarks/event_order.py [--json]
 """
 
 from __future__ import annotations
@@ -23,8 +27,10 @@ import numpy as np
 from judderlab.drivetrain import simulate
 from judderlab.drivetrain.modelfile import load_model
 
-MODEL = Path(__file__).resolve().parents[1] / "examples" / "breakaway_chain.toml"
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+MODELS = (("breakaway_chain.toml", 1.2), ("judder_bench.toml", 2.5), ("three_clutches.toml", 2.0))  # [s]
 STEPS = (4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4)  # [s]
+OUTPUT = 8e-3  # [s]
 
 
 def stuck_time(res, t_end):
@@ -44,13 +50,14 @@ def stuck_time(res, t_end):
     return out
 
 
-def measure(t_end=1.2):
-    net = load_model(MODEL).network
-    ref = simulate(net, t_end=t_end, output_interval=1e-3, solver="reference", rtol=1e-12, atol=1e-12)
+def measure(name, t_end):
+    net = load_model(EXAMPLES / name).network
+    ref = simulate(net, t_end=t_end, output_interval=OUTPUT, solver="reference", rtol=1e-12, atol=1e-12)
     e_ref, s_ref = ref.dissipated, stuck_time(ref, t_end)
     rows = []
     for dt in STEPS:
-        bat = simulate(net, t_end=t_end, output_interval=1e-3, solver="batch", dt=dt)
+        bat = simulate(net, t_end=t_end, output_interval=OUTPUT, solver="batch", dt=dt)
+        assert abs(bat.metadata["dt"] - dt) < 1e-15, bat.metadata["dt"]
         same = [(e.component, e.kind, e.mode) for e in bat.events] == [(e.component, e.kind, e.mode)
                                                                         for e in ref.events]
         e_err = sum(abs(bat.dissipated[k] - v) for k, v in e_ref.items())
@@ -61,7 +68,7 @@ def measure(t_end=1.2):
         for key in ("energy_error", "stuck_time_error"):
             row[key.replace("error", "order")] = (math.log2(prev[key] / row[key])
                                                    if row[key] > 0 and prev[key] > 0 else float("nan"))
-    return dict(model=MODEL.name, t_end=t_end, events=len(ref.events), energy=sum(e_ref.values()), rows=rows)
+    return dict(model=name, t_end=t_end, events=len(ref.events), energy=sum(e_ref.values()), rows=rows)
 
 
 def table(rep):
@@ -79,11 +86,10 @@ def table(rep):
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--t-end", type=float, default=1.2)
     p.add_argument("--json", action="store_true")
     a = p.parse_args(argv)
-    rep = measure(a.t_end)
-    print(json.dumps(rep, indent=2) if a.json else table(rep))
+    reps = [measure(name, t_end) for name, t_end in MODELS]
+    print(json.dumps(reps, indent=2) if a.json else "\n\n".join(table(r) for r in reps))
 
 
 if __name__ == "__main__":

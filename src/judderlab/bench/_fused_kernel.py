@@ -13,9 +13,8 @@ integrator): classical RK4 with the clutch mode frozen over a step; at the start
 step the clutch opens when F_n <= 0, closes (slipping in the direction of w_rel, or stuck
 if w_rel = 0) when it gets a force, and a stuck clutch breaks loose when the torque
 holding the disc, K theta + C w, exceeds peak i r_m F_n mu(0); at the end of a step a
-sliding clutch whose w_rel = w - W_m reached or crossed zero sticks (the disc is
-projected onto the motor speed; its event time is the linear interpolation inside the
-step); a stick undone at the very next step start is a reversal, not a stick. The
+sliding clutch whose w_rel = w - W_m reached or crossed zero sticks at the crossing
+located inside the step (see below); a stick undone at the very next step start is a reversal, not a stick. The
 equations of one member (clutch a = motor, b = disc, so w_rel = w - W_m):
 
     theta' = w
@@ -31,6 +30,38 @@ before the opening, the run status and the failure time: what the damping estima
 and the escalation need. The RK4 passes let the compiler fuse multiply-adds
 (``fastmath={"contract"}``, no reassociation): the results equal the engine's to
 round-off (about 1e-13 rad on the angle), not bit for bit.
+
+Why no event localisation inside the step (the engine's kernel has it). Every switch
+this single clutch makes either falls on a step point or cannot change what is
+recorded:
+
+* closing: the normal-force table starts at (0 s, 0 N) rising, so the clutch closes
+  right-sided at t = 0, a step point, slipping (the disc is at rest, the motor turns);
+* opening: F_n falls linearly to zero at the table's last point; while it falls the
+  clutch slides (|w_rel| is about the motor speed), so its torque -m i r_m max(F_n, 0)
+  mu is continuous and reaches zero at that point whether the mode switches there or
+  at the next step start - the motion is the same (the default protocol's point, 2.31
+  s, is also a step point at dt = 1 ms and 2 ms);
+* stick (the disc catching the motor) ends the measurement: the coupled window closes
+  one output interval before the first stick and the engagement counts as diverged for
+  the damping escalation (:mod:`judderlab.bench.escalation`), so nothing after it -
+  later breakaways and reversals - enters R. The stick itself is located inside the
+  step all the same (cheaply: one clutch, one re-step; see the stick block of
+  :func:`_jlb_chunk`): the member is re-stepped from the step start with the slip law
+  continued past w_rel = 0, the crossing is the root of the cubic Hermite interpolant
+  of w_rel (error O(dt^4)), and the member is stepped to it and, if the clutch holds
+  there, carried stuck to the step end (else it reverses there and is re-stepped
+  sliding the other way), so its stick time agrees with the engine's located one to
+  the RK4 error. Breakaways after a stick (never measured) are switched at step starts.
+
+A protocol or model where the clutch's switches matter beyond this (several clutches,
+stick-slip that is measured) runs on the engine's kernel (:func:`judderlab.drivetrain.simulate_batch`),
+whose events are located inside the step.
+
+mu clamping: as in the engine's kernel, a law's friction coefficient below zero is
+clamped at zero (no torque rather than a torque driving the disc the wrong way);
+``mu_min`` returns per member the lowest value the law gave at a stage-1 evaluation
+while sliding (< 0: clamped), for the result's warning.
 
 Friction-law codes and parameter layouts are the engine's (:mod:`judderlab.friction.laws`):
 0 linear (mu0, gradient), 1 polynomial (n, c_0..c_{n-1}), 2 Stribeck (mu_c, mu_s, v_s,
@@ -67,6 +98,49 @@ def _jlb_table(t, xs, ys, left):
     return ys[k] + slope * (t - xs[k]), slope
 
 
+@njit(cache=True, nogil=True)
+def _jlb_acc_smooth(law, lp, n_lp, b, theta, w, Wm, sgn, Fp, K, C, irm, rm, invJ):
+    """Disc acceleration sliding in direction sgn with mu(r_m sgn w_rel) continued past w_rel = 0."""
+    mu = max(_jlb_mu(law, lp, n_lp, b, rm * sgn * (w - Wm)), 0.0)
+    return (-sgn * irm * Fp * mu - K * theta - C[b] * w) * invJ
+
+
+@njit(cache=True, nogil=True)
+def _jlb_step_smooth(law, lp, n_lp, b, q, v, Wm, sgn, h, Fp0, Fph, Fpl, K, C, irm, rm, invJ):
+    """One RK4 step of length h of a sliding member with :func:`_jlb_acc_smooth`."""
+    a1 = _jlb_acc_smooth(law, lp, n_lp, b, q, v, Wm, sgn, Fp0, K, C, irm, rm, invJ)
+    v2 = v + 0.5 * h * a1
+    a2 = _jlb_acc_smooth(law, lp, n_lp, b, q + 0.5 * h * v, v2, Wm, sgn, Fph, K, C, irm, rm, invJ)
+    v3 = v + 0.5 * h * a2
+    a3 = _jlb_acc_smooth(law, lp, n_lp, b, q + 0.5 * h * v2, v3, Wm, sgn, Fph, K, C, irm, rm, invJ)
+    v4 = v + h * a3
+    a4 = _jlb_acc_smooth(law, lp, n_lp, b, q + h * v3, v4, Wm, sgn, Fpl, K, C, irm, rm, invJ)
+    return q + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+
+
+@njit(cache=True, nogil=True)
+def _jlb_crossing(t, dt, d0, d1, a0, a1):
+    """Time [s] in (t, t + dt] where w_rel crosses zero: the root of the cubic Hermite
+    interpolant of w_rel [rad/s] from its values d0, d1 and slopes a0, a1 [rad/s^2] at
+    both ends of the step (error O(dt^4), as the RK4 step's), by Newton's method from
+    the linear interpolation, kept inside the step."""
+    x = d0 / (d0 - d1) if d0 != d1 else 1.0
+    m0 = a0 * dt
+    m1 = a1 * dt
+    for _ in range(12):
+        x2 = x * x
+        x3 = x2 * x
+        p = (2 * x3 - 3 * x2 + 1) * d0 + (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) * d1 + (x3 - x2) * m1
+        dp = (6 * x2 - 6 * x) * d0 + (3 * x2 - 4 * x + 1) * m0 + (-6 * x2 + 6 * x) * d1 + (3 * x2 - 2 * x) * m1
+        if dp == 0.0:
+            break
+        step = p / dp
+        x = min(max(x - step, 0.0), 1.0)
+        if abs(step) < 1e-13:
+            break
+    return t + dt * x
+
+
 @njit(cache=True, nogil=True, inline="always")
 def _jlb_mu(law, lp, n_lp, b, v):
     """Friction coefficient of member b at sliding speed v [m/s] (the engine's laws)."""
@@ -81,6 +155,8 @@ def _jlb_mu(law, lp, n_lp, b, v):
         mc = lp[0, b]
         x = v / lp[2, b]
         return mc + (lp[1, b] - mc) * math.exp(-(x ** lp[3, b])) + lp[4, b] * v
+    if law != LAW_TABLE:
+        return math.nan  # unknown code: fast.covers() never lets one through
     n = n_lp
     if v <= lp[1, b] or n == 1:
         return lp[1 + n, b]
@@ -97,16 +173,18 @@ def _jlb_mu(law, lp, n_lp, b, v):
 @njit(cache=True, nogil=True, inline="always", fastmath={"contract"})
 def _jlb_acc(law, lp, n_lp, b, theta, w, Wm, sgn, moving, Fp, K, C, irm, rm, invJ):
     """Disc acceleration for a frozen clutch mode (sgn: slip direction, moving: not stuck)."""
-    mu = _jlb_mu(law, lp, n_lp, b, rm * abs(w - Wm))
+    mu = max(_jlb_mu(law, lp, n_lp, b, rm * abs(w - Wm)), 0.0)
     tau = -sgn * irm * Fp * mu
     return (tau - K * theta - C[b] * w) * invJ * moving
 
 
 @njit(cache=True, nogil=True, fastmath={"contract"})
-def _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit, theta, w, mode, dw0, flag):
+def _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit, theta, w, mode, dw0, flag,
+                    mu_min, q0):
     """One RK4 step of every member, linear law (branch-free: vectorises); returns the flags' sum.
 
     flag[b]: 1 diverged (speed beyond speed_limit or non-finite), 2 w_rel reached zero.
+    mu (clamped at zero) and mu_min[b] the lowest stage-1 mu while sliding, as in the module doc.
     """
     c6 = dt / 6.0
     c3 = dt / 3.0
@@ -123,22 +201,26 @@ def _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit
         q = theta[b]
         v = w[b]
         dw0[b] = v - Wm
-        a1 = (-sgn * irm * Fp0 * (mu0 + gv * abs(v - Wm)) - K * q - Cb * v) * invJ * moving
+        mu1 = mu0 + gv * abs(v - Wm)
+        mu_min[b] = min(mu_min[b], sgn * sgn * mu1)
+        a1 = (-sgn * irm * Fp0 * max(mu1, 0.0) - K * q - Cb * v) * invJ * moving
+        q0[b] = q
         q2 = q + hh * v
         v2 = v + hh * a1
-        a2 = (-sgn * irm * Fph * (mu0 + gv * abs(v2 - Wm)) - K * q2 - Cb * v2) * invJ * moving
+        a2 = (-sgn * irm * Fph * max(mu0 + gv * abs(v2 - Wm), 0.0) - K * q2 - Cb * v2) * invJ * moving
         q3 = q + hh * v2
         v3 = v + hh * a2
-        a3 = (-sgn * irm * Fph * (mu0 + gv * abs(v3 - Wm)) - K * q3 - Cb * v3) * invJ * moving
+        a3 = (-sgn * irm * Fph * max(mu0 + gv * abs(v3 - Wm), 0.0) - K * q3 - Cb * v3) * invJ * moving
         q4 = q + dt * v3
         v4 = v + dt * a3
-        a4 = (-sgn * irm * Fpl * (mu0 + gv * abs(v4 - Wm)) - K * q4 - Cb * v4) * invJ * moving
+        a4 = (-sgn * irm * Fpl * max(mu0 + gv * abs(v4 - Wm), 0.0) - K * q4 - Cb * v4) * invJ * moving
         qn = q + c6 * v + c3 * v2 + c3 * v3 + c6 * v4
         vn = v + c6 * a1 + c3 * a2 + c3 * a3 + c6 * a4
         theta[b] = qn
         w[b] = vn
         ok = (abs(vn) <= speed_limit) & (abs(qn) < math.inf)
-        cross = (sgn * (vn - Wm) <= 0.0) & (sgn != 0.0)
+        # w_rel past zero by the engine's crossing offset (1e-12 of the speed scale)
+        cross = (sgn * (vn - Wm) + 1e-12 * (1.0 + abs(vn)) <= 0.0) & (sgn != 0.0)
         f = (0 if ok else 1) | (2 if cross else 0)
         flag[b] = f
         n_flag += f
@@ -147,7 +229,7 @@ def _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit
 
 @njit(cache=True, nogil=True, fastmath={"contract"})
 def _jlb_rk4_law(dt, law, n_lp, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit, theta, w, mode, dw0,
-                 flag):
+                 flag, mu_min, q0):
     """As :func:`_jlb_rk4_linear` for any law code (polynomial, Stribeck, table)."""
     c6 = dt / 6.0
     c3 = dt / 3.0
@@ -161,7 +243,11 @@ def _jlb_rk4_law(dt, law, n_lp, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, spe
         q = theta[b]
         v = w[b]
         dw0[b] = v - Wm
-        a1 = _jlb_acc(law, lp, n_lp, b, q, v, Wm, sgn, moving, Fp0, K, C, irm, rm, invJ)
+        mu1 = _jlb_mu(law, lp, n_lp, b, rm * abs(v - Wm))
+        mu_min[b] = min(mu_min[b], sgn * sgn * mu1)
+        a1 = (-sgn * irm * Fp0 * max(mu1, 0.0) - K * q - C[b] * v) * invJ * moving
+        q0[b] = q
+        q0[b] = q
         q2 = q + hh * v
         v2 = v + hh * a1
         a2 = _jlb_acc(law, lp, n_lp, b, q2, v2, Wm, sgn, moving, Fph, K, C, irm, rm, invJ)
@@ -175,7 +261,8 @@ def _jlb_rk4_law(dt, law, n_lp, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, spe
         theta[b] = qn
         w[b] = vn
         ok = (abs(vn) <= speed_limit) & (abs(qn) < math.inf)
-        cross = (sgn * (vn - Wm) <= 0.0) & (sgn != 0.0)
+        # w_rel past zero by the engine's crossing offset (1e-12 of the speed scale)
+        cross = (sgn * (vn - Wm) + 1e-12 * (1.0 + abs(vn)) <= 0.0) & (sgn != 0.0)
         f = (0 if ok else 1) | (2 if cross else 0)
         flag[b] = f
         n_flag += f
@@ -184,7 +271,7 @@ def _jlb_rk4_law(dt, law, n_lp, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, spe
 
 @njit(cache=True, nogil=True)
 def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f_t, f_y,
-               c_lo, c_hi, f_lo, f_hi, speed_limit, out_c, out_f, stick_time, status, t_fail):
+               c_lo, c_hi, f_lo, f_hi, speed_limit, out_c, out_f, stick_time, status, t_fail, mu_min):
     """Integrate the members of one chunk (all arrays are the chunk's views)."""
     nb = Wm_.shape[0]
     invJ = 1.0 / J
@@ -194,11 +281,13 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
     stuck_at = np.full(nb, -1, dtype=np.int64)
     stick_step = np.full(nb, -1, dtype=np.int64)
     flag = np.zeros(nb, dtype=np.int64)
-    dw0 = np.zeros(nb)  # w_rel at the start of the current step (for the stick time)
+    dw0 = np.zeros(nb)  # w_rel at the start of the current step (for the stick)
+    q0 = np.zeros(nb)  # the bar angle at the step start (re-stepping a member to its stick)
     for b in range(nb):
         stick_time[b] = math.nan
         status[b] = STATUS_OK
         t_fail[b] = math.inf
+        mu_min[b] = 0.0
     n_ok = nb  # members still running (status ok), and how many of them are stuck / free
     n_stuck = 0
     n_free = nb
@@ -232,7 +321,7 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
                     changed = True
                 elif m == 0:
                     tau0 = K * theta[b] + C[b] * w[b]  # the torque holding the disc on the motor
-                    cap = peak * irm * Fn0 * _jlb_mu(law, lp, n_lp, b, 0.0)
+                    cap = peak * irm * Fn0 * max(_jlb_mu(law, lp, n_lp, b, 0.0), 0.0)
                     ex = abs(tau0) - cap
                     if ex > 1e-12 * cap:
                         m = -1 if tau0 > 0 else 1
@@ -268,10 +357,10 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
         # --- the four RK4 stages and the end-of-step checks, one pass ----------------
         if law == LAW_LINEAR:
             n_flag = _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit,
-                                     theta, w, mode, dw0, flag)
+                                     theta, w, mode, dw0, flag, mu_min, q0)
         else:
             n_flag = _jlb_rk4_law(dt, law, n_lp, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit,
-                                  theta, w, mode, dw0, flag)
+                                  theta, w, mode, dw0, flag, mu_min, q0)
         Fn0, dFn0 = _jlb_table(t + dt, f_t, f_y, False)
         if n_flag == 0:
             continue
@@ -288,21 +377,59 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
                 theta[b] = 0.0
                 w[b] = 0.0
                 continue
-            # the clutch reached w_rel = 0 inside the step: it sticks
-            dv = w[b] - Wm_[b]
+            # the clutch reached w_rel = 0 inside the step: it sticks there. The member is
+            # re-stepped from the step start with the slip law continued smoothly past
+            # w_rel = 0 (the lockstep step used |w_rel|, whose kink spoils the end values),
+            # the crossing is the root of the cubic Hermite interpolant of w_rel through
+            # both ends with their slopes (error O(dt^4)), and the member is stepped to it
+            # by RK4 and carried stuck (w = W_m, theta' = W_m) to the step end.
+            Wm = Wm_[b]
             d0 = dw0[b]  # w_rel at the step start
+            sgn = 1.0 if mode[b] == 1 else -1.0
+            qa, wa = q0[b], d0 + Wm
+            q1, w1 = _jlb_step_smooth(law, lp, n_lp, b, qa, wa, Wm, sgn, dt, Fp0, Fph, Fpl, K, C, irm, rm, invJ)
+            a0 = _jlb_acc_smooth(law, lp, n_lp, b, qa, wa, Wm, sgn, Fp0, K, C, irm, rm, invJ)
+            a1 = _jlb_acc_smooth(law, lp, n_lp, b, q1, w1, Wm, sgn, Fpl, K, C, irm, rm, invJ)
+            d1 = w1 - Wm
+            te = t1
+            if sgn * d1 + 1e-12 * (1.0 + abs(w1)) > 0.0 and math.isfinite(d1):
+                # continued smoothly the clutch does not reach zero in this step (the kink
+                # of |w_rel| made the lockstep stages cross): it keeps sliding
+                theta[b] = q1
+                w[b] = w1
+                continue
+            if math.isfinite(d1) and math.isfinite(a0) and math.isfinite(a1):
+                te = _jlb_crossing(t, dt, d0, d1, a0, a1)
+                h = te - t
+                Fe, _ = _jlb_table(te, f_t, f_y, True)
+                Fm, _ = _jlb_table(t + 0.5 * h, f_t, f_y, False)
+                qe, _ = _jlb_step_smooth(law, lp, n_lp, b, qa, wa, Wm, sgn, h, Fp0, max(Fm, 0.0), max(Fe, 0.0), K, C,
+                                         irm, rm, invJ)
+                # held at te? (the engine's thresholds) If not, the stick is a reversal: the
+                # disc slides on the other way from te, re-stepped to the step end
+                Fr, _ = _jlb_table(te, f_t, f_y, False)
+                tau_hold = K * qe + C[b] * Wm
+                cap = peak * irm * max(Fr, 0.0) * max(_jlb_mu(law, lp, n_lp, b, 0.0), 0.0)
+                newm = -1 if tau_hold > 0 else 1
+                if abs(tau_hold) - cap * (1.0 + 1e-12) - 1e-12 > 0.0 and newm != mode[b]:
+                    mode[b] = newm
+                    Fq, _ = _jlb_table(te + 0.5 * (t1 - te), f_t, f_y, False)
+                    theta[b], w[b] = _jlb_step_smooth(law, lp, n_lp, b, qe, Wm, Wm, float(newm), t1 - te, max(Fr, 0.0),
+                                                      max(Fq, 0.0), Fpl, K, C, irm, rm, invJ)
+                    continue
+                theta[b] = qe + Wm * (t1 - te)
+            if math.isnan(stick_time[b]):
+                stick_time[b] = te
+                stick_step[b] = n
             mode[b] = 0
             n_stuck += 1
             stuck_at[b] = n
-            w[b] = Wm_[b]
-            if math.isnan(stick_time[b]):
-                stick_time[b] = t1 if d0 == dv else t + dt * d0 / (d0 - dv)
-                stick_step[b] = n
+            w[b] = Wm
 
 
 @njit(cache=True, parallel=True)
 def _jl_bench_fused(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, lp, f_t, f_y,
-                    c_lo, c_hi, f_lo, f_hi, speed_limit, out_c, out_f, stick_time, status, t_fail, chunk):
+                    c_lo, c_hi, f_lo, f_hi, speed_limit, out_c, out_f, stick_time, status, t_fail, mu_min, chunk):
     """Run every member of the batch: chunks of ``chunk`` members in parallel (see module doc).
 
     Wm, C (B,): motor speed [rad/s], machine damping [N*m*s/rad]; lp (P, B) law
@@ -310,7 +437,8 @@ def _jl_bench_fused(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, l
     sample indices of the coupled and free windows; out_c (B, c_hi - c_lo + 1) and
     out_f (B, f_hi - f_lo + 1) receive the bar angle [rad] there; stick_time (B,) the
     time of the first stick that was not undone at once (NaN if none) [s]; status (B,)
-    0 ok, 1 diverged (speeds beyond speed_limit or non-finite at t_fail [s]).
+    0 ok, 1 diverged (speeds beyond speed_limit or non-finite at t_fail [s]); mu_min (B,)
+    the lowest friction coefficient the law gave while sliding (< 0: clamped at zero) [-].
     """
     B = Wm.shape[0]
     n_chunks = (B + chunk - 1) // chunk
@@ -321,4 +449,4 @@ def _jl_bench_fused(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, l
         _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm[s:e].copy(), C[s:e].copy(),
                    np.ascontiguousarray(lp[:, s:e]), f_t, f_y,
                    c_lo, c_hi, f_lo, f_hi, speed_limit, out_c[s:e], out_f[s:e], stick_time[s:e], status[s:e],
-                   t_fail[s:e])
+                   t_fail[s:e], mu_min[s:e])

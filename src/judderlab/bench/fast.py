@@ -43,7 +43,9 @@ class EngagementWindows:
     t : (n_out,) the output grid [s]; t_coupled, angle_coupled (B, n_c) and t_free,
     angle_free (B, n_f): the bar angle [rad] on that grid inside the coupled and free
     windows; stick : (B,) first stick of the clutch (not undone at once) [s], NaN if none;
-    status : list of str ("ok", "diverged"); n_valid : (B,) valid output samples.
+    status : list of str ("ok", "diverged"); n_valid : (B,) valid output samples;
+    mu_min : (B,) the lowest friction coefficient the law gave while sliding [-] (< 0: it
+    was clamped at zero there); warnings : per member, a list of str (the clamping).
     """
 
     t: np.ndarray
@@ -55,6 +57,8 @@ class EngagementWindows:
     status: list
     n_valid: np.ndarray
     dt: float
+    mu_min: np.ndarray | None = None
+    warnings: list | None = None
 
 
 def _window_indices(t, window):
@@ -116,23 +120,27 @@ def simulate_engagements(laws, speeds, damps, parameters, protocol, *, dt, outpu
     stick = np.zeros(B)
     status = np.zeros(B, dtype=np.int64)
     t_fail = np.zeros(B)
+    mu_min = np.zeros(B)
     J, K = float(parameters.inertia), float(parameters.stiffness)
     irm, rm = float(parameters.surfaces * parameters.mean_radius), float(parameters.mean_radius)
 
     with PARALLEL_LOCK:
         _run(_jl_bench_fused, threads, progress, B, chunk, n_steps, dt, n_sub, code, n_lp, J, K, irm, rm, Wm, C, lp,
-             f_t, f_y, c_lo, c_hi, f_lo, f_hi, out_c, out_f, stick, status, t_fail)
+             f_t, f_y, c_lo, c_hi, f_lo, f_hi, out_c, out_f, stick, status, t_fail, mu_min)
     n_valid = np.full(B, n_out)
     for b in np.flatnonzero(status != 0):
         n_valid[b] = int(np.searchsorted(t, t_fail[b] - 1e-12 * max(1.0, t_fail[b]), side="left"))
     stick = np.where(stick <= windows.open_start, stick, np.nan)  # only sticks before the opening count
     return EngagementWindows(t=t, t_coupled=t[c_lo:c_hi + 1], angle_coupled=out_c, t_free=t[f_lo:f_hi + 1],
                              angle_free=out_f, stick=stick, status=[_STATUS[int(s)] for s in status],
-                             n_valid=n_valid, dt=dt)
+                             n_valid=n_valid, dt=dt, mu_min=mu_min,
+                             warnings=[[] if m >= 0 else [f"clutch: its friction law gave mu down to {m:.3g} at the "
+                                                          "sliding speeds reached; mu was clamped at 0 there"]
+                                       for m in mu_min.tolist()])
 
 
 def _run(kernel, threads, progress, B, chunk, n_steps, dt, n_sub, code, n_lp, J, K, irm, rm, Wm, C, lp, f_t, f_y,
-         c_lo, c_hi, f_lo, f_hi, out_c, out_f, stick, status, t_fail):
+         c_lo, c_hi, f_lo, f_hi, out_c, out_f, stick, status, t_fail, mu_min):
     """The kernel over all members (in slices of 8,192 when progress is reported)."""
     import numba
 
@@ -145,7 +153,7 @@ def _run(kernel, threads, progress, B, chunk, n_steps, dt, n_sub, code, n_lp, J,
             e = min(s + step, B)
             kernel(n_steps, dt, n_sub, code, n_lp, J, K, irm, rm, 1.0, Wm[s:e], C[s:e],
                    np.ascontiguousarray(lp[:, s:e]), f_t, f_y, c_lo, c_hi, f_lo, f_hi, SPEED_LIMIT,
-                   out_c[s:e], out_f[s:e], stick[s:e], status[s:e], t_fail[s:e], int(chunk))
+                   out_c[s:e], out_f[s:e], stick[s:e], status[s:e], t_fail[s:e], mu_min[s:e], int(chunk))
             if progress:
                 progress(e, B)
     finally:

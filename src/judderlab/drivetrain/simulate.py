@@ -260,9 +260,10 @@ def _batch_members(networks, parameters):
 def _check_laws(networks):
     """Every clutch's friction law must be one the batch kernel implements.
 
-    A law class whose kind the kernel does not know (or whose compiled code disagrees
-    with the kernel's code for its kind) is refused with a ModelError naming the kind,
-    instead of being evaluated as another law.
+    A law the kernel does not implement (a kind it does not know, or a compiled code that
+    disagrees with the kernel's code for its kind) is refused with a ModelError naming
+    the kind and the clutch, instead of being evaluated as another law. (A subclass of a
+    known law keeps its parent's kind and kernel code and runs as its parent.)
     """
     from judderlab.drivetrain._kernel import KNOWN_LAWS
 

@@ -3,9 +3,12 @@
 References, independent of the fused kernel:
 
 * the engine's generic batched kernel (``simulate_batch``, the readable reference with
-  its own tests against the event-located DOP853 solver): same scheme, step and
-  stick/slip rules, so the bar angle, the stick times and the run statuses must agree to
-  round-off on a seeded random set of laws of every kind, damping levels and speeds;
+  its own tests against the event-located DOP853 solver): same scheme and step, so the
+  bar angle up to the first stick and the run statuses must agree to round-off on a
+  seeded random set of laws of every kind, damping levels and speeds, and the first
+  stick time to the fused kernel's interpolation error (the engine locates the stick
+  inside the step and switches there; the fused kernel interpolates the time and
+  switches at the step end, which the measurement never sees: see its module doc);
 * the event-located reference solver (``judderlab.drivetrain.simulate``, DOP853,
   rtol = atol = 1e-10) for R and the divergence decision;
 * ``run_bench`` on the generic path (``programme._FUSED = False``): every reported field.
@@ -76,11 +79,19 @@ def test_fused_kernel_equals_the_generic_kernel(kind):
         assert fused.n_valid[b] == ref.n_valid[b]
         stick = next((e.time for e in ref.events[b] if e.kind == "stick" and e.time <= WINDOWS.open_start), None)
         assert (stick is None) == math.isnan(fused.stick[b]), b
+        v = int(ref.n_valid[b])
         if stick is not None:
             n_stuck += 1
-            # the same linear interpolation of the same step: round-off only
-            assert fused.stick[b] == pytest.approx(stick, abs=1e-12)
-        v = int(ref.n_valid[b])
+            # located inside the step by both kernels: without a reversal before it the
+            # same arithmetic to round-off (observed below 1e-12 s); after a reversal inside
+            # a step the kernels re-step differently, each to its RK4 error (both within
+            # 5e-8 s of the DOP853 reference): 1e-7 s. A linear interpolation is ~5e-6 s off.
+            assert fused.stick[b] == pytest.approx(stick, abs=1e-7)
+        # the angles up to the first stick or reversal (after it the kernels re-step
+        # differently, see above)
+        first = next((e.time for e in ref.events[b] if e.kind in ("stick", "reverse")), None)
+        if first is not None:
+            v = min(v, int(np.searchsorted(ref.t, first)))
         # same operations up to their order: round-off (1e-13 rad on angles of ~2 rad),
         # 1e-9 rad leaves room for its growth over 4,310 steps
         np.testing.assert_allclose(fused.angle_coupled[b, :max(0, v - c0)], phi[b, c0:v][:fused.t_coupled.size],
