@@ -351,9 +351,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     folder or a full disk); 3 internal error (message and where to report it; the
     traceback only with ``--debug`` or ``JUDDERLAB_DEBUG=1``); 130 interrupted.
     """
+    import warnings
+
     from judderlab.safetext import terminal_safe
 
     command = typer.main.get_command(app)
+    shown_before = warnings.showwarning
+    warnings.showwarning = _warning_printer(_debug_wanted(argv))
     try:
         status = command.main(args=None if argv is None else list(argv),
                               prog_name="judderlab", standalone_mode=False)
@@ -380,7 +384,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _internal_error(exc, argv)
     finally:
         _DEBUG[0] = False
+        warnings.showwarning = shown_before
     return status if isinstance(status, int) else 0
+
+
+def _warning_printer(debug: bool):
+    """How warnings reach stderr while a command runs: judderlab's own as ``warning: <message>``
+    (escaped, no source path); those of numpy, matplotlib and other libraries (RuntimeWarning
+    with a path into site-packages) only with --debug."""
+    from judderlab.errors import JudderlabWarning
+    from judderlab.safetext import terminal_safe
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, JudderlabWarning) or getattr(category, "__module__", "").startswith("judderlab"):
+            print(f"warning: {terminal_safe(str(message))}", file=sys.stderr)
+        elif debug:
+            print(f"warning ({category.__name__}, {filename}:{lineno}): {terminal_safe(str(message))}",
+                  file=sys.stderr)
+
+    return show
 
 
 def _internal_error(exc: BaseException, argv, hint: str = "") -> int:

@@ -17,6 +17,7 @@ __all__ = [
     "SimulationError",
     "OutputError",
     "WorkLimitError",
+    "JudderlabWarning",
 ]
 
 
@@ -160,3 +161,10 @@ class WorkLimitError(JudderlabError):
 
     def __reduce__(self):
         return _rebuild, (type(self), self.message, {"file": self.file, "field": self.field})
+
+
+class JudderlabWarning(UserWarning):
+    """A problem of the data that does not stop the work (a unit assumed SI, ...).
+
+    The CLI prints it as ``warning: <message>`` on stderr, without a source location.
+    """

@@ -685,3 +685,38 @@ def test_records_of_one_name_in_two_folders_get_their_own_tables(tmp_path, capsy
                            "--json", "--out", str(tmp_path / "o.toml")], capsys)
     assert status == 0, err
     assert (tmp_path / "o_engagements_F8_1.csv").is_file() and (tmp_path / "o_engagements_F8_2.csv").is_file()
+
+
+# --- case 10: a channel name that states a unit --------------------------------------------------
+def test_a_unitless_channel_named_for_rpm_is_read_in_rpm(tmp_path, recwarn):
+    from judderlab.io import read_csv
+
+    f = tmp_path / "r.csv"
+    f.write_text("time,motor_speed_rpm,disc_speed,torque\n0.0,1500,0,1\n0.1,1500,10,1\n")
+    record, meta = read_csv(f)
+    assert record.motor_speed[0] == pytest.approx(1500 * 2 * 3.141592653589793 / 60, rel=1e-12)
+    assert meta["units"]["motor_speed"] == "rpm"
+    # disc_speed and torque have no unit and no unit in the name: SI, and warned
+    assert sorted(meta["units_assumed_si"]) == ["disc_speed", "time", "torque"]
+    assert any("disc_speed: no unit given; read as SI" in str(w.message) for w in recwarn)
+
+
+def test_a_channel_name_stating_a_unit_of_another_dimension_is_refused(tmp_path):
+    from judderlab.errors import InputFileError
+    from judderlab.io import read_csv
+
+    f = tmp_path / "r.csv"
+    f.write_text("time,motor_speed,disc_speed,torque_rpm\n0.0,1,0,1\n0.1,1,1,1\n")
+    with pytest.raises(InputFileError, match="torque_rpm: the channel name states the unit 'rpm'"):
+        read_csv(f, channel_map={"torque_rpm": "torque"})
+
+
+def test_cli_prints_judderlab_warnings_without_source_paths(tmp_path, capsys):
+    from judderlab.cli import _warning_printer
+    from judderlab.errors import JudderlabWarning
+
+    show = _warning_printer(debug=False)
+    show(JudderlabWarning("x.csv: torque: no unit given"), JudderlabWarning, "/site-packages/a.py", 3)
+    show(RuntimeWarning("overflow encountered"), RuntimeWarning, "/site-packages/numpy/x.py", 9)
+    err = capsys.readouterr().err
+    assert err == "warning: x.csv: torque: no unit given\n"

@@ -42,8 +42,9 @@ Units
 A unit string is converted with :func:`judderlab.units.to_si`, after the spellings in
 :data:`UNIT_ALIASES` are rewritten (``"Nm"`` would otherwise be read by pint as a
 nanometre, and ``"U/min"``, ``"1/min"`` mean revolutions per minute on German test rigs).
-A channel without any unit information is taken as already SI and listed under
-``metadata["units_assumed_si"]``.
+A channel without any unit information is read in the unit its name states
+(:data:`NAME_UNITS`: ``engine_rpm`` in rpm), else taken as already SI, listed under
+``metadata["units_assumed_si"]`` and warned about (:class:`judderlab.errors.JudderlabWarning`).
 """
 
 from __future__ import annotations
@@ -233,6 +234,49 @@ def resolve_channels(native_names: Iterable[str], channel_map: Mapping[str, str]
             f"channels found: {_a_list(native)}; map one with channel_map={{native: "
             f"{missing[0]!r}}}", file=file, channel=missing[0])
     return {c: found[c] for c in ALL_CHANNELS if c in found}
+
+
+#: Units a channel name may state as its last word (``engine_rpm``, ``torque_Nm``,
+#: ``temp_degC``), with the dimension they belong to. A unit-less channel whose name
+#: states one is read in it (not as SI); a name stating a unit of another dimension
+#: (``torque_rpm``) is refused. Short words that name other things too (``s``, ``n``,
+#: ``k``, ``c``) are not taken as units.
+NAME_UNITS: dict[str, tuple[str, str]] = {
+    "rpm": ("rpm", "angular_velocity"), "upm": ("rpm", "angular_velocity"),
+    "rads": ("rad/s", "angular_velocity"), "radps": ("rad/s", "angular_velocity"),
+    "ms": ("ms", "time"), "msec": ("ms", "time"), "sec": ("s", "time"),
+    "nm": ("N*m", "torque"), "knm": ("kN*m", "torque"),
+    "kn": ("kN", "force"), "newton": ("N", "force"),
+    "degc": ("degC", "temperature"), "degf": ("degF", "temperature"), "kelvin": ("K", "temperature"),
+}
+_STRONG = {"rpm", "upm", "nm", "knm", "kn", "degc", "degf", "kelvin"}
+
+
+def unit_from_name(native: str | None, canonical: str, *, file=None) -> str | None:
+    """The unit a channel's name states (:data:`NAME_UNITS`), or None.
+
+    Raises
+    ------
+    InputFileError
+        The name states a unit of another dimension than the channel's (``torque_rpm``).
+    """
+    spec = ALL_CHANNELS[canonical]
+    if not native or spec.dimension is None:
+        return None
+    words = [w for w in re.split(r"[\s_\-.\[\]()/]+", native.strip().lower()) if w]
+    if len(words) < 2:
+        return None
+    found = NAME_UNITS.get(words[-1])
+    if found is None:
+        return None
+    unit, dimension = found
+    if dimension != spec.dimension:
+        if words[-1] in _STRONG:
+            raise InputFileError(f"the channel name states the unit {words[-1]!r}, which is not {spec.dimension} "
+                                 f"({canonical}); give the unit explicitly (units row, [unit] in the header or "
+                                 "the channel map)", file=file, channel=native)
+        return None
+    return unit
 
 
 def unit_conversion(unit: str | None, canonical: str, *, file: str | PathLike[str],

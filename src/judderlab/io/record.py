@@ -274,6 +274,22 @@ class Source:
 
     def blocks(self, block_rows: int = 200_000) -> Iterator[tuple[dict[str, np.ndarray], int]]:
         """``(columns in SI, index of the first sample)`` for consecutive blocks."""
+        from judderlab.io.channels import unit_from_name
+
+        for c, native in self.channels.items():  # no unit given: the one the name states, else SI (warned)
+            if ALL_CHANNELS[c].dimension is None or (self.units.get(c) or "").strip():
+                continue
+            stated = unit_from_name(native, c, file=self.file)
+            if stated is not None:
+                self.units[c] = stated
+            elif c != "time":
+                import warnings
+
+                from judderlab.errors import JudderlabWarning
+
+                warnings.warn(JudderlabWarning(
+                    f"{fspath(self.file)}: {native}: no unit given; read as SI ({ALL_CHANNELS[c].si_unit}) for {c}"),
+                    stacklevel=2)
         conversions = {c: unit_conversion(self.units.get(c), c, file=self.file,
                                           native=self.channels[c])
                        for c in self.channels}
