@@ -113,12 +113,12 @@ def _mutated(draw, seed: bytes, text: bool):
     return bytes(data)
 
 
-def _check(call, path: Path, folder: Path) -> None:
+def _check(call, path: Path, folder: Path, bound: float = PER_INPUT_S * 5) -> None:
     """``call(path)`` succeeds or raises a JudderlabError naming ``path``; input unchanged, nothing added."""
     before = hashlib.sha256(path.read_bytes()).hexdigest()
     names = sorted(p.name for p in folder.iterdir())
     try:
-        with _bound(PER_INPUT_S * 5):
+        with _bound(bound):
             call(path)
     except JudderlabError as exc:
         assert path.name in str(exc) or str(path.parent) in str(exc), f"the file is not named: {exc}"
@@ -212,7 +212,9 @@ def test_fuzz_record_readers(seeds, tmp_path_factory, suffix):
     @given(_mutated(seed, text=suffix == "csv"))
     def run(data):
         path.write_bytes(data)
-        _check(read, path, folder)
+        # the MDF4 reader's own bound (judderlab.io.mdf4.MDF_READ_SECONDS, 60 s) turns a hang of
+        # asammdf into an input error: the test's bound lies above it
+        _check(read, path, folder, bound=90.0 if suffix == "mf4" else PER_INPUT_S * 5)
 
     run()
 
