@@ -720,3 +720,12 @@ def test_cli_prints_judderlab_warnings_without_source_paths(tmp_path, capsys):
     show(RuntimeWarning("overflow encountered"), RuntimeWarning, "/site-packages/numpy/x.py", 9)
     err = capsys.readouterr().err
     assert err == "warning: x.csv: torque: no unit given\n"
+
+
+# --- case 4: no install paths in the report -------------------------------------------------------
+def test_the_report_names_shipped_data_by_package_relative_names(tmp_path, capsys):
+    status = main(["-q", "report", "--no-bench", "--out", str(tmp_path / "R")])
+    assert status == 0, capsys.readouterr().err
+    page = (tmp_path / "R" / "report.html").read_text(encoding="utf-8")
+    assert "judderlab/friction/data/gregori2010_F8.toml" in page
+    assert str(PACKAGE) not in page  # the install path the user never typed

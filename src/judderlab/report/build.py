@@ -128,6 +128,19 @@ def _rate_recording(path: Path, data, dyno_error):
     return rated
 
 
+def shown_path(path) -> str:
+    """How the report names an input: shipped data by its package-relative name
+    (``judderlab/friction/data/gregori2010_F8.toml``), not the install path the user never
+    typed (``.../site-packages/judderlab/...``); any other path as given."""
+    import judderlab
+
+    package = Path(judderlab.__file__).resolve().parent
+    try:
+        return "judderlab/" + Path(path).resolve().relative_to(package).as_posix()
+    except (ValueError, OSError, RuntimeError):
+        return str(path)
+
+
 #: What reading a tampered saved run raises (strings where numbers belong, lists for objects ...).
 _TAMPERED = (TypeError, ValueError, KeyError, AttributeError, IndexError, ArithmeticError, RecursionError)
 
@@ -146,7 +159,7 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
                        "damping estimator": o.estimator, "identification bootstrap seed": o.seed,
                        "bench runs by the report": o.bench}
     def input_file(path, kind):  # a single input file, listed with its SHA-256 and size
-        return InputFile(str(path), kind, inp.sha256_of(path), path.stat().st_size)
+        return InputFile(shown_path(path), kind, inp.sha256_of(path), path.stat().st_size)
 
     to_bench, covered, trace_files = [], set(), {}
     seen = set()
