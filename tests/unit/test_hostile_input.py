@@ -729,3 +729,18 @@ def test_the_report_names_shipped_data_by_package_relative_names(tmp_path, capsy
     page = (tmp_path / "R" / "report.html").read_text(encoding="utf-8")
     assert "judderlab/friction/data/gregori2010_F8.toml" in page
     assert str(PACKAGE) not in page  # the install path the user never typed
+
+
+# --- case 20: messages -----------------------------------------------------------------------
+def test_a_cr_only_csv_is_named_as_such(tmp_path):
+    from judderlab.errors import InputFileError
+    from judderlab.io import read_csv
+
+    f = tmp_path / "cr.csv"
+    f.write_bytes(b"time,motor_speed,disc_speed,torque\rs,rad/s,rad/s,N*m\r0,1,0,1\r0.1,1,1,1\r")
+    with pytest.raises(InputFileError, match="CR-only line endings"):
+        read_csv(f)
+    crlf = tmp_path / "crlf.csv"
+    crlf.write_bytes(f.read_bytes().replace(b"\r", b"\r\n"))
+    record, _ = read_csv(crlf)
+    assert len(record) == 2

@@ -138,6 +138,9 @@ class _CsvSource(Source):
                             key, value = item.split("=", 1)
                             comment_units[key.strip()] = value.strip()
                 continue
+            if line.endswith("\r"):  # readline splits at a lone CR too; the data reader needs LF
+                raise InputFileError(f"line {line_no} ends with a lone carriage return (CR-only line endings, "
+                                     "classic Mac OS); convert the file to LF or CRLF line endings", file=self.file)
             header = next(_csv.reader([line], delimiter=self.delimiter))
             break
         if header is None:
