@@ -148,14 +148,19 @@ def map_preset(preset: str, law=None) -> MapPreset:
     """The map set-up of a preset: the network with a linear law and a scalar clamp load.
 
     ``law`` must be linear (mu0 + slope v) so that ``slope`` is an axis; default
-    :func:`default_law`.
+    :func:`default_law`. The bench preset also takes a dynamic law (LuGre, Dahl): its
+    map runs on the batch kernel's dynamic-law scheme and has the law's parameters as
+    axes (``sigma0``, ``sigma1``, ... for LuGre) instead of ``slope``.
     """
+    from judderlab.friction.dynamic import is_dynamic
     from judderlab.friction.laws import LinearFriction
 
     law = default_law(preset) if law is None else law
-    if not isinstance(law, LinearFriction):
-        raise ModelError("maps vary the friction gradient of a linear law mu0 + slope v; "
-                         f"got a {getattr(law, 'kind', type(law).__name__)} law", field="--law")
+    dynamic = is_dynamic(law)
+    if not isinstance(law, LinearFriction) and not (dynamic and preset == "bench"):
+        raise ModelError("maps vary the friction gradient of a linear law mu0 + slope v (the bench preset also "
+                         f"takes a dynamic law, LuGre or Dahl); got a {getattr(law, 'kind', type(law).__name__)} law",
+                         field="--law")
     if preset == "bench":
         from judderlab.bench.preset import (
             BenchParameters,
@@ -168,6 +173,11 @@ def map_preset(preset: str, law=None) -> MapPreset:
         axes = {"damping": ("brake.damping", "N m s/rad"), "slope": ("clutch.friction.gradient", "s/m"),
                 "force": ("clutch.normal_force.terms.0.value", "N"), "stiffness": ("bar.stiffness", "N m/rad"),
                 "inertia": ("disc.J", "kg m^2"), "speed": ("motor.speed.value", "rad/s")}
+        if dynamic:  # no gradient to vary; the law's own parameters instead
+            del axes["slope"]
+            names = ("sigma0", "sigma1", "sigma2", "coulomb", "static") if law.kind == "lugre" else ("coulomb",)
+            units = {"sigma0": "1/m", "sigma1": "s/m", "sigma2": "s/m"}
+            axes.update({k: (f"clutch.friction.{k}", units.get(k, "-")) for k in names})
         return MapPreset("bench", net, axes, "disc.phi", natural_frequency(p), (RAMP + 0.1, RAMP + 2.0))
     if preset == "maucher":
         net = maucher_network(law, normal_force=_held_force(1500.0))

@@ -452,8 +452,10 @@ def parse_law(text: str) -> FrictionLaw:
         raise ModelError(f"expected a law such as 'linear(mu0=0.5, slope=-0.003)', got {text!r}",
                          field=where)
     name = node.func.id.lower()
+    if name in _DYNAMIC_POSITIONAL:
+        return _parse_dynamic_law(text, name, node, where)
     if name not in _POSITIONAL:
-        raise ModelError(f"unknown friction law {node.func.id!r}; known: {', '.join(LAW_NAMES)}",
+        raise ModelError(f"unknown friction law {node.func.id!r}; known: {', '.join((*LAW_NAMES, *_DYNAMIC_POSITIONAL))}",
                          field=where)
     if len(node.args) > len(_POSITIONAL[name]):
         raise ModelError(f"{name}() takes at most {len(_POSITIONAL[name])} positional arguments",
@@ -481,6 +483,47 @@ def parse_law(text: str) -> FrictionLaw:
         raise ModelError(f"{text!r} gives mu(0 m/s) = {at_rest:g}; a friction coefficient must stay > 0",
                          field=where)
     return law
+
+
+# dynamic laws (LuGre, Dahl) in the --law text form; the keys and units of a model file's
+# friction table (docs/model-format.md), read by the model file's own schema
+_DYNAMIC_POSITIONAL = {
+    "lugre": ("sigma0", "sigma1", "sigma2", "coulomb", "static", "stribeck_velocity"),
+    "dahl": ("stiffness", "coulomb", "exponent"),
+}
+
+
+def _parse_dynamic_law(text, name, node, where):
+    """``lugre(sigma0=1e5, sigma1="316 s/m", coulomb=1.0, static=1.5, stribeck_velocity="1 mm/s")``
+    or ``dahl(stiffness=500, coulomb=0.35)``: a LuGre or Dahl law in friction-coefficient
+    form (thesis Eqs. 3.11, 3.9), as in a model file's ``friction = { law = "lugre", ... }``."""
+    from pydantic import ValidationError
+
+    from judderlab.drivetrain import modelfile
+
+    keys = _DYNAMIC_POSITIONAL[name]
+    if len(node.args) > len(keys):
+        raise ModelError(f"{name}() takes at most {len(keys)} positional arguments", field=where)
+    mapping: dict[str, Any] = {"law": name}
+    try:
+        for key, arg in zip(keys, node.args):
+            mapping[key] = ast.literal_eval(arg)
+        for kw in node.keywords:
+            if kw.arg is None or kw.arg in mapping:
+                raise ModelError(f"argument {kw.arg!r} given twice or '**' in {text!r}", field=where)
+            mapping[kw.arg] = ast.literal_eval(kw.value)
+    except (ValueError, SyntaxError, TypeError):
+        raise ModelError(f"cannot read the arguments of {text!r}: they must be numbers or quoted unit strings",
+                         field=where) from None
+    spec = modelfile._LuGreLaw if name == "lugre" else modelfile._DahlLaw
+    try:
+        return spec.model_validate(mapping).build()
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(x) for x in err.get("loc", ()))
+        raise ModelError(f"{name}(): {loc}: {err.get('msg', 'invalid')}", field=where) from None
+    except (ValueError, ModelError) as exc:
+        raise ModelError(f"{name}(): {exc}", field=where) from None
 
 
 def describe_law(law: FrictionLaw) -> str:
