@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
+from judderlab.safetext import terminal_safe
 
 
 class Preset(str, enum.Enum):
@@ -274,7 +275,7 @@ def register(app: typer.Typer) -> None:
             typer.echo("explained variance: " + ", ".join(f"PC{k + 1} {100 * r:.2f} %"
                                                            for k, r in enumerate(ratio[:3])))
             for name, (a, b) in record["scores"].items():
-                typer.echo(f"  {name:<32} PC1 {a:+.3f}  PC2 {b:+.3f}")
+                typer.echo(terminal_safe(f"  {name:<32} PC1 {a:+.3f}  PC2 {b:+.3f}"))
             if result.dropped:
                 typer.echo("conditions left out (missing for some observation): " + ", ".join(result.dropped))
         if out is not None:

@@ -26,6 +26,7 @@ from pathlib import Path
 
 from judderlab.atomic import write_atomic
 from judderlab.errors import ModelError
+from judderlab.safetext import terminal_safe
 
 __all__ = ["run_bench_command", "case_file_stem"]
 
@@ -237,4 +238,4 @@ def _print_table(result, fixed):
 
 def _report_omitted(omitted, stream):
     for material, name, reason in omitted:
-        print(f"not simulated: {material} {name}: {reason}", file=stream)
+        print(terminal_safe(f"not simulated: {material} {name}: {reason}"), file=stream)

@@ -56,6 +56,7 @@ from pathlib import Path
 
 from judderlab.errors import IdentificationError, InputFileError, ModelError
 from judderlab.provenance import sha256_of
+from judderlab.safetext import terminal_safe
 
 __all__ = ["IdentifyOptions", "IdentifiedCondition", "IdentifyResult", "identify_records", "load_channel_map",
            "run_identify_command", "run_dyno_synth_command", "JSON_KEYS"]
@@ -511,7 +512,7 @@ def run_identify_command(records, out, channel_map=None, as_json=False, *, name=
         _print_table(result)
     written = write_reports(result, out, records, overwrite=overwrite)
     for msg in result.skipped:
-        print(f"note: {msg}", file=sys.stderr)
+        print(terminal_safe(f"note: {msg}"), file=sys.stderr)
     from judderlab.cli import _done
 
     _done(f"material written to {out}", as_json)
@@ -620,7 +621,7 @@ def run_dyno_synth_command(material_path, conditions, n_engagements, out, seed=0
         print(json.dumps(summary, indent=2))
     else:
         for n, s in summary["conditions"].items():
-            print(f"{n}: {s['n_engagements']} engagements, {s['law']}")
+            print(terminal_safe(f"{n}: {s['n_engagements']} engagements, {s['law']}"))
     from judderlab.cli import _done
 
     _done(f"record written to {out} ({len(record)} samples, {summary['duration']:.0f} s)", as_json)

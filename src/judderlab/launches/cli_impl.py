@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from judderlab.errors import ModelError
+from judderlab.safetext import terminal_safe
 
 __all__ = ["run_rate_command", "run_vehicle_synth_command", "vehicle_input"]
 
@@ -103,12 +104,12 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
     for r in rated:
         for x in r.launches:
             if x.problem:
-                print(f"{r.file}: launch {x.number}: {x.problem}", file=sys.stderr)
+                print(terminal_safe(f"{r.file}: launch {x.number}: {x.problem}"), file=sys.stderr)
     from judderlab.cli import _fail_status
 
     if unreadable:
         for exc in unreadable:
-            print(f"error: {exc}", file=sys.stderr)
+            print(terminal_safe(f"error: {exc}"), file=sys.stderr)
         print(f"error: {len(unreadable)} of {len(unreadable) + len(rated)} recordings could not be read; "
               "the others are rated" + (f" and written to {out}" if out is not None else ""), file=sys.stderr)
         return 2

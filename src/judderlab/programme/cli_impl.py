@@ -9,6 +9,7 @@ from pathlib import Path
 
 from judderlab.errors import ModelError
 from judderlab.provenance import sha256_of
+from judderlab.safetext import terminal_safe
 
 __all__ = ["run_launch_mc_command", "run_programme_command"]
 
@@ -56,7 +57,7 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
     else:
         _print_table(result)
     for n in notes:
-        print(f"warning: {n}", file=stream)
+        print(terminal_safe(f"warning: {n}"), file=stream)
     if out is not None:  # built beside DIR with the finished chunks carried over, committed whole
         from judderlab.atomic import output_directory
 
@@ -175,7 +176,7 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
     else:
         _print_mc_table(result)
     for n in notes:
-        print(f"warning: {n}", file=stream)
+        print(terminal_safe(f"warning: {n}"), file=stream)
     if out is not None:  # built beside DIR with the finished chunks carried over, committed whole
         from judderlab.atomic import output_directory, write_text_atomic
 

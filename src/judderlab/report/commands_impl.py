@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 from judderlab.errors import ModelError
+from judderlab.safetext import terminal_safe
 
 __all__ = ["run_report_command"]
 
@@ -59,14 +60,14 @@ def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json
                                        for m in verdicts]}, indent=2))
     else:
         for m in verdicts:
-            print(f"{m.material}: {m.verdict}. {m.reason}")
+            print(terminal_safe(f"{m.material}: {m.verdict}. {m.reason}"))
         for s in sections:
             if s.status == "absent":
-                print(f"{s.title}: {s.note}")
+                print(terminal_safe(f"{s.title}: {s.note}"))
         if bad:
             print(f"{len(bad)} judder-prone or failed result(s):")
             for b in bad:
-                print(f"  {b}")
+                print(terminal_safe(f"  {b}"))
     from judderlab.cli import _done, _fail_status
 
     _done(f"report written to {path}", as_json)  # with --json on stderr: stdout stays pure JSON
