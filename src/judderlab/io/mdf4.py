@@ -154,7 +154,7 @@ def _isolated(function, file, *args):
         ctx = multiprocessing.get_context("forkserver")
     except ValueError:  # no forkserver on this system (Windows): in-process
         return function(file, *args)
-    ctx.set_forkserver_preload(["judderlab.io.mdf4"])
+    ctx.set_forkserver_preload(["judderlab.io.mdf4", "asammdf"])  # children start in milliseconds
     try:
         size_mb = os.path.getsize(file) / 1e6 if isinstance(file, (str, os.PathLike)) else 0.0
     except OSError:
