@@ -100,8 +100,9 @@ def stage_rngs(seed: int, n_stages: int) -> list:
 def scatter_law(law, d_mu0: float, d_gradient: float):
     """The law plus d_mu0 + d_gradient * v (the per-engagement scatter).
 
-    Linear: mu0 and gradient; polynomial: c0 and c1; Stribeck: both levels and the
-    viscous term; table: every node value (exact: the table is linear between nodes).
+    Linear: mu0 and gradient; polynomial: c0 and c1; Stribeck and LuGre: both levels and
+    the viscous term (exact for LuGre's steady state); Dahl: its Coulomb level (no
+    gradient); table: every node value (exact: the table is linear between nodes).
     """
     if d_mu0 == 0.0 and d_gradient == 0.0:
         return law
@@ -118,7 +119,17 @@ def scatter_law(law, d_mu0: float, d_gradient: float):
     if isinstance(law, TableFriction):
         return TableFriction(tuple(law.speeds), tuple(m + d_mu0 + d_gradient * v
                                                       for v, m in zip(law.speeds, law.mu_values)))
-    raise ModelError(f"cannot scatter a {type(law).__name__}")
+    kind = getattr(law, "kind", "")
+    if kind == "lugre":  # steady state g(v) + sigma2 v: both levels and the viscous term
+        if law.sigma2 + d_gradient < 0:
+            raise ModelError(f"cannot scatter a LuGre law by a gradient of {d_gradient:g} s/m: its viscous term "
+                             f"sigma2 = {law.sigma2:g} s/m would become negative (give it sigma2 >= the scatter)")
+        return type(law)(law.sigma0, law.sigma1, law.sigma2 + d_gradient, law.coulomb + d_mu0, law.static + d_mu0,
+                         law.stribeck_velocity)
+    if kind == "dahl" and d_gradient == 0.0:  # steady state mu_C
+        return type(law)(law.stiffness, law.coulomb + d_mu0, law.exponent)
+    raise ModelError(f"cannot scatter a {type(law).__name__}" + (" by a gradient (its steady state is Coulomb)"
+                                                                 if kind == "dahl" else ""))
 
 
 @dataclass
