@@ -31,8 +31,8 @@ of these laws (:func:`is_dynamic`). Such a clutch has no stick mode: its state (
 ODE state per dynamic clutch, appended to the reference integrator's state vector)
 carries stiction, and a network holding one is integrated by the reference integrator
 with scipy's implicit Radau method (bristles are stiff: i F_n r_m^2 sigma0 / J is
-large); the batched kernel refuses such networks (use ``solver="reference"``). See
-docs/engine.md. The standalone solver :func:`simulate_mass_spring` (a mass pulled
+large); the batched kernel integrates the state with an exponential update per RK4
+stage (kernel codes 10 LuGre, 11 Dahl; see ``_compiled``). See docs/engine.md. The standalone solver :func:`simulate_mass_spring` (a mass pulled
 through a spring over a surface with this friction, the Canudas de Wit et al. 1995
 benchmark, also Radau) stays as an independent check, and :class:`LuGreFriction`
 offers its steady-state curve ``mu(v)`` and slope ``dmu_dv(v)`` for the linear
