@@ -21,7 +21,7 @@ def _fmt(x, digits=2):
 
 
 def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, cooling_pause, cooling_drop,
-                     as_json, out, *, fail_on_judder=False, command="") -> int:
+                     as_json, out, *, fail_on_judder=False, command="", overwrite=False) -> int:
     """Rate the recordings for the command line; returns the exit status (errors raise;
     with several recordings, an unreadable one is reported after the others are rated and
     written, and the status is 2).
@@ -59,10 +59,11 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
     settings = AnalysisSettings(calibration=float(calibration), cooling_pause_s=float(pause),
                                 cooling_drop_k=float(drop), mode_hz=None if mode_hz is None else float(mode_hz))
     if out is not None:
-        from judderlab.cli import _check_out_dir
+        from judderlab.atomic import check_output_directory
 
         out = Path(out)
-        _check_out_dir(out)
+        check_output_directory(out, overwrite=overwrite,
+                               inputs=list(recordings) + ([channel_map] if channel_map is not None else []))
     from judderlab.progress import progress_callback
 
     from judderlab.errors import JudderlabError
@@ -96,8 +97,11 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
             from judderlab.provenance import sha256_of
 
             extra = {"channel_map": {"path": str(channel_map), "sha256": sha256_of(channel_map)}}
-        written = write_outputs(rated, out, inputs=inputs, command=command or "judderlab rate",
-                                extra_inputs=extra)
+        from judderlab.atomic import output_directory
+
+        with output_directory(out, overwrite=overwrite, inputs=inputs) as stage:  # committed whole
+            written = write_outputs(rated, stage, inputs=inputs, command=command or "judderlab rate",
+                                    extra_inputs=extra)
         from judderlab.cli import _done
 
         _done(f"results written to {out} ({len(written)} files)", as_json)

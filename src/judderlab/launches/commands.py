@@ -53,6 +53,8 @@ def register(app: typer.Typer) -> None:
             "--fail-on-judder",
             help="Exit with status 1 when a rated launch is not acceptable (Table 2: borderline or "
                  "not acceptable); outputs are still written.")] = False,
+        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output folder DIR.")]
+            = False,
     ) -> None:
         """Rate the launches in vehicle recordings: judder amplitude, frequency, temperature, Table 2.
 
@@ -77,7 +79,7 @@ def register(app: typer.Typer) -> None:
 
         status = run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, cooling_pause,
                                   cooling_drop, as_json, out, fail_on_judder=fail_on_judder,
-                                  command=_command_line())
+                                  command=_command_line(), overwrite=overwrite)
         if status:
             raise typer.Exit(status)
 
