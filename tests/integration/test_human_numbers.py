@@ -5,8 +5,8 @@ one identified from a synthetic record, whose laws carry long numbers), a rated 
 launch campaign, a bench programme, a judder map and the C180 vehicle file
 (:func:`judderlab.report.textcheck.human_text`: headings, cells, notes, tooltips), the
 demo report when ``make demo`` has written it, and the tables the commands print
-(``simulate``, ``bench``, ``rate``, ``programme``, ``launch``, ``stability``, ``map``,
-``report``). The checker itself is shown to catch each kind of raw value first, so the
+(``identify``, ``simulate``, ``bench``, ``rate``, ``programme``, ``launch``, ``modes``,
+``launch-mc``, ``stability``, ``map``, ``report``). The checker itself is shown to catch each kind of raw value first, so the
 scans cannot pass vacuously.
 """
 
@@ -77,6 +77,8 @@ def runs(tmp_path_factory):
                 "--out", str(root / "map")])
     run("stability", ["stability", "--preset", "c180", "--law", "linear(mu0=0.43, slope=-0.013)"])
     run("launch", ["launch", "--preset", "c180", "--law", "linear(mu0=0.43, slope=-0.004)"])
+    run("modes", ["modes", "--preset", "c180", "--law", "linear(mu0=0.43, slope=-0.004)"])
+    run("launch-mc", ["launch-mc", "--preset", "c180", "--law", "linear(mu0=0.43, slope=-0.004)", "--launches", "8"])
     run("simulate", ["simulate", str(ROOT / "examples/judder_bench.toml"), "--out", str(root / "bench.csv")])
     run("report", ["report", str(root / "bench"), str(identified), str(root / "rate"), str(root / "programme"), str(root / "map"),
                    str(C180), "--out", str(root / "report")])
@@ -97,7 +99,7 @@ def test_report_text_has_no_raw_values(runs):
 
 
 @pytest.mark.parametrize("command", ["identify", "bench", "rate", "programme", "map", "stability", "launch",
-                                     "simulate", "report"])
+                                     "modes", "launch-mc", "simulate", "report"])
 def test_command_tables_have_no_raw_values(runs, command):
     out = runs["printed"][command]
     assert out.strip(), f"{command} printed nothing"

@@ -30,7 +30,7 @@ body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,Helvetica,Arial,sans-
  color:#1d2330;background:#fff;line-height:1.45}
 header{background:#1f3b5a;color:#fff;padding:18px 32px}
 header h1{margin:0;font-size:1.6em}header p{margin:4px 0 0;opacity:.85}
-main{padding:8px 32px 40px;max-width:1250px}
+main{padding:8px 32px 40px;max-width:1400px;box-sizing:border-box}
 nav ul{columns:2;list-style:none;padding:0}nav li{margin:2px 0}
 section{border-top:1px solid #d5dbe5;margin-top:22px;padding-top:6px}
 section.absent h2{color:#6b7280}

@@ -131,7 +131,7 @@ def verdict(data: ReportData) -> Section:
         ["material", "condition", "bench R [N*m*s/rad]", "bench", "launch p2p accel. [m/s²]",
          "launch rating (Table 2)", "stability margin [N*m*s/rad]", "linear analysis", "verdict", "why"],
         rows, row_classes=classes, numeric=(2, 4, 6),
-        classes=["key", "key", None, None, None, None, None, None, "verdict", "why"])
+        classes=["key", "key", None, "key", None, None, None, "key", "verdict", "why"])
     body += ('<p class="small">Verdict of a condition: "passes" when every source that judged it passes; '
              '"judder-prone" when a source fails it and none passes; "marginal" when the sources disagree or '
              'the bench puts R in 0.05-0.10 N*m*s/rad; "not measurable" when no source could judge it; '

@@ -256,7 +256,7 @@ def run_modes_command(vehicle_path, preset, law_text, as_json) -> int:
     for name in ("phase", "f_n [Hz]", "f_d [Hz]", "damping ratio", "growth [1/s]"):
         table.add_column(name, justify="left" if name == "phase" else "right")
     for m in modes:
-        table.add_row(m.phase, f"{m.frequency_hz:.3f}", f"{m.damped_frequency_hz:.3f}", f"{m.damping_ratio:.5f}",
-                      f"{m.growth_rate_per_s:.4g}")
+        table.add_row(m.phase, _fmt(m.frequency_hz, ".2f"), _fmt(m.damped_frequency_hz, ".2f"),
+                      _fmt(m.damping_ratio, ".4f"), _fmt(m.growth_rate_per_s, ".3f"))
     Console().print(table)
     return 0

@@ -105,6 +105,9 @@ def test_verdict_section_puts_the_sources_side_by_side_and_escapes():
     # the disagreement in words: c_eq = 21 * 0.000233 = 0.0049 is below the 0.05-0.10 of drivelines
     assert "below the 0.05-0.10 N·m·s/rad of real drivelines" in rows
     assert "not predictable" in rows and "no number &lt;given&gt;" in rows
+    assert "Not simulated (no numbers in the thesis): " in rows  # issue 18's wording for F8 after cooling
+    # the material line carries the numbers: worst bench R, worst launch, smallest stability margin
+    assert "worst bench R [N*m*s/rad]" in head and "smallest stability margin [N*m*s/rad]" in head
     assert "<script>" not in s.body and "<preset>" not in s.body and "X&lt;script&gt;" in s.body
     assert "Measured launches" not in s.note
 
