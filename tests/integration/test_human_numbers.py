@@ -6,8 +6,8 @@ launch campaign, a bench programme, a judder map and the C180 vehicle file
 (:func:`judderlab.report.textcheck.human_text`: headings, cells, notes, tooltips), the
 demo report when ``make demo`` has written it, and the tables the commands print
 (``identify``, ``simulate``, ``bench``, ``rate``, ``programme``, ``launch``, ``modes``,
-``launch-mc``, ``stability``, ``map``, ``report``). The checker itself is shown to catch each kind of raw value first, so the
-scans cannot pass vacuously.
+``launch-mc``, ``stability``, ``map``, ``report``). The checker itself is shown to catch
+each kind of raw value first, so the scans cannot pass vacuously.
 """
 
 from __future__ import annotations
@@ -80,8 +80,8 @@ def runs(tmp_path_factory):
     run("modes", ["modes", "--preset", "c180", "--law", "linear(mu0=0.43, slope=-0.004)"])
     run("launch-mc", ["launch-mc", "--preset", "c180", "--law", "linear(mu0=0.43, slope=-0.004)", "--launches", "8"])
     run("simulate", ["simulate", str(ROOT / "examples/judder_bench.toml"), "--out", str(root / "bench.csv")])
-    run("report", ["report", str(root / "bench"), str(identified), str(root / "rate"), str(root / "programme"), str(root / "map"),
-                   str(C180), "--out", str(root / "report")])
+    run("report", ["report", str(root / "bench"), str(identified), str(root / "rate"), str(root / "programme"),
+                   str(root / "map"), str(C180), "--out", str(root / "report")])
     return {"root": root, "printed": printed, "campaign": campaign}
 
 

@@ -49,8 +49,10 @@ def plot_engagement(trace, axes=None, case=None):
     ax_angle.legend(loc="upper right", fontsize=8)
     title = trace.label
     if case is not None and math.isfinite(case.R):
-        title += (f"\nC_coupled {case.C_coupled:.4f}, C_free {case.C_free:.4f}, "
-                  f"R = {case.R:.4f} N*m*s/rad ({case.verdict})")
+        from judderlab.numfmt import fixed
+
+        title += (f"\nC_coupled {fixed(case.C_coupled, 3)} N·m·s/rad, C_free {fixed(case.C_free, 3)} N·m·s/rad, "
+                  f"R = {fixed(case.R, 3, signed=True)} N·m·s/rad ({case.verdict})")
     ax_angle.set_title(title, fontsize=9)
     return axes
 

@@ -90,7 +90,8 @@ GLOSSARY = (
          "Energy dissipated in the clutch during one launch's slip. [J]", "thesis §3.18", ("clutch energy",)),
     Term("cjme_critical",
          "Identification flag: the fitted friction gradient dμ/dv is below -0.005 s/m, the judder criterion of "
-         "CJME 2023 (Chinese Journal of Mechanical Engineering); local_slope_negative: dμ/dv < 0 at the bench's v_op = 4.42 m/s.",
+         "CJME 2023 (Chinese Journal of Mechanical Engineering); local_slope_negative: dμ/dv < 0 at the "
+         "bench's v_op = 4.42 m/s.",
          "CJME 2023 (References)", ("flags",)),
     Term("μ0",
          "Friction coefficient of a linear law μ(v) = μ0 + slope·v extrapolated to zero sliding speed. [-]",

@@ -29,8 +29,12 @@ REFERENCES = {
 USED_FOR = {
     "gregori2010": "virtual judder bench and R factor R = -(C_coupled - C_free) (Eq. 5.8), the 0.10 N*m*s/rad "
                    "verdict (§5.2), the shipped materials F6/F8/F9 (ch. 6), the vehicle model (§5.5), the "
-                   "wear-dynamometer identification (§6), Figs. 51, 54-62, 63/71, 74-76",
-    "nbr14375": "subjective judder rating of launch accelerations (F&S notes 1-4.5, index 10-1, "
+                   "wear-dynamometer identification (§6); Fig. 31 (thermal limits of a vehicle clutch), "
+                   "Fig. 51 (bar angle of one bench test, coupled then free), Figs. 54-62 (measured μ(v) of F6, "
+                   "F8, F9 per "
+                   "temperature), Figs. 63/71 (R per material and temperature), Figs. 74-76 (simulated C180 "
+                   "launches: speeds and acceleration)",
+    "nbr14375": "subjective judder rating of launch accelerations (Table 2 notes 1-4.5, index 10-1, "
                 "acceptable / borderline / not acceptable)",
     "maucher1990": "simplified driveline model: damping versus friction gradient mu', R_lin = -i F_n r_m^2 dmu/dv",
     "albers1998": "judder mechanisms and the 0.05-0.10 N*m*s/rad damping range of vehicle drivelines "

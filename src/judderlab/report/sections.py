@@ -345,7 +345,8 @@ def vehicle(data: ReportData) -> Section:
             classes.append(VERDICT_CLASS.get(x.get("verdict"), "na"))
         parts.append(table(["launch", "friction law", "status", "lock-up [s]", "sticks", "p2p accel. [m/s²]",
                             "frequency [Hz]", "Table 2 note", "Table 2 index", "verdict", "clutch energy [J]",
-                            "peak specific friction power [W/cm²]"], rows, row_classes=classes, numeric=(3, 4, 5, 6, 7, 8, 10, 11),
+                            "peak specific friction power [W/cm²]"], rows, row_classes=classes,
+                           numeric=(3, 4, 5, 6, 7, 8, 10, 11),
                            classes=[None] * 9 + ["verdict", None, None]))
         for r in run.get("results") or ():
             parts.append(image(launch_png(r), f"launch {r.label}"))
@@ -535,11 +536,9 @@ def programme(data: ReportData) -> Section:
                      f"{esc(_name_of(prog['directory']))}</span></h3>")
         rows, classes = [], []
         for st in prog["stages"]:
-            share = st.get("share_judder_prone")
             rows.append([st.get("stage"), fmt(st.get("speed_rpm"), 0), fmt(st.get("target_degC"), 0),
                          st.get("engagements"), st.get("judder_prone"),
-                         "n/m" if share is None else f"{fmt(100 * share, 1)} % [{fmt(100 * (st.get('share_judder_prone_low95') or 0), 1)}, "
-                                                     f"{fmt(100 * (st.get('share_judder_prone_high95') or 0), 1)}]",
+                         _share_text(st),
                          fmt(st.get("R_median_Nms")), f"[{fmt(st.get('R_p05_Nms'))}, {fmt(st.get('R_p95_Nms'))}]",
                          fmt(st.get("plate_median_degC"), 0), st.get("conditions") or "", _substituted(st)])
             classes.append("bad" if st.get("judder_prone") else "warn" if st.get("clamped") else "ok")
@@ -557,6 +556,15 @@ def programme(data: ReportData) -> Section:
                            "stage that ran (partly) on a substituted law - the nearest condition's, because the "
                            "material file gives no law at that temperature; its result says nothing about the "
                            "stage's own condition.")
+
+
+def _share_text(stage: dict) -> str:
+    """'12.5 % [5.5, 26.1]': the judder-prone share with its Wilson 95 % interval, in percent."""
+    share = stage.get("share_judder_prone")
+    if share is None:
+        return "n/m"
+    low, high = (100 * (stage.get(k) or 0) for k in ("share_judder_prone_low95", "share_judder_prone_high95"))
+    return f"{fmt(100 * share, 1)} % [{fmt(low, 1)}, {fmt(high, 1)}]"
 
 
 def _substituted(stage: dict) -> str:
