@@ -744,3 +744,15 @@ def test_a_cr_only_csv_is_named_as_such(tmp_path):
     crlf.write_bytes(f.read_bytes().replace(b"\r", b"\r\n"))
     record, _ = read_csv(crlf)
     assert len(record) == 2
+
+
+def test_a_table_signal_above_its_bound_is_refused_with_a_short_message(tmp_path, capsys):
+    n = 100_001
+    old = 'normal_force = { type = "ramp", height = "1800 N", duration = "50 ms" }'
+    table = ('normal_force = { type = "table", times = [' + ", ".join(f"{k * 1e-5:.5f}" for k in range(n))
+             + "], values = [" + ", ".join("1800" for _ in range(n)) + "] }")
+    model = _model_with(tmp_path, old, table)
+    status, _, err = _run(["simulate", str(model), "--out", str(tmp_path / "r.csv")], capsys)
+    assert status == 2
+    assert "normal_force.times: expected at most 100,000 entries, got 100,001" in err
+    assert len(err) < 2000  # the values are not echoed back

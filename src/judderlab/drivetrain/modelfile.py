@@ -243,6 +243,10 @@ def _tagged(key: str, kind: str, members: dict[str, type[_Spec]], *, build: bool
 
 # --- signals ----------------------------------------------------------------------------------
 
+MAX_TABLE_POINTS = 100_000
+"""Most points of a table signal in a model file (a 1e6-point table ran for minutes)."""
+
+
 @functools.cache
 def _signal(dimension: str):
     """The field type of a signal of ``dimension``; it validates to a judderlab signal."""
@@ -287,8 +291,8 @@ def _signal(dimension: str):
 
     class Table(_Spec):
         type: Literal["table"]
-        times: Annotated[list[_Time], Field(min_length=1)]
-        values: list[Value]
+        times: Annotated[list[_Time], Field(min_length=1, max_length=MAX_TABLE_POINTS)]
+        values: Annotated[list[Value], Field(max_length=MAX_TABLE_POINTS)]
 
         @field_validator("times")
         @classmethod
@@ -635,14 +639,36 @@ def _field_name(parts) -> str:
     return text
 
 
+class _Shown:
+    """A value as quoted in a message: its repr, cut at 80 characters."""
+
+    def __init__(self, value):
+        self.value = value
+
+    def __repr__(self) -> str:
+        text = repr(self.value)
+        return text if len(text) <= 80 else text[:77] + "..."
+
+    def __contains__(self, key):
+        return key in self.value
+
+    def __getitem__(self, key):
+        return self.value[key]
+
+
 def _describe(error: dict) -> tuple[str, str]:
     """(dotted field, message) for one pydantic error."""
     loc, kind = error["loc"], error["type"]
     ctx, given = error.get("ctx") or {}, error.get("input")
+    if kind == "too_long":
+        return _field_name([p for p in loc if p not in _TAGS and p != "[key]"]), (
+            f"expected at most {ctx.get('max_length', '?'):,} entries, got {len(given):,}"
+            if hasattr(given, "__len__") else error["msg"])
+    given = _Shown(given)  # a value quoted in a message is cut at 80 characters (a 200,000-entry list ...)
     parts = [p for p in loc if p not in _TAGS and p != "[key]"]
     if kind == "tag":
         key = ctx["key"]
-        if not isinstance(given, dict):
+        if not isinstance(given.value, dict):
             message = f"expected {ctx['shape']}, got {given!r}"
         elif key not in given:
             parts.append(key)
