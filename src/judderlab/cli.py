@@ -140,7 +140,6 @@ def simulate(
     from judderlab.atomic import check_output_target
 
     check_output_target(out, overwrite=overwrite)  # before the work: a device, folder or existing file
-    out.parent.mkdir(parents=True, exist_ok=True)
     from judderlab.drivetrain.modelfile import load_model
     from judderlab.drivetrain.simulate import simulate as run_simulation
     from judderlab.limits import check_simulation
@@ -155,6 +154,7 @@ def simulate(
 
     result.metadata["model_file"] = str(model)
     result.metadata["model_sha256"] = sha256_of(model)
+    out.parent.mkdir(parents=True, exist_ok=True)  # only now: a refused run leaves no folder either
     result.write_csv(out)
     summary = result.summary()
 
