@@ -34,7 +34,7 @@ test: venv
 	$(VENV)/bin/python -m pytest -q
 
 demo: venv
-	$(VENV)/bin/judderlab simulate examples/wear_dyno_engagement.toml --out $(DEMO)
+	$(VENV)/bin/judderlab simulate examples/wear_dyno_engagement.toml --out $(DEMO) --overwrite
 	@for m in F6 F8 F9; do \
 	  $(VENV)/bin/judderlab dyno-synth --material $(MATERIALS)/gregori2010_$$m.toml --engagements 10 --seed 1 \
 	    --out demo-output/identify/$${m}_dyno.tdms --overwrite && \
@@ -42,17 +42,17 @@ demo: venv
 	    --out demo-output/identify/$${m}_identified.toml --overwrite --json > /dev/null || exit 1; \
 	done
 	$(VENV)/bin/judderlab bench $(MATERIALS)/gregori2010_F6.toml $(MATERIALS)/gregori2010_F8.toml \
-	  $(MATERIALS)/gregori2010_F9.toml $(IDENTIFIED) --speed 500rpm --out demo-output/bench
+	  $(MATERIALS)/gregori2010_F9.toml $(IDENTIFIED) --speed 500rpm --out demo-output/bench --overwrite
 	@# worst and best case of the bench table above: F8 60C (R = +0.33) and F8 250C (R = -0.33 N*m*s/rad),
 	@# on the C180 with an idle governor (with the thesis's constant engine torque F8 60C runs away)
 	$(VENV)/bin/judderlab launch examples/vehicles/c180_idle_launch.toml --material $(MATERIALS)/gregori2010_F8.toml \
 	  --condition 60C --condition 250C --out demo-output/launch
 	$(VENV)/bin/judderlab vehicle-synth --launches 12 --out demo-output/campaign/c180_campaign.tdms --overwrite
-	$(VENV)/bin/judderlab rate demo-output/campaign/c180_campaign.tdms --out demo-output/rate
-	$(VENV)/bin/judderlab programme $(MATERIALS)/gregori2010_F6.toml --engagements 600 --out demo-output/programme
-	$(VENV)/bin/judderlab map --preset bench --x damping=0.01:0.4:12 --y slope=-0.02:0.02:12 --out demo-output/map
+	$(VENV)/bin/judderlab rate demo-output/campaign/c180_campaign.tdms --out demo-output/rate --overwrite
+	$(VENV)/bin/judderlab programme $(MATERIALS)/gregori2010_F6.toml --engagements 600 --out demo-output/programme --overwrite
+	$(VENV)/bin/judderlab map --preset bench --x damping=0.01:0.4:12 --y slope=-0.02:0.02:12 --out demo-output/map --overwrite
 	$(VENV)/bin/judderlab report demo-output/bench $(IDENTIFIED) demo-output/launch demo-output/rate \
-	  demo-output/programme demo-output/map --out demo-output/report
+	  demo-output/programme demo-output/map --out demo-output/report --overwrite
 	@echo "demo report: $(CURDIR)/demo-output/report/report.html"
 
 bench: venv
