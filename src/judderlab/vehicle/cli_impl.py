@@ -90,7 +90,7 @@ def with_engine(scenario, engine: str | None):
 
 
 def run_launch_command(vehicle_path, preset, laws, material, conditions, solver, as_json, out, *,
-                       fail_on_judder=False, command="", engine=None) -> int:
+                       fail_on_judder=False, command="", engine=None, overwrite=False) -> int:
     """Run launches for the command line; returns the exit status (errors raise).
 
     0, or 1 with ``fail_on_judder`` when a launch's status is not ``ok`` or its Table 2
@@ -105,10 +105,10 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
     scenario = with_engine(scenario, engine)
     cases = _cases(laws, material, conditions)
     inputs = [Path(p) for p in (vehicle_path, material) if p is not None]
-    if out is not None:
-        from judderlab.cli import _check_out_dir
+    if out is not None:  # refused before any launch runs
+        from judderlab.atomic import check_output_directory
 
-        _check_out_dir(Path(out), inputs)
+        check_output_directory(out, overwrite=overwrite, inputs=inputs)
     from judderlab.progress import progress_callback
 
     if solver == "reference":
@@ -130,8 +130,11 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
     else:
         _print_table(results, vehicle)
     if out is not None:
-        written = _write_outputs(results, records, Path(out), inputs, vehicle_path, preset, material, laws,
-                                 conditions, solver, scenario, command)
+        from judderlab.atomic import output_directory
+
+        with output_directory(out, overwrite=overwrite, inputs=inputs) as stage:  # committed whole
+            written = _write_outputs(results, records, stage, inputs, vehicle_path, preset, material, laws,
+                                     conditions, solver, scenario, command)
         from judderlab.cli import _done
 
         _done(f"results written to {out} ({len(written)} files)", as_json)

@@ -71,6 +71,8 @@ def register(app: typer.Typer) -> None:
                  "torque, 90 N m) or idle (idle governor at 800 rpm plus a throttle map to 80 N m; "
                  "use it when a strongly negative gradient lets a constant-torque engine run away). "
                  "The starting engine speed is kept.")] = None,
+        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output folder DIR.")]
+            = False,
     ) -> None:
         """Simulate a hill start and rate its judder (thesis §5.5, ch. 7; Table 2).
 
@@ -94,7 +96,7 @@ def register(app: typer.Typer) -> None:
 
         status = run_launch_command(vehicle, preset, law, material, condition, solver.value, as_json, out,
                                     fail_on_judder=fail_on_judder, command=_command_line(),
-                                    engine=None if engine is None else engine.value)
+                                    engine=None if engine is None else engine.value, overwrite=overwrite)
         if status:
             raise typer.Exit(status)
 
