@@ -46,7 +46,7 @@ demo: venv
 	@# worst and best case of the bench table above: F8 60C (R = +0.33) and F8 250C (R = -0.33 N*m*s/rad),
 	@# on the C180 with an idle governor (with the thesis's constant engine torque F8 60C runs away)
 	$(VENV)/bin/judderlab launch examples/vehicles/c180_idle_launch.toml --material $(MATERIALS)/gregori2010_F8.toml \
-	  --condition 60C --condition 250C --out demo-output/launch
+	  --condition 60C --condition 250C --out demo-output/launch --overwrite
 	$(VENV)/bin/judderlab vehicle-synth --launches 12 --out demo-output/campaign/c180_campaign.tdms --overwrite
 	$(VENV)/bin/judderlab rate demo-output/campaign/c180_campaign.tdms --out demo-output/rate --overwrite
 	$(VENV)/bin/judderlab programme $(MATERIALS)/gregori2010_F6.toml --engagements 600 --out demo-output/programme --overwrite
