@@ -333,7 +333,8 @@ _register_command_modules()
 
 #: Exit statuses (docs/cli.md): one meaning each, so that CI can tell a verdict from a failure.
 EXIT_OK, EXIT_JUDDER, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
-ISSUES_URL = "https://github.com/judderlab/judderlab/issues"
+#: Where an internal error is to be reported (the project has no public tracker address yet).
+REPORT_TO = "the judderlab maintainers (the project's issue tracker)"
 _DEBUG = [False]  # --debug of the running command (reset when it closes)
 
 
@@ -417,7 +418,7 @@ def _internal_error(exc: BaseException, argv, hint: str = "") -> int:
     frame = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
     where = f" (in {Path(frame.filename).name}:{frame.lineno})" if frame else ""
     print(f"internal error: {type(exc).__name__}: {terminal_safe(str(exc))[:500]}{where}", file=sys.stderr)
-    print(f"{hint}this is a bug in judderlab {__version__}; please report it at {ISSUES_URL} with the command "
+    print(f"{hint}this is a bug in judderlab {__version__}; please report it to {REPORT_TO} with the command "
           f"line{'' if debug else ' and the traceback that --debug (or JUDDERLAB_DEBUG=1) prints'}",
           file=sys.stderr)
     return EXIT_INTERNAL

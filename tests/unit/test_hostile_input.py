@@ -384,7 +384,7 @@ def test_an_internal_error_exits_3_with_a_message_and_no_traceback(monkeypatch, 
     err = capsys.readouterr().err
     assert status == 3
     assert "internal error: ZeroDivisionError: simulated bug" in err
-    assert "please report it at" in err
+    assert "please report it to the judderlab maintainers" in err
     assert "Traceback" not in err
 
 
