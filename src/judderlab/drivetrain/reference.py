@@ -43,7 +43,7 @@ from judderlab.drivetrain.layout import RawLayout, output_count
 from judderlab.errors import SimulationError
 from judderlab.friction.dynamic import is_dynamic
 
-__all__ = ["ReferenceModel", "integrate_reference", "CAPACITY_RTOL", "TORQUE_ATOL", "CROSSING_WTOL"]
+__all__ = ["ReferenceModel", "integrate_reference", "CAPACITY_RTOL", "TORQUE_ATOL", "CROSSING_WTOL", "FORCE_ATOL"]
 
 #: Relative slack of the static capacity a stuck clutch holds [-]: the constraint
 #: torque is solved, not integrated, so it is exact to rounding (~1e-16 relative);
@@ -53,6 +53,10 @@ CAPACITY_RTOL = 1e-12
 #: holds [N*m]: rounding of a torque that is zero (1e-12 N*m is far below any torque
 #: of a rig, ~1e-1 .. 1e4 N*m, and far above the rounding of a zero torque).
 TORQUE_ATOL = 1e-12
+#: Normal force below which a clutch is open [N] (unless the force is rising from it):
+#: 1e-6 N is nothing for any clutch (capacities of micro-N*m) and far above the rounding
+#: of a signal that ends at 0 N (a ramp of 1e4 N leaves ~1e-12 of it, 1e-8 N).
+FORCE_ATOL = 1e-6
 #: Offset of the zero-crossing event of a sliding clutch, relative to the speed scale
 #: 1 + max |w| [-]: 1e4 times the rounding of w_rel after a projection (~1e-16 of the
 #: speeds), 1e3 below the 1e-9 within which mode resolution treats w_rel as zero.
@@ -248,10 +252,12 @@ class ReferenceModel:
         return y
 
     def is_closed(self, ci, t):
-        """Normal force on (right-sided: a ramp starting at t counts as closing at t)."""
+        """Normal force on: F_n > FORCE_ATOL, or within it and rising (right-sided: a ramp
+        starting at t counts as closing at t; one ending at F_n = 0 a rounding error above
+        zero counts as open)."""
         sig = self.clutches[ci].normal_force
         F = sg.evaluate(sig, t)
-        return F > 0.0 or (F == 0.0 and sg.derivative(sig, t) > 0.0)
+        return F > FORCE_ATOL or (abs(F) <= FORCE_ATOL and sg.derivative(sig, t) > 0.0)
 
     def resolve(self, t, y, modes, events, at_crossing=(), at_breakaway=(), at_force=()):
         """Modelica-style mode resolution at time t; returns new modes and (projected) y.
@@ -354,7 +360,7 @@ class ReferenceModel:
         so that a clutch that has just started sliding from w_rel = 0 (breakaway,
         reversal) does not fire on the rounding of w_rel at its start; stuck - the
         torque reaching the static capacity (:meth:`hold_excess` = 0); every clutch -
-        the normal force falling to zero (closed) or rising past 1e-9 N (free). Plus
+        the normal force falling to or rising past ``FORCE_ATOL`` (closed / free). Plus
         one event for any speed beyond ``speed_limit`` [rad/s].
         """
         nd = self.ndof
@@ -378,11 +384,13 @@ class ReferenceModel:
                 add(lambda t, y, ci=ci: self.hold_excess(ci, t, self.evaluate(t, y, modes)[1]["cl_tau"][ci]),
                     1, ("breakaway", ci))
             sig = cl.normal_force
+            # the force events cross FORCE_ATOL, where is_closed switches: a force that comes
+            # to rest at exactly 0 (a ramp or table ending there) is then a clear crossing,
+            # not a function flat at its root (whose located "root" is anywhere in the step)
             if m == MODE_FREE:
-                # small positive threshold: a force resting at exactly 0 must not fire every step
-                add(lambda t, y, sig=sig: sg.evaluate(sig, t) - 1e-9, 1, ("force", ci))
+                add(lambda t, y, sig=sig: sg.evaluate(sig, t) - FORCE_ATOL, 1, ("force", ci))
             else:
-                add(lambda t, y, sig=sig: sg.evaluate(sig, t), -1, ("force", ci))
+                add(lambda t, y, sig=sig: sg.evaluate(sig, t) - FORCE_ATOL, -1, ("force", ci))
         add(lambda t, y: float(np.max(np.abs(y[nd:2 * nd]), initial=0.0)) - speed_limit, 1, ("diverged", -1))
         return funcs, tags
 
