@@ -407,8 +407,11 @@ def kernel_events(bat, name):
     """The batch kernel's events of one clutch, with its known logging deviations undone.
 
     Each deviation below is a bug of the kernel (``_kernel.py``, not this suite's to fix),
-    reproduced by an xfail regression test (tests/unit/drivetrain/test_engine_transitions.py,
-    ``test_kernel_logs_...``); undoing it here keeps the rest of the cross-check running:
+    reproduced by a strict xfail test in tests/unit/drivetrain/test_engine_transitions.py
+    (K1: ``test_closing_at_t0_at_equal_speeds_that_cannot_hold_is_one_close``, K2:
+    ``test_closing_at_equal_speeds_with_zero_capacity_slips_then_sticks``); undoing it
+    here keeps the rest of the cross-check running. When the kernel is fixed those tests
+    XPASS (and fail, being strict): remove the matching branch here then.
 
     * K1 - a clutch closing stuck at t = 0 that cannot hold is logged ``reverse`` (it
       replaces the ``close``); the reference logs one ``close`` with the sliding mode;

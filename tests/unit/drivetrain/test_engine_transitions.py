@@ -338,3 +338,25 @@ def test_the_issue_model_with_three_clutches_runs_on_the_reference_solver(tmp_pa
     # the kernel switches at step ends: 2 dt allows for one switch following another in a step
     np.testing.assert_allclose([e.time for e in bat.events], [e.time for e in ref.events],
                                rtol=0, atol=2 * bat.metadata["dt"])
+
+
+@pytest.mark.parametrize("solver", [
+    "reference",
+    pytest.param("batch", marks=pytest.mark.xfail(
+        reason="batch kernel (_kernel.py, issue 14 item 2): at step 0 a clutch that closes stuck and cannot "
+               "hold is logged 'reverse' (stuck_at == n - 1 == -1 matches the 'closed stuck' marker) and the "
+               "close is dropped; the reference logs one close with the sliding mode", strict=True)),
+])
+def test_closing_at_t0_at_equal_speeds_that_cannot_hold_is_one_close(solver, deadline):
+    """Both at rest, T on A beyond what the clutch holds (T J_B / (J_A + J_B) = 25 N m > 16 N m):
+    one 'close' at t = 0 to backward slip (w_rel = w_B - w_A < 0), then
+    w_rel = -(T / J_A - Tf (1/J_A + 1/J_B)) t, Tf = i F r_m mu."""
+    JA, JB, T, F = 1.0, 1.0, 50.0, 200.0
+    Tf = I * F * RM * MU  # 16 N m
+    net = Network((Inertia("A", JA), Inertia("B", JB), TorqueSource("T", "A", T),
+                   Clutch("c", "A", "B", F, LinearFriction(MU), RM, surfaces=I)))
+    res = _run(net, 0.5, solver, deadline)
+    assert _kinds(res) == [("c", "close", -1)]
+    assert res.events[0].time == 0.0
+    # constant accelerations: exact to rounding on both solvers (RK4 is exact on them)
+    np.testing.assert_allclose(res["c.w_rel"], -(T / JA - Tf * (1 / JA + 1 / JB)) * res.t, rtol=1e-12, atol=1e-12)
