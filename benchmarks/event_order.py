@@ -4,9 +4,9 @@ The batch kernel locates every event inside its RK4 step (docs/engine.md, "Batch
 kernel"), so integrals that run across stick, breakaway and closing events - the slip
 energy of each clutch, the time each clutch spends stuck - should converge at RK4's
 order 4 in dt. This script runs the shipped models with events inside steps -
-examples/breakaway_chain.toml (four inertias, three clutches, 20 events, most of them
-between step points), examples/judder_bench.toml (the disc catching the motor and
-sticking, breaking loose, the opening) and examples/three_clutches.toml - on the batch
+examples/breakaway_chain.toml (four inertias, three clutches, 12 events of every kind,
+most of them between step points), examples/judder_bench.toml (slip from the closing at t = 0 to the
+opening at 2.11 s) and examples/three_clutches.toml - on the batch
 kernel at several steps and on the reference integrator (DOP853, rtol = atol = 1e-12)
 and prints the errors and the observed order log2(err(2 dt) / err(dt)) as Markdown
 tables. The output interval is 8 ms so that every step divides it (a step longer than
@@ -28,7 +28,7 @@ from judderlab.drivetrain import simulate
 from judderlab.drivetrain.modelfile import load_model
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-MODELS = (("breakaway_chain.toml", 1.2), ("judder_bench.toml", 2.5), ("three_clutches.toml", 2.0))  # [s]
+MODELS = (("breakaway_chain.toml", 2.0), ("judder_bench.toml", 2.5), ("three_clutches.toml", 2.0))  # [s]
 STEPS = (4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4)  # [s]
 OUTPUT = 8e-3  # [s]
 

@@ -33,13 +33,6 @@ def read_csv(path):
 @pytest.mark.parametrize("model", EXAMPLES, ids=lambda p: p.stem)
 def test_every_example_simulates(model, solver, tmp_path, capsys):
     out = tmp_path / "out" / f"{model.stem}.csv"
-    if solver == "batch" and model.stem == "lugre_stick_slip":
-        # dynamic friction (bristle state) runs on the reference solver only; the batch
-        # solver must refuse it as bad input, naming the way out, and write nothing
-        assert main(["simulate", str(model), "--out", str(out), "--solver", "batch"]) == 2
-        assert "reference" in capsys.readouterr().err
-        assert not out.exists()
-        return
     summary, err = run_json(model, out, solver, capsys)
     assert summary["status"] == "ok", summary["message"]
     assert summary["metadata"]["solver"] == solver
@@ -54,11 +47,13 @@ def test_every_example_simulates(model, solver, tmp_path, capsys):
 
 
 @pytest.mark.parametrize(("solver", "rel_energy", "abs_time"), [
-    # the reference integrator locates the lock-up event (rtol = atol = 1e-10);
-    # the batch kernel reports it at the first 1 ms step after it and integrates
-    # the slip power with fixed 1 ms steps
+    # the reference integrator locates the lock-up event (rtol = atol = 1e-10); so does
+    # the batch kernel, inside its 1 ms step, and RK4 is exact on this piecewise-linear
+    # speed: the time to the bracket (1e-13 s) and rounding (observed 2.5e-12 s), the
+    # energy to rounding (observed 4e-14); a switch at the step end would be up to 1 ms
+    # late and the energy ~1e-3 off
     ("reference", 1e-8, 1e-6),
-    ("batch", 1e-3, 1e-3 + 1e-9),
+    ("batch", 1e-9, 1e-9),
 ])
 def test_wear_dyno_engagement_matches_the_analytic_solution(solver, rel_energy, abs_time,
                                                             tmp_path, capsys):

@@ -5,7 +5,8 @@ step (judderlab.drivetrain._kernel._jl_locate) and switches its modes there; the
 reference integrator (adaptive DOP853 at rtol = atol = 1e-10) locates the same events
 with scipy's root finding. Models: the two shipped multi-event examples and
 examples/breakaway_chain.toml (four inertias, three clutches, a 5 Hz drive: closings by
-force steps between step points, sticks and breakaways many times over).
+force steps between step points, sticks, breakaways, reversals and an opening under a
+falling normal force).
 """
 
 from __future__ import annotations
@@ -19,9 +20,10 @@ from judderlab.drivetrain import simulate
 from judderlab.drivetrain.modelfile import load_model
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
-# (file, simulated time [s]): judder_bench's 4.5 s hold the closing, the stick-slip and
-# the opening at 2.11 s; three_clutches' 2 s all three lock-ups
-MODELS = [("three_clutches.toml", 2.0), ("judder_bench.toml", 2.5), ("breakaway_chain.toml", 1.2)]
+# (file, simulated time [s]): judder_bench's first 2.5 s hold the closing and the opening
+# at 2.11 s (a force falling to zero on a step point); three_clutches' 2 s all three
+# lock-ups; breakaway_chain's 2 s every kind of event
+MODELS = [("three_clutches.toml", 2.0), ("judder_bench.toml", 2.5), ("breakaway_chain.toml", 2.0)]
 DT = 1e-3  # [s] the kernel's default step
 # Tolerance of the issue: 1e-5 s = 1 % of dt. What the kernel reaches is the root
 # bracket (1e-10 dt) plus the RK4 error of the event function divided by its slope;
@@ -53,14 +55,13 @@ def test_event_sequence_and_times_match_the_reference(name, t_end):
 
 
 def test_breakaway_chain_has_every_kind_of_event_off_the_step_grid():
-    """The model exercises what the localisation is for: closings, sticks and breakaways,
-    most of them between step points (a switch at the step end would be off by up to dt)."""
-    bat, ref = _runs("breakaway_chain.toml", 1.2)
-    kinds = {e.kind for e in ref.events}
-    assert {"close", "stick", "breakaway"} <= kinds
+    """The model exercises what the localisation is for: every kind of event, most of
+    them between step points (a switch at the step end would be off by up to dt)."""
+    bat, ref = _runs("breakaway_chain.toml", 2.0)
+    assert {e.kind for e in ref.events} == {"close", "stick", "breakaway", "reverse", "open"}
     off_grid = [e for e in ref.events if abs(e.time / DT - round(e.time / DT)) > 0.05]
-    assert len(off_grid) >= 15
-    assert sum(e.kind == "breakaway" for e in off_grid) >= 5
+    assert len(off_grid) >= 8
+    assert {e.kind for e in off_grid} >= {"close", "stick", "breakaway", "reverse"}
 
 
 @pytest.mark.parametrize("name, t_end", MODELS)

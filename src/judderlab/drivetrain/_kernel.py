@@ -319,7 +319,9 @@ def _jl_eval(
     source power [W]. Members with status != 0 are skipped in the constraint solve;
     n_stuck: number of stuck clutches over the members (0 skips the solve);
     energy = False skips the energy rates (dE is left untouched). negf (ncl, B) keeps the
-    lowest friction coefficient a static law gave while sliding (it is clamped at zero).
+    lowest friction coefficient a static law gave while sliding (it is clamped at zero);
+    for the linear law :func:`_jl_run` tracks it at every step's stage 1 instead (keeping
+    this loop lean).
     """
     nrow = F.shape[0]
     ncl = cl_a.shape[0]
@@ -366,9 +368,9 @@ def _jl_eval(
                 cl_dw[c, b] = dv
                 m = modes[c, b]
                 sgn = (1.0 if m == 1 else 0.0) - (1.0 if m == -1 else 0.0)
-                mu = cl_lp[c, 0, b] + cl_lp[c, 1, b] * cl_rm[c, b] * abs(dv)
-                negf[c, b] = min(negf[c, b], sgn * sgn * mu)
-                tau = -sgn * cl_irm[c, b] * max(sig[s, b], 0.0) * max(mu, 0.0)
+                # clamped at zero; negf for the linear law is tracked in _jl_run's event pass
+                mu = max(cl_lp[c, 0, b] + cl_lp[c, 1, b] * cl_rm[c, b] * abs(dv), 0.0)
+                tau = -sgn * cl_irm[c, b] * max(sig[s, b], 0.0) * mu
                 cl_tau[c, b] = tau
                 F[ib, b] += rb * tau
                 F[ia, b] -= ra * tau
@@ -989,18 +991,31 @@ def _jl_run(
                         if modes[c, b] != 2:
                             modes[c, b] = 1 if dw0[c, b] >= 0.0 else -1
         # --- switches: inside the last step (located) and at t -------------------------
+        # one pass over every clutch of every member (branch-free for the linear law): a
+        # member is looked at only if an event function changed sign or a switch is due
         n_flag = 0
         for c in range(ncl):
             s = cl_sig[c]
-            dyn = cl_law[c] == _LAW_LUGRE or cl_law[c] == _LAW_DAHL
+            law = cl_law[c]
+            dyn = law == _LAW_LUGRE or law == _LAW_DAHL
             for b in range(nb):
                 Fn = sig0[s, b]
                 closed = (Fn > 0.0) | ((Fn == 0.0) & (dsig0[s, b] > 0.0))
                 Fl = sigl[s, b]  # left-sided at t (from the last step)
                 m = modes[c, b]
+                if law == _LAW_LINEAR:
+                    mu_s = cl_lp[c, 0, b]
+                    # the lowest mu the law gave while sliding, at the step's stage 1
+                    sl2 = 1.0 if (m == 1) | (m == -1) else 0.0
+                    negf[c, b] = min(negf[c, b], sl2 * (mu_s + cl_lp[c, 1, b] * cl_rm[c, b] * abs(dw0[c, b])))
+                else:
+                    mu_s = _jl_mu(law, cl_lp, c, b, 0.0) if m == 0 else 0.0
+                cap = cl_peak[c, b] * cl_irm[c, b] * max(Fn, 0.0) * max(mu_s, 0.0)
+                # stuck and no longer held (the breakaway function, _jl_excess)
+                slips = (m == 0) & (abs(tau0[c, b]) - cap * (1.0 + _CAPACITY_RTOL) - _TORQUE_ATOL > 0.0)
                 inside = (n > 0) & ((((m == 1) | (m == -1)) & (not dyn) & (m * dw0[c, b] <= 0.0))
                                     | ((m == 2) & (Fl > 1e-9)) | ((m != 2) & (Fl <= 0.0)))
-                need = (m == 0) | ((m == 2) & closed) | ((m != 2) & (not closed)) | inside
+                need = slips | ((m == 2) & closed) | ((m != 2) & (not closed)) | inside
                 if c == 0:
                     flag[b] = 1 if need else 0
                 else:
