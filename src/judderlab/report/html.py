@@ -96,15 +96,19 @@ def table(header, rows, *, row_classes=None, numeric=(), classes=None) -> str:
     return "".join(out)
 
 
-def image(png: bytes, alt: str, *, full_width: bool = True) -> str:
+def image(png: bytes, alt: str, *, full_width: bool | None = None) -> str:
     """An ``<img>`` with the PNG inline as a base64 data URI.
 
-    ``full_width``: shown at the content width (class ``figure``); the report's own
-    figures are drawn at 1.5x their display size so their text stays sharp. A figure
+    ``full_width``: shown at the content width (class ``figure``); None: the report's own
+    figures (:class:`judderlab.report.plots.FigurePNG`, drawn at 1.5x their display size
+    so their text stays sharp) at the content width, a PNG saved by another command at
+    its own pixel size (never stretched beyond it, so it stays sharp too). A figure
     with colour bars (:class:`judderlab.report.plots.FigurePNG`) carries their count
     and labels as ``data-colorbars`` / ``data-colorbar-labels``.
     """
     data = base64.b64encode(png).decode("ascii")
+    if full_width is None:
+        full_width = hasattr(png, "colorbars")
     cls = ' class="figure"' if full_width else ""
     bars = getattr(png, "colorbars", None)
     if bars:  # a figure the report drew: its colour bars' labels, for the reader's tools and the tests
