@@ -127,7 +127,8 @@ def test_simulate_table(tmp_path, capsys, fake_engine):
     assert main(["simulate", str(model), "--out", str(out)]) == 0
     captured = capsys.readouterr().out
     assert "dissipated_energy.clutch" in captured
-    assert "1234.5" in captured
+    # people read 4 significant digits (judderlab.numfmt); the JSON keeps 1234.5
+    assert "1234" in captured and "1234.5" not in captured
     assert "result written to" in captured
     assert fake_engine["simulate"][3] == "reference"
 
