@@ -756,3 +756,14 @@ def test_a_table_signal_above_its_bound_is_refused_with_a_short_message(tmp_path
     assert status == 2
     assert "normal_force.times: expected at most 100,000 entries, got 100,001" in err
     assert len(err) < 2000  # the values are not echoed back
+
+
+def test_the_host_platform_is_in_the_report_only_when_asked(tmp_path, capsys):
+    import platform
+
+    assert main(["-q", "report", "--no-bench", "--out", str(tmp_path / "R")]) == 0
+    assert platform.platform() not in (tmp_path / "R" / "report.html").read_text(encoding="utf-8")
+    assert main(["-q", "report", "--no-bench", "--provenance", "full", "--out", str(tmp_path / "F")]) == 0
+    assert platform.platform() in (tmp_path / "F" / "report.html").read_text(encoding="utf-8")
+    assert main(["-q", "report", "--no-bench", "--provenance", "everything", "--out", str(tmp_path / "X")]) == 2
+    capsys.readouterr()

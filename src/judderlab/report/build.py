@@ -42,6 +42,8 @@ class ReportOptions:
     bench : run the bench on materials not covered by a saved run.
     stability : compute the linear stability margins of the benched laws.
     title : page title.
+    provenance : "short" (default: versions, command, inputs) or "full" (also the host's
+        platform string: operating system and kernel build).
     """
 
     speeds: tuple = (500.0 * 2.0 * 3.141592653589793 / 60.0,)
@@ -51,6 +53,7 @@ class ReportOptions:
     bench: bool = True
     stability: bool = True
     title: str = "Clutch judder report"
+    provenance: str = "short"
 
 
 def _trace_from_engagement(tr):
@@ -153,7 +156,7 @@ def gather(paths, options: ReportOptions | None = None, *, progress=None, comman
 
     o = ReportOptions() if options is None else options
     data = ReportData(created=_dt.datetime.now(_dt.UTC).replace(microsecond=0).isoformat(),
-                      command=command)
+                      command=command, host_details=o.provenance == "full")
     data.parameters = {"judderlab": __version__, "bench speeds [rpm]": "",
                        "machine damping [N*m*s/rad]": "escalated 0.033 -> 0.363" if o.damping is None else o.damping,
                        "damping estimator": o.estimator, "identification bootstrap seed": o.seed,

@@ -40,6 +40,10 @@ def register(app: typer.Typer) -> None:
             "--json", help="Print the report's path, section statuses and judder-prone cases as JSON.")] = False,
         overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing report folder DIR.")]
             = False,
+        provenance: Annotated[str, typer.Option(
+            "--provenance", metavar="short|full",
+            help="short: versions, command and inputs; full: also the host's platform (OS, kernel build).")]
+            = "short",
     ) -> None:
         """Write a self-contained HTML report (DIR/report.html) of bench, identification and vehicle results.
 
@@ -64,6 +68,7 @@ def register(app: typer.Typer) -> None:
         words += (["--seed", str(seed)] if seed else []) + (["--no-bench"] if no_bench else [])
         words += ["--fail-on-judder"] if fail_on_judder else []
         status = run_report_command(inputs or [], out, speed, damping, seed, not no_bench, title, as_json,
-                                    fail_on_judder, command=shlex.join(words), overwrite=overwrite)
+                                    fail_on_judder, command=shlex.join(words), overwrite=overwrite,
+                                    provenance=provenance)
         if status:
             raise typer.Exit(status)

@@ -12,7 +12,7 @@ __all__ = ["run_report_command"]
 
 
 def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json, fail_on_judder,
-                       command="", overwrite=False) -> int:
+                       command="", overwrite=False, provenance="short") -> int:
     """Gather, render, write; returns 0, or 1 with ``fail_on_judder`` and judder-prone results."""
     from judderlab.bench.cli_impl import _speed
     from judderlab.progress import info, progress_callback
@@ -26,6 +26,9 @@ def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json
             raise ModelError(f"{out} is an input; judderlab never overwrites an input", field="--out")
     from judderlab.atomic import check_output_directory, output_directory
 
+    if provenance not in ("short", "full"):
+        raise ModelError(f"expected short or full, got {provenance!r}", field="--provenance")
+
     check_output_directory(out, overwrite=overwrite, inputs=paths)  # before any work
     if not paths:
         from judderlab.friction.materials import shipped_material_paths
@@ -35,7 +38,7 @@ def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json
     if fixed is not None and fixed < 0:
         raise ModelError(f"expected a machine damping >= 0 N*m*s/rad, got {damping!r}", field="--damping")
     options = ReportOptions(speeds=tuple(_speed(s, to_si) for s in speeds) if speeds else ReportOptions().speeds,
-                            damping=fixed, seed=seed, bench=bench, title=title)
+                            damping=fixed, seed=seed, bench=bench, title=title, provenance=provenance)
     info(f"reading {len(paths)} input(s)")
     with progress_callback("report: simulating engagements") as progress:
         data = gather(paths, options, progress=progress, command=command)

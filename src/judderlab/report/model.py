@@ -129,6 +129,8 @@ class ReportData:
     created : str  ISO date-time (UTC) of the report.
     command : str  the command line.
     notes : list of str  remarks gathered while loading (e.g. skipped engagements).
+    host_details : bool  show the host's platform string (kernel build ...) in the provenance
+        section (``report --provenance full``); off by default.
     """
 
     inputs: list = field(default_factory=list)
@@ -149,6 +151,7 @@ class ReportData:
     created: str = ""
     command: str = ""
     notes: list = field(default_factory=list)
+    host_details: bool = False
 
     def judder_prone(self) -> list[str]:
         """Descriptions of the judder-prone or failed results (for ``--fail-on-judder``).

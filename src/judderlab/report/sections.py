@@ -582,8 +582,9 @@ def provenance(data: ReportData) -> Section:
 
     rows = [["judderlab", __version__], ["report written (UTC)", data.created],
             ["command", data.command or "(library call)"],
-            ["Python", f"{platform.python_implementation()} {sys.version.split()[0]}"],
-            ["platform", platform.platform()]]
+            ["Python", f"{platform.python_implementation()} {sys.version.split()[0]}"]]
+    if data.host_details:  # the host (kernel build ...) only when asked: report --provenance full
+        rows.append(["platform", platform.platform()])
     for name in ("numpy", "scipy", "numba", "matplotlib"):
         mod = sys.modules.get(name)
         if mod is not None:
