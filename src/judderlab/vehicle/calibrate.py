@@ -49,10 +49,12 @@ __all__ = ["CalibrationResult", "ParameterBounds", "calibrate_vehicle", "parse_p
 FREQUENCY_UNCERTAINTY = 0.03
 """Relative 1-sigma uncertainty of a measured judder frequency (zero-crossing count over a
 few cycles of a growing oscillation). [-]"""
-FREQUENCY_MIN_P2P_MS2 = 0.5
-"""A measured frequency counts only for launches that judder at least this much: below it
-the band-passed trace is the take-up's ringing and sensor noise, whose zero crossings
-scatter by +-10 % (Table 2: 0.5 m/s^2 is noticed by an expert user). [m/s^2]"""
+FREQUENCY_MIN_P2P_MS2 = 1.0
+"""A measured frequency counts only for launches that judder at least this much (the felt
+threshold, thesis §2.1 after Albers & Herbst; Table 2 note 2 ends there): below it the
+band-passed trace is the take-up's ringing and sensor noise, whose zero-crossing frequency
+jumps by several per cent when a parameter moves the count of crossings - measured on a
+0.8 m/s^2 launch, a 3 % parameter step moved it by 15 sigma, which wrecked the Jacobian. [m/s^2]"""
 JACOBIAN_STEP = 0.03
 """Forward-difference step of the Jacobian, in log parameter (3 %) or in bounds' widths. [-]"""
 MIN_EFFECT = 0.1
