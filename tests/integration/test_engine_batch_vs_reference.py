@@ -1,6 +1,6 @@
 """Batch kernel against the reference integrator over randomly drawn parameter sets.
 
-Style guide habit 7: the fast fixed-step kernel (RK4, modes switched at step boundaries)
+Style guide habit 7: the fast fixed-step kernel (RK4, events located inside the step)
 is checked against the slow readable reference (adaptive DOP853 at rtol 1e-10 with every
 mode switch located) over many parameter sets. Each model is run ONCE through
 ``simulate_batch(network, parameters=...)`` with all members in one lockstep batch, so
@@ -185,17 +185,19 @@ def test_two_clutch_member_matches_reference(i):
     assert _events(bat) == _events(ref)
     assert ("c1", "stick", 0) in _events(ref)  # every member locks c1 at least
     dt = bat.metadata["dt"]
-    # kernel contract: switches at step boundaries, so event times within one step (plus
-    # rounding of t = n dt); closings at a random ramp start happen at the next step start.
-    np.testing.assert_allclose([e.time for e in bat.events], [e.time for e in ref.events],
-                               rtol=0, atol=dt * (1 + 1e-9))
-    # speeds: 1e-3 of the speed range. Lock-ups found at the step end are corrected by a
-    # momentum-conserving projection (second-order error in dt), closings up to one step
-    # late shift speeds by ~ (d tau/dt) dt^2 / J; a wrong mode or a switch one step off
-    # would move them by alpha dt ~ 1-6 rad/s (1e-2 - 1e-1 of the span).
+    # kernel contract: every event located inside the step (closings at a random ramp
+    # start, lock-ups): 1e-5 s = 1 % of dt (observed 2.1e-7 s over the members, the
+    # RK4 error of the motion divided by the relative acceleration).
+    assert dt == pytest.approx(1e-3)
+    np.testing.assert_allclose([e.time for e in bat.events], [e.time for e in ref.events], rtol=0, atol=1e-5)
+    # speeds: 1e-4 of the speed range. The ramps end at random times inside a step,
+    # where RK4 integrates across a kink of F_n(t) with a local speed error of about
+    # dt^2/8 |dF_n/dt| i r_m mu / J (up to ~1e-4 of the span here; observed 4e-6); a
+    # wrong mode or a switch one step off would move them by alpha dt ~ 1-6 rad/s
+    # (1e-2 - 1e-1 of the span), a switch at the step end by ~1e-3.
     span = max(float(np.ptp(ref[n])) for n in ("J1.w", "J2.w"))
     for name in ("J1.w", "J2.w", "c1.w_rel", "c2.w_rel"):
-        np.testing.assert_allclose(bat[name], ref[name], rtol=0, atol=1e-3 * span, err_msg=name)
+        np.testing.assert_allclose(bat[name], ref[name], rtol=0, atol=1e-4 * span, err_msg=name)
 
 
 
@@ -207,10 +209,11 @@ def test_two_clutch_dissipated_energy_matches_reference():
         ref = _two_reference(i)
         for c in ("c1", "c2"):
             worst[(i, c)] = batch[i].dissipated[c] / ref.dissipated[c] - 1.0
-    # a lock-up one step late changes the dissipation only at second order (w_rel ~ 0
-    # there): ~T alpha dt^2 / E ~ 1e-4 for these parameters; 1e-3 is the bound.
-    bad = {k: v for k, v in worst.items() if abs(v) > 1e-3}
-    assert not bad, f"relative dissipation errors above 1e-3: {bad}"
+    # events located inside the step keep RK4's order in the slip energy: the ramp
+    # corners inside steps dominate (observed 7e-8 relative); 1e-6 is the bound (a
+    # lock-up a step late cost ~T alpha dt^2 / E ~ 1e-4)
+    bad = {k: v for k, v in worst.items() if abs(v) > 1e-6}
+    assert not bad, f"relative dissipation errors above 1e-6: {bad}"
 
 
 

@@ -9,15 +9,13 @@ with located events over the component dataclasses vs. fixed-step RK4 over compi
 arrays) - are each other's reference (style guide habit 7).
 
 Compared: the sequence of (component, kind, mode) events must be identical; event
-times agree within 2 kernel steps (the kernel switches modes only at step boundaries and
-interpolates the crossing inside the step, documented as "within one step"; 2 dt allows
-for a switch that follows another in the same step); speeds agree within 1e-3 of the
-speed range. Why 1e-3: between switches both integrate the same smooth ODE (RK4 error
-(lambda dt)^4 ~ 1e-8 here); a lock-up found at the end of the step is fixed by a
-momentum-conserving projection, so it leaves an error of second order in dt; a breakaway
-detected up to a step late leaves ~(d tau/dt) dt^2 / J ~ 1e-3 rad/s. A mode switch a
-single step off would instead move speeds by alpha dt ~ 2 rad/s (alpha ~ 2300 rad/s^2 from
-the simulated accelerations), 20x the tolerance.
+times agree within 1e-5 s (1 % of the kernel's step: the kernel locates each event
+inside its step by re-stepping the member to it; observed 2e-10 s); speeds agree within
+1e-8 of the speed range. Why 1e-8: between switches both integrate the same smooth ODE
+(RK4 error (lambda dt)^4 ~ 1e-8 here) and the switches happen at the same instants
+(observed 7e-11). A mode switch at the step end instead (the kernel before it located
+events) left ~1e-3 of the range, a switch a step off alpha dt ~ 2 rad/s (alpha ~ 2300
+rad/s^2 from the simulated accelerations).
 """
 
 from __future__ import annotations
@@ -108,12 +106,13 @@ def test_reference_and_kernel_agree(name, deadline):
     seq_bat = [(e.component, e.kind, e.mode) for e in bat.events]
     assert seq_bat == seq_ref
     dt = bat.metadata["dt"]
-    np.testing.assert_allclose([e.time for e in bat.events], [e.time for e in ref.events], rtol=0, atol=2 * dt)
+    assert dt == pytest.approx(1e-3)
+    np.testing.assert_allclose([e.time for e in bat.events], [e.time for e in ref.events], rtol=0, atol=1e-5)
 
     assert np.array_equal(ref.t, bat.t)
     span = max(float(np.ptp(ref[s])) for s in SPEEDS)
     for s in SPEEDS:
-        np.testing.assert_allclose(bat[s], ref[s], rtol=0, atol=1e-3 * span, err_msg=s)
+        np.testing.assert_allclose(bat[s], ref[s], rtol=0, atol=1e-8 * span, err_msg=s)
     # a stuck clutch transmits at most its static capacity peak * i * F_n * r_m * mu(0)
     # (1e-9 relative: the constraint torque is computed exactly, not integrated)
     for res in (ref, bat):
