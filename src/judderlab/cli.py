@@ -125,8 +125,16 @@ def simulate(
     max_work: Annotated[float | None, typer.Option(
         "--max-work", metavar="N", show_default=False,
         help="Raise the limit on the estimated work (state-steps) and output samples of the run.")] = None,
+    keep_failed: Annotated[bool, typer.Option(
+        "--keep-failed",
+        help="Write RESULT.csv up to where the run stopped even when it did not reach its end "
+             "(status not ok); by default such a run writes no result file.")] = False,
 ) -> None:
     """Simulate a model file and write its time history to CSV.
+
+    A run that stops before its end time (status diverged, tie-up, too-many-events or
+    failed) prints its summary with the reason, writes no result file unless
+    --keep-failed is given, and exits with status 1.
 
     \b
     Example:
@@ -154,15 +162,22 @@ def simulate(
 
     result.metadata["model_file"] = str(model)
     result.metadata["model_sha256"] = sha256_of(model)
-    out.parent.mkdir(parents=True, exist_ok=True)  # only now: a refused run leaves no folder either
-    result.write_csv(out)
     summary = result.summary()
+    finished = summary.get("status", "ok") == "ok"
+    if finished or keep_failed:
+        out.parent.mkdir(parents=True, exist_ok=True)  # only now: a refused run leaves no folder either
+        result.write_csv(out)
 
     if as_json:
         typer.echo(json.dumps(summary, indent=2, default=_json_default))
     else:
         _print_summary_table(summary, title=f"{model.name} ({solver.value} solver)")
-    _done(f"result written to {out}", as_json)  # with --json on stderr: stdout stays pure JSON
+    if finished or keep_failed:
+        _done(f"result written to {out}", as_json)  # with --json on stderr: stdout stays pure JSON
+    if not finished:  # the run stopped early: status 1, the reason on stderr
+        typer.echo(f"error: the run stopped early ({summary['status']}): {summary.get('message', '')}"
+                   + ("" if keep_failed else f"; no result written to {out} (--keep-failed writes it)"), err=True)
+        raise typer.Exit(code=1)
 
 
 class Estimator(str, enum.Enum):

@@ -63,6 +63,11 @@ FORCE_ATOL = 1e-6
 CROSSING_WTOL = 1e-12
 
 
+class TieUp(SimulationError):
+    """Stuck clutches over-constrain the network (a closed loop of stuck clutches, or two
+    paths of them between prescribed nodes): their torques are indeterminate."""
+
+
 class ReferenceModel:
     """The dynamics of one network, as plain Python over its components."""
 
@@ -207,7 +212,7 @@ class ReferenceModel:
                 lam = np.linalg.solve(A, rhs)
             except np.linalg.LinAlgError:
                 names = ", ".join(self.clutches[ci].name for ci in stuck)
-                raise SimulationError(f"stuck clutches {names} over-constrain the network (tie-up)") from None
+                raise TieUp(f"stuck clutches {names} over-constrain the network (tie-up)") from None
             for row, ci in enumerate(stuck):
                 cl = self.clutches[ci]
                 cl_tau[ci] = lam[row]
@@ -246,7 +251,11 @@ class ReferenceModel:
         q, w, qk = y[:nd], y[nd:2 * nd], y[2 * nd:2 * nd + self.nkin]
         G, w_known, _ = self.constraint_rows(t, q, w, qk, stuck)
         A = (G / self.M) @ G.T
-        mu = np.linalg.solve(A, G @ w + w_known)
+        try:
+            mu = np.linalg.solve(A, G @ w + w_known)
+        except np.linalg.LinAlgError:
+            names = ", ".join(self.clutches[ci].name for ci in stuck)
+            raise TieUp(f"stuck clutches {names} over-constrain the network (tie-up)") from None
         y = y.copy()
         y[nd:2 * nd] = w - (G.T @ mu) / self.M
         return y
@@ -439,7 +448,7 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
     t : ndarray (n_out,) [s]
     raw : ndarray (n_out, n_var) in :class:`~judderlab.drivetrain.layout.RawLayout` order
     events : list of (time [s], clutch name, kind, mode after)
-    status : str ("ok", "diverged", "too-many-events", "failed")
+    status : str ("ok", "diverged", "tie-up", "too-many-events", "failed")
     message : str
     """
     from scipy.integrate import solve_ivp
@@ -453,18 +462,27 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
     edges = [0.0, *bps, t_end]
     events: list = []
     y = model.initial_state()
-    modes, y = model.resolve(0.0, y, [MODE_FREE] * model.ncl, events)
     pieces = []  # (t0, t1, dense solution, modes)
     status, message = "ok", ""
     t = 0.0
+    try:
+        modes, y = model.resolve(0.0, y, [MODE_FREE] * model.ncl, events)
+    except TieUp as exc:
+        status, message, modes = "tie-up", f"{exc} at t = 0 s", [MODE_FREE] * model.ncl
     stalled, t_last_event = 0, -1.0
     max_step = max(output_interval, 1e-6) * 10
     method = "Radau" if model.dyn else "DOP853"
     implicit = {}
     for seg in range(len(edges) - 1):
+        if status != "ok":
+            break
         t_stop = edges[seg + 1]
         if seg > 0:
-            modes, y = model.resolve(t, y, modes, events)
+            try:
+                modes, y = model.resolve(t, y, modes, events)
+            except TieUp as exc:
+                status, message = "tie-up", f"{exc} at t = {t:.6g} s"
+                break
         while t < t_stop and status == "ok":
             funcs, tags = model.event_functions(modes, speed_limit, y)
             if model.dyn:
@@ -473,6 +491,9 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
                 sol = solve_ivp(lambda tt, yy: model.evaluate(tt, yy, modes)[0], (t, t_stop), y,
                                 method=method, rtol=rtol, atol=atol, events=funcs,
                                 dense_output=True, max_step=max_step, **implicit)
+            except TieUp as exc:
+                status, message = "tie-up", f"{exc} after t = {t:.6g} s"
+                break
             except SimulationError as exc:
                 status, message = "failed", str(exc)
                 break
@@ -496,8 +517,12 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
                 breakaway = {tags[i][1] for i in fired if tags[i][0] == "breakaway"}
                 force = {tags[i][1] for i in fired if tags[i][0] == "force"}
                 before = list(modes)
-                modes, y = model.resolve(t, y, modes, events, at_crossing=crossing, at_breakaway=breakaway,
-                                         at_force=force)
+                try:
+                    modes, y = model.resolve(t, y, modes, events, at_crossing=crossing, at_breakaway=breakaway,
+                                             at_force=force)
+                except TieUp as exc:
+                    status, message = "tie-up", f"{exc} at t = {t:.6g} s"
+                    break
                 # a backstop: every located event switches a mode (see resolve), so a run of
                 # events at one instant without a switch means the event functions and the
                 # resolution disagree; stop and name them rather than loop
