@@ -52,7 +52,7 @@ def plot_engagement(trace, axes=None, case=None):
         from judderlab.numfmt import fixed
 
         title += (f"\nC_coupled {fixed(case.C_coupled, 3)} N·m·s/rad, C_free {fixed(case.C_free, 3)} N·m·s/rad, "
-                  f"R = {fixed(case.R, 3, signed=True)} N·m·s/rad ({case.verdict})")
+                  f"R = {fixed(case.R, 3)} N·m·s/rad ({case.verdict})")
     ax_angle.set_title(title, fontsize=9)
     return axes
 
