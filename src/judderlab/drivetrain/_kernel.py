@@ -65,6 +65,9 @@ _STATUS_OK, _STATUS_DIVERGED, _STATUS_TIEUP = 0, 1, 2
 # |tau| <= capacity (1 + _CAPACITY_RTOL) + _TORQUE_ATOL [N*m]; a sliding clutch's crossing
 # is w_rel reaching _CROSSING_WTOL (1 + max |w|) [rad/s] past zero
 _CAPACITY_RTOL, _TORQUE_ATOL, _CROSSING_WTOL = 1e-12, 1e-12, 1e-12
+# a clutch is closed while F_n > _FORCE_ATOL [N], or within it and rising (a force that
+# ends at 0 N a rounding error above zero is open); the force events cross it
+_FORCE_ATOL = 1e-6
 
 
 @njit(cache=True, nogil=True)
@@ -641,7 +644,7 @@ def _jl_gval(k, b, modes, sig, mdw, mtau, mdl, wscale):
     k = 2c: clutch c's mode function: m w_rel + _CROSSING_WTOL wscale while sliding
     (w_rel past zero: stick; the offset keeps a clutch that has just started sliding from
     w_rel = 0 from firing on rounding), minus :func:`_jl_excess` while stuck (breakaway);
-    k = 2c + 1: its normal force F_n while closed (opening), 1e-9 N - F_n while free
+    k = 2c + 1: F_n - _FORCE_ATOL while closed (opening), _FORCE_ATOL - F_n while free
     (closing; the reference integrator's threshold).
     """
     c = k // 2
@@ -649,7 +652,7 @@ def _jl_gval(k, b, modes, sig, mdw, mtau, mdl, wscale):
     law = mdl[22][c]
     Fn = sig[mdl[21][c], b]
     if k % 2 == 1:
-        return 1e-9 - Fn if m == 2 else Fn
+        return _FORCE_ATOL - Fn if m == 2 else Fn - _FORCE_ATOL
     if law == _LAW_LUGRE or law == _LAW_DAHL:
         return 1.0
     if m == 1 or m == -1:
@@ -693,7 +696,7 @@ def _jl_resolve(mdl, scr, wk, b, t, Q, W, E, Z, sig, dsig, modes, crossing, brea
         cand[c] = 0
         cand[ncl + c] = modes[c, b]  # the mode on entry
         Fn = sig[cl_sig[c], b]
-        closed = Fn > 0.0 or (Fn == 0.0 and dsig[cl_sig[c], b] > 0.0)
+        closed = Fn > _FORCE_ATOL or (abs(Fn) <= _FORCE_ATOL and dsig[cl_sig[c], b] > 0.0)
         m = modes[c, b]
         dv = mdw[c, b]
         law = cl_law[c]
@@ -1000,7 +1003,7 @@ def _jl_run(
             dyn = law == _LAW_LUGRE or law == _LAW_DAHL
             for b in range(nb):
                 Fn = sig0[s, b]
-                closed = (Fn > 0.0) | ((Fn == 0.0) & (dsig0[s, b] > 0.0))
+                closed = (Fn > _FORCE_ATOL) | ((abs(Fn) <= _FORCE_ATOL) & (dsig0[s, b] > 0.0))
                 Fl = sigl[s, b]  # left-sided at t (from the last step)
                 m = modes[c, b]
                 if law == _LAW_LINEAR:
@@ -1014,7 +1017,7 @@ def _jl_run(
                 # stuck and no longer held (the breakaway function, _jl_excess)
                 slips = (m == 0) & (abs(tau0[c, b]) - cap * (1.0 + _CAPACITY_RTOL) - _TORQUE_ATOL > 0.0)
                 inside = (n > 0) & ((((m == 1) | (m == -1)) & (not dyn) & (m * dw0[c, b] <= 0.0))
-                                    | ((m == 2) & (Fl > 1e-9)) | ((m != 2) & (Fl <= 0.0)))
+                                    | ((m == 2) & (Fl > _FORCE_ATOL)) | ((m != 2) & (Fl <= _FORCE_ATOL)))
                 need = slips | ((m == 2) & closed) | ((m != 2) & (not closed)) | inside
                 if c == 0:
                     flag[b] = 1 if need else 0
@@ -1030,11 +1033,11 @@ def _jl_run(
                 for c in range(ncl):
                     law = cl_law[c]
                     Fn = sig0[cl_sig[c], b]
-                    closed = Fn > 0.0 or (Fn == 0.0 and dsig0[cl_sig[c], b] > 0.0)
+                    closed = Fn > _FORCE_ATOL or (abs(Fn) <= _FORCE_ATOL and dsig0[cl_sig[c], b] > 0.0)
                     m = modes[c, b]
                     if sweep == 0:
                         Fl = sigl[cl_sig[c], b]
-                        if (m == 2 and Fl > 1e-9) or (m != 2 and Fl <= 0.0):
+                        if (m == 2 and Fl > _FORCE_ATOL) or (m != 2 and Fl <= _FORCE_ATOL):
                             hit = True
                         elif (m == 1 or m == -1) and law != _LAW_LUGRE and law != _LAW_DAHL:
                             hit = hit or m * dw0[c, b] <= 0.0
