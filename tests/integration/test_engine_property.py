@@ -12,7 +12,7 @@ for ``T_END`` on both solvers and must satisfy:
 1. the reference solver runs to the end (status ok: no stall, issue 14 item 1);
 2. the batch kernel runs to the end too;
 3. the same sequence of (kind, mode) switches per clutch;
-4. event times within ``EVENT_TIME_TOL`` of each other;
+4. event times within ``EVENT_TIME_TOL`` (1e-5 s) of each other;
 5. node speeds within ``speed_tolerance`` (below) at every output time;
 6. the energy balance W_sources = dKE + dPE + E_damper + sum E_clutch closed on
    both, within ``ENERGY_RTOL`` of the run's energy scale;
@@ -73,12 +73,13 @@ from judderlab.friction import LinearFriction, PolynomialFriction, StribeckFrict
 T_END = 1.0  # [s] long enough for several closings, stick-slip cycles and openings
 OUTPUT = 1e-3  # [s] output interval; the kernel's default step is then min(1 ms, stable step)
 
-#: Event-time tolerance, in kernel steps. Today the batch kernel switches modes at step
-#: ends (a stick is reported at the interpolated crossing, a breakaway or opening at the
-#: step start after it), so an event may be reported up to one step late, and a switch
-#: that follows another in the same step up to two. Helper B's in-step event localisation
-#: (issue 14 item 2) will tighten this to ~1e-5 s; set it then.
-EVENT_TIME_TOL_STEPS = 2.0
+#: Event-time tolerance [s]. The batch kernel locates every event inside its step
+#: (Illinois on the event function of the member re-stepped by RK4, issue 14 item 2), so
+#: its event times differ from the reference's by the RK4 state error over the event
+#: function's slope: ~1e-8 s on the examples (docs/engine.md); 1e-5 s, the issue's
+#: requirement, leaves room for the shallow crossings random networks produce. (Before
+#: the in-step localisation the kernel switched at step ends and this was 2 dt.)
+EVENT_TIME_TOL = 1e-5
 #: Conditioning margin, in kernel steps: a decision closer than this many steps (of the
 #: run's largest relative acceleration, or rate of change of the excess torque) to its
 #: threshold may go either way on the kernel, whose decisions are up to one step late;
@@ -404,32 +405,12 @@ def check_reference_invariants(net, ref):
 
 
 def kernel_events(bat, name):
-    """The batch kernel's events of one clutch, with its known logging deviations undone.
-
-    Each deviation below is a bug of the kernel (``_kernel.py``, not this suite's to fix),
-    reproduced by a strict xfail test in tests/unit/drivetrain/test_engine_transitions.py
-    (K1: ``test_closing_at_t0_at_equal_speeds_that_cannot_hold_is_one_close``, K2:
-    ``test_closing_at_equal_speeds_with_zero_capacity_slips_then_sticks``); undoing it
-    here keeps the rest of the cross-check running. When the kernel is fixed those tests
-    XPASS (and fail, being strict): remove the matching branch here then.
-
-    * K1 - a clutch closing stuck at t = 0 that cannot hold is logged ``reverse`` (it
-      replaces the ``close``); the reference logs one ``close`` with the sliding mode;
-    * K2 - the same at t > 0 is logged ``close`` (mode 0) plus a ``breakaway`` within the
-      step (interpolated to before the closing); the reference logs one ``close``.
-    """
-    from judderlab.drivetrain.result import Event
-
-    dt = bat.metadata["dt"]
-    out = []
-    for e in bat.events_of(name):
-        if e.kind == "reverse" and e.time == 0.0 and not out:  # K1
-            e = Event(0.0, name, "close", e.mode)
-        if (e.kind == "breakaway" and out and out[-1].kind == "close" and out[-1].mode == 0
-                and abs(e.time - out[-1].time) <= dt):  # K2
-            e = Event(out.pop().time, name, "close", e.mode)
-        out.append(e)
-    return out
+    """The batch kernel's events of one clutch (one place to undo a known kernel deviation;
+    none today: the two found by this suite - a closing at zero slip that cannot hold
+    logged as ``reverse`` at t = 0 and as ``close`` 0 + ``breakaway`` later - were fixed in
+    the kernel with its in-step event localisation and are covered by
+    tests/unit/drivetrain/test_engine_transitions.py)."""
+    return bat.events_of(name)
 
 
 def cross_check(spec):
@@ -471,7 +452,7 @@ def cross_check(spec):
                  if min(a.time, b.time) < t_div]
         if pairs:
             r, b = np.asarray(pairs).T
-            np.testing.assert_allclose(b, r, rtol=0, atol=EVENT_TIME_TOL_STEPS * dt, err_msg=f"{cl.name} event times")
+            np.testing.assert_allclose(b, r, rtol=0, atol=EVENT_TIME_TOL, err_msg=f"{cl.name} event times")
     # 5. speeds, up to a step before the solvers part
     keep = ref.t < t_div - dt
     names = _speed_names(ref)

@@ -32,6 +32,7 @@ import numpy as np
 import pytest
 
 from judderlab.drivetrain import Brake, Clutch, Inertia, Network, Ramp, Sine, Step, TorqueSource, simulate
+from judderlab.drivetrain.reference import FORCE_ATOL
 from judderlab.friction import LinearFriction
 
 SOLVERS = ["reference", "batch"]
@@ -41,6 +42,12 @@ RM, I, MU = 0.1, 2, 0.4  # mean radius [m], surfaces [-], Coulomb mu [-]
 def _time_tol(res):
     """Event-time tolerance [s]: located root (reference) or one kernel step (batch)."""
     return 1e-9 if res.metadata["solver"] == "reference" else res.metadata["dt"] * (1 + 1e-9)
+
+
+def _cosine_zero(F0, f):
+    """Where F_n = F0 cos(2 pi f t) falls to FORCE_ATOL [s]: both solvers open a clutch there,
+    1 / (4 f) less FORCE_ATOL over the slope F0 2 pi f (4e-8 s for 20 N at 0.2 Hz)."""
+    return 1.0 / (4.0 * f) - FORCE_ATOL / (F0 * 2 * math.pi * f)
 
 
 def _kinds(res):
@@ -127,7 +134,7 @@ def test_stuck_clutch_opens_when_the_force_reaches_zero_with_nothing_to_hold(sol
                           surfaces=1)))
     res = _run(net, 2.0, solver, deadline)
     assert _kinds(res) == [("c", "close", 0), ("c", "open", 2)]
-    assert res.events[1].time == pytest.approx(1.25, abs=_time_tol(res))
+    assert res.events[1].time == pytest.approx(_cosine_zero(20.0, 0.2), abs=_time_tol(res))
     np.testing.assert_allclose(res["A.w"], w0, rtol=1e-12)
     np.testing.assert_allclose(res["B.w"], w0, rtol=1e-12)
     np.testing.assert_array_equal(res["c.mode"][res.t > 1.25 + 2e-3], 2.0)
@@ -166,7 +173,7 @@ def test_stuck_clutch_breaks_away_then_opens_as_its_cosine_force_falls(solver, d
     res = _run(net, 2.0, solver, deadline)
     assert _kinds(res) == [("c", "close", 0), ("c", "breakaway", -1), ("c", "open", 2)]
     assert res.events[1].time == pytest.approx(t_b, abs=_time_tol(res))  # 1.17 s
-    assert res.events[2].time == pytest.approx(t_o, abs=_time_tol(res))  # 1.25 s
+    assert res.events[2].time == pytest.approx(_cosine_zero(F0, f), abs=_time_tol(res))  # 1.25 s
     wA, wB = speeds(res.t)
     # reference: 1e-8 of the speed scale; batch: the breakaway applied up to a step late
     # shifts the speeds by at most the excess relative acceleration then, which is
@@ -305,7 +312,7 @@ def test_the_issue_model_runs_to_the_end_with_the_clutch_free_after_it_opens(tmp
     model = load_model(path)
     res = _run(model.network, model.t_end, solver, deadline, model.output_interval)
     assert res.events[-1].kind == "open"
-    assert res.events[-1].time == pytest.approx(1.25, abs=_time_tol(res))
+    assert res.events[-1].time == pytest.approx(_cosine_zero(20.0, 0.2), abs=_time_tol(res))
     free = res.t > 1.25 + 2e-3
     np.testing.assert_array_equal(res["c.mode"][free], 2.0)
     # free: B coasts, A follows the drive, w_A(t) = w_A(t1) + (cos(w t1) - cos(w t)) 10 / (2 pi 5)
@@ -328,7 +335,9 @@ def test_the_issue_model_with_three_clutches_runs_on_the_reference_solver(tmp_pa
     model = load_model(path)
     ref = _run(model.network, model.t_end, "reference", deadline, model.output_interval)
     bat = _run(model.network, model.t_end, "batch", deadline, model.output_interval)
-    for name, t_open in (("c", 1.25), ("c2", 1.7)):
+    # opened where F_n falls to FORCE_ATOL: the cosine's zero less 4e-8 s, the table's end
+    # (150 N/s) less 7e-9 s
+    for name, t_open in (("c", _cosine_zero(20.0, 0.2)), ("c2", 1.7 - FORCE_ATOL / 150.0)):
         opened = ref.events_of(name, "open")
         assert len(opened) == 1 and opened[0].time == pytest.approx(t_open, abs=1e-9)
         np.testing.assert_array_equal(ref[f"{name}.mode"][ref.t > t_open + 2e-3], 2.0)
@@ -340,13 +349,7 @@ def test_the_issue_model_with_three_clutches_runs_on_the_reference_solver(tmp_pa
                                rtol=0, atol=2 * bat.metadata["dt"])
 
 
-@pytest.mark.parametrize("solver", [
-    "reference",
-    pytest.param("batch", marks=pytest.mark.xfail(
-        reason="batch kernel (_kernel.py, issue 14 item 2): at step 0 a clutch that closes stuck and cannot "
-               "hold is logged 'reverse' (stuck_at == n - 1 == -1 matches the 'closed stuck' marker) and the "
-               "close is dropped; the reference logs one close with the sliding mode", strict=True)),
-])
+@pytest.mark.parametrize("solver", SOLVERS)
 def test_closing_at_t0_at_equal_speeds_that_cannot_hold_is_one_close(solver, deadline):
     """Both at rest, T on A beyond what the clutch holds (T J_B / (J_A + J_B) = 25 N m > 16 N m):
     one 'close' at t = 0 to backward slip (w_rel = w_B - w_A < 0), then
