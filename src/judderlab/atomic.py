@@ -36,6 +36,7 @@ from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 
 from judderlab.errors import OutputError
+from judderlab.inputfile import _kind  # what a non-regular file is, in words (one table for readers and writers)
 
 __all__ = ["check_output_target", "output_directory", "write_atomic", "write_text_atomic", "os_error_text"]
 
@@ -69,20 +70,6 @@ def os_error_text(exc: OSError) -> str:
     if code == errno.ELOOP:
         return "a symbolic link loop"
     return (exc.strerror or str(exc)).lower() if (exc.strerror or str(exc)) else type(exc).__name__
-
-
-def _kind(mode: int) -> str:
-    if stat.S_ISDIR(mode):
-        return "a directory"
-    if stat.S_ISCHR(mode):
-        return "a character device"
-    if stat.S_ISBLK(mode):
-        return "a block device"
-    if stat.S_ISFIFO(mode):
-        return "a FIFO (named pipe)"
-    if stat.S_ISSOCK(mode):
-        return "a socket"
-    return "not a regular file"
 
 
 def check_output_target(path, *, overwrite: bool = True, field: str | None = "--out") -> Path:
