@@ -28,15 +28,12 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from judderlab.errors import ModelError
 
 __all__ = ["DIVERGED_P2P_MS2", "LawChoice", "Prediction", "choose_laws", "materials_by_name", "predict_launches"]
 
-CAMPAIGN_T_END_S = 5.0
-"""Launches of a vehicle test run at least this long: a slipping after-cooling launch locks
-up only after about 3.3 s (the same rule as ``judderlab vehicle-synth``). [s]"""
 DIVERGED_P2P_MS2 = 10.0
 """Amplitude a launch that did not finish stands for: more than Table 2's worst band
 (note 4.5, 3.6-4.5 m/s^2) and about what the tyres' adhesion limit bounds a launch to
@@ -152,20 +149,19 @@ def predict_launches(vehicles, laws, scenario=None, *, progress=None) -> list[li
     laws : sequence of FrictionLaw
         one per launch.
     scenario : LaunchScenario, optional
-        default ``LaunchScenario()``; run for at least :data:`CAMPAIGN_T_END_S`, as
-        ``judderlab vehicle-synth`` runs the launches of a vehicle test.
+        default ``LaunchScenario()``; run for at least 5 s, as ``judderlab vehicle-synth``
+        runs the launches of a vehicle test (a slipping after-cooling launch locks up only
+        after about 3.3 s).
     progress : callable(done, total), optional
 
     Returns
     -------
     list (per vehicle) of list (per law) of Prediction
     """
+    from judderlab.launches.vehicle_synth import _campaign_scenario
     from judderlab.vehicle.launch import LaunchCase, simulate_launches
-    from judderlab.vehicle.scenario import LaunchScenario
 
-    scenario = LaunchScenario() if scenario is None else scenario
-    if scenario.t_end < CAMPAIGN_T_END_S:  # as judderlab vehicle-synth runs a vehicle test's launches
-        scenario = replace(scenario, t_end=CAMPAIGN_T_END_S)
+    scenario = _campaign_scenario(scenario)  # the rule vehicle-synth runs a vehicle test's launches by
     vehicles, laws = list(vehicles), list(laws)
     if not vehicles or not laws:
         return [[] for _ in vehicles]
