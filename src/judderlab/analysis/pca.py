@@ -78,12 +78,12 @@ def read_r_values_csv(path, *, source: str | None = None) -> list[RValue]:
 
 
 def virtual_bench_r_values(materials=None, *, conditions=None, source: str = "simulation") -> list[RValue]:
-    """R values of the virtual bench (:func:`judderlab.bench.programme.run_bench`) at 500 rpm.
+    """R values of the virtual bench (:func:`judderlab.bench.run.run_bench`) at 500 rpm.
 
     materials : list of Material, default the shipped thesis materials F6, F8, F9.
     Cases whose R could not be measured (NaN) are left out.
     """
-    from judderlab.bench.programme import cases_from_materials, run_bench
+    from judderlab.bench.run import cases_from_materials, run_bench
     from judderlab.friction.materials import shipped_materials
 
     mats = shipped_materials() if materials is None else list(materials)

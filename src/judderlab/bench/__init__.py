@@ -37,7 +37,7 @@ from judderlab.bench.preset import (  # noqa: F401
     natural_frequency,
     operating_sliding_speed,
 )
-from judderlab.bench.programme import (  # noqa: F401
+from judderlab.bench.run import (  # noqa: F401
     DEFAULT_SPEEDS_RPM,
     PROGRAMME_SPEEDS_RPM,
     BenchCase,

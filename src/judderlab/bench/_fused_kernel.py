@@ -1,6 +1,6 @@
 """Fused, allocation-free RK4 kernel of the judder bench engagement (numba; arrays only).
 
-Private; :func:`judderlab.bench.programme.run_bench` calls it through
+Private; :func:`judderlab.bench.run.run_bench` calls it through
 :mod:`judderlab.bench.fast`. It integrates the one topology of the bench
 (:func:`judderlab.bench.preset.bench_network`)::
 

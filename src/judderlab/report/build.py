@@ -433,7 +433,7 @@ def _stability(data):
 
 
 def _run_bench(materials, o: ReportOptions, data, progress):
-    from judderlab.bench.programme import cases_from_materials, run_bench
+    from judderlab.bench.run import cases_from_materials, run_bench
 
     cases = cases_from_materials(materials, speeds=list(o.speeds))
     if not cases:

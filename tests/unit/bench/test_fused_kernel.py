@@ -11,7 +11,7 @@ References, independent of the fused kernel:
   switches at the step end, which the measurement never sees: see its module doc);
 * the event-located reference solver (``judderlab.drivetrain.simulate``, DOP853,
   rtol = atol = 1e-10) for R and the divergence decision;
-* ``run_bench`` on the generic path (``programme._FUSED = False``): every reported field.
+* ``run_bench`` on the generic path (``bench.run._FUSED = False``): every reported field.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ import pytest
 
 from judderlab.bench import (RPM, BenchCase, BenchParameters, EngagementProtocol, bench_network,
                              clutch_damping_factor, damping_sinusoid_fit, run_bench)
-from judderlab.bench import programme
+from judderlab.bench import run as bench_run
 from judderlab.bench.fast import covers, simulate_engagements
 from judderlab.drivetrain import simulate, simulate_batch
 from judderlab.friction import LinearFriction, PolynomialFriction, StribeckFriction, TableFriction
@@ -110,7 +110,7 @@ def test_run_bench_fused_equals_generic(monkeypatch):
     cases = [BenchCase("r", f"{k}", law, float(w) * RPM)
              for k, (law, w) in enumerate(zip(laws, rng.choice([200.0, 500.0, 800.0], len(laws))))]
     fast = run_bench(cases, traces=False)
-    monkeypatch.setattr(programme, "_FUSED", False)
+    monkeypatch.setattr(bench_run, "_FUSED", False)
     slow = run_bench(cases, traces=False)
     for a, b in zip(fast.cases, slow.cases):
         ra, rb = a.to_record(), b.to_record()
@@ -208,8 +208,8 @@ def test_large_programmes_run_in_blocks_with_the_same_results(monkeypatch):
     cases = [BenchCase("b", f"{g:+.4f}", LinearFriction(0.45, float(g))) for g in np.linspace(-0.01, 0.01, 9)]
     whole = run_bench(cases, traces=False)
     calls = []
-    monkeypatch.setattr(programme, "_BLOCK_MIN", 10)
-    monkeypatch.setattr(programme, "_BLOCK_BYTES", 1.0)
+    monkeypatch.setattr(bench_run, "_BLOCK_MIN", 10)
+    monkeypatch.setattr(bench_run, "_BLOCK_BYTES", 1.0)
     blocked = run_bench(cases, traces=False, progress=lambda done, total: calls.append((done, total)))
     assert blocked.metadata["batches"] == whole.metadata["batches"] == [99]
     assert blocked.metadata["kernel_batches"] == 10 and whole.metadata["kernel_batches"] == 1  # 99 = 9 x 10 + 9
@@ -228,7 +228,7 @@ def test_fused_path_takes_the_bench_parameters_and_protocol(monkeypatch):
     cases.append(BenchCase("p", "table", TableFriction((0.0, 3.0, 8.0), (0.45, 0.44, 0.43)), 600 * RPM))
     kw = dict(parameters=params, protocol=protocol, traces=False, dt=1e-3, output_interval=2e-3)
     fast = run_bench(cases, **kw)
-    monkeypatch.setattr(programme, "_FUSED", False)
+    monkeypatch.setattr(bench_run, "_FUSED", False)
     slow = run_bench(cases, **kw)
     for a, b in zip(fast.cases, slow.cases):
         assert a.level == b.level and a.diverged == b.diverged and a.stuck == b.stuck
