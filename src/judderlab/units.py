@@ -58,7 +58,10 @@ if TYPE_CHECKING:
     import numpy as np
     import pint
 
-__all__ = ["Dimension", "DIMENSIONS", "to_si", "to_si_array"]
+__all__ = ["Dimension", "DIMENSIONS", "RPM", "RAD_S_TO_RPM", "to_si", "to_si_array"]
+
+RPM = 2.0 * math.pi / 60.0  # [rad/s] per rpm: 500 * RPM is 500 rpm in rad/s
+RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)  # [rpm] per rad/s: omega * RAD_S_TO_RPM is omega in rpm
 
 Dimension = Literal[
     "dimensionless", "length", "time", "mass", "angle", "angular_velocity",

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from judderlab.errors import ModelError
+from judderlab.units import RAD_S_TO_RPM
 
 __all__ = ["PulsationSweep", "bench_pulsation_sweep", "forced_response", "harmonic_amplitude"]
 
@@ -99,7 +100,7 @@ class PulsationSweep:
 
         if ax is None:
             _, ax = plt.subplots(figsize=(7, 4.5))
-        rpm = self.slip_speed * 30 / math.pi
+        rpm = self.slip_speed * RAD_S_TO_RPM
         for i, c in enumerate(self.damping):
             line, = ax.plot(rpm, self.amplitude_linear[i], label=f"C = {c:g} N m s/rad, linear")
             ax.plot(rpm, self.amplitude_sim[i], "o", color=line.get_color(), ms=4)

@@ -24,10 +24,10 @@ ramped in ``t_ramp`` then held - so that F_n is one scalar parameter of the batc
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from judderlab.errors import ModelError
+from judderlab.units import RPM
 
 __all__ = ["PRESETS", "MapPreset", "default_law", "map_preset", "preset_network"]
 
@@ -83,7 +83,7 @@ def _held_force(force):
 
 def maucher_network(friction, *, disc_inertia=0.0054, damper_stiffness=600.0, damper_damping=0.15, inertia=0.05,
                     stiffness=300.0, damping=0.08, normal_force=1500.0, mean_radius=0.0845,
-                    surfaces=2, motor_speed=1000.0 * math.pi / 30.0):
+                    surfaces=2, motor_speed=1000.0 * RPM):
     """Maucher's two-mass driveline (module docstring); SI units as in the keywords.
 
     Components: ``motor``, ``clutch`` (motor -> disc), ``disc``, ``damper`` (disc ->

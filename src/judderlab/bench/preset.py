@@ -33,7 +33,7 @@ __all__ = [
     "RPM",
 ]
 
-RPM = 2.0 * math.pi / 60.0  # [rad/s] per rpm
+from judderlab.units import RPM  # noqa: E402  [rad/s] per rpm, kept importable from here
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from judderlab.errors import ModelError
 
 __all__ = ["RPM", "DynoParameters", "dyno_network"]
 
-RPM = 2.0 * math.pi / 60.0  # [rad/s] per rpm
+from judderlab.units import RPM  # noqa: E402  [rad/s] per rpm, kept importable from here
 
 
 @dataclass(frozen=True)

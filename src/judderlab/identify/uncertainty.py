@@ -33,11 +33,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from judderlab.errors import IdentificationError
+from judderlab.units import RPM
 
 __all__ = ["CJME_GRADIENT_LIMIT", "BENCH_OPERATING_SPEED", "ConditionUncertainty", "bootstrap_condition"]
 
 CJME_GRADIENT_LIMIT = -0.005  # [s/m] CJME 2023 criterion: judder-prone when dmu/dv < this
-BENCH_OPERATING_SPEED = 0.0845 * 500.0 * 2.0 * math.pi / 60.0  # [m/s] r_m,bench * 500 rpm = 4.42
+BENCH_OPERATING_SPEED = 0.0845 * 500.0 * RPM  # [m/s] r_m,bench * 500 rpm = 4.42
 
 
 @dataclass(frozen=True)

@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from judderlab.units import RAD_S_TO_RPM
+
 __all__ = ["VERDICT_COLOURS", "plot_amplitude_temperature", "plot_launch_trace"]
 
 VERDICT_COLOURS = {"acceptable": "tab:green", "borderline": "tab:orange", "not acceptable": "tab:red"}
-RPM = 60.0 / (2.0 * np.pi)
 
 
 def _pyplot():
@@ -115,8 +116,8 @@ def plot_launch_trace(rated, number: int, ax=None):
     ax_a.legend(loc="upper right", fontsize=8)
     ax_a.grid(True, alpha=0.3)
     r = rated.detection.gear_ratio
-    ax_w.plot(tv, record.engine_speed[view] * RPM, label="engine")
-    ax_w.plot(tv, r * record.gearbox_speed[view] * RPM, label=f"gearbox x {short(r, 3)} (engine side)")
+    ax_w.plot(tv, record.engine_speed[view] * RAD_S_TO_RPM, label="engine")
+    ax_w.plot(tv, r * record.gearbox_speed[view] * RAD_S_TO_RPM, label=f"gearbox x {short(r, 3)} (engine side)")
     ax_w.axvspan(x.t_start_s, t1, color="tab:orange", alpha=0.12, lw=0)
     ax_w.set_xlabel("time [s]")
     ax_w.set_ylabel("speed [rpm]")

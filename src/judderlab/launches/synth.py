@@ -52,7 +52,7 @@ __all__ = [
     "synthetic_launch_record",
 ]
 
-RPM = 2.0 * math.pi / 60.0
+from judderlab.units import RPM  # noqa: E402  [rad/s] per rpm
 
 
 @dataclass(frozen=True)

@@ -50,6 +50,7 @@ from pathlib import Path
 
 from judderlab.errors import ModelError
 from judderlab.tomlfile import read_toml
+from judderlab.units import RAD_S_TO_RPM
 
 __all__ = [
     "BenchSettings",
@@ -99,7 +100,7 @@ class Stage:
     @property
     def speed_rpm(self) -> float:
         """Motor speed [rpm] (rounded to 1e-9 rpm: '500 rpm' reads back as 500)."""
-        return round(self.speed * 60.0 / (2.0 * math.pi), 9)
+        return round(self.speed * RAD_S_TO_RPM, 9)
 
 
 @dataclass(frozen=True)
@@ -246,7 +247,7 @@ def _stage(spec, k, file):
     cool_for = _number(spec.get("cool_for", 0.0), "time", f"{where}.cool_for", file)
     if cool_for < 0:
         raise ModelError("expected a duration >= 0 s", file=file, field=f"{where}.cool_for")
-    name = spec.get("name") or f"{temperature:g}C-{speed * 60 / (2 * math.pi):g}rpm"
+    name = spec.get("name") or f"{temperature:g}C-{speed * RAD_S_TO_RPM:g}rpm"
     if not isinstance(name, str):
         raise ModelError(f"expected a string, got {name!r}", file=file, field=f"{where}.name")
     return Stage(name=name, speed=float(speed), temperature=float(temperature),

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from judderlab.provenance import plain as _plain
+from judderlab.units import RAD_S_TO_RPM
 
 __all__ = ["STAGE_KEYS", "ProgrammeResult", "StageSummary", "stage_statistics", "wilson_interval"]
 
@@ -154,7 +155,7 @@ class ProgrammeResult:
     @classmethod
     def build(cls, *, material, programme, schedule, labels, label_table, clamped, mu0, gradient, laws, v_op,
               bench, metadata):
-        rpm = np.round(schedule.speed * 60.0 / (2.0 * math.pi), 9)
+        rpm = np.round(schedule.speed * RAD_S_TO_RPM, 9)
         if laws is None:
             mu_op = mu0 + gradient * v_op
             slope = gradient

@@ -11,10 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from judderlab.units import RAD_S_TO_RPM
+
 __all__ = ["plot_judder_grid", "plot_launch"]
-
-_RPM = 60.0 / (2.0 * np.pi)
-
 
 ACCEPTABLE_P2P_MS2 = 1.4  # [m/s^2] thesis Table 2: note 2.5, the last acceptable band
 
@@ -42,11 +41,11 @@ def plot_launch(result, axes=None, acceptable_p2p: float = ACCEPTABLE_P2P_MS2):
         _fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
     ax_w, ax_a = axes
     t = result.t
-    ax_w.plot(t, result["engine_speed"] * _RPM, label="engine")
-    ax_w.plot(t, result["gearbox_speed"] * _RPM, label="gearbox input")
+    ax_w.plot(t, result["engine_speed"] * RAD_S_TO_RPM, label="engine")
+    ax_w.plot(t, result["gearbox_speed"] * RAD_S_TO_RPM, label="gearbox input")
     ratio = result.metadata.get("overall_ratio")
     if ratio:
-        ax_w.plot(t, result["wheel_speed"] * ratio * _RPM, "--", lw=0.8, label=f"wheels x {ratio:.2f}")
+        ax_w.plot(t, result["wheel_speed"] * ratio * RAD_S_TO_RPM, "--", lw=0.8, label=f"wheels x {ratio:.2f}")
     if result.lockup_time_s is not None:
         for ax in axes:
             ax.axvline(result.lockup_time_s, color="0.5", lw=0.8, ls=":")

@@ -40,7 +40,7 @@ __all__ = [
     "parse_scenario",
 ]
 
-RPM = 2.0 * math.pi / 60.0
+from judderlab.units import RPM  # noqa: E402  [rad/s] per rpm, kept importable from here
 """1 rpm in rad/s."""
 
 
