@@ -51,7 +51,7 @@ __all__ = [
     "value_text",
 ]
 
-MAX_SIGNIFICANT = 4  # significant digits a person is shown (issue 18's criterion)
+MAX_SIGNIFICANT = 4  # significant digits a person is shown in a report or summary
 
 NOT_MEASURABLE = "n/m"
 

@@ -1,4 +1,4 @@
-"""Stability analysis and design maps on the drivetrain engine (issue 7).
+"""Stability analysis and design maps on the drivetrain engine.
 
 * :func:`linearize`, :func:`linear_modes` - the network linearised about a slipping,
   stuck or open clutch state: M, C, K, eigenvalues, modes (``analysis.linear``);

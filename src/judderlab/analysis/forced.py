@@ -1,6 +1,6 @@
 """Forced judder: a pulsating normal force at the slip frequency (Maucher's Fig. 41).
 
-The second cause of judder (digest §1, §4): a normal force that fluctuates once per
+The second cause of judder (thesis ch. 4, §4.4 and Fig. 41): a normal force that fluctuates once per
 revolution of slip (non-parallel disc, crankshaft axial vibration, misalignment),
 
     F_n(t) = F_0 (1 + p sin(Omega t)),  Omega = w_slip                              (1)

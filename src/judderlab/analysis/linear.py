@@ -8,7 +8,7 @@ clutch acts as a viscous damper of coefficient
 
     c_clutch = i F_n(t) r_m^2 mu'(v_op)  [N m s/rad]                          (1)
 
-between its two nodes (digest §4 [note] and §5 [note]: a falling mu, mu' < 0, *removes*
+between its two nodes (docs/thesis.md, Maucher's driveline and the judder bench: a falling mu, mu' < 0, *removes*
 damping). The constant part of the friction torque only shifts the equilibrium and
 does not enter the linear model.
 
@@ -30,7 +30,7 @@ Default operating sliding speed (``sliding_speed`` None or a clutch missing from
 v_op = r_m |w_b - w_a| with the node speeds of the operating point: prescribed nodes at
 their speed source's value at ``time``, free nodes at their initial speed ``w0`` (gear
 factors applied). On the bench (disc starting at rest, motor at 500 rpm) this is
-r_m * omega_motor = 4.42 m/s, the bench's operating point (digest §5).
+r_m * omega_motor = 4.42 m/s, the bench's operating point (thesis §5.4).
 
 Degrees of freedom: nodes joined by gears and by stuck clutches are merged into rigid
 clusters (``phi_node = factor * q_cluster``); a cluster holding ground, a fixed node or
@@ -45,7 +45,7 @@ over every spring-damper, damper and slipping clutch with its connection vector 
 
 References
 ----------
-[1] I. R. S. Gregori, MSc thesis, FEI, 2010 (digest: ../shared/docs/thesis-digest.md).
+[1] I. R. S. Gregori, MSc thesis, FEI, 2010; see docs/thesis.md.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Parameter maps: judder growth over two parameters, batched simulation beside the linear analysis.
 
-Maucher's parameter studies (digest §4, Figs. 38-40): the oscillation over driveline
+Maucher's parameter studies (thesis §4.4, Figs. 38-40): the oscillation over driveline
 damping x friction gradient (Fig. 38), normal force x gradient (Fig. 39) and disc
 damper stiffness x disc inertia (Fig. 40). Every grid point is one member of one batch
 on the engine's kernel; its growth rate sigma = d ln A / dt and final amplitude A come

@@ -1,6 +1,6 @@
 """Principal-component analysis of R values per material, condition and source (Fig. 64).
 
-The thesis compares the judder bench with the simulation by a PCA (digest §7, Fig. 64:
+The thesis compares the judder bench with the simulation by a PCA (thesis §6.4, Fig. 64:
 factor 1 explains 74.83 %, and bench and simulation group per material). Here an
 *observation* is one (material, source) pair - e.g. ("F8", "bench") from a user's CSV of
 measurements, ("F8", "simulation") from the virtual bench - and a *variable* is one

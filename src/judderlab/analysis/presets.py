@@ -1,19 +1,19 @@
 """Networks the stability analysis and the maps run on, with their map axes.
 
 ``bench``    the judder bench (:func:`judderlab.bench.preset.bench_network`), thesis
-             parameters (digest §5); default law mu = 0.50 - 0.003 v (Figs. 49/50).
-``maucher``  Maucher's simplified driveline (digest §4, Eq. 4.2) with a torsional disc
+             parameters (thesis §5.2, §5.4); default law mu = 0.50 - 0.003 v (Figs. 49/50).
+``maucher``  Maucher's simplified driveline (thesis §4.4, Eq. 4.2) with a torsional disc
              damper: motor (prescribed speed) --clutch--> disc J_d --damper spring
              K_d--> gearbox J --driveline K, C--> vehicle (infinite inertia, ground).
              Values are assumptions of a compact car reflected to the gearbox input,
              chosen so that the first mode lies in the 8-12 Hz of Albers & Herbst
-             (digest §1): J_d = 0.0054 kg m^2 (the C180 disc, digest §8), K_d = 600
+             (thesis §4.3): J_d = 0.0054 kg m^2 (the C180 disc, thesis ch. 7), K_d = 600
              N m/rad with 0.15 N m s/rad (the hysteresis of real disc dampers as a
              viscous equivalent), J = 0.05 kg m^2, K = 300 N m/rad, C = 0.08 N m s/rad (inside
              the 0.05-0.10 N m s of real drivelines), 1500 N, r_m = 0.0845 m, i = 2,
              motor 1000 rpm.
-``c180``     the Mercedes-Benz C180 launch (:mod:`judderlab.vehicle.preset`, issue 5);
-             default law mu = 0.43 - 0.0015 v (strong judder, digest §8, Fig. 75).
+``c180``     the Mercedes-Benz C180 launch (:mod:`judderlab.vehicle.preset`);
+             default law mu = 0.43 - 0.0015 v (strong judder, thesis ch. 7, Fig. 75).
              Its maps measure the disc-damper torque over 0.5-1.3 s of the launch (the
              clutch slipping in the held part B, the car rolling, before lock-up) and
              linearise as :func:`analysis_options` says.
@@ -45,7 +45,7 @@ def _c180_network(law):
     try:
         from judderlab.vehicle.preset import c180, vehicle_network
     except ImportError:
-        raise ModelError("the c180 preset needs judderlab.vehicle.preset (issue 5), which is not "
+        raise ModelError("the c180 preset needs judderlab.vehicle.preset, which is not "
                          "installed in this version", field="--preset") from None
     return vehicle_network(c180(), law)
 

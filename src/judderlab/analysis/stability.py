@@ -14,10 +14,10 @@ remove before the network judders,
     margin = i F_n r_m^2 (mu'(v_op) - mu'_crit)  [N m s/rad]                   (2)
 
 comparable with the bench R factor (R = -i F_n r_m^2 mu' for a linear law in pure slip)
-and with the 0.05-0.10 N m s of real drivelines (digest §1, §5). On the judder bench
+and with the 0.05-0.10 N m s of real drivelines (thesis §4.4, §5.2). On the judder bench
 (disc J on a bar K, machine damping C_maq to ground) the only mode has the damping
 C_maq + i F_n r_m^2 s, so mu'_crit = -C_maq / (i F_n r_m^2) and the margin is
-C_maq + i F_n r_m^2 mu' (digest §5 [note]).
+C_maq + i F_n r_m^2 mu' (docs/thesis.md, the judder bench).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The virtual judder bench (thesis §4.5, §5.1-5.4 and ch. 6; digest §5 and §7).
+"""The virtual judder bench (thesis §4.5, §5.1-5.4 and ch. 6).
 
 The ZF Sachs judder bench takes more than 30 days per facing; the thesis replaces it by
 a simulation fed with the friction law mu(v) measured on a wear dynamometer. Here the

@@ -34,7 +34,7 @@ fit (checked against it in the tests), so that 10^5 windows take seconds.
 
 References
 ----------
-[1] I. R. S. Gregori, MSc thesis, FEI, 2010, §5.2 (digest §5).
+[1] I. R. S. Gregori, MSc thesis, FEI, 2010, §5.2.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ On the real bench an eddy-current brake damps the bar. Each engagement starts at
 C_maq = 0.033 N*m*s/rad; when the sensors see the bar oscillating divergently the
 engagement is interrupted, the damping raised by 0.033 N*m*s/rad and the engagement
 repeated, at most up to 0.363 N*m*s/rad - eleven levels, the machine's design limit
-(thesis §5.2 and §5.4; digest §5). R is measured at the first level that converges.
+(thesis §5.2 and §5.4). R is measured at the first level that converges.
 
 Divergence of one engagement is defined here as any of
 

@@ -1,4 +1,4 @@
-"""The judder bench as a drivetrain network (digest §5, thesis §4.5 and §5.1-5.4).
+"""The judder bench as a drivetrain network (thesis §4.5 and §5.1-5.4).
 
 An electric motor at a prescribed speed drives the clutch; the clutch disc sits on a long
 torsion bar fixed at its far end, and an eddy-current brake adds (machine) damping::
@@ -13,7 +13,7 @@ while the motor drags the disc), ``disc`` (inertia), ``bar`` (torsion spring to 
 
 References
 ----------
-[1] I. R. S. Gregori, MSc thesis, FEI, 2010 (digest: ../shared/docs/thesis-digest.md).
+[1] I. R. S. Gregori, MSc thesis, FEI, 2010; see docs/thesis.md.
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ from judderlab.units import RPM  # noqa: E402  [rad/s] per rpm, kept importable 
 
 @dataclass(frozen=True)
 class BenchParameters:
-    """Parameters of the virtual judder bench; defaults are the thesis's (digest §5 table).
+    """Parameters of the virtual judder bench; defaults are the thesis's (§5.2, §5.4).
 
     Attributes
     ----------
@@ -87,7 +87,7 @@ def operating_sliding_speed(parameters: BenchParameters) -> float:
     """Sliding speed at the mean radius while the disc oscillates about rest. [m/s]
 
     v_op = r_m * omega_motor (4.42 m/s at 500 rpm), the speed at which the local friction
-    gradient sets the damping the clutch adds (digest §5 [note]).
+    gradient sets the damping the clutch adds (docs/thesis.md, the judder bench).
     """
     return parameters.mean_radius * parameters.motor_speed
 
@@ -98,7 +98,7 @@ def clutch_damping_factor(parameters: BenchParameters) -> float:
     While the disc slips, the clutch torque on it is i F_n r_m mu(r_m (omega_motor - w));
     its derivative with respect to the disc speed w is -i F_n r_m^2 mu'(v), so the
     clutch adds the damping i F_n r_m^2 mu' (a falling mu removes damping). With the
-    thesis's parameters i F_n r_m^2 = 2 * 1800 * 0.0845^2 = 25.7 (digest §5 [note]).
+    thesis's parameters i F_n r_m^2 = 2 * 1800 * 0.0845^2 = 25.7 (docs/thesis.md, the judder bench).
     """
     return parameters.surfaces * parameters.normal_force * parameters.mean_radius**2
 

@@ -1,6 +1,6 @@
 """The engagement protocol of the judder bench as typed steps (style guide §9).
 
-One bench engagement (thesis §4.5, §5.1, §5.4; digest §5): the clutch closes on the bar
+One bench engagement (thesis §4.5, §5.1, §5.4): the clutch closes on the bar
 while the motor turns, slips for about two seconds - the friction characteristic either
 damps or feeds the bar's oscillation - then opens and the bar rings down on the machine
 damping alone. The damping is measured in both phases and R = -(C_coupled - C_free).

@@ -1,4 +1,4 @@
-"""The R factor of a friction facing and its verdict (thesis §5.2, Eq. 5.8; digest §5).
+"""The R factor of a friction facing and its verdict (thesis §5.2, Eq. 5.8).
 
 R = -(C_coupled - C_free): the damping the slipping clutch *removes* from the bar [N*m*s/rad].
 A facing whose friction coefficient falls with sliding speed (dmu/dv < 0) removes
@@ -11,7 +11,7 @@ i F_n r_m mu(r_m (omega_motor - w)); its derivative with respect to the disc spe
 
     R_lin = -i F_n r_m^2 dmu/dv (v_op),   v_op = r_m omega_motor
 
-(digest §5 [note]; exact for a linear law while the disc slips, whatever C_maq is).
+(docs/thesis.md, the judder bench; exact for a linear law while the disc slips, whatever C_maq is).
 
 References
 ----------

@@ -47,7 +47,7 @@ from judderlab.friction.laws import LinearFriction, PolynomialFriction, TableFri
 __all__ = ["BenchCase", "cases_from_materials", "run_bench", "DEFAULT_SPEEDS_RPM", "PROGRAMME_SPEEDS_RPM"]
 
 DEFAULT_SPEEDS_RPM = (500.0,)  # the thesis compares at 500 rpm (best agreement with vehicles)
-PROGRAMME_SPEEDS_RPM = (200.0, 500.0, 800.0)  # the real bench programme (digest §5)
+PROGRAMME_SPEEDS_RPM = (200.0, 500.0, 800.0)  # the real bench programme (thesis §5.1)
 _TRACE_COLUMNS = ("disc.phi", "disc.w", "clutch.tau", "clutch.F_n", "clutch.v", "clutch.mode")
 # run the law families the fused bench kernel covers on it (judderlab.bench.fast); False:
 # everything on the engine's generic batched kernel (the reference the tests compare with)

@@ -47,7 +47,7 @@ MODE_FORWARD, MODE_STUCK, MODE_BACKWARD, MODE_FREE = 1, 0, -1, 2
 def mean_radius_uniform_wear(outer_radius, inner_radius):
     """Mean friction radius under uniform wear.
 
-    r_m = (2/3) (r_a^3 - r_i^3) / (r_a^2 - r_i^2), Eq. (3.14) in [1] (digest §3).
+    r_m = (2/3) (r_a^3 - r_i^3) / (r_a^2 - r_i^2), Eq. (3.14) in [1] (thesis §3.17).
 
     Parameters
     ----------

@@ -290,7 +290,7 @@ class ReferenceModel:
             clutches whose normal-force event was just located: a closed one opens, a free
             one closes, even if the located root lies a rounding error on the near side
             of zero (otherwise the event would fire again at once without a switch: the
-            stall of a clutch opened by a cosine clamp load, issue 14).
+            stall of a clutch opened by a cosine clamp load).
 
         Notes
         -----

@@ -1,4 +1,4 @@
-"""The wear dynamometer (Sincotec KDK24, digest §6) on the drivetrain engine, and
+"""The wear dynamometer (Sincotec KDK24, thesis §5.3) on the drivetrain engine, and
 synthetic engagement records with known friction laws for testing the identification."""
 
 from judderlab.dyno.preset import RPM, DynoParameters, dyno_network  # noqa: F401

@@ -1,4 +1,4 @@
-"""The wear dynamometer as a drivetrain network (digest §6, thesis §5.3).
+"""The wear dynamometer as a drivetrain network (thesis §5.3).
 
 An AC motor at a prescribed speed drives the clutch; the clutch disc carries the
 exchangeable flywheel mass, which the clutch accelerates from rest to lock-up::
@@ -12,7 +12,7 @@ w_motor < 0 while slipping and ``clutch.tau`` > 0 is the torque on the flywheel)
 
 References
 ----------
-[1] I. R. S. Gregori, MSc thesis, FEI, 2010 (digest: ../shared/docs/thesis-digest.md).
+[1] I. R. S. Gregori, MSc thesis, FEI, 2010, §5.3; see docs/thesis.md.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from judderlab.units import RPM  # noqa: E402  [rad/s] per rpm, kept importable 
 
 @dataclass(frozen=True)
 class DynoParameters:
-    """Parameters of the KDK24 wear dynamometer; defaults from digest §6.
+    """Parameters of the KDK24 wear dynamometer; defaults from thesis §5.3.
 
     Attributes
     ----------

@@ -1,4 +1,4 @@
-"""Synthetic wear-dynamometer records with known friction laws (digest §6).
+"""Synthetic wear-dynamometer records with known friction laws (thesis §5.3).
 
 Each engagement is simulated on the engine (:func:`~judderlab.dyno.preset.dyno_network`):
 the clutch closes with a normal-force ramp, the motor at its prescribed speed drags the
@@ -9,7 +9,7 @@ and the dynamometer brakes the flywheel back to rest (a linear run-down over
 The recorded torque is the engine's clutch torque on the flywheel (``clutch.tau``) plus
 seeded white noise; speeds may be quantised like a pick-up; the normal force is the
 engine's ``clutch.F_n``; the temperature is a lumped pressure-plate model (below).
-Everything is sampled at ``sample_rate`` (50 Hz like the KDK24, digest §6).
+Everything is sampled at ``sample_rate`` (50 Hz like the KDK24, thesis §5.3).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Pooled identification per condition (digest §6).
+"""Pooled identification per condition (thesis §5.3).
 
 The thesis averages the least-squares lines of 10 engagements per condition. Both
 readings are given: the *pooled* fit of all points together, and the *mean of the

@@ -1,7 +1,7 @@
 """Per-engagement CSV of an identification: one row per engagement, complete or not.
 
 Columns (units in the name, SI except the specific power, which is in the thesis's
-W/cm^2, digest §3):
+W/cm^2, thesis §3.18, Fig. 31):
 
 ============================== ==========================================================
 ``engagement``                 position in record order over all closings (complete and

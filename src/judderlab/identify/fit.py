@@ -99,7 +99,7 @@ def _poly_lstsq(v, mu, degree, method):
 
 
 def fit_linear_lstsq(v, mu):
-    """Fit mu = mu0 + gradient * v by ordinary least squares (the thesis's law, digest §2, §6).
+    """Fit mu = mu0 + gradient * v by ordinary least squares (the thesis's law, thesis §5.3).
 
     Parameters
     ----------
@@ -128,7 +128,7 @@ def fit_polynomial_lstsq(v, mu, degree: int = 2):
     v : array_like  [m/s]
     mu : array_like  [-]
     degree : int
-        polynomial degree (the thesis needed 2 for F6 at 250 °C, digest §7).
+        polynomial degree (the thesis needed 2 for F6 at 250 °C, thesis §6.1).
 
     Returns
     -------

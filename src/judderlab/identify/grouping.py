@@ -1,7 +1,7 @@
 """Condition grouping: which engagements of a record belong to which test condition.
 
 The thesis measures each facing at about 60, 150 and 250 °C and *after cooling* from
-150 and 250 °C (thermal stress, then cool-down; digest §6). A record either carries a
+150 and 250 °C (thermal stress, then cool-down; thesis §5.3 and the ch. 6 introduction). A record either carries a
 condition label channel, or the condition has to be recognised from the temperature.
 
 Rule (documented, tested; :func:`group_engagements`):
@@ -44,7 +44,7 @@ from judderlab.errors import IdentificationError
 __all__ = ["DEFAULT_TARGETS", "DEFAULT_BAND", "Grouping", "condition_metadata", "engagement_labels",
            "group_engagements"]
 
-DEFAULT_TARGETS = (60.0, 150.0, 250.0)  # [degC] digest §6
+DEFAULT_TARGETS = (60.0, 150.0, 250.0)  # [degC] thesis §5.3
 DEFAULT_BAND = 15.0  # [K] half-width of a temperature band **[assumption]**, the thesis says "about"
 
 _AFTER = re.compile(r"after[-_ ]?cooling[-_ ]?(?:from[-_ ]?)?(-?\d+(?:\.\d+)?)\s*(?:C|degC|°C)?$", re.I)

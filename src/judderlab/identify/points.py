@@ -1,4 +1,4 @@
-"""Per-engagement friction points and statistics (digest §3, §6).
+"""Per-engagement friction points and statistics (thesis Eq. 3.12, §5.3).
 
 mu(v) points follow the thesis's reading of the dynamometer: sliding speed at the mean
 radius v = r_m |omega_motor - omega_disc| and mu = T / (i F_n r_m), Eq. (3.12) solved
@@ -107,7 +107,7 @@ _REGIMES = ((1.0, "wear"), (10.0, "thermal destruction"))
 
 
 def friction_power_regime(specific_power):
-    """Thermal regime of a specific friction power (digest §3, thesis Fig. 31).
+    """Thermal regime of a specific friction power (thesis §3.18, Fig. 31).
 
     ``"wear"`` below 1 W/cm^2 (design target), ``"thermal destruction"`` from 1 to
     10 W/cm^2 (of organic facings), ``"fading"`` above 10 W/cm^2.

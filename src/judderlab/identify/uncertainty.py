@@ -17,11 +17,11 @@ percentile interval is reported too (``percentile_ci95``).
 Flags (:class:`ConditionUncertainty`):
 
 * ``cjme_critical``: the fitted gradient dmu/dv < -0.005 s/m, the judder criterion of
-  CJME 2023 (digest); ``cjme_certain``: the whole 95 % interval is below it.
+  CJME 2023; ``cjme_certain``: the whole 95 % interval is below it.
 * ``local_slope``: dmu/dv of the fitted law at the bench operating speed
   v_op = r_m,bench * omega (0.0845 m * 500 rpm = 4.42 m/s, the thesis's comparison
   speed); ``local_slope_negative`` when < 0 (the clutch then feeds the oscillation,
-  its damping being -i F_n r_m^2 dmu/dv, digest §5), ``local_slope_critical`` when
+  its damping being -i F_n r_m^2 dmu/dv, docs/thesis.md, the judder bench), ``local_slope_critical`` when
   below -0.005 s/m. For a linear law the local slope is the gradient.
 """
 

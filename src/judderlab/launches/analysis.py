@@ -1,7 +1,7 @@
 """Per-launch analysis: judder amplitude and frequency, Table 2 rating, temperatures.
 
 For every launch :func:`judderlab.launches.detect.detect_launches` finds, :func:`analyse_launches`
-gives (thesis ch. 8, digest §9-§10):
+gives (thesis ch. 8 and Table 2):
 
 * ``accel_p2p_ms2``, ``frequency_hz``: :func:`judderlab.vehicle.judder_metrics.rated_judder_metrics`
   over the **rating window** every launch rating uses, simulated or measured
@@ -47,7 +47,7 @@ from judderlab.provenance import plain
 __all__ = ["DEFAULT_CALIBRATION", "AnalysisSettings", "LaunchResult", "analyse_launches"]
 
 DEFAULT_CALIBRATION = 2.25
-"""Facing (pressure-plate) / housing temperature ratio of the thesis's C180 (digest §10). [-]"""
+"""Facing (pressure-plate) / housing temperature ratio of the thesis's C180 (thesis §8.1). [-]"""
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """Launch detection in a long vehicle recording: slip phase, start, lock-up, problems.
 
-A launch, as the thesis's vehicle tests make it (digest §10): the car stands on the grade
+A launch, as the thesis's vehicle tests make it (thesis §8.2): the car stands on the grade
 with the engine idling and the clutch open; the clutch closes, slips while the car
 starts to move, and locks up when engine and gearbox speed synchronise. Only engine
 speed ``w_e`` and gearbox speed ``w_g`` are needed to find it.

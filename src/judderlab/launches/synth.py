@@ -1,6 +1,6 @@
 """Synthetic launch recordings with known truth (kinematic profiles + a judder sinusoid).
 
-The thesis's vehicle tests (digest §10) log engine speed (flywheel ring gear), gearbox
+The thesis's vehicle tests (thesis ch. 8 and annex) log engine speed (flywheel ring gear), gearbox
 speed, seat longitudinal acceleration and clutch-housing temperature at 1 kHz during
 successive launches on a 16 % grade. :func:`synthetic_launch_record` builds such a
 recording from prescribed profiles, so that every number the analysis must recover is

@@ -1,6 +1,6 @@
 """Synthetic launch campaigns from the vehicle model: ``judderlab vehicle-synth``.
 
-The thesis's vehicle procedure (digest §10, ZF Sachs PDMF 29): successive launches on a
+The thesis's vehicle procedure (thesis §8.2, ZF Sachs PDMF 29): successive launches on a
 16 % grade with 1/3 payload, heating the clutch to 140 degC housing temperature, then a
 launch after 15 min of cooling at idle. :func:`vehicle_campaign` reproduces it:
 

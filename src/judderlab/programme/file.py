@@ -3,7 +3,7 @@
 Format (every key except ``stages`` is optional; numbers are SI, or unit strings)::
 
     name = "thesis-like programme"
-    source = "Gregori (2010), digest §5"
+    source = "Gregori (2010), thesis §5.1"
     seed = 2010                       # seed of the friction-law scatter
 
     [bench]

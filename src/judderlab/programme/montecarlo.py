@@ -1,10 +1,10 @@
 """Monte Carlo on the vehicle: launches over scattered friction and vehicle parameters.
 
 Each launch of :func:`vehicle_monte_carlo` is a C180 launch (``judderlab.vehicle``: the
-thesis's hill start, digest §8 and §10) with its own friction law and vehicle parameters,
+thesis's hill start, thesis §5.5 and §8.2) with its own friction law and vehicle parameters,
 drawn from stated distributions around a nominal law and vehicle; the result is the
 distribution of the peak-to-peak longitudinal acceleration in the judder band and the
-share of launches above each band of Table 2 (digest §9), each with a 95 % Wilson interval.
+share of launches above each band of thesis Table 2, each with a 95 % Wilson interval.
 
 Distributions (:class:`LaunchScatter`), independent:
 

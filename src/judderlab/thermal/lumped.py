@@ -16,11 +16,11 @@ split (the organic facing between them is a poor conductor). Then, exactly,
     T_k(t) = T_a + (T_k(0) - T_a) exp(-t / tau_k)                (a pause of length t)
 
 Parameters (:class:`ClutchThermal`) are data: ``thermal/data/c180_clutch.toml`` gives
-the C180 values of the thesis (digest §8) and the reasoning for the rest.
+the C180 values of the thesis (ch. 7) and the reasoning for the rest.
 
 References
 ----------
-[1] I. R. S. Gregori, MSc thesis, FEI, 2010 (digest §3 thermal limits, §8 C180 data).
+[1] I. R. S. Gregori, MSc thesis, FEI, 2010 (§3.18 thermal limits, ch. 7 C180 data).
 [2] F. P. Incropera et al., Fundamentals of Heat and Mass Transfer, ch. 5 (lumped
     capacitance method, Biot number).
 [3] H. Blok, "The flash temperature concept", Wear 6 (1963) (heat partition).

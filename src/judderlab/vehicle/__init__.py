@@ -1,6 +1,6 @@
 """The vehicle driveline: launch simulation, judder metrics and the Table 2 rating.
 
-Thesis §5.5, ch. 7-8 (digest §8-§10).
+Thesis §5.5, ch. 7-8 and Table 2.
 
 * :mod:`judderlab.vehicle.preset` - :class:`VehicleParameters`, the ``c180`` preset,
   vehicle files and :func:`vehicle_network`;

@@ -1,6 +1,6 @@
 """Judder onset over friction gradient and driveline damping: the vehicle's Maucher map.
 
-Maucher's Fig. 38 (digest §4) is a matrix of driveline damping against the friction
+Maucher's Fig. 38 (thesis §4.4) is a matrix of driveline damping against the friction
 gradient mu': with high damping a negative mu' matters little, with low damping a small
 negative mu' already gives large vibration. :func:`judder_onset_grid` runs the same
 matrix as vehicle launches - one batch on the fixed-step kernel, the gradient of a

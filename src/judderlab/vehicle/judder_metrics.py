@@ -1,8 +1,8 @@
 """Judder metrics of a longitudinal acceleration trace: peak-to-peak and frequency.
 
-One plain function, :func:`judder_metrics`, serves simulated launches (issue 5) and
-measured recordings (issue 6, :mod:`judderlab.launches`). It turns the accelerometer
-signal of one launch into the two numbers the thesis reads off its plots (digest §8-§10):
+One plain function, :func:`judder_metrics`, serves simulated launches (:mod:`judderlab.vehicle`) and
+measured recordings (:mod:`judderlab.launches`). It turns the accelerometer
+signal of one launch into the two numbers the thesis reads off its plots (thesis ch. 7-8, Table 2):
 the peak-to-peak longitudinal acceleration in the judder band during slip, which goes
 into the Table 2 rating (:func:`judderlab.vehicle.rating.judder_rating`), and the
 dominant (judder) frequency.
@@ -21,7 +21,7 @@ Processing, in order (every choice is a keyword argument):
    one half-octave each side, ``(fc/sqrt 2, fc*sqrt 2)``: ``fc`` is the driveline's first
    mode ``mode_hz`` when given, else the dominant spectral peak in ``search_hz``
    (default 5-20 Hz, which holds the passenger-car judder band 8-14 Hz of Albers & Herbst
-   and Drexl, digest §1). A band centred on the oscillation keeps the filter's gain at
+   and Drexl, thesis ch. 4 and §4.3). A band centred on the oscillation keeps the filter's gain at
    an oscillation within 5 % of the centre within 0.1 % of 1 (Butterworth, maximally
    flat; gain 1 at the geometric centre; 0.5 % low at 10 % off centre), where the fixed 8-14 Hz band would halve an 8 Hz judder
    (filtfilt squares the -3 dB edge gain).
@@ -38,7 +38,7 @@ Processing, in order (every choice is a keyword argument):
    zero crossings; each full cycle's ``max - min`` is a cycle peak-to-peak.
    ``p2p_ms2`` is the **largest** cycle peak-to-peak, ``p2p_median_ms2`` the median.
    The largest cycle is what the thesis reads by eye from the trace ("about 2.5 m/s^2",
-   digest §10) and what the passenger feels at its worst; self-excited judder grows
+   thesis ch. 8) and what the passenger feels at its worst; self-excited judder grows
    during slip, so a median would under-rate it. Taking max - min per cycle (rather than
    over the whole window) keeps a slowly drifting residue from adding to the amplitude.
    With fewer than one full cycle, ``p2p_ms2`` is ``max - min`` over the trimmed window
@@ -93,8 +93,8 @@ amplitude is measured on: the window less ``edge_periods`` at each end) and
 
 References
 ----------
-[1] I. R. S. Gregori, MSc thesis, FEI, 2010, ch. 7-8 and Table 2 (digest §8-§10).
-[2] A. Albers, D. Herbst, "Compensation of clutch judder vibrations", VDI (digest §1).
+[1] I. R. S. Gregori, MSc thesis, FEI, 2010, ch. 7-8 and Table 2.
+[2] A. Albers, D. Herbst, "Compensation of clutch judder vibrations", VDI (cited in thesis ch. 4).
 """
 
 from __future__ import annotations

@@ -24,7 +24,7 @@ Definitions (all SI):
   record (``rating_window_s``, ``judder_window_s``, ``window_rule``);
 * **dissipated energy** the clutch's friction work (the engine's energy bookkeeping);
 * **specific friction power** q = |tau w_rel| / (i A), A = pi (r_a^2 - r_i^2) one
-  facing's area, in W/cm^2; regime from the peak (digest §3, Fig. 31; the same
+  facing's area, in W/cm^2; regime from the peak (thesis §3.18, Fig. 31; the same
   convention as :func:`judderlab.identify.points.engagement_stats`);
 * **judder metrics** :func:`judderlab.vehicle.judder_metrics.judder_metrics` of the
   acceleration over the rating window, band half an octave each side of the first slipping

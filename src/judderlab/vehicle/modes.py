@@ -1,6 +1,6 @@
 """Natural frequencies of the vehicle driveline, slipping and locked.
 
-The launch network linearised by :func:`judderlab.analysis.linear_modes` (issue 7):
+The launch network linearised by :func:`judderlab.analysis.linear_modes`:
 
 * ``slipping`` - the clutch slides (the engine decoupled from the disc except for the
   friction's damping i F_n r_m^2 mu'(v), which a falling mu makes negative); the first

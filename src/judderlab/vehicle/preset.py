@@ -1,6 +1,6 @@
 """Vehicle driveline parameters, the Mercedes-Benz C180 preset and the launch network.
 
-The driveline of the thesis's vehicle model (digest §8, thesis §5.5) with what a real
+The driveline of the thesis's vehicle model (thesis §5.5) with what a real
 car adds: gear ratios, wheel radius, vehicle mass, road grade and rolling resistance,
 relative (across-the-shaft) damping and an optional tyre compliance::
 
@@ -24,8 +24,8 @@ file). The thesis's own 5-DOF equations (5.9-5.15) are the special case built by
 
 References
 ----------
-[1] I. R. S. Gregori, MSc thesis, FEI, 2010, §5.5 and ch. 7 (digest §8).
-[2] A. Albers, D. Herbst, clutch judder (digest §1): first driveline mode of passenger
+[1] I. R. S. Gregori, MSc thesis, FEI, 2010, §5.5 and ch. 7.
+[2] A. Albers, D. Herbst, clutch judder (cited in thesis ch. 4 and §4.3): first driveline mode of passenger
     cars 8-12 Hz.
 """
 

@@ -1,7 +1,7 @@
 """Subjective judder rating from the longitudinal acceleration (Table 2 of the thesis).
 
 ZF Sachs rates a launch's judder by the peak-to-peak longitudinal acceleration of the car
-during clutch slip (after ABNT NBR 14375; thesis Table 2, digest §9). The same function
+during clutch slip (after ABNT NBR 14375; thesis Table 2). The same function
 serves simulated launches and measured recordings.
 
 =========  ====  ====  ====  =====  ====  =====  ====  ====
@@ -24,12 +24,12 @@ Rules where the table is silent (stated here, tested in tests/unit/vehicle/test_
 * Verdict: notes 1-2.5 (index 10-6) acceptable, note 3 (index 5) borderline
   ("caso-limite"), notes 3.5-4.5 (index 4-1) not acceptable.
 * Noticed by: index 10 no user, 9-8 an expert user, 7-6 a critical user, 5-3 most
-  users, 2-1 every user (the digest notes that this row is partly garbled in the thesis;
+  users, 2-1 every user (this row is partly garbled in the thesis, docs/thesis.md;
   this reading matches the text's "2.5 m/s^2: critical, noticed by most users").
 
 References
 ----------
-[1] I. R. S. Gregori, MSc thesis, FEI, 2010, Table 2 (digest §9).
+[1] I. R. S. Gregori, MSc thesis, FEI, 2010, Table 2 and §8.2.
 [2] ABNT NBR 14375, clutch judder evaluation.
 """
 

@@ -8,7 +8,7 @@ turns it into the signals of the launch network:
   over time, T = T_throttle(t) + k (w_idle - w). The governor's speed feedback is exact
   on the engine as a constant torque k w_idle plus a damper k to ground (``engine_governor``).
 * **Clutch normal force** - :class:`PedalRelease`: the release bearing travels linearly
-  through the three parts of the engagement curve (digest §3): A torque onset, B the
+  through the three parts of the engagement curve (thesis §3.17, Fig. 30): A torque onset, B the
   launch (about 1/3 of the diaphragm load), held while the car starts, then C to the
   full clamp load. Travel maps to clamp force through the cushion-spring curve
   :func:`cushion_spring_force` (progressive, F = F_clamp (s / s_c)^n).
@@ -48,7 +48,7 @@ def cushion_spring_force(travel, clamp_load, exponent=2.0):
     """Clamp force of the cushion (segment) springs over their travel.
 
     F = F_clamp * clip(s, 0, 1)^n, s the cushion deflection as a fraction of its full
-    travel (0.30-1.0 mm, digest §3).
+    travel (0.30-1.0 mm, thesis §3.17).
 
     Parameters
     ----------
@@ -127,7 +127,7 @@ class IdleController:
 
 @dataclass(frozen=True)
 class PedalRelease:
-    """Clutch pedal release through the engagement curve's parts A, B and C (digest §3).
+    """Clutch pedal release through the engagement curve's parts A, B and C (thesis §3.17, Fig. 30).
 
     Attributes
     ----------

@@ -1,6 +1,6 @@
 """The thesis's own 5-DOF / 4-DOF vehicle equations (5.9-5.15) as a special case of the engine.
 
-Slip phase, Eqs. (5.9)-(5.14) of [1] (digest §8)::
+Slip phase, Eqs. (5.9)-(5.14) of [1]::
 
     T_emb = i F r_m mu(v),  v = r_m (theta1' - theta2')
     J1 theta1'' = T - T_emb - C1 theta1'
@@ -14,7 +14,7 @@ Locked phase (5.15 ff.): J2 joins J1, J1 theta1'' = T - K1 (theta1 - theta3) - C
 As printed there are no gear ratios (everything reflected to one shaft), the dampers
 act on absolute speeds (to ground), the shafts have no damping of their own and there is
 no road load. The friction is read as a function of the sliding speed at the mean
-radius (digest §4 [note]); the printed T_emb writes the relative speed as engine minus
+radius (docs/thesis.md, Maucher's driveline); the printed T_emb writes the relative speed as engine minus
 *gearbox* speed, but the clutch sits between J1 and J2, so engine minus disc is used.
 
 :func:`gregori_network` builds exactly this on the engine's components (inertias,
@@ -24,7 +24,7 @@ to the one-shaft form (inertias / ratio^2, stiffnesses / ratio^2).
 
 References
 ----------
-[1] I. R. S. Gregori, MSc thesis, FEI, 2010, §5.5 (digest §8).
+[1] I. R. S. Gregori, MSc thesis, FEI, 2010, §5.5.
 """
 
 from __future__ import annotations
