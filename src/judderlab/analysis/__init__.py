@@ -35,3 +35,7 @@ def __getattr__(name):
     if name in _WHERE:
         return getattr(importlib.import_module(f"judderlab.analysis.{_WHERE[name]}"), name)
     raise AttributeError(f"module 'judderlab.analysis' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -53,3 +53,14 @@ from judderlab.bench.r_factor import (  # noqa: F401
     verdict,
 )
 from judderlab.bench.result import BenchResult, CaseResult, EngagementTrace, LevelOutcome  # noqa: F401
+
+__all__ = [
+    "bench_network", "BenchCase", "BenchParameters", "BenchResult", "CaseResult",
+    "cases_from_materials", "choose_levels", "clutch_damping_factor", "damping_log_decrement",
+    "damping_log_decrement_batch", "damping_sinusoid_fit", "damping_sinusoid_fit_batch",
+    "DampingEscalation", "DampingEstimate", "DampingEstimates", "DEFAULT_SPEEDS_RPM",
+    "engagement_diverged", "EngagementProtocol", "EngagementTrace", "equilibrium_angle",
+    "LevelOutcome", "natural_frequency", "Open", "operating_sliding_speed", "PROGRAMME_SPEEDS_RPM",
+    "r_factor", "r_factor_linearised", "R_THRESHOLD", "Ramp", "RingDown", "RPM", "run_bench",
+    "Slip", "VEHICLE_DAMPING_RANGE", "verdict", "Windows",
+]

@@ -23,3 +23,10 @@ from judderlab.drivetrain.components import (  # noqa: F401
 from judderlab.drivetrain.network import Network, compile_network, with_parameters  # noqa: F401
 from judderlab.drivetrain.signals import Constant, Product, Ramp, Sine, Step, Sum, Table  # noqa: F401
 from judderlab.drivetrain.simulate import simulate, simulate_batch  # noqa: F401
+
+__all__ = [
+    "Brake", "Clutch", "compile_network", "Constant", "Damper", "Fixed", "Gear", "GROUND",
+    "Inertia", "mean_radius_uniform_wear", "Network", "Product", "Ramp", "simulate",
+    "simulate_batch", "Sine", "SpeedSource", "SpringDamper", "Step", "Sum", "Table", "TorqueSource",
+    "with_parameters",
+]

@@ -3,3 +3,8 @@ synthetic engagement records with known friction laws for testing the identifica
 
 from judderlab.dyno.preset import RPM, DynoParameters, dyno_network  # noqa: F401
 from judderlab.dyno.synth import EngagementTruth, SyntheticRecord, synthesize_engagements  # noqa: F401
+
+__all__ = [
+    "dyno_network", "DynoParameters", "EngagementTruth", "RPM", "synthesize_engagements",
+    "SyntheticRecord",
+]

@@ -1,4 +1,4 @@
-"""Friction identification from wear-dynamometer records (digest §6).
+"""Friction identification from wear-dynamometer records (thesis §5.3).
 
 Plain arrays in: time [s], motor speed [rad/s], disc speed [rad/s], torque [N*m],
 normal force [N] (scalar or array), temperature [degC]. The file readers of
@@ -12,8 +12,8 @@ polynomial, F-test) and :func:`fit_condition` (pooled fit and mean of per-engage
 :func:`analyse_record` runs segmentation, points and statistics in one call;
 :func:`group_engagements` groups engagements into conditions (label, temperature band,
 after cooling) and :func:`bootstrap_condition` gives the pooled law of a condition with
-95 % intervals over engagements and the judder flags. ``judderlab identify`` /
-``dyno-synth`` are in :mod:`judderlab.identify.cli_impl`.
+95 % intervals over engagements and the judder flags. :mod:`judderlab.identify.pipeline`
+runs a whole identification (records to material file), as ``judderlab identify`` does.
 """
 
 from judderlab.identify.condition import ConditionFit, fit_condition  # noqa: F401
@@ -41,3 +41,12 @@ from judderlab.identify.uncertainty import (  # noqa: F401
     ConditionUncertainty,
     bootstrap_condition,
 )
+
+__all__ = [
+    "analyse_record", "BENCH_OPERATING_SPEED", "bootstrap_condition", "CJME_GRADIENT_LIMIT",
+    "condition_metadata", "ConditionFit", "ConditionUncertainty", "Engagement", "engagement_labels",
+    "engagement_stats", "EngagementStats", "fit_condition", "fit_linear_lstsq",
+    "fit_polynomial_lstsq", "fit_stribeck_lstsq", "FitReport", "friction_power_regime",
+    "group_engagements", "Grouping", "IncompleteEngagement", "ModelChoice", "mu_points", "MuPoints",
+    "RecordAnalysis", "segment_engagements", "Segmentation", "select_model",
+]

@@ -1,5 +1,5 @@
 """Measured vehicle launches: recordings in; per-launch judder amplitude, frequency,
-temperature and Table 2 rating out (thesis ch. 8, digest §10; issue 6).
+temperature and Table 2 rating out (thesis ch. 8).
 
 =================================  =========================================================
 module                             holds
@@ -11,7 +11,6 @@ module                             holds
 :mod:`~judderlab.launches.plots`     amplitude vs temperature, one launch's trace
 :mod:`~judderlab.launches.synth`     synthetic recordings with known truth (signal model)
 :mod:`~judderlab.launches.vehicle_synth`  ``vehicle-synth``: campaigns from the vehicle model
-:mod:`~judderlab.launches.commands`  CLI: ``judderlab rate``, ``judderlab vehicle-synth``
 =================================  =========================================================
 
 Quick use::
@@ -53,3 +52,7 @@ def __getattr__(name):
     if name in _WHERE:
         return getattr(importlib.import_module(f"judderlab.launches.{_WHERE[name]}"), name)
     raise AttributeError(f"module 'judderlab.launches' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -8,8 +8,8 @@ bench, in-process or on Dask (see ``docs/programme.md``).
     result = run_programme(load_material("F6.toml"))        # thesis-like, 60,000 engagements
     result.stage_records()                                  # per-stage distributions of R
 
-The names below are imported on first use, so that ``judderlab.programme.commands`` (the
-CLI registration) stays free of numpy.
+The names below are imported on first use, so that importing the package stays free of
+numpy.
 """
 
 from __future__ import annotations
@@ -35,3 +35,7 @@ def __getattr__(name):
     if name in _NAMES:
         return getattr(importlib.import_module(f"judderlab.programme.{_NAMES[name]}"), name)
     raise AttributeError(f"module 'judderlab.programme' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -21,7 +21,6 @@ verdict    the verdict per material and condition (bench R, launch, stability ma
 plots      the figures (matplotlib on the Agg canvas, never pyplot), as PNG bytes.
 html       page assembly, escaping, the stylesheet, data URIs.
 references the literature the laws and criteria come from.
-commands   ``judderlab report`` (registered on the CLI); commands_impl does the work.
 """
 
 from __future__ import annotations
@@ -39,3 +38,7 @@ def __getattr__(name):  # heavy modules imported on first use only
 
         return getattr(model, name)
     raise AttributeError(name)
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
