@@ -181,7 +181,7 @@ def test_run_json_records_the_call_not_sys_argv(tmp_path, capsys, monkeypatch):
 
 def test_progress_callbacks_of_identify_and_dyno_synth(tmp_path):
     from judderlab.friction.materials import load_material
-    from judderlab.identify.cli_impl import identify_records, synthesize_material_record
+    from judderlab.identify.pipeline import identify_records, synthesize_material_record
     from judderlab.io import write
 
     calls = []

@@ -8,6 +8,8 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
+
+from judderlab.cli._common import _done, _fail_status, _json_default, _print_summary_table
 from judderlab.safetext import terminal_safe
 
 
@@ -85,7 +87,6 @@ def register(app: typer.Typer) -> None:
         """
         from judderlab import __version__
         from judderlab.analysis.stability import critical_slope
-        from judderlab.cli import _json_default
 
         network, source, options = _network(model, preset, law)
         if clutch is not None:
@@ -106,7 +107,6 @@ def register(app: typer.Typer) -> None:
             _print_stability(res, source, check)
         if linearisation_warning(res, check):
             typer.echo(f"warning: {linearisation_warning(res, check)}", err=True)
-        from judderlab.cli import _fail_status
 
         status = _fail_status(fail_on_judder, f"stability margin {res.margin:.4g} N m s/rad < 0 (self-excited)"
                               if res.margin is not None and res.margin < 0 else None)
@@ -155,7 +155,6 @@ def register(app: typer.Typer) -> None:
         """
         from judderlab.analysis.maps import parameter_map, parse_axis
         from judderlab.analysis.presets import map_preset
-        from judderlab.cli import _json_default
 
         law_obj = None
         if law is not None:
@@ -195,12 +194,8 @@ def register(app: typer.Typer) -> None:
         if as_json:
             typer.echo(json.dumps(summary, indent=2, default=_json_default))
         else:
-            from judderlab.cli import _print_summary_table
-
             _print_summary_table(summary, title=f"judder map, preset {preset.value}")
         if out is not None:
-            from judderlab.cli import _done
-
             _done(f"map written to {out}", as_json)
 
 
@@ -238,7 +233,6 @@ def register(app: typer.Typer) -> None:
         """
         from judderlab import __version__
         from judderlab.analysis.pca import pca_r_values, read_r_values_csv, virtual_bench_r_values
-        from judderlab.cli import _json_default
         from judderlab.errors import ModelError
 
         inputs = [*(measurements or []), *(material or [])]

@@ -18,17 +18,87 @@ unless ``--damping`` fixes it.
 
 from __future__ import annotations
 
+import enum
 import json
 import math
 import re
 import sys
 from pathlib import Path
+from typing import Annotated
+
+import typer
 
 from judderlab.atomic import write_atomic
+from judderlab.cli._common import _command_line, _done, _fail_status, _refuse_input
 from judderlab.errors import ModelError
 from judderlab.safetext import terminal_safe
 
-__all__ = ["run_bench_command", "case_file_stem"]
+__all__ = ["bench", "case_file_stem", "register", "run_bench_command"]
+
+
+class Estimator(str, enum.Enum):
+    """Damping estimators of the judder bench."""
+
+    fit = "fit"
+    log_decrement = "log-decrement"
+
+
+def bench(
+    materials: Annotated[list[Path] | None, typer.Argument(
+        metavar="[MATERIAL.toml ...]", exists=True, dir_okay=False, readable=True, show_default=False,
+        help="Material files (name, provenance, conditions with friction laws). "
+             "Default, when neither these nor --law are given: the shipped thesis materials F6, F8, F9.")] = None,
+    law: Annotated[list[str] | None, typer.Option(
+        "--law", metavar="LAW", show_default=False,
+        help='A friction law to run as well, e.g. "linear(mu0=0.5, slope=-0.003)", '
+             '"polynomial(coefficients=[0.45, -0.02, 0.002])"; v in m/s, slope in s/m. Repeatable.')] = None,
+    condition: Annotated[list[str] | None, typer.Option(
+        "--condition", metavar="NAME", show_default=False,
+        help="Run only these conditions of the materials (e.g. 60C, after-cooling-250C). "
+             "Repeatable; default: all.")] = None,
+    speed: Annotated[list[str] | None, typer.Option(
+        "--speed", metavar="SPEED", show_default=False,
+        help="Motor speed with its unit, e.g. 500rpm. Repeatable; default: 500rpm "
+             "(the thesis's comparison speed; the bench programme runs 200, 500 and 800 rpm).")] = None,
+    damping: Annotated[str | None, typer.Option(
+        "--damping", metavar="C", show_default=False,
+        help="Fix the machine damping [N*m*s/rad] (no escalation) and report whether each "
+             "engagement diverged. Default: escalate 0.033 -> 0.363 in 0.033 steps.")] = None,
+    estimator: Annotated[Estimator, typer.Option(
+        help="Damping estimator R is computed from (both are reported).")] = Estimator.fit,
+    as_json: Annotated[bool, typer.Option(
+        "--json", help="Print one JSON record per case on stdout.")] = False,
+    out: Annotated[Path | None, typer.Option(
+        "--out", "-o", metavar="DIR", show_default=False,
+        help="Write per-case CSV/JSON, time traces and plots (thesis Figs. 51, 63/71) to DIR.")] = None,
+    fail_on_judder: Annotated[bool, typer.Option(
+        "--fail-on-judder",
+        help="Exit with status 1 when a case is not of low judder sensitivity (judder-prone, or not "
+             "measurable / diverged at the design limit); outputs are still written.")] = False,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output folder DIR.")] = False,
+) -> None:
+    """Virtual judder bench: R factor per material, condition and speed, with damping escalation.
+
+    Simulates the ZF Sachs judder bench (thesis §5): clutch slip of 2 s on a torsion bar,
+    then a free ring-down; R = -(C_coupled - C_free) from the bar's damping in both
+    phases; R < 0.10 Nms means low judder sensitivity. All cases run as one batch.
+
+    \b
+    Examples:
+      judderlab bench
+      judderlab bench --condition 60C --speed 200rpm --speed 500rpm --speed 800rpm
+      judderlab bench --law "linear(mu0=0.5, slope=-0.003)" --damping 0.066 --json
+      judderlab bench src/judderlab/friction/data/gregori2010_F8.toml --fail-on-judder --out bench-out
+    """
+    status = run_bench_command(materials, law, condition, speed, damping, as_json, out, estimator=estimator.value,
+                               fail_on_judder=fail_on_judder, command=_command_line(), overwrite=overwrite)
+    if status:
+        raise typer.Exit(status)
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``bench`` to the judderlab CLI."""
+    app.command()(bench)
 
 
 def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out, estimator="fit", *,
@@ -39,7 +109,7 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
     (judder-prone, or not measurable / diverged at the design limit).
     """
     from judderlab.bench.preset import RPM
-    from judderlab.bench.programme import BenchCase, cases_from_materials, run_bench
+    from judderlab.bench.run import BenchCase, cases_from_materials, run_bench
     from judderlab.friction.materials import load_material, parse_law, shipped_materials
     from judderlab.units import to_si
 
@@ -100,11 +170,9 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
             written = _write_outputs(result, stage, inputs)
             written.append(_write_run_info(stage, mats, materials, laws, conditions, speed_values, fixed, estimator,
                                            command))
-        from judderlab.cli import _done
 
         _done(f"results written to {out} ({len(written)} files)", as_json)
     from judderlab.bench.r_factor import VERDICT_LOW, VERDICT_PRONE
-    from judderlab.cli import _fail_status
 
     prone = sum(c.verdict == VERDICT_PRONE for c in result.cases)
     other = sum(c.verdict != VERDICT_PRONE and (c.verdict != VERDICT_LOW or c.diverged) for c in result.cases)
@@ -167,7 +235,6 @@ def _write_outputs(result, out: Path, inputs) -> list[Path]:
     import matplotlib.pyplot as plt
 
     from judderlab.atomic import write_text_atomic
-    from judderlab.cli import _refuse_input
 
     plan = [(out / "bench_cases.csv", "csv"), (out / "bench_cases.json", "json"), (out / "plots" / "r_factor.png", "r")]
     for i, case in enumerate(result.cases):

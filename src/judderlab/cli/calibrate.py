@@ -8,21 +8,81 @@ with its SHA-256, the parameters with their 95 % intervals and identifiability, 
 per-launch residuals); a table (or ``--json``) on stdout.
 """
 
+
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Annotated
 import json
 import math
-from pathlib import Path
 
+import typer
+
+from judderlab.cli._common import _command_line, _done, _json_default, _refuse_input
 from judderlab.errors import ModelError
 
-__all__ = ["run_calibrate_command"]
+__all__ = ['register', 'run_calibrate_command']
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``calibrate`` to the judderlab CLI."""
+
+    @app.command()
+    def calibrate(
+        recordings: Annotated[list[Path] | None, typer.Argument(
+            metavar="[REC...]", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Launch recordings (CSV, TDMS, MDF4), rated as `judderlab rate` does; their facing "
+                 "temperatures give each launch's law from --material.")] = None,
+        summary: Annotated[Path | None, typer.Option(
+            "--summary", metavar="FILE", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Campaign-summary file: per launch the material, condition or temperature and the "
+                 "amplitude (a number, 'none', '< X', '> X'); see docs/vehicle.md. The thesis's vehicle "
+                 "tests: src/judderlab/vehicle/data/gregori2010_vehicle_tests.toml.")] = None,
+        vehicle: Annotated[Path | None, typer.Option(
+            "--vehicle", metavar="VEHICLE.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Vehicle file to start from (its [launch] table is the launch protocol).")] = None,
+        preset: Annotated[str | None, typer.Option(
+            "--preset", metavar="NAME", show_default=False,
+            help="Shipped vehicle preset to start from instead: c180, c180-thesis-sim. Default: c180.")] = None,
+        material: Annotated[list[Path] | None, typer.Option(
+            "--material", metavar="M.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Material file(s); the first is the recordings' material. A summary's material names "
+                 "are looked up here, then among the shipped materials (F6, F8, F9).")] = None,
+        parameter: Annotated[list[str] | None, typer.Option(
+            "--parameter", metavar="NAME=LO:HI", show_default=False,
+            help='Vehicle-file field to fit, with bounds (SI or unit strings), e.g. tyre_damping=50:500, '
+                 '"clamp_load=3 kN:5 kN". Repeatable.')] = None,
+        out: Annotated[Path, typer.Option(
+            "--out", "-o", metavar="CALIBRATED.toml",
+            help="The calibrated vehicle file to write (with [calibration] provenance).")] = Path("calibrated.toml"),
+        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing --out file.")] = False,
+        as_json: Annotated[bool, typer.Option(
+            "--json", help="Print {parameters, launches, rms_log_error, ...} as JSON on stdout.")] = False,
+    ) -> None:
+        """Fit vehicle parameters so that simulated launches reproduce measured ones.
+
+        Each measured launch's friction law comes from its material (condition, or facing
+        temperature through the mu(v, T) map); launches the model cannot predict (no numbers
+        in the material, temperature outside its conditions) are listed and left out. The
+        fit is bounded least squares on log amplitudes (bounds "< X", "> X", "none" count only
+        when violated) and frequencies, one batch of launches per evaluation; it reports 95 %
+        intervals, the residual per launch, and the parameters the data cannot determine.
+
+        \b
+        Examples:
+          judderlab calibrate --summary src/judderlab/vehicle/data/gregori2010_vehicle_tests.toml --preset c180 --parameter tyre_damping=20:2000 --out c180_calibrated.toml
+          judderlab calibrate campaign.tdms --material src/judderlab/friction/data/gregori2010_F9.toml --vehicle car.toml --parameter half_shaft_damping=0.5:20 --parameter "clamp_load=3 kN:5 kN" --out car_calibrated.toml --json
+        """
+        status = run_calibrate_command(recordings, summary, vehicle, preset, material, parameter, out, as_json,
+                                       overwrite=overwrite, command=_command_line())
+        if status:
+            raise typer.Exit(status)
 
 
 def _vehicle_source(vehicle_path, preset):
     """(vehicle, scenario, raw file data, input record) of a file or a preset."""
     from judderlab.provenance import sha256_of
-    from judderlab.vehicle.cli_impl import resolve_launch
+    from judderlab.cli.launch import resolve_launch
     from judderlab.vehicle.preset import VEHICLE_PRESETS, _read_vehicle_file, preset_file
 
     vehicle, scenario = resolve_launch(vehicle_path, preset)
@@ -95,20 +155,15 @@ def run_calibrate_command(recordings, summary, vehicle_path, preset, materials, 
 
     write_text_atomic(out_path, text)
     if as_json:
-        from judderlab.cli import _json_default
-
         print(json.dumps(result.to_dict(), indent=2, default=_json_default))
     else:
         _print_result(result)
-    from judderlab.cli import _done
 
     _done(f"calibrated vehicle written to {out_path}", as_json)
     return 0
 
 
 def _check_out_file(out: Path, inputs, overwrite: bool) -> None:
-    from judderlab.cli import _refuse_input
-
     _refuse_input(out, inputs)
     if out.exists() or out.is_symlink():
         if not out.is_file() or out.is_symlink():

@@ -10,16 +10,137 @@
 * ``plots/NN_<label>.png`` - speeds and acceleration over the launch (thesis Figs. 74-76).
 """
 
+
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Annotated
+import enum
 import json
 import math
 import re
-from pathlib import Path
 
+import typer
+
+from judderlab.cli._common import _command_line, _done, _fail_status, _json_default, _refuse_input
 from judderlab.errors import ModelError
 
-__all__ = ["resolve_vehicle", "run_launch_command", "run_modes_command"]
+__all__ = ['register', 'resolve_vehicle', 'run_launch_command', 'run_modes_command']
+
+
+class LaunchSolver(str, enum.Enum):
+    """Integrators of the drivetrain engine."""
+
+    batch = "batch"
+    reference = "reference"
+
+
+class LaunchEngine(str, enum.Enum):
+    """Engine models of the launch scenario (judderlab.vehicle.scenario)."""
+
+    constant = "constant"
+    idle = "idle"
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``launch`` and ``modes`` to the judderlab CLI."""
+
+    @app.command()
+    def launch(
+        vehicle: Annotated[Path | None, typer.Argument(
+            metavar="[VEHICLE.toml]", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Vehicle file ([vehicle] table, see docs/vehicle.md). Default: --preset c180.")] = None,
+        preset: Annotated[str | None, typer.Option(
+            "--preset", metavar="NAME", show_default=False,
+            help="Shipped vehicle preset instead of a file: c180 (Mercedes-Benz C180, 1/3 payload, "
+                 "1st gear, 16 % grade, calibrated on the thesis's vehicle tests) or c180-thesis-sim (the "
+                 "tuning that reproduces the thesis's simulated Figs. 74-76).")] = None,
+        law: Annotated[list[str] | None, typer.Option(
+            "--law", metavar="LAW", show_default=False,
+            help='Clutch friction law, e.g. "linear(mu0=0.43, slope=-0.0015)"; v in m/s, slope in s/m. '
+                 "Repeatable: all laws run as one batch.")] = None,
+        material: Annotated[Path | None, typer.Option(
+            "--material", metavar="M.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Material file whose conditions give the friction laws.")] = None,
+        condition: Annotated[list[str] | None, typer.Option(
+            "--condition", metavar="NAME", show_default=False,
+            help="Conditions of --material to launch with (repeatable; default: all).")] = None,
+        solver: Annotated[LaunchSolver, typer.Option(
+            help="batch: fixed-step RK4 kernel; reference: adaptive DOP853 with every stick located.")]
+            = LaunchSolver.batch,
+        as_json: Annotated[bool, typer.Option(
+            "--json", help="Print one JSON record per launch on stdout.")] = False,
+        out: Annotated[Path | None, typer.Option(
+            "--out", "-o", metavar="DIR", show_default=False,
+            help="Write the time series (CSV), launches.json, run.json (version, inputs) and the "
+                 "speed/acceleration plots (thesis Figs. 74-76) to DIR.")] = None,
+        fail_on_judder: Annotated[bool, typer.Option(
+            "--fail-on-judder",
+            help="Exit with status 1 when a launch did not finish (status not ok) or is not rated "
+                 "acceptable (Table 2); outputs are still written.")] = False,
+        engine: Annotated[LaunchEngine | None, typer.Option(
+            "--engine", show_default=False,
+            help="Engine model, replacing the file's or preset's: constant (the thesis's constant "
+                 "torque, 90 N m) or idle (idle governor at 800 rpm plus a throttle map to 80 N m; "
+                 "use it when a strongly negative gradient lets a constant-torque engine run away). "
+                 "The starting engine speed is kept.")] = None,
+        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output folder DIR.")]
+            = False,
+    ) -> None:
+        """Simulate a hill start and rate its judder (thesis §5.5, ch. 7; Table 2).
+
+        The five-inertia driveline (engine, disc, gearbox, differential, vehicle) with gear
+        ratios, road grade and rolling resistance; constant engine torque, the pedal
+        released through the cushion-spring curve, slip until lock-up. Reports lock-up
+        time, dissipated energy, peak specific friction power, the peak-to-peak
+        longitudinal acceleration in the judder band around the first slipping mode, its
+        frequency and the Table 2 rating.
+
+        \b
+        Examples:
+          judderlab launch --preset c180 --law "linear(mu0=0.43, slope=-0.0015)"
+          judderlab launch --preset c180-thesis-sim --law "linear(mu0=0.43, slope=0.013)" --law "linear(mu0=0.43, slope=-0.0015)" --json
+          judderlab launch examples/vehicles/c180_launch.toml --material src/judderlab/friction/data/gregori2010_F8.toml --condition 250C
+          judderlab launch --preset c180 --law "linear(0.43, -0.0015)" --fail-on-judder --out launch-out
+          judderlab launch --preset c180 --engine idle --material src/judderlab/friction/data/gregori2010_F8.toml --condition 60C
+        """
+        status = run_launch_command(vehicle, preset, law, material, condition, solver.value, as_json, out,
+                                    fail_on_judder=fail_on_judder, command=_command_line(),
+                                    engine=None if engine is None else engine.value, overwrite=overwrite)
+        if status:
+            raise typer.Exit(status)
+
+    @app.command()
+    def modes(
+        vehicle: Annotated[Path | None, typer.Argument(
+            metavar="[VEHICLE.toml]", exists=True, dir_okay=False, readable=True, show_default=False,
+            help="Vehicle file. Default: --preset c180.")] = None,
+        preset: Annotated[str | None, typer.Option(
+            "--preset", metavar="NAME", show_default=False,
+            help="Shipped vehicle preset: c180, c180-thesis-sim.")] = None,
+        law: Annotated[str | None, typer.Option(
+            "--law", metavar="LAW", show_default=False,
+            help="Clutch friction law whose gradient damps (or undamps) the slipping modes. "
+                 "Default: Coulomb, mu = 0.43.")] = None,
+        as_json: Annotated[bool, typer.Option(
+            "--json", help="Print the modes as a JSON list of {frequency_hz, damping_ratio, phase, ...}.")]
+            = False,
+    ) -> None:
+        """Natural frequencies and damping ratios of the driveline, clutch slipping and locked.
+
+        The launch network linearised about the launch (normal force at the end of pedal
+        part B, sliding speed at the start): while slipping the engine is decoupled and
+        the first mode is the judder mode (passenger cars: 8-12 Hz, Albers & Herbst);
+        locked, the engine joins the disc (the car's shuffle mode).
+
+        \b
+        Examples:
+          judderlab modes --preset c180
+          judderlab modes --preset c180 --law "linear(mu0=0.43, slope=-0.0015)" --json
+          judderlab modes examples/vehicles/c180_launch.toml
+        """
+        run_modes_command(vehicle, preset, law, as_json)
+
 
 PRESETS = ("c180", "c180-thesis-sim")  # judderlab.vehicle.preset.VEHICLE_PRESETS (not imported: light start-up)
 
@@ -124,8 +245,6 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
     # every launch record states its rating window and rule (judder_window_s: the part measured)
     records = [r.to_dict() for r in results]
     if as_json:
-        from judderlab.cli import _json_default
-
         print(json.dumps(records, indent=2, default=_json_default))
     else:
         _print_table(results, vehicle)
@@ -135,10 +254,8 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
         with output_directory(out, overwrite=overwrite, inputs=inputs) as stage:  # committed whole
             written = _write_outputs(results, records, stage, inputs, vehicle_path, preset, material, laws,
                                      conditions, solver, scenario, command)
-        from judderlab.cli import _done
 
         _done(f"results written to {out} ({len(written)} files)", as_json)
-    from judderlab.cli import _fail_status
 
     failed = sum(r.status != "ok" for r in results)
     unacceptable = sum(r.status == "ok" and (r.rating is None or r.rating.verdict != "acceptable") for r in results)
@@ -199,7 +316,6 @@ def _write_outputs(results, records, out: Path, inputs, vehicle_path, preset, ma
                    solver, scenario, command="") -> list:
     from judderlab import __version__
     from judderlab.atomic import write_atomic, write_text_atomic
-    from judderlab.cli import _json_default, _refuse_input
     from judderlab.provenance import sha256_of
     from judderlab.vehicle.launch import _scenario_meta
 

@@ -1,6 +1,14 @@
-"""``judderlab identify`` and ``judderlab dyno-synth``: the work behind the thin commands.
+"""Friction identification from wear-dynamometer records, and the synthetic records to test it on.
 
-identify (:func:`identify_records`, :func:`run_identify_command`)
+The pipelines behind ``judderlab identify`` and ``judderlab dyno-synth``
+(the command-line package only parses their arguments and prints), callable from a
+notebook::
+
+    from judderlab.identify.pipeline import IdentifyOptions, identify_records
+    result = identify_records(["F8.tdms"], IdentifyOptions(seed=1))
+    result.material("F8")          # a judderlab.friction.Material
+
+identify (:func:`identify_records`, :func:`write_reports`)
     read each record (CSV / TDMS / MDF4 by suffix, :func:`judderlab.io.read`), segment
     it and compute the mu(v) points of every complete engagement
     (:func:`~judderlab.identify.analyse_record`; incomplete engagements and those
@@ -16,7 +24,7 @@ identify (:func:`identify_records`, :func:`run_identify_command`)
     method and, per condition, engagement count, coefficients, 95 % intervals, R^2,
     residual spread, F-test p value and the judder flags.
 
-dyno-synth (:func:`run_dyno_synth_command`)
+dyno-synth (:func:`synthesize_material_record`)
     for each condition of a material, ``N`` engagements on the KDK24 preset
     (:func:`~judderlab.dyno.synthesize_engagements`) with the condition's law and
     realistic imperfections (defaults, **[assumption]** where the thesis gives no
@@ -46,20 +54,17 @@ The channel map file (``--channel-map MAP.toml``), every table optional::
 
 from __future__ import annotations
 
-import json
 import math
 import re
-import sys
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from judderlab.errors import IdentificationError, InputFileError, ModelError
 from judderlab.provenance import sha256_of
-from judderlab.safetext import terminal_safe
 
-__all__ = ["IdentifyOptions", "IdentifiedCondition", "IdentifyResult", "identify_records", "load_channel_map",
-           "run_identify_command", "run_dyno_synth_command", "JSON_KEYS"]
+__all__ = ["IdentifyOptions", "IdentifiedCondition", "IdentifyResult", "JSON_KEYS", "SYNTH_DEFAULTS",
+           "condition_curves", "identify_records", "load_channel_map", "report_paths", "synthesize_material_record",
+           "write_reports"]
 
 JSON_KEYS = ("condition", "n_engagements", "n_points", "model", "mu0", "slope", "mu0_ci95", "slope_ci95",
              "coefficients", "r2", "residual_std", "f_test_p_value", "local_speed", "local_slope",
@@ -445,101 +450,6 @@ def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool
     return written
 
 
-def _refuse_repeated_records(records) -> None:
-    """ModelError when a record is given twice (the same file, or another file of the same bytes):
-    its engagements would be counted twice and the intervals come out too narrow."""
-    from judderlab.inputfile import check_input_file
-    from judderlab.provenance import sha256_of
-
-    seen: dict = {}
-    for r in records:
-        check_input_file(r, "record", kind="record")
-        digest = sha256_of(r)
-        if digest in seen:
-            first = seen[digest]
-            how = "the same file" if _resolved(first) == _resolved(r) else "a file of the same content"
-            raise ModelError(f"the record {r} is {how} as {first}: its engagements would be counted twice; "
-                             "give each record once", field="RECORD")
-        seen[digest] = r
-
-
-def _resolved(p):
-    try:
-        return Path(p).resolve()
-    except (OSError, RuntimeError):
-        return Path(p)
-
-
-def _check_output(out: Path, inputs, overwrite: bool) -> None:
-    from judderlab.cli import _same_file
-
-    for p in inputs:
-        if p is not None and Path(p).exists() and _same_file(Path(p), out):
-            raise ModelError(f"{out} is an input file; judderlab never overwrites an input", field="--out")
-    if out.exists() and not overwrite:
-        raise ModelError(f"{out} exists; pass --overwrite to replace it", field="--out")
-
-
-def run_identify_command(records, out, channel_map=None, as_json=False, *, name=None, model="auto",
-                         seed=0, overwrite=False) -> int:
-    """``judderlab identify``: identify, write the material file, print the summary."""
-    out = Path(out)
-    records = [Path(r) for r in records]
-    if not records:
-        raise ModelError("no record given", field="RECORD")
-    if out.suffix.lower() != ".toml":
-        raise ModelError(f"the material file must end in .toml, got {out.name!r}", field="--out")
-    _refuse_repeated_records(records)
-    _check_output(out, [*records, channel_map], overwrite)
-    reports = report_paths(out, records)
-    for extra in [*reports["csv"], reports["plot"]]:
-        _check_output(extra, [*records, channel_map], overwrite)
-    if model not in ("auto", "linear", "polynomial"):
-        raise ModelError(f"expected auto, linear or polynomial, got {model!r}", field="--model")
-    overrides = {"model": model, "seed": seed}
-    options = load_channel_map(channel_map, **overrides) if channel_map else IdentifyOptions(**overrides)
-    from judderlab.progress import progress_callback
-
-    with progress_callback("identify: records, then bootstrap per condition") as progress:
-        result = identify_records(records, options, progress=progress)
-    from judderlab.friction.materials import write_material
-
-    write_material(out, result.material(name or out.stem), result.provenance(), overwrite=True,
-                   header="Written by `judderlab identify` from wear-dynamometer records; see [provenance].")
-    if as_json:
-        print(json.dumps(result.to_records(), indent=2))
-    else:
-        _print_table(result)
-    written = write_reports(result, out, records, overwrite=overwrite)
-    for msg in result.skipped:
-        print(terminal_safe(f"note: {msg}"), file=sys.stderr)
-    from judderlab.cli import _done
-
-    _done(f"material written to {out}", as_json)
-    _done(f"per-engagement table and mu(v) plot written to {', '.join(str(w) for w in written)}", as_json)
-    return 0
-
-
-def _print_table(result) -> None:
-    from rich.console import Console
-    from judderlab.safetext import markup_safe as escape
-    from rich.table import Table
-
-    table = Table(title="identified friction laws (95 % intervals: bootstrap over engagements)")
-    for col in ("condition", "n", "model", "mu0", "slope [s/m]", "slope 95 % CI", "R2", "local slope [s/m]", "flags"):
-        table.add_column(escape(col))
-    for c in result.conditions:
-        u = c.uncertainty
-        flags = ", ".join(k for k in ("cjme_critical", "local_slope_negative") if getattr(u, k))
-        table.add_row(escape(c.name), str(u.n_engagements), u.model, f"{u.mu0:.4f}", f"{u.slope:+.5f}",
-                      f"[{u.slope_ci95[0]:+.5f}, {u.slope_ci95[1]:+.5f}]", f"{u.r2:.3f}",
-                      f"{u.local_slope:+.5f}", flags)
-    console = Console()
-    if not console.is_terminal:  # piped or captured: do not squeeze the table into 80 columns
-        console = Console(width=160)
-    console.print(table)
-
-
 # --- dyno-synth ----------------------------------------------------------------------------
 SYNTH_DEFAULTS = {"torque_noise": 0.02, "speed_resolution": 0.1 * 2.0 * math.pi / 60.0,
                   "normal_force_scatter": 100.0}
@@ -583,46 +493,3 @@ def synthesize_material_record(material, conditions=None, n_engagements: int = 1
                     temperature=cat("temperature"),
                     condition=np.concatenate([np.full(r.time.size, n) for _, r, n in parts]))
     return record, truths
-
-
-def run_dyno_synth_command(material_path, conditions, n_engagements, out, seed=0, *, overwrite=False,
-                           as_json=False) -> int:
-    """``judderlab dyno-synth``: synthesise and write the record."""
-    from judderlab.friction.materials import describe_law, load_material
-    from judderlab.io import format_of, write
-
-    out = Path(out)
-    try:
-        format_of(out)
-    except ValueError:
-        raise ModelError(f"unknown record format {out.suffix!r}; expected .csv, .mf4 or .tdms",
-                         field="--out") from None
-    if n_engagements is None or n_engagements < 1:
-        raise ModelError(f"expected at least 1 engagement per condition, got {n_engagements!r}",
-                         field="--engagements")
-    _check_output(out, [Path(material_path)], overwrite)
-    material = load_material(material_path)
-    for c in conditions or ():
-        material.condition(c)  # ModelError naming the known ones
-    from judderlab.progress import progress_callback
-
-    with progress_callback("dyno-synth: conditions") as progress:
-        record, truths = synthesize_material_record(material, conditions, n_engagements, seed=seed,
-                                                    progress=progress)
-    try:
-        write(out, record, overwrite=True)
-    except ImportError as exc:
-        raise ModelError(f"{exc}", field="--out") from None
-    summary = {"file": str(out), "material": material.name, "seed": seed, "n_samples": len(record),
-               "duration": float(record.time[-1]),
-               "conditions": {n: {"n_engagements": len(r.truth),
-                                  "law": describe_law(material.condition(n).law)} for n, r in truths.items()}}
-    if as_json:
-        print(json.dumps(summary, indent=2))
-    else:
-        for n, s in summary["conditions"].items():
-            print(terminal_safe(f"{n}: {s['n_engagements']} engagements, {s['law']}"))
-    from judderlab.cli import _done
-
-    _done(f"record written to {out} ({len(record)} samples, {summary['duration']:.0f} s)", as_json)
-    return 0

@@ -78,7 +78,7 @@ def _identified_from_file(material, path: Path):
 
 
 def _identify_record(path: Path, seed: int, data):
-    from judderlab.identify.cli_impl import (
+    from judderlab.identify.pipeline import (
         IdentifyOptions,
         condition_curves,
         identify_records,

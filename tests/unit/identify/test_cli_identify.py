@@ -123,7 +123,7 @@ def test_help_shows_examples(capsys):
 
 
 def test_nan_run_skips_the_engagement_and_reports_it(tmp_path, capsys):
-    from judderlab.identify.cli_impl import synthesize_material_record
+    from judderlab.identify.pipeline import synthesize_material_record
     from judderlab.io import Record, write
 
     rec, truths = synthesize_material_record(load_material(F8), ["60C"], 4, seed=1)
@@ -167,7 +167,7 @@ def test_polynomial_truth_identified_as_polynomial(tmp_path, capsys):
 
 def test_channel_map_file(tmp_path, capsys):
     # native names and units (rpm, "Nm", kN, K) via --channel-map
-    from judderlab.identify.cli_impl import synthesize_material_record
+    from judderlab.identify.pipeline import synthesize_material_record
 
     rec, _ = synthesize_material_record(load_material(F8), ["150C"], 3, seed=4)
     rpm = 60.0 / (2.0 * np.pi)
