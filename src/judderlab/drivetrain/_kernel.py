@@ -68,6 +68,23 @@ _CAPACITY_RTOL, _TORQUE_ATOL, _CROSSING_WTOL = 1e-12, 1e-12, 1e-12
 # a clutch is closed while F_n > _FORCE_ATOL [N], or within it and rising (a force that
 # ends at 0 N a rounding error above zero is open); the force events cross it
 _FORCE_ATOL = 1e-6
+# relative tolerance [-] within which a signal breakpoint (step, ramp corner, sine start,
+# table point) counts as at the time a signal is evaluated: the grid time n dt, t + dt and
+# a breakpoint given as a decimal agree to a few ulps (~1e-16 relative); 1e-12 leaves a
+# factor 1e3 over that and moves a breakpoint by 1e-12 s per second of run time, nothing
+# next to a step of 1e-6 .. 1e-3 s
+_TIME_RTOL = 1e-12
+
+
+@njit(cache=True, nogil=True)
+def _jl_on(t, ts, left):
+    """Whether time t [s] is past a signal breakpoint ts [s]: right-sided (t >= ts) or,
+    with ``left``, left-sided (t > ts), a breakpoint within ``_TIME_RTOL`` |ts| of t
+    taken as at t (the step grid n dt and a breakpoint read from a decimal differ by
+    rounding: 700 * 0.001 is 0.7000000000000001, and a step at 0.7 s must not act in
+    the last stage of the step that ends there)."""
+    tol = _TIME_RTOL * abs(ts)
+    return t > ts + tol if left else t >= ts - tol
 
 
 @njit(cache=True, nogil=True)
@@ -111,17 +128,18 @@ def _jl_signals(t, ops, bounds, par, val, der, stack, dstack, left, everything, 
                 sp += 1
             elif code == _OP_STEP:
                 for b in range(b0, b1):
-                    on = (t > par[p + 2, b]) if left else (t >= par[p + 2, b])
+                    on = _jl_on(t, par[p + 2, b], left)
                     tgt[sp, b] = par[p + 1, b] + (par[p, b] if on else 0.0)
                     dtgt[sp, b] = 0.0
                 sp += 1
             elif code == _OP_RAMP:
                 for b in range(b0, b1):
-                    x = (t - par[p + 3, b]) / par[p + 1, b]
-                    if x < 0.0 or (left and x == 0.0):
+                    # corners at start and start + duration, as the reference's breakpoints
+                    if not _jl_on(t, par[p + 3, b], left):
                         tgt[sp, b] = par[p + 2, b]
                         dtgt[sp, b] = 0.0
-                    elif x < 1.0 or (left and x == 1.0):
+                    elif not _jl_on(t, par[p + 3, b] + par[p + 1, b], left):
+                        x = min(max((t - par[p + 3, b]) / par[p + 1, b], 0.0), 1.0)
                         tgt[sp, b] = par[p + 2, b] + par[p, b] * x
                         dtgt[sp, b] = par[p, b] / par[p + 1, b]
                     else:
@@ -130,7 +148,7 @@ def _jl_signals(t, ops, bounds, par, val, der, stack, dstack, left, everything, 
                 sp += 1
             elif code == _OP_SINE:
                 for b in range(b0, b1):
-                    if (t > par[p + 4, b]) if left else (t >= par[p + 4, b]):
+                    if _jl_on(t, par[p + 4, b], left):
                         om = 2.0 * math.pi * par[p + 1, b]
                         arg = om * (t - par[p + 4, b]) + par[p + 2, b]
                         tgt[sp, b] = par[p + 3, b] + par[p, b] * math.sin(arg)
@@ -144,15 +162,15 @@ def _jl_signals(t, ops, bounds, par, val, der, stack, dstack, left, everything, 
                     n = int(par[p, b])
                     x0 = p + 1
                     y0 = p + 1 + n
-                    if t < par[x0, b] or n == 1 or (left and t == par[x0, b]):
+                    if n == 1 or not _jl_on(t, par[x0, b], left):
                         tgt[sp, b] = par[y0, b]
                         dtgt[sp, b] = 0.0
-                    elif t > par[x0 + n - 1, b] or (not left and t == par[x0 + n - 1, b]):
+                    elif _jl_on(t, par[x0 + n - 1, b], left):
                         tgt[sp, b] = par[y0 + n - 1, b]
                         dtgt[sp, b] = 0.0
                     else:
                         k = 0
-                        while (t > par[x0 + k + 1, b]) if left else (t >= par[x0 + k + 1, b]):
+                        while _jl_on(t, par[x0 + k + 1, b], left):
                             k += 1
                         slope = (par[y0 + k + 1, b] - par[y0 + k, b]) / (par[x0 + k + 1, b] - par[x0 + k, b])
                         tgt[sp, b] = par[y0 + k, b] + slope * (t - par[x0 + k, b])

@@ -94,11 +94,13 @@ def _column_spec(compiled):
     specs.append(("W_sources", "J", L["W_src"].start, None))
     # friction states of dynamic-law clutches (batch kernel rows after the layout; the
     # reference integrator adds these columns itself)
+    from judderlab.drivetrain._kernel import KNOWN_LAWS  # the kernel's codes, by law kind
+
     size = RawLayout.of(compiled).size
     for c, (name, law) in enumerate(zip(compiled.clutch_names, compiled.ints["cl_law"])):
-        if law == 10:
+        if law == KNOWN_LAWS["lugre"]:
             specs.append((f"{name}.z", "m", size + c, None))
-        elif law == 11:
+        elif law == KNOWN_LAWS["dahl"]:
             specs.append((f"{name}.mu_state", "-", size + c, None))
     return specs
 
