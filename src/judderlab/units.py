@@ -58,10 +58,11 @@ if TYPE_CHECKING:
     import numpy as np
     import pint
 
-__all__ = ["Dimension", "DIMENSIONS", "RPM", "RAD_S_TO_RPM", "to_si", "to_si_array"]
+__all__ = ["Dimension", "DIMENSIONS", "GRAVITY", "RPM", "RAD_S_TO_RPM", "to_si", "to_si_array"]
 
 RPM = 2.0 * math.pi / 60.0  # [rad/s] per rpm: 500 * RPM is 500 rpm in rad/s
 RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)  # [rpm] per rad/s: omega * RAD_S_TO_RPM is omega in rpm
+GRAVITY = 9.80665  # [m/s^2] standard gravity (CGPM 1901)
 
 Dimension = Literal[
     "dimensionless", "length", "time", "mass", "angle", "angular_velocity",

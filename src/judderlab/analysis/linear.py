@@ -58,6 +58,7 @@ from typing import Literal
 import numpy as np
 
 from judderlab.errors import ModelError
+from judderlab.validate import check_number
 
 __all__ = [
     "CLUTCH_STATES",
@@ -301,8 +302,7 @@ def linearize(
     )
     from judderlab.drivetrain.signals import evaluate
 
-    if not (isinstance(time, (int, float)) and math.isfinite(time)):
-        raise ModelError(f"expected a finite time in s, got {time!r}", field="time")
+    check_number(time, "time", what="a finite time in s")
     clutches = network.clutches
     names = [c.name for c in clutches]
     states_in = dict(clutch_states or {})
@@ -317,8 +317,8 @@ def linearize(
             raise ModelError(f"expected a clutch state in {CLUTCH_STATES}, got {st!r}",
                              field=f"clutch_states.{name}")
     for name, v in speeds_in.items():
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-            raise ModelError(f"expected a sliding speed >= 0 m/s, got {v!r}", field=f"sliding_speed.{name}")
+        check_number(v, "sliding_speed", nonnegative=True, what="a sliding speed", unit="m/s",
+                     field=f"sliding_speed.{name}")
 
     node_speed = _operating_speeds(network, time)
     states, v_op, F_n = {}, {}, {}

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from judderlab.errors import ModelError
+from judderlab.validate import check_number
 
 __all__ = ["DampingEscalation", "engagement_diverged", "choose_levels"]
 
@@ -50,9 +51,8 @@ class DampingEscalation:
 
     def __post_init__(self):
         for name in ("start", "step"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                raise ModelError(f"expected a finite value >= 0 N*m*s/rad, got {v!r}", field=f"escalation.{name}")
+            check_number(getattr(self, name), name, nonnegative=True, what="a finite value", unit="N*m*s/rad",
+                         field=f"escalation.{name}")
         if int(self.count) != self.count or self.count < 1:
             raise ModelError(f"expected a whole number of levels >= 1, got {self.count!r}", field="escalation.count")
         if self.count > 1 and self.step <= 0:

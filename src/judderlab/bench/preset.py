@@ -22,6 +22,7 @@ import math
 from dataclasses import dataclass, replace
 
 from judderlab.errors import ModelError
+from judderlab.validate import check_number
 
 __all__ = [
     "BenchParameters",
@@ -69,12 +70,9 @@ class BenchParameters:
 
     def __post_init__(self):
         for name in ("inertia", "stiffness", "mean_radius", "normal_force", "motor_speed"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ModelError(f"expected a finite value > 0, got {value!r}", field=f"bench.{name}")
-        if not (math.isfinite(self.machine_damping) and self.machine_damping >= 0):
-            raise ModelError(f"expected a finite value >= 0, got {self.machine_damping!r}",
-                             field="bench.machine_damping")
+            check_number(getattr(self, name), name, positive=True, what="a finite value", field=f"bench.{name}")
+        check_number(self.machine_damping, "machine_damping", nonnegative=True, what="a finite value",
+                     field="bench.machine_damping")
         if int(self.surfaces) != self.surfaces or self.surfaces < 1:
             raise ModelError(f"expected a whole number >= 1, got {self.surfaces!r}", field="bench.surfaces")
 

@@ -1,4 +1,4 @@
-"""The engagement protocol of the judder bench as typed steps (style guide §9).
+"""The engagement protocol of the judder bench as typed steps, apart from the plant and the solver.
 
 One bench engagement (thesis §4.5, §5.1, §5.4): the clutch closes on the bar
 while the motor turns, slips for about two seconds - the friction characteristic either
@@ -35,19 +35,17 @@ force is <= 0 is free.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from judderlab.errors import ModelError
+from judderlab.validate import check_number
 
 __all__ = ["Ramp", "Slip", "Open", "RingDown", "EngagementProtocol", "Windows"]
 
 
 def _positive(name, value, *, allow_zero=False):
-    ok = isinstance(value, (int, float)) and math.isfinite(value) and (value >= 0 if allow_zero else value > 0)
-    if not ok:
-        raise ModelError(f"expected a finite {'value >= 0' if allow_zero else 'duration > 0'} s, got {value!r}",
-                         field=f"protocol.{name}")
+    check_number(value, name, positive=not allow_zero, nonnegative=allow_zero,
+                 what="a finite value" if allow_zero else "a finite duration", unit="s", field=f"protocol.{name}")
 
 
 @dataclass(frozen=True)

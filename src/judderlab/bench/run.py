@@ -43,6 +43,7 @@ from judderlab.bench.result import BenchResult, CaseResult, EngagementTrace, Lev
 from judderlab.drivetrain.layout import output_count
 from judderlab.errors import ModelError
 from judderlab.friction.laws import LinearFriction, PolynomialFriction, TableFriction
+from judderlab.validate import check_number
 
 __all__ = ["BenchCase", "cases_from_materials", "run_bench", "DEFAULT_SPEEDS_RPM", "PROGRAMME_SPEEDS_RPM"]
 
@@ -76,9 +77,10 @@ class BenchCase:
     def __post_init__(self):
         if not hasattr(self.friction, "_compiled"):
             raise ModelError(f"not a friction law: {self.friction!r}", field=f"{self.material}.{self.condition}")
-        v = self.motor_speed
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            raise ModelError(f"expected a motor speed > 0 rad/s, got {v!r}", field=f"{self.material}.{self.condition}")
+        # any real number type (np.int64(50), np.float32); stored as a float
+        object.__setattr__(self, "motor_speed", check_number(
+            self.motor_speed, "motor_speed", positive=True, what="a motor speed", unit="rad/s",
+            field=f"{self.material}.{self.condition}"))
 
     @property
     def speed_rpm(self) -> float:
@@ -377,13 +379,11 @@ def _run_bench(cases, parameters, protocol, escalation, damping, estimator, stra
     if strategy not in ("all-levels", "sequential"):
         raise ModelError(f"unknown strategy {strategy!r}; expected 'all-levels' or 'sequential'", field="strategy")
     if damping is not None:
-        if not (isinstance(damping, (int, float)) and math.isfinite(damping) and damping >= 0):
-            raise ModelError(f"expected a machine damping >= 0 N*m*s/rad, got {damping!r}", field="--damping")
-        levels = (float(damping),)
+        levels = (check_number(damping, "damping", nonnegative=True, what="a machine damping", unit="N*m*s/rad"),)
     else:
         levels = escalation.levels
-    if not (isinstance(output_interval, (int, float)) and math.isfinite(output_interval) and 0 < output_interval):
-        raise ModelError(f"expected an output interval > 0 s, got {output_interval!r}", field="output_interval")
+    output_interval = check_number(output_interval, "output_interval", positive=True, what="an output interval",
+                                   unit="s")
     dt = min(1e-3, output_interval) if dt is None else dt
     for case in cases:
         _check_law(case, parameters)

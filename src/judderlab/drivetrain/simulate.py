@@ -12,6 +12,7 @@ from judderlab.drivetrain.layout import RawLayout, fixed_step, output_count
 from judderlab.drivetrain.network import Compiled, Network, compile_network, get_parameter, with_parameters
 from judderlab.drivetrain.result import BatchResult, Event, EventLog, SimulationResult, _column_spec, build_result
 from judderlab.errors import ModelError
+from judderlab.validate import check_number
 
 __all__ = ["simulate", "simulate_batch", "stable_step"]
 
@@ -25,10 +26,8 @@ def _version():
 
 
 def _check_times(t_end, output_interval):
-    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
-        raise ModelError(f"expected an end time > 0 s, got {t_end!r}", field="t_end")
-    if not (isinstance(output_interval, (int, float)) and math.isfinite(output_interval) and output_interval > 0):
-        raise ModelError(f"expected an output interval > 0 s, got {output_interval!r}", field="output_interval")
+    check_number(t_end, "t_end", positive=True, what="an end time", unit="s")
+    check_number(output_interval, "output_interval", positive=True, what="an output interval", unit="s")
     if output_interval > t_end:
         raise ModelError(f"output interval {output_interval!r} s is longer than the end time {t_end!r} s",
                          field="output_interval")
@@ -320,8 +319,7 @@ def _bristle_springs(compiled, floats, t_end):
 def _choose_dt(compiled, floats, output_interval, dt, t_end):
     if dt is None:
         dt = min(1e-3, output_interval, stable_step(compiled, floats, _bristle_springs(compiled, floats, t_end)))
-    if not (math.isfinite(dt) and dt > 0):
-        raise ModelError(f"expected a step > 0 s, got {dt!r}", field="dt")
+    check_number(dt, "dt", positive=True, what="a step", unit="s")
     return fixed_step(output_interval, dt)
 
 

@@ -21,6 +21,7 @@ import math
 from dataclasses import dataclass, replace
 
 from judderlab.errors import ModelError
+from judderlab.validate import check_number
 
 __all__ = ["RPM", "DynoParameters", "dyno_network"]
 
@@ -59,9 +60,7 @@ class DynoParameters:
 
     def __post_init__(self):
         for name in ("inertia", "motor_speed", "outer_radius", "normal_force", "ramp_duration"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ModelError(f"expected a finite value > 0, got {value!r}", field=f"dyno.{name}")
+            check_number(getattr(self, name), name, positive=True, what="a finite value", field=f"dyno.{name}")
         if not (math.isfinite(self.inner_radius) and 0 <= self.inner_radius < self.outer_radius):
             raise ModelError(f"expected 0 <= inner_radius < outer_radius = {self.outer_radius!r} m, "
                              f"got {self.inner_radius!r}", field="dyno.inner_radius")

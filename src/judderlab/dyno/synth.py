@@ -21,6 +21,7 @@ import numpy as np
 
 from judderlab.dyno.preset import DynoParameters, dyno_network
 from judderlab.errors import ModelError
+from judderlab.validate import check_number
 from judderlab.friction.laws import LinearFriction, PolynomialFriction
 
 __all__ = ["EngagementTruth", "SyntheticRecord", "synthesize_engagements"]
@@ -170,8 +171,7 @@ def synthesize_engagements(
     n = int(n_engagements)
     if n < 1:
         raise ModelError(f"expected at least one engagement, got {n_engagements!r}", field="n_engagements")
-    if not (math.isfinite(sample_rate) and sample_rate > 0):
-        raise ModelError(f"expected a sample rate > 0 Hz, got {sample_rate!r}", field="sample_rate")
+    check_number(sample_rate, "sample_rate", positive=True, what="a sample rate", unit="Hz")
     laws = list(friction) if isinstance(friction, (list, tuple)) else [friction] * n
     if len(laws) != n:
         raise ModelError(f"got {len(laws)} friction laws for {n} engagements", field="friction")

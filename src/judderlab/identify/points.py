@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from judderlab.errors import IdentificationError
+from judderlab.validate import check_number
 from judderlab.identify.segment import Engagement
 
 __all__ = ["MuPoints", "EngagementStats", "mu_points", "engagement_stats", "friction_power_regime"]
@@ -78,8 +79,7 @@ def mu_points(time, motor_speed, disc_speed, torque, normal_force, engagement: E
     -------
     MuPoints
     """
-    if not (isinstance(mean_radius, (int, float)) and mean_radius > 0):
-        raise IdentificationError(f"mean_radius must be > 0 m, got {mean_radius!r}")
+    check_number(mean_radius, "mean_radius", positive=True, unit="m", error=IdentificationError)
     if not 0 < min_force_fraction <= 1:
         raise IdentificationError(f"min_force_fraction must be in (0, 1], got {min_force_fraction!r}")
     sl = slice(engagement.start, engagement.lock)

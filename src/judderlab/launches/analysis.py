@@ -35,7 +35,6 @@ amplitude or rating (None), never NaN.
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -43,6 +42,7 @@ import numpy as np
 from judderlab.io.record import Record
 from judderlab.launches.detect import Detection, LaunchWindow, time_gaps
 from judderlab.provenance import plain
+from judderlab.validate import check_number
 
 __all__ = ["DEFAULT_CALIBRATION", "AnalysisSettings", "LaunchResult", "analyse_launches"]
 
@@ -87,8 +87,7 @@ class AnalysisSettings:
     min_slip_s: float = 0.3
 
     def __post_init__(self):
-        if not (math.isfinite(self.calibration) and self.calibration > 0):
-            raise ValueError(f"calibration must be a positive number, got {self.calibration!r}")
+        check_number(self.calibration, "calibration", positive=True, error=ValueError)
 
 
 @dataclass(frozen=True)

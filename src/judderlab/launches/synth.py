@@ -38,7 +38,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from judderlab.io.record import Record
-from judderlab.vehicle.preset import GRAVITY
+from judderlab.units import GRAVITY
 
 __all__ = [
     "GRAVITY",

@@ -55,7 +55,7 @@ from pathlib import Path
 import numpy as np
 
 from judderlab.provenance import plain
-from judderlab.vehicle.preset import GRAVITY
+from judderlab.units import GRAVITY
 
 __all__ = ["SensorSettings", "synthesise_campaign_files", "vehicle_campaign"]
 

@@ -52,6 +52,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from judderlab.errors import ModelError
+from judderlab.validate import check_number
 
 __all__ = ["LaunchScatter", "MonteCarloResult", "compute_launch_chunk", "vehicle_monte_carlo"]
 
@@ -231,8 +232,7 @@ def vehicle_monte_carlo(law, launches: int, *, vehicle=None, scenario=None, scat
     from judderlab.vehicle.rating import TABLE2_NOTES, judder_note, verdict_of_note
 
     t0 = time.perf_counter()
-    if isinstance(launches, bool) or not isinstance(launches, int) or launches < 1:
-        raise ModelError(f"expected a number of launches >= 1, got {launches!r}", field="launches")
+    launches = check_number(launches, "launches", integer=True, minimum=1, what="a number of launches")
     vehicle = c180() if vehicle is None else vehicle
     scenario = LaunchScenario() if scenario is None else scenario
     scatter = LaunchScatter() if scatter is None else scatter
@@ -243,8 +243,7 @@ def vehicle_monte_carlo(law, launches: int, *, vehicle=None, scenario=None, scat
     scatter = replace(scatter, relative=tuple((n, s) for n, s in scatter.relative if getattr(vehicle, n) is not None))
     names = tuple(name for name, _ in scatter.relative)
     for name, sigma in scatter.relative:
-        if not (math.isfinite(sigma) and sigma >= 0):
-            raise ModelError(f"expected a sigma >= 0, got {sigma!r}", field=f"scatter.relative.{name}")
+        check_number(sigma, "sigma", nonnegative=True, what="a sigma", field=f"scatter.relative.{name}")
     rng = np.random.default_rng(np.random.SeedSequence(int(seed)))
     z = rng.standard_normal((launches, 2 + len(names)))
     d_mu0 = scatter.mu0 * z[:, 0]

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from judderlab.programme.result import R_THRESHOLD as _THRESHOLD
+from judderlab.bench.r_factor import R_THRESHOLD as _THRESHOLD
 
 __all__ = ["plot_stages", "plot_history"]
 

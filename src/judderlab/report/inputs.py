@@ -21,12 +21,12 @@ was expected (the CLI exits with status 2).
 from __future__ import annotations
 
 import json
-import tomllib
 from pathlib import Path
 
-from judderlab.errors import InputFileError, JudderlabError, ModelError
+from judderlab.errors import InputFileError, JudderlabError
 from judderlab.inputfile import check_input_file, read_input_text
 from judderlab.provenance import sha256_of
+from judderlab.report.loaders import FILE_LOADERS, RUN_LOADERS, is_map_dir, is_rate_dir, named_file  # noqa: F401
 
 __all__ = ["RECORD_SUFFIXES", "RUN_LOADERS", "classify", "load_bench_dir", "read_trace_csv", "sha256_of"]
 
@@ -61,8 +61,6 @@ def classify(path) -> str:
             return "bench-dir"
         if command is not None:
             return f"run-dir:{command}"
-        from judderlab.report.loaders import is_map_dir, is_rate_dir
-
         if is_map_dir(path):
             return "map-dir"
         if is_rate_dir(path):
@@ -80,7 +78,6 @@ def classify(path) -> str:
         except UnicodeDecodeError as exc:
             raise InputFileError(f"cannot read: {exc}", file=path) from None
         data = loads_toml(text, path)
-        import judderlab.report.loaders  # noqa: F401  (registers FILE_LOADERS)
 
         if "conditions" in data:
             prov = data.get("provenance", {})
@@ -175,61 +172,3 @@ def load_bench_dir(path):
         except (JudderlabError, OSError, ValueError, KeyError, TypeError, RecursionError):
             continue  # not a trace of this run; the trace section says what it shows
     return records, traces, run, tuple(members)
-
-
-# Loaders of other run directories and input files, registered as the packages land:
-#   RUN_LOADERS[command] = function(path, data: ReportData) -> members
-#   FILE_LOADERS[kind] = (accepts(path, toml_data) -> bool, function(path, data) -> None)
-RUN_LOADERS: dict = {}
-FILE_LOADERS: dict = {}
-
-
-def named_file(run_dir, entry, what: str, notes: list | None = None) -> Path:
-    """The file a saved run's ``run.json`` names (``{"path": ..., "sha256": ...}`` or a path),
-    checked before the report opens it.
-
-    A file inside the run's own folder is read like the run's other files. A file outside
-    it is read only when it is a regular file within the size bound of a TOML input and
-    its SHA-256 is the one ``run.json`` recorded; the report says so in ``notes``. So a
-    tampered ``run.json`` naming ``/dev/zero`` or ``/etc/shadow`` gets a message, never a read.
-
-    Parameters
-    ----------
-    run_dir : path
-        The run's folder.
-    entry : dict or str
-        The entry of ``run.json``.
-    what : str
-        "vehicle file", "material file", for the messages.
-    notes : list, optional
-        Where the note of an outside file read is appended.
-
-    Raises
-    ------
-    InputFileError
-        The file is outside the folder and not a regular file, too large, of another
-        SHA-256 than recorded, or recorded without one.
-    """
-    from judderlab.inputfile import check_input_file, inside_folder
-
-    path_text = entry.get("path") if isinstance(entry, dict) else entry
-    if not isinstance(path_text, str) or not path_text:
-        raise InputFileError(f"run.json names no {what}", file=Path(run_dir) / "run.json")
-    recorded = entry.get("sha256") if isinstance(entry, dict) else None
-    path = Path(path_text)
-    if not path.is_absolute() and not path.exists():
-        path = Path(run_dir) / path
-    check_input_file(path, what, kind="toml")
-    if inside_folder(path, run_dir):
-        return path
-    if not isinstance(recorded, str) or not recorded:
-        raise InputFileError(f"run.json names the {what} {path_text} outside the run folder without its SHA-256; "
-                             "not read", file=Path(run_dir) / "run.json")
-    if sha256_of(path) != recorded:
-        raise InputFileError(f"run.json names the {what} {path_text} outside the run folder, and its SHA-256 is "
-                             "not the one recorded (changed since the run, or not the run's file); not read",
-                             file=Path(run_dir) / "run.json")
-    if notes is not None:
-        notes.append(f"{Path(run_dir)}: read the {what} {path_text} that run.json names outside the run folder "
-                     "(its SHA-256 is the one recorded)")
-    return path

@@ -22,9 +22,66 @@ from pathlib import Path
 
 from judderlab.errors import InputFileError, JudderlabError
 from judderlab.inputfile import read_input_bytes, read_input_text
-from judderlab.report.inputs import FILE_LOADERS, RUN_LOADERS, sha256_of
+from judderlab.provenance import sha256_of
 
-__all__ = ["is_map_dir", "load_map_dir", "load_programme_dir"]
+__all__ = ["FILE_LOADERS", "RUN_LOADERS", "is_map_dir", "load_map_dir", "load_programme_dir", "named_file"]
+
+# Loaders of other run directories and input files, filled at the end of this module:
+#   RUN_LOADERS[command] = function(path, data: ReportData) -> members
+#   FILE_LOADERS[kind] = (accepts(path, toml_data) -> bool, function(path, data) -> None)
+RUN_LOADERS: dict = {}
+FILE_LOADERS: dict = {}
+
+
+def named_file(run_dir, entry, what: str, notes: list | None = None) -> Path:
+    """The file a saved run's ``run.json`` names (``{"path": ..., "sha256": ...}`` or a path),
+    checked before the report opens it.
+
+    A file inside the run's own folder is read like the run's other files. A file outside
+    it is read only when it is a regular file within the size bound of a TOML input and
+    its SHA-256 is the one ``run.json`` recorded; the report says so in ``notes``. So a
+    tampered ``run.json`` naming ``/dev/zero`` or ``/etc/shadow`` gets a message, never a read.
+
+    Parameters
+    ----------
+    run_dir : path
+        The run's folder.
+    entry : dict or str
+        The entry of ``run.json``.
+    what : str
+        "vehicle file", "material file", for the messages.
+    notes : list, optional
+        Where the note of an outside file read is appended.
+
+    Raises
+    ------
+    InputFileError
+        The file is outside the folder and not a regular file, too large, of another
+        SHA-256 than recorded, or recorded without one.
+    """
+    from judderlab.inputfile import check_input_file, inside_folder
+
+    path_text = entry.get("path") if isinstance(entry, dict) else entry
+    if not isinstance(path_text, str) or not path_text:
+        raise InputFileError(f"run.json names no {what}", file=Path(run_dir) / "run.json")
+    recorded = entry.get("sha256") if isinstance(entry, dict) else None
+    path = Path(path_text)
+    if not path.is_absolute() and not path.exists():
+        path = Path(run_dir) / path
+    check_input_file(path, what, kind="toml")
+    if inside_folder(path, run_dir):
+        return path
+    if not isinstance(recorded, str) or not recorded:
+        raise InputFileError(f"run.json names the {what} {path_text} outside the run folder without its SHA-256; "
+                             "not read", file=Path(run_dir) / "run.json")
+    if sha256_of(path) != recorded:
+        raise InputFileError(f"run.json names the {what} {path_text} outside the run folder, and its SHA-256 is "
+                             "not the one recorded (changed since the run, or not the run's file); not read",
+                             file=Path(run_dir) / "run.json")
+    if notes is not None:
+        notes.append(f"{Path(run_dir)}: read the {what} {path_text} that run.json names outside the run folder "
+                     "(its SHA-256 is the one recorded)")
+    return path
 
 
 def _json(path: Path, expect: type | None = None):
@@ -235,12 +292,11 @@ def _run_vehicle_name(run, launches) -> str:
 
 def _run_material_name(run, run_dir=".", notes=None) -> str | None:
     """The name of the material a ``judderlab launch`` run read (its file, if still there and
-    safe to open, :func:`judderlab.report.inputs.named_file`), else None."""
+    safe to open, :func:`named_file`), else None."""
     mf = run.get("material_file")
     if not isinstance(mf, dict) or not mf.get("path"):
         return None
     from judderlab.friction.materials import load_material
-    from judderlab.report.inputs import named_file
 
     try:
         return load_material(named_file(run_dir, mf, "material file", notes)).name
@@ -269,7 +325,6 @@ def _launch_condition(label: str, conditions, material: str | None = None) -> di
 def _run_vehicle(run, run_dir=".", notes=None):
     vf = run.get("vehicle_file")
     if (isinstance(vf, dict) and vf.get("path")) or isinstance(vf, str):
-        from judderlab.report.inputs import named_file
         from judderlab.vehicle.preset import load_vehicle
 
         return load_vehicle(named_file(run_dir, vf, "vehicle file", notes))

@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from judderlab.errors import InputFileError, ModelError
+from judderlab.validate import check_number
 
 __all__ = [
     "ClutchThermal",
@@ -166,9 +167,7 @@ class ClutchThermal:
     def __post_init__(self):
         for name in ("plate_mass", "flywheel_mass", "specific_heat", "plate_time_constant",
                      "flywheel_time_constant"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ModelError(f"expected a finite value > 0, got {value!r}", field=f"thermal.{name}")
+            check_number(getattr(self, name), name, positive=True, what="a finite value", field=f"thermal.{name}")
         if not (math.isfinite(self.plate_share) and 0.0 <= self.plate_share <= 1.0):
             raise ModelError(f"expected a share between 0 and 1, got {self.plate_share!r}",
                              field="thermal.plate_share")

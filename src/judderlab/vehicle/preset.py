@@ -39,6 +39,7 @@ from os import PathLike
 from pathlib import Path
 
 from judderlab.errors import ModelError
+from judderlab.units import GRAVITY  # standard gravity [m/s^2], kept importable from here
 
 __all__ = [
     "GRAVITY",
@@ -54,9 +55,6 @@ __all__ = [
     "vehicle_network",
     "vehicle_preset",
 ]
-
-GRAVITY = 9.80665
-"""Standard gravity. [m/s^2]"""
 
 
 def shaft_torsional_stiffness(diameter, length, shear_modulus, bore=0.0):

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from judderlab.errors import ModelError
+from judderlab.validate import check_number
 
 __all__ = [
     "RPM",
@@ -72,11 +73,8 @@ def cushion_spring_force(travel, clamp_load, exponent=2.0):
 
 def _positive(obj, *names, allow_zero=()):
     for n in names:
-        x = getattr(obj, n)
-        ok = isinstance(x, (int, float)) and math.isfinite(x) and (x > 0 or (n in allow_zero and x == 0))
-        if not ok:
-            raise ModelError(f"expected a finite value {'>= 0' if n in allow_zero else '> 0'}, got {x!r}",
-                             field=f"{type(obj).__name__}.{n}")
+        check_number(getattr(obj, n), n, positive=n not in allow_zero, nonnegative=n in allow_zero,
+                     what="a finite value", field=f"{type(obj).__name__}.{n}")
 
 
 @dataclass(frozen=True)
@@ -283,7 +281,7 @@ class LaunchScenario:
         """Normal force [N] of the ``road`` brake (mu = 1 at radius r_w): rolling
         resistance c_rr m g cos(alpha) plus the parking brake's hold until release."""
         from judderlab.drivetrain.signals import Constant, Table
-        from judderlab.vehicle.preset import GRAVITY
+        from judderlab.units import GRAVITY
 
         rolling = vehicle.rolling_resistance_force
         need = vehicle.vehicle_mass * GRAVITY * math.sin(vehicle.grade_angle)
