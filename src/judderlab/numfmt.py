@@ -34,6 +34,7 @@ Examples
 from __future__ import annotations
 
 import math
+import numbers
 import re
 
 __all__ = [
@@ -85,7 +86,7 @@ UNIT_SUFFIXES = (
 
 
 def _finite(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def _unsigned_zero(text: str) -> str:
@@ -169,7 +170,7 @@ def fixed(value, decimals: int = 4, *, signed: bool = False, max_significant: in
         return NOT_MEASURABLE
     if isinstance(value, bool):
         return "yes" if value else "no"
-    if not isinstance(value, (int, float)):
+    if not isinstance(value, numbers.Real):
         return str(value)
     if not math.isfinite(value):
         return NOT_MEASURABLE
@@ -282,7 +283,7 @@ def value_text(value, key: str = "") -> str:
         return ", ".join(value_text(v, key) for v in value)
     if isinstance(value, bool):
         return "yes" if value else "no"
-    if isinstance(value, (int, float)):
+    if isinstance(value, numbers.Real):
         return by_key(key, value)
     return str(value)
 

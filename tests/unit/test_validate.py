@@ -119,3 +119,13 @@ def test_run_bench_gives_the_same_r_for_a_numpy_speed():
     assert b.R == pytest.approx(a.R, abs=1e-6)
     assert b.R == pytest.approx(0.0771, abs=2e-3)  # -i F_n r_m^2 mu' = 25.7 * 0.003, Figs. 49/50
     assert type(b.R) is float
+
+
+def test_numbers_for_people_format_numpy_scalars_like_floats():
+    # numfmt used to show np.int64(50) and np.float32(0.5) as "n/m" (not measurable)
+    from judderlab.numfmt import NOT_MEASURABLE, short, value_text
+
+    assert short(np.int64(50)) == short(50) == "50"
+    assert short(np.float32(0.5)) == short(0.5)
+    assert value_text(np.int64(3)) == value_text(3)
+    assert short(np.float32("nan")) == NOT_MEASURABLE
