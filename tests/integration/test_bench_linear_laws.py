@@ -3,7 +3,7 @@
 For a linear law mu = mu0 + mu' v the slipping clutch adds exactly i F_n r_m^2 mu' to the
 bar's damping (the equation of motion stays linear while the disc slips), so
 R = -(C_coupled - C_free) must equal R_lin = -i F_n r_m^2 mu' = -25.7049 mu' at every
-machine-damping level (digest §5 [note]). The grid spans the thesis's gradients,
+machine-damping level (docs/thesis.md, the judder bench). The grid spans the thesis's gradients,
 -0.01 ... +0.01 s/m, at all 11 levels of the bench's damping control.
 """
 

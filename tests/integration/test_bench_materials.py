@@ -1,6 +1,6 @@
 """The shipped thesis materials on the virtual bench (thesis §6.4 Fig. 63, §6.11 Fig. 71).
 
-The findings the published numbers allow (digest §7): F8 at 60 °C judder-prone; F6 and F9
+The findings the published numbers allow (thesis ch. 6): F8 at 60 °C judder-prone; F6 and F9
 at 60 °C not; no material judder-prone at 150 °C; F9 after cooling from 250 °C marginal -
 below but near 0.10 N m s/rad (inside the 0.05-0.10 N m s/rad damping range of vehicle
 drivelines). F6 at 250 °C (a polynomial without published coefficients) and F8 after

@@ -1,4 +1,4 @@
-"""The thesis's bench simulations (Figs. 49-51, digest §5): mu = 0.50 - 0.003 v at 500 rpm.
+"""The thesis's bench simulations (Figs. 49-51, thesis §5.2): mu = 0.50 - 0.003 v at 500 rpm.
 
 With i = 2 surfaces the clutch removes i F_n r_m^2 |mu'| = 0.0771 N m s/rad of damping:
 at C_maq = 0.066 N m s/rad the bar diverges (Fig. 49), at 0.231 it converges (Fig. 50).

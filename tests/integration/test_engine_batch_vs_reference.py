@@ -36,7 +36,7 @@ from judderlab.friction import LinearFriction
 
 SEED = 20100  # fixed seed of numpy.random.default_rng
 N_MEMBERS = 25
-RM = 0.0845  # [m] bench mean radius (digest §5)
+RM = 0.0845  # [m] bench mean radius (thesis §5.2)
 SURFACES = 2
 
 # ------------------------------------------------------------------------------------------
@@ -52,7 +52,7 @@ BENCH_T_END = 1.5  # [s]
 
 def _bench_draws(rng, n, stick_slip=False):
     """Bench parameters. Pure-slip domain: effective damping C + i F r_m^2 mu' > 0.02
-    N*m*s/rad (digest §5 note), so the clutch never sticks. Stick-slip domain: a fast load
+    N*m*s/rad (docs/thesis.md, the judder bench), so the clutch never sticks. Stick-slip domain: a fast load
     rise and effective damping < -0.05, so the disc catches the motor and sticks."""
     rows = []
     while len(rows) < n:

@@ -64,13 +64,13 @@ def energy_residual(net, res):
 
 
 # --- scenarios ------------------------------------------------------------------------------
-W500 = 500 * 2 * math.pi / 60  # [rad/s] bench motor speed (digest §5)
-W1500 = 1500 * 2 * math.pi / 60  # [rad/s] dyno motor speed (digest §6)
+W500 = 500 * 2 * math.pi / 60  # [rad/s] bench motor speed (thesis §5.2)
+W1500 = 1500 * 2 * math.pi / 60  # [rad/s] dyno motor speed (thesis §5.3)
 RM_DYNO = mean_radius_uniform_wear(0.100, 0.067)
 
 
 def wear_dyno():
-    """Speed source 1500 rpm -> clutch -> 2 kg*m^2 flywheel (digest §6); one lock-up."""
+    """Speed source 1500 rpm -> clutch -> 2 kg*m^2 flywheel (thesis §5.3); one lock-up."""
     return Network((SpeedSource("motor", "motor", W1500),
                     Clutch("clutch", "motor", "flywheel", 1800.0, LinearFriction(0.3, 0.0), RM_DYNO),
                     Inertia("flywheel", 2.0)))
@@ -99,7 +99,7 @@ def torque_driven_pair():
 
 
 def judder_bench_engagement(damping=0.231):
-    """The judder bench (digest §5): 500 rpm motor -> clutch -> disc on a torsion bar to
+    """The judder bench (thesis §5.2): 500 rpm motor -> clutch -> disc on a torsion bar to
     ground + machine damper; mu = 0.50 - 0.003 v; the load ramps up, slips ~1 s, the
     clutch opens at 1.6 s and the bar rings down freely."""
     return Network((SpeedSource("motor", "motor", W500),

@@ -1,6 +1,6 @@
 """The judder bench in pure slip is a linear oscillator with effective damping.
 
-Bench (digest §5): motor at 500 rpm (speed source) -> clutch (i = 2, F_n = 1800 N,
+Bench (thesis §5.2): motor at 500 rpm (speed source) -> clutch (i = 2, F_n = 1800 N,
 r_m = 0.0845 m) -> disc J = 0.035 kg*m^2 on a torsion bar K = 100 N*m/rad to ground with
 machine damping C. While the clutch slips backwards (disc slower than motor) its torque
 on the disc is +i F r_m mu(v) with v = r_m (w_motor - w_disc), so for a linear law
@@ -8,7 +8,7 @@ mu = mu0 + mu' v
 
     J phi'' + (C + i F r_m^2 mu') phi' + K phi = i F r_m (mu0 + mu' r_m w_motor)  (= T0)
 
-exactly (digest §5 note, the sliding-speed reading of Eq. 4.2). Independent references:
+exactly (docs/thesis.md, the judder bench, the sliding-speed reading of Eq. 4.2). Independent references:
 * the closed-form solution of that ODE (equilibrium T0/K plus a damped oscillation with
   delta = C_eff/(2J), C_eff = C + i F r_m^2 mu');
 * the thesis' classification of Figs. 49/50: mu = 0.50 - 0.003 v diverges at

@@ -1,8 +1,8 @@
 """dyno-synth -> identify -> bench reproduces the source material's R factors (issue 4).
 
-Source: the shipped gregori2010_F8.toml (digest §7: mu' = -0.013, +0.01, +0.013 s/m).
+Source: the shipped gregori2010_F8.toml (thesis ch. 6: mu' = -0.013, +0.01, +0.013 s/m).
 Tolerance 0.01 Nms (the issue's): R of a linear law is set by the clutch damping
-i F_n r_m^2 dmu/dv = 25.7 N*m*s * dmu/dv on the bench (digest §5), so an identification
+i F_n r_m^2 dmu/dv = 25.7 N*m*s * dmu/dv on the bench (thesis §5.2), so an identification
 error of 1e-4 s/m (about one standard error with 10 engagements at 2 % torque noise) moves
 R by 0.0026 Nms.
 """

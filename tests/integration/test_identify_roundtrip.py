@@ -56,7 +56,7 @@ def test_linear_truth_chosen_linear_and_polynomial_truth_polynomial():
     _, pts = _identify(lin)
     choice = select_model(np.concatenate([p.v for p in pts]), np.concatenate([p.mu for p in pts]))
     assert choice.model == "linear"
-    # F6 at 250 degC shape (digest §7): negative linear term, positive quadratic term
+    # F6 at 250 degC shape (thesis ch. 6): negative linear term, positive quadratic term
     truth = PolynomialFriction((0.40, -0.012, 0.0008))
     poly = synthesize_engagements(truth, 10, torque_noise=0.02, seed=3)
     _, pts = _identify(poly)

@@ -14,7 +14,7 @@ from judderlab.launches.synth import (
     synthetic_launch_record,
 )
 
-# the thesis's reported vehicle launches (digest §10) on launches 1, 3, 5
+# the thesis's reported vehicle launches (thesis ch. 8) on launches 1, 3, 5
 AMPLITUDES = [2.5, 1.2, 1.5, 0.9, 0.4, 2.0]
 
 

@@ -78,7 +78,7 @@ def test_escalation_gives_the_same_R_for_linear_laws():
                                                      "scatter": {"gradient": 0.001}}))
     escalated = run_programme(material, parse_programme({"stages": stages, "seed": 3, "scatter": {"gradient": 0.001},
                                                          "bench": {"damping": "escalate"}}))
-    # R of a linear law does not depend on C_maq (digest §5 [note]); measured at different
+    # R of a linear law does not depend on C_maq (docs/thesis.md, the judder bench); measured at different
     # levels it agrees within the estimator's error at dt = 5 ms (~1e-4 N m s/rad)
     np.testing.assert_allclose(escalated.engagements["R_Nms"], fixed.engagements["R_Nms"], rtol=0, atol=2e-4)
     R = escalated.engagements["R_Nms"]

@@ -37,7 +37,7 @@ def test_more_damping_less_judder_for_falling_mu(grid):
 
 
 def test_rising_mu_never_judders(grid):
-    # digest §2: a positive gradient never gives self-excited judder
+    # thesis §4.4, Fig. 39: a positive gradient never gives self-excited judder
     assert all(v == "acceptable" for v in grid.verdict[-1])
 
 

@@ -1,6 +1,6 @@
 """critical_slope on the judder bench against mu'_crit = -C_maq / (i F_n r_m^2).
 
-The bench's only mode has the damping C_maq + i F_n r_m^2 mu' (digest §5 [note]), so
+The bench's only mode has the damping C_maq + i F_n r_m^2 mu' (docs/thesis.md, the judder bench), so
 the closed form is exact for the linear model; the issue asks for 1 %, and we assert
 1e-6 relative (Brent's method runs to xtol 1e-14 s/m) so that a factor error such as a
 missing surface count i (a factor 2) or r_m instead of r_m^2 (a factor 12) fails loudly.

@@ -3,7 +3,7 @@
 References used here are independent of the estimators:
 
 * analytic damped sinusoids theta_eq + A exp(-delta t) cos(omega_d t + phi) with
-  delta = C / (2 J) (Eqs. 5.1-5.3 of the thesis, digest §5), sampled like the bench
+  delta = C / (2 J) (thesis §5.2, Eqs. 5.1-5.3), sampled like the bench
   output (1 ms) or coarser;
 * the engine's free vibration of the bench bar (J = 0.035 kg m^2, K = 100 N m/rad), whose
   closed-form damping is the damper's C.
@@ -23,7 +23,7 @@ from judderlab.bench.damping import (
     damping_sinusoid_fit_batch,
 )
 
-J = 0.035  # [kg*m^2] bench inertia (digest §5)
+J = 0.035  # [kg*m^2] bench inertia (thesis §5.2)
 K = 100.0  # [N*m/rad] bench bar
 
 

@@ -1,4 +1,4 @@
-"""The bench preset network (thesis parameters, digest §5 table)."""
+"""The bench preset network (thesis parameters, §5.2 and §5.4)."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""R factor (Eq. 5.8), its linearised prediction and the verdict (thesis §5.2, digest §5)."""
+"""R factor (Eq. 5.8), its linearised prediction and the verdict (thesis §5.2)."""
 
 import math
 
@@ -17,7 +17,7 @@ def test_r_is_the_damping_the_clutch_removes():
 
 
 def test_linearised_r_of_the_thesis_bench():
-    # i F_n r_m^2 = 2 * 1800 N * (0.0845 m)^2 = 25.7049 N m^2 (digest §5 [note])
+    # i F_n r_m^2 = 2 * 1800 N * (0.0845 m)^2 = 25.7049 N m^2 (docs/thesis.md, the judder bench)
     assert clutch_damping_factor(BenchParameters()) == pytest.approx(25.7049, rel=1e-12)
     # mu = 0.50 - 0.003 v: R_lin = 0.0771 N m s/rad, between 0.066 (diverges) and 0.231
     assert r_factor_linearised(-0.003, 1800.0, 0.0845, 2) == pytest.approx(0.0771147, rel=1e-6)

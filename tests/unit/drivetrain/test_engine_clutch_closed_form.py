@@ -1,6 +1,6 @@
 """Clutch and brake scenarios with closed-form solutions.
 
-1. Wear-dynamometer engagement (digest §6, Sincotec KDK24): motor held at 1500 rpm by its
+1. Wear-dynamometer engagement (thesis §5.3, Sincotec KDK24): motor held at 1500 rpm by its
    inverter (a speed source) -> single-plate clutch (i = 2 surfaces, diaphragm force
    F_n = 1800 N, standard facing 200/134 mm so r_m by Eq. 3.14) -> 2.0 kg*m^2 flywheel at
    rest, constant mu = 0.3. The sliding torque T = i F_n r_m mu is constant, so the
@@ -37,8 +37,8 @@ from judderlab.drivetrain import (
 from judderlab.friction import LinearFriction
 
 # --- 1. wear dynamometer ------------------------------------------------------------------
-DYNO_SPEED = 1500 * 2 * math.pi / 60  # [rad/s] motor 1500 rpm, digest §6
-DYNO_J = 2.0  # [kg*m^2] flywheel, digest §6
+DYNO_SPEED = 1500 * 2 * math.pi / 60  # [rad/s] motor 1500 rpm, thesis §5.3
+DYNO_J = 2.0  # [kg*m^2] flywheel, thesis §5.3
 DYNO_RM = mean_radius_uniform_wear(0.200 / 2, 0.134 / 2)  # [m] facing 200/134 mm
 DYNO_MU = 0.3  # [-]
 SURFACES = 2
@@ -60,7 +60,7 @@ def test_mean_radius_of_the_standard_facing():
 
 
 @pytest.mark.parametrize("solver", ["reference", "batch"])
-@pytest.mark.parametrize("force", [1600.0, 1800.0, 2000.0])  # 1800 +- 200 N, digest §6
+@pytest.mark.parametrize("force", [1600.0, 1800.0, 2000.0])  # 1800 +- 200 N, thesis §5.3
 def test_wear_dyno_engagement_locks_up_on_time_and_stays_locked(force, solver):
     t_end = 5.0  # [s] lock-up is at ~3.1-3.9 s
     res = simulate(_dyno(force), t_end=t_end, output_interval=1e-2, solver=solver)
@@ -133,7 +133,7 @@ def test_prescribed_speed_engagement_dissipates_half_j_omega_squared(flywheel, s
 # --- 2. stuck then breakaway ----------------------------------------------------------------
 BRAKE_J = 0.5  # [kg*m^2]
 BRAKE_F = 1000.0  # [N]
-BRAKE_RM = 0.0845  # [m] bench mean radius, digest §5
+BRAKE_RM = 0.0845  # [m] bench mean radius, thesis §5.2
 BRAKE_MU0 = 0.4  # [-]
 RAMP_RATE = 100.0  # [N*m/s] T = k t
 T_END_BRAKE = 1.5  # [s]

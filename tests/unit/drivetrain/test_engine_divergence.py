@@ -3,7 +3,7 @@
 Two independent ways to diverge:
 
 * physical: the judder bench in pure slip with a strongly falling friction law. The
-  linearised damping is C + i F r_m^2 mu' (digest §5 note); with mu' = -0.01 s/m,
+  linearised damping is C + i F r_m^2 mu' (docs/thesis.md, the judder bench); with mu' = -0.01 s/m,
   F = 1800 N, r_m = 0.0845 m it is 0.033 - 0.257 < 0, so the oscillation grows like
   exp(sigma t), sigma = -(C + i F r_m^2 mu') / (2 J) ~ 3.2 1/s, until the speed limit;
 * numerical: classical RK4 forced to a step far outside its stability region
@@ -23,7 +23,7 @@ import pytest
 from judderlab.drivetrain import Clutch, Inertia, Network, SpeedSource, SpringDamper, simulate, simulate_batch
 from judderlab.friction import LinearFriction
 
-J, K, C = 0.035, 100.0, 0.033  # bench disc, bar, lowest machine damping (digest §5)
+J, K, C = 0.035, 100.0, 0.033  # bench disc, bar, lowest machine damping (thesis §5.2)
 RM, F = 0.0845, 1800.0
 W_MOTOR = 400.0  # [rad/s] fast enough that the disc never catches the motor below the limit
 SPEED_LIMIT = 300.0  # [rad/s]

@@ -1,6 +1,6 @@
 """Free vibration of an inertia on a spring-damper against its closed-form solution.
 
-Model: the judder-bench disc on its torsion bar, decoupled (digest §5, Eqs. 5.1-5.7):
+Model: the judder-bench disc on its torsion bar, decoupled (thesis §5.2, Eqs. 5.1-5.7):
 J phi'' + C phi' + K phi = 0 with J = 0.035 kg*m^2, K = 100 N*m/rad and the machine
 damping C over the range the bench uses (0.033 ... 0.3 N*m*s/rad).
 
@@ -27,8 +27,8 @@ from scipy.interpolate import CubicHermiteSpline
 
 from judderlab.drivetrain import Inertia, Network, SpringDamper, simulate
 
-J = 0.035  # [kg*m^2] disc + bar, digest §5
-K = 100.0  # [N*m/rad] bar stiffness, digest §5
+J = 0.035  # [kg*m^2] disc + bar, thesis §5.2
+K = 100.0  # [N*m/rad] bar stiffness, thesis §5.2
 PHI0 = 0.1  # [rad] initial twist
 W0 = 2.0  # [rad/s] initial speed (makes the phase non-trivial)
 T_END = 2.0  # [s] ~17 periods of 0.118 s

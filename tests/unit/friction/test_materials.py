@@ -1,6 +1,6 @@
 """Material files: the shipped thesis materials and the TOML format's validation.
 
-The expected numbers are copied from the thesis text (Gregori 2010, ch. 6; digest §7),
+The expected numbers are copied from the thesis text (Gregori 2010, ch. 6),
 not from the data files.
 """
 

@@ -146,7 +146,7 @@ def test_nan_run_skips_the_engagement_and_reports_it(tmp_path, capsys):
 
 
 def test_polynomial_truth_identified_as_polynomial(tmp_path, capsys):
-    # F6 at 250 degC shape (digest §7): negative linear, positive quadratic term
+    # F6 at 250 degC shape (thesis ch. 6): negative linear, positive quadratic term
     mat = tmp_path / "poly.toml"
     mat.write_text('name = "P"\n[conditions.250C]\nlaw = "polynomial"\ncoefficients = [0.40, -0.012, 0.0008]\n'
                    '[conditions.60C]\nlaw = "linear"\nmu0 = 0.42\ngradient = -0.003\n')

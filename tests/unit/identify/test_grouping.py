@@ -8,7 +8,7 @@ from judderlab.identify.grouping import condition_metadata, engagement_labels, g
 
 
 def _programme(seed=0):
-    # the thesis's order (digest §6): 60, 150, 250 degC, cool-down, after cooling, with
+    # the thesis's order (thesis §5.3): 60, 150, 250 degC, cool-down, after cooling, with
     # +-8 K scatter of the start temperature (inside the +-15 K band)
     rng = np.random.default_rng(seed)
     phases = [(60, "60C"), (150, "150C"), (250, "250C"), (55, "after-cooling-250C")]

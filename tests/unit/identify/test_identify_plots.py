@@ -29,7 +29,7 @@ def _condition(law, n=3, seed=0):
 
 @pytest.fixture(scope="module")
 def curves():
-    # F8-like laws of digest §7 (60 °C: mu' = -0.013 s/m; 250 °C: 0.43 + 0.013 v) and an F6-like polynomial
+    # F8-like laws of thesis ch. 6 (60 °C: mu' = -0.013 s/m; 250 °C: 0.43 + 0.013 v) and an F6-like polynomial
     out = []
     for name, law, model in (("F8 60 °C", LinearFriction(0.45, -0.013), "linear"),
                              ("F8 250 °C", LinearFriction(0.43, 0.013), "linear"),

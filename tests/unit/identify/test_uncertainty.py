@@ -9,7 +9,7 @@ from judderlab.identify.uncertainty import BENCH_OPERATING_SPEED, bootstrap_cond
 
 
 def _condition(rng, gradient=-0.005, mu0=0.42, n=10, mu0_sd=0.005, gradient_sd=0.001, noise=0.0084):
-    # KDK24-like engagements (digest §6): ~125 slipping samples over 0.2..12.6 m/s,
+    # KDK24-like engagements (thesis §5.3): ~125 slipping samples over 0.2..12.6 m/s,
     # sigma_mu 0.0084 (2 % torque noise), engagement-to-engagement scatter of mu0 and mu'
     out = []
     for _ in range(n):
@@ -58,7 +58,7 @@ def test_cjme_flags(gradient, critical, certain):
 
 
 def test_polynomial_local_slope_at_bench_speed():
-    # F6 at 250 degC shape (digest §7): negative linear, positive quadratic term
+    # F6 at 250 degC shape (thesis ch. 6): negative linear, positive quadratic term
     rng = np.random.default_rng(8)
     c = (0.40, -0.012, 0.0008)
     pts = []

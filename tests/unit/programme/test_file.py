@@ -17,7 +17,7 @@ from judderlab.programme.file import (
 
 def test_default_programme_is_the_thesis_programme():
     p = default_programme()
-    assert p.engagements == 60_000  # digest §5
+    assert p.engagements == 60_000  # thesis §5.1
     assert {round(s.speed_rpm) for s in p.stages} == {200, 500, 800}
     assert {s.temperature for s in p.stages} == {60.0, 150.0, 250.0}
     assert p.bench.damping == pytest.approx(0.363)

@@ -12,7 +12,7 @@ from judderlab.cli import main
 from judderlab.friction.materials import parse_material, shipped_material_paths
 from judderlab.programme import parse_programme, run_programme, runner
 
-# gradient positive when cold, negative when hot (the thesis's "hot judder", digest §1, §7)
+# gradient positive when cold, negative when hot (the thesis's "hot judder", thesis ch. 4 and ch. 6)
 HOT_JUDDER = parse_material({"name": "hot-judder", "conditions": {
     "60C": {"law": "linear", "mu0": 0.42, "gradient": 0.004},
     "150C": {"law": "linear", "mu0": 0.43, "gradient": -0.002},

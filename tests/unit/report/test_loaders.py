@@ -169,7 +169,7 @@ def test_bench_run_brings_the_conditions_without_numbers_of_its_material_files(t
 
 def test_stability_rows_give_the_equivalent_disc_damping():
     """margin = c_eq - d_clutch with c_eq = -i F r^2 mu'_crit and d_clutch = -i F r^2 mu'; on the
-    bench preset c_eq is the machine damping C_maq = 0.033 N*m*s/rad (digest §5: mu'_crit =
+    bench preset c_eq is the machine damping C_maq = 0.033 N*m*s/rad (thesis §5.2: mu'_crit =
     -C_maq / (i F_n r_m^2)), an independent check of the damping factor stored."""
     from judderlab.report.model import ReportData
     from judderlab.report.build import _stability

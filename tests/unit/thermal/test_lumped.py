@@ -23,7 +23,7 @@ from judderlab.thermal import (
 
 def test_shipped_parameters_are_the_documented_ones():
     t = shipped_thermal()
-    assert t.flywheel_mass == 8.16  # digest §8
+    assert t.flywheel_mass == 8.16  # thesis ch. 7
     assert t.plate_capacity == pytest.approx(3.7 * 480.0, rel=1e-15)
     assert t.ambient == 25.0
     assert 0.0 <= t.plate_share <= 1.0

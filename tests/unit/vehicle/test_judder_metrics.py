@@ -1,6 +1,6 @@
 """judder_metrics against synthetic sinusoids of known amplitude and frequency.
 
-Every trace is sampled at 1 kHz like the thesis's logger (digest §10). Tolerances:
+Every trace is sampled at 1 kHz like the thesis's logger (thesis annex). Tolerances:
 
 * clean sinusoid: the band is centred on the oscillation (spectral peak within 0.5 %),
   where the 4-pole Butterworth band-pass (applied twice by filtfilt) has gain 1 to

@@ -14,7 +14,7 @@ from judderlab.vehicle.preset import shaft_torsional_stiffness, solid_disc_inert
 
 def test_thesis_values_are_kept():
     v = c180()
-    # digest §8: flywheel 8.16 kg Ø307 mm, pressure plate 0.036, disc 0.0054 kg m^2, shafts
+    # thesis ch. 7: flywheel 8.16 kg Ø307 mm, pressure plate 0.036, disc 0.0054 kg m^2, shafts
     assert v.flywheel_mass == 8.16 and v.flywheel_diameter == pytest.approx(0.307)
     assert v.pressure_plate_inertia == pytest.approx(0.036) and v.disc_inertia == pytest.approx(0.0054)
     assert (v.prop_shaft_diameter, v.prop_shaft_length) == pytest.approx((0.060, 1.760))
@@ -58,7 +58,7 @@ def test_first_slipping_mode_in_the_passenger_car_band():
     v = c180_thesis_sim()
     f_hand = _hand_built_slipping_frequencies(v)
     assert f_hand[0] == pytest.approx(0.0, abs=1e-6)  # the driveline's rigid rotation
-    # Albers & Herbst: 8-12 Hz for passenger cars (digest §1)
+    # Albers & Herbst: 8-12 Hz for passenger cars (thesis §4.3)
     assert 8.0 <= f_hand[1] <= 12.0
     mode = first_slipping_mode(v)
     # the linearised engine's |lambda| / 2 pi vs the undamped hand-built value: the

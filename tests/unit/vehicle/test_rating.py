@@ -1,5 +1,5 @@
-"""Table 2 (digest §9) reproduced at every band's edges and midpoint, and the thesis's
-worded ratings (§8-§10 of the digest). Exact comparisons: the rating is a lookup."""
+"""Thesis Table 2 reproduced at every band's edges and midpoint, and the thesis's
+worded ratings (thesis ch. 7-8). Exact comparisons: the rating is a lookup."""
 
 import math
 
@@ -61,7 +61,7 @@ def test_outside_the_table():
 
 
 def test_the_thesis_worded_ratings():
-    # digest §9-§10: 2.5 m/s^2 critical, noticed by most users, not acceptable;
+    # thesis Table 2 and ch. 8: 2.5 m/s^2 critical, noticed by most users, not acceptable;
     # 1.5 m/s^2 the critical limit (borderline); about 2 m/s^2 borderline; < 0.5 none.
     r = judder_rating(2.5)
     assert r.verdict == "not acceptable" and r.noticed_by == "most users"
