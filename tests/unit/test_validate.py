@@ -117,7 +117,9 @@ def test_run_bench_gives_the_same_r_for_a_numpy_speed():
     # the speed to first order (R = -i F_n r_m^2 mu'), so R agrees to 1e-6 N*m*s, far below
     # the 1e-4 N*m*s the bench resolves.
     assert b.R == pytest.approx(a.R, abs=1e-6)
-    assert b.R == pytest.approx(0.0771, abs=2e-3)  # -i F_n r_m^2 mu' = 25.7 * 0.003, Figs. 49/50
+    # and it is the bench's R: -i F_n r_m^2 mu' = 25.705 * 0.003 = 0.0771 N*m*s; the bench
+    # validation (docs/bench.md) holds linear laws to 2 % or 0.002 N*m*s of it
+    assert b.R == pytest.approx(0.0771, abs=2e-3)
     assert type(b.R) is float
 
 
