@@ -81,7 +81,7 @@ def test_the_thesis_simulation_car_contradiction_is_reconciled():
     """F9 60C: mu' = -0.0008 s/m, bench R = +0.021 N*m*s/rad (low judder sensitivity); the car of
     the thesis's simulation (c180_thesis_sim, Figs. 74-76) judders with it. The reason given is
     its equivalent disc damping, below the 0.05-0.10 N*m*s/rad the bench threshold stands for."""
-    from judderlab.analysis.presets import analysis_options
+    from judderlab.vehicle.stability import analysis_options
     from judderlab.analysis.stability import critical_slope
     from judderlab.friction.laws import LinearFriction
     from judderlab.vehicle.preset import c180_thesis_sim, vehicle_network

@@ -17,7 +17,7 @@ import pytest
 pytest.importorskip("judderlab.vehicle.preset")
 
 from judderlab.analysis import critical_slope
-from judderlab.analysis.presets import analysis_options, preset_network
+from judderlab.vehicle.stability import analysis_options, preset_network
 from judderlab.analysis.timedomain import simulate_growth
 
 
@@ -41,7 +41,7 @@ def test_c180_linear_critical_gradient_matches_time_domain_onset():
 
 def test_c180_map_verdicts_agree_with_the_linear_analysis():
     from judderlab.analysis.maps import parameter_map, parse_axis
-    from judderlab.analysis.presets import map_preset
+    from judderlab.vehicle.stability import map_preset
 
     p = map_preset("c180")
     # slopes 2.5x and more away from mu'_crit ~ -0.00023 s/m on either side: the

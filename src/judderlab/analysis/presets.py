@@ -12,11 +12,12 @@
              viscous equivalent), J = 0.05 kg m^2, K = 300 N m/rad, C = 0.08 N m s/rad (inside
              the 0.05-0.10 N m s of real drivelines), 1500 N, r_m = 0.0845 m, i = 2,
              motor 1000 rpm.
-``c180``     the Mercedes-Benz C180 launch (:mod:`judderlab.vehicle.preset`);
-             default law mu = 0.43 - 0.0015 v (strong judder, thesis ch. 7, Fig. 75).
-             Its maps measure the disc-damper torque over 0.5-1.3 s of the launch (the
-             clutch slipping in the held part B, the car rolling, before lock-up) and
-             linearise as :func:`analysis_options` says.
+The shipped vehicles (``c180``, ...: :func:`judderlab.vehicle.load_vehicle`) are presets of
+the same kind, built one layer up by :func:`judderlab.vehicle.stability.analysis_preset`
+(this package does not import the vehicle package): their launch network, default law
+mu = 0.43 - 0.0015 v (strong judder, thesis ch. 7, Fig. 75), linearisation in the held
+part B of the pedal release, and maps of the disc-damper torque over 0.5-1.3 s of the
+launch.
 
 For maps the clamp load is ``Product(Constant(F_n), Table((0, t_ramp), (0, 1)))`` -
 ramped in ``t_ramp`` then held - so that F_n is one scalar parameter of the batch.
@@ -24,30 +25,16 @@ ramped in ``t_ramp`` then held - so that F_n is one scalar parameter of the batc
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 from judderlab.errors import ModelError
 from judderlab.units import RPM
 
-__all__ = ["PRESETS", "MapPreset", "default_law", "map_preset", "preset_network"]
+__all__ = ["ANALYSIS_PRESETS", "PRESETS", "AnalysisPreset", "MapPreset", "analysis_options", "default_law",
+           "maucher_network", "map_preset", "preset_network"]
 
-PRESETS = ("bench", "maucher", "c180")
 RAMP = 0.3  # clamp-load ramp of the map networks [s] (the bench protocol's, docs/bench.md)
-
-
-def default_law(preset: str):
-    from judderlab.friction.laws import LinearFriction
-
-    return LinearFriction(0.43, -0.0015) if preset == "c180" else LinearFriction(0.5, -0.003)
-
-
-def _c180_network(law):
-    try:
-        from judderlab.vehicle.preset import c180, vehicle_network
-    except ImportError:
-        raise ModelError("the c180 preset needs judderlab.vehicle.preset, which is not "
-                         "installed in this version", field="--preset") from None
-    return vehicle_network(c180(), law)
 
 
 @dataclass(frozen=True)
@@ -73,6 +60,26 @@ class MapPreset:
     clutch: str = "clutch"
     time: float | None = None
     clutch_states: dict | None = None
+
+
+@dataclass(frozen=True)
+class AnalysisPreset:
+    """A named network of the stability analysis and the maps (one entry of the registry).
+
+    name : the preset's name (``--preset`` of ``stability`` and ``map``)
+    default_law : (mu0, gradient) of the linear law used when none is given [-, s/m]
+    network : law -> Network
+    map : law -> :class:`MapPreset` (the law is linear, or dynamic when ``dynamic_laws``)
+    options : keyword arguments of :func:`~judderlab.analysis.stability.critical_slope`
+    dynamic_laws : its map also takes a dynamic law (LuGre, Dahl)
+    """
+
+    name: str
+    default_law: tuple
+    network: Callable
+    map: Callable
+    options: dict = field(default_factory=lambda: {"clutch": "clutch"})
+    dynamic_laws: bool = False
 
 
 def _held_force(force):
@@ -110,41 +117,88 @@ def maucher_network(friction, *, disc_inertia=0.0054, damper_stiffness=600.0, da
     ))
 
 
-def analysis_options(preset: str) -> dict:
-    """Keyword arguments of :func:`~judderlab.analysis.stability.critical_slope` for a preset.
+def _bench_network(law):
+    from judderlab.bench.preset import bench_network
 
-    bench, maucher: the clutch ``clutch`` at full clamp load (the default time).
-    c180: the clutch during the held part B of the pedal release (t = part B end +
-    0.35 s = 0.5 s, the car already rolling), with the ``road`` brake "slipping" - the
-    car moves and its Coulomb rolling resistance (mu' = 0) adds no damping; left at its
-    default the road brake would be "stuck" (the car at rest at t = 0) and pin the
-    vehicle inertia to ground.
-    """
-    if preset == "c180":
-        from judderlab.vehicle.scenario import LaunchScenario
-
-        return {"clutch": "clutch", "time": LaunchScenario().pedal.part_b_end + 0.35,
-                "clutch_states": {"road": "slipping", "tyre_road": "stuck"}}
-    return {"clutch": "clutch"}
+    return bench_network(law)
 
 
-def preset_network(preset: str, law=None):
-    """The network of a preset (module docstring) with ``law`` (default :func:`default_law`)."""
-    law = default_law(preset) if law is None else law
-    if preset == "bench":
-        from judderlab.bench.preset import bench_network
+def _bench_map(law) -> MapPreset:
+    from judderlab.bench.preset import BenchParameters, bench_network, natural_frequency
+    from judderlab.friction.dynamic import is_dynamic
 
-        return bench_network(law)
-    if preset == "maucher":
-        from judderlab.drivetrain import Table
+    p = BenchParameters()
+    net = bench_network(law, p, normal_force=_held_force(p.normal_force))
+    axes = {"damping": ("brake.damping", "N m s/rad"), "slope": ("clutch.friction.gradient", "s/m"),
+            "force": ("clutch.normal_force.terms.0.value", "N"), "stiffness": ("bar.stiffness", "N m/rad"),
+            "inertia": ("disc.J", "kg m^2"), "speed": ("motor.speed.value", "rad/s")}
+    if is_dynamic(law):  # no gradient to vary; the law's own parameters instead
+        del axes["slope"]
+        names = ("sigma0", "sigma1", "sigma2", "coulomb", "static") if law.kind == "lugre" else ("coulomb",)
+        units = {"sigma0": "1/m", "sigma1": "s/m", "sigma2": "s/m"}
+        axes.update({k: (f"clutch.friction.{k}", units.get(k, "-")) for k in names})
+    return MapPreset("bench", net, axes, "disc.phi", natural_frequency(p), (RAMP + 0.1, RAMP + 2.0))
 
-        return maucher_network(law, normal_force=Table((0.0, RAMP), (0.0, 1500.0)))
-    if preset == "c180":
-        return _c180_network(law)
-    raise ModelError(f"unknown preset {preset!r}; expected one of {', '.join(PRESETS)}", field="--preset")
+
+def _maucher_network(law):
+    from judderlab.drivetrain import Table
+
+    return maucher_network(law, normal_force=Table((0.0, RAMP), (0.0, 1500.0)))
 
 
-def map_preset(preset: str, law=None) -> MapPreset:
+def _maucher_map(law) -> MapPreset:
+    from judderlab.analysis.linear import linear_modes
+
+    net = maucher_network(law, normal_force=_held_force(1500.0))
+    f1 = linear_modes(net, time=RAMP)[0].frequency_hz
+    axes = {"damping": ("driveline.damping", "N m s/rad"), "slope": ("clutch.friction.gradient", "s/m"),
+            "force": ("clutch.normal_force.terms.0.value", "N"),
+            "damper_stiffness": ("damper.stiffness", "N m/rad"), "disc_inertia": ("disc.J", "kg m^2"),
+            "damper_damping": ("damper.damping", "N m s/rad"),
+            "stiffness": ("driveline.stiffness", "N m/rad"), "inertia": ("gearbox.J", "kg m^2"),
+            "speed": ("motor.speed.value", "rad/s")}
+    return MapPreset("maucher", net, axes, "gearbox.phi", f1, (RAMP + 0.2, RAMP + 2.5))
+
+
+ANALYSIS_PRESETS: dict[str, AnalysisPreset] = {
+    "bench": AnalysisPreset("bench", (0.5, -0.003), _bench_network, _bench_map, dynamic_laws=True),
+    "maucher": AnalysisPreset("maucher", (0.5, -0.003), _maucher_network, _maucher_map),
+}
+"""The analysis-level presets by name (module docstring); a new one is one more entry."""
+
+PRESETS = tuple(ANALYSIS_PRESETS)
+
+
+def _preset(preset) -> AnalysisPreset:
+    if isinstance(preset, AnalysisPreset):
+        return preset
+    if preset not in ANALYSIS_PRESETS:
+        raise ModelError(f"unknown preset {preset!r}; expected one of {', '.join(PRESETS)} (a shipped vehicle: "
+                         "judderlab.vehicle.stability)", field="preset")
+    return ANALYSIS_PRESETS[preset]
+
+
+def default_law(preset):
+    """The linear law a preset (a name or an :class:`AnalysisPreset`) runs with when none is given."""
+    from judderlab.friction.laws import LinearFriction
+
+    return LinearFriction(*_preset(preset).default_law)
+
+
+def analysis_options(preset) -> dict:
+    """Keyword arguments of :func:`~judderlab.analysis.stability.critical_slope` for a preset:
+    bench, maucher: the clutch ``clutch`` at full clamp load (the default time)."""
+    return dict(_preset(preset).options)
+
+
+def preset_network(preset, law=None):
+    """The network of a preset (a name or an :class:`AnalysisPreset`) with ``law`` (default
+    :func:`default_law`)."""
+    entry = _preset(preset)
+    return entry.network(default_law(entry) if law is None else law)
+
+
+def map_preset(preset, law=None) -> MapPreset:
     """The map set-up of a preset: the network with a linear law and a scalar clamp load.
 
     ``law`` must be linear (mu0 + slope v) so that ``slope`` is an axis; default
@@ -155,55 +209,10 @@ def map_preset(preset: str, law=None) -> MapPreset:
     from judderlab.friction.dynamic import is_dynamic
     from judderlab.friction.laws import LinearFriction
 
-    law = default_law(preset) if law is None else law
-    dynamic = is_dynamic(law)
-    if not isinstance(law, LinearFriction) and not (dynamic and preset == "bench"):
+    entry = _preset(preset)
+    law = default_law(entry) if law is None else law
+    if not isinstance(law, LinearFriction) and not (is_dynamic(law) and entry.dynamic_laws):
         raise ModelError("maps vary the friction gradient of a linear law mu0 + slope v (the bench preset also "
                          f"takes a dynamic law, LuGre or Dahl); got a {getattr(law, 'kind', type(law).__name__)} law",
-                         field="--law")
-    if preset == "bench":
-        from judderlab.bench.preset import (
-            BenchParameters,
-            bench_network,
-            natural_frequency,
-        )
-
-        p = BenchParameters()
-        net = bench_network(law, p, normal_force=_held_force(p.normal_force))
-        axes = {"damping": ("brake.damping", "N m s/rad"), "slope": ("clutch.friction.gradient", "s/m"),
-                "force": ("clutch.normal_force.terms.0.value", "N"), "stiffness": ("bar.stiffness", "N m/rad"),
-                "inertia": ("disc.J", "kg m^2"), "speed": ("motor.speed.value", "rad/s")}
-        if dynamic:  # no gradient to vary; the law's own parameters instead
-            del axes["slope"]
-            names = ("sigma0", "sigma1", "sigma2", "coulomb", "static") if law.kind == "lugre" else ("coulomb",)
-            units = {"sigma0": "1/m", "sigma1": "s/m", "sigma2": "s/m"}
-            axes.update({k: (f"clutch.friction.{k}", units.get(k, "-")) for k in names})
-        return MapPreset("bench", net, axes, "disc.phi", natural_frequency(p), (RAMP + 0.1, RAMP + 2.0))
-    if preset == "maucher":
-        net = maucher_network(law, normal_force=_held_force(1500.0))
-        from judderlab.analysis.linear import linear_modes
-
-        f1 = linear_modes(net, time=RAMP)[0].frequency_hz
-        axes = {"damping": ("driveline.damping", "N m s/rad"), "slope": ("clutch.friction.gradient", "s/m"),
-                "force": ("clutch.normal_force.terms.0.value", "N"),
-                "damper_stiffness": ("damper.stiffness", "N m/rad"), "disc_inertia": ("disc.J", "kg m^2"),
-                "damper_damping": ("damper.damping", "N m s/rad"),
-                "stiffness": ("driveline.stiffness", "N m/rad"), "inertia": ("gearbox.J", "kg m^2"),
-                "speed": ("motor.speed.value", "rad/s")}
-        return MapPreset("maucher", net, axes, "gearbox.phi", f1, (RAMP + 0.2, RAMP + 2.5))
-    if preset == "c180":
-        from judderlab.analysis.stability import critical_slope
-
-        net = _c180_network(law)
-        opts = analysis_options("c180")
-        f1 = critical_slope(net, **opts).modes
-        osc = [m for m in f1 if m.damped_frequency_hz > 0]
-        axes = {"slope": ("clutch.friction.gradient", "s/m"),
-                "damper_stiffness": ("disc_damper.stiffness", "N m/rad"),
-                "damper_damping": ("disc_damper.damping", "N m s/rad"), "disc_inertia": ("disc.J", "kg m^2"),
-                "damping": ("prop_shaft.damping", "N m s/rad"), "stiffness": ("prop_shaft.stiffness", "N m/rad"),
-                "gearbox_inertia": ("gearbox.J", "kg m^2"), "half_shaft_damping": ("half_shafts.damping", "N m s/rad")}
-        # the launch: clutch slipping in the held part B, the car rolling, before lock-up
-        return MapPreset("c180", net, axes, "disc_damper.tau", osc[0].frequency_hz if osc else 10.0, (0.5, 1.3),
-                         time=opts["time"], clutch_states=opts["clutch_states"])
-    raise ModelError(f"unknown preset {preset!r}; expected one of {', '.join(PRESETS)}", field="--preset")
+                         field="law")
+    return entry.map(law)

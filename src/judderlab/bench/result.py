@@ -5,13 +5,15 @@ from __future__ import annotations
 import csv
 import io
 import json
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from judderlab.provenance import plain as _plain
 
-__all__ = ["LevelOutcome", "CaseResult", "EngagementTrace", "BenchResult", "RECORD_KEYS"]
+__all__ = ["LevelOutcome", "CaseResult", "EngagementTrace", "BenchResult", "RECORD_KEYS", "bench_run_info",
+           "case_file_stem"]
 
 # keys of to_records(), in column order (units in the names)
 RECORD_KEYS = (
@@ -259,6 +261,68 @@ class BenchResult:
 
         write_text_atomic(path, self.to_csv_text())
 
+    def write(self, out, *, run_info: dict | None = None, inputs=(), overwrite: bool = False) -> list:
+        """Write the run folder ``out`` that ``judderlab report`` reads (what ``judderlab bench
+        --out DIR`` writes), built beside it and committed whole (:func:`judderlab.atomic.output_directory`):
+
+        * ``bench_cases.csv`` and ``bench_cases.json`` - one record per case;
+        * ``traces/NN_<material>_<condition>_<speed>rpm.csv`` - the engagement R was measured on;
+        * ``plots/r_factor.png`` (thesis Figs. 63/71) and ``plots/engagement_NN_....png`` (Fig. 51);
+        * ``run.json`` - ``run_info`` (default: :func:`bench_run_info` of the cases' materials).
+
+        ``inputs`` are files that must not lie inside ``out``; an existing run folder is
+        replaced only with ``overwrite``. Returns the paths written, inside ``out``.
+        """
+        from pathlib import Path
+
+        from judderlab.atomic import output_directory, write_text_atomic
+
+        out = Path(out)
+        if run_info is None:
+            from judderlab.units import RPM
+
+            fixed = None if self.escalation is not None or not self.cases else float(self.cases[0].damping)
+            run_info = bench_run_info(list(dict.fromkeys(c.material for c in self.cases)),
+                                      speeds=sorted({c.speed_rpm * RPM for c in self.cases}), damping=fixed,
+                                      estimator=self.metadata.get("estimator", "fit"))
+        with output_directory(out, overwrite=overwrite, inputs=inputs, field="out") as stage:
+            written = self._write_files(stage)
+            written.append(write_text_atomic(stage / "run.json", json.dumps(run_info, indent=2) + "\n", field="out"))
+            written = [out / Path(p).relative_to(stage) for p in written]
+        return written
+
+    def _write_files(self, folder) -> list:
+        """The case tables, traces and plots of :meth:`write` into ``folder``."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from judderlab.atomic import write_atomic, write_text_atomic
+
+        plan = [(folder / "bench_cases.csv", "csv"), (folder / "bench_cases.json", "json"),
+                (folder / "plots" / "r_factor.png", "r")]
+        for i, case in enumerate(self.cases):
+            stem = case_file_stem(i, case)
+            if self.traces and self.traces[i] is not None:
+                plan.append((folder / "traces" / f"{stem}.csv", ("trace", i)))
+                plan.append((folder / "plots" / f"engagement_{stem}.png", ("fig51", i)))
+        written = []
+        for path, what in plan:
+            if what == "csv":
+                write_text_atomic(path, self.to_csv_text(), field="out")
+            elif what == "json":
+                write_text_atomic(path, self.to_json_text() + "\n", field="out")
+            elif what[0] == "trace":
+                write_text_atomic(path, self.traces[what[1]].to_csv_text(), field="out")
+            else:  # "r" (Figs. 63/71) or ("fig51", i)
+                axes = self.plot_r_factor() if what == "r" else self.plot_engagement(what[1])
+                fig = axes[0].figure
+                write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"), field="out")
+                plt.close(fig)
+            written.append(path)
+        return written
+
     def plot_r_factor(self, ax=None):
         """R per material and condition with the 0.10 N*m*s/rad line (thesis Figs. 63/71)."""
         from judderlab.bench.plots import plot_r_factor
@@ -273,3 +337,42 @@ class BenchResult:
         if trace is None:
             raise ValueError(f"no trace kept for case {i}; run with traces=True")
         return plot_engagement(trace, axes=axes, case=self.cases[i])
+
+
+def case_file_stem(index: int, case) -> str:
+    """File-name stem of case ``index``: NN_<material>_<condition>_<speed>rpm (safe characters)."""
+    raw = f"{index + 1:02d}_{case.material}_{case.condition}_{case.speed_rpm:g}rpm"
+    return re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9._-]+", "_", raw)).strip("_")[:120]
+
+
+def bench_run_info(materials, *, material_files=(), laws=(), conditions=(), speeds=(), damping=None,
+                   estimator="fit", command_line="") -> dict:
+    """The ``run.json`` of a bench run folder: the judderlab version and the inputs that made
+    the results (material files with SHA-256); ``"command": "judderlab bench"`` is how the
+    report recognises the folder.
+
+    materials : names of the materials run; material_files : their files (paths);
+    laws : the law texts run besides; conditions : the conditions selected (empty: all);
+    speeds : motor speeds [rad/s]; damping : the fixed machine damping [N*m*s/rad], None
+    when escalated; estimator : ``"fit"`` or ``"log-decrement"``; command_line : the call.
+    """
+    from judderlab import __version__
+    from judderlab.provenance import sha256_of
+
+    files = [{"path": str(p), "sha256": sha256_of(p)} for p in material_files]
+    info = {
+        "judderlab": __version__,
+        "command": "judderlab bench",  # the report recognises the run directory by this
+        "command_line": command_line or "judderlab bench",
+        "material_files": files,
+        "materials": list(materials),
+        "laws": list(laws),
+        "conditions": list(conditions or []),
+        "speeds_rad_s": [float(w) for w in speeds],
+        "damping_Nms": damping,
+        "escalated": damping is None,
+        "estimator": estimator,
+    }
+    if not material_files and materials:
+        info["note"] = "shipped thesis materials (judderlab.friction.data)"
+    return info

@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -142,3 +143,51 @@ def _print_summary_table(summary: dict, title: str) -> None:
     for key, text in _summary_rows(summary):
         table.add_row(escape(key), escape(text))
     Console().print(table)
+
+
+def resolve_launch(path, preset):
+    """(vehicle, scenario) of a vehicle file or of ``--preset NAME`` (default c180), from the
+    one registry :func:`judderlab.vehicle.load_launch`; the scenario is the file's
+    ``[launch]`` table, else the default. Errors name ``--preset``."""
+    from judderlab.vehicle.preset import load_launch, preset_path
+    from judderlab.vehicle.scenario import LaunchScenario
+
+    if path is not None and preset is not None:
+        raise ModelError("give a vehicle file or --preset, not both", field="--preset")
+    if path is None:
+        try:
+            path = preset_path("c180" if preset is None else preset)
+        except ModelError as exc:
+            raise ModelError(exc.message, field="--preset") from None
+    vehicle, scenario = load_launch(Path(path))
+    return vehicle, scenario or LaunchScenario()
+
+
+def vehicle_input(vehicle_path, preset):
+    """(vehicle, scenario, provenance) of ``--vehicle FILE`` or ``--preset NAME`` (default
+    c180), resolved as ``judderlab launch`` does; the provenance names the file with its
+    SHA-256, or the preset."""
+    vehicle, scenario = resolve_launch(vehicle_path, preset)
+    if vehicle_path is not None:
+        from judderlab.provenance import sha256_of
+
+        return vehicle, scenario, {"path": str(vehicle_path), "sha256": sha256_of(vehicle_path)}
+    return vehicle, scenario, {"preset": (preset or "c180").strip().lower()}
+
+
+@contextmanager
+def flags(**names: str):
+    """Re-raise a library error whose field is a Python parameter with the command-line flag
+    instead: ``with flags(law="--law"): map_preset(name, law)``.
+
+    The library names its parameters (``law: maps vary ...``); the command line names its
+    flags (``--law: maps vary ...``). Errors of other fields pass unchanged.
+    """
+    from judderlab.errors import OutputError
+
+    try:
+        yield
+    except (ModelError, OutputError) as exc:
+        if exc.field not in names:
+            raise
+        raise type(exc)(exc.message, file=exc.file, field=names[exc.field]) from None

@@ -9,7 +9,8 @@ from typing import Annotated
 
 import typer
 
-from judderlab.cli._common import _done, _fail_status, _json_default, _print_summary_table
+from judderlab.cli._options import FailOnJudder, InputFile, Json, Law, OutDir, Overwrite
+from judderlab.cli._common import _done, _fail_status, _json_default, _print_summary_table, flags
 from judderlab.safetext import terminal_safe
 
 
@@ -37,10 +38,11 @@ def _network(model, preset, law_text):
         from judderlab.drivetrain.modelfile import load_model
 
         return load_model(model).network, str(model), {}
-    from judderlab.analysis.presets import analysis_options, preset_network
+    from judderlab.vehicle.stability import analysis_options, preset_network
 
     name = (preset or Preset.bench).value
-    return preset_network(name, law), f"preset {name}", analysis_options(name)
+    with flags(preset="--preset"):
+        return preset_network(name, law), f"preset {name}", analysis_options(name)
 
 
 def register(app: typer.Typer) -> None:
@@ -48,26 +50,24 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def stability(
-        model: Annotated[Path | None, typer.Argument(
-            metavar="[MODEL.toml]", exists=True, dir_okay=False, readable=True, show_default=False,
-            help="Model file of the network (default: --preset bench).")] = None,
+        model: InputFile(
+            Path | None, metavar="[MODEL.toml]", argument=True, show_default=False,
+            help="Model file of the network (default: --preset bench).") = None,
         preset: Annotated[Preset | None, typer.Option(
             "--preset", show_default=False,
             help="bench: the judder bench (thesis §5); maucher: two-mass driveline with disc damper; "
                  "c180: the Mercedes-Benz C180 launch.")] = None,
-        law: Annotated[str | None, typer.Option(
-            "--law", metavar="LAW", show_default=False,
-            help='Friction law of the preset, e.g. "linear(mu0=0.5, slope=-0.003)" (v in m/s, slope in s/m). '
-                 "Default: 0.50 - 0.003 v (bench, maucher), 0.43 - 0.0015 v (c180).")] = None,
+        law: Law(
+            'Friction law of the preset, e.g. "linear(mu0=0.5, slope=-0.003)" (v in m/s, slope in s/m). '
+            "Default: 0.50 - 0.003 v (bench, maucher), 0.43 - 0.0015 v (c180).") = None,
         clutch: Annotated[str | None, typer.Option(
             "--clutch", metavar="NAME", show_default=False,
             help="The slipping clutch whose gradient is varied (default: the only one).")] = None,
         at_time: Annotated[float | None, typer.Option(
             "--time", metavar="SECONDS", show_default=False,
             help="Linearise at this time (default: when every clamp load is at its maximum).")] = None,
-        as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
-        fail_on_judder: Annotated[bool, typer.Option(
-            "--fail-on-judder", help="Exit with status 1 when the stability margin is negative.")] = False,
+        as_json: Json() = False,
+        fail_on_judder: FailOnJudder("Exit with status 1 when the stability margin is negative.") = False,
     ) -> None:
         """Critical friction gradient, stability margin and modes of a slipping clutch.
 
@@ -124,18 +124,13 @@ def register(app: typer.Typer) -> None:
             "--y", metavar="NAME=START:STOP:COUNT", help="Vertical axis, e.g. slope=-0.02:0.02:50.")],
         preset: Annotated[Preset, typer.Option(
             "--preset", help="Network to map: bench, maucher, or c180 (the launch's slip window).")] = Preset.bench,
-        law: Annotated[str | None, typer.Option(
-            "--law", metavar="LAW", show_default=False,
-            help='Linear friction law mu0 + slope v, e.g. "linear(mu0=0.5, slope=-0.003)"; '
-                 "its slope is the default of a map without a slope axis.")] = None,
+        law: Law('Linear friction law mu0 + slope v, e.g. "linear(mu0=0.5, slope=-0.003)"; '
+                 "its slope is the default of a map without a slope axis.") = None,
         no_linear: Annotated[bool, typer.Option(
             "--no-linear", help="Skip the linear analysis of every point.")] = False,
-        out: Annotated[Path | None, typer.Option(
-            "--out", "-o", metavar="DIR", show_default=False,
-            help="Write map.csv, map.json, map.png (growth rate) and map_amplitude.png to DIR.")] = None,
-        as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
-        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output folder DIR.")]
-            = False,
+        out: OutDir("Write map.csv, map.json, map.png (growth rate) and map_amplitude.png to DIR.") = None,
+        as_json: Json("Print the summary as JSON.") = False,
+        overwrite: Overwrite() = False,
         max_points: Annotated[int | None, typer.Option(
             "--max-points", metavar="N", min=1, show_default=False,
             help="Raise the limit on the grid points of one map (default 40,000, about 200 x 200).")] = None,
@@ -154,7 +149,7 @@ def register(app: typer.Typer) -> None:
           judderlab map --preset c180 --x damper_stiffness=150:1500:20 --y slope=-0.002:0.002:20 -o c180-map
         """
         from judderlab.analysis.maps import parameter_map, parse_axis
-        from judderlab.analysis.presets import map_preset
+        from judderlab.vehicle.stability import map_preset
 
         law_obj = None
         if law is not None:
@@ -168,7 +163,8 @@ def register(app: typer.Typer) -> None:
         from judderlab.limits import check_map_grid
 
         check_map_grid(x, y, limit=max_points)  # before the axes allocate anything
-        p = map_preset(preset.value, law_obj)
+        with flags(law="--law", preset="--preset"):
+            p = map_preset(preset.value, law_obj)
         xa, ya = parse_axis(x, p.axes, "--x"), parse_axis(y, p.axes, "--y")
         from judderlab.progress import progress_callback
 
@@ -201,22 +197,20 @@ def register(app: typer.Typer) -> None:
 
     @app.command("pca")
     def pca_command(
-        measurements: Annotated[list[Path] | None, typer.Argument(
-            metavar="[R_VALUES.csv ...]", exists=True, dir_okay=False, readable=True, show_default=False,
+        measurements: InputFile(
+            list[Path] | None, metavar="[R_VALUES.csv ...]", argument=True, show_default=False,
             help="CSV files of R values (columns material, condition, R_Nms, optionally source; "
-                 "source defaults to the file name), e.g. the judder bench's measurements.")] = None,
-        material: Annotated[list[Path] | None, typer.Option(
-            "--material", metavar="M.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+                 "source defaults to the file name), e.g. the judder bench's measurements.") = None,
+        material: InputFile(
+            list[Path] | None, "--material", metavar="M.toml", show_default=False,
             help="Material files to run on the virtual bench (500 rpm) as the source 'simulation'. "
-                 "Repeatable; default: the shipped thesis materials F6, F8, F9.")] = None,
+                 "Repeatable; default: the shipped thesis materials F6, F8, F9.") = None,
         no_simulation: Annotated[bool, typer.Option(
             "--no-simulation", help="Only the CSV sources (no virtual-bench run).")] = False,
-        out: Annotated[Path | None, typer.Option(
-            "--out", "-o", metavar="DIR", show_default=False,
-            help="Write pca.json (summary, scores, loadings), scores.csv and the biplot pca.png to DIR.")] = None,
-        as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
-        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output folder DIR.")]
-            = False,
+        out: OutDir(
+            "Write pca.json (summary, scores, loadings), scores.csv and the biplot pca.png to DIR.") = None,
+        as_json: Json() = False,
+        overwrite: Overwrite() = False,
     ) -> None:
         """PCA of R factors per material, condition and source: bench against simulation (thesis Fig. 64).
 

@@ -6,7 +6,8 @@ speed the thesis compares at; pass ``--speed 200rpm --speed 500rpm --speed 800rp
 the full bench programme. The machine damping is escalated 0.033 -> 0.363 N*m*s/rad
 unless ``--damping`` fixes it.
 
-``--out DIR`` writes, atomically and never over an input file:
+``--out DIR`` writes, atomically and never over an input file
+(:meth:`judderlab.bench.result.BenchResult.write`, which a notebook calls the same way):
 
 * ``bench_cases.csv`` and ``bench_cases.json`` - one record per case;
 * ``traces/NN_<material>_<condition>_<speed>rpm.csv`` - the time traces of the
@@ -20,20 +21,20 @@ from __future__ import annotations
 
 import enum
 import json
-import math
-import re
 import sys
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from judderlab.atomic import write_atomic
-from judderlab.cli._common import _command_line, _done, _fail_status, _refuse_input
+from judderlab.cli._options import (
+    Conditions, Damping, FailOnJudder, InputFile, Json, Laws, OutDir, Overwrite, Speeds,
+)
+from judderlab.cli._common import _command_line, _done, _fail_status, flags
 from judderlab.errors import ModelError
 from judderlab.safetext import terminal_safe
 
-__all__ = ["bench", "case_file_stem", "register", "run_bench_command"]
+__all__ = ["bench", "register", "run_bench_command"]
 
 
 class Estimator(str, enum.Enum):
@@ -44,38 +45,26 @@ class Estimator(str, enum.Enum):
 
 
 def bench(
-    materials: Annotated[list[Path] | None, typer.Argument(
-        metavar="[MATERIAL.toml ...]", exists=True, dir_okay=False, readable=True, show_default=False,
+    materials: InputFile(
+        list[Path] | None, metavar="[MATERIAL.toml ...]", argument=True, show_default=False,
         help="Material files (name, provenance, conditions with friction laws). "
-             "Default, when neither these nor --law are given: the shipped thesis materials F6, F8, F9.")] = None,
-    law: Annotated[list[str] | None, typer.Option(
-        "--law", metavar="LAW", show_default=False,
-        help='A friction law to run as well, e.g. "linear(mu0=0.5, slope=-0.003)", '
-             '"polynomial(coefficients=[0.45, -0.02, 0.002])"; v in m/s, slope in s/m. Repeatable.')] = None,
-    condition: Annotated[list[str] | None, typer.Option(
-        "--condition", metavar="NAME", show_default=False,
-        help="Run only these conditions of the materials (e.g. 60C, after-cooling-250C). "
-             "Repeatable; default: all.")] = None,
-    speed: Annotated[list[str] | None, typer.Option(
-        "--speed", metavar="SPEED", show_default=False,
-        help="Motor speed with its unit, e.g. 500rpm. Repeatable; default: 500rpm "
-             "(the thesis's comparison speed; the bench programme runs 200, 500 and 800 rpm).")] = None,
-    damping: Annotated[str | None, typer.Option(
-        "--damping", metavar="C", show_default=False,
-        help="Fix the machine damping [N*m*s/rad] (no escalation) and report whether each "
-             "engagement diverged. Default: escalate 0.033 -> 0.363 in 0.033 steps.")] = None,
+             "Default, when neither these nor --law are given: the shipped thesis materials F6, F8, F9.") = None,
+    law: Laws('A friction law to run as well, e.g. "linear(mu0=0.5, slope=-0.003)", '
+              '"polynomial(coefficients=[0.45, -0.02, 0.002])"; v in m/s, slope in s/m. Repeatable.') = None,
+    condition: Conditions("Run only these conditions of the materials (e.g. 60C, after-cooling-250C). "
+                          "Repeatable; default: all.") = None,
+    speed: Speeds("Motor speed with its unit, e.g. 500rpm. Repeatable; default: 500rpm "
+                  "(the thesis's comparison speed; the bench programme runs 200, 500 and 800 rpm).") = None,
+    damping: Damping("Fix the machine damping [N*m*s/rad] (no escalation) and report whether each "
+                     "engagement diverged. Default: escalate 0.033 -> 0.363 in 0.033 steps.") = None,
     estimator: Annotated[Estimator, typer.Option(
         help="Damping estimator R is computed from (both are reported).")] = Estimator.fit,
-    as_json: Annotated[bool, typer.Option(
-        "--json", help="Print one JSON record per case on stdout.")] = False,
-    out: Annotated[Path | None, typer.Option(
-        "--out", "-o", metavar="DIR", show_default=False,
-        help="Write per-case CSV/JSON, time traces and plots (thesis Figs. 51, 63/71) to DIR.")] = None,
-    fail_on_judder: Annotated[bool, typer.Option(
-        "--fail-on-judder",
-        help="Exit with status 1 when a case is not of low judder sensitivity (judder-prone, or not "
-             "measurable / diverged at the design limit); outputs are still written.")] = False,
-    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output folder DIR.")] = False,
+    as_json: Json("Print one JSON record per case on stdout.") = False,
+    out: OutDir("Write per-case CSV/JSON, time traces and plots (thesis Figs. 51, 63/71) to DIR.") = None,
+    fail_on_judder: FailOnJudder(
+        "Exit with status 1 when a case is not of low judder sensitivity (judder-prone, or not "
+        "measurable / diverged at the design limit); outputs are still written.") = False,
+    overwrite: Overwrite() = False,
 ) -> None:
     """Virtual judder bench: R factor per material, condition and speed, with damping escalation.
 
@@ -164,12 +153,12 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
         _print_table(result, fixed)
         _report_omitted(omitted, sys.stdout)
     if out is not None:  # the folder is built beside DIR and replaces it whole
-        from judderlab.atomic import output_directory
+        from judderlab.bench.result import bench_run_info
 
-        with output_directory(out, overwrite=overwrite, inputs=inputs) as stage:
-            written = _write_outputs(result, stage, inputs)
-            written.append(_write_run_info(stage, mats, materials, laws, conditions, speed_values, fixed, estimator,
-                                           command))
+        info = bench_run_info([m.name for m in mats], material_files=materials, laws=laws, conditions=conditions,
+                              speeds=speed_values, damping=fixed, estimator=estimator, command_line=command)
+        with flags(out="--out"):
+            written = result.write(out, run_info=info, inputs=inputs, overwrite=overwrite)
 
         _done(f"results written to {out} ({len(written)} files)", as_json)
     from judderlab.bench.r_factor import VERDICT_LOW, VERDICT_PRONE
@@ -182,34 +171,6 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
     return _fail_status(fail_on_judder, "; ".join(parts) or None)
 
 
-def _write_run_info(out: Path, mats, material_paths, laws, conditions, speeds, damping, estimator,
-                    command="") -> Path:
-    """run.json: the version and the inputs that made the results (files with SHA-256)."""
-    from judderlab import __version__
-    from judderlab.atomic import write_text_atomic
-    from judderlab.provenance import sha256_of
-
-    files = [{"path": str(p), "sha256": sha256_of(p)} for p in material_paths]
-    info = {
-        "judderlab": __version__,
-        "command": "judderlab bench",  # the report recognises the run directory by this
-        "command_line": command or "judderlab bench",
-        "material_files": files,
-        "materials": [m.name for m in mats],
-        "laws": list(laws),
-        "conditions": list(conditions or []),
-        "speeds_rad_s": [float(w) for w in speeds],
-        "damping_Nms": damping,
-        "escalated": damping is None,
-        "estimator": estimator,
-    }
-    if not material_paths and mats:
-        info["note"] = "shipped thesis materials (judderlab.friction.data)"
-    path = out / "run.json"
-    write_text_atomic(path, json.dumps(info, indent=2) + "\n")
-    return path
-
-
 def _speed(text, to_si):
     value = str(text).strip()
     try:
@@ -220,45 +181,6 @@ def _speed(text, to_si):
             raise ModelError(f"expected a motor speed > 0, e.g. '500rpm', got {text!r}", field="--speed") from None
         return w
     raise ModelError(f"give the motor speed with its unit, e.g. '500rpm', got {text!r}", field="--speed")
-
-
-def case_file_stem(index: int, case) -> str:
-    """File-name stem of case ``index``: NN_<material>_<condition>_<speed>rpm (safe characters)."""
-    raw = f"{index + 1:02d}_{case.material}_{case.condition}_{case.speed_rpm:g}rpm"
-    return re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9._-]+", "_", raw)).strip("_")[:120]
-
-
-def _write_outputs(result, out: Path, inputs) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from judderlab.atomic import write_text_atomic
-
-    plan = [(out / "bench_cases.csv", "csv"), (out / "bench_cases.json", "json"), (out / "plots" / "r_factor.png", "r")]
-    for i, case in enumerate(result.cases):
-        stem = case_file_stem(i, case)
-        if result.traces and result.traces[i] is not None:
-            plan.append((out / "traces" / f"{stem}.csv", ("trace", i)))
-            plan.append((out / "plots" / f"engagement_{stem}.png", ("fig51", i)))
-    for path, _ in plan:  # check everything before writing anything
-        _refuse_input(path, inputs)
-    written = []
-    for path, what in plan:
-        if what == "csv":
-            write_text_atomic(path, result.to_csv_text())
-        elif what == "json":
-            write_text_atomic(path, result.to_json_text() + "\n")
-        elif what[0] == "trace":
-            write_text_atomic(path, result.traces[what[1]].to_csv_text())
-        else:  # "r" (Figs. 63/71) or ("fig51", i)
-            axes = result.plot_r_factor() if what == "r" else result.plot_engagement(what[1])
-            fig = axes[0].figure
-            write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-            plt.close(fig)
-        written.append(path)
-    return written
 
 
 def _fmt(x, digits=4):

@@ -18,7 +18,8 @@ import math
 
 import typer
 
-from judderlab.cli._common import _command_line, _done, _json_default, _refuse_input
+from judderlab.cli._options import InputFile, Json, Overwrite, Preset
+from judderlab.cli._common import _command_line, _done, _json_default, _refuse_input, resolve_launch
 from judderlab.errors import ModelError
 
 __all__ = ['register', 'run_calibrate_command']
@@ -29,25 +30,24 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def calibrate(
-        recordings: Annotated[list[Path] | None, typer.Argument(
-            metavar="[REC...]", exists=True, dir_okay=False, readable=True, show_default=False,
+        recordings: InputFile(
+            list[Path] | None, metavar="[REC...]", argument=True, show_default=False,
             help="Launch recordings (CSV, TDMS, MDF4), rated as `judderlab rate` does; their facing "
-                 "temperatures give each launch's law from --material.")] = None,
-        summary: Annotated[Path | None, typer.Option(
-            "--summary", metavar="FILE", exists=True, dir_okay=False, readable=True, show_default=False,
+                 "temperatures give each launch's law from --material.") = None,
+        summary: InputFile(
+            Path | None, "--summary", metavar="FILE", show_default=False,
             help="Campaign-summary file: per launch the material, condition or temperature and the "
                  "amplitude (a number, 'none', '< X', '> X'); see docs/vehicle.md. The thesis's vehicle "
-                 "tests: src/judderlab/vehicle/data/gregori2010_vehicle_tests.toml.")] = None,
-        vehicle: Annotated[Path | None, typer.Option(
-            "--vehicle", metavar="VEHICLE.toml", exists=True, dir_okay=False, readable=True, show_default=False,
-            help="Vehicle file to start from (its [launch] table is the launch protocol).")] = None,
-        preset: Annotated[str | None, typer.Option(
-            "--preset", metavar="NAME", show_default=False,
-            help="Shipped vehicle preset to start from instead: c180, c180-thesis-sim. Default: c180.")] = None,
-        material: Annotated[list[Path] | None, typer.Option(
-            "--material", metavar="M.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+                 "tests: src/judderlab/vehicle/data/gregori2010_vehicle_tests.toml.") = None,
+        vehicle: InputFile(
+            Path | None, "--vehicle", metavar="VEHICLE.toml", show_default=False,
+            help="Vehicle file to start from (its [launch] table is the launch protocol).") = None,
+        preset: Preset(
+            "Shipped vehicle preset to start from instead: c180, c180-thesis-sim. Default: c180.") = None,
+        material: InputFile(
+            list[Path] | None, "--material", metavar="M.toml", show_default=False,
             help="Material file(s); the first is the recordings' material. A summary's material names "
-                 "are looked up here, then among the shipped materials (F6, F8, F9).")] = None,
+                 "are looked up here, then among the shipped materials (F6, F8, F9).") = None,
         parameter: Annotated[list[str] | None, typer.Option(
             "--parameter", metavar="NAME=LO:HI", show_default=False,
             help='Vehicle-file field to fit, with bounds (SI or unit strings), e.g. tyre_damping=50:500, '
@@ -55,9 +55,8 @@ def register(app: typer.Typer) -> None:
         out: Annotated[Path, typer.Option(
             "--out", "-o", metavar="CALIBRATED.toml",
             help="The calibrated vehicle file to write (with [calibration] provenance).")] = Path("calibrated.toml"),
-        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing --out file.")] = False,
-        as_json: Annotated[bool, typer.Option(
-            "--json", help="Print {parameters, launches, rms_log_error, ...} as JSON on stdout.")] = False,
+        overwrite: Overwrite("Replace an existing --out file.") = False,
+        as_json: Json("Print {parameters, launches, rms_log_error, ...} as JSON on stdout.") = False,
     ) -> None:
         """Fit vehicle parameters so that simulated launches reproduce measured ones.
 
@@ -82,21 +81,16 @@ def register(app: typer.Typer) -> None:
 def _vehicle_source(vehicle_path, preset):
     """(vehicle, scenario, raw file data, input record) of a file or a preset."""
     from judderlab.provenance import sha256_of
-    from judderlab.cli.launch import resolve_launch
-    from judderlab.vehicle.preset import VEHICLE_PRESETS, _read_vehicle_file, preset_file
+    from judderlab.vehicle.preset import _read_vehicle_file, preset_file, preset_path
 
     vehicle, scenario = resolve_launch(vehicle_path, preset)
     if vehicle_path is not None:
         p = Path(vehicle_path)
         return vehicle, scenario, _read_vehicle_file(p), {"vehicle_file": str(p), "sha256": sha256_of(p)}
-    from importlib import resources
-
     name = (preset or "c180").strip().lower()
-    ref = resources.files("judderlab.vehicle") / "data" / VEHICLE_PRESETS[name]
-    with resources.as_file(ref) as path:
-        data = _read_vehicle_file(Path(path))
-        digest = sha256_of(path)
-    return vehicle, scenario, data, {"preset": name, "preset_file": preset_file(name), "sha256": digest}
+    path = preset_path(name)
+    return vehicle, scenario, _read_vehicle_file(path), {"preset": name, "preset_file": preset_file(name),
+                                                         "sha256": sha256_of(path)}
 
 
 def _measured(recordings, summary_path, materials):

@@ -12,6 +12,7 @@ from typing import Annotated
 
 import typer
 
+from judderlab.cli._options import Conditions, InputFile, Json, Overwrite
 from judderlab.cli._common import _done, _same_file
 from judderlab.errors import ModelError
 from judderlab.safetext import terminal_safe
@@ -28,25 +29,24 @@ class FitModel(str, enum.Enum):
 
 
 def identify(
-    records: Annotated[list[Path], typer.Argument(
-        metavar="RECORD ...", exists=True, dir_okay=False, readable=True,
+    records: InputFile(
+        list[Path], metavar="RECORD ...", argument=True,
         help="Wear-dynamometer records (.csv, .tdms, .mf4): time, motor and disc speed, torque; "
-             "normal force, temperature and a condition label if recorded.")],
+             "normal force, temperature and a condition label if recorded."),
     out: Annotated[Path, typer.Option(
         "--out", "-o", metavar="MATERIAL.toml",
         help="Material file to write (the format `judderlab bench` reads), with provenance.")],
-    channel_map: Annotated[Path | None, typer.Option(
-        "--channel-map", metavar="MAP.toml", exists=True, dir_okay=False, readable=True, show_default=False,
-        help="Native channel names and units, facing geometry, grouping targets (see docs/identify.md).")] = None,
+    channel_map: InputFile(
+        Path | None, "--channel-map", metavar="MAP.toml", show_default=False,
+        help="Native channel names and units, facing geometry, grouping targets (see docs/identify.md).") = None,
     model: Annotated[FitModel, typer.Option(
         help="auto: linear unless the F-test (5 %) finds curvature; or impose linear / polynomial.")]
         = FitModel.auto,
     name: Annotated[str | None, typer.Option(
         "--name", metavar="NAME", show_default=False, help="Material name (default: the file stem).")] = None,
     seed: Annotated[int, typer.Option(min=0, help="Seed of the bootstrap over engagements.")] = 0,
-    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing MATERIAL.toml.")] = False,
-    as_json: Annotated[bool, typer.Option(
-        "--json", help="Print one JSON record per condition on stdout.")] = False,
+    overwrite: Overwrite("Replace an existing MATERIAL.toml.") = False,
+    as_json: Json("Print one JSON record per condition on stdout.") = False,
 ) -> None:
     """Identify mu(v) per condition from dynamometer records and write a material file.
 
@@ -65,19 +65,17 @@ def identify(
 
 
 def dyno_synth(
-    material: Annotated[Path, typer.Option(
-        "--material", metavar="M.toml", exists=True, dir_okay=False, readable=True,
-        help="Material file whose laws the engagements follow.")],
+    material: InputFile(
+        Path, "--material", metavar="M.toml",
+        help="Material file whose laws the engagements follow."),
     engagements: Annotated[int, typer.Option(
         "--engagements", "-n", metavar="N", min=1, help="Engagements per condition.")],
     out: Annotated[Path, typer.Option(
         "--out", "-o", metavar="FILE.{csv,mf4,tdms}", help="Record to write (format from the suffix).")],
-    condition: Annotated[list[str] | None, typer.Option(
-        "--condition", metavar="NAME", show_default=False,
-        help="Only these conditions (repeatable); default: every condition of the material.")] = None,
+    condition: Conditions("Only these conditions (repeatable); default: every condition of the material.") = None,
     seed: Annotated[int, typer.Option(min=0, help="Seed of all scatter and noise.")] = 0,
-    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing record file.")] = False,
-    as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+    overwrite: Overwrite("Replace an existing record file.") = False,
+    as_json: Json("Print the summary as JSON.") = False,
 ) -> None:
     """Synthesise a KDK24 wear-dynamometer record from a material's friction laws.
 

@@ -22,10 +22,15 @@ import re
 
 import typer
 
-from judderlab.cli._common import _command_line, _done, _fail_status, _json_default, _refuse_input
+from judderlab.cli._options import (
+    Conditions, FailOnJudder, InputFile, Json, Law, Laws, MaterialFile, OutDir, Overwrite, Preset,
+)
+from judderlab.cli._common import (
+    _command_line, _done, _fail_status, _json_default, _refuse_input, resolve_launch,
+)
 from judderlab.errors import ModelError
 
-__all__ = ['register', 'resolve_vehicle', 'run_launch_command', 'run_modes_command']
+__all__ = ['register', 'run_launch_command', 'run_modes_command']
 
 
 class LaunchSolver(str, enum.Enum):
@@ -47,45 +52,33 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def launch(
-        vehicle: Annotated[Path | None, typer.Argument(
-            metavar="[VEHICLE.toml]", exists=True, dir_okay=False, readable=True, show_default=False,
-            help="Vehicle file ([vehicle] table, see docs/vehicle.md). Default: --preset c180.")] = None,
-        preset: Annotated[str | None, typer.Option(
-            "--preset", metavar="NAME", show_default=False,
-            help="Shipped vehicle preset instead of a file: c180 (Mercedes-Benz C180, 1/3 payload, "
-                 "1st gear, 16 % grade, calibrated on the thesis's vehicle tests) or c180-thesis-sim (the "
-                 "tuning that reproduces the thesis's simulated Figs. 74-76).")] = None,
-        law: Annotated[list[str] | None, typer.Option(
-            "--law", metavar="LAW", show_default=False,
-            help='Clutch friction law, e.g. "linear(mu0=0.43, slope=-0.0015)"; v in m/s, slope in s/m. '
-                 "Repeatable: all laws run as one batch.")] = None,
-        material: Annotated[Path | None, typer.Option(
-            "--material", metavar="M.toml", exists=True, dir_okay=False, readable=True, show_default=False,
-            help="Material file whose conditions give the friction laws.")] = None,
-        condition: Annotated[list[str] | None, typer.Option(
-            "--condition", metavar="NAME", show_default=False,
-            help="Conditions of --material to launch with (repeatable; default: all).")] = None,
+        vehicle: InputFile(
+            Path | None, metavar="[VEHICLE.toml]", argument=True, show_default=False,
+            help="Vehicle file ([vehicle] table, see docs/vehicle.md). Default: --preset c180.") = None,
+        preset: Preset(
+            "Shipped vehicle preset instead of a file: c180 (Mercedes-Benz C180, 1/3 payload, "
+            "1st gear, 16 % grade, calibrated on the thesis's vehicle tests) or c180-thesis-sim (the "
+            "tuning that reproduces the thesis's simulated Figs. 74-76).") = None,
+        law: Laws('Clutch friction law, e.g. "linear(mu0=0.43, slope=-0.0015)"; v in m/s, slope in s/m. '
+                  "Repeatable: all laws run as one batch.") = None,
+        material: MaterialFile("Material file whose conditions give the friction laws.") = None,
+        condition: Conditions("Conditions of --material to launch with (repeatable; default: all).") = None,
         solver: Annotated[LaunchSolver, typer.Option(
             help="batch: fixed-step RK4 kernel; reference: adaptive DOP853 with every stick located.")]
             = LaunchSolver.batch,
-        as_json: Annotated[bool, typer.Option(
-            "--json", help="Print one JSON record per launch on stdout.")] = False,
-        out: Annotated[Path | None, typer.Option(
-            "--out", "-o", metavar="DIR", show_default=False,
-            help="Write the time series (CSV), launches.json, run.json (version, inputs) and the "
-                 "speed/acceleration plots (thesis Figs. 74-76) to DIR.")] = None,
-        fail_on_judder: Annotated[bool, typer.Option(
-            "--fail-on-judder",
-            help="Exit with status 1 when a launch did not finish (status not ok) or is not rated "
-                 "acceptable (Table 2); outputs are still written.")] = False,
+        as_json: Json("Print one JSON record per launch on stdout.") = False,
+        out: OutDir("Write the time series (CSV), launches.json, run.json (version, inputs) and the "
+                    "speed/acceleration plots (thesis Figs. 74-76) to DIR.") = None,
+        fail_on_judder: FailOnJudder(
+            "Exit with status 1 when a launch did not finish (status not ok) or is not rated "
+            "acceptable (Table 2); outputs are still written.") = False,
         engine: Annotated[LaunchEngine | None, typer.Option(
             "--engine", show_default=False,
             help="Engine model, replacing the file's or preset's: constant (the thesis's constant "
                  "torque, 90 N m) or idle (idle governor at 800 rpm plus a throttle map to 80 N m; "
                  "use it when a strongly negative gradient lets a constant-torque engine run away). "
                  "The starting engine speed is kept.")] = None,
-        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output folder DIR.")]
-            = False,
+        overwrite: Overwrite() = False,
     ) -> None:
         """Simulate a hill start and rate its judder (thesis §5.5, ch. 7; Table 2).
 
@@ -112,19 +105,13 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def modes(
-        vehicle: Annotated[Path | None, typer.Argument(
-            metavar="[VEHICLE.toml]", exists=True, dir_okay=False, readable=True, show_default=False,
-            help="Vehicle file. Default: --preset c180.")] = None,
-        preset: Annotated[str | None, typer.Option(
-            "--preset", metavar="NAME", show_default=False,
-            help="Shipped vehicle preset: c180, c180-thesis-sim.")] = None,
-        law: Annotated[str | None, typer.Option(
-            "--law", metavar="LAW", show_default=False,
-            help="Clutch friction law whose gradient damps (or undamps) the slipping modes. "
-                 "Default: Coulomb, mu = 0.43.")] = None,
-        as_json: Annotated[bool, typer.Option(
-            "--json", help="Print the modes as a JSON list of {frequency_hz, damping_ratio, phase, ...}.")]
-            = False,
+        vehicle: InputFile(
+            Path | None, metavar="[VEHICLE.toml]", argument=True, show_default=False,
+            help="Vehicle file. Default: --preset c180.") = None,
+        preset: Preset("Shipped vehicle preset: c180, c180-thesis-sim.") = None,
+        law: Law("Clutch friction law whose gradient damps (or undamps) the slipping modes. "
+                 "Default: Coulomb, mu = 0.43.") = None,
+        as_json: Json("Print the modes as a JSON list of {frequency_hz, damping_ratio, phase, ...}.") = False,
     ) -> None:
         """Natural frequencies and damping ratios of the driveline, clutch slipping and locked.
 
@@ -140,31 +127,6 @@ def register(app: typer.Typer) -> None:
           judderlab modes examples/vehicles/c180_launch.toml
         """
         run_modes_command(vehicle, preset, law, as_json)
-
-
-PRESETS = ("c180", "c180-thesis-sim")  # judderlab.vehicle.preset.VEHICLE_PRESETS (not imported: light start-up)
-
-
-def resolve_vehicle(path, preset):
-    """The vehicle of a file or a preset name (default c180)."""
-    return resolve_launch(path, preset)[0]
-
-
-def resolve_launch(path, preset):
-    """(vehicle, scenario) of a file (scenario from its [launch] table, else the default)
-    or of a preset name (default c180, default scenario)."""
-    from judderlab.vehicle.preset import load_launch, vehicle_preset
-    from judderlab.vehicle.scenario import LaunchScenario
-
-    if path is not None and preset is not None:
-        raise ModelError("give a vehicle file or --preset, not both", field="--preset")
-    if path is not None:
-        vehicle, scenario = load_launch(path)
-        return vehicle, scenario or LaunchScenario()
-    name = (preset or "c180").strip().lower()
-    if name not in PRESETS:
-        raise ModelError(f"unknown vehicle preset {preset!r}; known: {', '.join(PRESETS)}", field="--preset")
-    return vehicle_preset(name), LaunchScenario()
 
 
 def _cases(laws, material, conditions):

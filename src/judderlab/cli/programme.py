@@ -11,7 +11,8 @@ import warnings
 
 import typer
 
-from judderlab.cli._common import _command_line, _done, _fail_status
+from judderlab.cli._options import FailOnJudder, InputFile, Json, Law, OutDir, Overwrite, Preset
+from judderlab.cli._common import _command_line, _done, _fail_status, vehicle_input
 from judderlab.errors import ModelError
 from judderlab.provenance import sha256_of
 from judderlab.safetext import terminal_safe
@@ -24,14 +25,14 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def programme(
-        material: Annotated[Path, typer.Argument(
-            metavar="MATERIAL.toml", exists=True, dir_okay=False, readable=True,
+        material: InputFile(
+            Path, metavar="MATERIAL.toml", argument=True,
             help="Material file whose temperature conditions (60C, 150C, 250C, after-cooling-...) "
-                 "give the friction map mu(v, T).")],
-        programme_file: Annotated[Path | None, typer.Option(
-            "--programme", metavar="P.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+                 "give the friction map mu(v, T)."),
+        programme_file: InputFile(
+            Path | None, "--programme", metavar="P.toml", show_default=False,
             help="Programme file (stages of speed, target temperature, engagements, pause, cooling; "
-                 "see docs/programme.md). Default: the thesis-like 60,000-engagement programme.")] = None,
+                 "see docs/programme.md). Default: the thesis-like 60,000-engagement programme.") = None,
         engagements: Annotated[int | None, typer.Option(
             "--engagements", "-n", metavar="N", min=1, show_default=False,
             help="Total engagements, shared out over the stages in proportion.")] = None,
@@ -47,18 +48,13 @@ def register(app: typer.Typer) -> None:
         chunk_size: Annotated[int | None, typer.Option(
             "--chunk-size", metavar="N", min=1, show_default=False,
             help="Engagements per task (default: the programme's; never changes the numbers).")] = None,
-        out: Annotated[Path | None, typer.Option(
-            "--out", "-o", metavar="DIR", show_default=False,
-            help="Write stages.csv/json, engagements.csv, run.json and the finished chunks to DIR; "
-                 "a repeated or interrupted run resumes from the chunks there.")] = None,
-        as_json: Annotated[bool, typer.Option(
-            "--json", help="Print the metadata and one record per stage as JSON on stdout.")] = False,
-        fail_on_judder: Annotated[bool, typer.Option(
-            "--fail-on-judder",
-            help="Exit with status 1 when a stage has judder-prone engagements (R >= 0.10 Nms); "
-                 "outputs are still written.")] = False,
-        overwrite: Annotated[bool, typer.Option(
-            "--overwrite", help="Replace a finished run in DIR (its chunks are still reused).")] = False,
+        out: OutDir("Write stages.csv/json, engagements.csv, run.json and the finished chunks to DIR; "
+                    "a repeated or interrupted run resumes from the chunks there.") = None,
+        as_json: Json("Print the metadata and one record per stage as JSON on stdout.") = False,
+        fail_on_judder: FailOnJudder(
+            "Exit with status 1 when a stage has judder-prone engagements (R >= 0.10 Nms); "
+            "outputs are still written.") = False,
+        overwrite: Overwrite("Replace a finished run in DIR (its chunks are still reused).") = False,
         max_engagements: Annotated[int | None, typer.Option(
             "--max-engagements", metavar="N", min=1, show_default=False,
             help="Raise the limit on the engagements of one run (default 10,000,000).")] = None,
@@ -88,9 +84,9 @@ def register(app: typer.Typer) -> None:
 
     @app.command("launch-mc")
     def launch_mc(
-        material: Annotated[Path | None, typer.Argument(
-            metavar="[MATERIAL.toml]", exists=True, dir_okay=False, readable=True, show_default=False,
-            help="Material file; its --condition gives the nominal law (or use --law).")] = None,
+        material: InputFile(
+            Path | None, metavar="[MATERIAL.toml]", argument=True, show_default=False,
+            help="Material file; its --condition gives the nominal law (or use --law).") = None,
         condition: Annotated[str | None, typer.Option(
             "--condition", metavar="NAME", show_default=False,
             help="Condition of MATERIAL.toml, e.g. after-cooling-250C.")] = None,
@@ -98,16 +94,13 @@ def register(app: typer.Typer) -> None:
             "--temperature", metavar="T", show_default=False,
             help="Facing temperature, e.g. 200degC: the law of MATERIAL.toml's friction map mu(v, T) "
                  "(interpolated between its temperature conditions; see docs/programme.md).")] = None,
-        law: Annotated[str | None, typer.Option(
-            "--law", metavar="LAW", show_default=False,
-            help='Nominal friction law, e.g. "linear(mu0=0.43, slope=-0.0015)" (v in m/s, slope in s/m).')] = None,
-        vehicle: Annotated[Path | None, typer.Option(
-            "--vehicle", metavar="VEHICLE.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+        law: Law('Nominal friction law, e.g. "linear(mu0=0.43, slope=-0.0015)" (v in m/s, slope in s/m).') = None,
+        vehicle: InputFile(
+            Path | None, "--vehicle", metavar="VEHICLE.toml", show_default=False,
             help="Nominal vehicle file ([vehicle] table; its [launch] table, if any, gives the launch scenario; "
-                 "see docs/vehicle.md), recorded with its SHA-256 in run.json. Default: --preset c180.")] = None,
-        preset: Annotated[str | None, typer.Option(
-            "--preset", metavar="NAME", show_default=False,
-            help="Shipped vehicle preset instead of a file (as judderlab launch --preset). Default: c180.")] = None,
+                 "see docs/vehicle.md), recorded with its SHA-256 in run.json. Default: --preset c180.") = None,
+        preset: Preset(
+            "Shipped vehicle preset instead of a file (as judderlab launch --preset). Default: c180.") = None,
         launches: Annotated[int, typer.Option(
             "--launches", "-n", metavar="N", min=1, help="Number of launches.")] = 200,
         seed: Annotated[int, typer.Option("--seed", metavar="S", min=0, help="Seed of the scatter.")] = 0,
@@ -117,16 +110,12 @@ def register(app: typer.Typer) -> None:
             "--workers", metavar="N", min=1, show_default=False, help="Local Dask cluster of N processes.")] = None,
         chunk_size: Annotated[int, typer.Option(
             "--chunk-size", metavar="N", min=1, help="Launches per task.")] = 100,
-        out: Annotated[Path | None, typer.Option(
-            "--out", "-o", metavar="DIR", show_default=False,
-            help="Write bands.json, launches.csv, run.json and the finished chunks (resumable) to DIR.")] = None,
-        as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
-        fail_on_judder: Annotated[bool, typer.Option(
-            "--fail-on-judder",
-            help="Exit with status 1 when a share of the rated launches is above the acceptable band "
-                 "(Table 2 note 2.5) or launches diverged or were unrated; outputs are still written.")] = False,
-        overwrite: Annotated[bool, typer.Option(
-            "--overwrite", help="Replace a finished run in DIR (its chunks are still reused).")] = False,
+        out: OutDir("Write bands.json, launches.csv, run.json and the finished chunks (resumable) to DIR.") = None,
+        as_json: Json() = False,
+        fail_on_judder: FailOnJudder(
+            "Exit with status 1 when a share of the rated launches is above the acceptable band "
+            "(Table 2 note 2.5) or launches diverged or were unrated; outputs are still written.") = False,
+        overwrite: Overwrite("Replace a finished run in DIR (its chunks are still reused).") = False,
         max_launches: Annotated[int | None, typer.Option(
             "--max-launches", metavar="N", min=1, show_default=False,
             help="Raise the limit on the launches of one run (default 1,000,000).")] = None,
@@ -253,7 +242,6 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
     acceptable). ``vehicle_path`` / ``preset``: the nominal vehicle and its launch
     scenario, as ``judderlab launch`` resolves them (default: the c180 preset).
     """
-    from judderlab.cli.vehicle import vehicle_input
     from judderlab.friction.materials import load_material, parse_law
     from judderlab.programme.montecarlo import vehicle_monte_carlo
     from judderlab.progress import progress_callback

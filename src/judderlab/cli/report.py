@@ -9,6 +9,7 @@ import json
 
 import typer
 
+from judderlab.cli._options import Damping, FailOnJudder, Json, Overwrite, Speeds
 from judderlab.cli._common import _done, _fail_status
 from judderlab.errors import ModelError
 from judderlab.safetext import terminal_safe
@@ -28,24 +29,17 @@ def register(app: typer.Typer) -> None:
                  "materials F6, F8, F9.")] = None,
         out: Annotated[Path, typer.Option(
             "--out", "-o", metavar="DIR", help="Directory to write report.html to.")] = Path("report-out"),
-        speed: Annotated[list[str] | None, typer.Option(
-            "--speed", metavar="SPEED", show_default=False,
-            help="Bench motor speed for the materials the report runs, with its unit (repeatable; "
-                 "default 500rpm).")] = None,
-        damping: Annotated[str | None, typer.Option(
-            "--damping", metavar="C", show_default=False,
-            help="Fix the bench machine damping [N*m*s/rad] (default: escalate 0.033 -> 0.363).")] = None,
+        speed: Speeds("Bench motor speed for the materials the report runs, with its unit (repeatable; "
+                      "default 500rpm).") = None,
+        damping: Damping("Fix the bench machine damping [N*m*s/rad] (default: escalate 0.033 -> 0.363).") = None,
         seed: Annotated[int, typer.Option(min=0, help="Bootstrap seed of the identification of records.")] = 0,
         no_bench: Annotated[bool, typer.Option(
             "--no-bench", help="Do not run the bench; show only the saved runs given.")] = False,
         title: Annotated[str, typer.Option(help="Title of the report.")] = "Clutch judder report",
-        fail_on_judder: Annotated[bool, typer.Option(
-            "--fail-on-judder",
-            help="Exit with status 1 when a case is judder-prone, not measurable or not acceptable.")] = False,
-        as_json: Annotated[bool, typer.Option(
-            "--json", help="Print the report's path, section statuses and judder-prone cases as JSON.")] = False,
-        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing report folder DIR.")]
-            = False,
+        fail_on_judder: FailOnJudder(
+            "Exit with status 1 when a case is judder-prone, not measurable or not acceptable.") = False,
+        as_json: Json("Print the report's path, section statuses and judder-prone cases as JSON.") = False,
+        overwrite: Overwrite("Replace an existing report folder DIR.") = False,
         provenance: Annotated[str, typer.Option(
             "--provenance", metavar="short|full",
             help="short: versions, command and inputs; full: also the host's platform (OS, kernel build).")]

@@ -11,11 +11,12 @@ import sys
 
 import typer
 
-from judderlab.cli._common import _command_line, _done, _fail_status
+from judderlab.cli._options import FailOnJudder, InputFile, Json, MaterialFile, OutDir, Overwrite, Preset
+from judderlab.cli._common import _command_line, _done, _fail_status, vehicle_input
 from judderlab.errors import ModelError
 from judderlab.safetext import terminal_safe
 
-__all__ = ['register', 'run_rate_command', 'run_vehicle_synth_command', 'vehicle_input']
+__all__ = ['register', 'run_rate_command', 'run_vehicle_synth_command']
 
 
 def register(app: typer.Typer) -> None:
@@ -23,14 +24,14 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def rate(
-        recordings: Annotated[list[Path], typer.Argument(
-            metavar="RECORDING ...", exists=True, dir_okay=False, readable=True,
+        recordings: InputFile(
+            list[Path], metavar="RECORDING ...", argument=True,
             help="Vehicle launch recordings (.csv, .tdms, .mf4): time, engine speed, gearbox speed, "
-                 "longitudinal acceleration, clutch-housing temperature; pedal if recorded.")],
-        channel_map: Annotated[Path | None, typer.Option(
-            "--channel-map", metavar="MAP.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+                 "longitudinal acceleration, clutch-housing temperature; pedal if recorded."),
+        channel_map: InputFile(
+            Path | None, "--channel-map", metavar="MAP.toml", show_default=False,
             help="Native channel names ([channels] native = canonical), units ([units], CSV) and launch "
-                 "settings ([launch] gear_ratio, calibration, mode_hz); see docs/launches.md.")] = None,
+                 "settings ([launch] gear_ratio, calibration, mode_hz); see docs/launches.md.") = None,
         calibration: Annotated[float | None, typer.Option(
             "--calibration", metavar="K", show_default=False,
             help="Face temperature = K x housing temperature (degC). Default 2.25, the thesis's C180.")] = None,
@@ -48,17 +49,12 @@ def register(app: typer.Typer) -> None:
         cooling_drop: Annotated[float | None, typer.Option(
             "--cooling-drop", metavar="K", show_default=False,
             help="Smallest housing-temperature drop for after-cooling [K]. Default: 10.")] = None,
-        as_json: Annotated[bool, typer.Option(
-            "--json", help="Print one JSON record per launch on stdout.")] = False,
-        out: Annotated[Path | None, typer.Option(
-            "--out", "-o", metavar="DIR", show_default=False,
-            help="Write launches.csv, launches.json (version, inputs with SHA-256) and plots to DIR.")] = None,
-        fail_on_judder: Annotated[bool, typer.Option(
-            "--fail-on-judder",
-            help="Exit with status 1 when a rated launch is not acceptable (Table 2: borderline or "
-                 "not acceptable); outputs are still written.")] = False,
-        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output folder DIR.")]
-            = False,
+        as_json: Json("Print one JSON record per launch on stdout.") = False,
+        out: OutDir("Write launches.csv, launches.json (version, inputs with SHA-256) and plots to DIR.") = None,
+        fail_on_judder: FailOnJudder(
+            "Exit with status 1 when a rated launch is not acceptable (Table 2: borderline or "
+            "not acceptable); outputs are still written.") = False,
+        overwrite: Overwrite() = False,
     ) -> None:
         """Rate the launches in vehicle recordings: judder amplitude, frequency, temperature, Table 2.
 
@@ -89,10 +85,9 @@ def register(app: typer.Typer) -> None:
         out: Annotated[Path, typer.Option(
             "--out", "-o", metavar="FILE.{csv,mf4,tdms}", help="Recording to write (format from the suffix); "
             "the truth goes beside it as FILE.truth.json and FILE.truth.csv.")],
-        material: Annotated[Path | None, typer.Option(
-            "--material", metavar="M.toml", exists=True, dir_okay=False, readable=True, show_default=False,
-            help="Material file: the friction law of each launch is the condition nearest its facing "
-                 "temperature (after-cooling conditions for after-cooling launches). Default: the thesis's F6.")] = None,
+        material: MaterialFile(
+            "Material file: the friction law of each launch is the condition nearest its facing "
+            "temperature (after-cooling conditions for after-cooling launches). Default: the thesis's F6.") = None,
         launches: Annotated[int, typer.Option(
             "--launches", "-n", metavar="N", min=1, help="Launches in the heating sequence (the last ones "
             "after cooling, see --after-cooling).")] = 30,
@@ -104,16 +99,15 @@ def register(app: typer.Typer) -> None:
         model: Annotated[str, typer.Option(
             "--model", help="vehicle: the C180 driveline model (judderlab.vehicle); signal: the kinematic "
             "signal model with prescribed judder (judderlab.launches.synth).")] = "vehicle",
-        vehicle: Annotated[Path | None, typer.Option(
-            "--vehicle", metavar="VEHICLE.toml", exists=True, dir_okay=False, readable=True, show_default=False,
+        vehicle: InputFile(
+            Path | None, "--vehicle", metavar="VEHICLE.toml", show_default=False,
             help="Vehicle file ([vehicle] table; its [launch] table, if any, gives the launch scenario; "
-                 "see docs/vehicle.md), recorded with its SHA-256 in the truth. Default: --preset c180.")] = None,
-        preset: Annotated[str | None, typer.Option(
-            "--preset", metavar="NAME", show_default=False,
-            help="Shipped vehicle preset instead of a file (as judderlab launch --preset). Default: c180.")] = None,
+                 "see docs/vehicle.md), recorded with its SHA-256 in the truth. Default: --preset c180.") = None,
+        preset: Preset(
+            "Shipped vehicle preset instead of a file (as judderlab launch --preset). Default: c180.") = None,
         seed: Annotated[int, typer.Option(min=0, help="Seed of the noise and scatter.")] = 0,
-        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace existing output files.")] = False,
-        as_json: Annotated[bool, typer.Option("--json", help="Print the truth as JSON (one record per launch).")] = False,
+        overwrite: Overwrite("Replace existing output files.") = False,
+        as_json: Json("Print the truth as JSON (one record per launch).") = False,
     ) -> None:
         """Synthesise a vehicle launch campaign (heating sequence + after cooling) with known truth.
 
@@ -274,20 +268,6 @@ def _print_table(rated):
     console.print(escape("p2p: largest cycle peak-to-peak of the band-passed longitudinal acceleration during "
                          "slip; Table 2 (ZF Sachs): notes 1-2.5 acceptable, 3 borderline, 3.5-4.5 not acceptable."),
                   soft_wrap=True)
-
-
-def vehicle_input(vehicle_path, preset):
-    """(vehicle, scenario, provenance) of ``--vehicle FILE`` or ``--preset NAME`` (default
-    c180), resolved as ``judderlab launch`` does; the provenance names the file with its
-    SHA-256, or the preset."""
-    from judderlab.cli.launch import resolve_launch
-
-    vehicle, scenario = resolve_launch(vehicle_path, preset)
-    if vehicle_path is not None:
-        from judderlab.provenance import sha256_of
-
-        return vehicle, scenario, {"path": str(vehicle_path), "sha256": sha256_of(vehicle_path)}
-    return vehicle, scenario, {"preset": (preset or "c180").strip().lower()}
 
 
 def run_vehicle_synth_command(out, material, launches, after_cooling, first_temp, last_temp, calibration,

@@ -56,6 +56,7 @@ import numpy as np
 
 from judderlab.provenance import plain
 from judderlab.units import GRAVITY
+from judderlab.vehicle.scenario import campaign_scenario
 
 __all__ = ["SensorSettings", "synthesise_campaign_files", "vehicle_campaign"]
 
@@ -75,22 +76,12 @@ class SensorSettings:
 
 
 def _default_material():
-    from judderlab.friction.materials import load_material, shipped_material_paths
+    from pathlib import Path
 
-    path = next(p for p in shipped_material_paths() if p.stem == "gregori2010_F6")
-    return load_material(path), path
+    from judderlab.friction.materials import load_material
 
-
-def _campaign_scenario(scenario):
-    """The scenario run for at least 5 s (default: ``LaunchScenario()``): a slipping
-    after-cooling launch locks up only after ~3.3 s, and the recording should show it
-    locked for a while (the default scenario's 3.5 s would not)."""
-    from dataclasses import replace
-
-    from judderlab.vehicle.scenario import LaunchScenario
-
-    scenario = LaunchScenario() if scenario is None else scenario
-    return replace(scenario, t_end=max(float(scenario.t_end), 5.0)) if scenario.t_end < 5.0 else scenario
+    material = load_material("F6")
+    return material, Path(material.file)
 
 
 def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int = 1, first_temp_c: float = 60.0,
@@ -134,7 +125,7 @@ def vehicle_campaign(material=None, *, n_launches: int = 30, after_cooling: int 
         raise ValueError(f"after_cooling must be in 0 .. n_launches - 1, got {after_cooling} of {n_launches}")
     material = material if material is not None else _default_material()[0]
     vehicle = vehicle or c180()
-    scenario = _campaign_scenario(scenario)
+    scenario = campaign_scenario(scenario)
     s = sensors or SensorSettings()
     sim_s = scenario.t_end
     if s.interval_s < s.rest_s + sim_s + s.stop_s + 1.0:
@@ -300,7 +291,7 @@ def synthesise_campaign_files(out: Path, *, material=None, n_launches: int = 30,
 
         if vehicle is None:
             vehicle, vehicle_input = c180(), vehicle_input or {"preset": "c180"}
-        scenario = _campaign_scenario(scenario)
+        scenario = campaign_scenario(scenario)
         inputs = {"material": {"name": mat.name, "path": fspath(path), "sha256": sha256_of(path)},
                   "vehicle": {"name": vehicle.name, **(vehicle_input or {})}}
         extra = {"scenario": _scenario_meta(scenario)}

@@ -396,7 +396,7 @@ def _stability(data):
 
     if importlib.util.find_spec("judderlab.analysis.stability") is None:
         return
-    from judderlab.analysis.presets import analysis_options, preset_network
+    from judderlab.vehicle.stability import analysis_options, preset_network
     from judderlab.analysis.stability import critical_slope
     from judderlab.errors import JudderlabError
     from judderlab.friction.materials import parse_law

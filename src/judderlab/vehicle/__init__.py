@@ -2,18 +2,21 @@
 
 Thesis §5.5, ch. 7-8 and Table 2.
 
-* :mod:`judderlab.vehicle.preset` - :class:`VehicleParameters`, the ``c180`` preset,
-  vehicle files and :func:`vehicle_network`;
+* :mod:`judderlab.vehicle.preset` - :class:`VehicleParameters`, vehicle files and the
+  one registry of shipped presets: :func:`load_vehicle` takes a name (``"c180"``,
+  ``"c180-thesis-sim"``; :func:`shipped_vehicles` scans ``vehicle/data/*.toml``) or a
+  path; :func:`vehicle_network`;
 * :mod:`judderlab.vehicle.scenario` - the launch scenario as typed steps;
 * :mod:`judderlab.vehicle.launch` - :func:`simulate_launch`, :func:`simulate_launches`;
 * :mod:`judderlab.vehicle.modes` - driveline modes, slipping and locked;
+* :mod:`judderlab.vehicle.stability` - the vehicles as presets of the stability
+  analysis and the maps (beside :mod:`judderlab.analysis.presets`' bench and maucher);
 * :mod:`judderlab.vehicle.grid` - the judder-onset grid over mu' and driveline damping;
 * :mod:`judderlab.vehicle.thesis_model` - the thesis's Eqs. (5.9-5.15) on the engine;
 * :mod:`judderlab.vehicle.judder_metrics`, :mod:`judderlab.vehicle.rating` - the
   metrics of an acceleration trace and the Table 2 rating.
 
-Names are imported lazily (``judderlab.vehicle.commands`` is imported by ``judderlab
---help``, which must not pull in numpy).
+Names are imported lazily, so that importing the package does not pull in numpy.
 """
 
 from __future__ import annotations
@@ -30,8 +33,10 @@ __all__ = [
     "judder_index",
     "judder_note",
     "judder_rating",
+    "load_launch",
     "load_vehicle",
     "simulate_launch",
+    "shipped_vehicles",
     "simulate_launches",
     "vehicle_network",
     "vehicle_preset",
@@ -40,7 +45,8 @@ __all__ = [
 _WHERE = {
     "JudderRating": "rating", "judder_index": "rating", "judder_note": "rating", "judder_rating": "rating",
     "VehicleParameters": "preset", "c180": "preset", "c180_thesis_sim": "preset",
-    "vehicle_preset": "preset", "load_vehicle": "preset", "vehicle_network": "preset",
+    "vehicle_preset": "preset", "load_vehicle": "preset", "load_launch": "preset", "shipped_vehicles": "preset",
+    "vehicle_network": "preset",
     "simulate_launch": "launch", "simulate_launches": "launch", "LaunchScenario": "launch",
     "LaunchResult": "launch",
 }

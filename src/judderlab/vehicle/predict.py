@@ -158,10 +158,10 @@ def predict_launches(vehicles, laws, scenario=None, *, progress=None) -> list[li
     -------
     list (per vehicle) of list (per law) of Prediction
     """
-    from judderlab.launches.vehicle_synth import _campaign_scenario
     from judderlab.vehicle.launch import LaunchCase, simulate_launches
+    from judderlab.vehicle.scenario import campaign_scenario
 
-    scenario = _campaign_scenario(scenario)  # the rule vehicle-synth runs a vehicle test's launches by
+    scenario = campaign_scenario(scenario)  # the rule vehicle-synth runs a vehicle test's launches by
     vehicles, laws = list(vehicles), list(laws)
     if not vehicles or not laws:
         return [[] for _ in vehicles]

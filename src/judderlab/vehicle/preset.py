@@ -31,6 +31,7 @@ References
 
 from __future__ import annotations
 
+import functools
 import math
 import tomllib
 from dataclasses import MISSING, dataclass, fields, replace
@@ -50,8 +51,12 @@ __all__ = [
     "load_launch",
     "load_vehicle",
     "parse_vehicle",
+    "preset_file",
+    "preset_path",
     "shaft_torsional_stiffness",
+    "shipped_vehicles",
     "solid_disc_inertia",
+    "vehicle_file",
     "vehicle_network",
     "vehicle_preset",
 ]
@@ -456,9 +461,13 @@ def parse_vehicle(data: dict, *, file: str | PathLike[str] | None = None) -> Veh
     if required:
         raise ModelError(f"missing key(s): {', '.join(required)}", file=file, field=f"vehicle.{required[0]}")
     try:
-        return VehicleParameters(**values)
+        vehicle = VehicleParameters(**values)
     except ModelError as exc:
         raise ModelError(exc.message, file=file, field=exc.field) from None
+    from judderlab.plausibility import check_vehicle
+
+    check_vehicle(vehicle, file=file)  # possible but implausible for a car: a warning each, not an error
+    return vehicle
 
 
 def _read_vehicle_file(p: Path) -> dict:
@@ -485,18 +494,26 @@ def _read_vehicle_file(p: Path) -> dict:
     return data
 
 
-def load_vehicle(path: str | PathLike[str]) -> VehicleParameters:
-    """Read a vehicle TOML file (see :func:`parse_vehicle` and docs/vehicle.md)."""
-    p = Path(path)
+def load_vehicle(name_or_path: str | PathLike[str]) -> VehicleParameters:
+    """A shipped vehicle preset by name (``"c180"``, ``"c180-thesis-sim"``; see
+    :func:`shipped_vehicles`) or a vehicle TOML file by path (see :func:`parse_vehicle` and
+    docs/vehicle.md).
+
+    A ``str`` without a folder and without the ``.toml`` suffix is a preset name (case and
+    surrounding blanks ignored); anything else (a :class:`~pathlib.Path`, ``"car.toml"``,
+    ``"dir/car"``) is a file. An unknown name raises :class:`ModelError` listing the shipped ones.
+    """
+    p = vehicle_file(name_or_path)
     return parse_vehicle(_read_vehicle_file(p), file=p)
 
 
-def load_launch(path: str | PathLike[str]):
-    """(vehicle, scenario) of a vehicle file; scenario is None without a ``[launch]`` table
-    (see :func:`judderlab.vehicle.scenario.parse_scenario` for its keys)."""
+def load_launch(name_or_path: str | PathLike[str]):
+    """(vehicle, scenario) of a shipped preset or a vehicle file (as :func:`load_vehicle`);
+    scenario is None without a ``[launch]`` table (see
+    :func:`judderlab.vehicle.scenario.parse_scenario` for its keys)."""
     from judderlab.vehicle.scenario import parse_scenario
 
-    p = Path(path)
+    p = vehicle_file(name_or_path)
     data = _read_vehicle_file(p)
     vehicle = parse_vehicle(data, file=p)
     table = data.get("launch")
@@ -532,23 +549,73 @@ def c180_thesis_sim() -> VehicleParameters:
     return vehicle_preset("c180-thesis-sim")
 
 
-VEHICLE_PRESETS = {"c180": "c180.toml", "c180-thesis-sim": "c180_thesis_sim.toml"}
-"""Vehicle preset name -> data file in ``judderlab/vehicle/data``."""
+# --- the registry of shipped vehicles --------------------------------------------------------
+_DATA = resources.files("judderlab.vehicle") / "data"
+
+
+@functools.cache
+def shipped_vehicles() -> dict[str, str]:
+    """Shipped vehicle preset name -> its data file in ``judderlab/vehicle/data``.
+
+    Found by scanning ``judderlab/vehicle/data/*.toml`` for vehicle files (a ``[vehicle]``
+    table); the name is the table's ``name`` (lower case). Adding a preset is adding its
+    file there. Other files of the folder (the vehicle-test campaign summary) are not presets.
+    """
+    found = {}
+    for ref in sorted(_DATA.iterdir(), key=lambda r: r.name):
+        if not ref.name.endswith(".toml"):
+            continue
+        table = tomllib.loads(ref.read_text(encoding="utf-8")).get("vehicle")
+        if isinstance(table, dict) and isinstance(table.get("name"), str):
+            name = table["name"].strip().lower()
+            if name in found:  # a packaging error, not the user's
+                raise RuntimeError(f"two shipped vehicle files are named {name!r}: {found[name]}, {ref.name}")
+            found[name] = ref.name
+    return found
+
+
+def _preset_name(name_or_path) -> str | None:
+    """The preset name ``name_or_path`` stands for, or None when it is a path."""
+    if not isinstance(name_or_path, str):
+        return None
+    text = name_or_path.strip()
+    if not text or "/" in text or "\\" in text or text.lower().endswith(".toml"):
+        return None
+    return text.lower()
+
+
+def vehicle_file(name_or_path: str | PathLike[str]) -> Path:
+    """The file of a shipped preset name (as :func:`load_vehicle` tells a name from a path)
+    or the given path."""
+    return Path(name_or_path) if _preset_name(name_or_path) is None else preset_path(name_or_path)
+
+
+def preset_path(name: str) -> Path:
+    """The data file of the shipped vehicle preset ``name``; ModelError (field ``preset``)
+    listing the shipped names when there is none of that name."""
+    key = _preset_name(name)
+    presets = shipped_vehicles()
+    if key not in presets:
+        raise ModelError(f"unknown vehicle preset {name!r}; known: {', '.join(presets)}", field="preset")
+    with resources.as_file(_DATA / presets[key]) as path:  # a real file: the package is not zipped
+        return Path(path)
 
 
 def vehicle_preset(name: str) -> VehicleParameters:
-    """The vehicle preset ``name`` (one of :data:`VEHICLE_PRESETS`), from its data file."""
-    key = str(name).strip().lower()
-    if key not in VEHICLE_PRESETS:
-        raise ModelError(f"unknown vehicle preset {name!r}; known: {', '.join(VEHICLE_PRESETS)}", field="preset")
-    ref = resources.files("judderlab.vehicle") / "data" / VEHICLE_PRESETS[key]
-    with resources.as_file(ref) as path:
-        return load_vehicle(path)
+    """The shipped vehicle preset ``name`` (one of :func:`shipped_vehicles`); never a path."""
+    p = preset_path(name)
+    return parse_vehicle(_read_vehicle_file(p), file=p)
 
 
 def preset_file(name: str) -> str:
     """The package-relative name of a vehicle preset's data file (for run records)."""
-    return f"judderlab/vehicle/data/{VEHICLE_PRESETS[str(name).strip().lower()]}"
+    return f"judderlab/vehicle/data/{shipped_vehicles()[str(name).strip().lower()]}"
+
+
+def __getattr__(name):
+    if name == "VEHICLE_PRESETS":  # the registry under its former name: preset name -> data file
+        return shipped_vehicles()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 # --- network ---------------------------------------------------------------------------------

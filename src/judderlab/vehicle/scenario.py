@@ -34,8 +34,10 @@ __all__ = [
     "RPM",
     "ConstantTorque",
     "IdleController",
+    "CAMPAIGN_MIN_DURATION",
     "LaunchScenario",
     "ParkingBrake",
+    "campaign_scenario",
     "PedalRelease",
     "cushion_spring_force",
     "parse_scenario",
@@ -359,3 +361,23 @@ def parse_scenario(table: dict, *, file=None) -> LaunchScenario:
         owner = exc.field.split(".")[-1] if exc.field else ""
         key = next((k for k, (_, _, n) in _LAUNCH_KEYS.items() if n == owner), None)
         raise ModelError(exc.message, file=file, field=f"launch.{key}" if key else "launch") from None
+
+
+CAMPAIGN_MIN_DURATION = 5.0
+"""Shortest run of a launch in a vehicle-test campaign [s] (see :func:`campaign_scenario`)."""
+
+
+def campaign_scenario(scenario: LaunchScenario | None = None) -> LaunchScenario:
+    """The scenario run for at least :data:`CAMPAIGN_MIN_DURATION` (5 s; default scenario:
+    ``LaunchScenario()``): a slipping after-cooling launch locks up only after ~3.3 s, and
+    the recording should show it locked for a while (the default scenario's 3.5 s would not).
+
+    The rule ``vehicle-synth`` runs a campaign's launches by, and the prediction of a
+    vehicle test (:mod:`judderlab.vehicle.predict`) with it.
+    """
+    from dataclasses import replace
+
+    scenario = LaunchScenario() if scenario is None else scenario
+    if scenario.t_end < CAMPAIGN_MIN_DURATION:
+        return replace(scenario, t_end=max(float(scenario.t_end), CAMPAIGN_MIN_DURATION))
+    return scenario

@@ -1,0 +1,88 @@
+"""Option and argument types shared by the commands (``Annotated`` types for typer).
+
+Each factory returns the ``Annotated`` type of one recurring parameter, with the help text
+of the command that uses it, so that a command reads ``as_json: Json("Print ...") = False``
+instead of repeating the option's names, metavar and flags::
+
+    out: OutDir("Write ... to DIR.") = None
+    overwrite: Overwrite() = False              # "Replace an existing output folder DIR."
+    law: Laws('Clutch friction law, e.g. ...') = None
+
+Standard library and typer only (``judderlab --help`` stays fast).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+__all__ = ["Conditions", "Damping", "FailOnJudder", "InputFile", "Json", "Law", "Laws", "MaterialFile", "OutDir",
+           "Overwrite", "Preset", "Speeds"]
+
+# an input file: must exist, be a file and be readable (typer checks before the command runs)
+_INPUT = {"exists": True, "dir_okay": False, "readable": True}
+
+
+def Json(help: str = "Print the result as JSON."):  # noqa: N802 - a type, named like one
+    """``--json``: machine-readable output on stdout."""
+    return Annotated[bool, typer.Option("--json", help=help)]
+
+
+def Overwrite(help: str = "Replace an existing output folder DIR."):  # noqa: N802
+    """``--overwrite``: replace existing outputs."""
+    return Annotated[bool, typer.Option("--overwrite", help=help)]
+
+
+def FailOnJudder(help: str):  # noqa: N802
+    """``--fail-on-judder``: exit status 1 on a judder verdict."""
+    return Annotated[bool, typer.Option("--fail-on-judder", help=help)]
+
+
+def OutDir(help: str):  # noqa: N802
+    """``--out DIR`` / ``-o DIR``: the output folder (optional)."""
+    return Annotated[Path | None, typer.Option("--out", "-o", metavar="DIR", show_default=False, help=help)]
+
+
+def Laws(help: str):  # noqa: N802
+    """``--law LAW``, repeatable: friction laws in the text form (``linear(mu0=0.5, slope=-0.003)``)."""
+    return Annotated[list[str] | None, typer.Option("--law", metavar="LAW", show_default=False, help=help)]
+
+
+def Law(help: str):  # noqa: N802
+    """``--law LAW``, once."""
+    return Annotated[str | None, typer.Option("--law", metavar="LAW", show_default=False, help=help)]
+
+
+def Conditions(help: str):  # noqa: N802
+    """``--condition NAME``, repeatable: conditions of a material."""
+    return Annotated[list[str] | None, typer.Option("--condition", metavar="NAME", show_default=False, help=help)]
+
+
+def Speeds(help: str):  # noqa: N802
+    """``--speed SPEED``, repeatable: motor speeds with their unit (``500rpm``)."""
+    return Annotated[list[str] | None, typer.Option("--speed", metavar="SPEED", show_default=False, help=help)]
+
+
+def Damping(help: str):  # noqa: N802
+    """``--damping C``: a fixed machine damping with its unit or in N*m*s/rad."""
+    return Annotated[str | None, typer.Option("--damping", metavar="C", show_default=False, help=help)]
+
+
+def Preset(help: str):  # noqa: N802
+    """``--preset NAME``: a shipped vehicle preset (:func:`judderlab.vehicle.load_vehicle`)."""
+    return Annotated[str | None, typer.Option("--preset", metavar="NAME", show_default=False, help=help)]
+
+
+def MaterialFile(help: str):  # noqa: N802
+    """``--material M.toml``: a material file (optional)."""
+    return Annotated[Path | None, typer.Option("--material", metavar="M.toml", show_default=False, help=help,
+                                               **_INPUT)]
+
+
+def InputFile(kind, *names: str, metavar: str, help: str, argument: bool = False, **more):  # noqa: N802
+    """An input file option (``names``) or, with ``argument``, argument: must exist and be readable."""
+    info = (typer.Argument(metavar=metavar, help=help, **_INPUT, **more) if argument
+            else typer.Option(*names, metavar=metavar, help=help, **_INPUT, **more))
+    return Annotated[kind, info]
