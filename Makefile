@@ -30,8 +30,10 @@ $(STAMP): pyproject.toml
 	$(VENV)/bin/python -m pip install --quiet -e ".[test]"
 	touch $@
 
+# Both cores: tests spread over one worker per CPU, a test file's tests kept on one worker
+# (its module fixtures are built once).
 test: venv
-	$(VENV)/bin/python -m pytest -q
+	$(VENV)/bin/python -m pytest -q -n auto --dist loadfile
 
 demo: venv
 	$(VENV)/bin/judderlab simulate examples/wear_dyno_engagement.toml --out $(DEMO) --overwrite
