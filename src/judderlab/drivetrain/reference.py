@@ -20,6 +20,11 @@ stick mode: its friction state is appended to the state vector, its torque
 when it opens. A network with one is integrated by the implicit Radau method (stiff
 bristles) at the same tolerances; every other network by DOP853.
 
+The friction coefficient of a static law is clamped at zero, as in the batch kernel: a
+law that would go negative at the sliding speed reached (a linear law with a falling
+gradient at large slip) gives no torque there rather than one driving the clutch the
+wrong way, and the result carries a warning with the lowest value it gave.
+
 This module favours clarity over speed and reads the component dataclasses (signals
 and friction laws evaluated by their own functions), so that it is an independent
 check of the batched kernel, which reads compiled arrays.
@@ -95,6 +100,9 @@ class ReferenceModel:
         self.clutches = network.clutches
         self.ncl = len(self.clutches)
         self.layout = RawLayout.of(compiled)
+        #: lowest friction coefficient a static law gave while sliding, where it went below
+        #: zero (clutch index -> mu [-]); the torque used mu = 0 there (:meth:`evaluate`)
+        self.mu_low = {}
         # dynamic friction laws: their states follow the energies in y, per clutch in order
         self.n_base = 2 * self.ndof + self.nkin + self.ncl + 2
         self.dyn = {}  # clutch index -> slice of its friction state in y
@@ -136,7 +144,7 @@ class ReferenceModel:
         """Static capacity peak * i * F_n * r_m * mu(0) of a clutch at time t. [N*m]"""
         cl = self.clutches[ci]
         F = max(sg.evaluate(cl.normal_force, t), 0.0)
-        return cl.peak * cl.surfaces * F * cl.mean_radius * float(cl.friction.mu(0.0))
+        return cl.peak * cl.surfaces * F * cl.mean_radius * max(float(cl.friction.mu(0.0)), 0.0)
 
     def hold_excess(self, ci, t, tau):
         """How far a stuck clutch's torque ``tau`` [N*m] is beyond what it holds. [N*m]
@@ -199,7 +207,11 @@ class ReferenceModel:
                     apply(cl.a, -tau)
             elif modes[ci] in (1, -1):
                 v = cl.mean_radius * abs(cl_dw[ci])
-                tau = -modes[ci] * cl.surfaces * max(cl_F[ci], 0.0) * cl.mean_radius * float(cl.friction.mu(v))
+                mu = float(cl.friction.mu(v))
+                if mu < 0.0:  # clamped at zero, as in the batch kernel; the lowest value is reported
+                    self.mu_low[ci] = min(self.mu_low.get(ci, 0.0), mu)
+                    mu = 0.0
+                tau = -modes[ci] * cl.surfaces * max(cl_F[ci], 0.0) * cl.mean_radius * mu
                 cl_tau[ci] = tau
                 apply(cl.b, tau)
                 apply(cl.a, -tau)
@@ -439,9 +451,11 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
     ~ i F_n r_m^2 sigma0 / J and sigma0 |v| / g(v)), where an explicit method would be
     held to tiny steps by stability rather than accuracy.
 
-    ``states``, if a dict, receives ``"method"`` and, per dynamic clutch,
-    ``"<clutch>.z"`` (LuGre bristle deflection [m]) or ``"<clutch>.mu_state"`` (Dahl's
-    friction coefficient [-]) as ``(unit, values at the output times)``.
+    ``states``, if a dict, receives ``"method"``, ``"warnings"`` (a list of str: per
+    clutch whose static law gave mu < 0 while sliding, the lowest value; mu was clamped
+    at 0 there, as in the batch kernel, whose warning text it shares) and, per dynamic
+    clutch, ``"<clutch>.z"`` (LuGre bristle deflection [m]) or ``"<clutch>.mu_state"``
+    (Dahl's friction coefficient [-]) as ``(unit, values at the output times)``.
 
     Returns
     -------
@@ -555,6 +569,8 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
     raw = np.asarray(rows).reshape(len(rows), model.layout.size)
     if states is not None:
         states["method"] = method
+        states["warnings"] = [f"clutch {model.clutches[ci].name}: its friction law gave mu down to {mu:.3g} at the "
+                              "sliding speeds reached; mu was clamped at 0 there" for ci, mu in sorted(model.mu_low.items())]
         for ci, zs in model.dyn.items():
             cl = model.clutches[ci]
             name, unit = (f"{cl.name}.z", "m") if cl.friction.kind == "lugre" else (f"{cl.name}.mu_state", "-")

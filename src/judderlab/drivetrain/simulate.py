@@ -127,7 +127,8 @@ def simulate(
         speed_limit=speed_limit, states=states)
     meta = dict(judderlab=_version(), solver="reference", method=states.pop("method", "DOP853"), rtol=rtol,
                 atol=atol, t_end=t_end, output_interval=output_interval)
-    result = build_result(compiled, t, raw, [Event(*e) for e in events], status, message, meta)
+    result = build_result(compiled, t, raw, [Event(*e) for e in events], status, message, meta,
+                          warnings=states.pop("warnings", []))
     for name, (unit, values) in states.items():  # friction states of dynamic clutches
         result.columns[name], result.units[name] = values, unit
     return result
