@@ -63,9 +63,10 @@ clamped at zero (no torque rather than a torque driving the disc the wrong way);
 ``mu_min`` returns per member the lowest value the law gave at a stage-1 evaluation
 while sliding (< 0: clamped), for the result's warning.
 
-Friction-law codes and parameter layouts are the engine's (:mod:`judderlab.friction.laws`):
-0 linear (mu0, gradient), 1 polynomial (n, c_0..c_{n-1}), 2 Stribeck (mu_c, mu_s, v_s,
-exponent, viscous), 3 table (n, v_0..v_{n-1}, mu_0..mu_{n-1}); ``lp`` has shape (P, B).
+Friction-law codes and parameter layouts are the engine's, from the registry
+(:mod:`judderlab.friction.registry`: each law's kernel parameters, e.g. linear (mu0,
+gradient), polynomial (n, c_0..c_{n-1}), table (n, v_0..v_{n-1}, mu_0..mu_{n-1})); ``lp``
+has shape (P, B).
 """
 
 from __future__ import annotations
@@ -75,8 +76,14 @@ import math
 import numpy as np
 from numba import njit, prange
 
-LAW_LINEAR, LAW_POLYNOMIAL, LAW_STRIBECK, LAW_TABLE = 0, 1, 2, 3
-KNOWN_LAWS = (LAW_LINEAR, LAW_POLYNOMIAL, LAW_STRIBECK, LAW_TABLE)
+from judderlab.friction.registry import law_dispatch as _law_dispatch  # noqa: E402
+
+# friction laws: codes and dispatch generated from the registry (judderlab.friction.registry);
+# run the kernel through for_registered_laws(), compiled for the laws registered then
+_LAWS = _law_dispatch()
+_law_mu = _LAWS.law_mu
+LAW_LINEAR = _LAWS.CODES["linear"]
+KNOWN_LAWS = tuple(code for code in _LAWS.CODES.values() if code not in _LAWS.DYNAMIC)
 STATUS_OK, STATUS_DIVERGED = 0, 1
 
 
@@ -143,31 +150,17 @@ def _jlb_crossing(t, dt, d0, d1, a0, a1):
 
 @njit(cache=True, nogil=True, inline="always")
 def _jlb_mu(law, lp, n_lp, b, v):
-    """Friction coefficient of member b at sliding speed v [m/s] (the engine's laws)."""
-    if law == LAW_LINEAR:
-        return lp[0, b] + lp[1, b] * v
-    if law == LAW_POLYNOMIAL:
-        acc = 0.0
-        for k in range(n_lp, 0, -1):
-            acc = acc * v + lp[k, b]
-        return acc
-    if law == LAW_STRIBECK:
-        mc = lp[0, b]
-        x = v / lp[2, b]
-        return mc + (lp[1, b] - mc) * math.exp(-(x ** lp[3, b])) + lp[4, b] * v
-    if law != LAW_TABLE:
-        return math.nan  # unknown code: fast.covers() never lets one through
-    n = n_lp
-    if v <= lp[1, b] or n == 1:
-        return lp[1 + n, b]
-    if v >= lp[n, b]:
-        return lp[2 * n, b]
-    k = 1
-    while v >= lp[k + 1, b]:
-        k += 1
-    x0 = lp[k, b]
-    y0 = lp[k + n, b]
-    return y0 + (lp[k + n + 1, b] - y0) * (v - x0) / (lp[k + 1, b] - x0)
+    """Friction coefficient of member b at sliding speed v [m/s]: the registry's generated
+    dispatch over the static laws (each law's kernel evaluation, inlined; n_lp unused)."""
+    return _law_mu(law, lp[:, b], v)
+
+
+def for_registered_laws():
+    """This module compiled for the friction laws registered now (a generated copy, see
+    :func:`judderlab.friction.registry.kernel_module`); run the kernel from it."""
+    from judderlab.friction.registry import kernel_module
+
+    return kernel_module(__name__)
 
 
 @njit(cache=True, nogil=True, inline="always", fastmath={"contract"})

@@ -2,9 +2,9 @@
 
 :func:`run_bench` simulates each friction-law family of a call with
 :func:`simulate_engagements` when :func:`covers` says the fused kernel
-(:mod:`judderlab.bench._fused_kernel`) knows the law kind, else on the engine's generic
-batched kernel (:func:`judderlab.drivetrain.simulate_batch`), which stays the readable
-reference. Both integrate the same equations with the same scheme and step; the fused
+(:mod:`judderlab.bench._fused_kernel`) runs the law kind (any registered static law),
+else on the engine's generic batched kernel (:func:`judderlab.drivetrain.simulate_batch`),
+which stays the readable reference. Both integrate the same equations with the same scheme and step; the fused
 kernel keeps only the bar angle on the output grid inside the coupled and free windows,
 the first stick before the opening and the run status, instead of full time traces.
 """
@@ -17,11 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from judderlab.drivetrain.layout import fixed_step, output_count
-from judderlab.friction.laws import LinearFriction, PolynomialFriction, StribeckFriction, TableFriction
+from judderlab.friction.registry import spec_of
 
 __all__ = ["covers", "simulate_engagements", "EngagementWindows"]
 
-_KINDS = {LinearFriction: 0, PolynomialFriction: 1, StribeckFriction: 2, TableFriction: 3}
 _STATUS = {0: "ok", 1: "diverged"}
 SPEED_LIMIT = 1e5  # [rad/s], the engine's default divergence bound (simulate_batch)
 # one parallel (prange) kernel launch at a time: numba's fallback threading layer
@@ -31,9 +30,13 @@ PARALLEL_LOCK = threading.Lock()
 
 
 def covers(laws) -> bool:
-    """True if the fused kernel handles every law of one family (the engine's four kinds)."""
+    """True if the fused kernel handles every law of one family: one registered static law
+    (the registry gives the kernel its evaluation; dynamic laws run on the engine)."""
     kinds = {type(law) for law in laws}  # exact types: a subclass may change mu(v)
-    return len(kinds) == 1 and next(iter(kinds)) in _KINDS
+    if len(kinds) != 1:
+        return False
+    spec = spec_of(next(iter(laws)), exact=True)
+    return spec is not None and not spec.dynamic
 
 
 @dataclass
@@ -91,7 +94,9 @@ def simulate_engagements(laws, speeds, damps, parameters, protocol, *, dt, outpu
     -------
     EngagementWindows
     """
-    from judderlab.bench._fused_kernel import _jl_bench_fused
+    from judderlab.bench._fused_kernel import for_registered_laws
+
+    _jl_bench_fused = for_registered_laws()._jl_bench_fused  # noqa: N806
 
     B = len(laws)
     windows = protocol.windows()
@@ -102,14 +107,17 @@ def simulate_engagements(laws, speeds, damps, parameters, protocol, *, dt, outpu
     t = np.arange(n_out) * output_interval
     c_lo, c_hi = _window_indices(t, windows.coupled)
     f_lo, f_hi = _window_indices(t, windows.free)
-    code = _KINDS[type(laws[0])]
-    if code == 0:
+    spec = spec_of(laws[0])
+    code = spec.code
+    if spec.name == "linear":
         lp = np.array([[law.mu0 for law in laws], [law.gradient for law in laws]], dtype=float)
     else:
-        lp = np.ascontiguousarray(np.array([law._compiled()[1] for law in laws], dtype=float).T)
-    n_lp = int(lp[0, 0]) if code in (1, 3) else 0
-    if code in (1, 3) and np.any(lp[0] != lp[0, 0]):
-        raise ValueError("polynomials and tables of one batch must have a common size (pad them)")
+        pars = [spec.kernel_params(law) for law in laws]
+        sized = any(p.sequence for p in spec.params)  # kernel parameters lead with the size
+        if sized and any(len(p) != len(pars[0]) or p[0] != pars[0][0] for p in pars):
+            raise ValueError(f"{spec.name} laws of one batch must have a common size (pad them)")
+        lp = np.ascontiguousarray(np.array(pars, dtype=float).T)
+    n_lp = int(lp[0, 0]) if any(p.sequence for p in spec.params) else 0
     force = protocol.normal_force(parameters.normal_force)
     f_t = np.array(force.times, dtype=float)
     f_y = np.array(force.values, dtype=float)

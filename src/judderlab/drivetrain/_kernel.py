@@ -42,8 +42,9 @@ limits the step; :func:`judderlab.drivetrain.simulate.simulate_batch` chooses th
 default step from it. Such clutches have no stick mode (only open and close).
 
 Friction coefficients of static laws are clamped at zero (``negf`` records how negative
-a law went, for the result's warning); an unknown law code gives NaN (diverged), and
-``simulate_batch`` refuses unknown law kinds before the kernel runs.
+a law went, for the result's warning); the law codes are the registry's, so every code a
+compiled network holds is one the kernel knows (``simulate_batch`` refuses law objects
+that are not registered before the kernel runs).
 """
 
 from __future__ import annotations
@@ -53,12 +54,17 @@ import math
 import numpy as np
 from numba import njit
 
-# signal op codes and friction law codes (must match signals.py and friction/laws.py)
+from judderlab.friction.registry import law_dispatch as _law_dispatch
+
+# signal op codes (must match signals.py)
 _OP_CONST, _OP_STEP, _OP_RAMP, _OP_SINE, _OP_TABLE, _OP_ADD, _OP_MUL = 0, 1, 2, 3, 4, 5, 6
-_LAW_LINEAR, _LAW_POLYNOMIAL, _LAW_STRIBECK, _LAW_TABLE = 0, 1, 2, 3
-_LAW_LUGRE, _LAW_DAHL = 10, 11  # dynamic laws (friction/dynamic.py); a code not listed here is refused
-KNOWN_LAWS = {"linear": _LAW_LINEAR, "polynomial": _LAW_POLYNOMIAL, "stribeck": _LAW_STRIBECK, "table": _LAW_TABLE,
-              "lugre": _LAW_LUGRE, "dahl": _LAW_DAHL}
+# friction laws: codes and dispatch generated from the registry (judderlab.friction.registry);
+# run the kernel through for_registered_laws(), which compiles this module for the laws
+# registered at that time
+_LAWS = _law_dispatch()
+_law_mu = _LAWS.law_mu
+_LAW_LINEAR, _LAW_LUGRE, _LAW_DAHL = _LAWS.CODES["linear"], _LAWS.CODES["lugre"], _LAWS.CODES["dahl"]
+KNOWN_LAWS = dict(_LAWS.CODES)
 _EV_STICK, _EV_BREAKAWAY, _EV_REVERSE, _EV_OPEN, _EV_CLOSE = 1, 2, 3, 4, 5
 _STATUS_OK, _STATUS_DIVERGED, _STATUS_TIEUP = 0, 1, 2
 # thresholds shared with the reference integrator (reference.py): a stuck clutch holds
@@ -186,36 +192,20 @@ def _jl_signals(t, ops, bounds, par, val, der, stack, dstack, left, everything, 
 def _jl_mu(law, lp, c, b, v):
     """Friction coefficient of clutch c, member b, at sliding speed v [m/s], as the law gives it.
 
+    The registry's generated dispatch (each static law's own kernel evaluation, inlined).
     Callers clamp it at zero (a law that would go negative gives no torque rather than
-    a torque driving the clutch the wrong way). An unknown law code gives NaN (the
-    member then fails as diverged); ``simulate_batch`` refuses such laws beforehand.
+    a torque driving the clutch the wrong way). A dynamic law's code gives NaN (those
+    are evaluated by :func:`_jl_dyn_mu`).
     """
-    if law == _LAW_LINEAR:
-        return lp[c, 0, b] + lp[c, 1, b] * v
-    if law == _LAW_POLYNOMIAL:
-        n = int(lp[c, 0, b])
-        acc = 0.0
-        for k in range(n, 0, -1):
-            acc = acc * v + lp[c, k, b]
-        return acc
-    if law == _LAW_STRIBECK:
-        mc = lp[c, 0, b]
-        ms = lp[c, 1, b]
-        x = v / lp[c, 2, b]
-        return mc + (ms - mc) * math.exp(-(x ** lp[c, 3, b])) + lp[c, 4, b] * v
-    if law != _LAW_TABLE:
-        return math.nan
-    n = int(lp[c, 0, b])
-    if v <= lp[c, 1, b] or n == 1:
-        return lp[c, 1 + n, b]
-    if v >= lp[c, n, b]:
-        return lp[c, 2 * n, b]
-    k = 1
-    while v >= lp[c, k + 1, b]:
-        k += 1
-    x0 = lp[c, k, b]
-    y0 = lp[c, k + n, b]
-    return y0 + (lp[c, k + n + 1, b] - y0) * (v - x0) / (lp[c, k + 1, b] - x0)
+    return _law_mu(law, lp[c, :, b], v)
+
+
+def for_registered_laws():
+    """This module compiled for the friction laws registered now (a generated copy, see
+    :func:`judderlab.friction.registry.kernel_module`); run the kernel from it."""
+    from judderlab.friction.registry import kernel_module
+
+    return kernel_module(__name__)
 
 
 @njit(cache=True, nogil=True)

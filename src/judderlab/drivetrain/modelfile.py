@@ -23,7 +23,6 @@ the dotted field, before anything is simulated.
 """
 
 import functools
-import math
 import tomllib
 from dataclasses import dataclass
 from os import PathLike, fspath
@@ -37,6 +36,7 @@ from pydantic import (
     ConfigDict,
     Discriminator,
     Field,
+    PlainValidator,
     StrictInt,
     StrictStr,
     StringConstraints,
@@ -334,114 +334,30 @@ def _signal(dimension: str):
 
 
 # --- friction laws ----------------------------------------------------------------------------
+# One schema for a law's keys, shared with material files: the friction-law registry's
+# (judderlab.friction.registry.law_model), rebuilt when a law is registered.
 
-class _LinearLaw(_Spec):
-    law: Literal["linear"]
-    mu0: _Dimensionless
-    gradient: _Gradient = 0.0
-
-    def build(self):
-        return laws.LinearFriction(self.mu0, self.gradient)
+_FRICTION_ADAPTERS: dict = {}
 
 
-class _PolynomialLaw(_Spec):
-    law: Literal["polynomial"]
-    coefficients: Annotated[list[Any], Field(min_length=1)]
+def _friction_adapter():
+    """A TypeAdapter of the friction union (a number or a table of a registered law)."""
+    from pydantic import TypeAdapter
 
-    @field_validator("coefficients")
-    @classmethod
-    def _to_si(cls, values: list[Any]) -> list[float]:
-        out = []
-        for k, value in enumerate(values):
-            if k < 2:
-                try:
-                    out.append(to_si(value, ("dimensionless", "friction_gradient")[k]))
-                except UnitError as exc:
-                    raise _invalid(f"entry {k}: {exc.message}") from None
-            elif isinstance(value, (int, float)) and not isinstance(value, bool) \
-                    and math.isfinite(value):
-                out.append(float(value))
-            else:
-                raise _invalid(f"entry {k}: give c{k} as a plain number in SI units "
-                               f"(s/m)^{k}, got {value!r}")
-        return out
+    from judderlab.friction import registry
 
-    def build(self):
-        return laws.PolynomialFriction(tuple(self.coefficients))
+    names = registry.law_names()
+    key = tuple((n, registry.law_model(n, _Spec)) for n in names)
+    adapter = _FRICTION_ADAPTERS.get(key)
+    if adapter is None:
+        union = _tagged("law", "friction law", dict(key), build=True, number=_coulomb,
+                        number_type=_quantity("dimensionless", gt=0))
+        adapter = _FRICTION_ADAPTERS[key] = TypeAdapter(union)
+    return adapter
 
 
-class _StribeckLaw(_Spec):
-    law: Literal["stribeck"]
-    mu_coulomb: _Dimensionless
-    mu_static: _Dimensionless
-    stribeck_velocity: _quantity("linear_velocity", gt=0)
-    exponent: _quantity("dimensionless", ge=1) = 2.0
-    viscous: _Gradient = 0.0
-
-    def build(self):
-        return laws.StribeckFriction(self.mu_coulomb, self.mu_static, self.stribeck_velocity,
-                                     self.exponent, self.viscous)
-
-
-class _TableLaw(_Spec):
-    law: Literal["table"]
-    speeds: Annotated[list[_quantity("linear_velocity", ge=0)], Field(min_length=1)]
-    mu_values: list[_Dimensionless]
-
-    @field_validator("speeds")
-    @classmethod
-    def _increasing(cls, speeds):
-        return _strictly_increasing(speeds, "speeds")
-
-    @field_validator("mu_values")
-    @classmethod
-    def _one_per_speed(cls, mu_values, info: ValidationInfo):
-        return _same_length(mu_values, info, "speeds")
-
-    def build(self):
-        return laws.TableFriction(tuple(self.speeds), tuple(self.mu_values))
-
-
-def _per_metre(value: Any) -> float:
-    """A plain number > 0 in SI units 1/m (bristle or Dahl stiffness per unit normal force)."""
-    if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0:
-        return float(value)
-    raise _invalid(f"expected a plain number > 0 in SI units 1/m, got {value!r}")
-
-
-_PerMetre = Annotated[float, BeforeValidator(_per_metre)]
-
-
-class _LuGreLaw(_Spec):
-    """LuGre (Eq. 3.11) in friction-coefficient form: forces per unit normal force."""
-
-    law: Literal["lugre"]
-    sigma0: _PerMetre
-    sigma1: _quantity("friction_gradient", ge=0) = 0.0
-    sigma2: _quantity("friction_gradient", ge=0) = 0.0
-    coulomb: _quantity("dimensionless", gt=0)
-    static: _quantity("dimensionless", gt=0)
-    stribeck_velocity: _quantity("linear_velocity", gt=0)
-
-    def build(self):
-        from judderlab.friction.dynamic import LuGreFriction
-
-        return LuGreFriction(self.sigma0, self.sigma1, self.sigma2, self.coulomb, self.static,
-                             self.stribeck_velocity)
-
-
-class _DahlLaw(_Spec):
-    """Dahl (Eq. 3.9) in friction-coefficient form: its state is mu."""
-
-    law: Literal["dahl"]
-    stiffness: _PerMetre
-    coulomb: _quantity("dimensionless", gt=0)
-    exponent: _quantity("dimensionless", ge=1) = 1.0
-
-    def build(self):
-        from judderlab.friction.dynamic import DahlFriction
-
-        return DahlFriction(self.stiffness, self.coulomb, self.exponent)
+def _friction(value: Any):
+    return _friction_adapter().validate_python(value)  # errors nest under the field's location
 
 
 MAX_FRICTION_RADIUS = 10.0
@@ -452,11 +368,7 @@ def _coulomb(mu: float) -> laws.LinearFriction:
     return laws.LinearFriction(mu, 0.0)
 
 
-_Friction = _tagged("law", "friction law",
-                    {"linear": _LinearLaw, "polynomial": _PolynomialLaw,
-                     "stribeck": _StribeckLaw, "table": _TableLaw,
-                     "lugre": _LuGreLaw, "dahl": _DahlLaw},
-                    build=True, number=_coulomb, number_type=_quantity("dimensionless", gt=0))
+_Friction = Annotated[Any, PlainValidator(_friction)]
 # a plain-number friction is a Coulomb coefficient: > 0 (friction = -5.0 gave a clutch energy of -15.5 MJ)
 
 

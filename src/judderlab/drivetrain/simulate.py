@@ -265,7 +265,9 @@ def _check_laws(networks):
     the kind and the clutch, instead of being evaluated as another law. (A subclass of a
     known law keeps its parent's kind and kernel code and runs as its parent.)
     """
-    from judderlab.drivetrain._kernel import KNOWN_LAWS
+    from judderlab.friction.registry import kernel_codes
+
+    KNOWN_LAWS = kernel_codes()  # noqa: N806 (every registered law; the kernel is generated for them)
 
     for net in [networks] if isinstance(networks, Network) else networks:
         for c in getattr(net, "clutches", ()):
@@ -429,7 +431,9 @@ def simulate_batch(
     kin_angles = bool(kin_rows & (set(ext["sp_a"].tolist()) | set(ext["sp_b"].tolist()))) or bool(
         qk_rows & set(rec.tolist()))
 
-    from judderlab.drivetrain._kernel import _jl_run
+    from judderlab.drivetrain._kernel import for_registered_laws
+
+    _jl_run = for_registered_laws()._jl_run  # noqa: N806
 
     bounds = [(s, min(s + chunk_size, B)) for s in range(0, B, chunk_size)]
     chunks = []

@@ -32,7 +32,8 @@ ODE state per dynamic clutch, appended to the reference integrator's state vecto
 carries stiction, and a network holding one is integrated by the reference integrator
 with scipy's implicit Radau method (bristles are stiff: i F_n r_m^2 sigma0 / J is
 large); the batched kernel integrates the state with an exponential update per RK4
-stage (kernel codes 10 LuGre, 11 Dahl; see ``_compiled``). See docs/engine.md. The standalone solver :func:`simulate_mass_spring` (a mass pulled
+stage (kernel codes assigned by :mod:`judderlab.friction.registry`, where both laws are
+registered at the end of this module; kernel parameters in field order). See docs/engine.md. The standalone solver :func:`simulate_mass_spring` (a mass pulled
 through a spring over a surface with this friction, the Canudas de Wit et al. 1995
 benchmark, also Radau) stays as an independent check, and :class:`LuGreFriction`
 offers its steady-state curve ``mu(v)`` and slope ``dmu_dv(v)`` for the linear
@@ -157,10 +158,6 @@ class DahlFriction:
         if self.exponent < 1:
             raise ModelError(f"expected an exponent >= 1, got {self.exponent!r}", field="dahl.exponent")
 
-    def _compiled(self):
-        """Kernel code 11 (Dahl) and parameters (stiffness, coulomb, exponent)."""
-        return 11, [self.stiffness, self.coulomb, self.exponent]
-
     def state_rate(self, state, velocity):
         """d(state)/dt for state = (F,). [N/s]"""
         return np.atleast_1d(dahl_force_rate(state[0], velocity, self.stiffness, self.coulomb, self.exponent))
@@ -209,10 +206,6 @@ class LuGreFriction:
                nonnegative=("sigma1", "sigma2"), sigma0=self.sigma0, sigma1=self.sigma1, sigma2=self.sigma2,
                coulomb=self.coulomb, static=self.static, stribeck_velocity=self.stribeck_velocity)
 
-    def _compiled(self):
-        """Kernel code 10 (LuGre) and parameters (sigma0, sigma1, sigma2, coulomb, static, stribeck_velocity)."""
-        return 10, [self.sigma0, self.sigma1, self.sigma2, self.coulomb, self.static, self.stribeck_velocity]
-
     def _g(self):
         return {"coulomb": self.coulomb, "static": self.static, "stribeck_velocity": self.stribeck_velocity}
 
@@ -237,6 +230,42 @@ class LuGreFriction:
         v = np.abs(np.asarray(v, dtype=float))
         x = v / self.stribeck_velocity
         return -2.0 * (self.static - self.coulomb) * x * np.exp(-x * x) / self.stribeck_velocity + self.sigma2
+
+
+def _scatter_lugre(law, d_mu0, d_gradient):
+    """Steady state g(v) + sigma2 v: both levels and the viscous term (exact)."""
+    if law.sigma2 + d_gradient < 0:
+        raise ModelError(f"cannot scatter a LuGre law by a gradient of {d_gradient:g} s/m: its viscous term "
+                         f"sigma2 = {law.sigma2:g} s/m would become negative (give it sigma2 >= the scatter)")
+    return type(law)(law.sigma0, law.sigma1, law.sigma2 + d_gradient, law.coulomb + d_mu0, law.static + d_mu0,
+                     law.stribeck_velocity)
+
+
+def _scatter_dahl(law, d_mu0, d_gradient):
+    """Steady state mu_C: its Coulomb level; no gradient."""
+    if d_gradient != 0.0:
+        raise ModelError(f"cannot scatter a {type(law).__name__} by a gradient (its steady state is Coulomb)")
+    return type(law)(law.stiffness, law.coulomb + d_mu0, law.exponent)
+
+
+def _register():
+    """LuGre and Dahl in the registry, with the keys and units of the friction-coefficient form."""
+    from judderlab.friction.registry import Param, register_law
+
+    per_metre = dict(dimension=None, unit="1/m", gt=0)
+    register_law(LuGreFriction, dynamic=True, scatter=_scatter_lugre, params=(
+        Param("sigma0", doc="bristle stiffness per unit normal force", **per_metre),
+        Param("sigma1", "friction_gradient", default=0.0, ge=0, doc="bristle damping"),
+        Param("sigma2", "friction_gradient", default=0.0, ge=0, doc="viscous gradient"),
+        Param("coulomb", "dimensionless", gt=0, doc="mu_C"),
+        Param("static", "dimensionless", gt=0, doc="mu_S"),
+        Param("stribeck_velocity", "linear_velocity", gt=0, doc="v_s"),
+    ))
+    register_law(DahlFriction, dynamic=True, scatter=_scatter_dahl, params=(
+        Param("stiffness", doc="rest stiffness per unit normal force", **per_metre),
+        Param("coulomb", "dimensionless", gt=0, doc="mu_C"),
+        Param("exponent", "dimensionless", default=1.0, ge=1, doc="alpha"),
+    ))
 
 
 #: The Canudas de Wit et al. (1995) stick-slip benchmark: mass 1 kg on a spring k = 2 N/m
@@ -341,3 +370,6 @@ def simulate_mass_spring(law, *, mass, stiffness, pull_speed, t_end, output_inte
     return MassSpringResult(t=t, x=y[0], v=y[1], force=force, spring=stiffness * (pull_speed * t - y[0]),
                             state=y[2:], status="ok" if sol.success else "failed",
                             message="" if sol.success else str(sol.message), metadata=meta)
+
+
+_register()

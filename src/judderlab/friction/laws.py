@@ -5,8 +5,11 @@
 coefficient [-] and its gradient dmu/dv [s/m].
 
 Plain functions work on scalars and arrays alike; the frozen dataclasses hold a law's
-parameters (keys equal the functions' keyword arguments) and compile to the arrays the
-kernels read.
+parameters (keys equal the functions' keyword arguments). Each law is registered at the
+end of this module (:func:`judderlab.friction.registry.register_law`): its parameters
+with their units and defaults, and its kernel evaluation ``_kernel_<name>(p, v)`` of the
+kernel parameter vector p, from which the registry derives the file schema, the text
+form, the kernel code and the kernels' dispatch.
 
 References
 ----------
@@ -36,13 +39,7 @@ __all__ = [
     "StribeckFriction",
     "TableFriction",
     "FrictionLaw",
-    "LAW_LINEAR",
-    "LAW_POLYNOMIAL",
-    "LAW_STRIBECK",
-    "LAW_TABLE",
 ]
-
-LAW_LINEAR, LAW_POLYNOMIAL, LAW_STRIBECK, LAW_TABLE = range(4)
 
 
 def friction_linear(v, mu0, gradient):
@@ -177,9 +174,6 @@ class LinearFriction:
     def dmu_dv(self, v):
         return friction_linear(v, self.mu0, self.gradient)[1]
 
-    def _compiled(self):
-        return LAW_LINEAR, [self.mu0, self.gradient]
-
 
 @dataclass(frozen=True)
 class PolynomialFriction:
@@ -203,9 +197,6 @@ class PolynomialFriction:
 
     def dmu_dv(self, v):
         return friction_polynomial(v, self.coefficients)[1]
-
-    def _compiled(self):
-        return LAW_POLYNOMIAL, [float(len(self.coefficients)), *self.coefficients]
 
 
 @dataclass(frozen=True)
@@ -240,10 +231,6 @@ class StribeckFriction:
     def dmu_dv(self, v):
         return friction_stribeck(v, **self._params())[1]
 
-    def _compiled(self):
-        return LAW_STRIBECK, [self.mu_coulomb, self.mu_static, self.stribeck_velocity,
-                              self.exponent, self.viscous]
-
 
 @dataclass(frozen=True)
 class TableFriction:
@@ -274,8 +261,104 @@ class TableFriction:
     def dmu_dv(self, v):
         return friction_table(v, self.speeds, self.mu_values)[1]
 
-    def _compiled(self):
-        return LAW_TABLE, [float(len(self.speeds)), *self.speeds, *self.mu_values]
-
 
 FrictionLaw = Union[LinearFriction, PolynomialFriction, StribeckFriction, TableFriction]
+
+
+# --- kernel evaluations: (p, v) -> (mu, dmu/dv), p the kernel parameters, v >= 0 [m/s] ---------
+# Plain Python the registry compiles with numba (inlined into the kernels); the arithmetic
+# is the kernels' own, operation for operation, so their numbers do not change.
+def _kernel_linear(p, v):
+    """p = (mu0, gradient)."""
+    return p[0] + p[1] * v, p[1]
+
+
+def _kernel_polynomial(p, v):
+    """p = (n, c_0 .. c_{n-1}); Horner's scheme."""
+    n = int(p[0])
+    acc = 0.0
+    der = 0.0
+    for k in range(n, 0, -1):
+        der = der * v + acc
+        acc = acc * v + p[k]
+    return acc, der
+
+
+def _kernel_stribeck(p, v):
+    """p = (mu_coulomb, mu_static, stribeck_velocity, exponent, viscous)."""
+    mc = p[0]
+    x = v / p[2]
+    e = math.exp(-(x ** p[3]))
+    mu = mc + (p[1] - mc) * e + p[4] * v
+    dx = p[3] * x ** (p[3] - 1.0) if x > 0.0 else 0.0
+    return mu, -(p[1] - mc) * e * dx / p[2] + p[4]
+
+
+def _kernel_table(p, v):
+    """p = (n, v_0 .. v_{n-1}, mu_0 .. mu_{n-1}); held constant outside the speeds."""
+    n = int(p[0])
+    if v <= p[1] or n == 1:
+        return p[1 + n], 0.0
+    if v >= p[n]:
+        return p[2 * n], 0.0
+    k = 1
+    while v >= p[k + 1]:
+        k += 1
+    x0 = p[k]
+    y0 = p[k + n]
+    slope = (p[k + n + 1] - y0) / (p[k + 1] - x0)
+    return y0 + (p[k + n + 1] - y0) * (v - x0) / (p[k + 1] - x0), slope
+
+
+# --- scatter (programmes): the law plus d_mu0 + d_gradient * v ----------------------------------
+def _scatter_linear(law, d_mu0, d_gradient):
+    return LinearFriction(law.mu0 + d_mu0, law.gradient + d_gradient)
+
+
+def _scatter_polynomial(law, d_mu0, d_gradient):
+    c = list(law.coefficients) + [0.0] * max(0, 2 - len(law.coefficients))
+    c[0] += d_mu0
+    c[1] += d_gradient
+    return PolynomialFriction(tuple(c))
+
+
+def _scatter_stribeck(law, d_mu0, d_gradient):
+    return StribeckFriction(law.mu_coulomb + d_mu0, law.mu_static + d_mu0, law.stribeck_velocity,
+                            law.exponent, law.viscous + d_gradient)
+
+
+def _scatter_table(law, d_mu0, d_gradient):  # exact: the table is linear between nodes
+    return TableFriction(tuple(law.speeds), tuple(m + d_mu0 + d_gradient * v
+                                                  for v, m in zip(law.speeds, law.mu_values)))
+
+
+def _register():
+    from judderlab.friction.registry import Param, register_law
+
+    gradient = dict(dimension="friction_gradient")
+    register_law(LinearFriction, function=friction_linear, kernel=_kernel_linear, scatter=_scatter_linear, params=(
+        Param("mu0", "dimensionless", doc="friction coefficient at v = 0"),
+        Param("gradient", aliases=("slope",), doc="dmu/dv", **gradient),
+    ))
+    register_law(PolynomialFriction, kernel=_kernel_polynomial, scatter=_scatter_polynomial,
+                 function=lambda v, coefficients: friction_polynomial(v, coefficients), params=(
+        Param("coefficients", "dimensionless", sequence=True, entries=("dimensionless", "friction_gradient"),
+              unit="-, s/m, s^2/m^2, ...", doc="c_0 [-], c_1 [s/m], then plain numbers in (s/m)^k"),
+    ))
+    register_law(StribeckFriction, function=friction_stribeck, kernel=_kernel_stribeck, scatter=_scatter_stribeck,
+                 params=(
+        Param("mu_coulomb", "dimensionless", doc="Coulomb (kinetic) level mu_C"),
+        Param("mu_static", "dimensionless", doc="static level mu_S"),
+        Param("stribeck_velocity", "linear_velocity", gt=0, doc="v_s"),
+        Param("exponent", "dimensionless", default=2.0, ge=1, doc="shape exponent delta_s"),
+        Param("viscous", default=0.0, doc="viscous gradient", **gradient),
+    ))
+    register_law(TableFriction, kernel=_kernel_table, scatter=_scatter_table,
+                 function=lambda v, speeds, mu_values: friction_table(v, speeds, mu_values), params=(
+        Param("speeds", "linear_velocity", sequence=True, ge=0, increasing=True, doc="strictly increasing"),
+        Param("mu_values", "dimensionless", sequence=True, aliases=("mu",), same_length_as="speeds",
+              doc="mu at each speed"),
+    ))
+
+
+_register()

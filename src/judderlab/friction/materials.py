@@ -2,9 +2,11 @@
 
 A *material* is a friction facing (lining) characterised on a wear dynamometer at a few
 conditions (temperatures, and "after cooling" from a thermal load, digest §6); each
-*condition* holds one friction law of :mod:`judderlab.friction.laws`. Materials are data:
-TOML files, validated with pydantic, whose law keys equal the law's keyword arguments
-(style guide §4). The thesis materials F6, F8 and F9 ship in ``friction/data/``.
+*condition* holds one registered friction law (:mod:`judderlab.friction.registry`; static
+laws of :mod:`judderlab.friction.laws` and the dynamic LuGre and Dahl laws). Materials are
+data: TOML files, validated with pydantic, whose law keys are the registry's one schema,
+the same as a model file's ``friction`` table (style guide §4). The thesis materials F6,
+F8 and F9 ship in ``friction/data/``; :func:`load_material` finds them by name ("F8").
 
 File format (every key but ``name`` and ``conditions`` is optional)::
 
@@ -14,7 +16,7 @@ File format (every key but ``name`` and ``conditions`` is optional)::
     notes = ["free text", "..."]
 
     [conditions.60C]              # the condition name: letters, digits, '-', '_', '.'
-    law = "linear"                # linear | polynomial | stribeck | table
+    law = "linear"                # any registered law: linear | polynomial | stribeck | table | lugre | dahl
     mu0 = 0.43                    # [-]
     gradient = "-0.0008 s/m"      # a number is SI (s/m); alias: slope
     temperature = "60 degC"       # optional metadata (number: degC)
@@ -24,7 +26,8 @@ File format (every key but ``name`` and ``conditions`` is optional)::
 
     [conditions.hot]
     law = "polynomial"
-    coefficients = [0.45, -0.02, 0.002]      # c0 [-], c1 [s/m], c2 [s^2/m^2], ...
+    coefficients = [0.45, "-0.02 s/m", 0.002]  # c0 [-], c1 [s/m] (numbers or unit strings),
+                                               # then plain numbers in SI: c2 [s^2/m^2], ...
 
     [conditions.stribeck]
     law = "stribeck"
@@ -51,14 +54,15 @@ the thesis (digest §2). Unknown keys, missing keys, bad units and invalid laws 
 :class:`~judderlab.errors.ModelError` naming the file and the dotted field.
 
 The friction-law text form (command line: ``--law``) is the law name with keyword
-arguments, e.g. ``linear(mu0=0.5, slope=-0.003)``, ``polynomial(coefficients=[0.45,
+arguments, e.g. ``linear(mu0=0.5, gradient=-0.003)`` (alias ``slope``), ``polynomial(coefficients=[0.45,
 -0.02, 0.002])``, ``stribeck(mu_coulomb=0.4, mu_static=0.45, stribeck_velocity=0.5)``,
-``table(speeds=[0, 4, 8], mu_values=[0.45, 0.43, 0.42])``; see :func:`parse_law`.
+``table(speeds=[0, 4, 8], mu_values=[0.45, 0.43, 0.42])``; see :func:`parse_law` (from
+the registry, re-exported here with :func:`law_from_mapping`, :func:`describe_law` and
+:func:`law_to_mapping`).
 """
 
 from __future__ import annotations
 
-import ast
 import math
 import re
 import tomllib
@@ -66,7 +70,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 from os import PathLike, fspath
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Union
 
 from pydantic import (
     BaseModel,
@@ -74,16 +78,18 @@ from pydantic import (
     ConfigDict,
     Field,
     ValidationError,
-    model_validator,
 )
 
 from judderlab.errors import ModelError, UnitError
-from judderlab.friction.laws import (
-    FrictionLaw,
-    LinearFriction,
-    PolynomialFriction,
-    StribeckFriction,
-    TableFriction,
+from judderlab.friction.laws import FrictionLaw
+from judderlab.friction.registry import (  # the law text form and mappings live in the registry
+    describe_law,
+    law_from_mapping,
+    law_model,
+    law_names,
+    law_spec,
+    law_to_mapping,
+    parse_law,
 )
 from judderlab.tomlfile import read_toml
 from judderlab.units import to_si
@@ -95,6 +101,7 @@ __all__ = [
     "parse_material",
     "shipped_materials",
     "shipped_material_paths",
+    "shipped_material_names",
     "parse_law",
     "law_from_mapping",
     "describe_law",
@@ -104,8 +111,13 @@ __all__ = [
     "LAW_NAMES",
 ]
 
-LAW_NAMES = ("linear", "polynomial", "stribeck", "table")
 _CONDITION_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.\-]*")
+
+
+def __getattr__(name):
+    if name == "LAW_NAMES":  # the registered laws, at the time of asking
+        return law_names()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 # --- public data classes -------------------------------------------------------------------
@@ -188,105 +200,23 @@ class Material:
 
 
 # --- pydantic schema ---------------------------------------------------------------------
-def _si(dimension):
-    def convert(value):
-        if isinstance(value, bool):
-            raise ValueError(f"expected a number, got {value!r}")
-        try:
-            return to_si(value, dimension)
-        except UnitError as exc:  # surfaces as a pydantic error with its location
-            raise ValueError(exc.message) from None
-    return BeforeValidator(convert)
-
-
-def _si_list(dimension):
-    def convert(values):
-        if not isinstance(values, (list, tuple)):
-            raise ValueError(f"expected a list, got {values!r}")
-        out = []
-        for i, value in enumerate(values):
-            if isinstance(value, bool):
-                raise ValueError(f"[{i}]: expected a number, got {value!r}")
-            try:
-                out.append(to_si(value, dimension))
-            except UnitError as exc:
-                raise ValueError(f"[{i}]: {exc.message}") from None
-        return out
-    return BeforeValidator(convert)
-
-
-_Dimensionless = Annotated[float, _si("dimensionless")]
-_Gradient = Annotated[float, _si("friction_gradient")]
-_Speed = Annotated[float, _si("linear_velocity")]
-_Temperature = Annotated[float, _si("temperature")]
+# A condition is a law's keys (the registry's one schema, judderlab.friction.registry.law_model,
+# the model file's too) plus the condition's metadata below.
+def _temperature(value):
+    if isinstance(value, bool):
+        raise ValueError(f"expected a number, got {value!r}")
+    try:
+        return to_si(value, "temperature")
+    except UnitError as exc:  # surfaces as a pydantic error with its location
+        raise ValueError(exc.message) from None
 
 
 class _Meta(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    temperature: _Temperature | None = None
+    temperature: Annotated[float, BeforeValidator(_temperature)] | None = None
     after_cooling: bool = False
     source: str = ""
     note: str = ""
-
-
-class _Linear(_Meta):
-    law: Literal["linear"]
-    mu0: _Dimensionless
-    gradient: _Gradient
-
-    @model_validator(mode="before")
-    @classmethod
-    def _alias(cls, data):
-        if isinstance(data, dict) and "slope" in data:
-            if "gradient" in data:
-                raise ValueError("give either 'gradient' or its alias 'slope', not both")
-            data = {("gradient" if k == "slope" else k): v for k, v in data.items()}
-        return data
-
-    def build(self):
-        return LinearFriction(self.mu0, self.gradient)
-
-
-class _Polynomial(_Meta):
-    law: Literal["polynomial"]
-    coefficients: Annotated[list[float], _si_list("dimensionless")] = Field(min_length=1)
-
-    def build(self):
-        return PolynomialFriction(tuple(self.coefficients))
-
-
-class _Stribeck(_Meta):
-    law: Literal["stribeck"]
-    mu_coulomb: _Dimensionless
-    mu_static: _Dimensionless
-    stribeck_velocity: _Speed
-    exponent: _Dimensionless = 2.0
-    viscous: _Gradient = 0.0
-
-    def build(self):
-        return StribeckFriction(self.mu_coulomb, self.mu_static, self.stribeck_velocity,
-                                self.exponent, self.viscous)
-
-
-class _Table(_Meta):
-    law: Literal["table"]
-    speeds: Annotated[list[float], _si_list("linear_velocity")] = Field(min_length=1)
-    mu_values: Annotated[list[float], _si_list("dimensionless")] = Field(min_length=1)
-
-    @model_validator(mode="before")
-    @classmethod
-    def _alias(cls, data):
-        if isinstance(data, dict) and "mu" in data:
-            if "mu_values" in data:
-                raise ValueError("give either 'mu_values' or its alias 'mu', not both")
-            data = {("mu_values" if k == "mu" else k): v for k, v in data.items()}
-        return data
-
-    def build(self):
-        return TableFriction(tuple(self.speeds), tuple(self.mu_values))
-
-
-_ConditionSpec = Annotated[Union[_Linear, _Polynomial, _Stribeck, _Table], Field(discriminator="law")]
 
 
 class _Omitted(BaseModel):
@@ -294,41 +224,75 @@ class _Omitted(BaseModel):
     reason: str
 
 
-class _MaterialFile(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    name: str = Field(min_length=1)
-    description: str = ""
-    source: str = ""
-    notes: list[str] = []
-    conditions: dict[str, _ConditionSpec]
-    omitted: dict[str, _Omitted] = {}
-    provenance: dict[str, Any] = {}
+_FILE_MODELS: dict = {}
+
+
+def _material_file_model():
+    """The pydantic model of a material file for the laws registered now (cached)."""
+    names = law_names()
+    key = tuple((n, law_model(n, _Meta)) for n in names)
+    model = _FILE_MODELS.get(key)
+    if model is None:
+        conditions = Annotated[Union[tuple(m for _, m in key)], Field(discriminator="law")]
+
+        class _MaterialFile(BaseModel):
+            model_config = ConfigDict(extra="forbid")
+            name: str = Field(min_length=1)
+            description: str = ""
+            source: str = ""
+            notes: list[str] = []
+            conditions: dict[str, conditions]
+            omitted: dict[str, _Omitted] = {}
+            provenance: dict[str, Any] = {}
+
+        model = _FILE_MODELS[key] = _MaterialFile
+    return model
 
 
 # --- loading -----------------------------------------------------------------------------
 def _field_of(loc) -> str:
     parts = [str(p) for p in loc]
     # drop pydantic's union-tag element: conditions.60C.linear.mu0 -> conditions.60C.mu0
-    if len(parts) >= 3 and parts[0] == "conditions" and parts[2] in LAW_NAMES:
+    if len(parts) >= 3 and parts[0] == "conditions" and parts[2] in law_names():
         parts = parts[:2] + parts[3:]
     return ".".join(parts)
 
 
 def _first_error(exc: ValidationError, file) -> ModelError:
-    err = exc.errors()[0]
+    # an unknown key is usually the cause of a "missing" one (a typo): report it first
+    err = sorted(exc.errors(), key=lambda e: e.get("type") != "extra_forbidden")[0]
     loc = err.get("loc", ())
     message = err.get("msg", "invalid value")
     kind = err.get("type", "")
+    field = _field_of(loc)
+    law = law_names_spec(loc)
     if kind == "missing":
         key = str(loc[-1]) if loc else ""
-        alias = {"gradient": "slope", "mu_values": "mu"}.get(key)
-        message = f"required key {key!r} is missing" + (f" (or its alias {alias!r})" if alias else "")
+        param = next((p for p in law.params if p.name == key), None) if law else None
+        alias = f" (or its alias {param.aliases[0]!r})" if param is not None and param.aliases else ""
+        message = f"required key {key!r} is missing{alias}"
     elif kind == "extra_forbidden":
         message = "unknown key"
+        if law is not None:
+            message += f" {str(loc[-1])!r}; expected one of: {', '.join(law.keys())}, or temperature, " \
+                       "after_cooling, source, note"
     elif kind == "union_tag_invalid" or kind == "union_tag_not_found":
-        message = f"expected 'law' to be one of {', '.join(LAW_NAMES)}"
+        message = f"expected 'law' to be one of {', '.join(law_names())}"
+    elif kind == "invalid" and (err.get("ctx") or {}).get("bound") and law is not None:
+        # a value out of a law's bounds is reported on the condition, as the law's own checks
+        key = str(loc[-1])
+        message = f"{law.name}.{key} {err['ctx']['bound']}"
+        field = field.rsplit(".", 1)[0]
     message = message.removeprefix("Value error, ")
-    return ModelError(message, file=file, field=_field_of(loc) or None)
+    return ModelError(message, file=file, field=field or None)
+
+
+def law_names_spec(loc):
+    """The LawSpec of a condition's error location (conditions.<name>.<law>...), or None."""
+    parts = [str(p) for p in loc]
+    if len(parts) >= 3 and parts[0] == "conditions" and parts[2] in law_names():
+        return law_spec(parts[2])
+    return None
 
 
 def parse_material(data: dict, *, file: str | PathLike[str] | None = None) -> Material:
@@ -340,7 +304,7 @@ def parse_material(data: dict, *, file: str | PathLike[str] | None = None) -> Ma
         for an invalid description (naming ``file`` and the dotted field).
     """
     try:
-        spec = _MaterialFile.model_validate(data)
+        spec = _material_file_model().model_validate(data)
     except ValidationError as exc:
         raise _first_error(exc, file) from None
     conditions = []
@@ -374,18 +338,53 @@ def _check_condition_name(name, file, table):
                          file=file, field=f"{table}.{name}")
 
 
-def load_material(path: str | PathLike[str]) -> Material:
-    """Read and validate a material TOML file.
+def load_material(name_or_path: str | PathLike[str]) -> Material:
+    """A shipped material by name, or a material TOML file by path, read and validated.
+
+    Parameters
+    ----------
+    name_or_path : str or path
+        a shipped material's name as in :func:`shipped_material_names` (``"F8"``), its
+        file's stem (``"gregori2010_F8"``), or the path of a material file. A string
+        without a path separator or ``.toml`` suffix is looked up by name first.
 
     Raises
     ------
     InputFileError
-        if the file cannot be read.
+        if the file cannot be read (for a name that is no shipped material and no file:
+        the message lists the shipped names).
     ModelError
         for invalid TOML or an invalid material description.
     """
-    path = Path(path)
+    text = fspath(name_or_path)
+    if isinstance(text, str) and text and not any(c in text for c in "/\\") and not text.lower().endswith(".toml"):
+        shipped = _shipped_by_name()
+        found = shipped.get(text) or shipped.get(text.lower())
+        if found is not None:
+            return load_material(found)
+        if not Path(text).exists():
+            from judderlab.errors import InputFileError
+
+            raise InputFileError(f"no shipped material called {text!r} and no such file; shipped: "
+                                 f"{', '.join(shipped_material_names())}", file=text)
+    path = Path(name_or_path)
     return parse_material(read_toml(path, "material"), file=path)
+
+
+def _shipped_by_name() -> dict:
+    """{name: path} of the shipped materials: the file stem, the stem's last part after
+    '_' (``F8``) and the lower-case forms of both."""
+    out: dict = {}
+    for p in shipped_material_paths():
+        for key in (p.stem, p.stem.rsplit("_", 1)[-1]):
+            out.setdefault(key, p)
+            out.setdefault(key.lower(), p)
+    return out
+
+
+def shipped_material_names() -> list[str]:
+    """Short names of the shipped materials (``["F6", "F8", "F9"]``), for :func:`load_material`."""
+    return [p.stem.rsplit("_", 1)[-1] for p in shipped_material_paths()]
 
 
 def shipped_material_paths() -> list[Path]:
@@ -399,171 +398,7 @@ def shipped_materials() -> list[Material]:
     return [load_material(p) for p in shipped_material_paths()]
 
 
-# --- law text form -----------------------------------------------------------------------
-_POSITIONAL = {
-    "linear": ("mu0", "gradient"),
-    "polynomial": ("coefficients",),
-    "stribeck": ("mu_coulomb", "mu_static", "stribeck_velocity", "exponent", "viscous"),
-    "table": ("speeds", "mu_values"),
-}
-_SPECS = {"linear": _Linear, "polynomial": _Polynomial, "stribeck": _Stribeck, "table": _Table}
-
-
-def law_from_mapping(mapping: dict, *, file=None, field: str | None = None) -> FrictionLaw:
-    """A friction law from ``{"law": "linear", "mu0": 0.5, "gradient": -0.003}``.
-
-    Keys equal the law's keyword arguments (aliases: ``slope`` for ``gradient``, ``mu``
-    for ``mu_values``); values are numbers (SI) or unit strings.
-    """
-    data = dict(mapping)
-    name = data.get("law")
-    if name not in _SPECS:
-        raise ModelError(f"expected 'law' to be one of {', '.join(LAW_NAMES)}, got {name!r}",
-                         file=file, field=field)
-    try:
-        spec = _SPECS[name].model_validate(data)
-        return spec.build()
-    except ValidationError as exc:
-        err = _first_error(exc, file)
-        where = ".".join(p for p in (field, err.field) if p)
-        raise ModelError(err.message, file=file, field=where or None) from None
-    except ValueError as exc:
-        raise ModelError(str(exc), file=file, field=field) from None
-
-
-def parse_law(text: str) -> FrictionLaw:
-    """A friction law from its text form, e.g. ``"linear(mu0=0.5, slope=-0.003)"``.
-
-    Arguments are Python literals (numbers, strings with units such as ``"-0.003 s/m"``,
-    lists); positional arguments follow the law's parameter order.
-
-    Raises
-    ------
-    ModelError
-        for anything that is not a known law with valid arguments.
-    """
-    where = "--law"
-    try:
-        node = ast.parse(text.strip(), mode="eval").body
-    except SyntaxError:
-        raise ModelError(f"cannot read the friction law {text!r}; expected e.g. "
-                         "'linear(mu0=0.5, slope=-0.003)'", field=where) from None
-    if not (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)):
-        raise ModelError(f"expected a law such as 'linear(mu0=0.5, slope=-0.003)', got {text!r}",
-                         field=where)
-    name = node.func.id.lower()
-    if name in _DYNAMIC_POSITIONAL:
-        return _parse_dynamic_law(text, name, node, where)
-    if name not in _POSITIONAL:
-        raise ModelError(f"unknown friction law {node.func.id!r}; known: {', '.join((*LAW_NAMES, *_DYNAMIC_POSITIONAL))}",
-                         field=where)
-    if len(node.args) > len(_POSITIONAL[name]):
-        raise ModelError(f"{name}() takes at most {len(_POSITIONAL[name])} positional arguments",
-                         field=where)
-    mapping: dict[str, Any] = {"law": name}
-    def literal(arg):
-        try:
-            return ast.literal_eval(arg)
-        except (ValueError, SyntaxError, TypeError):
-            raise ModelError(f"cannot read the arguments of {text!r}: they must be numbers, "
-                             "quoted unit strings such as \"-0.003 s/m\", or lists of them",
-                             field=where) from None
-
-    for key, arg in zip(_POSITIONAL[name], node.args):
-        mapping[key] = literal(arg)
-    for kw in node.keywords:
-        if kw.arg is None:
-            raise ModelError(f"'**' is not allowed in {text!r}", field=where)
-        if kw.arg in mapping:
-            raise ModelError(f"argument {kw.arg!r} given twice in {text!r}", field=where)
-        mapping[kw.arg] = literal(kw.value)
-    law = law_from_mapping(mapping, field=where)
-    at_rest = float(law.mu(0.0))
-    if not at_rest > 0:  # nan fails too
-        raise ModelError(f"{text!r} gives mu(0 m/s) = {at_rest:g}; a friction coefficient must stay > 0",
-                         field=where)
-    return law
-
-
-# dynamic laws (LuGre, Dahl) in the --law text form; the keys and units of a model file's
-# friction table (docs/model-format.md), read by the model file's own schema
-_DYNAMIC_POSITIONAL = {
-    "lugre": ("sigma0", "sigma1", "sigma2", "coulomb", "static", "stribeck_velocity"),
-    "dahl": ("stiffness", "coulomb", "exponent"),
-}
-
-
-def _parse_dynamic_law(text, name, node, where):
-    """``lugre(sigma0=1e5, sigma1="316 s/m", coulomb=1.0, static=1.5, stribeck_velocity="1 mm/s")``
-    or ``dahl(stiffness=500, coulomb=0.35)``: a LuGre or Dahl law in friction-coefficient
-    form (thesis Eqs. 3.11, 3.9), as in a model file's ``friction = { law = "lugre", ... }``."""
-    from pydantic import ValidationError
-
-    from judderlab.drivetrain import modelfile
-
-    keys = _DYNAMIC_POSITIONAL[name]
-    if len(node.args) > len(keys):
-        raise ModelError(f"{name}() takes at most {len(keys)} positional arguments", field=where)
-    mapping: dict[str, Any] = {"law": name}
-    try:
-        for key, arg in zip(keys, node.args):
-            mapping[key] = ast.literal_eval(arg)
-        for kw in node.keywords:
-            if kw.arg is None or kw.arg in mapping:
-                raise ModelError(f"argument {kw.arg!r} given twice or '**' in {text!r}", field=where)
-            mapping[kw.arg] = ast.literal_eval(kw.value)
-    except (ValueError, SyntaxError, TypeError):
-        raise ModelError(f"cannot read the arguments of {text!r}: they must be numbers or quoted unit strings",
-                         field=where) from None
-    spec = modelfile._LuGreLaw if name == "lugre" else modelfile._DahlLaw
-    try:
-        return spec.model_validate(mapping).build()
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        loc = ".".join(str(x) for x in err.get("loc", ()))
-        raise ModelError(f"{name}(): {loc}: {err.get('msg', 'invalid')}", field=where) from None
-    except (ValueError, ModelError) as exc:
-        raise ModelError(f"{name}(): {exc}", field=where) from None
-
-
-def describe_law(law: FrictionLaw) -> str:
-    """Short text of a law, in the form :func:`parse_law` reads."""
-    if isinstance(law, LinearFriction):
-        return f"linear(mu0={_num(law.mu0)}, gradient={_num(law.gradient)})"
-    if isinstance(law, PolynomialFriction):
-        return f"polynomial(coefficients=[{', '.join(_num(c) for c in law.coefficients)}])"
-    if isinstance(law, StribeckFriction):
-        return (f"stribeck(mu_coulomb={_num(law.mu_coulomb)}, mu_static={_num(law.mu_static)}, "
-                f"stribeck_velocity={_num(law.stribeck_velocity)}, exponent={_num(law.exponent)}, "
-                f"viscous={_num(law.viscous)})")
-    if isinstance(law, TableFriction):
-        return (f"table(speeds=[{', '.join(_num(v) for v in law.speeds)}], "
-                f"mu_values=[{', '.join(_num(v) for v in law.mu_values)}])")
-    return repr(law)
-
-
-def _num(x: float) -> str:
-    return f"{x:.6g}" if math.isfinite(x) else repr(x)
-
-
 # --- writing -----------------------------------------------------------------------------
-def law_to_mapping(law: FrictionLaw) -> dict:
-    """The file keys of a law (inverse of :func:`law_from_mapping`); numbers in SI."""
-    if isinstance(law, LinearFriction):
-        return {"law": "linear", "mu0": float(law.mu0), "gradient": float(law.gradient)}
-    if isinstance(law, PolynomialFriction):
-        return {"law": "polynomial", "coefficients": [float(c) for c in law.coefficients]}
-    if isinstance(law, StribeckFriction):
-        return {"law": "stribeck", "mu_coulomb": float(law.mu_coulomb), "mu_static": float(law.mu_static),
-                "stribeck_velocity": float(law.stribeck_velocity), "exponent": float(law.exponent),
-                "viscous": float(law.viscous)}
-    if isinstance(law, TableFriction):
-        return {"law": "table", "speeds": [float(v) for v in law.speeds],
-                "mu_values": [float(m) for m in law.mu_values]}
-    raise ModelError(f"cannot write a {type(law).__name__} to a material file; known laws: "
-                     f"{', '.join(LAW_NAMES)}")
-
-
 _BARE_KEY = re.compile(r"[A-Za-z0-9_\-]+")
 
 

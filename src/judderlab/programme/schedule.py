@@ -49,12 +49,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from judderlab.errors import ModelError
-from judderlab.friction.laws import (
-    LinearFriction,
-    PolynomialFriction,
-    StribeckFriction,
-    TableFriction,
-)
+from judderlab.friction.registry import scatter_law as _scatter
 from judderlab.friction.thermal_map import STATE_MAP
 from judderlab.thermal.lumped import cooling_time, steady_cycle_temperature
 
@@ -100,36 +95,12 @@ def stage_rngs(seed: int, n_stages: int) -> list:
 def scatter_law(law, d_mu0: float, d_gradient: float):
     """The law plus d_mu0 + d_gradient * v (the per-engagement scatter).
 
-    Linear: mu0 and gradient; polynomial: c0 and c1; Stribeck and LuGre: both levels and
+    Each registered law declares its scatter (:func:`judderlab.friction.registry.scatter_law`):
+    linear: mu0 and gradient; polynomial: c0 and c1; Stribeck and LuGre: both levels and
     the viscous term (exact for LuGre's steady state); Dahl: its Coulomb level (no
     gradient); table: every node value (exact: the table is linear between nodes).
     """
-    if d_mu0 == 0.0 and d_gradient == 0.0:
-        return law
-    if isinstance(law, LinearFriction):
-        return LinearFriction(law.mu0 + d_mu0, law.gradient + d_gradient)
-    if isinstance(law, PolynomialFriction):
-        c = list(law.coefficients) + [0.0] * max(0, 2 - len(law.coefficients))
-        c[0] += d_mu0
-        c[1] += d_gradient
-        return PolynomialFriction(tuple(c))
-    if isinstance(law, StribeckFriction):
-        return StribeckFriction(law.mu_coulomb + d_mu0, law.mu_static + d_mu0, law.stribeck_velocity,
-                                law.exponent, law.viscous + d_gradient)
-    if isinstance(law, TableFriction):
-        return TableFriction(tuple(law.speeds), tuple(m + d_mu0 + d_gradient * v
-                                                      for v, m in zip(law.speeds, law.mu_values)))
-    kind = getattr(law, "kind", "")
-    if kind == "lugre":  # steady state g(v) + sigma2 v: both levels and the viscous term
-        if law.sigma2 + d_gradient < 0:
-            raise ModelError(f"cannot scatter a LuGre law by a gradient of {d_gradient:g} s/m: its viscous term "
-                             f"sigma2 = {law.sigma2:g} s/m would become negative (give it sigma2 >= the scatter)")
-        return type(law)(law.sigma0, law.sigma1, law.sigma2 + d_gradient, law.coulomb + d_mu0, law.static + d_mu0,
-                         law.stribeck_velocity)
-    if kind == "dahl" and d_gradient == 0.0:  # steady state mu_C
-        return type(law)(law.stiffness, law.coulomb + d_mu0, law.exponent)
-    raise ModelError(f"cannot scatter a {type(law).__name__}" + (" by a gradient (its steady state is Coulomb)"
-                                                                 if kind == "dahl" else ""))
+    return _scatter(law, d_mu0, d_gradient)
 
 
 @dataclass
