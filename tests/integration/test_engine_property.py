@@ -13,24 +13,29 @@ for ``T_END`` on both solvers and must satisfy:
 2. the batch kernel runs to the end too;
 3. the same sequence of (kind, mode) switches per clutch;
 4. event times within ``EVENT_TIME_TOL`` (1e-5 s) of each other;
-5. node speeds within ``speed_tolerance`` (below) at every output time;
+5. node speeds within ``SPEED_TOL_TIME`` (below) times the run's largest node
+   acceleration at every output time;
 6. the energy balance W_sources = dKE + dPE + E_damper + sum E_clutch closed on
    both, within ``ENERGY_RTOL`` of the run's energy scale;
 7. on the reference: a stuck clutch's torque within its static capacity, a free
    clutch transmits nothing, a sliding one i F_n r_m mu(v).
 
-Examples near a decision threshold are discarded (``hypothesis.assume``), because there
-the two solvers may legitimately decide differently: the kernel decides at step ends
-with a state a step old, so a sliding clutch whose |w_rel| comes within
-``MARGIN_STEPS`` steps of relative acceleration of zero without crossing, a stuck one
-whose torque comes within as much of its capacity without breaking away, a clutch that
-closes at such a small |w_rel|, or a stick or slip episode shorter than
-``MARGIN_STEPS`` steps, is ambiguous to within the kernel's step. What remains has
-every decision clear of its threshold by several steps.
+Near a decision threshold the two solvers may legitimately decide differently (the
+kernel decides on its own RK4 state, which differs from the reference's by the
+integration error): a sliding clutch whose |w_rel| comes within ``MARGIN_STEPS`` steps
+of relative acceleration of zero without crossing, a stuck one whose torque comes within
+as much of its capacity without breaking away, a clutch that closes at such a small
+|w_rel|, or a stick or slip episode shorter than ``MARGIN_STEPS`` steps. Where the two
+part at such a decision (:func:`ambiguity`) the example is compared up to that point
+only; any other parting fails. (None of the ci examples parts at all today.)
 
-Profiles (``HYPOTHESIS_PROFILE``, default ``ci``): ``ci`` - 25 examples, seeded
-(derandomize), no deadline (a reference run takes 0.2-2 s), ~1 min on a 2-core
-machine; ``nightly`` - 400 examples from a fixed seed (random but reproducible)::
+Profiles (``HYPOTHESIS_PROFILE``, default ``ci``): ``ci`` - 25 examples, no deadline (a
+reference run takes 0.2-2 s), ~1 min on a 2-core machine; ``nightly`` - 400 examples.
+Every profile draws from the fixed seed 14 (``@seed``), has no example database
+(``database=None``: a ``.hypothesis`` folder in a working tree replays nothing, so a
+fresh clone and a working tree run the same examples) and descends from Hypothesis's
+own ``default`` profile, not from whatever profile another suite loaded first (the fuzz
+suite loads its own ``ci``); ``ci`` and ``dev`` do not shrink::
 
     HYPOTHESIS_PROFILE=nightly .venv/bin/python -m pytest -q tests/integration/test_engine_property.py
 
@@ -85,19 +90,21 @@ EVENT_TIME_TOL = 1e-5
 #: threshold may go either way on the kernel, whose decisions are up to one step late;
 #: 5 steps leave a factor 5 over that.
 MARGIN_STEPS = 5.0
-#: Speed tolerance, in kernel steps of the run's largest node acceleration a_max. A
-#: switch applied up to one step late leaves a speed error of at most (jump of
-#: acceleration) * dt <= 2 a_max dt, and a few such errors add up before the next lock-up
-#: removes them (a lock-up conserves momentum); between switches RK4's own error,
-#: (omega dt)^4 with omega <= 90 rad/s here, is ~1e-4 of that. 4 steps: two switches'
-#: worth of lag.
-SPEED_TOL_STEPS = 4.0
+#: Speed tolerance [s], in units of the run's largest node acceleration a_max [rad/s^2]:
+#: a switch located up to EVENT_TIME_TOL away from the reference's leaves a speed error of
+#: at most (jump of acceleration) * EVENT_TIME_TOL <= 2 a_max EVENT_TIME_TOL; RK4's own
+#: error between switches, (omega dt)^4 with omega <= 90 rad/s here, is far below that.
+#: Measured on the ci examples and the regressions (2026-12-17): at most 1.1e-6 dt a_max
+#: (3.0e-7 rad/s), event times within 2.8e-9 s. (Before the in-step localisation the kernel
+#: switched up to a step late and this was 4 dt a_max, 200 times wider.)
+SPEED_TOL_TIME = 2.0 * EVENT_TIME_TOL
 #: Energy balance, relative to the run's energy scale (largest of |W_sources|, sum E_clutch,
 #: E_damper and the kinetic and spring energy ranges): the reference integrates every
 #: energy as a state at rtol = atol = 1e-10 with located switches, 1e-7 is generous; the
 #: kernel integrates them with RK4 in the same stages as the motion and books the kinetic
 #: energy a lock-up projection removes as dissipation, so its balance is closed to RK4
-#: accuracy (~1e-5 measured); 1e-4 keeps a factor 10 below the 0.1 % requirement.
+#: accuracy (at most 6.5e-8 of the scale on the ci examples and the regressions,
+#: 2026-12-17; the reference 6.1e-8); 1e-4 keeps a factor 10 below the 0.1 % requirement.
 ENERGY_RTOL = {"reference": 1e-7, "batch": 1e-4}
 #: Absolute floor of the energy balance [J]: the reference's atol = 1e-10 on each
 #: integrated energy, over the ~100 restarts of a run with many switches.
@@ -109,9 +116,9 @@ MU_MIN = 0.02
 # own profile names (the fuzz suite registers and loads "ci" / "nightly" globally); every
 # setting that matters is given explicitly, so neither suite's default leaks into the other
 PROFILE = os.environ.get("HYPOTHESIS_PROFILE", "ci")
-_COMMON = dict(deadline=None, print_blob=True,
+_COMMON = dict(parent=settings.get_profile("default"), database=None, deadline=None, print_blob=True,
                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much, HealthCheck.data_too_large])
-# ci: no shrinking (a failure is reported as generated; shrink with the dev/nightly profiles)
+# ci: no shrinking (a failure is reported as generated; shrink with the nightly profile)
 settings.register_profile("engine-ci", max_examples=25, derandomize=True, phases=[Phase.explicit, Phase.generate],
                           **_COMMON)
 settings.register_profile("engine-nightly", max_examples=400, derandomize=False, **_COMMON)
@@ -306,6 +313,17 @@ def _note(text, what=None):
             event(what)
 
 
+def _assume(condition, why):
+    """hypothesis.assume inside a given-test; in a plain regression test the case must meet
+    it (a regression that no longer qualifies fails rather than passing without a check)."""
+    from hypothesis.control import currently_in_test_context
+
+    if currently_in_test_context():
+        assume(condition)
+    else:
+        assert condition, why
+
+
 # --- checks --------------------------------------------------------------------------------
 def energy_residual(net, res):
     """max |W - dKE - dPE - E_damper - sum E_clutch| [J] and the run's energy scale [J]."""
@@ -402,7 +420,7 @@ def check_reference_invariants(net, ref):
         np.testing.assert_array_equal(tau[free], 0.0, err_msg=cl.name)
         assert np.all(F[free] <= FORCE_ATOL), cl.name  # free only while the force is off
         v = ref[f"{cl.name}.v"][slide]
-        expected = -mode[slide] * cl.surfaces * F[slide] * cl.mean_radius * cl.friction.mu(v)
+        expected = -mode[slide] * cl.surfaces * F[slide] * cl.mean_radius * np.maximum(cl.friction.mu(v), 0.0)
         np.testing.assert_allclose(tau[slide], expected, rtol=1e-12, atol=1e-12, err_msg=cl.name)
 
 
@@ -426,7 +444,7 @@ def cross_check(spec):
     # 1. every generated network runs to the end on the reference solver
     assert ref.status == "ok", ref.message
     check_reference_invariants(net, ref)  # 7.
-    assume(mu_low(net, ref) > MU_MIN)
+    _assume(mu_low(net, ref) > MU_MIN, f"mu falls below {MU_MIN} over the speeds reached")
     bat = simulate(net, t_end=T_END, output_interval=OUTPUT, solver="batch")
     dt = bat.metadata["dt"]
     # 2. the kernel runs to the end too
@@ -459,17 +477,12 @@ def cross_check(spec):
     keep = ref.t < t_div - dt
     names = _speed_names(ref)
     a_max = max(float(np.max(np.abs(np.diff(ref[n])) / np.diff(ref.t))) for n in names)
-    atol = SPEED_TOL_STEPS * dt * a_max + 1e-9
+    atol = SPEED_TOL_TIME * a_max + 1e-9
     for n in names:
         np.testing.assert_allclose(bat[n][keep], ref[n][keep], rtol=0, atol=atol, err_msg=n)
     return ref, bat, t_div
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    "open (issue 14): on the final kernel the ci examples find two disagreements - a clutch event "
-    "time 1.0e-4 s apart (0.95537 vs 0.95547 s) on a 5-inertia network with a table law and a "
-    "gear, and a brake closing at t = 0 as stuck (reference) vs slipping backward (batch); the "
-    "shrunk specs are in the issue's note, to become REGRESSIONS"))
 @SETTINGS
 @seed(14)  # used when the profile does not derandomize (nightly): random, but reproducible
 @given(spec=network_specs())
@@ -494,6 +507,26 @@ REGRESSIONS: dict = {
                                           'force': ('ramp', 50.0, 0.02, 0.0, 0.05)}),
                   ('damper', 'ground', 'J0', {'c': 0.01})],
         'sources': [('J0', ('const', 0.1))]},
+    # a torque step at 0.7 s on a 1 ms grid whose point is 700 * 0.001 = 0.7000000000000001 s:
+    # the kernel's left-sided signals at the end of the step from 0.699 s saw the step
+    # already on, so its last RK4 stage carried the jump (J3.w off by dt/6 x the jump's
+    # acceleration, 9.5e-4 rad/s), and clutch0's reversal came 1.0e-4 s early (0.955367 s
+    # against the reference's 0.955468 s); fixed by the kernel's breakpoint tolerance
+    # (_jl_on: a breakpoint within 1e-12 relative of the evaluation time is at it)
+    "torque_step_a_rounding_error_before_the_grid_point": {
+        'inertias': [(0.333, 0.0), (0.831, 0.16), (0.15, 0.0), (0.3, 0.0), (0.25, -9.76)], 'root': 'ground',
+        'edges': [('clutch', 'J3', 'J1', {'force': ('const', 50.0), 'law': ('table', (0.0, 0.5, 1.0), (0.2, 0.2, 0.2)),
+                                          'r_m': 0.05, 'surfaces': 1, 'peak': 1.0}),
+                  ('gear', 'J3', 'J2', {'ratio': 3.0}),
+                  ('clutch', 'J1', 'J0', {'force': ('const', 1440.0), 'r_m': 0.05, 'peak': 1.0,
+                                          'law': ('linear', 0.398, 0.0054), 'surfaces': 1}),
+                  ('clutch', 'J3', 'J4', {'force': ('const', 50.0), 'law': ('linear', 0.2, 0.0), 'r_m': 0.05,
+                                          'surfaces': 1, 'peak': 1.0}),
+                  ('brake', 'ground', 'J3', {'surfaces': 1, 'law': ('polynomial', 0.2, 0.0, 0.0), 'peak': 1.0,
+                                             'force': ('const', 50.0), 'r_m': 0.05}),
+                  ('damper', 'ground', 'J0', {'c': 0.126})],
+        'sources': [('J2', ('step', -5.42, 9.81, 0.7)), ('J2', ('step', -13.7, 2.25, 0.389)),
+                    ('J4', ('sum', ('const', 15.8), ('const', 0.0)))]},
 }
 
 
