@@ -60,7 +60,7 @@ def _number(text, where):
     raise ModelError(f"cannot read {text!r}: unknown unit", field=where)
 
 
-def parse_axis(text: str, axes: dict, where: str = "--x") -> MapAxis:
+def parse_axis(text: str, axes: dict, where: str = "x") -> MapAxis:
     """``"damping=0.01:0.4:50"`` -> MapAxis (50 values from 0.01 to 0.4, ends included).
 
     ``axes`` maps the preset's names to (path, unit); other names are taken as dotted
@@ -306,7 +306,7 @@ def parameter_map(preset, x: MapAxis, y: MapAxis, *, linear: bool = True, dt: fl
     from judderlab.analysis.timedomain import simulate_growth
 
     if x.path == y.path:
-        raise ModelError(f"both axes vary {x.path}", field="--y")
+        raise ModelError(f"both axes vary {x.path}", field="y")
     X, Y = np.meshgrid(x.values, y.values)
     members = {x.path: X.ravel(), y.path: Y.ravel()}
     period = 1.0 / preset.frequency_hz

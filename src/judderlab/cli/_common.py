@@ -181,13 +181,15 @@ def flags(**names: str):
     instead: ``with flags(law="--law"): map_preset(name, law)``.
 
     The library names its parameters (``law: maps vary ...``); the command line names its
-    flags (``--law: maps vary ...``). Errors of other fields pass unchanged.
+    flags (``--law: maps vary ...``). A field ``"name entry"`` becomes ``"--flag entry"``;
+    errors of other fields pass unchanged.
     """
     from judderlab.errors import OutputError
 
     try:
         yield
     except (ModelError, OutputError) as exc:
-        if exc.field not in names:
+        head, sep, rest = (exc.field or "").partition(" ")  # "parameter tyre_damping": the flag and the entry
+        if head not in names:
             raise
-        raise type(exc)(exc.message, file=exc.file, field=names[exc.field]) from None
+        raise type(exc)(exc.message, file=exc.file, field=names[head] + sep + rest) from None

@@ -169,7 +169,8 @@ def register(app: typer.Typer) -> None:
         from judderlab.progress import progress_callback
 
         with progress_callback("map: simulating grid points") as progress:
-            result = parameter_map(p, xa, ya, linear=not no_linear, progress=progress)
+            with flags(y="--y"):
+                result = parameter_map(p, xa, ya, linear=not no_linear, progress=progress)
         result.metadata["law"] = law
         summary = result.summary()
         if out is not None:  # built beside DIR, committed whole

@@ -120,7 +120,8 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
         mats = shipped_materials()
     else:
         mats = []
-    cases = cases_from_materials(mats, conditions=conditions or None, speeds=speed_values) if mats else []
+    with flags(conditions="--condition"):
+        cases = cases_from_materials(mats, conditions=conditions or None, speeds=speed_values) if mats else []
     if conditions and not mats:
         raise ModelError("--condition selects conditions of material files; none given", field="--condition")
     for k, text in enumerate(laws):

@@ -19,7 +19,7 @@ import math
 import typer
 
 from judderlab.cli._options import InputFile, Json, Overwrite, Preset
-from judderlab.cli._common import _command_line, _done, _json_default, _refuse_input, resolve_launch
+from judderlab.cli._common import _command_line, _done, _json_default, _refuse_input, flags, resolve_launch
 from judderlab.errors import ModelError
 
 __all__ = ['register', 'run_calibrate_command']
@@ -128,7 +128,8 @@ def run_calibrate_command(recordings, summary, vehicle_path, preset, materials, 
     from judderlab.vehicle.calibrate import calibrate_vehicle, parse_parameter
     from judderlab.vehicle.predict import materials_by_name
 
-    bounds = [parse_parameter(p) for p in (parameters or [])]
+    with flags(parameter="--parameter"):
+        bounds = [parse_parameter(p) for p in (parameters or [])]
     if not bounds:
         raise ModelError("give at least one --parameter NAME=LO:HI", field="--parameter")
     materials = [Path(p) for p in (materials or [])]
@@ -141,7 +142,8 @@ def run_calibrate_command(recordings, summary, vehicle_path, preset, materials, 
     mats = materials_by_name(materials)
     inputs += [{"material": str(p), "sha256": sha256_of(p)} for p in materials]
     with progress_callback("calibrating (batches of launches)") as progress:
-        result = calibrate_vehicle(vehicle, measured, mats, bounds, scenario=scenario, progress=progress)
+        with flags(parameters="--parameter"):
+            result = calibrate_vehicle(vehicle, measured, mats, bounds, scenario=scenario, progress=progress)
     result.metadata = {"judderlab_version": __version__, "command_line": command or "judderlab calibrate",
                        "vehicle": vehicle_input, "inputs": inputs}
     text = _calibrated_file(result, raw, vehicle_input)

@@ -18,7 +18,6 @@ from typing import Annotated
 import enum
 import json
 import math
-import re
 
 import typer
 
@@ -26,7 +25,7 @@ from judderlab.cli._options import (
     Conditions, FailOnJudder, InputFile, Json, Law, Laws, MaterialFile, OutDir, Overwrite, Preset,
 )
 from judderlab.cli._common import (
-    _command_line, _done, _fail_status, _json_default, _refuse_input, resolve_launch,
+    _command_line, _done, _fail_status, _json_default, flags, resolve_launch,
 )
 from judderlab.errors import ModelError
 
@@ -210,12 +209,15 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
         print(json.dumps(records, indent=2, default=_json_default))
     else:
         _print_table(results, vehicle)
-    if out is not None:
-        from judderlab.atomic import output_directory
+    if out is not None:  # committed whole (judderlab.vehicle.rundir)
+        from judderlab.vehicle.rundir import launch_run_info, write_launch_dir
 
-        with output_directory(out, overwrite=overwrite, inputs=inputs) as stage:  # committed whole
-            written = _write_outputs(results, records, stage, inputs, vehicle_path, preset, material, laws,
-                                     conditions, solver, scenario, command)
+        info = launch_run_info(results, scenario=scenario, vehicle_file=vehicle_path, preset=preset,
+                               material_file=material, laws=laws, conditions=conditions, solver=solver,
+                               command_line=command)
+        with flags(out="--out"):
+            written = write_launch_dir(out, results, run_info=info, records=records, inputs=inputs,
+                                       overwrite=overwrite)
 
         _done(f"results written to {out} ({len(written)} files)", as_json)
 
@@ -267,55 +269,6 @@ def _print_table(results, vehicle):
                          "(ZF Sachs, ABNT NBR 14375). Peak specific friction power: the launch's largest "
                          "friction power per facing area (the Fig. 31 limits are of a mean power and are "
                          "not applied)."), soft_wrap=True)
-
-
-def _stem(index, label):
-    raw = f"{index + 1:02d}_{label}"
-    return re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9._-]+", "_", raw)).strip("_")[:120]
-
-
-def _write_outputs(results, records, out: Path, inputs, vehicle_path, preset, material, laws, conditions,
-                   solver, scenario, command="") -> list:
-    from judderlab import __version__
-    from judderlab.atomic import write_atomic, write_text_atomic
-    from judderlab.provenance import sha256_of
-    from judderlab.vehicle.launch import _scenario_meta
-
-    plan = [out / "launches.json", out / "run.json"]
-    for i, r in enumerate(results):
-        plan += [out / "series" / f"{_stem(i, r.label)}.csv", out / "plots" / f"{_stem(i, r.label)}.png"]
-    for path in plan:
-        _refuse_input(path, inputs)
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    written = [write_text_atomic(out / "launches.json", json.dumps(records, indent=2, default=_json_default) + "\n")]
-    info = {
-        "judderlab": __version__,
-        "command": "judderlab launch",  # the report recognises the run directory by this
-        "command_line": command or "judderlab launch",
-        "vehicle_file": None if vehicle_path is None else {"path": str(vehicle_path), "sha256": sha256_of(vehicle_path)},
-        "preset": None if vehicle_path is not None else (preset or "c180"),
-        "material_file": None if material is None else {"path": str(material), "sha256": sha256_of(material)},
-        "laws": list(laws or []),
-        "conditions": list(conditions or []),
-        "solver": solver,
-        "scenario": _scenario_meta(scenario),
-        "cases": [{"label": r.label, "law": r.law} for r in results],
-    }
-    written.append(write_text_atomic(out / "run.json", json.dumps(info, indent=2, default=_json_default) + "\n"))
-    for i, r in enumerate(results):
-        stem = _stem(i, r.label)
-        written.append(write_text_atomic(out / "series" / f"{stem}.csv", r.to_csv_text()))
-        axes = r.plot()
-        fig = axes[0].figure
-        fig.tight_layout()
-        written.append(write_atomic(out / "plots" / f"{stem}.png",
-                                    lambda tmp, fig=fig: fig.savefig(tmp, dpi=110, format="png")))
-        plt.close(fig)
-    return written
 
 
 def run_modes_command(vehicle_path, preset, law_text, as_json) -> int:

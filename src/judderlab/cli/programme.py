@@ -12,7 +12,7 @@ import warnings
 import typer
 
 from judderlab.cli._options import FailOnJudder, InputFile, Json, Law, OutDir, Overwrite, Preset
-from judderlab.cli._common import _command_line, _done, _fail_status, vehicle_input
+from judderlab.cli._common import _command_line, _done, _fail_status, flags, vehicle_input
 from judderlab.errors import ModelError
 from judderlab.provenance import sha256_of
 from judderlab.safetext import terminal_safe
@@ -173,7 +173,7 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
                       dt=programme.bench.dt, limit=max_engagements)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ExtrapolationWarning)
-        with progress_callback("engagements") as progress:
+        with progress_callback("engagements") as progress, flags(seed="--seed"):
             result = run_programme(material, programme, engagements=engagements, seed=seed, scheduler=scheduler,
                                    workers=workers, out=out, chunk_size=chunk_size, progress=progress)
     notes = [str(w.message) for w in caught if issubclass(w.category, ExtrapolationWarning)]
@@ -193,7 +193,8 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
         from judderlab.atomic import output_directory
 
         with output_directory(out, overwrite=True, inputs=inputs, keep=("chunks",), resumable=True) as stage:
-            written = result.write(stage, inputs=inputs)
+            with flags(out="--out"):
+                written = result.write(stage, inputs=inputs)
         m = result.metadata
 
         _done(f"results written to {out} ({len(written)} files; chunks: {m['chunks_computed']} computed, "
@@ -306,12 +307,8 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
     for n in notes:
         print(terminal_safe(f"warning: {n}"), file=stream)
     if out is not None:  # built beside DIR with the finished chunks carried over, committed whole
-        from judderlab.atomic import output_directory, write_text_atomic
-
-        with output_directory(out, overwrite=True, inputs=inputs, keep=("chunks",), resumable=True) as stage:
-            written = [write_text_atomic(stage / "bands.json", json.dumps(summary, indent=2) + "\n"),
-                       write_text_atomic(stage / "run.json", json.dumps(summary["metadata"], indent=2) + "\n"),
-                       write_text_atomic(stage / "launches.csv", _launch_csv(result))]
+        with flags(out="--out"):
+            written = result.write(out, inputs=inputs)
 
         _done(f"results written to {out} ({len(written)} files)", as_json)
 
@@ -322,21 +319,6 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
              + [f"{m['diverged']} of {m['launches']} launches diverged"] * bool(m["diverged"])
              + [f"{m['unrated']} of {m['launches']} launches unrated"] * bool(m["unrated"]))
     return _fail_status(fail_on_judder, "; ".join(parts) or None)
-
-
-def _launch_csv(result):
-    import csv
-    import io
-    import math
-
-    cols = list(result.launches)
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(cols)
-    for row in zip(*(result.launches[c].tolist() for c in cols)):
-        w.writerow(["" if isinstance(v, float) and not math.isfinite(v) else (int(v) if isinstance(v, bool) else v)
-                    for v in row])
-    return buf.getvalue()
 
 
 def _print_mc_table(result):

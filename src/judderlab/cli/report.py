@@ -10,7 +10,7 @@ import json
 import typer
 
 from judderlab.cli._options import Damping, FailOnJudder, Json, Overwrite, Speeds
-from judderlab.cli._common import _done, _fail_status
+from judderlab.cli._common import _done, _fail_status, flags
 from judderlab.errors import ModelError
 from judderlab.safetext import terminal_safe
 
@@ -108,7 +108,8 @@ def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json
     sections = all_sections(data)
     html_text = build_report(data, options, sections=sections)
     with output_directory(out, overwrite=overwrite, inputs=paths) as stage:  # no folder until it is complete
-        write_report(stage, html_text, paths)
+        with flags(out_dir="--out"):
+            write_report(stage, html_text, paths)
     path = out / "report.html"
     bad = data.judder_prone()
     from judderlab.report.verdict import verdicts_from_data

@@ -12,7 +12,7 @@ import sys
 import typer
 
 from judderlab.cli._options import FailOnJudder, InputFile, Json, MaterialFile, OutDir, Overwrite, Preset
-from judderlab.cli._common import _command_line, _done, _fail_status, vehicle_input
+from judderlab.cli._common import _command_line, _done, _fail_status, flags, vehicle_input
 from judderlab.errors import ModelError
 from judderlab.safetext import terminal_safe
 
@@ -294,7 +294,7 @@ def run_vehicle_synth_command(out, material, launches, after_cooling, first_temp
                          field="--after-cooling")
     from judderlab.progress import progress_callback
 
-    with progress_callback("simulating launches") as progress:
+    with progress_callback("simulating launches") as progress, flags(out="--out"):
         truth, written = synthesise_campaign_files(
             Path(out), material=material, n_launches=launches, after_cooling=after_cooling, first_temp_c=first_temp,
             last_temp_c=last_temp, calibration=calibration, model=model, seed=seed, overwrite=overwrite,

@@ -269,12 +269,12 @@ def synthesise_campaign_files(out: Path, *, material=None, n_launches: int = 30,
     try:
         format_of(out)
     except ValueError as exc:
-        raise ModelError(str(exc), field="--out") from None
+        raise ModelError(str(exc), field="out") from None
     truth_json = out.with_name(out.stem + ".truth.json")
     truth_csv = out.with_name(out.stem + ".truth.csv")
     for path in (out, truth_json, truth_csv):
         if path.exists() and not overwrite:
-            raise ModelError(f"{path} exists; not overwriting (pass --overwrite)", field="--out")
+            raise ModelError(f"{path} exists; not overwriting (pass --overwrite)", field="out")
     inputs, extra = {}, {}
     if model == "vehicle":
         from judderlab.friction.materials import load_material

@@ -121,6 +121,41 @@ class MonteCarloResult:
         return _json_ready({"metadata": self.metadata, "shares": self.shares, "bands": self.bands,
                             "notes": self.notes, "verdicts": self.verdicts})
 
+    def launches_csv_text(self) -> str:
+        """The per-launch table as CSV (empty field for NaN, 0/1 for flags)."""
+        import csv
+        import io
+        import math
+
+        cols = list(self.launches)
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(cols)
+        for row in zip(*(self.launches[c].tolist() for c in cols)):
+            w.writerow(["" if isinstance(v, float) and not math.isfinite(v) else (int(v) if isinstance(v, bool) else v)
+                        for v in row])
+        return buf.getvalue()
+
+    def write(self, out, *, inputs=()) -> list:
+        """Write the run folder of ``judderlab launch-mc --out DIR`` (``bands.json`` = the
+        summary, ``run.json`` = the metadata, ``launches.csv``), built beside ``out`` with its
+        finished ``chunks/`` carried over and committed whole; returns the paths written."""
+        import json
+        from pathlib import Path
+
+        from judderlab.atomic import output_directory, write_text_atomic
+
+        out = Path(out)
+        summary = self.summary()
+        with output_directory(out, overwrite=True, inputs=inputs, keep=("chunks",), resumable=True,
+                              field="out") as stage:
+            written = [write_text_atomic(stage / "bands.json", json.dumps(summary, indent=2) + "\n", field="out"),
+                       write_text_atomic(stage / "run.json", json.dumps(summary["metadata"], indent=2) + "\n",
+                                         field="out"),
+                       write_text_atomic(stage / "launches.csv", self.launches_csv_text(), field="out")]
+            written = [out / Path(p).relative_to(stage) for p in written]
+        return written
+
 
 @dataclass(frozen=True)
 class _LaunchChunk:

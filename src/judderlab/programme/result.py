@@ -273,7 +273,7 @@ class ProgrammeResult:
                 pass
         for name in files:
             if (out / name).resolve() in resolved:
-                raise ModelError(f"{out / name} is an input file; judderlab never overwrites an input", field="--out")
+                raise ModelError(f"{out / name} is an input file; judderlab never overwrites an input", field="out")
         written = [write_text_atomic(out / name, text) for name, text in files.items()]
         if plots:
             written += self._write_plots(out / "plots")

@@ -496,12 +496,12 @@ def write_report(out_dir, html_text: str, inputs=()) -> Path:
     """Write ``out_dir/report.html`` atomically (refusing to overwrite an input)."""
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
-        raise ModelError(f"{out_dir} exists and is not a directory", field="--out")
+        raise ModelError(f"{out_dir} exists and is not a directory", field="out_dir")
     target = out_dir / "report.html"
     for p in inputs:
         p = Path(p)
         if p.exists() and target.exists() and p.resolve() == target.resolve():
-            raise ModelError(f"{target} is an input; judderlab never overwrites an input", field="--out")
+            raise ModelError(f"{target} is an input; judderlab never overwrites an input", field="out_dir")
     from judderlab.atomic import write_text_atomic
 
     return write_text_atomic(target, visible_text(html_text))

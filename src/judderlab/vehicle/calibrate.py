@@ -83,7 +83,7 @@ def parse_parameter(text: str) -> ParameterBounds:
     from judderlab.units import to_si
     from judderlab.vehicle.preset import _DIMENSIONS, VehicleParameters
 
-    where = "--parameter"
+    where = "parameter"
     if "=" not in text or ":" not in text.split("=", 1)[1]:
         raise ModelError(f"expected NAME=LO:HI, got {text!r}", field=where)
     name, span = (s.strip() for s in text.split("=", 1))
@@ -242,14 +242,14 @@ def calibrate_vehicle(vehicle, measured, materials: dict, parameters, *, scenari
 
     bounds = list(parameters)
     if not bounds:
-        raise ModelError("give at least one parameter to calibrate (NAME=LO:HI)", field="--parameter")
+        raise ModelError("give at least one parameter to calibrate (NAME=LO:HI)", field="parameters")
     names = [b.name for b in bounds]
     if len(set(names)) != len(names):
-        raise ModelError(f"a parameter is given twice: {names}", field="--parameter")
+        raise ModelError(f"a parameter is given twice: {names}", field="parameters")
     for b in bounds:
         if getattr(vehicle, b.name, None) is None:
             raise ModelError(f"the vehicle has no value for {b.name!r} to start from (set it in the vehicle file)",
-                             field="--parameter")
+                             field="parameters")
     measured = list(measured)
     choices = choose_laws(measured, materials)
     used = [k for k, c in enumerate(choices) if c.predictable]
