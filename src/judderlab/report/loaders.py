@@ -328,10 +328,14 @@ def _run_vehicle(run, run_dir=".", notes=None):
         from judderlab.vehicle.preset import load_vehicle
 
         return load_vehicle(named_file(run_dir, vf, "vehicle file", notes))
-    if run.get("preset") == "c180":
-        from judderlab.vehicle.preset import c180
+    if isinstance(run.get("preset"), str):  # a shipped preset, from the one registry
+        from judderlab.errors import ModelError
+        from judderlab.vehicle.preset import vehicle_preset
 
-        return c180()
+        try:
+            return vehicle_preset(run["preset"])
+        except ModelError:
+            pass
     raise ValueError(f"unknown vehicle of the run (preset {run.get('preset')!r})")
 
 
