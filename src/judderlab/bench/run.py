@@ -108,7 +108,7 @@ def cases_from_materials(materials, conditions: Sequence[str] | None = None,
             omitted = sorted({f"{m.name}: {n}" for m in materials for n, _ in m.omitted if n in missing})
             hint = f" (no numbers in the source for {', '.join(omitted)})" if omitted else ""
             raise ModelError(f"no material has the condition(s) {', '.join(missing)}{hint}; known: "
-                             f"{', '.join(sorted(known))}", field="--condition")
+                             f"{', '.join(sorted(known))}", field="conditions")
     out = []
     for m in materials:
         for cond in m.conditions:

@@ -9,6 +9,7 @@ from typing import Annotated
 
 import typer
 
+from judderlab.cli._options import InputFile, Json, Overwrite
 from judderlab.cli._common import _done, _json_default, _print_summary_table, _same_file
 
 __all__ = ["register", "simulate"]
@@ -22,18 +23,17 @@ class Solver(str, enum.Enum):
 
 
 def simulate(
-    model: Annotated[Path, typer.Argument(
-        metavar="MODEL.toml", exists=True, dir_okay=False, readable=True,
-        help="Model file describing the network, its inputs and the run length.")],
+    model: InputFile(
+        Path, metavar="MODEL.toml", argument=True,
+        help="Model file describing the network, its inputs and the run length."),
     out: Annotated[Path, typer.Option(
         "--out", "-o", metavar="RESULT.csv",
         help="Where to write the time history (CSV, one column per quantity).")],
     solver: Annotated[Solver, typer.Option(
         help="reference: adaptive, event-located integrator; "
              "batch: fixed-step compiled kernel.")] = Solver.reference,
-    as_json: Annotated[bool, typer.Option(
-        "--json", help="Print the summary as JSON on stdout.")] = False,
-    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing RESULT.csv.")] = False,
+    as_json: Json("Print the summary as JSON on stdout.") = False,
+    overwrite: Overwrite("Replace an existing RESULT.csv.") = False,
     max_work: Annotated[float | None, typer.Option(
         "--max-work", metavar="N", show_default=False,
         help="Raise the limit on the estimated work (state-steps) and output samples of the run.")] = None,

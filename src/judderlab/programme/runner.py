@@ -238,7 +238,7 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
     if engagements is not None:
         programme = scale_engagements(programme, engagements)
     if seed is not None:
-        programme = replace(programme, seed=_positive_int(seed, "--seed", None, minimum=0))
+        programme = replace(programme, seed=_positive_int(seed, "seed", None, minimum=0))
     parameters = BenchParameters() if parameters is None else parameters
     protocol = EngagementProtocol() if protocol is None else protocol
     thermal = shipped_thermal().with_(**programme.thermal)
