@@ -13,7 +13,7 @@ Submodules are imported lazily so that ``import judderlab.analysis`` stays light
 
 from __future__ import annotations
 
-import importlib
+from judderlab._lazy import lazy_names
 
 __all__ = [
     "LinearModel",
@@ -31,11 +31,4 @@ _WHERE = {
 }
 
 
-def __getattr__(name):
-    if name in _WHERE:
-        return getattr(importlib.import_module(f"judderlab.analysis.{_WHERE[name]}"), name)
-    raise AttributeError(f"module 'judderlab.analysis' has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _WHERE, __all__)

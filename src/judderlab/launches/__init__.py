@@ -25,7 +25,7 @@ Names are imported lazily (numpy and scipy load on first use).
 
 from __future__ import annotations
 
-import importlib
+from judderlab._lazy import lazy_names
 
 __all__ = [
     "AnalysisSettings",
@@ -48,11 +48,4 @@ _WHERE = {
 }
 
 
-def __getattr__(name):
-    if name in _WHERE:
-        return getattr(importlib.import_module(f"judderlab.launches.{_WHERE[name]}"), name)
-    raise AttributeError(f"module 'judderlab.launches' has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _WHERE, __all__)

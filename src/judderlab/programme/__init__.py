@@ -14,7 +14,7 @@ numpy.
 
 from __future__ import annotations
 
-import importlib
+from judderlab._lazy import lazy_names
 
 _NAMES = {
     "BenchSettings": "file", "FacingRule": "file", "Programme": "file", "Scatter": "file", "Stage": "file",
@@ -31,11 +31,4 @@ __all__ = [  # noqa: F822 (resolved lazily by __getattr__)
 ]
 
 
-def __getattr__(name):
-    if name in _NAMES:
-        return getattr(importlib.import_module(f"judderlab.programme.{_NAMES[name]}"), name)
-    raise AttributeError(f"module 'judderlab.programme' has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _NAMES, __all__)

@@ -21,7 +21,7 @@ Names are imported lazily, so that importing the package does not pull in numpy.
 
 from __future__ import annotations
 
-import importlib
+from judderlab._lazy import lazy_names
 
 __all__ = [
     "JudderRating",
@@ -52,11 +52,4 @@ _WHERE = {
 }
 
 
-def __getattr__(name):
-    if name in _WHERE:
-        return getattr(importlib.import_module(f"judderlab.vehicle.{_WHERE[name]}"), name)
-    raise AttributeError(f"module 'judderlab.vehicle' has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _WHERE, __all__)
