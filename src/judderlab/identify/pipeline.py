@@ -41,7 +41,7 @@ The channel map file (``--channel-map MAP.toml``), every table optional::
     "M_Welle" = "torque"
     [units]                 # CSV only: native name = unit
     "M_Welle" = "Nm"
-    [dynamometer]           # facing and load when not recorded; KDK24 defaults (digest §6)
+    [dynamometer]           # facing and load when not recorded; KDK24 defaults (thesis §5.3)
     outer_radius = "100 mm"
     inner_radius = "67 mm"
     surfaces = 2
