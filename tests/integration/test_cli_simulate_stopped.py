@@ -2,7 +2,8 @@
 
 Issue 14: the issue's model (a clutch opened by a cosine clamp load) runs to its end and
 writes its result; a run that stops early (here a tie-up: two brakes holding one inertia,
-whose torques are indeterminate once both are stuck) exits with status 1, says why on
+whose torques are indeterminate once both are stuck) exits with status 4 ("the
+simulation could not finish", docs/cli.md; 1 is "judder found"), says why on
 stderr, and writes no result file unless ``--keep-failed`` is given.
 """
 
@@ -76,11 +77,11 @@ def test_the_issue_model_runs_to_its_end_and_is_written(tmp_path, capsys, solver
 
 
 @pytest.mark.parametrize("solver", ["reference", "batch"])
-def test_a_run_that_stops_early_exits_1_and_writes_nothing(tmp_path, capsys, solver):
+def test_a_run_that_stops_early_exits_4_and_writes_nothing(tmp_path, capsys, solver):
     model = tmp_path / "tie_up.toml"
     model.write_text(TIE_UP)
     out = tmp_path / "sub" / "r.csv"
-    assert main(["simulate", str(model), "--out", str(out), "--json", "--solver", solver]) == 1
+    assert main(["simulate", str(model), "--out", str(out), "--json", "--solver", solver]) == 4
     captured = capsys.readouterr()
     summary = json.loads(captured.out)  # the summary still says what happened
     assert summary["status"] == "tie-up"
@@ -94,7 +95,7 @@ def test_keep_failed_writes_the_series_up_to_the_stop(tmp_path, capsys):
     model = tmp_path / "tie_up.toml"
     model.write_text(TIE_UP)
     out = tmp_path / "r.csv"
-    assert main(["simulate", str(model), "--out", str(out), "--keep-failed"]) == 1
+    assert main(["simulate", str(model), "--out", str(out), "--keep-failed"]) == 4  # written, still stopped
     captured = capsys.readouterr()
     assert "result written to" in captured.out and "tie-up" in captured.err
     rows = [line for line in out.read_text().splitlines() if not line.startswith("#")][1:]

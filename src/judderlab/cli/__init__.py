@@ -111,7 +111,7 @@ del _module
 
 
 #: Exit statuses (docs/cli.md): one meaning each, so that CI can tell a verdict from a failure.
-EXIT_OK, EXIT_JUDDER, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_OK, EXIT_JUDDER, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_STOPPED, EXIT_INTERRUPTED = 0, 1, 2, 3, 4, 130
 #: Where an internal error is to be reported (the project has no public tracker address yet).
 REPORT_TO = "the judderlab maintainers (the project's issue tracker)"
 _DEBUG = [False]  # --debug of the running command (reset when it closes)

@@ -46,7 +46,7 @@ def simulate(
 
     A run that stops before its end time (status diverged, tie-up, too-many-events or
     failed) prints its summary with the reason, writes no result file unless
-    --keep-failed is given, and exits with status 1.
+    --keep-failed is given, and exits with status 4 (1 means judder found).
 
     \b
     Example:
@@ -86,10 +86,12 @@ def simulate(
         _print_summary_table(summary, title=f"{model.name} ({solver.value} solver)")
     if finished or keep_failed:
         _done(f"result written to {out}", as_json)  # with --json on stderr: stdout stays pure JSON
-    if not finished:  # the run stopped early: status 1, the reason on stderr
+    if not finished:  # the run stopped early: status 4 (docs/cli.md), the reason on stderr
         typer.echo(f"error: the run stopped early ({summary['status']}): {summary.get('message', '')}"
                    + ("" if keep_failed else f"; no result written to {out} (--keep-failed writes it)"), err=True)
-        raise typer.Exit(code=1)
+        from judderlab.cli import EXIT_STOPPED
+
+        raise typer.Exit(code=EXIT_STOPPED)
 
 
 def register(app: typer.Typer) -> None:
