@@ -124,7 +124,7 @@ def register(app: typer.Typer) -> None:
 
         Scatters the friction law (mu0, gradient) and the vehicle (clamp load, driveline
         damping, mass) around their nominal values (stated distributions, seeded), simulates
-        each hill start and rates its judder by Table 2 (thesis §8-9). Every launch is
+        each hill start and rates its judder by Table 2 (thesis ch. 8). Every launch is
         counted: the shares at each note plus the diverged (did not finish) and unrated
         (not measurable) launches add up to all launches.
 

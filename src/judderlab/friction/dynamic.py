@@ -1,4 +1,4 @@
-"""Dynamic friction laws with an internal state: Dahl (digest Eq. 3.9) and LuGre (Eq. 3.11).
+"""Dynamic friction laws with an internal state: Dahl (thesis Eq. 3.9) and LuGre (Eq. 3.11).
 
 Unlike the static laws mu(v) of :mod:`judderlab.friction.laws`, these carry a state - the
 friction force itself (Dahl) or the mean bristle deflection z (LuGre) - that evolves
@@ -41,7 +41,7 @@ analysis of slow oscillations.
 
 References
 ----------
-[1] I. R. S. Gregori, MSc thesis, FEI, 2010 (digest §2).
+[1] I. R. S. Gregori, MSc thesis, FEI, 2010, §3.12-§3.15.
 [2] P. R. Dahl, "A solid friction model", Aerospace Corp. TOR-0158(3107-18)-1, 1968.
 [3] C. Canudas de Wit, H. Olsson, K. J. Åström, P. Lischinsky, "A new model for control
     of systems with friction", IEEE Trans. Automatic Control 40(3), 1995, 419-425.
@@ -269,7 +269,7 @@ def _register():
 
 
 #: The Canudas de Wit et al. (1995) stick-slip benchmark: mass 1 kg on a spring k = 2 N/m
-#: pulled at 0.1 m/s (digest §2), with the paper's LuGre parameters.
+#: pulled at 0.1 m/s (thesis §3.15, Fig. 22), with the paper's LuGre parameters.
 CANUDAS_1995 = {
     "law": {"sigma0": 1e5, "sigma1": math.sqrt(1e5), "sigma2": 0.4, "coulomb": 1.0, "static": 1.5, "stribeck_velocity": 0.001},
     "mass": 1.0, "stiffness": 2.0, "pull_speed": 0.1,

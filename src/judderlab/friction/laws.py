@@ -1,7 +1,7 @@
 """Friction-coefficient laws mu(v) of the sliding speed.
 
-``v`` is the sliding speed at the mean friction radius, v = r_m * |w_rel| [m/s] (digest
-§2 and architecture conventions); every law is defined for v >= 0 and gives the friction
+``v`` is the sliding speed at the mean friction radius, v = r_m * |w_rel| [m/s] (thesis §5.3 and
+docs/thesis.md, Maucher's driveline); every law is defined for v >= 0 and gives the friction
 coefficient [-] and its gradient dmu/dv [s/m].
 
 Plain functions work on scalars and arrays alike; the frozen dataclasses hold a law's
@@ -80,7 +80,7 @@ def friction_polynomial(v, coefficients):
 
     Notes
     -----
-    The thesis needed a 2nd-degree polynomial for material F6 at 250 °C (§7 of the digest).
+    The thesis needed a 2nd-degree polynomial for material F6 at 250 °C (thesis §6.1, Fig. 56).
     """
     v = np.asarray(v, dtype=float)
     c = np.asarray(coefficients, dtype=float)

@@ -1,11 +1,11 @@
 """Friction materials: a facing's friction law mu(v) per named test condition.
 
 A *material* is a friction facing (lining) characterised on a wear dynamometer at a few
-conditions (temperatures, and "after cooling" from a thermal load, digest §6); each
+conditions (temperatures, and "after cooling" from a thermal load, thesis §5.3); each
 *condition* holds one registered friction law (:mod:`judderlab.friction.registry`; static
 laws of :mod:`judderlab.friction.laws` and the dynamic LuGre and Dahl laws). Materials are
 data: TOML files, validated with pydantic, whose law keys are the registry's one schema,
-the same as a model file's ``friction`` table (style guide §4). The thesis materials F6,
+the same as a model file's ``friction`` table. The thesis materials F6,
 F8 and F9 ship in ``friction/data/``; :func:`load_material` finds them by name ("F8").
 
 File format (every key but ``name`` and ``conditions`` is optional)::
@@ -50,7 +50,7 @@ File format (every key but ``name`` and ``conditions`` is optional)::
     files = ["run3.tdms"]         #  as Material.provenance, never interpreted)
 
 Sliding speeds v are at the mean friction radius [m/s] and gradients in [s/m], as in
-the thesis (digest §2). Unknown keys, missing keys, bad units and invalid laws raise
+the thesis (Eq. 4.1, §5.3). Unknown keys, missing keys, bad units and invalid laws raise
 :class:`~judderlab.errors.ModelError` naming the file and the dotted field.
 
 The friction-law text form (command line: ``--law``) is the law name with keyword
@@ -134,7 +134,7 @@ class Condition:
     temperature : float or None
         nominal facing temperature of the condition. [degC]
     after_cooling : bool
-        measured after a thermal load and a cool-down (digest §6).
+        measured after a thermal load and a cool-down (thesis §5.3).
     source : str
         where the numbers come from (section, figure).
     note : str
@@ -394,7 +394,7 @@ def shipped_material_paths() -> list[Path]:
 
 
 def shipped_materials() -> list[Material]:
-    """The materials shipped with judderlab: the thesis's F6, F8 and F9 (digest §7)."""
+    """The materials shipped with judderlab: the thesis's F6, F8 and F9 (thesis ch. 6)."""
     return [load_material(p) for p in shipped_material_paths()]
 
 

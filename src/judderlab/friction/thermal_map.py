@@ -2,7 +2,7 @@
 "after cooling" state of a facing.
 
 A material file (:mod:`judderlab.friction.materials`) holds one friction law per named
-test condition, e.g. ``60C``, ``150C``, ``250C``, ``after-cooling-250C`` (digest §6).
+test condition, e.g. ``60C``, ``150C``, ``250C``, ``after-cooling-250C`` (thesis §5.3).
 :func:`friction_map` turns it into a :class:`FrictionMap`:
 
 * **Temperature conditions** are the conditions that are not ``after_cooling``. Their
@@ -20,12 +20,12 @@ test condition, e.g. ``60C``, ``150C``, ``250C``, ``after-cooling-250C`` (digest
   0 .. ``table_speed`` (exact at the nodes; the table law is linear between them).
 * **Bounds**: outside [T_min, T_max] the map is *not* extrapolated: the nearest
   condition's law is used (held constant in T). The conditions are nominal ("about 60,
-  150 and 250 °C", digest §5), so within ``range_margin`` (default 10 K) of the ends this
+  150 and 250 °C", thesis §5.1), so within ``range_margin`` (default 10 K) of the ends this
   is silent; beyond it an :class:`ExtrapolationWarning` is issued (once per call of
   :meth:`FrictionMap.laws_at`, with the count of such temperatures) and callers get a
   per-temperature ``clamped`` flag.
 
-After cooling (digest §6, §7 and §10: "thermal stress followed by cooling can turn a
+After cooling (thesis §5.3, §6.11 and ch. 9: "thermal stress followed by cooling can turn a
 material judder-prone"). Each ``after_cooling`` condition has a *stress temperature* X
 (its ``temperature`` field, else the number in its name: ``after-cooling-250C`` -> 250).
 The rule, applied to the temperature history of the facing, engagement by engagement
@@ -37,7 +37,7 @@ The rule, applied to the temperature history of the facing, engagement by engage
    reached so far and is never lost (thermal stress changes the facing for good);
 2. a stressed facing counts as **cooled** while its temperature is below
    ``cooled_below`` (default 100 °C: below the healthy operating maximum the thesis
-   quotes, "mean surface 80-90 °C, never > 130 °C", digest §3);
+   quotes, "mean surface 80-90 °C, never > 130 °C", thesis §3.18);
 3. while stressed *and* cooled, the after-cooling law of its stress level applies;
    otherwise (not stressed, or hot again) the temperature map applies.
 
@@ -49,7 +49,7 @@ defined by the pressure-plate temperature measured 4 mm below the friction face 
 
 References
 ----------
-[1] I. R. S. Gregori, MSc thesis, FEI, 2010 (digest §3, §5.3, §6, §7).
+[1] I. R. S. Gregori, MSc thesis, FEI, 2010 (§3.18, §5.1, §5.3, ch. 6).
 """
 
 from __future__ import annotations
