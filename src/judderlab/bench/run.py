@@ -154,7 +154,9 @@ def _size(law):
 def _check_law(case, parameters):
     v_op = parameters.mean_radius * case.motor_speed
     law = case.friction
-    for v in (0.0, v_op, 2.0 * v_op):
+    # a dynamic law's steady state g(v) sgn v is 0 at v = 0: its limit v -> 0+ counts
+    at_rest = 1e-9 if hasattr(law, "state_rate") else 0.0
+    for v in (at_rest, v_op, 2.0 * v_op):
         mu = float(law.mu(v))
         if not (math.isfinite(mu) and mu > 0):
             raise ModelError(f"the friction coefficient must stay > 0 over the bench's sliding speeds "

@@ -265,7 +265,7 @@ def _first_error(exc: ValidationError, file) -> ModelError:
     message = err.get("msg", "invalid value")
     kind = err.get("type", "")
     field = _field_of(loc)
-    law = law_names_spec(loc)
+    law = _condition_law(loc)
     if kind == "missing":
         key = str(loc[-1]) if loc else ""
         param = next((p for p in law.params if p.name == key), None) if law else None
@@ -287,7 +287,7 @@ def _first_error(exc: ValidationError, file) -> ModelError:
     return ModelError(message, file=file, field=field or None)
 
 
-def law_names_spec(loc):
+def _condition_law(loc):
     """The LawSpec of a condition's error location (conditions.<name>.<law>...), or None."""
     parts = [str(p) for p in loc]
     if len(parts) >= 3 and parts[0] == "conditions" and parts[2] in law_names():
@@ -345,8 +345,9 @@ def load_material(name_or_path: str | PathLike[str]) -> Material:
     ----------
     name_or_path : str or path
         a shipped material's name as in :func:`shipped_material_names` (``"F8"``), its
-        file's stem (``"gregori2010_F8"``), or the path of a material file. A string
-        without a path separator or ``.toml`` suffix is looked up by name first.
+        file's stem (``"gregori2010_F8"``), or the path of a material file. A name
+        (str or path) without a path separator or ``.toml`` suffix is looked up among the
+        shipped materials first.
 
     Raises
     ------

@@ -123,7 +123,8 @@ def blend_laws(law_a, law_b, weight: float, *, table_speed: float = 12.0, table_
     -------
     FrictionLaw
         LinearFriction for two linear laws, PolynomialFriction for linear/polynomial
-        pairs (exact), else a TableFriction sampled at ``table_points`` speeds.
+        pairs (exact), two dynamic laws of one kind with their parameters interpolated,
+        else a TableFriction sampled at ``table_points`` speeds.
     """
     w = float(weight)
     if w == 0.0:
@@ -138,6 +139,15 @@ def blend_laws(law_a, law_b, weight: float, *, table_speed: float = 12.0, table_
         n = max(a.size, b.size)
         a, b = np.pad(a, (0, n - a.size)), np.pad(b, (0, n - b.size))
         return PolynomialFriction(tuple(float(c) for c in (1 - w) * a + w * b))
+    from judderlab.friction.registry import spec_of
+
+    spec = spec_of(law_a, exact=True)
+    if spec is not None and spec.dynamic and type(law_b) is type(law_a):
+        # two dynamic laws of one kind (LuGre, Dahl): their parameters interpolated (a table
+        # cannot carry a state); the steady-state curve of LuGre blends exactly in its
+        # levels and viscous term, and to first order in the Stribeck velocity
+        a, b = spec.values(law_a), spec.values(law_b)
+        return spec.cls(**{k: (1 - w) * a[k] + w * b[k] for k in a})
     v = np.linspace(0.0, table_speed, table_points)
     mu = (1 - w) * np.asarray(law_a.mu(v), dtype=float) + w * np.asarray(law_b.mu(v), dtype=float)
     return TableFriction(tuple(float(x) for x in v), tuple(float(m) for m in mu))

@@ -337,9 +337,12 @@ def _check_positive(mu0, grad, laws, v_op, material):
         worst = np.minimum(mu0, mu0 + grad * 2.0 * v_op)
         bad = np.flatnonzero(~(worst > 0))
     else:
+        from judderlab.friction.dynamic import is_dynamic
+
+        # a dynamic law's steady state mu_ss(v) = g(v) sgn v is 0 at v = 0: its limit v -> 0+ counts
         bad = [k for k, law in enumerate(laws)
-               if not all(math.isfinite(m) and m > 0 for m in np.atleast_1d(law.mu(np.array([0.0, v_op[k],
-                                                                                          2 * v_op[k]]))))]
+               if not all(math.isfinite(m) and m > 0 for m in np.atleast_1d(law.mu(np.array(
+                   [1e-9 if is_dynamic(law) else 0.0, v_op[k], 2 * v_op[k]]))))]
     if len(bad):
         k = int(bad[0])
         raise ModelError(f"{len(bad)} engagement(s) get a friction coefficient <= 0 over the bench's sliding "

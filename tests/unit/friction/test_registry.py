@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import pytest
@@ -105,3 +106,48 @@ def test_registration_checks_its_declaration():
         register_law(Half, name="half", params=(Param("a", "dimensionless"), Param("b", "dimensionless")))
     with pytest.raises(ModelError, match="unknown friction law 'half'"):
         law_spec("half")
+
+
+LUGRE_MATERIAL = """name = "LG"
+[conditions.60C]
+law = "lugre"
+sigma0 = 1e4
+sigma2 = "0.01 s/m"
+coulomb = 0.40
+static = 0.45
+stribeck_velocity = "0.5 m/s"
+temperature = 60
+[conditions.150C]
+law = "lugre"
+sigma0 = 1e4
+sigma2 = "0.01 s/m"
+coulomb = 0.38
+static = 0.44
+stribeck_velocity = "0.5 m/s"
+temperature = 150
+[conditions.250C]
+law = "lugre"
+sigma0 = 1e4
+sigma2 = "0.012 s/m"
+coulomb = 0.36
+static = 0.43
+stribeck_velocity = "0.4 m/s"
+temperature = 250
+"""
+
+
+def test_programme_runs_a_lugre_material(tmp_path):
+    """A material of dynamic laws runs through the programme (thermal map, scatter, bench):
+    each stage's R against the thesis's linearisation R_lin = -i F_n r_m^2 mu_ss'(v_op) of
+    the laws' steady state. The bristles (sigma0 = 1e4 1/m) relax at sigma0 v / g ~ 1e5 1/s,
+    far above the bar's 53 rad/s, so the clutch acts as its steady-state curve: the lag is
+    ~5e-4 of the torque swing, the curve's curvature over the swing second order; 1 %."""
+    from judderlab.programme.runner import run_programme
+
+    path = tmp_path / "lg.toml"
+    path.write_text(LUGRE_MATERIAL)
+    result = run_programme(load_material(path), engagements=15)
+    stages = [s.to_record() for s in result.stages]
+    assert stages and all(math.isfinite(s["R_median_Nms"]) for s in stages)
+    for s in stages:
+        assert s["R_median_Nms"] == pytest.approx(s["R_lin_median_Nms"], rel=1e-2), s["stage"]
