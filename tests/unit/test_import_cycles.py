@@ -21,13 +21,8 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 
-# cycles inside the friction-law registry, which is being built at the time of writing;
-# listed so that a *new* cycle anywhere fails, and to be emptied when the registry settles
-KNOWN = {
-    frozenset({"judderlab.friction.dynamic", "judderlab.friction.registry"}),
-    frozenset({"judderlab.friction.laws", "judderlab.friction.registry"}),
-    frozenset({"judderlab.friction.dynamic", "judderlab.friction.laws"}),  # through the registry
-}
+# no cycle is allowed; add a pair here only with the reason and the plan to remove it
+KNOWN: set[frozenset] = set()
 
 
 def _modules() -> dict[str, Path]:
