@@ -387,7 +387,7 @@ def compile_network(net: Network) -> Compiled:
                              "it can never move", field=c.name)
         if node_map[c.a][0] == node_map[c.b][0] and node_map[c.a][1] == node_map[c.b][1]:
             raise ModelError("both sides of this clutch are geared together", field=c.name)
-        # kernel code and parameters of the law (dynamic laws: LuGre 10, Dahl 11)
+        # kernel code (assigned by judderlab.friction.registry) and kernel parameters of the law
         law, pars = c.friction._compiled()
         for key, val in zip(("a_dof", "a_kin", "b_dof", "b_kin", "sig", "law"),
                             (ad, ak, bd, bk, sig_index(c.normal_force), law)):
