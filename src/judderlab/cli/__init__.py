@@ -4,6 +4,24 @@ Thin on purpose: each subcommand parses its arguments, calls the library and pri
 Nothing heavy (numpy, scipy, numba, matplotlib, pint) is imported at module level, so
 ``judderlab --help`` is instant; subcommands import what they need when they run.
 
+This package is the only code that imports typer, and nothing outside it imports it
+(tests/unit/test_architecture.py). One module per command group:
+
+=============  ==========================================================
+``simulate``   ``judderlab simulate``
+``bench``      ``judderlab bench`` (run folder: ``BenchResult.write``)
+``identify``   ``identify``, ``dyno-synth`` (``judderlab.identify.pipeline``)
+``report``     ``report``
+``analysis``   ``stability``, ``map``, ``pca``
+``programme``  ``programme``, ``launch-mc``
+``vehicle``    ``rate``, ``vehicle-synth`` (measured and synthetic vehicle tests)
+``launch``     ``launch``, ``modes`` (run folder: ``judderlab.vehicle.rundir``)
+``calibrate``  ``calibrate``
+``_options``   the shared option types (``--json``, ``--out``, ``--law``, ...)
+``_common``    shared helpers: the rebuilt call, "written to" lines, ``--fail-on-judder``,
+               vehicle file or ``--preset``, library parameter -> flag in errors (``flags``)
+=============  ==========================================================
+
 Exit status (docs/cli.md): 0 success; 1 judder found under --fail-on-judder; 2 a usage
 error, any :class:`JudderlabError` (bad model file, unit, input file, failed simulation,
 refused output) or an operating-system failure (read-only folder, full disk); 3 an
