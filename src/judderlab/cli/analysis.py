@@ -15,7 +15,10 @@ from judderlab.safetext import terminal_safe
 
 
 class Preset(str, enum.Enum):
-    """Networks the analysis commands know."""
+    """Networks the analysis commands offer: names of the analysis presets
+    (judderlab.analysis.presets.ANALYSIS_PRESETS) and of the shipped vehicles
+    (judderlab.vehicle.load_vehicle), resolved by judderlab.vehicle.stability.analysis_preset.
+    Written out here so that --help imports no registry."""
 
     bench = "bench"
     maucher = "maucher"

@@ -54,3 +54,16 @@ def test_paths_are_files_not_names(tmp_path):
     copy.write_text((DATA / "c180.toml").read_text(encoding="utf-8"), encoding="utf-8")
     assert load_vehicle(str(copy)) == c180()
     assert load_vehicle(copy) == c180()
+
+
+def test_the_stability_and_map_presets_resolve_through_the_registries():
+    from judderlab.analysis.presets import ANALYSIS_PRESETS
+    from judderlab.cli.analysis import Preset
+    from judderlab.vehicle.stability import analysis_preset
+
+    for p in Preset:  # every --preset choice is a registry name: an analysis preset or a shipped vehicle
+        assert p.value in ANALYSIS_PRESETS or p.value in shipped_vehicles()
+        assert analysis_preset(p.value).name == p.value
+    # every shipped vehicle is a stability preset, with the vehicle's own network
+    sim = analysis_preset("c180-thesis-sim")
+    assert sim.default_law == (0.43, -0.0015) and sim.options["time"] == pytest.approx(0.5, abs=1e-12)
