@@ -41,12 +41,15 @@ from judderlab.identify.uncertainty import (  # noqa: F401
     ConditionUncertainty,
     bootstrap_condition,
 )
+from judderlab.identify.pipeline import IdentifyOptions, IdentifyResult, identify_records  # noqa: F401
 
 __all__ = [
     "analyse_record", "BENCH_OPERATING_SPEED", "bootstrap_condition", "CJME_GRADIENT_LIMIT",
     "condition_metadata", "ConditionFit", "ConditionUncertainty", "Engagement", "engagement_labels",
     "engagement_stats", "EngagementStats", "fit_condition", "fit_linear_lstsq",
     "fit_polynomial_lstsq", "fit_stribeck_lstsq", "FitReport", "friction_power_regime",
-    "group_engagements", "Grouping", "IncompleteEngagement", "ModelChoice", "mu_points", "MuPoints",
+    "group_engagements", "Grouping", "identify_records", "IdentifyOptions", "IdentifyResult",
+    "IncompleteEngagement",
+    "ModelChoice", "mu_points", "MuPoints",
     "RecordAnalysis", "segment_engagements", "Segmentation", "select_model",
 ]
