@@ -14,6 +14,8 @@ job                        estimate                             default limit   
 =========================  ===================================  ===================  ==============
 simulate                   state-steps = steps x states         2e9 (minutes)        --max-work
                            output values = samples x columns    1e8 (0.8 GB)         --max-work
+simulate_batch (library)   state-steps x members                2e9                  max_work=
+                           recorded values x members            2e8 (1.6 GB)         max_work=
 map                        grid points = nx x ny                40,000 (200 x 200)   --max-points
 programme                  engagements                          10,000,000           --max-engagements
 programme                  state-steps = n x steps/eng. x 6     1e12                 --max-engagements
@@ -41,6 +43,10 @@ SIMULATION_WORK_LIMIT = 2e9
 """State-steps (integration steps x state variables) of one ``simulate`` run. [-]"""
 SIMULATION_OUTPUT_LIMIT = 1e8
 """Output values (samples x columns) of one ``simulate`` run: 0.8 GB as float64. [-]"""
+BATCH_OUTPUT_LIMIT = 2e8
+"""Recorded output values (samples x recorded columns x members) of one ``simulate_batch``
+call: 1.6 GB as float64. The largest map the command line allows (200 x 200 points of the
+maucher preset: 1,401 samples x 2 columns x 40,000 = 1.1e8) fits. [-]"""
 MAP_POINT_LIMIT = 40_000
 """Grid points of one ``map``. [-]"""
 ENGAGEMENT_LIMIT = 10_000_000
@@ -109,13 +115,22 @@ def estimate_simulation(*, t_end: float, output_interval: float, states: int, co
 
 
 def check_simulation(network, *, t_end: float, output_interval: float, solver: str = "reference",
-                     limit: float | None = None, file=None, members: int = 1) -> dict:
+                     limit: float | None = None, file=None, members: int = 1, dt: float | None = None,
+                     states: int | None = None, columns: int | None = None,
+                     option: str = "--max-work N", fields: str = "simulation.",
+                     output_limit: float | None = None) -> dict:
     """Refuse a simulation whose estimate (:func:`estimate_simulation`) is above its limit.
+
+    The command line calls it with the model file's network before ``simulate`` starts;
+    :func:`judderlab.drivetrain.simulate` and :func:`~judderlab.drivetrain.simulate_batch`
+    call it too (``option="max_work=N"``, ``fields=""``), so a library caller is bounded
+    by the same limits, with the batch's exact step, state count and recorded columns.
 
     Parameters
     ----------
     network : judderlab.drivetrain.network.Network
-        The network (its inertias and clutches give the state and column counts).
+        The network (its inertias and clutches give the state and column counts unless
+        ``states`` and ``columns`` are given).
     t_end, output_interval : float
         [s]
     solver : str
@@ -126,7 +141,21 @@ def check_simulation(network, *, t_end: float, output_interval: float, solver: s
     file : path, optional
         The model file, named in the message.
     members : int
-        Batch size.
+        Batch size; work and output are those of all members together.
+    dt : float, optional
+        Fixed step [s] (default: see :func:`estimate_simulation`).
+    states, columns : int, optional
+        State variables and recorded output columns of one member (default: counted from
+        ``network``).
+    option : str
+        How the limit is raised, named in the message: the command-line option, or the
+        Python keyword for a library caller.
+    fields : str
+        Prefix of the field named in the error (``"simulation."`` for a model file's
+        ``[simulation]`` table, ``""`` for a Python parameter).
+    output_limit : float, optional
+        Default limit of the output values (default :data:`SIMULATION_OUTPUT_LIMIT`; the
+        batch passes :data:`BATCH_OUTPUT_LIMIT`), raised with ``limit`` in proportion.
 
     Returns
     -------
@@ -140,26 +169,39 @@ def check_simulation(network, *, t_end: float, output_interval: float, solver: s
     """
     inertias = len(getattr(network, "inertias", ()) or ())
     components = len(getattr(network, "components", ()) or ()) or inertias
-    states = 2 * max(inertias, 1) + len(getattr(network, "clutches", ()) or ())
-    columns = 1 + 3 * max(components, 1)
+    if states is None:
+        states = 2 * max(inertias, 1) + len(getattr(network, "clutches", ()) or ())
+    if columns is None:
+        columns = 1 + 3 * max(components, 1)
     est = estimate_simulation(t_end=t_end, output_interval=output_interval, states=states, columns=columns,
-                              members=members)
+                              dt=dt, members=members)
     work_limit = SIMULATION_WORK_LIMIT if limit is None else float(limit)
-    output_limit = SIMULATION_OUTPUT_LIMIT * (work_limit / SIMULATION_WORK_LIMIT)
+    output_limit = (SIMULATION_OUTPUT_LIMIT if output_limit is None else float(output_limit)) * (
+        work_limit / SIMULATION_WORK_LIMIT)
+    step = min(1e-3, output_interval) if dt is None else dt
     fine = not output_interval >= 1e-3  # the output interval sets the step
+    batch = f" x {members:,} members" if members > 1 else ""
     if not est["work"] <= work_limit:
+        if dt is not None and not dt >= 0.1 * min(1e-3, output_interval):
+            # a step far below the default: given so, or set by a very stiff network
+            field, hint = "dt", "increase dt (the stiffest mode sets it when dt is not given)"
+        elif fine:
+            field, hint = "output_interval", "increase output_interval"
+        else:
+            field, hint = "t_end", "shorten t_end"
         raise WorkLimitError(
-            f"the run needs {_about(est['work'])} state-steps ({_fmt(est['steps'])} steps of "
-            f"{states} states, t_end = {t_end:g} s, output every {output_interval:g} s, {solver} solver), above "
-            f"the limit of {_fmt(work_limit)}; shorten t_end{' or increase output_interval' if fine else ''}, or "
-            "raise the limit with --max-work N",
-            file=file, field="simulation.output_interval" if fine else "simulation.t_end")
+            f"the run needs {_about(est['work'])} state-steps ({_fmt(est['steps'])} steps of {step:g} s x "
+            f"{states} states{batch}, t_end = {t_end:g} s, output every {output_interval:g} s, {solver} solver), "
+            f"above the limit of {_fmt(work_limit)}; {hint}{', or shorten t_end' if hint != 'shorten t_end' else ''}"
+            f"{', use fewer members' if members > 1 else ''}, or raise the limit with {option}",
+            file=file, field=fields + field)
     if not est["output_values"] <= output_limit:
         raise WorkLimitError(
             f"the run would write {_about(est['output_values'])} values "
-            f"({_fmt(est['samples'])} samples x {columns} columns, {est['output_bytes'] / 2**30:.3g} GiB), above "
-            f"the limit of {_fmt(output_limit)}; increase output_interval, or raise the limit with --max-work N",
-            file=file, field="simulation.output_interval")
+            f"({_fmt(est['samples'])} samples x {columns} columns{batch}, {est['output_bytes'] / 2**30:.3g} GiB), "
+            f"above the limit of {_fmt(output_limit)}; increase output_interval"
+            f"{', record fewer outputs or use fewer members' if members > 1 else ''}, or raise the limit with "
+            f"{option}", file=file, field=fields + "output_interval")
     return est
 
 

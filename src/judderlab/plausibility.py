@@ -208,7 +208,7 @@ def check_network(network, *, file=None, prefix: str = "components.") -> int:
             mu = _mu_max(c.friction)
             if mu is not None:
                 check("friction coefficient", mu, c.name, "friction",
-                      label=f"the friction coefficient at {SLIP_SPEEDS[0]:g}-{SLIP_SPEEDS[1]:g} m/s slip reaches")
+                      label=f"the largest friction coefficient over {SLIP_SPEEDS[0]:g}-{SLIP_SPEEDS[1]:g} m/s slip")
     return warned
 
 

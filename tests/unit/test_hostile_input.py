@@ -280,6 +280,47 @@ def test_report_of_a_tampered_launch_run_naming_dev_zero_finishes(tmp_path, caps
     assert "/dev/zero" in html and "not a vehicle file" in html
 
 
+_TRACE_HEAD = ('# {"material": "law", "condition": "linear(mu0=0.43, slope=-0.0015)", "speed_rpm": 500.0, '
+               '"damping_Nms": 0.363, "coupled_window_s": [0.4, 2.3], "free_window_s": [2.36, 4.31]}\n'
+               "# units: s,rad,rad/s\nt,angle,speed\n")
+
+
+@pytest.mark.parametrize("head, rows, fragment", [
+    (_TRACE_HEAD, "0,0,0\na,b,c\n", "could not convert string 'a'"),  # text where numbers belong
+    (_TRACE_HEAD, "0,0,0\n1,2\n", "not a bench trace"),  # a short row
+    (_TRACE_HEAD, "0,0\n1,2\n", "2 values per row for 3 columns"),  # every row short
+    (_TRACE_HEAD.replace('"speed_rpm": 500.0', '"speed_rpm": "fast"'), "0,0,0\n", "could not convert"),
+    (_TRACE_HEAD.replace('"free_window_s": [2.36, 4.31]', '"free_window_s": 1'), "0,0,0\n", "not a bench trace"),
+])
+def test_a_tampered_bench_trace_is_an_input_error_naming_it(tmp_path, head, rows, fragment):
+    # tampered saved runs: read_trace_csv raised ValueError/TypeError (exit 3 from report)
+    from judderlab.errors import InputFileError
+    from judderlab.report.inputs import read_trace_csv
+
+    good = tmp_path / "good.csv"
+    good.write_text(_TRACE_HEAD + "0,0,0\n0.001,0.1,2.0\n", encoding="utf-8")
+    assert read_trace_csv(good).speed_rpm == 500.0  # the seed itself is read
+    bad = tmp_path / "trace.csv"
+    bad.write_text(head + rows, encoding="utf-8")
+    with pytest.raises(InputFileError, match=fragment) as info:
+        read_trace_csv(bad)
+    assert str(bad) in str(info.value)
+
+
+@pytest.mark.parametrize("axis", [1, "x", [1, 2], None])
+def test_a_map_summary_whose_axis_is_not_a_table_is_refused_naming_it(tmp_path, capsys, axis):
+    # map.json with "x": 1 crashed the report's map section (AttributeError, exit 3)
+    d = tmp_path / "map-run"
+    d.mkdir()
+    (d / "map.json").write_text(json.dumps({"x": axis, "y": {"name": "slope", "count": 2}, "points": 4}))
+    (d / "map.png").write_bytes(b"\x89PNG\r\n\x1a\n")
+    (d / "map.csv").write_text("damping,slope,growth_sim_per_s\n")
+    status, _, err = _run(["-q", "report", str(d), "--no-bench", "--out", str(tmp_path / "R")], capsys)
+    assert status == 2, err
+    assert f"{d / 'map.json'}: not a map summary (expected the x and y axes as tables)" in err
+    assert not (tmp_path / "R").exists()
+
+
 # --- case 3, 4: terminal-safe and HTML-safe text -------------------------------------------
 def test_terminal_safe_escapes_controls_and_bidi_overrides():
     from judderlab.safetext import html_safe, markup_safe, terminal_safe
@@ -345,6 +386,75 @@ def test_unbounded_jobs_are_refused_before_they_start(tmp_path, capsys, argv, fr
     assert status == 2
     assert fragment in err
     assert time.perf_counter() - t0 < 30.0
+
+
+# The library entry points are bounded by the same estimator: a caller of simulate() or
+# simulate_batch() is refused before any array is sized by the time grid, the message naming
+# the Python parameter that made the job large and the keyword that raises the limit.
+@pytest.mark.parametrize("solver", ["reference", "batch"])
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(t_end=1e6), "t_end"),  # 1e9 steps of 1 ms x 3 states = 3e9 > 2e9
+    (dict(t_end=1e308), "t_end"),  # t_end / step overflows: the estimate is unbounded
+    (dict(t_end=5.0, output_interval=1e-300), "output_interval"),
+    (dict(t_end=5.0, output_interval=1e-9), "output_interval"),  # 5e9 samples
+])
+def test_library_simulate_refuses_a_run_above_the_work_limit(solver, kwargs, field):
+    from judderlab.drivetrain import simulate
+    from judderlab.drivetrain.modelfile import load_model
+    from judderlab.errors import WorkLimitError
+
+    net = load_model(MODEL).network
+    t0 = time.perf_counter()
+    with pytest.raises(WorkLimitError) as info:
+        simulate(net, solver=solver, **kwargs)
+    assert time.perf_counter() - t0 < 5.0  # refused from the sizes alone
+    assert info.value.field == field
+    assert "max_work=N" in str(info.value) and "--max-work" not in str(info.value)
+    assert "state-steps" in str(info.value)
+
+
+def test_library_batch_limits_count_every_member_and_the_engine_step():
+    from judderlab.drivetrain import simulate_batch, with_parameters
+    from judderlab.drivetrain.modelfile import load_model
+    from judderlab.errors import WorkLimitError
+
+    net = load_model(REPO / "examples" / "judder_bench.toml").network  # 4.5 s at 1 ms, 3 states
+    # 6,000 members x 4,501 samples x 16 columns (time and 3 per component) = 4.3e8 recorded
+    # values > 2e8 (BATCH_OUTPUT_LIMIT, 1.6 GB)
+    with pytest.raises(WorkLimitError, match=r"4,501 samples x 16 columns x 6,000 members.*max_work=N") as info:
+        simulate_batch([net] * 6000, t_end=4.5)
+    assert info.value.field == "output_interval"
+    with pytest.raises(WorkLimitError) as info:  # a given step of 1 ns: 4.5e9 steps
+        simulate_batch([net], t_end=4.5, dt=1e-9)
+    assert info.value.field == "dt"
+    # a bar of 1e16 N*m/rad on 0.035 kg*m^2: omega = 5.3e8 rad/s, the engine's stable step
+    # 1.9e-9 s, 2.4e9 steps x 3 states = 7e9 state-steps, refused before the kernel starts
+    stiff = with_parameters(net, {"bar.stiffness": 1e16})
+    t0 = time.perf_counter()
+    with pytest.raises(WorkLimitError, match="increase dt") as info:
+        simulate_batch([stiff], t_end=4.5)
+    assert info.value.field == "dt" and time.perf_counter() - t0 < 5.0
+
+
+def test_max_work_raises_the_library_limit_and_the_cli_passes_it_on(tmp_path, capsys, monkeypatch):
+    from judderlab import limits
+    from judderlab.drivetrain import simulate, simulate_batch
+    from judderlab.drivetrain.modelfile import load_model
+    from judderlab.errors import WorkLimitError
+
+    loaded = load_model(MODEL)  # 5 s at 1 ms: 5,000 steps x 3 states = 15,000 state-steps
+    monkeypatch.setattr(limits, "SIMULATION_WORK_LIMIT", 1e3)
+    with pytest.raises(WorkLimitError):
+        simulate(loaded.network, t_end=loaded.t_end, output_interval=loaded.output_interval)
+    with pytest.raises(WorkLimitError):
+        simulate_batch([loaded.network], t_end=loaded.t_end, output_interval=loaded.output_interval)
+    assert simulate_batch([loaded.network], t_end=loaded.t_end, output_interval=loaded.output_interval,
+                          max_work=1e5).status == ["ok"]
+    # the command line's --max-work reaches the library: without it the run is refused there
+    status, _, err = _run(["simulate", str(MODEL), "--out", str(tmp_path / "r.csv"), "--max-work", "1e5"],
+                          capsys)
+    assert status == 0, err
+    assert (tmp_path / "r.csv").is_file()
 
 
 def test_csv_duplicate_header_check_is_linear(tmp_path):
@@ -511,6 +621,97 @@ def test_a_listener_that_never_answers_is_given_up_with_a_message(tmp_path, caps
     assert elapsed < 90.0  # the 25 s handshake deadline (HANDSHAKE_DEADLINE_S) on a loaded machine
 
 
+def _slow_task(x):
+    time.sleep(0.3)
+    return {"x": x}
+
+
+class _FreezingProxy:
+    """A TCP relay to a real scheduler that, once ``frozen`` is set, holds every byte: the
+    scheduler seems to hang mid-run (the connection stays open, nothing is answered)."""
+
+    def __init__(self, target):
+        import socket
+
+        self.target, self.frozen, self.socks = target, threading.Event(), []
+        self.server = socket.socket()
+        self.server.bind(("127.0.0.1", 0))
+        self.server.listen(16)
+        self.port = self.server.getsockname()[1]
+        threading.Thread(target=self._accept, daemon=True).start()
+
+    def _accept(self):
+        import socket
+
+        while True:
+            try:
+                c, _ = self.server.accept()
+            except OSError:
+                return
+            u = socket.create_connection(self.target)
+            self.socks += [c, u]
+            for a, b in ((c, u), (u, c)):
+                threading.Thread(target=self._pipe, args=(a, b), daemon=True).start()
+
+    def _pipe(self, a, b):
+        while True:
+            try:
+                data = a.recv(65536)
+            except OSError:
+                return
+            if not data:
+                return
+            while self.frozen.is_set():
+                time.sleep(0.05)
+            try:
+                b.sendall(data)
+            except OSError:
+                return
+
+    def close(self):
+        self.frozen.clear()
+        self.server.close()
+        for sock in self.socks:
+            try:
+                sock.close()
+            except OSError:
+                pass
+
+
+def test_a_scheduler_that_hangs_mid_run_is_given_up_within_its_bound(monkeypatch):
+    # After the first result the relay holds everything: before, the run waited forever on
+    # the remaining futures. Now each POLL_S without a finished task asks the scheduler a
+    # question, and no answer within LIVENESS_S ends the run with a ModelError (exit 2 on the
+    # command line). Shortened here to POLL_S = 2 s, LIVENESS_S = 4 s, CLOSE_S = 3 s: the
+    # bound is then 2 + 4 + 3 (closing) = 9 s; 30 s allows for a loaded machine.
+    distributed = pytest.importorskip("distributed")
+    from judderlab.errors import ModelError
+    from judderlab.scaleout import backend
+
+    monkeypatch.setattr(backend, "POLL_S", 2.0)
+    monkeypatch.setattr(backend, "LIVENESS_S", 4.0)
+    monkeypatch.setattr(backend, "CLOSE_S", 3.0)
+    cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp",
+                                       host="127.0.0.1", dashboard_address=":0", silence_logs=40)
+    host, port = cluster.scheduler_address.rsplit("/", 1)[1].rsplit(":", 1)
+    proxy = _FreezingProxy((host, int(port)))
+    try:
+        t0 = time.perf_counter()
+        with pytest.raises(ModelError, match=r"stopped answering during the run .* (\d) of 8 tasks had finished") \
+                as info:
+            backend.run_tasks(_slow_task, list(range(8)), scheduler=f"tcp://127.0.0.1:{proxy.port}",
+                              on_result=lambda i, r: proxy.frozen.set())
+        elapsed = time.perf_counter() - t0
+    finally:
+        proxy.close()
+        cluster.close()
+    assert info.value.field == "--scheduler"
+    import re
+
+    assert 1 <= int(re.search(r"(\d) of 8 tasks", str(info.value)).group(1)) < 8  # the first result, then nothing
+    assert elapsed < 30.0
+
+
 def test_a_scheduler_address_of_an_unknown_protocol_is_refused(capsys):
     status, _, err = _run(["-q", "programme", str(F8), "-n", "30", "--scheduler", "http://127.0.0.1:8787"], capsys)
     assert status == 2
@@ -597,6 +798,67 @@ def test_absurd_vehicle_values_are_refused(tmp_path, capsys, old, new, fragment)
     status, _, err = _run(["modes", str(v), "--law", LAW], capsys)
     assert status == 2
     assert fragment in err
+
+
+# Possible but implausible for a clutch: the run goes on, with one warning per value on stderr
+# naming the file, the field, the value and the plausible range (judderlab.plausibility).
+@pytest.mark.parametrize("old, new, field, shown", [
+    ("friction = 0.35", "friction = 1.2", "components.clutch.friction",
+     "the largest friction coefficient over 0-30 m/s slip = 1.2 is implausible"),
+    ('outer_radius = "100 mm"        # standard facing 200 mm / 134 mm diameter\ninner_radius = "67 mm"',
+     'outer_radius = "1.5 m"\ninner_radius = "1.2 m"', "components.clutch.mean_radius",
+     "r_m = 1.35556 m is implausible"),  # Eq. (3.14): (2/3)(1.5^3 - 1.2^3)/(1.5^2 - 1.2^2) = 1.35556
+    ('J = "2.0 kg*m^2"', 'J = "2e6 kg*m^2"', "components.flywheel.J", "J = 2e+06 kg*m^2 is implausible"),
+    ("surfaces = 2", "surfaces = 200", "components.clutch.surfaces", "surfaces = 200 is implausible"),
+])
+def test_implausible_model_values_are_warned_with_file_field_and_range(tmp_path, old, new, field, shown):
+    from judderlab.drivetrain.modelfile import load_model
+    from judderlab.errors import JudderlabWarning
+
+    model = _model_with(tmp_path, old, new)
+    with pytest.warns(JudderlabWarning) as record:
+        loaded = load_model(model)  # not an error: the model is returned
+    assert loaded.network is not None
+    texts = [str(w.message) for w in record if issubclass(w.category, JudderlabWarning)]
+    assert len(texts) == 1, texts  # only the changed value
+    assert texts[0].startswith(f"{model}: {field}: ") and shown in texts[0] and "plausible" in texts[0]
+
+
+def test_an_implausible_vehicle_value_is_warned_on_stderr_and_the_command_runs(tmp_path, capsys):
+    vehicle = REPO / "examples" / "vehicles" / "c180_launch.toml"
+    text = vehicle.read_text(encoding="utf-8")
+    assert 'clamp_load = "4300 N"' in text
+    v = tmp_path / "v.toml"
+    v.write_text(text.replace('clamp_load = "4300 N"', 'clamp_load = "400 kN"', 1), encoding="utf-8")
+    status, _, err = _run(["modes", str(v), "--law", LAW], capsys)
+    assert status == 0, err
+    assert f"warning: {v}: vehicle.clamp_load: clamp_load = 400000 N is implausible" in err
+    assert "plausible clamp load: 100 to 100000 N" in err
+
+
+def test_the_plausible_ranges_warn_outside_only_and_pass_every_shipped_model_and_vehicle(recwarn):
+    import warnings
+
+    from judderlab.drivetrain.modelfile import load_model
+    from judderlab.errors import JudderlabWarning
+    from judderlab.plausibility import PLAUSIBLE, check_value
+    from judderlab.vehicle.preset import c180, c180_thesis_sim, load_vehicle
+
+    for kind, row in PLAUSIBLE.items():  # the bounds themselves are plausible; 10 % beyond is not
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            assert check_value(kind, row.low) and check_value(kind, row.high)
+        with pytest.warns(JudderlabWarning, match=kind):
+            assert not check_value(kind, row.high * 1.1 + 1e-9, field="x.y")
+    assert check_value("gear ratio", -13.0)  # a reversing gear: by magnitude
+    assert check_value("inertia", float("nan"))  # left to the validation that refuses it
+    recwarn.clear()
+    for path in sorted((REPO / "examples").glob("*.toml")):
+        load_model(path)
+    for path in sorted((REPO / "examples" / "vehicles").glob("*.toml")):
+        load_vehicle(path)
+    c180(), c180_thesis_sim()  # the shipped presets, read from their data files
+    assert [str(w.message) for w in recwarn if issubclass(w.category, JudderlabWarning)] == []
 
 
 def test_a_whole_number_count_above_its_bound_is_refused(tmp_path, capsys):

@@ -68,7 +68,7 @@ def simulate(
     check_simulation(loaded.network, t_end=loaded.t_end, output_interval=loaded.output_interval,
                      solver=solver.value, limit=max_work, file=model)
     result = run_simulation(loaded.network, t_end=loaded.t_end,
-                            output_interval=loaded.output_interval, solver=solver.value)
+                            output_interval=loaded.output_interval, solver=solver.value, max_work=max_work)
     # the inputs that made the result travel with it (CSV header line and summary)
     from judderlab.provenance import sha256_of
 

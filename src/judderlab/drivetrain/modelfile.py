@@ -135,6 +135,9 @@ def parse_model(data: dict, file: str | PathLike[str] | None = None) -> Model:
     except ModelError as exc:
         field = "components" if exc.field is None else f"components.{exc.field}"
         raise type(exc)(exc.message, file=file, field=field) from exc
+    from judderlab.plausibility import check_network
+
+    check_network(network, file=file)  # possible but implausible for a clutch: a warning each, not an error
     source = None if file is None else Path(fspath(file))
     return Model(network=network, t_end=spec.simulation.t_end,
                  output_interval=spec.simulation.output_interval, source_path=source,

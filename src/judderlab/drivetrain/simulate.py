@@ -89,6 +89,7 @@ def simulate(
     atol: float = 1e-10,
     max_events: int = 100_000,
     speed_limit: float = 1e5,
+    max_work: float | None = None,
 ) -> SimulationResult:
     """Simulate one network from its initial conditions to ``t_end`` [s].
 
@@ -111,13 +112,22 @@ def simulate(
         rounded down to divide the output interval.
     speed_limit : float
         any speed beyond this ends the run with status "diverged". [rad/s]
+    max_work : float, optional
+        limit of the run's estimated work in state-steps (steps x state variables), checked
+        before it starts; the limit of its output values is raised in proportion. Default
+        and estimate: :func:`judderlab.limits.check_simulation` (2e9 state-steps, 1e8
+        output values); a run above it raises :class:`~judderlab.errors.WorkLimitError`.
     """
     _check_times(t_end, output_interval)
     if solver == "batch":
         return simulate_batch([network], t_end=t_end, output_interval=output_interval, dt=dt,
-                              speed_limit=speed_limit)[0]
+                              speed_limit=speed_limit, max_work=max_work)[0]
     if solver != "reference":
         raise ModelError(f"unknown solver {solver!r}; expected 'reference' or 'batch'", field="solver")
+    from judderlab.limits import check_simulation
+
+    check_simulation(network, t_end=t_end, output_interval=output_interval, solver="reference", limit=max_work,
+                     option="max_work=N", fields="")
     from judderlab.drivetrain.reference import integrate_reference
 
     compiled = compile_network(network)
@@ -363,6 +373,7 @@ def simulate_batch(
     progress: Callable[[int, int], None] | None = None,
     outputs: Sequence[str] | None = None,
     energy: bool = True,
+    max_work: float | None = None,
 ) -> BatchResult:
     """Simulate a batch of parameter sets of one topology with the fixed-step kernel.
 
@@ -390,10 +401,19 @@ def simulate_batch(
         integrate the energy balance (clutch dissipation, damper losses, source work);
         False saves about a quarter of the kernel's work when they are not needed, and
         the energy columns are then not available.
+    max_work : float, optional
+        limit of the batch's estimated work in state-steps (kernel steps x state
+        variables x members), checked before the kernel starts; the limit of the recorded
+        output values (samples x recorded columns x members) is raised in proportion.
+        Default and estimate: :func:`judderlab.limits.check_simulation` (2e9 state-steps,
+        about a minute of kernel time; 2e8 values, 1.6 GB); a batch above it raises
+        :class:`~judderlab.errors.WorkLimitError`.
     """
     _check_times(t_end, output_interval)
     if not isinstance(networks, Network):
         networks = list(networks)  # an iterator is read once, here
+    _check_work(networks, parameters, t_end=t_end, output_interval=output_interval, dt=dt, outputs=outputs,
+                max_work=max_work)  # before any array is sized by the time grid
     _check_laws(networks)
     compiled, floats, B = _batch_members(networks, parameters)
     ints = compiled.ints
@@ -416,6 +436,8 @@ def simulate_batch(
             hint = "" if energy else " (energy columns need energy=True)"
             raise ModelError(f"unknown output column(s) {missing}{hint}; known: {sorted(known)}", field="outputs")
         rec = np.asarray(sorted({known[o] for o in outputs}), dtype=np.int64)
+    _check_work(None, None, t_end=t_end, output_interval=output_interval, dt=dt, max_work=max_work,
+                members=B, states=2 * ndof + ncl, columns=int(rec.size))  # the engine's step, the recorded columns
     ev_time = np.zeros((B, max_events))
     ev_comp = np.zeros((B, max_events), dtype=np.int64)
     ev_kind = np.zeros((B, max_events), dtype=np.int64)
@@ -503,6 +525,29 @@ def simulate_batch(
     return BatchResult(t=t, chunks=[(c[0], c[1]) for c in chunks], recorded=rec, compiled=compiled, floats=floats,
                        final=final, events=events, status=statuses, messages=messages, n_valid=n_valid,
                        metadata=meta, warnings=warnings)
+
+
+def _check_work(networks, parameters, *, t_end, output_interval, dt, max_work, outputs=None, members=None,
+                states=None, columns=None):
+    """:func:`judderlab.limits.check_simulation` for a batch, the limit raised by ``max_work``.
+
+    Called twice by :func:`simulate_batch`: first from the arguments alone (members,
+    the first network's states and columns, the given ``dt`` or 1 ms: a lower bound of the
+    work, and a bound on the time grid before any array is sized by it), then with the
+    engine's step and the recorded columns.
+    """
+    from judderlab.limits import BATCH_OUTPUT_LIMIT, check_simulation
+
+    first = networks
+    if members is None:
+        if isinstance(networks, Network):
+            members = max((int(np.size(v)) for v in (parameters or {}).values()), default=1)
+        else:
+            members, first = len(networks), (networks[0] if networks else None)
+        columns = len(outputs) if outputs is not None else None
+    check_simulation(first, t_end=t_end, output_interval=output_interval, solver="batch", limit=max_work,
+                     members=max(int(members), 1), dt=dt, states=states, columns=columns, option="max_work=N",
+                     fields="", output_limit=BATCH_OUTPUT_LIMIT)
 
 
 def _cores():

@@ -119,11 +119,17 @@ def read_trace_csv(path):
     for need in ("t", "angle", "speed"):
         if need not in names:
             raise InputFileError("column missing from the trace", file=path, channel=need)
-    data = np.loadtxt(io.StringIO("\n".join(body[1:])), delimiter=",", ndmin=2)
-    col = {n: data[:, i] for i, n in enumerate(names)}
-    return TraceData(str(head.get("material")), str(head.get("condition")), float(head.get("speed_rpm")),
-                     float(head.get("damping_Nms")), col["t"], col["angle"], col["speed"],
-                     tuple(head.get("coupled_window_s")), tuple(head.get("free_window_s")), source=str(path))
+    try:  # a tampered trace (text for numbers, short rows, a header without its windows) is an input error
+        data = np.loadtxt(io.StringIO("\n".join(body[1:])), delimiter=",", ndmin=2)
+        if data.shape[1] != len(names):
+            raise ValueError(f"{data.shape[1]} values per row for {len(names)} columns")
+        col = {n: data[:, i] for i, n in enumerate(names)}
+        return TraceData(str(head.get("material")), str(head.get("condition")), float(head.get("speed_rpm")),
+                         float(head.get("damping_Nms")), col["t"], col["angle"], col["speed"],
+                         tuple(float(x) for x in head.get("coupled_window_s")),
+                         tuple(float(x) for x in head.get("free_window_s")), source=str(path))
+    except (ValueError, TypeError, IndexError, OverflowError) as exc:
+        raise InputFileError(f"not a bench trace: {exc}", file=path) from None
 
 
 def load_bench_dir(path):

@@ -134,8 +134,8 @@ def load_map_dir(path, data) -> list:
     """``judderlab map --out DIR`` -> data.maps (a dict: directory, summary, png)."""
     path = Path(path)
     summary = _json(path / "map.json")
-    if not isinstance(summary, dict) or "x" not in summary or "y" not in summary:
-        raise InputFileError("not a map summary (expected the x and y axes)", file=path / "map.json")
+    if not isinstance(summary, dict) or not all(isinstance(summary.get(k), dict) for k in ("x", "y")):
+        raise InputFileError("not a map summary (expected the x and y axes as tables)", file=path / "map.json")
     data.maps.append({"directory": str(path), "summary": summary, "png": read_input_bytes(path / "map.png", "plot", kind="png")})
     return [("map.json", sha256_of(path / "map.json")), ("map.png", sha256_of(path / "map.png"))]
 

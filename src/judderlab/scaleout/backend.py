@@ -71,7 +71,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
         try:
             yield client
         finally:
-            client.close()
+            _close(client)
         return
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ModelError(f"expected a number of workers >= 1, got {workers!r}", field="--workers")
@@ -95,6 +95,40 @@ HANDSHAKE_DEADLINE_S = 25.0
 """Hard bound of connecting, whatever the peer does (accepts and never answers ...). [s]"""
 WORKER_WAIT_S = 30.0
 """How long a scheduler without workers is waited for before the run is refused. [s]"""
+POLL_S = 5.0
+"""During a run, the scheduler is asked whether it still answers after this long without a
+finished task. [s]"""
+LIVENESS_S = 20.0
+"""How long the scheduler may leave that question (or the fetch of a finished result)
+unanswered before the run is given up: a scheduler that hangs mid-run ends the run within
+about POLL_S + LIVENESS_S = 25 s. [s]"""
+CLOSE_S = 10.0
+"""Bound of closing the client (a hung scheduler would hold it). [s]"""
+
+
+def _bounded(call, seconds: float):
+    """(finished, value or exception) of ``call()`` run in a daemon thread, given up after ``seconds``."""
+    import threading
+
+    box: dict = {}
+
+    def target():
+        try:
+            box["value"] = call()
+        except BaseException as exc:  # noqa: BLE001 - returned to the caller
+            box["error"] = exc
+
+    t = threading.Thread(target=target, name="judderlab-dask-bounded", daemon=True)
+    t.start()
+    t.join(seconds)
+    if t.is_alive():
+        return False, None
+    return "error" not in box, box.get("value", box.get("error"))
+
+
+def _close(client) -> None:
+    """Close ``client`` within :data:`CLOSE_S`, whatever the scheduler does."""
+    _bounded(client.close, CLOSE_S)
 
 
 def _connect(Client, scheduler: str):
@@ -216,21 +250,47 @@ def run_tasks(function: Callable, payloads: Sequence, *, keys: Sequence[str] | N
 
 
 def _run_dask(client, function, payloads, todo, keys, kwargs, finished):
-    from distributed import as_completed
-
     if not todo:
         return
+    from distributed import wait
+
     futures = {}
     for i in todo:
         name = f"judderlab-task-{keys[i]}" if keys is not None else None
         fut = client.submit(function, payloads[i], key=name, pure=False, **kwargs) if name else \
             client.submit(function, payloads[i], pure=False, **kwargs)
         futures[fut] = i
+    address = getattr(getattr(client, "scheduler", None), "address", "")
+    pending = list(futures)
+    done = 0
     try:
-        for fut in as_completed(list(futures)):
-            finished(futures[fut], fut.result())
+        while pending:
+            try:
+                ready, not_done = wait(pending, timeout=POLL_S, return_when="FIRST_COMPLETED")
+            except Exception as exc:  # noqa: BLE001 - distributed's TimeoutError: nothing finished yet
+                if "imeout" not in type(exc).__name__ and not isinstance(exc, TimeoutError):
+                    raise
+                answered, _ = _bounded(client.scheduler_info, LIVENESS_S)  # a round trip to the scheduler
+                if not answered:
+                    raise _hung(address, done, len(futures)) from None
+                continue
+            for fut in ready:
+                got, value = _bounded(fut.result, LIVENESS_S)
+                if not got:
+                    if isinstance(value, BaseException):
+                        raise value  # the task's own error, as before
+                    raise _hung(address, done, len(futures))
+                finished(futures[fut], value)
+                done += 1
+            pending = list(not_done)
     finally:
-        for fut in futures:
-            fut.release()
+        _bounded(lambda: [fut.release() for fut in futures], CLOSE_S)
+
+
+def _hung(address: str, done: int, total: int) -> ModelError:
+    return ModelError(
+        f"the Dask scheduler {address} stopped answering during the run (no answer within {LIVENESS_S:g} s "
+        f"after {POLL_S:g} s without a finished task); {done} of {total} tasks had finished (with --out their "
+        "chunks are kept and a rerun resumes)", field="--scheduler")
 
 
