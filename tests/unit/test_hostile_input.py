@@ -712,6 +712,27 @@ def test_a_scheduler_that_hangs_mid_run_is_given_up_within_its_bound(monkeypatch
     assert elapsed < 30.0
 
 
+def test_a_scheduler_without_workers_is_refused_within_its_wait(monkeypatch):
+    # a scheduler with no worker accepted the tasks and waited forever; now WORKER_WAIT_S
+    # (30 s, shortened to 3 s here) bounds the wait for the first worker
+    distributed = pytest.importorskip("distributed")
+    from judderlab.errors import ModelError
+    from judderlab.scaleout import backend
+
+    monkeypatch.setattr(backend, "WORKER_WAIT_S", 3.0)
+    cluster = distributed.LocalCluster(n_workers=0, processes=False, protocol="tcp", host="127.0.0.1",
+                                       dashboard_address=":0", silence_logs=40)
+    try:
+        t0 = time.perf_counter()
+        with pytest.raises(ModelError, match=r"has no workers \(none joined within 3 s\)") as info:
+            backend.run_tasks(_slow_task, [1, 2], scheduler=cluster.scheduler_address)
+        elapsed = time.perf_counter() - t0
+    finally:
+        cluster.close()
+    assert info.value.field == "--scheduler"
+    assert elapsed < 20.0  # 3 s of waiting plus the connection and the bounded close
+
+
 def test_a_scheduler_address_of_an_unknown_protocol_is_refused(capsys):
     status, _, err = _run(["-q", "programme", str(F8), "-n", "30", "--scheduler", "http://127.0.0.1:8787"], capsys)
     assert status == 2
