@@ -118,6 +118,48 @@ class PCAResult:
         return {"observations": [f"{m} ({s})" for m, s in self.observations], "variables": self.variables,
                 "explained_variance_ratio": self.explained_variance_ratio.tolist(), "dropped": self.dropped}
 
+    def record(self, inputs=()) -> dict:
+        """The ``pca.json`` record: version, :meth:`summary`, scores and loadings on PC1-PC2,
+        the input files."""
+        from judderlab import __version__
+
+        return {"judderlab": __version__, **self.summary(),
+                "scores": {f"{m} ({src})": [float(x) for x in row[:2]]
+                           for (m, src), row in zip(self.observations, self.scores)},
+                "loadings": {v: [float(x) for x in row[:2]] for v, row in zip(self.variables, self.loadings)},
+                "inputs": [str(p) for p in inputs]}
+
+    def write(self, out, *, record: dict | None = None, inputs=(), overwrite: bool = False) -> list:
+        """Write the folder of ``judderlab pca --out DIR`` (``pca.json`` = ``record``, default
+        :meth:`record`; ``scores.csv``; the biplot ``pca.png``), built beside ``out`` and
+        committed whole; ``inputs`` must not lie inside it. Returns the paths written."""
+        import json
+        from pathlib import Path
+
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from judderlab.atomic import output_directory, write_atomic, write_text_atomic
+
+        out = Path(out)
+        record = self.record(inputs) if record is None else record
+        with output_directory(out, overwrite=overwrite, inputs=inputs, field="out") as stage:
+            written = [write_text_atomic(stage / "pca.json", json.dumps(record, indent=2) + "\n", field="out")]
+            k = min(2, self.scores.shape[1])
+            rows = ["material,source," + ",".join(f"PC{i + 1}" for i in range(k))]
+            rows += [f"{m},{src}," + ",".join(repr(float(x)) for x in row[:k])
+                     for (m, src), row in zip(self.observations, self.scores)]
+            written.append(write_text_atomic(stage / "scores.csv", "\n".join(rows) + "\n", field="out"))
+            fig = self.plot().figure
+            fig.tight_layout()
+            written.append(write_atomic(stage / "pca.png", lambda tmp: fig.savefig(tmp, dpi=110, format="png"),
+                                        field="out"))
+            plt.close(fig)
+            written = [out / Path(p).relative_to(stage) for p in written]
+        return written
+
     def plot(self, ax=None):
         """Biplot of PC1 x PC2: observations as points (marker per source, colour per
         material), the conditions' loadings as arrows."""

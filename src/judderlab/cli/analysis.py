@@ -229,7 +229,6 @@ def register(app: typer.Typer) -> None:
           judderlab pca bench_measurements.csv --out pca-out
           judderlab pca bench_measurements.csv --material my_facing.toml --json
         """
-        from judderlab import __version__
         from judderlab.analysis.pca import pca_r_values, read_r_values_csv, virtual_bench_r_values
         from judderlab.errors import ModelError
 
@@ -249,17 +248,10 @@ def register(app: typer.Typer) -> None:
         if not values:
             raise ModelError("no R values: give CSV files, or leave out --no-simulation", field="R_VALUES.csv")
         result = pca_r_values(values)
-        record = {"judderlab": __version__, **result.summary(),
-                  "scores": {f"{m} ({src})": [float(x) for x in row[:2]]
-                             for (m, src), row in zip(result.observations, result.scores)},
-                  "loadings": {v: [float(x) for x in row[:2]]
-                               for v, row in zip(result.variables, result.loadings)},
-                  "inputs": [str(p) for p in measurements or []] + [str(m) for m in material or []]}
+        record = result.record(inputs)
         if out is not None:
-            from judderlab.atomic import output_directory
-
-            with output_directory(out, overwrite=overwrite, inputs=inputs) as stage:
-                _write_pca(stage, result, record)
+            with flags(out="--out"):
+                result.write(out, record=record, inputs=inputs, overwrite=overwrite)
         if as_json:
             typer.echo(json.dumps(record, indent=2, default=_json_default))
         else:
@@ -274,28 +266,6 @@ def register(app: typer.Typer) -> None:
             from judderlab.progress import info
 
             info(f"results written to {out}")
-
-
-def _write_pca(out: Path, result, record) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from judderlab.atomic import write_atomic, write_text_atomic
-
-    out.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(out / "pca.json", json.dumps(record, indent=2) + "\n")
-    k = min(2, result.scores.shape[1])
-    rows = ["material,source," + ",".join(f"PC{i + 1}" for i in range(k))]
-    rows += [f"{m},{src}," + ",".join(repr(float(x)) for x in row[:k])
-             for (m, src), row in zip(result.observations, result.scores)]
-    write_text_atomic(out / "scores.csv", "\n".join(rows) + "\n")
-    ax = result.plot()
-    fig = ax.figure
-    fig.tight_layout()
-    write_atomic(out / "pca.png", lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-    plt.close(fig)
 
 
 def _print_stability(res, source, check=None):

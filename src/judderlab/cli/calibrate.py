@@ -146,7 +146,7 @@ def run_calibrate_command(recordings, summary, vehicle_path, preset, materials, 
             result = calibrate_vehicle(vehicle, measured, mats, bounds, scenario=scenario, progress=progress)
     result.metadata = {"judderlab_version": __version__, "command_line": command or "judderlab calibrate",
                        "vehicle": vehicle_input, "inputs": inputs}
-    text = _calibrated_file(result, raw, vehicle_input)
+    text = result.vehicle_toml(raw, vehicle_input)
     from judderlab.atomic import write_text_atomic
 
     write_text_atomic(out_path, text)
@@ -169,37 +169,6 @@ def _check_out_file(out: Path, inputs, overwrite: bool) -> None:
             raise ModelError(f"{out} exists; give --overwrite to replace it", field="--out")
     if out.suffix.lower() != ".toml":
         raise ModelError(f"expected a .toml vehicle file name, got {out.name!r}", field="--out")
-
-
-def _calibrated_file(result, raw: dict, vehicle_input: dict) -> str:
-    from judderlab.vehicle.writer import vehicle_toml
-
-    notes = dict(raw.get("notes") or {})
-    for name, p in result.parameters.items():
-        if p.identifiable:
-            notes[name] = (f"[calibrated] {p.value:.6g} (95 % interval {p.low95:.6g}..{p.high95:.6g}) by "
-                           f"judderlab calibrate on the measured launches of [calibration]; was {p.initial:.6g}")
-        else:
-            notes[name] = f"[not identifiable] kept at {p.initial:.6g}: {p.reason}"
-    calibration = {
-        "judderlab_version": result.metadata.get("judderlab_version"),
-        "command_line": result.metadata.get("command_line"),
-        "status": result.status, "message": result.message, "evaluations": result.evaluations,
-        "rms_log_error": result.rms_log_error, "chi2": result.chi2,
-        "vehicle": vehicle_input,
-        "inputs": result.metadata.get("inputs", []),
-        "parameters": {n: {k: v for k, v in p.to_dict().items() if v is not None}
-                       for n, p in result.parameters.items()},
-        "launches": [{k: v for k, v in row.items() if v is not None and v != ""} for row in result.launches],
-    }
-    tables = {}
-    if isinstance(raw.get("launch"), dict):
-        tables["launch"] = raw["launch"]
-    tables["calibration"] = calibration
-    name = result.vehicle.name
-    header = (f"Vehicle {name} calibrated by judderlab calibrate (judderlab "
-              f"{result.metadata.get('judderlab_version')}); [calibration] records the inputs and the fit.")
-    return vehicle_toml(result.vehicle, notes=notes, tables=tables, header=header)
 
 
 def _fmt(x, spec=".3g"):

@@ -145,6 +145,43 @@ class CalibrationResult:
                 "rms_log_error": self.rms_log_error, "status": self.status, "message": self.message,
                 "evaluations": self.evaluations, "chi2": self.chi2, "metadata": self.metadata}
 
+    def vehicle_toml(self, raw: dict | None = None, vehicle_input: dict | None = None) -> str:
+        """The calibrated vehicle file (what ``judderlab calibrate --out`` writes): the
+        calibrated vehicle with a note on each fitted field and a ``[calibration]`` table of
+        provenance (version, command line from :attr:`metadata`, the ``vehicle_input`` record,
+        inputs, parameters with 95 % intervals, per-launch residuals); the ``[launch]`` and
+        ``[notes]`` tables of ``raw`` (the parsed input vehicle file) are kept."""
+        from judderlab.vehicle.writer import vehicle_toml
+
+        raw = {} if raw is None else raw
+        vehicle_input = {} if vehicle_input is None else vehicle_input
+        notes = dict(raw.get("notes") or {})
+        for name, p in self.parameters.items():
+            if p.identifiable:
+                notes[name] = (f"[calibrated] {p.value:.6g} (95 % interval {p.low95:.6g}..{p.high95:.6g}) by "
+                               f"judderlab calibrate on the measured launches of [calibration]; was {p.initial:.6g}")
+            else:
+                notes[name] = f"[not identifiable] kept at {p.initial:.6g}: {p.reason}"
+        calibration = {
+            "judderlab_version": self.metadata.get("judderlab_version"),
+            "command_line": self.metadata.get("command_line"),
+            "status": self.status, "message": self.message, "evaluations": self.evaluations,
+            "rms_log_error": self.rms_log_error, "chi2": self.chi2,
+            "vehicle": vehicle_input,
+            "inputs": self.metadata.get("inputs", []),
+            "parameters": {n: {k: v for k, v in p.to_dict().items() if v is not None}
+                           for n, p in self.parameters.items()},
+            "launches": [{k: v for k, v in row.items() if v is not None and v != ""} for row in self.launches],
+        }
+        tables = {}
+        if isinstance(raw.get("launch"), dict):
+            tables["launch"] = raw["launch"]
+        tables["calibration"] = calibration
+        name = self.vehicle.name
+        header = (f"Vehicle {name} calibrated by judderlab calibrate (judderlab "
+                  f"{self.metadata.get('judderlab_version')}); [calibration] records the inputs and the fit.")
+        return vehicle_toml(self.vehicle, notes=notes, tables=tables, header=header)
+
 
 class _Problem:
     """Residuals of a parameter vector; every call set runs as one batch of launches."""
