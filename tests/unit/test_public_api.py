@@ -32,9 +32,8 @@ def test_the_walk_finds_the_packages():
     assert {"judderlab.bench", "judderlab.drivetrain", "judderlab.friction", *LAZY} <= set(PACKAGES)
 
 
-# judderlab.cli (the command line, moved into its own package by another change) has no
-# __all__ yet; strict, so the mark must go when it gets one
-_NO_ALL_YET = {"judderlab.cli": "cli/__init__.py declares no __all__ yet (its public face is main)"}
+# packages without __all__ yet (strict: the mark must go when they get one); none left
+_NO_ALL_YET: dict = {}
 
 
 @pytest.mark.parametrize("name", [

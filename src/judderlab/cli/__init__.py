@@ -43,6 +43,9 @@ from judderlab import __version__
 from judderlab.cli._common import _click_exceptions
 from judderlab.errors import JudderlabError
 
+__all__ = ["EXIT_BAD_INPUT", "EXIT_INTERNAL", "EXIT_INTERRUPTED", "EXIT_JUDDER", "EXIT_OK", "EXIT_STOPPED", "app",
+           "main"]
+
 _HELP = """\
 Predict clutch judder from friction laws.
 
