@@ -99,6 +99,7 @@ References
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import asdict, dataclass
 
@@ -385,9 +386,21 @@ def band_pass(accel, sample_rate_hz: float, band_hz: tuple[float, float], *,
         n = np.arange(x.size, dtype=float)
         slope, intercept = np.polyfit(n, x, 1)
         x = x - (slope * n + intercept)
-    sos = signal.butter(order, [lo, hi], btype="bandpass", fs=sample_rate_hz, output="sos")
+    sos = _butter_band_sos(int(order), lo, hi, float(sample_rate_hz)).copy()  # scipy wants it writable
     padlen = min(x.size - 1, 3 * math.ceil(sample_rate_hz / lo))
     return signal.sosfiltfilt(sos, x, padlen=max(padlen, 0))
+
+
+@functools.lru_cache(maxsize=256)
+def _butter_band_sos(order: int, lo: float, hi: float, sample_rate_hz: float) -> np.ndarray:
+    """The Butterworth band-pass of :func:`band_pass` as second-order sections, designed
+    once per (order, band, sample rate): a launch rates its trace and band-passes the
+    series shown with the same filter. Read-only (the cached array is shared)."""
+    from scipy import signal
+
+    sos = signal.butter(order, [lo, hi], btype="bandpass", fs=sample_rate_hz, output="sos")
+    sos.setflags(write=False)
+    return sos
 
 
 def dominant_frequency(accel, sample_rate_hz: float,

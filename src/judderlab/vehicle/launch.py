@@ -360,10 +360,22 @@ def _stored_energy(sim, network) -> float:
     return total
 
 
-def _mode_hz(vehicle, law, scenario) -> float:
-    from judderlab.vehicle.modes import first_slipping_mode
+def _mode_hz(vehicle, law, scenario, network=None) -> float:
+    """The judder band's centre: the first oscillating mode of the slipping driveline,
+    :func:`judderlab.vehicle.modes.first_slipping_mode`'s ``frequency_hz`` computed the same
+    way (one linearisation of the launch network; ``network`` = ``vehicle_network(vehicle,
+    law, scenario)`` when the caller has it) without the mode's equivalent disc damping,
+    which the band does not need (a root search of about 14 more eigenproblems). [Hz]"""
+    from judderlab.analysis import linear_modes
+    from judderlab.vehicle.modes import MIN_OSCILLATION_HZ, _operating_point, launch_clutch_states
+    from judderlab.vehicle.preset import vehicle_network
 
-    return float(first_slipping_mode(vehicle, law, scenario).frequency_hz)
+    net = vehicle_network(vehicle, law, scenario) if network is None else network
+    time, v_op = _operating_point(vehicle, law, scenario)
+    modes = linear_modes(net, clutch_states=launch_clutch_states(net, "slipping"),
+                         sliding_speed={"clutch": v_op, "road": 1.0}, time=time)
+    kept = [m for m in modes if m.damped_frequency_hz >= MIN_OSCILLATION_HZ]
+    return float(kept[0].frequency_hz)
 
 
 def simulate_launch(vehicle, law, scenario: LaunchScenario | None = None, *,
@@ -398,7 +410,7 @@ def simulate_launch(vehicle, law, scenario: LaunchScenario | None = None, *,
     net = vehicle_network(vehicle, law, scenario)
     sim = simulate(net, t_end=scenario.t_end, output_interval=scenario.output_interval, solver=solver, dt=dt,
                    speed_limit=SPEED_LIMIT)
-    return launch_result(sim, vehicle, law, net, mode_hz=_mode_hz(vehicle, law, scenario), label=label,
+    return launch_result(sim, vehicle, law, net, mode_hz=_mode_hz(vehicle, law, scenario, net), label=label,
                          metadata={"scenario": _scenario_meta(scenario)})
 
 
@@ -449,7 +461,7 @@ def simulate_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None 
                                outputs=_batch_outputs(nets[0], resolved[members[0]][0]), progress=progress, speed_limit=SPEED_LIMIT)
         for j, k in enumerate(members):
             veh, sc, net = resolved[k]
-            out[k] = launch_result(batch[j], veh, items[k].law, net, mode_hz=_mode_hz(veh, items[k].law, sc),
+            out[k] = launch_result(batch[j], veh, items[k].law, net, mode_hz=_mode_hz(veh, items[k].law, sc, net),
                                    label=items[k].label or f"case{k + 1}",
                                    metadata={"scenario": _scenario_meta(sc)})
     return out
