@@ -109,6 +109,19 @@ _NUMBER_THEN_UNIT = re.compile(
 )
 
 
+# Units read without pint (building its registry takes about 0.5 s): per dimension, the
+# unit spellings the shipped files use and the factor to the dimension's SI unit. pint
+# converts a multiplicative unit as number * factor, these factors are pint's own (the
+# unit tests compare every entry with pint), so the result is the same float; any other
+# spelling goes through pint.
+_PLAIN_UNITS: dict[str, dict[str, float]] = {
+    **{dim: {spec.unit: 1.0} for dim, spec in DIMENSIONS.items() if dim != "dimensionless"},
+    "time": {"s": 1.0, "ms": 0.001, "min": 60.0, "h": 3600.0},
+    "angular_velocity": {"rad/s": 1.0, "rpm": 0.10471975511965977},
+    "force": {"N": 1.0, "kN": 1000.0},
+}
+
+
 @functools.lru_cache(maxsize=1)
 def _registry() -> pint.UnitRegistry:
     """The one unit registry, created on first use (pint is slow to import)."""
@@ -208,6 +221,9 @@ def _parse_with_unit(text: str, original: str, dimension: str, spec: _Dimension,
     if match is None or not match["unit"]:
         raise UnitError(f"cannot read {original!r}: expected {expected}", **where)
 
+    factor = _PLAIN_UNITS.get(dimension, {}).get(match["unit"])
+    if factor is not None:
+        return float(match["number"]) * factor
     registry = _registry()
     try:
         quantity = registry.Quantity(float(match["number"]), match["unit"])
