@@ -277,10 +277,11 @@ def _kernel_polynomial(p, v):
     """p = (n, c_0 .. c_{n-1}); Horner's scheme."""
     n = int(p[0])
     acc = 0.0
-    der = 0.0
     for k in range(n, 0, -1):
-        der = der * v + acc
         acc = acc * v + p[k]
+    der = 0.0  # a loop of its own: the kernels use mu only, and compile this loop away
+    for k in range(n, 1, -1):
+        der = der * v + (k - 1) * p[k]
     return acc, der
 
 

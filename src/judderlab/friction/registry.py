@@ -554,6 +554,8 @@ def parse_law(text: str, *, field: str = "--law"):
     except ModelError as exc:
         # the text form has no dotted keys: "--law: gradient: ..." reads as "name(): key: ..."
         key = (exc.field or "")[len(where) + 1:] if (exc.field or "").startswith(where + ".") else ""
+        if exc.message.startswith(f"unknown key {key!r}"):
+            key = ""  # the message names it
         raise ModelError(f"{name}(): {key + ': ' if key else ''}{exc.message}", field=where) from None
     if not spec.dynamic:
         at_rest = float(law.mu(0.0))
