@@ -82,6 +82,16 @@ class BenchCase:
             self.motor_speed, "motor_speed", positive=True, what="a motor speed", unit="rad/s",
             field=f"{self.material}.{self.condition}"))
 
+    @classmethod
+    def _checked(cls, material, condition, friction, motor_speed: float):
+        """A case whose law and speed (a positive finite float) the caller has checked."""
+        case = object.__new__(cls)
+        object.__setattr__(case, "material", material)
+        object.__setattr__(case, "condition", condition)
+        object.__setattr__(case, "friction", friction)
+        object.__setattr__(case, "motor_speed", motor_speed)
+        return case
+
     @property
     def speed_rpm(self) -> float:
         return self.motor_speed / RPM
@@ -162,6 +172,28 @@ def _check_law(case, parameters):
             raise ModelError(f"the friction coefficient must stay > 0 over the bench's sliding speeds "
                              f"0 .. {2 * v_op:.3g} m/s; mu({v:.3g} m/s) = {mu:.4g}",
                              field=f"{case.material}.{case.condition}")
+
+
+def _check_laws(cases, parameters):
+    """:func:`_check_law` of every case, the linear laws as arrays (mu0 + gradient v, the
+    arithmetic of :func:`~judderlab.friction.laws.friction_linear`); any case not shown
+    valid that way (another law kind, or a failing one) is checked on its own, in order,
+    so the first bad case raises the same error."""
+    linear = np.array([type(case.friction) is LinearFriction for case in cases], dtype=bool)
+    ok = np.zeros(len(cases), dtype=bool)
+    if linear.any():
+        sel = np.flatnonzero(linear)
+        mu0 = np.array([cases[k].friction.mu0 for k in sel.tolist()], dtype=float)
+        gradient = np.array([cases[k].friction.gradient for k in sel.tolist()], dtype=float)
+        v_op = parameters.mean_radius * np.array([cases[k].motor_speed for k in sel.tolist()], dtype=float)
+        with np.errstate(all="ignore"):
+            good = np.ones(sel.size, dtype=bool)
+            for v in (np.zeros_like(v_op), v_op, 2.0 * v_op):
+                mu = mu0 + gradient * v
+                good &= np.isfinite(mu) & (mu > 0)
+        ok[sel] = good
+    for k in np.flatnonzero(~ok).tolist():
+        _check_law(cases[k], parameters)
 
 
 # --- one batch of engagements -----------------------------------------------------------
@@ -367,8 +399,32 @@ def run_bench(
             gc.enable()
 
 
+def run_bench_columns(cases, *, parameters=None, protocol=None, escalation=None, damping=None, estimator="fit",
+                      strategy="all-levels", dt=None, output_interval=1e-3, threshold=R_THRESHOLD, threads=None,
+                      progress=None) -> dict:
+    """:func:`run_bench` without traces, its results as columns (one array per field over
+    the cases, no :class:`CaseResult` per case): what a programme of many engagements needs.
+
+    Returns
+    -------
+    dict of ndarray
+        ``R``, ``R_lin``, ``R_logdec``, ``C_coupled``, ``C_free`` [N*m*s/rad] as the
+        CaseResult fields; ``verdict`` (1 judder-prone, 0 low sensitivity, -1 not
+        measurable); ``converged`` (bool); ``level`` (1-based); ``damping`` [N*m*s/rad].
+        Equal to the CaseResults' values to the bit (tested).
+    """
+    gc_was_on = gc.isenabled()
+    gc.disable()
+    try:
+        return _run_bench(cases, parameters, protocol, escalation, damping, estimator, strategy, dt,
+                          output_interval, False, threshold, threads, progress, columns=True)
+    finally:
+        if gc_was_on:
+            gc.enable()
+
+
 def _run_bench(cases, parameters, protocol, escalation, damping, estimator, strategy, dt, output_interval, traces,
-               threshold, threads, progress):
+               threshold, threads, progress, columns=False):
     t_start = time.perf_counter()
     cases = list(cases)
     if not cases:
@@ -387,8 +443,7 @@ def _run_bench(cases, parameters, protocol, escalation, damping, estimator, stra
     output_interval = check_number(output_interval, "output_interval", positive=True, what="an output interval",
                                    unit="s")
     dt = min(1e-3, output_interval) if dt is None else dt
-    for case in cases:
-        _check_law(case, parameters)
+    _check_laws(cases, parameters)
     force = protocol.normal_force(parameters.normal_force)
     F_peak = float(protocol.ramp.force if protocol.ramp.force is not None else parameters.normal_force)
     sim_kw = dict(dt=dt, output_interval=output_interval, threads=threads, progress=progress)
@@ -478,6 +533,8 @@ def _run_bench(cases, parameters, protocol, escalation, damping, estimator, stra
                 mode=res["clutch.mode"], windows=windows, coupled_stop=float(ev.coupled_stop[j]))
 
     timing["traces"] = time.perf_counter() - t_traces
+    if columns:
+        return _case_columns(chosen, outcome, levels, estimator, cases, parameters, F_peak, threshold)
     results = [_case_result(c, cases[c], chosen[c], outcome[c], levels, estimator, damping is not None,
                             parameters, F_peak, threshold) for c in range(len(cases))]
     from judderlab import __version__
@@ -541,6 +598,44 @@ def _case_result(c, case, level, outcome, levels, estimator, fixed, parameters, 
         stuck=last.stuck is not None, verdict=verdict_text, margin=margin, marginal=marginal, v_op=v_op,
         dmu_dv=slope, estimator=estimator, flag=flag, note="; ".join([n for n in notes if n]) if notes else "",
         history=tuple(history))
+
+
+def _case_columns(chosen, outcome, levels, estimator, cases, parameters, F_peak, threshold):
+    """The fields of :func:`_case_result` a programme keeps, as arrays over the cases (same
+    arithmetic, element by element)."""
+    n = len(cases)
+    groups: dict = {}  # the cases measured in one evaluated block: gathered by index arrays
+    for c in range(n):
+        j, ev = outcome[c][chosen[c]]
+        entry = groups.setdefault(id(ev), (ev, [], []))
+        entry[1].append(c)
+        entry[2].append(j)
+    names = ("C_fit", "C_ld", "Cf_fit", "Cf_ld")
+    col = {k: np.full(n, np.nan) for k in names}
+    failed = np.zeros(n, dtype=bool)  # stopped or stuck: diverged whatever the damping
+    for ev, cs, js in groups.values():
+        cs, js = np.array(cs), np.array(js)
+        for k in names:
+            col[k][cs] = getattr(ev, k)[js]
+        failed[cs] = np.array([ev.status[j] != "ok" or ev.stuck[j] is not None for j in js.tolist()], dtype=bool)
+    C_c = col["C_fit"] if estimator == "fit" else col["C_ld"]
+    C_f = col["Cf_fit"] if estimator == "fit" else col["Cf_ld"]
+    R = -(C_c - C_f)  # r_factor, Eq. (5.8)
+    R_ld = -(col["C_ld"] - col["Cf_ld"])
+    slope = np.array([case.friction.gradient if isinstance(case.friction, LinearFriction) else
+                      float(case.friction.dmu_dv(parameters.mean_radius * case.motor_speed)) for case in cases],
+                     dtype=float)
+    R_lin = -parameters.surfaces * F_peak * parameters.mean_radius**2 * slope  # r_factor_linearised
+    diverged = failed | (np.isfinite(C_c) & (C_c < 0))  # engagement_diverged at the chosen level
+    level = np.array(chosen, dtype=np.int64)
+    damping = np.array(levels, dtype=float)[level]
+    finite = np.isfinite(R)
+    code = np.where(finite, np.where(R < threshold, 0, 1), -1)  # verdict()
+    # not measurable after a divergence at a level at or above the threshold: judder-prone
+    code = np.where(~finite & diverged & (damping >= threshold), 1, code)
+    return {"R": R, "R_lin": R_lin, "R_logdec": R_ld, "C_coupled": C_c, "C_free": C_f,
+            "verdict": code.astype(np.int8), "converged": ~diverged, "level": (level + 1).astype(np.int16),
+            "damping": damping}
 
 
 def _describe(law):

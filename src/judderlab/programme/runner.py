@@ -88,32 +88,27 @@ def compute_chunk(payload: ChunkPayload, threads: int | None = None) -> dict:
         ``verdict`` (1 judder-prone, 0 low sensitivity, -1 not measurable);
         ``converged`` (bool); ``level`` (damping level, 1..11); ``damping`` [N*m*s/rad].
     """
-    from judderlab.bench import BenchCase, run_bench
+    from judderlab.bench.run import BenchCase, run_bench_columns
 
     n = len(payload)
     if payload.laws is None:
         laws = [LinearFriction(float(a), float(b)) for a, b in zip(payload.mu0.tolist(), payload.gradient.tolist())]
     else:
         laws = list(payload.laws)
-    cases = [BenchCase("programme", str(payload.start + k), laws[k], float(w))
-             for k, w in enumerate(payload.speeds.tolist())]
-    res = run_bench(cases, parameters=payload.parameters, protocol=payload.protocol, damping=payload.damping,
-                    estimator=payload.estimator, strategy="sequential" if payload.damping is None else "all-levels",
-                    dt=payload.dt, output_interval=payload.output_interval, traces=False,
-                    threshold=payload.threshold, threads=threads)
-    c = res.cases
-    return {
-        "R": np.array([x.R for x in c], dtype=float),
-        "R_lin": np.array([x.R_lin for x in c], dtype=float),
-        "R_logdec": np.array([x.R_logdec for x in c], dtype=float),
-        "C_coupled": np.array([x.C_coupled for x in c], dtype=float),
-        "C_free": np.array([x.C_free for x in c], dtype=float),
-        "verdict": np.array([_VERDICT_CODE[x.verdict] for x in c], dtype=np.int8),
-        "converged": np.array([x.converged for x in c], dtype=bool),
-        "level": np.array([x.level for x in c], dtype=np.int16),
-        "damping": np.array([x.damping for x in c], dtype=float),
-        "n": np.array(n),
-    }
+    speeds = payload.speeds.tolist()
+    if bool(np.all(np.isfinite(payload.speeds) & (payload.speeds > 0))) and all(hasattr(x, "_compiled") for x in laws):
+        # BenchCase's checks shown for the whole chunk at once: the cases made without them
+        cases = [BenchCase._checked("programme", str(payload.start + k), laws[k], float(w))
+                 for k, w in enumerate(speeds)]
+    else:  # the first bad case raises BenchCase's error
+        cases = [BenchCase("programme", str(payload.start + k), laws[k], float(w)) for k, w in enumerate(speeds)]
+    out = run_bench_columns(cases, parameters=payload.parameters, protocol=payload.protocol, damping=payload.damping,
+                            estimator=payload.estimator,
+                            strategy="sequential" if payload.damping is None else "all-levels",
+                            dt=payload.dt, output_interval=payload.output_interval,
+                            threshold=payload.threshold, threads=threads)
+    out["n"] = np.array(n)
+    return out
 
 
 # --- laws per engagement ---------------------------------------------------------------------

@@ -1,0 +1,56 @@
+"""run_bench_columns (the programme's columnar path) against run_bench's CaseResults.
+
+The columns are computed element by element with the same arithmetic as _case_result, so
+they must equal the records to the bit (tolerance 0), on a set that exercises every
+branch: R measurable and not, engagements that diverge (a steep falling mu at a low fixed
+damping), escalation, both estimators and a non-linear law (R_lin from dmu_dv).
+"""
+
+import numpy as np
+import pytest
+
+from judderlab.bench.preset import RPM
+from judderlab.bench.run import BenchCase, run_bench, run_bench_columns
+from judderlab.friction.laws import LinearFriction, PolynomialFriction
+from judderlab.programme.runner import _VERDICT_CODE
+
+_CASES = [BenchCase("c", str(k), law, w * RPM) for k, (law, w) in enumerate([
+    (LinearFriction(0.45, 0.004), 500.0),  # rising mu: low sensitivity
+    (LinearFriction(0.45, -0.003), 200.0),
+    (LinearFriction(0.45, -0.02), 800.0),  # steep fall: diverges at low damping
+    (LinearFriction(0.45, -0.03), 200.0),
+    (PolynomialFriction((0.45, -0.02, 0.0018)), 500.0),
+])]
+
+
+def _columns_of_records(cases):
+    return {
+        "R": np.array([c.R for c in cases]), "R_lin": np.array([c.R_lin for c in cases]),
+        "R_logdec": np.array([c.R_logdec for c in cases]), "C_coupled": np.array([c.C_coupled for c in cases]),
+        "C_free": np.array([c.C_free for c in cases]),
+        "verdict": np.array([_VERDICT_CODE[c.verdict] for c in cases]),
+        "converged": np.array([c.converged for c in cases]), "level": np.array([c.level for c in cases]),
+        "damping": np.array([c.damping for c in cases]),
+    }
+
+
+@pytest.mark.parametrize("damping,estimator", [(0.033, "fit"), (0.099, "log-decrement"), (None, "fit")])
+def test_columns_equal_the_records_to_the_bit(damping, estimator):
+    kw = dict(damping=damping, estimator=estimator, output_interval=1e-2, dt=1e-3,
+              strategy="sequential" if damping is None else "all-levels")
+    records = _columns_of_records(run_bench(_CASES, traces=False, **kw).cases)
+    columns = run_bench_columns(_CASES, **kw)
+    assert set(columns) == set(records)
+    for key, expected in records.items():
+        np.testing.assert_array_equal(columns[key], expected, err_msg=key)  # NaN == NaN here
+    if damping == 0.033:  # the set exercises the divergence branches
+        assert not columns["converged"].all() and columns["converged"].any()
+
+
+def test_law_check_of_the_columns_path_names_the_first_bad_case():
+    from judderlab.errors import ModelError
+
+    bad = [_CASES[0], BenchCase("c", "bad", LinearFriction(0.05, -0.05), 500.0 * RPM)]
+    with pytest.raises(ModelError, match="must stay > 0") as err:
+        run_bench_columns(bad, damping=0.363)
+    assert err.value.field == "c.bad"
