@@ -5,11 +5,8 @@ is imported here, so ``judderlab --help`` starts instantly.  Import the sub-pack
 (``judderlab.drivetrain``, ``judderlab.friction``, ...) for the actual work.
 """
 
-from importlib.metadata import PackageNotFoundError, version as _distribution_version
-
-try:
-    __version__: str = _distribution_version("judderlab")
-except PackageNotFoundError:  # running from a source tree that was never installed
-    from judderlab._version import __version__
+# the one place the version is written (pyproject.toml reads it from there too); not
+# importlib.metadata, whose import alone takes about 0.2 s of every command's start
+from judderlab._version import __version__
 
 __all__ = ["__version__"]

@@ -119,6 +119,10 @@ _PLAIN_UNITS: dict[str, dict[str, float]] = {
     "time": {"s": 1.0, "ms": 0.001, "min": 60.0, "h": 3600.0},
     "angular_velocity": {"rad/s": 1.0, "rpm": 0.10471975511965977},
     "force": {"N": 1.0, "kN": 1000.0},
+    "length": {"m": 1.0, "mm": 0.001},
+    "pressure": {"Pa": 1.0, "GPa": 1e9},
+    "rotational_stiffness": {"N*m/rad": 1.0, "kN*m/rad": 1000.0},
+    "dimensionless": {"%": 0.01},
 }
 
 
