@@ -95,8 +95,9 @@ def fake_engine(monkeypatch):
         calls["model"] = path
         return types.SimpleNamespace(network="NETWORK", t_end=2.0, output_interval=1e-3)
 
-    def simulate(network, *, t_end, output_interval, solver):
+    def simulate(network, *, t_end, output_interval, solver, max_work=None):
         calls["simulate"] = (network, t_end, output_interval, solver)
+        calls["max_work"] = max_work
         return _FakeResult()
 
     modelfile = types.ModuleType("judderlab.drivetrain.modelfile")
