@@ -457,14 +457,29 @@ def simulate_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None 
     out: list = [None] * len(items)
     for members in groups.values():
         nets = [resolved[k][2] for k in members]
+        # a batch smaller than the kernel's default chunk (512) split over the cores: every core
+        # runs (the members are stepped independently: the same numbers whatever the split)
         batch = simulate_batch(nets, t_end=scenario.t_end, output_interval=scenario.output_interval, dt=dt,
-                               outputs=_batch_outputs(nets[0], resolved[members[0]][0]), progress=progress, speed_limit=SPEED_LIMIT)
+                               outputs=_batch_outputs(nets[0], resolved[members[0]][0]), progress=progress,
+                               speed_limit=SPEED_LIMIT, chunk_size=_kernel_chunk(len(nets)))
         for j, k in enumerate(members):
             veh, sc, net = resolved[k]
             out[k] = launch_result(batch[j], veh, items[k].law, net, mode_hz=_mode_hz(veh, items[k].law, sc, net),
                                    label=items[k].label or f"case{k + 1}",
                                    metadata={"scenario": _scenario_meta(sc)})
     return out
+
+
+def _kernel_chunk(members: int, default: int = 512) -> int:
+    """Members per kernel call: the engine's default, or fewer so that a small batch still
+    gives every core a share."""
+    import os
+
+    try:
+        cores = max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover
+        cores = max(1, os.cpu_count() or 1)
+    return max(1, min(default, -(-members // cores)))
 
 
 def _scenario_meta(scenario) -> dict:
