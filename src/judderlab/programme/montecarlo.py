@@ -179,7 +179,7 @@ class _LaunchChunk:
 def compute_launch_chunk(payload: _LaunchChunk) -> dict:
     """Simulate one chunk of launches; per-launch arrays (see MonteCarloResult.launches)."""
     from judderlab.programme.schedule import scatter_law
-    from judderlab.vehicle.launch import LaunchCase, simulate_launches
+    from judderlab.vehicle.launch import LaunchCase, launch_ratings
 
     base = payload.vehicle
     cases = []
@@ -188,14 +188,8 @@ def compute_launch_chunk(payload: _LaunchChunk) -> dict:
         changes = {name: getattr(base, name) * float(payload.factors[k, j]) for j, name in enumerate(payload.names)}
         veh = base.replace(**changes) if changes else base
         cases.append(LaunchCase(law, vehicle=veh, label=f"mc{k}"))
-    results = simulate_launches(base, cases, payload.scenario, dt=payload.dt)
-    amp = np.array([np.nan if (r.status != "ok" or r.rating is None) else float(r.rating.amplitude_ms2)
-                    for r in results])
-    window = np.array([(np.nan, np.nan) if r.judder is None else r.judder.window_s for r in results],
-                      dtype=float).reshape(len(results), 2)
-    return {"amplitude_ms2": amp, "status": np.array([r.status for r in results], dtype="U32"),
-            "rating_window_start_s": window[:, 0], "rating_window_end_s": window[:, 1],
-            "window_rule": np.array(["" if r.judder is None else r.judder.window_rule for r in results])}
+    # the ratings as columns (the same numbers as simulate_launches' LaunchResults, none built)
+    return launch_ratings(base, cases, payload.scenario, dt=payload.dt)
 
 
 def _partition_rows(note, diverged, unrated) -> list:

@@ -59,6 +59,7 @@ __all__ = [
     "LaunchScenario",
     "ParkingBrake",
     "PedalRelease",
+    "launch_ratings",
     "launch_result",
     "simulate_launch",
     "simulate_launches",
@@ -435,12 +436,84 @@ def simulate_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None 
     -------
     list of LaunchResult, in the order of ``cases``.
     """
+    scenario = LaunchScenario() if scenario is None else scenario
+    items = [c if isinstance(c, LaunchCase) else LaunchCase(c) for c in cases]
+    out: list = [None] * len(items)
+    for members, batch, resolved in _launch_batches(vehicle, items, scenario, dt, progress):
+        for j, k in enumerate(members):
+            veh, sc, net = resolved[k]
+            out[k] = launch_result(batch[j], veh, items[k].law, net, mode_hz=_mode_hz(veh, items[k].law, sc, net),
+                                   label=items[k].label or f"case{k + 1}",
+                                   metadata={"scenario": _scenario_meta(sc)})
+    return out
+
+
+def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = None, *,
+                   dt: float | None = None, progress=None) -> dict:
+    """The ratings of :func:`simulate_launches` as columns, without a LaunchResult per launch.
+
+    The same batches, and per launch the same computation of the rating as
+    :func:`launch_result` (the acceleration, take-up, lock-up, motion start, rating window,
+    judder metrics), skipping what a rating does not need (the other series, the energies,
+    the band-passed series); the numbers equal those of the LaunchResults to the bit (tested).
+
+    Returns
+    -------
+    dict of ndarray, one entry per case
+        ``amplitude_ms2`` (the rating's peak-to-peak, NaN when not rated) [m/s^2],
+        ``status`` (engine status), ``rating_window_start_s``, ``rating_window_end_s``
+        (NaN without judder metrics) [s], ``window_rule`` ("" without).
+    """
+    from judderlab.vehicle.judder_metrics import rated_judder_metrics, takeup_time
+
+    scenario = LaunchScenario() if scenario is None else scenario
+    items = [c if isinstance(c, LaunchCase) else LaunchCase(c) for c in cases]
+    n = len(items)
+    amp = np.full(n, np.nan)
+    window = np.full((n, 2), np.nan)
+    status = [""] * n
+    rule = [""] * n
+    for members, batch, resolved in _launch_batches(vehicle, items, scenario, dt, progress):
+        columns: dict = {}
+
+        def column(name):  # (members, n_out), built once per batch
+            if name not in columns:
+                columns[name] = batch.column(name)
+            return columns[name]
+
+        for j, k in enumerate(members):
+            veh, sc, net = resolved[k]
+            status[k] = batch.status[j]
+            if status[k] != "ok" or int(batch.n_valid[j]) < 8:
+                continue
+            events = list(batch.events[j])
+            if not any(e.component == "road" and e.kind == "breakaway" for e in events):
+                continue  # the car never moved: not rated (launch_result's condition)
+            t = batch.t[:int(batch.n_valid[j])]
+            accel = (veh.wheel_radius * (column(veh.drive_column)[j] + column("road.tau")[j] - veh.grade_torque)
+                     / veh.vehicle_node_inertia)
+            clutch_events = [e for e in events if e.component == "clutch"]
+            lockup = clutch_events[-1].time if clutch_events and clutch_events[-1].kind == "stick" else None
+            try:
+                judder = rated_judder_metrics(t, accel, takeup_s=takeup_time(t, column("gearbox.w")[j]), lockup_s=lockup,
+                                              mode_hz=_mode_hz(veh, items[k].law, sc, net))
+            except ValueError:
+                continue
+            window[k] = judder.window_s
+            rule[k] = judder.window_rule
+            if math.isfinite(judder.p2p_ms2):
+                amp[k] = float(judder.p2p_ms2)  # judder_rating's amplitude_ms2
+    return {"amplitude_ms2": amp, "status": np.array(status, dtype="U32"), "rating_window_start_s": window[:, 0],
+            "rating_window_end_s": window[:, 1], "window_rule": np.array(rule)}
+
+
+def _launch_batches(vehicle, items, scenario, dt, progress):
+    """(member indices, BatchResult, resolved (vehicle, scenario, network) per case) per
+    topology, the launches of :func:`simulate_launches`."""
     from judderlab.drivetrain import compile_network, simulate_batch
     from judderlab.errors import ModelError
     from judderlab.vehicle.preset import vehicle_network
 
-    scenario = LaunchScenario() if scenario is None else scenario
-    items = [c if isinstance(c, LaunchCase) else LaunchCase(c) for c in cases]
     if not items:
         raise ModelError("no launch to simulate", field="cases")
     resolved = []
@@ -454,7 +527,6 @@ def simulate_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None 
     groups: dict = {}
     for k, (_, _, net) in enumerate(resolved):
         groups.setdefault(compile_network(net).topology_key(), []).append(k)
-    out: list = [None] * len(items)
     for members in groups.values():
         nets = [resolved[k][2] for k in members]
         # a batch smaller than the kernel's default chunk (512) split over the cores: every core
@@ -462,12 +534,7 @@ def simulate_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None 
         batch = simulate_batch(nets, t_end=scenario.t_end, output_interval=scenario.output_interval, dt=dt,
                                outputs=_batch_outputs(nets[0], resolved[members[0]][0]), progress=progress,
                                speed_limit=SPEED_LIMIT, chunk_size=_kernel_chunk(len(nets)))
-        for j, k in enumerate(members):
-            veh, sc, net = resolved[k]
-            out[k] = launch_result(batch[j], veh, items[k].law, net, mode_hz=_mode_hz(veh, items[k].law, sc, net),
-                                   label=items[k].label or f"case{k + 1}",
-                                   metadata={"scenario": _scenario_meta(sc)})
-    return out
+        yield members, batch, resolved
 
 
 def _kernel_chunk(members: int, default: int = 512) -> int:
