@@ -188,13 +188,22 @@ def _f(lo, hi):
     return st.floats(lo, hi, allow_nan=False).map(lambda x: min(max(float(f"{round(x, 4):.3g}"), lo), hi))
 
 
+def _t(lo, hi):
+    """Times [s] (signal starts, ramp durations) on the 1 ms step grid: the kernel integrates a
+    torque or speed breakpoint exactly only on its grid and does not locate one inside a
+    step (docs/engine.md), so an off-grid time would test that stated limit (an error of
+    order dt x the jump), not the agreement of the two solvers. (_f's 3 significant
+    digits put a time below 0.1 s off the grid, e.g. a step at 0.0728 s.)"""
+    return _f(lo, hi).map(lambda x: min(max(round(x, 3), lo), hi))
+
+
 def torque_signals():
     amp = _f(1.0, 40.0)
-    start = _f(0.05, 0.9)
+    start = _t(0.05, 0.9)
     base = st.one_of(
         st.tuples(st.just("const"), _f(-30.0, 30.0)),
         st.tuples(st.just("step"), _f(-40.0, 40.0), _f(-20.0, 20.0), start),
-        st.tuples(st.just("ramp"), _f(-40.0, 40.0), _f(0.05, 0.5), _f(-20.0, 20.0), start),
+        st.tuples(st.just("ramp"), _f(-40.0, 40.0), _t(0.05, 0.5), _f(-20.0, 20.0), start),
         # sines crossing zero: |offset| < amplitude
         st.tuples(amp, _f(0.5, 8.0), _f(0.0, 6.28), _f(-0.8, 0.8)).map(
             lambda p: ("sine", p[0], p[1], p[2], float(f"{p[3] * p[0]:.3g}"))),
@@ -206,13 +215,13 @@ def force_signals():
     """Clamp loads [N] that close, open and re-close: steps up and down, ramps, tables to
     zero and back, sines crossing zero (the clutch is free while F_n <= 0)."""
     level = _f(50.0, 1500.0)
-    start = _f(0.05, 0.9)
+    start = _t(0.05, 0.9)
     return st.one_of(
         st.tuples(st.just("const"), level),
         st.tuples(st.just("step"), level, st.just(0.0), start),  # closes at start
         level.flatmap(lambda F: st.tuples(st.just("step"), st.just(-F), st.just(F), start)),  # opens at start
-        st.tuples(st.just("ramp"), level, _f(0.02, 0.5), st.just(0.0), start),  # closes from F = 0
-        level.flatmap(lambda F: st.tuples(st.just("ramp"), st.just(-F), _f(0.05, 0.5), st.just(F), start)),
+        st.tuples(st.just("ramp"), level, _t(0.02, 0.5), st.just(0.0), start),  # closes from F = 0
+        level.flatmap(lambda F: st.tuples(st.just("ramp"), st.just(-F), _t(0.05, 0.5), st.just(F), start)),
         st.tuples(level, _f(0.1, 0.5), st.sampled_from([0.2, 0.5])).map(  # closed, open, closed again
             lambda p: ("table", (0.0, p[1], p[1] + 0.05, p[1] + p[2], p[1] + p[2] + 0.05),
                        (p[0], p[0], 0.0, 0.0, p[0]))),
@@ -297,7 +306,7 @@ def network_specs(draw):
     if root == "motor":
         spec["motor_speed"] = draw(st.one_of(
             st.tuples(st.just("const"), _f(-30.0, 30.0)),
-            st.tuples(st.just("ramp"), _f(-30.0, 30.0), _f(0.1, 0.8), _f(-10.0, 10.0), _f(0.0, 0.5)),
+            st.tuples(st.just("ramp"), _f(-30.0, 30.0), _t(0.1, 0.8), _f(-10.0, 10.0), _t(0.0, 0.5)),
             st.tuples(_f(5.0, 20.0), _f(0.5, 3.0), _f(0.0, 6.28), _f(-0.8, 0.8)).map(
                 lambda p: ("sine", p[0], p[1], p[2], float(f"{p[3] * p[0]:.3g}")))))
     return spec
@@ -527,6 +536,18 @@ REGRESSIONS: dict = {
                   ('damper', 'ground', 'J0', {'c': 0.126})],
         'sources': [('J2', ('step', -5.42, 9.81, 0.7)), ('J2', ('step', -13.7, 2.25, 0.389)),
                     ('J4', ('sum', ('const', 15.8), ('const', 0.0)))]},
+    # a clamp load 50 sin(6 pi t) N rises through zero exactly at the end time 1 s: a force
+    # within FORCE_ATOL and rising counts as closed, so the kernel, which resolves at every
+    # step point, closed the brake at t = 1 s, while the reference ended its last segment
+    # without resolving (its force event lies 1e-9 s after the end); fixed by resolving
+    # the reference at the end time as at every segment start (found with seed 3)
+    "clamp_load_rising_through_zero_at_the_end_time": {
+        'inertias': [(0.831, 0.0), (0.465, -0.0)], 'root': 'ground',
+        'edges': [('spring', 'ground', 'J1', {'k': 0.0, 'c': 1.1}),
+                  ('brake', 'ground', 'J0', {'law': ('stribeck', 0.329, 0.466, 1.39), 'peak': 1.0, 'surfaces': 2,
+                                             'r_m': 0.109, 'force': ('sine', 50.0, 3.0, 0.0, 0.0)}),
+                  ('damper', 'ground', 'J1', {'c': 0.01})],
+        'sources': [('J1', ('step', 29.8, -20.0, 0.873))]},
 }
 
 

@@ -553,6 +553,18 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
                 status, message = "diverged", f"state is not finite at t = {t:.6g} s"
         if status != "ok":
             break
+    if status == "ok" and pieces:
+        # switches due exactly at the end time (a clamp load rising through zero there) are
+        # resolved as at every segment start, so the last output row shows them - as the
+        # batch kernel's does, which resolves at every step point including the last; a
+        # zero-length piece carries the new modes (and the projected state, if one sticks)
+        try:
+            end_modes, y_end = model.resolve(t, y, modes, events)
+        except TieUp as exc:
+            status, message = "tie-up", f"{exc} at t = {t:.6g} s"
+        else:
+            if end_modes != modes:
+                pieces.append((t, t, lambda tt, y_end=y_end: y_end, list(end_modes)))
     # sample the pieces at the output times (a time on a piece boundary takes the later piece)
     rows, times, zrows = [], [], []
     k = 0
