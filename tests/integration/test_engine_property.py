@@ -33,9 +33,12 @@ Profiles (``HYPOTHESIS_PROFILE``, default ``ci``): ``ci`` - 25 examples, no dead
 reference run takes 0.2-2 s), ~1 min on a 2-core machine; ``nightly`` - 400 examples.
 Every profile draws from the fixed seed 14 (``@seed``), has no example database
 (``database=None``: a ``.hypothesis`` folder in a working tree replays nothing, so a
-fresh clone and a working tree run the same examples) and descends from Hypothesis's
-own ``default`` profile, not from whatever profile another suite loaded first (the fuzz
-suite loads its own ``ci``); ``ci`` and ``dev`` do not shrink::
+fresh clone and a working tree run the same examples when this file runs alone) and
+descends from Hypothesis's own ``default`` profile, not from whatever profile another
+suite loaded first (the fuzz suite loads its own ``ci``); ``ci`` and ``dev`` do not
+shrink. Open: Hypothesis also mixes into 5 % of its draws constants harvested from the
+local modules imported, so with other test files in the same process the examples can
+differ (docs/engine.md)::
 
     HYPOTHESIS_PROFILE=nightly .venv/bin/python -m pytest -q tests/integration/test_engine_property.py
 
