@@ -33,12 +33,13 @@ Profiles (``HYPOTHESIS_PROFILE``, default ``ci``): ``ci`` - 25 examples, no dead
 reference run takes 0.2-2 s), ~1 min on a 2-core machine; ``nightly`` - 400 examples.
 Every profile draws from the fixed seed 14 (``@seed``), has no example database
 (``database=None``: a ``.hypothesis`` folder in a working tree replays nothing, so a
-fresh clone and a working tree run the same examples when this file runs alone) and
+fresh clone and a working tree run the same examples) and
 descends from Hypothesis's own ``default`` profile, not from whatever profile another
 suite loaded first (the fuzz suite loads its own ``ci``); ``ci`` and ``dev`` do not
-shrink. Open: Hypothesis also mixes into 5 % of its draws constants harvested from the
-local modules imported, so with other test files in the same process the examples can
-differ (docs/engine.md)::
+shrink. Hypothesis also mixes into 5 % of its draws constants harvested from the local
+modules imported (so the examples would differ with the other test files collected in
+the same process and with the source text); :func:`_no_local_constants` empties that
+harvest while this module runs::
 
     HYPOTHESIS_PROFILE=nightly .venv/bin/python -m pytest -q tests/integration/test_engine_property.py
 
@@ -315,6 +316,34 @@ def network_specs(draw):
     return spec
 
 
+@pytest.fixture(scope="module", autouse=True)
+def _no_local_constants():
+    """The same examples whatever else is imported: Hypothesis (>= 6.1xx) mixes into its draws,
+    with probability 5 % each, constants it harvests from every local module in
+    ``sys.modules`` (here the judderlab sources), so the examples changed with the set of
+    test files collected in the same process (a single file, ``make test``'s xdist
+    workers, ...) and with the source text (a working tree with other edits against a
+    fresh clone) - the run-to-run difference a fresh-clone CI run met. While this module
+    runs, the harvest is empty (Hypothesis's own global constants stay) and its cache of
+    constant pools is cleared on entry and exit. Private API: if it moves, nothing is
+    patched and the examples may depend on the imports again."""
+    try:
+        from hypothesis.internal.conjecture import providers
+        from hypothesis.internal.constants_ast import Constants
+
+        pools = providers.CONSTANTS_CACHE.cache
+        providers._get_local_constants  # noqa: B018 (present in this Hypothesis)
+    except (ImportError, AttributeError):
+        yield
+        return
+    empty = Constants()
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(providers, "_get_local_constants", lambda: empty)
+        pools.clear()
+        yield
+        pools.clear()
+
+
 def _note(text, what=None):
     """hypothesis note / event inside a given-test; nothing in the plain regression tests."""
     from hypothesis.control import currently_in_test_context
@@ -551,6 +580,20 @@ REGRESSIONS: dict = {
                                              'r_m': 0.109, 'force': ('sine', 50.0, 3.0, 0.0, 0.0)}),
                   ('damper', 'ground', 'J1', {'c': 0.01})],
         'sources': [('J1', ('step', 29.8, -20.0, 0.873))]},
+    # two clutches with the same clamp load, a ramp to exactly 0 N at 0.628 s: their force
+    # events coincide and scipy reports one; the reference opened that clutch, found the
+    # other a rounding error above FORCE_ATOL (still closed), and the next step fired it
+    # at once while re-closing the first - an open / close loop to too-many-events; fixed
+    # by switching clutches with the same signal together (found once the examples no
+    # longer depended on Hypothesis's local-constant harvest, ci example 17)
+    "two_clutches_share_a_clamp_load_ramping_to_zero": {
+        'inertias': [(0.51, 0.0), (0.585, -0.0)], 'root': 'motor',
+        'edges': [('clutch', 'J0', 'J1', {'peak': 1.0, 'law': ('table', (0.0, 3.13, 6.26), (0.286, 0.286, 0.285)),
+                                          'force': ('ramp', -309.0, 0.128, 309.0, 0.5), 'surfaces': 2, 'r_m': 0.066}),
+                  ('clutch', 'motor', 'J1', {'peak': 1.0, 'law': ('table', (0.0, 3.13, 6.26), (0.286, 0.286, 0.285)),
+                                             'force': ('ramp', -309.0, 0.128, 309.0, 0.5), 'surfaces': 2, 'r_m': 0.066}),
+                  ('spring', 'J0', 'J1', {'k': 65.0, 'c': 0.329})],
+        'sources': [('J1', ('sine', 17.3, 1.79, 5.76, 9.69))], 'motor_speed': ('const', 26.2)},
 }
 
 

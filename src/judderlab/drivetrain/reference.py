@@ -530,6 +530,13 @@ def integrate_reference(network, compiled, t_end, output_interval, *, rtol=1e-10
                 crossing = {tags[i][1] for i in fired if tags[i][0] == "crossing"}
                 breakaway = {tags[i][1] for i in fired if tags[i][0] == "breakaway"}
                 force = {tags[i][1] for i in fired if tags[i][0] == "force"}
+                # clutches with the same clamp-load signal, on the same side (closed or free),
+                # cross together: scipy reports one of the coinciding events, and the other,
+                # then a rounding error before its threshold, would switch back at once
+                # (an open / close loop of two clutches sharing a ramp to 0 N)
+                force |= {cj for cj in range(model.ncl) for ci in tuple(force) if cj not in force
+                          and model.clutches[cj].normal_force == model.clutches[ci].normal_force
+                          and (modes[cj] == MODE_FREE) == (modes[ci] == MODE_FREE)}
                 before = list(modes)
                 try:
                     modes, y = model.resolve(t, y, modes, events, at_crossing=crossing, at_breakaway=breakaway,
