@@ -8,8 +8,9 @@ from judderlab.units import DIMENSIONS, to_si
 
 _ENTRIES = [(dim, unit, factor) for dim, table in units._PLAIN_UNITS.items() for unit, factor in table.items()]
 # numbers as files write them (integers, decimals) and random ones over 24 decades
+_RNG = np.random.default_rng(17)
 _NUMBERS = [0.0, 1.0, 10.0, 60.0, 150.0, 200.0, 0.363, 0.003, -0.0015, 1800.0] + [
-    float(x) for x in np.random.default_rng(17).uniform(-1, 1, 200) * 10.0 ** np.random.default_rng(18).uniform(-12, 12, 200)]
+    float(x) for x in _RNG.uniform(-1, 1, 200) * 10.0 ** _RNG.uniform(-12, 12, 200)]
 
 
 @pytest.mark.parametrize("dim,unit,factor", _ENTRIES)

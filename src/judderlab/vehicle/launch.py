@@ -495,8 +495,8 @@ def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = N
             clutch_events = [e for e in events if e.component == "clutch"]
             lockup = clutch_events[-1].time if clutch_events and clutch_events[-1].kind == "stick" else None
             try:
-                judder = rated_judder_metrics(t, accel, takeup_s=takeup_time(t, column("gearbox.w")[j]), lockup_s=lockup,
-                                              mode_hz=_mode_hz(veh, items[k].law, sc, net))
+                judder = rated_judder_metrics(t, accel, takeup_s=takeup_time(t, column("gearbox.w")[j]),
+                                              lockup_s=lockup, mode_hz=_mode_hz(veh, items[k].law, sc, net))
             except ValueError:
                 continue
             window[k] = judder.window_s
