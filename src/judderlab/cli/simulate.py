@@ -28,7 +28,8 @@ def simulate(
         help="Model file describing the network, its inputs and the run length."),
     out: Annotated[Path, typer.Option(
         "--out", "-o", metavar="RESULT.csv",
-        help="Where to write the time history (CSV, one column per quantity).")],
+        help="Where to write the time history (CSV, one column per quantity; a .mat suffix writes "
+             "a MATLAB v5 MAT-file with the same columns and a units struct).")],
     solver: Annotated[Solver, typer.Option(
         help="reference: adaptive, event-located integrator; "
              "batch: fixed-step compiled kernel.")] = Solver.reference,
@@ -78,7 +79,7 @@ def simulate(
     finished = summary.get("status", "ok") == "ok"
     if finished or keep_failed:
         out.parent.mkdir(parents=True, exist_ok=True)  # only now: a refused run leaves no folder either
-        result.write_csv(out)
+        result.write(out)  # RESULT.mat: MATLAB v5, the same columns; else CSV
 
     if as_json:
         typer.echo(json.dumps(summary, indent=2, default=_json_default))

@@ -185,6 +185,26 @@ class SimulationResult:
         write_text_atomic(path, self.to_csv_text())
         return Path(path)
 
+    def write_mat(self, path) -> Path:
+        """Write the series as a MATLAB v5 MAT-file, atomically: the CSV's columns.
+
+        ``t`` [s] and one ``n×1`` variable per column, named as in the CSV with ``.`` and
+        other characters MATLAB does not allow as ``_`` (``J.w`` is ``J_w``); the SI units in
+        a ``units`` struct (``units.J_w = 'rad/s'``), each variable's CSV name in a ``columns``
+        struct (``columns.J_w = 'J.w'``), and the metadata as a JSON string ``metadata``.
+        """
+        from judderlab.io.mat import write_series
+
+        names = list(self.columns)
+        series = {"t": self.t, **{n: self.columns[n] for n in names}}
+        units = {"t": "s", **{n: self.units.get(n, "") for n in names}}
+        metadata = json.dumps({k: self.metadata[k] for k in sorted(self.metadata)}, default=str)
+        return write_series(path, series, units, metadata=metadata)
+
+    def write(self, path) -> Path:
+        """Write the series in the format the suffix names: ``.mat`` (MATLAB v5), else CSV."""
+        return self.write_mat(path) if Path(path).suffix.lower() == ".mat" else self.write_csv(path)
+
     def summary(self) -> dict:
         """JSON-serialisable summary: status, events, energies, final speeds."""
         final = {k: float(v[-1]) for k, v in self.columns.items() if k.endswith(".w") and len(v)}
