@@ -198,6 +198,14 @@ class CaseResult:
 
 
 _CASE_FIELDS = frozenset(CaseResult.__dataclass_fields__)
+# the CaseResult fields BenchResult gives as arrays over the cases (result.R), with their dtype
+_ARRAY_FIELDS = {
+    **{k: float for k in ("speed_rpm", "R", "R_lin", "R_logdec", "C_coupled", "C_free", "C_coupled_logdec",
+                          "C_free_logdec", "f_coupled", "f_free", "damping", "margin", "v_op", "dmu_dv")},
+    **{k: np.int64 for k in ("level", "escalations")},
+    **{k: bool for k in ("diverged", "converged", "stuck", "marginal")},
+    **{k: object for k in ("material", "condition", "law", "verdict", "estimator", "flag", "note")},
+}
 
 
 
@@ -236,12 +244,27 @@ class BenchResult:
         return [c.to_record() for c in self.cases]
 
     def to_frame(self):
-        """The records as a pandas DataFrame (needs pandas)."""
-        try:
-            import pandas as pd
-        except ImportError as exc:  # pragma: no cover - depends on the environment
-            raise ImportError("to_frame() needs pandas: pip install 'judderlab[frame]' (or pandas)") from exc
-        return pd.DataFrame(self.to_records(), columns=list(RECORD_KEYS))
+        """The records as a pandas DataFrame, one row per case: columns RECORD_KEYS (units in
+        the names, e.g. ``R_Nms``), ``df.attrs["units"]`` the unit of each column
+        (:func:`judderlab.frame.records_frame`)."""
+        from judderlab.frame import records_frame
+
+        return records_frame(self.to_records(), RECORD_KEYS)
+
+    def column(self, name: str) -> np.ndarray:
+        """Field ``name`` of every case as a numpy array (float for numbers, NaN kept; bool;
+        object for text): ``result.column("R")`` is ``result.R``."""
+        if name not in _ARRAY_FIELDS:
+            raise AttributeError(f"BenchResult has no column {name!r}; known: {', '.join(sorted(_ARRAY_FIELDS))}")
+        values = [getattr(c, name) for c in self.cases]
+        kind = _ARRAY_FIELDS[name]
+        return np.array(values, dtype=kind) if kind is not object else np.array(values, dtype=object)
+
+    def __getattr__(self, name):
+        # the case fields as arrays over the cases (result.R, result.verdict, result.speed_rpm)
+        if name.startswith("_") or name not in _ARRAY_FIELDS:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        return self.column(name)
 
     def to_csv_text(self) -> str:
         """The records as CSV (empty field for a missing value)."""

@@ -43,6 +43,7 @@ from judderlab.bench.result import BenchResult, CaseResult, EngagementTrace, Lev
 from judderlab.drivetrain.layout import output_count
 from judderlab.errors import ModelError
 from judderlab.friction.laws import LinearFriction, PolynomialFriction, TableFriction
+from judderlab.quantity import as_si, as_si_list, is_quantity
 from judderlab.validate import check_number
 
 __all__ = ["BenchCase", "cases_from_materials", "run_bench", "DEFAULT_SPEEDS_RPM", "PROGRAMME_SPEEDS_RPM"]
@@ -65,8 +66,9 @@ class BenchCase:
         labels (e.g. "F8", "60C").
     friction : FrictionLaw
         mu(v), v in [m/s].
-    motor_speed : float
-        prescribed motor speed. [rad/s]
+    motor_speed : float, str or pint quantity
+        prescribed motor speed: a plain number in rad/s, or with its unit (``"500 rpm"``,
+        a pint quantity; :func:`judderlab.quantity.as_si`). Stored as a float in rad/s.
     """
 
     material: str
@@ -77,9 +79,13 @@ class BenchCase:
     def __post_init__(self):
         if not hasattr(self.friction, "_compiled"):
             raise ModelError(f"not a friction law: {self.friction!r}", field=f"{self.material}.{self.condition}")
-        # any real number type (np.int64(50), np.float32); stored as a float
+        # any real number type (np.int64(50), np.float32) or a unit; stored as a float [rad/s]
+        speed = self.motor_speed
+        if isinstance(speed, str) or is_quantity(speed):
+            speed = as_si(speed, "angular_velocity", f"{self.material}.{self.condition}.motor_speed")
         object.__setattr__(self, "motor_speed", check_number(
-            self.motor_speed, "motor_speed", positive=True, what="a motor speed", unit="rad/s",
+            speed
+            , "motor_speed", positive=True, what="a motor speed", unit="rad/s",
             field=f"{self.material}.{self.condition}"))
 
     @classmethod
@@ -107,10 +113,12 @@ def cases_from_materials(materials, conditions: Sequence[str] | None = None,
     conditions : sequence of str, optional
         condition names to run (default: all of each material). A name present in none
         of the materials is a ModelError; materials lacking a requested name skip it.
-    speeds : sequence of float, optional
-        motor speeds [rad/s]; default 500 rpm.
+    speeds : sequence of float, str or pint quantity, optional
+        motor speeds: plain numbers in rad/s or with their unit (``["200 rpm", "500 rpm"]``);
+        default 500 rpm.
     """
-    speeds = [s * RPM for s in DEFAULT_SPEEDS_RPM] if speeds is None else list(speeds)
+    speeds = [s * RPM for s in DEFAULT_SPEEDS_RPM] if speeds is None else as_si_list(speeds, "angular_velocity",
+                                                                                     "speeds")
     if conditions is not None:
         known = {name for m in materials for name in m.condition_names}
         missing = [c for c in conditions if c not in known]
@@ -333,7 +341,8 @@ def run_bench(
     parameters: BenchParameters | None = None,
     protocol: EngagementProtocol | None = None,
     escalation: DampingEscalation | None = None,
-    damping: float | None = None,
+    speeds=None,
+    damping=None,
     estimator: Literal["fit", "log-decrement"] = "fit",
     strategy: Literal["all-levels", "sequential"] = "all-levels",
     dt: float | None = None,
@@ -356,9 +365,14 @@ def run_bench(
         ramp 0.3 s, slip 2 s, open 0.01 s, ring-down 2 s by default.
     escalation : DampingEscalation, optional
         0.033 ... 0.363 N*m*s/rad (11 levels) by default.
-    damping : float, optional
-        a fixed machine damping [N*m*s/rad]: no escalation; each result says whether
-        the engagement diverged.
+    speeds : float, str, pint quantity or a sequence of them, optional
+        run every case at each of these motor speeds instead of its own (cases x speeds,
+        case by case): plain numbers in rad/s, or with their unit (``["500 rpm"]``).
+    damping : float, str, pint quantity or a sequence of them, optional
+        a fixed machine damping (plain numbers in N*m*s/rad, or ``"0.033 N*m*s/rad"``): no
+        escalation; each result says whether the engagement diverged. A sequence of levels
+        runs every case at every level in one kernel batch; the results are level by level
+        (all cases at the first level, then at the second, ...), equal to one call per level.
     estimator : "fit" or "log-decrement"
         the damping estimator R is computed from (both are reported).
     strategy : "all-levels" or "sequential"
@@ -392,6 +406,9 @@ def run_bench(
     gc_was_on = gc.isenabled()
     gc.disable()
     try:
+        if speeds is not None:
+            values = as_si_list(speeds, "angular_velocity", "speeds")
+            cases = [BenchCase(c.material, c.condition, c.friction, w) for c in cases for w in values]
         return _run_bench(cases, parameters, protocol, escalation, damping, estimator, strategy, dt,
                           output_interval, traces, threshold, threads, progress)
     finally:
@@ -436,8 +453,20 @@ def _run_bench(cases, parameters, protocol, escalation, damping, estimator, stra
         raise ModelError(f"unknown estimator {estimator!r}; expected 'fit' or 'log-decrement'", field="estimator")
     if strategy not in ("all-levels", "sequential"):
         raise ModelError(f"unknown strategy {strategy!r}; expected 'all-levels' or 'sequential'", field="strategy")
+    sweep = False  # a fixed damping per level (no escalation), every case at every level
     if damping is not None:
-        levels = (check_number(damping, "damping", nonnegative=True, what="a machine damping", unit="N*m*s/rad"),)
+        given = as_si_list(damping, "rotational_damping", "damping")
+        sweep = len(given) > 1 or not (isinstance(damping, (str, bytes)) or is_quantity(damping)
+                                       or not hasattr(damping, "__len__"))
+        if sweep and columns:
+            raise ModelError("one fixed damping per call with columns", field="damping")
+        levels = tuple(check_number(d, "damping" if len(given) == 1 else f"damping[{k}]", nonnegative=True,
+                                    what="a machine damping", unit="N*m*s/rad") for k, d in enumerate(given))
+        if sweep:
+            strategy = "all-levels"
+            damping = list(levels)
+        else:
+            damping = levels[0]
     else:
         levels = escalation.levels
     output_interval = check_number(output_interval, "output_interval", positive=True, what="an output interval",
@@ -493,7 +522,7 @@ def _run_bench(cases, parameters, protocol, escalation, damping, estimator, stra
     t_sim = time.perf_counter()
     if strategy == "all-levels":
         run([(c, l) for c in range(len(cases)) for l in range(len(levels))])
-    pending = list(range(len(cases)))
+    pending = [] if sweep else list(range(len(cases)))
     chosen = [None] * len(cases)
     for l in range(len(levels)):
         if strategy == "sequential" and pending:
@@ -512,10 +541,12 @@ def _run_bench(cases, parameters, protocol, escalation, damping, estimator, stra
             break
     t_eval = time.perf_counter()
 
-    trace_list = [None] * len(cases)
+    # the (case, level) pairs reported: the chosen level of each case, or every case at every level
+    members = ([(c, l) for l in range(len(levels)) for c in range(len(cases))] if sweep
+               else [(c, chosen[c]) for c in range(len(cases))])
+    trace_list = [None] * len(members)
     t_traces = time.perf_counter()
     if traces:
-        members = [(c, chosen[c]) for c in range(len(cases))]
         if inline:
             sims = [sim_of[m] for m in members]
         else:
@@ -523,20 +554,20 @@ def _run_bench(cases, parameters, protocol, escalation, damping, estimator, stra
             sims = _simulate(members, cases, levels, parameters, protocol, force, outputs=_TRACE_COLUMNS,
                              fused=False, **sim_kw)
         windows = protocol.windows()
-        for c, (batch, k) in enumerate(sims):
-            j, ev = outcome[c][chosen[c]]
+        for i, ((c, l), (batch, k)) in enumerate(zip(members, sims)):
+            j, ev = outcome[c][l]
             res = batch[k]
-            trace_list[c] = EngagementTrace(
+            trace_list[i] = EngagementTrace(
                 material=cases[c].material, condition=cases[c].condition, speed_rpm=cases[c].speed_rpm,
-                damping=levels[chosen[c]], t=res.t, angle=res["disc.phi"], speed=res["disc.w"],
+                damping=levels[l], t=res.t, angle=res["disc.phi"], speed=res["disc.w"],
                 clutch_torque=res["clutch.tau"], normal_force=res["clutch.F_n"], sliding_speed=res["clutch.v"],
                 mode=res["clutch.mode"], windows=windows, coupled_stop=float(ev.coupled_stop[j]))
 
     timing["traces"] = time.perf_counter() - t_traces
     if columns:
         return _case_columns(chosen, outcome, levels, estimator, cases, parameters, F_peak, threshold)
-    results = [_case_result(c, cases[c], chosen[c], outcome[c], levels, estimator, damping is not None,
-                            parameters, F_peak, threshold) for c in range(len(cases))]
+    results = [_case_result(c, cases[c], l, outcome[c], levels, estimator, damping is not None,
+                            parameters, F_peak, threshold, first=l if sweep else 0) for c, l in members]
     from judderlab import __version__
 
     meta = dict(judderlab=__version__, dt=dt, output_interval=output_interval, strategy=strategy,
@@ -549,9 +580,9 @@ def _run_bench(cases, parameters, protocol, escalation, damping, estimator, stra
                        escalation=None if damping is not None else escalation, metadata=meta)
 
 
-def _case_result(c, case, level, outcome, levels, estimator, fixed, parameters, F_peak, threshold):
+def _case_result(c, case, level, outcome, levels, estimator, fixed, parameters, F_peak, threshold, first=0):
     history = []
-    for l in range(level + 1):
+    for l in range(first, level + 1):
         j, ev = outcome[l]
         cf, cl = ev.lists["C_fit"][j], ev.lists["C_ld"][j]
         stuck = ev.stuck[j]
@@ -594,7 +625,7 @@ def _case_result(c, case, level, outcome, levels, estimator, fixed, parameters, 
         R=R, R_lin=R_lin, R_logdec=R_ld, C_coupled=C_c, C_free=C_f,
         C_coupled_logdec=C_ld, C_free_logdec=Cf_ld,
         f_coupled=L["f_fit"][j], f_free=L["ff_fit"][j], damping=levels[level],
-        level=level + 1, escalations=0 if fixed else level, diverged=last.diverged, converged=not last.diverged,
+        level=level + 1 - first, escalations=0 if fixed else level, diverged=last.diverged, converged=not last.diverged,
         stuck=last.stuck is not None, verdict=verdict_text, margin=margin, marginal=marginal, v_op=v_op,
         dmu_dv=slope, estimator=estimator, flag=flag, note="; ".join([n for n in notes if n]) if notes else "",
         history=tuple(history))

@@ -19,7 +19,7 @@ from typing import Annotated
 import typer
 
 __all__ = ["Conditions", "Damping", "FailOnJudder", "InputFile", "Json", "Law", "Laws", "MaterialFile", "OutDir",
-           "Overwrite", "Preset", "Speeds"]
+           "Overwrite", "Preset", "Speeds", "Xlsx", "write_xlsx_summary"]
 
 # an input file: must exist, be a file and be readable (typer checks before the command runs)
 _INPUT = {"exists": True, "dir_okay": False, "readable": True}
@@ -86,3 +86,24 @@ def InputFile(kind, *names: str, metavar: str, help: str, argument: bool = False
     info = (typer.Argument(metavar=metavar, help=help, **_INPUT, **more) if argument
             else typer.Option(*names, metavar=metavar, help=help, **_INPUT, **more))
     return Annotated[kind, info]
+
+
+def Xlsx(help: str = "Write the summary table (one row per case, units in the header row, verdict cells "  # noqa: N802
+                     "coloured like the report) to FILE.xlsx; needs judderlab[excel]."):
+    """``--xlsx FILE``: the summary table as an Excel sheet (:func:`judderlab.xlsx.write_xlsx`)."""
+    return Annotated[Path | None, typer.Option("--xlsx", metavar="FILE.xlsx", show_default=False, help=help)]
+
+
+def write_xlsx_summary(path, data, *, overwrite: bool, verdict_column: str = "verdict", check: bool = False):
+    """Write (or, with ``check``, only check before any work) the ``--xlsx`` file of a command."""
+    from judderlab.atomic import check_output_target
+
+    if check:
+        check_output_target(path, overwrite=overwrite, field="--xlsx")
+        from judderlab.xlsx import _openpyxl
+
+        _openpyxl()  # a missing extra is said before the run, not after it
+        return None
+    from judderlab.xlsx import write_xlsx
+
+    return write_xlsx(path, data, verdict_column=verdict_column, overwrite=overwrite, field="--xlsx")

@@ -28,7 +28,7 @@ from typing import Annotated
 import typer
 
 from judderlab.cli._options import (
-    Conditions, Damping, FailOnJudder, InputFile, Json, Laws, OutDir, Overwrite, Speeds,
+    Conditions, Damping, FailOnJudder, InputFile, Json, Laws, OutDir, Overwrite, Speeds, Xlsx, write_xlsx_summary,
 )
 from judderlab.cli._common import _command_line, _done, _fail_status, flags
 from judderlab.errors import ModelError
@@ -64,7 +64,8 @@ def bench(
     fail_on_judder: FailOnJudder(
         "Exit with status 1 when a case is not of low judder sensitivity (judder-prone, or not "
         "measurable / diverged at the design limit); outputs are still written.") = False,
-    overwrite: Overwrite() = False,
+    xlsx: Xlsx() = None,
+    overwrite: Overwrite("Replace an existing output folder DIR or --xlsx file.") = False,
 ) -> None:
     """Virtual judder bench: R factor per material, condition and speed, with damping escalation.
 
@@ -78,9 +79,11 @@ def bench(
       judderlab bench --condition 60C --speed 200rpm --speed 500rpm --speed 800rpm
       judderlab bench --law "linear(mu0=0.5, slope=-0.003)" --damping 0.066 --json
       judderlab bench src/judderlab/friction/data/gregori2010_F8.toml --fail-on-judder --out bench-out
+      judderlab bench --xlsx bench.xlsx
     """
     status = run_bench_command(materials, law, condition, speed, damping, as_json, out, estimator=estimator.value,
-                               fail_on_judder=fail_on_judder, command=_command_line(), overwrite=overwrite)
+                               fail_on_judder=fail_on_judder, command=_command_line(), overwrite=overwrite,
+                               xlsx=xlsx)
     if status:
         raise typer.Exit(status)
 
@@ -91,7 +94,7 @@ def register(app: typer.Typer) -> None:
 
 
 def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out, estimator="fit", *,
-                      fail_on_judder=False, command="", overwrite=False) -> int:
+                      fail_on_judder=False, command="", overwrite=False, xlsx=None) -> int:
     """Run the bench for the command line; returns the exit status (errors raise).
 
     0, or 1 with ``fail_on_judder`` when a case is not of low judder sensitivity
@@ -113,6 +116,8 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
         from judderlab.atomic import check_output_directory
 
         check_output_directory(out, overwrite=overwrite, inputs=inputs)
+    if xlsx is not None:
+        write_xlsx_summary(xlsx, None, overwrite=overwrite, check=True)
 
     if materials:
         mats = [load_material(p) for p in materials]
@@ -162,6 +167,9 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
             written = result.write(out, run_info=info, inputs=inputs, overwrite=overwrite)
 
         _done(f"results written to {out} ({len(written)} files)", as_json)
+    if xlsx is not None:
+        write_xlsx_summary(xlsx, result.to_frame(), overwrite=overwrite)
+        _done(f"summary written to {xlsx}", as_json)
     from judderlab.bench.r_factor import VERDICT_LOW, VERDICT_PRONE
 
     prone = sum(c.verdict == VERDICT_PRONE for c in result.cases)

@@ -1,0 +1,50 @@
+"""Results as tables: pandas DataFrames with the units of their columns.
+
+Every result's ``to_frame()`` goes through :func:`records_frame`: the columns are the
+records' keys, whose names carry their unit (``R_Nms``, ``speed_rpm``, ``f_coupled_Hz``),
+and ``df.attrs["units"]`` maps each column to its unit (``""`` for a dimensionless or
+text column), read from the name by :func:`units_of`. The Excel writer
+(:mod:`judderlab.xlsx`) puts these units in its header row.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Sequence
+
+__all__ = ["UNIT_SUFFIXES", "records_frame", "unit_of", "units_of"]
+
+# column-name suffix -> unit, longest first (a name "R_Nms" is R in N*m*s/rad)
+UNIT_SUFFIXES = (
+    ("_Nms", "N*m*s/rad"), ("_Nm_rad", "N*m/rad"), ("_kgm2", "kg*m^2"), ("_m_s2", "m/s^2"), ("_ms2", "m/s^2"),
+    ("_rad_s", "rad/s"), ("_m_s", "m/s"), ("_s_m", "s/m"), ("_rpm", "rpm"), ("_Hz", "Hz"), ("_Nm", "N*m"),
+    ("_kN", "kN"), ("_N", "N"), ("_kJ", "kJ"), ("_J", "J"), ("_kW", "kW"), ("_W", "W"), ("_degC", "degC"),
+    ("_C", "degC"), ("_K", "K"), ("_mm", "mm"), ("_m", "m"), ("_ms", "ms"), ("_s", "s"), ("_h", "h"),
+    ("_pct", "%"), ("_percent", "%"), ("_bar", "bar"), ("_kg", "kg"), ("_rad", "rad"), ("_deg", "deg"),
+)
+
+
+def unit_of(name: str) -> str:
+    """The unit a column name carries in its suffix (``"R_Nms"`` -> ``"N*m*s/rad"``), else ``""``."""
+    for suffix, unit in UNIT_SUFFIXES:
+        if name.endswith(suffix) and len(name) > len(suffix):
+            return unit
+    return ""
+
+
+def units_of(columns: Iterable[str]) -> dict:
+    """``{column: unit}`` of :func:`unit_of` for each column."""
+    return {c: unit_of(str(c)) for c in columns}
+
+
+def records_frame(records: Sequence[dict], columns: Sequence[str] | None = None, *, units: dict | None = None):
+    """A DataFrame of ``records`` (one row each) in ``columns`` order (default: the first
+    record's keys), ``attrs["units"]`` from the names, updated by ``units``."""
+    import pandas as pd
+
+    records = list(records)
+    if columns is None:
+        columns = list(records[0]) if records else []
+    frame = pd.DataFrame.from_records(records, columns=list(columns)) if records else pd.DataFrame(
+        columns=list(columns))
+    frame.attrs["units"] = {**units_of(frame.columns), **(units or {})}
+    return frame

@@ -1,0 +1,117 @@
+"""Excel summaries: a results table as an ``.xlsx`` sheet (``--xlsx FILE``).
+
+:func:`write_xlsx` writes one header row - the column names with their unit in brackets
+(``R [N*m*s/rad]``, from ``df.attrs["units"]`` or the name's suffix,
+:func:`judderlab.frame.unit_of`) - and one row per case below it; the verdict cells are
+filled in the colours of the HTML report (green low sensitivity / acceptable, amber
+marginal / borderline, red judder-prone / not acceptable, grey not measurable;
+:data:`judderlab.report.html.VERDICT_CLASS`). The file is written atomically
+(:func:`judderlab.atomic.write_atomic`) and an existing one is replaced only with
+``overwrite``. Needs openpyxl: ``pip install 'judderlab[excel]'``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from judderlab.errors import OutputError
+
+__all__ = ["FILL", "header_cells", "write_xlsx"]
+
+# CSS class of a verdict (judderlab.report.html.VERDICT_CLASS) -> fill colour (the report's CSS)
+FILL = {"ok": "D9F2DD", "bad": "F8D3D0", "warn": "FBECCB", "na": "E5E7EB"}
+
+
+def _openpyxl():
+    try:
+        import openpyxl
+    except ImportError:
+        raise OutputError("writing .xlsx needs openpyxl: pip install 'judderlab[excel]'", field="--xlsx") from None
+    return openpyxl
+
+
+def _table(data):
+    """(columns, rows, units) of a DataFrame or a sequence of records (dicts)."""
+    from judderlab.frame import units_of
+
+    if hasattr(data, "columns") and hasattr(data, "itertuples"):  # a pandas DataFrame
+        columns = [str(c) for c in data.columns]
+        rows = [list(r) for r in data.itertuples(index=False, name=None)]
+        units = {**units_of(columns), **dict(getattr(data, "attrs", {}).get("units", {}))}
+        return columns, rows, units
+    records = list(data)
+    columns = list(dict.fromkeys(k for rec in records for k in rec))
+    rows = [[rec.get(c) for c in columns] for rec in records]
+    return columns, rows, units_of(columns)
+
+
+def header_cells(columns, units) -> list[str]:
+    """The header row: ``name [unit]``, or the name alone for a column without a unit."""
+    return [f"{c} [{units[c]}]" if units.get(c) else c for c in columns]
+
+
+def _cell(value):
+    if value is None:
+        return None
+    if hasattr(value, "item") and getattr(value, "ndim", 1) == 0:  # numpy scalar
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None  # an empty cell: Excel has no NaN
+    if isinstance(value, (str, bool, int, float)):
+        return value
+    return str(value)
+
+
+def write_xlsx(path, data, *, verdict_column: str | None = "verdict", sheet: str = "summary",
+               overwrite: bool = False, field: str | None = "--xlsx") -> Path:
+    """Write ``data`` (a DataFrame or records) as an Excel sheet: header row with units, one row per record.
+
+    Parameters
+    ----------
+    path : str or path
+        The ``.xlsx`` file.
+    data : pandas.DataFrame or sequence of dict
+        The table (e.g. ``result.to_frame()`` or ``result.to_records()``).
+    verdict_column : str, optional
+        The column whose cells are coloured by their verdict (report colours); None or a
+        column not in the table: no colours.
+    sheet : str
+        The sheet's name.
+    overwrite : bool
+        Replace an existing file (refused otherwise: :class:`~judderlab.errors.OutputError`).
+    field : str, optional
+        The option named in errors.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    from judderlab.atomic import check_output_target, write_atomic
+    from judderlab.report.html import VERDICT_CLASS
+
+    path = Path(path)
+    check_output_target(path, overwrite=overwrite, field=field)  # before importing openpyxl
+    openpyxl = _openpyxl()
+    from openpyxl.styles import Font, PatternFill
+
+    columns, rows, units = _table(data)
+    book = openpyxl.Workbook()
+    ws = book.active
+    ws.title = sheet[:31]
+    ws.append(header_cells(columns, units))
+    for cell in ws[1]:
+        cell.font = Font(bold=True)
+    col = columns.index(verdict_column) + 1 if verdict_column in columns else None
+    for r, row in enumerate(rows, start=2):
+        ws.append([_cell(v) for v in row])
+        if col is not None:
+            text = str(row[col - 1] or "").replace(" (marginal)", "")
+            css = VERDICT_CLASS.get(text)
+            if css in FILL:
+                ws.cell(row=r, column=col).fill = PatternFill("solid", start_color=FILL[css], end_color=FILL[css])
+    ws.freeze_panes = "A2"
+    for k, name in enumerate(header_cells(columns, units), start=1):
+        ws.column_dimensions[openpyxl.utils.get_column_letter(k)].width = min(40, max(8, len(name) + 2))
+    return write_atomic(path, lambda tmp: book.save(tmp), overwrite=overwrite, field=field)
