@@ -64,6 +64,9 @@ class _Variable:
 
 def _describe(var: _Variable) -> str:
     dims = "×".join(str(d) for d in var.shape) or "scalar"
+    if var.kind == "char" and isinstance(var.values, str):
+        text = var.values if len(var.values) <= 40 else var.values[:37] + "..."
+        return f"the string {text!r}"
     return {"numeric": f"a {dims} numeric array", "char": f"a {dims} string",
             "cell": f"a {dims} cell array", "struct": "a struct"}.get(var.kind, f"a {var.kind} value")
 

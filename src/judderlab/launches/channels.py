@@ -85,9 +85,9 @@ def load_channel_map(path: str | PathLike[str]) -> tuple[dict[str, str], dict[st
 
 def read_launch_record(path: str | PathLike[str], channel_map: dict[str, str] | None = None,
                        units: dict[str, str] | None = None):
-    """Read the launch channels of a CSV, TDMS or MDF4 recording: ``(Record, metadata)``.
+    """Read the launch channels of a CSV, TDMS, MDF4 or MAT recording: ``(Record, metadata)``.
 
-    The optional ``pedal`` is loaded when present. ``units`` applies to CSV only.
+    The optional ``pedal`` is loaded when present. ``units`` applies to CSV and MAT only.
 
     Raises
     ------
@@ -100,7 +100,7 @@ def read_launch_record(path: str | PathLike[str], channel_map: dict[str, str] | 
         fmt = format_of(path)
     except ValueError as exc:
         raise InputFileError(str(exc).split(": ", 1)[-1], file=fspath(path)) from None
-    options = {"units": units} if (units and fmt == "csv") else {}
+    options = {"units": units} if (units and fmt in ("csv", "mat")) else {}
     wanted = list(REQUIRED_CHANNELS) + list(OPTIONAL_CHANNELS)
     try:
         return read(path, channel_map, columns=wanted, **options)
