@@ -131,7 +131,7 @@ def seeds(tmp_path_factory):
     from judderlab.cli import main
 
     d = tmp_path_factory.mktemp("fuzz_seeds")
-    for suffix in ("csv", "tdms", "mf4"):
+    for suffix in ("csv", "tdms", "mf4", "mat"):
         assert main(["-q", "dyno-synth", "--material", str(F8), "--condition", "60C", "-n", "1",
                      "--out", str(d / f"rec.{suffix}")]) == 0
     return d
@@ -192,15 +192,15 @@ def test_fuzz_toml_parsers(tmp_path_factory, target):
 
 def _reader(suffix):
     def call(path):
-        from judderlab.io import read_csv, read_mdf4, read_tdms
+        from judderlab.io import read_csv, read_mat, read_mdf4, read_tdms
 
-        read = {"csv": read_csv, "tdms": read_tdms, "mf4": read_mdf4}[suffix]
+        read = {"csv": read_csv, "tdms": read_tdms, "mf4": read_mdf4, "mat": read_mat}[suffix]
         record, meta = read(path)
         return record
     return call
 
 
-@pytest.mark.parametrize("suffix", ["csv", "tdms", "mf4"])
+@pytest.mark.parametrize("suffix", ["csv", "tdms", "mf4", "mat"])
 def test_fuzz_record_readers(seeds, tmp_path_factory, suffix):
     if suffix == "mf4":
         pytest.importorskip("asammdf")
@@ -214,7 +214,8 @@ def test_fuzz_record_readers(seeds, tmp_path_factory, suffix):
         path.write_bytes(data)
         # the MDF4 reader's own bound (judderlab.io.mdf4.MDF_READ_SECONDS, 60 s) turns a hang of
         # asammdf into an input error: the test's bound lies above it
-        _check(read, path, folder, bound=90.0 if suffix == "mf4" else PER_INPUT_S * 5)
+        # (the MAT reader's, judderlab.io.mat.MAT_READ_SECONDS, likewise: scipy's v5 reader crashed on one)
+        _check(read, path, folder, bound=90.0 if suffix in ("mf4", "mat") else PER_INPUT_S * 5)
 
     run()
 

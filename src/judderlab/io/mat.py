@@ -171,6 +171,80 @@ def _load_v73(file: str) -> dict[str, _Variable]:
                              file=file) from None
 
 
+MAT_READ_SECONDS = 60.0
+"""Time bound of reading one MAT file [s], plus :data:`MAT_READ_SECONDS_PER_MB` per MB."""
+MAT_READ_SECONDS_PER_MB = 10.0
+
+
+def _isolated(file: str, version: str) -> dict[str, _Variable]:
+    """The variables of ``file``, loaded in a child process (forkserver) where there is one.
+
+    scipy's compiled MAT v5 reader crashes the interpreter on some damaged files (a fuzzed
+    v5 file gave a segmentation fault), and HDF5 is compiled code as well: the child dies,
+    or is stopped after :data:`MAT_READ_SECONDS` (+ :data:`MAT_READ_SECONDS_PER_MB` per
+    MB), instead, and either becomes an :class:`InputFileError` naming the file.  As
+    :func:`judderlab.io.mdf4._isolated` does for asammdf.
+    """
+    import multiprocessing
+    import pickle
+
+    load = _load_v73 if version == "7.3" else _load_v5
+    try:
+        ctx = multiprocessing.get_context("forkserver")
+    except ValueError:  # no forkserver on this system (Windows): in-process
+        return load(file)
+    if multiprocessing.current_process().daemon:  # a pool worker may not start children: in-process
+        return load(file)
+    ctx.set_forkserver_preload(["judderlab.io.mat", "scipy.io"])  # children start in milliseconds
+    try:
+        size_mb = os.path.getsize(file) / 1e6
+    except OSError:
+        size_mb = 0.0
+    bound = MAT_READ_SECONDS + MAT_READ_SECONDS_PER_MB * size_mb
+    receive, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_child, args=(send, load, file), daemon=True)
+    child.start()
+    send.close()
+    payload = None
+    try:
+        if receive.poll(bound):
+            payload = receive.recv_bytes()
+    except EOFError:
+        payload = None
+    finally:
+        receive.close()
+        if payload is None and child.is_alive():
+            child.kill()
+        child.join()
+    if payload is None:
+        code = child.exitcode
+        if code == -9:
+            raise InputFileError(f"not a readable MAT file (the MAT reader did not finish within {bound:.0f} s)",
+                                 file=file)
+        how = f"signal {-code}" if code is not None and code < 0 else f"exit status {code}"
+        raise InputFileError(f"not a readable MAT file (the MAT reader crashed on it: {how})", file=file)
+    ok, value = pickle.loads(payload)
+    if ok:
+        return value
+    raise value
+
+
+def _child(send, load, file):  # pragma: no cover - runs in the child process
+    import pickle
+
+    try:
+        message = (True, load(file))
+    except BaseException as exc:  # noqa: BLE001 - sent to the parent
+        if not isinstance(exc, (JudderlabError, ImportError)):  # the install hint stays an ImportError
+            exc = InputFileError(f"not a readable MAT file ({type(exc).__name__}: {exc})", file=file)
+        message = (False, exc)
+    try:
+        send.send_bytes(pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL))
+    finally:
+        send.close()
+        os._exit(0)
+
+
 def _load(file: str) -> tuple[dict[str, _Variable], str]:
     """``(variables, version)`` of a MAT file; an input error for anything else."""
     if not os.path.lexists(file):
@@ -186,8 +260,9 @@ def _load(file: str) -> tuple[dict[str, _Variable], str]:
     if not head:
         raise InputFileError("empty file: no data", file=file)
     if head[512:520] == _HDF5_SIGNATURE or head[:8] == _HDF5_SIGNATURE:
-        return _load_v73(file), "7.3"
-    return _load_v5(file), "5"  # v4 to v7 (scipy tells them apart)
+        _h5py()  # the install hint, raised here (the child's import is its own)
+        return _isolated(file, "7.3"), "7.3"
+    return _isolated(file, "5"), "5"  # v4 to v7 (scipy tells them apart)
 
 
 # --- channels --------------------------------------------------------------------------------
