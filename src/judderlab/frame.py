@@ -15,6 +15,7 @@ __all__ = ["UNIT_SUFFIXES", "records_frame", "unit_of", "units_of"]
 
 # column-name suffix -> unit, longest first (a name "R_Nms" is R in N*m*s/rad)
 UNIT_SUFFIXES = (
+    ("_W_cm2", "W/cm^2"), ("_temp_c", "degC"), ("_drop_k", "K"), ("_hz", "Hz"),
     ("_Nms", "N*m*s/rad"), ("_Nm_rad", "N*m/rad"), ("_kgm2", "kg*m^2"), ("_m_s2", "m/s^2"), ("_ms2", "m/s^2"),
     ("_rad_s", "rad/s"), ("_m_s", "m/s"), ("_s_m", "s/m"), ("_rpm", "rpm"), ("_Hz", "Hz"), ("_Nm", "N*m"),
     ("_kN", "kN"), ("_N", "N"), ("_kJ", "kJ"), ("_J", "J"), ("_kW", "kW"), ("_W", "W"), ("_degC", "degC"),
@@ -48,3 +49,26 @@ def records_frame(records: Sequence[dict], columns: Sequence[str] | None = None,
         columns=list(columns))
     frame.attrs["units"] = {**units_of(frame.columns), **(units or {})}
     return frame
+
+
+def column(records: Sequence[dict], name: str, known: Sequence[str] = ()):
+    """Field ``name`` of ``records`` as a numpy array: float (None as NaN) when every value
+    is a number or None, bool when every value is a bool, else object."""
+    import numpy as np
+
+    if known and name not in known:
+        raise AttributeError(f"no column {name!r}; known: {', '.join(known)}")
+    values = [rec.get(name) for rec in records]
+    present = [v for v in values if v is not None]
+    if present and all(isinstance(v, bool) for v in values):
+        return np.array(values, dtype=bool)
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in present) and present:
+        return np.array([np.nan if v is None else v for v in values], dtype=float)
+    return np.array(values, dtype=object)
+
+
+def launches_frame(results):
+    """The summary of simulated launches (:class:`~judderlab.vehicle.launch.LaunchResult`):
+    one row per launch, the keys of ``judderlab launch --json`` without events and
+    metadata (:meth:`~judderlab.vehicle.launch.LaunchResult.to_record`)."""
+    return records_frame([r.to_record() for r in results])

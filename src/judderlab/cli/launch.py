@@ -22,7 +22,8 @@ import math
 import typer
 
 from judderlab.cli._options import (
-    Conditions, FailOnJudder, InputFile, Json, Law, Laws, MaterialFile, OutDir, Overwrite, Preset,
+    Conditions, FailOnJudder, InputFile, Json, Law, Laws, MaterialFile, OutDir, Overwrite, Preset, Xlsx,
+    write_xlsx_summary,
 )
 from judderlab.cli._common import (
     _command_line, _done, _fail_status, _json_default, flags, resolve_launch,
@@ -77,7 +78,9 @@ def register(app: typer.Typer) -> None:
                  "torque, 90 N m) or idle (idle governor at 800 rpm plus a throttle map to 80 N m; "
                  "use it when a strongly negative gradient lets a constant-torque engine run away). "
                  "The starting engine speed is kept.")] = None,
-        overwrite: Overwrite() = False,
+        xlsx: Xlsx("Write the launch table (one row per case, units in the header row, Table 2 verdicts "
+                   "coloured like the report) to FILE.xlsx; needs judderlab[excel].") = None,
+        overwrite: Overwrite("Replace an existing output folder DIR or --xlsx file.") = False,
     ) -> None:
         """Simulate a hill start and rate its judder (thesis §5.5, ch. 7; Table 2).
 
@@ -98,7 +101,8 @@ def register(app: typer.Typer) -> None:
         """
         status = run_launch_command(vehicle, preset, law, material, condition, solver.value, as_json, out,
                                     fail_on_judder=fail_on_judder, command=_command_line(),
-                                    engine=None if engine is None else engine.value, overwrite=overwrite)
+                                    engine=None if engine is None else engine.value, overwrite=overwrite,
+                                    xlsx=xlsx)
         if status:
             raise typer.Exit(status)
 
@@ -172,7 +176,7 @@ def with_engine(scenario, engine: str | None):
 
 
 def run_launch_command(vehicle_path, preset, laws, material, conditions, solver, as_json, out, *,
-                       fail_on_judder=False, command="", engine=None, overwrite=False) -> int:
+                       fail_on_judder=False, command="", engine=None, overwrite=False, xlsx=None) -> int:
     """Run launches for the command line; returns the exit status (errors raise).
 
     0, or 1 with ``fail_on_judder`` when a launch's status is not ``ok`` or its Table 2
@@ -191,6 +195,8 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
         from judderlab.atomic import check_output_directory
 
         check_output_directory(out, overwrite=overwrite, inputs=inputs)
+    if xlsx is not None:
+        write_xlsx_summary(xlsx, None, overwrite=overwrite, check=True)
     from judderlab.progress import progress_callback
 
     if solver == "reference":
@@ -220,6 +226,11 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
                                        overwrite=overwrite)
 
         _done(f"results written to {out} ({len(written)} files)", as_json)
+    if xlsx is not None:
+        from judderlab.frame import launches_frame
+
+        write_xlsx_summary(xlsx, launches_frame(results), overwrite=overwrite)
+        _done(f"launch table written to {xlsx}", as_json)
 
     failed = sum(r.status != "ok" for r in results)
     unacceptable = sum(r.status == "ok" and (r.rating is None or r.rating.verdict != "acceptable") for r in results)

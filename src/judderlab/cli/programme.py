@@ -11,7 +11,9 @@ import warnings
 
 import typer
 
-from judderlab.cli._options import FailOnJudder, InputFile, Json, Law, OutDir, Overwrite, Preset
+from judderlab.cli._options import (
+    FailOnJudder, InputFile, Json, Law, OutDir, Overwrite, Preset, Xlsx, write_xlsx_summary,
+)
 from judderlab.cli._common import _command_line, _done, _fail_status, flags, vehicle_input
 from judderlab.errors import ModelError
 from judderlab.provenance import sha256_of
@@ -54,7 +56,10 @@ def register(app: typer.Typer) -> None:
         fail_on_judder: FailOnJudder(
             "Exit with status 1 when a stage has judder-prone engagements (R >= 0.10 Nms); "
             "outputs are still written.") = False,
-        overwrite: Overwrite("Replace a finished run in DIR (its chunks are still reused).") = False,
+        xlsx: Xlsx("Write the stage table (one row per stage, units in the header row) to FILE.xlsx; "
+                   "needs judderlab[excel].") = None,
+        overwrite: Overwrite("Replace a finished run in DIR (its chunks are still reused) or an --xlsx "
+                             "file.") = False,
         max_engagements: Annotated[int | None, typer.Option(
             "--max-engagements", metavar="N", min=1, show_default=False,
             help="Raise the limit on the engagements of one run (default 10,000,000).")] = None,
@@ -78,7 +83,7 @@ def register(app: typer.Typer) -> None:
         """
         status = run_programme_command(material, programme_file, engagements, seed, scheduler, workers, chunk_size,
                                        out, as_json, fail_on_judder=fail_on_judder, command=_command_line(),
-                                       overwrite=overwrite, max_engagements=max_engagements)
+                                       overwrite=overwrite, max_engagements=max_engagements, xlsx=xlsx)
         if status:
             raise typer.Exit(status)
 
@@ -115,7 +120,10 @@ def register(app: typer.Typer) -> None:
         fail_on_judder: FailOnJudder(
             "Exit with status 1 when a share of the rated launches is above the acceptable band "
             "(Table 2 note 2.5) or launches diverged or were unrated; outputs are still written.") = False,
-        overwrite: Overwrite("Replace a finished run in DIR (its chunks are still reused).") = False,
+        xlsx: Xlsx("Write the launch table (one row per launch, units in the header row, Table 2 verdicts "
+                   "coloured like the report) to FILE.xlsx; needs judderlab[excel].") = None,
+        overwrite: Overwrite("Replace a finished run in DIR (its chunks are still reused) or an --xlsx "
+                             "file.") = False,
         max_launches: Annotated[int | None, typer.Option(
             "--max-launches", metavar="N", min=1, show_default=False,
             help="Raise the limit on the launches of one run (default 1,000,000).")] = None,
@@ -140,13 +148,14 @@ def register(app: typer.Typer) -> None:
         status = run_launch_mc_command(material, condition, law, launches, seed, scheduler, workers, chunk_size, out,
                                        as_json, temperature=temperature, fail_on_judder=fail_on_judder,
                                        command=_command_line(), vehicle_path=vehicle, preset=preset,
-                                       overwrite=overwrite, max_launches=max_launches)
+                                       overwrite=overwrite, max_launches=max_launches, xlsx=xlsx)
         if status:
             raise typer.Exit(status)
 
 
 def run_programme_command(material_path, programme_path, engagements, seed, scheduler, workers, chunk_size, out,
-                          as_json, *, fail_on_judder=False, command="", overwrite=False, max_engagements=None) -> int:
+                          as_json, *, fail_on_judder=False, command="", overwrite=False, max_engagements=None,
+                          xlsx=None) -> int:
     """Run the programme for the command line; returns the exit status (errors raise).
 
     0, or 1 with ``fail_on_judder`` when a stage has judder-prone engagements.
@@ -165,6 +174,8 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
 
         out = Path(out)
         check_output_directory(out, overwrite=overwrite, inputs=inputs, resumable=True)
+    if xlsx is not None:
+        write_xlsx_summary(xlsx, None, overwrite=overwrite, check=True)
     material = load_material(material_path)
     programme = load_programme(programme_path) if programme_path else default_programme()
     from judderlab.limits import check_engagements
@@ -199,6 +210,9 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
 
         _done(f"results written to {out} ({len(written)} files; chunks: {m['chunks_computed']} computed, "
               f"{m['chunks_reused']} reused)", as_json)
+    if xlsx is not None:
+        write_xlsx_summary(xlsx, result.stages_frame(), overwrite=overwrite, verdict_column=None)
+        _done(f"stage table written to {xlsx}", as_json)
 
     prone = [s for s in result.stages if s.judder_prone > 0]
     return _fail_status(fail_on_judder, f"{len(prone)} of {len(result.stages)} stages with judder-prone engagements "
@@ -235,7 +249,7 @@ def _print_table(result):
 
 def run_launch_mc_command(material_path, condition, law_text, launches, seed, scheduler, workers, chunk_size, out,
                           as_json, temperature=None, *, fail_on_judder=False, command="", vehicle_path=None,
-                          preset=None, overwrite=False, max_launches=None) -> int:
+                          preset=None, overwrite=False, max_launches=None, xlsx=None) -> int:
     """Run the launch Monte Carlo for the command line; returns the exit status (errors raise).
 
     0, or 1 with ``fail_on_judder`` when rated launches lie above the acceptable band
@@ -287,6 +301,8 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
 
         out = Path(out)
         check_output_directory(out, overwrite=overwrite, inputs=inputs, resumable=True)
+    if xlsx is not None:
+        write_xlsx_summary(xlsx, None, overwrite=overwrite, check=True)
     with progress_callback("launch chunks") as progress:
         result = vehicle_monte_carlo(law, launches, vehicle=vehicle, scenario=scenario, seed=seed,
                                      chunk_size=chunk_size, scheduler=scheduler, workers=workers, out=out,
@@ -311,6 +327,9 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
             written = result.write(out, inputs=inputs)
 
         _done(f"results written to {out} ({len(written)} files)", as_json)
+    if xlsx is not None:
+        write_xlsx_summary(xlsx, result.to_frame(), overwrite=overwrite)
+        _done(f"launch table written to {xlsx}", as_json)
 
     band = next(b for b in result.bands if b["note"] == 2.5)  # the top of the acceptable notes 1-2.5
     m = result.metadata

@@ -11,7 +11,9 @@ import sys
 
 import typer
 
-from judderlab.cli._options import FailOnJudder, InputFile, Json, MaterialFile, OutDir, Overwrite, Preset
+from judderlab.cli._options import (
+    FailOnJudder, InputFile, Json, MaterialFile, OutDir, Overwrite, Preset, Xlsx, write_xlsx_summary,
+)
 from judderlab.cli._common import _command_line, _done, _fail_status, flags, vehicle_input
 from judderlab.errors import ModelError
 from judderlab.safetext import terminal_safe
@@ -54,7 +56,9 @@ def register(app: typer.Typer) -> None:
         fail_on_judder: FailOnJudder(
             "Exit with status 1 when a rated launch is not acceptable (Table 2: borderline or "
             "not acceptable); outputs are still written.") = False,
-        overwrite: Overwrite() = False,
+        xlsx: Xlsx("Write the launch table (one row per launch, units in the header row, Table 2 "
+                   "verdicts coloured like the report) to FILE.xlsx; needs judderlab[excel].") = None,
+        overwrite: Overwrite("Replace an existing output folder DIR or --xlsx file.") = False,
     ) -> None:
         """Rate the launches in vehicle recordings: judder amplitude, frequency, temperature, Table 2.
 
@@ -76,7 +80,7 @@ def register(app: typer.Typer) -> None:
         """
         status = run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, cooling_pause,
                                   cooling_drop, as_json, out, fail_on_judder=fail_on_judder,
-                                  command=_command_line(), overwrite=overwrite)
+                                  command=_command_line(), overwrite=overwrite, xlsx=xlsx)
         if status:
             raise typer.Exit(status)
 
@@ -137,7 +141,7 @@ def _fmt(x, digits=2):
 
 
 def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, cooling_pause, cooling_drop,
-                     as_json, out, *, fail_on_judder=False, command="", overwrite=False) -> int:
+                     as_json, out, *, fail_on_judder=False, command="", overwrite=False, xlsx=None) -> int:
     """Rate the recordings for the command line; returns the exit status (errors raise;
     with several recordings, an unreadable one is reported after the others are rated and
     written, and the status is 2).
@@ -180,6 +184,8 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
         out = Path(out)
         check_output_directory(out, overwrite=overwrite,
                                inputs=list(recordings) + ([channel_map] if channel_map is not None else []))
+    if xlsx is not None:
+        write_xlsx_summary(xlsx, None, overwrite=overwrite, check=True)
     from judderlab.progress import progress_callback
 
     from judderlab.errors import JudderlabError
@@ -220,6 +226,12 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
                                     extra_inputs=extra)
 
         _done(f"results written to {out} ({len(written)} files)", as_json)
+    if xlsx is not None:
+        from judderlab.frame import records_frame
+        from judderlab.launches.campaign import JSON_KEYS
+
+        write_xlsx_summary(xlsx, records_frame(rows, JSON_KEYS), overwrite=overwrite)
+        _done(f"launch table written to {xlsx}", as_json)
     for r in rated:
         for x in r.launches:
             if x.problem:

@@ -76,12 +76,23 @@ class RatedRecording:
         return rows
 
     def to_frame(self):
-        """The launch rows as a pandas DataFrame (needs ``judderlab[frame]``)."""
-        try:
-            import pandas as pd
-        except ImportError:  # pragma: no cover - depends on the installation
-            raise ImportError("to_frame needs pandas: pip install 'judderlab[frame]'") from None
-        return pd.DataFrame(self.to_records(), columns=list(JSON_KEYS))
+        """The launch rows as a pandas DataFrame: columns :data:`JSON_KEYS` (units in the
+        names), ``df.attrs["units"]`` the unit of each (:func:`judderlab.frame.records_frame`)."""
+        from judderlab.frame import records_frame
+
+        return records_frame(self.to_records(), JSON_KEYS)
+
+    def column(self, name: str):
+        """Field ``name`` of every launch as a numpy array (``rated.verdict``, ``rated.accel_p2p_ms2``)."""
+        from judderlab.frame import column
+
+        return column(self.to_records(), name, JSON_KEYS)
+
+    def __getattr__(self, name):
+        # the launch fields as arrays (rated.accel_p2p_ms2, rated.verdict)
+        if name.startswith("_") or name not in JSON_KEYS:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        return self.column(name)
 
     def worst(self) -> LaunchResult | None:
         """The rated launch with the largest peak-to-peak (None if none is rated)."""

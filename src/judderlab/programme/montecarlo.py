@@ -122,6 +122,36 @@ class MonteCarloResult:
         return _json_ready({"metadata": self.metadata, "shares": self.shares, "bands": self.bands,
                             "notes": self.notes, "verdicts": self.verdicts})
 
+    @property
+    def verdict(self) -> np.ndarray:
+        """Table 2 verdict per launch (``acceptable``, ``borderline``, ``not acceptable``;
+        ``not measurable`` for a diverged or unrated launch), an object array."""
+        from judderlab.vehicle.rating import verdict_of_note
+
+        rated = np.asarray(self.launches["rated"], dtype=bool)
+        notes = np.asarray(self.launches["note"], dtype=float)
+        return np.array([verdict_of_note(float(n)) if r else "not measurable" for r, n in
+                         zip(rated.tolist(), notes.tolist())], dtype=object)
+
+    def to_frame(self):
+        """The per-launch table as a pandas DataFrame: one row per launch, the columns of
+        :attr:`launches` and ``verdict``; ``df.attrs["units"]`` the unit of each column."""
+        import pandas as pd
+
+        from judderlab.frame import units_of
+
+        frame = pd.DataFrame({k: np.asarray(v) for k, v in self.launches.items()})
+        frame["verdict"] = self.verdict
+        frame.attrs["units"] = {**units_of(frame.columns), "d_gradient": "s/m"}
+        return frame
+
+    def __getattr__(self, name):
+        # the per-launch columns as arrays (result.amplitude_ms2, result.note)
+        launches = self.__dict__.get("launches") or {}
+        if not name.startswith("_") and name in launches:
+            return np.asarray(launches[name])
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
     def launches_csv_text(self) -> str:
         """The per-launch table as CSV (empty field for NaN, 0/1 for flags)."""
         import csv

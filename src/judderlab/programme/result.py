@@ -195,12 +195,33 @@ class ProgrammeResult:
         return np.array([s.share_judder_prone for s in self.stages])
 
     def to_frame(self):
-        """The per-engagement table as a pandas DataFrame (needs pandas)."""
-        try:
-            import pandas as pd
-        except ImportError as exc:  # pragma: no cover - depends on the environment
-            raise ImportError("to_frame() needs pandas: pip install 'judderlab[frame]' (or pandas)") from exc
-        return pd.DataFrame(self.engagements)
+        """The per-engagement table as a pandas DataFrame: one row per engagement, the
+        columns of :attr:`engagements` (units in the names, ``R_Nms``); ``df.attrs["units"]``
+        the unit of each column. The per-stage summary is :meth:`stages_frame`."""
+        import pandas as pd
+
+        from judderlab.frame import units_of
+
+        frame = pd.DataFrame(self.engagements)
+        frame.attrs["units"] = {**units_of(frame.columns), "time_h": "h", "peak_degC": "degC"}
+        return frame
+
+    def stages_frame(self):
+        """The stage summaries as a pandas DataFrame: one row per stage, columns STAGE_KEYS,
+        ``df.attrs["units"]`` the unit of each (the ``programme --xlsx`` sheet)."""
+        from judderlab.frame import records_frame
+
+        return records_frame(self.stage_records(), STAGE_KEYS)
+
+    def __getattr__(self, name):
+        # the per-engagement columns as arrays, also without their unit suffix (result.R, result.verdict)
+        if name.startswith("_"):
+            raise AttributeError(name)
+        eng = self.__dict__.get("engagements") or {}
+        for key in (name, f"{name}_Nms"):
+            if key in eng:
+                return np.asarray(eng[key])
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def plot(self, axes=None):
         """R and P(judder) per stage (:func:`judderlab.programme.plots.plot_stages`)."""

@@ -162,6 +162,24 @@ class LaunchResult:
     def __getitem__(self, name):
         return self.series[name]
 
+    def to_frame(self):
+        """The time series as a pandas DataFrame: ``t_s`` and one column per series, one row
+        per sample; ``df.attrs["units"]`` the unit of each column (:attr:`units`). The
+        summary of many launches is :func:`judderlab.frame.launches_frame`."""
+        import pandas as pd
+
+        frame = pd.DataFrame({"t_s": np.asarray(self.t), **{k: np.asarray(v) for k, v in self.series.items()}})
+        frame.attrs["units"] = {"t_s": "s", **{k: self.units.get(k, "") for k in self.series}}
+        return frame
+
+    def to_record(self) -> dict:
+        """:meth:`to_dict` without the events and metadata, lists as text (``"8-13.5"``): one
+        flat row of a summary table (:func:`judderlab.frame.launches_frame`)."""
+        row = self.to_dict()
+        row.pop("events")
+        row.pop("metadata")
+        return {k: ("-".join(f"{x:g}" for x in v) if isinstance(v, list) else v) for k, v in row.items()}
+
     @property
     def ok(self) -> bool:
         return self.status == "ok"
@@ -379,6 +397,15 @@ def _mode_hz(vehicle, law, scenario, network=None) -> float:
     return float(kept[0].frequency_hz)
 
 
+def _step(dt):
+    """A kernel step given as a number [s], a unit string or a pint quantity, as seconds."""
+    if dt is None:
+        return None
+    from judderlab.quantity import as_si
+
+    return as_si(dt, "time", "dt")
+
+
 def simulate_launch(vehicle, law, scenario: LaunchScenario | None = None, *,
                     solver: Literal["batch", "reference"] = "batch", dt: float | None = None,
                     label: str = "") -> LaunchResult:
@@ -396,8 +423,9 @@ def simulate_launch(vehicle, law, scenario: LaunchScenario | None = None, *,
     solver : "batch" or "reference"
         the fixed-step RK4 kernel (default) or the adaptive DOP853 reference with every
         mode switch located.
-    dt : float, optional
-        kernel step [s] (batch solver; default min(1 ms, output interval, stable step)).
+    dt : float, str or pint quantity, optional
+        kernel step: a plain number in s or with its unit (``"0.5 ms"``) (batch solver;
+        default min(1 ms, output interval, stable step)).
 
     Returns
     -------
@@ -407,6 +435,7 @@ def simulate_launch(vehicle, law, scenario: LaunchScenario | None = None, *,
     from judderlab.drivetrain import simulate
     from judderlab.vehicle.preset import vehicle_network
 
+    dt = _step(dt)
     scenario = LaunchScenario() if scenario is None else scenario
     net = vehicle_network(vehicle, law, scenario)
     sim = simulate(net, t_end=scenario.t_end, output_interval=scenario.output_interval, solver=solver, dt=dt,
@@ -428,14 +457,15 @@ def simulate_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None 
         same law kind, tyre model and engine model) run as one batch.
     scenario : LaunchScenario, optional
         the default scenario of the cases; all cases must share t_end and output interval.
-    dt : float, optional
-        kernel step. [s]
+    dt : float, str or pint quantity, optional
+        kernel step: a plain number in s or with its unit (``"0.5 ms"``).
     progress : callable(done, total), optional
 
     Returns
     -------
     list of LaunchResult, in the order of ``cases``.
     """
+    dt = _step(dt)
     scenario = LaunchScenario() if scenario is None else scenario
     items = [c if isinstance(c, LaunchCase) else LaunchCase(c) for c in cases]
     out: list = [None] * len(items)
