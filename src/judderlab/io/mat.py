@@ -24,6 +24,7 @@ arrays and cell arrays as object references.  The whole file is loaded at once:
 
 from __future__ import annotations
 
+import contextlib
 import os
 from collections.abc import Iterable, Iterator, Mapping
 from os import PathLike, fspath
@@ -187,6 +188,7 @@ def _isolated(file: str, version: str) -> dict[str, _Variable]:
     """
     import multiprocessing
     import pickle
+    import sys
 
     load = _load_v73 if version == "7.3" else _load_v5
     try:
@@ -203,7 +205,8 @@ def _isolated(file: str, version: str) -> dict[str, _Variable]:
     bound = MAT_READ_SECONDS + MAT_READ_SECONDS_PER_MB * size_mb
     receive, send = ctx.Pipe(duplex=False)
     child = ctx.Process(target=_child, args=(send, load, file), daemon=True)
-    child.start()
+    with _main_hidden(sys.modules.get("__main__")):
+        child.start()
     send.close()
     payload = None
     try:
@@ -227,6 +230,29 @@ def _isolated(file: str, version: str) -> dict[str, _Variable]:
     if ok:
         return value
     raise value
+
+
+@contextlib.contextmanager
+def _main_hidden(main):
+    """Start a child that does not re-run the caller's ``__main__``.
+
+    multiprocessing's forkserver children import the parent's main module (by path or
+    by name) before running the target; a plain script calling :func:`read_mat` without
+    ``if __name__ == "__main__":`` would run again in the child, and a main read from
+    stdin cannot be imported at all.  The target needs nothing from ``__main__``, so its
+    ``__file__`` and ``__spec__`` are hidden while the child starts.
+    """
+    if main is None:
+        yield
+        return
+    saved = {k: main.__dict__[k] for k in ("__file__", "__spec__") if k in main.__dict__}
+    main.__dict__.pop("__file__", None)
+    main.__dict__["__spec__"] = None
+    try:
+        yield
+    finally:
+        main.__dict__.pop("__spec__", None)
+        main.__dict__.update(saved)
 
 
 def _child(send, load, file):  # pragma: no cover - runs in the child process
