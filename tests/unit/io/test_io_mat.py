@@ -307,3 +307,18 @@ def test_a_script_without_a_main_guard_reads_mat(tmp_path, record):
                               cwd=tmp_path, timeout=120)
         assert done.returncode == 0, done.stderr
         assert done.stdout.splitlines() == [f"n {len(record)}"], done.stdout  # printed once: run once
+
+
+def test_dyno_synth_writes_mat_equal_to_its_csv(tmp_path):
+    """``--out rec.mat`` goes through judderlab.io.write by the suffix: the same record, to the bit,
+    as the same command's CSV (which is exact by repr; the seed fixes the noise)."""
+    material = REPO / "src" / "judderlab" / "friction" / "data" / "gregori2010_F8.toml"
+    for suffix in ("csv", "mat"):
+        assert main(["-q", "dyno-synth", "--material", str(material), "--condition", "60C", "-n", "1",
+                     "--out", str(tmp_path / f"rec.{suffix}")]) == 0
+    from_csv, _ = read(tmp_path / "rec.csv")
+    from_mat, meta = read(tmp_path / "rec.mat")
+    assert from_mat.channels == from_csv.channels and len(from_mat) > 100
+    for name in from_csv.channels:
+        np.testing.assert_array_equal(getattr(from_mat, name), getattr(from_csv, name), err_msg=name)
+    assert meta["units_assumed_si"] == []
