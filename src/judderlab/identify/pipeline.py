@@ -92,6 +92,10 @@ class IdentifyOptions:
     alpha : float  F-test level. [-] (0.05)
     n_resamples : int  bootstrap resamples. (2000)
     seed : int  bootstrap seed. (0)
+
+    The radii, the clamp load and the targets take plain SI numbers (m, N, degC) or values
+    with their unit (``normal_force="1.8 kN"``, ``outer_radius="100 mm"``, a pint quantity);
+    they are stored as floats in SI (:func:`judderlab.quantity.as_si`).
     """
 
     channel_map: dict = field(default_factory=dict)
@@ -107,6 +111,16 @@ class IdentifyOptions:
     alpha: float = 0.05
     n_resamples: int = 2000
     seed: int = 0
+
+    def __post_init__(self):
+        from judderlab.quantity import as_si, as_si_list, is_quantity
+
+        for name, dimension in (("outer_radius", "length"), ("inner_radius", "length"), ("normal_force", "force")):
+            value = getattr(self, name)
+            if isinstance(value, str) or is_quantity(value):
+                object.__setattr__(self, name, as_si(value, dimension, name))
+        if any(isinstance(t, str) or is_quantity(t) for t in self.targets) or is_quantity(self.targets):
+            object.__setattr__(self, "targets", tuple(as_si_list(self.targets, "temperature", "targets")))
 
 
 def load_channel_map(path, **overrides) -> IdentifyOptions:
@@ -188,6 +202,14 @@ class IdentifiedCondition:
         return _no_nan(rec)
 
 
+# the units of the condition records' numeric fields (IdentifyResult.to_frame)
+IDENTIFY_UNITS = {"mu0": "", "slope": "s/m", "mu0_ci95": "", "slope_ci95": "s/m", "local_speed": "m/s",
+                  "local_slope": "s/m", "local_slope_ci95": "s/m", "temperature": "degC", "r2": "",
+                  "residual_std": "", "f_test_p_value": "", "n_engagements": "", "n_points": ""}
+_OTHER_KEYS = ("condition", "model", "cjme_critical", "cjme_certain", "local_slope_negative",
+               "local_slope_critical", "after_cooling")
+
+
 @dataclass(frozen=True)
 class IdentifyResult:
     """Result of :func:`identify_records`.
@@ -211,6 +233,27 @@ class IdentifyResult:
 
     def to_records(self) -> list:
         return [c.to_record() for c in self.conditions]
+
+    def to_frame(self):
+        """One row per identified condition (the keys of :meth:`to_records`; intervals and
+        coefficients as text), ``df.attrs["units"]`` the unit of each column
+        (slope in s/m, speeds in m/s, temperature in degC)."""
+        from judderlab.frame import records_frame
+
+        rows = [{k: (", ".join(f"{x:.6g}" for x in v) if isinstance(v, list) else v) for k, v in rec.items()}
+                for rec in self.to_records()]
+        return records_frame(rows, None if rows else ["condition"], units=IDENTIFY_UNITS)
+
+    def column(self, name: str):
+        """Field ``name`` of every condition as a numpy array (``result.slope``, ``result.mu0``)."""
+        from judderlab.frame import column
+
+        return column([c.to_record() for c in self.conditions], name, tuple(IDENTIFY_UNITS) + _OTHER_KEYS)
+
+    def __getattr__(self, name):
+        if name.startswith("_") or name not in IDENTIFY_UNITS and name not in _OTHER_KEYS:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        return self.column(name)
 
     def material(self, name: str):
         """The identified material (:class:`~judderlab.friction.materials.Material`)."""
@@ -299,7 +342,7 @@ def identify_records(paths, options: IdentifyOptions | None = None, *, progress=
 
     Parameters
     ----------
-    paths : sequence of path  records (.csv, .tdms, .mf4).
+    paths : sequence of path  records (.csv, .tdms, .mf4, .mat).
     options : IdentifyOptions, optional
     progress : callable, optional  ``progress(done, total)`` over the records read, then the
         conditions bootstrapped (a progress bar).

@@ -1,0 +1,128 @@
+"""``judderlab.xlsx.write_xlsx`` and ``--xlsx`` on bench, rate, launch, launch-mc and programme:
+the file opens in openpyxl with one row per case below one header row carrying the units,
+the verdict cells filled in the report's colours (report/html.py CSS: ok #d9f2dd, bad
+#f8d3d0, warn #fbeccb, na #e5e7eb); an existing file without --overwrite is refused (exit
+status 2) and left as it was."""
+
+from __future__ import annotations
+
+import json
+
+import openpyxl
+import pytest
+
+from judderlab.cli import main
+from judderlab.errors import OutputError
+from judderlab.friction.materials import shipped_material_paths
+from judderlab.xlsx import write_xlsx
+
+F8 = next(p for p in shipped_material_paths() if p.stem == "gregori2010_F8")
+# the report's CSS (report/html.py: tr.ok/bad/warn/na td.verdict), written out independently
+COLOURS = {"low judder sensitivity": "D9F2DD", "acceptable": "D9F2DD", "judder-prone": "F8D3D0",
+           "not acceptable": "F8D3D0", "borderline": "FBECCB", "marginal": "FBECCB", "not measurable": "E5E7EB"}
+
+
+def _sheet(path):
+    ws = openpyxl.load_workbook(path).active
+    header = [c.value for c in ws[1]]
+    rows = [[c.value for c in r] for r in ws.iter_rows(min_row=2)]
+    return ws, header, rows
+
+
+def _check_verdict_fills(ws, header):
+    col = header.index("verdict") + 1
+    seen = 0
+    for r in range(2, ws.max_row + 1):
+        cell = ws.cell(row=r, column=col)
+        assert cell.fill.start_color.rgb[-6:] == COLOURS[cell.value], cell.value
+        seen += 1
+    return seen
+
+
+def test_write_xlsx_records(tmp_path):
+    path = tmp_path / "t.xlsx"
+    recs = [{"material": "F8", "R_Nms": 0.12, "verdict": "judder-prone"},
+            {"material": "F6", "R_Nms": float("nan"), "verdict": "not measurable"},
+            {"material": "F9", "R_Nms": -0.02, "verdict": "low judder sensitivity"}]
+    write_xlsx(path, recs)
+    ws, header, rows = _sheet(path)
+    assert header == ["material", "R_Nms [N*m*s/rad]", "verdict"]
+    assert rows == [["F8", 0.12, "judder-prone"], ["F6", None, "not measurable"], ["F9", -0.02,
+                                                                                  "low judder sensitivity"]]
+    assert _check_verdict_fills(ws, header) == 3
+    before = path.read_bytes()
+    with pytest.raises(OutputError, match="exists"):
+        write_xlsx(path, recs[:1])
+    assert path.read_bytes() == before
+    write_xlsx(path, recs[:1], overwrite=True)
+    assert _sheet(path)[0].max_row == 2
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary left
+
+
+def test_missing_openpyxl_names_the_extra(tmp_path, monkeypatch):
+    import builtins
+
+    real = builtins.__import__
+
+    def no_openpyxl(name, *args, **kw):
+        if name.startswith("openpyxl"):
+            raise ImportError(name)
+        return real(name, *args, **kw)
+
+    monkeypatch.setattr(builtins, "__import__", no_openpyxl)
+    with pytest.raises(OutputError, match=r"judderlab\[excel\]"):
+        write_xlsx(tmp_path / "t.xlsx", [{"a": 1}])
+    assert not (tmp_path / "t.xlsx").exists()
+
+
+def test_bench_xlsx_one_row_per_case_and_refuses_overwrite(tmp_path, capsys):
+    path = tmp_path / "bench.xlsx"
+    assert main(["bench", str(F8), "--xlsx", str(path), "--json"]) == 0
+    records = json.loads(capsys.readouterr().out)
+    ws, header, rows = _sheet(path)
+    assert len(rows) == len(records)
+    assert header[:4] == ["material", "condition", "speed_rpm [rpm]", "R_Nms [N*m*s/rad]"]
+    assert [r[header.index("verdict")] for r in rows] == [r["verdict"] for r in records]
+    # openpyxl writes a float with 16 significant digits (Excel keeps 15): equal to 1e-15 relative
+    assert [r[3] for r in rows] == pytest.approx([r["R_Nms"] for r in records], rel=1e-15)
+    assert _check_verdict_fills(ws, header) == len(records)
+    before = path.read_bytes()
+    assert main(["bench", str(F8), "--xlsx", str(path)]) == 2
+    assert "exists" in capsys.readouterr().err
+    assert path.read_bytes() == before
+    assert main(["bench", str(F8), "--condition", "60C", "--xlsx", str(path), "--overwrite"]) == 0
+    assert len(_sheet(path)[2]) == 1
+
+
+def test_rate_launch_mc_programme_xlsx(tmp_path, capsys):
+    rec = tmp_path / "camp.csv"
+    assert main(["vehicle-synth", "--launches", "4", "--out", str(rec), "--model", "signal"]) == 0
+    capsys.readouterr()
+    assert main(["rate", str(rec), "--xlsx", str(tmp_path / "rate.xlsx"), "--json"]) == 0
+    launches = json.loads(capsys.readouterr().out)
+    ws, header, rows = _sheet(tmp_path / "rate.xlsx")
+    assert len(rows) == len(launches) and "accel_p2p_ms2 [m/s^2]" in header
+    assert _check_verdict_fills(ws, header) == len(launches)
+
+    law = "linear(mu0=0.43, slope=-0.0015)"
+    assert main(["launch", "--preset", "c180", "--law", law, "--law", "linear(mu0=0.43, slope=0.013)",
+                 "--xlsx", str(tmp_path / "launch.xlsx"), "--json"]) == 0
+    launched = json.loads(capsys.readouterr().out)
+    ws, header, rows = _sheet(tmp_path / "launch.xlsx")
+    assert len(rows) == 2 and "lockup_time_s [s]" in header
+    assert [r[header.index("verdict")] for r in rows] == [x["verdict"] for x in launched]
+    _check_verdict_fills(ws, header)
+
+    assert main(["launch-mc", "--law", law, "-n", "6", "--xlsx", str(tmp_path / "mc.xlsx"), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    ws, header, rows = _sheet(tmp_path / "mc.xlsx")
+    assert len(rows) == summary["metadata"]["launches"] == 6 and "amplitude_ms2 [m/s^2]" in header
+    _check_verdict_fills(ws, header)
+
+    assert main(["programme", str(F8), "-n", "60", "--xlsx", str(tmp_path / "p.xlsx"), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    ws, header, rows = _sheet(tmp_path / "p.xlsx")
+    assert len(rows) == len(summary["stages"]) and "R_median_Nms [N*m*s/rad]" in header
+    before = (tmp_path / "p.xlsx").read_bytes()
+    assert main(["programme", str(F8), "-n", "60", "--xlsx", str(tmp_path / "p.xlsx")]) == 2
+    assert (tmp_path / "p.xlsx").read_bytes() == before
