@@ -31,7 +31,7 @@ class FitModel(str, enum.Enum):
 def identify(
     records: InputFile(
         list[Path], metavar="RECORD ...", argument=True,
-        help="Wear-dynamometer records (.csv, .tdms, .mf4): time, motor and disc speed, torque; "
+        help="Wear-dynamometer records (.csv, .tdms, .mf4, .mat): time, motor and disc speed, torque; "
              "normal force, temperature and a condition label if recorded."),
     out: Annotated[Path, typer.Option(
         "--out", "-o", metavar="MATERIAL.toml",

@@ -24,7 +24,7 @@ def register(app: typer.Typer) -> None:
     def report(
         inputs: Annotated[list[Path] | None, typer.Argument(
             metavar="INPUT", exists=True, show_default=False,
-            help="Material files (.toml), dynamometer records (.csv, .tdms, .mf4) and run directories "
+            help="Material files (.toml), dynamometer records (.csv, .tdms, .mf4, .mat) and run directories "
                  "saved by judderlab commands (bench --out DIR, ...). None: the shipped thesis "
                  "materials F6, F8, F9.")] = None,
         out: Annotated[Path, typer.Option(

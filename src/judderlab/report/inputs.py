@@ -11,7 +11,7 @@ What the report accepts (by what the path is, then by its content):
   the identification: laws with their 95 % intervals and the mu(v) plot saved beside it;
 * a **rating directory** (``judderlab rate --out DIR``: launches.json and plots/);
 * a **map directory** (``judderlab map --out DIR``: map.json and map.png);
-* a **dynamometer record** (``.csv``, ``.tdms``, ``.mf4``): identified by the report
+* a **dynamometer record** (``.csv``, ``.tdms``, ``.mf4``, ``.mat``): identified by the report
   (one material per record), then benched.
 
 Anything else is a :class:`~judderlab.errors.InputFileError` naming the file and what
@@ -30,7 +30,7 @@ from judderlab.report.loaders import FILE_LOADERS, RUN_LOADERS, is_map_dir, is_r
 
 __all__ = ["RECORD_SUFFIXES", "RUN_LOADERS", "classify", "load_bench_dir", "read_trace_csv", "sha256_of"]
 
-RECORD_SUFFIXES = (".csv", ".tdms", ".mf4", ".mdf")
+RECORD_SUFFIXES = (".csv", ".tdms", ".mf4", ".mdf", ".mat")
 
 
 
@@ -92,7 +92,7 @@ def classify(path) -> str:
     if suffix in RECORD_SUFFIXES:
         return "record"
     raise InputFileError(f"unknown input kind {suffix or '(no suffix)'!r}; expected a material file (.toml), "
-                         "a dynamometer record (.csv, .tdms, .mf4) or a saved run directory", file=path)
+                         "a dynamometer record (.csv, .tdms, .mf4, .mat) or a saved run directory", file=path)
 
 
 def read_trace_csv(path):
