@@ -101,3 +101,15 @@ def test_run_bench_bad_units_name_the_parameter(f8_cases):
         run_bench(f8_cases, damping=[0.033, "0.1 N*m"], traces=False)
     assert err.value.field == "damping[1]"
     assert "no angle" in str(err.value)
+
+
+def test_run_bench_time_and_threshold_units(f8_cases):
+    case = f8_cases[:1]
+    a = run_bench(case, speeds="500 rpm", damping=0.033, output_interval="1 ms", dt=1 * UREG.ms,
+                  threshold="0.1 N*m*s/rad", traces=False)
+    b = run_bench(case, speeds=500 * RPM_REF, damping=0.033, output_interval=1e-3, dt=1e-3, threshold=0.1,
+                  traces=False)
+    assert a.cases[0].to_record() == b.cases[0].to_record()
+    with pytest.raises(UnitError) as err:
+        run_bench(case, output_interval="1 m", traces=False)
+    assert err.value.field == "output_interval"

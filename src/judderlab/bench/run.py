@@ -377,22 +377,28 @@ def run_bench(
         the damping estimator R is computed from (both are reported).
     strategy : "all-levels" or "sequential"
         one batch with every case at every level, or level by level (see module doc).
-    dt : float, optional
-        kernel step [s]; default min(1 ms, output_interval).
-    output_interval : float
-        sampling of the bar angle the damping is measured on. [s]
+    dt : float, str or pint quantity, optional
+        kernel step, in s or with its unit (``"1 ms"``); default min(1 ms, output_interval).
+    output_interval : float, str or pint quantity
+        sampling of the bar angle the damping is measured on, in s or with its unit.
     traces : bool
         keep the time traces of the engagements R was measured on (one extra batch).
-    threshold : float
-        R threshold of the verdict. [N*m*s/rad]
+    threshold : float, str or pint quantity
+        R threshold of the verdict, in N*m*s/rad or with its unit.
     threads : int, optional
         worker threads of the kernel and the fits (default: all cores).
     progress : callable(done, total), optional
         passed to the kernel (called per chunk of each batch).
 
+    Quantities take a plain SI number (a speed in rad/s: ``speeds=[500]`` is 500 rad/s,
+    4,775 rpm), a unit string (``"500 rpm"``) or a pint quantity
+    (:func:`judderlab.quantity.as_si`); a wrong unit is a UnitError naming the parameter.
+
     Returns
     -------
     BenchResult
+        ``result.R``, ``result.verdict``, ... are the cases' fields as numpy arrays;
+        ``result.to_frame()`` the table with the units in ``attrs["units"]``.
 
     Raises
     ------
@@ -469,9 +475,13 @@ def _run_bench(cases, parameters, protocol, escalation, damping, estimator, stra
             damping = levels[0]
     else:
         levels = escalation.levels
+    if isinstance(output_interval, str) or is_quantity(output_interval):
+        output_interval = as_si(output_interval, "time", "output_interval")
     output_interval = check_number(output_interval, "output_interval", positive=True, what="an output interval",
                                    unit="s")
-    dt = min(1e-3, output_interval) if dt is None else dt
+    dt = min(1e-3, output_interval) if dt is None else as_si(dt, "time", "dt")
+    if isinstance(threshold, str) or is_quantity(threshold):
+        threshold = as_si(threshold, "rotational_damping", "threshold")
     _check_laws(cases, parameters)
     force = protocol.normal_force(parameters.normal_force)
     F_peak = float(protocol.ramp.force if protocol.ramp.force is not None else parameters.normal_force)
