@@ -398,9 +398,13 @@ def test_bad_input_exits_with_a_clear_message(inputs, monkeypatch, capsys, argv,
 
 
 def test_unreachable_scheduler_fails_fast_with_a_message(inputs, monkeypatch, capsys):
-    # nobody listens on port 1; the client gives up after its 10 s connection timeout
+    # nobody listens on port 1; the client gives up after its connection timeout (10 s
+    # shipped; 2 s here, the same mechanism)
     import time
 
+    from judderlab.scaleout import backend
+
+    monkeypatch.setattr(backend, "CONNECT_TIMEOUT_S", 2.0)
     monkeypatch.chdir(inputs)
     t0 = time.perf_counter()
     assert main(["launch-mc", "--law", LAW, "--launches", "5", "--scheduler", "tcp://127.0.0.1:1",
@@ -408,7 +412,7 @@ def test_unreachable_scheduler_fails_fast_with_a_message(inputs, monkeypatch, ca
     elapsed = time.perf_counter() - t0
     err = capsys.readouterr().err
     assert "--scheduler: cannot connect to the Dask scheduler tcp://127.0.0.1:1" in err
-    assert elapsed < 30.0  # 10 s timeout plus the import of distributed on a loaded machine
+    assert elapsed < 22.0  # 2 s timeout plus the import of distributed on a loaded machine
     assert not (inputs / "out").exists()
 
 

@@ -589,8 +589,13 @@ def test_a_finished_programme_run_is_not_replaced_without_overwrite(tmp_path, ca
 
 
 # --- case 14: Dask peers that never answer, schedulers without workers ------------------------
-def test_a_listener_that_never_answers_is_given_up_with_a_message(tmp_path, capsys):
+def test_a_listener_that_never_answers_is_given_up_with_a_message(tmp_path, capsys, monkeypatch):
     import socket
+
+    from judderlab.scaleout import backend
+
+    # the mechanism, not the shipped 25 s: a 3 s deadline is given up at 3 s just the same
+    monkeypatch.setattr(backend, "HANDSHAKE_DEADLINE_S", 3.0)
 
     server = socket.socket()
     server.bind(("127.0.0.1", 0))
@@ -618,7 +623,10 @@ def test_a_listener_that_never_answers_is_given_up_with_a_message(tmp_path, caps
             c.close()
     assert status == 2
     assert f"--scheduler: cannot connect to the Dask scheduler tcp://127.0.0.1:{port}" in err
-    assert elapsed < 90.0  # the 25 s handshake deadline (HANDSHAKE_DEADLINE_S) on a loaded machine
+    # the deadline, plus the import of distributed and the programme's set-up (a few s on a
+    # loaded machine); without the deadline the handshake waits forever
+    assert elapsed < backend.HANDSHAKE_DEADLINE_S + 30.0
+    assert f"no answer within {backend.HANDSHAKE_DEADLINE_S:g} s" in err
 
 
 def _slow_task(x):
