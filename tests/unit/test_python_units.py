@@ -113,3 +113,19 @@ def test_run_bench_time_and_threshold_units(f8_cases):
     with pytest.raises(UnitError) as err:
         run_bench(case, output_interval="1 m", traces=False)
     assert err.value.field == "output_interval"
+
+
+def test_run_bench_clamp_load_with_unit(f8_cases):
+    from judderlab.bench.preset import BenchParameters
+
+    case = f8_cases[:1]
+    a = run_bench(case, speeds="500 rpm", damping=0.033, normal_force="1.2 kN", traces=False)
+    b = run_bench(case, speeds="500 rpm", damping=0.033, parameters=BenchParameters().with_(normal_force=1200.0),
+                  traces=False)
+    assert a.cases[0].to_record() == b.cases[0].to_record()
+    # R_lin = -i F r_m^2 mu' (the linearised R, judderlab.bench.r_factor): proportional to the clamp load
+    c = run_bench(case, speeds="500 rpm", damping=0.033, traces=False)
+    assert a.cases[0].R_lin == pytest.approx(c.cases[0].R_lin * 1200.0 / 1800.0, rel=1e-12)
+    with pytest.raises(UnitError) as err:
+        run_bench(case, normal_force="1.2 kN*m", traces=False)
+    assert err.value.field == "normal_force"

@@ -343,6 +343,7 @@ def run_bench(
     escalation: DampingEscalation | None = None,
     speeds=None,
     damping=None,
+    normal_force=None,
     estimator: Literal["fit", "log-decrement"] = "fit",
     strategy: Literal["all-levels", "sequential"] = "all-levels",
     dt: float | None = None,
@@ -373,6 +374,9 @@ def run_bench(
         escalation; each result says whether the engagement diverged. A sequence of levels
         runs every case at every level in one kernel batch; the results are level by level
         (all cases at the first level, then at the second, ...), equal to one call per level.
+    normal_force : float, str or pint quantity, optional
+        the clamp load (in N or with its unit, ``"1.8 kN"``), replacing
+        ``parameters.normal_force`` (default 1800 N).
     estimator : "fit" or "log-decrement"
         the damping estimator R is computed from (both are reported).
     strategy : "all-levels" or "sequential"
@@ -412,6 +416,10 @@ def run_bench(
     gc_was_on = gc.isenabled()
     gc.disable()
     try:
+        if normal_force is not None:
+            force = check_number(as_si(normal_force, "force", "normal_force"), "normal_force", positive=True,
+                                 what="a clamp load", unit="N")
+            parameters = (BenchParameters() if parameters is None else parameters).with_(normal_force=force)
         if speeds is not None:
             values = as_si_list(speeds, "angular_velocity", "speeds")
             cases = [BenchCase(c.material, c.condition, c.friction, w) for c in cases for w in values]
