@@ -224,6 +224,11 @@ class BenchResult:
         the bench set-up used.
     metadata : dict
         judderlab version, step, output interval, batch sizes, wall times [s].
+
+    The case fields are also arrays over the cases, for vectorised use: ``result.R``,
+    ``result.R_lin``, ``result.damping`` [N*m*s/rad], ``result.speed_rpm`` [rpm] (float),
+    ``result.converged`` (bool), ``result.verdict``, ``result.material`` (object);
+    :meth:`to_frame` is the table with its units.
     """
 
     cases: list
