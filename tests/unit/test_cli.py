@@ -140,3 +140,11 @@ def test_model_error_exits_2_with_message(tmp_path, capsys, fake_engine):
     assert main(["simulate", str(model), "--out", str(tmp_path / "r.csv")]) == 2
     assert capsys.readouterr().err.strip() == (
         "error: bad.toml: components.clutch1.normal_force: expected a force, got '500 rpm'")
+
+
+def test_a_missing_option_is_named_once(capsys, tmp_path):
+    model = tmp_path / "model.toml"
+    model.write_text("")
+    assert main(["simulate", str(model)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("Missing option '--out'") == 1, err

@@ -166,7 +166,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"error: {terminal_safe(str(exc))}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except _click_exceptions.ClickException as exc:  # usage errors have exit_code 2
-        exc.message = terminal_safe(exc.format_message())
+        # the text the user typed reaches the message, not the parameter hints (ours);
+        # show() composes hint and message itself (a formatted message set here would be
+        # shown twice: "Missing option '--out'. Missing option '--out'.")
+        exc.message = terminal_safe(exc.message or "")
         exc.show()
         return exc.exit_code
     except (typer.Abort, KeyboardInterrupt):
