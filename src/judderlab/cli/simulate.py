@@ -79,7 +79,10 @@ def simulate(
     finished = summary.get("status", "ok") == "ok"
     if finished or keep_failed:
         out.parent.mkdir(parents=True, exist_ok=True)  # only now: a refused run leaves no folder either
-        result.write(out)  # RESULT.mat: MATLAB v5, the same columns; else CSV
+        if out.suffix.lower() == ".mat":  # MATLAB v5: the CSV's columns, SI units in a units struct
+            result.write_mat(out)
+        else:
+            result.write_csv(out)
 
     if as_json:
         typer.echo(json.dumps(summary, indent=2, default=_json_default))
