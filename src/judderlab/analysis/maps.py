@@ -60,11 +60,17 @@ def _number(text, where):
     raise ModelError(f"cannot read {text!r}: unknown unit", field=where)
 
 
+#: Other names of preset axes (the glossary's word for dmu/dv is the gradient; the maps
+#: have called that axis ``slope`` since their first version, and both are read).
+AXIS_ALIASES = {"gradient": "slope"}
+
+
 def parse_axis(text: str, axes: dict, where: str = "x") -> MapAxis:
     """``"damping=0.01:0.4:50"`` -> MapAxis (50 values from 0.01 to 0.4, ends included).
 
     ``axes`` maps the preset's names to (path, unit); other names are taken as dotted
-    parameter paths.
+    parameter paths. ``gradient`` is read as ``slope`` (:data:`AXIS_ALIASES`); the axis
+    keeps the name it was given.
     """
     m = _AXIS.match(text)
     if not m:
@@ -75,7 +81,7 @@ def parse_axis(text: str, axes: dict, where: str = "x") -> MapAxis:
     start, stop = _number(a, where), _number(b, where)
     if not (math.isfinite(start) and math.isfinite(stop) and start < stop):
         raise ModelError(f"expected finite START < STOP, got {a.strip()}:{b.strip()} in {text!r}", field=where)
-    path, unit = axes.get(name, (name, ""))
+    path, unit = axes.get(name, axes.get(AXIS_ALIASES.get(name, ""), (name, "")))
     if "." not in path:
         raise ModelError(f"unknown axis {name!r}; known: {', '.join(sorted(axes))} or a dotted parameter path",
                          field=where)
