@@ -71,7 +71,7 @@ def dyno_synth(
     engagements: Annotated[int, typer.Option(
         "--engagements", "-n", metavar="N", min=1, help="Engagements per condition.")],
     out: Annotated[Path, typer.Option(
-        "--out", "-o", metavar="FILE.{csv,mf4,tdms}", help="Record to write (format from the suffix).")],
+        "--out", "-o", metavar="FILE.{csv,mf4,tdms,mat}", help="Record to write (format from the suffix).")],
     condition: Conditions("Only these conditions (repeatable); default: every condition of the material.") = None,
     seed: Annotated[int, typer.Option(min=0, help="Seed of all scatter and noise.")] = 0,
     overwrite: Overwrite("Replace an existing record file.") = False,

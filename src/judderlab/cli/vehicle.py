@@ -28,7 +28,7 @@ def register(app: typer.Typer) -> None:
     def rate(
         recordings: InputFile(
             list[Path], metavar="RECORDING ...", argument=True,
-            help="Vehicle launch recordings (.csv, .tdms, .mf4): time, engine speed, gearbox speed, "
+            help="Vehicle launch recordings (.csv, .tdms, .mf4, .mat): time, engine speed, gearbox speed, "
                  "longitudinal acceleration, clutch-housing temperature; pedal if recorded."),
         channel_map: InputFile(
             Path | None, "--channel-map", metavar="MAP.toml", show_default=False,
@@ -87,7 +87,7 @@ def register(app: typer.Typer) -> None:
     @app.command("vehicle-synth")
     def vehicle_synth(
         out: Annotated[Path, typer.Option(
-            "--out", "-o", metavar="FILE.{csv,mf4,tdms}", help="Recording to write (format from the suffix); "
+            "--out", "-o", metavar="FILE.{csv,mf4,tdms,mat}", help="Recording to write (format from the suffix); "
             "the truth goes beside it as FILE.truth.json and FILE.truth.csv.")],
         material: MaterialFile(
             "Material file: the friction law of each launch is the condition nearest its facing "
