@@ -322,3 +322,20 @@ def test_dyno_synth_writes_mat_equal_to_its_csv(tmp_path):
     for name in from_csv.channels:
         np.testing.assert_array_equal(getattr(from_mat, name), getattr(from_csv, name), err_msg=name)
     assert meta["units_assumed_si"] == []
+
+
+def test_v73_condition_as_cell_array_of_strings(tmp_path, record):
+    """A cellstr in v7.3: an n×1 cell is an HDF5 dataset of object references (shape (1, n),
+    transposed) into the ``#refs#`` group, each a ``char`` dataset, as MATLAB writes it."""
+    path = _write_v73(tmp_path / "c73.mat", _base(record),
+                      {"time": "s", "motor_speed": "rad/s", "disc_speed": "rad/s", "torque": "N*m"})
+    labels = [str(c) for c in record.condition]
+    with h5py.File(path, "r+") as h5:
+        refs = h5.create_group("#refs#")
+        cells = np.empty((1, len(labels)), dtype=h5py.ref_dtype)
+        for i, label in enumerate(labels):
+            cells[0, i] = _h5_char(refs, f"c{i}", label).ref
+        ds = h5.create_dataset("condition", data=cells)
+        ds.attrs["MATLAB_class"] = np.bytes_("cell")
+    got, _ = read_mat(path, columns=["time", "motor_speed", "disc_speed", "torque", "condition"])
+    np.testing.assert_array_equal(got.condition, record.condition)
