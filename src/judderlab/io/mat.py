@@ -24,7 +24,6 @@ arrays and cell arrays as object references.  The whole file is loaded at once:
 
 from __future__ import annotations
 
-import contextlib
 import os
 from collections.abc import Iterable, Iterator, Mapping
 from os import PathLike, fspath
@@ -178,97 +177,17 @@ MAT_READ_SECONDS_PER_MB = 10.0
 
 
 def _isolated(file: str, version: str) -> dict[str, _Variable]:
-    """The variables of ``file``, loaded in a child process (forkserver) where there is one.
-
-    scipy's compiled MAT v5 reader crashes the interpreter on some damaged files (a fuzzed
-    v5 file gave a segmentation fault), and HDF5 is compiled code as well: the child dies,
-    or is stopped after :data:`MAT_READ_SECONDS` (+ :data:`MAT_READ_SECONDS_PER_MB` per
-    MB), instead, and either becomes an :class:`InputFileError` naming the file.  As
-    :func:`judderlab.io.mdf4._isolated` does for asammdf.
-    """
-    import multiprocessing
-    import pickle
-    import sys
+    """The variables of ``file``, loaded in a child process
+    (:func:`judderlab.io._isolated.run_isolated`): scipy's compiled MAT v5 reader crashes
+    the interpreter on some damaged files (a fuzzed v5 file gave a segmentation fault),
+    and HDF5 is compiled code as well; the child dies, or is stopped after
+    :data:`MAT_READ_SECONDS` (+ :data:`MAT_READ_SECONDS_PER_MB` per MB), instead, and either
+    becomes an :class:`InputFileError` naming the file."""
+    from judderlab.io._isolated import run_isolated
 
     load = _load_v73 if version == "7.3" else _load_v5
-    try:
-        ctx = multiprocessing.get_context("forkserver")
-    except ValueError:  # no forkserver on this system (Windows): in-process
-        return load(file)
-    if multiprocessing.current_process().daemon:  # a pool worker may not start children: in-process
-        return load(file)
-    ctx.set_forkserver_preload(["judderlab.io.mat", "scipy.io"])  # children start in milliseconds
-    try:
-        size_mb = os.path.getsize(file) / 1e6
-    except OSError:
-        size_mb = 0.0
-    bound = MAT_READ_SECONDS + MAT_READ_SECONDS_PER_MB * size_mb
-    receive, send = ctx.Pipe(duplex=False)
-    child = ctx.Process(target=_child, args=(send, load, file), daemon=True)
-    with _main_hidden(sys.modules.get("__main__")):
-        child.start()
-    send.close()
-    payload = None
-    try:
-        if receive.poll(bound):
-            payload = receive.recv_bytes()
-    except EOFError:
-        payload = None
-    finally:
-        receive.close()
-        if payload is None and child.is_alive():
-            child.kill()
-        child.join()
-    if payload is None:
-        code = child.exitcode
-        if code == -9:
-            raise InputFileError(f"not a readable MAT file (the MAT reader did not finish within {bound:.0f} s)",
-                                 file=file)
-        how = f"signal {-code}" if code is not None and code < 0 else f"exit status {code}"
-        raise InputFileError(f"not a readable MAT file (the MAT reader crashed on it: {how})", file=file)
-    ok, value = pickle.loads(payload)
-    if ok:
-        return value
-    raise value
-
-
-@contextlib.contextmanager
-def _main_hidden(main):
-    """Start a child that does not re-run the caller's ``__main__``.
-
-    multiprocessing's forkserver children import the parent's main module (by path or
-    by name) before running the target; a plain script calling :func:`read_mat` without
-    ``if __name__ == "__main__":`` would run again in the child, and a main read from
-    stdin cannot be imported at all.  The target needs nothing from ``__main__``, so its
-    ``__file__`` and ``__spec__`` are hidden while the child starts.
-    """
-    if main is None:
-        yield
-        return
-    saved = {k: main.__dict__[k] for k in ("__file__", "__spec__") if k in main.__dict__}
-    main.__dict__.pop("__file__", None)
-    main.__dict__["__spec__"] = None
-    try:
-        yield
-    finally:
-        main.__dict__.pop("__spec__", None)
-        main.__dict__.update(saved)
-
-
-def _child(send, load, file):  # pragma: no cover - runs in the child process
-    import pickle
-
-    try:
-        message = (True, load(file))
-    except BaseException as exc:  # noqa: BLE001 - sent to the parent
-        if not isinstance(exc, (JudderlabError, ImportError)):  # the install hint stays an ImportError
-            exc = InputFileError(f"not a readable MAT file ({type(exc).__name__}: {exc})", file=file)
-        message = (False, exc)
-    try:
-        send.send_bytes(pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL))
-    finally:
-        send.close()
-        os._exit(0)
+    return run_isolated(load, file, what="MAT", preload=["judderlab.io.mat", "scipy.io"],
+                        seconds=MAT_READ_SECONDS, seconds_per_mb=MAT_READ_SECONDS_PER_MB)
 
 
 def _load(file: str) -> tuple[dict[str, _Variable], str]:

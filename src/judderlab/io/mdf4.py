@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from judderlab.atomic import write_atomic
-from judderlab.errors import InputFileError, JudderlabError
+from judderlab.errors import InputFileError
 from judderlab.io.channels import ALL_CHANNELS, resolve_channels
 from judderlab.io.record import Record, Source, refuse_existing, wanted_channels
 
@@ -138,71 +138,15 @@ MDF_READ_SECONDS_PER_MB = 10.0
 
 
 def _isolated(function, file, *args):
-    """``function(file, *args)`` in a child process (multiprocessing's forkserver) where there is one.
-
+    """``function(file, *args)`` in a child process (:func:`judderlab.io._isolated.run_isolated`):
     asammdf's compiled parts can crash the interpreter on a damaged file (a fuzzed MDF4
-    gave a segmentation fault in ``_get_scalar``) or run without end: the child dies or is
+    gave a segmentation fault in ``_get_scalar``) or run without end; the child dies or is
     stopped after :data:`MDF_READ_SECONDS` (+ :data:`MDF_READ_SECONDS_PER_MB` per MB)
-    instead, and either becomes an :class:`InputFileError` naming the file. The child's
-    exceptions (an InputFileError with its message) and its result travel back pickled.
-    A forkserver, not a bare fork: forking a process with threads can deadlock the child.
-    """
-    import multiprocessing
-    import pickle
+    instead, and either becomes an :class:`InputFileError` naming the file."""
+    from judderlab.io._isolated import run_isolated
 
-    try:
-        ctx = multiprocessing.get_context("forkserver")
-    except ValueError:  # no forkserver on this system (Windows): in-process
-        return function(file, *args)
-    ctx.set_forkserver_preload(["judderlab.io.mdf4", "asammdf"])  # children start in milliseconds
-    try:
-        size_mb = os.path.getsize(file) / 1e6 if isinstance(file, (str, os.PathLike)) else 0.0
-    except OSError:
-        size_mb = 0.0
-    bound = MDF_READ_SECONDS + MDF_READ_SECONDS_PER_MB * size_mb
-    receive, send = ctx.Pipe(duplex=False)
-    child = ctx.Process(target=_child, args=(send, function, file, args), daemon=True)
-    child.start()
-    send.close()
-    payload = None
-    try:
-        if receive.poll(bound):
-            payload = receive.recv_bytes()
-    except EOFError:
-        payload = None
-    finally:
-        receive.close()
-        if payload is None and child.is_alive():
-            child.kill()
-        child.join()
-    if payload is None:
-        code = child.exitcode
-        file = os.fspath(file) if isinstance(file, (str, os.PathLike)) else str(file)
-        if code == -9:
-            raise InputFileError(f"not a readable MDF file (the MDF reader did not finish within {bound:.0f} s)",
-                                 file=file)
-        how = f"signal {-code}" if code is not None and code < 0 else f"exit status {code}"
-        raise InputFileError(f"not a readable MDF file (the MDF reader crashed on it: {how})", file=file)
-    ok, value = pickle.loads(payload)
-    if ok:
-        return value
-    raise value
-
-
-def _child(send, function, file, args):  # pragma: no cover - runs in the child process
-    import pickle
-
-    try:
-        message = (True, function(file, *args))
-    except BaseException as exc:  # noqa: BLE001 - sent to the parent
-        if not isinstance(exc, (JudderlabError, ImportError)):  # the install hint stays an ImportError
-            exc = InputFileError(f"not a readable MDF file ({type(exc).__name__}: {exc})", file=file)
-        message = (False, exc)
-    try:
-        send.send_bytes(pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL))
-    finally:
-        send.close()
-        os._exit(0)
+    return run_isolated(function, file, *args, what="MDF", preload=["judderlab.io.mdf4", "asammdf"],
+                        seconds=MDF_READ_SECONDS, seconds_per_mb=MDF_READ_SECONDS_PER_MB)
 
 
 class _MdfSource(Source):

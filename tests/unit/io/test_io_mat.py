@@ -291,17 +291,21 @@ def test_simulate_out_mat_has_the_csv_columns(tmp_path):
     assert json.loads(mat["metadata"])["model_file"] == str(MODEL)
 
 
-def test_a_script_without_a_main_guard_reads_mat(tmp_path, record):
-    """The reader's child process must not re-run the caller's script (multiprocessing's
-    forkserver imports ``__main__`` by default: the script would run twice, the second
-    time failing "before the current process has finished its bootstrapping phase"),
-    neither for a script file nor for one read from stdin."""
+@pytest.mark.parametrize("fmt", ["mat", "mf4"])
+def test_a_script_without_a_main_guard_reads_mat_and_mdf4(tmp_path, record, fmt):
+    """The readers' child process (judderlab.io._isolated, shared by MAT and MDF4) must not
+    re-run the caller's script (multiprocessing's forkserver imports ``__main__`` by
+    default: the script would run twice, the second time failing "before the current
+    process has finished its bootstrapping phase"), neither for a script file nor for one
+    read from stdin."""
     import subprocess
     import sys
 
-    path = write_mat(tmp_path / "run.mat", record)
+    from judderlab.io import write
+
+    path = write(tmp_path / f"run.{fmt}", record)
     script = tmp_path / "notebook_like.py"
-    script.write_text(f"from judderlab.io import read_mat\nprint('n', len(read_mat({str(path)!r})[0]))\n")
+    script.write_text(f"from judderlab.io import read\nprint('n', len(read({str(path)!r})[0]))\n")
     for args, stdin in (([str(script)], None), (["-"], script.read_text())):
         done = subprocess.run([sys.executable, *args], input=stdin, capture_output=True, text=True,
                               cwd=tmp_path, timeout=120)
