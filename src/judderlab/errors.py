@@ -34,7 +34,30 @@ def _rebuild(cls: type, message: str, location: dict) -> Exception:
     return cls(message, **location)
 
 
-class ModelError(JudderlabError):
+class _LocatedError(JudderlabError):
+    """An error that says where: ``message``, the ``file`` and one more place, named by
+    the subclass's ``_where`` (``field`` or ``channel``); kept when pickled (process
+    pools, Dask)."""
+
+    _where = "field"
+
+    def __init__(self, message: str, *, file: str | PathLike[str] | None = None, **where: str | None) -> None:
+        unknown = set(where) - {self._where}
+        if unknown:
+            raise TypeError(f"{type(self).__name__}() got an unexpected keyword argument {sorted(unknown)[0]!r}")
+        super().__init__(message)
+        self.message = message
+        self.file = None if file is None else fspath(file)
+        setattr(self, self._where, where.get(self._where))
+
+    def __str__(self) -> str:
+        return _located(self.file, getattr(self, self._where), self.message)
+
+    def __reduce__(self):
+        return _rebuild, (type(self), self.message, {"file": self.file, self._where: getattr(self, self._where)})
+
+
+class ModelError(_LocatedError):
     """An invalid model or network description.
 
     ``str(err)`` reads ``model.toml: components.clutch1.normal_force: expected a force,
@@ -50,25 +73,12 @@ class ModelError(JudderlabError):
         Dotted path of the offending entry, e.g. ``components.clutch1.normal_force``.
     """
 
-    def __init__(self, message: str, *, file: str | PathLike[str] | None = None,
-                 field: str | None = None) -> None:
-        super().__init__(message)
-        self.message = message
-        self.file = None if file is None else fspath(file)
-        self.field = field
-
-    def __str__(self) -> str:
-        return _located(self.file, self.field, self.message)
-
-    def __reduce__(self):  # keep file/field when pickled (process pools, dask)
-        return _rebuild, (type(self), self.message, {"file": self.file, "field": self.field})
-
 
 class UnitError(ModelError):
     """A value with a missing, unparsable or wrong-dimension unit, or a non-finite value."""
 
 
-class InputFileError(JudderlabError):
+class InputFileError(_LocatedError):
     """A measurement or data file that cannot be read or lacks a required channel.
 
     ``str(err)`` reads ``run3.tdms: clutch_torque: channel not found``.
@@ -83,18 +93,7 @@ class InputFileError(JudderlabError):
         The channel concerned.
     """
 
-    def __init__(self, message: str, *, file: str | PathLike[str] | None = None,
-                 channel: str | None = None) -> None:
-        super().__init__(message)
-        self.message = message
-        self.file = None if file is None else fspath(file)
-        self.channel = channel
-
-    def __str__(self) -> str:
-        return _located(self.file, self.channel, self.message)
-
-    def __reduce__(self):
-        return _rebuild, (type(self), self.message, {"file": self.file, "channel": self.channel})
+    _where = "channel"
 
 
 class IdentificationError(JudderlabError):
@@ -105,7 +104,7 @@ class SimulationError(JudderlabError):
     """A simulation that could not be carried out (step-size collapse, non-finite state, ...)."""
 
 
-class OutputError(JudderlabError):
+class OutputError(_LocatedError):
     """An output that cannot or must not be written (see :mod:`judderlab.atomic`).
 
     ``str(err)`` reads ``--out: /tmp/fakenull is a character device; judderlab writes only
@@ -121,22 +120,12 @@ class OutputError(JudderlabError):
         The option that named it, e.g. ``--out``.
     """
 
-    def __init__(self, message: str, *, file: str | PathLike[str] | None = None,
-                 field: str | None = None) -> None:
-        super().__init__(message)
-        self.message = message
-        self.file = None if file is None else fspath(file)
-        self.field = field
-
     def __str__(self) -> str:
         subject = f"{self.file} {self.message}" if self.file else self.message
         return _located(self.field, subject)
 
-    def __reduce__(self):
-        return _rebuild, (type(self), self.message, {"file": self.file, "field": self.field})
 
-
-class WorkLimitError(JudderlabError):
+class WorkLimitError(_LocatedError):
     """A job whose estimated work or memory is above the stated limit (see :mod:`judderlab.limits`).
 
     Parameters
@@ -148,19 +137,6 @@ class WorkLimitError(JudderlabError):
     field : str, optional
         The option or model-file entry that made the job large.
     """
-
-    def __init__(self, message: str, *, file: str | PathLike[str] | None = None,
-                 field: str | None = None) -> None:
-        super().__init__(message)
-        self.message = message
-        self.file = None if file is None else fspath(file)
-        self.field = field
-
-    def __str__(self) -> str:
-        return _located(self.file, self.field, self.message)
-
-    def __reduce__(self):
-        return _rebuild, (type(self), self.message, {"file": self.file, "field": self.field})
 
 
 class JudderlabWarning(UserWarning):
