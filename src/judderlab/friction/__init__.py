@@ -29,6 +29,7 @@ from judderlab.friction.registry import (  # noqa: F401,E402
     law_to_mapping,
     parse_law,
     register_law,
+    unregister_law,
     registered_laws,
     scatter_law,
 )
@@ -48,7 +49,7 @@ __all__ = [
     "FrictionLaw", "LinearFriction", "PolynomialFriction", "StribeckFriction", "TableFriction",
     "DahlFriction", "LuGreFriction",
     "friction_linear", "friction_polynomial", "friction_stribeck", "friction_table",
-    "REQUIRED", "LawSpec", "Param", "register_law", "registered_laws", "law_spec", "law_names", "kernel_codes",
+    "REQUIRED", "LawSpec", "Param", "register_law", "unregister_law", "registered_laws", "law_spec", "law_names", "kernel_codes",
     "law_from_mapping", "parse_law", "describe_law", "law_to_mapping", "scatter_law",
     "load_material",
 ]

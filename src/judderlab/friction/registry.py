@@ -215,7 +215,7 @@ def register_law(cls, *, params, function=None, kernel=None, dynamic=False, scat
         old = _LAWS.get(name)
         if old is not None and (old.cls.__module__, old.cls.__qualname__) != (cls.__module__, cls.__qualname__):
             raise ValueError(f"a friction law called {name!r} is registered already ({old.cls.__qualname__})")
-        code = old.code if old is not None else len(_LAWS)
+        code = old.code if old is not None else max((s.code for s in _LAWS.values()), default=-1) + 1
         spec = LawSpec(name=name, cls=cls, params=params, code=code, function=function, kernel=kernel,
                        dynamic=dynamic, scatter=scatter, doc=doc or (cls.__doc__ or "").strip().split("\n")[0])
         if old is not None:
@@ -231,6 +231,20 @@ def register_law(cls, *, params, function=None, kernel=None, dynamic=False, scat
         if "dmu_dv" not in cls.__dict__:
             cls.dmu_dv = lambda self, v: function(v, **spec_of(self).values(self))[1]
     return spec
+
+
+def unregister_law(name: str) -> None:
+    """Remove the law ``name`` from the registry (a law a test or a session registered for
+    a while); the kernels compiled for the laws left are used again. Built-in laws stay."""
+    with _LOCK:
+        spec = _LAWS.get(name)
+        if spec is None:
+            raise ModelError(f"unknown friction law {name!r}; known: {', '.join(law_names())}")
+        if spec.cls.__module__.startswith("judderlab.friction."):
+            raise ValueError(f"{name!r} is a built-in friction law and stays registered")
+        del _LAWS[name]
+        _BY_CLASS.pop(spec.cls, None)
+        _VERSION[0] += 1
 
 
 def _compiled(self):

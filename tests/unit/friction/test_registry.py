@@ -151,3 +151,25 @@ def test_programme_runs_a_lugre_material(tmp_path):
     assert stages and all(math.isfinite(s["R_median_Nms"]) for s in stages)
     for s in stages:
         assert s["R_median_Nms"] == pytest.approx(s["R_lin_median_Nms"], rel=1e-2), s["stage"]
+
+
+def test_a_law_registered_for_a_while_can_be_removed():
+    import dataclasses
+
+    from judderlab.friction import Param, law_names, register_law, unregister_law
+    from judderlab.friction.registry import _version
+
+    @dataclasses.dataclass(frozen=True)
+    class _Flat:
+        mu: float
+
+    before, version = law_names(), _version()
+    spec = register_law(_Flat, name="flat_for_a_while", kernel=lambda p, v: (p[0], 0.0),
+                        params=(Param("mu", "dimensionless"),))
+    assert law_names() == before + ("flat_for_a_while",) and spec.code == len(before)
+    unregister_law("flat_for_a_while")
+    assert law_names() == before and _version() > version  # the kernels for the shipped set again
+    with pytest.raises(ValueError, match="built-in"):
+        unregister_law("linear")
+    with pytest.raises(ModelError, match="unknown friction law 'flat_for_a_while'"):
+        unregister_law("flat_for_a_while")

@@ -26,7 +26,8 @@ import numpy as np
 import pytest
 
 from judderlab.errors import ModelError
-from judderlab.friction import Param, describe_law, law_to_mapping, parse_law, register_law, scatter_law
+from judderlab.friction import (Param, describe_law, law_to_mapping, parse_law, register_law, scatter_law,
+                                unregister_law)
 
 
 # --- the law: everything a contributor writes ------------------------------------------------
@@ -62,13 +63,24 @@ def _scatter_expdecay(law, d_mu0, d_gradient):
     return ExpDecayFriction(law.mu_k + d_mu0, law.mu_s + d_mu0, law.decay_velocity)
 
 
-SPEC = register_law(
-    ExpDecayFriction, name="expdecay", function=friction_expdecay, kernel=_kernel_expdecay,
-    scatter=_scatter_expdecay, params=(
-        Param("mu_k", "dimensionless", doc="level at high speed"),
-        Param("mu_s", "dimensionless", doc="level at rest"),
-        Param("decay_velocity", "linear_velocity", gt=0, doc="v_d"),
-    ))
+SPEC = None  # the law's LawSpec while this module's tests run
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _registered():
+    """The law is registered for this module's tests only: the rest of the suite (run in
+    the same process, e.g. by the same xdist worker) runs the shipped set of laws and the
+    kernels compiled for it."""
+    global SPEC
+    SPEC = register_law(
+        ExpDecayFriction, name="expdecay", function=friction_expdecay, kernel=_kernel_expdecay,
+        scatter=_scatter_expdecay, params=(
+            Param("mu_k", "dimensionless", doc="level at high speed"),
+            Param("mu_s", "dimensionless", doc="level at rest"),
+            Param("decay_velocity", "linear_velocity", gt=0, doc="v_d"),
+        ))
+    yield SPEC
+    unregister_law("expdecay")
 LAW = ExpDecayFriction(0.38, 0.45, 2.0)  # falling: mu' = -0.035 s/m at rest, -0.013 at 2 m/s
 
 
