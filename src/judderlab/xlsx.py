@@ -106,6 +106,9 @@ def write_xlsx(path, data, *, verdict_column: str | None = "verdict", sheet: str
     col = columns.index(verdict_column) + 1 if verdict_column in columns else None
     for r, row in enumerate(rows, start=2):
         ws.append([_cell(v) for v in row])
+        for cell in ws[r]:  # text from input files stays text: "=1+2" is a name, not a formula
+            if cell.data_type == "f":
+                cell.data_type = "s"
         if col is not None:
             text = str(row[col - 1] or "").replace(" (marginal)", "")
             css = VERDICT_CLASS.get(text)

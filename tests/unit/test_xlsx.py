@@ -126,3 +126,17 @@ def test_rate_launch_mc_programme_xlsx(tmp_path, capsys):
     before = (tmp_path / "p.xlsx").read_bytes()
     assert main(["programme", str(F8), "-n", "60", "--xlsx", str(tmp_path / "p.xlsx")]) == 2
     assert (tmp_path / "p.xlsx").read_bytes() == before
+
+
+def test_text_that_looks_like_a_formula_stays_text(tmp_path):
+    # a material or file name from an input file must not become an Excel formula
+    import openpyxl
+
+    from judderlab.xlsx import write_xlsx
+
+    path = write_xlsx(tmp_path / "t.xlsx", [{"material": "=1+2", "R_Nms": 0.1, "verdict": "ok"},
+                                            {"material": "=HYPERLINK(\"http://x\")", "R_Nms": 0.2, "verdict": "ok"}])
+    ws = openpyxl.load_workbook(path).active
+    cells = [ws.cell(row=r, column=1) for r in (2, 3)]
+    assert [c.value for c in cells] == ["=1+2", "=HYPERLINK(\"http://x\")"]
+    assert [c.data_type for c in cells] == ["s", "s"]

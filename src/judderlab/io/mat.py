@@ -205,7 +205,10 @@ def _load(file: str) -> tuple[dict[str, _Variable], str]:
     if not head:
         raise InputFileError("empty file: no data", file=file)
     if head[512:520] == _HDF5_SIGNATURE or head[:8] == _HDF5_SIGNATURE:
-        _h5py()  # the install hint, raised here (the child's import is its own)
+        try:  # the install hint, raised here (the child's import is its own)
+            _h5py()
+        except ImportError as exc:  # the environment, not a bug: exit status 2 naming the file
+            raise InputFileError(f"a MATLAB v7.3 (HDF5) file: {exc}", file=file) from None
         return _isolated(file, "7.3"), "7.3"
     return _isolated(file, "5"), "5"  # v4 to v7 (scipy tells them apart)
 

@@ -343,3 +343,17 @@ def test_v73_condition_as_cell_array_of_strings(tmp_path, record):
         ds.attrs["MATLAB_class"] = np.bytes_("cell")
     got, _ = read_mat(path, columns=["time", "motor_speed", "disc_speed", "torque", "condition"])
     np.testing.assert_array_equal(got.condition, record.condition)
+
+
+def test_a_v73_file_without_h5py_is_an_input_error_naming_the_extra(tmp_path, monkeypatch, record):
+    import sys
+
+    import h5py
+
+    path = tmp_path / "v73.mat"
+    with h5py.File(path, "w", userblock_size=512) as f:
+        f.create_dataset("time", data=np.asarray(record.time)[None, :])
+    monkeypatch.setitem(sys.modules, "h5py", None)  # import h5py raises ImportError
+    with pytest.raises(InputFileError, match=r"v7\.3 .*judderlab\[mat\]") as err:
+        read_mat(path)
+    assert err.value.file == str(path)
