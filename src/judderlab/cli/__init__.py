@@ -26,7 +26,9 @@ Exit status (docs/cli.md): 0 success; 1 judder found under --fail-on-judder; 2 a
 error, any :class:`JudderlabError` (bad model file, unit, input file, failed simulation,
 refused output) or an operating-system failure (read-only folder, full disk); 3 an
 internal error (a bug: a one-line message and where to report it; the traceback with
-``--debug`` or ``JUDDERLAB_DEBUG=1``); 130 interrupted (Ctrl-C).
+``--debug`` or ``JUDDERLAB_DEBUG=1``); 4 ``simulate``'s run stopped early (diverged,
+tie-up, mode switching that cannot go on: the model's property, not a verdict); 130
+interrupted (Ctrl-C).
 """
 
 from __future__ import annotations
@@ -61,7 +63,8 @@ wear-dynamometer records (`dyno-synth`, `identify`), the virtual judder bench (`
 Exit status: 0 finished; 1 finished, but --fail-on-judder was given and a result is
 judder-prone or failed; 2 bad input or environment (the message names the file, field or
 channel; a read-only folder, a full disk); 3 internal error (a bug: please report it;
---debug or JUDDERLAB_DEBUG=1 shows the traceback); 130 interrupted.
+--debug or JUDDERLAB_DEBUG=1 shows the traceback); 4 the simulation could not finish
+(simulate: diverged, tie-up; the reason on stderr); 130 interrupted.
 
 \b
 Examples:
@@ -150,7 +153,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     0 ok; 1 judder found (``--fail-on-judder``); 2 bad input or environment (every
     :class:`JudderlabError`, usage errors, operating-system errors such as a read-only
     folder or a full disk); 3 internal error (message and where to report it; the
-    traceback only with ``--debug`` or ``JUDDERLAB_DEBUG=1``); 130 interrupted.
+    traceback only with ``--debug`` or ``JUDDERLAB_DEBUG=1``); 4 the simulation could not
+    finish (``simulate``); 130 interrupted.
     """
     import warnings
 
