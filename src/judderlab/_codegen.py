@@ -10,7 +10,7 @@ stays valid across runs), other text gives another file.
 
 The directory is ``$JUDDERLAB_CACHE_DIR``, else ``$XDG_CACHE_HOME/judderlab`` or
 ``~/.cache/judderlab``, with a ``generated/`` folder; if that cannot be written, a
-per-user folder in the system's temporary directory.
+private per-user folder in the system's temporary directory (see :func:`cache_dir`).
 """
 
 from __future__ import annotations
@@ -29,30 +29,67 @@ _LOCK = threading.RLock()
 
 
 def cache_dir() -> Path:
-    """The folder generated modules are written to (created if missing)."""
+    """The folder generated modules are written to (created if missing).
+
+    ``$JUDDERLAB_CACHE_DIR`` when set (an error if it cannot be written: a folder the user
+    named is not replaced silently), else ``$XDG_CACHE_HOME/judderlab`` or
+    ``~/.cache/judderlab``; if that cannot be written, a folder of this user's own in the
+    system's temporary directory (mode 0700, owned by the user: code is imported from
+    there, so a folder another user could write is never used), else a fresh private one.
+    """
     env = os.environ.get("JUDDERLAB_CACHE_DIR")
     if env:
-        root = Path(env)
-    else:
-        xdg = os.environ.get("XDG_CACHE_HOME")
-        root = (Path(xdg) if xdg else Path.home() / ".cache") / "judderlab"
-    for folder in (root / "generated",
-                   Path(tempfile.gettempdir()) / f"judderlab-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
-                   / "generated"):
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-            probe = folder / f".probe-{os.getpid()}"
-            probe.write_text("")
-            probe.unlink()
-            return folder
-        except OSError:
-            continue
-    raise OSError(f"no writable cache directory for generated code (tried {root}); set JUDDERLAB_CACHE_DIR")
+        folder = Path(env) / "generated"
+        problem = _writable(folder)
+        if problem:
+            from judderlab.errors import OutputError
+
+            raise OutputError(f"cannot write generated kernels there ({problem}); set it to a writable folder",
+                              file=env, field="JUDDERLAB_CACHE_DIR")
+        return folder
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    folder = (Path(xdg) if xdg else Path.home() / ".cache") / "judderlab" / "generated"
+    if not _writable(folder):
+        return folder
+    private = Path(tempfile.gettempdir()) / f"judderlab-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
+    if _private(private) and not _writable(private / "generated"):
+        return private / "generated"
+    return Path(tempfile.mkdtemp(prefix="judderlab-generated-"))  # 0700, this process's own
+
+
+def _writable(folder: Path) -> str:
+    """'' when ``folder`` exists (made if missing) and a file can be written in it, else why not."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=".probe-")
+        os.close(fd)
+        os.unlink(probe)
+        return ""
+    except OSError as exc:
+        return exc.strerror or str(exc)
+
+
+def _private(folder: Path) -> bool:
+    """``folder`` is (or is made) a real folder of this user's that nobody else can write."""
+    import stat
+
+    try:
+        folder.mkdir(mode=0o700, exist_ok=True)
+        st = os.lstat(folder)
+    except OSError:
+        return False
+    if not stat.S_ISDIR(st.st_mode) or st.st_mode & 0o022:
+        return False
+    return not hasattr(os, "getuid") or st.st_uid == os.getuid()
 
 
 def load_generated(stem: str, source: str):
     """Import ``source`` as the module ``_jlgen_<stem>_<hash>`` from a file of that name in
-    :func:`cache_dir` (written atomically if absent); the same module object on later calls."""
+    :func:`cache_dir` (written atomically if absent); the same module object on later calls.
+
+    A file found is touched (its time is when it was last used, so pruning keeps the ones
+    in use); one that another process prunes between finding and importing it is written
+    again."""
     digest = hashlib.sha256(source.encode("utf-8")).hexdigest()[:20]
     name = f"_jlgen_{stem}_{digest}"
     with _LOCK:
@@ -60,20 +97,44 @@ def load_generated(stem: str, source: str):
         if module is not None:
             return module
         path = cache_dir() / f"{name}.py"
-        if not (path.is_file() and path.read_text(encoding="utf-8") == source):
-            tmp = path.with_name(f".{name}.{os.getpid()}.tmp")
-            tmp.write_text(source, encoding="utf-8")
-            os.replace(tmp, path)
-            _prune(path.parent, stem)
-        spec = importlib.util.spec_from_file_location(name, path)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
+        for attempt in (1, 2):
+            _ensure(path, name, stem, source)
+            spec = importlib.util.spec_from_file_location(name, path)
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[name] = module
+            try:
+                spec.loader.exec_module(module)
+            except FileNotFoundError:
+                sys.modules.pop(name, None)
+                if attempt == 2:
+                    raise
+                continue
+            except BaseException:
+                sys.modules.pop(name, None)
+                raise
+            return module
+
+
+def _ensure(path: Path, name: str, stem: str, source: str) -> None:
+    """``path`` holds ``source``: touched if it does, written atomically if not."""
+    try:
+        if path.is_file() and path.read_text(encoding="utf-8") == source:
+            os.utime(path)
+            return
+    except OSError:
+        pass
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(source)
+        os.replace(tmp, path)
+    except BaseException:
         try:
-            spec.loader.exec_module(module)
-        except BaseException:
-            sys.modules.pop(name, None)
-            raise
-        return module
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    _prune(path.parent, stem)
 
 
 #: Generated files kept per stem (the newest); older ones go, with numba's caches of them,
