@@ -73,12 +73,12 @@ Examples:
   judderlab identify F8.tdms --out F8_identified.toml --json
   judderlab bench F8_identified.toml --speed 200rpm --speed 500rpm --speed 800rpm --out bench-out
   judderlab programme F8_identified.toml --engagements 6000 --out programme-out
-  judderlab launch --preset c180 --law "linear(mu0=0.43, slope=-0.0015)" --out launch-out
+  judderlab launch --preset c180 --law "linear(mu0=0.43, gradient=-0.0015)" --out launch-out
   judderlab modes --preset c180 --json
   judderlab vehicle-synth --launches 30 --out campaign.tdms
   judderlab rate campaign.tdms --out rate-out
-  judderlab stability --preset bench --law "linear(mu0=0.5, slope=-0.003)" --json
-  judderlab map --preset bench --x damping=0.01:0.4:50 --y slope=-0.02:0.02:50 --out map-out
+  judderlab stability --preset bench --law "linear(mu0=0.5, gradient=-0.003)" --json
+  judderlab map --preset bench --x damping=0.01:0.4:50 --y gradient=-0.02:0.02:50 --out map-out
   judderlab report bench-out launch-out rate-out --out report-out
   judderlab --version
 """

@@ -32,7 +32,7 @@ def _network(model, preset, law_text):
     if law_text is not None:
         from judderlab.friction.materials import parse_law
 
-        law = parse_law(law_text)
+        law = parse_law(law_text, field="--law")
     if model is not None:
         if preset is not None:
             raise ModelError("give either MODEL.toml or --preset, not both", field="--preset")
@@ -158,7 +158,7 @@ def register(app: typer.Typer) -> None:
         if law is not None:
             from judderlab.friction.materials import parse_law
 
-            law_obj = parse_law(law)
+            law_obj = parse_law(law, field="--law")
         if out is not None:
             from judderlab.atomic import check_output_directory
 

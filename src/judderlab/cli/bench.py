@@ -130,7 +130,7 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
     if conditions and not mats:
         raise ModelError("--condition selects conditions of material files; none given", field="--condition")
     for k, text in enumerate(laws):
-        law = parse_law(text)
+        law = parse_law(text, field="--law")
         for w in speed_values:
             cases.append(BenchCase("law" if len(laws) == 1 else f"law{k + 1}", text.strip(), law, w))
     if not cases:

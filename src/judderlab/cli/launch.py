@@ -146,7 +146,7 @@ def _cases(laws, material, conditions):
         raise ModelError("--condition selects conditions of --material; none given", field="--condition")
     laws = list(laws or [])
     for k, text in enumerate(laws):
-        cases.append(LaunchCase(parse_law(text), label="law" if len(laws) == 1 else f"law{k + 1}"))
+        cases.append(LaunchCase(parse_law(text, field="--law"), label="law" if len(laws) == 1 else f"law{k + 1}"))
     if not cases:
         raise ModelError('give a friction law (--law "linear(mu0=0.43, slope=-0.0015)") or --material',
                          field="--law")
@@ -288,7 +288,7 @@ def run_modes_command(vehicle_path, preset, law_text, as_json) -> int:
     from judderlab.vehicle.modes import driveline_modes
 
     vehicle, scenario = resolve_launch(vehicle_path, preset)
-    law = None if law_text is None else parse_law(law_text)
+    law = None if law_text is None else parse_law(law_text, field="--law")
     modes = driveline_modes(vehicle, law, scenario)
     if as_json:
         print(json.dumps([m.to_dict() for m in modes], indent=2))

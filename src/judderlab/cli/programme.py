@@ -289,7 +289,7 @@ def run_launch_mc_command(material_path, condition, law_text, launches, seed, sc
     else:
         if condition is not None or temperature is not None:
             raise ModelError("--condition and --temperature apply to a material file", field="--condition")
-        law = parse_law(law_text)
+        law = parse_law(law_text, field="--law")
     vehicle, scenario, vehicle_provenance = vehicle_input(vehicle_path, preset)
     if vehicle_path is not None:
         inputs.append(Path(vehicle_path))

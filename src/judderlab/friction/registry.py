@@ -513,7 +513,7 @@ def _LAWS_now():
     return _LAWS
 
 
-def parse_law(text: str, *, field: str = "--law"):
+def parse_law(text: str, *, field: str = "law"):
     """A friction law from its text form, e.g. ``"linear(mu0=0.5, gradient=-0.003)"``.
 
     The law's name with keyword arguments (its file keys, aliases included) or
@@ -533,9 +533,9 @@ def parse_law(text: str, *, field: str = "--law"):
         node = ast.parse(str(text).strip(), mode="eval").body
     except SyntaxError:
         raise ModelError(f"cannot read the friction law {text!r}; expected e.g. "
-                         "'linear(mu0=0.5, slope=-0.003)'", field=where) from None
+                         "'linear(mu0=0.5, gradient=-0.003)'", field=where) from None
     if not (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)):
-        raise ModelError(f"expected a law such as 'linear(mu0=0.5, slope=-0.003)', got {text!r}",
+        raise ModelError(f"expected a law such as 'linear(mu0=0.5, gradient=-0.003)', got {text!r}",
                          field=where)
     name = node.func.id.lower()
     if name not in _LAWS_now():

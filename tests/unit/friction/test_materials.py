@@ -180,7 +180,9 @@ def test_parse_law_errors(text, message):
     with pytest.raises(ModelError) as info:
         parse_law(text)
     assert message in str(info.value)
-    assert str(info.value).startswith("--law")
+    assert str(info.value).startswith("law: ")  # the library names its parameter; the CLI says --law
+    with pytest.raises(ModelError, match="^--law: "):
+        parse_law(text, field="--law")
 
 
 # --- writing (issue 4: identified materials) ---------------------------------------------
