@@ -1,7 +1,6 @@
 """Results as tables: pandas DataFrames with the units of their columns.
 
-Every result's ``to_frame()`` goes through :func:`records_frame`: the columns are the
-records' keys, whose names carry their unit (``R_Nms``, ``speed_rpm``, ``f_coupled_Hz``),
+A result's ``to_frame()`` has its records' keys as columns, whose names carry their unit (``R_Nms``, ``speed_rpm``, ``f_coupled_Hz``),
 and ``df.attrs["units"]`` maps each column to its unit (``""`` for a dimensionless or
 text column), read from the name by :func:`units_of`. The Excel writer
 (:mod:`judderlab.xlsx`) puts these units in its header row.
@@ -13,13 +12,16 @@ from typing import Iterable, Sequence
 
 __all__ = ["UNIT_SUFFIXES", "records_frame", "unit_of", "units_of"]
 
-# column-name suffix -> unit, longest first (a name "R_Nms" is R in N*m*s/rad)
+# column-name suffix -> unit (ASCII, for tables and files), compound ones first (a name
+# "R_Nms" is R in N*m*s/rad, "growth_rate_per_s" a rate in 1/s); judderlab.numfmt's
+# UNIT_SUFFIXES is the same vocabulary as shown to people (Unicode, with decimals)
 UNIT_SUFFIXES = (
-    ("_W_cm2", "W/cm^2"), ("_temp_c", "degC"), ("_drop_k", "K"), ("_hz", "Hz"),
+    ("_Nms_per_s_per_m", "N*m*s/rad per s/m"), ("_per_s_per_m", "1/(s/m)"), ("_s_per_m", "s/m"),
+    ("_m_per_s", "m/s"), ("_per_s", "1/s"), ("_J_mm2", "J/mm^2"), ("_W_cm2", "W/cm^2"), ("_temp_c", "degC"), ("_drop_k", "K"), ("_hz", "Hz"),
     ("_Nms", "N*m*s/rad"), ("_Nm_rad", "N*m/rad"), ("_kgm2", "kg*m^2"), ("_m_s2", "m/s^2"), ("_ms2", "m/s^2"),
     ("_rad_s", "rad/s"), ("_m_s", "m/s"), ("_s_m", "s/m"), ("_rpm", "rpm"), ("_Hz", "Hz"), ("_Nm", "N*m"),
     ("_kN", "kN"), ("_N", "N"), ("_kJ", "kJ"), ("_J", "J"), ("_kW", "kW"), ("_W", "W"), ("_degC", "degC"),
-    ("_C", "degC"), ("_K", "K"), ("_mm", "mm"), ("_m", "m"), ("_ms", "ms"), ("_s", "s"), ("_h", "h"),
+    ("_K", "K"), ("_mm", "mm"), ("_m", "m"), ("_ms", "ms"), ("_s", "s"), ("_h", "h"),
     ("_pct", "%"), ("_percent", "%"), ("_bar", "bar"), ("_kg", "kg"), ("_rad", "rad"), ("_deg", "deg"),
 )
 

@@ -166,3 +166,16 @@ def test_identify_options_units():
 
 def test_units_of_is_per_column():
     assert units_of(["R_Nms", "material"]) == {"R_Nms": "N*m*s/rad", "material": ""}
+
+
+@pytest.mark.parametrize("name, unit", [
+    ("R_Nms", "N*m*s/rad"), ("growth_rate_per_s", "1/s"), ("sliding_speed_m_per_s", "m/s"),
+    ("operating_slope_s_per_m", "s/m"), ("damping_factor_Nms_per_s_per_m", "N*m*s/rad per s/m"),
+    ("energy_density_J_mm2", "J/mm^2"), ("normal_force_N", "N"), ("peak_degC", "degC"),
+    ("mu_C", ""),  # a Coulomb level, not a temperature: no unit is guessed from a bare "_C"
+    ("verdict", ""),
+])
+def test_the_unit_a_column_name_carries(name, unit):
+    from judderlab.frame import unit_of
+
+    assert unit_of(name) == unit
