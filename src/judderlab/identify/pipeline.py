@@ -6,10 +6,10 @@ notebook::
 
     from judderlab.identify.pipeline import IdentifyOptions, identify_records
     result = identify_records(["F8.tdms"], IdentifyOptions(seed=1))
-    result.material("F8")          # a judderlab.friction.Material
+    result.material("F8")          # a judderlab.friction.materials.Material
 
 identify (:func:`identify_records`, :func:`write_reports`)
-    read each record (CSV / TDMS / MDF4 by suffix, :func:`judderlab.io.read`), segment
+    read each record (CSV / TDMS / MDF4 / MAT by suffix, :func:`judderlab.io.read`), segment
     it and compute the mu(v) points of every complete engagement
     (:func:`~judderlab.identify.analyse_record`; incomplete engagements and those
     touching NaN/inf runs are reported and skipped), group the engagements into
