@@ -232,8 +232,10 @@ def test_missing_h5py_names_the_extra(tmp_path, record, monkeypatch):
         return real_import(name, *args, **kwargs)
 
     monkeypatch.setattr(builtins, "__import__", no_h5py)
-    with pytest.raises(ImportError, match=r"judderlab\[mat\]"):
+    # the environment, not a bug: an input error (exit status 2) naming the file and the extra
+    with pytest.raises(InputFileError, match=r"v7\.3 .*judderlab\[mat\]") as err:
         read_mat(path)
+    assert err.value.file == str(path)
 
 
 def test_cli_exit_2_naming_the_file(tmp_path, record, capsys):
@@ -344,16 +346,3 @@ def test_v73_condition_as_cell_array_of_strings(tmp_path, record):
     got, _ = read_mat(path, columns=["time", "motor_speed", "disc_speed", "torque", "condition"])
     np.testing.assert_array_equal(got.condition, record.condition)
 
-
-def test_a_v73_file_without_h5py_is_an_input_error_naming_the_extra(tmp_path, monkeypatch, record):
-    import sys
-
-    import h5py
-
-    path = tmp_path / "v73.mat"
-    with h5py.File(path, "w", userblock_size=512) as f:
-        f.create_dataset("time", data=np.asarray(record.time)[None, :])
-    monkeypatch.setitem(sys.modules, "h5py", None)  # import h5py raises ImportError
-    with pytest.raises(InputFileError, match=r"v7\.3 .*judderlab\[mat\]") as err:
-        read_mat(path)
-    assert err.value.file == str(path)
