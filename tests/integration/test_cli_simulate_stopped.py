@@ -8,35 +8,13 @@ stderr, and writes no result file unless ``--keep-failed`` is given.
 """
 
 import json
+from pathlib import Path
 
 import pytest
 
 from judderlab.cli import main
 
-ISSUE_MODEL = """\
-[simulation]
-t_end = "2 s"
-[components.A]
-type = "inertia"
-J = 1.0
-w0 = "10 rad/s"
-[components.B]
-type = "inertia"
-J = 1.0
-[components.drive]
-type = "torque_source"
-node = "A"
-torque = { type = "sine", amplitude = "10 N*m", frequency = "5 Hz" }
-[components.c]
-type = "clutch"
-a = "A"
-b = "B"
-mean_radius = "1 m"
-surfaces = 1
-peak = 1.1
-friction = 0.5
-normal_force = { type = "sine", amplitude = "20 N", frequency = "0.2 Hz", phase = "90 deg" }
-"""
+ISSUE_MODEL = (Path(__file__).resolve().parents[2] / "examples" / "opening_clutch.toml").read_text()
 
 TIE_UP = """\
 [simulation]

@@ -27,6 +27,7 @@ late), stated per test.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -242,30 +243,7 @@ def test_closing_at_equal_speeds_with_zero_capacity_slips_then_sticks(solver, de
 
 
 # --- the issue's model file, and with more clutches ----------------------------------------
-ISSUE_MODEL = """\
-[simulation]
-t_end = "2 s"
-[components.A]
-type = "inertia"
-J = 1.0
-w0 = "10 rad/s"
-[components.B]
-type = "inertia"
-J = 1.0
-[components.drive]
-type = "torque_source"
-node = "A"
-torque = { type = "sine", amplitude = "10 N*m", frequency = "5 Hz" }
-[components.c]
-type = "clutch"
-a = "A"
-b = "B"
-mean_radius = "1 m"
-surfaces = 1
-peak = 1.1
-friction = 0.5
-normal_force = { type = "sine", amplitude = "20 N", frequency = "0.2 Hz", phase = "90 deg" }
-"""
+ISSUE_MODEL = (Path(__file__).resolve().parents[3] / "examples" / "opening_clutch.toml").read_text()
 
 # the issue's model with two more inertias and clutches closing by steps and breaking away
 # under the 5 Hz drive; every clutch's force is a cosine or a step that later falls away
