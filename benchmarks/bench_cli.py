@@ -1,0 +1,344 @@
+"""Every command end to end, as a user runs it, beside the in-process and kernel times and a scipy port.
+
+For each command of the table below, one run measures:
+
+* **CLI wall** - ``judderlab <command>`` started as a fresh process (``.venv/bin/judderlab``),
+  wall time, user + system CPU time and peak resident memory of that process
+  (``os.wait4``), best of ``--repeat`` runs after one warm-up run (numba caches loaded,
+  files in the page cache);
+* **in-process** - the same command line through :func:`judderlab.cli.main` inside this
+  process, after a warm-up call: the work without the interpreter's start and the imports;
+* **kernel** - of that in-process run, the wall time during which a compiled integration
+  kernel (any top-level function of a generated kernel module called from Python: the
+  engine's batched kernel, the fused bench kernel and any kernel generated per topology)
+  was running, on any thread (the union of the intervals, so two threads at once count
+  once);
+* **scipy port** - one unit of the command's work (one bench engagement with its two
+  damping fits, one C180 launch, one bench map point, one model file on the reference
+  solver) written directly on ``scipy.integrate.solve_ivp``, timed in the same run; the
+  ratio is the command's units per second of CLI wall time over the port's.
+
+Then how the cost grows: the bench kernel (``run_bench``, the programme's engagement) over
+batch sizes 1 .. 10^6 engagements, and the engine's batched kernel over simulated time.
+
+Run:  .venv/bin/python benchmarks/bench_cli.py [--repeat 3] [--only NAME ...] [--quick] [--scaling]
+      [--json]
+(``--quick``: small workloads, to check the script; the table in BENCHMARKS.md uses the
+defaults.)
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import json
+import math
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "benchmarks"))
+EXE = Path(sys.executable).with_name("judderlab")
+MATERIALS = ROOT / "src" / "judderlab" / "friction" / "data"
+LAW = "linear(mu0=0.43, slope=-0.0015)"
+
+
+def commands(work: Path, quick: bool):
+    """(name, argv, units of work, unit, scipy port key, set-up argv or None)."""
+    f6 = str(MATERIALS / "gregori2010_F6.toml")
+    n_mc = 200 if quick else 10_000
+    n_prog = 600 if quick else 60_000
+    n_map = 10 if quick else 100
+    dyno = str(work / "F8_dyno.tdms")
+    campaign = str(work / "campaign.tdms")
+    return [
+        ("bench (default matrix)", ["bench", "--json"], 330, "engagements", "engagement", None),
+        (f"programme F6 ({n_prog:,} engagements)", ["programme", f6, "--json"] + ([] if not quick else
+                                                  ["--engagements", str(n_prog)]), n_prog, "engagements",
+         "engagement", None),
+        (f"map --preset bench {n_map} x {n_map}",
+         ["map", "--preset", "bench", "--x", f"damping=0.01:0.4:{n_map}", "--y", f"slope=-0.02:0.02:{n_map}",
+          "--out", str(work / "map"), "--overwrite"], n_map * n_map, "points", "map point", None),
+        (f"launch-mc -n {n_mc:,}", ["launch-mc", "--law", LAW, "-n", str(n_mc), "--json"], n_mc, "launches",
+         "launch", None),
+        ("launch --preset c180 (one law)", ["launch", "--preset", "c180", "--law", LAW, "--json"], 1, "launches",
+         "launch", None),
+        ("simulate wear_dyno_engagement (reference solver)",
+         ["simulate", str(ROOT / "examples" / "wear_dyno_engagement.toml"), "--out", str(work / "r.csv"),
+          "--overwrite", "--json"], 1, "runs", "model file", None),
+        ("simulate wear_dyno_engagement --solver batch",
+         ["simulate", str(ROOT / "examples" / "wear_dyno_engagement.toml"), "--solver", "batch", "--out",
+          str(work / "rb.csv"), "--overwrite", "--json"], 1, "runs", "model file", None),
+        ("modes --preset c180", ["modes", "--preset", "c180", "--json"], 1, "-", None, None),
+        ("identify (10-engagement KDK24 record)", ["identify", dyno, "--out", str(work / "F8_id.toml"),
+                                                    "--overwrite", "--json"], 10, "engagements", None,
+         ["dyno-synth", "--material", str(MATERIALS / "gregori2010_F8.toml"), "--engagements", "10", "--seed",
+          "1", "--out", dyno, "--overwrite"]),
+        ("rate (12-launch campaign)", ["rate", campaign, "--json"], 12, "launches", None,
+         ["vehicle-synth", "--launches", "12", "--out", campaign, "--overwrite"]),
+    ]
+
+
+# --- the kernel clock: wrap the top-level functions of generated kernel modules ------------------
+class KernelClock:
+    """Union of the intervals during which a generated module's function called from Python runs."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.intervals = []
+
+    def reset(self):
+        with self.lock:
+            self.intervals = []
+
+    def seconds(self) -> float:
+        with self.lock:
+            spans = sorted(self.intervals)
+        total, end = 0.0, -math.inf
+        for a, b in spans:
+            if b <= end:
+                continue
+            total += b - max(a, end)
+            end = b
+        return total
+
+    def wrap(self, fn):
+        def timed(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                t1 = time.perf_counter()
+                with self.lock:
+                    self.intervals.append((t0, t1))
+
+        return timed
+
+
+class _Timed:
+    """A generated module seen from Python, its numba functions timed."""
+
+    def __init__(self, module, clock):
+        object.__setattr__(self, "_m", module)
+        object.__setattr__(self, "_c", clock)
+
+    def __getattr__(self, name):
+        value = getattr(self._m, name)
+        if hasattr(value, "py_func") and callable(value):  # a numba dispatcher
+            return self._c.wrap(value)
+        return value
+
+
+def install_clock() -> KernelClock:
+    import judderlab._codegen as codegen
+
+    clock = KernelClock()
+    original = codegen.load_generated
+
+    def load_generated(stem, source):
+        module = original(stem, source)
+        return module if stem == "laws" else _Timed(module, clock)
+
+    codegen.load_generated = load_generated
+    return clock
+
+
+# --- the scipy ports (one unit of work each) -------------------------------------------------------
+def scipy_units(n: int) -> dict:
+    """Seconds per unit of each scipy port, the best of n units."""
+    import bench_bench
+    import bench_map
+    import bench_vehicle
+
+    from judderlab.drivetrain import simulate
+    from judderlab.drivetrain.modelfile import load_model
+
+    out = {}
+    rng = np.random.default_rng(2010)
+
+    def best(fn):
+        times = []
+        for _ in range(n):
+            t0 = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - t0)
+        return min(times)
+
+    out["engagement"] = best(lambda: bench_bench.scipy_engagement(rng.uniform(-0.01, 0.01)))
+    out["map point"] = best(lambda: bench_map.scipy_port(rng.uniform(0.01, 0.4), rng.uniform(-0.02, 0.02),
+                                                         method="RK45", rtol=1e-6, atol=1e-9))
+    v, sc = bench_vehicle._setup()
+    out["launch"] = best(lambda: bench_vehicle.scipy_port(v, sc, -0.0015, v.half_shaft_damping))
+    model = load_model(ROOT / "examples" / "wear_dyno_engagement.toml")
+    out["model file"] = best(lambda: simulate(model.network, t_end=model.t_end, solver="reference",
+                                              output_interval=model.output_interval))
+    return out
+
+
+# --- one command -----------------------------------------------------------------------------------
+def cli_run(argv, cwd):
+    """(wall s, user + sys s, peak RSS MB, exit status) of one fresh `judderlab` process."""
+    t0 = time.perf_counter()
+    proc = subprocess.Popen([str(EXE), *argv], cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - t0
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    err = proc.stderr.read().decode(errors="replace")
+    proc.stderr.close()
+    return wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024.0, proc.returncode, err
+
+
+def in_process(argv, clock):
+    from judderlab.cli import main
+
+    clock.reset()
+    sink = io.StringIO()
+    t0 = time.perf_counter()
+    with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(io.StringIO()):
+        status = main(argv)
+    return time.perf_counter() - t0, clock.seconds(), status
+
+
+def measure(name, argv, units, unit, port, setup, *, repeat, clock, ports, cwd):
+    if setup:
+        subprocess.run([str(EXE), *setup], cwd=cwd, check=True, stdout=subprocess.DEVNULL)
+    cli_run(argv, cwd)  # warm-up (numba caches, page cache)
+    runs = [cli_run(argv, cwd) for _ in range(repeat)]
+    best = min(runs, key=lambda r: r[0])
+    if best[3] not in (0, 1):
+        raise RuntimeError(f"{name}: exit {best[3]}\n{best[4]}")
+    in_process(argv, clock)  # warm-up in this process
+    ip, kernel, _ = min((in_process(argv, clock) for _ in range(repeat)), key=lambda r: r[0])
+    row = dict(command=name, argv=["judderlab", *argv], units=units, unit=unit,
+               cli_wall_s=best[0], cli_walls_s=[r[0] for r in runs], cli_cpu_s=best[1], peak_rss_mb=best[2],
+               exit_status=best[3], in_process_s=ip, kernel_s=kernel,
+               units_per_s=units / best[0] if unit != "-" else None)
+    if port:
+        row["port"] = port
+        row["port_s_per_unit"] = ports[port]
+        row["vs_port"] = units / best[0] * ports[port]
+    return row
+
+
+# --- scaling ---------------------------------------------------------------------------------------
+def scaling_batch(sizes, clock):
+    """The bench engagement (4.31 s, dt 1 ms) through run_bench at each batch size."""
+    from bench_bench import programme
+
+    rows = []
+    for n in sizes:
+        programme(min(n, 1000), 1e-3, 10e-3)  # warm-up
+        clock.reset()
+        t0 = time.perf_counter()
+        _, info = programme(n, 1e-3, 10e-3)
+        total = time.perf_counter() - t0
+        steps = round(4.31 / 1e-3)
+        rows.append(dict(batch=n, total_s=total, kernel_s=info["seconds_simulation"],
+                         ns_per_member_step=info["seconds_simulation"] / (n * steps) * 1e9,
+                         us_per_engagement=total / n * 1e6))
+    return rows
+
+
+def scaling_time(t_ends, batch):
+    """The engine's batched kernel (bench_kernel's single-DOF network) over simulated time."""
+    import bench_kernel
+
+    from judderlab.drivetrain import simulate_batch
+
+    net = bench_kernel.network()
+    c, g = bench_kernel.draw(batch)
+    params = {"brake.damping": c, "clutch.friction.gradient": g}
+    rows = []
+    for t_end in t_ends:
+        simulate_batch(net, params, t_end=min(t_end, 0.1), dt=1e-3, output_interval=1e-3)
+        t0 = time.perf_counter()
+        simulate_batch(net, params, t_end=t_end, dt=1e-3, output_interval=1e-3)
+        s = time.perf_counter() - t0
+        rows.append(dict(t_end_s=t_end, batch=batch, seconds=s,
+                         ns_per_member_step=s / (batch * round(t_end / 1e-3)) * 1e9))
+    return rows
+
+
+def machine() -> str:
+    import numba
+    import scipy
+
+    load = os.getloadavg()[0]
+    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python "
+            f"{platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, numba "
+            f"{numba.__version__}, load average {load:.2f} at the start, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
+
+
+def markdown(report) -> str:
+    lines = [report["machine"], "",
+             "| command | work | CLI wall [s] (runs) | CLI CPU [s] | peak RSS [MB] | in-process [s] | kernel [s] "
+             "| units/s (CLI) | scipy port [s/unit] | CLI vs port |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in report["commands"]:
+        runs = " / ".join(f"{w:.2f}" for w in r["cli_walls_s"])
+        ups = f"{r['units_per_s']:,.3g}" if r.get("units_per_s") else "–"
+        port = f"{r['port_s_per_unit']:.3f} ({r['port']})" if r.get("port") else "–"
+        vs = f"{r['vs_port']:,.3g}x" if r.get("port") else "–"
+        work = f"{r['units']:,} {r['unit']}" if r["unit"] != "-" else "–"
+        lines.append(f"| `{' '.join(r['argv'][:2])}` {r['command']} | {work} | {r['cli_wall_s']:.2f} ({runs}) | "
+                     f"{r['cli_cpu_s']:.2f} | {r['peak_rss_mb']:.0f} | {r['in_process_s']:.2f} | {r['kernel_s']:.2f} "
+                     f"| {ups} | {port} | {vs} |")
+    if report.get("scaling_batch"):
+        lines += ["", "| engagements in the batch | total [s] | kernel [s] | ns per member-step (kernel, wall) | "
+                  "µs per engagement (total) |", "| --- | --- | --- | --- | --- |"]
+        for r in report["scaling_batch"]:
+            lines.append(f"| {r['batch']:,} | {r['total_s']:.3f} | {r['kernel_s']:.3f} | "
+                         f"{r['ns_per_member_step']:.1f} | {r['us_per_engagement']:.1f} |")
+    if report.get("scaling_time"):
+        lines += ["", "| simulated time [s] | batch | kernel wall [s] | ns per member-step |", "| --- | --- | --- | --- |"]
+        for r in report["scaling_time"]:
+            lines.append(f"| {r['t_end_s']:g} | {r['batch']:,} | {r['seconds']:.3f} | {r['ns_per_member_step']:.1f} |")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3, help="timed CLI runs per command (fastest counts)")
+    ap.add_argument("--scipy", type=int, default=3, help="units timed on each scipy port (fastest counts)")
+    ap.add_argument("--only", action="append", default=[], help="commands whose name contains this text")
+    ap.add_argument("--quick", action="store_true", help="small workloads (checks the script)")
+    ap.add_argument("--scaling", action="store_true", help="also the batch-size and simulated-time scaling")
+    ap.add_argument("--json", action="store_true", help="print the full report as JSON")
+    args = ap.parse_args(argv)
+    clock = install_clock()
+    work = Path(tempfile.mkdtemp(prefix="judderlab-bench-cli-"))
+    try:
+        report = {"machine": machine()}
+        ports = scipy_units(1 if args.quick else args.scipy)
+        report["scipy_port_s_per_unit"] = ports
+        rows = []
+        for name, cmd, units, unit, port, setup in commands(work, args.quick):
+            if args.only and not any(o in name for o in args.only):
+                continue
+            rows.append(measure(name, cmd, units, unit, port, setup, repeat=1 if args.quick else args.repeat,
+                                clock=clock, ports=ports, cwd=work))
+            print(f"{name}: {rows[-1]['cli_wall_s']:.2f} s", file=sys.stderr)
+        report["commands"] = rows
+        if args.scaling:
+            sizes = [1, 10, 100, 1000] if args.quick else [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000]
+            report["scaling_batch"] = scaling_batch(sizes, clock)
+            report["scaling_time"] = scaling_time([0.5, 1.0] if args.quick else [1.0, 2.0, 4.0, 8.0],
+                                                  256 if args.quick else 4096)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    print(json.dumps(report, indent=2) if args.json else markdown(report))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
