@@ -394,6 +394,8 @@ def run_bench(
     progress : callable(done, total), optional
         passed to the kernel (called per chunk of each batch).
 
+    Notes
+    -----
     Quantities take a plain SI number (a speed in rad/s: ``speeds=[500]`` is 500 rad/s,
     4,775 rpm), a unit string (``"500 rpm"``) or a pint quantity
     (:func:`judderlab.quantity.as_si`); a wrong unit is a UnitError naming the parameter.

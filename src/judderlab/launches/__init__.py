@@ -1,17 +1,17 @@
 """Measured vehicle launches: recordings in; per-launch judder amplitude, frequency,
 temperature and Table 2 rating out (thesis ch. 8).
 
-=================================  =========================================================
-module                             holds
-=================================  =========================================================
-:mod:`~judderlab.launches.channels`  canonical launch channels, channel-map files, reading
-:mod:`~judderlab.launches.detect`    launches in a long recording: start, lock-up, problems
-:mod:`~judderlab.launches.analysis`  per launch: p2p, frequency, rating, temperatures, cooling
-:mod:`~judderlab.launches.campaign`  rated recording, rows, summary, ``rate --out`` files
-:mod:`~judderlab.launches.plots`     amplitude vs temperature, one launch's trace
-:mod:`~judderlab.launches.synth`     synthetic recordings with known truth (signal model)
-:mod:`~judderlab.launches.vehicle_synth`  ``vehicle-synth``: campaigns from the vehicle model
-=================================  =========================================================
+=========================================  =========================================================
+module                                     holds
+=========================================  =========================================================
+:mod:`~judderlab.launches.channels`        canonical launch channels, channel-map files, reading
+:mod:`~judderlab.launches.detect`          launches in a long recording: start, lock-up, problems
+:mod:`~judderlab.launches.analysis`        per launch: p2p, frequency, rating, temperatures, cooling
+:mod:`~judderlab.launches.campaign`        rated recording, rows, summary, ``rate --out`` files
+:mod:`~judderlab.launches.plots`           amplitude vs temperature, one launch's trace
+:mod:`~judderlab.launches.synth`           synthetic recordings with known truth (signal model)
+:mod:`~judderlab.launches.vehicle_synth`   ``vehicle-synth``: campaigns from the vehicle model
+=========================================  =========================================================
 
 Quick use::
 

@@ -94,7 +94,9 @@ class AnalysisSettings:
 class LaunchResult:
     """One launch: where it is, what it measures, how it rates, and what is wrong.
 
-    Attributes (units in the names: _s seconds, _ms2 m/s^2, _hz Hz, _c degC)
+    Units are in the names: _s seconds, _ms2 m/s^2, _hz Hz, _c degC.
+
+    Attributes
     ----------
     number : int
         1-based position in the recording.

@@ -70,6 +70,8 @@ __all__ = [
 class Stage:
     """One stage of a programme.
 
+    Attributes
+    ----------
     name : str
     speed : float
         motor speed. [rad/s]
@@ -107,6 +109,8 @@ class Stage:
 class BenchSettings:
     """How each engagement is simulated (see :func:`judderlab.bench.run_bench`).
 
+    Attributes
+    ----------
     damping : float or None
         fixed machine damping [N*m*s/rad]; None = escalate 0.033 -> 0.363 N*m*s/rad.
     dt, output_interval : float
