@@ -114,7 +114,9 @@ def friction_stribeck(v, mu_coulomb, mu_static, stribeck_velocity, exponent=2.0,
     e = np.exp(-(x**exponent))
     mu = mu_coulomb + (mu_static - mu_coulomb) * e + viscous * v
     with np.errstate(divide="ignore", invalid="ignore"):
-        dx = np.where(x > 0, exponent * x ** (exponent - 1.0), 0.0 if exponent >= 1 else np.inf)
+        # d(x^delta)/dx at x = 0 (the right-sided limit): 0 for delta > 1, 1 for delta = 1
+        at_zero = 0.0 if exponent > 1 else (1.0 if exponent == 1 else np.inf)
+        dx = np.where(x > 0, exponent * x ** (exponent - 1.0), at_zero)
     dmu = -(mu_static - mu_coulomb) * e * dx / stribeck_velocity + viscous
     return mu, dmu
 
