@@ -46,7 +46,7 @@ import math
 import warnings
 from typing import NamedTuple
 
-__all__ = ["PLAUSIBLE", "Plausible", "check_network", "check_value", "check_vehicle"]
+__all__ = ["PLAUSIBLE", "Plausible", "check_law", "check_material", "check_network", "check_value", "check_vehicle"]
 
 
 class Plausible(NamedTuple):
@@ -83,6 +83,9 @@ PLAUSIBLE = {
     "vehicle mass": Plausible(100.0, 60_000.0, "kg", "a car has 1,000-2,500 kg, a 40 t truck 40,000 kg"),
     "wheel radius": Plausible(0.15, 1.0, "m", "car tyres have 0.28-0.35 m, truck tyres about 0.5 m"),
     "road friction": Plausible(0.0, 1.5, "", "a tyre on dry asphalt reaches about 1.0-1.2"),
+    "facing temperature": Plausible(
+        -40.0, 450.0, "degC", "the thesis measures facings at 60-250 degC (Table 2); organic facings fade "
+        "above about 300 degC and char beyond 400 degC"),
 }
 """Plausible ranges of a clutch drivetrain's values, by kind, with their reasons."""
 
@@ -167,6 +170,39 @@ def _mu_max(law) -> float | None:
         return None
     mu = mu[np.isfinite(mu)]
     return float(mu.max()) if mu.size else None
+
+
+def check_law(law, *, file=None, field: str | None = "law") -> bool:
+    """Warn when the largest friction coefficient of ``law`` over :data:`SLIP_SPEEDS` is implausible.
+
+    Returns
+    -------
+    bool
+        True if plausible (or the law cannot say), False if warned.
+    """
+    mu = _mu_max(law)
+    if mu is None:
+        return True
+    return check_value("friction coefficient", mu, file=file, field=field,
+                       label=f"the largest friction coefficient over {SLIP_SPEEDS[0]:g}-{SLIP_SPEEDS[1]:g} m/s slip")
+
+
+def check_material(material, *, file=None) -> int:
+    """Warn about every implausible condition of a material: its law's coefficient over
+    :data:`SLIP_SPEEDS` and its nominal temperature, named ``conditions.<name>``.
+
+    Returns
+    -------
+    int
+        The number of warnings given.
+    """
+    warned = 0
+    for c in getattr(material, "conditions", ()):
+        warned += not check_law(c.law, file=file, field=f"conditions.{c.name}")
+        if c.temperature is not None:
+            warned += not check_value("facing temperature", c.temperature, file=file,
+                                      field=f"conditions.{c.name}.temperature")
+    return warned
 
 
 def check_network(network, *, file=None, prefix: str = "components.") -> int:

@@ -887,7 +887,38 @@ def test_the_plausible_ranges_warn_outside_only_and_pass_every_shipped_model_and
     for path in sorted((REPO / "examples" / "vehicles").glob("*.toml")):
         load_vehicle(path)
     c180(), c180_thesis_sim()  # the shipped presets, read from their data files
+    from judderlab.friction.materials import load_material, shipped_material_paths
+
+    for path in shipped_material_paths():
+        load_material(path)
     assert [str(w.message) for w in recwarn if issubclass(w.category, JudderlabWarning)] == []
+
+
+@pytest.mark.parametrize("old, new, field, shown", [
+    ("mu0 = 0.43", "mu0 = 4.3", "conditions.60C", "the largest friction coefficient over 0-30 m/s slip = 4.3"),
+    ('temperature = "60 degC"', 'temperature = "6000 degC"', "conditions.60C.temperature", "temperature = 6000 degC"),
+])
+def test_an_implausible_material_condition_is_warned_with_file_and_field(tmp_path, old, new, field, shown):
+    from judderlab.errors import JudderlabWarning
+    from judderlab.friction.materials import load_material
+
+    text = (REPO / "src" / "judderlab" / "friction" / "data" / "gregori2010_F8.toml").read_text(encoding="utf-8")
+    block = text[text.index("[conditions.60C]"):]
+    block = block[:block.index("\n[", 1)]
+    assert old in block, block
+    path = tmp_path / "m.toml"
+    path.write_text(text.replace(block, block.replace(old, new, 1)), encoding="utf-8")
+    with pytest.warns(JudderlabWarning) as record:
+        load_material(path)  # not an error: the material is returned
+    texts = [str(w.message) for w in record if issubclass(w.category, JudderlabWarning)]
+    assert len(texts) == 1, texts
+    assert texts[0].startswith(f"{path}: {field}: ") and shown in texts[0] and "plausible" in texts[0]
+
+
+def test_an_implausible_law_on_the_command_line_is_warned_naming_the_flag(capsys):
+    status, _, err = _run(["modes", "--preset", "c180", "--law", "linear(mu0=3.0, slope=-0.0015)"], capsys)
+    assert status == 0, err
+    assert "warning: --law: the largest friction coefficient over 0-30 m/s slip = 3 is implausible" in err
 
 
 def test_a_whole_number_count_above_its_bound_is_refused(tmp_path, capsys):

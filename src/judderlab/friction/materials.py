@@ -325,11 +325,15 @@ def parse_material(data: dict, *, file: str | PathLike[str] | None = None) -> Ma
     if not conditions:
         raise ModelError("a material needs at least one condition with a friction law",
                          file=file, field="conditions")
-    return Material(name=spec.name, conditions=tuple(conditions),
-                    omitted=tuple((k, v.reason) for k, v in spec.omitted.items()),
-                    description=spec.description, source=spec.source,
-                    notes=tuple(spec.notes), file=None if file is None else fspath(file),
-                    provenance=dict(spec.provenance))
+    material = Material(name=spec.name, conditions=tuple(conditions),
+                        omitted=tuple((k, v.reason) for k, v in spec.omitted.items()),
+                        description=spec.description, source=spec.source,
+                        notes=tuple(spec.notes), file=None if file is None else fspath(file),
+                        provenance=dict(spec.provenance))
+    from judderlab.plausibility import check_material
+
+    check_material(material, file=file)  # possible but implausible for a facing: a warning each
+    return material
 
 
 def _check_condition_name(name, file, table):

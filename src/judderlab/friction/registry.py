@@ -513,7 +513,7 @@ def _LAWS_now():
     return _LAWS
 
 
-def parse_law(text: str, *, field: str = "law"):
+def parse_law(text: str, *, field: str = "law", check: bool = True):
     """A friction law from its text form, e.g. ``"linear(mu0=0.5, gradient=-0.003)"``.
 
     The law's name with keyword arguments (its file keys, aliases included) or
@@ -521,6 +521,10 @@ def parse_law(text: str, *, field: str = "law"):
     numbers (SI), unit strings such as ``"-0.003 s/m"``, lists of them. Dynamic laws
     read the same way: ``lugre(sigma0=1e5, sigma1="316 s/m", coulomb=1.0, static=1.5,
     stribeck_velocity="1 mm/s")``, ``dahl(stiffness=500, coulomb=0.35)``.
+
+    With ``check`` (the default) a law whose coefficient is implausible for a clutch
+    facing is warned about (:func:`judderlab.plausibility.check_law`); readers of laws
+    that were checked when they ran (a report reading a run folder) pass False.
 
     Raises
     ------
@@ -576,6 +580,10 @@ def parse_law(text: str, *, field: str = "law"):
         if not at_rest > 0:  # nan fails too
             raise ModelError(f"{text!r} gives mu(0 m/s) = {at_rest:g}; a friction coefficient must stay > 0",
                              field=where)
+    if check:
+        from judderlab.plausibility import check_law
+
+        check_law(law, field=where)
     return law
 
 

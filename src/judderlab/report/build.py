@@ -416,7 +416,7 @@ def _stability(data):
         seen.add(key)
         row = {"material": key[0], "condition": key[1], "law": c["law"]}
         try:
-            law = parse_law(c["law"])
+            law = parse_law(c["law"], check=False)
             for preset in ("bench", "c180"):
                 res = critical_slope(preset_network(preset, law), **analysis_options(preset))
                 row[preset] = {"margin_Nms": res.margin, "critical_slope_s_per_m": res.critical_slope,

@@ -209,7 +209,7 @@ def vehicle_launches(data, progress=None) -> None:
         cases, picked = [], []
         for role, c in picks:
             try:
-                law = parse_law(c["law"])
+                law = parse_law(c["law"], check=False)
             except JudderlabError as exc:
                 data.notes.append(f"launch with {c['material']} {c['condition']} not computed: {exc}")
                 continue
@@ -266,7 +266,7 @@ def load_launch_dir(path, data) -> list:
         for x in records:
             if x.get("law"):
                 modes.append((x.get("label") or x["law"], [m.to_dict() for m in
-                                                           driveline_modes(vehicle, parse_law(x["law"]))]))
+                                                           driveline_modes(vehicle, parse_law(x["law"], check=False))]))
     except (JudderlabError, ValueError, ArithmeticError, OSError) as exc:
         data.notes.append(f"driveline modes of {path} not computed: {exc}")
     data.vehicle.append({"directory": str(path), "vehicle": _run_vehicle_name(run, launches),
