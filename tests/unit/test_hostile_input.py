@@ -506,6 +506,21 @@ def test_debug_shows_the_traceback_of_an_internal_error(monkeypatch, capsys):
     assert "Traceback" in capsys.readouterr().err
 
 
+def test_an_os_error_exits_2_and_debug_shows_where_it_came_from(monkeypatch, capsys):
+    import judderlab.drivetrain.modelfile as mf
+
+    def vanish(path):
+        raise FileNotFoundError(2, "No such file or directory", "/gone/model.toml")
+
+    monkeypatch.setattr(mf, "load_model", vanish)
+    assert main(["simulate", str(MODEL), "--out", "/nonexistent-dir/r.csv"]) == 2
+    err = capsys.readouterr().err
+    assert "error: /gone/model.toml: " in err and "Traceback" not in err
+    assert main(["--debug", "simulate", str(MODEL), "--out", "/nonexistent-dir/r.csv"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" in err and "in vanish" in err and "error: /gone/model.toml: " in err
+
+
 def test_a_read_only_folder_exits_2_without_traceback(tmp_path, capsys):
     if os.geteuid() == 0:
         # root writes into read-only folders: use a failing writer instead of chmod

@@ -185,6 +185,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:  # the environment: read-only folder, full disk, vanished file
         from judderlab.atomic import os_error_text
 
+        if _debug_wanted(argv):  # where it was raised, for a report if it is ours after all
+            import traceback
+
+            traceback.print_exception(exc, file=sys.stderr)
         where = getattr(exc, "filename", None)
         print(f"error: {terminal_safe(str(where)) + ': ' if where else ''}{os_error_text(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
