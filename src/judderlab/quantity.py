@@ -25,7 +25,7 @@ from typing import Any
 from judderlab.errors import UnitError
 from judderlab.units import Dimension, to_si
 
-__all__ = ["as_si", "as_si_list", "is_quantity"]
+__all__ = ["as_si", "as_si_list", "coerce_fields", "is_quantity"]
 
 
 def is_quantity(value: Any) -> bool:
@@ -66,3 +66,17 @@ def as_si_list(values: Any, dimension: Dimension, name: str) -> list[float]:
     if not items:
         raise UnitError("expected at least one value, got an empty sequence", field=name)
     return [as_si(item, dimension, f"{name}[{k}]") for k, item in enumerate(items)]
+
+
+def coerce_fields(obj: Any, dimensions: dict, *, prefix: str = "") -> None:
+    """Convert the quantity fields of a (frozen) dataclass instance to SI floats, in place.
+
+    For a ``__post_init__``: each field named in ``dimensions`` (field -> dimension) that
+    holds a unit string or a pint quantity is replaced by its SI value (:func:`as_si`,
+    the error naming ``prefix + field``); plain numbers are left as they are (SI already),
+    so the checks that follow see the caller's own value.
+    """
+    for name, dimension in dimensions.items():
+        value = getattr(obj, name)
+        if isinstance(value, str) or is_quantity(value):
+            object.__setattr__(obj, name, as_si(value, dimension, prefix + name))

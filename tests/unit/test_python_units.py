@@ -129,3 +129,19 @@ def test_run_bench_clamp_load_with_unit(f8_cases):
     with pytest.raises(UnitError) as err:
         run_bench(case, normal_force="1.2 kN*m", traces=False)
     assert err.value.field == "normal_force"
+
+
+def test_bench_parameters_take_unit_strings_and_pint_quantities():
+    from judderlab.bench.preset import BenchParameters
+
+    ureg = pint.UnitRegistry()
+    given = BenchParameters(motor_speed="800 rpm", normal_force="1.8 kN", inertia="350 kg*cm^2",
+                            stiffness=100 * ureg("N*m/rad"), mean_radius="84.5 mm",
+                            machine_damping="0.066 N*m*s/rad")
+    si = BenchParameters(motor_speed=800 * 2 * math.pi / 60, normal_force=1800.0, inertia=0.035,
+                         stiffness=100.0, mean_radius=0.0845, machine_damping=0.066)
+    for name in ("motor_speed", "normal_force", "inertia", "stiffness", "mean_radius", "machine_damping"):
+        assert getattr(given, name) == pytest.approx(getattr(si, name), rel=1e-15), name
+    assert BenchParameters(motor_speed=500.0).motor_speed == 500.0  # a plain number is rad/s
+    with pytest.raises(UnitError, match="bench.motor_speed"):
+        BenchParameters(motor_speed="800 N")

@@ -37,6 +37,10 @@ __all__ = [
 from judderlab.units import RPM  # noqa: E402  [rad/s] per rpm, kept importable from here
 
 
+_QUANTITIES = {"inertia": "inertia", "stiffness": "rotational_stiffness", "mean_radius": "length",
+               "normal_force": "force", "motor_speed": "angular_velocity", "machine_damping": "rotational_damping"}
+
+
 @dataclass(frozen=True)
 class BenchParameters:
     """Parameters of the virtual judder bench; defaults are the thesis's (§5.2, §5.4).
@@ -58,6 +62,10 @@ class BenchParameters:
     machine_damping : float
         eddy-current brake damping C_maq to ground. [N*m*s/rad] (0.033, the first step
         of the bench's damping control)
+
+    Each quantity may also be given as a unit string or a pint quantity
+    (``BenchParameters(motor_speed="800 rpm", normal_force="1.8 kN")``); it is held in SI.
+    A plain number is SI: ``motor_speed=500`` is 500 rad/s (4,775 rpm), not 500 rpm.
     """
 
     inertia: float = 0.035
@@ -69,6 +77,9 @@ class BenchParameters:
     machine_damping: float = 0.033
 
     def __post_init__(self):
+        from judderlab.quantity import coerce_fields
+
+        coerce_fields(self, _QUANTITIES, prefix="bench.")
         for name in ("inertia", "stiffness", "mean_radius", "normal_force", "motor_speed"):
             check_number(getattr(self, name), name, positive=True, what="a finite value", field=f"bench.{name}")
         check_number(self.machine_damping, "machine_damping", nonnegative=True, what="a finite value",

@@ -113,12 +113,9 @@ class IdentifyOptions:
     seed: int = 0
 
     def __post_init__(self):
-        from judderlab.quantity import as_si, as_si_list, is_quantity
+        from judderlab.quantity import as_si_list, coerce_fields, is_quantity
 
-        for name, dimension in (("outer_radius", "length"), ("inner_radius", "length"), ("normal_force", "force")):
-            value = getattr(self, name)
-            if isinstance(value, str) or is_quantity(value):
-                object.__setattr__(self, name, as_si(value, dimension, name))
+        coerce_fields(self, {"outer_radius": "length", "inner_radius": "length", "normal_force": "force"})
         if any(isinstance(t, str) or is_quantity(t) for t in self.targets) or is_quantity(self.targets):
             object.__setattr__(self, "targets", tuple(as_si_list(self.targets, "temperature", "targets")))
 
