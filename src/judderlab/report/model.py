@@ -114,7 +114,7 @@ class ReportData:
     bench_cases : list of dict  bench records (keys of judderlab.bench.RECORD_KEYS).
     bench_traces : list of TraceData
     bench_sources : list of str  where the bench records came from.
-    omitted : list of (material, condition, reason)  conditions without numbers.
+    omitted : list of tuple  (material, condition, reason): conditions without numbers.
     identified : list of IdentifiedMaterial
     runs : list of dict  run.json of the saved run directories given.
     vehicle : list of dict  simulated launch runs (directory, launches with rating, plots).
