@@ -121,6 +121,7 @@ __all__ = [
     "rated_judder_metrics",
     "rating_window",
     "takeup_time",
+    "window_rule",
 ]
 
 DEFAULT_SEARCH_HZ = (5.0, 20.0)
@@ -286,27 +287,35 @@ def rating_window(t, accel, *, takeup_s: float | None = None, lockup_s: float | 
     t = np.asarray(t, dtype=float)
     a = np.asarray(accel, dtype=float)
     take = float(t[0]) if takeup_s is None else float(takeup_s)
-    if lockup_s is None:
-        end, end_rule = float(t[-1]), "to the end of the trace (no lock-up)"
-    else:
-        end, end_rule = float(lockup_s) - RATING_LOCKUP_MARGIN_S, f"to lock-up - {RATING_LOCKUP_MARGIN_S:g} s"
-    tail = "; amplitude over the window less 2 band-centre periods at each end"
+    locked = lockup_s is not None
+    end = float(lockup_s) - RATING_LOCKUP_MARGIN_S if locked else float(t[-1])
     if moving_at_start:
-        return RatingWindow(take, end, take, None, math.nan,
-                            f"from clutch take-up (the trace starts with the car moving) {end_rule}{tail}")
+        return RatingWindow(take, end, take, None, math.nan, window_rule(moved=False, locked=locked, moving=True))
     before = (t >= take - RATING_REST_S) & (t <= take) & np.isfinite(a)
     rest = float(np.median(a[before])) if before.any() else float(a[np.argmin(np.abs(t - take))])
     search = np.flatnonzero((t >= take) & (t <= end))
     away = search[np.abs(a[search] - rest) > RATING_MOTION_ACCEL] if search.size else search
     if away.size == 0:
-        return RatingWindow(take, end, take, None, rest,
-                            f"from clutch take-up (the acceleration never left its take-up level by "
-                            f"{RATING_MOTION_ACCEL:g} m/s^2) {end_rule}{tail}")
+        return RatingWindow(take, end, take, None, rest, window_rule(moved=False, locked=locked))
     motion = float(t[away[0]])
-    rule = RATING_WINDOW_RULE if lockup_s is not None else (
-        f"from the car's motion start (the longitudinal acceleration {RATING_MOTION_ACCEL:g} m/s^2 away from its "
-        f"level at clutch take-up) {end_rule}{tail}")
-    return RatingWindow(motion, end, take, motion, rest, rule)
+    return RatingWindow(motion, end, take, motion, rest, window_rule(moved=True, locked=locked))
+
+
+def window_rule(*, moved: bool, locked: bool, moving: bool = False) -> str:
+    """The rule of a rating window in words (:func:`rating_window`): from the car's motion
+    start (``moved``) or from clutch take-up, to lock-up less the margin (``locked``) or
+    to the end of the trace; ``moving``: the trace starts with the car moving."""
+    end_rule = f"to lock-up - {RATING_LOCKUP_MARGIN_S:g} s" if locked else "to the end of the trace (no lock-up)"
+    tail = "; amplitude over the window less 2 band-centre periods at each end"
+    if moving:
+        return f"from clutch take-up (the trace starts with the car moving) {end_rule}{tail}"
+    if not moved:
+        return (f"from clutch take-up (the acceleration never left its take-up level by "
+                f"{RATING_MOTION_ACCEL:g} m/s^2) {end_rule}{tail}")
+    if locked:
+        return RATING_WINDOW_RULE
+    return (f"from the car's motion start (the longitudinal acceleration {RATING_MOTION_ACCEL:g} m/s^2 away from its "
+            f"level at clutch take-up) {end_rule}{tail}")
 
 
 def rated_judder_metrics(t, accel, *, takeup_s: float | None = None, lockup_s: float | None = None,

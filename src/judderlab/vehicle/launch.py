@@ -482,10 +482,15 @@ def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = N
                    dt: float | None = None, progress=None) -> dict:
     """The ratings of :func:`simulate_launches` as columns, without a LaunchResult per launch.
 
-    The same batches, and per launch the same computation of the rating as
-    :func:`launch_result` (the acceleration, take-up, lock-up, motion start, rating window,
-    judder metrics), skipping what a rating does not need (the other series, the energies,
-    the band-passed series); the numbers equal those of the LaunchResults to the bit (tested).
+    The same batches on the engine, rated across the batch rather than launch by launch:
+    the engine records only the three columns the rating reads (the vehicle node's drive
+    torque, ``road.tau``, ``gearbox.w``) and no energies; the judder band's centre of every
+    launch comes from one batched eigenproblem (:func:`_modes_hz`, the same bits as
+    :func:`_mode_hz`); the rating window, band-pass and peak-to-peak of every launch from one
+    compiled pass over the block of accelerations (:mod:`judderlab.vehicle._rating_kernel`).
+    Statuses, rating windows and rules equal those of the LaunchResults to the bit; the
+    amplitudes to about 1e-13 relative (the band-pass designed and run in closed form,
+    tested to 1e-9: Table 2's bands are 0.5 m/s^2 apart, so the notes are the same).
 
     Returns
     -------
@@ -494,53 +499,202 @@ def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = N
         ``status`` (engine status), ``rating_window_start_s``, ``rating_window_end_s``
         (NaN without judder metrics) [s], ``window_rule`` ("" without).
     """
-    from judderlab.vehicle.judder_metrics import rated_judder_metrics, takeup_time
+    from judderlab.vehicle import judder_metrics as jm
+    from judderlab.vehicle._rating_kernel import rate_rows
 
     scenario = LaunchScenario() if scenario is None else scenario
     items = [c if isinstance(c, LaunchCase) else LaunchCase(c) for c in cases]
     n = len(items)
     amp = np.full(n, np.nan)
     window = np.full((n, 2), np.nan)
-    status = [""] * n
-    rule = [""] * n
-    for members, batch, resolved in _launch_batches(vehicle, items, scenario, dt, progress):
-        columns: dict = {}
-
-        def column(name):  # (members, n_out), built once per batch
-            if name not in columns:
-                columns[name] = batch.column(name)
-            return columns[name]
-
-        for j, k in enumerate(members):
-            veh, sc, net = resolved[k]
-            status[k] = batch.status[j]
-            if status[k] != "ok" or int(batch.n_valid[j]) < 8:
-                continue
-            events = list(batch.events[j])
+    status = np.full(n, "", dtype="U32")
+    rule = np.full(n, "", dtype=object)
+    rules = {code: jm.window_rule(moved=code in (0, 1), locked=code in (0, 2)) for code in range(4)}
+    for members, batch, resolved in _launch_batches(vehicle, items, scenario, dt, progress, rating=True):
+        idx = np.asarray(members)
+        vehicles = [resolved[k][0] for k in members]
+        drive = batch.column(vehicles[0].drive_column)
+        drive += batch.column("road.tau")
+        grade = np.array([v.grade_torque for v in vehicles])
+        accel = (np.array([v.wheel_radius for v in vehicles])[:, None] * (drive - grade[:, None])
+                 / np.array([v.vehicle_node_inertia for v in vehicles])[:, None])
+        del drive
+        st = np.array(batch.status, dtype="U32")
+        status[idx] = st
+        eligible = (st == "ok") & (np.asarray(batch.n_valid) >= 8)
+        lockup = np.full(len(members), np.nan)
+        for j in np.flatnonzero(eligible):
+            events = batch.events[int(j)]
             if not any(e.component == "road" and e.kind == "breakaway" for e in events):
-                continue  # the car never moved: not rated (launch_result's condition)
-            t = batch.t[:int(batch.n_valid[j])]
-            accel = (veh.wheel_radius * (column(veh.drive_column)[j] + column("road.tau")[j] - veh.grade_torque)
-                     / veh.vehicle_node_inertia)
-            clutch_events = [e for e in events if e.component == "clutch"]
-            lockup = clutch_events[-1].time if clutch_events and clutch_events[-1].kind == "stick" else None
-            try:
-                judder = rated_judder_metrics(t, accel, takeup_s=takeup_time(t, column("gearbox.w")[j]),
-                                              lockup_s=lockup, mode_hz=_mode_hz(veh, items[k].law, sc, net))
-            except ValueError:
+                eligible[j] = False  # the car never moved: not rated (launch_result's condition)
                 continue
-            window[k] = judder.window_s
-            rule[k] = judder.window_rule
-            if math.isfinite(judder.p2p_ms2):
-                amp[k] = float(judder.p2p_ms2)  # judder_rating's amplitude_ms2
-    return {"amplitude_ms2": amp, "status": np.array(status, dtype="U32"), "rating_window_start_s": window[:, 0],
-            "rating_window_end_s": window[:, 1], "window_rule": np.array(rule)}
+            clutch = [e for e in events if e.component == "clutch"]
+            if clutch and clutch[-1].kind == "stick":
+                lockup[j] = clutch[-1].time
+        mode = np.full(len(members), np.nan)
+        if eligible.any():
+            chosen = [members[j] for j in np.flatnonzero(eligible)]
+            mode[eligible] = _modes_hz([resolved[k] for k in chosen], [items[k].law for k in chosen])
+        a_out, s_out, e_out = np.empty(len(members)), np.empty(len(members)), np.empty(len(members))
+        r_out = np.empty(len(members), dtype=np.int64)
+        rate_rows(np.ascontiguousarray(batch.t), accel, np.ascontiguousarray(batch.column("gearbox.w")),
+                  np.asarray(batch.n_valid, dtype=np.int64), eligible, lockup, mode, jm.RATING_REST_SPEED,
+                  jm.RATING_REST_S, jm.RATING_MOTION_ACCEL, jm.RATING_LOCKUP_MARGIN_S, 1.0, 2.0,
+                  a_out, s_out, e_out, r_out)
+        amp[idx] = a_out
+        window[idx, 0], window[idx, 1] = s_out, e_out
+        rule[idx] = [rules.get(int(c), "") for c in r_out]
+    return {"amplitude_ms2": amp, "status": status, "rating_window_start_s": window[:, 0],
+            "rating_window_end_s": window[:, 1], "window_rule": rule.astype(str)}
 
 
-def _launch_batches(vehicle, items, scenario, dt, progress):
+def _structure(net) -> tuple:
+    """What the launch networks of one batch share: every component's kind, name and
+    connections, its signals' kinds and table lengths and its friction law's kind
+    (the compiled topology follows from these; ``simulate_batch`` checks it again)."""
+    from judderlab.drivetrain.signals import Product, Sum, Table
+
+    def shape(sig):
+        if isinstance(sig, (Sum, Product)):
+            return (type(sig).__name__, tuple(shape(s) for s in sig.terms))
+        return (type(sig).__name__, len(sig.times)) if isinstance(sig, Table) else type(sig).__name__
+
+    out = []
+    for c in net.components:
+        item = [type(c).__name__, c.name] + [getattr(c, f, None) for f in ("a", "b", "node")]
+        for f in ("torque", "speed", "normal_force"):
+            if hasattr(c, f):
+                item.append(shape(getattr(c, f)))
+        if hasattr(c, "friction"):
+            law = c.friction
+            item.append((type(law).__name__, getattr(law, "kind", "")))
+        out.append(tuple(item))
+    return tuple(out)
+
+
+def _modes_hz(resolved, laws) -> np.ndarray:
+    """:func:`_mode_hz` of many launches as one batched eigenproblem, to the bit. [Hz]
+
+    ``resolved``: (vehicle, scenario, network) per launch, ``laws`` their clutch laws.
+    The linear model of :func:`judderlab.analysis.linearize` (the clutch slipping at the
+    launch's operating point, ``road`` sliding, ``tyre_road`` stuck) is assembled with
+    the same operations for every launch of one structure (the components, their
+    connections and gear ratios of the first launch), its state matrices stacked and
+    their eigenvalues taken by one ``numpy.linalg.eig`` call (LAPACK's ``geev`` on each
+    matrix, as the per-launch call); a launch of another structure is linearised alone.
+    """
+    from judderlab.analysis.linear import linearize
+    from judderlab.drivetrain.components import GROUND, Damper, Gear, Inertia, SpringDamper
+    from judderlab.vehicle.modes import MIN_OSCILLATION_HZ, _operating_point, launch_clutch_states
+
+    B = len(resolved)
+    out = np.full(B, np.nan)
+    if not B:
+        return out
+    veh0, sc0, net0 = resolved[0]
+    time0, v0 = _operating_point(veh0, laws[0], sc0)
+    states = launch_clutch_states(net0, "slipping")
+    model = linearize(net0, clutch_states=states, sliding_speed={"clutch": v0, "road": 1.0}, time=time0)
+    node_map, n = model.node_map, model.n_dof
+
+    def key(net):
+        return tuple((type(c).__name__, c.name, getattr(c, "a", None), getattr(c, "b", None),
+                      getattr(c, "node", None), c.ratio if isinstance(c, Gear) else None) for c in net.components)
+
+    ref = key(net0)
+    same = [b for b in range(B) if key(resolved[b][2]) == ref]
+    for b in sorted(set(range(B)) - set(same)):
+        veh, sc, net = resolved[b]
+        out[b] = _mode_hz(veh, laws[b], sc, net)
+    if not same:
+        return out
+
+    def vector(a, b):
+        g = np.zeros(n)
+        ja, ra = node_map[a]
+        jb, rb = node_map[b]
+        if jb >= 0:
+            g[jb] += rb
+        if ja >= 0:
+            g[ja] -= ra
+        return g
+
+    nets = [resolved[b][2] for b in same]
+    m = len(same)
+    M = np.zeros((m, n))
+    K = np.zeros((m, n, n))
+    C = np.zeros((m, n, n))
+    comps0 = net0.components
+    for i, comp in enumerate(comps0):
+        if isinstance(comp, Inertia):
+            j, r = node_map[comp.name]
+            if j >= 0:
+                M[:, j] += np.array([net.components[i].J for net in nets]) * r * r
+    if np.any(M <= 0):
+        raise ValueError("a degree of freedom without inertia")  # linearize refuses it for the first already
+    for i, comp in enumerate(comps0):
+        if isinstance(comp, SpringDamper):
+            g = vector(comp.a, comp.b)
+            G = np.outer(g, g)
+            K += np.array([net.components[i].stiffness for net in nets])[:, None, None] * G
+            C += np.array([net.components[i].damping for net in nets])[:, None, None] * G
+        elif isinstance(comp, Damper):
+            g = vector(GROUND, comp.node)
+            C += np.array([net.components[i].damping for net in nets])[:, None, None] * np.outer(g, g)
+    slipping = [c.name for c in net0.clutches if model.clutch_states[c.name] == "slipping"]
+    clutch_lists = [net.clutches for net in nets]
+    positions = {c.name: p for p, c in enumerate(net0.clutches)}
+    for name in slipping:
+        p = positions[name]
+        g = vector(net0.clutches[p].a, net0.clutches[p].b)
+        G = np.outer(g, g)
+        fac_slope = np.empty(m)
+        for row, b in enumerate(same):
+            veh, sc, _ = resolved[b]
+            c = clutch_lists[row][p]
+            time, v_op = _operating_point(veh, laws[b], sc)
+            v = v_op if name == "clutch" else 1.0
+            fac = c.surfaces * max(_signal_value(c.normal_force, time), 0.0) * c.mean_radius**2
+            fac_slope[row] = fac * float(np.asarray(c.friction.dmu_dv(v)))
+        C += fac_slope[:, None, None] * G
+    minv = np.zeros((m, n, n))
+    minv[:, np.arange(n), np.arange(n)] = 1.0 / M
+    A = np.zeros((m, 2 * n, 2 * n))
+    A[:, :n, n:] = np.eye(n)
+    A[:, n:, :n] = -minv @ K
+    A[:, n:, n:] = -minv @ C
+    lam = np.linalg.eig(A)[0]
+    # |lambda| as Python's abs(complex) takes it (libm hypot; numpy's complex abs rounds otherwise)
+    mag = np.hypot(lam.real, lam.imag)
+    tol = 1e-6 * np.maximum(mag.max(axis=1), 1.0)[:, None]  # analysis.linear._rigid_tol
+    real = np.abs(lam.imag) <= 1e-12 * mag
+    lam = np.where(real, lam.real + 0j, lam)
+    mag = np.hypot(lam.real, lam.imag)
+    keep = ~((mag <= tol) | (lam.imag < -tol * 1e-3)) & (np.abs(lam.imag) / (2 * math.pi) >= MIN_OSCILLATION_HZ)
+    freq = np.where(keep, mag / (2 * math.pi), np.inf)
+    first = freq.min(axis=1)
+    out[same] = np.where(np.isfinite(first), first, np.nan)
+    return out
+
+
+def _signal_value(sig, time: float) -> float:
+    """``float(drivetrain.signals.evaluate(sig, time))``, its Table and Constant without
+    the slope evaluate also computes (the same np.interp, the same number)."""
+    from judderlab.drivetrain.signals import Constant, Table, evaluate
+
+    if isinstance(sig, Table):
+        return float(np.interp(np.atleast_1d(np.asarray(time, dtype=float)), np.asarray(sig.times),
+                               np.asarray(sig.values))[0])
+    if isinstance(sig, Constant):
+        return float(sig.value)
+    return float(evaluate(sig, time))
+
+
+def _launch_batches(vehicle, items, scenario, dt, progress, rating=False):
     """(member indices, BatchResult, resolved (vehicle, scenario, network) per case) per
-    topology, the launches of :func:`simulate_launches`."""
-    from judderlab.drivetrain import compile_network, simulate_batch
+    topology, the launches of :func:`simulate_launches` (``rating``: the engine records only
+    the columns :func:`launch_ratings` reads, no energies)."""
+    from judderlab.drivetrain import simulate_batch
     from judderlab.errors import ModelError
     from judderlab.vehicle.preset import vehicle_network
 
@@ -556,14 +710,19 @@ def _launch_batches(vehicle, items, scenario, dt, progress):
         resolved.append((veh, sc, vehicle_network(veh, case.law, sc)))
     groups: dict = {}
     for k, (_, _, net) in enumerate(resolved):
-        groups.setdefault(compile_network(net).topology_key(), []).append(k)
+        groups.setdefault(_structure(net), []).append(k)
     for members in groups.values():
         nets = [resolved[k][2] for k in members]
+        veh0 = resolved[members[0]][0]
+        if rating:
+            outputs, energy = sorted({veh0.drive_column, "road.tau", "gearbox.w"}), False
+        else:
+            outputs, energy = _batch_outputs(nets[0], veh0), True
         # a batch smaller than the kernel's default chunk (512) split over the cores: every core
         # runs (the members are stepped independently: the same numbers whatever the split)
         batch = simulate_batch(nets, t_end=scenario.t_end, output_interval=scenario.output_interval, dt=dt,
-                               outputs=_batch_outputs(nets[0], resolved[members[0]][0]), progress=progress,
-                               speed_limit=SPEED_LIMIT, chunk_size=_kernel_chunk(len(nets)))
+                               outputs=outputs, energy=energy, progress=progress, speed_limit=SPEED_LIMIT,
+                               chunk_size=_kernel_chunk(len(nets)))
         yield members, batch, resolved
 
 

@@ -22,6 +22,7 @@ engine and disc are one body to the end unless the torque exceeds the static cap
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -177,6 +178,9 @@ class PedalRelease:
 
     def force_table(self, clamp_load: float):
         """(times [s], forces [N]) of the normal force, piecewise linear."""
+        return _force_table(self, float(clamp_load))
+
+    def _force_table(self, clamp_load: float):
         n = self.exponent_travel
         s_a, s_b = n(self.part_a_level), n(self.part_b_level)
         k = max(2, int(self.points_per_part))
@@ -197,6 +201,13 @@ class PedalRelease:
     def exponent_travel(self, level: float) -> float:
         """Cushion travel fraction at which the force is ``level`` * clamp load. [-]"""
         return level ** (1.0 / self.cushion_exponent)
+
+
+@functools.lru_cache(maxsize=16)
+def _force_table(pedal: PedalRelease, clamp_load: float):
+    """:meth:`PedalRelease.force_table`, computed once per pedal and clamp load (a launch
+    network reads it for the clutch's normal force and for the parking brake's release)."""
+    return pedal._force_table(clamp_load)
 
 
 @dataclass(frozen=True)
@@ -269,13 +280,12 @@ class LaunchScenario:
         """When the parking brake lets go. [s]"""
         if self.parking_brake.release is not None:
             return float(self.parking_brake.release)
-        from judderlab.drivetrain.signals import evaluate
-
         v0 = vehicle.mean_radius * self.engine.initial_speed
         mu0 = float(np.asarray(law.mu(v0)))
-        times, _forces = self.pedal.force_table(vehicle.clamp_load)
+        times, forces = self.pedal.force_table(vehicle.clamp_load)
         grid = np.linspace(times[0], self.pedal.part_b_end, 400)
-        capacity = vehicle.surfaces * vehicle.mean_radius * mu0 * evaluate(self.normal_force(vehicle), grid)
+        # the normal force's Table on the grid (drivetrain.signals.evaluate's np.interp)
+        capacity = vehicle.surfaces * vehicle.mean_radius * mu0 * np.interp(grid, np.asarray(times), np.asarray(forces))
         enough = np.flatnonzero(capacity >= vehicle.hill_holding_torque)
         return float(grid[enough[0]] if enough.size else self.pedal.part_b_end)
 
