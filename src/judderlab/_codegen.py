@@ -21,6 +21,7 @@ import os
 import sys
 import tempfile
 import threading
+import time
 from pathlib import Path
 
 __all__ = ["as_inline", "cache_dir", "instantiate", "load_generated"]
@@ -119,7 +120,12 @@ def _ensure(path: Path, name: str, stem: str, source: str) -> None:
     """``path`` holds ``source``: touched if it does, written atomically if not."""
     try:
         if path.is_file() and path.read_text(encoding="utf-8") == source:
-            os.utime(path)
+            # touched only when half the pruning age old: numba's cache of the module is
+            # keyed by the file's mtime, so every touch makes the next run compile its
+            # kernels again (about 20 s); used at least every MAX_AGE / 2, a module in use
+            # is never old enough to be pruned
+            if time.time() - path.stat().st_mtime > MAX_AGE / 2:
+                os.utime(path)
             return
     except OSError:
         pass
@@ -143,8 +149,6 @@ KEEP, MAX_AGE = 8, 7 * 86400.0
 
 
 def _prune(folder: Path, stem: str) -> None:
-    import time
-
     files = sorted(folder.glob(f"_jlgen_{stem}_*.py"), key=lambda p: p.stat().st_mtime, reverse=True)
     now = time.time()
     for old in files[KEEP:]:
