@@ -10,16 +10,20 @@
 #                and write the HTML report (demo-output/report/report.html); the last line
 #                says where it is
 #   make bench   time the kernels (benchmarks/bench_kernel.py)
+#   make docs    the documentation site (Sphinx: docs/*.md, the API reference, the executed
+#                gallery docs/gallery/plot_*.py) into docs/_build/html, warnings as errors;
+#                installs judderlab[docs] into .venv first
 
 PYTHON ?= python3
 VENV   := .venv
 STAMP  := $(VENV)/.installed
+DOCS_STAMP := $(VENV)/.docs-installed
 DEMO   := demo-output/wear_dyno_engagement.csv
 MATERIALS  := src/judderlab/friction/data
 IDENTIFIED := demo-output/identify/F6_identified.toml demo-output/identify/F8_identified.toml \
               demo-output/identify/F9_identified.toml
 
-.PHONY: venv test demo bench clean
+.PHONY: venv test demo bench docs clean
 
 venv: $(STAMP)
 
@@ -57,10 +61,22 @@ demo: venv
 	  demo-output/programme demo-output/map --out demo-output/report --overwrite
 	@echo "demo report: $(CURDIR)/demo-output/report/report.html"
 
+# The docs extra on top of the test install; again only when pyproject.toml changes.
+$(DOCS_STAMP): $(STAMP) pyproject.toml
+	$(VENV)/bin/python -m pip install --quiet -e ".[test,docs]"
+	touch $@
+
+# -W --keep-going: every warning is an error, all of them reported in one run; the gallery's
+# examples run in the build (an example that fails fails it).
+docs: $(DOCS_STAMP)
+	MPLBACKEND=Agg $(VENV)/bin/python -m sphinx -W --keep-going -j auto -q -b html docs docs/_build/html
+	@echo "documentation: $(CURDIR)/docs/_build/html/index.html"
+
 bench: venv
 	$(VENV)/bin/python benchmarks/bench_kernel.py
 
 clean:  # keeps .venv; `rm -rf .venv` to start from scratch
 	rm -rf build dist demo-output .pytest_cache .hypothesis src/*.egg-info
+	rm -rf docs/_build docs/generated docs/auto_examples docs/sg_execution_times.rst
 	find . -path ./$(VENV) -prune -o -name __pycache__ -type d -exec rm -rf {} +
 	find . -path ./$(VENV) -prune -o \( -name "*.nbi" -o -name "*.nbc" \) -type f -exec rm -f {} +
