@@ -207,10 +207,10 @@ class _LaunchChunk:
                            self.dt, self.d_mu0, self.d_gradient, self.names, self.factors)
 
 
-def compute_launch_chunk(payload: _LaunchChunk) -> dict:
-    """Simulate one chunk of launches; per-launch arrays (see MonteCarloResult.launches)."""
+def _chunk_cases(payload: _LaunchChunk) -> list:
+    """The chunk's launches: the scattered law and vehicle of each."""
     from judderlab.programme.schedule import scatter_law
-    from judderlab.vehicle.launch import LaunchCase, launch_ratings
+    from judderlab.vehicle.launch import LaunchCase
 
     base = payload.vehicle
     cases = []
@@ -219,8 +219,54 @@ def compute_launch_chunk(payload: _LaunchChunk) -> dict:
         changes = {name: getattr(base, name) * float(payload.factors[k, j]) for j, name in enumerate(payload.names)}
         veh = base.replace(**changes) if changes else base
         cases.append(LaunchCase(law, vehicle=veh, label=f"mc{k}"))
-    # the ratings as columns (the same numbers as simulate_launches' LaunchResults, none built)
-    return launch_ratings(base, cases, payload.scenario, dt=payload.dt)
+    return cases
+
+
+def _prepare_chunk(payload: _LaunchChunk):
+    """(cases, their prepared networks) of a chunk (:func:`judderlab.vehicle.launch.prepare_launches`)."""
+    from judderlab.vehicle.launch import prepare_launches
+
+    cases = _chunk_cases(payload)
+    return cases, prepare_launches(payload.vehicle, cases, payload.scenario)
+
+
+def compute_launch_chunk(payload: _LaunchChunk, prepared=None) -> dict:
+    """Simulate one chunk of launches; per-launch arrays (see MonteCarloResult.launches).
+    ``prepared``: :func:`_prepare_chunk` of the payload, when built ahead."""
+    from judderlab.vehicle.launch import launch_ratings
+
+    cases, networks = _prepare_chunk(payload) if prepared is None else prepared
+    # the ratings as columns (simulate_launches' LaunchResults' numbers, none built)
+    return launch_ratings(payload.vehicle, cases, payload.scenario, dt=payload.dt, prepared=networks)
+
+
+class _Ahead:
+    """In-process runs: each chunk's launch networks built (Python, holding the GIL) while
+    the engine runs the chunk before (its kernel threads release the GIL), so that set-up
+    and engine share the cores; the numbers are those of :func:`compute_launch_chunk`."""
+
+    def __init__(self, payloads):
+        from concurrent.futures import ThreadPoolExecutor
+
+        self._index = {id(p): i for i, p in enumerate(payloads)}
+        self._payloads = payloads
+        self._pool = ThreadPoolExecutor(1, thread_name_prefix="launch-setup")
+        self._next: tuple | None = None  # (index, future)
+
+    def __call__(self, payload):
+        i = self._index[id(payload)]
+        prepared = None
+        if self._next is not None and self._next[0] == i:
+            prepared = self._next[1].result()
+        self._next = None
+        if i + 1 < len(self._payloads):  # resumed chunks may be skipped: then it is built again
+            self._next = (i + 1, self._pool.submit(_prepare_chunk, self._payloads[i + 1]))
+        return compute_launch_chunk(payload, prepared)
+
+    def close(self):
+        if self._next is not None:
+            self._next[1].cancel()
+        self._pool.shutdown(wait=True)
 
 
 def _partition_rows(note, diverged, unrated) -> list:
@@ -315,8 +361,13 @@ def vehicle_monte_carlo(law, launches: int, *, vehicle=None, scenario=None, scat
                              factors[a:b].copy()) for a, b in bounds]
     keys = [p.key() for p in payloads]
     store = ChunkStore(Path(out) / "chunks", prefix="launches") if out is not None else None
-    results, info = run_tasks(compute_launch_chunk, payloads, keys=keys, store=store, scheduler=scheduler,
-                              workers=workers, client=client, progress=progress)
+    ahead = _Ahead(payloads) if scheduler is None and workers is None and client is None else None
+    try:
+        results, info = run_tasks(ahead or compute_launch_chunk, payloads, keys=keys, store=store,
+                                  scheduler=scheduler, workers=workers, client=client, progress=progress)
+    finally:
+        if ahead is not None:
+            ahead.close()
     amp = np.concatenate([r["amplitude_ms2"] for r in results])
     status = np.concatenate([r["status"] for r in results])
     rated = np.isfinite(amp)

@@ -61,6 +61,7 @@ __all__ = [
     "PedalRelease",
     "launch_ratings",
     "launch_result",
+    "prepare_launches",
     "simulate_launch",
     "simulate_launches",
 ]
@@ -478,8 +479,17 @@ def simulate_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None 
     return out
 
 
+def prepare_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None = None) -> list:
+    """The set-up of :func:`launch_ratings` (each case's vehicle, scenario and launch
+    network), to build ahead of the engine: pass the list as ``prepared=`` with the same
+    arguments (``launch-mc`` builds the next chunk's networks while the engine runs one)."""
+    scenario = LaunchScenario() if scenario is None else scenario
+    items = [c if isinstance(c, LaunchCase) else LaunchCase(c) for c in cases]
+    return _resolve(vehicle, items, scenario)
+
+
 def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = None, *,
-                   dt: float | None = None, progress=None) -> dict:
+                   dt: float | None = None, progress=None, prepared: list | None = None) -> dict:
     """The ratings of :func:`simulate_launches` as columns, without a LaunchResult per launch.
 
     The same batches on the engine, rated across the batch rather than launch by launch:
@@ -491,6 +501,8 @@ def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = N
     Statuses, rating windows and rules equal those of the LaunchResults to the bit; the
     amplitudes to about 1e-13 relative (the band-pass designed and run in closed form,
     tested to 1e-9: Table 2's bands are 0.5 m/s^2 apart, so the notes are the same).
+
+    ``prepared``: :func:`prepare_launches` of the same vehicle, cases and scenario.
 
     Returns
     -------
@@ -510,7 +522,8 @@ def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = N
     status = np.full(n, "", dtype="U32")
     rule = np.full(n, "", dtype=object)
     rules = {code: jm.window_rule(moved=code in (0, 1), locked=code in (0, 2)) for code in range(4)}
-    for members, batch, resolved in _launch_batches(vehicle, items, scenario, dt, progress, rating=True):
+    for members, batch, resolved in _launch_batches(vehicle, items, scenario, dt, progress, rating=True,
+                                                    resolved=prepared):
         idx = np.asarray(members)
         vehicles = [resolved[k][0] for k in members]
         drive = batch.column(vehicles[0].drive_column)
@@ -690,11 +703,8 @@ def _signal_value(sig, time: float) -> float:
     return float(evaluate(sig, time))
 
 
-def _launch_batches(vehicle, items, scenario, dt, progress, rating=False):
-    """(member indices, BatchResult, resolved (vehicle, scenario, network) per case) per
-    topology, the launches of :func:`simulate_launches` (``rating``: the engine records only
-    the columns :func:`launch_ratings` reads, no energies)."""
-    from judderlab.drivetrain import simulate_batch
+def _resolve(vehicle, items, scenario) -> list:
+    """(vehicle, scenario, launch network) of every case."""
     from judderlab.errors import ModelError
     from judderlab.vehicle.preset import vehicle_network
 
@@ -708,6 +718,21 @@ def _launch_batches(vehicle, items, scenario, dt, progress, rating=False):
             raise ModelError("all launches of a batch share t_end and output_interval",
                              field=f"cases.{k}.scenario")
         resolved.append((veh, sc, vehicle_network(veh, case.law, sc)))
+    return resolved
+
+
+def _launch_batches(vehicle, items, scenario, dt, progress, rating=False, resolved=None):
+    """(member indices, BatchResult, resolved (vehicle, scenario, network) per case) per
+    topology, the launches of :func:`simulate_launches` (``rating``: the engine records only
+    the columns :func:`launch_ratings` reads, no energies; ``resolved``: :func:`_resolve`'s
+    list when built already)."""
+    from judderlab.drivetrain import simulate_batch
+    from judderlab.errors import ModelError
+
+    if resolved is None:
+        resolved = _resolve(vehicle, items, scenario)
+    elif len(resolved) != len(items):
+        raise ModelError(f"{len(resolved)} prepared launches for {len(items)} cases", field="prepared")
     groups: dict = {}
     for k, (_, _, net) in enumerate(resolved):
         groups.setdefault(_structure(net), []).append(k)
