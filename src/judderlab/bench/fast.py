@@ -94,21 +94,7 @@ def simulate_engagements(laws, speeds, damps, parameters, protocol, *, dt, outpu
     -------
     EngagementWindows
     """
-    from judderlab.bench._fused_kernel import for_registered_laws
-
-    _jl_bench_fused = for_registered_laws()._jl_bench_fused  # noqa: N806
-
-    B = len(laws)
-    windows = protocol.windows()
-    t_end = windows.end
-    dt, n_sub = fixed_step(output_interval, dt)
-    n_out = output_count(t_end, output_interval)
-    n_steps = (n_out - 1) * n_sub
-    t = np.arange(n_out) * output_interval
-    c_lo, c_hi = _window_indices(t, windows.coupled)
-    f_lo, f_hi = _window_indices(t, windows.free)
     spec = spec_of(laws[0])
-    code = spec.code
     if spec.name == "linear":
         lp = np.array([[law.mu0 for law in laws], [law.gradient for law in laws]], dtype=float)
     else:
@@ -118,11 +104,53 @@ def simulate_engagements(laws, speeds, damps, parameters, protocol, *, dt, outpu
             raise ValueError(f"{spec.name} laws of one batch must have a common size (pad them)")
         lp = np.ascontiguousarray(np.array(pars, dtype=float).T)
     n_lp = int(lp[0, 0]) if any(p.sequence for p in spec.params) else 0
+    raw = simulate_arrays(spec.code, n_lp, lp, speeds, damps, parameters, protocol, dt=dt,
+                          output_interval=output_interval, threads=threads, progress=progress, chunk=chunk)
+    mu_min = raw.mu_min
+    return EngagementWindows(t=raw.t, t_coupled=raw.t_coupled, angle_coupled=raw.angle_coupled,
+                             t_free=raw.t_free, angle_free=raw.angle_free, stick=raw.stick,
+                             status=[_STATUS[int(s)] for s in raw.status], n_valid=raw.n_valid, dt=raw.dt,
+                             mu_min=mu_min,
+                             warnings=[[] if m >= 0 else [f"clutch: its friction law gave mu down to {m:.3g} at the "
+                                                          "sliding speeds reached; mu was clamped at 0 there"]
+                                       for m in mu_min.tolist()])
+
+
+def linear_code() -> int:
+    """The registry's kernel code of the linear law (for :func:`simulate_arrays`), or None
+    if the fused kernel does not run it."""
+    from judderlab.friction.laws import LinearFriction
+
+    spec = spec_of(LinearFriction(0.4, 0.0), exact=True)
+    return None if spec is None or spec.dynamic else int(spec.code)
+
+
+def simulate_arrays(code, n_lp, lp, speeds, damps, parameters, protocol, *, dt, output_interval, threads=None,
+                    progress=None, chunk=256) -> EngagementWindows:
+    """:func:`simulate_engagements` on the kernel's own inputs: the law's registry ``code``,
+    ``n_lp`` (the size of a sized law, else 0) and its kernel parameters ``lp`` (P, B) (the
+    linear law: rows mu0, gradient). Returns EngagementWindows whose ``status`` is the
+    kernel's code per member (int array: 0 ok, 1 diverged) and ``warnings`` None: what the
+    programme's columnar path needs, with no Python object per member."""
+    from judderlab.bench._fused_kernel import for_registered_laws
+
+    _jl_bench_fused = for_registered_laws()._jl_bench_fused  # noqa: N806
+
+    B = int(np.shape(lp)[1])
+    windows = protocol.windows()
+    t_end = windows.end
+    dt, n_sub = fixed_step(output_interval, dt)
+    n_out = output_count(t_end, output_interval)
+    n_steps = (n_out - 1) * n_sub
+    t = np.arange(n_out) * output_interval
+    c_lo, c_hi = _window_indices(t, windows.coupled)
+    f_lo, f_hi = _window_indices(t, windows.free)
     force = protocol.normal_force(parameters.normal_force)
     f_t = np.array(force.times, dtype=float)
     f_y = np.array(force.values, dtype=float)
     Wm = np.ascontiguousarray(speeds, dtype=float)
     C = np.ascontiguousarray(damps, dtype=float)
+    lp = np.ascontiguousarray(lp, dtype=float)
     out_c = np.zeros((B, max(c_hi - c_lo + 1, 0)))
     out_f = np.zeros((B, max(f_hi - f_lo + 1, 0)))
     stick = np.zeros(B)
@@ -140,11 +168,7 @@ def simulate_engagements(laws, speeds, damps, parameters, protocol, *, dt, outpu
         n_valid[b] = int(np.searchsorted(t, t_fail[b] - 1e-12 * max(1.0, t_fail[b]), side="left"))
     stick = np.where(stick <= windows.open_start, stick, np.nan)  # only sticks before the opening count
     return EngagementWindows(t=t, t_coupled=t[c_lo:c_hi + 1], angle_coupled=out_c, t_free=t[f_lo:f_hi + 1],
-                             angle_free=out_f, stick=stick, status=[_STATUS[int(s)] for s in status],
-                             n_valid=n_valid, dt=dt, mu_min=mu_min,
-                             warnings=[[] if m >= 0 else [f"clutch: its friction law gave mu down to {m:.3g} at the "
-                                                          "sliding speeds reached; mu was clamped at 0 there"]
-                                       for m in mu_min.tolist()])
+                             angle_free=out_f, stick=stick, status=status, n_valid=n_valid, dt=dt, mu_min=mu_min)
 
 
 def _run(kernel, threads, progress, B, chunk, n_steps, dt, n_sub, code, n_lp, J, K, irm, rm, Wm, C, lp, f_t, f_y,

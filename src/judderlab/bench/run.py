@@ -42,11 +42,12 @@ from judderlab.bench.r_factor import (
 from judderlab.bench.result import BenchResult, CaseResult, EngagementTrace, LevelOutcome
 from judderlab.drivetrain.layout import output_count
 from judderlab.errors import ModelError
-from judderlab.friction.laws import LinearFriction, PolynomialFriction, TableFriction
+from judderlab.friction.laws import PARAMETER_LIMIT, LinearFriction, PolynomialFriction, TableFriction
 from judderlab.quantity import as_si, as_si_list, is_quantity
 from judderlab.validate import check_number
 
-__all__ = ["BenchCase", "cases_from_materials", "run_bench", "DEFAULT_SPEEDS_RPM", "PROGRAMME_SPEEDS_RPM"]
+__all__ = ["BenchCase", "cases_from_materials", "run_bench", "run_bench_columns", "run_bench_linear_columns",
+           "DEFAULT_SPEEDS_RPM", "PROGRAMME_SPEEDS_RPM"]
 
 DEFAULT_SPEEDS_RPM = (500.0,)  # the thesis compares at 500 rpm (best agreement with vehicles)
 PROGRAMME_SPEEDS_RPM = (200.0, 500.0, 800.0)  # the real bench programme (thesis §5.1)
@@ -454,6 +455,130 @@ def run_bench_columns(cases, *, parameters=None, protocol=None, escalation=None,
     finally:
         if gc_was_on:
             gc.enable()
+
+
+def run_bench_linear_columns(mu0, gradient, speeds, *, parameters=None, protocol=None, escalation=None,
+                             damping=None, estimator="fit", dt=None, output_interval=1e-3, threshold=R_THRESHOLD,
+                             threads=None):
+    """:func:`run_bench_columns` of linear laws mu0 + gradient v at motor speeds [rad/s]
+    (arrays (B,)), with no Python object per engagement: the laws, the cases, the
+    simulation and the estimates stay arrays. ``damping`` one fixed level [N*m*s/rad]
+    (every engagement at it), else the escalation level by level (``strategy="sequential"``).
+
+    Returns the columns of :func:`run_bench_columns` of the same cases, equal to the bit
+    (tested); None when this path does not apply (the fused kernel off or not running the
+    linear law, or an input :func:`run_bench_columns` would refuse: the caller then runs
+    the cases there, which raises its error).
+    """
+    from judderlab.bench.fast import linear_code, simulate_arrays
+
+    code = linear_code() if _FUSED else None
+    if code is None:
+        return None
+    mu0 = np.ascontiguousarray(mu0, dtype=float)
+    gradient = np.ascontiguousarray(gradient, dtype=float)
+    speeds = np.ascontiguousarray(speeds, dtype=float)
+    if not (mu0.shape == gradient.shape == speeds.shape and mu0.ndim == 1 and mu0.size):
+        return None
+    parameters = BenchParameters() if parameters is None else parameters
+    protocol = EngagementProtocol() if protocol is None else protocol
+    escalation = DampingEscalation() if escalation is None else escalation
+    if estimator not in ("fit", "log-decrement"):
+        return None
+    if damping is not None:
+        if isinstance(damping, (str, bytes)) or is_quantity(damping) or hasattr(damping, "__len__"):
+            return None
+        levels = (check_number(damping, "damping", nonnegative=True, what="a machine damping", unit="N*m*s/rad"),)
+    else:
+        levels = escalation.levels
+    if isinstance(output_interval, str) or is_quantity(output_interval):
+        output_interval = as_si(output_interval, "time", "output_interval")
+    output_interval = check_number(output_interval, "output_interval", positive=True, what="an output interval",
+                                   unit="s")
+    dt = min(1e-3, output_interval) if dt is None else as_si(dt, "time", "dt")
+    if isinstance(threshold, str) or is_quantity(threshold):
+        threshold = as_si(threshold, "rotational_damping", "threshold")
+    # the checks of LinearFriction, BenchCase and _check_laws, as arrays
+    v_op = parameters.mean_radius * speeds
+    with np.errstate(all="ignore"):
+        good = (np.isfinite(mu0) & np.isfinite(gradient) & (np.abs(mu0) <= PARAMETER_LIMIT)
+                & (np.abs(gradient) <= PARAMETER_LIMIT) & np.isfinite(speeds) & (speeds > 0))
+        for v in (np.zeros_like(v_op), v_op, 2.0 * v_op):
+            mu = mu0 + gradient * v
+            good &= np.isfinite(mu) & (mu > 0)
+    if not good.all():
+        return None
+    F_peak = float(protocol.ramp.force if protocol.ramp.force is not None else parameters.normal_force)
+    n_out = output_count(protocol.windows().end, output_interval)
+    block = max(_BLOCK_MIN, int(_BLOCK_BYTES / (8.0 * n_out)))
+    n = mu0.size
+    lp = np.stack([mu0, gradient])
+    keys = ("C_fit", "C_ld", "Cf_fit", "Cf_ld")
+    col = {k: np.full(n, np.nan) for k in keys}
+    failed = np.zeros(n, dtype=bool)  # stopped or stuck at the chosen level
+    chosen = np.full(n, len(levels) - 1, dtype=np.int64)
+    pending = np.arange(n)
+    for l, level in enumerate(levels):
+        for s in range(0, pending.size, block):
+            part = pending[s:s + block]
+            whole = part.size == n
+            ew = simulate_arrays(code, 0, lp if whole else lp[:, part], speeds if whole else speeds[part],
+                                 np.full(part.size, level), parameters, protocol, dt=dt,
+                                 output_interval=output_interval, threads=threads)
+            est = _evaluate_windows(ew, parameters, protocol, threads)
+            del ew
+            for k in keys:
+                col[k][part] = est[k]
+            failed[part] = est["failed"]
+        # engagement_diverged at this level; the converged (or the last level's) are done
+        C = col["C_fit"][pending] if estimator == "fit" else col["C_ld"][pending]
+        diverged = failed[pending] | (np.isfinite(C) & (C < 0))
+        if l == len(levels) - 1:
+            break
+        chosen[pending[~diverged]] = l
+        pending = pending[diverged]
+        if not pending.size:
+            break
+    C_c = col["C_fit"] if estimator == "fit" else col["C_ld"]
+    C_f = col["Cf_fit"] if estimator == "fit" else col["Cf_ld"]
+    R = -(C_c - C_f)  # r_factor, Eq. (5.8)
+    R_ld = -(col["C_ld"] - col["Cf_ld"])
+    R_lin = -parameters.surfaces * F_peak * parameters.mean_radius**2 * gradient  # r_factor_linearised
+    diverged = failed | (np.isfinite(C_c) & (C_c < 0))  # engagement_diverged at the chosen level
+    damping_of = np.array(levels, dtype=float)[chosen]
+    finite = np.isfinite(R)
+    verdict_code = np.where(finite, np.where(R < threshold, 0, 1), -1)  # verdict()
+    verdict_code = np.where(~finite & diverged & (damping_of >= threshold), 1, verdict_code)
+    return {"R": R, "R_lin": R_lin, "R_logdec": R_ld, "C_coupled": C_c, "C_free": C_f,
+            "verdict": verdict_code.astype(np.int8), "converged": ~diverged, "level": (chosen + 1).astype(np.int16),
+            "damping": damping_of}
+
+
+def _evaluate_windows(ew, parameters, protocol, threads):
+    """:func:`_evaluate` of one batch of the fused kernel (:func:`~judderlab.bench.fast.simulate_arrays`)
+    as arrays: the four damping estimates and ``failed`` (the run stopped, or the disc
+    stuck before the opening), with no reasons (the columns do not keep them)."""
+    windows = protocol.windows()
+    B = ew.stick.size
+    t = ew.t
+    dt_out = t[1] - t[0]
+    stick = ew.stick
+    stop = np.full(B, windows.coupled[1])
+    free_stop = np.full(B, windows.free[1])
+    has_stick = np.isfinite(stick)
+    stop = np.where(has_stick, np.minimum(stop, stick - dt_out), stop)
+    stopped = np.asarray(ew.status) != 0
+    if stopped.any():
+        t_last = t[np.maximum(np.asarray(ew.n_valid) - 1, 0)]
+        stop = np.where(stopped, np.minimum(stop, t_last), stop)
+        free_stop = np.where(stopped, np.minimum(free_stop, t_last), free_stop)
+    J = parameters.inertia
+    ld_c, fit_c = damping_both_batch(ew.t_coupled, ew.angle_coupled, J, window=(np.full(B, windows.coupled[0]), stop),
+                                     threads=threads)
+    ld_f, fit_f = damping_both_batch(ew.t_free, ew.angle_free, J, window=(np.full(B, windows.free[0]), free_stop),
+                                     threads=threads)
+    return {"C_fit": fit_c.damping, "C_ld": ld_c.damping, "Cf_fit": fit_f.damping, "Cf_ld": ld_f.damping,
+            "failed": stopped | has_stick}
 
 
 def _run_bench(cases, parameters, protocol, escalation, damping, estimator, strategy, dt, output_interval, traces,

@@ -88,9 +88,19 @@ def compute_chunk(payload: ChunkPayload, threads: int | None = None) -> dict:
         ``verdict`` (1 judder-prone, 0 low sensitivity, -1 not measurable);
         ``converged`` (bool); ``level`` (damping level, 1..11); ``damping`` [N*m*s/rad].
     """
-    from judderlab.bench.run import BenchCase, run_bench_columns
+    from judderlab.bench.run import BenchCase, run_bench_columns, run_bench_linear_columns
 
     n = len(payload)
+    strategy = "sequential" if payload.damping is None else "all-levels"
+    if payload.laws is None:  # linear laws as arrays, no object per engagement (None: not on that path)
+        out = run_bench_linear_columns(payload.mu0, payload.gradient, payload.speeds, parameters=payload.parameters,
+                                       protocol=payload.protocol, damping=payload.damping,
+                                       estimator=payload.estimator, dt=payload.dt,
+                                       output_interval=payload.output_interval, threshold=payload.threshold,
+                                       threads=threads)
+        if out is not None:
+            out["n"] = np.array(n)
+            return out
     if payload.laws is None:
         laws = [LinearFriction(float(a), float(b)) for a, b in zip(payload.mu0.tolist(), payload.gradient.tolist())]
     else:
@@ -104,7 +114,7 @@ def compute_chunk(payload: ChunkPayload, threads: int | None = None) -> dict:
         cases = [BenchCase("programme", str(payload.start + k), laws[k], float(w)) for k, w in enumerate(speeds)]
     out = run_bench_columns(cases, parameters=payload.parameters, protocol=payload.protocol, damping=payload.damping,
                             estimator=payload.estimator,
-                            strategy="sequential" if payload.damping is None else "all-levels",
+                            strategy=strategy,
                             dt=payload.dt, output_interval=payload.output_interval,
                             threshold=payload.threshold, threads=threads)
     out["n"] = np.array(n)

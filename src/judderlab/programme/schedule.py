@@ -203,7 +203,9 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
         """Eq. (1) at the current stage's v_op: engagement_energy with the wind-up term, on scalars. [J]"""
         return i_surf * mu * v_op * impulse - (torque_per_mu * mu) ** 2 / two_k
 
-    j = 0
+    r_speed, r_time, r_plate, r_fly, r_peak, r_mu, r_energy, r_state, r_stage = ([] for _ in range(9))
+    r_d0, r_dg = [], []
+    bisect_right = bisect.bisect_right
     for s, stage in enumerate(programme.stages):
         v_op = parameters.mean_radius * stage.speed
         mu_map = [float(law.mu(v_op)) for law in fmap.laws]
@@ -230,6 +232,14 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
             raise ModelError(f"stage {stage.name!r}: the target {stage.temperature:g} degC cannot be reached at "
                              f"{stage.speed_rpm:g} rpm with a pause of {stage.pause:g} s (the plate settles at "
                              f"{steady:.0f} degC); shorten the pause", file=programme.file, field=f"stages[{s}]")
+        # the loop below is mean_mu and energy inlined, the same operations in the same order
+        # (Python floats, lists filled and turned into arrays at the end: the bits of the
+        # element-wise version; tests/unit/programme/test_schedule.py)
+        ts_lo, ts_hi = ts[0], ts[-1]
+        mu_lo, mu_hi = mu_map[0], mu_map[-1]
+        exp_f = math.exp
+        d0_list, dg_list = d0.tolist(), dg.tolist()
+        speed = stage.speed
         for k in range(stage.engagements):
             while plate < lo:  # warm-up slip with the mean law
                 mu, _ = mean_mu(plate, peak, mu_map, mu_ac)
@@ -252,24 +262,45 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
                                      field=f"stages[{s}].temperature")
                 w = cooling_time(plate, stage.temperature, Ta, tau_p)
                 plate = stage.temperature
-                flywheel = Ta + (flywheel - Ta) * math.exp(-w / tau_f)
+                flywheel = Ta + (flywheel - Ta) * exp_f(-w / tau_f)
                 clock += w
                 wait += w
-            mu, state = mean_mu(plate, max(peak, plate), mu_map, mu_ac)
-            mu += d0[k] + dg[k] * v_op
-            E = energy(mu)
-            out["speed"][j], out["time"][j], out["plate"][j], out["flywheel"][j] = stage.speed, clock, plate, flywheel
-            peak = max(peak, plate)
-            out["peak"][j], out["d_mu0"][j], out["d_gradient"][j] = peak, d0[k], dg[k]
-            out["mu_op"][j], out["energy"][j] = mu, E
-            stage_of[j], applies[j] = s, state
+            pk = plate if plate > peak else peak  # max(peak, plate)
+            lvl = bisect_right(X, pk) - 1  # level_of
+            if lvl >= 0 and plate < cooled_below:
+                mu, state = mu_ac[lvl], lvl
+            else:  # _interp
+                if plate <= ts_lo:
+                    mu = mu_lo
+                elif plate >= ts_hi:
+                    mu = mu_hi
+                else:
+                    q = bisect_right(ts, plate) - 1
+                    wq = (plate - ts[q]) / (ts[q + 1] - ts[q])
+                    mu = (1.0 - wq) * mu_map[q] + wq * mu_map[q + 1]
+                state = STATE_MAP
+            a, b = d0_list[k], dg_list[k]
+            mu += a + b * v_op
+            E = i_surf * mu * v_op * impulse - (torque_per_mu * mu) ** 2 / two_k  # energy(mu)
+            r_speed.append(speed)
+            r_time.append(clock)
+            r_plate.append(plate)
+            r_fly.append(flywheel)
+            peak = pk
+            r_peak.append(peak)
+            r_mu.append(mu)
+            r_energy.append(E)
+            r_state.append(state)
             plate += share * E / Cp
             flywheel += (1.0 - share) * E / Cf
-            peak = max(peak, plate)
+            if plate > peak:
+                peak = plate
             plate = Ta + (plate - Ta) * qp
             flywheel = Ta + (flywheel - Ta) * qf
             clock += cycle
-            j += 1
+        r_stage.extend([s] * stage.engagements)
+        r_d0.append(d0)
+        r_dg.append(dg)
         if stage.cool_to is not None and plate > stage.cool_to:
             if stage.cool_to <= Ta:
                 raise ModelError(f"cool_to {stage.cool_to:g} degC is not above the ambient {Ta:g} degC (never "
@@ -286,4 +317,18 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
         sched.wait.append(wait)
         sched.start.append(start)
         sched.end.append(clock)
+    m = len(r_speed)
+    if m != n:  # pragma: no cover - the stages' engagements add up to the programme's
+        raise AssertionError(f"{m} engagements planned, {n} expected")
+    out["speed"][:] = r_speed
+    out["time"][:] = r_time
+    out["plate"][:] = r_plate
+    out["flywheel"][:] = r_fly
+    out["peak"][:] = r_peak
+    out["mu_op"][:] = r_mu
+    out["energy"][:] = r_energy
+    out["d_mu0"][:] = np.concatenate(r_d0) if r_d0 else []
+    out["d_gradient"][:] = np.concatenate(r_dg) if r_dg else []
+    stage_of[:] = r_stage
+    applies[:] = r_state
     return sched

@@ -54,3 +54,35 @@ def test_law_check_of_the_columns_path_names_the_first_bad_case():
     with pytest.raises(ModelError, match="must stay > 0") as err:
         run_bench_columns(bad, damping=0.363)
     assert err.value.field == "c.bad"
+
+
+@pytest.mark.parametrize("damping,estimator", [(0.033, "fit"), (0.099, "log-decrement"), (None, "fit")])
+def test_linear_columns_equal_the_cases_columns_to_the_bit(damping, estimator):
+    # the programme's path for linear laws (arrays in, no LinearFriction or BenchCase per
+    # engagement) against run_bench_columns of the same cases: the same arithmetic, so
+    # tolerance 0, on laws that diverge at the low levels, escalate and converge
+    from judderlab.bench.run import run_bench_linear_columns
+
+    linear = [c for c in _CASES if isinstance(c.friction, LinearFriction)]
+    mu0 = np.array([c.friction.mu0 for c in linear])
+    gradient = np.array([c.friction.gradient for c in linear])
+    speeds = np.array([c.motor_speed for c in linear])
+    kw = dict(damping=damping, estimator=estimator, output_interval=1e-2, dt=1e-3)
+    expected = run_bench_columns(linear, strategy="sequential" if damping is None else "all-levels", **kw)
+    columns = run_bench_linear_columns(mu0, gradient, speeds, **kw)
+    assert set(columns) == set(expected)
+    for key, value in expected.items():
+        assert columns[key].dtype == value.dtype, key
+        np.testing.assert_array_equal(columns[key], value, err_msg=key)
+    if damping is None:  # escalated: some cases measured above the first level
+        assert (columns["level"] > 1).any() and (columns["level"] == 1).any()
+
+
+def test_linear_columns_leave_a_bad_law_to_the_cases_path():
+    # None (the caller then builds the cases, which raise their own located error)
+    from judderlab.bench.run import run_bench_linear_columns
+
+    speeds = np.full(2, 500.0 * RPM)
+    assert run_bench_linear_columns(np.array([0.45, 0.05]), np.array([0.0, -0.05]), speeds, damping=0.363) is None
+    assert run_bench_linear_columns(np.array([0.45, np.nan]), np.zeros(2), speeds, damping=0.363) is None
+    assert run_bench_linear_columns(np.array([0.45, 0.45]), np.zeros(2), np.array([50.0, 0.0]), damping=0.363) is None
