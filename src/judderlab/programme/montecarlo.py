@@ -154,18 +154,26 @@ class MonteCarloResult:
 
     def launches_csv_text(self) -> str:
         """The per-launch table as CSV (empty field for NaN, 0/1 for flags)."""
-        import csv
         import io
+
+        buf = io.StringIO()
+        self.write_launches_csv(buf)
+        return buf.getvalue()
+
+    def write_launches_csv(self, fh, block: int = 10_000) -> None:
+        """:meth:`launches_csv_text` written to the text file ``fh`` ``block`` rows at a
+        time (the memory a table of a million launches takes as rows, not as one text)."""
+        import csv
         import math
 
         cols = list(self.launches)
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
+        w = csv.writer(fh, lineterminator="\n")
         w.writerow(cols)
-        for row in zip(*(self.launches[c].tolist() for c in cols)):
-            w.writerow(["" if isinstance(v, float) and not math.isfinite(v) else (int(v) if isinstance(v, bool) else v)
-                        for v in row])
-        return buf.getvalue()
+        n = len(self.launches[cols[0]]) if cols else 0
+        for a in range(0, n, block):
+            for row in zip(*(self.launches[c][a:a + block].tolist() for c in cols)):
+                w.writerow(["" if isinstance(v, float) and not math.isfinite(v)
+                            else (int(v) if isinstance(v, bool) else v) for v in row])
 
     def write(self, out, *, inputs=()) -> list:
         """Write the run folder of ``judderlab launch-mc --out DIR`` (``bands.json`` = the
@@ -174,7 +182,11 @@ class MonteCarloResult:
         import json
         from pathlib import Path
 
-        from judderlab.atomic import output_directory, write_text_atomic
+        from judderlab.atomic import output_directory, write_atomic, write_text_atomic
+
+        def launches_csv(tmp):
+            with open(tmp, "w", encoding="utf-8", newline="") as fh:
+                self.write_launches_csv(fh)
 
         out = Path(out)
         summary = self.summary()
@@ -183,7 +195,7 @@ class MonteCarloResult:
             written = [write_text_atomic(stage / "bands.json", json.dumps(summary, indent=2) + "\n", field="out"),
                        write_text_atomic(stage / "run.json", json.dumps(summary["metadata"], indent=2) + "\n",
                                          field="out"),
-                       write_text_atomic(stage / "launches.csv", self.launches_csv_text(), field="out")]
+                       write_atomic(stage / "launches.csv", launches_csv, field="out")]
             written = [out / Path(p).relative_to(stage) for p in written]
         return written
 
@@ -203,7 +215,7 @@ class _LaunchChunk:
         from judderlab import __version__
         from judderlab.scaleout import payload_key
 
-        return payload_key("launch-chunk-2", __version__, repr(self.law), repr(self.vehicle), repr(self.scenario),
+        return payload_key("launch-chunk-3", __version__, repr(self.law), repr(self.vehicle), repr(self.scenario),
                            self.dt, self.d_mu0, self.d_gradient, self.names, self.factors)
 
 
@@ -237,7 +249,27 @@ def compute_launch_chunk(payload: _LaunchChunk, prepared=None) -> dict:
 
     cases, networks = _prepare_chunk(payload) if prepared is None else prepared
     # the ratings as columns (simulate_launches' LaunchResults' numbers, none built)
-    return launch_ratings(payload.vehicle, cases, payload.scenario, dt=payload.dt, prepared=networks)
+    out = launch_ratings(payload.vehicle, cases, payload.scenario, dt=payload.dt, prepared=networks)
+    # compact per launch (a chunk is held until the run ends): the window's rule as its
+    # index in _window_rules() (-1: none), the status in 16 characters
+    rules = _window_rules()
+    text = out.pop("window_rule")
+    code = np.full(text.size, -1, dtype=np.int8)
+    for i, r in enumerate(rules):
+        code[text == r] = i
+    if np.any((code < 0) & (text != "")):
+        raise AssertionError(f"a window rule not among the launch ratings' rules: {text[(code < 0) & (text != '')][0]}")
+    out["window_rule_code"] = code
+    out["status"] = out["status"].astype("U16")
+    return out
+
+
+def _window_rules() -> tuple:
+    """The rules a launch's rating window can follow, in words (code 0..3)."""
+    from judderlab.vehicle.judder_metrics import window_rule
+
+    return tuple(window_rule(moved=m, locked=k) for m, k in ((True, True), (True, False), (False, True),
+                                                              (False, False)))
 
 
 class _Ahead:
@@ -382,7 +414,9 @@ def vehicle_monte_carlo(law, launches: int, *, vehicle=None, scenario=None, scat
             "status": status,
             "rating_window_start_s": np.concatenate([r["rating_window_start_s"] for r in results]),
             "rating_window_end_s": np.concatenate([r["rating_window_end_s"] for r in results]),
-            "window_rule": np.concatenate([r["window_rule"] for r in results]),
+            # the rules' texts shared by reference (an object array), not copied per launch
+            "window_rule": np.array(list(_window_rules()) + [""], dtype=object)[
+                np.concatenate([r["window_rule_code"] for r in results]).astype(np.int64)],
             "d_mu0": d_mu0, "d_gradient": d_gradient}
     for j, name in enumerate(names):
         data[f"factor_{name}"] = factors[:, j]
