@@ -53,7 +53,7 @@ autosummary_ignore_module_all = False   # a package's public face is its __all__
 autosummary_imported_members = True     # the packages re-export names from their modules
 autodoc_default_options = {"members": True, "show-inheritance": True}
 autodoc_member_order = "bysource"
-autodoc_typehints = "description"
+autodoc_typehints = "none"          # the numpydoc docstrings state the types
 autodoc_class_signature = "mixed"
 autodoc_preserve_defaults = True
 napoleon_google_docstring = False
@@ -75,8 +75,10 @@ sphinx_gallery_conf = {
     "matplotlib_animations": False,
     "show_memory": False,
     "write_computation_times": False,
+    "run_stale_examples": True,             # every build runs every example on the current code
     "show_signature": False,
     "default_thumb_file": None,
+    "capture_repr": (),                     # no "Out:" of the Axes a plot call returns
 }
 
 # --- HTML ---------------------------------------------------------------------------------
@@ -84,6 +86,7 @@ html_theme = "pydata_sphinx_theme"
 html_title = f"judderlab {release}"
 html_theme_options = {
     "navigation_depth": 2,
+    "header_links_before_dropdown": 4,
     "show_toc_level": 2,
     "navbar_align": "left",
     "secondary_sidebar_items": ["page-toc"],
