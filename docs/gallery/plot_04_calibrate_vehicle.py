@@ -35,13 +35,18 @@ for row in result.launches:
 
 # %%
 # Measured against predicted peak-to-peak acceleration of the predictable launches, with
-# the calibrated vehicle (Table 2: judder is felt from about 1 m/s²).
+# the calibrated vehicle. "No judder felt" is a bound, not a number (below 1 m/s², where
+# Table 2 says judder starts to be noticed): drawn hatched, the prediction has to stay
+# under it.
 rows = [r for r in result.launches if r["predictable"]]
 x = np.arange(len(rows))
 fig, ax = plt.subplots(figsize=(6.5, 3.8), layout="constrained")
-measured = [r["measured_p2p_ms2"] if r["measured_p2p_ms2"] is not None else r["measured_below_ms2"] for r in rows]
-ax.bar(x - 0.2, measured, 0.4, label="measured (thesis ch. 8; a bound where no number)")
-ax.bar(x + 0.2, [r["predicted_p2p_ms2"] for r in rows], 0.4, label="predicted, calibrated c180")
+for k, r in enumerate(rows):
+    number = r["measured_p2p_ms2"]
+    ax.bar(k - 0.2, number if number is not None else r["measured_below_ms2"], 0.4, color="tab:blue",
+           fill=number is not None, hatch=None if number is not None else "//", edgecolor="tab:blue",
+           label="measured (thesis ch. 8)" if k == 0 else None)
+ax.bar(x + 0.2, [r["predicted_p2p_ms2"] for r in rows], 0.4, color="tab:orange", label="predicted, calibrated c180")
 ax.set_xticks(x, [r["label"] for r in rows])
 ax.set_ylabel("peak-to-peak acceleration [m/s²]")
 ax.legend(fontsize="small")
