@@ -26,8 +26,9 @@ scattered), the vehicle mass 5 % (payload). All are assumptions to be replaced b
 Random draws are made up front, one numpy Generator seeded by ``seed``, so the launches are
 the same whatever the chunking or backend; the launches then run in chunks (tasks) on
 :func:`judderlab.vehicle.launch.launch_ratings` (the batches of ``simulate_launches``, rated
-as columns), in-process or on Dask (:mod:`judderlab.scaleout`), with resume from
-``out/chunks``. The same chunking gives the same bits on every backend; another chunking
+across the batch as columns), in-process or on Dask (:mod:`judderlab.scaleout`), with resume
+from ``out/chunks`` (each chunk saved as it finishes). In-process, the next chunk's launch
+networks are built while the engine runs a chunk, so that both cores stay busy. The same chunking gives the same bits on every backend; another chunking
 agrees to ~1e-14 relative (the launch batch kernel's arithmetic depends on the batch
 composition in the last bits).
 

@@ -87,7 +87,7 @@ lock-up). Why these ends:
 
 When the trace starts with the car already moving (a recording cut at the start) or the
 acceleration never departs from its take-up level, the window starts at take-up, and the
-window's ``rule`` says so. Every launch record carries ``judder_window_s`` (the part the
+window's ``rule`` says so (:func:`window_rule`). Every launch record carries ``judder_window_s`` (the part the
 amplitude is measured on: the window less ``edge_periods`` at each end) and
 ``window_rule``.
 
