@@ -143,7 +143,9 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
                   if c.material.startswith("law") and c.condition in [t.strip() for t in laws]})
     with progress_callback("simulating engagements") as progress:
         try:
-            result = run_bench(cases, damping=fixed, estimator=estimator, progress=progress)
+            # the time traces only for the run folder's trace files and plots (without --out
+            # the generic kernel, loaded for the traces' re-run, is not needed at all)
+            result = run_bench(cases, damping=fixed, estimator=estimator, progress=progress, traces=out is not None)
         except ModelError as exc:
             if exc.file is None and exc.field in files:  # a material's law: name its file and condition
                 file, field, prefix = files[exc.field]

@@ -155,16 +155,23 @@ class ProgrammeResult:
     @classmethod
     def build(cls, *, material, programme, schedule, labels, label_table, clamped, mu0, gradient, laws, v_op,
               bench, metadata):
-        rpm = np.round(schedule.speed * RAD_S_TO_RPM, 9)
+        # the schedule's arrays are the programme's own (run_programme keeps no other use of
+        # them): turned into the columns in place, no second copy of a long programme
+        rpm = schedule.speed
+        rpm *= RAD_S_TO_RPM
+        np.round(rpm, 9, out=rpm)
+        time_h = schedule.time
+        time_h /= 3600.0
         if laws is None:
-            mu_op = mu0 + gradient * v_op
+            mu_op = mu0  # mu0 + gradient * v_op, in run_programme's array (used no more)
+            mu_op += gradient * v_op
             slope = gradient
         else:
             mu_op = np.array([float(law.mu(v)) for law, v in zip(laws, v_op.tolist())])
             slope = np.array([float(law.dmu_dv(v)) for law, v in zip(laws, v_op.tolist())])
         cond = np.asarray(label_table, dtype=object)[labels]
         eng = {
-            "stage": schedule.stage.copy(), "speed_rpm": rpm, "time_h": schedule.time / 3600.0,
+            "stage": schedule.stage, "speed_rpm": rpm, "time_h": time_h,
             "plate_degC": schedule.plate, "flywheel_degC": schedule.flywheel, "peak_degC": schedule.peak,
             "after_cooling": schedule.applies >= 0, "clamped": clamped, "condition": cond, "mu_op": mu_op,
             "dmu_dv_s_m": slope, "energy_J": schedule.energy, "R_Nms": bench["R"], "R_lin_Nms": bench["R_lin"],
@@ -241,26 +248,36 @@ class ProgrammeResult:
 
     def engagement_csv_text(self) -> str:
         """All engagements as CSV (header line with units in the column names)."""
+        buf = io.StringIO()
+        self.write_engagement_csv(buf)
+        return buf.getvalue()
+
+    def write_engagement_csv(self, fh, block: int = 8192) -> None:
+        """:meth:`engagement_csv_text` written to the text file ``fh`` ``block`` rows at a
+        time (a programme of 10^6 engagements never holds its CSV text or one Python
+        object per value in memory)."""
         e = self.engagements
         cols = list(e)
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
+        w = csv.writer(fh, lineterminator="\n")
         w.writerow(cols)
         stage_names = [s.stage for s in self.stages]
         arrays = [e[c] for c in cols]
-        for row in zip(*(a.tolist() for a in arrays)):
-            out = []
-            for c, v in zip(cols, row):
-                if c == "stage":
-                    out.append(stage_names[v])
-                elif isinstance(v, bool):
-                    out.append(int(v))
-                elif isinstance(v, float):
-                    out.append(repr(v) if math.isfinite(v) else "")
-                else:
-                    out.append(v)
-            w.writerow(out)
-        return buf.getvalue()
+        n = len(arrays[0]) if arrays else 0
+        for a in range(0, n, block):
+            rows = []
+            for row in zip(*(x[a:a + block].tolist() for x in arrays)):
+                out = []
+                for c, v in zip(cols, row):
+                    if c == "stage":
+                        out.append(stage_names[v])
+                    elif isinstance(v, bool):
+                        out.append(int(v))
+                    elif isinstance(v, float):
+                        out.append(repr(v) if math.isfinite(v) else "")
+                    else:
+                        out.append(v)
+                rows.append(out)
+            w.writerows(rows)
 
     def stage_csv_text(self) -> str:
         buf = io.StringIO()
@@ -276,14 +293,14 @@ class ProgrammeResult:
         that is an input is refused)."""
         from pathlib import Path
 
-        from judderlab.atomic import write_text_atomic
+        from judderlab.atomic import write_atomic, write_text_atomic
         from judderlab.errors import ModelError
 
         out = Path(out)
         files = {
             "stages.csv": self.stage_csv_text(),
             "stages.json": json.dumps(self.stage_records(), indent=2) + "\n",
-            "engagements.csv": self.engagement_csv_text(),
+            "engagements.csv": None,  # streamed to the file below (write_engagement_csv)
             "run.json": json.dumps(_json_ready(self.metadata), indent=2) + "\n",
         }
         resolved = set()
@@ -295,7 +312,12 @@ class ProgrammeResult:
         for name in files:
             if (out / name).resolve() in resolved:
                 raise ModelError(f"{out / name} is an input file; judderlab never overwrites an input", field="out")
-        written = [write_text_atomic(out / name, text) for name, text in files.items()]
+        def engagements(tmp):
+            with open(tmp, "w", encoding="utf-8", newline="") as fh:
+                self.write_engagement_csv(fh)
+
+        written = [write_text_atomic(out / name, text) if text is not None else write_atomic(out / name, engagements)
+                   for name, text in files.items()]
         if plots:
             written += self._write_plots(out / "plots")
         return written

@@ -266,8 +266,8 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
     linear = _all_linear(fmap)
     if linear:
         mu0, grad = _linear_coefficients(fmap, sched.plate, sched.applies)
-        mu0 = mu0 + sched.d_mu0
-        grad = grad + sched.d_gradient
+        mu0 += sched.d_mu0  # in place: fresh arrays of np.interp (the same sums)
+        grad += sched.d_gradient
         laws = None
     else:
         base, _, _ = fmap.laws_at(sched.plate, sched.applies) if not clamped.any() else _quiet_laws(fmap, sched)
@@ -276,14 +276,19 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
         mu0 = grad = None
     v_op = parameters.mean_radius * sched.speed
     _check_positive(mu0, grad, laws, v_op, material)
+    # the scatter is in the laws now, and mu(v_op) is taken from them (ProgrammeResult.build):
+    # the schedule's copies go (a long programme holds fewer arrays at once)
+    sched.d_mu0 = sched.d_gradient = sched.mu_op = None
 
     size = programme.bench.chunk_size if chunk_size is None else int(chunk_size)
     bounds = chunk_bounds(len(sched), size)
     from judderlab.bench.r_factor import R_THRESHOLD
 
-    payloads = [ChunkPayload(start=a, speeds=sched.speed[a:b].copy(),
-                             mu0=None if laws is not None else mu0[a:b].copy(),
-                             gradient=None if laws is not None else grad[a:b].copy(),
+    # views of the programme's arrays (pickled as their own data for Dask workers, hashed
+    # alike): no second copy of the inputs in memory
+    payloads = [ChunkPayload(start=a, speeds=sched.speed[a:b],
+                             mu0=None if laws is not None else mu0[a:b],
+                             gradient=None if laws is not None else grad[a:b],
                              laws=None if laws is None else tuple(laws[a:b]), damping=programme.bench.damping,
                              dt=programme.bench.dt, output_interval=programme.bench.output_interval,
                              estimator=programme.bench.estimator, threshold=R_THRESHOLD, parameters=parameters,
@@ -301,9 +306,14 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
     t_run = time.perf_counter()
     results, info = run_tasks(compute_chunk, payloads, keys=keys, store=store, scheduler=scheduler,
                               workers=workers, client=client, kwargs={"threads": task_threads},
-                              progress=chunk_progress if progress is not None else None, on_result=on_chunk)
+                              progress=chunk_progress if progress is not None else None,
+                              on_result=None if on_chunk is None else lambda i, r: on_chunk(i, dict(r)))
     t_done = time.perf_counter()
-    merged = {k: np.concatenate([r[k] for r in results]) for k in results[0] if k != "n"}
+    # column by column, each chunk's array dropped once copied (one copy of the results at a time)
+    merged = {}
+    for k in [k for k in results[0] if k != "n"]:
+        merged[k] = np.concatenate([r.pop(k) for r in results])
+    del results
     from judderlab import __version__
 
     meta = dict(judderlab=__version__, material=material.name, material_file=material.file,

@@ -167,8 +167,8 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
     n = programme.engagements
     out = {k: np.empty(n) for k in ("speed", "time", "plate", "flywheel", "peak", "d_mu0", "d_gradient",
                                      "mu_op", "energy")}
-    stage_of = np.empty(n, dtype=int)
-    applies = np.empty(n, dtype=int)
+    stage_of = np.empty(n, dtype=np.int32)  # small integers: a long programme's arrays stay small
+    applies = np.empty(n, dtype=np.int16)
     impulse = force_impulse(protocol, parameters.normal_force)
     torque_per_mu = parameters.surfaces * parameters.normal_force * parameters.mean_radius  # i F_n r_m [N*m]
     two_k = 2.0 * parameters.stiffness
@@ -203,8 +203,8 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
         """Eq. (1) at the current stage's v_op: engagement_energy with the wind-up term, on scalars. [J]"""
         return i_surf * mu * v_op * impulse - (torque_per_mu * mu) ** 2 / two_k
 
-    r_speed, r_time, r_plate, r_fly, r_peak, r_mu, r_energy, r_state, r_stage = ([] for _ in range(9))
-    r_d0, r_dg = [], []
+    j = 0
+    r_speed, r_time, r_plate, r_fly, r_peak, r_mu, r_energy, r_state = ([] for _ in range(8))
     bisect_right = bisect.bisect_right
     for s, stage in enumerate(programme.stages):
         v_op = parameters.mean_radius * stage.speed
@@ -298,9 +298,19 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
             plate = Ta + (plate - Ta) * qp
             flywheel = Ta + (flywheel - Ta) * qf
             clock += cycle
-        r_stage.extend([s] * stage.engagements)
-        r_d0.append(d0)
-        r_dg.append(dg)
+        # the stage's values into the arrays (lists of one stage at a time: a long
+        # programme's Python floats never all exist at once)
+        j1 = j + stage.engagements
+        for key, values in (("speed", r_speed), ("time", r_time), ("plate", r_plate), ("flywheel", r_fly),
+                            ("peak", r_peak), ("mu_op", r_mu), ("energy", r_energy)):
+            out[key][j:j1] = values
+            values.clear()
+        out["d_mu0"][j:j1] = d0
+        out["d_gradient"][j:j1] = dg
+        stage_of[j:j1] = s
+        applies[j:j1] = r_state
+        r_state.clear()
+        j = j1
         if stage.cool_to is not None and plate > stage.cool_to:
             if stage.cool_to <= Ta:
                 raise ModelError(f"cool_to {stage.cool_to:g} degC is not above the ambient {Ta:g} degC (never "
@@ -317,18 +327,4 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
         sched.wait.append(wait)
         sched.start.append(start)
         sched.end.append(clock)
-    m = len(r_speed)
-    if m != n:  # pragma: no cover - the stages' engagements add up to the programme's
-        raise AssertionError(f"{m} engagements planned, {n} expected")
-    out["speed"][:] = r_speed
-    out["time"][:] = r_time
-    out["plate"][:] = r_plate
-    out["flywheel"][:] = r_fly
-    out["peak"][:] = r_peak
-    out["mu_op"][:] = r_mu
-    out["energy"][:] = r_energy
-    out["d_mu0"][:] = np.concatenate(r_d0) if r_d0 else []
-    out["d_gradient"][:] = np.concatenate(r_dg) if r_dg else []
-    stage_of[:] = r_stage
-    applies[:] = r_state
     return sched
