@@ -38,7 +38,7 @@ extensions = [
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
 templates_path = ["_templates"]
-html_static_path = ["_static"]
+html_static_path: list[str] = []   # no static files of our own (the theme brings its own)
 exclude_patterns = ["_build", "gallery",   # the gallery's sources; its pages are auto_examples/
                     "**/*.ipynb", "**/*.py.md5", "**/*.codeobj.json",
                     "Thumbs.db", ".DS_Store"]
