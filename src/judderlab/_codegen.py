@@ -24,7 +24,7 @@ import threading
 import time
 from pathlib import Path
 
-__all__ = ["as_inline", "cache_dir", "instantiate", "load_generated"]
+__all__ = ["as_inline", "cache_dir", "instantiate", "load_generated", "module_name"]
 
 _LOCK = threading.RLock()
 
@@ -84,6 +84,11 @@ def _private(folder: Path) -> bool:
     return not hasattr(os, "getuid") or st.st_uid == os.getuid()
 
 
+def module_name(stem: str, source: str) -> str:
+    """The name (and file stem) :func:`load_generated` gives ``source``: ``_jlgen_<stem>_<hash>``."""
+    return f"_jlgen_{stem}_{hashlib.sha256(source.encode('utf-8')).hexdigest()[:20]}"
+
+
 def load_generated(stem: str, source: str):
     """Import ``source`` as the module ``_jlgen_<stem>_<hash>`` from a file of that name in
     :func:`cache_dir` (written atomically if absent); the same module object on later calls.
@@ -91,8 +96,7 @@ def load_generated(stem: str, source: str):
     A file found is touched (its time is when it was last used, so pruning keeps the ones
     in use); one that another process prunes between finding and importing it is written
     again."""
-    digest = hashlib.sha256(source.encode("utf-8")).hexdigest()[:20]
-    name = f"_jlgen_{stem}_{digest}"
+    name = module_name(stem, source)
     with _LOCK:
         module = sys.modules.get(name)
         if module is not None:

@@ -374,6 +374,7 @@ def simulate_batch(
     outputs: Sequence[str] | None = None,
     energy: bool = True,
     max_work: float | None = None,
+    kernel: Literal["auto", "generated", "generic"] | None = None,
 ) -> BatchResult:
     """Simulate a batch of parameter sets of one topology with the fixed-step kernel.
 
@@ -408,6 +409,15 @@ def simulate_batch(
         Default and estimate: :func:`judderlab.limits.check_simulation` (2e9 state-steps,
         about a minute of kernel time; 2e8 values, 1.6 GB); a batch above it raises
         :class:`~judderlab.errors.WorkLimitError`.
+    kernel : {"auto", "generated", "generic"}, optional
+        "generic": the engine's kernel for any topology; "generated": a kernel generated
+        for this topology (:mod:`judderlab.drivetrain._topology`: the same scheme and
+        events, results equal to round-off, several times faster per member-step, but
+        compiled on its first use for a topology, 30-50 s, then cached on disk);
+        "auto" (default, or ``$JUDDERLAB_KERNEL``): generated when the batch's members x
+        steps reach :data:`GENERATED_KERNEL_MIN_WORK` (a hundredth of it when the
+        topology's kernel is already compiled on disk). Topologies the generator does not
+        handle (dynamic friction laws, more than three clutches) always run generic.
     """
     _check_times(t_end, output_interval)
     if not isinstance(networks, Network):
@@ -453,9 +463,7 @@ def simulate_batch(
     kin_angles = bool(kin_rows & (set(ext["sp_a"].tolist()) | set(ext["sp_b"].tolist()))) or bool(
         qk_rows & set(rec.tolist()))
 
-    from judderlab.drivetrain._kernel import for_registered_laws
-
-    _jl_run = for_registered_laws()._jl_run  # noqa: N806
+    _jl_run = _kernel_run(kernel, B * n_steps, ndof, nkin, ext, ints, energy, kin_angles)  # noqa: N806
 
     bounds = [(s, min(s + chunk_size, B)) for s in range(0, B, chunk_size)]
     chunks = []
@@ -525,6 +533,49 @@ def simulate_batch(
     return BatchResult(t=t, chunks=[(c[0], c[1]) for c in chunks], recorded=rec, compiled=compiled, floats=floats,
                        final=final, events=events, status=statuses, messages=messages, n_valid=n_valid,
                        metadata=meta, warnings=warnings)
+
+
+#: Members x steps from which ``simulate_batch(kernel="auto")`` runs on a kernel generated
+#: for the topology. A new topology's kernel compiles in 30-50 s of CPU on its first use
+#: (then it is cached on disk); the generic kernel takes about 0.1-0.6 us per member-step
+#: (1-DOF bench .. 7-DOF vehicle driveline), the generated one a fraction of that, so from
+#: about 5e7 member-steps the compile pays for itself in the first run. Once the kernel of
+#: the topology is compiled on disk, loading it costs well under a second and it is used
+#: from a hundredth of that work (5e5 member-steps). Smaller runs (a single simulation,
+#: tests) stay generic.
+GENERATED_KERNEL_MIN_WORK = 5e7
+
+_KERNELS = ("auto", "generated", "generic")
+
+
+def _kernel_run(kernel, work, ndof, nkin, ext, ints, energy, kin_angles):
+    """The ``_jl_run`` to call: the generic one (the law-instantiated kernel module) or the one
+    generated for this topology (see ``kernel`` of :func:`simulate_batch`)."""
+    import os
+
+    from judderlab.drivetrain._kernel import for_registered_laws
+
+    kmod = for_registered_laws()
+    if kernel is None:
+        kernel = os.environ.get("JUDDERLAB_KERNEL", "") or "auto"
+        field = "JUDDERLAB_KERNEL"
+    else:
+        field = "kernel"
+    if kernel not in _KERNELS:
+        raise ModelError(f"unknown kernel {kernel!r}; known: {', '.join(_KERNELS)}", field=field)
+    if kernel == "generic" or (kernel == "auto" and work < GENERATED_KERNEL_MIN_WORK / 100):
+        return kmod._jl_run
+    from judderlab.drivetrain import _topology
+
+    topo = _topology.Topology(ndof=ndof, nkin=nkin, sp_a=ext["sp_a"], sp_b=ext["sp_b"], tq_n=ext["tq_n"],
+                              tq_sig=ints["tq_sig"], cl_a=ext["cl_a"], cl_b=ext["cl_b"], cl_sig=ints["cl_sig"],
+                              cl_law=ints["cl_law"], kin_sig=ints["kin_sig"], energy=energy,
+                              kin_angles=kin_angles)
+    if _topology.unsupported(topo, kmod._LAWS.DYNAMIC):
+        return kmod._jl_run
+    if kernel == "auto" and work < GENERATED_KERNEL_MIN_WORK and not _topology.compiled_on_disk(topo, kmod):
+        return kmod._jl_run
+    return _topology.generated_module(topo, kmod)._jl_run
 
 
 def _check_work(networks, parameters, *, t_end, output_interval, dt, max_work, outputs=None, members=None,

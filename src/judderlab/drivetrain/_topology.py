@@ -1,0 +1,535 @@
+"""A batched kernel generated for one network topology (numba source, cached on disk).
+
+Private; :func:`judderlab.drivetrain.simulate.simulate_batch` uses it (``kernel=``).
+
+The engine's batched kernel (:mod:`judderlab.drivetrain._kernel`) evaluates any network
+generically: loops over the elements with their endpoints read from index arrays, one
+law dispatch per clutch, a small dense solve per member for the stuck clutches, and
+work arrays of shape (rows, B) written and read back at each of the four RK4 stages.
+For one topology all of that is known before the run: which nodes each spring, source
+and clutch joins, each clutch's friction law, which clutches can be stuck together. This
+module writes, for one compiled network, the numba source of the two whole-batch calls
+of the kernel's time loop (:func:`_jl_run`), fused and unrolled:
+
+* ``_jlt_ev``: the stage-1 evaluation of every member at the step start (in place of
+  ``_jl_ev(..., 0, nb)``), and
+* ``_jlt_rk4``: the lockstep RK4 step of every member (in place of
+  ``_jl_rk4(..., 0, nb)``),
+
+both member-major (a member's state in local variables through the four stages, every
+element written out with its endpoints as literal rows, each clutch's law the registry's
+own kernel evaluation inlined, the stuck clutches' constraint torques solved in closed
+form for each set of stuck clutches: Gaussian elimination with partial pivoting
+unrolled, the same operations as the generic :func:`_jl_solve`). The arithmetic is the
+generic path's, operation for operation (the same expressions in the same order), so
+the results agree with it to round-off.
+
+The generated module is the law-instantiated kernel module's machinery with these two
+calls swapped: its own copy of ``_jl_run`` (the template's source with the two call
+sites renamed, checked to occur exactly once each), the generated functions, and every
+other function imported from the law kernel module. Event location (``_jl_locate``),
+mode resolution (``_jl_resolve``), the single-member re-steps and the signal evaluation
+stay the generic ones: numba links their already cached machine code rather than
+compiling them again, so a new topology costs the compile of ``_jl_run``'s body and the
+two generated functions only (docs/engine.md, "Generated kernels", has the times).
+
+Topologies the generator does not handle (:func:`unsupported`) run on the generic
+kernel: a clutch with a dynamic law (LuGre, Dahl: their friction state is updated per
+stage by the generic ``_jl_zstep``), or more than :data:`MAX_CLUTCHES` clutches (the
+stuck sets, 2^n - 1 of them, are each written out).
+"""
+
+from __future__ import annotations
+
+import inspect
+import re
+
+import numpy as np
+
+__all__ = ["MAX_CLUTCHES", "Topology", "compiled_on_disk", "generated_source", "generated_module", "unsupported"]
+
+#: Most clutches a generated kernel writes out: every non-empty set of stuck clutches gets
+#: its own unrolled solve (7 sets for 3 clutches); more fall back to the generic kernel.
+MAX_CLUTCHES = 3
+
+# the two whole-batch calls of _jl_run that the generated functions replace (exact text)
+_CALL_EV = "_jl_ev(mdl, scr, Q, W, AK, Z, modes, sig0, F, dw0, tau0, sp_tau, dE, status, n_stuck, energy, negf, 0, nb)"
+_CALL_RK4 = "_jl_rk4(mdl, scr, wk, 0, nb, t, dt,"
+
+
+class Topology:
+    """What a generated kernel is specialised to: the integer arrays of a compiled network
+    in extended rows (as :func:`simulate_batch` passes them to ``_jl_run``) and the options.
+
+    Attributes: ``ndof``, ``nkin``; ``sp_a``, ``sp_b`` (springs), ``tq_n``, ``tq_sig``
+    (torque sources), ``cl_a``, ``cl_b``, ``cl_sig``, ``cl_law`` (clutches), ``kin_sig``
+    (speed sources) as tuples of int; ``energy``, ``kin_angles`` (bool).
+    """
+
+    __slots__ = ("ndof", "nkin", "sp_a", "sp_b", "tq_n", "tq_sig", "cl_a", "cl_b", "cl_sig", "cl_law",
+                 "kin_sig", "energy", "kin_angles")
+
+    def __init__(self, *, ndof, nkin, sp_a, sp_b, tq_n, tq_sig, cl_a, cl_b, cl_sig, cl_law, kin_sig, energy,
+                 kin_angles):
+        def ints(a):
+            return tuple(int(x) for x in np.asarray(a).ravel())
+
+        self.ndof, self.nkin = int(ndof), int(nkin)
+        self.sp_a, self.sp_b = ints(sp_a), ints(sp_b)
+        self.tq_n, self.tq_sig = ints(tq_n), ints(tq_sig)
+        self.cl_a, self.cl_b, self.cl_sig, self.cl_law = ints(cl_a), ints(cl_b), ints(cl_sig), ints(cl_law)
+        self.kin_sig = ints(kin_sig)
+        self.energy, self.kin_angles = bool(energy), bool(kin_angles)
+
+    def key(self) -> tuple:
+        return tuple(getattr(self, s) for s in self.__slots__)
+
+    def __repr__(self):
+        return "Topology(" + ", ".join(f"{s}={getattr(self, s)!r}" for s in self.__slots__) + ")"
+
+
+def unsupported(topo: Topology, dynamic_codes) -> str:
+    """Why ``topo`` runs on the generic kernel ('' when a kernel can be generated for it)."""
+    dyn = [c for c, law in enumerate(topo.cl_law) if law in set(dynamic_codes)]
+    if dyn:
+        return f"clutch {dyn[0]} has a dynamic friction law (its state is updated by the generic kernel)"
+    if len(topo.cl_law) > MAX_CLUTCHES:
+        return f"{len(topo.cl_law)} clutches (a generated kernel writes out at most {MAX_CLUTCHES})"
+    return ""
+
+
+# --- source emitter ----------------------------------------------------------------------------
+class _Src:
+    def __init__(self):
+        self.lines: list[str] = []
+
+    def __call__(self, indent: int, text: str):
+        self.lines.append("    " * indent + text)
+
+    def text(self) -> str:
+        return "\n".join(self.lines) + "\n"
+
+
+class _Gen:
+    """Emits the per-member evaluation and step of one topology."""
+
+    def __init__(self, topo: Topology, law_names: dict, linear_code: int):
+        self.t = topo
+        self.law_names = law_names  # code -> registered name
+        self.linear = linear_code
+        self.ground = topo.ndof + topo.nkin
+        self.ncl = len(topo.cl_law)
+        self.nsp = len(topo.sp_a)
+        self.nq = topo.ndof + (topo.nkin if topo.kin_angles else 0)
+
+    # rows: 'd' free cluster, 'k' prescribed, 'g' ground
+    def kind(self, r: int) -> str:
+        return "d" if r < self.t.ndof else ("k" if r < self.ground else "g")
+
+    def w(self, r: int, st: str) -> str:
+        """Speed of extended row r at stage st ('0': the step start, from the arrays)."""
+        if self.kind(r) == "g":
+            return "0.0"
+        return f"w{st}_{r}"
+
+    def q(self, r: int, st: str) -> str:
+        if self.kind(r) == "g" or r >= self.nq:
+            return "0.0"  # ground; prescribed angles not integrated (no spring reads them)
+        return f"q{st}_{r}"
+
+    def minv(self, r: int) -> str:
+        return f"mi_{r}" if self.kind(r) == "d" else "0.0"
+
+    # --- parameters of member b, loaded once per member ---
+    def load_params(self, e: _Src, ind: int):
+        t = self.t
+        for d in range(t.ndof):
+            e(ind, f"mi_{d} = Minv[{d}, b]")
+        for k in range(t.nkin):
+            if t.energy:
+                e(ind, f"mk_{k} = Mk[{k}, b]")
+        for j in range(self.nsp):
+            e(ind, f"sra_{j} = sp_ra[{j}, b]")
+            e(ind, f"srb_{j} = sp_rb[{j}, b]")
+            e(ind, f"sk_{j} = sp_k[{j}, b]")
+            e(ind, f"sc_{j} = sp_c[{j}, b]")
+            e(ind, f"sp0_{j} = sp_phi0[{j}, b]")
+        for j in range(len(t.tq_n)):
+            e(ind, f"tr_{j} = tq_r[{j}, b]")
+        for c in range(self.ncl):
+            e(ind, f"cra_{c} = cl_ra[{c}, b]")
+            e(ind, f"crb_{c} = cl_rb[{c}, b]")
+            e(ind, f"irm_{c} = cl_irm[{c}, b]")
+            e(ind, f"rm_{c} = cl_rm[{c}, b]")
+            e(ind, f"m_{c} = modes[{c}, b]")
+            if t.cl_law[c] == self.linear:
+                e(ind, f"lp0_{c} = cl_lp[{c}, 0, b]")
+                e(ind, f"lp1_{c} = cl_lp[{c}, 1, b]")
+                e(ind, f"sg_{c} = (1.0 if m_{c} == 1 else 0.0) - (1.0 if m_{c} == -1 else 0.0)")
+        if self.ncl:
+            e(ind, "mask = " + " + ".join(f"({1 << c} if m_{c} == 0 else 0)" for c in range(self.ncl)))
+            # the constraint matrices A = G M^-1 G^T of every stuck set depend on parameters only
+            for sub in self.subsets():
+                for i, ci in enumerate(sub):
+                    for j, cj in enumerate(sub):
+                        e(ind, f"a{self.sname(sub)}_{i}{j} = " + self.a_entry(ci, cj))
+
+    def subsets(self):
+        out = []
+        for mask in range(1, 1 << self.ncl):
+            out.append(tuple(c for c in range(self.ncl) if mask >> c & 1))
+        return out
+
+    @staticmethod
+    def sname(sub) -> str:
+        return "".join(str(c) for c in sub)
+
+    def a_entry(self, ci: int, cj: int) -> str:
+        """_jl_constraint_matrix's entry (i, j), the same terms in the same order; a term on
+        a row without a mass (prescribed, ground: M^-1 = 0) is an exact zero and left out."""
+        t = self.t
+        expr = "0.0"
+        terms = ((t.cl_b[ci] == t.cl_b[cj], "+", f"crb_{ci} * crb_{cj}", t.cl_b[ci]),
+                 (t.cl_b[ci] == t.cl_a[cj], "-", f"crb_{ci} * cra_{cj}", t.cl_b[ci]),
+                 (t.cl_a[ci] == t.cl_b[cj], "-", f"cra_{ci} * crb_{cj}", t.cl_a[ci]),
+                 (t.cl_a[ci] == t.cl_a[cj], "+", f"cra_{ci} * cra_{cj}", t.cl_a[ci]))
+        for same, op, prod, row in terms:
+            if same and self.kind(row) == "d":
+                expr = f"({expr} {op} {prod} * mi_{row})"
+        return expr
+
+    # --- one evaluation (the generic _jl_eval for this topology) ---
+    def evaluate(self, e: _Src, ind: int, st: str, sig: str, stage1: bool):
+        """Forces f_r, clutch w_rel dw_c and torques tau_c, spring torques stau_j and (if
+        energy) energy rates de_r at stage ``st`` (speeds w{st}_r, angles q{st}_r,
+        prescribed accelerations ak{st}_k), signals from the array ``sig``."""
+        t = self.t
+        rows = range(self.ground + 1)
+        for r in rows:
+            e(ind, f"f_{r} = 0.0")
+        en = t.energy
+        if en:
+            e(ind, "de_s = 0.0")
+            e(ind, "de_p = 0.0")
+        for j in range(self.nsp):
+            ia, ib = t.sp_a[j], t.sp_b[j]
+            e(ind, f"dv = srb_{j} * {self.w(ib, st)} - sra_{j} * {self.w(ia, st)}")
+            e(ind, f"stau_{j} = -sk_{j} * (srb_{j} * {self.q(ib, st)} - sra_{j} * {self.q(ia, st)} - sp0_{j})"
+                   f" - sc_{j} * dv")
+            if en:
+                e(ind, f"de_s += sc_{j} * dv * dv")
+            e(ind, f"f_{ib} += srb_{j} * stau_{j}")
+            e(ind, f"f_{ia} -= sra_{j} * stau_{j}")
+        for j in range(len(t.tq_n)):
+            i = t.tq_n[j]
+            e(ind, f"T = tr_{j} * {sig}[{t.tq_sig[j]}, b]")
+            e(ind, f"f_{i} += T")
+            if en:
+                e(ind, f"de_p += T * {self.w(i, st)}")
+        for c in range(self.ncl):
+            ia, ib = t.cl_a[c], t.cl_b[c]
+            e(ind, f"dw_{c} = crb_{c} * {self.w(ib, st)} - cra_{c} * {self.w(ia, st)}")
+            e(ind, f"fn_{c} = {sig}[{t.cl_sig[c]}, b]")
+            law = t.cl_law[c]
+            if law == self.linear:
+                e(ind, f"mu = max(lp0_{c} + lp1_{c} * rm_{c} * abs(dw_{c}), 0.0)")
+                e(ind, f"tau_{c} = -sg_{c} * irm_{c} * max(fn_{c}, 0.0) * mu")
+            else:
+                name = self.law_names[law]
+                e(ind, f"tau_{c} = 0.0")
+                e(ind, f"if m_{c} == 1 or m_{c} == -1:")
+                e(ind + 1, f"mu = _k_{name}(cl_lp[{c}, :, b], rm_{c} * abs(dw_{c}))[0]")
+                e(ind + 1, "if mu < 0.0:")
+                e(ind + 2, f"negf[{c}, b] = min(negf[{c}, b], mu)")
+                e(ind + 2, "mu = 0.0")
+                e(ind + 1, f"tau_{c} = -m_{c} * irm_{c} * max(fn_{c}, 0.0) * mu")
+            e(ind, f"f_{ib} += crb_{c} * tau_{c}")
+            e(ind, f"f_{ia} -= cra_{c} * tau_{c}")
+        if self.ncl:
+            self.stuck(e, ind, st)
+        if en:
+            for k in range(t.nkin):
+                r = t.ndof + k
+                e(ind, f"de_p += (mk_{k} * ak{st}_{k} - f_{r}) * {self.w(r, st)}")
+
+    def acc(self, r: int, st: str) -> str:
+        """F M^-1 + AK of row r (AK is zero on free rows, M^-1 zero elsewhere)."""
+        k = self.kind(r)
+        if k == "d":
+            return f"(f_{r} * mi_{r} + 0.0)"
+        if k == "k":
+            return f"(f_{r} * 0.0 + ak{st}_{r - self.t.ndof})"
+        return f"(f_{r} * 0.0 + 0.0)"
+
+    def stuck(self, e: _Src, ind: int, st: str):
+        t = self.t
+        e(ind, "if mask != 0 and status[b] == 0:")
+        first = True
+        for sub in self.subsets():
+            mask = sum(1 << c for c in sub)
+            e(ind + 1, f"{'if' if first else 'elif'} mask == {mask}:")
+            first = False
+            i2 = ind + 2
+            m = len(sub)
+            nm = self.sname(sub)
+            for i, c in enumerate(sub):
+                e(i2, f"x{i} = -(crb_{c} * {self.acc(t.cl_b[c], st)} - cra_{c} * {self.acc(t.cl_a[c], st)})")
+            for i in range(m):
+                for j in range(m):
+                    e(i2, f"s{i}{j} = a{nm}_{i}{j}")
+            self.solve(e, i2, m)
+            e(i2, "if ok:")
+            for i, c in enumerate(sub):
+                e(i2 + 1, f"tau_{c} = x{i}")
+                e(i2 + 1, f"f_{t.cl_b[c]} += crb_{c} * x{i}")
+                e(i2 + 1, f"f_{t.cl_a[c]} -= cra_{c} * x{i}")
+            e(i2, "else:")
+            e(i2 + 1, "status[b] = 2  # _STATUS_TIEUP")
+
+    @staticmethod
+    def solve(e: _Src, ind: int, m: int):
+        """_jl_solve (Gaussian elimination, partial pivoting) on locals s_ij, x_i; sets ok."""
+        e(ind, "ok = True")
+
+        def step(k, ind):
+            if k == m:
+                # back substitution
+                for kk in range(m - 1, -1, -1):
+                    acc = f"x{kk}"
+                    for j in range(kk + 1, m):
+                        acc = f"({acc} - s{kk}{j} * x{j})"
+                    e(ind, f"x{kk} = {acc} / s{kk}{kk}")
+                return
+            e(ind, f"piv = {k}")
+            e(ind, f"big = abs(s{k}{k})")
+            for i in range(k + 1, m):
+                e(ind, f"if abs(s{i}{k}) > big:")
+                e(ind + 1, f"big = abs(s{i}{k})")
+                e(ind + 1, f"piv = {i}")
+            e(ind, "if big <= 1e-300:")
+            e(ind + 1, "ok = False")
+            e(ind, "else:")
+            ind += 1
+            for i in range(k + 1, m):
+                e(ind, f"if piv == {i}:")
+                for j in range(m):
+                    e(ind + 1, f"s{k}{j}, s{i}{j} = s{i}{j}, s{k}{j}")
+                e(ind + 1, f"x{k}, x{i} = x{i}, x{k}")
+            for i in range(k + 1, m):
+                e(ind, f"fct = s{i}{k} / s{k}{k}")
+                for j in range(k, m):
+                    e(ind, f"s{i}{j} -= fct * s{k}{j}")
+                e(ind, f"x{i} -= fct * x{k}")
+            step(k + 1, ind)
+
+        step(0, ind)
+
+    # --- the generated functions ---
+    def state_args(self, st: str) -> list:
+        t = self.t
+        out = [f"q{st}_{r}" for r in range(self.nq)] + [f"w{st}_{r}" for r in range(self.ground)]
+        return out + [f"ak{st}_{k}" for k in range(t.nkin)]
+
+    def results(self) -> list:
+        return ([f"f_{r}" for r in range(self.ground + 1)] + [f"dw_{c}" for c in range(self.ncl)]
+                + [f"tau_{c}" for c in range(self.ncl)] + [f"stau_{j}" for j in range(self.nsp)] + ["de_s", "de_p"])
+
+    def eval_function(self, e: _Src):
+        """``_jlt_eval``: one evaluation of member b (compiled once, called at every stage)."""
+        e(0, "@njit(cache=True, nogil=True)")
+        e(0, f"def _jlt_eval(mdl, modes, sig, status, negf, b, {', '.join(self.state_args('s'))}):")
+        e(1, '"""Forces, clutch w_rel and torques, spring torques and energy rates of member b."""')
+        e(1, "Minv, Mk = mdl[0], mdl[1]")
+        e(1, "sp_ra, sp_rb, sp_k, sp_c, sp_phi0 = mdl[6], mdl[7], mdl[8], mdl[9], mdl[10]")
+        e(1, "tq_r = mdl[12]")
+        e(1, "cl_ra, cl_rb, cl_irm, cl_rm = mdl[16], mdl[17], mdl[18], mdl[19]")
+        e(1, "cl_lp = mdl[23]")
+        self.load_params(e, 1)
+        self.evaluate(e, 1, "s", "sig", False)
+        e(1, "return (" + ", ".join(self.results()) + ",)")
+        e(0, "")
+        e(0, "")
+
+    def call_eval(self, e: _Src, ind: int, st: str, sig: str):
+        e(ind, "(" + ", ".join(self.results()) + f",) = _jlt_eval(mdl, modes, {sig}, status, negf, b, "
+               + ", ".join(self.state_args(st)) + ")")
+
+    def load_state(self, e: _Src, ind: int):
+        t = self.t
+        for r in range(self.ground):
+            if r < self.nq:
+                e(ind, f"q0_{r} = Q[{r}, b]")
+            e(ind, f"w0_{r} = W[{r}, b]")
+
+    def ev_function(self, e: _Src):
+        t = self.t
+        e(0, "@njit(cache=True, nogil=True)")
+        e(0, "def _jlt_ev(mdl, scr, Q, W, AK, Z, modes, sig, F, cl_dw, cl_tau, sp_tau, dE, status, n_stuck, energy,")
+        e(0, "            negf, b0, b1):")
+        e(1, '"""_jl_ev(..., b0, b1) of this topology: the stage-1 evaluation, member by member."""')
+        e(1, "for b in range(b0, b1):")
+        self.load_state(e, 2)
+        for k in range(t.nkin):
+            e(2, f"ak0_{k} = AK[{t.ndof + k}, b]")
+        self.call_eval(e, 2, "0", "sig")
+        for r in range(self.ground + 1):
+            e(2, f"F[{r}, b] = f_{r}")
+        for c in range(self.ncl):
+            e(2, f"cl_dw[{c}, b] = dw_{c}")
+            e(2, f"cl_tau[{c}, b] = tau_{c}")
+        for j in range(self.nsp):
+            e(2, f"sp_tau[{j}, b] = stau_{j}")
+        if t.energy:
+            self.store_energy(e, 2, "dE[{r}, b] = {v}")
+        e(1, "return")
+        e(0, "")
+        e(0, "")
+
+    def store_energy(self, e: _Src, ind: int, pattern: str):
+        for c in range(self.ncl):
+            e(ind, pattern.format(r=c, v=f"-tau_{c} * dw_{c}"))
+        e(ind, pattern.format(r=self.ncl, v="de_s"))
+        e(ind, pattern.format(r=self.ncl + 1, v="de_p"))
+
+    def rk4_function(self, e: _Src):
+        t = self.t
+        nE = self.ncl + 2
+        e(0, "@njit(cache=True, nogil=True)")
+        e(0, "def _jlt_rk4(mdl, scr, wk, b0, b1, t0, h, Q, W, E, Z, oQ, oW, oE, oZ, dw1, sigh, dsigh, sigl, dsigl,")
+        e(0, "             modes, nq, status, n_stuck, energy, has_dyn, negf):")
+        e(1, '"""_jl_rk4(..., b0, b1) of this topology: the four stages of a member in one pass."""')
+        e(1, "Minv = mdl[0]")
+        e(1, "kin_scale = mdl[25]")
+        e(1, "F, dE, stack, dstack = wk[1], wk[2], wk[10], wk[11]")
+        e(1, "_jl_sig(mdl, t0 + 0.5 * h, sigh, dsigh, stack, dstack, False, b0, b1)")
+        e(1, "_jl_sig(mdl, t0 + h, sigl, dsigl, stack, dstack, True, b0, b1)")
+        e(1, "w16 = h / 6.0")
+        e(1, "w13 = h / 3.0")
+        e(1, "hh = 0.5 * h")
+        e(1, "for b in range(b0, b1):")
+        for d in range(t.ndof):
+            e(2, f"mi_{d} = Minv[{d}, b]")
+        for k in range(t.nkin):
+            e(2, f"ks_{k} = kin_scale[{k}, b]")
+        self.load_state(e, 2)
+        # stage-1 derivatives: the evaluation the kernel made at the step start
+        for d in range(t.ndof):
+            e(2, f"f_{d} = F[{d}, b]")
+        if t.energy:
+            for r in range(nE):
+                e(2, f"e0_{r} = E[{r}, b]")
+                e(2, f"ke_{r} = dE[{r}, b]")
+        prev = "0"
+        for st in (1, 2, 3, 4):
+            wgt = "w16" if st in (1, 4) else "w13"
+            hs = "hh" if st < 3 else "h"
+            for r in range(self.nq):
+                kq = f"w{prev}_{r}"
+                acc = f"q0_{r}" if st == 1 else f"oq_{r}"
+                e(2, f"oq_{r} = {acc} + {wgt} * {kq}")
+                if st < 4:
+                    e(2, f"q{st}_{r} = q0_{r} + {hs} * {kq}")
+            for d in range(t.ndof):
+                e(2, f"kw = f_{d} * mi_{d}")
+                acc = f"w0_{d}" if st == 1 else f"ow_{d}"
+                e(2, f"ow_{d} = {acc} + {wgt} * kw")
+                if st < 4:
+                    e(2, f"w{st}_{d} = w0_{d} + {hs} * kw")
+            if t.energy:
+                for r in range(nE):
+                    acc = f"e0_{r}" if st == 1 else f"oe_{r}"
+                    e(2, f"oe_{r} = {acc} + {wgt} * ke_{r}")
+            if st == 4:
+                break
+            sig, dsig = ("sigh", "dsigh") if st < 3 else ("sigl", "dsigl")
+            for k in range(t.nkin):
+                s = t.kin_sig[k]
+                e(2, f"w{st}_{t.ndof + k} = ks_{k} * {sig}[{s}, b]")
+                e(2, f"ak{st}_{k} = ks_{k} * {dsig}[{s}, b]")
+            self.call_eval(e, 2, str(st), sig)
+            if t.energy:
+                self.store_energy(e, 2, "ke_{r} = {v}")
+            prev = str(st)
+        for r in range(self.nq):
+            e(2, f"oQ[{r}, b] = oq_{r}")
+        for d in range(t.ndof):
+            e(2, f"oW[{d}, b] = ow_{d}")
+        if t.energy:
+            for r in range(nE):
+                e(2, f"oE[{r}, b] = oe_{r}")
+        e(1, "return")
+        e(0, "")
+        e(0, "")
+
+
+def _run_source(kmod) -> str:
+    """``_jl_run`` of the kernel module ``kmod`` with its two whole-batch calls renamed to the
+    generated functions (each must occur exactly once)."""
+    text = inspect.getsource(kmod._jl_run.py_func)
+    for old, new in ((_CALL_EV, "_jlt_ev" + _CALL_EV[len("_jl_ev"):]),
+                     (_CALL_RK4, "_jlt_rk4" + _CALL_RK4[len("_jl_rk4"):])):
+        n = text.count(old)
+        if n != 1:
+            raise RuntimeError(f"the kernel's _jl_run has {n} copies of {old!r} (expected 1): "
+                               "update judderlab.drivetrain._topology")
+        text = text.replace(old, new)
+    return text
+
+
+def generated_source(topo: Topology, kmod) -> str:
+    """The numba source of the kernel for ``topo``, on the law kernel module ``kmod``
+    (:func:`judderlab.drivetrain._kernel.for_registered_laws`). Deterministic: the same
+    topology and kernel module give the same text."""
+    laws = kmod._LAWS
+    names = {code: name for name, code in laws.CODES.items()}
+    why = unsupported(topo, laws.DYNAMIC)
+    if why:
+        raise ValueError(f"no generated kernel for this topology: {why}")
+    run = _run_source(kmod)
+    code = kmod._jl_run.py_func.__code__
+    used = sorted({n for n in code.co_names if hasattr(kmod, n)} | {"_jl_sig"})
+    e = _Src()
+    e(0, f"# Generated by judderlab.drivetrain._topology for {topo!r}")
+    e(0, f"# on {kmod.__name__}; do not edit.")
+    e(0, "import math")
+    e(0, "")
+    e(0, "import numpy as np")
+    e(0, "from numba import njit")
+    e(0, "")
+    e(0, f"from {kmod.__name__} import (")
+    for n in used:
+        e(1, f"{n},")
+    e(0, ")")
+    e(0, f"from {kmod.__name__} import _LAWS")
+    for code_ in sorted(set(topo.cl_law)):
+        if code_ != laws.CODES["linear"]:
+            e(0, f"_k_{names[code_]} = _LAWS._k_{names[code_]}")
+    e(0, "")
+    e(0, "")
+    g = _Gen(topo, names, laws.CODES["linear"])
+    g.eval_function(e)
+    g.ev_function(e)
+    g.rk4_function(e)
+    text = e.text() + "\n" + re.sub(r"\A\s*", "", run)
+    return text
+
+
+def generated_module(topo: Topology, kmod):
+    """The generated kernel module for ``topo`` (written to the cache folder by the hash of its
+    text and imported, :func:`judderlab._codegen.load_generated`); its ``_jl_run`` takes the
+    arguments of the generic one."""
+    from judderlab._codegen import load_generated
+
+    return load_generated("topology", generated_source(topo, kmod))
+
+
+def compiled_on_disk(topo: Topology, kmod) -> bool:
+    """Whether the kernel for ``topo`` is already compiled in the cache folder (numba's cache
+    of its ``_jl_run`` is there), so that using it costs a load, not a compile."""
+    from judderlab._codegen import cache_dir, module_name
+
+    name = module_name("topology", generated_source(topo, kmod))
+    try:
+        return any((cache_dir() / "__pycache__").glob(f"{name}._jl_run-*.nbi"))
+    except OSError:
+        return False

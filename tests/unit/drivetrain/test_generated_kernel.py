@@ -1,0 +1,281 @@
+"""The kernel generated per network topology against the engine's generic batched kernel.
+
+:mod:`judderlab.drivetrain._topology` writes, for one compiled network, fused per-member
+replacements of the two whole-batch calls of the kernel's time loop (the stage-1
+evaluation and the lockstep RK4 step) with the generic path's arithmetic, operation for
+operation; event location and mode resolution stay the generic ones. So the two kernels
+must give the same run: the same events (component, kind, mode) and statuses, and the
+same numbers to round-off.
+
+Tolerances. Both kernels evaluate the same expressions in the same order; what may
+differ is only the compiler's freedom to contract a multiply and an add into one fused
+multiply-add (numba's default), an error of one rounding (~1e-16 relative) per
+operation, amplified at most by the flow over the run (a few thousand steps, stable
+networks: below ~1e-12 relative). Angles are held to 1e-9 rad (the issue's contract),
+event times to 1e-9 s (the event bracket is 1e-10 dt), every other recorded column and
+the final energies to 1e-9 relative to the column's largest magnitude (plus 1e-12 for
+columns that stay near zero). The runs seen so far agree to the bit.
+
+Each topology's kernel compiles once (about half a minute on its first use, then it is
+cached on disk by the hash of its text, see judderlab._codegen); the tests reuse the
+pair of runs of each model through a module-level cache.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from judderlab.drivetrain import simulate_batch
+from judderlab.drivetrain.modelfile import load_model
+from judderlab.errors import ModelError
+
+ROOT = Path(__file__).resolve().parents[3]
+EXAMPLES = ROOT / "examples"
+MODELS = ["breakaway_chain", "gear_train", "judder_bench", "opening_clutch", "three_clutches",
+          "wear_dyno_engagement"]
+LAW = "linear(mu0=0.43, slope=-0.0015)"
+ANGLE_ATOL, TIME_ATOL, RTOL, ATOL = 1e-9, 1e-9, 1e-9, 1e-12
+
+_RUNS: dict = {}
+
+
+def _sim():
+    return sys.modules["judderlab.drivetrain.simulate"]
+
+
+def _launch_nets():
+    from judderlab.friction.registry import parse_law
+    from judderlab.vehicle.launch import LaunchScenario
+    from judderlab.vehicle.preset import c180, vehicle_network
+
+    sc = LaunchScenario()
+    laws = [LAW, "linear(mu0=0.40, slope=0.001)", "linear(mu0=0.36, slope=-0.004)"]
+    return [vehicle_network(c180(), parse_law(t), sc) for t in laws], sc.t_end, sc.output_interval
+
+
+def _bench_nets():
+    from judderlab.bench.preset import bench_network
+    from judderlab.friction.registry import parse_law
+
+    laws = [LAW, "linear(mu0=0.5, slope=0.002)", "linear(mu0=0.45, slope=-0.01)"]
+    return [bench_network(parse_law(t)) for t in laws], 2.5, 1e-3
+
+
+def _case(name):
+    if name == "c180":
+        return _launch_nets()
+    if name == "bench":
+        return _bench_nets()
+    m = load_model(EXAMPLES / f"{name}.toml")
+    return [m.network], m.t_end, m.output_interval
+
+
+def _runs(name, **kw):
+    """(generic, generated) BatchResults of a case, made once per test module."""
+    key = (name, tuple(sorted(kw.items())))
+    if key not in _RUNS:
+        nets, t_end, oi = _case(name)
+        args = dict(t_end=t_end, output_interval=oi, **kw)
+        _RUNS[key] = (simulate_batch(nets, kernel="generic", **args), simulate_batch(nets, kernel="generated", **args))
+    return _RUNS[key]
+
+
+def _events(res, b):
+    return [(e.component, e.kind, e.mode) for e in res.events[b]], np.array([e.time for e in res.events[b]])
+
+
+def _compare(gen, fast):
+    assert fast.status == gen.status
+    assert np.array_equal(fast.n_valid, gen.n_valid)
+    for b in range(len(gen.status)):
+        ev_g, t_g = _events(gen, b)
+        ev_f, t_f = _events(fast, b)
+        assert ev_f == ev_g, f"member {b}"
+        np.testing.assert_allclose(t_f, t_g, rtol=0, atol=TIME_ATOL)
+    from judderlab.drivetrain.layout import RawLayout
+
+    sl = RawLayout.of(gen.compiled).slices()
+    angles = set(range(sl["q"].start, sl["q"].stop)) | set(range(sl["qk"].start, sl["qk"].stop))
+    assert angles & set(gen.recorded.tolist())  # the angles are compared
+    for (s0, a), (s1, c) in zip(gen.chunks, fast.chunks):
+        assert s0 == s1 and a.shape == c.shape
+        for j, r in enumerate(gen.recorded.tolist()):
+            ref = a[:, j, :]
+            if r in angles:
+                np.testing.assert_allclose(c[:, j, :], ref, rtol=0, atol=ANGLE_ATOL, err_msg=f"raw row {r}")
+            else:
+                scale = float(np.max(np.abs(ref))) if ref.size else 0.0
+                np.testing.assert_allclose(c[:, j, :], ref, rtol=0, atol=RTOL * scale + ATOL, err_msg=f"raw row {r}")
+    scale = np.max(np.abs(gen.final), axis=1, keepdims=True)
+    err = np.abs(fast.final - gen.final)
+    assert np.all(err <= RTOL * scale + ATOL), float(np.max(err - RTOL * scale))
+
+
+def _is_generated(fn) -> bool:
+    return fn.py_func.__module__.startswith("_jlgen_topology_")
+
+
+@pytest.mark.parametrize("name", MODELS + ["c180", "bench"])
+def test_generated_equals_generic(name):
+    gen, fast = _runs(name)
+    _compare(gen, fast)
+
+
+def test_transitions_are_exercised():
+    """The models above switch through every transition kind (so the comparison covers the
+    stuck solve, breakaway, opening and closing in the generated code)."""
+    kinds = set()
+    for name in MODELS + ["c180", "bench"]:
+        gen, _ = _runs(name)
+        for b in range(len(gen.status)):
+            kinds |= {k for _, k, _ in _events(gen, b)[0]}
+    assert {"stick", "breakaway", "open", "close"} <= kinds
+
+
+def test_generated_kernel_is_the_one_run():
+    """kernel="generated" really runs the generated module (not the generic one by a fallback)."""
+    from judderlab.drivetrain import _topology
+    from judderlab.drivetrain._kernel import for_registered_laws
+
+    nets, t_end, oi = _case("opening_clutch")
+    seen = []
+    real = _topology.generated_module
+
+    def spy(topo, kmod):
+        mod = real(topo, kmod)
+        seen.append(mod)
+        return mod
+
+    _topology.generated_module = spy
+    try:
+        simulate_batch(nets, t_end=t_end, output_interval=oi, kernel="generated")
+    finally:
+        _topology.generated_module = real
+    assert len(seen) == 1 and _is_generated(seen[0]._jl_run)
+    assert seen[0]._jl_run is not for_registered_laws()._jl_run
+
+
+def _topo(name, **kw):
+    from judderlab.drivetrain import _topology
+    from judderlab.drivetrain.layout import RawLayout
+
+    nets, _, _ = _case(name)
+    compiled, floats, _ = _sim()._batch_members(nets, None)
+    lay = RawLayout.of(compiled)
+    ext = _sim()._extended(compiled.ints, floats, lay.ndof, lay.nkin)
+    ints = compiled.ints
+    # simulate_batch's options with every column recorded: prescribed angles integrated iff any
+    opts = dict(energy=True, kin_angles=lay.nkin > 0) | kw
+    return _topology.Topology(ndof=lay.ndof, nkin=lay.nkin, sp_a=ext["sp_a"], sp_b=ext["sp_b"], tq_n=ext["tq_n"],
+                              tq_sig=ints["tq_sig"], cl_a=ext["cl_a"], cl_b=ext["cl_b"], cl_sig=ints["cl_sig"],
+                              cl_law=ints["cl_law"], kin_sig=ints["kin_sig"], **opts)
+
+
+def test_source_is_deterministic():
+    """The same topology gives the same text (so the same cached file), another topology or
+    option another text."""
+    from judderlab._codegen import cache_dir
+    from judderlab.drivetrain import _topology
+    from judderlab.drivetrain._kernel import for_registered_laws
+
+    kmod = for_registered_laws()
+    a = _topology.generated_source(_topo("opening_clutch"), kmod)
+    assert a == _topology.generated_source(_topo("opening_clutch"), kmod)
+    assert a != _topology.generated_source(_topo("opening_clutch", energy=False), kmod)
+    assert a != _topology.generated_source(_topo("gear_train"), kmod)
+    mod = _topology.generated_module(_topo("opening_clutch"), kmod)
+    assert mod is _topology.generated_module(_topo("opening_clutch"), kmod)
+    path = Path(mod.__file__)
+    assert path.parent == cache_dir() and path.read_text(encoding="utf-8") == a
+
+
+def test_dynamic_laws_fall_back_to_the_generic_kernel():
+    """A LuGre clutch (lugre_stick_slip.toml) runs on the generic kernel even when the
+    generated one is asked for: the same numbers to the bit."""
+    from judderlab.drivetrain import _topology
+    from judderlab.drivetrain._kernel import for_registered_laws
+
+    kmod = for_registered_laws()
+    why = _topology.unsupported(_topo("lugre_stick_slip"), kmod._LAWS.DYNAMIC)
+    assert "dynamic friction law" in why
+    with pytest.raises(ValueError, match="dynamic friction law"):
+        _topology.generated_source(_topo("lugre_stick_slip"), kmod)
+    m = load_model(EXAMPLES / "lugre_stick_slip.toml")
+    kw = dict(t_end=min(m.t_end, 0.2), output_interval=m.output_interval)
+    a = simulate_batch([m.network], kernel="generic", **kw)
+    b = simulate_batch([m.network], kernel="generated", **kw)
+    for (_, x), (_, y) in zip(a.chunks, b.chunks):
+        assert np.array_equal(x, y)
+
+
+def test_too_many_clutches_fall_back():
+    from judderlab.drivetrain import _topology
+
+    t = _topo("three_clutches")
+    four = _topology.Topology(**{s: getattr(t, s) for s in t.__slots__ if not s.startswith("cl_")},
+                              cl_a=t.cl_a + t.cl_a[:1], cl_b=t.cl_b + t.cl_b[:1], cl_sig=t.cl_sig + t.cl_sig[:1],
+                              cl_law=t.cl_law + t.cl_law[:1])
+    assert _topology.unsupported(t, ()) == ""
+    assert "4 clutches" in _topology.unsupported(four, ())
+
+
+def test_auto_uses_the_generic_kernel_for_small_runs(monkeypatch):
+    """kernel="auto" chooses by the batch's members x steps against GENERATED_KERNEL_MIN_WORK
+    (a hundredth of it once the topology's kernel is compiled on disk); $JUDDERLAB_KERNEL
+    sets the default; an unknown value is an error naming the field."""
+    from judderlab.drivetrain import _topology
+    from judderlab.drivetrain._kernel import for_registered_laws
+
+    S = _sim()  # noqa: N806
+    generic = for_registered_laws()._jl_run
+    topo = _topo("opening_clutch")
+    ext = dict(sp_a=np.array(topo.sp_a), sp_b=np.array(topo.sp_b), tq_n=np.array(topo.tq_n),
+               cl_a=np.array(topo.cl_a), cl_b=np.array(topo.cl_b))
+    ints = dict(tq_sig=np.array(topo.tq_sig), cl_sig=np.array(topo.cl_sig), cl_law=np.array(topo.cl_law),
+                kin_sig=np.array(topo.kin_sig, dtype=np.int64))
+
+    def pick(kernel, work):
+        return S._kernel_run(kernel, work, topo.ndof, topo.nkin, ext, ints, True, True)
+
+    monkeypatch.delenv("JUDDERLAB_KERNEL", raising=False)
+    full = S.GENERATED_KERNEL_MIN_WORK
+    for on_disk in (False, True):
+        monkeypatch.setattr(_topology, "compiled_on_disk", lambda topo, kmod, _v=on_disk: _v)
+        assert pick(None, 0.99 * full / 100) is generic
+        assert pick("auto", 0.99 * full / 100) is generic
+        assert (pick("auto", 0.99 * full) is generic) is not on_disk
+        assert _is_generated(pick("auto", full))
+    assert _is_generated(pick("generated", 1))
+    assert pick("generic", 1e12) is generic
+    monkeypatch.setenv("JUDDERLAB_KERNEL", "generated")
+    assert _is_generated(pick(None, 1))
+    monkeypatch.setenv("JUDDERLAB_KERNEL", "fast")
+    with pytest.raises(ModelError) as exc:
+        pick(None, 1)
+    assert exc.value.field == "JUDDERLAB_KERNEL" and "fast" in str(exc.value)
+    with pytest.raises(ModelError) as exc:
+        pick("quick", 1)
+    assert exc.value.field == "kernel"
+
+
+def test_compiled_on_disk():
+    """After a run on the generated kernel its numba cache is in the cache folder."""
+    from judderlab.drivetrain import _topology
+    from judderlab.drivetrain._kernel import for_registered_laws
+
+    _runs("opening_clutch")
+    kmod = for_registered_laws()
+    assert _topology.compiled_on_disk(_topo("opening_clutch"), kmod)
+    never_run = _topo("opening_clutch", kin_angles=True)  # no prescribed cluster: never integrated
+    assert never_run.nkin == 0 and not _topology.compiled_on_disk(never_run, kmod)
+
+
+@pytest.mark.skipif(os.environ.get("JUDDERLAB_SLOW_TESTS") != "1", reason="another compile (energy off)")
+def test_generated_equals_generic_without_energy():
+    gen, fast = _runs("opening_clutch", energy=False)
+    _compare(gen, fast)
