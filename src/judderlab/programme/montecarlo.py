@@ -28,9 +28,9 @@ the same whatever the chunking or backend; the launches then run in chunks (task
 :func:`judderlab.vehicle.launch.launch_ratings` (the batches of ``simulate_launches``, rated
 across the batch as columns), in-process or on Dask (:mod:`judderlab.scaleout`), with resume
 from ``out/chunks`` (each chunk saved as it finishes). In-process, the next chunk's launch
-networks are built while the engine runs a chunk, so that both cores stay busy. The same chunking gives the same bits on every backend; another chunking
-agrees to ~1e-14 relative (the launch batch kernel's arithmetic depends on the batch
-composition in the last bits).
+networks are built while the engine runs a chunk, so that both cores stay busy. The same
+chunking gives the same bits on every backend; another chunking agrees to ~1e-14 relative
+(the launch batch kernel's arithmetic depends on the batch composition in the last bits).
 
 Every launch is counted, none is dropped. A launch whose simulation does not finish
 (status not ``ok``: ``diverged``, e.g. an engine run away or a diverging stick-slip, or
