@@ -38,12 +38,8 @@ _HALF_OCTAVE = math.sqrt(2.0)
 
 @njit(cache=True, nogil=True)
 def _median(values, count):
-    """np.median of values[:count] (sorted copy; mean of the two middle ones for even count)."""
-    s = np.sort(values[:count])
-    h = count // 2
-    if count % 2 == 1:
-        return s[h]
-    return (s[h - 1] + s[h]) / 2.0
+    """np.median of values[:count] (the middle order statistic, or the mean of the two)."""
+    return np.median(values[:count])
 
 
 @njit(cache=True, nogil=True)
