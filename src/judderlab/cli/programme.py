@@ -182,11 +182,45 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
 
     check_engagements(engagements if engagements is not None else programme.engagements,
                       dt=programme.bench.dt, limit=max_engagements)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", ExtrapolationWarning)
-        with progress_callback("engagements") as progress, flags(seed="--seed"):
-            result = run_programme(material, programme, engagements=engagements, seed=seed, scheduler=scheduler,
-                                   workers=workers, out=out, chunk_size=chunk_size, progress=progress)
+    from judderlab.programme.result import SUMMARY_KEYS, EngagementCsvWriter
+
+    # the result keeps the columns of the stage table and plots only; with --out the
+    # engagement table goes to disk chunk by chunk as the chunks finish (a file beside DIR,
+    # moved into the run folder at the end): memory flat in the programme's length
+    csv_file = sink = None
+    if out is not None:
+        import tempfile
+
+        from judderlab.errors import OutputError
+
+        try:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            fd, csv_path = tempfile.mkstemp(prefix=f".{out.name}.engagements-", suffix=".csv.tmp", dir=out.parent)
+        except OSError as exc:
+            raise OutputError(f"could not be written: {exc.strerror or exc}", file=out, field="--out") from None
+        csv_file = open(fd, "w", encoding="utf-8", newline="")
+        sink = EngagementCsvWriter(csv_file, [s.name for s in programme.stages]).write
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", ExtrapolationWarning)
+            with progress_callback("engagements") as progress, flags(seed="--seed"):
+                result = run_programme(material, programme, engagements=engagements, seed=seed,
+                                       scheduler=scheduler, workers=workers, out=out, chunk_size=chunk_size,
+                                       progress=progress, keep=SUMMARY_KEYS, engagement_sink=sink)
+        if csv_file is not None:
+            csv_file.close()
+        return _programme_outputs(result, caught, inputs, command, as_json, out, overwrite, xlsx, fail_on_judder,
+                                  csv_path if csv_file is not None else None)
+    finally:
+        if csv_file is not None:
+            csv_file.close()
+            Path(csv_path).unlink(missing_ok=True)  # moved into DIR, or left by a failure
+
+
+def _programme_outputs(result, caught, inputs, command, as_json, out, overwrite, xlsx, fail_on_judder, csv_path):
+    """The programme command's table or JSON, files and exit status."""
+    from judderlab.friction.thermal_map import ExtrapolationWarning
+
     notes = [str(w.message) for w in caught if issubclass(w.category, ExtrapolationWarning)]
     result.metadata["inputs"] = [{"path": str(p), "sha256": sha256_of(p)}
                                  for p in inputs]
@@ -205,7 +239,7 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
 
         with output_directory(out, overwrite=True, inputs=inputs, keep=("chunks",), resumable=True) as stage:
             with flags(out="--out"):
-                written = result.write(stage, inputs=inputs)
+                written = result.write(stage, inputs=inputs, engagements_csv=csv_path)
         m = result.metadata
 
         _done(f"results written to {out} ({len(written)} files; chunks: {m['chunks_computed']} computed, "

@@ -13,7 +13,8 @@ import numpy as np
 from judderlab.provenance import plain as _plain
 from judderlab.units import RAD_S_TO_RPM
 
-__all__ = ["STAGE_KEYS", "ProgrammeResult", "StageSummary", "stage_statistics", "wilson_interval"]
+__all__ = ["ENGAGEMENT_KEYS", "STAGE_KEYS", "SUMMARY_KEYS", "EngagementCsvWriter", "ProgrammeResult", "StageSummary",
+           "bench_columns_used", "engagement_columns", "stage_statistics", "wilson_interval"]
 
 R_THRESHOLD = 0.10  # [N*m*s/rad] thesis §5.2 (judderlab.bench.r_factor.R_THRESHOLD)
 R_MARGINAL = 0.05   # [N*m*s/rad] lower end of the vehicle-driveline damping range (judderlab.bench.r_factor)
@@ -154,7 +155,10 @@ class ProgrammeResult:
 
     @classmethod
     def build(cls, *, material, programme, schedule, labels, label_table, clamped, mu0, gradient, laws, v_op,
-              bench, metadata):
+              bench, metadata, keep=None):
+        """The result from the programme's arrays (run_programme). ``keep``: the engagement
+        columns to hold (default all; the stage statistics are computed either way from
+        :data:`SUMMARY_KEYS`, which are always kept); ``bench`` may then lack the others."""
         # the schedule's arrays are the programme's own (run_programme keeps no other use of
         # them): turned into the columns in place, no second copy of a long programme
         rpm = schedule.speed
@@ -174,10 +178,11 @@ class ProgrammeResult:
             "stage": schedule.stage, "speed_rpm": rpm, "time_h": time_h,
             "plate_degC": schedule.plate, "flywheel_degC": schedule.flywheel, "peak_degC": schedule.peak,
             "after_cooling": schedule.applies >= 0, "clamped": clamped, "condition": cond, "mu_op": mu_op,
-            "dmu_dv_s_m": slope, "energy_J": schedule.energy, "R_Nms": bench["R"], "R_lin_Nms": bench["R_lin"],
-            "R_logdec_Nms": bench["R_logdec"], "verdict": bench["verdict"], "converged": bench["converged"],
-            "level": bench["level"], "damping_Nms": bench["damping"],
+            "dmu_dv_s_m": slope, "energy_J": schedule.energy,
         }
+        eng.update({name: bench[key] for name, key in _BENCH_COLUMNS.items() if key in bench})
+        if keep is not None:
+            eng = {k: v for k, v in eng.items() if k in keep or k in SUMMARY_KEYS}
         stages = []
         for s, stage in enumerate(programme.stages):
             sel = schedule.stage == s
@@ -256,28 +261,11 @@ class ProgrammeResult:
         """:meth:`engagement_csv_text` written to the text file ``fh`` ``block`` rows at a
         time (a programme of 10^6 engagements never holds its CSV text or one Python
         object per value in memory)."""
+        writer = EngagementCsvWriter(fh, [s.stage for s in self.stages])
         e = self.engagements
-        cols = list(e)
-        w = csv.writer(fh, lineterminator="\n")
-        w.writerow(cols)
-        stage_names = [s.stage for s in self.stages]
-        arrays = [e[c] for c in cols]
-        n = len(arrays[0]) if arrays else 0
+        n = len(next(iter(e.values()))) if e else 0
         for a in range(0, n, block):
-            rows = []
-            for row in zip(*(x[a:a + block].tolist() for x in arrays)):
-                out = []
-                for c, v in zip(cols, row):
-                    if c == "stage":
-                        out.append(stage_names[v])
-                    elif isinstance(v, bool):
-                        out.append(int(v))
-                    elif isinstance(v, float):
-                        out.append(repr(v) if math.isfinite(v) else "")
-                    else:
-                        out.append(v)
-                rows.append(out)
-            w.writerows(rows)
+            writer.write({k: v[a:a + block] for k, v in e.items()})
 
     def stage_csv_text(self) -> str:
         buf = io.StringIO()
@@ -287,10 +275,13 @@ class ProgrammeResult:
             w.writerow({k: ("" if v is None else v) for k, v in r.items()})
         return buf.getvalue()
 
-    def write(self, out, *, inputs=(), plots: bool = True) -> list:
+    def write(self, out, *, inputs=(), plots: bool = True, engagements_csv=None) -> list:
         """Write ``stages.csv``, ``stages.json``, ``engagements.csv``, ``run.json`` and
         ``plots/stages.png``, ``plots/history.png`` to ``out`` (atomically; an output path
-        that is an input is refused)."""
+        that is an input is refused). ``engagements_csv``: a file of the same filesystem
+        that already holds engagements.csv (streamed chunk by chunk during the run,
+        :class:`EngagementCsvWriter`), moved into ``out``; else it is written from
+        :attr:`engagements`, which must then hold every column."""
         from pathlib import Path
 
         from judderlab.atomic import write_atomic, write_text_atomic
@@ -316,8 +307,20 @@ class ProgrammeResult:
             with open(tmp, "w", encoding="utf-8", newline="") as fh:
                 self.write_engagement_csv(fh)
 
-        written = [write_text_atomic(out / name, text) if text is not None else write_atomic(out / name, engagements)
-                   for name, text in files.items()]
+        if engagements_csv is None and set(self.engagements) != set(ENGAGEMENT_KEYS):
+            raise ValueError("this result keeps a part of the engagement columns: pass the streamed engagements_csv")
+
+        def place(name, text):
+            if text is not None:
+                return write_text_atomic(out / name, text)
+            if engagements_csv is not None:
+                import os
+
+                os.replace(engagements_csv, out / name)
+                return out / name
+            return write_atomic(out / name, engagements)
+
+        written = [place(name, text) for name, text in files.items()]
         if plots:
             written += self._write_plots(out / "plots")
         return written
@@ -337,6 +340,76 @@ class ProgrammeResult:
             out.append(write_atomic(folder / name, lambda tmp, fig=fig: fig.savefig(tmp, dpi=110, format="png")))
             plt.close(fig)
         return out
+
+
+#: The engagement columns, in order (:attr:`ProgrammeResult.engagements`, engagements.csv).
+ENGAGEMENT_KEYS = (
+    "stage", "speed_rpm", "time_h", "plate_degC", "flywheel_degC", "peak_degC", "after_cooling", "clamped",
+    "condition", "mu_op", "dmu_dv_s_m", "energy_J", "R_Nms", "R_lin_Nms", "R_logdec_Nms", "verdict", "converged",
+    "level", "damping_Nms",
+)
+#: The columns the stage statistics and the plots are made of (always kept).
+SUMMARY_KEYS = ("stage", "plate_degC", "flywheel_degC", "after_cooling", "clamped", "condition", "energy_J",
+                "R_Nms", "R_lin_Nms", "verdict")
+#: The bench's columns (run_bench_columns) per engagement column.
+_BENCH_COLUMNS = {"R_Nms": "R", "R_lin_Nms": "R_lin", "R_logdec_Nms": "R_logdec", "verdict": "verdict",
+                  "converged": "converged", "level": "level", "damping_Nms": "damping"}
+
+
+def bench_columns_used(keep=None) -> set:
+    """The bench's columns (run_bench_columns keys) that the engagement columns ``keep``
+    (default all) are made of."""
+    return {v for k, v in _BENCH_COLUMNS.items() if keep is None or k in keep}
+
+
+class EngagementCsvWriter:
+    """engagements.csv written a block of engagements at a time: the header line, then
+    :meth:`write` of consecutive engagements' columns (all of :data:`ENGAGEMENT_KEYS`)."""
+
+    def __init__(self, fh, stage_names):
+        self._writer = csv.writer(fh, lineterminator="\n")
+        self._stages = list(stage_names)
+        self._writer.writerow(ENGAGEMENT_KEYS)
+
+    def write(self, columns: dict) -> None:
+        cols = ENGAGEMENT_KEYS
+        stage_names = self._stages
+        rows = []
+        for row in zip(*(np.asarray(columns[c]).tolist() for c in cols)):
+            out = []
+            for c, v in zip(cols, row):
+                if c == "stage":
+                    out.append(stage_names[v])
+                elif isinstance(v, bool):
+                    out.append(int(v))
+                elif isinstance(v, float):
+                    out.append(repr(v) if math.isfinite(v) else "")
+                else:
+                    out.append(v)
+            rows.append(out)
+        self._writer.writerows(rows)
+
+
+def engagement_columns(*, speed, time, plate, flywheel, peak, applies, stage, energy, labels, label_table, clamped,
+                       mu0, gradient, laws, v_op, bench) -> dict:
+    """The engagement columns of consecutive engagements (a chunk) from the programme's
+    arrays of them, as :meth:`ProgrammeResult.build` makes them for the whole programme
+    (the same operations, element by element; new arrays, the inputs are left as they are)."""
+    rpm = np.round(speed * RAD_S_TO_RPM, 9)
+    if laws is None:
+        mu_op = mu0 + gradient * v_op
+        slope = gradient
+    else:
+        mu_op = np.array([float(law.mu(v)) for law, v in zip(laws, v_op.tolist())])
+        slope = np.array([float(law.dmu_dv(v)) for law, v in zip(laws, v_op.tolist())])
+    eng = {
+        "stage": stage, "speed_rpm": rpm, "time_h": time / 3600.0, "plate_degC": plate, "flywheel_degC": flywheel,
+        "peak_degC": peak, "after_cooling": applies >= 0, "clamped": clamped,
+        "condition": np.asarray(label_table, dtype=object)[labels], "mu_op": mu_op, "dmu_dv_s_m": slope,
+        "energy_J": energy,
+    }
+    eng.update({name: bench[key] for name, key in _BENCH_COLUMNS.items()})
+    return eng
 
 
 def _json_ready(value):

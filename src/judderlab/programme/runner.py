@@ -191,7 +191,7 @@ def _as_table(law, speed=12.0, points=49):
 def run_programme(material, programme=None, *, engagements: int | None = None, seed: int | None = None,
                   scheduler: str | None = None, workers: int | None = None, client=None, out=None,
                   chunk_size: int | None = None, threads: int | None = None, parameters=None, protocol=None,
-                  progress=None, on_chunk=None):
+                  progress=None, on_chunk=None, keep=None, engagement_sink=None):
     """Run a bench programme on a material.
 
     Parameters
@@ -219,6 +219,15 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
         called per finished chunk (engagements done, total).
     on_chunk : callable(index, result), optional
         called as each chunk finishes.
+    keep : collection of str, optional
+        the engagement columns the result holds (default all); the columns of the stage
+        statistics (:data:`~judderlab.programme.result.SUMMARY_KEYS`) are always kept. A
+        long programme's result is then smaller (the command line keeps only these).
+    engagement_sink : callable(columns), optional
+        called with the engagement columns (all of them, as :attr:`ProgrammeResult.engagements`
+        holds them) of each chunk in engagement order as the chunks finish (e.g. an
+        :class:`~judderlab.programme.result.EngagementCsvWriter`'s ``write``): the table
+        streamed to disk chunk by chunk.
 
     Returns
     -------
@@ -303,11 +312,48 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
         if progress is not None:
             progress(sum(len(payloads[i]) for i in range(done)) if done < total else len(sched), len(sched))
 
+    from judderlab.programme.result import SUMMARY_KEYS, bench_columns_used, engagement_columns
+
+    # the bench columns the result does not hold (C_coupled, C_free; with keep, the columns
+    # left out) are dropped from each chunk's result once the store and the sink have it
+    used = bench_columns_used(None if keep is None else set(keep) | set(SUMMARY_KEYS))
+    drop = tuple(k for k in ("R", "R_lin", "R_logdec", "C_coupled", "C_free", "verdict", "converged", "level",
+                             "damping") if k not in used)
+    pending: dict = {}
+    written = [0]  # chunks given to the sink so far (engagement order)
+
+    def emit(i, r):
+        a, b = bounds[i]
+        if engagement_sink is not None:
+            engagement_sink(engagement_columns(
+                speed=sched.speed[a:b], time=sched.time[a:b], plate=sched.plate[a:b], flywheel=sched.flywheel[a:b],
+                peak=sched.peak[a:b], applies=sched.applies[a:b], stage=sched.stage[a:b], energy=sched.energy[a:b],
+                labels=label_idx[a:b], label_table=label_table, clamped=clamped[a:b],
+                mu0=None if mu0 is None else mu0[a:b], gradient=None if grad is None else grad[a:b],
+                laws=None if laws is None else laws[a:b], v_op=v_op[a:b], bench=r))
+        for k in drop:  # the chunk store has saved it whole already
+            r.pop(k, None)
+
+    def finished(i, r):
+        if on_chunk is not None:
+            on_chunk(i, dict(r))
+        pending[i] = r
+        while written[0] in pending:  # in engagement order (Dask finishes chunks in any order)
+            emit(written[0], pending.pop(written[0]))
+            written[0] += 1
+
     t_run = time.perf_counter()
     results, info = run_tasks(compute_chunk, payloads, keys=keys, store=store, scheduler=scheduler,
                               workers=workers, client=client, kwargs={"threads": task_threads},
                               progress=chunk_progress if progress is not None else None,
-                              on_result=None if on_chunk is None else lambda i, r: on_chunk(i, dict(r)))
+                              on_result=finished if (on_chunk or engagement_sink or drop) else None)
+    if engagement_sink is not None or drop:  # the reused chunks (not reported as finished) and the rest
+        for i in range(written[0], len(results)):
+            if i not in pending:
+                pending[i] = results[i]
+        while written[0] in pending:
+            emit(written[0], pending.pop(written[0]))
+            written[0] += 1
     t_done = time.perf_counter()
     # column by column, each chunk's array dropped once copied (one copy of the results at a time)
     merged = {}
@@ -335,7 +381,7 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
                 seconds_plan=t_plan - t0, seconds_bench=t_done - t_run, seconds_total=time.perf_counter() - t0)
     return ProgrammeResult.build(material=material, programme=programme, schedule=sched, labels=label_idx,
                                  label_table=label_table, clamped=clamped, mu0=mu0, gradient=grad, laws=laws,
-                                 v_op=v_op, bench=merged, metadata=meta)
+                                 v_op=v_op, bench=merged, metadata=meta, keep=keep)
 
 
 def _quiet_laws(fmap, sched):

@@ -139,3 +139,24 @@ def test_cli_bad_input_exits_2(tmp_path, capsys):
     assert main(["programme", str(f6), "--programme", str(bad)]) == 2
     assert "p.toml: stages[0]: required key 'temperature'" in capsys.readouterr().err
     assert main(["programme", str(f6), "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"]) == 2
+
+
+def test_the_streamed_engagement_table_is_the_whole_one_and_keep_holds_the_summary():
+    # the table given to the sink chunk by chunk (chunks of 7, out of order for none) is
+    # the text the whole result writes, to the byte; a result keeping the summary columns
+    # has the same stages and the same values in those columns
+    import io
+
+    from judderlab.programme.result import SUMMARY_KEYS, EngagementCsvWriter
+
+    whole = run_programme(HOT_JUDDER, _programme(n=6), chunk_size=36)
+    buf = io.StringIO()
+    writer = EngagementCsvWriter(buf, [s.name for s in _programme().stages])
+    part = run_programme(HOT_JUDDER, _programme(n=6), chunk_size=7, keep=SUMMARY_KEYS, engagement_sink=writer.write)
+    assert buf.getvalue() == whole.engagement_csv_text()
+    assert set(part.engagements) == set(SUMMARY_KEYS) and len(whole.engagements) > len(SUMMARY_KEYS)
+    for key in SUMMARY_KEYS:
+        np.testing.assert_array_equal(part.engagements[key], whole.engagements[key])
+    assert part.stage_records() == whole.stage_records()
+    with pytest.raises(ValueError, match="streamed engagements_csv"):
+        part.write("unused", plots=False)
