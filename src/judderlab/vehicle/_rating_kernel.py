@@ -17,7 +17,7 @@ traces (members, samples) on the engine's common time grid:
   ``sosfilt``), after the least-squares line removed in closed form (``np.polyfit``
   solves the same problem by an SVD). These change the rounding, not the arithmetic's
   meaning: the amplitudes agree with the per-launch path to about 1e-13 relative (tested
-  to 1e-9, :mod:`tests.unit.vehicle.test_launch_ratings`).
+  to 1e-10 in tests/unit/vehicle/test_launch_ratings.py).
 
 Return codes of the window rule (``rule``): 0 the rating window (motion start to
 lock-up - margin), 1 motion start to the end of the trace (no lock-up), 2 from take-up (the

@@ -499,8 +499,9 @@ def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = N
     :func:`_mode_hz`); the rating window, band-pass and peak-to-peak of every launch from one
     compiled pass over the block of accelerations (:mod:`judderlab.vehicle._rating_kernel`).
     Statuses, rating windows and rules equal those of the LaunchResults to the bit; the
-    amplitudes to about 1e-13 relative (the band-pass designed and run in closed form,
-    tested to 1e-9: Table 2's bands are 0.5 m/s^2 apart, so the notes are the same).
+    amplitudes to about 1e-13 relative (the band-pass designed and run in closed form;
+    tested to 1e-10, so a Table 2 note could differ only for an amplitude that close to a
+    band edge).
 
     ``prepared``: :func:`prepare_launches` of the same vehicle, cases and scenario.
 

@@ -6,7 +6,7 @@ Every launch is rebuilt from the Monte Carlo's own columns (the scatter draws) a
 step is chosen over its members, so the same batches give the same kernel bits). Statuses,
 rating windows, notes and verdicts are equal; the amplitudes agree to 1e-10 relative (the
 batch pass's closed-form band-pass design and detrend change the round-off only, measured
-about 3e-14; see tests/unit/vehicle/test_launch_ratings.py).
+up to 1.2e-13 over 1,000 launches; see tests/unit/vehicle/test_launch_ratings.py).
 """
 
 import numpy as np

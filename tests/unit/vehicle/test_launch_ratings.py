@@ -7,10 +7,11 @@ equal to the bit, and so is the judder band's centre (:func:`_modes_hz`, the sam
 linearisation and LAPACK call per launch). The amplitudes differ by round-off only: the
 batch pass designs the Butterworth band-pass in closed form (sections within 1 ulp of
 ``scipy.signal.butter``'s), solves ``sosfilt_zi``'s 2 x 2 systems and the detrending
-least-squares line in closed form; measured 3e-14 relative, asserted within 1e-10 (Table 2's
-bands lie 0.5 m/s^2 apart, so no note can change). Rated launches, diverged ones (a steeply
-falling mu and a weak clutch let the constant-torque engine run away) and unrated ones (a
-scenario too short for the car to move) are covered.
+least-squares line in closed form; measured up to 1.2e-13 relative over the 1,000 launches
+of launch-mc -n 1000, asserted within 1e-10 (a Table 2 note could change only for an
+amplitude that close to a band edge: launch-mc -n 10000 gives the same shares). Rated
+launches, diverged ones (a steeply falling mu and a weak clutch let the constant-torque
+engine run away) and unrated ones (a scenario too short for the car to move) are covered.
 """
 
 import numpy as np
