@@ -142,5 +142,73 @@ def _plain_docstring(app, what, name, obj, options, lines):
     lines[:] = out
 
 
+# --- constants: documented where they are defined ----------------------------------------
+# A package re-exports constants from its modules (``judderlab.bench.R_THRESHOLD`` from
+# ``bench/r_factor.py``), where a comment or a string after the assignment says what they
+# are; autodoc, which looks only in the package, would show the doc of the value's type
+# (``float``'s) instead. The doc is taken from the module that defines the name for the
+# same object: its ``#:`` comment or string (Sphinx's own reading), else the comment at the
+# end of the assignment's line, else the comment lines just above it.
+import importlib  # noqa: E402
+import pkgutil  # noqa: E402
+
+from sphinx.pycode import ModuleAnalyzer  # noqa: E402
+
+_MODULES: list[str] = []
+
+
+def _all_modules() -> list[str]:
+    if not _MODULES:
+        _MODULES.extend(m.name for m in pkgutil.walk_packages(judderlab.__path__, "judderlab.")
+                        if not m.name.endswith("__main__"))   # importing that one runs the CLI
+    return _MODULES
+
+
+def _defined_doc(modname: str, attr: str, obj) -> list[str] | None:
+    try:
+        module = importlib.import_module(modname)
+    except Exception:   # noqa: BLE001 - an optional dependency missing: not this module
+        return None
+    if getattr(module, attr, None) is not obj or not getattr(module, "__file__", None):
+        return None
+    docs = ModuleAnalyzer.for_module(modname).find_attr_docs()
+    if ("", attr) in docs:
+        return [line for line in docs[("", attr)] if line.strip()] or None
+    lines = Path(module.__file__).read_text(encoding="utf-8").splitlines()
+    assign = re.compile(rf"^{re.escape(attr)}\s*(:[^=]+)?=")
+    for i, line in enumerate(lines):
+        if assign.match(line):
+            trailing = re.search(r"#\s*(.+)$", line.split("=", 1)[1]) if "#" in line else None
+            if trailing and "noqa" not in trailing.group(1):
+                return [trailing.group(1).strip()]
+            above = []
+            for prev in reversed(lines[:i]):
+                if not prev.startswith("#"):
+                    break
+                above.insert(0, prev.lstrip("#").strip())
+            return above or None
+    return None
+
+
+def _constant_doc(app, what, name, obj, options, lines):
+    if what != "data":
+        return
+    own = " ".join(" ".join(lines).split())
+    type_doc = " ".join((type(obj).__doc__ or "").split())
+    if own and own != type_doc and not type_doc.startswith(own):
+        return
+    package, _, attr = name.rpartition(".")
+    first = [m for m in _all_modules() if m == package or m.startswith(package + ".")]
+    for modname in [*first, *(m for m in _all_modules() if m not in first)]:
+        found = _defined_doc(modname, attr, obj)
+        if found:
+            lines[:] = [*found, ""]
+            if modname != package:
+                lines.append(f"Defined in :mod:`{modname}`.")
+            return
+    lines[:] = []
+
+
 def setup(app):
     app.connect("autodoc-process-docstring", _plain_docstring, priority=400)   # napoleon: 500
+    app.connect("autodoc-process-docstring", _constant_doc, priority=300)
