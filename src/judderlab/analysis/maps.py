@@ -270,6 +270,10 @@ def linear_growth(network, members: dict, *, time: float, clutch_states=None, re
     from judderlab.analysis.stability import max_growth_rate
     from judderlab.drivetrain.network import with_parameters
 
+    fast = _linear_growth_by_gradient(network, members, time=time, clutch_states=clutch_states,
+                                      reference_hz=reference_hz)
+    if fast is not None:
+        return fast
     B = next(iter(members.values())).size
     out = np.empty(B)
     freq = np.full(B, np.nan)
@@ -282,6 +286,98 @@ def linear_growth(network, members: dict, *, time: float, clutch_states=None, re
             if osc:
                 freq[b] = min(osc, key=lambda m: abs(math.log(m.frequency_hz / reference_hz))).frequency_hz
     return (out, freq) if reference_hz is not None else out
+
+
+#: Agreement of the gradient-batched linear growth with the point-by-point linearisation,
+#: checked on every group's first and last point [1/s]: the two assemble the damping
+#: matrix in another order (round-off, ~1e-13 1/s on the thesis presets); beyond this the
+#: map falls back to linearising every point.
+GRADIENT_BATCH_TOL = 1e-9
+
+
+def _linear_growth_by_gradient(network, members, *, time, clutch_states, reference_hz):
+    """:func:`linear_growth` when one axis is the gradient of a slipping clutch's linear law:
+    the network linearised once per value of the other parameters, the gradient put into
+    the damping matrix (``LinearModel.damping_with_slope``: Eq. (1) of
+    :mod:`judderlab.analysis.linear`, c = i F_n r_m^2 mu', exact for a linear law whose
+    operating point does not depend on mu'), the eigenvalues of all points in one batched
+    call. None where this does not apply or does not reproduce the point-by-point values
+    (GRADIENT_BATCH_TOL on each group's ends): the caller then linearises every point."""
+    from judderlab.analysis.linear import linearize, modes_of
+    from judderlab.analysis.stability import max_growth_rate
+    from judderlab.drivetrain.network import with_parameters
+    from judderlab.friction.laws import LinearFriction
+
+    clutches = {c.name: c for c in getattr(network, "clutches", ())}
+    grad_path = next((k for k in members if k.endswith(".friction.gradient") and k.count(".") == 2
+                      and k.split(".")[0] in clutches
+                      and type(clutches[k.split(".")[0]].friction) is LinearFriction), None)
+    if grad_path is None:
+        return None
+    clutch = grad_path.split(".")[0]
+    others = [k for k in members if k != grad_path]
+    slopes = np.asarray(members[grad_path], dtype=float)
+    B = slopes.size
+    if B < 64:  # a few points: as cheap point by point
+        return None
+    keys = np.stack([np.asarray(members[k], dtype=float) for k in others], axis=1) if others else np.zeros((B, 0))
+    _, group = np.unique(keys, axis=0, return_inverse=True)
+    group = np.asarray(group).reshape(-1)
+    states = []
+    A = None
+    for g in range(int(group.max()) + 1):
+        idx = np.flatnonzero(group == g)
+        params = {k: float(keys[idx[0], j]) for j, k in enumerate(others)}
+        params[grad_path] = float(slopes[idx[0]])
+        try:
+            model = linearize(with_parameters(network, params), clutch_states=clutch_states, time=time)
+        except JudderlabError:
+            return None
+        if clutch not in model.clutch_vectors or model.n_dof == 0:
+            return None
+        # A(s) = A + (F s - c) dA: the clutch's damper c g g^T of damping_with_slope, in M^-1
+        base = model.state_matrix()
+        n = model.n_dof
+        g_vec = model.clutch_vectors[clutch]
+        dA = np.zeros_like(base)
+        dA[n:, n:] = -np.diag(1.0 / np.diag(model.M)) @ np.outer(g_vec, g_vec)
+        if A is None:
+            A = np.empty((B,) + base.shape)
+        elif base.shape != A.shape[1:]:
+            return None
+        delta = model.clutch_factor[clutch] * slopes[idx] - model.clutch_damping[clutch]
+        A[idx] = base[None] + delta[:, None, None] * dA[None]
+        states.append((idx, params))
+    lam = np.linalg.eigvals(A)  # (B, 2n), one LAPACK call per point inside numpy
+    mag = np.abs(lam)
+    tol = 1e-6 * np.maximum(mag.max(axis=1), 1.0)  # analysis.linear.eigenvalues: rigid-body ones out
+    live = mag > tol[:, None]
+    osc = live & (np.abs(lam.imag) > 1e-9 * mag)  # max_growth_rate(oscillatory=True)
+    growth = np.where(osc.any(axis=1), np.where(osc, lam.real, -np.inf).max(axis=1), -np.inf)
+    freq = np.full(B, np.nan)
+    if reference_hz is not None:  # modes_of: the pair's Im > 0 member, real ones have no damped frequency
+        mode = live & ~(lam.imag < -tol[:, None] * 1e-3) & ~(np.abs(lam.imag) <= 1e-12 * mag) & (lam.imag > 0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            f = mag / (2.0 * math.pi)
+            dist = np.where(mode, np.abs(np.log(f / reference_hz)), np.inf)
+        has = mode.any(axis=1)
+        pick = np.argmin(dist, axis=1)
+        freq = np.where(has, f[np.arange(B), pick], np.nan)
+    # the point-by-point values at the first and last point of the first and last group
+    for idx, params in (states[0], states[-1]):
+        for b in {int(idx[0]), int(idx[-1])}:
+            net = with_parameters(network, {**params, grad_path: float(slopes[b])})
+            model = linearize(net, clutch_states=clutch_states, time=time)
+            ref = max_growth_rate(model, oscillatory=True)
+            if not (ref == growth[b] or abs(ref - growth[b]) <= GRADIENT_BATCH_TOL):
+                return None
+            if reference_hz is not None:
+                osc_modes = [m for m in modes_of(model) if m.damped_frequency_hz > 0]
+                ref_f = (min(osc_modes, key=lambda m: abs(math.log(m.frequency_hz / reference_hz))).frequency_hz
+                         if osc_modes else math.nan)
+                if not (ref_f == freq[b] or abs(ref_f - freq[b]) <= GRADIENT_BATCH_TOL * max(1.0, abs(ref_f))):
+                    return None
+    return (growth, freq) if reference_hz is not None else growth
 
 
 def parameter_map(preset, x: MapAxis, y: MapAxis, *, linear: bool = True, dt: float | None = None,
