@@ -261,8 +261,12 @@ def linear_growth(network, members: dict, *, time: float, clutch_states=None, re
     eigenvalues (e.g. the slow slip-speed drift of a torque-driven engine) are left out;
     -inf where nothing oscillates.
 
-    members : dict path -> (B,) values, as for ``simulate_batch``.
-    reference_hz : also return, per member, the undamped frequency [Hz] of the
+    Parameters
+    ----------
+    members : dict
+        path -> (B,) values, as for ``simulate_batch``.
+    reference_hz : float, optional
+        also return, per member, the undamped frequency [Hz] of the
         oscillating mode nearest (in log frequency) to this one - the judder mode followed
         across the map (NaN where none oscillates).
     """

@@ -471,7 +471,7 @@ def material_to_toml(material: Material, provenance: dict | None = None, *, head
         written as the ``[provenance]`` table (nested dicts become sub-tables; None
         values are left out, TOML having no null); default ``material.provenance``.
     header : str
-        comment lines put at the top (each prefixed with ``# ``).
+        comment lines put at the top (each prefixed with ``#`` and a space).
     """
     provenance = dict(material.provenance if provenance is None else provenance)
     lines = [f"# {line}".rstrip() for line in header.splitlines()]

@@ -291,6 +291,8 @@ def measured_from_rated(rated, material, *, uncertainty: float = RECORDING_UNCER
     uncertainty : float
         relative 1-sigma of each rated amplitude. [-]
 
+    Notes
+    -----
     The facing temperature is the rating's. Which launches follow the material's
     after-cooling law is decided along the whole temperature history of the campaign by
     :func:`judderlab.friction.thermal_map.facing_states`, the rule ``judderlab vehicle-synth``
