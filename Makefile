@@ -75,6 +75,11 @@ docs: $(DOCS_STAMP)
 bench: venv
 	$(VENV)/bin/python benchmarks/bench_kernel.py
 
+# The wheel as a user gets it: built, installed in a clean venv, run outside the source tree.
+.PHONY: wheel-check
+wheel-check: venv
+	$(VENV)/bin/python -m pytest -q -p no:cacheprovider tests/integration/test_wheel.py
+
 clean:  # keeps .venv; `rm -rf .venv` to start from scratch
 	rm -rf build dist demo-output .pytest_cache .hypothesis src/*.egg-info
 	rm -rf docs/_build docs/generated docs/auto_examples docs/sg_execution_times.rst
