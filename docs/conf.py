@@ -43,6 +43,13 @@ exclude_patterns = ["_build", "gallery",   # the gallery's sources; its pages ar
                     "**/*.ipynb", "**/*.py.md5", "**/*.codeobj.json",
                     "Thumbs.db", ".DS_Store"]
 
+# The docstrings' types are numpydoc's free text ("list of (material, condition, reason)",
+# "callable(v, **params) -> (mu, dmu_dv)"); Sphinx looks each word of a type up as a
+# Python object by its last name, and a plain word that happens to name an attribute of
+# two classes ("law": CaseResult.law and Condition.law) is "more than one target". Those
+# words name no object: the ambiguity warnings (and only they: ref.python) are left out.
+suppress_warnings = ["ref.python"]
+
 # --- MyST: the docs/*.md pages as they are ---------------------------------------------
 myst_enable_extensions = ["dollarmath", "colon_fence", "deflist"]
 myst_heading_anchors = 3            # [text](page.md#a-heading) links resolve
