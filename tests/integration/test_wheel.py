@@ -118,8 +118,11 @@ def installed(wheel, tmp_path_factory):
     # from the package index into that wheelhouse (pip's own cache may be off)
     offline = [*pip, "install", "--no-index", "--find-links", WHEELHOUSE, "-c", pins, wheel]
     WHEELHOUSE.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
     first = subprocess.run([str(a) for a in offline], cwd=base, env=env, capture_output=True, text=True,
                            timeout=STEP_TIMEOUT_S, stdin=subprocess.DEVNULL)
+    print(f"{time.perf_counter() - t0:6.1f} s wall  pip install from the wheelhouse: "
+          + ("done" if first.returncode == 0 else "incomplete, fetching"))
     if first.returncode != 0:
         _run([*pip, "download", "--dest", WHEELHOUSE, "-c", pins, wheel], cwd=base, env=env)
         _run(offline, cwd=base, env=env)
