@@ -1,6 +1,6 @@
 """Throughput of the friction identification (issue 4): a 3,000-engagement record.
 
-The record is the thesis's wear programme (digest §6): 3000 engagements of 25 kJ each
+The record is the thesis's wear programme (thesis §5.3, ch. 6): 3000 engagements of 25 kJ each
 (74 MJ), KDK24 defaults (2.0 kg m^2, 1500 rpm, Ø200/Ø134 mm facing, i = 2), engagement
 start temperature about 170 °C, sampled at 50 Hz. It is synthesised with
 :func:`judderlab.dyno.synthesize_engagements` from a linear law mu = 0.43 - 0.003 v with

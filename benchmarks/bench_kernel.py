@@ -1,6 +1,6 @@
 """Throughput of the batched kernel against a direct scipy port of the same model.
 
-Model (single DOF, judder-bench-like, digest §5): a motor at a prescribed 500 rpm
+Model (single DOF, judder-bench-like, thesis §5.2): a motor at a prescribed 500 rpm
 drives, through a slipping dry clutch (i = 2, r_m = 0.0845 m, normal force ramped to
 1800 N in 0.1 s, mu = 0.5 + mu' v), a disc inertia J = 0.035 kg m^2 on a torsion bar
 K = 100 N m/rad to ground with a machine damper C. The batch varies C over

@@ -1,6 +1,6 @@
 """A 100 x 100 judder map by batched simulation, against a direct scipy port of the same model.
 
-Map (Maucher's Fig. 38 on the judder bench, digest §4-5): machine damping 0.01-0.4
+Map (Maucher's Fig. 38 on the judder bench, thesis §4.4-§5.2): machine damping 0.01-0.4
 N m s/rad x friction gradient -0.02..+0.02 s/m, 100 x 100 = 10,000 engagements of the
 bench preset of ``judderlab map`` (clamp load ramped to 1800 N in 0.3 s and held,
 motor at 500 rpm, mu = 0.5 + mu' v), 2.3 s each, the bar angle sampled every 2 ms and its

@@ -2,7 +2,7 @@
 
 A 1 kg mass on a spring k = 2 N/m whose far end is pulled at 0.1 m/s, sliding on a
 surface with LuGre friction (sigma0 = 1e5 N/m, sigma1 = sqrt(1e5) N s/m, sigma2 = 0.4
-N s/m, F_C = 1 N, F_S = 1.5 N, v_s = 1 mm/s; digest §2, Eq. 3.11). The mass sticks
+N s/m, F_C = 1 N, F_S = 1.5 N, v_s = 1 mm/s; thesis §3.14, Eq. 3.11). The mass sticks
 until the spring force reaches about F_S, slips, and sticks again: a periodic
 stick-slip cycle.
 

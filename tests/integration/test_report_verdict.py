@@ -94,7 +94,7 @@ def test_the_thesis_simulation_car_contradiction_is_reconciled():
     res = critical_slope(net, **opts)
     stab = StabilityEvidence(vehicle.name, res.margin, res.stable, res.critical_slope, res.operating_slope,
                              res.damping_factor, res.growth_rate)
-    r = 2 * 1800.0 * 0.0845 ** 2 * 0.0008  # R = -i F_n r_m^2 mu' on the bench (digest §5)
+    r = 2 * 1800.0 * 0.0845 ** 2 * 0.0008  # R = -i F_n r_m^2 mu' on the bench (thesis §5.2, Eq. 5.8)
     bench = BenchEvidence(r, "low judder sensitivity", False, 500.0, r)
     assert stab.stable is False and stab.equivalent_disc_damping_Nms < 0.05
     v = condition_verdict("F9", "60C", bench=bench, stability=stab)

@@ -90,7 +90,7 @@ def test_every_example_loads(path):
     assert model.name and model.description
 
 
-def test_wear_dyno_example_has_the_digest_parameters():
+def test_wear_dyno_example_has_the_thesis_parameters():
     model = load_model(EXAMPLES_DIR / "wear_dyno_engagement.toml")
     net = model.network
     assert net.component("motor") == SpeedSource("motor", "motor", Constant(1500 * RPM))
@@ -103,7 +103,7 @@ def test_wear_dyno_example_has_the_digest_parameters():
     assert (model.t_end, model.output_interval) == (5.0, 0.001)
 
 
-def test_judder_bench_example_has_the_digest_parameters():
+def test_judder_bench_example_has_the_thesis_parameters():
     net = load_model(EXAMPLES_DIR / "judder_bench.toml").network
     clutch = net.component("clutch")
     assert clutch.mean_radius == pytest.approx(0.0845, rel=1e-12)

@@ -94,8 +94,18 @@ def test_the_issue_pattern(line, found):
     assert bool(ISSUE_NUMBER.search(line)) is found
 
 
-def test_src_docs_and_readme_cite_the_thesis_not_the_digest():
-    hits = _hits(DIGEST_AS_DOCUMENT, _files("src", "docs", "README.md"))
+# everything a reader of the repository meets: code, docs, examples, benchmarks, tests
+# (this file excepted: it holds the patterns' samples)
+READ = ("src", "docs", "README.md", "CONTRIBUTING.md", "BENCHMARKS.md", "examples", "benchmarks", "tests")
+
+
+def _read_files():
+    return [p for p in _files(*READ) if p != Path(__file__).resolve() and "_build" not in p.parts
+            and "auto_examples" not in p.parts and "generated" not in p.parts]
+
+
+def test_the_repository_cites_the_thesis_not_the_digest():
+    hits = _hits(DIGEST_AS_DOCUMENT, _read_files())
     assert hits == [], "cite the thesis (e.g. 'thesis Eq. 5.8', 'thesis §5.3') or docs/thesis.md:\n" + "\n".join(hits)
 
 
@@ -109,8 +119,8 @@ def test_the_outside_document_pattern(line, found):
     assert bool(OUTSIDE_DOCUMENT.search(line)) is found
 
 
-def test_src_docs_and_readme_cite_no_document_outside_the_repository():
-    hits = _hits(OUTSIDE_DOCUMENT, _files("src", "docs", "README.md"))
+def test_the_repository_cites_no_document_outside_it():
+    hits = _hits(OUTSIDE_DOCUMENT, _read_files())
     assert hits == [], "say the thing itself, or cite a file in the repository:\n" + "\n".join(hits)
 
 

@@ -44,7 +44,7 @@ def test_amplitude_frequency_temperature_rating(four):
 
 
 def test_thesis_reported_launches_rate_as_the_thesis(four):
-    """Digest §9-10: 2.5 m/s^2 not acceptable, 1.5 m/s^2 borderline, < 0.5 acceptable."""
+    """Thesis Table 2 and §8.2: 2.5 m/s^2 not acceptable, 1.5 m/s^2 borderline, < 0.5 acceptable."""
     record, truth = four
     verdicts = [x.verdict for x in analyse_launches(record, detect_launches(record))]
     assert [tr["p2p_ms2"] for tr in truth[:3]] == [2.5, 1.5, 0.4]
