@@ -14,7 +14,11 @@ of the kernel's time loop (:func:`_jl_run`), fused and unrolled:
 * ``_jlt_ev``: the stage-1 evaluation of every member at the step start (in place of
   ``_jl_ev(..., 0, nb)``), and
 * ``_jlt_rk4``: the lockstep RK4 step of every member (in place of
-  ``_jl_rk4(..., 0, nb)``),
+  ``_jl_rk4(..., 0, nb)``), and
+* ``_jlt_signals``: the signals of every member at a step's midpoint and end (in place
+  of the generic ``_jl_signals`` there and at the next step start), each signal's ops
+  written out, a table's segment found by bisection rather than a linear scan (the same
+  segment: the breakpoints are strictly increasing),
 
 both member-major (a member's state in local variables through the four stages, every
 element written out with its endpoints as literal rows, each clutch's law the registry's
@@ -24,9 +28,9 @@ unrolled, the same operations as the generic :func:`_jl_solve`). The arithmetic 
 generic path's, operation for operation (the same expressions in the same order), so
 the results agree with it to round-off.
 
-The generated module is the law-instantiated kernel module's machinery with these two
+The generated module is the law-instantiated kernel module's machinery with these
 calls swapped: its own copy of ``_jl_run`` (the template's source with the two call
-sites renamed, checked to occur exactly once each), the generated functions, and every
+sites renamed, each checked to occur exactly once), the generated functions, and every
 other function imported from the law kernel module. Event location (``_jl_locate``),
 mode resolution (``_jl_resolve``), the single-member re-steps and the signal evaluation
 stay the generic ones: numba links their already cached machine code rather than
@@ -52,9 +56,12 @@ __all__ = ["MAX_CLUTCHES", "Topology", "compiled_on_disk", "generated_source", "
 #: its own unrolled solve (7 sets for 3 clutches); more fall back to the generic kernel.
 MAX_CLUTCHES = 3
 
-# the two whole-batch calls of _jl_run that the generated functions replace (exact text)
+# signal op codes (must match _kernel.py and signals.py)
+_OP_CONST, _OP_STEP, _OP_RAMP, _OP_SINE, _OP_TABLE, _OP_ADD, _OP_MUL = 0, 1, 2, 3, 4, 5, 6
+# the whole-batch calls of _jl_run that the generated functions replace (exact text)
 _CALL_EV = "_jl_ev(mdl, scr, Q, W, AK, Z, modes, sig0, F, dw0, tau0, sp_tau, dE, status, n_stuck, energy, negf, 0, nb)"
 _CALL_RK4 = "_jl_rk4(mdl, scr, wk, 0, nb, t, dt,"
+_CALL_SIG = "_jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False, False, 0, nb)"
 
 
 class Topology:
@@ -63,14 +70,15 @@ class Topology:
 
     Attributes: ``ndof``, ``nkin``; ``sp_a``, ``sp_b`` (springs), ``tq_n``, ``tq_sig``
     (torque sources), ``cl_a``, ``cl_b``, ``cl_sig``, ``cl_law`` (clutches), ``kin_sig``
-    (speed sources) as tuples of int; ``energy``, ``kin_angles`` (bool).
+    (speed sources) as tuples of int, ``sig_ops``, ``sig_bounds`` (the signal program: op
+    codes and parameter offsets, as pairs); ``energy``, ``kin_angles`` (bool).
     """
 
     __slots__ = ("ndof", "nkin", "sp_a", "sp_b", "tq_n", "tq_sig", "cl_a", "cl_b", "cl_sig", "cl_law",
-                 "kin_sig", "energy", "kin_angles")
+                 "kin_sig", "sig_ops", "sig_bounds", "energy", "kin_angles")
 
-    def __init__(self, *, ndof, nkin, sp_a, sp_b, tq_n, tq_sig, cl_a, cl_b, cl_sig, cl_law, kin_sig, energy,
-                 kin_angles):
+    def __init__(self, *, ndof, nkin, sp_a, sp_b, tq_n, tq_sig, cl_a, cl_b, cl_sig, cl_law, kin_sig, sig_ops,
+                 sig_bounds, energy, kin_angles):
         def ints(a):
             return tuple(int(x) for x in np.asarray(a).ravel())
 
@@ -79,6 +87,8 @@ class Topology:
         self.tq_n, self.tq_sig = ints(tq_n), ints(tq_sig)
         self.cl_a, self.cl_b, self.cl_sig, self.cl_law = ints(cl_a), ints(cl_b), ints(cl_sig), ints(cl_law)
         self.kin_sig = ints(kin_sig)
+        self.sig_ops = tuple(tuple(int(x) for x in row) for row in np.asarray(sig_ops).reshape(-1, 2))
+        self.sig_bounds = tuple(tuple(int(x) for x in row) for row in np.asarray(sig_bounds).reshape(-1, 2))
         self.energy, self.kin_angles = bool(energy), bool(kin_angles)
 
     def key(self) -> tuple:
@@ -325,34 +335,97 @@ class _Gen:
         step(0, ind)
 
     # --- the generated functions ---
-    def state_args(self, st: str) -> list:
-        t = self.t
-        out = [f"q{st}_{r}" for r in range(self.nq)] + [f"w{st}_{r}" for r in range(self.ground)]
-        return out + [f"ak{st}_{k}" for k in range(t.nkin)]
-
-    def results(self) -> list:
-        return ([f"f_{r}" for r in range(self.ground + 1)] + [f"dw_{c}" for c in range(self.ncl)]
-                + [f"tau_{c}" for c in range(self.ncl)] + [f"stau_{j}" for j in range(self.nsp)] + ["de_s", "de_p"])
-
-    def eval_function(self, e: _Src):
-        """``_jlt_eval``: one evaluation of member b (compiled once, called at every stage)."""
+    def signals_function(self, e: _Src):
+        """``_jlt_signals``: :func:`_jl_signals` (everything=False) for this signal program:
+        each non-constant signal's ops written out with literal parameter offsets, a
+        composite's stack in locals; a table's segment found by bisection (the breakpoints
+        are strictly increasing and ``_jl_on`` is monotonic in them, so it is the segment
+        the generic linear scan finds), the same arithmetic."""
         e(0, "@njit(cache=True, nogil=True)")
-        e(0, f"def _jlt_eval(mdl, modes, sig, status, negf, b, {', '.join(self.state_args('s'))}):")
-        e(1, '"""Forces, clutch w_rel and torques, spring torques and energy rates of member b."""')
-        e(1, "Minv, Mk = mdl[0], mdl[1]")
-        e(1, "sp_ra, sp_rb, sp_k, sp_c, sp_phi0 = mdl[6], mdl[7], mdl[8], mdl[9], mdl[10]")
-        e(1, "tq_r = mdl[12]")
-        e(1, "cl_ra, cl_rb, cl_irm, cl_rm = mdl[16], mdl[17], mdl[18], mdl[19]")
-        e(1, "cl_lp = mdl[23]")
-        self.load_params(e, 1)
-        self.evaluate(e, 1, "s", "sig", False)
-        e(1, "return (" + ", ".join(self.results()) + ",)")
+        e(0, "def _jlt_signals(t, par, val, der, left, b0, b1):")
+        e(1, '"""_jl_signals(t, ..., everything=False) of this signal program, members b0 <= b < b1."""')
+        body = False
+        for sidx, (first, n_ops) in enumerate(self.t.sig_bounds):
+            ops = self.t.sig_ops[first:first + n_ops]
+            if n_ops == 1 and ops[0][0] == _OP_CONST:
+                continue
+            body = True
+            e(1, f"for b in range(b0, b1):  # signal {sidx}")
+            sp = 0
+            for code, p in ops:
+                v, d = f"v{sp}", f"d{sp}"
+                if code == _OP_ADD:
+                    e(2, f"v{sp - 2} += v{sp - 1}")
+                    e(2, f"d{sp - 2} += d{sp - 1}")
+                    sp -= 1
+                    continue
+                if code == _OP_MUL:
+                    e(2, f"d{sp - 2} = d{sp - 2} * v{sp - 1} + v{sp - 2} * d{sp - 1}")
+                    e(2, f"v{sp - 2} *= v{sp - 1}")
+                    sp -= 1
+                    continue
+                self.primitive(e, 2, code, p, v, d)
+                sp += 1
+            e(2, f"val[{sidx}, b] = v0")
+            e(2, f"der[{sidx}, b] = d0")
+        if not body:
+            e(1, "return")
         e(0, "")
         e(0, "")
 
-    def call_eval(self, e: _Src, ind: int, st: str, sig: str):
-        e(ind, "(" + ", ".join(self.results()) + f",) = _jlt_eval(mdl, modes, {sig}, status, negf, b, "
-               + ", ".join(self.state_args(st)) + ")")
+    @staticmethod
+    def primitive(e: _Src, ind: int, code: int, p: int, v: str, d: str):
+        """One primitive op of _jl_signals into locals v, d (the same comparisons and arithmetic)."""
+        if code == _OP_CONST:
+            e(ind, f"{v} = par[{p}, b]")
+            e(ind, f"{d} = 0.0")
+        elif code == _OP_STEP:
+            e(ind, f"{v} = par[{p + 1}, b] + (par[{p}, b] if _jl_on(t, par[{p + 2}, b], left) else 0.0)")
+            e(ind, f"{d} = 0.0")
+        elif code == _OP_RAMP:
+            e(ind, f"if not _jl_on(t, par[{p + 3}, b], left):")
+            e(ind + 1, f"{v} = par[{p + 2}, b]")
+            e(ind + 1, f"{d} = 0.0")
+            e(ind, f"elif not _jl_on(t, par[{p + 3}, b] + par[{p + 1}, b], left):")
+            e(ind + 1, f"x = min(max((t - par[{p + 3}, b]) / par[{p + 1}, b], 0.0), 1.0)")
+            e(ind + 1, f"{v} = par[{p + 2}, b] + par[{p}, b] * x")
+            e(ind + 1, f"{d} = par[{p}, b] / par[{p + 1}, b]")
+            e(ind, "else:")
+            e(ind + 1, f"{v} = par[{p + 2}, b] + par[{p}, b]")
+            e(ind + 1, f"{d} = 0.0")
+        elif code == _OP_SINE:
+            e(ind, f"if _jl_on(t, par[{p + 4}, b], left):")
+            e(ind + 1, f"om = 2.0 * math.pi * par[{p + 1}, b]")
+            e(ind + 1, f"arg = om * (t - par[{p + 4}, b]) + par[{p + 2}, b]")
+            e(ind + 1, f"{v} = par[{p + 3}, b] + par[{p}, b] * math.sin(arg)")
+            e(ind + 1, f"{d} = par[{p}, b] * om * math.cos(arg)")
+            e(ind, "else:")
+            e(ind + 1, f"{v} = par[{p + 3}, b]")
+            e(ind + 1, f"{d} = 0.0")
+        elif code == _OP_TABLE:
+            e(ind, f"n = int(par[{p}, b])")
+            e(ind, f"x0 = {p + 1}")
+            e(ind, f"y0 = {p + 1} + n")
+            e(ind, "if n == 1 or not _jl_on(t, par[x0, b], left):")
+            e(ind + 1, f"{v} = par[y0, b]")
+            e(ind + 1, f"{d} = 0.0")
+            e(ind, "elif _jl_on(t, par[x0 + n - 1, b], left):")
+            e(ind + 1, f"{v} = par[y0 + n - 1, b]")
+            e(ind + 1, f"{d} = 0.0")
+            e(ind, "else:")
+            e(ind + 1, "k = 0  # on at x_k, not at x_hi")
+            e(ind + 1, "hi = n - 1")
+            e(ind + 1, "while hi - k > 1:")
+            e(ind + 2, "mid = (k + hi) // 2")
+            e(ind + 2, "if _jl_on(t, par[x0 + mid, b], left):")
+            e(ind + 3, "k = mid")
+            e(ind + 2, "else:")
+            e(ind + 3, "hi = mid")
+            e(ind + 1, "slope = (par[y0 + k + 1, b] - par[y0 + k, b]) / (par[x0 + k + 1, b] - par[x0 + k, b])")
+            e(ind + 1, f"{v} = par[y0 + k, b] + slope * (t - par[x0 + k, b])")
+            e(ind + 1, f"{d} = slope")
+        else:
+            raise ValueError(f"unknown signal op code {code}")
 
     def load_state(self, e: _Src, ind: int):
         t = self.t
@@ -367,11 +440,13 @@ class _Gen:
         e(0, "def _jlt_ev(mdl, scr, Q, W, AK, Z, modes, sig, F, cl_dw, cl_tau, sp_tau, dE, status, n_stuck, energy,")
         e(0, "            negf, b0, b1):")
         e(1, '"""_jl_ev(..., b0, b1) of this topology: the stage-1 evaluation, member by member."""')
+        self.unpack(e)
         e(1, "for b in range(b0, b1):")
+        self.load_params(e, 2)
         self.load_state(e, 2)
         for k in range(t.nkin):
             e(2, f"ak0_{k} = AK[{t.ndof + k}, b]")
-        self.call_eval(e, 2, "0", "sig")
+        self.evaluate(e, 2, "0", "sig", True)
         for r in range(self.ground + 1):
             e(2, f"F[{r}, b] = f_{r}")
         for c in range(self.ncl):
@@ -391,65 +466,75 @@ class _Gen:
         e(ind, pattern.format(r=self.ncl, v="de_s"))
         e(ind, pattern.format(r=self.ncl + 1, v="de_p"))
 
+    def unpack(self, e: _Src):
+        e(1, "Minv, Mk = mdl[0], mdl[1]")
+        e(1, "sp_ra, sp_rb, sp_k, sp_c, sp_phi0 = mdl[6], mdl[7], mdl[8], mdl[9], mdl[10]")
+        e(1, "tq_r = mdl[12]")
+        e(1, "cl_ra, cl_rb, cl_irm, cl_rm = mdl[16], mdl[17], mdl[18], mdl[19]")
+        e(1, "cl_lp = mdl[23]")
+        e(1, "kin_scale = mdl[25]")
+
     def rk4_function(self, e: _Src):
+        """The step: stage 1 from the arrays (the evaluation at the step start), then a loop
+        over the stage points 2, 3, 4 with the evaluation written once in its body."""
         t = self.t
         nE = self.ncl + 2
         e(0, "@njit(cache=True, nogil=True)")
         e(0, "def _jlt_rk4(mdl, scr, wk, b0, b1, t0, h, Q, W, E, Z, oQ, oW, oE, oZ, dw1, sigh, dsigh, sigl, dsigl,")
         e(0, "             modes, nq, status, n_stuck, energy, has_dyn, negf):")
         e(1, '"""_jl_rk4(..., b0, b1) of this topology: the four stages of a member in one pass."""')
-        e(1, "Minv = mdl[0]")
-        e(1, "kin_scale = mdl[25]")
-        e(1, "F, dE, stack, dstack = wk[1], wk[2], wk[10], wk[11]")
-        e(1, "_jl_sig(mdl, t0 + 0.5 * h, sigh, dsigh, stack, dstack, False, b0, b1)")
-        e(1, "_jl_sig(mdl, t0 + h, sigl, dsigl, stack, dstack, True, b0, b1)")
+        self.unpack(e)
+        e(1, "F, dE = wk[1], wk[2]")
+        e(1, "_jlt_signals(t0 + 0.5 * h, mdl[28], sigh, dsigh, False, b0, b1)")
+        e(1, "_jlt_signals(t0 + h, mdl[28], sigl, dsigl, True, b0, b1)")
         e(1, "w16 = h / 6.0")
         e(1, "w13 = h / 3.0")
         e(1, "hh = 0.5 * h")
         e(1, "for b in range(b0, b1):")
-        for d in range(t.ndof):
-            e(2, f"mi_{d} = Minv[{d}, b]")
         for k in range(t.nkin):
             e(2, f"ks_{k} = kin_scale[{k}, b]")
+        self.load_params(e, 2)
         self.load_state(e, 2)
-        # stage-1 derivatives: the evaluation the kernel made at the step start
+        # stage 1: the derivatives of the evaluation the kernel made at the step start
         for d in range(t.ndof):
             e(2, f"f_{d} = F[{d}, b]")
         if t.energy:
             for r in range(nE):
                 e(2, f"e0_{r} = E[{r}, b]")
                 e(2, f"ke_{r} = dE[{r}, b]")
-        prev = "0"
-        for st in (1, 2, 3, 4):
-            wgt = "w16" if st in (1, 4) else "w13"
-            hs = "hh" if st < 3 else "h"
-            for r in range(self.nq):
-                kq = f"w{prev}_{r}"
-                acc = f"q0_{r}" if st == 1 else f"oq_{r}"
-                e(2, f"oq_{r} = {acc} + {wgt} * {kq}")
-                if st < 4:
-                    e(2, f"q{st}_{r} = q0_{r} + {hs} * {kq}")
-            for d in range(t.ndof):
-                e(2, f"kw = f_{d} * mi_{d}")
-                acc = f"w0_{d}" if st == 1 else f"ow_{d}"
-                e(2, f"ow_{d} = {acc} + {wgt} * kw")
-                if st < 4:
-                    e(2, f"w{st}_{d} = w0_{d} + {hs} * kw")
-            if t.energy:
-                for r in range(nE):
-                    acc = f"e0_{r}" if st == 1 else f"oe_{r}"
-                    e(2, f"oe_{r} = {acc} + {wgt} * ke_{r}")
-            if st == 4:
-                break
-            sig, dsig = ("sigh", "dsigh") if st < 3 else ("sigl", "dsigl")
-            for k in range(t.nkin):
-                s = t.kin_sig[k]
-                e(2, f"w{st}_{t.ndof + k} = ks_{k} * {sig}[{s}, b]")
-                e(2, f"ak{st}_{k} = ks_{k} * {dsig}[{s}, b]")
-            self.call_eval(e, 2, str(st), sig)
-            if t.energy:
-                self.store_energy(e, 2, "ke_{r} = {v}")
-            prev = str(st)
+        for r in range(self.nq):
+            e(2, f"oq_{r} = q0_{r} + w16 * w0_{r}")
+            e(2, f"qs_{r} = q0_{r} + hh * w0_{r}")
+        for d in range(t.ndof):
+            e(2, f"kw = f_{d} * mi_{d}")
+            e(2, f"ow_{d} = w0_{d} + w16 * kw")
+            e(2, f"ws_{d} = w0_{d} + hh * kw")
+        if t.energy:
+            for r in range(nE):
+                e(2, f"oe_{r} = e0_{r} + w16 * ke_{r}")
+        # stage points 2 and 3 (midpoint, right-sided signals), 4 (step end, left-sided)
+        e(2, "for st in range(2, 5):")
+        e(3, "sg = sigh if st < 4 else sigl")
+        e(3, "dsg = dsigh if st < 4 else dsigl")
+        for k in range(t.nkin):
+            s = t.kin_sig[k]
+            e(3, f"ws_{t.ndof + k} = ks_{k} * sg[{s}, b]")
+            e(3, f"aks_{k} = ks_{k} * dsg[{s}, b]")
+        self.evaluate(e, 3, "s", "sg", False)
+        if t.energy:
+            self.store_energy(e, 3, "ke_{r} = {v}")
+        e(3, "wgt = w13 if st < 4 else w16")
+        e(3, "hs = hh if st == 2 else h")
+        for r in range(self.nq):
+            e(3, f"oq_{r} = oq_{r} + wgt * ws_{r}")
+            e(3, f"qs_{r} = q0_{r} + hs * ws_{r}")
+        for d in range(t.ndof):
+            e(3, f"kw = f_{d} * mi_{d}")
+            e(3, f"ow_{d} = ow_{d} + wgt * kw")
+            e(3, f"ws_{d} = w0_{d} + hs * kw")
+        if t.energy:
+            for r in range(nE):
+                e(3, f"oe_{r} = oe_{r} + wgt * ke_{r}")
         for r in range(self.nq):
             e(2, f"oQ[{r}, b] = oq_{r}")
         for d in range(t.ndof):
@@ -467,7 +552,8 @@ def _run_source(kmod) -> str:
     generated functions (each must occur exactly once)."""
     text = inspect.getsource(kmod._jl_run.py_func)
     for old, new in ((_CALL_EV, "_jlt_ev" + _CALL_EV[len("_jl_ev"):]),
-                     (_CALL_RK4, "_jlt_rk4" + _CALL_RK4[len("_jl_rk4"):])):
+                     (_CALL_RK4, "_jlt_rk4" + _CALL_RK4[len("_jl_rk4"):]),
+                     (_CALL_SIG, "_jlt_signals(t + dt, sig_par, sig1, dsig1, False, 0, nb)")):
         n = text.count(old)
         if n != 1:
             raise RuntimeError(f"the kernel's _jl_run has {n} copies of {old!r} (expected 1): "
@@ -487,7 +573,7 @@ def generated_source(topo: Topology, kmod) -> str:
         raise ValueError(f"no generated kernel for this topology: {why}")
     run = _run_source(kmod)
     code = kmod._jl_run.py_func.__code__
-    used = sorted({n for n in code.co_names if hasattr(kmod, n)} | {"_jl_sig"})
+    used = sorted({n for n in code.co_names if hasattr(kmod, n)} | {"_jl_on"})
     e = _Src()
     e(0, f"# Generated by judderlab.drivetrain._topology for {topo!r}")
     e(0, f"# on {kmod.__name__}; do not edit.")
@@ -507,7 +593,7 @@ def generated_source(topo: Topology, kmod) -> str:
     e(0, "")
     e(0, "")
     g = _Gen(topo, names, laws.CODES["linear"])
-    g.eval_function(e)
+    g.signals_function(e)
     g.ev_function(e)
     g.rk4_function(e)
     text = e.text() + "\n" + re.sub(r"\A\s*", "", run)

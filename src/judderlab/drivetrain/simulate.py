@@ -569,8 +569,8 @@ def _kernel_run(kernel, work, ndof, nkin, ext, ints, energy, kin_angles):
 
     topo = _topology.Topology(ndof=ndof, nkin=nkin, sp_a=ext["sp_a"], sp_b=ext["sp_b"], tq_n=ext["tq_n"],
                               tq_sig=ints["tq_sig"], cl_a=ext["cl_a"], cl_b=ext["cl_b"], cl_sig=ints["cl_sig"],
-                              cl_law=ints["cl_law"], kin_sig=ints["kin_sig"], energy=energy,
-                              kin_angles=kin_angles)
+                              cl_law=ints["cl_law"], kin_sig=ints["kin_sig"], sig_ops=ints["sig_ops"],
+                              sig_bounds=ints["sig_bounds"], energy=energy, kin_angles=kin_angles)
     if _topology.unsupported(topo, kmod._LAWS.DYNAMIC):
         return kmod._jl_run
     if kernel == "auto" and work < GENERATED_KERNEL_MIN_WORK and not _topology.compiled_on_disk(topo, kmod):

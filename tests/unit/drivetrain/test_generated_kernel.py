@@ -23,7 +23,6 @@ pair of runs of each model through a module-level cache.
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
 
@@ -173,7 +172,8 @@ def _topo(name, **kw):
     opts = dict(energy=True, kin_angles=lay.nkin > 0) | kw
     return _topology.Topology(ndof=lay.ndof, nkin=lay.nkin, sp_a=ext["sp_a"], sp_b=ext["sp_b"], tq_n=ext["tq_n"],
                               tq_sig=ints["tq_sig"], cl_a=ext["cl_a"], cl_b=ext["cl_b"], cl_sig=ints["cl_sig"],
-                              cl_law=ints["cl_law"], kin_sig=ints["kin_sig"], **opts)
+                              cl_law=ints["cl_law"], kin_sig=ints["kin_sig"], sig_ops=ints["sig_ops"],
+                              sig_bounds=ints["sig_bounds"], **opts)
 
 
 def test_source_is_deterministic():
@@ -237,7 +237,8 @@ def test_auto_uses_the_generic_kernel_for_small_runs(monkeypatch):
     ext = dict(sp_a=np.array(topo.sp_a), sp_b=np.array(topo.sp_b), tq_n=np.array(topo.tq_n),
                cl_a=np.array(topo.cl_a), cl_b=np.array(topo.cl_b))
     ints = dict(tq_sig=np.array(topo.tq_sig), cl_sig=np.array(topo.cl_sig), cl_law=np.array(topo.cl_law),
-                kin_sig=np.array(topo.kin_sig, dtype=np.int64))
+                kin_sig=np.array(topo.kin_sig, dtype=np.int64), sig_ops=np.array(topo.sig_ops, dtype=np.int64),
+                sig_bounds=np.array(topo.sig_bounds, dtype=np.int64))
 
     def pick(kernel, work):
         return S._kernel_run(kernel, work, topo.ndof, topo.nkin, ext, ints, True, True)
@@ -275,7 +276,8 @@ def test_compiled_on_disk():
     assert never_run.nkin == 0 and not _topology.compiled_on_disk(never_run, kmod)
 
 
-@pytest.mark.skipif(os.environ.get("JUDDERLAB_SLOW_TESTS") != "1", reason="another compile (energy off)")
 def test_generated_equals_generic_without_energy():
-    gen, fast = _runs("opening_clutch", energy=False)
+    """energy=False (the bench's and the maps' setting) is another generated text: the bench
+    network (a speed source: prescribed rows) without the energy rates."""
+    gen, fast = _runs("bench", energy=False)
     _compare(gen, fast)
