@@ -4,8 +4,8 @@ For each command of the table below, one run measures:
 
 * **CLI wall** - ``judderlab <command>`` started as a fresh process (``.venv/bin/judderlab``),
   wall time, user + system CPU time and peak resident memory of that process
-  (``os.wait4``), best of ``--repeat`` runs after one warm-up run (numba caches loaded,
-  files in the page cache);
+  (``os.wait4``), best of ``--repeat`` runs after one warm-up run on a small workload
+  (numba caches and bytecode written, files in the page cache);
 * **in-process** - the same command line through :func:`judderlab.cli.main` inside this
   process, after a warm-up call: the work without the interpreter's start and the imports;
 * **kernel** - of that in-process run, the wall time during which a compiled integration
@@ -186,10 +186,20 @@ def scipy_units(n: int) -> dict:
 
 
 # --- one command -----------------------------------------------------------------------------------
+def _child_env(cwd):
+    """The environment of a user's shell: Python keeps its bytecode (a sandbox that sets
+    PYTHONDONTWRITEBYTECODE would recompile every module on every start), here in a folder
+    of the run's own so the source tree is not written."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPYCACHEPREFIX"] = str(Path(cwd) / "pycache")
+    return env
+
+
 def cli_run(argv, cwd):
     """(wall s, user + sys s, peak RSS MB, exit status) of one fresh `judderlab` process."""
     t0 = time.perf_counter()
-    proc = subprocess.Popen([str(EXE), *argv], cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen([str(EXE), *argv], cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            env=_child_env(cwd))
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - t0
     proc.returncode = os.waitstatus_to_exitcode(status)
@@ -209,16 +219,27 @@ def in_process(argv, clock):
     return time.perf_counter() - t0, clock.seconds(), status
 
 
+def _small(argv):
+    """The command on a small workload, for the warm-ups (the same kernels and code paths)."""
+    out = list(argv)
+    for flag, small in (("-n", "100"), ("--engagements", "600")):
+        if flag in out:
+            out[out.index(flag) + 1] = small
+    if out[0] == "programme" and "--engagements" not in out:
+        out += ["--engagements", "600"]
+    return [a.replace(":100", ":10") if a.startswith(("damping=", "slope=")) else a for a in out]
+
+
 def measure(name, argv, units, unit, port, setup, *, repeat, clock, ports, cwd):
     if setup:
-        subprocess.run([str(EXE), *setup], cwd=cwd, check=True, stdout=subprocess.DEVNULL)
-    cli_run(argv, cwd)  # warm-up (numba caches, page cache)
+        subprocess.run([str(EXE), *setup], cwd=cwd, check=True, stdout=subprocess.DEVNULL, env=_child_env(cwd))
+    cli_run(_small(argv), cwd)  # warm-up (numba caches, page cache)
     runs = [cli_run(argv, cwd) for _ in range(repeat)]
     best = min(runs, key=lambda r: r[0])
     if best[3] not in (0, 1):
         raise RuntimeError(f"{name}: exit {best[3]}\n{best[4]}")
-    in_process(argv, clock)  # warm-up in this process
-    ip, kernel, _ = min((in_process(argv, clock) for _ in range(repeat)), key=lambda r: r[0])
+    in_process(_small(argv), clock)  # warm-up in this process
+    ip, kernel, _ = min((in_process(argv, clock) for _ in range(min(repeat, 2))), key=lambda r: r[0])
     row = dict(command=name, argv=["judderlab", *argv], units=units, unit=unit,
                cli_wall_s=best[0], cli_walls_s=[r[0] for r in runs], cli_cpu_s=best[1], peak_rss_mb=best[2],
                exit_status=best[3], in_process_s=ip, kernel_s=kernel,
