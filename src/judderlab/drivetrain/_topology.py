@@ -212,7 +212,7 @@ class _Gen:
     def evaluate(self, e: _Src, ind: int, st: str, sig: str, stage1: bool):
         """Forces f_r, clutch w_rel dw_c and torques tau_c, spring torques stau_j and (if
         energy) energy rates de_r at stage ``st`` (speeds w{st}_r, angles q{st}_r,
-        prescribed accelerations ak{st}_k), signals from the array ``sig``."""
+        prescribed accelerations ak{st}_k); ``sig.format(i)`` reads signal i."""
         t = self.t
         rows = range(self.ground + 1)
         for r in rows:
@@ -232,14 +232,14 @@ class _Gen:
             e(ind, f"f_{ia} -= sra_{j} * stau_{j}")
         for j in range(len(t.tq_n)):
             i = t.tq_n[j]
-            e(ind, f"T = tr_{j} * {sig}[{t.tq_sig[j]}, b]")
+            e(ind, f"T = tr_{j} * {sig.format(t.tq_sig[j])}")
             e(ind, f"f_{i} += T")
             if en:
                 e(ind, f"de_p += T * {self.w(i, st)}")
         for c in range(self.ncl):
             ia, ib = t.cl_a[c], t.cl_b[c]
             e(ind, f"dw_{c} = crb_{c} * {self.w(ib, st)} - cra_{c} * {self.w(ia, st)}")
-            e(ind, f"fn_{c} = {sig}[{t.cl_sig[c]}, b]")
+            e(ind, f"fn_{c} = {sig.format(t.cl_sig[c])}")
             law = t.cl_law[c]
             if law == self.linear:
                 e(ind, f"mu = max(lp0_{c} + lp1_{c} * rm_{c} * abs(dw_{c}), 0.0)")
@@ -446,7 +446,7 @@ class _Gen:
         self.load_state(e, 2)
         for k in range(t.nkin):
             e(2, f"ak0_{k} = AK[{t.ndof + k}, b]")
-        self.evaluate(e, 2, "0", "sig", True)
+        self.evaluate(e, 2, "0", "sig[{}, b]", True)
         for r in range(self.ground + 1):
             e(2, f"F[{r}, b] = f_{r}")
         for c in range(self.ncl):
@@ -513,14 +513,14 @@ class _Gen:
             for r in range(nE):
                 e(2, f"oe_{r} = e0_{r} + w16 * ke_{r}")
         # stage points 2 and 3 (midpoint, right-sided signals), 4 (step end, left-sided)
+        # (the signal arrays are picked per value, not as a variable: an array variable
+        # assigned in the loop costs numba reference counting at every stage)
         e(2, "for st in range(2, 5):")
-        e(3, "sg = sigh if st < 4 else sigl")
-        e(3, "dsg = dsigh if st < 4 else dsigl")
         for k in range(t.nkin):
             s = t.kin_sig[k]
-            e(3, f"ws_{t.ndof + k} = ks_{k} * sg[{s}, b]")
-            e(3, f"aks_{k} = ks_{k} * dsg[{s}, b]")
-        self.evaluate(e, 3, "s", "sg", False)
+            e(3, f"ws_{t.ndof + k} = ks_{k} * (sigh[{s}, b] if st < 4 else sigl[{s}, b])")
+            e(3, f"aks_{k} = ks_{k} * (dsigh[{s}, b] if st < 4 else dsigl[{s}, b])")
+        self.evaluate(e, 3, "s", "(sigh[{0}, b] if st < 4 else sigl[{0}, b])", False)
         if t.energy:
             self.store_energy(e, 3, "ke_{r} = {v}")
         e(3, "wgt = w13 if st < 4 else w16")

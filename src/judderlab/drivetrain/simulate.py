@@ -412,8 +412,9 @@ def simulate_batch(
     kernel : {"auto", "generated", "generic"}, optional
         "generic": the engine's kernel for any topology; "generated": a kernel generated
         for this topology (:mod:`judderlab.drivetrain._topology`: the same scheme and
-        events, results equal to round-off, several times faster per member-step, but
-        compiled on its first use for a topology, 30-50 s, then cached on disk);
+        events, results equal to round-off, up to about 2x faster per member-step (the
+        C180 launch driveline; docs/engine.md, "Generated kernels"), but
+        compiled on its first use for a topology, 30-70 s, then cached on disk);
         "auto" (default, or ``$JUDDERLAB_KERNEL``): generated when the batch's members x
         steps reach :data:`GENERATED_KERNEL_MIN_WORK` (a hundredth of it when the
         topology's kernel is already compiled on disk). Topologies the generator does not
@@ -536,14 +537,15 @@ def simulate_batch(
 
 
 #: Members x steps from which ``simulate_batch(kernel="auto")`` runs on a kernel generated
-#: for the topology. A new topology's kernel compiles in 30-50 s of CPU on its first use
-#: (then it is cached on disk); the generic kernel takes about 0.1-0.6 us per member-step
-#: (1-DOF bench .. 7-DOF vehicle driveline), the generated one a fraction of that, so from
-#: about 5e7 member-steps the compile pays for itself in the first run. Once the kernel of
-#: the topology is compiled on disk, loading it costs well under a second and it is used
-#: from a hundredth of that work (5e5 member-steps). Smaller runs (a single simulation,
-#: tests) stay generic.
-GENERATED_KERNEL_MIN_WORK = 5e7
+#: for the topology. A new topology's kernel compiles in 30-70 s of CPU on its first use
+#: (then it is cached on disk); the generic kernel takes about 0.15-0.6 us per
+#: member-step (1-DOF bench .. 7-DOF vehicle driveline, idle machine), the generated one
+#: about 0.25 us less on the vehicle driveline (nothing less on the bench), so from about
+#: 1e8 member-steps the compile pays for itself in the first run. Once the kernel of the
+#: topology is compiled on disk, loading it costs well under a second and it is used from
+#: a hundredth of that work (1e6 member-steps). Smaller runs (a single simulation, tests)
+#: stay generic.
+GENERATED_KERNEL_MIN_WORK = 1e8
 
 _KERNELS = ("auto", "generated", "generic")
 
