@@ -147,9 +147,6 @@ class _Gen:
             return "0.0"  # ground; prescribed angles not integrated (no spring reads them)
         return f"q{st}_{r}"
 
-    def minv(self, r: int) -> str:
-        return f"mi_{r}" if self.kind(r) == "d" else "0.0"
-
     # --- parameters of member b, loaded once per member ---
     def load_params(self, e: _Src, ind: int):
         t = self.t
