@@ -1,5 +1,7 @@
 # judderlab — needs only python3 (with venv) and make.
-#   make test    create .venv if needed, install judderlab[test], run the tests
+#   make test    create .venv if needed, install judderlab[test], run the tests (not the slow ones)
+#   make test-slow  the slow tests: the docs' console blocks as written, the wheel in a clean venv
+#   make docs    the documentation site (docs/_build/html; warnings are errors)
 #   make demo    the whole pipeline on bundled data: simulate the wear-dynamometer example;
 #                synthesise KDK24 records of F6, F8, F9 from the shipped materials, identify
 #                them, run the virtual judder bench at 500 rpm on every condition of the
@@ -23,7 +25,7 @@ MATERIALS  := src/judderlab/friction/data
 IDENTIFIED := demo-output/identify/F6_identified.toml demo-output/identify/F8_identified.toml \
               demo-output/identify/F9_identified.toml
 
-.PHONY: venv test demo bench docs clean
+.PHONY: venv test test-slow demo bench docs clean
 
 venv: $(STAMP)
 
@@ -35,9 +37,14 @@ $(STAMP): pyproject.toml
 	touch $@
 
 # Both cores: tests spread over one worker per CPU, a test file's tests kept on one worker
-# (its module fixtures are built once).
+# (its module fixtures are built once). The slow tests - every console block of the docs
+# run as written, and the built wheel in a clean venv - are `make test-slow` (CI runs both).
 test: venv
-	$(VENV)/bin/python -m pytest -q -n auto --dist loadfile
+	$(VENV)/bin/python -m pytest -q -n auto --dist loadfile -m "not slow"
+
+# The docs' pages spread over both cores (one test per page); the wheel's tests one group.
+test-slow: venv
+	$(VENV)/bin/python -m pytest -q -n auto --dist loadgroup -m slow
 
 demo: venv
 	$(VENV)/bin/judderlab simulate examples/wear_dyno_engagement.toml --out $(DEMO) --overwrite

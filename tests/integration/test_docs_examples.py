@@ -136,6 +136,8 @@ def _environment() -> dict:
     return env
 
 
+# about 7 min of CPU over the pages (85 commands): `make test-slow` runs them, CI too
+@pytest.mark.slow
 @pytest.mark.parametrize("page", PAGES, ids=[p.name for p in PAGES])
 def test_page_commands_run_as_written(page, tmp_path):
     commands = console_commands(page)

@@ -33,8 +33,9 @@ from pathlib import Path
 import pytest
 
 # ~3 min of CPU (build, venv, pip install of the dependencies, 20 commands, the README's
-# snippets): marked slow, and still run by `make test` and CI (they deselect nothing)
-pytestmark = pytest.mark.slow
+# snippets): marked slow, run by `make test-slow` and CI; one xdist group, so the module's
+# wheel and venv are built once
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("wheel")]
 
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "src" / "judderlab"

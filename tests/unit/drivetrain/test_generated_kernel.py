@@ -119,12 +119,16 @@ def _is_generated(fn) -> bool:
     return fn.py_func.__module__.startswith("_jlgen_topology_")
 
 
-@pytest.mark.parametrize("name", MODELS + ["c180", "bench"])
+# a topology's first compile takes about 40-70 s of CPU (then it loads from disk in under
+# a second): the C180 launch and the bench - the networks the commands run - are in
+# `make test`, the shipped model files in `make test-slow`
+@pytest.mark.parametrize("name", [pytest.param(m, marks=pytest.mark.slow) for m in MODELS] + ["c180", "bench"])
 def test_generated_equals_generic(name):
     gen, fast = _runs(name)
     _compare(gen, fast)
 
 
+@pytest.mark.slow
 def test_transitions_are_exercised():
     """The models above switch through every transition kind (so the comparison covers the
     stuck solve, breakaway, opening and closing in the generated code)."""
