@@ -145,3 +145,21 @@ def test_bench_parameters_take_unit_strings_and_pint_quantities():
     assert BenchParameters(motor_speed=500.0).motor_speed == 500.0  # a plain number is rad/s
     with pytest.raises(UnitError, match="bench.motor_speed"):
         BenchParameters(motor_speed="800 N")
+
+
+def test_launch_scenario_classes_take_unit_strings():
+    from judderlab.vehicle.scenario import ConstantTorque, IdleController, LaunchScenario, ParkingBrake, PedalRelease
+
+    rpm = 2 * math.pi / 60
+    e = ConstantTorque(torque="0.09 kN*m", initial_speed="2000 rpm")
+    assert e.torque == pytest.approx(90.0, rel=1e-15) and e.initial_speed == pytest.approx(2000 * rpm, rel=1e-15)
+    g = IdleController(idle_speed="800 rpm", gain="1.5 N*m*s/rad")
+    assert g.idle_speed == pytest.approx(800 * rpm, rel=1e-15) and g.initial_speed == g.idle_speed
+    p = PedalRelease(part_c_start="3000 ms", part_a_duration="50 ms")
+    assert p.part_c_start == pytest.approx(3.0) and p.part_a_duration == pytest.approx(0.05)
+    assert ParkingBrake(release="0.4 s").release == pytest.approx(0.4)
+    sc = LaunchScenario(t_end="3.5 s", output_interval="1 ms")
+    assert (sc.t_end, sc.output_interval) == (3.5, pytest.approx(1e-3))
+    assert LaunchScenario(t_end=3.5) == sc  # the same scenario as in SI
+    with pytest.raises(UnitError, match="LaunchScenario.t_end"):
+        LaunchScenario(t_end="3.5 rpm")

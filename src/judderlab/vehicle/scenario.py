@@ -91,6 +91,9 @@ class ConstantTorque:
     initial_speed: float = 2000.0 * RPM
 
     def __post_init__(self):
+        from judderlab.quantity import coerce_fields
+
+        coerce_fields(self, {"torque": "torque", "initial_speed": "angular_velocity"}, prefix="ConstantTorque.")
         _positive(self, "initial_speed")
         if not math.isfinite(self.torque):
             raise ModelError(f"expected a finite torque, got {self.torque!r}", field="ConstantTorque.torque")
@@ -112,6 +115,10 @@ class IdleController:
     initial_speed: float | None = None
 
     def __post_init__(self):
+        from judderlab.quantity import coerce_fields
+
+        coerce_fields(self, {"idle_speed": "angular_velocity", "gain": "rotational_damping",
+                             "initial_speed": "angular_velocity"}, prefix="IdleController.")
         _positive(self, "idle_speed", "gain")
         t = np.asarray(self.throttle_times, dtype=float)
         y = np.asarray(self.throttle_torques, dtype=float)
@@ -159,6 +166,10 @@ class PedalRelease:
     points_per_part: int = 8
 
     def __post_init__(self):
+        from judderlab.quantity import coerce_fields
+
+        coerce_fields(self, {"start": "time", "part_a_duration": "time", "part_b_duration": "time", "part_c_start": "time",
+                             "part_c_duration": "time"}, prefix="PedalRelease.")
         _positive(self, "part_a_duration", "part_b_duration", "part_c_duration", "cushion_exponent",
                   "part_a_level", "part_b_level")
         _positive(self, "start", allow_zero=("start",))
@@ -228,6 +239,9 @@ class ParkingBrake:
     hold_factor: float = 2.0
 
     def __post_init__(self):
+        from judderlab.quantity import coerce_fields
+
+        coerce_fields(self, {"release": "time", "duration": "time"}, prefix="ParkingBrake.")
         _positive(self, "duration", "hold_factor")
         if self.release is not None:
             _positive(self, "release", allow_zero=("release",))
@@ -246,6 +260,11 @@ class LaunchScenario:
         end of the simulation. [s]
     output_interval : float
         spacing of the time series. [s]
+
+    The quantities of the scenario's classes (times, speeds, torques, gains) may also be
+    given as unit strings or pint quantities (``LaunchScenario(t_end="3.5 s")``,
+    ``ConstantTorque(torque="90 N*m", initial_speed="2000 rpm")``); a plain number is SI
+    (a speed in rad/s).
     """
 
     engine: ConstantTorque | IdleController = field(default_factory=ConstantTorque)
@@ -255,6 +274,9 @@ class LaunchScenario:
     output_interval: float = 1e-3
 
     def __post_init__(self):
+        from judderlab.quantity import coerce_fields
+
+        coerce_fields(self, {"t_end": "time", "output_interval": "time"}, prefix="LaunchScenario.")
         _positive(self, "t_end", "output_interval")
         if self.output_interval > self.t_end:
             raise ModelError("output_interval is longer than t_end", field="LaunchScenario.output_interval")
