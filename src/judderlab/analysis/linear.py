@@ -260,6 +260,23 @@ def _sources_by_root(network, comp):
     return out
 
 
+def coupling_vector(node_map, n: int, a: str, b: str) -> np.ndarray:
+    """How an element between nodes a and b sees the degrees of freedom: g (n,) with
+    g[dof of b] += ratio of b and g[dof of a] -= ratio of a, so that g . theta is the
+    element's twist theta_b - theta_a (a prescribed or grounded node contributes nothing).
+
+    ``node_map``: node -> (dof index or -1, ratio), as :attr:`LinearModel.node_map`.
+    """
+    g = np.zeros(n)
+    ja, ra = node_map[a]
+    jb, rb = node_map[b]
+    if jb >= 0:
+        g[jb] += rb
+    if ja >= 0:
+        g[ja] -= ra
+    return g
+
+
 def linearize(
     network,
     *,
@@ -380,14 +397,7 @@ def linearize(
                          field="network")
 
     def vector(a, b):
-        g = np.zeros(n)
-        ja, ra = node_map[a]
-        jb, rb = node_map[b]
-        if jb >= 0:
-            g[jb] += rb
-        if ja >= 0:
-            g[ja] -= ra
-        return g
+        return coupling_vector(node_map, n, a, b)
 
     K = np.zeros((n, n))
     C = np.zeros((n, n))

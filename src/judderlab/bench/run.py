@@ -336,6 +336,19 @@ def _evaluate(sims, parameters, protocol, *, estimator_threads=None):
 
 
 # --- the programme ---------------------------------------------------------------------
+def _run_quantities(output_interval, dt, threshold):
+    """(output_interval [s], dt [s], threshold [N*m*s/rad]) of a bench run in SI, each given as a
+    number (SI), a unit string or a pint quantity; dt defaults to min(1 ms, output_interval)."""
+    if isinstance(output_interval, str) or is_quantity(output_interval):
+        output_interval = as_si(output_interval, "time", "output_interval")
+    output_interval = check_number(output_interval, "output_interval", positive=True, what="an output interval",
+                                   unit="s")
+    dt = min(1e-3, output_interval) if dt is None else as_si(dt, "time", "dt")
+    if isinstance(threshold, str) or is_quantity(threshold):
+        threshold = as_si(threshold, "rotational_damping", "threshold")
+    return output_interval, dt, threshold
+
+
 def run_bench(
     cases: Sequence[BenchCase],
     *,
@@ -491,13 +504,7 @@ def run_bench_linear_columns(mu0, gradient, speeds, *, parameters=None, protocol
         levels = (check_number(damping, "damping", nonnegative=True, what="a machine damping", unit="N*m*s/rad"),)
     else:
         levels = escalation.levels
-    if isinstance(output_interval, str) or is_quantity(output_interval):
-        output_interval = as_si(output_interval, "time", "output_interval")
-    output_interval = check_number(output_interval, "output_interval", positive=True, what="an output interval",
-                                   unit="s")
-    dt = min(1e-3, output_interval) if dt is None else as_si(dt, "time", "dt")
-    if isinstance(threshold, str) or is_quantity(threshold):
-        threshold = as_si(threshold, "rotational_damping", "threshold")
+    output_interval, dt, threshold = _run_quantities(output_interval, dt, threshold)
     # the checks of LinearFriction, BenchCase and _check_laws, as arrays
     v_op = parameters.mean_radius * speeds
     with np.errstate(all="ignore"):
@@ -610,13 +617,7 @@ def _run_bench(cases, parameters, protocol, escalation, damping, estimator, stra
             damping = levels[0]
     else:
         levels = escalation.levels
-    if isinstance(output_interval, str) or is_quantity(output_interval):
-        output_interval = as_si(output_interval, "time", "output_interval")
-    output_interval = check_number(output_interval, "output_interval", positive=True, what="an output interval",
-                                   unit="s")
-    dt = min(1e-3, output_interval) if dt is None else as_si(dt, "time", "dt")
-    if isinstance(threshold, str) or is_quantity(threshold):
-        threshold = as_si(threshold, "rotational_damping", "threshold")
+    output_interval, dt, threshold = _run_quantities(output_interval, dt, threshold)
     _check_laws(cases, parameters)
     force = protocol.normal_force(parameters.normal_force)
     F_peak = float(protocol.ramp.force if protocol.ramp.force is not None else parameters.normal_force)

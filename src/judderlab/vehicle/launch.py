@@ -597,7 +597,7 @@ def _modes_hz(resolved, laws) -> np.ndarray:
     their eigenvalues taken by one ``numpy.linalg.eig`` call (LAPACK's ``geev`` on each
     matrix, as the per-launch call); a launch of another structure is linearised alone.
     """
-    from judderlab.analysis.linear import linearize
+    from judderlab.analysis.linear import coupling_vector, linearize
     from judderlab.drivetrain.components import GROUND, Damper, Gear, Inertia, SpringDamper
     from judderlab.vehicle.modes import MIN_OSCILLATION_HZ, _operating_point, launch_clutch_states
 
@@ -624,14 +624,7 @@ def _modes_hz(resolved, laws) -> np.ndarray:
         return out
 
     def vector(a, b):
-        g = np.zeros(n)
-        ja, ra = node_map[a]
-        jb, rb = node_map[b]
-        if jb >= 0:
-            g[jb] += rb
-        if ja >= 0:
-            g[ja] -= ra
-        return g
+        return coupling_vector(node_map, n, a, b)
 
     nets = [resolved[b][2] for b in same]
     m = len(same)
