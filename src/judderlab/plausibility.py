@@ -218,7 +218,11 @@ def check_network(network, *, file=None, prefix: str = "components.") -> int:
     int
         The number of warnings given.
     """
-    from judderlab.drivetrain import components as cp
+    # by the component classes' names (from the classes' MRO, so subclasses count): the
+    # drivetrain imports the friction laws, whose parser warns through this module
+    def kind(c, *names):
+        return any(k.__name__ in names and k.__module__ == "judderlab.drivetrain.components"
+                   for k in type(c).__mro__)
 
     warned = 0
 
@@ -227,17 +231,17 @@ def check_network(network, *, file=None, prefix: str = "components.") -> int:
         warned += not check_value(kind, value, file=file, field=f"{prefix}{name}.{key}", label=label)
 
     for c in getattr(network, "components", ()):
-        if isinstance(c, cp.Inertia):
+        if kind(c, "Inertia"):
             check("inertia", c.J, c.name, "J")
-        elif isinstance(c, cp.SpringDamper):
+        elif kind(c, "SpringDamper"):
             if c.stiffness > 0:  # a pure damper written as a spring-damper has none
                 check("rotational stiffness", c.stiffness, c.name, "stiffness")
             check("rotational damping", c.damping, c.name, "damping")
-        elif isinstance(c, cp.Damper):
+        elif kind(c, "Damper"):
             check("rotational damping", c.damping, c.name, "damping")
-        elif isinstance(c, cp.Gear):
+        elif kind(c, "Gear"):
             check("gear ratio", c.ratio, c.name, "ratio")
-        elif isinstance(c, (cp.Clutch, cp.Brake)):
+        elif kind(c, "Clutch", "Brake"):
             # given as mean_radius, or from outer_radius and inner_radius by Eq. (3.14)
             check("friction radius", c.mean_radius, c.name, "mean_radius", label="the mean friction radius r_m")
             check("friction surfaces", c.surfaces, c.name, "surfaces")
