@@ -424,3 +424,19 @@ def test_launch_mc_with_no_rated_launch_prints_no_nan_table(inputs, monkeypatch,
     out = capsys.readouterr().out
     assert "none of the 3 launches was rated (3 diverged)" in out
     assert "nan" not in out.lower()
+
+
+def test_a_shipped_material_name_stands_for_its_file(capsys):
+    """`judderlab bench F8` is `judderlab bench <the shipped F8 file>` (same output); a name that
+    is no file and no shipped material is a usage error listing the shipped names."""
+    from judderlab.cli import main
+    from judderlab.friction.materials import shipped_material_paths
+
+    f8 = next(p for p in shipped_material_paths() if p.stem.endswith("F8"))
+    assert main(["bench", str(f8), "--condition", "60C", "--json"]) == 0
+    by_path = capsys.readouterr().out
+    assert main(["bench", "f8", "--condition", "60C", "--json"]) == 0
+    assert capsys.readouterr().out == by_path
+    assert main(["bench", "F7", "--json"]) == 2
+    err = capsys.readouterr().err
+    assert "'F7' does not exist and no shipped material has that name (shipped: F6, F8, F9)" in err

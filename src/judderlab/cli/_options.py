@@ -75,16 +75,52 @@ def Preset(help: str):  # noqa: N802
     return Annotated[str | None, typer.Option("--preset", metavar="NAME", show_default=False, help=help)]
 
 
+_NAMES_TOO = " A shipped material's name (F6, F8, F9) stands for its file."
+
+
+def _shipped_material_path(value):
+    """The file of a shipped material named ``value`` (``F6``, ``gregori2010_F8``, any case), else
+    ``value``; then the checks ``exists=True`` would make (an existing file, not a folder)."""
+    if value is None:
+        return None
+    if isinstance(value, (list, tuple)):
+        return [_shipped_material_path(v) for v in value]
+    text = str(value)
+    path = Path(text)
+    if text and not any(c in text for c in "/\\") and not text.lower().endswith(".toml") and not path.exists():
+        from judderlab.friction.materials import _shipped_by_name, shipped_material_names
+
+        shipped = _shipped_by_name()
+        found = shipped.get(text) or shipped.get(text.lower())
+        if found is None:
+            raise typer.BadParameter(f"file {text!r} does not exist and no shipped material has that name "
+                                     f"(shipped: {', '.join(shipped_material_names())})")
+        return Path(found)
+    if not path.exists():
+        raise typer.BadParameter(f"file {text!r} does not exist")
+    if path.is_dir():
+        raise typer.BadParameter(f"file {text!r} is a directory")
+    return path
+
+
 def MaterialFile(help: str):  # noqa: N802
-    """``--material M.toml``: a material file (optional)."""
-    return Annotated[Path | None, typer.Option("--material", metavar="M.toml", show_default=False, help=help,
-                                               **_INPUT)]
+    """``--material M.toml``: a material file or a shipped material's name (optional)."""
+    return Annotated[Path | None, typer.Option("--material", metavar="M.toml", show_default=False,
+                                               help=help + _NAMES_TOO, callback=_shipped_material_path)]
 
 
-def InputFile(kind, *names: str, metavar: str, help: str, argument: bool = False, **more):  # noqa: N802
-    """An input file option (``names``) or, with ``argument``, argument: must exist and be readable."""
-    info = (typer.Argument(metavar=metavar, help=help, **_INPUT, **more) if argument
-            else typer.Option(*names, metavar=metavar, help=help, **_INPUT, **more))
+def InputFile(kind, *names: str, metavar: str, help: str, argument: bool = False,  # noqa: N802
+              material: bool = False, **more):
+    """An input file option (``names``) or, with ``argument``, argument: must exist and be readable.
+
+    ``material``: a material file, or a shipped material's name standing for its file.
+    """
+    checks = dict(_INPUT)
+    if material:
+        checks = {"callback": _shipped_material_path}
+        help += _NAMES_TOO
+    info = (typer.Argument(metavar=metavar, help=help, **checks, **more) if argument
+            else typer.Option(*names, metavar=metavar, help=help, **checks, **more))
     return Annotated[kind, info]
 
 

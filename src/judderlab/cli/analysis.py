@@ -206,7 +206,7 @@ def register(app: typer.Typer) -> None:
             help="CSV files of R values (columns material, condition, R_Nms, optionally source; "
                  "source defaults to the file name), e.g. the judder bench's measurements.") = None,
         material: InputFile(
-            list[Path] | None, "--material", metavar="M.toml", show_default=False,
+            list[Path] | None, "--material", metavar="M.toml", show_default=False, material=True,
             help="Material files to run on the virtual bench (500 rpm) as the source 'simulation'. "
                  "Repeatable; default: the shipped thesis materials F6, F8, F9.") = None,
         no_simulation: Annotated[bool, typer.Option(

@@ -46,7 +46,7 @@ class Estimator(str, enum.Enum):
 
 def bench(
     materials: InputFile(
-        list[Path] | None, metavar="[MATERIAL.toml ...]", argument=True, show_default=False,
+        list[Path] | None, metavar="[MATERIAL.toml ...]", argument=True, show_default=False, material=True,
         help="Material files (name, provenance, conditions with friction laws). "
              "Default, when neither these nor --law are given: the shipped thesis materials F6, F8, F9.") = None,
     law: Laws('A friction law to run as well, e.g. "linear(mu0=0.5, slope=-0.003)", '

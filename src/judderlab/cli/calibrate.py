@@ -45,7 +45,7 @@ def register(app: typer.Typer) -> None:
         preset: Preset(
             "Shipped vehicle preset to start from instead: c180, c180-thesis-sim. Default: c180.") = None,
         material: InputFile(
-            list[Path] | None, "--material", metavar="M.toml", show_default=False,
+            list[Path] | None, "--material", metavar="M.toml", show_default=False, material=True,
             help="Material file(s); the first is the recordings' material. A summary's material names "
                  "are looked up here, then among the shipped materials (F6, F8, F9).") = None,
         parameter: Annotated[list[str] | None, typer.Option(

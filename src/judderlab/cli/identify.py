@@ -66,7 +66,7 @@ def identify(
 
 def dyno_synth(
     material: InputFile(
-        Path, "--material", metavar="M.toml",
+        Path, "--material", metavar="M.toml", material=True,
         help="Material file whose laws the engagements follow."),
     engagements: Annotated[int, typer.Option(
         "--engagements", "-n", metavar="N", min=1, help="Engagements per condition.")],

@@ -28,7 +28,7 @@ def register(app: typer.Typer) -> None:
     @app.command()
     def programme(
         material: InputFile(
-            Path, metavar="MATERIAL.toml", argument=True,
+            Path, metavar="MATERIAL.toml", argument=True, material=True,
             help="Material file whose temperature conditions (60C, 150C, 250C, after-cooling-...) "
                  "give the friction map mu(v, T)."),
         programme_file: InputFile(
@@ -90,7 +90,7 @@ def register(app: typer.Typer) -> None:
     @app.command("launch-mc")
     def launch_mc(
         material: InputFile(
-            Path | None, metavar="[MATERIAL.toml]", argument=True, show_default=False,
+            Path | None, metavar="[MATERIAL.toml]", argument=True, show_default=False, material=True,
             help="Material file; its --condition gives the nominal law (or use --law).") = None,
         condition: Annotated[str | None, typer.Option(
             "--condition", metavar="NAME", show_default=False,
