@@ -79,7 +79,8 @@ def default_matrix():
 
 def programme(n, dt, output_interval, repeat=1, fused=True):
     """Best of ``repeat`` runs of the n-engagement batch; the report and R per engagement."""
-    from judderlab.bench import BenchCase, programme as prog, run_bench
+    from judderlab.bench import BenchCase, run_bench
+    from judderlab.bench import run as prog
     from judderlab.friction import LinearFriction
 
     g = draw(n)

@@ -350,6 +350,7 @@ def main(argv=None):
                                 clock=clock, ports=ports, cwd=work))
             print(f"{name}: {rows[-1]['cli_wall_s']:.2f} s", file=sys.stderr)
         report["commands"] = rows
+        print(markdown(report), file=sys.stderr)  # kept if the scaling below fails
         if args.scaling:
             sizes = [1, 10, 100, 1000] if args.quick else [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000]
             report["scaling_batch"] = scaling_batch(sizes, clock)
