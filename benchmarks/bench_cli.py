@@ -113,16 +113,27 @@ class KernelClock:
         return total
 
     def wrap(self, fn):
-        def timed(*args, **kwargs):
-            t0 = time.perf_counter()
-            try:
-                return fn(*args, **kwargs)
-            finally:
-                t1 = time.perf_counter()
-                with self.lock:
-                    self.intervals.append((t0, t1))
+        return _TimedCall(fn, self)
 
-        return timed
+
+class _TimedCall:
+    """A numba dispatcher whose calls from Python are timed; every other attribute is the
+    dispatcher's (``py_func``, ``signatures``, ... for code that inspects it)."""
+
+    def __init__(self, fn, clock):
+        self._fn, self._clock = fn, clock
+
+    def __getattr__(self, name):
+        return getattr(self._fn, name)
+
+    def __call__(self, *args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return self._fn(*args, **kwargs)
+        finally:
+            t1 = time.perf_counter()
+            with self._clock.lock:
+                self._clock.intervals.append((t0, t1))
 
 
 class _Timed:
@@ -195,8 +206,19 @@ def _child_env(cwd):
     return env
 
 
+def _fresh_out(argv):
+    """argv with a new ``--out`` folder: a command that reuses the finished chunks of a run
+    folder (map, programme) must not be timed on the previous run's results."""
+    out = list(argv)
+    if "--out" in out:
+        k = out.index("--out") + 1
+        out[k] = tempfile.mkdtemp(prefix="out-", dir=Path(out[k]).parent) + "/" + Path(out[k]).name
+    return out
+
+
 def cli_run(argv, cwd):
     """(wall s, user + sys s, peak RSS MB, exit status) of one fresh `judderlab` process."""
+    argv = _fresh_out(argv)
     t0 = time.perf_counter()
     proc = subprocess.Popen([str(EXE), *argv], cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             env=_child_env(cwd))
@@ -211,6 +233,7 @@ def cli_run(argv, cwd):
 def in_process(argv, clock):
     from judderlab.cli import main
 
+    argv = _fresh_out(argv)
     clock.reset()
     sink = io.StringIO()
     t0 = time.perf_counter()
@@ -239,7 +262,9 @@ def measure(name, argv, units, unit, port, setup, *, repeat, clock, ports, cwd):
     if best[3] not in (0, 1):
         raise RuntimeError(f"{name}: exit {best[3]}\n{best[4]}")
     in_process(_small(argv), clock)  # warm-up in this process
-    ip, kernel, _ = min((in_process(argv, clock) for _ in range(min(repeat, 2))), key=lambda r: r[0])
+    ip, kernel, ip_status = min((in_process(argv, clock) for _ in range(min(repeat, 2))), key=lambda r: r[0])
+    if ip_status not in (0, 1):
+        raise RuntimeError(f"{name}: in-process exit {ip_status}")
     row = dict(command=name, argv=["judderlab", *argv], units=units, unit=unit,
                cli_wall_s=best[0], cli_walls_s=[r[0] for r in runs], cli_cpu_s=best[1], peak_rss_mb=best[2],
                exit_status=best[3], in_process_s=ip, kernel_s=kernel,
@@ -344,7 +369,7 @@ def main(argv=None):
         report["scipy_port_s_per_unit"] = ports
         rows = []
         for name, cmd, units, unit, port, setup in commands(work, args.quick):
-            if args.only and not any(o in name for o in args.only):
+            if args.only and not any(o in name for o in args.only) or "none" in args.only:
                 continue
             rows.append(measure(name, cmd, units, unit, port, setup, repeat=1 if args.quick else args.repeat,
                                 clock=clock, ports=ports, cwd=work))
@@ -355,7 +380,7 @@ def main(argv=None):
             sizes = [1, 10, 100, 1000] if args.quick else [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000]
             report["scaling_batch"] = scaling_batch(sizes, clock)
             report["scaling_time"] = scaling_time([0.5, 1.0] if args.quick else [1.0, 2.0, 4.0, 8.0],
-                                                  256 if args.quick else 4096)
+                                                  256 if args.quick else 1024)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     print(json.dumps(report, indent=2) if args.json else markdown(report))
