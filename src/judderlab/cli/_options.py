@@ -87,15 +87,15 @@ def _shipped_material_path(value):
         return [_shipped_material_path(v) for v in value]
     text = str(value)
     path = Path(text)
-    if text and not any(c in text for c in "/\\") and not text.lower().endswith(".toml") and not path.exists():
-        from judderlab.friction.materials import _shipped_by_name, shipped_material_names
+    if not path.exists():
+        from judderlab.friction.materials import _could_be_a_name, shipped_material_file, shipped_material_names
 
-        shipped = _shipped_by_name()
-        found = shipped.get(text) or shipped.get(text.lower())
-        if found is None:
+        found = shipped_material_file(text)
+        if found is not None:
+            return Path(found)
+        if _could_be_a_name(text):
             raise typer.BadParameter(f"file {text!r} does not exist and no shipped material has that name "
                                      f"(shipped: {', '.join(shipped_material_names())})")
-        return Path(found)
     if not path.exists():
         raise typer.BadParameter(f"file {text!r} does not exist")
     if path.is_dir():

@@ -100,6 +100,7 @@ __all__ = [
     "load_material",
     "parse_material",
     "shipped_materials",
+    "shipped_material_file",
     "shipped_material_paths",
     "shipped_material_names",
     "parse_law",
@@ -362,9 +363,8 @@ def load_material(name_or_path: str | PathLike[str]) -> Material:
         for invalid TOML or an invalid material description.
     """
     text = fspath(name_or_path)
-    if isinstance(text, str) and text and not any(c in text for c in "/\\") and not text.lower().endswith(".toml"):
-        shipped = _shipped_by_name()
-        found = shipped.get(text) or shipped.get(text.lower())
+    if _could_be_a_name(text):
+        found = shipped_material_file(text)
         if found is not None:
             return load_material(found)
         if not Path(text).exists():
@@ -374,6 +374,23 @@ def load_material(name_or_path: str | PathLike[str]) -> Material:
                                  f"{', '.join(shipped_material_names())}", file=text)
     path = Path(name_or_path)
     return parse_material(read_toml(path, "material"), file=path)
+
+
+def _could_be_a_name(text) -> bool:
+    """``text`` is written like a material's name, not a path: no separator, no ``.toml``."""
+    return isinstance(text, str) and bool(text) and not any(c in text for c in "/\\") \
+        and not text.lower().endswith(".toml")
+
+
+def shipped_material_file(name: str) -> Path | None:
+    """The file of the shipped material called ``name`` (``"F8"``, ``"gregori2010_F8"``, any
+    case), or None when ``name`` is a path or no shipped material's name. A file of that
+    name in the working folder is not looked at here: :func:`load_material` looks up names
+    first, the command line files first."""
+    if not _could_be_a_name(name):
+        return None
+    shipped = _shipped_by_name()
+    return shipped.get(name) or shipped.get(name.lower())
 
 
 def _shipped_by_name() -> dict:
