@@ -203,9 +203,10 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
         """Eq. (1) at the current stage's v_op: engagement_energy with the wind-up term, on scalars. [J]"""
         return i_surf * mu * v_op * impulse - (torque_per_mu * mu) ** 2 / two_k
 
+    from judderlab.programme._plan_kernel import PLAN_BELOW_AMBIENT, PLAN_NO_WARMUP, _jl_plan_stage
+
     j = 0
-    r_speed, r_time, r_plate, r_fly, r_peak, r_mu, r_energy, r_state = ([] for _ in range(8))
-    bisect_right = bisect.bisect_right
+    X_arr, ts_arr = np.asarray(X, dtype=float), np.asarray(ts, dtype=float)
     for s, stage in enumerate(programme.stages):
         v_op = parameters.mean_radius * stage.speed
         mu_map = [float(law.mu(v_op)) for law in fmap.laws]
@@ -232,84 +233,30 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
             raise ModelError(f"stage {stage.name!r}: the target {stage.temperature:g} degC cannot be reached at "
                              f"{stage.speed_rpm:g} rpm with a pause of {stage.pause:g} s (the plate settles at "
                              f"{steady:.0f} degC); shorten the pause", file=programme.file, field=f"stages[{s}]")
-        # the loop below is mean_mu and energy inlined, the same operations in the same order
-        # (Python floats, lists filled and turned into arrays at the end: the bits of the
-        # element-wise version; tests/unit/programme/test_schedule.py)
-        ts_lo, ts_hi = ts[0], ts[-1]
-        mu_lo, mu_hi = mu_map[0], mu_map[-1]
-        exp_f = math.exp
-        d0_list, dg_list = d0.tolist(), dg.tolist()
-        speed = stage.speed
-        for k in range(stage.engagements):
-            while plate < lo:  # warm-up slip with the mean law
-                mu, _ = mean_mu(plate, peak, mu_map, mu_ac)
-                E = energy(mu)
-                if not E > 0 or warm > _MAX_WARMUPS:
-                    raise ModelError(f"stage {stage.name!r}: the plate does not warm up to {lo:g} degC (stuck at "
-                                     f"{plate:.0f} degC after {warm} warm-up slips at {stage.speed_rpm:g} rpm)",
-                                     file=programme.file, field=f"stages[{s}]")
-                plate += share * E / Cp
-                flywheel += (1.0 - share) * E / Cf
-                peak = max(peak, plate)
-                plate = Ta + (plate - Ta) * qp
-                flywheel = Ta + (flywheel - Ta) * qf
-                clock += cycle
-                warm += 1
-            if plate > hi:
-                if stage.temperature <= Ta:
-                    raise ModelError(f"stage {stage.name!r}: the target {stage.temperature:g} degC is not above the "
-                                     f"ambient {Ta:g} degC (never reached by cooling)", file=programme.file,
-                                     field=f"stages[{s}].temperature")
-                w = cooling_time(plate, stage.temperature, Ta, tau_p)
-                plate = stage.temperature
-                flywheel = Ta + (flywheel - Ta) * exp_f(-w / tau_f)
-                clock += w
-                wait += w
-            pk = plate if plate > peak else peak  # max(peak, plate)
-            lvl = bisect_right(X, pk) - 1  # level_of
-            if lvl >= 0 and plate < cooled_below:
-                mu, state = mu_ac[lvl], lvl
-            else:  # _interp
-                if plate <= ts_lo:
-                    mu = mu_lo
-                elif plate >= ts_hi:
-                    mu = mu_hi
-                else:
-                    q = bisect_right(ts, plate) - 1
-                    wq = (plate - ts[q]) / (ts[q + 1] - ts[q])
-                    mu = (1.0 - wq) * mu_map[q] + wq * mu_map[q + 1]
-                state = STATE_MAP
-            a, b = d0_list[k], dg_list[k]
-            mu += a + b * v_op
-            E = i_surf * mu * v_op * impulse - (torque_per_mu * mu) ** 2 / two_k  # energy(mu)
-            r_speed.append(speed)
-            r_time.append(clock)
-            r_plate.append(plate)
-            r_fly.append(flywheel)
-            peak = pk
-            r_peak.append(peak)
-            r_mu.append(mu)
-            r_energy.append(E)
-            r_state.append(state)
-            plate += share * E / Cp
-            flywheel += (1.0 - share) * E / Cf
-            if plate > peak:
-                peak = plate
-            plate = Ta + (plate - Ta) * qp
-            flywheel = Ta + (flywheel - Ta) * qf
-            clock += cycle
-        # the stage's values into the arrays (lists of one stage at a time: a long
-        # programme's Python floats never all exist at once)
+        # the stage's engagements, compiled: mean_mu and energy inlined, the same operations
+        # in the same order (the bits of the element-wise version; tests/unit/programme/
+        # test_schedule.py and test_plan_kernel.py)
         j1 = j + stage.engagements
-        for key, values in (("speed", r_speed), ("time", r_time), ("plate", r_plate), ("flywheel", r_fly),
-                            ("peak", r_peak), ("mu_op", r_mu), ("energy", r_energy)):
-            out[key][j:j1] = values
-            values.clear()
+        st = np.array([plate, flywheel, peak, clock, 0.0, 0.0])
+        code, _ = _jl_plan_stage(
+            st, lo, hi, float(stage.temperature), Ta, cycle, qp, qf, tau_p, tau_f, share, Cp, Cf, float(i_surf),
+            v_op, impulse, torque_per_mu, two_k, X_arr, cooled_below, ts_arr, np.asarray(mu_map, dtype=float),
+            np.asarray(mu_ac, dtype=float), STATE_MAP, d0, dg, float(stage.speed), _MAX_WARMUPS,
+            out["speed"][j:j1], out["time"][j:j1], out["plate"][j:j1], out["flywheel"][j:j1], out["peak"][j:j1],
+            out["mu_op"][j:j1], out["energy"][j:j1], applies[j:j1])
+        plate, flywheel, peak, clock = float(st[0]), float(st[1]), float(st[2]), float(st[3])
+        warm, wait = int(st[4]), float(st[5])
+        if code == PLAN_NO_WARMUP:
+            raise ModelError(f"stage {stage.name!r}: the plate does not warm up to {lo:g} degC (stuck at "
+                             f"{plate:.0f} degC after {warm} warm-up slips at {stage.speed_rpm:g} rpm)",
+                             file=programme.file, field=f"stages[{s}]")
+        if code == PLAN_BELOW_AMBIENT:
+            raise ModelError(f"stage {stage.name!r}: the target {stage.temperature:g} degC is not above the "
+                             f"ambient {Ta:g} degC (never reached by cooling)", file=programme.file,
+                             field=f"stages[{s}].temperature")
         out["d_mu0"][j:j1] = d0
         out["d_gradient"][j:j1] = dg
         stage_of[j:j1] = s
-        applies[j:j1] = r_state
-        r_state.clear()
         j = j1
         if stage.cool_to is not None and plate > stage.cool_to:
             if stage.cool_to <= Ta:
