@@ -18,11 +18,18 @@ For each command of the table below, one run measures:
   solver) written directly on ``scipy.integrate.solve_ivp``, timed in the same run; the
   ratio is the command's units per second of CLI wall time over the port's.
 
+The start-up (``--startup``): fresh processes timed the same way that only start - the
+interpreter with the command line (``judderlab --version``), the imports of a batch
+command (the command line, numpy, scipy, numba and a kernel module) and the same plus the
+first call of a cached kernel (one bench engagement), so that each step's cost is the
+difference of two rows. "cores busy" in the command table is CLI CPU / CLI wall (2.0 =
+both cores for the whole run).
+
 Then how the cost grows: the bench kernel (``run_bench``, the programme's engagement) over
 batch sizes 1 .. 10^6 engagements, and the engine's batched kernel over simulated time.
 
 Run:  .venv/bin/python benchmarks/bench_cli.py [--repeat 3] [--only NAME ...] [--quick] [--scaling]
-      [--json]
+      [--startup] [--json]
 (``--quick``: small workloads, to check the script; the table in BENCHMARKS.md uses the
 defaults.)
 """
@@ -216,18 +223,45 @@ def _fresh_out(argv):
     return out
 
 
+# A fresh process's peak RSS must be its own: a child forked from this (large) process and
+# exec'd inherits this process's high-water mark as its ru_maxrss (Linux carries it across
+# exec), so every row would read at least this process's size. The child is started by
+# a small trampoline instead, which forks and execs the command and reports the wall
+# time, the CPU time and the peak RSS of that grandchild (os.wait4) in a file.
+_TRAMPOLINE = """
+import json, os, sys, time
+t0 = time.perf_counter()
+pid = os.fork()
+if pid == 0:
+    try:
+        os.execv(sys.argv[2], sys.argv[2:])
+    finally:
+        os._exit(127)
+_, status, usage = os.wait4(pid, 0)
+wall = time.perf_counter() - t0
+with open(sys.argv[1], "w") as fh:
+    json.dump([wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024.0, os.waitstatus_to_exitcode(status)], fh)
+"""
+
+
+def spawn(argv, cwd, stderr=subprocess.PIPE):
+    """(wall s, user + sys s, peak RSS MB, exit status, stderr text) of ``argv`` (a program and
+    its arguments) as a fresh process, measured by the trampoline above."""
+    fd, result = tempfile.mkstemp(prefix="rusage-", suffix=".json", dir=cwd)
+    os.close(fd)
+    try:
+        proc = subprocess.run([sys.executable, "-c", _TRAMPOLINE, result, *argv], cwd=cwd,
+                              stdout=subprocess.DEVNULL, stderr=stderr, env=_child_env(cwd))
+        wall, cpu, rss, status = json.loads(Path(result).read_text())
+    finally:
+        os.unlink(result)
+    err = proc.stderr.decode(errors="replace") if proc.stderr is not None else ""
+    return wall, cpu, rss, status, err
+
+
 def cli_run(argv, cwd):
-    """(wall s, user + sys s, peak RSS MB, exit status) of one fresh `judderlab` process."""
-    argv = _fresh_out(argv)
-    t0 = time.perf_counter()
-    proc = subprocess.Popen([str(EXE), *argv], cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            env=_child_env(cwd))
-    _, status, usage = os.wait4(proc.pid, 0)
-    wall = time.perf_counter() - t0
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    err = proc.stderr.read().decode(errors="replace")
-    proc.stderr.close()
-    return wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024.0, proc.returncode, err
+    """(wall s, user + sys s, peak RSS MB, exit status, stderr) of one fresh `judderlab` process."""
+    return spawn([str(EXE), *_fresh_out(argv)], cwd)
 
 
 def in_process(argv, clock):
@@ -328,8 +362,8 @@ def machine() -> str:
 def markdown(report) -> str:
     lines = [report["machine"], "",
              "| command | work | CLI wall [s] (runs) | CLI CPU [s] | peak RSS [MB] | in-process [s] | kernel [s] "
-             "| units/s (CLI) | scipy port [s/unit] | CLI vs port |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| cores busy | units/s (CLI) | scipy port [s/unit] | CLI vs port |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in report["commands"]:
         runs = " / ".join(f"{w:.2f}" for w in r["cli_walls_s"])
         ups = f"{r['units_per_s']:,.3g}" if r.get("units_per_s") else "–"
@@ -338,7 +372,11 @@ def markdown(report) -> str:
         work = f"{r['units']:,} {r['unit']}" if r["unit"] != "-" else "–"
         lines.append(f"| `{' '.join(r['argv'][:2])}` {r['command']} | {work} | {r['cli_wall_s']:.2f} ({runs}) | "
                      f"{r['cli_cpu_s']:.2f} | {r['peak_rss_mb']:.0f} | {r['in_process_s']:.2f} | {r['kernel_s']:.2f} "
-                     f"| {ups} | {port} | {vs} |")
+                     f"| {r['cli_cpu_s'] / r['cli_wall_s']:.2f} | {ups} | {port} | {vs} |")
+    if report.get("startup"):
+        lines += ["", "| start-up step (fresh process) | wall [s] | CPU [s] | peak RSS [MB] |", "| --- | --- | --- | --- |"]
+        for r in report["startup"]:
+            lines.append(f"| {r['step']} | {r['wall_s']:.2f} | {r['cpu_s']:.2f} | {r['peak_rss_mb']:.0f} |")
     if report.get("scaling_batch"):
         lines += ["", "| engagements in the batch | total [s] | kernel [s] | ns per member-step (kernel, wall) | "
                   "µs per engagement (total) |", "| --- | --- | --- | --- | --- |"]
@@ -352,6 +390,33 @@ def markdown(report) -> str:
     return "\n".join(lines)
 
 
+#: the start-up steps: (what, argv after the venv's python); each a superset of the one before
+STARTUP = [
+    ("interpreter only", ["-c", "pass"]),
+    ("`judderlab --version` (the command line)", ["-m", "judderlab", "--version"]),
+    ("+ numpy, scipy, numba and the bench kernel module imported",
+     ["-c", "import judderlab.cli, judderlab.bench.run, scipy.linalg, judderlab.bench._fused_kernel"]),
+    ("+ the first call of the cached kernels (one engagement through run_bench)",
+     ["-c", "import judderlab.cli; from judderlab.bench import BenchCase, run_bench; "
+            "from judderlab.friction import LinearFriction; "
+            "run_bench([BenchCase('m', 'c', LinearFriction(0.45, -0.004), '500 rpm')])"]),
+]
+
+
+def startup(repeat, cwd):
+    """Best-of-``repeat`` wall, CPU and RSS of each STARTUP step as a fresh process."""
+    rows = []
+    for what, argv in STARTUP:
+        best = None
+        for _ in range(repeat + 1):  # the first run writes the bytecode
+            *run, status, err = spawn([sys.executable, *argv], cwd)
+            if status != 0:
+                raise SystemExit(f"start-up step {what!r} failed: {err}")
+            best = run if best is None or run[0] < best[0] else best
+        rows.append(dict(step=what, wall_s=best[0], cpu_s=best[1], peak_rss_mb=best[2]))
+    return rows
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3, help="timed CLI runs per command (fastest counts)")
@@ -359,6 +424,7 @@ def main(argv=None):
     ap.add_argument("--only", action="append", default=[], help="commands whose name contains this text")
     ap.add_argument("--quick", action="store_true", help="small workloads (checks the script)")
     ap.add_argument("--scaling", action="store_true", help="also the batch-size and simulated-time scaling")
+    ap.add_argument("--startup", action="store_true", help="also the start-up steps (fresh processes)")
     ap.add_argument("--json", action="store_true", help="print the full report as JSON")
     args = ap.parse_args(argv)
     clock = install_clock()
@@ -375,6 +441,8 @@ def main(argv=None):
                                 clock=clock, ports=ports, cwd=work))
             print(f"{name}: {rows[-1]['cli_wall_s']:.2f} s", file=sys.stderr)
         report["commands"] = rows
+        if args.startup:
+            report["startup"] = startup(1 if args.quick else args.repeat, work)
         print(markdown(report), file=sys.stderr)  # kept if the scaling below fails
         if args.scaling:
             sizes = [1, 10, 100, 1000] if args.quick else [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000]
