@@ -31,7 +31,7 @@ from judderlab.drivetrain.components import (
 from judderlab.errors import ModelError
 from judderlab.friction.dynamic import is_dynamic
 
-__all__ = ["Network", "Compiled", "compile_network", "with_parameters", "get_parameter"]
+__all__ = ["Network", "Compiled", "compile_network", "compile_variants", "with_parameters", "get_parameter"]
 
 _COMPONENT_TYPES = (Inertia, Fixed, SpringDamper, Damper, Gear, Clutch, Brake, TorqueSource, SpeedSource)
 
@@ -457,6 +457,139 @@ def compile_network(net: Network) -> Compiled:
         ints=ints,
         floats=floats,
     )
+
+
+def _unchecked_network(components) -> Network:
+    """A Network of ``components`` without :func:`_validate`: for a variant of a validated
+    network that changes only component values, never its structure (see
+    :func:`compile_variants`, which checks the structure and the values' finiteness)."""
+    net = object.__new__(Network)
+    object.__setattr__(net, "components", tuple(components))
+    return net
+
+
+def _same_place(c, c0) -> bool:
+    """``c`` sits where ``c0`` sits in the network: the same type, name and endpoints."""
+    return (type(c) is type(c0) and c.name == c0.name
+            and all(getattr(c, f, None) == getattr(c0, f, None) for f in ("a", "b", "node")))
+
+
+def compile_variants(networks) -> tuple:
+    """(compiled first network, floats of every network stacked on a last axis, B).
+
+    The networks of one structure (the batch of :func:`~judderlab.drivetrain.simulate_batch`)
+    compiled as :func:`compile_network` compiles each, with the same numbers to the bit, but
+    the first one compiled whole and the others only where their components differ from
+    the first's (a component that is the first's object, or equal to it, is not looked at
+    again): an inertia's cluster mass, a spring's stiffness, damping and twist, a source's
+    or clutch's signal parameters and a clutch's law parameters, with compile_network's
+    own arithmetic. A member whose difference is more than values (another component type
+    or connection, gear ratio, initial state, law kind, signal shape) is compiled whole;
+    its topology must then equal the first's (a ModelError names the member otherwise).
+    Every member's floats must be finite (a ModelError names the member).
+    """
+    members = list(networks)
+    if not members:
+        raise ModelError("empty batch")
+    base = members[0]
+    c0 = compile_network(base)
+    B = len(members)
+    stacked = {k: np.repeat(v[..., None], B, axis=-1) for k, v in c0.floats.items()}
+    comps0 = base.components
+    key0 = None
+    springs = {c.name: j for j, c in enumerate(c for c in comps0 if isinstance(c, (SpringDamper, Damper)))}
+    sources = {c.name: j for j, c in enumerate(c for c in comps0 if isinstance(c, TorqueSource))}
+    clutches = {c.name: j for j, c in enumerate(c for c in comps0 if isinstance(c, (Clutch, Brake)))}
+    ops0, bounds0 = c0.ints["sig_ops"], c0.ints["sig_bounds"]
+    law0, len0 = c0.ints["cl_law"], c0.ints["cl_law_len"]
+    nlp = c0.floats["cl_law_par"].shape[-1]
+
+    # each signal's parameters are one block of sig_par, in signal order
+    starts = [int(ops0[f:f + n, 1][ops0[f:f + n, 1] >= 0].min()) for f, n in bounds0]
+    ends = starts[1:] + [c0.floats["sig_par"].size]
+
+    def put_signal(s, sig, b):
+        """Signal ``s``'s parameters of member b; False when its program's shape differs."""
+        ops, _, par, _ = sg.compile_signals([sig])
+        first, n = bounds0[s]
+        if ops.shape[0] != n or np.any(ops[:, 0] != ops0[first:first + n, 0]) or par.size != ends[s] - starts[s]:
+            return False
+        mine, ref = ops[:, 1], ops0[first:first + n, 1]
+        if np.any(np.where(mine >= 0, mine + starts[s], -1) != ref):
+            return False
+        stacked["sig_par"][starts[s]:ends[s], b] = par
+        return True
+
+    def fast(net, b) -> bool:
+        comps = net.components
+        if len(comps) != len(comps0):
+            return False
+        masses = False
+        for c, c_ref in zip(comps, comps0):
+            if c is c_ref:
+                continue
+            if not _same_place(c, c_ref):
+                return False
+            if c == c_ref:
+                continue
+            if isinstance(c, Inertia):
+                if c.phi0 != c_ref.phi0 or c.w0 != c_ref.w0:
+                    return False
+                masses = True
+            elif isinstance(c, (SpringDamper, Damper)):
+                j = springs[c.name]
+                if isinstance(c, Damper):
+                    kk, cc, p0 = 0.0, c.damping, 0.0
+                else:
+                    kk, cc, p0 = c.stiffness, c.damping, c.phi_rel0
+                stacked["sp_k"][j, b], stacked["sp_c"][j, b], stacked["sp_phi0"][j, b] = kk, cc, p0
+            elif isinstance(c, TorqueSource):
+                if not put_signal(int(c0.ints["tq_sig"][sources[c.name]]), c.torque, b):
+                    return False
+            elif isinstance(c, (Clutch, Brake)):
+                i = clutches[c.name]
+                law, pars = c.friction._compiled() if hasattr(c.friction, "_compiled") else (None, ())
+                if law != law0[i] or len(pars) != len0[i]:
+                    return False
+                stacked["cl_irm"][i, b] = c.surfaces * c.mean_radius
+                stacked["cl_rm"][i, b] = c.mean_radius
+                stacked["cl_peak"][i, b] = c.peak
+                stacked["cl_law_par"][i, :, b] = 0.0
+                stacked["cl_law_par"][i, :len(pars), b] = pars
+                if not put_signal(int(c0.ints["cl_sig"][i]), c.normal_force, b):
+                    return False
+            else:  # gears, speed sources, fixed nodes: the layout itself may change
+                return False
+        if masses:  # compile_network's sum over the inertias, in component order
+            M = np.zeros(len(c0.dof_names))
+            for c in comps:
+                if isinstance(c, Inertia):
+                    kind, idx, r = c0.node_map[c.name]
+                    if kind == "dof":
+                        M[idx] += c.J * r * r
+            stacked["M"][:, b] = M
+        return True
+
+    for b in range(1, B):
+        net = members[b]
+        if net is base or fast(net, b):
+            continue
+        cb = compile_network(net)
+        if key0 is None:
+            key0 = c0.topology_key()
+        if cb.topology_key() != key0:
+            raise ModelError(f"batch member {b} has a different topology (components, connections, "
+                             "friction-law kinds or signal shapes) from member 0; a batch shares one topology")
+        for k, v in cb.floats.items():
+            stacked[k][..., b] = v
+    for k, v in stacked.items():
+        if not np.all(np.isfinite(v)):
+            bad = int(np.flatnonzero(~np.all(np.isfinite(v.reshape(-1, B)), axis=0))[0])
+            raise ModelError(f"batch member {bad}: a non-finite parameter ({k})")
+    if np.any(stacked["M"] <= 0):
+        bad = int(np.flatnonzero(np.any(stacked["M"] <= 0, axis=0))[0])
+        raise ModelError(f"batch member {bad}: an inertia <= 0")
+    return c0, {k: np.ascontiguousarray(v) for k, v in stacked.items()}, B
 
 
 def signal_list(net: Network) -> list:

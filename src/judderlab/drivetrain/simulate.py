@@ -9,7 +9,14 @@ from typing import Callable, Literal, Sequence
 import numpy as np
 
 from judderlab.drivetrain.layout import RawLayout, fixed_step, output_count
-from judderlab.drivetrain.network import Compiled, Network, compile_network, get_parameter, with_parameters
+from judderlab.drivetrain.network import (
+    Compiled,
+    Network,
+    compile_network,
+    compile_variants,
+    get_parameter,
+    with_parameters,
+)
 from judderlab.drivetrain.result import BatchResult, Event, EventLog, SimulationResult, _column_spec, build_result
 from judderlab.errors import ModelError
 from judderlab.validate import check_number
@@ -263,8 +270,9 @@ def _batch_members(networks, parameters):
             raise ModelError("give either a list of networks or one network with parameters", field="parameters")
     if not members:
         raise ModelError("empty batch")
-    compiled = [compile_network(m) for m in members]
-    return compiled[0], _stack(compiled), len(members)
+    # members of one structure (launches over scattered values): the first compiled whole, the
+    # others where they differ from it (the same floats as compiling each, to the bit)
+    return compile_variants(members)
 
 
 def _check_laws(networks):
@@ -279,8 +287,14 @@ def _check_laws(networks):
 
     KNOWN_LAWS = kernel_codes()  # noqa: N806 (every registered law; the kernel is generated for them)
 
+    from judderlab.drivetrain.components import Brake, Clutch
+
+    seen = set()  # a law object shared by many members (a batch of variants) is checked once
     for net in [networks] if isinstance(networks, Network) else networks:
-        for c in getattr(net, "clutches", ()):
+        for c in getattr(net, "components", ()):
+            if not isinstance(c, (Clutch, Brake)) or id(c.friction) in seen:
+                continue
+            seen.add(id(c.friction))
             kind = getattr(c.friction, "kind", type(c.friction).__name__)
             code = c.friction._compiled()[0] if hasattr(c.friction, "_compiled") else None
             if KNOWN_LAWS.get(kind) != code:
@@ -375,6 +389,7 @@ def simulate_batch(
     energy: bool = True,
     max_work: float | None = None,
     kernel: Literal["auto", "generated", "generic"] | None = None,
+    run_members: int | None = None,
 ) -> BatchResult:
     """Simulate a batch of parameter sets of one topology with the fixed-step kernel.
 
@@ -419,6 +434,10 @@ def simulate_batch(
         steps reach :data:`GENERATED_KERNEL_MIN_WORK` (a hundredth of it when the
         topology's kernel is already compiled on disk). Topologies the generator does not
         handle (dynamic friction laws, more than three clutches) always run generic.
+    run_members : int, optional
+        members of the whole run this batch is one of (a Monte Carlo's chunks, each one
+        batch of one topology): "auto" weighs the run's members x steps, not this batch's
+        (default: this batch's members).
     """
     _check_times(t_end, output_interval)
     if not isinstance(networks, Network):
@@ -464,7 +483,8 @@ def simulate_batch(
     kin_angles = bool(kin_rows & (set(ext["sp_a"].tolist()) | set(ext["sp_b"].tolist()))) or bool(
         qk_rows & set(rec.tolist()))
 
-    _jl_run = _kernel_run(kernel, B * n_steps, ndof, nkin, ext, ints, energy, kin_angles)  # noqa: N806
+    work = max(B, int(run_members or 0)) * n_steps
+    _jl_run = _kernel_run(kernel, work, ndof, nkin, ext, ints, energy, kin_angles)  # noqa: N806
 
     bounds = [(s, min(s + chunk_size, B)) for s in range(0, B, chunk_size)]
     chunks = []

@@ -211,6 +211,7 @@ class _LaunchChunk:
     d_gradient: np.ndarray
     names: tuple
     factors: np.ndarray  # (n, len(names))
+    run_launches: int = 0  # launches of the whole run (the engine's kernel choice; not in the key)
 
     def key(self):
         from judderlab import __version__
@@ -226,11 +227,16 @@ def _chunk_cases(payload: _LaunchChunk) -> list:
     from judderlab.vehicle.launch import LaunchCase
 
     base = payload.vehicle
+    n = payload.d_mu0.size
+    values = {name: [getattr(base, name) * float(f) for f in payload.factors[:, j].tolist()]
+              for j, name in enumerate(payload.names)}
+    if n and values:  # validated at the chunk's extremes (each check bounds one field), then copied
+        for pick in (min, max):
+            base.replace(**{name: pick(v) for name, v in values.items()})
     cases = []
-    for k in range(payload.d_mu0.size):
-        law = scatter_law(payload.law, float(payload.d_mu0[k]), float(payload.d_gradient[k]))
-        changes = {name: getattr(base, name) * float(payload.factors[k, j]) for j, name in enumerate(payload.names)}
-        veh = base.replace(**changes) if changes else base
+    for k, (dm, dg) in enumerate(zip(payload.d_mu0.tolist(), payload.d_gradient.tolist())):
+        law = scatter_law(payload.law, dm, dg)
+        veh = base._unchecked_replace({name: v[k] for name, v in values.items()}) if values else base
         cases.append(LaunchCase(law, vehicle=veh, label=f"mc{k}"))
     return cases
 
@@ -250,7 +256,8 @@ def compute_launch_chunk(payload: _LaunchChunk, prepared=None) -> dict:
 
     cases, networks = _prepare_chunk(payload) if prepared is None else prepared
     # the ratings as columns (simulate_launches' LaunchResults' numbers, none built)
-    out = launch_ratings(payload.vehicle, cases, payload.scenario, dt=payload.dt, prepared=networks)
+    out = launch_ratings(payload.vehicle, cases, payload.scenario, dt=payload.dt, prepared=networks,
+                         run_members=payload.run_launches)
     # compact per launch (a chunk is held until the run ends): the window's rule as its
     # index in _window_rules() (-1: none), the status in 16 characters
     rules = _window_rules()
@@ -391,7 +398,7 @@ def vehicle_monte_carlo(law, launches: int, *, vehicle=None, scenario=None, scat
     factors = np.exp(z[:, 2:] * sig) if names else np.zeros((launches, 0))
     bounds = chunk_bounds(launches, int(chunk_size))
     payloads = [_LaunchChunk(law, vehicle, scenario, dt, d_mu0[a:b].copy(), d_gradient[a:b].copy(), names,
-                             factors[a:b].copy()) for a, b in bounds]
+                             factors[a:b].copy(), launches) for a, b in bounds]
     keys = [p.key() for p in payloads]
     store = ChunkStore(Path(out) / "chunks", prefix="launches") if out is not None else None
     ahead = _Ahead(payloads) if scheduler is None and workers is None and client is None else None

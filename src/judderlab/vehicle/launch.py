@@ -489,7 +489,8 @@ def prepare_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None =
 
 
 def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = None, *,
-                   dt: float | None = None, progress=None, prepared: list | None = None) -> dict:
+                   dt: float | None = None, progress=None, prepared: list | None = None,
+                   run_members: int | None = None) -> dict:
     """The ratings of :func:`simulate_launches` as columns, without a LaunchResult per launch.
 
     The same batches on the engine, rated across the batch rather than launch by launch:
@@ -504,6 +505,8 @@ def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = N
     band edge).
 
     ``prepared``: :func:`prepare_launches` of the same vehicle, cases and scenario.
+    ``run_members``: launches of the whole run these cases are a chunk of (the engine's
+    choice of kernel weighs the run's work: ``simulate_batch``'s ``run_members``).
 
     Returns
     -------
@@ -524,7 +527,7 @@ def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = N
     rule = np.full(n, "", dtype=object)
     rules = {code: jm.window_rule(moved=code in (0, 1), locked=code in (0, 2)) for code in range(4)}
     for members, batch, resolved in _launch_batches(vehicle, items, scenario, dt, progress, rating=True,
-                                                    resolved=prepared):
+                                                    resolved=prepared, run_members=run_members):
         idx = np.asarray(members)
         vehicles = [resolved[k][0] for k in members]
         drive = batch.column(vehicles[0].drive_column)
@@ -562,10 +565,12 @@ def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = N
             "rating_window_end_s": window[:, 1], "window_rule": rule.astype(str)}
 
 
-def _structure(net) -> tuple:
+def _structure(net, memo: dict | None = None) -> tuple:
     """What the launch networks of one batch share: every component's kind, name and
     connections, its signals' kinds and table lengths and its friction law's kind
-    (the compiled topology follows from these; ``simulate_batch`` checks it again)."""
+    (the compiled topology follows from these; ``simulate_batch`` checks it again).
+    ``memo``: id(component) -> its part, for networks sharing component objects (the
+    caller keeps the components alive while it uses the memo)."""
     from judderlab.drivetrain.signals import Product, Sum, Table
 
     def shape(sig):
@@ -575,6 +580,9 @@ def _structure(net) -> tuple:
 
     out = []
     for c in net.components:
+        if memo is not None and id(c) in memo:
+            out.append(memo[id(c)])
+            continue
         item = [type(c).__name__, c.name] + [getattr(c, f, None) for f in ("a", "b", "node")]
         for f in ("torque", "speed", "normal_force"):
             if hasattr(c, f):
@@ -582,7 +590,10 @@ def _structure(net) -> tuple:
         if hasattr(c, "friction"):
             law = c.friction
             item.append((type(law).__name__, getattr(law, "kind", "")))
-        out.append(tuple(item))
+        item = tuple(item)
+        if memo is not None:
+            memo[id(c)] = item
+        out.append(item)
     return tuple(out)
 
 
@@ -698,24 +709,43 @@ def _signal_value(sig, time: float) -> float:
 
 
 def _resolve(vehicle, items, scenario) -> list:
-    """(vehicle, scenario, launch network) of every case."""
+    """(vehicle, scenario, launch network) of every case.
+
+    A case whose scenario is the previous whole-built case's and whose vehicle and law of
+    the same kind differ from that case's only in values a variant rebuilds
+    (:func:`judderlab.vehicle.preset.vehicle_network_variant`: the law, clamp load, damping,
+    mass) gets that network with only the components built again that depend on them (the
+    launches of a Monte Carlo chunk); the first variant of each base is compared with the
+    network built whole (equal component by component, else every case is built whole)."""
     from judderlab.errors import ModelError
-    from judderlab.vehicle.preset import vehicle_network
+    from judderlab.vehicle.preset import vehicle_network, vehicle_network_variant
 
     if not items:
         raise ModelError("no launch to simulate", field="cases")
     resolved = []
+    base = None  # (vehicle, law, scenario, network, variants checked)
     for k, case in enumerate(items):
         veh = case.vehicle or vehicle
         sc = case.scenario or scenario
         if (sc.t_end, sc.output_interval) != (scenario.t_end, scenario.output_interval):
             raise ModelError("all launches of a batch share t_end and output_interval",
                              field=f"cases.{k}.scenario")
-        resolved.append((veh, sc, vehicle_network(veh, case.law, sc)))
+        net = None
+        if base is not None and base[2] is sc and type(base[1]) is type(case.law) and base[4] is not False:
+            net = vehicle_network_variant(base[3], base[0], base[1], veh, case.law, sc)
+            if net is not None and base[4] is None:
+                whole = vehicle_network(veh, case.law, sc)
+                ok = whole.components == net.components
+                base = (*base[:4], ok)
+                net = net if ok else whole
+        if net is None:
+            net = vehicle_network(veh, case.law, sc)
+            base = (veh, case.law, sc, net, None if base is None else base[4])
+        resolved.append((veh, sc, net))
     return resolved
 
 
-def _launch_batches(vehicle, items, scenario, dt, progress, rating=False, resolved=None):
+def _launch_batches(vehicle, items, scenario, dt, progress, rating=False, resolved=None, run_members=None):
     """(member indices, BatchResult, resolved (vehicle, scenario, network) per case) per
     topology, the launches of :func:`simulate_launches` (``rating``: the engine records only
     the columns :func:`launch_ratings` reads, no energies; ``resolved``: :func:`_resolve`'s
@@ -728,8 +758,9 @@ def _launch_batches(vehicle, items, scenario, dt, progress, rating=False, resolv
     elif len(resolved) != len(items):
         raise ModelError(f"{len(resolved)} prepared launches for {len(items)} cases", field="prepared")
     groups: dict = {}
+    memo: dict = {}  # the networks (and so their components) are alive while it is used
     for k, (_, _, net) in enumerate(resolved):
-        groups.setdefault(_structure(net), []).append(k)
+        groups.setdefault(_structure(net, memo), []).append(k)
     for members in groups.values():
         nets = [resolved[k][2] for k in members]
         veh0 = resolved[members[0]][0]
@@ -741,7 +772,7 @@ def _launch_batches(vehicle, items, scenario, dt, progress, rating=False, resolv
         # runs (the members are stepped independently: the same numbers whatever the split)
         batch = simulate_batch(nets, t_end=scenario.t_end, output_interval=scenario.output_interval, dt=dt,
                                outputs=outputs, energy=energy, progress=progress, speed_limit=SPEED_LIMIT,
-                               chunk_size=_kernel_chunk(len(nets)))
+                               chunk_size=_kernel_chunk(len(nets)), run_members=run_members)
         yield members, batch, resolved
 
 

@@ -408,6 +408,16 @@ class VehicleParameters:
         """A copy with fields replaced (validated again)."""
         return replace(self, **changes)
 
+    def _unchecked_replace(self, changes: dict) -> VehicleParameters:
+        """:meth:`replace` without the validation, for many copies of values already
+        validated (a Monte Carlo checks the extremes of its scattered values with
+        :meth:`replace` once, then makes every launch's vehicle this way)."""
+        import copy
+
+        new = copy.copy(self)
+        new.__dict__.update(changes)
+        return new
+
     def to_dict(self) -> dict:
         """The fields in SI (the keys of a vehicle file)."""
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -416,6 +426,9 @@ class VehicleParameters:
 # --- files ---------------------------------------------------------------------------------
 _TEXT = {"name", "description", "source", "driven_axle"}
 _BOOL = {"tyre_road_contact"}
+
+
+_FIELD_NAMES = tuple(f.name for f in fields(VehicleParameters))
 
 
 def parse_vehicle(data: dict, *, file: str | PathLike[str] | None = None) -> VehicleParameters:
@@ -662,18 +675,7 @@ def vehicle_network(vehicle: VehicleParameters, law, scenario=None):
     c_rr m g cos(alpha) at radius r_w, mu = 1, one surface), which also holds the car
     until the parking brake is released (:class:`~judderlab.vehicle.scenario.LaunchScenario`).
     """
-    from judderlab.drivetrain import (
-        Brake,
-        Clutch,
-        Constant,
-        Damper,
-        Gear,
-        Inertia,
-        Network,
-        SpringDamper,
-        TorqueSource,
-    )
-    from judderlab.friction.laws import LinearFriction
+    from judderlab.drivetrain import Damper, Gear, Inertia, Network, TorqueSource
     from judderlab.vehicle.scenario import LaunchScenario
 
     v = vehicle
@@ -686,23 +688,108 @@ def vehicle_network(vehicle: VehicleParameters, law, scenario=None):
     if governor > 0:
         comps.append(Damper("engine_governor", "engine", governor))
     comps += [
-        Clutch("clutch", "engine", "disc", scenario.normal_force(v), law, v.mean_radius, surfaces=int(v.surfaces)),
+        _clutch(v, law, scenario),
         Inertia("disc", v.disc_inertia),
-        SpringDamper("disc_damper", "disc", "gearbox", v.disc_damper_stiffness, v.disc_damper_damping),
+        _disc_damper(v),
         Inertia("gearbox", v.gearbox_inertia),
         Gear("gear", "gearbox", "gearbox_out", v.gear_ratio),
         Inertia("gearbox_out", v.gearbox_output_inertia),
-        SpringDamper("prop_shaft", "gearbox_out", "differential", v.prop_shaft_stiffness, v.prop_shaft_damping),
+        _prop_shaft(v),
         Inertia("differential", v.differential_inertia),
         Gear("final_drive", "differential", "axle", v.final_drive_ratio),
         Inertia("axle", v.axle_inertia),
     ]
     comps += _wheel_end(v)
     comps += [
-        TorqueSource("grade", "vehicle", Constant(-v.grade_torque)),
-        Brake("road", "vehicle", scenario.road_force(v, law), LinearFriction(1.0), v.wheel_radius, surfaces=1),
+        _grade(v),
+        _road(v, law, scenario),
     ]
     return Network(tuple(comps))
+
+
+def _clutch(v, law, scenario):
+    from judderlab.drivetrain import Clutch
+
+    return Clutch("clutch", "engine", "disc", scenario.normal_force(v), law, v.mean_radius, surfaces=int(v.surfaces))
+
+
+def _disc_damper(v):
+    from judderlab.drivetrain import SpringDamper
+
+    return SpringDamper("disc_damper", "disc", "gearbox", v.disc_damper_stiffness, v.disc_damper_damping)
+
+
+def _prop_shaft(v):
+    from judderlab.drivetrain import SpringDamper
+
+    return SpringDamper("prop_shaft", "gearbox_out", "differential", v.prop_shaft_stiffness, v.prop_shaft_damping)
+
+
+def _grade(v):
+    from judderlab.drivetrain import Constant, TorqueSource
+
+    return TorqueSource("grade", "vehicle", Constant(-v.grade_torque))
+
+
+def _road(v, law, scenario):
+    from judderlab.drivetrain import Brake
+    from judderlab.friction.laws import LinearFriction
+
+    return Brake("road", "vehicle", scenario.road_force(v, law), LinearFriction(1.0), v.wheel_radius, surfaces=1)
+
+
+#: The vehicle parameters a launch network's variant (:func:`vehicle_network_variant`) may
+#: change, with the components of :func:`vehicle_network` built from them ("*": the wheel
+#: end, :func:`_wheel_end`, rebuilt whole).
+VARIANT_PARAMETERS = {
+    "clamp_load": ("clutch", "road"),
+    "disc_damper_damping": ("disc_damper",),
+    "prop_shaft_damping": ("prop_shaft",),
+    "half_shaft_damping": ("*",),
+    "tyre_damping": ("*",),
+    "vehicle_mass": ("*", "grade", "road"),
+}
+
+
+def vehicle_network_variant(base_network, base_vehicle: VehicleParameters, base_law, vehicle: VehicleParameters,
+                            law, scenario=None):
+    """``vehicle_network(vehicle, law, scenario)`` built from ``base_network`` =
+    ``vehicle_network(base_vehicle, base_law, scenario)``: the components that depend on
+    what differs (the law, :data:`VARIANT_PARAMETERS`) built again by the same functions,
+    the others ``base_network``'s own objects; equal to the network built whole, component
+    by component, to the bit (the variants of a launch Monte Carlo: one structure, many
+    values, compiled together by :func:`judderlab.drivetrain.network.compile_variants`).
+    The network is not validated again (its structure is the validated base's; the batch
+    compile checks the values are finite). None when another parameter differs (build
+    the network whole then)."""
+    from judderlab.drivetrain.network import _unchecked_network
+    from judderlab.vehicle.scenario import LaunchScenario
+
+    scenario = LaunchScenario() if scenario is None else scenario
+    rebuild = set()
+    if vehicle is not base_vehicle:
+        for f in _FIELD_NAMES:
+            if getattr(vehicle, f) != getattr(base_vehicle, f):
+                parts = VARIANT_PARAMETERS.get(f)
+                if parts is None:
+                    return None
+                rebuild.update(parts)
+    if law is not base_law:
+        rebuild.update(("clutch", "road"))
+    if not rebuild:
+        return base_network
+    built = {}
+    if "*" in rebuild:
+        built.update((c.name, c) for c in _wheel_end(vehicle))
+    for name, make in (("clutch", lambda: _clutch(vehicle, law, scenario)), ("disc_damper", lambda: _disc_damper(vehicle)),
+                       ("prop_shaft", lambda: _prop_shaft(vehicle)), ("grade", lambda: _grade(vehicle)),
+                       ("road", lambda: _road(vehicle, law, scenario))):
+        if name in rebuild:
+            built[name] = make()
+    comps = [built.pop(c.name, c) for c in base_network.components]
+    if built:  # the wheel end's components are not the base's (another tyre model): never here
+        return None
+    return _unchecked_network(comps)
 
 
 def _wheel_end(v: VehicleParameters) -> list:
