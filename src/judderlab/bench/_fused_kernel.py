@@ -55,8 +55,22 @@ recorded:
   the RK4 error. Breakaways after a stick (never measured) are switched at step starts.
 
 A protocol or model where the clutch's switches matter beyond this (several clutches,
-stick-slip that is measured) runs on the engine's kernel (:func:`judderlab.drivetrain.simulate_batch`),
+opening while stuck) runs on the engine's kernel (:func:`judderlab.drivetrain.simulate_batch`),
 whose events are located inside the step.
+
+The growth mode (:func:`_jlb_growth_fused`, the fast path of the judder maps,
+:func:`judderlab.analysis.timedomain.simulate_growth`) measures stick-slip too: there
+the breakaways are located inside the step as well (:func:`_jlb_breakaway`: while stuck
+the disc turns with the motor, so the torque holding it is known in closed form over
+the step and its crossing of the capacity is found by the engine's Illinois iteration),
+the member is released there and re-stepped sliding to the step end, so a member that
+sticks and slips again follows the engine's path to round-off. Nothing is recorded:
+per member the kernel keeps the running sums of Eq. (1) of
+:mod:`judderlab.analysis.timedomain` over whole periods of the bar angle inside the
+window (:func:`_jlb_period_sums`), the stuck flag and the status, and returns the
+growth rate and amplitude - O(B) memory whatever the window. The normal force is a
+table times a per-call factor (the maps' held clamp load, ``Product(Constant(F_n),
+Table)`` in the engine, evaluated in the same order).
 
 mu clamping: as in the engine's kernel, a law's friction coefficient below zero is
 clamped at zero (no torque rather than a torque driving the disc the wrong way);
@@ -103,6 +117,15 @@ def _jlb_table(t, xs, ys, left):
         k += 1
     slope = (ys[k + 1] - ys[k]) / (xs[k + 1] - xs[k])
     return ys[k] + slope * (t - xs[k]), slope
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _jlb_force(t, xs, ys, left, scale):
+    """The normal force [N] and its slope [N/s] at t: ``scale`` times the table (the
+    engine's Product(Constant(F_n), Table) of the maps; 1.0 for the bench's own table,
+    where the product is exact)."""
+    v, s = _jlb_table(t, xs, ys, left)
+    return scale * v, scale * s
 
 
 @njit(cache=True, nogil=True)
@@ -264,9 +287,33 @@ def _jlb_rk4_law(dt, law, n_lp, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, spe
 
 @njit(cache=True, nogil=True)
 def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f_t, f_y,
-               c_lo, c_hi, f_lo, f_hi, speed_limit, out_c, out_f, stick_time, status, t_fail, mu_min):
-    """Integrate the members of one chunk (all arrays are the chunk's views)."""
+               c_lo, c_hi, f_lo, f_hi, speed_limit, out_c, out_f, stick_time, status, t_fail, mu_min,
+               f_scale, locate, g_i0, g_i1, g_dt, g_P, g_growth, g_amp, g_stuck):
+    """Integrate the members of one chunk (all arrays are the chunk's views).
+
+    f_scale: factor on the normal-force table [-]. locate: breakaways located inside the
+    step as the engine's kernel does (:func:`_jlb_breakaway`; else switched at step
+    starts). g_i0 < g_i1: the growth mode (:func:`_jlb_growth_fused`): per member the
+    period sums of the bar angle over output samples g_i0 .. g_i1 - 1 in periods of
+    g_P[b] samples, g_growth, g_amp (Eq. (1) of :mod:`judderlab.analysis.timedomain`,
+    output spacing g_dt [s]) and g_stuck (stuck at an output sample from g_i0 on).
+    """
     nb = Wm_.shape[0]
+    grow = g_i1 > g_i0
+    ng = nb if grow else 0
+    a_j = np.zeros(ng, dtype=np.int64)  # samples of the current period so far
+    a_k = np.zeros(ng, dtype=np.int64)  # whole periods so far
+    a_ref = np.zeros(ng)  # the period's first sample (the sums are taken about it)
+    a_s1 = np.zeros(ng)
+    a_s2 = np.zeros(ng)
+    a_y0 = np.zeros(ng)  # ln RMS of the first period (the regression sums are taken about it)
+    a_sy = np.zeros(ng)
+    a_sky = np.zeros(ng)
+    a_last = np.zeros(ng)
+    for b in range(ng):
+        g_stuck[b] = 0
+    st_t = np.full(nb if locate else 0, -math.inf)  # time [s] and angle [rad] the member last stuck at
+    st_q = np.zeros(nb if locate else 0)
     invJ = 1.0 / J
     theta = np.zeros(nb)
     w = np.zeros(nb)
@@ -285,7 +332,7 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
     n_stuck = 0
     n_free = nb
     # the normal force at the start of step 0 (right-sided), later at t_prev + dt as the engine
-    Fn0, dFn0 = _jlb_table(0.0, f_t, f_y, False)
+    Fn0, dFn0 = _jlb_force(0.0, f_t, f_y, False, f_scale)
     for n in range(n_steps + 1):
         t = n * dt
         closed = Fn0 > 0.0 or (Fn0 == 0.0 and dFn0 > 0.0)
@@ -311,13 +358,23 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
                     else:
                         m = 0
                         stuck_at[b] = -1
+                        if locate:
+                            st_t[b] = t
+                            st_q[b] = theta[b]
                     changed = True
                 elif m == 0:
                     tau0 = K * theta[b] + C[b] * w[b]  # the torque holding the disc on the motor
                     cap = peak * irm * Fn0 * max(_jlb_mu(law, lp, n_lp, b, 0.0), 0.0)
                     ex = abs(tau0) - cap
-                    if ex > 1e-12 * cap:
+                    if locate:  # the engine's threshold (_jl_excess)
+                        ex = abs(tau0) - cap * (1.0 + 1e-12) - 1e-12
+                    if ex > (0.0 if locate else 1e-12 * cap):
                         m = -1 if tau0 > 0 else 1
+                        if locate and n > 0:
+                            ta = t - dt if st_t[b] <= t - dt else st_t[b]
+                            qa = q0[b] if st_t[b] <= t - dt else st_q[b]
+                            m = _jlb_breakaway(law, lp, n_lp, b, ta, qa, t, dt, m, theta, w, Wm, K, C, irm, rm,
+                                               invJ, peak, f_t, f_y, f_scale)
                         if stuck_at[b] == n - 1 and stick_step[b] == n - 1:
                             stick_time[b] = math.nan  # a reversal replaces the stick just logged
                             stick_step[b] = -1
@@ -340,10 +397,13 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
             if f_lo <= i <= f_hi:
                 for b in range(nb):
                     out_f[b, i - f_lo] = theta[b]
+            if grow and i >= g_i0:
+                _jlb_period_sums(i < g_i1, theta, mode, status, g_P, g_stuck, a_j, a_k, a_ref, a_s1, a_s2, a_y0,
+                                 a_sy, a_sky, a_last)
         if n == n_steps:
             break
-        Fh, _ = _jlb_table(t + 0.5 * dt, f_t, f_y, False)
-        Fl, _ = _jlb_table(t + dt, f_t, f_y, True)
+        Fh, _ = _jlb_force(t + 0.5 * dt, f_t, f_y, False, f_scale)
+        Fl, _ = _jlb_force(t + dt, f_t, f_y, True, f_scale)
         Fp0 = max(Fn0, 0.0)
         Fph = max(Fh, 0.0)
         Fpl = max(Fl, 0.0)
@@ -354,7 +414,7 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
         else:
             n_flag = _jlb_rk4_law(dt, law, n_lp, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit,
                                   theta, w, mode, dw0, flag, mu_min, q0)
-        Fn0, dFn0 = _jlb_table(t + dt, f_t, f_y, False)
+        Fn0, dFn0 = _jlb_force(t + dt, f_t, f_y, False, f_scale)
         if n_flag == 0:
             continue
         t1 = t + dt
@@ -394,23 +454,26 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
             if math.isfinite(d1) and math.isfinite(a0) and math.isfinite(a1):
                 te = _jlb_crossing(t, dt, d0, d1, a0, a1)
                 h = te - t
-                Fe, _ = _jlb_table(te, f_t, f_y, True)
-                Fm, _ = _jlb_table(t + 0.5 * h, f_t, f_y, False)
+                Fe, _ = _jlb_force(te, f_t, f_y, True, f_scale)
+                Fm, _ = _jlb_force(t + 0.5 * h, f_t, f_y, False, f_scale)
                 qe, _ = _jlb_step_smooth(law, lp, n_lp, b, qa, wa, Wm, sgn, h, Fp0, max(Fm, 0.0), max(Fe, 0.0), K, C,
                                          irm, rm, invJ)
                 # held at te? (the engine's thresholds) If not, the stick is a reversal: the
                 # disc slides on the other way from te, re-stepped to the step end
-                Fr, _ = _jlb_table(te, f_t, f_y, False)
+                Fr, _ = _jlb_force(te, f_t, f_y, False, f_scale)
                 tau_hold = K * qe + C[b] * Wm
                 cap = peak * irm * max(Fr, 0.0) * max(_jlb_mu(law, lp, n_lp, b, 0.0), 0.0)
                 newm = -1 if tau_hold > 0 else 1
                 if abs(tau_hold) - cap * (1.0 + 1e-12) - 1e-12 > 0.0 and newm != mode[b]:
                     mode[b] = newm
-                    Fq, _ = _jlb_table(te + 0.5 * (t1 - te), f_t, f_y, False)
+                    Fq, _ = _jlb_force(te + 0.5 * (t1 - te), f_t, f_y, False, f_scale)
                     theta[b], w[b] = _jlb_step_smooth(law, lp, n_lp, b, qe, Wm, Wm, float(newm), t1 - te, max(Fr, 0.0),
                                                       max(Fq, 0.0), Fpl, K, C, irm, rm, invJ)
                     continue
                 theta[b] = qe + Wm * (t1 - te)
+                if locate:
+                    st_t[b] = te
+                    st_q[b] = qe
             if math.isnan(stick_time[b]):
                 stick_time[b] = te
                 stick_step[b] = n
@@ -418,6 +481,123 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
             n_stuck += 1
             stuck_at[b] = n
             w[b] = Wm
+    # --- the growth mode: Eq. (1) from the period sums ------------------------------------
+    for b in range(ng):
+        k = a_k[b]
+        if k < 2:
+            g_growth[b] = math.inf
+            g_amp[b] = math.inf
+            continue
+        # least-squares slope of ln RMS over the period centres t_k = t_0 + (k + 1/2) P dt:
+        # sum_k (k - (n-1)/2) y_k / (P dt n (n^2 - 1) / 12), with y_k taken about y_0
+        span = g_P[b] * g_dt
+        g_growth[b] = (a_sky[b] - 0.5 * (k - 1) * a_sy[b]) / (span * (k * (k * k - 1) / 12.0))
+        g_amp[b] = math.sqrt(2.0) * a_last[b]
+
+
+@njit(cache=True, nogil=True)
+def _jlb_period_sums(inside, theta, mode, status, P_, stuck, a_j, a_k, a_ref, a_s1, a_s2, a_y0, a_sy, a_sky,
+                     a_last):
+    """One output sample of the growth mode (every member still running): the stuck flag,
+    and, ``inside`` the analysed window, the sample into its period's sums.
+
+    A period's sums are taken about its first sample (the slipping equilibrium, about
+    1.5 rad, is removed before squaring: the RMS keeps full precision however small the
+    oscillation); a whole period gives its mean, its RMS about the mean and y = ln RMS,
+    which enter the regression sums of Eq. (1) (about the first period's y)."""
+    for b in range(theta.shape[0]):
+        if status[b] != 0:
+            continue
+        if mode[b] == 0:
+            stuck[b] = 1
+        if not inside:
+            continue
+        x = theta[b]
+        j = a_j[b]
+        if j == 0:
+            a_ref[b] = x
+            a_s1[b] = 0.0
+            a_s2[b] = 0.0
+        d = x - a_ref[b]
+        a_s1[b] += d
+        a_s2[b] += d * d
+        j += 1
+        P = P_[b]
+        if j == P:
+            mean = a_s1[b] / P
+            rms = math.sqrt(max(a_s2[b] / P - mean * mean, 0.0))
+            y = math.log(max(rms, 1e-300))
+            k = a_k[b]
+            if k == 0:
+                a_y0[b] = y
+            y -= a_y0[b]
+            a_sy[b] += y
+            a_sky[b] += k * y
+            a_last[b] = rms
+            a_k[b] = k + 1
+            j = 0
+        a_j[b] = j
+
+
+@njit(cache=True, nogil=True)
+def _jlb_breakaway(law, lp, n_lp, b, ta, qa, t, dt, m, theta, w, Wm, K, C, irm, rm, invJ, peak, f_t, f_y, f_scale):
+    """A stuck member found over its capacity at the step start t: its breakaway located
+    inside (ta, t] as the engine's kernel locates it (:func:`judderlab.drivetrain._kernel._jl_locate`).
+
+    Stuck from the angle qa [rad] at ta [s] (the step start, or the stick inside the
+    step) the disc turns with the motor, theta = qa + W_m (t - ta), so the event function
+    g = -(|K theta + C W_m| - peak i r_m F_n mu(0) (1 + 1e-12) - 1e-12) (the engine's
+    thresholds, F_n left-sided) is followed by the Illinois method to a bracket of
+    1e-10 dt; the member is carried stuck to the root, released there in the direction
+    the holding torque gives and stepped sliding to t (:func:`_jlb_step_smooth`).
+    theta[b], w[b] <- the state at t. Returns the new mode (m, the step-start switch's,
+    when the capacity was already exceeded at ta: then it switches at t as before)."""
+    mu_s = max(_jlb_mu(law, lp, n_lp, b, 0.0), 0.0)
+    hold = C[b] * Wm
+    Fa, _ = _jlb_force(ta, f_t, f_y, False, f_scale)
+    Fb, _ = _jlb_force(t, f_t, f_y, True, f_scale)
+    ga = -(abs(K * qa + hold) - peak * irm * max(Fa, 0.0) * mu_s * (1.0 + 1e-12) - 1e-12)
+    gb = -(abs(K * theta[b] + hold) - peak * irm * max(Fb, 0.0) * mu_s * (1.0 + 1e-12) - 1e-12)
+    if not (ga > 0.0 and gb <= 0.0):
+        return m
+    lo, hi, glo, ghi = ta, t, ga, gb
+    tol = 1e-10 * dt
+    side = 0
+    bisect = False
+    for _ in range(200):
+        width = hi - lo
+        if width <= tol:
+            break
+        tm = 0.5 * (lo + hi) if bisect else (lo * ghi - hi * glo) / (ghi - glo)
+        if not (lo < tm < hi):
+            tm = 0.5 * (lo + hi)
+        h = tm - ta
+        Fm, _ = _jlb_force(tm, f_t, f_y, True, f_scale)
+        qm = qa + h / 6.0 * (Wm + 2.0 * Wm + 2.0 * Wm + Wm)
+        gm = -(abs(K * qm + hold) - peak * irm * max(Fm, 0.0) * mu_s * (1.0 + 1e-12) - 1e-12)
+        if gm <= 0.0:
+            hi, ghi = tm, gm
+            if side == -1:
+                glo *= 0.5
+            side = -1
+        else:
+            lo, glo = tm, gm
+            if side == 1:
+                ghi *= 0.5
+            side = 1
+        bisect = hi - lo > 0.5 * width
+    te = hi
+    qe = qa + (te - ta) / 6.0 * (Wm + 2.0 * Wm + 2.0 * Wm + Wm)
+    sgn = -1.0 if K * qe + hold > 0.0 else 1.0
+    if t - te > tol:
+        Fr, _ = _jlb_force(te, f_t, f_y, False, f_scale)
+        Fh, _ = _jlb_force(te + 0.5 * (t - te), f_t, f_y, False, f_scale)
+        theta[b], w[b] = _jlb_step_smooth(law, lp, n_lp, b, qe, Wm, Wm, sgn, t - te, max(Fr, 0.0), max(Fh, 0.0),
+                                          max(Fb, 0.0), K, C, irm, rm, invJ)
+    else:
+        theta[b] = qe
+        w[b] = Wm
+    return -1 if sgn < 0.0 else 1
 
 
 @njit(cache=True, parallel=True)
@@ -442,4 +622,31 @@ def _jl_bench_fused(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, l
         _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm[s:e].copy(), C[s:e].copy(),
                    np.ascontiguousarray(lp[:, s:e]), f_t, f_y,
                    c_lo, c_hi, f_lo, f_hi, speed_limit, out_c[s:e], out_f[s:e], stick_time[s:e], status[s:e],
-                   t_fail[s:e], mu_min[s:e])
+                   t_fail[s:e], mu_min[s:e], 1.0, False, 0, 0, 1.0, np.zeros(0, dtype=np.int64), np.zeros(0),
+                   np.zeros(0), np.zeros(0, dtype=np.int64))  # no growth mode
+
+
+@njit(cache=True, parallel=True)
+def _jlb_growth_fused(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, lp, f_t, f_y, f_scale, speed_limit,
+                      i0, i1, out_dt, P, growth, amplitude, stuck, status, t_fail, chunk):
+    """The growth mode of the map (:func:`judderlab.analysis.timedomain.simulate_growth`):
+    every member integrated as :func:`_jl_bench_fused` with breakaways located inside the
+    step, nothing recorded but per member the sums of Eq. (1) of
+    :mod:`judderlab.analysis.timedomain` over whole periods of P[b] output samples inside
+    output samples i0 .. i1 - 1 (spacing out_dt [s]).
+
+    f_t, f_y, f_scale: the normal force f_scale * table(f_t, f_y) [s], [-], [N]; growth
+    (B,) the slope of ln RMS [1/s] and amplitude (B,) sqrt(2) RMS of the last whole period
+    [rad], +inf with fewer than two whole valid periods; stuck (B,) 1 where the clutch was
+    stuck at an output sample from i0 on; status, t_fail as :func:`_jl_bench_fused`.
+    """
+    B = Wm.shape[0]
+    n_chunks = (B + chunk - 1) // chunk
+    for k in prange(n_chunks):
+        s = k * chunk
+        e = min(s + chunk, B)
+        nb = e - s
+        _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm[s:e].copy(), C[s:e].copy(),
+                   np.ascontiguousarray(lp[:, s:e]), f_t, f_y, 1, 0, 1, 0, speed_limit, np.zeros((nb, 0)),
+                   np.zeros((nb, 0)), np.zeros(nb), status[s:e], t_fail[s:e], np.zeros(nb),
+                   f_scale, True, i0, i1, out_dt, P[s:e].copy(), growth[s:e], amplitude[s:e], stuck[s:e])

@@ -19,7 +19,7 @@ import numpy as np
 from judderlab.drivetrain.layout import fixed_step, output_count
 from judderlab.friction.registry import spec_of
 
-__all__ = ["covers", "simulate_engagements", "EngagementWindows"]
+__all__ = ["covers", "simulate_engagements", "simulate_growth_arrays", "EngagementWindows", "GrowthSums"]
 
 _STATUS = {0: "ok", 1: "diverged"}
 SPEED_LIMIT = 1e5  # [rad/s], the engine's default divergence bound (simulate_batch)
@@ -190,3 +190,98 @@ def _run(kernel, threads, progress, B, chunk, n_steps, dt, n_sub, code, n_lp, J,
                 progress(e, B)
     finally:
         numba.set_num_threads(before)
+
+
+@dataclass
+class GrowthSums:
+    """What the fused kernel's growth mode keeps of a batch (no time series).
+
+    growth (B,) d ln A / dt [1/s] and amplitude (B,) sqrt(2) RMS of the last whole
+    period [rad] of the bar angle, Eq. (1) of :mod:`judderlab.analysis.timedomain` (+inf
+    with fewer than two whole valid periods); stuck (B,) bool: the clutch stuck at an
+    output sample from the window's start on; status (B,) int (0 ok, 1 diverged);
+    n_valid (B,) valid output samples; dt the step [s].
+    """
+
+    growth: np.ndarray
+    amplitude: np.ndarray
+    stuck: np.ndarray
+    status: np.ndarray
+    n_valid: np.ndarray
+    dt: float
+
+
+def simulate_growth_arrays(code, n_lp, lp, speeds, damps, *, inertia, stiffness, irm, mean_radius, peak, force_times,
+                           force_values, force_scale, t_end, dt, output_interval, window, period_samples,
+                           speed_limit=SPEED_LIMIT, threads=None, progress=None, chunk=256) -> GrowthSums:
+    """The bench's growth over a window on the fused kernel (the map's fast path).
+
+    Parameters
+    ----------
+    code, n_lp, lp :
+        as for :func:`simulate_arrays` (lp (P, B)).
+    speeds, damps : array_like (B,)
+        motor speed [rad/s] and damping of the disc to ground [N*m*s/rad] per member.
+    inertia, stiffness, irm, mean_radius, peak : float
+        J [kg*m^2], K [N*m/rad], i r_m [m], r_m [m], the static peak factor [-].
+    force_times, force_values, force_scale :
+        the normal force force_scale * table(force_times [s], force_values) [N].
+    t_end, dt, output_interval : float
+        end, RK4 step (rounded down to output_interval / n_sub), output grid [s].
+    window : (float, float)
+        the analysed window [s] (the output samples inside it, as ``envelope_growth``).
+    period_samples : array_like of int (B,)
+        output samples per period.
+    speed_limit : float
+        divergence bound [rad/s].
+
+    Breakaways are located inside the step (as the engine's kernel locates them), so a
+    member that sticks and slips again follows the engine's path.
+    """
+    from judderlab.bench._fused_kernel import for_registered_laws
+
+    kernel = for_registered_laws()._jlb_growth_fused
+
+    B = int(np.shape(lp)[1])
+    dt, n_sub = fixed_step(output_interval, dt)
+    n_out = output_count(t_end, output_interval)
+    n_steps = (n_out - 1) * n_sub
+    t = np.arange(n_out) * output_interval
+    i0 = int(np.searchsorted(t, window[0] - 1e-12))
+    i1 = int(np.searchsorted(t, window[1] + 1e-12))
+    out_dt = float(t[1] - t[0]) if n_out > 1 else float(output_interval)
+    Wm = np.ascontiguousarray(speeds, dtype=float)
+    C = np.ascontiguousarray(damps, dtype=float)
+    lp = np.ascontiguousarray(lp, dtype=float)
+    P = np.ascontiguousarray(period_samples, dtype=np.int64)
+    f_t = np.ascontiguousarray(force_times, dtype=float)
+    f_y = np.ascontiguousarray(force_values, dtype=float)
+    growth, amplitude = np.zeros(B), np.zeros(B)
+    stuck = np.zeros(B, dtype=np.int64)
+    status = np.zeros(B, dtype=np.int64)
+    t_fail = np.zeros(B)
+    import numba
+
+    before = numba.get_num_threads()
+    with PARALLEL_LOCK:
+        if threads:
+            numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+        try:
+            step = B if progress is None else max(chunk, 8192)
+            for s in range(0, B, step):
+                e = min(s + step, B)
+                # chunks no larger than a share of the slice, so that every core gets work
+                ch = int(max(16, min(chunk, -(-(e - s) // numba.get_num_threads()))))
+                kernel(n_steps, dt, n_sub, int(code), int(n_lp), float(inertia), float(stiffness), float(irm),
+                       float(mean_radius), float(peak), Wm[s:e], C[s:e], np.ascontiguousarray(lp[:, s:e]), f_t, f_y,
+                       float(force_scale), float(speed_limit), i0, i1, out_dt, P[s:e], growth[s:e],
+                       amplitude[s:e], stuck[s:e], status[s:e], t_fail[s:e], ch)
+                if progress:
+                    progress(e, B)
+        finally:
+            numba.set_num_threads(before)
+    n_valid = np.full(B, n_out)
+    for b in np.flatnonzero(status != 0):
+        n_valid[b] = int(np.searchsorted(t, t_fail[b] - 1e-12 * max(1.0, t_fail[b]), side="left"))
+    return GrowthSums(growth=growth, amplitude=amplitude, stuck=stuck.astype(bool), status=status, n_valid=n_valid,
+                      dt=dt)
