@@ -185,3 +185,20 @@ def test_bad_periods_raise_as_on_the_engine_path():
             simulate_growth(preset.network, members, column=preset.column, period=0.005, window=preset.window,
                             output_interval=2e-3, clutch=preset.clutch, fused=fused)
 
+
+
+@pytest.mark.parametrize("law_text", ["polynomial([0.45, -0.004, 1e-4])",
+                                      "stribeck(mu_coulomb=0.40, mu_static=0.46, stribeck_velocity=3.0, exponent=2.0, viscous=-0.001)"])
+def test_other_static_laws_run_on_the_fast_path(law_text, monkeypatch):
+    """The kernel evaluates every registered static law (the registry's dispatch); a
+    bench network with one, its law held over the batch, takes the fast path too."""
+    from judderlab.analysis.presets import _held_force
+    from judderlab.bench.preset import BenchParameters, bench_network
+
+    p = BenchParameters()
+    net = bench_network(parse_law(law_text), p, normal_force=_held_force(p.normal_force))
+    preset = map_preset("bench")
+    preset = type(preset)(preset.name, net, preset.axes, preset.column, preset.frequency_hz, preset.window)
+    members = {"brake.damping": np.linspace(0.0, 0.3, 6), "motor.speed.value": np.linspace(30.0, 80.0, 6)}
+    fast, ref = _both(preset, members, monkeypatch)
+    _assert_agree(fast, ref)
