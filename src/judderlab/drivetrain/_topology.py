@@ -559,10 +559,22 @@ def _run_source(kmod) -> str:
     return text
 
 
+_SOURCES: dict = {}  # (topology key, kernel module) -> source: a chunked run asks once per chunk
+
+
 def generated_source(topo: Topology, kmod) -> str:
     """The numba source of the kernel for ``topo``, on the law kernel module ``kmod``
     (:func:`judderlab.drivetrain._kernel.for_registered_laws`). Deterministic: the same
-    topology and kernel module give the same text."""
+    topology and kernel module give the same text (kept per process: writing it takes
+    about 40 ms, a launch Monte Carlo's chunk of 100 launches about 400 ms of engine)."""
+    key = (topo.key(), kmod.__name__, id(kmod))
+    text = _SOURCES.get(key)
+    if text is None:
+        text = _SOURCES[key] = _generated_source(topo, kmod)
+    return text
+
+
+def _generated_source(topo: Topology, kmod) -> str:
     laws = kmod._LAWS
     names = {code: name for name, code in laws.CODES.items()}
     why = unsupported(topo, laws.DYNAMIC)

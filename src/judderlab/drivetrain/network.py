@@ -470,8 +470,13 @@ def _unchecked_network(components) -> Network:
 
 def _same_place(c, c0) -> bool:
     """``c`` sits where ``c0`` sits in the network: the same type, name and endpoints."""
-    return (type(c) is type(c0) and c.name == c0.name
-            and all(getattr(c, f, None) == getattr(c0, f, None) for f in ("a", "b", "node")))
+    if type(c) is not type(c0) or c.name != c0.name:
+        return False
+    if isinstance(c, (SpringDamper, Gear, Clutch)):
+        return c.a == c0.a and c.b == c0.b
+    if isinstance(c, (Damper, Brake, TorqueSource, SpeedSource)):
+        return c.node == c0.node
+    return isinstance(c, (Inertia, Fixed))
 
 
 def compile_variants(networks) -> tuple:
@@ -510,8 +515,20 @@ def compile_variants(networks) -> tuple:
 
     def put_signal(s, sig, b):
         """Signal ``s``'s parameters of member b; False when its program's shape differs."""
-        ops, _, par, _ = sg.compile_signals([sig])
         first, n = bounds0[s]
+        code = int(ops0[first, 0]) if n == 1 else -1
+        # the two primitives launch networks vary, laid out as _emit lays them out
+        if code == sg.OP_TABLE and type(sig) is sg.Table:
+            if len(sig.times) != (ends[s] - starts[s] - 1) // 2:
+                return False
+            column = stacked["sig_par"][:, b]
+            column[starts[s]] = float(len(sig.times))
+            column[starts[s] + 1:ends[s]] = (*sig.times, *sig.values)
+            return True
+        if code == sg.OP_CONST and type(sig) is sg.Constant:
+            stacked["sig_par"][starts[s], b] = sig.value
+            return True
+        ops, _, par, _ = sg.compile_signals([sig])
         if ops.shape[0] != n or np.any(ops[:, 0] != ops0[first:first + n, 0]) or par.size != ends[s] - starts[s]:
             return False
         mine, ref = ops[:, 1], ops0[first:first + n, 1]

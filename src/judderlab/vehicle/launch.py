@@ -622,9 +622,17 @@ def _modes_hz(resolved, laws) -> np.ndarray:
     model = linearize(net0, clutch_states=states, sliding_speed={"clutch": v0, "road": 1.0}, time=time0)
     node_map, n = model.node_map, model.n_dof
 
+    parts: dict = {}  # id(component) -> its part of the key (variants share components)
+
+    def part(c):
+        p = parts.get(id(c))
+        if p is None:
+            p = parts[id(c)] = (type(c).__name__, c.name, getattr(c, "a", None), getattr(c, "b", None),
+                                getattr(c, "node", None), c.ratio if isinstance(c, Gear) else None)
+        return p
+
     def key(net):
-        return tuple((type(c).__name__, c.name, getattr(c, "a", None), getattr(c, "b", None),
-                      getattr(c, "node", None), c.ratio if isinstance(c, Gear) else None) for c in net.components)
+        return tuple(part(c) for c in net.components)
 
     ref = key(net0)
     same = [b for b in range(B) if key(resolved[b][2]) == ref]
