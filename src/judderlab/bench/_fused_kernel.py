@@ -293,13 +293,13 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
 
     f_scale: factor on the normal-force table [-]. locate: breakaways located inside the
     step as the engine's kernel does (:func:`_jlb_breakaway`; else switched at step
-    starts). g_i0 < g_i1: the growth mode (:func:`_jlb_growth_fused`): per member the
-    period sums of the bar angle over output samples g_i0 .. g_i1 - 1 in periods of
-    g_P[b] samples, g_growth, g_amp (Eq. (1) of :mod:`judderlab.analysis.timedomain`,
+    starts). g_P (nb,) given (else empty): the growth mode (:func:`_jlb_growth_fused`): per
+    member the period sums of the bar angle over output samples g_i0 .. g_i1 - 1 in
+    periods of g_P[b] samples, g_growth, g_amp (Eq. (1) of :mod:`judderlab.analysis.timedomain`,
     output spacing g_dt [s]) and g_stuck (stuck at an output sample from g_i0 on).
     """
     nb = Wm_.shape[0]
-    grow = g_i1 > g_i0
+    grow = g_P.shape[0] > 0  # periods given: the growth mode
     ng = nb if grow else 0
     a_j = np.zeros(ng, dtype=np.int64)  # samples of the current period so far
     a_k = np.zeros(ng, dtype=np.int64)  # whole periods so far

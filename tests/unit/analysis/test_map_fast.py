@@ -202,3 +202,17 @@ def test_other_static_laws_run_on_the_fast_path(law_text, monkeypatch):
     members = {"brake.damping": np.linspace(0.0, 0.3, 6), "motor.speed.value": np.linspace(30.0, 80.0, 6)}
     fast, ref = _both(preset, members, monkeypatch)
     _assert_agree(fast, ref)
+
+
+def test_a_window_past_the_end_gives_inf_as_on_the_engine_path(monkeypatch):
+    preset = map_preset("bench")
+    members = {"clutch.friction.gradient": np.array([-0.02, 0.003])}
+    args = dict(column=preset.column, period=1.0 / preset.frequency_hz, window=(1.0, 1.5), t_end=0.8,
+                output_interval=2e-3, clutch=preset.clutch)
+    with monkeypatch.context() as m:
+        m.setattr(engine, "simulate_batch", _forbidden)
+        fast = simulate_growth(preset.network, members, **args)
+    ref = simulate_growth(preset.network, members, fused=False, **args)
+    assert fast.status == ref.status == ["ok", "ok"]  # nothing of the window was simulated
+    assert np.all(np.isinf(fast.growth)) and np.all(np.isinf(ref.growth))
+    assert np.all(np.isinf(fast.amplitude)) and np.all(np.isinf(ref.amplitude))
