@@ -3,8 +3,10 @@
 Maucher's parameter studies (thesis §4.4, Figs. 38-40): the oscillation over driveline
 damping x friction gradient (Fig. 38), normal force x gradient (Fig. 39) and disc
 damper stiffness x disc inertia (Fig. 40). Every grid point is one member of one batch
-on the engine's kernel; its growth rate sigma = d ln A / dt and final amplitude A come
-from :mod:`judderlab.analysis.timedomain`. Beside it, each point is linearised
+on the engine's kernel (the bench preset's on the bench's fused kernel, which keeps per
+point only the sums the growth rate needs: :func:`~judderlab.analysis.timedomain.fused_plan`);
+its growth rate sigma = d ln A / dt and final amplitude A come from
+:mod:`judderlab.analysis.timedomain`. Beside it, each point is linearised
 (:mod:`judderlab.analysis.linear`) and the largest Re(lambda) recorded, so the two
 stability boundaries (sigma = 0 and Re(lambda) = 0) can be drawn on one heat map.
 
