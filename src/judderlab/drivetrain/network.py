@@ -485,8 +485,8 @@ def compile_variants(networks) -> tuple:
     The networks of one structure (the batch of :func:`~judderlab.drivetrain.simulate_batch`)
     compiled as :func:`compile_network` compiles each, with the same numbers to the bit, but
     the first one compiled whole and the others only where their components differ from
-    the first's (a component that is the first's object, or equal to it, is not looked at
-    again): an inertia's cluster mass, a spring's stiffness, damping and twist, a source's
+    the first's (a component that is the first's object is not looked at again; another
+    object in its place has its values written): an inertia's cluster mass, a spring's stiffness, damping and twist, a source's
     or clutch's signal parameters and a clutch's law parameters, with compile_network's
     own arithmetic. A member whose difference is more than values (another component type
     or connection, gear ratio, initial state, law kind, signal shape) is compiled whole;
@@ -547,12 +547,12 @@ def compile_variants(networks) -> tuple:
                 continue
             if not _same_place(c, c_ref):
                 return False
-            if c == c_ref:
-                continue
+            # another object in the same place: its values written (equal ones too: writing
+            # them costs less than comparing a component with its signals and law)
             if isinstance(c, Inertia):
                 if c.phi0 != c_ref.phi0 or c.w0 != c_ref.w0:
                     return False
-                masses = True
+                masses = masses or c.J != c_ref.J
             elif isinstance(c, (SpringDamper, Damper)):
                 j = springs[c.name]
                 if isinstance(c, Damper):
