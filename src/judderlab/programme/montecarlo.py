@@ -32,6 +32,23 @@ networks are built while the engine runs a chunk, so that both cores stay busy. 
 chunking gives the same bits on every backend; another chunking agrees to ~1e-14 relative
 (the launch batch kernel's arithmetic depends on the batch composition in the last bits).
 
+Set-up and engine (C180, 7,000 steps of 0.5 ms per launch; 2-core machine, CPU time):
+a chunk's launch networks are one network and its variants
+(:func:`judderlab.vehicle.preset.vehicle_network_variant`: only the components the
+scattered values touch are built again) compiled together
+(:func:`judderlab.drivetrain.network.compile_variants`: the first whole, the others where
+they differ; the same floats to the bit as compiling each): about 0.5 ms of Python per
+launch in all, where building and compiling each launch took about 3 ms. The engine is
+the kernel generated for the launch network's topology (:mod:`judderlab.drivetrain._topology`;
+the generic kernel's numbers to the bit, about 550-650 against 1,170 ns per launch-step)
+whenever it is already compiled on disk (a run of 150 launches or more: the run's launches
+count, not a chunk's, ``simulate_batch``'s ``run_members``), and on a first run from about
+15,000 launches, where its compile (43-69 s of CPU once per topology, then cached on disk
+by numba) costs less than what it saves (about 4 ms per launch). A first ``launch-mc -n 10000``
+on a machine without the compiled kernel therefore runs generic (about 9 ms of CPU per
+launch); every later run, and any run after a larger one or after a ``kernel="generated"``
+batch of the same topology, runs generated (about 5 ms).
+
 Every launch is counted, none is dropped. A launch whose simulation does not finish
 (status not ``ok``: ``diverged``, e.g. an engine run away or a diverging stick-slip, or
 another stop of the engine) is **diverged**; one that finished but could not be measured

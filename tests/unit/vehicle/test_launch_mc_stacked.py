@@ -151,3 +151,43 @@ def test_prepare_launches_checks_the_first_variant_against_a_whole_build(monkeyp
     resolved = prepare_launches(vehicle, laws)
     for law, (_, _, net) in zip(laws, resolved):
         assert net.components == vehicle_network(vehicle, law).components
+
+
+def test_the_kernel_choice_weighs_the_whole_run(monkeypatch):
+    """simulate_batch's run_members: "auto" weighs the run's members x steps (a Monte Carlo's
+    chunks are each below the on-disk threshold, the run is not); without it, the batch's."""
+    import importlib
+
+    S = importlib.import_module("judderlab.drivetrain.simulate")  # noqa: N806
+    seen = []
+    real = S._kernel_run
+
+    def spy(kernel, work, *args):
+        seen.append(work)
+        return real(kernel, work, *args)
+
+    monkeypatch.setattr(S, "_kernel_run", spy)
+    sc = LaunchScenario(t_end=0.05, output_interval=1e-3)
+    nets = [vehicle_network(c180(), LinearFriction(0.43, -0.0015), sc)]
+    kw = dict(t_end=sc.t_end, output_interval=sc.output_interval, outputs=["gearbox.w"], kernel="generic")
+    b = simulate_batch(nets, **kw)
+    steps = round(sc.t_end / b.metadata["dt"])
+    simulate_batch(nets, run_members=1000, **kw)
+    assert seen == [1 * steps, 1000 * steps]
+
+
+def test_launch_mc_chunks_carry_the_run_size(monkeypatch):
+    """Every chunk of vehicle_monte_carlo tells launch_ratings the run's launch count."""
+    from judderlab.vehicle import launch
+
+    got = []
+    real = launch.launch_ratings
+
+    def spy(*args, run_members=None, **kwargs):
+        got.append(run_members)
+        return real(*args, run_members=run_members, **kwargs)
+
+    monkeypatch.setattr(launch, "launch_ratings", spy)
+    sc = LaunchScenario(t_end=0.05, output_interval=1e-3)
+    mc.vehicle_monte_carlo(LinearFriction(0.43, -0.0015), 5, scenario=sc, chunk_size=2)
+    assert got == [5, 5, 5]
