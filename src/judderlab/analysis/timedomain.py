@@ -179,7 +179,8 @@ def simulate_growth(network, parameters, *, column, period, window, t_end=None, 
 #: The bench network's parameters the fused kernel takes per member (damping of the disc
 #: to ground, motor speed, the linear law's two coefficients) ...
 _PER_MEMBER = ("brake.damping", "bar.damping", "motor.speed.value", "clutch.friction.mu0", "clutch.friction.gradient")
-#: ... and those it takes as one value per kernel call (the batch is split by them).
+#: ... and those it takes as one value per lockstep chunk (the members are sorted into
+#: chunks of equal values).
 _PER_CALL = ("disc.J", "bar.stiffness", "clutch.mean_radius", "clutch.surfaces", "clutch.peak",
              "clutch.normal_force.terms.0.value")
 
@@ -282,8 +283,8 @@ def fused_plan(network, parameters, *, column, clutch=None, t_end, dt=None, outp
 
 
 def _fused_growth(plan: FusedPlan, *, period, window, speed_limit, progress) -> GrowthEstimate:
-    """:func:`simulate_growth` on the bench's fused kernel (its growth mode), one kernel call
-    per distinct set of the per-call parameters."""
+    """:func:`simulate_growth` on the bench's fused kernel (its growth mode), in one launch
+    (members of equal per-call parameters share lockstep chunks)."""
     from judderlab.bench.fast import simulate_growth_arrays
     from judderlab.friction.laws import LinearFriction
 
@@ -296,30 +297,14 @@ def _fused_growth(plan: FusedPlan, *, period, window, speed_limit, progress) -> 
     else:
         lp = np.repeat(np.asarray(pars, dtype=float)[:, None], B, axis=1)
     damping = v["brake.damping"] + v["bar.damping"] if np.any(v["bar.damping"] != 0) else v["brake.damping"]
-    scal = np.stack([v[k] for k in _PER_CALL if k in v], axis=1)
-    if np.all(scal == scal[:1]):  # the common case (a map over per-member axes): one call
-        group = np.zeros(B, dtype=np.int64)
-    else:
-        _, group = np.unique(scal, axis=0, return_inverse=True)
-        group = np.asarray(group).reshape(-1)
-    growth, amplitude = np.empty(B), np.empty(B)
-    stuck = np.zeros(B, dtype=bool)
-    status = np.zeros(B, dtype=np.int64)
-    done = [0]
-    for g in range(int(group.max()) + 1):
-        idx = np.flatnonzero(group == g)
-        b0 = int(idx[0])
-        sub = None if progress is None else (lambda e, total, base=done[0]: progress(base + e, B))
-        res = simulate_growth_arrays(
-            code, n_lp, lp[:, idx], v["motor.speed.value"][idx], damping[idx],
-            inertia=v["disc.J"][b0], stiffness=v["bar.stiffness"][b0],
-            irm=v["clutch.surfaces"][b0] * v["clutch.mean_radius"][b0], mean_radius=v["clutch.mean_radius"][b0],
-            peak=v["clutch.peak"][b0], force_times=plan.force_times, force_values=plan.force_values,
-            force_scale=v[_PER_CALL[5]][b0] if plan.product else 1.0, t_end=plan.t_end, dt=plan.dt,
-            output_interval=plan.output_interval, window=window, period_samples=P[idx], speed_limit=speed_limit,
-            progress=sub)
-        growth[idx], amplitude[idx], stuck[idx], status[idx] = res.growth, res.amplitude, res.stuck, res.status
-        done[0] += idx.size
+    res = simulate_growth_arrays(
+        code, n_lp, lp, v["motor.speed.value"], damping, inertia=v["disc.J"], stiffness=v["bar.stiffness"],
+        irm=v["clutch.surfaces"] * v["clutch.mean_radius"], mean_radius=v["clutch.mean_radius"],
+        peak=v["clutch.peak"], force_times=plan.force_times, force_values=plan.force_values,
+        force_scale=v[_PER_CALL[5]] if plan.product else 1.0, t_end=plan.t_end, dt=plan.dt,
+        output_interval=plan.output_interval, window=window, period_samples=P, speed_limit=speed_limit,
+        progress=progress)
+    growth, amplitude, stuck, status = res.growth, res.amplitude, res.stuck, res.status
     names = {0: "ok", 1: "diverged"}
     out = [("stick-slip" if s else "ok") if c == 0 else names[int(c)] for c, s in zip(status.tolist(), stuck.tolist())]
     return GrowthEstimate(growth=growth, amplitude=amplitude, status=out)

@@ -627,26 +627,27 @@ def _jl_bench_fused(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, l
 
 
 @njit(cache=True, parallel=True)
-def _jlb_growth_fused(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, lp, f_t, f_y, f_scale, speed_limit,
-                      i0, i1, out_dt, P, growth, amplitude, stuck, status, t_fail, chunk):
+def _jlb_growth_fused(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, f_scale, c_s, c_e, Wm, C, lp, f_t, f_y,
+                      speed_limit, i0, i1, out_dt, P, growth, amplitude, stuck, status, t_fail):
     """The growth mode of the map (:func:`judderlab.analysis.timedomain.simulate_growth`):
     every member integrated as :func:`_jl_bench_fused` with breakaways located inside the
     step, nothing recorded but per member the sums of Eq. (1) of
     :mod:`judderlab.analysis.timedomain` over whole periods of P[b] output samples inside
     output samples i0 .. i1 - 1 (spacing out_dt [s]).
 
-    f_t, f_y, f_scale: the normal force f_scale * table(f_t, f_y) [s], [-], [N]; growth
-    (B,) the slope of ln RMS [1/s] and amplitude (B,) sqrt(2) RMS of the last whole period
+    Chunk k is members c_s[k] .. c_e[k] - 1, run in lockstep in parallel with the other
+    chunks, with its own J[k], K[k], irm[k], rm[k], peak[k] and normal-force factor
+    f_scale[k] (so a batch over those runs in one launch: the caller sorts its members
+    into chunks of equal values). f_t, f_y: the normal-force table [s], [-]; growth (B,)
+    the slope of ln RMS [1/s] and amplitude (B,) sqrt(2) RMS of the last whole period
     [rad], +inf with fewer than two whole valid periods; stuck (B,) 1 where the clutch was
     stuck at an output sample from i0 on; status, t_fail as :func:`_jl_bench_fused`.
     """
-    B = Wm.shape[0]
-    n_chunks = (B + chunk - 1) // chunk
-    for k in prange(n_chunks):
-        s = k * chunk
-        e = min(s + chunk, B)
+    for k in prange(c_s.shape[0]):
+        s = c_s[k]
+        e = c_e[k]
         nb = e - s
-        _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm[s:e].copy(), C[s:e].copy(),
+        _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J[k], K[k], irm[k], rm[k], peak[k], Wm[s:e].copy(), C[s:e].copy(),
                    np.ascontiguousarray(lp[:, s:e]), f_t, f_y, 1, 0, 1, 0, speed_limit, np.zeros((nb, 0)),
                    np.zeros((nb, 0)), np.zeros(nb), status[s:e], t_fail[s:e], np.zeros(nb),
-                   f_scale, True, i0, i1, out_dt, P[s:e].copy(), growth[s:e], amplitude[s:e], stuck[s:e])
+                   f_scale[k], True, i0, i1, out_dt, P[s:e].copy(), growth[s:e], amplitude[s:e], stuck[s:e])

@@ -222,10 +222,12 @@ def simulate_growth_arrays(code, n_lp, lp, speeds, damps, *, inertia, stiffness,
         as for :func:`simulate_arrays` (lp (P, B)).
     speeds, damps : array_like (B,)
         motor speed [rad/s] and damping of the disc to ground [N*m*s/rad] per member.
-    inertia, stiffness, irm, mean_radius, peak : float
+    inertia, stiffness, irm, mean_radius, peak : float or array_like (B,)
         J [kg*m^2], K [N*m/rad], i r_m [m], r_m [m], the static peak factor [-].
-    force_times, force_values, force_scale :
-        the normal force force_scale * table(force_times [s], force_values) [N].
+    force_times, force_values : sequence
+        the normal-force table [s], [-] ...
+    force_scale : float or array_like (B,)
+        ... times this [N].
     t_end, dt, output_interval : float
         end, RK4 step (rounded down to output_interval / n_sub), output grid [s].
     window : (float, float)
@@ -236,11 +238,15 @@ def simulate_growth_arrays(code, n_lp, lp, speeds, damps, *, inertia, stiffness,
         divergence bound [rad/s].
 
     Breakaways are located inside the step (as the engine's kernel locates them), so a
-    member that sticks and slips again follows the engine's path.
+    member that sticks and slips again follows the engine's path. Members of equal
+    J, K, i r_m, r_m, peak and force factor share lockstep chunks (the kernel takes those
+    per chunk); the whole batch is one kernel launch (one per 8,192 members with progress).
     """
     from judderlab.bench._fused_kernel import for_registered_laws
 
     kernel = for_registered_laws()._jlb_growth_fused
+
+    import numba
 
     B = int(np.shape(lp)[1])
     dt, n_sub = fixed_step(output_interval, dt)
@@ -250,36 +256,54 @@ def simulate_growth_arrays(code, n_lp, lp, speeds, damps, *, inertia, stiffness,
     i0 = int(np.searchsorted(t, window[0] - 1e-12))
     i1 = int(np.searchsorted(t, window[1] + 1e-12))
     out_dt = float(t[1] - t[0]) if n_out > 1 else float(output_interval)
-    Wm = np.ascontiguousarray(speeds, dtype=float)
-    C = np.ascontiguousarray(damps, dtype=float)
-    lp = np.ascontiguousarray(lp, dtype=float)
-    P = np.ascontiguousarray(period_samples, dtype=np.int64)
+    scal = np.stack([np.broadcast_to(np.asarray(v, dtype=float), (B,))
+                     for v in (inertia, stiffness, irm, mean_radius, peak, force_scale)], axis=1)
+    if np.all(scal == scal[:1]):  # one set (a map over per-member axes): the members in order
+        order, group = np.arange(B), np.zeros(B, dtype=np.int64)
+    else:
+        _, group = np.unique(scal, axis=0, return_inverse=True)
+        group = np.asarray(group).reshape(-1)
+        order = np.argsort(group, kind="stable")
+        group = group[order]
+    Wm = np.ascontiguousarray(np.asarray(speeds, dtype=float)[order])
+    C = np.ascontiguousarray(np.asarray(damps, dtype=float)[order])
+    lp = np.ascontiguousarray(np.asarray(lp, dtype=float)[:, order])
+    P = np.ascontiguousarray(np.asarray(period_samples, dtype=np.int64)[order])
+    scal = scal[order]
     f_t = np.ascontiguousarray(force_times, dtype=float)
     f_y = np.ascontiguousarray(force_values, dtype=float)
     growth, amplitude = np.zeros(B), np.zeros(B)
     stuck = np.zeros(B, dtype=np.int64)
     status = np.zeros(B, dtype=np.int64)
     t_fail = np.zeros(B)
-    import numba
-
     before = numba.get_num_threads()
     with PARALLEL_LOCK:
         if threads:
             numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
         try:
+            n_threads = numba.get_num_threads()
             step = B if progress is None else max(chunk, 8192)
             for s in range(0, B, step):
                 e = min(s + step, B)
-                # chunks no larger than a share of the slice, so that every core gets work
-                ch = int(max(16, min(chunk, -(-(e - s) // numba.get_num_threads()))))
-                kernel(n_steps, dt, n_sub, int(code), int(n_lp), float(inertia), float(stiffness), float(irm),
-                       float(mean_radius), float(peak), Wm[s:e], C[s:e], np.ascontiguousarray(lp[:, s:e]), f_t, f_y,
-                       float(force_scale), float(speed_limit), i0, i1, out_dt, P[s:e], growth[s:e],
-                       amplitude[s:e], stuck[s:e], status[s:e], t_fail[s:e], ch)
+                # chunks of one parameter set, no larger than a share of the slice so that
+                # every core gets work
+                size = int(max(16, min(chunk, -(-(e - s) // n_threads))))
+                cuts = np.flatnonzero(np.diff(group[s:e])) + 1
+                bounds = np.concatenate([[0], cuts, [e - s]])
+                starts = [np.arange(a, b, size) for a, b in zip(bounds[:-1], bounds[1:])]
+                c_s = np.concatenate(starts).astype(np.int64)
+                c_e = np.concatenate([np.minimum(st + size, b) for st, b in zip(starts, bounds[1:])]).astype(np.int64)
+                par = [np.ascontiguousarray(scal[s + c_s, j]) for j in range(6)]
+                kernel(n_steps, dt, n_sub, int(code), int(n_lp), *par, c_s, c_e, Wm[s:e], C[s:e],
+                       np.ascontiguousarray(lp[:, s:e]), f_t, f_y, float(speed_limit), i0, i1, out_dt, P[s:e],
+                       growth[s:e], amplitude[s:e], stuck[s:e], status[s:e], t_fail[s:e])
                 if progress:
                     progress(e, B)
         finally:
             numba.set_num_threads(before)
+    inverse = np.empty(B, dtype=np.int64)
+    inverse[order] = np.arange(B)
+    growth, amplitude, stuck, status, t_fail = (a[inverse] for a in (growth, amplitude, stuck, status, t_fail))
     n_valid = np.full(B, n_out)
     for b in np.flatnonzero(status != 0):
         n_valid[b] = int(np.searchsorted(t, t_fail[b] - 1e-12 * max(1.0, t_fail[b]), side="left"))
