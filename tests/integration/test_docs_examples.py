@@ -16,13 +16,23 @@ expects 2 (bad input, to show the error). A line whose comment says
 test_skips_are_rare_and_explained may say so (one needs a Dask scheduler on the network;
 three run a test file of this suite, which ``make test`` runs anyway).
 
-One test per page (parametrised). The time budget per page is stated in PAGE_TIMEOUT_S;
-the documented examples are sized to run within ``make test`` (a documented 600-engagement
-programme rather than the 60,000-engagement one).
+A python block is a ```python fence. After a page's commands, its python blocks run in
+order, in the same temporary directory, as one script in a fresh subprocess of the venv's
+python (MPLBACKEND=Agg, so plots draw without a display): a block may use what the blocks
+before it on the same page defined, and read what the page's commands wrote. Each block is
+compiled with the page as its file name and its own line numbers, so a traceback points at
+the page's line; a failing block fails the test naming the page and the block's first line.
+A block whose first line is a comment ``# (not run by the docs test: <reason>)`` is left
+out; none is at present (the mdf and mat extras the pages use are in the test extra).
+
+One test per page (parametrised). A command may take COMMAND_TIMEOUT_S, a page's python
+blocks together PYTHON_TIMEOUT_S; the documented examples are sized to run within
+``make test`` (a documented 600-engagement programme rather than the 60,000-engagement one).
 """
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import resource
@@ -42,6 +52,9 @@ BIN = Path(sys.executable).parent
 # a command's wall-clock limit [s]: far above the slowest documented command measured
 # (the local Dask cluster with cold workers, ~40 s on 2 cores), so only a hang trips it
 COMMAND_TIMEOUT_S = 600
+# a page's python blocks together [s]: far above the slowest page measured (io.md 13 s,
+# programme.md 12 s with its 60,000-engagement programme, on 2 busy cores), so only a hang trips it
+PYTHON_TIMEOUT_S = 600
 
 _FENCE = re.compile(r"^\s*```+\s*([\w+-]*)")
 _EXPECT = re.compile(r"#[^\n]*\bexit status (\d+)\b")
@@ -92,6 +105,57 @@ def console_commands(path: Path) -> list[Command]:
     return commands
 
 
+@dataclass(frozen=True)
+class PythonBlock:
+    page: str
+    line: int       # 1-based line, in the page, of the block's first line of code
+    code: str
+    skip: str | None
+
+
+def python_blocks(path: Path) -> list[PythonBlock]:
+    """The ```python blocks of ``path``, in order."""
+    blocks: list[PythonBlock] = []
+    fence = None
+    lines: list[str] = []
+    start = 0
+    for number, raw in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
+        m = _FENCE.match(raw)
+        if m and fence is None:
+            fence, lines, start = m.group(1), [], number + 1
+            continue
+        if m:
+            if fence == "python":
+                code = "\n".join(lines) + "\n"
+                first = next((ln for ln in lines if ln.strip()), "")
+                skip = _SKIP.search(first) if first.lstrip().startswith("#") else None
+                blocks.append(PythonBlock(path.name, start, code, skip.group(1).strip() if skip else None))
+            fence = None
+            continue
+        if fence == "python":
+            lines.append(raw)
+    assert fence is None, f"{path.name}: a ``` block is not closed"
+    return blocks
+
+
+# Runs a page's blocks (JSON on stdin) in one namespace; each block is compiled as the page
+# itself, padded to its line there, so a traceback shows the page's line and its text.
+_RUNNER = r"""
+import json, sys, traceback
+namespace = {"__name__": "__main__"}
+for block in json.load(sys.stdin):
+    print("docs test: running the block at " + block["where"], flush=True)
+    try:
+        code = compile("\n" * (block["line"] - 1) + block["code"], block["file"], "exec")
+        exec(code, namespace)
+    except BaseException:
+        traceback.print_exc()
+        print("docs test: the block at " + block["where"] + " failed", file=sys.stderr)
+        sys.exit(1)
+"""
+_RUNNING = re.compile(r"docs test: running the block at (\S+)")
+
+
 def test_console_blocks_are_found():
     """The parser sees the pages' commands (a guard against a test that runs nothing)."""
     readme = console_commands(ROOT / "README.md")
@@ -115,6 +179,37 @@ def test_parser_reads_markers(tmp_path):
     assert [(c.line, c.status, c.skip) for c in got] == [
         (3, 0, None), (10, 1, None), (11, 0, None), (13, 0, "needs a scheduler")]
     assert got[2].text == "judderlab a \\\n--b c"
+    assert python_blocks(page) == []
+
+
+def test_python_blocks_are_found(tmp_path):
+    """The parser sees the pages' python blocks, their lines and the not-run marker."""
+    assert sum(len(python_blocks(p)) for p in PAGES) >= 8
+    page = tmp_path / "p.md"
+    page.write_text("\n".join([
+        "text", "```python", "x = 1", "", "print(x)", "```", "```console", "$ judderlab bench", "```",
+        "```python", "# needs a GPU (not run by the docs test: no GPU here)", "y = 2", "```",
+        "```py", "not python", "```",
+    ]))
+    got = python_blocks(page)
+    assert [(b.line, b.skip) for b in got] == [(3, None), (11, "no GPU here")]
+    assert got[0].code == "x = 1\n\nprint(x)\n"
+
+
+def test_a_failing_block_is_named_by_its_page_line(tmp_path):
+    """Blocks share one namespace; the failure names the block's first line, and the
+    traceback the page's own line and its text."""
+    page = tmp_path / "p.md"
+    page.write_text("\n".join(["```python", "x = 1", "```", "text", "```python", "y = x + 1",
+                                "assert y == 3, 'y is ' + str(y)", "```", ""]))
+    blocks = python_blocks(page)
+    assert [b.line for b in blocks] == [2, 6]
+    _run_python_blocks(page, blocks[:1], tmp_path, _environment())
+    with pytest.raises(pytest.fail.Exception) as failed:
+        _run_python_blocks(page, blocks, tmp_path, _environment())
+    message = str(failed.value)
+    assert message.startswith("p.md:6: "), message
+    assert f'File "{page}", line 7' in message and "assert y == 3" in message and "y is 2" in message
 
 
 def _children_cpu() -> float:
@@ -136,13 +231,15 @@ def _environment() -> dict:
     return env
 
 
-# about 7 min of CPU over the pages (85 commands): `make test-slow` runs them, CI too
+# about 7 min of CPU over the pages (82 commands; the 8 python blocks ~40 s of it): `make test-slow`
+# runs them, CI too
 @pytest.mark.slow
 @pytest.mark.parametrize("page", PAGES, ids=[p.name for p in PAGES])
 def test_page_commands_run_as_written(page, tmp_path):
     commands = console_commands(page)
-    if not commands:
-        pytest.skip(f"{page.name} has no console block")
+    blocks = python_blocks(page)
+    if not commands and not blocks:
+        pytest.skip(f"{page.name} has no console or python block")
     if not (BIN / "judderlab").exists():
         pytest.fail(f"{BIN / 'judderlab'} not found: the tests run from the venv (make test)")
     for name in LINKED:
@@ -168,10 +265,37 @@ def test_page_commands_run_as_written(page, tmp_path):
         if proc.returncode != 0:
             # an expected error is one of ours: a message, never a traceback
             assert "Traceback" not in proc.stderr, f"{where}: {proc.stderr[-3000:]}"
+    run = [b for b in blocks if b.skip is None]
+    if run:
+        timings.append((f"{page.name}: {len(run)} python blocks", _run_python_blocks(page, run, tmp_path, env)))
+    elif blocks:
+        timings.append((f"{page.name}: {len(blocks)} python blocks", None))
     report = "\n".join(f"  {w}: " + ("skipped" if s is None else f"{s[0]:.1f} s wall, {s[1]:.1f} s CPU")
                        for w, s in timings)
     wall, cpu = (sum(s[k] for _, s in timings if s is not None) for k in (0, 1))
-    print(f"{page.name}: {len(commands)} commands, {wall:.1f} s wall, {cpu:.1f} s CPU\n{report}")
+    print(f"{page.name}: {len(commands)} commands, {len(blocks)} python blocks, {wall:.1f} s wall, "
+          f"{cpu:.1f} s CPU\n{report}")
+
+
+def _run_python_blocks(page: Path, blocks: list[PythonBlock], cwd: Path, env: dict) -> tuple[float, float]:
+    """Run ``blocks`` as one script in a fresh python; fail naming the block that failed."""
+    payload = json.dumps([{"where": f"{b.page}:{b.line}", "file": str(page), "line": b.line, "code": b.code}
+                          for b in blocks])
+    t0, cpu0 = time.perf_counter(), _children_cpu()
+    try:
+        proc = subprocess.run([sys.executable, "-c", _RUNNER], cwd=cwd, env={**env, "MPLBACKEND": "Agg"},
+                              input=payload, capture_output=True, text=True, timeout=PYTHON_TIMEOUT_S)
+    except subprocess.TimeoutExpired as exc:
+        out = exc.stdout.decode() if isinstance(exc.stdout, bytes) else (exc.stdout or "")
+        running = _RUNNING.findall(out)
+        pytest.fail(f"{page.name}: the python blocks did not finish in {PYTHON_TIMEOUT_S} s "
+                    f"(running the block at {running[-1] if running else '?'})")
+    if proc.returncode != 0:
+        running = _RUNNING.findall(proc.stdout)
+        pytest.fail(f"{running[-1] if running else page.name}: the python block starting on this line "
+                    f"failed (exit status {proc.returncode}):\n--- stdout (end) ---\n{proc.stdout[-3000:]}\n"
+                    f"--- stderr (end) ---\n{proc.stderr[-5000:]}")
+    return time.perf_counter() - t0, _children_cpu() - cpu0
 
 
 def test_skips_are_rare_and_explained():
@@ -181,6 +305,8 @@ def test_skips_are_rare_and_explained():
     allowed = {"programme.md": ["--scheduler tcp://"],
                "engine.md": ["python -m pytest -q tests/integration/test_engine_property.py"]}
     skipped = [c for p in PAGES for c in console_commands(p) if c.skip is not None]
+    # no python block is left out: every extra the pages' blocks use is in the test extra
+    assert not [f"{b.page}:{b.line}" for p in PAGES for b in python_blocks(p) if b.skip is not None]
     unexpected = [f"{c.page}:{c.line}: {c.text}" for c in skipped
                   if not any(key in c.text for key in allowed.get(c.page, []))]
     assert not unexpected
