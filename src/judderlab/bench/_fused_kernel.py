@@ -69,8 +69,9 @@ per member the kernel keeps the running sums of Eq. (1) of
 :mod:`judderlab.analysis.timedomain` over whole periods of the bar angle inside the
 window (:func:`_jlb_period_sums`), the stuck flag and the status, and returns the
 growth rate and amplitude - O(B) memory whatever the window. The normal force is a
-table times a per-call factor (the maps' held clamp load, ``Product(Constant(F_n),
-Table)`` in the engine, evaluated in the same order).
+table times a factor (the maps' held clamp load, ``Product(Constant(F_n), Table)`` in
+the engine, evaluated in the same order), which with J, K, i r_m, r_m and the peak
+factor may differ from one lockstep chunk to the next.
 
 mu clamping: as in the engine's kernel, a law's friction coefficient below zero is
 clamped at zero (no torque rather than a torque driving the disc the wrong way);

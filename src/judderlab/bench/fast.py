@@ -7,6 +7,11 @@ else on the engine's generic batched kernel (:func:`judderlab.drivetrain.simulat
 which stays the readable reference. Both integrate the same equations with the same scheme and step; the fused
 kernel keeps only the bar angle on the output grid inside the coupled and free windows,
 the first stick before the opening and the run status, instead of full time traces.
+
+:func:`simulate_growth_arrays` is the judder maps' fast path
+(:func:`judderlab.analysis.timedomain.simulate_growth` on the bench's network): the
+kernel's growth mode, which keeps per member only the sums of the growth rate's
+Eq. (1) and locates breakaways inside the step as the engine does.
 """
 
 from __future__ import annotations
