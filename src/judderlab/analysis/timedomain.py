@@ -249,7 +249,7 @@ def fused_plan(network, parameters, *, column, clutch=None, t_end, dt=None, outp
     if not set(params) <= allowed:
         return None
     from judderlab.drivetrain.network import get_parameter
-    from judderlab.drivetrain.simulate import _check_times, _validate_values
+    from judderlab.drivetrain.simulate import _check_times, _check_work, _validate_values
 
     _check_times(t_end, output_interval)
     values = {k: np.atleast_1d(np.asarray(v, dtype=float)).ravel() for k, v in params.items()}
@@ -277,6 +277,9 @@ def fused_plan(network, parameters, *, column, clutch=None, t_end, dt=None, outp
             return None  # the stable step sets the engine's step: let the engine choose it
     elif not (math.isfinite(dt) and dt > 0):
         return None  # the engine reports the bad step
+    # the engine's bound on the work (state-steps; nothing is recorded here)
+    _check_work(None, None, t_end=t_end, output_interval=output_interval, dt=dt, max_work=None, members=B, states=2,
+                columns=0)
     return FusedPlan(network=network, values=full, B=B, law=law, force_times=tuple(table.times),
                      force_values=tuple(table.values), product=product, t_end=float(t_end), dt=float(dt),
                      output_interval=float(output_interval))

@@ -216,3 +216,14 @@ def test_a_window_past_the_end_gives_inf_as_on_the_engine_path(monkeypatch):
     assert fast.status == ref.status == ["ok", "ok"]  # nothing of the window was simulated
     assert np.all(np.isinf(fast.growth)) and np.all(np.isinf(ref.growth))
     assert np.all(np.isinf(fast.amplitude)) and np.all(np.isinf(ref.amplitude))
+
+
+def test_the_engine_work_limit_bounds_the_fast_path_too():
+    from judderlab.errors import WorkLimitError
+
+    preset = map_preset("bench")
+    members = {"clutch.friction.gradient": np.zeros(10)}
+    # 10 members x 2e8 steps of 1 ms x 2 states = 4e9 state-steps, beyond the default 2e9
+    with pytest.raises(WorkLimitError):
+        fused_plan(preset.network, members, column=preset.column, clutch=preset.clutch, t_end=2e5,
+                   output_interval=2e-3)
