@@ -285,6 +285,9 @@ def simulate_growth_arrays(code, n_lp, lp, speeds, damps, *, inertia, stiffness,
     with PARALLEL_LOCK:
         if threads:
             numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+        # chunks handed to the threads one at a time (not in equal blocks): stick-slip
+        # members cost more and lie together on a map (e.g. its steepest-falling rows)
+        chunksize = numba.set_parallel_chunksize(1)
         try:
             n_threads = numba.get_num_threads()
             step = B if progress is None else max(chunk, 8192)
@@ -305,6 +308,7 @@ def simulate_growth_arrays(code, n_lp, lp, speeds, damps, *, inertia, stiffness,
                 if progress:
                     progress(e, B)
         finally:
+            numba.set_parallel_chunksize(chunksize)
             numba.set_num_threads(before)
     inverse = np.empty(B, dtype=np.int64)
     inverse[order] = np.arange(B)
