@@ -151,16 +151,6 @@ def simulate(
     return result
 
 
-def _stack(compiled: list[Compiled]):
-    first = compiled[0]
-    key = first.topology_key()
-    for i, c in enumerate(compiled[1:], start=1):
-        if c.topology_key() != key:
-            raise ModelError(f"batch member {i} has a different topology (components, connections, "
-                             "friction-law kinds or signal shapes) from member 0; a batch shares one topology")
-    return {k: np.stack([c.floats[k] for c in compiled], axis=-1) for k in first.floats}
-
-
 def _close(a, b):
     return np.allclose(a, b, rtol=1e-11, atol=1e-14 * (1.0 + np.max(np.abs(a), initial=0.0)))
 
