@@ -10,7 +10,9 @@ parameter routing by dotted path), and every member is then compared with its ow
 
 Parameter draws: ``numpy.random.default_rng(SEED)`` with a fixed SEED, uniform in the
 ranges stated next to each draw, N_MEMBERS = 25 members per model (deterministic: the same
-sets on every run and machine).
+sets on every run and machine). ``make test`` compares the first N_FAST = 8 members of each
+model with their references, ``make test-slow`` the other 17 (the same check on more
+draws; a reference run costs about a second, the 50 of them were a tenth of ``make test``).
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ from judderlab.friction import LinearFriction
 
 SEED = 20100  # fixed seed of numpy.random.default_rng
 N_MEMBERS = 25
+N_FAST = 8  # members compared in `make test`; the rest are marked slow (module doc)
 RM = 0.0845  # [m] bench mean radius (thesis §5.2)
 SURFACES = 2
 
@@ -145,6 +148,11 @@ def _events(res):
     return [(e.component, e.kind, e.mode) for e in res.events]
 
 
+def _members():
+    """Member indices: the first N_FAST in `make test`, the rest in `make test-slow`."""
+    return [i if i < N_FAST else pytest.param(i, marks=pytest.mark.slow) for i in range(N_MEMBERS)]
+
+
 def test_batch_routes_each_parameter_set_to_its_member():
     batch = _batch("bench")
     assert len(batch) == N_MEMBERS
@@ -155,7 +163,7 @@ def test_batch_routes_each_parameter_set_to_its_member():
         np.testing.assert_array_equal(batch[i]["disc.w"], solo["disc.w"])
 
 
-@pytest.mark.parametrize("i", range(N_MEMBERS))
+@pytest.mark.parametrize("i", _members())
 def test_bench_member_matches_reference(i):
     p = _member(BENCH_PARAMS, i)
     bat = _batch("bench")[i]
@@ -177,7 +185,7 @@ def test_bench_member_matches_reference(i):
     assert bat.dissipated["clutch"] == pytest.approx(ref.dissipated["clutch"], rel=1e-5)
 
 
-@pytest.mark.parametrize("i", range(N_MEMBERS))
+@pytest.mark.parametrize("i", _members())
 def test_two_clutch_member_matches_reference(i):
     bat = _batch("two")[i]
     ref = _two_reference(i)
@@ -202,10 +210,12 @@ def test_two_clutch_member_matches_reference(i):
 
 
 
-def test_two_clutch_dissipated_energy_matches_reference():
+@pytest.mark.parametrize("n", [N_FAST, pytest.param(N_MEMBERS, marks=pytest.mark.slow)])
+def test_two_clutch_dissipated_energy_matches_reference(n):
+    """The first n members (their reference runs shared with the speed test above)."""
     batch = _batch("two")
     worst = {}
-    for i in range(N_MEMBERS):
+    for i in range(n):
         ref = _two_reference(i)
         for c in ("c1", "c2"):
             worst[(i, c)] = batch[i].dissipated[c] / ref.dissipated[c] - 1.0
