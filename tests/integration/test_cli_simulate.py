@@ -29,8 +29,25 @@ def read_csv(path):
     return header, rows
 
 
-@pytest.mark.parametrize("solver", SOLVERS)
-@pytest.mark.parametrize("model", EXAMPLES, ids=lambda p: p.stem)
+# The reference solver on these examples (2-5 s of CPU each) repeats runs `make test` does
+# elsewhere, so these cases are `make test-slow`: wear_dyno_engagement's is the very run
+# of test_wear_dyno_engagement_matches_the_analytic_solution[reference] below (same command);
+# three_clutches, breakaway_chain (whole) and judder_bench (its first 2.5 s: the closing and
+# the opening) are run on the reference in-process and compared with the batch kernel by
+# tests/integration/test_engine_event_location.py; lugre_stick_slip (21 s of its 15) by
+# tests/unit/drivetrain/test_dynamic_friction_batch.py. gear_train and
+# opening_clutch stay here.
+REFERENCE_ELSEWHERE = {"wear_dyno_engagement", "three_clutches", "judder_bench", "breakaway_chain",
+                       "lugre_stick_slip"}
+
+
+def _example_cases():
+    return [pytest.param(m, solver, id=f"{m.stem}-{solver}",
+                         marks=[pytest.mark.slow] if solver == "reference" and m.stem in REFERENCE_ELSEWHERE else [])
+            for m in EXAMPLES for solver in SOLVERS]
+
+
+@pytest.mark.parametrize(("model", "solver"), _example_cases())
 def test_every_example_simulates(model, solver, tmp_path, capsys):
     out = tmp_path / "out" / f"{model.stem}.csv"
     summary, err = run_json(model, out, solver, capsys)
