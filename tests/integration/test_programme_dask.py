@@ -2,7 +2,7 @@
 
 Small and quick on purpose: 2 worker processes with one thread each, a few chunks of a
 few dozen engagements; the cluster is shut down by the fixture (and by run_tasks for
---workers).
+--workers, whose end-to-end test is in ``make test-slow``).
 """
 
 from __future__ import annotations
@@ -104,6 +104,12 @@ def test_killing_a_worker_mid_run_still_gives_the_same_result(client, in_process
     client.wait_for_workers(2, timeout=60)  # the nanny restarts the killed worker
 
 
+# `make test-slow`: the command line end to end on a second local cluster it starts itself
+# (two more worker processes importing judderlab: ~14 s of CPU, most of this file's cost);
+# the same programme on Dask equal to in-process is
+# test_dask_equals_in_process_to_the_last_bit above, --workers 0 and a bad --scheduler are
+# refused in tests/unit (test_cli_bad_input.py, programme/test_runner.py)
+@pytest.mark.slow
 def test_cli_workers_option(tmp_path, capsys, in_process):
     from judderlab.cli import main
 
