@@ -129,7 +129,8 @@ def test_rate_frame(tmp_path):
     from judderlab.launches.campaign import JSON_KEYS, rate_recording
 
     path = tmp_path / "camp.csv"
-    assert main(["vehicle-synth", "--launches", "4", "--out", str(path), "--model", "signal"]) == 0
+    # two launches (one heating, one after cooling): rating costs ~1 s per launch here
+    assert main(["vehicle-synth", "--launches", "2", "--out", str(path), "--model", "signal"]) == 0
     rated = rate_recording(path)
     df = rated.to_frame()
     assert list(df.columns) == list(JSON_KEYS)
