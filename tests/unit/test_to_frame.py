@@ -128,9 +128,10 @@ def test_rate_frame(tmp_path):
     from judderlab.cli import main
     from judderlab.launches.campaign import JSON_KEYS, rate_recording
 
-    path = tmp_path / "camp.csv"
-    # two launches (one heating, one after cooling): rating costs ~1 s per launch here
-    assert main(["vehicle-synth", "--launches", "2", "--out", str(path), "--model", "signal"]) == 0
+    # TDMS: the same campaign as CSV takes 10 s to write and rate instead of 2.4 s; the
+    # CSV path is rated in tests/integration/test_launches_vehicle_synth.py
+    path = tmp_path / "camp.tdms"
+    assert main(["vehicle-synth", "--launches", "4", "--out", str(path), "--model", "signal"]) == 0
     rated = rate_recording(path)
     df = rated.to_frame()
     assert list(df.columns) == list(JSON_KEYS)

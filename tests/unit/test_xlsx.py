@@ -95,9 +95,10 @@ def test_bench_xlsx_one_row_per_case_and_refuses_overwrite(tmp_path, capsys):
 
 
 def test_rate_launch_mc_programme_xlsx(tmp_path, capsys):
-    rec = tmp_path / "camp.csv"
-    # two launches (one heating, one after cooling): rating costs ~1 s per launch here
-    assert main(["vehicle-synth", "--launches", "2", "--out", str(rec), "--model", "signal"]) == 0
+    # TDMS: the same campaign as CSV takes 10 s to write and rate instead of 2.4 s; the
+    # CSV path is rated in tests/integration/test_launches_vehicle_synth.py
+    rec = tmp_path / "camp.tdms"
+    assert main(["vehicle-synth", "--launches", "4", "--out", str(rec), "--model", "signal"]) == 0
     capsys.readouterr()
     assert main(["rate", str(rec), "--xlsx", str(tmp_path / "rate.xlsx"), "--json"]) == 0
     launches = json.loads(capsys.readouterr().out)
