@@ -90,7 +90,9 @@ def test_vehicle_file_and_its_provenance(campaign, tmp_path, capsys):
     runs = {}
     for name, extra in (("preset", ["--preset", "c180"]), ("example", ["--vehicle", str(example)]),
                         ("damped", ["--vehicle", str(damped)])):
-        out = tmp_path / f"{name}.csv"
+        # TDMS: only the truth files are read here, and the CSV writer's text took most of the
+        # run (the CSV record is written and rated in test_signal_model_campaign below)
+        out = tmp_path / f"{name}.tdms"
         assert main(["-q", "vehicle-synth", "--launches", "2", "--seed", "3", "--out", str(out), *extra]) == 0
         runs[name] = json.loads(out.with_name(f"{name}.truth.json").read_text())
     assert runs["damped"]["inputs"]["vehicle"]["path"] == str(damped)
