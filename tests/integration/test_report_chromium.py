@@ -250,6 +250,20 @@ def _report(inputs, out, *extra):
     return out / "report.html"
 
 
+@pytest.fixture(scope="module")
+def full_report(report_inputs, tmp_path_factory):
+    """The full input set's report, built once (~4 s) for the three tests that load it: its
+    report.html (in the ``report_screenshots*`` folder the screenshots are written beside)
+    and the JSON the command printed."""
+    import contextlib
+
+    out = tmp_path_factory.mktemp("report_screenshots")
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        path = _report(report_inputs["full"], out / "report")
+    return path, json.loads(buf.getvalue())
+
+
 # every section is present for the full input set
 FULL_PRESENT = SECTION_KEYS
 
@@ -263,9 +277,9 @@ def test_detector_sees_requests_and_console_errors(chromium, tmp_path):
     assert any("boom" in m for m in messages), messages
 
 
-def test_full_report_in_chromium(chromium, report_inputs, tmp_path, capsys):
-    path = _report(report_inputs["full"], tmp_path / "full")
-    status = json.loads(capsys.readouterr().out)["sections"]
+def test_full_report_in_chromium(chromium, report_inputs, full_report):
+    path, doc = full_report
+    status = doc["sections"]
     for key in FULL_PRESENT:
         assert status[key] == "present", key
     html = path.read_text(encoding="utf-8")
@@ -285,9 +299,8 @@ def test_full_report_in_chromium(chromium, report_inputs, tmp_path, capsys):
     assert _ink_fraction(shot) > 0.05
 
 
-def test_verdict_fits_the_page_at_1400_px(chromium, report_inputs, tmp_path, capsys):
-    path = _report(report_inputs["full"], tmp_path / "full")
-    capsys.readouterr()
+def test_verdict_fits_the_page_at_1400_px(chromium, full_report):
+    path, _ = full_report
     layout = json.loads(measure_page(chromium, path, VERDICT_LAYOUT, width=1400))
     assert layout["tables"] == 2 and layout["verdict_cells"] > 2, layout
     # 1 CSS px: sub-pixel rounding of the table borders
@@ -367,13 +380,11 @@ def screenshot_parts(chromium: str, path: Path, out_dir: Path, width: int = 1400
     return layout
 
 
-def test_every_part_of_the_page_at_1400_px(chromium, report_inputs, tmp_path_factory, capsys):
+def test_every_part_of_the_page_at_1400_px(chromium, full_report, capsys):
     """Screenshots of the top, the verdict block and each section at 1400 px (kept as CI artifacts),
     failing on overflow, wrapped verdict cells, raw dict/JSON in headings and unlabelled colour bars."""
-    out = tmp_path_factory.mktemp("report_screenshots")
-    path = _report(report_inputs["full"], out / "report")
-    capsys.readouterr()
-    shots = out / "screenshots"
+    path, _ = full_report
+    shots = path.parent.parent / "screenshots"
     layout = screenshot_parts(chromium, path, shots)
     with capsys.disabled():
         print(f"\nreport screenshots (1400 px): {shots}")
