@@ -201,13 +201,56 @@ def _affine_probe(base: Network, values: dict, B: int):
         probes[name] = (a, ca.floats, slopes)
         for k in f0:
             total[k] += (ca.floats[k] - f0[k])[..., None] + slopes[k][..., None] * (arr - a)
-    if len(values) > 1:
-        diff = sum((arr != probes[n][0]).astype(int) for n, arr in values.items())
-        j = int(np.argmax(diff))
-        cj = compile_network(with_parameters(base, {n: float(arr[j]) for n, arr in values.items()}))
-        if cj.topology_key() != key0 or not all(_close(cj.floats[k], total[k][..., j]) for k in f0):
-            return None
+    if len(values) > 1 and not _superposes(base, values, total, key0):
+        return None
     return c0, {k: np.ascontiguousarray(v) for k, v in total.items()}
+
+
+#: parameters of a batch whose pairwise superposition is probed (at most this many pairs)
+_MAX_PAIR_PROBES = 28
+
+
+def _superposes(base: Network, values: dict, total: dict, key0) -> bool:
+    """Whether the per-parameter affine maps add up (check (ii) of :func:`_affine_probe`).
+
+    The stacked floats are the base's plus each parameter's own change, which is exact
+    only if no compiled entry couples two parameters (a clutch's i r_m is the product of
+    its surfaces and mean radius: moving both from the base gives (s - s0)(r - r0) more
+    than the sum). Checked by compiling whole and comparing: every pair of parameters
+    moved together from the base to values of the batch (so a pair that interacts is
+    caught even when no member moves just that pair), and the members where most
+    parameters differ from the base and from member 0, and the first and last members.
+    """
+    names = list(values)
+    n_params = len(names)
+    base_vals = {n: float(get_parameter(base, n)) for n in names}
+
+    def agrees(point: dict, expected: dict) -> bool:
+        c = compile_network(with_parameters(base, point))
+        return c.topology_key() == key0 and all(_close(c.floats[k], expected[k]) for k in expected)
+
+    if n_params * (n_params - 1) // 2 <= _MAX_PAIR_PROBES:
+        # a value of each parameter away from the base (its member farthest from it)
+        far = {}
+        for n in names:
+            arr = values[n]
+            far[n] = float(arr[int(np.argmax(np.abs(arr - base_vals[n])))])
+        moved = [n for n in names if far[n] != base_vals[n]]
+        f0 = compile_network(base).floats
+        alone = {n: compile_network(with_parameters(base, {n: far[n]})).floats for n in moved}
+        for i, p in enumerate(moved):
+            for q in moved[i + 1:]:
+                # the additive prediction for (p far, q far, the others at the base): base + dp + dq
+                expected = {k: alone[p][k] + alone[q][k] - f0[k] for k in f0}
+                if not agrees({p: far[p], q: far[q]}, expected):
+                    return False
+    off_base = sum((arr != base_vals[n]).astype(int) for n, arr in values.items())
+    off_first = sum((arr != arr[0]).astype(int) for arr in values.values())
+    B = off_base.size
+    for j in sorted({0, B - 1, int(np.argmax(off_base)), int(np.argmax(off_first))}):
+        if not agrees({n: float(arr[j]) for n, arr in values.items()}, {k: v[..., j] for k, v in total.items()}):
+            return False
+    return True
 
 
 def _validate_values(base: Network, values: dict):
