@@ -577,14 +577,18 @@ def compile_variants(networks) -> tuple:
                     return False
             else:  # gears, speed sources, fixed nodes: the layout itself may change
                 return False
-        if masses:  # compile_network's sum over the inertias, in component order
-            M = np.zeros(len(c0.dof_names))
+        if masses:  # compile_network's sums over the inertias, in component order
+            M = np.zeros(stacked["M"].shape[0])
+            Mk = np.zeros(stacked["Mk"].shape[0])  # inertias a speed source drives (their source work)
             for c in comps:
                 if isinstance(c, Inertia):
                     kind, idx, r = c0.node_map[c.name]
                     if kind == "dof":
                         M[idx] += c.J * r * r
+                    elif kind == "kin":
+                        Mk[idx] += c.J * r * r
             stacked["M"][:, b] = M
+            stacked["Mk"][:, b] = Mk
         return True
 
     for b in range(1, B):
