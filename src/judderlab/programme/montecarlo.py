@@ -247,13 +247,21 @@ def _chunk_cases(payload: _LaunchChunk) -> list:
     n = payload.d_mu0.size
     values = {name: [getattr(base, name) * float(f) for f in payload.factors[:, j].tolist()]
               for j, name in enumerate(payload.names)}
-    if n and values:  # validated at the chunk's extremes (each check bounds one field), then copied
+    # the values the launch variants rebuild (clamp load, dampings, mass) are each bounded on
+    # their own: validated at the chunk's extremes, then copied; any other scattered value
+    # may enter a check that couples fields (facing radii, shaft bore, axle loads), so
+    # those launches' vehicles are validated one by one
+    from judderlab.vehicle.preset import VARIANT_PARAMETERS
+
+    bounded = all(name in VARIANT_PARAMETERS for name in values)
+    if n and values and bounded:
         for pick in (min, max):
             base.replace(**{name: pick(v) for name, v in values.items()})
     cases = []
     for k, (dm, dg) in enumerate(zip(payload.d_mu0.tolist(), payload.d_gradient.tolist())):
         law = scatter_law(payload.law, dm, dg)
-        veh = base._unchecked_replace({name: v[k] for name, v in values.items()}) if values else base
+        changes = {name: v[k] for name, v in values.items()}
+        veh = (base if not values else base._unchecked_replace(changes) if bounded else base.replace(**changes))
         cases.append(LaunchCase(law, vehicle=veh, label=f"mc{k}"))
     return cases
 
