@@ -238,6 +238,8 @@ pid = os.fork()
 if pid == 0:
     try:
         os.execv(sys.argv[2], sys.argv[2:])
+    except OSError as exc:
+        print(f"cannot start {sys.argv[2]}: {exc}", file=sys.stderr)
     finally:
         os._exit(127)
 _, status, usage = os.wait4(pid, 0)

@@ -26,8 +26,10 @@ A block whose first line is a comment ``# (not run by the docs test: <reason>)``
 out; none is at present (the mdf and mat extras the pages use are in the test extra).
 
 One test per page (parametrised). A command may take COMMAND_TIMEOUT_S, a page's python
-blocks together PYTHON_TIMEOUT_S; the documented examples are sized to run within
-``make test`` (a documented 600-engagement programme rather than the 60,000-engagement one).
+blocks together PYTHON_TIMEOUT_S; the documented commands are sized to run within the
+slow tests' budget (programme.md's console commands run a 600-engagement programme; its
+python block the thesis's 60,000, about 10 s). The blocks must run without error; what
+their comments say a line prints is checked by reading, not by the test.
 """
 
 from __future__ import annotations

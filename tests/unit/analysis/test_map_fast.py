@@ -17,7 +17,8 @@ agree to round-off: the fused kernel's angle matches the engine's to about 1e-13
   ln A of the last periods by ATOL / A, and the least-squares slope over the ~1.9-s
   window by less than that per second (observed: |d sigma| A <= 2e-14 rad/s); the
   points whose amplitude stays above 1e-9 rad agree to 1e-8 relative or better, the
-  stick-slip points (sticks and breakaways located on both sides) to 1e-13.
+  stick-slip points (sticks and breakaways located on both sides) to round-off (observed
+  3e-14 relative; asserted at 1e-11, a hundredth of the general 1e-9 bound).
 """
 
 from __future__ import annotations

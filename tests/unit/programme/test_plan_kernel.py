@@ -260,8 +260,9 @@ def test_thermostat_waits_warm_ups_and_after_cooling_are_the_same_to_the_bit():
 
 
 @pytest.mark.parametrize("stage, words", [
-    # a law whose energy is <= 0 at this speed: the warm-up cannot heat the plate
-    ({"speed": "1 rpm", "temperature": "150 degC", "engagements": 3, "pause": "0 s"}, "does not warm up|cannot be"),
+    # a law whose energy is <= 0 at this speed: the periodic steady state stays below the band
+    # (caught before the stage loop, in both)
+    ({"speed": "1 rpm", "temperature": "150 degC", "engagements": 3, "pause": "0 s"}, "cannot be reached"),
     # a target at the ambient, approached from above: never reached by cooling
     ({"speed": "800 rpm", "temperature": "25 degC", "engagements": 50, "tolerance": 0.5}, "not above the ambient"),
 ])
@@ -273,3 +274,37 @@ def test_the_errors_are_the_python_loops(stage, words):
     with pytest.raises(ModelError) as old:
         _plan_python(fmap, prog, ClutchThermal(), BenchParameters(), EngagementProtocol())
     assert str(new.value) == str(old.value)
+
+
+def _stage(mu_map, max_warmups, n=4, plate=25.0):
+    """_jl_plan_stage on a one-condition map at 500 rpm of the default bench (plate at ``plate``)."""
+    from judderlab.programme._plan_kernel import _jl_plan_stage
+
+    p, th = BenchParameters(), ClutchThermal()
+    v_op = p.mean_radius * 500 * math.pi / 30
+    cycle = EngagementProtocol().windows().end + 1.0
+    state = np.array([plate, plate, plate, 0.0, 0.0, 0.0])
+    out = [np.zeros(n) for _ in range(7)] + [np.zeros(n, dtype=np.int16)]
+    status, k = _jl_plan_stage(
+        state, 100.0, 110.0, 105.0, th.ambient, cycle, math.exp(-cycle / th.plate_time_constant),
+        math.exp(-cycle / th.flywheel_time_constant), th.plate_time_constant, th.flywheel_time_constant,
+        th.plate_share, th.plate_capacity, th.flywheel_capacity, float(p.surfaces), v_op,
+        force_impulse(EngagementProtocol(), p.normal_force), p.surfaces * p.normal_force * p.mean_radius,
+        2.0 * p.stiffness, np.zeros(0), -math.inf, np.array([20.0]), np.asarray(mu_map, dtype=float), np.zeros(0),
+        STATE_MAP, np.zeros(n), np.zeros(n), 500 * math.pi / 30, max_warmups, *out)
+    return status, k, state
+
+
+def test_the_kernels_warm_up_failures():
+    # the two ways a warm-up fails, which the steady-state check before the loop normally
+    # prevents: too many slips (a bound of 3 against the ~hundreds needed from 25 to 100
+    # degC) and a slip that would not heat (mu so large that the wind-up term exceeds the
+    # sliding work: E = i mu v I - (i F r mu)^2 / 2K <= 0)
+    from judderlab.programme._plan_kernel import PLAN_NO_WARMUP, PLAN_OK
+
+    status, k, state = _stage([0.4], max_warmups=3)
+    assert (status, k, state[4]) == (PLAN_NO_WARMUP, 0, 4.0)  # refused when the 4th would exceed 3
+    status, k, state = _stage([200.0], max_warmups=10**6)
+    assert (status, k, state[4]) == (PLAN_NO_WARMUP, 0, 0.0)
+    status, k, state = _stage([0.4], max_warmups=10**6, plate=104.0)  # in the band: no warm-up
+    assert (status, k, state[4]) == (PLAN_OK, -1, 0.0)
