@@ -1,6 +1,7 @@
 # judderlab — needs only python3 (with venv) and make.
 #   make test    create .venv if needed, install judderlab[test], run the tests (not the slow ones)
-#   make test-slow  the slow tests: the docs' console blocks as written, the wheel in a clean venv
+#   make test-slow  the slow tests: the docs' console blocks as written, the wheel in a clean venv,
+#                and the larger or end-to-end repeats of checks `make test` runs (each says why)
 #   make docs    the documentation site (docs/_build/html; warnings are errors)
 #   make demo    the whole pipeline on bundled data: simulate the wear-dynamometer example;
 #                synthesise KDK24 records of F6, F8, F9 from the shipped materials, identify
@@ -38,7 +39,8 @@ $(STAMP): pyproject.toml
 
 # Both cores: tests spread over one worker per CPU, a test file's tests kept on one worker
 # (its module fixtures are built once). The slow tests - every console block of the docs
-# run as written, and the built wheel in a clean venv - are `make test-slow` (CI runs both).
+# run as written, the built wheel in a clean venv, and more members, examples or a command
+# end to end of checks `make test` already runs - are `make test-slow` (CI runs both).
 test: venv
 	$(VENV)/bin/python -m pytest -q -n auto --dist loadfile -m "not slow"
 
