@@ -186,7 +186,7 @@ class MapResult:
         zf = self.plot_measure(quantity)
         X, Y = self.x.values, self.y.values
         if quantity == "amplitude":
-            mesh = ax.pcolormesh(X, Y, zf, shading="nearest", cmap="magma")
+            mesh = _cells(ax, X, Y, zf, cmap="magma")
             unit = self.column_unit()
             label = f"oscillation amplitude of {self.column} [{unit or 'unit of the column'}]"
         else:
@@ -201,7 +201,7 @@ class MapResult:
                 return scale * np.arctanh(np.clip(np.asarray(u, dtype=float), -0.999999, 0.999999))
 
             norm = FuncNorm((forward, inverse), vmin=-lim, vmax=lim)
-            mesh = ax.pcolormesh(X, Y, zf, shading="nearest", cmap="RdBu_r", norm=norm)
+            mesh = _cells(ax, X, Y, zf, cmap="RdBu_r", norm=norm)
             label = ("growth rate σ [1/s] (saturating scale; stick-slip: linear growth)" if quantity == "growth_sim"
                      else "linear growth rate Re(λ) [1/s] (saturating scale)")
         bar = ax.figure.colorbar(mesh, ax=ax, label=label)
@@ -254,6 +254,23 @@ class MapResult:
         write_atomic(paths[2], lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
         plt.close(fig)
         return paths
+
+
+def _uniform(v) -> bool:
+    d = np.diff(np.asarray(v, dtype=float))
+    return d.size > 0 and bool(np.all(d > 0)) and np.allclose(d, d[0], rtol=1e-9, atol=0.0)
+
+
+def _cells(ax, X, Y, z, **style):
+    """One coloured cell per grid point, centred on it: an image when both axes are
+    evenly spaced (one raster, drawn and laid out in a fraction of the time of 10^4 mesh
+    cells, each of which matplotlib turns into a path), else a mesh (``shading="nearest"``).
+    Returns the mappable (for the colour bar)."""
+    if _uniform(X) and _uniform(Y):
+        hx, hy = 0.5 * (X[1] - X[0]), 0.5 * (Y[1] - Y[0])
+        return ax.imshow(z, origin="lower", aspect="auto", interpolation="nearest",
+                         extent=(X[0] - hx, X[-1] + hx, Y[0] - hy, Y[-1] + hy), **style)
+    return ax.pcolormesh(X, Y, z, shading="nearest", **style)
 
 
 def linear_growth(network, members: dict, *, time: float, clutch_states=None, reference_hz: float | None = None):

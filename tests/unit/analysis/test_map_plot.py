@@ -31,9 +31,14 @@ def _grid():
                      sim, amplitude, linear, status, "disc.phi", {"preset": "bench"})
 
 
+def _cells(ax):
+    """The coloured cells: an image on an evenly spaced grid, else a mesh (analysis.maps._cells)."""
+    return ax.images[0] if ax.images else ax.collections[0]
+
+
 def _positions(ax):
     """Where each cell sits on the colour map: 0 darkest blue, 0.5 white (neutral), 1 darkest red."""
-    mesh = ax.collections[0]
+    mesh = _cells(ax)
     return np.asarray(mesh.norm(np.asarray(mesh.get_array()).reshape(6, 6)))
 
 
@@ -45,8 +50,23 @@ def test_unstable_corner_is_the_most_saturated_red():
     assert corner == pytest.approx(pos.max()), pos
     assert corner > 0.95  # at the saturated end of the palette, not near white (0.5)
     assert pos[-1, -1] < 0.1  # decaying corner: saturated blue
-    assert ax.collections[0].norm(0.0) == pytest.approx(0.5)  # centred on the neutral line
-    assert ax.collections[0].cmap.name == "RdBu_r"  # diverging
+    assert _cells(ax).norm(0.0) == pytest.approx(0.5)  # centred on the neutral line
+    assert _cells(ax).cmap.name == "RdBu_r"  # diverging
+
+
+def test_uneven_axes_draw_the_same_cells_as_a_mesh():
+    # an evenly spaced grid is drawn as one image, an uneven one as a mesh; the colours per
+    # point are the same, and each cell is centred on its grid point
+    even = _grid()
+    ax_even = even.plot(quantity="growth_sim")
+    assert ax_even.images and np.allclose(ax_even.images[0].get_extent(), [0.01 - 0.039, 0.4 + 0.039, -0.024, 0.024])
+    x = even.x.values.copy()
+    x[1] += 0.01  # no longer evenly spaced
+    uneven = MapResult(MapAxis("damping", "brake.damping", x, "N m s/rad"), even.y, even.growth_sim, even.amplitude,
+                       even.growth_linear, even.status, even.column, even.metadata)
+    ax_uneven = uneven.plot(quantity="growth_sim")
+    assert not ax_uneven.images
+    np.testing.assert_allclose(_positions(ax_uneven), _positions(ax_even), rtol=0, atol=1e-12)
 
 
 def test_raw_growth_would_hide_the_corner():
