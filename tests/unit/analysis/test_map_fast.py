@@ -228,3 +228,19 @@ def test_the_engine_work_limit_bounds_the_fast_path_too():
     with pytest.raises(WorkLimitError):
         fused_plan(preset.network, members, column=preset.column, clutch=preset.clutch, t_end=2e5,
                    output_interval=2e-3)
+
+
+def test_per_chunk_parameters_that_share_a_compiled_entry(monkeypatch):
+    # surfaces x mean radius (the clutch's i r_m), inertia and the force table's peak varied
+    # together: the fused kernel takes them per lockstep chunk, the engine path compiles each
+    # member whole (drivetrain.simulate._superposes refuses the stacked sum for such pairs),
+    # so the two are independent computations of the same members
+    preset = map_preset("bench")
+    rng = np.random.default_rng(11)
+    B = 8
+    members = {"clutch.mean_radius": rng.choice([0.0800, 0.0845, 0.0900], B),
+               "clutch.surfaces": rng.choice([1.0, 2.0], B),
+               "disc.J": rng.choice([0.015, 0.02], B),
+               "clutch.friction.gradient": np.linspace(-0.012, 0.004, B)}
+    fast, ref = _both(preset, members, monkeypatch)
+    _assert_agree(fast, ref)
