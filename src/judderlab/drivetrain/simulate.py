@@ -175,7 +175,6 @@ def _affine_probe(base: Network, values: dict, B: int):
     f0 = c0.floats
     key0 = c0.topology_key()
     total = {k: np.repeat(v[..., None], B, axis=-1).astype(float) for k, v in f0.items()}
-    probes = {}
     for name, arr in values.items():
         distinct = np.unique(arr)
         a = float(arr[0])
@@ -198,10 +197,9 @@ def _affine_probe(base: Network, values: dict, B: int):
                 if cc.topology_key() != key0 or not all(
                         _close(cc.floats[k], ca.floats[k] + slopes[k] * (third - a)) for k in f0):
                     return None
-        probes[name] = (a, ca.floats, slopes)
         for k in f0:
             total[k] += (ca.floats[k] - f0[k])[..., None] + slopes[k][..., None] * (arr - a)
-    if len(values) > 1 and not _superposes(base, values, total, key0):
+    if len(values) > 1 and not _superposes(base, values, total, c0):
         return None
     return c0, {k: np.ascontiguousarray(v) for k, v in total.items()}
 
@@ -210,7 +208,7 @@ def _affine_probe(base: Network, values: dict, B: int):
 _MAX_PAIR_PROBES = 28
 
 
-def _superposes(base: Network, values: dict, total: dict, key0) -> bool:
+def _superposes(base: Network, values: dict, total: dict, c0) -> bool:
     """Whether the per-parameter affine maps add up (check (ii) of :func:`_affine_probe`).
 
     The stacked floats are the base's plus each parameter's own change, which is exact
@@ -220,9 +218,11 @@ def _superposes(base: Network, values: dict, total: dict, key0) -> bool:
     moved together from the base to values of the batch (so a pair that interacts is
     caught even when no member moves just that pair), and the members where most
     parameters differ from the base and from member 0, and the first and last members.
+    ``c0``: the base compiled.
     """
     names = list(values)
     n_params = len(names)
+    f0, key0 = c0.floats, c0.topology_key()
     base_vals = {n: float(get_parameter(base, n)) for n in names}
 
     def agrees(point: dict, expected: dict) -> bool:
@@ -236,7 +236,6 @@ def _superposes(base: Network, values: dict, total: dict, key0) -> bool:
             arr = values[n]
             far[n] = float(arr[int(np.argmax(np.abs(arr - base_vals[n])))])
         moved = [n for n in names if far[n] != base_vals[n]]
-        f0 = compile_network(base).floats
         alone = {n: compile_network(with_parameters(base, {n: far[n]})).floats for n in moved}
         for i, p in enumerate(moved):
             for q in moved[i + 1:]:

@@ -222,7 +222,6 @@ def plan_programme(fmap, programme, thermal, parameters, protocol) -> Schedule:
         cycle = length + stage.pause
         qp, qf = math.exp(-cycle / tau_p), math.exp(-cycle / tau_f)
         lo, hi = stage.temperature - stage.tolerance, stage.temperature + stage.tolerance
-        warm, wait = 0, 0.0
         start = clock
 
         # is the band reachable at this pause? periodic steady state with the law at the target
