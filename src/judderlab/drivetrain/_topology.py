@@ -331,6 +331,24 @@ class _Gen:
 
         step(0, ind)
 
+    def accumulate(self, e: _Src, ind: int, weight: str, to_next: str, *, speeds: str, first: bool):
+        """One RK4 stage's contribution: the step-end sums oq, ow, oe (started from the
+        step's start values at the first stage) gain ``weight`` times the stage's
+        derivatives, and the next stage's state is the start plus ``to_next`` times them
+        (angles' derivatives: the stage speeds ``speeds``_r; speeds': f_d / M_d)."""
+        t = self.t
+        q, w, en = ("q0", "w0", "e0") if first else ("oq", "ow", "oe")
+        for r in range(self.nq):
+            e(ind, f"oq_{r} = {q}_{r} + {weight} * {speeds}_{r}")
+            e(ind, f"qs_{r} = q0_{r} + {to_next} * {speeds}_{r}")
+        for d in range(t.ndof):
+            e(ind, f"kw = f_{d} * mi_{d}")
+            e(ind, f"ow_{d} = {w}_{d} + {weight} * kw")
+            e(ind, f"ws_{d} = w0_{d} + {to_next} * kw")
+        if t.energy:
+            for r in range(self.ncl + 2):  # the energy rows (nE of rk4_function)
+                e(ind, f"oe_{r} = {en}_{r} + {weight} * ke_{r}")
+
     # --- the generated functions ---
     def signals_function(self, e: _Src):
         """``_jlt_signals``: :func:`_jl_signals` (everything=False) for this signal program:
@@ -499,16 +517,7 @@ class _Gen:
             for r in range(nE):
                 e(2, f"e0_{r} = E[{r}, b]")
                 e(2, f"ke_{r} = dE[{r}, b]")
-        for r in range(self.nq):
-            e(2, f"oq_{r} = q0_{r} + w16 * w0_{r}")
-            e(2, f"qs_{r} = q0_{r} + hh * w0_{r}")
-        for d in range(t.ndof):
-            e(2, f"kw = f_{d} * mi_{d}")
-            e(2, f"ow_{d} = w0_{d} + w16 * kw")
-            e(2, f"ws_{d} = w0_{d} + hh * kw")
-        if t.energy:
-            for r in range(nE):
-                e(2, f"oe_{r} = e0_{r} + w16 * ke_{r}")
+        self.accumulate(e, 2, "w16", "hh", speeds="w0", first=True)
         # stage points 2 and 3 (midpoint, right-sided signals), 4 (step end, left-sided)
         # (the signal arrays are picked per value, not as a variable: an array variable
         # assigned in the loop costs numba reference counting at every stage)
@@ -522,16 +531,7 @@ class _Gen:
             self.store_energy(e, 3, "ke_{r} = {v}")
         e(3, "wgt = w13 if st < 4 else w16")
         e(3, "hs = hh if st == 2 else h")
-        for r in range(self.nq):
-            e(3, f"oq_{r} = oq_{r} + wgt * ws_{r}")
-            e(3, f"qs_{r} = q0_{r} + hs * ws_{r}")
-        for d in range(t.ndof):
-            e(3, f"kw = f_{d} * mi_{d}")
-            e(3, f"ow_{d} = ow_{d} + wgt * kw")
-            e(3, f"ws_{d} = w0_{d} + hs * kw")
-        if t.energy:
-            for r in range(nE):
-                e(3, f"oe_{r} = oe_{r} + wgt * ke_{r}")
+        self.accumulate(e, 3, "wgt", "hs", speeds="ws", first=False)
         for r in range(self.nq):
             e(2, f"oQ[{r}, b] = oq_{r}")
         for d in range(t.ndof):
