@@ -101,6 +101,8 @@ def load_generated(stem: str, source: str):
         module = sys.modules.get(name)
         if module is not None:
             return module
+        import judderlab._numba_load  # noqa: F401  (its kernels load without numba's compiler set-up)
+
         path = cache_dir() / f"{name}.py"
         for attempt in (1, 2):
             _ensure(path, name, stem, source)

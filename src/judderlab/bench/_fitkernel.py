@@ -25,6 +25,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+import judderlab._numba_load  # noqa: F401  (cached kernels load without numba's compiler set-up)
+
 from judderlab.drivetrain._kernel import _jl_solve as _jl_solve_small  # small dense solve, shared
 
 

@@ -91,6 +91,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+import judderlab._numba_load  # noqa: F401  (cached kernels load without numba's compiler set-up)
+
 from judderlab.friction.registry import law_dispatch as _law_dispatch  # noqa: E402
 
 # friction laws: codes and dispatch generated from the registry (judderlab.friction.registry);

@@ -54,6 +54,8 @@ import math
 import numpy as np
 from numba import njit
 
+import judderlab._numba_load  # noqa: F401  (cached kernels load without numba's compiler set-up)
+
 from judderlab.friction.registry import law_dispatch as _law_dispatch
 
 # signal op codes (must match signals.py)

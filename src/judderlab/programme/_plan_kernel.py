@@ -22,6 +22,8 @@ import math
 
 from numba import njit
 
+import judderlab._numba_load  # noqa: F401  (cached kernels load without numba's compiler set-up)
+
 __all__: list = []
 
 #: statuses of :func:`_jl_plan_stage`

@@ -33,6 +33,8 @@ import math
 import numpy as np
 from numba import njit
 
+import judderlab._numba_load  # noqa: F401  (cached kernels load without numba's compiler set-up)
+
 _HALF_OCTAVE = math.sqrt(2.0)
 
 
