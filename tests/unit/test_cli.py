@@ -148,3 +148,17 @@ def test_a_missing_option_is_named_once(capsys, tmp_path):
     assert main(["simulate", str(model)]) == 2
     err = capsys.readouterr().err
     assert err.count("Missing option '--out'") == 1, err
+
+
+def test_a_run_builds_only_the_command_it_names():
+    # every command's parameters cost ~0.08 s to build; a run builds its own only, and
+    # root help, --version and a mistyped name get the whole application
+    from judderlab.cli import _click_command
+
+    every = set(_click_command(["--help"]).commands)
+    assert {"map", "bench", "launch-mc", "dyno-synth"} <= every and len(every) >= 15
+    assert set(_click_command(["map", "--preset", "bench"]).commands) == {"map"}
+    assert set(_click_command(["-q", "--debug", "launch-mc", "-n", "3"]).commands) == {"launch-mc"}
+    assert set(_click_command(["--version"]).commands) == every
+    assert set(_click_command(["mapp"]).commands) == every  # click's "Did you mean 'map'?"
+    assert set(_click_command([]).commands) == every

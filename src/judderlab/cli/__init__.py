@@ -147,6 +147,28 @@ def _debug_wanted(argv) -> bool:
     return _DEBUG[0] or "--debug" in (sys.argv[1:] if argv is None else list(argv))
 
 
+_ROOT_FLAGS = frozenset(("--quiet", "-q", "--debug"))
+
+
+def _click_command(args: list[str]):
+    """The click group to run ``args``: with only the named subcommand when ``args`` name
+    one after the root flags (building every command's parameters costs about 0.08 s of
+    each run; one takes 6 ms), else the whole application (root help, version, a
+    mistyped name: click's own message lists every command)."""
+    import copy
+
+    import typer.main
+
+    name = next((a for a in args if a not in _ROOT_FLAGS), None)
+    only = [info for info in app.registered_commands
+            if (info.name or typer.main.get_command_name(info.callback.__name__)) == name]
+    if not only:
+        return typer.main.get_command(app)
+    one = copy.copy(app)
+    one.registered_commands = only
+    return typer.main.get_command(one)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI in-process and return the exit status (the console-script entry).
 
@@ -160,7 +182,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     from judderlab.safetext import terminal_safe
 
-    command = typer.main.get_command(app)
+    command = _click_command(sys.argv[1:] if argv is None else list(argv))
     shown_before = warnings.showwarning
     warnings.showwarning = _warning_printer(_debug_wanted(argv))
     try:
