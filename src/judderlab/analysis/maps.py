@@ -62,16 +62,17 @@ def _number(text, where):
     raise ModelError(f"cannot read {text!r}: unknown unit", field=where)
 
 
-#: Other names of preset axes (the glossary's word for dmu/dv is the gradient; the maps
-#: have called that axis ``slope`` since their first version, and both are read).
-AXIS_ALIASES = {"gradient": "slope"}
+#: Other names of preset axes. The presets call the axis of dmu/dv ``gradient`` (the
+#: glossary's word); ``slope``, its name before, is still read, and an axes mapping of
+#: one's own that calls it ``slope`` is found under ``gradient`` too.
+AXIS_ALIASES = {"slope": "gradient", "gradient": "slope"}
 
 
 def parse_axis(text: str, axes: dict, where: str = "x") -> MapAxis:
     """``"damping=0.01:0.4:50"`` -> MapAxis (50 values from 0.01 to 0.4, ends included).
 
     ``axes`` maps the preset's names to (path, unit); other names are taken as dotted
-    parameter paths. ``gradient`` is read as ``slope`` (:data:`AXIS_ALIASES`); the axis
+    parameter paths. ``slope`` is read as ``gradient`` (:data:`AXIS_ALIASES`); the axis
     keeps the name it was given.
     """
     m = _AXIS.match(text)

@@ -129,11 +129,11 @@ def _bench_map(law) -> MapPreset:
 
     p = BenchParameters()
     net = bench_network(law, p, normal_force=_held_force(p.normal_force))
-    axes = {"damping": ("brake.damping", "N m s/rad"), "slope": ("clutch.friction.gradient", "s/m"),
+    axes = {"damping": ("brake.damping", "N m s/rad"), "gradient": ("clutch.friction.gradient", "s/m"),
             "force": ("clutch.normal_force.terms.0.value", "N"), "stiffness": ("bar.stiffness", "N m/rad"),
             "inertia": ("disc.J", "kg m^2"), "speed": ("motor.speed.value", "rad/s")}
     if is_dynamic(law):  # no gradient to vary; the law's own parameters instead
-        del axes["slope"]
+        del axes["gradient"]
         names = ("sigma0", "sigma1", "sigma2", "coulomb", "static") if law.kind == "lugre" else ("coulomb",)
         units = {"sigma0": "1/m", "sigma1": "s/m", "sigma2": "s/m"}
         axes.update({k: (f"clutch.friction.{k}", units.get(k, "-")) for k in names})
@@ -151,7 +151,7 @@ def _maucher_map(law) -> MapPreset:
 
     net = maucher_network(law, normal_force=_held_force(1500.0))
     f1 = linear_modes(net, time=RAMP)[0].frequency_hz
-    axes = {"damping": ("driveline.damping", "N m s/rad"), "slope": ("clutch.friction.gradient", "s/m"),
+    axes = {"damping": ("driveline.damping", "N m s/rad"), "gradient": ("clutch.friction.gradient", "s/m"),
             "force": ("clutch.normal_force.terms.0.value", "N"),
             "damper_stiffness": ("damper.stiffness", "N m/rad"), "disc_inertia": ("disc.J", "kg m^2"),
             "damper_damping": ("damper.damping", "N m s/rad"),
@@ -201,10 +201,10 @@ def preset_network(preset, law=None):
 def map_preset(preset, law=None) -> MapPreset:
     """The map set-up of a preset: the network with a linear law and a scalar clamp load.
 
-    ``law`` must be linear (mu0 + slope v) so that ``slope`` is an axis; default
+    ``law`` must be linear (mu0 + gradient v) so that ``gradient`` is an axis; default
     :func:`default_law`. The bench preset also takes a dynamic law (LuGre, Dahl): its
     map runs on the batch kernel's dynamic-law scheme and has the law's parameters as
-    axes (``sigma0``, ``sigma1``, ... for LuGre) instead of ``slope``.
+    axes (``sigma0``, ``sigma1``, ... for LuGre) instead of ``gradient``.
     """
     from judderlab.friction.dynamic import is_dynamic
     from judderlab.friction.laws import LinearFriction
@@ -212,7 +212,7 @@ def map_preset(preset, law=None) -> MapPreset:
     entry = _preset(preset)
     law = default_law(entry) if law is None else law
     if not isinstance(law, LinearFriction) and not (is_dynamic(law) and entry.dynamic_laws):
-        raise ModelError("maps vary the friction gradient of a linear law mu0 + slope v (the bench preset also "
+        raise ModelError("maps vary the friction gradient of a linear law mu0 + gradient v (the bench preset also "
                          f"takes a dynamic law, LuGre or Dahl); got a {getattr(law, 'kind', type(law).__name__)} law",
                          field="law")
     return entry.map(law)

@@ -59,7 +59,7 @@ def vehicle_analysis_preset(name_or_path) -> AnalysisPreset:
 
         net = network(law)
         osc = [m for m in critical_slope(net, **options).modes if m.damped_frequency_hz > 0]
-        axes = {"slope": ("clutch.friction.gradient", "s/m"),
+        axes = {"gradient": ("clutch.friction.gradient", "s/m"),
                 "damper_stiffness": ("disc_damper.stiffness", "N m/rad"),
                 "damper_damping": ("disc_damper.damping", "N m s/rad"), "disc_inertia": ("disc.J", "kg m^2"),
                 "damping": ("prop_shaft.damping", "N m s/rad"), "stiffness": ("prop_shaft.stiffness", "N m/rad"),

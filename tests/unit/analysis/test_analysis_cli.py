@@ -36,13 +36,15 @@ def test_stability_bad_input_is_exit_2(capsys, tmp_path):
     assert "nope" in capsys.readouterr().err
 
 
-def test_map_writes_csv_json_png_and_matches_linear_verdicts(capsys, tmp_path):
+@pytest.mark.parametrize("axis", ["gradient", "slope"])  # the glossary's word and its alias
+def test_map_writes_csv_json_png_and_matches_linear_verdicts(capsys, tmp_path, axis):
     out = tmp_path / "map"
-    argv = ["map", "--preset", "bench", "--x", "damping=0.02:0.3:4", "--y", "slope=-0.015:0.01:5",
+    argv = ["map", "--preset", "bench", "--x", "damping=0.02:0.3:4", "--y", f"{axis}=-0.015:0.01:5",
             "--out", str(out), "--json"]
     assert main(argv) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["points"] == 20
+    assert summary["y"]["name"] == axis and summary["y"]["path"] == "clutch.friction.gradient"
     # away from the boundary, the simulated and linear verdicts agree on every point of
     # this coarse grid (no grid point lies within 5 % of the boundary)
     assert summary["verdict_agreement"] == 1.0
@@ -50,11 +52,12 @@ def test_map_writes_csv_json_png_and_matches_linear_verdicts(capsys, tmp_path):
         assert (out / name).stat().st_size > 0
     lines = (out / "map.csv").read_text().splitlines()
     assert lines[0].startswith("# judderlab")
+    assert lines[1].startswith(f"damping,{axis},")  # the axes under the names given
     rows = list(csv.DictReader(lines[1:]))
-    assert len(rows) == 20 and {"damping", "slope", "growth_sim_per_s", "growth_linear_per_s"} <= set(rows[0])
+    assert len(rows) == 20 and {"damping", axis, "growth_sim_per_s", "growth_linear_per_s"} <= set(rows[0])
     # the linear growth is -(C + i F r^2 mu') / (2 J) on the bench
     for r in rows:
-        c, s = float(r["damping"]), float(r["slope"])
+        c, s = float(r["damping"]), float(r[axis])
         expected = -(c + 2 * 1800.0 * 0.0845**2 * s) / (2 * 0.035)
         assert float(r["growth_linear_per_s"]) == pytest.approx(expected, rel=1e-6, abs=1e-9)
 
@@ -65,7 +68,7 @@ def test_map_writes_csv_json_png_and_matches_linear_verdicts(capsys, tmp_path):
     ("damping=0.1:0.2:1", "at least 2"),
 ])
 def test_map_bad_axis_is_exit_2(capsys, axis, match):
-    assert main(["map", "--x", axis, "--y", "slope=-0.01:0.01:3"]) == 2
+    assert main(["map", "--x", axis, "--y", "gradient=-0.01:0.01:3"]) == 2
     assert match in capsys.readouterr().err
 
 
