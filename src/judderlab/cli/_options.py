@@ -46,7 +46,7 @@ def OutDir(help: str):  # noqa: N802
 
 
 def Laws(help: str):  # noqa: N802
-    """``--law LAW``, repeatable: friction laws in the text form (``linear(mu0=0.5, slope=-0.003)``)."""
+    """``--law LAW``, repeatable: friction laws in the text form (``linear(mu0=0.5, gradient=-0.003)``)."""
     return Annotated[list[str] | None, typer.Option("--law", metavar="LAW", show_default=False, help=help)]
 
 

@@ -61,7 +61,7 @@ def register(app: typer.Typer) -> None:
             help="bench: the judder bench (thesis §5); maucher: two-mass driveline with disc damper; "
                  "c180: the Mercedes-Benz C180 launch.")] = None,
         law: Law(
-            'Friction law of the preset, e.g. "linear(mu0=0.5, slope=-0.003)" (v in m/s, slope in s/m). '
+            'Friction law of the preset, e.g. "linear(mu0=0.5, gradient=-0.003)" (v in m/s, gradient in s/m). '
             "Default: 0.50 - 0.003 v (bench, maucher), 0.43 - 0.0015 v (c180).") = None,
         clutch: Annotated[str | None, typer.Option(
             "--clutch", metavar="NAME", show_default=False,
@@ -83,10 +83,10 @@ def register(app: typer.Typer) -> None:
         \b
         Examples:
           judderlab stability
-          judderlab stability --preset bench --law "linear(mu0=0.5, slope=-0.003)" --json
-          judderlab stability --preset c180 --law "linear(mu0=0.43, slope=0.013)"
+          judderlab stability --preset bench --law "linear(mu0=0.5, gradient=-0.003)" --json
+          judderlab stability --preset c180 --law "linear(mu0=0.43, gradient=0.013)"
           judderlab stability examples/wear_dyno_engagement.toml --json
-          judderlab stability --preset bench --law "linear(mu0=0.5, slope=-0.02)" --fail-on-judder
+          judderlab stability --preset bench --law "linear(mu0=0.5, gradient=-0.02)" --fail-on-judder
         """
         from judderlab import __version__
         from judderlab.analysis.stability import critical_slope
@@ -120,15 +120,15 @@ def register(app: typer.Typer) -> None:
     def map_command(
         x: Annotated[str, typer.Option(
             "--x", metavar="NAME=START:STOP:COUNT",
-            help="Horizontal axis, e.g. damping=0.01:0.4:50. Names: damping, slope, force, stiffness, "
+            help="Horizontal axis, e.g. damping=0.01:0.4:50. Names: damping, gradient (alias slope), force, stiffness, "
                  "inertia, speed (bench); also damper_stiffness, disc_inertia, damper_damping (maucher, "
                  "c180); or a dotted parameter path such as bar.stiffness.")],
         y: Annotated[str, typer.Option(
-            "--y", metavar="NAME=START:STOP:COUNT", help="Vertical axis, e.g. slope=-0.02:0.02:50.")],
+            "--y", metavar="NAME=START:STOP:COUNT", help="Vertical axis, e.g. gradient=-0.02:0.02:50.")],
         preset: Annotated[Preset, typer.Option(
             "--preset", help="Network to map: bench, maucher, or c180 (the launch's slip window).")] = Preset.bench,
-        law: Law('Linear friction law mu0 + slope v, e.g. "linear(mu0=0.5, slope=-0.003)"; '
-                 "its slope is the default of a map without a slope axis.") = None,
+        law: Law('Linear friction law mu0 + gradient v, e.g. "linear(mu0=0.5, gradient=-0.003)"; '
+                 "its gradient is the default of a map without a gradient axis.") = None,
         no_linear: Annotated[bool, typer.Option(
             "--no-linear", help="Skip the linear analysis of every point.")] = False,
         out: OutDir("Write map.csv, map.json, map.png (growth rate) and map_amplitude.png to DIR.") = None,
@@ -146,10 +146,10 @@ def register(app: typer.Typer) -> None:
 
         \b
         Examples:
-          judderlab map --preset bench --x damping=0.01:0.4:50 --y slope=-0.02:0.02:50 --out map-out
-          judderlab map --preset bench --x force=500:3000:40 --y slope=-0.02:0.02:40 --json
+          judderlab map --preset bench --x damping=0.01:0.4:50 --y gradient=-0.02:0.02:50 --out map-out
+          judderlab map --preset bench --x force=500:3000:40 --y gradient=-0.02:0.02:40 --json
           judderlab map --preset maucher --x damper_stiffness=200:2000:30 --y disc_inertia=0.002:0.02:30 -o fig40
-          judderlab map --preset c180 --x damper_stiffness=150:1500:20 --y slope=-0.002:0.002:20 -o c180-map
+          judderlab map --preset c180 --x damper_stiffness=150:1500:20 --y gradient=-0.002:0.002:20 -o c180-map
         """
         from judderlab.analysis.maps import parameter_map, parse_axis
         from judderlab.vehicle.stability import map_preset

@@ -49,8 +49,8 @@ def bench(
         list[Path] | None, metavar="[MATERIAL.toml ...]", argument=True, show_default=False, material=True,
         help="Material files (name, provenance, conditions with friction laws). "
              "Default, when neither these nor --law are given: the shipped thesis materials F6, F8, F9.") = None,
-    law: Laws('A friction law to run as well, e.g. "linear(mu0=0.5, slope=-0.003)", '
-              '"polynomial(coefficients=[0.45, -0.02, 0.002])"; v in m/s, slope in s/m. Repeatable.') = None,
+    law: Laws('A friction law to run as well, e.g. "linear(mu0=0.5, gradient=-0.003)", '
+              '"polynomial(coefficients=[0.45, -0.02, 0.002])"; v in m/s, gradient in s/m. Repeatable.') = None,
     condition: Conditions("Run only these conditions of the materials (e.g. 60C, after-cooling-250C). "
                           "Repeatable; default: all.") = None,
     speed: Speeds("Motor speed with its unit, e.g. 500rpm. Repeatable; default: 500rpm "
@@ -77,7 +77,7 @@ def bench(
     Examples:
       judderlab bench
       judderlab bench --condition 60C --speed 200rpm --speed 500rpm --speed 800rpm
-      judderlab bench --law "linear(mu0=0.5, slope=-0.003)" --damping 0.066 --json
+      judderlab bench --law "linear(mu0=0.5, gradient=-0.003)" --damping 0.066 --json
       judderlab bench src/judderlab/friction/data/gregori2010_F8.toml --fail-on-judder --out bench-out
       judderlab bench --xlsx bench.xlsx
     """

@@ -59,7 +59,7 @@ def register(app: typer.Typer) -> None:
             "Shipped vehicle preset instead of a file: c180 (Mercedes-Benz C180, 1/3 payload, "
             "1st gear, 16 % grade, calibrated on the thesis's vehicle tests) or c180-thesis-sim (the "
             "tuning that reproduces the thesis's simulated Figs. 74-76).") = None,
-        law: Laws('Clutch friction law, e.g. "linear(mu0=0.43, slope=-0.0015)"; v in m/s, slope in s/m. '
+        law: Laws('Clutch friction law, e.g. "linear(mu0=0.43, gradient=-0.0015)"; v in m/s, gradient in s/m. '
                   "Repeatable: all laws run as one batch.") = None,
         material: MaterialFile("Material file whose conditions give the friction laws.") = None,
         condition: Conditions("Conditions of --material to launch with (repeatable; default: all).") = None,
@@ -93,8 +93,8 @@ def register(app: typer.Typer) -> None:
 
         \b
         Examples:
-          judderlab launch --preset c180 --law "linear(mu0=0.43, slope=-0.0015)"
-          judderlab launch --preset c180-thesis-sim --law "linear(mu0=0.43, slope=0.013)" --law "linear(mu0=0.43, slope=-0.0015)" --json
+          judderlab launch --preset c180 --law "linear(mu0=0.43, gradient=-0.0015)"
+          judderlab launch --preset c180-thesis-sim --law "linear(mu0=0.43, gradient=0.013)" --law "linear(mu0=0.43, gradient=-0.0015)" --json
           judderlab launch examples/vehicles/c180_launch.toml --material src/judderlab/friction/data/gregori2010_F8.toml --condition 250C
           judderlab launch --preset c180 --law "linear(0.43, -0.0015)" --fail-on-judder --out launch-out
           judderlab launch --preset c180 --engine idle --material src/judderlab/friction/data/gregori2010_F8.toml --condition 60C
@@ -126,7 +126,7 @@ def register(app: typer.Typer) -> None:
         \b
         Examples:
           judderlab modes --preset c180
-          judderlab modes --preset c180 --law "linear(mu0=0.43, slope=-0.0015)" --json
+          judderlab modes --preset c180 --law "linear(mu0=0.43, gradient=-0.0015)" --json
           judderlab modes examples/vehicles/c180_launch.toml
         """
         run_modes_command(vehicle, preset, law, as_json)
@@ -148,7 +148,7 @@ def _cases(laws, material, conditions):
     for k, text in enumerate(laws):
         cases.append(LaunchCase(parse_law(text, field="--law"), label="law" if len(laws) == 1 else f"law{k + 1}"))
     if not cases:
-        raise ModelError('give a friction law (--law "linear(mu0=0.43, slope=-0.0015)") or --material',
+        raise ModelError('give a friction law (--law "linear(mu0=0.43, gradient=-0.0015)") or --material',
                          field="--law")
     return cases
 

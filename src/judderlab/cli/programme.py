@@ -99,7 +99,7 @@ def register(app: typer.Typer) -> None:
             "--temperature", metavar="T", show_default=False,
             help="Facing temperature, e.g. 200degC: the law of MATERIAL.toml's friction map mu(v, T) "
                  "(interpolated between its temperature conditions; see docs/programme.md).")] = None,
-        law: Law('Nominal friction law, e.g. "linear(mu0=0.43, slope=-0.0015)" (v in m/s, slope in s/m).') = None,
+        law: Law('Nominal friction law, e.g. "linear(mu0=0.43, gradient=-0.0015)" (v in m/s, gradient in s/m).') = None,
         vehicle: InputFile(
             Path | None, "--vehicle", metavar="VEHICLE.toml", show_default=False,
             help="Nominal vehicle file ([vehicle] table; its [launch] table, if any, gives the launch scenario; "
@@ -138,12 +138,12 @@ def register(app: typer.Typer) -> None:
 
         \b
         Examples:
-          judderlab launch-mc --law "linear(mu0=0.43, slope=-0.0015)" --launches 500
+          judderlab launch-mc --law "linear(mu0=0.43, gradient=-0.0015)" --launches 500
           judderlab launch-mc src/judderlab/friction/data/gregori2010_F9.toml --condition after-cooling-250C --json
           judderlab launch-mc src/judderlab/friction/data/gregori2010_F8.toml --temperature 100degC
-          judderlab launch-mc --law "linear(mu0=0.43, slope=0.013)" -n 2000 --workers 2 --out mc-out
-          judderlab launch-mc --law "linear(mu0=0.43, slope=-0.0015)" -n 20 --fail-on-judder
-          judderlab launch-mc --law "linear(mu0=0.43, slope=0.013)" --vehicle examples/vehicles/c180_launch.toml
+          judderlab launch-mc --law "linear(mu0=0.43, gradient=0.013)" -n 2000 --workers 2 --out mc-out
+          judderlab launch-mc --law "linear(mu0=0.43, gradient=-0.0015)" -n 20 --fail-on-judder
+          judderlab launch-mc --law "linear(mu0=0.43, gradient=0.013)" --vehicle examples/vehicles/c180_launch.toml
         """
         status = run_launch_mc_command(material, condition, law, launches, seed, scheduler, workers, chunk_size, out,
                                        as_json, temperature=temperature, fail_on_judder=fail_on_judder,

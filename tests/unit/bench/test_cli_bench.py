@@ -13,7 +13,7 @@ REQUIRED = {"material", "condition", "speed_rpm", "R_Nms", "R_lin_Nms", "C_coupl
 def test_help_shows_examples(capsys):
     assert main(["bench", "--help"]) == 0
     out = capsys.readouterr().out
-    assert 'judderlab bench --law "linear(mu0=0.5, slope=-0.003)" --damping 0.066 --json' in out
+    assert 'judderlab bench --law "linear(mu0=0.5, gradient=-0.003)" --damping 0.066 --json' in out
     assert "--condition" in out and "--speed" in out and "--out" in out
     assert main(["--help"]) == 0
     assert "judderlab bench" in capsys.readouterr().out
