@@ -33,12 +33,13 @@ print(f"{len(record)} samples over {record.time[-1]:.0f} s, conditions {sorted(t
 # linear law unless the F-test finds curvature, bootstrap the intervals over engagements.
 result = identify_records([folder / "F8_dyno.tdms"])
 df = result.to_frame()
-df["slope (F8 file) [s/m]"] = [f8.condition(name).law.gradient for name in df["condition"]]
-print(df[["condition", "model", "mu0", "slope", "slope_ci95", "slope (F8 file) [s/m]"]].to_string(index=False))
+df["gradient (F8 file) [s/m]"] = [f8.condition(name).law.gradient for name in df["condition"]]
+print(df[["condition", "model", "mu0", "slope", "slope_ci95", "gradient (F8 file) [s/m]"]].to_string(index=False))
 
 # %%
 # μ against v per condition with the pooled law (thesis Figs. 54-62). The identified
-# slopes are those of the material the record came from, inside their intervals.
+# gradients (identify's ``slope``) are those of the material the record came from,
+# inside their intervals.
 curves = condition_curves(result)
 fig, axes = plt.subplots(1, len(curves), figsize=(4.2 * len(curves), 3.8), sharey=True, layout="constrained")
 for ax, c in zip(axes, curves):

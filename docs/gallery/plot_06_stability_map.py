@@ -9,7 +9,7 @@ negative damping, and judder grows where it outweighs the driveline's own.
 member of one batch and also linearises it, so the simulated growth rate and the
 eigenvalues are shown side by side (:doc:`/stability`). Here: the virtual bench over its
 machine damping and the friction gradient, on a small 12 × 12 grid (what
-``judderlab map --preset bench --x damping=0.01:0.4:12 --y slope=-0.02:0.02:12`` runs).
+``judderlab map --preset bench --x damping=0.01:0.4:12 --y gradient=-0.02:0.02:12`` runs).
 """
 
 import numpy as np
@@ -17,9 +17,9 @@ import numpy as np
 from judderlab.analysis.maps import parameter_map, parse_axis
 from judderlab.vehicle.stability import map_preset
 
-bench = map_preset("bench")                  # the bench network with a linear law mu0 + slope v
+bench = map_preset("bench")                  # the bench network with a linear law mu0 + gradient v
 x = parse_axis("damping=0.01:0.4:12", bench.axes)
-y = parse_axis("slope=-0.02:0.02:12", bench.axes)
+y = parse_axis("gradient=-0.02:0.02:12", bench.axes)
 result = parameter_map(bench, x, y)
 unstable_sim = int(np.sum(result.growth_sim > 0))
 unstable_lin = int(np.sum(result.growth_linear > 0))

@@ -94,7 +94,7 @@ GLOSSARY = (
          "bench's v_op = 4.42 m/s.",
          "CJME 2023 (References)", ("flags",)),
     Term("μ0",
-         "Friction coefficient of a linear law μ(v) = μ0 + slope·v extrapolated to zero sliding speed. [-]",
+         "Friction coefficient of a linear law μ(v) = μ0 + gradient·v extrapolated to zero sliding speed. [-]",
          "thesis §6, Figs. 54-62", ("μ0",)),
     Term("R²",
          "Share of the variance of the measured μ explained by the fitted law. [-]", "least squares",
