@@ -65,7 +65,7 @@ demo: venv
 	$(VENV)/bin/judderlab vehicle-synth --launches 12 --out demo-output/campaign/c180_campaign.tdms --overwrite
 	$(VENV)/bin/judderlab rate demo-output/campaign/c180_campaign.tdms --out demo-output/rate --overwrite
 	$(VENV)/bin/judderlab programme $(MATERIALS)/gregori2010_F6.toml --engagements 600 --out demo-output/programme --overwrite
-	$(VENV)/bin/judderlab map --preset bench --x damping=0.01:0.4:12 --y slope=-0.02:0.02:12 --out demo-output/map --overwrite
+	$(VENV)/bin/judderlab map --preset bench --x damping=0.01:0.4:12 --y gradient=-0.02:0.02:12 --out demo-output/map --overwrite
 	$(VENV)/bin/judderlab report demo-output/bench $(IDENTIFIED) demo-output/launch demo-output/rate \
 	  demo-output/programme demo-output/map --out demo-output/report --overwrite
 	@echo "demo report: $(CURDIR)/demo-output/report/report.html"

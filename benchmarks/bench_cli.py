@@ -57,7 +57,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "benchmarks"))
 EXE = Path(sys.executable).with_name("judderlab")
 MATERIALS = ROOT / "src" / "judderlab" / "friction" / "data"
-LAW = "linear(mu0=0.43, slope=-0.0015)"
+LAW = "linear(mu0=0.43, gradient=-0.0015)"
 
 
 def commands(work: Path, quick: bool):
@@ -74,10 +74,10 @@ def commands(work: Path, quick: bool):
                                                   ["--engagements", str(n_prog)]), n_prog, "engagements",
          "engagement", None),
         (f"map --preset bench {n_map} x {n_map}",
-         ["map", "--preset", "bench", "--x", f"damping=0.01:0.4:{n_map}", "--y", f"slope=-0.02:0.02:{n_map}",
+         ["map", "--preset", "bench", "--x", f"damping=0.01:0.4:{n_map}", "--y", f"gradient=-0.02:0.02:{n_map}",
           "--out", str(work / "map"), "--overwrite"], n_map * n_map, "points", "map point", None),
         (f"map --preset bench {n_map} x {n_map} --json (no files, no plots)",
-         ["map", "--preset", "bench", "--x", f"damping=0.01:0.4:{n_map}", "--y", f"slope=-0.02:0.02:{n_map}",
+         ["map", "--preset", "bench", "--x", f"damping=0.01:0.4:{n_map}", "--y", f"gradient=-0.02:0.02:{n_map}",
           "--json"], n_map * n_map, "points", "map point", None),
         (f"launch-mc -n {n_mc:,}", ["launch-mc", "--law", LAW, "-n", str(n_mc), "--json"], n_mc, "launches",
          "launch", None),
@@ -289,7 +289,7 @@ def _small(argv):
             out[out.index(flag) + 1] = small
     if out[0] == "programme" and "--engagements" not in out:
         out += ["--engagements", "600"]
-    return [a.replace(":100", ":10") if a.startswith(("damping=", "slope=")) else a for a in out]
+    return [a.replace(":100", ":10") if a.startswith(("damping=", "gradient=")) else a for a in out]
 
 
 def measure(name, argv, units, unit, port, setup, *, repeat, clock, ports, cwd):

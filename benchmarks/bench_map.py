@@ -67,8 +67,8 @@ def main(argv=None):
 
     p = map_preset("bench")
     x = parse_axis(f"damping=0.01:0.4:{args.n}", p.axes)
-    y = parse_axis(f"slope=-0.02:0.02:{args.n}", p.axes, "--y")
-    parameter_map(p, parse_axis("damping=0.01:0.4:2", p.axes), parse_axis("slope=-0.02:0.02:2", p.axes),
+    y = parse_axis(f"gradient=-0.02:0.02:{args.n}", p.axes, "--y")
+    parameter_map(p, parse_axis("damping=0.01:0.4:2", p.axes), parse_axis("gradient=-0.02:0.02:2", p.axes),
                   linear=False)  # warm-up: numba compile or cache load
 
     t0 = time.perf_counter()

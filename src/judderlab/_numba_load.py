@@ -14,13 +14,26 @@ own modules and its generated ones (``_jlgen_*``, see :mod:`judderlab._codegen`)
 other numba function in the process keeps numba's behaviour. Nothing else changes: a
 cache miss still compiles, and numba's compiler refreshes the context itself before it
 compiles (``CompilerBase.__init__``), so a later compile in the same process sees every
-registry. If numba's internals differ from what is expected (names checked below), the
-function does nothing and numba's own load runs.
+registry. What the refresh does besides and a load skips - loading third-party numba
+extensions (entry points) and the registries' import-time symbols - judderlab's kernels
+do not use (they are numeric loops; a function's environment, rebuilt on load, imports
+its own modules again).
+
+The short load is taken only on the numba versions it was checked against
+(:data:`TESTED_NUMBA`: ``Cache.load_overload``, ``CPUContext.load_additional_registries``
+and the compiler's refresh read in 0.59.1, 0.62.1 and 0.68.1, the same code in each; the
+tests run on the installed one) and when numba's internals have the names used below; on any other numba, or with ``JUDDERLAB_NUMBA_LOAD=full`` in the environment,
+numba's own load runs (about 0.5 s slower, the same results).
 """
 
 from __future__ import annotations
 
-__all__ = ["install"]
+import os
+
+__all__ = ["TESTED_NUMBA", "install"]
+
+#: (major, minor) range of numba whose cache load this module was checked against
+TESTED_NUMBA = ((0, 59), (0, 68))
 
 _INSTALLED = False
 
@@ -36,11 +49,20 @@ def install() -> None:
     if _INSTALLED:
         return
     _INSTALLED = True
+    if os.environ.get("JUDDERLAB_NUMBA_LOAD", "").strip().lower() == "full":
+        return
     try:
+        import numba
         from numba.core import caching
         from numba.core.runtime import rtsys
     except ImportError:  # pragma: no cover - a numba without these modules
         return
+    try:
+        version = tuple(int(part) for part in numba.__version__.split(".")[:2])
+    except ValueError:  # pragma: no cover - an unusual version string
+        return
+    if not TESTED_NUMBA[0] <= version <= TESTED_NUMBA[1]:
+        return  # not checked against this numba: keep its own load
     original = getattr(caching.Cache, "load_overload", None)
     needed = ("_guard_against_spurious_io_errors", "_load_overload")
     if original is None or not all(hasattr(caching.Cache, name) for name in needed) \

@@ -299,7 +299,7 @@ CASES = [
     (["vehicle-synth", "-n", "2", "--out", "out.csv", "--seed", "-1"], 2, "Invalid value for '--seed'"),
     (["vehicle-synth", "-n", "2", "--out", "out.csv", "--model", "nosuch"], 2, "--model: expected 'vehicle' or 'signal'"),
     (["vehicle-synth", "-n", "2", "--out", "out.csv", "--vehicle", "nosuch.toml"], 2,
-     "'nosuch.toml' does not exist"),
+     ("Invalid value for '--vehicle'", "'nosuch.toml' does not exist")),
     (["vehicle-synth", "-n", "2", "--out", "out.csv", "--vehicle", "syntax.toml"], 2,
      "syntax.toml: invalid TOML: Expected ']' at the end of a table declaration (at line 2"),
     (["vehicle-synth", "-n", "2", "--out", "out.csv", "--vehicle", "empty.toml"], 2,
@@ -315,7 +315,7 @@ CASES = [
     (["vehicle-synth", "-n", "2", "--out", "out.csv", "--model", "signal", "--preset", "c180"], 2,
      "--preset: --vehicle and --preset apply to --model vehicle"),
     (["launch-mc", "--law", LAW, "-n", "2", "--vehicle", "nosuch.toml"], 2,
-     "'nosuch.toml' does not exist"),
+     ("Invalid value for '--vehicle'", "'nosuch.toml' does not exist")),
     (["launch-mc", "--law", LAW, "-n", "2", "--vehicle", "syntax.toml"], 2, "syntax.toml: invalid TOML"),
     (["launch-mc", "--law", LAW, "-n", "2", "--vehicle", "veh_neg.toml"], 2,
      "veh_neg.toml: vehicle.clamp_load: expected a value > 0"),
@@ -387,7 +387,8 @@ def test_bad_input_exits_with_a_clear_message(inputs, monkeypatch, capsys, argv,
     before = _digests(inputs)
     assert main(argv) == status
     err = capsys.readouterr().err
-    assert fragment in err
+    for part in (fragment if isinstance(fragment, tuple) else (fragment,)):  # click's capitalisation varies
+        assert part in err
     assert "Traceback" not in err
     # ours: "error: ..." (after any progress line; a model file's further problems follow,
     # indented "also ..."); or click's usage error, whose last line is "Error: ..."

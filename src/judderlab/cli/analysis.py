@@ -120,9 +120,10 @@ def register(app: typer.Typer) -> None:
     def map_command(
         x: Annotated[str, typer.Option(
             "--x", metavar="NAME=START:STOP:COUNT",
-            help="Horizontal axis, e.g. damping=0.01:0.4:50. Names: damping, gradient (alias slope), force, stiffness, "
-                 "inertia, speed (bench); also damper_stiffness, disc_inertia, damper_damping (maucher, "
-                 "c180); or a dotted parameter path such as bar.stiffness.")],
+            help="Horizontal axis, e.g. damping=0.01:0.4:50. Names: gradient (alias slope), damping, stiffness "
+                 "(every preset); force, inertia, speed (bench, maucher); damper_stiffness, disc_inertia, "
+                 "damper_damping (maucher, c180); gearbox_inertia, half_shaft_damping (c180); or a dotted "
+                 "parameter path such as bar.stiffness.")],
         y: Annotated[str, typer.Option(
             "--y", metavar="NAME=START:STOP:COUNT", help="Vertical axis, e.g. gradient=-0.02:0.02:50.")],
         preset: Annotated[Preset, typer.Option(
