@@ -78,19 +78,23 @@ def main(argv=None):
     ap.add_argument("--t-end", type=float, default=1.0, help="simulated time [s] (default 1)")
     ap.add_argument("--cases", nargs="+", default=["c180", "bench"], choices=["c180", "bench"])
     ap.add_argument("--kernels", nargs="+", default=["generic", "generated"], choices=["generic", "generated"])
+    ap.add_argument("--threads", type=int, default=None,
+                    help="worker threads of simulate_batch (default: every core; 1 for a single-core figure)")
     args = ap.parse_args(argv)
     rows = []
     for case in args.cases:
         for kernel in args.kernels:
             nets, col = _networks(case, 2)
             t0 = time.perf_counter()
-            simulate_batch(nets, t_end=0.01, output_interval=1e-3, outputs=[col], kernel=kernel)
+            simulate_batch(nets, t_end=0.01, output_interval=1e-3, outputs=[col], kernel=kernel,
+                           threads=args.threads)
             warm = time.perf_counter() - t0
             clock.take()
             for B in args.batch:
                 nets, col = _networks(case, B)
                 t0 = time.perf_counter()
-                res = simulate_batch(nets, t_end=args.t_end, output_interval=1e-3, outputs=[col], kernel=kernel)
+                res = simulate_batch(nets, t_end=args.t_end, output_interval=1e-3, outputs=[col], kernel=kernel,
+                                     threads=args.threads)
                 wall = time.perf_counter() - t0
                 kern, cpu = clock.take()
                 steps = round(args.t_end / res.metadata["dt"])

@@ -12,13 +12,17 @@ module writes, for one compiled network, the numba source of the two whole-batch
 of the kernel's time loop (:func:`_jl_run`), fused and unrolled:
 
 * ``_jlt_ev``: the stage-1 evaluation of every member at the step start (in place of
-  ``_jl_ev(..., 0, nb)``), and
+  ``_jl_ev(..., 0, nb)``) and, from its locals, the switch pass that follows it in
+  ``_jl_run`` (the same branch-free tests per clutch, :data:`_SWITCH_PASS`, which the
+  copy of ``_jl_run`` leaves out),
 * ``_jlt_rk4``: the lockstep RK4 step of every member (in place of
   ``_jl_rk4(..., 0, nb)``), and
 * ``_jlt_signals``: the signals of every member at a step's midpoint and end (in place
   of the generic ``_jl_signals`` there and at the next step start), each signal's ops
   written out, a table's segment found by bisection rather than a linear scan (the same
-  segment: the breakpoints are strictly increasing),
+  segment: the breakpoints are strictly increasing), once per call for all members when
+  they share the table's breakpoints (``_jlt_uniform``, checked once per run: the launch
+  Monte Carlo's clamp-load table), else per member,
 
 both member-major (a member's state in local variables through the four stages, every
 element written out with its endpoints as literal rows, each clutch's law the registry's
@@ -27,6 +31,19 @@ form for each set of stuck clutches: Gaussian elimination with partial pivoting
 unrolled, the same operations as the generic :func:`_jl_solve`). The arithmetic is the
 generic path's, operation for operation (the same expressions in the same order), so
 the results agree with it to round-off.
+
+Memory. The members' constant values (masses, spring, source and clutch coefficients,
+the stuck sets' constraint matrices) are packed once per run into one member-major
+matrix ``P`` (``_jlt_pack``): a member's values lie together rather than in one row of
+each of some fifty (rows, B) arrays, which at B = 512 are 4 KiB apart and so fall in
+the same cache sets. The generated functions take the arrays they read one by one, not
+the kernel's model and work tuples (each array taken out of a tuple costs a reference
+count, about fifty per call: at the launch Monte Carlo's chunks of 50 members a
+noticeable share of a step; the kernel also compiles in about half the time).
+The generated functions are compiled with numba's ``error_model='numpy'`` (no
+zero-division test, which keeps their loops free of exception exits): each of their
+divisions has a non-zero divisor (a pivot beyond 1e-300, the width of a table segment or
+of a ramp that has begun and not ended).
 
 The generated module is the law-instantiated kernel module's machinery with these
 calls swapped: its own copy of ``_jl_run`` (the template's source with the two call
@@ -60,8 +77,41 @@ MAX_CLUTCHES = 3
 _OP_CONST, _OP_STEP, _OP_RAMP, _OP_SINE, _OP_TABLE, _OP_ADD, _OP_MUL = 0, 1, 2, 3, 4, 5, 6
 # the whole-batch calls of _jl_run that the generated functions replace (exact text)
 _CALL_EV = "_jl_ev(mdl, scr, Q, W, AK, Z, modes, sig0, F, dw0, tau0, sp_tau, dE, status, n_stuck, energy, negf, 0, nb)"
-_CALL_RK4 = "_jl_rk4(mdl, scr, wk, 0, nb, t, dt,"
+_CALL_RK4 = ("_jl_rk4(mdl, scr, wk, 0, nb, t, dt, Q, W, E, Z, accQ, accW, accE, accZ, dw0, sigh, dsigh, sigl, dsigl,\n"
+             "                modes, nq, status, n_stuck, energy, has_dyn, negf)")
 _CALL_SIG = "_jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False, False, 0, nb)"
+_LOOP = "    for n in range(n_steps + 1):\n"
+# _jl_run's switch pass over every clutch of every member, done in _jlt_ev (:meth:`_Gen.switch_check`)
+_SWITCH_PASS = """\
+        n_flag = 0
+        for c in range(ncl):
+            s = cl_sig[c]
+            law = cl_law[c]
+            dyn = law == _LAW_LUGRE or law == _LAW_DAHL
+            for b in range(nb):
+                Fn = sig0[s, b]
+                closed = (Fn > _FORCE_ATOL) | ((abs(Fn) <= _FORCE_ATOL) & (dsig0[s, b] > 0.0))
+                Fl = sigl[s, b]  # left-sided at t (from the last step)
+                m = modes[c, b]
+                if law == _LAW_LINEAR:
+                    mu_s = cl_lp[c, 0, b]
+                    # the lowest mu the law gave while sliding, at the step's stage 1
+                    sl2 = 1.0 if (m == 1) | (m == -1) else 0.0
+                    negf[c, b] = min(negf[c, b], sl2 * (mu_s + cl_lp[c, 1, b] * cl_rm[c, b] * abs(dw0[c, b])))
+                else:
+                    mu_s = _jl_mu(law, cl_lp, c, b, 0.0) if m == 0 else 0.0
+                cap = cl_peak[c, b] * cl_irm[c, b] * max(Fn, 0.0) * max(mu_s, 0.0)
+                # stuck and no longer held (the breakaway function, _jl_excess)
+                slips = (m == 0) & (abs(tau0[c, b]) - cap * (1.0 + _CAPACITY_RTOL) - _TORQUE_ATOL > 0.0)
+                inside = (n > 0) & ((((m == 1) | (m == -1)) & (not dyn) & (m * dw0[c, b] <= 0.0))
+                                    | ((m == 2) & (Fl > _FORCE_ATOL)) | ((m != 2) & (Fl <= _FORCE_ATOL)))
+                need = slips | ((m == 2) & closed) | ((m != 2) & (not closed)) | inside
+                if c == 0:
+                    flag[b] = 1 if need else 0
+                else:
+                    flag[b] |= 1 if need else 0
+                n_flag += 1 if need else 0
+"""  # the time loop (the packed parameters are made before it)
 
 
 class Topology:
@@ -147,39 +197,70 @@ class _Gen:
             return "0.0"  # ground; prescribed angles not integrated (no spring reads them)
         return f"q{st}_{r}"
 
-    # --- parameters of member b, loaded once per member ---
+    # --- parameters of member b: packed member-major once per run, loaded once per member ---
+    def params(self) -> list:
+        """The member's constant values as (local name, expression) in the column order of
+        the packed parameter matrix P (B, n): the model arrays' entries, then the constraint
+        matrices A = G M^-1 G^T of every stuck set (parameters only), each expression in
+        terms of the names before it."""
+        t = self.t
+        out = []
+        for d in range(t.ndof):
+            out.append((f"mi_{d}", f"Minv[{d}, b]"))
+        if t.energy:
+            for k in range(t.nkin):
+                out.append((f"mk_{k}", f"Mk[{k}, b]"))
+        for k in range(t.nkin):
+            out.append((f"ks_{k}", f"kin_scale[{k}, b]"))
+        for j in range(self.nsp):
+            out += [(f"sra_{j}", f"sp_ra[{j}, b]"), (f"srb_{j}", f"sp_rb[{j}, b]"), (f"sk_{j}", f"sp_k[{j}, b]"),
+                    (f"sc_{j}", f"sp_c[{j}, b]"), (f"sp0_{j}", f"sp_phi0[{j}, b]")]
+        for j in range(len(t.tq_n)):
+            out.append((f"tr_{j}", f"tq_r[{j}, b]"))
+        for c in range(self.ncl):
+            out += [(f"cra_{c}", f"cl_ra[{c}, b]"), (f"crb_{c}", f"cl_rb[{c}, b]"), (f"irm_{c}", f"cl_irm[{c}, b]"),
+                    (f"rm_{c}", f"cl_rm[{c}, b]")]
+            if t.cl_law[c] == self.linear:
+                out += [(f"lp0_{c}", f"cl_lp[{c}, 0, b]"), (f"lp1_{c}", f"cl_lp[{c}, 1, b]")]
+            out += [(f"pk_{c}", f"cl_peak[{c}, b]")]
+        for sub in self.subsets():
+            for i, ci in enumerate(sub):
+                for j, cj in enumerate(sub):
+                    out.append((f"a{self.sname(sub)}_{i}{j}", self.a_entry(ci, cj)))
+        return out
+
+    def pack_function(self, e: _Src):
+        """``_jlt_pack``: the packed parameter matrix P (B, n) of :meth:`params` (one row per
+        member: its values in one contiguous run rather than one row of each of some fifty
+        (rows, B) arrays, which at B = 512 lie 4 KiB apart and evict each other from the
+        cache)."""
+        ps = self.params()
+        e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
+        e(0, "def _jlt_pack(mdl, nb):")
+        e(1, '"""The members\' constant values, member-major (see _topology._Gen.params)."""')
+        self.unpack(e)
+        e(1, "cl_peak = mdl[20]")
+        e(1, f"P = np.empty((nb, {max(len(ps), 1)}))")
+        e(1, "for b in range(nb):")
+        for i, (name, expr) in enumerate(ps):
+            e(2, f"{name} = {expr}")
+            e(2, f"P[b, {i}] = {name}")
+        if not ps:
+            e(2, "P[b, 0] = 0.0")
+        e(1, "return P")
+        e(0, "")
+        e(0, "")
+
     def load_params(self, e: _Src, ind: int):
         t = self.t
-        for d in range(t.ndof):
-            e(ind, f"mi_{d} = Minv[{d}, b]")
-        for k in range(t.nkin):
-            if t.energy:
-                e(ind, f"mk_{k} = Mk[{k}, b]")
-        for j in range(self.nsp):
-            e(ind, f"sra_{j} = sp_ra[{j}, b]")
-            e(ind, f"srb_{j} = sp_rb[{j}, b]")
-            e(ind, f"sk_{j} = sp_k[{j}, b]")
-            e(ind, f"sc_{j} = sp_c[{j}, b]")
-            e(ind, f"sp0_{j} = sp_phi0[{j}, b]")
-        for j in range(len(t.tq_n)):
-            e(ind, f"tr_{j} = tq_r[{j}, b]")
+        for i, (name, _) in enumerate(self.params()):
+            e(ind, f"{name} = P[b, {i}]")
         for c in range(self.ncl):
-            e(ind, f"cra_{c} = cl_ra[{c}, b]")
-            e(ind, f"crb_{c} = cl_rb[{c}, b]")
-            e(ind, f"irm_{c} = cl_irm[{c}, b]")
-            e(ind, f"rm_{c} = cl_rm[{c}, b]")
             e(ind, f"m_{c} = modes[{c}, b]")
             if t.cl_law[c] == self.linear:
-                e(ind, f"lp0_{c} = cl_lp[{c}, 0, b]")
-                e(ind, f"lp1_{c} = cl_lp[{c}, 1, b]")
                 e(ind, f"sg_{c} = (1.0 if m_{c} == 1 else 0.0) - (1.0 if m_{c} == -1 else 0.0)")
         if self.ncl:
             e(ind, "mask = " + " + ".join(f"({1 << c} if m_{c} == 0 else 0)" for c in range(self.ncl)))
-            # the constraint matrices A = G M^-1 G^T of every stuck set depend on parameters only
-            for sub in self.subsets():
-                for i, ci in enumerate(sub):
-                    for j, cj in enumerate(sub):
-                        e(ind, f"a{self.sname(sub)}_{i}{j} = " + self.a_entry(ci, cj))
 
     def subsets(self):
         out = []
@@ -350,21 +431,60 @@ class _Gen:
                 e(ind, f"oe_{r} = {en}_{r} + {weight} * ke_{r}")
 
     # --- the generated functions ---
+    def tables(self) -> list:
+        """(signal, parameter offset) of every table op of the non-constant signals, in order."""
+        out = []
+        for sidx, (first, n_ops) in enumerate(self.t.sig_bounds):
+            ops = self.t.sig_ops[first:first + n_ops]
+            if n_ops == 1 and ops[0][0] == _OP_CONST:
+                continue
+            out += [(sidx, p) for code, p in ops if code == _OP_TABLE]
+        return out
+
+    def uniform_function(self, e: _Src):
+        """``_jlt_uniform``: per table op, whether every member has the same breakpoints (the
+        count and the times; the values may differ), so that :func:`_jlt_signals` finds the
+        segment once per call rather than once per member."""
+        tabs = self.tables()
+        e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
+        e(0, "def _jlt_uniform(par, nb):")
+        e(1, '"""1 where a table op\'s breakpoints are the same for every member (see _topology)."""')
+        e(1, f"tu = np.zeros({max(len(tabs), 1)}, dtype=np.int64)")
+        for j, (_, p) in enumerate(tabs):
+            e(1, "if nb > 0:")
+            e(2, f"tu[{j}] = 1")
+            e(2, "for b in range(nb):")
+            e(3, f"if par[{p}, b] != par[{p}, 0]:")
+            e(4, f"tu[{j}] = 0")
+            e(2, f"if tu[{j}] == 1:")
+            e(3, f"for i in range(int(par[{p}, 0])):")
+            e(4, "for b in range(nb):")
+            e(5, f"if par[{p + 1} + i, b] != par[{p + 1} + i, 0]:")
+            e(6, f"tu[{j}] = 0")
+        e(1, "return tu")
+        e(0, "")
+        e(0, "")
+
     def signals_function(self, e: _Src):
         """``_jlt_signals``: :func:`_jl_signals` (everything=False) for this signal program:
         each non-constant signal's ops written out with literal parameter offsets, a
         composite's stack in locals; a table's segment found by bisection (the breakpoints
         are strictly increasing and ``_jl_on`` is monotonic in them, so it is the segment
-        the generic linear scan finds), the same arithmetic."""
-        e(0, "@njit(cache=True, nogil=True)")
-        e(0, "def _jlt_signals(t, par, val, der, left, b0, b1):")
+        the generic linear scan finds), once for all members where their breakpoints are
+        the same (``tu``, :func:`_jlt_uniform`), the same arithmetic."""
+        e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
+        e(0, "def _jlt_signals(t, par, val, der, left, tu, b0, b1):")
         e(1, '"""_jl_signals(t, ..., everything=False) of this signal program, members b0 <= b < b1."""')
         body = False
+        tabs = self.tables()
         for sidx, (first, n_ops) in enumerate(self.t.sig_bounds):
             ops = self.t.sig_ops[first:first + n_ops]
             if n_ops == 1 and ops[0][0] == _OP_CONST:
                 continue
             body = True
+            for j, (s_, p) in enumerate(tabs):
+                if s_ == sidx:
+                    self.table_case(e, 1, j, p)
             e(1, f"for b in range(b0, b1):  # signal {sidx}")
             sp = 0
             for code, p in ops:
@@ -379,7 +499,7 @@ class _Gen:
                     e(2, f"v{sp - 2} *= v{sp - 1}")
                     sp -= 1
                     continue
-                self.primitive(e, 2, code, p, v, d)
+                self.primitive(e, 2, code, p, v, d, tabs.index((sidx, p)) if code == _OP_TABLE else -1)
                 sp += 1
             e(2, f"val[{sidx}, b] = v0")
             e(2, f"der[{sidx}, b] = d0")
@@ -389,8 +509,33 @@ class _Gen:
         e(0, "")
 
     @staticmethod
-    def primitive(e: _Src, ind: int, code: int, p: int, v: str, d: str):
-        """One primitive op of _jl_signals into locals v, d (the same comparisons and arithmetic)."""
+    def table_case(e: _Src, ind: int, j: int, p: int):
+        """Table op j's case at t for every member when their breakpoints are the same (tu[j]):
+        tc{j} 0 before the first point (or a single point), 1 past the last, 2 inside
+        segment tk{j} (the per-member test of :meth:`primitive`, made on member b0); -1
+        when they differ."""
+        e(ind, f"tc{j} = -1")
+        e(ind, f"tk{j} = 0")
+        e(ind, f"if tu[{j}] == 1 and b1 > b0:")
+        e(ind + 1, f"n = int(par[{p}, b0])")
+        e(ind + 1, f"if n == 1 or not _jl_on(t, par[{p + 1}, b0], left):")
+        e(ind + 2, f"tc{j} = 0")
+        e(ind + 1, f"elif _jl_on(t, par[{p + 1} + n - 1, b0], left):")
+        e(ind + 2, f"tc{j} = 1")
+        e(ind + 1, "else:")
+        e(ind + 2, f"tc{j} = 2")
+        e(ind + 2, "hi = n - 1")
+        e(ind + 2, f"while hi - tk{j} > 1:")
+        e(ind + 3, f"mid = (tk{j} + hi) // 2")
+        e(ind + 3, f"if _jl_on(t, par[{p + 1} + mid, b0], left):")
+        e(ind + 4, f"tk{j} = mid")
+        e(ind + 3, "else:")
+        e(ind + 4, "hi = mid")
+
+    @staticmethod
+    def primitive(e: _Src, ind: int, code: int, p: int, v: str, d: str, j: int = -1):
+        """One primitive op of _jl_signals into locals v, d (the same comparisons and arithmetic);
+        a table (op j of :meth:`tables`) takes its case from :meth:`table_case` where it is known."""
         if code == _OP_CONST:
             e(ind, f"{v} = par[{p}, b]")
             e(ind, f"{d} = 0.0")
@@ -421,21 +566,22 @@ class _Gen:
             e(ind, f"n = int(par[{p}, b])")
             e(ind, f"x0 = {p + 1}")
             e(ind, f"y0 = {p + 1} + n")
-            e(ind, "if n == 1 or not _jl_on(t, par[x0, b], left):")
+            e(ind, f"if tc{j} == 0 or (tc{j} < 0 and (n == 1 or not _jl_on(t, par[x0, b], left))):")
             e(ind + 1, f"{v} = par[y0, b]")
             e(ind + 1, f"{d} = 0.0")
-            e(ind, "elif _jl_on(t, par[x0 + n - 1, b], left):")
+            e(ind, f"elif tc{j} == 1 or (tc{j} < 0 and _jl_on(t, par[x0 + n - 1, b], left)):")
             e(ind + 1, f"{v} = par[y0 + n - 1, b]")
             e(ind + 1, f"{d} = 0.0")
             e(ind, "else:")
-            e(ind + 1, "k = 0  # on at x_k, not at x_hi")
-            e(ind + 1, "hi = n - 1")
-            e(ind + 1, "while hi - k > 1:")
-            e(ind + 2, "mid = (k + hi) // 2")
-            e(ind + 2, "if _jl_on(t, par[x0 + mid, b], left):")
-            e(ind + 3, "k = mid")
-            e(ind + 2, "else:")
-            e(ind + 3, "hi = mid")
+            e(ind + 1, f"k = tk{j}  # on at x_k, not at x_hi")
+            e(ind + 1, f"if tc{j} < 0:")
+            e(ind + 2, "hi = n - 1")
+            e(ind + 2, "while hi - k > 1:")
+            e(ind + 3, "mid = (k + hi) // 2")
+            e(ind + 3, "if _jl_on(t, par[x0 + mid, b], left):")
+            e(ind + 4, "k = mid")
+            e(ind + 3, "else:")
+            e(ind + 4, "hi = mid")
             e(ind + 1, "slope = (par[y0 + k + 1, b] - par[y0 + k, b]) / (par[x0 + k + 1, b] - par[x0 + k, b])")
             e(ind + 1, f"{v} = par[y0 + k, b] + slope * (t - par[x0 + k, b])")
             e(ind + 1, f"{d} = slope")
@@ -451,11 +597,13 @@ class _Gen:
 
     def ev_function(self, e: _Src):
         t = self.t
-        e(0, "@njit(cache=True, nogil=True)")
-        e(0, "def _jlt_ev(mdl, scr, Q, W, AK, Z, modes, sig, F, cl_dw, cl_tau, sp_tau, dE, status, n_stuck, energy,")
+        e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
+        e(0, "def _jlt_ev(P, n, dsig, sigl, flag, cl_lp, Q, W, AK, modes, sig, F, cl_dw, cl_tau, sp_tau, dE, status,")
         e(0, "            negf, b0, b1):")
-        e(1, '"""_jl_ev(..., b0, b1) of this topology: the stage-1 evaluation, member by member."""')
-        self.unpack(e)
+        e(1, '"""_jl_ev(..., b0, b1) of this topology: the stage-1 evaluation, member by member, and')
+        e(1, "_jl_run's switch pass of step n on it (flag[b]: a switch is due or happened; returns")
+        e(1, 'the number of clutches flagged)."""')
+        e(1, "n_flag = 0")
         e(1, "for b in range(b0, b1):")
         self.load_params(e, 2)
         self.load_state(e, 2)
@@ -471,9 +619,36 @@ class _Gen:
             e(2, f"sp_tau[{j}, b] = stau_{j}")
         if t.energy:
             self.store_energy(e, 2, "dE[{r}, b] = {v}")
-        e(1, "return")
+        self.switch_check(e, 2)
+        e(1, "return n_flag")
         e(0, "")
         e(0, "")
+
+    def switch_check(self, e: _Src, ind: int):
+        """_jl_run's switch pass (:data:`_SWITCH_PASS`) for member b, from the evaluation's
+        locals (fn_c the force at t, dw_c, tau_c, m_c): the same branch-free tests."""
+        t = self.t
+        e(ind, "need_b = 0")
+        for c in range(self.ncl):
+            s = t.cl_sig[c]
+            e(ind, f"Fn = fn_{c}")
+            e(ind, f"closed = (Fn > _FORCE_ATOL) | ((abs(Fn) <= _FORCE_ATOL) & (dsig[{s}, b] > 0.0))")
+            e(ind, f"Fl = sigl[{s}, b]")
+            e(ind, f"m = m_{c}")
+            if t.cl_law[c] == self.linear:
+                e(ind, f"mu_s = lp0_{c}")
+                e(ind, "sl2 = 1.0 if (m == 1) | (m == -1) else 0.0")
+                e(ind, f"negf[{c}, b] = min(negf[{c}, b], sl2 * (mu_s + lp1_{c} * rm_{c} * abs(dw_{c})))")
+            else:
+                e(ind, f"mu_s = _jl_mu({t.cl_law[c]}, cl_lp, {c}, b, 0.0) if m == 0 else 0.0")
+            e(ind, f"cap = pk_{c} * irm_{c} * max(Fn, 0.0) * max(mu_s, 0.0)")
+            e(ind, f"slips = (m == 0) & (abs(tau_{c}) - cap * (1.0 + _CAPACITY_RTOL) - _TORQUE_ATOL > 0.0)")
+            e(ind, f"inside = (n > 0) & ((((m == 1) | (m == -1)) & (m * dw_{c} <= 0.0))")
+            e(ind, "                    | ((m == 2) & (Fl > _FORCE_ATOL)) | ((m != 2) & (Fl <= _FORCE_ATOL)))")
+            e(ind, "need = slips | ((m == 2) & closed) | ((m != 2) & (not closed)) | inside")
+            e(ind, "need_b |= 1 if need else 0")
+            e(ind, "n_flag += 1 if need else 0")
+        e(ind, "flag[b] = need_b")
 
     def store_energy(self, e: _Src, ind: int, pattern: str):
         for c in range(self.ncl):
@@ -494,20 +669,18 @@ class _Gen:
         over the stage points 2, 3, 4 with the evaluation written once in its body."""
         t = self.t
         nE = self.ncl + 2
-        e(0, "@njit(cache=True, nogil=True)")
-        e(0, "def _jlt_rk4(mdl, scr, wk, b0, b1, t0, h, Q, W, E, Z, oQ, oW, oE, oZ, dw1, sigh, dsigh, sigl, dsigl,")
-        e(0, "             modes, nq, status, n_stuck, energy, has_dyn, negf):")
-        e(1, '"""_jl_rk4(..., b0, b1) of this topology: the four stages of a member in one pass."""')
-        self.unpack(e)
-        e(1, "F, dE = wk[1], wk[2]")
-        e(1, "_jlt_signals(t0 + 0.5 * h, mdl[28], sigh, dsigh, False, b0, b1)")
-        e(1, "_jlt_signals(t0 + h, mdl[28], sigl, dsigl, True, b0, b1)")
+        e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
+        e(0, "def _jlt_rk4(P, tu, sig_par, cl_lp, F, dE, b0, b1, t0, h, Q, W, E, oQ, oW, oE, sigh, dsigh, sigl, dsigl,")
+        e(0, "             modes, status, negf):")
+        e(1, '"""_jl_rk4(..., b0, b1) of this topology: the four stages of a member in one pass (the')
+        e(1, "arrays it reads passed one by one, not the kernel's model and work tuples: a tuple")
+        e(1, 'element taken out costs a reference count, each call some fifty)."""')
+        e(1, "_jlt_signals(t0 + 0.5 * h, sig_par, sigh, dsigh, False, tu, b0, b1)")
+        e(1, "_jlt_signals(t0 + h, sig_par, sigl, dsigl, True, tu, b0, b1)")
         e(1, "w16 = h / 6.0")
         e(1, "w13 = h / 3.0")
         e(1, "hh = 0.5 * h")
         e(1, "for b in range(b0, b1):")
-        for k in range(t.nkin):
-            e(2, f"ks_{k} = kin_scale[{k}, b]")
         self.load_params(e, 2)
         self.load_state(e, 2)
         # stage 1: the derivatives of the evaluation the kernel made at the step start
@@ -545,12 +718,17 @@ class _Gen:
 
 
 def _run_source(kmod) -> str:
-    """``_jl_run`` of the kernel module ``kmod`` with its two whole-batch calls renamed to the
-    generated functions (each must occur exactly once)."""
+    """``_jl_run`` of the kernel module ``kmod`` with its whole-batch calls replaced by the
+    generated functions, its switch pass left out (done in ``_jlt_ev``) and the packed
+    parameters made before the time loop (each text must occur exactly once)."""
     text = inspect.getsource(kmod._jl_run.py_func)
-    for old, new in ((_CALL_EV, "_jlt_ev" + _CALL_EV[len("_jl_ev"):]),
-                     (_CALL_RK4, "_jlt_rk4" + _CALL_RK4[len("_jl_rk4"):]),
-                     (_CALL_SIG, "_jlt_signals(t + dt, sig_par, sig1, dsig1, False, 0, nb)")):
+    for old, new in ((_CALL_EV, "n_flag = _jlt_ev(P, n, dsig0, sigl, flag, cl_lp, Q, W, AK, modes, sig0, F, dw0, tau0, "
+                                "sp_tau, dE, status, negf, 0, nb)"),
+                     (_SWITCH_PASS, ""),
+                     (_CALL_RK4, "_jlt_rk4(P, tu, sig_par, cl_lp, F, dE, 0, nb, t, dt, Q, W, E, accQ, accW, accE, "
+                                 "sigh, dsigh, sigl, dsigl, modes, status, negf)"),
+                     (_CALL_SIG, "_jlt_signals(t + dt, sig_par, sig1, dsig1, False, tu, 0, nb)"),
+                     (_LOOP, "    P = _jlt_pack(mdl, nb)\n    tu = _jlt_uniform(sig_par, nb)\n" + _LOOP)):
         n = text.count(old)
         if n != 1:
             raise RuntimeError(f"the kernel's _jl_run has {n} copies of {old!r} (expected 1): "
@@ -602,6 +780,8 @@ def _generated_source(topo: Topology, kmod) -> str:
     e(0, "")
     e(0, "")
     g = _Gen(topo, names, laws.CODES["linear"])
+    g.pack_function(e)
+    g.uniform_function(e)
     g.signals_function(e)
     g.ev_function(e)
     g.rk4_function(e)

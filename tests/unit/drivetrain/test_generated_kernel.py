@@ -65,11 +65,30 @@ def _bench_nets():
     return [bench_network(parse_law(t)) for t in laws], 2.5, 1e-3
 
 
+def _bench_tables_nets():
+    """The bench with a clamp-load table whose breakpoints differ from member to member (the
+    generated signals find each member's segment, not one for all: see test_uniform_tables)."""
+    from judderlab.bench.preset import BenchParameters, bench_network
+    from judderlab.bench.protocol import EngagementProtocol
+    from judderlab.drivetrain import Table
+    from judderlab.friction.registry import parse_law
+
+    base = EngagementProtocol().normal_force(BenchParameters().normal_force)
+    t, y = base.times, base.values
+    nets = []
+    for k, law in enumerate([LAW, "linear(mu0=0.5, slope=0.002)", "linear(mu0=0.45, slope=-0.01)"]):
+        times = (t[0], t[1] * (1.0 - 0.2 * k), t[2] - 0.1 * k, t[3] + 0.05 * k)
+        nets.append(bench_network(parse_law(law), normal_force=Table(times, y)))
+    return nets, 2.5, 1e-3
+
+
 def _case(name):
     if name == "c180":
         return _launch_nets()
     if name == "bench":
         return _bench_nets()
+    if name == "bench_tables":
+        return _bench_tables_nets()
     m = load_model(EXAMPLES / f"{name}.toml")
     return [m.network], m.t_end, m.output_interval
 
@@ -122,7 +141,8 @@ def _is_generated(fn) -> bool:
 # a topology's first compile takes about 40-70 s of CPU (then it loads from disk in under
 # a second): the C180 launch and the bench - the networks the commands run - are in
 # `make test`, the shipped model files in `make test-slow`
-@pytest.mark.parametrize("name", [pytest.param(m, marks=pytest.mark.slow) for m in MODELS] + ["c180", "bench"])
+@pytest.mark.parametrize("name", [pytest.param(m, marks=pytest.mark.slow) for m in MODELS]
+                         + ["c180", "bench", "bench_tables"])
 def test_generated_equals_generic(name):
     gen, fast = _runs(name)
     _compare(gen, fast)
@@ -285,3 +305,32 @@ def test_generated_equals_generic_without_energy():
     network (a speed source: prescribed rows) without the energy rates."""
     gen, fast = _runs("bench", energy=False)
     _compare(gen, fast)
+
+
+def test_uniform_tables():
+    """_jlt_uniform flags a table whose breakpoints (count and times) every member shares, the
+    values free to differ; then the generated signals search its segment once for all members.
+    The bench's table is shared in "bench" and differs in "bench_tables" (both runs are
+    compared with the generic kernel above), and a table of a single member is shared."""
+    from judderlab.drivetrain import _topology
+    from judderlab.drivetrain._kernel import for_registered_laws
+
+    topo = _topo("bench")
+    mod = _topology.generated_module(topo, for_registered_laws())
+    (p,) = [p for code, p in topo.sig_ops if code == 4]  # the table op's parameter offset
+
+    def par(nets):
+        _, floats, _ = _sim()._batch_members(nets, None)
+        return np.ascontiguousarray(floats["sig_par"])
+
+    shared, differing = par(_bench_nets()[0]), par(_bench_tables_nets()[0])
+    assert shared.shape[1] == differing.shape[1] == 3
+    assert mod._jlt_uniform(shared, 3).tolist() == [1]
+    assert mod._jlt_uniform(differing, 3).tolist() == [0]
+    assert mod._jlt_uniform(differing[:, 1:2].copy(), 1).tolist() == [1]
+    values = shared.copy()
+    values[p + 1 + 4:p + 1 + 8, 1] *= 2.0  # member 1's values only: still one segment for all
+    assert mod._jlt_uniform(values, 3).tolist() == [1]
+    times = shared.copy()
+    times[p + 2, 2] *= 1.0 + 1e-15  # one breakpoint of member 2 moved by a rounding
+    assert mod._jlt_uniform(times, 3).tolist() == [0]
