@@ -15,8 +15,9 @@ For each command of the table below, one run measures:
   once);
 * **scipy port** - one unit of the command's work (one bench engagement with its two
   damping fits, one C180 launch, one bench map point, one model file on the reference
-  solver) written directly on ``scipy.integrate.solve_ivp``, timed in the same run; the
-  ratio is the command's units per second of CLI wall time over the port's.
+  solver) written directly on ``scipy.integrate.solve_ivp``, timed in the same run after
+  one untimed call (best of ``--scipy`` calls); the ratio is the command's units per
+  second of CLI wall time over the port's.
 
 The start-up (``--startup``): fresh processes timed the same way that only start - the
 interpreter with the command line (``judderlab --version``), the imports of a batch
@@ -188,6 +189,7 @@ def scipy_units(n: int) -> dict:
     rng = np.random.default_rng(2010)
 
     def best(fn):
+        fn()  # untimed: the first call imports and warms up (it read ~9x the steady time)
         times = []
         for _ in range(n):
             t0 = time.perf_counter()
