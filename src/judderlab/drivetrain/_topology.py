@@ -13,7 +13,7 @@ of the kernel's time loop (:func:`_jl_run`), fused and unrolled:
 
 * ``_jlt_ev``: the stage-1 evaluation of every member at the step start (in place of
   ``_jl_ev(..., 0, nb)``) and, from its locals, the switch pass that follows it in
-  ``_jl_run`` (the same branch-free tests per clutch, :data:`_SWITCH_PASS`, which the
+  ``_jl_run`` (the same branch-free tests per clutch, :func:`_switch_pass`, which the
   copy of ``_jl_run`` leaves out),
 * ``_jlt_rk4``: the lockstep RK4 step of every member (in place of
   ``_jl_rk4(..., 0, nb)``), and
@@ -81,37 +81,12 @@ _CALL_RK4 = ("_jl_rk4(mdl, scr, wk, 0, nb, t, dt, Q, W, E, Z, accQ, accW, accE, 
              "                modes, nq, status, n_stuck, energy, has_dyn, negf)")
 _CALL_SIG = "_jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False, False, 0, nb)"
 _LOOP = "    for n in range(n_steps + 1):\n"
-# _jl_run's switch pass over every clutch of every member, done in _jlt_ev (:meth:`_Gen.switch_check`)
-_SWITCH_PASS = """\
-        n_flag = 0
-        for c in range(ncl):
-            s = cl_sig[c]
-            law = cl_law[c]
-            dyn = law == _LAW_LUGRE or law == _LAW_DAHL
-            for b in range(nb):
-                Fn = sig0[s, b]
-                closed = (Fn > _FORCE_ATOL) | ((abs(Fn) <= _FORCE_ATOL) & (dsig0[s, b] > 0.0))
-                Fl = sigl[s, b]  # left-sided at t (from the last step)
-                m = modes[c, b]
-                if law == _LAW_LINEAR:
-                    mu_s = cl_lp[c, 0, b]
-                    # the lowest mu the law gave while sliding, at the step's stage 1
-                    sl2 = 1.0 if (m == 1) | (m == -1) else 0.0
-                    negf[c, b] = min(negf[c, b], sl2 * (mu_s + cl_lp[c, 1, b] * cl_rm[c, b] * abs(dw0[c, b])))
-                else:
-                    mu_s = _jl_mu(law, cl_lp, c, b, 0.0) if m == 0 else 0.0
-                cap = cl_peak[c, b] * cl_irm[c, b] * max(Fn, 0.0) * max(mu_s, 0.0)
-                # stuck and no longer held (the breakaway function, _jl_excess)
-                slips = (m == 0) & (abs(tau0[c, b]) - cap * (1.0 + _CAPACITY_RTOL) - _TORQUE_ATOL > 0.0)
-                inside = (n > 0) & ((((m == 1) | (m == -1)) & (not dyn) & (m * dw0[c, b] <= 0.0))
-                                    | ((m == 2) & (Fl > _FORCE_ATOL)) | ((m != 2) & (Fl <= _FORCE_ATOL)))
-                need = slips | ((m == 2) & closed) | ((m != 2) & (not closed)) | inside
-                if c == 0:
-                    flag[b] = 1 if need else 0
-                else:
-                    flag[b] |= 1 if need else 0
-                n_flag += 1 if need else 0
-"""  # the time loop (the packed parameters are made before it)
+# _jl_run's switch pass over every clutch of every member (from its first line to the line
+# after it), done in _jlt_ev (:meth:`_Gen.switch_check`); the pass is cut out of the
+# template's text, which must hold it exactly as _jlt_ev was written against (its sha256)
+_SWITCH_FIRST = "        n_flag = 0\n"
+_SWITCH_AFTER = "        changed = False\n"
+_SWITCH_SHA256 = "6001d50f1cc3a02f4d81b064b29ef615fd738cca1e9e3698352ada5ebde59d0f"
 
 
 class Topology:
@@ -625,7 +600,7 @@ class _Gen:
         e(0, "")
 
     def switch_check(self, e: _Src, ind: int):
-        """_jl_run's switch pass (:data:`_SWITCH_PASS`) for member b, from the evaluation's
+        """_jl_run's switch pass (:func:`_switch_pass`) for member b, from the evaluation's
         locals (fn_c the force at t, dw_c, tau_c, m_c): the same branch-free tests."""
         t = self.t
         e(ind, "need_b = 0")
@@ -717,6 +692,20 @@ class _Gen:
         e(0, "")
 
 
+def _switch_pass(text: str) -> str:
+    """The switch pass of the template ``_jl_run`` source ``text`` (from :data:`_SWITCH_FIRST`
+    up to :data:`_SWITCH_AFTER`), checked against the text ``_jlt_ev`` reproduces: a change
+    to it in ``_kernel.py`` stops the generator rather than letting the two differ."""
+    import hashlib
+
+    first, after = text.find(_SWITCH_FIRST), text.find(_SWITCH_AFTER)
+    block = text[first:after] if 0 <= first < after else ""
+    if hashlib.sha256(block.encode("utf-8")).hexdigest() != _SWITCH_SHA256:
+        raise RuntimeError("the kernel's _jl_run switch pass is not the one _jlt_ev reproduces: "
+                           "update judderlab.drivetrain._topology (_Gen.switch_check, _SWITCH_SHA256)")
+    return block
+
+
 def _run_source(kmod) -> str:
     """``_jl_run`` of the kernel module ``kmod`` with its whole-batch calls replaced by the
     generated functions, its switch pass left out (done in ``_jlt_ev``) and the packed
@@ -724,7 +713,7 @@ def _run_source(kmod) -> str:
     text = inspect.getsource(kmod._jl_run.py_func)
     for old, new in ((_CALL_EV, "n_flag = _jlt_ev(P, n, dsig0, sigl, flag, cl_lp, Q, W, AK, modes, sig0, F, dw0, tau0, "
                                 "sp_tau, dE, status, negf, 0, nb)"),
-                     (_SWITCH_PASS, ""),
+                     (_switch_pass(text), ""),
                      (_CALL_RK4, "_jlt_rk4(P, tu, sig_par, cl_lp, F, dE, 0, nb, t, dt, Q, W, E, accQ, accW, accE, "
                                  "sigh, dsigh, sigl, dsigl, modes, status, negf)"),
                      (_CALL_SIG, "_jlt_signals(t + dt, sig_par, sig1, dsig1, False, tu, 0, nb)"),

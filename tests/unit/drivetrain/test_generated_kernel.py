@@ -334,3 +334,20 @@ def test_uniform_tables():
     times = shared.copy()
     times[p + 2, 2] *= 1.0 + 1e-15  # one breakpoint of member 2 moved by a rounding
     assert mod._jlt_uniform(times, 3).tolist() == [0]
+
+
+def test_a_changed_switch_pass_in_the_template_stops_the_generator():
+    # _jlt_ev reproduces _jl_run's switch pass; the generator cuts the pass out of the
+    # template by its text and refuses a template whose pass differs (its sha256)
+    import inspect
+
+    from judderlab.drivetrain import _topology
+    from judderlab.drivetrain._kernel import for_registered_laws
+
+    text = inspect.getsource(for_registered_laws()._jl_run.py_func)
+    block = _topology._switch_pass(text)
+    assert block.startswith(_topology._SWITCH_FIRST) and text.count(block) == 1
+    changed = text.replace("(1.0 + _CAPACITY_RTOL)", "(1.0 + 2.0 * _CAPACITY_RTOL)")
+    assert changed != text
+    with pytest.raises(RuntimeError, match="switch pass"):
+        _topology._switch_pass(changed)
