@@ -43,7 +43,7 @@ the kernel generated for the launch network's topology (:mod:`judderlab.drivetra
 the generic kernel's numbers to the bit, about 550-650 against 1,170 ns per launch-step)
 whenever it is already compiled on disk (a run of 150 launches or more: the run's launches
 count, not a chunk's, ``simulate_batch``'s ``run_members``), and on a first run from about
-15,000 launches, where its compile (43-69 s of CPU once per topology, then cached on disk
+15,000 launches, where its compile (31-69 s of CPU once per topology, then cached on disk
 by numba) costs less than what it saves (about 4 ms per launch). A first ``launch-mc -n 10000``
 on a machine without the compiled kernel therefore runs generic (about 9 ms of CPU per
 launch); every later run, and any run after a larger one or after a ``kernel="generated"``
