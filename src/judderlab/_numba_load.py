@@ -22,8 +22,11 @@ its own modules again).
 The short load is taken only on the numba versions it was checked against
 (:data:`TESTED_NUMBA`: ``Cache.load_overload``, ``CPUContext.load_additional_registries``
 and the compiler's refresh read in 0.59.1, 0.62.1 and 0.68.1, the same code in each; the
-tests run on the installed one) and when numba's internals have the names used below; on any other numba, or with ``JUDDERLAB_NUMBA_LOAD=full`` in the environment,
-numba's own load runs (about 0.5 s slower, the same results).
+tests run on the installed one) and when numba's internals have the names used below;
+on any other numba, or with ``JUDDERLAB_NUMBA_LOAD=full`` in the environment, numba's own
+load runs (about 0.5 s slower, the same results). ``JUDDERLAB_NUMBA_LOAD`` unset, empty
+or ``short`` is the default; any other value is refused (:class:`~judderlab.errors.ModelError`
+naming it), as ``$JUDDERLAB_KERNEL`` is.
 """
 
 from __future__ import annotations
@@ -48,8 +51,14 @@ def install() -> None:
     global _INSTALLED
     if _INSTALLED:
         return
+    mode = os.environ.get("JUDDERLAB_NUMBA_LOAD", "").strip().lower()
+    if mode not in ("", "short", "full"):
+        from judderlab.errors import ModelError
+
+        raise ModelError(f"unknown numba cache load {mode!r}; known: short (the default), full",
+                         field="JUDDERLAB_NUMBA_LOAD")
     _INSTALLED = True
-    if os.environ.get("JUDDERLAB_NUMBA_LOAD", "").strip().lower() == "full":
+    if mode == "full":
         return
     try:
         import numba

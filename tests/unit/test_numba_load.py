@@ -66,3 +66,13 @@ def test_the_full_load_can_be_asked_for():
     solved, light, _ = _run(JUDDERLAB_NUMBA_LOAD="full")
     assert not light  # numba's own load: its registries (and scipy.linalg) imported
     assert solved[0] is True and solved[3] < 1e-5
+
+
+def test_an_unknown_load_mode_is_refused_by_name(tmp_path):
+    # a typo in the variable is not taken as the default: exit 2, the variable named, nothing written
+    env = {**os.environ, "JUDDERLAB_NUMBA_LOAD": "ful"}
+    out = subprocess.run([sys.executable, "-m", "judderlab", "bench", "--out", str(tmp_path / "run")],
+                         capture_output=True, text=True, timeout=600, env=env)
+    assert out.returncode == 2, out.stderr
+    assert "JUDDERLAB_NUMBA_LOAD" in out.stderr and "'ful'" in out.stderr and "Traceback" not in out.stderr
+    assert not any(tmp_path.iterdir())
