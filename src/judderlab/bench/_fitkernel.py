@@ -316,3 +316,18 @@ def _jl_logdec(t, x, mask, eq_given, eq_in, noise_floor, amplitude_floor, res):
             _jl_logdec_member(t, x, mask, b, eq_given, eq_in[b], noise_floor, amplitude_floor, val, te, kind, r)
             for k in range(8):
                 res[b, k] = r[k]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _jl_logdec_serial(t, x, mask, eq_given, eq_in, noise_floor, amplitude_floor, res):
+    """:func:`_jl_logdec` on the calling thread, the GIL released (the same member function,
+    member by member): for a caller that runs batches on several threads itself."""
+    B, n = x.shape
+    val = np.empty(n)
+    te = np.empty(n)
+    kind = np.empty(n)
+    r = np.empty(8)
+    for b in range(B):
+        _jl_logdec_member(t, x, mask, b, eq_given, eq_in[b], noise_floor, amplitude_floor, val, te, kind, r)
+        for k in range(8):
+            res[b, k] = r[k]

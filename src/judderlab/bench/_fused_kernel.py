@@ -629,6 +629,25 @@ def _jl_bench_fused(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, l
                    np.zeros(0), np.zeros(0, dtype=np.int64))  # no growth mode
 
 
+@njit(cache=True, nogil=True)
+def _jlb_bench_serial(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, lp, f_t, f_y,
+                      c_lo, c_hi, f_lo, f_hi, speed_limit, out_c, out_f, stick_time, status, t_fail, mu_min, chunk):
+    """:func:`_jl_bench_fused` on the calling thread, the GIL released: its chunks one after
+    another, each the same :func:`_jlb_chunk` call (the same arithmetic per member), so that
+    several Python threads can each run a part of a batch while others evaluate theirs
+    (:func:`judderlab.bench.fast.simulate_evaluate`)."""
+    B = Wm.shape[0]
+    n_chunks = (B + chunk - 1) // chunk
+    for k in range(n_chunks):
+        s = k * chunk
+        e = min(s + chunk, B)
+        _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm[s:e].copy(), C[s:e].copy(),
+                   np.ascontiguousarray(lp[:, s:e]), f_t, f_y,
+                   c_lo, c_hi, f_lo, f_hi, speed_limit, out_c[s:e], out_f[s:e], stick_time[s:e], status[s:e],
+                   t_fail[s:e], mu_min[s:e], 1.0, False, 0, 0, 1.0, np.zeros(0, dtype=np.int64), np.zeros(0),
+                   np.zeros(0), np.zeros(0, dtype=np.int64))  # no growth mode
+
+
 @njit(cache=True, parallel=True)
 def _jlb_growth_fused(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, f_scale, c_s, c_e, Wm, C, lp, f_t, f_y,
                       speed_limit, i0, i1, out_dt, P, growth, amplitude, stuck, status, t_fail):

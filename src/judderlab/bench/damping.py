@@ -198,10 +198,13 @@ def damping_log_decrement_batch(time, angles, inertia, *, window=None, equilibri
     return _log_decrement(t, x, J, mask, equilibrium, min_cycles, noise_floor, amplitude_floor, smoothing)
 
 
-def _log_decrement(t, x, J, mask, equilibrium, min_cycles, noise_floor, amplitude_floor, smoothing=1):
+def _log_decrement(t, x, J, mask, equilibrium, min_cycles, noise_floor, amplitude_floor, smoothing=1, threads=None):
+    """threads: 1 runs the compiled part on the calling thread (else on all cores)."""
     if smoothing > 1:
         x, mask = _moving_average(x, mask, int(smoothing) | 1)
-    from judderlab.bench._fitkernel import _jl_logdec
+    import contextlib
+
+    from judderlab.bench._fitkernel import _jl_logdec, _jl_logdec_serial
     from judderlab.bench.fast import PARALLEL_LOCK
 
     B, n = x.shape
@@ -216,10 +219,11 @@ def _log_decrement(t, x, J, mask, equilibrium, min_cycles, noise_floor, amplitud
     eq_in = (np.broadcast_to(np.asarray(equilibrium, dtype=float), (B,)).astype(float) if given
              else np.zeros(B))
     res = np.zeros((B, 8))
-    with PARALLEL_LOCK:
-        _jl_logdec(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(x, dtype=float),
-                   np.ascontiguousarray(mask, dtype=np.bool_), given, eq_in, float(noise_floor),
-                   float(amplitude_floor), res)
+    serial = threads == 1  # the caller runs batches on several threads itself
+    with contextlib.nullcontext() if serial else PARALLEL_LOCK:
+        (_jl_logdec_serial if serial else _jl_logdec)(
+            np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(x, dtype=float),
+            np.ascontiguousarray(mask, dtype=np.bool_), given, eq_in, float(noise_floor), float(amplitude_floor), res)
     eq, lam, f, first_amp, cycles = (res[:, k] for k in range(5))
     n2, n_keep, n_raw = (res[:, k].astype(np.int64) for k in (5, 6, 7))
     out["equilibrium"] = eq.copy()
@@ -379,7 +383,7 @@ def _fit_cycles(delta, f, duration, noise_floor):
     return np.where(np.isfinite(f), f * live, 0.0)
 
 
-def _fit_start(t, x, mask, J, noise_floor, amplitude_floor, known=None):
+def _fit_start(t, x, mask, J, noise_floor, amplitude_floor, known=None, threads=None):
     """Start values (delta, omega) per member: log decrement, else the spectrum; NaN if none.
 
     known: a log-decrement estimate of the same windows already at hand (its measurable
@@ -394,7 +398,8 @@ def _fit_start(t, x, mask, J, noise_floor, amplitude_floor, known=None):
         delta[got] = known.decay_rate[got]
         omega[got] = 2.0 * math.pi * known.frequency[got]
     if todo.size:
-        ld = _log_decrement(t, x[todo], J[todo], mask[todo], None, 1.0, noise_floor, amplitude_floor)
+        ld = _log_decrement(t, x[todo], J[todo], mask[todo], None, 1.0, noise_floor, amplitude_floor,
+                            threads=threads)
         delta[todo] = np.where(ld.measurable, ld.decay_rate, np.nan)
         omega[todo] = np.where(ld.measurable, 2.0 * math.pi * ld.frequency, np.nan)
     short = np.zeros(B, dtype=bool)
@@ -437,7 +442,7 @@ def damping_both_batch(time, angles, inertia, *, window=None, min_cycles: float 
     with ``log_decrement=`` its result (same parameters), with the windows prepared once.
     """
     t, x, J, mask = _inputs(time, angles, inertia, window)
-    ld = _log_decrement(t, x, J, mask, None, min_cycles, noise_floor, amplitude_floor)
+    ld = _log_decrement(t, x, J, mask, None, min_cycles, noise_floor, amplitude_floor, threads=threads)
     fit = _sinusoid_fit(t, x, J, mask, min_cycles, noise_floor, amplitude_floor, max_iterations, threads, ld)
     return ld, fit
 
@@ -466,7 +471,8 @@ def _sinusoid_fit(t, x, J, mask, min_cycles, noise_floor, amplitude_floor, max_i
 
     B, n = x.shape
     out = _empty("fit", B)
-    delta0, omega0, short = _fit_start(t, x, mask, J, noise_floor, amplitude_floor, known=log_decrement)
+    delta0, omega0, short = _fit_start(t, x, mask, J, noise_floor, amplitude_floor, known=log_decrement,
+                                       threads=threads)
     started = np.isfinite(delta0) & np.isfinite(omega0)
     out["reason"] = [""] * B
     for k in np.flatnonzero(~started).tolist():

@@ -24,7 +24,8 @@ import numpy as np
 from judderlab.drivetrain.layout import fixed_step, output_count
 from judderlab.friction.registry import spec_of
 
-__all__ = ["covers", "simulate_engagements", "simulate_growth_arrays", "EngagementWindows", "GrowthSums"]
+__all__ = ["covers", "simulate_engagements", "simulate_evaluate", "simulate_growth_arrays", "EngagementWindows",
+           "GrowthSums"]
 
 _STATUS = {0: "ok", 1: "diverged"}
 SPEED_LIMIT = 1e5  # [rad/s], the engine's default divergence bound (simulate_batch)
@@ -141,39 +142,100 @@ def simulate_arrays(code, n_lp, lp, speeds, damps, parameters, protocol, *, dt, 
 
     _jl_bench_fused = for_registered_laws()._jl_bench_fused  # noqa: N806
 
+    g = _Grid(parameters, protocol, dt, output_interval)
     B = int(np.shape(lp)[1])
-    windows = protocol.windows()
-    t_end = windows.end
-    dt, n_sub = fixed_step(output_interval, dt)
-    n_out = output_count(t_end, output_interval)
-    n_steps = (n_out - 1) * n_sub
-    t = np.arange(n_out) * output_interval
-    c_lo, c_hi = _window_indices(t, windows.coupled)
-    f_lo, f_hi = _window_indices(t, windows.free)
-    force = protocol.normal_force(parameters.normal_force)
-    f_t = np.array(force.times, dtype=float)
-    f_y = np.array(force.values, dtype=float)
     Wm = np.ascontiguousarray(speeds, dtype=float)
     C = np.ascontiguousarray(damps, dtype=float)
     lp = np.ascontiguousarray(lp, dtype=float)
-    out_c = np.zeros((B, max(c_hi - c_lo + 1, 0)))
-    out_f = np.zeros((B, max(f_hi - f_lo + 1, 0)))
-    stick = np.zeros(B)
-    status = np.zeros(B, dtype=np.int64)
-    t_fail = np.zeros(B)
-    mu_min = np.zeros(B)
-    J, K = float(parameters.inertia), float(parameters.stiffness)
-    irm, rm = float(parameters.surfaces * parameters.mean_radius), float(parameters.mean_radius)
-
+    out = g.outputs(B)
     with PARALLEL_LOCK:
-        _run(_jl_bench_fused, threads, progress, B, chunk, n_steps, dt, n_sub, code, n_lp, J, K, irm, rm, Wm, C, lp,
-             f_t, f_y, c_lo, c_hi, f_lo, f_hi, out_c, out_f, stick, status, t_fail, mu_min)
-    n_valid = np.full(B, n_out)
-    for b in np.flatnonzero(status != 0):
-        n_valid[b] = int(np.searchsorted(t, t_fail[b] - 1e-12 * max(1.0, t_fail[b]), side="left"))
-    stick = np.where(stick <= windows.open_start, stick, np.nan)  # only sticks before the opening count
-    return EngagementWindows(t=t, t_coupled=t[c_lo:c_hi + 1], angle_coupled=out_c, t_free=t[f_lo:f_hi + 1],
-                             angle_free=out_f, stick=stick, status=status, n_valid=n_valid, dt=dt, mu_min=mu_min)
+        _run(_jl_bench_fused, threads, progress, B, chunk, g.n_steps, g.dt, g.n_sub, code, n_lp, g.J, g.K, g.irm,
+             g.rm, Wm, C, lp, g.f_t, g.f_y, g.c_lo, g.c_hi, g.f_lo, g.f_hi, *out)
+    return g.windows_of(*out)
+
+
+class _Grid:
+    """What one call of the fused kernel shares: the step, the output grid, the windows'
+    sample indices, the normal-force table and the bench's constants."""
+
+    def __init__(self, parameters, protocol, dt, output_interval):
+        windows = protocol.windows()
+        self.open_start = windows.open_start
+        self.dt, self.n_sub = fixed_step(output_interval, dt)
+        n_out = output_count(windows.end, output_interval)
+        self.n_steps = (n_out - 1) * self.n_sub
+        self.t = t = np.arange(n_out) * output_interval
+        self.c_lo, self.c_hi = _window_indices(t, windows.coupled)
+        self.f_lo, self.f_hi = _window_indices(t, windows.free)
+        force = protocol.normal_force(parameters.normal_force)
+        self.f_t = np.array(force.times, dtype=float)
+        self.f_y = np.array(force.values, dtype=float)
+        self.J, self.K = float(parameters.inertia), float(parameters.stiffness)
+        self.irm, self.rm = float(parameters.surfaces * parameters.mean_radius), float(parameters.mean_radius)
+
+    def outputs(self, B):
+        """The kernel's output arrays for B members: out_c, out_f, stick, status, t_fail, mu_min."""
+        return (np.zeros((B, max(self.c_hi - self.c_lo + 1, 0))), np.zeros((B, max(self.f_hi - self.f_lo + 1, 0))),
+                np.zeros(B), np.zeros(B, dtype=np.int64), np.zeros(B), np.zeros(B))
+
+    def windows_of(self, out_c, out_f, stick, status, t_fail, mu_min) -> EngagementWindows:
+        t = self.t
+        n_valid = np.full(stick.size, t.size)
+        for b in np.flatnonzero(status != 0):
+            n_valid[b] = int(np.searchsorted(t, t_fail[b] - 1e-12 * max(1.0, t_fail[b]), side="left"))
+        stick = np.where(stick <= self.open_start, stick, np.nan)  # only sticks before the opening count
+        return EngagementWindows(t=t, t_coupled=t[self.c_lo:self.c_hi + 1], angle_coupled=out_c,
+                                 t_free=t[self.f_lo:self.f_hi + 1], angle_free=out_f, stick=stick, status=status,
+                                 n_valid=n_valid, dt=self.dt, mu_min=mu_min)
+
+
+def simulate_evaluate(code, n_lp, lp, speeds, damps, parameters, protocol, evaluate, *, dt, output_interval,
+                      threads=None, chunk=256, task=None) -> dict:
+    """:func:`simulate_arrays` and ``evaluate`` of its result, in tasks spread over threads.
+
+    The batch is cut into tasks of ``task`` members (a multiple of ``chunk``, default
+    ``chunk``); each thread takes the next task, runs the fused kernel on it on its own
+    core (:func:`_jlb_bench_serial`, the GIL released: the same lockstep chunks as
+    :func:`simulate_arrays`, so the same arithmetic per member) and then
+    ``evaluate(windows)`` (the task's :class:`EngagementWindows`; it should run its
+    compiled parts on one thread), so that the kernel of one task and the evaluation of
+    another keep every core busy. ``evaluate`` returns a dict of arrays (one value per
+    member); the result is those arrays over the whole batch, in member order.
+
+    threads : int, optional
+        worker threads (default: all cores; 1: every task on the calling thread).
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    from judderlab.bench._fused_kernel import for_registered_laws
+    from judderlab.drivetrain.simulate import _cores
+
+    kernel = for_registered_laws()._jlb_bench_serial
+    g = _Grid(parameters, protocol, dt, output_interval)
+    B = int(np.shape(lp)[1])
+    Wm = np.ascontiguousarray(speeds, dtype=float)
+    C = np.ascontiguousarray(damps, dtype=float)
+    lp = np.ascontiguousarray(lp, dtype=float)
+    chunk = int(chunk)
+    task = chunk if task is None else max(chunk, int(task) // chunk * chunk)
+    starts = list(range(0, B, task))
+    out = g.outputs(B)
+
+    def run(s):
+        e = min(s + task, B)
+        part = tuple(a[s:e] for a in out)
+        kernel(g.n_steps, g.dt, g.n_sub, int(code), int(n_lp), g.J, g.K, g.irm, g.rm, 1.0, Wm[s:e], C[s:e],
+               np.ascontiguousarray(lp[:, s:e]), g.f_t, g.f_y, g.c_lo, g.c_hi, g.f_lo, g.f_hi, SPEED_LIMIT, *part,
+               chunk)
+        return evaluate(g.windows_of(*part))
+
+    n_threads = max(1, min(int(threads) if threads else _cores(), len(starts)))
+    if n_threads == 1:
+        results = [run(s) for s in starts]
+    else:
+        with ThreadPoolExecutor(n_threads, thread_name_prefix="judderlab-bench") as pool:
+            results = list(pool.map(run, starts))
+    return {k: np.concatenate([r[k] for r in results]) for k in results[0]}
 
 
 def _run(kernel, threads, progress, B, chunk, n_steps, dt, n_sub, code, n_lp, J, K, irm, rm, Wm, C, lp, f_t, f_y,

@@ -483,7 +483,7 @@ def run_bench_linear_columns(mu0, gradient, speeds, *, parameters=None, protocol
     linear law, or an input :func:`run_bench_columns` would refuse: the caller then runs
     the cases there, which raises its error).
     """
-    from judderlab.bench.fast import linear_code, simulate_arrays
+    from judderlab.bench.fast import linear_code, simulate_evaluate
 
     code = linear_code() if _FUSED else None
     if code is None:
@@ -529,11 +529,11 @@ def run_bench_linear_columns(mu0, gradient, speeds, *, parameters=None, protocol
         for s in range(0, pending.size, block):
             part = pending[s:s + block]
             whole = part.size == n
-            ew = simulate_arrays(code, 0, lp if whole else lp[:, part], speeds if whole else speeds[part],
-                                 np.full(part.size, level), parameters, protocol, dt=dt,
-                                 output_interval=output_interval, threads=threads)
-            est = _evaluate_windows(ew, parameters, protocol, threads)
-            del ew
+            # kernel and estimates task by task on every core (one thread each)
+            est = simulate_evaluate(code, 0, lp if whole else lp[:, part], speeds if whole else speeds[part],
+                                    np.full(part.size, level), parameters, protocol,
+                                    lambda ew: _evaluate_windows(ew, parameters, protocol, 1), dt=dt,
+                                    output_interval=output_interval, threads=threads)
             for k in keys:
                 col[k][part] = est[k]
             failed[part] = est["failed"]

@@ -1,0 +1,90 @@
+"""simulate_evaluate (the fused kernel and the estimates task by task on every core)
+against simulate_arrays (one parallel launch) and the estimates of its whole result.
+
+Both run the same _jlb_chunk on the same lockstep chunks of 256 members (a task is a
+whole number of chunks), and the estimators are per member, so the results must be
+equal to the bit (tolerance 0) whatever the task size and the number of threads. The set
+exercises the kernel's branches: slipping throughout, a stick before the opening and mu
+clamped at zero (steep falling mu), growing oscillations (a falling mu at low damping) and a
+rising mu.
+"""
+
+import numpy as np
+import pytest
+
+from judderlab.bench import BenchParameters, EngagementProtocol
+from judderlab.bench.damping import _inputs, _log_decrement, damping_both_batch
+from judderlab.bench.fast import linear_code, simulate_arrays, simulate_evaluate
+from judderlab.bench.preset import RPM
+from judderlab.bench.run import _evaluate_windows
+
+B = 700  # three lockstep chunks (256, 256, 188): tasks of 256 and 512 split it differently
+
+
+def _batch():
+    rng = np.random.default_rng(17)
+    mu0 = 0.43 + 0.02 * rng.standard_normal(B)
+    grad = rng.choice([0.004, -0.003, -0.02, -0.06], B) + 1e-3 * rng.standard_normal(B)
+    speeds = rng.choice([200.0, 500.0, 800.0], B) * RPM
+    damps = rng.choice([0.033, 0.363], B)
+    return np.stack([mu0, grad]), speeds, damps
+
+
+def _raw(ew):
+    return {"c": ew.angle_coupled, "f": ew.angle_free, "stick": ew.stick, "status": ew.status,
+            "n_valid": ew.n_valid, "mu_min": ew.mu_min}
+
+
+@pytest.mark.parametrize("threads,task", [(1, None), (2, None), (2, 512), (3, 300)])
+def test_tasks_on_threads_equal_one_parallel_launch_to_the_bit(threads, task):
+    lp, speeds, damps = _batch()
+    par, prot = BenchParameters(), EngagementProtocol()
+    kw = dict(dt=1e-3, output_interval=1e-2)
+    whole = simulate_arrays(linear_code(), 0, lp, speeds, damps, par, prot, **kw)
+    # the set reaches the branches: stuck before the opening, mu clamped at zero, and clean members
+    assert np.any(np.isfinite(whole.stick)) and np.any(whole.mu_min < 0) and np.any(~np.isfinite(whole.stick))
+    got = simulate_evaluate(linear_code(), 0, lp, speeds, damps, par, prot, _raw, threads=threads, task=task, **kw)
+    for key, expected in _raw(whole).items():
+        np.testing.assert_array_equal(got[key], expected, err_msg=key)  # NaN == NaN here
+    est = simulate_evaluate(linear_code(), 0, lp, speeds, damps, par, prot,
+                            lambda ew: _evaluate_windows(ew, par, prot, 1), threads=threads, task=task, **kw)
+    ref = _evaluate_windows(whole, par, prot, None)
+    assert np.sum(ref["C_fit"] > 0) > B // 4 and np.sum(ref["C_fit"] < 0) > B // 4  # decaying and growing
+    for key, expected in ref.items():
+        np.testing.assert_array_equal(est[key], expected, err_msg=key)
+
+
+def test_an_error_in_a_task_reaches_the_caller():
+    lp, speeds, damps = _batch()
+
+    def evaluate(ew):
+        raise RuntimeError("evaluation failed")
+
+    with pytest.raises(RuntimeError, match="evaluation failed"):
+        simulate_evaluate(linear_code(), 0, lp, speeds, damps, BenchParameters(), EngagementProtocol(), evaluate,
+                          dt=1e-3, output_interval=1e-2, threads=2)
+
+
+def test_serial_log_decrement_and_fit_equal_the_parallel_ones_to_the_bit():
+    # damped and growing 12-40 Hz cosines with noise: the same member functions on one
+    # thread (threads=1: _jl_logdec_serial, one fit thread) and on all cores
+    rng = np.random.default_rng(3)
+    t = np.arange(0.0, 1.9, 1e-2)
+    n = 300
+    delta = rng.uniform(-1.0, 6.0, n)
+    f = rng.uniform(12.0, 40.0, n)
+    x = np.exp(-delta[:, None] * t) * np.cos(2 * np.pi * f[:, None] * t + rng.uniform(0, 6, n)[:, None])
+    x += 1e-4 * rng.standard_normal(x.shape)
+    stop = rng.uniform(0.5, 1.9, n)  # windows of different lengths
+    tt, xx, JJ, mask = _inputs(t, x, 0.035, (np.zeros(n), stop))
+    one = _log_decrement(tt, xx, JJ, mask, None, 2.0, 1e-3, 1e-9, threads=1)
+    every = _log_decrement(tt, xx, JJ, mask, None, 2.0, 1e-3, 1e-9)
+    assert one.measurable.sum() > n // 2
+    for key in ("damping", "decay_rate", "frequency", "equilibrium", "amplitude", "cycles", "measurable"):
+        np.testing.assert_array_equal(getattr(one, key), getattr(every, key), err_msg=key)
+    assert one.reason == every.reason
+    ld1, fit1 = damping_both_batch(t, x, 0.035, window=(np.zeros(n), stop), threads=1)
+    ld2, fit2 = damping_both_batch(t, x, 0.035, window=(np.zeros(n), stop), threads=2)
+    np.testing.assert_array_equal(ld1.damping, ld2.damping)
+    np.testing.assert_array_equal(fit1.damping, fit2.damping)
+    assert fit1.reason == fit2.reason
