@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 from typing import Callable, Literal, Sequence
 
 import numpy as np
@@ -471,13 +472,51 @@ def simulate_batch(
         batch of one topology): "auto" weighs the run's members x steps, not this batch's
         (default: this batch's members).
     """
+    setup = batch_setup(networks, parameters, t_end=t_end, output_interval=output_interval, dt=dt,
+                        outputs=outputs, energy=energy, max_work=max_work)
+    return run_setup(setup, max_events=max_events, speed_limit=speed_limit, chunk_size=chunk_size,
+                     threads=threads, progress=progress, kernel=kernel, run_members=run_members)
+
+
+@dataclass(frozen=True)
+class BatchSetup:
+    """Everything :func:`simulate_batch` prepares before the kernel runs (the batch checked
+    and compiled, its step, layout and recorded rows): :func:`batch_setup` builds it,
+    :func:`run_setup` runs it. Built ahead (e.g. on another thread while the kernel runs
+    the batch before, as ``launch-mc`` does) it gives the same result as ``simulate_batch``
+    with the same arguments, to the bit."""
+
+    compiled: Compiled
+    floats: dict
+    B: int
+    dt: float
+    n_sub: int
+    n_out: int
+    n_steps: int
+    ndof: int
+    nkin: int
+    ncl: int
+    ext: dict
+    rec: np.ndarray
+    kin_angles: bool
+    energy: bool
+    t_end: float
+    output_interval: float
+
+
+def batch_setup(networks: Network | Sequence[Network], parameters: dict | None = None, *, t_end: float,
+                output_interval: float = 1e-3, dt: float | None = None, outputs: Sequence[str] | None = None,
+                energy: bool = True, max_work: float | None = None, compiled=None) -> BatchSetup:
+    """The set-up of :func:`simulate_batch` (its arguments of the same names), the same checks
+    and errors; ``compiled``: :func:`~judderlab.drivetrain.network.compile_variants` of
+    ``networks`` when the caller has it (its laws are checked here all the same)."""
     _check_times(t_end, output_interval)
     if not isinstance(networks, Network):
         networks = list(networks)  # an iterator is read once, here
     _check_work(networks, parameters, t_end=t_end, output_interval=output_interval, dt=dt, outputs=outputs,
                 max_work=max_work)  # before any array is sized by the time grid
     _check_laws(networks)
-    compiled, floats, B = _batch_members(networks, parameters)
+    compiled, floats, B = _batch_members(networks, parameters) if compiled is None else compiled
     ints = compiled.ints
     dt, n_sub = _choose_dt(compiled, floats, output_interval, dt, t_end)
     n_out = output_count(t_end, output_interval)
@@ -500,6 +539,27 @@ def simulate_batch(
         rec = np.asarray(sorted({known[o] for o in outputs}), dtype=np.int64)
     _check_work(None, None, t_end=t_end, output_interval=output_interval, dt=dt, max_work=max_work,
                 members=B, states=2 * ndof + ncl, columns=int(rec.size))  # the engine's step, the recorded columns
+    # prescribed clusters' angles are integrated only when a spring or an output reads them
+    kin_rows = set(range(ndof, ndof + nkin))
+    qk_rows = set(range(rows["qk"].start, rows["qk"].stop))
+    kin_angles = bool(kin_rows & (set(ext["sp_a"].tolist()) | set(ext["sp_b"].tolist()))) or bool(
+        qk_rows & set(rec.tolist()))
+    return BatchSetup(compiled=compiled, floats=floats, B=B, dt=dt, n_sub=n_sub, n_out=n_out, n_steps=n_steps,
+                      ndof=ndof, nkin=nkin, ncl=ncl, ext=ext, rec=rec, kin_angles=kin_angles, energy=bool(energy),
+                      t_end=t_end, output_interval=output_interval)
+
+
+def run_setup(setup: BatchSetup, *, max_events: int = 1024, speed_limit: float = 1e5, chunk_size: int = 512,
+              threads: int | None = None, progress: Callable[[int, int], None] | None = None,
+              kernel: Literal["auto", "generated", "generic"] | None = None,
+              run_members: int | None = None) -> BatchResult:
+    """The kernel run of :func:`simulate_batch` on a :func:`batch_setup` (its arguments of the
+    same names); the same BatchResult as ``simulate_batch``."""
+    compiled, floats, B, dt, n_sub, n_out, n_steps = (setup.compiled, setup.floats, setup.B, setup.dt, setup.n_sub,
+                                                      setup.n_out, setup.n_steps)
+    ndof, nkin, ncl, ext, rec, kin_angles = setup.ndof, setup.nkin, setup.ncl, setup.ext, setup.rec, setup.kin_angles
+    energy, t_end, output_interval = setup.energy, setup.t_end, setup.output_interval
+    ints = compiled.ints
     ev_time = np.zeros((B, max_events))
     ev_comp = np.zeros((B, max_events), dtype=np.int64)
     ev_kind = np.zeros((B, max_events), dtype=np.int64)
@@ -508,12 +568,6 @@ def simulate_batch(
     status = np.zeros(B, dtype=np.int64)
     t_fail = np.full(B, np.inf)
     negf = np.zeros((ncl, B))  # lowest friction coefficient a static law gave (< 0: clamped)
-
-    # prescribed clusters' angles are integrated only when a spring or an output reads them
-    kin_rows = set(range(ndof, ndof + nkin))
-    qk_rows = set(range(rows["qk"].start, rows["qk"].stop))
-    kin_angles = bool(kin_rows & (set(ext["sp_a"].tolist()) | set(ext["sp_b"].tolist()))) or bool(
-        qk_rows & set(rec.tolist()))
 
     work = max(B, int(run_members or 0)) * n_steps
     _jl_run = _kernel_run(kernel, work, ndof, nkin, ext, ints, energy, kin_angles)  # noqa: N806

@@ -27,8 +27,10 @@ Random draws are made up front, one numpy Generator seeded by ``seed``, so the l
 the same whatever the chunking or backend; the launches then run in chunks (tasks) on
 :func:`judderlab.vehicle.launch.launch_ratings` (the batches of ``simulate_launches``, rated
 across the batch as columns), in-process or on Dask (:mod:`judderlab.scaleout`), with resume
-from ``out/chunks`` (each chunk saved as it finishes). In-process, the next chunk's launch
-networks are built while the engine runs a chunk, so that both cores stay busy. The same
+from ``out/chunks`` (each chunk saved as it finishes). In-process, the chunks run as a
+pipeline (:class:`_Ahead`): a chunk's set-up (its launch networks, their compile and every
+launch's mode) two chunks ahead and the engine's run of the next chunk while a chunk is
+rated, so that the cores stay busy with the engine. The same
 chunking gives the same bits on every backend; another chunking agrees to ~1e-14 relative
 (the launch batch kernel's arithmetic depends on the batch composition in the last bits).
 
@@ -267,11 +269,13 @@ def _chunk_cases(payload: _LaunchChunk) -> list:
 
 
 def _prepare_chunk(payload: _LaunchChunk):
-    """(cases, their prepared networks) of a chunk (:func:`judderlab.vehicle.launch.prepare_launches`)."""
-    from judderlab.vehicle.launch import prepare_launches
+    """(cases, their set-up) of a chunk: the launch networks, the batches compiled and every
+    launch's mode (``judderlab.vehicle.launch._prepare_ratings``, all but the kernel and the
+    rating), for :func:`judderlab.vehicle.launch.launch_ratings`' ``prepared``."""
+    from judderlab.vehicle.launch import _prepare_ratings
 
     cases = _chunk_cases(payload)
-    return cases, prepare_launches(payload.vehicle, cases, payload.scenario)
+    return cases, _prepare_ratings(payload.vehicle, cases, payload.scenario, dt=payload.dt)
 
 
 def compute_launch_chunk(payload: _LaunchChunk, prepared=None) -> dict:
@@ -281,8 +285,21 @@ def compute_launch_chunk(payload: _LaunchChunk, prepared=None) -> dict:
 
     cases, networks = _prepare_chunk(payload) if prepared is None else prepared
     # the ratings as columns (simulate_launches' LaunchResults' numbers, none built)
-    out = launch_ratings(payload.vehicle, cases, payload.scenario, dt=payload.dt, prepared=networks,
-                         run_members=payload.run_launches)
+    return _compact(launch_ratings(payload.vehicle, cases, payload.scenario, dt=payload.dt, prepared=networks,
+                                   run_members=payload.run_launches))
+
+
+def _run_chunk(payload: _LaunchChunk, setup):
+    """The engine's runs of a chunk (``judderlab.vehicle.launch._run_plan``) from the future of
+    its :func:`_prepare_chunk`: (cases, plan, runs)."""
+    from judderlab.vehicle.launch import _run_plan
+
+    cases, plan = setup.result()
+    return cases, plan, list(_run_plan(plan, run_members=payload.run_launches))
+
+
+def _compact(out: dict) -> dict:
+    """A chunk's :func:`judderlab.vehicle.launch.launch_ratings` columns as the chunk keeps them."""
     # compact per launch (a chunk is held until the run ends): the window's rule as its
     # index in _window_rules() (-1: none), the status in 16 characters
     rules = _window_rules()
@@ -306,32 +323,54 @@ def _window_rules() -> tuple:
 
 
 class _Ahead:
-    """In-process runs: each chunk's launch networks built (Python, holding the GIL) while
-    the engine runs the chunk before (its kernel threads release the GIL), so that set-up
-    and engine share the cores; the numbers are those of :func:`compute_launch_chunk`."""
+    """In-process runs as a pipeline of three stages on three threads, so that the cores are
+    busy with the engine all along: chunk i+2's set-up (:func:`_prepare_chunk`: networks,
+    compile, modes; Python holding the GIL) and chunk i+1's engine run (its kernel threads
+    release the GIL) while chunk i is rated (the caller's thread). The numbers are those of
+    :func:`compute_launch_chunk` (the same functions on the same inputs; only when they run
+    differs). ``todo``: the chunk indices to be computed (the others are reused from the
+    chunk store and never set up ahead); a chunk asked for without its stages ahead is
+    computed when asked."""
 
-    def __init__(self, payloads):
+    def __init__(self, payloads, todo=None):
         from concurrent.futures import ThreadPoolExecutor
 
         self._index = {id(p): i for i, p in enumerate(payloads)}
         self._payloads = payloads
-        self._pool = ThreadPoolExecutor(1, thread_name_prefix="launch-setup")
-        self._next: tuple | None = None  # (index, future)
+        self._todo = list(range(len(payloads)) if todo is None else todo)
+        self._setup_pool = ThreadPoolExecutor(1, thread_name_prefix="launch-setup")
+        self._engine_pool = ThreadPoolExecutor(1, thread_name_prefix="launch-engine")
+        self._setups: dict = {}  # index -> future of _prepare_chunk
+        self._runs: dict = {}  # index -> future of _run_chunk
+
+    def _setup(self, i):
+        if i not in self._setups:
+            self._setups[i] = self._setup_pool.submit(_prepare_chunk, self._payloads[i])
+        return self._setups[i]
+
+    def _engine(self, i):
+        if i not in self._runs:  # the engine thread runs the chunks one after the other
+            self._runs[i] = self._engine_pool.submit(_run_chunk, self._payloads[i], self._setup(i))
+        return self._runs[i]
 
     def __call__(self, payload):
         i = self._index[id(payload)]
-        prepared = None
-        if self._next is not None and self._next[0] == i:
-            prepared = self._next[1].result()
-        self._next = None
-        if i + 1 < len(self._payloads):  # resumed chunks may be skipped: then it is built again
-            self._next = (i + 1, self._pool.submit(_prepare_chunk, self._payloads[i + 1]))
-        return compute_launch_chunk(payload, prepared)
+        run = self._engine(i)
+        later = [j for j in self._todo if j > i][:2]
+        for j, stage in zip(later, (self._engine, self._setup)):
+            stage(j)  # the next chunk's engine run, the one after's set-up
+        del self._runs[i]
+        self._setups.pop(i, None)
+        cases, plan, runs = run.result()
+        from judderlab.vehicle.launch import _rate_runs
+
+        return _compact(_rate_runs(plan, cases, runs))
 
     def close(self):
-        if self._next is not None:
-            self._next[1].cancel()
-        self._pool.shutdown(wait=True)
+        for f in [*self._runs.values(), *self._setups.values()]:
+            f.cancel()
+        self._engine_pool.shutdown(wait=True)
+        self._setup_pool.shutdown(wait=True)
 
 
 def _partition_rows(note, diverged, unrated) -> list:
@@ -426,7 +465,8 @@ def vehicle_monte_carlo(law, launches: int, *, vehicle=None, scenario=None, scat
                              factors[a:b].copy(), launches) for a, b in bounds]
     keys = [p.key() for p in payloads]
     store = ChunkStore(Path(out) / "chunks", prefix="launches") if out is not None else None
-    ahead = _Ahead(payloads) if scheduler is None and workers is None and client is None else None
+    todo = [i for i, k in enumerate(keys) if store is None or not store.has(k)]
+    ahead = _Ahead(payloads, todo) if scheduler is None and workers is None and client is None else None
     try:
         results, info = run_tasks(ahead or compute_launch_chunk, payloads, keys=keys, store=store,
                                   scheduler=scheduler, workers=workers, client=client, progress=progress)

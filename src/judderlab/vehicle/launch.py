@@ -488,6 +488,16 @@ def prepare_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None =
     return _resolve(vehicle, items, scenario)
 
 
+def _prepare_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = None, *,
+                     dt: float | None = None) -> _LaunchPlan:
+    """All the set-up of :func:`launch_ratings` (:func:`prepare_launches`, and the batches
+    compiled, their steps chosen and every launch's mode computed), to build ahead of the
+    engine: pass it as ``prepared=`` with the same arguments (``launch-mc``)."""
+    scenario = LaunchScenario() if scenario is None else scenario
+    items = [c if isinstance(c, LaunchCase) else LaunchCase(c) for c in cases]
+    return _plan(vehicle, items, scenario, dt, rating=True)
+
+
 def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = None, *,
                    dt: float | None = None, progress=None, prepared: list | None = None,
                    run_members: int | None = None) -> dict:
@@ -515,19 +525,44 @@ def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = N
         ``status`` (engine status), ``rating_window_start_s``, ``rating_window_end_s``
         (NaN without judder metrics) [s], ``window_rule`` ("" without).
     """
+    scenario = LaunchScenario() if scenario is None else scenario
+    items = [c if isinstance(c, LaunchCase) else LaunchCase(c) for c in cases]
+    plan = prepared if isinstance(prepared, _LaunchPlan) else None
+    if plan is not None and (not plan.rating or plan.dt != dt or len(plan.resolved) != len(items)):
+        plan, prepared = None, plan.resolved  # set up otherwise: set up again from its networks
+    if plan is None:
+        plan = _plan(vehicle, items, scenario, dt, rating=True, resolved=prepared)
+    # one topology's batch run and rated at a time (its engine columns freed before the next)
+    return _rate_runs(plan, items, _run_plan(plan, progress=progress, run_members=run_members))
+
+
+def _run_plan(plan: _LaunchPlan, progress=None, run_members=None):
+    """(member indices, BatchResult) per topology of a :class:`_LaunchPlan`: the engine's runs,
+    one after the other as they are iterated (``launch-mc`` runs a chunk's on another
+    thread while the chunk before is rated)."""
+    from judderlab.drivetrain.simulate import run_setup
+
+    for members, setup in plan.groups:
+        # a batch smaller than the kernel's default chunk (512) split over the cores: every core
+        # runs (the members are stepped independently: the same numbers whatever the split)
+        yield members, run_setup(setup, progress=progress, speed_limit=SPEED_LIMIT,
+                                 chunk_size=_kernel_chunk(len(members)), run_members=run_members)
+
+
+def _rate_runs(plan: _LaunchPlan, items, runs) -> dict:
+    """:func:`launch_ratings`' columns from the engine's ``runs`` of the plan's batches
+    ((member indices, BatchResult) per topology, :func:`_run_plan`)."""
     from judderlab.vehicle import judder_metrics as jm
     from judderlab.vehicle._rating_kernel import rate_rows
 
-    scenario = LaunchScenario() if scenario is None else scenario
-    items = [c if isinstance(c, LaunchCase) else LaunchCase(c) for c in cases]
     n = len(items)
     amp = np.full(n, np.nan)
     window = np.full((n, 2), np.nan)
     status = np.full(n, "", dtype="U32")
     rule = np.full(n, "", dtype=object)
     rules = {code: jm.window_rule(moved=code in (0, 1), locked=code in (0, 2)) for code in range(4)}
-    for members, batch, resolved in _launch_batches(vehicle, items, scenario, dt, progress, rating=True,
-                                                    resolved=prepared, run_members=run_members):
+    resolved = plan.resolved
+    for members, batch in runs:
         idx = np.asarray(members)
         vehicles = [resolved[k][0] for k in members]
         drive = batch.column(vehicles[0].drive_column)
@@ -549,7 +584,9 @@ def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = N
             if clutch and clutch[-1].kind == "stick":
                 lockup[j] = clutch[-1].time
         mode = np.full(len(members), np.nan)
-        if eligible.any():
+        if plan.modes is not None:
+            mode[eligible] = plan.modes[idx[eligible]]
+        elif eligible.any():
             chosen = [members[j] for j in np.flatnonzero(eligible)]
             mode[eligible] = _modes_hz([resolved[k] for k in chosen], [items[k].law for k in chosen])
         a_out, s_out, e_out = np.empty(len(members)), np.empty(len(members)), np.empty(len(members))
@@ -753,12 +790,28 @@ def _resolve(vehicle, items, scenario) -> list:
     return resolved
 
 
-def _launch_batches(vehicle, items, scenario, dt, progress, rating=False, resolved=None, run_members=None):
-    """(member indices, BatchResult, resolved (vehicle, scenario, network) per case) per
-    topology, the launches of :func:`simulate_launches` (``rating``: the engine records only
-    the columns :func:`launch_ratings` reads, no energies; ``resolved``: :func:`_resolve`'s
-    list when built already)."""
-    from judderlab.drivetrain import simulate_batch
+@dataclass
+class _LaunchPlan:
+    """The launches of :func:`simulate_launches` or :func:`launch_ratings` set up for the
+    engine, everything before the kernel runs (built ahead by ``launch-mc`` on another thread
+    while the engine runs the chunk before): ``resolved`` (vehicle, scenario, network) per
+    case, ``groups`` (member indices, :class:`~judderlab.drivetrain.simulate.BatchSetup`)
+    per topology, ``modes`` the first slipping mode of every case for the rating (:func:`_modes_hz`;
+    None: not computed ahead, then computed after the runs for the rated launches only),
+    ``rating`` whether the batches record only the rating's columns."""
+
+    resolved: list
+    groups: list
+    modes: np.ndarray | None
+    rating: bool
+    dt: float | None
+
+
+def _plan(vehicle, items, scenario, dt, rating=False, resolved=None) -> _LaunchPlan:
+    """:class:`_LaunchPlan` of the cases (``rating``: the engine records only the columns
+    :func:`launch_ratings` reads, no energies, and the modes are computed ahead;
+    ``resolved``: :func:`_resolve`'s list when built already)."""
+    from judderlab.drivetrain.simulate import batch_setup
     from judderlab.errors import ModelError
 
     if resolved is None:
@@ -769,6 +822,7 @@ def _launch_batches(vehicle, items, scenario, dt, progress, rating=False, resolv
     memo: dict = {}  # the networks (and so their components) are alive while it is used
     for k, (_, _, net) in enumerate(resolved):
         groups.setdefault(_structure(net, memo), []).append(k)
+    plans = []
     for members in groups.values():
         nets = [resolved[k][2] for k in members]
         veh0 = resolved[members[0]][0]
@@ -776,12 +830,24 @@ def _launch_batches(vehicle, items, scenario, dt, progress, rating=False, resolv
             outputs, energy = sorted({veh0.drive_column, "road.tau", "gearbox.w"}), False
         else:
             outputs, energy = _batch_outputs(nets[0], veh0), True
-        # a batch smaller than the kernel's default chunk (512) split over the cores: every core
-        # runs (the members are stepped independently: the same numbers whatever the split)
-        batch = simulate_batch(nets, t_end=scenario.t_end, output_interval=scenario.output_interval, dt=dt,
-                               outputs=outputs, energy=energy, progress=progress, speed_limit=SPEED_LIMIT,
-                               chunk_size=_kernel_chunk(len(nets)), run_members=run_members)
-        yield members, batch, resolved
+        plans.append((members, batch_setup(nets, t_end=scenario.t_end, output_interval=scenario.output_interval,
+                                           dt=dt, outputs=outputs, energy=energy)))
+    modes = None
+    if rating:
+        try:  # every case's mode (the same bits as the rated ones' alone: one eigenproblem each)
+            modes = _modes_hz(resolved, [c.law for c in items])
+        except Exception:  # noqa: BLE001 (a launch that is not rated may have no slipping mode: after the runs)
+            modes = None
+    return _LaunchPlan(resolved=resolved, groups=plans, modes=modes, rating=rating, dt=dt)
+
+
+def _launch_batches(vehicle, items, scenario, dt, progress, rating=False, resolved=None, run_members=None):
+    """(member indices, BatchResult, resolved (vehicle, scenario, network) per case) per
+    topology, the launches of :func:`simulate_launches` (``rating``, ``resolved``: see
+    :func:`_plan`)."""
+    plan = _plan(vehicle, items, scenario, dt, rating=rating, resolved=resolved)
+    for members, batch in _run_plan(plan, progress=progress, run_members=run_members):
+        yield members, batch, plan.resolved
 
 
 def _kernel_chunk(members: int, default: int = 512) -> int:

@@ -49,7 +49,8 @@ VEHICLES = [("c180", c180, LaunchScenario()),
 def test_chunk_networks_equal_whole_builds(name, make, scenario):
     vehicle = make()
     payload = _payload(vehicle, scenario, 40)
-    cases, resolved = mc._prepare_chunk(payload)
+    cases, plan = mc._prepare_chunk(payload)
+    resolved = plan.resolved
     base_objects = {id(c) for c in resolved[0][2].components}
     shared = 0
     for k, (case, (veh, sc, net)) in enumerate(zip(cases, resolved)):
@@ -125,7 +126,8 @@ def test_batch_of_variants_runs_as_batch_of_whole_networks():
     vehicle = c180()
     sc = LaunchScenario(t_end=0.4, output_interval=1e-3)
     payload = _payload(vehicle, sc, 6, seed=11)
-    cases, resolved = mc._prepare_chunk(payload)
+    cases, plan = mc._prepare_chunk(payload)
+    resolved = plan.resolved
     whole = [vehicle_network(v, c.law, s) for c, (v, s, _) in zip(cases, resolved)]
     kw = dict(t_end=sc.t_end, output_interval=sc.output_interval, outputs=["gearbox.w"], kernel="generic")
     a = simulate_batch([r[2] for r in resolved], **kw)
@@ -176,18 +178,43 @@ def test_the_kernel_choice_weighs_the_whole_run(monkeypatch):
     assert seen == [1 * steps, 1000 * steps]
 
 
-def test_launch_mc_chunks_carry_the_run_size(monkeypatch):
-    """Every chunk of vehicle_monte_carlo tells launch_ratings the run's launch count."""
+@pytest.mark.parametrize("workers", [None, 1])
+def test_launch_mc_chunks_carry_the_run_size(monkeypatch, workers):
+    """Every chunk of vehicle_monte_carlo tells the engine the run's launch count, in-process
+    (the pipeline's engine thread) and through compute_launch_chunk (a Dask worker; here
+    compute_launch_chunk is called as a worker calls it)."""
     from judderlab.vehicle import launch
 
     got = []
-    real = launch.launch_ratings
+    real = launch._run_plan
 
     def spy(*args, run_members=None, **kwargs):
         got.append(run_members)
         return real(*args, run_members=run_members, **kwargs)
 
-    monkeypatch.setattr(launch, "launch_ratings", spy)
+    monkeypatch.setattr(launch, "_run_plan", spy)
     sc = LaunchScenario(t_end=0.05, output_interval=1e-3)
-    mc.vehicle_monte_carlo(LinearFriction(0.43, -0.0015), 5, scenario=sc, chunk_size=2)
+    law = LinearFriction(0.43, -0.0015)
+    if workers is None:
+        mc.vehicle_monte_carlo(law, 5, scenario=sc, chunk_size=2)
+    else:
+        from judderlab.scaleout import backend
+
+        monkeypatch.setattr(backend, "_run_dask", lambda client, function, payloads, todo, keys, kwargs, finished: [
+            finished(i, function(payloads[i], **kwargs)) for i in todo])
+        monkeypatch.setattr(backend, "dask_client", _NoClient)
+        mc.vehicle_monte_carlo(law, 5, scenario=sc, chunk_size=2, workers=workers)
     assert got == [5, 5, 5]
+
+
+class _NoClient:
+    """Stands in for a Dask client (the tasks run in the test's process)."""
+
+    def __init__(self, *args, **kwargs):
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
