@@ -193,9 +193,9 @@ def simulate_evaluate(code, n_lp, lp, speeds, damps, parameters, protocol, evalu
                       threads=None, chunk=256, task=None) -> dict:
     """:func:`simulate_arrays` and ``evaluate`` of its result, in tasks spread over threads.
 
-    The batch is cut into tasks of ``task`` members (a multiple of ``chunk``, default
-    ``chunk``); each thread takes the next task, runs the fused kernel on it on its own
-    core (:func:`_jlb_bench_serial`, the GIL released: the same lockstep chunks as
+    The batch is cut into tasks of whole lockstep chunks of ``chunk`` members; each thread
+    takes the next task, runs the fused kernel on it on its own core
+    (:func:`_jlb_bench_serial`, the GIL released: the same lockstep chunks as
     :func:`simulate_arrays`, so the same arithmetic per member) and then
     ``evaluate(windows)`` (the task's :class:`EngagementWindows`; it should run its
     compiled parts on one thread), so that the kernel of one task and the evaluation of
@@ -204,6 +204,9 @@ def simulate_evaluate(code, n_lp, lp, speeds, damps, parameters, protocol, evalu
 
     threads : int, optional
         worker threads (default: all cores; 1: every task on the calling thread).
+    task : int, optional
+        members per task (rounded down to whole chunks, at least one); default two chunks,
+        the last two tasks per thread one chunk (the threads finish closer together).
     """
     from concurrent.futures import ThreadPoolExecutor
 
@@ -217,25 +220,43 @@ def simulate_evaluate(code, n_lp, lp, speeds, damps, parameters, protocol, evalu
     C = np.ascontiguousarray(damps, dtype=float)
     lp = np.ascontiguousarray(lp, dtype=float)
     chunk = int(chunk)
-    task = chunk if task is None else max(chunk, int(task) // chunk * chunk)
-    starts = list(range(0, B, task))
+    n_threads = max(1, min(int(threads) if threads else _cores(), -(-B // chunk)))
+    bounds = _task_bounds(B, chunk, task, n_threads)
     out = g.outputs(B)
 
-    def run(s):
-        e = min(s + task, B)
+    def run(se):
+        s, e = se
         part = tuple(a[s:e] for a in out)
         kernel(g.n_steps, g.dt, g.n_sub, int(code), int(n_lp), g.J, g.K, g.irm, g.rm, 1.0, Wm[s:e], C[s:e],
                np.ascontiguousarray(lp[:, s:e]), g.f_t, g.f_y, g.c_lo, g.c_hi, g.f_lo, g.f_hi, SPEED_LIMIT, *part,
                chunk)
         return evaluate(g.windows_of(*part))
 
-    n_threads = max(1, min(int(threads) if threads else _cores(), len(starts)))
     if n_threads == 1:
-        results = [run(s) for s in starts]
+        results = [run(se) for se in bounds]
     else:
         with ThreadPoolExecutor(n_threads, thread_name_prefix="judderlab-bench") as pool:
-            results = list(pool.map(run, starts))
+            results = list(pool.map(run, bounds))
     return {k: np.concatenate([r[k] for r in results]) for k in results[0]}
+
+
+def _task_bounds(B, chunk, task, n_threads):
+    """(start, end) of the tasks of :func:`simulate_evaluate`: whole chunks of ``chunk``
+    members from the batch's start (the last one may be short)."""
+    n_chunks = -(-B // chunk)
+    if task is not None:
+        per = [max(1, int(task) // chunk)] * n_chunks
+    else:  # two chunks per task, the last 2 n_threads tasks one chunk
+        small = min(n_chunks, 2 * n_threads)
+        per = [2] * ((n_chunks - small) // 2) + [1] * (small + (n_chunks - small) % 2)
+    bounds = []
+    c = 0
+    for k in per:
+        if c >= n_chunks:
+            break
+        bounds.append((c * chunk, min((c + k) * chunk, B)))
+        c += k
+    return bounds
 
 
 def _run(kernel, threads, progress, B, chunk, n_steps, dt, n_sub, code, n_lp, J, K, irm, rm, Wm, C, lp, f_t, f_y,

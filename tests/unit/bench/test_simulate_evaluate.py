@@ -88,3 +88,16 @@ def test_serial_log_decrement_and_fit_equal_the_parallel_ones_to_the_bit():
     np.testing.assert_array_equal(ld1.damping, ld2.damping)
     np.testing.assert_array_equal(fit1.damping, fit2.damping)
     assert fit1.reason == fit2.reason
+
+
+@pytest.mark.parametrize("n", [1, 255, 256, 257, 700, 5000, 60001])
+@pytest.mark.parametrize("threads", [1, 2, 3])
+def test_default_tasks_are_whole_chunks_covering_the_batch(n, threads):
+    from judderlab.bench.fast import _task_bounds
+
+    bounds = _task_bounds(n, 256, None, threads)
+    assert bounds[0][0] == 0 and bounds[-1][1] == n
+    assert all(a[1] == b[0] for a, b in zip(bounds, bounds[1:]))  # consecutive, no gap or overlap
+    assert all(a % 256 == 0 and (b - a) in (256, 512) for a, b in bounds[:-1])  # one or two lockstep chunks
+    if len(bounds) > 2 * threads:  # the last 2 threads tasks are one chunk (the threads end together)
+        assert all(b - a <= 256 for a, b in bounds[-2 * threads:])
