@@ -537,64 +537,108 @@ def compile_variants(networks) -> tuple:
         stacked["sig_par"][starts[s]:ends[s], b] = par
         return True
 
-    def fast(net, b) -> bool:
-        comps = net.components
-        if len(comps) != len(comps0):
-            return False
-        masses = False
-        for c, c_ref in zip(comps, comps0):
-            if c is c_ref:
+    def columns() -> list:
+        """Every member's values written where its components differ from the first's, one
+        component place at a time over all members (the values as compile_network computes
+        them); a member whose difference is more than values is marked False (compiled
+        whole after: every float of it is written again then)."""
+        ok = [len(net.components) == len(comps0) for net in members]
+        ok[0] = True
+        rows = [net.components if ok[b] else comps0 for b, net in enumerate(members)]
+        masses = [False] * B
+        for i, c_ref in enumerate(comps0):
+            diff = [b for b in range(1, B) if rows[b][i] is not c_ref]
+            # another object in the same place: its values written (equal ones too: writing them
+            # costs less than comparing a component with its signals and law)
+            for b in diff:
+                if ok[b] and not _same_place(rows[b][i], c_ref):
+                    ok[b] = False
+            diff = [b for b in diff if ok[b]]
+            if not diff:
                 continue
-            if not _same_place(c, c_ref):
-                return False
-            # another object in the same place: its values written (equal ones too: writing
-            # them costs less than comparing a component with its signals and law)
-            if isinstance(c, Inertia):
-                if c.phi0 != c_ref.phi0 or c.w0 != c_ref.w0:
-                    return False
-                masses = masses or c.J != c_ref.J
-            elif isinstance(c, (SpringDamper, Damper)):
-                j = springs[c.name]
-                if isinstance(c, Damper):
-                    kk, cc, p0 = 0.0, c.damping, 0.0
+            col = [rows[b][i] for b in diff]
+            if isinstance(c_ref, Inertia):
+                for b, c in zip(diff, col):
+                    if c.phi0 != c_ref.phi0 or c.w0 != c_ref.w0:
+                        ok[b] = False
+                    elif c.J != c_ref.J:
+                        masses[b] = True
+            elif isinstance(c_ref, (SpringDamper, Damper)):
+                j = springs[c_ref.name]
+                if isinstance(c_ref, Damper):
+                    stacked["sp_k"][j, diff] = 0.0
+                    stacked["sp_phi0"][j, diff] = 0.0
                 else:
-                    kk, cc, p0 = c.stiffness, c.damping, c.phi_rel0
-                stacked["sp_k"][j, b], stacked["sp_c"][j, b], stacked["sp_phi0"][j, b] = kk, cc, p0
-            elif isinstance(c, TorqueSource):
-                if not put_signal(int(c0.ints["tq_sig"][sources[c.name]]), c.torque, b):
-                    return False
-            elif isinstance(c, (Clutch, Brake)):
-                i = clutches[c.name]
-                law, pars = c.friction._compiled() if hasattr(c.friction, "_compiled") else (None, ())
-                if law != law0[i] or len(pars) != len0[i]:
-                    return False
-                stacked["cl_irm"][i, b] = c.surfaces * c.mean_radius
-                stacked["cl_rm"][i, b] = c.mean_radius
-                stacked["cl_peak"][i, b] = c.peak
-                stacked["cl_law_par"][i, :, b] = 0.0
-                stacked["cl_law_par"][i, :len(pars), b] = pars
-                if not put_signal(int(c0.ints["cl_sig"][i]), c.normal_force, b):
-                    return False
+                    stacked["sp_k"][j, diff] = [c.stiffness for c in col]
+                    stacked["sp_phi0"][j, diff] = [c.phi_rel0 for c in col]
+                stacked["sp_c"][j, diff] = [c.damping for c in col]
+            elif isinstance(c_ref, TorqueSource):
+                put_signals(int(c0.ints["tq_sig"][sources[c_ref.name]]), [c.torque for c in col], diff, ok)
+            elif isinstance(c_ref, (Clutch, Brake)):
+                i_cl = clutches[c_ref.name]
+                width = int(len0[i_cl])
+                pars, kept = [], []
+                for b, c in zip(diff, col):
+                    law, p = c.friction._compiled() if hasattr(c.friction, "_compiled") else (None, ())
+                    if law != law0[i_cl] or len(p) != width:
+                        ok[b] = False
+                    else:
+                        pars.append(p)
+                        kept.append(c)
+                diff = [b for b in diff if ok[b]]
+                if not diff:
+                    continue
+                stacked["cl_irm"][i_cl, diff] = [c.surfaces * c.mean_radius for c in kept]
+                stacked["cl_rm"][i_cl, diff] = [c.mean_radius for c in kept]
+                stacked["cl_peak"][i_cl, diff] = [c.peak for c in kept]
+                law_par = stacked["cl_law_par"][i_cl]  # (nlp, B), a view
+                law_par[:, diff] = 0.0
+                if width:
+                    law_par[:width, diff] = np.array(pars, dtype=float).reshape(len(diff), width).T
+                put_signals(int(c0.ints["cl_sig"][i_cl]), [c.normal_force for c in kept], diff, ok)
             else:  # gears, speed sources, fixed nodes: the layout itself may change
-                return False
-        if masses:  # compile_network's sums over the inertias, in component order
-            M = np.zeros(stacked["M"].shape[0])
-            Mk = np.zeros(stacked["Mk"].shape[0])  # inertias a speed source drives (their source work)
-            for c in comps:
-                if isinstance(c, Inertia):
-                    kind, idx, r = c0.node_map[c.name]
+                for b in diff:
+                    ok[b] = False
+        heavy = [b for b in range(B) if masses[b] and ok[b]]
+        if heavy:  # compile_network's sums over the inertias, in component order
+            M = np.zeros((stacked["M"].shape[0], len(heavy)))
+            Mk = np.zeros((stacked["Mk"].shape[0], len(heavy)))  # inertias a speed source drives
+            for i, c_ref in enumerate(comps0):
+                if isinstance(c_ref, Inertia):
+                    kind, idx, r = c0.node_map[c_ref.name]
+                    J = np.array([rows[b][i].J for b in heavy], dtype=float)
                     if kind == "dof":
-                        M[idx] += c.J * r * r
+                        M[idx] += J * r * r
                     elif kind == "kin":
-                        Mk[idx] += c.J * r * r
-            stacked["M"][:, b] = M
-            stacked["Mk"][:, b] = Mk
-        return True
+                        Mk[idx] += J * r * r
+            stacked["M"][:, heavy] = M
+            stacked["Mk"][:, heavy] = Mk
+        return ok
 
-    for b in range(1, B):
-        net = members[b]
-        if net is base or fast(net, b):
+    def put_signals(s, sigs, diff, ok):
+        """Signal ``s``'s parameters of the members ``diff`` (their signals ``sigs``); a member
+        whose signal program has another shape is marked False in ``ok``."""
+        first, n = bounds0[s]
+        code = int(ops0[first, 0]) if n == 1 else -1
+        if code == sg.OP_TABLE:  # the primitive launch networks vary most, as _emit lays it out
+            length = (ends[s] - starts[s] - 1) // 2
+            tables = [b for b, sig in zip(diff, sigs) if type(sig) is sg.Table and len(sig.times) == length]
+            if len(tables) == len(diff):
+                block = np.array([(*sig.times, *sig.values) for sig in sigs], dtype=float)
+                stacked["sig_par"][starts[s], diff] = float(length)
+                stacked["sig_par"][starts[s] + 1:ends[s], diff] = block.reshape(len(diff), 2 * length).T
+                return
+        elif code == sg.OP_CONST and all(type(sig) is sg.Constant for sig in sigs):
+            stacked["sig_par"][starts[s], diff] = [sig.value for sig in sigs]
+            return
+        for b, sig in zip(diff, sigs):
+            if not put_signal(s, sig, b):
+                ok[b] = False
+
+    for b, fast in enumerate(columns()):
+        if fast:
             continue
+        net = members[b]
         cb = compile_network(net)
         if key0 is None:
             key0 = c0.topology_key()

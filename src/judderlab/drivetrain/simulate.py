@@ -316,20 +316,29 @@ def _check_laws(networks):
     the kind and the clutch, instead of being evaluated as another law. (A subclass of a
     known law keeps its parent's kind and kernel code and runs as its parent.)
     """
-    from judderlab.friction.registry import kernel_codes
+    from judderlab.friction import registry
 
-    KNOWN_LAWS = kernel_codes()  # noqa: N806 (every registered law; the kernel is generated for them)
+    KNOWN_LAWS = registry.kernel_codes()  # noqa: N806 (every registered law; the kernel is generated for them)
 
     from judderlab.drivetrain.components import Brake, Clutch
 
     seen = set()  # a law object shared by many members (a batch of variants) is checked once
+    classes = set()  # (class, kind) checked of laws whose code is the registry's: one code per class
     for net in [networks] if isinstance(networks, Network) else networks:
         for c in getattr(net, "components", ()):
             if not isinstance(c, (Clutch, Brake)) or id(c.friction) in seen:
                 continue
-            seen.add(id(c.friction))
-            kind = getattr(c.friction, "kind", type(c.friction).__name__)
-            code = c.friction._compiled()[0] if hasattr(c.friction, "_compiled") else None
+            law = c.friction
+            seen.add(id(law))
+            kind = getattr(law, "kind", type(law).__name__)
+            # registry._compiled's code is spec_of(law).code, which follows from the law's class
+            by_class = (getattr(type(law), "_compiled", None) is registry._compiled
+                        and "_compiled" not in getattr(law, "__dict__", ()))
+            if by_class and (type(law), kind) in classes:
+                continue
+            code = law._compiled()[0] if hasattr(law, "_compiled") else None
+            if by_class:
+                classes.add((type(law), kind))
             if KNOWN_LAWS.get(kind) != code:
                 raise ModelError(
                     f"the batch kernel has no implementation of the friction law kind {kind!r} "

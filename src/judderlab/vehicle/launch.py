@@ -574,15 +574,8 @@ def _rate_runs(plan: _LaunchPlan, items, runs) -> dict:
         st = np.array(batch.status, dtype="U32")
         status[idx] = st
         eligible = (st == "ok") & (np.asarray(batch.n_valid) >= 8)
-        lockup = np.full(len(members), np.nan)
-        for j in np.flatnonzero(eligible):
-            events = batch.events[int(j)]
-            if not any(e.component == "road" and e.kind == "breakaway" for e in events):
-                eligible[j] = False  # the car never moved: not rated (launch_result's condition)
-                continue
-            clutch = [e for e in events if e.component == "clutch"]
-            if clutch and clutch[-1].kind == "stick":
-                lockup[j] = clutch[-1].time
+        moved, lockup = _moved_and_lockup(batch.events)
+        eligible &= moved  # the car never moved: not rated (launch_result's condition)
         mode = np.full(len(members), np.nan)
         if plan.modes is not None:
             mode[eligible] = plan.modes[idx[eligible]]
@@ -602,6 +595,40 @@ def _rate_runs(plan: _LaunchPlan, items, runs) -> dict:
             "rating_window_end_s": window[:, 1], "window_rule": rule.astype(str)}
 
 
+def _moved_and_lockup(events) -> tuple:
+    """(whether the ``road`` brake broke away, the time of the clutch's last event when it is
+    a ``stick``, else NaN) of every member of a batch's
+    :class:`~judderlab.drivetrain.result.EventLog`: launch_result's motion start and lock-up,
+    read from the log's arrays for the whole batch at once (the same times: an Event's time
+    is the array's value); member by member from its Event lists for another log."""
+    from judderlab.drivetrain.layout import EVENT_CODES
+
+    B = len(events)
+    moved = np.zeros(B, dtype=bool)
+    lockup = np.full(B, np.nan)
+    arrays, count, names = (getattr(events, f, None) for f in ("_arrays", "_count", "_names"))
+    if arrays is None or count is None or names is None:  # pragma: no cover (another log)
+        for j, log in enumerate(events):
+            moved[j] = any(e.component == "road" and e.kind == "breakaway" for e in log)
+            clutch = [e for e in log if e.component == "clutch"]
+            if clutch and clutch[-1].kind == "stick":
+                lockup[j] = clutch[-1].time
+        return moved, lockup
+    time, comp, kind, _ = arrays
+    width = int(count.max(initial=0))
+    time, comp, kind = time[:, :width], comp[:, :width], kind[:, :width]
+    stored = np.arange(width)[None, :] < count[:, None]
+    if "road" in names:
+        moved = np.any(stored & (comp == names.index("road")) & (kind == EVENT_CODES["breakaway"]), axis=1)
+    if "clutch" in names and width:
+        mine = stored & (comp == names.index("clutch"))
+        last = width - 1 - np.argmax(mine[:, ::-1], axis=1)  # the last clutch event, where there is one
+        rows = np.arange(B)
+        stuck = mine.any(axis=1) & (kind[rows, last] == EVENT_CODES["stick"])
+        lockup[stuck] = time[rows[stuck], last[stuck]]
+    return moved, lockup
+
+
 def _structure(net, memo: dict | None = None) -> tuple:
     """What the launch networks of one batch share: every component's kind, name and
     connections, its signals' kinds and table lengths and its friction law's kind
@@ -617,21 +644,44 @@ def _structure(net, memo: dict | None = None) -> tuple:
 
     out = []
     for c in net.components:
-        if memo is not None and id(c) in memo:
-            out.append(memo[id(c)])
-            continue
-        item = [type(c).__name__, c.name] + [getattr(c, f, None) for f in ("a", "b", "node")]
-        for f in ("torque", "speed", "normal_force"):
-            if hasattr(c, f):
-                item.append(shape(getattr(c, f)))
-        if hasattr(c, "friction"):
-            law = c.friction
-            item.append((type(law).__name__, getattr(law, "kind", "")))
-        item = tuple(item)
-        if memo is not None:
-            memo[id(c)] = item
+        item = None if memo is None else memo.get(id(c))
+        if item is None:
+            ends, signals, friction = _STRUCTURE_FIELDS.get(type(c)) or _structure_fields(c)
+            item = [type(c).__name__, c.name, *[getattr(c, f) if f else None for f in ends]]
+            for f in signals:
+                sig = getattr(c, f)
+                item.append((Table.__name__, len(sig.times)) if type(sig) is Table else shape(sig))
+            if friction:
+                law = c.friction
+                item.append((type(law).__name__, getattr(law, "kind", "")))
+            item = tuple(item)
+            if memo is not None:
+                memo[id(c)] = item
         out.append(item)
     return tuple(out)
+
+
+_STRUCTURE_FIELDS: dict = {}  # component class -> its fields _structure reads
+
+
+def _structure_fields(c) -> tuple:
+    """(the connection fields a, b, node, each "" where the class has none; the signal fields;
+    whether it has a friction law) of ``c``'s class (dataclasses: every object of a class has
+    the same fields)."""
+    from dataclasses import fields, is_dataclass
+
+    if not is_dataclass(c):  # pragma: no cover (every drivetrain component is a dataclass)
+        return (tuple(f if hasattr(c, f) else "" for f in ("a", "b", "node")),
+                tuple(f for f in ("torque", "speed", "normal_force") if hasattr(c, f)), hasattr(c, "friction"))
+    names = {f.name for f in fields(c)}
+    got = (tuple(f if f in names else "" for f in ("a", "b", "node")),
+           tuple(f for f in ("torque", "speed", "normal_force") if f in names), "friction" in names)
+    if all(hasattr(c, f) == (f in names) for f in ("a", "b", "node", "torque", "speed", "normal_force", "friction")):
+        _STRUCTURE_FIELDS[type(c)] = got  # no property besides the fields: the class's answer
+    else:  # pragma: no cover
+        got = (tuple(f if hasattr(c, f) else "" for f in ("a", "b", "node")),
+               tuple(f for f in ("torque", "speed", "normal_force") if hasattr(c, f)), hasattr(c, "friction"))
+    return got
 
 
 def _modes_hz(resolved, laws) -> np.ndarray:
