@@ -39,8 +39,12 @@ a chunk's launch networks are one network and its variants
 (:func:`judderlab.vehicle.preset.vehicle_network_variant`: only the components the
 scattered values touch are built again) compiled together
 (:func:`judderlab.drivetrain.network.compile_variants`: the first whole, the others where
-they differ; the same floats to the bit as compiling each): about 0.5 ms of Python per
-launch in all, where building and compiling each launch took about 3 ms. The engine is
+they differ; the same floats to the bit as compiling each), where building and compiling
+each launch took about 3 ms. Per launch (CPU, idle machine, launch-mc -n 2000): the set-up
+about 0.45 ms on the set-up thread (the networks 0.26-0.29, the modes 0.08-0.09, the batch
+compile, law check and step 0.05), the rating about 0.16 ms on the caller's thread (0.09 of it
+the compiled rating pass), both beside the engine's run; the engine's thread 0.04 ms of
+Python around the kernel. The engine is
 the kernel generated for the launch network's topology (:mod:`judderlab.drivetrain._topology`;
 the generic kernel's numbers to the bit, about 550-650 against 1,170 ns per launch-step)
 whenever it is already compiled on disk (a run of 150 launches or more: the run's launches

@@ -514,7 +514,8 @@ def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = N
     tested to 1e-10, so a Table 2 note could differ only for an amplitude that close to a
     band edge).
 
-    ``prepared``: :func:`prepare_launches` of the same vehicle, cases and scenario.
+    ``prepared``: :func:`prepare_launches` of the same vehicle, cases and scenario (or
+    ``_prepare_ratings``' whole set-up of them, as ``launch-mc`` builds it ahead).
     ``run_members``: launches of the whole run these cases are a chunk of (the engine's
     choice of kernel weighs the run's work: ``simulate_batch``'s ``run_members``).
 
