@@ -235,3 +235,26 @@ def test_cases_of_another_structure_in_one_chunk_rate_as_before():
     late.modes = None
     assert_columns_equal(launch_ratings(c180(), cases, SHORT, prepared=plan),
                          launch._rate_runs(late, cases, launch._run_plan(late)))
+
+
+def test_an_error_in_a_chunk_set_up_ahead_reaches_the_caller_at_that_chunk(tmp_path, monkeypatch):
+    """A chunk whose set-up fails on the set-up thread raises when the run reaches it (the chunks
+    before are finished and stored, as without the pipeline), and no thread is left running."""
+    import threading
+
+    real = mc._chunk_cases
+
+    def third_fails(payload):
+        if payload.d_mu0[0] == third:
+            raise ModelError("a bad chunk", field="cases")
+        return real(payload)
+
+    law = LinearFriction(0.43, -0.0015)
+    z = np.random.default_rng(np.random.SeedSequence(2)).standard_normal((9, 8))
+    third = 0.01 * z[6, 0]  # the first launch of the third chunk (the default scatter's draw)
+    monkeypatch.setattr(mc, "_chunk_cases", third_fails)
+    before = threading.active_count()
+    with pytest.raises(ModelError, match="a bad chunk"):
+        mc.vehicle_monte_carlo(law, 9, scenario=SHORT, chunk_size=3, seed=2, out=tmp_path / "run")
+    assert len(list((tmp_path / "run" / "chunks").iterdir())) == 2
+    assert threading.active_count() == before
