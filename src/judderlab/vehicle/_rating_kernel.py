@@ -293,3 +293,16 @@ def rate_rows(t, accel, gearbox, n_valid, eligible, lockup, mode_hz, rest_speed,
         rule[b] = code
         if math.isfinite(best):
             amplitude[b] = best
+
+
+@njit(cache=True, nogil=True)
+def accel_rows(drive, road, radius, grade, inertia, out):
+    """The longitudinal acceleration a = r_w (tau_drive + tau_road - tau_grade) / J_vehicle of
+    every member (rows of ``drive`` and ``road``, the vehicle node's drive torque and the
+    road brake's torque [N*m]; ``radius`` [m], ``grade`` [N*m], ``inertia`` [kg*m^2] per
+    member) into ``out`` [m/s^2]: the operations and order of launch_result's numpy
+    expression on every element (the same bits), without its temporaries."""
+    for b in range(drive.shape[0]):
+        r, g, j = radius[b], grade[b], inertia[b]
+        for i in range(drive.shape[1]):
+            out[b, i] = r * ((drive[b, i] + road[b, i]) - g) / j

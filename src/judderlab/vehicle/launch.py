@@ -554,7 +554,7 @@ def _rate_runs(plan: _LaunchPlan, items, runs) -> dict:
     """:func:`launch_ratings`' columns from the engine's ``runs`` of the plan's batches
     ((member indices, BatchResult) per topology, :func:`_run_plan`)."""
     from judderlab.vehicle import judder_metrics as jm
-    from judderlab.vehicle._rating_kernel import rate_rows
+    from judderlab.vehicle._rating_kernel import accel_rows, rate_rows
 
     n = len(items)
     amp = np.full(n, np.nan)
@@ -567,10 +567,11 @@ def _rate_runs(plan: _LaunchPlan, items, runs) -> dict:
         idx = np.asarray(members)
         vehicles = [resolved[k][0] for k in members]
         drive = batch.column(vehicles[0].drive_column)
-        drive += batch.column("road.tau")
-        grade = np.array([v.grade_torque for v in vehicles])
-        accel = (np.array([v.wheel_radius for v in vehicles])[:, None] * (drive - grade[:, None])
-                 / np.array([v.vehicle_node_inertia for v in vehicles])[:, None])
+        # a = r_w (drive + road - grade) / J, launch_result's expression element by element
+        accel_rows(drive, batch.column("road.tau"), np.array([v.wheel_radius for v in vehicles], dtype=float),
+                   np.array([v.grade_torque for v in vehicles], dtype=float),
+                   np.array([v.vehicle_node_inertia for v in vehicles], dtype=float), drive)
+        accel = drive
         del drive
         st = np.array(batch.status, dtype="U32")
         status[idx] = st

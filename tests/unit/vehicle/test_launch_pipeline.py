@@ -258,3 +258,19 @@ def test_an_error_in_a_chunk_set_up_ahead_reaches_the_caller_at_that_chunk(tmp_p
         mc.vehicle_monte_carlo(law, 9, scenario=SHORT, chunk_size=3, seed=2, out=tmp_path / "run")
     assert len(list((tmp_path / "run" / "chunks").iterdir())) == 2
     assert threading.active_count() == before
+
+
+def test_acceleration_pass_equals_the_numpy_expression():
+    from judderlab.vehicle._rating_kernel import accel_rows
+
+    rng = np.random.default_rng(4)
+    drive, road = 300.0 * rng.standard_normal((7, 501)), 50.0 * rng.standard_normal((7, 501))
+    drive[0, :4] = [np.inf, -np.inf, np.nan, -0.0]
+    road[1, :2] = [-0.0, np.nan]
+    radius, grade, inertia = 0.3 + 0.01 * rng.random(7), 600.0 * rng.random(7), 200.0 + rng.random(7)
+    expected = radius[:, None] * ((drive + road) - grade[:, None]) / inertia[:, None]
+    out = np.empty_like(drive)
+    accel_rows(drive, road, radius, grade, inertia, out)
+    assert out.tobytes() == expected.tobytes()
+    accel_rows(drive, road, radius, grade, inertia, drive)  # in place, as launch._rate_runs calls it
+    assert drive.tobytes() == expected.tobytes()
