@@ -72,6 +72,9 @@ __all__ = ["MAX_CLUTCHES", "Topology", "compiled_on_disk", "generated_source", "
 #: Most clutches a generated kernel writes out: every non-empty set of stuck clutches gets
 #: its own unrolled solve (7 sets for 3 clutches); more fall back to the generic kernel.
 MAX_CLUTCHES = 3
+#: Members a step across the members takes at once (:meth:`_Gen.rk4v_function`): four of
+#: the machine's 4-wide vector registers of doubles.
+TILE = 16
 
 # signal op codes (must match _kernel.py and signals.py)
 _OP_CONST, _OP_STEP, _OP_RAMP, _OP_SINE, _OP_TABLE, _OP_ADD, _OP_MUL = 0, 1, 2, 3, 4, 5, 6
@@ -80,6 +83,9 @@ _CALL_EV = "_jl_ev(mdl, scr, Q, W, AK, Z, modes, sig0, F, dw0, tau0, sp_tau, dE,
 _CALL_RK4 = ("_jl_rk4(mdl, scr, wk, 0, nb, t, dt, Q, W, E, Z, accQ, accW, accE, accZ, dw0, sigh, dsigh, sigl, dsigl,\n"
              "                modes, nq, status, n_stuck, energy, has_dyn, negf)")
 _CALL_SIG = "_jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False, False, 0, nb)"
+_CALL_LOCATE = "_jl_locate(mdl, "
+_CALL_EV1 = ("_jl_ev(mdl, scr, Q, W, AK, Z, modes, sig0, F, dw0, tau0, sp_tau, dE, status, 1, energy, negf,\n"
+             "                       b, b + 1)")
 _LOOP = "    for n in range(n_steps + 1):\n"
 # _jl_run's switch pass over every clutch of every member (from its first line to the line
 # after it), done in _jlt_ev (:meth:`_Gen.switch_check`); the pass is cut out of the
@@ -156,6 +162,9 @@ class _Gen:
         self.ncl = len(topo.cl_law)
         self.nsp = len(topo.sp_a)
         self.nq = topo.ndof + (topo.nkin if topo.kin_angles else 0)
+        # every clutch on the linear law: the step is made across the members (see
+        # :meth:`rk4v_function`)
+        self.vector = all(law == linear_code for law in topo.cl_law)
 
     # rows: 'd' free cluster, 'k' prescribed, 'g' ground
     def kind(self, r: int) -> str:
@@ -204,6 +213,37 @@ class _Gen:
                     out.append((f"a{self.sname(sub)}_{i}{j}", self.a_entry(ci, cj)))
         return out
 
+    def inverse_params(self) -> list:
+        """The names of the stuck sets' inverse constraint matrices (by set, row-major),
+        packed after :meth:`params` for the step across the members."""
+        out = []
+        for sub in self.subsets():
+            out += [f"inv{self.sname(sub)}_{i}{j}" for i in range(len(sub)) for j in range(len(sub))]
+            out.append(f"sing{self.sname(sub)}")
+        return out
+
+    def pack_inverses(self, e: _Src, ind: int, first: int):
+        """Each stuck set's A^-1, column by column: :meth:`solve` (the generic _jl_solve's
+        elimination) on the unit vectors; zeros for a singular set (the stage-1 evaluation
+        then ties the member up before a step is made with it)."""
+        row = first
+        for sub in self.subsets():
+            m, nm = len(sub), self.sname(sub)
+            for j in range(m):
+                for i in range(m):
+                    for k in range(m):
+                        e(ind, f"s{i}{k} = a{nm}_{i}{k}")
+                    e(ind, f"x{i} = {1.0 if i == j else 0.0}")
+                self.solve(e, ind, m)
+                for i in range(m):
+                    e(ind, f"c{i}{j} = x{i} if ok else 0.0")
+            for i in range(m):
+                for j in range(m):
+                    e(ind, f"PV[tile, {row * TILE} + lane] = c{i}{j}")
+                    row += 1
+            e(ind, f"PV[tile, {row * TILE} + lane] = 0.0 if ok else 1.0")
+            row += 1
+
     def pack_function(self, e: _Src):
         """``_jlt_pack``: the packed parameter matrix P (B, n) of :meth:`params` (one row per
         member: its values in one contiguous run rather than one row of each of some fifty
@@ -222,7 +262,21 @@ class _Gen:
             e(2, f"P[b, {i}] = {name}")
         if not ps:
             e(2, "P[b, 0] = 0.0")
-        e(1, "return P")
+        if self.vector:
+            # tiles of TILE members, a tile's values parameter-major (row k of member l at
+            # k * TILE + l); the last tile's spare lanes take the last member's values
+            n = max(len(ps) + len(self.inverse_params()), 1)
+            e(1, f"PV = np.empty((-(-nb // {TILE}), {n * TILE}))")
+            e(1, f"for bt in range(PV.shape[0] * {TILE}):")
+            e(2, "b = min(bt, nb - 1)")
+            e(2, f"tile, lane = bt // {TILE}, bt % {TILE}")
+            for i, (name, _) in enumerate(ps):
+                e(2, f"{name} = P[b, {i}]")
+                e(2, f"PV[tile, {i * TILE} + lane] = {name}")
+            self.pack_inverses(e, 2, len(ps))
+        else:
+            e(1, "PV = P")
+        e(1, "return P, PV")
         e(0, "")
         e(0, "")
 
@@ -262,7 +316,7 @@ class _Gen:
         return expr
 
     # --- one evaluation (the generic _jl_eval for this topology) ---
-    def evaluate(self, e: _Src, ind: int, st: str, sig: str, stage1: bool):
+    def evaluate(self, e: _Src, ind: int, st: str, sig: str, stage1: bool, across: bool = False):
         """Forces f_r, clutch w_rel dw_c and torques tau_c, spring torques stau_j and (if
         energy) energy rates de_r at stage ``st`` (speeds w{st}_r, angles q{st}_r,
         prescribed accelerations ak{st}_k); ``sig.format(i)`` reads signal i."""
@@ -309,7 +363,7 @@ class _Gen:
             e(ind, f"f_{ib} += crb_{c} * tau_{c}")
             e(ind, f"f_{ia} -= cra_{c} * tau_{c}")
         if self.ncl:
-            self.stuck(e, ind, st)
+            (self.stuck_across if across else self.stuck)(e, ind, st)
         if en:
             for k in range(t.nkin):
                 r = t.ndof + k
@@ -348,6 +402,48 @@ class _Gen:
                 e(i2 + 1, f"f_{t.cl_a[c]} -= cra_{c} * x{i}")
             e(i2, "else:")
             e(i2 + 1, "status[b] = 2  # _STATUS_TIEUP")
+
+    def current_inverse(self, e: _Src, ind: int, tie: bool = False):
+        """The step across the members: the inverse constraint matrix of member b's stuck set
+        as locals ci_{c}{d} over all clutch pairs (zero outside the set; zero for every pair
+        when the member's run has ended, which the generic step leaves unconstrained), chosen
+        branch-free from the packed inverses of :meth:`pack_inverses`; ``tie``: and ``tie``
+        > 0 when the set's matrix is singular (the clutches tie the member up)."""
+        row = len(self.params())
+        # the set's indicator as a product of per-clutch ones (a chain of tests of mask
+        # would be compiled to a switch, which keeps the loop scalar)
+        for c in range(self.ncl):
+            e(ind, f"st_{c} = 1.0 if m_{c} == 0 else 0.0")
+        terms = {(c, d): [] for c in range(self.ncl) for d in range(self.ncl)}
+        ties = []
+        for sub in self.subsets():
+            e(ind, f"in_{self.sname(sub)} = okb * " + " * ".join(
+                f"st_{c}" if c in sub else f"(1.0 - st_{c})" for c in range(self.ncl)))
+            for i, c in enumerate(sub):
+                for j, d in enumerate(sub):
+                    terms[c, d].append(f"in_{self.sname(sub)} * Pt[{row * TILE} + l]")
+                    row += 1
+            ties.append(f"in_{self.sname(sub)} * Pt[{row * TILE} + l]")
+            row += 1
+        for (c, d), ts in terms.items():
+            e(ind, f"ci_{c}{d} = " + " + ".join(ts))
+        if tie:
+            e(ind, "tie = " + " + ".join(ties))
+
+    def stuck_across(self, e: _Src, ind: int, st: str):
+        """The stuck clutches' constraint torques, branch-free: x = A^-1 r with member b's
+        :meth:`current_inverse` (r the clutches' relative accelerations without them, as in
+        :meth:`stuck`); x is zero for a clutch not stuck, so every clutch gets its x added
+        (a stuck clutch's own torque is zero before: its sign is)."""
+        t = self.t
+        for c in range(self.ncl):
+            e(ind, f"r_{c} = -(crb_{c} * {self.acc(t.cl_b[c], st)} - cra_{c} * {self.acc(t.cl_a[c], st)})")
+        for c in range(self.ncl):
+            e(ind, f"x_{c} = " + " + ".join(f"ci_{c}{d} * r_{d}" for d in range(self.ncl)))
+        for c in range(self.ncl):
+            e(ind, f"tau_{c} = tau_{c} + x_{c}")
+            e(ind, f"f_{t.cl_b[c]} += crb_{c} * x_{c}")
+            e(ind, f"f_{t.cl_a[c]} -= cra_{c} * x_{c}")
 
     @staticmethod
     def solve(e: _Src, ind: int, m: int):
@@ -570,14 +666,22 @@ class _Gen:
                 e(ind, f"q0_{r} = Q[{r}, b]")
             e(ind, f"w0_{r} = W[{r}, b]")
 
-    def ev_function(self, e: _Src):
+    def ev_function(self, e: _Src, switch: bool = True):
+        """``_jlt_ev``: the stage-1 evaluation and the switch pass of the time loop;
+        ``_jlt_ev1`` (``switch`` False): the evaluation alone, the generic ``_jl_ev`` of one
+        member in the event location and mode resolution."""
         t = self.t
         e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
-        e(0, "def _jlt_ev(P, n, dsig, sigl, flag, cl_lp, Q, W, AK, modes, sig, F, cl_dw, cl_tau, sp_tau, dE, status,")
-        e(0, "            negf, b0, b1):")
-        e(1, '"""_jl_ev(..., b0, b1) of this topology: the stage-1 evaluation, member by member, and')
-        e(1, "_jl_run's switch pass of step n on it (flag[b]: a switch is due or happened; returns")
-        e(1, 'the number of clutches flagged)."""')
+        if switch:
+            e(0, "def _jlt_ev(P, n, dsig, sigl, flag, cl_lp, Q, W, AK, modes, sig, F, cl_dw, cl_tau, sp_tau, dE, "
+                 "status,")
+            e(0, "            negf, b0, b1):")
+            e(1, '"""_jl_ev(..., b0, b1) of this topology: the stage-1 evaluation, member by member, and')
+            e(1, "_jl_run's switch pass of step n on it (flag[b]: a switch is due or happened; returns")
+            e(1, 'the number of clutches flagged)."""')
+        else:
+            e(0, "def _jlt_ev1(P, cl_lp, Q, W, AK, modes, sig, F, cl_dw, cl_tau, sp_tau, dE, status, negf, b0, b1):")
+            e(1, '"""_jl_ev(..., b0, b1) of this topology, without the switch pass (see _jlt_ev)."""')
         e(1, "n_flag = 0")
         e(1, "for b in range(b0, b1):")
         self.load_params(e, 2)
@@ -594,7 +698,8 @@ class _Gen:
             e(2, f"sp_tau[{j}, b] = stau_{j}")
         if t.energy:
             self.store_energy(e, 2, "dE[{r}, b] = {v}")
-        self.switch_check(e, 2)
+        if switch:
+            self.switch_check(e, 2)
         e(1, "return n_flag")
         e(0, "")
         e(0, "")
@@ -639,13 +744,15 @@ class _Gen:
         e(1, "cl_lp = mdl[23]")
         e(1, "kin_scale = mdl[25]")
 
-    def rk4_function(self, e: _Src):
-        """The step: stage 1 from the arrays (the evaluation at the step start), then a loop
-        over the stage points 2, 3, 4 with the evaluation written once in its body."""
+    def rk4_function(self, e: _Src, name: str = "_jlt_rk4"):
+        """The step member by member: stage 1 from the arrays (the evaluation at the step
+        start), then a loop over the stage points 2, 3, 4 with the evaluation written once
+        in its body (``_jlt_rk4m`` beside the step across the members: the single-member
+        re-steps of the event location)."""
         t = self.t
         nE = self.ncl + 2
         e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
-        e(0, "def _jlt_rk4(P, tu, sig_par, cl_lp, F, dE, b0, b1, t0, h, Q, W, E, oQ, oW, oE, sigh, dsigh, sigl, dsigl,")
+        e(0, f"def {name}(P, tu, sig_par, cl_lp, F, dE, b0, b1, t0, h, Q, W, E, oQ, oW, oE, sigh, dsigh, sigl, dsigl,")
         e(0, "             modes, status, negf):")
         e(1, '"""_jl_rk4(..., b0, b1) of this topology: the four stages of a member in one pass (the')
         e(1, "arrays it reads passed one by one, not the kernel's model and work tuples: a tuple")
@@ -692,6 +799,283 @@ class _Gen:
         e(0, "")
 
 
+    def tile_rows(self) -> tuple:
+        """The rows of the step's tile buffers: X (read) as (local name, source expression
+        for member b) and Y (written) as (destination expression, local name)."""
+        t = self.t
+        nE = self.ncl + 2
+        x = []
+        for r in range(self.ground):
+            if r < self.nq:
+                x.append((f"q0_{r}", f"Q[{r}, b]"))
+            x.append((f"w0_{r}", f"W[{r}, b]"))
+        x += [(f"f_{d}", f"F[{d}, b]") for d in range(t.ndof)]
+        if t.energy:
+            x += [(f"e0_{r}", f"E[{r}, b]") for r in range(nE)]
+            x += [(f"ke_{r}", f"dE[{r}, b]") for r in range(nE)]
+        x += [(f"m_{c}", f"float(modes[{c}, b])") for c in range(self.ncl)]
+        x.append(("okb", "1.0 if status[b] == 0 else 0.0"))
+        # the signals the evaluation reads (values), and the prescribed speeds' (slopes too)
+        read = sorted(set(t.tq_sig) | set(t.cl_sig) | set(t.kin_sig))
+        for arr in ("sigh", "sigl"):
+            x += [(f"{arr}_{i}", f"{arr}[{i}, b]") for i in read]
+            x += [(f"d{arr}_{i}", f"d{arr}[{i}, b]") for i in sorted(set(t.kin_sig))]
+        y = [(f"oQ[{r}, b]", f"oq_{r}") for r in range(self.nq)]
+        y += [(f"oW[{d}, b]", f"ow_{d}") for d in range(t.ndof)]
+        if t.energy:
+            y += [(f"oE[{r}, b]", f"oe_{r}") for r in range(nE)]
+        return x, y
+
+    def evv_function(self, e: _Src):
+        """``_jlt_ev`` across the members (every clutch on the linear law), by tiles as
+        :meth:`rk4v_function`: the stage-1 evaluation (:meth:`evaluate`, the stuck clutches
+        by :meth:`stuck_across`) and the switch pass on it (:meth:`switch_check`'s tests,
+        on values rather than branches) in :func:`_jlt_evtile`; a member whose stuck set's
+        matrix is singular is tied up as the generic solve ties it up (its constraint
+        torques left out)."""
+        t = self.t
+        nE = self.ncl + 2
+        rd = sorted(set(t.tq_sig) | set(t.cl_sig))
+        cs = sorted(set(t.cl_sig))
+        x = [(f"q0_{r}", f"Q[{r}, b]") for r in range(min(self.nq, self.ground))]
+        x += [(f"w0_{r}", f"W[{r}, b]") for r in range(self.ground)]
+        x += [(f"ak0_{k}", f"AK[{t.ndof + k}, b]") for k in range(t.nkin)]
+        x += [(f"m_{c}", f"float(modes[{c}, b])") for c in range(self.ncl)]
+        x.append(("okb", "1.0 if status[b] == 0 else 0.0"))
+        x += [(f"negf_{c}", f"negf[{c}, b]") for c in range(self.ncl)]
+        x += [(f"sig_{i}", f"sig[{i}, b]") for i in rd]
+        x += [(f"dsig_{i}", f"dsig[{i}, b]") for i in cs]
+        x += [(f"sigl_{i}", f"sigl[{i}, b]") for i in cs]
+        y = [(f"F[{r}, b]", f"f_{r}") for r in range(self.ground + 1)]
+        y += [(f"cl_dw[{c}, b]", f"dw_{c}") for c in range(self.ncl)]
+        y += [(f"cl_tau[{c}, b]", f"tau_{c}") for c in range(self.ncl)]
+        y += [(f"sp_tau[{j}, b]", f"stau_{j}") for j in range(self.nsp)]
+        if t.energy:
+            y += [(f"dE[{c}, b]", f"-tau_{c} * dw_{c}") for c in range(self.ncl)]
+            y += [(f"dE[{self.ncl}, b]", "de_s"), (f"dE[{self.ncl + 1}, b]", "de_p")]
+        y += [(f"negf[{c}, b]", f"negf_{c}") for c in range(self.ncl)]
+        y += [("flag[b]", "need_b"), ("", "tie" if self.ncl else "0.0")]
+        xi = {name: k for k, (name, _) in enumerate(x)}
+
+        class _Sig:
+            def format(self, i):
+                return f"X[{xi[f'sig_{i}'] * TILE} + l]"
+
+        e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
+        e(0, "def _jlt_evtile(Pt, X, Y, npos):")
+        e(1, '"""The stage-1 evaluation and switch tests of one tile\'s members (see _topology._Gen.evv_function)."""')
+        e(1, f"for l in range({TILE}):")
+        for i, (name, _) in enumerate(self.params()):
+            e(2, f"{name} = Pt[{i * TILE} + l]")
+        for name, k in xi.items():
+            if not name.startswith(("sig_", "dsig_", "sigl_")):
+                e(2, f"{name} = X[{k * TILE} + l]")
+        for c in range(self.ncl):
+            e(2, f"sg_{c} = (1.0 if m_{c} == 1.0 else 0.0) - (1.0 if m_{c} == -1.0 else 0.0)")
+        if self.ncl:
+            self.current_inverse(e, 2, tie=True)
+        self.evaluate(e, 2, "0", _Sig(), True, across=True)
+        # the switch pass of _jl_run (switch_check) on values
+        e(2, "need_b = 0.0")
+        for c in range(self.ncl):
+            sc = t.cl_sig[c]
+            e(2, f"Fn = fn_{c}")
+            e(2, f"closed = (Fn > _FORCE_ATOL) | ((abs(Fn) <= _FORCE_ATOL) & (X[{xi[f'dsig_{sc}'] * TILE} + l] > 0.0))")
+            e(2, f"Fl = X[{xi[f'sigl_{sc}'] * TILE} + l]")
+            e(2, f"m = m_{c}")
+            e(2, f"mu_s = lp0_{c}")
+            e(2, "sl2 = 1.0 if (m == 1.0) | (m == -1.0) else 0.0")
+            e(2, f"negf_{c} = min(negf_{c}, sl2 * (mu_s + lp1_{c} * rm_{c} * abs(dw_{c})))")
+            e(2, f"cap = pk_{c} * irm_{c} * max(Fn, 0.0) * max(mu_s, 0.0)")
+            e(2, f"slips = (m == 0.0) & (abs(tau_{c}) - cap * (1.0 + _CAPACITY_RTOL) - _TORQUE_ATOL > 0.0)")
+            e(2, f"inside = (npos > 0.0) & ((((m == 1.0) | (m == -1.0)) & (m * dw_{c} <= 0.0))")
+            e(2, "                         | ((m == 2.0) & (Fl > _FORCE_ATOL)) | ((m != 2.0) & (Fl <= _FORCE_ATOL)))")
+            e(2, "need = slips | ((m == 2.0) & closed) | ((m != 2.0) & (not closed)) | inside")
+            e(2, "need_b += 1.0 if need else 0.0")
+        for k, (_, v) in enumerate(y):
+            e(2, f"Y[{k * TILE} + l] = {v}")
+        e(1, "return")
+        e(0, "")
+        e(0, "")
+        e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
+        e(0, "def _jlt_ev(PV, n, dsig, sigl, flag, cl_lp, Q, W, AK, modes, sig, F, cl_dw, cl_tau, sp_tau, dE, status,")
+        e(0, "            negf, b0, b1):")
+        e(1, '"""_jl_ev(..., 0, b1) and the switch pass of step n across the members (see')
+        e(1, '_topology._Gen.evv_function); returns the number of clutches flagged."""')
+        e(1, "npos = 1.0 if n > 0 else 0.0")
+        e(1, "n_flag = 0")
+        e(1, f"X = np.empty({len(x) * TILE})")
+        e(1, f"Y = np.empty({len(y) * TILE})")
+        e(1, f"for tile in range(-(-b1 // {TILE})):")
+        e(2, f"first = tile * {TILE}")
+        e(2, f"for l in range({TILE}):")
+        e(3, "b = min(first + l, b1 - 1)")
+        for k, (_, src) in enumerate(x):
+            e(3, f"X[{k * TILE} + l] = {src}")
+        e(2, "_jlt_evtile(PV[tile], X, Y, npos)")
+        e(2, f"for l in range(min({TILE}, b1 - first)):")
+        e(3, "b = first + l")
+        for k, (dst, _) in enumerate(y):
+            if dst == "flag[b]":
+                e(3, f"nf = int(Y[{k * TILE} + l])")
+                e(3, "flag[b] = 1 if nf > 0 else 0")
+                e(3, "n_flag += nf")
+            elif dst == "":
+                e(3, f"if Y[{k * TILE} + l] > 0.0 and status[b] == 0:")
+                e(4, "status[b] = 2  # _STATUS_TIEUP")
+            else:
+                e(3, f"{dst} = Y[{k * TILE} + l]")
+        e(1, "return n_flag")
+        e(0, "")
+        e(0, "")
+
+    def rk4v_function(self, e: _Src):
+        """The step across the members (every clutch on the linear law), by tiles of
+        :data:`TILE` members: a tile's state, forces, modes and signals copied into one
+        buffer X, its parameters one row of the packed PV, the four stages of each of its
+        members written out one after the other (:func:`_jlt_tile`) into a buffer Y, copied
+        back. Inside the tile nothing branches (the stuck clutches by :meth:`stuck_across`,
+        the laws' clamps as max) and every value is at a literal offset of one of three
+        buffers, so the compiler runs several members at once in the vector registers (with
+        the kernel's (rows, B) arrays, each row a pointer of its own, it would not: too many
+        tests of overlap). The same arithmetic as :meth:`rk4_function` but for the
+        constraint torques, x = A^-1 r with A^-1 made once per run rather than A's
+        elimination at every stage (a difference of round-off)."""
+        t = self.t
+        xr, yr = self.tile_rows()
+        xi = {name: k for k, (name, _) in enumerate(xr)}
+        # the tile: members l of one tile, from X and Pt into Y
+        e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
+        e(0, "def _jlt_tile(Pt, X, Y, h, w16, w13, hh):")
+        e(1, '"""The RK4 step of one tile\'s members (see _topology._Gen.rk4v_function)."""')
+        e(1, f"for l in range({TILE}):")
+        for i, (name, _) in enumerate(self.params()):
+            e(2, f"{name} = Pt[{i * TILE} + l]")
+        for name, k in xi.items():
+            if not name.startswith(("sigh_", "dsigh_", "sigl_", "dsigl_")):
+                e(2, f"{name} = X[{k * TILE} + l]")
+        for c in range(self.ncl):
+            e(2, f"sg_{c} = (1.0 if m_{c} == 1.0 else 0.0) - (1.0 if m_{c} == -1.0 else 0.0)")
+        if self.ncl:
+            self.current_inverse(e, 2)
+        self.accumulate(e, 2, "w16", "hh", speeds="w0", first=True)
+
+        class _Sig:
+            def __init__(self, arr):
+                self.arr = arr
+
+            def format(self, i):
+                return f"X[{xi[f'{self.arr}_{i}'] * TILE} + l]"
+
+        for st, (arr, wgt, hs) in enumerate((("sigh", "w13", "hh"), ("sigh", "w13", "h"), ("sigl", "w16", "h")),
+                                            start=2):
+            e(2, f"# stage {st}")
+            for k in range(t.nkin):
+                s = t.kin_sig[k]
+                e(2, f"ws_{t.ndof + k} = ks_{k} * {_Sig(arr).format(s)}")
+                e(2, f"aks_{k} = ks_{k} * {_Sig('d' + arr).format(s)}")
+            self.evaluate(e, 2, "s", _Sig(arr), False, across=True)
+            if t.energy:
+                self.store_energy(e, 2, "ke_{r} = {v}")
+            self.accumulate(e, 2, wgt, hs, speeds="ws", first=False)
+        for k, (_, name) in enumerate(yr):
+            e(2, f"Y[{k * TILE} + l] = {name}")
+        e(1, "return")
+        e(0, "")
+        e(0, "")
+        # the step: tiles copied in, stepped, copied out
+        e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
+        e(0, "def _jlt_rk4(PV, tu, sig_par, cl_lp, F, dE, b0, b1, t0, h, Q, W, E, oQ, oW, oE, sigh, dsigh, sigl, dsigl,")
+        e(0, "             modes, status, negf):")
+        e(1, '"""_jl_rk4(..., 0, b1) of this topology across the members (see _topology._Gen.rk4v_function);')
+        e(1, 'the members from 0 (the call is the whole batch\'s, b0 = 0: PV\'s tiles start there)."""')
+        e(1, "_jlt_signals(t0 + 0.5 * h, sig_par, sigh, dsigh, False, tu, 0, b1)")
+        e(1, "_jlt_signals(t0 + h, sig_par, sigl, dsigl, True, tu, 0, b1)")
+        e(1, "w16 = h / 6.0")
+        e(1, "w13 = h / 3.0")
+        e(1, "hh = 0.5 * h")
+        e(1, f"X = np.empty({len(xr) * TILE})")
+        e(1, f"Y = np.empty({len(yr) * TILE})")
+        e(1, f"for tile in range(-(-b1 // {TILE})):")
+        e(2, f"first = tile * {TILE}")
+        e(2, f"for l in range({TILE}):")
+        e(3, "b = min(first + l, b1 - 1)")
+        for k, (_, src) in enumerate(xr):
+            e(3, f"X[{k * TILE} + l] = {src}")
+        e(2, "_jlt_tile(PV[tile], X, Y, h, w16, w13, hh)")
+        e(2, f"for l in range(min({TILE}, b1 - first)):")
+        e(3, "b = first + l")
+        for k, (dst, _) in enumerate(yr):
+            e(3, f"{dst} = Y[{k * TILE} + l]")
+        e(1, "return")
+        e(0, "")
+        e(0, "")
+
+
+    def sub_function(self, e: _Src):
+        """``_jlt_sub``: the generic ``_jl_sub`` (member b re-stepped by h from state a into
+        state o) with this topology's signals, evaluation and member-major step."""
+        t = self.t
+        e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
+        e(0, "def _jlt_sub(P, tu, sig_par, cl_lp, kin_sig, kin_scale, ms0, mds0, msh, mdsh, msl, mdsl, AK, F, dE, "
+             "sp_tau,")
+        e(0, "             b, t0, h, Qa, Wa, Ea, Qo, Wo, Eo, mdw, mtau, modes, status, negf):")
+        e(1, '"""_jl_sub of this topology: member b re-stepped by h from (t0, state a) into state o."""')
+        e(1, "_jlt_signals(t0, sig_par, ms0, mds0, False, tu, b, b + 1)")
+        if t.nkin:
+            e(1, f"_jl_kin_rows(Wa, AK, ms0, mds0, kin_sig, kin_scale, {t.ndof}, b, b + 1)")
+        e(1, "_jlt_ev1(P, cl_lp, Qa, Wa, AK, modes, ms0, F, mdw, mtau, sp_tau, dE, status, negf, b, b + 1)")
+        e(1, "_jlt_rk4m(P, tu, sig_par, cl_lp, F, dE, b, b + 1, t0, h, Qa, Wa, Ea, Qo, Wo, Eo, msh, mdsh, msl, mdsl,")
+        e(1, "          modes, status, negf)")
+        if t.nkin:
+            e(1, f"_jl_kin_rows(Wo, AK, msl, mdsl, kin_sig, kin_scale, {t.ndof}, b, b + 1)")
+        e(0, "")
+        e(0, "")
+
+
+# the generic single-member calls of _jl_locate and the generated ones that replace them
+_LOCATE_SUBS = (
+    (r"_jl_sig\(mdl, (\w+), (\w+), (\w+), stack, dstack, (\w+), b, b \+ 1\)",
+     r"_jlt_signals(\1, sig_par, \2, \3, \4, tu, b, b + 1)"),
+    (r"_jl_ev\(mdl, scr, (\w+), (\w+), AK, \w+, modes, (\w+), F, mdw, mtau, sp_tau, dE, status, 1, \w+, negf,"
+     r"\s*b, b \+ 1\)",
+     r"_jlt_ev1(P, cl_lp, \1, \2, AK, modes, \3, F, mdw, mtau, sp_tau, dE, status, negf, b, b + 1)"),
+    (r"_jl_sub\(mdl, scr, wk, ms, b, ([^,]+), ([^,]+), (\w+), (\w+), (\w+), \w+, (\w+), (\w+), (\w+), \w+, mdw, "
+     r"mtau, modes, nq,\s*status, \w+, has_dyn, negf\)",
+     r"_jlt_sub(P, tu, sig_par, cl_lp, kin_sig, kin_scale, ms0, mds0, msh, mdsh, msl, mdsl, AK, F, dE, sp_tau, b, "
+     r"\1, \2, \3, \4, \5, \6, \7, \8, mdw, mtau, modes, status, negf)"),
+)
+_LOCATE_HEAD = ("def _jl_locate(mdl, ", "def _jlt_locate(P, tu, mdl, ")
+_LOCATE_UNPACK = ("    ms0, mds0, msl, mdsl = ms[0], ms[1], ms[4], ms[5]\n",
+                  "    ms0, mds0, msh, mdsh, msl, mdsl = ms[0], ms[1], ms[2], ms[3], ms[4], ms[5]\n"
+                  "    sig_par, cl_lp, kin_sig, kin_scale = mdl[28], mdl[23], mdl[24], mdl[25]\n")
+
+
+def _locate_source(kmod) -> str:
+    """``_jl_locate`` of the kernel module with its single-member signals, evaluations and
+    re-steps replaced by this topology's (``_jlt_locate``): the same bracketing, Illinois
+    iteration and resolution, at the generated kernel's cost per trial step rather than
+    the generic one's (a trial re-step of the C180 launch: about 20,000 cycles generic).
+    Every generic call must be replaced (a change to them in ``_kernel.py`` stops the
+    generator)."""
+    text = inspect.getsource(kmod._jl_locate.py_func)
+    text = re.sub(r"\A@njit\([^)]*\)\n", "@njit(cache=True, nogil=True)\n", text)
+    for old, new in (_LOCATE_HEAD, _LOCATE_UNPACK):
+        if text.count(old) != 1:
+            raise RuntimeError(f"the kernel's _jl_locate has {text.count(old)} copies of {old!r} (expected 1): "
+                               "update judderlab.drivetrain._topology")
+        text = text.replace(old, new)
+    for pat, rep in _LOCATE_SUBS:
+        text, n = re.subn(pat, rep, text)
+        if n == 0:
+            raise RuntimeError(f"the kernel's _jl_locate has no call {pat!r}: update judderlab.drivetrain._topology")
+    left = re.findall(r"\b(_jl_sig|_jl_ev|_jl_sub|_jl_rk4)\(", text)
+    if left:
+        raise RuntimeError(f"the kernel's _jl_locate calls {left[0]} in a form the generator does not replace: "
+                           "update judderlab.drivetrain._topology")
+    return text
+
+
 def _switch_pass(text: str) -> str:
     """The switch pass of the template ``_jl_run`` source ``text`` (from :data:`_SWITCH_FIRST`
     up to :data:`_SWITCH_AFTER`), checked against the text ``_jlt_ev`` reproduces: a change
@@ -711,13 +1095,15 @@ def _run_source(kmod) -> str:
     generated functions, its switch pass left out (done in ``_jlt_ev``) and the packed
     parameters made before the time loop (each text must occur exactly once)."""
     text = inspect.getsource(kmod._jl_run.py_func)
-    for old, new in ((_CALL_EV, "n_flag = _jlt_ev(P, n, dsig0, sigl, flag, cl_lp, Q, W, AK, modes, sig0, F, dw0, tau0, "
+    for old, new in ((_CALL_EV, "n_flag = _jlt_ev(PV, n, dsig0, sigl, flag, cl_lp, Q, W, AK, modes, sig0, F, dw0, tau0, "
                                 "sp_tau, dE, status, negf, 0, nb)"),
                      (_switch_pass(text), ""),
-                     (_CALL_RK4, "_jlt_rk4(P, tu, sig_par, cl_lp, F, dE, 0, nb, t, dt, Q, W, E, accQ, accW, accE, "
+                     (_CALL_RK4, "_jlt_rk4(PV, tu, sig_par, cl_lp, F, dE, 0, nb, t, dt, Q, W, E, accQ, accW, accE, "
                                  "sigh, dsigh, sigl, dsigl, modes, status, negf)"),
                      (_CALL_SIG, "_jlt_signals(t + dt, sig_par, sig1, dsig1, False, tu, 0, nb)"),
-                     (_LOOP, "    P = _jlt_pack(mdl, nb)\n    tu = _jlt_uniform(sig_par, nb)\n" + _LOOP)):
+                     (_CALL_LOCATE, "_jlt_locate(P, tu, mdl, "),
+                     (_CALL_EV1, "_jlt_ev1(P, cl_lp, Q, W, AK, modes, sig0, F, dw0, tau0, sp_tau, dE, status, negf, b, b + 1)"),
+                     (_LOOP, "    P, PV = _jlt_pack(mdl, nb)\n    tu = _jlt_uniform(sig_par, nb)\n" + _LOOP)):
         n = text.count(old)
         if n != 1:
             raise RuntimeError(f"the kernel's _jl_run has {n} copies of {old!r} (expected 1): "
@@ -749,7 +1135,8 @@ def _generated_source(topo: Topology, kmod) -> str:
         raise ValueError(f"no generated kernel for this topology: {why}")
     run = _run_source(kmod)
     code = kmod._jl_run.py_func.__code__
-    used = sorted({n for n in code.co_names if hasattr(kmod, n)} | {"_jl_on"})
+    names_used = set(code.co_names) | set(kmod._jl_locate.py_func.__code__.co_names)
+    used = sorted({n for n in names_used if hasattr(kmod, n)} | {"_jl_on"})
     e = _Src()
     e(0, f"# Generated by judderlab.drivetrain._topology for {topo!r}")
     e(0, f"# on {kmod.__name__}; do not edit.")
@@ -772,8 +1159,19 @@ def _generated_source(topo: Topology, kmod) -> str:
     g.pack_function(e)
     g.uniform_function(e)
     g.signals_function(e)
-    g.ev_function(e)
-    g.rk4_function(e)
+    (g.evv_function if g.vector else g.ev_function)(e)
+    g.ev_function(e, switch=False)
+    if g.vector:
+        g.rk4v_function(e)
+        g.rk4_function(e, "_jlt_rk4m")
+    else:
+        g.rk4_function(e)
+        e(0, "_jlt_rk4m = _jlt_rk4")
+        e(0, "")
+        e(0, "")
+    g.sub_function(e)
+    e(0, _locate_source(kmod))
+    e(0, "")
     text = e.text() + "\n" + re.sub(r"\A\s*", "", run)
     return text
 
