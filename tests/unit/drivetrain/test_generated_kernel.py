@@ -351,3 +351,99 @@ def test_a_changed_switch_pass_in_the_template_stops_the_generator():
     assert changed != text
     with pytest.raises(RuntimeError, match="switch pass"):
         _topology._switch_pass(changed)
+
+
+def test_members_across_tiles():
+    """The step across the members runs tiles of _topology.TILE members, the last one
+    padded with the last member's values: a batch of more than one tile and not a multiple
+    of it (stuck, sliding and locking members side by side) gives the generic kernel's run."""
+    from judderlab.bench.preset import bench_network
+    from judderlab.drivetrain import _topology
+    from judderlab.friction.registry import parse_law
+
+    n = 2 * _topology.TILE + 3
+    laws = [f"linear(mu0={0.3 + 0.004 * k:.3f}, gradient={-0.01 + 0.0003 * k:.4f})" for k in range(n)]
+    nets = [bench_network(parse_law(t)) for t in laws]
+    args = dict(t_end=2.5, output_interval=1e-3)
+    _compare(simulate_batch(nets, kernel="generic", **args), simulate_batch(nets, kernel="generated", **args))
+
+
+def test_the_step_across_members_is_written_for_linear_laws_only():
+    """Every clutch on the linear law: the evaluation and step across the members (the
+    tiles, the packed inverses); another law (three_clutches.toml mixes three): member by
+    member. Both generate the event location."""
+    from judderlab.drivetrain import _topology
+    from judderlab.drivetrain._kernel import for_registered_laws
+
+    kmod = for_registered_laws()
+    across = _topology.generated_source(_topo("c180"), kmod)
+    member = _topology.generated_source(_topo("three_clutches"), kmod)
+    assert "def _jlt_tile(" in across and "def _jlt_evtile(" in across
+    assert "def _jlt_tile(" not in member and "_jlt_rk4m = _jlt_rk4" in member
+    for text in (across, member):
+        assert "def _jlt_locate(" in text and "_jlt_locate(P, tu, mdl, " in text
+        assert "_jl_sub(" not in text.split("def _jlt_locate(")[1].split("\n@njit")[0]
+
+
+def test_a_changed_event_location_in_the_template_stops_the_generator(monkeypatch):
+    """The generated event location is the template's _jl_locate with its single-member calls
+    replaced: a template whose calls the generator does not recognise is refused rather
+    than left calling the generic re-step."""
+    from judderlab.drivetrain import _topology
+    from judderlab.drivetrain._kernel import for_registered_laws
+
+    kmod = for_registered_laws()
+    real = _topology.inspect.getsource
+
+    def changed(obj):
+        text = real(obj)
+        if getattr(obj, "__name__", "") == "_jl_locate":
+            text = text.replace("_jl_sub(mdl, scr, wk, ms, b,", "_jl_sub(mdl, scr, wk, ms, b + 0,", 1)
+        return text
+
+    monkeypatch.setattr(_topology.inspect, "getsource", changed)
+    with pytest.raises(RuntimeError, match="_jl_locate calls _jl_sub"):
+        _topology._locate_source(kmod)
+
+
+TIE_UP = """\
+[simulation]
+t_end = "1 s"
+[components.J]
+type = "inertia"
+J = 0.5
+[components.drive]
+type = "torque_source"
+node = "J"
+torque = "5 N*m"
+[components.brake1]
+type = "brake"
+node = "J"
+mean_radius = "0.1 m"
+friction = 0.4
+normal_force = { type = "step", height = "1000 N", start = "0.2 s" }
+[components.brake2]
+type = "brake"
+node = "J"
+mean_radius = "0.1 m"
+friction = 0.4
+normal_force = { type = "step", height = "1000 N", start = "START" }
+"""
+
+
+@pytest.mark.slow
+def test_a_tie_up_is_the_generic_kernels(tmp_path):
+    """Two brakes holding one inertia tie it up once both are stuck (their torques are
+    indeterminate: the stuck set's matrix is singular). The generated kernel ties up the
+    same members at the same time as the generic one (the singular sets are found from the
+    packed matrices before the run) and runs the others on."""
+    nets = []
+    for k, start in enumerate(["0.5 s", "0.7 s", "2 s"]):
+        path = tmp_path / f"tie{k}.toml"
+        path.write_text(TIE_UP.replace("START", start))
+        nets.append(load_model(path).network)
+    args = dict(t_end=1.0, output_interval=1e-3)
+    gen = simulate_batch(nets, kernel="generic", **args)
+    fast = simulate_batch(nets, kernel="generated", **args)
+    assert gen.status == ["tie-up", "tie-up", "ok"]
+    _compare(gen, fast)
