@@ -440,6 +440,8 @@ def damping_both_batch(time, angles, inertia, *, window=None, min_cycles: float 
 
     Equal to :func:`damping_log_decrement_batch` and then :func:`damping_sinusoid_fit_batch`
     with ``log_decrement=`` its result (same parameters), with the windows prepared once.
+    ``threads``: 1 runs both on the calling thread (for a caller that spreads batches over
+    threads itself, :func:`judderlab.bench.fast.simulate_evaluate`), the same numbers.
     """
     t, x, J, mask = _inputs(time, angles, inertia, window)
     ld = _log_decrement(t, x, J, mask, None, min_cycles, noise_floor, amplitude_floor, threads=threads)

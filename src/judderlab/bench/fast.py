@@ -8,6 +8,11 @@ which stays the readable reference. Both integrate the same equations with the s
 kernel keeps only the bar angle on the output grid inside the coupled and free windows,
 the first stick before the opening and the run status, instead of full time traces.
 
+:func:`simulate_evaluate` is the programme's path (:func:`judderlab.bench.run.run_bench_linear_columns`):
+the kernel and the damping estimates of its windows task by task, each thread running a
+task's kernel and then its estimates on one core, so that the cores stay busy through
+both (the same numbers as :func:`simulate_arrays` and the estimates of its whole result).
+
 :func:`simulate_growth_arrays` is the judder maps' fast path
 (:func:`judderlab.analysis.timedomain.simulate_growth` on the bench's network): the
 kernel's growth mode, which keeps per member only the sums of the growth rate's

@@ -101,3 +101,32 @@ def test_default_tasks_are_whole_chunks_covering_the_batch(n, threads):
     assert all(a % 256 == 0 and (b - a) in (256, 512) for a, b in bounds[:-1])  # one or two lockstep chunks
     if len(bounds) > 2 * threads:  # the last 2 threads tasks are one chunk (the threads end together)
         assert all(b - a <= 256 for a, b in bounds[-2 * threads:])
+
+
+_CACHE_SCRIPT = r"""
+import json, numpy as np
+from judderlab.bench import BenchParameters, EngagementProtocol, _fitkernel
+from judderlab.bench._fused_kernel import for_registered_laws
+from judderlab.bench.fast import linear_code, simulate_evaluate
+from judderlab.bench.run import _evaluate_windows
+par, prot = BenchParameters(), EngagementProtocol()
+lp = np.array([[0.43] * 300, [-0.001] * 300])
+simulate_evaluate(linear_code(), 0, lp, np.full(300, 50.0), np.full(300, 0.363), par, prot,
+                  lambda ew: _evaluate_windows(ew, par, prot, 1), dt=1e-3, output_interval=1e-2, threads=2)
+fs = [for_registered_laws()._jlb_bench_serial, _fitkernel._jl_logdec_serial]
+print(json.dumps([[sum(f.stats.cache_hits.values()), sum(f.stats.cache_misses.values())] for f in fs]))
+"""
+
+
+def test_the_serial_kernels_load_from_numbas_cache():
+    import json
+    import subprocess
+    import sys
+
+    def run():
+        out = subprocess.run([sys.executable, "-c", _CACHE_SCRIPT], capture_output=True, text=True, timeout=900,
+                             check=True)
+        return json.loads(out.stdout.strip().splitlines()[-1])
+
+    run()  # the first run may compile them into the cache
+    assert run() == [[1, 0], [1, 0]]  # a later process loads each from it, compiles none
