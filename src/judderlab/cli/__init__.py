@@ -182,6 +182,13 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     from judderlab.safetext import terminal_safe
 
+    if argv is None:  # the process's entry (console script, python -m): it exits after the command
+        import atexit
+        import gc
+
+        # run last at exit: the interpreter's teardown then skips the cyclic collection of
+        # every object numba, pydantic and the command made (0.1-0.3 s on the 2-core machine)
+        atexit.register(gc.freeze)
     command = _click_command(sys.argv[1:] if argv is None else list(argv))
     shown_before = warnings.showwarning
     warnings.showwarning = _warning_printer(_debug_wanted(argv))
