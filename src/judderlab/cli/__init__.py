@@ -189,6 +189,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         # run last at exit: the interpreter's teardown then skips the cyclic collection of
         # every object numba, pydantic and the command made (0.1-0.3 s on the 2-core machine)
         atexit.register(gc.freeze)
+        # young collections every 10,000 allocations, not 700: the imports make few cycles
+        # (programme F6 --json: 209 collections, 0.12 s -> 14, 0.05 s)
+        gc.set_threshold(10_000, 10, 10)
     command = _click_command(sys.argv[1:] if argv is None else list(argv))
     shown_before = warnings.showwarning
     warnings.showwarning = _warning_printer(_debug_wanted(argv))
