@@ -8,51 +8,61 @@ law dispatch per clutch, a small dense solve per member for the stuck clutches, 
 work arrays of shape (rows, B) written and read back at each of the four RK4 stages.
 For one topology all of that is known before the run: which nodes each spring, source
 and clutch joins, each clutch's friction law, which clutches can be stuck together. This
-module writes, for one compiled network, the numba source of the two whole-batch calls
-of the kernel's time loop (:func:`_jl_run`), fused and unrolled:
+module writes, for one compiled network, the numba source of the calls of the kernel's
+time loop (:func:`_jl_run`) and of its event location (:func:`_jl_locate`), fused and
+unrolled:
 
 * ``_jlt_ev``: the stage-1 evaluation of every member at the step start (in place of
   ``_jl_ev(..., 0, nb)``) and, from its locals, the switch pass that follows it in
-  ``_jl_run`` (the same branch-free tests per clutch, :func:`_switch_pass`, which the
-  copy of ``_jl_run`` leaves out),
+  ``_jl_run`` (the same tests per clutch, :func:`_switch_pass`, which the copy of
+  ``_jl_run`` leaves out),
 * ``_jlt_rk4``: the lockstep RK4 step of every member (in place of
-  ``_jl_rk4(..., 0, nb)``), and
+  ``_jl_rk4(..., 0, nb)``),
 * ``_jlt_signals``: the signals of every member at a step's midpoint and end (in place
   of the generic ``_jl_signals`` there and at the next step start), each signal's ops
   written out, a table's segment found by bisection rather than a linear scan (the same
   segment: the breakpoints are strictly increasing), once per call for all members when
   they share the table's breakpoints (``_jlt_uniform``, checked once per run: the launch
   Monte Carlo's clamp-load table), else per member,
+* ``_jlt_locate``: the generic ``_jl_locate`` (its source, the same brackets and
+  iteration) with its single-member signals, evaluations (``_jlt_ev1``), event functions
+  (``_jlt_gval``) and trial re-steps (``_jlt_sub`` on ``_jlt_rk4m``, the step member by
+  member) replaced by these, which take their arrays one by one rather than the model
+  tuple (whose thirty arrays' reference counts cost more than a trial step's arithmetic).
 
-both member-major (a member's state in local variables through the four stages, every
-element written out with its endpoints as literal rows, each clutch's law the registry's
-own kernel evaluation inlined, the stuck clutches' constraint torques solved in closed
-form for each set of stuck clutches: Gaussian elimination with partial pivoting
-unrolled, the same operations as the generic :func:`_jl_solve`). The arithmetic is the
-generic path's, operation for operation (the same expressions in the same order), so
+Every element is written out with its endpoints as literal rows, each clutch's law the
+registry's own kernel evaluation inlined. When every clutch is on the linear law the
+evaluation and the step are made **across the members** (:meth:`_Gen.evv_function`,
+:meth:`_Gen.rk4v_function`): by tiles of :data:`TILE` members copied into one buffer,
+branch-free, every value at a literal offset, so that the compiler vectorises the loop
+over a tile's members; the stuck clutches' constraint torques are x = A^-1 r with each
+stuck set's A^-1 made once per run (``_jlt_pack``) by the generic solve's elimination.
+Otherwise **member by member** (a member's state in local variables through the four
+stages, the stuck clutches' constraint torques solved in closed form for each set of
+stuck clutches: Gaussian elimination with partial pivoting unrolled, the same operations
+as the generic :func:`_jl_solve`). The arithmetic is the generic path's, operation for
+operation (the same expressions in the same order) but for A^-1 across the members, so
 the results agree with it to round-off.
 
 Memory. The members' constant values (masses, spring, source and clutch coefficients,
-the stuck sets' constraint matrices) are packed once per run into one member-major
-matrix ``P`` (``_jlt_pack``): a member's values lie together rather than in one row of
-each of some fifty (rows, B) arrays, which at B = 512 are 4 KiB apart and so fall in
-the same cache sets. The generated functions take the arrays they read one by one, not
-the kernel's model and work tuples (each array taken out of a tuple costs a reference
-count, about fifty per call: at the launch Monte Carlo's chunks of 50 members a
-noticeable share of a step; the kernel also compiles in about half the time).
-The generated functions are compiled with numba's ``error_model='numpy'`` (no
-zero-division test, which keeps their loops free of exception exits): each of their
-divisions has a non-zero divisor (a pivot beyond 1e-300, the width of a table segment or
-of a ramp that has begun and not ended).
+the stuck sets' constraint matrices) are packed once per run (``_jlt_pack``) into one
+member-major matrix ``P`` (the member-by-member code: a member's values lie together
+rather than in one row of each of some fifty (rows, B) arrays, which at B = 512 are
+4 KiB apart and so fall in the same cache sets) and, across the members, into tiles
+``PV`` (a tile's values parameter-major, with the inverses). The generated functions
+take the arrays they read one by one, not the kernel's model and work tuples (each
+array taken out of a tuple costs a reference count). They are compiled with numba's
+``error_model='numpy'`` (no zero-division test, which keeps their loops free of
+exception exits): each of their divisions has a non-zero divisor (a pivot beyond
+1e-300, the width of a table segment or of a ramp that has begun and not ended).
 
 The generated module is the law-instantiated kernel module's machinery with these
-calls swapped: its own copy of ``_jl_run`` (the template's source with the two call
-sites renamed, each checked to occur exactly once), the generated functions, and every
-other function imported from the law kernel module. Event location (``_jl_locate``),
-mode resolution (``_jl_resolve``), the single-member re-steps and the signal evaluation
-stay the generic ones: numba links their already cached machine code rather than
-compiling them again, so a new topology costs the compile of ``_jl_run``'s body and the
-two generated functions only (docs/engine.md, "Generated kernels", has the times).
+calls swapped: its own copies of ``_jl_run`` and ``_jl_locate`` (the template's source
+with the call sites renamed, each checked to occur, and no generic single-member call
+left in the location), the generated functions, and every other function imported from
+the law kernel module. Mode resolution (``_jl_resolve``, once per event) stays the
+generic one: numba links its already cached machine code rather than compiling it
+again (docs/engine.md, "Generated kernels", has the compile times).
 
 Topologies the generator does not handle (:func:`unsupported`) run on the generic
 kernel: a clutch with a dynamic law (LuGre, Dahl: their friction state is updated per
@@ -1122,12 +1132,14 @@ def _switch_pass(text: str) -> str:
     return block
 
 
-def _run_source(kmod) -> str:
+def _run_source(kmod, ev_params: str = "PV") -> str:
     """``_jl_run`` of the kernel module ``kmod`` with its whole-batch calls replaced by the
     generated functions, its switch pass left out (done in ``_jlt_ev``) and the packed
-    parameters made before the time loop (each text must occur exactly once)."""
+    parameters made before the time loop (each text must occur exactly once);
+    ``ev_params``: the packing ``_jlt_ev`` reads (``PV`` the tiles of the evaluation across
+    the members, ``P`` member-major)."""
     text = inspect.getsource(kmod._jl_run.py_func)
-    for old, new in ((_CALL_EV, "n_flag = _jlt_ev(PV, n, dsig0, sigl, flag, cl_lp, Q, W, AK, modes, sig0, F, dw0, tau0, "
+    for old, new in ((_CALL_EV, f"n_flag = _jlt_ev({ev_params}, n, dsig0, sigl, flag, cl_lp, Q, W, AK, modes, sig0, F, dw0, tau0, "
                                 "sp_tau, dE, status, negf, 0, nb)"),
                      (_switch_pass(text), ""),
                      (_CALL_RK4, "_jlt_rk4(PV, tu, sig_par, cl_lp, F, dE, 0, nb, t, dt, Q, W, E, accQ, accW, accE, "
@@ -1165,7 +1177,8 @@ def _generated_source(topo: Topology, kmod) -> str:
     why = unsupported(topo, laws.DYNAMIC)
     if why:
         raise ValueError(f"no generated kernel for this topology: {why}")
-    run = _run_source(kmod)
+    g = _Gen(topo, names, laws.CODES["linear"])
+    run = _run_source(kmod, "PV" if g.vector else "P")
     code = kmod._jl_run.py_func.__code__
     names_used = set(code.co_names) | set(kmod._jl_locate.py_func.__code__.co_names)
     # and what the generated functions call (_jlt_gval: the constants of _jl_gval)
@@ -1190,7 +1203,6 @@ def _generated_source(topo: Topology, kmod) -> str:
             e(0, f"_k_{names[code_]} = _LAWS._k_{names[code_]}")
     e(0, "")
     e(0, "")
-    g = _Gen(topo, names, laws.CODES["linear"])
     g.pack_function(e)
     g.uniform_function(e)
     g.signals_function(e)
