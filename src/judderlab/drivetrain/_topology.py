@@ -255,10 +255,11 @@ class _Gen:
             row += 1
 
     def pack_function(self, e: _Src):
-        """``_jlt_pack``: the packed parameter matrix P (B, n) of :meth:`params` (one row per
-        member: its values in one contiguous run rather than one row of each of some fifty
-        (rows, B) arrays, which at B = 512 lie 4 KiB apart and evict each other from the
-        cache)."""
+        """``_jlt_pack``: (P, PV). P (B, n) the values of :meth:`params`, one row per member
+        (its values in one contiguous run rather than one row of each of some fifty (rows, B)
+        arrays, which at B = 512 lie 4 KiB apart and evict each other from the cache); PV,
+        across the members, the same values and the stuck sets' inverses by tiles of
+        :data:`TILE` members (:meth:`pack_inverses`), else P itself."""
         ps = self.params()
         e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
         e(0, "def _jlt_pack(mdl, nb):")
