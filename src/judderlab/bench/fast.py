@@ -226,7 +226,7 @@ def simulate_evaluate(code, n_lp, lp, speeds, damps, parameters, protocol, evalu
     lp = np.ascontiguousarray(lp, dtype=float)
     chunk = int(chunk)
     n_threads = max(1, min(int(threads) if threads else _cores(), -(-B // chunk)))
-    bounds = _task_bounds(B, chunk, task, n_threads)
+    bounds = _task_bounds(B, chunk, task, n_threads) or [(0, 0)]  # an empty batch: one empty task
     out = g.outputs(B)
 
     def run(se):

@@ -589,6 +589,8 @@ def run_setup(setup: BatchSetup, *, max_events: int = 1024, speed_limit: float =
         s, e = se
         f = {k: np.ascontiguousarray(v[..., s:e]) for k, v in floats.items()}
         x = {k: (np.ascontiguousarray(v[:, s:e]) if v.ndim == 2 else v) for k, v in ext.items()}
+        # the kernel integrates the state in place: its own copy, so that a setup runs again the same
+        x["Q"], x["W"] = np.array(ext["Q"][:, s:e]), np.array(ext["W"][:, s:e])
         E = np.zeros((ncl + 2, e - s))
         Z = np.zeros((ncl, e - s))
         ng = np.zeros((ncl, e - s))

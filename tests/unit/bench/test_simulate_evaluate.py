@@ -130,3 +130,14 @@ def test_the_serial_kernels_load_from_numbas_cache():
 
     run()  # the first run may compile them into the cache
     assert run() == [[1, 0], [1, 0]]  # a later process loads each from it, compiles none
+
+
+def test_an_empty_batch_gives_empty_results():
+    """No members: the same keys as a batch's, each empty (one empty task, no kernel work)."""
+    par, prot = BenchParameters(), EngagementProtocol()
+    kw = dict(dt=1e-3, output_interval=1e-2)
+    got = simulate_evaluate(linear_code(), 0, np.zeros((2, 0)), np.zeros(0), np.zeros(0), par, prot, _raw, **kw)
+    lp, speeds, damps = _batch()
+    one = simulate_evaluate(linear_code(), 0, lp[:, :1], speeds[:1], damps[:1], par, prot, _raw, **kw)
+    assert set(got) == set(one)
+    assert all(len(v) == 0 for v in got.values())

@@ -42,3 +42,22 @@ def test_outputs_selects_columns_and_rejects_unknown_names():
     assert set(res[0].columns) == {"disc.phi"}
     with pytest.raises(ModelError, match="unknown output column"):
         simulate_batch(net, t_end=0.2, outputs=["disc.theta"])
+
+
+@pytest.mark.parametrize("chunk_size", [512, 2])
+def test_a_batch_setup_runs_again_the_same(chunk_size):
+    """simulate_batch is batch_setup then run_setup; a setup run twice (launch-mc's plans are
+    built ahead and could be) gives the same run both times - the kernel integrates its own
+    copy of the start state, also when one chunk is the whole batch (chunk_size 512 here)."""
+    import sys
+
+    sim = sys.modules["judderlab.drivetrain.simulate"]
+    params = {"brake.damping": np.array([0.033, 0.1, 0.3])}
+    setup = sim.batch_setup(_stick_slip_bench(), params, t_end=0.5, output_interval=1e-3)
+    first = sim.run_setup(setup, chunk_size=chunk_size)
+    second = sim.run_setup(setup, chunk_size=chunk_size)
+    for name in ("disc.phi", "disc.w", "clutch.tau"):
+        assert np.array_equal(first.column(name), second.column(name)), name
+    assert first.events == second.events
+    direct = simulate_batch(_stick_slip_bench(), params, t_end=0.5, output_interval=1e-3, chunk_size=chunk_size)
+    assert np.array_equal(direct.column("disc.phi"), first.column("disc.phi"))
