@@ -46,14 +46,18 @@ compile, law check and step 0.05), the rating about 0.16 ms on the caller's thre
 the compiled rating pass), both beside the engine's run; the engine's thread 0.04 ms of
 Python around the kernel. The engine is
 the kernel generated for the launch network's topology (:mod:`judderlab.drivetrain._topology`;
-the generic kernel's numbers to the bit, about 550-650 against 1,170 ns per launch-step)
-whenever it is already compiled on disk (a run of 150 launches or more: the run's launches
-count, not a chunk's, ``simulate_batch``'s ``run_members``), and on a first run from about
-15,000 launches, where its compile (31-69 s of CPU once per topology, then cached on disk
-by numba) costs less than what it saves (about 4 ms per launch). A first ``launch-mc -n 10000``
-on a machine without the compiled kernel therefore runs generic (about 9 ms of CPU per
-launch); every later run, and any run after a larger one or after a ``kernel="generated"``
-batch of the same topology, runs generated (about 5 ms).
+about 240 against 1,170 ns of CPU per launch-step) whenever it is already compiled on disk
+(a run of 150 launches or more: the run's launches count, not a chunk's,
+``simulate_batch``'s ``run_members``), and on a first run from about 15,000 launches, where
+its compile (about 48 s of CPU once per topology, then cached on disk by numba) costs less
+than what it saves (about 6 ms per launch). A first ``launch-mc -n 10000`` on a machine
+without the compiled kernel therefore runs generic (about 9 ms of CPU per launch); every
+later run, and any run after a larger one or after a ``kernel="generated"`` batch of the
+same topology, runs generated (about 2.5 ms in all). The two kernels' ratings agree but
+not to the bit: the generated one solves the stuck clutches' constraint torques with
+inverses made once per run, so the amplitudes differ by round-off (at most 1.1e-12
+relative over 2,000 launches, seed 0: every note, status and rating window the same); a
+note could differ between the two only for an amplitude within that of a band edge.
 
 Every launch is counted, none is dropped. A launch whose simulation does not finish
 (status not ``ok``: ``diverged``, e.g. an engine run away or a diverging stick-slip, or

@@ -1,20 +1,25 @@
 """The kernel generated per network topology against the engine's generic batched kernel.
 
-:mod:`judderlab.drivetrain._topology` writes, for one compiled network, fused per-member
-replacements of the two whole-batch calls of the kernel's time loop (the stage-1
-evaluation and the lockstep RK4 step) with the generic path's arithmetic, operation for
-operation; event location and mode resolution stay the generic ones. So the two kernels
-must give the same run: the same events (component, kind, mode) and statuses, and the
-same numbers to round-off.
+:mod:`judderlab.drivetrain._topology` writes, for one compiled network, replacements of
+the calls of the kernel's time loop (the stage-1 evaluation with the switch pass, the
+lockstep RK4 step) and of its event location (its single-member evaluations, event
+functions and trial re-steps) with the generic path's arithmetic; mode resolution stays
+the generic one. So the two kernels must give the same run: the same events (component,
+kind, mode) and statuses, and the same numbers to round-off.
 
-Tolerances. Both kernels evaluate the same expressions in the same order; what may
-differ is only the compiler's freedom to contract a multiply and an add into one fused
-multiply-add (numba's default), an error of one rounding (~1e-16 relative) per
-operation, amplified at most by the flow over the run (a few thousand steps, stable
-networks: below ~1e-12 relative). Angles are held to 1e-9 rad (the issue's contract),
-event times to 1e-9 s (the event bracket is 1e-10 dt), every other recorded column and
-the final energies to 1e-9 relative to the column's largest magnitude (plus 1e-12 for
-columns that stay near zero). The runs seen so far agree to the bit.
+Tolerances. Both kernels evaluate the same expressions in the same order, but for two
+freedoms: the compiler's to contract a multiply and an add into one fused multiply-add
+(numba's default), an error of one rounding (~1e-16 relative) per operation; and, when
+every clutch is on the linear law (the evaluation and step across the members), the
+stuck clutches' constraint torques as A^-1 r with A^-1 made once per run instead of A's
+elimination at every stage: an error of about cond(A) x 1e-16 relative per stage. Both
+are amplified at most by the flow over the run (a few thousand steps, stable networks;
+launch-mc's amplitudes, 2,000 launches, differ from the generic kernel's by at most
+1.1e-12 relative). Angles are held to 1e-9 rad (the issue's contract), event times to 1e-9 s
+(the event bracket is 1e-10 dt), every other recorded column and the final energies to
+1e-9 relative to the column's largest magnitude (plus 1e-12 for columns that stay near
+zero). Events must be the same: an event whose time moved by round-off across a step
+point would show here, and none does on these models.
 
 Each topology's kernel compiles once (about half a minute on its first use, then it is
 cached on disk by the hash of its text, see judderlab._codegen); the tests reuse the
