@@ -169,6 +169,9 @@ def _click_command(args: list[str]):
     return typer.main.get_command(one)
 
 
+_PROCESS_ENTRY: list = []  # main() has set up the process (argv None: sys.argv's command)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI in-process and return the exit status (the console-script entry).
 
@@ -177,15 +180,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     folder or a full disk); 3 internal error (message and where to report it; the
     traceback only with ``--debug`` or ``JUDDERLAB_DEBUG=1``); 4 the simulation could not
     finish (``simulate``); 130 interrupted.
+
+    Without ``argv`` (the process's entry: the command from ``sys.argv``) it also sets up the
+    garbage collector, once, for a process that exits after the command: young collections
+    every 10,000 allocations and the heap frozen at exit (objects left in reference cycles
+    are then not finalised at exit). From a notebook or a script pass ``argv`` as a list,
+    which leaves the interpreter's settings alone.
     """
     import warnings
 
     from judderlab.safetext import terminal_safe
 
-    if argv is None:  # the process's entry (console script, python -m): it exits after the command
+    if argv is None and not _PROCESS_ENTRY:  # the process's entry (console script, python -m)
         import atexit
         import gc
 
+        _PROCESS_ENTRY.append(True)  # once per process, however often main() is called so
         # run last at exit: the interpreter's teardown then skips the cyclic collection of
         # every object numba, pydantic and the command made (0.1-0.3 s on the 2-core machine)
         atexit.register(gc.freeze)

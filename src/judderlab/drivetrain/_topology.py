@@ -1025,7 +1025,12 @@ class _Gen:
 
     def sub_function(self, e: _Src):
         """``_jlt_sub``: the generic ``_jl_sub`` (member b re-stepped by h from state a into
-        state o) with this topology's signals, evaluation and member-major step."""
+        state o) with this topology's signals, evaluation and member-major step. Unlike the
+        generic one it has no ``energy`` switch: with energies on, the trial re-steps of the
+        event location (energy off in the generic one) also write the energy rows of o and
+        member b's column of dE. Both are scratch there: o's energies are written again by
+        the re-step to the located event (or copied from the step end), and dE's column by
+        the member's stage-1 evaluation at the step start, before either is read."""
         t = self.t
         e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
         e(0, "def _jlt_sub(P, tu, sig_par, cl_lp, kin_sig, kin_scale, ms0, mds0, msh, mdsh, msl, mdsl, AK, F, dE, "
@@ -1083,8 +1088,9 @@ _LOCATE_SUBS = (
     (r"_jl_ev\(mdl, scr, (\w+), (\w+), AK, \w+, modes, (\w+), F, mdw, mtau, sp_tau, dE, status, 1, \w+, negf,"
      r"\s*b, b \+ 1\)",
      r"_jlt_ev1(P, cl_lp, \1, \2, AK, modes, \3, F, mdw, mtau, sp_tau, dE, status, negf, b, b + 1)"),
-    (r"_jl_sub\(mdl, scr, wk, ms, b, ([^,]+), ([^,]+), (\w+), (\w+), (\w+), \w+, (\w+), (\w+), (\w+), \w+, mdw, "
-     r"mtau, modes, nq,\s*status, \w+, has_dyn, negf\)",
+    # (the state arrays by their names' first letters: the generic argument order Q, W, E, Z)
+    (r"_jl_sub\(mdl, scr, wk, ms, b, ([^,]+), ([^,]+), (Q\w*), (W\w*), (E\w*), Z\w*, (Q\w*), (W\w*), (E\w*), Z\w*, "
+     r"mdw, mtau, modes, nq,\s*status, \w+, has_dyn, negf\)",
      r"_jlt_sub(P, tu, sig_par, cl_lp, kin_sig, kin_scale, ms0, mds0, msh, mdsh, msl, mdsl, AK, F, dE, sp_tau, b, "
      r"\1, \2, \3, \4, \5, \6, \7, \8, mdw, mtau, modes, status, negf)"),
 )
@@ -1112,7 +1118,7 @@ def _locate_source(kmod) -> str:
         text, n = re.subn(pat, rep, text)
         if n == 0:
             raise RuntimeError(f"the kernel's _jl_locate has no call {pat!r}: update judderlab.drivetrain._topology")
-    left = re.findall(r"\b(_jl_sig|_jl_ev|_jl_sub|_jl_rk4|_jl_gval|_jl_kin)\(", text)
+    left = re.findall(r"\b(_jl_sig|_jl_signals|_jl_ev|_jl_eval|_jl_sub|_jl_rk4|_jl_gval|_jl_kin)\(", text)
     if left:
         raise RuntimeError(f"the kernel's _jl_locate calls {left[0]} in a form the generator does not replace: "
                            "update judderlab.drivetrain._topology")

@@ -367,10 +367,16 @@ def test_members_across_tiles():
     from judderlab.friction.registry import parse_law
 
     n = 2 * _topology.TILE + 3
-    laws = [f"linear(mu0={0.3 + 0.004 * k:.3f}, gradient={-0.01 + 0.0003 * k:.4f})" for k in range(n)]
+    grad = (-0.012, -0.002, 0.0)  # every third member judders into sticks (thesis Fig. 49's kind)
+    laws = [f"linear(mu0={0.3 + 0.004 * k:.3f}, gradient={grad[k % 3]})" for k in range(n)]
     nets = [bench_network(parse_law(t)) for t in laws]
     args = dict(t_end=2.5, output_interval=1e-3)
-    _compare(simulate_batch(nets, kernel="generic", **args), simulate_batch(nets, kernel="generated", **args))
+    gen = simulate_batch(nets, kernel="generic", **args)
+    _compare(gen, simulate_batch(nets, kernel="generated", **args))
+    sticks = [any(k == "stick" for _, k, _ in _events(gen, b)[0]) for b in range(n)]
+    last = range(2 * _topology.TILE, n)  # the padded tile
+    assert any(sticks[b] for b in last) and not all(sticks[b] for b in last)
+    assert any(sticks) and not all(sticks)
 
 
 def test_the_step_across_members_is_written_for_linear_laws_only():
