@@ -886,10 +886,12 @@ def _plan(vehicle, items, scenario, dt, rating=False, resolved=None) -> _LaunchP
                                            dt=dt, outputs=outputs, energy=energy)))
     modes = None
     if rating:
+        from judderlab.errors import JudderlabError
+
         try:  # every case's mode (the same bits as the rated ones' alone: one eigenproblem each)
             modes = _modes_hz(resolved, [c.law for c in items])
-        except Exception:  # noqa: BLE001 (a launch that is not rated may have no slipping mode: after the runs)
-            modes = None
+        except (JudderlabError, ValueError, ArithmeticError, np.linalg.LinAlgError):
+            modes = None  # a launch that is not rated may have no slipping mode: the rated ones' after the runs
     return _LaunchPlan(resolved=resolved, groups=plans, modes=modes, rating=rating, dt=dt)
 
 
