@@ -16,29 +16,7 @@ from judderlab.cli import main
 
 ISSUE_MODEL = (Path(__file__).resolve().parents[2] / "examples" / "opening_clutch.toml").read_text()
 
-TIE_UP = """\
-[simulation]
-t_end = "1 s"
-[components.J]
-type = "inertia"
-J = 0.5
-[components.drive]
-type = "torque_source"
-node = "J"
-torque = "5 N*m"
-[components.brake1]
-type = "brake"
-node = "J"
-mean_radius = "0.1 m"
-friction = 0.4
-normal_force = { type = "step", height = "1000 N", start = "0.2 s" }
-[components.brake2]
-type = "brake"
-node = "J"
-mean_radius = "0.1 m"
-friction = 0.4
-normal_force = { type = "step", height = "1000 N", start = "0.5 s" }
-"""
+TIE_UP = (Path(__file__).resolve().parents[1] / "models" / "tie_up.toml").read_text()
 
 
 @pytest.mark.parametrize("solver", ["reference", "batch"])

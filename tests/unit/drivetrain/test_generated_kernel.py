@@ -417,29 +417,7 @@ def test_a_changed_event_location_in_the_template_stops_the_generator(monkeypatc
         _topology._locate_source(kmod)
 
 
-TIE_UP = """\
-[simulation]
-t_end = "1 s"
-[components.J]
-type = "inertia"
-J = 0.5
-[components.drive]
-type = "torque_source"
-node = "J"
-torque = "5 N*m"
-[components.brake1]
-type = "brake"
-node = "J"
-mean_radius = "0.1 m"
-friction = 0.4
-normal_force = { type = "step", height = "1000 N", start = "0.2 s" }
-[components.brake2]
-type = "brake"
-node = "J"
-mean_radius = "0.1 m"
-friction = 0.4
-normal_force = { type = "step", height = "1000 N", start = "START" }
-"""
+TIE_UP = (ROOT / "tests" / "models" / "tie_up.toml").read_text()  # brake2 closes at 0.5 s
 
 
 @pytest.mark.slow
@@ -451,7 +429,7 @@ def test_a_tie_up_is_the_generic_kernels(tmp_path):
     nets = []
     for k, start in enumerate(["0.5 s", "0.7 s", "2 s"]):
         path = tmp_path / f"tie{k}.toml"
-        path.write_text(TIE_UP.replace("START", start))
+        path.write_text(TIE_UP.replace('start = "0.5 s"', f'start = "{start}"'))
         nets.append(load_model(path).network)
     args = dict(t_end=1.0, output_interval=1e-3)
     gen = simulate_batch(nets, kernel="generic", **args)
