@@ -837,6 +837,25 @@ class _Gen:
             y += [(f"oE[{r}, b]", f"oe_{r}") for r in range(nE)]
         return x, y
 
+    def tile_head(self, e: _Src, signature: str, doc: str, xi: dict, signals: tuple, tie: bool = False):
+        """A tile function's head: its definition, the loop over the tile's members and, per
+        member, its constants from the packed tile, its values from X (but the signals, with
+        the ``signals`` prefixes: read where used), the clutches' slip signs and the stuck
+        set's inverse (:meth:`current_inverse`)."""
+        e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
+        e(0, f"def {signature}:")
+        e(1, f'"""{doc}"""')
+        e(1, f"for l in range({TILE}):")
+        for i, (name, _) in enumerate(self.params()):
+            e(2, f"{name} = Pt[{i * TILE} + l]")
+        for name, k in xi.items():
+            if not name.startswith(signals):
+                e(2, f"{name} = X[{k * TILE} + l]")
+        for c in range(self.ncl):
+            e(2, f"sg_{c} = (1.0 if m_{c} == 1.0 else 0.0) - (1.0 if m_{c} == -1.0 else 0.0)")
+        if self.ncl:
+            self.current_inverse(e, 2, tie=tie)
+
     def evv_function(self, e: _Src):
         """``_jlt_ev`` across the members (every clutch on the linear law), by tiles as
         :meth:`rk4v_function`: the stage-1 evaluation (:meth:`evaluate`, the stuck clutches
@@ -872,19 +891,9 @@ class _Gen:
             def format(self, i):
                 return f"X[{xi[f'sig_{i}'] * TILE} + l]"
 
-        e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
-        e(0, "def _jlt_evtile(Pt, X, Y, npos):")
-        e(1, '"""The stage-1 evaluation and switch tests of one tile\'s members (see _topology._Gen.evv_function)."""')
-        e(1, f"for l in range({TILE}):")
-        for i, (name, _) in enumerate(self.params()):
-            e(2, f"{name} = Pt[{i * TILE} + l]")
-        for name, k in xi.items():
-            if not name.startswith(("sig_", "dsig_", "sigl_")):
-                e(2, f"{name} = X[{k * TILE} + l]")
-        for c in range(self.ncl):
-            e(2, f"sg_{c} = (1.0 if m_{c} == 1.0 else 0.0) - (1.0 if m_{c} == -1.0 else 0.0)")
-        if self.ncl:
-            self.current_inverse(e, 2, tie=True)
+        self.tile_head(e, "_jlt_evtile(Pt, X, Y, npos)",
+                       "The stage-1 evaluation and switch tests of one tile's members (see _topology._Gen.evv_function).",
+                       xi, ("sig_", "dsig_", "sigl_"), tie=True)
         self.evaluate(e, 2, "0", _Sig(), True, across=True)
         # the switch pass of _jl_run (switch_check) on values
         e(2, "need_b = 0.0")
@@ -956,19 +965,9 @@ class _Gen:
         xr, yr = self.tile_rows()
         xi = {name: k for k, (name, _) in enumerate(xr)}
         # the tile: members l of one tile, from X and Pt into Y
-        e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
-        e(0, "def _jlt_tile(Pt, X, Y, h, w16, w13, hh):")
-        e(1, '"""The RK4 step of one tile\'s members (see _topology._Gen.rk4v_function)."""')
-        e(1, f"for l in range({TILE}):")
-        for i, (name, _) in enumerate(self.params()):
-            e(2, f"{name} = Pt[{i * TILE} + l]")
-        for name, k in xi.items():
-            if not name.startswith(("sigh_", "dsigh_", "sigl_", "dsigl_")):
-                e(2, f"{name} = X[{k * TILE} + l]")
-        for c in range(self.ncl):
-            e(2, f"sg_{c} = (1.0 if m_{c} == 1.0 else 0.0) - (1.0 if m_{c} == -1.0 else 0.0)")
-        if self.ncl:
-            self.current_inverse(e, 2)
+        self.tile_head(e, "_jlt_tile(Pt, X, Y, h, w16, w13, hh)",
+                       "The RK4 step of one tile's members (see _topology._Gen.rk4v_function).",
+                       xi, ("sigh_", "dsigh_", "sigl_", "dsigl_"))
         self.accumulate(e, 2, "w16", "hh", speeds="w0", first=True)
 
         class _Sig:
