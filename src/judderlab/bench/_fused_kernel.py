@@ -603,6 +603,18 @@ def _jlb_breakaway(law, lp, n_lp, b, ta, qa, t, dt, m, theta, w, Wm, K, C, irm, 
     return -1 if sgn < 0.0 else 1
 
 
+@njit(cache=True, nogil=True)
+def _jlb_bench_part(s, e, n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, lp, f_t, f_y, c_lo, c_hi, f_lo,
+                    f_hi, speed_limit, out_c, out_f, stick_time, status, t_fail, mu_min):
+    """Members s <= b < e of :func:`_jl_bench_fused` as one lockstep chunk (:func:`_jlb_chunk`
+    on contiguous copies of their parameters: unit-stride loads that vectorise)."""
+    _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm[s:e].copy(), C[s:e].copy(),
+               np.ascontiguousarray(lp[:, s:e]), f_t, f_y,
+               c_lo, c_hi, f_lo, f_hi, speed_limit, out_c[s:e], out_f[s:e], stick_time[s:e], status[s:e],
+               t_fail[s:e], mu_min[s:e], 1.0, False, 0, 0, 1.0, np.zeros(0, dtype=np.int64), np.zeros(0),
+               np.zeros(0), np.zeros(0, dtype=np.int64))  # no growth mode
+
+
 @njit(cache=True, parallel=True)
 def _jl_bench_fused(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, lp, f_t, f_y,
                     c_lo, c_hi, f_lo, f_hi, speed_limit, out_c, out_f, stick_time, status, t_fail, mu_min, chunk):
@@ -621,12 +633,8 @@ def _jl_bench_fused(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, l
     for k in prange(n_chunks):
         s = k * chunk
         e = min(s + chunk, B)
-        # contiguous copies of the chunk's parameters: unit-stride loads that vectorise
-        _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm[s:e].copy(), C[s:e].copy(),
-                   np.ascontiguousarray(lp[:, s:e]), f_t, f_y,
-                   c_lo, c_hi, f_lo, f_hi, speed_limit, out_c[s:e], out_f[s:e], stick_time[s:e], status[s:e],
-                   t_fail[s:e], mu_min[s:e], 1.0, False, 0, 0, 1.0, np.zeros(0, dtype=np.int64), np.zeros(0),
-                   np.zeros(0), np.zeros(0, dtype=np.int64))  # no growth mode
+        _jlb_bench_part(s, e, n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, lp, f_t, f_y, c_lo, c_hi,
+                        f_lo, f_hi, speed_limit, out_c, out_f, stick_time, status, t_fail, mu_min)
 
 
 @njit(cache=True, nogil=True)
@@ -641,11 +649,8 @@ def _jlb_bench_serial(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C,
     for k in range(n_chunks):
         s = k * chunk
         e = min(s + chunk, B)
-        _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm[s:e].copy(), C[s:e].copy(),
-                   np.ascontiguousarray(lp[:, s:e]), f_t, f_y,
-                   c_lo, c_hi, f_lo, f_hi, speed_limit, out_c[s:e], out_f[s:e], stick_time[s:e], status[s:e],
-                   t_fail[s:e], mu_min[s:e], 1.0, False, 0, 0, 1.0, np.zeros(0, dtype=np.int64), np.zeros(0),
-                   np.zeros(0), np.zeros(0, dtype=np.int64))  # no growth mode
+        _jlb_bench_part(s, e, n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm, C, lp, f_t, f_y, c_lo, c_hi,
+                        f_lo, f_hi, speed_limit, out_c, out_f, stick_time, status, t_fail, mu_min)
 
 
 @njit(cache=True, parallel=True)

@@ -856,6 +856,22 @@ class _Gen:
         if self.ncl:
             self.current_inverse(e, 2, tie=tie)
 
+    @staticmethod
+    def tile_loop(e: _Src, rows: list, call: str):
+        """The loop over a call's tiles: each tile's X filled from the kernel's arrays (``rows``:
+        (name, source for member b); a short last tile's spare lanes from its last member),
+        the tile function called, and the head of the loop writing its members back (the
+        caller writes the body, member b = first + l)."""
+        e(1, f"for tile in range(-(-b1 // {TILE})):")
+        e(2, f"first = tile * {TILE}")
+        e(2, f"for l in range({TILE}):")
+        e(3, "b = min(first + l, b1 - 1)")
+        for k, (_, src) in enumerate(rows):
+            e(3, f"X[{k * TILE} + l] = {src}")
+        e(2, call)
+        e(2, f"for l in range(min({TILE}, b1 - first)):")
+        e(3, "b = first + l")
+
     def evv_function(self, e: _Src):
         """``_jlt_ev`` across the members (every clutch on the linear law), by tiles as
         :meth:`rk4v_function`: the stage-1 evaluation (:meth:`evaluate`, the stuck clutches
@@ -926,15 +942,7 @@ class _Gen:
         e(1, "n_flag = 0")
         e(1, f"X = np.empty({len(x) * TILE})")
         e(1, f"Y = np.empty({len(y) * TILE})")
-        e(1, f"for tile in range(-(-b1 // {TILE})):")
-        e(2, f"first = tile * {TILE}")
-        e(2, f"for l in range({TILE}):")
-        e(3, "b = min(first + l, b1 - 1)")
-        for k, (_, src) in enumerate(x):
-            e(3, f"X[{k * TILE} + l] = {src}")
-        e(2, "_jlt_evtile(PV[tile], X, Y, npos)")
-        e(2, f"for l in range(min({TILE}, b1 - first)):")
-        e(3, "b = first + l")
+        self.tile_loop(e, x, "_jlt_evtile(PV[tile], X, Y, npos)")
         for k, (dst, _) in enumerate(y):
             if dst == "flag[b]":
                 e(3, f"nf = int(Y[{k * TILE} + l])")
@@ -1006,15 +1014,7 @@ class _Gen:
         e(1, "hh = 0.5 * h")
         e(1, f"X = np.empty({len(xr) * TILE})")
         e(1, f"Y = np.empty({len(yr) * TILE})")
-        e(1, f"for tile in range(-(-b1 // {TILE})):")
-        e(2, f"first = tile * {TILE}")
-        e(2, f"for l in range({TILE}):")
-        e(3, "b = min(first + l, b1 - 1)")
-        for k, (_, src) in enumerate(xr):
-            e(3, f"X[{k * TILE} + l] = {src}")
-        e(2, "_jlt_tile(PV[tile], X, Y, h, w16, w13, hh)")
-        e(2, f"for l in range(min({TILE}, b1 - first)):")
-        e(3, "b = first + l")
+        self.tile_loop(e, xr, "_jlt_tile(PV[tile], X, Y, h, w16, w13, hh)")
         for k, (dst, _) in enumerate(yr):
             e(3, f"{dst} = Y[{k * TILE} + l]")
         e(1, "return")
