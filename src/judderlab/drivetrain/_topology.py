@@ -327,7 +327,7 @@ class _Gen:
         return expr
 
     # --- one evaluation (the generic _jl_eval for this topology) ---
-    def evaluate(self, e: _Src, ind: int, st: str, sig: str, stage1: bool, across: bool = False):
+    def evaluate(self, e: _Src, ind: int, st: str, sig: str, across: bool = False):
         """Forces f_r, clutch w_rel dw_c and torques tau_c, spring torques stau_j and (if
         energy) energy rates de_r at stage ``st`` (speeds w{st}_r, angles q{st}_r,
         prescribed accelerations ak{st}_k); ``sig.format(i)`` reads signal i."""
@@ -699,7 +699,7 @@ class _Gen:
         self.load_state(e, 2)
         for k in range(t.nkin):
             e(2, f"ak0_{k} = AK[{t.ndof + k}, b]")
-        self.evaluate(e, 2, "0", "sig[{}, b]", True)
+        self.evaluate(e, 2, "0", "sig[{}, b]")
         for r in range(self.ground + 1):
             e(2, f"F[{r}, b] = f_{r}")
         for c in range(self.ncl):
@@ -715,31 +715,47 @@ class _Gen:
         e(0, "")
         e(0, "")
 
-    def switch_check(self, e: _Src, ind: int):
+    def switch_check(self, e: _Src, ind: int, *, dsig=None, sigl=None, negf=None, step="n > 0", one=""):
         """_jl_run's switch pass (:func:`_switch_pass`) for member b, from the evaluation's
-        locals (fn_c the force at t, dw_c, tau_c, m_c): the same branch-free tests."""
+        locals (fn_c the force at t, dw_c, tau_c, m_c): the same branch-free tests.
+
+        Member by member (the defaults) it reads the arrays and ends with flag[b] and
+        n_flag; across the members (:meth:`evv_function`) ``dsig(s)``, ``sigl(s)`` and
+        ``negf(c)`` give where a signal's slope at t, its left value and clutch c's lowest
+        mu are read and written, ``step`` the test of a step after the first, ``one`` the
+        suffix of the mode literals (".0": the modes are floats there), and need_b counts
+        the clutches flagged (the caller writes flag and n_flag from it)."""
         t = self.t
-        e(ind, "need_b = 0")
+        dsig = dsig or (lambda s: f"dsig[{s}, b]")
+        sigl = sigl or (lambda s: f"sigl[{s}, b]")
+        negf = negf or (lambda c: f"negf[{c}, b]")
+        m1, m0, m2 = f"1{one}", f"0{one}", f"2{one}"
+        e(ind, f"need_b = {m0}")
         for c in range(self.ncl):
             s = t.cl_sig[c]
             e(ind, f"Fn = fn_{c}")
-            e(ind, f"closed = (Fn > _FORCE_ATOL) | ((abs(Fn) <= _FORCE_ATOL) & (dsig[{s}, b] > 0.0))")
-            e(ind, f"Fl = sigl[{s}, b]")
+            e(ind, f"closed = (Fn > _FORCE_ATOL) | ((abs(Fn) <= _FORCE_ATOL) & ({dsig(s)} > 0.0))")
+            e(ind, f"Fl = {sigl(s)}")
             e(ind, f"m = m_{c}")
             if t.cl_law[c] == self.linear:
                 e(ind, f"mu_s = lp0_{c}")
-                e(ind, "sl2 = 1.0 if (m == 1) | (m == -1) else 0.0")
-                e(ind, f"negf[{c}, b] = min(negf[{c}, b], sl2 * (mu_s + lp1_{c} * rm_{c} * abs(dw_{c})))")
+                e(ind, f"sl2 = 1.0 if (m == {m1}) | (m == -{m1}) else 0.0")
+                e(ind, f"{negf(c)} = min({negf(c)}, sl2 * (mu_s + lp1_{c} * rm_{c} * abs(dw_{c})))")
             else:
                 e(ind, f"mu_s = _jl_mu({t.cl_law[c]}, cl_lp, {c}, b, 0.0) if m == 0 else 0.0")
             e(ind, f"cap = pk_{c} * irm_{c} * max(Fn, 0.0) * max(mu_s, 0.0)")
-            e(ind, f"slips = (m == 0) & (abs(tau_{c}) - cap * (1.0 + _CAPACITY_RTOL) - _TORQUE_ATOL > 0.0)")
-            e(ind, f"inside = (n > 0) & ((((m == 1) | (m == -1)) & (m * dw_{c} <= 0.0))")
-            e(ind, "                    | ((m == 2) & (Fl > _FORCE_ATOL)) | ((m != 2) & (Fl <= _FORCE_ATOL)))")
-            e(ind, "need = slips | ((m == 2) & closed) | ((m != 2) & (not closed)) | inside")
-            e(ind, "need_b |= 1 if need else 0")
-            e(ind, "n_flag += 1 if need else 0")
-        e(ind, "flag[b] = need_b")
+            e(ind, f"slips = (m == {m0}) & (abs(tau_{c}) - cap * (1.0 + _CAPACITY_RTOL) - _TORQUE_ATOL > 0.0)")
+            head = f"inside = ({step}) & ("
+            e(ind, f"{head}(((m == {m1}) | (m == -{m1})) & (m * dw_{c} <= 0.0))")
+            e(ind, " " * len(head) + f"| ((m == {m2}) & (Fl > _FORCE_ATOL)) | ((m != {m2}) & (Fl <= _FORCE_ATOL)))")
+            e(ind, f"need = slips | ((m == {m2}) & closed) | ((m != {m2}) & (not closed)) | inside")
+            if one:
+                e(ind, "need_b += 1.0 if need else 0.0")
+            else:
+                e(ind, "need_b |= 1 if need else 0")
+                e(ind, "n_flag += 1 if need else 0")
+        if not one:
+            e(ind, "flag[b] = need_b")
 
     def store_energy(self, e: _Src, ind: int, pattern: str):
         for c in range(self.ncl):
@@ -792,7 +808,7 @@ class _Gen:
             s = t.kin_sig[k]
             e(3, f"ws_{t.ndof + k} = ks_{k} * (sigh[{s}, b] if st < 4 else sigl[{s}, b])")
             e(3, f"aks_{k} = ks_{k} * (dsigh[{s}, b] if st < 4 else dsigl[{s}, b])")
-        self.evaluate(e, 3, "s", "(sigh[{0}, b] if st < 4 else sigl[{0}, b])", False)
+        self.evaluate(e, 3, "s", "(sigh[{0}, b] if st < 4 else sigl[{0}, b])")
         if t.energy:
             self.store_energy(e, 3, "ke_{r} = {v}")
         e(3, "wgt = w13 if st < 4 else w16")
@@ -910,24 +926,11 @@ class _Gen:
         self.tile_head(e, "_jlt_evtile(Pt, X, Y, npos)",
                        "The stage-1 evaluation and switch tests of one tile's members (see _topology._Gen.evv_function).",
                        xi, ("sig_", "dsig_", "sigl_"), tie=True)
-        self.evaluate(e, 2, "0", _Sig(), True, across=True)
-        # the switch pass of _jl_run (switch_check) on values
-        e(2, "need_b = 0.0")
-        for c in range(self.ncl):
-            sc = t.cl_sig[c]
-            e(2, f"Fn = fn_{c}")
-            e(2, f"closed = (Fn > _FORCE_ATOL) | ((abs(Fn) <= _FORCE_ATOL) & (X[{xi[f'dsig_{sc}'] * TILE} + l] > 0.0))")
-            e(2, f"Fl = X[{xi[f'sigl_{sc}'] * TILE} + l]")
-            e(2, f"m = m_{c}")
-            e(2, f"mu_s = lp0_{c}")
-            e(2, "sl2 = 1.0 if (m == 1.0) | (m == -1.0) else 0.0")
-            e(2, f"negf_{c} = min(negf_{c}, sl2 * (mu_s + lp1_{c} * rm_{c} * abs(dw_{c})))")
-            e(2, f"cap = pk_{c} * irm_{c} * max(Fn, 0.0) * max(mu_s, 0.0)")
-            e(2, f"slips = (m == 0.0) & (abs(tau_{c}) - cap * (1.0 + _CAPACITY_RTOL) - _TORQUE_ATOL > 0.0)")
-            e(2, f"inside = (npos > 0.0) & ((((m == 1.0) | (m == -1.0)) & (m * dw_{c} <= 0.0))")
-            e(2, "                         | ((m == 2.0) & (Fl > _FORCE_ATOL)) | ((m != 2.0) & (Fl <= _FORCE_ATOL)))")
-            e(2, "need = slips | ((m == 2.0) & closed) | ((m != 2.0) & (not closed)) | inside")
-            e(2, "need_b += 1.0 if need else 0.0")
+        self.evaluate(e, 2, "0", _Sig(), across=True)
+        # the switch pass of _jl_run on values
+        self.switch_check(e, 2, dsig=lambda s_: f"X[{xi[f'dsig_{s_}'] * TILE} + l]",
+                          sigl=lambda s_: f"X[{xi[f'sigl_{s_}'] * TILE} + l]", negf=lambda c: f"negf_{c}",
+                          step="npos > 0.0", one=".0")
         for k, (_, v) in enumerate(y):
             e(2, f"Y[{k * TILE} + l] = {v}")
         e(1, "return")
@@ -992,7 +995,7 @@ class _Gen:
                 s = t.kin_sig[k]
                 e(2, f"ws_{t.ndof + k} = ks_{k} * {_Sig(arr).format(s)}")
                 e(2, f"aks_{k} = ks_{k} * {_Sig('d' + arr).format(s)}")
-            self.evaluate(e, 2, "s", _Sig(arr), False, across=True)
+            self.evaluate(e, 2, "s", _Sig(arr), across=True)
             if t.energy:
                 self.store_energy(e, 2, "ke_{r} = {v}")
             self.accumulate(e, 2, wgt, hs, speeds="ws", first=False)
