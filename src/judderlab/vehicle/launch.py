@@ -672,17 +672,19 @@ def _structure_fields(c) -> tuple:
     the same fields)."""
     from dataclasses import fields, is_dataclass
 
+    def answer(has):
+        return (tuple(f if has(f) else "" for f in ("a", "b", "node")),
+                tuple(f for f in ("torque", "speed", "normal_force") if has(f)), has("friction"))
+
+    def on_object(f):
+        return hasattr(c, f)
+
     if not is_dataclass(c):  # pragma: no cover (every drivetrain component is a dataclass)
-        return (tuple(f if hasattr(c, f) else "" for f in ("a", "b", "node")),
-                tuple(f for f in ("torque", "speed", "normal_force") if hasattr(c, f)), hasattr(c, "friction"))
+        return answer(on_object)
     names = {f.name for f in fields(c)}
-    got = (tuple(f if f in names else "" for f in ("a", "b", "node")),
-           tuple(f for f in ("torque", "speed", "normal_force") if f in names), "friction" in names)
-    if all(hasattr(c, f) == (f in names) for f in ("a", "b", "node", "torque", "speed", "normal_force", "friction")):
-        _STRUCTURE_FIELDS[type(c)] = got  # no property besides the fields: the class's answer
-    else:  # pragma: no cover
-        got = (tuple(f if hasattr(c, f) else "" for f in ("a", "b", "node")),
-               tuple(f for f in ("torque", "speed", "normal_force") if hasattr(c, f)), hasattr(c, "friction"))
+    if any(on_object(f) != (f in names) for f in ("a", "b", "node", "torque", "speed", "normal_force", "friction")):
+        return answer(on_object)  # pragma: no cover (a property besides the fields: this object's answer)
+    got = _STRUCTURE_FIELDS[type(c)] = answer(names.__contains__)  # the fields alone: the class's answer
     return got
 
 
