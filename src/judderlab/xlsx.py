@@ -5,7 +5,9 @@
 :func:`judderlab.frame.unit_of`) - and one row per case below it; the verdict cells are
 filled in the colours of the HTML report (green low sensitivity / acceptable, amber
 marginal / borderline, red judder-prone / not acceptable, grey not measurable;
-:data:`judderlab.report.html.VERDICT_CLASS`). The file is written atomically
+:data:`judderlab.report.html.VERDICT_CLASS`), or in the colour class given per row
+(``verdict_classes``: the programme's stage table, whose verdict is a count). The header
+row is frozen, the columns as wide as their header or values. The file is written atomically
 (:func:`judderlab.atomic.write_atomic`) and an existing one is replaced only with
 ``overwrite``. Needs openpyxl: ``pip install 'judderlab[excel]'``.
 """
@@ -63,8 +65,20 @@ def _cell(value):
     return str(value)
 
 
-def write_xlsx(path, data, *, verdict_column: str | None = "verdict", sheet: str = "summary",
-               overwrite: bool = False, field: str | None = "--xlsx") -> Path:
+def _widths(header, rows, sample: int = 200) -> list[int]:
+    """Column widths [characters]: the header's or the widest of the first ``sample`` values
+    as Excel shows them (a float in its 11-character general format), 8 to 40."""
+    widths = [len(h) for h in header]
+    for row in rows[:sample]:
+        for k, v in enumerate(row):
+            v = _cell(v)
+            n = 0 if v is None else min(11, len(repr(v))) if isinstance(v, float) else len(str(v))
+            widths[k] = max(widths[k], n)
+    return [min(40, max(8, w + 2)) for w in widths]
+
+
+def write_xlsx(path, data, *, verdict_column: str | None = "verdict", verdict_classes=None,
+               sheet: str = "summary", overwrite: bool = False, field: str | None = "--xlsx") -> Path:
     """Write ``data`` (a DataFrame or records) as an Excel sheet: header row with units, one row per record.
 
     Parameters
@@ -76,6 +90,11 @@ def write_xlsx(path, data, *, verdict_column: str | None = "verdict", sheet: str
     verdict_column : str, optional
         The column whose cells are coloured by their verdict (report colours); None or a
         column not in the table: no colours.
+    verdict_classes : sequence of str, optional
+        The colour class of each row's verdict cell (a :data:`FILL` key, e.g. from
+        :func:`judderlab.report.sections.stage_class` for a table whose verdict column
+        holds counts, not verdict words); default: the class of the cell's text in
+        :data:`~judderlab.report.html.VERDICT_CLASS`.
     sheet : str
         The sheet's name.
     overwrite : bool
@@ -97,6 +116,12 @@ def write_xlsx(path, data, *, verdict_column: str | None = "verdict", sheet: str
     from openpyxl.styles import Font, PatternFill
 
     columns, rows, units = _table(data)
+    if verdict_classes is not None:
+        verdict_classes = list(verdict_classes)
+        unknown = sorted({str(c) for c in verdict_classes} - set(FILL))
+        if len(verdict_classes) != len(rows) or unknown:
+            raise ValueError(f"verdict_classes: expected one of {', '.join(FILL)} per row ({len(rows)} rows), got "
+                             f"{len(verdict_classes)} values" + (f" with {', '.join(unknown)}" if unknown else ""))
     book = openpyxl.Workbook()
     ws = book.active
     ws.title = sheet[:31]
@@ -110,11 +135,13 @@ def write_xlsx(path, data, *, verdict_column: str | None = "verdict", sheet: str
             if cell.data_type == "f":
                 cell.data_type = "s"
         if col is not None:
-            text = str(row[col - 1] or "").replace(" (marginal)", "")
-            css = VERDICT_CLASS.get(text)
+            if verdict_classes is not None:
+                css = verdict_classes[r - 2]
+            else:
+                css = VERDICT_CLASS.get(str(row[col - 1] or "").replace(" (marginal)", ""))
             if css in FILL:
                 ws.cell(row=r, column=col).fill = PatternFill("solid", start_color=FILL[css], end_color=FILL[css])
-    ws.freeze_panes = "A2"
-    for k, name in enumerate(header_cells(columns, units), start=1):
-        ws.column_dimensions[openpyxl.utils.get_column_letter(k)].width = min(40, max(8, len(name) + 2))
+    ws.freeze_panes = "A2"  # the header row stays in view
+    for k, width in enumerate(_widths(header_cells(columns, units), rows), start=1):
+        ws.column_dimensions[openpyxl.utils.get_column_letter(k)].width = width
     return write_atomic(path, lambda tmp: book.save(tmp), overwrite=overwrite, field=field)

@@ -125,6 +125,17 @@ def test_rate_launch_mc_programme_xlsx(tmp_path, capsys):
     summary = json.loads(capsys.readouterr().out)
     ws, header, rows = _sheet(tmp_path / "p.xlsx")
     assert len(rows) == len(summary["stages"]) and "R_median_Nms [N*m*s/rad]" in header
+    # the stage table has no verdict words: its judder_prone cells take the report's stage
+    # colours (sections.programme: red with judder-prone engagements, amber on a substituted
+    # law, green otherwise), written out here from the stage records
+    col = header.index("judder_prone") + 1
+    assert {bool(st["judder_prone"]) for st in summary["stages"]} == {True, False}  # F8 at 60 engagements: both
+    for r, st in enumerate(summary["stages"], start=2):
+        want = "F8D3D0" if st["judder_prone"] else "FBECCB" if st["clamped"] else "D9F2DD"
+        assert ws.cell(row=r, column=col).fill.start_color.rgb[-6:] == want, st["stage"]
+        assert ws.cell(row=r, column=col).value == st["judder_prone"]  # the count stays a number
+        assert isinstance(rows[r - 2][header.index("R_median_Nms [N*m*s/rad]")], float)
+    assert ws.freeze_panes == "A2"
     before = (tmp_path / "p.xlsx").read_bytes()
     assert main(["programme", str(F8), "-n", "60", "--xlsx", str(tmp_path / "p.xlsx")]) == 2
     assert (tmp_path / "p.xlsx").read_bytes() == before
@@ -142,3 +153,32 @@ def test_text_that_looks_like_a_formula_stays_text(tmp_path):
     cells = [ws.cell(row=r, column=1) for r in (2, 3)]
     assert [c.value for c in cells] == ["=1+2", "=HYPERLINK(\"http://x\")"]
     assert [c.data_type for c in cells] == ["s", "s"]
+
+
+def test_verdict_classes_colour_a_count_column_and_numbers_stay_numbers(tmp_path):
+    recs = [{"stage": "a", "judder_prone": 3, "R_median_Nms": 0.12},
+            {"stage": "b", "judder_prone": 0, "R_median_Nms": 0.02},
+            {"stage": "c", "judder_prone": 0, "R_median_Nms": 0.04}]
+    path = write_xlsx(tmp_path / "s.xlsx", recs, verdict_column="judder_prone", verdict_classes=["bad", "ok", "warn"])
+    ws, header, rows = _sheet(path)
+    assert [ws.cell(row=r, column=2).fill.start_color.rgb[-6:] for r in (2, 3, 4)] == ["F8D3D0", "D9F2DD", "FBECCB"]
+    assert [ws.cell(row=r, column=1).fill.fill_type for r in (2, 3, 4)] == [None] * 3  # only the verdict cells
+    assert rows == [["a", 3, 0.12], ["b", 0, 0.02], ["c", 0, 0.04]]
+    assert [ws.cell(row=2, column=k).data_type for k in (2, 3)] == ["n", "n"]
+    assert ws.freeze_panes == "A2"
+    with pytest.raises(ValueError, match="one of ok, bad, warn, na per row .3 rows., got 2 values"):
+        write_xlsx(tmp_path / "t.xlsx", recs, verdict_column="judder_prone", verdict_classes=["bad", "ok"])
+    with pytest.raises(ValueError, match="with red"):
+        write_xlsx(tmp_path / "t.xlsx", recs, verdict_column="judder_prone", verdict_classes=["bad", "ok", "red"])
+    assert not (tmp_path / "t.xlsx").exists()
+
+
+def test_column_widths_fit_header_or_values(tmp_path):
+    recs = [{"m": "a material with a long name", "R_Nms": 0.123456789012345, "x": 1},
+            {"m": "F8", "R_Nms": 0.1, "x": 2}]
+    ws = openpyxl.load_workbook(write_xlsx(tmp_path / "w.xlsx", recs, verdict_column=None)).active
+    widths = [ws.column_dimensions[k].width for k in "ABC"]
+    # value's 27 characters + 2; header "R_Nms [N*m*s/rad]" 17 + 2; a short column the minimum 8
+    assert widths == [29, 19, 8]
+    ws = openpyxl.load_workbook(write_xlsx(tmp_path / "v.xlsx", [{"m": "x" * 100}], verdict_column=None)).active
+    assert ws.column_dimensions["A"].width == 40  # capped

@@ -130,8 +130,10 @@ def Xlsx(help: str = "Write the summary table (one row per case, units in the he
     return Annotated[Path | None, typer.Option("--xlsx", metavar="FILE.xlsx", show_default=False, help=help)]
 
 
-def write_xlsx_summary(path, data, *, overwrite: bool, verdict_column: str = "verdict", check: bool = False):
-    """Write (or, with ``check``, only check before any work) the ``--xlsx`` file of a command."""
+def write_xlsx_summary(path, data, *, overwrite: bool, verdict_column: str = "verdict", verdict_classes=None,
+                       check: bool = False):
+    """Write (or, with ``check``, only check before any work) the ``--xlsx`` file of a command
+    (``verdict_classes``: :func:`judderlab.xlsx.write_xlsx`'s colour class per row)."""
     from judderlab.atomic import check_output_target
 
     if check:
@@ -142,4 +144,5 @@ def write_xlsx_summary(path, data, *, overwrite: bool, verdict_column: str = "ve
         return None
     from judderlab.xlsx import write_xlsx
 
-    return write_xlsx(path, data, verdict_column=verdict_column, overwrite=overwrite, field="--xlsx")
+    return write_xlsx(path, data, verdict_column=verdict_column, verdict_classes=verdict_classes,
+                      overwrite=overwrite, field="--xlsx")

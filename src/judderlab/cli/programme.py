@@ -56,8 +56,8 @@ def register(app: typer.Typer) -> None:
         fail_on_judder: FailOnJudder(
             "Exit with status 1 when a stage has judder-prone engagements (R >= 0.10 Nms); "
             "outputs are still written.") = False,
-        xlsx: Xlsx("Write the stage table (one row per stage, units in the header row) to FILE.xlsx; "
-                   "needs judderlab[excel].") = None,
+        xlsx: Xlsx("Write the stage table (one row per stage, units in the header row, judder-prone "
+                   "counts coloured like the report's stage rows) to FILE.xlsx; needs judderlab[excel].") = None,
         overwrite: Overwrite("Replace a finished run in DIR (its chunks are still reused) or an --xlsx "
                              "file.") = False,
         max_engagements: Annotated[int | None, typer.Option(
@@ -245,7 +245,12 @@ def _programme_outputs(result, caught, inputs, command, as_json, out, overwrite,
         _done(f"results written to {out} ({len(written)} files; chunks: {m['chunks_computed']} computed, "
               f"{m['chunks_reused']} reused)", as_json)
     if xlsx is not None:
-        write_xlsx_summary(xlsx, result.stages_frame(), overwrite=overwrite, verdict_column=None)
+        from judderlab.report.sections import stage_class
+
+        # the stage table holds counts, not verdict words: its judder_prone cells take the
+        # report's stage colours (red with judder-prone engagements, amber on a substituted law)
+        write_xlsx_summary(xlsx, result.stages_frame(), overwrite=overwrite, verdict_column="judder_prone",
+                           verdict_classes=[stage_class(s) for s in result.stage_records()])
         _done(f"stage table written to {xlsx}", as_json)
 
     prone = [s for s in result.stages if s.judder_prone > 0]

@@ -27,6 +27,7 @@ __all__ = [
     "r_factor",
     "references",
     "stability",
+    "stage_class",
     "summary",
     "vehicle",
     "verdict",
@@ -541,7 +542,7 @@ def programme(data: ReportData) -> Section:
                          _share_text(st),
                          fmt(st.get("R_median_Nms")), f"[{fmt(st.get('R_p05_Nms'))}, {fmt(st.get('R_p95_Nms'))}]",
                          fmt(st.get("plate_median_degC"), 0), st.get("conditions") or "", _substituted(st)])
-            classes.append("bad" if st.get("judder_prone") else "warn" if st.get("clamped") else "ok")
+            classes.append(stage_class(st))
         parts.append(table(["stage", "speed [rpm]", "target [°C]", "engagements", "judder-prone",
                             "share judder-prone [95 % CI]", "R median [N*m*s/rad]", "R 5-95 %",
                             "plate median [°C]", "laws used (engagements)", "substituted law"], rows,
@@ -556,6 +557,14 @@ def programme(data: ReportData) -> Section:
                            "stage that ran (partly) on a substituted law - the nearest condition's, because the "
                            "material file gives no law at that temperature; its result says nothing about the "
                            "stage's own condition.")
+
+
+def stage_class(stage: dict) -> str:
+    """The colour class of a programme stage (a :data:`~judderlab.report.html.VERDICT_CLASS`
+    value): ``"bad"`` with judder-prone engagements, else ``"warn"`` when some ran on a
+    substituted law (``clamped``), else ``"ok"``. The report's stage rows and the
+    ``programme --xlsx`` sheet's ``judder_prone`` cells are coloured by it."""
+    return "bad" if stage.get("judder_prone") else "warn" if stage.get("clamped") else "ok"
 
 
 def _share_text(stage: dict) -> str:

@@ -233,3 +233,12 @@ def test_programme_stage_on_a_substituted_law_is_flagged_in_the_table(tmp_path):
     assert "40 of 40 engagements outside the material&#x27;s conditions: the nearest condition&#x27;s law" in s.body
     assert "150C x40" in s.body
     assert "Warnings of the run: F6: 40 engagement(s) &lt;outside&gt; the range" in s.body
+
+
+def test_stage_class_judder_prone_before_substituted_law():
+    # the one rule of the report's stage rows and of programme --xlsx's judder_prone cells
+    from judderlab.report.sections import stage_class
+
+    assert [stage_class(st) for st in ({"judder_prone": 0, "clamped": 0}, {"judder_prone": 0, "clamped": 5},
+                                       {"judder_prone": 2, "clamped": 5}, {"judder_prone": 2},
+                                       {"judder_prone": None})] == ["ok", "warn", "bad", "bad", "ok"]
