@@ -72,14 +72,6 @@ from os import PathLike, fspath
 from pathlib import Path
 from typing import Annotated, Any, Union
 
-from pydantic import (
-    BaseModel,
-    BeforeValidator,
-    ConfigDict,
-    Field,
-    ValidationError,
-)
-
 from judderlab.errors import ModelError, UnitError
 from judderlab.friction.laws import FrictionLaw
 from judderlab.friction.registry import (  # the law text form and mappings live in the registry
@@ -202,7 +194,10 @@ class Material:
 
 # --- pydantic schema ---------------------------------------------------------------------
 # A condition is a law's keys (the registry's one schema, judderlab.friction.registry.law_model,
-# the model file's too) plus the condition's metadata below.
+# the model file's too) plus the condition's metadata below. The models are built on first
+# use (pydantic's import and the models' build are about 0.2 s of a command's start): a
+# file of the common form is read by :func:`_plain_file` without them (the same values),
+# any other goes through pydantic, which words the error.
 def _temperature(value):
     if isinstance(value, bool):
         raise ValueError(f"expected a number, got {value!r}")
@@ -212,17 +207,28 @@ def _temperature(value):
         raise ValueError(exc.message) from None
 
 
-class _Meta(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    temperature: Annotated[float, BeforeValidator(_temperature)] | None = None
-    after_cooling: bool = False
-    source: str = ""
-    note: str = ""
+_SCHEMA: dict = {}
 
 
-class _Omitted(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    reason: str
+def _schema():
+    """(_Meta, _Omitted): the pydantic models of a condition's metadata and an omitted
+    condition, built once."""
+    if not _SCHEMA:
+        from pydantic import BaseModel, BeforeValidator, ConfigDict
+
+        class _Meta(BaseModel):
+            model_config = ConfigDict(extra="forbid")
+            temperature: Annotated[float, BeforeValidator(_temperature)] | None = None
+            after_cooling: bool = False
+            source: str = ""
+            note: str = ""
+
+        class _Omitted(BaseModel):
+            model_config = ConfigDict(extra="forbid")
+            reason: str
+
+        _SCHEMA.update(meta=_Meta, omitted=_Omitted)
+    return _SCHEMA["meta"], _SCHEMA["omitted"]
 
 
 _FILE_MODELS: dict = {}
@@ -230,6 +236,9 @@ _FILE_MODELS: dict = {}
 
 def _material_file_model():
     """The pydantic model of a material file for the laws registered now (cached)."""
+    from pydantic import BaseModel, ConfigDict, Field
+
+    _Meta, _Omitted = _schema()  # noqa: N806
     names = law_names()
     key = tuple((n, law_model(n, _Meta)) for n in names)
     model = _FILE_MODELS.get(key)
@@ -248,6 +257,99 @@ def _material_file_model():
 
         model = _FILE_MODELS[key] = _MaterialFile
     return model
+
+
+class _Plain:
+    """Attributes as the pydantic models give them (see :func:`_plain_file`)."""
+
+    def __init__(self, **fields):
+        self.__dict__.update(fields)
+
+
+_FILE_KEYS = {"name", "description", "source", "notes", "conditions", "omitted", "provenance"}
+_META_DEFAULTS = {"temperature": None, "after_cooling": False, "source": "", "note": ""}
+
+
+def _plain_file(data):
+    """The validated file of :func:`_material_file_model` without pydantic, for a file of
+    the plain form (every value of the type its key takes, no alias given twice, no
+    table law's one-per-entry check), else None (pydantic then reads it and words any
+    error). The values are those pydantic gives: the same converters (the registry's,
+    :func:`_temperature`), each result taken only when it is a float as pydantic's
+    ``float`` would keep it, the same defaults."""
+    from judderlab.friction.registry import REQUIRED, _converter
+
+    if type(data) is not dict or not data.keys() <= _FILE_KEYS:
+        return None
+    name = data.get("name")
+    notes = data.get("notes", [])
+    conditions = data.get("conditions")
+    omitted = data.get("omitted", {})
+    provenance = data.get("provenance", {})
+    text = [name, data.get("description", ""), data.get("source", "")]
+    if not (all(type(x) is str for x in text) and name and type(notes) is list and all(type(x) is str for x in notes)
+            and type(conditions) is dict and type(omitted) is dict and type(provenance) is dict
+            and all(type(k) is str for d in (conditions, omitted, provenance) for k in d)):
+        return None
+    names = law_names()
+    conds = {}
+    try:
+        for cname, c in conditions.items():
+            if type(c) is not dict or type(c.get("law")) is not str or c["law"] not in names:
+                return None
+            spec = law_spec(c["law"])
+            if any(p.same_length_as for p in spec.params):
+                return None
+            aliases = {a: p.name for p in spec.params for a in p.aliases}
+            if any(a in c and target in c for a, target in aliases.items()):
+                return None
+            c = {aliases.get(k, k): v for k, v in c.items()}
+            keys = {p.name for p in spec.params}
+            if not set(c) <= keys | _META_DEFAULTS.keys() | {"law"}:
+                return None
+            values = {}
+            for p in spec.params:
+                if p.name in c:
+                    v = _converter(p)(c[p.name])
+                    if not (all(type(x) is float for x in v) if p.sequence else type(v) is float):
+                        return None
+                    values[p.name] = tuple(v) if p.sequence else v
+                elif p.default is REQUIRED or p.sequence:
+                    return None
+                else:
+                    values[p.name] = p.default
+            meta = dict(_META_DEFAULTS)
+            for k in _META_DEFAULTS:
+                if k in c:
+                    meta[k] = c[k]
+            if "temperature" in c:
+                meta["temperature"] = _temperature(c["temperature"])
+                if type(meta["temperature"]) is not float:
+                    return None
+            if not (type(meta["after_cooling"]) is bool and type(meta["source"]) is str
+                    and type(meta["note"]) is str):
+                return None
+            conds[cname] = _Plain(build=_builder(spec, values), **meta)
+    except Exception:  # a converter's error: pydantic words it
+        return None
+    omits = {}
+    for oname, o in omitted.items():
+        if type(o) is not dict or set(o) != {"reason"} or type(o["reason"]) is not str:
+            return None
+        omits[oname] = _Plain(reason=o["reason"])
+    return _Plain(name=name, description=text[1], source=text[2], notes=list(notes), conditions=conds,
+                  omitted=omits, provenance=dict(provenance))
+
+
+def _builder(spec, values):
+    """The law of a condition's converted keys, as the registry's model's ``build()``."""
+    def build():
+        try:
+            return spec.cls(**values)
+        except ModelError as exc:  # the dynamic laws' own checks
+            raise ValueError(exc.message) from None
+
+    return build
 
 
 # --- loading -----------------------------------------------------------------------------
@@ -304,10 +406,14 @@ def parse_material(data: dict, *, file: str | PathLike[str] | None = None) -> Ma
     ModelError
         for an invalid description (naming ``file`` and the dotted field).
     """
-    try:
-        spec = _material_file_model().model_validate(data)
-    except ValidationError as exc:
-        raise _first_error(exc, file) from None
+    spec = _plain_file(data)
+    if spec is None:
+        from pydantic import ValidationError
+
+        try:
+            spec = _material_file_model().model_validate(data)
+        except ValidationError as exc:
+            raise _first_error(exc, file) from None
     conditions = []
     for name, cond in spec.conditions.items():
         _check_condition_name(name, file, "conditions")
