@@ -178,7 +178,9 @@ def _print_table(result) -> None:
     from rich.table import Table
 
     table = Table(title="identified friction laws (95 % intervals: bootstrap over engagements)")
-    for col in ("condition", "n", "model", "mu0", "slope [s/m]", "slope 95 % CI", "R2", "local slope [s/m]", "flags"):
+    # headings in the glossary's word (gradient); the JSON keys keep their names (slope, slope_ci95, local_slope)
+    for col in ("condition", "n", "model", "mu0 [-]", "gradient [s/m]", "gradient 95 % CI [s/m]", "R2",
+                "local gradient at v_op [s/m]", "flags"):
         table.add_column(escape(col))
     for c in result.conditions:
         u = c.uncertainty

@@ -265,7 +265,7 @@ class IdentifyResult:
             conds.append(Condition(
                 c.name, law, temperature=c.temperature, after_cooling=c.after_cooling,
                 source=f"judderlab identify: pooled {u.model}_lstsq over {u.n_engagements} engagements",
-                note=(f"slope {u.slope:.5g} s/m, 95 % CI [{u.slope_ci95[0]:.5g}, {u.slope_ci95[1]:.5g}]; "
+                note=(f"gradient {u.slope:.5g} s/m, 95 % CI [{u.slope_ci95[0]:.5g}, {u.slope_ci95[1]:.5g}]; "
                       f"R2 {u.r2:.4g}" + (f"; flags: {', '.join(flags)}" if flags else ""))))
         files = ", ".join(Path(f["path"]).name for f in self.files)
         return Material(name=name, conditions=tuple(conds),

@@ -49,7 +49,7 @@ GLOSSARY = (
     Term("μ'(v_op), friction gradient",
          "Slope dμ/dv of the friction coefficient against the sliding speed at the mean radius, at the operating "
          "sliding speed v_op; negative gradients feed judder. [s/m]", "thesis §4.5, Figs. 54-62",
-         ("μ' at v_op", "slope [s/m]", "local slope")),
+         ("μ' at v_op", "gradient [", "gradient 95 % CI", "local gradient")),
     Term("μ'_crit (critical gradient)",
          "The friction gradient at which the judder mode of a driveline stops being damped: steeper (more "
          "negative) gradients make it grow. [s/m]", "Maucher 1990; thesis §4.5", ("μ'_crit",)),

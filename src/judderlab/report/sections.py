@@ -255,8 +255,8 @@ def friction(data: ReportData) -> Section:
             rows.append([c.get("condition"), c.get("n_engagements"), c.get("model"), fmt(c.get("mu0")),
                          _ci(c.get("mu0_ci95"), 4), fmt(c.get("slope"), 5, signed=True), _ci(c.get("slope_ci95")),
                          fmt(c.get("r2"), 3), fmt(c.get("local_slope"), 5, signed=True), flags])
-        parts.append(table(["condition", "engagements", "model", "μ0 [-]", "μ0 95 % CI", "slope [s/m]",
-                            "slope 95 % CI", "R²", "local slope at v_op [s/m]", "flags"], rows,
+        parts.append(table(["condition", "engagements", "model", "μ0 [-]", "μ0 95 % CI [-]", "gradient [s/m]",
+                            "gradient 95 % CI [s/m]", "R²", "local gradient at v_op [s/m]", "flags"], rows,
                            numeric=(1, 3, 5, 7, 8)))
         if ident.curves:
             parts.append(image(mu_v_png(ident.curves), f"mu(v) of {ident.name}"))
@@ -273,7 +273,7 @@ def friction(data: ReportData) -> Section:
         if m.source:
             parts.append(f'<p class="small">Source: {esc(m.source)}</p>')
     note = ("Intervals: 95 %, bootstrap over engagements (judderlab identify). Flags: cjme_critical = fitted "
-            "slope < -0.005 s/m, the friction-gradient judder criterion of CJME 2023 (References); "
+            "gradient < -0.005 s/m, the friction-gradient judder criterion of CJME 2023 (References); "
             "local_slope_negative = dμ/dv < 0 at the bench speed v_op = 4.42 m/s. Thesis Figs. 54-62 show the "
             "measured μ(v) of F6, F8 and F9 per temperature and after cooling.")
     return Section.present("friction", title, "".join(parts), note)

@@ -210,7 +210,13 @@ def test_identify_writes_the_engagement_table_and_the_mu_v_plot(f8_record, tmp_p
     import csv
 
     out = tmp_path / "F8_id.toml"
+    capsys.readouterr()
     assert main(["identify", str(f8_record), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    # the printed table heads dmu/dv in the glossary's word with its unit (docs/glossary.md: gradient)
+    for head in ("mu0 [-]", "gradient [s/m]", "gradient 95 % CI [s/m]", "local gradient at v_op [s/m]"):
+        assert head in printed, head
+    assert "slope" not in printed.split("60C")[0]  # no heading says slope (the flags below may)
     table = tmp_path / "F8_id_engagements.csv"
     plot = tmp_path / "F8_id_mu_v.png"
     rows = list(csv.DictReader(table.open()))

@@ -69,6 +69,25 @@ def test_friction_of_a_plain_material_shows_its_laws():
     assert s.body.count("data:image/png;base64,") == 1
 
 
+def test_identification_table_heads_the_gradient_and_reads_the_identify_keys():
+    # the conditions as judderlab identify writes them to --json and a material file's
+    # [provenance] (every version: the keys slope, slope_ci95, local_slope are kept)
+    from judderlab.report.glossary import definition_for_head
+    from judderlab.report.model import IdentifiedMaterial
+
+    cond = {"condition": "60C", "n_engagements": 6, "model": "linear", "mu0": 0.452, "mu0_ci95": [0.45, 0.454],
+            "slope": -0.01234, "slope_ci95": [-0.0131, -0.0116], "r2": 0.97, "local_slope": -0.01234,
+            "cjme_critical": True, "local_slope_negative": True}
+    s = friction(ReportData(identified=[IdentifiedMaterial("F8_id", "F8.tdms", [cond])]))
+    heads = ["gradient [s/m]", "gradient 95 % CI [s/m]", "local gradient at v_op [s/m]"]
+    for head in heads:
+        assert f'class="term">{head}</th>' in s.body, head  # headed, with the glossary's tooltip
+        assert definition_for_head(head).startswith("μ'(v_op), friction gradient")
+    assert "slope [s/m]" not in s.body and "slope 95" not in s.body
+    assert s.body.count("-0.01234") == 2 and "[-0.01310, -0.01160]" in s.body  # gradient and local gradient
+    assert "fitted gradient < -0.005 s/m" in s.note
+
+
 @pytest.mark.parametrize("verdicts, expected", [
     (["low judder sensitivity"], 0),
     (["low judder sensitivity", "judder-prone"], 1),
