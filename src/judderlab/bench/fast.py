@@ -195,7 +195,7 @@ class _Grid:
 
 
 def simulate_evaluate(code, n_lp, lp, speeds, damps, parameters, protocol, evaluate, *, dt, output_interval,
-                      threads=None, chunk=256, task=None) -> dict:
+                      threads=None, chunk=256, task=None, pool=None) -> dict:
     """:func:`simulate_arrays` and ``evaluate`` of its result, in tasks spread over threads.
 
     The batch is cut into tasks of whole lockstep chunks of ``chunk`` members; each thread
@@ -212,6 +212,12 @@ def simulate_evaluate(code, n_lp, lp, speeds, damps, parameters, protocol, evalu
     task : int, optional
         members per task (rounded down to whole chunks, at least one); default two chunks,
         the last two tasks per thread one chunk (the threads finish closer together).
+    pool : concurrent.futures.Executor, optional
+        run the tasks there (with more than one thread) instead of on threads made for
+        this call: an executor shared by consecutive calls (made by the caller, of
+        ``threads`` threads) queues one call's tasks behind another's, so that no thread
+        idles while the last tasks of a call finish. The tasks and their numbers are the
+        same.
     """
     from concurrent.futures import ThreadPoolExecutor
 
@@ -239,9 +245,16 @@ def simulate_evaluate(code, n_lp, lp, speeds, damps, parameters, protocol, evalu
 
     if n_threads == 1:
         results = [run(se) for se in bounds]
+    elif pool is not None:
+        futures = [pool.submit(run, se) for se in bounds]
+        try:
+            results = [f.result() for f in futures]
+        finally:  # after an error, the call's tasks not started yet are dropped
+            for f in futures:
+                f.cancel()
     else:
-        with ThreadPoolExecutor(n_threads, thread_name_prefix="judderlab-bench") as pool:
-            results = list(pool.map(run, bounds))
+        with ThreadPoolExecutor(n_threads, thread_name_prefix="judderlab-bench") as own:
+            results = list(own.map(run, bounds))
     return {k: np.concatenate([r[k] for r in results]) for k in results[0]}
 
 

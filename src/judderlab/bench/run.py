@@ -472,7 +472,7 @@ def run_bench_columns(cases, *, parameters=None, protocol=None, escalation=None,
 
 def run_bench_linear_columns(mu0, gradient, speeds, *, parameters=None, protocol=None, escalation=None,
                              damping=None, estimator="fit", dt=None, output_interval=1e-3, threshold=R_THRESHOLD,
-                             threads=None):
+                             threads=None, pool=None):
     """:func:`run_bench_columns` of linear laws mu0 + gradient v at motor speeds [rad/s]
     (arrays (B,)), with no Python object per engagement: the laws, the cases, the
     simulation and the estimates stay arrays. ``damping`` one fixed level [N*m*s/rad]
@@ -481,7 +481,9 @@ def run_bench_linear_columns(mu0, gradient, speeds, *, parameters=None, protocol
     Returns the columns of :func:`run_bench_columns` of the same cases, equal to the bit
     (tested); None when this path does not apply (the fused kernel off or not running the
     linear law, or an input :func:`run_bench_columns` would refuse: the caller then runs
-    the cases there, which raises its error).
+    the cases there, which raises its error). ``pool``: the executor the tasks run on
+    (:func:`~judderlab.bench.fast.simulate_evaluate`; shared by consecutive calls, the
+    same numbers).
     """
     from judderlab.bench.fast import linear_code, simulate_evaluate
 
@@ -533,7 +535,7 @@ def run_bench_linear_columns(mu0, gradient, speeds, *, parameters=None, protocol
             est = simulate_evaluate(code, 0, lp if whole else lp[:, part], speeds if whole else speeds[part],
                                     np.full(part.size, level), parameters, protocol,
                                     lambda ew: _evaluate_windows(ew, parameters, protocol, 1), dt=dt,
-                                    output_interval=output_interval, threads=threads)
+                                    output_interval=output_interval, threads=threads, pool=pool)
             for k in keys:
                 col[k][part] = est[k]
             failed[part] = est["failed"]

@@ -78,8 +78,11 @@ class ChunkPayload:
                            repr(self.parameters), repr(self.protocol))
 
 
-def compute_chunk(payload: ChunkPayload, threads: int | None = None) -> dict:
+def compute_chunk(payload: ChunkPayload, threads: int | None = None, pool=None) -> dict:
     """Simulate one chunk on the virtual bench; per-engagement arrays.
+
+    ``pool``: an executor of ``threads`` threads the linear laws' tasks run on
+    (:func:`~judderlab.bench.fast.simulate_evaluate`), shared by consecutive chunks.
 
     Returns
     -------
@@ -97,7 +100,7 @@ def compute_chunk(payload: ChunkPayload, threads: int | None = None) -> dict:
                                        protocol=payload.protocol, damping=payload.damping,
                                        estimator=payload.estimator, dt=payload.dt,
                                        output_interval=payload.output_interval, threshold=payload.threshold,
-                                       threads=threads)
+                                       threads=threads, pool=pool)
         if out is not None:
             out["n"] = np.array(n)
             return out
@@ -119,6 +122,48 @@ def compute_chunk(payload: ChunkPayload, threads: int | None = None) -> dict:
                             threshold=payload.threshold, threads=threads)
     out["n"] = np.array(n)
     return out
+
+
+class _Ahead:
+    """:func:`compute_chunk` in-process with the next chunk started while one runs.
+
+    For chunks of linear laws on the fused kernel (the columns' path of
+    :func:`~judderlab.bench.run.run_bench_linear_columns`: no other state is shared by
+    two chunks at once). Called as run_tasks calls the task function (in chunk order), it
+    starts the chunk asked for and the next one of ``wanted`` on a driver thread each; both chunks' tasks
+    run on one pool of ``threads`` worker threads, the next chunk's queued behind the
+    current one's, so that no core idles at the end of a chunk. Each chunk's tasks and
+    numbers are those of a call of its own; its result (or error) is returned when asked
+    for. :meth:`close` drops what has not started and waits for the rest.
+    """
+
+    def __init__(self, payloads, wanted, threads):
+        from concurrent.futures import ThreadPoolExecutor
+
+        self.payloads = payloads
+        self.wanted = list(wanted)
+        self.index = {id(p): i for i, p in enumerate(payloads)}
+        self.futures: dict = {}
+        self.workers = ThreadPoolExecutor(threads, thread_name_prefix="judderlab-bench")
+        self.drivers = ThreadPoolExecutor(2, thread_name_prefix="judderlab-chunk")
+
+    def _start(self, i, threads):
+        if i not in self.futures:
+            self.futures[i] = self.drivers.submit(compute_chunk, self.payloads[i], threads=threads, pool=self.workers)
+
+    def __call__(self, payload, threads=None):
+        i = self.index[id(payload)]
+        self._start(i, threads)
+        later = next((j for j in self.wanted if j > i), None)
+        if later is not None:
+            self._start(later, threads)
+        return self.futures.pop(i).result()
+
+    def close(self):
+        for f in self.futures.values():
+            f.cancel()
+        self.drivers.shutdown(wait=True)
+        self.workers.shutdown(wait=True)
 
 
 # --- laws per engagement ---------------------------------------------------------------------
@@ -343,10 +388,23 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
             written[0] += 1
 
     t_run = time.perf_counter()
-    results, info = run_tasks(compute_chunk, payloads, keys=keys, store=store, scheduler=scheduler,
-                              workers=workers, client=client, kwargs={"threads": task_threads},
-                              progress=chunk_progress if progress is not None else None,
-                              on_result=finished if (on_chunk or engagement_sink or drop) else None)
+    task, ahead = compute_chunk, None
+    if not distributed and linear and _fused_linear():
+        # in-process: the chunks' tasks flow from one chunk to the next on one pool
+        from judderlab.drivetrain.simulate import _cores
+
+        n_threads = int(task_threads) if task_threads else _cores()
+        wanted = [i for i, k in enumerate(keys) if store is None or not store.has(k)]
+        if n_threads > 1 and len(wanted) > 1:
+            task = ahead = _Ahead(payloads, wanted, n_threads)
+    try:
+        results, info = run_tasks(task, payloads, keys=keys, store=store, scheduler=scheduler,
+                                  workers=workers, client=client, kwargs={"threads": task_threads},
+                                  progress=chunk_progress if progress is not None else None,
+                                  on_result=finished if (on_chunk or engagement_sink or drop) else None)
+    finally:
+        if ahead is not None:
+            ahead.close()
     if engagement_sink is not None or drop:  # the reused chunks (not reported as finished) and the rest
         for i in range(written[0], len(results)):
             if i not in pending:
@@ -382,6 +440,14 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
     return ProgrammeResult.build(material=material, programme=programme, schedule=sched, labels=label_idx,
                                  label_table=label_table, clamped=clamped, mu0=mu0, gradient=grad, laws=laws,
                                  v_op=v_op, bench=merged, metadata=meta, keep=keep)
+
+
+def _fused_linear() -> bool:
+    """The linear laws run on the fused kernel's columns path (run_bench_linear_columns)."""
+    from judderlab.bench import run
+    from judderlab.bench.fast import linear_code
+
+    return bool(run._FUSED) and linear_code() is not None
 
 
 def _quiet_laws(fmap, sched):

@@ -76,9 +76,9 @@ def test_interrupted_run_resumes_without_redoing_finished_chunks(tmp_path, monke
     calls = []
     real = runner.compute_chunk
 
-    def counting(payload, threads=None):
+    def counting(payload, threads=None, **kwargs):
         calls.append(payload.start)
-        return real(payload, threads=threads)
+        return real(payload, threads=threads, **kwargs)
 
     monkeypatch.setattr(runner, "compute_chunk", counting)
     prog = _programme(n=10)  # 60 engagements in chunks of 25: 3 chunks
@@ -90,8 +90,10 @@ def test_interrupted_run_resumes_without_redoing_finished_chunks(tmp_path, monke
         if len(calls) == 2:
             raise Interrupt
 
+    # one thread: the chunks one after the other (with more, the next chunk starts while
+    # one runs, and an interrupted run may have computed one chunk more than it kept)
     with pytest.raises(Interrupt):
-        run_programme(HOT_JUDDER, prog, out=tmp_path, on_chunk=stop_after_two)
+        run_programme(HOT_JUDDER, prog, out=tmp_path, on_chunk=stop_after_two, threads=1)
     assert calls == [0, 25] and len(list((tmp_path / "chunks").glob("*.npz"))) == 2
     calls.clear()
     resumed = run_programme(HOT_JUDDER, prog, out=tmp_path)
@@ -103,7 +105,7 @@ def test_interrupted_run_resumes_without_redoing_finished_chunks(tmp_path, monke
     # a different programme (another seed) never reuses those chunks
     calls.clear()
     run_programme(HOT_JUDDER, prog, out=tmp_path, seed=99)
-    assert calls == [0, 25, 50]
+    assert sorted(calls) == [0, 25, 50]  # two chunks at a time: in either order
 
 
 def test_extrapolation_is_flagged():
@@ -160,3 +162,62 @@ def test_the_streamed_engagement_table_is_the_whole_one_and_keep_holds_the_summa
     assert part.stage_records() == whole.stage_records()
     with pytest.raises(ValueError, match="streamed engagements_csv"):
         part.write("unused", plots=False)
+
+
+def test_chunks_flowing_on_one_pool_give_the_numbers_of_one_chunk_at_a_time(monkeypatch):
+    """With two threads the next chunk starts while one runs (runner._Ahead): every column
+    equals the one-thread run's (no pool, the chunks one after the other) to the bit."""
+    started = []
+    real = runner._Ahead
+
+    def spy(*args, **kwargs):
+        started.append(True)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(runner, "_Ahead", spy)
+    flowing = run_programme(HOT_JUDDER, _programme(n=10), chunk_size=9, threads=2)
+    assert started  # the pool was used (7 chunks, 2 threads)
+    one = run_programme(HOT_JUDDER, _programme(n=10), chunk_size=9, threads=1)
+    assert len(started) == 1 and flowing.metadata["chunks"] == 7
+    assert set(flowing.engagements) == set(one.engagements)
+    for key, col in one.engagements.items():
+        np.testing.assert_array_equal(flowing.engagements[key], col, err_msg=key)
+
+
+def test_an_error_in_a_flowing_chunk_is_raised_and_its_threads_end(monkeypatch):
+    import threading
+
+    real = runner.compute_chunk
+
+    def failing(payload, threads=None, **kwargs):
+        if payload.start == 18:
+            raise RuntimeError("chunk 2 failed")
+        return real(payload, threads=threads, **kwargs)
+
+    monkeypatch.setattr(runner, "compute_chunk", failing)
+    before = threading.active_count()
+    done = []
+    with pytest.raises(RuntimeError, match="chunk 2 failed"):
+        run_programme(HOT_JUDDER, _programme(n=10), chunk_size=9, threads=2, on_chunk=lambda i, r: done.append(i))
+    assert done == [0, 1]  # the chunks before it were reported, in order
+    assert threading.active_count() == before  # the pools were shut down
+
+
+def test_flowing_chunks_skip_the_stored_ones(tmp_path, monkeypatch):
+    calls = []
+    real = runner.compute_chunk
+
+    def counting(payload, threads=None, **kwargs):
+        calls.append(payload.start)
+        return real(payload, threads=threads, **kwargs)
+
+    prog = _programme(n=10)  # 60 engagements, chunks of 25 starting at 0, 25, 50
+    first = run_programme(HOT_JUDDER, prog, out=tmp_path, threads=2)
+    stored = sorted((tmp_path / "chunks").glob("*.npz"))
+    assert len(stored) == 3
+    for path in stored[:2]:  # two chunks are lost (which: by their file names, hashes)
+        path.unlink()
+    monkeypatch.setattr(runner, "compute_chunk", counting)
+    again = run_programme(HOT_JUDDER, prog, out=tmp_path, threads=2)
+    assert len(calls) == len(set(calls)) == 2 and again.metadata["chunks_reused"] == 1  # only the lost ones
+    np.testing.assert_array_equal(again.engagements["R_Nms"], first.engagements["R_Nms"])
