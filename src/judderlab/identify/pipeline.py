@@ -8,6 +8,10 @@ notebook::
     result = identify_records(["F8.tdms"], IdentifyOptions(seed=1))
     result.material("F8")          # a judderlab.friction.materials.Material
 
+    # records already loaded: what judderlab.io.read returns, a Record, or a DataFrame
+    # whose columns are named like a CSV header (``time``, ``torque [N*m]``, ...)
+    result = identify_records([judderlab.io.read("F8.tdms"), frame])
+
 identify (:func:`identify_records`, :func:`write_reports`)
     read each record (CSV / TDMS / MDF4 / MAT by suffix, :func:`judderlab.io.read`), segment
     it and compute the mu(v) points of every complete engagement
@@ -214,7 +218,9 @@ class IdentifyResult:
     Attributes
     ----------
     conditions : tuple of IdentifiedCondition
-    files : tuple of dict  path, format, sha256, n_engagements, n_incomplete per record.
+    files : tuple of dict  path, format, sha256, n_engagements, n_incomplete per record
+        (an in-memory record: path ``records[i]`` or its metadata's file, format ``Record``
+        or ``DataFrame``, the SHA-256 of its channels' values).
     skipped : tuple of str  messages: incomplete, unassigned or too-small conditions.
     grouping_rules : tuple of str  the rule used per file (``"label"``/``"temperature"``).
     options : IdentifyOptions
@@ -334,12 +340,29 @@ def _condition_name(label: str, file, seen: dict | None = None) -> str:
     return name
 
 
-def identify_records(paths, options: IdentifyOptions | None = None, *, progress=None) -> IdentifyResult:
+def identify_records(records, options: IdentifyOptions | None = None, *, progress=None) -> IdentifyResult:
     """Identify mu(v) per condition from one or more records (module docstring).
 
     Parameters
     ----------
-    paths : sequence of path  records (.csv, .tdms, .mf4, .mat).
+    records : sequence of (path, Record, (Record, dict) or pandas.DataFrame), or one of them
+        Each item one wear-dynamometer record:
+
+        * a file path (``str`` or path-like): read by its suffix (.csv, .tdms, .mf4, .mat;
+          :func:`judderlab.io.read`) with ``options.channel_map`` and, for CSV,
+          ``options.units``;
+        * a :class:`judderlab.io.Record`, or the ``(Record, metadata)`` pair
+          :func:`judderlab.io.read` returns (named by ``metadata["file"]``): used as it is
+          (canonical channels in SI);
+        * a pandas DataFrame, one row per sample, its columns named like a CSV header:
+          canonical names or their aliases (:data:`judderlab.io.DEFAULT_ALIASES`), or
+          mapped by ``options.channel_map``; a unit in brackets (``torque [N*m]``), in
+          ``df.attrs["units"]`` or ``options.units``, else the one the name states
+          (``speed_rpm``), else SI (warned). A named index (``time``) counts as a column.
+
+        In-memory records are named ``records[i]`` in messages and in
+        :attr:`IdentifyResult.files` (format ``"Record"`` or ``"DataFrame"``, the SHA-256
+        of their channels' values in place of a file's).
     options : IdentifyOptions, optional
     progress : callable, optional  ``progress(done, total)`` over the records read, then the
         conditions bootstrapped (a progress bar).
@@ -350,7 +373,8 @@ def identify_records(paths, options: IdentifyOptions | None = None, *, progress=
 
     Raises
     ------
-    InputFileError  an unreadable record (the file and channel named).
+    ModelError  an item that is none of the above (``records[i]: expected ..., got ...``).
+    InputFileError  an unreadable record (the file or ``records[i]`` and the channel named).
     IdentificationError  no condition with at least 2 complete engagements.
     """
     import numpy as np
@@ -362,20 +386,14 @@ def identify_records(paths, options: IdentifyOptions | None = None, *, progress=
         group_engagements,
     )
     from judderlab.identify.uncertainty import bootstrap_condition
-    from judderlab.io import format_of, read
 
     o = IdentifyOptions() if options is None else options
+    items = _record_items(records)
     files, skipped, rules, analyses = [], [], [], []
     pooled: dict = {}  # condition -> list of (file index, MuPoints)
     label_of: dict = {}  # condition name -> the recorded label it came from (over all records)
-    for i, path in enumerate(paths):
-        path = Path(path)
-        try:
-            fmt = format_of(path)
-        except ValueError as exc:
-            raise InputFileError(str(exc).split(": ", 1)[-1], file=path) from None
-        extra = {"units": o.units} if (fmt == "csv" and o.units) else {}
-        rec, meta = read(path, o.channel_map or None, **extra)
+    for i, item in enumerate(items):
+        path, fmt, rec, digest = _load_record(item, i, o)
         force = rec.normal_force if rec.normal_force is not None else o.normal_force
         try:
             ana = analyse_record(rec.time, rec.motor_speed, rec.disc_speed, rec.torque, normal_force=force,
@@ -411,11 +429,11 @@ def identify_records(paths, options: IdentifyOptions | None = None, *, progress=
                                    f"{ana.points[k].v.size} slipping samples after the ramp")
                     continue
                 pooled.setdefault(name, []).append((i, ana.points[k]))
-        files.append({"path": str(path), "format": fmt, "sha256": sha256_of(path),
+        files.append({"path": str(path), "format": fmt, "sha256": digest,
                       "n_engagements": len(engs), "n_incomplete": len(ana.segmentation.incomplete),
                       "grouping": grouping.rule})
         if progress is not None:
-            progress(i + 1, len(paths) + len(pooled))
+            progress(i + 1, len(items) + len(pooled))
 
     conditions = []
     for done, (name, members) in enumerate(pooled.items(), start=len(files) + 1):
@@ -438,11 +456,107 @@ def identify_records(paths, options: IdentifyOptions | None = None, *, progress=
         conditions.append(IdentifiedCondition(name, unc, choice, per_file, temperature, after))
     if not conditions:
         raise IdentificationError("no condition with at least 2 complete engagements in "
-                                  f"{', '.join(str(p) for p in paths)}"
+                                  f"{', '.join(f['path'] for f in files)}"
                                   + (f" ({skipped[0]}{' ...' if len(skipped) > 1 else ''})" if skipped else ""))
     kept = {c.name for c in conditions}
     points = tuple((name, tuple(p for _, p in members)) for name, members in pooled.items() if name in kept)
     return IdentifyResult(tuple(conditions), tuple(files), tuple(skipped), tuple(rules), o, tuple(analyses), points)
+
+
+_EXPECTED = ("a record file path, a judderlab.io.Record, the (Record, metadata) pair of judderlab.io.read "
+             "or a pandas DataFrame")
+
+
+def _is_frame(item) -> bool:
+    import sys
+
+    pandas = sys.modules.get("pandas")  # not imported: the item cannot be a DataFrame
+    return pandas is not None and isinstance(item, pandas.DataFrame)
+
+
+def _is_item(item) -> bool:
+    from os import PathLike
+
+    from judderlab.io import Record
+
+    return isinstance(item, (str, PathLike, Record)) or _is_frame(item) or _is_pair(item)
+
+
+def _record_items(records) -> list:
+    """``records`` as a list of items, each checked before any is read; one path, Record,
+    pair or DataFrame is a list of one."""
+    if _is_item(records):
+        return [records]
+    try:
+        items = list(records)
+    except TypeError:
+        raise ModelError(f"expected a sequence of records ({_EXPECTED} each), got {_what(records)}",
+                         field="records") from None
+    for i, item in enumerate(items):
+        if not _is_item(item):
+            raise ModelError(f"expected {_EXPECTED}, got {_what(item)}", field=f"records[{i}]")
+    return items
+
+
+def _is_pair(item) -> bool:
+    from judderlab.io import Record
+
+    return isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], Record) and isinstance(item[1], dict)
+
+
+def _what(item) -> str:
+    text = repr(item)
+    return f"{type(item).__name__} {text if len(text) <= 60 else text[:57] + '...'}"
+
+
+def _load_record(item, i: int, o: IdentifyOptions):
+    """``(name, format, Record, sha256)`` of item ``i`` of :func:`identify_records`'s records."""
+    from os import PathLike
+
+    from judderlab.io import Record, format_of, read
+
+    if isinstance(item, (str, PathLike)):
+        path = Path(item)
+        try:
+            fmt = format_of(path)
+        except ValueError as exc:
+            raise InputFileError(str(exc).split(": ", 1)[-1], file=path) from None
+        extra = {"units": o.units} if (fmt == "csv" and o.units) else {}
+        rec, _ = read(path, o.channel_map or None, **extra)
+        return path, fmt, rec, sha256_of(path)
+    if isinstance(item, Record) or _is_pair(item):
+        from judderlab.io import REQUIRED
+
+        rec, meta = (item, {}) if isinstance(item, Record) else item
+        name = meta.get("file") or f"records[{i}]"
+        missing = [c for c in REQUIRED if getattr(rec, c) is None]
+        if missing:
+            raise InputFileError(f"required channel not in the record (channels: {', '.join(rec.channels)})",
+                                 file=name, channel=missing[0])
+        return name, meta.get("format") or "Record", rec, _record_sha256(rec)
+    if _is_frame(item):
+        from judderlab.identify._frame import FrameSource
+
+        rec, _ = FrameSource(item, f"records[{i}]", o.channel_map or None, o.units).read()
+        return f"records[{i}]", "DataFrame", rec, _record_sha256(rec)
+    raise AssertionError(f"records[{i}]: not an item")  # _record_items checked every item
+
+
+def _record_sha256(record) -> str:
+    """SHA-256 of a record's channels (names, then values: float64 little-endian, labels UTF-8)."""
+    import hashlib
+
+    import numpy as np
+
+    h = hashlib.sha256()
+    for name in record.channels:
+        values = getattr(record, name)
+        h.update(name.encode() + b"\0")
+        if values.dtype.kind == "U":
+            h.update("\0".join(values.tolist()).encode("utf-8") + b"\0")
+        else:
+            h.update(np.ascontiguousarray(values, dtype="<f8").tobytes())
+    return h.hexdigest()
 
 
 def report_paths(out: Path, records) -> dict:

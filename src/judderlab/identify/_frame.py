@@ -1,0 +1,82 @@
+"""A pandas DataFrame read as a dynamometer record, like a CSV file's columns.
+
+:class:`FrameSource` resolves the column names as a CSV header is resolved (canonical
+names, their aliases, ``options.channel_map``: :func:`judderlab.io.channels.resolve_channels`)
+and takes each column's unit from its name in brackets (``torque [N*m]``),
+``df.attrs["units"]`` or the units given, else from the unit the name states
+(``speed_rpm``), else SI with a warning (:meth:`judderlab.io.record.Source.blocks`), which
+also converts to SI and checks the time channel. Used by
+:func:`judderlab.identify.pipeline.identify_records` for a DataFrame item.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import Counter
+
+import numpy as np
+
+from judderlab.errors import InputFileError
+from judderlab.io.channels import resolve_channels
+from judderlab.io.record import Source, wanted_channels
+
+__all__ = ["FrameSource"]
+
+_BRACKET = re.compile(r"^(?P<name>.*?)\s*\[(?P<unit>[^\]]*)\]\s*$")  # as judderlab.io.csv reads a header
+
+
+class FrameSource(Source):
+    """``FrameSource(frame, name, channel_map, units).read()`` -> ``(Record, metadata)``.
+
+    ``name`` stands for the file in messages (``records[0]: torque: ...``); ``units``
+    maps a column (native name) or a canonical name to its unit, before ``frame.attrs["units"]``.
+    """
+
+    def __init__(self, frame, name: str, channel_map=None, units=None):
+        if any(n is not None for n in frame.index.names):
+            frame = frame.reset_index()  # a named index (time) is a column
+        self.file, self.fmt, self.frame = name, "DataFrame", frame
+        names, bracket = [], {}
+        for column in frame.columns:
+            text = str(column).strip()
+            match = _BRACKET.match(text)
+            if match:
+                text = match["name"].strip()
+                bracket[text] = match["unit"].strip()
+            names.append(text)
+        twice = sorted(n for n, k in Counter(names).items() if k > 1)
+        if twice:
+            raise InputFileError("column name appears twice", file=name, channel=twice[0])
+        wanted, required = wanted_channels(None)
+        self.channels = resolve_channels(names, channel_map, wanted, required, file=name)
+        given = {**{str(k): v for k, v in (frame.attrs.get("units") or {}).items()}, **dict(units or {})}
+        self.units = {}
+        for canonical, native in self.channels.items():
+            found = [u for u in (given.get(native), given.get(canonical), bracket.get(native))
+                     if isinstance(u, str) and u.strip()]
+            self.units[canonical] = found[0].strip() if found else None
+        self.position = {c: names.index(n) for c, n in self.channels.items()}
+        self.extra = {"columns": names}
+
+    def raw_blocks(self, block_rows):
+        out = {}
+        for canonical, k in self.position.items():
+            values = self.frame.iloc[:, k].to_numpy()
+            if canonical == "condition":
+                out[canonical] = np.asarray(["" if v is None else str(v) for v in values], dtype=str)
+                continue
+            try:
+                out[canonical] = np.asarray(values, dtype=np.float64)
+            except (TypeError, ValueError):
+                bad = next(v for v in values if not _is_number(v))
+                raise InputFileError(f"expected numbers, got {bad!r}", file=self.file,
+                                     channel=self.channels[canonical]) from None
+        yield out
+
+
+def _is_number(value) -> bool:
+    try:
+        float(value)
+    except (TypeError, ValueError):
+        return False
+    return True
