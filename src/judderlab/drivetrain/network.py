@@ -31,7 +31,8 @@ from judderlab.drivetrain.components import (
 from judderlab.errors import ModelError
 from judderlab.friction.dynamic import is_dynamic
 
-__all__ = ["Network", "Compiled", "compile_network", "compile_variants", "with_parameters", "get_parameter"]
+__all__ = ["Network", "Compiled", "compile_columns", "compile_network", "compile_variants", "with_parameters",
+           "get_parameter"]
 
 _COMPONENT_TYPES = (Inertia, Fixed, SpringDamper, Damper, Gear, Clutch, Brake, TorqueSource, SpeedSource)
 
@@ -647,6 +648,12 @@ def compile_variants(networks) -> tuple:
                              "friction-law kinds or signal shapes) from member 0; a batch shares one topology")
         for k, v in cb.floats.items():
             stacked[k][..., b] = v
+    return c0, _checked_stack(stacked, B), B
+
+
+def _checked_stack(stacked: dict, B: int) -> dict:
+    """The stacked floats of a batch, contiguous, once every member's are finite and its
+    inertias > 0 (a ModelError names the first member that is not)."""
     for k, v in stacked.items():
         if not np.all(np.isfinite(v)):
             bad = int(np.flatnonzero(~np.all(np.isfinite(v.reshape(-1, B)), axis=0))[0])
@@ -654,7 +661,106 @@ def compile_variants(networks) -> tuple:
     if np.any(stacked["M"] <= 0):
         bad = int(np.flatnonzero(np.any(stacked["M"] <= 0, axis=0))[0])
         raise ModelError(f"batch member {bad}: an inertia <= 0")
-    return c0, {k: np.ascontiguousarray(v) for k, v in stacked.items()}, B
+    return {k: np.ascontiguousarray(v) for k, v in stacked.items()}
+
+
+def compile_columns(base: Network, columns: dict, B: int, compiled: Compiled | None = None) -> tuple:
+    """(compiled ``base``, floats of B members stacked on a last axis, B) as
+    :func:`compile_variants` gives them for B networks of ``base``'s structure whose
+    components differ from ``base``'s only in the values ``columns`` gives, one per member
+    (member 0 included), without a network or component object per member: the launches
+    of a Monte Carlo chunk, their values as arrays.
+
+    ``columns``: component name -> field -> values, where a field is one of
+
+    * ``J`` of an inertia (B,), ``stiffness``, ``damping`` of a spring-damper (``damping``
+      of a damper) (B,);
+    * ``torque`` of a torque source, ``normal_force`` of a clutch or brake: ``("constant",
+      values (B,))`` or ``("table", times (B, n), values (B, n))``, a signal of the base's
+      kind (a Constant, or a Table of n points);
+    * ``friction`` of a clutch or brake: its law's kernel parameters (B, width), of laws of
+      the base law's kernel code and parameter count (the caller checks the code).
+
+    The values land where ``compile_network`` puts them, with its arithmetic (an inertia's
+    cluster mass summed over the cluster's inertias in component order), so every member's
+    floats are those of compiling its network, to the bit. ModelError when a field is not
+    one of these or the signal's kind or length is not the base's, and (as
+    :func:`compile_variants`) when a member's floats are not finite or an inertia is <= 0.
+    ``compiled``: ``compile_network(base)`` when the caller has it."""
+    c0 = compile_network(base) if compiled is None else compiled
+    stacked = {k: np.repeat(v[..., None], B, axis=-1) for k, v in c0.floats.items()}
+    comps = {c.name: c for c in base.components}
+    springs = {c.name: j for j, c in enumerate(c for c in base.components if isinstance(c, (SpringDamper, Damper)))}
+    sources = {c.name: j for j, c in enumerate(c for c in base.components if isinstance(c, TorqueSource))}
+    clutches = {c.name: j for j, c in enumerate(c for c in base.components if isinstance(c, (Clutch, Brake)))}
+    ops0, bounds0 = c0.ints["sig_ops"], c0.ints["sig_bounds"]
+    starts = [int(ops0[f:f + n, 1][ops0[f:f + n, 1] >= 0].min()) for f, n in bounds0]
+    ends = starts[1:] + [c0.floats["sig_par"].size]
+
+    def column(name, field, value, shape=(B,)):
+        arr = np.asarray(value, dtype=float)
+        if arr.shape != shape:
+            raise ModelError(f"expected {shape} values, got {arr.shape}", field=f"columns.{name}.{field}")
+        return arr
+
+    def put_signal(name, field, s, value):
+        first, n = bounds0[s]
+        code = int(ops0[first, 0]) if n == 1 else -1
+        kind = value[0] if isinstance(value, tuple) and value else None
+        if kind == "constant" and code == sg.OP_CONST:
+            stacked["sig_par"][starts[s]] = column(name, field, value[1])
+            return
+        if kind == "table" and code == sg.OP_TABLE:
+            length = (ends[s] - starts[s] - 1) // 2
+            times = column(name, field, value[1], (B, length))
+            values = column(name, field, value[2], (B, length))
+            stacked["sig_par"][starts[s]] = float(length)
+            stacked["sig_par"][starts[s] + 1:starts[s] + 1 + length] = times.T
+            stacked["sig_par"][starts[s] + 1 + length:ends[s]] = values.T
+            return
+        raise ModelError("expected the base's kind of signal (a Constant or a Table of its length)",
+                         field=f"columns.{name}.{field}")
+
+    masses = False
+    for name, changes in columns.items():
+        c = comps.get(name)
+        if c is None:
+            raise ModelError(f"no component {name!r} in the base network", field=f"columns.{name}")
+        for field, value in changes.items():
+            if isinstance(c, Inertia) and field == "J":
+                masses = True
+            elif isinstance(c, SpringDamper) and field in ("stiffness", "damping"):
+                stacked["sp_k" if field == "stiffness" else "sp_c"][springs[name]] = column(name, field, value)
+            elif isinstance(c, Damper) and field == "damping":
+                stacked["sp_c"][springs[name]] = column(name, field, value)
+            elif isinstance(c, TorqueSource) and field == "torque":
+                put_signal(name, field, int(c0.ints["tq_sig"][sources[name]]), value)
+            elif isinstance(c, (Clutch, Brake)) and field == "normal_force":
+                put_signal(name, field, int(c0.ints["cl_sig"][clutches[name]]), value)
+            elif isinstance(c, (Clutch, Brake)) and field == "friction":
+                i_cl = clutches[name]
+                width = int(c0.ints["cl_law_len"][i_cl])
+                pars = column(name, field, value, (B, width))
+                law_par = stacked["cl_law_par"][i_cl]  # (nlp, B), a view
+                law_par[:] = 0.0
+                law_par[:width] = pars.T
+            else:
+                raise ModelError(f"not a value a column may give: {type(c).__name__}.{field}",
+                                 field=f"columns.{name}.{field}")
+    if masses:  # compile_network's sums over the inertias, in component order
+        M = np.zeros(stacked["M"].shape)
+        Mk = np.zeros(stacked["Mk"].shape)
+        for c in base.components:
+            if isinstance(c, Inertia):
+                kind, idx, r = c0.node_map[c.name]
+                given = columns.get(c.name, {}).get("J")
+                J = np.full(B, c.J, dtype=float) if given is None else column(c.name, "J", given)
+                if kind == "dof":
+                    M[idx] += J * r * r
+                elif kind == "kin":
+                    Mk[idx] += J * r * r
+        stacked["M"], stacked["Mk"] = M, Mk
+    return c0, _checked_stack(stacked, B), B
 
 
 def signal_list(net: Network) -> list:

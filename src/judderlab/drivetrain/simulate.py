@@ -526,6 +526,17 @@ def batch_setup(networks: Network | Sequence[Network], parameters: dict | None =
                 max_work=max_work)  # before any array is sized by the time grid
     _check_laws(networks)
     compiled, floats, B = _batch_members(networks, parameters) if compiled is None else compiled
+    return _compiled_setup(compiled, floats, B, t_end=t_end, output_interval=output_interval, dt=dt,
+                           outputs=outputs, energy=energy, max_work=max_work)
+
+
+def _compiled_setup(compiled, floats: dict, B: int, *, t_end: float, output_interval: float, dt: float | None,
+                    outputs: Sequence[str] | None, energy: bool, max_work: float | None) -> BatchSetup:
+    """The rest of :func:`batch_setup` once the batch is checked and compiled (``compiled``,
+    its stacked ``floats`` of B members): the step, the layout, the recorded rows and the
+    work check with the engine's step. The caller has checked the times, the work from the
+    arguments and the friction laws (``batch_setup``, or a launch Monte Carlo chunk set up
+    from its values as arrays, ``judderlab.vehicle.launch``)."""
     ints = compiled.ints
     dt, n_sub = _choose_dt(compiled, floats, output_interval, dt, t_end)
     n_out = output_count(t_end, output_interval)

@@ -281,9 +281,13 @@ def _prepare_chunk(payload: _LaunchChunk):
     launch's mode (``judderlab.vehicle.launch._prepare_ratings``, all but the kernel and the
     rating), for :func:`judderlab.vehicle.launch.launch_ratings`' ``prepared``."""
     from judderlab.vehicle.launch import _prepare_ratings
+    from judderlab.vehicle.preset import VARIANT_PARAMETERS
 
     cases = _chunk_cases(payload)
-    return cases, _prepare_ratings(payload.vehicle, cases, payload.scenario, dt=payload.dt)
+    # the launches differ in the scattered values only: the chunk set up as arrays where they
+    # are values a launch network's variant rebuilds (launch._plan_columns), the same numbers
+    varied = payload.names if all(n in VARIANT_PARAMETERS for n in payload.names) else None
+    return cases, _prepare_ratings(payload.vehicle, cases, payload.scenario, dt=payload.dt, varied=varied)
 
 
 def compute_launch_chunk(payload: _LaunchChunk, prepared=None) -> dict:

@@ -489,12 +489,19 @@ def prepare_launches(vehicle, cases: Sequence, scenario: LaunchScenario | None =
 
 
 def _prepare_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = None, *,
-                     dt: float | None = None) -> _LaunchPlan:
+                     dt: float | None = None, varied: tuple | None = None) -> _LaunchPlan:
     """All the set-up of :func:`launch_ratings` (:func:`prepare_launches`, and the batches
     compiled, their steps chosen and every launch's mode computed), to build ahead of the
-    engine: pass it as ``prepared=`` with the same arguments (``launch-mc``)."""
+    engine: pass it as ``prepared=`` with the same arguments (``launch-mc``). ``varied``:
+    the vehicle fields in which the cases' vehicles differ from the first's (a Monte Carlo
+    chunk's scattered parameters): the chunk set up as arrays (:func:`_plan_columns`)
+    where that serves, the same numbers."""
     scenario = LaunchScenario() if scenario is None else scenario
     items = [c if isinstance(c, LaunchCase) else LaunchCase(c) for c in cases]
+    if varied is not None:
+        plan = _plan_columns(vehicle, items, scenario, dt, tuple(varied))
+        if plan is not None:
+            return plan
     return _plan(vehicle, items, scenario, dt, rating=True)
 
 
@@ -531,6 +538,8 @@ def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = N
     plan = prepared if isinstance(prepared, _LaunchPlan) else None
     if plan is not None and (not plan.rating or plan.dt != dt or len(plan.resolved) != len(items)):
         plan, prepared = None, plan.resolved  # set up otherwise: set up again from its networks
+        if len(prepared) == len(items):  # (built here where a plan of columns holds none)
+            prepared = [_resolved_network(r, c.law) for r, c in zip(prepared, items)]
     if plan is None:
         plan = _plan(vehicle, items, scenario, dt, rating=True, resolved=prepared)
     # one topology's batch run and rated at a time (its engine columns freed before the next)
@@ -583,7 +592,8 @@ def _rate_runs(plan: _LaunchPlan, items, runs) -> dict:
             mode[eligible] = plan.modes[idx[eligible]]
         elif eligible.any():
             chosen = [members[j] for j in np.flatnonzero(eligible)]
-            mode[eligible] = _modes_hz([resolved[k] for k in chosen], [items[k].law for k in chosen])
+            mode[eligible] = _modes_hz([_resolved_network(resolved[k], items[k].law) for k in chosen],
+                                       [items[k].law for k in chosen])
         a_out, s_out, e_out = np.empty(len(members)), np.empty(len(members)), np.empty(len(members))
         r_out = np.empty(len(members), dtype=np.int64)
         rate_rows(np.ascontiguousarray(batch.t), accel, np.ascontiguousarray(batch.column("gearbox.w")),
@@ -699,9 +709,9 @@ def _modes_hz(resolved, laws) -> np.ndarray:
     their eigenvalues taken by one ``numpy.linalg.eig`` call (LAPACK's ``geev`` on each
     matrix, as the per-launch call); a launch of another structure is linearised alone.
     """
-    from judderlab.analysis.linear import coupling_vector, linearize
-    from judderlab.drivetrain.components import GROUND, Damper, Gear, Inertia, SpringDamper
-    from judderlab.vehicle.modes import MIN_OSCILLATION_HZ, _operating_point, launch_clutch_states
+    from judderlab.analysis.linear import linearize
+    from judderlab.drivetrain.components import Gear
+    from judderlab.vehicle.modes import _operating_point, launch_clutch_states
 
     B = len(resolved)
     out = np.full(B, np.nan)
@@ -711,7 +721,6 @@ def _modes_hz(resolved, laws) -> np.ndarray:
     time0, v0 = _operating_point(veh0, laws[0], sc0)
     states = launch_clutch_states(net0, "slipping")
     model = linearize(net0, clutch_states=states, sliding_speed={"clutch": v0, "road": 1.0}, time=time0)
-    node_map, n = model.node_map, model.n_dof
 
     parts: dict = {}  # id(component) -> its part of the key (variants share components)
 
@@ -733,11 +742,43 @@ def _modes_hz(resolved, laws) -> np.ndarray:
     if not same:
         return out
 
+    nets = [resolved[b][2] for b in same]
+
+    def value(i, attr):
+        return np.array([getattr(net.components[i], attr) for net in nets])
+
+    clutch_lists = [net.clutches for net in nets]
+
+    def slope(p, name):  # the slipping clutch p's i F_n r_m^2 dmu/dv at each launch's operating point
+        fac_slope = np.empty(len(same))
+        for row, b in enumerate(same):
+            veh, sc, _ = resolved[b]
+            c = clutch_lists[row][p]
+            time, v_op = _operating_point(veh, laws[b], sc)
+            v = v_op if name == "clutch" else 1.0
+            fac = c.surfaces * max(_signal_value(c.normal_force, time), 0.0) * c.mean_radius**2
+            fac_slope[row] = fac * float(np.asarray(c.friction.dmu_dv(v)))
+        return fac_slope
+
+    out[same] = _first_modes(net0, model, len(same), value, slope)
+    return out
+
+
+def _first_modes(net0, model, m, value, slope) -> np.ndarray:
+    """The first slipping mode [Hz] of m launches of ``net0``'s structure (``model``: its
+    :func:`judderlab.analysis.linearize` at a launch's operating point, for the layout)
+    from their values: ``value(i, attr)`` component i's ``attr`` at each launch (m,),
+    ``slope(p, name)`` the slipping clutch p's i F_n r_m^2 dmu/dv (m,). The state matrices
+    stacked, their eigenvalues by one ``numpy.linalg.eig`` (see :func:`_modes_hz`)."""
+    from judderlab.analysis.linear import coupling_vector
+    from judderlab.drivetrain.components import GROUND, Damper, Inertia, SpringDamper
+    from judderlab.vehicle.modes import MIN_OSCILLATION_HZ
+
+    node_map, n = model.node_map, model.n_dof
+
     def vector(a, b):
         return coupling_vector(node_map, n, a, b)
 
-    nets = [resolved[b][2] for b in same]
-    m = len(same)
     M = np.zeros((m, n))
     K = np.zeros((m, n, n))
     C = np.zeros((m, n, n))
@@ -746,34 +787,25 @@ def _modes_hz(resolved, laws) -> np.ndarray:
         if isinstance(comp, Inertia):
             j, r = node_map[comp.name]
             if j >= 0:
-                M[:, j] += np.array([net.components[i].J for net in nets]) * r * r
+                M[:, j] += value(i, "J") * r * r
     if np.any(M <= 0):
         raise ValueError("a degree of freedom without inertia")  # linearize refuses it for the first already
     for i, comp in enumerate(comps0):
         if isinstance(comp, SpringDamper):
             g = vector(comp.a, comp.b)
             G = np.outer(g, g)
-            K += np.array([net.components[i].stiffness for net in nets])[:, None, None] * G
-            C += np.array([net.components[i].damping for net in nets])[:, None, None] * G
+            K += value(i, "stiffness")[:, None, None] * G
+            C += value(i, "damping")[:, None, None] * G
         elif isinstance(comp, Damper):
             g = vector(GROUND, comp.node)
-            C += np.array([net.components[i].damping for net in nets])[:, None, None] * np.outer(g, g)
+            C += value(i, "damping")[:, None, None] * np.outer(g, g)
     slipping = [c.name for c in net0.clutches if model.clutch_states[c.name] == "slipping"]
-    clutch_lists = [net.clutches for net in nets]
     positions = {c.name: p for p, c in enumerate(net0.clutches)}
     for name in slipping:
         p = positions[name]
         g = vector(net0.clutches[p].a, net0.clutches[p].b)
         G = np.outer(g, g)
-        fac_slope = np.empty(m)
-        for row, b in enumerate(same):
-            veh, sc, _ = resolved[b]
-            c = clutch_lists[row][p]
-            time, v_op = _operating_point(veh, laws[b], sc)
-            v = v_op if name == "clutch" else 1.0
-            fac = c.surfaces * max(_signal_value(c.normal_force, time), 0.0) * c.mean_radius**2
-            fac_slope[row] = fac * float(np.asarray(c.friction.dmu_dv(v)))
-        C += fac_slope[:, None, None] * G
+        C += slope(p, name)[:, None, None] * G
     minv = np.zeros((m, n, n))
     minv[:, np.arange(n), np.arange(n)] = 1.0 / M
     A = np.zeros((m, 2 * n, 2 * n))
@@ -790,8 +822,48 @@ def _modes_hz(resolved, laws) -> np.ndarray:
     keep = ~((mag <= tol) | (lam.imag < -tol * 1e-3)) & (np.abs(lam.imag) / (2 * math.pi) >= MIN_OSCILLATION_HZ)
     freq = np.where(keep, mag / (2 * math.pi), np.inf)
     first = freq.min(axis=1)
-    out[same] = np.where(np.isfinite(first), first, np.nan)
-    return out
+    return np.where(np.isfinite(first), first, np.nan)
+
+
+def _modes_columns(net0, vehicles, laws, scenario, columns) -> np.ndarray:
+    """:func:`_modes_hz` of the launches of a chunk set up as columns
+    (:func:`judderlab.vehicle.preset.vehicle_network_columns`, ``net0`` launch 0's
+    network): the same linearisation, values and eigenproblem, to the bit, the values
+    read from the columns (the others ``net0``'s). [Hz]"""
+    from judderlab.analysis.linear import linearize
+    from judderlab.vehicle.modes import _operating_point, launch_clutch_states
+
+    m = len(vehicles)
+    time0, v0 = _operating_point(vehicles[0], laws[0], scenario)
+    model = linearize(net0, clutch_states=launch_clutch_states(net0, "slipping"),
+                      sliding_speed={"clutch": v0, "road": 1.0}, time=time0)
+    comps0 = net0.components
+
+    def value(i, attr):
+        given = columns.get(comps0[i].name, {}).get(attr)
+        return np.array([getattr(comps0[i], attr)] * m if given is None else given)
+
+    clutches0 = net0.clutches
+
+    def slope(p, name):
+        c = clutches0[p]
+        force = columns.get(name, {}).get("normal_force")
+        fac_slope = np.empty(m)
+        for b in range(m):
+            time, v_op = _operating_point(vehicles[b], laws[b], scenario)
+            v = v_op if name == "clutch" else 1.0
+            if force is None:
+                f = _signal_value(c.normal_force, time)
+            elif force[0] == "table":
+                f = float(np.interp(np.atleast_1d(np.asarray(time, dtype=float)), force[1][b], force[2][b])[0])
+            else:
+                f = float(force[1][b])
+            law = laws[b] if name == "clutch" and "friction" in columns.get(name, {}) else c.friction
+            fac = c.surfaces * max(f, 0.0) * c.mean_radius**2
+            fac_slope[b] = fac * float(np.asarray(law.dmu_dv(v)))
+        return fac_slope
+
+    return _first_modes(net0, model, m, value, slope)
 
 
 def _signal_value(sig, time: float) -> float:
@@ -895,6 +967,77 @@ def _plan(vehicle, items, scenario, dt, rating=False, resolved=None) -> _LaunchP
         except (JudderlabError, ValueError, ArithmeticError, np.linalg.LinAlgError):
             modes = None  # a launch that is not rated may have no slipping mode: the rated ones' after the runs
     return _LaunchPlan(resolved=resolved, groups=plans, modes=modes, rating=rating, dt=dt)
+
+
+def _plan_columns(vehicle, items, scenario, dt, varied) -> _LaunchPlan | None:
+    """:func:`_plan` with ``rating`` of the launches of a Monte Carlo chunk, set up as arrays:
+    launch 0's network built whole and every launch's values as columns
+    (:func:`judderlab.vehicle.preset.vehicle_network_columns`) compiled into one batch
+    (:func:`judderlab.drivetrain.network.compile_columns`), its modes from the same columns
+    (:func:`_modes_columns`), no network per launch. The same floats and modes as
+    :func:`_plan`'s, to the bit; checked for launch 0 against its network compiled and for
+    the last launch against its network built and compiled whole (else None, as when the
+    columns do not serve: set up launch by launch then).
+
+    ``varied``: the vehicle fields in which the cases' vehicles may differ from the first's
+    (see ``vehicle_network_columns``); the cases share ``scenario`` and their laws' class.
+    The plan's ``resolved`` holds (vehicle, scenario, None) for every launch but the first
+    (:func:`_resolved_network` builds a network when one is needed)."""
+    from judderlab.drivetrain.network import compile_network
+    from judderlab.drivetrain.simulate import _check_laws, _check_times, _check_work, _compiled_setup
+    from judderlab.errors import JudderlabError, ModelError
+    from judderlab.vehicle.preset import vehicle_network, vehicle_network_columns
+
+    if not items:
+        raise ModelError("no launch to simulate", field="cases")
+    if any(c.scenario is not None and c.scenario is not scenario for c in items):
+        return None
+    vehicles = [c.vehicle or vehicle for c in items]
+    laws = [c.law for c in items]
+    B = len(items)
+    net0 = vehicle_network(vehicles[0], laws[0], scenario)
+    columns = vehicle_network_columns(net0, vehicles, laws, scenario, varied)
+    if columns is None:
+        return None
+    from judderlab.drivetrain.network import compile_columns
+
+    outputs = sorted({vehicles[0].drive_column, "road.tau", "gearbox.w"})
+    t_end, interval = scenario.t_end, scenario.output_interval
+    _check_times(t_end, interval)
+    _check_work(net0, None, t_end=t_end, output_interval=interval, dt=dt, max_work=None, members=B,
+                columns=len(outputs))
+    _check_laws(net0)  # the members' clutch laws: the first's class, kernel code and parameter count
+    c0 = compile_network(net0)
+    compiled, floats, _ = compile_columns(net0, columns, B, compiled=c0)
+
+    def same(b, cb):
+        return all(floats[k][..., b].tobytes() == v.tobytes() for k, v in cb.floats.items())
+
+    if not same(0, c0):
+        return None
+    if B > 1:
+        last = compile_network(vehicle_network(vehicles[-1], laws[-1], scenario))
+        if last.topology_key() != c0.topology_key() or not same(B - 1, last):
+            return None
+    setup = _compiled_setup(compiled, floats, B, t_end=t_end, output_interval=interval, dt=dt, outputs=outputs,
+                            energy=False, max_work=None)
+    try:  # every case's mode, as _plan computes them ahead
+        modes = _modes_columns(net0, vehicles, laws, scenario, columns)
+    except (JudderlabError, ValueError, ArithmeticError, np.linalg.LinAlgError):
+        modes = None
+    resolved = [(vehicles[0], scenario, net0)] + [(v, scenario, None) for v in vehicles[1:]]
+    return _LaunchPlan(resolved=resolved, groups=[(list(range(B)), setup)], modes=modes, rating=True, dt=dt)
+
+
+def _resolved_network(entry, law) -> tuple:
+    """(vehicle, scenario, network) of a plan's ``resolved`` entry, its network built when the
+    plan holds none (:func:`_plan_columns`)."""
+    veh, sc, net = entry
+    if net is None:
+        from judderlab.vehicle.preset import vehicle_network
+
+        net = vehicle_network(veh, law, sc)
+    return veh, sc, net
 
 
 def _launch_batches(vehicle, items, scenario, dt, progress, rating=False, resolved=None, run_members=None):

@@ -58,6 +58,7 @@ __all__ = [
     "solid_disc_inertia",
     "vehicle_file",
     "vehicle_network",
+    "vehicle_network_columns",
     "vehicle_preset",
 ]
 
@@ -790,6 +791,130 @@ def vehicle_network_variant(base_network, base_vehicle: VehicleParameters, base_
     if built:  # the wheel end's components are not the base's (another tyre model): never here
         return None
     return _unchecked_network(comps)
+
+
+def vehicle_network_columns(base_network, vehicles, laws, scenario=None, varied=()) -> dict | None:
+    """The values of ``vehicle_network(vehicles[b], laws[b], scenario)`` for every b, where
+    they may differ from ``base_network`` = ``vehicle_network(vehicles[0], laws[0],
+    scenario)``, as the columns of :func:`judderlab.drivetrain.network.compile_columns`
+    (component name -> field -> one value per launch, launch 0 included), without a
+    network or component object per launch: a launch Monte Carlo chunk's set-up.
+
+    ``varied``: the fields of :class:`VehicleParameters` in which the vehicles may differ
+    from ``vehicles[0]`` (every other field the same: the caller's statement, e.g. the
+    chunk's scattered parameters). The components :data:`VARIANT_PARAMETERS` names for
+    them (and the clutch and the ``road`` brake when the laws differ) get their values
+    by the same expressions as :func:`vehicle_network`'s components, from the same
+    vehicle properties, launch by launch where a property is Python arithmetic and as
+    arrays where it is numpy's elementwise arithmetic (the clutch's normal force: the
+    cushion-spring curve is the clamp load times the curve of 1 N,
+    :func:`judderlab.vehicle.scenario.cushion_spring_force`; the parking brake's release
+    from the same ``numpy.interp`` per launch as
+    :meth:`~judderlab.vehicle.scenario.LaunchScenario.release_time`).
+
+    None when the columns do not serve (build the networks then): a varied field outside
+    :data:`VARIANT_PARAMETERS`, a law of another class, kernel code or parameter count
+    than ``laws[0]``, a signal of another kind or length than the base's (the parking
+    brake released at t = 0, or a given release time), a wheel end or clutch not as
+    :func:`vehicle_network` builds it.
+    """
+    import numpy as np
+
+    from judderlab.drivetrain.signals import Constant, Table
+    from judderlab.units import GRAVITY as G
+    from judderlab.vehicle.scenario import LaunchScenario
+
+    scenario = LaunchScenario() if scenario is None else scenario
+    B = len(vehicles)
+    if B != len(laws) or not B or any(f not in VARIANT_PARAMETERS for f in varied):
+        return None
+    law0 = laws[0]
+    parts = {p for f in varied for p in VARIANT_PARAMETERS[f]}
+    if any(law is not law0 for law in laws):
+        parts.update(("clutch", "road"))
+    comps = {c.name: c for c in base_network.components}
+    cols: dict = {}
+
+    def per(get):
+        return [get(v) for v in vehicles]
+
+    if "clutch" in parts or "road" in parts:
+        clutch = comps.get("clutch")
+        if clutch is None or type(clutch.normal_force) is not Table:
+            return None
+        times, unit = scenario.pedal.force_table(1.0)  # clip(s)^n of every point: 1.0 * x is x
+        if len(times) != len(clutch.normal_force.times):
+            return None
+        forces = np.array([v.clamp_load for v in vehicles], dtype=float)[:, None] * np.asarray(unit)[None, :]
+    if "clutch" in parts:
+        code0, pars0 = law0._compiled()
+        kind0 = getattr(law0, "kind", None)
+        pars = []
+        for law in laws:
+            if type(law) is not type(law0) or getattr(law, "kind", None) != kind0:
+                return None
+            code, p = law._compiled()
+            if code != code0 or len(p) != len(pars0):
+                return None
+            pars.append(p)
+        cols["clutch"] = {"normal_force": ("table", np.repeat(np.asarray(times, dtype=float)[None, :], B, axis=0),
+                                           forces),
+                          "friction": np.array(pars, dtype=float).reshape(B, len(pars0))}
+    if "road" in parts:
+        road = comps.get("road")
+        brake = scenario.parking_brake
+        need = [v.vehicle_mass * G * math.sin(v.grade_angle) for v in vehicles]
+        if (road is None or type(road.normal_force) is not Table or len(road.normal_force.times) != 3
+                or brake.release is not None or min(need) <= 0):
+            return None
+        grid = np.linspace(times[0], scenario.pedal.part_b_end, 400)
+        at = np.asarray(times)
+        t_rel = np.empty(B)
+        for b, (v, law) in enumerate(zip(vehicles, laws)):  # LaunchScenario.release_time's arithmetic
+            mu0 = float(np.asarray(law.mu(v.mean_radius * scenario.engine.initial_speed)))
+            capacity = v.surfaces * v.mean_radius * mu0 * np.interp(grid, at, forces[b])
+            enough = np.flatnonzero(capacity >= v.hill_holding_torque)
+            t_rel[b] = float(grid[enough[0]] if enough.size else scenario.pedal.part_b_end)
+        if not np.all(t_rel > 0):
+            return None  # released at once: a two-point table (LaunchScenario.road_force)
+        rolling = np.array(per(lambda v: v.rolling_resistance_force), dtype=float)
+        held = rolling + brake.hold_factor * np.array(need, dtype=float)
+        cols["road"] = {"normal_force": ("table", np.column_stack([np.zeros(B), t_rel, t_rel + brake.duration]),
+                                         np.column_stack([held, held, rolling]))}
+    if "disc_damper" in parts:
+        cols["disc_damper"] = {"stiffness": per(lambda v: v.disc_damper_stiffness),
+                               "damping": per(lambda v: v.disc_damper_damping)}
+    if "prop_shaft" in parts:
+        cols["prop_shaft"] = {"stiffness": per(lambda v: v.prop_shaft_stiffness),
+                              "damping": per(lambda v: v.prop_shaft_damping)}
+    if "grade" in parts:
+        cols["grade"] = {"torque": ("constant", per(lambda v: -v.grade_torque))}
+    if "*" in parts:  # _wheel_end's values
+        v0 = vehicles[0]
+        if any((v.tyre_stiffness is None) != (v0.tyre_stiffness is None) or v.tyre_road_contact != v0.tyre_road_contact
+               for v in vehicles):
+            return None
+        contact, tyre = v0.tyre_road_contact, v0.tyre_stiffness is not None
+        driven = [0.5 * v.wheel_inertia for v in vehicles]
+        cols["half_shafts"] = {"stiffness": per(lambda v: v.half_shaft_stiffness),
+                               "damping": per(lambda v: v.half_shaft_damping)}
+        if tyre:
+            tread = [v.tread_inertia_share * d if contact else 0.0 for v, d in zip(vehicles, driven)]
+            cols["wheels"] = {"J": [d - t for d, t in zip(driven, tread)]}
+            cols["tyre"] = {"stiffness": per(lambda v: v.tyre_stiffness), "damping": per(lambda v: v.tyre_damping or 0.0)}
+            if contact:
+                cols["tread"] = {"J": tread}
+        elif contact:
+            cols["wheels"] = {"J": driven}
+        if contact:
+            contact_comp = comps.get("tyre_road")
+            if contact_comp is None or type(contact_comp.normal_force) is not Constant:
+                return None
+            cols["tyre_road"] = {"normal_force": ("constant", per(lambda v: v.driven_axle_load))}
+        cols["vehicle"] = {"J": per(lambda v: v.vehicle_node_inertia)}
+    if any(name not in comps for name in cols):
+        return None
+    return cols
 
 
 def _wheel_end(v: VehicleParameters) -> list:

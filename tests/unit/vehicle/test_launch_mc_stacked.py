@@ -49,8 +49,8 @@ VEHICLES = [("c180", c180, LaunchScenario()),
 def test_chunk_networks_equal_whole_builds(name, make, scenario):
     vehicle = make()
     payload = _payload(vehicle, scenario, 40)
-    cases, plan = mc._prepare_chunk(payload)
-    resolved = plan.resolved
+    cases = mc._chunk_cases(payload)
+    resolved = _resolve(vehicle, cases, scenario)  # the launch-by-launch path (launch-mc's: test_launch_columns)
     base_objects = {id(c) for c in resolved[0][2].components}
     shared = 0
     for k, (case, (veh, sc, net)) in enumerate(zip(cases, resolved)):
@@ -126,8 +126,8 @@ def test_batch_of_variants_runs_as_batch_of_whole_networks():
     vehicle = c180()
     sc = LaunchScenario(t_end=0.4, output_interval=1e-3)
     payload = _payload(vehicle, sc, 6, seed=11)
-    cases, plan = mc._prepare_chunk(payload)
-    resolved = plan.resolved
+    cases = mc._chunk_cases(payload)
+    resolved = _resolve(vehicle, cases, sc)
     whole = [vehicle_network(v, c.law, s) for c, (v, s, _) in zip(cases, resolved)]
     kw = dict(t_end=sc.t_end, output_interval=sc.output_interval, outputs=["gearbox.w"], kernel="generic")
     a = simulate_batch([r[2] for r in resolved], **kw)
