@@ -15,7 +15,8 @@ import argparse
 
 import numpy as np
 
-from judderlab.friction.dynamic import CANUDAS_1995, LuGreFriction, simulate_mass_spring
+from judderlab.friction import LuGreFriction
+from judderlab.friction.dynamic import CANUDAS_1995, simulate_mass_spring
 
 
 def main(argv=None):

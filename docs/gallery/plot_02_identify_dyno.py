@@ -17,9 +17,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 
 from judderlab.friction import load_material
-from judderlab.identify import identify_records
-from judderlab.identify.pipeline import condition_curves, synthesize_material_record
-from judderlab.identify.plots import plot_condition
+from judderlab.identify import condition_curves, identify_records, plot_condition, synthesize_material_record
 from judderlab.io import write
 
 f8 = load_material("F8")

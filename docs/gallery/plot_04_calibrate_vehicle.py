@@ -14,7 +14,7 @@ this fit; here it is redone from a tyre damping far from it.
 import matplotlib.pyplot as plt
 import numpy as np
 
-from judderlab.launches.summary import thesis_vehicle_tests
+from judderlab.launches import thesis_vehicle_tests
 from judderlab.vehicle import load_vehicle
 from judderlab.vehicle.calibrate import calibrate_vehicle, parse_parameter
 from judderlab.vehicle.predict import materials_by_name

@@ -5,7 +5,7 @@ A stability map
 Whether a slipping clutch excites judder depends on the friction gradient dμ/dv and on
 the damping of what it drives (thesis §4.4, Fig. 38): a falling friction law is a
 negative damping, and judder grows where it outweighs the driveline's own.
-:func:`judderlab.analysis.maps.parameter_map` simulates every point of a grid as one
+:func:`judderlab.analysis.parameter_map` simulates every point of a grid as one
 member of one batch and also linearises it, so the simulated growth rate and the
 eigenvalues are shown side by side (:doc:`/stability`). Here: the virtual bench over its
 machine damping and the friction gradient, on a small 12 × 12 grid (what
@@ -14,7 +14,7 @@ machine damping and the friction gradient, on a small 12 × 12 grid (what
 
 import numpy as np
 
-from judderlab.analysis.maps import parameter_map, parse_axis
+from judderlab.analysis import parameter_map, parse_axis
 from judderlab.vehicle.stability import map_preset
 
 bench = map_preset("bench")                  # the bench network with a linear law mu0 + gradient v

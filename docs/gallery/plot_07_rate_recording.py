@@ -18,8 +18,7 @@ import tempfile
 from pathlib import Path
 
 from judderlab.io import write
-from judderlab.launches import rate_recording
-from judderlab.launches.vehicle_synth import vehicle_campaign
+from judderlab.launches import rate_recording, vehicle_campaign
 
 record, truth = vehicle_campaign(n_launches=12, after_cooling=1, seed=1)
 path = Path(tempfile.mkdtemp()) / "c180_campaign.tdms"

@@ -4,8 +4,9 @@
   stuck or open clutch state: M, C, K, eigenvalues, modes (``analysis.linear``);
 * :func:`critical_slope` - the friction gradient at which the least-damped mode loses
   stability and the stability margin in N m s (``analysis.stability``);
-* ``analysis.maps`` - parameter maps by batched simulation beside the linear analysis
-  (Maucher's Figs. 38-40); ``analysis.forced`` - normal-force pulsation (Fig. 41);
+* :func:`parameter_map`, :func:`parse_axis` - parameter maps by batched simulation beside
+  the linear analysis (Maucher's Figs. 38-40; ``analysis.maps``);
+* ``analysis.forced`` - normal-force pulsation (Fig. 41);
 * ``analysis.pca`` - principal components of R values per material and condition (Fig. 64).
 
 Submodules are imported lazily so that ``import judderlab.analysis`` stays light.
@@ -23,11 +24,14 @@ __all__ = [
     "linear_modes",
     "linearize",
     "modes_of",
+    "parameter_map",
+    "parse_axis",
 ]
 
 _WHERE = {
     "linearize": "linear", "linear_modes": "linear", "modes_of": "linear", "LinearModel": "linear",
     "Mode": "linear", "critical_slope": "stability", "StabilityResult": "stability",
+    "parameter_map": "maps", "parse_axis": "maps",
 }
 
 

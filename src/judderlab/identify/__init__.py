@@ -13,7 +13,10 @@ polynomial, F-test) and :func:`fit_condition` (pooled fit and mean of per-engage
 :func:`group_engagements` groups engagements into conditions (label, temperature band,
 after cooling) and :func:`bootstrap_condition` gives the pooled law of a condition with
 95 % intervals over engagements and the judder flags. :mod:`judderlab.identify.pipeline`
-runs a whole identification (records to material file), as ``judderlab identify`` does.
+runs a whole identification (records to material file), as ``judderlab identify`` does:
+:func:`identify_records`, the synthetic records to test it on
+(:func:`synthesize_material_record`) and the mu(v) points, law and intervals per condition
+(:func:`condition_curves`), drawn by :func:`plot_condition` / :func:`plot_conditions`.
 """
 
 from judderlab.identify.condition import ConditionFit, fit_condition  # noqa: F401
@@ -41,15 +44,23 @@ from judderlab.identify.uncertainty import (  # noqa: F401
     ConditionUncertainty,
     bootstrap_condition,
 )
-from judderlab.identify.pipeline import IdentifyOptions, IdentifyResult, identify_records  # noqa: F401
+from judderlab.identify.pipeline import (  # noqa: F401
+    IdentifyOptions,
+    IdentifyResult,
+    condition_curves,
+    identify_records,
+    synthesize_material_record,
+)
+from judderlab.identify.plots import ConditionCurve, plot_condition, plot_conditions  # noqa: F401
 
 __all__ = [
     "analyse_record", "BENCH_OPERATING_SPEED", "bootstrap_condition", "CJME_GRADIENT_LIMIT",
-    "condition_metadata", "ConditionFit", "ConditionUncertainty", "Engagement", "engagement_labels",
+    "condition_curves", "ConditionCurve", "condition_metadata", "ConditionFit", "ConditionUncertainty",
+    "Engagement", "engagement_labels",
     "engagement_stats", "EngagementStats", "fit_condition", "fit_linear_lstsq",
     "fit_polynomial_lstsq", "fit_stribeck_lstsq", "FitReport", "friction_power_regime",
     "group_engagements", "Grouping", "identify_records", "IdentifyOptions", "IdentifyResult",
     "IncompleteEngagement",
-    "ModelChoice", "mu_points", "MuPoints",
-    "RecordAnalysis", "segment_engagements", "Segmentation", "select_model",
+    "ModelChoice", "mu_points", "MuPoints", "plot_condition", "plot_conditions",
+    "RecordAnalysis", "segment_engagements", "Segmentation", "select_model", "synthesize_material_record",
 ]

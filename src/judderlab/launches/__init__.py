@@ -37,6 +37,8 @@ __all__ = [
     "rate_record",
     "rate_recording",
     "read_launch_record",
+    "thesis_vehicle_tests",
+    "vehicle_campaign",
     "write_outputs",
 ]
 
@@ -44,7 +46,7 @@ _WHERE = {
     "rate_recording": "campaign", "rate_record": "campaign", "RatedRecording": "campaign",
     "write_outputs": "campaign", "detect_launches": "detect", "analyse_launches": "analysis",
     "AnalysisSettings": "analysis", "LaunchResult": "analysis", "read_launch_record": "channels",
-    "load_channel_map": "channels",
+    "load_channel_map": "channels", "thesis_vehicle_tests": "summary", "vehicle_campaign": "vehicle_synth",
 }
 
 
