@@ -17,44 +17,36 @@ Example::
     result = run_bench(cases_from_materials(shipped_materials()))
     for rec in result.to_records():
         print(rec["material"], rec["condition"], rec["R_Nms"], rec["verdict"])
+
+The names are imported from their modules on first use (the programme's path needs few
+of them: the bench's results, traces and plots stay unimported), except the R factor's,
+whose module shares the name of its function ``r_factor``.
 """
 
-from judderlab.bench.damping import (  # noqa: F401
-    DampingEstimate,
-    DampingEstimates,
-    damping_log_decrement,
-    damping_log_decrement_batch,
-    damping_sinusoid_fit,
-    damping_sinusoid_fit_batch,
-)
-from judderlab.bench.escalation import DampingEscalation, choose_levels, engagement_diverged  # noqa: F401
-from judderlab.bench.preset import (  # noqa: F401
-    RPM,
-    BenchParameters,
-    bench_network,
-    clutch_damping_factor,
-    equilibrium_angle,
-    natural_frequency,
-    operating_sliding_speed,
-)
-from judderlab.bench.run import (  # noqa: F401
-    DEFAULT_SPEEDS_RPM,
-    PROGRAMME_SPEEDS_RPM,
-    BenchCase,
-    cases_from_materials,
-    run_bench,
-)
-from judderlab.bench.protocol import EngagementProtocol, Open, Ramp, RingDown, Slip, Windows  # noqa: F401
-from judderlab.bench.r_factor import (  # noqa: F401
+from __future__ import annotations
+
+from judderlab._lazy import lazy_names
+from judderlab.bench.r_factor import (  # noqa: F401  (eager: the module and the function are both r_factor)
     R_THRESHOLD,
     VEHICLE_DAMPING_RANGE,
     r_factor,
     r_factor_linearised,
     verdict,
 )
-from judderlab.bench.result import BenchResult, CaseResult, EngagementTrace, LevelOutcome  # noqa: F401
 
-__all__ = [
+_NAMES = {
+    **dict.fromkeys(("DampingEstimate", "DampingEstimates", "damping_log_decrement", "damping_log_decrement_batch",
+                     "damping_sinusoid_fit", "damping_sinusoid_fit_batch"), "damping"),
+    **dict.fromkeys(("DampingEscalation", "choose_levels", "engagement_diverged"), "escalation"),
+    **dict.fromkeys(("RPM", "BenchParameters", "bench_network", "clutch_damping_factor", "equilibrium_angle",
+                     "natural_frequency", "operating_sliding_speed"), "preset"),
+    **dict.fromkeys(("DEFAULT_SPEEDS_RPM", "PROGRAMME_SPEEDS_RPM", "BenchCase", "cases_from_materials", "run_bench"),
+                    "run"),
+    **dict.fromkeys(("EngagementProtocol", "Open", "Ramp", "RingDown", "Slip", "Windows"), "protocol"),
+    **dict.fromkeys(("BenchResult", "CaseResult", "EngagementTrace", "LevelOutcome"), "result"),
+}
+
+__all__ = [  # noqa: F822 (resolved lazily by __getattr__)
     "bench_network", "BenchCase", "BenchParameters", "BenchResult", "CaseResult",
     "cases_from_materials", "choose_levels", "clutch_damping_factor", "damping_log_decrement",
     "damping_log_decrement_batch", "damping_sinusoid_fit", "damping_sinusoid_fit_batch",
@@ -64,3 +56,5 @@ __all__ = [
     "r_factor", "r_factor_linearised", "R_THRESHOLD", "Ramp", "RingDown", "RPM", "run_bench",
     "Slip", "VEHICLE_DAMPING_RANGE", "verdict", "Windows",
 ]
+
+__getattr__, __dir__ = lazy_names(__name__, _NAMES, __all__)

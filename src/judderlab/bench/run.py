@@ -25,7 +25,7 @@ import gc
 import math
 import time
 from dataclasses import dataclass
-from typing import Callable, Literal, Sequence
+from typing import TYPE_CHECKING, Callable, Literal, Sequence
 
 import numpy as np
 
@@ -39,12 +39,14 @@ from judderlab.bench.r_factor import (
     VERDICT_UNKNOWN,
     verdict,
 )
-from judderlab.bench.result import BenchResult, CaseResult, EngagementTrace, LevelOutcome
 from judderlab.drivetrain.layout import output_count
 from judderlab.errors import ModelError
 from judderlab.friction.laws import PARAMETER_LIMIT, LinearFriction, PolynomialFriction, TableFriction
 from judderlab.quantity import as_si, as_si_list, is_quantity
 from judderlab.validate import check_number
+
+if TYPE_CHECKING:
+    from judderlab.bench.result import BenchResult
 
 __all__ = ["BenchCase", "cases_from_materials", "run_bench", "run_bench_columns", "run_bench_linear_columns",
            "DEFAULT_SPEEDS_RPM", "PROGRAMME_SPEEDS_RPM"]
@@ -57,6 +59,9 @@ _TRACE_COLUMNS = ("disc.phi", "disc.w", "clutch.tau", "clutch.F_n", "clutch.v", 
 _FUSED = True
 _BLOCK_BYTES = 2.5e8  # recorded bar angle per block of simulated members [bytes]
 _BLOCK_MIN = 4096  # members per block at least
+# judderlab.bench.result (BenchResult, CaseResult, ...), imported by the first run_bench:
+# the programme's columns path never builds those classes
+_results = None
 
 
 @dataclass(frozen=True)
@@ -592,7 +597,12 @@ def _evaluate_windows(ew, parameters, protocol, threads):
 
 def _run_bench(cases, parameters, protocol, escalation, damping, estimator, strategy, dt, output_interval, traces,
                threshold, threads, progress, columns=False):
+    global _results
     t_start = time.perf_counter()
+    if _results is None:
+        from judderlab.bench import result
+
+        _results = result
     cases = list(cases)
     if not cases:
         raise ModelError("no bench cases to run")
@@ -705,7 +715,7 @@ def _run_bench(cases, parameters, protocol, escalation, damping, estimator, stra
         for i, ((c, l), (batch, k)) in enumerate(zip(members, sims)):
             j, ev = outcome[c][l]
             res = batch[k]
-            trace_list[i] = EngagementTrace(
+            trace_list[i] = _results.EngagementTrace(
                 material=cases[c].material, condition=cases[c].condition, speed_rpm=cases[c].speed_rpm,
                 damping=levels[l], t=res.t, angle=res["disc.phi"], speed=res["disc.w"],
                 clutch_torque=res["clutch.tau"], normal_force=res["clutch.F_n"], sliding_speed=res["clutch.v"],
@@ -724,7 +734,7 @@ def _run_bench(cases, parameters, protocol, escalation, damping, estimator, stra
                 engagements=int(sum(batches)), seconds_total=time.perf_counter() - t_start,
                 seconds_programme=t_eval - t_sim, seconds_simulation=timing["simulation"],
                 seconds_estimation=timing["estimation"], seconds_traces=timing["traces"])
-    return BenchResult(cases=results, traces=trace_list, parameters=parameters, protocol=protocol,
+    return _results.BenchResult(cases=results, traces=trace_list, parameters=parameters, protocol=protocol,
                        escalation=None if damping is not None else escalation, metadata=meta)
 
 
@@ -735,7 +745,7 @@ def _case_result(c, case, level, outcome, levels, estimator, fixed, parameters, 
         cf, cl = ev.lists["C_fit"][j], ev.lists["C_ld"][j]
         stuck = ev.stuck[j]
         diverged, reason = engagement_diverged(cf if estimator == "fit" else cl, stuck, ev.status[j])
-        history.append(LevelOutcome(levels[l], cf, cl, diverged, reason, stuck))
+        history.append(_results.LevelOutcome(levels[l], cf, cl, diverged, reason, stuck))
     j, ev = outcome[level]
     L = ev.lists
     last = history[-1]
@@ -768,7 +778,7 @@ def _case_result(c, case, level, outcome, levels, estimator, fixed, parameters, 
                 notes.append(last.reason)
     if verdict_text == VERDICT_UNKNOWN and not notes:
         notes.append("R not measurable")
-    return CaseResult._from_fields(
+    return _results.CaseResult._from_fields(
         material=case.material, condition=case.condition, speed_rpm=case.speed_rpm, law=_describe(case.friction),
         R=R, R_lin=R_lin, R_logdec=R_ld, C_coupled=C_c, C_free=C_f,
         C_coupled_logdec=C_ld, C_free_logdec=Cf_ld,
