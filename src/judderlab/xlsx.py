@@ -4,8 +4,9 @@
 (``R [N*m*s/rad]``, from ``df.attrs["units"]`` or the name's suffix,
 :func:`judderlab.frame.unit_of`) - and one row per case below it; the verdict cells are
 filled in the colours of the HTML report (green low sensitivity / acceptable, amber
-marginal / borderline, red judder-prone / not acceptable, grey not measurable;
-:data:`judderlab.report.html.VERDICT_CLASS`), or in the colour class given per row
+marginal / borderline, red judder-prone / not acceptable, grey not measurable; a bench
+case's ``marginal`` column makes its low-sensitivity cell amber, as in the report's
+summary: :func:`judderlab.report.sections.verdict_class`), or in the colour class given per row
 (``verdict_classes``: the programme's stage table, whose verdict is a count). The header
 row is frozen, the columns as wide as their header or values. The file is written atomically
 (:func:`judderlab.atomic.write_atomic`) and an existing one is replaced only with
@@ -109,6 +110,7 @@ def write_xlsx(path, data, *, verdict_column: str | None = "verdict", verdict_cl
     """
     from judderlab.atomic import check_output_target, write_atomic
     from judderlab.report.html import VERDICT_CLASS
+    from judderlab.report.sections import verdict_class
 
     path = Path(path)
     check_output_target(path, overwrite=overwrite, field=field)  # before importing openpyxl
@@ -129,6 +131,7 @@ def write_xlsx(path, data, *, verdict_column: str | None = "verdict", verdict_cl
     for cell in ws[1]:
         cell.font = Font(bold=True)
     col = columns.index(verdict_column) + 1 if verdict_column in columns else None
+    flag = columns.index("marginal") if "marginal" in columns else None  # the bench's 0.05 <= R < 0.10
     for r, row in enumerate(rows, start=2):
         ws.append([_cell(v) for v in row])
         for cell in ws[r]:  # text from input files stays text: "=1+2" is a name, not a formula
@@ -137,8 +140,11 @@ def write_xlsx(path, data, *, verdict_column: str | None = "verdict", verdict_cl
         if col is not None:
             if verdict_classes is not None:
                 css = verdict_classes[r - 2]
-            else:
-                css = VERDICT_CLASS.get(str(row[col - 1] or "").replace(" (marginal)", ""))
+            else:  # the report's rule; a text that is no verdict word stays unfilled
+                text = str(row[col - 1] or "")
+                marginal = text.endswith(" (marginal)") or (flag is not None and _cell(row[flag]) is True)
+                text = text.removesuffix(" (marginal)")
+                css = verdict_class({"verdict": text, "marginal": marginal}) if text in VERDICT_CLASS else None
             if css in FILL:
                 ws.cell(row=r, column=col).fill = PatternFill("solid", start_color=FILL[css], end_color=FILL[css])
     ws.freeze_panes = "A2"  # the header row stays in view

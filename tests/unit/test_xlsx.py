@@ -31,10 +31,14 @@ def _sheet(path):
 
 def _check_verdict_fills(ws, header):
     col = header.index("verdict") + 1
+    flag = header.index("marginal") + 1 if "marginal" in header else None
     seen = 0
     for r in range(2, ws.max_row + 1):
         cell = ws.cell(row=r, column=col)
-        assert cell.fill.start_color.rgb[-6:] == COLOURS[cell.value], cell.value
+        # a marginal low-sensitivity bench case is amber, as in the report's summary rows
+        marginal = flag is not None and ws.cell(row=r, column=flag).value is True
+        want = COLOURS["marginal"] if marginal and cell.value == "low judder sensitivity" else COLOURS[cell.value]
+        assert cell.fill.start_color.rgb[-6:] == want, cell.value
         seen += 1
     return seen
 
@@ -153,6 +157,22 @@ def test_text_that_looks_like_a_formula_stays_text(tmp_path):
     cells = [ws.cell(row=r, column=1) for r in (2, 3)]
     assert [c.value for c in cells] == ["=1+2", "=HYPERLINK(\"http://x\")"]
     assert [c.data_type for c in cells] == ["s", "s"]
+
+
+def test_a_marginal_bench_case_is_amber_as_in_the_report(tmp_path):
+    recs = [{"R_Nms": 0.07, "verdict": "low judder sensitivity", "marginal": True},
+            {"R_Nms": 0.01, "verdict": "low judder sensitivity", "marginal": False},
+            {"R_Nms": 0.12, "verdict": "judder-prone", "marginal": False},
+            {"R_Nms": 0.08, "verdict": "low judder sensitivity (marginal)"},
+            {"R_Nms": None, "verdict": "no such verdict", "marginal": True}]
+    import pandas as pd
+
+    for data in (recs, pd.DataFrame.from_records(recs)):  # a bool column of a DataFrame is numpy bool
+        ws = openpyxl.load_workbook(write_xlsx(tmp_path / "m.xlsx", data, overwrite=True)).active
+        col = [c.value for c in ws[1]].index("verdict") + 1
+        fills = [ws.cell(row=r, column=col).fill for r in range(2, 7)]
+        assert [f.start_color.rgb[-6:] for f in fills[:4]] == ["FBECCB", "D9F2DD", "F8D3D0", "FBECCB"]
+        assert fills[4].fill_type is None  # a text that is no verdict word: no colour
 
 
 def test_verdict_classes_colour_a_count_column_and_numbers_stay_numbers(tmp_path):

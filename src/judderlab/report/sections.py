@@ -31,6 +31,7 @@ __all__ = [
     "summary",
     "vehicle",
     "verdict",
+    "verdict_class",
 ]
 
 R_THRESHOLD = 0.10  # [N*m*s/rad], thesis §5.2 (judderlab.bench.r_factor.R_THRESHOLD)
@@ -43,7 +44,11 @@ def _exists(module: str) -> bool:
         return False
 
 
-def _verdict_class(case: dict) -> str:
+def verdict_class(case: dict) -> str:
+    """The colour class of a record's ``verdict`` (:data:`~judderlab.report.html.VERDICT_CLASS`;
+    ``"na"`` for a text it does not know), a marginal low-sensitivity bench case
+    (``marginal``: 0.05 <= R < 0.10 N*m*s/rad) amber. The report's summary rows and the
+    ``--xlsx`` sheets' verdict cells are coloured by it."""
     if case.get("verdict") == "low judder sensitivity" and case.get("marginal"):
         return "warn"
     return VERDICT_CLASS.get(case.get("verdict"), "na")
@@ -194,7 +199,7 @@ def summary(data: ReportData) -> Section:
         rows.append([c["material"], c["condition"], f"{c['speed_rpm']:g}", fmt(c.get("R_Nms")),
                      fmt(c.get("R_lin_Nms")), verdict, fmt(c.get("margin_Nms"), signed=True),
                      fmt(c.get("damping_Nms"), 3), c.get("source", "")])
-        classes.append(_verdict_class(c))
+        classes.append(verdict_class(c))
     body = table(["material", "condition", "speed [rpm]", "R [N*m*s/rad]", "R_lin [N*m*s/rad]", "verdict",
                   "bench headroom 0.10 - R [N*m*s/rad]", "machine damping [N*m*s/rad]", "from"], rows,
                  row_classes=classes, numeric=(2, 3, 4, 6, 7), classes=[None] * 5 + ["verdict", "margin", None, None])
