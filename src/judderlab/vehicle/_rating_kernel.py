@@ -100,20 +100,78 @@ def _sosfilt_zi(sos, zi):
 
 @njit(cache=True, nogil=True)
 def _sosfilt_inplace(sos, x, zi0, first):
-    """Direct form II transposed over x (in place), state zi0 * first (as sosfilt)."""
-    ns = sos.shape[0]
-    z = np.empty((ns, 2))
-    for s in range(ns):
-        z[s, 0] = zi0[s, 0] * first
-        z[s, 1] = zi0[s, 1] * first
+    """Direct form II transposed over x (in place), state zi0 * first (as sosfilt), for the
+    two sections of :func:`_butter_bandpass_sos`; coefficients and states held in locals
+    (the same operations in the same order as a loop over the sections)."""
+    b00, b01, b02, a01, a02 = sos[0, 0], sos[0, 1], sos[0, 2], sos[0, 4], sos[0, 5]
+    b10, b11, b12, a11, a12 = sos[1, 0], sos[1, 1], sos[1, 2], sos[1, 4], sos[1, 5]
+    z00 = zi0[0, 0] * first
+    z01 = zi0[0, 1] * first
+    z10 = zi0[1, 0] * first
+    z11 = zi0[1, 1] * first
     for i in range(x.size):
         cur = x[i]
-        for s in range(ns):
-            new = sos[s, 0] * cur + z[s, 0]
-            z[s, 0] = sos[s, 1] * cur - sos[s, 4] * new + z[s, 1]
-            z[s, 1] = sos[s, 2] * cur - sos[s, 5] * new
-            cur = new
-        x[i] = cur
+        new = b00 * cur + z00
+        z00 = b01 * cur - a01 * new + z01
+        z01 = b02 * cur - a02 * new
+        cur = new
+        new = b10 * cur + z10
+        z10 = b11 * cur - a11 * new + z11
+        z11 = b12 * cur - a12 * new
+        x[i] = new
+
+
+_MAX_STEPS = 64  # distinct sample steps of a time grid counted (np.arange * interval: about 10-20)
+
+
+@njit(cache=True, nogil=True)
+def _step_counts(t):
+    """(the distinct steps t[i+1] - t[i] of the grid, sorted; counts[k, j] how many of the
+    first j steps equal the k-th), or an empty set when the grid has a non-finite step or
+    more than _MAX_STEPS distinct ones: the order statistics of any run of steps from the
+    counts (:func:`_counted_median`)."""
+    n = max(t.size - 1, 0)
+    d = np.empty(n)
+    for i in range(n):
+        d[i] = t[i + 1] - t[i]
+        if not math.isfinite(d[i]):
+            return np.empty(0), np.zeros((0, n + 1), dtype=np.int64)
+    vals = np.unique(d)
+    if vals.size > _MAX_STEPS:
+        return np.empty(0), np.zeros((0, n + 1), dtype=np.int64)
+    counts = np.zeros((vals.size, n + 1), dtype=np.int64)
+    for i in range(n):
+        k = np.searchsorted(vals, d[i])
+        for j in range(vals.size):
+            counts[j, i + 1] = counts[j, i]
+        counts[k, i + 1] += 1
+    return vals, counts
+
+
+@njit(cache=True, nogil=True)
+def _order_statistic(vals, counts, j0, j1, k):
+    """The k-th smallest (from 0) of the steps j0 .. j1 - 1 (:func:`_step_counts`)."""
+    seen = 0
+    for v in range(vals.size):
+        seen += counts[v, j1] - counts[v, j0]
+        if seen > k:
+            return vals[v]
+    return np.nan
+
+
+@njit(cache=True, nogil=True)
+def _counted_median(vals, counts, j0, j1):
+    """np.median of the steps j0 .. j1 - 1 (numba's: the middle order statistic, or the two
+    middle ones' (a + b) / 2), from their counts."""
+    n = j1 - j0
+    if n <= 0:
+        return np.nan
+    half = n >> 1
+    if n & 1 == 0:
+        a = _order_statistic(vals, counts, j0, j1, half - 1)
+        b = _order_statistic(vals, counts, j0, j1, half)
+        return (a + b) / 2
+    return _order_statistic(vals, counts, j0, j1, half)
 
 
 @njit(cache=True, nogil=True)
@@ -161,10 +219,15 @@ def _band_pass(x, fs, lo, hi):
 
 @njit(cache=True, nogil=True)
 def rate_rows(t, accel, gearbox, n_valid, eligible, lockup, mode_hz, rest_speed, rest_s, motion_accel,
-              lockup_margin, pad_s, edge_periods, amplitude, start, end, rule):
+              lockup_margin, pad_s, edge_periods, amplitude, start, end, rule, counted=True):
     """Rate every eligible member (see the module docstring); outputs filled in place:
-    ``amplitude`` (NaN: not rated), ``start``/``end`` the window (NaN: none), ``rule``."""
+    ``amplitude`` (NaN: not rated), ``start``/``end`` the window (NaN: none), ``rule``.
+    ``counted``: the filter segment's median step and its uniformity check from the
+    grid's step counts (:func:`_step_counts`, made once for the batch: the same order
+    statistics as the selection over the segment's steps, False, which it replaces)."""
     buf = np.empty(t.size)
+    vals, counts = _step_counts(t) if counted else (np.empty(0), np.zeros((0, 1), dtype=np.int64))
+    by_counts = vals.size > 0
     for b in range(accel.shape[0]):
         amplitude[b] = np.nan
         start[b] = np.nan
@@ -235,16 +298,25 @@ def rate_rows(t, accel, gearbox, n_valid, eligible, lockup, mode_hz, rest_speed,
         while s1 >= 0 and not (t[s1] <= t1 + pad_s):
             s1 -= 1
         count = s1 - s0 + 1
-        for i in range(count - 1):
-            buf[i] = t[s0 + i + 1] - t[s0 + i]
-        step = _median(buf, count - 1)
-        if not step > 0:
-            continue
         uniform = True
-        for i in range(count - 1):
-            if abs(buf[i] - step) > 0.01 * step:
-                uniform = False
-                break
+        if by_counts:  # the steps s0 .. s1 - 1 of the grid, by their counts
+            step = _counted_median(vals, counts, s0, s0 + max(count - 1, 0))
+            if not step > 0:
+                continue
+            for v in range(vals.size):
+                if counts[v, s0 + count - 1] > counts[v, s0] and abs(vals[v] - step) > 0.01 * step:
+                    uniform = False
+                    break
+        else:
+            for i in range(count - 1):
+                buf[i] = t[s0 + i + 1] - t[s0 + i]
+            step = _median(buf, count - 1)
+            if not step > 0:
+                continue
+            for i in range(count - 1):
+                if abs(buf[i] - step) > 0.01 * step:
+                    uniform = False
+                    break
         if not uniform:
             continue
         fs = 1.0 / step
