@@ -559,12 +559,27 @@ def _record_sha256(record) -> str:
     return h.hexdigest()
 
 
+def _record_file(item):
+    """The file an item of :func:`identify_records` came from (a path, or a read pair's
+    ``metadata["file"]``), or None for a record built in memory."""
+    from os import PathLike
+
+    if isinstance(item, (str, PathLike)):
+        return Path(item)
+    if _is_pair(item) and item[1].get("file"):
+        return Path(item[1]["file"])
+    return None
+
+
 def report_paths(out: Path, records) -> dict:
-    """Where ``judderlab identify`` writes beside MATERIAL.toml: per-engagement CSVs, the mu(v) plot."""
+    """Where ``judderlab identify`` writes beside MATERIAL.toml: per-engagement CSVs, the mu(v) plot.
+
+    ``records`` as given to :func:`identify_records`; a record built in memory is named
+    ``record<i>`` (its position, from 1)."""
     out = Path(out)
-    records = [Path(r) for r in records]
+    records = _record_items(records)
     single = len(records) == 1
-    stems = [r.stem for r in records]
+    stems = [f.stem if (f := _record_file(r)) is not None else f"record{k + 1}" for k, r in enumerate(records)]
     # records of the same name from different folders get their position too (day1/run.csv, day2/run.csv)
     tags = [stem if stems.count(stem) == 1 else f"{stem}_{k + 1}" for k, stem in enumerate(stems)]
     csvs = [out.with_name(f"{out.stem}_engagements.csv" if single else f"{out.stem}_engagements_{tag}.csv")
@@ -588,11 +603,15 @@ def condition_curves(result: IdentifyResult) -> list:
 
 
 def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool) -> list:
-    """Per-engagement CSV per record and the mu(v) plot per condition (thesis Figs. 54-62)."""
+    """Per-engagement CSV per record and the mu(v) plot per condition (thesis Figs. 54-62).
+
+    ``records`` as given to :func:`identify_records` (:func:`report_paths` names the files);
+    no output may be one of the record files."""
     from judderlab.identify.export import write_engagements_csv
     from judderlab.identify.plots import plot_conditions, save_figure
 
     paths = report_paths(out, records)
+    records = [f for f in map(_record_file, _record_items(records)) if f is not None]
     written = []
     for (path, ana, names), csv_path in zip(result.analyses, paths["csv"]):
         written.append(write_engagements_csv(csv_path, ana, conditions=names, inputs=records,

@@ -101,3 +101,24 @@ def test_a_frame_or_record_without_the_channels_names_what_is_missing(record_fil
                               "torque": [1.0] * 3})
     with pytest.raises(InputFileError, match=r"^records\[0\]: time: time goes backwards at sample 2"):
         identify_records([backwards], OPTIONS)
+
+
+def test_reports_of_loaded_records_are_named_by_file_or_position(record_file, tmp_path):
+    from judderlab.identify.pipeline import report_paths, write_reports
+
+    rec = read(record_file)[0]
+    frame = pd.DataFrame({c: getattr(rec, c) for c in ("time", "motor_speed", "disc_speed", "torque", "condition")})
+    frame.attrs["units"] = {"time": "s", "motor_speed": "rad/s", "disc_speed": "rad/s", "torque": "N*m"}
+    records = [read(record_file), frame]
+    out = tmp_path / "F8_id.toml"
+    paths = report_paths(out, records)
+    assert [p.name for p in paths["csv"]] == ["F8_id_engagements_F8.csv", "F8_id_engagements_record2.csv"]
+    written = write_reports(identify_records(records, OPTIONS), out, records, overwrite=False)
+    assert [p.name for p in written] == ["F8_id_engagements_F8.csv", "F8_id_engagements_record2.csv",
+                                         "F8_id_mu_v.png"]
+    assert all(p.stat().st_size > 0 for p in written)
+    # a record's own file is never written over (the read pair names it)
+    own = write(tmp_path / "F8_id_engagements.csv", rec)
+    pair = read(own)
+    with pytest.raises(FileExistsError, match="is an input record"):
+        write_reports(identify_records([pair], OPTIONS), out, [pair], overwrite=True)
