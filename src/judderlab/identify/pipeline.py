@@ -219,8 +219,8 @@ class IdentifyResult:
     ----------
     conditions : tuple of IdentifiedCondition
     files : tuple of dict  path, format, sha256, n_engagements, n_incomplete per record
-        (an in-memory record: path ``records[i]`` or its metadata's file, format ``Record``
-        or ``DataFrame``, the SHA-256 of its channels' values).
+        (an in-memory record: path ``records[i]`` or its metadata's file, format ``Record``,
+        ``DataFrame`` or its metadata's, the SHA-256 of its channels' values).
     skipped : tuple of str  messages: incomplete, unassigned or too-small conditions.
     grouping_rules : tuple of str  the rule used per file (``"label"``/``"temperature"``).
     options : IdentifyOptions
@@ -360,9 +360,9 @@ def identify_records(records, options: IdentifyOptions | None = None, *, progres
           ``df.attrs["units"]`` or ``options.units``, else the one the name states
           (``speed_rpm``), else SI (warned). A named index (``time``) counts as a column.
 
-        In-memory records are named ``records[i]`` in messages and in
-        :attr:`IdentifyResult.files` (format ``"Record"`` or ``"DataFrame"``, the SHA-256
-        of their channels' values in place of a file's).
+        In-memory records are named ``records[i]`` (a read pair: its file) in messages and
+        in :attr:`IdentifyResult.files` (format ``"Record"``, ``"DataFrame"`` or the pair's,
+        the SHA-256 of their channels' values in place of a file's).
     options : IdentifyOptions, optional
     progress : callable, optional  ``progress(done, total)`` over the records read, then the
         conditions bootstrapped (a progress bar).
