@@ -143,7 +143,10 @@ def _inputs(time, angles, inertia, window):
     else:
         t0 = np.broadcast_to(np.asarray(window[0], dtype=float), (B,)).astype(float)
         t1 = np.broadcast_to(np.asarray(window[1], dtype=float), (B,)).astype(float)
-    mask = (t[None, :] >= t0[:, None]) & (t[None, :] <= t1[:, None]) & np.isfinite(x)
+    if B and bool(np.all(t0 == t0[0]) and np.all(t1 == t1[0])):  # one window for all: its row compared once
+        mask = np.isfinite(x) & ((t >= t0[0]) & (t <= t1[0]))[None, :]
+    else:
+        mask = (t[None, :] >= t0[:, None]) & (t[None, :] <= t1[:, None]) & np.isfinite(x)
     cols = np.flatnonzero(mask.any(axis=0))
     if cols.size and (cols[0] > 0 or cols[-1] < t.size - 1):  # work on the windows' columns only
         c0, c1 = int(cols[0]), int(cols[-1]) + 1

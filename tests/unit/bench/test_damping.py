@@ -196,3 +196,21 @@ def test_bad_inputs_raise():
         damping_log_decrement(t[::-1], np.zeros(t.size), J)
     with pytest.raises(ValueError):
         damping_sinusoid_fit(t, np.zeros(t.size), -1.0)
+
+
+def test_one_window_for_all_members_masks_as_the_general_rule():
+    """_inputs compares the time row once when every member has the same window: the mask
+    (and so every estimate) equals the per-member comparison's, NaN samples left out."""
+    from judderlab.bench.damping import _inputs
+
+    t = np.linspace(0.0, 1.0, 101)
+    x = np.sin(40.0 * t)[None, :] * np.ones((3, 1))
+    x[1, 50] = np.nan
+    for window in ((0.2, 0.7), (np.full(3, 0.2), np.full(3, 0.7)), (0.2, np.array([0.7, 0.7, 0.5])),
+                   (np.array([0.2, np.nan, 0.2]), 0.7)):
+        t0 = np.broadcast_to(np.asarray(window[0], dtype=float), (3,))
+        t1 = np.broadcast_to(np.asarray(window[1], dtype=float), (3,))
+        general = (t[None, :] >= t0[:, None]) & (t[None, :] <= t1[:, None]) & np.isfinite(x)
+        cols = np.flatnonzero(general.any(axis=0))
+        _, _, _, mask = _inputs(t, x, 1.0, window)
+        np.testing.assert_array_equal(mask, general[:, cols[0]:cols[-1] + 1])
