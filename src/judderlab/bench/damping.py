@@ -52,6 +52,7 @@ __all__ = [
     "damping_log_decrement_batch",
     "damping_sinusoid_fit_batch",
     "damping_both_batch",
+    "damping_pair_batch",
     "METHODS",
 ]
 
@@ -450,6 +451,62 @@ def damping_both_batch(time, angles, inertia, *, window=None, min_cycles: float 
     ld = _log_decrement(t, x, J, mask, None, min_cycles, noise_floor, amplitude_floor, threads=threads)
     fit = _sinusoid_fit(t, x, J, mask, min_cycles, noise_floor, amplitude_floor, max_iterations, threads, ld)
     return ld, fit
+
+
+def damping_pair_batch(time, angles, inertia, *, window=None, min_cycles: float = 2.0, noise_floor: float = 1e-3,
+                       amplitude_floor: float = 1e-9, max_iterations: int = 100) -> tuple[np.ndarray, np.ndarray]:
+    """The dampings of :func:`damping_both_batch` (``threads=1``): (log decrement, fit) [N*m*s/rad].
+
+    The same numbers to the bit (tested), with none of the other estimates and reasons
+    built: when every member's log decrement is measurable (the fits then start from it
+    alone), the same compiled steps and the same arithmetic on their results run here
+    directly; otherwise :func:`damping_both_batch` runs. For a caller that needs the
+    dampings only, one batch per thread (the programme's evaluation of each task,
+    :func:`judderlab.bench.run.run_bench_linear_columns`).
+    """
+    from judderlab.bench._fitkernel import _jl_fit, _jl_logdec_serial
+
+    t, x, J, mask = _inputs(time, angles, inertia, window)
+    B, n = x.shape
+    if B and n >= 3:
+        # _log_decrement (no smoothing, the equilibrium estimated), on the calling thread
+        res = np.zeros((B, 8))
+        _jl_logdec_serial(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(x, dtype=float),
+                          np.ascontiguousarray(mask, dtype=np.bool_), False, np.zeros(B), float(noise_floor),
+                          float(amplitude_floor), res)
+        eq, lam, f = res[:, 0], res[:, 1], res[:, 2]
+        C = 2.0 * J * f * lam
+        ok = (res[:, 5].astype(np.int64) > 0) & (res[:, 4] >= min_cycles) & np.isfinite(C) & np.isfinite(eq)
+        if ok.all():
+            # _sinusoid_fit started from that log decrement (_fit_start's known values)
+            delta0 = lam * f
+            omega0 = 2.0 * math.pi * f
+            if np.isfinite(delta0).all() and np.isfinite(omega0).all():
+                first = np.argmax(mask, axis=1).astype(np.int64)
+                last = (n - 1 - np.argmax(mask[:, ::-1], axis=1)).astype(np.int64)
+                if np.array_equal(mask.sum(axis=1), last - first + 1):
+                    xs = np.ascontiguousarray(x)
+                else:
+                    xs = np.ascontiguousarray(np.where(mask, x, 0.0))
+                p = np.zeros((B, 5))
+                p[:, 3] = delta0
+                p[:, 4] = omega0
+                cost = np.zeros(B)
+                steps = np.diff(t)
+                uniform = bool(steps.size == 0 or np.max(np.abs(steps - steps.mean())) <= 1e-9 * steps.mean())
+                _jl_fit(t, xs, first, last, p, cost, np.zeros(B, dtype=np.int64), uniform, int(max_iterations),
+                        1e-10)
+                # _fit_verdict's damping
+                delta, omega = p[:, 3], p[:, 4]
+                f_fit = np.abs(omega) / (2.0 * math.pi)
+                finite = np.isfinite(p).all(axis=1) & np.isfinite(cost)
+                cyc = np.where(finite, _fit_cycles(delta, f_fit, t[last] - t[first], noise_floor), 0.0)
+                fit_ok = (finite & (np.hypot(p[:, 1], p[:, 2]) > amplitude_floor) & (f_fit > 0)
+                          & (cyc >= min_cycles))
+                return C, np.where(fit_ok, 2.0 * J * delta, np.nan)
+    ld, fit = damping_both_batch(time, angles, inertia, window=window, min_cycles=min_cycles, noise_floor=noise_floor,
+                                 amplitude_floor=amplitude_floor, max_iterations=max_iterations, threads=1)
+    return ld.damping, fit.damping
 
 
 def damping_sinusoid_fit_batch(time, angles, inertia, *, window=None, min_cycles: float = 2.0,

@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, Callable, Literal, Sequence
 
 import numpy as np
 
-from judderlab.bench.damping import damping_both_batch
+from judderlab.bench.damping import damping_both_batch, damping_pair_batch
 from judderlab.bench.escalation import DampingEscalation, engagement_diverged
 from judderlab.bench.preset import RPM, BenchParameters, bench_network
 from judderlab.bench.protocol import EngagementProtocol
@@ -587,10 +587,14 @@ def _evaluate_windows(ew, parameters, protocol, threads):
         stop = np.where(stopped, np.minimum(stop, t_last), stop)
         free_stop = np.where(stopped, np.minimum(free_stop, t_last), free_stop)
     J = parameters.inertia
-    ld_c, fit_c = damping_both_batch(ew.t_coupled, ew.angle_coupled, J, window=(np.full(B, windows.coupled[0]), stop),
-                                     threads=threads)
-    ld_f, fit_f = damping_both_batch(ew.t_free, ew.angle_free, J, window=(np.full(B, windows.free[0]), free_stop),
-                                     threads=threads)
+    coupled = (np.full(B, windows.coupled[0]), stop)
+    free = (np.full(B, windows.free[0]), free_stop)
+    if threads == 1:  # the dampings only (damping_pair_batch: the same numbers, less set-up per task)
+        C_ld, C_fit = damping_pair_batch(ew.t_coupled, ew.angle_coupled, J, window=coupled)
+        Cf_ld, Cf_fit = damping_pair_batch(ew.t_free, ew.angle_free, J, window=free)
+        return {"C_fit": C_fit, "C_ld": C_ld, "Cf_fit": Cf_fit, "Cf_ld": Cf_ld, "failed": stopped | has_stick}
+    ld_c, fit_c = damping_both_batch(ew.t_coupled, ew.angle_coupled, J, window=coupled, threads=threads)
+    ld_f, fit_f = damping_both_batch(ew.t_free, ew.angle_free, J, window=free, threads=threads)
     return {"C_fit": fit_c.damping, "C_ld": ld_c.damping, "Cf_fit": fit_f.damping, "Cf_ld": ld_f.damping,
             "failed": stopped | has_stick}
 

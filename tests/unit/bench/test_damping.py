@@ -214,3 +214,40 @@ def test_one_window_for_all_members_masks_as_the_general_rule():
         cols = np.flatnonzero(general.any(axis=0))
         _, _, _, mask = _inputs(t, x, 1.0, window)
         np.testing.assert_array_equal(mask, general[:, cols[0]:cols[-1] + 1])
+
+
+def _pair_cases():
+    """Windows for damping_pair_batch: decaying and growing, noisy, per-member windows, NaN
+    holes, members without an oscillation or with too few cycles (the fallback), one sample."""
+    rng = np.random.default_rng(7)
+    t = np.arange(0.0, 2.0, 0.01)
+    B = 40
+    delta = rng.uniform(-1.0, 6.0, B)
+    omega = 2 * np.pi * rng.uniform(8.0, 20.0, B)
+    x = 0.01 + 0.002 * np.exp(-delta[:, None] * t) * np.cos(omega[:, None] * t + rng.uniform(0, 6, B)[:, None])
+    noisy = x + 1e-5 * rng.standard_normal(x.shape)
+    holes = x.copy()
+    holes[3, 50:60] = np.nan
+    flat = x.copy()
+    flat[5] = 0.01  # no oscillation: log decrement not measurable
+    short = (0.2, np.where(np.arange(B) == 2, 0.25, 1.9))  # one member's window under a cycle
+    per_member = (rng.uniform(0.0, 0.3, B), rng.uniform(1.5, 2.0, B))
+    return {"decaying and growing": (t, x, None), "noisy": (t, noisy, (0.1, 1.9)), "nan holes": (t, holes, None),
+            "no oscillation": (t, flat, None), "too short": (t, x, short), "per-member windows": (t, x, per_member),
+            "one member": (t, x[:1], (0.0, 1.0)), "two samples": (t[:2], x[:, :2], None)}
+
+
+@pytest.mark.parametrize("name", list(_pair_cases()))
+def test_damping_pair_is_damping_both_to_the_bit(name, monkeypatch):
+    from judderlab.bench import damping
+    from judderlab.bench.damping import damping_both_batch, damping_pair_batch
+
+    t, x, window = _pair_cases()[name]
+    ld, fit = damping_both_batch(t, x, 0.0185, window=window, threads=1)
+    if name in ("decaying and growing", "noisy", "nan holes", "per-member windows", "one member"):
+        # every log decrement measurable: the pair's own path, never damping_both_batch
+        assert ld.measurable.all()
+        monkeypatch.setattr(damping, "damping_both_batch", None)
+    C_ld, C_fit = damping_pair_batch(t, x, 0.0185, window=window)
+    np.testing.assert_array_equal(C_ld, ld.damping)  # NaN where not measurable, on both
+    np.testing.assert_array_equal(C_fit, fit.damping)
