@@ -844,13 +844,17 @@ def _modes_columns(net0, vehicles, laws, scenario, columns) -> np.ndarray:
         return np.array([getattr(comps0[i], attr)] * m if given is None else given)
 
     clutches0 = net0.clutches
+    points = [_operating_point(v, law, scenario) for v, law in zip(vehicles, laws)]
 
     def slope(p, name):
         c = clutches0[p]
         force = columns.get(name, {}).get("normal_force")
+        own = name == "clutch" and "friction" in columns.get(name, {})  # each launch's law, else net0's
+        # a law and speed the launches share: its slope once (the same call, the same number)
+        shared = None if own or name == "clutch" else float(np.asarray(c.friction.dmu_dv(1.0)))
         fac_slope = np.empty(m)
         for b in range(m):
-            time, v_op = _operating_point(vehicles[b], laws[b], scenario)
+            time, v_op = points[b]
             v = v_op if name == "clutch" else 1.0
             if force is None:
                 f = _signal_value(c.normal_force, time)
@@ -858,9 +862,9 @@ def _modes_columns(net0, vehicles, laws, scenario, columns) -> np.ndarray:
                 f = float(np.interp(np.atleast_1d(np.asarray(time, dtype=float)), force[1][b], force[2][b])[0])
             else:
                 f = float(force[1][b])
-            law = laws[b] if name == "clutch" and "friction" in columns.get(name, {}) else c.friction
             fac = c.surfaces * max(f, 0.0) * c.mean_radius**2
-            fac_slope[b] = fac * float(np.asarray(law.dmu_dv(v)))
+            fac_slope[b] = fac * (shared if shared is not None else
+                                  float(np.asarray((laws[b] if own else c.friction).dmu_dv(v))))
         return fac_slope
 
     return _first_modes(net0, model, m, value, slope)
