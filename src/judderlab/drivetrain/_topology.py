@@ -567,24 +567,29 @@ class _Gen:
             for j, (s_, p) in enumerate(tabs):
                 if s_ == sidx:
                     self.table_case(e, 1, j, p)
-            e(1, f"for b in range(b0, b1):  # signal {sidx}")
+            ind = 1
+            if n_ops == 1 and ops[0][0] == _OP_TABLE:  # a table alone, its case known: no branch per member
+                self.uniform_table(e, 1, sidx, tabs.index((sidx, ops[0][1])), ops[0][1])
+                e(1, "else:")
+                ind = 2
+            e(ind, f"for b in range(b0, b1):  # signal {sidx}")
             sp = 0
             for code, p in ops:
                 v, d = f"v{sp}", f"d{sp}"
                 if code == _OP_ADD:
-                    e(2, f"v{sp - 2} += v{sp - 1}")
-                    e(2, f"d{sp - 2} += d{sp - 1}")
+                    e(ind + 1, f"v{sp - 2} += v{sp - 1}")
+                    e(ind + 1, f"d{sp - 2} += d{sp - 1}")
                     sp -= 1
                     continue
                 if code == _OP_MUL:
-                    e(2, f"d{sp - 2} = d{sp - 2} * v{sp - 1} + v{sp - 2} * d{sp - 1}")
-                    e(2, f"v{sp - 2} *= v{sp - 1}")
+                    e(ind + 1, f"d{sp - 2} = d{sp - 2} * v{sp - 1} + v{sp - 2} * d{sp - 1}")
+                    e(ind + 1, f"v{sp - 2} *= v{sp - 1}")
                     sp -= 1
                     continue
-                self.primitive(e, 2, code, p, v, d, tabs.index((sidx, p)) if code == _OP_TABLE else -1)
+                self.primitive(e, ind + 1, code, p, v, d, tabs.index((sidx, p)) if code == _OP_TABLE else -1)
                 sp += 1
-            e(2, f"val[{sidx}, b] = v0")
-            e(2, f"der[{sidx}, b] = d0")
+            e(ind + 1, f"val[{sidx}, b] = v0")
+            e(ind + 1, f"der[{sidx}, b] = d0")
         if not body:
             e(1, "return")
         e(0, "")
@@ -613,6 +618,27 @@ class _Gen:
         e(ind + 4, f"tk{j} = mid")
         e(ind + 3, "else:")
         e(ind + 4, "hi = mid")
+
+    @staticmethod
+    def uniform_table(e: _Src, ind: int, sidx: int, j: int, p: int):
+        """Signal ``sidx``, table op j alone, where its case is the same for every member
+        (:meth:`table_case`): a loop with no branch, which the compiler vectorises. The
+        arithmetic of :meth:`primitive`'s table to the bit: the segment's breakpoints, the
+        same for every member, are read once, the slope still divided member by member."""
+        e(ind, f"if tc{j} == 2:")
+        e(ind + 1, f"ya = {p + 1} + int(par[{p}, b0]) + tk{j}")
+        e(ind + 1, f"xa = par[{p + 1} + tk{j}, b0]")
+        e(ind + 1, f"dx = par[{p + 1} + tk{j} + 1, b0] - xa")
+        e(ind + 1, "ta = t - xa")
+        e(ind + 1, f"for b in range(b0, b1):  # signal {sidx}, inside segment tk{j}")
+        e(ind + 2, "slope = (par[ya + 1, b] - par[ya, b]) / dx")
+        e(ind + 2, f"val[{sidx}, b] = par[ya, b] + slope * ta")
+        e(ind + 2, f"der[{sidx}, b] = slope")
+        e(ind, f"elif tc{j} >= 0:")
+        e(ind + 1, f"ya = {p + 1} + int(par[{p}, b0]) + (0 if tc{j} == 0 else int(par[{p}, b0]) - 1)")
+        e(ind + 1, f"for b in range(b0, b1):  # signal {sidx}, before the first point or past the last")
+        e(ind + 2, f"val[{sidx}, b] = par[ya, b]")
+        e(ind + 2, f"der[{sidx}, b] = 0.0")
 
     @staticmethod
     def primitive(e: _Src, ind: int, code: int, p: int, v: str, d: str, j: int = -1):
@@ -873,20 +899,37 @@ class _Gen:
             self.current_inverse(e, 2, tie=tie)
 
     @staticmethod
-    def tile_loop(e: _Src, rows: list, call: str):
+    def tile_loop(e: _Src, rows: list, call: str, outs: list, special=()):
         """The loop over a call's tiles: each tile's X filled from the kernel's arrays (``rows``:
-        (name, source for member b); a short last tile's spare lanes from its last member),
-        the tile function called, and the head of the loop writing its members back (the
-        caller writes the body, member b = first + l)."""
+        (name, source for member b)), the tile function called and its members' results
+        written back from Y (``outs``: (destination for member b, Y's row); ``special``:
+        (indent, line) of a last loop over the members, b = first + l). A whole tile is
+        copied row by row, each row a loop with one source and one destination, which the
+        compiler vectorises (a loop copying every row of a member at once it did not: a test
+        of overlap per pair of arrays); a short last tile's spare lanes get its last member."""
         e(1, f"for tile in range(-(-b1 // {TILE})):")
         e(2, f"first = tile * {TILE}")
-        e(2, f"for l in range({TILE}):")
-        e(3, "b = min(first + l, b1 - 1)")
+        e(2, f"if first + {TILE} <= b1:")
         for k, (_, src) in enumerate(rows):
-            e(3, f"X[{k * TILE} + l] = {src}")
+            e(3, f"for l in range({TILE}):")
+            e(4, "b = first + l")
+            e(4, f"X[{k * TILE} + l] = {src}")
+        e(2, "else:")
+        e(3, f"for l in range({TILE}):")
+        e(4, "b = min(first + l, b1 - 1)")
+        for k, (_, src) in enumerate(rows):
+            e(4, f"X[{k * TILE} + l] = {src}")
         e(2, call)
-        e(2, f"for l in range(min({TILE}, b1 - first)):")
-        e(3, "b = first + l")
+        e(2, f"nl = min({TILE}, b1 - first)")
+        for dst, k in outs:
+            e(2, "for l in range(nl):")
+            e(3, "b = first + l")
+            e(3, f"{dst} = Y[{k * TILE} + l]")
+        if special:
+            e(2, "for l in range(nl):")
+            e(3, "b = first + l")
+            for ind, line in special:
+                e(3 + ind, line)
 
     def evv_function(self, e: _Src):
         """``_jlt_ev`` across the members (every clutch on the linear law), by tiles as
@@ -945,17 +988,16 @@ class _Gen:
         e(1, "n_flag = 0")
         e(1, f"X = np.empty({len(x) * TILE})")
         e(1, f"Y = np.empty({len(y) * TILE})")
-        self.tile_loop(e, x, "_jlt_evtile(PV[tile], X, Y, npos)")
+        special = []
         for k, (dst, _) in enumerate(y):
             if dst == "flag[b]":
-                e(3, f"nf = int(Y[{k * TILE} + l])")
-                e(3, "flag[b] = 1 if nf > 0 else 0")
-                e(3, "n_flag += nf")
+                special += [(0, f"nf = int(Y[{k * TILE} + l])"), (0, "flag[b] = 1 if nf > 0 else 0"),
+                            (0, "n_flag += nf")]
             elif dst == "":
-                e(3, f"if Y[{k * TILE} + l] > 0.0 and status[b] == 0:")
-                e(4, "status[b] = 2  # _STATUS_TIEUP")
-            else:
-                e(3, f"{dst} = Y[{k * TILE} + l]")
+                special += [(0, f"if Y[{k * TILE} + l] > 0.0 and status[b] == 0:"),
+                            (1, "status[b] = 2  # _STATUS_TIEUP")]
+        self.tile_loop(e, x, "_jlt_evtile(PV[tile], X, Y, npos)",
+                       [(dst, k) for k, (dst, _) in enumerate(y) if dst not in ("flag[b]", "")], special)
         e(1, "return n_flag")
         e(0, "")
         e(0, "")
@@ -1017,9 +1059,8 @@ class _Gen:
         e(1, "hh = 0.5 * h")
         e(1, f"X = np.empty({len(xr) * TILE})")
         e(1, f"Y = np.empty({len(yr) * TILE})")
-        self.tile_loop(e, xr, "_jlt_tile(PV[tile], X, Y, h, w16, w13, hh)")
-        for k, (dst, _) in enumerate(yr):
-            e(3, f"{dst} = Y[{k * TILE} + l]")
+        self.tile_loop(e, xr, "_jlt_tile(PV[tile], X, Y, h, w16, w13, hh)",
+                       [(dst, k) for k, (dst, _) in enumerate(yr)])
         e(1, "return")
         e(0, "")
         e(0, "")

@@ -341,6 +341,41 @@ def test_uniform_tables():
     assert mod._jlt_uniform(times, 3).tolist() == [0]
 
 
+@pytest.mark.parametrize("case", ["bench", "bench_tables", "c180"])
+def test_generated_signals_equal_the_generic_signals(case):
+    """The generated signals (_jlt_signals: a table alone whose segment every member shares
+    stepped without a branch per member, else member by member) give the generic
+    _jl_signals' values and slopes to the bit, left- and right-sided, at times before,
+    inside and past the tables, on every breakpoint and between them."""
+    from judderlab.drivetrain import _topology
+    from judderlab.drivetrain._kernel import _jl_signals, for_registered_laws
+
+    topo = _topo(case)
+    mod = _topology.generated_module(topo, for_registered_laws())
+    nets, t_end, _ = _case(case)
+    compiled, floats, B = _sim()._batch_members(nets, None)
+    ints = compiled.ints
+    par = np.ascontiguousarray(floats["sig_par"])
+    tu = mod._jlt_uniform(par, B)
+    # the bench's one table shared, then differing; C180's three members share one of two
+    assert tu.tolist() == {"bench": [1], "bench_tables": [0], "c180": [1, 0]}[case]
+    nsig = ints["sig_bounds"].shape[0]
+    depth = max(int(ints["sig_depth"][0]), 1)
+    points = sorted({float(par[p + 1 + i, b]) for code, p in topo.sig_ops if code == 4
+                     for b in range(B) for i in range(int(par[p, b]))})
+    times = sorted(set(np.linspace(-0.1, t_end + 0.1, 57).tolist()) | set(points))
+    assert len(points) >= 4
+    for t in times:
+        for left in (False, True):
+            want_v, want_d = np.zeros((nsig, B)), np.zeros((nsig, B))
+            stack, dstack = np.zeros((depth + 1, B)), np.zeros((depth + 1, B))
+            _jl_signals(t, ints["sig_ops"], ints["sig_bounds"], par, want_v, want_d, stack, dstack, left, False, 0, B)
+            got_v, got_d = np.zeros((nsig, B)), np.zeros((nsig, B))
+            mod._jlt_signals(t, par, got_v, got_d, left, tu, 0, B)
+            np.testing.assert_array_equal(got_v, want_v, err_msg=f"t={t}, left={left}")
+            np.testing.assert_array_equal(got_d, want_d, err_msg=f"t={t}, left={left}")
+
+
 def test_a_changed_switch_pass_in_the_template_stops_the_generator():
     # _jlt_ev reproduces _jl_run's switch pass; the generator cuts the pass out of the
     # template by its text and refuses a template whose pass differs (its sha256)
