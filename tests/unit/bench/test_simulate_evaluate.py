@@ -141,3 +141,27 @@ def test_an_empty_batch_gives_empty_results():
     one = simulate_evaluate(linear_code(), 0, lp[:, :1], speeds[:1], damps[:1], par, prot, _raw, **kw)
     assert set(got) == set(one)
     assert all(len(v) == 0 for v in got.values())
+
+
+def test_calls_sharing_a_pool_equal_calls_of_their_own_to_the_bit():
+    """Two calls on one executor (their tasks queued one behind the other, as a programme's
+    chunks run) give each call's own numbers; an error in one call's task reaches its caller."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    lp, speeds, damps = _batch()
+    par, prot = BenchParameters(), EngagementProtocol()
+    kw = dict(dt=1e-3, output_interval=1e-2, threads=2)
+    halves = [(lp[:, :300], speeds[:300], damps[:300]), (lp[:, 300:], speeds[300:], damps[300:])]
+    own = [simulate_evaluate(linear_code(), 0, *h, par, prot, _raw, **kw) for h in halves]
+    with ThreadPoolExecutor(2) as pool, ThreadPoolExecutor(2) as callers:
+        shared = [f.result() for f in [callers.submit(simulate_evaluate, linear_code(), 0, *h, par, prot, _raw,
+                                                      pool=pool, **kw) for h in halves]]
+
+        def fails(ew):
+            raise RuntimeError("task failed")
+
+        with pytest.raises(RuntimeError, match="task failed"):
+            simulate_evaluate(linear_code(), 0, *halves[0], par, prot, fails, pool=pool, **kw)
+    for got, expected in zip(shared, own):
+        for key in expected:
+            np.testing.assert_array_equal(got[key], expected[key], err_msg=key)
