@@ -35,15 +35,21 @@ chunking gives the same bits on every backend; another chunking agrees to ~1e-14
 (the launch batch kernel's arithmetic depends on the batch composition in the last bits).
 
 Set-up and engine (C180, 7,000 steps of 0.5 ms per launch; 2-core machine, CPU time):
-a chunk's launch networks are one network and its variants
-(:func:`judderlab.vehicle.preset.vehicle_network_variant`: only the components the
-scattered values touch are built again) compiled together
-(:func:`judderlab.drivetrain.network.compile_variants`: the first whole, the others where
-they differ; the same floats to the bit as compiling each), where building and compiling
-each launch took about 3 ms. Per launch (CPU, idle machine, launch-mc -n 2000): the set-up
-about 0.45 ms on the set-up thread (the networks 0.26-0.29, the modes 0.08-0.09, the batch
-compile, law check and step 0.05), the rating about 0.16 ms on the caller's thread (0.09 of it
-the compiled rating pass), both beside the engine's run; the engine's thread 0.04 ms of
+a chunk is set up as arrays, not as a network per launch: the first launch's network is
+built whole and every launch's values (the clamp load's normal-force table, the law's
+parameters and the parking brake's release, the dampings, the mass's inertia, grade and
+axle load) are columns (:func:`judderlab.vehicle.preset.vehicle_network_columns`) written
+into the batch's floats (:func:`judderlab.drivetrain.network.compile_columns`) and read by
+the batched eigenproblem of the modes; the same floats and modes to the bit as building
+each launch's network (one network and its variants,
+:func:`judderlab.vehicle.preset.vehicle_network_variant`, compiled together by
+:func:`judderlab.drivetrain.network.compile_variants`: the path of any other batch of
+launches, and the oracle the tests compare with), checked per chunk against the first and
+the last launch's networks compiled. Per launch (CPU, launch-mc's set-up, engine and rating
+run one after the other in-process, -n 2000, a shared machine): the set-up about
+0.15-0.19 ms on the set-up thread (about 0.05 of it LAPACK's eigenvalues; a network per
+launch took 0.55-0.69 in all), the rating about 0.13 ms on the caller's thread (the compiled
+rating pass about 0.07-0.09), both beside the engine's run; the engine's thread about 0.02 ms of
 Python around the kernel. The engine is
 the kernel generated for the launch network's topology (:mod:`judderlab.drivetrain._topology`;
 about 240 against 1,170 ns of CPU per launch-step) whenever it is already compiled on disk

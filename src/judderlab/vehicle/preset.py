@@ -847,6 +847,8 @@ def vehicle_network_columns(base_network, vehicles, laws, scenario=None, varied=
             return None
         forces = np.array([v.clamp_load for v in vehicles], dtype=float)[:, None] * np.asarray(unit)[None, :]
     if "clutch" in parts:
+        if not hasattr(law0, "_compiled"):
+            return None
         code0, pars0 = law0._compiled()
         kind0 = getattr(law0, "kind", None)
         pars = []

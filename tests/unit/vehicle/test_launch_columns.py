@@ -11,7 +11,7 @@ recorded rows and modes to the bit, and the ratings of the engine's runs equal c
 column. The launches are scattered as launch-mc scatters them (law level and gradient,
 clamp load, every damping, the mass), wider than its defaults so that some launches
 diverge or never lock up, on the C180 (tyre compliance and tyre-road contact), the thesis's
-rigid driveline, with the idle controller and with a Stribeck law.
+rigid driveline, with the idle controller, with a Stribeck and with a LuGre law.
 """
 
 from dataclasses import replace
@@ -22,6 +22,7 @@ import pytest
 from judderlab.drivetrain import Clutch, Constant, Damper, Inertia, Network, SpringDamper, Table, TorqueSource
 from judderlab.drivetrain.network import compile_columns, compile_network, compile_variants
 from judderlab.errors import ModelError
+from judderlab.friction.dynamic import LuGreFriction
 from judderlab.friction.laws import LinearFriction, StribeckFriction
 from judderlab.programme import montecarlo as mc
 from judderlab.vehicle import launch, preset
@@ -76,6 +77,7 @@ CHUNKS = [("c180", c180, LaunchScenario(), LINEAR, None),
           ("thesis", c180_thesis_sim, LaunchScenario(), LINEAR, None),
           ("c180-idle", c180, LaunchScenario(engine=IdleController()), LINEAR, None),
           ("stribeck", c180, LaunchScenario(), StribeckFriction(0.40, 0.46, 1.5), None),
+          ("lugre", c180, LaunchScenario(), LuGreFriction(1e3, 0.0, 0.05, 0.40, 0.43, 6.0), None),
           ("clamp-load-only", c180, LaunchScenario(), LINEAR, ("clamp_load",)),
           ("mass-only", c180, LaunchScenario(), LINEAR, ("vehicle_mass",)),
           ("laws-only", c180, LaunchScenario(), LINEAR, ())]
