@@ -63,7 +63,9 @@ class FrameSource(Source):
         for canonical, k in self.position.items():
             values = self.frame.iloc[:, k].to_numpy()
             if canonical == "condition":
-                out[canonical] = np.asarray(["" if v is None else str(v) for v in values], dtype=str)
+                # a missing label (None, NaN, pd.NA: how pandas holds an empty cell) is no label,
+                # as an empty CSV cell is - not a condition named "nan"
+                out[canonical] = np.asarray(["" if _missing(v) else str(v) for v in values], dtype=str)
                 continue
             try:
                 out[canonical] = np.asarray(values, dtype=np.float64)
@@ -72,6 +74,15 @@ class FrameSource(Source):
                 raise InputFileError(f"expected numbers, got {bad!r}", file=self.file,
                                      channel=self.channels[canonical]) from None
         yield out
+
+
+def _missing(value) -> bool:
+    import pandas
+
+    try:
+        return value is None or bool(pandas.isna(value))
+    except (TypeError, ValueError):  # a list or array in a cell: not a missing scalar
+        return False
 
 
 def _is_number(value) -> bool:

@@ -61,6 +61,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass, field
+from os import PathLike
 from pathlib import Path
 
 from judderlab.errors import IdentificationError, InputFileError, ModelError
@@ -220,7 +221,8 @@ class IdentifyResult:
     conditions : tuple of IdentifiedCondition
     files : tuple of dict  path, format, sha256, n_engagements, n_incomplete per record
         (an in-memory record: path ``records[i]`` or its metadata's file, format ``Record``,
-        ``DataFrame`` or its metadata's, the SHA-256 of its channels' values).
+        ``DataFrame`` or its metadata's, the SHA-256 of its channels' values and
+        ``sha256_of = "channels"`` saying so).
     skipped : tuple of str  messages: incomplete, unassigned or too-small conditions.
     grouping_rules : tuple of str  the rule used per file (``"label"``/``"temperature"``).
     options : IdentifyOptions
@@ -362,7 +364,9 @@ def identify_records(records, options: IdentifyOptions | None = None, *, progres
 
         In-memory records are named ``records[i]`` (a read pair: its file) in messages and
         in :attr:`IdentifyResult.files` (format ``"Record"``, ``"DataFrame"`` or the pair's,
-        the SHA-256 of their channels' values in place of a file's).
+        the SHA-256 of their channels' values in place of a file's, marked
+        ``sha256_of = "channels"``). A missing label (None, NaN) of a DataFrame's
+        ``condition`` column is no label, as an empty CSV cell.
     options : IdentifyOptions, optional
     progress : callable, optional  ``progress(done, total)`` over the records read, then the
         conditions bootstrapped (a progress bar).
@@ -373,7 +377,8 @@ def identify_records(records, options: IdentifyOptions | None = None, *, progres
 
     Raises
     ------
-    ModelError  an item that is none of the above (``records[i]: expected ..., got ...``).
+    ModelError  no record, or an item that is none of the above (``records[i]: expected ...,
+        got ...``); a dict, bytes or array in place of the sequence (``records: ...``).
     InputFileError  an unreadable record (the file or ``records[i]`` and the channel named).
     IdentificationError  no condition with at least 2 complete engagements.
     """
@@ -429,8 +434,13 @@ def identify_records(records, options: IdentifyOptions | None = None, *, progres
                                    f"{ana.points[k].v.size} slipping samples after the ramp")
                     continue
                 pooled.setdefault(name, []).append((i, ana.points[k]))
-        files.append({"path": str(path), "format": fmt, "sha256": digest,
-                      "n_engagements": len(engs), "n_incomplete": len(ana.segmentation.incomplete),
+        entry = {"path": str(path), "format": fmt, "sha256": digest}
+        if not isinstance(item, (str, PathLike)):
+            # a record in memory (even a read pair, which names its file): the digest is of the
+            # samples used, not of a file, and says so; a reader comparing it to the file's would
+            # otherwise take an unchanged file for a changed one
+            entry["sha256_of"] = "channels"
+        files.append({**entry, "n_engagements": len(engs), "n_incomplete": len(ana.segmentation.incomplete),
                       "grouping": grouping.rule})
         if progress is not None:
             progress(i + 1, len(items) + len(pooled))
@@ -475,8 +485,6 @@ def _is_frame(item) -> bool:
 
 
 def _is_item(item) -> bool:
-    from os import PathLike
-
     from judderlab.io import Record
 
     return isinstance(item, (str, PathLike, Record)) or _is_frame(item) or _is_pair(item)
@@ -485,13 +493,23 @@ def _is_item(item) -> bool:
 def _record_items(records) -> list:
     """``records`` as a list of items, each checked before any is read; one path, Record,
     pair or DataFrame is a list of one."""
+    from collections.abc import Mapping
+
     if _is_item(records):
         return [records]
+    # a dict would give its keys, bytes their byte values, an array or Series its rows or
+    # numbers: none is a list of records, and each would fail later on a misleading item
+    hint = "; pass list(records.values())" if isinstance(records, Mapping) else ""
+    if hint or isinstance(records, (bytes, bytearray)) or hasattr(records, "dtype"):
+        raise ModelError(f"expected a sequence of records ({_EXPECTED} each), got {_what(records)}{hint}",
+                         field="records")
     try:
         items = list(records)
     except TypeError:
         raise ModelError(f"expected a sequence of records ({_EXPECTED} each), got {_what(records)}",
                          field="records") from None
+    if not items:
+        raise ModelError(f"expected at least one record ({_EXPECTED}), got none", field="records")
     for i, item in enumerate(items):
         if not _is_item(item):
             raise ModelError(f"expected {_EXPECTED}, got {_what(item)}", field=f"records[{i}]")
@@ -511,8 +529,6 @@ def _what(item) -> str:
 
 def _load_record(item, i: int, o: IdentifyOptions):
     """``(name, format, Record, sha256)`` of item ``i`` of :func:`identify_records`'s records."""
-    from os import PathLike
-
     from judderlab.io import Record, format_of, read
 
     if isinstance(item, (str, PathLike)):
@@ -562,8 +578,6 @@ def _record_sha256(record) -> str:
 def _record_file(item):
     """The file an item of :func:`identify_records` came from (a path, or a read pair's
     ``metadata["file"]``), or None for a record built in memory."""
-    from os import PathLike
-
     if isinstance(item, (str, PathLike)):
         return Path(item)
     if _is_pair(item) and item[1].get("file"):
@@ -575,13 +589,23 @@ def report_paths(out: Path, records) -> dict:
     """Where ``judderlab identify`` writes beside MATERIAL.toml: per-engagement CSVs, the mu(v) plot.
 
     ``records`` as given to :func:`identify_records`; a record built in memory is named
-    ``record<i>`` (its position, from 1)."""
+    ``record<i>`` (its position, from 1). Records of one name (compared without case) get
+    their position too, so no two records share a CSV."""
     out = Path(out)
     records = _record_items(records)
     single = len(records) == 1
     stems = [f.stem if (f := _record_file(r)) is not None else f"record{k + 1}" for k, r in enumerate(records)]
-    # records of the same name from different folders get their position too (day1/run.csv, day2/run.csv)
-    tags = [stem if stems.count(stem) == 1 else f"{stem}_{k + 1}" for k, stem in enumerate(stems)]
+    # records of the same name from different folders get their position too (day1/run.csv,
+    # day2/run.csv); names compared without case (one file on Windows and macOS), and a tag
+    # that another record's name already is (a/F8, b/F8 -> F8_2 beside F8_2.csv) lengthened
+    folded = [stem.casefold() for stem in stems]
+    tags, used = [], set()
+    for k, stem in enumerate(stems):
+        tag = stem if folded.count(folded[k]) == 1 else f"{stem}_{k + 1}"
+        while tag.casefold() in used or (tag != stem and tag.casefold() in folded):
+            tag = f"{tag}_{k + 1}"
+        used.add(tag.casefold())
+        tags.append(tag)
     csvs = [out.with_name(f"{out.stem}_engagements.csv" if single else f"{out.stem}_engagements_{tag}.csv")
             for tag in tags]
     return {"csv": csvs, "plot": out.with_name(f"{out.stem}_mu_v.png")}
@@ -605,13 +629,18 @@ def condition_curves(result: IdentifyResult) -> list:
 def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool) -> list:
     """Per-engagement CSV per record and the mu(v) plot per condition (thesis Figs. 54-62).
 
-    ``records`` as given to :func:`identify_records` (:func:`report_paths` names the files);
-    no output may be one of the record files."""
+    ``records`` as given to :func:`identify_records` (:func:`report_paths` names the files;
+    a ModelError when their number is not the result's); no output may be one of the record
+    files."""
     from judderlab.identify.export import write_engagements_csv
     from judderlab.identify.plots import plot_conditions, save_figure
 
-    paths = report_paths(out, records)
-    records = [f for f in map(_record_file, _record_items(records)) if f is not None]
+    items = _record_items(records)
+    if len(items) != len(result.analyses):
+        raise ModelError(f"expected the {len(result.analyses)} record(s) the result was identified from, got "
+                         f"{len(items)}", field="records")
+    paths = report_paths(out, items)
+    records = [f for f in map(_record_file, items) if f is not None]
     written = []
     for (path, ana, names), csv_path in zip(result.analyses, paths["csv"]):
         written.append(write_engagements_csv(csv_path, ana, conditions=names, inputs=records,

@@ -626,13 +626,21 @@ def provenance(data: ReportData) -> Section:
         if files:
             body += f"<h3>Records behind {esc(m.name)}</h3>" + table(
                 ["record", "format", "SHA-256", "engagements"],
-                [[f.get("path"), f.get("format"), f.get("sha256"), f.get("n_engagements")]
+                [[f.get("path"), f.get("format"), _record_digest(f), f.get("n_engagements")]
                  for f in files if isinstance(f, dict)])
     if data.notes:
         body += ('<h3>Notes</h3><p class="small">Information gathered while reading the inputs (skipped '
                  "engagements, how a file was read); errors stop the report instead.</p><ul>"
                  + "".join(f"<li>{esc(n)}</li>" for n in data.notes) + "</ul>")
     return Section.present("provenance", "Provenance", body)
+
+
+def _record_digest(entry: dict):
+    """A provenance record's SHA-256 as shown: a record identified in memory (``sha256_of =
+    "channels"``, judderlab.identify.identify_records) has the digest of its samples, not of
+    a file, and is labelled so."""
+    digest = entry.get("sha256")
+    return f"{digest} (of the channels' values)" if digest and entry.get("sha256_of") == "channels" else digest
 
 
 def _value_text(value, key: str = "") -> str:

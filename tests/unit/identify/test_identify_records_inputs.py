@@ -122,3 +122,74 @@ def test_reports_of_loaded_records_are_named_by_file_or_position(record_file, tm
     pair = read(own)
     with pytest.raises(FileExistsError, match="is an input record"):
         write_reports(identify_records([pair], OPTIONS), out, [pair], overwrite=True)
+
+
+def test_no_records_or_a_container_that_is_no_list_of_records_is_refused(record_file):
+    # [] used to reach "no condition with at least 2 complete engagements in " (naming
+    # nothing); a dict iterated to its keys (read as file paths), bytes to ints
+    frame = pd.DataFrame({"time": [0.0]})
+    for records, got in (([], "got none"), ({"F8": frame}, "; pass list(records.values())"),
+                         (b"F8.tdms", "got bytes b'F8.tdms'"), (np.array([str(record_file)]), "got ndarray"),
+                         (pd.Series([str(record_file)]), "got Series")):
+        with pytest.raises(ModelError) as err:
+            identify_records(records, OPTIONS)
+        assert err.value.field == "records" and got in str(err.value), records
+
+
+def test_a_missing_label_of_a_frame_is_no_label_not_a_condition(record_file):
+    # pandas holds an empty text cell as NaN (or pd.NA): it must not become a condition
+    # "nan" / "NA" - an empty CSV cell is no label (engagements not assigned, reported)
+    rec = read(record_file)[0]
+    frame = pd.DataFrame({c: getattr(rec, c) for c in rec.channels})
+    frame.attrs["units"] = {"time": "s", "motor_speed": "rad/s", "disc_speed": "rad/s", "torque": "N*m",
+                            "normal_force": "N", "temperature": "degC"}
+    first = frame["condition"].to_numpy() == "60C"
+    want = None
+    for missing in ("", np.nan, None, pd.NA):
+        frame["condition"] = np.where(first, missing, frame["condition"]) if missing is not pd.NA else \
+            pd.array(np.where(first, None, frame["condition"]), dtype="string")
+        result = identify_records(frame, OPTIONS)
+        got = ([c.name for c in result.conditions], result.skipped, _laws(result))
+        assert got[0] == ["150C"] and any("no condition label" in s for s in got[1]), repr(missing)
+        want = got if want is None else want
+        assert got == want, repr(missing)  # every missing label reads as the empty one
+
+
+def test_in_memory_records_say_their_digest_is_of_the_channels(record_file):
+    pair = read(record_file)
+    result = identify_records([record_file, pair, pair[0]], OPTIONS)
+    from judderlab.provenance import sha256_of
+
+    assert result.files[0]["sha256"] == sha256_of(record_file) and "sha256_of" not in result.files[0]
+    # the pair names its file, but its digest is not the file's: it is labelled as the samples'
+    assert result.files[1]["path"] == str(record_file) and result.files[1]["sha256"] != sha256_of(record_file)
+    assert [f.get("sha256_of") for f in result.files] == [None, "channels", "channels"]
+    assert [f["sha256_of"] for f in result.provenance()["files"][1:]] == ["channels", "channels"]
+
+
+def test_report_names_stay_unique(tmp_path):
+    from judderlab.identify.pipeline import report_paths
+
+    def names(*records):
+        return [p.name for p in report_paths(tmp_path / "m.toml", [tmp_path / r for r in records])["csv"]]
+
+    # a/F8 and b/F8 take their positions; the second of them would be F8_2, another record's name
+    assert names("a/F8.csv", "b/F8.csv", "F8_2.csv") == ["m_engagements_F8_1.csv", "m_engagements_F8_2_2.csv",
+                                                         "m_engagements_F8_2.csv"]
+    # F8 and f8 are one file where names are compared without case (Windows, macOS)
+    assert names("F8.csv", "f8.tdms") == ["m_engagements_F8_1.csv", "m_engagements_f8_2.csv"]
+    assert names("day1/run.csv", "day2/run.csv", "x.csv") == ["m_engagements_run_1.csv", "m_engagements_run_2.csv",
+                                                              "m_engagements_x.csv"]
+    for records in (["a/F8.csv", "b/F8.csv", "F8_2.csv"], ["F8.csv", "f8.tdms"], ["r.csv", "R_2.csv", "r.mf4"]):
+        got = names(*records)
+        assert len({n.casefold() for n in got}) == len(got), got
+
+
+def test_write_reports_refuses_records_that_are_not_the_results(record_file, tmp_path):
+    from judderlab.identify.pipeline import write_reports
+
+    result = identify_records([record_file], OPTIONS)
+    with pytest.raises(ModelError, match=r"^records: expected the 1 record\(s\) the result was identified from, "
+                                         r"got 2"):
+        write_reports(result, tmp_path / "m.toml", [record_file, record_file], overwrite=False)
+    assert list(tmp_path.iterdir()) == []

@@ -161,3 +161,21 @@ def test_summary_and_stability_name_two_different_quantities():
     body = stability(data).body
     assert ">c_eq, C180 [N*m*s/rad]</th>" in body and ">0.0540<" in body  # 20 * 0.0027
     assert "<th>note</th>" in body and "linearised &lt;at&gt; 0.5 s" in body
+
+
+def test_provenance_labels_the_digest_of_a_record_identified_in_memory(tmp_path):
+    # identify_records on a Record (not a file) keeps the SHA-256 of its samples, marked
+    # sha256_of = "channels" in [provenance]: the report must not show it as a file's digest
+    from judderlab.friction.materials import load_material, write_material
+    from judderlab.identify import IdentifyOptions, identify_records, synthesize_material_record
+    from judderlab.io import write
+    from judderlab.report.sections import provenance
+
+    rec, _ = synthesize_material_record(load_material("F8"), ["60C"], 3, seed=1)
+    on_disk = write(tmp_path / "F8.csv", rec)
+    result = identify_records([on_disk, rec], IdentifyOptions(n_resamples=20, seed=1))
+    out = write_material(tmp_path / "F8_id.toml", result.material("F8_id"), result.provenance())
+    body = provenance(ReportData(materials=[load_material(out)])).body
+    file_digest, channels_digest = (f["sha256"] for f in result.files)
+    assert f"<td>{file_digest}</td>" in body  # a file's digest as it is
+    assert f"<td>{channels_digest} (of the channels&#x27; values)</td>" in body
