@@ -8,7 +8,8 @@ marginal / borderline, red judder-prone / not acceptable, grey not measurable; a
 case's ``marginal`` column makes its low-sensitivity cell amber, as in the report's
 summary: :func:`judderlab.report.sections.verdict_class`), or in the colour class given per row
 (``verdict_classes``: the programme's stage table, whose verdict is a count). The header
-row is frozen, the columns as wide as their header or values. The file is written atomically
+row is frozen, the columns as wide as their header or values; a missing value (None, NaN,
+pandas' NA / NaT) is an empty cell, text is shown safely (:func:`_text`). The file is written atomically
 (:func:`judderlab.atomic.write_atomic`) and an existing one is replaced only with
 ``overwrite``. Needs openpyxl: ``pip install 'judderlab[excel]'``.
 """
@@ -54,16 +55,32 @@ def header_cells(columns, units) -> list[str]:
     return [f"{c} [{units[c]}]" if units.get(c) else c for c in columns]
 
 
+MAX_TEXT = 32767  # characters Excel holds in one cell; a longer text makes it "repair" the file
+
+
 def _cell(value):
-    if value is None:
-        return None
+    import sys
+
+    pandas = sys.modules.get("pandas")  # not imported: the value cannot be pandas' NA or NaT
+    if value is None or (pandas is not None and (value is pandas.NA or value is pandas.NaT)):
+        return None  # a missing value is an empty cell, not the text "<NA>" or "NaT"
     if hasattr(value, "item") and getattr(value, "ndim", 1) == 0:  # numpy scalar
         value = value.item()
     if isinstance(value, float) and not math.isfinite(value):
         return None  # an empty cell: Excel has no NaN
-    if isinstance(value, (str, bool, int, float)):
+    if isinstance(value, (bool, int, float)):
         return value
-    return str(value)
+    return _text(value if isinstance(value, str) else str(value))
+
+
+def _text(text: str) -> str:
+    """Text as a cell holds it: control characters (which the file format cannot hold) and
+    bidi overrides shown as escapes (:func:`judderlab.safetext.terminal_safe`), cut to
+    :data:`MAX_TEXT` characters with an ellipsis."""
+    from judderlab.safetext import terminal_safe
+
+    text = terminal_safe(text)
+    return text if len(text) <= MAX_TEXT else text[:MAX_TEXT - 1] + "\u2026"
 
 
 def _widths(header, rows, sample: int = 200) -> list[int]:

@@ -202,3 +202,22 @@ def test_column_widths_fit_header_or_values(tmp_path):
     assert widths == [29, 19, 8]
     ws = openpyxl.load_workbook(write_xlsx(tmp_path / "v.xlsx", [{"m": "x" * 100}], verdict_column=None)).active
     assert ws.column_dimensions["A"].width == 40  # capped
+
+
+def test_missing_control_and_over_long_text_cells(tmp_path):
+    # pandas' NA and NaT are missing values: empty cells, as None and NaN are (they were
+    # written as the texts "<NA>" and "NaT"); a control character, which the file format
+    # cannot hold (openpyxl raised IllegalCharacterError), is shown as an escape, as in the
+    # terminal; a text over Excel's 32,767 characters per cell is cut with an ellipsis
+    import pandas as pd
+
+    MAX_TEXT = 32767  # Excel's limit of characters per cell ("Excel specifications and limits")
+    frame = pd.DataFrame({"name": pd.array(["a\x1b[2Jb", pd.NA], dtype="string"),
+                          "n": pd.array([1, pd.NA], dtype="Int64"),
+                          "when": [pd.Timestamp("2026-01-02"), pd.NaT],
+                          "note": ["x" * (MAX_TEXT + 10), "ok"], "verdict": ["acceptable", "judder-prone"]})
+    ws, header, rows = _sheet(write_xlsx(tmp_path / "n.xlsx", frame))
+    assert rows[1][:3] == [None, None, None]
+    assert rows[0][:3] == ["a\\x1b[2Jb", 1, "2026-01-02 00:00:00"]
+    assert len(rows[0][3]) == MAX_TEXT and rows[0][3].endswith("x\u2026") and rows[1][3] == "ok"
+    assert ws.column_dimensions["D"].width == 40  # the width is capped, whatever the text
