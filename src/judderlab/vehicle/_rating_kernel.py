@@ -378,3 +378,27 @@ def accel_rows(drive, road, radius, grade, inertia, out):
         r, g, j = radius[b], grade[b], inertia[b]
         for i in range(drive.shape[1]):
             out[b, i] = r * ((drive[b, i] + road[b, i]) - g) / j
+
+
+@njit(cache=True, nogil=True)
+def accel_raw(raw, r_drive, r_road, first, radius, grade, inertia, out):
+    """:func:`accel_rows` of one engine chunk read from its raw output (``raw``: samples,
+    recorded rows, the chunk's members; rows ``r_drive`` and ``r_road`` the drive and road
+    torques, recorded as they are) into the rows ``first`` .. of ``out``: the same operations
+    on the same numbers, without the two columns copied out first; samples outer, members
+    inner, as the chunk lies in memory."""
+    n, _, nb = raw.shape
+    for i in range(n):
+        for b in range(nb):
+            g = first + b
+            out[g, i] = radius[g] * ((raw[i, r_drive, b] + raw[i, r_road, b]) - grade[g]) / inertia[g]
+
+
+@njit(cache=True, nogil=True)
+def raw_rows(raw, row, first, out):
+    """Row ``row`` of one engine chunk's raw output (samples, recorded rows, members) into the
+    rows ``first`` .. of ``out`` (members, samples), samples outer as the chunk lies in memory."""
+    n, _, nb = raw.shape
+    for i in range(n):
+        for b in range(nb):
+            out[first + b, i] = raw[i, row, b]

@@ -563,7 +563,7 @@ def _rate_runs(plan: _LaunchPlan, items, runs) -> dict:
     """:func:`launch_ratings`' columns from the engine's ``runs`` of the plan's batches
     ((member indices, BatchResult) per topology, :func:`_run_plan`)."""
     from judderlab.vehicle import judder_metrics as jm
-    from judderlab.vehicle._rating_kernel import accel_rows, rate_rows
+    from judderlab.vehicle._rating_kernel import rate_rows
 
     n = len(items)
     amp = np.full(n, np.nan)
@@ -575,13 +575,7 @@ def _rate_runs(plan: _LaunchPlan, items, runs) -> dict:
     for members, batch in runs:
         idx = np.asarray(members)
         vehicles = [resolved[k][0] for k in members]
-        drive = batch.column(vehicles[0].drive_column)
-        # a = r_w (drive + road - grade) / J, launch_result's expression element by element
-        accel_rows(drive, batch.column("road.tau"), np.array([v.wheel_radius for v in vehicles], dtype=float),
-                   np.array([v.grade_torque for v in vehicles], dtype=float),
-                   np.array([v.vehicle_node_inertia for v in vehicles], dtype=float), drive)
-        accel = drive
-        del drive
+        accel = _batch_accel(batch, vehicles)
         st = np.array(batch.status, dtype="U32")
         status[idx] = st
         eligible = (st == "ok") & (np.asarray(batch.n_valid) >= 8)
@@ -596,7 +590,7 @@ def _rate_runs(plan: _LaunchPlan, items, runs) -> dict:
                                        [items[k].law for k in chosen])
         a_out, s_out, e_out = np.empty(len(members)), np.empty(len(members)), np.empty(len(members))
         r_out = np.empty(len(members), dtype=np.int64)
-        rate_rows(np.ascontiguousarray(batch.t), accel, np.ascontiguousarray(batch.column("gearbox.w")),
+        rate_rows(np.ascontiguousarray(batch.t), accel, _batch_column(batch, "gearbox.w"),
                   np.asarray(batch.n_valid, dtype=np.int64), eligible, lockup, mode, jm.RATING_REST_SPEED,
                   jm.RATING_REST_S, jm.RATING_MOTION_ACCEL, jm.RATING_LOCKUP_MARGIN_S, 1.0, 2.0,
                   a_out, s_out, e_out, r_out)
@@ -605,6 +599,66 @@ def _rate_runs(plan: _LaunchPlan, items, runs) -> dict:
         rule[idx] = [rules.get(int(c), "") for c in r_out]
     return {"amplitude_ms2": amp, "status": status, "rating_window_start_s": window[:, 0],
             "rating_window_end_s": window[:, 1], "window_rule": rule.astype(str)}
+
+
+def _raw_spec(batch, name):
+    """(the raw row of column ``name`` among the batch's recorded rows, its scale) as
+    :meth:`~judderlab.drivetrain.result.BatchResult.column` finds them; None when the batch
+    is not a BatchResult of raw chunks (then its ``column``)."""
+    from judderlab.drivetrain.result import _column_spec
+
+    chunks, recorded, compiled = (getattr(batch, f, None) for f in ("chunks", "recorded", "compiled"))
+    if chunks is None or recorded is None or compiled is None:  # pragma: no cover (another result)
+        return None
+    spec = next((s for s in _column_spec(compiled) if s[0] == name), None)
+    where = np.flatnonzero(np.asarray(recorded) == spec[2]) if spec is not None else np.empty(0)
+    if spec is None or where.size == 0 or any(np.ndim(raw) != 3 for _, raw in chunks):
+        return None
+    return int(where[0]), spec[3]
+
+
+def _batch_column(batch, name) -> np.ndarray:
+    """``batch.column(name)``, the same array, copied out of the engine's chunks by a compiled
+    loop in their memory order (:func:`judderlab.vehicle._rating_kernel.raw_rows`) and
+    scaled as ``column`` scales it."""
+    from judderlab.vehicle._rating_kernel import raw_rows
+
+    found = _raw_spec(batch, name)
+    if found is None:
+        return batch.column(name)
+    row, scale = found
+    out = np.empty((len(batch), batch.t.size))
+    for first, raw in batch.chunks:
+        raw_rows(raw, row, first, out)
+    if scale is not None:  # BatchResult.column's scaling
+        key, k = scale
+        factor = batch.floats[key][k]
+        if key == "cl_rm":
+            np.abs(out, out=out)
+        if not np.all(factor == 1.0):
+            out *= factor[:, None]
+    return out
+
+
+def _batch_accel(batch, vehicles) -> np.ndarray:
+    """The longitudinal acceleration of every member, a = r_w (drive + road - grade) / J
+    (launch_result's expression element by element, :func:`judderlab.vehicle._rating_kernel.accel_rows`),
+    read from the engine's chunks (``accel_raw``) where both torques are recorded as they are,
+    else from the batch's columns. [m/s^2]"""
+    from judderlab.vehicle._rating_kernel import accel_raw, accel_rows
+
+    radius = np.array([v.wheel_radius for v in vehicles], dtype=float)
+    grade = np.array([v.grade_torque for v in vehicles], dtype=float)
+    inertia = np.array([v.vehicle_node_inertia for v in vehicles], dtype=float)
+    drive, road = _raw_spec(batch, vehicles[0].drive_column), _raw_spec(batch, "road.tau")
+    if drive is None or road is None or drive[1] is not None or road[1] is not None:
+        accel = batch.column(vehicles[0].drive_column)
+        accel_rows(accel, batch.column("road.tau"), radius, grade, inertia, accel)
+        return accel
+    accel = np.empty((len(batch), batch.t.size))
+    for first, raw in batch.chunks:
+        accel_raw(raw, drive[0], road[0], first, radius, grade, inertia, accel)
+    return accel
 
 
 def _moved_and_lockup(events) -> tuple:

@@ -134,3 +134,34 @@ def test_two_section_filter_in_locals_equals_the_loop_over_sections():
     got = x.copy()
     _sosfilt_inplace(sos, got, zi, got[0])
     assert got.tobytes() == expected.tobytes()
+
+
+def test_columns_read_from_the_engine_chunks_equal_the_batch_columns():
+    """launch._batch_column against BatchResult.column for every column of a batch of several
+    engine chunks (node factors of the gear clusters, the clutches' |w_rel| r_m), and
+    launch._batch_accel against accel_rows on the batch's columns: to the bit."""
+    from judderlab.drivetrain import simulate_batch
+    from judderlab.drivetrain.result import _column_spec
+    from judderlab.vehicle.preset import vehicle_network
+
+    vehicle = c180()
+    laws = [LinearFriction(0.43 + 0.01 * k, -0.0015) for k in range(5)]
+    nets = [vehicle_network(vehicle.replace(vehicle_mass=1300.0 + 40 * k), law) for k, law in enumerate(laws)]
+    batch = simulate_batch(nets, t_end=0.6, output_interval=1e-3, chunk_size=2, kernel="generic")
+    assert len(batch.chunks) == 3
+    names = [s[0] for s in _column_spec(batch.compiled)]
+    assert any(s[3] is not None and s[3][0] == "node_r" for s in _column_spec(batch.compiled))
+    for name in names:
+        try:
+            expected = batch.column(name)
+        except KeyError:  # not recorded
+            continue
+        got = launch._batch_column(batch, name)
+        assert got.dtype == expected.dtype and got.tobytes() == expected.tobytes(), name
+    vehicles = [vehicle.replace(vehicle_mass=1300.0 + 40 * k) for k in range(5)]
+    expected = batch.column(vehicle.drive_column)
+    accel_rows(expected, batch.column("road.tau"), np.array([v.wheel_radius for v in vehicles]),
+               np.array([v.grade_torque for v in vehicles]), np.array([v.vehicle_node_inertia for v in vehicles]),
+               expected)
+    assert launch._batch_accel(batch, vehicles).tobytes() == expected.tobytes()
+    assert np.abs(expected).max() > 0.1  # the car accelerates: not a trivially equal zero block
