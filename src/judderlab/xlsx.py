@@ -42,7 +42,9 @@ def _table(data):
     if hasattr(data, "columns") and hasattr(data, "itertuples"):  # a pandas DataFrame
         columns = [str(c) for c in data.columns]
         rows = [list(r) for r in data.itertuples(index=False, name=None)]
-        units = {**units_of(columns), **dict(getattr(data, "attrs", {}).get("units", {}))}
+        # attrs["units"] None or partial (a frame built by hand): the names' units for the rest
+        given = getattr(data, "attrs", {}).get("units") or {}
+        units = {**units_of(columns), **{str(k): v for k, v in dict(given).items() if v is not None}}
         return columns, rows, units
     records = list(data)
     columns = list(dict.fromkeys(k for rec in records for k in rec))

@@ -221,3 +221,15 @@ def test_missing_control_and_over_long_text_cells(tmp_path):
     assert rows[0][:3] == ["a\\x1b[2Jb", 1, "2026-01-02 00:00:00"]
     assert len(rows[0][3]) == MAX_TEXT and rows[0][3].endswith("x\u2026") and rows[1][3] == "ok"
     assert ws.column_dimensions["D"].width == 40  # the width is capped, whatever the text
+
+
+def test_a_frame_without_units_or_with_some_takes_the_names_units(tmp_path):
+    # attrs["units"] None (a frame built by hand) raised TypeError; a unit of None there
+    # left the column without the unit its name states
+    import pandas as pd
+
+    frame = pd.DataFrame({"R_Nms": [0.1], "speed_rpm": [500.0], "label": ["a"]})
+    frame.attrs["units"] = None
+    assert _sheet(write_xlsx(tmp_path / "a.xlsx", frame))[1] == ["R_Nms [N*m*s/rad]", "speed_rpm [rpm]", "label"]
+    frame.attrs["units"] = {"R_Nms": None, "label": "-"}
+    assert _sheet(write_xlsx(tmp_path / "b.xlsx", frame))[1] == ["R_Nms [N*m*s/rad]", "speed_rpm [rpm]", "label [-]"]
