@@ -221,6 +221,19 @@ class _Gen:
             for i, ci in enumerate(sub):
                 for j, cj in enumerate(sub):
                     out.append((f"a{self.sname(sub)}_{i}{j}", self.a_entry(ci, cj)))
+        out += [(f"cs_{i}", f"sig_par[{p}, b]") for i, p in self.constant_signals().items()]
+        return out
+
+    def constant_signals(self) -> dict:
+        """{signal: its parameter offset} of the constant signals the evaluation reads (a
+        constant's row holds par[p, b] at every time, its slope 0): the steps across the
+        members take them from the packed parameters, not from rows copied every step."""
+        read = set(self.t.tq_sig) | set(self.t.cl_sig) | set(self.t.kin_sig)
+        out = {}
+        for sidx, (first, n_ops) in enumerate(self.t.sig_bounds):
+            code, p = self.t.sig_ops[first]
+            if sidx in read and n_ops == 1 and code == _OP_CONST:
+                out[sidx] = p
         return out
 
     def inverse_params(self) -> list:
@@ -262,7 +275,7 @@ class _Gen:
         :data:`TILE` members (:meth:`pack_inverses`), else P itself."""
         ps = self.params()
         e(0, "@njit(cache=True, nogil=True, error_model='numpy')")
-        e(0, "def _jlt_pack(mdl, nb):")
+        e(0, "def _jlt_pack(mdl, sig_par, nb):")
         e(1, '"""The members\' constant values, member-major (see _topology._Gen.params)."""')
         self.unpack(e)
         e(1, "cl_peak = mdl[20]")
@@ -869,10 +882,11 @@ class _Gen:
         x += [(f"m_{c}", f"float(modes[{c}, b])") for c in range(self.ncl)]
         x.append(("okb", "1.0 if status[b] == 0 else 0.0"))
         # the signals the evaluation reads (values), and the prescribed speeds' (slopes too)
-        read = sorted(set(t.tq_sig) | set(t.cl_sig) | set(t.kin_sig))
+        const = self.constant_signals()
+        read = sorted((set(t.tq_sig) | set(t.cl_sig) | set(t.kin_sig)) - set(const))
         for arr in ("sigh", "sigl"):
             x += [(f"{arr}_{i}", f"{arr}[{i}, b]") for i in read]
-            x += [(f"d{arr}_{i}", f"d{arr}[{i}, b]") for i in sorted(set(t.kin_sig))]
+            x += [(f"d{arr}_{i}", f"d{arr}[{i}, b]") for i in sorted(set(t.kin_sig) - set(const))]
         y = [(f"oQ[{r}, b]", f"oq_{r}") for r in range(self.nq)]
         y += [(f"oW[{d}, b]", f"ow_{d}") for d in range(t.ndof)]
         if t.energy:
@@ -940,8 +954,9 @@ class _Gen:
         torques left out)."""
         t = self.t
         nE = self.ncl + 2
-        rd = sorted(set(t.tq_sig) | set(t.cl_sig))
-        cs = sorted(set(t.cl_sig))
+        const = self.constant_signals()
+        rd = sorted((set(t.tq_sig) | set(t.cl_sig)) - set(const))
+        cs = sorted(set(t.cl_sig) - set(const))
         x = [(f"q0_{r}", f"Q[{r}, b]") for r in range(min(self.nq, self.ground))]
         x += [(f"w0_{r}", f"W[{r}, b]") for r in range(self.ground)]
         x += [(f"ak0_{k}", f"AK[{t.ndof + k}, b]") for k in range(t.nkin)]
@@ -964,15 +979,16 @@ class _Gen:
 
         class _Sig:
             def format(self, i):
-                return f"X[{xi[f'sig_{i}'] * TILE} + l]"
+                return f"cs_{i}" if i in const else f"X[{xi[f'sig_{i}'] * TILE} + l]"
 
         self.tile_head(e, "_jlt_evtile(Pt, X, Y, npos)",
                        "The stage-1 evaluation and switch tests of one tile's members (see _topology._Gen.evv_function).",
                        xi, ("sig_", "dsig_", "sigl_"), tie=True)
         self.evaluate(e, 2, "0", _Sig(), across=True)
         # the switch pass of _jl_run on values
-        self.switch_check(e, 2, dsig=lambda s_: f"X[{xi[f'dsig_{s_}'] * TILE} + l]",
-                          sigl=lambda s_: f"X[{xi[f'sigl_{s_}'] * TILE} + l]", negf=lambda c: f"negf_{c}",
+        self.switch_check(e, 2, dsig=lambda s_: "0.0" if s_ in const else f"X[{xi[f'dsig_{s_}'] * TILE} + l]",
+                          sigl=lambda s_: f"cs_{s_}" if s_ in const else f"X[{xi[f'sigl_{s_}'] * TILE} + l]",
+                          negf=lambda c: f"negf_{c}",
                           step="npos > 0.0", one=".0")
         for k, (_, v) in enumerate(y):
             e(2, f"Y[{k * TILE} + l] = {v}")
@@ -1023,11 +1039,15 @@ class _Gen:
                        xi, ("sigh_", "dsigh_", "sigl_", "dsigl_"))
         self.accumulate(e, 2, "w16", "hh", speeds="w0", first=True)
 
+        const = self.constant_signals()
+
         class _Sig:
             def __init__(self, arr):
                 self.arr = arr
 
             def format(self, i):
+                if i in const:  # a constant: its value packed, its slope zero
+                    return "0.0" if self.arr.startswith("d") else f"cs_{i}"
                 return f"X[{xi[f'{self.arr}_{i}'] * TILE} + l]"
 
         for st, (arr, wgt, hs) in enumerate((("sigh", "w13", "hh"), ("sigh", "w13", "h"), ("sigl", "w16", "h")),
@@ -1197,7 +1217,7 @@ def _run_source(kmod, ev_params: str = "PV") -> str:
                      (_CALL_SIG, "_jlt_signals(t + dt, sig_par, sig1, dsig1, False, tu, 0, nb)"),
                      (_CALL_LOCATE, "_jlt_locate(P, tu, mdl, "),
                      (_CALL_EV1, "_jlt_ev1(P, cl_lp, Q, W, AK, modes, sig0, F, dw0, tau0, sp_tau, dE, status, negf, b, b + 1)"),
-                     (_LOOP, "    P, PV = _jlt_pack(mdl, nb)\n    tu = _jlt_uniform(sig_par, nb)\n" + _LOOP)):
+                     (_LOOP, "    P, PV = _jlt_pack(mdl, sig_par, nb)\n    tu = _jlt_uniform(sig_par, nb)\n" + _LOOP)):
         n = text.count(old)
         if n != 1:
             raise RuntimeError(f"the kernel's _jl_run has {n} copies of {old!r} (expected 1): "
