@@ -9,6 +9,7 @@ module                                     holds
 :mod:`~judderlab.launches.analysis`        per launch: p2p, frequency, rating, temperatures, cooling
 :mod:`~judderlab.launches.campaign`        rated recording, rows, summary, ``rate --out`` files
 :mod:`~judderlab.launches.plots`           amplitude vs temperature, one launch's trace
+:mod:`~judderlab.launches.summary`         campaign-summary files; the thesis's vehicle tests
 :mod:`~judderlab.launches.synth`           synthetic recordings with known truth (signal model)
 :mod:`~judderlab.launches.vehicle_synth`   ``vehicle-synth``: campaigns from the vehicle model
 =========================================  =========================================================
@@ -20,7 +21,10 @@ Quick use::
     for row in rated.to_records():
         print(row["t_start_s"], row["accel_p2p_ms2"], row["verdict"])
 
-Names are imported lazily (numpy and scipy load on first use).
+The package exports the everyday names of these modules (``__all__``), among them
+:func:`thesis_vehicle_tests` (the thesis's vehicle tests as a campaign summary) and
+:func:`vehicle_campaign` (a synthetic campaign of the vehicle model). Names are imported
+lazily (numpy and scipy load on first use).
 """
 
 from __future__ import annotations
