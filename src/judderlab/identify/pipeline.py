@@ -378,7 +378,9 @@ def identify_records(records, options: IdentifyOptions | None = None, *, progres
     Raises
     ------
     ModelError  no record, or an item that is none of the above (``records[i]: expected ...,
-        got ...``); a dict, bytes or array in place of the sequence (``records: ...``).
+        got ...``); a dict, bytes or array in place of the sequence (``records: ...``); one
+        record given twice (the same time, speed and torque samples as an earlier item: its
+        engagements would be counted twice, the intervals too narrow).
     InputFileError  an unreadable record (the file or ``records[i]`` and the channel named).
     IdentificationError  no condition with at least 2 complete engagements.
     """
@@ -392,13 +394,23 @@ def identify_records(records, options: IdentifyOptions | None = None, *, progres
     )
     from judderlab.identify.uncertainty import bootstrap_condition
 
+    from judderlab.io import REQUIRED
+
     o = IdentifyOptions() if options is None else options
     items = _record_items(records)
     files, skipped, rules, analyses = [], [], [], []
     pooled: dict = {}  # condition -> list of (file index, MuPoints)
     label_of: dict = {}  # condition name -> the recorded label it came from (over all records)
+    seen: dict = {}  # SHA-256 of a record's samples -> its index
     for i, item in enumerate(items):
         path, fmt, rec, digest = _load_record(item, i, o)
+        # one record given twice (a file and what was read from it, a Record and its pair, a
+        # table of some of its channels): the same samples of the channels that make the
+        # engagements; they would be counted twice and the intervals come out too narrow
+        first = seen.setdefault(_record_sha256(rec, REQUIRED), i)
+        if first != i:
+            raise ModelError(f"the same samples as records[{first}] ({files[first]['path']}): its engagements "
+                             "would be counted twice; give each record once", field=f"records[{i}]")
         force = rec.normal_force if rec.normal_force is not None else o.normal_force
         try:
             ana = analyse_record(rec.time, rec.motor_speed, rec.disc_speed, rec.torque, normal_force=force,
@@ -558,14 +570,15 @@ def _load_record(item, i: int, o: IdentifyOptions):
     raise AssertionError(f"records[{i}]: not an item")  # _record_items checked every item
 
 
-def _record_sha256(record) -> str:
-    """SHA-256 of a record's channels (names, then values: float64 little-endian, labels UTF-8)."""
+def _record_sha256(record, channels=None) -> str:
+    """SHA-256 of a record's channels, or of ``channels`` of them (names, then values:
+    float64 little-endian, labels UTF-8)."""
     import hashlib
 
     import numpy as np
 
     h = hashlib.sha256()
-    for name in record.channels:
+    for name in record.channels if channels is None else channels:
         values = getattr(record, name)
         h.update(name.encode() + b"\0")
         if values.dtype.kind == "U":

@@ -44,19 +44,47 @@ def test_loaded_records_identify_like_their_file(record_file):
     frame = pd.DataFrame({c: getattr(rec, c) for c in rec.channels})
     frame.attrs["units"] = {"time": "s", "motor_speed": "rad/s", "disc_speed": "rad/s", "torque": "N*m",
                             "normal_force": "N", "temperature": "degC"}
+    digests = set()
     for item in (pair, rec, frame):
         with warnings.catch_warnings():  # the frame's attrs units are read: no "read as SI" warning
             warnings.simplefilter("error", JudderlabWarning)
             result = identify_records([item], OPTIONS)
         assert _laws(result) == _laws(from_file), type(item).__name__
-    # a single item is a list of one; the sources are named as they came
-    result = identify_records([pair, rec, frame], OPTIONS)
+        digests.add(result.files[0]["sha256"])
+    # the in-memory records hold the same samples: the same SHA-256 of their channels
+    assert len(digests) == 1 and len(digests.pop()) == 64
+    # a single item is a list of one
+    assert _laws(identify_records(rec, OPTIONS)) == _laws(from_file)
+    # the sources are named as they came (three different records)
+    others = [synthesize_material_record(load_material("F8"), ["60C", "150C"], 4, seed=s)[0] for s in (4, 5)]
+    other_frame = pd.DataFrame({c: getattr(others[1], c) for c in others[1].channels})
+    other_frame.attrs["units"] = frame.attrs["units"]
+    result = identify_records([pair, others[0], other_frame], OPTIONS)
     assert [f["path"] for f in result.files] == [str(record_file), "records[1]", "records[2]"]
     assert [f["format"] for f in result.files] == ["tdms", "Record", "DataFrame"]
-    # the in-memory records hold the same samples: the same SHA-256 of their channels
-    assert len({f["sha256"] for f in result.files}) == 1 and len(result.files[0]["sha256"]) == 64
     assert result.to_records()[0]["n_engagements"] == 3 * from_file.to_records()[0]["n_engagements"]
-    assert _laws(identify_records(rec, OPTIONS)) == _laws(from_file)
+
+
+def test_one_record_given_twice_is_refused(record_file):
+    # its engagements would be counted twice and the bootstrap intervals come out too
+    # narrow (what judderlab identify refuses for files): a file and what was read from it,
+    # a Record and its pair, a Record and a DataFrame of the same samples
+    pair = read(record_file)
+    rec = pair[0]
+    frame = pd.DataFrame({c: getattr(rec, c) for c in rec.channels})
+    frame.attrs["units"] = {"time": "s", "motor_speed": "rad/s", "disc_speed": "rad/s", "torque": "N*m",
+                            "normal_force": "N", "temperature": "degC"}
+    for records, where, first in (([record_file, pair], "records[1]", f"records[0] ({record_file})"),
+                                  ([pair, rec], "records[1]", f"records[0] ({record_file})"),
+                                  ([rec, frame], "records[1]", "records[0] (records[0])"),
+                                  ([rec, record_file, rec], "records[1]", "records[0] (records[0])"),
+                                  # some of its channels only: the same engagements
+                                  ([pair, frame[["time", "motor_speed", "disc_speed", "torque", "condition"]]],
+                                   "records[1]", f"records[0] ({record_file})")):
+        with pytest.raises(ModelError) as err:
+            identify_records(records, OPTIONS)
+        assert err.value.field == where and str(err.value) == (
+            f"{where}: the same samples as {first}: its engagements would be counted twice; give each record once")
 
 
 def test_a_frame_with_units_in_its_column_names_and_a_time_index(record_file):
@@ -107,7 +135,9 @@ def test_reports_of_loaded_records_are_named_by_file_or_position(record_file, tm
     from judderlab.identify.pipeline import report_paths, write_reports
 
     rec = read(record_file)[0]
-    frame = pd.DataFrame({c: getattr(rec, c) for c in ("time", "motor_speed", "disc_speed", "torque", "condition")})
+    other = synthesize_material_record(load_material("F8"), ["60C", "150C"], 4, seed=4)[0]  # another record
+    frame = pd.DataFrame({c: getattr(other, c) for c in ("time", "motor_speed", "disc_speed", "torque",
+                                                          "condition")})
     frame.attrs["units"] = {"time": "s", "motor_speed": "rad/s", "disc_speed": "rad/s", "torque": "N*m"}
     records = [read(record_file), frame]
     out = tmp_path / "F8_id.toml"
@@ -155,14 +185,18 @@ def test_a_missing_label_of_a_frame_is_no_label_not_a_condition(record_file):
         assert got == want, repr(missing)  # every missing label reads as the empty one
 
 
-def test_in_memory_records_say_their_digest_is_of_the_channels(record_file):
-    pair = read(record_file)
-    result = identify_records([record_file, pair, pair[0]], OPTIONS)
+def test_in_memory_records_say_their_digest_is_of_the_channels(record_file, tmp_path):
     from judderlab.provenance import sha256_of
+
+    others = [synthesize_material_record(load_material("F8"), ["60C"], 3, seed=s)[0] for s in (6, 7)]
+    pair = read(write(tmp_path / "other.tdms", others[0]))
+    result = identify_records([record_file, pair, others[1]], OPTIONS)
+    record_file_of_pair = pair[1]["file"]
 
     assert result.files[0]["sha256"] == sha256_of(record_file) and "sha256_of" not in result.files[0]
     # the pair names its file, but its digest is not the file's: it is labelled as the samples'
-    assert result.files[1]["path"] == str(record_file) and result.files[1]["sha256"] != sha256_of(record_file)
+    assert result.files[1]["path"] == str(record_file_of_pair)
+    assert result.files[1]["sha256"] != sha256_of(record_file_of_pair)
     assert [f.get("sha256_of") for f in result.files] == [None, "channels", "channels"]
     assert [f["sha256_of"] for f in result.provenance()["files"][1:]] == ["channels", "channels"]
 

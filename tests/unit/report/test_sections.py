@@ -171,8 +171,9 @@ def test_provenance_labels_the_digest_of_a_record_identified_in_memory(tmp_path)
     from judderlab.io import write
     from judderlab.report.sections import provenance
 
-    rec, _ = synthesize_material_record(load_material("F8"), ["60C"], 3, seed=1)
-    on_disk = write(tmp_path / "F8.csv", rec)
+    f8 = load_material("F8")
+    on_disk = write(tmp_path / "F8.csv", synthesize_material_record(f8, ["60C"], 3, seed=1)[0])
+    rec = synthesize_material_record(f8, ["60C"], 3, seed=2)[0]  # another record, in memory
     result = identify_records([on_disk, rec], IdentifyOptions(n_resamples=20, seed=1))
     out = write_material(tmp_path / "F8_id.toml", result.material("F8_id"), result.provenance())
     body = provenance(ReportData(materials=[load_material(out)])).body
