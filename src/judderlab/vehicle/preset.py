@@ -821,7 +821,6 @@ def vehicle_network_columns(base_network, vehicles, laws, scenario=None, varied=
     import numpy as np
 
     from judderlab.drivetrain.signals import Constant, Table
-    from judderlab.units import GRAVITY as G
     from judderlab.vehicle.scenario import LaunchScenario
 
     scenario = LaunchScenario() if scenario is None else scenario
@@ -865,7 +864,7 @@ def vehicle_network_columns(base_network, vehicles, laws, scenario=None, varied=
     if "road" in parts:
         road = comps.get("road")
         brake = scenario.parking_brake
-        need = [v.vehicle_mass * G * math.sin(v.grade_angle) for v in vehicles]
+        need = [v.vehicle_mass * GRAVITY * math.sin(v.grade_angle) for v in vehicles]
         if (road is None or type(road.normal_force) is not Table or len(road.normal_force.times) != 3
                 or brake.release is not None or min(need) <= 0):
             return None
@@ -903,7 +902,8 @@ def vehicle_network_columns(base_network, vehicles, laws, scenario=None, varied=
         if tyre:
             tread = [v.tread_inertia_share * d if contact else 0.0 for v, d in zip(vehicles, driven)]
             cols["wheels"] = {"J": [d - t for d, t in zip(driven, tread)]}
-            cols["tyre"] = {"stiffness": per(lambda v: v.tyre_stiffness), "damping": per(lambda v: v.tyre_damping or 0.0)}
+            cols["tyre"] = {"stiffness": per(lambda v: v.tyre_stiffness),
+                            "damping": per(lambda v: v.tyre_damping or 0.0)}
             if contact:
                 cols["tread"] = {"J": tread}
         elif contact:
