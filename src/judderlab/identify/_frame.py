@@ -5,7 +5,9 @@ names, their aliases, ``options.channel_map``: :func:`judderlab.io.channels.reso
 and takes each column's unit from its name in brackets (``torque [N*m]``),
 ``df.attrs["units"]`` or the units given, else from the unit the name states
 (``speed_rpm``), else SI with a warning (:meth:`judderlab.io.record.Source.blocks`), which
-also converts to SI and checks the time channel. Used by
+also converts to SI and checks the time channel. A timedelta or datetime time column is
+read in seconds (a datetime's from its first sample), whatever unit is given; such a
+column or a bool one for another channel is refused (numpy would read nanoseconds, 0/1). Used by
 :func:`judderlab.identify.pipeline.identify_records` for a DataFrame item.
 """
 
@@ -56,12 +58,27 @@ class FrameSource(Source):
                      if isinstance(u, str) and u.strip()]
             self.units[canonical] = found[0].strip() if found else None
         self.position = {c: names.index(n) for c, n in self.channels.items()}
+        for canonical, k in self.position.items():
+            dtype = frame.dtypes.iloc[k]
+            kind = getattr(dtype, "kind", "O")
+            if kind in "mM" and canonical == "time":
+                self.units[canonical] = "s"  # a timedelta or datetime column: its seconds (raw_blocks)
+            elif kind in "mMb" and canonical != "condition":
+                # numpy would read a timestamp as nanoseconds and a bool as 0 or 1, silently
+                raise InputFileError(f"expected numbers, got a column of {dtype}", file=name,
+                                     channel=self.channels[canonical])
         self.extra = {"columns": names}
 
     def raw_blocks(self, block_rows):
         out = {}
         for canonical, k in self.position.items():
-            values = self.frame.iloc[:, k].to_numpy()
+            column = self.frame.iloc[:, k]
+            if column.dtype.kind in "mM":  # the time channel (__init__): seconds, a datetime's from its first
+                if column.dtype.kind == "M" and len(column):
+                    column = column - column.iloc[0]
+                out[canonical] = column.dt.total_seconds().to_numpy(dtype=np.float64, na_value=np.nan)
+                continue
+            values = column.to_numpy()
             if canonical == "condition":
                 # a missing label (None, NaN, pd.NA: how pandas holds an empty cell) is no label,
                 # as an empty CSV cell is - not a condition named "nan"

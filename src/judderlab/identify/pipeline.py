@@ -360,7 +360,8 @@ def identify_records(records, options: IdentifyOptions | None = None, *, progres
           canonical names or their aliases (:data:`judderlab.io.DEFAULT_ALIASES`), or
           mapped by ``options.channel_map``; a unit in brackets (``torque [N*m]``), in
           ``df.attrs["units"]`` or ``options.units``, else the one the name states
-          (``speed_rpm``), else SI (warned). A named index (``time``) counts as a column.
+          (``speed_rpm``), else SI (warned). A named index (``time``) counts as a column;
+          a timedelta or datetime time is read in seconds (a datetime's from its first sample).
 
         In-memory records are named ``records[i]`` (a read pair: its file) in messages and
         in :attr:`IdentifyResult.files` (format ``"Record"``, ``"DataFrame"`` or the pair's,

@@ -227,3 +227,30 @@ def test_write_reports_refuses_records_that_are_not_the_results(record_file, tmp
                                          r"got 2"):
         write_reports(result, tmp_path / "m.toml", [record_file, record_file], overwrite=False)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_timedelta_or_datetime_time_is_read_in_seconds_and_a_bool_channel_refused(record_file):
+    # numpy turned a timedelta or datetime column into nanoseconds, which the header's
+    # "[s]" then took for seconds: a record 1e9 times too long, silently; and a bool
+    # column into 0/1. A notebook's time often is a timedelta or a DatetimeIndex.
+    rec = read(record_file)[0]
+    frame = pd.DataFrame({c: getattr(rec, c) for c in rec.channels})
+    frame.attrs["units"] = {"time": "s", "motor_speed": "rad/s", "disc_speed": "rad/s", "torque": "N*m",
+                            "normal_force": "N", "temperature": "degC"}
+
+    def starts(result):
+        return [e.start_time for e in result.analyses[0][1].segmentation.engagements]
+
+    want = identify_records([record_file], OPTIONS)
+    as_timedelta = frame.assign(time=pd.to_timedelta(frame["time"], unit="s"))
+    as_datetime = frame.assign(time=pd.Timestamp("2026-12-17 08:00") + pd.to_timedelta(frame["time"], unit="s"))
+    for item in (as_timedelta, as_datetime.set_index("time")):
+        got = identify_records(item, OPTIONS)
+        # the samples are whole nanoseconds: seconds to 1e-9 s (a 50 Hz record)
+        assert starts(got) == pytest.approx(starts(want), abs=1e-9) and len(starts(got)) == 8
+        assert [g[:2] for g in _laws(got)] == [w[:2] for w in _laws(want)]
+    for channel in ("torque", "motor_speed"):
+        with pytest.raises(InputFileError, match=rf"^records\[0\]: {channel}: expected numbers, got a column of bool"):
+            identify_records(frame.assign(**{channel: frame[channel] > 0}), OPTIONS)
+    with pytest.raises(InputFileError, match=r"^records\[0\]: torque: expected numbers, got a column of timedelta"):
+        identify_records(frame.assign(torque=pd.to_timedelta(frame["torque"], unit="s")), OPTIONS)
