@@ -35,8 +35,11 @@ class FrameSource(Source):
     """
 
     def __init__(self, frame, name: str, channel_map=None, units=None):
-        if any(n is not None for n in frame.index.names):
-            frame = frame.reset_index()  # a named index (time) is a column
+        # a named index (time) is a column; one that is a column already (set_index(..., drop=False))
+        # is that column (reset_index would refuse to insert it twice)
+        levels = [n for n in frame.index.names if n is not None and n not in frame.columns]
+        if levels:
+            frame = frame.reset_index(level=levels)
         self.file, self.fmt, self.frame = name, "DataFrame", frame
         names, bracket = [], {}
         for column in frame.columns:

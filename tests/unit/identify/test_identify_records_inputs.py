@@ -254,3 +254,18 @@ def test_a_timedelta_or_datetime_time_is_read_in_seconds_and_a_bool_channel_refu
             identify_records(frame.assign(**{channel: frame[channel] > 0}), OPTIONS)
     with pytest.raises(InputFileError, match=r"^records\[0\]: torque: expected numbers, got a column of timedelta"):
         identify_records(frame.assign(torque=pd.to_timedelta(frame["torque"], unit="s")), OPTIONS)
+
+
+def test_an_index_that_is_also_a_column_is_that_column(record_file):
+    # set_index("time", drop=False) keeps time both as the index and as a column:
+    # reset_index raised "ValueError: cannot insert time, already exists"
+    rec = read(record_file)[0]
+    frame = pd.DataFrame({c: getattr(rec, c) for c in rec.channels})
+    frame.attrs["units"] = {"time": "s", "motor_speed": "rad/s", "disc_speed": "rad/s", "torque": "N*m",
+                            "normal_force": "N", "temperature": "degC"}
+    want = _laws(identify_records([record_file], OPTIONS))
+    assert _laws(identify_records(frame.set_index("time", drop=False), OPTIONS)) == want
+    # a MultiIndex: the named level not among the columns becomes one, the other is its column
+    two = frame.set_index("condition").set_index("time", drop=False, append=True)
+    assert list(two.index.names) == ["condition", "time"] and "condition" not in two.columns
+    assert _laws(identify_records(two, OPTIONS)) == want
