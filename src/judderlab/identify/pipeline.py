@@ -355,7 +355,8 @@ def identify_records(records, options: IdentifyOptions | None = None, *, progres
           ``options.units``;
         * a :class:`judderlab.io.Record`, or the ``(Record, metadata)`` pair
           :func:`judderlab.io.read` returns (named by ``metadata["file"]``): used as it is
-          (canonical channels in SI);
+          (canonical channels in SI), its time checked as a reader checks a file's (finite,
+          strictly increasing);
         * a pandas DataFrame, one row per sample, its columns named like a CSV header:
           canonical names or their aliases (:data:`judderlab.io.DEFAULT_ALIASES`), or
           mapped by ``options.channel_map``; a unit in brackets (``torque [N*m]``), in
@@ -562,6 +563,11 @@ def _load_record(item, i: int, o: IdentifyOptions):
         if missing:
             raise InputFileError(f"required channel not in the record (channels: {', '.join(rec.channels)})",
                                  file=name, channel=missing[0])
+        from judderlab.io.record import check_time
+
+        # what every reader checks of a file's time: finite, strictly increasing (a Record
+        # built by hand is not read, and the segmentation does not check it)
+        check_time(rec.time, file=name, native="time")
         return name, meta.get("format") or "Record", rec, _record_sha256(rec)
     if _is_frame(item):
         from judderlab.identify._frame import FrameSource

@@ -10,6 +10,7 @@ law agrees to 1e-12 relative (measured: mu0 and gradient equal, interval ends 2.
 
 from __future__ import annotations
 
+import re
 import warnings
 
 import numpy as np
@@ -269,3 +270,21 @@ def test_an_index_that_is_also_a_column_is_that_column(record_file):
     two = frame.set_index("condition").set_index("time", drop=False, append=True)
     assert list(two.index.names) == ["condition", "time"] and "condition" not in two.columns
     assert _laws(identify_records(two, OPTIONS)) == want
+
+
+def test_a_records_time_is_checked_as_a_files_is(record_file):
+    # a Record built by hand is not read: a time that repeats, goes backwards or is not
+    # finite was identified silently (the segmentation does not look at it); a file's or a
+    # DataFrame's is refused by its reader, and now a Record's the same way
+    rec = read(record_file)[0]
+    channels = {c: getattr(rec, c) for c in rec.channels}
+    for change, message in (((100, np.nan), r"time is not finite at sample 100 \(nan\)"),
+                            ((100, rec.time[99]), r"duplicate time at sample 100"),
+                            ((100, rec.time[98]), r"time goes backwards at sample 100")):
+        time = rec.time.copy()
+        time[change[0]] = change[1]
+        bad = Record(**{**channels, "time": time})
+        for item in (bad, (bad, {"file": "F8.tdms", "format": "tdms"})):
+            where = "records[0]" if isinstance(item, Record) else "F8.tdms"
+            with pytest.raises(InputFileError, match=rf"^{re.escape(where)}: time: {message}"):
+                identify_records(item, OPTIONS)
