@@ -411,8 +411,11 @@ def identify_records(records, options: IdentifyOptions | None = None, *, progres
         # engagements; they would be counted twice and the intervals come out too narrow
         first = seen.setdefault(_record_sha256(rec, REQUIRED), i)
         if first != i:
-            raise ModelError(f"the same samples as records[{first}] ({files[first]['path']}): its engagements "
-                             "would be counted twice; give each record once", field=f"records[{i}]")
+            known = files[first]["path"]
+            raise ModelError(f"the same samples as records[{first}]"
+                             + (f" ({known})" if known != f"records[{first}]" else "")
+                             + ": its engagements would be counted twice; give each record once",
+                             field=f"records[{i}]")
         force = rec.normal_force if rec.normal_force is not None else o.normal_force
         try:
             ana = analyse_record(rec.time, rec.motor_speed, rec.disc_speed, rec.torque, normal_force=force,

@@ -77,8 +77,8 @@ def test_one_record_given_twice_is_refused(record_file):
                             "normal_force": "N", "temperature": "degC"}
     for records, where, first in (([record_file, pair], "records[1]", f"records[0] ({record_file})"),
                                   ([pair, rec], "records[1]", f"records[0] ({record_file})"),
-                                  ([rec, frame], "records[1]", "records[0] (records[0])"),
-                                  ([rec, record_file, rec], "records[1]", "records[0] (records[0])"),
+                                  ([rec, frame], "records[1]", "records[0]"),
+                                  ([rec, record_file, rec], "records[1]", "records[0]"),
                                   # some of its channels only: the same engagements
                                   ([pair, frame[["time", "motor_speed", "disc_speed", "torque", "condition"]]],
                                    "records[1]", f"records[0] ({record_file})")):
