@@ -415,7 +415,7 @@ def identify_records(records, options: IdentifyOptions | None = None, *, progres
             raise ModelError(f"the same samples as records[{first}]"
                              + (f" ({known})" if known != f"records[{first}]" else "")
                              + ": its engagements would be counted twice; give each record once",
-                             field=f"records[{i}]")
+                             file=path if isinstance(item, (str, PathLike)) else None, field=f"records[{i}]")
         force = rec.normal_force if rec.normal_force is not None else o.normal_force
         try:
             ana = analyse_record(rec.time, rec.motor_speed, rec.disc_speed, rec.torque, normal_force=force,

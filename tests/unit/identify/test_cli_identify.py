@@ -233,3 +233,17 @@ def test_identify_writes_the_engagement_table_and_the_mu_v_plot(f8_record, tmp_p
     assert main(["identify", str(f8_record), "--out", str(out)]) == 2
     assert "--overwrite" in capsys.readouterr().err
     assert table.read_bytes() == before
+
+
+def test_one_record_in_two_formats_exits_2_and_writes_nothing(f8_record, tmp_path, capsys):
+    # the same samples as a TDMS and a CSV file: not the same bytes (which the command
+    # refuses before reading), but the same engagements, which would be counted twice
+    from judderlab.io import read, write
+
+    copy = write(tmp_path / "copy.csv", read(f8_record)[0])
+    out = tmp_path / "m.toml"
+    assert main(["identify", str(f8_record), str(copy), "--out", str(out)]) == 2
+    assert capsys.readouterr().err.strip().endswith(
+        f"error: {copy}: records[1]: the same samples as records[0] ({f8_record}): its engagements would be "
+        "counted twice; give each record once")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["copy.csv"]
