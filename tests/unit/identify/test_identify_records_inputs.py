@@ -78,13 +78,14 @@ def test_one_record_given_twice_is_refused(record_file):
     for records, where, first in (([record_file, pair], "records[1]", f"records[0] ({record_file})"),
                                   ([pair, rec], "records[1]", f"records[0] ({record_file})"),
                                   ([rec, frame], "records[1]", "records[0]"),
-                                  ([rec, record_file, rec], "records[1]", "records[0]"),
+                                  # a file is named too (judderlab identify a.tdms a.csv)
+                                  ([rec, record_file, rec], f"{record_file}: records[1]", "records[0]"),
                                   # some of its channels only: the same engagements
                                   ([pair, frame[["time", "motor_speed", "disc_speed", "torque", "condition"]]],
                                    "records[1]", f"records[0] ({record_file})")):
         with pytest.raises(ModelError) as err:
             identify_records(records, OPTIONS)
-        assert err.value.field == where and str(err.value) == (
+        assert err.value.field == where.split(": ")[-1] and str(err.value) == (
             f"{where}: the same samples as {first}: its engagements would be counted twice; give each record once")
 
 
