@@ -1109,14 +1109,23 @@ def _launch_batches(vehicle, items, scenario, dt, progress, rating=False, resolv
 
 def _kernel_chunk(members: int, default: int = 512) -> int:
     """Members per kernel call: the engine's default, or fewer so that a small batch still
-    gives every core a share."""
+    gives every core a share; a share of whole tiles of the generated kernel (16 members
+    stepped together, :data:`judderlab.drivetrain._topology.TILE`) where the batch has a tile
+    per core: 100 launches on two cores as 64 + 36 (4 + 3 tiles) rather than 50 + 50 (4 + 4
+    tiles, 14 lanes of the last ones idle). The members are stepped independently: the
+    same numbers whatever the split."""
     import os
+
+    from judderlab.drivetrain._topology import TILE
 
     try:
         cores = max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover
         cores = max(1, os.cpu_count() or 1)
-    return max(1, min(default, -(-members // cores)))
+    share = -(-members // cores)
+    if members >= TILE * cores:
+        share = -(-share // TILE) * TILE
+    return max(1, min(default, share))
 
 
 def _scenario_meta(scenario) -> dict:

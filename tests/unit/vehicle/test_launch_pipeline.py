@@ -274,3 +274,19 @@ def test_acceleration_pass_equals_the_numpy_expression():
     assert out.tobytes() == expected.tobytes()
     accel_rows(drive, road, radius, grade, inertia, drive)  # in place, as launch._rate_runs calls it
     assert drive.tobytes() == expected.tobytes()
+
+
+def test_kernel_calls_take_whole_tiles_and_rate_as_an_even_split(monkeypatch):
+    """A chunk's share per core is whole tiles of the generated kernel where the chunk has a
+    tile per core (100 launches on two cores: 64 + 36, not 50 + 50); the members are stepped
+    independently, so the ratings are the even split's to the bit (generated kernel both)."""
+    monkeypatch.setattr("os.sched_getaffinity", lambda pid: {0, 1}, raising=False)  # two cores
+    assert [launch._kernel_chunk(n) for n in (1, 10, 31, 32, 50, 100, 200, 2000)] == [1, 5, 16, 16, 32, 64, 112, 512]
+    payload = _payloads(40, 40)[0]
+    cases, plan = mc._prepare_chunk(payload)
+    monkeypatch.setenv("JUDDERLAB_KERNEL", "generated")
+    tiles = launch_ratings(payload.vehicle, cases, payload.scenario)
+    monkeypatch.setattr(launch, "_kernel_chunk", lambda members: -(-members // 2))  # 20 + 20
+    even = launch_ratings(payload.vehicle, cases, payload.scenario)
+    assert_columns_equal(tiles, even)
+    assert np.isfinite(tiles["amplitude_ms2"]).any()
