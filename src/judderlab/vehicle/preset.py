@@ -810,7 +810,8 @@ def vehicle_network_columns(base_network, vehicles, laws, scenario=None, varied=
     cushion-spring curve is the clamp load times the curve of 1 N,
     :func:`judderlab.vehicle.scenario.cushion_spring_force`; the parking brake's release
     from the same ``numpy.interp`` per launch as
-    :meth:`~judderlab.vehicle.scenario.LaunchScenario.release_time`).
+    :meth:`~judderlab.vehicle.scenario.LaunchScenario.release_time`; on a road without
+    grade, nothing to hold, the ``road`` brake's Constant rolling resistance).
 
     None when the columns do not serve (build the networks then): a varied field outside
     :data:`VARIANT_PARAMETERS`, a law of another class, kernel code or parameter count
@@ -865,23 +866,28 @@ def vehicle_network_columns(base_network, vehicles, laws, scenario=None, varied=
         road = comps.get("road")
         brake = scenario.parking_brake
         need = [v.vehicle_mass * GRAVITY * math.sin(v.grade_angle) for v in vehicles]
-        if (road is None or type(road.normal_force) is not Table or len(road.normal_force.times) != 3
-                or brake.release is not None or min(need) <= 0):
-            return None
-        grid = np.linspace(times[0], scenario.pedal.part_b_end, 400)
-        at = np.asarray(times)
-        t_rel = np.empty(B)
-        for b, (v, law) in enumerate(zip(vehicles, laws)):  # LaunchScenario.release_time's arithmetic
-            mu0 = float(np.asarray(law.mu(v.mean_radius * scenario.engine.initial_speed)))
-            capacity = v.surfaces * v.mean_radius * mu0 * np.interp(grid, at, forces[b])
-            enough = np.flatnonzero(capacity >= v.hill_holding_torque)
-            t_rel[b] = float(grid[enough[0]] if enough.size else scenario.pedal.part_b_end)
-        if not np.all(t_rel > 0):
-            return None  # released at once: a two-point table (LaunchScenario.road_force)
         rolling = np.array(per(lambda v: v.rolling_resistance_force), dtype=float)
-        held = rolling + brake.hold_factor * np.array(need, dtype=float)
-        cols["road"] = {"normal_force": ("table", np.column_stack([np.zeros(B), t_rel, t_rel + brake.duration]),
-                                         np.column_stack([held, held, rolling]))}
+        if max(need) <= 0:  # nothing to hold (a flat road): the rolling resistance, a Constant
+            if road is None or type(road.normal_force) is not Constant:
+                return None
+            cols["road"] = {"normal_force": ("constant", rolling)}
+        else:
+            if (road is None or type(road.normal_force) is not Table or len(road.normal_force.times) != 3
+                    or brake.release is not None or min(need) <= 0):
+                return None
+            grid = np.linspace(times[0], scenario.pedal.part_b_end, 400)
+            at = np.asarray(times)
+            t_rel = np.empty(B)
+            for b, (v, law) in enumerate(zip(vehicles, laws)):  # LaunchScenario.release_time's arithmetic
+                mu0 = float(np.asarray(law.mu(v.mean_radius * scenario.engine.initial_speed)))
+                capacity = v.surfaces * v.mean_radius * mu0 * np.interp(grid, at, forces[b])
+                enough = np.flatnonzero(capacity >= v.hill_holding_torque)
+                t_rel[b] = float(grid[enough[0]] if enough.size else scenario.pedal.part_b_end)
+            if not np.all(t_rel > 0):
+                return None  # released at once: a two-point table (LaunchScenario.road_force)
+            held = rolling + brake.hold_factor * np.array(need, dtype=float)
+            cols["road"] = {"normal_force": ("table", np.column_stack([np.zeros(B), t_rel, t_rel + brake.duration]),
+                                             np.column_stack([held, held, rolling]))}
     if "disc_damper" in parts:
         cols["disc_damper"] = {"stiffness": per(lambda v: v.disc_damper_stiffness),
                                "damping": per(lambda v: v.disc_damper_damping)}

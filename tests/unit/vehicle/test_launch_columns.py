@@ -11,7 +11,7 @@ recorded rows and modes to the bit, and the ratings of the engine's runs equal c
 column. The launches are scattered as launch-mc scatters them (law level and gradient,
 clamp load, every damping, the mass), wider than its defaults so that some launches
 diverge or never lock up, on the C180 (tyre compliance and tyre-road contact), the thesis's
-rigid driveline, with the idle controller, with a Stribeck and with a LuGre law.
+rigid driveline, with the idle controller, with a Stribeck and with a LuGre law, on a flat road.
 """
 
 from dataclasses import replace
@@ -80,7 +80,14 @@ CHUNKS = [("c180", c180, LaunchScenario(), LINEAR, None),
           ("lugre", c180, LaunchScenario(), LuGreFriction(1e3, 0.0, 0.05, 0.40, 0.43, 6.0), None),
           ("clamp-load-only", c180, LaunchScenario(), LINEAR, ("clamp_load",)),
           ("mass-only", c180, LaunchScenario(), LINEAR, ("vehicle_mass",)),
-          ("laws-only", c180, LaunchScenario(), LINEAR, ())]
+          ("laws-only", c180, LaunchScenario(), LINEAR, ()),
+          # a flat road: the road brake's normal force a Constant (nothing to hold), a given
+          # release time then unused
+          ("flat", lambda: c180().replace(grade=0.0), LaunchScenario(), LINEAR, None),
+          ("flat-given-release", lambda: c180().replace(grade=0.0),
+           LaunchScenario(parking_brake=ParkingBrake(release=0.1)), LINEAR, None),
+          ("flat-rigid-lugre", lambda: c180_thesis_sim().replace(grade=0.0), LaunchScenario(),
+           LuGreFriction(1e3, 0.0, 0.05, 0.40, 0.43, 6.0), None)]
 
 
 @pytest.mark.parametrize("name, make, scenario, law, names", CHUNKS, ids=[c[0] for c in CHUNKS])
