@@ -554,9 +554,25 @@ def _run_plan(plan: _LaunchPlan, progress=None, run_members=None):
 
     for members, setup in plan.groups:
         # a batch smaller than the kernel's default chunk (512) split over the cores: every core
-        # runs (the members are stepped independently: the same numbers whatever the split)
-        yield members, run_setup(setup, progress=progress, speed_limit=SPEED_LIMIT,
-                                 chunk_size=_kernel_chunk(len(members)), run_members=run_members)
+        # runs (the members are stepped independently: the same numbers whatever the split), in
+        # whole tiles where the generated kernel runs (the kernel chosen here, as run_setup would)
+        kernel = _kernel_of(setup, run_members)
+        yield members, run_setup(setup, progress=progress, speed_limit=SPEED_LIMIT, kernel=kernel,
+                                 chunk_size=_kernel_chunk(len(members), tiles=kernel == "generated"),
+                                 run_members=run_members)
+
+
+def _kernel_of(setup, run_members=None) -> str:
+    """"generic" or "generated": the kernel ``run_setup`` runs ``setup`` on (its choice:
+    ``$JUDDERLAB_KERNEL``, the topology, the run's work; a ModelError for an unknown
+    kernel), made once so that the chunk split can follow it."""
+    from judderlab.drivetrain._kernel import for_registered_laws
+    from judderlab.drivetrain.simulate import _kernel_run
+
+    work = max(setup.B, int(run_members or 0)) * setup.n_steps
+    run = _kernel_run(None, work, setup.ndof, setup.nkin, setup.ext, setup.compiled.ints, setup.energy,
+                      setup.kin_angles)
+    return "generic" if run is for_registered_laws()._jl_run else "generated"
 
 
 def _rate_runs(plan: _LaunchPlan, items, runs) -> dict:
@@ -1107,12 +1123,14 @@ def _launch_batches(vehicle, items, scenario, dt, progress, rating=False, resolv
         yield members, batch, plan.resolved
 
 
-def _kernel_chunk(members: int, default: int = 512) -> int:
+def _kernel_chunk(members: int, default: int = 512, tiles: bool = True) -> int:
     """Members per kernel call: the engine's default, or fewer so that a small batch still
-    gives every core a share; a share of whole tiles of the generated kernel (16 members
-    stepped together, :data:`judderlab.drivetrain._topology.TILE`) where the batch has a tile
-    per core: 100 launches on two cores as 64 + 36 (4 + 3 tiles) rather than 50 + 50 (4 + 4
-    tiles, 14 lanes of the last ones idle). The members are stepped independently: the
+    gives every core a share; with ``tiles`` (the generated kernel runs) a share of whole
+    tiles of the generated kernel (16 members stepped together,
+    :data:`judderlab.drivetrain._topology.TILE`) where the batch has a tile per core: 100
+    launches on two cores as 64 + 36 (4 + 3 tiles) rather than 50 + 50 (4 + 4 tiles, 14
+    lanes of the last ones idle). The generic kernel steps member by member: an even split
+    (64 + 36 would keep one core 28 % longer). The members are stepped independently: the
     same numbers whatever the split."""
     import os
 
@@ -1123,7 +1141,7 @@ def _kernel_chunk(members: int, default: int = 512) -> int:
     except AttributeError:  # pragma: no cover
         cores = max(1, os.cpu_count() or 1)
     share = -(-members // cores)
-    if members >= TILE * cores:
+    if tiles and members >= TILE * cores:
         share = -(-share // TILE) * TILE
     return max(1, min(default, share))
 

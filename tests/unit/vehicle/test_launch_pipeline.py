@@ -21,6 +21,7 @@ paths do the same floating-point operations in the same order, so there is no to
 to state; a difference in the last bit fails.
 """
 
+import importlib
 from dataclasses import replace
 
 import numpy as np
@@ -30,6 +31,7 @@ from judderlab.drivetrain import Clutch, Constant, Damper, Inertia, Network, Spr
 from judderlab.drivetrain.network import compile_network, compile_variants
 from judderlab.drivetrain.signals import Sum
 from judderlab.errors import ModelError
+from judderlab.friction.dynamic import LuGreFriction
 from judderlab.friction.laws import LinearFriction, StribeckFriction
 from judderlab.programme import montecarlo as mc
 from judderlab.vehicle import launch
@@ -286,7 +288,34 @@ def test_kernel_calls_take_whole_tiles_and_rate_as_an_even_split(monkeypatch):
     cases, plan = mc._prepare_chunk(payload)
     monkeypatch.setenv("JUDDERLAB_KERNEL", "generated")
     tiles = launch_ratings(payload.vehicle, cases, payload.scenario)
-    monkeypatch.setattr(launch, "_kernel_chunk", lambda members: -(-members // 2))  # 20 + 20
+    monkeypatch.setattr(launch, "_kernel_chunk", lambda members, tiles=True: -(-members // 2))  # 20 + 20
     even = launch_ratings(payload.vehicle, cases, payload.scenario)
     assert_columns_equal(tiles, even)
     assert np.isfinite(tiles["amplitude_ms2"]).any()
+
+
+@pytest.mark.parametrize("env, law", [("generic", LinearFriction(0.43, -0.0015)),
+                                      ("generated", LuGreFriction(1e3, 0.0, 0.05, 0.40, 0.43, 6.0))])
+def test_the_generic_kernel_takes_an_even_split(monkeypatch, env, law):
+    """Where the generic kernel runs (JUDDERLAB_KERNEL=generic; a dynamic law, which the
+    generated kernel does not handle) the chunk is split evenly over the cores, not in whole
+    tiles (it steps member by member: 64 + 36 keeps one core 28 % longer than 50 + 50); the
+    kernel run_setup is given is that choice, and the ratings are the same."""
+    sim = importlib.import_module("judderlab.drivetrain.simulate")  # the module (the package exports a function)
+    monkeypatch.setattr("os.sched_getaffinity", lambda pid: {0, 1}, raising=False)  # two cores
+    monkeypatch.setenv("JUDDERLAB_KERNEL", env)
+    assert launch._kernel_chunk(100, tiles=False) == 50 and launch._kernel_chunk(100) == 64
+    payload = _payloads(34, 34, law=law)[0]
+    cases, plan = mc._prepare_chunk(payload)
+    calls = []
+    real = sim.run_setup
+
+    def spy(setup, **kwargs):
+        calls.append((kwargs["chunk_size"], kwargs["kernel"]))
+        return real(setup, **kwargs)
+
+    monkeypatch.setattr(sim, "run_setup", spy)
+    got = launch._rate_runs(plan, cases, launch._run_plan(plan))
+    assert calls == [(17, "generic")]  # 17 + 17, not 32 + 2
+    monkeypatch.setattr(sim, "run_setup", real)
+    assert_columns_equal(got, launch_ratings(payload.vehicle, cases, payload.scenario, prepared=plan))
