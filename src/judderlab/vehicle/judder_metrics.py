@@ -26,8 +26,8 @@ Processing, in order (every choice is a keyword argument):
    flat; gain 1 at the geometric centre; 0.5 % low at 10 % off centre), where the fixed 8-14 Hz band would halve an 8 Hz judder
    (filtfilt squares the -3 dB edge gain).
 4. **Filter.** Butterworth band-pass of order ``order`` (default 2, so 4 poles), run
-   forward and backward (``scipy.signal.sosfiltfilt``: zero phase, squared magnitude,
-   so 8 poles' worth of roll-off), so peaks stay where they are in time and the
+   forward and backward (the arithmetic of ``scipy.signal.sosfiltfilt``: zero phase,
+   squared magnitude, so 8 poles' worth of roll-off), so peaks stay where they are in time and the
    band-passed trace can be overlaid on the raw one. Order 2 rather than 4: a higher
    order is flatter at the centre but rings longer after the judder starts or stops
    at the window's edges (measured on a gated sine: order 4 still reads 0.4 % high two
@@ -381,16 +381,26 @@ def band_pass(accel, sample_rate_hz: float, band_hz: tuple[float, float], *,
     Notes
     -----
     ``scipy.signal.sosfiltfilt`` (forward-backward, zero phase, magnitude squared) with
-    odd padding; second-order sections for numerical robustness at low lo/fs.
+    odd padding; second-order sections for numerical robustness at low lo/fs. The order-2
+    detrended filter of the ratings runs on the compiled pass ``launch-mc`` rates its
+    launches with (:mod:`judderlab.vehicle._rating_kernel`: scipy's design and
+    ``sosfiltfilt`` written out, the line removed in closed form), so that a launch rated
+    alone and in a Monte Carlo give the same bits, and rating starts without importing
+    ``scipy.signal`` (about 1 s); it agrees with scipy's ``sosfiltfilt`` to about 1e-13
+    relative (tested to 1e-10).
     """
-    from scipy import signal
-
     x = np.asarray(accel, dtype=float)
     lo, hi = float(band_hz[0]), float(band_hz[1])
     nyquist = sample_rate_hz / 2.0
     if not 0 < lo < hi < nyquist:
         raise ValueError(f"band_hz must satisfy 0 < lo < hi < Nyquist ({nyquist:g} Hz), "
                          f"got ({lo:g}, {hi:g})")
+    if int(order) == 2 and detrend and x.size >= 1:
+        from judderlab.vehicle._rating_kernel import _band_pass
+
+        return _band_pass(np.ascontiguousarray(x), float(sample_rate_hz), lo, hi)
+    from scipy import signal
+
     if detrend and x.size >= 2:
         n = np.arange(x.size, dtype=float)
         slope, intercept = np.polyfit(n, x, 1)

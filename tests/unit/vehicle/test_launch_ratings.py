@@ -4,14 +4,17 @@ LaunchResults (rated launch by launch).
 The same batches on the engine (the rating's three columns and no energies recorded: the
 kernel's states are the same to the bit), so the statuses, rating windows and rules are
 equal to the bit, and so is the judder band's centre (:func:`_modes_hz`, the same
-linearisation and LAPACK call per launch). The amplitudes differ by round-off only: the
-batch pass designs the Butterworth band-pass in closed form (sections within 1 ulp of
-``scipy.signal.butter``'s), solves ``sosfilt_zi``'s 2 x 2 systems and the detrending
-least-squares line in closed form; measured up to 1.2e-13 relative over the 1,000 launches
-of launch-mc -n 1000, asserted within 1e-10 (a Table 2 note could change only for an
-amplitude that close to a band edge: launch-mc -n 10000 gives the same shares). Rated
-launches, diverged ones (a steeply falling mu and a weak clutch let the constant-torque
-engine run away) and unrated ones (a scenario too short for the car to move) are covered.
+linearisation and LAPACK call per launch). So are the amplitudes: a launch rated alone
+band-passes its trace with the batch pass's compiled filter
+(:func:`judderlab.vehicle.judder_metrics.band_pass` of order 2 is ``_rating_kernel._band_pass``).
+That filter against scipy's design and ``sosfiltfilt`` (the band-pass before, still the
+one of other orders): the Butterworth sections in closed form within 1e-14 of
+``scipy.signal.butter``'s, ``sosfilt_zi``'s 2 x 2 systems and the detrending line in
+closed form, the filtered trace within 1e-11 of its largest value (round-off amplified by
+the recursion; the amplitudes of launch-mc -n 1000 moved by at most 1.2e-13 relative).
+Rated launches, diverged ones (a steeply falling mu and a weak clutch let the
+constant-torque engine run away) and unrated ones (a scenario too short for the car to
+move) are covered.
 """
 
 import numpy as np
@@ -28,7 +31,7 @@ from judderlab.vehicle.launch import (
 )
 from judderlab.vehicle.preset import c180, vehicle_network
 
-AMPLITUDE_RTOL = 1e-10
+AMPLITUDE_RTOL = 0.0  # the same compiled band-pass on the same trace: equal to the bit
 
 
 def _columns_of_results(results):
@@ -95,7 +98,17 @@ def test_band_pass_design_is_scipys():
         # 1e-14 relative: the same formulas in another order (the pairing of zpk2sos kept)
         np.testing.assert_allclose(sos, signal.butter(2, [lo, hi], btype="bandpass", fs=fs, output="sos"),
                                    rtol=1e-14, atol=0)
-        y = band_pass(x, fs, (lo, hi))
+        # scipy's band-pass: np.polyfit's line removed, sosfiltfilt with odd padding
+        n = np.arange(x.size, dtype=float)
+        slope, intercept = np.polyfit(n, x, 1)
+        padlen = min(x.size - 1, 3 * int(np.ceil(fs / lo)))
+        y = signal.sosfiltfilt(signal.butter(2, [lo, hi], btype="bandpass", fs=fs, output="sos"),
+                               x - (slope * n + intercept), padlen=padlen)
         # 1e-11 of the largest value: round-off of the closed-form detrend and initial states,
         # amplified by the recursion (poles within 0.1 of the unit circle)
         np.testing.assert_allclose(_band_pass(x, fs, lo, hi), y, rtol=0, atol=1e-11 * np.abs(y).max())
+        # the ratings' band-pass is the compiled one; other orders are scipy's
+        np.testing.assert_array_equal(band_pass(x, fs, (lo, hi)), _band_pass(x, fs, lo, hi))
+        sos3 = signal.butter(3, [lo, hi], btype="bandpass", fs=fs, output="sos")
+        np.testing.assert_array_equal(band_pass(x, fs, (lo, hi), order=3),
+                                      signal.sosfiltfilt(sos3, x - (slope * n + intercept), padlen=padlen))
