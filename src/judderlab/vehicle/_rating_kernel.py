@@ -125,10 +125,10 @@ _MAX_STEPS = 64  # distinct sample steps of a time grid counted (np.arange * int
 
 
 @njit(cache=True, nogil=True)
-def _step_counts(t):
+def _step_counts(t, max_steps=_MAX_STEPS):
     """(the distinct steps t[i+1] - t[i] of the grid, sorted; counts[k, j] how many of the
     first j steps equal the k-th), or an empty set when the grid has a non-finite step or
-    more than _MAX_STEPS distinct ones: the order statistics of any run of steps from the
+    more than ``max_steps`` distinct ones: the order statistics of any run of steps from the
     counts (:func:`_counted_median`)."""
     n = max(t.size - 1, 0)
     d = np.empty(n)
@@ -137,7 +137,7 @@ def _step_counts(t):
         if not math.isfinite(d[i]):
             return np.empty(0), np.zeros((0, n + 1), dtype=np.int64)
     vals = np.unique(d)
-    if vals.size > _MAX_STEPS:
+    if vals.size > max_steps:
         return np.empty(0), np.zeros((0, n + 1), dtype=np.int64)
     counts = np.zeros((vals.size, n + 1), dtype=np.int64)
     for i in range(n):
@@ -224,9 +224,13 @@ def rate_rows(t, accel, gearbox, n_valid, eligible, lockup, mode_hz, rest_speed,
     ``amplitude`` (NaN: not rated), ``start``/``end`` the window (NaN: none), ``rule``.
     ``counted``: the filter segment's median step and its uniformity check from the
     grid's step counts (:func:`_step_counts`, made once for the batch: the same order
-    statistics as the selection over the segment's steps, False, which it replaces)."""
+    statistics as the selection over the segment's steps, False, which it replaces) where
+    the grid has no more distinct steps than the batch has members (the counts, steps x
+    samples, then no larger than the block of accelerations: a batch of one launch over 10^7
+    samples would count 28 steps, 2.2 GB; and selecting is then as quick)."""
     buf = np.empty(t.size)
-    vals, counts = _step_counts(t) if counted else (np.empty(0), np.zeros((0, 1), dtype=np.int64))
+    vals, counts = (_step_counts(t, min(_MAX_STEPS, accel.shape[0])) if counted
+                    else (np.empty(0), np.zeros((0, 1), dtype=np.int64)))
     by_counts = vals.size > 0
     for b in range(accel.shape[0]):
         amplitude[b] = np.nan

@@ -165,3 +165,17 @@ def test_columns_read_from_the_engine_chunks_equal_the_batch_columns():
                expected)
     assert launch._batch_accel(batch, vehicles).tobytes() == expected.tobytes()
     assert np.abs(expected).max() > 0.1  # the car accelerates: not a trivially equal zero block
+
+
+def test_a_batch_of_fewer_members_than_steps_is_not_counted():
+    """The counts (distinct steps x samples) are made only where the grid has no more distinct
+    steps than the batch has members, so they are never larger than the block of
+    accelerations (a batch of one launch over 10^7 samples would count 28 steps, 2.2 GB); a
+    smaller batch selects over each segment's steps, the same bits."""
+    t = np.arange(3001) * 1e-3
+    k = _step_counts(t)[0].size
+    assert 2 < k <= _MAX_STEPS
+    assert _step_counts(t, k)[0].size == k and _step_counts(t, k - 1)[0].size == 0
+    accel, gearbox, n_valid, eligible, lockup, mode = _synthetic(t, k - 1, seed=11)
+    _assert_same(_rate(t, accel, gearbox, n_valid, eligible, lockup, mode, True),
+                 _rate(t, accel, gearbox, n_valid, eligible, lockup, mode, False))
