@@ -464,9 +464,19 @@ def vehicle_monte_carlo(law, launches: int, *, vehicle=None, scenario=None, scat
     vehicle = c180() if vehicle is None else vehicle
     scenario = LaunchScenario() if scenario is None else scenario
     scatter = LaunchScatter() if scatter is None else scatter
+    from dataclasses import fields, is_dataclass
+
+    own = {f.name for f in fields(vehicle)} if is_dataclass(vehicle) else None
     for name, sigma in scatter.relative:
         if not hasattr(vehicle, name):
             raise ModelError(f"the vehicle has no parameter {name!r}", field=f"scatter.relative.{name}")
+        value = getattr(vehicle, name)
+        if own is not None and name not in own:  # a property (mean_radius): derived from the parameters
+            raise ModelError(f"{name!r} is derived from the vehicle's parameters, not one of them: scatter "
+                             "the parameters it follows from", field=f"scatter.relative.{name}")
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))):
+            raise ModelError(f"the vehicle parameter {name!r} is not a number ({value!r}); only numbers scatter",
+                             field=f"scatter.relative.{name}")
     # a parameter the vehicle has no value for (tyre_damping of a car on rigid tyres) is not scattered
     scatter = replace(scatter, relative=tuple((n, s) for n, s in scatter.relative if getattr(vehicle, n) is not None))
     names = tuple(name for name, _ in scatter.relative)
