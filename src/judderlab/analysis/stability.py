@@ -178,7 +178,7 @@ def critical_slope(
     ModelError
         no slipping clutch, or ``clutch`` is not slipping.
     """
-    from scipy.optimize import brentq
+    from judderlab._brent import brentq
 
     t = slip_time(network, clutch) if time is None else time
     model = linearize(network, clutch_states=clutch_states, sliding_speed=sliding_speed, time=t)

@@ -117,7 +117,7 @@ def equivalent_disc_damping(vehicle, scenario=None) -> float | None:
     loses stability first, this follows the judder mode only. None when no gradient with
     |mu'| <= 100 s/m makes it grow.
     """
-    from scipy.optimize import brentq
+    from judderlab._brent import brentq
 
     from judderlab.analysis.linear import linearize, modes_of
     from judderlab.friction.laws import LinearFriction
