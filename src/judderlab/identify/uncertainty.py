@@ -141,7 +141,7 @@ def bootstrap_condition(points, *, model: str = "linear", degree: int = 2, n_res
     IdentificationError
         fewer than 2 engagements, or too few points for the model.
     """
-    from scipy.stats import t as t_dist
+    from scipy.special import stdtrit  # Student's t quantile (scipy.stats.t.ppf's)
 
     if model == "linear":
         p = 2
@@ -198,7 +198,7 @@ def bootstrap_condition(points, *, model: str = "linear", degree: int = 2, n_res
     r2 = 1.0 - rss / tss if tss > 0 else float("nan")
     residual_std = math.sqrt(rss / (v_all.size - p))
 
-    q = float(t_dist.ppf(0.975, n - 1)) * math.sqrt(n / (n - 1))
+    q = float(stdtrit(n - 1, 0.975)) * math.sqrt(n / (n - 1))
     sd = boot.std(axis=0, ddof=1)
     names = [f"c{k}" for k in range(p)]
     names[0], names[1] = "mu0", "slope"
