@@ -379,12 +379,15 @@ def identify_records(records, options: IdentifyOptions | None = None, *, progres
 
     Raises
     ------
-    ModelError  no record, or an item that is none of the above (``records[i]: expected ...,
-        got ...``); a dict, bytes or array in place of the sequence (``records: ...``); one
+    ModelError
+        no record, or an item that is none of the above (``records[i]: expected ..., got
+        ...``); a dict, bytes or array in place of the sequence (``records: ...``); one
         record given twice (the same time, speed and torque samples as an earlier item: its
         engagements would be counted twice, the intervals too narrow).
-    InputFileError  an unreadable record (the file or ``records[i]`` and the channel named).
-    IdentificationError  no condition with at least 2 complete engagements.
+    InputFileError
+        an unreadable record (the file or ``records[i]`` and the channel named).
+    IdentificationError
+        no condition with at least 2 complete engagements.
     """
     import numpy as np
 
