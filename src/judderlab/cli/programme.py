@@ -114,7 +114,7 @@ def register(app: typer.Typer) -> None:
         workers: Annotated[int | None, typer.Option(
             "--workers", metavar="N", min=1, show_default=False, help="Local Dask cluster of N processes.")] = None,
         chunk_size: Annotated[int, typer.Option(
-            "--chunk-size", metavar="N", min=1, help="Launches per task.")] = 100,
+            "--chunk-size", metavar="N", min=1, help="Launches per task.")] = 256,
         out: OutDir("Write bands.json, launches.csv, run.json and the finished chunks (resumable) to DIR.") = None,
         as_json: Json() = False,
         fail_on_judder: FailOnJudder(

@@ -424,7 +424,7 @@ def _share_rows(amplitude, rated):
 
 
 def vehicle_monte_carlo(law, launches: int, *, vehicle=None, scenario=None, scatter: LaunchScatter | None = None,
-                        seed: int = 0, chunk_size: int = 100, dt: float | None = None, scheduler=None,
+                        seed: int = 0, chunk_size: int = 256, dt: float | None = None, scheduler=None,
                         workers=None, client=None, out=None, progress=None) -> MonteCarloResult:
     """Launches over scattered friction and vehicle parameters; shares above the Table 2 bands.
 
@@ -440,7 +440,10 @@ def vehicle_monte_carlo(law, launches: int, *, vehicle=None, scenario=None, scat
     scatter : LaunchScatter, optional
     seed : int
     chunk_size : int
-        launches per task (never changes the numbers).
+        launches per task (never changes the numbers). The default 256 gives each of two
+        cores 128 launches per kernel call, eight whole tiles of the generated kernel, over
+        which its per-step costs spread (-n 10000: 7.3 s against 10.8 s at 100 launches
+        per task, peak RSS 277 against 238 MB; BENCHMARKS.md).
     dt : float, optional
         kernel step [s] (the launch batch's default otherwise).
     scheduler, workers, client, out, progress :
