@@ -233,11 +233,10 @@ def simulate_evaluate(code, n_lp, lp, speeds, damps, parameters, protocol, evalu
     chunk = int(chunk)
     n_threads = max(1, min(int(threads) if threads else _cores(), -(-B // chunk)))
     bounds = _task_bounds(B, chunk, task, n_threads) or [(0, 0)]  # an empty batch: one empty task
-    out = g.outputs(B)
 
     def run(se):
         s, e = se
-        part = tuple(a[s:e] for a in out)
+        part = g.outputs(e - s)  # the task's windows, dropped once evaluated (not the batch's at once)
         kernel(g.n_steps, g.dt, g.n_sub, int(code), int(n_lp), g.J, g.K, g.irm, g.rm, 1.0, Wm[s:e], C[s:e],
                np.ascontiguousarray(lp[:, s:e]), g.f_t, g.f_y, g.c_lo, g.c_hi, g.f_lo, g.f_hi, SPEED_LIMIT, *part,
                chunk)
