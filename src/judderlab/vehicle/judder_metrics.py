@@ -387,7 +387,11 @@ def band_pass(accel, sample_rate_hz: float, band_hz: tuple[float, float], *,
     ``sosfiltfilt`` written out, the line removed in closed form), so that a launch rated
     alone and in a Monte Carlo give the same bits, and rating starts without importing
     ``scipy.signal`` (about 1 s); it agrees with scipy's ``sosfiltfilt`` to about 1e-13
-    relative (tested to 1e-10).
+    of the largest value at the ratings' lo/fs (about 5e-3; tested to 1e-11), less closely
+    at lower lo/fs, where the poles crowd z = 1 and both round-offs grow (measured on a
+    random walk: 3e-12 at lo/fs = 5e-4, 3e-11 at 1e-4, 7e-9 at 1e-5). A trace that is not
+    a writable C-contiguous float64 array is copied into one first (the compiled filter's
+    cached type).
     """
     x = np.asarray(accel, dtype=float)
     lo, hi = float(band_hz[0]), float(band_hz[1])
@@ -395,10 +399,13 @@ def band_pass(accel, sample_rate_hz: float, band_hz: tuple[float, float], *,
     if not 0 < lo < hi < nyquist:
         raise ValueError(f"band_hz must satisfy 0 < lo < hi < Nyquist ({nyquist:g} Hz), "
                          f"got ({lo:g}, {hi:g})")
-    if int(order) == 2 and detrend and x.size >= 1:
+    if int(order) == 2 and detrend and x.ndim == 1 and x.size >= 1:
         from judderlab.vehicle._rating_kernel import _band_pass
 
-        return _band_pass(np.ascontiguousarray(x), float(sample_rate_hz), lo, hi)
+        # a writable C-contiguous copy when x is not one: the compiled filter is cached for
+        # that array type only (a read-only trace, e.g. a frozen result's, would compile anew)
+        x = np.require(x, dtype=float, requirements=["C", "W"])
+        return _band_pass(x, float(sample_rate_hz), lo, hi)
     from scipy import signal
 
     if detrend and x.size >= 2:

@@ -112,3 +112,29 @@ def test_band_pass_design_is_scipys():
         sos3 = signal.butter(3, [lo, hi], btype="bandpass", fs=fs, output="sos")
         np.testing.assert_array_equal(band_pass(x, fs, (lo, hi), order=3),
                                       signal.sosfiltfilt(sos3, x - (slope * n + intercept), padlen=padlen))
+
+
+def test_band_pass_of_any_1d_trace_runs_the_cached_compiled_filter():
+    """A read-only, strided or integer trace is band-passed by the compiled filter's one
+    cached specialisation (a writable C-contiguous float64 array): a read-only array is
+    another numba type, so passing it through would compile a new specialisation at run
+    time (seconds, and again in every process where the cache cannot be written). The
+    output equals the writable trace's to the bit; a 2-D array keeps the scipy path's
+    error (np.polyfit's TypeError) instead of a numba typing error."""
+    from judderlab.vehicle._rating_kernel import _band_pass
+    from judderlab.vehicle.judder_metrics import band_pass
+
+    x = np.cumsum(np.random.default_rng(2).standard_normal(800))
+    ref = band_pass(x, 1000.0, (8.0, 14.0))
+    known = set(_band_pass.signatures)
+    frozen = x.copy()
+    frozen.setflags(write=False)
+    strided = np.repeat(x, 2)[::2]
+    np.testing.assert_array_equal(band_pass(frozen, 1000.0, (8.0, 14.0)), ref)
+    np.testing.assert_array_equal(band_pass(strided, 1000.0, (8.0, 14.0)), ref)
+    xi = np.arange(300) % 7
+    np.testing.assert_array_equal(band_pass(xi, 1000.0, (8.0, 14.0)), band_pass(xi.astype(float), 1000.0, (8.0, 14.0)))
+    assert set(_band_pass.signatures) == known
+    assert not frozen.flags.writeable  # the caller's array untouched
+    with pytest.raises(TypeError):
+        band_pass(np.vstack([x, x]), 1000.0, (8.0, 14.0))
