@@ -14,6 +14,7 @@ functions of several kinds, including a launch's growth rate).
 from __future__ import annotations
 
 import math
+import operator
 
 __all__ = ["brentq"]
 
@@ -31,7 +32,7 @@ def brentq(f, a: float, b: float, *, xtol: float = 2e-12, rtol: float = RTOL_MIN
     xtol, rtol : float
         the root is found within ``xtol + rtol |x|`` (xtol > 0, rtol >= 4 eps).
     maxiter : int
-        iterations before it gives up.
+        iterations before it gives up (>= 0; 0 evaluates the ends only).
 
     Returns
     -------
@@ -40,10 +41,16 @@ def brentq(f, a: float, b: float, *, xtol: float = 2e-12, rtol: float = RTOL_MIN
     Raises
     ------
     ValueError
-        f(a) and f(b) of the same sign, f NaN at a point, or a tolerance out of range.
+        f(a) and f(b) of the same sign, f NaN at a point, a tolerance out of range, or
+        ``maxiter`` < 0.
+    TypeError
+        ``maxiter`` not an integer.
     RuntimeError
         no convergence in ``maxiter`` iterations.
     """
+    maxiter = operator.index(maxiter)  # as scipy: a float count is a TypeError
+    if maxiter < 0:
+        raise ValueError(f"maxiter must be >= 0 (got {maxiter})")
     if not xtol > 0:
         raise ValueError(f"xtol too small ({xtol:g} <= 0)")
     if rtol < RTOL_MIN:
@@ -64,7 +71,7 @@ def brentq(f, a: float, b: float, *, xtol: float = 2e-12, rtol: float = RTOL_MIN
         return xcur
     if math.copysign(1.0, fpre) == math.copysign(1.0, fcur):
         raise ValueError("f(a) and f(b) must have different signs")
-    for _ in range(int(maxiter)):
+    for _ in range(maxiter):
         if fpre != 0 and fcur != 0 and math.copysign(1.0, fpre) != math.copysign(1.0, fcur):
             xblk, fblk = xpre, fpre
             spre = scur = xcur - xpre
@@ -94,4 +101,4 @@ def brentq(f, a: float, b: float, *, xtol: float = 2e-12, rtol: float = RTOL_MIN
         else:
             xcur += delta if sbis > 0 else -delta
         fcur = value(xcur)
-    raise RuntimeError(f"the root search did not converge in {int(maxiter)} iterations (last x={xcur:g})")
+    raise RuntimeError(f"the root search did not converge in {maxiter} iterations (last x={xcur:g})")

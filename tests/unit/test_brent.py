@@ -80,3 +80,20 @@ def test_bad_brackets_and_tolerances_are_refused():
         brentq(lambda x: (x - 1.0) ** 3, -3.0, 2.5)
     with pytest.raises(RuntimeError):
         optimize.brentq(lambda x: (x - 1.0) ** 3, -3.0, 2.5)
+
+
+def test_maxiter_is_checked_as_scipy_checks_it():
+    """A negative count is a ValueError and a float count a TypeError (scipy's, not a
+    RuntimeError after no iterations or a silently truncated count); 0 evaluates the
+    bracket's ends only: a root there is returned, otherwise no convergence."""
+    def f(x):
+        return x - 0.3
+
+    for mod in (brentq, optimize.brentq):
+        with pytest.raises(ValueError, match="maxiter"):
+            mod(f, 0.0, 1.0, maxiter=-1)
+        with pytest.raises(TypeError):
+            mod(f, 0.0, 1.0, maxiter=1.5)
+        with pytest.raises(RuntimeError):
+            mod(f, 0.0, 1.0, maxiter=0)
+        assert mod(f, 0.3, 1.0, maxiter=0) == 0.3
