@@ -1233,7 +1233,7 @@ def generated_source(topo: Topology, kmod) -> str:
     """The numba source of the kernel for ``topo``, on the law kernel module ``kmod``
     (:func:`judderlab.drivetrain._kernel.for_registered_laws`). Deterministic: the same
     topology and kernel module give the same text (kept per process: writing it takes
-    about 40 ms, a launch Monte Carlo's chunk of 100 launches about 400 ms of engine)."""
+    about 40 ms, a launch Monte Carlo's chunk of 256 launches well under a second of engine)."""
     key = (topo.key(), kmod.__name__, id(kmod))
     text = _SOURCES.get(key)
     if text is None:
