@@ -78,7 +78,7 @@ import re
 
 import numpy as np
 
-from judderlab.drivetrain._topology_signals import _OP_CONST, SignalsSource
+from judderlab.drivetrain._topology_signals import SignalsSource
 from judderlab.drivetrain._topology_tiles import TILE, TilesSource
 
 __all__ = ["MAX_CLUTCHES", "Topology", "compiled_on_disk", "generated_source", "generated_module", "unsupported"]
@@ -229,12 +229,7 @@ class _Gen(SignalsSource, TilesSource):
         constant's row holds par[p, b] at every time, its slope 0): the steps across the
         members take them from the packed parameters, not from rows copied every step."""
         read = set(self.t.tq_sig) | set(self.t.cl_sig) | set(self.t.kin_sig)
-        out = {}
-        for sidx, (first, n_ops) in enumerate(self.t.sig_bounds):
-            code, p = self.t.sig_ops[first]
-            if sidx in read and n_ops == 1 and code == _OP_CONST:
-                out[sidx] = p
-        return out
+        return {sidx: p for sidx, p in self.constants().items() if sidx in read}
 
     def inverse_params(self) -> list:
         """The names of the stuck sets' inverse constraint matrices (by set, row-major),

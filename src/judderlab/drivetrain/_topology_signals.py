@@ -19,15 +19,20 @@ _OP_CONST, _OP_STEP, _OP_RAMP, _OP_SINE, _OP_TABLE, _OP_ADD, _OP_MUL = 0, 1, 2, 
 class SignalsSource:
     """The generator's signal functions (see the module docstring)."""
 
+    def signal_ops(self) -> list:
+        """(signal, its ops as (code, parameter offset)) of every signal, in order."""
+        return [(sidx, self.t.sig_ops[first:first + n_ops]) for sidx, (first, n_ops) in enumerate(self.t.sig_bounds)]
+
+    def constants(self) -> dict:
+        """{signal: its parameter offset} of every constant signal (one constant op: its row
+        holds par[p, b] at every time, its slope 0; the signal functions skip it)."""
+        return {sidx: ops[0][1] for sidx, ops in self.signal_ops() if len(ops) == 1 and ops[0][0] == _OP_CONST}
+
     def tables(self) -> list:
         """(signal, parameter offset) of every table op of the non-constant signals, in order."""
-        out = []
-        for sidx, (first, n_ops) in enumerate(self.t.sig_bounds):
-            ops = self.t.sig_ops[first:first + n_ops]
-            if n_ops == 1 and ops[0][0] == _OP_CONST:
-                continue
-            out += [(sidx, p) for code, p in ops if code == _OP_TABLE]
-        return out
+        const = self.constants()
+        return [(sidx, p) for sidx, ops in self.signal_ops() if sidx not in const
+                for code, p in ops if code == _OP_TABLE]
 
     def uniform_function(self, e):
         """``_jlt_uniform``: per table op, whether every member has the same breakpoints (the
@@ -65,16 +70,16 @@ class SignalsSource:
         e(1, '"""_jl_signals(t, ..., everything=False) of this signal program, members b0 <= b < b1."""')
         body = False
         tabs = self.tables()
-        for sidx, (first, n_ops) in enumerate(self.t.sig_bounds):
-            ops = self.t.sig_ops[first:first + n_ops]
-            if n_ops == 1 and ops[0][0] == _OP_CONST:
+        const = self.constants()
+        for sidx, ops in self.signal_ops():
+            if sidx in const:
                 continue
             body = True
             for j, (s_, p) in enumerate(tabs):
                 if s_ == sidx:
                     self.table_case(e, 1, j, p)
             ind = 1
-            if n_ops == 1 and ops[0][0] == _OP_TABLE:  # a table alone, its case known: no branch per member
+            if len(ops) == 1 and ops[0][0] == _OP_TABLE:  # a table alone, its case known: no branch per member
                 self.uniform_table(e, 1, sidx, tabs.index((sidx, ops[0][1])), ops[0][1])
                 e(1, "else:")
                 ind = 2
@@ -117,13 +122,20 @@ class SignalsSource:
         e(ind + 2, f"tc{j} = 1")
         e(ind + 1, "else:")
         e(ind + 2, f"tc{j} = 2")
-        e(ind + 2, "hi = n - 1")
-        e(ind + 2, f"while hi - tk{j} > 1:")
-        e(ind + 3, f"mid = (tk{j} + hi) // 2")
-        e(ind + 3, f"if _jl_on(t, par[{p + 1} + mid, b0], left):")
-        e(ind + 4, f"tk{j} = mid")
-        e(ind + 3, "else:")
-        e(ind + 4, "hi = mid")
+        SignalsSource.bisection(e, ind + 2, f"tk{j}", str(p + 1), "b0")
+
+    @staticmethod
+    def bisection(e, ind: int, k: str, x0: str, member: str):
+        """The segment of a table with ``n`` breakpoints from row ``x0`` of member ``member``
+        that holds t: ``k`` (on at x_k, from k = 0) raised by bisection while the point past
+        it is on (the breakpoints strictly increase and ``_jl_on`` is monotonic in them)."""
+        e(ind, "hi = n - 1")
+        e(ind, f"while hi - {k} > 1:")
+        e(ind + 1, f"mid = ({k} + hi) // 2")
+        e(ind + 1, f"if _jl_on(t, par[{x0} + mid, {member}], left):")
+        e(ind + 2, f"{k} = mid")
+        e(ind + 1, "else:")
+        e(ind + 2, "hi = mid")
 
     @staticmethod
     def uniform_table(e, ind: int, sidx: int, j: int, p: int):
@@ -189,13 +201,7 @@ class SignalsSource:
             e(ind, "else:")
             e(ind + 1, f"k = tk{j}  # on at x_k, not at x_hi")
             e(ind + 1, f"if tc{j} < 0:")
-            e(ind + 2, "hi = n - 1")
-            e(ind + 2, "while hi - k > 1:")
-            e(ind + 3, "mid = (k + hi) // 2")
-            e(ind + 3, "if _jl_on(t, par[x0 + mid, b], left):")
-            e(ind + 4, "k = mid")
-            e(ind + 3, "else:")
-            e(ind + 4, "hi = mid")
+            SignalsSource.bisection(e, ind + 2, "k", "x0", "b")
             e(ind + 1, "slope = (par[y0 + k + 1, b] - par[y0 + k, b]) / (par[x0 + k + 1, b] - par[x0 + k, b])")
             e(ind + 1, f"{v} = par[y0 + k, b] + slope * (t - par[x0 + k, b])")
             e(ind + 1, f"{d} = slope")
