@@ -589,8 +589,7 @@ def run_setup(setup: BatchSetup, *, max_events: int = 1024, speed_limit: float =
     t_fail = np.full(B, np.inf)
     negf = np.zeros((ncl, B))  # lowest friction coefficient a static law gave (< 0: clamped)
 
-    work = max(B, int(run_members or 0)) * n_steps
-    _jl_run = _kernel_run(kernel, work, ndof, nkin, ext, ints, energy, kin_angles)  # noqa: N806
+    _jl_run = _setup_kernel(setup, kernel, run_members)  # noqa: N806
 
     bounds = [(s, min(s + chunk_size, B)) for s in range(0, B, chunk_size)]
     chunks = []
@@ -676,6 +675,14 @@ def run_setup(setup: BatchSetup, *, max_events: int = 1024, speed_limit: float =
 GENERATED_KERNEL_MIN_WORK = 1e8
 
 _KERNELS = ("auto", "generated", "generic")
+
+
+def _setup_kernel(setup: BatchSetup, kernel=None, run_members=None):
+    """The ``_jl_run`` :func:`run_setup` runs ``setup`` on (:func:`_kernel_run`, the whole
+    run's work: ``run_members`` when the batch is one chunk of a larger run)."""
+    work = max(setup.B, int(run_members or 0)) * setup.n_steps
+    return _kernel_run(kernel, work, setup.ndof, setup.nkin, setup.ext, setup.compiled.ints, setup.energy,
+                       setup.kin_angles)
 
 
 def _kernel_run(kernel, work, ndof, nkin, ext, ints, energy, kin_angles):

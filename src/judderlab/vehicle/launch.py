@@ -567,12 +567,9 @@ def _kernel_of(setup, run_members=None) -> str:
     ``$JUDDERLAB_KERNEL``, the topology, the run's work; a ModelError for an unknown
     kernel), made once so that the chunk split can follow it."""
     from judderlab.drivetrain._kernel import for_registered_laws
-    from judderlab.drivetrain.simulate import _kernel_run
+    from judderlab.drivetrain.simulate import _setup_kernel
 
-    work = max(setup.B, int(run_members or 0)) * setup.n_steps
-    run = _kernel_run(None, work, setup.ndof, setup.nkin, setup.ext, setup.compiled.ints, setup.energy,
-                      setup.kin_angles)
-    return "generic" if run is for_registered_laws()._jl_run else "generated"
+    return "generic" if _setup_kernel(setup, None, run_members) is for_registered_laws()._jl_run else "generated"
 
 
 def _rate_runs(plan: _LaunchPlan, items, runs) -> dict:
