@@ -229,10 +229,9 @@ def _log_decrement(t, x, J, mask, equilibrium, min_cycles, noise_floor, amplitud
             np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(x, dtype=float),
             np.ascontiguousarray(mask, dtype=np.bool_), given, eq_in, float(noise_floor), float(amplitude_floor), res)
     eq, lam, f, first_amp, cycles = (res[:, k] for k in range(5))
-    n2, n_keep, n_raw = (res[:, k].astype(np.int64) for k in (5, 6, 7))
+    n_keep, n_raw = (res[:, k].astype(np.int64) for k in (6, 7))
     out["equilibrium"] = eq.copy()
-    C = 2.0 * J * f * lam
-    ok = (n2 > 0) & (cycles >= min_cycles) & np.isfinite(C) & np.isfinite(eq)
+    C, ok = _logdec_damping(res, J, min_cycles)
     reasons = [""] * B
     for k in np.flatnonzero(~ok).tolist():
         if n_raw[k] == 0 or (n_keep[k] == 0 and np.isfinite(eq[k])):
@@ -246,6 +245,14 @@ def _log_decrement(t, x, J, mask, equilibrium, min_cycles, noise_floor, amplitud
                frequency=np.where(ok, f, np.nan), amplitude=first_amp.copy(), cycles=cycles.copy(),
                measurable=ok, reason=reasons)
     return _finish(out)
+
+
+def _logdec_damping(res, J, min_cycles):
+    """C = 2 J f lambda per member and whether it is measurable (a period pair, enough
+    cycles, finite), from the compiled log decrement's rows ``res`` (B, 8)."""
+    eq, lam, f, cycles = res[:, 0], res[:, 1], res[:, 2], res[:, 4]
+    C = 2.0 * J * f * lam
+    return C, (res[:, 5].astype(np.int64) > 0) & (cycles >= min_cycles) & np.isfinite(C) & np.isfinite(eq)
 
 
 def _moving_average(x, mask, L):
@@ -380,6 +387,23 @@ def _model_and_jacobian(tau, p):
     return model, J
 
 
+def _fit_inputs(t, x, mask, members=None):
+    """What the compiled fit reads of the members fitted (``members``, default all): each
+    window's first and last sample, the samples (outside the window zero, unless every
+    window is one run: the kernel reads first..last only) and whether the step is uniform."""
+    n = x.shape[1]
+    sub = mask if members is None else mask[members]
+    first = np.argmax(sub, axis=1).astype(np.int64)
+    last = (n - 1 - np.argmax(sub[:, ::-1], axis=1)).astype(np.int64)
+    if members is None and np.array_equal(sub.sum(axis=1), last - first + 1):
+        xs = np.ascontiguousarray(x)
+    else:
+        xs = np.ascontiguousarray(np.where(sub, x if members is None else x[members], 0.0))
+    steps = np.diff(t)
+    uniform = bool(steps.size == 0 or np.max(np.abs(steps - steps.mean())) <= 1e-9 * steps.mean())
+    return first, last, xs, uniform
+
+
 def _fit_cycles(delta, f, duration, noise_floor):
     """Cycles above the noise floor in a window of ``duration`` for decay rate delta."""
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -414,15 +438,21 @@ def _fit_start(t, x, mask, J, noise_floor, amplitude_floor, known=None, threads=
     return delta, omega, short
 
 
+def _fit_tests(p, cost, duration, min_cycles, noise_floor, amplitude_floor):
+    """The tests of fitted parameters p (B, 5): frequency, amplitude, finite, cycles above
+    the noise floor, amplitude above its floor, measurable."""
+    f = np.abs(p[:, 4]) / (2.0 * math.pi)
+    amp = np.hypot(p[:, 1], p[:, 2])
+    finite = np.isfinite(p).all(axis=1) & np.isfinite(cost)
+    cyc = np.where(finite, _fit_cycles(p[:, 3], f, duration, noise_floor), 0.0)
+    big = finite & (amp > amplitude_floor)
+    return f, amp, finite, cyc, big, big & (f > 0) & (cyc >= min_cycles)
+
+
 def _fit_verdict(p, cost, duration, J, min_cycles, noise_floor, amplitude_floor):
     """Damping, frequency, amplitude, cycles, measurable, reason from fitted parameters (B, 5)."""
-    e, a, bb, delta, omega = p.T
-    f = np.abs(omega) / (2.0 * math.pi)
-    amp = np.hypot(a, bb)
-    finite = np.isfinite(p).all(axis=1) & np.isfinite(cost)
-    cyc = np.where(finite, _fit_cycles(delta, f, duration, noise_floor), 0.0)
-    big = finite & (amp > amplitude_floor)
-    ok = big & (f > 0) & (cyc >= min_cycles)
+    e, delta = p[:, 0], p[:, 3]
+    f, amp, finite, cyc, big, ok = _fit_tests(p, cost, duration, min_cycles, noise_floor, amplitude_floor)
     reasons = [""] * p.shape[0]
     for k in np.flatnonzero(~ok).tolist():
         if not finite[k]:
@@ -474,36 +504,23 @@ def damping_pair_batch(time, angles, inertia, *, window=None, min_cycles: float 
         _jl_logdec_serial(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(x, dtype=float),
                           np.ascontiguousarray(mask, dtype=np.bool_), False, np.zeros(B), float(noise_floor),
                           float(amplitude_floor), res)
-        eq, lam, f = res[:, 0], res[:, 1], res[:, 2]
-        C = 2.0 * J * f * lam
-        ok = (res[:, 5].astype(np.int64) > 0) & (res[:, 4] >= min_cycles) & np.isfinite(C) & np.isfinite(eq)
+        C, ok = _logdec_damping(res, J, min_cycles)
         if ok.all():
             # _sinusoid_fit started from that log decrement (_fit_start's known values)
+            lam, f = res[:, 1], res[:, 2]
             delta0 = lam * f
             omega0 = 2.0 * math.pi * f
             if np.isfinite(delta0).all() and np.isfinite(omega0).all():
-                first = np.argmax(mask, axis=1).astype(np.int64)
-                last = (n - 1 - np.argmax(mask[:, ::-1], axis=1)).astype(np.int64)
-                if np.array_equal(mask.sum(axis=1), last - first + 1):
-                    xs = np.ascontiguousarray(x)
-                else:
-                    xs = np.ascontiguousarray(np.where(mask, x, 0.0))
+                first, last, xs, uniform = _fit_inputs(t, x, mask)
                 p = np.zeros((B, 5))
                 p[:, 3] = delta0
                 p[:, 4] = omega0
                 cost = np.zeros(B)
-                steps = np.diff(t)
-                uniform = bool(steps.size == 0 or np.max(np.abs(steps - steps.mean())) <= 1e-9 * steps.mean())
                 _jl_fit(t, xs, first, last, p, cost, np.zeros(B, dtype=np.int64), uniform, int(max_iterations),
                         1e-10)
                 # _fit_verdict's damping
-                delta, omega = p[:, 3], p[:, 4]
-                f_fit = np.abs(omega) / (2.0 * math.pi)
-                finite = np.isfinite(p).all(axis=1) & np.isfinite(cost)
-                cyc = np.where(finite, _fit_cycles(delta, f_fit, t[last] - t[first], noise_floor), 0.0)
-                fit_ok = (finite & (np.hypot(p[:, 1], p[:, 2]) > amplitude_floor) & (f_fit > 0)
-                          & (cyc >= min_cycles))
-                return C, np.where(fit_ok, 2.0 * J * delta, np.nan)
+                fit_ok = _fit_tests(p, cost, t[last] - t[first], min_cycles, noise_floor, amplitude_floor)[-1]
+                return C, np.where(fit_ok, 2.0 * J * p[:, 3], np.nan)
     ld, fit = damping_both_batch(time, angles, inertia, window=window, min_cycles=min_cycles, noise_floor=noise_floor,
                                  amplitude_floor=amplitude_floor, max_iterations=max_iterations, threads=1)
     return ld.damping, fit.damping
@@ -543,20 +560,12 @@ def _sinusoid_fit(t, x, J, mask, min_cycles, noise_floor, amplitude_floor, max_i
     if members.size == 0:
         return _finish(out)
     every = members.size == B
-    sub = mask if every else mask[members]
-    first = np.argmax(sub, axis=1).astype(np.int64)
-    last = (n - 1 - np.argmax(sub[:, ::-1], axis=1)).astype(np.int64)
-    if every and np.array_equal(sub.sum(axis=1), last - first + 1):
-        xs = np.ascontiguousarray(x)  # every window without holes: the kernel reads first..last only
-    else:
-        xs = np.ascontiguousarray(np.where(sub, x[members], 0.0))
+    first, last, xs, uniform = _fit_inputs(t, x, mask, None if every else members)
     p = np.zeros((members.size, 5))
     p[:, 3] = delta0[members]
     p[:, 4] = omega0[members]
     cost = np.zeros(members.size)
     iters = np.zeros(members.size, dtype=np.int64)
-    steps = np.diff(t)
-    uniform = bool(steps.size == 0 or np.max(np.abs(steps - steps.mean())) <= 1e-9 * steps.mean())
     n_threads = max(1, min(threads or _cores(), members.size // 64 or 1))
     bounds = np.linspace(0, members.size, n_threads + 1).astype(int)
 
