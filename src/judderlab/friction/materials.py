@@ -216,12 +216,12 @@ def _schema():
     if not _SCHEMA:
         from pydantic import BaseModel, BeforeValidator, ConfigDict
 
-        class _Meta(BaseModel):
+        class _Meta(BaseModel):  # the defaults are _META_DEFAULTS, which _plain_file gives too
             model_config = ConfigDict(extra="forbid")
-            temperature: Annotated[float, BeforeValidator(_temperature)] | None = None
-            after_cooling: bool = False
-            source: str = ""
-            note: str = ""
+            temperature: Annotated[float, BeforeValidator(_temperature)] | None = _META_DEFAULTS["temperature"]
+            after_cooling: bool = _META_DEFAULTS["after_cooling"]
+            source: str = _META_DEFAULTS["source"]
+            note: str = _META_DEFAULTS["note"]
 
         class _Omitted(BaseModel):
             model_config = ConfigDict(extra="forbid")
