@@ -103,13 +103,17 @@ def test_columns_plan_equals_the_launch_by_launch_plan(name, make, scenario, law
     assert np.isfinite(got.modes).all()
 
 
-def test_columns_of_launch_zero_equal_its_network_compiled():
-    """vehicle_network_columns' values of launch 0 are those of the network it is given."""
-    vehicle = c180()
-    payload = _payload(vehicle, LaunchScenario(), 5)
+def _chunk_and_launch_zero(n):
+    """A C180 chunk of n launches: (payload, cases, their vehicles, their laws, launch 0's network)."""
+    payload = _payload(c180(), LaunchScenario(), n)
     cases = mc._chunk_cases(payload)
     vehicles, laws = [c.vehicle for c in cases], [c.law for c in cases]
-    net0 = preset.vehicle_network(vehicles[0], laws[0])
+    return payload, cases, vehicles, laws, preset.vehicle_network(vehicles[0], laws[0])
+
+
+def test_columns_of_launch_zero_equal_its_network_compiled():
+    """vehicle_network_columns' values of launch 0 are those of the network it is given."""
+    payload, cases, vehicles, laws, net0 = _chunk_and_launch_zero(5)
     columns = vehicle_network_columns(net0, vehicles, laws, LaunchScenario(), payload.names)
     assert set(columns) == {"clutch", "road", "disc_damper", "prop_shaft", "grade", "half_shafts", "wheels",
                             "tyre", "tread", "tyre_road", "vehicle"}
@@ -150,11 +154,8 @@ def test_a_columns_plan_of_other_settings_is_set_up_again():
 
 
 def test_columns_do_not_serve_and_the_chunk_is_set_up_launch_by_launch():
-    vehicle = c180()
-    payload = _payload(vehicle, LaunchScenario(), 4)
-    cases = mc._chunk_cases(payload)
-    vehicles, laws = [c.vehicle for c in cases], [c.law for c in cases]
-    net0 = preset.vehicle_network(vehicles[0], laws[0])
+    payload, cases, vehicles, laws, net0 = _chunk_and_launch_zero(4)
+    vehicle = payload.vehicle
     # a varied field no variant rebuilds
     assert vehicle_network_columns(net0, vehicles, laws, None, ("wheel_radius",)) is None
     # laws of another class
