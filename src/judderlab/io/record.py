@@ -19,6 +19,7 @@ strictly increase.
 from __future__ import annotations
 
 import dataclasses
+import sys
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from os import fspath
@@ -52,7 +53,8 @@ class Record:
     temperature : ndarray or None
         Pressure-plate temperature, if recorded. [degC]
     condition : ndarray of str or None
-        Condition label, one per sample, if recorded.
+        Condition label, one per sample, if recorded; a missing label (None, NaN,
+        pandas' NA) is stored as ``""``, no label, as an empty CSV cell is.
     engine_speed, gearbox_speed : ndarray or None
         Vehicle launches: engine and gearbox input speed. [rad/s]
     longitudinal_acceleration : ndarray or None
@@ -88,7 +90,7 @@ class Record:
                     raise ValueError("a Record needs a time channel")
                 continue
             if field.name == "condition":
-                array = np.array(value, dtype=str)
+                array = _labels(value)
             else:
                 array = np.array(value, dtype=np.float64)
             if array.ndim != 1:
@@ -112,6 +114,31 @@ class Record:
     def slice(self, start: int, stop: int) -> Record:
         """Samples ``start:stop`` as a new record."""
         return Record(**{n: getattr(self, n)[start:stop] for n in self.channels})
+
+
+def _labels(values) -> np.ndarray:
+    """The condition channel as an array of str: a missing label (None, NaN, pandas' NA or
+    NaT) is ``""`` (no label, as an empty CSV cell and a DataFrame's missing cell are),
+    not a condition named ``"None"`` or ``"nan"``."""
+    try:  # a list as objects: np.asarray would make [nan, "60C"] strings ("nan") first
+        array = values if isinstance(values, np.ndarray) else np.asarray(values, dtype=object)
+    except ValueError:
+        array = None
+    if array is None or array.ndim != 1 or array.dtype.kind not in "Ofc":
+        return np.array(values, dtype=str)  # labels already, or not 1-D (refused by the caller)
+    items = array.tolist()
+    if any(isinstance(v, (list, tuple, np.ndarray)) for v in items):
+        return np.array(values, dtype=str)
+    return np.array(["" if _missing_label(v) else str(v) for v in items], dtype=str)
+
+
+def _missing_label(value) -> bool:
+    if value is None:
+        return True
+    if isinstance(value, (float, complex)):
+        return value != value  # NaN
+    pandas = sys.modules.get("pandas")  # its NA and NaT come only from pandas objects
+    return pandas is not None and (value is pandas.NA or value is pandas.NaT)
 
 
 def nonfinite_runs(values: np.ndarray, offset: int = 0) -> list[tuple[int, int]]:
