@@ -34,8 +34,11 @@ Channel maps
 A channel map is a ``{native name: canonical name}`` mapping.  Names given in the map
 are taken first; the remaining canonical channels are then looked up in
 :data:`DEFAULT_ALIASES`, comparing names case-insensitively with spaces, hyphens and
-underscores treated alike (``"Motor Speed"`` matches ``motor_speed``).  Two native
-channels matching the same canonical name is an error, never a silent choice.
+underscores treated alike (``"Motor Speed"`` matches ``motor_speed``).  An alias
+followed by a unit of its channel's dimension (:data:`NAME_UNITS`: ``disc_speed_rpm``,
+``torque_Nm``, ``temperature_degC``) matches too, when no channel has the alias itself;
+the values are then read in that unit.  Two native channels matching the same canonical
+name is an error, never a silent choice.
 
 Units
 -----
@@ -144,7 +147,9 @@ DEFAULT_ALIASES: dict[str, tuple[str, ...]] = {
     "pedal": ("pedal", "accelerator_pedal", "pedal_position", "throttle",
               "throttle_position"),
 }
-"""Native spellings recognised without a channel map (compared after normalising)."""
+"""Native spellings recognised without a channel map (compared after normalising); each
+also followed by a unit of its channel's dimension (``disc_speed_rpm``; see
+:func:`resolve_channels`)."""
 
 UNIT_ALIASES: dict[str, str] = {
     "nm": "N*m", "n.m": "N*m", "n m": "N*m", "knm": "kN*m",
@@ -213,14 +218,23 @@ def resolve_channels(native_names: Iterable[str], channel_map: Mapping[str, str]
         if canonical in wanted:
             found[canonical] = native_name
     by_norm: dict[str, list[str]] = {}
+    by_unit: dict[tuple[str, str], list[str]] = {}  # (alias, dimension) -> names '<alias>_<unit>'
     for name in native:
         by_norm.setdefault(_normalise(name), []).append(name)
+        words = _words(name)
+        if len(words) >= 2 and words[-1] in NAME_UNITS:
+            by_unit.setdefault(("_".join(words[:-1]), NAME_UNITS[words[-1]][1]), []).append(name)
     taken = set(found.values()) | set((channel_map or {}).keys())
+    exact = {n for c in wanted for alias in DEFAULT_ALIASES[c] for n in by_norm.get(alias, [])}  # never by unit
     for canonical in wanted:
         if canonical in found:
             continue
         matches = [n for alias in DEFAULT_ALIASES[canonical]
                    for n in by_norm.get(alias, []) if n not in taken]
+        if not matches:  # an alias followed by a unit of the channel's dimension: disc_speed_rpm, torque_Nm
+            dimension = ALL_CHANNELS[canonical].dimension
+            matches = [n for alias in DEFAULT_ALIASES[canonical]
+                       for n in by_unit.get((alias, dimension), []) if n not in taken and n not in exact]
         if len(matches) > 1:
             raise InputFileError(f"several channels match {canonical!r}: {_a_list(matches)}; "
                                  "choose one with a channel map", file=file, channel=canonical)
@@ -229,8 +243,11 @@ def resolve_channels(native_names: Iterable[str], channel_map: Mapping[str, str]
             taken.add(matches[0])
     missing = [c for c in required if c not in found]
     if missing:
+        dimension = ALL_CHANNELS[missing[0]].dimension
+        unit = next((w for w, (_, d) in NAME_UNITS.items() if d == dimension), None)
+        also = f", each also followed by its unit, e.g. '{missing[0]}_{unit}'" if unit else ""
         raise InputFileError(
-            f"required channel not found (known aliases: {_a_list(DEFAULT_ALIASES[missing[0]])}); "
+            f"required channel not found (known aliases: {_a_list(DEFAULT_ALIASES[missing[0]])}{also}); "
             f"channels found: {_a_list(native)}; map one with channel_map={{native: "
             f"{missing[0]!r}}}", file=file, channel=missing[0])
     return {c: found[c] for c in ALL_CHANNELS if c in found}
@@ -252,6 +269,11 @@ NAME_UNITS: dict[str, tuple[str, str]] = {
 _STRONG = {"rpm", "upm", "nm", "knm", "kn", "degc", "degf", "kelvin"}
 
 
+def _words(native: str) -> list[str]:
+    """The lower-case words of a channel name, as :func:`unit_from_name` reads its last one."""
+    return [w for w in re.split(r"[\s_\-.\[\]()/]+", native.strip().lower()) if w]
+
+
 def unit_from_name(native: str | None, canonical: str, *, file=None) -> str | None:
     """The unit a channel's name states (:data:`NAME_UNITS`), or None.
 
@@ -263,7 +285,7 @@ def unit_from_name(native: str | None, canonical: str, *, file=None) -> str | No
     spec = ALL_CHANNELS[canonical]
     if not native or spec.dimension is None:
         return None
-    words = [w for w in re.split(r"[\s_\-.\[\]()/]+", native.strip().lower()) if w]
+    words = _words(native)
     if len(words) < 2:
         return None
     found = NAME_UNITS.get(words[-1])
