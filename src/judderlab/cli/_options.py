@@ -133,9 +133,15 @@ def Xlsx(help: str = "Write the summary table (one row per case, units in the he
 def write_xlsx_summary(path, data, *, overwrite: bool, verdict_column: str = "verdict", verdict_classes=None,
                        check: bool = False):
     """Write (or, with ``check``, only check before any work) the ``--xlsx`` file of a command
-    (``verdict_classes``: :func:`judderlab.xlsx.write_xlsx`'s colour class per row)."""
-    from judderlab.atomic import check_output_target
+    (``verdict_classes``: :func:`judderlab.xlsx.write_xlsx`'s colour class per row).
 
+    Every command's ``--xlsx`` comes here: a name not ending in ``.xlsx`` is refused (ModelError,
+    exit status 2), as ``--out`` of ``identify`` refuses a material file not ending in ``.toml``."""
+    from judderlab.atomic import check_output_target
+    from judderlab.errors import ModelError
+
+    if Path(path).suffix.lower() != ".xlsx":  # an Excel workbook under a .csv name opens as neither
+        raise ModelError(f"expected an .xlsx file name, got {Path(path).name!r}", field="--xlsx")
     if check:
         check_output_target(path, overwrite=overwrite, field="--xlsx")
         from judderlab.xlsx import _openpyxl
