@@ -160,29 +160,45 @@ class ProgrammeResult:
         columns to hold (default all; the stage statistics are computed either way from
         :data:`SUMMARY_KEYS`, which are always kept); ``bench`` may then lack the others."""
         # the schedule's arrays are the programme's own (run_programme keeps no other use of
-        # them): turned into the columns in place, no second copy of a long programme
-        rpm = schedule.speed
-        rpm *= RAD_S_TO_RPM
-        np.round(rpm, 9, out=rpm)
-        time_h = schedule.time
-        time_h /= 3600.0
-        if laws is None:
-            mu_op = mu0  # mu0 + gradient * v_op, in run_programme's array (used no more)
-            mu_op += gradient * v_op
-            slope = gradient
-        else:
-            mu_op = np.array([float(law.mu(v)) for law, v in zip(laws, v_op.tolist())])
-            slope = np.array([float(law.dmu_dv(v)) for law, v in zip(laws, v_op.tolist())])
-        cond = np.asarray(label_table, dtype=object)[labels]
-        eng = {
-            "stage": schedule.stage, "speed_rpm": rpm, "time_h": time_h,
-            "plate_degC": schedule.plate, "flywheel_degC": schedule.flywheel, "peak_degC": schedule.peak,
-            "after_cooling": schedule.applies >= 0, "clamped": clamped, "condition": cond, "mu_op": mu_op,
-            "dmu_dv_s_m": slope, "energy_J": schedule.energy,
-        }
-        eng.update({name: bench[key] for name, key in _BENCH_COLUMNS.items() if key in bench})
-        if keep is not None:
-            eng = {k: v for k, v in eng.items() if k in keep or k in SUMMARY_KEYS}
+        # them): turned into the columns in place, no second copy of a long programme. With
+        # keep, only the columns held are made (run_programme may have dropped the inputs of
+        # the others: the schedule's time and peak, v_op, mu0 and gradient)
+        held = set(ENGAGEMENT_KEYS) if keep is None else set(keep) | set(SUMMARY_KEYS)
+        eng = {}
+        for key in ENGAGEMENT_KEYS:
+            if key not in held:
+                continue
+            if key == "speed_rpm":
+                rpm = schedule.speed
+                rpm *= RAD_S_TO_RPM
+                np.round(rpm, 9, out=rpm)
+                eng[key] = rpm
+            elif key == "time_h":
+                time_h = schedule.time
+                time_h /= 3600.0
+                eng[key] = time_h
+            elif key == "mu_op":
+                if laws is None:
+                    mu_op = mu0  # mu0 + gradient * v_op, in run_programme's array (used no more)
+                    mu_op += gradient * v_op
+                else:
+                    mu_op = np.array([float(law.mu(v)) for law, v in zip(laws, v_op.tolist())])
+                eng[key] = mu_op
+            elif key == "dmu_dv_s_m":
+                eng[key] = gradient if laws is None else np.array([float(law.dmu_dv(v))
+                                                                    for law, v in zip(laws, v_op.tolist())])
+            elif key == "condition":
+                eng[key] = np.asarray(label_table, dtype=object)[labels]
+            elif key == "after_cooling":
+                eng[key] = schedule.applies >= 0
+            elif key == "clamped":
+                eng[key] = clamped
+            elif key in _BENCH_COLUMNS:
+                if _BENCH_COLUMNS[key] in bench:
+                    eng[key] = bench[_BENCH_COLUMNS[key]]
+            else:
+                eng[key] = getattr(schedule, _SCHEDULE_COLUMNS[key])
+        cond = eng["condition"]
         stages = []
         for s, stage in enumerate(programme.stages):
             sel = schedule.stage == s
@@ -351,6 +367,9 @@ ENGAGEMENT_KEYS = (
 #: The columns the stage statistics and the plots are made of (always kept).
 SUMMARY_KEYS = ("stage", "plate_degC", "flywheel_degC", "after_cooling", "clamped", "condition", "energy_J",
                 "R_Nms", "R_lin_Nms", "verdict")
+#: The schedule's arrays (judderlab.programme.schedule.Schedule) per engagement column taken as they are.
+_SCHEDULE_COLUMNS = {"stage": "stage", "plate_degC": "plate", "flywheel_degC": "flywheel", "peak_degC": "peak",
+                     "energy_J": "energy"}
 #: The bench's columns (run_bench_columns) per engagement column.
 _BENCH_COLUMNS = {"R_Nms": "R", "R_lin_Nms": "R_lin", "R_logdec_Nms": "R_logdec", "verdict": "verdict",
                   "converged": "converged", "level": "level", "damping_Nms": "damping"}

@@ -186,18 +186,25 @@ def _linear_coefficients(fmap, plate, applies):
     return mu0, grad
 
 
+_BLOCK = 65536  # engagements per block of the element-wise work on a whole programme (bounded temporaries)
+
+
 def _labels(fmap, plate, applies):
     """Label index per engagement into a label table (condition names, 'A..B', after-cooling names)."""
     ts = np.asarray(fmap.temperatures, dtype=float)
     names = list(fmap.names)
     table = names + [f"{a}..{b}" for a, b in zip(names, names[1:])] + [n for _, n, _ in fmap.after_cooling]
-    k = np.searchsorted(ts, plate, side="right") - 1  # condition at or below
-    between = (k >= 0) & (k < ts.size - 1) & (plate > ts[np.clip(k, 0, ts.size - 1)])
-    idx = np.where(between, len(names) + k, np.clip(k, 0, ts.size - 1))
-    ac = applies >= 0
-    idx = np.where(ac, len(names) + max(len(names) - 1, 0) + applies, idx)
-    clamped = ~ac & ((plate < ts[0] - fmap.range_margin) | (plate > ts[-1] + fmap.range_margin))
-    return np.asarray(idx, dtype=np.int16), table, clamped
+    labels = np.empty(plate.size, dtype=np.int16)
+    clamped = np.empty(plate.size, dtype=bool)
+    for a in range(0, plate.size, _BLOCK):  # element-wise: block by block, the temporaries a block's
+        p, app = plate[a:a + _BLOCK], applies[a:a + _BLOCK]
+        k = np.searchsorted(ts, p, side="right") - 1  # condition at or below
+        between = (k >= 0) & (k < ts.size - 1) & (p > ts[np.clip(k, 0, ts.size - 1)])
+        idx = np.where(between, len(names) + k, np.clip(k, 0, ts.size - 1))
+        ac = app >= 0
+        labels[a:a + _BLOCK] = np.where(ac, len(names) + max(len(names) - 1, 0) + app, idx)
+        clamped[a:a + _BLOCK] = ~ac & ((p < ts[0] - fmap.range_margin) | (p > ts[-1] + fmap.range_margin))
+    return labels, table, clamped
 
 
 def _harmonise(laws):
@@ -310,29 +317,46 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
             raise ModelError(exc.message, file=material.file, field=exc.field) from None  # name the material file
         raise
     t_plan = time.perf_counter()
-
+    # mu(v_op) is taken from the laws (ProgrammeResult.build): the schedule's copy goes at
+    # once, and the scatter's once it is in the laws (a long programme holds fewer arrays at once)
+    sched.mu_op = None
+    linear = _all_linear(fmap)
+    if linear:
+        mu0, grad = _linear_coefficients(fmap, sched.plate, sched.applies)
+        mu0 += sched.d_mu0  # in place: fresh arrays of np.interp (the same sums)
+        grad += sched.d_gradient
+        sched.d_mu0 = sched.d_gradient = None
+        laws = None
     label_idx, label_table, clamped = _labels(fmap, sched.plate, sched.applies)
     if clamped.any():
         lo, hi = fmap.range
         warnings.warn(f"{material.name}: {int(clamped.sum())} engagement(s) at plate temperatures more than "
                       f"{fmap.range_margin:g} K outside the conditions' range {lo:g} .. {hi:g} degC; the nearest "
                       f"condition's law was used (no extrapolation)", ExtrapolationWarning, stacklevel=2)
-    linear = _all_linear(fmap)
-    if linear:
-        mu0, grad = _linear_coefficients(fmap, sched.plate, sched.applies)
-        mu0 += sched.d_mu0  # in place: fresh arrays of np.interp (the same sums)
-        grad += sched.d_gradient
-        laws = None
-    else:
+    if not linear:
         base, _, _ = fmap.laws_at(sched.plate, sched.applies) if not clamped.any() else _quiet_laws(fmap, sched)
         laws = _harmonise([scatter_law(law, a, b) for law, a, b in
                            zip(base, sched.d_mu0.tolist(), sched.d_gradient.tolist())])
+        sched.d_mu0 = sched.d_gradient = None
         mu0 = grad = None
     v_op = parameters.mean_radius * sched.speed
     _check_positive(mu0, grad, laws, v_op, material)
-    # the scatter is in the laws now, and mu(v_op) is taken from them (ProgrammeResult.build):
-    # the schedule's copies go (a long programme holds fewer arrays at once)
-    sched.d_mu0 = sched.d_gradient = sched.mu_op = None
+    # the columns the result holds (ProgrammeResult.build) and the sink's: a schedule array
+    # or an input neither needs goes as soon as nothing else does (with keep, e.g. the command
+    # line's SUMMARY_KEYS, a long programme's peak memory is that of fewer arrays)
+    from judderlab.programme.result import SUMMARY_KEYS, bench_columns_used, engagement_columns
+
+    held = None if keep is None else set(keep) | set(SUMMARY_KEYS)
+    if engagement_sink is None and held is not None:
+        if "time_h" not in held:
+            sched.time = None
+        if "peak_degC" not in held:
+            sched.peak = None
+        laws_needed = bool(held & {"mu_op", "dmu_dv_s_m"})
+        if not laws_needed:
+            v_op = None
+    else:
+        laws_needed = True
 
     size = programme.bench.chunk_size if chunk_size is None else int(chunk_size)
     bounds = chunk_bounds(len(sched), size)
@@ -357,11 +381,9 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
         if progress is not None:
             progress(sum(len(payloads[i]) for i in range(done)) if done < total else len(sched), len(sched))
 
-    from judderlab.programme.result import SUMMARY_KEYS, bench_columns_used, engagement_columns
-
     # the bench columns the result does not hold (C_coupled, C_free; with keep, the columns
     # left out) are dropped from each chunk's result once the store and the sink have it
-    used = bench_columns_used(None if keep is None else set(keep) | set(SUMMARY_KEYS))
+    used = bench_columns_used(held)
     drop = tuple(k for k in ("R", "R_lin", "R_logdec", "C_coupled", "C_free", "verdict", "converged", "level",
                              "damping") if k not in used)
     pending: dict = {}
@@ -405,6 +427,7 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
     finally:
         if ahead is not None:
             ahead.close()
+        task = ahead = None  # (its payloads)
     if engagement_sink is not None or drop:  # the reused chunks (not reported as finished) and the rest
         for i in range(written[0], len(results)):
             if i not in pending:
@@ -413,6 +436,10 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
             emit(written[0], pending.pop(written[0]))
             written[0] += 1
     t_done = time.perf_counter()
+    n_payloads = len(payloads)
+    del payloads  # the chunks' views of the inputs
+    if not laws_needed:  # only the per-engagement laws' columns use them (mu_op, dmu_dv_s_m)
+        mu0 = grad = laws = None
     # column by column, each chunk's array dropped once copied (one copy of the results at a time)
     merged = {}
     for k in [k for k in results[0] if k != "n"]:
@@ -422,7 +449,7 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
 
     meta = dict(judderlab=__version__, material=material.name, material_file=material.file,
                 programme=programme.name, programme_file=programme.file, seed=programme.seed,
-                engagements=len(sched), chunk_size=size, chunks=len(payloads), chunks_computed=info["computed"],
+                engagements=len(sched), chunk_size=size, chunks=n_payloads, chunks_computed=info["computed"],
                 chunks_reused=info["reused"], backend=info["backend"], linear_laws=linear,
                 damping=programme.bench.damping, dt=programme.bench.dt,
                 output_interval=programme.bench.output_interval, estimator=programme.bench.estimator,
@@ -460,9 +487,10 @@ def _quiet_laws(fmap, sched):
 
 def _check_positive(mu0, grad, laws, v_op, material):
     """mu > 0 over 0 .. 2 v_op (as run_bench requires), before anything is simulated."""
-    if laws is None:
-        worst = np.minimum(mu0, mu0 + grad * 2.0 * v_op)
-        bad = np.flatnonzero(~(worst > 0))
+    if laws is None:  # element-wise, block by block (the temporaries a block's)
+        bad = np.concatenate([a + np.flatnonzero(~(np.minimum(m, m + g * 2.0 * v) > 0)) for a, m, g, v in
+                              ((a, mu0[a:a + _BLOCK], grad[a:a + _BLOCK], v_op[a:a + _BLOCK])
+                               for a in range(0, mu0.size, _BLOCK))] or [np.zeros(0, dtype=np.intp)])
     else:
         from judderlab.friction.dynamic import is_dynamic
 

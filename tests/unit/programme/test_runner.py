@@ -164,6 +164,24 @@ def test_the_streamed_engagement_table_is_the_whole_one_and_keep_holds_the_summa
         part.write("unused", plots=False)
 
 
+def test_keep_without_a_sink_drops_the_other_inputs_and_holds_the_same_summary():
+    # with keep and no sink run_programme drops the schedule's time and peak and the laws'
+    # inputs (memory); the result holds the kept columns only, equal to the whole run's,
+    # and a kept column made of a dropped input (time_h) is still made
+    from judderlab.programme.result import SUMMARY_KEYS
+
+    whole = run_programme(HOT_JUDDER, _programme(n=6), chunk_size=36)
+    part = run_programme(HOT_JUDDER, _programme(n=6), chunk_size=7, keep=SUMMARY_KEYS)
+    assert set(part.engagements) == set(SUMMARY_KEYS)
+    for key in SUMMARY_KEYS:
+        np.testing.assert_array_equal(part.engagements[key], whole.engagements[key])
+    assert part.stage_records() == whole.stage_records()
+    more = run_programme(HOT_JUDDER, _programme(n=6), keep=("time_h", "mu_op"))
+    assert set(more.engagements) == set(SUMMARY_KEYS) | {"time_h", "mu_op"}
+    for key in ("time_h", "mu_op"):
+        np.testing.assert_array_equal(more.engagements[key], whole.engagements[key])
+
+
 def test_chunks_flowing_on_one_pool_give_the_numbers_of_one_chunk_at_a_time(monkeypatch):
     """With two threads the next chunk starts while one runs (runner._Ahead): every column
     equals the one-thread run's (no pool, the chunks one after the other) to the bit."""
