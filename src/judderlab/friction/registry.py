@@ -614,16 +614,23 @@ def law_to_mapping(law) -> dict:
 def scatter_law(law, d_mu0: float, d_gradient: float):
     """The law plus d_mu0 + d_gradient * v (the per-engagement scatter of a programme).
 
-    Each law declares how (its ``scatter``); zero scatter returns ``law`` itself.
+    Each law declares how (its ``scatter``). Every draw gives a law of one structure (a
+    batch of launches compiles as one topology): zero scatter returns ``law`` itself when
+    its scatter keeps the kernel's parameter count, else the law as the scatter writes it
+    - a constant polynomial ``(c0,)`` becomes ``(c0, 0.0)``, as a non-zero draw makes it
+    ``(c0 + d_mu0, d_gradient)``.
 
     Raises
     ------
     ModelError
         a law that declares no scatter, or cannot take this one.
     """
-    if d_mu0 == 0.0 and d_gradient == 0.0:
-        return law
     spec = spec_of(law)
+    if d_mu0 == 0.0 and d_gradient == 0.0:
+        if spec is None or spec.scatter is None:
+            return law
+        same = spec.scatter(law, 0.0, 0.0)
+        return law if len(spec.kernel_params(same)) == len(spec.kernel_params(law)) else same
     if spec is None or spec.scatter is None:
         raise ModelError(f"cannot scatter a {type(law).__name__}")
     return spec.scatter(law, d_mu0, d_gradient)
