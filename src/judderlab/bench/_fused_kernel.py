@@ -247,6 +247,57 @@ def _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit
 
 
 @njit(cache=True, nogil=True, fastmath={"contract"})
+def _jlb_rk4_free(dt, K, irm, rm, invJ, Wm_, C, lp, zero, speed_limit, theta, w, dw0, flag, mu_min, q0):
+    """:func:`_jlb_rk4_linear` when every member's clutch is open (mode 2: sgn = 0, moving = 1),
+    the bench's ring-down: the same values to the bit, without the friction coefficient of
+    the stages 2-4.
+
+    There the friction torque -sgn i r_m F_n max(mu, 0) is exactly -0.0 (-0.0 times
+    non-negative finite factors), so each stage's (tau - K theta - C w) / J, whose first
+    subtraction the compiler fuses with tau's last product (fma(tau's factors, -K theta),
+    the product K theta rounded), is fma(-K, theta, zero) with ``zero`` = -0.0 given at run
+    time (a literal -0.0 would let the compiler fold the subtraction into -(K theta) and
+    fuse that product instead): the same rounded K theta, the same sum; the second
+    subtraction is fma(-C, w, .) in both, and the factor moving = 1 is exact. mu1 (stage 1)
+    is computed as there for mu_min; no member crosses w_rel = 0 (sgn = 0).
+    """
+    c6 = dt / 6.0
+    c3 = dt / 3.0
+    hh = 0.5 * dt
+    n_flag = 0
+    for b in range(theta.shape[0]):
+        Wm = Wm_[b]
+        mu0 = lp[0, b]
+        gv = lp[1, b] * rm
+        Cb = C[b]
+        q = theta[b]
+        v = w[b]
+        dw0[b] = v - Wm
+        mu1 = mu0 + gv * abs(v - Wm)
+        mu_min[b] = min(mu_min[b], 0.0 * mu1)
+        a1 = (zero - K * q - Cb * v) * invJ
+        q0[b] = q
+        q2 = q + hh * v
+        v2 = v + hh * a1
+        a2 = (zero - K * q2 - Cb * v2) * invJ
+        q3 = q + hh * v2
+        v3 = v + hh * a2
+        a3 = (zero - K * q3 - Cb * v3) * invJ
+        q4 = q + dt * v3
+        v4 = v + dt * a3
+        a4 = (zero - K * q4 - Cb * v4) * invJ
+        qn = q + c6 * v + c3 * v2 + c3 * v3 + c6 * v4
+        vn = v + c6 * a1 + c3 * a2 + c3 * a3 + c6 * a4
+        theta[b] = qn
+        w[b] = vn
+        ok = (abs(vn) <= speed_limit) & (abs(qn) < math.inf)
+        f = 0 if ok else 1
+        flag[b] = f
+        n_flag += f
+    return n_flag
+
+
+@njit(cache=True, nogil=True, fastmath={"contract"})
 def _jlb_rk4_law(dt, law, n_lp, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit, theta, w, mode, dw0,
                  flag, mu_min, q0):
     """As :func:`_jlb_rk4_linear` for any law code (polynomial, Stribeck, table)."""
@@ -411,7 +462,10 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
         Fph = max(Fh, 0.0)
         Fpl = max(Fl, 0.0)
         # --- the four RK4 stages and the end-of-step checks, one pass ----------------
-        if law == LAW_LINEAR:
+        if law == LAW_LINEAR and n_free == nb:  # every member running, every clutch open
+            n_flag = _jlb_rk4_free(dt, K, irm, rm, invJ, Wm_, C, lp, -0.0 * irm * Fp0, speed_limit, theta, w, dw0,
+                                   flag, mu_min, q0)
+        elif law == LAW_LINEAR:
             n_flag = _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit,
                                      theta, w, mode, dw0, flag, mu_min, q0)
         else:
