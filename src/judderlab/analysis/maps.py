@@ -26,7 +26,7 @@ import numpy as np
 
 from judderlab.errors import JudderlabError, ModelError
 
-__all__ = ["MapAxis", "MapResult", "linear_growth", "parameter_map", "parse_axis"]
+__all__ = ["MapAxis", "MapResult", "linear_growth", "map_figure", "parameter_map", "parse_axis"]
 
 
 @dataclass(frozen=True)
@@ -179,11 +179,12 @@ class MapResult:
         most saturated red; stick-slip points are coloured by :meth:`plot_measure` and
         marked. Every colour bar carries its unit.
         """
-        import matplotlib.pyplot as plt
         from matplotlib.colors import FuncNorm
 
         if ax is None:
-            _, ax = plt.subplots(figsize=(7.5, 5.4))
+            from judderlab._figure import new_figure
+
+            ax = new_figure(figsize=MAP_FIGSIZE).add_subplot()
         zf = self.plot_measure(quantity)
         X, Y = self.x.values, self.y.values
         if quantity == "amplitude":
@@ -233,28 +234,51 @@ class MapResult:
         ax.set_title(f"judder map ({self.metadata.get('preset', 'network')}): {what}")
         return ax
 
-    def write(self, out_dir, stem: str = "map") -> list:
-        """Write ``<stem>.csv``, ``<stem>.json`` and ``<stem>.png`` to ``out_dir`` atomically."""
+    def write(self, out_dir, stem: str = "map", *, amplitude: bool = False, worker=None) -> list:
+        """Write ``<stem>.csv``, ``<stem>.json`` and ``<stem>.png`` (the growth map) to
+        ``out_dir`` atomically, with ``amplitude`` also ``<stem>_amplitude.png``.
+
+        ``worker`` (a :class:`judderlab._figure.PlotWorker`, started before the map was
+        computed) draws the PNGs while the CSV and the JSON are written; without it they
+        are drawn here. Returns the paths written, the PNGs last.
+        """
         from pathlib import Path
 
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        from judderlab.atomic import write_atomic, write_text_atomic
+        from judderlab._figure import PlotJob, PlotWorker
+        from judderlab.atomic import write_text_atomic
 
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        paths = [out / f"{stem}.csv", out / f"{stem}.json", out / f"{stem}.png"]
-        write_text_atomic(paths[0], self.to_csv_text())
-        write_text_atomic(paths[1], json.dumps(self.summary(), indent=2, default=str) + "\n")
-        ax = self.plot()
-        fig = ax.figure
-        fig.tight_layout()
-        write_atomic(paths[2], lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-        plt.close(fig)
-        return paths
+        jobs = [PlotJob(map_figure, (self, "growth_sim"), out / f"{stem}.png")]
+        if amplitude:
+            jobs.append(PlotJob(map_figure, (self, "amplitude"), out / f"{stem}_amplitude.png"))
+        plots = worker if worker is not None else PlotWorker(start=False)
+        plots.submit(jobs)
+        csv_path, json_path = out / f"{stem}.csv", out / f"{stem}.json"
+        write_text_atomic(csv_path, self.to_csv_text())
+        write_text_atomic(json_path, json.dumps(self.summary(), indent=2, default=str) + "\n")
+        return [csv_path, json_path] + plots.finish()
+
+
+#: Size of a map's figure [in] (825 x 594 pixels at judderlab._figure.DPI).
+MAP_FIGSIZE = (7.5, 5.4)
+
+#: Where the map's axes and colour bar sit in its figure (fractions of its width and
+#: height): what ``tight_layout`` gives the shipped presets' maps, with room for the
+#: longest of their tick labels (c180's gradient axis, -0.0020), fixed so that no layout
+#: pass lays out every text once more before the drawing does (0.09 s of 0.28 s per map).
+MAP_MARGINS = {"left": 0.14, "right": 0.955, "bottom": 0.11, "top": 0.93}
+
+
+def map_figure(result: MapResult, quantity: str = "growth_sim"):
+    """The figure :meth:`MapResult.write` saves: :meth:`MapResult.plot` of ``quantity`` on a
+    figure of its own (Agg canvas, no pyplot, :data:`MAP_MARGINS`)."""
+    from judderlab._figure import DPI, new_figure
+
+    fig = new_figure(figsize=MAP_FIGSIZE, dpi=DPI)
+    fig.subplots_adjust(**MAP_MARGINS)
+    result.plot(ax=fig.add_subplot(), quantity=quantity)
+    return fig
 
 
 def _uniform(v) -> bool:

@@ -152,6 +152,7 @@ def register(app: typer.Typer) -> None:
           judderlab map --preset maucher --x damper_stiffness=200:2000:30 --y disc_inertia=0.002:0.02:30 -o fig40
           judderlab map --preset c180 --x damper_stiffness=150:1500:20 --y gradient=-0.002:0.002:20 -o c180-map
         """
+        from judderlab._figure import PlotWorker
         from judderlab.analysis.maps import parameter_map, parse_axis
         from judderlab.vehicle.stability import map_preset
 
@@ -172,26 +173,19 @@ def register(app: typer.Typer) -> None:
         xa, ya = parse_axis(x, p.axes, "--x"), parse_axis(y, p.axes, "--y")
         from judderlab.progress import progress_callback
 
-        with progress_callback("map: simulating grid points") as progress:
-            with flags(y="--y"):
-                result = parameter_map(p, xa, ya, linear=not no_linear, progress=progress)
-        result.metadata["law"] = law
-        summary = result.summary()
-        if out is not None:  # built beside DIR, committed whole
-            import matplotlib.pyplot as plt
+        # the plots' process imports matplotlib on the other core while the grid is simulated
+        with PlotWorker(start=out is not None) as worker:
+            with progress_callback("map: simulating grid points") as progress:
+                with flags(y="--y"):
+                    result = parameter_map(p, xa, ya, linear=not no_linear, progress=progress)
+            result.metadata["law"] = law
+            summary = result.summary()
+            if out is not None:  # built beside DIR, committed whole
+                from judderlab.atomic import output_directory
 
-            from judderlab.atomic import output_directory, write_atomic
-
-            with output_directory(out, overwrite=overwrite) as stage:
-                written = result.write(stage)
-                ax = result.plot(quantity="amplitude")
-                fig = ax.figure
-                fig.tight_layout()
-                path = stage / "map_amplitude.png"
-                write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-                plt.close(fig)
-                written.append(path)
-            summary["written"] = [str(Path(out) / Path(w).relative_to(stage)) for w in written]
+                with output_directory(out, overwrite=overwrite) as stage:
+                    written = result.write(stage, amplitude=True, worker=worker)
+                summary["written"] = [str(Path(out) / Path(w).relative_to(stage)) for w in written]
         if as_json:
             typer.echo(json.dumps(summary, indent=2, default=_json_default))
         else:
