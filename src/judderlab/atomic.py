@@ -4,7 +4,9 @@ Files are written to a temporary file beside the target and renamed over it, so 
 never sees a half-written file and an interrupted run leaves the previous file (or none).
 Run folders (``bench --out DIR``, ``programme --out DIR``, ...) are built in a temporary
 folder beside ``DIR`` and committed as a whole (:func:`output_directory`): a folder is a
-complete run or absent, never two runs mixed.
+complete run or absent, never two runs mixed. Files that make one output beside each other
+(``identify``'s material file, per-engagement tables and plot) are written as one
+(:func:`write_files_atomic`): all of them, or none and every target as it was.
 
 The rules, the same for every writer:
 
@@ -32,13 +34,14 @@ import re
 import shutil
 import stat
 import tempfile
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 
 from judderlab.errors import OutputError
 from judderlab.inputfile import _kind  # what a non-regular file is, in words (one table for readers and writers)
 
-__all__ = ["check_output_target", "output_directory", "write_atomic", "write_text_atomic", "os_error_text"]
+__all__ = ["check_output_target", "output_directory", "write_atomic", "write_files_atomic", "write_text_atomic",
+           "os_error_text"]
 
 #: Files whose presence marks a folder as a judderlab output folder (replaceable with
 #: ``overwrite``); a folder holding none of them is never replaced.
@@ -235,6 +238,98 @@ def write_text_atomic(path, text: str, *, overwrite: bool = True, field: str | N
             fh.write(text)
 
     return write_atomic(path, write, overwrite=overwrite, field=field)
+
+
+def write_files_atomic(files: Sequence[tuple], *, overwrite: bool = True, field: str | None = "--out") -> list[Path]:
+    """Write several files as one output: all of them, or none (every target as it was).
+
+    The run folders' rule (:func:`output_directory`) for files beside each other (``identify``'s
+    material file, per-engagement tables and plot): every target is checked first (the checks of
+    :func:`write_atomic`), then every file is written to a temporary beside its target, and only
+    when all are written are they renamed into place. A rename that fails puts back the files
+    already replaced (each kept, as a hard link or copy, until the end) and removes the new ones.
+
+    Parameters
+    ----------
+    files : sequence of (path, write)
+        Each target and the callable that writes its whole content to the temporary path it
+        is given (as :func:`write_atomic`'s ``write``); no target twice.
+    overwrite, field
+        As for :func:`write_atomic`.
+
+    Returns
+    -------
+    list of Path
+        The files written, in the order given (a link's target for a link to a regular file).
+
+    Raises
+    ------
+    OutputError
+        A target that is not a regular file, an existing one without ``overwrite``, a target
+        given twice, or an operating-system failure; nothing is left behind and no target changed.
+    """
+    files = [(Path(path), write) for path, write in files]
+    targets = [check_output_target(path, overwrite=overwrite, field=field) for path, _ in files]
+    seen: dict = {}
+    for (path, _), target in zip(files, targets):
+        key = os.path.normcase(os.path.abspath(target))
+        if key in seen:
+            raise OutputError(f"is given twice (also as {seen[key]})", file=path, field=field)
+        seen[key] = path
+    temps: list[str] = []
+    done: list[tuple[Path, str | None]] = []  # (target replaced, its previous content or None)
+    current = files[0][0] if files else None
+    try:
+        for (path, write), target in zip(files, targets):
+            current = path
+            _mkdir(target.parent, field)
+            _clean_stale(target.parent, target.name)
+            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.{os.getpid()}-", suffix=".tmp", dir=target.parent)
+            os.close(fd)
+            temps.append(tmp)
+            write(tmp)
+            os.chmod(tmp, 0o666 & ~_umask())
+        for (path, _), target, tmp in zip(files, targets, temps):
+            current = path
+            check_output_target(path, overwrite=overwrite, field=field)  # not swapped for a device meanwhile
+            backup = _keep_copy(target) if os.path.lexists(target) else None
+            try:
+                os.replace(tmp, target)
+            except BaseException:
+                if backup is not None:
+                    _unlink_quietly(backup)
+                raise
+            done.append((target, backup))
+    except BaseException as exc:
+        for target, backup in reversed(done):
+            try:
+                if backup is not None:
+                    os.replace(backup, target)
+                else:
+                    os.unlink(target)
+            except OSError:
+                pass
+        for tmp in temps:
+            _unlink_quietly(tmp)
+        if isinstance(exc, OSError):
+            raise OutputError(f"could not be written: {os_error_text(exc)}", file=current, field=field) from None
+        raise
+    for _, backup in done:
+        if backup is not None:
+            _unlink_quietly(backup)
+    return targets
+
+
+def _keep_copy(target: Path) -> str:
+    """A temporary beside ``target`` holding its present content (a hard link, else a copy)."""
+    fd, keep = tempfile.mkstemp(prefix=f".{target.name}.{os.getpid()}-", suffix=".tmp", dir=target.parent)
+    os.close(fd)
+    os.unlink(keep)
+    try:
+        os.link(target, keep)
+    except OSError:
+        shutil.copy2(target, keep)
+    return keep
 
 
 def _is_inside(path: Path, folder: Path) -> bool:

@@ -123,9 +123,12 @@ def _resolved(p):
 
 
 def _check_output(out: Path, inputs, overwrite: bool) -> None:
+    from judderlab.atomic import check_output_target
+
     for p in inputs:
         if p is not None and Path(p).exists() and _same_file(Path(p), out):
             raise ModelError(f"{out} is an input file; judderlab never overwrites an input", field="--out")
+    check_output_target(out, overwrite=True, field="--out")  # a directory, device or FIFO: before the run
     if out.exists() and not overwrite:
         raise ModelError(f"{out} exists; pass --overwrite to replace it", field="--out")
 
@@ -156,15 +159,16 @@ def run_identify_command(records, out, channel_map=None, as_json=False, *, name=
 
     with progress_callback("identify: records, then bootstrap per condition") as progress:
         result = identify_records(records, options, progress=progress)
-    from judderlab.friction.materials import write_material
+    from judderlab.friction.materials import material_to_toml
 
-    write_material(out, result.material(name or out.stem), result.provenance(), overwrite=True,
-                   header="Written by `judderlab identify` from wear-dynamometer records; see [provenance].")
+    text = material_to_toml(result.material(name or out.stem), result.provenance(),
+                            header="Written by `judderlab identify` from wear-dynamometer records; see [provenance].")
+    # the material file, tables and plot as one: all written, or none and every file as it was
+    written = write_reports(result, out, records, overwrite=overwrite, extra=[(out, text)])
     if as_json:
         print(json.dumps(result.to_records(), indent=2))
     else:
         _print_table(result)
-    written = write_reports(result, out, records, overwrite=overwrite)
     for msg in result.skipped:
         print(terminal_safe(f"note: {msg}"), file=sys.stderr)
     _done(f"material written to {out}", as_json)

@@ -177,6 +177,20 @@ def _same_file(a: Path, b: Path) -> bool:
         return False
 
 
+def check_report_target(path, inputs: Sequence[str | PathLike[str]] = (), overwrite: bool = False) -> Path:
+    """``path`` as a Path, if a report may be written there: FileExistsError when it is one of
+    the input records ``inputs`` (never written over, even with ``overwrite``) or exists and
+    ``overwrite`` is false."""
+    path = Path(path)
+    for source in inputs:
+        source = Path(source)
+        if _same_file(path, source) or path.resolve() == source.resolve():
+            raise FileExistsError(f"{path}: is an input record ({source}); not overwriting an input")
+    if (path.exists() or path.is_symlink()) and not overwrite:
+        raise FileExistsError(f"{path}: exists; not overwriting (pass overwrite=True)")
+    return path
+
+
 def write_engagements_csv(path: str | PathLike[str], analysis, *, conditions: Sequence[str | None] | None = None,
                           sample_conditions=None, fits: Sequence[tuple] | None = None,
                           inputs: Sequence[str | PathLike[str]] = (), overwrite: bool = False) -> Path:
@@ -203,12 +217,6 @@ def write_engagements_csv(path: str | PathLike[str], analysis, *, conditions: Se
     FileExistsError
         ``path`` is one of ``inputs``, or exists and ``overwrite`` is false.
     """
-    path = Path(path)
-    for source in inputs:
-        source = Path(source)
-        if _same_file(path, source) or path.resolve() == source.resolve():
-            raise FileExistsError(f"{path}: is an input record ({source}); not overwriting an input")
-    if path.exists() and not overwrite:
-        raise FileExistsError(f"{path}: exists; not overwriting (pass overwrite=True)")
+    path = check_report_target(path, inputs, overwrite)
     text = engagements_to_csv_text(analysis, conditions=conditions, sample_conditions=sample_conditions, fits=fits)
     return write_text_atomic(path, text)

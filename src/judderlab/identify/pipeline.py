@@ -652,14 +652,23 @@ def condition_curves(result: IdentifyResult) -> list:
     return curves
 
 
-def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool) -> list:
+def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool, extra=()) -> list:
     """Per-engagement CSV per record and the mu(v) plot per condition (thesis Figs. 54-62).
 
     ``records`` as given to :func:`identify_records` (:func:`report_paths` names the files;
     a ModelError when their number is not the result's); no output may be one of the record
-    files."""
-    from judderlab.identify.export import write_engagements_csv
-    from judderlab.identify.plots import plot_conditions, save_figure
+    files. ``extra``: ``(path, text)`` of more files written with them (``judderlab identify``'s
+    material file), checked as the reports are.
+
+    The files are written as one (:func:`judderlab.atomic.write_files_atomic`): every target is
+    checked before any is written (FileExistsError for an input record or, without
+    ``overwrite``, an existing file; OutputError for a directory, device or FIFO), and a failure
+    in any leaves none written and every existing file as it was. Returns the reports' paths
+    (the CSVs, then the plot if any condition was fitted), not those of ``extra``.
+    """
+    from judderlab.atomic import write_files_atomic
+    from judderlab.identify.export import check_report_target, engagements_to_csv_text
+    from judderlab.identify.plots import figure_writer, plot_conditions
 
     items = _record_items(records)
     if len(items) != len(result.analyses):
@@ -667,15 +676,26 @@ def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool
                          f"{len(items)}", field="records")
     paths = report_paths(out, items)
     records = [f for f in map(_record_file, items) if f is not None]
-    written = []
+    files = [(check_report_target(path, records, overwrite), _text_writer(text)) for path, text in extra]
+    reports = []
     for (path, ana, names), csv_path in zip(result.analyses, paths["csv"]):
-        written.append(write_engagements_csv(csv_path, ana, conditions=names, inputs=records,
-                                             overwrite=overwrite))
+        text = engagements_to_csv_text(ana, conditions=names)
+        reports.append((check_report_target(csv_path, records, overwrite), _text_writer(text)))
     curves = condition_curves(result)
     if curves:
-        fig = plot_conditions(curves)
-        written.append(save_figure(fig, paths["plot"], overwrite=overwrite, inputs=records))
-    return written
+        reports.append(figure_writer(plot_conditions(curves), paths["plot"], overwrite=overwrite, inputs=records))
+    written = write_files_atomic([*files, *reports], overwrite=overwrite)
+    return written[len(files):]
+
+
+def _text_writer(text: str):
+    """``write(tmp)`` writing ``text`` as UTF-8 with the line ends as given."""
+
+    def write(tmp):
+        with open(tmp, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+
+    return write
 
 
 # --- dyno-synth ----------------------------------------------------------------------------

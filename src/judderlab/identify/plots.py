@@ -211,15 +211,19 @@ def save_figure(figure, path: str | PathLike[str], *, dpi: float = 150, overwrit
     ValueError
         ``path`` has no suffix to name the format.
     """
+    path, write = figure_writer(figure, path, dpi=dpi, overwrite=overwrite, inputs=inputs)
+    return write_atomic(path, write)
+
+
+def figure_writer(figure, path, *, dpi: float = 150, overwrite: bool = False, inputs=()) -> tuple:
+    """``(path, write)``: the checks of :func:`save_figure` made, ``write(tmp)`` saves the figure
+    to ``tmp`` in the format of ``path``'s suffix (for :func:`judderlab.atomic.write_files_atomic`)."""
+    from judderlab.identify.export import check_report_target
+
     path = Path(path)
     fig = getattr(figure, "figure", figure) if not hasattr(figure, "savefig") else figure
     fmt = path.suffix.lower().lstrip(".")
     if not fmt:
         raise ValueError(f"{path}: no suffix to name the image format (e.g. .png)")
-    for source in inputs:
-        source = Path(source)
-        if path.resolve() == source.resolve():
-            raise FileExistsError(f"{path}: is an input record ({source}); not overwriting an input")
-    if path.exists() and not overwrite:
-        raise FileExistsError(f"{path}: exists; not overwriting (pass overwrite=True)")
-    return write_atomic(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi))
+    path = check_report_target(path, inputs, overwrite)
+    return path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi)
