@@ -239,6 +239,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         _DEBUG[0] = False
         warnings.showwarning = shown_before
+    if status == EXIT_INTERRUPTED:  # typer (>= 0.20) turns Ctrl-C into Exit(130), without a word
+        print("aborted", file=sys.stderr)
     return status if isinstance(status, int) else 0
 
 

@@ -1,0 +1,55 @@
+"""Ctrl-C: exit status 130 with ``aborted`` on stderr (typer turned the KeyboardInterrupt into
+a silent Exit(130)); a long ``launch-mc --out DIR`` stops within a chunk and keeps its
+finished chunks in DIR, which the same command then resumes from."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from judderlab.cli import EXIT_INTERRUPTED, main
+
+LAW = "linear(mu0=0.43, gradient=-0.0015)"
+
+
+def test_a_keyboard_interrupt_exits_130_with_a_message(monkeypatch, capsys):
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("judderlab.cli.programme.run_launch_mc_command", interrupted)
+    assert main(["launch-mc", "--law", LAW, "-n", "2"]) == EXIT_INTERRUPTED == 130
+    assert capsys.readouterr().err.strip() == "aborted"
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process")
+def test_sigint_stops_launch_mc_promptly_and_keeps_its_finished_chunks(tmp_path):
+    from judderlab.atomic import check_output_directory
+
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "judderlab", "launch-mc", "--law", LAW, "-n", "20000",
+                             "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 120.0
+        while not (out / "chunks").is_dir() or not any((out / "chunks").iterdir()):
+            assert proc.poll() is None and time.monotonic() < deadline, "no chunk finished"
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        _, err = proc.communicate(timeout=60)
+        waited = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130 and err.decode().strip().endswith("aborted")
+    # a chunk of 256 launches takes about 0.3 s here; 5 s leaves room for a loaded machine and
+    # still fails a run that finishes the remaining 19,000 launches (about 25 s)
+    assert waited < 5.0
+    assert sorted(p.name for p in out.iterdir()) == ["chunks"]  # no half-written run files
+    chunks = list((out / "chunks").iterdir())
+    assert chunks and all(p.name.startswith("launches_") and p.suffix == ".npz" for p in chunks)
+    check_output_directory(out, resumable=True)  # the same command resumes in it
