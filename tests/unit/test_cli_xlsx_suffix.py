@@ -36,7 +36,7 @@ def test_every_command_with_xlsx_is_checked_here():
 
 
 @pytest.mark.parametrize("name", sorted(CALLS))
-@pytest.mark.parametrize("target", ["p.csv", "p", "p.xls", "p.xlsx.csv"])
+@pytest.mark.parametrize("target", ["p.csv", "p", "p.xls", "p.xlsx.csv", "sub/p.csv"])
 def test_an_xlsx_name_not_ending_in_xlsx_is_refused(name, target, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "rec.csv").write_text("time,motor_speed,disc_speed,torque\n")

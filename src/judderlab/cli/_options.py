@@ -141,7 +141,7 @@ def write_xlsx_summary(path, data, *, overwrite: bool, verdict_column: str = "ve
     from judderlab.errors import ModelError
 
     if Path(path).suffix.lower() != ".xlsx":  # an Excel workbook under a .csv name opens as neither
-        raise ModelError(f"expected an .xlsx file name, got {Path(path).name!r}", field="--xlsx")
+        raise ModelError(f"expected an .xlsx file name, got {str(path)!r}", field="--xlsx")
     if check:
         check_output_target(path, overwrite=overwrite, field="--xlsx")
         from judderlab.xlsx import _openpyxl
