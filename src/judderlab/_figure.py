@@ -34,6 +34,10 @@ __all__ = ["DPI", "PlotJob", "PlotWorker", "new_figure", "save_png"]
 #: Resolution of every PNG judderlab writes [dots per inch].
 DPI = 110
 
+#: zlib level of the PNGs (Pillow's default: 6). A judder map at 3 is written in 0.02 s
+#: rather than 0.035 s and is 3-11 % larger.
+PNG_COMPRESS_LEVEL = 3
+
 #: The longest a command waits for its worker's plots before drawing the rest itself [s].
 WORKER_TIMEOUT_S = 120.0
 
@@ -54,7 +58,10 @@ def save_png(fig, path, *, dpi: int = DPI, field: str | None = "--out") -> Path:
     (:func:`judderlab.atomic.write_atomic`); returns the path written."""
     from judderlab.atomic import write_atomic
 
-    return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format="png"), field=field)
+    def write(tmp):
+        fig.savefig(tmp, dpi=dpi, format="png", pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+
+    return write_atomic(path, write, field=field)
 
 
 @dataclass(frozen=True)

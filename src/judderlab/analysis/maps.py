@@ -231,7 +231,9 @@ class MapResult:
         what = ("oscillation amplitude at the window's end" if quantity == "amplitude" else
                 "simulated growth (red grows, blue decays)" if quantity == "growth_sim" else
                 "linear growth (red grows, blue decays)")
-        ax.set_title(f"judder map ({self.metadata.get('preset', 'network')}): {what}")
+        # y: where matplotlib's automatic placement puts it (no tick labels above the map),
+        # without its search for them (a tenth of the drawing's time)
+        ax.set_title(f"judder map ({self.metadata.get('preset', 'network')}): {what}", y=1.0)
         return ax
 
     def write(self, out_dir, stem: str = "map", *, amplitude: bool = False, worker=None) -> list:

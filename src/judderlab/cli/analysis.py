@@ -183,6 +183,8 @@ def register(app: typer.Typer) -> None:
             if out is not None:  # built beside DIR, committed whole
                 from judderlab.atomic import output_directory
 
+                if not as_json:  # the table's modules imported while this process waits for the plots
+                    _import_in_background("rich.console", "rich.table")
                 with output_directory(out, overwrite=overwrite) as stage:
                     written = result.write(stage, amplitude=True, worker=worker)
                 summary["written"] = [str(Path(out) / Path(w).relative_to(stage)) for w in written]
@@ -261,6 +263,19 @@ def register(app: typer.Typer) -> None:
             from judderlab.progress import info
 
             info(f"results written to {out}")
+
+
+def _import_in_background(*modules: str) -> None:
+    """Import ``modules`` on a thread of their own (the command goes on; a later import of
+    one of them waits for it to finish)."""
+    import importlib
+    import threading
+
+    def load():
+        for name in modules:
+            importlib.import_module(name)
+
+    threading.Thread(target=load, name="judderlab-import", daemon=True).start()
 
 
 def _print_stability(res, source, check=None):
