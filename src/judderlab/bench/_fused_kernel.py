@@ -247,6 +247,52 @@ def _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit
 
 
 @njit(cache=True, nogil=True, fastmath={"contract"})
+def _jlb_rk4_sliding(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit, theta, w, sgn, moving, dw0,
+                     flag, mu_min, q0):
+    """:func:`_jlb_rk4_linear` when every member slides the same way (mode = sgn = +-1, moving =
+    1, given): the same expressions on the same values (sgn and moving the same for every
+    member instead of taken from mode[b]), so the same operations per member, the products
+    of sgn, i r_m and the forces made once per step instead of per member.
+    """
+    c6 = dt / 6.0
+    c3 = dt / 3.0
+    hh = 0.5 * dt
+    n_flag = 0
+    for b in range(theta.shape[0]):
+        Wm = Wm_[b]
+        mu0 = lp[0, b]
+        gv = lp[1, b] * rm
+        Cb = C[b]
+        q = theta[b]
+        v = w[b]
+        dw0[b] = v - Wm
+        mu1 = mu0 + gv * abs(v - Wm)
+        mu_min[b] = min(mu_min[b], sgn * sgn * mu1)
+        a1 = (-sgn * irm * Fp0 * max(mu1, 0.0) - K * q - Cb * v) * invJ * moving
+        q0[b] = q
+        q2 = q + hh * v
+        v2 = v + hh * a1
+        a2 = (-sgn * irm * Fph * max(mu0 + gv * abs(v2 - Wm), 0.0) - K * q2 - Cb * v2) * invJ * moving
+        q3 = q + hh * v2
+        v3 = v + hh * a2
+        a3 = (-sgn * irm * Fph * max(mu0 + gv * abs(v3 - Wm), 0.0) - K * q3 - Cb * v3) * invJ * moving
+        q4 = q + dt * v3
+        v4 = v + dt * a3
+        a4 = (-sgn * irm * Fpl * max(mu0 + gv * abs(v4 - Wm), 0.0) - K * q4 - Cb * v4) * invJ * moving
+        qn = q + c6 * v + c3 * v2 + c3 * v3 + c6 * v4
+        vn = v + c6 * a1 + c3 * a2 + c3 * a3 + c6 * a4
+        theta[b] = qn
+        w[b] = vn
+        ok = (abs(vn) <= speed_limit) & (abs(qn) < math.inf)
+        # w_rel past zero by the engine's crossing offset (1e-12 of the speed scale)
+        cross = (sgn * (vn - Wm) + 1e-12 * (1.0 + abs(vn)) <= 0.0) & (sgn != 0.0)
+        f = (0 if ok else 1) | (2 if cross else 0)
+        flag[b] = f
+        n_flag += f
+    return n_flag
+
+
+@njit(cache=True, nogil=True, fastmath={"contract"})
 def _jlb_rk4_free(dt, K, irm, rm, invJ, Wm_, C, lp, zero, speed_limit, theta, w, dw0, flag, mu_min, q0):
     """:func:`_jlb_rk4_linear` when every member's clutch is open (mode 2: sgn = 0, moving = 1),
     the bench's ring-down: the same values to the bit, without the friction coefficient of
@@ -295,6 +341,16 @@ def _jlb_rk4_free(dt, K, irm, rm, invJ, Wm_, C, lp, zero, speed_limit, theta, w,
         flag[b] = f
         n_flag += f
     return n_flag
+
+
+@njit(cache=True, nogil=True)
+def _jlb_same_way(mode):
+    """+1 or -1 when every member's clutch slides that way (mode), else 0."""
+    s = 0
+    for b in range(mode.shape[0]):
+        s += mode[b]
+    n = mode.shape[0]
+    return 1 if s == n else (-1 if s == -n else 0)
 
 
 @njit(cache=True, nogil=True, fastmath={"contract"})
@@ -465,6 +521,9 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
         if law == LAW_LINEAR and n_free == nb:  # every member running, every clutch open
             n_flag = _jlb_rk4_free(dt, K, irm, rm, invJ, Wm_, C, lp, -0.0 * irm * Fp0, speed_limit, theta, w, dw0,
                                    flag, mu_min, q0)
+        elif law == LAW_LINEAR and n_free == 0 and n_stuck == 0 and n_ok == nb and _jlb_same_way(mode) != 0:
+            n_flag = _jlb_rk4_sliding(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit, theta, w,
+                                      float(_jlb_same_way(mode)), 1.0, dw0, flag, mu_min, q0)
         elif law == LAW_LINEAR:
             n_flag = _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit,
                                      theta, w, mode, dw0, flag, mu_min, q0)

@@ -237,3 +237,43 @@ def test_fused_path_takes_the_bench_parameters_and_protocol(monkeypatch):
     # and the physics: i F r_m^2 with this bench's numbers (the ramp's 1200 N)
     lin = [c for c in fast.cases if c.condition != "table" and c.converged]
     assert lin and all(abs(c.R - (-4 * 1200.0 * 0.09**2 * c.dmu_dv)) < 1e-4 for c in lin)
+
+
+@pytest.mark.parametrize("way", [0, 1, -1])
+def test_the_steps_of_every_member_open_or_sliding_one_way_are_the_general_step_to_the_bit(way):
+    # _jlb_rk4_free (every clutch open: the ring-down) and _jlb_rk4_sliding (every member
+    # sliding the same way) replace _jlb_rk4_linear there: on seeded random states, forces
+    # and laws (falling and rising, mu clamped at 0 for some) every output array equals the
+    # general step's bit for bit, NaN and the flags included (no tolerance: the same values)
+    from judderlab.bench._fused_kernel import for_registered_laws
+
+    k = for_registered_laws()
+    rng = np.random.default_rng(17 + way)
+    nb = 203  # not a multiple of the vector width
+    Wm = rng.uniform(10.0, 90.0, nb)
+    C = rng.uniform(0.0, 0.4, nb)
+    lp = np.ascontiguousarray(np.stack([rng.uniform(0.05, 0.6, nb), rng.uniform(-0.05, 0.02, nb)]))
+    theta0 = rng.normal(1.5, 0.5, nb)
+    w0 = Wm * rng.uniform(0.0, 1.5, nb)
+    w0[:3] = [math.nan, 1e9, Wm[2]]  # a diverged, a too fast and one at w_rel = 0
+    F = (0.0, 0.0, 0.0) if way == 0 else tuple(rng.uniform(0.0, 1800.0, 3))
+    mode = np.full(nb, 2 if way == 0 else way, dtype=np.int64)
+    consts = (1e-3, float(PARAMS.stiffness), float(PARAMS.surfaces * PARAMS.mean_radius), float(PARAMS.mean_radius),
+              1.0 / float(PARAMS.inertia))
+
+    def outputs():
+        return [theta0.copy(), w0.copy(), np.zeros(nb), np.zeros(nb, dtype=np.int64), np.full(nb, 0.1), np.zeros(nb)]
+
+    ref = outputs()
+    n_ref = k._jlb_rk4_linear(*consts, Wm, C, lp, *F, 1e4, ref[0], ref[1], mode, ref[2], ref[3], ref[4], ref[5])
+    got = outputs()
+    if way == 0:
+        irm = consts[2]
+        n_got = k._jlb_rk4_free(*consts, Wm, C, lp, -0.0 * irm * F[0], 1e4, got[0], got[1], got[2], got[3], got[4],
+                                got[5])
+    else:
+        n_got = k._jlb_rk4_sliding(*consts, Wm, C, lp, *F, 1e4, got[0], got[1], float(way), 1.0, got[2], got[3],
+                                   got[4], got[5])
+    assert n_got == n_ref
+    for r, g in zip(ref, got):
+        assert r.tobytes() == g.tobytes()
