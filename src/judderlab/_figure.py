@@ -83,8 +83,9 @@ class PlotJob:
 
 
 # The worker's start: the directory holding this judderlab package first on its path (the
-# command's own copy, wherever it was imported from), not the current directory.
-_BOOT = "import sys; sys.path[0] = sys.argv[1]; from judderlab._figure import _worker_main; _worker_main()"
+# command's own copy, wherever it was imported from), the current directory ('') not on it.
+_BOOT = ("import sys; sys.path[:] = [sys.argv[1]] + [p for p in sys.path if p]; "
+         "from judderlab._figure import _worker_main; _worker_main()")
 
 
 class PlotWorker:
@@ -104,7 +105,7 @@ class PlotWorker:
         self._jobs: list[PlotJob] = []
         self._sender: threading.Thread | None = None
         self._proc = None
-        if start:
+        if start and sys.executable:
             env = dict(os.environ)
             # the worker only draws: no thread pools of numerical libraries beside the command's
             env.update(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
@@ -174,14 +175,14 @@ class PlotWorker:
         proc, self._proc = self._proc, None
         if proc is None:
             return
-        if proc.poll() is None:
+        if proc.returncode is None:  # not reaped yet: its pid, the group's id, is not reused
             try:
                 if os.name == "posix":
                     os.killpg(proc.pid, 9)  # the worker's own session: it and its forks
                 else:
                     proc.kill()
             except OSError:
-                pass
+                pass  # gone already
         for stream in (proc.stdin, proc.stdout, proc.stderr):
             try:
                 if stream is not None:
