@@ -816,6 +816,8 @@ def _generated_source(topo: Topology, kmod) -> str:
         e(1, f"{n},")
     e(0, ")")
     e(0, f"from {kmod.__name__} import _LAWS")
+    if g.vector:
+        e(0, f"from judderlab.drivetrain._tilecopy import tile_get, tile_put  # version {_tilecopy_version()}")
     for code_ in sorted(set(topo.cl_law)):
         if code_ != laws.CODES["linear"]:
             e(0, f"_k_{names[code_]} = _LAWS._k_{names[code_]}")
@@ -840,6 +842,12 @@ def _generated_source(topo: Topology, kmod) -> str:
     e(0, "")
     text = e.text() + "\n" + re.sub(r"\A\s*", "", run)
     return text
+
+
+def _tilecopy_version() -> int:
+    from judderlab.drivetrain._tilecopy import VERSION
+
+    return VERSION
 
 
 def generated_module(topo: Topology, kmod):

@@ -14,6 +14,8 @@ accumulation and switch tests and write through the emitter ``e`` (``_topology._
 
 from __future__ import annotations
 
+import re
+
 __all__ = ["TILE", "TilesSource"]
 
 #: Members a step across the members takes at once (:meth:`TilesSource.rk4v_function`):
@@ -118,14 +120,23 @@ class TilesSource:
         """The loop over a call's tiles: each tile's X filled from the kernel's arrays (``rows``:
         (name, source for member b)), the tile function called and its members' results
         written back from Y (``outs``: (destination for member b, Y's row); ``special``:
-        (indent, line) of a last loop over the members, b = first + l). A whole tile is
-        copied row by row, each row a loop with one source and one destination, which the
-        compiler vectorises (a loop copying every row of a member at once it did not: a test
-        of overlap per pair of arrays); a short last tile's spare lanes get its last member."""
+        (indent, line) of a last loop over the members, b = first + l). Of a whole tile, a
+        row that is a plain copy (``A[r, b]``) is one move of the tile's values
+        (:mod:`judderlab.drivetrain._tilecopy`), any other row (a conversion, a test) a loop
+        over the tile's members; a short last tile's spare lanes get its last member and its
+        results are copied back member by member."""
+        def plain(expr):
+            m = re.fullmatch(r"(\w+)\[(\d+), b\]", expr)
+            return m.groups() if m else None
+
         e(1, f"for tile in range(-(-b1 // {TILE})):")
         e(2, f"first = tile * {TILE}")
         e(2, f"if first + {TILE} <= b1:")
         for k, (_, src) in enumerate(rows):
+            if plain(src):
+                arr, r = plain(src)
+                e(3, f"tile_get(X, {k * TILE}, {arr}, {r}, first)")
+                continue
             e(3, f"for l in range({TILE}):")
             e(4, "b = first + l")
             e(4, f"X[{k * TILE} + l] = {src}")
@@ -135,13 +146,22 @@ class TilesSource:
         for k, (_, src) in enumerate(rows):
             e(4, f"X[{k * TILE} + l] = {src}")
         e(2, call)
-        e(2, f"nl = min({TILE}, b1 - first)")
+        e(2, f"if first + {TILE} <= b1:")
         for dst, k in outs:
-            e(2, "for l in range(nl):")
-            e(3, "b = first + l")
-            e(3, f"{dst} = Y[{k * TILE} + l]")
+            if plain(dst):
+                arr, r = plain(dst)
+                e(3, f"tile_put(Y, {k * TILE}, {arr}, {r}, first)")
+                continue
+            e(3, f"for l in range({TILE}):")
+            e(4, "b = first + l")
+            e(4, f"{dst} = Y[{k * TILE} + l]")
+        e(2, "else:")
+        e(3, "for l in range(b1 - first):")
+        e(4, "b = first + l")
+        for dst, k in outs:
+            e(4, f"{dst} = Y[{k * TILE} + l]")
         if special:
-            e(2, "for l in range(nl):")
+            e(2, f"for l in range(min({TILE}, b1 - first)):")
             e(3, "b = first + l")
             for ind, line in special:
                 e(3 + ind, line)
