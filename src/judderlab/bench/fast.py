@@ -40,6 +40,21 @@ SPEED_LIMIT = 1e5  # [rad/s], the engine's default divergence bound (simulate_ba
 PARALLEL_LOCK = threading.Lock()
 
 
+_FUSED_MODULE: list = [None, None]  # (law dispatch, the fused kernel's module generated for it)
+
+
+def _fused_module():
+    """:func:`judderlab.bench._fused_kernel.for_registered_laws`, kept per law dispatch (one
+    look-up per task) and without importing the template module itself (its generated
+    copy is the module that runs)."""
+    from judderlab.friction.registry import kernel_module, law_dispatch
+
+    key = law_dispatch()
+    if _FUSED_MODULE[0] is not key:
+        _FUSED_MODULE[:] = [key, kernel_module("judderlab.bench._fused_kernel")]
+    return _FUSED_MODULE[1]
+
+
 def covers(laws) -> bool:
     """True if the fused kernel handles every law of one family: one registered static law
     (the registry gives the kernel its evaluation; dynamic laws run on the engine)."""
@@ -221,10 +236,9 @@ def simulate_evaluate(code, n_lp, lp, speeds, damps, parameters, protocol, evalu
     """
     from concurrent.futures import ThreadPoolExecutor
 
-    from judderlab.bench._fused_kernel import for_registered_laws
     from judderlab.drivetrain.simulate import _cores
 
-    kernel = for_registered_laws()._jlb_bench_serial
+    kernel = _fused_module()._jlb_bench_serial
     g = _Grid(parameters, protocol, dt, output_interval)
     B = int(np.shape(lp)[1])
     Wm = np.ascontiguousarray(speeds, dtype=float)

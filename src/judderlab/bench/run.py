@@ -568,6 +568,35 @@ def run_bench_linear_columns(mu0, gradient, speeds, *, parameters=None, protocol
             "damping": damping_of}
 
 
+def linear_columns_warmup(parameters=None, protocol=None, *, dt=None, output_interval=1e-3):
+    """Load the compiled kernels :func:`run_bench_linear_columns` runs, in two steps: the
+    fused kernel now (one engagement simulated), and the returned function loads the
+    damping estimators' (evaluating that engagement's windows). For a caller that starts
+    a batch's tasks in between (:func:`judderlab.programme.runner.run_programme`): the
+    estimators then load on its thread while the tasks' kernels run, instead of on a task's
+    thread while the others wait for them (numba loads one function at a time). The same
+    calls with the same argument types as the batch's (nothing else is compiled), no
+    result kept."""
+    from judderlab.bench.fast import linear_code, simulate_evaluate
+
+    parameters = BenchParameters() if parameters is None else parameters
+    protocol = EngagementProtocol() if protocol is None else protocol
+    output_interval, dt, _ = _run_quantities(output_interval, dt, R_THRESHOLD)
+    windows = []
+
+    def keep(ew):
+        windows.append(ew)
+        return {}
+
+    simulate_evaluate(linear_code(), 0, np.array([[0.4], [0.0]]), np.array([50.0]), np.array([0.363]), parameters,
+                      protocol, keep, dt=dt, output_interval=output_interval, threads=1)
+
+    def estimators():
+        _evaluate_windows(windows[0], parameters, protocol, 1)
+
+    return estimators
+
+
 def _evaluate_windows(ew, parameters, protocol, threads):
     """:func:`_evaluate` of one batch of the fused kernel (:func:`~judderlab.bench.fast.simulate_arrays`)
     as arrays: the four damping estimates and ``failed`` (the run stopped, or the disc

@@ -137,9 +137,10 @@ class _Ahead:
     for. :meth:`close` drops what has not started and waits for the rest.
     """
 
-    def __init__(self, payloads, wanted, threads):
+    def __init__(self, payloads, wanted, threads, started=None):
         from concurrent.futures import ThreadPoolExecutor
 
+        self.started = started  # called once, on the caller's thread, when the first chunks have started
         self.payloads = payloads
         self.wanted = list(wanted)
         self.index = {id(p): i for i, p in enumerate(payloads)}
@@ -157,6 +158,9 @@ class _Ahead:
         later = next((j for j in self.wanted if j > i), None)
         if later is not None:
             self._start(later, threads)
+        if self.started is not None:
+            started, self.started = self.started, None
+            started()
         return self.futures.pop(i).result()
 
     def close(self):
@@ -418,7 +422,12 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
         n_threads = int(task_threads) if task_threads else _cores()
         wanted = [i for i, k in enumerate(keys) if store is None or not store.has(k)]
         if n_threads > 1 and len(wanted) > 1:
-            task = ahead = _Ahead(payloads, wanted, n_threads)
+            from judderlab.bench.run import linear_columns_warmup
+
+            # the fused kernel loaded here, the damping estimators while the first chunks' kernels run
+            estimators = linear_columns_warmup(parameters, protocol, dt=programme.bench.dt,
+                                               output_interval=programme.bench.output_interval)
+            task = ahead = _Ahead(payloads, wanted, n_threads, started=estimators)
     try:
         results, info = run_tasks(task, payloads, keys=keys, store=store, scheduler=scheduler,
                                   workers=workers, client=client, kwargs={"threads": task_threads},

@@ -86,3 +86,25 @@ def test_linear_columns_leave_a_bad_law_to_the_cases_path():
     assert run_bench_linear_columns(np.array([0.45, 0.05]), np.array([0.0, -0.05]), speeds, damping=0.363) is None
     assert run_bench_linear_columns(np.array([0.45, np.nan]), np.zeros(2), speeds, damping=0.363) is None
     assert run_bench_linear_columns(np.array([0.45, 0.45]), np.zeros(2), np.array([50.0, 0.0]), damping=0.363) is None
+
+
+def test_the_warm_up_calls_the_kernels_with_the_linear_columns_argument_types():
+    # linear_columns_warmup's two steps call the fused kernel and the damping estimators as
+    # run_bench_linear_columns does: after a run, the warm-up adds no specialisation (a
+    # different argument type would compile or load another one, the cost it is there to
+    # move off the tasks' threads), and a run after it gives the same numbers
+    from judderlab.bench import _fitkernel
+    from judderlab.bench.fast import _fused_module
+    from judderlab.bench.run import linear_columns_warmup, run_bench_linear_columns
+
+    kernels = (_fused_module()._jlb_bench_serial, _fitkernel._jl_logdec_serial, _fitkernel._jl_fit,
+               _fitkernel._jl_logdec)
+    mu0, grad, speeds = np.array([0.45, 0.46, 0.44]), np.array([0.004, -0.003, -0.001]), np.array([20.9, 52.4, 83.8])
+    run = dict(damping=0.363, dt=1e-3, output_interval=0.01, threads=1)
+    before = run_bench_linear_columns(mu0, grad, speeds, **run)
+    used = [list(k.signatures) for k in kernels]
+    linear_columns_warmup(dt=1e-3, output_interval=0.01)()
+    assert [list(k.signatures) for k in kernels] == used and all(used[:3])
+    after = run_bench_linear_columns(mu0, grad, speeds, **run)
+    for key in before:
+        np.testing.assert_array_equal(after[key], before[key])
