@@ -248,17 +248,23 @@ def _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit
 
 @njit(cache=True, nogil=True, fastmath={"contract"})
 def _jlb_rk4_sliding(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit, theta, w, sgn, moving, dw0,
-                     flag, mu_min, q0):
+                     flag, mu_min, q0, A1, A2, A3, V2, V3, V4):
     """:func:`_jlb_rk4_linear` when every member slides the same way (mode = sgn = +-1, moving =
     1, given): the same expressions on the same values (sgn and moving the same for every
     member instead of taken from mode[b]), so the same operations per member, the products
     of sgn, i r_m and the forces made once per step instead of per member.
+
+    The four stages are four passes over the members (stage k of every member, then stage
+    k + 1), each stage's expression as in one pass: the stages of one member depend on each
+    other, the members do not, so a pass keeps the processor on independent members instead
+    of waiting for one member's chain of stages (about 20 % faster here). A1..A3 (the stages'
+    accelerations) and V2..V4 (the stages' speeds) (nb,) are scratch.
     """
     c6 = dt / 6.0
     c3 = dt / 3.0
     hh = 0.5 * dt
-    n_flag = 0
-    for b in range(theta.shape[0]):
+    nb = theta.shape[0]
+    for b in range(nb):
         Wm = Wm_[b]
         mu0 = lp[0, b]
         gv = lp[1, b] * rm
@@ -270,17 +276,47 @@ def _jlb_rk4_sliding(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limi
         mu_min[b] = min(mu_min[b], sgn * sgn * mu1)
         a1 = (-sgn * irm * Fp0 * max(mu1, 0.0) - K * q - Cb * v) * invJ * moving
         q0[b] = q
+        A1[b] = a1
+        V2[b] = v + hh * a1
+    for b in range(nb):
+        Wm = Wm_[b]
+        mu0 = lp[0, b]
+        gv = lp[1, b] * rm
+        Cb = C[b]
+        q = theta[b]
+        v = w[b]
         q2 = q + hh * v
-        v2 = v + hh * a1
+        v2 = V2[b]
         a2 = (-sgn * irm * Fph * max(mu0 + gv * abs(v2 - Wm), 0.0) - K * q2 - Cb * v2) * invJ * moving
-        q3 = q + hh * v2
-        v3 = v + hh * a2
+        A2[b] = a2
+        V3[b] = v + hh * a2
+    for b in range(nb):
+        Wm = Wm_[b]
+        mu0 = lp[0, b]
+        gv = lp[1, b] * rm
+        Cb = C[b]
+        q = theta[b]
+        v = w[b]
+        q3 = q + hh * V2[b]
+        v3 = V3[b]
         a3 = (-sgn * irm * Fph * max(mu0 + gv * abs(v3 - Wm), 0.0) - K * q3 - Cb * v3) * invJ * moving
+        A3[b] = a3
+        V4[b] = v + dt * a3
+    n_flag = 0
+    for b in range(nb):
+        Wm = Wm_[b]
+        mu0 = lp[0, b]
+        gv = lp[1, b] * rm
+        Cb = C[b]
+        q = theta[b]
+        v = w[b]
+        v2 = V2[b]
+        v3 = V3[b]
         q4 = q + dt * v3
-        v4 = v + dt * a3
+        v4 = V4[b]
         a4 = (-sgn * irm * Fpl * max(mu0 + gv * abs(v4 - Wm), 0.0) - K * q4 - Cb * v4) * invJ * moving
         qn = q + c6 * v + c3 * v2 + c3 * v3 + c6 * v4
-        vn = v + c6 * a1 + c3 * a2 + c3 * a3 + c6 * a4
+        vn = v + c6 * A1[b] + c3 * A2[b] + c3 * A3[b] + c6 * a4
         theta[b] = qn
         w[b] = vn
         ok = (abs(vn) <= speed_limit) & (abs(qn) < math.inf)
@@ -433,6 +469,7 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
     flag = np.zeros(nb, dtype=np.int64)
     dw0 = np.zeros(nb)  # w_rel at the start of the current step (for the stick)
     q0 = np.zeros(nb)  # the bar angle at the step start (re-stepping a member to its stick)
+    stages = (np.empty(nb), np.empty(nb), np.empty(nb), np.empty(nb), np.empty(nb), np.empty(nb))  # _jlb_rk4_sliding's
     for b in range(nb):
         stick_time[b] = math.nan
         status[b] = STATUS_OK
@@ -523,7 +560,7 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
                                    flag, mu_min, q0)
         elif law == LAW_LINEAR and n_free == 0 and n_stuck == 0 and n_ok == nb and _jlb_same_way(mode) != 0:
             n_flag = _jlb_rk4_sliding(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit, theta, w,
-                                      float(_jlb_same_way(mode)), 1.0, dw0, flag, mu_min, q0)
+                                      float(_jlb_same_way(mode)), 1.0, dw0, flag, mu_min, q0, *stages)
         elif law == LAW_LINEAR:
             n_flag = _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit,
                                      theta, w, mode, dw0, flag, mu_min, q0)
