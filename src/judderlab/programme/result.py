@@ -89,8 +89,11 @@ class StageSummary:
 
 
 def stage_statistics(R, verdict, *, R_lin=None, plate=None, flywheel=None, energy=None, after_cooling=None,
-                     clamped=None, labels=None):
-    """Summary numbers of one stage (see :class:`StageSummary`); arrays over its engagements."""
+                     clamped=None, labels=None, label_counts=None):
+    """Summary numbers of one stage (see :class:`StageSummary`); arrays over its engagements.
+
+    ``labels``: each engagement's condition label, or ``label_counts``: how many
+    engagements have each label (the same ``conditions`` text, without an array of strings)."""
     R = np.asarray(R, dtype=float)
     verdict = np.asarray(verdict)
     n = R.size
@@ -106,6 +109,9 @@ def stage_statistics(R, verdict, *, R_lin=None, plate=None, flywheel=None, energ
     if labels is not None:
         names, c = np.unique(np.asarray(labels), return_counts=True)
         counts = dict(zip(names.tolist(), c.tolist()))
+    elif label_counts is not None:  # in the name order np.unique gives, a name's counts summed
+        for name, k in sorted((str(name), int(k)) for name, k in label_counts.items() if k):
+            counts[name] = counts.get(name, 0) + k
     return dict(
         engagements=n, judder_prone=prone, share_judder_prone=prone / n if n else math.nan,
         share_judder_prone_low95=lo, share_judder_prone_high95=hi,
@@ -200,12 +206,25 @@ class ProgrammeResult:
                 eng[key] = getattr(schedule, _SCHEDULE_COLUMNS[key])
         cond = eng["condition"]
         stages = []
+        # a stage's engagements are consecutive (the programme's time order): its columns are
+        # slices, and its conditions are counted on the label indices (no sort of strings)
+        bounds = np.searchsorted(schedule.stage, np.arange(len(programme.stages) + 1), side="left")
+        contiguous = bool(np.all(np.diff(schedule.stage) >= 0)) if len(schedule.stage) else True
         for s, stage in enumerate(programme.stages):
-            sel = schedule.stage == s
+            if contiguous:
+                sel = slice(int(bounds[s]), int(bounds[s + 1]))
+                hist = np.bincount(labels[sel].astype(np.intp), minlength=len(label_table))
+                names = {}
+                for name, k in zip(label_table, hist.tolist()):
+                    names[name] = names.get(name, 0) + k
+                by_label = dict(labels=None, label_counts=names)
+            else:  # pragma: no cover - plan_programme writes the stages in order
+                sel = schedule.stage == s
+                by_label = dict(labels=cond[sel])
             st = stage_statistics(eng["R_Nms"][sel], eng["verdict"][sel], R_lin=eng["R_lin_Nms"][sel],
                                   plate=eng["plate_degC"][sel], flywheel=eng["flywheel_degC"][sel],
                                   energy=eng["energy_J"][sel], after_cooling=eng["after_cooling"][sel],
-                                  clamped=clamped[sel], labels=cond[sel])
+                                  clamped=clamped[sel], **by_label)
             stages.append(StageSummary(stage=stage.name, speed_rpm=stage.speed_rpm, target_degC=stage.temperature,
                                        warmup_engagements=schedule.warmups[s], start_h=schedule.start[s] / 3600.0,
                                        end_h=schedule.end[s] / 3600.0, wait_h=schedule.wait[s] / 3600.0, **st))

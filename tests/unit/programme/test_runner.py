@@ -239,3 +239,24 @@ def test_flowing_chunks_skip_the_stored_ones(tmp_path, monkeypatch):
     again = run_programme(HOT_JUDDER, prog, out=tmp_path, threads=2)
     assert len(calls) == len(set(calls)) == 2 and again.metadata["chunks_reused"] == 1  # only the lost ones
     np.testing.assert_array_equal(again.engagements["R_Nms"], first.engagements["R_Nms"])
+
+
+def test_stage_conditions_from_label_counts_are_the_text_of_the_labels():
+    # ProgrammeResult.build counts each stage's labels on their indices (label_counts); the
+    # conditions text is the one np.unique of the label strings gives: names in string
+    # order, then by count (ties kept in that order), a name listed twice counted once
+    from judderlab.programme.result import stage_statistics
+
+    table = ["60C", "150C", "60C..150C", "after-cooling-250C", "150C"]
+    rng = np.random.default_rng(4)
+    idx = rng.choice([0, 1, 2, 3, 4], size=400, p=[0.3, 0.1, 0.3, 0.2, 0.1])
+    R = rng.uniform(0.0, 0.2, idx.size)
+    verdict = (R >= 0.1).astype(np.int8)
+    hist = np.bincount(idx, minlength=len(table))
+    counts = {}
+    for name, k in zip(table, hist.tolist()):
+        counts[name] = counts.get(name, 0) + k
+    by_text = stage_statistics(R, verdict, labels=np.asarray(table, dtype=object)[idx])
+    by_count = stage_statistics(R, verdict, label_counts=counts)
+    assert by_count == by_text and by_text["conditions"].count(";") == 3
+    assert stage_statistics(R[:0], verdict[:0], label_counts={"60C": 0})["conditions"] == ""
