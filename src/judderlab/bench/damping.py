@@ -393,9 +393,16 @@ def _fit_inputs(t, x, mask, members=None):
     window is one run: the kernel reads first..last only) and whether the step is uniform."""
     n = x.shape[1]
     sub = mask if members is None else mask[members]
-    first = np.argmax(sub, axis=1).astype(np.int64)
-    last = (n - 1 - np.argmax(sub[:, ::-1], axis=1)).astype(np.int64)
-    if members is None and np.array_equal(sub.sum(axis=1), last - first + 1):
+    if sub.shape[0] and n and bool((sub == sub[0]).all()):  # one window for all (the bench's): its row once
+        row = sub[0]
+        first = np.full(sub.shape[0], np.argmax(row), dtype=np.int64)
+        last = np.full(sub.shape[0], n - 1 - np.argmax(row[::-1]), dtype=np.int64)
+        one_run = bool(np.count_nonzero(row) == last[0] - first[0] + 1)
+    else:
+        first = np.argmax(sub, axis=1).astype(np.int64)
+        last = (n - 1 - np.argmax(sub[:, ::-1], axis=1)).astype(np.int64)
+        one_run = bool(np.array_equal(sub.sum(axis=1), last - first + 1))
+    if members is None and one_run:
         xs = np.ascontiguousarray(x)
     else:
         xs = np.ascontiguousarray(np.where(sub, x if members is None else x[members], 0.0))

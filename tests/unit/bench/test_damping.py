@@ -251,3 +251,36 @@ def test_damping_pair_is_damping_both_to_the_bit(name, monkeypatch):
     C_ld, C_fit = damping_pair_batch(t, x, 0.0185, window=window)
     np.testing.assert_array_equal(C_ld, ld.damping)  # NaN where not measurable, on both
     np.testing.assert_array_equal(C_fit, fit.damping)
+
+
+@pytest.mark.parametrize("row", ["one run", "a gap", "empty", "all"])
+def test_fit_inputs_of_one_window_for_all_are_the_per_member_rule(row):
+    # _fit_inputs takes a mask whose rows are all equal (the bench's one window) from its
+    # first row: first, last, the samples and the step equal the per-member rule's
+    # (argmax of each row from both ends; the samples zeroed outside unless one run)
+    from judderlab.bench.damping import _fit_inputs
+
+    t = np.arange(60) * 0.01
+    x = np.random.default_rng(3).normal(size=(5, 60))
+    r = np.zeros(60, dtype=bool)
+    if row == "one run":
+        r[7:41] = True
+    elif row == "a gap":
+        r[7:41] = True
+        r[20:23] = False
+    elif row == "all":
+        r[:] = True
+    mask = np.broadcast_to(r, x.shape).copy()
+    first, last, xs, uniform = _fit_inputs(t, x, mask)
+    ref_first = np.argmax(mask, axis=1)
+    ref_last = 59 - np.argmax(mask[:, ::-1], axis=1)
+    ref_xs = x if np.array_equal(mask.sum(axis=1), ref_last - ref_first + 1) else np.where(mask, x, 0.0)
+    np.testing.assert_array_equal(first, ref_first)
+    np.testing.assert_array_equal(last, ref_last)
+    np.testing.assert_array_equal(xs, ref_xs)
+    assert first.dtype == last.dtype == np.int64 and uniform
+    mask[2, 30] = not mask[2, 30]  # rows no longer equal (and not one run each): the per-member rule itself
+    first, last, xs, _ = _fit_inputs(t, x, mask)
+    np.testing.assert_array_equal(first, np.argmax(mask, axis=1))
+    np.testing.assert_array_equal(last, 59 - np.argmax(mask[:, ::-1], axis=1))
+    np.testing.assert_array_equal(xs, np.where(mask, x, 0.0))
