@@ -248,7 +248,7 @@ def _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit
 
 @njit(cache=True, nogil=True, fastmath={"contract"})
 def _jlb_rk4_sliding(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit, theta, w, sgn, moving, dw0,
-                     flag, mu_min, q0, A1, A2, A3, V2, V3, V4):
+                     flag, mu_min, q0, A1, A2, A3, V2, V3, V4, GV):
     """:func:`_jlb_rk4_linear` when every member slides the same way (mode = sgn = +-1, moving =
     1, given): the same expressions on the same values (sgn and moving the same for every
     member instead of taken from mode[b]), so the same operations per member, the products
@@ -258,7 +258,8 @@ def _jlb_rk4_sliding(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limi
     k + 1), each stage's expression as in one pass: the stages of one member depend on each
     other, the members do not, so a pass keeps the processor on independent members instead
     of waiting for one member's chain of stages (about 20 % faster here). A1..A3 (the stages'
-    accelerations) and V2..V4 (the stages' speeds) (nb,) are scratch.
+    accelerations) and V2..V4 (the stages' speeds) (nb,) are scratch; GV (nb,) holds each
+    member's lp[1, b] * r_m (the same product, made once per chunk instead of per stage).
     """
     c6 = dt / 6.0
     c3 = dt / 3.0
@@ -267,7 +268,7 @@ def _jlb_rk4_sliding(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limi
     for b in range(nb):
         Wm = Wm_[b]
         mu0 = lp[0, b]
-        gv = lp[1, b] * rm
+        gv = GV[b]
         Cb = C[b]
         q = theta[b]
         v = w[b]
@@ -281,7 +282,7 @@ def _jlb_rk4_sliding(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limi
     for b in range(nb):
         Wm = Wm_[b]
         mu0 = lp[0, b]
-        gv = lp[1, b] * rm
+        gv = GV[b]
         Cb = C[b]
         q = theta[b]
         v = w[b]
@@ -293,7 +294,7 @@ def _jlb_rk4_sliding(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limi
     for b in range(nb):
         Wm = Wm_[b]
         mu0 = lp[0, b]
-        gv = lp[1, b] * rm
+        gv = GV[b]
         Cb = C[b]
         q = theta[b]
         v = w[b]
@@ -306,7 +307,7 @@ def _jlb_rk4_sliding(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limi
     for b in range(nb):
         Wm = Wm_[b]
         mu0 = lp[0, b]
-        gv = lp[1, b] * rm
+        gv = GV[b]
         Cb = C[b]
         q = theta[b]
         v = w[b]
@@ -469,7 +470,12 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
     flag = np.zeros(nb, dtype=np.int64)
     dw0 = np.zeros(nb)  # w_rel at the start of the current step (for the stick)
     q0 = np.zeros(nb)  # the bar angle at the step start (re-stepping a member to its stick)
-    stages = (np.empty(nb), np.empty(nb), np.empty(nb), np.empty(nb), np.empty(nb), np.empty(nb))  # _jlb_rk4_sliding's
+    # _jlb_rk4_sliding's scratch and (linear law) each member's gradient times r_m
+    stages = (np.empty(nb), np.empty(nb), np.empty(nb), np.empty(nb), np.empty(nb), np.empty(nb),
+              np.empty(nb if law == LAW_LINEAR else 0))
+    if law == LAW_LINEAR:
+        for b in range(nb):
+            stages[6][b] = lp[1, b] * rm
     for b in range(nb):
         stick_time[b] = math.nan
         status[b] = STATUS_OK

@@ -273,7 +273,7 @@ def test_the_steps_of_every_member_open_or_sliding_one_way_are_the_general_step_
                                 got[5])
     else:
         n_got = k._jlb_rk4_sliding(*consts, Wm, C, lp, *F, 1e4, got[0], got[1], float(way), 1.0, got[2], got[3],
-                                   got[4], got[5], *(np.full(nb, math.nan) for _ in range(6)))
+                                   got[4], got[5], *(np.full(nb, math.nan) for _ in range(6)), lp[1] * consts[3])
     assert n_got == n_ref
     for r, g in zip(ref, got):
         assert r.tobytes() == g.tobytes()
