@@ -484,6 +484,7 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
     n_ok = nb  # members still running (status ok), and how many of them are stuck / free
     n_stuck = 0
     n_free = nb
+    way = 2  # _jlb_same_way(mode) of the current modes (2: to be found again, after a mode may have changed)
     # the normal force at the start of step 0 (right-sided), later at t_prev + dt as the engine
     Fn0, dFn0 = _jlb_force(0.0, f_t, f_y, False, f_scale)
     for n in range(n_steps + 1):
@@ -492,6 +493,8 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
         # --- start of step: open / close / breakaway (scalar code, rarely taken) --------
         # a member needs it if stuck, or free while the force is on, or not free while off
         need = n_stuck > 0 or (n_free > 0 if closed else n_free < n_ok)
+        if need:
+            way = 2  # the modes may change here: _jlb_same_way again
         for b in range(nb if need else 0):
             m = mode[b]
             if status[b] != 0 or not (m == 0 or (m == 2) == closed):
@@ -564,9 +567,10 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
         if law == LAW_LINEAR and n_free == nb:  # every member running, every clutch open
             n_flag = _jlb_rk4_free(dt, K, irm, rm, invJ, Wm_, C, lp, -0.0 * irm * Fp0, speed_limit, theta, w, dw0,
                                    flag, mu_min, q0)
-        elif law == LAW_LINEAR and n_free == 0 and n_stuck == 0 and n_ok == nb and _jlb_same_way(mode) != 0:
+        elif law == LAW_LINEAR and n_free == 0 and n_stuck == 0 and n_ok == nb and (
+                (way := _jlb_same_way(mode) if way == 2 else way) != 0):
             n_flag = _jlb_rk4_sliding(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit, theta, w,
-                                      float(_jlb_same_way(mode)), 1.0, dw0, flag, mu_min, q0, *stages)
+                                      float(way), 1.0, dw0, flag, mu_min, q0, *stages)
         elif law == LAW_LINEAR:
             n_flag = _jlb_rk4_linear(dt, K, irm, rm, invJ, Wm_, C, lp, Fp0, Fph, Fpl, speed_limit,
                                      theta, w, mode, dw0, flag, mu_min, q0)
@@ -576,6 +580,7 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
         Fn0, dFn0 = _jlb_force(t + dt, f_t, f_y, False, f_scale)
         if n_flag == 0:
             continue
+        way = 2  # the members flagged below may change mode
         t1 = t + dt
         for b in range(nb):
             if flag[b] == 0 or status[b] != 0:
