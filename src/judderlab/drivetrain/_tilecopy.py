@@ -12,6 +12,10 @@ a few vector moves (about 2.6 times faster on this machine's AVX2 registers).
 :func:`tile_get` and :func:`tile_put` do that for float64 rows (the kernel's arrays are
 C-contiguous; rows of another layout, a strided view, are copied value by value through
 their strides). The caller keeps the tile in bounds: a whole tile, ``first + TILE <= B``.
+:func:`tile_get_mode` and :func:`tile_get_ok` fill a row of X with a clutch's modes as
+floats and with the members' running indicator (1.0 where the status is 0), from the
+kernel's int64 arrays, as vector loads, compares and conversions (a loop would convert
+one value at a time for the same reason).
 """
 
 from __future__ import annotations
@@ -19,15 +23,16 @@ from __future__ import annotations
 from numba import types
 from numba.core import cgutils
 from numba.core.errors import TypingError
+from llvmlite import ir
 from numba.extending import intrinsic
 
 from judderlab.drivetrain._topology_tiles import TILE
 
-__all__ = ["VERSION", "tile_get", "tile_put"]
+__all__ = ["VERSION", "tile_get", "tile_get_mode", "tile_get_ok", "tile_put"]
 
 #: Written into every generated kernel's source that uses these copies, so that a change
 #: here gives the kernels new names (and so new disk caches) rather than stale ones.
-VERSION = 1
+VERSION = 2
 
 
 def _check(name, buf, rows):
@@ -87,3 +92,74 @@ def tile_put(typingctx, buf, off, rows, r, first):
         return _copy(context, builder, sig, args, False)
 
     return types.void(buf, off, rows, r, first), codegen
+
+
+def _int_row(context, builder, aty, ary_v, r, rty, first, fty):
+    """The TILE int64 values of ``rows[r, first:first + TILE]`` (r None: ``rows[first:...]``
+    of a 1-D array) as one LLVM vector: a vector load for C-contiguous arrays, else
+    gathered value by value through the strides."""
+    ary = context.make_array(aty)(context, builder, value=ary_v)
+    first = context.cast(builder, first, fty, types.intp)
+    shape = cgutils.unpack_tuple(builder, ary.shape, aty.ndim)
+    idx = [first] if r is None else [context.cast(builder, r, rty, types.intp), first]
+    vty = ir.VectorType(ir.IntType(64), TILE)
+    if aty.layout == "C":
+        ptr = cgutils.get_item_pointer2(context, builder, ary.data, shape, None, "C", idx)
+        vec = builder.load(builder.bitcast(ptr, vty.as_pointer()), align=8)
+        return vec
+    strides = cgutils.unpack_tuple(builder, ary.strides, aty.ndim)
+    vec = ir.Constant(vty, None)
+    for l in range(TILE):
+        at = idx[:-1] + [builder.add(idx[-1], ir.Constant(idx[-1].type, l))]
+        ptr = cgutils.get_item_pointer2(context, builder, ary.data, shape, strides, aty.layout, at)
+        vec = builder.insert_element(vec, builder.load(ptr), ir.Constant(ir.IntType(32), l))
+    return vec
+
+
+def _store_row(context, builder, bty, buf_v, off, oty, vec):
+    buf = context.make_array(bty)(context, builder, value=buf_v)
+    off = context.cast(builder, off, oty, types.intp)
+    ptr = builder.gep(buf.data, [off])
+    builder.store(vec, builder.bitcast(ptr, vec.type.as_pointer()), align=8)
+
+
+def _check_int(name, buf, ints, ndim):
+    if not (isinstance(buf, types.Array) and buf.ndim == 1 and buf.layout == "C" and buf.dtype == types.float64):
+        raise TypingError(f"{name}: the buffer must be a C-contiguous 1-D float64 array, not {buf}")
+    if not (isinstance(ints, types.Array) and ints.ndim == ndim and ints.dtype == types.int64):
+        raise TypingError(f"{name}: the values must be a {ndim}-D int64 array, not {ints}")
+
+
+@intrinsic
+def tile_get_mode(typingctx, buf, off, modes, c, first):
+    """``buf[off + l] = float(modes[c, first + l])`` for the TILE members l (the modes are
+    -1, 0, 1, 2: converted through int32, exactly)."""
+    _check_int("tile_get_mode", buf, modes, 2)
+
+    def codegen(context, builder, sig, args):
+        bty, oty, aty, cty, fty = sig.args
+        vec = _int_row(context, builder, aty, args[2], args[3], cty, args[4], fty)
+        small = builder.trunc(vec, ir.VectorType(ir.IntType(32), TILE))
+        _store_row(context, builder, bty, args[0], args[1], oty,
+                   builder.sitofp(small, ir.VectorType(ir.DoubleType(), TILE)))
+        return context.get_dummy_value()
+
+    return types.void(buf, off, modes, c, first), codegen
+
+
+@intrinsic
+def tile_get_ok(typingctx, buf, off, status, first):
+    """``buf[off + l] = 1.0 if status[first + l] == 0 else 0.0`` for the TILE members l."""
+    _check_int("tile_get_ok", buf, status, 1)
+
+    def codegen(context, builder, sig, args):
+        bty, oty, aty, fty = sig.args
+        vec = _int_row(context, builder, aty, args[2], None, None, args[3], fty)
+        zero = ir.Constant(vec.type, [0] * TILE)
+        ok = builder.icmp_signed("==", vec, zero)
+        dty = ir.VectorType(ir.DoubleType(), TILE)
+        val = builder.select(ok, ir.Constant(dty, [1.0] * TILE), ir.Constant(dty, [0.0] * TILE))
+        _store_row(context, builder, bty, args[0], args[1], oty, val)
+        return context.get_dummy_value()
+
+    return types.void(buf, off, status, first), codegen

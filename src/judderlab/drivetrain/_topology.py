@@ -658,6 +658,24 @@ class _Gen(SignalsSource, TilesSource):
             e(1, f"_jl_kin_rows(Wo, AK, msl, mdsl, kin_sig, kin_scale, {t.ndof}, b, b + 1)")
         e(0, "")
         e(0, "")
+        # the Illinois trials of _jlt_locate: the same re-step from the bracket's start, whose
+        # stage-1 evaluation the locate made once (F1, dE1: member b's columns of F and dE
+        # after it; every input of it is the same for every trial of the bracket)
+        # (inlined: a call passing some twenty arrays costs about a fifth of the trial)
+        e(0, "@njit(cache=True, nogil=True, error_model='numpy', inline='always')")
+        e(0, "def _jlt_trial(P, tu, sig_par, cl_lp, kin_sig, kin_scale, F1, dE1, msh, mdsh, msl, mdsl, AK, F, dE,")
+        e(0, "               b, t0, h, Qa, Wa, Ea, Qo, Wo, Eo, modes, status, negf):")
+        e(1, '"""_jlt_sub with its stage-1 evaluation at t0 given (F1, dE1) rather than made again."""')
+        e(1, "for r in range(F1.shape[0]):")
+        e(2, "F[r, b] = F1[r]")
+        e(1, "for r in range(dE1.shape[0]):")
+        e(2, "dE[r, b] = dE1[r]")
+        e(1, "_jlt_rk4m(P, tu, sig_par, cl_lp, F, dE, b, b + 1, t0, h, Qa, Wa, Ea, Qo, Wo, Eo, msh, mdsh, msl, mdsl,")
+        e(1, "          modes, status, negf)")
+        if t.nkin:
+            e(1, f"_jl_kin_rows(Wo, AK, msl, mdsl, kin_sig, kin_scale, {t.ndof}, b, b + 1)")
+        e(0, "")
+        e(0, "")
 
 
     def gval_function(self, e: _Src):
@@ -705,6 +723,22 @@ _LOCATE_SUBS = (
      r"_jlt_sub(P, tu, sig_par, cl_lp, kin_sig, kin_scale, ms0, mds0, msh, mdsh, msl, mdsl, AK, F, dE, sp_tau, b, "
      r"\1, \2, \3, \4, \5, \6, \7, \8, mdw, mtau, modes, status, negf)"),
 )
+# the Illinois trials re-step from the bracket's start ta with the stage-1 evaluation there
+# kept from the locate's own evaluation at ta (the first of its head), not made again: the
+# same inputs (member b's state at ta, its modes, the signals and prescribed rows at ta),
+# so the same values, at about a third less cost per trial
+_EV_AT_TA = "_jlt_ev1(P, cl_lp, Qa, Wa, AK, modes, ms0, F, mdw, mtau, sp_tau, dE, status, negf, b, b + 1)\n"
+_LOCATE_TRIAL = (
+    ("        " + _EV_AT_TA,
+     "        " + _EV_AT_TA + "        for r in range(F1.shape[0]):\n            F1[r] = F[r, b]\n"
+     "        for r in range(dE1.shape[0]):\n            dE1[r] = dE[r, b]\n"),
+    ("_jlt_sub(P, tu, sig_par, cl_lp, kin_sig, kin_scale, ms0, mds0, msh, mdsh, msl, mdsl, AK, F, dE, sp_tau, "
+     "b, ta, tm - ta, Qa, Wa, Ea, Qe, We, Ee, mdw, mtau, modes, status, negf)",
+     "_jlt_trial(P, tu, sig_par, cl_lp, kin_sig, kin_scale, F1, dE1, msh, mdsh, msl, mdsl, AK, F, dE, "
+     "b, ta, tm - ta, Qa, Wa, Ea, Qe, We, Ee, modes, status, negf)"),
+    ("    located = False\n",
+     "    located = False\n    F1 = np.empty(F.shape[0])\n    dE1 = np.empty(dE.shape[0])\n"),
+)
 _LOCATE_HEAD = ("def _jl_locate(mdl, ", "def _jlt_locate(P, tu, mdl, ")
 _LOCATE_UNPACK = ("    ms0, mds0, msl, mdsl = ms[0], ms[1], ms[4], ms[5]\n",
                   "    ms0, mds0, msh, mdsh, msl, mdsl = ms[0], ms[1], ms[2], ms[3], ms[4], ms[5]\n"
@@ -717,7 +751,8 @@ def _locate_source(kmod) -> str:
     iteration and resolution, at the generated kernel's cost per trial step rather than
     the generic one's (a trial re-step of the C180 launch: about 20,000 cycles generic).
     Every generic call must be replaced (a change to them in ``_kernel.py`` stops the
-    generator)."""
+    generator). The Illinois trials then re-step by ``_jlt_trial`` with the stage-1
+    evaluation at the bracket's start kept from the locate's own (:data:`_LOCATE_TRIAL`)."""
     text = inspect.getsource(kmod._jl_locate.py_func)
     text = re.sub(r"\A@njit\([^)]*\)\n", "@njit(cache=True, nogil=True)\n", text)
     for old, new in (_LOCATE_HEAD, _LOCATE_UNPACK):
@@ -733,6 +768,11 @@ def _locate_source(kmod) -> str:
     if left:
         raise RuntimeError(f"the kernel's _jl_locate calls {left[0]} in a form the generator does not replace: "
                            "update judderlab.drivetrain._topology")
+    for old, new in _LOCATE_TRIAL:
+        if text.count(old) != 1:
+            raise RuntimeError(f"the generated _jlt_locate has {text.count(old)} copies of {old!r} (expected 1): "
+                               "update judderlab.drivetrain._topology")
+        text = text.replace(old, new)
     return text
 
 
@@ -817,7 +857,8 @@ def _generated_source(topo: Topology, kmod) -> str:
     e(0, ")")
     e(0, f"from {kmod.__name__} import _LAWS")
     if g.vector:
-        e(0, f"from judderlab.drivetrain._tilecopy import tile_get, tile_put  # version {_tilecopy_version()}")
+        e(0, "from judderlab.drivetrain._tilecopy import tile_get, tile_get_mode, tile_get_ok, tile_put  "
+             f"# version {_tilecopy_version()}")
     for code_ in sorted(set(topo.cl_law)):
         if code_ != laws.CODES["linear"]:
             e(0, f"_k_{names[code_]} = _LAWS._k_{names[code_]}")

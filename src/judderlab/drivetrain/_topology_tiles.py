@@ -121,9 +121,9 @@ class TilesSource:
         (name, source for member b)), the tile function called and its members' results
         written back from Y (``outs``: (destination for member b, Y's row); ``special``:
         (indent, line) of a last loop over the members, b = first + l). Of a whole tile, a
-        row that is a plain copy (``A[r, b]``) is one move of the tile's values
-        (:mod:`judderlab.drivetrain._tilecopy`), any other row (a conversion, a test) a loop
-        over the tile's members; a short last tile's spare lanes get its last member and its
+        row that is a plain copy (``A[r, b]``), a clutch's modes as floats or the running
+        indicator is one move of the tile's values (:mod:`judderlab.drivetrain._tilecopy`),
+        any other row a loop over the tile's members; a short last tile's spare lanes get its last member and its
         results are copied back member by member."""
         def plain(expr):
             m = re.fullmatch(r"(\w+)\[(\d+), b\]", expr)
@@ -136,6 +136,13 @@ class TilesSource:
             if plain(src):
                 arr, r = plain(src)
                 e(3, f"tile_get(X, {k * TILE}, {arr}, {r}, first)")
+                continue
+            mode = re.fullmatch(r"float\(modes\[(\d+), b\]\)", src)
+            if mode:
+                e(3, f"tile_get_mode(X, {k * TILE}, modes, {mode.group(1)}, first)")
+                continue
+            if src == "1.0 if status[b] == 0 else 0.0":
+                e(3, f"tile_get_ok(X, {k * TILE}, status, first)")
                 continue
             e(3, f"for l in range({TILE}):")
             e(4, "b = first + l")
