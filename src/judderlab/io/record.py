@@ -116,29 +116,66 @@ class Record:
         return Record(**{n: getattr(self, n)[start:stop] for n in self.channels})
 
 
+# What str() makes of a missing label: None, a float NaN (of any float type), pandas' NA, NaT.
+_MISSING_TEXT = ("None", "nan", "<NA>", "NaT")
+
+
 def _labels(values) -> np.ndarray:
     """The condition channel as an array of str: a missing label (None, NaN, pandas' NA or
     NaT) is ``""`` (no label, as an empty CSV cell and a DataFrame's missing cell are),
-    not a condition named ``"None"`` or ``"nan"``."""
+    not a condition named ``"None"`` or ``"nan"``; bytes are decoded (UTF-8).
+
+    Whether a label is missing is a property of the value given, not of its text: the
+    string ``"None"`` (or ``"nan"``) is a label of that name, kept; so is every label read
+    from a file, which the readers give as text (a CSV cell reading ``None`` is the label
+    ``"None"``, an empty cell is ``""`` already).  Vectorised: the values are converted to
+    text at once and only the entries reading like a missing value are looked at again.
+    """
     try:  # a list as objects: np.asarray would make [nan, "60C"] strings ("nan") first
         array = values if isinstance(values, np.ndarray) else np.asarray(values, dtype=object)
     except ValueError:
         array = None
-    if array is None or array.ndim != 1 or array.dtype.kind not in "Ofc":
-        return np.array(values, dtype=str)  # labels already, or not 1-D (refused by the caller)
-    items = array.tolist()
-    if any(isinstance(v, (list, tuple, np.ndarray)) for v in items):
-        return np.array(values, dtype=str)
-    return np.array(["" if _missing_label(v) else str(v) for v in items], dtype=str)
+    if array is None or array.ndim != 1:
+        return np.array(values, dtype=str)  # not 1-D: refused by the caller (or raises here)
+    kind = array.dtype.kind
+    if kind == "S":
+        return np.char.decode(array, "utf-8")
+    if kind in "fc":
+        text = array.astype(str)
+        text[np.isnan(array)] = ""
+        return text
+    if kind != "O":
+        return np.array(array, dtype=str)  # text already, integers, booleans
+    try:
+        text = array.astype(str)  # bytes decoded as ASCII
+    except UnicodeDecodeError:
+        text = _decode_bytes(array).astype(str)
+    if text.dtype.itemsize:  # an element that is a sequence: refused as np.array(dtype=str) would
+        first = text.view(np.uint32)[::text.dtype.itemsize // 4]  # each entry's first character
+        maybe = np.flatnonzero((first == ord("[")) | (first == ord("(")))
+        if maybe.size and any(isinstance(v, (list, tuple, np.ndarray)) for v in array[maybe].tolist()):
+            return np.array(values, dtype=str)
+    maybe = np.flatnonzero(np.isin(text, _MISSING_TEXT))
+    if maybe.size:
+        text[maybe[_missing_labels(array[maybe])]] = ""
+    return text
 
 
-def _missing_label(value) -> bool:
-    if value is None:
-        return True
-    if isinstance(value, (float, complex)):
-        return value != value  # NaN
+def _missing_labels(values: np.ndarray) -> np.ndarray:
+    """Which of an object array's values are missing (None, any float NaN, pandas' NA/NaT)."""
     pandas = sys.modules.get("pandas")  # its NA and NaT come only from pandas objects
-    return pandas is not None and (value is pandas.NA or value is pandas.NaT)
+    if pandas is not None:
+        return np.asarray(pandas.isna(values), dtype=bool)
+    return np.asarray((values == None) | (values != values), dtype=bool)  # noqa: E711 (elementwise)
+
+
+def _decode_bytes(array: np.ndarray) -> np.ndarray:
+    """An object array with its bytes values decoded as UTF-8 (each distinct value once)."""
+    array = array.copy()
+    is_bytes = np.fromiter(map(type, array), dtype=object, count=array.shape[0]) == bytes
+    unique, inverse = np.unique(array[is_bytes], return_inverse=True)
+    array[is_bytes] = np.array([v.decode("utf-8") for v in unique.tolist()], dtype=object)[inverse]
+    return array
 
 
 def nonfinite_runs(values: np.ndarray, offset: int = 0) -> list[tuple[int, int]]:

@@ -46,3 +46,61 @@ def test_a_missing_label_groups_no_engagement_and_round_trips_as_an_empty_cell(t
     path = write(tmp_path / "r.csv", record)
     back, _ = read(path)
     assert back.condition.tolist() == ["60C", "", "", "60C"]
+
+
+@pytest.mark.parametrize("container", [list, lambda v: np.array(v, dtype=object), np.array],
+                         ids=["list", "object-array", "bytes-array"])
+def test_bytes_labels_are_decoded_not_written_as_their_repr(container):
+    labels = container([b"60C", "\N{DEGREE SIGN}C".encode(), b"150C"])
+    assert Record(time=[0.0, 1.0, 2.0], condition=labels).condition.tolist() == ["60C", "\N{DEGREE SIGN}C", "150C"]
+
+
+def test_bytes_and_missing_labels_mixed():
+    labels = np.array([b"60C", None, "\N{DEGREE SIGN}C".encode(), np.nan, "90C"], dtype=object)
+    assert Record(time=np.arange(5.0), condition=labels).condition.tolist() == ["60C", "", "\N{DEGREE SIGN}C", "", "90C"]
+
+
+@pytest.mark.parametrize("nan", [np.float32("nan"), np.float16("nan"), np.longdouble("nan")],
+                         ids=["float32", "float16", "longdouble"])
+def test_a_nan_of_any_float_type_is_no_label(nan):
+    labels = np.array(["60C", nan, "150C"], dtype=object)
+    assert Record(time=[0.0, 1.0, 2.0], condition=labels).condition.tolist() == ["60C", "", "150C"]
+    floats = np.array([60.0, nan, 150.5], dtype=type(nan))
+    assert Record(time=[0.0, 1.0, 2.0], condition=floats).condition.tolist() == ["60.0", "", "150.5"]
+
+
+def test_the_text_of_a_missing_value_given_as_text_is_a_label():
+    # the string "None" is a label of that name (as a CSV cell reading None is): only the value None is missing
+    labels = np.array(["None", None, "nan", np.nan, "<NA>", pd.NA, "NaT", pd.NaT], dtype=object)
+    assert Record(time=np.arange(8.0), condition=labels).condition.tolist() == ["None", "", "nan", "", "<NA>", "",
+                                                                               "NaT", ""]
+
+
+def test_missing_labels_are_found_without_pandas_loaded(monkeypatch):
+    import sys
+
+    monkeypatch.delitem(sys.modules, "pandas")
+    labels = np.array(["None", None, "nan", np.float32("nan"), float("nan"), "60C"], dtype=object)
+    assert Record(time=np.arange(6.0), condition=labels).condition.tolist() == ["None", "", "nan", "", "", "60C"]
+
+
+def test_only_the_labels_reading_like_a_missing_value_are_looked_at_one_by_one(monkeypatch):
+    # the conversion is vectorised: 10,000 labels with three missing ones check three values, not 10,000
+    from judderlab.io import record as record_module
+
+    looked_at = []
+    missing = record_module._missing_labels
+    monkeypatch.setattr(record_module, "_missing_labels", lambda v: looked_at.append(len(v)) or missing(v))
+    labels = np.array(["60C", "150C"] * 5000, dtype=object)
+    labels[[7, 70, 700]] = [None, np.nan, pd.NA]
+    condition = Record(time=np.arange(10000.0), condition=labels).condition
+    assert sum(looked_at) == 3
+    assert np.flatnonzero(condition == "").tolist() == [7, 70, 700]
+
+
+def test_a_label_that_is_a_sequence_among_labels_is_refused():
+    with pytest.raises(ValueError, match="inhomogeneous|sequence"):
+        Record(time=[0.0, 1.0], condition=[["a"], "b"])
+    with pytest.raises(ValueError, match="inhomogeneous|sequence"):
+        Record(time=[0.0, 1.0], condition=np.array([("a", "b"), "c"], dtype=object))
+    assert Record(time=[0.0, 1.0], condition=["(a)", "[b]"]).condition.tolist() == ["(a)", "[b]"]
