@@ -34,10 +34,11 @@ import re
 import shutil
 import stat
 import tempfile
+import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 
-from judderlab.errors import OutputError
+from judderlab.errors import JudderlabWarning, OutputError
 from judderlab.inputfile import _kind  # what a non-regular file is, in words (one table for readers and writers)
 
 __all__ = ["check_output_target", "output_directory", "write_atomic", "write_files_atomic", "write_text_atomic",
@@ -307,8 +308,11 @@ def write_files_atomic(files: Sequence[tuple], *, overwrite: bool = True, field:
                     os.replace(backup, target)
                 else:
                     os.unlink(target)
-            except OSError:
-                pass
+            except OSError as undo:  # the error raised stays the first; this target is not as it was
+                warnings.warn(JudderlabWarning(
+                    f"{target}: could not be put back after the failed write ({os_error_text(undo)}); "
+                    + (f"its previous content is kept in {backup}" if backup is not None
+                       else "it holds the new content, it did not exist before")), stacklevel=2)
         for tmp in temps:
             _unlink_quietly(tmp)
         if isinstance(exc, OSError):
@@ -328,7 +332,11 @@ def _keep_copy(target: Path) -> str:
     try:
         os.link(target, keep)
     except OSError:
-        shutil.copy2(target, keep)
+        try:
+            shutil.copy2(target, keep)
+        except BaseException:
+            _unlink_quietly(keep)  # a copy that failed half-way (a full disk) is not left behind
+            raise
     return keep
 
 

@@ -116,3 +116,60 @@ def test_a_target_given_twice_is_refused(tmp_path):
     with pytest.raises(OutputError, match="is given twice"):
         write_files_atomic([(tmp_path / "real.toml", _text("1")), (tmp_path / "link.toml", _text("2"))])
     assert (tmp_path / "real.toml").read_text() == "old"
+
+
+def test_a_backup_copy_that_fails_half_way_leaves_no_temporary(tmp_path, monkeypatch):
+    # no hard links (another file system): the previous content is copied, and the copy fails on a full disk
+    (tmp_path / "a.toml").write_text("old a" * 1000)
+    before = _state(tmp_path)
+
+    def link(src, dst):
+        raise OSError(18, "Invalid cross-device link")
+
+    def copy2(src, dst):
+        with open(dst, "w") as fh:
+            fh.write("old")  # part of it written
+        raise OSError(28, "No space left on device", str(dst))
+
+    monkeypatch.setattr(atomic.os, "link", link)
+    monkeypatch.setattr(atomic.shutil, "copy2", copy2)
+    with pytest.raises(OutputError, match="could not be written: no space left on device"):
+        write_files_atomic([(tmp_path / "a.toml", _text("A")), (tmp_path / "b.csv", _text("B"))])
+    assert _state(tmp_path) == before  # no .a.toml.*.tmp with the partial copy
+
+
+def test_a_target_that_cannot_be_put_back_is_warned_naming_it(tmp_path, monkeypatch):
+    from judderlab.errors import JudderlabWarning
+
+    (tmp_path / "a.toml").write_text("old a")
+    real_replace, real_unlink = os.replace, os.unlink
+    failed = []
+
+    def replace(src, dst):
+        if str(dst).endswith("c.png"):  # a, b renamed; c fails
+            failed.append(dst)
+            raise OSError(28, "No space left on device", str(dst))
+        if failed and str(dst).endswith("a.toml"):  # putting a's previous content back fails too
+            raise OSError(5, "Input/output error", str(dst))
+        return real_replace(src, dst)
+
+    def unlink(path):
+        if str(path).endswith("b.csv"):  # nor can the new b be removed
+            raise OSError(13, "Permission denied", str(path))
+        return real_unlink(path)
+
+    monkeypatch.setattr(atomic.os, "replace", replace)
+    monkeypatch.setattr(atomic.os, "unlink", unlink)
+    with pytest.warns(JudderlabWarning) as warned, pytest.raises(OutputError, match="no space left on device"):
+        write_files_atomic([(tmp_path / "a.toml", _text("A")), (tmp_path / "b.csv", _text("B")),
+                            (tmp_path / "c.png", _text("C"))])
+    monkeypatch.setattr(atomic.os, "unlink", real_unlink)
+    messages = sorted(str(w.message) for w in warned if issubclass(w.category, JudderlabWarning))
+    assert len(messages) == 2
+    kept = [p for p in tmp_path.iterdir() if p.name.startswith(".a.toml.")]
+    assert len(kept) == 1 and kept[0].read_text() == "old a"  # the previous content, where the warning says
+    assert messages[0] == (f"{tmp_path / 'a.toml'}: could not be put back after the failed write (input/output error); "
+                           f"its previous content is kept in {kept[0]}")
+    assert messages[1].startswith(f"{tmp_path / 'b.csv'}: could not be put back after the failed write (permission")
+    assert messages[1].endswith("it holds the new content, it did not exist before")
+    assert (tmp_path / "a.toml").read_text() == "A" and (tmp_path / "b.csv").read_text() == "B"
