@@ -12,9 +12,10 @@ when it starts: a Python process that imports matplotlib on the other core while
 command computes, then takes the figures to draw as :class:`PlotJob` s (a module-level
 function, its arguments, the PNG's path), draws them - two at once on two cores - and
 writes the PNGs while the command writes its other files. A job the worker does not
-deliver (it could not be started, died, failed or took longer than ``timeout``) is drawn
-in the command's own process: a plot is never missing without an error, and an error of
-the drawing itself is raised where it belongs. The worker draws with the same code, so
+deliver (it could not be started, died, failed, its job could not be pickled, or it had
+not written it ``timeout`` seconds after the jobs were submitted) is drawn in the
+command's own process: a plot is never missing without an error, and an error of the
+drawing itself is raised where it belongs. The worker draws with the same code, so
 its PNG is the same file, byte for byte, as one drawn in the process.
 """
 
@@ -25,11 +26,12 @@ import pickle
 import subprocess
 import sys
 import threading
+import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
-__all__ = ["DPI", "PlotJob", "PlotWorker", "new_figure", "save_png"]
+__all__ = ["DPI", "PlotJob", "PlotWorker", "WORKER_TIMEOUT_S", "new_figure", "save_png"]
 
 #: Resolution of every PNG judderlab writes [dots per inch].
 DPI = 110
@@ -38,8 +40,12 @@ DPI = 110
 #: rather than 0.035 s and is 3-11 % larger.
 PNG_COMPRESS_LEVEL = 3
 
-#: The longest a command waits for its worker's plots before drawing the rest itself [s].
-WORKER_TIMEOUT_S = 120.0
+#: The longest a command waits, from ``submit``, for its worker's plots before it ends the
+#: worker and draws the rest itself [s]. The worker normally needs about 1 s from its start
+#: (0.5 s to import matplotlib, 0.3-0.55 s per map of up to 200 x 200 points, two at once)
+#: and is done before the command has written its CSV and JSON: 15 s leave a margin of ten
+#: and more for a machine loaded by other work.
+WORKER_TIMEOUT_S = 15.0
 
 
 def new_figure(figsize: tuple[float, float] = (6.4, 4.8), **kwargs):
@@ -82,10 +88,22 @@ class PlotJob:
         save_png(self.draw(*self.args), self.path, dpi=self.dpi)
 
 
-# The worker's start: the directory holding this judderlab package first on its path (the
-# command's own copy, wherever it was imported from), the current directory ('') not on it.
-_BOOT = ("import sys; sys.path[:] = [sys.argv[1]] + [p for p in sys.path if p]; "
-         "from judderlab._figure import _worker_main; _worker_main()")
+# The worker's start (argv[1]: the folder holding the command's judderlab package): the
+# current directory ('') off its path; that folder put on it only when it is not there
+# already, and then after the standard library's entries (the folder of ``os`` and those
+# below it but site-packages: for an installed judderlab that folder is site-packages,
+# which must not shadow the standard library).
+_BOOT = """\
+import os, sys
+root, std = sys.argv[1], os.path.dirname(os.__file__)
+sys.path[:] = [p for p in sys.path if p]
+if root not in sys.path:
+    after = [i for i, p in enumerate(sys.path) if (p == std or p.startswith(std + os.sep))
+             and os.path.basename(p) not in ("site-packages", "dist-packages")]
+    sys.path.insert(after[-1] + 1 if after else len(sys.path), root)
+from judderlab._figure import _worker_main
+_worker_main()
+"""
 
 
 class PlotWorker:
@@ -94,18 +112,23 @@ class PlotWorker:
     Use as a context manager around the command's work: ``submit`` the jobs when their
     data is ready, write the other files, then ``finish``, which returns the PNGs'
     paths once every job is written (by the worker, or here where it did not deliver).
-    Leaving the context ends a worker that has not finished (an error in the command).
+    Leaving the context ends a worker that has not finished (an error in the command);
+    so does :meth:`close`, which a caller must reach before it removes the folder the
+    jobs write into.
 
-    ``start=False`` starts no process: ``finish`` then draws every job here, so that a
-    command calls the same methods whether it writes plots or not.
+    ``start=False`` starts no process (nor does a frozen executable, whose
+    ``sys.executable`` runs the application, not ``-c``): ``finish`` then draws every job
+    here, so that a command calls the same methods whether it writes plots or not.
+    ``timeout`` [s]: see :data:`WORKER_TIMEOUT_S`.
     """
 
     def __init__(self, *, start: bool = True, timeout: float = WORKER_TIMEOUT_S):
         self.timeout = timeout
         self._jobs: list[PlotJob] = []
         self._sender: threading.Thread | None = None
+        self._deadline: float | None = None
         self._proc = None
-        if start and sys.executable:
+        if start and sys.executable and not getattr(sys, "frozen", False):
             env = dict(os.environ)
             # the worker only draws: no thread pools of numerical libraries beside the command's
             env.update(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
@@ -129,60 +152,103 @@ class PlotWorker:
         return self._proc is not None
 
     def submit(self, jobs: Iterable[PlotJob]) -> None:
-        """Hand ``jobs`` to the worker (returns at once; the worker draws them meanwhile)."""
+        """Hand ``jobs`` to the worker (returns at once; the worker draws them meanwhile).
+
+        The worker gets each job's path made absolute; jobs that cannot be pickled end the
+        worker, and ``finish`` draws them here."""
         self._jobs = list(jobs)
+        self._deadline = time.monotonic() + self.timeout
         if self._proc is None:
             return
-        data = pickle.dumps(self._jobs, protocol=pickle.HIGHEST_PROTOCOL)
+        try:
+            data = pickle.dumps([replace(job, path=Path(os.path.abspath(job.path))) for job in self._jobs],
+                                protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception:  # a local function, a lambda, an open file...: drawn here
+            self.close()
+            return
 
         def send(stream=self._proc.stdin):
             try:
                 stream.write(data)
-                stream.close()
             except (OSError, ValueError):
                 pass  # the worker is gone: finish() draws its jobs here
+            finally:
+                try:
+                    stream.close()
+                except (OSError, ValueError):
+                    pass  # broken pipe on the flush: the same
 
+        self._proc.stdin = None  # the sender's from now on (communicate() would flush it)
         self._sender = threading.Thread(target=send, name="judderlab-plot-send", daemon=True)
         self._sender.start()
 
     def finish(self) -> list[Path]:
-        """Wait for the submitted jobs; draw here each one the worker did not write.
+        """Wait for the submitted jobs, at most until ``timeout`` seconds after ``submit``
+        (then the worker is ended); draw here each one the worker did not write.
         Returns the PNGs' paths in the order of the jobs."""
         done = set()
-        if self._proc is not None:
-            out = b""
-            if self._sender is not None:
-                self._sender.join(self.timeout)
-            if self._sender is None or not self._sender.is_alive():  # the jobs went out, stdin closed
-                self._proc.stdin = None  # communicate() would flush the closed pipe
+        proc = self._proc
+        if proc is not None:
+            if self._deadline is None:  # finish() without submit(): no jobs, the worker's stdin ends
+                self._deadline = time.monotonic() + self.timeout
+            if self._sender is None and proc.stdin is not None:
                 try:
-                    out, _err = self._proc.communicate(timeout=self.timeout)
-                except subprocess.TimeoutExpired:
+                    proc.stdin.close()
+                except (OSError, ValueError):
                     pass
+                proc.stdin = None
+            out, timed_out = b"", False
+            if self._sender is not None:
+                self._sender.join(max(0.0, self._deadline - time.monotonic()))
+                timed_out = self._sender.is_alive()
+            if not timed_out:
+                try:
+                    out, _err = proc.communicate(timeout=max(0.0, self._deadline - time.monotonic()))
+                except subprocess.TimeoutExpired:
+                    timed_out = True
+            if timed_out:
+                self._kill(proc)
+                try:  # what it wrote before: the pipes end with the killed group
+                    out, _err = proc.communicate(timeout=5.0)
+                except (subprocess.TimeoutExpired, OSError, ValueError):
+                    out = b""
             self.close()
             for line in out.decode("ascii", "replace").splitlines():
                 word, _, index = line.partition(" ")
                 if word == "written" and index.isdigit():
                     done.add(int(index))
+            if timed_out and len(done) < len(self._jobs):
+                from judderlab.progress import info
+
+                info(f"note: the plot worker had not written the plots {self.timeout:g} s after they were "
+                     "submitted; drawing them here")
         jobs, self._jobs = self._jobs, []
+        self._deadline = None
         for k, job in enumerate(jobs):
             if k not in done:
                 job.run()
         return [Path(job.path) for job in jobs]
+
+    @staticmethod
+    def _kill(proc) -> None:
+        """Kill the worker and the processes it forked (its own session), unless reaped."""
+        if proc.returncode is None:  # not reaped yet: its pid, the group's id, is not reused
+            try:
+                if os.name == "posix":
+                    import signal
+
+                    os.killpg(proc.pid, signal.SIGKILL)  # the worker's own session: it and its forks
+                else:
+                    proc.kill()
+            except OSError:
+                pass  # gone already
 
     def close(self) -> None:
         """End the worker (and the processes it forked) if it still runs."""
         proc, self._proc = self._proc, None
         if proc is None:
             return
-        if proc.returncode is None:  # not reaped yet: its pid, the group's id, is not reused
-            try:
-                if os.name == "posix":
-                    os.killpg(proc.pid, 9)  # the worker's own session: it and its forks
-                else:
-                    proc.kill()
-            except OSError:
-                pass  # gone already
+        self._kill(proc)
         for stream in (proc.stdin, proc.stdout, proc.stderr):
             try:
                 if stream is not None:
@@ -202,12 +268,26 @@ def _import_matplotlib() -> None:
     as the class is made (``Artist._update_set_signature_and_docstring``: a quarter of the
     import's CPU time): nobody reads them in this process, and ``set()`` works without them
     (a subclass's ``set`` is then its base class's, which calls ``Artist.set`` as its own
-    would). The PNGs are the same bytes (tests/unit/test_figure.py).
+    would). The PNGs are the same bytes (tests/unit/test_figure.py). The method is private:
+    where a matplotlib has none, or the imports fail with the patch in place
+    (AttributeError, TypeError: a version that calls or reads it otherwise), it is put
+    back and the modules are imported as they are.
     """
     import matplotlib.artist
 
-    if hasattr(matplotlib.artist.Artist, "_update_set_signature_and_docstring"):
-        matplotlib.artist.Artist._update_set_signature_and_docstring = classmethod(lambda cls: None)
+    artist = matplotlib.artist.Artist
+    original = artist.__dict__.get("_update_set_signature_and_docstring")
+    if original is not None:
+        try:
+            artist._update_set_signature_and_docstring = classmethod(lambda cls, *args, **kwargs: None)
+            _import_drawing_modules()
+            return  # the patch stays for the classes the drawing imports later
+        except (AttributeError, TypeError):
+            artist._update_set_signature_and_docstring = original
+    _import_drawing_modules()
+
+
+def _import_drawing_modules() -> None:
     import matplotlib.backends.backend_agg  # noqa: F401
     import matplotlib.colorbar  # noqa: F401
     import matplotlib.contour  # noqa: F401

@@ -2,17 +2,23 @@
 
 The worker draws the same figures with the same code, so its PNGs are compared with the
 ones drawn in the test's process byte for byte (no tolerance: Agg and the PNG writer are
-deterministic). A job the worker does not deliver must be drawn by the caller, and an
-error of the drawing must reach the caller.
+deterministic). A job the worker does not deliver (dead, hung past the deadline, not
+picklable) must be drawn by the caller, and an error of the drawing must reach the caller;
+no process of the worker may outlive it.
 """
 
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from judderlab import _figure
 from judderlab._figure import PlotJob, PlotWorker, new_figure, save_png
 from judderlab.analysis.maps import MapAxis, MapResult, map_figure
 
@@ -100,9 +106,143 @@ def test_an_error_of_the_drawing_reaches_the_caller_and_leaves_no_file(tmp_path)
     assert os.listdir(tmp_path) == []
 
 
+def _group_gone(pgid):
+    """Whether no process of the group ``pgid`` is left (POSIX; elsewhere not checked)."""
+    if os.name != "posix":
+        return True
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
 def test_leaving_the_context_ends_an_unfinished_worker(tmp_path):
     with PlotWorker() as worker:
-        proc = worker._proc
+        pgid = worker._proc.pid  # its own session: the group's id is its pid
         worker.submit(_jobs(tmp_path))
-    assert proc.returncode is not None  # ended and waited for: no process left behind
     assert not worker.running
+    assert _group_gone(pgid)  # the worker and any copy it forked: no process left behind
+
+
+def test_finish_without_jobs_ends_the_worker_s_input(tmp_path):
+    with PlotWorker(timeout=60.0) as worker:
+        proc = worker._proc
+        t0 = time.monotonic()
+        assert worker.finish() == []
+    # the worker read the end of its input and left by itself (a killed one: -9), long
+    # before the timeout (it needs about 1 s to import matplotlib; 30 s: a loaded machine)
+    assert proc.returncode == 0
+    assert time.monotonic() - t0 < 30.0
+
+
+def test_a_worker_that_never_answers_is_ended_at_the_deadline_and_its_jobs_drawn_here(tmp_path, monkeypatch,
+                                                                                        capsys):
+    result = _result(120)  # its pickle (0.46 MB) more than a pipe holds (64 kB): the sender waits for the reader
+    here = _drawn_here(tmp_path / "here", result)
+    out = tmp_path / "worker"
+    out.mkdir()
+    # reads its jobs late (after 1.5 s), then neither draws nor exits
+    monkeypatch.setattr(_figure, "_BOOT", "import sys, time; time.sleep(1.5); sys.stdin.buffer.read(); "
+                                          "time.sleep(600)")
+    timeout = 2.0
+    started = []
+    run = PlotJob.run
+
+    def timed_run(self):
+        started.append(time.monotonic())
+        run(self)
+
+    monkeypatch.setattr(PlotJob, "run", timed_run)
+    with PlotWorker(timeout=timeout) as worker:
+        pgid = worker._proc.pid
+        t0 = time.monotonic()
+        worker.submit(_jobs(out, result))
+        worker.finish()
+    assert {p.name: p.read_bytes() for p in sorted(out.iterdir())} == here
+    # drawn here from the deadline on: one deadline from submit, not one per stage of the
+    # wait (a wait for the pipe, then another for the answer: 3.5 s here); 1 s: the kill
+    # and the reaping on a loaded machine
+    assert timeout <= started[0] - t0 < timeout + 1.0
+    assert _group_gone(pgid)
+    assert "note: the plot worker had not written the plots 2 s after" in capsys.readouterr().err
+
+
+def test_jobs_that_cannot_be_pickled_are_drawn_here(tmp_path):
+    here = _drawn_here(tmp_path / "here")
+    out = tmp_path / "worker"
+    out.mkdir()
+
+    def draw(result, quantity):  # a local function: not picklable
+        return map_figure(result, quantity)
+
+    with PlotWorker() as worker:
+        pgid = worker._proc.pid
+        worker.submit([PlotJob(draw, job.args, job.path) for job in _jobs(out)])
+        assert not worker.running and _group_gone(pgid)  # ended at once, not left to time out
+        assert [p.name for p in worker.finish()] == ["map.png", "map_amplitude.png"]
+    assert {p.name: p.read_bytes() for p in sorted(out.iterdir())} == here
+
+
+def test_the_worker_gets_absolute_paths_and_the_caller_its_own(tmp_path, monkeypatch):
+    here = _drawn_here(tmp_path / "here")
+    (tmp_path / "worker").mkdir()
+    monkeypatch.chdir(tmp_path)
+    with PlotWorker() as worker:
+        worker.submit(_jobs(Path("worker")))
+        monkeypatch.chdir(tmp_path / "here")  # the worker's current directory is not the caller's
+        assert worker.finish() == [Path("worker/map.png"), Path("worker/map_amplitude.png")]
+    assert {p.name: p.read_bytes() for p in sorted((tmp_path / "worker").iterdir())} == here
+
+
+def test_no_worker_for_a_frozen_executable(monkeypatch):
+    monkeypatch.setattr(sys, "frozen", True, raising=False)
+    worker = PlotWorker()
+    assert not worker.running
+
+
+def _boot_path(root, cwd):
+    """sys.path of a worker started with ``root`` as its judderlab folder (its boot, up to the import)."""
+    code = _figure._BOOT.split("from judderlab._figure")[0] + "print(repr(sys.path))"
+    text = subprocess.run([sys.executable, "-c", code, str(root)], capture_output=True, text=True, check=True,
+                          cwd=cwd).stdout
+    return eval(text)  # a list of str, printed by repr
+
+
+def test_the_worker_s_path_keeps_the_standard_library_first(tmp_path):
+    plain = eval(subprocess.run([sys.executable, "-c", "import sys; print(repr(sys.path))"], capture_output=True,
+                                text=True, check=True, cwd=tmp_path).stdout)
+    std = os.path.dirname(os.__file__)
+    # a folder already on the path (the one holding this judderlab): the path as it was, without ''
+    root = str(Path(_figure.__file__).resolve().parent.parent)
+    if root in plain:
+        assert _boot_path(root, tmp_path) == [p for p in plain if p]
+    # a folder not on it: after the standard library's entries, before site-packages
+    path = _boot_path(tmp_path / "elsewhere", tmp_path)
+    assert "" not in path and path.count(str(tmp_path / "elsewhere")) == 1
+    k = path.index(str(tmp_path / "elsewhere"))
+    assert std in path[:k]
+    assert not any(p == std or p.startswith(std + os.sep) for p in path[k + 1:]
+                   if os.path.basename(p) not in ("site-packages", "dist-packages"))
+    assert [p for p in path if p != str(tmp_path / "elsewhere")] == [p for p in plain if p]
+
+
+def test_a_matplotlib_that_needs_the_set_signature_gets_a_normal_import():
+    # a matplotlib whose class creation reads what _update_set_signature_and_docstring made
+    # (the patch's no-op leaves nothing): the worker's import falls back to the normal one
+    code = """\
+import matplotlib.artist as artist
+base = artist.Artist.__dict__["__init_subclass__"].__func__
+def init_subclass(cls, **kwargs):
+    base(cls, **kwargs)
+    if "set" in cls.__dict__:
+        cls.set.__signature__
+artist.Artist.__init_subclass__ = classmethod(init_subclass)
+from judderlab._figure import _import_matplotlib
+_import_matplotlib()
+import matplotlib.figure, matplotlib.lines
+print(matplotlib.lines.Line2D.set.__signature__ is not None)
+"""
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "True"

@@ -181,10 +181,10 @@ class MapResult:
         """
         from matplotlib.colors import FuncNorm
 
-        if ax is None:
-            from judderlab._figure import new_figure
+        if ax is None:  # a pyplot figure, shown by plt.show() or a notebook (map_figure: one without)
+            import matplotlib.pyplot as plt
 
-            ax = new_figure(figsize=MAP_FIGSIZE).add_subplot()
+            _, ax = plt.subplots(figsize=MAP_FIGSIZE)
         zf = self.plot_measure(quantity)
         X, Y = self.x.values, self.y.values
         if quantity == "amplitude":
@@ -242,7 +242,9 @@ class MapResult:
 
         ``worker`` (a :class:`judderlab._figure.PlotWorker`, started before the map was
         computed) draws the PNGs while the CSV and the JSON are written; without it they
-        are drawn here. Returns the paths written, the PNGs last.
+        are drawn here. On any failure (a file that cannot be written, Ctrl-C) the worker
+        is ended before the error leaves, so that it writes nothing into ``out`` after.
+        Returns the paths written, the PNGs last.
         """
         from pathlib import Path
 
@@ -256,10 +258,14 @@ class MapResult:
             jobs.append(PlotJob(map_figure, (self, "amplitude"), out / f"{stem}_amplitude.png"))
         plots = worker if worker is not None else PlotWorker(start=False)
         plots.submit(jobs)
-        csv_path, json_path = out / f"{stem}.csv", out / f"{stem}.json"
-        write_text_atomic(csv_path, self.to_csv_text())
-        write_text_atomic(json_path, json.dumps(self.summary(), indent=2, default=str) + "\n")
-        return [csv_path, json_path] + plots.finish()
+        try:
+            csv_path, json_path = out / f"{stem}.csv", out / f"{stem}.json"
+            write_text_atomic(csv_path, self.to_csv_text())
+            write_text_atomic(json_path, json.dumps(self.summary(), indent=2, default=str) + "\n")
+            return [csv_path, json_path] + plots.finish()
+        except BaseException:  # the worker ended before the caller removes the folder it writes into
+            plots.close()
+            raise
 
 
 #: Size of a map's figure [in] (825 x 594 pixels at judderlab._figure.DPI).

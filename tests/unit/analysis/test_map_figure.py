@@ -9,6 +9,7 @@ The data are synthetic: the layout depends on the labels and tick values only.
 from __future__ import annotations
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -59,3 +60,41 @@ def test_write_gives_csv_json_and_both_pngs_without_a_worker(tmp_path):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == sorted(p.name for p in written)  # no temporaries
     assert [p.name for p in result.write(tmp_path / "two")] == ["map.csv", "map.json", "map.png"]
+
+
+def test_plot_without_axes_draws_on_a_pyplot_figure_and_map_figure_on_its_own():
+    import matplotlib.pyplot as plt
+
+    result = _result(CASES[0], n=6)
+    ax = result.plot()
+    try:
+        assert ax.figure in [plt.figure(n) for n in plt.get_fignums()]  # shown by plt.show(), a notebook
+        assert tuple(ax.figure.get_size_inches()) == MAP_FIGSIZE
+    finally:
+        plt.close(ax.figure)
+    fig = map_figure(result)
+    assert fig not in [plt.figure(n) for n in plt.get_fignums()]  # the PNG's figure: no pyplot
+    assert type(fig.canvas).__name__ == "FigureCanvasAgg"
+
+
+@pytest.mark.parametrize("error", [OSError("disk full"), KeyboardInterrupt()], ids=["write-error", "ctrl-c"])
+def test_a_failed_write_ends_the_worker_before_the_error_leaves(tmp_path, monkeypatch, error):
+    import judderlab.atomic
+    from judderlab._figure import PlotWorker
+
+    def fail(path, text, **kwargs):
+        raise error
+
+    monkeypatch.setattr(judderlab.atomic, "write_text_atomic", fail)
+    with PlotWorker() as worker:
+        pgid = worker._proc.pid
+        try:
+            _result(CASES[0], n=6).write(tmp_path / "out", amplitude=True, worker=worker)
+        except type(error):
+            # where the caller removes the folder (atomic.output_directory): nothing writes into it any more
+            assert not worker.running
+            if os.name == "posix":
+                with pytest.raises(ProcessLookupError):
+                    os.killpg(pgid, 0)
+        else:
+            pytest.fail("the write did not fail")
