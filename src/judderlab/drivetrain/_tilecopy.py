@@ -28,11 +28,11 @@ from numba.extending import intrinsic
 
 from judderlab.drivetrain._topology_tiles import TILE
 
-__all__ = ["VERSION", "tile_get", "tile_get_mode", "tile_get_ok", "tile_put"]
+__all__ = ["tile_get", "tile_get_mode", "tile_get_ok", "tile_put"]
 
-#: Written into every generated kernel's source that uses these copies, so that a change
-#: here gives the kernels new names (and so new disk caches) rather than stale ones.
-VERSION = 2
+# A digest of this module's source is written into every generated kernel's text that uses
+# these copies (judderlab.drivetrain._topology), so that a change here gives the kernels new
+# names, and so new disk caches, rather than stale ones.
 
 
 def _check(name, buf, rows):

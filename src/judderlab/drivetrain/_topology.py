@@ -885,10 +885,15 @@ def _generated_source(topo: Topology, kmod) -> str:
     return text
 
 
-def _tilecopy_version() -> int:
-    from judderlab.drivetrain._tilecopy import VERSION
+def _tilecopy_version() -> str:
+    """A digest of :mod:`judderlab.drivetrain._tilecopy`'s source, written into the generated
+    text: numba's disk cache of a generated kernel does not see a change to the intrinsics
+    it calls, the kernel's name (a digest of its text) then does."""
+    import hashlib
 
-    return VERSION
+    from judderlab.drivetrain import _tilecopy
+
+    return hashlib.sha256(inspect.getsource(_tilecopy).encode("utf-8")).hexdigest()[:16]
 
 
 def generated_module(topo: Topology, kmod):
