@@ -382,7 +382,13 @@ def _jlb_rk4_free(dt, K, irm, rm, invJ, Wm_, C, lp, zero, speed_limit, theta, w,
 
 @njit(cache=True, nogil=True)
 def _jlb_same_way(mode):
-    """+1 or -1 when every member's clutch slides that way (mode), else 0."""
+    """For modes of -1 and +1 only: +1 or -1 when every member's clutch slides that way, else 0.
+
+    The answer is read from the sum of the modes, so it means "every member slides that way"
+    only when no member is stuck (mode 0) or free (mode 2), as at its one call (every member
+    running, ``n_free == 0 and n_stuck == 0``); with other modes the sum can reach +-n
+    without it (the modes (2, 0) give 1).
+    """
     s = 0
     for b in range(mode.shape[0]):
         s += mode[b]

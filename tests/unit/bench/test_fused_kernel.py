@@ -239,16 +239,21 @@ def test_fused_path_takes_the_bench_parameters_and_protocol(monkeypatch):
     assert lin and all(abs(c.R - (-4 * 1200.0 * 0.09**2 * c.dmu_dv)) < 1e-4 for c in lin)
 
 
+@pytest.mark.parametrize("force", ["on", "off", "mixed"])
 @pytest.mark.parametrize("way", [0, 1, -1])
-def test_the_steps_of_every_member_open_or_sliding_one_way_are_the_general_step_to_the_bit(way):
+def test_the_steps_of_every_member_open_or_sliding_one_way_are_the_general_step_to_the_bit(way, force):
     # _jlb_rk4_free (every clutch open: the ring-down) and _jlb_rk4_sliding (every member
     # sliding the same way) replace _jlb_rk4_linear there: on seeded random states, forces
     # and laws (falling and rising, mu clamped at 0 for some) every output array equals the
-    # general step's bit for bit, NaN and the flags included (no tolerance: the same values)
+    # general step's bit for bit, NaN and the flags included (no tolerance: the same values).
+    # The kernel takes the free step whenever every clutch is open (n_free == nb), the normal
+    # force on or off, so it is checked with random forces too, not only F = 0 (where the
+    # general step's friction torque is -0.0 for want of a force as well as of a sign): its
+    # one precondition on them is the caller's, forces max(F_n, 0) >= 0.
     from judderlab.bench._fused_kernel import for_registered_laws
 
     k = for_registered_laws()
-    rng = np.random.default_rng(17 + way)
+    rng = np.random.default_rng(17 + way + {"on": 0, "off": 100, "mixed": 200}[force])
     nb = 203  # not a multiple of the vector width
     Wm = rng.uniform(10.0, 90.0, nb)
     C = rng.uniform(0.0, 0.4, nb)
@@ -256,7 +261,9 @@ def test_the_steps_of_every_member_open_or_sliding_one_way_are_the_general_step_
     theta0 = rng.normal(1.5, 0.5, nb)
     w0 = Wm * rng.uniform(0.0, 1.5, nb)
     w0[:3] = [math.nan, 1e9, Wm[2]]  # a diverged, a too fast and one at w_rel = 0
-    F = (0.0, 0.0, 0.0) if way == 0 else tuple(rng.uniform(0.0, 1800.0, 3))
+    F = {"on": tuple(rng.uniform(0.0, 1800.0, 3)), "off": (0.0, 0.0, 0.0),
+         "mixed": (float(rng.uniform(0.0, 1800.0)), 0.0, 1e7)}[force]  # mixed: a stage at 0 N, one far too high
+    assert min(F) >= 0.0  # the caller's Fp0, Fph, Fpl: max(F_n, 0)
     mode = np.full(nb, 2 if way == 0 else way, dtype=np.int64)
     consts = (1e-3, float(PARAMS.stiffness), float(PARAMS.surfaces * PARAMS.mean_radius), float(PARAMS.mean_radius),
               1.0 / float(PARAMS.inertia))
@@ -277,3 +284,9 @@ def test_the_steps_of_every_member_open_or_sliding_one_way_are_the_general_step_
     assert n_got == n_ref
     for r, g in zip(ref, got):
         assert r.tobytes() == g.tobytes()
+    if way == 0 and force != "off":  # with a force a clutch not open changes the states (at F = 0 only mu_min, flag)
+        sliding = mode.copy()
+        sliding[10] = 1
+        other = outputs()
+        k._jlb_rk4_linear(*consts, Wm, C, lp, *F, 1e4, other[0], other[1], sliding, *other[2:])
+        assert other[1].tobytes() != got[1].tobytes()
