@@ -29,6 +29,7 @@ import threading
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
+from glob import escape as glob_escape
 from pathlib import Path
 
 __all__ = ["DPI", "PlotJob", "PlotWorker", "WORKER_TIMEOUT_S", "new_figure", "save_png"]
@@ -213,15 +214,19 @@ class PlotWorker:
                 except (subprocess.TimeoutExpired, OSError, ValueError):
                     out = b""
             self.close()
+            pids = {proc.pid}
             for line in out.decode("ascii", "replace").splitlines():
                 word, _, index = line.partition(" ")
                 if word == "written" and index.isdigit():
                     done.add(int(index))
+                elif word == "fork" and index.isdigit():
+                    pids.add(int(index))
             if timed_out and len(done) < len(self._jobs):
                 from judderlab.progress import info
 
                 info(f"note: the plot worker had not written the plots {self.timeout:g} s after they were "
                      "submitted; drawing them here")
+                _remove_temporaries([job for k, job in enumerate(self._jobs) if k not in done], pids)
         jobs, self._jobs = self._jobs, []
         self._deadline = None
         for k, job in enumerate(jobs):
@@ -259,6 +264,20 @@ class PlotWorker:
         if self._sender is not None:
             self._sender.join()
             self._sender = None
+
+
+def _remove_temporaries(jobs: list[PlotJob], pids: set[int]) -> None:
+    """Remove the temporaries of ``jobs``' PNGs that the killed processes ``pids`` left
+    (:func:`judderlab.atomic.write_atomic` names them ``.<name>.<pid>-<random>.tmp``; its
+    own clean-up of dead writers' files misses a fork not yet reaped by its new parent)."""
+    for job in jobs:
+        folder, name = Path(os.path.abspath(job.path)).parent, Path(job.path).name
+        for pid in pids:
+            for tmp in folder.glob(f".{glob_escape(name)}.{pid}-*.tmp"):
+                try:
+                    tmp.unlink()
+                except OSError:
+                    pass  # gone, or not ours to remove: write_atomic's clean-up has the last word
 
 
 def _import_matplotlib() -> None:
@@ -336,6 +355,7 @@ def _worker_main() -> None:
             finally:
                 os._exit(0)
         forks.append(pid)
+        os.write(1, f"fork {pid}\n".encode("ascii"))  # whose temporaries to remove if it is killed
     _run_jobs(jobs, here)
     for pid in forks:
         os.waitpid(pid, 0)

@@ -246,3 +246,26 @@ print(matplotlib.lines.Line2D.set.__signature__ is not None)
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "True"
+
+
+def test_the_temporaries_of_a_worker_killed_at_the_deadline_are_removed(tmp_path, monkeypatch):
+    out = tmp_path / "worker"
+    out.mkdir()
+    # a worker whose forked copy hangs in the middle of writing map.png (its temporary made
+    # as judderlab.atomic.write_atomic names it): the copy is killed with the worker, and a
+    # killed fork is not yet reaped by its new parent when the caller draws the map itself
+    boot = ("import os, pickle, sys, time\n"
+            "jobs = pickle.loads(sys.stdin.buffer.read())\n"
+            "pid = os.fork()\n"
+            "if pid == 0:\n"
+            "    open(os.path.join(os.path.dirname(jobs[0].path), f'.map.png.{os.getpid()}-x1.tmp'), 'wb').close()\n"
+            "    time.sleep(600)\n"
+            "os.write(1, f'fork {pid}\\n'.encode())\n"
+            "time.sleep(600)\n")
+    monkeypatch.setattr(_figure, "_BOOT", boot)
+    if not hasattr(os, "fork"):
+        pytest.skip("no fork on this system")
+    with PlotWorker(timeout=2.0) as worker:
+        worker.submit(_jobs(out))
+        assert [p.name for p in worker.finish()] == ["map.png", "map_amplitude.png"]
+    assert sorted(os.listdir(out)) == ["map.png", "map_amplitude.png"]
