@@ -161,9 +161,9 @@ def test_a_worker_that_never_answers_is_ended_at_the_deadline_and_its_jobs_drawn
         worker.finish()
     assert {p.name: p.read_bytes() for p in sorted(out.iterdir())} == here
     # drawn here from the deadline on: one deadline from submit, not one per stage of the
-    # wait (a wait for the pipe, then another for the answer: 3.5 s here); 1 s: the kill
-    # and the reaping on a loaded machine
-    assert timeout <= started[0] - t0 < timeout + 1.0
+    # wait (a wait for the pipe, then another for the answer: 3.5 s here); 1.5 s: the kill
+    # and the reaping (milliseconds) on a loaded machine
+    assert timeout <= started[0] - t0 < timeout + 1.5
     assert _group_gone(pgid)
     assert "note: the plot worker had not written the plots 2 s after" in capsys.readouterr().err
 
@@ -228,6 +228,10 @@ def test_the_worker_s_path_keeps_the_standard_library_first(tmp_path):
 
 
 def test_a_matplotlib_that_needs_the_set_signature_gets_a_normal_import():
+    import matplotlib.artist
+
+    if "__init_subclass__" not in matplotlib.artist.Artist.__dict__:
+        pytest.skip("this matplotlib's Artist has no __init_subclass__ to wrap")
     # a matplotlib whose class creation reads what _update_set_signature_and_docstring made
     # (the patch's no-op leaves nothing): the worker's import falls back to the normal one
     code = """\
