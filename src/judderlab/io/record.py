@@ -139,7 +139,7 @@ def _labels(values) -> np.ndarray:
         return np.array(values, dtype=str)  # not 1-D: refused by the caller (or raises here)
     kind = array.dtype.kind
     if kind == "S":
-        return np.char.decode(array, "utf-8")
+        return _utf8(np.char.decode, array, "utf-8")
     if kind in "fc":
         text = array.astype(str)
         text[np.isnan(array)] = ""
@@ -149,7 +149,7 @@ def _labels(values) -> np.ndarray:
     try:
         text = array.astype(str)  # bytes decoded as ASCII
     except UnicodeDecodeError:
-        text = _decode_bytes(array).astype(str)
+        text = _utf8(_decode_bytes, array).astype(str)
     if text.dtype.itemsize:  # an element that is a sequence: refused as np.array(dtype=str) would
         first = text.view(np.uint32)[::text.dtype.itemsize // 4]  # each entry's first character
         maybe = np.flatnonzero((first == ord("[")) | (first == ord("(")))
@@ -167,6 +167,13 @@ def _missing_labels(values: np.ndarray) -> np.ndarray:
     if pandas is not None:
         return np.asarray(pandas.isna(values), dtype=bool)
     return np.asarray((values == None) | (values != values), dtype=bool)  # noqa: E711 (elementwise)
+
+
+def _utf8(decode, *args):
+    try:
+        return decode(*args)
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"Record.condition: a label is not UTF-8 text: {exc.object[:40]!r}") from None
 
 
 def _decode_bytes(array: np.ndarray) -> np.ndarray:

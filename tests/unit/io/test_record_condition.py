@@ -104,3 +104,9 @@ def test_a_label_that_is_a_sequence_among_labels_is_refused():
     with pytest.raises(ValueError, match="inhomogeneous|sequence"):
         Record(time=[0.0, 1.0], condition=np.array([("a", "b"), "c"], dtype=object))
     assert Record(time=[0.0, 1.0], condition=["(a)", "[b]"]).condition.tolist() == ["(a)", "[b]"]
+
+
+@pytest.mark.parametrize("container", [list, np.array], ids=["list", "bytes-array"])
+def test_bytes_that_are_not_utf8_text_are_refused_naming_the_channel(container):
+    with pytest.raises(ValueError, match=r"Record.condition: a label is not UTF-8 text: b'\\xb0C'"):
+        Record(time=[0.0, 1.0], condition=container([b"60C", b"\xb0C"]))
