@@ -53,8 +53,9 @@ class Record:
     temperature : ndarray or None
         Pressure-plate temperature, if recorded. [degC]
     condition : ndarray of str or None
-        Condition label, one per sample, if recorded; a missing label (None, NaN,
-        pandas' NA) is stored as ``""``, no label, as an empty CSV cell is.
+        Condition label, one per sample, if recorded; a missing label (None, NaN of any
+        float type, pandas' NA or NaT) is stored as ``""``, no label, as an empty CSV cell
+        is (the text ``"None"`` is a label of that name); bytes are decoded as UTF-8.
     engine_speed, gearbox_speed : ndarray or None
         Vehicle launches: engine and gearbox input speed. [rad/s]
     longitudinal_acceleration : ndarray or None
