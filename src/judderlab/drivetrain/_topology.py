@@ -652,12 +652,7 @@ class _Gen(SignalsSource, TilesSource):
         if t.nkin:
             e(1, f"_jl_kin_rows(Wa, AK, ms0, mds0, kin_sig, kin_scale, {t.ndof}, b, b + 1)")
         e(1, "_jlt_ev1(P, cl_lp, Qa, Wa, AK, modes, ms0, F, mdw, mtau, sp_tau, dE, status, negf, b, b + 1)")
-        e(1, "_jlt_rk4m(P, tu, sig_par, cl_lp, F, dE, b, b + 1, t0, h, Qa, Wa, Ea, Qo, Wo, Eo, msh, mdsh, msl, mdsl,")
-        e(1, "          modes, status, negf)")
-        if t.nkin:
-            e(1, f"_jl_kin_rows(Wo, AK, msl, mdsl, kin_sig, kin_scale, {t.ndof}, b, b + 1)")
-        e(0, "")
-        e(0, "")
+        self.restep(e)
         # the Illinois trials of _jlt_locate: the same re-step from the bracket's start, whose
         # stage-1 evaluation the locate made once (F1, dE1: member b's columns of F and dE
         # after it; every input of it is the same for every trial of the bracket)
@@ -670,13 +665,17 @@ class _Gen(SignalsSource, TilesSource):
         e(2, "F[r, b] = F1[r]")
         e(1, "for r in range(dE1.shape[0]):")
         e(2, "dE[r, b] = dE1[r]")
+        self.restep(e)
+
+    def restep(self, e: _Src):
+        """The end of ``_jlt_sub`` and ``_jlt_trial`` from the stage-1 evaluation at t0 on: the
+        member's RK4 step into state o and o's prescribed rows."""
         e(1, "_jlt_rk4m(P, tu, sig_par, cl_lp, F, dE, b, b + 1, t0, h, Qa, Wa, Ea, Qo, Wo, Eo, msh, mdsh, msl, mdsl,")
         e(1, "          modes, status, negf)")
-        if t.nkin:
-            e(1, f"_jl_kin_rows(Wo, AK, msl, mdsl, kin_sig, kin_scale, {t.ndof}, b, b + 1)")
+        if self.t.nkin:
+            e(1, f"_jl_kin_rows(Wo, AK, msl, mdsl, kin_sig, kin_scale, {self.t.ndof}, b, b + 1)")
         e(0, "")
         e(0, "")
-
 
     def gval_function(self, e: _Src):
         """``_jlt_gval``: the generic ``_jl_gval`` (event function k of member b) with this
