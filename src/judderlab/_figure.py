@@ -29,7 +29,6 @@ import threading
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
-from glob import escape as glob_escape
 from pathlib import Path
 
 __all__ = ["DPI", "PlotJob", "PlotWorker", "WORKER_TIMEOUT_S", "new_figure", "save_png"]
@@ -268,16 +267,13 @@ class PlotWorker:
 
 def _remove_temporaries(jobs: list[PlotJob], pids: set[int]) -> None:
     """Remove the temporaries of ``jobs``' PNGs that the killed processes ``pids`` left
-    (:func:`judderlab.atomic.write_atomic` names them ``.<name>.<pid>-<random>.tmp``; its
-    own clean-up of dead writers' files misses a fork not yet reaped by its new parent)."""
+    (:func:`judderlab.atomic.write_atomic`'s own clean-up of dead writers' files would take a
+    fork not yet reaped by its new parent for alive)."""
+    from judderlab.atomic import _clean_stale
+
     for job in jobs:
-        folder, name = Path(os.path.abspath(job.path)).parent, Path(job.path).name
-        for pid in pids:
-            for tmp in folder.glob(f".{glob_escape(name)}.{pid}-*.tmp"):
-                try:
-                    tmp.unlink()
-                except OSError:
-                    pass  # gone, or not ours to remove: write_atomic's clean-up has the last word
+        path = Path(os.path.abspath(job.path))
+        _clean_stale(path.parent, path.name, dead=pids)
 
 
 def _import_matplotlib() -> None:

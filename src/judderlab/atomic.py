@@ -140,8 +140,10 @@ def _pid_alive(pid: int) -> bool:
     return True
 
 
-def _clean_stale(folder: Path, name: str) -> None:
-    """Remove the temporaries of ``folder/name`` that a killed run left behind."""
+def _clean_stale(folder: Path, name: str, dead: Iterable[int] = ()) -> None:
+    """Remove the temporaries of ``folder/name`` that a killed run left behind: those of a
+    process no longer alive, and of the processes ``dead`` (killed, maybe not yet reaped)."""
+    dead = {int(pid) for pid in dead}
     try:
         entries = list(os.scandir(folder))
     except OSError:
@@ -154,7 +156,7 @@ def _clean_stale(folder: Path, name: str) -> None:
             continue
         try:
             if m["pid"] is not None:
-                stale = not _pid_alive(int(m["pid"]))
+                stale = int(m["pid"]) in dead or not _pid_alive(int(m["pid"]))
             else:
                 stale = time.time() - entry.stat(follow_symlinks=False).st_mtime > _STALE_AGE_S
             if not stale:
@@ -165,6 +167,14 @@ def _clean_stale(folder: Path, name: str) -> None:
                 os.unlink(entry.path)
         except OSError:
             pass
+
+
+def _temporary_beside(target: Path) -> str:
+    """An empty temporary file beside ``target``, named as :func:`_clean_stale` recognises
+    (``.<name>.<pid>-<random>.tmp``)."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.{os.getpid()}-", suffix=".tmp", dir=target.parent)
+    os.close(fd)
+    return tmp
 
 
 def _mkdir(folder: Path, field: str | None) -> None:
@@ -206,10 +216,9 @@ def write_atomic(path, write: Callable[[str], None], *, overwrite: bool = True, 
     _mkdir(path.parent, field)
     _clean_stale(path.parent, path.name)
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}-", suffix=".tmp", dir=path.parent)
+        tmp = _temporary_beside(path)
     except OSError as exc:
         raise OutputError(f"could not be written: {os_error_text(exc)}", file=path, field=field) from None
-    os.close(fd)
     try:
         write(tmp)
         os.chmod(tmp, 0o666 & ~_umask())
@@ -285,8 +294,7 @@ def write_files_atomic(files: Sequence[tuple], *, overwrite: bool = True, field:
             current = path
             _mkdir(target.parent, field)
             _clean_stale(target.parent, target.name)
-            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.{os.getpid()}-", suffix=".tmp", dir=target.parent)
-            os.close(fd)
+            tmp = _temporary_beside(target)
             temps.append(tmp)
             write(tmp)
             os.chmod(tmp, 0o666 & ~_umask())
@@ -326,8 +334,7 @@ def write_files_atomic(files: Sequence[tuple], *, overwrite: bool = True, field:
 
 def _keep_copy(target: Path) -> str:
     """A temporary beside ``target`` holding its present content (a hard link, else a copy)."""
-    fd, keep = tempfile.mkstemp(prefix=f".{target.name}.{os.getpid()}-", suffix=".tmp", dir=target.parent)
-    os.close(fd)
+    keep = _temporary_beside(target)
     os.unlink(keep)
     try:
         os.link(target, keep)

@@ -262,7 +262,7 @@ def test_the_temporaries_of_a_worker_killed_at_the_deadline_are_removed(tmp_path
             "jobs = pickle.loads(sys.stdin.buffer.read())\n"
             "pid = os.fork()\n"
             "if pid == 0:\n"
-            "    open(os.path.join(os.path.dirname(jobs[0].path), f'.map.png.{os.getpid()}-x1.tmp'), 'wb').close()\n"
+            "    open(os.path.join(os.path.dirname(jobs[0].path), f'.map.png.{os.getpid()}-x1y2z3w4.tmp'), 'wb').close()\n"
             "    time.sleep(600)\n"
             "os.write(1, f'fork {pid}\\n'.encode())\n"
             "time.sleep(600)\n")
