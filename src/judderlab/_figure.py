@@ -333,8 +333,9 @@ def _worker_main() -> None:
     if not data or not data[0]:
         return  # the command ended without jobs
     jobs = pickle.loads(data[0])
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    n = max(1, min(cores, len(jobs))) if hasattr(os, "fork") else 1
+    from judderlab._cores import cores
+
+    n = max(1, min(cores(), len(jobs))) if hasattr(os, "fork") else 1
     groups = [list(range(g, len(jobs), n)) for g in range(n)]
     forks, here = [], groups[0]
     sys.stdout.flush()

@@ -739,9 +739,6 @@ def _check_work(networks, parameters, *, t_end, output_interval, dt, max_work, o
 
 
 def _cores():
-    import os
+    from judderlab._cores import cores
 
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover
-        return max(1, os.cpu_count() or 1)
+    return cores()

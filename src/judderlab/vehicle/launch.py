@@ -1129,14 +1129,10 @@ def _kernel_chunk(members: int, default: int = 512, tiles: bool = True) -> int:
     lanes of the last ones idle). The generic kernel steps member by member: an even split
     (64 + 36 would keep one core 28 % longer). The members are stepped independently: the
     same numbers whatever the split."""
-    import os
-
+    from judderlab._cores import cores as _cores
     from judderlab.drivetrain._topology import TILE
 
-    try:
-        cores = max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover
-        cores = max(1, os.cpu_count() or 1)
+    cores = _cores()
     share = -(-members // cores)
     if tiles and members >= TILE * cores:
         share = -(-share // TILE) * TILE
