@@ -36,9 +36,13 @@ are taken first; the remaining canonical channels are then looked up in
 :data:`DEFAULT_ALIASES`, comparing names case-insensitively with spaces, hyphens and
 underscores treated alike (``"Motor Speed"`` matches ``motor_speed``).  An alias
 followed by a unit of its channel's dimension (:data:`NAME_UNITS`: ``disc_speed_rpm``,
-``torque_Nm``, ``temperature_degC``) matches too, when no channel has the alias itself;
-the values are then read in that unit.  Two native channels matching the same canonical
-name is an error, never a silent choice.
+``disc_speed_rad_s``, ``torque_Nm``, ``torque_N_m``, ``n_motor_1_min``, ``temperature_degC``;
+or any unit in brackets or parentheses at the end: ``disc speed (rad/s)``) matches too,
+when no channel has the alias itself; the values are then read in that unit.  A channel
+named by an alias followed by something that is not a unit of its dimension
+(``disc_speed_m_s``, ``temperature (oil)``) is not read: the error for a missing
+required channel names it, and for an optional one a warning does.  Two native channels
+matching the same canonical name is an error, never a silent choice.
 
 Units
 -----
@@ -53,14 +57,15 @@ A channel without any unit information is read in the unit its name states
 from __future__ import annotations
 
 import re
+import warnings
 from collections.abc import Iterable, Mapping
-from os import PathLike
+from os import PathLike, fspath
 from typing import NamedTuple
 
 import numpy as np
 
-from judderlab.errors import InputFileError, UnitError
-from judderlab.units import to_si
+from judderlab.errors import InputFileError, JudderlabWarning, UnitError
+from judderlab.units import DIMENSIONS, to_si
 
 __all__ = [
     "Channel",
@@ -198,7 +203,15 @@ def resolve_channels(native_names: Iterable[str], channel_map: Mapping[str, str]
     InputFileError
         A map entry naming an unknown canonical channel or a channel not in the file,
         two native channels for one canonical name, or a missing required channel
-        (the message lists the channels found).
+        (the message lists the channels found, and names a channel that is an alias
+        followed by a unit judderlab cannot read: ``disc_speed_1_s``).
+
+    Warns
+    -----
+    JudderlabWarning
+        A wanted optional channel not found while a channel is named by one of its
+        aliases followed by something that is not a unit of its dimension
+        (``clamp_force_daN``): that channel is not read, and the warning says so.
     """
     native = list(native_names)
     wanted = [w for w in wanted]
@@ -218,12 +231,11 @@ def resolve_channels(native_names: Iterable[str], channel_map: Mapping[str, str]
         if canonical in wanted:
             found[canonical] = native_name
     by_norm: dict[str, list[str]] = {}
-    by_unit: dict[tuple[str, str], list[str]] = {}  # (alias, dimension) -> names '<alias>_<unit>'
+    by_base: dict[str, list[tuple[str, _Reading]]] = {}  # alias -> ('<alias>_<unit>', its reading)
     for name in native:
         by_norm.setdefault(_normalise(name), []).append(name)
-        words = _words(name)
-        if len(words) >= 2 and words[-1] in NAME_UNITS:
-            by_unit.setdefault(("_".join(words[:-1]), NAME_UNITS[words[-1]][1]), []).append(name)
+        for reading in _readings(name):
+            by_base.setdefault(reading.base, []).append((name, reading))
     taken = set(found.values()) | set((channel_map or {}).keys())
     exact = {n for c in wanted for alias in DEFAULT_ALIASES[c] for n in by_norm.get(alias, [])}  # never by unit
     for canonical in wanted:
@@ -231,10 +243,12 @@ def resolve_channels(native_names: Iterable[str], channel_map: Mapping[str, str]
             continue
         matches = [n for alias in DEFAULT_ALIASES[canonical]
                    for n in by_norm.get(alias, []) if n not in taken]
-        if not matches:  # an alias followed by a unit of the channel's dimension: disc_speed_rpm, torque_Nm
+        if not matches:  # an alias followed by a unit of the channel's dimension: disc_speed_rpm, torque_N_m
             dimension = ALL_CHANNELS[canonical].dimension
             matches = [n for alias in DEFAULT_ALIASES[canonical]
-                       for n in by_unit.get((alias, dimension), []) if n not in taken and n not in exact]
+                       for n, reading in by_base.get(alias, [])
+                       if n not in taken and n not in exact and _fits(reading, dimension)]
+            matches = list(dict.fromkeys(matches))  # one name read two ways (n_m, m) counts once
         if len(matches) > 1:
             raise InputFileError(f"several channels match {canonical!r}: {_a_list(matches)}; "
                                  "choose one with a channel map", file=file, channel=canonical)
@@ -246,36 +260,168 @@ def resolve_channels(native_names: Iterable[str], channel_map: Mapping[str, str]
         dimension = ALL_CHANNELS[missing[0]].dimension
         unit = next((w for w, (_, d) in NAME_UNITS.items() if d == dimension), None)
         also = f", each also followed by its unit, e.g. '{missing[0]}_{unit}'" if unit else ""
+        hints = "".join(f"; {name!r} {hint}" for name, hint in _unit_hints(missing[0], native, taken))
         raise InputFileError(
             f"required channel not found (known aliases: {_a_list(DEFAULT_ALIASES[missing[0]])}{also}); "
-            f"channels found: {_a_list(native)}; map one with channel_map={{native: "
+            f"channels found: {_a_list(native)}{hints}; map one with channel_map={{native: "
             f"{missing[0]!r}}}", file=file, channel=missing[0])
+    for canonical in wanted:
+        if canonical not in found:
+            for name, hint in _unit_hints(canonical, native, taken):
+                warnings.warn(JudderlabWarning(
+                    f"{fspath(file)}: {name}: not read as {canonical}: it {hint}; if it is the {canonical}, "
+                    f"map it with channel_map={{{name!r}: {canonical!r}}} and give its unit"),
+                    stacklevel=3)
     return {c: found[c] for c in ALL_CHANNELS if c in found}
 
 
-#: Units a channel name may state as its last word (``engine_rpm``, ``torque_Nm``,
-#: ``temp_degC``), with the dimension they belong to. A unit-less channel whose name
-#: states one is read in it (not as SI); a name stating a unit of another dimension
-#: (``torque_rpm``) is refused. Short words that name other things too (``s``, ``n``,
-#: ``k``, ``c``) are not taken as units.
-NAME_UNITS: dict[str, tuple[str, str]] = {
-    "rpm": ("rpm", "angular_velocity"), "upm": ("rpm", "angular_velocity"),
-    "rads": ("rad/s", "angular_velocity"), "radps": ("rad/s", "angular_velocity"),
-    "ms": ("ms", "time"), "msec": ("ms", "time"), "sec": ("s", "time"),
-    "nm": ("N*m", "torque"), "knm": ("kN*m", "torque"),
-    "kn": ("kN", "force"), "newton": ("N", "force"),
-    "degc": ("degC", "temperature"), "degf": ("degF", "temperature"), "kelvin": ("K", "temperature"),
+#: Units a channel name may end with (``engine_rpm``, ``torque_Nm``, ``disc_speed_rad_s``,
+#: ``torque_N_m``, ``temp_degC``), as its lower-case words (:func:`_words`: ``rad/s``,
+#: ``rad_s`` and ``rad s`` are all ``"rad s"``), with the unit they are read in and its
+#: dimension. A unit-less channel whose name states one is read in it (not as SI); a
+#: name stating a unit of another dimension (``torque_rpm``) is refused. The longest
+#: spelling is taken first, so ``rad_s`` is radians per second, never a time in
+#: seconds; a unit in brackets or parentheses at the end of the name (``disc speed
+#: (rad/s)``) is read as any unit string is (:func:`unit_conversion`). The
+#: linear-velocity spellings belong to no channel: they are here so that a speed in
+#: ``m/s`` is refused as one, not read as a time in ``s``.
+NAME_UNITS: dict[str, tuple[str, str]] = {  # the first of each dimension: the example in messages
+    "rpm": ("rpm", "angular_velocity"), "rad s": ("rad/s", "angular_velocity"),
+    "1 min": ("rpm", "angular_velocity"), "u min": ("rpm", "angular_velocity"),
+    "upm": ("rpm", "angular_velocity"), "min 1": ("rpm", "angular_velocity"),
+    "rev min": ("rpm", "angular_velocity"), "rads": ("rad/s", "angular_velocity"),
+    "radps": ("rad/s", "angular_velocity"), "rad sec": ("rad/s", "angular_velocity"),
+    "1 s": ("rad/s", "angular_velocity"), "deg s": ("deg/s", "angular_velocity"),
+    "ms": ("ms", "time"), "s": ("s", "time"), "msec": ("ms", "time"), "sec": ("s", "time"),
+    "min": ("min", "time"),
+    "nm": ("N*m", "torque"), "n m": ("N*m", "torque"), "n*m": ("N*m", "torque"), "n·m": ("N*m", "torque"),
+    "knm": ("kN*m", "torque"), "kn m": ("kN*m", "torque"),
+    "n": ("N", "force"), "kn": ("kN", "force"), "newton": ("N", "force"), "dan": ("daN", "force"),
+    "degc": ("degC", "temperature"), "deg c": ("degC", "temperature"), "°c": ("degC", "temperature"),
+    "c": ("degC", "temperature"), "degf": ("degF", "temperature"), "°f": ("degF", "temperature"),
+    "kelvin": ("K", "temperature"), "k": ("K", "temperature"),
+    "m s2": ("m/s^2", "acceleration"), "m s^2": ("m/s^2", "acceleration"), "m s²": ("m/s^2", "acceleration"),
+    "mps2": ("m/s^2", "acceleration"), "g": ("g_0", "acceleration"),
+    "%": ("percent", "dimensionless"), "pct": ("percent", "dimensionless"),
+    "percent": ("percent", "dimensionless"),
+    "m s": ("m/s", "linear_velocity"), "km h": ("km/h", "linear_velocity"), "mps": ("m/s", "linear_velocity"),
 }
-_STRONG = {"rpm", "upm", "nm", "knm", "kn", "degc", "degf", "kelvin"}
+_MAX_UNIT_WORDS = max(len(k.split()) for k in NAME_UNITS)
+#: One-word units that name other things too (``s``, ``n``, ``k``, ``c``, ``g``, ``min``,
+#: ``ms``...) are "weak": a name ending in one is not refused for a channel of another
+#: dimension, only not read in it. The others, and every unit of several words, are strong.
+_STRONG = {"rpm", "upm", "rads", "radps", "nm", "n*m", "n·m", "knm", "kn", "newton", "dan", "degc", "°c",
+           "degf", "°f", "kelvin", "mps2", "%", "pct", "percent", "mps"}
+
+# a unit in brackets or parentheses at the end of a name: "disc speed (rad/s)", "torque [N m]"
+_TAIL = re.compile(r"^(?P<name>.*?\S)\s*(?:\[(?P<bracket>[^\[\]]*)\]|\((?P<paren>[^()]*)\))$")
 
 
-def _words(native: str) -> list[str]:
-    """The lower-case words of a channel name, as :func:`unit_from_name` reads its last one."""
-    return [w for w in re.split(r"[\s_\-.\[\]()/]+", native.strip().lower()) if w]
+def _words(native: str, *, lower: bool = True) -> list[str]:
+    """The lower-case words of a channel name, as :func:`unit_from_name` reads them."""
+    return [w.lower() if lower else w for w in re.split(r"[\s_\-.\[\]()/]+", native.strip()) if w]
+
+
+class _Reading(NamedTuple):
+    """One way to read a channel name as a channel name followed by a unit."""
+
+    base: str              # the name before the unit, as aliases are written ("disc_speed")
+    text: str              # the unit as the name spells it ("rad s"; in brackets: as written)
+    unit: str | None       # the unit to read the values in; None for empty brackets
+    dimension: str | None  # the unit's dimension; None for a unit in brackets (known when converted)
+    strong: bool           # cannot mean anything but a unit (refused for another dimension)
+
+
+def _readings(native: str) -> list[_Reading]:
+    """The ways to read ``native`` as a name followed by a unit, the longest unit first."""
+    match = _TAIL.match(native.strip())
+    if match:
+        text = (match["bracket"] if match["bracket"] is not None else match["paren"]).strip()
+        base = "_".join(_words(match["name"]))
+        return [_Reading(base, text, text or None, None, True)] if base else []
+    spelt = _words(native, lower=False)
+    words = [w.lower() for w in spelt]
+    out = []
+    for k in range(min(_MAX_UNIT_WORDS, len(words) - 1), 0, -1):
+        key = " ".join(words[-k:])
+        if key in NAME_UNITS:
+            unit, dimension = NAME_UNITS[key]
+            out.append(_Reading("_".join(words[:-k]), " ".join(spelt[-k:]), unit, dimension,
+                                k > 1 or key in _STRONG))
+    return out
+
+
+def _fits(reading: _Reading, dimension: str | None) -> bool:
+    """Whether the unit of ``reading`` is one of ``dimension`` (a unit in brackets: read by pint)."""
+    if reading.dimension is not None:
+        return reading.dimension == dimension
+    if reading.unit is None or dimension is None:
+        return reading.unit is None  # empty brackets: no unit (SI, warned); a label takes no unit
+    try:
+        to_si(f"1 {UNIT_ALIASES.get(reading.unit.lower(), reading.unit)}", dimension)
+    except UnitError:
+        return False
+    return True
+
+
+def _unit_hints(canonical: str, native: list[str], taken: set[str]) -> list[tuple[str, str]]:
+    """``(name, why)`` (``"starts with the alias ..., but ..."``) for the channels not taken
+    whose name is an alias of ``canonical`` followed by something that is not a unit of its
+    dimension: ``disc_speed_1_s_x``, ``torque_rpm``, ``disc speed (rad)``. Channels named by
+    an alias of any channel, or by one followed by a unit of that channel's dimension, are
+    left out (they are other channels)."""
+    spec = ALL_CHANNELS[canonical]
+    if spec.dimension is None:
+        return []
+    label = DIMENSIONS[spec.dimension].label
+    out = []
+    for name in native:
+        if name in taken or _normalise(name) in _ANY_ALIAS:
+            continue
+        readings = _readings(name)
+        if any(c != canonical and _fits(r, ALL_CHANNELS[c].dimension)
+               for r in readings for c in _ANY_ALIAS.get(r.base, ())):
+            continue  # another channel's, in a unit of its own
+        words = _words(name)
+        for alias in DEFAULT_ALIASES[canonical]:
+            head = alias.split("_")
+            if len(words) <= len(head) or words[:len(head)] != head:
+                continue
+            reading = next((r for r in readings if r.base == alias), None)
+            if reading is not None and reading.dimension is not None:
+                what = (f"its unit {reading.text!r} is {_an(DIMENSIONS[reading.dimension].label)}, "
+                        f"not {_an(label)}")
+            elif reading is not None:
+                what = f"{reading.text!r} is not a unit of {label}"
+            else:
+                rest = " ".join(_words(name, lower=False)[len(head):])
+                what = (f"{rest!r} after it is not a unit of {label} judderlab reads from a name "
+                        f"(e.g. {', '.join(_examples(spec.dimension))})")
+            out.append((name, f"starts with the alias {alias!r}, but {what}"))
+            break
+    return out
+
+
+def _an(label: str) -> str:
+    return f"an {label}" if label[:1] in "aeiou" else f"a {label}"
+
+
+def _examples(dimension: str) -> list[str]:
+    return [repr(k.replace(" ", "_")) for k, (_, d) in NAME_UNITS.items() if d == dimension][:4]
+
+
+_ANY_ALIAS: dict[str, dict[str, None]] = {}
+for _c, _aliases in DEFAULT_ALIASES.items():
+    for _alias in _aliases:
+        _ANY_ALIAS.setdefault(_alias, {})[_c] = None
+del _c, _aliases, _alias
 
 
 def unit_from_name(native: str | None, canonical: str, *, file=None) -> str | None:
-    """The unit a channel's name states (:data:`NAME_UNITS`), or None.
+    """The unit a channel's name states (:data:`NAME_UNITS`, or in brackets at its end), or None.
+
+    A unit in brackets or parentheses is returned as written (``unit_conversion`` reads and
+    checks it); a spelling of :data:`NAME_UNITS` as the unit it stands for.
 
     Raises
     ------
@@ -285,20 +431,19 @@ def unit_from_name(native: str | None, canonical: str, *, file=None) -> str | No
     spec = ALL_CHANNELS[canonical]
     if not native or spec.dimension is None:
         return None
-    words = _words(native)
-    if len(words) < 2:
+    readings = _readings(native)
+    if not readings:
         return None
-    found = NAME_UNITS.get(words[-1])
-    if found is None:
+    aliases = DEFAULT_ALIASES[canonical]
+    reading = next((r for r in readings if r.base in aliases and r.dimension in (None, spec.dimension)),
+                   readings[0])
+    if reading.dimension is not None and reading.dimension != spec.dimension:
+        if reading.strong:
+            raise InputFileError(f"the channel name states the unit {reading.text!r}, which is not "
+                                 f"{spec.dimension} ({canonical}); give the unit explicitly (units row, "
+                                 "[unit] in the header or the channel map)", file=file, channel=native)
         return None
-    unit, dimension = found
-    if dimension != spec.dimension:
-        if words[-1] in _STRONG:
-            raise InputFileError(f"the channel name states the unit {words[-1]!r}, which is not {spec.dimension} "
-                                 f"({canonical}); give the unit explicitly (units row, [unit] in the header or "
-                                 "the channel map)", file=file, channel=native)
-        return None
-    return unit
+    return reading.unit
 
 
 def unit_conversion(unit: str | None, canonical: str, *, file: str | PathLike[str],
