@@ -289,21 +289,50 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
     -------
     ProgrammeResult
     """
+    _import_steps()
+    t0 = time.perf_counter()
+    programme, parameters, protocol = _inputs(programme, engagements, seed, parameters, protocol)
+    thermal, fmap, sched = _schedule(material, programme, parameters, protocol)
+    t_plan = time.perf_counter()
+    laws = _engagement_laws(material, fmap, sched, parameters)
+    held, laws_needed = _release_unused(sched, laws, keep, engagement_sink)
+    chunks = _plan_chunks(programme, sched, laws, parameters, protocol, chunk_size, out)
+    stream = _InOrder(chunks.bounds, sched, laws, held, on_chunk, engagement_sink)
+    t_run = time.perf_counter()
+    results, info = _run_chunks(chunks, stream, programme.bench, parameters, protocol, linear=laws.linear,
+                                scheduler=scheduler, workers=workers, client=client, threads=threads,
+                                progress=progress)
+    t_done = time.perf_counter()
+    size, n_chunks = chunks.size, len(chunks.payloads)
+    del chunks  # the chunks' views of the inputs
+    if not laws_needed:  # only the per-engagement laws' columns use them (mu_op, dmu_dv_s_m)
+        laws.mu0 = laws.gradient = laws.laws = None
+    merged = _merge(results)
+    del results
+    meta = _metadata(material, programme, thermal, fmap, laws, engagements=len(sched), chunk_size=size,
+                     chunks=n_chunks, info=info, times=(t0, t_plan, t_run, t_done))
+    return _result(material, programme, sched, laws, merged, meta, keep)
+
+
+# --- the run's steps (in the order run_programme takes them) -----------------------------------
+def _import_steps():
+    """The steps' modules loaded before the clock starts (the seconds_* time the work, not imports)."""
+    from judderlab.bench import BenchParameters, EngagementProtocol  # noqa: F401
+    from judderlab.friction.thermal_map import ExtrapolationWarning, friction_map  # noqa: F401
+    from judderlab.programme.file import _positive_int, default_programme, scale_engagements  # noqa: F401
+    from judderlab.programme.result import ProgrammeResult  # noqa: F401
+    from judderlab.programme.schedule import plan_programme, scatter_law  # noqa: F401
+    from judderlab.scaleout import ChunkStore, chunk_bounds, run_tasks  # noqa: F401
+    from judderlab.thermal import shipped_thermal  # noqa: F401
+
+
+def _inputs(programme, engagements, seed, parameters, protocol):
+    """The programme (default, scaled to ``engagements``, reseeded) and the bench's set-up (defaults)."""
     from dataclasses import replace
 
     from judderlab.bench import BenchParameters, EngagementProtocol
-    from judderlab.friction.thermal_map import ExtrapolationWarning, friction_map
-    from judderlab.programme.file import (
-        _positive_int,
-        default_programme,
-        scale_engagements,
-    )
-    from judderlab.programme.result import ProgrammeResult
-    from judderlab.programme.schedule import plan_programme, scatter_law
-    from judderlab.scaleout import ChunkStore, chunk_bounds, run_tasks
-    from judderlab.thermal import shipped_thermal
+    from judderlab.programme.file import _positive_int, default_programme, scale_engagements
 
-    t0 = time.perf_counter()
     programme = default_programme() if programme is None else programme
     if engagements is not None:
         programme = scale_engagements(programme, engagements)
@@ -311,6 +340,15 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
         programme = replace(programme, seed=_positive_int(seed, "seed", None, minimum=0))
     parameters = BenchParameters() if parameters is None else parameters
     protocol = EngagementProtocol() if protocol is None else protocol
+    return programme, parameters, protocol
+
+
+def _schedule(material, programme, parameters, protocol):
+    """The thermal model, the friction map and the programme's temperature history (step 1)."""
+    from judderlab.friction.thermal_map import friction_map
+    from judderlab.programme.schedule import plan_programme
+    from judderlab.thermal import shipped_thermal
+
     thermal = shipped_thermal().with_(**programme.thermal)
     fmap = friction_map(material, cooled_below=programme.facing.cooled_below,
                         stress_margin=programme.facing.stress_margin, range_margin=programme.facing.range_margin)
@@ -320,7 +358,34 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
         if exc.file is None and (exc.field or "").startswith("conditions.") and getattr(material, "file", None):
             raise ModelError(exc.message, file=material.file, field=exc.field) from None  # name the material file
         raise
-    t_plan = time.perf_counter()
+    return thermal, fmap, sched
+
+
+@dataclass
+class _Laws:
+    """Every engagement's friction law and label (:func:`_engagement_laws`).
+
+    ``linear``: all laws linear, held as ``mu0`` and ``gradient`` arrays (``laws`` None);
+    otherwise ``laws``, a list brought to one kernel family (``mu0``, ``gradient`` None).
+    ``v_op`` [m/s]; ``labels`` index ``label_table``; ``clamped``: outside the conditions'
+    range. A field is set to None once nothing needs it any more (run_programme).
+    """
+
+    linear: bool
+    mu0: np.ndarray | None
+    gradient: np.ndarray | None
+    laws: list | None
+    v_op: np.ndarray | None
+    labels: np.ndarray
+    label_table: list
+    clamped: np.ndarray
+
+
+def _engagement_laws(material, fmap, sched, parameters) -> _Laws:
+    """Every engagement's law (map, after-cooling, scatter), label and v_op, checked (step 2)."""
+    from judderlab.friction.thermal_map import ExtrapolationWarning
+    from judderlab.programme.schedule import scatter_law
+
     # mu(v_op) is taken from the laws (ProgrammeResult.build): the schedule's copy goes at
     # once, and the scatter's once it is in the laws (a long programme holds fewer arrays at once)
     sched.mu_op = None
@@ -334,9 +399,10 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
     label_idx, label_table, clamped = _labels(fmap, sched.plate, sched.applies)
     if clamped.any():
         lo, hi = fmap.range
+        # stacklevel: run_programme's caller (this step is called by run_programme)
         warnings.warn(f"{material.name}: {int(clamped.sum())} engagement(s) at plate temperatures more than "
                       f"{fmap.range_margin:g} K outside the conditions' range {lo:g} .. {hi:g} degC; the nearest "
-                      f"condition's law was used (no extrapolation)", ExtrapolationWarning, stacklevel=2)
+                      f"condition's law was used (no extrapolation)", ExtrapolationWarning, stacklevel=3)
     if not linear:
         base, _, _ = fmap.laws_at(sched.plate, sched.applies) if not clamped.any() else _quiet_laws(fmap, sched)
         laws = _harmonise([scatter_law(law, a, b) for law, a, b in
@@ -345,11 +411,16 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
         mu0 = grad = None
     v_op = parameters.mean_radius * sched.speed
     _check_positive(mu0, grad, laws, v_op, material)
+    return _Laws(linear, mu0, grad, laws, v_op, label_idx, label_table, clamped)
+
+
+def _release_unused(sched, laws: _Laws, keep, engagement_sink):
+    """The engagement columns held (None: all) and whether the laws are; the unneeded inputs dropped."""
+    from judderlab.programme.result import SUMMARY_KEYS
+
     # the columns the result holds (ProgrammeResult.build) and the sink's: a schedule array
     # or an input neither needs goes as soon as nothing else does (with keep, e.g. the command
     # line's SUMMARY_KEYS, a long programme's peak memory is that of fewer arrays)
-    from judderlab.programme.result import SUMMARY_KEYS, bench_columns_used, engagement_columns
-
     held = None if keep is None else set(keep) | set(SUMMARY_KEYS)
     if engagement_sink is None and held is not None:
         if "time_h" not in held:
@@ -358,108 +429,171 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
             sched.peak = None
         laws_needed = bool(held & {"mu_op", "dmu_dv_s_m"})
         if not laws_needed:
-            v_op = None
+            laws.v_op = None
     else:
         laws_needed = True
+    return held, laws_needed
+
+
+@dataclass
+class _Chunks:
+    """The programme's chunks (:func:`_plan_chunks`): ``size`` of its ``engagements`` each, their
+    ``bounds``, ``payloads`` and store ``keys``; ``store`` the ``out/chunks`` store (or None)."""
+
+    size: int
+    engagements: int
+    bounds: list
+    payloads: list
+    keys: list
+    store: object
+
+
+def _plan_chunks(programme, sched, laws: _Laws, parameters, protocol, chunk_size, out) -> _Chunks:
+    """The engagements cut into chunk payloads (in time order), their keys and the chunk store (step 3)."""
+    from judderlab.bench.r_factor import R_THRESHOLD
+    from judderlab.scaleout import ChunkStore, chunk_bounds
 
     size = programme.bench.chunk_size if chunk_size is None else int(chunk_size)
     bounds = chunk_bounds(len(sched), size)
-    from judderlab.bench.r_factor import R_THRESHOLD
-
     # views of the programme's arrays (pickled as their own data for Dask workers, hashed
     # alike): no second copy of the inputs in memory
+    mu0, grad, all_laws = laws.mu0, laws.gradient, laws.laws
     payloads = [ChunkPayload(start=a, speeds=sched.speed[a:b],
-                             mu0=None if laws is not None else mu0[a:b],
-                             gradient=None if laws is not None else grad[a:b],
-                             laws=None if laws is None else tuple(laws[a:b]), damping=programme.bench.damping,
+                             mu0=None if all_laws is not None else mu0[a:b],
+                             gradient=None if all_laws is not None else grad[a:b],
+                             laws=None if all_laws is None else tuple(all_laws[a:b]),
+                             damping=programme.bench.damping,
                              dt=programme.bench.dt, output_interval=programme.bench.output_interval,
                              estimator=programme.bench.estimator, threshold=R_THRESHOLD, parameters=parameters,
                              protocol=protocol)
                 for a, b in bounds]
     keys = [p.key() for p in payloads]
     store = ChunkStore(Path(out) / "chunks") if out is not None else None
+    return _Chunks(size, len(sched), bounds, payloads, keys, store)
+
+
+class _InOrder:
+    """Each finished chunk's result to ``on_chunk``, then in engagement order to the sink and
+    stripped of the bench columns the result does not hold (``drop``)."""
+
+    def __init__(self, bounds, sched, laws: _Laws, held, on_chunk, engagement_sink):
+        from judderlab.programme.result import bench_columns_used
+
+        self.bounds, self.sched, self.laws = bounds, sched, laws
+        self.on_chunk, self.sink = on_chunk, engagement_sink
+        # the bench columns the result does not hold (C_coupled, C_free; with keep, the columns
+        # left out) are dropped from each chunk's result once the store and the sink have it
+        used = bench_columns_used(held)
+        self.drop = tuple(k for k in ("R", "R_lin", "R_logdec", "C_coupled", "C_free", "verdict", "converged",
+                                      "level", "damping") if k not in used)
+        self.pending: dict = {}
+        self.written = 0  # chunks given to the sink so far (engagement order)
+
+    def on_result(self):
+        """run_tasks' ``on_result``: :meth:`finished`, or None when there is nothing to do per chunk."""
+        return self.finished if (self.on_chunk or self.sink or self.drop) else None
+
+    def finished(self, i, r):
+        if self.on_chunk is not None:
+            self.on_chunk(i, dict(r))
+        self.pending[i] = r
+        self._flush()  # in engagement order (Dask finishes chunks in any order)
+
+    def rest(self, results):
+        """The chunks not reported as finished (the reused ones) and those still pending."""
+        if self.sink is not None or self.drop:
+            for i in range(self.written, len(results)):
+                if i not in self.pending:
+                    self.pending[i] = results[i]
+            self._flush()
+
+    def _flush(self):
+        while self.written in self.pending:
+            self._emit(self.written, self.pending.pop(self.written))
+            self.written += 1
+
+    def _emit(self, i, r):
+        from judderlab.programme.result import engagement_columns
+
+        a, b = self.bounds[i]
+        if self.sink is not None:
+            sched, laws = self.sched, self.laws
+            self.sink(engagement_columns(
+                speed=sched.speed[a:b], time=sched.time[a:b], plate=sched.plate[a:b], flywheel=sched.flywheel[a:b],
+                peak=sched.peak[a:b], applies=sched.applies[a:b], stage=sched.stage[a:b], energy=sched.energy[a:b],
+                labels=laws.labels[a:b], label_table=laws.label_table, clamped=laws.clamped[a:b],
+                mu0=None if laws.mu0 is None else laws.mu0[a:b],
+                gradient=None if laws.gradient is None else laws.gradient[a:b],
+                laws=None if laws.laws is None else laws.laws[a:b], v_op=laws.v_op[a:b], bench=r))
+        for k in self.drop:  # the chunk store has saved it whole already
+            r.pop(k, None)
+
+
+def _run_chunks(chunks: _Chunks, stream: _InOrder, bench, parameters, protocol, *, linear, scheduler, workers,
+                client, threads, progress):
+    """The chunks computed in-process (flowing on one pool), on Dask or reused from the store (step 3)."""
+    from judderlab.scaleout import run_tasks
+
+    payloads, total = chunks.payloads, chunks.engagements
     distributed = client is not None or scheduler is not None or workers is not None
     task_threads = threads if threads is not None else (1 if distributed else None)
 
-    def chunk_progress(done, total):
+    def chunk_progress(done, n):
         if progress is not None:
-            progress(sum(len(payloads[i]) for i in range(done)) if done < total else len(sched), len(sched))
+            progress(sum(len(payloads[i]) for i in range(done)) if done < n else total, total)
 
-    # the bench columns the result does not hold (C_coupled, C_free; with keep, the columns
-    # left out) are dropped from each chunk's result once the store and the sink have it
-    used = bench_columns_used(held)
-    drop = tuple(k for k in ("R", "R_lin", "R_logdec", "C_coupled", "C_free", "verdict", "converged", "level",
-                             "damping") if k not in used)
-    pending: dict = {}
-    written = [0]  # chunks given to the sink so far (engagement order)
-
-    def emit(i, r):
-        a, b = bounds[i]
-        if engagement_sink is not None:
-            engagement_sink(engagement_columns(
-                speed=sched.speed[a:b], time=sched.time[a:b], plate=sched.plate[a:b], flywheel=sched.flywheel[a:b],
-                peak=sched.peak[a:b], applies=sched.applies[a:b], stage=sched.stage[a:b], energy=sched.energy[a:b],
-                labels=label_idx[a:b], label_table=label_table, clamped=clamped[a:b],
-                mu0=None if mu0 is None else mu0[a:b], gradient=None if grad is None else grad[a:b],
-                laws=None if laws is None else laws[a:b], v_op=v_op[a:b], bench=r))
-        for k in drop:  # the chunk store has saved it whole already
-            r.pop(k, None)
-
-    def finished(i, r):
-        if on_chunk is not None:
-            on_chunk(i, dict(r))
-        pending[i] = r
-        while written[0] in pending:  # in engagement order (Dask finishes chunks in any order)
-            emit(written[0], pending.pop(written[0]))
-            written[0] += 1
-
-    t_run = time.perf_counter()
-    task, ahead = compute_chunk, None
+    ahead = None
     if not distributed and linear and _fused_linear():
-        # in-process: the chunks' tasks flow from one chunk to the next on one pool
-        from judderlab.drivetrain.simulate import _cores
-
-        n_threads = int(task_threads) if task_threads else _cores()
-        wanted = [i for i, k in enumerate(keys) if store is None or not store.has(k)]
-        if n_threads > 1 and len(wanted) > 1:
-            from judderlab.bench.run import linear_columns_warmup
-
-            # the fused kernel loaded here, the damping estimators while the first chunks' kernels run
-            estimators = linear_columns_warmup(parameters, protocol, dt=programme.bench.dt,
-                                               output_interval=programme.bench.output_interval)
-            task = ahead = _Ahead(payloads, wanted, n_threads, started=estimators)
+        ahead = _flowing(chunks, task_threads, bench, parameters, protocol)
     try:
-        results, info = run_tasks(task, payloads, keys=keys, store=store, scheduler=scheduler,
-                                  workers=workers, client=client, kwargs={"threads": task_threads},
+        results, info = run_tasks(compute_chunk if ahead is None else ahead, payloads, keys=chunks.keys,
+                                  store=chunks.store, scheduler=scheduler, workers=workers, client=client,
+                                  kwargs={"threads": task_threads},
                                   progress=chunk_progress if progress is not None else None,
-                                  on_result=finished if (on_chunk or engagement_sink or drop) else None)
+                                  on_result=stream.on_result())
     finally:
         if ahead is not None:
             ahead.close()
-        task = ahead = None  # (its payloads)
-    if engagement_sink is not None or drop:  # the reused chunks (not reported as finished) and the rest
-        for i in range(written[0], len(results)):
-            if i not in pending:
-                pending[i] = results[i]
-        while written[0] in pending:
-            emit(written[0], pending.pop(written[0]))
-            written[0] += 1
-    t_done = time.perf_counter()
-    n_payloads = len(payloads)
-    del payloads  # the chunks' views of the inputs
-    if not laws_needed:  # only the per-engagement laws' columns use them (mu_op, dmu_dv_s_m)
-        mu0 = grad = laws = None
+        ahead = None  # (its payloads)
+    stream.rest(results)
+    return results, info
+
+
+def _flowing(chunks: _Chunks, task_threads, bench, parameters, protocol):
+    """In-process linear laws: the chunks' tasks flowing from one chunk to the next on one pool
+    (:class:`_Ahead`, the kernels warmed up), or None (one thread, or one chunk to compute)."""
+    from judderlab.drivetrain.simulate import _cores
+
+    n_threads = int(task_threads) if task_threads else _cores()
+    wanted = [i for i, k in enumerate(chunks.keys) if chunks.store is None or not chunks.store.has(k)]
+    if n_threads > 1 and len(wanted) > 1:
+        from judderlab.bench.run import linear_columns_warmup
+
+        # the fused kernel loaded here, the damping estimators while the first chunks' kernels run
+        estimators = linear_columns_warmup(parameters, protocol, dt=bench.dt, output_interval=bench.output_interval)
+        return _Ahead(chunks.payloads, wanted, n_threads, started=estimators)
+    return None
+
+
+def _merge(results) -> dict:
+    """The chunks' bench columns end to end (step 4)."""
     # column by column, each chunk's array dropped once copied (one copy of the results at a time)
     merged = {}
     for k in [k for k in results[0] if k != "n"]:
         merged[k] = np.concatenate([r.pop(k) for r in results])
-    del results
+    return merged
+
+
+def _metadata(material, programme, thermal, fmap, laws: _Laws, *, engagements, chunk_size, chunks, info,
+              times) -> dict:
+    """The run's metadata (run.json): inputs, settings, chunks and seconds (step 4)."""
     from judderlab import __version__
 
-    meta = dict(judderlab=__version__, material=material.name, material_file=material.file,
+    t0, t_plan, t_run, t_done = times
+    return dict(judderlab=__version__, material=material.name, material_file=material.file,
                 programme=programme.name, programme_file=programme.file, seed=programme.seed,
-                engagements=len(sched), chunk_size=size, chunks=n_payloads, chunks_computed=info["computed"],
-                chunks_reused=info["reused"], backend=info["backend"], linear_laws=linear,
+                engagements=engagements, chunk_size=chunk_size, chunks=chunks, chunks_computed=info["computed"],
+                chunks_reused=info["reused"], backend=info["backend"], linear_laws=laws.linear,
                 damping=programme.bench.damping, dt=programme.bench.dt,
                 output_interval=programme.bench.output_interval, estimator=programme.bench.estimator,
                 thermal={k: getattr(thermal, k) for k in ("plate_mass", "flywheel_mass", "specific_heat",
@@ -471,11 +605,18 @@ def run_programme(material, programme=None, *, engagements: int | None = None, s
                             after_cooling=[[x, name] for x, name, _ in fmap.after_cooling]),
                 scatter=dict(distribution="normal", mu0_std=programme.scatter.mu0,
                              gradient_std_s_m=programme.scatter.gradient),
-                clamped_engagements=int(clamped.sum()),
+                clamped_engagements=int(laws.clamped.sum()),
                 seconds_plan=t_plan - t0, seconds_bench=t_done - t_run, seconds_total=time.perf_counter() - t0)
-    return ProgrammeResult.build(material=material, programme=programme, schedule=sched, labels=label_idx,
-                                 label_table=label_table, clamped=clamped, mu0=mu0, gradient=grad, laws=laws,
-                                 v_op=v_op, bench=merged, metadata=meta, keep=keep)
+
+
+def _result(material, programme, sched, laws: _Laws, merged, meta, keep):
+    """R, the verdicts and the per-stage statistics (:meth:`ProgrammeResult.build`, step 4)."""
+    from judderlab.programme.result import ProgrammeResult
+
+    return ProgrammeResult.build(material=material, programme=programme, schedule=sched, labels=laws.labels,
+                                 label_table=laws.label_table, clamped=laws.clamped, mu0=laws.mu0,
+                                 gradient=laws.gradient, laws=laws.laws, v_op=laws.v_op, bench=merged,
+                                 metadata=meta, keep=keep)
 
 
 def _fused_linear() -> bool:
