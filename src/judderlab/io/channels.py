@@ -232,9 +232,12 @@ def resolve_channels(native_names: Iterable[str], channel_map: Mapping[str, str]
             found[canonical] = native_name
     by_norm: dict[str, list[str]] = {}
     by_base: dict[str, list[tuple[str, _Reading]]] = {}  # alias -> ('<alias>_<unit>', its reading)
+    words: dict[str, list[str]] = {}  # name -> its lower-case words
     for name in native:
         by_norm.setdefault(_normalise(name), []).append(name)
-        for reading in _readings(name):
+        spelt = _words(name, lower=False)
+        words[name] = [w.lower() for w in spelt]
+        for reading in _readings(name, spelt):
             by_base.setdefault(reading.base, []).append((name, reading))
     taken = set(found.values()) | set((channel_map or {}).keys())
     exact = {n for c in wanted for alias in DEFAULT_ALIASES[c] for n in by_norm.get(alias, [])}  # never by unit
@@ -260,14 +263,14 @@ def resolve_channels(native_names: Iterable[str], channel_map: Mapping[str, str]
         dimension = ALL_CHANNELS[missing[0]].dimension
         unit = next((w for w, (_, d) in NAME_UNITS.items() if d == dimension), None)
         also = f", each also followed by its unit, e.g. '{missing[0]}_{unit}'" if unit else ""
-        hints = "".join(f"; {name!r} {hint}" for name, hint in _unit_hints(missing[0], native, taken))
+        hints = "".join(f"; {name!r} {hint}" for name, hint in _unit_hints(missing[0], words, by_norm, taken))
         raise InputFileError(
             f"required channel not found (known aliases: {_a_list(DEFAULT_ALIASES[missing[0]])}{also}); "
             f"channels found: {_a_list(native)}{hints}; map one with channel_map={{native: "
             f"{missing[0]!r}}}", file=file, channel=missing[0])
     for canonical in wanted:
         if canonical not in found:
-            for name, hint in _unit_hints(canonical, native, taken):
+            for name, hint in _unit_hints(canonical, words, by_norm, taken):
                 warnings.warn(JudderlabWarning(
                     f"{fspath(file)}: {name}: not read as {canonical}: it {hint}; if it is the {canonical}, "
                     f"map it with channel_map={{{name!r}: {canonical!r}}} and give its unit"),
@@ -317,9 +320,13 @@ _STRONG = {"rpm", "upm", "rads", "radps", "nm", "n*m", "n·m", "knm", "kn", "new
 _TAIL = re.compile(r"^(?P<name>.*?\S)\s*(?:\[(?P<bracket>[^\[\]]*)\]|\((?P<paren>[^()]*)\))$")
 
 
+_SEPARATORS = re.compile(r"[\s_\-.\[\]()/]+")
+
+
 def _words(native: str, *, lower: bool = True) -> list[str]:
     """The lower-case words of a channel name, as :func:`unit_from_name` reads them."""
-    return [w.lower() if lower else w for w in re.split(r"[\s_\-.\[\]()/]+", native.strip()) if w]
+    text = native.strip()
+    return [w for w in _SEPARATORS.split(text.lower() if lower else text) if w]
 
 
 class _Reading(NamedTuple):
@@ -332,14 +339,15 @@ class _Reading(NamedTuple):
     strong: bool           # cannot mean anything but a unit (refused for another dimension)
 
 
-def _readings(native: str) -> list[_Reading]:
-    """The ways to read ``native`` as a name followed by a unit, the longest unit first."""
-    match = _TAIL.match(native.strip())
+def _readings(native: str, spelt: list[str] | None = None) -> list[_Reading]:
+    """The ways to read ``native`` (its words as written: ``spelt``) as a name followed by a
+    unit, the longest unit first."""
+    match = _TAIL.match(native.strip()) if native.rstrip().endswith((")", "]")) else None
     if match:
         text = (match["bracket"] if match["bracket"] is not None else match["paren"]).strip()
         base = "_".join(_words(match["name"]))
         return [_Reading(base, text, text or None, None, True)] if base else []
-    spelt = _words(native, lower=False)
+    spelt = _words(native, lower=False) if spelt is None else spelt
     words = [w.lower() for w in spelt]
     out = []
     for k in range(min(_MAX_UNIT_WORDS, len(words) - 1), 0, -1):
@@ -364,27 +372,32 @@ def _fits(reading: _Reading, dimension: str | None) -> bool:
     return True
 
 
-def _unit_hints(canonical: str, native: list[str], taken: set[str]) -> list[tuple[str, str]]:
+def _unit_hints(canonical: str, words_of: dict[str, list[str]], by_norm: dict[str, list[str]],
+                taken: set[str]) -> list[tuple[str, str]]:
     """``(name, why)`` (``"starts with the alias ..., but ..."``) for the channels not taken
     whose name is an alias of ``canonical`` followed by something that is not a unit of its
     dimension: ``disc_speed_1_s_x``, ``torque_rpm``, ``disc speed (rad)``. Channels named by
     an alias of any channel, or by one followed by a unit of that channel's dimension, are
-    left out (they are other channels)."""
+    left out (they are other channels). ``words_of``: the channels' words (:func:`_words`),
+    ``by_norm``: the channels by normalised name."""
     spec = ALL_CHANNELS[canonical]
     if spec.dimension is None:
         return []
     label = DIMENSIONS[spec.dimension].label
+    heads = [(alias, alias.split("_")) for alias in DEFAULT_ALIASES[canonical]]
+    firsts = {head[0] for _, head in heads}
+    others = {n for norm, names in by_norm.items() if norm in _ANY_ALIAS for n in names}
     out = []
-    for name in native:
-        if name in taken or _normalise(name) in _ANY_ALIAS:
+    for name, words in words_of.items():
+        if len(words) < 2 or words[0] not in firsts or name in taken or name in others:
+            continue
+        if not any(len(words) > len(head) and words[:len(head)] == head for _, head in heads):
             continue
         readings = _readings(name)
         if any(c != canonical and _fits(r, ALL_CHANNELS[c].dimension)
                for r in readings for c in _ANY_ALIAS.get(r.base, ())):
             continue  # another channel's, in a unit of its own
-        words = _words(name)
-        for alias in DEFAULT_ALIASES[canonical]:
-            head = alias.split("_")
+        for alias, head in heads:
             if len(words) <= len(head) or words[:len(head)] != head:
                 continue
             reading = next((r for r in readings if r.base == alias), None)
