@@ -11,7 +11,17 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["plot_engagement", "plot_r_factor"]
+__all__ = ["engagement_figure", "plot_engagement", "plot_r_factor", "r_factor_figure"]
+
+#: Size of an engagement's figure (Fig. 51) [in].
+ENGAGEMENT_FIGSIZE = (8, 5.5)
+
+#: Where the engagement figure's two axes sit in it (fractions of its width and height):
+#: what the constrained layout gives the shipped materials' engagements (left 0.085-0.091,
+#: right 0.995, bottom 0.087, top 0.925, 0.024 between the rows), a little wider on the
+#: left for longer tick labels, fixed so that no layout pass lays out every text once more
+#: before the drawing does (0.17 of 0.36 s per figure).
+ENGAGEMENT_MARGINS = {"left": 0.095, "right": 0.985, "bottom": 0.087, "top": 0.925, "hspace": 0.06}
 
 
 def plot_engagement(trace, axes=None, case=None):
@@ -29,10 +39,10 @@ def plot_engagement(trace, axes=None, case=None):
     -------
     pair of Axes
     """
-    import matplotlib.pyplot as plt
+    if axes is None:  # a pyplot figure, shown by plt.show() or a notebook (engagement_figure: one without)
+        import matplotlib.pyplot as plt
 
-    if axes is None:
-        fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 5.5), constrained_layout=True)
+        fig, axes = plt.subplots(2, 1, sharex=True, figsize=ENGAGEMENT_FIGSIZE, constrained_layout=True)
     ax_angle, ax_speed = axes
     w = trace.windows
     for ax in axes:
@@ -72,7 +82,7 @@ def plot_r_factor(result, ax=None, threshold=None):
     -------
     list of Axes
     """
-    import matplotlib.pyplot as plt
+    import matplotlib
     import numpy as np
 
     from judderlab.bench.r_factor import R_THRESHOLD, VEHICLE_DAMPING_RANGE
@@ -82,14 +92,16 @@ def plot_r_factor(result, ax=None, threshold=None):
     speeds = list(dict.fromkeys(c.speed_rpm for c in cases))
     materials = list(dict.fromkeys(c.material for c in cases))
     conditions = sorted(dict.fromkeys(c.condition for c in cases), key=_condition_order(cases))
-    if ax is None:
+    if ax is None:  # a pyplot figure, shown by plt.show() or a notebook (r_factor_figure: one without)
+        import matplotlib.pyplot as plt
+
         fig, axes = plt.subplots(len(speeds), 1, squeeze=False, constrained_layout=True,
-                                 figsize=(max(6, 1.3 * len(conditions) + 3.5), 3.6 * len(speeds)))
+                                 figsize=_r_factor_figsize(cases))
         axes = list(axes[:, 0])
     else:
         axes = list(np.atleast_1d(ax))
     width = 0.8 / max(1, len(materials))
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    colors = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
     for ax_s, speed in zip(axes, speeds):
         ax_s.axhspan(*VEHICLE_DAMPING_RANGE, color="0.85", lw=0, label="vehicle driveline damping 0.05-0.10")
         ax_s.axhline(threshold, color="tab:red", ls="--", lw=1.2, label=f"R = {threshold:.2f} N*m*s/rad")
@@ -120,6 +132,41 @@ def plot_r_factor(result, ax=None, threshold=None):
             unique["hatched: diverged / did not converge"] = Patch(facecolor="white", edgecolor="k", hatch="//")
         ax_s.legend(unique.values(), unique.keys(), fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return axes
+
+
+def engagement_figure(trace, case=None):
+    """The figure a bench run folder saves for one engagement: :func:`plot_engagement` on a
+    figure of its own (Agg canvas, no pyplot, :data:`ENGAGEMENT_MARGINS`;
+    :class:`judderlab._figure.PlotWorker` draws it)."""
+    from judderlab._figure import new_figure
+
+    fig = new_figure(figsize=ENGAGEMENT_FIGSIZE)
+    fig.subplots_adjust(**ENGAGEMENT_MARGINS)
+    plot_engagement(trace, axes=fig.subplots(2, 1, sharex=True), case=case)
+    return fig
+
+
+def r_factor_figure(cases):
+    """The figure a bench run folder saves of its cases (a sequence of
+    :class:`~judderlab.bench.result.CaseResult`): :func:`plot_r_factor` on a figure of its
+    own (Agg canvas, no pyplot), one panel per motor speed."""
+    from types import SimpleNamespace
+
+    from judderlab._figure import new_figure
+
+    cases = list(cases)
+    speeds = list(dict.fromkeys(c.speed_rpm for c in cases))
+    fig = new_figure(figsize=_r_factor_figsize(cases), layout="constrained")
+    axes = fig.subplots(len(speeds), 1, squeeze=False)
+    plot_r_factor(SimpleNamespace(cases=cases), ax=list(axes[:, 0]))
+    return fig
+
+
+def _r_factor_figsize(cases) -> tuple:
+    """The R-factor figure's size [in]: wider with more conditions, taller with more speeds."""
+    conditions = set(c.condition for c in cases)
+    speeds = set(c.speed_rpm for c in cases)
+    return (max(6, 1.3 * len(conditions) + 3.5), 3.6 * len(speeds))
 
 
 def _condition_order(cases):

@@ -289,7 +289,8 @@ class BenchResult:
 
         write_text_atomic(path, self.to_csv_text())
 
-    def write(self, out, *, run_info: dict | None = None, inputs=(), overwrite: bool = False) -> list:
+    def write(self, out, *, run_info: dict | None = None, inputs=(), overwrite: bool = False,
+              worker=None) -> list:
         """Write the run folder ``out`` that ``judderlab report`` reads (what ``judderlab bench
         --out DIR`` writes), built beside it and committed whole (:func:`judderlab.atomic.output_directory`):
 
@@ -299,7 +300,9 @@ class BenchResult:
         * ``run.json`` - ``run_info`` (default: :func:`bench_run_info` of the cases' materials).
 
         ``inputs`` are files that must not lie inside ``out``; an existing run folder is
-        replaced only with ``overwrite``. Returns the paths written, inside ``out``.
+        replaced only with ``overwrite``. ``worker`` (a :class:`judderlab._figure.PlotWorker`,
+        started before the run) draws the plots while the tables and traces are written;
+        without it they are drawn here. Returns the paths written, inside ``out``.
         """
         from pathlib import Path
 
@@ -314,42 +317,43 @@ class BenchResult:
                                       speeds=sorted({c.speed_rpm * RPM for c in self.cases}), damping=fixed,
                                       estimator=self.metadata.get("estimator", "fit"))
         with output_directory(out, overwrite=overwrite, inputs=inputs, field="out") as stage:
-            written = self._write_files(stage)
+            written = self._write_files(stage, worker)
             written.append(write_text_atomic(stage / "run.json", json.dumps(run_info, indent=2) + "\n", field="out"))
             written = [out / Path(p).relative_to(stage) for p in written]
         return written
 
-    def _write_files(self, folder) -> list:
-        """The case tables, traces and plots of :meth:`write` into ``folder``."""
-        import matplotlib
+    def _write_files(self, folder, worker=None) -> list:
+        """The case tables, traces and plots of :meth:`write` into ``folder``; the plots by
+        ``worker`` (drawn here without one), handed to it first. On any failure the worker
+        is ended before the error leaves, so that it writes nothing into ``folder`` after."""
+        from pathlib import Path
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from judderlab._figure import PlotJob, PlotWorker
+        from judderlab.atomic import write_text_atomic
+        from judderlab.bench.plots import engagement_figure, r_factor_figure
 
-        from judderlab.atomic import write_atomic, write_text_atomic
-
-        plan = [(folder / "bench_cases.csv", "csv"), (folder / "bench_cases.json", "json"),
-                (folder / "plots" / "r_factor.png", "r")]
+        tables = [(folder / "bench_cases.csv", self.to_csv_text), (folder / "bench_cases.json",
+                                                                    lambda: self.to_json_text() + "\n")]
+        jobs = [PlotJob(r_factor_figure, (list(self.cases),), folder / "plots" / "r_factor.png")]
+        traces = []
         for i, case in enumerate(self.cases):
             stem = case_file_stem(i, case)
             if self.traces and self.traces[i] is not None:
-                plan.append((folder / "traces" / f"{stem}.csv", ("trace", i)))
-                plan.append((folder / "plots" / f"engagement_{stem}.png", ("fig51", i)))
-        written = []
-        for path, what in plan:
-            if what == "csv":
-                write_text_atomic(path, self.to_csv_text(), field="out")
-            elif what == "json":
-                write_text_atomic(path, self.to_json_text() + "\n", field="out")
-            elif what[0] == "trace":
-                write_text_atomic(path, self.traces[what[1]].to_csv_text(), field="out")
-            else:  # "r" (Figs. 63/71) or ("fig51", i)
-                axes = self.plot_r_factor() if what == "r" else self.plot_engagement(what[1])
-                fig = axes[0].figure
-                write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"), field="out")
-                plt.close(fig)
-            written.append(path)
-        return written
+                traces.append((folder / "traces" / f"{stem}.csv", self.traces[i].to_csv_text))
+                jobs.append(PlotJob(engagement_figure, (self.traces[i], case),
+                                    folder / "plots" / f"engagement_{stem}.png"))
+        (folder / "plots").mkdir(parents=True, exist_ok=True)
+        plots = worker if worker is not None else PlotWorker(start=False)
+        plots.submit(jobs)
+        try:
+            written = [write_text_atomic(path, text(), field="out") for path, text in tables + traces]
+            pngs = plots.finish()
+        except BaseException:  # the worker ended before the caller removes the folder it writes into
+            plots.close()
+            raise
+        # in the order of the tables, the R-factor plot, then each case's trace and plot
+        order = written[:2] + pngs[:1] + [p for pair in zip(written[2:], pngs[1:]) for p in pair]
+        return [Path(p) for p in order]
 
     def plot_r_factor(self, ax=None):
         """R per material and condition with the 0.10 N*m*s/rad line (thesis Figs. 63/71)."""

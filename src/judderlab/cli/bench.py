@@ -141,37 +141,42 @@ def run_bench_command(materials, laws, conditions, speeds, damping, as_json, out
     files = {f"{m.name}.{c.name}": (m.file, f"conditions.{c.name}", "") for m in mats if m.file for c in m.conditions}
     files.update({f"{c.material}.{c.condition}": (None, "--law", f"{c.condition}: ") for c in cases
                   if c.material.startswith("law") and c.condition in [t.strip() for t in laws]})
-    with progress_callback("simulating engagements") as progress:
-        try:
-            # the time traces only for the run folder's trace files and plots (without --out
-            # the generic kernel, loaded for the traces' re-run, is not needed at all)
-            result = run_bench(cases, damping=fixed, estimator=estimator, progress=progress, traces=out is not None)
-        except ModelError as exc:
-            if exc.file is None and exc.field in files:  # a material's law: name its file and condition
-                file, field, prefix = files[exc.field]
-                raise ModelError(prefix + exc.message, file=file, field=field) from None
-            raise
-    omitted = [(m.name, name, reason) for m in mats for name, reason in m.omitted
-               if not conditions or name in conditions]
+    from judderlab._figure import PlotWorker
 
-    if as_json:
-        print(json.dumps(result.to_records(), indent=2))
-        _report_omitted(omitted, sys.stderr)
-    else:
-        _print_table(result, fixed)
-        _report_omitted(omitted, sys.stdout)
-    if out is not None:  # the folder is built beside DIR and replaces it whole
-        from judderlab.bench.result import bench_run_info
+    # the plots' process imports matplotlib on the other core while the engagements run
+    with PlotWorker(start=out is not None) as worker:
+        with progress_callback("simulating engagements") as progress:
+            try:
+                # the time traces only for the run folder's trace files and plots (without --out
+                # the generic kernel, loaded for the traces' re-run, is not needed at all)
+                result = run_bench(cases, damping=fixed, estimator=estimator, progress=progress, traces=out is not None)
+            except ModelError as exc:
+                if exc.file is None and exc.field in files:  # a material's law: name its file and condition
+                    file, field, prefix = files[exc.field]
+                    raise ModelError(prefix + exc.message, file=file, field=field) from None
+                raise
+        omitted = [(m.name, name, reason) for m in mats for name, reason in m.omitted
+                   if not conditions or name in conditions]
 
-        info = bench_run_info([m.name for m in mats], material_files=materials, laws=laws, conditions=conditions,
-                              speeds=speed_values, damping=fixed, estimator=estimator, command_line=command)
-        with flags(out="--out"):
-            written = result.write(out, run_info=info, inputs=inputs, overwrite=overwrite)
+        if as_json:
+            print(json.dumps(result.to_records(), indent=2))
+            _report_omitted(omitted, sys.stderr)
+        else:
+            _print_table(result, fixed)
+            _report_omitted(omitted, sys.stdout)
+        if out is not None:  # the folder is built beside DIR and replaces it whole
+            from judderlab.bench.result import bench_run_info
 
-        _done(f"results written to {out} ({len(written)} files)", as_json)
-    if xlsx is not None:
-        write_xlsx_summary(xlsx, result.to_frame(), overwrite=overwrite)
-        _done(f"summary written to {xlsx}", as_json)
+            info = bench_run_info([m.name for m in mats], material_files=materials, laws=laws, conditions=conditions,
+                                  speeds=speed_values, damping=fixed, estimator=estimator, command_line=command)
+            with flags(out="--out"):
+                written = result.write(out, run_info=info, inputs=inputs, overwrite=overwrite,
+                                       worker=worker)
+
+            _done(f"results written to {out} ({len(written)} files)", as_json)
+        if xlsx is not None:
+            write_xlsx_summary(xlsx, result.to_frame(), overwrite=overwrite)
+            _done(f"summary written to {xlsx}", as_json)
     from judderlab.bench.r_factor import VERDICT_LOW, VERDICT_PRONE
 
     prone = sum(c.verdict == VERDICT_PRONE for c in result.cases)

@@ -40,3 +40,31 @@ def test_plot_without_traces_raises():
     r = run_bench([BenchCase("A", "x", LinearFriction(0.45, 0.0))], traces=False)
     with pytest.raises(ValueError, match="traces=True"):
         r.plot_engagement(0)
+
+
+def test_run_folder_figures_are_the_notebook_plots_without_pyplot(result):
+    """The figures the run folder saves (drawn by the plot worker, no pyplot) hold the same
+    plots; the engagement's fixed margins (ENGAGEMENT_MARGINS, in place of the constrained
+    layout) keep every text inside the figure and the two panels apart, for an engagement
+    with the two-line title of a measured case."""
+    import numpy as np
+
+    from judderlab.bench.plots import engagement_figure, r_factor_figure
+
+    fig = engagement_figure(result.traces[0], result.cases[0])
+    ax_angle, ax_speed = fig.axes
+    assert "R = 0.334" in ax_angle.get_title() and ax_speed.get_xlabel() == "t [s]"
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    upper, lower = (ax.get_tightbbox(renderer) for ax in fig.axes)
+    for box in (upper, lower):  # nothing clipped at the figure's edges (half a pixel of rounding)
+        assert box.x0 >= -0.5 and box.y0 >= -0.5 and box.x1 <= fig.bbox.x1 + 0.5 and box.y1 <= fig.bbox.y1 + 0.5
+    assert upper.y0 >= lower.y1 - 0.5  # the panels do not overlap
+    # the R-factor figure keeps the constrained layout: the same pixels as the notebook's plot
+    axes = result.plot_r_factor()
+    axes[0].figure.canvas.draw()
+    notebook = np.asarray(axes[0].figure.canvas.buffer_rgba())
+    plt.close(axes[0].figure)
+    own = r_factor_figure(result.cases)
+    own.canvas.draw()
+    assert np.array_equal(np.asarray(own.canvas.buffer_rgba()), notebook)

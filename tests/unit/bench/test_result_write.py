@@ -46,3 +46,16 @@ def test_run_info_is_written_as_given_and_a_finished_run_is_kept(result, tmp_pat
     assert err.value.field == "out"  # the library names its parameter, not the CLI's --out
     result.write(out, overwrite=True)
     assert json.loads((out / "run.json").read_text())["command_line"] == "judderlab bench"
+
+
+def test_the_plot_worker_writes_the_same_folder(result, tmp_path):
+    """With a plot worker (as `judderlab bench --out` runs it) the folder holds the same
+    files, byte for byte, in the same order as drawn in the process."""
+    from judderlab._figure import PlotWorker
+
+    here = result.write(tmp_path / "here")
+    with PlotWorker() as worker:
+        there = result.write(tmp_path / "worker", worker=worker)
+    assert [p.relative_to(tmp_path / "here") for p in here] == [p.relative_to(tmp_path / "worker") for p in there]
+    for a, b in zip(here, there):
+        assert a.read_bytes() == b.read_bytes(), a.name
