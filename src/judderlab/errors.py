@@ -13,9 +13,11 @@ __all__ = [
     "ModelError",
     "UnitError",
     "InputFileError",
+    "RecordDataError",
     "IdentificationError",
     "SimulationError",
     "OutputError",
+    "OutputExistsError",
     "WorkLimitError",
     "JudderlabWarning",
 ]
@@ -96,6 +98,17 @@ class InputFileError(_LocatedError):
     _where = "channel"
 
 
+class RecordDataError(InputFileError, ValueError):
+    """Channel arrays that do not make a record (:class:`judderlab.io.Record`): no time, an
+    array that is not 1-D, a channel without one value per time sample, values that are not
+    numbers (or, for the condition label, not text).
+
+    ``str(err)`` reads ``run3.mf4: torque: has 3 samples, time has 2; expected one value per
+    time sample``; ``file`` is set when a reader built the record. A ValueError too, as
+    :class:`judderlab.io.Record` raised before (and as numpy does for such arrays).
+    """
+
+
 class IdentificationError(JudderlabError):
     """A friction-law fit that failed or that the data cannot support."""
 
@@ -123,6 +136,16 @@ class OutputError(_LocatedError):
     def __str__(self) -> str:
         subject = f"{self.file} {self.message}" if self.file else self.message
         return _located(self.field, subject)
+
+
+class OutputExistsError(OutputError, FileExistsError):
+    """An output that exists (without ``overwrite``) or that is one of the inputs (never
+    written over): ``str(err)`` reads ``rec.csv exists; pass overwrite=True (--overwrite) to
+    replace it``.
+
+    A FileExistsError too, so that a library caller catching that (what the writers raised
+    before) still works; the CLI reports it as any judderlab error, exit status 2.
+    """
 
 
 class WorkLimitError(_LocatedError):

@@ -441,3 +441,33 @@ def test_a_shipped_material_name_stands_for_its_file(capsys):
     assert main(["bench", "F7", "--json"]) == 2
     err = capsys.readouterr().err
     assert "'F7' does not exist and no shipped material has that name (shipped: F6, F8, F9)" in err
+
+
+@pytest.mark.parametrize("argv, native", [
+    (["identify", "rec.csv", "--out", "out.toml"], "torque"),
+    (["report", "rec.csv", "--out", "out"], "torque"),
+    (["rate", "veh.csv"], "housing_temperature"),
+], ids=["identify", "report", "rate"])
+def test_a_reader_giving_a_channel_of_the_wrong_shape_exits_2_naming_the_file(inputs, monkeypatch, capsys,
+                                                                              argv, native):
+    # a format reader handing Record a 2-D channel (as a multi-column MDF4 signal could): Record
+    # raised a plain ValueError, an internal error (exit status 3); now the input's error, exit 2
+    import numpy as np
+
+    from judderlab.io.csv import _CsvSource
+
+    blocks = _CsvSource.raw_blocks
+
+    def two_columns(self, block_rows):
+        for block in blocks(self, block_rows):
+            yield {**block, native: np.stack([block[native], block[native]], axis=1)}
+
+    monkeypatch.setattr(_CsvSource, "raw_blocks", two_columns)
+    monkeypatch.chdir(inputs)
+    before = _digests(inputs)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert f"error: {argv[1]}: {native}: expected a 1-D array (one value per sample), got shape (" in err
+    assert "Traceback" not in err and "internal error" not in err
+    assert _digests(inputs) == before
+    assert not [p.name for p in inputs.iterdir() if p.name.startswith("out")]

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from judderlab.errors import InputFileError
+from judderlab.errors import InputFileError, RecordDataError
 from judderlab.io.channels import (ALL_CHANNELS, CHANNELS, NUMERIC, REQUIRED, apply_conversion,
                                    unit_conversion)
 
@@ -67,6 +67,12 @@ class Record:
 
     The readers always fill ``motor_speed``, ``disc_speed`` and ``torque`` unless a
     ``columns=`` selection leaves them out.
+
+    Raises
+    ------
+    judderlab.errors.RecordDataError
+        (an InputFileError and a ValueError) no ``time``, a channel that is not 1-D, has not
+        one value per time sample or does not hold numbers (labels); ``channel`` names it.
     """
 
     time: np.ndarray
@@ -88,19 +94,24 @@ class Record:
             value = getattr(self, field.name)
             if value is None:
                 if field.name == "time":
-                    raise ValueError("a Record needs a time channel")
+                    raise RecordDataError("a Record needs a time channel", channel="time")
                 continue
-            if field.name == "condition":
-                array = _labels(value)
-            else:
-                array = np.array(value, dtype=np.float64)
+            try:
+                array = _labels(value) if field.name == "condition" else np.array(value, dtype=np.float64)
+            except RecordDataError:
+                raise
+            except (TypeError, ValueError) as exc:  # ragged nesting, text, objects
+                what = "text labels" if field.name == "condition" else "numbers"
+                raise RecordDataError(f"expected a 1-D array of {what}; the {type(value).__name__} given: {exc}",
+                                      channel=field.name) from None
             if array.ndim != 1:
-                raise ValueError(f"Record.{field.name} must be 1-D, got shape {array.shape}")
+                raise RecordDataError(f"expected a 1-D array (one value per sample), got shape {array.shape}",
+                                      channel=field.name)
             if n is None:
                 n = array.shape[0]
             elif array.shape[0] != n:
-                raise ValueError(f"Record.{field.name} has {array.shape[0]} samples, "
-                                 f"time has {n}")
+                raise RecordDataError(f"has {array.shape[0]} samples, time has {n}; expected one value "
+                                      "per time sample", channel=field.name)
             array.flags.writeable = False
             object.__setattr__(self, field.name, array)
 
@@ -174,7 +185,7 @@ def _utf8(decode, *args):
     try:
         return decode(*args)
     except UnicodeDecodeError as exc:
-        raise ValueError(f"Record.condition: a label is not UTF-8 text: {exc.object[:40]!r}") from None
+        raise RecordDataError(f"a label is not UTF-8 text: {exc.object[:40]!r}", channel="condition") from None
 
 
 def _decode_bytes(array: np.ndarray) -> np.ndarray:
@@ -243,9 +254,15 @@ def build(columns: Mapping[str, np.ndarray], *, file, fmt: str, channels: Mappin
           extra: Mapping | None = None) -> tuple[Record, dict]:
     """Make the ``(Record, metadata)`` pair from converted canonical columns.
 
-    The caller has already checked time (with :func:`check_time`).
+    The caller has already checked time (with :func:`check_time`). A RecordDataError from
+    :class:`Record` is raised again naming ``file`` and the native channel.
     """
-    record = Record(**columns)
+    try:
+        record = Record(**columns)
+    except RecordDataError as exc:
+        native = channels.get(exc.channel) or exc.channel
+        also = f" (read as {exc.channel})" if native != exc.channel else ""
+        raise RecordDataError(f"{exc.message}{also}", file=file, channel=native) from None
     nonfinite = {}
     for name in NUMERIC:
         values = getattr(record, name)

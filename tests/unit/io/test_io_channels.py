@@ -116,7 +116,7 @@ def test_record_is_read_only_and_checks_lengths():
     assert record.torque.dtype == np.float64 and record.channels == ("time", "torque")
     with pytest.raises(ValueError):
         record.torque[0] = 5.0
-    with pytest.raises(ValueError, match="torque has 3 samples, time has 2"):
+    with pytest.raises(ValueError, match="torque: has 3 samples, time has 2"):
         Record(time=[0.0, 1.0], torque=[1, 2, 3])
     with pytest.raises(ValueError, match="needs a time channel"):
         Record(time=None)

@@ -28,7 +28,7 @@ def test_labels_that_are_text_or_numbers_are_kept():
 
 
 def test_a_label_channel_that_is_not_one_label_per_sample_is_still_refused():
-    with pytest.raises(ValueError, match=r"Record.condition must be 1-D"):
+    with pytest.raises(ValueError, match=r"condition: expected a 1-D array"):
         Record(time=[0.0, 1.0], condition=[["a"], ["b"]])
     with pytest.raises(ValueError, match=r"has 1 samples, time has 2"):
         Record(time=[0.0, 1.0], condition=[None])
@@ -108,5 +108,5 @@ def test_a_label_that_is_a_sequence_among_labels_is_refused():
 
 @pytest.mark.parametrize("container", [list, np.array], ids=["list", "bytes-array"])
 def test_bytes_that_are_not_utf8_text_are_refused_naming_the_channel(container):
-    with pytest.raises(ValueError, match=r"Record.condition: a label is not UTF-8 text: b'\\xb0C'"):
+    with pytest.raises(ValueError, match=r"condition: a label is not UTF-8 text: b'\\xb0C'"):
         Record(time=[0.0, 1.0], condition=container([b"60C", b"\xb0C"]))
