@@ -48,7 +48,17 @@ class DrivelineMode:
 def _operating_point(vehicle, law, scenario):
     """(time [s], clutch sliding speed [m/s]) the slipping driveline is linearised at:
     the end of part B (the launch force) and the sliding speed at t = 0."""
-    return scenario.pedal.part_b_end, vehicle.mean_radius * scenario.engine.initial_speed
+    return _operating_time(scenario), _operating_speed(vehicle, scenario)
+
+
+def _operating_time(scenario) -> float:
+    """The time of :func:`_operating_point` (the same for every vehicle and law). [s]"""
+    return scenario.pedal.part_b_end
+
+
+def _operating_speed(vehicle, scenario):
+    """The clutch sliding speed of :func:`_operating_point` (of the vehicle, not its law). [m/s]"""
+    return vehicle.mean_radius * scenario.engine.initial_speed
 
 
 def launch_clutch_states(network, clutch: str = "slipping") -> dict:

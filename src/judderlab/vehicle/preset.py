@@ -793,6 +793,242 @@ def vehicle_network_variant(base_network, base_vehicle: VehicleParameters, base_
     return _unchecked_network(comps)
 
 
+def _exact_ufuncs() -> frozenset:
+    import numpy as np
+
+    return frozenset((np.add, np.subtract, np.multiply, np.true_divide, np.negative, np.positive))
+
+
+@functools.cache
+def _elementwise_type():
+    import numpy as np
+
+    exact = _exact_ufuncs()
+
+    class Elementwise(np.ndarray):
+        """An array that takes part only in correctly rounded elementwise arithmetic (+, -,
+        *, / and the sign): each element the number Python's float arithmetic gives for it.
+        Any other numpy function (a power, a transcendental function, a reduction) raises
+        TypeError, and so do Python's math functions and truth tests of more than one
+        element; :meth:`_VehicleColumns.evaluate` then goes launch by launch."""
+
+        def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+            if method != "__call__" or ufunc not in exact or kwargs:
+                raise TypeError(f"{ufunc.__name__}.{method} is not exact elementwise arithmetic")
+            plain = [np.asarray(x) if isinstance(x, np.ndarray) else x for x in inputs]
+            if any(not (isinstance(x, (float, int, np.ndarray)) and not isinstance(x, bool)) for x in plain):
+                raise TypeError("an operand that is neither a number nor an array")
+            if any(isinstance(x, np.ndarray) and x.dtype != np.float64 for x in plain):
+                raise TypeError("an operand that is not an array of floats")
+            if ufunc is np.true_divide and np.any(np.asarray(plain[1]) == 0):
+                raise TypeError("a division by zero (Python raises ZeroDivisionError)")
+            return ufunc(*plain).view(type(self))
+
+        def __iter__(self):
+            raise TypeError("the launches' values one by one")
+
+        def __array_function__(self, func, types, args, kwargs):
+            raise TypeError(f"{func.__name__} is not exact elementwise arithmetic")
+
+        def __bool__(self):
+            if self.size != 1:
+                raise TypeError("the truth of several launches' values")
+            return bool(np.asarray(self).item())
+
+        def __float__(self):
+            if self.size != 1:
+                raise TypeError("several launches' values as one float")
+            return float(np.asarray(self).item())
+
+    return Elementwise
+
+
+class _VehicleColumns:
+    """Vehicles that differ from ``vehicles[0]`` only in the fields ``varied`` (the caller's
+    statement, as for :func:`vehicle_network_columns`) seen as one vehicle whose varied
+    fields are arrays (one value per vehicle): :meth:`evaluate` runs an expression of a
+    vehicle (a property of :class:`VehicleParameters`, a lambda) once on them instead of
+    once per vehicle.
+
+    The expression's own code runs, unchanged; where it is exact elementwise arithmetic on
+    the varied fields (``+ - * /`` with numbers that do not vary: Python floats, the
+    results of Python's math functions of fields that do not vary) every element is the
+    number the expression gives for that vehicle, to the bit (IEEE arithmetic is correctly
+    rounded both ways). Anything else on a varied value (a power, a math or numpy
+    function, a comparison in an ``if``, ``or``) raises TypeError inside the expression and
+    the expression is then evaluated vehicle by vehicle, as before."""
+
+    def __init__(self, vehicles, varied=()):
+        import numpy as np
+
+        self._vehicles = list(vehicles)
+        self._first = self._vehicles[0]
+        kind = _elementwise_type()
+        self._fields = {}
+        for f in dict.fromkeys(varied):
+            values = [getattr(v, f) for v in self._vehicles]
+            if set(map(type, values)) == {float}:
+                self._fields[f] = np.array(values, dtype=float).view(kind)
+            else:  # None, an int or another type: the expressions that read it go vehicle by vehicle
+                self._fields[f] = None
+
+    def __len__(self):
+        return len(self._vehicles)
+
+    def _get(self, name):
+        if name in self._fields:
+            value = self._fields[name]
+            if value is None:
+                raise TypeError(f"{name} is not a float of every vehicle")
+            return value
+        attr = getattr(type(self._first), name, None)
+        if isinstance(attr, property):
+            return attr.fget(_ColumnsView(self))
+        return getattr(self._first, name)
+
+    def evaluate(self, get):
+        """``[get(v) for v in vehicles]`` as an array of floats, to the bit (see the class)."""
+        import numpy as np
+
+        B = len(self._vehicles)
+        try:
+            value = get(_ColumnsView(self))
+        except (TypeError, ValueError, ZeroDivisionError):
+            value = None
+        if value is not None:
+            arr = np.asarray(value)
+            if arr.dtype == np.float64 and arr.shape in ((), (B,)):
+                return np.array(np.broadcast_to(arr, (B,)))
+            if isinstance(value, (int, float)) and not isinstance(value, bool):
+                return np.full(B, float(value))
+        return np.array([get(v) for v in self._vehicles], dtype=float)
+
+
+class _ColumnsView:
+    """The vehicle :meth:`_VehicleColumns.evaluate` hands an expression (attribute access only)."""
+
+    __slots__ = ("_columns",)
+
+    def __init__(self, columns):
+        object.__setattr__(self, "_columns", columns)
+
+    def __getattr__(self, name):
+        return self._columns._get(name)
+
+
+def _laws_mu(laws, speeds):
+    """``float(np.asarray(laws[b].mu(speeds[b])))`` of every b as an array, to the bit: linear
+    laws at once (``friction_linear``'s mu0 + gradient v, the same two operations per launch),
+    any other law launch by launch."""
+    import numpy as np
+
+    from judderlab.friction.laws import LinearFriction
+
+    speeds = np.broadcast_to(np.asarray(speeds, dtype=float), (len(laws),))
+    if all(type(law) is LinearFriction for law in laws):
+        mu0 = np.array([law.mu0 for law in laws], dtype=float)
+        gradient = np.array([law.gradient for law in laws], dtype=float)
+        return mu0 + gradient * speeds
+    return np.array([float(np.asarray(law.mu(v))) for law, v in zip(laws, speeds.tolist())])
+
+
+def _laws_dmu_dv(laws, speeds):
+    """``float(np.asarray(laws[b].dmu_dv(speeds[b])))`` of every b as an array, to the bit:
+    linear laws at once (their gradient, which ``friction_linear`` returns), the same law at
+    the same speed once, any other launch by launch."""
+    import numpy as np
+
+    from judderlab.friction.laws import LinearFriction
+
+    speeds = np.broadcast_to(np.asarray(speeds, dtype=float), (len(laws),))
+    if all(type(law) is LinearFriction for law in laws):
+        return np.array([law.gradient for law in laws], dtype=float)
+    if laws and all(law is laws[0] for law in laws) and np.all(speeds == speeds[0]):
+        return np.full(len(laws), float(np.asarray(laws[0].dmu_dv(speeds.tolist()[0]))))
+    return np.array([float(np.asarray(law.dmu_dv(v))) for law, v in zip(laws, speeds.tolist())])
+
+
+def _laws_kernel_parameters(laws):
+    """The kernel parameters of laws of ``laws[0]``'s class, ``law._compiled()[1]`` of each,
+    as a (B, width) array, to the bit; None when a law's kernel code or parameter count is
+    not the first's. A registered law of scalar parameters only (linear, Stribeck, ...):
+    the parameters read from every law at once as the registry's ``kernel_params`` reads
+    them (``float`` of each, in the spec's order), checked against ``_compiled`` for the
+    first and the last law; any other launch by launch."""
+    import numpy as np
+
+    from judderlab.friction import registry
+
+    law0 = laws[0]
+    code0, pars0 = law0._compiled()
+    spec = registry.spec_of(law0)
+    params = getattr(spec, "params", None)
+    if (type(law0)._compiled is registry._compiled and params is not None
+            and not any(p.sequence for p in params) and len(params) == len(pars0)):
+        names = [p.name for p in params]
+        pars = np.array([[getattr(law, name) for name in names] for law in laws], dtype=float).reshape(len(laws), -1)
+        if (pars[0].tobytes() == np.asarray(pars0, dtype=float).tobytes()
+                and pars[-1].tobytes() == np.asarray(laws[-1]._compiled()[1], dtype=float).tobytes()):
+            return pars  # every law of the class: the spec's code (checked above: the same class)
+    rows = []
+    for law in laws:
+        code, p = law._compiled()
+        if code != code0 or len(p) != len(pars0):
+            return None
+        rows.append(p)
+    return np.array(rows, dtype=float).reshape(len(laws), len(pars0))
+
+
+def _interp_rows(x, xp, fp):
+    """``np.interp(x, xp[b], fp[b])`` of every row b at once, to the bit: numpy's own
+    arithmetic (between the points j and j + 1 ``slope * (x - xp[j]) + fp[j]``, slope =
+    ``(fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])``; ``fp[j]`` at a point; the end values
+    outside), each operation over the rows. ``x`` (m,) or a number, ``xp`` (n,) or
+    (B, n), ``fp`` (B, n); (B, m) out (m = 1 for a number). Rows whose points are not
+    strictly increasing and finite, or whose result is not finite, are interpolated by
+    ``np.interp`` itself."""
+    import numpy as np
+
+    fp = np.asarray(fp, dtype=float)
+    B, n = fp.shape
+    xp = np.asarray(xp, dtype=float)
+    x = np.atleast_1d(np.asarray(x, dtype=float))
+    shared = xp.ndim == 1
+    rows_xp = np.broadcast_to(xp, (B, n))
+    out = np.empty((B, x.size))
+    if n < 2 or not np.all(np.isfinite(x)):
+        for b in range(B):
+            out[b] = np.interp(x, rows_xp[b], fp[b])
+        return out
+    if shared:  # one search for every row; the rows gathered at the same points
+        j = np.searchsorted(xp, x, side="right") - 1  # xp[j] <= x < xp[j + 1]
+        k = np.clip(j, 0, n - 2)
+        x0 = xp[k]
+        with np.errstate(all="ignore"):
+            slopes = (fp[:, 1:] - fp[:, :-1]) / (xp[1:] - xp[:-1])
+            inner = slopes[:, k] * (x - x0) + fp[:, k]
+        out[...] = inner
+        at = x0 == x
+        out[:, at] = fp[:, k[at]]
+        out[:, j < 0] = fp[:, :1]
+        out[:, j >= n - 1] = fp[:, -1:]
+        ok = np.full(B, bool(np.all(np.diff(xp) > 0) and np.all(np.isfinite(xp))))
+    else:
+        j = np.sum(xp[:, None, :] <= x[None, :, None], axis=2) - 1
+        k = np.clip(j, 0, n - 2)
+        rows = np.arange(B)[:, None]
+        x0, x1, f0, f1 = xp[rows, k], xp[rows, k + 1], fp[rows, k], fp[rows, k + 1]
+        with np.errstate(all="ignore"):
+            inner = (f1 - f0) / (x1 - x0) * (x[None, :] - x0) + f0
+        inner = np.where(x0 == x[None, :], f0, inner)
+        out[...] = np.where(j < 0, fp[:, :1], np.where(j >= n - 1, fp[:, -1:], inner))
+        ok = np.all(np.diff(xp, axis=1) > 0, axis=1) & np.all(np.isfinite(xp), axis=1)
+    ok &= np.all(np.isfinite(out), axis=1)
+    for b in np.flatnonzero(~ok):
+        out[b] = np.interp(x, rows_xp[b], fp[b])
+    return out
+
+
 def vehicle_network_columns(base_network, vehicles, laws, scenario=None, varied=()) -> dict | None:
     """The values of ``vehicle_network(vehicles[b], laws[b], scenario)`` for every b, where
     they may differ from ``base_network`` = ``vehicle_network(vehicles[0], laws[0],
@@ -805,13 +1041,17 @@ def vehicle_network_columns(base_network, vehicles, laws, scenario=None, varied=
     chunk's scattered parameters). The components :data:`VARIANT_PARAMETERS` names for
     them (and the clutch and the ``road`` brake when the laws differ) get their values
     by the same expressions as :func:`vehicle_network`'s components, from the same
-    vehicle properties, launch by launch where a property is Python arithmetic and as
-    arrays where it is numpy's elementwise arithmetic (the clutch's normal force: the
-    cushion-spring curve is the clamp load times the curve of 1 N,
-    :func:`judderlab.vehicle.scenario.cushion_spring_force`; the parking brake's release
-    from the same ``numpy.interp`` per launch as
-    :meth:`~judderlab.vehicle.scenario.LaunchScenario.release_time`; on a road without
-    grade, nothing to hold, the ``road`` brake's Constant rolling resistance).
+    vehicle properties, evaluated once over all launches (:class:`_VehicleColumns`: the
+    property's own code on the varied fields as arrays, where it is exact elementwise
+    arithmetic; launch by launch otherwise) and as arrays where it is numpy's elementwise
+    arithmetic (the clutch's normal force: the cushion-spring curve is the clamp load
+    times the curve of 1 N, :func:`judderlab.vehicle.scenario.cushion_spring_force`; the
+    parking brake's release from
+    :meth:`~judderlab.vehicle.scenario.LaunchScenario.release_time`'s arithmetic over all
+    launches, its ``numpy.interp`` by :func:`_interp_rows`, the laws' mu by
+    :func:`_laws_mu`; on a road without grade, nothing to hold, the ``road`` brake's
+    Constant rolling resistance), the laws' kernel parameters by
+    :func:`_laws_kernel_parameters`: the same numbers as launch by launch, to the bit.
 
     None when the columns do not serve (build the networks then): a varied field outside
     :data:`VARIANT_PARAMETERS`, a law of another class, kernel code or parameter count
@@ -835,8 +1075,10 @@ def vehicle_network_columns(base_network, vehicles, laws, scenario=None, varied=
     comps = {c.name: c for c in base_network.components}
     cols: dict = {}
 
-    def per(get):
-        return [get(v) for v in vehicles]
+    columns_of = _VehicleColumns(vehicles, varied)
+
+    def per(get):  # [get(v) for v in vehicles], to the bit, as one array expression where it can be
+        return columns_of.evaluate(get)
 
     if "clutch" in parts or "road" in parts:
         clutch = comps.get("clutch")
@@ -845,47 +1087,43 @@ def vehicle_network_columns(base_network, vehicles, laws, scenario=None, varied=
         times, unit = scenario.pedal.force_table(1.0)  # clip(s)^n of every point: 1.0 * x is x
         if len(times) != len(clutch.normal_force.times):
             return None
-        forces = np.array([v.clamp_load for v in vehicles], dtype=float)[:, None] * np.asarray(unit)[None, :]
+        forces = per(lambda v: v.clamp_load)[:, None] * np.asarray(unit)[None, :]
     if "clutch" in parts:
         if not hasattr(law0, "_compiled"):
             return None
-        code0, pars0 = law0._compiled()
         kind0 = getattr(law0, "kind", None)
-        pars = []
-        for law in laws:
-            if type(law) is not type(law0) or getattr(law, "kind", None) != kind0:
-                return None
-            code, p = law._compiled()
-            if code != code0 or len(p) != len(pars0):
-                return None
-            pars.append(p)
+        if any(type(law) is not type(law0) or getattr(law, "kind", None) != kind0 for law in laws):
+            return None
+        pars = _laws_kernel_parameters(laws)
+        if pars is None:
+            return None
         cols["clutch"] = {"normal_force": ("table", np.repeat(np.asarray(times, dtype=float)[None, :], B, axis=0),
                                            forces),
-                          "friction": np.array(pars, dtype=float).reshape(B, len(pars0))}
+                          "friction": pars}
     if "road" in parts:
         road = comps.get("road")
         brake = scenario.parking_brake
-        need = [v.vehicle_mass * GRAVITY * math.sin(v.grade_angle) for v in vehicles]
-        rolling = np.array(per(lambda v: v.rolling_resistance_force), dtype=float)
-        if max(need) <= 0:  # nothing to hold (a flat road): the rolling resistance, a Constant
+        need = per(lambda v: v.vehicle_mass * GRAVITY * math.sin(v.grade_angle))
+        rolling = per(lambda v: v.rolling_resistance_force)
+        if need.max() <= 0:  # nothing to hold (a flat road): the rolling resistance, a Constant
             if road is None or type(road.normal_force) is not Constant:
                 return None
             cols["road"] = {"normal_force": ("constant", rolling)}
         else:
             if (road is None or type(road.normal_force) is not Table or len(road.normal_force.times) != 3
-                    or brake.release is not None or min(need) <= 0):
+                    or brake.release is not None or need.min() <= 0):
                 return None
+            # LaunchScenario.release_time's arithmetic, every launch at once: the clutch's
+            # capacity on the grid, the first point where it holds the car
             grid = np.linspace(times[0], scenario.pedal.part_b_end, 400)
-            at = np.asarray(times)
-            t_rel = np.empty(B)
-            for b, (v, law) in enumerate(zip(vehicles, laws)):  # LaunchScenario.release_time's arithmetic
-                mu0 = float(np.asarray(law.mu(v.mean_radius * scenario.engine.initial_speed)))
-                capacity = v.surfaces * v.mean_radius * mu0 * np.interp(grid, at, forces[b])
-                enough = np.flatnonzero(capacity >= v.hill_holding_torque)
-                t_rel[b] = float(grid[enough[0]] if enough.size else scenario.pedal.part_b_end)
+            mu0 = _laws_mu(laws, per(lambda v: v.mean_radius * scenario.engine.initial_speed))
+            capacity = ((per(lambda v: v.surfaces * v.mean_radius) * mu0)[:, None]
+                        * _interp_rows(grid, np.asarray(times, dtype=float), forces))
+            enough = capacity >= per(lambda v: v.hill_holding_torque)[:, None]
+            t_rel = np.where(enough.any(axis=1), grid[np.argmax(enough, axis=1)], float(scenario.pedal.part_b_end))
             if not np.all(t_rel > 0):
                 return None  # released at once: a two-point table (LaunchScenario.road_force)
-            held = rolling + brake.hold_factor * np.array(need, dtype=float)
+            held = rolling + brake.hold_factor * need
             cols["road"] = {"normal_force": ("table", np.column_stack([np.zeros(B), t_rel, t_rel + brake.duration]),
                                              np.column_stack([held, held, rolling]))}
     if "disc_damper" in parts:
@@ -902,12 +1140,12 @@ def vehicle_network_columns(base_network, vehicles, laws, scenario=None, varied=
                for v in vehicles):
             return None
         contact, tyre = v0.tyre_road_contact, v0.tyre_stiffness is not None
-        driven = [0.5 * v.wheel_inertia for v in vehicles]
+        driven = per(lambda v: 0.5 * v.wheel_inertia)
         cols["half_shafts"] = {"stiffness": per(lambda v: v.half_shaft_stiffness),
                                "damping": per(lambda v: v.half_shaft_damping)}
         if tyre:
-            tread = [v.tread_inertia_share * d if contact else 0.0 for v, d in zip(vehicles, driven)]
-            cols["wheels"] = {"J": [d - t for d, t in zip(driven, tread)]}
+            tread = per(lambda v: v.tread_inertia_share * (0.5 * v.wheel_inertia)) if contact else np.zeros(B)
+            cols["wheels"] = {"J": driven - tread}
             cols["tyre"] = {"stiffness": per(lambda v: v.tyre_stiffness),
                             "damping": per(lambda v: v.tyre_damping or 0.0)}
             if contact:
