@@ -198,39 +198,42 @@ def run_launch_command(vehicle_path, preset, laws, material, conditions, solver,
     if xlsx is not None:
         write_xlsx_summary(xlsx, None, overwrite=overwrite, check=True)
     from judderlab.progress import progress_callback
+    from judderlab._figure import PlotWorker
 
-    if solver == "reference":
-        results = []
-        with progress_callback("simulating launches") as progress:
-            for k, c in enumerate(cases):
-                results.append(simulate_launch(vehicle, c.law, scenario, solver="reference", label=c.label))
-                if progress is not None:
-                    progress(k + 1, len(cases))
-    else:
-        with progress_callback("simulating launches") as progress:
-            results = simulate_launches(vehicle, cases, scenario, progress=progress)
-    # every launch record states its rating window and rule (judder_window_s: the part measured)
-    records = [r.to_dict() for r in results]
-    if as_json:
-        print(json.dumps(records, indent=2, default=_json_default))
-    else:
-        _print_table(results, vehicle)
-    if out is not None:  # committed whole (judderlab.vehicle.rundir)
-        from judderlab.vehicle.rundir import launch_run_info, write_launch_dir
+    # the plots' process imports matplotlib on the other core while the launches run
+    with PlotWorker(start=out is not None) as worker:
+        if solver == "reference":
+            results = []
+            with progress_callback("simulating launches") as progress:
+                for k, c in enumerate(cases):
+                    results.append(simulate_launch(vehicle, c.law, scenario, solver="reference", label=c.label))
+                    if progress is not None:
+                        progress(k + 1, len(cases))
+        else:
+            with progress_callback("simulating launches") as progress:
+                results = simulate_launches(vehicle, cases, scenario, progress=progress)
+        # every launch record states its rating window and rule (judder_window_s: the part measured)
+        records = [r.to_dict() for r in results]
+        if as_json:
+            print(json.dumps(records, indent=2, default=_json_default))
+        else:
+            _print_table(results, vehicle)
+        if out is not None:  # committed whole (judderlab.vehicle.rundir)
+            from judderlab.vehicle.rundir import launch_run_info, write_launch_dir
 
-        info = launch_run_info(results, scenario=scenario, vehicle_file=vehicle_path, preset=preset,
-                               material_file=material, laws=laws, conditions=conditions, solver=solver,
-                               command_line=command)
-        with flags(out="--out"):
-            written = write_launch_dir(out, results, run_info=info, records=records, inputs=inputs,
-                                       overwrite=overwrite)
+            info = launch_run_info(results, scenario=scenario, vehicle_file=vehicle_path, preset=preset,
+                                   material_file=material, laws=laws, conditions=conditions, solver=solver,
+                                   command_line=command)
+            with flags(out="--out"):
+                written = write_launch_dir(out, results, run_info=info, records=records, inputs=inputs,
+                                           overwrite=overwrite, worker=worker)
 
-        _done(f"results written to {out} ({len(written)} files)", as_json)
-    if xlsx is not None:
-        from judderlab.frame import launches_frame
+            _done(f"results written to {out} ({len(written)} files)", as_json)
+        if xlsx is not None:
+            from judderlab.frame import launches_frame
 
-        write_xlsx_summary(xlsx, launches_frame(results), overwrite=overwrite)
-        _done(f"launch table written to {xlsx}", as_json)
+            write_xlsx_summary(xlsx, launches_frame(results), overwrite=overwrite)
+            _done(f"launch table written to {xlsx}", as_json)
 
     failed = sum(r.status != "ok" for r in results)
     unacceptable = sum(r.status == "ok" and (r.rating is None or r.rating.verdict != "acceptable") for r in results)

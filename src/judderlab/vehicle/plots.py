@@ -13,9 +13,18 @@ import numpy as np
 
 from judderlab.units import RAD_S_TO_RPM
 
-__all__ = ["plot_judder_grid", "plot_launch"]
+__all__ = ["launch_figure", "plot_judder_grid", "plot_launch"]
 
 ACCEPTABLE_P2P_MS2 = 1.4  # [m/s^2] thesis Table 2: note 2.5, the last acceptable band
+
+#: Size of a launch's figure [in].
+LAUNCH_FIGSIZE = (8, 6)
+
+#: Where the launch figure's two axes sit in it (fractions of its width and height): what
+#: ``tight_layout`` gives C180 launches with a rated two-line title (left 0.101-0.112,
+#: right 0.981, bottom 0.098, top 0.912, 0.04 between the rows), fixed so that no layout
+#: pass lays out every text once more before the drawing does.
+LAUNCH_MARGINS = {"left": 0.115, "right": 0.981, "bottom": 0.098, "top": 0.912, "hspace": 0.1}
 
 
 def plot_launch(result, axes=None, acceptable_p2p: float = ACCEPTABLE_P2P_MS2):
@@ -33,12 +42,12 @@ def plot_launch(result, axes=None, acceptable_p2p: float = ACCEPTABLE_P2P_MS2):
     axes : pair of matplotlib Axes, optional
     acceptable_p2p : float  the acceptable peak-to-peak acceleration. [m/s^2]
     """
-    import matplotlib.pyplot as plt
-
     from judderlab.numfmt import fixed, numbers_in_text, short
 
-    if axes is None:
-        _fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    if axes is None:  # a pyplot figure, shown by plt.show() or a notebook (launch_figure: one without)
+        import matplotlib.pyplot as plt
+
+        _fig, axes = plt.subplots(2, 1, sharex=True, figsize=LAUNCH_FIGSIZE)
     ax_w, ax_a = axes
     t = result.t
     ax_w.plot(t, result["engine_speed"] * RAD_S_TO_RPM, label="engine")
@@ -66,6 +75,18 @@ def plot_launch(result, axes=None, acceptable_p2p: float = ACCEPTABLE_P2P_MS2):
                   f"Table 2 note {short(result.rating.note)}, index {result.rating.index}, {result.rating.verdict}")
     ax_w.set_title(title, fontsize="medium")
     return axes
+
+
+def launch_figure(result):
+    """The figure a launch run folder saves: :func:`plot_launch` on a figure of its own
+    (Agg canvas, no pyplot, :data:`LAUNCH_MARGINS`; :class:`judderlab._figure.PlotWorker`
+    draws it)."""
+    from judderlab._figure import new_figure
+
+    fig = new_figure(figsize=LAUNCH_FIGSIZE)
+    fig.subplots_adjust(**LAUNCH_MARGINS)
+    plot_launch(result, axes=fig.subplots(2, 1, sharex=True))
+    return fig
 
 
 def plot_judder_grid(grid, ax=None):

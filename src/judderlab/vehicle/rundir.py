@@ -67,12 +67,14 @@ def launch_run_info(results, *, scenario=None, vehicle_file=None, preset="c180",
 
 
 def write_launch_dir(out, results, *, run_info: dict | None = None, records=None, inputs=(),
-                     overwrite: bool = False) -> list:
+                     overwrite: bool = False, worker=None) -> list:
     """Write the launch run folder ``out`` (module docstring); returns the paths written.
 
     ``records``: the launches.json records (default: each result's ``to_dict()``);
     ``run_info``: default :func:`launch_run_info` of the results; ``inputs``: files that
     must not lie inside ``out``; an existing run folder is replaced only with ``overwrite``.
+    ``worker`` (a :class:`judderlab._figure.PlotWorker`, started before the launches ran)
+    draws the plots while the records and series are written; without it they are drawn here.
     """
     from judderlab.atomic import output_directory
 
@@ -80,30 +82,33 @@ def write_launch_dir(out, results, *, run_info: dict | None = None, records=None
     records = [r.to_dict() for r in results] if records is None else records
     run_info = launch_run_info(results) if run_info is None else run_info
     with output_directory(out, overwrite=overwrite, inputs=inputs, field="out") as stage:
-        written = _write_files(stage, results, records, run_info)
+        written = _write_files(stage, results, records, run_info, worker)
         written = [out / Path(p).relative_to(stage) for p in written]
     return written
 
 
-def _write_files(folder: Path, results, records, run_info) -> list:
-    import matplotlib
+def _write_files(folder: Path, results, records, run_info, worker=None) -> list:
+    """The records, run information, series and plots of :func:`write_launch_dir` into
+    ``folder``; the plots by ``worker`` (drawn here without one), handed to it first. On
+    any failure the worker is ended before the error leaves, so that it writes nothing
+    into ``folder`` after."""
+    from judderlab._figure import PlotJob, PlotWorker
+    from judderlab.atomic import write_text_atomic
+    from judderlab.vehicle.plots import launch_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from judderlab.atomic import write_atomic, write_text_atomic
-
-    written = [write_text_atomic(folder / "launches.json", json.dumps(records, indent=2, default=_json_default) + "\n",
-                                 field="out"),
-               write_text_atomic(folder / "run.json", json.dumps(run_info, indent=2, default=_json_default) + "\n",
-                                 field="out")]
-    for i, r in enumerate(results):
-        stem = launch_file_stem(i, r.label)
-        written.append(write_text_atomic(folder / "series" / f"{stem}.csv", r.to_csv_text(), field="out"))
-        axes = r.plot()
-        fig = axes[0].figure
-        fig.tight_layout()
-        written.append(write_atomic(folder / "plots" / f"{stem}.png",
-                                    lambda tmp, fig=fig: fig.savefig(tmp, dpi=110, format="png"), field="out"))
-        plt.close(fig)
-    return written
+    stems = [launch_file_stem(i, r.label) for i, r in enumerate(results)]
+    plots = worker if worker is not None else PlotWorker(start=False)
+    plots.submit([PlotJob(launch_figure, (r,), folder / "plots" / f"{stem}.png") for r, stem in zip(results, stems)])
+    try:
+        written = [write_text_atomic(folder / "launches.json",
+                                     json.dumps(records, indent=2, default=_json_default) + "\n", field="out"),
+                   write_text_atomic(folder / "run.json", json.dumps(run_info, indent=2, default=_json_default) + "\n",
+                                     field="out")]
+        series = [write_text_atomic(folder / "series" / f"{stem}.csv", r.to_csv_text(), field="out")
+                  for r, stem in zip(results, stems)]
+        pngs = plots.finish()
+    except BaseException:  # the worker ended before the caller removes the folder it writes into
+        plots.close()
+        raise
+    # in the order of the records, the run information, then each launch's series and plot
+    return written + [p for pair in zip(series, pngs) for p in pair]

@@ -26,3 +26,30 @@ def test_a_launch_folder_the_report_reads(tmp_path):
     with pytest.raises(OutputError) as err:  # a finished run is replaced only with overwrite
         write_launch_dir(out, results)
     assert err.value.field == "out"
+
+
+def test_the_plot_worker_writes_the_same_folder_and_the_figure_fits(tmp_path):
+    """With a plot worker (as `judderlab launch --out` runs it) the folder holds the same
+    files, byte for byte, in the same order as drawn in the process; the launch figure's
+    fixed margins (LAUNCH_MARGINS, in place of tight_layout) keep every text of a rated
+    launch's two-line title, legends and labels inside the figure and the panels apart."""
+    from judderlab._figure import PlotWorker
+    from judderlab.vehicle.plots import launch_figure
+
+    results = simulate_launches(load_vehicle("c180"), [LaunchCase(LinearFriction(0.43, -0.0015), label="a"),
+                                                       LaunchCase(LinearFriction(0.30, -0.004), label="b")])
+    here = write_launch_dir(tmp_path / "here", results)
+    with PlotWorker() as worker:
+        there = write_launch_dir(tmp_path / "worker", results, worker=worker)
+    assert [p.relative_to(tmp_path / "here") for p in here] == [p.relative_to(tmp_path / "worker") for p in there]
+    for a, b in zip(here, there):
+        assert a.read_bytes() == b.read_bytes(), a.name
+    for r in results:
+        fig = launch_figure(r)
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        upper, lower = (ax.get_tightbbox(renderer) for ax in fig.axes)
+        for box in (upper, lower):  # half a pixel of rounding
+            assert box.x0 >= -0.5 and box.y0 >= -0.5 and box.x1 <= fig.bbox.x1 + 0.5 and box.y1 <= fig.bbox.y1 + 0.5
+        assert upper.y0 >= lower.y1 - 0.5
+    assert "\n" in launch_figure(results[0]).axes[0].get_title()  # a rated launch's two-line title was checked
