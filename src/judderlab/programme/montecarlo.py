@@ -87,6 +87,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from judderlab.errors import ModelError
+from judderlab.programme._ahead import Ahead
 from judderlab.validate import check_number
 
 __all__ = ["LaunchScatter", "MonteCarloResult", "compute_launch_chunk", "vehicle_monte_carlo"]
@@ -340,7 +341,7 @@ def _window_rules() -> tuple:
                                                               (False, False)))
 
 
-class _Ahead:
+class _Ahead(Ahead):
     """In-process runs as a pipeline of three stages on three threads, so that the cores are
     busy with the engine all along: chunk i+2's set-up (:func:`_prepare_chunk`: networks,
     compile, modes; Python holding the GIL) and chunk i+1's engine run (its kernel threads
@@ -348,47 +349,28 @@ class _Ahead:
     :func:`compute_launch_chunk` (the same functions on the same inputs; only when they run
     differs). ``todo``: the chunk indices to be computed (the others are reused from the
     chunk store and never set up ahead); a chunk asked for without its stages ahead is
-    computed when asked."""
+    computed when asked. (The scheduling: :class:`~judderlab.programme._ahead.Ahead`'s,
+    two stages.)"""
 
     def __init__(self, payloads, todo=None):
         from concurrent.futures import ThreadPoolExecutor
 
-        self._index = {id(p): i for i, p in enumerate(payloads)}
-        self._payloads = payloads
-        self._todo = list(range(len(payloads)) if todo is None else todo)
-        self._setup_pool = ThreadPoolExecutor(1, thread_name_prefix="launch-setup")
-        self._engine_pool = ThreadPoolExecutor(1, thread_name_prefix="launch-engine")
-        self._setups: dict = {}  # index -> future of _prepare_chunk
-        self._runs: dict = {}  # index -> future of _run_chunk
+        setup_pool = ThreadPoolExecutor(1, thread_name_prefix="launch-setup")
+        engine_pool = ThreadPoolExecutor(1, thread_name_prefix="launch-engine")
 
-    def _setup(self, i):
-        if i not in self._setups:
-            self._setups[i] = self._setup_pool.submit(_prepare_chunk, self._payloads[i])
-        return self._setups[i]
+        def setup(payload, _):
+            return setup_pool.submit(_prepare_chunk, payload)
 
-    def _engine(self, i):
-        if i not in self._runs:  # the engine thread runs the chunks one after the other
-            self._runs[i] = self._engine_pool.submit(_run_chunk, self._payloads[i], self._setup(i))
-        return self._runs[i]
+        def engine(payload, prepared):  # the engine thread runs the chunks one after the other
+            return engine_pool.submit(_run_chunk, payload, prepared)
+
+        super().__init__(payloads, todo, stages=(setup, engine), executors=(engine_pool, setup_pool))
 
     def __call__(self, payload):
-        i = self._index[id(payload)]
-        run = self._engine(i)
-        later = [j for j in self._todo if j > i][:2]
-        for j, stage in zip(later, (self._engine, self._setup)):
-            stage(j)  # the next chunk's engine run, the one after's set-up
-        del self._runs[i]
-        self._setups.pop(i, None)
-        cases, plan, runs = run.result()
+        cases, plan, runs = super().__call__(payload)  # the next chunk's engine run, the one after's set-up started
         from judderlab.vehicle.launch import _rate_runs
 
         return _compact(_rate_runs(plan, cases, runs))
-
-    def close(self):
-        for f in [*self._runs.values(), *self._setups.values()]:
-            f.cancel()
-        self._engine_pool.shutdown(wait=True)
-        self._setup_pool.shutdown(wait=True)
 
 
 def _partition_rows(note, diverged, unrated) -> list:

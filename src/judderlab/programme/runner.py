@@ -35,6 +35,7 @@ import numpy as np
 
 from judderlab.errors import ModelError
 from judderlab.friction.laws import LinearFriction, PolynomialFriction, TableFriction
+from judderlab.programme._ahead import Ahead
 
 __all__ = ["DEFAULT_CHUNK_SIZE", "ChunkPayload", "compute_chunk", "run_programme"]
 
@@ -124,7 +125,7 @@ def compute_chunk(payload: ChunkPayload, threads: int | None = None, pool=None) 
     return out
 
 
-class _Ahead:
+class _Ahead(Ahead):
     """:func:`compute_chunk` in-process with the next chunk started while one runs.
 
     For chunks of linear laws on the fused kernel (the columns' path of
@@ -134,40 +135,20 @@ class _Ahead:
     run on one pool of ``threads`` worker threads, the next chunk's queued behind the
     current one's, so that no core idles at the end of a chunk. Each chunk's tasks and
     numbers are those of a call of its own; its result (or error) is returned when asked
-    for. :meth:`close` drops what has not started and waits for the rest.
+    for. :meth:`close` drops what has not started and waits for the rest. (The scheduling:
+    :class:`~judderlab.programme._ahead.Ahead`'s, one stage.)
     """
 
     def __init__(self, payloads, wanted, threads, started=None):
         from concurrent.futures import ThreadPoolExecutor
 
-        self.started = started  # called once, on the caller's thread, when the first chunks have started
-        self.payloads = payloads
-        self.wanted = list(wanted)
-        self.index = {id(p): i for i, p in enumerate(payloads)}
-        self.futures: dict = {}
-        self.workers = ThreadPoolExecutor(threads, thread_name_prefix="judderlab-bench")
-        self.drivers = ThreadPoolExecutor(2, thread_name_prefix="judderlab-chunk")
+        workers = ThreadPoolExecutor(threads, thread_name_prefix="judderlab-bench")
+        drivers = ThreadPoolExecutor(2, thread_name_prefix="judderlab-chunk")
 
-    def _start(self, i, threads):
-        if i not in self.futures:
-            self.futures[i] = self.drivers.submit(compute_chunk, self.payloads[i], threads=threads, pool=self.workers)
+        def bench(payload, _, threads=None):  # threads: the task's (run_tasks' kwargs)
+            return drivers.submit(compute_chunk, payload, threads=threads, pool=workers)
 
-    def __call__(self, payload, threads=None):
-        i = self.index[id(payload)]
-        self._start(i, threads)
-        later = next((j for j in self.wanted if j > i), None)
-        if later is not None:
-            self._start(later, threads)
-        if self.started is not None:
-            started, self.started = self.started, None
-            started()
-        return self.futures.pop(i).result()
-
-    def close(self):
-        for f in self.futures.values():
-            f.cancel()
-        self.drivers.shutdown(wait=True)
-        self.workers.shutdown(wait=True)
+        super().__init__(payloads, wanted, stages=(bench,), executors=(drivers, workers), started=started)
 
 
 # --- laws per engagement ---------------------------------------------------------------------
