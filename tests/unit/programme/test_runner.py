@@ -260,3 +260,34 @@ def test_stage_conditions_from_label_counts_are_the_text_of_the_labels():
     by_count = stage_statistics(R, verdict, label_counts=counts)
     assert by_count == by_text and by_text["conditions"].count(";") == 3
     assert stage_statistics(R[:0], verdict[:0], label_counts={"60C": 0})["conditions"] == ""
+
+
+def test_chunks_finishing_out_of_order_reach_the_sink_in_engagement_order(monkeypatch):
+    # Dask reports the chunks as they finish, in any order (run_tasks' on_result): on_chunk
+    # is called in that order, the sink in engagement order; the streamed table and the
+    # result are the in-order run's, to the byte
+    import io
+
+    import judderlab.scaleout as scaleout
+    from judderlab.programme.result import SUMMARY_KEYS, EngagementCsvWriter
+
+    real = scaleout.run_tasks
+
+    def reversed_finish(function, payloads, *, on_result=None, **kwargs):
+        results, info = real(function, payloads, on_result=None, **kwargs)
+        for i in reversed(range(len(results))):  # the last chunk first
+            on_result(i, results[i])
+        return results, info
+
+    whole = run_programme(HOT_JUDDER, _programme(n=6), chunk_size=36)
+    monkeypatch.setattr(scaleout, "run_tasks", reversed_finish)
+    buf, seen = io.StringIO(), []
+    writer = EngagementCsvWriter(buf, [s.name for s in _programme().stages])
+    part = run_programme(HOT_JUDDER, _programme(n=6), chunk_size=7, keep=SUMMARY_KEYS, engagement_sink=writer.write,
+                         on_chunk=lambda i, r: seen.append((i, sorted(r))))
+    assert [i for i, _ in seen] == [5, 4, 3, 2, 1, 0]
+    assert all("C_coupled" in keys for _, keys in seen)  # on_chunk gets the chunk whole, before the drop
+    assert buf.getvalue() == whole.engagement_csv_text()
+    assert set(part.engagements) == set(SUMMARY_KEYS)
+    for key in SUMMARY_KEYS:
+        np.testing.assert_array_equal(part.engagements[key], whole.engagements[key])
