@@ -200,6 +200,10 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
             raise OutputError(f"could not be written: {exc.strerror or exc}", file=out, field="--out") from None
         csv_file = open(fd, "w", encoding="utf-8", newline="")
         sink = EngagementCsvWriter(csv_file, [s.name for s in programme.stages]).write
+    from judderlab._figure import PlotWorker
+
+    # the plots' process imports matplotlib while the programme runs
+    worker = PlotWorker(start=out is not None)
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", ExtrapolationWarning)
@@ -210,15 +214,17 @@ def run_programme_command(material_path, programme_path, engagements, seed, sche
         if csv_file is not None:
             csv_file.close()
         return _programme_outputs(result, caught, inputs, command, as_json, out, overwrite, xlsx, fail_on_judder,
-                                  csv_path if csv_file is not None else None)
+                                  csv_path if csv_file is not None else None, worker)
     finally:
+        worker.close()
         if csv_file is not None:
             csv_file.close()
             Path(csv_path).unlink(missing_ok=True)  # moved into DIR, or left by a failure
 
 
-def _programme_outputs(result, caught, inputs, command, as_json, out, overwrite, xlsx, fail_on_judder, csv_path):
-    """The programme command's table or JSON, files and exit status."""
+def _programme_outputs(result, caught, inputs, command, as_json, out, overwrite, xlsx, fail_on_judder, csv_path,
+                       worker=None):
+    """The programme command's table or JSON, files (the plots by ``worker``) and exit status."""
     from judderlab.friction.thermal_map import ExtrapolationWarning
 
     notes = [str(w.message) for w in caught if issubclass(w.category, ExtrapolationWarning)]
@@ -239,7 +245,7 @@ def _programme_outputs(result, caught, inputs, command, as_json, out, overwrite,
 
         with output_directory(out, overwrite=True, inputs=inputs, keep=("chunks",), resumable=True) as stage:
             with flags(out="--out"):
-                written = result.write(stage, inputs=inputs, engagements_csv=csv_path)
+                written = result.write(stage, inputs=inputs, engagements_csv=csv_path, worker=worker)
         m = result.metadata
 
         _done(f"results written to {out} ({len(written)} files; chunks: {m['chunks_computed']} computed, "

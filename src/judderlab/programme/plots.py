@@ -12,16 +12,18 @@ import numpy as np
 
 from judderlab.bench.r_factor import R_THRESHOLD as _THRESHOLD
 
-__all__ = ["plot_stages", "plot_history"]
+__all__ = ["history_figure", "plot_history", "plot_stages", "stages_figure"]
+
+#: The engagement columns :func:`plot_history` draws (all a run folder's plot worker is given).
+HISTORY_KEYS = ("plate_degC", "flywheel_degC", "R_Nms", "verdict")
 
 
 def plot_stages(result, axes=None):
     """R distribution and P(judder) per stage. Returns the pair of Axes."""
-    import matplotlib.pyplot as plt
+    if axes is None:  # a pyplot figure, shown by plt.show() or a notebook (stages_figure: one without)
+        import matplotlib.pyplot as plt
 
-    if axes is None:
-        _, axes = plt.subplots(2, 1, sharex=True, figsize=(max(7.0, 0.55 * len(result.stages) + 3.0), 6.0),
-                               constrained_layout=True)
+        _, axes = plt.subplots(2, 1, sharex=True, figsize=_stages_figsize(result), constrained_layout=True)
     ax_r, ax_p = axes
     x = np.arange(len(result.stages))
     for i, s in enumerate(result.stages):
@@ -45,12 +47,41 @@ def plot_stages(result, axes=None):
     return axes
 
 
+#: Size of the history figure [in].
+HISTORY_FIGSIZE = (9, 5.5)
+
+
+def _stages_figsize(result) -> tuple:
+    """The stage figure's size [in]: wider with more stages."""
+    return (max(7.0, 0.55 * len(result.stages) + 3.0), 6.0)
+
+
+def stages_figure(result):
+    """The figure a programme run folder saves of its stages: :func:`plot_stages` on a
+    figure of its own (Agg canvas, no pyplot; :class:`judderlab._figure.PlotWorker` draws it)."""
+    from judderlab._figure import new_figure
+
+    fig = new_figure(figsize=_stages_figsize(result), layout="constrained")
+    plot_stages(result, axes=fig.subplots(2, 1, sharex=True))
+    return fig
+
+
+def history_figure(result, max_points: int = 20000):
+    """The figure a programme run folder saves of its engagements: :func:`plot_history` on a
+    figure of its own (Agg canvas, no pyplot); ``result`` needs only :data:`HISTORY_KEYS`."""
+    from judderlab._figure import new_figure
+
+    fig = new_figure(figsize=HISTORY_FIGSIZE, layout="constrained")
+    plot_history(result, axes=fig.subplots(2, 1, sharex=True), max_points=max_points)
+    return fig
+
+
 def plot_history(result, axes=None, max_points: int = 20000):
     """Plate temperature [degC] and R [N*m*s/rad] of every engagement against its index."""
-    import matplotlib.pyplot as plt
+    if axes is None:  # a pyplot figure, shown by plt.show() or a notebook (history_figure: one without)
+        import matplotlib.pyplot as plt
 
-    if axes is None:
-        _, axes = plt.subplots(2, 1, sharex=True, figsize=(9, 5.5), constrained_layout=True)
+        _, axes = plt.subplots(2, 1, sharex=True, figsize=HISTORY_FIGSIZE, constrained_layout=True)
     e = result.engagements
     n = e["R_Nms"].size
     step = max(1, n // max_points)

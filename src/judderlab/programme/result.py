@@ -6,7 +6,7 @@ import csv
 import io
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -310,13 +310,15 @@ class ProgrammeResult:
             w.writerow({k: ("" if v is None else v) for k, v in r.items()})
         return buf.getvalue()
 
-    def write(self, out, *, inputs=(), plots: bool = True, engagements_csv=None) -> list:
+    def write(self, out, *, inputs=(), plots: bool = True, engagements_csv=None, worker=None) -> list:
         """Write ``stages.csv``, ``stages.json``, ``engagements.csv``, ``run.json`` and
         ``plots/stages.png``, ``plots/history.png`` to ``out`` (atomically; an output path
         that is an input is refused). ``engagements_csv``: a file of the same filesystem
         that already holds engagements.csv (streamed chunk by chunk during the run,
         :class:`EngagementCsvWriter`), moved into ``out``; else it is written from
-        :attr:`engagements`, which must then hold every column."""
+        :attr:`engagements`, which must then hold every column. ``worker`` (a
+        :class:`judderlab._figure.PlotWorker`, started before the run) draws the plots
+        while the tables are written; without it they are drawn here."""
         from pathlib import Path
 
         from judderlab.atomic import write_atomic, write_text_atomic
@@ -355,26 +357,20 @@ class ProgrammeResult:
                 return out / name
             return write_atomic(out / name, engagements)
 
-        written = [place(name, text) for name, text in files.items()]
-        if plots:
-            written += self._write_plots(out / "plots")
-        return written
+        from judderlab._figure import PlotJob, PlotWorker
+        from judderlab.programme.plots import HISTORY_KEYS, history_figure, stages_figure
 
-    def _write_plots(self, folder) -> list:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        from judderlab.atomic import write_atomic
-
-        out = []
-        for name, draw in (("stages.png", self.plot), ("history.png", self.plot_history)):
-            axes = draw()
-            fig = axes[0].figure
-            out.append(write_atomic(folder / name, lambda tmp, fig=fig: fig.savefig(tmp, dpi=110, format="png")))
-            plt.close(fig)
-        return out
+        plotter = worker if worker is not None else PlotWorker(start=False)
+        if plots:  # the worker gets the stages and the columns the plots draw, not the whole table
+            slim = replace(self, engagements={k: self.engagements[k] for k in HISTORY_KEYS})
+            plotter.submit([PlotJob(stages_figure, (slim,), out / "plots" / "stages.png"),
+                            PlotJob(history_figure, (slim,), out / "plots" / "history.png")])
+        try:
+            written = [place(name, text) for name, text in files.items()]
+            return written + (plotter.finish() if plots else [])
+        except BaseException:  # the worker ended before the caller removes the folder it writes into
+            plotter.close()
+            raise
 
 
 #: The engagement columns, in order (:attr:`ProgrammeResult.engagements`, engagements.csv).
