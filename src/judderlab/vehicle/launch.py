@@ -588,7 +588,7 @@ def _rate_runs(plan: _LaunchPlan, items, runs) -> dict:
     for members, batch in runs:
         idx = np.asarray(members)
         vehicles = [resolved[k][0] for k in members]
-        accel = _batch_accel(batch, vehicles)
+        accel = _batch_accel(batch, vehicles, plan.varied)
         st = np.array(batch.status, dtype="U32")
         status[idx] = st
         eligible = (st == "ok") & (np.asarray(batch.n_valid) >= 8)
@@ -653,16 +653,25 @@ def _batch_column(batch, name) -> np.ndarray:
     return out
 
 
-def _batch_accel(batch, vehicles) -> np.ndarray:
+def _batch_accel(batch, vehicles, varied=None) -> np.ndarray:
     """The longitudinal acceleration of every member, a = r_w (drive + road - grade) / J
     (launch_result's expression element by element, :func:`judderlab.vehicle._rating_kernel.accel_rows`),
     read from the engine's chunks (``accel_raw``) where both torques are recorded as they are,
-    else from the batch's columns. [m/s^2]"""
+    else from the batch's columns. ``varied``: the fields in which the vehicles may differ
+    from the first (:class:`~judderlab.vehicle.preset._VehicleColumns`: their properties
+    evaluated once over the members, the same numbers), None: any. [m/s^2]"""
     from judderlab.vehicle._rating_kernel import accel_raw, accel_rows
 
-    radius = np.array([v.wheel_radius for v in vehicles], dtype=float)
-    grade = np.array([v.grade_torque for v in vehicles], dtype=float)
-    inertia = np.array([v.vehicle_node_inertia for v in vehicles], dtype=float)
+    if varied is None:
+        radius = np.array([v.wheel_radius for v in vehicles], dtype=float)
+        grade = np.array([v.grade_torque for v in vehicles], dtype=float)
+        inertia = np.array([v.vehicle_node_inertia for v in vehicles], dtype=float)
+    else:
+        from judderlab.vehicle.preset import _VehicleColumns
+
+        columns = _VehicleColumns(vehicles, varied)
+        radius, grade, inertia = (columns.evaluate(lambda v, f=f: getattr(v, f))
+                                  for f in ("wheel_radius", "grade_torque", "vehicle_node_inertia"))
     drive, road = _raw_spec(batch, vehicles[0].drive_column), _raw_spec(batch, "road.tau")
     if drive is None or road is None or drive[1] is not None or road[1] is not None:
         accel = batch.column(vehicles[0].drive_column)
@@ -1009,13 +1018,16 @@ class _LaunchPlan:
     case, ``groups`` (member indices, :class:`~judderlab.drivetrain.simulate.BatchSetup`)
     per topology, ``modes`` the first slipping mode of every case for the rating (:func:`_modes_hz`;
     None: not computed ahead, then computed after the runs for the rated launches only),
-    ``rating`` whether the batches record only the rating's columns."""
+    ``rating`` whether the batches record only the rating's columns, ``varied`` the vehicle
+    fields in which the cases' vehicles may differ from the first's (:func:`_plan_columns`'
+    statement; None: any)."""
 
     resolved: list
     groups: list
     modes: np.ndarray | None
     rating: bool
     dt: float | None
+    varied: tuple | None = None
 
 
 def _plan(vehicle, items, scenario, dt, rating=False, resolved=None) -> _LaunchPlan:
@@ -1111,7 +1123,8 @@ def _plan_columns(vehicle, items, scenario, dt, varied) -> _LaunchPlan | None:
     except (JudderlabError, ValueError, ArithmeticError, np.linalg.LinAlgError):
         modes = None
     resolved = [(vehicles[0], scenario, net0)] + [(v, scenario, None) for v in vehicles[1:]]
-    return _LaunchPlan(resolved=resolved, groups=[(list(range(B)), setup)], modes=modes, rating=True, dt=dt)
+    return _LaunchPlan(resolved=resolved, groups=[(list(range(B)), setup)], modes=modes, rating=True, dt=dt,
+                       varied=tuple(varied))
 
 
 def _resolved_network(entry, law) -> tuple:

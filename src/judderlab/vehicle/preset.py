@@ -413,10 +413,10 @@ class VehicleParameters:
         """:meth:`replace` without the validation, for many copies of values already
         validated (a Monte Carlo checks the extremes of its scattered values with
         :meth:`replace` once, then makes every launch's vehicle this way)."""
-        import copy
-
-        new = copy.copy(self)
-        new.__dict__.update(changes)
+        new = object.__new__(type(self))  # copy.copy's shallow copy (the fields' __dict__), without its protocol
+        state = new.__dict__
+        state.update(self.__dict__)
+        state.update(changes)
         return new
 
     def to_dict(self) -> dict:
@@ -1000,18 +1000,20 @@ def _interp_rows(x, xp, fp):
         for b in range(B):
             out[b] = np.interp(x, rows_xp[b], fp[b])
         return out
-    if shared:  # one search for every row; the rows gathered at the same points
+    if shared:  # one search for every row; the rows gathered at the same points (x-major, a view out)
         j = np.searchsorted(xp, x, side="right") - 1  # xp[j] <= x < xp[j + 1]
         k = np.clip(j, 0, n - 2)
         x0 = xp[k]
+        fp_t = np.ascontiguousarray(fp.T)
         with np.errstate(all="ignore"):
-            slopes = (fp[:, 1:] - fp[:, :-1]) / (xp[1:] - xp[:-1])
-            inner = slopes[:, k] * (x - x0) + fp[:, k]
-        out[...] = inner
+            out_t = ((fp_t[1:] - fp_t[:-1]) / (xp[1:] - xp[:-1])[:, None])[k]  # the slope at each x
+            out_t *= (x - x0)[:, None]
+            out_t += fp_t[k]
         at = x0 == x
-        out[:, at] = fp[:, k[at]]
-        out[:, j < 0] = fp[:, :1]
-        out[:, j >= n - 1] = fp[:, -1:]
+        out_t[at] = fp_t[k[at]]
+        out_t[j < 0] = fp_t[0]
+        out_t[j >= n - 1] = fp_t[-1]
+        out = out_t.T
         ok = np.full(B, bool(np.all(np.diff(xp) > 0) and np.all(np.isfinite(xp))))
     else:
         j = np.sum(xp[:, None, :] <= x[None, :, None], axis=2) - 1
