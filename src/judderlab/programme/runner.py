@@ -475,6 +475,7 @@ class _InOrder:
         return self.finished if (self.on_chunk or self.sink or self.drop) else None
 
     def finished(self, i, r):
+        """Chunk i finished: to ``on_chunk`` now, to the sink once the chunks before it are there."""
         if self.on_chunk is not None:
             self.on_chunk(i, dict(r))
         self.pending[i] = r
@@ -489,11 +490,13 @@ class _InOrder:
             self._flush()
 
     def _flush(self):
+        """The pending chunks that come next in engagement order, emitted."""
         while self.written in self.pending:
             self._emit(self.written, self.pending.pop(self.written))
             self.written += 1
 
     def _emit(self, i, r):
+        """Chunk i's engagement columns to the sink; its unheld bench columns dropped."""
         from judderlab.programme.result import engagement_columns
 
         a, b = self.bounds[i]
