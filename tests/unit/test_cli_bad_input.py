@@ -471,3 +471,24 @@ def test_a_reader_giving_a_channel_of_the_wrong_shape_exits_2_naming_the_file(in
     assert "Traceback" not in err and "internal error" not in err
     assert _digests(inputs) == before
     assert not [p.name for p in inputs.iterdir() if p.name.startswith("out")]
+
+
+def test_an_output_that_appears_while_the_command_runs_exits_2_naming_it(tmp_path, monkeypatch, capsys):
+    # vehicle-synth checks --out first, then synthesises; a file written there meanwhile (another
+    # run) met the writer's bare FileExistsError, reported as an operating-system failure: its text
+    # lower-cased ("pass overwrite=true") and, with --debug, a traceback
+    from judderlab.launches import synth
+
+    made = synth.synthetic_launch_record
+
+    def racing(*args, **kwargs):
+        (tmp_path / "out.csv").write_text("another run's\n")
+        return made(*args, **kwargs)
+
+    monkeypatch.setattr(synth, "synthetic_launch_record", racing)
+    monkeypatch.chdir(tmp_path)
+    assert main(["-q", "--debug", "vehicle-synth", "-n", "2", "--model", "signal", "--out", "out.csv"]) == 2
+    err = capsys.readouterr().err
+    assert "error: out.csv exists; not overwriting (pass overwrite=True)" in err
+    assert "Traceback" not in err and "internal error" not in err
+    assert (tmp_path / "out.csv").read_text() == "another run's\n"  # never written over

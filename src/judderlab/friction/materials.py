@@ -639,13 +639,14 @@ def write_material(path: str | PathLike[str], material: Material, provenance: di
 
     Raises
     ------
-    FileExistsError
-        ``path`` exists and ``overwrite`` is False.
+    judderlab.errors.OutputExistsError
+        (a FileExistsError) ``path`` exists and ``overwrite`` is False.
     """
     from judderlab.atomic import write_text_atomic
+    from judderlab.errors import OutputExistsError
 
     path = Path(path)
     text = material_to_toml(material, provenance, header=header)
     if path.exists() and not overwrite:
-        raise FileExistsError(f"{path} exists; pass overwrite=True to replace it")
+        raise OutputExistsError("exists; pass overwrite=True to replace it", file=path)
     return write_text_atomic(path, text)

@@ -178,16 +178,19 @@ def _same_file(a: Path, b: Path) -> bool:
 
 
 def check_report_target(path, inputs: Sequence[str | PathLike[str]] = (), overwrite: bool = False) -> Path:
-    """``path`` as a Path, if a report may be written there: FileExistsError when it is one of
-    the input records ``inputs`` (never written over, even with ``overwrite``) or exists and
-    ``overwrite`` is false."""
+    """``path`` as a Path, if a report may be written there: OutputExistsError (an OutputError
+    and a FileExistsError) when it is one of the input records ``inputs`` (never written over,
+    even with ``overwrite``) or exists and ``overwrite`` is false."""
+    from judderlab.errors import OutputExistsError
+
     path = Path(path)
     for source in inputs:
         source = Path(source)
         if _same_file(path, source) or path.resolve() == source.resolve():
-            raise FileExistsError(f"{path}: is an input record ({source}); not overwriting an input")
+            raise OutputExistsError(f"is an input record ({source}); judderlab never overwrites an input",
+                                    file=path)
     if (path.exists() or path.is_symlink()) and not overwrite:
-        raise FileExistsError(f"{path}: exists; not overwriting (pass overwrite=True)")
+        raise OutputExistsError("exists; not overwriting (pass overwrite=True)", file=path)
     return path
 
 
@@ -214,8 +217,8 @@ def write_engagements_csv(path: str | PathLike[str], analysis, *, conditions: Se
 
     Raises
     ------
-    FileExistsError
-        ``path`` is one of ``inputs``, or exists and ``overwrite`` is false.
+    judderlab.errors.OutputExistsError
+        (a FileExistsError) ``path`` is one of ``inputs``, or exists and ``overwrite`` is false.
     """
     path = check_report_target(path, inputs, overwrite)
     text = engagements_to_csv_text(analysis, conditions=conditions, sample_conditions=sample_conditions, fits=fits)

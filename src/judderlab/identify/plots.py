@@ -206,8 +206,8 @@ def save_figure(figure, path: str | PathLike[str], *, dpi: float = 150, overwrit
 
     Raises
     ------
-    FileExistsError
-        ``path`` is an input, or exists and ``overwrite`` is false.
+    judderlab.errors.OutputExistsError
+        (a FileExistsError) ``path`` is an input, or exists and ``overwrite`` is false.
     ValueError
         ``path`` has no suffix to name the format.
     """

@@ -437,8 +437,11 @@ def wanted_channels(columns: Iterable[str] | None) -> tuple[list[str], list[str]
 
 
 def refuse_existing(path, overwrite: bool) -> Path:
-    """``path`` as a Path; FileExistsError if it exists and ``overwrite`` is false (writers)."""
+    """``path`` as a Path; :class:`~judderlab.errors.OutputExistsError` (an OutputError and a
+    FileExistsError) if it exists and ``overwrite`` is false (writers)."""
     path = Path(path)
     if path.exists() and not overwrite:
-        raise FileExistsError(f"{path}: exists; not overwriting (pass overwrite=True)")
+        from judderlab.errors import OutputExistsError
+
+        raise OutputExistsError("exists; not overwriting (pass overwrite=True)", file=path)
     return path

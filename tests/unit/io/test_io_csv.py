@@ -37,7 +37,7 @@ def test_round_trip_is_exact(tmp_path, record, assert_same):
 def test_writer_refuses_to_overwrite_and_leaves_no_temporary(tmp_path, record):
     path = write_csv(tmp_path / "run.csv", record)
     before = path.read_bytes()
-    with pytest.raises(FileExistsError, match="run.csv: exists"):
+    with pytest.raises(FileExistsError, match="run.csv exists; not overwriting"):
         write_csv(path, record)
     assert path.read_bytes() == before
     write_csv(path, record.slice(0, 3), overwrite=True)
