@@ -86,6 +86,8 @@ def inputs(tmp_path_factory):
     k = header.index("torque")
     (d / "rec_notorque.csv").write_text(_csv([r[:k] + r[k + 1:] for r in rows], header[:k] + header[k + 1:],
                                              units[:k] + units[k + 1:]))
+    s = header.index("disc_speed")  # a speed named in m/s: refused naming the column, not read as a time in s
+    (d / "rec_mps.csv").write_text(_csv(rows, header[:s] + ["disc_speed_m_s"] + header[s + 1:], units))
     nan_rows = [list(r) for r in rows]
     for r in nan_rows[100:110]:  # inside the first engagement
         r[k] = "nan"
@@ -171,6 +173,9 @@ CASES = [
     (["identify", "garbage.bin", "--out", "out.toml"], 2, "garbage.bin: unknown record format '.bin'"),
     (["identify", "rec_header.csv", "--out", "out.toml"], 2, "rec_header.csv: time: empty file: no data samples"),
     (["identify", "rec_notorque.csv", "--out", "out.toml"], 2, "rec_notorque.csv: torque: required channel not found"),
+    (["identify", "rec_mps.csv", "--out", "out.toml"], 2,
+     ("rec_mps.csv: disc_speed: required channel not found",
+      "'disc_speed_m_s' starts with the alias 'disc_speed', but its unit 'm s' is a velocity, not an angular")),
     (["identify", "rec_nan.csv", "--out", "out.toml"], 2, "skipped: non-finite samples"),
     (["identify", "rec_time.csv", "--out", "out.toml"], 2, "rec_time.csv: time: time goes backwards at sample 51"),
     (["identify", "rec.csv", "--out", "rec.csv"], 2, "--out: the material file must end in .toml"),
