@@ -859,28 +859,30 @@ class _VehicleColumns:
     the expression is then evaluated vehicle by vehicle, as before."""
 
     def __init__(self, vehicles, varied=()):
-        import numpy as np
-
         self._vehicles = list(vehicles)
         self._first = self._vehicles[0]
-        kind = _elementwise_type()
-        self._fields = {}
-        for f in dict.fromkeys(varied):
-            values = [getattr(v, f) for v in self._vehicles]
-            if set(map(type, values)) == {float}:
-                self._fields[f] = np.array(values, dtype=float).view(kind)
-            else:  # None, an int or another type: the expressions that read it go vehicle by vehicle
-                self._fields[f] = None
+        self._varied = frozenset(varied)
+        self._fields = {}  # a varied field's array, made when an expression first reads it
 
     def __len__(self):
         return len(self._vehicles)
 
+    def _field(self, name):
+        import numpy as np
+
+        if name not in self._fields:
+            values = [getattr(v, name) for v in self._vehicles]
+            # None, an int or another type: the expressions that read it go vehicle by vehicle
+            self._fields[name] = (np.array(values, dtype=float).view(_elementwise_type())
+                                  if set(map(type, values)) == {float} else None)
+        value = self._fields[name]
+        if value is None:
+            raise TypeError(f"{name} is not a float of every vehicle")
+        return value
+
     def _get(self, name):
-        if name in self._fields:
-            value = self._fields[name]
-            if value is None:
-                raise TypeError(f"{name} is not a float of every vehicle")
-            return value
+        if name in self._varied:
+            return self._field(name)
         attr = getattr(type(self._first), name, None)
         if isinstance(attr, property):
             return attr.fget(_ColumnsView(self))
