@@ -572,9 +572,13 @@ def _compiled_setup(compiled, floats: dict, B: int, *, t_end: float, output_inte
 def run_setup(setup: BatchSetup, *, max_events: int = 1024, speed_limit: float = 1e5, chunk_size: int = 512,
               threads: int | None = None, progress: Callable[[int, int], None] | None = None,
               kernel: Literal["auto", "generated", "generic"] | None = None,
-              run_members: int | None = None) -> BatchResult:
+              run_members: int | None = None, cancel=None) -> BatchResult:
     """The kernel run of :func:`simulate_batch` on a :func:`batch_setup` (its arguments of the
-    same names); the same BatchResult as ``simulate_batch``."""
+    same names); the same BatchResult as ``simulate_batch``.
+
+    ``cancel``: a :class:`threading.Event` another thread sets to stop the run (a pipeline
+    ending on Ctrl-C): checked before each kernel call of ``chunk_size`` members (a compiled
+    call sees no signal until it returns), :class:`RunCancelled` raised once it is set."""
     compiled, floats, B, dt, n_sub, n_out, n_steps = (setup.compiled, setup.floats, setup.B, setup.dt, setup.n_sub,
                                                       setup.n_out, setup.n_steps)
     ndof, nkin, ncl, ext, rec, kin_angles = setup.ndof, setup.nkin, setup.ncl, setup.ext, setup.rec, setup.kin_angles
@@ -596,6 +600,8 @@ def run_setup(setup: BatchSetup, *, max_events: int = 1024, speed_limit: float =
     done = [0]
 
     def run(se):
+        if cancel is not None and cancel.is_set():
+            raise RunCancelled("the run was cancelled")
         s, e = se
         f = {k: np.ascontiguousarray(v[..., s:e]) for k, v in floats.items()}
         x = {k: (np.ascontiguousarray(v[:, s:e]) if v.ndim == 2 else v) for k, v in ext.items()}
@@ -661,6 +667,10 @@ def run_setup(setup: BatchSetup, *, max_events: int = 1024, speed_limit: float =
     return BatchResult(t=t, chunks=[(c[0], c[1]) for c in chunks], recorded=rec, compiled=compiled, floats=floats,
                        final=final, events=events, status=statuses, messages=messages, n_valid=n_valid,
                        metadata=meta, warnings=warnings)
+
+
+class RunCancelled(Exception):
+    """A :func:`run_setup` stopped by its ``cancel`` event (no result: the caller gave it up)."""
 
 
 #: Members x steps from which ``simulate_batch(kernel="auto")`` runs on a kernel generated

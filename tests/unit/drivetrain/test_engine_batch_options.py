@@ -61,3 +61,32 @@ def test_a_batch_setup_runs_again_the_same(chunk_size):
     assert first.events == second.events
     direct = simulate_batch(_stick_slip_bench(), params, t_end=0.5, output_interval=1e-3, chunk_size=chunk_size)
     assert np.array_equal(direct.column("disc.phi"), first.column("disc.phi"))
+
+
+def test_a_cancelled_run_stops_before_its_next_kernel_call():
+    """run_setup's cancel event (set by a pipeline ending on Ctrl-C) is checked before each
+    kernel call of chunk_size members: set before the run, no call is made; set while the
+    run goes (here from the progress of the first call, one thread), the calls after it are
+    not made and RunCancelled is raised; never set, the run is the plain one."""
+    import sys
+    import threading
+
+    sim = sys.modules["judderlab.drivetrain.simulate"]
+    params = {"brake.damping": np.array([0.033, 0.1, 0.3, 0.2])}
+    setup = sim.batch_setup(_stick_slip_bench(), params, t_end=0.2, output_interval=1e-3)
+    cancel = threading.Event()
+    plain = sim.run_setup(setup, chunk_size=1, threads=1, cancel=cancel)
+    assert np.array_equal(plain.column("disc.phi"), sim.run_setup(setup, chunk_size=1, threads=1).column("disc.phi"))
+    cancel.set()
+    with pytest.raises(sim.RunCancelled):
+        sim.run_setup(setup, chunk_size=1, threads=1, cancel=cancel)
+    calls = []
+
+    def progress(done, total):
+        calls.append(done)
+        cancel.set()
+
+    cancel.clear()
+    with pytest.raises(sim.RunCancelled):
+        sim.run_setup(setup, chunk_size=1, threads=1, cancel=cancel, progress=progress)
+    assert calls == [1]  # one member's kernel call of four made
