@@ -81,6 +81,7 @@ rated in the rating window of every launch rating
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field, replace
 
@@ -274,12 +275,14 @@ def _chunk_cases(payload: _LaunchChunk) -> list:
     if n and values and bounded:
         for pick in (min, max):
             base.replace(**{name: pick(v) for name, v in values.items()})
+    names = tuple(values)
+    rows = zip(*values.values()) if values else itertools.repeat(())  # launch k's values, in names' order
+    law0 = payload.law
     cases = []
-    for k, (dm, dg) in enumerate(zip(payload.d_mu0.tolist(), payload.d_gradient.tolist())):
-        law = scatter_law(payload.law, dm, dg)
-        changes = {name: v[k] for name, v in values.items()}
-        veh = (base if not values else base._unchecked_replace(changes) if bounded else base.replace(**changes))
-        cases.append(LaunchCase(law, vehicle=veh, label=f"mc{k}"))
+    for k, (dm, dg, row) in enumerate(zip(payload.d_mu0.tolist(), payload.d_gradient.tolist(), rows)):
+        veh = (base if not values else base._unchecked_replace(dict(zip(names, row))) if bounded
+               else base.replace(**dict(zip(names, row))))
+        cases.append(LaunchCase(scatter_law(law0, dm, dg), veh, None, f"mc{k}"))
     return cases
 
 
