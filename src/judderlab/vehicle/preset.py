@@ -986,23 +986,19 @@ def _interp_rows(x, xp, fp):
     arithmetic (between the points j and j + 1 ``slope * (x - xp[j]) + fp[j]``, slope =
     ``(fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])``; ``fp[j]`` at a point; the end values
     outside), each operation over the rows. ``x`` (m,) or a number, ``xp`` (n,) or
-    (B, n), ``fp`` (B, n); (B, m) out (m = 1 for a number). Rows whose points are not
-    strictly increasing and finite, or whose result is not finite, are interpolated by
-    ``np.interp`` itself."""
+    (B, n), ``fp`` (B, n); (B, m) out (m = 1 for a number; with shared points a view of an
+    x-major array). Rows whose points are not strictly increasing and finite, or whose
+    result is not finite, are interpolated by ``np.interp`` itself."""
     import numpy as np
 
     fp = np.asarray(fp, dtype=float)
     B, n = fp.shape
     xp = np.asarray(xp, dtype=float)
     x = np.atleast_1d(np.asarray(x, dtype=float))
-    shared = xp.ndim == 1
     rows_xp = np.broadcast_to(xp, (B, n))
-    out = np.empty((B, x.size))
     if n < 2 or not np.all(np.isfinite(x)):
-        for b in range(B):
-            out[b] = np.interp(x, rows_xp[b], fp[b])
-        return out
-    if shared:  # one search for every row; the rows gathered at the same points (x-major, a view out)
+        return np.array([np.interp(x, rows_xp[b], fp[b]) for b in range(B)]).reshape(B, x.size)
+    if xp.ndim == 1:  # one search for every row; the rows gathered at the same points, x-major
         j = np.searchsorted(xp, x, side="right") - 1  # xp[j] <= x < xp[j + 1]
         k = np.clip(j, 0, n - 2)
         x0 = xp[k]
@@ -1016,7 +1012,7 @@ def _interp_rows(x, xp, fp):
         out_t[j < 0] = fp_t[0]
         out_t[j >= n - 1] = fp_t[-1]
         out = out_t.T
-        ok = np.full(B, bool(np.all(np.diff(xp) > 0) and np.all(np.isfinite(xp))))
+        ok = bool(np.all(np.diff(xp) > 0) and np.all(np.isfinite(xp))) & np.isfinite(out_t.sum(axis=0))
     else:
         j = np.sum(xp[:, None, :] <= x[None, :, None], axis=2) - 1
         k = np.clip(j, 0, n - 2)
@@ -1025,9 +1021,9 @@ def _interp_rows(x, xp, fp):
         with np.errstate(all="ignore"):
             inner = (f1 - f0) / (x1 - x0) * (x[None, :] - x0) + f0
         inner = np.where(x0 == x[None, :], f0, inner)
-        out[...] = np.where(j < 0, fp[:, :1], np.where(j >= n - 1, fp[:, -1:], inner))
-        ok = np.all(np.diff(xp, axis=1) > 0, axis=1) & np.all(np.isfinite(xp), axis=1)
-    ok &= np.all(np.isfinite(out), axis=1)
+        out = np.where(j < 0, fp[:, :1], np.where(j >= n - 1, fp[:, -1:], inner))
+        ok = np.all(np.diff(xp, axis=1) > 0, axis=1) & np.all(np.isfinite(xp), axis=1) & np.isfinite(out.sum(axis=1))
+    # a sum is finite only where every term is: the rows with a NaN or an infinity done by np.interp
     for b in np.flatnonzero(~ok):
         out[b] = np.interp(x, rows_xp[b], fp[b])
     return out
@@ -1121,10 +1117,12 @@ def vehicle_network_columns(base_network, vehicles, laws, scenario=None, varied=
             # capacity on the grid, the first point where it holds the car
             grid = np.linspace(times[0], scenario.pedal.part_b_end, 400)
             mu0 = _laws_mu(laws, per(lambda v: v.mean_radius * scenario.engine.initial_speed))
-            capacity = ((per(lambda v: v.surfaces * v.mean_radius) * mu0)[:, None]
-                        * _interp_rows(grid, np.asarray(times, dtype=float), forces))
+            capacity = _interp_rows(grid, np.asarray(times, dtype=float), forces)  # (B, 400), x-major
+            np.multiply((per(lambda v: v.surfaces * v.mean_radius) * mu0)[:, None], capacity, out=capacity)
             enough = capacity >= per(lambda v: v.hill_holding_torque)[:, None]
-            t_rel = np.where(enough.any(axis=1), grid[np.argmax(enough, axis=1)], float(scenario.pedal.part_b_end))
+            first = np.argmax(enough, axis=1)
+            found = enough[np.arange(B), first]
+            t_rel = np.where(found, grid[first], float(scenario.pedal.part_b_end))
             if not np.all(t_rel > 0):
                 return None  # released at once: a two-point table (LaunchScenario.road_force)
             held = rolling + brake.hold_factor * need
