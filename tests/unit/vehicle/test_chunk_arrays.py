@@ -99,6 +99,8 @@ def test_interp_rows_is_np_interp_row_by_row():
     x = np.concatenate([rng.uniform(-0.1, xp[-1] + 0.1, 300), xp, [xp[-1] + 1.0, -1.0]])  # between, on, outside
     got = preset._interp_rows(x, xp, fp)
     assert got.shape == (B, x.size) and _bits(got) == _bits(_np_interp_rows(x, xp, fp))
+    fp[6, 4], fp[7, 0] = np.nan, np.inf  # rows np.interp itself interpolates (its NaN rules)
+    assert _bits(preset._interp_rows(x, xp, fp)) == _bits(_np_interp_rows(x, xp, fp))
     # points per row (the parking brake's release table) and one x
     xps = np.column_stack([np.zeros(B), rng.uniform(0.1, 0.5, B), rng.uniform(0.6, 1.0, B)])
     vals = rng.uniform(0, 100, (B, 3))
