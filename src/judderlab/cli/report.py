@@ -100,12 +100,17 @@ def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json
         raise ModelError(f"expected a machine damping >= 0 N*m*s/rad, got {damping!r}", field="--damping")
     options = ReportOptions(speeds=tuple(_speed(s, to_si) for s in speeds) if speeds else ReportOptions().speeds,
                             damping=fixed, seed=seed, bench=bench, title=title, provenance=provenance)
-    info(f"reading {len(paths)} input(s)")
-    with progress_callback("report: simulating engagements") as progress:
-        data = gather(paths, options, progress=progress, command=command)
+    from judderlab.report.build import draw_figures
+    from judderlab.report.plots import FigureBatch
     from judderlab.report.sections import all_sections
 
-    sections = all_sections(data)
+    info(f"reading {len(paths)} input(s)")
+    # the figures' process imports matplotlib while the inputs are read; it draws them, two
+    # at a time, into a temporary folder beside DIR while the sections are written
+    with FigureBatch(_figure_folder(out)) as figures:
+        with progress_callback("report: simulating engagements") as progress:
+            data = gather(paths, options, progress=progress, command=command)
+        sections = draw_figures(figures, data, all_sections(data))
     html_text = build_report(data, options, sections=sections)
     with output_directory(out, overwrite=overwrite, inputs=paths) as stage:  # no folder until it is complete
         with flags(out_dir="--out"):
@@ -137,3 +142,10 @@ def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json
     _done(f"report written to {path}", as_json)  # with --json on stderr: stdout stays pure JSON
 
     return _fail_status(fail_on_judder, f"{len(bad)} judder-prone or failed result(s) in the report" if bad else None)
+
+
+def _figure_folder(out: Path):
+    """Where the report's figures are drawn: beside DIR when its folder exists, else the system's
+    temporary folder (None)."""
+    parent = out.absolute().parent
+    return parent if parent.is_dir() else None

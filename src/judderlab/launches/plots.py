@@ -6,11 +6,15 @@ only when no ``ax`` is given.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from types import SimpleNamespace
+
 import numpy as np
 
 from judderlab.units import RAD_S_TO_RPM
 
-__all__ = ["VERDICT_COLOURS", "plot_amplitude_temperature", "plot_launch_trace"]
+__all__ = ["VERDICT_COLOURS", "PlotView", "amplitude_temperature_figure", "launch_trace_figure",
+           "plot_amplitude_temperature", "plot_launch_trace", "plot_view"]
 
 VERDICT_COLOURS = {"acceptable": "tab:green", "borderline": "tab:orange", "not acceptable": "tab:red"}
 
@@ -24,6 +28,13 @@ def _pyplot():
     return plt
 
 
+#: Size of the amplitude-against-temperature figure [in].
+AMPLITUDE_FIGSIZE = (8.5, 4.5)
+
+#: Size of a launch's trace figure [in].
+TRACE_FIGSIZE = (8, 6)
+
+
 def plot_amplitude_temperature(rated, ax=None):
     """Peak-to-peak acceleration against face temperature for every rated launch.
 
@@ -32,9 +43,8 @@ def plot_amplitude_temperature(rated, ax=None):
     acceptable below and not acceptable above. Launches without a temperature are
     listed in the title count but not drawn.
     """
-    plt = _pyplot()
-    if ax is None:
-        _, ax = plt.subplots(figsize=(8.5, 4.5), constrained_layout=True)
+    if ax is None:  # a pyplot figure, shown by plt.show() or a notebook (amplitude_temperature_figure: one without)
+        _, ax = _pyplot().subplots(figsize=AMPLITUDE_FIGSIZE, constrained_layout=True)
     ax.axhspan(1.45, 2.05, color="tab:orange", alpha=0.12, lw=0)
     ax.axhline(1.45, color="tab:orange", lw=0.8, ls="--")
     ax.axhline(2.05, color="tab:red", lw=0.8, ls="--")
@@ -81,11 +91,10 @@ def plot_launch_trace(rated, number: int, ax=None):
     from judderlab.numfmt import fixed, short
     from judderlab.vehicle.judder_metrics import band_pass
 
-    plt = _pyplot()
     x = rated.launches[number - 1]
     record = rated.record
-    if ax is None:
-        _, (ax_a, ax_w) = plt.subplots(2, 1, figsize=(8, 6), sharex=True, constrained_layout=True)
+    if ax is None:  # a pyplot figure, shown by plt.show() or a notebook (launch_trace_figure: one without)
+        _, (ax_a, ax_w) = _pyplot().subplots(2, 1, figsize=TRACE_FIGSIZE, sharex=True, constrained_layout=True)
     else:
         ax_a, ax_w = ax
     t = record.time
@@ -124,3 +133,56 @@ def plot_launch_trace(rated, number: int, ax=None):
     ax_w.legend(loc="lower right", fontsize=8)
     ax_w.grid(True, alpha=0.3)
     return ax_a, ax_w
+
+
+@dataclass(frozen=True)
+class PlotView:
+    """What the plots draw of a :class:`judderlab.launches.campaign.RatedRecording`: its
+    file, launches, detection and settings, and of its record (``None``: none) only the
+    four channels the trace draws over the samples it draws (all a plot worker is given,
+    not the whole recording)."""
+
+    file: str
+    launches: tuple
+    detection: object
+    settings: object
+    record: SimpleNamespace | None = None
+
+
+def plot_view(rated, number: int | None = None) -> PlotView:
+    """:class:`PlotView` of ``rated`` for :func:`plot_amplitude_temperature` (``number``
+    None: no record) or for :func:`plot_launch_trace` of launch ``number``: the record's
+    samples in the widest of the trace's windows (shown, slip with its pad, lock-up), so
+    that every window selects the same samples as on the whole record (the same figure)."""
+    if number is None:
+        return PlotView(rated.file, tuple(rated.launches), rated.detection, rated.settings)
+    x = rated.launches[number - 1]
+    t1 = x.t_lockup_s if x.t_lockup_s is not None else x.t_start_s + 2.0
+    lo = x.t_start_s - max(1.0, rated.settings.pad_s)
+    hi = max(t1 + 1.5, x.t_lockup_s if x.t_lockup_s is not None else -np.inf)
+    record = rated.record
+    t = np.asarray(record.time)
+    keep = (t >= lo) & (t <= hi)
+    channels = {name: np.asarray(getattr(record, name))[keep]
+                for name in ("time", "longitudinal_acceleration", "engine_speed", "gearbox_speed")}
+    return PlotView(rated.file, tuple(rated.launches), rated.detection, rated.settings, SimpleNamespace(**channels))
+
+
+def amplitude_temperature_figure(rated):
+    """:func:`plot_amplitude_temperature` of ``rated`` (RatedRecordings or :class:`PlotView` s)
+    on a figure of its own (Agg canvas, no pyplot, the constrained layout: the same pixels)."""
+    from judderlab._figure import new_figure
+
+    fig = new_figure(figsize=AMPLITUDE_FIGSIZE, layout="constrained")
+    plot_amplitude_temperature(rated, ax=fig.add_subplot())
+    return fig
+
+
+def launch_trace_figure(rated, number: int):
+    """:func:`plot_launch_trace` of launch ``number`` of ``rated`` (a RatedRecording or its
+    :func:`plot_view`) on a figure of its own (Agg canvas, no pyplot, the constrained layout)."""
+    from judderlab._figure import new_figure
+
+    fig = new_figure(figsize=TRACE_FIGSIZE, layout="constrained")
+    plot_launch_trace(rated, number, ax=fig.subplots(2, 1, sharex=True))
+    return fig

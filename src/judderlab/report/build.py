@@ -28,7 +28,7 @@ from pathlib import Path
 
 from judderlab.errors import InputFileError, JudderlabError, ModelError
 
-__all__ = ["ReportOptions", "build_report", "gather", "write_report"]
+__all__ = ["ReportOptions", "build_report", "draw_figures", "gather", "write_report"]
 
 
 @dataclass(frozen=True)
@@ -103,24 +103,18 @@ def _rate_recording(path: Path, data, dyno_error):
     if importlib.util.find_spec("judderlab.launches.campaign") is None:
         return None
     from judderlab.launches.campaign import rate_recording
-    from judderlab.launches.plots import plot_amplitude_temperature, plot_launch_trace
-    from judderlab.report.plots import png_bytes
+    from judderlab.launches.plots import amplitude_temperature_figure, launch_trace_figure, plot_view
+    from judderlab.report.plots import figure_png
 
     try:
         rated = rate_recording(path)
     except InputFileError:
         return None
-    import matplotlib.pyplot as plt
-
-    plots = {}
-    for name, draw in (("amplitude_vs_temperature.png", lambda: plot_amplitude_temperature([rated])),
-                       ("worst_launch.png", lambda: plot_launch_trace(rated, rated.worst().number))):
-        if name == "worst_launch.png" and rated.worst() is None:
-            continue
-        drawn = draw()
-        ax = drawn[0] if isinstance(drawn, (list, tuple)) else drawn
-        plots[name] = png_bytes(ax.figure)
-        plt.close(ax.figure)
+    # the figures get the launches and the worst launch's samples, not the whole recording
+    plots = {"amplitude_vs_temperature.png": figure_png(amplitude_temperature_figure, [plot_view(rated)])}
+    worst = rated.worst()
+    if worst is not None:
+        plots["worst_launch.png"] = figure_png(launch_trace_figure, plot_view(rated, worst.number), worst.number)
     s = rated.settings
     data.measured.append({"directory": str(path), "launches": rated.to_records(), "inputs": [],
                           "settings": {"calibration": s.calibration}, "recordings": [rated.summary()],
@@ -463,6 +457,24 @@ def _load_traces(data, trace_files):
         elif key in trace_files:
             chosen.append(read_trace_csv(trace_files[key]))
     data.bench_traces = chosen
+
+
+def draw_figures(batch, data, sections) -> list:
+    """Draw the figures ``batch`` (a :class:`judderlab.report.plots.FigureBatch`) collected
+    while ``data`` was gathered and its ``sections`` rendered; returns the sections with
+    the images in place, and puts the drawn PNGs in ``data`` where it holds them (maps,
+    rated recordings' plots)."""
+    import dataclasses
+
+    batch.finish()
+    for m in data.maps:
+        for key in ("png", "amplitude_png"):
+            if key in m:
+                m[key] = batch.png(m[key])
+    for run in data.measured:
+        if isinstance(run.get("plots"), dict):
+            run["plots"] = {name: batch.png(png) for name, png in run["plots"].items()}
+    return [dataclasses.replace(s, body=batch.resolve(s.body)) for s in sections]
 
 
 def build_report(data, options: ReportOptions | None = None, *, sections=None) -> str:

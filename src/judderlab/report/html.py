@@ -104,8 +104,12 @@ def image(png: bytes, alt: str, *, full_width: bool | None = None) -> str:
     so their text stays sharp) at the content width, a PNG saved by another command at
     its own pixel size (never stretched beyond it, so it stays sharp too). A figure
     with colour bars (:class:`judderlab.report.plots.FigurePNG`) carries their count
-    and labels as ``data-colorbars`` / ``data-colorbar-labels``.
+    and labels as ``data-colorbars`` / ``data-colorbar-labels``. A
+    :class:`judderlab.report.plots.PendingPNG` (a figure of a report whose figures are
+    drawn beside its work) gives its batch's marker (:meth:`~judderlab.report.plots.FigureBatch.resolve`).
     """
+    if not isinstance(png, bytes) and hasattr(png, "marker"):  # a PendingPNG: its batch's marker, replaced later
+        return png.marker(alt, full_width)
     data = base64.b64encode(png).decode("ascii")
     if full_width is None:
         full_width = hasattr(png, "colorbars")

@@ -1,25 +1,46 @@
 """Figures of the report as PNG bytes (matplotlib on the Agg canvas, never pyplot).
 
-matplotlib and numpy are imported inside the functions; each function builds a
-``matplotlib.figure.Figure``, draws, and returns ``png_bytes(fig)``.
+matplotlib and numpy are imported inside the functions. Each ``*_png`` function returns
+the PNG of the figure its ``*_figure`` function builds (:func:`figure_png`): drawn at
+once, or - inside a :class:`FigureBatch`, as ``judderlab report`` runs - a
+:class:`PendingPNG` that the batch's :class:`judderlab._figure.PlotWorker` draws in
+another process, two at a time, while the report reads its inputs and writes its
+sections; :func:`judderlab.report.html.image` places a pending figure as a marker that
+:meth:`FigureBatch.resolve` replaces with the drawn image. Either way the same code
+draws the same figure: the page is the same, byte for byte.
 """
 
 from __future__ import annotations
 
+import contextvars
 import io
 import math
 import re
+from dataclasses import dataclass
+
+from judderlab._figure import PlotJob
 
 __all__ = [
+    "FigureBatch",
     "FigurePNG",
+    "PendingPNG",
     "colorbar_labels",
+    "drawing_version",
+    "figure_png",
+    "launch_figure",
     "launch_png",
-    "map_pngs",
+    "laws_figure",
     "laws_png",
+    "map_figure",
+    "map_pngs",
+    "mu_v_figure",
     "mu_v_png",
     "png_bytes",
+    "programme_figure",
     "programme_png",
+    "r_factor_figure",
     "r_factor_png",
+    "trace_figure",
     "trace_png",
 ]
 
@@ -28,12 +49,9 @@ TARGET_WIDTH_PX = 1800  # rendered width: 1.5x the page's content width (about 1
 
 
 def _figure(width, height):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    from judderlab._figure import new_figure
 
-    fig = Figure(figsize=(width, height), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
+    return new_figure(figsize=(width, height), layout="constrained")
 
 
 class FigurePNG(bytes):
@@ -71,6 +89,168 @@ def png_bytes(fig, dpi: float | None = None) -> FigurePNG:
     return png
 
 
+#: The batch the figures of the running report go to (None: drawn at once).
+_BATCH: contextvars.ContextVar = contextvars.ContextVar("judderlab_report_figures", default=None)
+
+
+def figure_png(draw, *args):
+    """The PNG of the figure ``draw(*args)`` builds: :func:`png_bytes` of it now, or within
+    a :class:`FigureBatch` a :class:`PendingPNG` the batch draws later (``draw`` a
+    module-level function, ``args`` what the figure needs, picklable)."""
+    batch = _BATCH.get()
+    if batch is None:
+        return png_bytes(draw(*args))
+    return batch.add(draw, args)
+
+
+def drawing_version() -> str | None:
+    """The version of the matplotlib that draws the figures of the running
+    :class:`FigureBatch` (the process that draws them imports it, not this one), or None
+    when no batch runs or it has no figure."""
+    batch = _BATCH.get()
+    if batch is None or not batch._jobs:
+        return None
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("matplotlib")
+    except PackageNotFoundError:
+        return "?"
+
+
+class PendingPNG:
+    """A figure of a :class:`FigureBatch` not drawn yet: what :func:`figure_png` returns
+    in a batch. :func:`judderlab.report.html.image` places it as a marker; the drawn
+    :class:`FigurePNG` is :meth:`FigureBatch.png` of it once the batch has finished."""
+
+    __slots__ = ("batch", "index")
+
+    def __init__(self, batch: FigureBatch, index: int):
+        self.batch, self.index = batch, index
+
+    def __repr__(self) -> str:
+        return f"PendingPNG({self.index})"
+
+    def marker(self, alt: str, full_width=None) -> str:
+        """What stands in the page for ``image(self, alt, full_width=full_width)`` until
+        :meth:`FigureBatch.resolve` replaces it."""
+        return self.batch.place(self, alt, full_width)
+
+
+@dataclass(frozen=True)
+class _ReportFigureJob(PlotJob):
+    """A :class:`judderlab._figure.PlotJob` that writes the report's PNG bytes
+    (:func:`png_bytes`: its resolution, Pillow's default compression) and, beside them as
+    ``<name>.colorbars.json``, the labels of the figure's colour bars."""
+
+    def run(self) -> None:
+        import json
+        from pathlib import Path
+
+        from judderlab.atomic import write_atomic, write_text_atomic
+
+        png = png_bytes(self.draw(*self.args))
+        path = Path(self.path)
+        write_text_atomic(path.with_name(path.name + ".colorbars.json"), json.dumps(list(png.colorbars)), field=None)
+        write_atomic(path, lambda tmp: Path(tmp).write_bytes(png), field=None)  # last: written, the labels are too
+
+
+class FigureBatch:
+    """The figures of one report, drawn by a :class:`judderlab._figure.PlotWorker`.
+
+    Use as a context manager around the work whose figures it collects: it starts the
+    worker (which imports matplotlib meanwhile) and a temporary folder in ``folder``
+    (None: the system's) for the PNGs; in it :func:`figure_png` returns
+    :class:`PendingPNG` s and :func:`judderlab.report.html.image` markers. :meth:`finish`
+    hands every figure to the worker and waits for them (a figure the worker does not
+    deliver is drawn here); :meth:`resolve` then puts the images in place of the
+    markers. Leaving the context ends the worker and removes the folder. ``start=False``:
+    no worker, every figure drawn here by :meth:`finish`.
+    """
+
+    def __init__(self, folder=None, *, start: bool = True):
+        import secrets
+        import tempfile
+
+        from judderlab._figure import PlotWorker
+
+        self._folder = tempfile.mkdtemp(prefix=".judderlab-report-figures-", dir=folder)
+        self._worker = PlotWorker(start=start)
+        self._marker = f"judderlab-figure-{secrets.token_hex(8)}"
+        self._jobs: list[_ReportFigureJob] = []
+        self._places: list[tuple] = []
+        self._pngs: list[FigurePNG] | None = None
+        self._token = None
+
+    def __enter__(self) -> FigureBatch:
+        self._token = _BATCH.set(self)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def add(self, draw, args) -> PendingPNG:
+        """A figure to draw: ``draw(*args)`` (see :func:`figure_png`)."""
+        from pathlib import Path
+
+        if self._pngs is not None:
+            raise RuntimeError("the report's figures were drawn already")
+        self._jobs.append(_ReportFigureJob(draw, tuple(args), Path(self._folder) / f"figure_{len(self._jobs)}.png"))
+        return PendingPNG(self, len(self._jobs) - 1)
+
+    def place(self, pending: PendingPNG, alt: str, full_width) -> str:
+        """The marker that stands for ``image(pending, alt, full_width=full_width)`` in the page."""
+        self._places.append((pending.index, alt, full_width))
+        return f"<!--{self._marker} {len(self._places) - 1}-->"
+
+    def finish(self) -> list[FigurePNG]:
+        """Draw every figure added (by the worker, else here); the PNGs in the order added."""
+        import json
+        from pathlib import Path
+
+        if self._pngs is None:
+            if self._token is not None:  # the figures asked for from now on are drawn at once
+                _BATCH.reset(self._token)
+                self._token = None
+            self._worker.submit(self._jobs)
+            pngs = []
+            for path in self._worker.finish():
+                png = FigurePNG(Path(path).read_bytes())
+                png.colorbars = tuple(json.loads(Path(path).with_name(path.name + ".colorbars.json").read_text()))
+                pngs.append(png)
+            self._pngs = pngs
+        return self._pngs
+
+    def png(self, value):
+        """``value`` drawn: the :class:`FigurePNG` of a :class:`PendingPNG` of this batch
+        (after :meth:`finish`), any other value as it is."""
+        if isinstance(value, PendingPNG) and value.batch is self:
+            return self.finish()[value.index]
+        return value
+
+    def resolve(self, text: str) -> str:
+        """``text`` with every marker of this batch replaced by its image (after :meth:`finish`)."""
+        from judderlab.report.html import image
+
+        pngs = self.finish()
+
+        def put(match):
+            index, alt, full_width = self._places[int(match.group(1))]
+            return image(pngs[index], alt, full_width=full_width)
+
+        return re.sub(f"<!--{self._marker} ([0-9]+)-->", put, text)
+
+    def close(self) -> None:
+        """End the worker, remove the temporary folder (the PNGs drawn stay in memory)."""
+        import shutil
+
+        if self._token is not None:
+            _BATCH.reset(self._token)
+            self._token = None
+        self._worker.close()
+        shutil.rmtree(self._folder, ignore_errors=True)
+
+
 def condition_sort_key(names):
     """Plain temperatures ascending, then after-cooling ones, then the rest (first-seen order)."""
     first_seen = {name: k for k, name in enumerate(dict.fromkeys(names))}
@@ -86,6 +266,11 @@ def condition_sort_key(names):
 
 
 def r_factor_png(cases, threshold: float = 0.10, vehicle_range=(0.05, 0.10)) -> bytes:
+    """The PNG of :func:`r_factor_figure` (:func:`figure_png`)."""
+    return figure_png(r_factor_figure, cases, threshold, vehicle_range)
+
+
+def r_factor_figure(cases, threshold: float = 0.10, vehicle_range=(0.05, 0.10)):
     """R per material and condition (bars), R_lin (crosses), the 0.10 N*m*s/rad line.
 
     Thesis Figs. 63/71; one panel per motor speed.
@@ -133,10 +318,15 @@ def r_factor_png(cases, threshold: float = 0.10, vehicle_range=(0.05, 0.10)) -> 
         handles, labels = ax.get_legend_handles_labels()
         unique = dict(zip(labels, handles))
         ax.legend(unique.values(), unique.keys(), fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    return png_bytes(fig)
+    return fig
 
 
 def trace_png(trace, title: str = "") -> bytes:
+    """The PNG of :func:`trace_figure` (:func:`figure_png`)."""
+    return figure_png(trace_figure, trace, title)
+
+
+def trace_figure(trace, title: str = ""):
     """Bar angle and disc speed against time, coupled then free, with the windows (Fig. 51)."""
     fig = _figure(8.0, 5.0)
     ax_angle, ax_speed = fig.subplots(2, 1, sharex=True)
@@ -151,18 +341,27 @@ def trace_png(trace, title: str = "") -> bytes:
     ax_angle.legend(loc="upper right", fontsize=7)
     ax_angle.set_title(title or f"{trace.material} {trace.condition} {trace.speed_rpm:g} rpm, "
                        f"C_maq {trace.damping:.3f} N*m*s/rad", fontsize=9)
-    return png_bytes(fig)
+    return fig
 
 
 def mu_v_png(curves) -> bytes:
+    """The PNG of :func:`mu_v_figure` (:func:`figure_png`)."""
+    return figure_png(mu_v_figure, curves)
+
+
+def mu_v_figure(curves):
     """mu(v) scatter and the pooled fitted law per condition (Figs. 54-62), identify's plot."""
     from judderlab.identify.plots import plot_conditions
 
-    fig = plot_conditions(curves, ncols=3, max_points=4000)
-    return png_bytes(fig)
+    return plot_conditions(curves, ncols=3, max_points=4000)
 
 
 def laws_png(conditions, title: str, v_max: float = 10.0) -> bytes:
+    """The PNG of :func:`laws_figure` (:func:`figure_png`)."""
+    return figure_png(laws_figure, conditions, title, v_max)
+
+
+def laws_figure(conditions, title: str, v_max: float = 10.0):
     """Friction laws mu(v) per condition over 0..v_max, with the 95 % band where known.
 
     Parameters
@@ -189,10 +388,15 @@ def laws_png(conditions, title: str, v_max: float = 10.0) -> bytes:
     ax.set_title(title, fontsize=9)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    return png_bytes(fig)
+    return fig
 
 
 def programme_png(stages, threshold: float = 0.10) -> bytes:
+    """The PNG of :func:`programme_figure` (:func:`figure_png`)."""
+    return figure_png(programme_figure, stages, threshold)
+
+
+def programme_figure(stages, threshold: float = 0.10):
     """R median with the 25-75 % box and 5-95 % whiskers per programme stage, 0.10 line.
 
     stages : list of dict  stage records of ``judderlab programme`` (``stage``,
@@ -216,10 +420,15 @@ def programme_png(stages, threshold: float = 0.10) -> bytes:
     ax.set_ylabel("R [N*m*s/rad]")
     ax.set_title("R per programme stage: median, 25-75 % (box), 5-95 % (whiskers)", fontsize=9)
     ax.legend(fontsize=7)
-    return png_bytes(fig)
+    return fig
 
 
 def launch_png(result, acceptable_p2p: float = 1.4) -> bytes:
+    """The PNG of :func:`launch_figure` (:func:`figure_png`)."""
+    return figure_png(launch_figure, result, acceptable_p2p)
+
+
+def launch_figure(result, acceptable_p2p: float = 1.4):
     """Speeds and longitudinal acceleration of a launch (thesis Figs. 74-76) with the band
     of acceptable judder: |a_band| <= acceptable_p2p / 2 (Table 2 note 2.5). [m/s^2]"""
     from judderlab.vehicle.plots import plot_launch
@@ -227,7 +436,7 @@ def launch_png(result, acceptable_p2p: float = 1.4) -> bytes:
     fig = _figure(8.0, 5.6)
     axes = fig.subplots(2, 1, sharex=True)
     plot_launch(result, axes=axes, acceptable_p2p=acceptable_p2p)  # draws the grey band
-    return png_bytes(fig)
+    return fig
 
 
 def map_from_saved(directory, summary: dict):
@@ -293,9 +502,12 @@ def map_pngs(result) -> tuple:
     unstable corner most saturated (:meth:`judderlab.analysis.maps.MapResult.plot`);
     amplitude with its unit on the colour bar.
     """
-    out = []
-    for quantity in ("growth_sim", "amplitude"):
-        fig = _figure(7.5, 5.4)
-        result.plot(ax=fig.add_subplot(), quantity=quantity)
-        out.append(png_bytes(fig))
-    return tuple(out)
+    return tuple(figure_png(map_figure, result, quantity) for quantity in ("growth_sim", "amplitude"))
+
+
+def map_figure(result, quantity: str = "growth_sim"):
+    """One of the report's two map figures (:func:`map_pngs`): ``quantity`` "growth_sim"
+    or "amplitude" of the :class:`judderlab.analysis.maps.MapResult` ``result``."""
+    fig = _figure(7.5, 5.4)
+    result.plot(ax=fig.add_subplot(), quantity=quantity)
+    return fig

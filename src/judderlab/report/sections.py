@@ -599,10 +599,14 @@ def provenance(data: ReportData) -> Section:
             ["Python", f"{platform.python_implementation()} {sys.version.split()[0]}"]]
     if data.host_details:  # the host (kernel build ...) only when asked: report --provenance full
         rows.append(["platform", platform.platform()])
+    from judderlab.report.plots import drawing_version
+
     for name in ("numpy", "scipy", "numba", "matplotlib"):
         mod = sys.modules.get(name)
         if mod is not None:
             rows.append([name, getattr(mod, "__version__", "?")])
+        elif name == "matplotlib" and drawing_version() is not None:  # the figures are drawn by another process
+            rows.append([name, drawing_version()])
     body = table(["item", "value"], rows)
     body += "<h3>Parameters</h3>" + table(["parameter", "value"],
                                           [[k, _value_text(v, k)] for k, v in data.parameters.items()])
