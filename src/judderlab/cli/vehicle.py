@@ -150,7 +150,6 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
     ``command`` is the call recorded in launches.json.
     """
     from judderlab.launches.analysis import DEFAULT_CALIBRATION, AnalysisSettings
-    from judderlab.launches.campaign import rate_recording, write_outputs
     from judderlab.launches.channels import load_channel_map
     from judderlab.units import to_si
 
@@ -186,9 +185,20 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
                                inputs=list(recordings) + ([channel_map] if channel_map is not None else []))
     if xlsx is not None:
         write_xlsx_summary(xlsx, None, overwrite=overwrite, check=True)
-    from judderlab.progress import progress_callback
+    from judderlab._figure import PlotWorker
 
+    # the plots' process imports matplotlib while the recordings are rated
+    with PlotWorker(start=out is not None) as worker:
+        return _rate_and_write(recordings, channels, units, gear_ratio, settings, as_json, out, fail_on_judder,
+                               command, overwrite, xlsx, channel_map, worker)
+
+
+def _rate_and_write(recordings, channels, units, gear_ratio, settings, as_json, out, fail_on_judder, command,
+                    overwrite, xlsx, channel_map, worker) -> int:
+    """run_rate_command's work once the options are checked (the plots by ``worker``)."""
     from judderlab.errors import JudderlabError
+    from judderlab.launches.campaign import rate_recording, write_outputs
+    from judderlab.progress import progress_callback
 
     rated, unreadable = [], []
     with progress_callback("rating recordings") as progress:
@@ -223,7 +233,7 @@ def run_rate_command(recordings, channel_map, calibration, gear_ratio, mode, coo
 
         with output_directory(out, overwrite=overwrite, inputs=inputs) as stage:  # committed whole
             written = write_outputs(rated, stage, inputs=inputs, command=command or "judderlab rate",
-                                    extra_inputs=extra)
+                                    extra_inputs=extra, worker=worker)
 
         _done(f"results written to {out} ({len(written)} files)", as_json)
     if xlsx is not None:

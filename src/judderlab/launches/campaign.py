@@ -201,8 +201,13 @@ def _stem(text: str) -> str:
 
 
 def write_outputs(rated: list[RatedRecording], out: str | PathLike[str], *, inputs=(), command: str = "",
-                  extra_inputs: dict | None = None) -> list[Path]:
+                  extra_inputs: dict | None = None, worker=None) -> list[Path]:
     """Write ``launches.csv``, ``launches.json`` and the plots to ``out`` (see the module docstring).
+
+    ``worker`` (a :class:`judderlab._figure.PlotWorker`, started before the recordings were
+    rated) draws the plots while the tables are written; without it they are drawn here.
+    On any failure the worker is ended before the error leaves, so that it writes nothing
+    into ``out`` after.
 
     Raises
     ------
@@ -210,14 +215,9 @@ def write_outputs(rated: list[RatedRecording], out: str | PathLike[str], *, inpu
         when ``out`` is a file or an output path is one of the inputs.
     """
     from judderlab import __version__
-    from judderlab.atomic import write_atomic, write_text_atomic
-    from judderlab.launches.plots import (
-        _pyplot,
-        plot_amplitude_temperature,
-        plot_launch_trace,
-    )
-
-    plt = _pyplot()
+    from judderlab._figure import PlotJob, PlotWorker
+    from judderlab.atomic import write_text_atomic
+    from judderlab.launches.plots import amplitude_temperature_figure, launch_trace_figure, plot_view
 
     out = Path(out)
     if out.exists() and not out.is_dir():
@@ -252,25 +252,22 @@ def write_outputs(rated: list[RatedRecording], out: str | PathLike[str], *, inpu
     }
     if extra_inputs:
         info["inputs_other"] = extra_inputs
-    written = []
-    write_text_atomic(plan[0], rows_to_csv(rows))
-    written.append(plan[0])
-    write_text_atomic(plan[1], json.dumps(info, indent=2, default=_json_default) + "\n")
-    written.append(plan[1])
-
-    def save(fig, path):
-        write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-        plt.close(fig)
-        written.append(path)
-
-    ax = plot_amplitude_temperature(rated)
-    save(ax.figure, plan[2])
+    # the plots get the launches and, of each record, the samples its worst launch's trace draws
+    jobs = [PlotJob(amplitude_temperature_figure, ([plot_view(r) for r in rated],), plan[2])]
     for r, stem in zip(rated, stems):
         worst = r.worst()
         if worst is not None:
-            axes = plot_launch_trace(r, worst.number)
-            save(axes[0].figure, out / "plots" / f"worst_launch_{stem}.png")
-    return written
+            jobs.append(PlotJob(launch_trace_figure, (plot_view(r, worst.number), worst.number),
+                                out / "plots" / f"worst_launch_{stem}.png"))
+    plotter = worker if worker is not None else PlotWorker(start=False)
+    plotter.submit(jobs)
+    try:
+        write_text_atomic(plan[0], rows_to_csv(rows))
+        write_text_atomic(plan[1], json.dumps(info, indent=2, default=_json_default) + "\n")
+        return plan[:2] + plotter.finish()
+    except BaseException:  # the worker ended before the caller removes the folder it writes into
+        plotter.close()
+        raise
 
 
 def _json_default(value):
