@@ -129,48 +129,52 @@ class PCAResult:
                 "loadings": {v: [float(x) for x in row[:2]] for v, row in zip(self.variables, self.loadings)},
                 "inputs": [str(p) for p in inputs]}
 
-    def write(self, out, *, record: dict | None = None, inputs=(), overwrite: bool = False) -> list:
+    def write(self, out, *, record: dict | None = None, inputs=(), overwrite: bool = False, worker=None) -> list:
         """Write the folder of ``judderlab pca --out DIR`` (``pca.json`` = ``record``, default
         :meth:`record`; ``scores.csv``; the biplot ``pca.png``), built beside ``out`` and
-        committed whole; ``inputs`` must not lie inside it. Returns the paths written."""
+        committed whole; ``inputs`` must not lie inside it. Returns the paths written.
+
+        ``worker`` (a :class:`judderlab._figure.PlotWorker`, started before the R values
+        were computed) draws the biplot while the tables are written; without it it is
+        drawn here. On any failure the worker is ended before the error leaves."""
         import json
         from pathlib import Path
 
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        from judderlab.atomic import output_directory, write_atomic, write_text_atomic
+        from judderlab._figure import PlotJob, PlotWorker
+        from judderlab.atomic import output_directory, write_text_atomic
 
         out = Path(out)
         record = self.record(inputs) if record is None else record
+        plotter = worker if worker is not None else PlotWorker(start=False)
         with output_directory(out, overwrite=overwrite, inputs=inputs, field="out") as stage:
-            written = [write_text_atomic(stage / "pca.json", json.dumps(record, indent=2) + "\n", field="out")]
-            k = min(2, self.scores.shape[1])
-            rows = ["material,source," + ",".join(f"PC{i + 1}" for i in range(k))]
-            rows += [f"{m},{src}," + ",".join(repr(float(x)) for x in row[:k])
-                     for (m, src), row in zip(self.observations, self.scores)]
-            written.append(write_text_atomic(stage / "scores.csv", "\n".join(rows) + "\n", field="out"))
-            fig = self.plot().figure
-            fig.tight_layout()
-            written.append(write_atomic(stage / "pca.png", lambda tmp: fig.savefig(tmp, dpi=110, format="png"),
-                                        field="out"))
-            plt.close(fig)
+            plotter.submit([PlotJob(pca_figure, (self,), stage / "pca.png")])
+            try:
+                written = [write_text_atomic(stage / "pca.json", json.dumps(record, indent=2) + "\n", field="out")]
+                k = min(2, self.scores.shape[1])
+                rows = ["material,source," + ",".join(f"PC{i + 1}" for i in range(k))]
+                rows += [f"{m},{src}," + ",".join(repr(float(x)) for x in row[:k])
+                         for (m, src), row in zip(self.observations, self.scores)]
+                written.append(write_text_atomic(stage / "scores.csv", "\n".join(rows) + "\n", field="out"))
+                written += plotter.finish()
+            except BaseException:  # the worker ended before the staged folder it writes into is removed
+                plotter.close()
+                raise
             written = [out / Path(p).relative_to(stage) for p in written]
         return written
 
     def plot(self, ax=None):
         """Biplot of PC1 x PC2: observations as points (marker per source, colour per
         material), the conditions' loadings as arrows."""
-        import matplotlib.pyplot as plt
+        import matplotlib
 
-        if ax is None:
-            _, ax = plt.subplots(figsize=(6.5, 5.5))
+        if ax is None:  # a pyplot figure, shown by plt.show() or a notebook (pca_figure: one without)
+            import matplotlib.pyplot as plt
+
+            _, ax = plt.subplots(figsize=PCA_FIGSIZE)
         mats = sorted({m for m, _ in self.observations})
         srcs = sorted({s for _, s in self.observations})
         markers = "osD^v<>P*X"
-        colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+        colours = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
         pc2 = self.scores[:, 1] if self.scores.shape[1] > 1 else np.zeros(len(self.observations))
         for i, (m, s) in enumerate(self.observations):
             ax.scatter(self.scores[i, 0], pc2[i], marker=markers[srcs.index(s) % len(markers)],
@@ -190,6 +194,21 @@ class PCAResult:
         ax.axvline(0, color="0.8", lw=0.8)
         ax.set_title("PCA of R values per material and source (thesis Fig. 64)")
         return ax
+
+
+#: Size of the biplot [in].
+PCA_FIGSIZE = (6.5, 5.5)
+
+
+def pca_figure(result: PCAResult):
+    """The figure :meth:`PCAResult.write` saves: :meth:`PCAResult.plot` on a figure of its
+    own (Agg canvas, no pyplot), ``tight_layout`` as before (the same pixels)."""
+    from judderlab._figure import new_figure
+
+    fig = new_figure(figsize=PCA_FIGSIZE)
+    result.plot(ax=fig.add_subplot())
+    fig.tight_layout()
+    return fig
 
 
 def pca_r_values(values) -> PCAResult:

@@ -234,21 +234,24 @@ def register(app: typer.Typer) -> None:
             from judderlab.atomic import check_output_directory
 
             check_output_directory(out, overwrite=overwrite, inputs=inputs)
-        values = [v for path in measurements or [] for v in read_r_values_csv(path)]
-        if not no_simulation:
-            mats = None
-            if material:
-                from judderlab.friction.materials import load_material
+        from judderlab._figure import PlotWorker
 
-                mats = [load_material(m) for m in material]
-            values += virtual_bench_r_values(mats)
-        if not values:
-            raise ModelError("no R values: give CSV files, or leave out --no-simulation", field="R_VALUES.csv")
-        result = pca_r_values(values)
-        record = result.record(inputs)
-        if out is not None:
-            with flags(out="--out"):
-                result.write(out, record=record, inputs=inputs, overwrite=overwrite)
+        with PlotWorker(start=out is not None) as worker:  # imports matplotlib while the bench runs
+            values = [v for path in measurements or [] for v in read_r_values_csv(path)]
+            if not no_simulation:
+                mats = None
+                if material:
+                    from judderlab.friction.materials import load_material
+
+                    mats = [load_material(m) for m in material]
+                values += virtual_bench_r_values(mats)
+            if not values:
+                raise ModelError("no R values: give CSV files, or leave out --no-simulation", field="R_VALUES.csv")
+            result = pca_r_values(values)
+            record = result.record(inputs)
+            if out is not None:
+                with flags(out="--out"):
+                    result.write(out, record=record, inputs=inputs, overwrite=overwrite, worker=worker)
         if as_json:
             typer.echo(json.dumps(record, indent=2, default=_json_default))
         else:
