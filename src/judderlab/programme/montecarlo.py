@@ -45,12 +45,18 @@ each launch's network (one network and its variants,
 :func:`judderlab.vehicle.preset.vehicle_network_variant`, compiled together by
 :func:`judderlab.drivetrain.network.compile_variants`: the path of any other batch of
 launches, and the oracle the tests compare with), checked per chunk against the first and
-the last launch's networks compiled. Per launch (CPU, launch-mc's set-up, engine and rating
-run one after the other in-process, -n 2000, a shared machine): the set-up about
-0.15-0.19 ms on the set-up thread (about 0.05 of it LAPACK's eigenvalues; a network per
-launch took 0.55-0.69 in all), the rating about 0.13 ms on the caller's thread (the compiled
-rating pass about 0.07-0.09), both beside the engine's run; the engine's thread about 0.02 ms of
-Python around the kernel. The engine is
+the last launch's networks compiled. The values are computed across the chunk's launches,
+not launch by launch: the vehicle properties once over all of them (their own code on the
+varied fields as arrays, :class:`judderlab.vehicle.preset._VehicleColumns`), the parking
+brake's release and the slipping clutches' slopes as arrays, the eigenvalues alone
+(``numpy.linalg.eigvals``), every number the same to the bit. Per launch (CPU, launch-mc's
+set-up, engine and rating run one after the other in-process, 10 chunks of 256, a shared
+machine): the set-up about 0.05-0.065 ms on the set-up thread (about 0.016 of it LAPACK's
+eigenvalues; 0.10-0.14 launch by launch, a network per launch 0.55-0.69), the rating about
+0.10-0.12 ms on the caller's thread (nearly all of it compiled: the acceleration and the
+gearbox speed out of the engine's chunks about 0.025 each, the rating pass about 0.055),
+both beside the engine's run; the engine's thread about 0.02 ms of Python around the
+kernel. The engine is
 the kernel generated for the launch network's topology (:mod:`judderlab.drivetrain._topology`;
 about 240 against 1,170 ns of CPU per launch-step) whenever it is already compiled on disk
 (a run of 150 launches or more: the run's launches count, not a chunk's,
