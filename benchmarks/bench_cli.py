@@ -71,6 +71,8 @@ def commands(work: Path, quick: bool):
     campaign = str(work / "campaign.tdms")
     return [
         ("bench (default matrix)", ["bench", "--json"], 330, "engagements", "engagement", None),
+        ("bench (default matrix) --out (run folder: tables, traces, plots)",
+         ["bench", "--out", str(work / "bench"), "--overwrite"], 330, "engagements", "engagement", None),
         (f"programme F6 ({n_prog:,} engagements)", ["programme", f6, "--json"] + ([] if not quick else
                                                   ["--engagements", str(n_prog)]), n_prog, "engagements",
          "engagement", None),
@@ -83,6 +85,9 @@ def commands(work: Path, quick: bool):
         (f"launch-mc -n {n_mc:,}", ["launch-mc", "--law", LAW, "-n", str(n_mc), "--json"], n_mc, "launches",
          "launch", None),
         ("launch --preset c180 (one law)", ["launch", "--preset", "c180", "--law", LAW, "--json"], 1, "launches",
+         "launch", None),
+        ("launch --preset c180 (one law) --out (run folder with its plot)",
+         ["launch", "--preset", "c180", "--law", LAW, "--out", str(work / "launch"), "--overwrite"], 1, "launches",
          "launch", None),
         ("simulate wear_dyno_engagement (reference solver)",
          ["simulate", str(ROOT / "examples" / "wear_dyno_engagement.toml"), "--out", str(work / "r.csv"),
