@@ -155,16 +155,18 @@ def run_identify_command(records, out, channel_map=None, as_json=False, *, name=
         raise ModelError(f"expected auto, linear or polynomial, got {model!r}", field="--model")
     overrides = {"model": model, "seed": seed}
     options = load_channel_map(channel_map, **overrides) if channel_map else IdentifyOptions(**overrides)
+    from judderlab._figure import PlotWorker
+    from judderlab.friction.materials import material_to_toml
     from judderlab.progress import progress_callback
 
-    with progress_callback("identify: records, then bootstrap per condition") as progress:
-        result = identify_records(records, options, progress=progress)
-    from judderlab.friction.materials import material_to_toml
-
-    text = material_to_toml(result.material(name or out.stem), result.provenance(),
-                            header="Written by `judderlab identify` from wear-dynamometer records; see [provenance].")
-    # the material file, tables and plot as one: all written, or none and every file as it was
-    written = write_reports(result, out, records, overwrite=overwrite, extra=[(out, text)])
+    with PlotWorker() as worker:  # imports matplotlib while the records are identified
+        with progress_callback("identify: records, then bootstrap per condition") as progress:
+            result = identify_records(records, options, progress=progress)
+        text = material_to_toml(result.material(name or out.stem), result.provenance(),
+                                header="Written by `judderlab identify` from wear-dynamometer records; see "
+                                       "[provenance].")
+        # the material file, tables and plot as one: all written, or none and every file as it was
+        written = write_reports(result, out, records, overwrite=overwrite, extra=[(out, text)], worker=worker)
     if as_json:
         print(json.dumps(result.to_records(), indent=2))
     else:

@@ -652,7 +652,7 @@ def condition_curves(result: IdentifyResult) -> list:
     return curves
 
 
-def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool, extra=()) -> list:
+def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool, extra=(), worker=None) -> list:
     """Per-engagement CSV per record and the mu(v) plot per condition (thesis Figs. 54-62).
 
     ``records`` as given to :func:`identify_records` (:func:`report_paths` names the files;
@@ -664,11 +664,13 @@ def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool
     checked before any is written (FileExistsError for an input record or, without
     ``overwrite``, an existing file; OutputError for a directory, device or FIFO), and a failure
     in any leaves none written and every existing file as it was. Returns the reports' paths
-    (the CSVs, then the plot if any condition was fitted), not those of ``extra``.
+    (the CSVs, then the plot if any condition was fitted), not those of ``extra``. ``worker``
+    (a :class:`judderlab._figure.PlotWorker`) draws the plot meanwhile
+    (:func:`judderlab.identify.plots.curves_writer`).
     """
     from judderlab.atomic import write_files_atomic
     from judderlab.identify.export import check_report_target, engagements_to_csv_text
-    from judderlab.identify.plots import figure_writer, plot_conditions
+    from judderlab.identify.plots import curves_writer
 
     items = _record_items(records)
     if len(items) != len(result.analyses):
@@ -677,13 +679,13 @@ def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool
     paths = report_paths(out, items)
     records = [f for f in map(_record_file, items) if f is not None]
     files = [(check_report_target(path, records, overwrite), _text_writer(text)) for path, text in extra]
+    curves = condition_curves(result)  # the plot first, so that a worker draws it while the CSVs are made
+    plot = [curves_writer(curves, paths["plot"], overwrite=overwrite, inputs=records, worker=worker)] if curves else []
     reports = []
     for (path, ana, names), csv_path in zip(result.analyses, paths["csv"]):
         text = engagements_to_csv_text(ana, conditions=names)
         reports.append((check_report_target(csv_path, records, overwrite), _text_writer(text)))
-    curves = condition_curves(result)
-    if curves:
-        reports.append(figure_writer(plot_conditions(curves), paths["plot"], overwrite=overwrite, inputs=records))
+    reports += plot
     written = write_files_atomic([*files, *reports], overwrite=overwrite)
     return written[len(files):]
 

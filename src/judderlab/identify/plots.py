@@ -22,7 +22,7 @@ import numpy as np
 
 from judderlab.atomic import write_atomic
 
-__all__ = ["ConditionCurve", "plot_condition", "plot_conditions", "save_figure", "law_label"]
+__all__ = ["ConditionCurve", "curves_writer", "plot_condition", "plot_conditions", "save_figure", "law_label"]
 
 
 @dataclass(frozen=True)
@@ -213,6 +213,45 @@ def save_figure(figure, path: str | PathLike[str], *, dpi: float = 150, overwrit
     """
     path, write = figure_writer(figure, path, dpi=dpi, overwrite=overwrite, inputs=inputs)
     return write_atomic(path, write)
+
+
+def curves_writer(curves, path, *, dpi: float = 150, overwrite: bool = False, inputs=(), worker=None) -> tuple:
+    """``(path, write)`` of :func:`figure_writer` for :func:`plot_conditions` of ``curves``.
+
+    A PNG (``path`` ending in ``.png``) is a :class:`judderlab._figure.PlotJob` written by
+    :func:`judderlab._figure.save_png` into a temporary folder of the system's, which
+    ``write(tmp)`` copies to ``tmp``: ``worker`` (a :class:`judderlab._figure.PlotWorker`,
+    started before the identification) draws it from now on, beside the caller's other
+    work, and ``write`` waits for it (or draws it, where the worker did not deliver);
+    without a worker ``write`` draws it. The same file either way. Another format is drawn
+    here, at once."""
+    if Path(path).suffix.lower() != ".png":
+        return figure_writer(plot_conditions(curves), path, dpi=dpi, overwrite=overwrite, inputs=inputs)
+    import shutil
+    import tempfile
+    import weakref
+
+    from judderlab._figure import PlotJob, PlotWorker
+    from judderlab.identify.export import check_report_target
+
+    path = check_report_target(Path(path), inputs, overwrite)
+    folder = tempfile.mkdtemp(prefix="judderlab-identify-")
+    worker = worker if worker is not None else PlotWorker(start=False)
+    worker.submit([PlotJob(plot_conditions, (list(curves),), Path(folder) / "mu_v.png", dpi=dpi)])
+
+    def write(tmp):
+        drawn, = worker.finish()
+        _copy_png(drawn, tmp)
+
+    weakref.finalize(write, shutil.rmtree, folder, ignore_errors=True)  # once written, or not at all
+    return path, write
+
+
+def _copy_png(drawn, tmp) -> None:
+    """Copy the PNG drawn into the temporary folder to the output's temporary ``tmp``."""
+    import shutil
+
+    shutil.copyfile(drawn, tmp)
 
 
 def figure_writer(figure, path, *, dpi: float = 150, overwrite: bool = False, inputs=()) -> tuple:

@@ -55,12 +55,12 @@ def test_a_report_target_that_is_no_regular_file_stops_before_the_run(previous, 
 
 def test_a_report_that_fails_to_write_leaves_the_previous_run_whole(previous, capsys, monkeypatch):
     before = _state(previous)
-    from matplotlib.figure import Figure
 
-    def full_disk(self, *a, **k):
+    def full_disk(*a, **k):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(Figure, "savefig", full_disk)
+    # the plot is drawn (by the plot worker) into a temporary folder, then copied to the output's temporary
+    monkeypatch.setattr("judderlab.identify.plots._copy_png", full_disk)
     assert main(["-q", "identify", str(previous / "rec.csv"), "--out", str(previous / "m.toml"), "--overwrite",
                  "--seed", "3"]) == 2
     assert "could not be written: no space left on device" in capsys.readouterr().err

@@ -1,0 +1,46 @@
+"""write_reports' mu(v) plot: drawn by the plot worker as `judderlab identify` runs it, or in
+the process; the same files either way, the pixels of plot_conditions' figure."""
+
+import io
+
+import numpy as np
+import pytest
+
+from judderlab.cli import main
+
+
+@pytest.fixture(scope="module")
+def identified(tmp_path_factory):
+    from judderlab.identify.pipeline import IdentifyOptions, identify_records
+
+    rec = tmp_path_factory.mktemp("rec") / "rec.csv"
+    assert main(["-q", "dyno-synth", "--material", "F8", "--condition", "60C", "--condition", "150C", "-n", "3",
+                 "--out", str(rec)]) == 0
+    return rec, identify_records([rec], IdentifyOptions())
+
+
+def test_the_plot_worker_writes_the_same_files_as_the_process(identified, tmp_path):
+    from judderlab._figure import PlotWorker
+    from judderlab.identify.pipeline import write_reports
+
+    rec, result = identified
+    here = write_reports(result, tmp_path / "here" / "m.toml", [rec], overwrite=False)
+    with PlotWorker() as worker:
+        assert worker.running
+        there = write_reports(result, tmp_path / "worker" / "m.toml", [rec], overwrite=False, worker=worker)
+    assert [p.name for p in here] == [p.name for p in there] == ["m_engagements.csv", "m_mu_v.png"]
+    for a, b in zip(here, there):
+        assert a.read_bytes() == b.read_bytes(), a.name
+
+
+def test_the_plot_has_the_pixels_of_the_figure(identified, tmp_path):
+    from PIL import Image
+
+    from judderlab.identify.pipeline import condition_curves, write_reports
+    from judderlab.identify.plots import plot_conditions
+
+    rec, result = identified
+    png = write_reports(result, tmp_path / "m.toml", [rec], overwrite=False)[-1]
+    buf = io.BytesIO()
+    plot_conditions(condition_curves(result)).savefig(buf, format="png", dpi=150)  # the plot as saved before
+    assert np.array_equal(np.asarray(Image.open(png)), np.asarray(Image.open(buf)))
