@@ -4,11 +4,11 @@ The lockstep steps (:mod:`judderlab.bench._fused_steps`) keep the clutch mode ov
 step; where a member's mode changes inside it, :func:`judderlab.bench._fused_kernel._jlb_chunk`
 re-steps that member alone with these (cheaply: one clutch, one re-step):
 
-* the stick (a sliding clutch whose w_rel = w - W_m reached or crossed zero): the
-  member is re-stepped from the step start with the slip law continued past w_rel = 0
-  (:func:`_jlb_acc_smooth`, :func:`_jlb_step_smooth`: the lockstep step used |w_rel|,
-  whose kink spoils the end values), the crossing is the root of the cubic Hermite
-  interpolant of w_rel (:func:`_jlb_crossing`, error O(dt^4)), and the member is stepped
+* the stick (:func:`_jlb_stick`: a sliding clutch whose w_rel = w - W_m reached or
+  crossed zero): the member is re-stepped from the step start with the slip law
+  continued past w_rel = 0 (:func:`_jlb_acc_smooth`, :func:`_jlb_step_smooth`: the
+  lockstep step used |w_rel|, whose kink spoils the end values), the crossing is the
+  root of the cubic Hermite interpolant of w_rel (:func:`_jlb_crossing`, error O(dt^4)), and the member is stepped
   to it and, if the clutch holds there, carried stuck to the step end (else it reverses
   there and is re-stepped sliding the other way), so its stick time agrees with the
   engine's located one to the RK4 error;
@@ -25,6 +25,8 @@ the generated copy of :mod:`judderlab.bench._fused_steps`.
 """
 
 from __future__ import annotations
+
+import math
 
 from numba import njit
 
@@ -81,6 +83,61 @@ def _jlb_crossing(t, dt, d0, d1, a0, a1):
         if abs(step) < 1e-13:
             break
     return t + dt * x
+
+
+@njit(cache=True, nogil=True)
+def _jlb_stick(law, lp, n_lp, b, t, dt, Wm, mode, theta, w, qa, d0, Fp0, Fph, Fpl, K, C, irm, rm, invJ, peak, f_t,
+               f_y, f_scale):
+    """Member b, sliding (mode[b] = +-1), whose w_rel = w - W_m reached zero in the lockstep
+    step from t to t + dt [s]: its stick located inside the step.
+
+    The member is re-stepped from the step start (angle qa [rad], w_rel d0 [rad/s]; the
+    step's forces Fp0, Fph, Fpl = max(F_n, 0) [N] at t, t + dt/2, t + dt) with the slip law
+    continued smoothly past w_rel = 0 (the lockstep step used |w_rel|, whose kink spoils
+    the end values), the crossing is the root of the cubic Hermite interpolant of w_rel
+    through both ends with their slopes (error O(dt^4)), and the member is stepped to it by
+    RK4 and carried stuck (w = W_m, theta' = W_m) to the step end, if the clutch holds it
+    there (the engine's thresholds); else the stick is a reversal: the disc slides on the
+    other way from the crossing, re-stepped to the step end.
+
+    Returns (stuck, te, qe): 1, the stick time te [s] and the angle qe [rad] there
+    (theta[b] <- the angle carried stuck to the step end; the caller makes the member
+    stuck); 2, t + dt and NaN where the re-step is not finite (stuck at the step end, not
+    located); 0 where it does not stick - continued smoothly it keeps sliding (the kink of
+    |w_rel| made the lockstep stages cross), or it reverses (mode[b] <- the new direction)
+    - with theta[b], w[b] <- the state at the step end.
+    """
+    t1 = t + dt
+    sgn = 1.0 if mode[b] == 1 else -1.0
+    wa = d0 + Wm
+    q1, w1 = _jlb_step_smooth(law, lp, n_lp, b, qa, wa, Wm, sgn, dt, Fp0, Fph, Fpl, K, C, irm, rm, invJ)
+    a0 = _jlb_acc_smooth(law, lp, n_lp, b, qa, wa, Wm, sgn, Fp0, K, C, irm, rm, invJ)
+    a1 = _jlb_acc_smooth(law, lp, n_lp, b, q1, w1, Wm, sgn, Fpl, K, C, irm, rm, invJ)
+    d1 = w1 - Wm
+    if sgn * d1 + 1e-12 * (1.0 + abs(w1)) > 0.0 and math.isfinite(d1):
+        theta[b] = q1  # continued smoothly it does not reach zero in this step: it keeps sliding
+        w[b] = w1
+        return 0, math.nan, math.nan
+    if not (math.isfinite(d1) and math.isfinite(a0) and math.isfinite(a1)):
+        return 2, t1, math.nan
+    te = _jlb_crossing(t, dt, d0, d1, a0, a1)
+    h = te - t
+    Fe, _ = _jlb_force(te, f_t, f_y, True, f_scale)
+    Fm, _ = _jlb_force(t + 0.5 * h, f_t, f_y, False, f_scale)
+    qe, _ = _jlb_step_smooth(law, lp, n_lp, b, qa, wa, Wm, sgn, h, Fp0, max(Fm, 0.0), max(Fe, 0.0), K, C, irm, rm,
+                             invJ)
+    Fr, _ = _jlb_force(te, f_t, f_y, False, f_scale)
+    tau_hold = K * qe + C[b] * Wm
+    cap = peak * irm * max(Fr, 0.0) * max(_jlb_mu(law, lp, n_lp, b, 0.0), 0.0)
+    newm = -1 if tau_hold > 0 else 1
+    if abs(tau_hold) - cap * (1.0 + 1e-12) - 1e-12 > 0.0 and newm != mode[b]:
+        mode[b] = newm
+        Fq, _ = _jlb_force(te + 0.5 * (t1 - te), f_t, f_y, False, f_scale)
+        theta[b], w[b] = _jlb_step_smooth(law, lp, n_lp, b, qe, Wm, Wm, float(newm), t1 - te, max(Fr, 0.0),
+                                          max(Fq, 0.0), Fpl, K, C, irm, rm, invJ)
+        return 0, math.nan, math.nan
+    theta[b] = qe + Wm * (t1 - te)
+    return 1, te, qe
 
 
 @njit(cache=True, nogil=True)

@@ -52,9 +52,8 @@ recorded:
   one output interval before the first stick and the engagement counts as diverged for
   the damping escalation (:mod:`judderlab.bench.escalation`), so nothing after it -
   later breakaways and reversals - enters R. The stick itself is located inside the
-  step all the same (the stick block of :func:`_jlb_chunk`, with
-  :mod:`judderlab.bench._fused_events`), so its stick time agrees with the engine's
-  located one to the RK4 error. Breakaways after a stick (never measured) are switched
+  step all the same (:func:`judderlab.bench._fused_events._jlb_stick`), so its stick
+  time agrees with the engine's located one to the RK4 error. Breakaways after a stick (never measured) are switched
   at step starts.
 
 A protocol or model where the clutch's switches matter beyond this (several clutches,
@@ -108,9 +107,7 @@ _jlb_rk4_sliding = _steps._jlb_rk4_sliding
 _jlb_rk4_free = _steps._jlb_rk4_free
 _jlb_same_way = _steps._jlb_same_way
 _jlb_rk4_law = _steps._jlb_rk4_law
-_jlb_acc_smooth = _events._jlb_acc_smooth
-_jlb_step_smooth = _events._jlb_step_smooth
-_jlb_crossing = _events._jlb_crossing
+_jlb_stick = _events._jlb_stick
 _jlb_breakaway = _events._jlb_breakaway
 STATUS_OK, STATUS_DIVERGED = 0, 1
 
@@ -285,57 +282,22 @@ def _jlb_chunk(n_steps, dt, n_sub, law, n_lp, J, K, irm, rm, peak, Wm_, C, lp, f
                 theta[b] = 0.0
                 w[b] = 0.0
                 continue
-            # the clutch reached w_rel = 0 inside the step: it sticks there. The member is
-            # re-stepped from the step start with the slip law continued smoothly past
-            # w_rel = 0 (the lockstep step used |w_rel|, whose kink spoils the end values),
-            # the crossing is the root of the cubic Hermite interpolant of w_rel through
-            # both ends with their slopes (error O(dt^4)), and the member is stepped to it
-            # by RK4 and carried stuck (w = W_m, theta' = W_m) to the step end.
-            Wm = Wm_[b]
-            d0 = dw0[b]  # w_rel at the step start
-            sgn = 1.0 if mode[b] == 1 else -1.0
-            qa, wa = q0[b], d0 + Wm
-            q1, w1 = _jlb_step_smooth(law, lp, n_lp, b, qa, wa, Wm, sgn, dt, Fp0, Fph, Fpl, K, C, irm, rm, invJ)
-            a0 = _jlb_acc_smooth(law, lp, n_lp, b, qa, wa, Wm, sgn, Fp0, K, C, irm, rm, invJ)
-            a1 = _jlb_acc_smooth(law, lp, n_lp, b, q1, w1, Wm, sgn, Fpl, K, C, irm, rm, invJ)
-            d1 = w1 - Wm
-            te = t1
-            if sgn * d1 + 1e-12 * (1.0 + abs(w1)) > 0.0 and math.isfinite(d1):
-                # continued smoothly the clutch does not reach zero in this step (the kink
-                # of |w_rel| made the lockstep stages cross): it keeps sliding
-                theta[b] = q1
-                w[b] = w1
+            # the clutch reached w_rel = 0 inside the step: it sticks there, located inside
+            # the step (or, re-stepped, slides on or reverses there)
+            stuck, te, qe = _jlb_stick(law, lp, n_lp, b, t, dt, Wm_[b], mode, theta, w, q0[b], dw0[b], Fp0, Fph, Fpl,
+                                       K, C, irm, rm, invJ, peak, f_t, f_y, f_scale)
+            if stuck == 0:
                 continue
-            if math.isfinite(d1) and math.isfinite(a0) and math.isfinite(a1):
-                te = _jlb_crossing(t, dt, d0, d1, a0, a1)
-                h = te - t
-                Fe, _ = _jlb_force(te, f_t, f_y, True, f_scale)
-                Fm, _ = _jlb_force(t + 0.5 * h, f_t, f_y, False, f_scale)
-                qe, _ = _jlb_step_smooth(law, lp, n_lp, b, qa, wa, Wm, sgn, h, Fp0, max(Fm, 0.0), max(Fe, 0.0), K, C,
-                                         irm, rm, invJ)
-                # held at te? (the engine's thresholds) If not, the stick is a reversal: the
-                # disc slides on the other way from te, re-stepped to the step end
-                Fr, _ = _jlb_force(te, f_t, f_y, False, f_scale)
-                tau_hold = K * qe + C[b] * Wm
-                cap = peak * irm * max(Fr, 0.0) * max(_jlb_mu(law, lp, n_lp, b, 0.0), 0.0)
-                newm = -1 if tau_hold > 0 else 1
-                if abs(tau_hold) - cap * (1.0 + 1e-12) - 1e-12 > 0.0 and newm != mode[b]:
-                    mode[b] = newm
-                    Fq, _ = _jlb_force(te + 0.5 * (t1 - te), f_t, f_y, False, f_scale)
-                    theta[b], w[b] = _jlb_step_smooth(law, lp, n_lp, b, qe, Wm, Wm, float(newm), t1 - te, max(Fr, 0.0),
-                                                      max(Fq, 0.0), Fpl, K, C, irm, rm, invJ)
-                    continue
-                theta[b] = qe + Wm * (t1 - te)
-                if locate:
-                    st_t[b] = te
-                    st_q[b] = qe
+            if locate and stuck == 1:
+                st_t[b] = te
+                st_q[b] = qe
             if math.isnan(stick_time[b]):
                 stick_time[b] = te
                 stick_step[b] = n
             mode[b] = 0
             n_stuck += 1
             stuck_at[b] = n
-            w[b] = Wm
+            w[b] = Wm_[b]
     # --- the growth mode: Eq. (1) from the period sums ------------------------------------
     _jlb_growth_rates(g_P, g_dt, a_k, a_sy, a_sky, a_last, g_growth, g_amp)
 

@@ -29,8 +29,7 @@ def test_the_generated_kernel_calls_the_generated_steps_and_events():
     k = for_registered_laws()
     assert k.__name__.startswith("_jlgen_fused_kernel_")
     where = {"_jlb_mu": "steps", "_jlb_rk4_linear": "steps", "_jlb_rk4_sliding": "steps", "_jlb_rk4_free": "steps",
-             "_jlb_same_way": "steps", "_jlb_rk4_law": "steps", "_jlb_acc_smooth": "events",
-             "_jlb_step_smooth": "events", "_jlb_crossing": "events", "_jlb_breakaway": "events"}
+             "_jlb_same_way": "steps", "_jlb_rk4_law": "steps", "_jlb_stick": "events", "_jlb_breakaway": "events"}
     for name, part in where.items():
         assert getattr(k, name).py_func.__module__.startswith(f"_jlgen_fused_{part}_"), name
     events = sys.modules[k._jlb_breakaway.py_func.__module__]
