@@ -186,6 +186,7 @@ def instantiate(template: str, *, key: str):
 
 
 def _source(module: str) -> str:
+    """The source text of the module ``module`` (a dotted name), found without importing it."""
     spec = importlib.util.find_spec(module)
     if spec is None or not spec.origin:
         raise ImportError(f"no source for {module}")
