@@ -174,7 +174,10 @@ class FigureBatch:
 
         from judderlab._figure import PlotWorker
 
-        self._folder = tempfile.mkdtemp(prefix=".judderlab-report-figures-", dir=folder)
+        try:
+            self._folder = tempfile.mkdtemp(prefix=".judderlab-report-figures-", dir=folder)
+        except OSError:  # a folder that cannot be written to: the system's (DIR's own error comes later)
+            self._folder = tempfile.mkdtemp(prefix="judderlab-report-figures-")
         self._worker = PlotWorker(start=start)
         self._marker = f"judderlab-figure-{secrets.token_hex(8)}"
         self._jobs: list[_ReportFigureJob] = []
