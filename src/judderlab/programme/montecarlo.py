@@ -53,8 +53,8 @@ brake's release and the slipping clutches' slopes as arrays, the eigenvalues alo
 set-up, engine and rating run one after the other in-process, 10 chunks of 256, a shared
 machine): the set-up about 0.05-0.065 ms on the set-up thread (about 0.016 of it LAPACK's
 eigenvalues; 0.10-0.14 launch by launch, a network per launch 0.55-0.69), the rating about
-0.10-0.12 ms on the caller's thread (nearly all of it compiled: the acceleration and the
-gearbox speed out of the engine's chunks about 0.025 each, the rating pass about 0.055),
+0.095 ms on the caller's thread (nearly all of it compiled: the acceleration and the
+gearbox speed out of the engine's chunks about 0.025 and 0.018, the rating pass about 0.052),
 both beside the engine's run; the engine's thread about 0.02 ms of Python around the
 kernel. The engine is
 the kernel generated for the launch network's topology (:mod:`judderlab.drivetrain._topology`;

@@ -384,25 +384,34 @@ def accel_rows(drive, road, radius, grade, inertia, out):
             out[b, i] = r * ((drive[b, i] + road[b, i]) - g) / j
 
 
+_COPY_TILE = 64  # samples per tile of accel_raw and raw_rows (a tile of 128 members' 3 rows: 200 kB)
+
+
 @njit(cache=True, nogil=True)
 def accel_raw(raw, r_drive, r_road, first, radius, grade, inertia, out):
     """:func:`accel_rows` of one engine chunk read from its raw output (``raw``: samples,
     recorded rows, the chunk's members; rows ``r_drive`` and ``r_road`` the drive and road
     torques, recorded as they are) into the rows ``first`` .. of ``out``: the same operations
-    on the same numbers, without the two columns copied out first; samples outer, members
-    inner, as the chunk lies in memory."""
+    on the same numbers, without the two columns copied out first; in tiles of
+    :data:`_COPY_TILE` samples, members inner, samples innermost (a tile of the chunk read
+    from the cache, each member's row written in runs: about 40 % less CPU than samples
+    outer)."""
     n, _, nb = raw.shape
-    for i in range(n):
+    for i0 in range(0, n, _COPY_TILE):
+        i1 = min(n, i0 + _COPY_TILE)
         for b in range(nb):
             g = first + b
-            out[g, i] = radius[g] * ((raw[i, r_drive, b] + raw[i, r_road, b]) - grade[g]) / inertia[g]
+            for i in range(i0, i1):
+                out[g, i] = radius[g] * ((raw[i, r_drive, b] + raw[i, r_road, b]) - grade[g]) / inertia[g]
 
 
 @njit(cache=True, nogil=True)
 def raw_rows(raw, row, first, out):
     """Row ``row`` of one engine chunk's raw output (samples, recorded rows, members) into the
-    rows ``first`` .. of ``out`` (members, samples), samples outer as the chunk lies in memory."""
+    rows ``first`` .. of ``out`` (members, samples), in tiles of samples as :func:`accel_raw`."""
     n, _, nb = raw.shape
-    for i in range(n):
+    for i0 in range(0, n, _COPY_TILE):
+        i1 = min(n, i0 + _COPY_TILE)
         for b in range(nb):
-            out[first + b, i] = raw[i, row, b]
+            for i in range(i0, i1):
+                out[first + b, i] = raw[i, row, b]
