@@ -34,6 +34,17 @@ AMPLITUDE_FIGSIZE = (8.5, 4.5)
 #: Size of a launch's trace figure [in].
 TRACE_FIGSIZE = (8, 6)
 
+#: Where the amplitude figure's axes sit (fractions of the figure): what the constrained
+#: layout gives the demo's C180 campaign and the four-launch test campaign (left 0.061 to
+#: 0.066 for tick labels of 2-3 characters; room here for 4, e.g. 12.5), the legend right of
+#: the axes; fixed, so that no layout pass lays out every text once more (0.13 s of 0.45 s).
+AMPLITUDE_MARGINS = {"left": 0.075, "right": 0.75, "bottom": 0.105, "top": 0.94}
+
+#: Where the trace figure's two axes sit: what the constrained layout gives rated and
+#: unrated launches of the same campaigns (left 0.087 for speed ticks of 4 digits, top
+#: 0.9625-0.964 under the title, the panels 0.022 of the figure apart), fixed likewise.
+TRACE_MARGINS = {"left": 0.09, "right": 0.99, "bottom": 0.08, "top": 0.96, "hspace": 0.06}
+
 
 def plot_amplitude_temperature(rated, ax=None):
     """Peak-to-peak acceleration against face temperature for every rated launch.
@@ -89,7 +100,6 @@ def plot_launch_trace(rated, number: int, ax=None):
     by the static part so both curves share the axis.
     """
     from judderlab.numfmt import fixed, short
-    from judderlab.vehicle.judder_metrics import band_pass
 
     x = rated.launches[number - 1]
     record = rated.record
@@ -104,10 +114,7 @@ def plot_launch_trace(rated, number: int, ax=None):
     accel = record.longitudinal_acceleration
     ax_a.plot(tv, accel[view], color="0.6", lw=0.7, label="raw acceleration")
     if x.rated and x.band_hz is not None:
-        slip = (t >= x.t_start_s - rated.settings.pad_s) & (t <= x.t_lockup_s)
-        good = slip & np.isfinite(accel)
-        y = band_pass(accel[good], rated.detection.sample_rate_hz, tuple(x.band_hz))
-        ts = t[good]
+        ts, y = _band_passed(rated, x)
         inside = ts >= x.t_start_s
         ax_a.plot(ts[inside], y[inside] + (x.static_accel_ms2 or 0.0), color="tab:blue", lw=1.0,
                   label=f"band-passed {fixed(x.band_hz[0], 1)}-{fixed(x.band_hz[1], 1)} Hz (+ static)")
@@ -135,25 +142,44 @@ def plot_launch_trace(rated, number: int, ax=None):
     return ax_a, ax_w
 
 
+def _band_passed(rated, x):
+    """``(t, a)``: the band-passed acceleration of launch ``x`` over its slip window (with the
+    pad) [s], [m/s^2], as :func:`plot_launch_trace` draws it; a :class:`PlotView`'s own
+    when it holds it (computed where the launches were rated, so that the process drawing
+    the plot does not import scipy.signal for it)."""
+    bands = getattr(rated, "bands", None)
+    if bands is not None and x.number in bands:
+        return bands[x.number]
+    from judderlab.vehicle.judder_metrics import band_pass
+
+    t, accel = rated.record.time, rated.record.longitudinal_acceleration
+    slip = (t >= x.t_start_s - rated.settings.pad_s) & (t <= x.t_lockup_s)
+    good = slip & np.isfinite(accel)
+    return t[good], band_pass(accel[good], rated.detection.sample_rate_hz, tuple(x.band_hz))
+
+
 @dataclass(frozen=True)
 class PlotView:
     """What the plots draw of a :class:`judderlab.launches.campaign.RatedRecording`: its
     file, launches, detection and settings, and of its record (``None``: none) only the
-    four channels the trace draws over the samples it draws (all a plot worker is given,
-    not the whole recording)."""
+    four channels the trace draws over the samples it draws, and the band-passed
+    acceleration of the launch it shows (``bands``: launch number -> ``(t, a)``): all a
+    plot worker is given, not the whole recording."""
 
     file: str
     launches: tuple
     detection: object
     settings: object
     record: SimpleNamespace | None = None
+    bands: dict | None = None
 
 
 def plot_view(rated, number: int | None = None) -> PlotView:
     """:class:`PlotView` of ``rated`` for :func:`plot_amplitude_temperature` (``number``
     None: no record) or for :func:`plot_launch_trace` of launch ``number``: the record's
     samples in the widest of the trace's windows (shown, slip with its pad, lock-up), so
-    that every window selects the same samples as on the whole record (the same figure)."""
+    that every window selects the same samples as on the whole record, and the launch's
+    band-passed acceleration computed here on the whole record (the same figure)."""
     if number is None:
         return PlotView(rated.file, tuple(rated.launches), rated.detection, rated.settings)
     x = rated.launches[number - 1]
@@ -165,24 +191,32 @@ def plot_view(rated, number: int | None = None) -> PlotView:
     keep = (t >= lo) & (t <= hi)
     channels = {name: np.asarray(getattr(record, name))[keep]
                 for name in ("time", "longitudinal_acceleration", "engine_speed", "gearbox_speed")}
-    return PlotView(rated.file, tuple(rated.launches), rated.detection, rated.settings, SimpleNamespace(**channels))
+    bands = {number: _band_passed(rated, x)} if x.rated and x.band_hz is not None else None
+    return PlotView(rated.file, tuple(rated.launches), rated.detection, rated.settings, SimpleNamespace(**channels),
+                    bands)
 
 
-def amplitude_temperature_figure(rated):
+def amplitude_temperature_figure(rated, layout: str | None = None):
     """:func:`plot_amplitude_temperature` of ``rated`` (RatedRecordings or :class:`PlotView` s)
-    on a figure of its own (Agg canvas, no pyplot, the constrained layout: the same pixels)."""
+    on a figure of its own (Agg canvas, no pyplot, :data:`AMPLITUDE_MARGINS`; ``layout``
+    "constrained": laid out as the notebook's plot, the same pixels)."""
     from judderlab._figure import new_figure
 
-    fig = new_figure(figsize=AMPLITUDE_FIGSIZE, layout="constrained")
+    fig = new_figure(figsize=AMPLITUDE_FIGSIZE, layout=layout)
+    if layout is None:
+        fig.subplots_adjust(**AMPLITUDE_MARGINS)
     plot_amplitude_temperature(rated, ax=fig.add_subplot())
     return fig
 
 
-def launch_trace_figure(rated, number: int):
+def launch_trace_figure(rated, number: int, layout: str | None = None):
     """:func:`plot_launch_trace` of launch ``number`` of ``rated`` (a RatedRecording or its
-    :func:`plot_view`) on a figure of its own (Agg canvas, no pyplot, the constrained layout)."""
+    :func:`plot_view`) on a figure of its own (Agg canvas, no pyplot, :data:`TRACE_MARGINS`;
+    ``layout`` "constrained": laid out as the notebook's plot, the same pixels)."""
     from judderlab._figure import new_figure
 
-    fig = new_figure(figsize=TRACE_FIGSIZE, layout="constrained")
+    fig = new_figure(figsize=TRACE_FIGSIZE, layout=layout)
+    if layout is None:
+        fig.subplots_adjust(**TRACE_MARGINS)
     plot_launch_trace(rated, number, ax=fig.subplots(2, 1, sharex=True))
     return fig

@@ -111,10 +111,12 @@ def _rate_recording(path: Path, data, dyno_error):
     except InputFileError:
         return None
     # the figures get the launches and the worst launch's samples, not the whole recording
-    plots = {"amplitude_vs_temperature.png": figure_png(amplitude_temperature_figure, [plot_view(rated)])}
+    plots = {"amplitude_vs_temperature.png": figure_png(amplitude_temperature_figure, [plot_view(rated)],
+                                                        "constrained")}
     worst = rated.worst()
     if worst is not None:
-        plots["worst_launch.png"] = figure_png(launch_trace_figure, plot_view(rated, worst.number), worst.number)
+        plots["worst_launch.png"] = figure_png(launch_trace_figure, plot_view(rated, worst.number), worst.number,
+                                               "constrained")
     s = rated.settings
     data.measured.append({"directory": str(path), "launches": rated.to_records(), "inputs": [],
                           "settings": {"calibration": s.calibration}, "recordings": [rated.summary()],
