@@ -53,3 +53,36 @@ def test_sigint_stops_launch_mc_promptly_and_keeps_its_finished_chunks(tmp_path)
     chunks = list((out / "chunks").iterdir())
     assert chunks and all(p.name.startswith("launches_") and p.suffix == ".npz" for p in chunks)
     check_output_directory(out, resumable=True)  # the same command resumes in it
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process")
+def test_sigint_stops_a_long_chunk_at_its_next_kernel_call(tmp_path):
+    """With chunks of 10,000 launches, Ctrl-C while a chunk's engine run goes does not wait
+    for the chunk (about 4-5 s of kernel on two cores here, twice that loaded): the run stops
+    at its next kernel call of at most 512 launches (run_setup's cancel event, set as the
+    pipeline closes), 0.3-0.5 s here."""
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "judderlab", "launch-mc", "--law", LAW, "-n", "30000",
+                             "--chunk-size", "10000", "--out", str(out)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 240.0
+        while not list(out.glob("chunks/launches_*.npz")):  # the first chunk written whole
+            assert proc.poll() is None and time.monotonic() < deadline, "no chunk finished"
+            time.sleep(0.05)
+        # the first chunk is kept; the second one's engine run is under way (its set-up took
+        # place while the first one ran)
+        proc.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        _, err = proc.communicate(timeout=60)
+        waited = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130 and err.decode().strip().endswith("aborted")
+    # 2 s: four kernel calls of 512 launches on a loaded machine; a run that waits for the
+    # chunk needs 4-10 s (5.6 s measured before the cancel event)
+    assert waited < 2.0
+    assert [p.suffix for p in (out / "chunks").iterdir()] == [".npz"]  # the first chunk, nothing else

@@ -317,13 +317,14 @@ def compute_launch_chunk(payload: _LaunchChunk, prepared=None) -> dict:
                                    run_members=payload.run_launches))
 
 
-def _run_chunk(payload: _LaunchChunk, setup):
+def _run_chunk(payload: _LaunchChunk, setup, cancel=None):
     """The engine's runs of a chunk (``judderlab.vehicle.launch._run_plan``) from the future of
-    its :func:`_prepare_chunk`: (cases, plan, runs)."""
+    its :func:`_prepare_chunk`: (cases, plan, runs); ``cancel``: an event that stops them
+    (:func:`judderlab.drivetrain.simulate.run_setup`)."""
     from judderlab.vehicle.launch import _run_plan
 
     cases, plan = setup.result()
-    return cases, plan, list(_run_plan(plan, run_members=payload.run_launches))
+    return cases, plan, list(_run_plan(plan, run_members=payload.run_launches, cancel=cancel))
 
 
 def _compact(out: dict) -> dict:
@@ -364,16 +365,26 @@ class _Ahead(Ahead):
     def __init__(self, payloads, todo=None):
         from concurrent.futures import ThreadPoolExecutor
 
+        import threading
+
         setup_pool = ThreadPoolExecutor(1, thread_name_prefix="launch-setup")
         engine_pool = ThreadPoolExecutor(1, thread_name_prefix="launch-engine")
+        self.cancel = threading.Event()  # set by close(): the engine run stops at its next kernel call
 
         def setup(payload, _):
             return setup_pool.submit(_prepare_chunk, payload)
 
         def engine(payload, prepared):  # the engine thread runs the chunks one after the other
-            return engine_pool.submit(_run_chunk, payload, prepared)
+            return engine_pool.submit(_run_chunk, payload, prepared, self.cancel)
 
         super().__init__(payloads, todo, stages=(setup, engine), executors=(engine_pool, setup_pool))
+
+    def close(self):
+        """Stop the running engine run at its next kernel call (Ctrl-C with a long chunk
+        ends within one call of at most 512 launches, not the whole chunk), then
+        :meth:`Ahead.close`."""
+        self.cancel.set()
+        super().close()
 
     def __call__(self, payload):
         cases, plan, runs = super().__call__(payload)  # the next chunk's engine run, the one after's set-up started
