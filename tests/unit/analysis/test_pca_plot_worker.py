@@ -2,8 +2,13 @@
 in the process; the same files either way, the same pixels as the notebook's plot."""
 
 import numpy as np
+import pytest
 
 from judderlab.analysis.pca import RValue, pca_figure, pca_r_values
+
+# this small synthetic biplot is too crowded for tight_layout, which says so and leaves the
+# layout as it is: in every figure alike, which is what is compared
+pytestmark = pytest.mark.filterwarnings("ignore:Tight layout not applied")
 
 
 def _result():
