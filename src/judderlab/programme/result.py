@@ -406,22 +406,38 @@ class EngagementCsvWriter:
         self._writer.writerow(ENGAGEMENT_KEYS)
 
     def write(self, columns: dict) -> None:
-        cols = ENGAGEMENT_KEYS
-        stage_names = self._stages
-        rows = []
-        for row in zip(*(np.asarray(columns[c]).tolist() for c in cols)):
-            out = []
-            for c, v in zip(cols, row):
-                if c == "stage":
-                    out.append(stage_names[v])
-                elif isinstance(v, bool):
-                    out.append(int(v))
-                elif isinstance(v, float):
-                    out.append(repr(v) if math.isfinite(v) else "")
-                else:
-                    out.append(v)
-            rows.append(out)
-        self._writer.writerows(rows)
+        """The rows of consecutive engagements' ``columns``: the stage by its name, a flag as
+        1/0, a number as ``repr`` gives it (the shortest text that reads back to the same
+        float) or empty where it is not finite, a label as it is; column by column (one
+        ``repr`` per value, no Python per cell), the rows then written by :mod:`csv`."""
+        cells = [self._cells(c, columns[c]) for c in ENGAGEMENT_KEYS]
+        self._writer.writerows(zip(*cells))
+
+    def _cells(self, name, column) -> list:
+        """The cells of one column (see :meth:`write`)."""
+        a = np.asarray(column)
+        if name == "stage":
+            return np.asarray(self._stages, dtype=object)[a].tolist()
+        if a.dtype.kind == "b":
+            return a.astype(np.int64).tolist()
+        if a.dtype.kind == "f":
+            cells = list(map(repr, a.tolist()))
+            for k in np.flatnonzero(~np.isfinite(a)).tolist():
+                cells[k] = ""
+            return cells
+        if a.dtype.kind in "iu":
+            return a.tolist()
+        return [_cell(v) for v in a.tolist()]  # labels (and anything else) value by value
+
+
+def _cell(v):
+    """One CSV cell of an object column: a flag as 1/0, a float by ``repr`` (empty if not
+    finite), anything else as it is (None: empty)."""
+    if isinstance(v, bool):
+        return int(v)
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else ""
+    return v
 
 
 def engagement_columns(*, speed, time, plate, flywheel, peak, applies, stage, energy, labels, label_table, clamped,
