@@ -886,7 +886,12 @@ class _VehicleColumns:
         attr = getattr(type(self._first), name, None)
         if isinstance(attr, property):
             return attr.fget(_ColumnsView(self))
-        return getattr(self._first, name)
+        state = vars(self._first)
+        if name in state:  # a field that does not vary: the first vehicle's is every vehicle's
+            return state[name]
+        # a method (bound to one vehicle it reads that vehicle's varied fields), a cached
+        # property, another descriptor: the expression goes vehicle by vehicle
+        raise TypeError(f"{name} is neither a field nor a property of the vehicle")
 
     def evaluate(self, get):
         """``[get(v) for v in vehicles]`` as an array of floats, to the bit (see the class)."""

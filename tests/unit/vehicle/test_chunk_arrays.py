@@ -139,3 +139,14 @@ def test_laws_at_once_equal_each_law(laws):
 def test_kernel_parameters_of_laws_of_another_width_are_refused():
     laws = [PolynomialFriction((0.43, 0.01)), PolynomialFriction((0.43, 0.01, -0.0003))]
     assert preset._laws_kernel_parameters(laws) is None
+
+
+def test_evaluate_goes_vehicle_by_vehicle_for_a_method_of_the_vehicle():
+    # a method is bound to one vehicle: called on the first, it would give the first's varied
+    # values for every launch
+    vehicles, names = _scattered(c180(), 5, names=("vehicle_mass",))
+    columns = preset._VehicleColumns(vehicles, names)
+    expr = lambda v: v.to_dict()["vehicle_mass"] * 2.0  # noqa: E731
+    expected = [expr(v) for v in vehicles]
+    assert len(set(expected)) == 5
+    assert _bits(columns.evaluate(expr)) == _bits(expected)
