@@ -14,6 +14,7 @@ sign of zero included):
 """
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -150,3 +151,15 @@ def test_evaluate_goes_vehicle_by_vehicle_for_a_method_of_the_vehicle():
     expected = [expr(v) for v in vehicles]
     assert len(set(expected)) == 5
     assert _bits(columns.evaluate(expr)) == _bits(expected)
+
+
+def test_evaluate_goes_vehicle_by_vehicle_on_any_error_or_floating_point_warning():
+    base = c180()
+    vehicles = [base._unchecked_replace({"vehicle_mass": 1e308 * (1.0 + 0.1 * k)}) for k in range(3)]
+    columns = preset._VehicleColumns(vehicles, ("vehicle_mass",))
+    for expr in (lambda v: v.vehicle_mass * 10.0,  # overflows to inf (Python: silently, numpy: a warning)
+                 lambda v: float.fromhex(v.vehicle_mass.hex())):  # AttributeError on the array
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            got = columns.evaluate(expr)
+        assert _bits(got) == _bits([expr(v) for v in vehicles])
