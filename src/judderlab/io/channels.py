@@ -204,14 +204,14 @@ def resolve_channels(native_names: Iterable[str], channel_map: Mapping[str, str]
         A map entry naming an unknown canonical channel or a channel not in the file,
         two native channels for one canonical name, or a missing required channel
         (the message lists the channels found, and names a channel that is an alias
-        followed by a unit judderlab cannot read: ``disc_speed_1_s``).
+        followed by a unit judderlab cannot read: ``disc_speed_m_s``).
 
     Warns
     -----
     JudderlabWarning
         A wanted optional channel not found while a channel is named by one of its
         aliases followed by something that is not a unit of its dimension
-        (``clamp_force_daN``): that channel is not read, and the warning says so.
+        (``clamp_force_N_m``): that channel is not read, and the warning says so.
     """
     native = list(native_names)
     wanted = [w for w in wanted]
