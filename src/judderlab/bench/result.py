@@ -79,8 +79,9 @@ class EngagementTrace:
         units = ["s", "rad", "rad/s", "N*m", "N", "m/s", "-"]
         cols = [self.t, self.angle, self.speed, self.clutch_torque, self.normal_force, self.sliding_speed, self.mode]
         lines = [header, "# units: " + ",".join(units), ",".join(names)]
-        data = np.column_stack(cols)
-        lines += [",".join(repr(float(v)) for v in row) for row in data]
+        from judderlab._csvrows import repr_rows
+
+        lines += repr_rows(cols)
         return "\n".join(lines) + "\n"
 
 

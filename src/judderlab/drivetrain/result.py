@@ -176,8 +176,9 @@ class SimulationResult:
                   ",".join(["t"] + names),
                   ",".join(["s"] + [self.units.get(n, "") for n in names])]
         header[2] = "# units: " + header[2]
-        data = np.column_stack([self.t] + [self.columns[n] for n in names]) if len(self.t) else np.zeros((0, 1 + len(names)))
-        lines = [",".join(repr(float(x)) for x in row) for row in data]
+        from judderlab._csvrows import repr_rows
+
+        lines = repr_rows([self.t] + [self.columns[n] for n in names])
         return "\n".join([header[0], header[2], header[1], *lines]) + "\n"
 
     def write_csv(self, path) -> Path:

@@ -237,8 +237,9 @@ class LaunchResult:
         head = "# " + json.dumps({"vehicle": self.vehicle_name, "law": self.law, **self.metadata},
                                  default=str, sort_keys=True)
         units = "# units: " + ",".join(["s"] + [self.units[n] for n in names])
-        data = np.column_stack([self.t] + [self.series[n] for n in names])
-        rows = [",".join(repr(float(x)) for x in row) for row in data]
+        from judderlab._csvrows import repr_rows
+
+        rows = repr_rows([self.t] + [self.series[n] for n in names])
         return "\n".join([head, units, ",".join(["t"] + names), *rows]) + "\n"
 
     def plot(self, axes=None):
