@@ -20,12 +20,14 @@ def _result():
     return pca_r_values(values)
 
 
-def test_the_plot_worker_writes_the_same_files_as_the_process(tmp_path):
-    from judderlab._figure import PlotWorker
+def test_the_plot_worker_writes_the_same_files_as_the_process(tmp_path, monkeypatch):
+    from judderlab._figure import PlotJob, PlotWorker
 
     result = _result()
     here = result.write(tmp_path / "here")
     with PlotWorker() as worker:
+        # a plot the worker did not deliver would be drawn here: fail then (its process is not patched)
+        monkeypatch.setattr(PlotJob, "run", lambda job: pytest.fail(f"{job.path} drawn by the caller"))
         assert worker.running
         there = result.write(tmp_path / "worker", worker=worker)
     assert [p.name for p in here] == [p.name for p in there] == ["pca.json", "scores.csv", "pca.png"]

@@ -48,13 +48,15 @@ def test_run_info_is_written_as_given_and_a_finished_run_is_kept(result, tmp_pat
     assert json.loads((out / "run.json").read_text())["command_line"] == "judderlab bench"
 
 
-def test_the_plot_worker_writes_the_same_folder(result, tmp_path):
+def test_the_plot_worker_writes_the_same_folder(result, tmp_path, monkeypatch):
     """With a plot worker (as `judderlab bench --out` runs it) the folder holds the same
     files, byte for byte, in the same order as drawn in the process."""
-    from judderlab._figure import PlotWorker
+    from judderlab._figure import PlotJob, PlotWorker
 
     here = result.write(tmp_path / "here")
     with PlotWorker() as worker:
+        # a plot the worker did not deliver would be drawn here: fail then (its process is not patched)
+        monkeypatch.setattr(PlotJob, "run", lambda job: pytest.fail(f"{job.path} drawn by the caller"))
         there = result.write(tmp_path / "worker", worker=worker)
     assert [p.relative_to(tmp_path / "here") for p in here] == [p.relative_to(tmp_path / "worker") for p in there]
     for a, b in zip(here, there):

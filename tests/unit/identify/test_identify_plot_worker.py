@@ -19,13 +19,15 @@ def identified(tmp_path_factory):
     return rec, identify_records([rec], IdentifyOptions())
 
 
-def test_the_plot_worker_writes_the_same_files_as_the_process(identified, tmp_path):
-    from judderlab._figure import PlotWorker
+def test_the_plot_worker_writes_the_same_files_as_the_process(identified, tmp_path, monkeypatch):
+    from judderlab._figure import PlotJob, PlotWorker
     from judderlab.identify.pipeline import write_reports
 
     rec, result = identified
     here = write_reports(result, tmp_path / "here" / "m.toml", [rec], overwrite=False)
     with PlotWorker() as worker:
+        # a plot the worker did not deliver would be drawn here: fail then (its process is not patched)
+        monkeypatch.setattr(PlotJob, "run", lambda job: pytest.fail(f"{job.path} drawn by the caller"))
         assert worker.running
         there = write_reports(result, tmp_path / "worker" / "m.toml", [rec], overwrite=False, worker=worker)
     assert [p.name for p in here] == [p.name for p in there] == ["m_engagements.csv", "m_mu_v.png"]

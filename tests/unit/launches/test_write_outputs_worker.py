@@ -21,11 +21,13 @@ def rated(four):
                                     truth[3]["t_start_s"] + 0.6), file="four.tdms")
 
 
-def test_the_plot_worker_writes_the_same_files_as_the_process(rated, tmp_path):
-    from judderlab._figure import PlotWorker
+def test_the_plot_worker_writes_the_same_files_as_the_process(rated, tmp_path, monkeypatch):
+    from judderlab._figure import PlotJob, PlotWorker
 
     here = write_outputs([rated], tmp_path / "here")
     with PlotWorker() as worker:
+        # a plot the worker did not deliver would be drawn here: fail then (its process is not patched)
+        monkeypatch.setattr(PlotJob, "run", lambda job: pytest.fail(f"{job.path} drawn by the caller"))
         assert worker.running
         there = write_outputs([rated], tmp_path / "worker", worker=worker)
     assert [p.relative_to(tmp_path / "here") for p in here] == [p.relative_to(tmp_path / "worker") for p in there]

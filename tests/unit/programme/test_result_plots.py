@@ -4,6 +4,7 @@ runs it, or in the process; the same files either way, the same pixels as the no
 import warnings
 
 import numpy as np
+import pytest
 
 from judderlab.friction.materials import shipped_material_paths, load_material
 from judderlab.programme.runner import run_programme
@@ -16,12 +17,14 @@ def _result():
         return run_programme(load_material(f6), engagements=300, seed=3)
 
 
-def test_the_plot_worker_writes_the_same_files_as_the_process(tmp_path):
-    from judderlab._figure import PlotWorker
+def test_the_plot_worker_writes_the_same_files_as_the_process(tmp_path, monkeypatch):
+    from judderlab._figure import PlotJob, PlotWorker
 
     result = _result()
     here = result.write(tmp_path / "here")
     with PlotWorker() as worker:
+        # a plot the worker did not deliver would be drawn here: fail then (its process is not patched)
+        monkeypatch.setattr(PlotJob, "run", lambda job: pytest.fail(f"{job.path} drawn by the caller"))
         there = result.write(tmp_path / "worker", worker=worker)
     assert [p.relative_to(tmp_path / "here") for p in here] == [p.relative_to(tmp_path / "worker") for p in there]
     assert [p.name for p in here][-2:] == ["stages.png", "history.png"]

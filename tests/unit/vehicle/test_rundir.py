@@ -28,18 +28,20 @@ def test_a_launch_folder_the_report_reads(tmp_path):
     assert err.value.field == "out"
 
 
-def test_the_plot_worker_writes_the_same_folder_and_the_figure_fits(tmp_path):
+def test_the_plot_worker_writes_the_same_folder_and_the_figure_fits(tmp_path, monkeypatch):
     """With a plot worker (as `judderlab launch --out` runs it) the folder holds the same
     files, byte for byte, in the same order as drawn in the process; the launch figure's
     fixed margins (LAUNCH_MARGINS, in place of tight_layout) keep every text of a rated
     launch's two-line title, legends and labels inside the figure and the panels apart."""
-    from judderlab._figure import PlotWorker
+    from judderlab._figure import PlotJob, PlotWorker
     from judderlab.vehicle.plots import launch_figure
 
     results = simulate_launches(load_vehicle("c180"), [LaunchCase(LinearFriction(0.43, -0.0015), label="a"),
                                                        LaunchCase(LinearFriction(0.30, -0.004), label="b")])
     here = write_launch_dir(tmp_path / "here", results)
     with PlotWorker() as worker:
+        # a plot the worker did not deliver would be drawn here: fail then (its process is not patched)
+        monkeypatch.setattr(PlotJob, "run", lambda job: pytest.fail(f"{job.path} drawn by the caller"))
         there = write_launch_dir(tmp_path / "worker", results, worker=worker)
     assert [p.relative_to(tmp_path / "here") for p in here] == [p.relative_to(tmp_path / "worker") for p in there]
     for a, b in zip(here, there):
