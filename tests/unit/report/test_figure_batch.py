@@ -7,7 +7,7 @@ import pytest
 from judderlab.analysis.maps import MapAxis, MapResult
 from judderlab.report.build import _rate_recording, _redraw_maps, build_report, draw_figures
 from judderlab.report.model import ReportData, TraceData
-from judderlab.report.plots import FigureBatch, FigurePNG, PendingPNG, figure_png, r_factor_figure
+from judderlab.report.plots import FigureBatch, FigurePNG, PendingPNG, _ReportFigureJob, figure_png, r_factor_figure
 from judderlab.report.sections import all_sections
 
 
@@ -49,12 +49,14 @@ def _page(data, batch=None):
 
 
 @pytest.mark.parametrize("start", [True, False])
-def test_the_batch_draws_the_same_page_as_the_process(map_dir, tmp_path, start):
+def test_the_batch_draws_the_same_page_as_the_process(map_dir, tmp_path, start, monkeypatch):
     here = _data(map_dir)
     page = _page(here)
     there = _data(map_dir)
     with FigureBatch(tmp_path, start=start) as batch:
         assert batch._worker.running == start
+        if start:  # a figure the worker did not deliver would be drawn here: fail then (its process is not patched)
+            monkeypatch.setattr(_ReportFigureJob, "run", lambda job: pytest.fail(f"{job.path} drawn by the caller"))
         assert page == _page(there, batch)
     assert page.count("data:image/png;base64,") == 4  # R factor, trace, growth and amplitude map
     for m_here, m_there in zip(here.maps, there.maps):  # the data holds the drawn PNGs, colour bars and all
@@ -77,7 +79,7 @@ def test_a_figure_asked_for_in_a_batch_is_pending_until_finish(tmp_path):
     assert drawn == figure_png(r_factor_figure, cases)  # after the batch: drawn at once, the same bytes
 
 
-def test_a_rated_recording_gives_the_same_figures_in_a_batch(tmp_path):
+def test_a_rated_recording_gives_the_same_figures_in_a_batch(tmp_path, monkeypatch):
     """A launch recording given to the report is rated and its two plots drawn; in a batch
     the worker gets the launches and the worst launch's samples, and draws the same PNGs."""
     from judderlab.io import write
@@ -88,6 +90,7 @@ def test_a_rated_recording_gives_the_same_figures_in_a_batch(tmp_path):
     here, there = ReportData(), ReportData()
     _rate_recording(path, here, None)
     with FigureBatch(tmp_path, start=True) as batch:
+        monkeypatch.setattr(_ReportFigureJob, "run", lambda job: pytest.fail(f"{job.path} drawn by the caller"))
         _rate_recording(path, there, None)
         assert all(isinstance(p, PendingPNG) for p in there.measured[0]["plots"].values())
         draw_figures(batch, there, [])
