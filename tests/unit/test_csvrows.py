@@ -18,3 +18,26 @@ def test_rows_are_the_row_by_row_text():
     back = np.array([[float(x) for x in line.split(",")] for line in repr_rows(cols)])
     np.testing.assert_array_equal(back, data.astype(float))
     assert repr_rows([np.zeros(0), np.zeros(0)]) == []
+
+
+def test_cells_are_the_value_by_value_rule():
+    """cells(column) of a float column with non-finite values, flags, integers and an object
+    column of labels, None and numbers: the row-by-row rule (flag 1/0, float by repr or empty
+    if not finite, anything else as it is)."""
+    import math
+
+    from judderlab._csvrows import cells
+
+    def rule(v):
+        if isinstance(v, bool):
+            return int(v)
+        if isinstance(v, float):
+            return repr(v) if math.isfinite(v) else ""
+        return v
+
+    rng = np.random.default_rng(5)
+    floats = rng.normal(size=50) * 10.0 ** rng.integers(-30, 30, size=50)
+    floats[[1, 2, 3]] = [np.nan, np.inf, -np.inf]
+    objects = np.array(["60C", None, 1.5, float("nan"), True, 3, "a,b"], dtype=object)
+    for column in (floats, rng.random(20) < 0.5, rng.integers(-9, 9, size=20), objects):
+        assert cells(column) == [rule(v) for v in column.tolist()]

@@ -206,16 +206,15 @@ class MonteCarloResult:
         """:meth:`launches_csv_text` written to the text file ``fh`` ``block`` rows at a
         time (the memory a table of a million launches takes as rows, not as one text)."""
         import csv
-        import math
+
+        from judderlab._csvrows import cells
 
         cols = list(self.launches)
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(cols)
         n = len(self.launches[cols[0]]) if cols else 0
         for a in range(0, n, block):
-            for row in zip(*(self.launches[c][a:a + block].tolist() for c in cols)):
-                w.writerow(["" if isinstance(v, float) and not math.isfinite(v)
-                            else (int(v) if isinstance(v, bool) else v) for v in row])
+            w.writerows(zip(*(cells(np.asarray(self.launches[c][a:a + block])) for c in cols)))
 
     def write(self, out, *, inputs=()) -> list:
         """Write the run folder of ``judderlab launch-mc --out DIR`` (``bands.json`` = the

@@ -406,38 +406,14 @@ class EngagementCsvWriter:
         self._writer.writerow(ENGAGEMENT_KEYS)
 
     def write(self, columns: dict) -> None:
-        """The rows of consecutive engagements' ``columns``: the stage by its name, a flag as
-        1/0, a number as ``repr`` gives it (the shortest text that reads back to the same
-        float) or empty where it is not finite, a label as it is; column by column (one
-        ``repr`` per value, no Python per cell), the rows then written by :mod:`csv`."""
-        cells = [self._cells(c, columns[c]) for c in ENGAGEMENT_KEYS]
-        self._writer.writerows(zip(*cells))
+        """The rows of consecutive engagements' ``columns``: the stage by its name, the other
+        cells by :func:`judderlab._csvrows.cells` (flags 1/0, numbers by ``repr`` or empty
+        where not finite, labels as they are), column by column, then written by :mod:`csv`."""
+        from judderlab._csvrows import cells
 
-    def _cells(self, name, column) -> list:
-        """The cells of one column (see :meth:`write`)."""
-        a = np.asarray(column)
-        if name == "stage":
-            return np.asarray(self._stages, dtype=object)[a].tolist()
-        if a.dtype.kind == "b":
-            return a.astype(np.int64).tolist()
-        if a.dtype.kind == "f":
-            cells = list(map(repr, a.tolist()))
-            for k in np.flatnonzero(~np.isfinite(a)).tolist():
-                cells[k] = ""
-            return cells
-        if a.dtype.kind in "iu":
-            return a.tolist()
-        return [_cell(v) for v in a.tolist()]  # labels (and anything else) value by value
-
-
-def _cell(v):
-    """One CSV cell of an object column: a flag as 1/0, a float by ``repr`` (empty if not
-    finite), anything else as it is (None: empty)."""
-    if isinstance(v, bool):
-        return int(v)
-    if isinstance(v, float):
-        return repr(v) if math.isfinite(v) else ""
-    return v
+        table = [np.asarray(self._stages, dtype=object)[np.asarray(columns[c])].tolist() if c == "stage"
+                 else cells(columns[c]) for c in ENGAGEMENT_KEYS]
+        self._writer.writerows(zip(*table))
 
 
 def engagement_columns(*, speed, time, plate, flywheel, peak, applies, stage, energy, labels, label_table, clamped,
