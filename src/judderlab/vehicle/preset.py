@@ -903,12 +903,18 @@ class _VehicleColumns:
             value = get(_ColumnsView(self))
         except Exception:  # anything the arrays do not allow (or a real error, raised again per vehicle)
             value = None
+        out = None
         if value is not None:
             arr = np.asarray(value)
             if arr.dtype == np.float64 and arr.shape in ((), (B,)):
-                return np.array(np.broadcast_to(arr, (B,)))
-            if isinstance(value, (int, float)) and not isinstance(value, bool):
-                return np.full(B, float(value))
+                out = np.array(np.broadcast_to(arr, (B,)))
+            elif isinstance(value, (int, float)) and not isinstance(value, bool):
+                out = np.full(B, float(value))
+        # checked against the first and the last vehicle's own values (an expression that
+        # branches on a type, isinstance(v.field, float), takes another branch on the arrays)
+        if out is not None and all(out[k:k + 1].tobytes() == np.array([get(self._vehicles[k])], dtype=float).tobytes()
+                                   for k in sorted({0, B - 1})):
+            return out
         return np.array([get(v) for v in self._vehicles], dtype=float)
 
 

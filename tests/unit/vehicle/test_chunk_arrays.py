@@ -163,3 +163,13 @@ def test_evaluate_goes_vehicle_by_vehicle_on_any_error_or_floating_point_warning
             warnings.simplefilter("error")
             got = columns.evaluate(expr)
         assert _bits(got) == _bits([expr(v) for v in vehicles])
+
+
+def test_evaluate_goes_vehicle_by_vehicle_when_the_first_or_last_vehicle_disagrees():
+    # a branch on the type of a varied field takes another branch on the arrays (they are not
+    # floats): the result is checked against the first and the last vehicle's own values
+    vehicles, names = _scattered(c180(), 6, names=("vehicle_mass",))
+    columns = preset._VehicleColumns(vehicles, names)
+    expr = lambda v: v.vehicle_mass * 2.0 if isinstance(v.vehicle_mass, float) else 0.0  # noqa: E731
+    assert _bits(columns.evaluate(expr)) == _bits([expr(v) for v in vehicles])
+    assert _bits(preset._VehicleColumns(vehicles[:1], names).evaluate(expr)) == _bits([expr(vehicles[0])])
