@@ -857,7 +857,9 @@ class _VehicleColumns:
     number the expression gives for that vehicle, to the bit (IEEE arithmetic is correctly
     rounded both ways). Anything else on a varied value (a power, a math or numpy
     function, a comparison in an ``if``, ``or``) raises TypeError inside the expression and
-    the expression is then evaluated vehicle by vehicle, as before."""
+    the expression is then evaluated vehicle by vehicle, as before; so it is when it reads
+    a method of the vehicle, fails in any other way on the arrays, or gives another number
+    than the first or the last vehicle's own (a branch on a field's type)."""
 
     def __init__(self, vehicles, varied=()):
         self._vehicles = list(vehicles)
