@@ -681,12 +681,17 @@ def write_reports(result: IdentifyResult, out: Path, records, *, overwrite: bool
     files = [(check_report_target(path, records, overwrite), _text_writer(text)) for path, text in extra]
     curves = condition_curves(result)  # the plot first, so that a worker draws it while the CSVs are made
     plot = [curves_writer(curves, paths["plot"], overwrite=overwrite, inputs=records, worker=worker)] if curves else []
-    reports = []
-    for (path, ana, names), csv_path in zip(result.analyses, paths["csv"]):
-        text = engagements_to_csv_text(ana, conditions=names)
-        reports.append((check_report_target(csv_path, records, overwrite), _text_writer(text)))
-    reports += plot
-    written = write_files_atomic([*files, *reports], overwrite=overwrite)
+    try:
+        reports = []
+        for (path, ana, names), csv_path in zip(result.analyses, paths["csv"]):
+            text = engagements_to_csv_text(ana, conditions=names)
+            reports.append((check_report_target(csv_path, records, overwrite), _text_writer(text)))
+        reports += plot
+        written = write_files_atomic([*files, *reports], overwrite=overwrite)
+    except BaseException:  # the worker ended before the plot's temporary folder is removed (it would write it again)
+        if worker is not None and plot:
+            worker.close()
+        raise
     return written[len(files):]
 
 

@@ -46,3 +46,27 @@ def test_the_plot_has_the_pixels_of_the_figure(identified, tmp_path):
     buf = io.BytesIO()
     plot_conditions(condition_curves(result)).savefig(buf, format="png", dpi=150)  # the plot as saved before
     assert np.array_equal(np.asarray(Image.open(png)), np.asarray(Image.open(buf)))
+
+
+def test_a_failure_after_the_plot_was_handed_over_ends_the_worker_and_leaves_no_folder(identified, tmp_path,
+                                                                                       monkeypatch):
+    """A CSV that exists (no overwrite) is refused after the plot went to the worker: the worker
+    is ended before the error leaves, so it does not write the plot into its temporary folder
+    again once that is removed."""
+    import tempfile
+
+    from judderlab._figure import PlotWorker
+    from judderlab.errors import OutputExistsError
+    from judderlab.identify.pipeline import write_reports
+
+    rec, result = identified
+    system = tmp_path / "system"
+    system.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(system))  # the plot's temporary folder in here
+    (tmp_path / "m_engagements.csv").write_text("mine\n")
+    with PlotWorker() as worker:
+        with pytest.raises(OutputExistsError):
+            write_reports(result, tmp_path / "m.toml", [rec], overwrite=False, worker=worker)
+        assert not worker.running
+    assert list(system.iterdir()) == []
+    assert (tmp_path / "m_engagements.csv").read_text() == "mine\n"
