@@ -822,8 +822,7 @@ def _elementwise_type():
                 raise TypeError("an operand that is not an array of floats")
             if ufunc is np.true_divide and np.any(np.asarray(plain[1]) == 0):
                 raise TypeError("a division by zero (Python raises ZeroDivisionError)")
-            with np.errstate(all="raise"):  # an overflow, NaN or underflow: FloatingPointError, vehicle by vehicle
-                return ufunc(*plain).view(type(self))
+            return ufunc(*plain).view(type(self))
 
         def __iter__(self):
             raise TypeError("the launches' values one by one")
@@ -902,7 +901,8 @@ class _VehicleColumns:
 
         B = len(self._vehicles)
         try:
-            value = get(_ColumnsView(self))
+            with np.errstate(all="raise"):  # an overflow, NaN or underflow: FloatingPointError, vehicle by vehicle
+                value = get(_ColumnsView(self))
         except Exception:  # anything the arrays do not allow (or a real error, raised again per vehicle)
             value = None
         out = None
