@@ -199,9 +199,12 @@ def _uses_digest(text: str) -> str:
 
     found = re.search(r"^_CODEGEN_USES = \(([^)]*)\)", text, re.MULTILINE)
     if not found:
+        if re.search(r"^_CODEGEN_USES\b", text, re.MULTILINE):  # read otherwise, the digest would be left out
+            raise ImportError("_CODEGEN_USES must be written as a tuple of module names in quotes: "
+                              "_CODEGEN_USES = (\"package.module\", ...)")
         return ""
     digest = hashlib.sha256()
-    for name in re.findall(r"[\w.]+", found.group(1)):
+    for name in re.findall(r"[\"']([\w.]+)[\"']", found.group(1)):  # the quoted names (not a comment's words)
         used = _source(name)
         digest.update(f"{name}\n{_uses_digest(used)}\n{used}".encode("utf-8"))
     return digest.hexdigest()[:16]
