@@ -40,6 +40,9 @@ Conventions:
 - Because pint also treats radians as dimensionless, it would silently read ``"9 Hz"`` as
   9 rad/s and ``"1 rev/s"`` as 6.28 Hz.  Both are 2π traps, so Hz is refused for angular
   velocity/acceleration and angle units (rad, rev, rpm, deg) are refused for frequency.
+  For the same reason an angular velocity or acceleration needs an angle in its unit:
+  ``"1500 1/min"`` (revolutions per minute on a test rig, 1500 rad/min to pint) and
+  ``"50 1/s"`` are refused as ambiguous; ``rpm``, ``rev/s``, ``rad/s``, ``deg/s`` are read.
 """
 
 from __future__ import annotations
@@ -239,6 +242,13 @@ def _parse_with_unit(text: str, original: str, dimension: str, spec: _Dimension,
                         **where) from exc
 
     _refuse_cycle_radian_mixups(quantity, original, dimension, spec, where)
+    if (dimension in _ANGULAR and quantity.dimensionality == registry.Quantity(1.0, spec.unit).dimensionality
+            and "radian" not in dict(quantity.to_root_units().unit_items())):
+        # pint reads radians as dimensionless: "1500 1/min" would pass as 1500 rad/min, where a
+        # test rig's 1/min counts revolutions (the record readers take it as rpm, by name)
+        raise UnitError(f"{original!r} has no angle in its unit, so it may count revolutions or radians; "
+                        f"write {_a(spec.label)} with its angle (rpm, rev, rad, deg), e.g. {spec.example!r}",
+                        **where)
     if dimension in _PER_ANGLE and not any(
             name in ("radian", "degree", "revolution", "turn", "arcminute", "arcsecond", "gradian")
             for name, _ in quantity.unit_items()):

@@ -142,3 +142,19 @@ def test_unit_error_survives_pickling():
     clone = pickle.loads(pickle.dumps(error))
     assert (type(clone), str(clone), clone.file, clone.field) == (
         UnitError, "model.toml: a.b: expected a force", "model.toml", "a.b")
+
+
+@pytest.mark.parametrize("text", ["1500 1/min", "1500 min^-1", "25 1/s", "25 s^-1"])
+def test_an_angular_velocity_without_an_angle_is_refused_as_ambiguous(text):
+    """pint takes radians as dimensionless, so "1500 1/min" would be 1500 rad/min (25 rad/s)
+    where a test rig's 1/min counts revolutions (157 rad/s): a 2 pi trap, refused; the
+    record readers take a channel's 1/min as rpm by name (io.channels.UNIT_ALIASES)."""
+    from judderlab.units import to_si
+
+    with pytest.raises(UnitError, match="no angle in its unit") as info:
+        to_si(text, "angular_velocity", field="--speed")
+    assert info.value.field == "--speed"
+    with pytest.raises(UnitError, match="no angle in its unit"):
+        to_si("5 1/s^2", "angular_acceleration")
+    assert to_si("1500 rpm", "angular_velocity") == pytest.approx(1500 * 2 * math.pi / 60, rel=1e-15)
+    assert to_si("2 rev/s", "angular_velocity") == pytest.approx(4 * math.pi, rel=1e-15)

@@ -294,7 +294,7 @@ NAME_UNITS: dict[str, tuple[str, str]] = {  # the first of each dimension: the e
     "upm": ("rpm", "angular_velocity"), "min 1": ("rpm", "angular_velocity"),
     "rev min": ("rpm", "angular_velocity"), "rads": ("rad/s", "angular_velocity"),
     "radps": ("rad/s", "angular_velocity"), "rad sec": ("rad/s", "angular_velocity"),
-    "1 s": ("rad/s", "angular_velocity"), "deg s": ("deg/s", "angular_velocity"),
+    "deg s": ("deg/s", "angular_velocity"),
     "ms": ("ms", "time"), "s": ("s", "time"), "msec": ("ms", "time"), "sec": ("s", "time"),
     "min": ("min", "time"),
     "nm": ("N*m", "torque"), "n m": ("N*m", "torque"), "n*m": ("N*m", "torque"), "n·m": ("N*m", "torque"),

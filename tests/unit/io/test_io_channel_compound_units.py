@@ -41,7 +41,6 @@ COMPOUND = [
     ("disc_speed_1/min", "disc_speed", "rpm", RPM),
     ("disc_speed_U/min", "disc_speed", "rpm", RPM),
     ("disc_speed (U/min)", "disc_speed", "U/min", RPM),
-    ("disc_speed_1_s", "disc_speed", "rad/s", 1.0),
     ("torque_N_m", "torque", "N*m", 1.0),
     ("torque N m", "torque", "N*m", 1.0),
     ("torque_N.m", "torque", "N*m", 1.0),
@@ -112,6 +111,9 @@ def test_a_speed_in_m_s_is_refused_naming_the_column(tmp_path):
 
 @pytest.mark.parametrize("name, part", [
     ("disc_speed_1_s_x", "'1 s x' after it is not a unit of angular velocity judderlab reads from a name"),
+    # 1/s has no angle: revolutions or radians per second? (a rig's 1/min counts revolutions)
+    ("disc_speed_1_s", "'1 s' after it is not a unit of angular velocity judderlab reads from a name"),
+    ("disc speed (1/s)", "'1/s' is not a unit of angular velocity"),
     ("disc speed (rad)", "'rad' is not a unit of angular velocity"),
     ("disc_speed [furlong/fortnight]", "'furlong/fortnight' is not a unit of angular velocity"),
     ("disc_speed_N_m", "its unit 'N m' is a torque, not an angular velocity"),
