@@ -105,8 +105,8 @@ def run_report_command(inputs, out, speeds, damping, seed, bench, title, as_json
     from judderlab.report.sections import all_sections
 
     info(f"reading {len(paths)} input(s)")
-    # the figures' process imports matplotlib while the inputs are read; it draws them, two
-    # at a time, into a temporary folder beside DIR while the sections are written
+    # the figures' process imports matplotlib while the inputs are read and the sections
+    # made; then it draws the figures, two at a time, into a temporary folder beside DIR
     with FigureBatch(_figure_folder(out)) as figures:
         with progress_callback("report: simulating engagements") as progress:
             data = gather(paths, options, progress=progress, command=command)

@@ -4,8 +4,9 @@ matplotlib and numpy are imported inside the functions. Each ``*_png`` function 
 the PNG of the figure its ``*_figure`` function builds (:func:`figure_png`): drawn at
 once, or - inside a :class:`FigureBatch`, as ``judderlab report`` runs - a
 :class:`PendingPNG` that the batch's :class:`judderlab._figure.PlotWorker` draws in
-another process, two at a time, while the report reads its inputs and writes its
-sections; :func:`judderlab.report.html.image` places a pending figure as a marker that
+another process, two at a time, once the sections are made (the worker imports
+matplotlib while the report reads its inputs and makes them);
+:func:`judderlab.report.html.image` places a pending figure as a marker that
 :meth:`FigureBatch.resolve` replaces with the drawn image. Either way the same code
 draws the same figure: the page is the same, byte for byte.
 """
