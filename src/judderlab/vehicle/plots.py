@@ -13,7 +13,10 @@ import numpy as np
 
 from judderlab.units import RAD_S_TO_RPM
 
-__all__ = ["launch_figure", "plot_judder_grid", "plot_launch"]
+__all__ = ["launch_figure", "plot_judder_grid", "plot_launch", "plot_view"]
+
+#: The series :func:`plot_launch` draws (all a run folder's plot worker is given).
+LAUNCH_PLOT_SERIES = ("engine_speed", "gearbox_speed", "wheel_speed", "acceleration", "acceleration_band")
 
 ACCEPTABLE_P2P_MS2 = 1.4  # [m/s^2] thesis Table 2: note 2.5, the last acceptable band
 
@@ -75,6 +78,16 @@ def plot_launch(result, axes=None, acceptable_p2p: float = ACCEPTABLE_P2P_MS2):
                   f"Table 2 note {short(result.rating.note)}, index {result.rating.index}, {result.rating.verdict}")
     ax_w.set_title(title, fontsize="medium")
     return axes
+
+
+def plot_view(result):
+    """``result`` (a :class:`~judderlab.vehicle.launch.LaunchResult`) with only the series
+    :func:`plot_launch` draws (:data:`LAUNCH_PLOT_SERIES`) and no events: what a plot worker
+    is sent (a C180 launch: 0.17 MB pickled rather than 0.42 MB)."""
+    from dataclasses import replace
+
+    return replace(result, series={k: v for k, v in result.series.items() if k in LAUNCH_PLOT_SERIES},
+                   events=[])
 
 
 def launch_figure(result):

@@ -94,11 +94,12 @@ def _write_files(folder: Path, results, records, run_info, worker=None) -> list:
     into ``folder`` after."""
     from judderlab._figure import PlotJob, PlotWorker
     from judderlab.atomic import write_text_atomic
-    from judderlab.vehicle.plots import launch_figure
+    from judderlab.vehicle.plots import launch_figure, plot_view
 
     stems = [launch_file_stem(i, r.label) for i, r in enumerate(results)]
     plots = worker if worker is not None else PlotWorker(start=False)
-    plots.submit([PlotJob(launch_figure, (r,), folder / "plots" / f"{stem}.png") for r, stem in zip(results, stems)])
+    plots.submit([PlotJob(launch_figure, (plot_view(r),), folder / "plots" / f"{stem}.png")
+                  for r, stem in zip(results, stems)])
     try:
         written = [write_text_atomic(folder / "launches.json",
                                      json.dumps(records, indent=2, default=_json_default) + "\n", field="out"),

@@ -55,3 +55,22 @@ def test_the_plot_worker_writes_the_same_folder_and_the_figure_fits(tmp_path, mo
             assert box.x0 >= -0.5 and box.y0 >= -0.5 and box.x1 <= fig.bbox.x1 + 0.5 and box.y1 <= fig.bbox.y1 + 0.5
         assert upper.y0 >= lower.y1 - 0.5
     assert "\n" in launch_figure(results[0]).axes[0].get_title()  # a rated launch's two-line title was checked
+
+
+def test_the_worker_is_sent_only_what_the_plot_draws():
+    """plot_view keeps the series plot_launch draws (LAUNCH_PLOT_SERIES) and drops the events:
+    the same pixels from a pickle less than half the whole result's."""
+    import pickle
+
+    import numpy as np
+
+    from judderlab.vehicle.plots import LAUNCH_PLOT_SERIES, launch_figure, plot_view
+
+    r = simulate_launches(load_vehicle("c180"), [LaunchCase(LinearFriction(0.43, -0.0015), label="a")])[0]
+    view = plot_view(r)
+    assert set(view.series) == set(LAUNCH_PLOT_SERIES) and view.events == [] and r.events
+    assert len(pickle.dumps(view)) < 0.5 * len(pickle.dumps(r))
+    whole, slim = launch_figure(r), launch_figure(view)
+    whole.canvas.draw()
+    slim.canvas.draw()
+    assert np.array_equal(np.asarray(whole.canvas.buffer_rgba()), np.asarray(slim.canvas.buffer_rgba()))
