@@ -322,8 +322,9 @@ def write_csv(path: str | PathLike[str], record: Record, *, overwrite: bool = Fa
 
     Raises
     ------
-    FileExistsError
-        ``path`` exists and ``overwrite`` is false.
+    judderlab.errors.OutputExistsError
+        ``path`` exists and ``overwrite`` is false (an OutputError and a
+        FileExistsError).
     """
     path = refuse_existing(path, overwrite)
     names = record.channels

@@ -355,8 +355,9 @@ def write_mat(path: str | PathLike[str], record: Record, *, overwrite: bool = Fa
 
     Raises
     ------
-    FileExistsError
-        ``path`` exists and ``overwrite`` is false.
+    judderlab.errors.OutputExistsError
+        ``path`` exists and ``overwrite`` is false (an OutputError and a
+        FileExistsError).
     ValueError
         ``version`` is not ``"5"`` (v7.3 files are read, not written).
     """

@@ -208,8 +208,9 @@ def write_mdf4(path: str | PathLike[str], record: Record, *, overwrite: bool = F
 
     Raises
     ------
-    FileExistsError
-        ``path`` exists and ``overwrite`` is false.
+    judderlab.errors.OutputExistsError
+        ``path`` exists and ``overwrite`` is false (an OutputError and a
+        FileExistsError).
     ImportError
         asammdf is not installed.
     """

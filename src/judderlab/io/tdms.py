@@ -218,8 +218,9 @@ def write_tdms(path: str | PathLike[str], record: Record, *, group: str = "judde
 
     Raises
     ------
-    FileExistsError
-        ``path`` exists and ``overwrite`` is false.
+    judderlab.errors.OutputExistsError
+        ``path`` exists and ``overwrite`` is false (an OutputError and a
+        FileExistsError).
     """
     from nptdms import ChannelObject, GroupObject, TdmsWriter
 
