@@ -193,8 +193,9 @@ def _source(module: str) -> str:
     return Path(spec.origin).read_text(encoding="utf-8")
 
 
-def _uses_digest(text: str) -> str:
-    """Digest of the sources of the modules ``text`` names in ``_CODEGEN_USES``, with theirs ('' if none)."""
+def _uses_digest(text: str, _path: tuple = ()) -> str:
+    """Digest of the sources of the modules ``text`` names in ``_CODEGEN_USES``, with theirs ('' if none);
+    ``_path``: the modules naming this one (a cycle is an ImportError, not a RecursionError)."""
     import re
 
     found = re.search(r"^_CODEGEN_USES = \(([^)]*)\)", text, re.MULTILINE)
@@ -205,8 +206,10 @@ def _uses_digest(text: str) -> str:
         return ""
     digest = hashlib.sha256()
     for name in re.findall(r"[\"']([\w.]+)[\"']", found.group(1)):  # the quoted names (not a comment's words)
+        if name in _path:
+            raise ImportError(f"_CODEGEN_USES names {name} again below itself: {' -> '.join(_path + (name,))}")
         used = _source(name)
-        digest.update(f"{name}\n{_uses_digest(used)}\n{used}".encode("utf-8"))
+        digest.update(f"{name}\n{_uses_digest(used, _path + (name,))}\n{used}".encode("utf-8"))
     return digest.hexdigest()[:16]
 
 

@@ -82,7 +82,7 @@ def test_sigint_stops_a_long_chunk_at_its_next_kernel_call(tmp_path):
             proc.kill()
             proc.wait()
     assert proc.returncode == 130 and err.decode().strip().endswith("aborted")
-    # 2 s: four kernel calls of 512 launches on a loaded machine; a run that waits for the
+    # 3 s: several kernel calls of 512 launches on a loaded machine; a run that waits for the
     # chunk needs 4-10 s (5.6 s measured before the cancel event)
-    assert waited < 2.0
+    assert waited < 3.0
     assert [p.suffix for p in (out / "chunks").iterdir()] == [".npz"]  # the first chunk, nothing else

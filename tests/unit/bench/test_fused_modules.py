@@ -103,3 +103,21 @@ def test_uses_written_otherwise_are_refused_and_comments_inside_are_not_names(tm
     plain = _codegen._uses_digest('_CODEGEN_USES = ("jlb_fixture_uses.used",)\n')
     commented = _codegen._uses_digest('_CODEGEN_USES = (\n    "jlb_fixture_uses.used",  # its force table\n)\n')
     assert plain and commented == plain
+
+
+def test_modules_naming_each_other_are_an_import_error_not_a_recursion(tmp_path, monkeypatch):
+    from judderlab import _codegen
+
+    pkg = tmp_path / "jlb_fixture_cycle"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text('_CODEGEN_USES = ("jlb_fixture_cycle.b",)\n')
+    (pkg / "b.py").write_text('_CODEGEN_USES = ("jlb_fixture_cycle.a",)\n')
+    (pkg / "c.py").write_text('_CODEGEN_USES = ("jlb_fixture_cycle.d", "jlb_fixture_cycle.e")\n')
+    (pkg / "d.py").write_text('_CODEGEN_USES = ("jlb_fixture_cycle.e",)\n')
+    (pkg / "e.py").write_text("Z = 0\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    importlib.invalidate_caches()
+    with pytest.raises(ImportError, match="names jlb_fixture_cycle.b again below itself"):
+        _codegen._uses_digest('_CODEGEN_USES = ("jlb_fixture_cycle.b",)\n')
+    assert _codegen._uses_digest((pkg / "c.py").read_text())  # a module named twice, no cycle: a digest
