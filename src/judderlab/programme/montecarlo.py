@@ -87,7 +87,6 @@ rated in the rating window of every launch rating
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass, field, replace
 
@@ -281,10 +280,10 @@ def _chunk_cases(payload: _LaunchChunk) -> list:
         for pick in (min, max):
             base.replace(**{name: pick(v) for name, v in values.items()})
     names = tuple(values)
-    rows = zip(*values.values()) if values else itertools.repeat(())  # launch k's values, in names' order
+    rows = list(zip(*values.values())) if values else [()] * n  # launch k's values, in names' order
     law0 = payload.law
     cases = []
-    for k, (dm, dg, row) in enumerate(zip(payload.d_mu0.tolist(), payload.d_gradient.tolist(), rows)):
+    for k, (dm, dg, row) in enumerate(zip(payload.d_mu0.tolist(), payload.d_gradient.tolist(), rows, strict=True)):
         veh = (base if not values else base._unchecked_replace(dict(zip(names, row))) if bounded
                else base.replace(**dict(zip(names, row))))
         cases.append(LaunchCase(scatter_law(law0, dm, dg), veh, None, f"mc{k}"))
