@@ -47,7 +47,7 @@ each launch's network (one network and its variants,
 launches, and the oracle the tests compare with), checked per chunk against the first and
 the last launch's networks compiled. The values are computed across the chunk's launches,
 not launch by launch: the vehicle properties once over all of them (their own code on the
-varied fields as arrays, :class:`judderlab.vehicle.preset._VehicleColumns`), the parking
+varied fields as arrays, :class:`judderlab.vehicle._columns._VehicleColumns`), the parking
 brake's release and the slipping clutches' slopes as arrays, the eigenvalues alone
 (``numpy.linalg.eigvals``), every number the same to the bit. Per launch (CPU, launch-mc's
 set-up, engine and rating run one after the other in-process, 10 chunks of 256, a shared

@@ -660,7 +660,7 @@ def _batch_accel(batch, vehicles, varied=None) -> np.ndarray:
     (launch_result's expression element by element, :func:`judderlab.vehicle._rating_kernel.accel_rows`),
     read from the engine's chunks (``accel_raw``) where both torques are recorded as they are,
     else from the batch's columns. ``varied``: the fields in which the vehicles may differ
-    from the first (:class:`~judderlab.vehicle.preset._VehicleColumns`: their properties
+    from the first (:class:`~judderlab.vehicle._columns._VehicleColumns`: their properties
     evaluated once over the members, the same numbers), None: any. [m/s^2]"""
     from judderlab.vehicle._rating_kernel import accel_raw, accel_rows
 
@@ -669,7 +669,7 @@ def _batch_accel(batch, vehicles, varied=None) -> np.ndarray:
         grade = np.array([v.grade_torque for v in vehicles], dtype=float)
         inertia = np.array([v.vehicle_node_inertia for v in vehicles], dtype=float)
     else:
-        from judderlab.vehicle.preset import _VehicleColumns
+        from judderlab.vehicle._columns import _VehicleColumns
 
         columns = _VehicleColumns(vehicles, varied)
         radius, grade, inertia = (columns.evaluate(lambda v, f=f: getattr(v, f))
@@ -915,12 +915,12 @@ def _modes_columns(net0, vehicles, laws, scenario, columns, varied=None) -> np.n
 
     Every launch's slipping clutches' i F_n r_m^2 dmu/dv at once: the operating time is
     the same for every launch, so a normal force that is net0's signal is evaluated once,
-    a column's table by :func:`judderlab.vehicle.preset._interp_rows` (``np.interp``'s
+    a column's table by :func:`judderlab.vehicle._columns._interp_rows` (``np.interp``'s
     arithmetic over the launches), the slopes of linear laws read from the laws
-    (:func:`judderlab.vehicle.preset._laws_dmu_dv`); the same numbers as launch by launch."""
+    (:func:`judderlab.vehicle._columns._laws_dmu_dv`); the same numbers as launch by launch."""
     from judderlab.analysis.linear import linearize
     from judderlab.vehicle.modes import _operating_point, _operating_speed, _operating_time, launch_clutch_states
-    from judderlab.vehicle.preset import _interp_rows, _laws_dmu_dv, _VehicleColumns
+    from judderlab.vehicle._columns import _interp_rows, _laws_dmu_dv, _VehicleColumns
 
     m = len(vehicles)
     time0, v0 = _operating_point(vehicles[0], laws[0], scenario)

@@ -2,14 +2,14 @@
 expressions they replace, to the bit (``tobytes``: every comparison exact, NaN and the
 sign of zero included):
 
-* ``preset._VehicleColumns.evaluate``: a vehicle expression once over all launches (the
+* ``_columns._VehicleColumns.evaluate``: a vehicle expression once over all launches (the
   varied fields as arrays) against the expression per vehicle, for every property of
   :class:`~judderlab.vehicle.preset.VehicleParameters` on vehicles scattered in every
   field a Monte Carlo varies; an expression that is not exact elementwise arithmetic (a
   power, a math function, a truth test of a varied value) goes vehicle by vehicle;
-* ``preset._interp_rows`` against ``np.interp`` row by row (points shared or per row, x
+* ``_columns._interp_rows`` against ``np.interp`` row by row (points shared or per row, x
   on the points, between them, outside; a row of repeated or non-finite points);
-* ``preset._laws_mu``, ``_laws_dmu_dv`` and ``_laws_kernel_parameters`` against each law's
+* ``_columns._laws_mu``, ``_laws_dmu_dv`` and ``_laws_kernel_parameters`` against each law's
   own ``mu``, ``dmu_dv`` and ``_compiled``, for linear laws (at once) and others (law by law).
 """
 
@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from judderlab.friction.laws import LinearFriction, PolynomialFriction, StribeckFriction, TableFriction
-from judderlab.vehicle import preset
+from judderlab.vehicle import _columns, preset
 from judderlab.vehicle.preset import VARIANT_PARAMETERS, VehicleParameters, c180, c180_thesis_sim
 
 
@@ -44,7 +44,7 @@ PROPERTIES = [name for name, attr in vars(VehicleParameters).items() if isinstan
                          ids=["c180", "thesis", "flat"])
 def test_evaluate_equals_every_vehicles_own_property(make):
     vehicles, names = _scattered(make(), 17)
-    columns = preset._VehicleColumns(vehicles, names)
+    columns = _columns._VehicleColumns(vehicles, names)
     numeric = [p for p in PROPERTIES if isinstance(getattr(vehicles[0], p), float)]
     assert {"grade_torque", "rolling_resistance_force", "hill_holding_torque", "vehicle_node_inertia",
             "driven_axle_load", "mean_radius"} <= set(numeric)
@@ -61,7 +61,7 @@ def test_evaluate_equals_every_vehicles_own_property(make):
 
 def test_evaluate_goes_vehicle_by_vehicle_where_the_arithmetic_is_not_elementwise():
     vehicles, names = _scattered(c180(), 9)
-    columns = preset._VehicleColumns(vehicles, names)
+    columns = _columns._VehicleColumns(vehicles, names)
     seen = []
 
     def spy(expr):
@@ -81,7 +81,7 @@ def test_evaluate_goes_vehicle_by_vehicle_where_the_arithmetic_is_not_elementwis
         assert seen.count("VehicleParameters") == 9  # the fallback ran, once per vehicle
     # a varied field that is not a float for every vehicle: the expressions reading it per vehicle
     odd = vehicles[:3] + [vehicles[3]._unchecked_replace({"tyre_damping": None})]
-    got = preset._VehicleColumns(odd, ("tyre_damping",)).evaluate(lambda v: v.tyre_damping or 0.0)
+    got = _columns._VehicleColumns(odd, ("tyre_damping",)).evaluate(lambda v: v.tyre_damping or 0.0)
     assert _bits(got) == _bits([v.tyre_damping or 0.0 for v in odd])
 
 
@@ -98,22 +98,22 @@ def test_interp_rows_is_np_interp_row_by_row():
     fp[3] = 0.0  # a row of zeros (signed zeros: the same formula, the same zero)
     fp[4, 2:4] = -0.0
     x = np.concatenate([rng.uniform(-0.1, xp[-1] + 0.1, 300), xp, [xp[-1] + 1.0, -1.0]])  # between, on, outside
-    got = preset._interp_rows(x, xp, fp)
+    got = _columns._interp_rows(x, xp, fp)
     assert got.shape == (B, x.size) and _bits(got) == _bits(_np_interp_rows(x, xp, fp))
     fp[6, 4], fp[7, 0] = np.nan, np.inf  # rows np.interp itself interpolates (its NaN rules)
-    assert _bits(preset._interp_rows(x, xp, fp)) == _bits(_np_interp_rows(x, xp, fp))
+    assert _bits(_columns._interp_rows(x, xp, fp)) == _bits(_np_interp_rows(x, xp, fp))
     # points per row (the parking brake's release table) and one x
     xps = np.column_stack([np.zeros(B), rng.uniform(0.1, 0.5, B), rng.uniform(0.6, 1.0, B)])
     vals = rng.uniform(0, 100, (B, 3))
     for t in (0.0, 0.3, 0.55, xps[7, 1], 1.2, -0.2):
-        assert _bits(preset._interp_rows(t, xps, vals)) == _bits(_np_interp_rows(t, xps, vals)), t
+        assert _bits(_columns._interp_rows(t, xps, vals)) == _bits(_np_interp_rows(t, xps, vals)), t
     # rows np.interp itself interpolates: repeated points, a non-finite point or value
     bad = xps.copy()
     bad[1, 2] = bad[1, 1]
     bad[2, 2] = np.inf
     vals[5, 1] = np.nan
     for t in (0.3, bad[1, 1], 0.9):
-        assert _bits(preset._interp_rows(t, bad, vals)) == _bits(_np_interp_rows(t, bad, vals)), t
+        assert _bits(_columns._interp_rows(t, bad, vals)) == _bits(_np_interp_rows(t, bad, vals)), t
 
 
 LAWS = [
@@ -127,26 +127,26 @@ LAWS = [
 @pytest.mark.parametrize("laws", LAWS, ids=["linear", "polynomial", "stribeck", "table"])
 def test_laws_at_once_equal_each_law(laws):
     v = np.linspace(0.0, 3.0, len(laws)) + 0.37
-    assert _bits(preset._laws_mu(laws, v)) == _bits([float(np.asarray(law.mu(x))) for law, x in zip(laws, v)])
-    assert _bits(preset._laws_dmu_dv(laws, v)) == _bits([float(np.asarray(law.dmu_dv(x)))
+    assert _bits(_columns._laws_mu(laws, v)) == _bits([float(np.asarray(law.mu(x))) for law, x in zip(laws, v)])
+    assert _bits(_columns._laws_dmu_dv(laws, v)) == _bits([float(np.asarray(law.dmu_dv(x)))
                                                          for law, x in zip(laws, v)])
     same = [laws[1]] * 4
-    assert _bits(preset._laws_dmu_dv(same, 0.9)) == _bits([float(np.asarray(laws[1].dmu_dv(0.9)))] * 4)
-    pars = preset._laws_kernel_parameters(laws)
+    assert _bits(_columns._laws_dmu_dv(same, 0.9)) == _bits([float(np.asarray(laws[1].dmu_dv(0.9)))] * 4)
+    pars = _columns._laws_kernel_parameters(laws)
     assert _bits(pars) == _bits([law._compiled()[1] for law in laws])
     assert pars.shape == (len(laws), len(laws[0]._compiled()[1]))
 
 
 def test_kernel_parameters_of_laws_of_another_width_are_refused():
     laws = [PolynomialFriction((0.43, 0.01)), PolynomialFriction((0.43, 0.01, -0.0003))]
-    assert preset._laws_kernel_parameters(laws) is None
+    assert _columns._laws_kernel_parameters(laws) is None
 
 
 def test_evaluate_goes_vehicle_by_vehicle_for_a_method_of_the_vehicle():
     # a method is bound to one vehicle: called on the first, it would give the first's varied
     # values for every launch
     vehicles, names = _scattered(c180(), 5, names=("vehicle_mass",))
-    columns = preset._VehicleColumns(vehicles, names)
+    columns = _columns._VehicleColumns(vehicles, names)
     expr = lambda v: v.to_dict()["vehicle_mass"] * 2.0  # noqa: E731
     expected = [expr(v) for v in vehicles]
     assert len(set(expected)) == 5
@@ -156,7 +156,7 @@ def test_evaluate_goes_vehicle_by_vehicle_for_a_method_of_the_vehicle():
 def test_evaluate_goes_vehicle_by_vehicle_on_any_error_or_floating_point_warning():
     base = c180()
     vehicles = [base._unchecked_replace({"vehicle_mass": 1e308 * (1.0 + 0.1 * k)}) for k in range(3)]
-    columns = preset._VehicleColumns(vehicles, ("vehicle_mass",))
+    columns = _columns._VehicleColumns(vehicles, ("vehicle_mass",))
     for expr in (lambda v: v.vehicle_mass * 10.0,  # overflows to inf (Python: silently, numpy: a warning)
                  lambda v: float.fromhex(v.vehicle_mass.hex())):  # AttributeError on the array
         with warnings.catch_warnings():
@@ -169,7 +169,7 @@ def test_evaluate_goes_vehicle_by_vehicle_when_the_first_or_last_vehicle_disagre
     # a branch on the type of a varied field takes another branch on the arrays (they are not
     # floats): the result is checked against the first and the last vehicle's own values
     vehicles, names = _scattered(c180(), 6, names=("vehicle_mass",))
-    columns = preset._VehicleColumns(vehicles, names)
+    columns = _columns._VehicleColumns(vehicles, names)
     expr = lambda v: v.vehicle_mass * 2.0 if isinstance(v.vehicle_mass, float) else 0.0  # noqa: E731
     assert _bits(columns.evaluate(expr)) == _bits([expr(v) for v in vehicles])
-    assert _bits(preset._VehicleColumns(vehicles[:1], names).evaluate(expr)) == _bits([expr(vehicles[0])])
+    assert _bits(_columns._VehicleColumns(vehicles[:1], names).evaluate(expr)) == _bits([expr(vehicles[0])])
