@@ -270,12 +270,26 @@ def resolve_channels(native_names: Iterable[str], channel_map: Mapping[str, str]
             f"{missing[0]!r}}}", file=file, channel=missing[0])
     for canonical in wanted:
         if canonical not in found:
-            for name, hint in _unit_hints(canonical, words, by_norm, taken):
+            hints = list(_unit_hints(canonical, words, by_norm, taken))
+            if len(hints) > _MAX_HINT_WARNINGS:  # a bank of channels (temperature_1 .. temperature_8): one warning
+                name, hint = hints[0]
+                warnings.warn(JudderlabWarning(
+                    f"{fspath(file)}: {len(hints)} channels not read as {canonical} ({_a_list(n for n, _ in hints[:4])}"
+                    f", ...): each starts with one of its aliases but is not followed by a unit of it, e.g. "
+                    f"{name!r} {hint}; if one is the {canonical}, map it with channel_map={{{name!r}: "
+                    f"{canonical!r}}} and give its unit"), stacklevel=3)
+                continue
+            for name, hint in hints:
                 warnings.warn(JudderlabWarning(
                     f"{fspath(file)}: {name}: not read as {canonical}: it {hint}; if it is the {canonical}, "
                     f"map it with channel_map={{{name!r}: {canonical!r}}} and give its unit"),
                     stacklevel=3)
     return {c: found[c] for c in ALL_CHANNELS if c in found}
+
+
+#: Channels of one optional canonical channel not read (an alias followed by no unit of it)
+#: warned about one by one; more are one warning naming the first few.
+_MAX_HINT_WARNINGS = 3
 
 
 #: Units a channel name may end with (``engine_rpm``, ``torque_Nm``, ``disc_speed_rad_s``,

@@ -151,3 +151,23 @@ def test_other_channels_and_found_ones_give_no_warning(tmp_path):
         warnings.simplefilter("error")
         found = resolve_channels(native, None, list(CHANNELS), REQUIRED, file="f")
     assert "normal_force" not in found and found["temperature"] == "temperature"
+
+
+def test_a_bank_of_channels_not_read_is_one_warning():
+    """temperature_1 .. temperature_8 (a rig's thermocouples, none of them the temperature
+    channel): one warning naming how many and the first few, not eight; two are still
+    warned about one by one."""
+    bank = ["time", "motor_speed", "disc_speed", "torque"] + [f"temperature_{i}" for i in range(1, 9)]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        found = resolve_channels(bank, None, list(CHANNELS), REQUIRED, file="rig.csv")
+    assert "temperature" not in found
+    messages = [str(w.message) for w in caught if issubclass(w.category, JudderlabWarning)]
+    assert len(messages) == 1
+    assert messages[0].startswith("rig.csv: 8 channels not read as temperature ('temperature_1', 'temperature_2', "
+                                  "'temperature_3', 'temperature_4', ...)")
+    assert "channel_map={'temperature_1': 'temperature'}" in messages[0]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        resolve_channels(bank[:6], None, list(CHANNELS), REQUIRED, file="rig.csv")
+    assert [str(w.message).split(":")[1].strip() for w in caught] == ["temperature_1", "temperature_2"]
