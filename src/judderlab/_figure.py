@@ -27,11 +27,12 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-__all__ = ["DPI", "PlotJob", "PlotWorker", "WORKER_TIMEOUT_S", "new_figure", "save_png"]
+__all__ = ["DPI", "PlotJob", "PlotWorker", "WORKER_TIMEOUT_S", "drawing", "new_figure", "save_png"]
 
 #: Resolution of every PNG judderlab writes [dots per inch].
 DPI = 110
@@ -263,6 +264,24 @@ class PlotWorker:
         if self._sender is not None:
             self._sender.join()
             self._sender = None
+
+
+@contextmanager
+def drawing(jobs: Iterable[PlotJob], worker: PlotWorker | None = None) -> Iterator[PlotWorker]:
+    """The writers' use of a plot worker: ``jobs`` handed to ``worker`` (None: a worker that
+    starts no process, so that :meth:`PlotWorker.finish` draws them here), the worker given
+    to the body, which writes the other files and calls ``finish``; on any error in the
+    body the worker is ended before the error leaves, so that it writes nothing into the
+    folder the caller then removes."""
+    plots = worker if worker is not None else PlotWorker(start=False)
+    jobs = list(jobs)
+    if jobs:
+        plots.submit(jobs)
+    try:
+        yield plots
+    except BaseException:
+        plots.close()
+        raise
 
 
 def _remove_temporaries(jobs: list[PlotJob], pids: set[int]) -> None:

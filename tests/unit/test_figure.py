@@ -273,3 +273,21 @@ def test_the_temporaries_of_a_worker_killed_at_the_deadline_are_removed(tmp_path
         worker.submit(_jobs(out))
         assert [p.name for p in worker.finish()] == ["map.png", "map_amplitude.png"]
     assert sorted(os.listdir(out)) == ["map.png", "map_amplitude.png"]
+
+
+def test_drawing_ends_the_worker_when_the_writer_fails_and_submits_no_empty_batch(tmp_path):
+    """_figure.drawing, the writers' use of a worker: an error while the other files are
+    written ends the worker (it must not write into the folder the caller then removes)
+    and leaves; without jobs nothing is submitted and finish returns no paths."""
+    worker = PlotWorker()
+    with pytest.raises(OSError, match="disk full"):
+        with _figure.drawing(_jobs(tmp_path), worker):
+            assert worker.running
+            raise OSError("disk full")
+    assert not worker.running
+    with _figure.drawing([], None) as plots:
+        assert plots.finish() == []
+    with _figure.drawing(_jobs(tmp_path / "here"), None) as plots:  # no worker given: drawn here
+        written = plots.finish()
+    assert [p.name for p in written] == [job.path.name for job in _jobs(tmp_path / "here")]
+    assert all(p.is_file() for p in written)

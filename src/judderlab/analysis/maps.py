@@ -248,7 +248,7 @@ class MapResult:
         """
         from pathlib import Path
 
-        from judderlab._figure import PlotJob, PlotWorker
+        from judderlab._figure import PlotJob, drawing
         from judderlab.atomic import write_text_atomic
 
         out = Path(out_dir)
@@ -256,16 +256,11 @@ class MapResult:
         jobs = [PlotJob(map_figure, (self, "growth_sim"), out / f"{stem}.png")]
         if amplitude:
             jobs.append(PlotJob(map_figure, (self, "amplitude"), out / f"{stem}_amplitude.png"))
-        plots = worker if worker is not None else PlotWorker(start=False)
-        plots.submit(jobs)
-        try:
+        with drawing(jobs, worker) as plots:
             csv_path, json_path = out / f"{stem}.csv", out / f"{stem}.json"
             write_text_atomic(csv_path, self.to_csv_text())
             write_text_atomic(json_path, json.dumps(self.summary(), indent=2, default=str) + "\n")
             return [csv_path, json_path] + plots.finish()
-        except BaseException:  # the worker ended before the caller removes the folder it writes into
-            plots.close()
-            raise
 
 
 #: Size of a map's figure [in] (825 x 594 pixels at judderlab._figure.DPI).

@@ -140,15 +140,13 @@ class PCAResult:
         import json
         from pathlib import Path
 
-        from judderlab._figure import PlotJob, PlotWorker
+        from judderlab._figure import PlotJob, drawing
         from judderlab.atomic import output_directory, write_text_atomic
 
         out = Path(out)
         record = self.record(inputs) if record is None else record
-        plotter = worker if worker is not None else PlotWorker(start=False)
         with output_directory(out, overwrite=overwrite, inputs=inputs, field="out") as stage:
-            plotter.submit([PlotJob(pca_figure, (self,), stage / "pca.png")])
-            try:
+            with drawing([PlotJob(pca_figure, (self,), stage / "pca.png")], worker) as plotter:
                 written = [write_text_atomic(stage / "pca.json", json.dumps(record, indent=2) + "\n", field="out")]
                 k = min(2, self.scores.shape[1])
                 rows = ["material,source," + ",".join(f"PC{i + 1}" for i in range(k))]
@@ -156,9 +154,6 @@ class PCAResult:
                          for (m, src), row in zip(self.observations, self.scores)]
                 written.append(write_text_atomic(stage / "scores.csv", "\n".join(rows) + "\n", field="out"))
                 written += plotter.finish()
-            except BaseException:  # the worker ended before the staged folder it writes into is removed
-                plotter.close()
-                raise
             written = [out / Path(p).relative_to(stage) for p in written]
         return written
 

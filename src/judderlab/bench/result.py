@@ -329,7 +329,7 @@ class BenchResult:
         is ended before the error leaves, so that it writes nothing into ``folder`` after."""
         from pathlib import Path
 
-        from judderlab._figure import PlotJob, PlotWorker
+        from judderlab._figure import PlotJob, drawing
         from judderlab.atomic import write_text_atomic
         from judderlab.bench.plots import engagement_figure, r_factor_figure
 
@@ -344,14 +344,9 @@ class BenchResult:
                 jobs.append(PlotJob(engagement_figure, (self.traces[i], case),
                                     folder / "plots" / f"engagement_{stem}.png"))
         (folder / "plots").mkdir(parents=True, exist_ok=True)
-        plots = worker if worker is not None else PlotWorker(start=False)
-        plots.submit(jobs)
-        try:
+        with drawing(jobs, worker) as plots:
             written = [write_text_atomic(path, text(), field="out") for path, text in tables + traces]
             pngs = plots.finish()
-        except BaseException:  # the worker ended before the caller removes the folder it writes into
-            plots.close()
-            raise
         # in the order of the tables, the R-factor plot, then each case's trace and plot
         order = written[:2] + pngs[:1] + [p for pair in zip(written[2:], pngs[1:]) for p in pair]
         return [Path(p) for p in order]

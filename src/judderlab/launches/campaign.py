@@ -215,7 +215,7 @@ def write_outputs(rated: list[RatedRecording], out: str | PathLike[str], *, inpu
         when ``out`` is a file or an output path is one of the inputs.
     """
     from judderlab import __version__
-    from judderlab._figure import PlotJob, PlotWorker
+    from judderlab._figure import PlotJob, drawing
     from judderlab.atomic import write_text_atomic
     from judderlab.launches.plots import amplitude_temperature_figure, launch_trace_figure, plot_view
 
@@ -259,15 +259,10 @@ def write_outputs(rated: list[RatedRecording], out: str | PathLike[str], *, inpu
         if worst is not None:
             jobs.append(PlotJob(launch_trace_figure, (plot_view(r, worst.number), worst.number),
                                 out / "plots" / f"worst_launch_{stem}.png"))
-    plotter = worker if worker is not None else PlotWorker(start=False)
-    plotter.submit(jobs)
-    try:
+    with drawing(jobs, worker) as plotter:
         write_text_atomic(plan[0], rows_to_csv(rows))
         write_text_atomic(plan[1], json.dumps(info, indent=2, default=_json_default) + "\n")
         return plan[:2] + plotter.finish()
-    except BaseException:  # the worker ended before the caller removes the folder it writes into
-        plotter.close()
-        raise
 
 
 def _json_default(value):

@@ -357,20 +357,17 @@ class ProgrammeResult:
                 return out / name
             return write_atomic(out / name, engagements)
 
-        from judderlab._figure import PlotJob, PlotWorker
+        from judderlab._figure import PlotJob, drawing
         from judderlab.programme.plots import HISTORY_KEYS, history_figure, stages_figure
 
-        plotter = worker if worker is not None else PlotWorker(start=False)
+        jobs = []
         if plots:  # the worker gets the stages and the columns the plots draw, not the whole table
             slim = replace(self, engagements={k: self.engagements[k] for k in HISTORY_KEYS})
-            plotter.submit([PlotJob(stages_figure, (slim,), out / "plots" / "stages.png"),
-                            PlotJob(history_figure, (slim,), out / "plots" / "history.png")])
-        try:
+            jobs = [PlotJob(stages_figure, (slim,), out / "plots" / "stages.png"),
+                    PlotJob(history_figure, (slim,), out / "plots" / "history.png")]
+        with drawing(jobs, worker) as plotter:
             written = [place(name, text) for name, text in files.items()]
             return written + (plotter.finish() if plots else [])
-        except BaseException:  # the worker ended before the caller removes the folder it writes into
-            plotter.close()
-            raise
 
 
 #: The engagement columns, in order (:attr:`ProgrammeResult.engagements`, engagements.csv).

@@ -92,15 +92,14 @@ def _write_files(folder: Path, results, records, run_info, worker=None) -> list:
     ``folder``; the plots by ``worker`` (drawn here without one), handed to it first. On
     any failure the worker is ended before the error leaves, so that it writes nothing
     into ``folder`` after."""
-    from judderlab._figure import PlotJob, PlotWorker
+    from judderlab._figure import PlotJob, drawing
     from judderlab.atomic import write_text_atomic
     from judderlab.vehicle.plots import launch_figure, plot_view
 
     stems = [launch_file_stem(i, r.label) for i, r in enumerate(results)]
-    plots = worker if worker is not None else PlotWorker(start=False)
-    plots.submit([PlotJob(launch_figure, (plot_view(r),), folder / "plots" / f"{stem}.png")
-                  for r, stem in zip(results, stems)])
-    try:
+    jobs = [PlotJob(launch_figure, (plot_view(r),), folder / "plots" / f"{stem}.png")
+            for r, stem in zip(results, stems)]
+    with drawing(jobs, worker) as plots:
         written = [write_text_atomic(folder / "launches.json",
                                      json.dumps(records, indent=2, default=_json_default) + "\n", field="out"),
                    write_text_atomic(folder / "run.json", json.dumps(run_info, indent=2, default=_json_default) + "\n",
@@ -108,8 +107,5 @@ def _write_files(folder: Path, results, records, run_info, worker=None) -> list:
         series = [write_text_atomic(folder / "series" / f"{stem}.csv", r.to_csv_text(), field="out")
                   for r, stem in zip(results, stems)]
         pngs = plots.finish()
-    except BaseException:  # the worker ended before the caller removes the folder it writes into
-        plots.close()
-        raise
     # in the order of the records, the run information, then each launch's series and plot
     return written + [p for pair in zip(series, pngs) for p in pair]
