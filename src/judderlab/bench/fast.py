@@ -158,9 +158,7 @@ def simulate_arrays(code, n_lp, lp, speeds, damps, parameters, protocol, *, dt, 
     linear law: rows mu0, gradient). Returns EngagementWindows whose ``status`` is the
     kernel's code per member (int array: 0 ok, 1 diverged) and ``warnings`` None: what the
     programme's columnar path needs, with no Python object per member."""
-    from judderlab.bench._fused_kernel import for_registered_laws
-
-    _jl_bench_fused = for_registered_laws()._jl_bench_fused  # noqa: N806
+    _jl_bench_fused = _fused_module()._jl_bench_fused  # noqa: N806
 
     g = _Grid(parameters, protocol, dt, output_interval)
     B = int(np.shape(lp)[1])
@@ -361,9 +359,7 @@ def simulate_growth_arrays(code, n_lp, lp, speeds, damps, *, inertia, stiffness,
     J, K, i r_m, r_m, peak and force factor share lockstep chunks (the kernel takes those
     per chunk); the whole batch is one kernel launch (one per 8,192 members with progress).
     """
-    from judderlab.bench._fused_kernel import for_registered_laws
-
-    kernel = for_registered_laws()._jlb_growth_fused
+    kernel = _fused_module()._jlb_growth_fused
 
     import numba
 
