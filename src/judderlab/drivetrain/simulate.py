@@ -572,13 +572,17 @@ def _compiled_setup(compiled, floats: dict, B: int, *, t_end: float, output_inte
 def run_setup(setup: BatchSetup, *, max_events: int = 1024, speed_limit: float = 1e5, chunk_size: int = 512,
               threads: int | None = None, progress: Callable[[int, int], None] | None = None,
               kernel: Literal["auto", "generated", "generic"] | None = None,
-              run_members: int | None = None, cancel=None) -> BatchResult:
+              run_members: int | None = None, cancel=None, pool=None) -> BatchResult:
     """The kernel run of :func:`simulate_batch` on a :func:`batch_setup` (its arguments of the
     same names); the same BatchResult as ``simulate_batch``.
 
     ``cancel``: a :class:`threading.Event` another thread sets to stop the run (a pipeline
     ending on Ctrl-C): checked before each kernel call of ``chunk_size`` members (a compiled
-    call sees no signal until it returns), :class:`RunCancelled` raised once it is set."""
+    call sees no signal until it returns), :class:`RunCancelled` raised once it is set.
+    ``pool``: an executor the kernel calls are submitted to (``threads`` then unused), shared
+    by runs on other threads so that its workers go from one run's calls to the next's
+    without waiting for either (``launch-mc``'s pipeline); default: a pool of ``threads``
+    for this run. The members are stepped independently: the same numbers either way."""
     compiled, floats, B, dt, n_sub, n_out, n_steps = (setup.compiled, setup.floats, setup.B, setup.dt, setup.n_sub,
                                                       setup.n_out, setup.n_steps)
     ndof, nkin, ncl, ext, rec, kin_angles = setup.ndof, setup.nkin, setup.ncl, setup.ext, setup.rec, setup.kin_angles
@@ -631,7 +635,17 @@ def run_setup(setup: BatchSetup, *, max_events: int = 1024, speed_limit: float =
         return s, out, final
 
     n_threads = threads or min(len(bounds), _cores())
-    if n_threads > 1 and len(bounds) > 1:
+    if pool is not None:
+        futures = [pool.submit(run, se) for se in bounds]
+        try:
+            for f in futures:
+                chunks.append(f.result())
+                if progress:
+                    progress(done[0], B)
+        finally:  # on an error or a cancel: the calls not started are dropped
+            for f in futures:
+                f.cancel()
+    elif n_threads > 1 and len(bounds) > 1:
         with ThreadPoolExecutor(n_threads) as pool:
             for item in pool.map(run, bounds):
                 chunks.append(item)

@@ -315,14 +315,14 @@ def compute_launch_chunk(payload: _LaunchChunk, prepared=None) -> dict:
                                    run_members=payload.run_launches))
 
 
-def _run_chunk(payload: _LaunchChunk, setup, cancel=None):
+def _run_chunk(payload: _LaunchChunk, setup, cancel=None, pool=None):
     """The engine's runs of a chunk (``judderlab.vehicle.launch._run_plan``) from the future of
-    its :func:`_prepare_chunk`: (cases, plan, runs); ``cancel``: an event that stops them
-    (:func:`judderlab.drivetrain.simulate.run_setup`)."""
+    its :func:`_prepare_chunk`: (cases, plan, runs); ``cancel``: an event that stops them,
+    ``pool``: the executor of their kernel calls (:func:`judderlab.drivetrain.simulate.run_setup`)."""
     from judderlab.vehicle.launch import _run_plan
 
     cases, plan = setup.result()
-    return cases, plan, list(_run_plan(plan, run_members=payload.run_launches, cancel=cancel))
+    return cases, plan, list(_run_plan(plan, run_members=payload.run_launches, cancel=cancel, pool=pool))
 
 
 def _compact(out: dict) -> dict:
@@ -365,17 +365,24 @@ class _Ahead(Ahead):
 
         import threading
 
+        from judderlab._cores import cores
+
         setup_pool = ThreadPoolExecutor(1, thread_name_prefix="launch-setup")
-        engine_pool = ThreadPoolExecutor(1, thread_name_prefix="launch-engine")
+        # two chunks' engine runs at once, their kernel calls on one pool of a thread per core
+        # (first in, first out: the earlier chunk's calls first), so that a core that ends its
+        # share of a chunk goes on with the next chunk's rather than waiting for the other
+        # core and for the chunk's Python between two runs
+        engine_pool = ThreadPoolExecutor(2, thread_name_prefix="launch-engine")
+        kernel_pool = ThreadPoolExecutor(cores(), thread_name_prefix="launch-kernel")
         self.cancel = threading.Event()  # set by close(): the engine run stops at its next kernel call
 
         def setup(payload, _):
             return setup_pool.submit(_prepare_chunk, payload)
 
-        def engine(payload, prepared):  # the engine thread runs the chunks one after the other
-            return engine_pool.submit(_run_chunk, payload, prepared, self.cancel)
+        def engine(payload, prepared):
+            return engine_pool.submit(_run_chunk, payload, prepared, self.cancel, kernel_pool)
 
-        super().__init__(payloads, todo, stages=(setup, engine), executors=(engine_pool, setup_pool))
+        super().__init__(payloads, todo, stages=(setup, engine), executors=(engine_pool, kernel_pool, setup_pool))
 
     def close(self):
         """Stop the running engine run at its next kernel call (Ctrl-C with a long chunk

@@ -547,10 +547,10 @@ def launch_ratings(vehicle, cases: Sequence, scenario: LaunchScenario | None = N
     return _rate_runs(plan, items, _run_plan(plan, progress=progress, run_members=run_members))
 
 
-def _run_plan(plan: _LaunchPlan, progress=None, run_members=None, cancel=None):
+def _run_plan(plan: _LaunchPlan, progress=None, run_members=None, cancel=None, pool=None):
     """(member indices, BatchResult) per topology of a :class:`_LaunchPlan`: the engine's runs,
     one after the other as they are iterated (``launch-mc`` runs a chunk's on another
-    thread while the chunk before is rated). ``cancel``: see
+    thread while the chunk before is rated). ``cancel``, ``pool``: see
     :func:`judderlab.drivetrain.simulate.run_setup`."""
     from judderlab.drivetrain.simulate import run_setup
 
@@ -561,7 +561,7 @@ def _run_plan(plan: _LaunchPlan, progress=None, run_members=None, cancel=None):
         kernel = _kernel_of(setup, run_members)
         yield members, run_setup(setup, progress=progress, speed_limit=SPEED_LIMIT, kernel=kernel,
                                  chunk_size=_kernel_chunk(len(members), tiles=kernel == "generated"),
-                                 run_members=run_members, cancel=cancel)
+                                 run_members=run_members, cancel=cancel, pool=pool)
 
 
 def _kernel_of(setup, run_members=None) -> str:

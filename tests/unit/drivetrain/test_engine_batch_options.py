@@ -90,3 +90,35 @@ def test_a_cancelled_run_stops_before_its_next_kernel_call():
     with pytest.raises(sim.RunCancelled):
         sim.run_setup(setup, chunk_size=1, threads=1, cancel=cancel, progress=progress)
     assert calls == [1]  # one member's kernel call of four made
+
+
+def test_runs_sharing_one_kernel_pool_are_the_plain_runs():
+    """run_setup's ``pool``: two runs submitted at once from two threads to one executor of
+    two workers (launch-mc's pipeline: two chunks' engine runs, their kernel calls on one
+    pool) give each the run made alone, columns, events and statuses, exactly; a cancel
+    set before a run on the pool makes no call and raises RunCancelled, and the pool
+    still runs the next run."""
+    import sys
+    import threading
+    from concurrent.futures import ThreadPoolExecutor
+
+    sim = sys.modules["judderlab.drivetrain.simulate"]
+    one = sim.batch_setup(_stick_slip_bench(), {"brake.damping": np.array([0.033, 0.1, 0.3, 0.2])},
+                          t_end=0.3, output_interval=1e-3)
+    two = sim.batch_setup(_stick_slip_bench(), {"brake.damping": np.array([0.05, 0.4, 0.01])},
+                          t_end=0.3, output_interval=1e-3)
+    alone = [sim.run_setup(s, chunk_size=1, threads=1) for s in (one, two)]
+    with ThreadPoolExecutor(2) as pool, ThreadPoolExecutor(2) as drivers:
+        runs = [drivers.submit(sim.run_setup, s, chunk_size=1, pool=pool) for s in (one, two)]
+        shared = [r.result() for r in runs]
+        cancel = threading.Event()
+        cancel.set()
+        with pytest.raises(sim.RunCancelled):
+            sim.run_setup(one, chunk_size=1, pool=pool, cancel=cancel)
+        again = sim.run_setup(two, chunk_size=2, pool=pool)
+    for a, s in zip(alone, shared, strict=True):
+        for name in ("disc.phi", "disc.w", "clutch.tau", "clutch.mode"):
+            assert np.array_equal(a.column(name), s.column(name)), name
+        assert a.events == s.events and a.status == s.status
+    assert any(e.kind == "stick" for e in alone[0].events[0])  # the case exercises the switches
+    assert np.array_equal(again.column("disc.phi"), alone[1].column("disc.phi"))
