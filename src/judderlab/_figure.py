@@ -32,7 +32,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-__all__ = ["DPI", "PlotJob", "PlotWorker", "WORKER_TIMEOUT_S", "drawing", "new_figure", "save_png"]
+__all__ = ["DPI", "PlotJob", "PlotWorker", "WORKER_TIMEOUT_S", "drawing", "fixed_margins", "new_figure", "overflows",
+           "save_png"]
 
 #: Resolution of every PNG judderlab writes [dots per inch].
 DPI = 110
@@ -60,13 +61,61 @@ def new_figure(figsize: tuple[float, float] = (6.4, 4.8), **kwargs):
     return fig
 
 
+def fixed_margins(fig, margins: dict, layout: str) -> None:
+    """Place ``fig``'s axes at ``margins`` (fractions of the figure, as ``subplots_adjust``
+    takes them) instead of a layout pass, which costs a run folder's figure about 0.2 s.
+    The margins are what the ``layout`` engine ("constrained", "tight") gives the usual
+    labels; :func:`save_png` checks the drawn figure and, where a text reaches past its
+    edge (a long title or name, wide tick labels), wraps the titles at the figure's width,
+    lays it out with that engine and draws it again, so that nothing is clipped."""
+    fig.subplots_adjust(**margins)
+    fig._judderlab_layout = layout
+
+
+def overflows(fig) -> bool:
+    """Whether a text drawn on ``fig`` at its last draw (a title, an axis label, a tick label
+    in view, a legend, a figure text) reaches past the figure's edge by more than half a
+    pixel. The texts' extents only (a few ms: their layout is cached by the draw), not the
+    whole figure's tight box (the lines' paths too, about ten times as long)."""
+    renderer = fig.canvas.get_renderer()
+    width, height = fig.bbox.width, fig.bbox.height
+    texts = list(fig.texts)
+    legends = list(fig.legends)
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            if not axis.get_visible():
+                continue
+            lo, hi = sorted(axis.get_view_interval())
+            slack = (hi - lo) * 1e-9
+            for tick in (*axis.majorTicks, *axis.minorTicks):  # the ticks of the last draw
+                loc = tick.get_loc()
+                if loc is not None and lo - slack <= loc <= hi + slack:
+                    texts += [tick.label1, tick.label2]
+            texts.append(axis.label)
+        texts += [ax.title, getattr(ax, "_left_title", None), getattr(ax, "_right_title", None), *ax.texts]
+        legends.append(ax.get_legend())
+    boxes = [t.get_window_extent(renderer) for t in texts if t is not None and t.get_visible() and t.get_text()]
+    boxes += [g.get_window_extent(renderer) for g in legends if g is not None and g.get_visible()]
+    return any(b.x0 < -0.5 or b.y0 < -0.5 or b.x1 > width + 0.5 or b.y1 > height + 0.5 for b in boxes)
+
+
 def save_png(fig, path, *, dpi: int = DPI, field: str | None = "--out") -> Path:
     """Write ``fig`` as a PNG of ``dpi`` [1/in] to ``path`` atomically
-    (:func:`judderlab.atomic.write_atomic`); returns the path written."""
+    (:func:`judderlab.atomic.write_atomic`); returns the path written. A figure of
+    :func:`fixed_margins` whose drawing reaches past its edge is laid out and written again."""
     from judderlab.atomic import write_atomic
 
     def write(tmp):
         fig.savefig(tmp, dpi=dpi, format="png", pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+        layout = getattr(fig, "_judderlab_layout", None)
+        if layout is not None and overflows(fig):  # laid out, the titles wrapped at the figure's width
+            fig._judderlab_layout = None
+            for ax in fig.axes:
+                ax.title.set_wrap(True)
+            for text in fig.texts:
+                text.set_wrap(True)
+            fig.set_layout_engine(layout)
+            fig.savefig(tmp, dpi=dpi, format="png", pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
 
     return write_atomic(path, write, field=field)
 

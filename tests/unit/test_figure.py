@@ -291,3 +291,36 @@ def test_drawing_ends_the_worker_when_the_writer_fails_and_submits_no_empty_batc
         written = plots.finish()
     assert [p.name for p in written] == [job.path.name for job in _jobs(tmp_path / "here")]
     assert all(p.is_file() for p in written)
+
+
+def test_a_fixed_margins_figure_is_laid_out_where_its_texts_do_not_fit(tmp_path):
+    """fixed_margins' figures are checked after their draw: one whose tick labels reach past
+    the left edge is laid out with its layout engine and written again (nothing outside
+    then); one that fits keeps its margins, and a figure without fixed margins is never
+    laid out by save_png."""
+    from judderlab._figure import fixed_margins, new_figure, overflows, save_png
+
+    def figure(labels):
+        fig = new_figure(figsize=(4, 3))
+        fixed_margins(fig, {"left": 0.12, "right": 0.98, "bottom": 0.12, "top": 0.9}, "constrained")
+        ax = fig.add_subplot()
+        ax.plot([0, 1], [0, 1])
+        ax.set_yticks([0, 1], labels)
+        ax.set_title("t")
+        return fig
+
+    fits = figure(["0", "1"])
+    save_png(fits, tmp_path / "fits.png")
+    assert fits.get_layout_engine() is None and not overflows(fits)
+    assert fits.axes[0].get_position().x0 == pytest.approx(0.12)
+    wide = figure(["a label wider than its margin", "1"])
+    wide.canvas.draw()
+    assert overflows(wide)
+    save_png(wide, tmp_path / "wide.png")
+    assert wide.get_layout_engine() is not None and not overflows(wide)
+    assert wide.axes[0].get_position().x0 > 0.25  # moved right of its labels
+    plain = new_figure(figsize=(4, 3))
+    ax = plain.add_subplot()
+    ax.set_yticks([0, 1], ["a tick label far wider than the margin", "1"])
+    save_png(plain, tmp_path / "plain.png")
+    assert plain.get_layout_engine() is None and overflows(plain)  # as drawn: not this function's figure

@@ -138,10 +138,10 @@ def engagement_figure(trace, case=None):
     """The figure a bench run folder saves for one engagement: :func:`plot_engagement` on a
     figure of its own (Agg canvas, no pyplot, :data:`ENGAGEMENT_MARGINS`;
     :class:`judderlab._figure.PlotWorker` draws it)."""
-    from judderlab._figure import new_figure
+    from judderlab._figure import fixed_margins, new_figure
 
     fig = new_figure(figsize=ENGAGEMENT_FIGSIZE)
-    fig.subplots_adjust(**ENGAGEMENT_MARGINS)
+    fixed_margins(fig, ENGAGEMENT_MARGINS, "constrained")
     plot_engagement(trace, axes=fig.subplots(2, 1, sharex=True), case=case)
     return fig
 

@@ -200,11 +200,11 @@ def amplitude_temperature_figure(rated, layout: str | None = None):
     """:func:`plot_amplitude_temperature` of ``rated`` (RatedRecordings or :class:`PlotView` s)
     on a figure of its own (Agg canvas, no pyplot, :data:`AMPLITUDE_MARGINS`; ``layout``
     "constrained": laid out as the notebook's plot, the same pixels)."""
-    from judderlab._figure import new_figure
+    from judderlab._figure import fixed_margins, new_figure
 
     fig = new_figure(figsize=AMPLITUDE_FIGSIZE, layout=layout)
     if layout is None:
-        fig.subplots_adjust(**AMPLITUDE_MARGINS)
+        fixed_margins(fig, AMPLITUDE_MARGINS, "constrained")
     plot_amplitude_temperature(rated, ax=fig.add_subplot())
     return fig
 
@@ -213,10 +213,10 @@ def launch_trace_figure(rated, number: int, layout: str | None = None):
     """:func:`plot_launch_trace` of launch ``number`` of ``rated`` (a RatedRecording or its
     :func:`plot_view`) on a figure of its own (Agg canvas, no pyplot, :data:`TRACE_MARGINS`;
     ``layout`` "constrained": laid out as the notebook's plot, the same pixels)."""
-    from judderlab._figure import new_figure
+    from judderlab._figure import fixed_margins, new_figure
 
     fig = new_figure(figsize=TRACE_FIGSIZE, layout=layout)
     if layout is None:
-        fig.subplots_adjust(**TRACE_MARGINS)
+        fixed_margins(fig, TRACE_MARGINS, "constrained")
     plot_launch_trace(rated, number, ax=fig.subplots(2, 1, sharex=True))
     return fig

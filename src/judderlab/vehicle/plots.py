@@ -94,10 +94,10 @@ def launch_figure(result):
     """The figure a launch run folder saves: :func:`plot_launch` on a figure of its own
     (Agg canvas, no pyplot, :data:`LAUNCH_MARGINS`; :class:`judderlab._figure.PlotWorker`
     draws it)."""
-    from judderlab._figure import new_figure
+    from judderlab._figure import fixed_margins, new_figure
 
     fig = new_figure(figsize=LAUNCH_FIGSIZE)
-    fig.subplots_adjust(**LAUNCH_MARGINS)
+    fixed_margins(fig, LAUNCH_MARGINS, "tight")
     plot_launch(result, axes=fig.subplots(2, 1, sharex=True))
     return fig
 

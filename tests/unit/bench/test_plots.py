@@ -68,3 +68,28 @@ def test_run_folder_figures_are_the_notebook_plots_without_pyplot(result):
     own = r_factor_figure(result.cases)
     own.canvas.draw()
     assert np.array_equal(np.asarray(own.canvas.buffer_rgba()), notebook)
+
+
+def test_a_run_folder_figure_whose_texts_do_not_fit_its_margins_is_laid_out(result, tmp_path):
+    """The fixed margins stand for the constrained layout of the usual labels. A material
+    named at length makes the engagement's title wider than the figure: save_png then lays
+    the figure out with the constrained layout and writes it again, so that nothing drawn
+    reaches past its edges; a usual engagement keeps its margins (no layout pass)."""
+    from judderlab._figure import overflows, save_png
+    from judderlab.bench.plots import ENGAGEMENT_MARGINS, engagement_figure
+
+    usual = engagement_figure(result.traces[0], result.cases[0])
+    save_png(usual, tmp_path / "usual.png")
+    assert usual.get_layout_engine() is None and not overflows(usual)
+    assert usual.axes[0].get_position().x0 == pytest.approx(ENGAGEMENT_MARGINS["left"])
+
+    long = BenchCase("Supplier X organic lining, batch 2026-11-17, revision 3, second supplier sample",
+                     "after-cooling-250C", LinearFriction(0.45, -0.013))
+    run = run_bench([long])
+    fig = engagement_figure(run.traces[0], run.cases[0])
+    fig.canvas.draw()
+    assert overflows(fig)  # the case does not fit the fixed margins
+    path = save_png(fig, tmp_path / "long.png")
+    assert path.stat().st_size > 0
+    assert type(fig.get_layout_engine()).__name__ == "ConstrainedLayoutEngine"
+    assert not overflows(fig)  # after the layout pass nothing reaches past the edges
