@@ -256,7 +256,7 @@ class ClutchStateCheck:
         return self.state == "slipping"
 
 
-def clutch_state_at(network, clutch: str, time: float) -> ClutchStateCheck:
+def clutch_state_at(network, clutch: str, time: float, *, solver: str = "batch") -> ClutchStateCheck:
     """Simulate ``network`` from its initial state to ``time`` [s] and report the clutch's mode.
 
     :func:`critical_slope` linearises about a *slipping* clutch at its sliding speed
@@ -269,6 +269,11 @@ def clutch_state_at(network, clutch: str, time: float) -> ClutchStateCheck:
     network : judderlab.drivetrain.Network
     clutch : str  the clutch's name.
     time : float  linearisation time. [s]
+    solver : "batch" or "reference"
+        the engine's solver (:func:`judderlab.drivetrain.simulate`). "batch", the default:
+        the fixed-step kernel, whose mode switches are located within its step as the
+        reference solver's are (the same modes; tested on the shipped presets and
+        examples), without importing scipy's integrators (0.4 s of a 1 s command).
 
     Returns
     -------
@@ -282,7 +287,7 @@ def clutch_state_at(network, clutch: str, time: float) -> ClutchStateCheck:
 
     t_end = max(float(time), 1e-3)
     try:
-        res = simulate(network, t_end=t_end, output_interval=min(1e-2, t_end / 10))
+        res = simulate(network, t_end=t_end, output_interval=min(1e-2, t_end / 10), solver=solver)
     except (JudderlabError, ValueError, ArithmeticError) as exc:
         return ClutchStateCheck(clutch, float(time), "unknown", message=str(exc))
     if res.status != "ok":

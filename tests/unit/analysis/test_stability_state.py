@@ -33,3 +33,39 @@ def test_stability_table_states_the_linearisation(capsys):
     captured = capsys.readouterr()
     assert "clutch assumed slipping (simulated: stuck)" in captured.out
     assert "give --time SECONDS during the slip" in captured.err
+
+
+
+# (preset or example, whether its reference runs take seconds: then in the slow suite)
+_NETWORKS = [("preset bench", False), ("preset maucher", True), ("preset c180", True),
+             ("preset c180-thesis-sim", True), ("wear_dyno_engagement.toml", False), ("judder_bench.toml", False),
+             ("opening_clutch.toml", False), ("three_clutches.toml", True), ("breakaway_chain.toml", True),
+             ("gear_train.toml", False), ("lugre_stick_slip.toml", False)]
+
+
+def _network(label):
+    from judderlab.drivetrain.modelfile import load_model
+    from judderlab.vehicle.stability import preset_network
+
+    if label.startswith("preset "):
+        return preset_network(label.split(" ", 1)[1])
+    return load_model(MODEL.parent / label).network
+
+
+@pytest.mark.parametrize("label", [pytest.param(n, marks=pytest.mark.slow) if slow else n for n, slow in _NETWORKS])
+def test_the_batch_kernel_gives_the_reference_solvers_clutch_states(label):
+    """clutch_state_at runs the batch kernel (no scipy integrators to import: stability
+    0.75 s rather than 1.0 s; c180 at 3 s 0.05 s rather than 12.6 s). At times in the slip,
+    at lock-up and after it (0.05 .. 3 s), every clutch's and brake's state is the
+    reference solver's (DOP853, every mode switch located) on every shipped preset and
+    example: slipping, stuck and open all occur among them."""
+    from judderlab.analysis.stability import clutch_state_at
+
+    network = _network(label)
+    names = [c.name for c in network.components if type(c).__name__ in ("Clutch", "Brake")]
+    assert names
+    for time_s in (0.05, 0.3, 1.0, 2.0, 3.0):
+        for name in names:
+            batch = clutch_state_at(network, name, time_s)
+            reference = clutch_state_at(network, name, time_s, solver="reference")
+            assert batch.state == reference.state != "unknown", (label, name, time_s, batch, reference)
