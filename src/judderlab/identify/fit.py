@@ -252,7 +252,7 @@ def select_model(v, mu, *, alpha: float = 0.05) -> ModelChoice:
     points, drifting sensors) the test is over-confident; judge curvature per
     engagement too (:func:`~judderlab.identify.fit_condition`).
     """
-    from scipy.special import fdtrc  # the F distribution's survival function (scipy.stats.f.sf's)
+    from judderlab._special import f_sf  # the F distribution's survival function (scipy.special.fdtrc)
 
     lin = fit_linear_lstsq(v, mu)
     poly = fit_polynomial_lstsq(v, mu, 2)
@@ -261,6 +261,6 @@ def select_model(v, mu, *, alpha: float = 0.05) -> ModelChoice:
         F, p = (math.inf, 0.0) if rss_l > 0 else (0.0, 1.0)
     else:
         F = max(rss_l - rss_p, 0.0) / (rss_p / dof)
-        p = float(fdtrc(1, dof, F))
+        p = f_sf(1, dof, F)
     chosen = poly if p < alpha else lin
     return ModelChoice("polynomial" if p < alpha else "linear", chosen[0], chosen[1], float(F), p, alpha, lin, poly)

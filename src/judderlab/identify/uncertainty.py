@@ -141,7 +141,7 @@ def bootstrap_condition(points, *, model: str = "linear", degree: int = 2, n_res
     IdentificationError
         fewer than 2 engagements, or too few points for the model.
     """
-    from scipy.special import stdtrit  # Student's t quantile (scipy.stats.t.ppf's)
+    from judderlab._special import t_ppf  # Student's t quantile (scipy.special.stdtrit)
 
     if model == "linear":
         p = 2
@@ -198,7 +198,7 @@ def bootstrap_condition(points, *, model: str = "linear", degree: int = 2, n_res
     r2 = 1.0 - rss / tss if tss > 0 else float("nan")
     residual_std = math.sqrt(rss / (v_all.size - p))
 
-    q = float(stdtrit(n - 1, 0.975)) * math.sqrt(n / (n - 1))
+    q = t_ppf(n - 1, 0.975) * math.sqrt(n / (n - 1))
     sd = boot.std(axis=0, ddof=1)
     names = [f"c{k}" for k in range(p)]
     names[0], names[1] = "mu0", "slope"
