@@ -29,8 +29,10 @@ the same whatever the chunking or backend; the launches then run in chunks (task
 across the batch as columns), in-process or on Dask (:mod:`judderlab.scaleout`), with resume
 from ``out/chunks`` (each chunk saved as it finishes). In-process, the chunks run as a
 pipeline (:class:`_Ahead`): a chunk's set-up (its launch networks, their compile and every
-launch's mode) two chunks ahead and the engine's run of the next chunk while a chunk is
-rated, so that the cores stay busy with the engine. The same
+launch's mode) two chunks ahead and the engine's runs of this chunk and the next while a
+chunk is rated, their kernel calls on one pool of a thread per core, so that the cores stay
+busy with the engine (both about 1.97 of the time in the steady state, from about 1.7 with
+one chunk's run at a time, whose two halves ended apart). The same
 chunking gives the same bits on every backend; another chunking agrees to ~1e-14 relative
 (the launch batch kernel's arithmetic depends on the batch composition in the last bits).
 
@@ -350,10 +352,13 @@ def _window_rules() -> tuple:
 
 
 class _Ahead(Ahead):
-    """In-process runs as a pipeline of three stages on three threads, so that the cores are
-    busy with the engine all along: chunk i+2's set-up (:func:`_prepare_chunk`: networks,
-    compile, modes; Python holding the GIL) and chunk i+1's engine run (its kernel threads
-    release the GIL) while chunk i is rated (the caller's thread). The numbers are those of
+    """In-process runs as a pipeline of three stages, so that the cores are busy with the
+    engine all along: chunk i+2's set-up (:func:`_prepare_chunk`: networks, compile, modes;
+    Python holding the GIL; one thread) and chunk i+1's engine run (two driver threads, so
+    that two chunks' runs are under way at once; their kernel calls, which release the GIL,
+    on one pool of a thread per core in the order submitted) while chunk i is rated (the
+    caller's thread). A core that ends its share of a chunk goes on with the next chunk's
+    calls. The numbers are those of
     :func:`compute_launch_chunk` (the same functions on the same inputs; only when they run
     differs). ``todo``: the chunk indices to be computed (the others are reused from the
     chunk store and never set up ahead); a chunk asked for without its stages ahead is
