@@ -256,7 +256,8 @@ class ClutchStateCheck:
         return self.state == "slipping"
 
 
-def clutch_state_at(network, clutch: str, time: float, *, solver: str = "batch") -> ClutchStateCheck:
+def clutch_state_at(network, clutch: str, time: float, *, solver: str = "batch",
+                    max_events: int = 100_000) -> ClutchStateCheck:
     """Simulate ``network`` from its initial state to ``time`` [s] and report the clutch's mode.
 
     :func:`critical_slope` linearises about a *slipping* clutch at its sliding speed
@@ -274,6 +275,9 @@ def clutch_state_at(network, clutch: str, time: float, *, solver: str = "batch")
         the fixed-step kernel, whose mode switches are located within its step as the
         reference solver's are (the same modes; tested on the shipped presets and
         examples), without importing scipy's integrators (0.4 s of a 1 s command).
+    max_events : int
+        mode switches the run keeps (:func:`judderlab.drivetrain.simulate`); past them the
+        state is the mode column's at ``time``.
 
     Returns
     -------
@@ -287,12 +291,19 @@ def clutch_state_at(network, clutch: str, time: float, *, solver: str = "batch")
 
     t_end = max(float(time), 1e-3)
     try:
-        res = simulate(network, t_end=t_end, output_interval=min(1e-2, t_end / 10), solver=solver)
+        res = simulate(network, t_end=t_end, output_interval=min(1e-2, t_end / 10), solver=solver,
+                       max_events=max_events)
     except (JudderlabError, ValueError, ArithmeticError) as exc:
         return ClutchStateCheck(clutch, float(time), "unknown", message=str(exc))
     if res.status != "ok":
         return ClutchStateCheck(clutch, float(time), "unknown", message=f"the simulation ended '{res.status}'")
     events = [e for e in res.events if e.component == clutch and e.time <= time]
+    column = res.columns.get(f"{clutch}.mode")
+    if column is not None and len(column) and any("event log full" in w for w in res.warnings):
+        # more switches than the log holds (max_events): the last ones stored are not the last
+        # ones; the run ends at ``time``, so its mode column's last value is the state there
+        state = {0: "stuck", 1: "slipping", -1: "slipping", 2: "open"}.get(int(column[-1]), "unknown")
+        return ClutchStateCheck(clutch, float(time), state, len(events))
     if events:
         mode = events[-1].mode
         state = {0: "stuck", 1: "slipping", -1: "slipping", 2: "open"}.get(mode, "unknown")

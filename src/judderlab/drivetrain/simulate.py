@@ -129,7 +129,7 @@ def simulate(
     _check_times(t_end, output_interval)
     if solver == "batch":
         return simulate_batch([network], t_end=t_end, output_interval=output_interval, dt=dt,
-                              speed_limit=speed_limit, max_work=max_work)[0]
+                              max_events=max_events, speed_limit=speed_limit, max_work=max_work)[0]
     if solver != "reference":
         raise ModelError(f"unknown solver {solver!r}; expected 'reference' or 'batch'", field="solver")
     from judderlab.limits import check_simulation

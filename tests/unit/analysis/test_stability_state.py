@@ -69,3 +69,26 @@ def test_the_batch_kernel_gives_the_reference_solvers_clutch_states(label):
             batch = clutch_state_at(network, name, time_s)
             reference = clutch_state_at(network, name, time_s, solver="reference")
             assert batch.state == reference.state != "unknown", (label, name, time_s, batch, reference)
+
+
+def test_a_run_with_more_mode_switches_than_its_log_holds_reads_the_state_from_its_mode_column():
+    """Fig. 49's stick-slip bench switches 83-85 times in its first 5 s. With a log of 10
+    events the last stored switch is not the last one: the state is then the mode column's
+    at the end of the run, the state the whole log gives (slipping, stuck, slipping again
+    around 5.02 s); at 5.02 s also the reference solver's."""
+    from judderlab.analysis.stability import clutch_state_at
+    from judderlab.drivetrain import Clutch, Constant, Damper, Inertia, Network, Ramp, SpeedSource, SpringDamper
+    from judderlab.friction import LinearFriction
+
+    net = Network([SpeedSource("motor", "motor", Constant(52.36)), Inertia("disc", 0.035),
+                   SpringDamper("bar", "disc", "ground", stiffness=100.0), Damper("brake", "disc", 0.033),
+                   Clutch("clutch", "motor", "disc", Ramp(1800.0, 0.05), LinearFriction(0.5, -0.01), 0.0845, 2)])
+    states = []
+    for time_s in (5.01, 5.02, 5.05):
+        short = clutch_state_at(net, "clutch", time_s, max_events=10)
+        whole = clutch_state_at(net, "clutch", time_s)
+        assert short.events == 10 and whole.events > 80
+        assert short.state == whole.state, (time_s, short, whole)
+        states.append(short.state)
+    assert states == ["slipping", "stuck", "slipping"]
+    assert clutch_state_at(net, "clutch", 5.02, solver="reference").state == "stuck"
