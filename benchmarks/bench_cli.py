@@ -62,13 +62,23 @@ LAW = "linear(mu0=0.43, gradient=-0.0015)"
 
 
 def commands(work: Path, quick: bool):
-    """(name, argv, units of work, unit, scipy port key, set-up argv or None)."""
+    """(name, argv, units of work, unit, scipy port key, set-up or None); the set-up is one
+    argv or a list of argvs, run in order before the command (an argv already run in this
+    run of the script is not run again)."""
     f6 = str(MATERIALS / "gregori2010_F6.toml")
+    f8 = str(MATERIALS / "gregori2010_F8.toml")
     n_mc = 200 if quick else 10_000
     n_prog = 600 if quick else 60_000
+    n_prog_out = 600 if quick else 6_000
     n_map = 10 if quick else 100
     dyno = str(work / "F8_dyno.tdms")
     campaign = str(work / "campaign.tdms")
+    bench_in, launch_in = str(work / "bench-in"), str(work / "launch-in")
+    make_dyno = ["dyno-synth", "--material", f8, "--engagements", "10", "--seed", "1", "--out", dyno, "--overwrite"]
+    make_campaign = ["vehicle-synth", "--launches", "12", "--out", campaign, "--overwrite"]
+    make_bench_in = ["bench", "--out", bench_in, "--overwrite"]
+    make_launch_in = ["launch", "--preset", "c180", "--law", LAW, "--out", launch_in, "--overwrite"]
+    summary = str(ROOT / "src" / "judderlab" / "vehicle" / "data" / "gregori2010_vehicle_tests.toml")
     return [
         ("bench (default matrix)", ["bench", "--json"], 330, "engagements", "engagement", None),
         ("bench (default matrix) --out (run folder: tables, traces, plots)",
@@ -97,11 +107,30 @@ def commands(work: Path, quick: bool):
           str(work / "rb.csv"), "--overwrite", "--json"], 1, "runs", "model file", None),
         ("modes --preset c180", ["modes", "--preset", "c180", "--json"], 1, "-", None, None),
         ("identify (10-engagement KDK24 record)", ["identify", dyno, "--out", str(work / "F8_id.toml"),
-                                                    "--overwrite", "--json"], 10, "engagements", None,
-         ["dyno-synth", "--material", str(MATERIALS / "gregori2010_F8.toml"), "--engagements", "10", "--seed",
-          "1", "--out", dyno, "--overwrite"]),
-        ("rate (12-launch campaign)", ["rate", campaign, "--json"], 12, "launches", None,
-         ["vehicle-synth", "--launches", "12", "--out", campaign, "--overwrite"]),
+                                                    "--overwrite", "--json"], 10, "engagements", None, make_dyno),
+        ("rate (12-launch campaign)", ["rate", campaign, "--json"], 12, "launches", None, make_campaign),
+        ("rate (12-launch campaign) --out (run folder with plots)",
+         ["rate", campaign, "--out", str(work / "rate"), "--overwrite"], 12, "launches", None, make_campaign),
+        ("stability --preset bench", ["stability", "--preset", "bench", "--law", "linear(mu0=0.5, gradient=-0.003)",
+                                      "--json"], 1, "-", None, None),
+        ("stability --preset c180", ["stability", "--preset", "c180", "--law", LAW, "--json"], 1, "-", None, None),
+        ("calibrate --summary (thesis vehicle tests, c180, tyre_damping)",
+         ["calibrate", "--summary", summary, "--preset", "c180", "--parameter", "tyre_damping=20:2000", "--out",
+          str(work / "cal.toml"), "--overwrite", "--json"], 1, "-", None, None),
+        ("dyno-synth F8 (10 engagements per condition, 3 conditions)",
+         ["dyno-synth", "--material", f8, "--engagements", "10", "--seed", "1", "--out", str(work / "x.tdms"),
+          "--overwrite"], 30, "engagements", None, None),
+        ("vehicle-synth (12-launch campaign)",
+         ["vehicle-synth", "--launches", "12", "--out", str(work / "c.tdms"), "--overwrite"], 12, "launches",
+         "launch", None),
+        (f"programme F6 ({n_prog_out:,} engagements) --out (run folder)",
+         ["programme", f6, "--engagements", str(n_prog_out), "--out", str(work / "prog"), "--overwrite"],
+         n_prog_out, "engagements", "engagement", None),
+        ("pca (bench run folder's R values + virtual bench F6, F8, F9)",
+         ["pca", str(Path(bench_in) / "bench_cases.csv"), "--json"], 1, "-", None, [make_bench_in]),
+        ("report (bench and launch run folders)",
+         ["report", bench_in, launch_in, "--out", str(work / "report"), "--overwrite"], 1, "-", None,
+         [make_bench_in, make_launch_in]),
     ]
 
 
@@ -291,17 +320,30 @@ def in_process(argv, clock):
 def _small(argv):
     """The command on a small workload, for the warm-ups (the same kernels and code paths)."""
     out = list(argv)
-    for flag, small in (("-n", "100"), ("--engagements", "600")):
-        if flag in out:
-            out[out.index(flag) + 1] = small
+    for flag, small in (("-n", 100), ("--engagements", 600)):
+        if flag in out:  # never larger than the command's own workload (dyno-synth --engagements 10)
+            k = out.index(flag) + 1
+            out[k] = str(min(int(out[k]), small))
     if out[0] == "programme" and "--engagements" not in out:
         out += ["--engagements", "600"]
     return [a.replace(":100", ":10") if a.startswith(("damping=", "gradient=")) else a for a in out]
 
 
-def measure(name, argv, units, unit, port, setup, *, repeat, clock, ports, cwd):
-    if setup:
-        subprocess.run([str(EXE), *setup], cwd=cwd, check=True, stdout=subprocess.DEVNULL, env=_child_env(cwd))
+def setup_argvs(setup) -> list:
+    """The set-up argvs of a row: None, one argv or a list of argvs."""
+    if not setup:
+        return []
+    return [list(setup)] if isinstance(setup[0], str) else [list(a) for a in setup]
+
+
+def measure(name, argv, units, unit, port, setup, *, repeat, clock, ports, cwd, done=None):
+    """One row; ``done`` (a set) holds the set-up argvs already run, which are not run again."""
+    for step in setup_argvs(setup):
+        if done is not None and tuple(step) in done:
+            continue
+        subprocess.run([str(EXE), *step], cwd=cwd, check=True, stdout=subprocess.DEVNULL, env=_child_env(cwd))
+        if done is not None:
+            done.add(tuple(step))
     cli_run(_small(argv), cwd)  # warm-up (numba caches, page cache)
     runs = [cli_run(argv, cwd) for _ in range(repeat)]
     best = min(runs, key=lambda r: r[0])
@@ -445,12 +487,12 @@ def main(argv=None):
         report = {"machine": machine()}
         ports = scipy_units(1 if args.quick else args.scipy)
         report["scipy_port_s_per_unit"] = ports
-        rows = []
+        rows, done = [], set()
         for name, cmd, units, unit, port, setup in commands(work, args.quick):
             if args.only and not any(o in name for o in args.only) or "none" in args.only:
                 continue
             rows.append(measure(name, cmd, units, unit, port, setup, repeat=1 if args.quick else args.repeat,
-                                clock=clock, ports=ports, cwd=work))
+                                clock=clock, ports=ports, cwd=work, done=done))
             print(f"{name}: {rows[-1]['cli_wall_s']:.2f} s", file=sys.stderr)
         report["commands"] = rows
         if args.startup:
