@@ -72,31 +72,46 @@ def fixed_margins(fig, margins: dict, layout: str) -> None:
     fig._judderlab_layout = layout
 
 
-def overflows(fig) -> bool:
-    """Whether a text drawn on ``fig`` at its last draw (a title, an axis label, a tick label
-    in view, a legend, a figure text) reaches past the figure's edge by more than half a
-    pixel. The texts' extents only (a few ms: their layout is cached by the draw), not the
-    whole figure's tight box (the lines' paths too, about ten times as long)."""
-    renderer = fig.canvas.get_renderer()
-    width, height = fig.bbox.width, fig.bbox.height
-    texts = list(fig.texts)
-    legends = list(fig.legends)
-    for ax in fig.axes:
-        for axis in (ax.xaxis, ax.yaxis):
-            if not axis.get_visible():
-                continue
-            lo, hi = sorted(axis.get_view_interval())
-            slack = (hi - lo) * 1e-9
-            for tick in (*axis.majorTicks, *axis.minorTicks):  # the ticks of the last draw
-                loc = tick.get_loc()
-                if loc is not None and lo - slack <= loc <= hi + slack:
-                    texts += [tick.label1, tick.label2]
-            texts.append(axis.label)
-        texts += [ax.title, getattr(ax, "_left_title", None), getattr(ax, "_right_title", None), *ax.texts]
-        legends.append(ax.get_legend())
-    boxes = [t.get_window_extent(renderer) for t in texts if t is not None and t.get_visible() and t.get_text()]
-    boxes += [g.get_window_extent(renderer) for g in legends if g is not None and g.get_visible()]
-    return any(b.x0 < -0.5 or b.y0 < -0.5 or b.x1 > width + 0.5 or b.y1 > height + 0.5 for b in boxes)
+def overflows(fig, dpi: float | None = None) -> bool:
+    """Whether a text drawn on ``fig`` (a title, an axis label, a tick label in view, a
+    legend, a figure text) reaches past the figure's edge by more than half a pixel at
+    ``dpi`` [1/in] (default the figure's; text extents do not scale exactly with the
+    resolution, so a PNG is checked at the one it is written at). The texts' extents
+    only, not the whole figure's tight box (the lines' paths too, several times as long)."""
+    old = fig.dpi
+    if dpi is not None and dpi != old:
+        fig.set_dpi(dpi)
+    try:
+        renderer = fig.canvas.get_renderer()
+        width, height = fig.bbox.width, fig.bbox.height
+        texts = list(fig.texts)
+        legends = list(fig.legends)
+        for ax in fig.axes:
+            for axis in (ax.xaxis, ax.yaxis):
+                if not axis.get_visible():
+                    continue
+                lo, hi = sorted(axis.get_view_interval())
+                slack = (hi - lo) * 1e-9
+                ticks = (*axis.get_major_ticks(len(axis.get_majorticklocs())),
+                         *axis.get_minor_ticks(len(axis.get_minorticklocs())))  # the current ones
+                for tick in ticks:
+                    loc = tick.get_loc()
+                    if loc is not None and lo - slack <= loc <= hi + slack:
+                        texts += [tick.label1, tick.label2]
+                texts.append(axis.label)
+            texts += [*_titles(ax), *ax.texts]
+            legends.append(ax.get_legend())
+        boxes = [t.get_window_extent(renderer) for t in texts if t is not None and t.get_visible() and t.get_text()]
+        boxes += [g.get_window_extent(renderer) for g in legends if g is not None and g.get_visible()]
+        return any(b.x0 < -0.5 or b.y0 < -0.5 or b.x1 > width + 0.5 or b.y1 > height + 0.5 for b in boxes)
+    finally:
+        if fig.dpi != old:
+            fig.set_dpi(old)
+
+
+def _titles(ax) -> list:
+    """The axes' three title texts (centre, left, right: matplotlib keeps the last two private)."""
+    return [ax.title, getattr(ax, "_left_title", None), getattr(ax, "_right_title", None)]
 
 
 def save_png(fig, path, *, dpi: int = DPI, field: str | None = "--out") -> Path:
@@ -108,10 +123,12 @@ def save_png(fig, path, *, dpi: int = DPI, field: str | None = "--out") -> Path:
     def write(tmp):
         fig.savefig(tmp, dpi=dpi, format="png", pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
         layout = getattr(fig, "_judderlab_layout", None)
-        if layout is not None and overflows(fig):  # laid out, the titles wrapped at the figure's width
+        if layout is not None and overflows(fig, dpi):  # laid out, the titles wrapped at the figure's width
             fig._judderlab_layout = None
             for ax in fig.axes:
-                ax.title.set_wrap(True)
+                for title in _titles(ax):
+                    if title is not None:
+                        title.set_wrap(True)
             for text in fig.texts:
                 text.set_wrap(True)
             fig.set_layout_engine(layout)
