@@ -1,15 +1,19 @@
 """The F distribution's survival function and Student's t quantile, in plain Python.
 
 ``identify`` needs one value of each per condition (its F-test for curvature,
-:func:`judderlab.identify.fit.choose_model`, and its bootstrap's t interval,
-:func:`judderlab.identify.uncertainty.condition_uncertainty`). ``scipy.special`` gives
+:func:`judderlab.identify.fit.select_model`, and its bootstrap's t interval,
+:func:`judderlab.identify.uncertainty.bootstrap_condition`). ``scipy.special`` gives
 them as ``fdtrc`` and ``stdtrit``, but importing it takes about 0.2 s (a sixth of the
 command); these are the same functions from the regularised incomplete beta function by
-its continued fraction (modified Lentz; Press et al., Numerical Recipes, 3rd ed., §6.4).
-Against ``scipy.special`` (tested): up to 1,000 degrees of freedom within 1e-12 relative,
-up to 10^5 within 1e-9 (the log-gamma terms of large arguments cancel), for F values from
-1e-8 to 1e6 and quantiles from 0.6 to 1 - 1e-9. ``identify`` asks for F(1, n - 3) and the
-0.975 quantile of t(n - 1), n the points or engagements of one condition.
+its continued fraction (modified Lentz; Press et al., Numerical Recipes, 3rd ed., §6.4),
+with log B(a, b) by Stirling's series beyond 10 (as R's ``lbeta``: no cancellation of
+log-gamma terms). Against ``scipy.special`` (tested), for F values from 1e-8 to 1e6 and
+quantiles from 0.6 to 1 - 1e-9: up to 1,000 degrees of freedom within 1e-12 relative;
+from 10^4 to 10^8 within 2e-8 (the continued fraction loses digits as a parameter
+grows; the F survival function 2.4e-9 at 10^8 against a 40-digit evaluation, where
+scipy's is within 3e-14). ``identify`` asks for F(1, n - 3) and the 0.975 quantile of
+t(n - 1), n the points or engagements of one condition, and compares the p-value with
+its 5 % level.
 """
 
 from __future__ import annotations
@@ -18,9 +22,30 @@ import math
 
 __all__ = ["betainc", "f_sf", "t_cdf", "t_ppf"]
 
-_EPS = 1e-16
+_EPS = 2.220446049250313e-16  # the machine epsilon (sys.float_info.epsilon)
 _TINY = 1e-300
 _MAX_TERMS = 100_000
+_LN_SQRT_2PI = 0.9189385332046728  # log(sqrt(2 pi))
+
+
+def _stirling_rest(x: float) -> float:
+    """log Gamma(x) - ((x - 1/2) log x - x + log sqrt(2 pi)) for x >= 10 (the Stirling series:
+    its first neglected term is below 1e-17 there)."""
+    z = 1.0 / (x * x)
+    return (1.0 / 12.0 - z * (1.0 / 360.0 - z * (1.0 / 1260.0 - z * (1.0 / 1680.0 - z / 1188.0)))) / x
+
+
+def _log_beta(a: float, b: float) -> float:
+    """log B(a, b) = log Gamma(a) + log Gamma(b) - log Gamma(a + b), without the cancellation of
+    those terms when a or b is large (R's ``lbeta``: Stirling's series beyond 10)."""
+    p, q = min(a, b), max(a, b)
+    if p >= 10.0:
+        corr = _stirling_rest(p) + _stirling_rest(q) - _stirling_rest(p + q)
+        return -0.5 * math.log(q) + _LN_SQRT_2PI + corr + (p - 0.5) * math.log(p / (p + q)) + q * math.log1p(-p / (p + q))
+    if q >= 10.0:
+        corr = _stirling_rest(q) - _stirling_rest(p + q)
+        return math.lgamma(p) + corr + p - p * math.log(p + q) + (q - 0.5) * math.log1p(-p / (p + q))
+    return math.lgamma(p) + math.lgamma(q) - math.lgamma(p + q)
 
 
 def _continued_fraction(a: float, b: float, x: float) -> float:
@@ -50,11 +75,16 @@ def betainc(a: float, b: float, x: float, y: float | None = None) -> float:
     y = 1.0 - x if y is None else y
     if not (a > 0 and b > 0):
         raise ValueError(f"betainc needs a > 0 and b > 0, got a={a}, b={b}")
+    if math.isnan(x) or math.isnan(y):
+        return math.nan
     if x <= 0.0:
         return 0.0
     if y <= 0.0:
         return 1.0
-    log_front = a * math.log(x) + b * math.log(y) + math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b)
+    # log x and log y from the smaller of the two (log1p): a * log x for a large a and x near 1
+    log_x = math.log1p(-y) if y < 0.5 else math.log(x)
+    log_y = math.log1p(-x) if x < 0.5 else math.log(y)
+    log_front = a * log_x + b * log_y - _log_beta(a, b)
     front = math.exp(log_front)
     if x < (a + 1.0) / (a + b + 2.0):
         return front * _continued_fraction(a, b, x) / a
@@ -63,6 +93,8 @@ def betainc(a: float, b: float, x: float, y: float | None = None) -> float:
 
 def f_sf(d1: float, d2: float, f: float) -> float:
     """P(F > f) for F of ``d1`` and ``d2`` degrees of freedom (``scipy.special.fdtrc``)."""
+    if math.isnan(f):
+        return math.nan
     if not f > 0:
         return 1.0
     if math.isinf(f):
@@ -73,6 +105,8 @@ def f_sf(d1: float, d2: float, f: float) -> float:
 
 def t_cdf(df: float, t: float) -> float:
     """P(T <= t) for Student's T of ``df`` degrees of freedom (``scipy.special.stdtr``)."""
+    if math.isnan(t):
+        return math.nan
     if t == 0:
         return 0.5
     denominator = df + t * t
@@ -95,7 +129,7 @@ def t_ppf(df: float, p: float) -> float:
         return 1.0 / math.tan(math.pi * q)
     if df == 2:
         return (2.0 * p - 1.0) / math.sqrt(2.0 * p * q)
-    log_norm = math.lgamma((df + 1.0) / 2.0) - math.lgamma(df / 2.0) - 0.5 * math.log(df * math.pi)
+    log_norm = -_log_beta(df / 2.0, 0.5) - 0.5 * math.log(df)  # the density's log at t = 0
 
     def upper(t):
         denominator = df + t * t

@@ -13,12 +13,12 @@ from scipy.special import fdtrc, stdtr, stdtrit
 from judderlab._special import betainc, f_sf, t_cdf, t_ppf
 
 SMALL = [1, 2, 3, 4, 5, 7, 10, 20, 30, 50, 100, 300, 1000]
-LARGE = [1e4, 3e4, 1e5]
+LARGE = [1e4, 3e4, 1e5, 1e6, 1e7, 1e8]
 F_VALUES = [1e-8, 1e-3, 0.1, 0.5, 1.0, 2.0, 4.0, 10.0, 30.0, 100.0, 1e3, 1e6]
 P_VALUES = [0.6, 0.75, 0.9, 0.95, 0.975, 0.99, 0.999, 1 - 1e-6, 1 - 1e-9]
 
 
-@pytest.mark.parametrize("dfs, rtol", [(SMALL, 1e-12), (LARGE, 1e-9)])
+@pytest.mark.parametrize("dfs, rtol", [(SMALL, 1e-12), (LARGE, 1e-8)])
 def test_f_survival_and_t_quantile_are_scipys(dfs, rtol):
     for d2 in dfs:
         for d1 in (1, 2, 5):
@@ -35,11 +35,13 @@ def test_f_survival_and_t_quantile_are_scipys(dfs, rtol):
 
 def test_edges_and_the_incomplete_beta_function():
     assert f_sf(1, 10, 0.0) == 1.0 and f_sf(1, 10, math.inf) == 0.0
+    assert math.isnan(f_sf(1, 10, math.nan)) and math.isnan(t_cdf(5, math.nan))  # as scipy's
     assert t_ppf(7, 0.5) == 0.0 and t_cdf(7, 0.0) == 0.5
     for a, b, x in [(0.5, 0.5, 0.3), (2.0, 3.0, 0.9), (50.0, 0.5, 0.99), (0.5, 200.0, 1e-4)]:
         assert betainc(a, b, x) == pytest.approx(scipy_betainc(a, b, x), rel=1e-12), (a, b, x)
-    # large a and b: their log-gamma terms cancel (2,000 degrees of freedom: 2.4e-12 off)
-    assert betainc(1e3, 1e3, 0.5) == pytest.approx(0.5, rel=1e-9)
+    # large a and b: log B(a, b) by Stirling's series (the log-gamma terms would cancel)
+    assert betainc(1e3, 1e3, 0.5) == pytest.approx(0.5, rel=1e-13)
+    assert betainc(5e7, 5e7, 0.5) == pytest.approx(0.5, rel=2e-8)  # (1.0e-8 off)
     with pytest.raises(ValueError, match="0 < p < 1"):
         t_ppf(3, 1.0)
     with pytest.raises(ValueError, match="a > 0"):
