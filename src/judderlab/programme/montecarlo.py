@@ -324,6 +324,10 @@ def _run_chunk(payload: _LaunchChunk, setup, cancel=None, pool=None):
     from judderlab.vehicle.launch import _run_plan
 
     cases, plan = setup.result()
+    if cancel is not None and cancel.is_set():  # given up while this waited for its set-up
+        from judderlab.drivetrain.simulate import RunCancelled
+
+        raise RunCancelled("the run was cancelled")
     return cases, plan, list(_run_plan(plan, run_members=payload.run_launches, cancel=cancel, pool=pool))
 
 
@@ -374,9 +378,9 @@ class _Ahead(Ahead):
 
         setup_pool = ThreadPoolExecutor(1, thread_name_prefix="launch-setup")
         # two chunks' engine runs at once, their kernel calls on one pool of a thread per core
-        # (first in, first out: the earlier chunk's calls first), so that a core that ends its
-        # share of a chunk goes on with the next chunk's rather than waiting for the other
-        # core and for the chunk's Python between two runs
+        # (in the order submitted: a chunk's calls of one topology at a time), so that a core
+        # that ends its share of a chunk goes on with the next chunk's rather than waiting for
+        # the other core and for the chunk's Python between two runs
         engine_pool = ThreadPoolExecutor(2, thread_name_prefix="launch-engine")
         kernel_pool = ThreadPoolExecutor(cores(), thread_name_prefix="launch-kernel")
         self.cancel = threading.Event()  # set by close(): the engine run stops at its next kernel call
