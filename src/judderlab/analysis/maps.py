@@ -275,11 +275,12 @@ MAP_MARGINS = {"left": 0.14, "right": 0.955, "bottom": 0.11, "top": 0.93}
 
 def map_figure(result: MapResult, quantity: str = "growth_sim"):
     """The figure :meth:`MapResult.write` saves: :meth:`MapResult.plot` of ``quantity`` on a
-    figure of its own (Agg canvas, no pyplot, :data:`MAP_MARGINS`)."""
-    from judderlab._figure import DPI, new_figure
+    figure of its own (Agg canvas, no pyplot, :data:`MAP_MARGINS`; laid out by
+    ``tight_layout`` after all where its texts do not fit them, :func:`judderlab._figure.fixed_margins`)."""
+    from judderlab._figure import DPI, fixed_margins, new_figure
 
     fig = new_figure(figsize=MAP_FIGSIZE, dpi=DPI)
-    fig.subplots_adjust(**MAP_MARGINS)
+    fixed_margins(fig, MAP_MARGINS, "tight")
     result.plot(ax=fig.add_subplot(), quantity=quantity)
     return fig
 
