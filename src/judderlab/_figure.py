@@ -66,8 +66,9 @@ def fixed_margins(fig, margins: dict, layout: str) -> None:
     takes them) instead of a layout pass, which costs a run folder's figure about 0.2 s.
     The margins are what the ``layout`` engine ("constrained", "tight") gives the usual
     labels; :func:`save_png` checks the drawn figure and, where a text reaches past its
-    edge (a long title or name, wide tick labels), wraps the titles at the figure's width,
-    lays it out with that engine and draws it again, so that nothing is clipped."""
+    edge (a long title or name, wide tick labels), wraps the titles and axis labels at the
+    figure's edges, lays it out with that engine and draws it again, so that nothing is
+    clipped."""
     fig.subplots_adjust(**margins)
     fig._judderlab_layout = layout
 
@@ -123,12 +124,12 @@ def save_png(fig, path, *, dpi: int = DPI, field: str | None = "--out") -> Path:
     def write(tmp):
         fig.savefig(tmp, dpi=dpi, format="png", pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
         layout = getattr(fig, "_judderlab_layout", None)
-        if layout is not None and overflows(fig, dpi):  # laid out, the titles wrapped at the figure's width
+        if layout is not None and overflows(fig, dpi):  # laid out, titles and axis labels wrapped at the figure's edges
             fig._judderlab_layout = None
             for ax in fig.axes:
-                for title in _titles(ax):
-                    if title is not None:
-                        title.set_wrap(True)
+                for text in (*_titles(ax), ax.xaxis.label, ax.yaxis.label):
+                    if text is not None:
+                        text.set_wrap(True)
             for text in fig.texts:
                 text.set_wrap(True)
             fig.set_layout_engine(layout)

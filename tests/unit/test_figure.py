@@ -324,3 +324,28 @@ def test_a_fixed_margins_figure_is_laid_out_where_its_texts_do_not_fit(tmp_path)
     ax.set_yticks([0, 1], ["a tick label far wider than the margin", "1"])
     save_png(plain, tmp_path / "plain.png")
     assert plain.get_layout_engine() is None and overflows(plain)  # as drawn: not this function's figure
+
+
+def test_a_map_whose_axis_names_do_not_fit_its_margins_is_laid_out(tmp_path):
+    """map_figure's fixed margins (MAP_MARGINS) with an x axis named at length (a model
+    file's parameter described in full): its label reaches past the figure's edges, so
+    save_png wraps it, lays the map out (tight_layout, as the margins stand for) and writes
+    it again, nothing outside then; the usual names keep the margins."""
+    from judderlab._figure import overflows
+    from judderlab.analysis.maps import MAP_MARGINS
+
+    usual = map_figure(_result(), "growth_sim")
+    save_png(usual, tmp_path / "usual.png")
+    assert usual.get_layout_engine() is None and usual.axes[0].get_position().x0 == pytest.approx(
+        MAP_MARGINS["left"])
+    r = _result()
+    long_x = MapAxis("damping of the eddy-current brake between the disc and the ground of the judder bench",
+                     "brake.damping", r.x.values, "N m s/rad")
+    fig = map_figure(MapResult(long_x, r.y, *[getattr(r, f) for f in ("growth_sim", "amplitude", "growth_linear",
+                                                                         "status", "column", "metadata")]),
+                     "growth_sim")
+    fig.canvas.draw()
+    assert overflows(fig, _figure.DPI)
+    save_png(fig, tmp_path / "long.png")
+    assert type(fig.get_layout_engine()).__name__ == "TightLayoutEngine"
+    assert not overflows(fig, _figure.DPI)  # the label wrapped, the axes moved up to make room
