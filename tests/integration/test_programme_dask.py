@@ -85,21 +85,40 @@ def test_bench_tasks_on_dask(client):
 
 
 def test_killing_a_worker_mid_run_still_gives_the_same_result(client, in_process):
+    """A worker killed while it computes (SIGKILL, after the run's first chunk finished and
+    while chunks are still assigned) loses its tasks; the scheduler computes them again
+    and the result is the in-process one to the bit. The kill comes from a thread watching
+    the scheduler rather than from a finished chunk's callback: the chunks are reported in
+    order, and where chunk 0's worker started slower than the other, every chunk could be
+    done by the time chunk 0 is reported (no worker busy then to kill)."""
+    import threading
+    import time
+
     killed = []
+    stop = threading.Event()
 
-    def kill_one(i, result):
-        if killed:
-            return
-        busy = {w: keys for w, keys in client.processing().items() if keys}
-        if not busy:
-            return
-        worker = sorted(busy)[0]
-        pid = client.run(os.getpid, workers=[worker])[worker]
-        os.kill(pid, signal.SIGKILL)
-        killed.append((worker, pid, len(busy[worker])))
+    def finished(dask_scheduler):  # tasks whose results are held: the run's finished chunks
+        return sum(1 for ts in dask_scheduler.tasks.values() if ts.state == "memory")
 
-    remote = run_programme(MATERIAL, PROGRAMME, client=client, chunk_size=15, on_chunk=kill_one)
-    assert killed and killed[0][2] >= 1, "no worker was busy when the first chunk finished"
+    def kill_one():
+        while not stop.is_set():
+            processing = {w: keys for w, keys in client.processing().items() if keys}
+            if processing and client.run_on_scheduler(finished) >= 1:  # one chunk done, others under way
+                worker = sorted(processing)[0]
+                pid = client.run(os.getpid, workers=[worker])[worker]
+                os.kill(pid, signal.SIGKILL)
+                killed.append((worker, pid, len(processing[worker])))
+                return
+            time.sleep(0.002)
+
+    watcher = threading.Thread(target=kill_one, daemon=True)
+    watcher.start()
+    try:
+        remote = run_programme(MATERIAL, PROGRAMME, client=client, chunk_size=15)
+    finally:
+        stop.set()
+        watcher.join(30)
+    assert killed and killed[0][2] >= 1, "no worker was busy after the first chunk finished"
     _same(remote, in_process)
     client.wait_for_workers(2, timeout=60)  # the nanny restarts the killed worker
 
