@@ -29,10 +29,11 @@ _LN_SQRT_2PI = 0.9189385332046728  # log(sqrt(2 pi))
 
 
 def _stirling_rest(x: float) -> float:
-    """log Gamma(x) - ((x - 1/2) log x - x + log sqrt(2 pi)) for x >= 10 (the Stirling series:
-    its first neglected term is below 1e-17 there)."""
+    """log Gamma(x) - ((x - 1/2) log x - x + log sqrt(2 pi)) for x >= 10 (the Stirling series
+    to x^-13: its first neglected term, 3617 / (122400 x^15), is below 3e-17 there)."""
     z = 1.0 / (x * x)
-    return (1.0 / 12.0 - z * (1.0 / 360.0 - z * (1.0 / 1260.0 - z * (1.0 / 1680.0 - z / 1188.0)))) / x
+    return (1.0 / 12.0 - z * (1.0 / 360.0 - z * (1.0 / 1260.0 - z * (1.0 / 1680.0 - z * (
+        1.0 / 1188.0 - z * (691.0 / 360360.0 - z / 156.0)))))) / x
 
 
 def _log_beta(a: float, b: float) -> float:
