@@ -42,6 +42,9 @@ __all__ = ["ClutchStateCheck", "StabilityResult", "clutch_state_at", "critical_s
 #: search range of the gradient [s/m]: |mu'| beyond 100 s/m has no physical meaning
 SLOPE_LIMIT = 100.0
 
+#: A clutch's state by its engine mode (+-1 slipping, 0 stuck, 2 open; judderlab.drivetrain.Event).
+_MODE_STATES = {0: "stuck", 1: "slipping", -1: "slipping", 2: "open"}
+
 
 @dataclass(frozen=True)
 class StabilityResult:
@@ -302,15 +305,13 @@ def clutch_state_at(network, clutch: str, time: float, *, solver: str = "batch",
     if column is not None and len(column) and any("event log full" in w for w in res.warnings):
         # more switches than the log holds (max_events): the last ones stored are not the last
         # ones; the run ends at ``time``, so its mode column's last value is the state there
-        state = {0: "stuck", 1: "slipping", -1: "slipping", 2: "open"}.get(int(column[-1]), "unknown")
-        return ClutchStateCheck(clutch, float(time), state, len(events))
-    if events:
+        mode = int(column[-1])
+    elif events:
         mode = events[-1].mode
-        state = {0: "stuck", 1: "slipping", -1: "slipping", 2: "open"}.get(mode, "unknown")
     else:
         model = linearize(network, time=float(time))
-        state = model.clutch_states.get(clutch, "unknown")
-    return ClutchStateCheck(clutch, float(time), state, len(events))
+        return ClutchStateCheck(clutch, float(time), model.clutch_states.get(clutch, "unknown"), 0)
+    return ClutchStateCheck(clutch, float(time), _MODE_STATES.get(mode, "unknown"), len(events))
 
 
 def linearisation_warning(result: StabilityResult, check: ClutchStateCheck) -> str:

@@ -634,28 +634,28 @@ def run_setup(setup: BatchSetup, *, max_events: int = 1024, speed_limit: float =
         done[0] += e - s
         return s, out, final
 
-    n_threads = threads or min(len(bounds), _cores())
-    if pool is not None:
-        futures = [pool.submit(run, se) for se in bounds]
+    def collect(items):
+        for item in items:
+            chunks.append(item)
+            if progress:
+                progress(done[0], B)
+
+    def on(executor):
+        futures = [executor.submit(run, se) for se in bounds]
         try:
-            for f in futures:
-                chunks.append(f.result())
-                if progress:
-                    progress(done[0], B)
+            collect(f.result() for f in futures)
         finally:  # on an error or a cancel: the calls not started are dropped
             for f in futures:
                 f.cancel()
+
+    n_threads = threads or min(len(bounds), _cores())
+    if pool is not None:
+        on(pool)
     elif n_threads > 1 and len(bounds) > 1:
-        with ThreadPoolExecutor(n_threads) as pool:
-            for item in pool.map(run, bounds):
-                chunks.append(item)
-                if progress:
-                    progress(done[0], B)
+        with ThreadPoolExecutor(n_threads) as own:
+            on(own)
     else:
-        for se in bounds:
-            chunks.append(run(se))
-            if progress:
-                progress(done[0], B)
+        collect(run(se) for se in bounds)
 
     t = np.arange(n_out) * output_interval
     events = EventLog(ev_time, ev_comp, ev_kind, ev_mode, ev_count, compiled.clutch_names)
