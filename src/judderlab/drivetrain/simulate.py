@@ -604,8 +604,7 @@ def run_setup(setup: BatchSetup, *, max_events: int = 1024, speed_limit: float =
     done = [0]
 
     def run(se):
-        if cancel is not None and cancel.is_set():
-            raise RunCancelled("the run was cancelled")
+        check_cancel(cancel)
         s, e = se
         f = {k: np.ascontiguousarray(v[..., s:e]) for k, v in floats.items()}
         x = {k: (np.ascontiguousarray(v[:, s:e]) if v.ndim == 2 else v) for k, v in ext.items()}
@@ -685,6 +684,12 @@ def run_setup(setup: BatchSetup, *, max_events: int = 1024, speed_limit: float =
 
 class RunCancelled(Exception):
     """A :func:`run_setup` stopped by its ``cancel`` event (no result: the caller gave it up)."""
+
+
+def check_cancel(cancel) -> None:
+    """Raise :class:`RunCancelled` if ``cancel`` (a :class:`threading.Event` or None) is set."""
+    if cancel is not None and cancel.is_set():
+        raise RunCancelled("the run was cancelled")
 
 
 #: Members x steps from which ``simulate_batch(kernel="auto")`` runs on a kernel generated

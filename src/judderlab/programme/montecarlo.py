@@ -321,13 +321,11 @@ def _run_chunk(payload: _LaunchChunk, setup, cancel=None, pool=None):
     """The engine's runs of a chunk (``judderlab.vehicle.launch._run_plan``) from the future of
     its :func:`_prepare_chunk`: (cases, plan, runs); ``cancel``: an event that stops them,
     ``pool``: the executor of their kernel calls (:func:`judderlab.drivetrain.simulate.run_setup`)."""
+    from judderlab.drivetrain.simulate import check_cancel
     from judderlab.vehicle.launch import _run_plan
 
     cases, plan = setup.result()
-    if cancel is not None and cancel.is_set():  # given up while this waited for its set-up
-        from judderlab.drivetrain.simulate import RunCancelled
-
-        raise RunCancelled("the run was cancelled")
+    check_cancel(cancel)  # given up while this waited for its set-up
     return cases, plan, list(_run_plan(plan, run_members=payload.run_launches, cancel=cancel, pool=pool))
 
 
