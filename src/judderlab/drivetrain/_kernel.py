@@ -67,8 +67,19 @@ _LAWS = _law_dispatch()
 _law_mu = _LAWS.law_mu
 _LAW_LINEAR, _LAW_LUGRE, _LAW_DAHL = _LAWS.CODES["linear"], _LAWS.CODES["lugre"], _LAWS.CODES["dahl"]
 KNOWN_LAWS = dict(_LAWS.CODES)
-_EV_STICK, _EV_BREAKAWAY, _EV_REVERSE, _EV_OPEN, _EV_CLOSE = 1, 2, 3, 4, 5
+_EV_STICK, _EV_BREAKAWAY, _EV_REVERSE, _EV_OPEN, _EV_CLOSE = (np.int64(k) for k in (1, 2, 3, 4, 5))
 _STATUS_OK, _STATUS_DIVERGED, _STATUS_TIEUP = 0, 1, 2
+# constant arguments of the kernels' calls to each other. numba compiles a callee once per
+# distinct argument types, and a Python literal (0, 1, False) or a variable it holds for
+# part of the type inference is a type of its own (Literal[int](0)): each such call
+# compiled its callee, and everything the callee calls, again (seven copies of _jl_rk4;
+# the first compile of a launch took about twice as long). numpy scalars are plain int64 /
+# bool. One literal stays, on purpose: a whole-batch call's first member b0 = 0, with which
+# the members' loops run about 25 % faster (one more copy beside the single-member calls';
+# tests/unit/drivetrain/test_kernel_literals.py checks the rest).
+_ZERO, _ONE, _NONE = np.int64(0), np.int64(1), np.int64(-1)  # _NONE: no clutch
+_NO, _YES = np.bool_(False), np.bool_(True)
+_MODE_STUCK, _MODE_OPEN = np.int64(0), np.int64(2)
 # thresholds shared with the reference integrator (reference.py): a stuck clutch holds
 # |tau| <= capacity (1 + _CAPACITY_RTOL) + _TORQUE_ATOL [N*m]; a sliding clutch's crossing
 # is w_rel reaching _CROSSING_WTOL (1 + max |w|) [rad/s] past zero
@@ -419,7 +430,7 @@ def _jl_eval(
                 F[ia, b] -= ra * tau
     if n_stuck > 0:
         for b in range(b0, b1):
-            m = 0
+            m = _ZERO
             for c in range(ncl):
                 if modes[c, b] == 0:
                     scr_idx[m] = c
@@ -464,7 +475,7 @@ def _jl_project(b, W, modes, Minv, ndof, cl_a, cl_b, cl_ra, cl_rb, scr_A, scr_x,
     their work (row ncl + 1). Returns False if the stuck set is over-constrained.
     """
     ncl = cl_a.shape[0]
-    m = 0
+    m = _ZERO
     for c in range(ncl):
         if modes[c, b] == 0:
             scr_idx[m] = c
@@ -541,7 +552,7 @@ def _jl_ev(mdl, scr, Q, W, AK, Z, modes, sig, F, cl_dw, cl_tau, sp_tau, dE, stat
 
 @njit(cache=True, nogil=True)
 def _jl_sig(mdl, t, val, der, stack, dstack, left, b0, b1):
-    _jl_signals(t, mdl[26], mdl[27], mdl[28], val, der, stack, dstack, left, False, b0, b1)
+    _jl_signals(t, mdl[26], mdl[27], mdl[28], val, der, stack, dstack, left, _NO, b0, b1)
 
 
 @njit(cache=True, nogil=True)
@@ -568,8 +579,8 @@ def _jl_rk4(mdl, scr, wk, b0, b1, t0, h, Q, W, E, Z, oQ, oW, oE, oZ, dw1, sigh, 
     cl_lp = mdl[23]
     ncl = cl_law.shape[0]
     nE = dE.shape[0]
-    _jl_sig(mdl, t0 + 0.5 * h, sigh, dsigh, stack, dstack, False, b0, b1)
-    _jl_sig(mdl, t0 + h, sigl, dsigl, stack, dstack, True, b0, b1)
+    _jl_sig(mdl, t0 + 0.5 * h, sigh, dsigh, stack, dstack, _NO, b0, b1)
+    _jl_sig(mdl, t0 + h, sigl, dsigl, stack, dstack, _YES, b0, b1)
     for st in range(1, 5):
         wgt = h / 6.0 if (st == 1 or st == 4) else h / 3.0
         hs = 0.5 * h if st < 3 else h  # offset of the next stage
@@ -627,11 +638,11 @@ def _jl_sub(mdl, scr, wk, ms, b, t0, h, Qa, Wa, Ea, Za, Qo, Wo, Eo, Zo, mdw, mta
     ms0, mds0, msh, mdsh, msl, mdsl = ms
     AK, F, dE, sp_tau = wk[0], wk[1], wk[2], wk[3]
     stack, dstack = wk[10], wk[11]
-    _jl_sig(mdl, t0, ms0, mds0, stack, dstack, False, b, b + 1)
+    _jl_sig(mdl, t0, ms0, mds0, stack, dstack, _NO, b, b + 1)
     _jl_kin(mdl, Wa, AK, ms0, mds0, b, b + 1)
-    _jl_ev(mdl, scr, Qa, Wa, AK, Za, modes, ms0, F, mdw, mtau, sp_tau, dE, status, 1, energy, negf, b, b + 1)
+    _jl_ev(mdl, scr, Qa, Wa, AK, Za, modes, ms0, F, mdw, mtau, sp_tau, dE, status, _ONE, energy, negf, b, b + 1)
     _jl_rk4(mdl, scr, wk, b, b + 1, t0, h, Qa, Wa, Ea, Za, Qo, Wo, Eo, Zo, mdw, msh, mdsh, msl, mdsl, modes, nq,
-            status, 1, energy, has_dyn, negf)
+            status, _ONE, energy, has_dyn, negf)
     _jl_kin(mdl, Wo, AK, msl, mdsl, b, b + 1)
 
 
@@ -697,7 +708,7 @@ def _jl_resolve(mdl, scr, wk, b, t, Q, W, E, Z, sig, dsig, modes, crossing, brea
     cl_sig, cl_law = mdl[21], mdl[22]
     ncl = cl_law.shape[0]
     AK, F, dE, sp_tau = wk[0], wk[1], wk[2], wk[3]
-    _jl_ev(mdl, scr, Q, W, AK, Z, modes, sig, F, mdw, mtau, sp_tau, dE, status, 1, False, negf, b, b + 1)
+    _jl_ev(mdl, scr, Q, W, AK, Z, modes, sig, F, mdw, mtau, sp_tau, dE, status, _ONE, _NO, negf, b, b + 1)
     wscale = 1.0
     for d in range(ndof):
         wscale = max(wscale, 1.0 + abs(W[d, b]))
@@ -714,7 +725,7 @@ def _jl_resolve(mdl, scr, wk, b, t, Q, W, E, Z, sig, dsig, modes, crossing, brea
             if not closed and m != 2:
                 modes[c, b] = 2
                 Z[c, b] = 0.0  # unloaded bristles
-                _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, _EV_OPEN, 2)
+                _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, _EV_OPEN, _MODE_OPEN)
                 changed = True
             elif closed and m == 2:
                 modes[c, b] = 1 if dv >= 0.0 else -1
@@ -724,7 +735,7 @@ def _jl_resolve(mdl, scr, wk, b, t, Q, W, E, Z, sig, dsig, modes, crossing, brea
         if not closed:
             if m != 2:
                 modes[c, b] = 2
-                _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, _EV_OPEN, 2)
+                _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, _EV_OPEN, _MODE_OPEN)
                 changed = True
         elif m == 2:
             if abs(dv) > 1e-9 * wscale:
@@ -747,10 +758,10 @@ def _jl_resolve(mdl, scr, wk, b, t, Q, W, E, Z, sig, dsig, modes, crossing, brea
         if not _jl_project(b, W, modes, Minv, ndof, cl_a, cl_b, cl_ra, cl_rb, scr[0], scr[1], scr[2], scr[3], E):
             status[b] = _STATUS_TIEUP
             return True
-        _jl_ev(mdl, scr, Q, W, AK, Z, modes, sig, F, mdw, mtau, sp_tau, dE, status, 1, False, negf, b, b + 1)
+        _jl_ev(mdl, scr, Q, W, AK, Z, modes, sig, F, mdw, mtau, sp_tau, dE, status, _ONE, _NO, negf, b, b + 1)
         if status[b] != 0:
             return True
-        worst = -1
+        worst = _NONE
         worst_ex = 0.0
         for c in range(ncl):
             if modes[c, b] != 0:
@@ -776,7 +787,8 @@ def _jl_resolve(mdl, scr, wk, b, t, Q, W, E, Z, sig, dsig, modes, crossing, brea
         _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, kind, modes[c, b])
     for c in range(ncl):
         if cand[c] != 0:
-            _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, _EV_STICK if cand[c] == 1 else _EV_CLOSE, 0)
+            _jl_log(ev_time, ev_comp, ev_kind, ev_mode, ev_count, b, t, c, _EV_STICK if cand[c] == 1 else _EV_CLOSE,
+                    _MODE_STUCK)
     return changed
 
 
@@ -807,14 +819,14 @@ def _jl_locate(mdl, scr, wk, ms, b, ta, tb, tol, Qa, Wa, Ea, Za, Qe, We, Ee, Ze,
         wscale = 1.0
         for d in range(ndof):
             wscale = max(wscale, 1.0 + abs(Wa[d, b]))
-        _jl_sig(mdl, ta, ms0, mds0, stack, dstack, False, b, b + 1)
+        _jl_sig(mdl, ta, ms0, mds0, stack, dstack, _NO, b, b + 1)
         _jl_kin(mdl, Wa, AK, ms0, mds0, b, b + 1)
-        _jl_ev(mdl, scr, Qa, Wa, AK, Za, modes, ms0, F, mdw, mtau, sp_tau, dE, status, 1, False, negf, b, b + 1)
+        _jl_ev(mdl, scr, Qa, Wa, AK, Za, modes, ms0, F, mdw, mtau, sp_tau, dE, status, _ONE, _NO, negf, b, b + 1)
         for k in range(nk):
             ga[k] = _jl_gval(k, b, modes, ms0, mdw, mtau, mdl, wscale)
-        _jl_sig(mdl, tb, msl, mdsl, stack, dstack, True, b, b + 1)
+        _jl_sig(mdl, tb, msl, mdsl, stack, dstack, _YES, b, b + 1)
         _jl_kin(mdl, W, AK, msl, mdsl, b, b + 1)
-        _jl_ev(mdl, scr, Q, W, AK, Z, modes, msl, F, mdw, mtau, sp_tau, dE, status, 1, False, negf, b, b + 1)
+        _jl_ev(mdl, scr, Q, W, AK, Z, modes, msl, F, mdw, mtau, sp_tau, dE, status, _ONE, _NO, negf, b, b + 1)
         for k in range(nk):
             gb[k] = _jl_gval(k, b, modes, msl, mdw, mtau, mdl, wscale)
         te = math.inf
@@ -833,8 +845,8 @@ def _jl_locate(mdl, scr, wk, ms, b, ta, tb, tol, Qa, Wa, Ea, Za, Qe, We, Ee, Ze,
                 if not (lo < tm < hi):
                     tm = 0.5 * (lo + hi)
                 _jl_sub(mdl, scr, wk, ms, b, ta, tm - ta, Qa, Wa, Ea, Za, Qe, We, Ee, Ze, mdw, mtau, modes, nq,
-                        status, False, has_dyn, negf)
-                _jl_ev(mdl, scr, Qe, We, AK, Ze, modes, msl, F, mdw, mtau, sp_tau, dE, status, 1, False, negf,
+                        status, _NO, has_dyn, negf)
+                _jl_ev(mdl, scr, Qe, We, AK, Ze, modes, msl, F, mdw, mtau, sp_tau, dE, status, _ONE, _NO, negf,
                        b, b + 1)
                 gm = _jl_gval(k, b, modes, msl, mdw, mtau, mdl, wscale)
                 if gm <= 0.0:
@@ -867,7 +879,7 @@ def _jl_locate(mdl, scr, wk, ms, b, ta, tb, tol, Qa, Wa, Ea, Za, Qe, We, Ee, Ze,
             _jl_copy(W, We, b)
             _jl_copy(E, Ee, b)
             _jl_copy(Z, Ze, b)
-        _jl_sig(mdl, te, ms0, mds0, stack, dstack, False, b, b + 1)
+        _jl_sig(mdl, te, ms0, mds0, stack, dstack, _NO, b, b + 1)
         _jl_kin(mdl, We, AK, ms0, mds0, b, b + 1)
         _jl_resolve(mdl, scr, wk, b, te, Qe, We, Ee, Ze, ms0, mds0, modes, crossing, breakaway, mdw, mtau, cand,
                     status, negf, ev_time, ev_comp, ev_kind, ev_mode, ev_count)
@@ -926,10 +938,10 @@ def _jl_run(
     nE = ncl + 2
     nq = ndof + (nkin if kin_angles else 0)  # integrated angle rows
     depth = max(sig_depth, 1)
-    has_dyn = False
+    has_dyn = _NO
     for c in range(ncl):
         if cl_law[c] == _LAW_LUGRE or cl_law[c] == _LAW_DAHL:
-            has_dyn = True
+            has_dyn = _YES
     mdl = (Minv, Mk, ndof, nkin, sp_a, sp_b, sp_ra, sp_rb, sp_k, sp_c, sp_phi0, tq_n, tq_r, tq_sig,
            cl_a, cl_b, cl_ra, cl_rb, cl_irm, cl_rm, cl_peak, cl_sig, cl_law, cl_lp, kin_sig, kin_scale,
            sig_ops, sig_bounds, sig_par)
@@ -978,18 +990,18 @@ def _jl_run(
     cand = np.zeros(2 * max(ncl, 1), dtype=np.int64)  # per clutch: why stuck, mode on entry
     tol = 1e-10 * dt  # event-time bracket [s]
     n_out = out.shape[0]
-    n_stuck = 0
+    n_stuck = _ZERO
     for c in range(ncl):
         for b in range(nb):
             n_stuck += 1 if modes[c, b] == 0 else 0
 
     # every buffer gets the constant signals once; later calls skip them
-    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sig0, dsig0, stack, dstack, False, True, 0, nb)
-    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False, True, 0, nb)
-    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sigh, dsigh, stack, dstack, False, True, 0, nb)
-    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sigl, dsigl, stack, dstack, False, True, 0, nb)
+    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sig0, dsig0, stack, dstack, _NO, _YES, 0, nb)
+    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, _NO, _YES, 0, nb)
+    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sigh, dsigh, stack, dstack, _NO, _YES, 0, nb)
+    _jl_signals(0.0, sig_ops, sig_bounds, sig_par, sigl, dsigl, stack, dstack, _NO, _YES, 0, nb)
     for i in range(3):
-        _jl_signals(0.0, sig_ops, sig_bounds, sig_par, ms[2 * i], ms[2 * i + 1], stack, dstack, False, True, 0, nb)
+        _jl_signals(0.0, sig_ops, sig_bounds, sig_par, ms[2 * i], ms[2 * i + 1], stack, dstack, _NO, _YES, 0, nb)
     for n in range(n_steps + 1):
         t = n * dt
         sig0, sig1 = sig1, sig0
@@ -1063,18 +1075,18 @@ def _jl_run(
                                       accZ, Qe, We, Ee, Ze, Q, W, E, Z, mdw, mtau, ga, gb, cand, modes, nq, status,
                                       energy, has_dyn, negf, ev_time, ev_comp, ev_kind, ev_mode, ev_count)
                 else:
-                    done = _jl_resolve(mdl, scr, wk, b, t, Q, W, E, Z, sig0, dsig0, modes, -1, -1, mdw, mtau, cand,
-                                       status, negf, ev_time, ev_comp, ev_kind, ev_mode, ev_count)
+                    done = _jl_resolve(mdl, scr, wk, b, t, Q, W, E, Z, sig0, dsig0, modes, _NONE, _NONE, mdw, mtau,
+                                       cand, status, negf, ev_time, ev_comp, ev_kind, ev_mode, ev_count)
                 # stage 1 of the coming step again, for this member
                 _jl_kin_rows(W, AK, sig0, dsig0, kin_sig, kin_scale, ndof, b, b + 1)
-                _jl_ev(mdl, scr, Q, W, AK, Z, modes, sig0, F, dw0, tau0, sp_tau, dE, status, 1, energy, negf,
+                _jl_ev(mdl, scr, Q, W, AK, Z, modes, sig0, F, dw0, tau0, sp_tau, dE, status, _ONE, energy, negf,
                        b, b + 1)
                 changed = changed or done
                 if status[b] != 0:
                     t_fail[b] = t
                     break
         if changed:
-            n_stuck = 0
+            n_stuck = _ZERO
             for c in range(ncl):
                 for b in range(nb):
                     n_stuck += 1 if modes[c, b] == 0 else 0
@@ -1125,7 +1137,7 @@ def _jl_run(
             E, accE = accE, E
         if has_dyn:
             Z, accZ = accZ, Z
-        _jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False, False, 0, nb)
+        _jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, _NO, _NO, 0, nb)
         _jl_kin_rows(W, AK, sig1, dsig1, kin_sig, kin_scale, ndof, 0, nb)
         # --- end of step: divergence ---------------------------------------------------
         t1 = t + dt

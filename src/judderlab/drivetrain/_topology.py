@@ -90,9 +90,9 @@ MAX_CLUTCHES = 3
 _CALL_EV = "_jl_ev(mdl, scr, Q, W, AK, Z, modes, sig0, F, dw0, tau0, sp_tau, dE, status, n_stuck, energy, negf, 0, nb)"
 _CALL_RK4 = ("_jl_rk4(mdl, scr, wk, 0, nb, t, dt, Q, W, E, Z, accQ, accW, accE, accZ, dw0, sigh, dsigh, sigl, dsigl,\n"
              "                modes, nq, status, n_stuck, energy, has_dyn, negf)")
-_CALL_SIG = "_jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, False, False, 0, nb)"
+_CALL_SIG = "_jl_signals(t + dt, sig_ops, sig_bounds, sig_par, sig1, dsig1, stack, dstack, _NO, _NO, 0, nb)"
 _CALL_LOCATE = "_jl_locate(mdl, "
-_CALL_EV1 = ("_jl_ev(mdl, scr, Q, W, AK, Z, modes, sig0, F, dw0, tau0, sp_tau, dE, status, 1, energy, negf,\n"
+_CALL_EV1 = ("_jl_ev(mdl, scr, Q, W, AK, Z, modes, sig0, F, dw0, tau0, sp_tau, dE, status, _ONE, energy, negf,\n"
              "                       b, b + 1)")
 _LOOP = "    for n in range(n_steps + 1):\n"
 # _jl_run's switch pass over every clutch of every member (from its first line to the line
@@ -551,7 +551,7 @@ class _Gen(SignalsSource, TilesSource):
                 e(ind, f"sl2 = 1.0 if (m == {m1}) | (m == -{m1}) else 0.0")
                 e(ind, f"{negf(c)} = min({negf(c)}, sl2 * (mu_s + lp1_{c} * rm_{c} * abs(dw_{c})))")
             else:
-                e(ind, f"mu_s = _jl_mu({t.cl_law[c]}, cl_lp, {c}, b, 0.0) if m == 0 else 0.0")
+                e(ind, f"mu_s = _jl_mu(np.int64({t.cl_law[c]}), cl_lp, np.int64({c}), b, 0.0) if m == 0 else 0.0")
             e(ind, f"cap = pk_{c} * irm_{c} * max(Fn, 0.0) * max(mu_s, 0.0)")
             e(ind, f"slips = (m == {m0}) & (abs(tau_{c}) - cap * (1.0 + _CAPACITY_RTOL) - _TORQUE_ATOL > 0.0)")
             head = f"inside = ({step}) & ("
@@ -593,8 +593,8 @@ class _Gen(SignalsSource, TilesSource):
         e(1, '"""_jl_rk4(..., b0, b1) of this topology: the four stages of a member in one pass (the')
         e(1, "arrays it reads passed one by one, not the kernel's model and work tuples: a tuple")
         e(1, 'element taken out costs a reference count, each call some fifty)."""')
-        e(1, "_jlt_signals(t0 + 0.5 * h, sig_par, sigh, dsigh, False, tu, b0, b1)")
-        e(1, "_jlt_signals(t0 + h, sig_par, sigl, dsigl, True, tu, b0, b1)")
+        e(1, "_jlt_signals(t0 + 0.5 * h, sig_par, sigh, dsigh, _NO, tu, b0, b1)")
+        e(1, "_jlt_signals(t0 + h, sig_par, sigl, dsigl, _YES, tu, b0, b1)")
         e(1, "w16 = h / 6.0")
         e(1, "w13 = h / 3.0")
         e(1, "hh = 0.5 * h")
@@ -648,9 +648,9 @@ class _Gen(SignalsSource, TilesSource):
              "sp_tau,")
         e(0, "             b, t0, h, Qa, Wa, Ea, Qo, Wo, Eo, mdw, mtau, modes, status, negf):")
         e(1, '"""_jl_sub of this topology: member b re-stepped by h from (t0, state a) into state o."""')
-        e(1, "_jlt_signals(t0, sig_par, ms0, mds0, False, tu, b, b + 1)")
+        e(1, "_jlt_signals(t0, sig_par, ms0, mds0, _NO, tu, b, b + 1)")
         if t.nkin:
-            e(1, f"_jl_kin_rows(Wa, AK, ms0, mds0, kin_sig, kin_scale, {t.ndof}, b, b + 1)")
+            e(1, f"_jl_kin_rows(Wa, AK, ms0, mds0, kin_sig, kin_scale, np.int64({t.ndof}), b, b + 1)")
         e(1, "_jlt_ev1(P, cl_lp, Qa, Wa, AK, modes, ms0, F, mdw, mtau, sp_tau, dE, status, negf, b, b + 1)")
         self.restep(e)
         # the Illinois trials of _jlt_locate: the same re-step from the bracket's start, whose
@@ -673,7 +673,7 @@ class _Gen(SignalsSource, TilesSource):
         e(1, "_jlt_rk4m(P, tu, sig_par, cl_lp, F, dE, b, b + 1, t0, h, Qa, Wa, Ea, Qo, Wo, Eo, msh, mdsh, msl, mdsl,")
         e(1, "          modes, status, negf)")
         if self.t.nkin:
-            e(1, f"_jl_kin_rows(Wo, AK, msl, mdsl, kin_sig, kin_scale, {self.t.ndof}, b, b + 1)")
+            e(1, f"_jl_kin_rows(Wo, AK, msl, mdsl, kin_sig, kin_scale, np.int64({self.t.ndof}), b, b + 1)")
         e(0, "")
         e(0, "")
 
@@ -698,7 +698,7 @@ class _Gen(SignalsSource, TilesSource):
             e(3, f"return m * mdw[{c}, b] + _CROSSING_WTOL * wscale")
             e(2, "if m == 0:")
             e(3, f"cap = P[b, {col[f'pk_{c}']}] * P[b, {col[f'irm_{c}']}] * max(Fn, 0.0) * "
-                 f"max(_jl_mu({t.cl_law[c]}, cl_lp, {c}, b, 0.0), 0.0)")
+                 f"max(_jl_mu(np.int64({t.cl_law[c]}), cl_lp, np.int64({c}), b, 0.0), 0.0)")
             e(3, f"return -(abs(mtau[{c}, b]) - cap * (1.0 + _CAPACITY_RTOL) - _TORQUE_ATOL)")
             e(2, "return 1.0")
         e(1, "return 1.0")
@@ -713,7 +713,7 @@ _LOCATE_SUBS = (
      r"_jl_kin_rows(\1, AK, \2, \3, kin_sig, kin_scale, ndof, b, b + 1)"),
     (r"_jl_sig\(mdl, (\w+), (\w+), (\w+), stack, dstack, (\w+), b, b \+ 1\)",
      r"_jlt_signals(\1, sig_par, \2, \3, \4, tu, b, b + 1)"),
-    (r"_jl_ev\(mdl, scr, (\w+), (\w+), AK, \w+, modes, (\w+), F, mdw, mtau, sp_tau, dE, status, 1, \w+, negf,"
+    (r"_jl_ev\(mdl, scr, (\w+), (\w+), AK, \w+, modes, (\w+), F, mdw, mtau, sp_tau, dE, status, _ONE, \w+, negf,"
      r"\s*b, b \+ 1\)",
      r"_jlt_ev1(P, cl_lp, \1, \2, AK, modes, \3, F, mdw, mtau, sp_tau, dE, status, negf, b, b + 1)"),
     # (the state arrays by their names' first letters: the generic argument order Q, W, E, Z)
@@ -801,7 +801,7 @@ def _run_source(kmod, ev_params: str = "PV") -> str:
                      (_switch_pass(text), ""),
                      (_CALL_RK4, "_jlt_rk4(PV, tu, sig_par, cl_lp, F, dE, 0, nb, t, dt, Q, W, E, accQ, accW, accE, "
                                  "sigh, dsigh, sigl, dsigl, modes, status, negf)"),
-                     (_CALL_SIG, "_jlt_signals(t + dt, sig_par, sig1, dsig1, False, tu, 0, nb)"),
+                     (_CALL_SIG, "_jlt_signals(t + dt, sig_par, sig1, dsig1, _NO, tu, 0, nb)"),
                      (_CALL_LOCATE, "_jlt_locate(P, tu, mdl, "),
                      (_CALL_EV1, "_jlt_ev1(P, cl_lp, Q, W, AK, modes, sig0, F, dw0, tau0, sp_tau, dE, status, negf, b, b + 1)"),
                      (_LOOP, "    P, PV = _jlt_pack(mdl, sig_par, nb)\n    tu = _jlt_uniform(sig_par, nb)\n" + _LOOP)):
@@ -840,7 +840,7 @@ def _generated_source(topo: Topology, kmod) -> str:
     names_used = set(code.co_names) | set(kmod._jl_locate.py_func.__code__.co_names)
     # and what the generated functions call (_jlt_gval: the constants of _jl_gval)
     names_used |= {"_jl_on", "_jl_mu", "_jl_kin_rows", "_CROSSING_WTOL", "_CAPACITY_RTOL", "_TORQUE_ATOL",
-                   "_FORCE_ATOL"}
+                   "_FORCE_ATOL", "_ZERO", "_ONE", "_NO", "_YES"}
     used = sorted({n for n in names_used if hasattr(kmod, n)})
     e = _Src()
     e(0, f"# Generated by judderlab.drivetrain._topology for {topo!r}")

@@ -250,7 +250,7 @@ def rate_rows(t, accel, gearbox, n_valid, eligible, lockup, mode_hz, rest_speed,
         locked = not math.isnan(lockup[b])
         stop = lockup[b] - lockup_margin if locked else t[n - 1]
         # the take-up level
-        cnt = 0
+        cnt = np.int64(0)  # (a numpy int: a literal 0 would compile _median twice)
         for i in range(n):
             if t[i] >= take - rest_s and t[i] <= take and math.isfinite(a[i]):
                 buf[cnt] = a[i]
@@ -295,7 +295,7 @@ def rate_rows(t, accel, gearbox, n_valid, eligible, lockup, mode_hz, rest_speed,
                 inside += 1
         if inside < 8:
             continue
-        s0 = 0
+        s0 = np.int64(0)  # (likewise for _counted_median)
         while s0 < m and not (t[s0] >= t0 - pad_s):
             s0 += 1
         s1 = m - 1
