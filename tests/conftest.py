@@ -9,6 +9,18 @@ import threading
 import pytest
 
 
+@pytest.fixture(autouse=True, scope="session")
+def _no_compile_notice():
+    """The command line's "compiling judderlab's kernels" line (judderlab._compile_watch)
+    depends on what the numba cache already holds, not on the command: in-process command
+    tests would see it or not by the order they run in. Marked as said for the session;
+    tests/unit/test_compile_watch.py checks the line itself."""
+    from judderlab import _compile_watch
+
+    _compile_watch._STATE["told"] = True
+    yield
+
+
 class DeadlineExceeded(TimeoutError):
     """A call under the :func:`deadline` fixture ran past its time limit."""
 

@@ -90,3 +90,7 @@ def install() -> None:
 
 
 install()  # on import: the kernel modules import this module next to numba
+
+from judderlab import _compile_watch  # noqa: E402  (a first compile says so: see there)
+
+_compile_watch.install()

@@ -15,9 +15,10 @@ import contextlib
 import sys
 from collections.abc import Callable, Iterator
 
-__all__ = ["info", "is_quiet", "progress_callback", "set_quiet"]
+__all__ = ["compiling", "info", "is_quiet", "progress_callback", "set_compile_notice", "set_quiet"]
 
 _quiet = False  # set by the CLI's --quiet for the duration of one command
+_compile_notice = False  # set by the CLI: say when the kernels are compiled (a first run)
 
 
 def set_quiet(quiet: bool) -> None:
@@ -29,6 +30,21 @@ def set_quiet(quiet: bool) -> None:
 def is_quiet() -> bool:
     """Whether ``--quiet`` is in force."""
     return _quiet
+
+
+def set_compile_notice(on: bool) -> None:
+    """Whether :func:`compiling` prints its line (the command line turns it on for a command)."""
+    global _compile_notice
+    _compile_notice = bool(on)
+
+
+def compiling() -> None:
+    """Called once per process at the first compile of a judderlab kernel
+    (:mod:`judderlab._compile_watch`): a line on standard error if the command line asked
+    for it and is not quiet; library calls stay silent."""
+    if _compile_notice:
+        info("compiling judderlab's kernels for this machine: once per installed version, a minute or more "
+             "(later runs load them)")
 
 
 def info(message: str) -> None:

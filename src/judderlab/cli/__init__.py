@@ -112,13 +112,14 @@ def _root(
         "--debug", help="On an internal error (exit status 3) print the whole traceback.")] = False,
 ) -> None:
     """Options common to all subcommands."""
-    from judderlab.progress import set_quiet
+    from judderlab.progress import set_compile_notice, set_quiet
 
     _DEBUG[0] = debug
     ctx.call_on_close(lambda: _DEBUG.__setitem__(0, False))
 
     set_quiet(quiet)
-    ctx.call_on_close(lambda: set_quiet(False))  # in-process callers (tests) start afresh
+    set_compile_notice(True)  # a first run's compile says so (judderlab._compile_watch)
+    ctx.call_on_close(lambda: (set_quiet(False), set_compile_notice(False)))  # in-process callers start afresh
 
 
 # One module per command group (judderlab/cli/<group>.py), each with ``register(app)``;
