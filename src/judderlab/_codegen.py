@@ -93,9 +93,8 @@ def load_generated(stem: str, source: str):
     """Import ``source`` as the module ``_jlgen_<stem>_<hash>`` from a file of that name in
     :func:`cache_dir` (written atomically if absent); the same module object on later calls.
 
-    A file found is touched (its time is when it was last used, so pruning keeps the ones
-    in use); one that another process prunes between finding and importing it is written
-    again."""
+    A file found is marked as used (:func:`_mark_used`, so pruning keeps the ones in use);
+    one that another process prunes between finding and importing it is written again."""
     name = module_name(stem, source)
     with _LOCK:
         module = sys.modules.get(name)
@@ -126,12 +125,7 @@ def _ensure(path: Path, name: str, stem: str, source: str) -> None:
     """``path`` holds ``source``: touched if it does, written atomically if not."""
     try:
         if path.is_file() and path.read_text(encoding="utf-8") == source:
-            # touched only when half the pruning age old: numba's cache of the module is
-            # keyed by the file's mtime, so every touch makes the next run compile its
-            # kernels again (about 20 s); used at least every MAX_AGE / 2, a module in use
-            # is never old enough to be pruned
-            if time.time() - path.stat().st_mtime > MAX_AGE / 2:
-                os.utime(path)
+            _mark_used(path)
             return
     except OSError:
         pass
@@ -149,21 +143,52 @@ def _ensure(path: Path, name: str, stem: str, source: str) -> None:
     _prune(path.parent, stem)
 
 
-#: Generated files kept per stem (the newest); older ones go, with numba's caches of them,
-#: once they are a week old (a run still using one reads it from memory).
+#: Generated files kept per stem (the most recently used); older ones go, with numba's
+#: caches of them, once they are a week unused (a run still using one reads it from memory).
 KEEP, MAX_AGE = 8, 7 * 86400.0
 
 
+def _used_marker(path: Path) -> Path:
+    return path.with_name(path.stem + ".used")
+
+
+def _mark_used(path: Path) -> None:
+    """Record that the generated module ``path`` is in use: the time of a marker file beside
+    it, at most once a day. Not the module's own time: numba's cache of the module is keyed
+    by the file's modification time, so touching the module made the next run compile its
+    kernels again (one to a few minutes: every 3.5 days when that was done)."""
+    marker = _used_marker(path)
+    try:
+        if time.time() - marker.stat().st_mtime < 86400.0:
+            return
+    except OSError:
+        pass
+    try:
+        marker.touch()
+    except OSError:
+        pass  # a read-only cache folder: the module is still used, pruning may take it later
+
+
+def _last_used(path: Path) -> float:
+    """When ``path`` was written or last marked as used (:func:`_mark_used`)."""
+    try:
+        marked = _used_marker(path).stat().st_mtime
+    except OSError:
+        marked = 0.0
+    return max(path.stat().st_mtime, marked)
+
+
 def _prune(folder: Path, stem: str) -> None:
-    files = sorted(folder.glob(f"_jlgen_{stem}_*.py"), key=lambda p: p.stat().st_mtime, reverse=True)
+    files = sorted(folder.glob(f"_jlgen_{stem}_*.py"), key=_last_used, reverse=True)
     now = time.time()
     for old in files[KEEP:]:
         try:
-            if now - old.stat().st_mtime < MAX_AGE:
+            if now - _last_used(old) < MAX_AGE:
                 continue
             for cached in (folder / "__pycache__").glob(f"{old.stem}.*"):
                 cached.unlink(missing_ok=True)
             old.unlink(missing_ok=True)
+            _used_marker(old).unlink(missing_ok=True)
         except OSError:
             pass
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import time
+from pathlib import Path
 
 import pytest
 
@@ -48,18 +49,44 @@ def test_a_fallback_folder_others_can_write_is_never_used(tmp_path, monkeypatch)
     assert os.stat(folder).st_mode & 0o777 == 0o700  # a fresh mkdtemp folder of this process
 
 
-def test_a_module_found_is_touched_and_one_pruned_meanwhile_is_written_again(tmp_path, monkeypatch):
+def test_a_module_found_is_marked_used_and_one_pruned_meanwhile_is_written_again(tmp_path, monkeypatch):
     monkeypatch.setenv("JUDDERLAB_CACHE_DIR", str(tmp_path))
     source = f"VALUE = {time.time_ns()}\n"  # a text no earlier test generated (a fresh name)
     first = _codegen.load_generated("touch_test", source)
     path = first.__file__
-    os.utime(path, (1.0, 1.0))  # as if last used in 1970
+    marker = _codegen._used_marker(Path(path))
+    os.utime(path, (1.0, 1.0))  # as if written and last used in 1970
+    if marker.exists():
+        os.utime(marker, (1.0, 1.0))
     import sys
 
     del sys.modules[first.__name__]
     again = _codegen.load_generated("touch_test", source)
-    assert os.stat(path).st_mtime > 1e9  # used now: pruning keeps it
+    # used now: pruning keeps it; the module itself is not touched (numba's cache of it is
+    # keyed by its modification time: a touch would compile its kernels again)
+    assert os.stat(path).st_mtime == 1.0 and _codegen._last_used(Path(path)) > 1e9
     del sys.modules[again.__name__]
     os.unlink(path)  # pruned by another process
     third = _codegen.load_generated("touch_test", source)
     assert third.VALUE == first.VALUE and os.path.isfile(path)
+
+
+def test_pruning_goes_by_last_use_not_by_the_modules_own_time(tmp_path, monkeypatch):
+    """A module written long ago but used recently (its marker) is kept; one unused for
+    longer than MAX_AGE goes, with its marker."""
+    import sys
+
+    monkeypatch.setenv("JUDDERLAB_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(_codegen, "KEEP", 0)
+    used, unused = (Path(_codegen.load_generated("prune_test", f"VALUE = {k}{time.time_ns()}\n").__file__)
+                    for k in (1, 2))
+    for path in (used, unused):
+        os.utime(path, (1.0, 1.0))
+        _codegen._used_marker(path).touch()
+        os.utime(_codegen._used_marker(path), (1.0, 1.0))
+    _codegen._used_marker(used).touch()  # used now
+    _codegen._prune(used.parent, "prune_test")
+    assert used.is_file() and _codegen._used_marker(used).is_file()
+    assert not unused.exists() and not _codegen._used_marker(unused).exists()
+    for name in [n for n in sys.modules if n.startswith("_jlgen_prune_test_")]:
+        del sys.modules[name]
