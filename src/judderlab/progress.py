@@ -38,13 +38,15 @@ def set_compile_notice(on: bool) -> None:
     _compile_notice = bool(on)
 
 
-def compiling() -> None:
-    """Called once per process at the first compile of a judderlab kernel
+def compiling() -> bool:
+    """Called at the first compile of a judderlab kernel in a process
     (:mod:`judderlab._compile_watch`): a line on standard error if the command line asked
-    for it and is not quiet; library calls stay silent."""
+    for it and is not quiet; library calls stay silent. Returns whether the command line
+    asked (then the watch does not call again)."""
     if _compile_notice:
-        info("compiling judderlab's kernels for this machine: once per installed version, a minute or more "
-             "(later runs load them)")
+        info("compiling judderlab's kernels for this machine (a first run of this version, model or law): "
+             "a minute or more; later runs load them")
+    return _compile_notice
 
 
 def info(message: str) -> None:

@@ -33,6 +33,7 @@ def test_the_first_compile_of_a_judderlab_kernel_says_so_once(watch, capsys):
     _jitted("judderlab._probe")(1)
     err = capsys.readouterr().err
     assert "compiling judderlab's kernels for this machine" in err and err.count("\n") == 1
+    assert _compile_watch._STATE["told"]
     _jitted("_jlgen_probe_0123")(1)  # a second compile in the same process: no second line
     assert capsys.readouterr().err == ""
 
@@ -40,11 +41,20 @@ def test_the_first_compile_of_a_judderlab_kernel_says_so_once(watch, capsys):
 def test_library_calls_and_quiet_commands_stay_silent(watch, capsys):
     _jitted("judderlab._probe")(1)  # the notice is the command line's, off for library calls
     assert capsys.readouterr().err == ""
-    _compile_watch._STATE["told"] = False  # (restored by the fixture's monkeypatch)
+    assert not _compile_watch._STATE["told"]  # left to a command line that compiles later
     progress.set_compile_notice(True)
     progress.set_quiet(True)
     _jitted("judderlab._probe")(1)
-    assert capsys.readouterr().err == ""
+    assert capsys.readouterr().err == "" and _compile_watch._STATE["told"]
+
+
+def test_a_failing_print_does_not_stop_the_compile(watch, monkeypatch):
+    """A closed or broken stderr (the line fails) must not fail the kernel's compile."""
+    def broken():
+        raise BrokenPipeError("stderr closed")
+
+    monkeypatch.setattr(progress, "compiling", broken)
+    assert _jitted("judderlab._probe")(1) == 2 and _compile_watch._STATE["told"]
 
 
 _PROBE = """

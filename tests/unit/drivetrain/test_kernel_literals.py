@@ -5,9 +5,9 @@ int or bool passed from jitted code - ``f(x, 0, False)``, or a variable that hol
 constant for part of numba's type inference (``n = 0`` before ``n += 1``) - is a type of
 its own (``Literal[int](0)``). Each such call compiled its callee, and everything the
 callee calls, again: the engine kernel had seven copies of ``_jl_rk4`` and four of
-``_jl_ev``, and its first compile took about 120 s of a cold ``launch-mc -n 100`` on the
-2-core machine, 47 s once its calls passed numpy scalars (``_ZERO``, ``_ONE``, ``_NO``
-... of :mod:`judderlab.drivetrain._kernel`; BENCHMARKS.md, "tenth part").
+``_jl_ev``, and a cold ``launch-mc -n 100`` on the 2-core machine compiled for about
+145 s, 82 s once its calls passed numpy scalars (``_ZERO``, ``_ONE``, ``_NO`` ... of
+:mod:`judderlab.drivetrain._kernel`; BENCHMARKS.md, "tenth part").
 
 This reads the kernels' sources (no compile): every call of a kernel function (a name
 starting ``_jl``, or a jitted function of the same module) given an int or bool literal, a module-level int constant, or a local
