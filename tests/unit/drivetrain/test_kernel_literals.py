@@ -60,9 +60,11 @@ def parameters(text: str) -> dict[str, list[str]]:
             if isinstance(fn, ast.FunctionDef)}
 
 
-def literal_calls(text: str, params: dict | None = None) -> list[tuple[str, int, str, str]]:
-    """(caller, callee, argument index, argument text) of every kernel call in ``text``
-    given a literal (see the module docstring), but a whole-batch call's first member: a
+def literal_calls(text: str, params: dict | None = None, ints=()) -> list[tuple[str, int | str, str, str]]:
+    """(caller, callee, argument index or keyword, argument text) of every kernel call in
+    ``text`` given a literal (see the module docstring; ``ints``: more names that hold a
+    Python int or bool, the module's globals at run time), but a whole-batch call's first
+    member: a
     literal 0 for a parameter named ``b0`` (of the callee in ``text`` or in ``params``).
     That one is deliberate: with the members' loop known to start at 0 the engine kernel's
     whole-batch RK4 step ran about 25 % faster (C180, 2,048 members, 480-540 against 680-700
@@ -82,7 +84,7 @@ def literal_calls(text: str, params: dict | None = None) -> list[tuple[str, int,
             for t in node.targets:
                 for name, value in _names([t], [node.value]):
                     first.setdefault(name, value)
-        held = constants | {name for name, value in first.items() if _is_literal(value)}
+        held = constants | set(ints) | {name for name, value in first.items() if _is_literal(value)}
 
         def literal(a):
             if isinstance(a, ast.IfExp):
@@ -95,6 +97,8 @@ def literal_calls(text: str, params: dict | None = None) -> list[tuple[str, int,
                 names = params.get(node.func.id, [])
                 found += [(fn.name, node.func.id, i, ast.unparse(a)) for i, a in enumerate(node.args) if literal(a)
                           and not (i < len(names) and names[i] == "b0" and ast.unparse(a) == "0")]
+                found += [(fn.name, node.func.id, k.arg, ast.unparse(k.value)) for k in node.keywords
+                          if literal(k.value) and not (k.arg == "b0" and ast.unparse(k.value) == "0")]
     return found
 
 
@@ -114,16 +118,27 @@ def test_the_lint_finds_literal_arguments():
             m = 0
             for i in range(n):
                 m += 1
-            _jl_g(a, 0, -1, True, _K, m, 1 if n else 2)
-            _jl_g(a, _Z, 0.0, n + 1, np.bool_(False), a[0])
+            _jl_g(a, 0, -1, True, _K, m, 1 if n else 2, flag=False)
+            _jl_g(a, _Z, 0.0, n + 1, np.bool_(False), a[0], _R, flag=_Z)
     """)
-    assert [(c, i) for _, c, i, _ in literal_calls(text)] == [("h", 1)] + [("_jl_g", k) for k in range(1, 7)]
+    found = [(c, i) for _, c, i, _ in literal_calls(text, ints={"_R"})]
+    assert found == [("h", 1)] + [("_jl_g", k) for k in range(1, 7)] + [("_jl_g", "flag"), ("_jl_g", 6)]
+
+
+def _python_ints(mod) -> set[str]:
+    """The names of a module's globals that hold a Python int or bool (numba types those as
+    literals; a numpy scalar it does not)."""
+    return {name for name, value in vars(mod).items() if type(value) in (int, bool)}
 
 
 @pytest.mark.parametrize("module", MODULES)
 def test_kernels_pass_no_literal_by_accident(module):
+    import importlib
+
+    mod = importlib.import_module("judderlab." + module.removesuffix(".py").replace("/", "."))
     found = [f"{caller} -> {callee}, argument {i}: {arg}" for caller, callee, i, arg in
-             literal_calls((SRC / module).read_text(encoding="utf-8")) if (module, callee, i) not in DELIBERATE]
+             literal_calls((SRC / module).read_text(encoding="utf-8"), ints=_python_ints(mod))
+             if (module, callee, i) not in DELIBERATE]
     assert not found, f"{module}: kernel calls with a literal argument (pass a numpy scalar): {found}"
 
 
@@ -136,5 +151,6 @@ def test_generated_kernels_pass_no_literal(case):
     from .test_generated_kernel import _topo
 
     kernel = parameters((SRC / "drivetrain" / "_kernel.py").read_text(encoding="utf-8"))
-    found = literal_calls(_topology.generated_source(_topo(case), for_registered_laws()), kernel)
+    kmod = for_registered_laws()
+    found = literal_calls(_topology.generated_source(_topo(case), kmod), kernel, ints=_python_ints(kmod))
     assert not found, f"generated kernel of {case}: kernel calls with a literal argument: {found}"
