@@ -24,7 +24,7 @@ import threading
 import time
 from pathlib import Path
 
-__all__ = ["as_inline", "cache_dir", "instantiate", "load_generated", "module_name"]
+__all__ = ["as_inline", "cache_dir", "instantiate", "load_generated", "module_name", "numba_cache_folder"]
 
 _LOCK = threading.RLock()
 
@@ -56,6 +56,25 @@ def cache_dir() -> Path:
     if _private(private) and not _writable(private / "generated"):
         return private / "generated"
     return Path(tempfile.mkdtemp(prefix="judderlab-generated-"))  # 0700, this process's own
+
+
+def numba_cache_folder(folder: Path) -> Path:
+    """Where numba keeps the machine code of the modules in ``folder``: with
+    ``$NUMBA_CACHE_DIR`` set, its subfolder for ``folder`` (numba's user-provided cache
+    locator, named as numba names it), else ``folder/__pycache__``. (A check for a
+    compiled kernel that looked only in ``__pycache__`` never found one under
+    ``$NUMBA_CACHE_DIR``, a usual setting in containers: ``launch-mc`` then stayed on the
+    generic kernel, 3-4x slower, below 15,000 launches.)"""
+    from numba.core import config
+
+    if not config.CACHE_DIR:
+        return folder / "__pycache__"
+    try:
+        from numba.core.caching import _CacheLocator
+
+        return Path(config.CACHE_DIR) / _CacheLocator.get_suitable_cache_subpath(str(folder / "module.py"))
+    except (ImportError, AttributeError):  # pragma: no cover - numba's internals changed
+        return folder / "__pycache__"
 
 
 def _writable(folder: Path) -> str:
@@ -185,7 +204,7 @@ def _prune(folder: Path, stem: str) -> None:
         try:
             if now - _last_used(old) < MAX_AGE:
                 continue
-            for cached in (folder / "__pycache__").glob(f"{old.stem}.*"):
+            for cached in numba_cache_folder(folder).glob(f"{old.stem}.*"):
                 cached.unlink(missing_ok=True)
             old.unlink(missing_ok=True)
             _used_marker(old).unlink(missing_ok=True)

@@ -907,10 +907,10 @@ def generated_module(topo: Topology, kmod):
 def compiled_on_disk(topo: Topology, kmod) -> bool:
     """Whether the kernel for ``topo`` is already compiled in the cache folder (numba's cache
     of its ``_jl_run`` is there), so that using it costs a load, not a compile."""
-    from judderlab._codegen import cache_dir, module_name
+    from judderlab._codegen import cache_dir, module_name, numba_cache_folder
 
     name = module_name("topology", generated_source(topo, kmod))
     try:
-        return any((cache_dir() / "__pycache__").glob(f"{name}._jl_run-*.nbi"))
+        return any(numba_cache_folder(cache_dir()).glob(f"{name}._jl_run-*.nbi"))
     except OSError:
         return False

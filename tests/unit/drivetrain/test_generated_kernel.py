@@ -305,6 +305,30 @@ def test_compiled_on_disk():
     assert never_run.nkin == 0 and not _topology.compiled_on_disk(never_run, kmod)
 
 
+def test_compiled_on_disk_under_numba_cache_dir(tmp_path, monkeypatch):
+    """With $NUMBA_CACHE_DIR set numba keeps the machine code there, in a subfolder named
+    for the source's folder; the check looks there (it looked only in __pycache__, so a
+    compiled kernel was never found and launch-mc stayed on the generic one)."""
+    from numba.core import config
+
+    from judderlab._codegen import cache_dir, module_name, numba_cache_folder
+    from judderlab.drivetrain import _topology
+    from judderlab.drivetrain._kernel import for_registered_laws
+
+    kmod = for_registered_laws()
+    topo = _topo("opening_clutch", kin_angles=True)  # never compiled (see above)
+    monkeypatch.setattr(config, "CACHE_DIR", str(tmp_path / "numba"))
+    folder = numba_cache_folder(cache_dir())
+    assert folder.parent == tmp_path / "numba" and folder.name.startswith(cache_dir().name + "_")
+    assert not _topology.compiled_on_disk(topo, kmod)
+    folder.mkdir(parents=True)
+    name = module_name("topology", _topology.generated_source(topo, kmod))
+    (folder / f"{name}._jl_run-1.py311.nbi").write_bytes(b"")  # where numba would write its index
+    assert _topology.compiled_on_disk(topo, kmod)
+    monkeypatch.setattr(config, "CACHE_DIR", "")
+    assert numba_cache_folder(cache_dir()) == cache_dir() / "__pycache__"
+
+
 def test_generated_equals_generic_without_energy():
     """energy=False (the bench's and the maps' setting) is another generated text: the bench
     network (a speed source: prescribed rows) without the energy rates."""
