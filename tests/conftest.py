@@ -3,10 +3,15 @@
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
 import threading
 
 import pytest
+
+# no background compiles of generated kernels from the commands the tests run (in-process or
+# as subprocesses, which inherit this): judderlab._compile_later, tested on its own
+os.environ["JUDDERLAB_BACKGROUND_COMPILE"] = "0"
 
 
 @pytest.fixture(autouse=True, scope="session")

@@ -112,6 +112,7 @@ def _root(
         "--debug", help="On an internal error (exit status 3) print the whole traceback.")] = False,
 ) -> None:
     """Options common to all subcommands."""
+    from judderlab._compile_later import enable as background_compile
     from judderlab.progress import set_compile_notice, set_quiet
 
     _DEBUG[0] = debug
@@ -119,7 +120,8 @@ def _root(
 
     set_quiet(quiet)
     set_compile_notice(True)  # a first run's compile says so (judderlab._compile_watch)
-    ctx.call_on_close(lambda: (set_quiet(False), set_compile_notice(False)))  # in-process callers start afresh
+    background_compile(True)  # a generated kernel asked for is compiled for the next runs
+    ctx.call_on_close(lambda: (set_quiet(False), set_compile_notice(False), background_compile(False)))
 
 
 # One module per command group (judderlab/cli/<group>.py), each with ``register(app)``;

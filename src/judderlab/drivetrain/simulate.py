@@ -655,6 +655,12 @@ def run_setup(setup: BatchSetup, *, max_events: int = 1024, speed_limit: float =
             on(own)
     else:
         collect(run(se) for se in bounds)
+    from judderlab import _compile_later
+    from judderlab.drivetrain._kernel import for_registered_laws
+
+    kmod = for_registered_laws()
+    if _jl_run is kmod._jl_run:
+        _compile_later.start(kmod)  # a generated kernel this run asked for (if any), for the next runs
 
     t = np.arange(n_out) * output_interval
     events = EventLog(ev_time, ev_comp, ev_kind, ev_mode, ev_count, compiled.clutch_names)
@@ -740,6 +746,9 @@ def _kernel_run(kernel, work, ndof, nkin, ext, ints, energy, kin_angles):
     if _topology.unsupported(topo, kmod._LAWS.DYNAMIC):
         return kmod._jl_run
     if kernel == "auto" and work < GENERATED_KERNEL_MIN_WORK and not _topology.compiled_on_disk(topo, kmod):
+        from judderlab import _compile_later
+
+        _compile_later.request(topo, kmod)  # compiled in the background for the next runs (CLI only)
         return kmod._jl_run
     return _topology.generated_module(topo, kmod)._jl_run
 

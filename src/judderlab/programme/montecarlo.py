@@ -65,9 +65,11 @@ about 240 against 1,170 ns of CPU per launch-step) whenever it is already compil
 ``simulate_batch``'s ``run_members``), and on a first run from about 15,000 launches, where
 its compile (about 48 s of CPU once per topology, then cached on disk by numba) costs less
 than what it saves (about 6 ms per launch). A first ``launch-mc -n 10000`` on a machine
-without the compiled kernel therefore runs generic (about 9 ms of CPU per launch); every
-later run, and any run after a larger one or after a ``kernel="generated"`` batch of the
-same topology, runs generated (about 2.5 ms in all). The two kernels' ratings agree but
+without the compiled kernel therefore runs generic (about 9 ms of CPU per launch), and,
+run from the command line, compiles the generated kernel in a background process at the
+lowest priority meanwhile and after it (:mod:`judderlab._compile_later`); every later run
+of 150 launches or more then runs generated (about 2.5 ms in all), as does any run after
+a larger one or after a ``kernel="generated"`` batch of the same topology. The two kernels' ratings agree but
 not to the bit: the generated one solves the stuck clutches' constraint torques with
 inverses made once per run, so the amplitudes differ by round-off (at most 1.1e-12
 relative over 2,000 launches, seed 0: every note, status and rating window the same); a

@@ -1,0 +1,135 @@
+"""Compile a topology's generated kernel in the background, for the runs that follow.
+
+``simulate_batch(kernel="auto")`` runs a batch on the kernel generated for its topology
+when that kernel is compiled on disk and the run is large enough (a hundredth of
+:data:`~judderlab.drivetrain.simulate.GENERATED_KERNEL_MIN_WORK`, 1e6 member-steps), or
+when the run alone is large enough to pay for the compile (1e8). Between the two the run
+takes the generic kernel - and every later run of that size did too, since nothing ever
+compiled the generated one: a ``launch-mc -n 10000`` on a new machine ran generic (about
+3.5x the CPU per launch) however often it was repeated.
+
+Such a run, from the command line, now asks for the generated kernel to be compiled for
+later (:func:`request`); when the run has finished its kernel calls (:func:`start`,
+called by ``run_setup``) a separate process at the lowest CPU priority (``nice 19``, its
+own session, no terminal) compiles it into the cache folder - with the generic kernel's
+argument types, which the generated one shares - while the command goes on and after it
+has ended. The run itself is unchanged (generic, its numbers as before); the next run
+loads the generated kernel. A marker file (``<module>.compiling``, removed when the
+compile ends, ignored after an hour) keeps two commands from compiling the same kernel.
+
+Off for library calls (the command line turns it on, :func:`enable`), with
+``JUDDERLAB_BACKGROUND_COMPILE=0`` in the environment (the test suite sets it), on a
+system without ``os.nice`` and sessions (not POSIX), and for a law set the child cannot
+rebuild (laws registered at run time: its kernel module has another name, so it stops).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import threading
+import time
+
+__all__ = ["enable", "main", "request", "start"]
+
+_STATE = {"enabled": False}  # the command line's choice (enable)
+_LOCK = threading.Lock()
+_PENDING: dict = {}  # generated module name -> kernel module name, asked for by this process
+_DONE: set = set()
+STALE_S = 3600.0  # a marker older than this is a compile that died: ignored
+
+
+def enable(on: bool) -> None:
+    """Whether :func:`request` may start a background compile (the command line's choice)."""
+    _STATE["enabled"] = bool(on)
+
+
+def _allowed() -> bool:
+    return (_STATE["enabled"] and os.environ.get("JUDDERLAB_BACKGROUND_COMPILE", "1") != "0"
+            and os.name == "posix" and hasattr(os, "nice"))
+
+
+def request(topo, kmod) -> None:
+    """Ask for the generated kernel of ``topo`` to be compiled for later (once per process)."""
+    if not _allowed():
+        return
+    from judderlab.drivetrain import _topology
+
+    module = _topology.generated_module(topo, kmod)  # its file written (no compile: a load)
+    with _LOCK:
+        if module.__name__ not in _DONE:
+            _PENDING[module.__name__] = kmod.__name__
+
+
+def start(kmod) -> None:
+    """Start the compiles asked for, with the argument types the generic kernel ran with
+    (``kmod._jl_run``'s one compiled signature; none yet or several: nothing started)."""
+    with _LOCK:
+        if not _PENDING:
+            return
+        pending = dict(_PENDING)
+        _PENDING.clear()
+        _DONE.update(pending)
+    signatures = list(getattr(kmod._jl_run, "signatures", []))
+    if len(signatures) != 1:
+        return
+    import pickle
+    import subprocess
+
+    from judderlab._codegen import cache_dir
+
+    folder = cache_dir()
+    for name, kernel in pending.items():
+        if kernel != kmod.__name__:
+            continue
+        marker = folder / f"{name}.compiling"
+        try:
+            if time.time() - marker.stat().st_mtime < STALE_S:
+                continue  # another command is compiling it
+        except OSError:
+            pass
+        try:
+            marker.touch()
+            child = subprocess.Popen([sys.executable, "-m", "judderlab._compile_later"],
+                                     stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                     start_new_session=True, close_fds=True)
+            with child.stdin:
+                pickle.dump({"kernel": kernel, "topology": name, "signature": signatures[0],
+                             "marker": str(marker)}, child.stdin)
+        except (OSError, pickle.PicklingError):
+            try:
+                marker.unlink()
+            except OSError:
+                pass
+
+
+def main() -> int:
+    """The background process: compile one generated kernel for the given signature."""
+    import pickle
+
+    try:
+        os.nice(19)
+    except OSError:
+        pass
+    job = pickle.load(sys.stdin.buffer)
+    try:
+        from pathlib import Path
+
+        from judderlab._codegen import cache_dir, load_generated
+        from judderlab.drivetrain._kernel import for_registered_laws
+
+        if for_registered_laws().__name__ != job["kernel"]:
+            return 0  # laws this process does not have: nothing to compile
+        module = load_generated("topology", (cache_dir() / f"{job['topology']}.py").read_text(encoding="utf-8"))
+        if module.__name__ == job["topology"]:
+            module._jl_run.compile(job["signature"])
+        return 0
+    finally:
+        try:
+            os.unlink(job["marker"])
+        except OSError:
+            pass
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
