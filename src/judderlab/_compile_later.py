@@ -113,8 +113,6 @@ def main() -> int:
         pass
     job = pickle.load(sys.stdin.buffer)
     try:
-        from pathlib import Path
-
         from judderlab._codegen import cache_dir, load_generated
         from judderlab.drivetrain._kernel import for_registered_laws
 
