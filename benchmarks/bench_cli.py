@@ -250,6 +250,9 @@ def _child_env(cwd):
     of the run's own so the source tree is not written."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     env["PYTHONPYCACHEPREFIX"] = str(Path(cwd) / "pycache")
+    # no background compile of a generated kernel (judderlab._compile_later) running on
+    # during the next measurements: the kernels a row needs are compiled by its warm-up
+    env["JUDDERLAB_BACKGROUND_COMPILE"] = "0"
     return env
 
 

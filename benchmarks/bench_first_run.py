@@ -62,7 +62,8 @@ sys.exit(status)
 
 
 def _run(argv, folder) -> dict:
-    env = dict(os.environ, JUDDERLAB_CACHE_DIR=str(folder / "judderlab"), NUMBA_CACHE_DIR=str(folder / "numba"))
+    env = dict(os.environ, JUDDERLAB_CACHE_DIR=str(folder / "judderlab"), NUMBA_CACHE_DIR=str(folder / "numba"),
+               JUDDERLAB_BACKGROUND_COMPILE="0")  # (a background compile would outlive its folder)
     t0 = time.perf_counter()
     c0 = os.times()
     proc = subprocess.run([sys.executable, "-c", _RUN, *argv], env=env, capture_output=True, text=True, cwd=ROOT)

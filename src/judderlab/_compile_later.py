@@ -13,9 +13,11 @@ later (:func:`request`); when the run has finished its kernel calls (:func:`star
 called by ``run_setup``) a separate process at the lowest CPU priority (``nice 19``, its
 own session, no terminal) compiles it into the cache folder - with the generic kernel's
 argument types, which the generated one shares - while the command goes on and after it
-has ended. The run itself is unchanged (generic, its numbers as before); the next run
-loads the generated kernel. A marker file (``<module>.compiling``, removed when the
-compile ends, ignored after an hour) keeps two commands from compiling the same kernel.
+has ended. The run itself is unchanged (generic, its numbers as before: the process
+that asked keeps the generic kernel for that topology, :func:`asked`); the next command
+loads the generated kernel. A marker file (``<module>.compiling``, made exclusively,
+removed when the compile ends, ignored after an hour) keeps two commands from compiling
+the same kernel. All of it is best effort: nothing it meets fails the run.
 
 Off for library calls (the command line turns it on, :func:`enable`), with
 ``JUDDERLAB_BACKGROUND_COMPILE=0`` in the environment (the test suite sets it), on a
@@ -30,7 +32,7 @@ import sys
 import threading
 import time
 
-__all__ = ["enable", "main", "request", "start"]
+__all__ = ["asked", "enable", "main", "request", "start"]
 
 _STATE = {"enabled": False}  # the command line's choice (enable)
 _LOCK = threading.Lock()
@@ -49,13 +51,32 @@ def _allowed() -> bool:
             and os.name == "posix" and hasattr(os, "nice"))
 
 
-def request(topo, kmod) -> None:
-    """Ask for the generated kernel of ``topo`` to be compiled for later (once per process)."""
-    if not _allowed():
-        return
+def asked(topo, kmod) -> bool:
+    """Whether this process asked for ``topo``'s generated kernel: then its runs stay on the
+    generic kernel even once the background compile has written it (a run cut into chunks
+    picks its kernel per chunk, and must not change kernels halfway: the two agree to
+    round-off, not to the bit)."""
+    if not (_PENDING or _DONE):
+        return False
+    from judderlab._codegen import module_name
     from judderlab.drivetrain import _topology
 
-    module = _topology.generated_module(topo, kmod)  # its file written (no compile: a load)
+    name = module_name("topology", _topology.generated_source(topo, kmod))
+    with _LOCK:
+        return name in _PENDING or name in _DONE
+
+
+def request(topo, kmod) -> None:
+    """Ask for the generated kernel of ``topo`` to be compiled for later (once per process).
+    Best effort: a failure here (a full disk) never fails the run."""
+    if not _allowed():
+        return
+    try:
+        from judderlab.drivetrain import _topology
+
+        module = _topology.generated_module(topo, kmod)  # its file written (no compile: a load)
+    except Exception:  # noqa: BLE001 - the compile for later is optional
+        return
     with _LOCK:
         if module.__name__ not in _DONE:
             _PENDING[module.__name__] = kmod.__name__
@@ -63,7 +84,15 @@ def request(topo, kmod) -> None:
 
 def start(kmod) -> None:
     """Start the compiles asked for, with the argument types the generic kernel ran with
-    (``kmod._jl_run``'s one compiled signature; none yet or several: nothing started)."""
+    (``kmod._jl_run``'s one compiled signature; none yet or several: nothing started).
+    Best effort: nothing it meets fails the run that has just finished."""
+    try:
+        _start(kmod)
+    except Exception:  # noqa: BLE001 - the compile for later is optional
+        pass
+
+
+def _start(kmod) -> None:
     with _LOCK:
         if not _PENDING:
             return
@@ -75,6 +104,7 @@ def start(kmod) -> None:
         return
     import pickle
     import subprocess
+    import warnings
 
     from judderlab._codegen import cache_dir
 
@@ -84,23 +114,29 @@ def start(kmod) -> None:
             continue
         marker = folder / f"{name}.compiling"
         try:
-            if time.time() - marker.stat().st_mtime < STALE_S:
-                continue  # another command is compiling it
+            if time.time() - marker.stat().st_mtime >= STALE_S:
+                marker.unlink()  # a compile that died
         except OSError:
             pass
         try:
-            marker.touch()
-            child = subprocess.Popen([sys.executable, "-m", "judderlab._compile_later"],
+            os.close(os.open(marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o600))
+        except OSError:
+            continue  # another command is compiling it (or the folder cannot be written)
+        try:
+            child = subprocess.Popen([sys.executable, "-m", "judderlab._compile_later", str(marker)],
                                      stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                      start_new_session=True, close_fds=True)
             with child.stdin:
-                pickle.dump({"kernel": kernel, "topology": name, "signature": signatures[0],
-                             "marker": str(marker)}, child.stdin)
-        except (OSError, pickle.PicklingError):
+                pickle.dump({"kernel": kernel, "topology": name, "signature": signatures[0]}, child.stdin)
+            with warnings.catch_warnings():  # it runs on, detached: no "still running" warning
+                warnings.simplefilter("ignore", ResourceWarning)
+                del child
+        except BaseException:
             try:
                 marker.unlink()
             except OSError:
                 pass
+            raise
 
 
 def main() -> int:
@@ -111,8 +147,9 @@ def main() -> int:
         os.nice(19)
     except OSError:
         pass
-    job = pickle.load(sys.stdin.buffer)
+    marker = sys.argv[1] if len(sys.argv) > 1 else None
     try:
+        job = pickle.load(sys.stdin.buffer)
         from judderlab._codegen import cache_dir, load_generated
         from judderlab.drivetrain._kernel import for_registered_laws
 
@@ -123,10 +160,11 @@ def main() -> int:
             module._jl_run.compile(job["signature"])
         return 0
     finally:
-        try:
-            os.unlink(job["marker"])
-        except OSError:
-            pass
+        if marker:
+            try:
+                os.unlink(marker)
+            except OSError:
+                pass
 
 
 if __name__ == "__main__":

@@ -745,9 +745,10 @@ def _kernel_run(kernel, work, ndof, nkin, ext, ints, energy, kin_angles):
                               sig_bounds=ints["sig_bounds"], energy=energy, kin_angles=kin_angles)
     if _topology.unsupported(topo, kmod._LAWS.DYNAMIC):
         return kmod._jl_run
-    if kernel == "auto" and work < GENERATED_KERNEL_MIN_WORK and not _topology.compiled_on_disk(topo, kmod):
-        from judderlab import _compile_later
+    from judderlab import _compile_later
 
+    if kernel == "auto" and work < GENERATED_KERNEL_MIN_WORK and (
+            _compile_later.asked(topo, kmod) or not _topology.compiled_on_disk(topo, kmod)):
         _compile_later.request(topo, kmod)  # compiled in the background for the next runs (CLI only)
         return kmod._jl_run
     return _topology.generated_module(topo, kmod)._jl_run

@@ -85,13 +85,17 @@ def test_a_command_line_run_starts_one_background_compile(fake):
     _compile_later.start(kmod)
     assert len(_FakeChild.started) == 1
     argv, kw, job = _FakeChild.started[0]
-    assert argv[1:] == ["-m", "judderlab._compile_later"] and kw["start_new_session"]
+    marker = fake / f"{_module_name()}.compiling"
+    assert argv[1:] == ["-m", "judderlab._compile_later", str(marker)] and kw["start_new_session"]
     assert job["kernel"] == kmod.__name__ and job["signature"] == kmod._jl_run.signatures[0]
     assert job["topology"] == _module_name() and (fake / f"{job['topology']}.py").is_file()
-    assert (fake / f"{job['topology']}.compiling").is_file()  # until the child ends
+    assert marker.is_file()  # until the child ends
     _compile_later.request(_never_compiled_topology(), kmod)  # asked again in the same process: no
     _compile_later.start(kmod)
     assert len(_FakeChild.started) == 1
+    # and this process's later runs stay generic even once the compile is on disk: a run cut
+    # into chunks must not change kernels halfway (the two agree to round-off, not the bit)
+    assert _compile_later.asked(_never_compiled_topology(), kmod)
 
 
 def test_nothing_is_started_from_library_calls_when_disabled_or_when_compiling_elsewhere(fake, monkeypatch):
@@ -110,11 +114,34 @@ def test_nothing_is_started_from_library_calls_when_disabled_or_when_compiling_e
     assert _FakeChild.started == []
 
 
-def test_the_child_stops_on_laws_it_does_not_have_and_removes_the_marker(tmp_path, monkeypatch):
+@pytest.mark.parametrize("sent", [
+    pickle.dumps({"kernel": "_jlgen_kernel_not_these_laws", "topology": "_jlgen_topology_x", "signature": None}),
+    b"",  # the parent died before it wrote the job
+])
+def test_the_child_stops_on_laws_it_does_not_have_or_no_job_and_removes_the_marker(tmp_path, monkeypatch, sent):
     marker = tmp_path / "x.compiling"
     marker.touch()
-    job = {"kernel": "_jlgen_kernel_not_these_laws", "topology": "_jlgen_topology_x", "signature": None,
-           "marker": str(marker)}
-    monkeypatch.setattr("sys.stdin", io.TextIOWrapper(io.BytesIO(pickle.dumps(job))))
+    monkeypatch.setattr("sys.stdin", io.TextIOWrapper(io.BytesIO(sent)))
+    monkeypatch.setattr("sys.argv", ["_compile_later", str(marker)])
     monkeypatch.setattr("os.nice", lambda n: 0)  # (not lower this test process's priority)
-    assert _compile_later.main() == 0 and not marker.exists()
+    if sent:
+        assert _compile_later.main() == 0
+    else:
+        with pytest.raises(EOFError):
+            _compile_later.main()
+    assert not marker.exists()
+
+
+def test_a_failure_to_start_never_fails_the_run(fake, monkeypatch):
+    import subprocess
+
+    kmod = _kernel_with_one_signature()
+
+    def broken(*a, **k):
+        raise TypeError("cannot pickle")
+
+    monkeypatch.setattr(subprocess, "Popen", broken)
+    _compile_later.enable(True)
+    _compile_later.request(_never_compiled_topology(), kmod)
+    _compile_later.start(kmod)  # no exception
+    assert not (fake / f"{_module_name()}.compiling").exists()
