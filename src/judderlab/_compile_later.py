@@ -36,7 +36,7 @@ __all__ = ["asked", "enable", "main", "request", "start"]
 
 _STATE = {"enabled": False}  # the command line's choice (enable)
 _LOCK = threading.Lock()
-_PENDING: dict = {}  # generated module name -> kernel module name, asked for by this process
+_PENDING: dict = {}  # generated module name -> the law kernel module it was asked on, by this process
 _DONE: set = set()
 STALE_S = 3600.0  # a marker older than this is a compile that died: ignored
 
@@ -79,29 +79,29 @@ def request(topo, kmod) -> None:
         return
     with _LOCK:
         if module.__name__ not in _DONE:
-            _PENDING[module.__name__] = kmod.__name__
+            _PENDING[module.__name__] = kmod
 
 
-def start(kmod) -> None:
-    """Start the compiles asked for, with the argument types the generic kernel ran with
-    (``kmod._jl_run``'s one compiled signature; none yet or several: nothing started).
-    Best effort: nothing it meets fails the run that has just finished."""
+def start() -> None:
+    """Start the compiles asked for, each with the argument types the generic kernel it was
+    asked on ran with (its ``_jl_run``'s one compiled signature; none yet, or several: left
+    pending). Cheap when nothing was asked (``run_setup`` calls it after every run). Best
+    effort: nothing it meets fails the run that has just finished."""
+    if not _PENDING:
+        return
     try:
-        _start(kmod)
+        _start()
     except Exception:  # noqa: BLE001 - the compile for later is optional
         pass
 
 
-def _start(kmod) -> None:
-    with _LOCK:
-        if not _PENDING:
-            return
-        pending = dict(_PENDING)
-        _PENDING.clear()
-        _DONE.update(pending)
-    signatures = list(getattr(kmod._jl_run, "signatures", []))
-    if len(signatures) != 1:
-        return
+def _start() -> None:
+    with _LOCK:  # those whose generic kernel has run (another thread's may not have yet)
+        ready = {name: kmod for name, kmod in _PENDING.items()
+                 if len(getattr(kmod._jl_run, "signatures", [])) == 1}
+        for name in ready:
+            del _PENDING[name]
+        _DONE.update(ready)
     import pickle
     import subprocess
     import warnings
@@ -109,9 +109,8 @@ def _start(kmod) -> None:
     from judderlab._codegen import cache_dir
 
     folder = cache_dir()
-    for name, kernel in pending.items():
-        if kernel != kmod.__name__:
-            continue
+    for name, kmod in ready.items():
+        signatures = list(kmod._jl_run.signatures)
         marker = folder / f"{name}.compiling"
         try:
             if time.time() - marker.stat().st_mtime >= STALE_S:
@@ -127,7 +126,7 @@ def _start(kmod) -> None:
                                      stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                      start_new_session=True, close_fds=True)
             with child.stdin:
-                pickle.dump({"kernel": kernel, "topology": name, "signature": signatures[0]}, child.stdin)
+                pickle.dump({"kernel": kmod.__name__, "topology": name, "signature": signatures[0]}, child.stdin)
             with warnings.catch_warnings():  # it runs on, detached: no "still running" warning
                 warnings.simplefilter("ignore", ResourceWarning)
                 del child

@@ -656,11 +656,8 @@ def run_setup(setup: BatchSetup, *, max_events: int = 1024, speed_limit: float =
     else:
         collect(run(se) for se in bounds)
     from judderlab import _compile_later
-    from judderlab.drivetrain._kernel import for_registered_laws
 
-    kmod = for_registered_laws()
-    if _jl_run is kmod._jl_run:
-        _compile_later.start(kmod)  # a generated kernel this run asked for (if any), for the next runs
+    _compile_later.start()  # a generated kernel this run asked for (if any), for the next runs
 
     t = np.arange(n_out) * output_interval
     events = EventLog(ev_time, ev_comp, ev_kind, ev_mode, ev_count, compiled.clutch_names)

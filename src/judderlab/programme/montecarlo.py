@@ -69,8 +69,8 @@ without the compiled kernel therefore runs generic (about 9 ms of CPU per launch
 run from the command line, compiles the generated kernel in a background process at the
 lowest priority meanwhile and after it (:mod:`judderlab._compile_later`); every later run
 of 150 launches or more then runs generated (about 2.5 ms in all), as does any run after
-a larger one or after a ``kernel="generated"`` batch of the same topology. The two kernels' ratings agree but
-not to the bit: the generated one solves the stuck clutches' constraint torques with
+a larger one or after a ``kernel="generated"`` batch of the same topology. The two
+kernels' ratings agree but not to the bit: the generated one solves the stuck clutches' constraint torques with
 inverses made once per run, so the amplitudes differ by round-off (at most 1.1e-12
 relative over 2,000 launches, seed 0: every note, status and rating window the same); a
 note could differ between the two only for an amplitude within that of a band edge.

@@ -82,7 +82,7 @@ def test_a_command_line_run_starts_one_background_compile(fake):
         pytest.skip("the generic kernel ran with several argument types in this process")
     _compile_later.enable(True)
     _compile_later.request(_never_compiled_topology(), kmod)
-    _compile_later.start(kmod)
+    _compile_later.start()
     assert len(_FakeChild.started) == 1
     argv, kw, job = _FakeChild.started[0]
     marker = fake / f"{_module_name()}.compiling"
@@ -91,7 +91,7 @@ def test_a_command_line_run_starts_one_background_compile(fake):
     assert job["topology"] == _module_name() and (fake / f"{job['topology']}.py").is_file()
     assert marker.is_file()  # until the child ends
     _compile_later.request(_never_compiled_topology(), kmod)  # asked again in the same process: no
-    _compile_later.start(kmod)
+    _compile_later.start()
     assert len(_FakeChild.started) == 1
     # and this process's later runs stay generic even once the compile is on disk: a run cut
     # into chunks must not change kernels halfway (the two agree to round-off, not the bit)
@@ -101,16 +101,16 @@ def test_a_command_line_run_starts_one_background_compile(fake):
 def test_nothing_is_started_from_library_calls_when_disabled_or_when_compiling_elsewhere(fake, monkeypatch):
     kmod = _kernel_with_one_signature()
     _compile_later.request(_never_compiled_topology(), kmod)  # not enabled: a library call
-    _compile_later.start(kmod)
+    _compile_later.start()
     _compile_later.enable(True)
     monkeypatch.setenv("JUDDERLAB_BACKGROUND_COMPILE", "0")
     _compile_later.request(_never_compiled_topology(), kmod)
-    _compile_later.start(kmod)
+    _compile_later.start()
     assert _FakeChild.started == []
     monkeypatch.setenv("JUDDERLAB_BACKGROUND_COMPILE", "1")
     (fake / f"{_module_name()}.compiling").touch()  # another command compiles it now
     _compile_later.request(_never_compiled_topology(), kmod)
-    _compile_later.start(kmod)
+    _compile_later.start()
     assert _FakeChild.started == []
 
 
@@ -143,5 +143,16 @@ def test_a_failure_to_start_never_fails_the_run(fake, monkeypatch):
     monkeypatch.setattr(subprocess, "Popen", broken)
     _compile_later.enable(True)
     _compile_later.request(_never_compiled_topology(), kmod)
-    _compile_later.start(kmod)  # no exception
+    _compile_later.start()  # no exception
     assert not (fake / f"{_module_name()}.compiling").exists()
+
+
+def test_a_kernel_not_run_yet_is_left_pending(fake, monkeypatch):
+    """A request whose generic kernel has not run in this process yet (another thread's run
+    that has not made its calls) is not started by another run's end, nor dropped."""
+    from types import SimpleNamespace
+
+    unrun = SimpleNamespace(__name__="_jlgen_kernel_unrun", _jl_run=SimpleNamespace(signatures=[]))
+    monkeypatch.setitem(_compile_later._PENDING, "_jlgen_topology_unrun", unrun)
+    _compile_later.start()
+    assert _FakeChild.started == [] and "_jlgen_topology_unrun" in _compile_later._PENDING
