@@ -47,8 +47,17 @@ def enable(on: bool) -> None:
 
 
 def _allowed() -> bool:
-    return (_STATE["enabled"] and os.environ.get("JUDDERLAB_BACKGROUND_COMPILE", "1") != "0"
-            and os.name == "posix" and hasattr(os, "nice"))
+    """Enabled, and ``$JUDDERLAB_BACKGROUND_COMPILE`` unset, empty or 1 (0 turns it off; any
+    other value is refused, naming the variable, as ``$JUDDERLAB_KERNEL``'s are), on POSIX."""
+    if not _STATE["enabled"]:
+        return False
+    value = os.environ.get("JUDDERLAB_BACKGROUND_COMPILE", "").strip()
+    if value not in ("", "0", "1"):
+        from judderlab.errors import ModelError
+
+        raise ModelError(f"unknown value {value!r}; known: 1 (the default: compile the generated kernel for "
+                         "the next runs), 0 (do not)", field="JUDDERLAB_BACKGROUND_COMPILE")
+    return value != "0" and os.name == "posix" and hasattr(os, "nice")
 
 
 def asked(topo, kmod) -> bool:

@@ -156,3 +156,15 @@ def test_a_kernel_not_run_yet_is_left_pending(fake, monkeypatch):
     monkeypatch.setitem(_compile_later._PENDING, "_jlgen_topology_unrun", unrun)
     _compile_later.start()
     assert _FakeChild.started == [] and "_jlgen_topology_unrun" in _compile_later._PENDING
+
+
+@pytest.mark.parametrize("value", ["off", "false", "2"])
+def test_an_unknown_setting_is_refused_by_name(fake, monkeypatch, value):
+    """JUDDERLAB_BACKGROUND_COMPILE is 0 or 1 (or unset): another value is not guessed at."""
+    from judderlab.errors import ModelError
+
+    monkeypatch.setenv("JUDDERLAB_BACKGROUND_COMPILE", value)
+    _compile_later.enable(True)
+    with pytest.raises(ModelError, match="JUDDERLAB_BACKGROUND_COMPILE") as err:
+        _compile_later.request(_never_compiled_topology(), _kernel_with_one_signature())
+    assert repr(value) in str(err.value)
